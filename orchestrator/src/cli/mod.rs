@@ -1,0 +1,5 @@
+//! The `fopid` subcommands, one module each.
+pub mod fmu;
+pub mod main_job;
+pub mod scenarios;
+pub mod simulate;

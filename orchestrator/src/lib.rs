@@ -1,0 +1,2 @@
+//! Co-simulation master for the FOPID FMU: importer, plants, references, CLI commands.
+pub mod cli;

@@ -1,0 +1,44 @@
+//! `fopid`: FOPID control of a wheeled mobile robot by co-simulation (see README).
+use clap::{Parser, Subcommand};
+
+use fopid_orchestrator::cli;
+
+/// FOPID control of wheeled mobile robots by co-simulation.
+#[derive(Debug, Parser)]
+#[command(name = "fopid", version, about, long_about = None)]
+struct Cli {
+    /// More log output (-v: info, -vv: debug incl. FMU log lines, -vvv: trace).
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Package the controller as DIR/FopidController.fmu.
+    Fmu(cli::fmu::FmuArgs),
+    /// Simulate a scenario in closed loop and write trajectory.csv and summary.json.
+    Simulate(cli::simulate::SimulateArgs),
+    /// List the built-in scenarios.
+    Scenarios(cli::scenarios::ScenariosArgs),
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    let level = match cli.verbose {
+        0 => "warn",
+        1 => "info",
+        2 => "debug",
+        _ => "trace",
+    };
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or(level))
+        .format_timestamp(None)
+        .init();
+    match cli.command {
+        Some(Command::Fmu(args)) => cli::fmu::run(args),
+        Some(Command::Simulate(args)) => cli::simulate::run(args),
+        Some(Command::Scenarios(args)) => cli::scenarios::run(args),
+        None => cli::main_job::run(),
+    }
+}

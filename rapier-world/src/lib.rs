@@ -1,0 +1,1 @@
+//! rapier2d world (issue 4).
