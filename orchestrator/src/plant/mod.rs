@@ -1,0 +1,80 @@
+//! Plants the co-simulation master closes the loop around.
+//!
+//! A plant takes the two wheel driving inputs `u_r`, `u_l` (paper eq. 11, 16–17), holds them
+//! over one communication step and reports the robot's outputs at the current time. The
+//! paper's analytic model is [`PaperRobot`] (eq. 5 and 14); the rapier world is a second
+//! implementation (later).
+mod paper;
+
+pub use paper::{InitialState, PaperRobot, RobotParameters};
+
+/// What a plant reports at the current time (the master reads it at the start of a step).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlantOutputs {
+    /// Linear velocity v of the robot, m/s (eq. 10, 14 row 1).
+    pub v: f64,
+    /// Azimuth θ (the paper's φ in eq. 9, 14), rad, continuous (not wrapped).
+    pub theta: f64,
+    /// Azimuth rate ω = θ̇, rad/s (eq. 5).
+    pub omega: f64,
+    /// Position x of the robot's reference point, m (eq. 5).
+    pub x: f64,
+    /// Position y of the robot's reference point, m (eq. 5).
+    pub y: f64,
+}
+
+impl PlantOutputs {
+    /// True when every output is finite.
+    pub fn is_finite(&self) -> bool {
+        self.v.is_finite()
+            && self.theta.is_finite()
+            && self.omega.is_finite()
+            && self.x.is_finite()
+            && self.y.is_finite()
+    }
+}
+
+/// A plant driven by the right and left wheel inputs (object-safe: the master holds a
+/// `Box<dyn Plant>`).
+pub trait Plant: Send {
+    /// The outputs at the current time.
+    fn outputs(&self) -> PlantOutputs;
+
+    /// Advance the plant by `h` seconds with `u_r`, `u_l` held constant over the step
+    /// (zero-order hold, as a co-simulation master hands them over).
+    fn advance(&mut self, u_r: f64, u_l: f64, h: f64) -> Result<(), PlantError>;
+}
+
+/// Why a plant could not be built or advanced; the message names the offending value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlantError {
+    /// A robot parameter is out of range or not finite.
+    #[error("robot parameter {name} = {value} is out of range: {expected}")]
+    Parameter {
+        /// Parameter name (as in the scenario's `[robot]` table).
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// What is accepted.
+        expected: &'static str,
+    },
+    /// The step size is not a positive finite number.
+    #[error("plant step h = {0} must be a positive finite number of seconds")]
+    Step(f64),
+    /// An input is NaN or infinite.
+    #[error("plant input {name} = {value} is not finite")]
+    Input {
+        /// `u_r` or `u_l`.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
+    /// An initial state value is NaN or infinite.
+    #[error("initial state {name} = {value} is not finite")]
+    Initial {
+        /// Field of the scenario's `[initial]` table.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
+}
