@@ -308,11 +308,11 @@ impl Plant for PaperRobot {
         let u = Vector2::new(u_r, u_l);
         let d = self.discretisation(h);
         let (mut dx, mut dy) = (0.0, 0.0);
-        for j in 0..5 {
-            let vp = d.node_phi[j] * s0 + d.node_gamma[j] * u;
+        for ((p, g), w) in d.node_phi.iter().zip(&d.node_gamma).zip(GL_WEIGHTS) {
+            let vp = p * s0 + g * u;
             let (sin, cos) = vp[1].sin_cos();
-            dx += GL_WEIGHTS[j] * vp[0] * cos;
-            dy += GL_WEIGHTS[j] * vp[0] * sin;
+            dx += w * vp[0] * cos;
+            dy += w * vp[0] * sin;
         }
         let next = d.phi * s0 + d.gamma * u;
         self.x += 0.5 * h * dx;
