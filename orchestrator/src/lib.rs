@@ -1,3 +1,6 @@
 //! Co-simulation master for the FOPID FMU: importer, plants, references, CLI commands.
 pub mod cli;
 pub mod plant;
+pub mod reference;
+pub mod gains;
+pub mod scenario;

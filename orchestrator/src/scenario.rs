@@ -1,0 +1,306 @@
+//! Scenarios: everything one closed-loop run needs, as a TOML file, plus the five built-in
+//! scenarios of the paper (§7), embedded from `orchestrator/scenarios/*.toml`.
+//!
+//! ```toml
+//! name = "circular"
+//! description = "one line for `fopid scenarios`"
+//! duration = 60.0             # s
+//! communication_step = 0.001  # s, the master's h (default 1e-3)
+//! plant = "paper"             # the plant (default "paper": eq. 14 + eq. 5)
+//!
+//! [reference]                 # see crate::reference
+//! kind = "circular"
+//! v_d = 0.25
+//! m = -60.0
+//!
+//! [robot]                     # optional: M, Iv, Iw, l, r, c, k (paper §7 by default)
+//! [initial]                   # optional: x, y, theta, v, omega (all 0 by default)
+//! [limits]                    # optional divergence bounds (see DivergenceLimits)
+//! [velocity]                  # controller parameters by FMU variable name (crate::gains)
+//! Kp = 2.0
+//! [azimuth]
+//! Kp = 1.0
+//! [pso]                       # optional, read by the tuner
+//! ```
+//!
+//! Every table rejects unknown keys; the error names the key with its line and column.
+use std::path::Path;
+
+use fopid_fmu::core::Parameters;
+use serde::{Deserialize, Serialize};
+
+use crate::gains::{ControllerVariables, GainsError, GainsFile};
+use crate::plant::{InitialState, RobotParameters};
+use crate::reference::{ReferenceError, ReferenceSpec};
+
+/// Which plant closes the loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlantKind {
+    /// The paper's analytic model (eq. 14 + eq. 5).
+    #[default]
+    Paper,
+}
+
+/// Bounds beyond which a run is declared diverged (plus any non-finite value).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DivergenceLimits {
+    /// Largest |v|, m/s.
+    pub max_speed: f64,
+    /// Largest |ω|, rad/s.
+    pub max_rate: f64,
+    /// Largest |x|, |y|, m.
+    pub max_distance: f64,
+    /// Largest |u_v|, |u_φ| (controller outputs).
+    pub max_control: f64,
+}
+
+impl Default for DivergenceLimits {
+    /// 100 m/s, 1000 rad/s, 1 km, |u| 1e9: far outside anything this robot does when stable.
+    fn default() -> Self {
+        DivergenceLimits {
+            max_speed: 100.0,
+            max_rate: 1000.0,
+            max_distance: 1000.0,
+            max_control: 1e9,
+        }
+    }
+}
+
+/// A closed-loop scenario (see the module docs for the TOML layout).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name.
+    pub name: String,
+    /// One line shown by `fopid scenarios`.
+    #[serde(default)]
+    pub description: String,
+    /// Simulated time T, s; the run has N = T/h steps.
+    pub duration: f64,
+    /// Communication step h, s.
+    #[serde(default = "default_step")]
+    pub communication_step: f64,
+    /// The plant.
+    #[serde(default)]
+    pub plant: PlantKind,
+    /// What the loops follow.
+    pub reference: ReferenceSpec,
+    /// Robot parameters (paper §7 by default).
+    #[serde(default)]
+    pub robot: RobotParameters,
+    /// Initial state (at rest at the origin by default).
+    #[serde(default)]
+    pub initial: InitialState,
+    /// Divergence bounds.
+    #[serde(default)]
+    pub limits: DivergenceLimits,
+    /// The velocity loop's FMU parameters (setpoint v_d, measurement v).
+    #[serde(default)]
+    pub velocity: ControllerVariables,
+    /// The azimuth loop's FMU parameters (setpoint θ_d, measurement θ; wrap_error on by default).
+    #[serde(default)]
+    pub azimuth: ControllerVariables,
+    /// PSO settings, read and checked by the tuner.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pso: Option<toml::Table>,
+}
+
+fn default_step() -> f64 {
+    1e-3
+}
+
+/// A scenario that cannot be loaded or used; the message says what and where.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// Neither a built-in name nor a readable file.
+    #[error(
+        "no built-in scenario named {name:?} and no such file ({message}); built-ins: {builtins}"
+    )]
+    NotFound {
+        /// What was asked for.
+        name: String,
+        /// The OS error for the file.
+        message: String,
+        /// The built-in names.
+        builtins: String,
+    },
+    /// The TOML does not fit the schema (toml's message carries line, column and key).
+    #[error("scenario {origin}: {message}")]
+    Parse {
+        /// File name or built-in name.
+        origin: String,
+        /// toml's message.
+        message: String,
+    },
+    /// A value is out of range.
+    #[error("scenario {origin}: {message}")]
+    Invalid {
+        /// File name or built-in name.
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// A built-in scenario: its name and embedded TOML.
+#[derive(Debug, Clone, Copy)]
+pub struct Builtin {
+    /// Name (`fopid simulate --scenario NAME`).
+    pub name: &'static str,
+    /// The TOML text.
+    pub toml: &'static str,
+}
+
+/// The five scenarios of the paper's §7, in the paper's order.
+pub const BUILTINS: [Builtin; 5] = [
+    Builtin {
+        name: "circular",
+        toml: include_str!("../scenarios/circular.toml"),
+    },
+    Builtin {
+        name: "linear",
+        toml: include_str!("../scenarios/linear.toml"),
+    },
+    Builtin {
+        name: "sinusoidal",
+        toml: include_str!("../scenarios/sinusoidal.toml"),
+    },
+    Builtin {
+        name: "bending",
+        toml: include_str!("../scenarios/bending.toml"),
+    },
+    Builtin {
+        name: "square",
+        toml: include_str!("../scenarios/square.toml"),
+    },
+];
+
+/// The built-in scenario of this name.
+pub fn builtin(name: &str) -> Option<&'static Builtin> {
+    BUILTINS.iter().find(|b| b.name == name)
+}
+
+/// A scenario with its two controllers resolved to full parameter sets.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resolved {
+    /// The scenario (with any gains file laid over its controller tables).
+    pub scenario: Scenario,
+    /// Velocity loop parameters.
+    pub velocity: Parameters,
+    /// Azimuth loop parameters.
+    pub azimuth: Parameters,
+    /// Number of communication steps N = duration / h.
+    pub steps: u64,
+}
+
+impl Scenario {
+    /// Parse and validate TOML text; `origin` names it in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let s: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        s.validate(origin)?;
+        Ok(s)
+    }
+
+    /// A built-in name or a TOML file path.
+    pub fn load(name_or_path: &str) -> Result<Self, ScenarioError> {
+        if let Some(b) = builtin(name_or_path) {
+            return Self::from_toml(b.toml, b.name);
+        }
+        match std::fs::read_to_string(Path::new(name_or_path)) {
+            Ok(text) => Self::from_toml(&text, name_or_path),
+            Err(e) => Err(ScenarioError::NotFound {
+                name: name_or_path.to_string(),
+                message: e.to_string(),
+                builtins: BUILTINS.map(|b| b.name).join(", "),
+            }),
+        }
+    }
+
+    /// Check the values serde cannot (ranges, step count, robot, reference, controllers).
+    pub fn validate(&self, origin: &str) -> Result<(), ScenarioError> {
+        let invalid = |message: String| ScenarioError::Invalid {
+            origin: origin.to_string(),
+            message,
+        };
+        self.steps().map_err(invalid)?;
+        self.robot.validate().map_err(|e| invalid(e.to_string()))?;
+        crate::plant::PaperRobot::new(self.robot, self.initial)
+            .map_err(|e| invalid(e.to_string()))?;
+        self.reference
+            .validate()
+            .map_err(|e: ReferenceError| invalid(format!("[reference] {e}")))?;
+        let l = &self.limits;
+        for (name, v) in [
+            ("max_speed", l.max_speed),
+            ("max_rate", l.max_rate),
+            ("max_distance", l.max_distance),
+            ("max_control", l.max_control),
+        ] {
+            if !(v > 0.0) {
+                return Err(invalid(format!("[limits] {name} = {v} must be > 0")));
+            }
+        }
+        self.controllers().map_err(|e| invalid(e.to_string()))?;
+        Ok(())
+    }
+
+    /// N = duration / h, which must be a whole number (within 1e-9 relative).
+    pub fn steps(&self) -> Result<u64, String> {
+        let (t, h) = (self.duration, self.communication_step);
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!(
+                "communication_step = {h} must be a positive number of seconds"
+            ));
+        }
+        if !(t.is_finite() && t > 0.0) {
+            return Err(format!(
+                "duration = {t} must be a positive number of seconds"
+            ));
+        }
+        let n = (t / h).round();
+        if (n * h - t).abs() > 1e-9 * t || n < 1.0 || n > 1e12 {
+            return Err(format!(
+                "duration = {t} s is not a whole number of communication steps of {h} s"
+            ));
+        }
+        Ok(n as u64)
+    }
+
+    /// The two loops' full parameters (velocity: wrap off by default; azimuth: on).
+    pub fn controllers(&self) -> Result<(Parameters, Parameters), GainsError> {
+        let v = self.velocity.to_parameters("velocity", false)?;
+        let a = self.azimuth.to_parameters("azimuth", true)?;
+        Ok((v, a))
+    }
+
+    /// Lay a gains file over the controller tables (only the keys it sets change).
+    pub fn with_gains(mut self, gains: &GainsFile) -> Self {
+        self.velocity = self.velocity.overlay(&gains.velocity);
+        self.azimuth = self.azimuth.overlay(&gains.azimuth);
+        self
+    }
+
+    /// Validate and resolve the controllers.
+    pub fn resolve(self, origin: &str) -> Result<Resolved, ScenarioError> {
+        self.validate(origin)?;
+        let (velocity, azimuth) = self.controllers().map_err(|e| ScenarioError::Invalid {
+            origin: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        let steps = self.steps().map_err(|message| ScenarioError::Invalid {
+            origin: origin.to_string(),
+            message,
+        })?;
+        Ok(Resolved {
+            scenario: self,
+            velocity,
+            azimuth,
+            steps,
+        })
+    }
+}
