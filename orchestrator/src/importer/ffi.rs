@@ -1,0 +1,410 @@
+//! The FMI 2.0 C ABI as seen by the importer: the types of `fmi2TypesPlatform.h` and
+//! `fmi2FunctionTypes.h` written out by hand (no bindgen), the table of the 34 common +
+//! co-simulation functions resolved from an FMU's shared library, and the logger callback.
+//!
+//! The logger (`fmi2CallbackLogger`) is variadic; it is the C shim `csrc/fmi_logger.c`
+//! (`fopid_importer_logger`), which formats the message with `vsnprintf` and calls
+//! [`fopid_importer_log_message`] here with the finished text.
+
+use std::ffi::{CStr, c_char, c_int, c_uint, c_void};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use super::error::{ImportError, LogRecord, Status};
+use super::instance::LogSink;
+
+/// `fmi2Component`: the FMU's opaque instance pointer.
+pub type Fmi2Component = *mut c_void;
+/// `fmi2ComponentEnvironment`: the master's opaque pointer handed back to the callbacks.
+pub type Fmi2ComponentEnvironment = *mut c_void;
+/// `fmi2FMUstate`: the FMU's opaque state snapshot pointer.
+pub type Fmi2FmuState = *mut c_void;
+/// `fmi2ValueReference` (`unsigned int`).
+pub type Fmi2ValueReference = c_uint;
+/// `fmi2Real` (`double`).
+pub type Fmi2Real = f64;
+/// `fmi2Integer` (`int`).
+pub type Fmi2Integer = c_int;
+/// `fmi2Boolean` (`int`; `fmi2True` = 1, `fmi2False` = 0).
+pub type Fmi2Boolean = c_int;
+/// `fmi2String` (`const char*`).
+pub type Fmi2String = *const c_char;
+/// `fmi2Byte` (`char`), the unit of a serialized FMU state.
+pub type Fmi2Byte = c_char;
+/// `fmi2Status` (a C enum, passed as `int`).
+pub type Fmi2Status = c_int;
+/// `fmi2Type`: `fmi2ModelExchange` = 0, `fmi2CoSimulation` = 1.
+pub type Fmi2Type = c_int;
+/// `fmi2StatusKind`: `fmi2DoStepStatus` = 0, `fmi2PendingStatus` = 1,
+/// `fmi2LastSuccessfulTime` = 2, `fmi2Terminated` = 3.
+pub type Fmi2StatusKind = c_int;
+
+/// `fmi2True`.
+pub const FMI2_TRUE: Fmi2Boolean = 1;
+/// `fmi2False`.
+pub const FMI2_FALSE: Fmi2Boolean = 0;
+/// `fmi2CoSimulation`.
+pub const FMI2_CO_SIMULATION: Fmi2Type = 1;
+
+/// `fmi2CallbackLogger` (variadic, printf-style).
+pub type Fmi2CallbackLogger = unsafe extern "C" fn(
+    Fmi2ComponentEnvironment,
+    Fmi2String,
+    Fmi2Status,
+    Fmi2String,
+    Fmi2String,
+    ...
+);
+/// `fmi2CallbackAllocateMemory` (`calloc` semantics).
+pub type Fmi2CallbackAllocateMemory = unsafe extern "C" fn(usize, usize) -> *mut c_void;
+/// `fmi2CallbackFreeMemory` (`free` semantics).
+pub type Fmi2CallbackFreeMemory = unsafe extern "C" fn(*mut c_void);
+/// `fmi2StepFinished` (asynchronous doStep; the importer passes NULL).
+pub type Fmi2StepFinished = unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2Status);
+
+/// `fmi2CallbackFunctions`. FMI 2.0 allows the FMU to keep the pointer to this struct, so the
+/// importer keeps it boxed inside the [`super::Instance`] until `fmi2FreeInstance` returned.
+#[repr(C)]
+#[derive(Debug)]
+pub struct Fmi2CallbackFunctions {
+    /// Logger (the C shim).
+    pub logger: Option<Fmi2CallbackLogger>,
+    /// Memory allocation (`calloc`).
+    pub allocate_memory: Option<Fmi2CallbackAllocateMemory>,
+    /// Memory release (`free`).
+    pub free_memory: Option<Fmi2CallbackFreeMemory>,
+    /// Asynchronous step notification: always NULL (the importer never asks for async steps).
+    pub step_finished: Option<Fmi2StepFinished>,
+    /// Handed back to the logger: points at the instance's [`LogSink`].
+    pub component_environment: Fmi2ComponentEnvironment,
+}
+
+unsafe extern "C" {
+    /// The variadic logger shim of `csrc/fmi_logger.c`.
+    pub fn fopid_importer_logger(
+        component_environment: Fmi2ComponentEnvironment,
+        instance_name: Fmi2String,
+        status: Fmi2Status,
+        category: Fmi2String,
+        message: Fmi2String,
+        ...
+    );
+    /// C `calloc`, handed to the FMU as `allocateMemory`.
+    pub fn calloc(nobj: usize, size: usize) -> *mut c_void;
+    /// C `free`, handed to the FMU as `freeMemory`.
+    pub fn free(obj: *mut c_void);
+}
+
+/// Copies a C string the FMU handed us into an owned `String` (lossy UTF-8; NULL → "").
+///
+/// # Safety
+/// `ptr` is NULL or points at a NUL-terminated string valid for the duration of the call.
+pub unsafe fn string_from_c(ptr: *const c_char) -> String {
+    if ptr.is_null() {
+        String::new()
+    } else {
+        // SAFETY: non-NULL and NUL-terminated by the caller's contract.
+        unsafe { CStr::from_ptr(ptr) }
+            .to_string_lossy()
+            .into_owned()
+    }
+}
+
+/// Receives every message the FMU logs, already formatted by the C shim: records it in the
+/// instance's [`LogSink`] (the `componentEnvironment`) and forwards it to the `log` crate
+/// (target `fmu`; see [`LogSink::push`] for the levels). Never unwinds into C.
+///
+/// # Safety
+/// `component_environment` is NULL or the `*const LogSink` the importer passed to
+/// `fmi2Instantiate` (kept alive by the instance); the strings are NULL or NUL-terminated.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fopid_importer_log_message(
+    component_environment: Fmi2ComponentEnvironment,
+    instance_name: Fmi2String,
+    status: Fmi2Status,
+    category: Fmi2String,
+    message: Fmi2String,
+) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: NULL or NUL-terminated strings, valid during this callback (FMI 2.0 logger).
+        let (instance_name, category, message) = unsafe {
+            (
+                string_from_c(instance_name),
+                string_from_c(category),
+                string_from_c(message),
+            )
+        };
+        let record = LogRecord {
+            instance_name,
+            status: Status::from_raw(status),
+            category,
+            message,
+        };
+        if component_environment.is_null() {
+            // An FMU that does not pass our componentEnvironment back still gets heard.
+            LogSink::forward_to_log(&record);
+        } else {
+            // SAFETY: the importer sets componentEnvironment to a `LogSink` that the `Instance`
+            // owns in a `Box` and frees only after `fmi2FreeInstance` has returned; `LogSink`
+            // is `Sync` (a `Mutex` inside), so a callback from any thread is fine.
+            let sink = unsafe { &*(component_environment as *const LogSink) };
+            sink.push(record);
+        }
+    }));
+}
+
+/// `fmi2GetTypesPlatform` / `fmi2GetVersion`.
+pub type GetStringFn = unsafe extern "C" fn() -> *const c_char;
+/// `fmi2SetDebugLogging`.
+pub type SetDebugLoggingFn =
+    unsafe extern "C" fn(Fmi2Component, Fmi2Boolean, usize, *const Fmi2String) -> Fmi2Status;
+/// `fmi2Instantiate`.
+pub type InstantiateFn = unsafe extern "C" fn(
+    Fmi2String,
+    Fmi2Type,
+    Fmi2String,
+    Fmi2String,
+    *const Fmi2CallbackFunctions,
+    Fmi2Boolean,
+    Fmi2Boolean,
+) -> Fmi2Component;
+/// `fmi2FreeInstance`.
+pub type FreeInstanceFn = unsafe extern "C" fn(Fmi2Component);
+/// `fmi2SetupExperiment`.
+pub type SetupExperimentFn = unsafe extern "C" fn(
+    Fmi2Component,
+    Fmi2Boolean,
+    Fmi2Real,
+    Fmi2Real,
+    Fmi2Boolean,
+    Fmi2Real,
+) -> Fmi2Status;
+/// `fmi2EnterInitializationMode`, `fmi2ExitInitializationMode`, `fmi2Terminate`, `fmi2Reset`,
+/// `fmi2CancelStep`.
+pub type ComponentFn = unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
+/// `fmi2GetReal`.
+pub type GetRealFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *mut Fmi2Real,
+) -> Fmi2Status;
+/// `fmi2GetInteger`.
+pub type GetIntegerFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *mut Fmi2Integer,
+) -> Fmi2Status;
+/// `fmi2GetBoolean`.
+pub type GetBooleanFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *mut Fmi2Boolean,
+) -> Fmi2Status;
+/// `fmi2GetString`.
+pub type GetStringValuesFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *mut Fmi2String,
+) -> Fmi2Status;
+/// `fmi2SetReal`.
+pub type SetRealFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *const Fmi2Real,
+) -> Fmi2Status;
+/// `fmi2SetInteger`.
+pub type SetIntegerFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *const Fmi2Integer,
+) -> Fmi2Status;
+/// `fmi2SetBoolean`.
+pub type SetBooleanFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *const Fmi2Boolean,
+) -> Fmi2Status;
+/// `fmi2SetString`.
+pub type SetStringFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *const Fmi2String,
+) -> Fmi2Status;
+/// `fmi2GetFMUstate`.
+pub type GetFmuStateFn = unsafe extern "C" fn(Fmi2Component, *mut Fmi2FmuState) -> Fmi2Status;
+/// `fmi2SetFMUstate`.
+pub type SetFmuStateFn = unsafe extern "C" fn(Fmi2Component, Fmi2FmuState) -> Fmi2Status;
+/// `fmi2FreeFMUstate`.
+pub type FreeFmuStateFn = unsafe extern "C" fn(Fmi2Component, *mut Fmi2FmuState) -> Fmi2Status;
+/// `fmi2SerializedFMUstateSize`.
+pub type SerializedFmuStateSizeFn =
+    unsafe extern "C" fn(Fmi2Component, Fmi2FmuState, *mut usize) -> Fmi2Status;
+/// `fmi2SerializeFMUstate`.
+pub type SerializeFmuStateFn =
+    unsafe extern "C" fn(Fmi2Component, Fmi2FmuState, *mut Fmi2Byte, usize) -> Fmi2Status;
+/// `fmi2DeSerializeFMUstate`.
+pub type DeSerializeFmuStateFn =
+    unsafe extern "C" fn(Fmi2Component, *const Fmi2Byte, usize, *mut Fmi2FmuState) -> Fmi2Status;
+/// `fmi2GetDirectionalDerivative`.
+pub type GetDirectionalDerivativeFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *const Fmi2ValueReference,
+    usize,
+    *const Fmi2Real,
+    *mut Fmi2Real,
+) -> Fmi2Status;
+/// `fmi2SetRealInputDerivatives`.
+pub type SetRealInputDerivativesFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *const Fmi2Integer,
+    *const Fmi2Real,
+) -> Fmi2Status;
+/// `fmi2GetRealOutputDerivatives`.
+pub type GetRealOutputDerivativesFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *const Fmi2Integer,
+    *mut Fmi2Real,
+) -> Fmi2Status;
+/// `fmi2DoStep`.
+pub type DoStepFn =
+    unsafe extern "C" fn(Fmi2Component, Fmi2Real, Fmi2Real, Fmi2Boolean) -> Fmi2Status;
+/// `fmi2GetStatus`.
+pub type GetStatusFn =
+    unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Status) -> Fmi2Status;
+/// `fmi2GetRealStatus`.
+pub type GetRealStatusFn =
+    unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Real) -> Fmi2Status;
+/// `fmi2GetIntegerStatus`.
+pub type GetIntegerStatusFn =
+    unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Integer) -> Fmi2Status;
+/// `fmi2GetBooleanStatus`.
+pub type GetBooleanStatusFn =
+    unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Boolean) -> Fmi2Status;
+/// `fmi2GetStringStatus`.
+pub type GetStringStatusFn =
+    unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2String) -> Fmi2Status;
+
+/// Defines [`Functions`] and its loader from one list, so the struct fields, the symbol names
+/// and the resolution order (that of `fmi2Functions.h`) cannot drift apart.
+macro_rules! fmi2_functions {
+    ($($field:ident: $ty:ty = $symbol:literal;)+) => {
+        /// The 34 common + co-simulation FMI 2.0 functions of one FMU, resolved at load.
+        /// The pointers stay valid while the `libloading::Library` they came from is loaded,
+        /// which [`super::Fmu`] guarantees by owning both.
+        #[derive(Debug, Clone, Copy)]
+        pub struct Functions {
+            $(
+                #[doc = concat!("`", $symbol, "`.")]
+                pub $field: $ty,
+            )+
+        }
+
+        /// Every symbol the importer resolves, in the order of `fmi2Functions.h`.
+        pub const SYMBOLS: &[&str] = &[$($symbol),+];
+
+        impl Functions {
+            /// Resolves every function; if any is missing, the error names the first missing
+            /// one (in the order of [`SYMBOLS`]) and lists all missing ones.
+            ///
+            /// # Safety
+            /// `library` must be an FMI 2.0 shared library whose exported `fmi2*` symbols have
+            /// the signatures of the FMI 2.0 standard.
+            pub unsafe fn load(
+                library: &libloading::Library,
+                library_path: &std::path::Path,
+            ) -> Result<Self, ImportError> {
+                let mut missing: Vec<&'static str> = Vec::new();
+                $(
+                    // SAFETY: the symbol's type is the one the FMI 2.0 standard gives it, per
+                    // this function's contract; the copied pointer is only used while the
+                    // library stays loaded (the Fmu owns both).
+                    let $field: Option<$ty> = match unsafe {
+                        library.get::<$ty>(concat!($symbol, "\0").as_bytes())
+                    } {
+                        Ok(symbol) => Some(*symbol),
+                        Err(_) => {
+                            missing.push($symbol);
+                            None
+                        }
+                    };
+                )+
+                if let Some(first) = missing.first() {
+                    return Err(ImportError::MissingSymbol {
+                        symbol: first.to_string(),
+                        library: library_path.to_path_buf(),
+                        all_missing: missing.iter().map(|s| s.to_string()).collect(),
+                    });
+                }
+                Ok(Functions {
+                    $($field: $field.expect("checked above: no symbol is missing"),)+
+                })
+            }
+        }
+    };
+}
+
+fmi2_functions! {
+    get_types_platform: GetStringFn = "fmi2GetTypesPlatform";
+    get_version: GetStringFn = "fmi2GetVersion";
+    set_debug_logging: SetDebugLoggingFn = "fmi2SetDebugLogging";
+    instantiate: InstantiateFn = "fmi2Instantiate";
+    free_instance: FreeInstanceFn = "fmi2FreeInstance";
+    setup_experiment: SetupExperimentFn = "fmi2SetupExperiment";
+    enter_initialization_mode: ComponentFn = "fmi2EnterInitializationMode";
+    exit_initialization_mode: ComponentFn = "fmi2ExitInitializationMode";
+    terminate: ComponentFn = "fmi2Terminate";
+    reset: ComponentFn = "fmi2Reset";
+    get_real: GetRealFn = "fmi2GetReal";
+    get_integer: GetIntegerFn = "fmi2GetInteger";
+    get_boolean: GetBooleanFn = "fmi2GetBoolean";
+    get_string: GetStringValuesFn = "fmi2GetString";
+    set_real: SetRealFn = "fmi2SetReal";
+    set_integer: SetIntegerFn = "fmi2SetInteger";
+    set_boolean: SetBooleanFn = "fmi2SetBoolean";
+    set_string: SetStringFn = "fmi2SetString";
+    get_fmu_state: GetFmuStateFn = "fmi2GetFMUstate";
+    set_fmu_state: SetFmuStateFn = "fmi2SetFMUstate";
+    free_fmu_state: FreeFmuStateFn = "fmi2FreeFMUstate";
+    serialized_fmu_state_size: SerializedFmuStateSizeFn = "fmi2SerializedFMUstateSize";
+    serialize_fmu_state: SerializeFmuStateFn = "fmi2SerializeFMUstate";
+    de_serialize_fmu_state: DeSerializeFmuStateFn = "fmi2DeSerializeFMUstate";
+    get_directional_derivative: GetDirectionalDerivativeFn = "fmi2GetDirectionalDerivative";
+    set_real_input_derivatives: SetRealInputDerivativesFn = "fmi2SetRealInputDerivatives";
+    get_real_output_derivatives: GetRealOutputDerivativesFn = "fmi2GetRealOutputDerivatives";
+    do_step: DoStepFn = "fmi2DoStep";
+    cancel_step: ComponentFn = "fmi2CancelStep";
+    get_status: GetStatusFn = "fmi2GetStatus";
+    get_real_status: GetRealStatusFn = "fmi2GetRealStatus";
+    get_integer_status: GetIntegerStatusFn = "fmi2GetIntegerStatus";
+    get_boolean_status: GetBooleanStatusFn = "fmi2GetBooleanStatus";
+    get_string_status: GetStringStatusFn = "fmi2GetStringStatus";
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SYMBOLS;
+
+    #[test]
+    fn resolves_the_34_common_and_co_simulation_functions_of_fmi_2_0() {
+        // FMI 2.0 standard, section 2.1 (25 common functions) + 4.2 (9 co-simulation ones).
+        assert_eq!(SYMBOLS.len(), 34);
+        let mut unique = SYMBOLS.to_vec();
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(unique.len(), 34);
+        assert!(SYMBOLS.iter().all(|s| s.starts_with("fmi2")));
+    }
+}
