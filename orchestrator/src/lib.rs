@@ -5,4 +5,3 @@ pub mod plant;
 pub mod reference;
 pub mod gains;
 pub mod scenario;
-pub mod master;
