@@ -190,6 +190,23 @@ pub struct FmuVariables {
     pub booleans: [(&'static str, bool); 1],
 }
 
+impl FmuVariables {
+    /// As a JSON object `{name: value}`.
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut m = serde_json::Map::new();
+        for (k, v) in self.reals {
+            m.insert(k.into(), v.into());
+        }
+        for (k, v) in self.integers {
+            m.insert(k.into(), v.into());
+        }
+        for (k, v) in self.booleans {
+            m.insert(k.into(), v.into());
+        }
+        serde_json::Value::Object(m)
+    }
+}
+
 /// A gains file: `[velocity]` and `[azimuth]` tables of FMU variables, both optional.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

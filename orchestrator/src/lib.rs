@@ -5,3 +5,4 @@ pub mod plant;
 pub mod reference;
 pub mod gains;
 pub mod scenario;
+pub mod master;

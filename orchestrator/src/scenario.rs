@@ -241,7 +241,7 @@ impl Scenario {
             ("max_distance", l.max_distance),
             ("max_control", l.max_control),
         ] {
-            if !(v > 0.0) {
+            if !(v.is_finite() && v > 0.0) {
                 return Err(invalid(format!("[limits] {name} = {v} must be > 0")));
             }
         }
@@ -263,7 +263,7 @@ impl Scenario {
             ));
         }
         let n = (t / h).round();
-        if (n * h - t).abs() > 1e-9 * t || n < 1.0 || n > 1e12 {
+        if (n * h - t).abs() > 1e-9 * t || !(1.0..=1e12).contains(&n) {
             return Err(format!(
                 "duration = {t} s is not a whole number of communication steps of {h} s"
             ));

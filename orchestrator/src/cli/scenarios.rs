@@ -1,11 +1,35 @@
-//! `fopid scenarios`.
+//! `fopid scenarios`: list the built-in scenarios or print one as TOML.
+use anyhow::Context;
+
+use crate::scenario::{BUILTINS, Scenario, builtin};
 
 /// Arguments of `fopid scenarios`.
 #[derive(Debug, clap::Args)]
-pub struct ScenariosArgs {}
+pub struct ScenariosArgs {
+    /// Print this built-in scenario's TOML (a starting point for your own scenario file).
+    #[arg(long, value_name = "NAME")]
+    pub show: Option<String>,
+}
 
 /// Run `fopid scenarios`.
 pub fn run(args: ScenariosArgs) -> anyhow::Result<()> {
-    let _ = args;
-    anyhow::bail!("fopid scenarios is not implemented yet")
+    match args.show {
+        Some(name) => {
+            let b = builtin(&name).with_context(|| {
+                format!(
+                    "no built-in scenario named {name:?}; built-ins: {}",
+                    BUILTINS.map(|b| b.name).join(", ")
+                )
+            })?;
+            print!("{}", b.toml);
+        }
+        None => {
+            for b in &BUILTINS {
+                let s = Scenario::from_toml(b.toml, b.name)
+                    .with_context(|| format!("built-in scenario {}", b.name))?;
+                println!("{:<12} {}", b.name, s.description);
+            }
+        }
+    }
+    Ok(())
 }

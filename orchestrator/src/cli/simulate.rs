@@ -1,11 +1,218 @@
-//! `fopid simulate`.
+//! `fopid simulate`: one closed-loop run of a scenario; writes `trajectory.csv` and
+//! `summary.json` into `--out` (atomically: temp file + rename, so an error leaves nothing
+//! half-written).
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+
+use crate::gains::GainsFile;
+use crate::importer::Fmu;
+use crate::master::{self, Controllers, RunOptions, RunSummary, StepRecord, Stop};
+use crate::scenario::{PlantKind, Resolved, Scenario};
 
 /// Arguments of `fopid simulate`.
 #[derive(Debug, clap::Args)]
-pub struct SimulateArgs {}
+pub struct SimulateArgs {
+    /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub scenario: String,
+    /// The plant (overrides the scenario's `plant`).
+    #[arg(long, value_enum)]
+    pub plant: Option<PlantArg>,
+    /// A gains TOML file ([velocity] / [azimuth] tables of FMU variables) laid over the
+    /// scenario's controller parameters.
+    #[arg(long, value_name = "FILE")]
+    pub gains: Option<PathBuf>,
+    /// Use this FMU instead of packaging ours.
+    #[arg(long, value_name = "PATH", conflicts_with = "in_process")]
+    pub fmu: Option<PathBuf>,
+    /// Use the controller core in-process (no FMU, no FFI).
+    #[arg(long)]
+    pub in_process: bool,
+    /// Write a CSV row every S seconds (a multiple of the communication step; default:
+    /// every step).
+    #[arg(long, value_name = "S")]
+    pub output_interval: Option<f64>,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// `--plant` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlantArg {
+    /// The paper's analytic model (eq. 14 + eq. 5).
+    Paper,
+}
+
+/// The CSV header; one row per recorded step.
+pub const CSV_HEADER: &str =
+    "time,x,y,theta,v,omega,v_ref,theta_ref,x_ref,y_ref,u_v,u_phi,u_r,u_l,e_v,e_theta";
+
+fn write_row(w: &mut impl Write, r: &StepRecord) -> std::io::Result<()> {
+    let (p, q) = (&r.plant, &r.reference);
+    writeln!(
+        w,
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        r.time,
+        p.x,
+        p.y,
+        p.theta,
+        p.v,
+        p.omega,
+        q.v_d,
+        q.theta_d,
+        q.x_ref,
+        q.y_ref,
+        r.u_v,
+        r.u_phi,
+        r.u_r,
+        r.u_l,
+        r.e_v,
+        r.e_theta
+    )
+}
+
+/// Steps between CSV rows for `--output-interval` (must be a positive multiple of h).
+fn decimation(interval: Option<f64>, h: f64) -> anyhow::Result<u64> {
+    let Some(s) = interval else { return Ok(1) };
+    let k = (s / h).round();
+    if !(s.is_finite() && s > 0.0) || k < 1.0 || (k * h - s).abs() > 1e-9 * s {
+        bail!("--output-interval {s} must be a positive multiple of the communication step {h} s");
+    }
+    Ok(k as u64)
+}
+
+/// The controllers for this invocation: in-process, the given FMU, or ours packaged into
+/// `out`.
+fn controllers(args: &SimulateArgs, out: &Path) -> anyhow::Result<(Controllers, String)> {
+    if args.in_process {
+        return Ok((Controllers::InProcess, "in-process".into()));
+    }
+    let path = match &args.fmu {
+        Some(p) => p.clone(),
+        None => bail!(
+            "packaging our FMU into {} is not available yet: pass --fmu PATH or --in-process",
+            out.display()
+        ),
+    };
+    let fmu = Fmu::open(&path).with_context(|| format!("opening FMU {}", path.display()))?;
+    let logging_on = log::log_enabled!(target: "fmu", log::Level::Debug);
+    Ok((
+        Controllers::Fmu { fmu, logging_on },
+        format!("fmu:{}", path.display()),
+    ))
+}
+
+/// Load the scenario, lay the gains file over it and resolve it.
+pub fn load(args: &SimulateArgs) -> anyhow::Result<Resolved> {
+    let mut scenario = Scenario::load(&args.scenario)?;
+    if let Some(path) = &args.gains {
+        scenario = scenario.with_gains(&GainsFile::load(path)?);
+    }
+    if let Some(PlantArg::Paper) = args.plant {
+        scenario.plant = PlantKind::Paper;
+    }
+    Ok(scenario.resolve(&args.scenario)?)
+}
+
+fn summary_json(
+    resolved: &Resolved,
+    backend: &str,
+    s: &RunSummary,
+    wall_seconds: f64,
+) -> serde_json::Value {
+    let (diverged, reason, stop_time) = match &s.stop {
+        Stop::Completed => (false, None, None),
+        Stop::Diverged { time, reason } => (true, Some(reason.clone()), Some(*time)),
+        Stop::CostBound { time } => (false, Some("cost bound exceeded".into()), Some(*time)),
+    };
+    let o = &s.final_outputs;
+    let sc = &resolved.scenario;
+    serde_json::json!({
+        "scenario": sc.name,
+        "plant": sc.plant,
+        "controllers": backend,
+        "duration": sc.duration,
+        "communication_step": sc.communication_step,
+        "steps": s.steps,
+        "ise_v": s.ise_v,
+        "ise_theta": s.ise_theta,
+        "ise": s.ise,
+        "final_position_error": s.final_position_error,
+        "max_abs_u": s.max_abs_u,
+        "diverged": diverged,
+        "reason": reason,
+        "stop_time": stop_time,
+        "final": { "x": o.x, "y": o.y, "theta": o.theta, "v": o.v, "omega": o.omega },
+        "wall_seconds": wall_seconds,
+        "steps_per_second": s.steps as f64 / wall_seconds,
+        "velocity": crate::gains::fmu_variables(&resolved.velocity).to_json(),
+        "azimuth": crate::gains::fmu_variables(&resolved.azimuth).to_json(),
+    })
+}
 
 /// Run `fopid simulate`.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
-    let _ = args;
-    anyhow::bail!("fopid simulate is not implemented yet")
+    let resolved = load(&args)?;
+    let every = decimation(args.output_interval, resolved.scenario.communication_step)?;
+    let out = &args.out;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("creating output directory {}", out.display()))?;
+    let (controllers, backend) = controllers(&args, out)?;
+    let mut master = master::from_scenario(&resolved, &controllers)?;
+
+    let csv_tmp = tempfile::NamedTempFile::new_in(out)
+        .with_context(|| format!("creating a temporary file in {}", out.display()))?;
+    let mut csv = BufWriter::with_capacity(1 << 16, csv_tmp);
+    writeln!(csv, "{CSV_HEADER}")?;
+    let start = Instant::now();
+    let summary = master
+        .run(
+            RunOptions {
+                record_every: every,
+                cost_bound: None,
+            },
+            &mut |r| write_row(&mut csv, r),
+        )
+        .with_context(|| format!("simulating scenario {}", resolved.scenario.name))?;
+    let wall_seconds = start.elapsed().as_secs_f64();
+    let csv_tmp = csv.into_inner().map_err(|e| e.into_error())?;
+    csv_tmp.as_file().sync_all()?;
+
+    let json = summary_json(&resolved, &backend, &summary, wall_seconds);
+    let mut json_tmp = tempfile::NamedTempFile::new_in(out)?;
+    serde_json::to_writer_pretty(&mut json_tmp, &json)?;
+    writeln!(json_tmp)?;
+    json_tmp.as_file().sync_all()?;
+
+    let csv_path = out.join("trajectory.csv");
+    let json_path = out.join("summary.json");
+    csv_tmp
+        .persist(&csv_path)
+        .with_context(|| format!("writing {}", csv_path.display()))?;
+    json_tmp
+        .persist(&json_path)
+        .with_context(|| format!("writing {}", json_path.display()))?;
+
+    match &summary.stop {
+        Stop::Diverged { time, reason } => eprintln!(
+            "{}: DIVERGED at t = {time} s: {reason} (ISE_v = {:.6e}, ISE_theta = {:.6e} up to then)",
+            resolved.scenario.name, summary.ise_v, summary.ise_theta
+        ),
+        _ => println!(
+            "{}: ISE_v = {:.6e}, ISE_theta = {:.6e}, final position error = {:.4} m, {} steps in {:.3} s ({:.0} steps/s) [{}]",
+            resolved.scenario.name,
+            summary.ise_v,
+            summary.ise_theta,
+            summary.final_position_error.unwrap_or(f64::NAN),
+            summary.steps,
+            wall_seconds,
+            summary.steps as f64 / wall_seconds,
+            backend
+        ),
+    }
+    Ok(())
 }

@@ -1,0 +1,471 @@
+//! The co-simulation master: a fixed communication step h, two FOPID loops, one plant.
+//!
+//! # One step (t_n = n·h, computed as a product, never a running sum)
+//! 1. plant outputs y(t_n) = (v, θ, ω, x, y);
+//! 2. reference (v_d, θ_d) at t_n (path planning uses the position);
+//! 3. controller inputs: `velocity` gets (setpoint v_d, measurement v), `azimuth` gets
+//!    (θ_d, θ) with `wrap_error` on;
+//! 4. controller outputs u_v, u_φ (direct feedthrough: the control for the current sample);
+//! 5. plant inputs u_r = u_v + u_φ, u_l = u_v − u_φ (eq. 16–17);
+//! 6. fmi2DoStep(t_n, h) on every controller;
+//! 7. the plant advances over [t_n, t_n + h] with u_r, u_l held.
+//!
+//! # Cost (eq. 27–28)
+//! ISE_v = Σ_{n=0}^{N−1} e_v(t_n)² h and ISE_θ = Σ e_θ(t_n)² h: the rectangle rule over the
+//! sampled errors, which is what a 1 ms sampled Simulink loop accumulates. e_v = v_d − v
+//! (eq. 18), e_θ = θ_d − θ (eq. 19) wrapped to (−π, π] when the azimuth loop wraps. The
+//! combined cost ISE = ISE_v + ISE_θ is ∫ (e_v² + e_θ²) dt of eq. 27–28.
+//!
+//! # Stopping
+//! A non-finite value or a value beyond [`DivergenceLimits`] ends the run as *diverged*
+//! (time and reason recorded); an optional cost bound ends it as soon as the partial ISE
+//! exceeds it (ISE only grows, so the verdict "worse than the bound" is final). FMU errors
+//! and plant errors end the run with an error carrying the FMU's logged message.
+mod backend;
+mod fmu;
+
+pub use backend::{BackendError, ControllerBackend, InProcessController};
+pub use fmu::FmuController;
+
+use crate::plant::{Plant, PlantError, PlantOutputs};
+use crate::reference::{Reference, ReferenceSample, wrap_angle};
+use crate::scenario::DivergenceLimits;
+
+/// One recorded row of the trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepRecord {
+    /// t_n, s.
+    pub time: f64,
+    /// Plant outputs at t_n.
+    pub plant: PlantOutputs,
+    /// Reference at t_n.
+    pub reference: ReferenceSample,
+    /// Velocity loop output u_v.
+    pub u_v: f64,
+    /// Azimuth loop output u_φ.
+    pub u_phi: f64,
+    /// Right wheel input u_r = u_v + u_φ (eq. 16).
+    pub u_r: f64,
+    /// Left wheel input u_l = u_v − u_φ (eq. 17).
+    pub u_l: f64,
+    /// e_v = v_d − v (eq. 18).
+    pub e_v: f64,
+    /// e_θ = θ_d − θ (eq. 19), wrapped if the azimuth loop wraps.
+    pub e_theta: f64,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stop {
+    /// All N steps done.
+    Completed,
+    /// A value became non-finite or left the bounds at `time`.
+    Diverged {
+        /// t_n at which it was detected, s.
+        time: f64,
+        /// What was out of bounds.
+        reason: String,
+    },
+    /// The partial ISE exceeded [`RunOptions::cost_bound`] at `time`.
+    CostBound {
+        /// t_n after whose step the bound was exceeded, s.
+        time: f64,
+    },
+}
+
+/// What a run produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSummary {
+    /// ISE of the velocity error (eq. 27), m²/s.
+    pub ise_v: f64,
+    /// ISE of the azimuth error (eq. 27), rad² s.
+    pub ise_theta: f64,
+    /// ISE_v + ISE_θ (eq. 27–28).
+    pub ise: f64,
+    /// Distance of the final position from the reference's final point (the ideal robot's
+    /// position for path tracking, the last waypoint for path planning), m; `None` if the
+    /// final state is not finite.
+    pub final_position_error: Option<f64>,
+    /// Largest |u_r|, |u_l| seen.
+    pub max_abs_u: f64,
+    /// Communication steps completed.
+    pub steps: u64,
+    /// How the run ended.
+    pub stop: Stop,
+    /// The final plant outputs.
+    pub final_outputs: PlantOutputs,
+}
+
+/// Options of one run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOptions {
+    /// Record every k-th step (0 = none); the final time T is always recorded when k > 0.
+    pub record_every: u64,
+    /// Stop as soon as the partial ISE exceeds this.
+    pub cost_bound: Option<f64>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            record_every: 1,
+            cost_bound: None,
+        }
+    }
+}
+
+/// Why a run could not go on.
+#[derive(Debug, thiserror::Error)]
+pub enum MasterError {
+    /// A controller call failed (the message has the FMU's log).
+    #[error("at t = {time} s: {source}")]
+    Controller {
+        /// t_n of the failing step, s.
+        time: f64,
+        /// The failure.
+        #[source]
+        source: BackendError,
+    },
+    /// The plant rejected a step.
+    #[error("at t = {time} s: {source}")]
+    Plant {
+        /// t_n of the failing step, s.
+        time: f64,
+        /// The failure.
+        #[source]
+        source: PlantError,
+    },
+    /// The recorder failed (e.g. writing the CSV).
+    #[error("at t = {time} s: writing the trajectory failed: {source}")]
+    Record {
+        /// t_n of the row, s.
+        time: f64,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Bad master settings.
+    #[error("{0}")]
+    Setup(String),
+}
+
+/// A closed loop ready to run once.
+pub struct Master {
+    plant: Box<dyn Plant>,
+    reference: Reference,
+    velocity: Box<dyn ControllerBackend>,
+    azimuth: Box<dyn ControllerBackend>,
+    h: f64,
+    steps: u64,
+    limits: DivergenceLimits,
+    wrap_azimuth: bool,
+}
+
+impl std::fmt::Debug for Master {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Master")
+            .field("velocity", &self.velocity.name())
+            .field("azimuth", &self.azimuth.name())
+            .field("h", &self.h)
+            .field("steps", &self.steps)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The pieces of a closed loop.
+pub struct Loop {
+    /// The plant, in its initial state.
+    pub plant: Box<dyn Plant>,
+    /// The reference, at time 0.
+    pub reference: Reference,
+    /// The velocity controller (setpoint v_d, measurement v).
+    pub velocity: Box<dyn ControllerBackend>,
+    /// The azimuth controller (setpoint θ_d, measurement θ).
+    pub azimuth: Box<dyn ControllerBackend>,
+    /// Communication step h, s.
+    pub h: f64,
+    /// Number of steps N.
+    pub steps: u64,
+    /// Divergence bounds.
+    pub limits: DivergenceLimits,
+    /// Whether e_θ is wrapped to (−π, π] (as the azimuth controller's `wrap_error`).
+    pub wrap_azimuth: bool,
+}
+
+fn check_outputs(o: &PlantOutputs, l: &DivergenceLimits) -> Option<String> {
+    if !o.is_finite() {
+        return Some(format!("plant state is not finite: {o:?}"));
+    }
+    if o.v.abs() > l.max_speed {
+        return Some(format!(
+            "|v| = {} m/s exceeds max_speed = {}",
+            o.v.abs(),
+            l.max_speed
+        ));
+    }
+    if o.omega.abs() > l.max_rate {
+        return Some(format!(
+            "|omega| = {} rad/s exceeds max_rate = {}",
+            o.omega.abs(),
+            l.max_rate
+        ));
+    }
+    let d = o.x.abs().max(o.y.abs());
+    if d > l.max_distance {
+        return Some(format!(
+            "position {d} m from the origin exceeds max_distance = {}",
+            l.max_distance
+        ));
+    }
+    None
+}
+
+fn check_controls(u_v: f64, u_phi: f64, l: &DivergenceLimits) -> Option<String> {
+    for (name, u) in [("u_v", u_v), ("u_phi", u_phi)] {
+        if !u.is_finite() {
+            return Some(format!("controller output {name} = {u} is not finite"));
+        }
+        if u.abs() > l.max_control {
+            return Some(format!(
+                "|{name}| = {} exceeds max_control = {}",
+                u.abs(),
+                l.max_control
+            ));
+        }
+    }
+    None
+}
+
+impl Master {
+    /// A master for this loop; checks h and N.
+    pub fn new(parts: Loop) -> Result<Self, MasterError> {
+        if !(parts.h.is_finite() && parts.h > 0.0) {
+            return Err(MasterError::Setup(format!(
+                "communication step h = {} must be a positive number of seconds",
+                parts.h
+            )));
+        }
+        if parts.steps == 0 {
+            return Err(MasterError::Setup("the run needs at least one step".into()));
+        }
+        Ok(Master {
+            plant: parts.plant,
+            reference: parts.reference,
+            velocity: parts.velocity,
+            azimuth: parts.azimuth,
+            h: parts.h,
+            steps: parts.steps,
+            limits: parts.limits,
+            wrap_azimuth: parts.wrap_azimuth,
+        })
+    }
+
+    /// Number of steps N.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Communication step h.
+    pub fn h(&self) -> f64 {
+        self.h
+    }
+
+    fn errors(&self, r: &ReferenceSample, o: &PlantOutputs) -> (f64, f64) {
+        let e_v = r.v_d - o.v;
+        let raw = r.theta_d - o.theta;
+        let e_theta = if self.wrap_azimuth {
+            wrap_angle(raw)
+        } else {
+            raw
+        };
+        (e_v, e_theta)
+    }
+
+    fn controls(
+        &mut self,
+        time: f64,
+        r: &ReferenceSample,
+        o: &PlantOutputs,
+    ) -> Result<(f64, f64), MasterError> {
+        let u_v = self
+            .velocity
+            .evaluate(r.v_d, o.v)
+            .map_err(|source| MasterError::Controller { time, source })?;
+        let u_phi = self
+            .azimuth
+            .evaluate(r.theta_d, o.theta)
+            .map_err(|source| MasterError::Controller { time, source })?;
+        Ok((u_v, u_phi))
+    }
+
+    /// Run the N steps (or until a stop), handing recorded rows to `record`.
+    /// No allocation per step (the recorder decides what it does with a row).
+    pub fn run(
+        &mut self,
+        options: RunOptions,
+        record: &mut dyn FnMut(&StepRecord) -> std::io::Result<()>,
+    ) -> Result<RunSummary, MasterError> {
+        let h = self.h;
+        let (mut sum_v, mut sum_theta) = (0.0_f64, 0.0_f64);
+        let mut max_abs_u = 0.0_f64;
+        let mut stop = Stop::Completed;
+        let mut done = 0_u64;
+        let emit = |rec: &StepRecord,
+                    record: &mut dyn FnMut(&StepRecord) -> std::io::Result<()>| {
+            record(rec).map_err(|source| MasterError::Record {
+                time: rec.time,
+                source,
+            })
+        };
+        for n in 0..self.steps {
+            let time = n as f64 * h;
+            let o = self.plant.outputs();
+            if let Some(reason) = check_outputs(&o, &self.limits) {
+                stop = Stop::Diverged { time, reason };
+                break;
+            }
+            let r = self.reference.sample(time, &o);
+            let (e_v, e_theta) = self.errors(&r, &o);
+            let (u_v, u_phi) = self.controls(time, &r, &o)?;
+            if let Some(reason) = check_controls(u_v, u_phi, &self.limits) {
+                stop = Stop::Diverged { time, reason };
+                break;
+            }
+            sum_v += e_v * e_v;
+            sum_theta += e_theta * e_theta;
+            let (u_r, u_l) = (u_v + u_phi, u_v - u_phi);
+            max_abs_u = max_abs_u.max(u_r.abs()).max(u_l.abs());
+            if options.record_every > 0 && n % options.record_every == 0 {
+                let rec = StepRecord {
+                    time,
+                    plant: o,
+                    reference: r,
+                    u_v,
+                    u_phi,
+                    u_r,
+                    u_l,
+                    e_v,
+                    e_theta,
+                };
+                emit(&rec, record)?;
+            }
+            for c in [&mut self.velocity, &mut self.azimuth] {
+                c.do_step(time, h)
+                    .map_err(|source| MasterError::Controller { time, source })?;
+            }
+            self.plant
+                .advance(u_r, u_l, h)
+                .map_err(|source| MasterError::Plant { time, source })?;
+            done = n + 1;
+            if let Some(bound) = options.cost_bound
+                && (sum_v + sum_theta) * h > bound
+            {
+                stop = Stop::CostBound { time };
+                break;
+            }
+        }
+        let t_end = done as f64 * h;
+        let o = self.plant.outputs();
+        if stop == Stop::Completed {
+            if let Some(reason) = check_outputs(&o, &self.limits) {
+                stop = Stop::Diverged {
+                    time: t_end,
+                    reason,
+                };
+            } else if options.record_every > 0 {
+                // The final row at T: the state the last step reached, with the reference
+                // and the controls for it (inputs set, no step taken).
+                let r = self.reference.sample(t_end, &o);
+                let (e_v, e_theta) = self.errors(&r, &o);
+                let (u_v, u_phi) = self.controls(t_end, &r, &o)?;
+                let rec = StepRecord {
+                    time: t_end,
+                    plant: o,
+                    reference: r,
+                    u_v,
+                    u_phi,
+                    u_r: u_v + u_phi,
+                    u_l: u_v - u_phi,
+                    e_v,
+                    e_theta,
+                };
+                emit(&rec, record)?;
+            }
+        }
+        let final_position_error = o.is_finite().then(|| {
+            let (xt, yt) = self.reference.final_target(t_end, &o);
+            (o.x - xt).hypot(o.y - yt)
+        });
+        for c in [&mut self.velocity, &mut self.azimuth] {
+            c.terminate().map_err(|source| MasterError::Controller {
+                time: t_end,
+                source,
+            })?;
+        }
+        let (ise_v, ise_theta) = (sum_v * h, sum_theta * h);
+        Ok(RunSummary {
+            ise_v,
+            ise_theta,
+            ise: ise_v + ise_theta,
+            final_position_error,
+            max_abs_u,
+            steps: done,
+            stop,
+            final_outputs: o,
+        })
+    }
+}
+
+/// Which controller implementation closes the loops.
+#[derive(Debug, Clone)]
+pub enum Controllers {
+    /// The controller core in this process (no FFI).
+    InProcess,
+    /// Two instances of an FMU through the importer.
+    Fmu {
+        /// The opened FMU.
+        fmu: std::sync::Arc<crate::importer::Fmu>,
+        /// `loggingOn` for fmi2Instantiate.
+        logging_on: bool,
+    },
+}
+
+/// Build the closed loop of a resolved scenario: its plant in its initial state, its
+/// reference, and the two controllers `velocity` and `azimuth`.
+pub fn from_scenario(
+    resolved: &crate::scenario::Resolved,
+    controllers: &Controllers,
+) -> Result<Master, MasterError> {
+    let s = &resolved.scenario;
+    let plant: Box<dyn Plant> = match s.plant {
+        crate::scenario::PlantKind::Paper => Box::new(
+            crate::plant::PaperRobot::new(s.robot, s.initial)
+                .map_err(|source| MasterError::Plant { time: 0.0, source })?,
+        ),
+    };
+    let reference = Reference::new(s.reference.clone(), &plant.outputs())
+        .map_err(|e| MasterError::Setup(e.to_string()))?;
+    let make = |name: &str,
+                params: &fopid_fmu::core::Parameters|
+     -> Result<Box<dyn ControllerBackend>, MasterError> {
+        let setup = |source| MasterError::Controller { time: 0.0, source };
+        Ok(match controllers {
+            Controllers::InProcess => {
+                Box::new(InProcessController::new(name, params.clone()).map_err(setup)?)
+            }
+            Controllers::Fmu { fmu, logging_on } => {
+                Box::new(FmuController::new(fmu, name, params, 0.0, *logging_on).map_err(setup)?)
+            }
+        })
+    };
+    Master::new(Loop {
+        plant,
+        reference,
+        velocity: make("velocity", &resolved.velocity)?,
+        azimuth: make("azimuth", &resolved.azimuth)?,
+        h: s.communication_step,
+        steps: resolved.steps,
+        limits: s.limits,
+        wrap_azimuth: resolved.azimuth.wrap_error,
+    })
+}
