@@ -6,3 +6,4 @@ pub mod reference;
 pub mod gains;
 pub mod scenario;
 pub mod master;
+pub mod pso;
