@@ -1,5 +1,11 @@
 //! FOPID controller (paper eq. 22–23) and its FMI 2.0 Co-Simulation shell.
 //!
 //! - [`core`]: the controller maths, no FFI.
-//! - `fmi2` (private): the exported `fmi2*` C ABI of `FopidController.fmu`.
+//! - [`variables`]: the table of FMU variables, the single source of truth for the shell and
+//!   for `modelDescription.xml`.
+//! - [`model_description`]: generates `modelDescription.xml` from that table.
+//! - [`fmi2`]: the exported `fmi2*` C ABI of `FopidController.fmu`.
 pub mod core;
+pub mod fmi2;
+pub mod model_description;
+pub mod variables;

@@ -6,4 +6,5 @@ pub mod reference;
 pub mod gains;
 pub mod scenario;
 pub mod master;
+pub mod package;
 pub mod pso;

@@ -1,0 +1,621 @@
+//! The FMU-level model behind the C ABI: parameters, inputs, the controller core, the
+//! sample/communication time bookkeeping, and FMU-state (de)serialisation. No FFI here; the
+//! state machine is checked by the caller ([`super::instance`]).
+//!
+//! # Timing
+//! `fmi2SetupExperiment` gives the start time t0. The controller samples at t_k = t0 + k·Ts
+//! (computed from the integer k, never accumulated). `fmi2DoStep(t, h)` commits every sample
+//! with t_k in [t, t + h) using the inputs held over the step, so any communication step works.
+//! At a communication point T that is a sample time, the outputs are the core's
+//! [`Controller::evaluate`] for the current inputs (direct feedthrough, not committed); at a T
+//! between samples they are the held output of the last committed sample (zero-order hold of a
+//! sampled controller). A time is "at a sample" within [`SAMPLE_TOLERANCE`]·Ts.
+
+use serde::{Deserialize, Serialize};
+
+use crate::core::{Controller, ControllerState, Output, ParameterError, Parameters, StateError};
+use crate::variables::{self, Causality, SetParameterError, Value, VarId, Variability, Variable};
+
+use super::state::ModelState;
+
+/// Tolerance, as a fraction of Ts, for deciding that a communication point is a sample time
+/// (floating-point rounding of a master's t = n·h must not create or drop a sample).
+pub const SAMPLE_TOLERANCE: f64 = 1e-6;
+
+/// Relative tolerance of `currentCommunicationPoint` against the end of the previous step
+/// (and of the step end against the stop time): 1e-9·max(1, |t|).
+pub const TIME_TOLERANCE: f64 = 1e-9;
+
+/// Largest number of controller samples one `fmi2DoStep` may commit (guards against a huge,
+/// finite step size that would otherwise run for hours).
+pub const MAX_SAMPLES_PER_STEP: u64 = 1_000_000_000;
+
+/// An error of an FMI call, shown to the master through the logger. The messages name the
+/// offending variable, value reference or argument.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShellError {
+    /// The call is not allowed in the current state (FMI 2.0 calling sequence).
+    #[error("Illegal call sequence: {function} is not allowed in state {state}")]
+    IllegalCallSequence {
+        /// C name of the function.
+        function: &'static str,
+        /// The instance's state.
+        state: ModelState,
+    },
+    /// A NULL pointer where the standard requires a valid one.
+    #[error("argument {argument} is NULL{detail}")]
+    NullPointer {
+        /// Argument name as in the standard.
+        argument: &'static str,
+        /// Context (e.g. the array length).
+        detail: String,
+    },
+    /// A pointer that is not aligned for its type.
+    #[error("argument {argument} is not aligned for its type")]
+    Misaligned {
+        /// Argument name as in the standard.
+        argument: &'static str,
+    },
+    /// No variable of the requested type has this value reference.
+    #[error("unknown value reference {vr}{hint}")]
+    UnknownValueReference {
+        /// The value reference.
+        vr: u32,
+        /// What was expected / what it actually is.
+        hint: String,
+    },
+    /// A variable that cannot be set now (output, fixed parameter after initialisation).
+    #[error("{name} (value reference {vr}) cannot be set: {reason}")]
+    NotSettable {
+        /// Variable name.
+        name: &'static str,
+        /// Value reference.
+        vr: u32,
+        /// Why.
+        reason: String,
+    },
+    /// A NaN or infinite input.
+    #[error("input {name} = {value} is not a finite number")]
+    NotFiniteInput {
+        /// Variable name.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
+    /// A parameter value that cannot be stored.
+    #[error("{0}")]
+    Parameter(#[from] SetParameterError),
+    /// The parameters are inconsistent (the core's message).
+    #[error("invalid parameters: {0}")]
+    InvalidParameters(#[from] ParameterError),
+    /// An argument outside its valid range.
+    #[error("{0}")]
+    BadArgument(String),
+    /// An FMU state that cannot be used (garbage bytes, other FMU, version).
+    #[error("FMU state rejected: {0}")]
+    BadFmuState(String),
+    /// A feature this FMU does not provide.
+    #[error("not supported by FopidController: {0}")]
+    Unsupported(&'static str),
+    /// A panic inside the FMU (a bug); the instance is put in state Error.
+    #[error("internal error (caught panic): {0}")]
+    Panic(String),
+}
+
+/// The last committed sample's output, as stored in FMU states.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+struct Held {
+    u: f64,
+    error: f64,
+    p_term: f64,
+    i_term: f64,
+    d_term: f64,
+    saturated: bool,
+}
+
+impl From<Output> for Held {
+    fn from(o: Output) -> Self {
+        Held {
+            u: o.u,
+            error: o.error,
+            p_term: o.p_term,
+            i_term: o.i_term,
+            d_term: o.d_term,
+            saturated: o.saturated,
+        }
+    }
+}
+
+/// Everything one instance computes with (cloned for in-memory FMU states).
+#[derive(Debug, Clone)]
+pub struct Model {
+    params: Parameters,
+    setpoint: f64,
+    measurement: f64,
+    /// Built lazily from `params` (dropped whenever a parameter changes before initialisation).
+    controller: Option<Controller>,
+    start_time: f64,
+    stop_time: Option<f64>,
+    /// The current communication point (end of the last step, or the start time).
+    time: f64,
+    held: Held,
+}
+
+impl Default for Model {
+    fn default() -> Self {
+        Model {
+            params: Parameters::default(),
+            setpoint: 0.0,
+            measurement: 0.0,
+            controller: None,
+            start_time: 0.0,
+            stop_time: None,
+            time: 0.0,
+            held: Held::default(),
+        }
+    }
+}
+
+fn input_start(id: VarId) -> f64 {
+    match variables::by_id(id).start() {
+        Some(Value::Real(x)) => x,
+        _ => 0.0,
+    }
+}
+
+impl Model {
+    /// A model with the start values of every variable.
+    pub fn new() -> Self {
+        Model {
+            setpoint: input_start(VarId::Setpoint),
+            measurement: input_start(VarId::Measurement),
+            ..Model::default()
+        }
+    }
+
+    /// The current communication point.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &Parameters {
+        &self.params
+    }
+
+    /// `fmi2SetupExperiment`: start time and optional stop time.
+    pub fn setup_experiment(
+        &mut self,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), ShellError> {
+        if !start_time.is_finite() {
+            return Err(ShellError::BadArgument(format!(
+                "startTime = {start_time} is not a finite number"
+            )));
+        }
+        if let Some(stop) = stop_time
+            && !(stop.is_finite() && stop >= start_time)
+        {
+            return Err(ShellError::BadArgument(format!(
+                "stopTime = {stop} must be a finite number >= startTime = {start_time}"
+            )));
+        }
+        self.start_time = start_time;
+        self.stop_time = stop_time;
+        self.time = start_time;
+        Ok(())
+    }
+
+    /// The controller, built from the current parameters if needed (the core checks them).
+    pub fn controller(&mut self) -> Result<&mut Controller, ShellError> {
+        if self.controller.is_none() {
+            self.controller = Some(Controller::new(self.params.clone())?);
+        }
+        Ok(self.controller.as_mut().expect("controller was just built"))
+    }
+
+    /// Position of time `t` on the sample grid, in samples: (t − t0)/Ts.
+    fn sample_position(&self, t: f64) -> f64 {
+        (t - self.start_time) / self.params.ts
+    }
+
+    /// Index of the first sample at or after `t` (within the tolerance).
+    fn first_sample_from(&self, t: f64) -> u64 {
+        let x = self.sample_position(t) - SAMPLE_TOLERANCE;
+        if x <= 0.0 { 0 } else { x.ceil() as u64 }
+    }
+
+    /// The outputs at the current communication point.
+    fn outputs(&mut self) -> Result<Held, ShellError> {
+        let (setpoint, measurement) = (self.setpoint, self.measurement);
+        let position = self.sample_position(self.time);
+        let controller = self.controller()?;
+        let k = controller.sample_index();
+        if k as f64 - position <= SAMPLE_TOLERANCE {
+            Ok(controller.evaluate(setpoint, measurement).into())
+        } else {
+            Ok(self.held)
+        }
+    }
+
+    /// Read one variable (outputs are computed from the current inputs).
+    pub fn get(&mut self, var: &Variable) -> Result<Value, ShellError> {
+        if let Some(value) = variables::parameter_value(&self.params, var.id) {
+            return Ok(value);
+        }
+        Ok(match var.id {
+            VarId::Setpoint => Value::Real(self.setpoint),
+            VarId::Measurement => Value::Real(self.measurement),
+            id => {
+                let out = self.outputs()?;
+                match id {
+                    VarId::U => Value::Real(out.u),
+                    VarId::Error => Value::Real(out.error),
+                    VarId::PTerm => Value::Real(out.p_term),
+                    VarId::ITerm => Value::Real(out.i_term),
+                    VarId::DTerm => Value::Real(out.d_term),
+                    VarId::Saturated => Value::Boolean(out.saturated),
+                    other => unreachable!("{other:?} is a parameter or an input"),
+                }
+            }
+        })
+    }
+
+    /// Write one variable, in instance state `state`.
+    pub fn set(
+        &mut self,
+        var: &Variable,
+        value: Value,
+        state: ModelState,
+    ) -> Result<(), ShellError> {
+        let not_settable = |reason: String| ShellError::NotSettable {
+            name: var.name,
+            vr: var.value_reference,
+            reason,
+        };
+        let initialized = !matches!(
+            state,
+            ModelState::Instantiated | ModelState::InitializationMode
+        );
+        match var.causality {
+            Causality::Output => Err(not_settable(
+                "it is an output, computed by the FMU".to_string(),
+            )),
+            Causality::Input => {
+                let Value::Real(x) = value else {
+                    unreachable!("inputs are Real; the caller checked the type")
+                };
+                if !x.is_finite() {
+                    return Err(ShellError::NotFiniteInput {
+                        name: var.name,
+                        value: x,
+                    });
+                }
+                match var.id {
+                    VarId::Setpoint => self.setpoint = x,
+                    _ => self.measurement = x,
+                }
+                Ok(())
+            }
+            Causality::Parameter => {
+                if initialized && var.variability == Variability::Fixed {
+                    return Err(not_settable(format!(
+                        "it is a fixed parameter, settable only before \
+                         fmi2ExitInitializationMode (state is {state})"
+                    )));
+                }
+                let mut params = self.params.clone();
+                variables::set_parameter(&mut params, var.id, value)?;
+                if initialized {
+                    // Tunable gains during the simulation: keep the operator history.
+                    if let Some(c) = self.controller.as_mut() {
+                        c.set_gains(params.kp, params.ki, params.kd)?;
+                    }
+                } else {
+                    self.controller = None;
+                }
+                self.params = params;
+                Ok(())
+            }
+        }
+    }
+
+    /// `fmi2ExitInitializationMode`: the controller must be buildable from the parameters.
+    pub fn exit_initialization(&mut self) -> Result<(), ShellError> {
+        self.controller()?;
+        self.time = self.start_time;
+        Ok(())
+    }
+
+    /// `fmi2DoStep(t, h)`: commit every sample in [t, t + h) with the inputs held.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), ShellError> {
+        if !t.is_finite() {
+            return Err(ShellError::BadArgument(format!(
+                "currentCommunicationPoint = {t} is not a finite number"
+            )));
+        }
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(ShellError::BadArgument(format!(
+                "communicationStepSize = {h} must be a finite number > 0"
+            )));
+        }
+        let tolerance = TIME_TOLERANCE * self.time.abs().max(1.0);
+        if (t - self.time).abs() > tolerance {
+            return Err(ShellError::BadArgument(format!(
+                "currentCommunicationPoint = {t:.17} does not match the end of the previous \
+                 step (expected {:.17}, tolerance {tolerance:e})",
+                self.time
+            )));
+        }
+        let end = t + h;
+        if let Some(stop) = self.stop_time
+            && end > stop + TIME_TOLERANCE * stop.abs().max(1.0)
+        {
+            return Err(ShellError::BadArgument(format!(
+                "step to currentCommunicationPoint + communicationStepSize = {end} goes past \
+                 the stop time {stop} set by fmi2SetupExperiment"
+            )));
+        }
+        let k_end = self.first_sample_from(end);
+        let (setpoint, measurement) = (self.setpoint, self.measurement);
+        let controller = self.controller()?;
+        let k = controller.sample_index();
+        if k_end.saturating_sub(k) > MAX_SAMPLES_PER_STEP {
+            return Err(ShellError::BadArgument(format!(
+                "communicationStepSize = {h} spans {} controller samples (Ts = {}); at most \
+                 {MAX_SAMPLES_PER_STEP} per step",
+                k_end - k,
+                controller.params().ts
+            )));
+        }
+        let mut held = None;
+        while controller.sample_index() < k_end {
+            held = Some(controller.commit(setpoint, measurement));
+        }
+        if let Some(out) = held {
+            self.held = out.into();
+        }
+        self.time = end;
+        Ok(())
+    }
+
+    /// The serialisable form of this model.
+    fn snapshot(&self) -> ModelSnapshot {
+        ModelSnapshot {
+            params: self.params.clone(),
+            setpoint: self.setpoint,
+            measurement: self.measurement,
+            controller: self.controller.as_ref().map(Controller::state),
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            time: self.time,
+            held: self.held,
+        }
+    }
+
+    /// Rebuild a model from its serialised form, checking everything.
+    fn from_snapshot(s: ModelSnapshot) -> Result<Self, ShellError> {
+        let bad = |m: String| ShellError::BadFmuState(m);
+        for (name, value) in [
+            ("setpoint", s.setpoint),
+            ("measurement", s.measurement),
+            ("start time", s.start_time),
+            ("time", s.time),
+            ("u", s.held.u),
+            ("error", s.held.error),
+            ("p_term", s.held.p_term),
+            ("i_term", s.held.i_term),
+            ("d_term", s.held.d_term),
+        ] {
+            if !value.is_finite() {
+                return Err(bad(format!("{name} = {value} is not finite")));
+            }
+        }
+        if let Some(stop) = s.stop_time
+            && !(stop.is_finite() && stop >= s.start_time)
+        {
+            return Err(bad(format!("stop time {stop} is invalid")));
+        }
+        // Parameters that were being edited before initialisation may be invalid; they are
+        // checked when the controller is needed. A stored controller state must fit them.
+        let controller = match s.controller {
+            None => None,
+            Some(state) => Some(Controller::from_state(s.params.clone(), state).map_err(
+                |e: StateError| bad(format!("the controller state cannot be restored: {e}")),
+            )?),
+        };
+        // Non-finite parameters can never be stored by set_parameter.
+        let mut check = Parameters::default();
+        for v in variables::VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+        {
+            if let Some(value) = variables::parameter_value(&s.params, v.id) {
+                variables::set_parameter(&mut check, v.id, value)
+                    .map_err(|e| bad(format!("parameter {e}")))?;
+            }
+        }
+        Ok(Model {
+            params: s.params,
+            setpoint: s.setpoint,
+            measurement: s.measurement,
+            controller,
+            start_time: s.start_time,
+            stop_time: s.stop_time,
+            time: s.time,
+            held: s.held,
+        })
+    }
+}
+
+/// The serialised form of a [`Model`].
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct ModelSnapshot {
+    params: Parameters,
+    setpoint: f64,
+    measurement: f64,
+    controller: Option<ControllerState>,
+    start_time: f64,
+    stop_time: Option<f64>,
+    time: f64,
+    held: Held,
+}
+
+/// First bytes of every serialised FMU state.
+pub const STATE_MAGIC: [u8; 8] = *b"FOPIDFMU";
+
+/// Version of the serialised FMU-state format written by this build.
+///
+/// Layout (postcard): `STATE_MAGIC` (8 raw bytes), version (varint u32), then the body: GUID
+/// string, instance state, parameters, inputs, controller state (core `ControllerState`),
+/// start/stop/current time and the held output.
+pub const STATE_FORMAT_VERSION: u32 = 1;
+
+#[derive(Serialize, Deserialize)]
+struct Header {
+    magic: [u8; 8],
+    version: u32,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Body {
+    guid: String,
+    state: ModelState,
+    model: ModelSnapshot,
+}
+
+/// Serialise an FMU state (instance state + model) into the versioned byte format.
+pub fn serialize_state(state: ModelState, model: &Model) -> Result<Vec<u8>, ShellError> {
+    let header = Header {
+        magic: STATE_MAGIC,
+        version: STATE_FORMAT_VERSION,
+    };
+    let body = Body {
+        guid: variables::GUID.to_string(),
+        state,
+        model: model.snapshot(),
+    };
+    let mut bytes = postcard::to_stdvec(&header)
+        .map_err(|e| ShellError::BadFmuState(format!("cannot serialise: {e}")))?;
+    bytes.extend(
+        postcard::to_stdvec(&body)
+            .map_err(|e| ShellError::BadFmuState(format!("cannot serialise: {e}")))?,
+    );
+    Ok(bytes)
+}
+
+/// Parse bytes written by [`serialize_state`] (of this FMU, this format version). Trailing
+/// zero bytes (a master's larger buffer) are accepted; anything else is rejected.
+pub fn deserialize_state(bytes: &[u8]) -> Result<(ModelState, Model), ShellError> {
+    let bad = |m: String| ShellError::BadFmuState(m);
+    if bytes.len() < STATE_MAGIC.len() || bytes[..STATE_MAGIC.len()] != STATE_MAGIC {
+        return Err(bad(format!(
+            "the {} bytes are not a serialized FopidController FMU state (missing the \
+             \"FOPIDFMU\" signature)",
+            bytes.len()
+        )));
+    }
+    let (header, rest): (Header, _) = postcard::take_from_bytes(bytes)
+        .map_err(|e| bad(format!("unreadable header of the serialized state: {e}")))?;
+    if header.version != STATE_FORMAT_VERSION {
+        return Err(bad(format!(
+            "serialized state format version {} is not supported (this FMU reads version \
+             {STATE_FORMAT_VERSION})",
+            header.version
+        )));
+    }
+    let (body, rest): (Body, _) = postcard::take_from_bytes(rest).map_err(|e| {
+        bad(format!(
+            "the serialized state is corrupt or truncated ({} bytes): {e}",
+            bytes.len()
+        ))
+    })?;
+    if rest.iter().any(|&b| b != 0) {
+        return Err(bad(format!(
+            "{} unexpected bytes after the end of the serialized state",
+            rest.len()
+        )));
+    }
+    if body.guid != variables::GUID {
+        return Err(bad(format!(
+            "the serialized state belongs to an FMU with GUID {}, not {}",
+            body.guid,
+            variables::GUID
+        )));
+    }
+    Ok((body.state, Model::from_snapshot(body.model)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn var(name: &str) -> &'static Variable {
+        variables::by_name(name).unwrap()
+    }
+
+    fn running(params: &[(&str, Value)]) -> Model {
+        let mut m = Model::new();
+        m.setup_experiment(0.0, None).unwrap();
+        for (name, value) in params {
+            m.set(var(name), *value, ModelState::Instantiated).unwrap();
+        }
+        m.exit_initialization().unwrap();
+        m
+    }
+
+    fn u(m: &mut Model) -> f64 {
+        match m.get(var("u")).unwrap() {
+            Value::Real(x) => x,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn step_between_samples_holds_the_last_committed_output() {
+        // Pure integrator (λ = 1, GL backward rectangle): the sum of Ts·e over the committed
+        // samples, exact in binary for Ts = 0.25.
+        let mut m = running(&[
+            ("Kp", Value::Real(0.0)),
+            ("Ki", Value::Real(1.0)),
+            ("Ts", Value::Real(0.25)),
+        ]);
+        m.set(var("setpoint"), Value::Real(1.0), ModelState::StepComplete)
+            .unwrap();
+        assert_eq!(u(&mut m), 0.25); // sample 0 at t = 0
+        m.do_step(0.0, 0.125).unwrap(); // commits sample 0, now at t = 0.125 (between)
+        m.set(var("setpoint"), Value::Real(7.0), ModelState::StepComplete)
+            .unwrap();
+        assert_eq!(u(&mut m), 0.25, "held between samples");
+        m.do_step(0.125, 0.125).unwrap(); // no sample in [0.125, 0.25)
+        assert_eq!(
+            u(&mut m),
+            0.25 + 0.25 * 7.0,
+            "sample 1 at t = 0.25, feedthrough"
+        );
+        m.do_step(0.25, 0.5).unwrap(); // samples 1 and 2
+        assert_eq!(u(&mut m), 0.25 + 3.0 * 0.25 * 7.0);
+    }
+
+    #[test]
+    fn serialized_state_round_trips_and_garbage_is_rejected() {
+        let mut m = running(&[("Ki", Value::Real(0.5)), ("lambda", Value::Real(0.5))]);
+        m.set(var("setpoint"), Value::Real(1.0), ModelState::StepComplete)
+            .unwrap();
+        for k in 0..50 {
+            m.do_step(k as f64 * 1e-3, 1e-3).unwrap();
+        }
+        let bytes = serialize_state(ModelState::StepComplete, &m).unwrap();
+        let (state, mut restored) = deserialize_state(&bytes).unwrap();
+        assert_eq!(state, ModelState::StepComplete);
+        assert_eq!(u(&mut restored).to_bits(), u(&mut m).to_bits());
+        for cut in [0, 7, 9, bytes.len() / 2, bytes.len() - 1] {
+            assert!(deserialize_state(&bytes[..cut]).is_err(), "cut at {cut}");
+        }
+        let mut versioned = bytes.clone();
+        versioned[8] = 2;
+        let e = deserialize_state(&versioned).unwrap_err().to_string();
+        assert!(e.contains("version 2"), "{e}");
+    }
+}
