@@ -1,10 +1,10 @@
 //! Shared helpers of the cross-crate integration tests in `tests/tests/`: where the workspace
-//! is, where the freshly built `libfopid_fmu.so` is, the Python venv of the interop suite.
-//!
-//! Only the standard library is used, so the helpers add nothing to the dependency graph.
+//! is, where the freshly built `libfopid_fmu.so` is, packaging it as `FopidController.fmu`
+//! (through the orchestrator's packager), and the Python venv of the interop suite.
 
-use std::io;
 use std::path::{Path, PathBuf};
+
+pub use fopid_orchestrator::package::PackageError;
 
 /// The workspace root (the directory holding the root `Cargo.toml`).
 pub fn workspace_root() -> PathBuf {
@@ -12,42 +12,19 @@ pub fn workspace_root() -> PathBuf {
     here.parent().unwrap_or(here).to_path_buf()
 }
 
-/// The cargo profile directory the running test binary was built into (`target/<profile>`).
+/// The FMU's shared library `libfopid_fmu.so` built by the same cargo invocation (this crate
+/// depends on `fopid-fmu`, whose `cdylib` is built and uplifted to `target/<profile>/` with it).
 ///
-/// Test executables live in `target/<profile>/deps/`; the libraries of the same build are
-/// uplifted to `target/<profile>/`.
-pub fn profile_dir() -> io::Result<PathBuf> {
-    let exe = std::env::current_exe()?;
-    let deps = exe.parent().ok_or_else(|| {
-        io::Error::other(format!("test executable {} has no parent", exe.display()))
-    })?;
-    let dir = if deps.file_name().is_some_and(|n| n == "deps") {
-        deps.parent().unwrap_or(deps)
-    } else {
-        deps
-    };
-    Ok(dir.to_path_buf())
+/// Delegates to [`fopid_orchestrator::package::locate_fmu_library`]: `$FOPID_FMU_LIBRARY` if
+/// set, else next to the test executable or in its parent directory.
+pub fn fmu_library() -> Result<PathBuf, PackageError> {
+    fopid_orchestrator::package::locate_fmu_library()
 }
 
-/// The FMU's shared library `libfopid_fmu.so` built by the same `cargo test` invocation
-/// (this crate depends on `fopid-fmu`, whose `cdylib` is built and uplifted with it).
-pub fn fmu_library() -> io::Result<PathBuf> {
-    let dir = profile_dir()?;
-    let candidates = [dir.join("libfopid_fmu.so"), dir.join("deps/libfopid_fmu.so")];
-    candidates
-        .iter()
-        .find(|p| p.is_file())
-        .cloned()
-        .ok_or_else(|| {
-            io::Error::new(
-                io::ErrorKind::NotFound,
-                format!(
-                    "libfopid_fmu.so not found (looked at {} and {}): build it with cargo build -p fopid-fmu",
-                    candidates[0].display(),
-                    candidates[1].display()
-                ),
-            )
-        })
+/// Package the freshly built FMU as `dir/FopidController.fmu` (the generated modelDescription
+/// and [`fmu_library`]) with [`fopid_orchestrator::package::write_fmu`]; returns its path.
+pub fn package_fmu(dir: &Path) -> Result<PathBuf, PackageError> {
+    fopid_orchestrator::package::write_fmu(dir, &fmu_library()?)
 }
 
 /// The interpreter of the interop suite's venv, created by `.ci/setup-python`
@@ -64,11 +41,5 @@ mod tests {
     fn workspace_root_holds_the_workspace_manifest() {
         let manifest = std::fs::read_to_string(workspace_root().join("Cargo.toml")).unwrap();
         assert!(manifest.contains("[workspace]"), "{manifest}");
-    }
-
-    #[test]
-    fn profile_dir_is_inside_a_target_directory() {
-        let dir = profile_dir().unwrap();
-        assert!(dir.join("deps").is_dir(), "{}", dir.display());
     }
 }

@@ -1,0 +1,78 @@
+//! Runs the Python interop suite (`tests/python`, see its README) inside `cargo test`.
+//!
+//! Packages the FMU just built by this cargo invocation as `FopidController.fmu` into a
+//! temporary directory, then runs `target/venv/bin/python -m pytest tests/python -q` from the
+//! workspace root with `FOPID_FMU` naming it. Third-party tools (fmpy, fmu-manipulation-toolbox)
+//! check the FMU against the FMI 2.0 standard and independent references (issue 2, Done-when
+//! 1, 2, 4, 5, 6 and the analytic checks through the ABI).
+//!
+//! The venv comes from `.ci/setup-python`. Without it this test fails; it never skips. The
+//! suite's output is printed, so cargo shows it when the test fails.
+
+use std::fs::File;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The whole suite takes seconds; this only guards against a hung interpreter.
+const TIMEOUT: Duration = Duration::from_secs(600);
+
+#[test]
+fn python_interop_suite_passes() {
+    let root = fopid_tests::workspace_root();
+    let python = fopid_tests::venv_python();
+    assert!(
+        python.is_file(),
+        "Python venv missing: run .ci/setup-python (expected the interpreter at {})",
+        python.display()
+    );
+
+    let work = tempfile::tempdir().expect("cannot create a temporary directory");
+    let fmu = fopid_tests::package_fmu(work.path())
+        .unwrap_or_else(|e| panic!("cannot package FopidController.fmu: {e}"));
+    let log_path = work.path().join("pytest.log");
+    let log = File::create(&log_path).expect("cannot create the pytest log file");
+    let log_err = log
+        .try_clone()
+        .expect("cannot duplicate the log file handle");
+
+    let started = Instant::now();
+    let mut child = Command::new(&python)
+        .args(["-m", "pytest", "tests/python", "-q", "-rA", "--basetemp"])
+        .arg(work.path().join("pytest-tmp"))
+        .current_dir(&root)
+        .env("FOPID_FMU", &fmu)
+        .env("PYTHONDONTWRITEBYTECODE", "1")
+        .env_remove("PYTHONPATH")
+        .stdin(Stdio::null())
+        .stdout(log)
+        .stderr(log_err)
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot run {}: {e}", python.display()));
+
+    let status = loop {
+        match child.try_wait().expect("cannot wait for pytest") {
+            Some(status) => break Some(status),
+            None if started.elapsed() > TIMEOUT => {
+                let _ = child.kill();
+                let _ = child.wait();
+                break None;
+            }
+            None => std::thread::sleep(Duration::from_millis(100)),
+        }
+    };
+    let output = std::fs::read_to_string(&log_path).unwrap_or_default();
+    println!("{output}");
+    match status {
+        None => panic!("pytest did not finish within {TIMEOUT:?}; output above"),
+        Some(status) => assert!(
+            status.success(),
+            "the Python interop suite failed ({status}) on {}; pytest output above",
+            fmu.display()
+        ),
+    }
+    // pytest's closing line, e.g. "54 passed in 4.61s": the suite really ran tests.
+    assert!(
+        output.lines().any(|l| l.contains(" passed")),
+        "pytest reported no passed test; output above"
+    );
+}
