@@ -11,7 +11,7 @@ import pathlib
 
 import pytest
 
-from helpers import FMU_ENV, Fopid, UnpackedFmu, unpack
+from helpers import FMU_ENV, LOGBOOK, Fopid, UnpackedFmu, unpack
 
 
 @pytest.fixture(scope="session")
@@ -56,3 +56,13 @@ def pytest_runtest_makereport(item, call):
     if report.skipped and not hasattr(report, "wasxfail"):
         report.outcome = "failed"
         report.longrepr = f"test was skipped, which this suite does not allow: {report.longrepr}"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def every_message_reached_its_instance():
+    """At the end: every logged message came back with the componentEnvironment of the
+    instance that logged it. Messages without one (None) come only from fmpy's own default
+    callbacks (simulate_fmu), whose componentEnvironment is NULL."""
+    yield
+    wrong = [(env, str(rec)) for env, rec in LOGBOOK.stray if env is not None]
+    assert not wrong, f"log messages with an unknown componentEnvironment: {wrong[:5]}"

@@ -67,6 +67,22 @@ def model_exchange_type(fmu):
     return Outcome(None if not comp else FMI2_OK, inst)
 
 
+def null_instance_name(fmu):
+    inst = Fopid(fmu, name="null-name", instantiate=False)
+    comp = inst.slave.fmi2Instantiate(None, 1, fmu.guid.encode(), resource_uri(fmu),
+                                      ctypes.byref(inst.callbacks), 0, 1)
+    inst.slave.component = comp
+    return Outcome(None if not comp else FMI2_OK, inst)
+
+
+def null_guid(fmu):
+    inst = Fopid(fmu, name="null-guid", instantiate=False)
+    comp = inst.slave.fmi2Instantiate(b"null-guid", 1, None, resource_uri(fmu),
+                                      ctypes.byref(inst.callbacks), 0, 1)
+    inst.slave.component = comp
+    return Outcome(None if not comp else FMI2_OK, inst)
+
+
 def unknown_vr_get(fmu):
     inst = initialized(fmu, "unknown-vr-get")
     return Outcome(call_status(inst.slave.getReal, [987654]), inst)
@@ -190,6 +206,18 @@ def deserialize_truncated_state(fmu):
     return Outcome(call_status(inst.slave.deSerializeFMUstate, blob[: len(blob) // 2]), inst)
 
 
+def set_fmu_state_null(fmu):
+    inst = initialized(fmu, "set-state-null")
+    return Outcome(inst.slave._functions["fmi2SetFMUstate"](inst.slave.component, None), inst)
+
+
+def set_fmu_state_garbage_pointer(fmu):
+    # A pointer the FMU never handed out: it must be looked up, never dereferenced.
+    inst = initialized(fmu, "set-state-garbage")
+    bogus = ctypes.c_void_p(0xDEADBEEF)
+    return Outcome(inst.slave._functions["fmi2SetFMUstate"](inst.slave.component, bogus), inst)
+
+
 def unknown_log_category(fmu):
     inst = Fopid(fmu, name="unknown-category")
     return Outcome(call_status(inst.slave.setDebugLogging, True, ["logNoSuchCategory"]), inst)
@@ -224,6 +252,8 @@ class Case:
 CASES: dict[str, Case] = {
     "wrong GUID -> NULL": Case(wrong_guid, r"guid"),
     "fmuType ModelExchange -> NULL": Case(model_exchange_type, r"model ?exchange|fmuType"),
+    "NULL instanceName -> NULL": Case(null_instance_name, r"instanceName"),
+    "NULL fmuGUID -> NULL": Case(null_guid, r"guid"),
     "unknown value reference (get)": Case(unknown_vr_get, r"987654"),
     "unknown value reference (set)": Case(unknown_vr_set, r"987654"),
     "Real value reference read as Integer": Case(real_vr_as_integer, r"\b10\b|Kp"),
@@ -244,8 +274,10 @@ CASES: dict[str, Case] = {
     "doStep past the stop time": Case(do_step_past_stop_time, r"stop ?time"),
     "set an output": Case(set_an_output, r"\bu\b"),
     "set a fixed parameter after initialisation": Case(set_fixed_parameter_after_init, r"\blambda\b"),
-    "deSerializeFMUstate garbage bytes": Case(deserialize_garbage, r"state|serializ"),
-    "deSerializeFMUstate truncated state": Case(deserialize_truncated_state, r"state|serializ"),
+    "deSerializeFMUstate garbage bytes": Case(deserialize_garbage, r"not a serialized|corrupt|invalid|signature"),
+    "deSerializeFMUstate truncated state": Case(deserialize_truncated_state, r"truncated|corrupt|invalid|too short"),
+    "setFMUstate(NULL)": Case(set_fmu_state_null, r"null|0x0\b"),
+    "setFMUstate(pointer never handed out)": Case(set_fmu_state_garbage_pointer, r"0xdeadbeef"),
     "unknown log category": Case(unknown_log_category, r"logNoSuchCategory"),
     "enterInitializationMode twice": Case(enter_initialization_twice, r"enterInitializationMode|illegal"),
     "doStep after terminate": Case(do_step_after_terminate, r"doStep|illegal|state"),
