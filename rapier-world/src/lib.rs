@@ -1,1 +1,55 @@
-//! rapier2d world (issue 4).
+//! A top-down rapier2d world with the paper's differential-drive robot, fixed obstacles,
+//! range sensors and collision events. Knows nothing of FMI or of the co-simulation master.
+//!
+//! # Model
+//! One dynamic chassis body of mass M and yaw inertia I_v (set as additional mass properties;
+//! the chassis collider has density 0, so the totals are exactly M and I_v), gravity zero
+//! (top-down). A 2D world cannot roll wheels as bodies, so each wheel is a 1-DOF motor state
+//! φ̇_i with the paper's eq. 11, I_w φ̈_i + c φ̇_i = k u_i − r D_i, and the ground force D_i
+//! comes from a no-slip solve capped by friction (see [`drive`](crate::drive) for the algebra).
+//! The forces are applied with `add_force_at_point` at the two wheel contact points.
+//!
+//! # l is the half-track
+//! The paper calls l "the distance between left and right wheel", but its equations need l
+//! to be the **moment arm of each wheel force**, i.e. the half-track. Put the wheels at ∓l on
+//! the lateral axis through the centre of gravity (right wheel at −l). A force D_i along the
+//! heading at lateral offset ∓l has moment ±l D_i, so I_v φ̈ = l (D_r − D_l) — eq. 9 as printed.
+//! Rolling without slip gives r φ̇_r = v + l ω, r φ̇_l = v − l ω. Eliminating D_i between
+//! eq. 9–11 then gives
+//!
+//! ```text
+//! (M r² + 2 I_w) v̇ = −2 c v + k r (u_r + u_l)                         → a1, b1 of eq. 14
+//! (I_v r² + 2 I_w l²) ω̇ = −2 c l² ω + k r l (u_r − u_l)               → a2, b2 of eq. 14
+//! ```
+//!
+//! which are exactly the paper's a1 = −2c/(Mr²+2Iw), a2 = −2cl²/(Ivr²+2Iwl²),
+//! b1 = kr/(Mr²+2Iw), |b2| = krl/(Ivr²+2Iwl²). With l the full track the same derivation
+//! would give l/2 everywhere instead, so the paper's formulas fix l as the half-track
+//! (0.36 m, a 0.72 m track). The sign of b2 is positive (u_r > u_l turns counter-clockwise),
+//! not the paper's printed minus.
+//!
+//! When grip is not saturated the world therefore follows eq. 14 — discretised by the
+//! trapezoidal rule, so to O(dt²) — and eq. 5 (the lateral force removes the sideways
+//! velocity in the predicted end-of-step frame). The tests check both against the analytic
+//! solution of eq. 14.
+//!
+//! # Quick start
+//! ```
+//! use rapier_world::{World, WorldDescription};
+//! let mut world = World::new(&WorldDescription::default()).unwrap();
+//! for _ in 0..1000 {
+//!     world.step(1.0, 1.0, 1e-3).unwrap();
+//! }
+//! assert!(world.pose().x > 0.0);
+//! ```
+mod description;
+pub mod drive;
+mod error;
+mod world;
+
+pub use description::{
+    Arena, Chassis, Obstacle, Pose, RobotParams, SensorParams, WallSide, WorldDescription,
+};
+pub use drive::Traction;
+pub use error::WorldError;
+pub use world::{Contact, ObstacleRef, TOUCH_TOLERANCE, World, WorldEvent};

@@ -1,0 +1,525 @@
+//! The serde description of a world: arena, obstacles, robot, sensors and start pose.
+//!
+//! Every struct denies unknown fields, so a typo in a scenario file is an error naming the
+//! field, not a silently ignored value. [`WorldDescription::validate`] checks every number
+//! (finite, positive where a size) and that the robot's start pose is inside the arena and
+//! clear of every obstacle; [`crate::World::new`] calls it.
+use serde::{Deserialize, Serialize};
+
+use crate::WorldError;
+
+/// A planar pose: position (m) and heading θ (rad, counter-clockwise from the x axis, as the
+/// azimuth of the paper's eq. 5).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pose {
+    /// x position of the robot's centre (the midpoint of the wheel axle), m.
+    #[serde(default)]
+    pub x: f64,
+    /// y position of the robot's centre, m.
+    #[serde(default)]
+    pub y: f64,
+    /// Heading θ, rad.
+    #[serde(default)]
+    pub theta: f64,
+}
+
+/// The rectangular arena: four thin fixed walls whose inner faces are the rectangle's sides.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Arena {
+    /// Inner left edge, m.
+    pub x_min: f64,
+    /// Inner bottom edge, m.
+    pub y_min: f64,
+    /// Inner right edge, m.
+    pub x_max: f64,
+    /// Inner top edge, m.
+    pub y_max: f64,
+    /// Wall thickness, m (default 0.1).
+    #[serde(default = "default_wall_thickness")]
+    pub wall_thickness: f64,
+}
+
+fn default_wall_thickness() -> f64 {
+    0.1
+}
+
+/// The four walls of the [`Arena`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallSide {
+    /// The wall along y = y_min.
+    South,
+    /// The wall along x = x_max.
+    East,
+    /// The wall along y = y_max.
+    North,
+    /// The wall along x = x_min.
+    West,
+}
+
+impl WallSide {
+    /// All four sides, in the order their colliders are created.
+    pub const ALL: [WallSide; 4] = [
+        WallSide::South,
+        WallSide::East,
+        WallSide::North,
+        WallSide::West,
+    ];
+
+    /// The wall's name in events and errors: `arena_south`, `arena_east`, ….
+    pub fn name(self) -> &'static str {
+        match self {
+            WallSide::South => "arena_south",
+            WallSide::East => "arena_east",
+            WallSide::North => "arena_north",
+            WallSide::West => "arena_west",
+        }
+    }
+}
+
+/// A fixed obstacle. In TOML: `[[obstacles]]` with `shape = "box" | "circle" | "polygon"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Obstacle {
+    /// A rectangle.
+    Box {
+        /// Name used in events and errors (default `obstacle[i]`).
+        #[serde(default)]
+        name: Option<String>,
+        /// Centre, m.
+        center: [f64; 2],
+        /// Half-extents along the box's own axes, m.
+        half_extents: [f64; 2],
+        /// Rotation of the box, rad (default 0).
+        #[serde(default)]
+        angle: f64,
+    },
+    /// A disc.
+    Circle {
+        /// Name used in events and errors (default `obstacle[i]`).
+        #[serde(default)]
+        name: Option<String>,
+        /// Centre, m.
+        center: [f64; 2],
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A convex polygon given by its vertices in order (either winding).
+    Polygon {
+        /// Name used in events and errors (default `obstacle[i]`).
+        #[serde(default)]
+        name: Option<String>,
+        /// Vertices, m, at least 3, strictly convex.
+        vertices: Vec<[f64; 2]>,
+    },
+}
+
+impl Obstacle {
+    /// The name given in the description, if any.
+    pub fn given_name(&self) -> Option<&str> {
+        match self {
+            Obstacle::Box { name, .. }
+            | Obstacle::Circle { name, .. }
+            | Obstacle::Polygon { name, .. } => name.as_deref(),
+        }
+    }
+
+    /// The name used in events and errors: the given name, else `obstacle[index]`.
+    pub fn display_name(&self, index: usize) -> String {
+        self.given_name()
+            .map(str::to_owned)
+            .unwrap_or_else(|| format!("obstacle[{index}]"))
+    }
+}
+
+/// The chassis outline, the robot's collider.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Chassis {
+    /// A disc centred on the axle midpoint.
+    Disc {
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A rectangle centred on the axle midpoint, long side along the heading.
+    Box {
+        /// Half-length along the heading, m.
+        half_length: f64,
+        /// Half-width across the heading, m.
+        half_width: f64,
+    },
+}
+
+impl Default for Chassis {
+    /// A disc of radius 0.42 m: it encloses the wheels at ±l = ±0.36 m (plus their half-width).
+    fn default() -> Self {
+        Chassis::Disc { radius: 0.42 }
+    }
+}
+
+/// Physical parameters of the robot: the paper's eq. 9–11 (§7, after Altamiro 2004) plus the
+/// ground contact. Field names follow the paper (and the orchestrator's `[robot]` table).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotParams {
+    /// Robot mass M, kg (eq. 10). Paper: 24.
+    #[serde(rename = "M")]
+    pub mass: f64,
+    /// Yaw moment of inertia about the centre of gravity Iv, kg m² (eq. 9). Paper: 0.4732.
+    #[serde(rename = "Iv")]
+    pub inertia_v: f64,
+    /// Moment of inertia of one wheel about its axle Iw, kg m² (eq. 11). Paper: 0.0198.
+    #[serde(rename = "Iw")]
+    pub inertia_w: f64,
+    /// Lever arm l of the wheel forces in eq. 9, m: the **half-track** (each wheel sits at
+    /// distance l from the centre; see the crate docs for the derivation). Paper: 0.36.
+    pub l: f64,
+    /// Wheel radius r, m (eq. 11). Paper: 0.057.
+    pub r: f64,
+    /// Viscous friction factor c of a wheel, kg m²/s (eq. 11). Paper: 0.15833.
+    pub c: f64,
+    /// Driving gain factor k (eq. 11): motor torque per unit input. Paper: 1.7.
+    pub k: f64,
+    /// Tyre–ground friction coefficient μ: each wheel's ground force is limited to μ·N with
+    /// N = M·g/2. 0 lifts the robot (wheels spin freely, no traction). Default 0.8.
+    pub mu: f64,
+    /// Gravitational acceleration g for the wheel loads, m/s². Default 9.81.
+    pub g: f64,
+    /// The chassis collider (default a disc of radius 0.42 m).
+    pub chassis: Chassis,
+}
+
+impl Default for RobotParams {
+    /// The paper's values (§7), μ = 0.8, g = 9.81, a 0.42 m disc chassis.
+    fn default() -> Self {
+        RobotParams {
+            mass: 24.0,
+            inertia_v: 0.4732,
+            inertia_w: 0.0198,
+            l: 0.36,
+            r: 0.057,
+            c: 0.15833,
+            k: 1.7,
+            mu: 0.8,
+            g: 9.81,
+            chassis: Chassis::default(),
+        }
+    }
+}
+
+impl RobotParams {
+    /// a1 = −2c/(M r² + 2 Iw) of the paper's eq. 14 (1/s).
+    pub fn a1(&self) -> f64 {
+        -2.0 * self.c / (self.mass * self.r * self.r + 2.0 * self.inertia_w)
+    }
+
+    /// a2 = −2 c l²/(Iv r² + 2 Iw l²) of eq. 14 (1/s).
+    pub fn a2(&self) -> f64 {
+        let l2 = self.l * self.l;
+        -2.0 * self.c * l2 / (self.inertia_v * self.r * self.r + 2.0 * self.inertia_w * l2)
+    }
+
+    /// b1 = k r/(M r² + 2 Iw) of eq. 14.
+    pub fn b1(&self) -> f64 {
+        self.k * self.r / (self.mass * self.r * self.r + 2.0 * self.inertia_w)
+    }
+
+    /// b2 = +k r l/(Iv r² + 2 Iw l²) of eq. 14, with the sign that makes eq. 9 hold (the
+    /// paper prints a minus sign; u_r > u_l must turn the robot counter-clockwise).
+    pub fn b2(&self) -> f64 {
+        let l2 = self.l * self.l;
+        self.k * self.r * self.l / (self.inertia_v * self.r * self.r + 2.0 * self.inertia_w * l2)
+    }
+
+    /// The friction limit μ·N of one wheel's ground force, N = M g / 2 (N).
+    pub fn max_wheel_force(&self) -> f64 {
+        self.mu * self.mass * self.g / 2.0
+    }
+
+    /// Check every parameter; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), WorldError> {
+        for (name, value) in [
+            ("robot.M", self.mass),
+            ("robot.Iv", self.inertia_v),
+            ("robot.Iw", self.inertia_w),
+            ("robot.l", self.l),
+            ("robot.r", self.r),
+            ("robot.c", self.c),
+            ("robot.k", self.k),
+            ("robot.g", self.g),
+        ] {
+            positive(name, value)?;
+        }
+        non_negative("robot.mu", self.mu)?;
+        match self.chassis {
+            Chassis::Disc { radius } => positive("robot.chassis.radius", radius)?,
+            Chassis::Box {
+                half_length,
+                half_width,
+            } => {
+                positive("robot.chassis.half_length", half_length)?;
+                positive("robot.chassis.half_width", half_width)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The range sensors: `count` rays spread evenly over `fov`, centred on the heading, cast from
+/// the robot's centre; each reports the distance to the first obstacle, or `max_range`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorParams {
+    /// Number of rays (0 disables the sensors). Default 9.
+    pub count: usize,
+    /// Field of view, rad, in [0, 2π]. Ray i points at −fov/2 + i·fov/(count−1) from the
+    /// heading (i = 0 is the rightmost ray); a single ray points along the heading. Default π.
+    pub fov: f64,
+    /// Maximum range, m. Default 4.
+    pub max_range: f64,
+    /// Standard deviation of additive Gaussian noise, m (0: exact). Noisy readings are clamped
+    /// to [0, max_range]. Default 0.
+    pub noise_std: f64,
+    /// Seed of the noise generator (ChaCha8): the same seed gives the same readings.
+    pub seed: u64,
+}
+
+impl Default for SensorParams {
+    /// 9 rays over 180°, 4 m range, no noise, seed 0.
+    fn default() -> Self {
+        SensorParams {
+            count: 9,
+            fov: std::f64::consts::PI,
+            max_range: 4.0,
+            noise_std: 0.0,
+            seed: 0,
+        }
+    }
+}
+
+impl SensorParams {
+    /// The ray directions relative to the heading, rad.
+    pub fn ray_angles(&self) -> Vec<f64> {
+        match self.count {
+            0 => Vec::new(),
+            1 => vec![0.0],
+            n => (0..n)
+                .map(|i| -0.5 * self.fov + self.fov * i as f64 / (n - 1) as f64)
+                .collect(),
+        }
+    }
+
+    /// Check every parameter; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), WorldError> {
+        non_negative("sensors.fov", self.fov)?;
+        if self.fov > 2.0 * std::f64::consts::PI {
+            return Err(WorldError::OutOfRange {
+                field: "sensors.fov".into(),
+                value: self.fov,
+                expected: "at most 2π rad",
+            });
+        }
+        positive("sensors.max_range", self.max_range)?;
+        non_negative("sensors.noise_std", self.noise_std)?;
+        Ok(())
+    }
+}
+
+/// Everything needed to build a [`crate::World`]. In a scenario TOML:
+///
+/// ```toml
+/// start = { x = 0.0, y = 0.0, theta = 0.0 }
+/// [arena]
+/// x_min = -5.0
+/// y_min = -5.0
+/// x_max = 5.0
+/// y_max = 5.0
+/// [[obstacles]]
+/// shape = "circle"
+/// name = "pillar"
+/// center = [2.0, 0.0]
+/// radius = 0.3
+/// [robot]
+/// mu = 0.8
+/// [sensors]
+/// count = 9
+/// ```
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldDescription {
+    /// The walls around the world; `None` for an open plane.
+    #[serde(default)]
+    pub arena: Option<Arena>,
+    /// Fixed obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+    /// The robot's physical parameters (defaults: the paper's).
+    #[serde(default)]
+    pub robot: RobotParams,
+    /// The range sensors.
+    #[serde(default)]
+    pub sensors: SensorParams,
+    /// The robot's initial pose (at rest).
+    #[serde(default)]
+    pub start: Pose,
+}
+
+impl WorldDescription {
+    /// Check numbers and shapes (not the start overlap, which needs the colliders: see
+    /// [`crate::World::new`]). The error names the offending field or obstacle.
+    pub fn validate_numbers(&self) -> Result<(), WorldError> {
+        self.robot.validate()?;
+        self.sensors.validate()?;
+        finite("start.x", self.start.x)?;
+        finite("start.y", self.start.y)?;
+        finite("start.theta", self.start.theta)?;
+        if let Some(a) = &self.arena {
+            for (name, v) in [
+                ("arena.x_min", a.x_min),
+                ("arena.y_min", a.y_min),
+                ("arena.x_max", a.x_max),
+                ("arena.y_max", a.y_max),
+            ] {
+                finite(name, v)?;
+            }
+            positive("arena.wall_thickness", a.wall_thickness)?;
+            if a.x_max <= a.x_min {
+                return Err(WorldError::OutOfRange {
+                    field: "arena.x_max".into(),
+                    value: a.x_max,
+                    expected: "greater than arena.x_min",
+                });
+            }
+            if a.y_max <= a.y_min {
+                return Err(WorldError::OutOfRange {
+                    field: "arena.y_max".into(),
+                    value: a.y_max,
+                    expected: "greater than arena.y_min",
+                });
+            }
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let name = o.display_name(i);
+            let field = |f: &str| format!("obstacles[{i}] ({name}).{f}");
+            match o {
+                Obstacle::Box {
+                    center,
+                    half_extents,
+                    angle,
+                    ..
+                } => {
+                    finite(&field("center[0]"), center[0])?;
+                    finite(&field("center[1]"), center[1])?;
+                    positive(&field("half_extents[0]"), half_extents[0])?;
+                    positive(&field("half_extents[1]"), half_extents[1])?;
+                    finite(&field("angle"), *angle)?;
+                }
+                Obstacle::Circle { center, radius, .. } => {
+                    finite(&field("center[0]"), center[0])?;
+                    finite(&field("center[1]"), center[1])?;
+                    positive(&field("radius"), *radius)?;
+                }
+                Obstacle::Polygon { vertices, .. } => {
+                    for (j, v) in vertices.iter().enumerate() {
+                        finite(&field(&format!("vertices[{j}][0]")), v[0])?;
+                        finite(&field(&format!("vertices[{j}][1]")), v[1])?;
+                    }
+                    check_convex(vertices).map_err(|reason| WorldError::Polygon {
+                        obstacle: name.clone(),
+                        reason,
+                    })?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Vertices of a strictly convex, simple polygon, counter-clockwise (reversed if given
+/// clockwise). Errors say why the polygon is not acceptable.
+pub(crate) fn check_convex(vertices: &[[f64; 2]]) -> Result<Vec<[f64; 2]>, String> {
+    let n = vertices.len();
+    if n < 3 {
+        return Err(format!("needs at least 3 vertices, got {n}"));
+    }
+    let scale = vertices
+        .iter()
+        .flat_map(|v| [v[0].abs(), v[1].abs()])
+        .fold(1.0_f64, f64::max);
+    let eps = 1e-12 * scale * scale;
+    let mut sign = 0.0_f64;
+    let mut turning = 0.0_f64;
+    for i in 0..n {
+        let a = vertices[i];
+        let b = vertices[(i + 1) % n];
+        let c = vertices[(i + 2) % n];
+        let e1 = [b[0] - a[0], b[1] - a[1]];
+        let e2 = [c[0] - b[0], c[1] - b[1]];
+        if e1[0].hypot(e1[1]) <= 1e-12 * scale {
+            return Err(format!("vertices {i} and {} coincide", (i + 1) % n));
+        }
+        let cross = e1[0] * e2[1] - e1[1] * e2[0];
+        if cross.abs() <= eps {
+            return Err(format!(
+                "vertices {}, {}, {} are collinear (not strictly convex)",
+                i,
+                (i + 1) % n,
+                (i + 2) % n
+            ));
+        }
+        if sign == 0.0 {
+            sign = cross.signum();
+        } else if cross.signum() != sign {
+            return Err(format!("not convex at vertex {}", (i + 1) % n));
+        }
+        turning += cross.atan2(e1[0] * e2[0] + e1[1] * e2[1]);
+    }
+    // A simple convex polygon turns exactly once around; a star turns twice or more.
+    if (turning.abs() - 2.0 * std::f64::consts::PI).abs() > 1e-6 {
+        return Err("self-intersecting (winds more than once)".into());
+    }
+    let mut out = vertices.to_vec();
+    if sign < 0.0 {
+        out.reverse();
+    }
+    Ok(out)
+}
+
+fn finite(field: &str, value: f64) -> Result<(), WorldError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(WorldError::NotFinite {
+            field: field.into(),
+            value,
+        })
+    }
+}
+
+fn positive(field: &str, value: f64) -> Result<(), WorldError> {
+    finite(field, value)?;
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(WorldError::OutOfRange {
+            field: field.into(),
+            value,
+            expected: "greater than 0",
+        })
+    }
+}
+
+fn non_negative(field: &str, value: f64) -> Result<(), WorldError> {
+    finite(field, value)?;
+    if value >= 0.0 {
+        Ok(())
+    } else {
+        Err(WorldError::OutOfRange {
+            field: field.into(),
+            value,
+            expected: "at least 0",
+        })
+    }
+}

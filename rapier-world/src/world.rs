@@ -1,0 +1,650 @@
+//! The world: a rapier2d pipeline with the robot's chassis, fixed obstacles, the wheel–ground
+//! model of [`crate::drive`], range sensors and collision bookkeeping.
+use std::collections::HashMap;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rapier2d_f64::parry;
+use rapier2d_f64::prelude::*;
+
+use crate::drive::{ChassisState, Traction, WheelStep, solve_traction};
+use crate::{
+    Arena, Chassis, Obstacle, RobotParams, SensorParams, WallSide, WorldDescription, WorldError,
+};
+
+/// Distance (m) below which the chassis counts as touching an obstacle (collision events).
+/// rapier's solver keeps resting contacts at a penetration of the order of its allowed linear
+/// error (5 mm × length unit) and speculative contacts act from 2 cm: a collision here means
+/// the shapes actually touch or the contact solver pushed.
+pub const TOUCH_TOLERANCE: f64 = 1e-3;
+
+/// What the chassis can collide with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ObstacleRef {
+    /// One of the arena walls.
+    Wall(WallSide),
+    /// `WorldDescription::obstacles[index]`.
+    Obstacle(usize),
+}
+
+/// A collision event (drained with [`World::drain_events`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum WorldEvent {
+    /// The chassis started touching an obstacle at the end of the step ending at `time`.
+    CollisionStarted {
+        /// Simulated time, s.
+        time: f64,
+        /// Which obstacle.
+        obstacle: ObstacleRef,
+        /// Its name (`arena_north`, the given name, or `obstacle[i]`).
+        name: String,
+        /// Contact force at that step, N.
+        force: f64,
+    },
+    /// The chassis stopped touching an obstacle.
+    CollisionStopped {
+        /// Simulated time, s.
+        time: f64,
+        /// Which obstacle.
+        obstacle: ObstacleRef,
+        /// Its name.
+        name: String,
+        /// The largest contact force during the contact, N.
+        peak_force: f64,
+    },
+}
+
+/// The contact between the chassis and one obstacle during the last step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Which obstacle.
+    pub obstacle: ObstacleRef,
+    /// Magnitude of the contact force it exerts on the chassis (normal impulse / dt), N.
+    pub force: f64,
+}
+
+struct Target {
+    obstacle: ObstacleRef,
+    name: String,
+    collider: ColliderHandle,
+    touching: bool,
+    peak_force: f64,
+}
+
+/// A top-down world with one differential-drive robot (see the crate docs for the model).
+pub struct World {
+    physics: PhysicsWorld,
+    chassis: RigidBodyHandle,
+    chassis_collider: ColliderHandle,
+    chassis_shape: SharedShape,
+    robot: RobotParams,
+    sensors: SensorParams,
+    ray_angles: Vec<f64>,
+    targets: Vec<Target>,
+    target_of: HashMap<ColliderHandle, usize>,
+    wheel_speeds: [f64; 2],
+    traction: Traction,
+    theta: f64,
+    time: f64,
+    time_compensation: f64,
+    steps: u64,
+    exact_ranges: Vec<f64>,
+    ranges: Vec<f64>,
+    rng: ChaCha8Rng,
+    events: Vec<WorldEvent>,
+    contacts: Vec<Contact>,
+    clearance: f64,
+    min_clearance: f64,
+}
+
+impl std::fmt::Debug for World {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("World")
+            .field("time", &self.time)
+            .field("pose", &self.pose())
+            .field("wheel_speeds", &self.wheel_speeds)
+            .finish_non_exhaustive()
+    }
+}
+
+fn vec2(p: [f64; 2]) -> Vector {
+    Vector::new(p[0], p[1])
+}
+
+fn chassis_shape(chassis: &Chassis) -> SharedShape {
+    match *chassis {
+        Chassis::Disc { radius } => SharedShape::ball(radius),
+        Chassis::Box {
+            half_length,
+            half_width,
+        } => SharedShape::cuboid(half_length, half_width),
+    }
+}
+
+/// The four walls: (side, centre, half-extents); inner faces on the rectangle, corners
+/// overlapping.
+fn arena_walls(a: &Arena) -> [(WallSide, Vector, Vector); 4] {
+    let t = a.wall_thickness;
+    let cx = 0.5 * (a.x_min + a.x_max);
+    let cy = 0.5 * (a.y_min + a.y_max);
+    let hx = 0.5 * (a.x_max - a.x_min) + t;
+    let hy = 0.5 * (a.y_max - a.y_min) + t;
+    [
+        (
+            WallSide::South,
+            Vector::new(cx, a.y_min - 0.5 * t),
+            Vector::new(hx, 0.5 * t),
+        ),
+        (
+            WallSide::East,
+            Vector::new(a.x_max + 0.5 * t, cy),
+            Vector::new(0.5 * t, hy),
+        ),
+        (
+            WallSide::North,
+            Vector::new(cx, a.y_max + 0.5 * t),
+            Vector::new(hx, 0.5 * t),
+        ),
+        (
+            WallSide::West,
+            Vector::new(a.x_min - 0.5 * t, cy),
+            Vector::new(0.5 * t, hy),
+        ),
+    ]
+}
+
+/// The collider shape and pose of an obstacle (already validated).
+fn obstacle_shape(o: &Obstacle, name: &str) -> Result<(SharedShape, Pose), WorldError> {
+    Ok(match o {
+        Obstacle::Box {
+            center,
+            half_extents,
+            angle,
+            ..
+        } => (
+            SharedShape::cuboid(half_extents[0], half_extents[1]),
+            Pose::new(vec2(*center), *angle),
+        ),
+        Obstacle::Circle { center, radius, .. } => {
+            (SharedShape::ball(*radius), Pose::new(vec2(*center), 0.0))
+        }
+        Obstacle::Polygon { vertices, .. } => {
+            let ccw = crate::description::check_convex(vertices).map_err(|reason| {
+                WorldError::Polygon {
+                    obstacle: name.to_owned(),
+                    reason,
+                }
+            })?;
+            let n = ccw.len() as f64;
+            let c = ccw
+                .iter()
+                .fold(Vector::ZERO, |acc, v| acc + vec2(*v) / n);
+            let local: Vec<Vector> = ccw.iter().map(|v| vec2(*v) - c).collect();
+            let shape =
+                SharedShape::convex_polyline_unmodified(local).ok_or_else(|| {
+                    WorldError::Polygon {
+                        obstacle: name.to_owned(),
+                        reason: "rejected by the collision library".into(),
+                    }
+                })?;
+            (shape, Pose::new(c, 0.0))
+        }
+    })
+}
+
+/// The rotation rapier reaches after `n` substeps of `dt/n` whose angular velocities ramp
+/// linearly from ω (exclusive) to ω' (inclusive), each applied with rapier's linearised
+/// rotation update (`RigidBodyVelocity::integrate_linearized`, 2D).
+fn predict_rotation(rot: Rotation, omega0: f64, omega1: f64, n: usize, dt: f64) -> Rotation {
+    let h = dt / n as f64;
+    let mut r = rot;
+    for j in 1..=n {
+        let w = omega0 + (omega1 - omega0) * (j as f64 / n as f64);
+        let dang = w * h;
+        let (c, s) = (r.re - dang * r.im, r.im + dang * r.re);
+        r = Rotation::from_cos_sin_unchecked(c, s);
+        r.normalize_mut();
+    }
+    r
+}
+
+/// A standard normal sample (Box–Muller).
+fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+impl World {
+    /// Build the world: validate the description, create the fixed colliders (arena walls,
+    /// obstacles) and the robot's chassis at its start pose, at rest.
+    ///
+    /// Errors name the bad field, the malformed polygon, or the obstacle the start pose
+    /// overlaps.
+    pub fn new(desc: &WorldDescription) -> Result<World, WorldError> {
+        desc.validate_numbers()?;
+        let robot = desc.robot;
+        let start = desc.start;
+        if let Some(a) = &desc.arena
+            && !(start.x > a.x_min && start.x < a.x_max && start.y > a.y_min && start.y < a.y_max)
+        {
+            return Err(WorldError::StartOutsideArena {
+                x: start.x,
+                y: start.y,
+            });
+        }
+        let chassis_shape = chassis_shape(&robot.chassis);
+        let start_pose = Pose::new(Vector::new(start.x, start.y), start.theta);
+
+        let mut physics = PhysicsWorld {
+            gravity: Vector::ZERO,
+            ..PhysicsWorld::default()
+        };
+        physics.integration_parameters.dt = 1e-3;
+
+        let mut fixed: Vec<(ObstacleRef, String, SharedShape, Pose)> = Vec::new();
+        if let Some(a) = &desc.arena {
+            for (side, c, h) in arena_walls(a) {
+                fixed.push((
+                    ObstacleRef::Wall(side),
+                    side.name().to_owned(),
+                    SharedShape::cuboid(h.x, h.y),
+                    Pose::new(c, 0.0),
+                ));
+            }
+        }
+        for (i, o) in desc.obstacles.iter().enumerate() {
+            let name = o.display_name(i);
+            let (shape, pose) = obstacle_shape(o, &name)?;
+            fixed.push((ObstacleRef::Obstacle(i), name, shape, pose));
+        }
+
+        let mut targets = Vec::with_capacity(fixed.len());
+        let mut target_of = HashMap::with_capacity(fixed.len());
+        for (obstacle, name, shape, pose) in fixed {
+            let overlap = parry::query::intersection_test(
+                &start_pose,
+                chassis_shape.as_ref(),
+                &pose,
+                shape.as_ref(),
+            )
+            .map(|i| i.intersecting)
+            .unwrap_or(true);
+            if overlap {
+                return Err(WorldError::StartOverlaps { obstacle: name });
+            }
+            let collider = ColliderBuilder::new(shape)
+                .position(pose)
+                .friction(0.0)
+                .restitution(0.0)
+                .build();
+            let handle = physics.colliders.insert(collider);
+            target_of.insert(handle, targets.len());
+            targets.push(Target {
+                obstacle,
+                name,
+                collider: handle,
+                touching: false,
+                peak_force: 0.0,
+            });
+        }
+
+        let body = RigidBodyBuilder::dynamic()
+            .pose(start_pose)
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                robot.mass,
+                robot.inertia_v,
+            ))
+            .can_sleep(false)
+            .ccd_enabled(true)
+            .build();
+        let collider = ColliderBuilder::new(chassis_shape.clone())
+            .density(0.0)
+            .friction(0.0)
+            .friction_combine_rule(CoefficientCombineRule::Min)
+            .restitution(0.0)
+            .restitution_combine_rule(CoefficientCombineRule::Min)
+            .build();
+        let (chassis, chassis_collider) = physics.insert(body, collider);
+        // Build the broad phase so that scene queries work before the first step.
+        physics.detect_collisions(&(), &());
+
+        let sensors = desc.sensors;
+        let mut world = World {
+            physics,
+            chassis,
+            chassis_collider,
+            chassis_shape,
+            robot,
+            sensors,
+            ray_angles: sensors.ray_angles(),
+            targets,
+            target_of,
+            wheel_speeds: [0.0; 2],
+            traction: Traction::default(),
+            theta: start.theta,
+            time: 0.0,
+            time_compensation: 0.0,
+            steps: 0,
+            exact_ranges: Vec::new(),
+            ranges: Vec::new(),
+            rng: ChaCha8Rng::seed_from_u64(sensors.seed),
+            events: Vec::new(),
+            contacts: Vec::new(),
+            clearance: f64::INFINITY,
+            min_clearance: f64::INFINITY,
+        };
+        world.update_clearance_and_events(1.0);
+        world.update_ranges();
+        Ok(world)
+    }
+
+    /// Advance the world by `dt` seconds with the wheel inputs `u_r`, `u_l` held (the paper's
+    /// driving inputs u_i of eq. 11).
+    ///
+    /// One step: (1) the traction forces of [`crate::drive`] are solved against the predicted
+    /// end-of-step heading and applied with `add_force_at_point` at the two wheel contact
+    /// points (user forces persist in rapier, so they are reset first); (2) the wheel states
+    /// advance by eq. 11; (3) rapier steps (contacts, CCD); (4) contact forces, collision
+    /// events, clearance and range readings are updated.
+    pub fn step(&mut self, u_r: f64, u_l: f64, dt: f64) -> Result<(), WorldError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(WorldError::TimeStep(dt));
+        }
+        for (name, value) in [("u_r", u_r), ("u_l", u_l)] {
+            if !value.is_finite() {
+                return Err(WorldError::Input { name, value });
+            }
+        }
+        let p = self.robot;
+        let body = &self.physics.bodies[self.chassis];
+        let pos = body.translation();
+        let rot = *body.rotation();
+        let vel = body.linvel();
+        let omega = body.angvel();
+        let lateral_axis = Vector::new(-rot.im, rot.re);
+        let heading = Vector::new(rot.re, rot.im);
+        let arm_r = -p.l * lateral_axis; // right wheel contact point, relative to the centre
+        let arm_l = p.l * lateral_axis;
+        let wheel = WheelStep::new(&p, dt, self.wheel_speeds, [u_r, u_l]);
+        let substeps = self.physics.integration_parameters.num_solver_iterations.max(1)
+            + body.additional_solver_iterations();
+
+        // Fixed point on the end-of-step heading, which depends on ω' through the torque.
+        let mut omega1 = omega;
+        let mut traction = Traction::default();
+        let mut forces = [Vector::ZERO; 2];
+        for _ in 0..8 {
+            let rot1 = predict_rotation(rot, omega, omega1, substeps, dt);
+            let t1 = Vector::new(rot1.re, rot1.im);
+            let n1 = Vector::new(-rot1.im, rot1.re);
+            traction = solve_traction(
+                &p,
+                dt,
+                &wheel,
+                &ChassisState {
+                    v_forward: vel.dot(t1),
+                    v_lateral: vel.dot(n1),
+                    omega,
+                    cos_delta: heading.dot(t1),
+                },
+            );
+            forces = [
+                t1 * traction.d[0] + n1 * traction.lateral[0],
+                t1 * traction.d[1] + n1 * traction.lateral[1],
+            ];
+            let torque = arm_r.perp_dot(forces[0]) + arm_l.perp_dot(forces[1]);
+            let next = omega + dt * torque / p.inertia_v;
+            let converged = (next - omega1).abs() <= 1e-15 * (1.0 + next.abs());
+            omega1 = next;
+            if converged {
+                break;
+            }
+        }
+
+        let body = &mut self.physics.bodies[self.chassis];
+        body.reset_forces(false);
+        body.add_force_at_point(forces[0], pos + arm_r, true);
+        body.add_force_at_point(forces[1], pos + arm_l, true);
+        self.wheel_speeds = wheel.end_speeds(traction.d);
+        self.traction = traction;
+
+        self.physics.integration_parameters.dt = dt;
+        self.physics.step();
+
+        let body = &self.physics.bodies[self.chassis];
+        let new_rot = *body.rotation();
+        if !(body.translation().is_finite()
+            && new_rot.is_finite()
+            && body.linvel().is_finite()
+            && body.angvel().is_finite())
+        {
+            return Err(WorldError::Diverged { time: self.time });
+        }
+        // Continuous heading: add the wrapped increment.
+        let cross = rot.re * new_rot.im - rot.im * new_rot.re;
+        let dot = rot.re * new_rot.re + rot.im * new_rot.im;
+        self.theta += cross.atan2(dot);
+        // Compensated time sum (many equal steps stay exact to rounding).
+        let y = dt - self.time_compensation;
+        let t = self.time + y;
+        self.time_compensation = (t - self.time) - y;
+        self.time = t;
+        self.steps += 1;
+
+        self.update_clearance_and_events(dt);
+        self.update_ranges();
+        Ok(())
+    }
+
+    fn update_clearance_and_events(&mut self, dt: f64) {
+        self.contacts.clear();
+        let mut forces: Vec<f64> = vec![0.0; self.targets.len()];
+        for pair in self
+            .physics
+            .narrow_phase
+            .contact_pairs_with(self.chassis_collider)
+        {
+            let other = if pair.collider1 == self.chassis_collider {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            if let Some(&i) = self.target_of.get(&other) {
+                forces[i] += pair.total_impulse().length() / dt;
+            }
+        }
+        let body = &self.physics.bodies[self.chassis];
+        let chassis_pose = *body.position();
+        let mut clearance = f64::INFINITY;
+        for (i, target) in self.targets.iter_mut().enumerate() {
+            let collider = &self.physics.colliders[target.collider];
+            let distance = parry::query::distance(
+                &chassis_pose,
+                self.chassis_shape.as_ref(),
+                collider.position(),
+                collider.shape(),
+            )
+            .map(|d| d.distance)
+            .unwrap_or(0.0);
+            clearance = clearance.min(distance);
+            let force = forces[i];
+            if force > 0.0 {
+                self.contacts.push(Contact {
+                    obstacle: target.obstacle,
+                    force,
+                });
+            }
+            let touching = distance <= TOUCH_TOLERANCE || force > 0.0;
+            if touching {
+                target.peak_force = target.peak_force.max(force);
+            }
+            if touching && !target.touching {
+                self.events.push(WorldEvent::CollisionStarted {
+                    time: self.time,
+                    obstacle: target.obstacle,
+                    name: target.name.clone(),
+                    force,
+                });
+            } else if !touching && target.touching {
+                self.events.push(WorldEvent::CollisionStopped {
+                    time: self.time,
+                    obstacle: target.obstacle,
+                    name: target.name.clone(),
+                    peak_force: target.peak_force,
+                });
+                target.peak_force = 0.0;
+            }
+            target.touching = touching;
+        }
+        self.clearance = clearance;
+        self.min_clearance = self.min_clearance.min(clearance);
+    }
+
+    fn update_ranges(&mut self) {
+        let body = &self.physics.bodies[self.chassis];
+        let origin = body.translation();
+        let theta = body.rotation().angle();
+        let filter = QueryFilter::default().exclude_rigid_body(self.chassis);
+        let query = self.physics.query_pipeline_with_filter(filter);
+        let max = self.sensors.max_range;
+        self.exact_ranges.clear();
+        for &a in &self.ray_angles {
+            let (s, c) = (theta + a).sin_cos();
+            let ray = Ray::new(origin, Vector::new(c, s));
+            let d = query
+                .cast_ray(&ray, max, true)
+                .map(|(_, toi)| toi.min(max))
+                .unwrap_or(max);
+            self.exact_ranges.push(d);
+        }
+        self.ranges.clear();
+        for &d in &self.exact_ranges {
+            let noisy = if self.sensors.noise_std > 0.0 {
+                (d + self.sensors.noise_std * standard_normal(&mut self.rng)).clamp(0.0, max)
+            } else {
+                d
+            };
+            self.ranges.push(noisy);
+        }
+    }
+
+    /// The robot's pose: centre position and continuous (unwrapped) heading θ.
+    pub fn pose(&self) -> crate::Pose {
+        let t = self.physics.bodies[self.chassis].translation();
+        crate::Pose {
+            x: t.x,
+            y: t.y,
+            theta: self.theta,
+        }
+    }
+
+    /// Chassis velocity in the world frame (ẋ, ẏ), m/s.
+    pub fn velocity(&self) -> [f64; 2] {
+        let v = self.physics.bodies[self.chassis].linvel();
+        [v.x, v.y]
+    }
+
+    /// Body-frame forward speed v (along the heading), m/s: the paper's v (eq. 5, 10).
+    pub fn forward_speed(&self) -> f64 {
+        let b = &self.physics.bodies[self.chassis];
+        let r = b.rotation();
+        b.linvel().dot(Vector::new(r.re, r.im))
+    }
+
+    /// Body-frame sideways speed (along the left axis), m/s: the nonholonomic constraint's
+    /// residual ẏ cos θ − ẋ sin θ.
+    pub fn lateral_speed(&self) -> f64 {
+        let b = &self.physics.bodies[self.chassis];
+        let r = b.rotation();
+        b.linvel().dot(Vector::new(-r.im, r.re))
+    }
+
+    /// Yaw rate ω = θ̇, rad/s.
+    pub fn omega(&self) -> f64 {
+        self.physics.bodies[self.chassis].angvel()
+    }
+
+    /// Wheel speeds [φ̇_r, φ̇_l], rad/s (the states of eq. 11).
+    pub fn wheel_speeds(&self) -> [f64; 2] {
+        self.wheel_speeds
+    }
+
+    /// The ground forces applied during the last step.
+    pub fn traction(&self) -> &Traction {
+        &self.traction
+    }
+
+    /// Range readings of the last update, m (noisy when `noise_std > 0`), in the order of
+    /// [`World::ray_angles`].
+    pub fn ranges(&self) -> &[f64] {
+        &self.ranges
+    }
+
+    /// Range readings without noise, m.
+    pub fn exact_ranges(&self) -> &[f64] {
+        &self.exact_ranges
+    }
+
+    /// Ray directions relative to the heading, rad.
+    pub fn ray_angles(&self) -> &[f64] {
+        &self.ray_angles
+    }
+
+    /// Take the collision events raised since the last call.
+    pub fn drain_events(&mut self) -> Vec<WorldEvent> {
+        std::mem::take(&mut self.events)
+    }
+
+    /// The obstacles pushing on the chassis during the last step, with their force.
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
+    /// Total magnitude of the contact forces on the chassis during the last step, N.
+    pub fn contact_force(&self) -> f64 {
+        self.contacts.iter().map(|c| c.force).sum()
+    }
+
+    /// Distance from the chassis to the nearest obstacle now, m (∞ without obstacles,
+    /// 0 when touching).
+    pub fn clearance(&self) -> f64 {
+        self.clearance
+    }
+
+    /// The smallest [`World::clearance`] seen so far (start included), m.
+    pub fn min_clearance(&self) -> f64 {
+        self.min_clearance
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Number of steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The robot's parameters.
+    pub fn robot(&self) -> &RobotParams {
+        &self.robot
+    }
+
+    /// The name of an obstacle or wall, as in events.
+    pub fn obstacle_name(&self, obstacle: ObstacleRef) -> Option<&str> {
+        self.targets
+            .iter()
+            .find(|t| t.obstacle == obstacle)
+            .map(|t| t.name.as_str())
+    }
+
+    /// The chassis' total mass and yaw inertia as rapier sees them (kg, kg m²).
+    pub fn chassis_mass_properties(&self) -> (f64, f64) {
+        let mp = self.physics.bodies[self.chassis].mass_properties();
+        let local = mp.local_mprops;
+        (local.mass(), local.principal_inertia())
+    }
+}
