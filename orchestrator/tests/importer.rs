@@ -641,24 +641,26 @@ class Integrator(Fmi2Slave):
         return True
 "#;
 
-#[test]
-fn pythonfmu_fmu_loads_and_steps() {
-    let venv = repo_root().join("target/venv");
-    let python = venv.join("bin/python");
-    let pythonfmu = venv.join("bin/pythonfmu");
+/// The venv made by .ci/setup-python (pythonfmu 0.7.0 and its Python).
+fn venv_tool(name: &str) -> PathBuf {
+    let tool = repo_root().join("target/venv/bin").join(name);
     assert!(
-        python.is_file() && pythonfmu.is_file(),
-        "{} has no python/pythonfmu: run .ci/setup-python",
-        venv.display()
+        tool.is_file(),
+        "{} is missing: run .ci/setup-python",
+        tool.display()
     );
-    let tmp = tempfile::tempdir().unwrap();
-    let script = tmp.path().join("Integrator.py");
+    tool
+}
+
+/// Builds Integrator.fmu with `pythonfmu build -f Integrator.py --dest DIR`.
+fn build_python_fmu(dir: &Path) -> PathBuf {
+    let script = dir.join("Integrator.py");
     std::fs::write(&script, PYTHON_SLAVE).unwrap();
-    let built = Command::new(&pythonfmu)
+    let built = Command::new(venv_tool("pythonfmu"))
         .args(["build", "-f"])
         .arg(&script)
         .arg("--dest")
-        .arg(tmp.path())
+        .arg(dir)
         .output()
         .unwrap();
     assert!(
@@ -666,21 +668,72 @@ fn pythonfmu_fmu_loads_and_steps() {
         "pythonfmu build failed: {}",
         String::from_utf8_lossy(&built.stderr)
     );
-    let archive = tmp.path().join("Integrator.fmu");
+    dir.join("Integrator.fmu")
+}
 
-    // The FMU's binary calls into libpython without linking it: dlopen with default flags
-    // fails until libpython is loaded with RTLD_GLOBAL, and the error says what to do.
-    let libdir = Command::new(&python)
+/// `LIBDIR/LDLIBRARY` of the venv's Python: the shared libpython the FMU's binary needs.
+fn libpython() -> PathBuf {
+    let output = Command::new(venv_tool("python"))
         .args([
             "-c",
-            "import sysconfig; print(sysconfig.get_config_var('LIBDIR'))",
+            "import sysconfig as s; print(s.get_config_var('LIBDIR') + '/' + s.get_config_var('LDLIBRARY'))",
         ])
         .output()
         .unwrap();
-    let libdir = PathBuf::from(String::from_utf8(libdir.stdout).unwrap().trim());
-    let libpython = libdir.join("libpython3.11.so");
-    assert!(libpython.is_file(), "{} is missing", libpython.display());
-    preload_global(&libpython).unwrap();
+    let path = PathBuf::from(String::from_utf8(output.stdout).unwrap().trim());
+    assert!(path.is_file(), "{} (libpython) is missing", path.display());
+    path
+}
+
+/// Environment variable that turns a re-executed copy of this test binary into the child of
+/// [`pythonfmu_fmu_without_libpython_fails_with_advice`].
+const NO_PRELOAD_CHILD: &str = "FOPID_IMPORTER_TEST_NO_PRELOAD_FMU";
+
+#[test]
+fn pythonfmu_fmu_without_libpython_fails_with_advice() {
+    if let Some(archive) = std::env::var_os(NO_PRELOAD_CHILD) {
+        // Child process: libpython was never loaded here, so dlopen (RTLD_NOW) must fail on
+        // the first Python symbol and the error must say how to fix it.
+        let err = Fmu::open(Path::new(&archive)).unwrap_err();
+        let text = err.to_string();
+        assert!(matches!(err, ImportError::Load { .. }), "{text}");
+        assert!(
+            text.contains("undefined symbol: _Py") || text.contains("undefined symbol: Py"),
+            "{text}"
+        );
+        assert!(text.contains("preload_global"), "{text}");
+        println!("child verdict: refused with advice");
+        return;
+    }
+    // Parent: another test of this binary preloads libpython into this process, so the check
+    // runs in a fresh copy of the binary with only this test selected.
+    let tmp = tempfile::tempdir().unwrap();
+    let archive = build_python_fmu(tmp.path());
+    let child = Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "pythonfmu_fmu_without_libpython_fails_with_advice",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env(NO_PRELOAD_CHILD, &archive)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&child.stdout);
+    assert!(
+        child.status.success() && stdout.contains("child verdict: refused with advice"),
+        "child failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&child.stderr)
+    );
+}
+
+#[test]
+fn pythonfmu_fmu_loads_and_steps() {
+    let tmp = tempfile::tempdir().unwrap();
+    let archive = build_python_fmu(tmp.path());
+    // The FMU's binary calls into libpython without linking it: load it with RTLD_GLOBAL
+    // first (see pythonfmu_fmu_without_libpython_fails_with_advice for what happens if not).
+    preload_global(&libpython()).unwrap();
 
     // pythonfmu copies itself into resources/ and the binary puts resources/ on sys.path, so
     // the embedded interpreter needs neither PYTHONHOME nor PYTHONPATH: its stdlib comes from

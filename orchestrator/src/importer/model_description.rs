@@ -274,7 +274,30 @@ fn describe_de_error(error: &quick_xml::DeError) -> String {
         let name = rest.trim_end_matches('`');
         return format!("required element <{name}> is missing");
     }
-    format!("malformed XML: {text}")
+    format!("malformed XML: {}", without_internal_names(&text))
+}
+
+/// serde names the Rust type it expected ("expected struct RawScalarVariable"); say "an XML
+/// element" instead, the user knows no Rust types.
+fn without_internal_names(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find("struct Raw") {
+        out.push_str(&rest[..at]);
+        rest = &rest[at + "struct Raw".len()..];
+        let end = rest
+            .find(|c: char| !c.is_ascii_alphanumeric())
+            .unwrap_or(rest.len());
+        let name = &rest[..end];
+        if name == "ModelDescription" {
+            out.push_str("the <fmiModelDescription> element");
+        } else {
+            out.push_str("an XML element");
+        }
+        rest = &rest[end..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// An [`ImportError::Xml`] at a byte offset of `text`, with 1-based line and column.
@@ -981,6 +1004,18 @@ mod tests {
             .to_string();
         assert!(
             err.contains("required attribute 'guid' is missing"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn text_instead_of_the_root_element_speaks_of_xml_not_rust() {
+        let err = ModelDescription::parse("garbage <<< >>>", Path::new("md.xml"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("md.xml:1:"), "{err}");
+        assert!(
+            err.contains("expected the <fmiModelDescription> element") && !err.contains("Raw"),
             "{err}"
         );
     }
