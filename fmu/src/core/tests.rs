@@ -372,18 +372,20 @@ const ML_VALUES: [(f64, [f64; 4]); 3] = [
     (1.2, [0.33726907, 0.63648740, 0.96799791, 1.05266064]),
 ];
 
-/// Full-memory GL at Ts = 1e-4: within 1e-3 of the Mittag-Leffler values.
+/// Full-memory GL at Ts = 1e-4: within 1e-4 of the Mittag-Leffler values (measured ≤ 6.2e-5).
 #[test]
 fn closed_loop_gl_matches_mittag_leffler() {
     for (alpha, want) in ML_VALUES {
         let got = closed_loop(alpha, Method::GrunwaldLetnikov, 1e-4, &ML_TIMES);
         for ((t, g), w) in ML_TIMES.iter().zip(&got).zip(want) {
-            assert!((g - w).abs() < 1e-3, "α={alpha} t={t}: {g} vs {w}");
+            println!("GL α={alpha} t={t}: {g} vs {w} ({:.1e})", g - w);
+            assert!((g - w).abs() < 1e-4, "α={alpha} t={t}: {g} vs {w}");
         }
     }
 }
 
-/// Oustaloup and refined Oustaloup at Ts = 1e-3: within 5e-3 of the Mittag-Leffler values.
+/// Oustaloup and refined Oustaloup at Ts = 1e-3: within 1e-3 of the Mittag-Leffler values
+/// (measured ≤ 8.2e-4 and ≤ 3.6e-4).
 #[test]
 fn closed_loop_oustaloup_matches_mittag_leffler() {
     for method in [Method::Oustaloup, Method::RefinedOustaloup] {
