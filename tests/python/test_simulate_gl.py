@@ -144,3 +144,54 @@ def test_fmpy_cli_simulate_with_input_csv(fmu_path, tmp_path: pathlib.Path):
     assert len(result) == N
     expected = fmpy_recorded(reference_matrix(params), setpoint - measurement)
     assert_close(result["u"], expected, "fmpy simulate CLI")
+
+
+def test_any_communication_step_holds_inputs_over_the_samples_inside(fmu):
+    """Communication steps of 0.5–3.5 Ts (the FMU declares canHandleVariableCommunicationStepSize):
+    doStep(t, h) commits the samples i·Ts in [t, t+h) with the inputs held from t; a step with
+    no sample inside commits nothing. Reference, from that definition of a sampled controller:
+    sample i uses the input set at the last communication point t_n ≤ i·Ts. Read at t_n:
+      * t_n a sample time (k_n = t_n/Ts): the direct feedthrough of the inputs just set,
+        u = Σ_{i<k_n} A[k_n,i] e(i) + A[k_n,k_n] e(t_n);
+      * t_n between samples: the zero-order-held output of the last committed sample
+        k = floor(t_n/Ts), u = Σ_{i≤k} A[k,i] e(i) (the FMU's documented hold).
+    """
+    params = CASES["full_memory"]
+    half_steps = [5, 2, 1, 7, 3, 1, 1, 4, 2, 6]  # step sizes in units of Ts/2
+    units = [0]
+    while units[-1] < 2 * (N - 10):
+        units.append(units[-1] + half_steps[len(units) % len(half_steps)])
+    times = [u * TS / 2 for u in units]
+
+    def inputs_at(t: float) -> tuple[float, float]:
+        return (1.0 if t >= 0.05 else 0.0), 0.3 * math.sin(2 * math.pi * 3.0 * t)
+
+    inst = Fopid(fmu, name="variable-steps")
+    try:
+        inst.initialize(**params)
+        u_vr, in_vr = [inst.vr("u")], [inst.vr("setpoint"), inst.vr("measurement")]
+        read = []
+        for t, t_next in zip(times[:-1], times[1:]):
+            inst.slave.setReal(in_vr, list(inputs_at(t)))
+            read.append(inst.slave.getReal(u_vr)[0])
+            inst.slave.doStep(currentCommunicationPoint=t, communicationStepSize=t_next - t)
+        assert inst.errors() == []
+    finally:
+        inst.free()
+
+    a = reference_matrix(params)
+    e_of_sample = np.empty(N)
+    for i in range(N):
+        n = max(j for j, u in enumerate(units[:-1]) if u <= 2 * i)  # last point t_n ≤ i·Ts
+        r, y = inputs_at(times[n])
+        e_of_sample[i] = r - y
+    expected = []
+    for u, t in zip(units[:-1], times[:-1]):
+        if u % 2 == 0:  # at sample k = u/2: direct feedthrough of the inputs set at t
+            k = u // 2
+            r, y = inputs_at(t)
+            expected.append(a[k, :k] @ e_of_sample[:k] + a[k, k] * (r - y))
+        else:  # between samples: held output of the last committed sample
+            k = u // 2
+            expected.append(a[k, : k + 1] @ e_of_sample[: k + 1])
+    assert_close(np.array(read), np.array(expected), "variable communication steps")
