@@ -120,7 +120,8 @@ impl ControllerVariables {
     }
 
     /// The full parameter set: the FMU's start values overridden by what is set here;
-    /// `wrap_default` is used when `wrap_error` is not set. `table` names the loop in errors.
+    /// `wrap_default` is used when `wrap_error` is not set. Checked by the core's
+    /// [`Parameters::validate`]; `table` names the loop in errors.
     pub fn to_parameters(
         &self,
         table: &'static str,
@@ -133,7 +134,7 @@ impl ControllerVariables {
             }
             None => d.method,
         };
-        Ok(Parameters {
+        let p = Parameters {
             kp: self.Kp.unwrap_or(d.kp),
             ki: self.Ki.unwrap_or(d.ki),
             kd: self.Kd.unwrap_or(d.kd),
@@ -149,7 +150,10 @@ impl ControllerVariables {
             u_max: self.u_max.unwrap_or(d.u_max),
             derivative_filter: self.derivative_filter.unwrap_or(d.derivative_filter),
             wrap_error: self.wrap_error.unwrap_or(wrap_default),
-        })
+        };
+        p.validate()
+            .map_err(|source| GainsError::Parameter { table, source })?;
+        Ok(p)
     }
 }
 

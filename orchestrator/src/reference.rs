@@ -35,15 +35,19 @@ use serde::{Deserialize, Serialize};
 
 use crate::plant::PlantOutputs;
 
-/// Wrap an angle to (−π, π].
+/// Wrap an angle to (−π, π] (the controller core's [`fopid_fmu::core::wrap_to_pi`], so the
+/// master's e_θ is the azimuth controller's error bit for bit).
 pub fn wrap_angle(x: f64) -> f64 {
-    let r = x.rem_euclid(2.0 * PI);
-    if r > PI { r - 2.0 * PI } else { r }
+    fopid_fmu::core::wrap_to_pi(x)
 }
 
-/// A reference as written in a scenario's `[reference]` table, selected by `kind`.
+/// A reference as written in a scenario: one sub-table named by its kind,
+/// `[reference.circular]`, `[reference.linear]`, `[reference.sinusoidal]` or
+/// `[reference.waypoints]`, holding that kind's parameters. (An externally tagged enum: toml
+/// then reports an unknown key with its own line, which an internally tagged `kind = ...`
+/// cannot.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
 pub enum ReferenceSpec {
     /// eq. 29: θ_d = 2π t/m, constant v_d.
     Circular {

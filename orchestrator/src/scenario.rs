@@ -8,8 +8,7 @@
 //! communication_step = 0.001  # s, the master's h (default 1e-3)
 //! plant = "paper"             # the plant (default "paper": eq. 14 + eq. 5)
 //!
-//! [reference]                 # see crate::reference
-//! kind = "circular"
+//! [reference.circular]        # one sub-table named by the kind, see crate::reference
 //! v_d = 0.25
 //! m = -60.0
 //!

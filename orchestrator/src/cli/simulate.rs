@@ -93,10 +93,8 @@ fn controllers(args: &SimulateArgs, out: &Path) -> anyhow::Result<(Controllers, 
     }
     let path = match &args.fmu {
         Some(p) => p.clone(),
-        None => bail!(
-            "packaging our FMU into {} is not available yet: pass --fmu PATH or --in-process",
-            out.display()
-        ),
+        None => crate::package::package_fmu(out)
+            .with_context(|| format!("packaging FopidController.fmu into {}", out.display()))?,
     };
     let fmu = Fmu::open(&path).with_context(|| format!("opening FMU {}", path.display()))?;
     let logging_on = log::log_enabled!(target: "fmu", log::Level::Debug);

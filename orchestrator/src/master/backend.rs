@@ -37,16 +37,27 @@ pub trait ControllerBackend: Send {
 
 /// The controller core behind the same call pattern, without FFI (tests, benchmarks, PSO).
 ///
-/// `do_step(t, h)` commits every sample k whose time k·Ts lies in [t, t + h), with a
-/// tolerance of 1e-9·Ts on the right edge against rounding (a sample at t + h − 1e-12 is
-/// the next step's), inputs held: the FMU's rule, so both paths give identical numbers.
+/// It follows the FMU's timing rule (`fopid_fmu` FMI shell, start time 0) to the bit, so both
+/// paths give identical numbers for any communication step:
+/// - samples are at t_k = k·Ts; `do_step(t, h)` commits every sample k < ⌈(t + h)/Ts − 1e-6⌉
+///   (i.e. t_k in [t, t + h) up to the tolerance 1e-6·Ts) with the inputs held;
+/// - at a communication point t that is a sample time (k − t/Ts ≤ 1e-6) `evaluate` returns
+///   the core's feedthrough output for the current inputs; between samples it returns the
+///   held output of the last committed sample (zero-order hold).
 #[derive(Debug, Clone)]
 pub struct InProcessController {
     name: String,
     controller: Controller,
     setpoint: f64,
     measurement: f64,
+    /// Current communication point (end of the last step).
+    time: f64,
+    /// Output of the last committed sample.
+    held: f64,
 }
+
+/// The FMU shell's tolerance, as a fraction of Ts, for "t is a sample time".
+const SAMPLE_TOLERANCE: f64 = 1e-6;
 
 impl InProcessController {
     /// A controller at sample 0; the core checks the parameters.
@@ -61,6 +72,8 @@ impl InProcessController {
             controller,
             setpoint: 0.0,
             measurement: 0.0,
+            time: 0.0,
+            held: 0.0,
         })
     }
 
@@ -87,7 +100,12 @@ impl ControllerBackend for InProcessController {
         }
         self.setpoint = setpoint;
         self.measurement = measurement;
-        Ok(self.controller.evaluate(setpoint, measurement).u)
+        let position = self.time / self.controller.params().ts;
+        if self.controller.sample_index() as f64 - position <= SAMPLE_TOLERANCE {
+            Ok(self.controller.evaluate(setpoint, measurement).u)
+        } else {
+            Ok(self.held)
+        }
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), BackendError> {
@@ -98,11 +116,13 @@ impl ControllerBackend for InProcessController {
                 message: format!("t = {t}, h = {h}: need finite t and h > 0"),
             });
         }
-        let ts = self.controller.params().ts;
-        let end = t + h - 1e-9 * ts;
-        while (self.controller.sample_index() as f64) * ts < end {
-            self.controller.commit(self.setpoint, self.measurement);
+        let end = t + h;
+        let x = end / self.controller.params().ts - SAMPLE_TOLERANCE;
+        let k_end = if x <= 0.0 { 0 } else { x.ceil() as u64 };
+        while self.controller.sample_index() < k_end {
+            self.held = self.controller.commit(self.setpoint, self.measurement).u;
         }
+        self.time = end;
         Ok(())
     }
 }
