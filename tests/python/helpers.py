@@ -32,7 +32,6 @@ from fmpy.fmi2 import (
     fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
-    fmi2CoSimulation,
 )
 from fmpy.logging import addLoggerProxy
 

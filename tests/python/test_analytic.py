@@ -10,7 +10,9 @@ sample e(k) therefore stands for e on (t_{k−1}, t_k], and a unit step sampled 
 the continuous unit step starting at t = −Ts. With λ = 1 that gives u(k) = (k+1)·Ts exactly, so
 u(k) is compared with the analytic value at t = (k+1)·Ts, i.e. t = 1 s is sample k = 999 (the
 control held over the last sample interval [0.999, 1) s). The same convention is applied to
-every method. Its own check, λ = 1 against t exactly, runs first.
+every method. Its own check, λ = 1 against t exactly, runs first. (The Oustaloup methods use
+trapezoidal integrators, whose natural alignment is (k+½)·Ts; the half-sample difference is
+at most λ·Ts/(2t) < 0.06 % here, far inside their 1 % tolerance.)
 
 Tolerances (issue 2): full-memory Grünwald–Letnikov (method 1, memory_length 0) within 0.1 %,
 Oustaloup (method 2, defaults N = 5, band [1e-3, 1e3] rad/s) within 1 %.

@@ -24,7 +24,7 @@ from typing import Callable
 
 import pytest
 
-from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+from fmpy.fmi2 import fmi2Real
 
 from helpers import FMI2_ERROR, FMI2_OK, Fopid, call_status
 
