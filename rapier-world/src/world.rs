@@ -404,7 +404,9 @@ impl World {
         }
 
         let body = &mut self.physics.bodies[self.chassis];
+        // User forces and torques persist across rapier steps: clear both.
         body.reset_forces(false);
+        body.reset_torques(false);
         body.add_force_at_point(forces[0], pos + arm_r, true);
         body.add_force_at_point(forces[1], pos + arm_l, true);
         self.wheel_speeds = wheel.end_speeds(traction.d);
