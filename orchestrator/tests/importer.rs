@@ -468,9 +468,11 @@ fn start(instance: &mut fopid_orchestrator::importer::Instance) {
 // ---------------------------------------------------------------------------------------------
 // (a) our FopidController.fmu
 
-/// Builds FopidController.fmu from the checked-in model description and the cdylib of the
-/// `fmu` crate (target/<profile>/libfopid_fmu.so).
-fn build_fopid_fmu(dir: &Path) -> PathBuf {
+/// Our FMU twice: the archive written by the orchestrator's packager
+/// (`package::write_fmu`, deflate-compressed, generated model description) and an unpacked
+/// directory laid out here from the checked-in `modelDescription/FopidController.xml` and the
+/// cdylib of the `fmu` crate (target/<profile>/libfopid_fmu.so). Returns (archive, directory).
+fn build_fopid_fmu(dir: &Path) -> (PathBuf, PathBuf) {
     let xml = repo_root().join("modelDescription/FopidController.xml");
     let so = profile_dir().join("libfopid_fmu.so");
     assert!(
@@ -483,13 +485,12 @@ fn build_fopid_fmu(dir: &Path) -> PathBuf {
         "{} is missing: build it with `cargo build -p fopid-fmu` (same profile as the tests)",
         so.display()
     );
+    let archive = fopid_orchestrator::package::write_fmu(&dir.join("packaged"), &so).unwrap();
     let unpacked = dir.join("FopidController");
     std::fs::create_dir_all(unpacked.join("binaries/linux64")).unwrap();
     std::fs::copy(&xml, unpacked.join("modelDescription.xml")).unwrap();
     std::fs::copy(&so, unpacked.join("binaries/linux64/FopidController.so")).unwrap();
-    let archive = dir.join("FopidController.fmu");
-    zip_dir(&unpacked, &archive);
-    archive
+    (archive, unpacked)
 }
 
 /// Γ(1.5) = √π / 2.
@@ -520,8 +521,8 @@ fn run_fopid(fmu: &Arc<Fmu>, kp: f64, ki: f64, lambda: f64, steps: usize) -> Vec
 #[test]
 fn fopid_fmu_from_archive_and_directory_matches_the_analytic_integral() {
     let tmp = tempfile::tempdir().unwrap();
-    let archive = build_fopid_fmu(tmp.path());
-    for path in [archive.clone(), tmp.path().join("FopidController")] {
+    let (archive, directory) = build_fopid_fmu(tmp.path());
+    for path in [archive, directory] {
         let fmu = Fmu::open(&path).unwrap();
         let md = fmu.model_description();
         assert_eq!(md.fmi_version, "2.0");
@@ -558,6 +559,11 @@ fn fopid_fmu_from_archive_and_directory_matches_the_analytic_integral() {
         let u = run_fopid(&fmu, 0.0, 1.0, 0.5, 1001);
         let exact = 1.0f64.sqrt() / GAMMA_1_5;
         let relative = (u[1000] - exact).abs() / exact;
+        println!(
+            "{}: I^0.5 of a unit step at t = 1 s: {} vs t^0.5/Γ(1.5) = {exact} (relative {relative:.2e})",
+            path.display(),
+            u[1000]
+        );
         assert!(
             relative < 1e-3,
             "I^0.5 at t = 1 s: {} vs {exact} ({relative:e})",
@@ -569,7 +575,7 @@ fn fopid_fmu_from_archive_and_directory_matches_the_analytic_integral() {
 #[test]
 fn fopid_fmu_state_round_trip_and_error_messages() {
     let tmp = tempfile::tempdir().unwrap();
-    let fmu = Fmu::open(&build_fopid_fmu(tmp.path())).unwrap();
+    let fmu = Fmu::open(&build_fopid_fmu(tmp.path()).0).unwrap();
     let mut c = fmu.instantiate("azimuth", true).unwrap();
     let (ki, sp, u) = (
         c.value_reference("Ki").unwrap(),
