@@ -202,6 +202,10 @@ fn short_memory_keeps_integral_action() {
         let unsplit: f64 = gl_weights(-lambda, 201).iter().sum::<f64>() * p.ts.powf(lambda);
         assert!(rel(unsplit, plateau) < 0.01, "{unsplit} vs {plateau}");
         assert!(v[1] > 2.0 * unsplit);
+        if lambda == 0.5 {
+            // DESIGN.md's independent reference measured 6.56 at t = 5 s (exact: 2.52).
+            assert!((v[1] - 6.56).abs() < 0.01, "{}", v[1]);
+        }
     }
 }
 
