@@ -335,7 +335,7 @@ impl Master {
             sum_theta += e_theta * e_theta;
             let (u_r, u_l) = (u_v + u_phi, u_v - u_phi);
             max_abs_u = max_abs_u.max(u_r.abs()).max(u_l.abs());
-            if options.record_every > 0 && n % options.record_every == 0 {
+            if options.record_every > 0 && n.is_multiple_of(options.record_every) {
                 let rec = StepRecord {
                     time,
                     plant: o,
