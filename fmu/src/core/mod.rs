@@ -56,7 +56,8 @@ pub enum Method {
     GrunwaldLetnikov,
     /// 2: Oustaloup recursive approximation (FOMCON `oustapp`).
     Oustaloup,
-    /// 3: refined Oustaloup (Xue `new_fod`, b = 10, d = 9).
+    /// 3: refined Oustaloup (Xue `new_fod`, b = 10, d = 9, with the gain corrected: see
+    /// [`oustaloup::continuous_design`]).
     RefinedOustaloup,
 }
 
@@ -114,7 +115,7 @@ pub struct Parameters {
     pub oustaloup_order: u32,
     /// Lower edge of the Oustaloup band, rad/s.
     pub omega_low: f64,
-    /// Upper edge of the Oustaloup band, rad/s (clipped to 2/Ts).
+    /// Upper edge of the Oustaloup band, rad/s (clipped to 2/Ts; see [`Parameters::band_high`]).
     pub omega_high: f64,
     /// Lower output limit.
     pub u_min: f64,

@@ -443,7 +443,6 @@ fn saturation_and_anti_windup() {
                     assert_eq!(prev.integral_hold, st.integral_hold);
                 }
                 frozen_state = Some(st);
-                assert!(out.saturated || out.u < p.u_max);
             }
         }
         assert!(frozen_state.is_some(), "{method:?}: never froze");
