@@ -255,6 +255,7 @@ fn fmu_and_in_process_agree_when_h_differs_from_ts() {
         };
         let (sb, rb) = run(&r, &c, RunOptions::default());
         assert_eq!(sa.stop, Stop::Completed, "h = {h}");
+        assert_eq!(sa, sb, "h = {h}");
         assert_bit_identical(&format!("h = {h}"), &ra, &rb);
         if h < 1e-3 {
             // Between samples the controller holds its output (zero-order hold).
