@@ -175,11 +175,7 @@ fn check_same_run(
     cmp("boundary", &ck.boundary, &cur.boundary)?;
     cmp("velocity_clamp", &ck.velocity_clamp, &cur.velocity_clamp)?;
     cmp("velocity_init", &ck.velocity_init, &cur.velocity_init)?;
-    cmp(
-        "dimension",
-        &ck_space.dimension(),
-        &cur_space.dimension(),
-    )?;
+    cmp("dimension", &ck_space.dimension(), &cur_space.dimension())?;
     for (i, (a, b)) in ck_space
         .coordinates()
         .iter()
@@ -192,7 +188,11 @@ fn check_same_run(
             &(a.lower, a.upper),
             &(b.lower, b.upper),
         )?;
-        cmp(&format!("coordinate {i} ({}) fixed value", b.name), &a.fixed, &b.fixed)?;
+        cmp(
+            &format!("coordinate {i} ({}) fixed value", b.name),
+            &a.fixed,
+            &b.fixed,
+        )?;
     }
     Ok(())
 }

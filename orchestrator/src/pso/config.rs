@@ -103,7 +103,9 @@ pub struct PsoConfig {
     /// Boundary handling after eq. 25.
     pub boundary: Boundary,
     /// Optional velocity clamp as a fraction of each coordinate's range: after eq. 24,
-    /// `|v_d| ≤ fraction·(upper_d − lower_d)`. `None` (the default, as in pyswarms) = no clamp.
+    /// `|v_d| ≤ fraction·(upper_d − lower_d)`; `None` = no clamp (pyswarms' default).
+    /// Default `Some(0.5)`: measured over 200–300 seeds (docs/pso.md) it lowers the Sphere and
+    /// Rosenbrock medians 3–5× against no clamp, for a Rastrigin median of 11.1 instead of 10.2.
     pub velocity_clamp: Option<f64>,
     /// How initial velocities are drawn.
     pub velocity_init: VelocityInit,
@@ -124,7 +126,7 @@ impl Default for PsoConfig {
             c2: 1.3,
             inertia: Inertia::default(),
             boundary: Boundary::Periodic,
-            velocity_clamp: None,
+            velocity_clamp: Some(0.5),
             velocity_init: VelocityInit::default(),
             seed: 0,
             threads: 0,

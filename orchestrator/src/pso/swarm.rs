@@ -447,7 +447,11 @@ impl Pso {
 }
 
 /// Calls the objective, turning a panic into a failed evaluation.
-fn guarded_evaluate<O: Objective + ?Sized>(objective: &O, x: &[f64], prune_above: f64) -> Evaluation {
+fn guarded_evaluate<O: Objective + ?Sized>(
+    objective: &O,
+    x: &[f64],
+    prune_above: f64,
+) -> Evaluation {
     match catch_unwind(AssertUnwindSafe(|| objective.evaluate(x, prune_above))) {
         Ok(e) => e,
         Err(payload) => {
