@@ -83,13 +83,20 @@ fn generated_xml_follows_the_fmi2_rules_for_each_variable() {
             "parameter" => assert!(has_start && initial.as_deref() == Some("exact"), "{name}"),
             // ... calculated outputs must not have one.
             "output" => {
-                assert!(!has_start && initial.as_deref() == Some("calculated"), "{name}");
+                assert!(
+                    !has_start && initial.as_deref() == Some("calculated"),
+                    "{name}"
+                );
                 outputs.push(i + 1);
             }
             other => panic!("{name}: unexpected causality {other}"),
         }
         if !v.contains("<Real") {
-            assert_ne!(attribute(v, "variability").as_deref(), Some("continuous"), "{name}");
+            assert_ne!(
+                attribute(v, "variability").as_deref(),
+                Some("continuous"),
+                "{name}"
+            );
         }
     }
     // ModelStructure: every output once in Outputs and once in InitialUnknowns.

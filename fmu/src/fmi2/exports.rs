@@ -161,7 +161,7 @@ fn lookup(vr: fmi2ValueReference, ty: &'static str) -> Result<&'static Variable,
         Some(v) => Err(ShellError::UnknownValueReference {
             vr,
             hint: format!(
-                ": it is not a {ty} variable (value reference {vr} is the {} variable {})",
+                ": it is not of type {ty} (value reference {vr} is the {} variable {})",
                 v.var_type.as_str(),
                 v.name
             ),

@@ -14,6 +14,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::core::{Controller, ControllerState, Output, ParameterError, Parameters, StateError};
+use crate::model_description::format_real as show;
 use crate::variables::{self, Causality, SetParameterError, Value, VarId, Variability, Variable};
 
 use super::state::ModelState;
@@ -332,20 +333,23 @@ impl Model {
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), ShellError> {
         if !t.is_finite() {
             return Err(ShellError::BadArgument(format!(
-                "currentCommunicationPoint = {t} is not a finite number"
+                "currentCommunicationPoint = {} is not a finite number",
+                show(t)
             )));
         }
         if !(h > 0.0 && h.is_finite()) {
             return Err(ShellError::BadArgument(format!(
-                "communicationStepSize = {h} must be a finite number > 0"
+                "communicationStepSize = {} must be a finite number > 0",
+                show(h)
             )));
         }
         let tolerance = TIME_TOLERANCE * self.time.abs().max(1.0);
         if (t - self.time).abs() > tolerance {
             return Err(ShellError::BadArgument(format!(
-                "currentCommunicationPoint = {t:.17} does not match the end of the previous \
-                 step (expected {:.17}, tolerance {tolerance:e})",
-                self.time
+                "currentCommunicationPoint = {} does not match the end of the previous step \
+                 (expected {}, tolerance {tolerance:e})",
+                show(t),
+                show(self.time)
             )));
         }
         let end = t + h;
@@ -353,8 +357,10 @@ impl Model {
             && end > stop + TIME_TOLERANCE * stop.abs().max(1.0)
         {
             return Err(ShellError::BadArgument(format!(
-                "step to currentCommunicationPoint + communicationStepSize = {end} goes past \
-                 the stop time {stop} set by fmi2SetupExperiment"
+                "step to currentCommunicationPoint + communicationStepSize = {} goes past the \
+                 stop time {} set by fmi2SetupExperiment",
+                show(end),
+                show(stop)
             )));
         }
         let k_end = self.first_sample_from(end);
@@ -363,8 +369,9 @@ impl Model {
         let k = controller.sample_index();
         if k_end.saturating_sub(k) > MAX_SAMPLES_PER_STEP {
             return Err(ShellError::BadArgument(format!(
-                "communicationStepSize = {h} spans {} controller samples (Ts = {}); at most \
+                "communicationStepSize = {} spans {} controller samples (Ts = {}); at most \
                  {MAX_SAMPLES_PER_STEP} per step",
+                show(h),
                 k_end - k,
                 controller.params().ts
             )));
