@@ -348,3 +348,39 @@ pub fn confine(x: f64, lower: f64, upper: f64, boundary: Boundary) -> f64 {
     // Rounding in the lines above may land a hair outside; never return an out-of-bounds value.
     y.clamp(lower, upper)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn boundary_rules_by_hand() {
+        // [−1, 1], L = 2. Periodic (pyswarms 1.3.0 formula): 1.5 → −1 + (0.5 mod 2).
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(close(confine(1.5, -1.0, 1.0, Boundary::Periodic), -0.5));
+        assert!(close(confine(-1.5, -1.0, 1.0, Boundary::Periodic), 0.5));
+        assert!(close(confine(5.3, -1.0, 1.0, Boundary::Periodic), -0.7));
+        // Reflect: 1.5 → 0.5; 3.5 → −1.5 (mirror at 1) → −0.5 (mirror at −1).
+        assert!(close(confine(1.5, -1.0, 1.0, Boundary::Reflect), 0.5));
+        assert!(close(confine(-1.5, -1.0, 1.0, Boundary::Reflect), -0.5));
+        assert!(close(confine(3.5, -1.0, 1.0, Boundary::Reflect), -0.5));
+        assert_eq!(confine(1.5, -1.0, 1.0, Boundary::Clamp), 1.0);
+        assert_eq!(confine(-7.0, -1.0, 1.0, Boundary::Clamp), -1.0);
+        // Inside (bounds included) nothing changes.
+        for b in [Boundary::Periodic, Boundary::Reflect, Boundary::Clamp] {
+            assert_eq!(confine(0.25, -1.0, 1.0, b), 0.25);
+            assert_eq!(confine(1.0, -1.0, 1.0, b), 1.0);
+            assert_eq!(confine(-1.0, -1.0, 1.0, b), -1.0);
+        }
+    }
+
+    #[test]
+    fn inertia_goes_linearly_from_start_to_end() {
+        let w = Inertia::default();
+        // 60 evaluations → 59 moves, u = 0..=58.
+        assert_eq!(w.weight(0, 60), 0.9);
+        assert!((w.weight(58, 60) - 0.3).abs() < 1e-15);
+        assert!((w.weight(29, 60) - 0.6).abs() < 1e-15);
+        assert_eq!(w.weight(0, 2), 0.9);
+    }
+}
