@@ -113,7 +113,11 @@ pub fn load(args: &SimulateArgs) -> anyhow::Result<Resolved> {
     if let Some(PlantArg::Paper) = args.plant {
         scenario.plant = PlantKind::Paper;
     }
-    Ok(scenario.resolve(&args.scenario)?)
+    let resolved = scenario.resolve(&args.scenario);
+    match &args.gains {
+        Some(path) => resolved.with_context(|| format!("with gains file {}", path.display())),
+        None => Ok(resolved?),
+    }
 }
 
 fn summary_json(

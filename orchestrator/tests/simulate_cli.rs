@@ -1,0 +1,395 @@
+//! `fopid simulate` and `fopid scenarios` end to end (the real binary).
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn fopid(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fopid"))
+        .args(args)
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .expect("fopid runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn simulate_writes_trajectory_and_summary_and_the_fmu_path_equals_in_process() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("fmu"), tmp.path().join("in process"));
+    let o = fopid(&[
+        "simulate",
+        "--scenario",
+        "linear",
+        "--output-interval",
+        "0.1",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        a.join("FopidController.fmu").is_file(),
+        "our FMU is packaged into --out"
+    );
+    let o = fopid(&[
+        "simulate",
+        "--scenario",
+        "linear",
+        "--in-process",
+        "--output-interval",
+        "0.1",
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = read_csv(&a.join("trajectory.csv"));
+    for col in [
+        "time",
+        "x",
+        "y",
+        "theta",
+        "v",
+        "v_ref",
+        "theta_ref",
+        "u_r",
+        "u_l",
+        "x_ref",
+        "y_ref",
+        "e_v",
+        "e_theta",
+    ] {
+        assert!(
+            header.iter().any(|h| h == col),
+            "column {col} missing: {header:?}"
+        );
+    }
+    // 40 s at one row per 0.1 s: rows at 0, 0.1, …, 40.
+    assert_eq!(rows.len(), 401);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert!((rows[400][col("time")] - 40.0).abs() < 1e-12);
+    for r in &rows {
+        // eq. 16–17 hold in every row.
+        let (u_r, u_l) = (r[col("u_r")], r[col("u_l")]);
+        assert!((u_r + u_l - 2.0 * r[col("u_v")]).abs() < 1e-9 * (1.0 + u_r.abs()));
+        assert!((r[col("v_ref")] - 0.25).abs() < 1e-15);
+    }
+    // The .so path and the in-process path give the same file, byte for byte.
+    assert_eq!(
+        std::fs::read(a.join("trajectory.csv")).unwrap(),
+        std::fs::read(b.join("trajectory.csv")).unwrap()
+    );
+    let (sa, sb) = (summary(&a), summary(&b));
+    for key in [
+        "ise_v",
+        "ise_theta",
+        "final_position_error",
+        "max_abs_u",
+        "steps",
+        "wall_seconds",
+        "diverged",
+    ] {
+        assert!(!sa[key].is_null(), "summary.json lacks {key}: {sa}");
+    }
+    assert_eq!(sa["steps"], 40000);
+    assert_eq!(sa["diverged"], false);
+    assert_eq!(sa["ise_v"], sb["ise_v"]);
+    assert_eq!(sa["ise_theta"], sb["ise_theta"]);
+    assert!(sa["controllers"].as_str().unwrap().starts_with("fmu:"));
+    assert_eq!(sb["controllers"], "in-process");
+    // Nothing but the outputs (and the FMU) is left in --out: the temp files were renamed.
+    let mut names: Vec<_> = std::fs::read_dir(&a)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["FopidController.fmu", "summary.json", "trajectory.csv"]
+    );
+}
+
+#[test]
+fn a_given_fmu_is_used() {
+    let tmp = tempfile::tempdir().unwrap();
+    let fmu = fopid_orchestrator::package::package_fmu(tmp.path()).unwrap();
+    let out = tmp.path().join("out");
+    let o = fopid(&[
+        "simulate",
+        "--scenario",
+        "square",
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--output-interval",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&out);
+    assert_eq!(s["controllers"], format!("fmu:{}", fmu.display()));
+    assert!(
+        !out.join("FopidController.fmu").exists(),
+        "--fmu: nothing packaged"
+    );
+    // Path planning: stopped at the last corner (0, 0).
+    assert!(s["final_position_error"].as_f64().unwrap() < 0.03, "{s}");
+}
+
+#[test]
+fn table2_gains_diverge_and_the_summary_says_when_and_why() {
+    let tmp = tempfile::tempdir().unwrap();
+    let gains = tmp.path().join("table2.toml");
+    std::fs::write(
+        &gains,
+        "[velocity]\nKp = 5789.0\nKi = 150.0\nlambda = 0.87\nKd = 56.0\nmu = 0.9\n\
+         [azimuth]\nKp = 322.3\nKi = 583.0\nlambda = 1.135\nKd = 0.0001\nmu = 0.8\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = fopid(&[
+        "simulate",
+        "--scenario",
+        "circular",
+        "--in-process",
+        "--gains",
+        gains.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("DIVERGED"), "{}", stderr(&o));
+    let s = summary(&out);
+    assert_eq!(s["diverged"], true);
+    assert!(s["reason"].as_str().unwrap().contains("max_speed"), "{s}");
+    assert!(s["stop_time"].as_f64().unwrap() <= 0.01, "{s}");
+    assert_eq!(s["velocity"]["Kp"], 5789.0);
+    assert_eq!(s["azimuth"]["lambda"], 1.135);
+}
+
+fn expect_error(args: &[&str], needles: &[&str], out: &Path) {
+    let o = fopid(args);
+    assert!(!o.status.success(), "{args:?} should fail");
+    let e = stderr(&o);
+    for n in needles {
+        assert!(e.contains(n), "{args:?}: error lacks {n:?}:\n{e}");
+    }
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(!out.join("trajectory.csv").exists() && !out.join("summary.json").exists());
+}
+
+#[test]
+fn bad_scenarios_and_gains_files_are_clear_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let out_s = out.to_str().unwrap();
+    let circular = fopid(&["scenarios", "--show", "circular"]);
+    assert!(circular.status.success());
+    let text = String::from_utf8(circular.stdout).unwrap();
+    let write = |name: &str, content: &str| {
+        let p = tmp.path().join(name);
+        std::fs::write(&p, content).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    // Unknown key inside the reference table: named, with its line.
+    let bad = text.replace("m = -60.0", "m = -60.0\nradius = 3.0");
+    let line = bad.lines().position(|l| l.starts_with("radius")).unwrap() + 1;
+    let f = write("bad1.toml", &bad);
+    expect_error(
+        &["simulate", "--scenario", &f, "--in-process", "--out", out_s],
+        &["radius", &format!("line {line}")],
+        &out,
+    );
+    // Unknown top-level key and unknown controller key.
+    let bad = text.replace("duration = 60.0", "duration = 60.0\nfoo = 1");
+    let line = bad.lines().position(|l| l.starts_with("foo")).unwrap() + 1;
+    let f = write("bad2.toml", &bad);
+    expect_error(
+        &["simulate", "--scenario", &f, "--in-process", "--out", out_s],
+        &["foo", &format!("line {line}")],
+        &out,
+    );
+    // A scenario that is not a whole number of steps.
+    let f = write(
+        "bad3.toml",
+        &text.replace("duration = 60.0", "duration = 60.0005"),
+    );
+    expect_error(
+        &["simulate", "--scenario", &f, "--in-process", "--out", out_s],
+        &["duration = 60.0005", "whole number"],
+        &out,
+    );
+    // Unknown built-in name: the list of built-ins.
+    expect_error(
+        &[
+            "simulate",
+            "--scenario",
+            "circle",
+            "--in-process",
+            "--out",
+            out_s,
+        ],
+        &["circle", "circular, linear, sinusoidal, bending, square"],
+        &out,
+    );
+    // Gains files: unknown key (with line), out-of-range value, wrong type, missing file.
+    let g = write("g1.toml", "[velocity]\nKp = 1.0\nKq = 2.0\n");
+    expect_error(
+        &[
+            "simulate",
+            "--scenario",
+            "circular",
+            "--gains",
+            &g,
+            "--in-process",
+            "--out",
+            out_s,
+        ],
+        &["Kq", "line 3", "g1.toml"],
+        &out,
+    );
+    let g = write("g2.toml", "[azimuth]\nlambda = 2.5\n");
+    expect_error(
+        &[
+            "simulate",
+            "--scenario",
+            "circular",
+            "--gains",
+            &g,
+            "--in-process",
+            "--out",
+            out_s,
+        ],
+        &["[azimuth]", "lambda = 2.5"],
+        &out,
+    );
+    let g = write("g3.toml", "[velocity]\nKp = \"fast\"\n");
+    expect_error(
+        &[
+            "simulate",
+            "--scenario",
+            "circular",
+            "--gains",
+            &g,
+            "--in-process",
+            "--out",
+            out_s,
+        ],
+        &["Kp", "line 2"],
+        &out,
+    );
+    let g = write("g4.toml", "[steering]\nKp = 1.0\n");
+    expect_error(
+        &[
+            "simulate",
+            "--scenario",
+            "circular",
+            "--gains",
+            &g,
+            "--in-process",
+            "--out",
+            out_s,
+        ],
+        &["steering", "line 1"],
+        &out,
+    );
+    let missing = tmp.path().join("nope.toml");
+    expect_error(
+        &[
+            "simulate",
+            "--scenario",
+            "circular",
+            "--gains",
+            missing.to_str().unwrap(),
+            "--in-process",
+            "--out",
+            out_s,
+        ],
+        &["nope.toml"],
+        &out,
+    );
+    // An output interval that is not a multiple of h.
+    expect_error(
+        &[
+            "simulate",
+            "--scenario",
+            "circular",
+            "--in-process",
+            "--output-interval",
+            "0.0015",
+            "--out",
+            out_s,
+        ],
+        &["--output-interval 0.0015"],
+        &out,
+    );
+    // A missing FMU.
+    expect_error(
+        &[
+            "simulate",
+            "--scenario",
+            "circular",
+            "--fmu",
+            "/nonexistent.fmu",
+            "--out",
+            out_s,
+        ],
+        &["/nonexistent.fmu"],
+        &out,
+    );
+}
+
+#[test]
+fn scenarios_lists_the_five_and_show_round_trips() {
+    let o = fopid(&["scenarios"]);
+    assert!(o.status.success());
+    let list = String::from_utf8(o.stdout).unwrap();
+    let names: Vec<&str> = list
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        ["circular", "linear", "sinusoidal", "bending", "square"]
+    );
+    // `--show` prints a scenario file that simulates like the built-in.
+    let tmp = tempfile::tempdir().unwrap();
+    let o = fopid(&["scenarios", "--show", "bending"]);
+    let file = tmp.path().join("bending.toml");
+    std::fs::write(&file, &o.stdout).unwrap();
+    let run = |scenario: &str, out: &Path| {
+        let o = fopid(&[
+            "simulate",
+            "--scenario",
+            scenario,
+            "--in-process",
+            "--output-interval",
+            "0.5",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read(out.join("trajectory.csv")).unwrap()
+    };
+    assert_eq!(
+        run("bending", &tmp.path().join("a")),
+        run(file.to_str().unwrap(), &tmp.path().join("b"))
+    );
+    let o = fopid(&["scenarios", "--show", "nope"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("circular, linear"), "{}", stderr(&o));
+}
