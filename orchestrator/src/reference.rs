@@ -423,3 +423,163 @@ impl Reference {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(x: f64, y: f64, theta: f64) -> PlantOutputs {
+        PlantOutputs {
+            x,
+            y,
+            theta,
+            ..PlantOutputs::default()
+        }
+    }
+
+    #[test]
+    fn circular_reference_is_a_circle_of_radius_v_over_omega() {
+        let mut r = Reference::new(
+            ReferenceSpec::Circular {
+                v_d: 0.25,
+                m: -60.0,
+            },
+            &at(1.0, 2.0, 0.0),
+        )
+        .unwrap();
+        let w = 2.0 * PI / -60.0;
+        let radius = 0.25 / w.abs();
+        // Clockwise from heading 0 at (1, 2): the centre is to the right, at (1, 2 − R).
+        for k in 0..=600 {
+            let t = k as f64 * 0.1;
+            let s = r.sample(t, &PlantOutputs::default());
+            assert_eq!(s.theta_d, w * t);
+            let d = (s.x_ref - 1.0).hypot(s.y_ref - (2.0 - radius));
+            assert!((d - radius).abs() < 1e-12, "t = {t}: {d}");
+        }
+        // One revolution in |m| = 60 s.
+        let s = r.sample(60.0, &PlantOutputs::default());
+        assert!((s.theta_d + 2.0 * PI).abs() < 1e-15);
+        assert!((s.x_ref - 1.0).hypot(s.y_ref - 2.0) < 1e-12);
+    }
+
+    #[test]
+    fn linear_reference_uses_pi_over_m() {
+        let mut r = Reference::new(
+            ReferenceSpec::Linear { v_d: 0.25, m: 6.0 },
+            &at(0.0, 0.0, 0.0),
+        )
+        .unwrap();
+        let s = r.sample(40.0, &PlantOutputs::default());
+        assert_eq!(s.theta_d, PI / 6.0);
+        assert!((s.x_ref - 10.0 * (3f64.sqrt() / 2.0)).abs() < 1e-12);
+        assert!((s.y_ref - 5.0).abs() < 1e-12);
+    }
+
+    /// Bessel J_n(1) by its power series Σ (−1)^m / (m! (m+n)!) (1/2)^{2m+n}.
+    fn bessel_j1(n: u32) -> f64 {
+        let mut sum = 0.0;
+        for m in 0..30u32 {
+            let mut term = 0.5f64.powi((2 * m + n) as i32);
+            for i in 1..=m {
+                term /= i as f64;
+            }
+            for i in 1..=(m + n) {
+                term /= i as f64;
+            }
+            sum += if m % 2 == 0 { term } else { -term };
+        }
+        sum
+    }
+
+    #[test]
+    fn sinusoidal_ideal_path_matches_the_bessel_series() {
+        // cos(sin s) = J0(1) + 2 Σ J_2k(1) cos(2ks), sin(sin s) = 2 Σ J_{2k+1}(1) sin((2k+1)s):
+        // x(t) = J0 t + 2 Σ J_2k sin(2kt)/(2k), y(t) = 2 Σ J_{2k+1} (1 − cos((2k+1)t))/(2k+1).
+        let spec = ReferenceSpec::Sinusoidal {
+            v_d: 1.0,
+            amplitude: 1.0,
+            angular_frequency: 1.0,
+        };
+        let mut r = Reference::new(spec, &at(0.0, 0.0, 0.0)).unwrap();
+        let mut s = ReferenceSample::default();
+        for n in 1..=30_000 {
+            s = r.sample(n as f64 * 1e-3, &PlantOutputs::default());
+        }
+        let t: f64 = 30.0;
+        let mut x = bessel_j1(0) * t;
+        let mut y = 0.0;
+        for k in 1..12u32 {
+            let (e, o) = (2 * k, 2 * k - 1);
+            x += 2.0 * bessel_j1(e) * (e as f64 * t).sin() / e as f64;
+            y += 2.0 * bessel_j1(o) * (1.0 - (o as f64 * t).cos()) / o as f64;
+        }
+        assert!(
+            (s.x_ref - x).abs() < 1e-10 && (s.y_ref - y).abs() < 1e-10,
+            "{s:?} vs ({x}, {y})"
+        );
+        assert_eq!(s.theta_d, t.sin());
+    }
+
+    fn waypoints(points: Vec<[f64; 2]>) -> ReferenceSpec {
+        ReferenceSpec::Waypoints {
+            waypoints: points,
+            cruise_speed: 0.25,
+            switch_radius: 0.2,
+            slow_radius: 0.5,
+            stop_radius: 0.01,
+        }
+    }
+
+    #[test]
+    fn bearing_uses_atan2_next_to_the_current_heading() {
+        let mut r = Reference::new(waypoints(vec![[-1.0, -1.0]]), &at(0.0, 0.0, 0.0)).unwrap();
+        let s = r.sample(0.0, &at(0.0, 0.0, 0.0));
+        assert!(
+            (s.theta_d + 3.0 * PI / 4.0).abs() < 1e-15,
+            "third quadrant: {s:?}"
+        );
+        // A robot that has turned three times: the target straight "up" is at 6π + π/2.
+        let s = r.sample(0.0, &at(-1.0, -2.0, 6.0 * PI + 0.1));
+        assert!((s.theta_d - (6.0 * PI + PI / 2.0)).abs() < 1e-12, "{s:?}");
+    }
+
+    #[test]
+    fn waypoints_switch_slow_down_and_stop() {
+        let mut r =
+            Reference::new(waypoints(vec![[1.0, 0.0], [1.0, 1.0]]), &at(0.0, 0.0, 0.0)).unwrap();
+        let s = r.sample(0.0, &at(0.0, 0.0, 0.0));
+        assert_eq!((s.v_d, s.theta_d, s.x_ref, s.y_ref), (0.25, 0.0, 1.0, 0.0));
+        // Within the switch radius of the first point: head for the second (eq. 21).
+        let s = r.sample(1.0, &at(0.85, 0.0, 0.0));
+        assert_eq!((s.x_ref, s.y_ref), (1.0, 1.0));
+        assert!((s.theta_d - (1.0f64).atan2(0.15)).abs() < 1e-15);
+        assert_eq!(s.v_d, 0.25, "d > slow_radius: cruise");
+        // On the last segment within slow_radius: v_d = v_cruise √(d / slow_radius).
+        let s = r.sample(2.0, &at(1.0, 0.8, PI / 2.0));
+        assert!(
+            (s.v_d - 0.25 * (0.2f64 / 0.5).sqrt()).abs() < 1e-15,
+            "{s:?}"
+        );
+        assert!(!r.arrived());
+        // Inside stop_radius: arrived, and it stays so (v_d = 0, heading held) even if the
+        // robot is pushed away.
+        let s = r.sample(3.0, &at(1.0, 0.995, PI / 2.0));
+        assert_eq!(s.v_d, 0.0);
+        assert!(r.arrived());
+        let s2 = r.sample(4.0, &at(0.0, 0.0, 1.0));
+        assert_eq!((s2.v_d, s2.theta_d), (0.0, s.theta_d));
+    }
+
+    #[test]
+    fn bad_parameters_are_named() {
+        let e = ReferenceSpec::Circular { v_d: 0.25, m: 0.0 }
+            .validate()
+            .unwrap_err();
+        assert_eq!(e.name, "m");
+        let e = waypoints(vec![]).validate().unwrap_err();
+        assert_eq!(e.name, "waypoints");
+        let e = waypoints(vec![[0.0, f64::NAN]]).validate().unwrap_err();
+        assert_eq!(e.name, "waypoints[0].y");
+    }
+}
