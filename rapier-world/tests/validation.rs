@@ -1,0 +1,274 @@
+//! Validation: bad descriptions and bad step inputs give typed errors naming what was wrong;
+//! the description deserialises from TOML with unknown fields rejected.
+use rapier_world::{
+    Arena, Chassis, Obstacle, Pose, RobotParams, SensorParams, World, WorldDescription,
+    WorldError,
+};
+
+fn err(desc: &WorldDescription) -> WorldError {
+    World::new(desc).expect_err("the description should be rejected")
+}
+
+#[test]
+fn non_finite_and_non_positive_numbers_are_named() {
+    let robot = RobotParams {
+        mass: f64::NAN,
+        ..RobotParams::default()
+    };
+    let e = err(&WorldDescription {
+        robot,
+        ..WorldDescription::default()
+    });
+    assert!(matches!(&e, WorldError::NotFinite { field, .. } if field == "robot.M"), "{e}");
+    assert!(e.to_string().contains("robot.M"));
+
+    let robot = RobotParams {
+        r: -0.05,
+        ..RobotParams::default()
+    };
+    let e = err(&WorldDescription {
+        robot,
+        ..WorldDescription::default()
+    });
+    assert!(matches!(&e, WorldError::OutOfRange { field, .. } if field == "robot.r"), "{e}");
+
+    let robot = RobotParams {
+        mu: -0.1,
+        ..RobotParams::default()
+    };
+    assert!(matches!(err(&WorldDescription { robot, ..WorldDescription::default() }),
+        WorldError::OutOfRange { field, .. } if field == "robot.mu"));
+
+    let robot = RobotParams {
+        chassis: Chassis::Box {
+            half_length: 0.3,
+            half_width: 0.0,
+        },
+        ..RobotParams::default()
+    };
+    assert!(matches!(err(&WorldDescription { robot, ..WorldDescription::default() }),
+        WorldError::OutOfRange { field, .. } if field == "robot.chassis.half_width"));
+
+    let e = err(&WorldDescription {
+        obstacles: vec![Obstacle::Circle {
+            name: Some("pillar".into()),
+            center: [3.0, 0.0],
+            radius: 0.0,
+        }],
+        ..WorldDescription::default()
+    });
+    assert!(e.to_string().contains("obstacles[0] (pillar).radius"), "{e}");
+
+    let e = err(&WorldDescription {
+        obstacles: vec![Obstacle::Box {
+            name: None,
+            center: [f64::INFINITY, 0.0],
+            half_extents: [1.0, 1.0],
+            angle: 0.0,
+        }],
+        ..WorldDescription::default()
+    });
+    assert!(e.to_string().contains("obstacles[0] (obstacle[0]).center[0]"), "{e}");
+
+    let e = err(&WorldDescription {
+        sensors: SensorParams {
+            max_range: 0.0,
+            ..SensorParams::default()
+        },
+        ..WorldDescription::default()
+    });
+    assert!(e.to_string().contains("sensors.max_range"), "{e}");
+
+    let e = err(&WorldDescription {
+        start: Pose {
+            theta: f64::NAN,
+            ..Pose::default()
+        },
+        ..WorldDescription::default()
+    });
+    assert!(e.to_string().contains("start.theta"), "{e}");
+
+    let e = err(&WorldDescription {
+        arena: Some(Arena {
+            x_min: 1.0,
+            y_min: -1.0,
+            x_max: -1.0,
+            y_max: 1.0,
+            wall_thickness: 0.1,
+        }),
+        ..WorldDescription::default()
+    });
+    assert!(e.to_string().contains("arena.x_max"), "{e}");
+}
+
+#[test]
+fn bad_polygons_are_rejected_with_the_reason() {
+    let polygon = |vertices: Vec<[f64; 2]>| WorldDescription {
+        obstacles: vec![Obstacle::Polygon {
+            name: Some("rock".into()),
+            vertices,
+        }],
+        ..WorldDescription::default()
+    };
+    let reason = |desc: &WorldDescription| match err(desc) {
+        WorldError::Polygon { obstacle, reason } => {
+            assert_eq!(obstacle, "rock");
+            reason
+        }
+        other => panic!("expected a polygon error, got {other}"),
+    };
+    assert!(reason(&polygon(vec![[2.0, 0.0], [3.0, 0.0]])).contains("at least 3"));
+    // An arrowhead: not convex.
+    let r = reason(&polygon(vec![
+        [2.0, 0.0],
+        [4.0, 1.0],
+        [3.0, 0.0],
+        [4.0, -1.0],
+    ]));
+    assert!(r.contains("not convex"), "{r}");
+    // A pentagram: every turn has the same sign, but it winds twice.
+    let star: Vec<[f64; 2]> = (0..5)
+        .map(|i| {
+            let a = std::f64::consts::TAU * (2 * i) as f64 / 5.0;
+            [5.0 + a.cos(), a.sin()]
+        })
+        .collect();
+    assert!(reason(&polygon(star)).contains("self-intersecting"));
+    let r = reason(&polygon(vec![[2.0, 0.0], [3.0, 0.0], [4.0, 0.0], [3.0, 1.0]]));
+    assert!(r.contains("collinear"), "{r}");
+    // Either winding of a proper convex polygon is accepted.
+    let square = vec![[2.0, -0.5], [3.0, -0.5], [3.0, 0.5], [2.0, 0.5]];
+    World::new(&polygon(square.clone())).unwrap();
+    World::new(&polygon(square.into_iter().rev().collect())).unwrap();
+}
+
+#[test]
+fn a_start_pose_overlapping_an_obstacle_names_it() {
+    // Disc chassis of radius 0.42 at the origin; a circle 0.8 m away with radius 0.5 overlaps.
+    let desc = WorldDescription {
+        obstacles: vec![
+            Obstacle::Circle {
+                name: Some("far".into()),
+                center: [5.0, 0.0],
+                radius: 0.5,
+            },
+            Obstacle::Circle {
+                name: Some("pillar".into()),
+                center: [0.0, 0.8],
+                radius: 0.5,
+            },
+        ],
+        ..WorldDescription::default()
+    };
+    assert_eq!(
+        err(&desc),
+        WorldError::StartOverlaps {
+            obstacle: "pillar".into()
+        }
+    );
+    // Moved 0.2 m away it is clear (0.42 + 0.5 = 0.92 < 0.8 + 0.2).
+    let mut ok = desc.clone();
+    ok.start.y = -0.2;
+    World::new(&ok).unwrap();
+
+    // Too close to an arena wall, and outside the arena.
+    let arena = Arena {
+        x_min: -2.0,
+        y_min: -2.0,
+        x_max: 2.0,
+        y_max: 2.0,
+        wall_thickness: 0.1,
+    };
+    let near_wall = WorldDescription {
+        arena: Some(arena),
+        start: Pose {
+            x: 1.7,
+            ..Pose::default()
+        },
+        ..WorldDescription::default()
+    };
+    assert_eq!(
+        err(&near_wall),
+        WorldError::StartOverlaps {
+            obstacle: "arena_east".into()
+        }
+    );
+    let outside = WorldDescription {
+        start: Pose {
+            x: 3.0,
+            ..Pose::default()
+        },
+        ..near_wall
+    };
+    assert!(matches!(err(&outside), WorldError::StartOutsideArena { .. }));
+}
+
+#[test]
+fn bad_step_inputs_are_errors_and_leave_the_world_usable() {
+    let mut w = World::new(&WorldDescription::default()).unwrap();
+    assert_eq!(w.step(1.0, 1.0, 0.0), Err(WorldError::TimeStep(0.0)));
+    assert!(matches!(w.step(1.0, 1.0, f64::NAN), Err(WorldError::TimeStep(_))));
+    assert!(matches!(w.step(1.0, 1.0, -1e-3), Err(WorldError::TimeStep(_))));
+    let e = w.step(f64::NAN, 1.0, 1e-3).unwrap_err();
+    assert!(e.to_string().contains("u_r"), "{e}");
+    let e = w.step(1.0, f64::INFINITY, 1e-3).unwrap_err();
+    assert!(e.to_string().contains("u_l"), "{e}");
+    assert_eq!(w.steps(), 0);
+    w.step(1.0, 1.0, 1e-3).unwrap();
+    assert_eq!(w.steps(), 1);
+    assert!(w.forward_speed() > 0.0);
+}
+
+#[test]
+fn description_from_toml_with_defaults_and_unknown_fields_rejected() {
+    let text = r#"
+        start = { x = 0.5, y = -0.5, theta = 0.25 }
+        [arena]
+        x_min = -5.0
+        y_min = -5.0
+        x_max = 5.0
+        y_max = 5.0
+        [[obstacles]]
+        shape = "circle"
+        name = "pillar"
+        center = [2.0, 0.0]
+        radius = 0.3
+        [[obstacles]]
+        shape = "box"
+        center = [-2.0, 2.0]
+        half_extents = [0.5, 0.2]
+        angle = 0.3
+        [[obstacles]]
+        shape = "polygon"
+        vertices = [[0.0, 3.0], [1.0, 3.0], [0.5, 4.0]]
+        [robot]
+        mu = 0.6
+        chassis = { kind = "box", half_length = 0.3, half_width = 0.4 }
+        [sensors]
+        count = 5
+    "#;
+    let desc: WorldDescription = toml::from_str(text).unwrap();
+    assert_eq!(desc.obstacles.len(), 3);
+    assert_eq!(desc.arena.unwrap().wall_thickness, 0.1);
+    assert_eq!(desc.robot.mu, 0.6);
+    assert_eq!(desc.robot.mass, 24.0, "unset robot fields keep the paper's values");
+    assert_eq!(desc.sensors.count, 5);
+    assert_eq!(desc.sensors.max_range, SensorParams::default().max_range);
+    let w = World::new(&desc).unwrap();
+    assert_eq!(w.ranges().len(), 5);
+    assert_eq!(w.chassis_mass_properties(), (24.0, 0.4732));
+    // Round trip.
+    let again: WorldDescription = toml::from_str(&toml::to_string(&desc).unwrap()).unwrap();
+    assert_eq!(again, desc);
+
+    for (bad, word) in [
+        ("[robot]\nmass = 3.0\n", "mass"),
+        ("[sensors]\nrays = 3\n", "rays"),
+        ("[[obstacles]]\nshape = \"circle\"\ncenter = [1.0, 1.0]\nradius = 1.0\ncolour = 1\n", "colour"),
+        ("[[obstacles]]\nshape = \"triangle\"\n", "triangle"),
+        ("gravity = 9.81\n", "gravity"),
+    ] {
+        let e = toml::from_str::<WorldDescription>(bad).unwrap_err().to_string();
+        assert!(e.contains(word), "{bad:?}: {e}");
+    }
+}
