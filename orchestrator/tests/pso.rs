@@ -957,3 +957,62 @@ fn observer_sees_every_iteration_with_consistent_counts() {
     }
     assert_eq!(r.best_cost, records.last().unwrap().best_cost);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Robot objective (ISE of the closed loop, eq. 27–28)
+
+fn short_circular() -> fopid_orchestrator::pso::robot::RobotObjective {
+    let mut s = fopid_orchestrator::scenario::Scenario::load("circular").unwrap();
+    s.duration = 1.0;
+    fopid_orchestrator::pso::robot::RobotObjective::new(s.resolve("circular").unwrap())
+}
+
+#[test]
+fn robot_objective_prunes_exactly_and_reproduces_its_cost() {
+    use fopid_orchestrator::pso::robot::gain_space;
+    let objective = short_circular();
+    // Kp, Ki, λ, Kd, μ per loop.
+    let space = gain_space(
+        [0.0, 0.0, 0.5, 0.0, 0.5, 0.0, 0.0, 0.5, 0.0, 0.5],
+        [60.0, 20.0, 1.5, 2.0, 1.5, 30.0, 10.0, 1.5, 2.0, 1.5],
+        false,
+    )
+    .unwrap();
+    let run = |prune: bool, threads: usize| {
+        let pso = Pso::new(
+            PsoConfig {
+                seed: 5,
+                particles: 6,
+                iterations: 4,
+                prune,
+                threads,
+                ..PsoConfig::default()
+            },
+            space.clone(),
+        )
+        .unwrap();
+        pso.run(&objective, &mut NoObserver).unwrap()
+    };
+    let off = run(false, 2);
+    let on = run(true, 1);
+    assert_eq!(bits(&on.best_position), bits(&off.best_position));
+    assert_eq!(on.best_cost.to_bits(), off.best_cost.to_bits());
+    assert_eq!(on.state.positions, off.state.positions);
+    assert_eq!(bits(&on.state.pbest_costs), bits(&off.state.pbest_costs));
+    assert!(on.counters.pruned > 0 && on.counters.steps_saved > 0);
+    // The best cost is the master's ISE of a fresh run with the best gains (eq. 27–28).
+    let summary = objective.simulate(&on.best_position, None).unwrap();
+    assert_eq!(summary.ise.to_bits(), on.best_cost.to_bits());
+    assert_eq!(summary.ise, summary.ise_v + summary.ise_theta);
+    // Sampling floor: e_v(0) = v_d = 0.25 cannot be removed before the first step ends.
+    assert!(summary.ise_v >= 0.25f64.powi(2) * 1e-3);
+    println!(
+        "robot (circular, 1 s): best ISE {:.4e}, {} of {} evaluations pruned, {} steps saved, \
+         {} failed",
+        on.best_cost,
+        on.counters.pruned,
+        on.counters.evaluations,
+        on.counters.steps_saved,
+        on.counters.failed
+    );
+}

@@ -41,6 +41,7 @@ pub mod benchmarks;
 pub mod checkpoint;
 pub mod config;
 mod rng;
+pub mod robot;
 pub mod swarm;
 
 pub use checkpoint::{Checkpoint, CheckpointObserver};

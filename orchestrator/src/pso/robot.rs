@@ -1,0 +1,166 @@
+//! The robot-tuning objective: ISE (eq. 27–28) of a closed-loop run of a scenario with the
+//! in-process controller core, as an [`Objective`] over the 10 FOPID gains (paper Table 1).
+//!
+//! Position layout (`GAIN_NAMES`): `[Kp, Ki, λ, Kd, μ]` of the velocity loop, then of the
+//! azimuth loop. Every other controller parameter (method, memory, Ts, limits, filter, wrap)
+//! comes from the scenario.
+//!
+//! Pruning: the master's cost bound stops a run once its partial ISE exceeds the bound. The
+//! master compares `(Σe_v² + Σe_θ²)·h` while the final cost is `Σe_v²·h + Σe_θ²·h`; the two
+//! roundings can differ by a few ulps, so the bound handed to the master is
+//! `prune_above·(1 + 1e-12)`: a run stopped by it has a final cost strictly above
+//! `prune_above` whatever the rounding, which keeps pruning exact.
+
+use crate::master::{Controllers, RunOptions, RunSummary, Stop, from_scenario};
+use crate::scenario::Resolved;
+
+use super::{Coordinate, Evaluation, Objective, PsoError, SearchSpace};
+
+/// Coordinate names, in position order.
+pub const GAIN_NAMES: [&str; 10] = [
+    "kp_v",
+    "ki_v",
+    "lambda_v",
+    "kd_v",
+    "mu_v",
+    "kp_theta",
+    "ki_theta",
+    "lambda_theta",
+    "kd_theta",
+    "mu_theta",
+];
+
+/// Relative safety margin on the bound handed to the master (see the module docs).
+const BOUND_MARGIN: f64 = 1e-12;
+
+/// The 10-D search space over the gains; with `integer_pid` the orders λ and μ of both loops
+/// are fixed at 1 (6 free coordinates; each bound must then contain 1).
+pub fn gain_space(
+    lower: [f64; 10],
+    upper: [f64; 10],
+    integer_pid: bool,
+) -> Result<SearchSpace, PsoError> {
+    let coordinates = (0..10)
+        .map(|i| Coordinate {
+            name: GAIN_NAMES[i].to_owned(),
+            lower: lower[i],
+            upper: upper[i],
+            fixed: (integer_pid && matches!(i, 2 | 4 | 7 | 9)).then_some(1.0),
+        })
+        .collect();
+    SearchSpace::from_coordinates(coordinates)
+}
+
+/// ISE of one closed-loop run per evaluation (in-process controllers, the scenario's plant).
+#[derive(Debug, Clone)]
+pub struct RobotObjective {
+    resolved: Resolved,
+}
+
+impl RobotObjective {
+    /// The objective for a resolved scenario (its gains are replaced by each position's).
+    pub fn new(resolved: Resolved) -> Self {
+        RobotObjective { resolved }
+    }
+
+    /// The scenario with the gains of position `x` (`x.len() == 10`).
+    pub fn resolved_for(&self, x: &[f64]) -> Resolved {
+        let mut r = self.resolved.clone();
+        for (p, g) in [(&mut r.velocity, &x[0..5]), (&mut r.azimuth, &x[5..10])] {
+            p.kp = g[0];
+            p.ki = g[1];
+            p.lambda = g[2];
+            p.kd = g[3];
+            p.mu = g[4];
+        }
+        r
+    }
+
+    /// One closed-loop run with the gains of `x`, stopped early once the partial ISE exceeds
+    /// `cost_bound` (if given). Errors (invalid gains, controller or plant failures) are returned.
+    pub fn simulate(&self, x: &[f64], cost_bound: Option<f64>) -> Result<RunSummary, String> {
+        let resolved = self.resolved_for(x);
+        let mut master =
+            from_scenario(&resolved, &Controllers::InProcess).map_err(|e| e.to_string())?;
+        master
+            .run(
+                RunOptions {
+                    record_every: 0,
+                    cost_bound,
+                },
+                &mut |_| Ok(()),
+            )
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// A failure reason with its numbers replaced by `#`, so that equal kinds of failure are
+/// counted together (`|v| = 101.3 m/s exceeds …` and `|v| = 250 m/s exceeds …`).
+fn failure_kind(reason: &str) -> String {
+    reason
+        .split(' ')
+        .map(|w| {
+            let core = w.trim_matches(|c: char| ",;:()[]".contains(c));
+            if !core.is_empty() && core.parse::<f64>().is_ok() {
+                w.replace(core, "#")
+            } else {
+                w.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+impl Objective for RobotObjective {
+    fn dimension(&self) -> usize {
+        10
+    }
+
+    fn evaluate(&self, x: &[f64], prune_above: f64) -> Evaluation {
+        let bound = prune_above
+            .is_finite()
+            .then(|| prune_above + prune_above.abs() * BOUND_MARGIN);
+        match self.simulate(x, bound) {
+            Err(e) => Evaluation::failed(format!("run failed: {}", failure_kind(&e))),
+            Ok(s) => match s.stop {
+                Stop::Completed => Evaluation::completed(s.ise),
+                Stop::CostBound { .. } => {
+                    Evaluation::pruned(s.ise, self.resolved.steps.saturating_sub(s.steps))
+                }
+                Stop::Diverged { reason, .. } => {
+                    Evaluation::failed(format!("diverged: {}", failure_kind(&reason)))
+                }
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failure_kinds_drop_numbers() {
+        assert_eq!(
+            failure_kind("|v| = 101.5 m/s exceeds max_speed = 100"),
+            "|v| = # m/s exceeds max_speed = #"
+        );
+        assert_eq!(
+            failure_kind("kp = NaN is out of range, (1e9)"),
+            "kp = # is out of range, (#)"
+        );
+    }
+
+    #[test]
+    fn integer_pid_space_fixes_the_orders() {
+        let s = gain_space([0.0; 10], [2.0; 10], true).unwrap();
+        assert_eq!(s.free_dimension(), 6);
+        let fixed: Vec<&str> = s
+            .coordinates()
+            .iter()
+            .filter(|c| c.fixed == Some(1.0))
+            .map(|c| c.name.as_str())
+            .collect();
+        assert_eq!(fixed, ["lambda_v", "mu_v", "lambda_theta", "mu_theta"]);
+    }
+}
