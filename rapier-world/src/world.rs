@@ -176,17 +176,14 @@ fn obstacle_shape(o: &Obstacle, name: &str) -> Result<(SharedShape, Pose), World
                 }
             })?;
             let n = ccw.len() as f64;
-            let c = ccw
-                .iter()
-                .fold(Vector::ZERO, |acc, v| acc + vec2(*v) / n);
+            let c = ccw.iter().fold(Vector::ZERO, |acc, v| acc + vec2(*v) / n);
             let local: Vec<Vector> = ccw.iter().map(|v| vec2(*v) - c).collect();
-            let shape =
-                SharedShape::convex_polyline_unmodified(local).ok_or_else(|| {
-                    WorldError::Polygon {
-                        obstacle: name.to_owned(),
-                        reason: "rejected by the collision library".into(),
-                    }
-                })?;
+            let shape = SharedShape::convex_polyline_unmodified(local).ok_or_else(|| {
+                WorldError::Polygon {
+                    obstacle: name.to_owned(),
+                    reason: "rejected by the collision library".into(),
+                }
+            })?;
             (shape, Pose::new(c, 0.0))
         }
     })
@@ -368,7 +365,11 @@ impl World {
         let arm_r = -p.l * lateral_axis; // right wheel contact point, relative to the centre
         let arm_l = p.l * lateral_axis;
         let wheel = WheelStep::new(&p, dt, self.wheel_speeds, [u_r, u_l]);
-        let substeps = self.physics.integration_parameters.num_solver_iterations.max(1)
+        let substeps = self
+            .physics
+            .integration_parameters
+            .num_solver_iterations
+            .max(1)
             + body.additional_solver_iterations();
 
         // Fixed point on the end-of-step heading, which depends on ω' through the torque.

@@ -42,11 +42,23 @@ fn lifted_wheels_run_at_k_u_over_c_with_time_constant_iw_over_c() {
         }
     }
     let speeds = w.wheel_speeds();
-    assert!((speeds[0] / (p.k * u_r / p.c) - 1.0).abs() < 1e-3, "{speeds:?}");
-    assert!((speeds[1] / (p.k * u_l / p.c) - 1.0).abs() < 1e-3, "{speeds:?}");
-    assert!(worst < 1e-5, "largest relative deviation from the exponential: {worst}");
+    assert!(
+        (speeds[0] / (p.k * u_r / p.c) - 1.0).abs() < 1e-3,
+        "{speeds:?}"
+    );
+    assert!(
+        (speeds[1] / (p.k * u_l / p.c) - 1.0).abs() < 1e-3,
+        "{speeds:?}"
+    );
+    assert!(
+        worst < 1e-5,
+        "largest relative deviation from the exponential: {worst}"
+    );
     let crossing = crossing.unwrap();
-    assert!((crossing / tau - 1.0).abs() < 0.01, "τ = {crossing} vs {tau}");
+    assert!(
+        (crossing / tau - 1.0).abs() < 0.01,
+        "τ = {crossing} vs {tau}"
+    );
     // No traction: the chassis has not moved.
     let pose = w.pose();
     assert!(pose.x.abs() < 1e-12 && pose.y.abs() < 1e-12 && pose.theta.abs() < 1e-12);
@@ -83,11 +95,18 @@ fn straight_run_follows_eq_14_speed_time_constant_and_distance() {
     assert!(worst < 1e-5, "largest deviation from eq. 14: {worst} of v∞");
     let tau = -1.0 / a1;
     let crossing = crossing.unwrap();
-    assert!((crossing / tau - 1.0).abs() < 0.01, "τ = {crossing} vs {tau}");
+    assert!(
+        (crossing / tau - 1.0).abs() < 0.01,
+        "τ = {crossing} vs {tau}"
+    );
     let t = n as f64 * DT;
     let x_exact = v_inf * (t - (1.0 - (a1 * t).exp()) / (-a1));
     let pose = w.pose();
-    assert!((pose.x - x_exact).abs() < 1e-3, "x = {} vs {x_exact}", pose.x);
+    assert!(
+        (pose.x - x_exact).abs() < 1e-3,
+        "x = {} vs {x_exact}",
+        pose.x
+    );
     assert!(pose.y.abs() < 1e-12 && pose.theta.abs() < 1e-12);
     // Steady wheel speed k u / c (the free-running speed: no traction needed at steady state).
     let [pr, _] = w.wheel_speeds();
@@ -115,7 +134,10 @@ fn opposite_inputs_spin_in_place_at_the_paper_rate() {
         theta_exact_worst = theta_exact_worst.max((w.pose().theta - theta_exact).abs());
     }
     assert!(worst < 1e-5, "largest deviation from eq. 14: {worst} of ω∞");
-    assert!(theta_exact_worst < 1e-3, "heading error {theta_exact_worst} rad");
+    assert!(
+        theta_exact_worst < 1e-3,
+        "heading error {theta_exact_worst} rad"
+    );
     assert!((w.omega() / omega_inf - 1.0).abs() < 0.01);
     let pose = w.pose();
     assert!(pose.x.hypot(pose.y) < 1e-9, "the centre drifted: {pose:?}");
@@ -159,10 +181,24 @@ fn stall_force_against_a_wall_is_two_k_u_over_r() {
     let phidot = phidot_sum / samples as f64;
     let law = 2.0 * (p.k * u - p.c * phidot) / p.r;
     let stall = 2.0 * p.k * u / p.r;
-    assert!((force / law - 1.0).abs() < 0.01, "{force} N vs 2(ku − cφ̇)/r = {law} N");
-    assert!((force / stall - 1.0).abs() < 0.01, "{force} N vs 2ku/r = {stall} N");
-    assert!(w.forward_speed().abs() < 1e-3, "still moving: {}", w.forward_speed());
-    assert!(w.pose().x < 0.03 + 1e-2, "went into the wall: {:?}", w.pose());
+    assert!(
+        (force / law - 1.0).abs() < 0.01,
+        "{force} N vs 2(ku − cφ̇)/r = {law} N"
+    );
+    assert!(
+        (force / stall - 1.0).abs() < 0.01,
+        "{force} N vs 2ku/r = {stall} N"
+    );
+    assert!(
+        w.forward_speed().abs() < 1e-3,
+        "still moving: {}",
+        w.forward_speed()
+    );
+    assert!(
+        w.pose().x < 0.03 + 1e-2,
+        "went into the wall: {:?}",
+        w.pose()
+    );
 }
 
 /// Physics test 2: driving an open-loop circle at 1 ms, |ẋ sin θ − ẏ cos θ| ≤ 1e-4 m/s at
@@ -195,7 +231,9 @@ fn open_loop_circle_is_nonholonomic_and_matches_the_paper_model() {
             let k2 = f(std::array::from_fn(|i| s[i] + 0.5 * h * k1[i]));
             let k3 = f(std::array::from_fn(|i| s[i] + 0.5 * h * k2[i]));
             let k4 = f(std::array::from_fn(|i| s[i] + h * k3[i]));
-            s = std::array::from_fn(|i| s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+            s = std::array::from_fn(|i| {
+                s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
         }
         let pose = w.pose();
         let [xd, yd] = w.velocity();
@@ -203,13 +241,25 @@ fn open_loop_circle_is_nonholonomic_and_matches_the_paper_model() {
         worst_residual = worst_residual.max(residual);
         worst_position = worst_position.max((pose.x - s[3]).hypot(pose.y - s[4]));
     }
-    assert!(worst_residual <= 1e-4, "nonholonomic residual {worst_residual} m/s");
-    assert!(worst_position < 1e-3, "distance to the paper model {worst_position} m");
+    assert!(
+        worst_residual <= 1e-4,
+        "nonholonomic residual {worst_residual} m/s"
+    );
+    assert!(
+        worst_position < 1e-3,
+        "distance to the paper model {worst_position} m"
+    );
     // The robot did go round: radius v∞/ω∞ = l u_v / u_φ = 7.2 m, ω∞ ≈ 0.085 rad/s, so
     // ≈ 2.5 rad in 30 s (the reference s[1] is independent of the world).
     assert!(s[1] > 2.4, "{s:?}");
-    assert!((w.pose().theta - s[1]).abs() < 1e-4, "{:?} vs {s:?}", w.pose());
-    eprintln!("nonholonomic residual max {worst_residual:.3e} m/s, position vs eq. 14 + 5 max {worst_position:.3e} m");
+    assert!(
+        (w.pose().theta - s[1]).abs() < 1e-4,
+        "{:?} vs {s:?}",
+        w.pose()
+    );
+    eprintln!(
+        "nonholonomic residual max {worst_residual:.3e} m/s, position vs eq. 14 + 5 max {worst_position:.3e} m"
+    );
 }
 
 /// The same inputs give bit-identical trajectories.

@@ -17,7 +17,9 @@ fn ray_circle(o: [f64; 2], d: [f64; 2], c: [f64; 2], radius: f64) -> Option<f64>
 
 /// Distance along the ray to the line x = x0 (only hitting from the left).
 fn ray_plane_x(o: [f64; 2], d: [f64; 2], x0: f64) -> Option<f64> {
-    (d[0] > 1e-12).then(|| (x0 - o[0]) / d[0]).filter(|&s| s >= 0.0)
+    (d[0] > 1e-12)
+        .then(|| (x0 - o[0]) / d[0])
+        .filter(|&s| s >= 0.0)
 }
 
 fn scene(start: Pose, sensors: SensorParams) -> WorldDescription {
@@ -82,7 +84,10 @@ fn ranges_match_analytic_distances_to_a_wall_and_a_circle() {
         }
     }
     // The scene exercises all three cases.
-    assert!(hit_wall >= 2 && hit_pillar >= 2 && missed >= 2, "{hit_wall} {hit_pillar} {missed}");
+    assert!(
+        hit_wall >= 2 && hit_pillar >= 2 && missed >= 2,
+        "{hit_wall} {hit_pillar} {missed}"
+    );
     assert_eq!(w.ranges(), w.exact_ranges());
 }
 

@@ -1,8 +1,7 @@
 //! Validation: bad descriptions and bad step inputs give typed errors naming what was wrong;
 //! the description deserialises from TOML with unknown fields rejected.
 use rapier_world::{
-    Arena, Chassis, Obstacle, Pose, RobotParams, SensorParams, World, WorldDescription,
-    WorldError,
+    Arena, Chassis, Obstacle, Pose, RobotParams, SensorParams, World, WorldDescription, WorldError,
 };
 
 fn err(desc: &WorldDescription) -> WorldError {
@@ -19,7 +18,10 @@ fn non_finite_and_non_positive_numbers_are_named() {
         robot,
         ..WorldDescription::default()
     });
-    assert!(matches!(&e, WorldError::NotFinite { field, .. } if field == "robot.M"), "{e}");
+    assert!(
+        matches!(&e, WorldError::NotFinite { field, .. } if field == "robot.M"),
+        "{e}"
+    );
     assert!(e.to_string().contains("robot.M"));
 
     let robot = RobotParams {
@@ -30,14 +32,19 @@ fn non_finite_and_non_positive_numbers_are_named() {
         robot,
         ..WorldDescription::default()
     });
-    assert!(matches!(&e, WorldError::OutOfRange { field, .. } if field == "robot.r"), "{e}");
+    assert!(
+        matches!(&e, WorldError::OutOfRange { field, .. } if field == "robot.r"),
+        "{e}"
+    );
 
     let robot = RobotParams {
         mu: -0.1,
         ..RobotParams::default()
     };
-    assert!(matches!(err(&WorldDescription { robot, ..WorldDescription::default() }),
-        WorldError::OutOfRange { field, .. } if field == "robot.mu"));
+    assert!(
+        matches!(err(&WorldDescription { robot, ..WorldDescription::default() }),
+        WorldError::OutOfRange { field, .. } if field == "robot.mu")
+    );
 
     let robot = RobotParams {
         chassis: Chassis::Box {
@@ -46,8 +53,10 @@ fn non_finite_and_non_positive_numbers_are_named() {
         },
         ..RobotParams::default()
     };
-    assert!(matches!(err(&WorldDescription { robot, ..WorldDescription::default() }),
-        WorldError::OutOfRange { field, .. } if field == "robot.chassis.half_width"));
+    assert!(
+        matches!(err(&WorldDescription { robot, ..WorldDescription::default() }),
+        WorldError::OutOfRange { field, .. } if field == "robot.chassis.half_width")
+    );
 
     let e = err(&WorldDescription {
         obstacles: vec![Obstacle::Circle {
@@ -57,7 +66,10 @@ fn non_finite_and_non_positive_numbers_are_named() {
         }],
         ..WorldDescription::default()
     });
-    assert!(e.to_string().contains("obstacles[0] (pillar).radius"), "{e}");
+    assert!(
+        e.to_string().contains("obstacles[0] (pillar).radius"),
+        "{e}"
+    );
 
     let e = err(&WorldDescription {
         obstacles: vec![Obstacle::Box {
@@ -68,7 +80,11 @@ fn non_finite_and_non_positive_numbers_are_named() {
         }],
         ..WorldDescription::default()
     });
-    assert!(e.to_string().contains("obstacles[0] (obstacle[0]).center[0]"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("obstacles[0] (obstacle[0]).center[0]"),
+        "{e}"
+    );
 
     let e = err(&WorldDescription {
         sensors: SensorParams {
@@ -134,7 +150,12 @@ fn bad_polygons_are_rejected_with_the_reason() {
         })
         .collect();
     assert!(reason(&polygon(star)).contains("self-intersecting"));
-    let r = reason(&polygon(vec![[2.0, 0.0], [3.0, 0.0], [4.0, 0.0], [3.0, 1.0]]));
+    let r = reason(&polygon(vec![
+        [2.0, 0.0],
+        [3.0, 0.0],
+        [4.0, 0.0],
+        [3.0, 1.0],
+    ]));
     assert!(r.contains("collinear"), "{r}");
     // Either winding of a proper convex polygon is accepted.
     let square = vec![[2.0, -0.5], [3.0, -0.5], [3.0, 0.5], [2.0, 0.5]];
@@ -200,15 +221,24 @@ fn a_start_pose_overlapping_an_obstacle_names_it() {
         },
         ..near_wall
     };
-    assert!(matches!(err(&outside), WorldError::StartOutsideArena { .. }));
+    assert!(matches!(
+        err(&outside),
+        WorldError::StartOutsideArena { .. }
+    ));
 }
 
 #[test]
 fn bad_step_inputs_are_errors_and_leave_the_world_usable() {
     let mut w = World::new(&WorldDescription::default()).unwrap();
     assert_eq!(w.step(1.0, 1.0, 0.0), Err(WorldError::TimeStep(0.0)));
-    assert!(matches!(w.step(1.0, 1.0, f64::NAN), Err(WorldError::TimeStep(_))));
-    assert!(matches!(w.step(1.0, 1.0, -1e-3), Err(WorldError::TimeStep(_))));
+    assert!(matches!(
+        w.step(1.0, 1.0, f64::NAN),
+        Err(WorldError::TimeStep(_))
+    ));
+    assert!(matches!(
+        w.step(1.0, 1.0, -1e-3),
+        Err(WorldError::TimeStep(_))
+    ));
     let e = w.step(f64::NAN, 1.0, 1e-3).unwrap_err();
     assert!(e.to_string().contains("u_r"), "{e}");
     let e = w.step(1.0, f64::INFINITY, 1e-3).unwrap_err();
@@ -251,7 +281,10 @@ fn description_from_toml_with_defaults_and_unknown_fields_rejected() {
     assert_eq!(desc.obstacles.len(), 3);
     assert_eq!(desc.arena.unwrap().wall_thickness, 0.1);
     assert_eq!(desc.robot.mu, 0.6);
-    assert_eq!(desc.robot.mass, 24.0, "unset robot fields keep the paper's values");
+    assert_eq!(
+        desc.robot.mass, 24.0,
+        "unset robot fields keep the paper's values"
+    );
     assert_eq!(desc.sensors.count, 5);
     assert_eq!(desc.sensors.max_range, SensorParams::default().max_range);
     let w = World::new(&desc).unwrap();
@@ -264,11 +297,16 @@ fn description_from_toml_with_defaults_and_unknown_fields_rejected() {
     for (bad, word) in [
         ("[robot]\nmass = 3.0\n", "mass"),
         ("[sensors]\nrays = 3\n", "rays"),
-        ("[[obstacles]]\nshape = \"circle\"\ncenter = [1.0, 1.0]\nradius = 1.0\ncolour = 1\n", "colour"),
+        (
+            "[[obstacles]]\nshape = \"circle\"\ncenter = [1.0, 1.0]\nradius = 1.0\ncolour = 1\n",
+            "colour",
+        ),
         ("[[obstacles]]\nshape = \"triangle\"\n", "triangle"),
         ("gravity = 9.81\n", "gravity"),
     ] {
-        let e = toml::from_str::<WorldDescription>(bad).unwrap_err().to_string();
+        let e = toml::from_str::<WorldDescription>(bad)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(word), "{bad:?}: {e}");
     }
 }

@@ -53,17 +53,20 @@ fn driving_into_the_arena_wall_at_2_m_s_stops_with_an_event_naming_the_wall() {
     }
     // It reached (nearly) full speed before the wall: 9 m at v∞ = 2 m/s, τ = 0.37 s.
     assert!(max_speed > 1.95, "max speed {max_speed}");
-    assert!(impact_speed.unwrap() > 1.9, "impact at {impact_speed:?} m/s");
+    assert!(
+        impact_speed.unwrap() > 1.9,
+        "impact at {impact_speed:?} m/s"
+    );
     // Stopped against the wall, not through it (rapier's contact penetration is millimetres).
     assert!(max_x < limit + 0.01, "max x {max_x}, wall face at {limit}");
     assert!(w.pose().x > limit - 0.01, "bounced away: {:?}", w.pose());
-    assert!(w.forward_speed().abs() < 1e-3, "still moving: {}", w.forward_speed());
+    assert!(
+        w.forward_speed().abs() < 1e-3,
+        "still moving: {}",
+        w.forward_speed()
+    );
     match &events[..] {
-        [
-            WorldEvent::CollisionStarted {
-                obstacle, name, ..
-            },
-        ] => {
+        [WorldEvent::CollisionStarted { obstacle, name, .. }] => {
             assert_eq!(*obstacle, ObstacleRef::Wall(WallSide::East));
             assert_eq!(name, "arena_east");
         }
@@ -166,7 +169,14 @@ fn clearance_is_the_distance_between_shapes() {
     .unwrap();
     let to_circle = 5.0 - 0.5 - r;
     let to_diamond = 2.0 - 0.5 * std::f64::consts::SQRT_2 - r; // corner towards the robot
-    assert!((w.clearance() - to_circle.min(to_diamond)).abs() < 1e-9, "{}", w.clearance());
+    assert!(
+        (w.clearance() - to_circle.min(to_diamond)).abs() < 1e-9,
+        "{}",
+        w.clearance()
+    );
     assert_eq!(w.min_clearance(), w.clearance());
-    assert_eq!(w.obstacle_name(ObstacleRef::Obstacle(1)), Some("obstacle[1]"));
+    assert_eq!(
+        w.obstacle_name(ObstacleRef::Obstacle(1)),
+        Some("obstacle[1]")
+    );
 }
