@@ -59,6 +59,11 @@ fn lifted_wheels_run_at_k_u_over_c_with_time_constant_iw_over_c() {
         (crossing / tau - 1.0).abs() < 0.01,
         "τ = {crossing} vs {tau}"
     );
+    eprintln!(
+        "lifted: φ̇ = {:.6} (k u/c = {:.6}), τ = {crossing:.6} s (I_w/c = {tau:.6}), max rel. dev. {worst:.2e}",
+        speeds[0],
+        p.k * u_r / p.c
+    );
     // No traction: the chassis has not moved.
     let pose = w.pose();
     assert!(pose.x.abs() < 1e-12 && pose.y.abs() < 1e-12 && pose.theta.abs() < 1e-12);
@@ -99,6 +104,9 @@ fn straight_run_follows_eq_14_speed_time_constant_and_distance() {
         (crossing / tau - 1.0).abs() < 0.01,
         "τ = {crossing} vs {tau}"
     );
+    eprintln!(
+        "straight: τ = {crossing:.6} s (−1/a1 = {tau:.6}), max |v − v_exact| = {worst:.2e} v∞"
+    );
     let t = n as f64 * DT;
     let x_exact = v_inf * (t - (1.0 - (a1 * t).exp()) / (-a1));
     let pose = w.pose();
@@ -134,6 +142,10 @@ fn opposite_inputs_spin_in_place_at_the_paper_rate() {
         theta_exact_worst = theta_exact_worst.max((w.pose().theta - theta_exact).abs());
     }
     assert!(worst < 1e-5, "largest deviation from eq. 14: {worst} of ω∞");
+    eprintln!(
+        "spin: ω(2 s) = {:.6} (ω∞ = {omega_inf:.6}), max |ω − ω_exact| = {worst:.2e} ω∞, max heading error {theta_exact_worst:.2e} rad",
+        w.omega()
+    );
     assert!(
         theta_exact_worst < 1e-3,
         "heading error {theta_exact_worst} rad"
@@ -181,6 +193,9 @@ fn stall_force_against_a_wall_is_two_k_u_over_r() {
     let phidot = phidot_sum / samples as f64;
     let law = 2.0 * (p.k * u - p.c * phidot) / p.r;
     let stall = 2.0 * p.k * u / p.r;
+    eprintln!(
+        "stall: contact force {force:.4} N, 2(ku − cφ̇)/r = {law:.4} N (φ̇ = {phidot:.5} rad/s), 2ku/r = {stall:.4} N"
+    );
     assert!(
         (force / law - 1.0).abs() < 0.01,
         "{force} N vs 2(ku − cφ̇)/r = {law} N"

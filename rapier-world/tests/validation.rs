@@ -310,3 +310,18 @@ fn description_from_toml_with_defaults_and_unknown_fields_rejected() {
         assert!(e.contains(word), "{bad:?}: {e}");
     }
 }
+
+/// The orchestrator's plants must be `Send` (its `Plant` trait requires it).
+#[test]
+fn world_is_send() {
+    fn assert_send<T: Send>(_: &T) {}
+    let w = World::new(&WorldDescription::default()).unwrap();
+    assert_send(&w);
+    // …and the world keeps working after moving to another thread.
+    let handle = std::thread::spawn(move || {
+        let mut w = w;
+        w.step(1.0, 1.0, 1e-3).unwrap();
+        w.forward_speed()
+    });
+    assert!(handle.join().unwrap() > 0.0);
+}
