@@ -320,7 +320,10 @@ fn all_five_scenarios_run_stably_with_the_default_gains() {
                 assert!(s.final_position_error.unwrap() < 0.02, "{s:?}");
             }
             "linear" => {
-                assert!((o.theta - PI / 6.0).abs() < 1e-3 && (o.v - 0.25).abs() < 1e-3, "{o:?}");
+                assert!(
+                    (o.theta - PI / 6.0).abs() < 1e-3 && (o.v - 0.25).abs() < 1e-3,
+                    "{o:?}"
+                );
                 // On a straight line through the start at 30°: the lateral offset settles.
                 let lateral = -o.x * (PI / 6.0).sin() + o.y * (PI / 6.0).cos();
                 assert!(lateral.abs() < 0.05, "{lateral}");
@@ -335,5 +338,66 @@ fn all_five_scenarios_run_stably_with_the_default_gains() {
                 assert!(o.v.abs() < 1e-3, "{}: still moving {o:?}", b.name);
             }
         }
+    }
+}
+
+/// Counts heap allocations made by the current thread (other tests run on other threads).
+struct CountingAllocator;
+
+thread_local! {
+    static ALLOCATIONS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+// SAFETY: every call is forwarded unchanged to the system allocator; the counter is a
+// thread-local `Cell` with const initialisation, which never allocates.
+unsafe impl std::alloc::GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as ours, passed through.
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        // SAFETY: `ptr` came from `System.alloc` with this layout.
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as ours, passed through.
+        unsafe { std::alloc::System.realloc(ptr, layout, size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
+
+#[test]
+fn the_step_loop_does_not_allocate() {
+    let (_dir, fmu) = our_fmu();
+    let backends = [
+        Controllers::InProcess,
+        Controllers::Fmu {
+            fmu,
+            logging_on: false,
+        },
+    ];
+    for c in &backends {
+        let count = |duration: f64| {
+            let mut s = Scenario::load("square").unwrap();
+            s.duration = duration;
+            let r = resolve(s);
+            let mut m = master::from_scenario(&r, c).unwrap();
+            let before = ALLOCATIONS.with(|a| a.get());
+            let opts = RunOptions {
+                record_every: 10,
+                cost_bound: None,
+            };
+            let s = m.run(opts, &mut |_| Ok(())).unwrap();
+            assert_eq!(s.stop, Stop::Completed);
+            ALLOCATIONS.with(|a| a.get()) - before
+        };
+        // Oustaloup and the paper plant hold fixed-size state: 10 000 more steps, no more
+        // allocations than 1000 steps.
+        let (short, long) = (count(1.0), count(11.0));
+        assert_eq!(short, long, "{c:?}: {short} vs {long} allocations");
     }
 }
