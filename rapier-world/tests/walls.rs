@@ -82,6 +82,12 @@ fn driving_into_the_arena_wall_at_2_m_s_stops_with_an_event_naming_the_wall() {
         w.contact_force()
     );
     assert!(w.min_clearance() <= rapier_world::TOUCH_TOLERANCE);
+    eprintln!(
+        "wall: impact at {:.4} m/s, max penetration {:.2e} m, contact force {:.3} N (μMg = {limit_force:.3} N)",
+        impact_speed.unwrap(),
+        (max_x - limit).max(0.0),
+        w.contact_force()
+    );
 
     // Reverse away: the contact ends with a stop event carrying the peak force.
     for _ in 0..1000 {
