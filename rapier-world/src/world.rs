@@ -404,13 +404,21 @@ impl World {
             }
         }
 
+        let new_speeds = wheel.end_speeds(traction.d);
+        if !(forces[0].is_finite() && forces[1].is_finite())
+            || !new_speeds.iter().all(|s| s.is_finite())
+        {
+            // Only reachable with inputs so large that k·u overflows: refuse before rapier
+            // sees a non-finite force.
+            return Err(WorldError::Diverged { time: self.time });
+        }
         let body = &mut self.physics.bodies[self.chassis];
         // User forces and torques persist across rapier steps: clear both.
         body.reset_forces(false);
         body.reset_torques(false);
         body.add_force_at_point(forces[0], pos + arm_r, true);
         body.add_force_at_point(forces[1], pos + arm_l, true);
-        self.wheel_speeds = wheel.end_speeds(traction.d);
+        self.wheel_speeds = new_speeds;
         self.traction = traction;
 
         self.physics.integration_parameters.dt = dt;

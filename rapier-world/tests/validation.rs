@@ -325,3 +325,28 @@ fn world_is_send() {
     });
     assert!(handle.join().unwrap() > 0.0);
 }
+
+/// Extreme but finite inputs and steps give finite states or a typed error, never a panic.
+#[test]
+fn extreme_inputs_do_not_panic() {
+    let mut w = World::new(&WorldDescription::default()).unwrap();
+    for dt in [1.0, 10.0] {
+        w.step(1.0, -1.0, dt).unwrap();
+        let p = w.pose();
+        assert!(p.x.is_finite() && p.y.is_finite() && p.theta.is_finite());
+    }
+    let mut w = World::new(&WorldDescription::default()).unwrap();
+    let mut failed = false;
+    for _ in 0..10 {
+        match w.step(1e308, -1e308, 1e-3) {
+            Ok(()) => assert!(w.wheel_speeds().iter().all(|s| s.is_finite())),
+            Err(e) => {
+                assert!(matches!(e, WorldError::Diverged { .. }), "{e}");
+                failed = true;
+                break;
+            }
+        }
+    }
+    // The wheel speed (≈ k u dt / I_w per step) overflows f64 within two steps.
+    assert!(failed);
+}
