@@ -405,9 +405,10 @@ impl World {
         }
 
         let new_speeds = wheel.end_speeds(traction.d);
-        if !(forces[0].is_finite() && forces[1].is_finite())
-            || !new_speeds.iter().all(|s| s.is_finite())
-        {
+        let finite = forces[0].is_finite()
+            && forces[1].is_finite()
+            && new_speeds.iter().all(|s| s.is_finite());
+        if !finite {
             // Only reachable with inputs so large that k·u overflows: refuse before rapier
             // sees a non-finite force.
             return Err(WorldError::Diverged { time: self.time });
