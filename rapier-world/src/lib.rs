@@ -6,7 +6,7 @@
 //! the chassis collider has density 0, so the totals are exactly M and I_v), gravity zero
 //! (top-down). A 2D world cannot roll wheels as bodies, so each wheel is a 1-DOF motor state
 //! φ̇_i with the paper's eq. 11, I_w φ̈_i + c φ̇_i = k u_i − r D_i, and the ground force D_i
-//! comes from a no-slip solve capped by friction (see [`drive`](crate::drive) for the algebra).
+//! comes from a no-slip solve capped by friction (see [`drive`] for the algebra).
 //! The forces are applied with `add_force_at_point` at the two wheel contact points.
 //!
 //! # l is the half-track
