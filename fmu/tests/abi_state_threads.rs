@@ -87,41 +87,50 @@ fn fresh(name: &str, params: &Params) -> Instance {
 
 #[test]
 fn two_instances_in_two_threads_match_sequential_runs() {
-    let n = 3000; // full-memory GL is O(k) per sample: long enough for the threads to overlap
+    let n = 5000;
     let cases = [(gl_full(), 0.0), (oustaloup(), 1.0)];
     let sequential: Vec<_> = cases
         .iter()
         .map(|(p, phase)| run(&fresh("sequential", p), 0..n, TS, *phase))
         .collect();
 
-    let barrier = Arc::new(Barrier::new(2));
-    let handles: Vec<_> = cases
-        .iter()
-        .cloned()
-        .map(|(p, phase)| {
-            let barrier = Arc::clone(&barrier);
-            std::thread::spawn(move || {
-                let inst = fresh("threaded", &p);
-                barrier.wait();
-                let start = Instant::now();
-                let out = run(&inst, 0..n, TS, phase);
-                (out, start, Instant::now())
+    // On a loaded machine one thread may finish before the other is scheduled: repeat until
+    // the two runs were seen overlapping in time (every attempt must match bit for bit).
+    let mut overlapped = false;
+    for _attempt in 0..20 {
+        let barrier = Arc::new(Barrier::new(2));
+        let handles: Vec<_> = cases
+            .iter()
+            .cloned()
+            .map(|(p, phase)| {
+                let barrier = Arc::clone(&barrier);
+                std::thread::spawn(move || {
+                    let inst = fresh("threaded", &p);
+                    barrier.wait();
+                    let start = Instant::now();
+                    let out = run(&inst, 0..n, TS, phase);
+                    (out, start, Instant::now())
+                })
             })
-        })
-        .collect();
-    let results: Vec<_> = handles.into_iter().map(|h| h.join().unwrap()).collect();
-    let overlap_start = results[0].1.max(results[1].1);
-    let overlap_end = results[0].2.min(results[1].2);
-    assert!(
-        overlap_start < overlap_end,
-        "the two runs did not overlap in time"
-    );
-    for (i, (threaded, ..)) in results.iter().enumerate() {
-        assert!(
-            threaded == &sequential[i],
-            "instance {i}: threaded run differs"
-        );
+            .collect();
+        let results: Vec<_> = handles.into_iter().map(|h| h.join().unwrap()).collect();
+        for (i, (threaded, ..)) in results.iter().enumerate() {
+            assert!(
+                threaded == &sequential[i],
+                "instance {i}: threaded run differs"
+            );
+        }
+        let overlap_start = results[0].1.max(results[1].1);
+        let overlap_end = results[0].2.min(results[1].2);
+        if overlap_start < overlap_end {
+            overlapped = true;
+            break;
+        }
     }
+    assert!(
+        overlapped,
+        "the two runs never overlapped in time in 20 attempts"
+    );
 }
 
 fn state_cases() -> Vec<(&'static str, Params, f64)> {

@@ -29,7 +29,7 @@ pub const TIME_TOLERANCE: f64 = 1e-9;
 
 /// Largest number of controller samples one `fmi2DoStep` may commit (guards against a huge,
 /// finite step size that would otherwise run for hours).
-pub const MAX_SAMPLES_PER_STEP: u64 = 1_000_000_000;
+pub const MAX_SAMPLES_PER_STEP: u64 = 100_000_000;
 
 /// An error of an FMI call, shown to the master through the logger. The messages name the
 /// offending variable, value reference or argument.
@@ -383,7 +383,9 @@ impl Model {
         if let Some(out) = held {
             self.held = out.into();
         }
-        self.time = end;
+        // Never move backwards (a start inside the tolerance before the last end with a
+        // tinier step): keeps the invariant sample_index == first_sample_from(time).
+        self.time = end.max(self.time);
         Ok(())
     }
 
@@ -443,7 +445,7 @@ impl Model {
                     .map_err(|e| bad(format!("parameter {e}")))?;
             }
         }
-        Ok(Model {
+        let model = Model {
             params: s.params,
             setpoint: s.setpoint,
             measurement: s.measurement,
@@ -452,7 +454,20 @@ impl Model {
             stop_time: s.stop_time,
             time: s.time,
             held: s.held,
-        })
+        };
+        // The invariant of every reachable state: the controller is at the first sample at or
+        // after the current communication point.
+        if let Some(c) = &model.controller {
+            let expected = model.first_sample_from(model.time);
+            if c.sample_index() != expected {
+                return Err(bad(format!(
+                    "the controller is at sample {} but time {} is at sample {expected}",
+                    c.sample_index(),
+                    show(model.time)
+                )));
+            }
+        }
+        Ok(model)
     }
 }
 
@@ -551,7 +566,18 @@ pub fn deserialize_state(bytes: &[u8]) -> Result<(ModelState, Model), ShellError
             variables::GUID
         )));
     }
-    Ok((body.state, Model::from_snapshot(body.model)?))
+    let model = Model::from_snapshot(body.model)?;
+    let initialized = !matches!(
+        body.state,
+        ModelState::Instantiated | ModelState::InitializationMode
+    );
+    if initialized && model.controller.is_none() {
+        return Err(bad(format!(
+            "a state in mode {} must carry the controller state",
+            body.state
+        )));
+    }
+    Ok((body.state, model))
 }
 
 #[cfg(test)]
@@ -620,9 +646,42 @@ mod tests {
         for cut in [0, 7, 9, bytes.len() / 2, bytes.len() - 1] {
             assert!(deserialize_state(&bytes[..cut]).is_err(), "cut at {cut}");
         }
+        // A state after initialisation without a controller is inconsistent.
+        let hollow = serialize_state(ModelState::StepComplete, &Model::new()).unwrap();
+        let e = deserialize_state(&hollow).unwrap_err().to_string();
+        assert!(e.contains("must carry the controller state"), "{e}");
         let mut versioned = bytes.clone();
         versioned[8] = 2;
         let e = deserialize_state(&versioned).unwrap_err().to_string();
         assert!(e.contains("version 2"), "{e}");
+    }
+
+    #[test]
+    fn every_single_bit_flip_of_a_state_is_rejected_or_restores_cleanly() {
+        let mut m = running(&[("Ki", Value::Real(0.5)), ("lambda", Value::Real(1.135))]);
+        m.set(var("setpoint"), Value::Real(1.0), ModelState::StepComplete)
+            .unwrap();
+        for k in 0..30 {
+            m.do_step(k as f64 * 1e-3, 1e-3).unwrap();
+        }
+        let bytes = serialize_state(ModelState::StepComplete, &m).unwrap();
+        let mut accepted = 0;
+        for i in 0..bytes.len() {
+            for bit in 0..8 {
+                let mut flipped = bytes.clone();
+                flipped[i] ^= 1 << bit;
+                // Either a clear error, or a consistent state that can keep stepping.
+                if let Ok((state, mut restored)) = deserialize_state(&flipped) {
+                    accepted += 1;
+                    if state == ModelState::StepComplete {
+                        let t = restored.time();
+                        let _ = restored.get(var("u"));
+                        let _ = restored.do_step(t, 1e-3);
+                    }
+                }
+            }
+        }
+        // Most flips hit the magic, lengths, enums or the controller history shape.
+        assert!(accepted < bytes.len() * 8, "{accepted}");
     }
 }
