@@ -62,8 +62,9 @@ pub enum PackageError {
     },
 }
 
-/// Locate the built `libfopid_fmu.so`: `$FOPID_FMU_LIBRARY` if set, else next to the current
-/// executable (`target/<profile>/fopid`), else in its parent directory (test binaries live in
+/// Locate the built `libfopid_fmu.so`: `$FOPID_FMU_LIBRARY` if set, else the newest of the copies
+/// next to the current executable (`target/<profile>/`), in its `deps/` directory (where cargo
+/// leaves a dependency's cdylib) and in its parent directory (test binaries live in
 /// `target/<profile>/deps/`).
 pub fn locate_fmu_library() -> Result<PathBuf, PackageError> {
     let exe = std::env::current_exe().map_err(PackageError::CurrentExe)?;
@@ -80,16 +81,31 @@ pub fn locate_library_from(env: Option<OsString>, exe: &Path) -> Result<PathBuf,
             Err(PackageError::EnvLibraryMissing(path))
         };
     }
+    // When `fopid-fmu` is built only as a dependency (`cargo build --release` of the default
+    // member, `cargo test`), cargo leaves its cdylib in `target/<profile>/deps/` and does not
+    // uplift it, while an older top-level copy from an earlier `cargo build -p fopid-fmu` may
+    // remain: take the newest of the candidates.
     let mut searched = Vec::new();
-    let mut dir = exe.parent();
-    for _ in 0..2 {
-        let Some(d) = dir else { break };
-        let candidate = d.join(LIBRARY_FILE_NAME);
-        if candidate.is_file() {
-            return Ok(candidate);
+    if let Some(dir) = exe.parent() {
+        searched.push(dir.join(LIBRARY_FILE_NAME));
+        searched.push(dir.join("deps").join(LIBRARY_FILE_NAME));
+        if let Some(parent) = dir.parent() {
+            searched.push(parent.join(LIBRARY_FILE_NAME));
         }
-        searched.push(candidate);
-        dir = d.parent();
+    }
+    let newest = searched
+        .iter()
+        .filter_map(|path| {
+            let modified = fs::metadata(path)
+                .ok()
+                .filter(|m| m.is_file())?
+                .modified()
+                .ok()?;
+            Some((modified, path))
+        })
+        .max_by_key(|(modified, _)| *modified);
+    if let Some((_, path)) = newest {
+        return Ok(path.clone());
     }
     Err(PackageError::LibraryNotFound { searched })
 }
@@ -207,6 +223,23 @@ mod tests {
             locate_library_from(None, &exe).unwrap(),
             dir.path().join(LIBRARY_FILE_NAME)
         );
+        // A fresher copy in `deps/` (a dependency's cdylib, not uplifted) wins over a stale
+        // top-level one.
+        let release = tempfile::tempdir().unwrap();
+        let top = release.path().join(LIBRARY_FILE_NAME);
+        let fresh = release.path().join("deps").join(LIBRARY_FILE_NAME);
+        fs::create_dir_all(fresh.parent().unwrap()).unwrap();
+        fs::write(&top, b"old").unwrap();
+        fs::write(&fresh, b"new").unwrap();
+        let old = std::time::SystemTime::now() - std::time::Duration::from_secs(3600);
+        fs::File::options()
+            .write(true)
+            .open(&top)
+            .unwrap()
+            .set_modified(old)
+            .unwrap();
+        let fopid = release.path().join("fopid");
+        assert_eq!(locate_library_from(None, &fopid).unwrap(), fresh);
         // The environment variable wins, and must name an existing file.
         let other = dir.path().join("other.so");
         let err = locate_library_from(Some(other.clone().into()), &exe).unwrap_err();
