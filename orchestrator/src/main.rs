@@ -22,6 +22,9 @@ enum Command {
     Simulate(cli::simulate::SimulateArgs),
     /// List the built-in scenarios.
     Scenarios(cli::scenarios::ScenariosArgs),
+    /// Tune the ten FOPID gains of a scenario by PSO; writes gains.toml, convergence.csv,
+    /// checkpoint.json and summary.json.
+    Tune(cli::tune::TuneArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -39,6 +42,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Fmu(args)) => cli::fmu::run(args),
         Some(Command::Simulate(args)) => cli::simulate::run(args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(args),
+        Some(Command::Tune(args)) => cli::tune::run(args),
         None => cli::main_job::run(),
     }
 }

@@ -3,3 +3,4 @@ pub mod fmu;
 pub mod main_job;
 pub mod scenarios;
 pub mod simulate;
+pub mod tune;

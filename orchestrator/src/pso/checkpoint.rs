@@ -38,6 +38,12 @@ pub struct Checkpoint {
     pub space: SearchSpace,
     /// The swarm after `state.iteration` iterations.
     pub state: SwarmState,
+    /// Optional description of the problem the run optimises, written by the application
+    /// (e.g. `fopid tune`: scenario, plant, controller settings) so that a resume can check
+    /// that the objective is the same; the optimiser itself never reads it. Absent in
+    /// checkpoints written without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub context: Option<serde_json::Value>,
 }
 
 /// Borrowed form for writing without copying the state.
@@ -48,16 +54,30 @@ struct CheckpointRef<'a> {
     config: &'a PsoConfig,
     space: &'a SearchSpace,
     state: &'a SwarmState,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    context: Option<&'a serde_json::Value>,
 }
 
 /// Serialises a checkpoint of `state` to JSON.
 pub fn to_json(config: &PsoConfig, space: &SearchSpace, state: &SwarmState) -> String {
+    to_json_with_context(config, space, state, None)
+}
+
+/// Serialises a checkpoint of `state` to JSON with an application `context` (see
+/// [`Checkpoint::context`]).
+pub fn to_json_with_context(
+    config: &PsoConfig,
+    space: &SearchSpace,
+    state: &SwarmState,
+    context: Option<&serde_json::Value>,
+) -> String {
     serde_json::to_string(&CheckpointRef {
         format: FORMAT,
         version: VERSION,
         config,
         space,
         state,
+        context,
     })
     .expect("a swarm state with finite floats always serialises")
 }
@@ -130,7 +150,13 @@ impl Checkpoint {
     pub fn save(&self, path: &Path) -> Result<(), PsoError> {
         write_atomic(
             path,
-            to_json(&self.config, &self.space, &self.state).as_bytes(),
+            to_json_with_context(
+                &self.config,
+                &self.space,
+                &self.state,
+                self.context.as_ref(),
+            )
+            .as_bytes(),
         )
     }
 
@@ -201,12 +227,22 @@ fn check_same_run(
 #[derive(Debug, Clone)]
 pub struct CheckpointObserver {
     path: PathBuf,
+    context: Option<serde_json::Value>,
 }
 
 impl CheckpointObserver {
     /// Checkpoints go to `path` (replaced atomically each time).
     pub fn new(path: impl Into<PathBuf>) -> Self {
-        CheckpointObserver { path: path.into() }
+        CheckpointObserver {
+            path: path.into(),
+            context: None,
+        }
+    }
+
+    /// Also write this application context into every checkpoint ([`Checkpoint::context`]).
+    pub fn with_context(mut self, context: serde_json::Value) -> Self {
+        self.context = Some(context);
+        self
     }
 
     /// The checkpoint file.
@@ -217,7 +253,12 @@ impl CheckpointObserver {
 
 impl Observer for CheckpointObserver {
     fn on_iteration(&mut self, progress: &Progress<'_>) -> Result<(), ObserverError> {
-        let json = to_json(progress.config, progress.space, progress.state);
+        let json = to_json_with_context(
+            progress.config,
+            progress.space,
+            progress.state,
+            self.context.as_ref(),
+        );
         write_atomic(&self.path, json.as_bytes())?;
         Ok(())
     }

@@ -1,0 +1,543 @@
+//! `fopid tune` end to end (the real binary): outputs, reproducibility across thread counts,
+//! pruning identity, resume (after a completed run and after SIGKILL), clear errors, and the
+//! paper-scale run of Done-when 2 (issue 5) against the paper's ISE and the sampling floor.
+//!
+//! Run with `cargo test --release -p fopid-orchestrator --test tune_cli -- --nocapture`; the
+//! paper-scale test is ignored in debug builds (it is 2400 closed-loop runs of 60 000 steps).
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use fopid_orchestrator::pso::Checkpoint;
+
+fn fopid(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fopid"))
+        .args(args)
+        .env("RUST_BACKTRACE", "0")
+        .env_remove("RAYON_NUM_THREADS")
+        .output()
+        .expect("fopid runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// `fopid tune --scenario SCENARIO --particles P --iterations I --out DIR EXTRA…`, asserted to
+/// succeed.
+fn tune(scenario: &str, particles: usize, iterations: usize, out: &Path, extra: &[&str]) {
+    let (p, i) = (particles.to_string(), iterations.to_string());
+    let mut args = vec![
+        "tune",
+        "--scenario",
+        scenario,
+        "--particles",
+        &p,
+        "--iterations",
+        &i,
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = fopid(&args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+}
+
+/// The convergence file: header and rows (an empty field, a missing mean, is NaN).
+fn convergence(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(dir.join("convergence.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|v| {
+                    if v.is_empty() {
+                        f64::NAN
+                    } else {
+                        v.parse().unwrap()
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+fn read(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The circular scenario with a `[pso.bounds]` table narrowed to the 1 ms loop's stable region
+/// (Kp ≤ 1000, Kd ≤ 1), where a 6 × 4 run finds finite costs. (With the default bounds, which
+/// contain the paper's Table 2, most of the space diverges and only a paper-size swarm finds
+/// its way: see the paper-scale test.)
+fn small_scenario(dir: &Path) -> String {
+    let circular = fopid(&["scenarios", "--show", "circular"]);
+    assert!(circular.status.success());
+    let text = String::from_utf8(circular.stdout).unwrap()
+        + "\n[pso.bounds]\nkp_v = [0.0, 1000.0]\nkd_v = [0.0, 1.0]\n\
+           kp_theta = [0.0, 1000.0]\nkd_theta = [0.0, 1.0]\n";
+    let path = dir.join("small.toml");
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_owned()
+}
+
+/// Sampling floor of ISE_v (eq. 27, rectangle rule): the first sample's error e_v(0) = v_d =
+/// 0.25 m/s is in the sum whatever the controller does, so ISE_v ≥ 0.25²·h.
+const FLOOR_V: f64 = 0.25 * 0.25 * 1e-3;
+
+#[test]
+fn small_run_writes_the_four_files_and_is_identical_for_1_and_2_threads() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = small_scenario(tmp.path());
+    let (a, b) = (tmp.path().join("t1"), tmp.path().join("t2"));
+    tune(&sc, 6, 4, &a, &["--threads", "1", "--seed", "3"]);
+    tune(&sc, 6, 4, &b, &["--threads", "2", "--seed", "3"]);
+    for f in [
+        "gains.toml",
+        "convergence.csv",
+        "checkpoint.json",
+        "summary.json",
+    ] {
+        assert!(a.join(f).is_file(), "{f} missing");
+    }
+    // Same seed → the same bits whatever the thread count.
+    assert_eq!(read(&a.join("gains.toml")), read(&b.join("gains.toml")));
+    assert_eq!(
+        read(&a.join("convergence.csv")),
+        read(&b.join("convergence.csv"))
+    );
+
+    let (header, rows) = convergence(&a);
+    assert_eq!(&header[..4], ["iteration", "best", "mean", "pruned"]);
+    assert_eq!(rows.len(), 4);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r[col("iteration")], (i + 1) as f64);
+        // Every evaluation is counted once: completed + pruned + failed = particles.
+        assert_eq!(
+            r[col("completed")] + r[col("pruned")] + r[col("failed")],
+            6.0
+        );
+        assert_eq!(r[col("evaluations")], 6.0 * (i + 1) as f64);
+        if i > 0 {
+            assert!(
+                r[col("best")] <= rows[i - 1][col("best")],
+                "best never rises"
+            );
+        }
+        // The mean is over completed evaluations, so it can't be below the best.
+        let mean = r[col("mean")];
+        assert!(mean.is_nan() || mean >= r[col("best")]);
+    }
+
+    let s = json(&a.join("summary.json"));
+    for key in [
+        "best_cost",
+        "ise_v",
+        "ise_theta",
+        "evaluations",
+        "pruned_evaluations",
+        "pruned_steps",
+        "failed_evaluations",
+        "failures",
+        "wall_seconds",
+        "evaluations_per_second",
+        "seed",
+        "threads",
+        "particles",
+        "iterations",
+        "method",
+    ] {
+        assert!(!s[key].is_null(), "summary.json lacks {key}: {s}");
+    }
+    assert_eq!(s["evaluations"], 24);
+    assert_eq!(
+        (s["seed"].clone(), s["threads"].clone()),
+        (3.into(), 1.into())
+    );
+    assert_eq!(json(&b.join("summary.json"))["threads"], 2);
+    assert_eq!(
+        (s["particles"].clone(), s["iterations"].clone()),
+        (6.into(), 4.into())
+    );
+    assert_eq!(s["method"]["code"], 2, "Oustaloup by default");
+    let pruned: f64 = rows.iter().map(|r| r[col("pruned")]).sum();
+    assert_eq!(s["pruned_evaluations"].as_f64().unwrap(), pruned);
+    let failed: u64 = s["failures"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|v| v.as_u64().unwrap())
+        .sum();
+    assert_eq!(s["failed_evaluations"].as_u64().unwrap(), failed);
+    // The cost is ISE_v + ISE_θ (eq. 27–28) and the last convergence row's best.
+    let (best, v, t) = (
+        s["best_cost"].as_f64().unwrap(),
+        s["ise_v"].as_f64().unwrap(),
+        s["ise_theta"].as_f64().unwrap(),
+    );
+    assert_eq!(best, v + t);
+    assert_eq!(best, rows[3][col("best")]);
+    assert_eq!(s["best_cost_reproduced"], true);
+    assert!(v >= FLOOR_V, "ISE_v {v} below the sampling floor");
+
+    // The checkpoint is the completed run.
+    let ck = Checkpoint::load(&a.join("checkpoint.json")).unwrap();
+    assert_eq!(ck.state.iteration, 4);
+    assert_eq!(ck.state.gbest_cost, best);
+}
+
+#[test]
+fn simulate_with_the_written_gains_reproduces_the_tuned_ise() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = small_scenario(tmp.path());
+    let dir = tmp.path().join("tune");
+    tune(&sc, 6, 4, &dir, &["--seed", "11"]);
+    let s = json(&dir.join("summary.json"));
+    let gains = dir.join("gains.toml");
+    let text = std::fs::read_to_string(&gains).unwrap();
+    for key in [
+        "method = 2",
+        "oustaloup_order = 5",
+        "Ts = 0.001",
+        "derivative_filter",
+    ] {
+        assert!(text.contains(key), "gains.toml lacks {key}:\n{text}");
+    }
+    // In-process and through the FMU's C ABI: the same ISE, bit for bit.
+    for (name, extra) in [("in-process", &["--in-process"][..]), ("fmu", &[][..])] {
+        let out = tmp.path().join(name);
+        let mut args = vec![
+            "simulate",
+            "--scenario",
+            "circular",
+            "--gains",
+            gains.to_str().unwrap(),
+            "--output-interval",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = fopid(&args);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let sim = json(&out.join("summary.json"));
+        assert_eq!(sim["diverged"], false);
+        assert_eq!(sim["ise_v"], s["ise_v"], "{name}");
+        assert_eq!(sim["ise_theta"], s["ise_theta"], "{name}");
+        assert_eq!(sim["velocity"], s["velocity"], "{name}: same parameters");
+        assert_eq!(sim["azimuth"], s["azimuth"], "{name}: same parameters");
+    }
+}
+
+#[test]
+fn pruning_and_integer_pid_through_the_cli() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = small_scenario(tmp.path());
+    let (on, off) = (tmp.path().join("on"), tmp.path().join("off"));
+    tune(&sc, 6, 4, &on, &["--seed", "7"]);
+    tune(&sc, 6, 4, &off, &["--seed", "7", "--no-prune"]);
+    // Exact pruning: the same gains and the same best cost in every iteration.
+    assert_eq!(read(&on.join("gains.toml")), read(&off.join("gains.toml")));
+    let ((h, a), (_, b)) = (convergence(&on), convergence(&off));
+    let best = h.iter().position(|c| c == "best").unwrap();
+    let pruned = h.iter().position(|c| c == "pruned").unwrap();
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x[best].to_bits(), y[best].to_bits());
+        assert_eq!(y[pruned], 0.0, "--no-prune prunes nothing");
+    }
+    let (son, soff) = (
+        json(&on.join("summary.json")),
+        json(&off.join("summary.json")),
+    );
+    assert!(son["pruned_steps"].as_u64().unwrap() > 0, "{son}");
+    assert_eq!(soff["pruned_steps"], 0);
+    assert_eq!(son["best_cost"], soff["best_cost"]);
+
+    // --pid: λ = μ = 1 in both loops.
+    let pid = tmp.path().join("pid");
+    tune(&sc, 6, 4, &pid, &["--pid"]);
+    let g = fopid_orchestrator::gains::GainsFile::load(&pid.join("gains.toml")).unwrap();
+    for t in [&g.velocity, &g.azimuth] {
+        assert_eq!((t.lambda, t.mu), (Some(1.0), Some(1.0)));
+    }
+    assert_eq!(json(&pid.join("summary.json"))["integer_pid"], true);
+}
+
+#[test]
+fn resume_after_a_completed_run_and_after_sigkill_gives_the_uninterrupted_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = small_scenario(tmp.path());
+    let full = tmp.path().join("full");
+    tune(&sc, 6, 20, &full, &["--seed", "5"]);
+
+    // A completed run resumes to itself.
+    let done = tmp.path().join("done");
+    std::fs::create_dir_all(&done).unwrap();
+    std::fs::copy(full.join("checkpoint.json"), done.join("checkpoint.json")).unwrap();
+    tune(&sc, 6, 20, &done, &["--seed", "5", "--resume"]);
+    for f in ["gains.toml", "convergence.csv", "checkpoint.json"] {
+        assert_eq!(read(&full.join(f)), read(&done.join(f)), "{f}");
+    }
+    assert_eq!(
+        json(&done.join("summary.json"))["resumed_from_iteration"],
+        20
+    );
+
+    // A run SIGKILLed mid-way resumes to the bit-identical result.
+    let killed = tmp.path().join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fopid"))
+        .args(["tune", "--scenario", &sc, "--particles", "6"])
+        .args([
+            "--iterations",
+            "20",
+            "--seed",
+            "5",
+            "--threads",
+            "1",
+            "--out",
+        ])
+        .arg(&killed)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let path = killed.join("checkpoint.json");
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        if let Ok(ck) = Checkpoint::load(&path)
+            && ck.state.iteration >= 2
+        {
+            break;
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("fopid tune exited ({status}) before iteration 2");
+        }
+        assert!(Instant::now() < deadline, "no progress");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap(); // SIGKILL on Unix
+    assert!(!child.wait().unwrap().success());
+    // The checkpoint left behind is complete (atomic replacement) and mid-run.
+    let k = Checkpoint::load(&path).unwrap().state.iteration;
+    assert!((2..20).contains(&k), "killed at iteration {k}");
+    tune(&sc, 6, 20, &killed, &["--seed", "5", "--resume"]);
+    for f in ["gains.toml", "convergence.csv", "checkpoint.json"] {
+        assert_eq!(read(&full.join(f)), read(&killed.join(f)), "{f}");
+    }
+    let s = json(&killed.join("summary.json"));
+    assert_eq!(s["resumed_from_iteration"].as_u64().unwrap(), k as u64);
+    assert_eq!(
+        s["evaluations"], 120,
+        "the counters continue across the kill"
+    );
+    println!("killed after iteration {k} of 20; resumed run identical");
+}
+
+/// Runs `fopid ARGS`, expects failure with every needle in stderr and no panic.
+fn expect_error(args: &[&str], needles: &[&str]) -> String {
+    let o = fopid(args);
+    let e = stderr(&o);
+    assert!(!o.status.success(), "{args:?} should fail");
+    for n in needles {
+        assert!(e.contains(n), "{args:?}: error lacks {n:?}:\n{e}");
+    }
+    assert!(!e.contains("panicked"), "{e}");
+    e
+}
+
+#[test]
+fn checkpoints_are_never_overwritten_and_mismatches_are_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = small_scenario(tmp.path());
+    let dir = tmp.path().join("run");
+    let d = dir.to_str().unwrap();
+    tune(&sc, 6, 4, &dir, &["--seed", "1"]);
+    let before = read(&dir.join("checkpoint.json"));
+    let base = [
+        "tune",
+        "--scenario",
+        sc.as_str(),
+        "--particles",
+        "6",
+        "--iterations",
+        "4",
+        "--out",
+        d,
+    ];
+    let with = |extra: &[&'static str]| {
+        let mut v = base.to_vec();
+        v.extend_from_slice(extra);
+        v
+    };
+    // Without --resume an existing checkpoint is an error (the run is kept).
+    expect_error(&with(&["--seed", "1"]), &["checkpoint.json", "--resume"]);
+    // --resume with another configuration: the differing field is named.
+    expect_error(&with(&["--seed", "2", "--resume"]), &["seed", "1", "2"]);
+    expect_error(
+        &with(&["--seed", "1", "--resume", "--pid"]),
+        &["lambda_v", "fixed"],
+    );
+    expect_error(
+        &with(&["--seed", "1", "--resume", "--method", "3"]),
+        &[".method", "\"Oustaloup\"", "RefinedOustaloup"],
+    );
+    let other = tmp.path().join("other.toml");
+    let text = std::fs::read_to_string(&sc)
+        .unwrap()
+        .replace("m = -60.0", "m = -30.0");
+    std::fs::write(&other, text).unwrap();
+    let mut args = with(&["--seed", "1", "--resume"]);
+    args[2] = other.to_str().unwrap();
+    expect_error(&args, &["reference.circular.m", "-60", "-30"]);
+    assert_eq!(
+        read(&dir.join("checkpoint.json")),
+        before,
+        "never overwritten"
+    );
+
+    // --resume without a checkpoint.
+    let empty = tmp.path().join("empty");
+    let mut args = base.to_vec();
+    args[8] = empty.to_str().unwrap();
+    args.push("--resume");
+    expect_error(&args, &["no checkpoint", "without --resume"]);
+}
+
+#[test]
+fn bad_scenarios_settings_and_plants_are_clear_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let o = out.to_str().unwrap();
+    expect_error(
+        &["tune", "--scenario", "nosuch", "--out", o],
+        &["nosuch", "circular, linear, sinusoidal, bending, square"],
+    );
+    let circular = String::from_utf8(fopid(&["scenarios", "--show", "circular"]).stdout).unwrap();
+    let write = |name: &str, extra: &str| {
+        let p = tmp.path().join(name);
+        std::fs::write(&p, format!("{circular}\n{extra}")).unwrap();
+        p.to_str().unwrap().to_owned()
+    };
+    let s = write("key.toml", "[pso]\nparticle = 3\n");
+    expect_error(
+        &["tune", "--scenario", &s, "--out", o],
+        &["[pso]", "particle"],
+    );
+    let s = write("coord.toml", "[pso.bounds]\nkp = [0.0, 1.0]\n");
+    expect_error(&["tune", "--scenario", &s, "--out", o], &["\"kp\"", "kp_v"]);
+    let s = write("bounds.toml", "[pso.bounds]\nki_theta = [5.0, 1.0]\n");
+    expect_error(
+        &["tune", "--scenario", &s, "--out", o],
+        &["ki_theta", "[5, 1]"],
+    );
+    let s = write("pid.toml", "[pso.bounds]\nmu_v = [0.2, 0.9]\n");
+    expect_error(
+        &["tune", "--scenario", &s, "--pid", "--out", o],
+        &["mu_v", "fixed value 1"],
+    );
+    expect_error(
+        &[
+            "tune",
+            "--scenario",
+            "circular",
+            "--particles",
+            "0",
+            "--out",
+            o,
+        ],
+        &["particles", "at least 1"],
+    );
+    expect_error(
+        &[
+            "tune",
+            "--scenario",
+            "circular",
+            "--method",
+            "9",
+            "--out",
+            o,
+        ],
+        &["method = 9"],
+    );
+    if !rapier_plant_exists() {
+        expect_error(
+            &[
+                "tune",
+                "--scenario",
+                "circular",
+                "--plant",
+                "rapier",
+                "--out",
+                o,
+            ],
+            &["the rapier plant is not available yet"],
+        );
+    }
+    assert!(!out.join("checkpoint.json").exists());
+}
+
+/// Whether the orchestrator has a rapier plant (then `--plant rapier` must work instead).
+fn rapier_plant_exists() -> bool {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/plant");
+    std::fs::read_dir(dir).unwrap().any(|e| {
+        let text = std::fs::read_to_string(e.unwrap().path()).unwrap_or_default();
+        text.contains("impl Plant for") && text.to_lowercase().contains("rapier")
+    })
+}
+
+/// Done-when 2 of issue 5: the paper's budget (Table 1: 40 particles × 60 iterations) on the
+/// circular scenario with the paper's plant, default bounds (Table 2 inside) and seed.
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "paper-scale: 2400 runs of 60 000 steps; run with --release"
+)]
+fn paper_scale_run_beats_the_paper_and_reaches_the_sampling_floor() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("paper");
+    let start = Instant::now();
+    let o = fopid(&[
+        "tune",
+        "--scenario",
+        "circular",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let wall = start.elapsed().as_secs_f64();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = json(&out.join("summary.json"));
+    assert_eq!(
+        (s["particles"].clone(), s["iterations"].clone()),
+        (40.into(), 60.into())
+    );
+    assert_eq!(s["evaluations"], 2400);
+    assert_eq!(s["plant"], "paper");
+    let (v, t) = (
+        s["ise_v"].as_f64().unwrap(),
+        s["ise_theta"].as_f64().unwrap(),
+    );
+    println!(
+        "paper-scale tune: ISE_v = {v:.6e} ({:.2} % above the floor {FLOOR_V:e}), ISE_theta = \
+         {t:.3e}; {} pruned, {} failed of 2400; {wall:.1} s wall",
+        100.0 * (v / FLOOR_V - 1.0),
+        s["pruned_evaluations"],
+        s["failed_evaluations"]
+    );
+    // The paper's reported values (§7, circular path, 1 ms sampled loop).
+    assert!(v < 1.3e-3 && t < 1e-3, "{s}");
+    // The physical floor and 15 % above it.
+    assert!(v >= FLOOR_V, "ISE_v {v} below the sampling floor");
+    assert!(
+        v <= 1.15 * FLOOR_V,
+        "ISE_v {v} not within 15 % of {FLOOR_V}"
+    );
+    assert_eq!(s["best_cost_reproduced"], true);
+    assert!(wall < 120.0, "took {wall} s");
+}
