@@ -1,4 +1,5 @@
 //! Co-simulation master for the FOPID FMU: importer, plants, references, CLI commands.
+pub mod avoidance;
 pub mod cli;
 pub mod importer;
 pub mod plant;

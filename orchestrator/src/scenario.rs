@@ -20,7 +20,19 @@
 //! [azimuth]
 //! Kp = 1.0
 //! [pso]                       # optional, read by the tuner
+//!
+//! [world]                     # optional: the rapier world (plant = "rapier"), see WorldSection
+//! mu = 0.8                    #   ground friction; also g, chassis
+//! [world.arena]               #   x_min, y_min, x_max, y_max, wall_thickness
+//! [[world.obstacles]]         #   shape = "box" | "circle" | "polygon"
+//! [world.sensors]             #   count, fov, max_range, noise_std, seed
+//! [avoidance]                 # optional: obstacle avoidance (paper §3C), crate::avoidance
+//! safety_margin = 0.1
+//! [goal]                      # optional: position = [x, y] (default: last waypoint), tolerance
 //! ```
+//!
+//! The time limit of a run is its `duration`. Besides the paper's five scenarios there are
+//! built-in obstacle scenarios ([`OBSTACLE_BUILTINS`], rapier plant, avoidance on).
 //!
 //! Every table rejects unknown keys; the error names the key with its line and column.
 use std::path::Path;
@@ -28,9 +40,11 @@ use std::path::Path;
 use fopid_fmu::core::Parameters;
 use serde::{Deserialize, Serialize};
 
+use crate::avoidance::AvoidanceParams;
 use crate::gains::{ControllerVariables, GainsError, GainsFile};
 use crate::plant::{InitialState, RobotParameters};
 use crate::reference::{ReferenceError, ReferenceSpec};
+use rapier_world::{Arena, Chassis, Obstacle, Pose, RobotParams, SensorParams, WorldDescription};
 
 /// Which plant closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -39,6 +53,64 @@ pub enum PlantKind {
     /// The paper's analytic model (eq. 14 + eq. 5).
     #[default]
     Paper,
+    /// The rapier2d world (`rapier-world`): the same robot with a no-slip traction solve capped
+    /// by friction, obstacles, range sensors and collision events (scenario table `[world]`).
+    Rapier,
+}
+
+/// The rapier world of a scenario, table `[world]`: the `rapier_world` serde types for the
+/// arena, obstacles and sensors, plus the ground contact. The robot's M, Iv, Iw, l, r, c, k
+/// come from `[robot]` and its start pose from `[initial]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSection {
+    /// Walls around the world (`[world.arena]`); none for an open plane.
+    #[serde(default)]
+    pub arena: Option<Arena>,
+    /// Fixed obstacles (`[[world.obstacles]]`, `shape = "box" | "circle" | "polygon"`).
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+    /// Range sensors (`[world.sensors]`; default 9 rays over 180°, 4 m).
+    #[serde(default)]
+    pub sensors: SensorParams,
+    /// Tyre–ground friction coefficient μ (default 0.8).
+    #[serde(default = "default_mu")]
+    pub mu: f64,
+    /// Gravitational acceleration for the wheel loads, m/s² (default 9.81).
+    #[serde(default = "default_g")]
+    pub g: f64,
+    /// The chassis collider (default a disc of radius 0.42 m).
+    #[serde(default)]
+    pub chassis: Chassis,
+}
+
+fn default_mu() -> f64 {
+    RobotParams::default().mu
+}
+
+fn default_g() -> f64 {
+    RobotParams::default().g
+}
+
+/// Where a run should end, table `[goal]`: judged at the time limit (`duration`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GoalSpec {
+    /// The goal [x, y], m; default: the last waypoint of a waypoint reference (a tracking
+    /// reference without a position has no goal).
+    pub position: Option<[f64; 2]>,
+    /// The goal counts as reached when the final position is within this distance, m
+    /// (default 0.1).
+    pub tolerance: f64,
+}
+
+impl Default for GoalSpec {
+    fn default() -> Self {
+        GoalSpec {
+            position: None,
+            tolerance: 0.1,
+        }
+    }
 }
 
 /// Bounds beyond which a run is declared diverged (plus any non-finite value).
@@ -104,6 +176,16 @@ pub struct Scenario {
     /// PSO settings, read and checked by the tuner.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pso: Option<toml::Table>,
+    /// The rapier world (arena, obstacles, sensors, ground contact); used by the rapier plant.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world: Option<WorldSection>,
+    /// Obstacle avoidance (paper §3C) on the reference; off when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub avoidance: Option<AvoidanceParams>,
+    /// The goal judged at the time limit; absent: the last waypoint (waypoint references) with
+    /// a 0.1 m tolerance, or no goal (tracking references).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal: Option<GoalSpec>,
 }
 
 fn default_step() -> f64 {
@@ -176,9 +258,42 @@ pub const BUILTINS: [Builtin; 5] = [
     },
 ];
 
-/// The built-in scenario of this name.
+/// The built-in obstacle scenarios (rapier plant, range sensors, avoidance on; paper §3C).
+pub const OBSTACLE_BUILTINS: [Builtin; 6] = [
+    Builtin {
+        name: "box_on_path",
+        toml: include_str!("../scenarios/box_on_path.toml"),
+    },
+    Builtin {
+        name: "slalom",
+        toml: include_str!("../scenarios/slalom.toml"),
+    },
+    Builtin {
+        name: "corridor",
+        toml: include_str!("../scenarios/corridor.toml"),
+    },
+    Builtin {
+        name: "wall_gap",
+        toml: include_str!("../scenarios/wall_gap.toml"),
+    },
+    Builtin {
+        name: "square_obstacles",
+        toml: include_str!("../scenarios/square_obstacles.toml"),
+    },
+    Builtin {
+        name: "unreachable",
+        toml: include_str!("../scenarios/unreachable.toml"),
+    },
+];
+
+/// Every built-in scenario: the paper's five, then the obstacle scenarios.
+pub fn all_builtins() -> impl Iterator<Item = &'static Builtin> {
+    BUILTINS.iter().chain(OBSTACLE_BUILTINS.iter())
+}
+
+/// The built-in scenario of this name (paper or obstacle scenario).
 pub fn builtin(name: &str) -> Option<&'static Builtin> {
-    BUILTINS.iter().find(|b| b.name == name)
+    all_builtins().find(|b| b.name == name)
 }
 
 /// A scenario with its two controllers resolved to full parameter sets.
@@ -215,7 +330,10 @@ impl Scenario {
             Err(e) => Err(ScenarioError::NotFound {
                 name: name_or_path.to_string(),
                 message: e.to_string(),
-                builtins: BUILTINS.map(|b| b.name).join(", "),
+                builtins: all_builtins()
+                    .map(|b| b.name)
+                    .collect::<Vec<_>>()
+                    .join(", "),
             }),
         }
     }
@@ -245,7 +363,98 @@ impl Scenario {
             }
         }
         self.controllers().map_err(|e| invalid(e.to_string()))?;
+        if let Some(a) = &self.avoidance {
+            a.validate().map_err(|e| invalid(e.to_string()))?;
+        }
+        if let Some(g) = &self.goal {
+            let bad_position = g
+                .position
+                .is_some_and(|p| !(p[0].is_finite() && p[1].is_finite()));
+            if bad_position {
+                return Err(invalid(format!(
+                    "[goal] position = {:?} must be finite",
+                    g.position.unwrap_or_default()
+                )));
+            }
+            if !(g.tolerance.is_finite() && g.tolerance > 0.0) {
+                return Err(invalid(format!(
+                    "[goal] tolerance = {} must be a distance > 0 m",
+                    g.tolerance
+                )));
+            }
+        }
+        if self.world.is_some() || self.plant == PlantKind::Rapier {
+            let desc = self.world_description();
+            desc.validate_numbers()
+                .map_err(|e| invalid(format!("[world] {e}")))?;
+        }
+        if self.plant == PlantKind::Rapier {
+            crate::plant::RapierRobot::new(&self.world_description())
+                .map_err(|e| invalid(e.to_string()))?;
+            for (name, value) in [("v", self.initial.v), ("omega", self.initial.omega)] {
+                if value != 0.0 {
+                    return Err(invalid(
+                        crate::plant::PlantError::NotAtRest { name, value }.to_string(),
+                    ));
+                }
+            }
+        }
         Ok(())
+    }
+
+    /// The rapier world of this scenario: `[world]` (arena, obstacles, sensors, contact) with
+    /// the robot of `[robot]` at the start pose of `[initial]`. Without a `[world]` table: an
+    /// open plane and no range sensors.
+    pub fn world_description(&self) -> WorldDescription {
+        let r = &self.robot;
+        let section = self.world.clone();
+        let (arena, obstacles, sensors, mu, g, chassis) = match section {
+            Some(w) => (w.arena, w.obstacles, w.sensors, w.mu, w.g, w.chassis),
+            None => (
+                None,
+                Vec::new(),
+                SensorParams {
+                    count: 0,
+                    ..SensorParams::default()
+                },
+                default_mu(),
+                default_g(),
+                Chassis::default(),
+            ),
+        };
+        WorldDescription {
+            arena,
+            obstacles,
+            robot: RobotParams {
+                mass: r.mass,
+                inertia_v: r.inertia_v,
+                inertia_w: r.inertia_w,
+                l: r.l,
+                r: r.r,
+                c: r.c,
+                k: r.k,
+                mu,
+                g,
+                chassis,
+            },
+            sensors,
+            start: Pose {
+                x: self.initial.x,
+                y: self.initial.y,
+                theta: self.initial.theta,
+            },
+        }
+    }
+
+    /// The goal judged at the end of a run: `[goal]`, else the last waypoint of a waypoint
+    /// reference (tolerance 0.1 m); `None` for a tracking reference without `[goal] position`.
+    pub fn goal_point(&self) -> Option<([f64; 2], f64)> {
+        let spec = self.goal.unwrap_or_default();
+        let position = spec.position.or(match &self.reference {
+            ReferenceSpec::Waypoints { waypoints, .. } => waypoints.last().copied(),
+            _ => None,
+        })?;
+        Some((position, spec.tolerance))
     }
 
     /// N = duration / h, which must be a whole number (within 1e-9 relative).

@@ -1,7 +1,7 @@
 //! `fopid scenarios`: list the built-in scenarios or print one as TOML.
 use anyhow::Context;
 
-use crate::scenario::{BUILTINS, Scenario, builtin};
+use crate::scenario::{Scenario, all_builtins, builtin};
 
 /// Arguments of `fopid scenarios`.
 #[derive(Debug, clap::Args)]
@@ -18,16 +18,19 @@ pub fn run(args: ScenariosArgs) -> anyhow::Result<()> {
             let b = builtin(&name).with_context(|| {
                 format!(
                     "no built-in scenario named {name:?}; built-ins: {}",
-                    BUILTINS.map(|b| b.name).join(", ")
+                    all_builtins()
+                        .map(|b| b.name)
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )
             })?;
             print!("{}", b.toml);
         }
         None => {
-            for b in &BUILTINS {
+            for b in all_builtins() {
                 let s = Scenario::from_toml(b.toml, b.name)
                     .with_context(|| format!("built-in scenario {}", b.name))?;
-                println!("{:<12} {}", b.name, s.description);
+                println!("{:<17} {}", b.name, s.description);
             }
         }
     }

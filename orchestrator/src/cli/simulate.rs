@@ -1,6 +1,13 @@
 //! `fopid simulate`: one closed-loop run of a scenario; writes `trajectory.csv` and
 //! `summary.json` into `--out` (atomically: temp file + rename, so an error leaves nothing
 //! half-written).
+//!
+//! With a plant that has range sensors (the rapier world with `[world.sensors] count > 0`) the
+//! CSV gains the columns `avoiding,range_0,…,range_{N−1}` (1 when the avoidance layer turned
+//! away; the readings in m, ray i at the angle of `rapier_world::SensorParams::ray_angles`).
+//! `summary.json` has `collisions` (collision-start events; null for the paper's plant, which
+//! has no obstacles), `first_collision`, `min_clearance` (m; null without obstacles) and
+//! `goal_reached` (null when the scenario has no goal) with the `goal` details.
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -10,6 +17,7 @@ use anyhow::{Context, bail};
 use crate::gains::GainsFile;
 use crate::importer::Fmu;
 use crate::master::{self, Controllers, RunOptions, RunSummary, StepRecord, Stop};
+use crate::plant::Plant;
 use crate::scenario::{PlantKind, Resolved, Scenario};
 
 /// Arguments of `fopid simulate`.
@@ -45,15 +53,29 @@ pub struct SimulateArgs {
 pub enum PlantArg {
     /// The paper's analytic model (eq. 14 + eq. 5).
     Paper,
+    /// The rapier2d world (obstacles, range sensors, collisions; the scenario's `[world]`).
+    Rapier,
 }
 
 /// The CSV header; one row per recorded step.
 pub const CSV_HEADER: &str =
     "time,x,y,theta,v,omega,v_ref,theta_ref,x_ref,y_ref,u_v,u_phi,u_r,u_l,e_v,e_theta";
 
-fn write_row(w: &mut impl Write, r: &StepRecord) -> std::io::Result<()> {
+/// The CSV header for a plant with `rays` range sensors (0: [`CSV_HEADER`]).
+pub fn csv_header(rays: usize) -> String {
+    let mut h = CSV_HEADER.to_string();
+    if rays > 0 {
+        h.push_str(",avoiding");
+        for i in 0..rays {
+            h.push_str(&format!(",range_{i}"));
+        }
+    }
+    h
+}
+
+fn write_row(w: &mut impl Write, r: &StepRecord, plant: &dyn Plant) -> std::io::Result<()> {
     let (p, q) = (&r.plant, &r.reference);
-    writeln!(
+    write!(
         w,
         "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         r.time,
@@ -72,7 +94,14 @@ fn write_row(w: &mut impl Write, r: &StepRecord) -> std::io::Result<()> {
         r.u_l,
         r.e_v,
         r.e_theta
-    )
+    )?;
+    if let Some(s) = plant.sensing() {
+        write!(w, ",{}", u8::from(r.avoiding))?;
+        for d in s.ranges {
+            write!(w, ",{d}")?;
+        }
+    }
+    writeln!(w)
 }
 
 /// Steps between CSV rows for `--output-interval` (must be a positive multiple of h).
@@ -110,8 +139,10 @@ pub fn load(args: &SimulateArgs) -> anyhow::Result<Resolved> {
     if let Some(path) = &args.gains {
         scenario = scenario.with_gains(&GainsFile::load(path)?);
     }
-    if let Some(PlantArg::Paper) = args.plant {
-        scenario.plant = PlantKind::Paper;
+    match args.plant {
+        Some(PlantArg::Paper) => scenario.plant = PlantKind::Paper,
+        Some(PlantArg::Rapier) => scenario.plant = PlantKind::Rapier,
+        None => {}
     }
     let resolved = scenario.resolve(&args.scenario);
     match &args.gains {
@@ -133,6 +164,18 @@ fn summary_json(
     };
     let o = &s.final_outputs;
     let sc = &resolved.scenario;
+    let contacts = s.contacts.as_ref();
+    let goal = s.goal.as_ref().map(|g| {
+        serde_json::json!({
+            "position": g.position,
+            "tolerance": g.tolerance,
+            "distance": g.distance,
+            "reached": g.reached,
+            "reached_at": g.reached_at,
+            "reason": g.reason,
+        })
+    });
+    let reason = reason.or_else(|| s.goal.as_ref().and_then(|g| g.reason.clone()));
     serde_json::json!({
         "scenario": sc.name,
         "plant": sc.plant,
@@ -149,6 +192,13 @@ fn summary_json(
         "reason": reason,
         "stop_time": stop_time,
         "final": { "x": o.x, "y": o.y, "theta": o.theta, "v": o.v, "omega": o.omega },
+        "collisions": contacts.map(|c| c.collisions),
+        "first_collision": contacts.and_then(|c| c.first_collision.as_ref())
+            .map(|(time, name)| serde_json::json!({ "time": time, "obstacle": name })),
+        "min_clearance": contacts.map(|c| c.min_clearance).filter(|c| c.is_finite()),
+        "safety_margin": sc.avoidance.map(|a| a.safety_margin),
+        "goal_reached": s.goal.as_ref().map(|g| g.reached),
+        "goal": goal,
         "wall_seconds": wall_seconds,
         "steps_per_second": s.steps as f64 / wall_seconds,
         "velocity": crate::gains::fmu_variables(&resolved.velocity).to_json(),
@@ -169,15 +219,16 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let csv_tmp = tempfile::NamedTempFile::new_in(out)
         .with_context(|| format!("creating a temporary file in {}", out.display()))?;
     let mut csv = BufWriter::with_capacity(1 << 16, csv_tmp);
-    writeln!(csv, "{CSV_HEADER}")?;
+    let rays = master.plant().sensing().map_or(0, |s| s.ranges.len());
+    writeln!(csv, "{}", csv_header(rays))?;
     let start = Instant::now();
     let summary = master
-        .run(
+        .run_observed(
             RunOptions {
                 record_every: every,
                 cost_bound: None,
             },
-            &mut |r| write_row(&mut csv, r),
+            &mut |r, plant| write_row(&mut csv, r, plant),
         )
         .with_context(|| format!("simulating scenario {}", resolved.scenario.name))?;
     let wall_seconds = start.elapsed().as_secs_f64();
@@ -199,6 +250,32 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         .persist(&json_path)
         .with_context(|| format!("writing {}", json_path.display()))?;
 
+    if let Some(c) = &summary.contacts {
+        println!(
+            "{}: {} collision(s){}, minimum clearance {:.3} m",
+            resolved.scenario.name,
+            c.collisions,
+            c.first_collision
+                .as_ref()
+                .map(|(t, name)| format!(" (first: {name} at t = {t} s)"))
+                .unwrap_or_default(),
+            c.min_clearance
+        );
+    }
+    if let Some(g) = &summary.goal {
+        match &g.reason {
+            None => println!(
+                "{}: goal ({}, {}) reached: final distance {:.4} m (within {} m from t = {} s on)",
+                resolved.scenario.name,
+                g.position[0],
+                g.position[1],
+                g.distance,
+                g.tolerance,
+                g.reached_at.unwrap_or(f64::NAN)
+            ),
+            Some(reason) => eprintln!("{}: {reason}", resolved.scenario.name),
+        }
+    }
     match &summary.stop {
         Stop::Diverged { time, reason } => eprintln!(
             "{}: DIVERGED at t = {time} s: {reason} (ISE_v = {:.6e}, ISE_theta = {:.6e} up to then)",

@@ -2,7 +2,9 @@
 //!
 //! # One step (t_n = n·h, computed as a product, never a running sum)
 //! 1. plant outputs y(t_n) = (v, θ, ω, x, y);
-//! 2. reference (v_d, θ_d) at t_n (path planning uses the position);
+//! 2. reference (v_d, θ_d) at t_n (path planning uses the position), then the obstacle
+//!    avoidance layer when the scenario has one ([`crate::avoidance`], from the plant's range
+//!    readings at t_n);
 //! 3. controller inputs: `velocity` gets (setpoint v_d, measurement v), `azimuth` gets
 //!    (θ_d, θ) with `wrap_error` on;
 //! 4. controller outputs u_v, u_φ (direct feedthrough: the control for the current sample);
@@ -16,6 +18,12 @@
 //! (eq. 18), e_θ = θ_d − θ (eq. 19) wrapped to (−π, π] when the azimuth loop wraps. The
 //! combined cost ISE = ISE_v + ISE_θ is ∫ (e_v² + e_θ²) dt of eq. 27–28.
 //!
+//! # Goal, collisions, clearance
+//! A scenario's goal ([`crate::scenario::Scenario::goal_point`]) is judged at the end of the
+//! run (its time limit): reached when the final position is within the tolerance; the time
+//! from which the robot stayed within the tolerance is recorded too. Plants with obstacles report the
+//! collision-start events and the minimum clearance ([`Plant::contacts`]).
+//!
 //! # Stopping
 //! A non-finite value or a value beyond [`DivergenceLimits`] ends the run as *diverged*
 //! (time and reason recorded); an optional cost bound ends it as soon as the partial ISE
@@ -27,7 +35,8 @@ mod fmu;
 pub use backend::{BackendError, ControllerBackend, InProcessController};
 pub use fmu::FmuController;
 
-use crate::plant::{Plant, PlantError, PlantOutputs};
+use crate::avoidance::Avoidance;
+use crate::plant::{ContactSummary, Plant, PlantError, PlantOutputs};
 use crate::reference::{Reference, ReferenceSample, wrap_angle};
 use crate::scenario::DivergenceLimits;
 
@@ -52,6 +61,26 @@ pub struct StepRecord {
     pub e_v: f64,
     /// e_θ = θ_d − θ (eq. 19), wrapped if the azimuth loop wraps.
     pub e_theta: f64,
+    /// True when the avoidance layer turned the robot away from the reference's bearing.
+    pub avoiding: bool,
+}
+
+/// The goal verdict of a run (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GoalOutcome {
+    /// The goal [x, y], m.
+    pub position: [f64; 2],
+    /// Tolerance, m.
+    pub tolerance: f64,
+    /// Final distance to the goal, m (NaN if the final state is not finite).
+    pub distance: f64,
+    /// Whether the final position is within the tolerance.
+    pub reached: bool,
+    /// The t_n from which the robot stayed within the tolerance up to the end, s (`None`
+    /// when it ended outside).
+    pub reached_at: Option<f64>,
+    /// Why the goal counts as not reached (`None` when reached).
+    pub reason: Option<String>,
 }
 
 /// How a run ended.
@@ -94,6 +123,10 @@ pub struct RunSummary {
     pub stop: Stop,
     /// The final plant outputs.
     pub final_outputs: PlantOutputs,
+    /// Collisions and minimum clearance (plants with obstacles only).
+    pub contacts: Option<ContactSummary>,
+    /// The goal verdict (scenarios with a goal only).
+    pub goal: Option<GoalOutcome>,
 }
 
 /// Options of one run.
@@ -159,6 +192,8 @@ pub struct Master {
     steps: u64,
     limits: DivergenceLimits,
     wrap_azimuth: bool,
+    avoidance: Option<Avoidance>,
+    goal: Option<([f64; 2], f64)>,
 }
 
 impl std::fmt::Debug for Master {
@@ -190,6 +225,11 @@ pub struct Loop {
     pub limits: DivergenceLimits,
     /// Whether e_θ is wrapped to (−π, π] (as the azimuth controller's `wrap_error`).
     pub wrap_azimuth: bool,
+    /// The obstacle-avoidance layer on the reference (needs a plant with range sensors;
+    /// inactive without readings).
+    pub avoidance: Option<Avoidance>,
+    /// The goal ([x, y], tolerance) judged at the end of the run.
+    pub goal: Option<([f64; 2], f64)>,
 }
 
 fn check_outputs(o: &PlantOutputs, l: &DivergenceLimits) -> Option<String> {
@@ -257,6 +297,8 @@ impl Master {
             steps: parts.steps,
             limits: parts.limits,
             wrap_azimuth: parts.wrap_azimuth,
+            avoidance: parts.avoidance,
+            goal: parts.goal,
         })
     }
 
@@ -268,6 +310,24 @@ impl Master {
     /// Communication step h.
     pub fn h(&self) -> f64 {
         self.h
+    }
+
+    /// The plant, in its current state.
+    pub fn plant(&self) -> &dyn Plant {
+        self.plant.as_ref()
+    }
+
+    /// The reference at t_n, through the avoidance layer when there is one (and the plant
+    /// has range readings); the flag tells whether the layer turned away.
+    fn reference_at(&mut self, time: f64, o: &PlantOutputs) -> (ReferenceSample, bool) {
+        let r = self.reference.sample(time, o);
+        match (&mut self.avoidance, self.plant.sensing()) {
+            (Some(a), Some(sensing)) => {
+                let d = a.apply(&r, o, &sensing);
+                (d.sample, d.avoiding)
+            }
+            _ => (r, false),
+        }
     }
 
     fn errors(&self, r: &ReferenceSample, o: &PlantOutputs) -> (f64, f64) {
@@ -299,24 +359,48 @@ impl Master {
     }
 
     /// Run the N steps (or until a stop), handing recorded rows to `record`.
-    /// No allocation per step (the recorder decides what it does with a row).
+    /// No allocation per step with the paper's plant (the recorder decides what it does with
+    /// a row).
     pub fn run(
         &mut self,
         options: RunOptions,
         record: &mut dyn FnMut(&StepRecord) -> std::io::Result<()>,
+    ) -> Result<RunSummary, MasterError> {
+        self.run_observed(options, &mut |r, _| record(r))
+    }
+
+    /// [`Master::run`], also handing the recorder the plant in the state of the row (to read
+    /// e.g. its range readings, [`Plant::sensing`]).
+    pub fn run_observed(
+        &mut self,
+        options: RunOptions,
+        record: &mut dyn FnMut(&StepRecord, &dyn Plant) -> std::io::Result<()>,
     ) -> Result<RunSummary, MasterError> {
         let h = self.h;
         let (mut sum_v, mut sum_theta) = (0.0_f64, 0.0_f64);
         let mut max_abs_u = 0.0_f64;
         let mut stop = Stop::Completed;
         let mut done = 0_u64;
-        let emit = |rec: &StepRecord,
-                    record: &mut dyn FnMut(&StepRecord) -> std::io::Result<()>| {
-            record(rec).map_err(|source| MasterError::Record {
-                time: rec.time,
-                source,
-            })
+        let mut reached_at = None;
+        let goal = self.goal;
+        let mut check_goal = |time: f64, o: &PlantOutputs| {
+            if let Some(([gx, gy], tol)) = goal {
+                if (o.x - gx).hypot(o.y - gy) <= tol {
+                    reached_at.get_or_insert(time);
+                } else {
+                    reached_at = None;
+                }
+            }
         };
+        let emit =
+            |rec: &StepRecord,
+             plant: &dyn Plant,
+             record: &mut dyn FnMut(&StepRecord, &dyn Plant) -> std::io::Result<()>| {
+                record(rec, plant).map_err(|source| MasterError::Record {
+                    time: rec.time,
+                    source,
+                })
+            };
         for n in 0..self.steps {
             let time = n as f64 * h;
             let o = self.plant.outputs();
@@ -324,7 +408,8 @@ impl Master {
                 stop = Stop::Diverged { time, reason };
                 break;
             }
-            let r = self.reference.sample(time, &o);
+            check_goal(time, &o);
+            let (r, avoiding) = self.reference_at(time, &o);
             let (e_v, e_theta) = self.errors(&r, &o);
             let (u_v, u_phi) = self.controls(time, &r, &o)?;
             if let Some(reason) = check_controls(u_v, u_phi, &self.limits) {
@@ -346,8 +431,9 @@ impl Master {
                     u_l,
                     e_v,
                     e_theta,
+                    avoiding,
                 };
-                emit(&rec, record)?;
+                emit(&rec, self.plant.as_ref(), record)?;
             }
             for c in [&mut self.velocity, &mut self.azimuth] {
                 c.do_step(time, h)
@@ -367,6 +453,7 @@ impl Master {
         let t_end = done as f64 * h;
         let o = self.plant.outputs();
         if stop == Stop::Completed {
+            check_goal(t_end, &o);
             if let Some(reason) = check_outputs(&o, &self.limits) {
                 stop = Stop::Diverged {
                     time: t_end,
@@ -375,7 +462,7 @@ impl Master {
             } else if options.record_every > 0 {
                 // The final row at T: the state the last step reached, with the reference
                 // and the controls for it (inputs set, no step taken).
-                let r = self.reference.sample(t_end, &o);
+                let (r, avoiding) = self.reference_at(t_end, &o);
                 let (e_v, e_theta) = self.errors(&r, &o);
                 let (u_v, u_phi) = self.controls(t_end, &r, &o)?;
                 let rec = StepRecord {
@@ -388,8 +475,9 @@ impl Master {
                     u_l: u_v - u_phi,
                     e_v,
                     e_theta,
+                    avoiding,
                 };
-                emit(&rec, record)?;
+                emit(&rec, self.plant.as_ref(), record)?;
             }
         }
         let final_position_error = o.is_finite().then(|| {
@@ -403,6 +491,34 @@ impl Master {
             })?;
         }
         let (ise_v, ise_theta) = (sum_v * h, sum_theta * h);
+        let goal = self.goal.map(|(position, tolerance)| {
+            let distance = (o.x - position[0]).hypot(o.y - position[1]);
+            let reached = distance <= tolerance;
+            let reason = (!reached).then(|| {
+                let why = match &stop {
+                    Stop::Completed => format!("at the time limit t = {t_end} s"),
+                    Stop::Diverged { time, reason } => {
+                        format!("the run diverged at t = {time} s ({reason})")
+                    }
+                    Stop::CostBound { time } => {
+                        format!("the run stopped at the cost bound at t = {time} s")
+                    }
+                };
+                format!(
+                    "goal not reached: {why}, the robot is {distance:.3} m from the goal \
+                     ({}, {}), more than the tolerance {tolerance} m",
+                    position[0], position[1]
+                )
+            });
+            GoalOutcome {
+                position,
+                tolerance,
+                distance,
+                reached,
+                reached_at: reached.then_some(reached_at).flatten(),
+                reason,
+            }
+        });
         Ok(RunSummary {
             ise_v,
             ise_theta,
@@ -412,6 +528,8 @@ impl Master {
             steps: done,
             stop,
             final_outputs: o,
+            contacts: self.plant.contacts(),
+            goal,
         })
     }
 }
@@ -437,13 +555,26 @@ pub fn from_scenario(
     controllers: &Controllers,
 ) -> Result<Master, MasterError> {
     let s = &resolved.scenario;
+    let plant_error = |source| MasterError::Plant { time: 0.0, source };
     let plant: Box<dyn Plant> = match s.plant {
-        crate::scenario::PlantKind::Paper => Box::new(
-            crate::plant::PaperRobot::new(s.robot, s.initial)
-                .map_err(|source| MasterError::Plant { time: 0.0, source })?,
-        ),
+        crate::scenario::PlantKind::Paper => {
+            Box::new(crate::plant::PaperRobot::new(s.robot, s.initial).map_err(plant_error)?)
+        }
+        crate::scenario::PlantKind::Rapier => {
+            for (name, value) in [("v", s.initial.v), ("omega", s.initial.omega)] {
+                if value != 0.0 {
+                    return Err(plant_error(PlantError::NotAtRest { name, value }));
+                }
+            }
+            Box::new(crate::plant::RapierRobot::new(&s.world_description()).map_err(plant_error)?)
+        }
     };
     let reference = Reference::new(s.reference.clone(), &plant.outputs())
+        .map_err(|e| MasterError::Setup(e.to_string()))?;
+    let avoidance = s
+        .avoidance
+        .map(|p| Avoidance::new(p, &s.reference))
+        .transpose()
         .map_err(|e| MasterError::Setup(e.to_string()))?;
     let make = |name: &str,
                 params: &fopid_fmu::core::Parameters|
@@ -467,5 +598,7 @@ pub fn from_scenario(
         steps: resolved.steps,
         limits: s.limits,
         wrap_azimuth: resolved.azimuth.wrap_error,
+        avoidance,
+        goal: s.goal_point(),
     })
 }

@@ -2,11 +2,40 @@
 //!
 //! A plant takes the two wheel driving inputs `u_r`, `u_l` (paper eq. 11, 16–17), holds them
 //! over one communication step and reports the robot's outputs at the current time. The
-//! paper's analytic model is [`PaperRobot`] (eq. 5 and 14); the rapier world is a second
-//! implementation (later).
+//! paper's analytic model is [`PaperRobot`] (eq. 5 and 14); the rapier2d world is
+//! [`RapierRobot`] (the same eq. 9–11 with a no-slip traction solve, obstacles, range
+//! sensors and collision events).
 mod paper;
+mod rapier;
 
 pub use paper::{InitialState, PaperRobot, RobotParameters};
+pub use rapier::RapierRobot;
+
+/// What a plant with range sensors sees (paper §3C): the readings of the last update.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensing<'a> {
+    /// Range readings, m (at most `max_range`), in the order of `ray_angles`.
+    pub ranges: &'a [f64],
+    /// Ray directions relative to the heading, rad (counter-clockwise positive).
+    pub ray_angles: &'a [f64],
+    /// A reading of `max_range` means "nothing seen", m.
+    pub max_range: f64,
+    /// Radius of a disc around the ray origin (the robot's centre) that contains the whole
+    /// chassis, m.
+    pub body_radius: f64,
+}
+
+/// Collision bookkeeping of a plant with obstacles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactSummary {
+    /// Number of collision-start events so far (chassis starts touching an obstacle).
+    pub collisions: u64,
+    /// The first collision: (time in s, obstacle name).
+    pub first_collision: Option<(f64, String)>,
+    /// Smallest chassis–obstacle distance seen so far (start included), m; ∞ with no
+    /// obstacle at all.
+    pub min_clearance: f64,
+}
 
 /// What a plant reports at the current time (the master reads it at the start of a step).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -43,6 +72,18 @@ pub trait Plant: Send {
     /// Advance the plant by `h` seconds with `u_r`, `u_l` held constant over the step
     /// (zero-order hold, as a co-simulation master hands them over).
     fn advance(&mut self, u_r: f64, u_l: f64, h: f64) -> Result<(), PlantError>;
+
+    /// The range sensors' current readings; `None` for a plant without sensors (the paper's
+    /// model).
+    fn sensing(&self) -> Option<Sensing<'_>> {
+        None
+    }
+
+    /// Collisions and clearance so far; `None` for a plant without obstacles (the paper's
+    /// model).
+    fn contacts(&self) -> Option<ContactSummary> {
+        None
+    }
 }
 
 /// Why a plant could not be built or advanced; the message names the offending value.
@@ -65,6 +106,18 @@ pub enum PlantError {
     #[error("plant input {name} = {value} is not finite")]
     Input {
         /// `u_r` or `u_l`.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
+    /// The rapier world rejected its description or a step (the message names the field,
+    /// obstacle or input).
+    #[error("rapier world: {0}")]
+    World(#[from] rapier_world::WorldError),
+    /// The rapier world starts at rest: a non-zero initial velocity cannot be honoured.
+    #[error("initial state {name} = {value}: the rapier plant starts at rest (use 0)")]
+    NotAtRest {
+        /// `v` or `omega`.
         name: &'static str,
         /// The rejected value.
         value: f64,

@@ -1,0 +1,428 @@
+//! Reactive obstacle avoidance (paper §3C) in the reference layer: from the range readings,
+//! slow down and turn away near an obstacle, then resume the path or the next waypoint.
+//!
+//! The layer sits between the reference ([`crate::reference`]) and the two loops: each step it
+//! takes the reference's (v_d, θ_d) and the plant's range readings and returns a possibly
+//! modified (v_d, θ_d). With nothing in sight it returns the reference **unchanged, bit for
+//! bit**, so an obstacle-free scenario runs exactly as without the layer.
+//!
+//! # Algorithm: the free corridor closest to the goal bearing
+//! A forward-looking variant of the vector field histogram (Borenstein & Koren 1991) that
+//! works on the geometry of the hit points instead of a polar histogram:
+//!
+//! 1. **Hit points.** Ray i (direction α_i from the heading, reading r_i) that hit something
+//!    (r_i < max range) gives the obstacle point p_i = r_i (cos(θ + α_i), sin(θ + α_i))
+//!    relative to the robot's centre. Points farther than `lookahead + w` cannot matter and
+//!    are dropped.
+//! 2. **Free length of a heading ψ.** The robot (a disc of radius R around its centre that
+//!    contains the chassis) moving along u = (cos ψ, sin ψ) sweeps a corridor of half-width
+//!    w = R + `safety_margin` + `buffer`. A point with forward distance f = p·u > 0 and
+//!    lateral offset ℓ = |p × u| < w is first touched by the swept disc of radius w after
+//!    f − √(w² − ℓ²); the free length F(ψ) is the smallest such distance (∞ if none).
+//! 3. **Required length.** L = min(`lookahead`, d_goal), d_goal the distance to the current
+//!    target of a waypoint reference (∞ for path tracking): a heading is *admissible* when
+//!    F(ψ) ≥ L, i.e. the corridor is clear up to the lookahead or up to the target.
+//! 4. **Goal first.** The goal bearing ψ_g is the reference's θ_d (for path planning, eq. 21's
+//!    bearing to the current waypoint). If ψ_g is admissible the reference is kept; this is how
+//!    the robot *resumes* the path or heads for the next waypoint once past an obstacle.
+//! 5. **Otherwise turn away.** Among world-fixed candidate headings ψ_k = k·Δψ (Δψ =
+//!    `heading_step_deg`) choose the admissible one minimising
+//!    |wrap(ψ − ψ_g)| + `hysteresis`·|wrap(ψ − ψ_prev)|, ψ_prev the heading chosen at the
+//!    previous step (ψ_g when not avoiding): the free direction closest to the goal, with a
+//!    bias towards the side already chosen so that the robot does not dither in front of a
+//!    symmetric obstacle (exact ties go to the left). `hysteresis` < 1 guarantees that the
+//!    goal bearing wins as soon as it is admissible again. If no heading is admissible
+//!    (boxed in), the one with the largest free length is taken.
+//! 6. **Speed.** v_d is scaled by the nearest clearance c = min_i r_i − R,
+//!    s = clamp((c − `safety_margin`)/(`slow_distance` − `safety_margin`), `min_speed`, 1), and
+//!    while turning away additionally by max(0, cos(ψ* − θ)), so the robot turns on the spot
+//!    towards a heading more than 90° away instead of driving on into the obstacle.
+//!    θ_d = θ + wrap(ψ* − θ), next to the current heading, so the azimuth loop (with
+//!    `wrap_error`) turns the short way.
+//!
+//! The layer only acts when the reference asks to move forward (v_d > 0); a stopped reference
+//! (a waypoint reference that has arrived) or a backward one passes through unchanged.
+//!
+//! # Limits
+//! Purely reactive (no map, no memory of points out of sight): a concave trap deeper than the
+//! lookahead (a U-shaped pocket facing the goal) can hold the robot in a limit cycle; the goal
+//! then is not reached and the run ends at its time limit with `goal_reached = false` and the
+//! reason. A gap is taken only if it is wider than 2w. See `docs/obstacles.md`.
+use std::f64::consts::TAU;
+
+use serde::{Deserialize, Serialize};
+
+use crate::plant::{PlantOutputs, Sensing};
+use crate::reference::{ReferenceSample, ReferenceSpec, wrap_angle};
+
+/// Parameters of the avoidance layer; scenario table `[avoidance]` (its presence turns the
+/// layer on).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AvoidanceParams {
+    /// Clearance the robot must keep from every obstacle, m (also the scenario's pass
+    /// criterion: the run's minimum clearance must stay above it). Default 0.1.
+    pub safety_margin: f64,
+    /// Extra width of the swept corridor beyond the safety margin, m: room for the heading
+    /// loop's lag while turning. Default 0.1.
+    pub buffer: f64,
+    /// Length the corridor must be clear for a heading to be admissible, m. Default 1.5.
+    pub lookahead: f64,
+    /// Clearance below which the robot slows down, m (above `safety_margin`). Default 0.6.
+    pub slow_distance: f64,
+    /// Smallest speed factor when slowing down near an obstacle, in (0, 1]. Default 0.3.
+    pub min_speed: f64,
+    /// Spacing of the candidate headings, degrees. Default 2.
+    pub heading_step_deg: f64,
+    /// Weight of the previous heading in the choice, in [0, 1). Default 0.5.
+    pub hysteresis: f64,
+}
+
+impl Default for AvoidanceParams {
+    fn default() -> Self {
+        AvoidanceParams {
+            safety_margin: 0.1,
+            buffer: 0.1,
+            lookahead: 1.5,
+            slow_distance: 0.6,
+            min_speed: 0.3,
+            heading_step_deg: 2.0,
+            hysteresis: 0.5,
+        }
+    }
+}
+
+/// A bad `[avoidance]` value; the message names the key.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("[avoidance] {name} = {value} is out of range: {expected}")]
+pub struct AvoidanceError {
+    /// The key.
+    pub name: &'static str,
+    /// The rejected value.
+    pub value: f64,
+    /// What is accepted.
+    pub expected: &'static str,
+}
+
+impl AvoidanceParams {
+    /// Check every parameter.
+    pub fn validate(&self) -> Result<(), AvoidanceError> {
+        let check = |name, value: f64, ok: bool, expected| {
+            if value.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(AvoidanceError {
+                    name,
+                    value,
+                    expected,
+                })
+            }
+        };
+        let p = self;
+        check(
+            "safety_margin",
+            p.safety_margin,
+            p.safety_margin >= 0.0,
+            "≥ 0 m",
+        )?;
+        check("buffer", p.buffer, p.buffer >= 0.0, "≥ 0 m")?;
+        check("lookahead", p.lookahead, p.lookahead > 0.0, "> 0 m")?;
+        check(
+            "slow_distance",
+            p.slow_distance,
+            p.slow_distance > p.safety_margin,
+            "greater than safety_margin",
+        )?;
+        check(
+            "min_speed",
+            p.min_speed,
+            p.min_speed > 0.0 && p.min_speed <= 1.0,
+            "in (0, 1]",
+        )?;
+        check(
+            "heading_step_deg",
+            p.heading_step_deg,
+            p.heading_step_deg >= 0.1 && p.heading_step_deg <= 45.0,
+            "in [0.1, 45] degrees",
+        )?;
+        check(
+            "hysteresis",
+            p.hysteresis,
+            (0.0..1.0).contains(&p.hysteresis),
+            "in [0, 1)",
+        )
+    }
+}
+
+/// The avoidance layer in use: parameters, the candidate headings and what it remembers
+/// between steps (the heading chosen last).
+#[derive(Debug, Clone)]
+pub struct Avoidance {
+    params: AvoidanceParams,
+    /// The reference's (x_ref, y_ref) is a target to reach (waypoints), not an ideal robot.
+    target_reference: bool,
+    /// (ψ_k, cos ψ_k, sin ψ_k) of the world-fixed candidate headings.
+    candidates: Vec<(f64, f64, f64)>,
+    /// Hit points of the current scan, relative to the robot's centre (reused buffer).
+    hits: Vec<[f64; 2]>,
+    /// Heading chosen at the previous step while avoiding.
+    previous: Option<f64>,
+}
+
+/// What the layer did at one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    /// The (possibly modified) reference.
+    pub sample: ReferenceSample,
+    /// True when the goal bearing was not admissible and the layer turned away.
+    pub avoiding: bool,
+}
+
+impl Avoidance {
+    /// The layer for a reference of this kind (checks the parameters).
+    pub fn new(params: AvoidanceParams, spec: &ReferenceSpec) -> Result<Self, AvoidanceError> {
+        params.validate()?;
+        let n = (360.0 / params.heading_step_deg).round().max(8.0) as usize;
+        let candidates = (0..n)
+            .map(|k| {
+                let psi = TAU * k as f64 / n as f64;
+                let (s, c) = psi.sin_cos();
+                (psi, c, s)
+            })
+            .collect();
+        Ok(Avoidance {
+            params,
+            target_reference: matches!(spec, ReferenceSpec::Waypoints { .. }),
+            candidates,
+            hits: Vec::with_capacity(64),
+            previous: None,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &AvoidanceParams {
+        &self.params
+    }
+
+    /// Free length F(ψ) of the corridor of half-width `w` along (c, s), but only as far as
+    /// needed: returns as soon as it is known to be below `limit` (then some value < limit).
+    fn free_length(&self, c: f64, s: f64, w: f64, limit: f64) -> f64 {
+        let mut free = f64::INFINITY;
+        for p in &self.hits {
+            let forward = p[0] * c + p[1] * s;
+            if forward <= 0.0 {
+                continue;
+            }
+            let lateral = (p[0] * s - p[1] * c).abs();
+            if lateral < w {
+                let d = (forward - (w * w - lateral * lateral).sqrt()).max(0.0);
+                if d < free {
+                    free = d;
+                    if free < limit {
+                        return free;
+                    }
+                }
+            }
+        }
+        free
+    }
+
+    /// Apply the layer to the reference `base` for a robot with outputs `out` and range
+    /// readings `sensing` (see the module docs).
+    pub fn apply(
+        &mut self,
+        base: &ReferenceSample,
+        out: &PlantOutputs,
+        sensing: &Sensing<'_>,
+    ) -> Decision {
+        let unchanged = Decision {
+            sample: *base,
+            avoiding: false,
+        };
+        if base.v_d.is_nan() || base.v_d <= 0.0 {
+            self.previous = None;
+            return unchanged;
+        }
+        let p = self.params;
+        let radius = sensing.body_radius;
+        let w = radius + p.safety_margin + p.buffer;
+        let reach = p.lookahead + w;
+        let mut nearest = f64::INFINITY;
+        self.hits.clear();
+        for (&r, &a) in sensing.ranges.iter().zip(sensing.ray_angles) {
+            nearest = nearest.min(r);
+            if r < sensing.max_range && r < reach {
+                let (s, c) = (out.theta + a).sin_cos();
+                self.hits.push([r * c, r * s]);
+            }
+        }
+        let clearance = nearest - radius;
+        let slow = ((clearance - p.safety_margin) / (p.slow_distance - p.safety_margin))
+            .clamp(p.min_speed, 1.0);
+        let d_goal = if self.target_reference {
+            (base.x_ref - out.x).hypot(base.y_ref - out.y)
+        } else {
+            f64::INFINITY
+        };
+        let need = p.lookahead.min(d_goal);
+        let psi_g = base.theta_d;
+        let (sg, cg) = psi_g.sin_cos();
+        if self.hits.is_empty() || self.free_length(cg, sg, w, need) >= need {
+            self.previous = None;
+            if slow >= 1.0 {
+                return unchanged;
+            }
+            let mut sample = *base;
+            sample.v_d *= slow;
+            return Decision {
+                sample,
+                avoiding: false,
+            };
+        }
+        let psi_prev = self.previous.unwrap_or(psi_g);
+        let mut best: Option<(f64, f64)> = None; // (cost, ψ)
+        let mut widest = (f64::NEG_INFINITY, psi_g, f64::INFINITY); // (free, ψ, cost)
+        for &(psi, c, s) in &self.candidates {
+            let off_goal = wrap_angle(psi - psi_g);
+            // Exact ties go to the left (positive offset).
+            let cost =
+                off_goal.abs() + p.hysteresis * wrap_angle(psi - psi_prev).abs() - 1e-9 * off_goal;
+            let free = self.free_length(c, s, w, need);
+            if free >= need {
+                if best.is_none_or(|(b, _)| cost < b) {
+                    best = Some((cost, psi));
+                }
+            } else if best.is_none() && (free > widest.0 || (free == widest.0 && cost < widest.2)) {
+                widest = (free, psi, cost);
+            }
+        }
+        let psi = best.map_or(widest.1, |(_, psi)| psi);
+        self.previous = Some(psi);
+        let turn = wrap_angle(psi - out.theta);
+        let mut sample = *base;
+        sample.theta_d = out.theta + turn;
+        sample.v_d = base.v_d * slow * turn.cos().max(0.0);
+        Decision {
+            sample,
+            avoiding: true,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn waypoint_spec() -> ReferenceSpec {
+        ReferenceSpec::Waypoints {
+            waypoints: vec![[10.0, 0.0]],
+            cruise_speed: 0.25,
+            switch_radius: 0.2,
+            slow_radius: 0.5,
+            stop_radius: 0.01,
+        }
+    }
+
+    fn base() -> ReferenceSample {
+        ReferenceSample {
+            v_d: 0.25,
+            theta_d: 0.0,
+            x_ref: 10.0,
+            y_ref: 0.0,
+        }
+    }
+
+    /// Rays every 10° over 350°, all reading `max` except those given.
+    fn scan(max: f64, hits: &[(usize, f64)]) -> (Vec<f64>, Vec<f64>) {
+        let angles: Vec<f64> = (0..36)
+            .map(|i| (-175.0 + 10.0 * i as f64).to_radians())
+            .collect();
+        let mut ranges = vec![max; 36];
+        for &(i, r) in hits {
+            ranges[i] = r;
+        }
+        (ranges, angles)
+    }
+
+    #[test]
+    fn nothing_in_sight_passes_the_reference_through_bit_for_bit() {
+        let mut a = Avoidance::new(AvoidanceParams::default(), &waypoint_spec()).unwrap();
+        let (ranges, angles) = scan(4.0, &[]);
+        let s = Sensing {
+            ranges: &ranges,
+            ray_angles: &angles,
+            max_range: 4.0,
+            body_radius: 0.42,
+        };
+        let d = a.apply(&base(), &PlantOutputs::default(), &s);
+        assert_eq!(d.sample, base());
+        assert!(!d.avoiding);
+    }
+
+    /// A wall point straight ahead at 1 m: the straight corridor is blocked; the chosen
+    /// heading is the closest one whose corridor clears the point, i.e. the smallest ψ with
+    /// lateral offset sin ψ · 1 m ≥ w (geometry of step 2), on the left (tie rule).
+    #[test]
+    fn a_point_ahead_is_passed_on_the_left_at_the_geometric_angle() {
+        let p = AvoidanceParams::default();
+        let mut a = Avoidance::new(p, &waypoint_spec()).unwrap();
+        // Ray 17 points at −5°, ray 18 at +5°: put one point at 1 m, −5°… and one at +5°.
+        let (ranges, angles) = scan(4.0, &[(17, 1.0), (18, 1.0)]);
+        let s = Sensing {
+            ranges: &ranges,
+            ray_angles: &angles,
+            max_range: 4.0,
+            body_radius: 0.42,
+        };
+        let d = a.apply(&base(), &PlantOutputs::default(), &s);
+        assert!(d.avoiding);
+        let w = 0.42 + p.safety_margin + p.buffer;
+        // Clearing the +5° point needs ψ − 5° ≥ asin(w / 1 m) (the point is at 1 m, so the
+        // corridor clears it once its lateral offset reaches w).
+        let needed = 5.0 + (w / 1.0_f64).asin().to_degrees();
+        let chosen = d.sample.theta_d.to_degrees();
+        assert!(
+            chosen >= needed && chosen < needed + p.heading_step_deg + 1e-9,
+            "{chosen} vs {needed}"
+        );
+        // Slowed: nearest clearance 1 − 0.42 = 0.58 m < slow_distance, and cos of the turn.
+        let slow = (0.58 - 0.1) / (0.6 - 0.1);
+        let expect = 0.25 * slow * chosen.to_radians().cos();
+        assert!((d.sample.v_d - expect).abs() < 1e-12, "{}", d.sample.v_d);
+    }
+
+    #[test]
+    fn a_stopped_reference_is_never_steered() {
+        let mut a = Avoidance::new(AvoidanceParams::default(), &waypoint_spec()).unwrap();
+        let (ranges, angles) = scan(4.0, &[(17, 0.5), (18, 0.5)]);
+        let s = Sensing {
+            ranges: &ranges,
+            ray_angles: &angles,
+            max_range: 4.0,
+            body_radius: 0.42,
+        };
+        let stopped = ReferenceSample { v_d: 0.0, ..base() };
+        assert_eq!(
+            a.apply(&stopped, &PlantOutputs::default(), &s).sample,
+            stopped
+        );
+    }
+
+    #[test]
+    fn bad_parameters_are_named() {
+        let e = AvoidanceParams {
+            hysteresis: 1.0,
+            ..AvoidanceParams::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert_eq!(e.name, "hysteresis");
+        let e = AvoidanceParams {
+            slow_distance: 0.05,
+            ..AvoidanceParams::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert_eq!(e.name, "slow_distance");
+    }
+}
