@@ -466,30 +466,64 @@ fn bad_scenarios_settings_and_plants_are_clear_errors() {
         ],
         &["method = 9"],
     );
-    if !rapier_plant_exists() {
-        expect_error(
-            &[
-                "tune",
-                "--scenario",
-                "circular",
-                "--plant",
-                "rapier",
-                "--out",
-                o,
-            ],
-            &["the rapier plant is not available yet"],
-        );
-    }
     assert!(!out.join("checkpoint.json").exists());
 }
 
-/// Whether the orchestrator has a rapier plant (then `--plant rapier` must work instead).
-fn rapier_plant_exists() -> bool {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/plant");
-    std::fs::read_dir(dir).unwrap().any(|e| {
-        let text = std::fs::read_to_string(e.unwrap().path()).unwrap_or_default();
-        text.contains("impl Plant for") && text.to_lowercase().contains("rapier")
-    })
+#[test]
+fn rapier_plant_tunes_reproducibly_and_its_gains_reproduce_the_ise() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = small_scenario(tmp.path());
+    let (a, b) = (tmp.path().join("r1"), tmp.path().join("r2"));
+    tune(&sc, 4, 2, &a, &["--plant", "rapier", "--threads", "1"]);
+    tune(&sc, 4, 2, &b, &["--plant", "rapier", "--threads", "2"]);
+    assert_eq!(read(&a.join("gains.toml")), read(&b.join("gains.toml")));
+    assert_eq!(
+        read(&a.join("convergence.csv")),
+        read(&b.join("convergence.csv"))
+    );
+    let s = json(&a.join("summary.json"));
+    assert_eq!(s["plant"], "rapier");
+    assert_eq!(s["best_cost_reproduced"], true);
+    let out = tmp.path().join("sim");
+    let o = fopid(&[
+        "simulate",
+        "--scenario",
+        "circular",
+        "--plant",
+        "rapier",
+        "--in-process",
+        "--gains",
+        a.join("gains.toml").to_str().unwrap(),
+        "--output-interval",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sim = json(&out.join("summary.json"));
+    assert_eq!(
+        (&sim["ise_v"], &sim["ise_theta"]),
+        (&s["ise_v"], &s["ise_theta"])
+    );
+    // The plant is part of the run: resuming it with the paper's plant is refused.
+    let e = expect_error(
+        &[
+            "tune",
+            "--scenario",
+            &sc,
+            "--particles",
+            "4",
+            "--iterations",
+            "2",
+            "--plant",
+            "paper",
+            "--resume",
+            "--out",
+            a.to_str().unwrap(),
+        ],
+        &["plant", "rapier", "paper"],
+    );
+    assert!(e.contains("another run"), "{e}");
 }
 
 /// Done-when 2 of issue 5: the paper's budget (Table 1: 40 particles × 60 iterations) on the

@@ -70,7 +70,7 @@ use crate::pso::{
     Boundary, Checkpoint, CheckpointObserver, Inertia, IterationRecord, Observer, ObserverError,
     Progress, Pso, PsoConfig, SearchSpace, SwarmState,
 };
-use crate::scenario::{Resolved, Scenario};
+use crate::scenario::{PlantKind, Resolved, Scenario};
 
 /// Default lower bounds, in [`GAIN_NAMES`] order `[Kp, Ki, λ, Kd, μ]` × (velocity, azimuth).
 ///
@@ -93,7 +93,7 @@ pub struct TuneArgs {
     /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file.
     #[arg(long, value_name = "NAME|FILE")]
     pub scenario: String,
-    /// The plant closing the loop in every evaluation.
+    /// The plant closing the loop in every evaluation (overrides the scenario's `plant`).
     #[arg(long, value_enum)]
     pub plant: Option<TunePlant>,
     /// Swarm size (paper Table 1: 40; default: the scenario's `[pso] particles`, else 40).
@@ -131,7 +131,8 @@ pub struct TuneArgs {
 pub enum TunePlant {
     /// The paper's analytic model (eq. 14 + eq. 5).
     Paper,
-    /// The rapier2d physics world.
+    /// The rapier2d physics world (the scenario's `[world]`; obstacles, friction-capped
+    /// traction).
     Rapier,
 }
 
@@ -232,13 +233,12 @@ pub struct TuneSetup {
 /// Resolves the arguments and the scenario into a [`TuneSetup`]; every error names what is
 /// wrong (unknown scenario with the built-in names, bad `[pso]` key, bounds, settings).
 pub fn setup(args: &TuneArgs) -> anyhow::Result<TuneSetup> {
-    if args.plant == Some(TunePlant::Rapier) {
-        bail!(
-            "the rapier plant is not available yet: no rapier-world plant adapter exists in \
-             the orchestrator; use --plant paper"
-        );
+    let mut scenario = Scenario::load(&args.scenario)?;
+    match args.plant {
+        Some(TunePlant::Paper) => scenario.plant = PlantKind::Paper,
+        Some(TunePlant::Rapier) => scenario.plant = PlantKind::Rapier,
+        None => {}
     }
-    let scenario = Scenario::load(&args.scenario)?;
     let table = PsoTable::from_scenario(&scenario, &args.scenario)?;
     let method = match (args.method, table.method) {
         (Some(m), _) => m,
@@ -661,6 +661,7 @@ pub fn run(args: TuneArgs) -> anyhow::Result<()> {
         "pruned_evaluations": c.pruned,
         "pruned_steps": c.steps_saved,
         "steps_per_evaluation": n,
+        "simulated_steps_this_invocation": objective.simulated_steps(),
         "pruned_steps_fraction": c.steps_saved as f64 / (c.evaluations.max(1) * n) as f64,
         "failed_evaluations": c.failed,
         "failures": c.failures,

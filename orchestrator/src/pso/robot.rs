@@ -11,6 +11,9 @@
 //! `prune_above·(1 + 1e-12)`: a run stopped by it has a final cost strictly above
 //! `prune_above` whatever the rounding, which keeps pruning exact.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use crate::master::{Controllers, RunOptions, RunSummary, Stop, from_scenario};
 use crate::scenario::Resolved;
 
@@ -55,12 +58,24 @@ pub fn gain_space(
 #[derive(Debug, Clone)]
 pub struct RobotObjective {
     resolved: Resolved,
+    /// Communication steps simulated by [`Objective::evaluate`] so far (shared by clones).
+    simulated_steps: Arc<AtomicU64>,
 }
 
 impl RobotObjective {
     /// The objective for a resolved scenario (its gains are replaced by each position's).
     pub fn new(resolved: Resolved) -> Self {
-        RobotObjective { resolved }
+        RobotObjective {
+            resolved,
+            simulated_steps: Arc::default(),
+        }
+    }
+
+    /// Communication steps actually simulated by all [`Objective::evaluate`] calls so far
+    /// (completed, pruned and diverged runs alike): the work pruning and early divergence
+    /// stops leave. Statistics only; it does not influence any result.
+    pub fn simulated_steps(&self) -> u64 {
+        self.simulated_steps.load(Ordering::Relaxed)
     }
 
     /// The scenario with the gains of position `x` (`x.len() == 10`).
@@ -120,7 +135,11 @@ impl Objective for RobotObjective {
         let bound = prune_above
             .is_finite()
             .then(|| prune_above + prune_above.abs() * BOUND_MARGIN);
-        match self.simulate(x, bound) {
+        let result = self.simulate(x, bound);
+        if let Ok(s) = &result {
+            self.simulated_steps.fetch_add(s.steps, Ordering::Relaxed);
+        }
+        match result {
             Err(e) => Evaluation::failed(format!("run failed: {}", failure_kind(&e))),
             Ok(s) => match s.stop {
                 Stop::Completed => Evaluation::completed(s.ise),
