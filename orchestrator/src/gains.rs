@@ -150,6 +150,7 @@ impl ControllerVariables {
             u_max: self.u_max.unwrap_or(d.u_max),
             derivative_filter: self.derivative_filter.unwrap_or(d.derivative_filter),
             wrap_error: self.wrap_error.unwrap_or(wrap_default),
+            ..d
         };
         p.validate()
             .map_err(|source| GainsError::Parameter { table, source })?;

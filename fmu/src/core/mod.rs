@@ -16,6 +16,12 @@
 //!   Tustin-discretised Oustaloup filter; see [`oustaloup`] for the filter design.
 //! - The derivative s^μ: GL of order μ directly; Oustaloup: floor(μ) backward differences
 //!   followed by the filter of order μ − floor(μ).
+//! - `method` = 4, fast full-memory GL ([`fast_gl`]): the same operators as full-memory GL,
+//!   written with the identity (1 − z⁻¹)^α = (1 − z⁻¹)^m (1 − z⁻¹)^(α−m) so that only GL kernels
+//!   of order in (−1, 0) (positive, completely monotone weights) are compressed: the integral
+//!   is ceil(λ) − 1 backward-rectangle integrators and the kernel of order −(λ − ceil(λ) + 1)
+//!   (= the split's n integrators and GL of order n − λ, one difference cancelling one
+//!   integrator), the derivative ceil(μ) differences and the kernel of order μ − ceil(μ).
 //! - Optional derivative filter 1/(τ s + 1), τ = `derivative_filter`, applied to D^μ e and
 //!   discretised exactly for an input constant over each sample interval (t_{k−1}, t_k]:
 //!   y_k = a y_{k−1} + (1 − a) x_k, a = e^{−Ts/τ}. The GL first difference (x_k − x_{k−1})/Ts is
@@ -30,12 +36,15 @@
 //! [`Controller::evaluate`] is O(1) for every method: each stage is affine in its current
 //! input and the history part is computed when the previous sample is committed.
 //! [`Controller::commit`] is O(L) for short-memory GL, O(k) for full-memory GL (the history
-//! grows by amortised doubling), O(N) for Oustaloup.
+//! grows by amortised doubling), O(N) for Oustaloup, O(W + K) for fast GL (window W =
+//! [`FAST_WINDOW`], K exponential terms chosen for `fast_tolerance`).
 
+pub mod fast_gl;
 mod gl;
 mod operator;
 pub mod oustaloup;
 
+pub use fast_gl::{DEFAULT_FAST_HORIZON, FAST_WINDOW, FastKernel};
 pub use gl::gl_weights;
 pub use operator::StageState;
 
@@ -59,6 +68,10 @@ pub enum Method {
     /// 3: refined Oustaloup (Xue `new_fod`, b = 10, d = 9, with the gain corrected: see
     /// [`oustaloup::continuous_design`]).
     RefinedOustaloup,
+    /// 4: fast full-memory Grünwald–Letnikov by kernel compression ([`fast_gl`]): the
+    /// full-memory GL operator within `fast_tolerance` (relative weight error) over
+    /// `fast_horizon`, at O(W + K) per sample.
+    FastGrunwaldLetnikov,
 }
 
 impl Method {
@@ -68,6 +81,7 @@ impl Method {
             Method::GrunwaldLetnikov => 1,
             Method::Oustaloup => 2,
             Method::RefinedOustaloup => 3,
+            Method::FastGrunwaldLetnikov => 4,
         }
     }
 
@@ -77,6 +91,7 @@ impl Method {
             1 => Ok(Method::GrunwaldLetnikov),
             2 => Ok(Method::Oustaloup),
             3 => Ok(Method::RefinedOustaloup),
+            4 => Ok(Method::FastGrunwaldLetnikov),
             other => Err(ParameterError::UnknownMethod(other)),
         }
     }
@@ -125,6 +140,18 @@ pub struct Parameters {
     pub derivative_filter: f64,
     /// Wrap the error to (−π, π] (heading loops).
     pub wrap_error: bool,
+    /// `method` = 4: largest relative error of the compressed GL weights, verified over
+    /// j ∈ [W, horizon] when the controller is built; in [1e-10, 1e-2], default 1e-6.
+    /// The operator outputs then stay within about 10× this of full-memory GL (measured in
+    /// docs/fast-gl.md). Ignored by the other methods (but always range-checked).
+    pub fast_tolerance: f64,
+    /// `method` = 4: the run length in seconds over which `fast_tolerance` is guaranteed;
+    /// 0 = the experiment's length (stopTime − startTime from fmi2SetupExperiment, see
+    /// [`Parameters::with_experiment`]) when it is defined and positive, else
+    /// [`DEFAULT_FAST_HORIZON`] = 3600 s. Past the horizon the compressed tail decays faster
+    /// than the exact power law, so the error grows slowly (docs/fast-gl.md). Finite, ≥ 0, at
+    /// most 1e12 samples (`fast_horizon`/Ts). The cost of the design grows only as its log.
+    pub fast_horizon: f64,
 }
 
 impl Default for Parameters {
@@ -145,6 +172,8 @@ impl Default for Parameters {
             u_max: 1e12,
             derivative_filter: 0.0,
             wrap_error: false,
+            fast_tolerance: 1e-6,
+            fast_horizon: 0.0,
         }
     }
 }
@@ -152,9 +181,9 @@ impl Default for Parameters {
 /// A parameter value that the controller cannot use; the message names the parameter.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParameterError {
-    /// `method` is not 1, 2 or 3.
+    /// `method` is not 1, 2, 3 or 4.
     #[error(
-        "method = {0} is not a known method (1 = Grünwald–Letnikov, 2 = Oustaloup, 3 = refined Oustaloup)"
+        "method = {0} is not a known method (1 = Grünwald–Letnikov, 2 = Oustaloup, 3 = refined Oustaloup, 4 = fast Grünwald–Letnikov)"
     )]
     UnknownMethod(i32),
     /// A parameter is outside its valid range (or not finite).
@@ -249,7 +278,9 @@ impl Parameters {
                 "a finite number > omega_low (rad/s)",
             ));
         }
-        if self.method != Method::GrunwaldLetnikov && self.omega_low >= self.band_high() {
+        if matches!(self.method, Method::Oustaloup | Method::RefinedOustaloup)
+            && self.omega_low >= self.band_high()
+        {
             return Err(bad(
                 "omega_low",
                 self.omega_low,
@@ -269,6 +300,25 @@ impl Parameters {
                 "a finite time constant >= 0 s (0 = no filter)",
             ));
         }
+        if !(fast_gl::MIN_FAST_TOLERANCE..=fast_gl::MAX_FAST_TOLERANCE)
+            .contains(&self.fast_tolerance)
+        {
+            return Err(bad(
+                "fast_tolerance",
+                self.fast_tolerance,
+                "a relative tolerance in [1e-10, 1e-2]",
+            ));
+        }
+        if !(self.fast_horizon >= 0.0
+            && self.fast_horizon.is_finite()
+            && self.fast_horizon / self.ts <= fast_gl::MAX_FAST_HORIZON_SAMPLES)
+        {
+            return Err(bad(
+                "fast_horizon",
+                self.fast_horizon,
+                "a finite run length >= 0 s (0 = the experiment's stop time, else 3600 s) of at most 1e12 samples Ts",
+            ));
+        }
         Ok(())
     }
 
@@ -284,9 +334,41 @@ impl Parameters {
         }
     }
 
+    /// These parameters with `fast_horizon` = 0 resolved to the experiment's length
+    /// stop − start (fmi2SetupExperiment), when a stop time is given and after the start;
+    /// otherwise unchanged (a 0 then means [`DEFAULT_FAST_HORIZON`]). An FMU shell builds the
+    /// controller (and restores saved states) from these.
+    pub fn with_experiment(&self, start_time: f64, stop_time: Option<f64>) -> Parameters {
+        let mut p = self.clone();
+        if let Some(stop) = stop_time
+            && p.fast_horizon == 0.0
+            && stop - start_time > 0.0
+            && (stop - start_time).is_finite()
+        {
+            p.fast_horizon = stop - start_time;
+        }
+        p
+    }
+
+    /// The fast GL horizon in samples: ceil(`fast_horizon`/Ts), or 3600 s worth when 0.
+    pub fn fast_horizon_samples(&self) -> u64 {
+        let seconds = if self.fast_horizon > 0.0 {
+            self.fast_horizon
+        } else {
+            DEFAULT_FAST_HORIZON
+        };
+        (seconds / self.ts)
+            .ceil()
+            .clamp(1.0, fast_gl::MAX_FAST_HORIZON_SAMPLES) as u64
+    }
+
     /// The discretisation of the fractional remainders for these parameters.
     fn kind(&self) -> Kind {
         match self.method {
+            Method::FastGrunwaldLetnikov => Kind::FastGl {
+                tolerance: self.fast_tolerance,
+                horizon: self.fast_horizon_samples(),
+            },
             Method::GrunwaldLetnikov => Kind::Gl {
                 memory: self.memory_length as usize,
             },
@@ -345,8 +427,8 @@ impl Controller {
     pub fn new(params: Parameters) -> Result<Self, ParameterError> {
         params.validate()?;
         let kind = params.kind();
-        let integral = Operator::integral(params.lambda, params.ts, kind);
-        let derivative = Operator::derivative(params.mu, params.ts, kind);
+        let integral = Operator::integral(params.lambda, params.ts, kind)?;
+        let derivative = Operator::derivative(params.mu, params.ts, kind)?;
         let filter = (params.derivative_filter > 0.0).then(|| {
             let x = -params.ts / params.derivative_filter;
             (x.exp(), -x.exp_m1())
@@ -528,6 +610,12 @@ impl Controller {
         Ok(c)
     }
 
+    /// The compressed kernels of `method` = 4 as (integral, derivative); `None` for the other
+    /// methods and where the order leaves no fractional kernel (integer λ or μ).
+    pub fn fast_kernels(&self) -> (Option<&FastKernel>, Option<&FastKernel>) {
+        (self.integral.fast_kernel(), self.derivative.fast_kernel())
+    }
+
     /// Discrete frequency response of the controller's integral operator D^-λ at ω (rad/s),
     /// evaluated on z = e^{jω·Ts} from the coefficients in use (GL full memory: its defining
     /// series T^λ(1 − z⁻¹)^-λ).
@@ -555,3 +643,6 @@ pub enum StateError {
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod fast_tests;

@@ -18,6 +18,8 @@
 //! Every stage is affine in its current input (output = g·x + h, h fixed by the past), which is
 //! what makes [`Operator::affine`] O(1): the offsets are precomputed at commit time.
 
+use super::ParameterError;
+use super::fast_gl::{FastGl, FastKernel};
 use super::gl::Gl;
 use super::oustaloup::Cascade;
 use nalgebra::Complex;
@@ -35,6 +37,9 @@ pub(crate) enum Kind {
         wh: f64,
         refined: bool,
     },
+    /// Fast full-memory GL: compressed kernels with this relative tolerance, verified over
+    /// `horizon` samples (see [`super::fast_gl`]).
+    FastGl { tolerance: f64, horizon: u64 },
 }
 
 /// One stage of the chain.
@@ -53,6 +58,8 @@ pub(crate) enum Stage {
     Gl(Gl),
     /// Tustin-discretised Oustaloup cascade.
     Filter(Cascade),
+    /// Fast GL kernel of order in (−1, 0).
+    FastGl(FastGl),
 }
 
 /// The serialisable state of one stage.
@@ -80,6 +87,13 @@ pub enum StageState {
         /// Section states (transposed direct form II), concatenated.
         states: Vec<f64>,
     },
+    /// A fast GL kernel: its exact window and its K recursive states.
+    FastGl {
+        /// The newest committed inputs, newest first (at most the window length W).
+        window: Vec<f64>,
+        /// The states s_i of the K geometric sequences.
+        modes: Vec<f64>,
+    },
 }
 
 impl StageState {
@@ -90,6 +104,7 @@ impl StageState {
             StageState::Difference { .. } => "difference",
             StageState::Gl { .. } => "GL",
             StageState::Filter { .. } => "Oustaloup filter",
+            StageState::FastGl { .. } => "fast GL",
         }
     }
 }
@@ -113,6 +128,7 @@ impl Stage {
             Stage::Difference { ts, x_prev } => (1.0 / ts, -x_prev / ts),
             Stage::Gl(gl) => gl.affine(),
             Stage::Filter(f) => f.affine(),
+            Stage::FastGl(f) => f.affine(),
         }
     }
 
@@ -140,6 +156,7 @@ impl Stage {
             }
             Stage::Gl(gl) => gl.commit(x),
             Stage::Filter(f) => f.commit(x),
+            Stage::FastGl(f) => f.commit(x),
         }
     }
 
@@ -152,6 +169,7 @@ impl Stage {
             Stage::Difference { x_prev, .. } => *x_prev = 0.0,
             Stage::Gl(gl) => gl.reset(),
             Stage::Filter(f) => f.reset(),
+            Stage::FastGl(f) => f.reset(),
         }
     }
 
@@ -168,6 +186,10 @@ impl Stage {
             Stage::Filter(f) => StageState::Filter {
                 states: f.states().to_vec(),
             },
+            Stage::FastGl(f) => {
+                let (window, modes) = f.state();
+                StageState::FastGl { window, modes }
+            }
         }
     }
 
@@ -177,6 +199,7 @@ impl Stage {
             Stage::Difference { .. } => "difference",
             Stage::Gl(_) => "GL",
             Stage::Filter(_) => "Oustaloup filter",
+            Stage::FastGl(_) => "fast GL",
         }
     }
 
@@ -224,6 +247,9 @@ impl Stage {
                 gl.restore(history)
             }
             (Stage::Filter(f), StageState::Filter { states }) => f.restore(states),
+            (Stage::FastGl(f), StageState::FastGl { window, modes }) => {
+                f.restore(window, modes, max_history, exact)
+            }
             (stage, _) => Err(format!(
                 "expected a {} stage state, found a {} stage state",
                 stage.name(),
@@ -251,6 +277,7 @@ impl Stage {
             Stage::Difference { ts, .. } => (one - zi) / *ts,
             Stage::Gl(gl) => gl_response(gl, theta, ts),
             Stage::Filter(f) => f.response(zi.inv()),
+            Stage::FastGl(f) => f.response(theta),
         }
     }
 }
@@ -289,7 +316,32 @@ pub(crate) struct Operator {
 
 impl Operator {
     /// The fractional integral s^-lambda, lambda ∈ (0, 2).
-    pub(crate) fn integral(lambda: f64, ts: f64, kind: Kind) -> Self {
+    pub(crate) fn integral(lambda: f64, ts: f64, kind: Kind) -> Result<Self, ParameterError> {
+        if let Kind::FastGl { tolerance, horizon } = kind {
+            // (1 − z⁻¹)^(n−λ)(1 − z⁻¹)^(−n) with one difference cancelling one integrator:
+            // ceil(λ) − 1 integrators, then the kernel of order −(λ − ceil(λ) + 1) ∈ [−1, 0).
+            let p = lambda.ceil() - 1.0;
+            let a = lambda - p;
+            let mut stages: Vec<Stage> = (0..p as usize)
+                .map(|_| Stage::Integrator {
+                    ts,
+                    trapezoid: false,
+                    z: 0.0,
+                    x_prev: 0.0,
+                })
+                .collect();
+            stages.push(if a == 1.0 {
+                Stage::Integrator {
+                    ts,
+                    trapezoid: false,
+                    z: 0.0,
+                    x_prev: 0.0,
+                }
+            } else {
+                Stage::FastGl(FastGl::new(FastKernel::design(-a, horizon, tolerance)?, ts))
+            });
+            return Ok(Self::from_stages(stages, ts));
+        }
         let n = lambda.ceil();
         let mut stages = Vec::new();
         for _ in 0..n as usize {
@@ -304,12 +356,27 @@ impl Operator {
         if let Some(s) = fractional(beta, ts, kind) {
             stages.push(s);
         }
-        Self::from_stages(stages, ts)
+        Ok(Self::from_stages(stages, ts))
     }
 
     /// The fractional derivative s^mu, mu ∈ (0, 2).
-    pub(crate) fn derivative(mu: f64, ts: f64, kind: Kind) -> Self {
+    pub(crate) fn derivative(mu: f64, ts: f64, kind: Kind) -> Result<Self, ParameterError> {
         let stages = match kind {
+            Kind::FastGl { tolerance, horizon } => {
+                // (1 − z⁻¹)^μ = (1 − z⁻¹)^m (1 − z⁻¹)^(μ−m): m = ceil(μ) differences, then the
+                // kernel of order μ − m ∈ (−1, 0] (none for integer μ).
+                let m = mu.ceil();
+                let mut stages: Vec<Stage> = (0..m as usize)
+                    .map(|_| Stage::Difference { ts, x_prev: 0.0 })
+                    .collect();
+                if mu != m {
+                    stages.push(Stage::FastGl(FastGl::new(
+                        FastKernel::design(mu - m, horizon, tolerance)?,
+                        ts,
+                    )));
+                }
+                stages
+            }
             Kind::Gl { memory } => vec![Stage::Gl(Gl::new(mu, ts, memory))],
             Kind::Oustaloup { .. } => {
                 let m = mu.floor();
@@ -322,7 +389,7 @@ impl Operator {
                 stages
             }
         };
-        Self::from_stages(stages, ts)
+        Ok(Self::from_stages(stages, ts))
     }
 
     fn from_stages(stages: Vec<Stage>, ts: f64) -> Self {
@@ -346,6 +413,15 @@ impl Operator {
         }
         self.g = g;
         self.h = h;
+    }
+
+    /// The compressed kernel of a fast GL operator (`None` for the other methods and for
+    /// integer orders).
+    pub(crate) fn fast_kernel(&self) -> Option<&FastKernel> {
+        self.stages.iter().find_map(|s| match s {
+            Stage::FastGl(f) => Some(f.kernel()),
+            _ => None,
+        })
     }
 
     /// Output = g·x + h for input x at the current sample (O(1)).
@@ -419,5 +495,8 @@ fn fractional(beta: f64, ts: f64, kind: Kind) -> Option<Stage> {
         Kind::Oustaloup { n, wb, wh, refined } => {
             Stage::Filter(Cascade::new(beta, n, wb, wh, ts, refined))
         }
+        // Not reached: fast GL operators are assembled in Operator::integral/derivative. The
+        // exact operator (full-memory GL) is the correct meaning should it ever be.
+        Kind::FastGl { .. } => Stage::Gl(Gl::new(beta, ts, 0)),
     })
 }

@@ -54,10 +54,11 @@ fn step_integral(params: &Parameters, times: &[f64]) -> Vec<f64> {
     out
 }
 
-const ALL_METHODS: [Method; 3] = [
+const ALL_METHODS: [Method; 4] = [
     Method::GrunwaldLetnikov,
     Method::Oustaloup,
     Method::RefinedOustaloup,
+    Method::FastGrunwaldLetnikov,
 ];
 
 #[test]
@@ -255,6 +256,7 @@ fn bode_of_each_operator() {
             (Method::GrunwaldLetnikov, 1000, "GL L=1000"),
             (Method::Oustaloup, 0, "Oustaloup"),
             (Method::RefinedOustaloup, 0, "refined"),
+            (Method::FastGrunwaldLetnikov, 0, "fast GL"),
         ] {
             let c = operator_controller(alpha, method, memory);
             let (db, deg) = bode_errors(&c, alpha);
@@ -263,6 +265,11 @@ fn bode_of_each_operator() {
                 (Method::GrunwaldLetnikov, 0) => (
                     0.01,
                     alpha.abs() * (omega_max * 1e-3 / 2.0).to_degrees() + 1e-6,
+                ),
+                // Fast GL: full-memory GL's bound, plus 1e-3° for its 1e-6 weight error.
+                (Method::FastGrunwaldLetnikov, _) => (
+                    0.01,
+                    alpha.abs() * (omega_max * 1e-3 / 2.0).to_degrees() + 1e-3,
                 ),
                 (Method::GrunwaldLetnikov, _) => continue,
                 (Method::Oustaloup, _) => (0.06, 6.0),
@@ -376,14 +383,20 @@ const ML_VALUES: [(f64, [f64; 4]); 3] = [
     (1.2, [0.33726907, 0.63648740, 0.96799791, 1.05266064]),
 ];
 
-/// Full-memory GL at Ts = 1e-4: within 1e-4 of the Mittag-Leffler values (measured ≤ 6.2e-5).
+/// Full-memory GL and fast GL (`method` = 4) at Ts = 1e-4: within 1e-4 of the Mittag-Leffler
+/// values (measured ≤ 6.2e-5).
 #[test]
 fn closed_loop_gl_matches_mittag_leffler() {
-    for (alpha, want) in ML_VALUES {
-        let got = closed_loop(alpha, Method::GrunwaldLetnikov, 1e-4, &ML_TIMES);
-        for ((t, g), w) in ML_TIMES.iter().zip(&got).zip(want) {
-            println!("GL α={alpha} t={t}: {g} vs {w} ({:.1e})", g - w);
-            assert!((g - w).abs() < 1e-4, "α={alpha} t={t}: {g} vs {w}");
+    for method in [Method::GrunwaldLetnikov, Method::FastGrunwaldLetnikov] {
+        for (alpha, want) in ML_VALUES {
+            let got = closed_loop(alpha, method, 1e-4, &ML_TIMES);
+            for ((t, g), w) in ML_TIMES.iter().zip(&got).zip(want) {
+                println!("{method:?} α={alpha} t={t}: {g} vs {w} ({:.1e})", g - w);
+                assert!(
+                    (g - w).abs() < 1e-4,
+                    "{method:?} α={alpha} t={t}: {g} vs {w}"
+                );
+            }
         }
     }
 }
@@ -682,7 +695,9 @@ fn bad_parameters_are_named() {
         let msg = Controller::new(p).unwrap_err().to_string();
         assert!(msg.starts_with(name), "{msg}");
     }
-    assert_eq!(Method::from_code(4), Err(ParameterError::UnknownMethod(4)));
+    assert_eq!(Method::from_code(5), Err(ParameterError::UnknownMethod(5)));
+    assert_eq!(Method::from_code(0), Err(ParameterError::UnknownMethod(0)));
+    assert_eq!(Method::from_code(4), Ok(Method::FastGrunwaldLetnikov));
     assert_eq!(Method::from_code(2), Ok(Method::Oustaloup));
 }
 
@@ -737,6 +752,18 @@ fn state_roundtrip_params() -> Vec<Parameters> {
         Parameters {
             method: Method::RefinedOustaloup,
             lambda: 0.6,
+            ..base.clone()
+        },
+        Parameters {
+            method: Method::FastGrunwaldLetnikov,
+            ..base.clone()
+        },
+        Parameters {
+            method: Method::FastGrunwaldLetnikov,
+            lambda: 0.6,
+            mu: 1.4,
+            fast_tolerance: 1e-9,
+            fast_horizon: 10.0,
             ..base.clone()
         },
         Parameters {
