@@ -1,0 +1,242 @@
+//! Issue 4, test 5: every built-in obstacle scenario in closed loop through the FMU (our
+//! `FopidController.fmu`, the real .so through the importer) on the rapier plant with the
+//! obstacle-avoidance layer: goal reached within 0.1 m and the time limit, zero collision
+//! events, clearance above the safety margin; the unreachable scenario ends with
+//! `goal_reached = false` and a clear reason at its time limit.
+//!
+//! The clearance is checked twice: by the world (rapier/parry distance queries every step) and
+//! independently from the recorded trajectory against the obstacles' analytic geometry
+//! (point–circle, point–rotated-box, point–convex-polygon and arena distances minus the chassis
+//! radius).
+//!
+//! Simulation-heavy: `cargo test --release -p fopid-orchestrator --test obstacles`.
+use std::sync::Arc;
+
+use fopid_orchestrator::importer::Fmu;
+use fopid_orchestrator::master::{self, Controllers, RunOptions, RunSummary, StepRecord, Stop};
+use fopid_orchestrator::reference::ReferenceSpec;
+use fopid_orchestrator::scenario::{OBSTACLE_BUILTINS, Resolved, Scenario};
+use rapier_world::{Chassis, Obstacle, WorldDescription};
+
+fn our_fmu() -> (tempfile::TempDir, Arc<Fmu>) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = fopid_orchestrator::package::package_fmu(dir.path()).expect("FMU packaged");
+    let fmu = Fmu::open(&path).expect("our FMU opens");
+    (dir, fmu)
+}
+
+fn run(r: &Resolved, c: &Controllers, every: u64) -> (RunSummary, Vec<StepRecord>) {
+    let mut m = master::from_scenario(r, c).expect("master builds");
+    let mut rows = Vec::new();
+    let s = m
+        .run(
+            RunOptions {
+                record_every: every,
+                cost_bound: None,
+            },
+            &mut |rec| {
+                rows.push(*rec);
+                Ok(())
+            },
+        )
+        .expect("run ends without an FMU or plant error");
+    (s, rows)
+}
+
+/// Signed distance from point (x, y) to an obstacle (negative inside).
+fn distance_to(o: &Obstacle, x: f64, y: f64) -> f64 {
+    match o {
+        Obstacle::Circle { center, radius, .. } => (x - center[0]).hypot(y - center[1]) - radius,
+        Obstacle::Box {
+            center,
+            half_extents,
+            angle,
+            ..
+        } => {
+            let (s, c) = angle.sin_cos();
+            let (dx, dy) = (x - center[0], y - center[1]);
+            let (lx, ly) = (c * dx + s * dy, -s * dx + c * dy);
+            let (qx, qy) = (lx.abs() - half_extents[0], ly.abs() - half_extents[1]);
+            qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0)
+        }
+        Obstacle::Polygon { vertices, .. } => {
+            let n = vertices.len();
+            let mut best = f64::INFINITY;
+            let mut inside = true;
+            let mut sign = 0.0;
+            for i in 0..n {
+                let (a, b) = (vertices[i], vertices[(i + 1) % n]);
+                let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+                let (px, py) = (x - a[0], y - a[1]);
+                let t = ((px * ex + py * ey) / (ex * ex + ey * ey)).clamp(0.0, 1.0);
+                best = best.min((px - t * ex).hypot(py - t * ey));
+                let cross: f64 = ex * py - ey * px;
+                if sign == 0.0 {
+                    sign = cross.signum();
+                } else if cross.signum() != sign {
+                    inside = false;
+                }
+            }
+            if inside { -best } else { best }
+        }
+    }
+}
+
+/// Clearance of the chassis (a disc) at (x, y) from every obstacle and the arena walls.
+fn analytic_clearance(desc: &WorldDescription, x: f64, y: f64) -> f64 {
+    let Chassis::Disc { radius } = desc.robot.chassis else {
+        panic!("the built-in scenarios use the disc chassis")
+    };
+    let mut d = desc
+        .obstacles
+        .iter()
+        .map(|o| distance_to(o, x, y))
+        .fold(f64::INFINITY, f64::min);
+    if let Some(a) = &desc.arena {
+        d = d
+            .min(x - a.x_min)
+            .min(a.x_max - x)
+            .min(y - a.y_min)
+            .min(a.y_max - y);
+    }
+    d - radius
+}
+
+#[test]
+fn every_obstacle_scenario_reaches_its_goal_through_the_fmu_without_touching_anything() {
+    let (_dir, fmu) = our_fmu();
+    let controllers = Controllers::Fmu {
+        fmu,
+        logging_on: false,
+    };
+    for b in OBSTACLE_BUILTINS.iter().filter(|b| b.name != "unreachable") {
+        let s = Scenario::from_toml(b.toml, b.name).unwrap();
+        let r = s.clone().resolve(b.name).unwrap();
+        let desc = s.world_description();
+        let margin = s.avoidance.expect("[avoidance]").safety_margin;
+        let ([gx, gy], tol) = s.goal_point().expect("a goal");
+        assert_eq!(tol, 0.1, "{}: the issue's tolerance", b.name);
+        let (summary, rows) = run(&r, &controllers, 10);
+        assert_eq!(summary.stop, Stop::Completed, "{}", b.name);
+        assert_eq!(summary.steps, r.steps, "{}: ran to the time limit", b.name);
+
+        // Goal, judged from the final state (not from the summary's own verdict).
+        let o = summary.final_outputs;
+        let d_goal = (o.x - gx).hypot(o.y - gy);
+        let goal = summary.goal.as_ref().unwrap();
+        assert!(d_goal <= 0.1, "{}: {d_goal} m from the goal", b.name);
+        assert!(
+            goal.reached && goal.reason.is_none(),
+            "{}: {goal:?}",
+            b.name
+        );
+        assert_eq!(goal.distance, d_goal);
+        let at = goal.reached_at.unwrap();
+        assert!(at < s.duration, "{}: reached at {at}", b.name);
+
+        // No collision event, clearance above the margin (world's view).
+        let c = summary.contacts.as_ref().unwrap();
+        assert_eq!(c.collisions, 0, "{}: {c:?}", b.name);
+        assert!(c.min_clearance > margin, "{}: {c:?}", b.name);
+
+        // The same from the analytic geometry along the recorded trajectory (every 10 ms):
+        // above the margin, and never below the world's per-step minimum (to 1e-9 m).
+        let analytic = rows
+            .iter()
+            .map(|row| analytic_clearance(&desc, row.plant.x, row.plant.y))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            analytic > margin,
+            "{}: analytic clearance {analytic}",
+            b.name
+        );
+        assert!(
+            analytic >= c.min_clearance - 1e-9,
+            "{}: analytic {analytic} < world {}",
+            b.name,
+            c.min_clearance
+        );
+        // The obstacles mattered: the layer turned away (or, in the corridor whose centre
+        // line is the path, at least slowed down: v_d below the cruise speed while still
+        // farther from the goal than the reference's own slow-down radius).
+        let ReferenceSpec::Waypoints {
+            cruise_speed,
+            slow_radius,
+            ..
+        } = s.reference
+        else {
+            panic!("{}: waypoint reference", b.name)
+        };
+        let avoiding = rows.iter().filter(|r| r.avoiding).count();
+        let slowed = rows
+            .iter()
+            .filter(|r| {
+                r.reference.v_d < cruise_speed
+                    && (r.plant.x - gx).hypot(r.plant.y - gy) > slow_radius
+            })
+            .count();
+        assert!(avoiding + slowed > 0, "{}: the layer never acted", b.name);
+        if b.name != "corridor" {
+            assert!(avoiding > 0, "{}: never turned away", b.name);
+        }
+        println!(
+            "{:<17} goal within {d_goal:.4} m from t = {at:.2} s (limit {} s), min clearance \
+             {:.3} m (analytic {analytic:.3} m, margin {margin} m), turning away {:.1} s, slowed {:.1} s",
+            b.name,
+            s.duration,
+            c.min_clearance,
+            avoiding as f64 * 0.01,
+            slowed as f64 * 0.01
+        );
+    }
+}
+
+#[test]
+fn an_unreachable_goal_ends_at_the_time_limit_with_a_clear_reason() {
+    let (_dir, fmu) = our_fmu();
+    let controllers = Controllers::Fmu {
+        fmu,
+        logging_on: false,
+    };
+    let s = Scenario::load("unreachable").unwrap();
+    let r = s.clone().resolve("unreachable").unwrap();
+    let ([gx, gy], _) = s.goal_point().unwrap();
+    let (summary, _) = run(&r, &controllers, 0);
+    assert_eq!(summary.stop, Stop::Completed);
+    assert_eq!(summary.steps, r.steps, "ran exactly to the time limit");
+    let o = summary.final_outputs;
+    // The goal is inside a closed room whose walls are 1.1 m from it (inner faces): the
+    // chassis centre cannot get closer than 1.1 − 0.42 m without a collision.
+    let d = (o.x - gx).hypot(o.y - gy);
+    assert!(d > 1.1 - 0.42, "{d}");
+    let g = summary.goal.unwrap();
+    assert!(!g.reached && g.reached_at.is_none());
+    let reason = g.reason.unwrap();
+    assert!(
+        reason.starts_with("goal not reached")
+            && reason.contains("time limit t = 60 s")
+            && reason.contains(&format!("{d:.3} m")),
+        "{reason}"
+    );
+    println!("unreachable: {reason}");
+}
+
+/// Without the avoidance layer the robot drives straight into the box: the world raises a
+/// collision event naming it, and the goal is not reached — the layer is what makes the
+/// other scenarios pass.
+#[test]
+fn without_avoidance_the_box_is_hit() {
+    let mut s = Scenario::load("box_on_path").unwrap();
+    s.avoidance = None;
+    let r = s.resolve("box_on_path").unwrap();
+    let (summary, _) = run(&r, &Controllers::InProcess, 0);
+    let c = summary.contacts.unwrap();
+    assert!(c.collisions >= 1, "{c:?}");
+    let (time, name) = c.first_collision.unwrap();
+    assert_eq!(name, "box");
+    // Straight at ≤ 0.25 m/s from x = 0: the chassis (r = 0.42) meets the box face x = 3.6 at
+    // x = 3.18, not before 3.18 / 0.25 = 12.7 s.
+    assert!(time > 12.7, "{time}");
+    assert_eq!(c.min_clearance, 0.0);
+    assert!(!summary.goal.unwrap().reached);
+}
