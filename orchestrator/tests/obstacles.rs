@@ -240,3 +240,140 @@ fn without_avoidance_the_box_is_hit() {
     assert_eq!(c.min_clearance, 0.0);
     assert!(!summary.goal.unwrap().reached);
 }
+
+fn fopid(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_fopid"))
+        .args(args)
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .expect("fopid runs")
+}
+
+/// `fopid simulate --plant rapier` end to end through the packaged FMU: the CSV gains the
+/// avoidance flag and one column per ray (readings within [0, max_range], each no shorter than
+/// the analytic distance from the robot's centre to the nearest obstacle), the summary gains
+/// `collisions`, `min_clearance`, `goal_reached`; on an obstacle-free paper scenario the
+/// rapier plant writes no range columns and reports zero collisions.
+#[test]
+fn simulate_with_the_rapier_plant_writes_ranges_collisions_clearance_and_goal() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("wall_gap");
+    let o = fopid(&[
+        "simulate",
+        "--scenario",
+        "wall_gap",
+        "--plant",
+        "rapier",
+        "--output-interval",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("0 collision(s)") && stdout.contains("reached"),
+        "{stdout}"
+    );
+
+    let s = Scenario::load("wall_gap").unwrap();
+    let desc = s.world_description();
+    let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rays = desc.sensors.count;
+    assert_eq!(header.len(), 16 + 1 + rays, "{header:?}");
+    assert_eq!(header[16], "avoiding");
+    assert_eq!(header[17], "range_0");
+    assert_eq!(header[16 + rays], format!("range_{}", rays - 1));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 1201, "0, 0.1, …, 120 s");
+    let radius = 0.42;
+    for row in &rows {
+        let (x, y) = (row[1], row[2]);
+        let nearest = analytic_clearance(&desc, x, y) + radius;
+        for &r in &row[17..] {
+            assert!((0.0..=desc.sensors.max_range).contains(&r), "{r}");
+            assert!(
+                r >= nearest - 1e-6,
+                "t = {}: ray {r} < nearest {nearest}",
+                row[0]
+            );
+        }
+    }
+    assert!(
+        rows.iter().any(|r| r[16] == 1.0),
+        "the avoiding flag is set somewhere"
+    );
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["plant"], "rapier");
+    assert_eq!(summary["collisions"], 0);
+    assert_eq!(summary["goal_reached"], true);
+    assert!(summary["first_collision"].is_null());
+    let clearance = summary["min_clearance"].as_f64().unwrap();
+    assert!(clearance > 0.1 && clearance < 1.0, "{clearance}");
+    assert_eq!(summary["goal"]["position"], serde_json::json!([8.0, 0.0]));
+    assert!(summary["goal"]["distance"].as_f64().unwrap() < 0.1);
+
+    // A paper scenario on the rapier plant: no sensors, no range columns, 0 collisions, no
+    // obstacle so no clearance, and no goal for a tracking reference.
+    let out = tmp.path().join("circular");
+    let o = fopid(&[
+        "simulate",
+        "--scenario",
+        "circular",
+        "--plant",
+        "rapier",
+        "--in-process",
+        "--output-interval",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    assert_eq!(text.lines().next().unwrap().split(',').count(), 16);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["plant"], "rapier");
+    assert_eq!(summary["collisions"], 0);
+    assert!(summary["min_clearance"].is_null());
+    assert!(summary["goal_reached"].is_null());
+    assert!(summary["final_position_error"].as_f64().unwrap() < 0.02);
+}
+
+/// The unreachable scenario through the CLI: exit status 0 (the run itself succeeded), the
+/// summary says `goal_reached = false` with the reason, and stderr says so too.
+#[test]
+fn simulate_reports_an_unreachable_goal() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = fopid(&[
+        "simulate",
+        "--scenario",
+        "unreachable",
+        "--in-process",
+        "--output-interval",
+        "1",
+        "--out",
+        tmp.path().to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("goal not reached"), "{stderr}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["goal_reached"], false);
+    assert_eq!(summary["diverged"], false);
+    let reason = summary["reason"].as_str().unwrap();
+    assert!(
+        reason.starts_with("goal not reached: at the time limit t = 60 s"),
+        "{reason}"
+    );
+    assert_eq!(summary["goal"]["reason"].as_str().unwrap(), reason);
+}

@@ -362,9 +362,22 @@ fn scenarios_lists_the_five_and_show_round_trips() {
         .lines()
         .map(|l| l.split_whitespace().next().unwrap())
         .collect();
+    // The paper's five (§7), then the obstacle scenarios (issue 4, paper §3C).
     assert_eq!(
         names,
-        ["circular", "linear", "sinusoidal", "bending", "square"]
+        [
+            "circular",
+            "linear",
+            "sinusoidal",
+            "bending",
+            "square",
+            "box_on_path",
+            "slalom",
+            "corridor",
+            "wall_gap",
+            "square_obstacles",
+            "unreachable"
+        ]
     );
     // `--show` prints a scenario file that simulates like the built-in.
     let tmp = tempfile::tempdir().unwrap();
