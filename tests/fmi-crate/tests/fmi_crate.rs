@@ -49,7 +49,8 @@ fn run_fmi_crate(fmu: &std::path::Path, case: &Case) -> Vec<f64> {
     for (name, value) in REALS {
         inst.set_real(&[vr(name)], &[value]).expect(name);
     }
-    inst.set_integer(&[vr("method")], &[case.method]).expect("method");
+    inst.set_integer(&[vr("method")], &[case.method])
+        .expect("method");
     inst.enter_initialization_mode().expect("enter init");
     inst.exit_initialization_mode().expect("exit init");
     let (u, io) = (vr("u"), [vr("setpoint"), vr("measurement")]);
@@ -100,11 +101,27 @@ fn fmi_crate_and_our_importer_compute_identical_u() {
     let library = fopid_orchestrator::package::locate_fmu_library().expect("libfopid_fmu.so");
     let fmu = fopid_orchestrator::package::write_fmu(work.path(), &library).expect("package");
     let cases = [
-        Case { method: 1, h: 0.001, steps: 2000 },
-        Case { method: 2, h: 0.001, steps: 2000 },
-        Case { method: 3, h: 0.001, steps: 2000 },
+        Case {
+            method: 1,
+            h: 0.001,
+            steps: 2000,
+        },
+        Case {
+            method: 2,
+            h: 0.001,
+            steps: 2000,
+        },
+        Case {
+            method: 3,
+            h: 0.001,
+            steps: 2000,
+        },
         // 2.5 Ts per communication step: samples inside a step use the held inputs.
-        Case { method: 1, h: 0.0025, steps: 800 },
+        Case {
+            method: 1,
+            h: 0.0025,
+            steps: 800,
+        },
     ];
     for case in &cases {
         let theirs = run_fmi_crate(&fmu, case);
@@ -115,9 +132,12 @@ fn fmi_crate_and_our_importer_compute_identical_u() {
             .zip(&ours)
             .position(|(a, b)| a.to_bits() != b.to_bits());
         assert_eq!(
-            first, None,
+            first,
+            None,
             "method {} h {}: fmi crate and our importer differ at step {:?}",
-            case.method, case.h, first.map(|k| (k, theirs[k], ours[k]))
+            case.method,
+            case.h,
+            first.map(|k| (k, theirs[k], ours[k]))
         );
         // Not a vacuous agreement: u starts at the P + D kick of the unit step and varies.
         assert!(theirs[0] > 1.5, "u(0) = {}", theirs[0]);
@@ -125,6 +145,11 @@ fn fmi_crate_and_our_importer_compute_identical_u() {
         // Integral action: with e ≈ 1 − 0.3 sin(0.7 t) > 0 the I-term keeps u growing
         // after the derivative kick has decayed.
         let late = theirs.len() - 1;
-        assert!(theirs[late] > theirs[late / 2], "u not growing: {} vs {}", theirs[late], theirs[late / 2]);
+        assert!(
+            theirs[late] > theirs[late / 2],
+            "u not growing: {} vs {}",
+            theirs[late],
+            theirs[late / 2]
+        );
     }
 }
