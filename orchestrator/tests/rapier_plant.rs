@@ -238,3 +238,46 @@ fn rapier_scenarios_with_bad_worlds_are_clear_errors() {
     let e = Scenario::from_toml(&bad, "typo").unwrap_err();
     assert!(e.to_string().contains("x_mni"), "{e}");
 }
+
+/// The plant alone in a loop (no controllers): the box_on_path world with its 36 rays and the
+/// open plane without sensors, driven by constant unequal inputs. Physics check: the robot
+/// settles on the circle of eq. 14's steady state, radius v∞/ω∞ with v∞ = −b1 (u_r + u_l)/a1,
+/// ω∞ = −b2 (u_r − u_l)/a2 (grip not saturated). Prints the cost per step (release build).
+#[test]
+fn plant_alone_settles_on_the_eq_14_circle_and_reports_its_cost() {
+    let (u_r, u_l, dt, steps) = (0.3, 0.1, 1e-3, 40_000);
+    for name in ["box_on_path", "circular"] {
+        let s = Scenario::load(name).unwrap();
+        let p = s.robot;
+        let mut plant = RapierRobot::new(&s.world_description()).unwrap();
+        let rays = plant.sensing().map_or(0, |s| s.ranges.len());
+        let centre = |o: &PlantOutputs, radius: f64| {
+            (o.x - radius * o.theta.sin(), o.y + radius * o.theta.cos())
+        };
+        let v = -p.b1() * (u_r + u_l) / p.a1();
+        let w = -p.b2() * (u_r - u_l) / p.a2();
+        let radius = v / w;
+        let start = std::time::Instant::now();
+        let mut centres = Vec::new();
+        for k in 1..=steps {
+            plant.advance(u_r, u_l, dt).unwrap();
+            if k % (steps / 2) == 0 {
+                centres.push(centre(&plant.outputs(), radius));
+            }
+        }
+        let us = start.elapsed().as_secs_f64() * 1e6 / steps as f64;
+        let o = plant.outputs();
+        assert!(
+            (o.v - v).abs() < 1e-6 && (o.omega - w).abs() < 1e-6,
+            "{o:?}"
+        );
+        // Eq. 5 on a circle: the centre (x − R sin θ, y + R cos θ) stays put (t = 20 s, 40 s).
+        let (c1, c2) = (centres[0], centres[1]);
+        assert!(
+            (c1.0 - c2.0).hypot(c1.1 - c2.1) < 1e-4,
+            "{name}: {c1:?} vs {c2:?}"
+        );
+        assert_eq!(plant.contacts().unwrap().collisions, 0);
+        println!("{name:<12} ({rays:>2} rays): {us:.2} µs per plant step (dt = 1 ms)");
+    }
+}
