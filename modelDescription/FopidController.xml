@@ -115,8 +115,8 @@
       <Real unit="s" start="0"/>
     </ScalarVariable>
     <!-- index 20 -->
-    <ScalarVariable name="method" valueReference="21" description="Discretisation: 1 = Gruenwald-Letnikov, 2 = Oustaloup, 3 = refined Oustaloup" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="1" max="3" start="1"/>
+    <ScalarVariable name="method" valueReference="21" description="Discretisation: 1 = Gruenwald-Letnikov, 2 = Oustaloup, 3 = refined Oustaloup, 4 = fast full-memory Gruenwald-Letnikov (kernel compression)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="4" start="1"/>
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="memory_length" valueReference="22" description="Gruenwald-Letnikov history in samples; 0 = full memory (exact GL). A window L &gt; 0 neglects a tail of about max|e|*(L*Ts)^-alpha/Gamma(1-alpha)" causality="parameter" variability="fixed" initial="exact">
@@ -129,6 +129,14 @@
     <!-- index 23 -->
     <ScalarVariable name="wrap_error" valueReference="24" description="Wrap the error to (-pi, pi] (heading loops)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="fast_tolerance" valueReference="25" description="Method 4: largest relative error of the compressed GL weights over the horizon, in [1e-10, 1e-2]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="1e-6"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="fast_horizon" valueReference="26" description="Method 4: run length over which fast_tolerance holds; 0 = stopTime - startTime if defined, else 3600 s" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

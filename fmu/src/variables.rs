@@ -167,6 +167,10 @@ pub enum VarId {
     OustaloupOrder,
     /// Parameter `wrap_error`.
     WrapError,
+    /// Parameter `fast_tolerance` (method 4).
+    FastTolerance,
+    /// Parameter `fast_horizon` (method 4).
+    FastHorizon,
 }
 
 /// One row of the variable table (one `<ScalarVariable>`).
@@ -312,7 +316,7 @@ use Causality::{Input, Output, Parameter};
 use Variability::{Continuous, Fixed, Tunable};
 
 /// Every variable of the FMU, in `<ModelVariables>` order (index = position + 1).
-pub const VARIABLES: [Variable; 23] = [
+pub const VARIABLES: [Variable; 25] = [
     real(
         VarId::Setpoint,
         "setpoint",
@@ -493,8 +497,8 @@ pub const VARIABLES: [Variable; 23] = [
         "method",
         21,
         1,
-        Some(3),
-        "Discretisation: 1 = Gruenwald-Letnikov, 2 = Oustaloup, 3 = refined Oustaloup",
+        Some(4),
+        "Discretisation: 1 = Gruenwald-Letnikov, 2 = Oustaloup, 3 = refined Oustaloup, 4 = fast full-memory Gruenwald-Letnikov (kernel compression)",
     ),
     integer(
         VarId::MemoryLength,
@@ -525,6 +529,24 @@ pub const VARIABLES: [Variable; 23] = [
         max: None,
         description: "Wrap the error to (-pi, pi] (heading loops)",
     },
+    real(
+        VarId::FastTolerance,
+        "fast_tolerance",
+        25,
+        Parameter,
+        Fixed,
+        Some("1"),
+        "Method 4: largest relative error of the compressed GL weights over the horizon, in [1e-10, 1e-2]",
+    ),
+    real(
+        VarId::FastHorizon,
+        "fast_horizon",
+        26,
+        Parameter,
+        Fixed,
+        Some("s"),
+        "Method 4: run length over which fast_tolerance holds; 0 = stopTime - startTime if defined, else 3600 s",
+    ),
 ];
 
 /// The variable with this value reference, whatever its type.
@@ -575,6 +597,8 @@ pub fn parameter_value(params: &Parameters, id: VarId) -> Option<Value> {
         VarId::MemoryLength => saturating(params.memory_length),
         VarId::OustaloupOrder => saturating(params.oustaloup_order),
         VarId::WrapError => Value::Boolean(params.wrap_error),
+        VarId::FastTolerance => Value::Real(params.fast_tolerance),
+        VarId::FastHorizon => Value::Real(params.fast_horizon),
         VarId::Setpoint
         | VarId::Measurement
         | VarId::U
@@ -645,6 +669,8 @@ pub fn set_parameter(
                 VarId::UMin => &mut params.u_min,
                 VarId::UMax => &mut params.u_max,
                 VarId::DerivativeFilter => &mut params.derivative_filter,
+                VarId::FastTolerance => &mut params.fast_tolerance,
+                VarId::FastHorizon => &mut params.fast_horizon,
                 _ => {
                     return Err(SetParameterError::WrongKind {
                         name,

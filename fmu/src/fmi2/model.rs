@@ -205,13 +205,16 @@ impl Model {
         self.start_time = start_time;
         self.stop_time = stop_time;
         self.time = start_time;
+        // The controller depends on the experiment (fast_horizon = 0: stopTime − startTime).
+        self.controller = None;
         Ok(())
     }
 
     /// The controller, built from the current parameters if needed (the core checks them).
     pub fn controller(&mut self) -> Result<&mut Controller, ShellError> {
         if self.controller.is_none() {
-            self.controller = Some(Controller::new(self.params.clone())?);
+            let params = self.params.with_experiment(self.start_time, self.stop_time);
+            self.controller = Some(Controller::new(params)?);
         }
         Ok(self.controller.as_mut().expect("controller was just built"))
     }
@@ -430,9 +433,12 @@ impl Model {
         // checked when the controller is needed. A stored controller state must fit them.
         let controller = match s.controller {
             None => None,
-            Some(state) => Some(Controller::from_state(s.params.clone(), state).map_err(
-                |e: StateError| bad(format!("the controller state cannot be restored: {e}")),
-            )?),
+            Some(state) => Some(
+                Controller::from_state(s.params.with_experiment(s.start_time, s.stop_time), state)
+                    .map_err(|e: StateError| {
+                        bad(format!("the controller state cannot be restored: {e}"))
+                    })?,
+            ),
         };
         // Non-finite parameters can never be stored by set_parameter.
         let mut check = Parameters::default();
