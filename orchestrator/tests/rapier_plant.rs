@@ -145,8 +145,8 @@ fn no_slip_agreement_with_the_paper_plant_on_circular_and_sinusoidal() {
 }
 
 /// Every built-in paper scenario runs on the rapier plant (`--plant rapier`), stably and
-/// ending where the paper plant ends to within a few centimetres (the square's corners and the
-/// sinusoidal start-up make the wheels slide briefly).
+/// ending where the paper plant ends to within a few centimetres (the sinusoidal start-up
+/// makes the wheels slide, see above).
 #[test]
 fn every_paper_scenario_runs_on_the_rapier_plant() {
     for b in &BUILTINS {
