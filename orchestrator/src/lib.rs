@@ -8,4 +8,5 @@ pub mod gains;
 pub mod scenario;
 pub mod master;
 pub mod package;
+pub mod plot;
 pub mod pso;

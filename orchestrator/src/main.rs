@@ -6,12 +6,16 @@ use fopid_orchestrator::cli;
 /// FOPID control of wheeled mobile robots by co-simulation.
 #[derive(Debug, Parser)]
 #[command(name = "fopid", version, about, long_about = None)]
+#[command(args_conflicts_with_subcommands = true)]
 struct Cli {
     /// More log output (-v: info, -vv: debug incl. FMU log lines, -vvv: trace).
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
     verbose: u8,
     #[command(subcommand)]
     command: Option<Command>,
+    /// Options of the main job (no subcommand).
+    #[command(flatten)]
+    job: cli::main_job::MainJobArgs,
 }
 
 #[derive(Debug, Subcommand)]
@@ -25,6 +29,8 @@ enum Command {
     /// Tune the ten FOPID gains of a scenario by PSO; writes gains.toml, convergence.csv,
     /// checkpoint.json and summary.json.
     Tune(cli::tune::TuneArgs),
+    /// Render the SVG plots of a results directory (trajectory.csv, convergence.csv).
+    Plot(cli::plot::PlotArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -43,6 +49,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Simulate(args)) => cli::simulate::run(args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(args),
         Some(Command::Tune(args)) => cli::tune::run(args),
-        None => cli::main_job::run(),
+        Some(Command::Plot(args)) => cli::plot::run(args),
+        None => cli::main_job::run(cli.job),
     }
 }

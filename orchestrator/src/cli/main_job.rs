@@ -1,6 +1,355 @@
 //! `fopid` with no subcommand (`cargo run --release`): the main job.
+//!
+//! 1. packages the controller as `OUT/FopidController.fmu` ([`crate::package`]);
+//! 2. writes the scenario it runs, `OUT/scenario.toml`: the built-in `square_obstacles`
+//!    (paper §7B-2's square path with a circle, a box and a triangle on it, in the rapier
+//!    world, 200 s) plus a `[pso]` table sizing a short tuning run;
+//! 3. tunes the ten FOPID gains by PSO through the tuner's library API
+//!    ([`crate::cli::tune::run`], in-process controllers, the rapier plant, seed 0) into
+//!    `OUT/tune/` (`gains.toml`, `convergence.csv`, `checkpoint.json`, `summary.json`); a
+//!    checkpoint of the same problem left by an interrupted run is resumed;
+//! 4. simulates the tuned controllers **through the FMU** (the importer, the real C ABI) in
+//!    the rapier world ([`crate::cli::simulate::run`]): `OUT/trajectory.csv` (a row every
+//!    10 ms) and `OUT/summary.json`, and copies the gains to `OUT/gains.toml`;
+//! 5. runs the scenario's own (hand-tuned) gains in-process as a baseline;
+//! 6. renders the plots ([`crate::plot`]): `xy.svg`, `errors.svg`, `torques.svg`,
+//!    `ranges.svg`, `convergence.svg`;
+//! 7. writes `OUT/main_job.json` and prints a short table (ISE_v, ISE_θ (eq. 27–28),
+//!    collisions, minimum clearance, goal reached) and where the files are.
+//!
+//! The PSO budget ([`PARTICLES`] × [`ITERATIONS`]) is sized to take about two minutes on two
+//! cores (see docs/main-job.md for the measured time). The hidden `--quick` flag (tests)
+//! shrinks the scenario to [`QUICK_DURATION`] s and the swarm to 3 × 2.
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
-/// Run the main job on the embedded default scenario.
-pub fn run() -> anyhow::Result<()> {
-    anyhow::bail!("the main job is not implemented yet")
+use anyhow::{Context, bail};
+use serde_json::{Value, json};
+
+use crate::cli::simulate::SimulateArgs;
+use crate::cli::tune::TuneArgs;
+use crate::master::{self, Controllers, RunOptions, Stop};
+use crate::plot::{Scene, plot_run};
+use crate::scenario::{self, Scenario};
+
+/// The built-in scenario of the main job.
+pub const SCENARIO: &str = "square_obstacles";
+/// Swarm size of the main job's PSO.
+pub const PARTICLES: usize = 12;
+/// Iterations of the main job's PSO.
+pub const ITERATIONS: usize = 12;
+/// Seed of the main job's PSO.
+pub const SEED: u64 = 0;
+/// Scenario duration with `--quick`, s.
+pub const QUICK_DURATION: f64 = 10.0;
+/// Recording interval of the final trajectory, s.
+pub const OUTPUT_INTERVAL: f64 = 0.01;
+
+/// The `[pso]` table the main job adds to the scenario: Table 1's constants, and bounds
+/// around the scenario's hand-tuned gains (wide enough to move each gain by a factor of
+/// 3–10, narrow enough that a 100-evaluation swarm does not spend itself on unstable loops).
+pub const PSO_TABLE: &str = r#"
+# Added by the main job (`fopid` with no subcommand): a short PSO, Table 1's constants,
+# bounds around the hand-tuned gains above.
+[pso]
+seed = 0
+method = 2
+[pso.bounds]
+kp_v = [0.0, 100.0]
+ki_v = [0.0, 400.0]
+lambda_v = [0.1, 1.5]
+kd_v = [0.0, 2.0]
+mu_v = [0.1, 1.5]
+kp_theta = [0.0, 50.0]
+ki_theta = [0.0, 10.0]
+lambda_theta = [0.1, 1.5]
+kd_theta = [0.0, 5.0]
+mu_theta = [0.1, 1.5]
+"#;
+
+/// Options of the main job (`fopid [--out DIR]`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct MainJobArgs {
+    /// Output directory of the main job (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    pub out: PathBuf,
+    /// Worker threads of the PSO (0 = one per core).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub threads: usize,
+    /// Tiny budget for tests: a 10 s scenario and a 3 × 2 swarm.
+    #[arg(long, hide = true)]
+    pub quick: bool,
+}
+
+/// The scenario file of the main job: the built-in text plus [`PSO_TABLE`] (and, with
+/// `quick`, a shorter duration).
+pub fn scenario_text(quick: bool) -> anyhow::Result<String> {
+    let builtin = scenario::builtin(SCENARIO)
+        .with_context(|| format!("internal error: no built-in scenario {SCENARIO}"))?;
+    let mut text = builtin.toml.to_owned();
+    if quick {
+        let mut replaced = false;
+        text = text
+            .lines()
+            .map(|l| {
+                if !replaced && l.trim_start().starts_with("duration") {
+                    replaced = true;
+                    format!("duration = {QUICK_DURATION:?} # --quick")
+                } else {
+                    l.to_owned()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        if !replaced {
+            bail!("internal error: the built-in {SCENARIO} has no duration line");
+        }
+    }
+    text.push_str(PSO_TABLE);
+    Scenario::from_toml(&text, "main job scenario")
+        .context("internal error: the main job's scenario does not parse")?;
+    Ok(text)
+}
+
+fn read_json(path: &Path) -> anyhow::Result<Value> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))
+}
+
+fn tune(args: &MainJobArgs, scenario_file: &Path, tune_dir: &Path) -> anyhow::Result<()> {
+    let (particles, iterations) = if args.quick {
+        (3, 2)
+    } else {
+        (PARTICLES, ITERATIONS)
+    };
+    let tune_args = |resume| TuneArgs {
+        scenario: scenario_file.display().to_string(),
+        plant: None,
+        particles: Some(particles),
+        iterations: Some(iterations),
+        seed: Some(SEED),
+        threads: args.threads,
+        pid: false,
+        no_prune: false,
+        resume,
+        method: None,
+        out: tune_dir.to_owned(),
+    };
+    let checkpoint = tune_dir.join("checkpoint.json");
+    if checkpoint.exists() {
+        match crate::cli::tune::run(tune_args(true)) {
+            Ok(()) => return Ok(()),
+            Err(e) => {
+                eprintln!(
+                    "not resuming {} ({e:#}); starting a new tuning run",
+                    checkpoint.display()
+                );
+                std::fs::remove_file(&checkpoint)
+                    .with_context(|| format!("removing {}", checkpoint.display()))?;
+            }
+        }
+    }
+    crate::cli::tune::run(tune_args(false))
+}
+
+/// One table row from a `fopid simulate` summary or a baseline run.
+#[derive(Debug, Clone, serde::Serialize)]
+struct Row {
+    label: String,
+    ise_v: f64,
+    ise_theta: f64,
+    ise: f64,
+    collisions: Option<u64>,
+    min_clearance: Option<f64>,
+    goal_reached: Option<bool>,
+    note: Option<String>,
+}
+
+fn baseline(scenario_file: &Path) -> anyhow::Result<Row> {
+    let name = scenario_file.display().to_string();
+    let resolved = Scenario::load(&name)?.resolve(&name)?;
+    let mut m = master::from_scenario(&resolved, &Controllers::InProcess)?;
+    let s = m.run(
+        RunOptions {
+            record_every: 0,
+            cost_bound: None,
+        },
+        &mut |_| Ok(()),
+    )?;
+    Ok(Row {
+        label: "scenario's hand-tuned gains (in-process)".into(),
+        ise_v: s.ise_v,
+        ise_theta: s.ise_theta,
+        ise: s.ise,
+        collisions: s.contacts.as_ref().map(|c| c.collisions),
+        min_clearance: s.contacts.as_ref().map(|c| c.min_clearance),
+        goal_reached: s.goal.as_ref().map(|g| g.reached),
+        note: match s.stop {
+            Stop::Diverged { time, reason } => Some(format!("diverged at {time} s: {reason}")),
+            _ => None,
+        },
+    })
+}
+
+fn row_from_summary(label: String, j: &Value) -> Row {
+    let f = |k: &str| j.get(k).and_then(Value::as_f64).unwrap_or(f64::NAN);
+    Row {
+        label,
+        ise_v: f("ise_v"),
+        ise_theta: f("ise_theta"),
+        ise: f("ise"),
+        collisions: j.get("collisions").and_then(Value::as_u64),
+        min_clearance: j.get("min_clearance").and_then(Value::as_f64),
+        goal_reached: j.get("goal_reached").and_then(Value::as_bool),
+        note: j.get("reason").and_then(Value::as_str).map(str::to_owned),
+    }
+}
+
+fn print_table(rows: &[Row]) {
+    println!();
+    println!(
+        "{:<44} {:>11} {:>11} {:>11} {:>10} {:>14} {:>6}",
+        "controller", "ISE_v", "ISE_theta", "ISE", "collisions", "clearance, m", "goal"
+    );
+    for r in rows {
+        let opt = |v: Option<String>| v.unwrap_or_else(|| "-".into());
+        println!(
+            "{:<44} {:>11.4e} {:>11.4e} {:>11.4e} {:>10} {:>14} {:>6}",
+            r.label,
+            r.ise_v,
+            r.ise_theta,
+            r.ise,
+            opt(r.collisions.map(|c| c.to_string())),
+            opt(r.min_clearance.map(|c| format!("{c:.3}"))),
+            opt(r
+                .goal_reached
+                .map(|g| if g { "yes" } else { "NO" }.to_string())),
+        );
+        if let Some(n) = &r.note {
+            println!("{:<44} note: {n}", "");
+        }
+    }
+}
+
+/// Run the main job (see the module docs).
+pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
+    let start = Instant::now();
+    let out = &args.out;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("creating output directory {}", out.display()))?;
+
+    let fmu = crate::package::package_fmu(out)
+        .with_context(|| format!("packaging FopidController.fmu into {}", out.display()))?;
+    println!("[1/5] packaged {}", fmu.display());
+
+    let scenario_file = out.join("scenario.toml");
+    std::fs::write(&scenario_file, scenario_text(args.quick)?)
+        .with_context(|| format!("writing {}", scenario_file.display()))?;
+    let scenario = Scenario::load(&scenario_file.display().to_string())?;
+    println!(
+        "[2/5] scenario {} ({}) -> {}",
+        scenario.name,
+        scenario.description,
+        scenario_file.display()
+    );
+
+    let tune_dir = out.join("tune");
+    let t_tune = Instant::now();
+    println!(
+        "[3/5] PSO tuning in the rapier world ({} particles x {} iterations, seed {SEED}) -> {}",
+        if args.quick { 3 } else { PARTICLES },
+        if args.quick { 2 } else { ITERATIONS },
+        tune_dir.display()
+    );
+    tune(&args, &scenario_file, &tune_dir).context("tuning the gains")?;
+    let tune_seconds = t_tune.elapsed().as_secs_f64();
+    let gains = out.join("gains.toml");
+    std::fs::copy(tune_dir.join("gains.toml"), &gains)
+        .with_context(|| format!("copying the tuned gains to {}", gains.display()))?;
+    let tune_summary = read_json(&tune_dir.join("summary.json"))?;
+
+    println!("[4/5] simulating the tuned controllers through the FMU in the rapier world");
+    let t_sim = Instant::now();
+    crate::cli::simulate::run(SimulateArgs {
+        scenario: scenario_file.display().to_string(),
+        plant: None,
+        gains: Some(gains.clone()),
+        fmu: Some(fmu.clone()),
+        in_process: false,
+        output_interval: Some(OUTPUT_INTERVAL),
+        out: out.clone(),
+    })
+    .context("simulating the tuned gains through the FMU")?;
+    let sim_seconds = t_sim.elapsed().as_secs_f64();
+    let summary = read_json(&out.join("summary.json"))?;
+    let base = baseline(&scenario_file).context("running the scenario's own gains")?;
+
+    let plots = plot_run(
+        out,
+        &Scene::from_scenario(&scenario),
+        Some(&tune_dir.join("convergence.csv")),
+    )
+    .context("plotting")?;
+    println!(
+        "[5/5] plots: {}",
+        plots
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+
+    let tuned = row_from_summary(
+        format!(
+            "PSO-tuned FOPID ({} evaluations, via FMU)",
+            tune_summary
+                .get("evaluations")
+                .and_then(Value::as_u64)
+                .unwrap_or(0)
+        ),
+        &summary,
+    );
+    let rows = vec![base, tuned];
+    let wall = start.elapsed().as_secs_f64();
+    let report = json!({
+        "scenario": scenario.name,
+        "quick": args.quick,
+        "pso": {"particles": tune_summary.get("particles"), "iterations": tune_summary.get("iterations"),
+                "seed": SEED, "evaluations": tune_summary.get("evaluations"),
+                "pruned_evaluations": tune_summary.get("pruned_evaluations"),
+                "best_cost": tune_summary.get("best_cost"), "threads": tune_summary.get("threads")},
+        "rows": rows,
+        "tune_seconds": tune_seconds,
+        "simulate_seconds": sim_seconds,
+        "wall_seconds": wall,
+        "files": {
+            "fmu": fmu, "scenario": scenario_file, "gains": gains,
+            "trajectory": out.join("trajectory.csv"), "summary": out.join("summary.json"),
+            "tuning": tune_dir, "plots": plots,
+        },
+    });
+    let report_path = out.join("main_job.json");
+    std::fs::write(&report_path, serde_json::to_string_pretty(&report)? + "\n")
+        .with_context(|| format!("writing {}", report_path.display()))?;
+
+    print_table(&rows);
+    println!();
+    println!("tuning {tune_seconds:.1} s, FMU simulation {sim_seconds:.1} s, total {wall:.1} s");
+    println!("files in {}:", out.display());
+    for (what, p) in [
+        ("FMU", fmu.clone()),
+        ("scenario", scenario_file.clone()),
+        ("tuned gains", gains.clone()),
+        ("trajectory", out.join("trajectory.csv")),
+        ("summary", out.join("summary.json")),
+        ("PSO run", tune_dir.clone()),
+        ("this table", report_path.clone()),
+    ] {
+        println!("  {what:<12} {}", p.display());
+    }
+    for p in &plots {
+        println!("  {:<12} {}", "plot", p.display());
+    }
+    Ok(())
 }

@@ -1,0 +1,605 @@
+//! Plots of a run (plotters, SVG): the XY path, errors, wheel inputs, range readings and the
+//! PSO convergence.
+//!
+//! plotters is built without any font feature (no `ttf`/font-kit, no `ab_glyph`), so nothing
+//! looks up system fonts: the SVG backend writes `<text>` elements (font-family `sans-serif`)
+//! and lays them out with plotters' built-in size estimate (0.7 em per character). The files
+//! therefore render on a machine with no fonts at all; the viewer picks the font.
+//!
+//! | file | what |
+//! |---|---|
+//! | `xy.svg` | reference path, actual path, obstacles and walls, contact points, start, goal |
+//! | `errors.svg` | e_v (eq. 18) and e_θ (eq. 19) over time |
+//! | `torques.svg` | wheel inputs u_r, u_l (eq. 16–17) over time |
+//! | `ranges.svg` | range readings over time (nearest of all rays, front, left, right) |
+//! | `convergence.svg` | PSO best and mean cost (ISE, eq. 27–28) per iteration, log scale |
+mod data;
+mod scene;
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+pub use data::{ConvergenceRow, Trajectory, convergence_from_csv};
+pub use scene::{Scene, box_corners, obstacle_distance, outline};
+
+/// Why a plot could not be made; the message names the file or the data at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// A CSV could not be used.
+    #[error("{origin}: {message}")]
+    Data {
+        /// The file (or label) the data came from.
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// plotters failed while drawing.
+    #[error("drawing {plot}: {message}")]
+    Draw {
+        /// The plot being drawn.
+        plot: &'static str,
+        /// plotters' error.
+        message: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// Plot size in pixels (SVG user units).
+const SIZE: (u32, u32) = (960, 720);
+/// At most this many points per series (longer series are decimated evenly).
+const MAX_POINTS: usize = 4000;
+/// Touch tolerance of the contact points, m (the world's `TOUCH_TOLERANCE`).
+const TOUCH: f64 = rapier_world::TOUCH_TOLERANCE;
+
+const REFERENCE: RGBColor = RGBColor(90, 90, 90);
+const ACTUAL: RGBColor = RGBColor(31, 119, 180);
+const SECOND: RGBColor = RGBColor(214, 39, 40);
+const THIRD: RGBColor = RGBColor(44, 160, 44);
+const FOURTH: RGBColor = RGBColor(148, 103, 189);
+const OBSTACLE: RGBColor = RGBColor(160, 110, 60);
+const WALL: RGBColor = RGBColor(70, 70, 70);
+
+fn draw_err<E: std::fmt::Debug>(plot: &'static str) -> impl Fn(E) -> PlotError {
+    move |e| PlotError::Draw {
+        plot,
+        message: format!("{e:?}"),
+    }
+}
+
+/// Every k-th index so that at most [`MAX_POINTS`] remain (the last one always kept).
+fn decimated(n: usize) -> impl Iterator<Item = usize> {
+    let k = n.div_ceil(MAX_POINTS).max(1);
+    (0..n)
+        .step_by(k)
+        .chain((n > 0 && !(n - 1).is_multiple_of(k)).then_some(n - 1))
+}
+
+fn series(t: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    decimated(t.len().min(y.len()))
+        .map(|i| (t[i], y[i]))
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .collect()
+}
+
+/// [min, max] of the finite values, padded by 5 % (a degenerate range is widened by ±1).
+fn padded_range<'a>(values: impl IntoIterator<Item = &'a f64>) -> Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &v in values {
+        if v.is_finite() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() {
+        return -1.0..1.0;
+    }
+    let pad = if hi > lo { 0.05 * (hi - lo) } else { 1.0 };
+    (lo - pad)..(hi + pad)
+}
+
+fn title(scene: &Scene, what: &str) -> String {
+    format!("{what} - {} ({:?} plant)", scene.name, scene.plant)
+        .replace("Paper plant", "paper plant")
+}
+
+fn legend_line(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+}
+
+fn finish(root: DrawingArea<SVGBackend<'_>, Shift>, plot: &'static str) -> Result<(), PlotError> {
+    root.present().map_err(draw_err(plot))
+}
+
+/// The XY plot: reference path (dashed), actual path, obstacles and walls, contact points,
+/// start and goal, with equal scales on both axes.
+pub fn xy_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
+    const P: &str = "xy.svg";
+    let e = draw_err(P);
+    // The reference path: start → waypoints for path planning, else the ideal robot's path.
+    let reference: Vec<(f64, f64)> = match &scene.waypoints {
+        Some(w) => std::iter::once(scene.start)
+            .chain(w.iter().copied())
+            .map(|p| (p[0], p[1]))
+            .collect(),
+        None => decimated(traj.len())
+            .map(|i| (traj.x_ref[i], traj.y_ref[i]))
+            .filter(|(a, b)| a.is_finite() && b.is_finite())
+            .collect(),
+    };
+    let actual = series(&traj.x, &traj.y);
+    let contacts = scene.contact_points(&traj.x, &traj.y, TOUCH);
+    let outlines: Vec<Vec<[f64; 2]>> = scene.obstacles.iter().map(outline).collect();
+
+    // Data bounds: paths, obstacles, goal; the arena only if the robot got near its walls.
+    let mut xs: Vec<f64> = reference.iter().chain(&actual).map(|p| p.0).collect();
+    let mut ys: Vec<f64> = reference.iter().chain(&actual).map(|p| p.1).collect();
+    for p in outlines.iter().flatten() {
+        xs.push(p[0]);
+        ys.push(p[1]);
+    }
+    xs.push(scene.start[0]);
+    ys.push(scene.start[1]);
+    if let Some((g, _)) = scene.goal {
+        xs.push(g[0]);
+        ys.push(g[1]);
+    }
+    let (mut xr, mut yr) = (padded_range(&xs), padded_range(&ys));
+    // Headroom at the top for the legend box (upper right).
+    yr.end += 0.3 * (yr.end - yr.start);
+    // Equal aspect: widen the narrower range to the plotting area's ratio (≈ 860 × 600 px).
+    let ratio = (SIZE.0 as f64 - 100.0) / (SIZE.1 as f64 - 120.0);
+    let (w, h) = (xr.end - xr.start, yr.end - yr.start);
+    if w / h < ratio {
+        let grow = 0.5 * (h * ratio - w);
+        xr = (xr.start - grow)..(xr.end + grow);
+    } else {
+        let grow = 0.5 * (w / ratio - h);
+        yr = (yr.start - grow)..(yr.end + grow);
+    }
+
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(&e)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title(scene, "Path"), ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(xr.clone(), yr.clone())
+            .map_err(&e)?;
+        chart
+            .configure_mesh()
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .x_desc("x, m")
+            .y_desc("y, m")
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(&e)?;
+
+        if let Some(a) = &scene.arena {
+            let t = a.wall_thickness;
+            let walls = [
+                [(a.x_min - t, a.y_min - t), (a.x_max + t, a.y_min)],
+                [(a.x_min - t, a.y_max), (a.x_max + t, a.y_max + t)],
+                [(a.x_min - t, a.y_min - t), (a.x_min, a.y_max + t)],
+                [(a.x_max, a.y_min - t), (a.x_max + t, a.y_max + t)],
+            ];
+            chart
+                .draw_series(walls.iter().map(|w| Rectangle::new(*w, WALL.filled())))
+                .map_err(&e)?
+                .label("arena walls")
+                .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], WALL.filled()));
+        }
+        if !outlines.is_empty() {
+            chart
+                .draw_series(outlines.iter().map(|o| {
+                    Polygon::new(
+                        o.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>(),
+                        OBSTACLE.mix(0.6).filled(),
+                    )
+                }))
+                .map_err(&e)?
+                .label("obstacles")
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], OBSTACLE.mix(0.6).filled())
+                });
+        }
+        chart
+            .draw_series(DashedLineSeries::new(
+                reference,
+                8,
+                5,
+                REFERENCE.stroke_width(2),
+            ))
+            .map_err(&e)?
+            .label(if scene.waypoints.is_some() {
+                "reference path (waypoints)"
+            } else {
+                "reference path (ideal robot)"
+            })
+            .legend(legend_line(REFERENCE));
+        chart
+            .draw_series(LineSeries::new(actual, ACTUAL.stroke_width(2)))
+            .map_err(&e)?
+            .label("actual path")
+            .legend(legend_line(ACTUAL));
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new(
+                (scene.start[0], scene.start[1]),
+                9,
+                THIRD.filled(),
+            )))
+            .map_err(&e)?
+            .label("start")
+            .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, THIRD.filled()));
+        if let Some((g, tol)) = scene.goal {
+            let ring: Vec<(f64, f64)> = (0..=48)
+                .map(|i| {
+                    let a = std::f64::consts::TAU * i as f64 / 48.0;
+                    (g[0] + tol * a.cos(), g[1] + tol * a.sin())
+                })
+                .collect();
+            chart
+                .draw_series(LineSeries::new(ring, BLACK.stroke_width(1)))
+                .map_err(&e)?;
+            chart
+                .draw_series(std::iter::once(Cross::new(
+                    (g[0], g[1]),
+                    8,
+                    BLACK.stroke_width(3),
+                )))
+                .map_err(&e)?
+                .label(format!("goal (within {tol} m)"))
+                .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(3)));
+        }
+        chart
+            .draw_series(
+                contacts
+                    .iter()
+                    .map(|p| Circle::new((p[0], p[1]), 6, SECOND.filled())),
+            )
+            .map_err(&e)?
+            .label(format!("contact points ({})", contacts.len()))
+            .legend(|(x, y)| Circle::new((x + 10, y), 5, SECOND.filled()));
+        chart
+            .configure_series_labels()
+            .label_font(("sans-serif", 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(&e)?;
+        finish(root, P)?;
+    }
+    Ok(svg)
+}
+
+/// A named, coloured series of (time, value) points.
+type Line<'a> = (&'a str, RGBColor, Vec<(f64, f64)>);
+
+/// One time-series panel: several named series against time with a y label.
+fn time_panel(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    plot: &'static str,
+    caption: &str,
+    y_desc: &str,
+    lines: &[Line<'_>],
+    hline: Option<(&str, f64)>,
+) -> Result<(), PlotError> {
+    let e = draw_err(plot);
+    let xr = padded_range(lines.iter().flat_map(|l| l.2.iter().map(|p| &p.0)));
+    let mut yvals: Vec<f64> = lines.iter().flat_map(|l| l.2.iter().map(|p| p.1)).collect();
+    if let Some((_, v)) = hline {
+        yvals.push(v);
+    }
+    let yr = padded_range(&yvals);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 22))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(75)
+        .build_cartesian_2d(xr.start.max(0.0)..xr.end, yr)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .x_desc("time, s")
+        .y_desc(y_desc)
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(&e)?;
+    for (name, color, pts) in lines {
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
+            .map_err(&e)?
+            .label(*name)
+            .legend(legend_line(*color));
+    }
+    if let Some((name, v)) = hline {
+        let (x0, x1) = (xr.start.max(0.0), xr.end);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(x0, v), (x1, v)],
+                8,
+                5,
+                BLACK.stroke_width(1),
+            ))
+            .map_err(&e)?
+            .label(name)
+            .legend(legend_line(BLACK));
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(&e)?;
+    Ok(())
+}
+
+/// The errors e_v (eq. 18, m/s) and e_θ (eq. 19, rad) over time, two panels.
+pub fn errors_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
+    const P: &str = "errors.svg";
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err(P))?;
+        let panels = root.split_evenly((2, 1));
+        time_panel(
+            &panels[0],
+            P,
+            &title(scene, "Velocity error e_v = v_d - v"),
+            "e_v, m/s",
+            &[("e_v", ACTUAL, series(&traj.time, &traj.e_v))],
+            None,
+        )?;
+        time_panel(
+            &panels[1],
+            P,
+            "Azimuth error e_θ = θ_d - θ",
+            "e_θ, rad",
+            &[("e_θ", SECOND, series(&traj.time, &traj.e_theta))],
+            None,
+        )?;
+        finish(root, P)?;
+    }
+    Ok(svg)
+}
+
+/// The wheel inputs u_r = u_v + u_φ and u_l = u_v − u_φ (eq. 16–17) over time.
+pub fn torques_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
+    const P: &str = "torques.svg";
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err(P))?;
+        time_panel(
+            &root,
+            P,
+            &title(scene, "Wheel torques"),
+            "wheel input u, N·m",
+            &[
+                ("u_r (right)", ACTUAL, series(&traj.time, &traj.u_r)),
+                ("u_l (left)", SECOND, series(&traj.time, &traj.u_l)),
+            ],
+            None,
+        )?;
+        finish(root, P)?;
+    }
+    Ok(svg)
+}
+
+/// The range readings over time: the nearest reading of all rays and the rays closest to
+/// front (0), left (+90°) and right (−90°); `None` when the trajectory has no range columns.
+pub fn ranges_svg(traj: &Trajectory, scene: &Scene) -> Result<Option<String>, PlotError> {
+    const P: &str = "ranges.svg";
+    if traj.ranges.is_empty() {
+        return Ok(None);
+    }
+    let nearest: Vec<f64> = (0..traj.len())
+        .map(|n| {
+            traj.ranges
+                .iter()
+                .map(|r| r[n])
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let mut lines = vec![("nearest (all rays)", ACTUAL, series(&traj.time, &nearest))];
+    // The ray angles come from the scenario; without them (or a count mismatch) only the
+    // nearest reading is drawn.
+    if scene.ray_angles.len() == traj.ranges.len() {
+        let closest = |target: f64| {
+            let (i, a) = scene
+                .ray_angles
+                .iter()
+                .enumerate()
+                .min_by(|a, b| (a.1 - target).abs().total_cmp(&(b.1 - target).abs()))
+                .expect("at least one ray");
+            ((a - target).abs() < 0.2).then_some(i)
+        };
+        use std::f64::consts::FRAC_PI_2;
+        for (name, color, target) in [
+            ("front", SECOND, 0.0),
+            ("left (+90°)", THIRD, FRAC_PI_2),
+            ("right (-90°)", FOURTH, -FRAC_PI_2),
+        ] {
+            if let Some(i) = closest(target) {
+                lines.push((name, color, series(&traj.time, &traj.ranges[i])));
+            }
+        }
+    }
+    let hline = scene
+        .safety_margin
+        .map(|m| ("chassis radius + safety margin", scene.chassis_radius + m));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err(P))?;
+        time_panel(
+            &root,
+            P,
+            &title(scene, "Range readings (from the robot centre)"),
+            "range, m",
+            &lines,
+            hline,
+        )?;
+        finish(root, P)?;
+    }
+    Ok(Some(svg))
+}
+
+/// PSO convergence: best and mean cost (ISE, eq. 27–28) per iteration on a log scale; rows
+/// without a finite positive value are skipped.
+pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String, PlotError> {
+    const P: &str = "convergence.svg";
+    let e = draw_err(P);
+    let ok = |v: f64| v.is_finite() && v > 0.0;
+    let best: Vec<(u32, f64)> = rows
+        .iter()
+        .filter(|r| ok(r.best))
+        .map(|r| (r.iteration.round() as u32, r.best))
+        .collect();
+    let mean: Vec<(u32, f64)> = rows
+        .iter()
+        .filter(|r| ok(r.mean))
+        .map(|r| (r.iteration.round() as u32, r.mean))
+        .collect();
+    if best.is_empty() && mean.is_empty() {
+        return Err(PlotError::Data {
+            origin: "convergence.csv".into(),
+            message: "no iteration has a finite cost to plot".into(),
+        });
+    }
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    for p in best.iter().chain(&mean) {
+        lo = lo.min(p.1);
+        hi = hi.max(p.1);
+    }
+    let (lo, hi) = (lo / 1.5, if hi > lo { hi * 1.5 } else { lo * 10.0 });
+    let last = rows.iter().map(|r| r.iteration).fold(1.0, f64::max).round() as u32;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(&e)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(caption, ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(80)
+            .build_cartesian_2d(0u32..last + 1, (lo..hi).log_scale())
+            .map_err(&e)?;
+        chart
+            .configure_mesh()
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .x_desc("iteration")
+            .y_desc("cost ISE_v + ISE_θ (log scale)")
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .draw()
+            .map_err(&e)?;
+        chart
+            .draw_series(LineSeries::new(
+                mean.iter().copied(),
+                SECOND.stroke_width(2),
+            ))
+            .map_err(&e)?
+            .label("iteration mean (completed runs)")
+            .legend(legend_line(SECOND));
+        chart
+            .draw_series(LineSeries::new(
+                best.iter().copied(),
+                ACTUAL.stroke_width(3),
+            ))
+            .map_err(&e)?
+            .label("global best")
+            .legend(legend_line(ACTUAL));
+        chart
+            .draw_series(best.iter().map(|p| Circle::new(*p, 3, ACTUAL.filled())))
+            .map_err(&e)?;
+        chart
+            .configure_series_labels()
+            .label_font(("sans-serif", 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(&e)?;
+        finish(root, P)?;
+    }
+    Ok(svg)
+}
+
+fn write(path: &Path, text: &str) -> Result<(), PlotError> {
+    let io = |source| PlotError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io)?;
+    std::io::Write::write_all(&mut tmp, text.as_bytes()).map_err(io)?;
+    // Plots are for sharing: readable by all like any file written with the default umask
+    // (a temporary file is created 0600).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(io)?;
+    }
+    tmp.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}
+
+fn read(path: &Path) -> Result<String, PlotError> {
+    std::fs::read_to_string(path).map_err(|source| PlotError::Io {
+        path: path.to_owned(),
+        source,
+    })
+}
+
+/// Renders every plot the files in `dir` allow: `trajectory.csv` → `xy.svg`, `errors.svg`,
+/// `torques.svg` (and `ranges.svg` with range columns); `convergence` (a `convergence.csv`,
+/// if given and present) → `convergence.svg`. Returns the files written, in that order.
+pub fn plot_run(
+    dir: &Path,
+    scene: &Scene,
+    convergence: Option<&Path>,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let csv = dir.join("trajectory.csv");
+    let traj = Trajectory::from_csv(&read(&csv)?, &csv.display().to_string())?;
+    let mut written = Vec::new();
+    let mut put = |name: &str, svg: String| -> Result<(), PlotError> {
+        let p = dir.join(name);
+        write(&p, &svg)?;
+        written.push(p);
+        Ok(())
+    };
+    put("xy.svg", xy_svg(&traj, scene)?)?;
+    put("errors.svg", errors_svg(&traj, scene)?)?;
+    put("torques.svg", torques_svg(&traj, scene)?)?;
+    if let Some(svg) = ranges_svg(&traj, scene)? {
+        put("ranges.svg", svg)?;
+    }
+    if let Some(c) = convergence.filter(|c| c.exists()) {
+        let rows = convergence_from_csv(&read(c)?, &c.display().to_string())?;
+        let caption = format!("PSO convergence - {}", scene.name);
+        put("convergence.svg", convergence_svg(&rows, &caption)?)?;
+    }
+    Ok(written)
+}
