@@ -144,6 +144,18 @@ pub fn load(args: &SimulateArgs) -> anyhow::Result<Resolved> {
         Some(PlantArg::Rapier) => scenario.plant = PlantKind::Rapier,
         None => {}
     }
+    if scenario.plant == PlantKind::Paper
+        && scenario
+            .world
+            .as_ref()
+            .is_some_and(|w| !w.obstacles.is_empty())
+    {
+        log::warn!(
+            "scenario {}: the paper plant has no obstacles or range sensors; its [world] is \
+             ignored (use --plant rapier)",
+            scenario.name
+        );
+    }
     let resolved = scenario.resolve(&args.scenario);
     match &args.gains {
         Some(path) => resolved.with_context(|| format!("with gains file {}", path.display())),
