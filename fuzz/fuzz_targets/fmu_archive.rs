@@ -1,0 +1,68 @@
+//! Fuzz target: opening an `.fmu` archive with the importer (`Fmu::open_with`): unpacking
+//! (zip parsing, zip-slip and size checks), then modelDescription parsing and library lookup.
+//! The fuzz bytes are written as `fuzz.fmu`; half of the inputs are a real zip (built here)
+//! holding a fuzzed modelDescription.xml and fuzzed entry names. Never a panic, and nothing
+//! is ever written outside the private unpack directory.
+#![no_main]
+
+use std::io::Write;
+
+use fopid_orchestrator::importer::{Fmu, OpenOptions};
+use libfuzzer_sys::fuzz_target;
+
+fn zip_of(entries: &[(String, Vec<u8>)]) -> Vec<u8> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    {
+        let mut w = zip::ZipWriter::new(&mut out);
+        for (name, body) in entries {
+            let opts = zip::write::SimpleFileOptions::default()
+                .compression_method(zip::CompressionMethod::Stored);
+            if w.start_file(name.as_str(), opts).is_ok() {
+                let _ = w.write_all(body);
+            }
+        }
+        let _ = w.finish();
+    }
+    out.into_inner()
+}
+
+fuzz_target!(|data: &[u8]| {
+    let Some((&mode, rest)) = data.split_first() else { return };
+    let bytes = if mode & 1 == 1 {
+        // Entry names and bodies separated by 0xFF bytes: name, body, name, body...
+        let parts: Vec<&[u8]> = rest.split(|&b| b == 0xFF).collect();
+        let mut entries: Vec<(String, Vec<u8>)> = parts
+            .chunks(2)
+            .map(|c| (String::from_utf8_lossy(c[0]).into_owned(), c.get(1).map_or(Vec::new(), |b| b.to_vec())))
+            .collect();
+        if mode & 2 == 2 {
+            if let Some(first) = entries.first_mut() {
+                first.0 = "modelDescription.xml".to_string();
+            }
+        }
+        zip_of(&entries)
+    } else {
+        rest.to_vec()
+    };
+    let work = tempfile::tempdir().expect("tempdir");
+    let archive = work.path().join("fuzz.fmu");
+    std::fs::write(&archive, &bytes).expect("write");
+    let unpack = work.path().join("unpack");
+    std::fs::create_dir(&unpack).expect("mkdir");
+    let options = OpenOptions {
+        unpack_parent: Some(unpack.clone()),
+        max_unpacked_size: 1 << 20,
+        max_entries: 64,
+    };
+    match Fmu::open_with(&archive, &options) {
+        Ok(_) => {}
+        Err(e) => assert!(!e.to_string().is_empty()),
+    }
+    // Nothing escaped: the work directory holds only the archive and the unpack directory.
+    let mut names: Vec<_> = std::fs::read_dir(work.path())
+        .expect("read_dir")
+        .map(|e| e.expect("entry").file_name())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["fuzz.fmu", "unpack"], "an entry escaped the unpack directory");
+});
