@@ -3,7 +3,7 @@
 //!
 //! A table sets any subset of the FMU's parameters (`Kp`, `Ki`, `Kd`, `lambda`, `mu`, `Ts`,
 //! `method`, `memory_length`, `oustaloup_order`, `omega_low`, `omega_high`, `u_min`,
-//! `u_max`, `derivative_filter`, `wrap_error`); the rest keep the FMU's start values
+//! `u_max`, `derivative_filter`, `wrap_error`, `fast_tolerance`, `fast_horizon`); the rest keep the FMU's start values
 //! ([`fopid_fmu::core::Parameters::default`]), except `wrap_error`, which defaults to on for
 //! the azimuth loop and off for the velocity loop. A gains file (`fopid simulate --gains`)
 //! has the same two tables and is laid over the scenario's: only the keys it names change.
@@ -35,7 +35,7 @@ pub struct ControllerVariables {
     /// Controller sample period, s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub Ts: Option<f64>,
-    /// 1 = Grünwald–Letnikov, 2 = Oustaloup, 3 = refined Oustaloup.
+    /// 1 = Grünwald–Letnikov, 2 = Oustaloup, 3 = refined Oustaloup, 4 = fast GL.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub method: Option<i32>,
     /// GL history length in samples (0 = full memory).
@@ -62,6 +62,12 @@ pub struct ControllerVariables {
     /// Wrap the error to (−π, π].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wrap_error: Option<bool>,
+    /// `method` = 4 (fast GL): relative tolerance of the compressed kernel.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fast_tolerance: Option<f64>,
+    /// `method` = 4 (fast GL): run length in s over which the tolerance holds (0 = default).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fast_horizon: Option<f64>,
 }
 
 /// A value a controller table cannot take.
@@ -115,7 +121,9 @@ impl ControllerVariables {
             u_min,
             u_max,
             derivative_filter,
-            wrap_error
+            wrap_error,
+            fast_tolerance,
+            fast_horizon
         )
     }
 
@@ -150,7 +158,8 @@ impl ControllerVariables {
             u_max: self.u_max.unwrap_or(d.u_max),
             derivative_filter: self.derivative_filter.unwrap_or(d.derivative_filter),
             wrap_error: self.wrap_error.unwrap_or(wrap_default),
-            ..d
+            fast_tolerance: self.fast_tolerance.unwrap_or(d.fast_tolerance),
+            fast_horizon: self.fast_horizon.unwrap_or(d.fast_horizon),
         };
         p.validate()
             .map_err(|source| GainsError::Parameter { table, source })?;
@@ -174,6 +183,8 @@ pub fn fmu_variables(p: &Parameters) -> FmuVariables {
             ("u_min", p.u_min),
             ("u_max", p.u_max),
             ("derivative_filter", p.derivative_filter),
+            ("fast_tolerance", p.fast_tolerance),
+            ("fast_horizon", p.fast_horizon),
         ],
         integers: [
             ("method", p.method.code()),
@@ -188,14 +199,19 @@ pub fn fmu_variables(p: &Parameters) -> FmuVariables {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FmuVariables {
     /// Real parameters.
-    pub reals: [(&'static str, f64); 11],
+    pub reals: [(&'static str, f64); FmuVariables::REALS],
     /// Integer parameters.
-    pub integers: [(&'static str, i32); 3],
+    pub integers: [(&'static str, i32); FmuVariables::INTEGERS],
     /// Boolean parameters.
     pub booleans: [(&'static str, bool); 1],
 }
 
 impl FmuVariables {
+    /// Number of Real parameters.
+    pub const REALS: usize = 13;
+    /// Number of Integer parameters.
+    pub const INTEGERS: usize = 3;
+
     /// As a JSON object `{name: value}`.
     pub fn to_json(&self) -> serde_json::Value {
         let mut m = serde_json::Map::new();

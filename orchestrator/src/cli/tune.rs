@@ -29,8 +29,9 @@
 //! Every evaluation is a full closed-loop run (60 000 steps for the 60 s scenarios), 2400 of
 //! them for the paper's 40 × 60. Full-memory Grünwald–Letnikov is O(k) per sample (≈ 1.8e9
 //! multiply-adds per operator for one 60 s run), so the tuner uses, for both loops, the method
-//! given by `--method`, else the scenario's `[pso] method`, else **2 (Oustaloup)**, O(N) per
-//! sample. The method's own parameters (order N, band, memory length) and every other
+//! given by `--method`, else the scenario's `[pso] method`, else **4 (fast GL)**: full-memory
+//! GL to `fast_tolerance` (1e-6) at O(K) per sample, about Oustaloup's cost (docs/fast-gl.md).
+//! The method's own parameters (tolerance, order N, band, memory length) and every other
 //! non-tuned parameter come from the scenario's `[velocity]` / `[azimuth]` tables. See
 //! docs/tuning.md for the measured cost of each method.
 //!
@@ -46,7 +47,7 @@
 //! inertia_end = 0.3
 //! boundary = "periodic"   # or "reflect", "clamp"
 //! velocity_clamp = 0.5    # fraction of each range; 0 = no clamp
-//! method = 2              # FMU `method` code used while tuning
+//! method = 4              # FMU `method` code used while tuning
 //! [pso.bounds]            # [lower, upper] per coordinate (defaults: DEFAULT_LOWER/UPPER)
 //! kp_v = [0.0, 10000.0]
 //! ```
@@ -85,7 +86,7 @@ pub const DEFAULT_UPPER: [f64; 10] = [
 ];
 
 /// The method used while tuning when neither `--method` nor `[pso] method` is given.
-pub const DEFAULT_METHOD: Method = Method::Oustaloup;
+pub const DEFAULT_METHOD: Method = Method::FastGrunwaldLetnikov;
 
 /// Arguments of `fopid tune`.
 #[derive(Debug, Clone, clap::Args)]
@@ -117,8 +118,8 @@ pub struct TuneArgs {
     /// Continue the run whose checkpoint is DIR/checkpoint.json.
     #[arg(long)]
     pub resume: bool,
-    /// Fractional method while tuning: 1 / gl, 2 / oustaloup, 3 / refined-oustaloup, or any
-    /// FMU `method` code (default: `[pso] method`, else 2 = Oustaloup).
+    /// Fractional method while tuning: 1 / gl, 2 / oustaloup, 3 / refined-oustaloup,
+    /// 4 / fast-gl, or any FMU `method` code (default: `[pso] method`, else 4 = fast GL).
     #[arg(long, value_name = "M", value_parser = parse_method)]
     pub method: Option<Method>,
     /// Output directory (created if missing).
@@ -142,8 +143,12 @@ pub fn parse_method(s: &str) -> Result<Method, String> {
         "gl" | "grunwald-letnikov" => 1,
         "oustaloup" => 2,
         "refined" | "refined-oustaloup" => 3,
+        "fast" | "fast-gl" => 4,
         other => other.parse::<i32>().map_err(|_| {
-            format!("{s:?} is neither a method name (gl, oustaloup, refined-oustaloup) nor a code")
+            format!(
+                "{s:?} is neither a method name (gl, oustaloup, refined-oustaloup, fast-gl) \
+                 nor a code"
+            )
         })?,
     };
     Method::from_code(code).map_err(|e| e.to_string())

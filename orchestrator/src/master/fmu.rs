@@ -4,7 +4,7 @@ use std::sync::Arc;
 use fopid_fmu::core::Parameters;
 
 use super::backend::{BackendError, ControllerBackend};
-use crate::gains::fmu_variables;
+use crate::gains::{FmuVariables, fmu_variables};
 use crate::importer::{FmiError, Fmu, Instance};
 
 /// One instance of a FOPID controller FMU (`FopidController.fmu` or any FMU with the same
@@ -48,14 +48,14 @@ impl FmuController {
         let inputs = [vr("setpoint")?, vr("measurement")?];
         let output = [vr("u")?];
         let vars = fmu_variables(params);
-        let mut real_vr = [0u32; 11];
-        let mut real_val = [0f64; 11];
+        let mut real_vr = [0u32; FmuVariables::REALS];
+        let mut real_val = [0f64; FmuVariables::REALS];
         for (i, (var, value)) in vars.reals.iter().enumerate() {
             real_vr[i] = vr(var)?;
             real_val[i] = *value;
         }
-        let mut int_vr = [0u32; 3];
-        let mut int_val = [0i32; 3];
+        let mut int_vr = [0u32; FmuVariables::INTEGERS];
+        let mut int_val = [0i32; FmuVariables::INTEGERS];
         for (i, (var, value)) in vars.integers.iter().enumerate() {
             int_vr[i] = vr(var)?;
             int_val[i] = *value;
