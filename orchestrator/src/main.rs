@@ -31,6 +31,9 @@ enum Command {
     Tune(cli::tune::TuneArgs),
     /// Render the SVG plots of a results directory (trajectory.csv, convergence.csv).
     Plot(cli::plot::PlotArgs),
+    /// Reproduce the paper's five experiments: Table 2, PSO-tuned FOPID vs integer PID, N seeds,
+    /// both plants; writes DIR/reproduction.md and DIR/reproduction.json.
+    Reproduce(cli::reproduce::ReproduceArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -50,6 +53,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Scenarios(args)) => cli::scenarios::run(args),
         Some(Command::Tune(args)) => cli::tune::run(args),
         Some(Command::Plot(args)) => cli::plot::run(args),
+        Some(Command::Reproduce(args)) => cli::reproduce::run(args),
         None => cli::main_job::run(cli.job),
     }
 }

@@ -603,3 +603,83 @@ pub fn plot_run(
     }
     Ok(written)
 }
+
+/// Best cost (ISE, eq. 27–28) per iteration of several PSO runs on one log-scale chart:
+/// `(label, primary, rows)` per run; primary runs (FOPID) are drawn in blue, the others
+/// (integer PID) in red.
+pub fn best_cost_comparison_svg(
+    runs: &[(String, bool, Vec<ConvergenceRow>)],
+    caption: &str,
+) -> Result<String, PlotError> {
+    const P: &str = "best-cost comparison";
+    let e = draw_err(P);
+    let ok = |v: f64| v.is_finite() && v > 0.0;
+    let (mut lo, mut hi, mut last) = (f64::INFINITY, 0.0_f64, 1u32);
+    for (_, _, rows) in runs {
+        for r in rows.iter().filter(|r| ok(r.best)) {
+            lo = lo.min(r.best);
+            hi = hi.max(r.best);
+            last = last.max(r.iteration.round() as u32);
+        }
+    }
+    if !lo.is_finite() {
+        return Err(PlotError::Data {
+            origin: caption.to_owned(),
+            message: "no run has a finite best cost to plot".into(),
+        });
+    }
+    let (lo, hi) = (lo / 1.5, if hi > lo { hi * 1.5 } else { lo * 10.0 });
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(&e)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(caption, ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(80)
+            .build_cartesian_2d(0u32..last + 1, (lo..hi).log_scale())
+            .map_err(&e)?;
+        chart
+            .configure_mesh()
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .x_desc("iteration")
+            .y_desc("best cost ISE_v + ISE_θ (log scale)")
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .draw()
+            .map_err(&e)?;
+        let (mut first_primary, mut first_other) = (true, true);
+        for (label, primary, rows) in runs {
+            let color = if *primary { ACTUAL } else { SECOND };
+            let pts: Vec<(u32, f64)> = rows
+                .iter()
+                .filter(|r| ok(r.best))
+                .map(|r| (r.iteration.round() as u32, r.best))
+                .collect();
+            let s = chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                .map_err(&e)?;
+            let first = if *primary {
+                &mut first_primary
+            } else {
+                &mut first_other
+            };
+            if std::mem::take(first) {
+                let name = label.split(" seed").next().unwrap_or(label).to_owned();
+                s.label(format!("{name} (one line per seed)"))
+                    .legend(legend_line(color));
+            }
+        }
+        chart
+            .configure_series_labels()
+            .label_font(("sans-serif", 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(&e)?;
+        finish(root, P)?;
+    }
+    Ok(svg)
+}

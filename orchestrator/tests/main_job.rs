@@ -1,0 +1,115 @@
+//! The main job (`fopid` with no subcommand) end to end with the hidden tiny budget
+//! `--quick`: every file is written, the FMU run reproduces the tuner's in-process cost, and
+//! a second invocation resumes the finished tuning instead of redoing it.
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn fopid(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fopid"))
+        .args(args)
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .expect("fopid runs")
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn quick_main_job_writes_every_file_and_the_fmu_run_matches_the_tuned_cost() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("results");
+    let o = fopid(&["--quick", "--out", out.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "stdout:\n{stdout}\nstderr:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for f in [
+        "FopidController.fmu",
+        "scenario.toml",
+        "gains.toml",
+        "trajectory.csv",
+        "summary.json",
+        "main_job.json",
+        "xy.svg",
+        "errors.svg",
+        "torques.svg",
+        "ranges.svg",
+        "convergence.svg",
+        "tune/gains.toml",
+        "tune/convergence.csv",
+        "tune/checkpoint.json",
+        "tune/summary.json",
+    ] {
+        let p = out.join(f);
+        assert!(
+            p.is_file() && p.metadata().unwrap().len() > 0,
+            "{f} missing or empty"
+        );
+        assert!(stdout.contains(f.rsplit('/').next().unwrap()) || f.starts_with("tune/"));
+    }
+    // The table is printed.
+    for h in [
+        "ISE_v",
+        "ISE_theta",
+        "collisions",
+        "goal",
+        "PSO-tuned FOPID",
+    ] {
+        assert!(stdout.contains(h), "no {h:?} in the table:\n{stdout}");
+    }
+    // The FMU (through the C ABI, rapier world) reproduces the cost the PSO found
+    // in-process for the same gains, bit for bit.
+    let sim = json(&out.join("summary.json"));
+    let tune = json(&out.join("tune/summary.json"));
+    assert_eq!(sim["plant"], "rapier");
+    assert!(
+        sim["controllers"].as_str().unwrap().starts_with("fmu:"),
+        "{sim}"
+    );
+    assert_eq!(
+        sim["ise"].as_f64().unwrap().to_bits(),
+        tune["best_cost"].as_f64().unwrap().to_bits(),
+        "FMU run {} vs PSO best {}",
+        sim["ise"],
+        tune["best_cost"]
+    );
+    assert_eq!(tune["evaluations"], 6, "3 particles × 2 iterations");
+    assert_eq!(
+        std::fs::read(out.join("gains.toml")).unwrap(),
+        std::fs::read(out.join("tune/gains.toml")).unwrap()
+    );
+    // The trajectory covers the (quick) 10 s scenario with a row every 10 ms.
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let last = csv.lines().last().unwrap();
+    let t_end: f64 = last.split(',').next().unwrap().parse().unwrap();
+    assert!((t_end - 10.0).abs() < 1e-9, "last row at {t_end}");
+    assert_eq!(
+        csv.lines().count(),
+        1 + 1001,
+        "header + rows at 0, 0.01, …, 10 s"
+    );
+    let report = json(&out.join("main_job.json"));
+    assert_eq!(report["rows"].as_array().unwrap().len(), 2);
+
+    // Again into the same directory: the finished tuning is resumed (no new evaluations).
+    let o = fopid(&["--quick", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let again = json(&out.join("tune/summary.json"));
+    assert_eq!(again["best_cost"], tune["best_cost"]);
+    assert_eq!(again["evaluations_this_invocation"], 0, "{again}");
+}
+
+#[test]
+fn main_job_rejects_an_unusable_output_directory() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("a file");
+    std::fs::write(&file, "x").unwrap();
+    let o = fopid(&["--quick", "--out", file.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("a file"), "{e}");
+}
