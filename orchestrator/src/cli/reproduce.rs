@@ -337,6 +337,20 @@ fn tune_one(
     })
 }
 
+/// `text` with every number rounded to 4 significant digits (`418.39842698566594` →
+/// `418.4`).
+fn short_numbers(text: &str) -> String {
+    text.split(' ')
+        .map(|w| match w.parse::<f64>() {
+            Ok(x) if x.is_finite() && w.len() > 6 => {
+                format!("{}", format!("{x:.3e}").parse::<f64>().unwrap_or(x))
+            }
+            _ => w.to_owned(),
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 fn sci(x: f64) -> String {
     if x.is_finite() {
         format!("{x:.3e}")
@@ -408,12 +422,17 @@ fn report(
     let _ = writeln!(md, "# Reproduction of the paper's five experiments\n");
     let _ = writeln!(
         md,
-        "Command: `{command}`  \nBudget per tuning: {} particles × {} iterations (paper Table 1), \
+        "Command: `{command}`  \nBudget per tuning: {} particles × {} iterations ({}), \
          seeds 0–{} (the same seeds for FOPID and PID), method 2 (Oustaloup) while tuning, 1 ms \
          loop (h = Ts = 1 ms), cost ISE_v + ISE_θ (eq. 27–28, rectangle rule). Cells: median \
          [min – max] over the finished seeds; `n` = finished seeds FOPID/PID.\n",
         args.particles,
         args.iterations,
+        if (args.particles, args.iterations) == (40, 60) {
+            "paper Table 1"
+        } else {
+            "reduced from paper Table 1's 40 × 60"
+        },
         args.seeds.saturating_sub(1)
     );
     let mut summary = Vec::new();
@@ -443,11 +462,16 @@ fn report(
                 Some(t) if t.diverged => format!(
                     "diverges at t = {} s ({})",
                     t.time.map_or("?".into(), |x| format!("{x}")),
-                    t.reason.as_deref().unwrap_or("?")
+                    short_numbers(t.reason.as_deref().unwrap_or("?"))
                 ),
-                Some(t) => format!("stable: {} / {}", sci(t.ise_v), sci(t.ise_theta)),
+                Some(t) => format!(
+                    "bounded, not tracking: ISE {} / {}",
+                    sci(t.ise_v),
+                    sci(t.ise_theta)
+                ),
                 None => "-".into(),
-            };
+            }
+            .replace('|', "\\|");
             let pick = |mode: &str| -> Vec<&TunedRun> {
                 runs.iter()
                     .filter(|r| r.plant == pn && &r.scenario == e && r.mode == mode)
@@ -579,7 +603,11 @@ fn report(
          at h = 1 ms, and Kp1 = 5789 is {:.1}× that, so the velocity error flips sign and grows \
          every step; the derivative term (Kd1 (2/T)^μ1 at Nyquist) makes it worse. In continuous \
          time the same loop is stable for any positive gains: Table 2 only makes sense for a \
-         continuous (or much finer, band-limited) controller. See docs/scenarios.md.\n",
+         continuous (or much finer, band-limited) controller. See docs/scenarios.md.\n\nIn the \
+         rapier world the same gains do not blow up but do not track either (ISE two to five \
+         orders of magnitude above the tuned controllers'): each wheel's traction is capped by \
+         friction (μN, docs/rapier-world.md), so the huge, sign-flipping wheel torques spin \
+         the wheels instead of accelerating the chassis, whose speed and rate stay bounded.\n",
         5789.0 / limit
     );
 
