@@ -32,12 +32,6 @@ fn repo_root() -> PathBuf {
         .to_path_buf()
 }
 
-/// target/<profile>/ of this test binary (it lives in target/<profile>/deps/).
-fn profile_dir() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    exe.parent().unwrap().parent().unwrap().to_path_buf()
-}
-
 /// Writes a zip archive with the given (name, bytes) entries, stored uncompressed.
 fn write_zip(path: &Path, entries: &[(&str, &[u8])]) {
     let file = std::fs::File::create(path).unwrap();
@@ -471,10 +465,10 @@ fn start(instance: &mut fopid_orchestrator::importer::Instance) {
 /// Our FMU twice: the archive written by the orchestrator's packager
 /// (`package::write_fmu`, deflate-compressed, generated model description) and an unpacked
 /// directory laid out here from the checked-in `modelDescription/FopidController.xml` and the
-/// cdylib of the `fmu` crate (target/<profile>/libfopid_fmu.so). Returns (archive, directory).
+/// cdylib of the `fmu` crate (`package::locate_fmu_library`). Returns (archive, directory).
 fn build_fopid_fmu(dir: &Path) -> (PathBuf, PathBuf) {
     let xml = repo_root().join("modelDescription/FopidController.xml");
-    let so = profile_dir().join("libfopid_fmu.so");
+    let so = fopid_orchestrator::package::locate_fmu_library().unwrap();
     assert!(
         xml.is_file(),
         "{} is missing (written by the fmu crate)",

@@ -13,10 +13,10 @@ pub fn workspace_root() -> PathBuf {
 }
 
 /// The FMU's shared library `libfopid_fmu.so` built by the same cargo invocation (this crate
-/// depends on `fopid-fmu`, whose `cdylib` is built and uplifted to `target/<profile>/` with it).
+/// depends on `fopid-fmu`, whose `cdylib` cargo builds into `target/<profile>/deps/` with it).
 ///
 /// Delegates to [`fopid_orchestrator::package::locate_fmu_library`]: `$FOPID_FMU_LIBRARY` if
-/// set, else next to the test executable or in its parent directory.
+/// set, else the newest copy next to the test executable, in `deps/` or in its parent.
 pub fn fmu_library() -> Result<PathBuf, PackageError> {
     fopid_orchestrator::package::locate_fmu_library()
 }

@@ -28,15 +28,25 @@ pub fn profile_dir() -> PathBuf {
         .to_path_buf()
 }
 
-/// Path of the built cdylib.
+/// Path of the built cdylib: the newer of `target/<profile>/deps/libfopid_fmu.so` (where cargo
+/// writes it, and leaves it when `fopid-fmu` is built only as a dependency, e.g. by
+/// `cargo test --workspace`) and the uplifted `target/<profile>/libfopid_fmu.so`.
 pub fn library_path() -> PathBuf {
-    let path = profile_dir().join("libfopid_fmu.so");
-    assert!(
-        path.is_file(),
-        "{} is missing: `cargo test -p fopid-fmu` builds it (crate-type cdylib)",
-        path.display()
-    );
-    path
+    let candidates = [
+        profile_dir().join("deps").join("libfopid_fmu.so"),
+        profile_dir().join("libfopid_fmu.so"),
+    ];
+    candidates
+        .iter()
+        .filter_map(|path| Some((std::fs::metadata(path).ok()?.modified().ok()?, path)))
+        .max_by_key(|(modified, _)| *modified)
+        .map(|(_, path)| path.clone())
+        .unwrap_or_else(|| {
+            panic!(
+                "{} is missing: `cargo test -p fopid-fmu` builds it (crate-type cdylib)",
+                candidates[0].display()
+            )
+        })
 }
 
 const LOGGER_C: &str = r#"
