@@ -550,10 +550,17 @@ pub const VARIABLES: [Variable; 25] = [
 ];
 
 /// The variable with this value reference, whatever its type.
+///
+/// O(1) on the hot path of fmi2Get/Set: the row at index `value_reference` is checked first
+/// (it matches for the inputs, the output and the first parameters, value references 0–7);
+/// otherwise the table is scanned, so the answer never depends on the numbering.
 pub fn by_value_reference(value_reference: u32) -> Option<&'static Variable> {
-    VARIABLES
-        .iter()
-        .find(|v| v.value_reference == value_reference)
+    match VARIABLES.get(value_reference as usize) {
+        Some(v) if v.value_reference == value_reference => Some(v),
+        _ => VARIABLES
+            .iter()
+            .find(|v| v.value_reference == value_reference),
+    }
 }
 
 /// The variable with this name.

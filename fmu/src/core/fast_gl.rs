@@ -196,11 +196,17 @@ impl FastKernel {
                     expected: "a tolerance reachable with at most 400 exponential terms",
                 });
             }
-            let err = points
-                .iter()
-                .zip(&truth)
-                .map(|(&j, &w)| (compressed(&coeff, &rate, j) / w - 1.0).abs())
-                .fold(0.0, f64::max);
+            // The largest relative error over the points, stopping at the first point past
+            // the tolerance: a failing candidate is rejected as soon as that is known (most of
+            // the candidates fail, and the verification is the bulk of a design's cost), a
+            // passing one has every point checked. NaN is skipped like f64::max does.
+            let mut err = 0.0_f64;
+            for (&j, &w) in points.iter().zip(&truth) {
+                err = err.max((compressed(&coeff, &rate, j) / w - 1.0).abs());
+                if err > tolerance {
+                    break;
+                }
+            }
             if err <= tolerance {
                 let head: Vec<f64> = (0..window as u64).map(|j| exact.weight(j)).collect();
                 let coeff_w = coeff

@@ -173,6 +173,15 @@ fn lookup(vr: fmi2ValueReference, ty: &'static str) -> Result<&'static Variable,
     }
 }
 
+/// [`lookup`] for a base type, the hot path of fmi2Get/Set: an enum comparison instead of a
+/// string comparison; any mismatch goes through [`lookup`] for its error message.
+fn lookup_typed(vr: fmi2ValueReference, ty: VarType) -> Result<&'static Variable, ShellError> {
+    match variables::by_value_reference(vr) {
+        Some(v) if v.var_type == ty => Ok(v),
+        _ => lookup(vr, ty.as_str()),
+    }
+}
+
 /// Common body of fmi2GetReal/Integer/Boolean.
 ///
 /// # Safety
@@ -194,7 +203,7 @@ unsafe fn get_values<T>(
         // SAFETY: `value` has room for `nvr` values (caller's contract).
         let values = unsafe { output_array(value, nvr, "value") }?;
         for (&r, slot) in vrs.iter().zip(values) {
-            let var = lookup(r, ty.as_str())?;
+            let var = lookup_typed(r, ty)?;
             *slot = convert(inst.model.get(var)?);
         }
         Ok(fmi2OK)
@@ -222,7 +231,7 @@ unsafe fn set_values<T: Copy>(
         // SAFETY: `value` holds `nvr` values (caller's contract).
         let values = unsafe { input_array(value, nvr, "value") }?;
         for (&r, &x) in vrs.iter().zip(values) {
-            let var = lookup(r, ty.as_str())?;
+            let var = lookup_typed(r, ty)?;
             inst.model.set(var, convert(x), inst.state)?;
         }
         Ok(fmi2OK)
