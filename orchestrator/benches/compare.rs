@@ -285,9 +285,11 @@ fn tuning(o: &Options) -> anyhow::Result<Value> {
     }
     let mut particles = Vec::new();
     for n in [10, 40, 160] {
+        // 160 particles is 4× the work: one run (the time budget of a full report).
+        let repeats = if n > 40 { 1 } else { o.tune_repeats };
         particles.push(tune(
             &tune_args(2, true, TunePlant::Paper, Some(n)),
-            o.tune_repeats,
+            repeats,
             "paper",
         )?);
     }
