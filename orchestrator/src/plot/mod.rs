@@ -236,15 +236,6 @@ pub fn xy_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
             .map_err(&e)?
             .label("actual path")
             .legend(legend_line(ACTUAL));
-        chart
-            .draw_series(std::iter::once(TriangleMarker::new(
-                (scene.start[0], scene.start[1]),
-                9,
-                THIRD.filled(),
-            )))
-            .map_err(&e)?
-            .label("start")
-            .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, THIRD.filled()));
         if let Some((g, tol)) = scene.goal {
             let ring: Vec<(f64, f64)> = (0..=48)
                 .map(|i| {
@@ -265,6 +256,15 @@ pub fn xy_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
                 .label(format!("goal (within {tol} m)"))
                 .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(3)));
         }
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new(
+                (scene.start[0], scene.start[1]),
+                9,
+                THIRD.filled(),
+            )))
+            .map_err(&e)?
+            .label("start")
+            .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, THIRD.filled()));
         chart
             .draw_series(
                 contacts
