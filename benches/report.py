@@ -135,7 +135,11 @@ def machine(results: str) -> tuple[dict, str]:
     m = {}
     with open(os.path.join(results, "machine.txt")) as fh:
         for line in fh:
-            k, _, v = line.rstrip("\n").partition("=")
+            line = line.rstrip("\n")
+            if line.startswith("quick="):
+                m["repetitions"] = line
+                continue
+            k, _, v = line.partition("=")
             m[k] = v
     loads = []
     lp = os.path.join(results, "load.txt")
@@ -182,7 +186,9 @@ def main() -> int:
     w(f"- Load: {load_text}. The machine was shared with other engineers' builds, tests and fuzzers, "
       "so wall-clock figures are pessimistic and the 2-thread figures especially so (a load "
       "above the core count leaves no idle core for a second thread).")
-    w(f"- Repetitions: {m.get('quick')}; criterion `{m.get('criterion_args')}`.")
+    w(f"- Repetitions (`benches/run.sh` settings): `{m.get('repetitions')}` — co-sim runs per "
+      "path, paper-plant tunes per configuration, fmpy runs; criterion "
+      f"`{m.get('criterion_args')}`.")
     w("")
 
     # ---- row 1
@@ -215,7 +221,7 @@ def main() -> int:
     w(f"Ratio: **{ratio:.0f}×** faster (target ≥ 50×: {verdict(ratio >= 50)}). Same trajectory: "
       f"ISE_v agrees to {dv:.1e} and ISE_θ to {dt:.1e} relative, the final positions to "
       f"{dpos:.1e} m (target ~1e-9: {verdict(max(dv, dt) < 1e-9)}); the remaining difference is "
-      "the rounding of scipy's vs nalgebra's matrix exponential.")
+      "rounding (scipy's vs nalgebra's matrix exponential, numpy's vs Rust's summation order).")
     w("")
 
     # ---- row 2
@@ -256,10 +262,13 @@ def main() -> int:
 
     # ---- row 4
     paper, rap = tuning["paper"], tuning["rapier"]
-    w("## 4. Paper-scale tuning (Table 1: 40 × 60, circular, seed 0, Oustaloup)")
+    w("## 4. Paper-scale tuning (Table 1: 40 × 60, circular, seed 0)")
     w("")
-    w(f"`fopid tune` internals (the setup of `orchestrator/src/cli/tune.rs`), {tuning['repeats']} "
-      "run(s) per paper-plant configuration (median wall), 1 run per rapier configuration.")
+    w(f"What `fopid tune --scenario circular` runs (its setup, `orchestrator/src/cli/tune.rs`: "
+      "default bounds, the tuning default method — the fast full-memory GL, method 4), timed "
+      f"from the first evaluation to the result; {tuning['repeats']} run(s) per paper-plant "
+      "configuration (median wall), 1 run per rapier configuration. `steps saved` counts the "
+      "steps a pruned run did not simulate.")
     w("")
     w("| plant | threads | pruning | wall s | evaluations/s | completed | pruned | failed | "
       "steps simulated | steps saved by pruning | best ISE |")

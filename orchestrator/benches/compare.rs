@@ -6,8 +6,9 @@
 //!   with the in-process controller core (no FFI), interleaved, median wall time of the step
 //!   loop (no recording); also writes `cosim_setup.json` for `benches/fmpy_cosim.py` (same FMU,
 //!   same parameters, same plant constants);
-//! - row 4: the paper-scale tune (Table 1: 40 × 60, circular, seed 0, default bounds, method 2)
-//!   with 1 and 2 threads, pruning on and off, on the paper's plant and on the rapier world;
+//! - row 4: the paper-scale tune (Table 1: 40 × 60, circular, seed 0, default bounds, the tuning
+//!   default method) with 1 and 2 threads, pruning on and off, on the paper's plant and on the
+//!   rapier world;
 //! - row 5: our PSO on Sphere/Rosenbrock/Rastrigin/Ackley (10-D, 40 × 60, periodic), seeds 0..29,
 //!   with the defaults and with pyswarms' settings (no clamp, U[0, 1) velocities);
 //! - row 6: the rapier plant adapter (`RapierRobot::advance`) against `World::step` of the same
