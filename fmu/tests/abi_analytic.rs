@@ -1,16 +1,21 @@
-//! Analytic checks THROUGH THE C ABI of the built `libfopid_fmu.so` (issue 2, done-when 3).
+//! Analytic checks THROUGH THE C ABI of the built `libfopid_fmu.so`: the controller's output,
+//! read through `fmi2GetReal` after `fmi2DoStep`, against closed-form truths.
 //!
-//! Truths (DESIGN.md "Reference values", standard fractional calculus):
+//! Truths (standard fractional calculus):
 //! - D^-λ of a unit step = t^λ/Γ(1+λ); D^μ of a unit step = t^-μ/Γ(1−μ); D^μ t = t^(1−μ)/Γ(2−μ).
 //! - The exact Grünwald–Letnikov sums of these inputs have closed forms (partial sums of the
 //!   binomial weights w_j = (−1)^j C(α, j)): Σ_{j≤k} w_j = Γ(k+1−α)/(Γ(1−α)Γ(k+1)), and for a
 //!   ramp Σ_{j≤k} w_j (k−j) = Γ(k+1−α)/(Γ(2−α)Γ(k)).
-//! - Step response of 1/(s^α + 1): y = 1 − E_α(−t^α), Mittag-Leffler values from DESIGN.md.
+//! - Step response of 1/(s^α + 1): y = 1 − E_α(−t^α), computed by
+//!   `fmu/src/core/mittag_leffler_reference.rs` (included below; the same file the core's unit
+//!   tests use): the power series of E_α, and e^{x²} erfc(x) for α = 1/2.
 //!
 //! Every run uses communication steps h = Ts and h = 10·Ts (inputs held over the step): the
 //! FMU must commit the same samples, so u at common points is bit-identical.
 
 mod common;
+#[path = "../src/core/mittag_leffler_reference.rs"]
+mod mittag_leffler_reference;
 
 use common::open_loop;
 use libm::{lgamma, tgamma};
@@ -127,7 +132,7 @@ fn fractional_integral_of_a_step_oustaloup_within_one_percent() {
 
 #[test]
 fn half_derivative_of_a_ramp_full_memory_gl() {
-    // D^0.5 t = t^0.5/Γ(1.5); at t = 1: 1.128379 (DESIGN.md). The ramp is sampled at every
+    // D^0.5 t = t^0.5/Γ(1.5); at t = 1: 2/√π = 1.128379…. The ramp is sampled at every
     // controller sample (h = Ts): a coarser step would hold it as a staircase.
     let steps = 5000;
     let u = open_loop(
@@ -143,7 +148,7 @@ fn half_derivative_of_a_ramp_full_memory_gl() {
         steps,
         |t| (t, 0.0),
     );
-    // Γ(1.5) = √π/2, so 1/Γ(1.5) = 2/√π = 1.128379… (DESIGN.md).
+    // Γ(1.5) = (1/2)Γ(1/2) = √π/2, so 1/Γ(1.5) = 2/√π = 1.128379….
     assert!((1.0 / tgamma(1.5) - std::f64::consts::FRAC_2_SQRT_PI).abs() < 1e-15);
     for t in [1.0, 5.0] {
         let k = (t / TS).round() as usize;
@@ -234,20 +239,17 @@ fn mittag_leffler_step(alpha: f64, times: &[f64]) -> Vec<f64> {
 
 #[test]
 fn closed_loop_step_response_matches_mittag_leffler() {
-    let times = [0.5, 1.0, 2.0, 5.0];
-    // y(t) = 1 − E_α(−t^α) (DESIGN.md reference values).
-    let table = [
-        (0.5, [0.47684342, 0.57241642, 0.66379600, 0.76767371]),
-        (0.8, [0.43768025, 0.61305142, 0.77645317, 0.91217257]),
-        (1.2, [0.33726907, 0.63648740, 0.96799791, 1.05266064]),
-    ];
-    for (alpha, truth) in table {
+    let times = mittag_leffler_reference::TIMES;
+    // y(t) = 1 − E_α(−t^α) for α = 0.5, 0.8, 1.2, computed independently of the FMU.
+    for (alpha, truth) in mittag_leffler_reference::table() {
         let y = mittag_leffler_step(alpha, &times);
         for ((t, y), truth) in times.iter().zip(&y).zip(truth) {
             let err = (y - truth).abs();
             println!(
                 "α = {alpha}, t = {t}: y = {y:.8}, 1 − E_α(−t^α) = {truth:.8}, |error| {err:.2e}"
             );
+            // Full-memory GL is first order in Ts: at Ts = 1 ms the errors are ten times those
+            // of the core's unit test at 0.1 ms (measured ≤ 6.2e-4, at α = 1.2, t = 0.5 s).
             assert!(err < 1e-3, "α = {alpha}, t = {t}: y = {y}, truth {truth}");
         }
     }

@@ -646,3 +646,6 @@ mod tests;
 
 #[cfg(test)]
 mod fast_tests;
+
+#[cfg(test)]
+pub(crate) mod mittag_leffler_reference;

@@ -61,6 +61,9 @@ const ALL_METHODS: [Method; 4] = [
     Method::FastGrunwaldLetnikov,
 ];
 
+/// w_j = (−1)^j C(α, j), from the recurrence w_0 = 1, w_j = w_{j−1}(1 − (α + 1)/j) worked by
+/// hand: α = 0.5 gives 1, −1/2, −1/8, −1/16, −5/128; α = −0.5 gives 1, 1/2, 3/8, 5/16, 35/128
+/// (exact binary fractions, so the comparison is to rounding).
 #[test]
 fn gl_weights_match_published_values() {
     let w = gl_weights(0.5, 5);
@@ -107,10 +110,8 @@ fn gl_half_derivative_of_ramp() {
         }
         let d = c.evaluate(1.0, 0.0).d_term;
         let exact = 1.0 / gamma(1.5);
-        // The published value (DESIGN.md); it happens to be 2/√π.
-        #[allow(clippy::approx_constant)]
-        let published = 1.128379;
-        assert!((exact - published).abs() < 1e-6);
+        // Γ(3/2) = √π/2, so the truth at t = 1 is 2/√π = 1.1283791670955126.
+        assert!((exact - std::f64::consts::FRAC_2_SQRT_PI).abs() < 1e-15);
         assert!(rel(d, exact) < 2e-4, "{d} vs {exact}");
     }
 }
@@ -204,8 +205,21 @@ fn short_memory_keeps_integral_action() {
         assert!(rel(unsplit, plateau) < 0.01, "{unsplit} vs {plateau}");
         assert!(v[1] > 2.0 * unsplit);
         if lambda == 0.5 {
-            // DESIGN.md's independent reference measured 6.56 at t = 5 s (exact: 2.52).
-            assert!((v[1] - 6.56).abs() < 0.01, "{}", v[1]);
+            // The split with short memory written out for λ = 0.5: one backward-rectangle
+            // integrator, z_k = T(k + 1) for the step (samples 0..k summed), then GL of order
+            // 1 − λ = 0.5 over the last L + 1 = 201 samples, T^-0.5 Σ_{j=0..200} w_j z_{k−j}
+            // with w_j = w_{j−1}(1 − 1.5/j). At t = 5 s (k = 5000) this is 6.5573…, the value
+            // the short-memory split really computes — not the true I^0.5 of a step, 2.52.
+            let k = 5000_usize;
+            let (mut w, mut sum) = (1.0_f64, 0.0_f64);
+            for j in 0..=200_usize {
+                if j > 0 {
+                    w *= 1.0 - 1.5 / j as f64;
+                }
+                sum += w * p.ts * (k + 1 - j) as f64;
+            }
+            let expected = sum * p.ts.powf(-0.5);
+            assert!(rel(v[1], expected) < 1e-9, "{} vs {expected}", v[1]);
         }
     }
 }
@@ -350,7 +364,8 @@ fn sinusoid_through_implementation_matches_response() {
 }
 
 /// Closed loop y = Ki·D^-α(r − y), Ki = 1, unit step r: the loop s^-α/(1 + s^-α) = 1/(s^α + 1),
-/// whose step response is 1 − E_α(−t^α) (values from DESIGN.md). The algebraic loop
+/// whose step response is 1 − E_α(−t^α) (computed by [`mittag_leffler_reference`]: power
+/// series, and e^{x²} erfc(x) for α = 1/2). The algebraic loop
 /// y_k = u_k(r − y_k) is solved exactly with the controller's affine form.
 fn closed_loop(alpha: f64, method: Method, ts: f64, times: &[f64]) -> Vec<f64> {
     let p = Parameters {
@@ -376,19 +391,14 @@ fn closed_loop(alpha: f64, method: Method, ts: f64, times: &[f64]) -> Vec<f64> {
     out
 }
 
-const ML_TIMES: [f64; 4] = [0.5, 1.0, 2.0, 5.0];
-const ML_VALUES: [(f64, [f64; 4]); 3] = [
-    (0.5, [0.47684342, 0.57241642, 0.66379600, 0.76767371]),
-    (0.8, [0.43768025, 0.61305142, 0.77645317, 0.91217257]),
-    (1.2, [0.33726907, 0.63648740, 0.96799791, 1.05266064]),
-];
+const ML_TIMES: [f64; 4] = mittag_leffler_reference::TIMES;
 
 /// Full-memory GL and fast GL (`method` = 4) at Ts = 1e-4: within 1e-4 of the Mittag-Leffler
 /// values (measured ≤ 6.2e-5).
 #[test]
 fn closed_loop_gl_matches_mittag_leffler() {
     for method in [Method::GrunwaldLetnikov, Method::FastGrunwaldLetnikov] {
-        for (alpha, want) in ML_VALUES {
+        for (alpha, want) in mittag_leffler_reference::table() {
             let got = closed_loop(alpha, method, 1e-4, &ML_TIMES);
             for ((t, g), w) in ML_TIMES.iter().zip(&got).zip(want) {
                 println!("{method:?} α={alpha} t={t}: {g} vs {w} ({:.1e})", g - w);
@@ -401,17 +411,22 @@ fn closed_loop_gl_matches_mittag_leffler() {
     }
 }
 
-/// Oustaloup and refined Oustaloup at Ts = 1e-3: within 1e-3 of the Mittag-Leffler values
-/// (measured ≤ 8.2e-4 and ≤ 3.6e-4).
+/// Oustaloup and refined Oustaloup at Ts = 1e-3: within 1e-3 and 5e-4 of the Mittag-Leffler
+/// values (measured ≤ 8.2e-4 and ≤ 3.6e-4, worst at α = 1.2, t = 2 s and α = 1.2, t = 0.5 s).
+/// The error is mostly that of the filter, not of the sampling: N = 5 poles and zeros on
+/// [1e-3, 1e3] rad/s approximate s^α with a magnitude and phase ripple (`bode_of_each_operator`
+/// bounds it by 0.06 dB / 6° for plain Oustaloup and 0.02 dB / 0.2° refined, over
+/// [1e-2, 1e2] rad/s), and the loop 1/(s^α + 1) passes that relative error of the operator, near
+/// its crossover ω ≈ 1 rad/s, into y at the 1e-4 to 1e-3 level.
 #[test]
 fn closed_loop_oustaloup_matches_mittag_leffler() {
-    for method in [Method::Oustaloup, Method::RefinedOustaloup] {
-        for (alpha, want) in ML_VALUES {
+    for (method, tol) in [(Method::Oustaloup, 1e-3), (Method::RefinedOustaloup, 5e-4)] {
+        for (alpha, want) in mittag_leffler_reference::table() {
             let got = closed_loop(alpha, method, 1e-3, &ML_TIMES);
             for ((t, g), w) in ML_TIMES.iter().zip(&got).zip(want) {
                 println!("{method:?} α={alpha} t={t}: {g} vs {w} ({:.1e})", g - w);
                 assert!(
-                    (g - w).abs() < 5e-3,
+                    (g - w).abs() < tol,
                     "{method:?} α={alpha} t={t}: {g} vs {w}"
                 );
             }
