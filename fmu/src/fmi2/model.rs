@@ -662,6 +662,13 @@ mod tests {
         assert!(e.contains("version 2"), "{e}");
     }
 
+    /// The format has no checksum (postcard: raw little-endian f64s, varint integers and
+    /// lengths, one-byte enum tags and Option/bool flags), so a flip inside a float payload —
+    /// an input, a parameter, a time, a history value — can spell another valid state. Such a
+    /// flip must be taken as exactly what the bytes say: the restored model serialises back to
+    /// the flipped bytes (nothing misread, nothing dropped) and, when it is a running state,
+    /// keeps stepping. Every other flip must be refused with the documented error,
+    /// [`ShellError::BadFmuState`] (what `fmi2DeSerializeFMUstate` reports with fmi2Error).
     #[test]
     fn every_single_bit_flip_of_a_state_is_rejected_or_restores_cleanly() {
         let mut m = running(&[("Ki", Value::Real(0.5)), ("lambda", Value::Real(1.135))]);
@@ -671,23 +678,43 @@ mod tests {
             m.do_step(k as f64 * 1e-3, 1e-3).unwrap();
         }
         let bytes = serialize_state(ModelState::StepComplete, &m).unwrap();
-        let mut accepted = 0;
+        let (mut accepted, mut rejected) = (0, 0);
         for i in 0..bytes.len() {
             for bit in 0..8 {
                 let mut flipped = bytes.clone();
                 flipped[i] ^= 1 << bit;
-                // Either a clear error, or a consistent state that can keep stepping.
-                if let Ok((state, mut restored)) = deserialize_state(&flipped) {
-                    accepted += 1;
-                    if state == ModelState::StepComplete {
-                        let t = restored.time();
-                        let _ = restored.get(var("u"));
-                        let _ = restored.do_step(t, 1e-3);
+                match deserialize_state(&flipped) {
+                    Err(ShellError::BadFmuState(message)) => {
+                        assert!(!message.is_empty(), "byte {i} bit {bit}");
+                        rejected += 1;
+                    }
+                    Err(other) => panic!("byte {i} bit {bit}: not BadFmuState: {other:?}"),
+                    Ok((state, mut restored)) => {
+                        // The signature and the one-byte version varint carry no payload.
+                        assert!(i > STATE_MAGIC.len(), "header byte {i} bit {bit} accepted");
+                        accepted += 1;
+                        assert_eq!(
+                            serialize_state(state, &restored).unwrap(),
+                            flipped,
+                            "byte {i} bit {bit}: accepted but not read as written"
+                        );
+                        if state == ModelState::StepComplete {
+                            let t = restored.time();
+                            restored.get(var("u")).unwrap();
+                            restored
+                                .do_step(t, 1e-3)
+                                .unwrap_or_else(|e| panic!("byte {i} bit {bit}: {e}"));
+                        }
                     }
                 }
             }
         }
-        // Most flips hit the magic, lengths, enums or the controller history shape.
-        assert!(accepted < bytes.len() * 8, "{accepted}");
+        println!(
+            "{} bit flips: {accepted} accepted, {rejected} rejected",
+            bytes.len() * 8
+        );
+        assert_eq!(bytes[STATE_MAGIC.len()], STATE_FORMAT_VERSION as u8);
+        assert!(rejected >= 9 * 8, "{rejected}");
+        assert_eq!(accepted + rejected, bytes.len() * 8);
     }
 }
