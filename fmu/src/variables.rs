@@ -6,7 +6,8 @@
 //! defaults), never from a second copy.
 //!
 //! The controller is paper eq. 22–23, u = Kp·e + Ki·D^-λ e + Kd·D^μ e with e = setpoint −
-//! measurement; the variable names are the user-facing contract of issue 2.
+//! measurement; the variable names are the FMU's user-facing contract (masters, scenario files
+//! and the documentation refer to them by name).
 
 use crate::core::{MAX_MEMORY_LENGTH, MAX_OUSTALOUP_ORDER, Method, ParameterError, Parameters};
 
@@ -735,7 +736,8 @@ mod tests {
 
     #[test]
     fn contract_names_exist_with_the_required_kinds() {
-        // Issue 2's user-facing contract.
+        // The user-facing contract: these names, with these causalities, variabilities and
+        // types, are what masters and scenario files rely on.
         for (name, causality, variability, ty) in [
             ("setpoint", Input, Continuous, VarType::Real),
             ("measurement", Input, Continuous, VarType::Real),

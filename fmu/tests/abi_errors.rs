@@ -1,11 +1,12 @@
-//! Bad-input matrix through the real C ABI (issue 2, done-when 4): every case returns
+//! Bad-input matrix through the real C ABI: every case returns
 //! fmi2Error (or a NULL component), a message reaches the logger through the caller's
 //! componentEnvironment naming what was wrong, and the process survives (a fresh instance
 //! afterwards still computes u = Kp·e exactly).
 //!
 //! Truth: the FMI 2.0.4 standard (calling-sequence table §4.2.4, fmi2Instantiate §2.1.6,
-//! status codes §2.1.3) and issue 2's rules (NaN/Inf rejected, λ, μ ∈ (0, 2), Ts > 0, garbage
-//! FMU states rejected).
+//! status codes §2.1.3) and this FMU's own rules for inputs and parameters (NaN/Inf rejected,
+//! λ, μ ∈ (0, 2), Ts > 0, garbage FMU states rejected; docs/robustness.md "Bad-input
+//! matrix").
 
 mod common;
 

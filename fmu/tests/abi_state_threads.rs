@@ -1,4 +1,5 @@
-//! Concurrency and FMU state through the real C ABI (issue 2, done-when 5 and 6).
+//! Concurrency and FMU state through the real C ABI: instances in parallel threads are
+//! independent, and a saved (or serialised) FMU state restores the run bit for bit.
 //!
 //! Truth: an instance owns all of its state (FMI 2.0 §2.1.5; the FMU has no global mutable
 //! state), so running two instances at the same time in two threads must not change a single

@@ -73,10 +73,11 @@ fn signals() -> Vec<(&'static str, Vec<f64>)> {
     ]
 }
 
-/// Issue 9, "done when" 1: on step, ramp, sine and a recorded closed-loop-like error over 60 s
-/// at 1 ms, max|fast − full| / max|full| ≤ 10 × `fast_tolerance` for tolerances 1e-4, 1e-6 and
-/// 1e-9, both with the horizon set to the run length (60 s) and with the default (0 → 3600 s).
-/// The full-memory reference is computed once per signal (O(k²): 1.8e9 multiply-adds).
+/// Fast GL tracks full-memory GL to its tolerance: on step, ramp, sine and a recorded
+/// closed-loop-like error over 60 s at 1 ms, max|fast − full| / max|full| ≤ 10 ×
+/// `fast_tolerance` for tolerances 1e-4, 1e-6 and 1e-9, both with the horizon set to the run
+/// length (60 s) and with the default (0 → 3600 s). The full-memory reference is computed
+/// once per signal (O(k²): 1.8e9 multiply-adds).
 fn fast_matches_full_memory(alpha: f64) {
     for (name, e) in signals() {
         let full = run(
@@ -147,7 +148,7 @@ fn recurrence(order: f64, n: usize) -> Vec<f64> {
 
 /// The kernel applies every weight w_0..w_N within `fast_tolerance` (relative) of the exact
 /// GL weight, checked at every j up to N = 60 000 (not only on the design's verification grid),
-/// for orders across (−1, 0) and the three tolerances of the issue; w_0..w_{W−1} are exact.
+/// for orders across (−1, 0) and the tolerances 1e-4, 1e-6, 1e-9; w_0..w_{W−1} are exact.
 #[test]
 fn compressed_weights_within_tolerance_at_every_j() {
     let n = 60_000usize;
@@ -227,13 +228,13 @@ fn exact_weights_match_closed_form_and_recurrence() {
     }
 }
 
-/// Issue 9, "done when" 2: I^λ of a unit step at t = 1, 5 and 60 s vs t^λ/Γ(1+λ). As for
-/// full-memory GL (tests.rs), the discrete operator itself has the first-order error
-/// ≈ λ(λ+1)Ts/(2t) for a step sampled at t = 0 (0.121 % for λ = 1.135 at t = 1 s), so the bound
-/// is 0.1 % or 1.1·λ(λ+1)Ts/(2t) where that is larger; with the step starting just after
-/// t = 0 (e_0 = 0) the error term is λ(λ−1)Ts/(2t): within 0.02 % or 1.1 times that term
-/// (0.04 % for λ = 1.5, 0.09 % for λ = 1.9 at t = 1 s); lgamma's own absolute error is a few
-/// ulp of |lgamma(j+1)|.
+/// Fast GL against the Gamma closed form: I^λ of a unit step at t = 1, 5 and 60 s vs
+/// t^λ/Γ(1+λ). As for full-memory GL (tests.rs), the discrete operator itself has the
+/// first-order error ≈ λ(λ+1)Ts/(2t) for a step sampled at t = 0 (0.121 % for λ = 1.135 at
+/// t = 1 s), so the bound is 0.1 % or 1.1·λ(λ+1)Ts/(2t) where that is larger; with the step
+/// starting just after t = 0 (e_0 = 0) the error term is λ(λ−1)Ts/(2t): within 0.02 % or 1.1
+/// times that term (0.04 % for λ = 1.5, 0.09 % for λ = 1.9 at t = 1 s); lgamma's own absolute
+/// error is a few ulp of |lgamma(j+1)|.
 #[test]
 fn step_integral_matches_gamma_formula() {
     for lambda in [0.3, 0.5, 0.87, 1.135, 1.5, 1.9] {
@@ -266,8 +267,8 @@ fn step_integral_matches_gamma_formula() {
     }
 }
 
-/// Issue 9, "done when" 2: D^0.5 of x(t) = t is t^0.5/Γ(1.5): within 2e-3 (and 2e-4
-/// relative) at t = 1 and 60 s.
+/// Fast GL against the Gamma closed form: D^0.5 of x(t) = t is t^0.5/Γ(1.5): within 2e-3
+/// (and 2e-4 relative) at t = 1 and 60 s.
 #[test]
 fn half_derivative_of_ramp() {
     let p = operator_params(0.5, Method::FastGrunwaldLetnikov, 1e-6, 60.0);
