@@ -95,7 +95,7 @@ pub enum GainsError {
     Parse {
         /// The file.
         path: String,
-        /// toml's message, with line, column and the offending key.
+        /// Line, column, key path and what is wrong ([`crate::toml_input::TomlError`]).
         message: String,
     },
 }
@@ -243,7 +243,7 @@ pub struct GainsFile {
 impl GainsFile {
     /// Parse gains from TOML text; `origin` names the source in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, GainsError> {
-        toml::from_str(text).map_err(|e| GainsError::Parse {
+        crate::toml_input::parse(text).map_err(|e| GainsError::Parse {
             path: origin.to_string(),
             message: e.to_string(),
         })

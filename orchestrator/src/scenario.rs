@@ -139,6 +139,13 @@ impl Default for DivergenceLimits {
     }
 }
 
+/// The most communication steps one run may have: N = duration / h ≤ 10⁹ (11.6 days of
+/// simulated time at the default h = 1 ms). A longer run is refused when the scenario is
+/// resolved, before anything is allocated: at the measured 3–30 µs per step it would take hours
+/// to days, and a full-memory Grünwald–Letnikov controller keeps every sample (8 bytes × N per
+/// loop).
+pub const MAX_STEPS: u64 = 1_000_000_000;
+
 /// A closed-loop scenario (see the module docs for the TOML layout).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -207,7 +214,8 @@ pub enum ScenarioError {
         /// The built-in names.
         builtins: String,
     },
-    /// The TOML does not fit the schema (toml's message carries line, column and key).
+    /// The TOML does not fit the schema (line, column and key path:
+    /// [`crate::toml_input::TomlError`]).
     #[error("scenario {origin}: {message}")]
     Parse {
         /// File name or built-in name.
@@ -312,12 +320,20 @@ pub struct Resolved {
 impl Scenario {
     /// Parse and validate TOML text; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ScenarioError> {
-        let s: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+        let s: Scenario = crate::toml_input::parse(text).map_err(|e| ScenarioError::Parse {
             origin: origin.to_string(),
             message: e.to_string(),
         })?;
         s.validate(origin)?;
         Ok(s)
+    }
+
+    /// This scenario as TOML text that [`Scenario::from_toml`] reads back to an equal scenario.
+    pub fn to_toml(&self) -> Result<String, ScenarioError> {
+        toml::to_string(self).map_err(|e| ScenarioError::Invalid {
+            origin: self.name.clone(),
+            message: format!("cannot be written as TOML: {e}"),
+        })
     }
 
     /// A built-in name or a TOML file path.
@@ -457,7 +473,8 @@ impl Scenario {
         Some((position, spec.tolerance))
     }
 
-    /// N = duration / h, which must be a whole number (within 1e-9 relative).
+    /// N = duration / h, which must be a whole number (within 1e-9 relative) and at most
+    /// [`MAX_STEPS`].
     pub fn steps(&self) -> Result<u64, String> {
         let (t, h) = (self.duration, self.communication_step);
         if !(h.is_finite() && h > 0.0) {
@@ -471,7 +488,13 @@ impl Scenario {
             ));
         }
         let n = (t / h).round();
-        if (n * h - t).abs() > 1e-9 * t || !(1.0..=1e12).contains(&n) {
+        if n > MAX_STEPS as f64 {
+            return Err(format!(
+                "duration = {t} s is {n:e} communication steps of {h} s, past the limit of \
+                 {MAX_STEPS:e} steps per run"
+            ));
+        }
+        if (n * h - t).abs() > 1e-9 * t || n < 1.0 {
             return Err(format!(
                 "duration = {t} s is not a whole number of communication steps of {h} s"
             ));
@@ -510,5 +533,33 @@ impl Scenario {
             azimuth,
             steps,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What `fopid simulate` writes as `DIR/scenario.toml` reads back to the same scenario, for
+    /// every built-in (all reference kinds, both plants, worlds, avoidance, goals).
+    #[test]
+    fn every_builtin_round_trips_through_to_toml() {
+        for b in all_builtins() {
+            let s = Scenario::from_toml(b.toml, b.name).unwrap();
+            let text = s.to_toml().unwrap();
+            let back =
+                Scenario::from_toml(&text, "written").unwrap_or_else(|e| panic!("{e}\n{text}"));
+            assert_eq!(back, s, "{}", b.name);
+        }
+    }
+
+    #[test]
+    fn step_count_limit_is_explained() {
+        let mut s = Scenario::load("circular").unwrap();
+        s.duration = MAX_STEPS as f64 * s.communication_step;
+        assert_eq!(s.steps(), Ok(MAX_STEPS));
+        s.duration *= 2.0;
+        let e = s.steps().unwrap_err();
+        assert!(e.contains("past the limit of 1e9 steps"), "{e}");
     }
 }

@@ -641,15 +641,9 @@ class Integrator(Fmi2Slave):
         return True
 "#;
 
-/// The venv made by .ci/setup-python (pythonfmu 0.7.0 and its Python).
+/// A program of the tests' venv (pythonfmu 0.7.0 and its Python), built on first use.
 fn venv_tool(name: &str) -> PathBuf {
-    let tool = repo_root().join("target/venv/bin").join(name);
-    assert!(
-        tool.is_file(),
-        "{} is missing: run .ci/setup-python",
-        tool.display()
-    );
-    tool
+    fopid_test_support::venv_tool(name)
 }
 
 /// Builds Integrator.fmu with `pythonfmu build -f Integrator.py --dest DIR`.

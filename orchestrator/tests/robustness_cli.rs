@@ -180,7 +180,7 @@ fn bad_scenario_files_are_named_errors_and_write_nothing() {
         (
             "not_toml.toml",
             "\u{0}\u{1}binary garbage = = [".into(),
-            vec!["not_toml.toml", "TOML parse error"],
+            vec!["not_toml.toml", "invalid TOML"],
         ),
     ];
     for (name, text, needles) in &cases {

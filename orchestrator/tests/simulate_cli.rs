@@ -111,7 +111,8 @@ fn simulate_writes_trajectory_and_summary_and_the_fmu_path_equals_in_process() {
     assert_eq!(sa["ise_theta"], sb["ise_theta"]);
     assert!(sa["controllers"].as_str().unwrap().starts_with("fmu:"));
     assert_eq!(sb["controllers"], "in-process");
-    // Nothing but the outputs (and the FMU) is left in --out: the temp files were renamed.
+    // Nothing but the outputs (the FMU, the scenario as run) is left in --out: the temp files
+    // were renamed.
     let mut names: Vec<_> = std::fs::read_dir(&a)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
@@ -119,7 +120,12 @@ fn simulate_writes_trajectory_and_summary_and_the_fmu_path_equals_in_process() {
     names.sort();
     assert_eq!(
         names,
-        ["FopidController.fmu", "summary.json", "trajectory.csv"]
+        [
+            "FopidController.fmu",
+            "scenario.toml",
+            "summary.json",
+            "trajectory.csv"
+        ]
     );
 }
 
@@ -179,6 +185,71 @@ fn table2_gains_diverge_and_the_summary_says_when_and_why() {
     assert!(s["stop_time"].as_f64().unwrap() <= 0.01, "{s}");
     assert_eq!(s["velocity"]["Kp"], 5789.0);
     assert_eq!(s["azimuth"]["lambda"], 1.135);
+}
+
+/// `simulate --scenario FILE` writes the scenario as run into DIR/scenario.toml, and
+/// `plot --dir DIR` then draws the run without being told the scenario.
+#[test]
+fn a_scenario_file_run_is_self_describing_and_plots() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("mine.toml");
+    std::fs::write(
+        &file,
+        "name = \"mine\"\nduration = 2.0\n[reference.circular]\nv_d = 0.25\nm = -60.0\n\
+         [velocity]\nKp = 28.3\n[azimuth]\nKp = 13.2\n",
+    )
+    .unwrap();
+    let gains = tmp.path().join("g.toml");
+    std::fs::write(&gains, "[velocity]\nKi = 3.5\n").unwrap();
+    let out = tmp.path().join("out");
+    let o = fopid(&[
+        "simulate",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--gains",
+        gains.to_str().unwrap(),
+        "--in-process",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The written scenario is the one that ran: the gains file is laid over it.
+    let written = std::fs::read_to_string(out.join("scenario.toml")).unwrap();
+    let back: toml::Table = toml::from_str(&written).unwrap();
+    assert_eq!(back["name"].as_str(), Some("mine"));
+    assert_eq!(back["velocity"]["Kp"].as_float(), Some(28.3));
+    assert_eq!(back["velocity"]["Ki"].as_float(), Some(3.5));
+    // Run again from the written file: the same trajectory, bit for bit.
+    let again = tmp.path().join("again");
+    let o = fopid(&[
+        "simulate",
+        "--scenario",
+        out.join("scenario.toml").to_str().unwrap(),
+        "--in-process",
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(out.join("trajectory.csv")).unwrap(),
+        std::fs::read(again.join("trajectory.csv")).unwrap()
+    );
+    let o = fopid(&["plot", "--dir", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for svg in ["xy.svg", "errors.svg", "torques.svg"] {
+        let text = std::fs::read_to_string(out.join(svg)).unwrap();
+        assert!(text.starts_with("<svg"), "{svg}");
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        let plain = tmp.path().join("plain");
+        std::fs::File::create(&plain).unwrap();
+        for f in ["trajectory.csv", "summary.json", "scenario.toml", "xy.svg"] {
+            assert_eq!(mode(&out.join(f)), mode(&plain), "mode of {f}");
+        }
+    }
 }
 
 fn expect_error(args: &[&str], needles: &[&str], out: &Path) {
@@ -275,6 +346,44 @@ fn bad_scenarios_and_gains_files_are_clear_errors() {
             out_s,
         ],
         &["[azimuth]", "lambda = 2.5"],
+        &out,
+    );
+    // A wrong type names the file, the key path, the line and column of the value.
+    let g = write("g5.toml", "[velocity]\nKp = 2.0\n\n[azimuth]\nKp = \"a\"\n");
+    expect_error(
+        &[
+            "simulate",
+            "--scenario",
+            "circular",
+            "--gains",
+            &g,
+            "--in-process",
+            "--out",
+            out_s,
+        ],
+        &[
+            "g5.toml",
+            "line 5, column 6",
+            "key `azimuth.Kp`",
+            "expected f64",
+        ],
+        &out,
+    );
+    // A duration past the step limit says so (1e12 s at h = 1 ms is 1e15 steps).
+    let long = write(
+        "long.toml",
+        "name = \"long\"\nduration = 1e12\n[reference.circular]\nv_d = 0.25\nm = -60.0\n",
+    );
+    expect_error(
+        &[
+            "simulate",
+            "--scenario",
+            &long,
+            "--in-process",
+            "--out",
+            out_s,
+        ],
+        &["1e15 communication steps", "past the limit of 1e9 steps"],
         &out,
     );
     let g = write("g3.toml", "[velocity]\nKp = \"fast\"\n");

@@ -106,6 +106,23 @@ fn small_run_writes_the_four_files_and_is_identical_for_1_and_2_threads() {
     ] {
         assert!(a.join(f).is_file(), "{f} missing");
     }
+    // Outputs get the mode of any newly created file under this process's umask (what
+    // File::create gives), not a temporary file's 0600.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        let plain = tmp.path().join("plain");
+        std::fs::File::create(&plain).unwrap();
+        for f in [
+            "gains.toml",
+            "convergence.csv",
+            "checkpoint.json",
+            "summary.json",
+        ] {
+            assert_eq!(mode(&a.join(f)), mode(&plain), "mode of {f}");
+        }
+    }
     // Same seed → the same bits whatever the thread count.
     assert_eq!(read(&a.join("gains.toml")), read(&b.join("gains.toml")));
     assert_eq!(

@@ -6,11 +6,7 @@ use std::path::{Path, PathBuf};
 
 pub use fopid_orchestrator::package::PackageError;
 
-/// The workspace root (the directory holding the root `Cargo.toml`).
-pub fn workspace_root() -> PathBuf {
-    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-    here.parent().unwrap_or(here).to_path_buf()
-}
+pub use fopid_test_support::workspace_root;
 
 /// The FMU's shared library `libfopid_fmu.so` built by the same cargo invocation (this crate
 /// depends on `fopid-fmu`, whose `cdylib` cargo builds into `target/<profile>/deps/` with it).
@@ -27,10 +23,10 @@ pub fn package_fmu(dir: &Path) -> Result<PathBuf, PackageError> {
     fopid_orchestrator::package::write_fmu(dir, &fmu_library()?)
 }
 
-/// The interpreter of the interop suite's venv, created by `.ci/setup-python`
-/// (`<workspace>/target/venv/bin/python`). Does not check that it exists.
+/// The interpreter of the tests' venv (`<workspace>/target/venv/bin/python`), built first when
+/// missing or stale (see [`fopid_test_support::ensure_venv`]).
 pub fn venv_python() -> PathBuf {
-    workspace_root().join("target/venv/bin/python")
+    fopid_test_support::ensure_venv()
 }
 
 #[cfg(test)]

@@ -3,11 +3,13 @@
 //! Packages the FMU just built by this cargo invocation as `FopidController.fmu` into a
 //! temporary directory, then runs `target/venv/bin/python -m pytest tests/python -q` from the
 //! workspace root with `FOPID_FMU` naming it. Third-party tools (fmpy, fmu-manipulation-toolbox)
-//! check the FMU against the FMI 2.0 standard and independent references (issue 2, Done-when
-//! 1, 2, 4, 5, 6 and the analytic checks through the ABI).
+//! check the FMU against the FMI 2.0 standard (validation, bad input, threads and state, paths
+//! and logging) and against independent references (a numpy Grünwald–Letnikov, analytic
+//! responses, other masters: fmpy's SSP runner, libcosim).
 //!
-//! The venv comes from `.ci/setup-python`. Without it this test fails; it never skips. The
-//! suite's output is printed, so cargo shows it when the test fails.
+//! The venv is built on first use (`tests/python/setup-venv`, pinned versions); when it cannot
+//! be built this test fails, it never skips. The suite's output is printed, so cargo shows it
+//! when the test fails.
 
 use std::fs::File;
 use std::process::{Command, Stdio};
@@ -20,11 +22,6 @@ const TIMEOUT: Duration = Duration::from_secs(600);
 fn python_interop_suite_passes() {
     let root = fopid_tests::workspace_root();
     let python = fopid_tests::venv_python();
-    assert!(
-        python.is_file(),
-        "Python venv missing: run .ci/setup-python (expected the interpreter at {})",
-        python.display()
-    );
 
     let work = tempfile::tempdir().expect("cannot create a temporary directory");
     let fmu = fopid_tests::package_fmu(work.path())

@@ -243,8 +243,8 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
         .with_context(|| format!("packaging FopidController.fmu into {}", out.display()))?;
     println!("[1/5] packaged {}", fmu.display());
 
-    let scenario_file = out.join("scenario.toml");
-    std::fs::write(&scenario_file, scenario_text(args.quick)?)
+    let scenario_file = out.join(super::simulate::SCENARIO_FILE);
+    crate::output::write_atomic(&scenario_file, scenario_text(args.quick)?)
         .with_context(|| format!("writing {}", scenario_file.display()))?;
     let scenario = Scenario::load(&scenario_file.display().to_string())?;
     println!(
@@ -330,7 +330,7 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
         },
     });
     let report_path = out.join("main_job.json");
-    std::fs::write(&report_path, serde_json::to_string_pretty(&report)? + "\n")
+    crate::output::write_atomic(&report_path, serde_json::to_string_pretty(&report)? + "\n")
         .with_context(|| format!("writing {}", report_path.display()))?;
 
     print_table(&rows);

@@ -389,7 +389,8 @@ fn convergence_plot(
         return Ok(None);
     }
     let svg = crate::plot::best_cost_comparison_svg(&curves, title)?;
-    std::fs::write(path, svg).with_context(|| format!("writing {}", path.display()))?;
+    crate::output::write_atomic(path, svg)
+        .with_context(|| format!("writing {}", path.display()))?;
     Ok(Some(path.to_owned()))
 }
 
@@ -633,12 +634,13 @@ fn report(
         "runs": runs,
         "summary": summary,
     });
-    std::fs::write(
-        out.join("reproduction.json"),
+    crate::output::write_atomic(
+        &out.join("reproduction.json"),
         serde_json::to_string_pretty(&json)? + "\n",
     )
     .context("writing reproduction.json")?;
-    std::fs::write(out.join("reproduction.md"), md).context("writing reproduction.md")?;
+    crate::output::write_atomic(&out.join("reproduction.md"), md)
+        .context("writing reproduction.md")?;
     Ok(())
 }
 
@@ -683,7 +685,8 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         for e in &experiments {
             let text = scenario_text(e, p)?;
             let file = scen_dir.join(format!("{e}_{}.toml", plant_name(p)));
-            std::fs::write(&file, &text).with_context(|| format!("writing {}", file.display()))?;
+            crate::output::write_atomic(&file, &text)
+                .with_context(|| format!("writing {}", file.display()))?;
             table2_runs.push(table2(&text, e, p)?);
             files.insert((pi, e.clone()), file);
         }

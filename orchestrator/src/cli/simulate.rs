@@ -1,6 +1,6 @@
-//! `fopid simulate`: one closed-loop run of a scenario; writes `trajectory.csv` and
-//! `summary.json` into `--out` (atomically: temp file + rename, so an error leaves nothing
-//! half-written).
+//! `fopid simulate`: one closed-loop run of a scenario; writes `trajectory.csv`,
+//! `summary.json` and `scenario.toml` (the scenario as run: gains file and `--plant` applied)
+//! into `--out`, each atomically (temp file + rename, so an error leaves nothing half-written).
 //!
 //! With a plant that has range sensors (the rapier world with `[world.sensors] count > 0`) the
 //! CSV gains the columns `avoiding,range_0,…,range_{N−1}` (1 when the avoidance layer turned
@@ -8,7 +8,7 @@
 //! `summary.json` has `collisions` (collision-start events; null for the paper's plant, which
 //! has no obstacles), `first_collision`, `min_clearance` (m; null without obstacles) and
 //! `goal_reached` (null when the scenario has no goal) with the `goal` details.
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -17,6 +17,7 @@ use anyhow::{Context, bail};
 use crate::gains::GainsFile;
 use crate::importer::Fmu;
 use crate::master::{self, Controllers, RunOptions, RunSummary, StepRecord, Stop};
+use crate::output::{AtomicFile, write_atomic};
 use crate::plant::Plant;
 use crate::scenario::{PlantKind, Resolved, Scenario};
 
@@ -56,6 +57,10 @@ pub enum PlantArg {
     /// The rapier2d world (obstacles, range sensors, collisions; the scenario's `[world]`).
     Rapier,
 }
+
+/// The scenario a results directory was made from, as run (gains file and `--plant` applied):
+/// `fopid plot --dir DIR` reads it back.
+pub const SCENARIO_FILE: &str = "scenario.toml";
 
 /// The CSV header; one row per recorded step.
 pub const CSV_HEADER: &str =
@@ -228,9 +233,9 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let (controllers, backend) = controllers(&args, out)?;
     let mut master = master::from_scenario(&resolved, &controllers)?;
 
-    let csv_tmp = tempfile::NamedTempFile::new_in(out)
+    let csv_path = out.join("trajectory.csv");
+    let mut csv = AtomicFile::create(&csv_path)
         .with_context(|| format!("creating a temporary file in {}", out.display()))?;
-    let mut csv = BufWriter::with_capacity(1 << 16, csv_tmp);
     let rays = master.plant().sensing().map_or(0, |s| s.ranges.len());
     writeln!(csv, "{}", csv_header(rays))?;
     let start = Instant::now();
@@ -244,23 +249,21 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         )
         .with_context(|| format!("simulating scenario {}", resolved.scenario.name))?;
     let wall_seconds = start.elapsed().as_secs_f64();
-    let csv_tmp = csv.into_inner().map_err(|e| e.into_error())?;
-    csv_tmp.as_file().sync_all()?;
 
     let json = summary_json(&resolved, &backend, &summary, wall_seconds);
-    let mut json_tmp = tempfile::NamedTempFile::new_in(out)?;
-    serde_json::to_writer_pretty(&mut json_tmp, &json)?;
-    writeln!(json_tmp)?;
-    json_tmp.as_file().sync_all()?;
-
-    let csv_path = out.join("trajectory.csv");
     let json_path = out.join("summary.json");
-    csv_tmp
-        .persist(&csv_path)
+    let json_text = serde_json::to_string_pretty(&json)? + "\n";
+    let scenario_path = out.join(SCENARIO_FILE);
+    let scenario_text = resolved
+        .scenario
+        .to_toml()
+        .context("writing the scenario as TOML")?;
+    csv.commit()
         .with_context(|| format!("writing {}", csv_path.display()))?;
-    json_tmp
-        .persist(&json_path)
+    write_atomic(&json_path, json_text.as_bytes())
         .with_context(|| format!("writing {}", json_path.display()))?;
+    write_atomic(&scenario_path, scenario_text.as_bytes())
+        .with_context(|| format!("writing {}", scenario_path.display()))?;
 
     if let Some(c) = &summary.contacts {
         println!(

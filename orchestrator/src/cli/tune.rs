@@ -54,7 +54,6 @@
 //! Command-line flags override `particles`, `iterations`, `seed` and `method`.
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -384,18 +383,8 @@ fn check_context(path: &Path, checkpoint: Option<&Value>, current: &Value) -> an
 
 /// Writes `contents` to `path` atomically (temp file in the same directory, fsync, rename).
 fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".tune-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .with_context(|| format!("creating a temporary file in {}", dir.display()))?;
-    tmp.write_all(contents)
-        .and_then(|()| tmp.as_file().sync_all())
-        .with_context(|| format!("writing {}", path.display()))?;
-    tmp.persist(path)
-        .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+    crate::output::write_atomic(path, contents)
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 /// `convergence.csv` header: one row per iteration.

@@ -546,24 +546,10 @@ pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String,
 }
 
 fn write(path: &Path, text: &str) -> Result<(), PlotError> {
-    let io = |source| PlotError::Io {
+    crate::output::write_atomic(path, text.as_bytes()).map_err(|source| PlotError::Io {
         path: path.to_owned(),
         source,
-    };
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io)?;
-    std::io::Write::write_all(&mut tmp, text.as_bytes()).map_err(io)?;
-    // Plots are for sharing: readable by all like any file written with the default umask
-    // (a temporary file is created 0600).
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))
-            .map_err(io)?;
-    }
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
+    })
 }
 
 fn read(path: &Path) -> Result<String, PlotError> {

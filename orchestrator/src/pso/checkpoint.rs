@@ -11,7 +11,6 @@
 //! renamed over the target, and the directory fsync'ed; a reader (or a crash) sees either the
 //! old or the new checkpoint, never a partial one.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -82,29 +81,13 @@ pub fn to_json_with_context(
     .expect("a swarm state with finite floats always serialises")
 }
 
-/// Writes `contents` to `path` atomically (temp file in the same directory, fsync, rename,
-/// fsync of the directory).
+/// Writes `contents` to `path` with [`crate::output::write_atomic`] (temp file, fsync, rename,
+/// fsync of the directory; the usual file mode).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), PsoError> {
-    let io = |source| PsoError::CheckpointIo {
+    crate::output::write_atomic(path, contents).map_err(|source| PsoError::CheckpointIo {
         path: path.to_owned(),
         source,
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
-        _ => PathBuf::from("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".checkpoint-")
-        .suffix(".tmp")
-        .tempfile_in(&dir)
-        .map_err(io)?;
-    tmp.write_all(contents).map_err(io)?;
-    tmp.as_file().sync_all().map_err(io)?;
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    std::fs::File::open(&dir)
-        .and_then(|d| d.sync_all())
-        .map_err(io)?;
-    Ok(())
+    })
 }
 
 impl Checkpoint {

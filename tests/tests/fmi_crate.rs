@@ -1,0 +1,239 @@
+//! The `fmi` 0.8 crate, a second FMI 2.0 importer written independently of ours (bindgen
+//! bindings, its own unpacking, its own callbacks with a NULL componentEnvironment), loads
+//! FopidController.fmu and steps it. Its u must be bit-identical to what our importer (the
+//! master's, `fopid_orchestrator::importer`) computes for the same inputs, sample by sample,
+//! with the GL, Oustaloup and refined-Oustaloup methods, and with communication steps that are
+//! not a multiple of Ts.
+//!
+//! The `fmi` crate runs bindgen at build time, which needs libclang. So it lives in a workspace
+//! of its own, `tests/fmi-crate` (a small program driven by a script on stdin, see its
+//! `src/main.rs`), which this test builds with `cargo build` into `target/fmi-crate`, with the
+//! `libclang.so` of PyPI's `libclang` wheel from the tests' venv (`LIBCLANG_PATH`) and the C
+//! compiler's own `stddef.h` (`BINDGEN_EXTRA_CLANG_ARGS`): no system libclang is needed.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use fopid_orchestrator::importer::Fmu;
+
+/// One run: the method, the communication step and the number of steps.
+struct Case {
+    method: i32,
+    h: f64,
+    steps: usize,
+}
+
+const REALS: [(&str, f64); 6] = [
+    ("Kp", 1.5),
+    ("Ki", 0.8),
+    ("lambda", 0.87),
+    ("Kd", 0.05),
+    ("mu", 0.9),
+    ("Ts", 0.001),
+];
+
+/// The inputs at communication point t: a setpoint step and a measured sine.
+fn inputs(t: f64) -> [f64; 2] {
+    [1.0, 0.3 * (0.7 * t).sin()]
+}
+
+/// The directory holding `libclang.so` in the venv's `libclang` wheel.
+fn libclang_dir() -> PathBuf {
+    let python = fopid_tests::venv_python();
+    let out = Command::new(&python)
+        .args([
+            "-c",
+            "import clang.native, os; print(os.path.dirname(clang.native.__file__))",
+        ])
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {}: {e}", python.display()));
+    assert!(
+        out.status.success(),
+        "the venv has no libclang wheel: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let dir = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+    assert!(
+        dir.join("libclang.so").is_file(),
+        "no libclang.so in {}",
+        dir.display()
+    );
+    dir
+}
+
+/// The C compiler's built-in include directory (its `stddef.h`): the wheel ships libclang
+/// without clang's resource headers, and the FMI headers include `<stddef.h>`.
+fn compiler_include_dir() -> String {
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let out = Command::new(&cc)
+        .arg("-print-file-name=include")
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run the C compiler {cc}: {e}"));
+    let dir = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    assert!(
+        Path::new(&dir).join("stddef.h").is_file(),
+        "{cc} -print-file-name=include gave {dir:?}, which has no stddef.h"
+    );
+    dir
+}
+
+/// Build the runner (quick when it is up to date) and return its path.
+fn build_runner() -> PathBuf {
+    let root = fopid_tests::workspace_root();
+    let target = root.join("target/fmi-crate");
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(&cargo)
+        .args([
+            "build",
+            "--release",
+            "--locked",
+            "--quiet",
+            "--manifest-path",
+        ])
+        .arg(root.join("tests/fmi-crate/Cargo.toml"))
+        .arg("--target-dir")
+        .arg(&target)
+        .env("LIBCLANG_PATH", libclang_dir())
+        .env(
+            "BINDGEN_EXTRA_CLANG_ARGS",
+            format!("-isystem {}", compiler_include_dir()),
+        )
+        .env_remove("CARGO_TARGET_DIR")
+        .env_remove("CARGO_BUILD_TARGET_DIR")
+        .stdin(Stdio::null())
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {cargo}: {e}"));
+    assert!(
+        out.status.success(),
+        "building tests/fmi-crate failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let runner = target.join("release/fopid-fmi-crate-runner");
+    assert!(runner.is_file(), "{} was not built", runner.display());
+    runner
+}
+
+/// u at every communication point through the `fmi` crate.
+fn run_fmi_crate(runner: &Path, fmu: &Path, case: &Case) -> Vec<f64> {
+    let mut script = format!("fmu {}\n", fmu.display());
+    for (name, value) in REALS {
+        script += &format!("real {name} {value:e}\n");
+    }
+    script += &format!("integer method {}\n", case.method);
+    for n in 0..case.steps {
+        let [s, m] = inputs(n as f64 * case.h);
+        // `{:e}` prints the shortest digits that parse back to the same f64.
+        script += &format!("step {:e} {s:e} {m:e}\n", case.h);
+    }
+    let mut child = Command::new(runner)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot run {}: {e}", runner.display()));
+    let mut stdin = child.stdin.take().expect("piped stdin");
+    let writer = std::thread::spawn(move || stdin.write_all(script.as_bytes()));
+    let out = child.wait_with_output().expect("wait for the runner");
+    writer
+        .join()
+        .expect("writer thread")
+        .expect("write the script");
+    assert!(
+        out.status.success(),
+        "fmi crate runner failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| f64::from_bits(u64::from_str_radix(l, 16).expect("16 hex digits")))
+        .collect()
+}
+
+/// u at every communication point through our importer.
+fn run_ours(fmu: &Path, case: &Case) -> Vec<f64> {
+    let fmu = Fmu::open(fmu).expect("our importer: open");
+    let mut inst = fmu.instantiate("ours", true).expect("instantiate");
+    let vr = |name: &str| inst.value_reference(name).expect(name);
+    let (u, io) = (vr("u"), [vr("setpoint"), vr("measurement")]);
+    let params: Vec<(u32, f64)> = REALS.iter().map(|&(n, v)| (vr(n), v)).collect();
+    let method = vr("method");
+    inst.setup_experiment(None, 0.0, None).expect("setup");
+    for (r, v) in params {
+        inst.set_real(&[r], &[v]).expect("param");
+    }
+    inst.set_integer(&[method], &[case.method]).expect("method");
+    inst.enter_initialization_mode().expect("enter init");
+    inst.exit_initialization_mode().expect("exit init");
+    let mut out = Vec::with_capacity(case.steps);
+    for n in 0..case.steps {
+        let t = n as f64 * case.h;
+        inst.set_real(&io, &inputs(t)).expect("set inputs");
+        let mut v = [0.0];
+        inst.get_real(&[u], &mut v).expect("get u");
+        out.push(v[0]);
+        inst.do_step(t, case.h, true).expect("do step");
+    }
+    inst.terminate().expect("terminate");
+    out
+}
+
+#[test]
+fn fmi_crate_and_our_importer_compute_identical_u() {
+    let runner = build_runner();
+    let work = tempfile::tempdir().expect("tempdir");
+    let fmu = fopid_tests::package_fmu(work.path()).expect("package FopidController.fmu");
+    let cases = [
+        Case {
+            method: 1,
+            h: 0.001,
+            steps: 2000,
+        },
+        Case {
+            method: 2,
+            h: 0.001,
+            steps: 2000,
+        },
+        Case {
+            method: 3,
+            h: 0.001,
+            steps: 2000,
+        },
+        // 2.5 Ts per communication step: samples inside a step use the held inputs.
+        Case {
+            method: 1,
+            h: 0.0025,
+            steps: 800,
+        },
+    ];
+    for case in &cases {
+        let theirs = run_fmi_crate(&runner, &fmu, case);
+        let ours = run_ours(&fmu, case);
+        assert_eq!(theirs.len(), case.steps);
+        let first = theirs
+            .iter()
+            .zip(&ours)
+            .position(|(a, b)| a.to_bits() != b.to_bits());
+        assert_eq!(
+            first,
+            None,
+            "method {} h {}: fmi crate and our importer differ at step {:?}",
+            case.method,
+            case.h,
+            first.map(|k| (k, theirs[k], ours[k]))
+        );
+        // Not a vacuous agreement: u starts at the P + D kick of the unit error (u(0) > Kp)
+        // and varies.
+        assert!(theirs[0] > 1.5, "u(0) = {}", theirs[0]);
+        assert!(theirs.iter().all(|u| u.is_finite()));
+        // Integral action: with e ≈ 1 − 0.3 sin(0.7 t) > 0 the I-term keeps u growing
+        // after the derivative kick has decayed.
+        let late = theirs.len() - 1;
+        assert!(
+            theirs[late] > theirs[late / 2],
+            "u not growing: {} vs {}",
+            theirs[late],
+            theirs[late / 2]
+        );
+    }
+}
