@@ -100,7 +100,9 @@ fn benchmark_functions_match_their_definitions() {
 }
 
 /// Reference medians of the best cost over seeds 0..29, 10-D, 40 particles × 60 iterations,
-/// c1 = 1, c2 = 1.3, w 0.9 → 0.3, periodic boundaries, from pyswarms 1.3.0 (DESIGN.md).
+/// c1 = 1, c2 = 1.3, w 0.9 → 0.3, periodic boundaries, no velocity clamp: pyswarms 1.3.0
+/// (`GlobalBestPSO`, numpy seeds 0..29) measured by `benches/pyswarms_compare.py`, which writes
+/// them to JSON and is the place to re-measure them (docs/benchmarks.md, docs/pso.md).
 const PYSWARMS_MEDIANS: [(Function, f64); 4] = [
     (Function::Sphere, 1.0e-2),
     (Function::Rosenbrock, 43.6),
@@ -591,23 +593,29 @@ fn kill_test_pso() -> Pso {
     .unwrap()
 }
 
-/// Not a test by itself: the child process of
-/// [`killed_child_run_resumes_to_the_uninterrupted_result`]. Slow (sleeps in every evaluation)
-/// so that the parent can kill it mid-way.
+/// The child process of [`killed_child_run_resumes_to_the_uninterrupted_result`], which runs it
+/// with a checkpoint path in `FOPID_PSO_KILL_TEST_CHECKPOINT` and SIGKILLs it mid-way; slow
+/// (sleeps 5 ms in every evaluation) so that the parent can. Run by hand with `--ignored` (the
+/// variable unset, a temporary checkpoint), or left alone by a parent, it checks the property
+/// the parent relies on: the slowed, checkpointed run ends with exactly the result of a plain
+/// run, and its last checkpoint is the finished run.
 #[test]
 #[ignore = "child process of killed_child_run_resumes_to_the_uninterrupted_result"]
 fn kill_test_child() {
-    let Some(path) = std::env::var_os(CHILD_ENV) else {
-        return;
-    };
+    let scratch = tempfile::tempdir().unwrap();
+    let path = std::env::var_os(CHILD_ENV)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| scratch.path().join("checkpoint.json"));
     let mut objective = kill_test_objective();
     objective.sleep = Some(Duration::from_millis(5));
-    let r = kill_test_pso()
-        .run(
-            &objective,
-            &mut CheckpointObserver::new(PathBuf::from(path)),
-        )
+    let pso = kill_test_pso();
+    let r = pso
+        .run(&objective, &mut CheckpointObserver::new(path.clone()))
         .unwrap();
+    let plain = pso.run(&kill_test_objective(), &mut NoObserver).unwrap();
+    assert_identical(&plain, &r, "checkpointed, slowed run vs plain run");
+    let ck = Checkpoint::load(&path).unwrap();
+    assert_eq!(ck.state.iteration, 40, "last checkpoint");
     println!("child finished: best {}", r.best_cost);
 }
 
