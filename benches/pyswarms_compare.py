@@ -3,9 +3,10 @@
 10-D, 40 particles x 60 iterations (2400 evaluations, the budget of our PSO), paper Table 1
 constants c1 = 1, c2 = 1.3, inertia linear 0.9 -> 0.3 (w = 0.3 + 0.6 (T - i)/T through a replaced
 options handler: pyswarms' own ``lin_variation`` cannot take the end value from ``optimize``),
-periodic boundaries (pyswarms' default), no velocity clamp, numpy seeds 0..29. These are the
-settings of the DESIGN.md reference medians (Sphere 1.0e-2, Rosenbrock 43.6, Rastrigin 11.1,
-Ackley 1.16), which this script reproduces; the script checks that and says so in its output.
+periodic boundaries (pyswarms' default), no velocity clamp, numpy seeds 0..29. This script is
+the measurement behind the pyswarms reference medians that orchestrator/tests/pso.rs compares
+our PSO with (Sphere 1.0e-2, Rosenbrock 43.6, Rastrigin 11.1, Ackley 1.16); it prints each
+measured median next to that reference.
 
 The functions are written here from their textbook definitions (vectorised over the swarm, as
 pyswarms expects), not taken from pyswarms.utils.functions, so they are the same formulas as
@@ -140,7 +141,7 @@ def main() -> int:
             "wall_s_all": walls,
         }
         print(
-            f"pyswarms {name}: median best {med:.4g} (DESIGN.md {reference}), "
+            f"pyswarms {name}: median best {med:.4g} (reference in tests/pso.rs {reference}), "
             f"{1e3 * statistics.median(walls):.1f} ms per run",
             file=sys.stderr,
         )

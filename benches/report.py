@@ -2,7 +2,9 @@
 
 Standard library only (the SVG plots are written by hand: log-log axes, one polyline per series).
 Every number in the report comes from the result files of one run; the verdicts against the
-targets of issue 8 are computed here, not written by hand. The hand-written analysis (where the
+performance targets (our co-simulation ≥ 50× faster than fmpy's on the same trajectory, FMU
+call overhead ≤ 1.3× the in-process core, tuning wall times on 2 threads, thread efficiency
+≥ 0.9) are computed here, not written by hand. The hand-written analysis (where the
 time goes, from callgrind instruction counts) is benches/profile.md, appended verbatim.
 
 Usage: report.py --results DIR --doc docs/benchmarks.md --img docs/img
@@ -318,7 +320,7 @@ def main() -> int:
       "c1 = 1, c2 = 1.3, inertia 0.9 → 0.3, periodic boundaries, seeds 0..29, one thread. "
       f"pyswarms: `GlobalBestPSO` ({pysw['tool']}, numpy {pysw['numpy']}) with the linear "
       "inertia through a replaced options handler, no clamp (`benches/pyswarms_compare.py`; it "
-      "reproduces the DESIGN.md reference medians). Ours: the defaults (velocity clamp 0.5·range, "
+      "reproduces the reference medians of orchestrator/tests/pso.rs). Ours: the defaults (velocity clamp 0.5·range, "
       "U[−0.1, 0.1)·range initial velocities) and pyswarms' settings (no clamp, U[0, 1) "
       "velocities). Median best cost over the 30 seeds; wall time median per run.")
     w("")

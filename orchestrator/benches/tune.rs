@@ -1,4 +1,4 @@
-//! Closing figures of issue 5: the paper-scale tuning run (Table 1: 40 particles × 60
+//! Tuning performance figures: the paper-scale tuning run (Table 1: 40 particles × 60
 //! iterations, circular scenario, the paper's plant, default bounds and seed) timed with 1 and
 //! 2 threads, with and without exact pruning; then the cost of one 60 s evaluation with each
 //! fractional method. A plain program (no criterion: one run is seconds, not microseconds).

@@ -1,4 +1,4 @@
-//! Issue 4, test 5: every built-in obstacle scenario in closed loop through the FMU (our
+//! Every built-in obstacle scenario in closed loop through the FMU (our
 //! `FopidController.fmu`, the real .so through the importer) on the rapier plant with the
 //! obstacle-avoidance layer: goal reached within 0.1 m and the time limit, zero collision
 //! events, clearance above the safety margin; the unreachable scenario ends with
@@ -115,7 +115,8 @@ fn every_obstacle_scenario_reaches_its_goal_through_the_fmu_without_touching_any
         let desc = s.world_description();
         let margin = s.avoidance.expect("[avoidance]").safety_margin;
         let ([gx, gy], tol) = s.goal_point().expect("a goal");
-        assert_eq!(tol, 0.1, "{}: the issue's tolerance", b.name);
+        // The acceptance radius these scenarios are written for (docs/obstacles.md).
+        assert_eq!(tol, 0.1, "{}: goal tolerance", b.name);
         let (summary, rows) = run(&r, &controllers, 10);
         assert_eq!(summary.stop, Stop::Completed, "{}", b.name);
         assert_eq!(summary.steps, r.steps, "{}: ran to the time limit", b.name);

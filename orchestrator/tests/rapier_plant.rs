@@ -1,5 +1,5 @@
-//! The rapier plant adapter against the paper's model (issue 4, test 3: no-slip agreement)
-//! and the adapter's own contract (outputs, errors, every scenario runs on it).
+//! The rapier plant adapter against the paper's model (with enough friction for the wheels not
+//! to slip, the rapier robot must follow eq. 14's trajectory) and the adapter's own contract (outputs, errors, every scenario runs on it).
 //!
 //! Simulation-heavy: run with `cargo test --release -p fopid-orchestrator --test rapier_plant`.
 use std::sync::{Arc, Mutex};

@@ -1,4 +1,4 @@
-//! Physics test 1 (open loop) and 2 (nonholonomic residual), against the analytic solution
+//! Open-loop motion and the nonholonomic (no side-slip) residual, against the analytic solution
 //! of the paper's eq. 11 and eq. 14.
 use rapier_world::{Obstacle, RobotParams, World, WorldDescription};
 

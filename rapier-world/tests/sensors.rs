@@ -1,4 +1,4 @@
-//! Physics test 4 of the brief: range readings against analytic ray distances to a known
+//! Range sensors: readings against analytic ray distances to a known
 //! wall and circle; seeded Gaussian noise statistics.
 use rapier_world::{Obstacle, Pose, SensorParams, World, WorldDescription};
 

@@ -1,4 +1,4 @@
-//! Physics test 4 (issue 4): driving into a wall at full power. The robot stops, a collision
+//! Collisions: driving into a wall at full power. The robot stops, a collision
 //! event names the wall, and it does not tunnel through — also with a thin wall and a coarse
 //! step, where the per-step displacement exceeds the wall's thickness (CCD on the chassis).
 use rapier_world::{

@@ -1,4 +1,5 @@
-//! proptest properties of the controller core (`fopid_fmu::core`, paper eq. 22–23), issue 7.
+//! proptest properties of the controller core (`fopid_fmu::core`, paper eq. 22–23): linearity,
+//! superposition of the three terms, output limits (docs/robustness.md).
 //!
 //! Truths used (physics/maths of the law, not the implementation):
 //! * linearity: every discrete operator of eq. 22 (GL full/short memory, Oustaloup, refined

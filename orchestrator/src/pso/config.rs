@@ -13,7 +13,8 @@ use super::PsoError;
 pub enum Boundary {
     /// Wrap around, as if the interval were a circle of circumference `upper − lower`:
     /// `x < lower → upper − ((lower − x) mod L)`, `x > upper → lower + ((x − upper) mod L)`
-    /// (pyswarms 1.3.0 `periodic`, used for the reference medians in DESIGN.md).
+    /// (pyswarms 1.3.0 `periodic`, the setting of the pyswarms reference medians measured by
+    /// `benches/pyswarms_compare.py`).
     #[default]
     Periodic,
     /// Mirror at the violated bound, repeatedly (a triangle wave of period 2L), so any overshoot
