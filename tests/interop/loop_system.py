@@ -1,4 +1,5 @@
-"""The closed-loop system of the interop tests (issue 7) and two reference masters for it.
+"""The closed-loop system of the interop tests (other masters running our FMU) and two reference
+masters for it.
 
 System (declared identically in ``OspSystemStructure.xml`` and ``SystemStructure.ssd`` next to
 this file; ``test_declared_systems_match`` in ``tests/python/test_interop_libcosim.py`` checks

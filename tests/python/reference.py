@@ -13,7 +13,8 @@ FOPID law, e = setpoint − measurement:
 
     u(k) = Kp e(k) + Ki · I(k) + Kd · GL^μ e (k).
 
-Integral term I(k) (DESIGN.md "keep true integral action"): s^-λ = s^(n−λ) / s^n, n = ceil(λ):
+Integral term I(k) (split so that it keeps true integral action even with short memory):
+s^-λ = s^(n−λ) / s^n, n = ceil(λ):
 n exact running integrators (backward rectangle, c(k) = c(k−1) + T x(k), i.e. GL of order −1)
 followed by a GL derivative of order n−λ ∈ [0, 1). With full memory the composition equals the
 direct GL of order −λ (the generating functions multiply: (1−z)^(n−λ)·(1−z)^−n = (1−z)^−λ), so the

@@ -1,4 +1,4 @@
-"""Issue 2 analytic checks through the real C ABI (fmpy FMU2Slave): the I-term of a unit step.
+"""Analytic checks through the real C ABI (fmpy FMU2Slave): the I-term of a unit step.
 
 Truth: the Riemann–Liouville fractional integral of the unit step, I^λ 1(t) = t^λ / Γ(1+λ)
 (scipy.special.gamma), for λ = 0.5, 0.87, 1.135 at t = 1 s and 5 s. The controller runs with
@@ -14,7 +14,7 @@ every method. Its own check, λ = 1 against t exactly, runs first. (The Oustalou
 trapezoidal integrators, whose natural alignment is (k+½)·Ts; the half-sample difference is
 at most λ·Ts/(2t) < 0.06 % here, far inside their 1 % tolerance.)
 
-Tolerances (issue 2): full-memory Grünwald–Letnikov (method 1, memory_length 0) within 0.1 %,
+Tolerances: full-memory Grünwald–Letnikov (method 1, memory_length 0) within 0.1 %,
 Oustaloup (method 2, defaults N = 5, band [1e-3, 1e3] rad/s) within 1 %.
 """
 

@@ -1,10 +1,11 @@
-"""Done-when 4: every bad input is refused with fmi2Error (or NULL), a logged message that names
-what was wrong, and the process survives.
+"""Bad inputs through fmpy: every bad input is refused with fmi2Error (or NULL), a logged
+message that names what was wrong, and the process survives.
 
 Truth: the FMI 2.0.4 standard — the state machine of §4.2.4 (which call is legal in which
 state), §2.1.3/§2.1.5 (fmi2Error, logger), the value references and causality/variability
-of modelDescription.xml (which variables exist, which may be set when) — plus issue 2's
-"go further" rules (NaN/Inf rejected, λ, μ ∈ (0, 2), Ts > 0, garbage state bytes rejected).
+of modelDescription.xml (which variables exist, which may be set when) — plus this FMU's own
+stricter rules (NaN/Inf rejected, λ, μ ∈ (0, 2), Ts > 0, garbage state bytes rejected;
+docs/robustness.md, "Bad-input matrix").
 
 Each case runs through the real ABI (fmpy's FMU2Slave, or its raw ctypes function pointers for
 NULL arguments) on its own instance, then checks: the returned status is fmi2Error (3) or the

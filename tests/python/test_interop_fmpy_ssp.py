@@ -1,5 +1,5 @@
 """fmpy 0.3.32's SSP simulation (``fmpy.ssp.simulation.simulate_ssp``) of an SSP 1.0 archive
-holding FopidController.fmu twice (issue 7).
+holding FopidController.fmu twice.
 
 The archive is ``tests/interop/SystemStructure.ssd`` + the FMU as
 ``resources/FopidController.fmu``. fmpy's ``simulate_ssp`` does not apply the SSD's inline

@@ -1,5 +1,5 @@
 """libcosim (libcosimpy 0.0.6) steps FopidController.fmu, from an OSP system structure file and
-from an SSP 1.0 archive (issue 7).
+from an SSP 1.0 archive.
 
 The system (``tests/interop/``, see ``loop_system.py``): a FOPID instance closed with a second
 instance configured as an exact integrator plant. libcosim's numbers — both instances' u at

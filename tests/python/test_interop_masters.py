@@ -1,4 +1,4 @@
-"""Issue 7: what other masters do to the FMU, beyond test_paths_and_logging.py.
+"""What other masters do to the FMU, beyond test_paths_and_logging.py.
 
 * fmuResourceLocation given as a URI with ``%20`` (FMI 2.0 §2.1.5: a URI, spaces encoded),
   with raw spaces (seen in the wild), with ``%2520`` (a directory literally named ``a%20b``),

@@ -1,4 +1,4 @@
-"""Issue 2 robustness: the FMU from a directory whose path contains spaces, and loggingOn.
+"""Robustness: the FMU from a directory whose path contains spaces, and loggingOn.
 
 Truth: FMI 2.0 §2.1.5 — fmuResourceLocation is a URI (spaces percent-encoded as %20) and the
 FMU must work wherever it is unpacked; loggingOn only switches debug logging, it never changes

@@ -1,4 +1,4 @@
-"""Done-when 2: fmpy simulates the FMU with an input and its ``u`` equals an independent numpy
+"""fmpy simulates the FMU with an input and its ``u`` equals an independent numpy
 computation of the same discrete GL law (reference.py, written from the formulas) within 1e-9
 relative to max|u|.
 
@@ -76,7 +76,9 @@ def assert_close(actual: np.ndarray, expected: np.ndarray, what: str) -> None:
 
 
 def test_reference_weights_match_published_values():
-    """The reference itself against DESIGN.md's published GL weights (α = ±0.5)."""
+    """The reference itself against the GL weights w_j = (−1)^j C(α, j) for α = ±0.5, worked by hand
+    from w_0 = 1, w_j = w_{j−1}(1 − (α+1)/j): 1, −1/2, −1/8, −1/16, −5/128 and 1, 1/2, 3/8,
+    5/16, 35/128 (exact binary fractions)."""
     np.testing.assert_allclose(reference.gl_weights(0.5, 5), [1, -0.5, -0.125, -0.0625, -0.0390625],
                                rtol=0, atol=1e-15)
     np.testing.assert_allclose(reference.gl_weights(-0.5, 5), [1, 0.5, 0.375, 0.3125, 0.2734375],

@@ -1,12 +1,12 @@
-"""Done-when 5 and 6: concurrency and FMU state, through fmpy's FMU2Slave.
+"""Concurrency and FMU state, through fmpy's FMU2Slave.
 
-5. Two instances of the same loaded library, stepped at the same time from two Python threads
+1. Two instances of the same loaded library, stepped at the same time from two Python threads
    (ctypes releases the GIL during each foreign call, so the FMU code really runs in parallel),
    give bit-identical numbers to the same two runs done one after the other. Truth: an instance
    owns all its state (FMI 2.0 §2.1.5; no global mutable state), so concurrency must not change
    a single bit. The threads' time intervals are recorded to prove that they overlapped.
 
-6. fmi2GetFMUstate + fmi2SerializeFMUstate half-way, fmi2DeSerializeFMUstate + fmi2SetFMUstate
+2. fmi2GetFMUstate + fmi2SerializeFMUstate half-way, fmi2DeSerializeFMUstate + fmi2SetFMUstate
    into a fresh instance (created with default parameters only: the state must carry
    everything), then continue: the outputs are bit-identical to an uninterrupted run. Truth: an
    FMU state is the complete state of the instance (FMI 2.0 §2.1.8). Also rolling the same

@@ -1,4 +1,4 @@
-"""Done-when 1: third-party validators accept FopidController.fmu.
+"""Third-party validators accept FopidController.fmu.
 
 Truth: fmpy 0.3.32's validator (XML schema, variable names, ModelStructure, start values,
 causality/variability combinations, units) and fmu-manipulation-toolbox 2.0's ``fmutool -check``
