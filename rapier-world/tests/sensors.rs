@@ -148,7 +148,7 @@ fn seeded_noise_is_gaussian_with_the_given_std_and_reproducible() {
     // std ≈ 2.8e-4.
     assert!(mean.abs() < 2e-3, "mean {mean}");
     assert!((std / 0.05 - 1.0).abs() < 0.03, "std {std}");
-    // Fraction within one σ: 68.27 % for a Gaussian.
+    // Fraction within one σ for a Gaussian: erf(1/√2) = 0.682689….
     let within = errors.iter().filter(|e| e.abs() < 0.05).count() as f64 / n;
     assert!((within - 0.6827).abs() < 0.015, "within 1σ: {within}");
     assert_eq!(errors, collect(&desc), "same seed, same readings");
