@@ -9,7 +9,7 @@
 //!
 //! - The defining power series E_α(z) = Σ_{k≥0} z^k / Γ(αk + 1). For z = −t^α its terms
 //!   alternate and the largest has magnitude ≈ e^t/α, so the sum loses about log10(e^t/α)
-//!   digits to cancellation; for t ≤ 10 that leaves better than 1e-10. The rounding bound
+//!   digits to cancellation; for t up to about 9 that leaves better than 1e-10. The rounding bound
 //!   Σ_k |term_k|·(k + 8)·ε is computed with the sum and asserted below 1e-10, so the series
 //!   refuses to answer where it would cancel catastrophically (large t).
 //! - For α = 1/2 the closed form E_{1/2}(−x) = e^{x²} erfc(x) (x = √t), with e^{x²} erfc(x)
@@ -90,7 +90,7 @@ pub fn mittag_leffler_half_closed_form(x: f64) -> f64 {
 }
 
 /// The unit-step response of 1/(s^α + 1): y(t) = 1 − E_α(−t^α), t > 0. α = 1/2 by the erfc
-/// closed form (t ≥ 0.25), every other α by the power series (t up to ≈ 10).
+/// closed form (t ≥ 0.25), every other α by the power series (t up to about 9).
 pub fn step_response(alpha: f64, t: f64) -> f64 {
     assert!(t > 0.0, "t = {t}");
     let e = if alpha == 0.5 {
