@@ -171,7 +171,7 @@ fn tiny_reproduction_reports_table2_fopid_and_pid_and_resumes() {
         let ours = (1.0 + phi) / gamma;
         let program = sampled_kp_limit(PAPER_A1, PAPER_B1, h);
         assert!(
-            (program - ours).abs() < 1e-6 * ours,
+            (program - ours).abs() < 1e-9 * ours,
             "h = {h}: {program} vs {ours}"
         );
     }
