@@ -24,8 +24,8 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use serde_json::{Value, json};
 
-use fopid_orchestrator::cli::tune::{TuneArgs, TunePlant, setup};
-use fopid_orchestrator::gains::fmu_variables;
+use fopid_fmu::variables::Value as FmuValue;
+use fopid_orchestrator::gains::fmu_parameters;
 use fopid_orchestrator::importer::Fmu;
 use fopid_orchestrator::master::{self, Controllers, RunOptions, RunSummary};
 use fopid_orchestrator::plant::{Plant, RapierRobot};
@@ -33,7 +33,9 @@ use fopid_orchestrator::pso::benchmarks::{Benchmark, Function};
 use fopid_orchestrator::pso::robot::RobotObjective;
 use fopid_orchestrator::pso::{NoObserver, Pso, PsoConfig, VelocityInit};
 use fopid_orchestrator::reference::ReferenceSpec;
+use fopid_orchestrator::scenario::PlantKind;
 use fopid_orchestrator::scenario::{Resolved, Scenario};
+use fopid_orchestrator::tuning::{TuneRequest, setup};
 use rapier_world::{Arena, Obstacle, World, WorldDescription};
 
 /// Median of a non-empty sample.
@@ -113,18 +115,18 @@ fn run_loop(resolved: &Resolved, controllers: &Controllers) -> anyhow::Result<(f
 }
 
 fn variables_json(p: &fopid_fmu::core::Parameters) -> Value {
-    let v = fmu_variables(p);
-    let mut reals = serde_json::Map::new();
-    for (k, x) in v.reals {
-        reals.insert(k.into(), json!(x));
-    }
-    let mut ints = serde_json::Map::new();
-    for (k, x) in v.integers {
-        ints.insert(k.into(), json!(x));
-    }
-    let mut bools = serde_json::Map::new();
-    for (k, x) in v.booleans {
-        bools.insert(k.into(), json!(x));
+    let (mut reals, mut ints, mut bools) = (
+        serde_json::Map::new(),
+        serde_json::Map::new(),
+        serde_json::Map::new(),
+    );
+    for (var, value) in fmu_parameters(p) {
+        let name = var.name.to_string();
+        match value {
+            FmuValue::Real(x) => reals.insert(name, json!(x)),
+            FmuValue::Integer(n) => ints.insert(name, json!(n)),
+            FmuValue::Boolean(b) => bools.insert(name, json!(b)),
+        };
     }
     json!({"reals": reals, "integers": ints, "booleans": bools})
 }
@@ -193,24 +195,23 @@ fn cosim(o: &Options) -> anyhow::Result<Value> {
     )
 }
 
-fn tune_args(threads: usize, prune: bool, plant: TunePlant, particles: Option<usize>) -> TuneArgs {
-    TuneArgs {
-        scenario: "circular".into(),
+fn tune_args(
+    threads: usize,
+    prune: bool,
+    plant: PlantKind,
+    particles: Option<usize>,
+) -> anyhow::Result<TuneRequest> {
+    Ok(TuneRequest {
         plant: Some(plant),
         particles,
-        iterations: None,
-        seed: None,
         threads,
-        pid: false,
-        no_prune: !prune,
-        resume: false,
-        method: None,
-        out: PathBuf::new(),
-    }
+        prune,
+        ..TuneRequest::new(Scenario::load("circular")?, "circular")
+    })
 }
 
 /// One paper-scale tune, timed (the objective and swarm built before the clock starts).
-fn tune_once(args: &TuneArgs) -> anyhow::Result<Value> {
+fn tune_once(args: &TuneRequest) -> anyhow::Result<Value> {
     let s = setup(args)?;
     let steps = s.resolved.steps;
     let pso = Pso::new(s.config, s.space)?;
@@ -234,7 +235,7 @@ fn tune_once(args: &TuneArgs) -> anyhow::Result<Value> {
 }
 
 /// Median over `repeats` tunes of the same configuration (the counters are deterministic).
-fn tune(args: &TuneArgs, repeats: usize, label: &str) -> anyhow::Result<Value> {
+fn tune(args: &TuneRequest, repeats: usize, label: &str) -> anyhow::Result<Value> {
     let mut walls = Vec::new();
     let mut last = Value::Null;
     for _ in 0..repeats {
@@ -249,12 +250,12 @@ fn tune(args: &TuneArgs, repeats: usize, label: &str) -> anyhow::Result<Value> {
     last["wall_s_all"] = json!(walls);
     last["evals_per_s"] = json!(evals / med);
     last["threads"] = json!(args.threads);
-    last["prune"] = json!(!args.no_prune);
+    last["prune"] = json!(args.prune);
     last["particles"] = json!(args.particles.unwrap_or(40));
     eprintln!(
         "tune {label}: threads {} prune {} particles {}: {med:.2} s, best {:.6e}",
         args.threads,
-        !args.no_prune,
+        args.prune,
         args.particles.unwrap_or(40),
         last["best_cost"].as_f64().unwrap_or(f64::NAN)
     );
@@ -266,7 +267,7 @@ fn tuning(o: &Options) -> anyhow::Result<Value> {
     let mut paper = Vec::new();
     for (threads, prune) in [(1, true), (2, true), (1, false), (2, false)] {
         paper.push(tune(
-            &tune_args(threads, prune, TunePlant::Paper, None),
+            &tune_args(threads, prune, PlantKind::Paper, None)?,
             o.tune_repeats,
             "paper",
         )?);
@@ -279,7 +280,7 @@ fn tuning(o: &Options) -> anyhow::Result<Value> {
     };
     for &(threads, prune) in rapier_cases {
         rapier.push(tune(
-            &tune_args(threads, prune, TunePlant::Rapier, None),
+            &tune_args(threads, prune, PlantKind::Rapier, None)?,
             1,
             "rapier",
         )?);
@@ -289,7 +290,7 @@ fn tuning(o: &Options) -> anyhow::Result<Value> {
         // 160 particles is 4× the work: one run (the time budget of a full report).
         let repeats = if n > 40 { 1 } else { o.tune_repeats };
         particles.push(tune(
-            &tune_args(2, true, TunePlant::Paper, Some(n)),
+            &tune_args(2, true, PlantKind::Paper, Some(n))?,
             repeats,
             "paper",
         )?);

@@ -5,36 +5,35 @@
 //!
 //! `cargo bench -p fopid-orchestrator --bench tune` (add `-- --quick` to skip the methods
 //! table, `-- --plant rapier` to time the rapier plant instead of the paper's).
-use std::path::PathBuf;
 use std::time::Instant;
 
 use fopid_fmu::core::Method;
-use fopid_orchestrator::cli::tune::{TuneArgs, TunePlant, setup};
 use fopid_orchestrator::pso::robot::RobotObjective;
 use fopid_orchestrator::pso::{NoObserver, Pso};
+use fopid_orchestrator::scenario::{PlantKind, Scenario};
+use fopid_orchestrator::tuning::{TuneRequest, setup};
 
-fn args(threads: usize, prune: bool, method: Option<Method>, plant: TunePlant) -> TuneArgs {
-    TuneArgs {
-        scenario: "circular".into(),
+fn args(
+    threads: usize,
+    prune: bool,
+    method: Option<Method>,
+    plant: PlantKind,
+) -> anyhow::Result<TuneRequest> {
+    Ok(TuneRequest {
         plant: Some(plant),
-        particles: None,
-        iterations: None,
-        seed: None,
         threads,
-        pid: false,
-        no_prune: !prune,
-        resume: false,
+        prune,
         method,
-        out: PathBuf::new(),
-    }
+        ..TuneRequest::new(Scenario::load("circular")?, "circular")
+    })
 }
 
 fn main() -> anyhow::Result<()> {
     let argv: Vec<String> = std::env::args().collect();
     let quick = argv.iter().any(|a| a == "--quick");
     let plant = match argv.iter().position(|a| a == "--plant") {
-        Some(i) if argv.get(i + 1).map(String::as_str) == Some("rapier") => TunePlant::Rapier,
-        _ => TunePlant::Paper,
+        Some(i) if argv.get(i + 1).map(String::as_str) == Some("rapier") => PlantKind::Rapier,
+        _ => PlantKind::Paper,
     };
 
     println!(
@@ -46,7 +45,7 @@ fn main() -> anyhow::Result<()> {
     );
     let mut walls = Vec::new();
     for (threads, prune) in [(1, true), (2, true), (1, false), (2, false)] {
-        let s = setup(&args(threads, prune, None, plant))?;
+        let s = setup(&args(threads, prune, None, plant)?)?;
         let steps = s.resolved.steps;
         let pso = Pso::new(s.config, s.space)?;
         let objective = RobotObjective::new(s.resolved);
@@ -81,7 +80,7 @@ fn main() -> anyhow::Result<()> {
     }
 
     // One 60 s closed-loop run per method, with the gains the default tune finds.
-    let s = setup(&args(0, true, None, plant))?;
+    let s = setup(&args(0, true, None, plant)?)?;
     let pso = Pso::new(s.config, s.space)?;
     let best = pso
         .run(&RobotObjective::new(s.resolved), &mut NoObserver)?
@@ -91,7 +90,7 @@ fn main() -> anyhow::Result<()> {
         let Ok(method) = Method::from_code(code) else {
             continue;
         };
-        let s = setup(&args(1, true, Some(method), plant))?;
+        let s = setup(&args(1, true, Some(method), plant)?)?;
         let objective = RobotObjective::new(s.resolved);
         let reps = if code == 1 { 1 } else { 10 };
         let start = Instant::now();

@@ -1,73 +1,157 @@
 //! Controller parameters by FMU variable name: the `[velocity]` / `[azimuth]` tables of
-//! scenarios and gains files, and the paper's Table 2 gains.
+//! scenarios and gains files, the paper's Table 2 gains, and the layout of the ten tuned gains.
 //!
-//! A table sets any subset of the FMU's parameters (`Kp`, `Ki`, `Kd`, `lambda`, `mu`, `Ts`,
-//! `method`, `memory_length`, `oustaloup_order`, `omega_low`, `omega_high`, `u_min`,
-//! `u_max`, `derivative_filter`, `wrap_error`, `fast_tolerance`, `fast_horizon`); the rest keep the FMU's start values
+//! A table sets any subset of the FMU's parameters (the `Parameter` rows of
+//! [`fopid_fmu::variables::VARIABLES`], by their names); the rest keep the FMU's start values
 //! ([`fopid_fmu::core::Parameters::default`]), except `wrap_error`, which defaults to on for
 //! the azimuth loop and off for the velocity loop. A gains file (`fopid simulate --gains`)
 //! has the same two tables and is laid over the scenario's: only the keys it names change.
 use std::path::Path;
 
-use fopid_fmu::core::{Method, Parameters};
+use fopid_fmu::core::Parameters;
+use fopid_fmu::variables::{
+    Causality, SetParameterError, VARIABLES, Value, VarId, Variable, parameter_value, set_parameter,
+};
 use serde::{Deserialize, Serialize};
 
-/// One loop's parameters by FMU variable name; `None` = not set here.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-#[allow(non_snake_case)]
-pub struct ControllerVariables {
+/// A Rust type a [`ControllerVariables`] field holds, and its FMU [`Value`].
+trait FieldValue: Copy {
+    fn into_value(self) -> Value;
+    fn from_value(v: Value) -> Option<Self>;
+}
+
+impl FieldValue for f64 {
+    fn into_value(self) -> Value {
+        Value::Real(self)
+    }
+    fn from_value(v: Value) -> Option<Self> {
+        match v {
+            Value::Real(x) => Some(x),
+            _ => None,
+        }
+    }
+}
+
+impl FieldValue for i32 {
+    fn into_value(self) -> Value {
+        Value::Integer(self)
+    }
+    fn from_value(v: Value) -> Option<Self> {
+        match v {
+            Value::Integer(n) => Some(n),
+            _ => None,
+        }
+    }
+}
+
+impl FieldValue for u32 {
+    fn into_value(self) -> Value {
+        Value::Integer(i32::try_from(self).unwrap_or(i32::MAX))
+    }
+    fn from_value(v: Value) -> Option<Self> {
+        match v {
+            Value::Integer(n) => u32::try_from(n).ok(),
+            _ => None,
+        }
+    }
+}
+
+impl FieldValue for bool {
+    fn into_value(self) -> Value {
+        Value::Boolean(self)
+    }
+    fn from_value(v: Value) -> Option<Self> {
+        match v {
+            Value::Boolean(b) => Some(b),
+            _ => None,
+        }
+    }
+}
+
+/// Declares [`ControllerVariables`]: one optional field per FMU parameter, named as the FMU
+/// variable, with its [`VarId`] in the FMU's table. Everything else (overlay, conversion to and
+/// from [`Parameters`]) goes through the table's [`parameter_value`] / [`set_parameter`], and a
+/// test checks that the fields are exactly the table's parameters.
+macro_rules! controller_variables {
+    ($( $(#[$doc:meta])* $field:ident: $ty:ty => $id:ident, )*) => {
+        /// One loop's parameters by FMU variable name (the `[velocity]` / `[azimuth]` tables);
+        /// `None` = not set here. Field order is the order of a written gains file.
+        #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        #[allow(non_snake_case)]
+        pub struct ControllerVariables {
+            $(
+                $(#[$doc])*
+                #[serde(skip_serializing_if = "Option::is_none")]
+                pub $field: Option<$ty>,
+            )*
+        }
+
+        impl ControllerVariables {
+            /// The FMU variable of each field, in field order.
+            pub const FIELDS: &'static [VarId] = &[$(VarId::$id),*];
+
+            /// `other`'s values where it sets them, ours elsewhere.
+            pub fn overlay(&self, other: &ControllerVariables) -> ControllerVariables {
+                ControllerVariables { $($field: other.$field.or(self.$field)),* }
+            }
+
+            /// The values that are set, with their FMU variables, in field order.
+            fn assignments(&self) -> Vec<(VarId, Value)> {
+                let mut out = Vec::new();
+                $(
+                    if let Some(v) = self.$field {
+                        out.push((VarId::$id, v.into_value()));
+                    }
+                )*
+                out
+            }
+
+            /// Every parameter of `p`, all set (what a tuner writes into `gains.toml`).
+            pub fn from_parameters(p: &Parameters) -> ControllerVariables {
+                ControllerVariables {
+                    $($field: parameter_value(p, VarId::$id).and_then(<$ty>::from_value),)*
+                }
+            }
+        }
+    };
+}
+
+controller_variables! {
     /// Proportional gain (eq. 22).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub Kp: Option<f64>,
+    Kp: f64 => Kp,
     /// Integral gain (eq. 22).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub Ki: Option<f64>,
+    Ki: f64 => Ki,
     /// Derivative gain (eq. 22).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub Kd: Option<f64>,
+    Kd: f64 => Kd,
     /// Integral order λ (eq. 22).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub lambda: Option<f64>,
+    lambda: f64 => Lambda,
     /// Derivative order μ (eq. 22).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub mu: Option<f64>,
+    mu: f64 => Mu,
     /// Controller sample period, s.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub Ts: Option<f64>,
+    Ts: f64 => Ts,
     /// 1 = Grünwald–Letnikov, 2 = Oustaloup, 3 = refined Oustaloup, 4 = fast GL.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub method: Option<i32>,
+    method: i32 => Method,
     /// GL history length in samples (0 = full memory).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub memory_length: Option<u32>,
+    memory_length: u32 => MemoryLength,
     /// Oustaloup order N.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub oustaloup_order: Option<u32>,
+    oustaloup_order: u32 => OustaloupOrder,
     /// Lower Oustaloup band edge, rad/s.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub omega_low: Option<f64>,
+    omega_low: f64 => OmegaLow,
     /// Upper Oustaloup band edge, rad/s.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub omega_high: Option<f64>,
+    omega_high: f64 => OmegaHigh,
     /// Lower output limit.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub u_min: Option<f64>,
+    u_min: f64 => UMin,
     /// Upper output limit.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub u_max: Option<f64>,
+    u_max: f64 => UMax,
     /// Derivative filter time constant, s (0 = off).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub derivative_filter: Option<f64>,
+    derivative_filter: f64 => DerivativeFilter,
     /// Wrap the error to (−π, π].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub wrap_error: Option<bool>,
+    wrap_error: bool => WrapError,
     /// `method` = 4 (fast GL): relative tolerance of the compressed kernel.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub fast_tolerance: Option<f64>,
+    fast_tolerance: f64 => FastTolerance,
     /// `method` = 4 (fast GL): run length in s over which the tolerance holds (0 = default).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub fast_horizon: Option<f64>,
+    fast_horizon: f64 => FastHorizon,
 }
 
 /// A value a controller table cannot take.
@@ -81,6 +165,15 @@ pub enum GainsError {
         /// What the core says.
         #[source]
         source: fopid_fmu::core::ParameterError,
+    },
+    /// A value cannot be stored into its FMU parameter (NaN, unknown method code, …).
+    #[error("[{table}] {source}")]
+    Set {
+        /// `velocity` or `azimuth`.
+        table: &'static str,
+        /// What the FMU's variable table says.
+        #[source]
+        source: SetParameterError,
     },
     /// A gains file could not be read.
     #[error("cannot read gains file {path}: {message}")]
@@ -101,131 +194,50 @@ pub enum GainsError {
 }
 
 impl ControllerVariables {
-    /// `other`'s values where it sets them, ours elsewhere.
-    pub fn overlay(&self, other: &ControllerVariables) -> ControllerVariables {
-        macro_rules! pick {
-            ($($f:ident),*) => { ControllerVariables { $($f: other.$f.or(self.$f)),* } };
-        }
-        pick!(
-            Kp,
-            Ki,
-            Kd,
-            lambda,
-            mu,
-            Ts,
-            method,
-            memory_length,
-            oustaloup_order,
-            omega_low,
-            omega_high,
-            u_min,
-            u_max,
-            derivative_filter,
-            wrap_error,
-            fast_tolerance,
-            fast_horizon
-        )
-    }
-
-    /// The full parameter set: the FMU's start values overridden by what is set here;
-    /// `wrap_default` is used when `wrap_error` is not set. Checked by the core's
-    /// [`Parameters::validate`]; `table` names the loop in errors.
+    /// The full parameter set: the FMU's start values ([`Parameters::default`]) with
+    /// `wrap_error` = `wrap_default`, overridden by what is set here through the FMU's own
+    /// [`set_parameter`]; then checked by the core's [`Parameters::validate`]. `table` names
+    /// the loop in errors.
     pub fn to_parameters(
         &self,
         table: &'static str,
         wrap_default: bool,
     ) -> Result<Parameters, GainsError> {
-        let d = Parameters::default();
-        let method = match self.method {
-            Some(code) => {
-                Method::from_code(code).map_err(|source| GainsError::Parameter { table, source })?
-            }
-            None => d.method,
+        let mut p = Parameters {
+            wrap_error: wrap_default,
+            ..Parameters::default()
         };
-        let p = Parameters {
-            kp: self.Kp.unwrap_or(d.kp),
-            ki: self.Ki.unwrap_or(d.ki),
-            kd: self.Kd.unwrap_or(d.kd),
-            lambda: self.lambda.unwrap_or(d.lambda),
-            mu: self.mu.unwrap_or(d.mu),
-            ts: self.Ts.unwrap_or(d.ts),
-            method,
-            memory_length: self.memory_length.unwrap_or(d.memory_length),
-            oustaloup_order: self.oustaloup_order.unwrap_or(d.oustaloup_order),
-            omega_low: self.omega_low.unwrap_or(d.omega_low),
-            omega_high: self.omega_high.unwrap_or(d.omega_high),
-            u_min: self.u_min.unwrap_or(d.u_min),
-            u_max: self.u_max.unwrap_or(d.u_max),
-            derivative_filter: self.derivative_filter.unwrap_or(d.derivative_filter),
-            wrap_error: self.wrap_error.unwrap_or(wrap_default),
-            fast_tolerance: self.fast_tolerance.unwrap_or(d.fast_tolerance),
-            fast_horizon: self.fast_horizon.unwrap_or(d.fast_horizon),
-        };
+        for (id, value) in self.assignments() {
+            set_parameter(&mut p, id, value).map_err(|source| GainsError::Set { table, source })?;
+        }
         p.validate()
             .map_err(|source| GainsError::Parameter { table, source })?;
         Ok(p)
     }
 }
 
-/// Every parameter of `p` as FMU variables: `(reals, integers, booleans)` by variable name,
-/// the order a master sets them in.
-pub fn fmu_variables(p: &Parameters) -> FmuVariables {
-    FmuVariables {
-        reals: [
-            ("Kp", p.kp),
-            ("Ki", p.ki),
-            ("Kd", p.kd),
-            ("lambda", p.lambda),
-            ("mu", p.mu),
-            ("Ts", p.ts),
-            ("omega_low", p.omega_low),
-            ("omega_high", p.omega_high),
-            ("u_min", p.u_min),
-            ("u_max", p.u_max),
-            ("derivative_filter", p.derivative_filter),
-            ("fast_tolerance", p.fast_tolerance),
-            ("fast_horizon", p.fast_horizon),
-        ],
-        integers: [
-            ("method", p.method.code()),
-            ("memory_length", p.memory_length as i32),
-            ("oustaloup_order", p.oustaloup_order as i32),
-        ],
-        booleans: [("wrap_error", p.wrap_error)],
-    }
+/// Every parameter of `p` with its FMU variable, in the FMU's table order (the order a master
+/// sets them in): the table's parameters, valued by [`parameter_value`].
+pub fn fmu_parameters(p: &Parameters) -> impl Iterator<Item = (&'static Variable, Value)> + '_ {
+    VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+        .filter_map(move |v| parameter_value(p, v.id).map(|x| (v, x)))
 }
 
-/// A controller's parameters as FMU variable assignments (see [`fmu_variables`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct FmuVariables {
-    /// Real parameters.
-    pub reals: [(&'static str, f64); FmuVariables::REALS],
-    /// Integer parameters.
-    pub integers: [(&'static str, i32); FmuVariables::INTEGERS],
-    /// Boolean parameters.
-    pub booleans: [(&'static str, bool); 1],
-}
-
-impl FmuVariables {
-    /// Number of Real parameters.
-    pub const REALS: usize = 13;
-    /// Number of Integer parameters.
-    pub const INTEGERS: usize = 3;
-
-    /// As a JSON object `{name: value}`.
-    pub fn to_json(&self) -> serde_json::Value {
-        let mut m = serde_json::Map::new();
-        for (k, v) in self.reals {
-            m.insert(k.into(), v.into());
-        }
-        for (k, v) in self.integers {
-            m.insert(k.into(), v.into());
-        }
-        for (k, v) in self.booleans {
-            m.insert(k.into(), v.into());
-        }
-        serde_json::Value::Object(m)
-    }
+/// Every parameter of `p` as a JSON object `{name: value}` (summaries).
+pub fn parameters_json(p: &Parameters) -> serde_json::Value {
+    let m = fmu_parameters(p)
+        .map(|(v, x)| {
+            let x = match x {
+                Value::Real(r) => serde_json::Value::from(r),
+                Value::Integer(n) => serde_json::Value::from(n),
+                Value::Boolean(b) => serde_json::Value::from(b),
+            };
+            (v.name.to_string(), x)
+        })
+        .collect();
+    serde_json::Value::Object(m)
 }
 
 /// A gains file: `[velocity]` and `[azimuth]` tables of FMU variables, both optional.
@@ -261,7 +273,7 @@ impl GainsFile {
     /// The paper's Table 2 (PSO result): Kp1 = 5789, Ki1 = 150, λ1 = 0.87, Kd1 = 56, μ1 = 0.9
     /// for velocity; Kp2 = 322.3, Ki2 = 583, λ2 = 1.135, Kd2 = 0.0001, μ2 = 0.8 for azimuth.
     pub fn paper_table2() -> Self {
-        LoopGains::PAPER_TABLE2.to_gains_file()
+        TwoLoopGains::PAPER_TABLE2.to_gains_file()
     }
 }
 
@@ -280,19 +292,132 @@ pub struct FopidGains {
     pub mu: f64,
 }
 
-/// The ten numbers PSO tunes (paper Table 1 "Dimension 10"), in Table 2's order:
-/// [Kp1, Ki1, λ1, Kd1, μ1, Kp2, Ki2, λ2, Kd2, μ2] (1 = velocity, 2 = azimuth).
+/// One of the five numbers of [`FopidGains`] (eq. 22).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Gain {
+    /// Proportional gain Kp.
+    Kp,
+    /// Integral gain Ki.
+    Ki,
+    /// Integral order λ.
+    Lambda,
+    /// Derivative gain Kd.
+    Kd,
+    /// Derivative order μ.
+    Mu,
+}
+
+impl Gain {
+    /// λ and μ: the orders an integer-order PID fixes at 1.
+    pub fn is_order(self) -> bool {
+        matches!(self, Gain::Lambda | Gain::Mu)
+    }
+}
+
+impl FopidGains {
+    /// One number.
+    pub fn get(&self, g: Gain) -> f64 {
+        match g {
+            Gain::Kp => self.kp,
+            Gain::Ki => self.ki,
+            Gain::Lambda => self.lambda,
+            Gain::Kd => self.kd,
+            Gain::Mu => self.mu,
+        }
+    }
+
+    /// The slot of one number.
+    pub fn get_mut(&mut self, g: Gain) -> &mut f64 {
+        match g {
+            Gain::Kp => &mut self.kp,
+            Gain::Ki => &mut self.ki,
+            Gain::Lambda => &mut self.lambda,
+            Gain::Kd => &mut self.kd,
+            Gain::Mu => &mut self.mu,
+        }
+    }
+
+    /// The gains of a loop's parameters.
+    pub fn of(p: &Parameters) -> Self {
+        FopidGains {
+            kp: p.kp,
+            ki: p.ki,
+            lambda: p.lambda,
+            kd: p.kd,
+            mu: p.mu,
+        }
+    }
+
+    /// Write these gains into a loop's parameters (everything else unchanged).
+    pub fn apply_to(&self, p: &mut Parameters) {
+        p.kp = self.kp;
+        p.ki = self.ki;
+        p.lambda = self.lambda;
+        p.kd = self.kd;
+        p.mu = self.mu;
+    }
+}
+
+/// The robot's two control loops (paper Fig. 3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControlLoop {
+    /// Loop 1: the velocity v (setpoint v_d).
+    Velocity,
+    /// Loop 2: the azimuth θ (setpoint θ_d).
+    Azimuth,
+}
+
+/// One coordinate of the PSO's position: which loop, which number, and its name (used in
+/// `[pso.bounds]`, checkpoints and summaries).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GainCoordinate {
+    /// The loop.
+    pub control_loop: ControlLoop,
+    /// The number.
+    pub gain: Gain,
+    /// Its name.
+    pub name: &'static str,
+}
+
+const fn coordinate(control_loop: ControlLoop, gain: Gain, name: &'static str) -> GainCoordinate {
+    GainCoordinate {
+        control_loop,
+        gain,
+        name,
+    }
+}
+
+/// The ten numbers PSO tunes (paper Table 1 "Dimension 10"), in Table 2's order
+/// [Kp1, Ki1, λ1, Kd1, μ1, Kp2, Ki2, λ2, Kd2, μ2] (1 = velocity, 2 = azimuth): the one layout
+/// of a PSO position.
+pub const GAIN_LAYOUT: [GainCoordinate; 10] = {
+    use ControlLoop::{Azimuth, Velocity};
+    [
+        coordinate(Velocity, Gain::Kp, "kp_v"),
+        coordinate(Velocity, Gain::Ki, "ki_v"),
+        coordinate(Velocity, Gain::Lambda, "lambda_v"),
+        coordinate(Velocity, Gain::Kd, "kd_v"),
+        coordinate(Velocity, Gain::Mu, "mu_v"),
+        coordinate(Azimuth, Gain::Kp, "kp_theta"),
+        coordinate(Azimuth, Gain::Ki, "ki_theta"),
+        coordinate(Azimuth, Gain::Lambda, "lambda_theta"),
+        coordinate(Azimuth, Gain::Kd, "kd_theta"),
+        coordinate(Azimuth, Gain::Mu, "mu_theta"),
+    ]
+};
+
+/// The gains of both loops: the ten numbers PSO tunes, laid out by [`GAIN_LAYOUT`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoopGains {
+pub struct TwoLoopGains {
     /// Loop 1: velocity.
     pub velocity: FopidGains,
     /// Loop 2: azimuth.
     pub azimuth: FopidGains,
 }
 
-impl LoopGains {
+impl TwoLoopGains {
     /// Paper Table 2.
-    pub const PAPER_TABLE2: LoopGains = LoopGains {
+    pub const PAPER_TABLE2: TwoLoopGains = TwoLoopGains {
         velocity: FopidGains {
             kp: 5789.0,
             ki: 150.0,
@@ -309,32 +434,35 @@ impl LoopGains {
         },
     };
 
-    /// In Table 2's order.
-    pub fn to_array(&self) -> [f64; 10] {
-        let (v, a) = (&self.velocity, &self.azimuth);
-        [
-            v.kp, v.ki, v.lambda, v.kd, v.mu, a.kp, a.ki, a.lambda, a.kd, a.mu,
-        ]
+    /// One loop's gains.
+    pub fn of_loop(&self, l: ControlLoop) -> &FopidGains {
+        match l {
+            ControlLoop::Velocity => &self.velocity,
+            ControlLoop::Azimuth => &self.azimuth,
+        }
     }
 
-    /// From Table 2's order.
-    pub fn from_array(x: [f64; 10]) -> Self {
-        LoopGains {
-            velocity: FopidGains {
-                kp: x[0],
-                ki: x[1],
-                lambda: x[2],
-                kd: x[3],
-                mu: x[4],
-            },
-            azimuth: FopidGains {
-                kp: x[5],
-                ki: x[6],
-                lambda: x[7],
-                kd: x[8],
-                mu: x[9],
-            },
+    /// A PSO position (`x.len()` = 10, [`GAIN_LAYOUT`] order) as gains.
+    pub fn from_position(x: &[f64]) -> Self {
+        let zero = FopidGains {
+            kp: 0.0,
+            ki: 0.0,
+            lambda: 0.0,
+            kd: 0.0,
+            mu: 0.0,
+        };
+        let mut g = TwoLoopGains {
+            velocity: zero,
+            azimuth: zero,
+        };
+        for (c, &value) in GAIN_LAYOUT.iter().zip(x) {
+            let slot = match c.control_loop {
+                ControlLoop::Velocity => &mut g.velocity,
+                ControlLoop::Azimuth => &mut g.azimuth,
+            };
+            *slot.get_mut(c.gain) = value;
         }
+        g
     }
 
     /// As a gains file that sets only these ten variables.
@@ -351,5 +479,66 @@ impl LoopGains {
             velocity: table(&self.velocity),
             azimuth: table(&self.azimuth),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The gains-file fields are exactly the FMU table's parameters, each named as its
+    /// variable, so a table change cannot leave the gains files behind.
+    #[test]
+    fn fields_are_the_fmu_tables_parameters() {
+        let table: Vec<&str> = VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+            .map(|v| v.name)
+            .collect();
+        let mut fields: Vec<&str> = ControllerVariables::FIELDS
+            .iter()
+            .map(|&id| fopid_fmu::variables::by_id(id).name)
+            .collect();
+        // The serde names of a fully set table are the field names.
+        let all = ControllerVariables::from_parameters(&Parameters::default());
+        let written = toml::to_string(&all).unwrap();
+        let keys: Vec<String> = written
+            .lines()
+            .map(|l| l.split(" = ").next().unwrap().to_string())
+            .collect();
+        assert_eq!(keys, fields, "field names are the variables' names");
+        fields.sort_unstable();
+        let mut table_sorted = table.clone();
+        table_sorted.sort_unstable();
+        assert_eq!(fields, table_sorted);
+    }
+
+    #[test]
+    fn parameters_round_trip_through_the_table() {
+        let p = Parameters {
+            kp: 3.25,
+            memory_length: 77,
+            wrap_error: true,
+            ..Parameters::default()
+        };
+        let back = ControllerVariables::from_parameters(&p)
+            .to_parameters("velocity", false)
+            .unwrap();
+        assert_eq!(back, p);
+    }
+
+    #[test]
+    fn layout_puts_the_orders_at_table2s_places() {
+        let x: Vec<f64> = (0..10).map(f64::from).collect();
+        let g = TwoLoopGains::from_position(&x);
+        assert_eq!((g.velocity.lambda, g.velocity.mu), (2.0, 4.0));
+        assert_eq!(
+            (g.azimuth.kp, g.azimuth.lambda, g.azimuth.mu),
+            (5.0, 7.0, 9.0)
+        );
+        let orders: Vec<usize> = (0..10)
+            .filter(|&i| GAIN_LAYOUT[i].gain.is_order())
+            .collect();
+        assert_eq!(orders, [2, 4, 7, 9]);
     }
 }

@@ -10,5 +10,7 @@ pub mod plant;
 pub mod plot;
 pub mod pso;
 pub mod reference;
+pub mod reproduction;
 pub mod scenario;
 pub mod toml_input;
+pub mod tuning;

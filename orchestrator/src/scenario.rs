@@ -46,8 +46,8 @@ use crate::plant::{InitialState, RobotParameters};
 use crate::reference::{ReferenceError, ReferenceSpec};
 use rapier_world::{Arena, Chassis, Obstacle, Pose, RobotParams, SensorParams, WorldDescription};
 
-/// Which plant closes the loop.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+/// Which plant closes the loop (scenario key `plant`, and `--plant` of the commands).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum PlantKind {
     /// The paper's analytic model (eq. 14 + eq. 5).
@@ -180,9 +180,9 @@ pub struct Scenario {
     /// The azimuth loop's FMU parameters (setpoint θ_d, measurement θ; wrap_error on by default).
     #[serde(default)]
     pub azimuth: ControllerVariables,
-    /// PSO settings, read and checked by the tuner.
+    /// PSO settings of the tuner ([`crate::tuning::settings`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pso: Option<toml::Table>,
+    pub pso: Option<crate::tuning::PsoSettings>,
     /// The rapier world (arena, obstacles, sensors, ground contact); used by the rapier plant.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub world: Option<WorldSection>,

@@ -1,4 +1,4 @@
-//! Tests of the FMU importer (issue 3, "FMU importer") against FMUs made at test time:
+//! Tests of the FMU importer against FMUs made at test time:
 //! - our FopidController.fmu (archive and unpacked directory), checked against the analytic
 //!   fractional integral of a step, t^λ/Γ(1+λ), and the exact discrete integral for λ = 1;
 //! - a third-party FMU built by pythonfmu 0.7.0 (an integrator whose numbers are known exactly);

@@ -2,7 +2,7 @@
 //! path (bit for bit).
 use std::sync::Arc;
 
-use fopid_orchestrator::gains::{GainsFile, LoopGains};
+use fopid_orchestrator::gains::{GainsFile, TwoLoopGains};
 use fopid_orchestrator::importer::Fmu;
 use fopid_orchestrator::master::{
     self, ControllerBackend, Controllers, FmuController, RunOptions, RunSummary, StepRecord, Stop,
@@ -148,7 +148,7 @@ fn divergence_is_detected_exactly_beyond_the_sampled_stability_limit() {
 #[test]
 fn papers_table2_gains_diverge_in_the_1_ms_loop() {
     // Kp1 = 5789 alone is ~4.8× the sampled velocity loop's limit (1 + Φ)/Γ ≈ 1212.
-    assert!(LoopGains::PAPER_TABLE2.velocity.kp > 4.0 * Scalar::new(1e-3).critical_gain());
+    assert!(TwoLoopGains::PAPER_TABLE2.velocity.kp > 4.0 * Scalar::new(1e-3).critical_gain());
     for b in &BUILTINS {
         let s = Scenario::from_toml(b.toml, b.name).unwrap();
         let r = resolve(s.with_gains(&GainsFile::paper_table2()));

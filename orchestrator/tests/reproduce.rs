@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use fopid_orchestrator::cli::reproduce::{sampled_kp_limit, spread};
+use fopid_orchestrator::reproduction::{sampled_kp_limit, spread};
 
 fn fopid(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_fopid"))
@@ -251,7 +251,7 @@ fn bad_reproduce_arguments_are_clear_errors() {
             &["--scenarios", "slalom"][..],
             "not one of the paper's experiments",
         ),
-        (&["--seeds", "0"][..], "--seeds must be at least 1"),
+        (&["--seeds", "0"][..], "seeds must be at least 1"),
     ] {
         let mut a = vec!["reproduce", "--out", d];
         a.extend(extra);

@@ -1,4 +1,4 @@
-//! Bad-input matrix, CLI part (issue 7, docs/robustness.md): scenario and gains files with
+//! Bad-input matrix, CLI part (docs/robustness.md): scenario and gains files with
 //! empty content, wrong types, NaN, negative times, unknown keys, obstacles over the start
 //! pose; missing files; unwritable output directories; interrupted runs. Each case runs the
 //! real `fopid` binary and checks: non-zero exit, an error naming what was wrong, no panic,

@@ -471,7 +471,7 @@ fn scenarios_lists_the_five_and_show_round_trips() {
         .lines()
         .map(|l| l.split_whitespace().next().unwrap())
         .collect();
-    // The paper's five (§7), then the obstacle scenarios (issue 4, paper §3C).
+    // The paper's five (§7), then the obstacle scenarios (paper §3C).
     assert_eq!(
         names,
         [

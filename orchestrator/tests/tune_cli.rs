@@ -1,6 +1,6 @@
 //! `fopid tune` end to end (the real binary): outputs, reproducibility across thread counts,
 //! pruning identity, resume (after a completed run and after SIGKILL), clear errors, and the
-//! paper-scale run of Done-when 2 (issue 5) against the paper's ISE and the sampling floor.
+//! paper-scale run (Table 1 budget) against the paper's ISE and the sampling floor.
 //!
 //! Run with `cargo test --release -p fopid-orchestrator --test tune_cli -- --nocapture`; the
 //! paper-scale test is ignored in debug builds (it is 2400 closed-loop runs of 60 000 steps).
@@ -445,7 +445,7 @@ fn bad_scenarios_settings_and_plants_are_clear_errors() {
     let s = write("key.toml", "[pso]\nparticle = 3\n");
     expect_error(
         &["tune", "--scenario", &s, "--out", o],
-        &["[pso]", "particle"],
+        &["key `pso.particle`", "unknown field `particle`"],
     );
     let s = write("coord.toml", "[pso.bounds]\nkp = [0.0, 1.0]\n");
     expect_error(&["tune", "--scenario", &s, "--out", o], &["\"kp\"", "kp_v"]);
@@ -543,7 +543,7 @@ fn rapier_plant_tunes_reproducibly_and_its_gains_reproduce_the_ise() {
     assert!(e.contains("another run"), "{e}");
 }
 
-/// Done-when 2 of issue 5: the paper's budget (Table 1: 40 particles × 60 iterations) on the
+/// The paper's budget (Table 1: 40 particles × 60 iterations) on the
 /// circular scenario with the paper's plant, default bounds (Table 2 inside) and seed.
 #[test]
 #[cfg_attr(

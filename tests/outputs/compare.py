@@ -3,7 +3,7 @@
 
 trajectory.csv, gains.toml and convergence.csv must be byte-identical; summary.json must be
 equal as JSON apart from wall-time fields (wall_seconds, steps_per_second, and any key ending in
-"_seconds"). Files present in only one tree are reported (a new output is listed, not a failure,
+"_seconds") and the tree's own path (the FMU's path in "controllers"). Files present in only one tree are reported (a new output is listed, not a failure,
 when --allow-new is given). Exit status 1 on any difference.
 
 Usage: tests/outputs/compare.py BEFORE AFTER [--allow-new]
@@ -15,11 +15,14 @@ from pathlib import Path
 WALL = ("wall_seconds", "steps_per_second", "seconds", "evaluations_per_second")
 
 
-def strip_wall(v):
+def strip_wall(v, root):
+    """v without wall-time fields, with the tree's own path replaced by <root>."""
     if isinstance(v, dict):
-        return {k: strip_wall(x) for k, x in v.items() if k not in WALL and not k.endswith("_seconds")}
+        return {k: strip_wall(x, root) for k, x in v.items() if k not in WALL and not k.endswith("_seconds")}
     if isinstance(v, list):
-        return [strip_wall(x) for x in v]
+        return [strip_wall(x, root) for x in v]
+    if isinstance(v, str):
+        return v.replace(str(root), "<root>")
     return v
 
 
@@ -41,7 +44,8 @@ def main():
     for rel in sorted(files_b & files_a):
         a, b = before / rel, after / rel
         if rel.name in ("summary.json", "checkpoint.json"):
-            ja, jb = strip_wall(json.loads(a.read_text())), strip_wall(json.loads(b.read_text()))
+            ja = strip_wall(json.loads(a.read_text()), before)
+            jb = strip_wall(json.loads(b.read_text()), after)
             ok = ja == jb
         else:
             ok = a.read_bytes() == b.read_bytes()

@@ -5,7 +5,7 @@
 //!    (paper §7B-2's square path with a circle, a box and a triangle on it, in the rapier
 //!    world, 200 s) plus a `[pso]` table sizing a short tuning run;
 //! 3. tunes the ten FOPID gains by PSO through the tuner's library API
-//!    ([`crate::cli::tune::run`], in-process controllers, the rapier plant, seed 0) into
+//!    ([`crate::tuning::tune`], in-process controllers, the rapier plant, seed 0) into
 //!    `OUT/tune/` (`gains.toml`, `convergence.csv`, `checkpoint.json`, `summary.json`); a
 //!    checkpoint of the same problem left by an interrupted run is resumed;
 //! 4. simulates the tuned controllers **through the FMU** (the importer, the real C ABI) in
@@ -27,10 +27,11 @@ use anyhow::{Context, bail};
 use serde_json::{Value, json};
 
 use crate::cli::simulate::SimulateArgs;
-use crate::cli::tune::TuneArgs;
+use crate::cli::tune::tune_with_progress;
 use crate::master::{self, Controllers, RunOptions, Stop};
 use crate::plot::{Scene, plot_run};
 use crate::scenario::{self, Scenario};
+use crate::tuning::{TuneOutcome, TuneRequest};
 
 /// The built-in scenario of the main job.
 pub const SCENARIO: &str = "square_obstacles";
@@ -117,29 +118,31 @@ fn read_json(path: &Path) -> anyhow::Result<Value> {
     serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))
 }
 
-fn tune(args: &MainJobArgs, scenario_file: &Path, tune_dir: &Path) -> anyhow::Result<()> {
+/// Tune into `tune_dir`, resuming a checkpoint of the same problem left by an interrupted run
+/// (and starting afresh when the checkpoint belongs to another one).
+fn tune(
+    args: &MainJobArgs,
+    scenario: &Scenario,
+    scenario_file: &Path,
+    tune_dir: &Path,
+) -> anyhow::Result<TuneOutcome> {
     let (particles, iterations) = if args.quick {
         (3, 2)
     } else {
         (PARTICLES, ITERATIONS)
     };
-    let tune_args = |resume| TuneArgs {
-        scenario: scenario_file.display().to_string(),
-        plant: None,
+    let request = |resume| TuneRequest {
         particles: Some(particles),
         iterations: Some(iterations),
         seed: Some(SEED),
         threads: args.threads,
-        pid: false,
-        no_prune: false,
         resume,
-        method: None,
-        out: tune_dir.to_owned(),
+        ..TuneRequest::new(scenario.clone(), scenario_file.display().to_string())
     };
     let checkpoint = tune_dir.join("checkpoint.json");
     if checkpoint.exists() {
-        match crate::cli::tune::run(tune_args(true)) {
-            Ok(()) => return Ok(()),
+        match tune_with_progress(&request(true), tune_dir) {
+            Ok(outcome) => return Ok(outcome),
             Err(e) => {
                 eprintln!(
                     "not resuming {} ({e:#}); starting a new tuning run",
@@ -150,7 +153,7 @@ fn tune(args: &MainJobArgs, scenario_file: &Path, tune_dir: &Path) -> anyhow::Re
             }
         }
     }
-    crate::cli::tune::run(tune_args(false))
+    tune_with_progress(&request(false), tune_dir)
 }
 
 /// One table row from a `fopid simulate` summary or a baseline run.
@@ -262,12 +265,12 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
         if args.quick { 2 } else { ITERATIONS },
         tune_dir.display()
     );
-    tune(&args, &scenario_file, &tune_dir).context("tuning the gains")?;
+    let tuned = tune(&args, &scenario, &scenario_file, &tune_dir).context("tuning the gains")?;
     let tune_seconds = t_tune.elapsed().as_secs_f64();
     let gains = out.join("gains.toml");
     std::fs::copy(tune_dir.join("gains.toml"), &gains)
         .with_context(|| format!("copying the tuned gains to {}", gains.display()))?;
-    let tune_summary = read_json(&tune_dir.join("summary.json"))?;
+    let tune_summary = &tuned.summary;
 
     println!("[4/5] simulating the tuned controllers through the FMU in the rapier world");
     let t_sim = Instant::now();
@@ -303,10 +306,7 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
     let tuned = row_from_summary(
         format!(
             "PSO-tuned FOPID ({} evaluations, via FMU)",
-            tune_summary
-                .get("evaluations")
-                .and_then(Value::as_u64)
-                .unwrap_or(0)
+            tune_summary.evaluations
         ),
         &summary,
     );
@@ -315,10 +315,10 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
     let report = json!({
         "scenario": scenario.name,
         "quick": args.quick,
-        "pso": {"particles": tune_summary.get("particles"), "iterations": tune_summary.get("iterations"),
-                "seed": SEED, "evaluations": tune_summary.get("evaluations"),
-                "pruned_evaluations": tune_summary.get("pruned_evaluations"),
-                "best_cost": tune_summary.get("best_cost"), "threads": tune_summary.get("threads")},
+        "pso": {"particles": tune_summary.particles, "iterations": tune_summary.iterations,
+                "seed": SEED, "evaluations": tune_summary.evaluations,
+                "pruned_evaluations": tune_summary.pruned_evaluations,
+                "best_cost": tune_summary.best_cost, "threads": tune_summary.threads},
         "rows": rows,
         "tune_seconds": tune_seconds,
         "simulate_seconds": sim_seconds,

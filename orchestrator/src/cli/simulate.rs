@@ -29,7 +29,7 @@ pub struct SimulateArgs {
     pub scenario: String,
     /// The plant (overrides the scenario's `plant`).
     #[arg(long, value_enum)]
-    pub plant: Option<PlantArg>,
+    pub plant: Option<PlantKind>,
     /// A gains TOML file ([velocity] / [azimuth] tables of FMU variables) laid over the
     /// scenario's controller parameters.
     #[arg(long, value_name = "FILE")]
@@ -47,15 +47,6 @@ pub struct SimulateArgs {
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-}
-
-/// `--plant` values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum PlantArg {
-    /// The paper's analytic model (eq. 14 + eq. 5).
-    Paper,
-    /// The rapier2d world (obstacles, range sensors, collisions; the scenario's `[world]`).
-    Rapier,
 }
 
 /// The scenario a results directory was made from, as run (gains file and `--plant` applied):
@@ -144,10 +135,8 @@ pub fn load(args: &SimulateArgs) -> anyhow::Result<Resolved> {
     if let Some(path) = &args.gains {
         scenario = scenario.with_gains(&GainsFile::load(path)?);
     }
-    match args.plant {
-        Some(PlantArg::Paper) => scenario.plant = PlantKind::Paper,
-        Some(PlantArg::Rapier) => scenario.plant = PlantKind::Rapier,
-        None => {}
+    if let Some(plant) = args.plant {
+        scenario.plant = plant;
     }
     if scenario.plant == PlantKind::Paper
         && scenario
@@ -218,8 +207,8 @@ fn summary_json(
         "goal": goal,
         "wall_seconds": wall_seconds,
         "steps_per_second": s.steps as f64 / wall_seconds,
-        "velocity": crate::gains::fmu_variables(&resolved.velocity).to_json(),
-        "azimuth": crate::gains::fmu_variables(&resolved.azimuth).to_json(),
+        "velocity": crate::gains::parameters_json(&resolved.velocity),
+        "azimuth": crate::gains::parameters_json(&resolved.azimuth),
     })
 }
 

@@ -4,8 +4,9 @@ use std::sync::Arc;
 use fopid_fmu::core::Parameters;
 
 use super::backend::{BackendError, ControllerBackend};
-use crate::gains::{FmuVariables, fmu_variables};
+use crate::gains::fmu_parameters;
 use crate::importer::{FmiError, Fmu, Instance};
+use fopid_fmu::variables::Value;
 
 /// One instance of a FOPID controller FMU (`FopidController.fmu` or any FMU with the same
 /// variable names: inputs `setpoint`, `measurement`, output `u`, the parameters of
@@ -47,21 +48,17 @@ impl FmuController {
         };
         let inputs = [vr("setpoint")?, vr("measurement")?];
         let output = [vr("u")?];
-        let vars = fmu_variables(params);
-        let mut real_vr = [0u32; FmuVariables::REALS];
-        let mut real_val = [0f64; FmuVariables::REALS];
-        for (i, (var, value)) in vars.reals.iter().enumerate() {
-            real_vr[i] = vr(var)?;
-            real_val[i] = *value;
+        let (mut real_vr, mut real_val) = (Vec::new(), Vec::new());
+        let (mut int_vr, mut int_val) = (Vec::new(), Vec::new());
+        let (mut bool_vr, mut bool_val) = (Vec::new(), Vec::new());
+        for (var, value) in fmu_parameters(params) {
+            let r = vr(var.name)?;
+            match value {
+                Value::Real(x) => (real_vr.push(r), real_val.push(x)),
+                Value::Integer(n) => (int_vr.push(r), int_val.push(n)),
+                Value::Boolean(b) => (bool_vr.push(r), bool_val.push(b)),
+            };
         }
-        let mut int_vr = [0u32; FmuVariables::INTEGERS];
-        let mut int_val = [0i32; FmuVariables::INTEGERS];
-        for (i, (var, value)) in vars.integers.iter().enumerate() {
-            int_vr[i] = vr(var)?;
-            int_val[i] = *value;
-        }
-        let bool_vr = [vr(vars.booleans[0].0)?];
-        let bool_val = [vars.booleans[0].1];
         instance
             .setup_experiment(None, start_time, None)
             .map_err(|e| error(name, "fmi2SetupExperiment", e))?;

@@ -1,7 +1,7 @@
 //! The robot-tuning objective: ISE (eq. 27–28) of a closed-loop run of a scenario with the
 //! in-process controller core, as an [`Objective`] over the 10 FOPID gains (paper Table 1).
 //!
-//! Position layout (`GAIN_NAMES`): `[Kp, Ki, λ, Kd, μ]` of the velocity loop, then of the
+//! Position layout: [`GAIN_LAYOUT`], `[Kp, Ki, λ, Kd, μ]` of the velocity loop, then of the
 //! azimuth loop. Every other controller parameter (method, memory, Ts, limits, filter, wrap)
 //! comes from the scenario.
 //!
@@ -14,24 +14,11 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use crate::gains::{GAIN_LAYOUT, TwoLoopGains};
 use crate::master::{Controllers, RunOptions, RunSummary, Stop, from_scenario};
 use crate::scenario::Resolved;
 
 use super::{Coordinate, Evaluation, Objective, PsoError, SearchSpace};
-
-/// Coordinate names, in position order.
-pub const GAIN_NAMES: [&str; 10] = [
-    "kp_v",
-    "ki_v",
-    "lambda_v",
-    "kd_v",
-    "mu_v",
-    "kp_theta",
-    "ki_theta",
-    "lambda_theta",
-    "kd_theta",
-    "mu_theta",
-];
 
 /// Relative safety margin on the bound handed to the master (see the module docs).
 const BOUND_MARGIN: f64 = 1e-12;
@@ -43,12 +30,14 @@ pub fn gain_space(
     upper: [f64; 10],
     integer_pid: bool,
 ) -> Result<SearchSpace, PsoError> {
-    let coordinates = (0..10)
-        .map(|i| Coordinate {
-            name: GAIN_NAMES[i].to_owned(),
+    let coordinates = GAIN_LAYOUT
+        .iter()
+        .enumerate()
+        .map(|(i, c)| Coordinate {
+            name: c.name.to_owned(),
             lower: lower[i],
             upper: upper[i],
-            fixed: (integer_pid && matches!(i, 2 | 4 | 7 | 9)).then_some(1.0),
+            fixed: (integer_pid && c.gain.is_order()).then_some(1.0),
         })
         .collect();
     SearchSpace::from_coordinates(coordinates)
@@ -81,13 +70,9 @@ impl RobotObjective {
     /// The scenario with the gains of position `x` (`x.len() == 10`).
     pub fn resolved_for(&self, x: &[f64]) -> Resolved {
         let mut r = self.resolved.clone();
-        for (p, g) in [(&mut r.velocity, &x[0..5]), (&mut r.azimuth, &x[5..10])] {
-            p.kp = g[0];
-            p.ki = g[1];
-            p.lambda = g[2];
-            p.kd = g[3];
-            p.mu = g[4];
-        }
+        let g = TwoLoopGains::from_position(x);
+        g.velocity.apply_to(&mut r.velocity);
+        g.azimuth.apply_to(&mut r.azimuth);
         r
     }
 
@@ -128,7 +113,7 @@ fn failure_kind(reason: &str) -> String {
 
 impl Objective for RobotObjective {
     fn dimension(&self) -> usize {
-        10
+        GAIN_LAYOUT.len()
     }
 
     fn evaluate(&self, x: &[f64], prune_above: f64) -> Evaluation {

@@ -1,0 +1,512 @@
+//! The paper's five experiments (§7: circular, linear, sinusoidal, bending,
+//! square), on the paper's plant and in the rapier world, with
+//! - the paper's Table 2 gains in the 1 ms sampled loop (they diverge: when and why);
+//! - PSO-tuned FOPID and PSO-tuned integer PID (`--pid`: λ = μ = 1), the same budget
+//!   (Table 1: 40 particles × 60 iterations) and the same seeds, N seeds each;
+//! - the paper's reported ISE values (§7) beside them.
+//!
+//! A [`ReproductionPlan`] says which (plants, experiments, seeds, budget); [`reproduce`] runs
+//! it (`fopid reproduce` is its command line). Every tuning is a [`crate::tuning::tune`] into `DIR/runs/PLANT/SCENARIO/MODE/seedS/`; a
+//! run with a `summary.json` is done and reused, a run with only a `checkpoint.json` (killed)
+//! is resumed, so the command can be interrupted and restarted at any time. Order: plant by
+//! plant, then seed by seed (all scenarios and both modes for seed 0, then seed 1, …), so a
+//! partial run has comparable FOPID/PID pairs. The rapier variant of a scenario is its
+//! built-in text with `plant = "rapier"` (written to `DIR/scenarios/`).
+//!
+//! Output: `DIR/reproduction.json` (every run, the Table 2 runs, the medians and ranges) and
+//! `DIR/reproduction.md` (the table, the verdict FOPID vs PID, and per experiment a plot of
+//! the best cost per iteration of every seed, `DIR/plots/PLANT_SCENARIO_convergence.svg`),
+//! rewritten after every finished tuning ([`report`]).
+pub mod report;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use crate::gains::TwoLoopGains;
+use crate::master::{self, Controllers, RunOptions, Stop};
+use crate::output::write_atomic;
+use crate::pso::Observer;
+use crate::scenario::{self, PlantKind, Scenario, ScenarioError};
+use crate::tuning::{TuneError, TuneOutcome, TuneRequest};
+
+/// The paper's five experiments (§7), in its order.
+pub const EXPERIMENTS: [&str; 5] = ["circular", "linear", "sinusoidal", "bending", "square"];
+
+/// The paper's reported ISE_v and ISE_θ (§7) per experiment.
+pub const PAPER_ISE: [(&str, f64, f64); 5] = [
+    ("circular", 1.3e-3, 1e-3),
+    ("linear", 1e-3, 4.5e-3),
+    ("sinusoidal", 1e-3, 0.8e-3),
+    ("bending", 1.15e-3, 1e-3),
+    ("square", 1e-3, 2.3),
+];
+
+/// What stops a reproduction.
+#[derive(Debug, thiserror::Error)]
+pub enum ReproductionError {
+    /// Not one of the paper's experiments.
+    #[error(
+        "{0:?} is not one of the paper's experiments (circular, linear, sinusoidal, bending, square)"
+    )]
+    UnknownExperiment(String),
+    /// The plan is not runnable.
+    #[error("{0}")]
+    Plan(String),
+    /// A scenario does not load.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A tuning's setup is invalid.
+    #[error(transparent)]
+    Tune(#[from] TuneError),
+    /// A finished run's directory holds another budget's result.
+    #[error(
+        "{} was tuned with {particles} particles × {iterations} iterations, not {want_particles} × \
+         {want_iterations}: use the same budget or another output directory",
+        path.display()
+    )]
+    Budget {
+        /// The run's summary.
+        path: PathBuf,
+        /// Its swarm size.
+        particles: usize,
+        /// Its iterations.
+        iterations: usize,
+        /// The plan's swarm size.
+        want_particles: usize,
+        /// The plan's iterations.
+        want_iterations: usize,
+    },
+    /// A finished run's summary cannot be read.
+    #[error("{}: {message}", path.display())]
+    Summary {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A file or directory cannot be written.
+    #[error("writing {}: {source}", path.display())]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A plot cannot be drawn.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
+    /// An internal invariant does not hold.
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+pub(crate) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReproductionError + '_ {
+    move |source| ReproductionError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// What to reproduce.
+#[derive(Debug, Clone)]
+pub struct ReproductionPlan {
+    /// Output directory (created if missing; an existing one is resumed).
+    pub out: PathBuf,
+    /// Seeds per experiment, plant and mode (seeds 0 … N−1).
+    pub seeds: u64,
+    /// The plants.
+    pub plants: Vec<PlantKind>,
+    /// The experiments ([`EXPERIMENTS`] names).
+    pub experiments: Vec<String>,
+    /// Swarm size (paper Table 1: 40).
+    pub particles: usize,
+    /// Iterations (paper Table 1: 60).
+    pub iterations: usize,
+    /// Worker threads per tuning (0 = one per core).
+    pub threads: usize,
+    /// The command line that asked for it (written into the report).
+    pub command: String,
+}
+
+impl ReproductionPlan {
+    /// Checks the plan; the error names what is wrong.
+    pub fn validate(&self) -> Result<(), ReproductionError> {
+        if self.plants.is_empty() {
+            return Err(ReproductionError::Plan(
+                "give at least one plant (paper, rapier)".into(),
+            ));
+        }
+        for e in &self.experiments {
+            if !EXPERIMENTS.contains(&e.as_str()) {
+                return Err(ReproductionError::UnknownExperiment(e.clone()));
+            }
+        }
+        if self.seeds == 0 {
+            return Err(ReproductionError::Plan("seeds must be at least 1".into()));
+        }
+        Ok(())
+    }
+}
+
+/// One finished tuning, read back from its `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct TunedRun {
+    /// `paper` or `rapier`.
+    pub plant: String,
+    /// Experiment name.
+    pub scenario: String,
+    /// `fopid` or `pid`.
+    pub mode: String,
+    /// PSO seed.
+    pub seed: u64,
+    /// ISE_v of the best gains (eq. 27), m²/s.
+    pub ise_v: f64,
+    /// ISE_θ of the best gains (eq. 27), rad²·s.
+    pub ise_theta: f64,
+    /// Evaluations of the run.
+    pub evaluations: u64,
+    /// Wall time of the last invocation, s.
+    pub wall_seconds: f64,
+    /// The best position (gains), by coordinate name.
+    pub gains: Value,
+    /// The run directory.
+    pub dir: PathBuf,
+}
+
+/// The paper's Table 2 gains in the sampled loop of one experiment and plant.
+#[derive(Debug, Clone, Serialize)]
+pub struct Table2Run {
+    /// `paper` or `rapier`.
+    pub plant: String,
+    /// Experiment name.
+    pub scenario: String,
+    /// Whether the run diverged (or the plant failed).
+    pub diverged: bool,
+    /// t_n at which divergence was detected, s.
+    pub time: Option<f64>,
+    /// What went out of bounds.
+    pub reason: Option<String>,
+    /// ISE_v up to the end or the divergence.
+    pub ise_v: f64,
+    /// ISE_θ up to the end or the divergence.
+    pub ise_theta: f64,
+}
+
+/// Median and range of some values.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Spread {
+    /// Median (mean of the two middle values for an even count).
+    pub median: f64,
+    /// Smallest.
+    pub min: f64,
+    /// Largest.
+    pub max: f64,
+    /// How many values.
+    pub n: usize,
+}
+
+/// The median and range of `v` (`None` when empty or not all finite).
+pub fn spread(v: &[f64]) -> Option<Spread> {
+    if v.is_empty() || v.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    let median = if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    };
+    Some(Spread {
+        median,
+        min: s[0],
+        max: s[n - 1],
+        n,
+    })
+}
+
+/// The plant's name in directory names and reports.
+pub fn plant_name(p: PlantKind) -> &'static str {
+    match p {
+        PlantKind::Paper => "paper",
+        PlantKind::Rapier => "rapier",
+    }
+}
+
+/// The scenario text of `name` for `plant`: the built-in text, with `plant = "rapier"` for
+/// the rapier world.
+pub fn scenario_text(name: &str, plant: PlantKind) -> Result<String, ReproductionError> {
+    let b = scenario::builtin(name)
+        .filter(|_| EXPERIMENTS.contains(&name))
+        .ok_or_else(|| ReproductionError::UnknownExperiment(name.to_string()))?;
+    let line = format!("plant = \"{}\"", plant_name(plant));
+    let mut found = false;
+    let mut text: String = b
+        .toml
+        .lines()
+        .map(|l| {
+            if !found && l.trim_start().starts_with("plant") && l.contains('=') {
+                found = true;
+                line.clone()
+            } else {
+                l.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    if !found {
+        text = format!("{line}\n{text}");
+    }
+    text.push('\n');
+    let s = Scenario::from_toml(&text, name)?;
+    if s.plant != plant {
+        return Err(ReproductionError::Internal(format!(
+            "scenario {name} did not take plant {plant:?}"
+        )));
+    }
+    Ok(text)
+}
+
+/// Table 2 in the experiment's 1 ms loop: the scenario's controller settings (Oustaloup),
+/// Table 2's ten gains, no derivative filter (the paper's controller), in-process.
+pub fn table2(text: &str, name: &str, plant: PlantKind) -> Result<Table2Run, ReproductionError> {
+    let scenario = Scenario::from_toml(text, name)?;
+    let mut resolved = scenario.resolve(name)?;
+    let g = TwoLoopGains::PAPER_TABLE2;
+    for (p, l) in [
+        (&mut resolved.velocity, &g.velocity),
+        (&mut resolved.azimuth, &g.azimuth),
+    ] {
+        l.apply_to(p);
+        p.derivative_filter = 0.0;
+    }
+    let run = master::from_scenario(&resolved, &Controllers::InProcess).and_then(|mut m| {
+        m.run(
+            RunOptions {
+                record_every: 0,
+                cost_bound: None,
+            },
+            &mut |_| Ok(()),
+        )
+    });
+    let (diverged, time, reason, ise_v, ise_theta) = match run {
+        Ok(s) => match s.stop {
+            Stop::Diverged { time, reason } => {
+                (true, Some(time), Some(reason), s.ise_v, s.ise_theta)
+            }
+            _ => (false, None, None, s.ise_v, s.ise_theta),
+        },
+        Err(e) => (true, None, Some(e.to_string()), f64::NAN, f64::NAN),
+    };
+    Ok(Table2Run {
+        plant: plant_name(plant).into(),
+        scenario: name.into(),
+        diverged,
+        time,
+        reason,
+        ise_v,
+        ise_theta,
+    })
+}
+
+/// The sampled stability limit of a P velocity loop on the paper's plant (docs/scenarios.md):
+/// v_{n+1} = Φ v_n + Γ u_n with Φ = e^{a1 h}, Γ = 2 b1 (e^{a1 h} − 1)/a1 (ZOH of eq. 14
+/// row 1, u_r = u_l = u); the pole Φ − Γ Kp leaves the unit circle at Kp = (1 + Φ)/Γ.
+pub fn sampled_kp_limit(a1: f64, b1: f64, h: f64) -> f64 {
+    let phi = (a1 * h).exp();
+    let gamma = 2.0 * b1 * ((a1 * h).exp() - 1.0) / a1;
+    (1.0 + phi) / gamma
+}
+
+fn run_dir(out: &Path, plant: &str, scenario: &str, mode: &str, seed: u64) -> PathBuf {
+    out.join("runs")
+        .join(plant)
+        .join(scenario)
+        .join(mode)
+        .join(format!("seed{seed}"))
+}
+
+/// The fields of a finished tuning's `summary.json` that the reproduction reads; a missing
+/// or mistyped field is an error naming the file, never a silent NaN.
+#[derive(Debug, Deserialize)]
+struct FinishedSummary {
+    ise_v: f64,
+    ise_theta: f64,
+    evaluations: u64,
+    wall_seconds: f64,
+    best_position: Value,
+    particles: usize,
+    iterations: usize,
+}
+
+/// The summary of a finished run (None: not finished).
+fn finished_summary(dir: &Path) -> Result<Option<FinishedSummary>, ReproductionError> {
+    let path = dir.join("summary.json");
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => {
+            return Err(ReproductionError::Summary {
+                path,
+                message: e.to_string(),
+            });
+        }
+    };
+    serde_json::from_str(&text)
+        .map(Some)
+        .map_err(|e| ReproductionError::Summary {
+            path,
+            message: e.to_string(),
+        })
+}
+
+fn read_run(
+    dir: &Path,
+    plant: &str,
+    scenario: &str,
+    mode: &str,
+    seed: u64,
+) -> Result<Option<TunedRun>, ReproductionError> {
+    Ok(finished_summary(dir)?.map(|j| TunedRun {
+        plant: plant.into(),
+        scenario: scenario.into(),
+        mode: mode.into(),
+        seed,
+        ise_v: j.ise_v,
+        ise_theta: j.ise_theta,
+        evaluations: j.evaluations,
+        wall_seconds: j.wall_seconds,
+        gains: j.best_position,
+        dir: dir.to_owned(),
+    }))
+}
+
+/// The settings a run directory was tuned with must be the ones asked for now.
+fn check_budget(dir: &Path, particles: usize, iterations: usize) -> Result<(), ReproductionError> {
+    let Some(j) = finished_summary(dir)? else {
+        return Ok(());
+    };
+    if (j.particles, j.iterations) != (particles, iterations) {
+        return Err(ReproductionError::Budget {
+            path: dir.join("summary.json"),
+            particles: j.particles,
+            iterations: j.iterations,
+            want_particles: particles,
+            want_iterations: iterations,
+        });
+    }
+    Ok(())
+}
+
+/// One tuning of the plan, about to start.
+#[derive(Debug, Clone)]
+pub struct TuningJob {
+    /// 1-based position in the plan.
+    pub index: usize,
+    /// Tunings in the plan.
+    pub total: usize,
+    /// Plant name.
+    pub plant: &'static str,
+    /// Experiment.
+    pub scenario: String,
+    /// `fopid` or `pid`.
+    pub mode: &'static str,
+    /// PSO seed.
+    pub seed: u64,
+    /// Wall time since the reproduction started, s.
+    pub elapsed: f64,
+}
+
+/// What a caller of [`reproduce`] sees.
+pub trait ReproductionObserver {
+    /// A tuning starts; its iterations go to the returned observer.
+    fn starting(&mut self, job: &TuningJob) -> &mut dyn Observer;
+    /// A tuning finished.
+    fn finished(&mut self, job: &TuningJob, outcome: &TuneOutcome);
+    /// A tuning failed (e.g. every evaluation diverged); it is left out of the report and
+    /// retried by the next invocation.
+    fn failed(&mut self, job: &TuningJob, error: &TuneError);
+}
+
+/// Write the scenarios, run Table 2 and write the report; then, unless `report_only`, run
+/// every tuning of the plan that has no result yet (resuming killed ones), rewriting the
+/// report after each.
+pub fn reproduce(
+    plan: &ReproductionPlan,
+    report_only: bool,
+    observer: &mut dyn ReproductionObserver,
+) -> Result<(), ReproductionError> {
+    plan.validate()?;
+    let out = &plan.out;
+    let scen_dir = out.join("scenarios");
+    std::fs::create_dir_all(&scen_dir).map_err(io(&scen_dir))?;
+
+    let mut files: BTreeMap<(usize, String), PathBuf> = BTreeMap::new();
+    let mut table2_runs = Vec::new();
+    for (pi, &p) in plan.plants.iter().enumerate() {
+        for e in &plan.experiments {
+            let text = scenario_text(e, p)?;
+            let file = scen_dir.join(format!("{e}_{}.toml", plant_name(p)));
+            write_atomic(&file, &text).map_err(io(&file))?;
+            table2_runs.push(table2(&text, e, p)?);
+            files.insert((pi, e.clone()), file);
+        }
+    }
+    report::write(plan, &table2_runs)?;
+    if report_only {
+        return Ok(());
+    }
+
+    let total = plan.plants.len() * plan.experiments.len() * 2 * plan.seeds as usize;
+    let mut index = 0usize;
+    let start = Instant::now();
+    for (pi, &p) in plan.plants.iter().enumerate() {
+        let pn = plant_name(p);
+        for seed in 0..plan.seeds {
+            for e in &plan.experiments {
+                for (mode, pid) in [("fopid", false), ("pid", true)] {
+                    index += 1;
+                    let dir = run_dir(out, pn, e, mode, seed);
+                    if dir.join("summary.json").exists() {
+                        check_budget(&dir, plan.particles, plan.iterations)?;
+                        continue;
+                    }
+                    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+                    let job = TuningJob {
+                        index,
+                        total,
+                        plant: pn,
+                        scenario: e.clone(),
+                        mode,
+                        seed,
+                        elapsed: start.elapsed().as_secs_f64(),
+                    };
+                    let file = &files[&(pi, e.clone())];
+                    let origin = file.display().to_string();
+                    let request = TuneRequest {
+                        particles: Some(plan.particles),
+                        iterations: Some(plan.iterations),
+                        seed: Some(seed),
+                        threads: plan.threads,
+                        integer_pid: pid,
+                        resume: dir.join("checkpoint.json").exists(),
+                        ..TuneRequest::new(Scenario::load(&origin)?, origin)
+                    };
+                    let result = crate::tuning::tune(&request, &dir, observer.starting(&job));
+                    match result {
+                        Ok(outcome) => observer.finished(&job, &outcome),
+                        Err(err) => observer.failed(&job, &err),
+                    }
+                    report::write(plan, &table2_runs)?;
+                }
+            }
+        }
+    }
+    report::write(plan, &table2_runs)
+}

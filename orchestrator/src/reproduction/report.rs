@@ -1,0 +1,316 @@
+//! The reproduction report: `reproduction.md` (per plant a table of the experiments: the
+//! paper's ISE, Table 2 in the 1 ms loop, PSO-tuned FOPID and PID as median [min – max] over
+//! the seeds, their ratio and paired wins; the verdict FOPID vs PID; why Table 2 diverges; the
+//! convergence plots) and `reproduction.json` (the same data), from the finished runs.
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde_json::json;
+
+use super::{
+    PAPER_ISE, ReproductionError, ReproductionPlan, Spread, Table2Run, TunedRun, io, plant_name,
+    read_run, run_dir, sampled_kp_limit, spread,
+};
+use crate::output::write_atomic;
+use crate::plot::{ConvergenceRow, convergence_from_csv};
+
+/// `text` with every number rounded to 4 significant digits (`418.39842698566594` →
+/// `418.4`).
+fn short_numbers(text: &str) -> String {
+    text.split(' ')
+        .map(|w| match w.parse::<f64>() {
+            Ok(x) if x.is_finite() && w.len() > 6 => {
+                format!("{}", format!("{x:.3e}").parse::<f64>().unwrap_or(x))
+            }
+            _ => w.to_owned(),
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn sci(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.3e}")
+    } else {
+        "-".into()
+    }
+}
+
+fn cell(s: Option<Spread>) -> String {
+    match s {
+        Some(s) if s.n == 1 => sci(s.median),
+        Some(s) => format!("{} [{} – {}]", sci(s.median), sci(s.min), sci(s.max)),
+        None => "not run".into(),
+    }
+}
+
+fn convergence_plot(
+    runs: &[&TunedRun],
+    title: &str,
+    path: &Path,
+) -> Result<Option<PathBuf>, ReproductionError> {
+    let mut curves: Vec<(String, bool, Vec<ConvergenceRow>)> = Vec::new();
+    for r in runs {
+        let c = r.dir.join("convergence.csv");
+        let Ok(text) = std::fs::read_to_string(&c) else {
+            continue;
+        };
+        let rows = convergence_from_csv(&text, &c.display().to_string())?;
+        curves.push((
+            format!("{} seed {}", r.mode.to_uppercase(), r.seed),
+            r.mode == "fopid",
+            rows,
+        ));
+    }
+    if curves.is_empty() {
+        return Ok(None);
+    }
+    let svg = crate::plot::best_cost_comparison_svg(&curves, title)?;
+    write_atomic(path, svg).map_err(io(path))?;
+    Ok(Some(path.to_owned()))
+}
+
+/// Writes `reproduction.json` and `reproduction.md` from the finished runs in `out`.
+pub fn write(plan: &ReproductionPlan, table2_runs: &[Table2Run]) -> Result<(), ReproductionError> {
+    let (out, plants, experiments, command) =
+        (&plan.out, &plan.plants, &plan.experiments, &plan.command);
+    let mut runs: Vec<TunedRun> = Vec::new();
+    for &p in plants.iter() {
+        let pn = plant_name(p);
+        for e in experiments {
+            for mode in ["fopid", "pid"] {
+                for seed in 0..plan.seeds {
+                    if let Some(r) = read_run(&run_dir(out, pn, e, mode, seed), pn, e, mode, seed)?
+                    {
+                        runs.push(r);
+                    }
+                }
+            }
+        }
+    }
+    let plots = out.join("plots");
+    std::fs::create_dir_all(&plots).map_err(io(&plots))?;
+
+    let mut md = String::new();
+    let _ = writeln!(md, "# Reproduction of the paper's five experiments\n");
+    let _ = writeln!(
+        md,
+        "Command: `{command}`  \nBudget per tuning: {} particles × {} iterations ({}), \
+         seeds 0–{} (the same seeds for FOPID and PID), method 2 (Oustaloup) while tuning, 1 ms \
+         loop (h = Ts = 1 ms), cost ISE_v + ISE_θ (eq. 27–28, rectangle rule). Cells: median \
+         [min – max] over the finished seeds; `n` = finished seeds FOPID/PID.\n",
+        plan.particles,
+        plan.iterations,
+        if (plan.particles, plan.iterations) == (40, 60) {
+            "paper Table 1"
+        } else {
+            "reduced from paper Table 1's 40 × 60"
+        },
+        plan.seeds.saturating_sub(1)
+    );
+    let mut summary = Vec::new();
+    let mut verdicts: Vec<(String, String, f64, usize, usize)> = Vec::new();
+    for &p in plants.iter() {
+        let pn = plant_name(p);
+        let _ = writeln!(
+            md,
+            "## {} plant\n",
+            if pn == "paper" {
+                "The paper's"
+            } else {
+                "The rapier world"
+            }
+        );
+        let _ = writeln!(
+            md,
+            "| experiment | paper ISE_v / ISE_θ | Table 2 gains at 1 ms | FOPID ISE_v | FOPID ISE_θ | PID ISE_v | PID ISE_θ | n | ISE FOPID / PID (median) | FOPID better (paired seeds) |"
+        );
+        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|");
+        for e in experiments {
+            let paper = PAPER_ISE.iter().find(|x| x.0 == e.as_str());
+            let t2 = table2_runs
+                .iter()
+                .find(|t| t.plant == pn && &t.scenario == e);
+            let t2_cell = match t2 {
+                Some(t) if t.diverged => format!(
+                    "diverges at t = {} s ({})",
+                    t.time.map_or("?".into(), |x| format!("{x}")),
+                    short_numbers(t.reason.as_deref().unwrap_or("?"))
+                ),
+                Some(t) => format!(
+                    "bounded, not tracking: ISE {} / {}",
+                    sci(t.ise_v),
+                    sci(t.ise_theta)
+                ),
+                None => "-".into(),
+            }
+            .replace('|', "\\|");
+            let pick = |mode: &str| -> Vec<&TunedRun> {
+                runs.iter()
+                    .filter(|r| r.plant == pn && &r.scenario == e && r.mode == mode)
+                    .collect()
+            };
+            let (f, q) = (pick("fopid"), pick("pid"));
+            let sv = |v: &[&TunedRun], k: fn(&TunedRun) -> f64| {
+                spread(&v.iter().map(|r| k(r)).collect::<Vec<_>>())
+            };
+            let (fv, ft, fs) = (
+                sv(&f, |r| r.ise_v),
+                sv(&f, |r| r.ise_theta),
+                sv(&f, |r| r.ise_v + r.ise_theta),
+            );
+            let (qv, qt, qs) = (
+                sv(&q, |r| r.ise_v),
+                sv(&q, |r| r.ise_theta),
+                sv(&q, |r| r.ise_v + r.ise_theta),
+            );
+            let ratio = match (fs, qs) {
+                (Some(a), Some(b)) => a.median / b.median,
+                _ => f64::NAN,
+            };
+            let mut paired = (0usize, 0usize);
+            for a in &f {
+                if let Some(b) = q.iter().find(|b| b.seed == a.seed) {
+                    paired.1 += 1;
+                    if a.ise_v + a.ise_theta < b.ise_v + b.ise_theta {
+                        paired.0 += 1;
+                    }
+                }
+            }
+            if ratio.is_finite() {
+                verdicts.push((pn.into(), e.clone(), ratio, paired.0, paired.1));
+            }
+            let _ = writeln!(
+                md,
+                "| {e} | {} | {t2_cell} | {} | {} | {} | {} | {}/{} | {} | {} |",
+                paper.map_or("-".into(), |x| format!("{:.3e} / {:.3e}", x.1, x.2)),
+                cell(fv),
+                cell(ft),
+                cell(qv),
+                cell(qt),
+                f.len(),
+                q.len(),
+                if ratio.is_finite() {
+                    format!("{ratio:.3}")
+                } else {
+                    "-".into()
+                },
+                if paired.1 > 0 {
+                    format!("{} of {}", paired.0, paired.1)
+                } else {
+                    "-".into()
+                }
+            );
+            let mut all: Vec<&TunedRun> = f.clone();
+            all.extend(q.iter().copied());
+            let plot = convergence_plot(
+                &all,
+                &format!("Best cost per iteration - {e} ({pn} plant)"),
+                &plots.join(format!("{pn}_{e}_convergence.svg")),
+            )?;
+            summary.push(json!({
+                "plant": pn, "scenario": e,
+                "paper": paper.map(|x| json!({"ise_v": x.1, "ise_theta": x.2})),
+                "fopid": {"ise_v": fv, "ise_theta": ft, "ise": fs},
+                "pid": {"ise_v": qv, "ise_theta": qt, "ise": qs},
+                "ise_ratio_fopid_over_pid": ratio.is_finite().then_some(ratio),
+                "fopid_better_paired": paired.0, "pairs": paired.1,
+                "plot": plot,
+            }));
+        }
+        let _ = writeln!(md);
+    }
+
+    // Verdict.
+    let _ = writeln!(md, "## FOPID vs integer PID\n");
+    if verdicts.is_empty() {
+        let _ = writeln!(
+            md,
+            "No experiment has both FOPID and PID runs finished yet.\n"
+        );
+    } else {
+        let better = verdicts.iter().filter(|v| v.2 < 1.0).count();
+        let (wins, pairs) = verdicts
+            .iter()
+            .fold((0, 0), |acc, v| (acc.0 + v.3, acc.1 + v.4));
+        let ratios: Vec<f64> = verdicts.iter().map(|v| v.2).collect();
+        let r = spread(&ratios).expect("finite ratios");
+        let _ = writeln!(
+            md,
+            "Median ISE (ISE_v + ISE_θ) of PSO-tuned FOPID divided by that of PSO-tuned integer \
+             PID, same budget and seeds: below 1 in **{better} of {}** experiment/plant cells; \
+             the ratio's median over the cells is **{:.3}** (range {:.3} – {:.3}). Paired by \
+             seed, FOPID has the lower cost in {wins} of {pairs} pairs.\n",
+            verdicts.len(),
+            r.median,
+            r.min,
+            r.max
+        );
+        for v in &verdicts {
+            let _ = writeln!(
+                md,
+                "- {} plant, {}: FOPID/PID = {:.3} ({})",
+                v.0,
+                v.1,
+                v.2,
+                if v.2 < 1.0 {
+                    format!("FOPID {:.1} % lower", 100.0 * (1.0 - v.2))
+                } else {
+                    format!("PID {:.1} % lower", 100.0 * (1.0 - 1.0 / v.2))
+                }
+            );
+        }
+        let _ = writeln!(md);
+    }
+
+    // Table 2 explanation with the numbers of the paper's robot.
+    let robot = crate::plant::RobotParameters::default();
+    let limit = sampled_kp_limit(robot.a1(), robot.b1(), 1e-3);
+    let _ = writeln!(
+        md,
+        "## Why Table 2 diverges in the 1 ms loop\n\nTable 2 (Kp1 = 5789, Ki1 = 150, λ1 = 0.87, \
+         Kd1 = 56, μ1 = 0.9; Kp2 = 322.3, Ki2 = 583, λ2 = 1.135, Kd2 = 0.0001, μ2 = 0.8) was run \
+         with Oustaloup operators and no derivative filter, in-process, h = Ts = 1 ms. With a \
+         zero-order hold the velocity channel is v_(n+1) = Φ v_n + Γ u_n (Φ = e^(a1 h), \
+         Γ = 2 b1 (e^(a1 h) − 1)/a1); a P loop is stable only for Kp < (1 + Φ)/Γ = **{limit:.0}** \
+         at h = 1 ms, and Kp1 = 5789 is {:.1}× that, so the velocity error flips sign and grows \
+         every step; the derivative term (Kd1 (2/T)^μ1 at Nyquist) makes it worse. In continuous \
+         time the same loop is stable for any positive gains: Table 2 only makes sense for a \
+         continuous (or much finer, band-limited) controller. See docs/scenarios.md.\n\nIn the \
+         rapier world the same gains do not blow up but do not track either (ISE two to five \
+         orders of magnitude above the tuned controllers'): each wheel's traction is capped by \
+         friction (μN, docs/rapier-world.md), so the huge, sign-flipping wheel torques spin \
+         the wheels instead of accelerating the chassis, whose speed and rate stay bounded.\n",
+        5789.0 / limit
+    );
+
+    let _ = writeln!(md, "## Plots (best cost per iteration, every seed)\n");
+    for &p in plants.iter() {
+        for e in experiments {
+            let name = format!("{}_{e}_convergence.svg", plant_name(p));
+            if plots.join(&name).exists() {
+                let _ = writeln!(md, "![{e}, {} plant](plots/{name})\n", plant_name(p));
+            }
+        }
+    }
+    let json = json!({
+        "command": command,
+        "particles": plan.particles,
+        "iterations": plan.iterations,
+        "seeds": plan.seeds,
+        "plants": plants.iter().map(|p| plant_name(*p)).collect::<Vec<_>>(),
+        "experiments": experiments,
+        "paper_ise": PAPER_ISE.iter().map(|x| json!({"scenario": x.0, "ise_v": x.1, "ise_theta": x.2})).collect::<Vec<_>>(),
+        "table2": table2_runs,
+        "sampled_kp_limit_paper_robot_1ms": limit,
+        "runs": runs,
+        "summary": summary,
+    });
+    let json_path = out.join("reproduction.json");
+    let text = serde_json::to_string_pretty(&json)
+        .map_err(|e| ReproductionError::Internal(format!("reproduction.json: {e}")))?
+        + "\n";
+    write_atomic(&json_path, text).map_err(io(&json_path))?;
+    let md_path = out.join("reproduction.md");
+    write_atomic(&md_path, md).map_err(io(&md_path))
+}
