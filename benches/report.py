@@ -266,7 +266,7 @@ def main() -> int:
     paper, rap = tuning["paper"], tuning["rapier"]
     w("## 4. Paper-scale tuning (Table 1: 40 × 60, circular, seed 0)")
     w("")
-    w(f"What `fopid tune --scenario circular` runs (its setup, `orchestrator/src/cli/tune.rs`: "
+    w(f"What `fopid tune --scenario circular` runs (its setup, `orchestrator/src/tuning/`: "
       "default bounds, the tuning default method — the fast full-memory GL, method 4), timed "
       f"from the first evaluation to the result; {tuning['repeats']} run(s) per paper-plant "
       "configuration (median wall), 1 run per rapier configuration. `steps saved` counts the "
