@@ -174,6 +174,50 @@ impl Model {
         }
     }
 
+    /// A model past initialisation with `params`, start time 0 and no stop time: what
+    /// `fmi2SetupExperiment(0, no stop time)` and `fmi2ExitInitializationMode` make of an
+    /// instance whose parameters are `params`, without going through the variable table.
+    /// Drive it with [`set_inputs`](Self::set_inputs), [`u`](Self::u) and
+    /// [`do_step`](Self::do_step); the core checks the parameters.
+    pub fn running(params: Parameters) -> Result<Self, ShellError> {
+        let mut model = Model {
+            params,
+            ..Model::new()
+        };
+        model.setup_experiment(0.0, None)?;
+        model.exit_initialization()?;
+        Ok(model)
+    }
+
+    /// Set both inputs (`fmi2SetReal` of `setpoint` and `measurement`). A non-finite value is
+    /// refused with [`ShellError::NotFiniteInput`] and neither input changes.
+    pub fn set_inputs(&mut self, setpoint: f64, measurement: f64) -> Result<(), ShellError> {
+        for (id, value) in [
+            (VarId::Setpoint, setpoint),
+            (VarId::Measurement, measurement),
+        ] {
+            if !value.is_finite() {
+                return Err(ShellError::NotFiniteInput {
+                    name: variables::by_id(id).name,
+                    value,
+                });
+            }
+        }
+        self.setpoint = setpoint;
+        self.measurement = measurement;
+        Ok(())
+    }
+
+    /// The control output `u` at the current communication point (`fmi2GetReal` of `u`).
+    pub fn u(&mut self) -> Result<f64, ShellError> {
+        Ok(self.outputs()?.u)
+    }
+
+    /// The controller, if it has been built (it is once the model is initialised).
+    pub fn built_controller(&self) -> Option<&Controller> {
+        self.controller.as_ref()
+    }
+
     /// The current communication point.
     pub fn time(&self) -> f64 {
         self.time
