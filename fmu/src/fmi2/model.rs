@@ -14,7 +14,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::core::{Controller, ControllerState, Output, ParameterError, Parameters, StateError};
-use crate::model_description::format_real as show;
+use crate::model_description::format_real;
 use crate::variables::{self, Causality, SetParameterError, Value, VarId, Variability, Variable};
 
 use super::state::ModelState;
@@ -381,13 +381,13 @@ impl Model {
         if !t.is_finite() {
             return Err(ShellError::BadArgument(format!(
                 "currentCommunicationPoint = {} is not a finite number",
-                show(t)
+                format_real(t)
             )));
         }
         if !(h > 0.0 && h.is_finite()) {
             return Err(ShellError::BadArgument(format!(
                 "communicationStepSize = {} must be a finite number > 0",
-                show(h)
+                format_real(h)
             )));
         }
         let tolerance = TIME_TOLERANCE * self.time.abs().max(1.0);
@@ -395,8 +395,8 @@ impl Model {
             return Err(ShellError::BadArgument(format!(
                 "currentCommunicationPoint = {} does not match the end of the previous step \
                  (expected {}, tolerance {tolerance:e})",
-                show(t),
-                show(self.time)
+                format_real(t),
+                format_real(self.time)
             )));
         }
         let end = t + h;
@@ -406,8 +406,8 @@ impl Model {
             return Err(ShellError::BadArgument(format!(
                 "step to currentCommunicationPoint + communicationStepSize = {} goes past the \
                  stop time {} set by fmi2SetupExperiment",
-                show(end),
-                show(stop)
+                format_real(end),
+                format_real(stop)
             )));
         }
         let k_end = self.first_sample_from(end);
@@ -418,7 +418,7 @@ impl Model {
             return Err(ShellError::BadArgument(format!(
                 "communicationStepSize = {} spans {} controller samples (Ts = {}); at most \
                  {MAX_SAMPLES_PER_STEP} per step",
-                show(h),
+                format_real(h),
                 k_end - k,
                 controller.params().ts
             )));
@@ -513,7 +513,7 @@ impl Model {
                 return Err(bad(format!(
                     "the controller is at sample {} but time {} is at sample {expected}",
                     c.sample_index(),
-                    show(model.time)
+                    format_real(model.time)
                 )));
             }
         }
