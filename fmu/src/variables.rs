@@ -211,12 +211,6 @@ impl Variable {
             Causality::Parameter => parameter_value(&Parameters::default(), self.id),
         }
     }
-
-    /// True if the variable may be set in `StepComplete` (tunable parameters and inputs).
-    pub fn settable_during_simulation(&self) -> bool {
-        self.causality == Causality::Input
-            || (self.causality == Causality::Parameter && self.variability == Variability::Tunable)
-    }
 }
 
 /// A unit definition: name and SI base-unit exponents (s, rad) for `<BaseUnit>`.

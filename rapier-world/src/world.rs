@@ -565,14 +565,6 @@ impl World {
         b.linvel().dot(Vector::new(r.re, r.im))
     }
 
-    /// Body-frame sideways speed (along the left axis), m/s: the nonholonomic constraint's
-    /// residual ẏ cos θ − ẋ sin θ.
-    pub fn lateral_speed(&self) -> f64 {
-        let b = &self.physics.bodies[self.chassis];
-        let r = b.rotation();
-        b.linvel().dot(Vector::new(-r.im, r.re))
-    }
-
     /// Yaw rate ω = θ̇, rad/s.
     pub fn omega(&self) -> f64 {
         self.physics.bodies[self.chassis].angvel()

@@ -239,11 +239,6 @@ impl FastKernel {
         self.rate.len()
     }
 
-    /// The decay factors ρ_i = e^(−s_i) of the K terms.
-    pub fn decay_factors(&self) -> Vec<f64> {
-        self.rate.iter().map(|s| (-s).exp()).collect()
-    }
-
     /// Length W of the exact window.
     pub fn window(&self) -> usize {
         self.head.len()
