@@ -305,6 +305,9 @@ macro_rules! fmi2_functions {
         /// The pointers stay valid while the `libloading::Library` they came from is loaded,
         /// which [`super::Fmu`] guarantees by owning both.
         #[derive(Debug, Clone, Copy)]
+        // Every symbol is resolved at load (a missing one is an error then), also the status
+        // queries the importer never calls.
+        #[allow(dead_code)]
         pub struct Functions {
             $(
                 #[doc = concat!("`", $symbol, "`.")]

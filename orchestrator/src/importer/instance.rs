@@ -541,48 +541,6 @@ impl Instance {
         })
     }
 
-    /// `fmi2GetStatus(fmi2DoStepStatus)`.
-    pub fn do_step_status(&mut self) -> Result<Status, FmiError> {
-        let mut status: Fmi2Status = 0;
-        self.call("fmi2GetStatus", None, |f, c| {
-            // SAFETY: `status` is a valid out-pointer; kind 0 is fmi2DoStepStatus.
-            unsafe { (f.get_status)(c, 0, &mut status) }
-        })?;
-        Ok(Status::from_raw(status))
-    }
-
-    /// `fmi2GetIntegerStatus` for a raw `fmi2StatusKind` (FMI 2.0 defines none for Integer;
-    /// vendor extensions may).
-    pub fn integer_status(&mut self, kind: i32) -> Result<i32, FmiError> {
-        let mut value = 0;
-        self.call("fmi2GetIntegerStatus", None, |f, c| {
-            // SAFETY: `value` is a valid out-pointer for the call.
-            unsafe { (f.get_integer_status)(c, kind, &mut value) }
-        })?;
-        Ok(value)
-    }
-
-    /// `fmi2GetBooleanStatus(fmi2Terminated)`: whether the FMU wants the simulation to end.
-    pub fn terminated_status(&mut self) -> Result<bool, FmiError> {
-        let mut value = FMI2_FALSE;
-        self.call("fmi2GetBooleanStatus", None, |f, c| {
-            // SAFETY: `value` is a valid out-pointer; kind 3 is fmi2Terminated.
-            unsafe { (f.get_boolean_status)(c, 3, &mut value) }
-        })?;
-        Ok(value != FMI2_FALSE)
-    }
-
-    /// `fmi2GetStringStatus(fmi2PendingStatus)`: the description of a pending step.
-    pub fn pending_status(&mut self) -> Result<String, FmiError> {
-        let mut value: ffi::Fmi2String = std::ptr::null();
-        self.call("fmi2GetStringStatus", None, |f, c| {
-            // SAFETY: `value` is a valid out-pointer; kind 1 is fmi2PendingStatus.
-            unsafe { (f.get_string_status)(c, 1, &mut value) }
-        })?;
-        // SAFETY: NULL or a NUL-terminated string valid until the FMU's next call; copied now.
-        Ok(unsafe { ffi::string_from_c(value) })
-    }
-
     /// `fmi2SetRealInputDerivatives`: `order[i]`-th time derivative `values[i]` of input
     /// `vr[i]`; the three slices must have one length.
     pub fn set_real_input_derivatives(
