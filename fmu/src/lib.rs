@@ -5,6 +5,7 @@
 //!   for `modelDescription.xml`.
 //! - [`model_description`]: generates `modelDescription.xml` from that table.
 //! - [`fmi2`]: the exported `fmi2*` C ABI of `FopidController.fmu`.
+#![deny(unsafe_code)] // only the FMI shell's `exports` and `instance` modules allow it
 pub mod core;
 pub mod fmi2;
 pub mod model_description;

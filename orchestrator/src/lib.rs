@@ -1,4 +1,5 @@
 //! Co-simulation master for the FOPID FMU: importer, plants, references, CLI commands.
+#![deny(unsafe_code)] // only the importer's `ffi` and `instance` modules allow it
 pub mod avoidance;
 pub mod cli;
 pub mod gains;

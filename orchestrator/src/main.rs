@@ -1,4 +1,5 @@
 //! `fopid`: FOPID control of a wheeled mobile robot by co-simulation (see README).
+#![deny(unsafe_code)]
 use clap::{Parser, Subcommand};
 
 use fopid_orchestrator::cli;

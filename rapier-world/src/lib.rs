@@ -42,6 +42,7 @@
 //! }
 //! assert!(world.pose().x > 0.0);
 //! ```
+#![deny(unsafe_code)]
 mod description;
 pub mod drive;
 mod error;

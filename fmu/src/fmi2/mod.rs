@@ -13,7 +13,9 @@
 //! [`crate::core::Controller::evaluate`] (feedthrough) and
 //! [`crate::core::Controller::commit`] (fmi2DoStep). There is no global mutable state: each
 //! instance owns everything it uses, so instances may run in different threads.
+#[allow(unsafe_code)] // the 34 exported C functions
 pub mod exports;
+#[allow(unsafe_code)] // the master's logger callback, called through its C pointer
 pub mod instance;
 pub mod model;
 pub mod state;

@@ -8,6 +8,7 @@
 
 use std::ffi::{CStr, c_char, c_int, c_uint, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
 
 use super::error::{ImportError, LogRecord, Status};
 use super::instance::LogSink;
@@ -394,6 +395,95 @@ fmi2_functions! {
     get_integer_status: GetIntegerStatusFn = "fmi2GetIntegerStatus";
     get_boolean_status: GetBooleanStatusFn = "fmi2GetBooleanStatus";
     get_string_status: GetStringStatusFn = "fmi2GetStringStatus";
+}
+
+/// Loads an FMU's platform binary with `RTLD_NOW | RTLD_LOCAL` (an unresolvable dependency is
+/// an error now), resolves its 34 functions and checks that `fmi2GetVersion` says `2.0` and
+/// `fmi2GetTypesPlatform` `default`.
+///
+/// Loading runs the library's initialisers and the functions are called with the FMI 2.0
+/// signatures: [`super::Fmu::open`] passes only the binary of an FMU whose model description
+/// says fmiVersion 2.0, code the user chose to run. The returned pointers are valid while the
+/// returned library is loaded; the `Fmu` owns both.
+pub(super) fn load_fmu_binary(
+    library_path: &Path,
+) -> Result<(libloading::Library, Functions), ImportError> {
+    // SAFETY: loading a shared library runs its initialisers; an FMU's binary is trusted
+    // code by the nature of FMI (the user chose to run this FMU), and it is kept loaded
+    // (owned by the Fmu) for as long as any pointer into it is used.
+    let library = unsafe {
+        libloading::os::unix::Library::open(
+            Some(library_path),
+            libloading::os::unix::RTLD_NOW | libloading::os::unix::RTLD_LOCAL,
+        )
+    }
+    .map_err(|error| {
+        let message = error.to_string();
+        let hint = if message.contains("undefined symbol: _Py")
+            || message.contains("undefined symbol: Py")
+        {
+            "; the FMU calls into libpython without linking it (pythonfmu): load libpython3.X.so \
+             with fopid_orchestrator::importer::preload_global first"
+                .to_string()
+        } else {
+            String::new()
+        };
+        ImportError::Load {
+            path: library_path.to_path_buf(),
+            message,
+            hint,
+        }
+    })?;
+    let library: libloading::Library = library.into();
+    // SAFETY: the library is an FMI 2.0 binary (it is the platform binary of an FMU whose
+    // model description says fmiVersion 2.0); the function types are those of the FMI 2.0
+    // headers; the pointers live in `Fmu` next to the library that keeps them valid.
+    let functions = unsafe { Functions::load(&library, library_path) }?;
+    for (function, getter, expected) in [
+        ("fmi2GetVersion", functions.get_version, "2.0"),
+        (
+            "fmi2GetTypesPlatform",
+            functions.get_types_platform,
+            "default",
+        ),
+    ] {
+        // SAFETY: both functions take no argument and return a static NUL-terminated
+        // string (FMI 2.0 section 2.1.4); NULL is checked before reading.
+        let found = unsafe {
+            let ptr = getter();
+            if ptr.is_null() {
+                "(NULL)".to_string()
+            } else {
+                CStr::from_ptr(ptr).to_string_lossy().into_owned()
+            }
+        };
+        if found != expected {
+            return Err(ImportError::WrongBinary {
+                library: library_path.to_path_buf(),
+                function,
+                found,
+                expected,
+            });
+        }
+    }
+    Ok((library, functions))
+}
+
+/// Loads a shared library with `RTLD_NOW | RTLD_GLOBAL` and never unloads it (see
+/// [`super::preload_global`]). Loading runs its initialisers: the caller names a library it
+/// trusts (e.g. the system's libpython).
+pub(super) fn open_global_forever(path: &Path) -> Result<(), libloading::Error> {
+    // SAFETY: loading runs the library's initialisers; the caller names a library it trusts
+    // (e.g. the system's libpython). It is never unloaded, so no pointer into it can dangle.
+    let library = unsafe {
+        libloading::os::unix::Library::open(
+            Some(path),
+            libloading::os::unix::RTLD_NOW | libloading::os::unix::RTLD_GLOBAL,
+        )
+    }?;
+    // Deliberately leaked: the handle stays open until the process exits.
+    let _handle = library.into_raw();
+    Ok(())
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! FMU importer: loads FMI 2.0 Co-Simulation FMUs through their real C ABI (libloading) and
-//! offers a safe API over them. This module and the FMU's own ABI shell are the only places of
-//! the project with `unsafe` code.
+//! offers a safe API over them. Its `ffi` and `instance` submodules and the FMU's own ABI shell
+//! are the only places of the project with `unsafe` code (the crate denies it elsewhere).
 //!
 //! ```no_run
 //! # use std::path::Path;
@@ -43,12 +43,13 @@
 
 mod archive;
 pub mod error;
+#[allow(unsafe_code)] // the C ABI of loaded FMUs: types, symbol table, logger callback
 mod ffi;
+#[allow(unsafe_code)] // calls through the resolved fmi2* function pointers
 mod instance;
 pub mod model_description;
 
 use std::collections::HashMap;
-use std::ffi::CStr;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -220,62 +221,7 @@ impl Fmu {
                 present: present_platforms(&directory.join("binaries")),
             });
         }
-        // SAFETY: loading a shared library runs its initialisers; an FMU's binary is trusted
-        // code by the nature of FMI (the user chose to run this FMU), and it is kept loaded
-        // (owned by the Fmu) for as long as any pointer into it is used.
-        let library = unsafe {
-            libloading::os::unix::Library::open(
-                Some(&library_path),
-                libloading::os::unix::RTLD_NOW | libloading::os::unix::RTLD_LOCAL,
-            )
-        }
-        .map_err(|error| {
-            let message = error.to_string();
-            let hint = if message.contains("undefined symbol: _Py") || message.contains("undefined symbol: Py") {
-                "; the FMU calls into libpython without linking it (pythonfmu): load libpython3.X.so \
-                 with fopid_orchestrator::importer::preload_global first"
-                    .to_string()
-            } else {
-                String::new()
-            };
-            ImportError::Load {
-                path: library_path.clone(),
-                message,
-                hint,
-            }
-        })?;
-        let library: libloading::Library = library.into();
-        // SAFETY: the library is an FMI 2.0 binary (it is the platform binary of an FMU whose
-        // model description says fmiVersion 2.0); the function types are those of the FMI 2.0
-        // headers; the pointers live in `Fmu` next to the library that keeps them valid.
-        let functions = unsafe { ffi::Functions::load(&library, &library_path) }?;
-        for (function, getter, expected) in [
-            ("fmi2GetVersion", functions.get_version, "2.0"),
-            (
-                "fmi2GetTypesPlatform",
-                functions.get_types_platform,
-                "default",
-            ),
-        ] {
-            // SAFETY: both functions take no argument and return a static NUL-terminated
-            // string (FMI 2.0 section 2.1.4); NULL is checked before reading.
-            let found = unsafe {
-                let ptr = getter();
-                if ptr.is_null() {
-                    "(NULL)".to_string()
-                } else {
-                    CStr::from_ptr(ptr).to_string_lossy().into_owned()
-                }
-            };
-            if found != expected {
-                return Err(ImportError::WrongBinary {
-                    library: library_path,
-                    function,
-                    found,
-                    expected,
-                });
-            }
-        }
+        let (library, functions) = ffi::load_fmu_binary(&library_path)?;
         let resource_location = archive::file_uri(&directory.join("resources"));
         log::debug!(
             "loaded FMU '{}' ({}) from {}",
@@ -374,20 +320,9 @@ fn present_platforms(binaries: &Path) -> Vec<String> {
 /// process, so that libraries loaded later (FMU binaries) can use its symbols. pythonfmu FMUs
 /// need this for `libpython3.X.so` (its path: `sysconfig.get_config_var("LIBDIR")`).
 pub fn preload_global(path: &Path) -> Result<(), ImportError> {
-    // SAFETY: loading runs the library's initialisers; the caller names a library it trusts
-    // (e.g. the system's libpython). It is never unloaded, so no pointer into it can dangle.
-    let library = unsafe {
-        libloading::os::unix::Library::open(
-            Some(path),
-            libloading::os::unix::RTLD_NOW | libloading::os::unix::RTLD_GLOBAL,
-        )
-    }
-    .map_err(|error| ImportError::Load {
+    ffi::open_global_forever(path).map_err(|error| ImportError::Load {
         path: path.to_path_buf(),
         message: error.to_string(),
         hint: String::new(),
-    })?;
-    // Deliberately leaked: the handle stays open until the process exits.
-    let _handle = library.into_raw();
-    Ok(())
+    })
 }
