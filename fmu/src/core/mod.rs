@@ -645,6 +645,9 @@ pub enum StateError {
 mod tests;
 
 #[cfg(test)]
+mod contract_tests;
+
+#[cfg(test)]
 mod fast_tests;
 
 #[cfg(test)]
