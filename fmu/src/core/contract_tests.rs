@@ -1,8 +1,8 @@
-//! Unit tests of the controller core's contracts: output limits and anti-windup, the
-//! derivative filter, error wrapping, the evaluate/commit protocol, gain changes, and the
-//! checks of parameters and of saved states.
+//! Unit tests of the controller core's contracts: output limits and anti-windup, error
+//! wrapping, the evaluate/commit protocol, gain changes, and the checks of parameters and of
+//! saved states.
 
-use super::tests::{ALL_METHODS, derivative_params, integral_params};
+use super::tests::{ALL_METHODS, integral_params};
 use super::*;
 
 /// Output limits hold; while saturated and winding up, the integral path does not change; once
@@ -63,27 +63,6 @@ fn saturation_and_anti_windup() {
             "{method:?}: {with_aw} samples to leave saturation"
         );
         assert!(without > 1000, "{method:?}: {without}");
-    }
-}
-
-/// First-order derivative filter τ: the filtered D^1 of a ramp of slope s is s(1 − e^{−t/τ})
-/// exactly (the filter is exact for the piecewise-constant slope of the first difference).
-#[test]
-fn derivative_filter_on_ramp() {
-    for method in ALL_METHODS {
-        let tau = 0.05;
-        let slope = 2.0;
-        let p = Parameters {
-            derivative_filter: tau,
-            ..derivative_params(1.0, method, 0)
-        };
-        let mut c = Controller::new(p.clone()).unwrap();
-        for k in 0..500u64 {
-            let t = k as f64 * p.ts;
-            let d = c.commit(slope * t, 0.0).d_term;
-            let exact = slope * (1.0 - (-t / tau).exp());
-            assert!((d - exact).abs() < 1e-9, "{method:?} k={k}: {d} vs {exact}");
-        }
     }
 }
 

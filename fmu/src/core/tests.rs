@@ -1,7 +1,8 @@
 //! Unit tests of the controller core against independent truths: published GL weights, the
 //! Gamma-function closed forms of fractional integrals/derivatives, the Mittag-Leffler step
-//! response of 1/(s^α + 1), the ideal Bode plot of s^α, and a state-space realisation of the
-//! Oustaloup cascades. The core's contracts are tested in `contract_tests`.
+//! response of 1/(s^α + 1), the ideal Bode plot of s^α, exact solutions of first-order linear
+//! recursions, and a state-space realisation of the Oustaloup cascades. The core's contracts
+//! are tested in `contract_tests`.
 
 use super::*;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -28,7 +29,7 @@ pub(super) fn integral_params(lambda: f64, method: Method, memory_length: u32) -
 }
 
 /// A controller whose D-term is D^μ e (Kp = Ki = 0, Kd = 1).
-pub(super) fn derivative_params(mu: f64, method: Method, memory_length: u32) -> Parameters {
+fn derivative_params(mu: f64, method: Method, memory_length: u32) -> Parameters {
     Parameters {
         kp: 0.0,
         ki: 0.0,
@@ -430,6 +431,27 @@ fn closed_loop_oustaloup_matches_mittag_leffler() {
                     "{method:?} α={alpha} t={t}: {g} vs {w}"
                 );
             }
+        }
+    }
+}
+
+/// First-order derivative filter τ: the filtered D^1 of a ramp of slope s is s(1 − e^{−t/τ})
+/// exactly (the filter is exact for the piecewise-constant slope of the first difference).
+#[test]
+fn derivative_filter_on_ramp() {
+    for method in ALL_METHODS {
+        let tau = 0.05;
+        let slope = 2.0;
+        let p = Parameters {
+            derivative_filter: tau,
+            ..derivative_params(1.0, method, 0)
+        };
+        let mut c = Controller::new(p.clone()).unwrap();
+        for k in 0..500u64 {
+            let t = k as f64 * p.ts;
+            let d = c.commit(slope * t, 0.0).d_term;
+            let exact = slope * (1.0 - (-t / tau).exp());
+            assert!((d - exact).abs() < 1e-9, "{method:?} k={k}: {d} vs {exact}");
         }
     }
 }
