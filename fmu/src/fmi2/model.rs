@@ -14,7 +14,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::core::{Controller, ControllerState, Output, ParameterError, Parameters, StateError};
-use crate::model_description::format_real as show;
+use crate::model_description::format_real;
 use crate::variables::{self, Causality, SetParameterError, Value, VarId, Variability, Variable};
 
 use super::state::ModelState;
@@ -172,6 +172,50 @@ impl Model {
             measurement: input_start(VarId::Measurement),
             ..Model::default()
         }
+    }
+
+    /// A model past initialisation with `params`, start time 0 and no stop time: what
+    /// `fmi2SetupExperiment(0, no stop time)` and `fmi2ExitInitializationMode` make of an
+    /// instance whose parameters are `params`, without going through the variable table.
+    /// Drive it with [`set_inputs`](Self::set_inputs), [`u`](Self::u) and
+    /// [`do_step`](Self::do_step); the core checks the parameters.
+    pub fn running(params: Parameters) -> Result<Self, ShellError> {
+        let mut model = Model {
+            params,
+            ..Model::new()
+        };
+        model.setup_experiment(0.0, None)?;
+        model.exit_initialization()?;
+        Ok(model)
+    }
+
+    /// Set both inputs (`fmi2SetReal` of `setpoint` and `measurement`). A non-finite value is
+    /// refused with [`ShellError::NotFiniteInput`] and neither input changes.
+    pub fn set_inputs(&mut self, setpoint: f64, measurement: f64) -> Result<(), ShellError> {
+        for (id, value) in [
+            (VarId::Setpoint, setpoint),
+            (VarId::Measurement, measurement),
+        ] {
+            if !value.is_finite() {
+                return Err(ShellError::NotFiniteInput {
+                    name: variables::by_id(id).name,
+                    value,
+                });
+            }
+        }
+        self.setpoint = setpoint;
+        self.measurement = measurement;
+        Ok(())
+    }
+
+    /// The control output `u` at the current communication point (`fmi2GetReal` of `u`).
+    pub fn u(&mut self) -> Result<f64, ShellError> {
+        Ok(self.outputs()?.u)
+    }
+
+    /// The controller, if it has been built (it is once the model is initialised).
+    pub fn built_controller(&self) -> Option<&Controller> {
+        self.controller.as_ref()
     }
 
     /// The current communication point.
@@ -337,13 +381,13 @@ impl Model {
         if !t.is_finite() {
             return Err(ShellError::BadArgument(format!(
                 "currentCommunicationPoint = {} is not a finite number",
-                show(t)
+                format_real(t)
             )));
         }
         if !(h > 0.0 && h.is_finite()) {
             return Err(ShellError::BadArgument(format!(
                 "communicationStepSize = {} must be a finite number > 0",
-                show(h)
+                format_real(h)
             )));
         }
         let tolerance = TIME_TOLERANCE * self.time.abs().max(1.0);
@@ -351,8 +395,8 @@ impl Model {
             return Err(ShellError::BadArgument(format!(
                 "currentCommunicationPoint = {} does not match the end of the previous step \
                  (expected {}, tolerance {tolerance:e})",
-                show(t),
-                show(self.time)
+                format_real(t),
+                format_real(self.time)
             )));
         }
         let end = t + h;
@@ -362,8 +406,8 @@ impl Model {
             return Err(ShellError::BadArgument(format!(
                 "step to currentCommunicationPoint + communicationStepSize = {} goes past the \
                  stop time {} set by fmi2SetupExperiment",
-                show(end),
-                show(stop)
+                format_real(end),
+                format_real(stop)
             )));
         }
         let k_end = self.first_sample_from(end);
@@ -374,7 +418,7 @@ impl Model {
             return Err(ShellError::BadArgument(format!(
                 "communicationStepSize = {} spans {} controller samples (Ts = {}); at most \
                  {MAX_SAMPLES_PER_STEP} per step",
-                show(h),
+                format_real(h),
                 k_end - k,
                 controller.params().ts
             )));
@@ -469,7 +513,7 @@ impl Model {
                 return Err(bad(format!(
                     "the controller is at sample {} but time {} is at sample {expected}",
                     c.sample_index(),
-                    show(model.time)
+                    format_real(model.time)
                 )));
             }
         }
