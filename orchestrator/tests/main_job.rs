@@ -1,20 +1,8 @@
 //! The main job (`fopid` with no subcommand) end to end with the hidden tiny budget
 //! `--quick`: every file is written, the FMU run reproduces the tuner's in-process cost, and
 //! a second invocation resumes the finished tuning instead of redoing it.
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn fopid(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fopid"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .expect("fopid runs")
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
+mod common;
+use common::{fopid, json};
 
 #[test]
 fn quick_main_job_writes_every_file_and_the_fmu_run_matches_the_tuned_cost() {

@@ -1,9 +1,9 @@
 //! The co-simulation master against analytic truths, and the FMU path against the in-process
 //! path (bit for bit).
-use std::sync::Arc;
+mod common;
+use common::our_fmu;
 
 use fopid_orchestrator::gains::{GainsFile, TwoLoopGains};
-use fopid_orchestrator::importer::Fmu;
 use fopid_orchestrator::master::{
     self, ControllerBackend, Controllers, FmuController, RunOptions, RunSummary, StepRecord, Stop,
 };
@@ -198,13 +198,6 @@ fn cost_bound_stops_when_the_partial_ise_first_exceeds_it() {
         }
     );
     assert!(s.ise > bound && s.ise <= full.ise);
-}
-
-fn our_fmu() -> (tempfile::TempDir, Arc<Fmu>) {
-    let dir = tempfile::tempdir().unwrap();
-    let path = fopid_orchestrator::package::package_fmu(dir.path()).expect("FMU packaged");
-    let fmu = Fmu::open(&path).expect("our FMU opens");
-    (dir, fmu)
 }
 
 fn assert_bit_identical(name: &str, a: &[StepRecord], b: &[StepRecord]) {

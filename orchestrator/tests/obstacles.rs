@@ -10,20 +10,13 @@
 //! radius).
 //!
 //! Simulation-heavy: `cargo test --release -p fopid-orchestrator --test obstacles`.
-use std::sync::Arc;
+mod common;
+use common::{fopid, our_fmu};
 
-use fopid_orchestrator::importer::Fmu;
 use fopid_orchestrator::master::{self, Controllers, RunOptions, RunSummary, StepRecord, Stop};
 use fopid_orchestrator::reference::ReferenceSpec;
 use fopid_orchestrator::scenario::{OBSTACLE_BUILTINS, Resolved, Scenario};
 use rapier_world::{Chassis, Obstacle, WorldDescription};
-
-fn our_fmu() -> (tempfile::TempDir, Arc<Fmu>) {
-    let dir = tempfile::tempdir().unwrap();
-    let path = fopid_orchestrator::package::package_fmu(dir.path()).expect("FMU packaged");
-    let fmu = Fmu::open(&path).expect("our FMU opens");
-    (dir, fmu)
-}
 
 fn run(r: &Resolved, c: &Controllers, every: u64) -> (RunSummary, Vec<StepRecord>) {
     let mut m = master::from_scenario(r, c).expect("master builds");
@@ -240,14 +233,6 @@ fn without_avoidance_the_box_is_hit() {
     assert!(time > 12.7, "{time}");
     assert_eq!(c.min_clearance, 0.0);
     assert!(!summary.goal.unwrap().reached);
-}
-
-fn fopid(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_fopid"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .expect("fopid runs")
 }
 
 /// `fopid simulate --plant rapier` end to end through the packaged FMU: the CSV gains the

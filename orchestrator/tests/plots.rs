@@ -1,24 +1,13 @@
 //! The SVG plots (`fopid plot`, `crate::plot`): well-formed XML with the expected series and
 //! labels, contact points that agree with the physics engine's collision events, no font
 //! lookup, and a PNG rendering when `rsvg-convert` is installed.
+mod common;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Command, Output};
 
 use quick_xml::Reader;
 use quick_xml::events::Event;
-
-fn fopid(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fopid"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        // No font configuration at all: the plots must not need one.
-        .env("FONTCONFIG_FILE", "/nonexistent/fonts.conf")
-        .env("FONTCONFIG_PATH", "/nonexistent")
-        .env("XDG_DATA_DIRS", "/nonexistent")
-        .output()
-        .expect("fopid runs")
-}
 
 fn ok(o: &Output) {
     assert!(
@@ -103,6 +92,16 @@ fn scenario(dir: &Path, duration: f64, avoidance: bool) -> String {
     let path = dir.join("scenario.toml");
     std::fs::write(&path, out.join("\n")).unwrap();
     path.display().to_string()
+}
+
+/// `fopid args` without any font configuration: the plots must not need one.
+fn fopid(args: &[&str]) -> std::process::Output {
+    common::fopid_command(args)
+        .env("FONTCONFIG_FILE", "/nonexistent/fonts.conf")
+        .env("FONTCONFIG_PATH", "/nonexistent")
+        .env("XDG_DATA_DIRS", "/nonexistent")
+        .output()
+        .expect("fopid runs")
 }
 
 #[test]

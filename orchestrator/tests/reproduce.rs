@@ -1,22 +1,11 @@
 //! `fopid reproduce` with a tiny budget on the paper's plant: the report and its numbers
 //! against independent truths (the sampling floor of ISE_v, the analytic sampled stability
 //! limit, the paper's values), resuming, and bad arguments.
+mod common;
+use common::{fopid, json};
 use std::path::Path;
-use std::process::{Command, Output};
 
 use fopid_orchestrator::reproduction::{sampled_kp_limit, spread};
-
-fn fopid(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fopid"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .expect("fopid runs")
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
 
 /// Communication step and controller sample time of the paper's experiments, s.
 const H: f64 = 1e-3;

@@ -3,18 +3,11 @@
 //! pose; missing files; unwritable output directories; interrupted runs. Each case runs the
 //! real `fopid` binary and checks: non-zero exit, an error naming what was wrong, no panic,
 //! and no output file written (half-way or not).
+mod common;
+use common::fopid;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::Duration;
-
-fn fopid(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fopid"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .stdin(Stdio::null())
-        .output()
-        .expect("fopid runs")
-}
 
 /// Runs `fopid args`, expects failure with every needle in stderr, no panic, nothing in `out`.
 fn expect_error(args: &[&str], needles: &[&str], out: &Path) {

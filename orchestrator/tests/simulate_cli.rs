@@ -1,18 +1,7 @@
 //! `fopid simulate` and `fopid scenarios` end to end (the real binary).
+mod common;
+use common::{fopid, stderr};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn fopid(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fopid"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .expect("fopid runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap();
@@ -25,7 +14,7 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 }
 
 fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+    common::json(&dir.join("summary.json"))
 }
 
 #[test]
@@ -317,58 +306,48 @@ fn bad_scenarios_and_gains_files_are_clear_errors() {
         &["circle", "circular, linear, sinusoidal, bending, square"],
         &out,
     );
-    // Gains files: unknown key (with line), out-of-range value, wrong type, missing file.
-    let g = write("g1.toml", "[velocity]\nKp = 1.0\nKq = 2.0\n");
-    expect_error(
-        &[
+    // Gains files: unknown key (with line), out-of-range value, wrong types (naming the file,
+    // the key path, the line and column of the value), unknown table; then a missing file.
+    let with_gains = |g: &str, needles: &[&str]| {
+        let args = [
             "simulate",
             "--scenario",
             "circular",
             "--gains",
-            &g,
+            g,
             "--in-process",
             "--out",
             out_s,
-        ],
-        &["Kq", "line 3", "g1.toml"],
-        &out,
-    );
-    let g = write("g2.toml", "[azimuth]\nlambda = 2.5\n");
-    expect_error(
-        &[
-            "simulate",
-            "--scenario",
-            "circular",
-            "--gains",
-            &g,
-            "--in-process",
-            "--out",
-            out_s,
-        ],
-        &["[azimuth]", "lambda = 2.5"],
-        &out,
-    );
-    // A wrong type names the file, the key path, the line and column of the value.
-    let g = write("g5.toml", "[velocity]\nKp = 2.0\n\n[azimuth]\nKp = \"a\"\n");
-    expect_error(
-        &[
-            "simulate",
-            "--scenario",
-            "circular",
-            "--gains",
-            &g,
-            "--in-process",
-            "--out",
-            out_s,
-        ],
-        &[
+        ];
+        expect_error(&args, needles, &out);
+    };
+    let cases: [(&str, &str, &[&str]); 5] = [
+        (
+            "g1.toml",
+            "[velocity]\nKp = 1.0\nKq = 2.0\n",
+            &["Kq", "line 3", "g1.toml"],
+        ),
+        (
+            "g2.toml",
+            "[azimuth]\nlambda = 2.5\n",
+            &["[azimuth]", "lambda = 2.5"],
+        ),
+        (
             "g5.toml",
-            "line 5, column 6",
-            "key `azimuth.Kp`",
-            "expected f64",
-        ],
-        &out,
-    );
+            "[velocity]\nKp = 2.0\n\n[azimuth]\nKp = \"a\"\n",
+            &[
+                "g5.toml",
+                "line 5, column 6",
+                "key `azimuth.Kp`",
+                "expected f64",
+            ],
+        ),
+        ("g3.toml", "[velocity]\nKp = \"fast\"\n", &["Kp", "line 2"]),
+        ("g4.toml", "[steering]\nKp = 1.0\n", &["steering", "line 1"]),
+    ];
+    for (name, text, needles) in cases {
+        with_gains(&write(name, text), needles);
+    }
     // A duration past the step limit says so (1e12 s at h = 1 ms is 1e15 steps).
     let long = write(
         "long.toml",
@@ -384,36 +363,6 @@ fn bad_scenarios_and_gains_files_are_clear_errors() {
             out_s,
         ],
         &["1e15 communication steps", "past the limit of 1e9 steps"],
-        &out,
-    );
-    let g = write("g3.toml", "[velocity]\nKp = \"fast\"\n");
-    expect_error(
-        &[
-            "simulate",
-            "--scenario",
-            "circular",
-            "--gains",
-            &g,
-            "--in-process",
-            "--out",
-            out_s,
-        ],
-        &["Kp", "line 2"],
-        &out,
-    );
-    let g = write("g4.toml", "[steering]\nKp = 1.0\n");
-    expect_error(
-        &[
-            "simulate",
-            "--scenario",
-            "circular",
-            "--gains",
-            &g,
-            "--in-process",
-            "--out",
-            out_s,
-        ],
-        &["steering", "line 1"],
         &out,
     );
     let missing = tmp.path().join("nope.toml");

@@ -4,28 +4,13 @@
 //!
 //! Run with `cargo test --release -p fopid-orchestrator --test tune_cli -- --nocapture`; the
 //! paper-scale test is ignored in debug builds (it is 2400 closed-loop runs of 60 000 steps).
+mod common;
+use common::{fopid, json, stderr};
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use fopid_orchestrator::pso::Checkpoint;
-
-fn fopid(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fopid"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .env_remove("RAYON_NUM_THREADS")
-        .output()
-        .expect("fopid runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
 
 /// `fopid tune --scenario SCENARIO --particles P --iterations I --out DIR EXTRA…`, asserted to
 /// succeed.
