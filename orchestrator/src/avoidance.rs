@@ -344,16 +344,21 @@ mod tests {
         (ranges, angles)
     }
 
+    /// A scan of the 4 m sensors of a 0.42 m disc robot.
+    fn sensing<'a>(ranges: &'a [f64], angles: &'a [f64]) -> Sensing<'a> {
+        Sensing {
+            ranges,
+            ray_angles: angles,
+            max_range: 4.0,
+            body_radius: 0.42,
+        }
+    }
+
     #[test]
     fn nothing_in_sight_passes_the_reference_through_bit_for_bit() {
         let mut a = Avoidance::new(AvoidanceParams::default(), &waypoint_spec()).unwrap();
         let (ranges, angles) = scan(4.0, &[]);
-        let s = Sensing {
-            ranges: &ranges,
-            ray_angles: &angles,
-            max_range: 4.0,
-            body_radius: 0.42,
-        };
+        let s = sensing(&ranges, &angles);
         let d = a.apply(&base(), &PlantOutputs::default(), &s);
         assert_eq!(d.sample, base());
         assert!(!d.avoiding);
@@ -368,12 +373,7 @@ mod tests {
         let mut a = Avoidance::new(p, &waypoint_spec()).unwrap();
         // Ray 17 points at −5°, ray 18 at +5°: put one point at 1 m, −5°… and one at +5°.
         let (ranges, angles) = scan(4.0, &[(17, 1.0), (18, 1.0)]);
-        let s = Sensing {
-            ranges: &ranges,
-            ray_angles: &angles,
-            max_range: 4.0,
-            body_radius: 0.42,
-        };
+        let s = sensing(&ranges, &angles);
         let d = a.apply(&base(), &PlantOutputs::default(), &s);
         assert!(d.avoiding);
         let w = 0.42 + p.safety_margin + p.buffer;
@@ -395,12 +395,7 @@ mod tests {
     fn a_stopped_reference_is_never_steered() {
         let mut a = Avoidance::new(AvoidanceParams::default(), &waypoint_spec()).unwrap();
         let (ranges, angles) = scan(4.0, &[(17, 0.5), (18, 0.5)]);
-        let s = Sensing {
-            ranges: &ranges,
-            ray_angles: &angles,
-            max_range: 4.0,
-            body_radius: 0.42,
-        };
+        let s = sensing(&ranges, &angles);
         let stopped = ReferenceSample { v_d: 0.0, ..base() };
         assert_eq!(
             a.apply(&stopped, &PlantOutputs::default(), &s).sample,

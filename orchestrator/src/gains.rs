@@ -20,53 +20,32 @@ trait FieldValue: Copy {
     fn from_value(v: Value) -> Option<Self>;
 }
 
-impl FieldValue for f64 {
-    fn into_value(self) -> Value {
-        Value::Real(self)
-    }
-    fn from_value(v: Value) -> Option<Self> {
-        match v {
-            Value::Real(x) => Some(x),
-            _ => None,
+/// `FieldValue` for a type stored as one [`Value`] variant (`$to` makes the variant's payload).
+macro_rules! field_value {
+    ($t:ty, $variant:ident, $to:expr, $from:expr) => {
+        impl FieldValue for $t {
+            fn into_value(self) -> Value {
+                Value::$variant($to(self))
+            }
+            fn from_value(v: Value) -> Option<Self> {
+                match v {
+                    Value::$variant(x) => $from(x),
+                    _ => None,
+                }
+            }
         }
-    }
+    };
 }
 
-impl FieldValue for i32 {
-    fn into_value(self) -> Value {
-        Value::Integer(self)
-    }
-    fn from_value(v: Value) -> Option<Self> {
-        match v {
-            Value::Integer(n) => Some(n),
-            _ => None,
-        }
-    }
-}
-
-impl FieldValue for u32 {
-    fn into_value(self) -> Value {
-        Value::Integer(i32::try_from(self).unwrap_or(i32::MAX))
-    }
-    fn from_value(v: Value) -> Option<Self> {
-        match v {
-            Value::Integer(n) => u32::try_from(n).ok(),
-            _ => None,
-        }
-    }
-}
-
-impl FieldValue for bool {
-    fn into_value(self) -> Value {
-        Value::Boolean(self)
-    }
-    fn from_value(v: Value) -> Option<Self> {
-        match v {
-            Value::Boolean(b) => Some(b),
-            _ => None,
-        }
-    }
-}
+field_value!(f64, Real, |x| x, Some);
+field_value!(i32, Integer, |n| n, Some);
+field_value!(
+    u32,
+    Integer,
+    |n| i32::try_from(n).unwrap_or(i32::MAX),
+    |n| u32::try_from(n).ok()
+);
+field_value!(bool, Boolean, |b| b, Some);
 
 /// Declares [`ControllerVariables`]: one optional field per FMU parameter, named as the FMU
 /// variable, with its [`VarId`] in the FMU's table. Everything else (overlay, conversion to and

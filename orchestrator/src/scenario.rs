@@ -242,56 +242,25 @@ pub struct Builtin {
     pub toml: &'static str,
 }
 
+/// Built-ins by name, each embedded from `orchestrator/scenarios/NAME.toml`.
+macro_rules! builtins {
+    ($($name:literal),* $(,)?) => {
+        [$(Builtin { name: $name, toml: include_str!(concat!("../scenarios/", $name, ".toml")) }),*]
+    };
+}
+
 /// The five scenarios of the paper's §7, in the paper's order.
-pub const BUILTINS: [Builtin; 5] = [
-    Builtin {
-        name: "circular",
-        toml: include_str!("../scenarios/circular.toml"),
-    },
-    Builtin {
-        name: "linear",
-        toml: include_str!("../scenarios/linear.toml"),
-    },
-    Builtin {
-        name: "sinusoidal",
-        toml: include_str!("../scenarios/sinusoidal.toml"),
-    },
-    Builtin {
-        name: "bending",
-        toml: include_str!("../scenarios/bending.toml"),
-    },
-    Builtin {
-        name: "square",
-        toml: include_str!("../scenarios/square.toml"),
-    },
-];
+pub const BUILTINS: [Builtin; 5] =
+    builtins!["circular", "linear", "sinusoidal", "bending", "square"];
 
 /// The built-in obstacle scenarios (rapier plant, range sensors, avoidance on; paper §3C).
-pub const OBSTACLE_BUILTINS: [Builtin; 6] = [
-    Builtin {
-        name: "box_on_path",
-        toml: include_str!("../scenarios/box_on_path.toml"),
-    },
-    Builtin {
-        name: "slalom",
-        toml: include_str!("../scenarios/slalom.toml"),
-    },
-    Builtin {
-        name: "corridor",
-        toml: include_str!("../scenarios/corridor.toml"),
-    },
-    Builtin {
-        name: "wall_gap",
-        toml: include_str!("../scenarios/wall_gap.toml"),
-    },
-    Builtin {
-        name: "square_obstacles",
-        toml: include_str!("../scenarios/square_obstacles.toml"),
-    },
-    Builtin {
-        name: "unreachable",
-        toml: include_str!("../scenarios/unreachable.toml"),
-    },
+pub const OBSTACLE_BUILTINS: [Builtin; 6] = builtins![
+    "box_on_path",
+    "slalom",
+    "corridor",
+    "wall_gap",
+    "square_obstacles",
+    "unreachable",
 ];
 
 /// Every built-in scenario: the paper's five, then the obstacle scenarios.

@@ -35,39 +35,30 @@ pub const DEFAULT_UPPER: [f64; 10] = [
     10000.0, 1000.0, 1.9, 100.0, 1.9, 1000.0, 1000.0, 1.9, 100.0, 1.9,
 ];
 
-/// The scenario's optional `[pso]` table (see the module docs); `None` = the default.
+/// The scenario's optional `[pso]` table (see the module docs); `None` = the default (and not
+/// written: TOML has no null).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PsoSettings {
     /// Swarm size.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub particles: Option<usize>,
     /// Swarm evaluations.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub iterations: Option<usize>,
     /// Seed.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
     /// c1 of eq. 24.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub c1: Option<f64>,
     /// c2 of eq. 24.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub c2: Option<f64>,
     /// Inertia weight of the first move.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub inertia_start: Option<f64>,
     /// Inertia weight of the last move.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub inertia_end: Option<f64>,
     /// Boundary rule after eq. 25.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub boundary: Option<Boundary>,
     /// Velocity clamp as a fraction of each range; 0 = no clamp.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub velocity_clamp: Option<f64>,
     /// FMU `method` code used while tuning.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub method: Option<i32>,
     /// `[lower, upper]` per coordinate name ([`GAIN_LAYOUT`]).
     #[serde(
