@@ -1,4 +1,17 @@
-//! Co-simulation master for the FOPID FMU: importer, plants, references, CLI commands.
+//! Co-simulation of the FOPID controller FMU with a wheeled robot, as a library; the `fopid`
+//! command line ([`cli`]) only parses arguments, calls it and prints.
+//!
+//! - Inputs: [`scenario`] (TOML, read by [`toml_input`]), [`gains`] (controller tables by FMU
+//!   variable name, derived from the FMU's variable table; the ten tuned gains' layout).
+//! - One closed loop: [`master`] (fixed communication step; controllers through the FMU
+//!   [`importer`] or the FMU's own model in-process), [`plant`] (the paper's model, the rapier
+//!   world), [`reference`] and [`avoidance`] (the reference layer).
+//! - Studies: [`tuning`] (PSO over the gains: [`pso`] with a robot objective, checkpoints,
+//!   typed summary), [`reproduction`] (the paper's experiments and their report).
+//! - Outputs: [`output`] (atomic files with the usual mode), [`plot`], [`package`] (the FMU
+//!   archive).
+//!
+//! `unsafe` is denied here except in the importer's FFI modules.
 #![deny(unsafe_code)] // only the importer's `ffi` and `instance` modules allow it
 pub mod avoidance;
 pub mod cli;
