@@ -44,7 +44,9 @@ use crate::avoidance::AvoidanceParams;
 use crate::gains::{ControllerVariables, GainsError, GainsFile};
 use crate::plant::{InitialState, RobotParameters};
 use crate::reference::{ReferenceError, ReferenceSpec};
-use rapier_world::{Arena, Chassis, Obstacle, Pose, RobotParams, SensorParams, WorldDescription};
+use rapier_world::{
+    Arena, Chassis, DEFAULT_G, DEFAULT_MU, Obstacle, Pose, SensorParams, WorldDescription,
+};
 
 /// Which plant closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -85,11 +87,11 @@ pub struct WorldSection {
 }
 
 fn default_mu() -> f64 {
-    RobotParams::default().mu
+    DEFAULT_MU
 }
 
 fn default_g() -> f64 {
-    RobotParams::default().g
+    DEFAULT_G
 }
 
 /// Where a run should end, table `[goal]`: judged at the time limit (`duration`).
@@ -422,7 +424,6 @@ impl Scenario {
     /// the robot of `[robot]` at the start pose of `[initial]`. Without a `[world]` table: an
     /// open plane and no range sensors.
     pub fn world_description(&self) -> WorldDescription {
-        let r = &self.robot;
         let section = self.world.clone();
         let (arena, obstacles, sensors, mu, g, chassis) = match section {
             Some(w) => (w.arena, w.obstacles, w.sensors, w.mu, w.g, w.chassis),
@@ -441,18 +442,10 @@ impl Scenario {
         WorldDescription {
             arena,
             obstacles,
-            robot: RobotParams {
-                mass: r.mass,
-                inertia_v: r.inertia_v,
-                inertia_w: r.inertia_w,
-                l: r.l,
-                r: r.r,
-                c: r.c,
-                k: r.k,
-                mu,
-                g,
-                chassis,
-            },
+            robot: self.robot,
+            mu,
+            g,
+            chassis,
             sensors,
             start: Pose {
                 x: self.initial.x,
@@ -561,5 +554,26 @@ mod tests {
         s.duration *= 2.0;
         let e = s.steps().unwrap_err();
         assert!(e.contains("past the limit of 1e9 steps"), "{e}");
+    }
+
+    /// `[robot]` keeps its keys, rejects an unknown one with its line, and one rule validates
+    /// the robot for both plants (a wheel needs inertia or friction).
+    #[test]
+    fn robot_table_keys_and_validation_are_shared_by_both_plants() {
+        let base = builtin("circular").unwrap().toml;
+        let e = Scenario::from_toml(&format!("{base}\n[robot]\nmu = 0.8\n"), "t").unwrap_err();
+        let line = base.lines().count() + 3;
+        assert!(e.to_string().contains(&format!("line {line}")), "{e}");
+        assert!(e.to_string().contains("mu"), "{e}");
+        for plant in ["paper", "rapier"] {
+            let base = base.replace("plant = \"paper\"", &format!("plant = \"{plant}\""));
+            let text = format!("{base}\n[robot]\nIw = 0.0\nc = 0.2\n");
+            let s = Scenario::from_toml(&text, "t").unwrap();
+            assert_eq!((s.robot.inertia_w, s.robot.c), (0.0, 0.2));
+            assert_eq!(s.world_description().robot, s.robot);
+            let text = format!("{base}\n[robot]\nIw = 0.0\nc = 0.0\n");
+            let e = Scenario::from_toml(&text, "t").unwrap_err();
+            assert!(e.to_string().contains("robot parameter c = 0"), "{e}");
+        }
     }
 }

@@ -84,7 +84,7 @@ fn distance_to(o: &Obstacle, x: f64, y: f64) -> f64 {
 
 /// Clearance of the chassis (a disc) at (x, y) from every obstacle and the arena walls.
 fn analytic_clearance(desc: &WorldDescription, x: f64, y: f64) -> f64 {
-    let Chassis::Disc { radius } = desc.robot.chassis else {
+    let Chassis::Disc { radius } = desc.chassis else {
         panic!("the built-in scenarios use the disc chassis")
     };
     let mut d = desc

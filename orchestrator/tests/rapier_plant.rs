@@ -60,7 +60,7 @@ fn run_rapier(name: &str, mu: f64) -> (RunSummary, Slip) {
     s.plant = PlantKind::Rapier;
     let r = resolve(s);
     let mut desc = r.scenario.world_description();
-    desc.robot.mu = mu;
+    desc.mu = mu;
     let slip = Arc::new(Mutex::new(Slip::default()));
     let plant = Watched {
         inner: RapierRobot::new(&desc).unwrap(),

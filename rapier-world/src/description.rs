@@ -6,7 +6,7 @@
 //! clear of every obstacle; [`crate::World::new`] calls it.
 use serde::{Deserialize, Serialize};
 
-use crate::WorldError;
+use crate::{RobotParameters, WorldError};
 
 /// A planar pose: position (m) and heading θ (rad, counter-clockwise from the x axis, as the
 /// azimuth of the paper's eq. 5).
@@ -159,114 +159,6 @@ impl Default for Chassis {
     }
 }
 
-/// Physical parameters of the robot: the paper's eq. 9–11 (§7, after Altamiro 2004) plus the
-/// ground contact. Field names follow the paper (and the orchestrator's `[robot]` table).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RobotParams {
-    /// Robot mass M, kg (eq. 10). Paper: 24.
-    #[serde(rename = "M")]
-    pub mass: f64,
-    /// Yaw moment of inertia about the centre of gravity Iv, kg m² (eq. 9). Paper: 0.4732.
-    #[serde(rename = "Iv")]
-    pub inertia_v: f64,
-    /// Moment of inertia of one wheel about its axle Iw, kg m² (eq. 11). Paper: 0.0198.
-    #[serde(rename = "Iw")]
-    pub inertia_w: f64,
-    /// Lever arm l of the wheel forces in eq. 9, m: the **half-track** (each wheel sits at
-    /// distance l from the centre; see the crate docs for the derivation). Paper: 0.36.
-    pub l: f64,
-    /// Wheel radius r, m (eq. 11). Paper: 0.057.
-    pub r: f64,
-    /// Viscous friction factor c of a wheel, kg m²/s (eq. 11). Paper: 0.15833.
-    pub c: f64,
-    /// Driving gain factor k (eq. 11): motor torque per unit input. Paper: 1.7.
-    pub k: f64,
-    /// Tyre–ground friction coefficient μ: each wheel's ground force is limited to μ·N with
-    /// N = M·g/2. 0 lifts the robot (wheels spin freely, no traction). Default 0.8.
-    pub mu: f64,
-    /// Gravitational acceleration g for the wheel loads, m/s². Default 9.81.
-    pub g: f64,
-    /// The chassis collider (default a disc of radius 0.42 m).
-    pub chassis: Chassis,
-}
-
-impl Default for RobotParams {
-    /// The paper's values (§7), μ = 0.8, g = 9.81, a 0.42 m disc chassis.
-    fn default() -> Self {
-        RobotParams {
-            mass: 24.0,
-            inertia_v: 0.4732,
-            inertia_w: 0.0198,
-            l: 0.36,
-            r: 0.057,
-            c: 0.15833,
-            k: 1.7,
-            mu: 0.8,
-            g: 9.81,
-            chassis: Chassis::default(),
-        }
-    }
-}
-
-impl RobotParams {
-    /// a1 = −2c/(M r² + 2 Iw) of the paper's eq. 14 (1/s).
-    pub fn a1(&self) -> f64 {
-        -2.0 * self.c / (self.mass * self.r * self.r + 2.0 * self.inertia_w)
-    }
-
-    /// a2 = −2 c l²/(Iv r² + 2 Iw l²) of eq. 14 (1/s).
-    pub fn a2(&self) -> f64 {
-        let l2 = self.l * self.l;
-        -2.0 * self.c * l2 / (self.inertia_v * self.r * self.r + 2.0 * self.inertia_w * l2)
-    }
-
-    /// b1 = k r/(M r² + 2 Iw) of eq. 14.
-    pub fn b1(&self) -> f64 {
-        self.k * self.r / (self.mass * self.r * self.r + 2.0 * self.inertia_w)
-    }
-
-    /// b2 = +k r l/(Iv r² + 2 Iw l²) of eq. 14, with the sign that makes eq. 9 hold (the
-    /// paper prints a minus sign; u_r > u_l must turn the robot counter-clockwise).
-    pub fn b2(&self) -> f64 {
-        let l2 = self.l * self.l;
-        self.k * self.r * self.l / (self.inertia_v * self.r * self.r + 2.0 * self.inertia_w * l2)
-    }
-
-    /// The friction limit μ·N of one wheel's ground force, N = M g / 2 (N).
-    pub fn max_wheel_force(&self) -> f64 {
-        self.mu * self.mass * self.g / 2.0
-    }
-
-    /// Check every parameter; the error names the first bad one.
-    pub fn validate(&self) -> Result<(), WorldError> {
-        for (name, value) in [
-            ("robot.M", self.mass),
-            ("robot.Iv", self.inertia_v),
-            ("robot.Iw", self.inertia_w),
-            ("robot.l", self.l),
-            ("robot.r", self.r),
-            ("robot.c", self.c),
-            ("robot.k", self.k),
-            ("robot.g", self.g),
-        ] {
-            positive(name, value)?;
-        }
-        non_negative("robot.mu", self.mu)?;
-        match self.chassis {
-            Chassis::Disc { radius } => positive("robot.chassis.radius", radius)?,
-            Chassis::Box {
-                half_length,
-                half_width,
-            } => {
-                positive("robot.chassis.half_length", half_length)?;
-                positive("robot.chassis.half_width", half_width)?;
-            }
-        }
-        Ok(())
-    }
-}
-
 /// The range sensors: `count` rays spread evenly over `fov`, centred on the heading, cast from
 /// the robot's centre; each reports the distance to the first obstacle, or `max_range`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -327,10 +219,11 @@ impl SensorParams {
     }
 }
 
-/// Everything needed to build a [`crate::World`]. In a scenario TOML:
+/// Everything needed to build a [`crate::World`]. In a TOML file:
 ///
 /// ```toml
 /// start = { x = 0.0, y = 0.0, theta = 0.0 }
+/// mu = 0.8
 /// [arena]
 /// x_min = -5.0
 /// y_min = -5.0
@@ -342,11 +235,11 @@ impl SensorParams {
 /// center = [2.0, 0.0]
 /// radius = 0.3
 /// [robot]
-/// mu = 0.8
+/// M = 24.0
 /// [sensors]
 /// count = 9
 /// ```
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WorldDescription {
     /// The walls around the world; `None` for an open plane.
@@ -355,9 +248,19 @@ pub struct WorldDescription {
     /// Fixed obstacles.
     #[serde(default)]
     pub obstacles: Vec<Obstacle>,
-    /// The robot's physical parameters (defaults: the paper's).
+    /// The robot's physical parameters of eq. 9–11 (defaults: the paper's).
     #[serde(default)]
-    pub robot: RobotParams,
+    pub robot: RobotParameters,
+    /// Tyre–ground friction coefficient μ: each wheel's ground force is limited to μ·N with
+    /// N = M·g/2. 0 lifts the robot (wheels spin freely, no traction). Default 0.8.
+    #[serde(default = "default_mu")]
+    pub mu: f64,
+    /// Gravitational acceleration g for the wheel loads, m/s². Default 9.81.
+    #[serde(default = "default_g")]
+    pub g: f64,
+    /// The chassis collider (default a disc of radius 0.42 m).
+    #[serde(default)]
+    pub chassis: Chassis,
     /// The range sensors.
     #[serde(default)]
     pub sensors: SensorParams,
@@ -366,11 +269,59 @@ pub struct WorldDescription {
     pub start: Pose,
 }
 
+/// The default tyre–ground friction coefficient μ.
+pub const DEFAULT_MU: f64 = 0.8;
+
+/// The default gravitational acceleration g, m/s².
+pub const DEFAULT_G: f64 = 9.81;
+
+fn default_mu() -> f64 {
+    DEFAULT_MU
+}
+
+fn default_g() -> f64 {
+    DEFAULT_G
+}
+
+impl Default for WorldDescription {
+    /// An open plane without obstacles, the paper's robot (§7) with μ = 0.8, g = 9.81 and a
+    /// 0.42 m disc chassis, 9 range rays, at rest at the origin facing +x.
+    fn default() -> Self {
+        WorldDescription {
+            arena: None,
+            obstacles: Vec::new(),
+            robot: RobotParameters::default(),
+            mu: DEFAULT_MU,
+            g: DEFAULT_G,
+            chassis: Chassis::default(),
+            sensors: SensorParams::default(),
+            start: Pose::default(),
+        }
+    }
+}
+
 impl WorldDescription {
+    /// The friction limit μ·N of one wheel's ground force, N = M g / 2 (N).
+    pub fn max_wheel_force(&self) -> f64 {
+        self.mu * self.robot.mass * self.g / 2.0
+    }
+
     /// Check numbers and shapes (not the start overlap, which needs the colliders: see
     /// [`crate::World::new`]). The error names the offending field or obstacle.
     pub fn validate_numbers(&self) -> Result<(), WorldError> {
         self.robot.validate()?;
+        positive("g", self.g)?;
+        non_negative("mu", self.mu)?;
+        match self.chassis {
+            Chassis::Disc { radius } => positive("chassis.radius", radius)?,
+            Chassis::Box {
+                half_length,
+                half_width,
+            } => {
+                positive("chassis.half_length", half_length)?;
+                positive("chassis.half_width", half_width)?;
+            }
+        }
         self.sensors.validate()?;
         finite("start.x", self.start.x)?;
         finite("start.y", self.start.y)?;

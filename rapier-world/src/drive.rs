@@ -34,7 +34,7 @@
 //! re-solved with it (a small active-set loop). The lateral force cancels the sideways velocity
 //! in the predicted end-of-step frame, L_r + L_l = −M (V·n')/dt, split evenly, each capped by
 //! what the friction circle leaves, √((μN)² − D_i²).
-use crate::RobotParams;
+use crate::RobotParameters;
 
 /// The trapezoidal coefficients of one step of eq. 11: φ̇_i' = a_i − β D_i.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,7 +47,7 @@ pub(crate) struct WheelStep {
 
 impl WheelStep {
     /// Coefficients for a step of `dt` from wheel speeds `phidot` with inputs `u` ([right, left]).
-    pub fn new(p: &RobotParams, dt: f64, phidot: [f64; 2], u: [f64; 2]) -> Self {
+    pub fn new(p: &RobotParameters, dt: f64, phidot: [f64; 2], u: [f64; 2]) -> Self {
         let den = p.inertia_w / dt + 0.5 * p.c;
         let num = p.inertia_w / dt - 0.5 * p.c;
         WheelStep {
@@ -90,13 +90,14 @@ pub struct Traction {
 }
 
 /// Solve the no-slip conditions for D_r, D_l, cap by friction, then the lateral forces.
+/// `d_max` is the friction limit μN of one wheel's ground force, N.
 pub(crate) fn solve_traction(
-    p: &RobotParams,
+    p: &RobotParameters,
+    d_max: f64,
     dt: f64,
     wheel: &WheelStep,
     s: &ChassisState,
 ) -> Traction {
-    let d_max = p.max_wheel_force();
     let b = p.r * wheel.beta;
     let m = dt / p.mass;
     let j = dt * p.l * p.l * s.cos_delta / p.inertia_v;
@@ -146,6 +147,12 @@ pub(crate) fn solve_traction(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::WorldDescription;
+
+    /// μN of the default world.
+    fn d_max() -> f64 {
+        WorldDescription::default().max_wheel_force()
+    }
 
     fn chassis(v: f64, omega: f64) -> ChassisState {
         ChassisState {
@@ -160,12 +167,12 @@ mod tests {
     /// back into the chassis and wheel updates, not through the solve's own algebra).
     #[test]
     fn no_slip_conditions_hold_after_the_solve() {
-        let p = RobotParams::default();
+        let p = RobotParameters::default();
         let dt = 1e-3;
         let (v, w) = (0.3, -0.7);
         let phidot = [(v + p.l * w) / p.r, (v - p.l * w) / p.r];
         let wheel = WheelStep::new(&p, dt, phidot, [2.0, 0.5]);
-        let t = solve_traction(&p, dt, &wheel, &chassis(v, w));
+        let t = solve_traction(&p, d_max(), dt, &wheel, &chassis(v, w));
         assert_eq!(t.sliding, [false, false]);
         let v1 = v + dt * (t.d[0] + t.d[1]) / p.mass;
         let w1 = w + dt * p.l * (t.d[0] - t.d[1]) / p.inertia_v;
@@ -178,13 +185,13 @@ mod tests {
     /// (v' − v = dt [a1 (v+v')/2 + b1 (u_r+u_l)], same for ω with a2, b2).
     #[test]
     fn coupled_step_is_the_trapezoidal_rule_of_eq_14() {
-        let p = RobotParams::default();
+        let p = RobotParameters::default();
         let dt = 1e-2;
         let (v, w) = (0.2, 0.4);
         let u = [1.3, -0.4];
         let phidot = [(v + p.l * w) / p.r, (v - p.l * w) / p.r];
         let wheel = WheelStep::new(&p, dt, phidot, u);
-        let t = solve_traction(&p, dt, &wheel, &chassis(v, w));
+        let t = solve_traction(&p, d_max(), dt, &wheel, &chassis(v, w));
         let v1 = v + dt * (t.d[0] + t.d[1]) / p.mass;
         let w1 = w + dt * p.l * (t.d[0] - t.d[1]) / p.inertia_v;
         let v_trap = (v * (1.0 + 0.5 * dt * p.a1()) + dt * p.b1() * (u[0] + u[1]))
@@ -199,12 +206,9 @@ mod tests {
     /// trapezoidal steady state is exactly k u / c.
     #[test]
     fn lifted_wheels_transmit_nothing() {
-        let p = RobotParams {
-            mu: 0.0,
-            ..RobotParams::default()
-        };
+        let p = RobotParameters::default();
         let wheel = WheelStep::new(&p, 1e-3, [0.0, 0.0], [1.0, -1.0]);
-        let t = solve_traction(&p, 1e-3, &wheel, &chassis(0.0, 0.0));
+        let t = solve_traction(&p, 0.0, 1e-3, &wheel, &chassis(0.0, 0.0));
         assert_eq!(t.d, [0.0, 0.0]);
         assert_eq!(t.sliding, [true, true]);
         let steady = WheelStep::new(&p, 1e-3, [p.k / p.c, 0.0], [1.0, 0.0]);
@@ -215,13 +219,13 @@ mod tests {
     /// condition.
     #[test]
     fn friction_limit_caps_one_wheel_and_resolves_the_other() {
-        let p = RobotParams::default();
+        let p = RobotParameters::default();
         let dt = 1e-3;
         // Right wheel spinning fast on a robot at rest, left wheel at rest.
         let wheel = WheelStep::new(&p, dt, [200.0, 0.0], [0.0, 0.0]);
-        let t = solve_traction(&p, dt, &wheel, &chassis(0.0, 0.0));
+        let t = solve_traction(&p, d_max(), dt, &wheel, &chassis(0.0, 0.0));
         assert_eq!(t.sliding, [true, false]);
-        assert_eq!(t.d[0], p.max_wheel_force());
+        assert_eq!(t.d[0], d_max());
         let v1 = dt * (t.d[0] + t.d[1]) / p.mass;
         let w1 = dt * p.l * (t.d[0] - t.d[1]) / p.inertia_v;
         let ph = wheel.end_speeds(t.d);
@@ -231,16 +235,16 @@ mod tests {
     /// The lateral force removes the sideways velocity, within the friction circle.
     #[test]
     fn lateral_force_cancels_sideways_velocity_within_the_friction_circle() {
-        let p = RobotParams::default();
+        let p = RobotParameters::default();
         let dt = 1e-3;
         let wheel = WheelStep::new(&p, dt, [0.0, 0.0], [0.0, 0.0]);
         let mut s = chassis(0.0, 0.0);
         s.v_lateral = 1e-3;
-        let t = solve_traction(&p, dt, &wheel, &s);
+        let t = solve_traction(&p, d_max(), dt, &wheel, &s);
         let sum = t.lateral[0] + t.lateral[1];
         assert!((s.v_lateral + dt * sum / p.mass).abs() < 1e-15);
         s.v_lateral = 1.0; // needs 24 kN: capped at μN per wheel
-        let t = solve_traction(&p, dt, &wheel, &s);
-        assert!((t.lateral[0] + p.max_wheel_force()).abs() < 1e-9);
+        let t = solve_traction(&p, d_max(), dt, &wheel, &s);
+        assert!((t.lateral[0] + d_max()).abs() < 1e-9);
     }
 }

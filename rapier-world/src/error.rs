@@ -6,7 +6,7 @@ pub enum WorldError {
     /// A number is NaN or infinite.
     #[error("{field} = {value} is not a finite number")]
     NotFinite {
-        /// The field, e.g. `robot.M` or `obstacles[2] (pillar).radius`.
+        /// The field, e.g. `start.x` or `obstacles[2] (pillar).radius`.
         field: String,
         /// The rejected value.
         value: f64,
@@ -21,6 +21,9 @@ pub enum WorldError {
         /// What is accepted.
         expected: &'static str,
     },
+    /// A robot parameter of eq. 9–11 is out of range (see [`crate::RobotParameters::validate`]).
+    #[error(transparent)]
+    Robot(#[from] crate::ParameterError),
     /// A polygon obstacle is not a strictly convex simple polygon.
     #[error("polygon obstacle {obstacle}: {reason}")]
     Polygon {

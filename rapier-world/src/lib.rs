@@ -45,11 +45,13 @@
 mod description;
 pub mod drive;
 mod error;
+mod robot;
 mod world;
 
 pub use description::{
-    Arena, Chassis, Obstacle, Pose, RobotParams, SensorParams, WallSide, WorldDescription,
+    Arena, Chassis, DEFAULT_G, DEFAULT_MU, Obstacle, Pose, SensorParams, WallSide, WorldDescription,
 };
 pub use drive::Traction;
 pub use error::WorldError;
+pub use robot::{ParameterError, RobotParameters};
 pub use world::{Contact, ObstacleRef, TOUCH_TOLERANCE, World, WorldEvent};

@@ -9,7 +9,7 @@ use rapier2d_f64::prelude::*;
 
 use crate::drive::{ChassisState, Traction, WheelStep, solve_traction};
 use crate::{
-    Arena, Chassis, Obstacle, RobotParams, SensorParams, WallSide, WorldDescription, WorldError,
+    Arena, Chassis, Obstacle, RobotParameters, SensorParams, WallSide, WorldDescription, WorldError,
 };
 
 /// Distance (m) below which the chassis counts as touching an obstacle (collision events).
@@ -77,7 +77,8 @@ pub struct World {
     chassis: RigidBodyHandle,
     chassis_collider: ColliderHandle,
     chassis_shape: SharedShape,
-    robot: RobotParams,
+    robot: RobotParameters,
+    max_wheel_force: f64,
     sensors: SensorParams,
     ray_angles: Vec<f64>,
     targets: Vec<Target>,
@@ -230,7 +231,7 @@ impl World {
                 y: start.y,
             });
         }
-        let chassis_shape = chassis_shape(&robot.chassis);
+        let chassis_shape = chassis_shape(&desc.chassis);
         let start_pose = Pose::new(Vector::new(start.x, start.y), start.theta);
 
         let mut physics = PhysicsWorld {
@@ -314,6 +315,7 @@ impl World {
             chassis_collider,
             chassis_shape,
             robot,
+            max_wheel_force: desc.max_wheel_force(),
             sensors,
             ray_angles: sensors.ray_angles(),
             targets,
@@ -382,6 +384,7 @@ impl World {
             let n1 = Vector::new(-rot1.im, rot1.re);
             traction = solve_traction(
                 &p,
+                self.max_wheel_force,
                 dt,
                 &wheel,
                 &ChassisState {
@@ -640,9 +643,14 @@ impl World {
         self.steps
     }
 
-    /// The robot's parameters.
-    pub fn robot(&self) -> &RobotParams {
+    /// The robot's parameters (eq. 9–11).
+    pub fn robot(&self) -> &RobotParameters {
         &self.robot
+    }
+
+    /// The friction limit μ·N of one wheel's ground force, N = M g / 2 (N).
+    pub fn max_wheel_force(&self) -> f64 {
+        self.max_wheel_force
     }
 
     /// The name of an obstacle or wall, as in events.

@@ -1,10 +1,10 @@
 //! Physics test 1 (open loop) and 2 (nonholonomic residual), against the analytic solution
 //! of the paper's eq. 11 and eq. 14.
-use rapier_world::{Obstacle, RobotParams, World, WorldDescription};
+use rapier_world::{Obstacle, RobotParameters, World, WorldDescription};
 
 const DT: f64 = 1e-3;
 
-fn world_with(robot: RobotParams) -> World {
+fn world_with(robot: RobotParameters) -> World {
     World::new(&WorldDescription {
         robot,
         ..WorldDescription::default()
@@ -16,11 +16,12 @@ fn world_with(robot: RobotParams) -> World {
 /// φ̇(t) = (k u / c)(1 − exp(−t c / I_w)): free-running speed k u / c, time constant I_w / c.
 #[test]
 fn lifted_wheels_run_at_k_u_over_c_with_time_constant_iw_over_c() {
-    let p = RobotParams {
+    let p = RobotParameters::default();
+    let mut w = World::new(&WorldDescription {
         mu: 0.0,
-        ..RobotParams::default()
-    };
-    let mut w = world_with(p);
+        ..WorldDescription::default()
+    })
+    .unwrap();
     let (u_r, u_l) = (1.5, -0.75);
     let tau = p.inertia_w / p.c;
     let mut worst = 0.0_f64;
@@ -73,7 +74,7 @@ fn lifted_wheels_run_at_k_u_over_c_with_time_constant_iw_over_c() {
 /// (eq. 14), x(t) = v∞ (t − (1 − e^{a1 t}) / (−a1)) (eq. 5 with θ = 0).
 #[test]
 fn straight_run_follows_eq_14_speed_time_constant_and_distance() {
-    let p = RobotParams::default();
+    let p = RobotParameters::default();
     let mut w = world_with(p);
     let u = 1.2;
     let (a1, b1) = (p.a1(), p.b1());
@@ -125,7 +126,7 @@ fn straight_run_follows_eq_14_speed_time_constant_and_distance() {
 /// ω∞ = −2 b2 u / a2 = k r u / (c l) (eq. 14 row 3, with b2 > 0: counter-clockwise).
 #[test]
 fn opposite_inputs_spin_in_place_at_the_paper_rate() {
-    let p = RobotParams::default();
+    let p = RobotParameters::default();
     let mut w = world_with(p);
     let u = 0.8;
     let (a2, b2) = (p.a2(), p.b2());
@@ -160,8 +161,8 @@ fn opposite_inputs_spin_in_place_at_the_paper_rate() {
 /// contact force = 2 (k u − c φ̇)/r ≈ 2 k u / r (φ̇ ≈ 0 at stall).
 #[test]
 fn stall_force_against_a_wall_is_two_k_u_over_r() {
-    let p = RobotParams::default();
-    let radius = match p.chassis {
+    let p = RobotParameters::default();
+    let radius = match WorldDescription::default().chassis {
         rapier_world::Chassis::Disc { radius } => radius,
         _ => unreachable!(),
     };
@@ -177,7 +178,7 @@ fn stall_force_against_a_wall_is_two_k_u_over_r() {
     })
     .unwrap();
     let u = 1.0;
-    assert!(p.k * u / p.r < p.max_wheel_force(), "the test needs grip");
+    assert!(p.k * u / p.r < w.max_wheel_force(), "the test needs grip");
     let mut force_sum = 0.0;
     let mut phidot_sum = 0.0;
     let mut samples = 0;
@@ -220,7 +221,7 @@ fn stall_force_against_a_wall_is_two_k_u_over_r() {
 /// every step, and the circle matches an independent RK4 integration of eq. 14 + eq. 5.
 #[test]
 fn open_loop_circle_is_nonholonomic_and_matches_the_paper_model() {
-    let p = RobotParams::default();
+    let p = RobotParameters::default();
     let mut w = world_with(p);
     let (u_v, u_phi) = (1.0, 0.05); // eq. 16–17
     let (u_r, u_l) = (u_v + u_phi, u_v - u_phi);
@@ -281,7 +282,7 @@ fn open_loop_circle_is_nonholonomic_and_matches_the_paper_model() {
 #[test]
 fn deterministic() {
     let run = || {
-        let mut w = world_with(RobotParams::default());
+        let mut w = world_with(RobotParameters::default());
         for i in 0..500 {
             let t = i as f64 * DT;
             w.step(1.0 + t.sin(), 1.0 - t.cos(), DT).unwrap();

@@ -1,7 +1,8 @@
 //! Validation: bad descriptions and bad step inputs give typed errors naming what was wrong;
 //! the description deserialises from TOML with unknown fields rejected.
 use rapier_world::{
-    Arena, Chassis, Obstacle, Pose, RobotParams, SensorParams, World, WorldDescription, WorldError,
+    Arena, Chassis, Obstacle, Pose, RobotParameters, SensorParams, World, WorldDescription,
+    WorldError,
 };
 
 fn err(desc: &WorldDescription) -> WorldError {
@@ -10,53 +11,78 @@ fn err(desc: &WorldDescription) -> WorldError {
 
 #[test]
 fn non_finite_and_non_positive_numbers_are_named() {
-    let robot = RobotParams {
+    let robot = RobotParameters {
         mass: f64::NAN,
-        ..RobotParams::default()
+        ..RobotParameters::default()
     };
     let e = err(&WorldDescription {
         robot,
         ..WorldDescription::default()
     });
     assert!(
-        matches!(&e, WorldError::NotFinite { field, .. } if field == "robot.M"),
+        matches!(&e, WorldError::Robot(p) if p.name == "M" && p.value.is_nan()),
         "{e}"
     );
-    assert!(e.to_string().contains("robot.M"));
+    assert!(e.to_string().contains("robot parameter M"), "{e}");
 
-    let robot = RobotParams {
+    let robot = RobotParameters {
         r: -0.05,
-        ..RobotParams::default()
+        ..RobotParameters::default()
     };
     let e = err(&WorldDescription {
         robot,
         ..WorldDescription::default()
     });
     assert!(
-        matches!(&e, WorldError::OutOfRange { field, .. } if field == "robot.r"),
+        matches!(&e, WorldError::Robot(p) if p.name == "r" && p.value == -0.05),
         "{e}"
     );
 
-    let robot = RobotParams {
-        mu: -0.1,
-        ..RobotParams::default()
+    // The drive's trapezoidal step of eq. 11 divides by Iw/dt + c/2: a wheel without inertia
+    // needs friction, one without friction is accepted.
+    let robot = RobotParameters {
+        inertia_w: 0.0,
+        c: 0.0,
+        ..RobotParameters::default()
     };
-    assert!(
-        matches!(err(&WorldDescription { robot, ..WorldDescription::default() }),
-        WorldError::OutOfRange { field, .. } if field == "robot.mu")
-    );
-
-    let robot = RobotParams {
-        chassis: Chassis::Box {
-            half_length: 0.3,
-            half_width: 0.0,
+    assert!(matches!(
+        err(&WorldDescription { robot, ..WorldDescription::default() }),
+        WorldError::Robot(p) if p.name == "c"
+    ));
+    for robot in [
+        RobotParameters {
+            inertia_w: 0.0,
+            ..RobotParameters::default()
         },
-        ..RobotParams::default()
+        RobotParameters {
+            c: 0.0,
+            ..RobotParameters::default()
+        },
+    ] {
+        let mut w = World::new(&WorldDescription {
+            robot,
+            ..WorldDescription::default()
+        })
+        .unwrap();
+        for _ in 0..100 {
+            w.step(1.0, 0.5, 1e-3).unwrap();
+        }
+        assert!(w.pose().x > 0.0, "{robot:?}");
+    }
+
+    assert!(matches!(
+        err(&WorldDescription { mu: -0.1, ..WorldDescription::default() }),
+        WorldError::OutOfRange { field, .. } if field == "mu"
+    ));
+
+    let chassis = Chassis::Box {
+        half_length: 0.3,
+        half_width: 0.0,
     };
-    assert!(
-        matches!(err(&WorldDescription { robot, ..WorldDescription::default() }),
-        WorldError::OutOfRange { field, .. } if field == "robot.chassis.half_width")
-    );
+    assert!(matches!(
+        err(&WorldDescription { chassis, ..WorldDescription::default() }),
+        WorldError::OutOfRange { field, .. } if field == "chassis.half_width"
+    ));
 
     let e = err(&WorldDescription {
         obstacles: vec![Obstacle::Circle {
@@ -253,6 +279,8 @@ fn bad_step_inputs_are_errors_and_leave_the_world_usable() {
 fn description_from_toml_with_defaults_and_unknown_fields_rejected() {
     let text = r#"
         start = { x = 0.5, y = -0.5, theta = 0.25 }
+        mu = 0.6
+        chassis = { kind = "box", half_length = 0.3, half_width = 0.4 }
         [arena]
         x_min = -5.0
         y_min = -5.0
@@ -272,15 +300,15 @@ fn description_from_toml_with_defaults_and_unknown_fields_rejected() {
         shape = "polygon"
         vertices = [[0.0, 3.0], [1.0, 3.0], [0.5, 4.0]]
         [robot]
-        mu = 0.6
-        chassis = { kind = "box", half_length = 0.3, half_width = 0.4 }
+        Iw = 0.02
         [sensors]
         count = 5
     "#;
     let desc: WorldDescription = toml::from_str(text).unwrap();
     assert_eq!(desc.obstacles.len(), 3);
     assert_eq!(desc.arena.unwrap().wall_thickness, 0.1);
-    assert_eq!(desc.robot.mu, 0.6);
+    assert_eq!(desc.mu, 0.6);
+    assert_eq!(desc.robot.inertia_w, 0.02);
     assert_eq!(
         desc.robot.mass, 24.0,
         "unset robot fields keep the paper's values"
@@ -296,6 +324,7 @@ fn description_from_toml_with_defaults_and_unknown_fields_rejected() {
 
     for (bad, word) in [
         ("[robot]\nmass = 3.0\n", "mass"),
+        ("[robot]\nmu = 0.8\n", "mu"),
         ("[sensors]\nrays = 3\n", "rays"),
         (
             "[[obstacles]]\nshape = \"circle\"\ncenter = [1.0, 1.0]\nradius = 1.0\ncolour = 1\n",

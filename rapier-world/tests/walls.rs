@@ -2,17 +2,17 @@
 //! event names the wall, and it does not tunnel through — also with a thin wall and a coarse
 //! step, where the per-step displacement exceeds the wall's thickness (CCD on the chassis).
 use rapier_world::{
-    Arena, Chassis, Obstacle, ObstacleRef, RobotParams, WallSide, World, WorldDescription,
+    Arena, Chassis, Obstacle, ObstacleRef, RobotParameters, WallSide, World, WorldDescription,
     WorldEvent,
 };
 
 /// u giving v∞ = k r u / c = 2 m/s on a straight run (eq. 14).
-fn full_power(p: &RobotParams) -> f64 {
+fn full_power(p: &RobotParameters) -> f64 {
     2.0 * p.c / (p.k * p.r)
 }
 
-fn radius(p: &RobotParams) -> f64 {
-    match p.chassis {
+fn radius(desc: &WorldDescription) -> f64 {
+    match desc.chassis {
         Chassis::Disc { radius } => radius,
         Chassis::Box { half_length, .. } => half_length,
     }
@@ -20,7 +20,7 @@ fn radius(p: &RobotParams) -> f64 {
 
 #[test]
 fn driving_into_the_arena_wall_at_2_m_s_stops_with_an_event_naming_the_wall() {
-    let p = RobotParams::default();
+    let p = RobotParameters::default();
     let u = full_power(&p);
     let desc = WorldDescription {
         arena: Some(Arena {
@@ -35,7 +35,7 @@ fn driving_into_the_arena_wall_at_2_m_s_stops_with_an_event_naming_the_wall() {
     };
     let mut w = World::new(&desc).unwrap();
     let dt = 1e-3;
-    let limit = 8.0 - radius(&p);
+    let limit = 8.0 - radius(&WorldDescription::default());
     let mut max_x = f64::MIN;
     let mut max_speed = 0.0_f64;
     let mut impact_speed = None;
@@ -74,7 +74,7 @@ fn driving_into_the_arena_wall_at_2_m_s_stops_with_an_event_naming_the_wall() {
     }
     // Pressed against the wall with full power: the wheels slide (2ku/r = 195 N > 2μN =
     // 188 N), so the wall takes the friction limit 2 μ M g / 2 = μ M g.
-    let limit_force = 2.0 * p.max_wheel_force();
+    let limit_force = 2.0 * desc.max_wheel_force();
     assert!(w.traction().sliding.iter().all(|&s| s));
     assert!(
         (w.contact_force() / limit_force - 1.0).abs() < 0.01,
@@ -111,7 +111,7 @@ fn driving_into_the_arena_wall_at_2_m_s_stops_with_an_event_naming_the_wall() {
 /// A 1 cm wall at dt = 20 ms: 4 cm per step at 2 m/s, four times the wall's thickness.
 #[test]
 fn no_tunnelling_through_a_thin_wall_with_coarse_steps() {
-    let p = RobotParams::default();
+    let p = RobotParameters::default();
     let u = full_power(&p);
     let wall_x = 6.0;
     let mut w = World::new(&WorldDescription {
@@ -141,9 +141,9 @@ fn no_tunnelling_through_a_thin_wall_with_coarse_steps() {
     }
     assert!(max_speed > 1.9, "max speed {max_speed}");
     assert!(
-        max_x < wall_x - radius(&p) + 0.01,
+        max_x < wall_x - radius(&WorldDescription::default()) + 0.01,
         "tunnelled: max x {max_x}, wall face at {}",
-        wall_x - radius(&p)
+        wall_x - radius(&WorldDescription::default())
     );
     assert_eq!(started, vec!["thin".to_string()]);
     assert!(w.forward_speed().abs() < 1e-2);
@@ -153,8 +153,8 @@ fn no_tunnelling_through_a_thin_wall_with_coarse_steps() {
 /// both radii, to a box face the gap.
 #[test]
 fn clearance_is_the_distance_between_shapes() {
-    let p = RobotParams::default();
-    let r = radius(&p);
+    let p = RobotParameters::default();
+    let r = radius(&WorldDescription::default());
     let w = World::new(&WorldDescription {
         obstacles: vec![
             Obstacle::Circle {

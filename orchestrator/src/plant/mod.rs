@@ -8,8 +8,9 @@
 mod paper;
 mod rapier;
 
-pub use paper::{InitialState, PaperRobot, RobotParameters};
+pub use paper::{InitialState, PaperRobot};
 pub use rapier::RapierRobot;
+pub use rapier_world::{ParameterError, RobotParameters};
 
 /// What a plant with range sensors sees (paper §3C): the readings of the last update.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,16 +90,10 @@ pub trait Plant: Send {
 /// Why a plant could not be built or advanced; the message names the offending value.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlantError {
-    /// A robot parameter is out of range or not finite.
-    #[error("robot parameter {name} = {value} is out of range: {expected}")]
-    Parameter {
-        /// Parameter name (as in the scenario's `[robot]` table).
-        name: &'static str,
-        /// The rejected value.
-        value: f64,
-        /// What is accepted.
-        expected: &'static str,
-    },
+    /// A robot parameter is out of range or not finite (the error names it as in the
+    /// scenario's `[robot]` table).
+    #[error(transparent)]
+    Parameter(#[from] rapier_world::ParameterError),
     /// The step size is not a positive finite number.
     #[error("plant step h = {0} must be a positive finite number of seconds")]
     Step(f64),

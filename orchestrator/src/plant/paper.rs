@@ -17,7 +17,7 @@
 //! b2 > 0, so φ̈ = a2 φ̇ + b2 (u_r − u_l) = a2 φ̇ + 2 b2 u_φ with eq. 16–17.
 //!
 //! With the paper's numbers (§7: M = 24 kg, Iv = 0.4732 kg m², Iw = 0.0198 kg m², l = 0.36 m,
-//! r = 0.057 m, c = 0.15833 kg/s, k = 1.7): a1 ≈ −2.693, a2 ≈ −6.153, b1 ≈ 0.824, b2 ≈ 5.230.
+//! r = 0.057 m, c = 0.15833 kg m²/s, k = 1.7): a1 ≈ −2.693, a2 ≈ −6.153, b1 ≈ 0.824, b2 ≈ 5.230.
 //!
 //! # Discretisation
 //! The linear part is discretised **exactly** for inputs held over the step (zero-order
@@ -38,112 +38,14 @@ use nalgebra::{Matrix2x3, Matrix3, Matrix3x2, SMatrix, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::{Plant, PlantError, PlantOutputs};
+use rapier_world::RobotParameters;
 
-/// Physical parameters of the robot (paper §2B and §7); scenario table `[robot]`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RobotParameters {
-    /// Robot mass M, kg (eq. 10). Paper: 24.
-    #[serde(rename = "M")]
-    pub mass: f64,
-    /// Moment of inertia about the centre of gravity Iv, kg m² (eq. 9). Paper: 0.4732.
-    #[serde(rename = "Iv")]
-    pub inertia_v: f64,
-    /// Moment of inertia of a wheel Iw, kg m² (eq. 11). Paper: 0.0198.
-    #[serde(rename = "Iw")]
-    pub inertia_w: f64,
-    /// Lever arm l of the wheel forces in eq. 9, m. Paper: 0.36.
-    pub l: f64,
-    /// Wheel radius r, m (eq. 11). Paper: 0.057.
-    pub r: f64,
-    /// Viscous friction factor c, kg/s (eq. 11). Paper: 0.15833.
-    pub c: f64,
-    /// Driving gain factor k (eq. 11). Paper: 1.7.
-    pub k: f64,
-}
-
-impl Default for RobotParameters {
-    /// The paper's values (§7, after Altamiro 2004).
-    fn default() -> Self {
-        RobotParameters {
-            mass: 24.0,
-            inertia_v: 0.4732,
-            inertia_w: 0.0198,
-            l: 0.36,
-            r: 0.057,
-            c: 0.15833,
-            k: 1.7,
-        }
-    }
-}
-
-impl RobotParameters {
-    /// Check every parameter (finite; M, Iv, l, r > 0; Iw, c ≥ 0; k ≠ 0).
-    pub fn validate(&self) -> Result<(), PlantError> {
-        let positive = [
-            ("M", self.mass),
-            ("Iv", self.inertia_v),
-            ("l", self.l),
-            ("r", self.r),
-        ];
-        for (name, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(PlantError::Parameter {
-                    name,
-                    value,
-                    expected: "a finite number > 0",
-                });
-            }
-        }
-        for (name, value) in [("Iw", self.inertia_w), ("c", self.c)] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(PlantError::Parameter {
-                    name,
-                    value,
-                    expected: "a finite number >= 0",
-                });
-            }
-        }
-        if !(self.k.is_finite() && self.k != 0.0) {
-            return Err(PlantError::Parameter {
-                name: "k",
-                value: self.k,
-                expected: "a finite non-zero number",
-            });
-        }
-        Ok(())
-    }
-
-    /// a1 = −2c/(Mr² + 2Iw) (eq. 14), 1/s.
-    pub fn a1(&self) -> f64 {
-        -2.0 * self.c / (self.mass * self.r * self.r + 2.0 * self.inertia_w)
-    }
-
-    /// a2 = −2cl²/(Iv r² + 2Iw l²) (eq. 14), 1/s.
-    pub fn a2(&self) -> f64 {
-        let l2 = self.l * self.l;
-        -2.0 * self.c * l2 / (self.inertia_v * self.r * self.r + 2.0 * self.inertia_w * l2)
-    }
-
-    /// b1 = kr/(Mr² + 2Iw) (eq. 14), m/s² per unit input.
-    pub fn b1(&self) -> f64 {
-        self.k * self.r / (self.mass * self.r * self.r + 2.0 * self.inertia_w)
-    }
-
-    /// b2 = +krl/(Iv r² + 2Iw l²): eq. 14 with the sign that satisfies eq. 9 (see the module
-    /// docs), rad/s² per unit input.
-    pub fn b2(&self) -> f64 {
-        let l2 = self.l * self.l;
-        self.k * self.r * self.l / (self.inertia_v * self.r * self.r + 2.0 * self.inertia_w * l2)
-    }
-
-    /// The matrices A (3×3) and B (3×2) of eq. 14 for the state [v, φ, φ̇].
-    pub fn state_space(&self) -> (Matrix3<f64>, Matrix3x2<f64>) {
-        let (a1, a2, b1, b2) = (self.a1(), self.a2(), self.b1(), self.b2());
-        let a = Matrix3::new(a1, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, a2);
-        let b = Matrix3x2::new(b1, b1, 0.0, 0.0, b2, -b2);
-        (a, b)
-    }
+/// The matrices A (3×3) and B (3×2) of eq. 14 for the state [v, φ, φ̇].
+fn state_space(p: &RobotParameters) -> (Matrix3<f64>, Matrix3x2<f64>) {
+    let (a1, a2, b1, b2) = (p.a1(), p.a2(), p.b1(), p.b2());
+    let a = Matrix3::new(a1, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, a2);
+    let b = Matrix3x2::new(b1, b1, 0.0, 0.0, b2, -b2);
+    (a, b)
 }
 
 /// Initial state of the robot; scenario table `[initial]` (all default to 0: at rest at
@@ -255,7 +157,7 @@ impl PaperRobot {
     pub fn new(params: RobotParameters, initial: InitialState) -> Result<Self, PlantError> {
         params.validate()?;
         initial.validate()?;
-        let (a, b) = params.state_space();
+        let (a, b) = state_space(&params);
         Ok(PaperRobot {
             params,
             a,

@@ -30,7 +30,7 @@ impl RapierRobot {
     /// at `desc.start`.
     pub fn new(desc: &WorldDescription) -> Result<Self, PlantError> {
         let world = World::new(desc)?;
-        let body_radius = match desc.robot.chassis {
+        let body_radius = match desc.chassis {
             Chassis::Disc { radius } => radius,
             Chassis::Box {
                 half_length,

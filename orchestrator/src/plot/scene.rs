@@ -37,7 +37,7 @@ impl Scene {
     pub fn from_scenario(s: &Scenario) -> Self {
         let desc = s.world_description();
         let rapier = s.plant == PlantKind::Rapier;
-        let chassis_radius = match desc.robot.chassis {
+        let chassis_radius = match desc.chassis {
             Chassis::Disc { radius } => radius,
             Chassis::Box {
                 half_length,
