@@ -34,7 +34,7 @@ use fopid_orchestrator::pso::robot::RobotObjective;
 use fopid_orchestrator::pso::{NoObserver, Pso, PsoConfig, VelocityInit};
 use fopid_orchestrator::reference::ReferenceSpec;
 use fopid_orchestrator::scenario::{Resolved, Scenario};
-use rapier_world::{Arena, Obstacle, World, WorldDescription};
+use rapier_world::{World, WorldDescription};
 
 /// Median of a non-empty sample.
 fn median(xs: &[f64]) -> f64 {
@@ -343,43 +343,6 @@ fn pso_functions() -> anyhow::Result<Value> {
     Ok(Value::Object(out))
 }
 
-/// The world of `rapier-world/benches/step.rs` (arena, four obstacles, 9 rays), robot at rest
-/// at the origin.
-fn bench_world() -> WorldDescription {
-    WorldDescription {
-        arena: Some(Arena {
-            x_min: -8.0,
-            y_min: -8.0,
-            x_max: 8.0,
-            y_max: 8.0,
-            wall_thickness: 0.1,
-        }),
-        obstacles: vec![
-            Obstacle::Box {
-                name: Some("crate".into()),
-                center: [5.0, 0.0],
-                half_extents: [0.5, 0.8],
-                angle: 0.3,
-            },
-            Obstacle::Circle {
-                name: Some("pillar A".into()),
-                center: [-4.5, 2.0],
-                radius: 0.4,
-            },
-            Obstacle::Circle {
-                name: Some("pillar B".into()),
-                center: [0.0, 6.0],
-                radius: 0.6,
-            },
-            Obstacle::Polygon {
-                name: Some("rock".into()),
-                vertices: vec![[-1.0, -4.0], [1.0, -4.5], [1.5, -3.0], [-0.5, -2.8]],
-            },
-        ],
-        ..WorldDescription::default()
-    }
-}
-
 /// Row 6 (adapter part): µs per step of `RapierRobot::advance` + `outputs` against
 /// `World::step` + `pose`, same world and wheel inputs. The two advance through identical
 /// states (the world is deterministic), in alternating batches of [`BATCH`] steps (order
@@ -388,7 +351,7 @@ fn rapier_adapter(o: &Options) -> anyhow::Result<Value> {
     const DT: f64 = 1e-3;
     const BATCH: usize = 200;
     let (u_r, u_l) = (1.2, 0.8);
-    let desc = bench_world();
+    let desc = WorldDescription::benchmark();
     let pairs = 25 * o.repeats.max(2);
     let mut plant = RapierRobot::new(&desc)?;
     let mut world = World::new(&desc)?;

@@ -2,7 +2,7 @@
 //! and events), the same without rays, and a bare rapier2d step of the same colliders and
 //! chassis body for comparison. dt = 1 ms, the robot circling between the obstacles.
 use criterion::{Criterion, criterion_group, criterion_main};
-use rapier_world::{Arena, Obstacle, SensorParams, World, WorldDescription};
+use rapier_world::{Obstacle, SensorParams, World, WorldDescription};
 use rapier2d_f64::prelude::*;
 use std::hint::black_box;
 
@@ -12,42 +12,14 @@ const DT: f64 = 1e-3;
 const U_R: f64 = 1.2;
 const U_L: f64 = 0.8;
 
+/// The benchmark world ([`WorldDescription::benchmark`]) with `rays` range rays.
 fn description(rays: usize) -> WorldDescription {
     WorldDescription {
-        arena: Some(Arena {
-            x_min: -8.0,
-            y_min: -8.0,
-            x_max: 8.0,
-            y_max: 8.0,
-            wall_thickness: 0.1,
-        }),
-        obstacles: vec![
-            Obstacle::Box {
-                name: Some("crate".into()),
-                center: [5.0, 0.0],
-                half_extents: [0.5, 0.8],
-                angle: 0.3,
-            },
-            Obstacle::Circle {
-                name: Some("pillar A".into()),
-                center: [-4.5, 2.0],
-                radius: 0.4,
-            },
-            Obstacle::Circle {
-                name: Some("pillar B".into()),
-                center: [0.0, 6.0],
-                radius: 0.6,
-            },
-            Obstacle::Polygon {
-                name: Some("rock".into()),
-                vertices: vec![[-1.0, -4.0], [1.0, -4.5], [1.5, -3.0], [-0.5, -2.8]],
-            },
-        ],
         sensors: SensorParams {
             count: rays,
             ..SensorParams::default()
         },
-        ..WorldDescription::default()
+        ..WorldDescription::benchmark()
     }
 }
 

@@ -306,6 +306,44 @@ impl WorldDescription {
         self.mu * self.robot.mass * self.g / 2.0
     }
 
+    /// The benchmark world: a 16 m × 16 m arena (walls 0.1 m thick) with four obstacles
+    /// (a box, two discs, a quadrilateral) clear of a 1.8 m circle about (0, 1.8), the paper's
+    /// robot at rest at the origin, 9 range rays; everything else default.
+    pub fn benchmark() -> Self {
+        WorldDescription {
+            arena: Some(Arena {
+                x_min: -8.0,
+                y_min: -8.0,
+                x_max: 8.0,
+                y_max: 8.0,
+                wall_thickness: 0.1,
+            }),
+            obstacles: vec![
+                Obstacle::Box {
+                    name: Some("crate".into()),
+                    center: [5.0, 0.0],
+                    half_extents: [0.5, 0.8],
+                    angle: 0.3,
+                },
+                Obstacle::Circle {
+                    name: Some("pillar A".into()),
+                    center: [-4.5, 2.0],
+                    radius: 0.4,
+                },
+                Obstacle::Circle {
+                    name: Some("pillar B".into()),
+                    center: [0.0, 6.0],
+                    radius: 0.6,
+                },
+                Obstacle::Polygon {
+                    name: Some("rock".into()),
+                    vertices: vec![[-1.0, -4.0], [1.0, -4.5], [1.5, -3.0], [-0.5, -2.8]],
+                },
+            ],
+            ..WorldDescription::default()
+        }
+    }
+
     /// Check numbers and shapes (not the start overlap, which needs the colliders: see
     /// [`crate::World::new`]). The error names the offending field or obstacle.
     pub fn validate_numbers(&self) -> Result<(), WorldError> {

@@ -87,6 +87,20 @@ pub trait Plant: Send {
     }
 }
 
+/// The checks every plant makes before a step: h a positive finite number of seconds, both
+/// wheel inputs (eq. 16–17) finite.
+fn check_step(u_r: f64, u_l: f64, h: f64) -> Result<(), PlantError> {
+    if !(h.is_finite() && h > 0.0) {
+        return Err(PlantError::Step(h));
+    }
+    for (name, value) in [("u_r", u_r), ("u_l", u_l)] {
+        if !value.is_finite() {
+            return Err(PlantError::Input { name, value });
+        }
+    }
+    Ok(())
+}
+
 /// Why a plant could not be built or advanced; the message names the offending value.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlantError {

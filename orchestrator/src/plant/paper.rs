@@ -37,7 +37,7 @@
 use nalgebra::{Matrix2x3, Matrix3, Matrix3x2, SMatrix, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::{Plant, PlantError, PlantOutputs};
+use super::{Plant, PlantError, PlantOutputs, check_step};
 use rapier_world::RobotParameters;
 
 /// The matrices A (3×3) and B (3×2) of eq. 14 for the state [v, φ, φ̇].
@@ -198,14 +198,7 @@ impl Plant for PaperRobot {
     }
 
     fn advance(&mut self, u_r: f64, u_l: f64, h: f64) -> Result<(), PlantError> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(PlantError::Step(h));
-        }
-        for (name, value) in [("u_r", u_r), ("u_l", u_l)] {
-            if !value.is_finite() {
-                return Err(PlantError::Input { name, value });
-            }
-        }
+        check_step(u_r, u_l, h)?;
         let s0 = self.state;
         let u = Vector2::new(u_r, u_l);
         let d = self.discretisation(h);

@@ -12,7 +12,7 @@
 //! [`Plant::sensing`] for the obstacle-avoidance layer ([`crate::avoidance`]).
 use rapier_world::{Chassis, World, WorldDescription, WorldEvent};
 
-use super::{ContactSummary, Plant, PlantError, PlantOutputs, Sensing};
+use super::{ContactSummary, Plant, PlantError, PlantOutputs, Sensing, check_step};
 
 /// The rapier world's robot behind the [`Plant`] trait.
 #[derive(Debug)]
@@ -65,14 +65,7 @@ impl Plant for RapierRobot {
     }
 
     fn advance(&mut self, u_r: f64, u_l: f64, h: f64) -> Result<(), PlantError> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(PlantError::Step(h));
-        }
-        for (name, value) in [("u_r", u_r), ("u_l", u_l)] {
-            if !value.is_finite() {
-                return Err(PlantError::Input { name, value });
-            }
-        }
+        check_step(u_r, u_l, h)?;
         self.world.step(u_r, u_l, h)?;
         for event in self.world.drain_events() {
             if let WorldEvent::CollisionStarted { time, name, .. } = event {
