@@ -12,3 +12,4 @@ pub mod pso;
 pub mod reference;
 pub mod scenario;
 pub mod toml_input;
+pub mod trajectory;

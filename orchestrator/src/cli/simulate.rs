@@ -2,13 +2,11 @@
 //! `summary.json` and `scenario.toml` (the scenario as run: gains file and `--plant` applied)
 //! into `--out`, each atomically (temp file + rename, so an error leaves nothing half-written).
 //!
-//! With a plant that has range sensors (the rapier world with `[world.sensors] count > 0`) the
-//! CSV gains the columns `avoiding,range_0,…,range_{N−1}` (1 when the avoidance layer turned
-//! away; the readings in m, ray i at the angle of `rapier_world::SensorParams::ray_angles`).
+//! The CSV's columns are those of [`crate::trajectory`] (with range columns for a plant with
+//! range sensors: the rapier world with `[world.sensors] count > 0`).
 //! `summary.json` has `collisions` (collision-start events; null for the paper's plant, which
 //! has no obstacles), `first_collision`, `min_clearance` (m; null without obstacles) and
 //! `goal_reached` (null when the scenario has no goal) with the `goal` details.
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -16,10 +14,10 @@ use anyhow::{Context, bail};
 
 use crate::gains::GainsFile;
 use crate::importer::Fmu;
-use crate::master::{self, Controllers, RunOptions, RunSummary, StepRecord, Stop};
+use crate::master::{self, Controllers, RunOptions, RunSummary, Stop};
 use crate::output::{AtomicFile, write_atomic};
-use crate::plant::Plant;
 use crate::scenario::{PlantKind, Resolved, Scenario};
+use crate::trajectory::TrajectoryWriter;
 
 /// Arguments of `fopid simulate`.
 #[derive(Debug, clap::Args)]
@@ -61,53 +59,6 @@ pub enum PlantArg {
 /// The scenario a results directory was made from, as run (gains file and `--plant` applied):
 /// `fopid plot --dir DIR` reads it back.
 pub const SCENARIO_FILE: &str = "scenario.toml";
-
-/// The CSV header; one row per recorded step.
-pub const CSV_HEADER: &str =
-    "time,x,y,theta,v,omega,v_ref,theta_ref,x_ref,y_ref,u_v,u_phi,u_r,u_l,e_v,e_theta";
-
-/// The CSV header for a plant with `rays` range sensors (0: [`CSV_HEADER`]).
-pub fn csv_header(rays: usize) -> String {
-    let mut h = CSV_HEADER.to_string();
-    if rays > 0 {
-        h.push_str(",avoiding");
-        for i in 0..rays {
-            h.push_str(&format!(",range_{i}"));
-        }
-    }
-    h
-}
-
-fn write_row(w: &mut impl Write, r: &StepRecord, plant: &dyn Plant) -> std::io::Result<()> {
-    let (p, q) = (&r.plant, &r.reference);
-    write!(
-        w,
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        r.time,
-        p.x,
-        p.y,
-        p.theta,
-        p.v,
-        p.omega,
-        q.v_d,
-        q.theta_d,
-        q.x_ref,
-        q.y_ref,
-        r.u_v,
-        r.u_phi,
-        r.u_r,
-        r.u_l,
-        r.e_v,
-        r.e_theta
-    )?;
-    if let Some(s) = plant.sensing() {
-        write!(w, ",{}", u8::from(r.avoiding))?;
-        for d in s.ranges {
-            write!(w, ",{d}")?;
-        }
-    }
-    writeln!(w)
-}
 
 /// Steps between CSV rows for `--output-interval` (must be a positive multiple of h).
 fn decimation(interval: Option<f64>, h: f64) -> anyhow::Result<u64> {
@@ -234,10 +185,10 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let mut master = master::from_scenario(&resolved, &controllers)?;
 
     let csv_path = out.join("trajectory.csv");
-    let mut csv = AtomicFile::create(&csv_path)
+    let file = AtomicFile::create(&csv_path)
         .with_context(|| format!("creating a temporary file in {}", out.display()))?;
     let rays = master.plant().sensing().map_or(0, |s| s.ranges.len());
-    writeln!(csv, "{}", csv_header(rays))?;
+    let mut csv = TrajectoryWriter::new(file, rays)?;
     let start = Instant::now();
     let summary = master
         .run_observed(
@@ -245,7 +196,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                 record_every: every,
                 cost_bound: None,
             },
-            &mut |r, plant| write_row(&mut csv, r, plant),
+            &mut |r, plant| csv.write(r, plant),
         )
         .with_context(|| format!("simulating scenario {}", resolved.scenario.name))?;
     let wall_seconds = start.elapsed().as_secs_f64();
@@ -258,7 +209,8 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         .scenario
         .to_toml()
         .context("writing the scenario as TOML")?;
-    csv.commit()
+    csv.into_inner()
+        .and_then(AtomicFile::commit)
         .with_context(|| format!("writing {}", csv_path.display()))?;
     write_atomic(&json_path, json_text.as_bytes())
         .with_context(|| format!("writing {}", json_path.display()))?;
