@@ -1,5 +1,7 @@
 //! The data the plots read: `trajectory.csv` of `fopid simulate` and `convergence.csv` of
 //! `fopid tune`, parsed by column name (so a CSV with extra or reordered columns still works).
+use serde::Deserialize;
+
 use super::PlotError;
 
 /// The columns of a `trajectory.csv` the plots use (one entry per recorded step).
@@ -29,105 +31,223 @@ pub struct Trajectory {
     pub ranges: Vec<Vec<f64>>,
 }
 
-fn column(header: &[&str], name: &str, origin: &str) -> Result<usize, PlotError> {
-    header
-        .iter()
-        .position(|h| h.trim() == name)
-        .ok_or_else(|| PlotError::Data {
-            origin: origin.to_owned(),
-            message: format!("no column {name:?} in the header"),
-        })
+/// The column names [`Trajectory::from_csv`] needs, in the order of [`TrajectoryRow`].
+const TRAJECTORY_COLUMNS: [&str; 9] = [
+    "time", "x", "y", "x_ref", "y_ref", "e_v", "e_theta", "u_r", "u_l",
+];
+
+/// The fixed columns of one `trajectory.csv` row the plots use (an empty field is `None`).
+#[derive(Debug, Deserialize)]
+struct TrajectoryRow {
+    time: Option<f64>,
+    x: Option<f64>,
+    y: Option<f64>,
+    x_ref: Option<f64>,
+    y_ref: Option<f64>,
+    e_v: Option<f64>,
+    e_theta: Option<f64>,
+    u_r: Option<f64>,
+    u_l: Option<f64>,
 }
 
-fn parse_number(field: &str, origin: &str, line: usize, name: &str) -> Result<f64, PlotError> {
+/// A number field: empty is a missing value (NaN); `inf` and `NaN` are accepted.
+fn parse_number(field: &str) -> Result<f64, String> {
     let f = field.trim();
     if f.is_empty() {
         return Ok(f64::NAN);
     }
-    f.parse::<f64>().map_err(|_| PlotError::Data {
+    f.parse::<f64>()
+        .map_err(|_| format!("{f:?} is not a number"))
+}
+
+/// A missing value (an empty field) is NaN.
+fn value(field: Option<f64>) -> f64 {
+    field.unwrap_or(f64::NAN)
+}
+
+fn data_error(origin: &str, message: String) -> PlotError {
+    PlotError::Data {
         origin: origin.to_owned(),
-        message: format!("line {line}, column {name:?}: {f:?} is not a number"),
-    })
+        message,
+    }
+}
+
+/// Where a record starts, shown as its line number (computed only for an error message).
+#[derive(Debug, Clone, Copy)]
+struct Line<'a> {
+    text: &'a str,
+    byte: usize,
+}
+
+impl std::fmt::Display for Line<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let before = self.text.get(..self.byte).unwrap_or(self.text);
+        // The reader's offset is where it started looking: before any empty lines it skipped.
+        let skipped = self.text.get(self.byte..).map_or(0, |rest| {
+            let blank = rest.len() - rest.trim_start_matches(['\r', '\n']).len();
+            rest[..blank].matches('\n').count()
+        });
+        write!(f, "{}", before.matches('\n').count() + skipped + 1)
+    }
+}
+
+/// A CSV file with a header, parsed by column name: fields and header names trimmed, blank
+/// lines skipped, every row as long as the header.
+struct Table<'a> {
+    text: &'a str,
+    origin: &'a str,
+    headers: csv::StringRecord,
+    records: csv::StringRecordsIntoIter<&'a [u8]>,
+}
+
+impl<'a> Table<'a> {
+    fn new(text: &'a str, origin: &'a str) -> Result<Self, PlotError> {
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .flexible(true)
+            .from_reader(text.as_bytes());
+        let headers = reader
+            .headers()
+            .map_err(|e| data_error(origin, format!("header: {e}")))?
+            .clone();
+        if headers.is_empty() {
+            return Err(data_error(origin, "empty file (no header)".into()));
+        }
+        Ok(Table {
+            text,
+            origin,
+            headers,
+            records: reader.into_records(),
+        })
+    }
+
+    /// The index of the column `name`.
+    fn column(&self, name: &str) -> Result<usize, PlotError> {
+        self.headers
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| data_error(self.origin, format!("no column {name:?} in the header")))
+    }
+
+    /// The line (1-based) `record` starts on. Counted from its byte offset: the csv reader's own
+    /// line count leaves out the empty lines it skips.
+    fn line(text: &'a str, record: &csv::StringRecord) -> Line<'a> {
+        Line {
+            text,
+            byte: record.position().map_or(0, |p| p.byte() as usize),
+        }
+    }
+
+    /// The next data row and where it starts, or `None` at the end.
+    fn next_row(&mut self) -> Result<Option<(csv::StringRecord, Line<'a>)>, PlotError> {
+        for record in self.records.by_ref() {
+            let record = record.map_err(|e| data_error(self.origin, e.to_string()))?;
+            let line = Self::line(self.text, &record);
+            if record.len() == 1 && record[0].is_empty() {
+                continue; // a line of blanks
+            }
+            if record.len() != self.headers.len() {
+                return Err(data_error(
+                    self.origin,
+                    format!(
+                        "line {line}: {} fields, the header has {}",
+                        record.len(),
+                        self.headers.len()
+                    ),
+                ));
+            }
+            return Ok(Some((record, line)));
+        }
+        Ok(None)
+    }
+
+    /// The number in column `index` of `record` (at `line`).
+    fn number(
+        &self,
+        record: &csv::StringRecord,
+        line: Line,
+        index: usize,
+    ) -> Result<f64, PlotError> {
+        parse_number(&record[index]).map_err(|what| {
+            data_error(
+                self.origin,
+                format!("line {line}, column {:?}: {what}", &self.headers[index]),
+            )
+        })
+    }
+
+    /// `record` (at `line`) as a serde row, its fields matched to the header by name.
+    fn deserialize<T: serde::de::DeserializeOwned>(
+        &self,
+        record: &csv::StringRecord,
+        line: Line,
+    ) -> Result<T, PlotError> {
+        record.deserialize(Some(&self.headers)).map_err(|e| {
+            let column = match e.kind() {
+                csv::ErrorKind::Deserialize { err, .. } => err.field().map(|i| i as usize),
+                _ => None,
+            };
+            let message = match column.and_then(|i| Some((self.headers.get(i)?, record.get(i)?))) {
+                Some((name, text)) => {
+                    format!("line {line}, column {name:?}: {text:?} is not a number")
+                }
+                None => format!("line {line}: {e}"),
+            };
+            data_error(self.origin, message)
+        })
+    }
 }
 
 impl Trajectory {
     /// Parses a `trajectory.csv` (header `time,x,y,…,e_v,e_theta[,avoiding,range_0,…]`);
     /// `origin` names the file in errors.
     pub fn from_csv(text: &str, origin: &str) -> Result<Self, PlotError> {
-        let mut lines = text.lines().enumerate();
-        let (_, header) = lines.next().ok_or_else(|| PlotError::Data {
-            origin: origin.to_owned(),
-            message: "empty file (no header)".into(),
-        })?;
-        let header: Vec<&str> = header.split(',').collect();
-        let names = [
-            "time", "x", "y", "x_ref", "y_ref", "e_v", "e_theta", "u_r", "u_l",
-        ];
-        let mut index = Vec::with_capacity(names.len());
-        for n in names {
-            index.push(column(&header, n, origin)?);
+        let mut table = Table::new(text, origin)?;
+        for name in TRAJECTORY_COLUMNS {
+            table.column(name)?;
         }
-        let avoiding = header.iter().position(|h| h.trim() == "avoiding");
-        let mut rays: Vec<(usize, usize)> = header
+        let avoiding = table.column("avoiding").ok();
+        let mut rays: Vec<(usize, usize)> = table
+            .headers
             .iter()
             .enumerate()
             .filter_map(|(i, h)| {
-                h.trim()
-                    .strip_prefix("range_")
+                h.strip_prefix("range_")
                     .and_then(|k| k.parse::<usize>().ok())
                     .map(|k| (k, i))
             })
             .collect();
         rays.sort_unstable();
         if rays.iter().enumerate().any(|(j, (k, _))| j != *k) {
-            return Err(PlotError::Data {
-                origin: origin.to_owned(),
-                message: "the range_i columns are not numbered 0, 1, 2, …".into(),
-            });
+            return Err(data_error(
+                origin,
+                "the range_i columns are not numbered 0, 1, 2, …".into(),
+            ));
         }
         let mut t = Trajectory {
             ranges: vec![Vec::new(); rays.len()],
             ..Trajectory::default()
         };
-        for (no, line) in lines {
-            if line.trim().is_empty() {
-                continue;
-            }
-            let fields: Vec<&str> = line.split(',').collect();
-            if fields.len() != header.len() {
-                return Err(PlotError::Data {
-                    origin: origin.to_owned(),
-                    message: format!(
-                        "line {}: {} fields, the header has {}",
-                        no + 1,
-                        fields.len(),
-                        header.len()
-                    ),
-                });
-            }
-            let get = |k: usize| parse_number(fields[index[k]], origin, no + 1, names[k]);
-            t.time.push(get(0)?);
-            t.x.push(get(1)?);
-            t.y.push(get(2)?);
-            t.x_ref.push(get(3)?);
-            t.y_ref.push(get(4)?);
-            t.e_v.push(get(5)?);
-            t.e_theta.push(get(6)?);
-            t.u_r.push(get(7)?);
-            t.u_l.push(get(8)?);
+        while let Some((record, line)) = table.next_row()? {
+            let row: TrajectoryRow = table.deserialize(&record, line)?;
+            t.time.push(value(row.time));
+            t.x.push(value(row.x));
+            t.y.push(value(row.y));
+            t.x_ref.push(value(row.x_ref));
+            t.y_ref.push(value(row.y_ref));
+            t.e_v.push(value(row.e_v));
+            t.e_theta.push(value(row.e_theta));
+            t.u_r.push(value(row.u_r));
+            t.u_l.push(value(row.u_l));
             if let Some(a) = avoiding {
-                t.avoiding
-                    .push(parse_number(fields[a], origin, no + 1, "avoiding")?);
+                t.avoiding.push(table.number(&record, line, a)?);
             }
             for (j, (_, col)) in rays.iter().enumerate() {
-                t.ranges[j].push(parse_number(fields[*col], origin, no + 1, "range")?);
+                t.ranges[j].push(table.number(&record, line, *col)?);
             }
         }
         if t.time.is_empty() {
-            return Err(PlotError::Data {
-                origin: origin.to_owned(),
-                message: "no data rows".into(),
-            });
+            return Err(data_error(origin, "no data rows".into()));
         }
         Ok(t)
     }
@@ -154,47 +274,31 @@ pub struct ConvergenceRow {
     pub mean: f64,
 }
 
+/// The columns of a `convergence.csv` row the plots use (an empty field is `None`).
+#[derive(Debug, Deserialize)]
+struct ConvergenceRecord {
+    iteration: Option<f64>,
+    best: Option<f64>,
+    mean: Option<f64>,
+}
+
 /// Parses a `convergence.csv` (`iteration,best,mean,…`); `origin` names the file in errors.
 pub fn convergence_from_csv(text: &str, origin: &str) -> Result<Vec<ConvergenceRow>, PlotError> {
-    let mut lines = text.lines().enumerate();
-    let (_, header) = lines.next().ok_or_else(|| PlotError::Data {
-        origin: origin.to_owned(),
-        message: "empty file (no header)".into(),
-    })?;
-    let header: Vec<&str> = header.split(',').collect();
-    let (i, b, m) = (
-        column(&header, "iteration", origin)?,
-        column(&header, "best", origin)?,
-        column(&header, "mean", origin)?,
-    );
+    let mut table = Table::new(text, origin)?;
+    for name in ["iteration", "best", "mean"] {
+        table.column(name)?;
+    }
     let mut rows = Vec::new();
-    for (no, line) in lines {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != header.len() {
-            return Err(PlotError::Data {
-                origin: origin.to_owned(),
-                message: format!(
-                    "line {}: {} fields, the header has {}",
-                    no + 1,
-                    f.len(),
-                    header.len()
-                ),
-            });
-        }
+    while let Some((record, line)) = table.next_row()? {
+        let r: ConvergenceRecord = table.deserialize(&record, line)?;
         rows.push(ConvergenceRow {
-            iteration: parse_number(f[i], origin, no + 1, "iteration")?,
-            best: parse_number(f[b], origin, no + 1, "best")?,
-            mean: parse_number(f[m], origin, no + 1, "mean")?,
+            iteration: value(r.iteration),
+            best: value(r.best),
+            mean: value(r.mean),
         });
     }
     if rows.is_empty() {
-        return Err(PlotError::Data {
-            origin: origin.to_owned(),
-            message: "no data rows".into(),
-        });
+        return Err(data_error(origin, "no data rows".into()));
     }
     Ok(rows)
 }
@@ -224,6 +328,30 @@ mod tests {
         let e = convergence_from_csv("iteration,best,mean\n1,x,2\n", "c.csv").unwrap_err();
         assert!(
             e.to_string().contains("line 2") && e.to_string().contains("best"),
+            "{e}"
+        );
+        let e = Trajectory::from_csv("", "e.csv").unwrap_err();
+        assert!(e.to_string().contains("empty file"), "{e}");
+        let header = "time,x,y,x_ref,y_ref,e_v,e_theta,u_r,u_l,avoiding,range_0";
+        let e = Trajectory::from_csv(&format!("{header}\n0,0,0,0,0,0,0,0,0,0,1\n\n0,0\n"), "f")
+            .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("line 4: 2 fields, the header has 11"),
+            "{e}"
+        );
+        let e =
+            Trajectory::from_csv(&format!("{header}\n0,0,0,0,0,0,0,0,0,0,far\n"), "r").unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("line 2, column \"range_0\": \"far\" is not a number"),
+            "{e}"
+        );
+        let e =
+            Trajectory::from_csv(&format!("{header}\n0,0,0,0,0,0,0,0,?,0,1\n"), "u").unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("line 2, column \"u_l\": \"?\" is not a number"),
             "{e}"
         );
         let rows = convergence_from_csv("iteration,best,mean,pruned\n1,inf,,0\n", "c").unwrap();
