@@ -19,7 +19,9 @@ mod scene;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use plotters::coord::Shift;
+use plotters::coord::combinators::LogCoord;
+use plotters::coord::types::RangedCoordu32;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
 pub use data::{ConvergenceRow, Trajectory, convergence_from_csv};
@@ -274,14 +276,7 @@ pub fn xy_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
             .map_err(&e)?
             .label(format!("contact points ({})", contacts.len()))
             .legend(|(x, y)| Circle::new((x + 10, y), 5, SECOND.filled()));
-        chart
-            .configure_series_labels()
-            .label_font(("sans-serif", 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(&e)?;
+        draw_legend(&mut chart, P)?;
         finish(root, P)?;
     }
     Ok(svg)
@@ -342,14 +337,7 @@ fn time_panel(
             .label(name)
             .legend(legend_line(BLACK));
     }
-    chart
-        .configure_series_labels()
-        .label_font(("sans-serif", 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(&e)?;
+    draw_legend(&mut chart, plot)?;
     Ok(())
 }
 
@@ -464,6 +452,57 @@ pub fn ranges_svg(traj: &Trajectory, scene: &Scene) -> Result<Option<String>, Pl
     Ok(Some(svg))
 }
 
+/// The legend box every chart draws: upper right, on a translucent white background.
+fn draw_legend<'a, 'b: 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, SVGBackend<'b>, CT>,
+    plot: &'static str,
+) -> Result<(), PlotError> {
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(draw_err(plot))
+}
+
+/// A chart of cost per PSO iteration: iterations 0 to `last` + 1, cost on a log scale.
+type LogCostChart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordu32, LogCoord<f64>>>;
+
+/// A [`LogCostChart`] with its mesh drawn: the y axis spans the costs `lo`..`hi` with a margin
+/// (a factor 1.5 each way; up to 10 `lo` when all costs are equal).
+fn log_cost_chart<'a, 'b>(
+    root: &DrawingArea<SVGBackend<'b>, Shift>,
+    plot: &'static str,
+    caption: &str,
+    y_desc: &str,
+    last: u32,
+    lo: f64,
+    hi: f64,
+) -> Result<LogCostChart<'a, 'b>, PlotError> {
+    let e = draw_err(plot);
+    let (lo, hi) = (lo / 1.5, if hi > lo { hi * 1.5 } else { lo * 10.0 });
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 24))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0u32..last + 1, (lo..hi).log_scale())
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .x_desc("iteration")
+        .y_desc(y_desc)
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .draw()
+        .map_err(&e)?;
+    Ok(chart)
+}
+
 /// PSO convergence: best and mean cost (ISE, eq. 27–28) per iteration on a log scale; rows
 /// without a finite positive value are skipped.
 pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String, PlotError> {
@@ -491,28 +530,20 @@ pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String,
         lo = lo.min(p.1);
         hi = hi.max(p.1);
     }
-    let (lo, hi) = (lo / 1.5, if hi > lo { hi * 1.5 } else { lo * 10.0 });
     let last = rows.iter().map(|r| r.iteration).fold(1.0, f64::max).round() as u32;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(caption, ("sans-serif", 24))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(80)
-            .build_cartesian_2d(0u32..last + 1, (lo..hi).log_scale())
-            .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .x_desc("iteration")
-            .y_desc("cost ISE_v + ISE_θ (log scale)")
-            .y_label_formatter(&|v| format!("{v:.0e}"))
-            .draw()
-            .map_err(&e)?;
+        let mut chart = log_cost_chart(
+            &root,
+            P,
+            caption,
+            "cost ISE_v + ISE_θ (log scale)",
+            last,
+            lo,
+            hi,
+        )?;
         chart
             .draw_series(LineSeries::new(
                 mean.iter().copied(),
@@ -532,14 +563,7 @@ pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String,
         chart
             .draw_series(best.iter().map(|p| Circle::new(*p, 3, ACTUAL.filled())))
             .map_err(&e)?;
-        chart
-            .configure_series_labels()
-            .label_font(("sans-serif", 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(&e)?;
+        draw_legend(&mut chart, P)?;
         finish(root, P)?;
     }
     Ok(svg)
@@ -614,27 +638,19 @@ pub fn best_cost_comparison_svg(
             message: "no run has a finite best cost to plot".into(),
         });
     }
-    let (lo, hi) = (lo / 1.5, if hi > lo { hi * 1.5 } else { lo * 10.0 });
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(caption, ("sans-serif", 24))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(80)
-            .build_cartesian_2d(0u32..last + 1, (lo..hi).log_scale())
-            .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .x_desc("iteration")
-            .y_desc("best cost ISE_v + ISE_θ (log scale)")
-            .y_label_formatter(&|v| format!("{v:.0e}"))
-            .draw()
-            .map_err(&e)?;
+        let mut chart = log_cost_chart(
+            &root,
+            P,
+            caption,
+            "best cost ISE_v + ISE_θ (log scale)",
+            last,
+            lo,
+            hi,
+        )?;
         let (mut first_primary, mut first_other) = (true, true);
         for (label, primary, rows) in runs {
             let color = if *primary { ACTUAL } else { SECOND };
@@ -657,14 +673,7 @@ pub fn best_cost_comparison_svg(
                     .legend(legend_line(color));
             }
         }
-        chart
-            .configure_series_labels()
-            .label_font(("sans-serif", 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(&e)?;
+        draw_legend(&mut chart, P)?;
         finish(root, P)?;
     }
     Ok(svg)
