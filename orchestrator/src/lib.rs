@@ -27,4 +27,5 @@ pub mod reference;
 pub mod reproduction;
 pub mod scenario;
 pub mod toml_input;
+pub mod trajectory;
 pub mod tuning;
