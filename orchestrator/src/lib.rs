@@ -26,6 +26,7 @@ pub mod pso;
 pub mod reference;
 pub mod reproduction;
 pub mod scenario;
+pub mod simulation;
 pub mod toml_input;
 pub mod trajectory;
 pub mod tuning;

@@ -9,7 +9,7 @@
 //!    `OUT/tune/` (`gains.toml`, `convergence.csv`, `checkpoint.json`, `summary.json`); a
 //!    checkpoint of the same problem left by an interrupted run is resumed;
 //! 4. simulates the tuned controllers **through the FMU** (the importer, the real C ABI) in
-//!    the rapier world ([`crate::cli::simulate::run`]): `OUT/trajectory.csv` (a row every
+//!    the rapier world ([`crate::simulation::simulate`]): `OUT/trajectory.csv` (a row every
 //!    10 ms) and `OUT/summary.json`, and copies the gains to `OUT/gains.toml`;
 //! 5. runs the scenario's own (hand-tuned) gains in-process as a baseline;
 //! 6. renders the plots ([`crate::plot`]): `xy.svg`, `errors.svg`, `torques.svg`,
@@ -24,13 +24,15 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use serde_json::{Value, json};
+use serde_json::json;
 
-use crate::cli::simulate::SimulateArgs;
+use crate::cli::simulate::{decimation, print_outcome};
 use crate::cli::tune::tune_with_progress;
+use crate::importer::Fmu;
 use crate::master::{self, Controllers, RunOptions, Stop};
 use crate::plot::{Scene, plot_run};
 use crate::scenario::{self, Scenario};
+use crate::simulation::{SimulationRequest, SimulationSummary, simulate};
 use crate::tuning::{TuneOutcome, TuneRequest};
 
 /// The built-in scenario of the main job.
@@ -112,12 +114,6 @@ pub fn scenario_text(quick: bool) -> anyhow::Result<String> {
     Ok(text)
 }
 
-fn read_json(path: &Path) -> anyhow::Result<Value> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))
-}
-
 /// Tune into `tune_dir`, resuming a checkpoint of the same problem left by an interrupted run
 /// (and starting afresh when the checkpoint belongs to another one).
 fn tune(
@@ -195,17 +191,16 @@ fn baseline(scenario_file: &Path) -> anyhow::Result<Row> {
     })
 }
 
-fn row_from_summary(label: String, j: &Value) -> Row {
-    let f = |k: &str| j.get(k).and_then(Value::as_f64).unwrap_or(f64::NAN);
+fn row_from_summary(label: String, s: &SimulationSummary) -> Row {
     Row {
         label,
-        ise_v: f("ise_v"),
-        ise_theta: f("ise_theta"),
-        ise: f("ise"),
-        collisions: j.get("collisions").and_then(Value::as_u64),
-        min_clearance: j.get("min_clearance").and_then(Value::as_f64),
-        goal_reached: j.get("goal_reached").and_then(Value::as_bool),
-        note: j.get("reason").and_then(Value::as_str).map(str::to_owned),
+        ise_v: s.ise_v,
+        ise_theta: s.ise_theta,
+        ise: s.ise,
+        collisions: s.collisions,
+        min_clearance: s.min_clearance,
+        goal_reached: s.goal_reached,
+        note: s.reason.clone(),
     }
 }
 
@@ -246,7 +241,7 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
         .with_context(|| format!("packaging FopidController.fmu into {}", out.display()))?;
     println!("[1/5] packaged {}", fmu.display());
 
-    let scenario_file = out.join(super::simulate::SCENARIO_FILE);
+    let scenario_file = out.join(crate::simulation::SCENARIO_FILE);
     crate::output::write_atomic(&scenario_file, scenario_text(args.quick)?)
         .with_context(|| format!("writing {}", scenario_file.display()))?;
     let scenario = Scenario::load(&scenario_file.display().to_string())?;
@@ -274,18 +269,25 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
 
     println!("[4/5] simulating the tuned controllers through the FMU in the rapier world");
     let t_sim = Instant::now();
-    crate::cli::simulate::run(SimulateArgs {
-        scenario: scenario_file.display().to_string(),
-        plant: None,
-        gains: Some(gains.clone()),
-        fmu: Some(fmu.clone()),
-        in_process: false,
-        output_interval: Some(OUTPUT_INTERVAL),
-        out: out.clone(),
-    })
+    let origin = scenario_file.display().to_string();
+    let resolved = scenario.clone().with_gains(&tuned.gains).resolve(&origin)?;
+    let controllers = Controllers::Fmu {
+        fmu: Fmu::open(&fmu).with_context(|| format!("opening FMU {}", fmu.display()))?,
+        logging_on: log::log_enabled!(target: "fmu", log::Level::Debug),
+    };
+    let simulated = simulate(
+        &SimulationRequest {
+            resolved: &resolved,
+            controllers: &controllers,
+            controllers_label: format!("fmu:{}", fmu.display()),
+            record_every: decimation(Some(OUTPUT_INTERVAL), scenario.communication_step)?,
+        },
+        out,
+    )
     .context("simulating the tuned gains through the FMU")?;
+    print_outcome(&simulated);
     let sim_seconds = t_sim.elapsed().as_secs_f64();
-    let summary = read_json(&out.join("summary.json"))?;
+    let summary = &simulated.summary;
     let base = baseline(&scenario_file).context("running the scenario's own gains")?;
 
     let plots = plot_run(
@@ -308,7 +310,7 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
             "PSO-tuned FOPID ({} evaluations, via FMU)",
             tune_summary.evaluations
         ),
-        &summary,
+        summary,
     );
     let rows = vec![base, tuned];
     let wall = start.elapsed().as_secs_f64();

@@ -34,7 +34,7 @@ pub fn scenario_of(dir: &Path, given: Option<&str>) -> anyhow::Result<Scenario> 
     if let Some(s) = given {
         return Ok(Scenario::load(s)?);
     }
-    let file = dir.join(super::simulate::SCENARIO_FILE);
+    let file = dir.join(crate::simulation::SCENARIO_FILE);
     if file.exists() {
         return Ok(Scenario::load(&file.display().to_string())?);
     }

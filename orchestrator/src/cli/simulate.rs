@@ -1,6 +1,6 @@
-//! `fopid simulate`: one closed-loop run of a scenario; writes `trajectory.csv`,
-//! `summary.json` and `scenario.toml` (the scenario as run: gains file and `--plant` applied)
-//! into `--out`, each atomically (temp file + rename, so an error leaves nothing half-written).
+//! `fopid simulate`: one closed-loop run of a scenario through [`crate::simulation::simulate`],
+//! which writes `trajectory.csv`, `summary.json` and `scenario.toml` (the scenario as run:
+//! gains file and `--plant` applied) into `--out`, each atomically.
 //!
 //! The CSV's columns are those of [`crate::trajectory`] (with range columns for a plant with
 //! range sensors: the rapier world with `[world.sensors] count > 0`).
@@ -8,16 +8,14 @@
 //! has no obstacles), `first_collision`, `min_clearance` (m; null without obstacles) and
 //! `goal_reached` (null when the scenario has no goal) with the `goal` details.
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use anyhow::{Context, bail};
 
 use crate::gains::GainsFile;
 use crate::importer::Fmu;
-use crate::master::{self, Controllers, RunOptions, RunSummary, Stop};
-use crate::output::{AtomicFile, write_atomic};
+use crate::master::{Controllers, Stop};
 use crate::scenario::{PlantKind, Resolved, Scenario};
-use crate::trajectory::TrajectoryWriter;
+use crate::simulation::{SimulationOutcome, SimulationRequest, simulate};
 
 /// Arguments of `fopid simulate`.
 #[derive(Debug, clap::Args)]
@@ -47,12 +45,8 @@ pub struct SimulateArgs {
     pub out: PathBuf,
 }
 
-/// The scenario a results directory was made from, as run (gains file and `--plant` applied):
-/// `fopid plot --dir DIR` reads it back.
-pub const SCENARIO_FILE: &str = "scenario.toml";
-
 /// Steps between CSV rows for `--output-interval` (must be a positive multiple of h).
-fn decimation(interval: Option<f64>, h: f64) -> anyhow::Result<u64> {
+pub fn decimation(interval: Option<f64>, h: f64) -> anyhow::Result<u64> {
     let Some(s) = interval else { return Ok(1) };
     let k = (s / h).round();
     if !(s.is_finite() && s > 0.0) || k < 1.0 || (k * h - s).abs() > 1e-9 * s {
@@ -108,61 +102,6 @@ pub fn load(args: &SimulateArgs) -> anyhow::Result<Resolved> {
     }
 }
 
-fn summary_json(
-    resolved: &Resolved,
-    backend: &str,
-    s: &RunSummary,
-    wall_seconds: f64,
-) -> serde_json::Value {
-    let (diverged, reason, stop_time) = match &s.stop {
-        Stop::Completed => (false, None, None),
-        Stop::Diverged { time, reason } => (true, Some(reason.clone()), Some(*time)),
-        Stop::CostBound { time } => (false, Some("cost bound exceeded".into()), Some(*time)),
-    };
-    let o = &s.final_outputs;
-    let sc = &resolved.scenario;
-    let contacts = s.contacts.as_ref();
-    let goal = s.goal.as_ref().map(|g| {
-        serde_json::json!({
-            "position": g.position,
-            "tolerance": g.tolerance,
-            "distance": g.distance,
-            "reached": g.reached,
-            "reached_at": g.reached_at,
-            "reason": g.reason,
-        })
-    });
-    let reason = reason.or_else(|| s.goal.as_ref().and_then(|g| g.reason.clone()));
-    serde_json::json!({
-        "scenario": sc.name,
-        "plant": sc.plant,
-        "controllers": backend,
-        "duration": sc.duration,
-        "communication_step": sc.communication_step,
-        "steps": s.steps,
-        "ise_v": s.ise_v,
-        "ise_theta": s.ise_theta,
-        "ise": s.ise,
-        "final_position_error": s.final_position_error,
-        "max_abs_u": s.max_abs_u,
-        "diverged": diverged,
-        "reason": reason,
-        "stop_time": stop_time,
-        "final": { "x": o.x, "y": o.y, "theta": o.theta, "v": o.v, "omega": o.omega },
-        "collisions": contacts.map(|c| c.collisions),
-        "first_collision": contacts.and_then(|c| c.first_collision.as_ref())
-            .map(|(time, name)| serde_json::json!({ "time": time, "obstacle": name })),
-        "min_clearance": contacts.map(|c| c.min_clearance).filter(|c| c.is_finite()),
-        "safety_margin": sc.avoidance.map(|a| a.safety_margin),
-        "goal_reached": s.goal.as_ref().map(|g| g.reached),
-        "goal": goal,
-        "wall_seconds": wall_seconds,
-        "steps_per_second": s.steps as f64 / wall_seconds,
-        "velocity": crate::gains::parameters_json(&resolved.velocity),
-        "azimuth": crate::gains::parameters_json(&resolved.azimuth),
-    })
-}
-
 /// Run `fopid simulate`.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let resolved = load(&args)?;
@@ -171,45 +110,28 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(out)
         .with_context(|| format!("creating output directory {}", out.display()))?;
     let (controllers, backend) = controllers(&args, out)?;
-    let mut master = master::from_scenario(&resolved, &controllers)?;
+    let outcome = simulate(
+        &SimulationRequest {
+            resolved: &resolved,
+            controllers: &controllers,
+            controllers_label: backend.clone(),
+            record_every: every,
+        },
+        out,
+    )?;
+    print_outcome(&outcome);
+    Ok(())
+}
 
-    let csv_path = out.join("trajectory.csv");
-    let file = AtomicFile::create(&csv_path)
-        .with_context(|| format!("creating a temporary file in {}", out.display()))?;
-    let rays = master.plant().sensing().map_or(0, |s| s.ranges.len());
-    let mut csv = TrajectoryWriter::new(file, rays)?;
-    let start = Instant::now();
-    let summary = master
-        .run_observed(
-            RunOptions {
-                record_every: every,
-                cost_bound: None,
-            },
-            &mut |r, plant| csv.write(r, plant),
-        )
-        .with_context(|| format!("simulating scenario {}", resolved.scenario.name))?;
-    let wall_seconds = start.elapsed().as_secs_f64();
-
-    let json = summary_json(&resolved, &backend, &summary, wall_seconds);
-    let json_path = out.join("summary.json");
-    let json_text = serde_json::to_string_pretty(&json)? + "\n";
-    let scenario_path = out.join(SCENARIO_FILE);
-    let scenario_text = resolved
-        .scenario
-        .to_toml()
-        .context("writing the scenario as TOML")?;
-    csv.into_inner()
-        .and_then(AtomicFile::commit)
-        .with_context(|| format!("writing {}", csv_path.display()))?;
-    write_atomic(&json_path, json_text.as_bytes())
-        .with_context(|| format!("writing {}", json_path.display()))?;
-    write_atomic(&scenario_path, scenario_text.as_bytes())
-        .with_context(|| format!("writing {}", scenario_path.display()))?;
-
+/// Print what a run did: collisions, the goal verdict, the ISE (or the divergence).
+pub fn print_outcome(outcome: &SimulationOutcome) {
+    let (summary, wall_seconds) = (&outcome.run, outcome.summary.wall_seconds);
+    let name = &outcome.summary.scenario;
+    let backend = &outcome.summary.controllers;
     if let Some(c) = &summary.contacts {
         println!(
             "{}: {} collision(s){}, minimum clearance {:.3} m",
-            resolved.scenario.name,
+            name,
             c.collisions,
             c.first_collision
                 .as_ref()
@@ -222,24 +144,24 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         match &g.reason {
             None => println!(
                 "{}: goal ({}, {}) reached: final distance {:.4} m (within {} m from t = {} s on)",
-                resolved.scenario.name,
+                name,
                 g.position[0],
                 g.position[1],
                 g.distance,
                 g.tolerance,
                 g.reached_at.unwrap_or(f64::NAN)
             ),
-            Some(reason) => eprintln!("{}: {reason}", resolved.scenario.name),
+            Some(reason) => eprintln!("{}: {reason}", name),
         }
     }
     match &summary.stop {
         Stop::Diverged { time, reason } => eprintln!(
             "{}: DIVERGED at t = {time} s: {reason} (ISE_v = {:.6e}, ISE_theta = {:.6e} up to then)",
-            resolved.scenario.name, summary.ise_v, summary.ise_theta
+            name, summary.ise_v, summary.ise_theta
         ),
         _ => println!(
             "{}: ISE_v = {:.6e}, ISE_theta = {:.6e}, final position error = {:.4} m, {} steps in {:.3} s ({:.0} steps/s) [{}]",
-            resolved.scenario.name,
+            name,
             summary.ise_v,
             summary.ise_theta,
             summary.final_position_error.unwrap_or(f64::NAN),
@@ -249,5 +171,4 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             backend
         ),
     }
-    Ok(())
 }

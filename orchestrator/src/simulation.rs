@@ -1,0 +1,287 @@
+//! One closed-loop run as a library call: [`simulate`] runs a resolved scenario with the given
+//! controllers and writes into a results directory
+//!
+//! - `trajectory.csv` ([`crate::trajectory`]: a row every `record_every` steps, with range
+//!   columns for a plant with range sensors);
+//! - `summary.json`: the [`SimulationSummary`] (ISE_v, ISE_θ of eq. 27–28, the final state,
+//!   collisions, clearance, the goal verdict, every controller parameter);
+//! - `scenario.toml` ([`SCENARIO_FILE`]): the scenario as run, so `fopid plot --dir` and a
+//!   rerun need nothing else;
+//!
+//! each atomically (temp file + rename, so an error leaves nothing half-written). The same
+//! [`SimulationSummary`] is returned typed: no caller reads the JSON back.
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+use serde_json::Value;
+
+use crate::gains::parameters_json;
+use crate::master::{self, Controllers, MasterError, RunOptions, RunSummary, Stop};
+use crate::output::{AtomicFile, write_atomic};
+use crate::plant::ContactSummary;
+use crate::scenario::{PlantKind, Resolved, ScenarioError};
+use crate::trajectory::TrajectoryWriter;
+
+/// The scenario a results directory was made from, as run: `fopid plot --dir DIR` reads it
+/// back.
+pub const SCENARIO_FILE: &str = "scenario.toml";
+
+/// What stops a simulation.
+#[derive(Debug, thiserror::Error)]
+pub enum SimulationError {
+    /// The closed loop cannot be built or a step failed.
+    #[error("simulating scenario {scenario}: {source}")]
+    Master {
+        /// Scenario name.
+        scenario: String,
+        /// The master's error.
+        #[source]
+        source: MasterError,
+    },
+    /// The scenario cannot be written back as TOML.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// An output cannot be written.
+    #[error("writing {}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// One run to do.
+#[derive(Debug)]
+pub struct SimulationRequest<'a> {
+    /// The scenario, resolved (gains laid over, plant chosen).
+    pub resolved: &'a Resolved,
+    /// The controllers: in-process or an FMU.
+    pub controllers: &'a Controllers,
+    /// How the controllers are named in the summary (`in-process`, `fmu:PATH`).
+    pub controllers_label: String,
+    /// A CSV row every this many steps (≥ 1), plus the final time.
+    pub record_every: u64,
+}
+
+/// The final plant state in a summary.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct FinalState {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+    /// Heading θ, rad.
+    pub theta: f64,
+    /// Speed v, m/s.
+    pub v: f64,
+    /// Yaw rate ω, rad/s.
+    pub omega: f64,
+}
+
+/// The first collision of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct FirstCollision {
+    /// When, s.
+    pub time: f64,
+    /// With which obstacle.
+    pub obstacle: String,
+}
+
+/// The goal verdict in a summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct GoalSummary {
+    /// The goal, m.
+    pub position: [f64; 2],
+    /// Its tolerance, m.
+    pub tolerance: f64,
+    /// Final distance to it, m.
+    pub distance: f64,
+    /// Within the tolerance at the end.
+    pub reached: bool,
+    /// Since when, s.
+    pub reached_at: Option<f64>,
+    /// Why not, if not.
+    pub reason: Option<String>,
+}
+
+/// What a run did: `summary.json` (written with sorted keys).
+#[derive(Debug, Clone, Serialize)]
+pub struct SimulationSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// The plant.
+    pub plant: PlantKind,
+    /// `in-process` or `fmu:PATH`.
+    pub controllers: String,
+    /// Simulated time T, s.
+    pub duration: f64,
+    /// h, s.
+    pub communication_step: f64,
+    /// Steps done.
+    pub steps: u64,
+    /// ISE_v (eq. 27).
+    pub ise_v: f64,
+    /// ISE_θ (eq. 28).
+    pub ise_theta: f64,
+    /// ISE_v + ISE_θ.
+    pub ise: f64,
+    /// Distance of the final position from the reference's final point, m.
+    pub final_position_error: Option<f64>,
+    /// Largest |u_r|, |u_l|.
+    pub max_abs_u: f64,
+    /// The run diverged.
+    pub diverged: bool,
+    /// Why the run stopped early, or why the goal was missed.
+    pub reason: Option<String>,
+    /// When the run stopped early, s.
+    pub stop_time: Option<f64>,
+    /// The final plant state.
+    #[serde(rename = "final")]
+    pub final_state: FinalState,
+    /// Collision-start events (plants with obstacles only).
+    pub collisions: Option<u64>,
+    /// The first of them.
+    pub first_collision: Option<FirstCollision>,
+    /// Minimum clearance between chassis and obstacles, m (plants with obstacles only).
+    pub min_clearance: Option<f64>,
+    /// The avoidance layer's safety margin, m (when on).
+    pub safety_margin: Option<f64>,
+    /// The goal reached (scenarios with a goal only).
+    pub goal_reached: Option<bool>,
+    /// The goal verdict.
+    pub goal: Option<GoalSummary>,
+    /// Wall time of the step loop (CSV writing included), s.
+    pub wall_seconds: f64,
+    /// Its rate, 1/s.
+    pub steps_per_second: f64,
+    /// Every FMU parameter of the velocity loop.
+    pub velocity: Value,
+    /// Every FMU parameter of the azimuth loop.
+    pub azimuth: Value,
+}
+
+impl SimulationSummary {
+    /// The summary of a finished run.
+    pub fn new(
+        resolved: &Resolved,
+        controllers: &str,
+        s: &RunSummary,
+        wall_seconds: f64,
+    ) -> SimulationSummary {
+        let (diverged, reason, stop_time) = match &s.stop {
+            Stop::Completed => (false, None, None),
+            Stop::Diverged { time, reason } => (true, Some(reason.clone()), Some(*time)),
+            Stop::CostBound { time } => (false, Some("cost bound exceeded".into()), Some(*time)),
+        };
+        let o = &s.final_outputs;
+        let sc = &resolved.scenario;
+        let contacts: Option<&ContactSummary> = s.contacts.as_ref();
+        SimulationSummary {
+            scenario: sc.name.clone(),
+            plant: sc.plant,
+            controllers: controllers.to_string(),
+            duration: sc.duration,
+            communication_step: sc.communication_step,
+            steps: s.steps,
+            ise_v: s.ise_v,
+            ise_theta: s.ise_theta,
+            ise: s.ise,
+            final_position_error: s.final_position_error,
+            max_abs_u: s.max_abs_u,
+            diverged,
+            reason: reason.or_else(|| s.goal.as_ref().and_then(|g| g.reason.clone())),
+            stop_time,
+            final_state: FinalState {
+                x: o.x,
+                y: o.y,
+                theta: o.theta,
+                v: o.v,
+                omega: o.omega,
+            },
+            collisions: contacts.map(|c| c.collisions),
+            first_collision: contacts.and_then(|c| c.first_collision.as_ref()).map(
+                |(time, name)| FirstCollision {
+                    time: *time,
+                    obstacle: name.clone(),
+                },
+            ),
+            min_clearance: contacts.map(|c| c.min_clearance).filter(|c| c.is_finite()),
+            safety_margin: sc.avoidance.map(|a| a.safety_margin),
+            goal_reached: s.goal.as_ref().map(|g| g.reached),
+            goal: s.goal.as_ref().map(|g| GoalSummary {
+                position: g.position,
+                tolerance: g.tolerance,
+                distance: g.distance,
+                reached: g.reached,
+                reached_at: g.reached_at,
+                reason: g.reason.clone(),
+            }),
+            wall_seconds,
+            steps_per_second: s.steps as f64 / wall_seconds,
+            velocity: parameters_json(&resolved.velocity),
+            azimuth: parameters_json(&resolved.azimuth),
+        }
+    }
+}
+
+/// The result of [`simulate`].
+#[derive(Debug, Clone)]
+pub struct SimulationOutcome {
+    /// The summary (also in `summary.json`).
+    pub summary: SimulationSummary,
+    /// The master's own summary of the run.
+    pub run: RunSummary,
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SimulationError + '_ {
+    move |source| SimulationError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// Run `request` and write its results into `out` (which must exist); see the module docs.
+pub fn simulate(
+    request: &SimulationRequest<'_>,
+    out: &Path,
+) -> Result<SimulationOutcome, SimulationError> {
+    let resolved = request.resolved;
+    let master_error = |source| SimulationError::Master {
+        scenario: resolved.scenario.name.clone(),
+        source,
+    };
+    let mut master = master::from_scenario(resolved, request.controllers).map_err(master_error)?;
+
+    let csv_path = out.join("trajectory.csv");
+    let file = AtomicFile::create(&csv_path).map_err(io(&csv_path))?;
+    let rays = master.plant().sensing().map_or(0, |s| s.ranges.len());
+    let mut csv = TrajectoryWriter::new(file, rays).map_err(io(&csv_path))?;
+    let start = Instant::now();
+    let run = master
+        .run_observed(
+            RunOptions {
+                record_every: request.record_every,
+                cost_bound: None,
+            },
+            &mut |r, plant| csv.write(r, plant),
+        )
+        .map_err(master_error)?;
+    let wall_seconds = start.elapsed().as_secs_f64();
+
+    let summary = SimulationSummary::new(resolved, &request.controllers_label, &run, wall_seconds);
+    // Through a JSON value: keys sorted, as every summary of this program.
+    let value = serde_json::to_value(&summary).expect("a summary serialises to JSON");
+    let json_text = serde_json::to_string_pretty(&value).expect("JSON values print") + "\n";
+    let scenario_text = resolved.scenario.to_toml()?;
+    csv.into_inner()
+        .and_then(AtomicFile::commit)
+        .map_err(io(&csv_path))?;
+    let json_path = out.join("summary.json");
+    write_atomic(&json_path, json_text).map_err(io(&json_path))?;
+    let scenario_path = out.join(SCENARIO_FILE);
+    write_atomic(&scenario_path, scenario_text).map_err(io(&scenario_path))?;
+    Ok(SimulationOutcome { summary, run })
+}
