@@ -34,7 +34,7 @@ use fopid_orchestrator::pso::robot::RobotObjective;
 use fopid_orchestrator::pso::{NoObserver, Pso, PsoConfig, VelocityInit};
 use fopid_orchestrator::reference::ReferenceSpec;
 use fopid_orchestrator::scenario::PlantKind;
-use fopid_orchestrator::scenario::{Resolved, Scenario};
+use fopid_orchestrator::scenario::{ResolvedScenario, Scenario};
 use fopid_orchestrator::tuning::{TuneRequest, setup};
 use rapier_world::{World, WorldDescription};
 
@@ -99,11 +99,14 @@ fn parse() -> anyhow::Result<Options> {
     Ok(o)
 }
 
-fn circular() -> anyhow::Result<Resolved> {
+fn circular() -> anyhow::Result<ResolvedScenario> {
     Ok(Scenario::load("circular")?.resolve("circular")?)
 }
 
-fn run_loop(resolved: &Resolved, controllers: &Controllers) -> anyhow::Result<(f64, RunSummary)> {
+fn run_loop(
+    resolved: &ResolvedScenario,
+    controllers: &Controllers,
+) -> anyhow::Result<(f64, RunSummary)> {
     let mut m = master::from_scenario(resolved, controllers)?;
     let options = RunOptions {
         record_every: 0,

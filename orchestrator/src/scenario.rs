@@ -277,7 +277,7 @@ pub fn builtin(name: &str) -> Option<&'static Builtin> {
 
 /// A scenario with its two controllers resolved to full parameter sets.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Resolved {
+pub struct ResolvedScenario {
     /// The scenario (with any gains file laid over its controller tables).
     pub scenario: Scenario,
     /// Velocity loop parameters.
@@ -479,7 +479,7 @@ impl Scenario {
     }
 
     /// Validate and resolve the controllers.
-    pub fn resolve(self, origin: &str) -> Result<Resolved, ScenarioError> {
+    pub fn resolve(self, origin: &str) -> Result<ResolvedScenario, ScenarioError> {
         self.validate(origin)?;
         let (velocity, azimuth) = self.controllers().map_err(|e| ScenarioError::Invalid {
             origin: origin.to_string(),
@@ -489,7 +489,7 @@ impl Scenario {
             origin: origin.to_string(),
             message,
         })?;
-        Ok(Resolved {
+        Ok(ResolvedScenario {
             scenario: self,
             velocity,
             azimuth,

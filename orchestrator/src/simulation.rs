@@ -20,7 +20,7 @@ use crate::gains::parameters_json;
 use crate::master::{self, Controllers, MasterError, RunOptions, RunSummary, Stop};
 use crate::output::{AtomicFile, write_atomic};
 use crate::plant::ContactSummary;
-use crate::scenario::{PlantKind, Resolved, ScenarioError};
+use crate::scenario::{PlantKind, ResolvedScenario, ScenarioError};
 use crate::trajectory::TrajectoryWriter;
 
 /// The scenario a results directory was made from, as run: `fopid plot --dir DIR` reads it
@@ -57,7 +57,7 @@ pub enum SimulationError {
 #[derive(Debug)]
 pub struct SimulationRequest<'a> {
     /// The scenario, resolved (gains laid over, plant chosen).
-    pub resolved: &'a Resolved,
+    pub resolved: &'a ResolvedScenario,
     /// The controllers: in-process or an FMU.
     pub controllers: &'a Controllers,
     /// How the controllers are named in the summary (`in-process`, `fmu:PATH`).
@@ -166,7 +166,7 @@ pub struct SimulationSummary {
 impl SimulationSummary {
     /// The summary of a finished run.
     pub fn new(
-        resolved: &Resolved,
+        resolved: &ResolvedScenario,
         controllers: &str,
         s: &RunSummary,
         wall_seconds: f64,

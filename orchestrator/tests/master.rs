@@ -8,14 +8,14 @@ use fopid_orchestrator::master::{
     self, ControllerBackend, Controllers, FmuController, RunOptions, RunSummary, StepRecord, Stop,
 };
 use fopid_orchestrator::plant::RobotParameters;
-use fopid_orchestrator::scenario::{BUILTINS, Resolved, Scenario};
+use fopid_orchestrator::scenario::{BUILTINS, ResolvedScenario, Scenario};
 
-fn resolve(s: Scenario) -> Resolved {
+fn resolve(s: Scenario) -> ResolvedScenario {
     let name = s.name.clone();
     s.resolve(&name).expect("valid scenario")
 }
 
-fn run(r: &Resolved, c: &Controllers, opts: RunOptions) -> (RunSummary, Vec<StepRecord>) {
+fn run(r: &ResolvedScenario, c: &Controllers, opts: RunOptions) -> (RunSummary, Vec<StepRecord>) {
     let mut m = master::from_scenario(r, c).expect("master builds");
     let mut rows = Vec::new();
     let s = m
@@ -29,7 +29,7 @@ fn run(r: &Resolved, c: &Controllers, opts: RunOptions) -> (RunSummary, Vec<Step
 
 /// Circular reference with a P-only velocity loop (gain `k`) and a silent azimuth loop
 /// (all gains 0, so u_φ = 0 exactly and θ stays 0): v obeys a scalar linear recursion.
-fn p_only(k: f64, duration: f64) -> Resolved {
+fn p_only(k: f64, duration: f64) -> ResolvedScenario {
     let text = format!(
         r#"
 name = "p-only"

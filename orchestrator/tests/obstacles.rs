@@ -15,10 +15,10 @@ use common::{fopid, our_fmu};
 
 use fopid_orchestrator::master::{self, Controllers, RunOptions, RunSummary, StepRecord, Stop};
 use fopid_orchestrator::reference::ReferenceSpec;
-use fopid_orchestrator::scenario::{OBSTACLE_BUILTINS, Resolved, Scenario};
+use fopid_orchestrator::scenario::{OBSTACLE_BUILTINS, ResolvedScenario, Scenario};
 use rapier_world::{Chassis, Obstacle, WorldDescription};
 
-fn run(r: &Resolved, c: &Controllers, every: u64) -> (RunSummary, Vec<StepRecord>) {
+fn run(r: &ResolvedScenario, c: &Controllers, every: u64) -> (RunSummary, Vec<StepRecord>) {
     let mut m = master::from_scenario(r, c).expect("master builds");
     let mut rows = Vec::new();
     let s = m

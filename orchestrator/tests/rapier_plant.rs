@@ -5,13 +5,13 @@
 use std::sync::{Arc, Mutex};
 
 use fopid_orchestrator::master::{
-    self, Controllers, InProcessController, Loop, Master, RunOptions, RunSummary, Stop,
+    self, ClosedLoop, Controllers, InProcessController, Master, RunOptions, RunSummary, Stop,
 };
 use fopid_orchestrator::plant::{
     ContactSummary, Plant, PlantError, PlantOutputs, RapierRobot, Sensing,
 };
 use fopid_orchestrator::reference::Reference;
-use fopid_orchestrator::scenario::{BUILTINS, PlantKind, Resolved, Scenario};
+use fopid_orchestrator::scenario::{BUILTINS, PlantKind, ResolvedScenario, Scenario};
 
 /// Slip bookkeeping of a run: number of steps in which a wheel slid, and the last such time.
 #[derive(Debug, Default, Clone, Copy)]
@@ -48,7 +48,7 @@ impl Plant for Watched {
     }
 }
 
-fn resolve(s: Scenario) -> Resolved {
+fn resolve(s: Scenario) -> ResolvedScenario {
     let name = s.name.clone();
     s.resolve(&name).expect("valid scenario")
 }
@@ -67,7 +67,7 @@ fn run_rapier(name: &str, mu: f64) -> (RunSummary, Slip) {
         slip: slip.clone(),
     };
     let reference = Reference::new(r.scenario.reference.clone(), &plant.outputs()).unwrap();
-    let mut m = Master::new(Loop {
+    let mut m = Master::new(ClosedLoop {
         plant: Box::new(plant),
         reference,
         velocity: Box::new(InProcessController::new("velocity", r.velocity.clone()).unwrap()),

@@ -14,7 +14,7 @@ use anyhow::{Context, bail};
 use crate::gains::GainsFile;
 use crate::importer::Fmu;
 use crate::master::{Controllers, Stop};
-use crate::scenario::{PlantKind, Resolved, Scenario};
+use crate::scenario::{PlantKind, ResolvedScenario, Scenario};
 use crate::simulation::{SimulationOutcome, SimulationRequest, simulate};
 
 /// Arguments of `fopid simulate`.
@@ -75,7 +75,7 @@ fn controllers(args: &SimulateArgs, out: &Path) -> anyhow::Result<(Controllers, 
 }
 
 /// Load the scenario, lay the gains file over it and resolve it.
-pub fn load(args: &SimulateArgs) -> anyhow::Result<Resolved> {
+pub fn load(args: &SimulateArgs) -> anyhow::Result<ResolvedScenario> {
     let mut scenario = Scenario::load(&args.scenario)?;
     if let Some(path) = &args.gains {
         scenario = scenario.with_gains(&GainsFile::load(path)?);

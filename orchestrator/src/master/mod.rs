@@ -208,7 +208,7 @@ impl std::fmt::Debug for Master {
 }
 
 /// The pieces of a closed loop.
-pub struct Loop {
+pub struct ClosedLoop {
     /// The plant, in its initial state.
     pub plant: Box<dyn Plant>,
     /// The reference, at time 0.
@@ -278,7 +278,7 @@ fn check_controls(u_v: f64, u_phi: f64, l: &DivergenceLimits) -> Option<String> 
 
 impl Master {
     /// A master for this loop; checks h and N.
-    pub fn new(parts: Loop) -> Result<Self, MasterError> {
+    pub fn new(parts: ClosedLoop) -> Result<Self, MasterError> {
         if !(parts.h.is_finite() && parts.h > 0.0) {
             return Err(MasterError::Setup(format!(
                 "communication step h = {} must be a positive number of seconds",
@@ -551,7 +551,7 @@ pub enum Controllers {
 /// Build the closed loop of a resolved scenario: its plant in its initial state, its
 /// reference, and the two controllers `velocity` and `azimuth`.
 pub fn from_scenario(
-    resolved: &crate::scenario::Resolved,
+    resolved: &crate::scenario::ResolvedScenario,
     controllers: &Controllers,
 ) -> Result<Master, MasterError> {
     let s = &resolved.scenario;
@@ -589,7 +589,7 @@ pub fn from_scenario(
             }
         })
     };
-    Master::new(Loop {
+    Master::new(ClosedLoop {
         plant,
         reference,
         velocity: make("velocity", &resolved.velocity)?,

@@ -129,20 +129,6 @@ impl Checkpoint {
         Self::from_json(&text, path)
     }
 
-    /// Writes this checkpoint atomically.
-    pub fn save(&self, path: &Path) -> Result<(), PsoError> {
-        write_atomic(
-            path,
-            to_json_with_context(
-                &self.config,
-                &self.space,
-                &self.state,
-                self.context.as_ref(),
-            )
-            .as_bytes(),
-        )
-    }
-
     /// The state to resume `pso` from, after checking that the checkpoint was written by a run
     /// with the same result-determining settings (everything but `threads` and `prune`) and the
     /// same search space, and that the state is consistent.

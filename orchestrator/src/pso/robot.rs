@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::gains::{GAIN_LAYOUT, TwoLoopGains};
 use crate::master::{Controllers, RunOptions, RunSummary, Stop, from_scenario};
-use crate::scenario::Resolved;
+use crate::scenario::ResolvedScenario;
 
 use super::{Coordinate, Evaluation, Objective, PsoError, SearchSpace};
 
@@ -46,14 +46,14 @@ pub fn gain_space(
 /// ISE of one closed-loop run per evaluation (in-process controllers, the scenario's plant).
 #[derive(Debug, Clone)]
 pub struct RobotObjective {
-    resolved: Resolved,
+    resolved: ResolvedScenario,
     /// Communication steps simulated by [`Objective::evaluate`] so far (shared by clones).
     simulated_steps: Arc<AtomicU64>,
 }
 
 impl RobotObjective {
     /// The objective for a resolved scenario (its gains are replaced by each position's).
-    pub fn new(resolved: Resolved) -> Self {
+    pub fn new(resolved: ResolvedScenario) -> Self {
         RobotObjective {
             resolved,
             simulated_steps: Arc::default(),
@@ -68,7 +68,7 @@ impl RobotObjective {
     }
 
     /// The scenario with the gains of position `x` (`x.len() == 10`).
-    pub fn resolved_for(&self, x: &[f64]) -> Resolved {
+    pub fn resolved_for(&self, x: &[f64]) -> ResolvedScenario {
         let mut r = self.resolved.clone();
         let g = TwoLoopGains::from_position(x);
         g.velocity.apply_to(&mut r.velocity);

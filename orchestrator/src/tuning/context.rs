@@ -8,7 +8,7 @@ use fopid_fmu::core::Parameters;
 use serde_json::Value;
 
 use super::TuneError;
-use crate::scenario::Resolved;
+use crate::scenario::ResolvedScenario;
 
 /// The parameters of one loop that the PSO does not tune, as JSON.
 fn fixed_parameters(p: &Parameters) -> Value {
@@ -26,7 +26,7 @@ fn fixed_parameters(p: &Parameters) -> Value {
 /// are in the checkpoint's configuration and search space) and its controller tables, which
 /// are replaced by the resolved non-tuned parameters of both loops (method and its
 /// parameters, Ts, limits, …).
-pub fn tuning_context(r: &Resolved) -> Value {
+pub fn tuning_context(r: &ResolvedScenario) -> Value {
     let mut v = serde_json::to_value(&r.scenario).expect("a scenario serialises to JSON");
     if let Value::Object(m) = &mut v {
         for k in ["description", "pso"] {

@@ -44,7 +44,7 @@ use crate::pso::{
     Checkpoint, CheckpointObserver, Inertia, IterationRecord, Observer, ObserverError, Progress,
     Pso, PsoConfig, PsoError, SearchSpace, SwarmState,
 };
-use crate::scenario::{PlantKind, Resolved, Scenario, ScenarioError};
+use crate::scenario::{PlantKind, ResolvedScenario, Scenario, ScenarioError};
 
 pub use settings::{DEFAULT_LOWER, DEFAULT_UPPER, PsoSettings};
 
@@ -183,7 +183,7 @@ impl TuneRequest {
 #[derive(Debug, Clone)]
 pub struct TuneSetup {
     /// The scenario with the tuning method applied to both loops (gains are the PSO's).
-    pub resolved: Resolved,
+    pub resolved: ResolvedScenario,
     /// The optimiser settings (Table 1 unless the scenario or request say otherwise).
     pub config: PsoConfig,
     /// The named 10-D gain space (λ, μ fixed at 1 for an integer PID).
