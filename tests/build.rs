@@ -47,14 +47,11 @@ fn main() {
     println!("cargo::rerun-if-env-changed=PYTHON");
     let missing: Vec<String> = NEEDED
         .iter()
-        .filter(|(program, args, _)| {
-            let program = if *program == "python3" {
-                python.as_str()
-            } else {
-                program
-            };
-            !works(program, args)
+        .map(|&(program, args, install)| match program {
+            "python3" => (python.as_str(), args, install),
+            _ => (program, args, install),
         })
+        .filter(|(program, args, _)| !works(program, args))
         .map(|(program, _, install)| format!("`{program}` (install {install})"))
         .collect();
     if !missing.is_empty() {
