@@ -1,5 +1,8 @@
 //! The FMI 2.0 C types (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`), written from the
 //! standard (FMI 2.0.4, section 2.1) for the "default" platform (x86-64 Linux).
+//!
+//! FFI declarations only (no code): the one definition of the ABI's types, used by this FMU's
+//! exports and by the orchestrator's FMU importer.
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
 
 use std::ffi::{c_char, c_int, c_uint, c_void};

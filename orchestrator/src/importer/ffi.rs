@@ -6,87 +6,30 @@
 //! (`fopid_importer_logger`), which formats the message with `vsnprintf` and calls
 //! [`fopid_importer_log_message`] here with the finished text.
 
-use std::ffi::{CStr, c_char, c_int, c_uint, c_void};
+use std::ffi::{CStr, c_char, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 
 use super::error::{ImportError, LogRecord, Status};
 use super::instance::LogSink;
 
-/// `fmi2Component`: the FMU's opaque instance pointer.
-pub type Fmi2Component = *mut c_void;
-/// `fmi2ComponentEnvironment`: the master's opaque pointer handed back to the callbacks.
-pub type Fmi2ComponentEnvironment = *mut c_void;
-/// `fmi2FMUstate`: the FMU's opaque state snapshot pointer.
-pub type Fmi2FmuState = *mut c_void;
-/// `fmi2ValueReference` (`unsigned int`).
-pub type Fmi2ValueReference = c_uint;
-/// `fmi2Real` (`double`).
-pub type Fmi2Real = f64;
-/// `fmi2Integer` (`int`).
-pub type Fmi2Integer = c_int;
-/// `fmi2Boolean` (`int`; `fmi2True` = 1, `fmi2False` = 0).
-pub type Fmi2Boolean = c_int;
-/// `fmi2String` (`const char*`).
-pub type Fmi2String = *const c_char;
-/// `fmi2Byte` (`char`), the unit of a serialized FMU state.
-pub type Fmi2Byte = c_char;
-/// `fmi2Status` (a C enum, passed as `int`).
-pub type Fmi2Status = c_int;
-/// `fmi2Type`: `fmi2ModelExchange` = 0, `fmi2CoSimulation` = 1.
-pub type Fmi2Type = c_int;
-/// `fmi2StatusKind`: `fmi2DoStepStatus` = 0, `fmi2PendingStatus` = 1,
-/// `fmi2LastSuccessfulTime` = 2, `fmi2Terminated` = 3.
-pub type Fmi2StatusKind = c_int;
-
-/// `fmi2True`.
-pub const FMI2_TRUE: Fmi2Boolean = 1;
-/// `fmi2False`.
-pub const FMI2_FALSE: Fmi2Boolean = 0;
-/// `fmi2CoSimulation`.
-pub const FMI2_CO_SIMULATION: Fmi2Type = 1;
-
-/// `fmi2CallbackLogger` (variadic, printf-style).
-pub type Fmi2CallbackLogger = unsafe extern "C" fn(
-    Fmi2ComponentEnvironment,
-    Fmi2String,
-    Fmi2Status,
-    Fmi2String,
-    Fmi2String,
-    ...
-);
-/// `fmi2CallbackAllocateMemory` (`calloc` semantics).
-pub type Fmi2CallbackAllocateMemory = unsafe extern "C" fn(usize, usize) -> *mut c_void;
-/// `fmi2CallbackFreeMemory` (`free` semantics).
-pub type Fmi2CallbackFreeMemory = unsafe extern "C" fn(*mut c_void);
-/// `fmi2StepFinished` (asynchronous doStep; the importer passes NULL).
-pub type Fmi2StepFinished = unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2Status);
-
-/// `fmi2CallbackFunctions`. FMI 2.0 allows the FMU to keep the pointer to this struct, so the
-/// importer keeps it boxed inside the [`super::Instance`] until `fmi2FreeInstance` returned.
-#[repr(C)]
-#[derive(Debug)]
-pub struct Fmi2CallbackFunctions {
-    /// Logger (the C shim).
-    pub logger: Option<Fmi2CallbackLogger>,
-    /// Memory allocation (`calloc`).
-    pub allocate_memory: Option<Fmi2CallbackAllocateMemory>,
-    /// Memory release (`free`).
-    pub free_memory: Option<Fmi2CallbackFreeMemory>,
-    /// Asynchronous step notification: always NULL (the importer never asks for async steps).
-    pub step_finished: Option<Fmi2StepFinished>,
-    /// Handed back to the logger: points at the instance's [`LogSink`].
-    pub component_environment: Fmi2ComponentEnvironment,
-}
+// The FMI 2.0 C types are the FMU crate's (one definition of the ABI for both sides). The
+// importer keeps the `fmi2CallbackFunctions` it passes boxed inside the [`super::Instance`]
+// until `fmi2FreeInstance` returned: FMI 2.0 allows the FMU to keep the pointer.
+pub use fopid_fmu::fmi2::types::{
+    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component,
+    fmi2ComponentEnvironment, fmi2FMUstate, fmi2False, fmi2Integer, fmi2Real, fmi2Status,
+    fmi2StatusKind, fmi2String, fmi2True, fmi2Type, fmi2ValueReference,
+};
 
 unsafe extern "C" {
     /// The variadic logger shim of `csrc/fmi_logger.c`.
     pub fn fopid_importer_logger(
-        component_environment: Fmi2ComponentEnvironment,
-        instance_name: Fmi2String,
-        status: Fmi2Status,
-        category: Fmi2String,
-        message: Fmi2String,
+        component_environment: fmi2ComponentEnvironment,
+        instance_name: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
         ...
     );
     /// C `calloc`, handed to the FMU as `allocateMemory`.
@@ -119,11 +62,11 @@ pub unsafe fn string_from_c(ptr: *const c_char) -> String {
 /// `fmi2Instantiate` (kept alive by the instance); the strings are NULL or NUL-terminated.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fopid_importer_log_message(
-    component_environment: Fmi2ComponentEnvironment,
-    instance_name: Fmi2String,
-    status: Fmi2Status,
-    category: Fmi2String,
-    message: Fmi2String,
+    component_environment: fmi2ComponentEnvironment,
+    instance_name: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    message: fmi2String,
 ) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: NULL or NUL-terminated strings, valid during this callback (FMI 2.0 logger).
@@ -157,146 +100,84 @@ pub unsafe extern "C" fn fopid_importer_log_message(
 pub type GetStringFn = unsafe extern "C" fn() -> *const c_char;
 /// `fmi2SetDebugLogging`.
 pub type SetDebugLoggingFn =
-    unsafe extern "C" fn(Fmi2Component, Fmi2Boolean, usize, *const Fmi2String) -> Fmi2Status;
+    unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status;
 /// `fmi2Instantiate`.
 pub type InstantiateFn = unsafe extern "C" fn(
-    Fmi2String,
-    Fmi2Type,
-    Fmi2String,
-    Fmi2String,
-    *const Fmi2CallbackFunctions,
-    Fmi2Boolean,
-    Fmi2Boolean,
-) -> Fmi2Component;
+    fmi2String,
+    fmi2Type,
+    fmi2String,
+    fmi2String,
+    *const fmi2CallbackFunctions,
+    fmi2Boolean,
+    fmi2Boolean,
+) -> fmi2Component;
 /// `fmi2FreeInstance`.
-pub type FreeInstanceFn = unsafe extern "C" fn(Fmi2Component);
+pub type FreeInstanceFn = unsafe extern "C" fn(fmi2Component);
 /// `fmi2SetupExperiment`.
 pub type SetupExperimentFn = unsafe extern "C" fn(
-    Fmi2Component,
-    Fmi2Boolean,
-    Fmi2Real,
-    Fmi2Real,
-    Fmi2Boolean,
-    Fmi2Real,
-) -> Fmi2Status;
+    fmi2Component,
+    fmi2Boolean,
+    fmi2Real,
+    fmi2Real,
+    fmi2Boolean,
+    fmi2Real,
+) -> fmi2Status;
 /// `fmi2EnterInitializationMode`, `fmi2ExitInitializationMode`, `fmi2Terminate`, `fmi2Reset`,
 /// `fmi2CancelStep`.
-pub type ComponentFn = unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
-/// `fmi2GetReal`.
-pub type GetRealFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
-    usize,
-    *mut Fmi2Real,
-) -> Fmi2Status;
-/// `fmi2GetInteger`.
-pub type GetIntegerFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
-    usize,
-    *mut Fmi2Integer,
-) -> Fmi2Status;
-/// `fmi2GetBoolean`.
-pub type GetBooleanFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
-    usize,
-    *mut Fmi2Boolean,
-) -> Fmi2Status;
-/// `fmi2GetString`.
-pub type GetStringValuesFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
-    usize,
-    *mut Fmi2String,
-) -> Fmi2Status;
-/// `fmi2SetReal`.
-pub type SetRealFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
-    usize,
-    *const Fmi2Real,
-) -> Fmi2Status;
-/// `fmi2SetInteger`.
-pub type SetIntegerFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
-    usize,
-    *const Fmi2Integer,
-) -> Fmi2Status;
-/// `fmi2SetBoolean`.
-pub type SetBooleanFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
-    usize,
-    *const Fmi2Boolean,
-) -> Fmi2Status;
-/// `fmi2SetString`.
-pub type SetStringFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
-    usize,
-    *const Fmi2String,
-) -> Fmi2Status;
+pub type ComponentFn = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+/// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`, `fmi2GetString`: `T` is the value type.
+pub type GetValuesFn<T> =
+    unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut T) -> fmi2Status;
+/// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean`, `fmi2SetString`: `T` is the value type.
+pub type SetValuesFn<T> =
+    unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const T) -> fmi2Status;
 /// `fmi2GetFMUstate`.
-pub type GetFmuStateFn = unsafe extern "C" fn(Fmi2Component, *mut Fmi2FmuState) -> Fmi2Status;
+pub type GetFmuStateFn = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
 /// `fmi2SetFMUstate`.
-pub type SetFmuStateFn = unsafe extern "C" fn(Fmi2Component, Fmi2FmuState) -> Fmi2Status;
+pub type SetFmuStateFn = unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status;
 /// `fmi2FreeFMUstate`.
-pub type FreeFmuStateFn = unsafe extern "C" fn(Fmi2Component, *mut Fmi2FmuState) -> Fmi2Status;
+pub type FreeFmuStateFn = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
 /// `fmi2SerializedFMUstateSize`.
 pub type SerializedFmuStateSizeFn =
-    unsafe extern "C" fn(Fmi2Component, Fmi2FmuState, *mut usize) -> Fmi2Status;
+    unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status;
 /// `fmi2SerializeFMUstate`.
 pub type SerializeFmuStateFn =
-    unsafe extern "C" fn(Fmi2Component, Fmi2FmuState, *mut Fmi2Byte, usize) -> Fmi2Status;
+    unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status;
 /// `fmi2DeSerializeFMUstate`.
 pub type DeSerializeFmuStateFn =
-    unsafe extern "C" fn(Fmi2Component, *const Fmi2Byte, usize, *mut Fmi2FmuState) -> Fmi2Status;
+    unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status;
 /// `fmi2GetDirectionalDerivative`.
 pub type GetDirectionalDerivativeFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
+    fmi2Component,
+    *const fmi2ValueReference,
     usize,
-    *const Fmi2ValueReference,
+    *const fmi2ValueReference,
     usize,
-    *const Fmi2Real,
-    *mut Fmi2Real,
-) -> Fmi2Status;
+    *const fmi2Real,
+    *mut fmi2Real,
+) -> fmi2Status;
 /// `fmi2SetRealInputDerivatives`.
 pub type SetRealInputDerivativesFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
+    fmi2Component,
+    *const fmi2ValueReference,
     usize,
-    *const Fmi2Integer,
-    *const Fmi2Real,
-) -> Fmi2Status;
+    *const fmi2Integer,
+    *const fmi2Real,
+) -> fmi2Status;
 /// `fmi2GetRealOutputDerivatives`.
 pub type GetRealOutputDerivativesFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
+    fmi2Component,
+    *const fmi2ValueReference,
     usize,
-    *const Fmi2Integer,
-    *mut Fmi2Real,
-) -> Fmi2Status;
+    *const fmi2Integer,
+    *mut fmi2Real,
+) -> fmi2Status;
 /// `fmi2DoStep`.
 pub type DoStepFn =
-    unsafe extern "C" fn(Fmi2Component, Fmi2Real, Fmi2Real, Fmi2Boolean) -> Fmi2Status;
-/// `fmi2GetStatus`.
-pub type GetStatusFn =
-    unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Status) -> Fmi2Status;
-/// `fmi2GetRealStatus`.
-pub type GetRealStatusFn =
-    unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Real) -> Fmi2Status;
-/// `fmi2GetIntegerStatus`.
-pub type GetIntegerStatusFn =
-    unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Integer) -> Fmi2Status;
-/// `fmi2GetBooleanStatus`.
-pub type GetBooleanStatusFn =
-    unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Boolean) -> Fmi2Status;
-/// `fmi2GetStringStatus`.
-pub type GetStringStatusFn =
-    unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2String) -> Fmi2Status;
+    unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
+/// `fmi2GetStatus`, `fmi2GetRealStatus`, `fmi2GetIntegerStatus`, `fmi2GetBooleanStatus`,
+/// `fmi2GetStringStatus`: `T` is the type of the status value.
+pub type GetStatusFn<T> = unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut T) -> fmi2Status;
 
 /// Defines [`Functions`] and its loader from one list, so the struct fields, the symbol names
 /// and the resolution order (that of `fmi2Functions.h`) cannot drift apart.
@@ -371,14 +252,14 @@ fmi2_functions! {
     exit_initialization_mode: ComponentFn = "fmi2ExitInitializationMode";
     terminate: ComponentFn = "fmi2Terminate";
     reset: ComponentFn = "fmi2Reset";
-    get_real: GetRealFn = "fmi2GetReal";
-    get_integer: GetIntegerFn = "fmi2GetInteger";
-    get_boolean: GetBooleanFn = "fmi2GetBoolean";
-    get_string: GetStringValuesFn = "fmi2GetString";
-    set_real: SetRealFn = "fmi2SetReal";
-    set_integer: SetIntegerFn = "fmi2SetInteger";
-    set_boolean: SetBooleanFn = "fmi2SetBoolean";
-    set_string: SetStringFn = "fmi2SetString";
+    get_real: GetValuesFn<fmi2Real> = "fmi2GetReal";
+    get_integer: GetValuesFn<fmi2Integer> = "fmi2GetInteger";
+    get_boolean: GetValuesFn<fmi2Boolean> = "fmi2GetBoolean";
+    get_string: GetValuesFn<fmi2String> = "fmi2GetString";
+    set_real: SetValuesFn<fmi2Real> = "fmi2SetReal";
+    set_integer: SetValuesFn<fmi2Integer> = "fmi2SetInteger";
+    set_boolean: SetValuesFn<fmi2Boolean> = "fmi2SetBoolean";
+    set_string: SetValuesFn<fmi2String> = "fmi2SetString";
     get_fmu_state: GetFmuStateFn = "fmi2GetFMUstate";
     set_fmu_state: SetFmuStateFn = "fmi2SetFMUstate";
     free_fmu_state: FreeFmuStateFn = "fmi2FreeFMUstate";
@@ -390,11 +271,11 @@ fmi2_functions! {
     get_real_output_derivatives: GetRealOutputDerivativesFn = "fmi2GetRealOutputDerivatives";
     do_step: DoStepFn = "fmi2DoStep";
     cancel_step: ComponentFn = "fmi2CancelStep";
-    get_status: GetStatusFn = "fmi2GetStatus";
-    get_real_status: GetRealStatusFn = "fmi2GetRealStatus";
-    get_integer_status: GetIntegerStatusFn = "fmi2GetIntegerStatus";
-    get_boolean_status: GetBooleanStatusFn = "fmi2GetBooleanStatus";
-    get_string_status: GetStringStatusFn = "fmi2GetStringStatus";
+    get_status: GetStatusFn<fmi2Status> = "fmi2GetStatus";
+    get_real_status: GetStatusFn<fmi2Real> = "fmi2GetRealStatus";
+    get_integer_status: GetStatusFn<fmi2Integer> = "fmi2GetIntegerStatus";
+    get_boolean_status: GetStatusFn<fmi2Boolean> = "fmi2GetBooleanStatus";
+    get_string_status: GetStatusFn<fmi2String> = "fmi2GetStringStatus";
 }
 
 /// Loads an FMU's platform binary with `RTLD_NOW | RTLD_LOCAL` (an unresolvable dependency is

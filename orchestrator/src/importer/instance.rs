@@ -8,9 +8,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use super::Fmu;
 use super::error::{FmiError, LogRecord, Status};
-use super::ffi::{
-    self, FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_TRUE, Fmi2CallbackFunctions, Fmi2Status,
-};
+use super::ffi::{self, fmi2CallbackFunctions, fmi2CoSimulation, fmi2False, fmi2Status, fmi2True};
 
 /// How many log records an instance keeps before dropping the oldest.
 const LOG_CAPACITY: usize = 4096;
@@ -100,7 +98,7 @@ pub struct Instance {
     fmu: Arc<Fmu>,
     // The FMU may keep pointers to these until fmi2FreeInstance: they are boxed (stable
     // addresses) and dropped only after it (see Drop).
-    _callbacks: Box<Fmi2CallbackFunctions>,
+    _callbacks: Box<fmi2CallbackFunctions>,
     sink: Box<LogSink>,
     _name_c: CString,
 }
@@ -175,12 +173,12 @@ impl Instance {
             fmu.live_instances.fetch_add(1, Ordering::SeqCst);
         }
         let sink = Box::new(LogSink::new());
-        let callbacks = Box::new(Fmi2CallbackFunctions {
+        let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(ffi::fopid_importer_logger),
-            allocate_memory: Some(ffi::calloc),
-            free_memory: Some(ffi::free),
-            step_finished: None,
-            component_environment: (&*sink as *const LogSink).cast_mut().cast(),
+            allocateMemory: Some(ffi::calloc),
+            freeMemory: Some(ffi::free),
+            stepFinished: None,
+            componentEnvironment: (&*sink as *const LogSink).cast_mut().cast(),
         });
         // SAFETY: every pointer argument is a NUL-terminated string or the callbacks struct,
         // all owned by this function and then by the Instance, so they stay valid for as long
@@ -189,12 +187,12 @@ impl Instance {
         let component = unsafe {
             (fmu.functions.instantiate)(
                 name_c.as_ptr(),
-                FMI2_CO_SIMULATION,
+                fmi2CoSimulation,
                 guid.as_ptr(),
                 resource_location.as_ptr(),
                 &*callbacks,
-                FMI2_FALSE,
-                if logging_on { FMI2_TRUE } else { FMI2_FALSE },
+                fmi2False,
+                if logging_on { fmi2True } else { fmi2False },
             )
         };
         let Some(component) = NonNull::new(component) else {
@@ -256,7 +254,7 @@ impl Instance {
         &mut self,
         function: &'static str,
         mark: u64,
-        raw: Fmi2Status,
+        raw: fmi2Status,
     ) -> Result<(), FmiError> {
         let status = Status::from_raw(raw);
         match status {
@@ -293,7 +291,7 @@ impl Instance {
         &mut self,
         function: &'static str,
         next: Option<Lifecycle>,
-        f: impl FnOnce(&ffi::Functions, ffi::Fmi2Component) -> Fmi2Status,
+        f: impl FnOnce(&ffi::Functions, ffi::fmi2Component) -> fmi2Status,
     ) -> Result<(), FmiError> {
         self.usable(function)?;
         let mark = self.sink.mark();
@@ -316,14 +314,14 @@ impl Instance {
             .iter()
             .map(|c| c_string(F, "category", c))
             .collect::<Result<Vec<_>, _>>()?;
-        let pointers: Vec<ffi::Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        let pointers: Vec<ffi::fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
         self.call(F, None, |f, c| {
             // SAFETY: `pointers` holds `pointers.len()` valid C strings owned by `owned`,
             // alive for the duration of the call.
             unsafe {
                 (f.set_debug_logging)(
                     c,
-                    if logging_on { FMI2_TRUE } else { FMI2_FALSE },
+                    if logging_on { fmi2True } else { fmi2False },
                     pointers.len(),
                     pointers.as_ptr(),
                 )
@@ -377,71 +375,75 @@ impl Instance {
         )
     }
 
+    /// Calls one `fmi2Set<Type>` (`pick` chooses it from the table) after checking that
+    /// `vr.len()` equals `values.len()` (else an error and no call).
+    fn set_values<T>(
+        &mut self,
+        function: &'static str,
+        pick: impl FnOnce(&ffi::Functions) -> ffi::SetValuesFn<T>,
+        vr: &[u32],
+        values: &[T],
+    ) -> Result<(), FmiError> {
+        check_lengths(function, vr.len(), values.len())?;
+        self.call(function, None, |f, c| {
+            // SAFETY: both slices have vr.len() elements (checked) and outlive the call; `pick`
+            // returns the setter of `T`'s FMI type.
+            unsafe { pick(f)(c, vr.as_ptr(), vr.len(), values.as_ptr()) }
+        })
+    }
+
+    /// Calls one `fmi2Get<Type>` (`pick` chooses it from the table) after checking that
+    /// `vr.len()` equals `values.len()` (else an error and no call).
+    fn get_values<T>(
+        &mut self,
+        function: &'static str,
+        pick: impl FnOnce(&ffi::Functions) -> ffi::GetValuesFn<T>,
+        vr: &[u32],
+        values: &mut [T],
+    ) -> Result<(), FmiError> {
+        check_lengths(function, vr.len(), values.len())?;
+        self.call(function, None, |f, c| {
+            // SAFETY: `values` has room for vr.len() elements (checked); both outlive the call;
+            // `pick` returns the getter of `T`'s FMI type.
+            unsafe { pick(f)(c, vr.as_ptr(), vr.len(), values.as_mut_ptr()) }
+        })
+    }
+
     /// `fmi2SetReal`; `vr.len()` must equal `values.len()` (else an error and no call).
     pub fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<(), FmiError> {
-        const F: &str = "fmi2SetReal";
-        check_lengths(F, vr.len(), values.len())?;
-        self.call(F, None, |f, c| {
-            // SAFETY: both slices have vr.len() elements (checked) and outlive the call.
-            unsafe { (f.set_real)(c, vr.as_ptr(), vr.len(), values.as_ptr()) }
-        })
+        self.set_values("fmi2SetReal", |f| f.set_real, vr, values)
     }
 
     /// `fmi2GetReal`; `vr.len()` must equal `values.len()` (else an error and no call).
     pub fn get_real(&mut self, vr: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
-        const F: &str = "fmi2GetReal";
-        check_lengths(F, vr.len(), values.len())?;
-        self.call(F, None, |f, c| {
-            // SAFETY: `values` has room for vr.len() elements (checked); both outlive the call.
-            unsafe { (f.get_real)(c, vr.as_ptr(), vr.len(), values.as_mut_ptr()) }
-        })
+        self.get_values("fmi2GetReal", |f| f.get_real, vr, values)
     }
 
     /// `fmi2SetInteger` (also for Enumeration variables).
     pub fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError> {
-        const F: &str = "fmi2SetInteger";
-        check_lengths(F, vr.len(), values.len())?;
-        self.call(F, None, |f, c| {
-            // SAFETY: both slices have vr.len() elements (checked) and outlive the call.
-            unsafe { (f.set_integer)(c, vr.as_ptr(), vr.len(), values.as_ptr()) }
-        })
+        self.set_values("fmi2SetInteger", |f| f.set_integer, vr, values)
     }
 
     /// `fmi2GetInteger` (also for Enumeration variables).
     pub fn get_integer(&mut self, vr: &[u32], values: &mut [i32]) -> Result<(), FmiError> {
-        const F: &str = "fmi2GetInteger";
-        check_lengths(F, vr.len(), values.len())?;
-        self.call(F, None, |f, c| {
-            // SAFETY: `values` has room for vr.len() elements (checked); both outlive the call.
-            unsafe { (f.get_integer)(c, vr.as_ptr(), vr.len(), values.as_mut_ptr()) }
-        })
+        self.get_values("fmi2GetInteger", |f| f.get_integer, vr, values)
     }
 
     /// `fmi2SetBoolean` (`true` → `fmi2True`).
     pub fn set_boolean(&mut self, vr: &[u32], values: &[bool]) -> Result<(), FmiError> {
-        const F: &str = "fmi2SetBoolean";
-        check_lengths(F, vr.len(), values.len())?;
-        let raw: Vec<ffi::Fmi2Boolean> = values
+        let raw: Vec<ffi::fmi2Boolean> = values
             .iter()
-            .map(|&b| if b { FMI2_TRUE } else { FMI2_FALSE })
+            .map(|&b| if b { fmi2True } else { fmi2False })
             .collect();
-        self.call(F, None, |f, c| {
-            // SAFETY: both buffers have vr.len() elements (checked) and outlive the call.
-            unsafe { (f.set_boolean)(c, vr.as_ptr(), vr.len(), raw.as_ptr()) }
-        })
+        self.set_values("fmi2SetBoolean", |f| f.set_boolean, vr, &raw)
     }
 
     /// `fmi2GetBoolean` (any non-zero `fmi2Boolean` → `true`).
     pub fn get_boolean(&mut self, vr: &[u32], values: &mut [bool]) -> Result<(), FmiError> {
-        const F: &str = "fmi2GetBoolean";
-        check_lengths(F, vr.len(), values.len())?;
-        let mut raw: Vec<ffi::Fmi2Boolean> = vec![FMI2_FALSE; vr.len()];
-        self.call(F, None, |f, c| {
-            // SAFETY: `raw` has room for vr.len() elements; both outlive the call.
-            unsafe { (f.get_boolean)(c, vr.as_ptr(), vr.len(), raw.as_mut_ptr()) }
-        })?;
+        let mut raw: Vec<ffi::fmi2Boolean> = vec![fmi2False; values.len()];
+        self.get_values("fmi2GetBoolean", |f| f.get_boolean, vr, &mut raw)?;
         for (value, raw) in values.iter_mut().zip(raw) {
-            *value = raw != FMI2_FALSE;
+            *value = raw != fmi2False;
         }
         Ok(())
     }
@@ -455,23 +457,17 @@ impl Instance {
             .zip(vr)
             .map(|(v, r)| c_string(F, &format!("the value for value reference {r}"), v))
             .collect::<Result<Vec<_>, _>>()?;
-        let pointers: Vec<ffi::Fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
-        self.call(F, None, |f, c| {
-            // SAFETY: vr.len() valid C strings owned by `owned`, alive during the call.
-            unsafe { (f.set_string)(c, vr.as_ptr(), vr.len(), pointers.as_ptr()) }
-        })
+        // The pointers are those of `owned`, valid C strings alive during the call.
+        let pointers: Vec<ffi::fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
+        self.set_values(F, |f| f.set_string, vr, &pointers)
     }
 
     /// `fmi2GetString`: the strings are copied at once (the FMU's buffers are only valid until
     /// its next call).
     pub fn get_string(&mut self, vr: &[u32], values: &mut [String]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetString";
-        check_lengths(F, vr.len(), values.len())?;
-        let mut pointers: Vec<ffi::Fmi2String> = vec![std::ptr::null(); vr.len()];
-        self.call(F, None, |f, c| {
-            // SAFETY: `pointers` has room for vr.len() elements; both outlive the call.
-            unsafe { (f.get_string)(c, vr.as_ptr(), vr.len(), pointers.as_mut_ptr()) }
-        })?;
+        let mut pointers: Vec<ffi::fmi2String> = vec![std::ptr::null(); values.len()];
+        self.get_values(F, |f| f.get_string, vr, &mut pointers)?;
         for ((value, &pointer), &r) in values.iter_mut().zip(&pointers).zip(vr) {
             if pointer.is_null() {
                 return Err(FmiError::NullString {
@@ -505,9 +501,9 @@ impl Instance {
                     current_communication_point,
                     communication_step,
                     if no_set_fmu_state_prior {
-                        FMI2_TRUE
+                        fmi2True
                     } else {
-                        FMI2_FALSE
+                        fmi2False
                     },
                 )
             }
@@ -664,7 +660,7 @@ impl Instance {
     /// `fmi2FreeFMUstate`: the instance's state as bytes (format defined by the FMU).
     pub fn serialize_fmu_state(&mut self) -> Result<Vec<u8>, FmiError> {
         self.require_state_serialization("fmi2SerializeFMUstate")?;
-        let mut state: ffi::Fmi2FmuState = std::ptr::null_mut();
+        let mut state: ffi::fmi2FMUstate = std::ptr::null_mut();
         self.call("fmi2GetFMUstate", None, |f, c| {
             // SAFETY: `state` is NULL, so the FMU allocates a new state and stores it there.
             unsafe { (f.get_fmu_state)(c, &mut state) }
@@ -683,7 +679,7 @@ impl Instance {
         result
     }
 
-    fn serialize_state(&mut self, state: ffi::Fmi2FmuState) -> Result<Vec<u8>, FmiError> {
+    fn serialize_state(&mut self, state: ffi::fmi2FMUstate) -> Result<Vec<u8>, FmiError> {
         let mut size = 0usize;
         self.call("fmi2SerializedFMUstateSize", None, |f, c| {
             // SAFETY: `state` came from fmi2GetFMUstate of this instance; `size` is a valid
@@ -702,7 +698,7 @@ impl Instance {
     /// made by [`Instance::serialize_fmu_state`] (of an instance of the same FMU).
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<(), FmiError> {
         self.require_state_serialization("fmi2DeSerializeFMUstate")?;
-        let mut state: ffi::Fmi2FmuState = std::ptr::null_mut();
+        let mut state: ffi::fmi2FMUstate = std::ptr::null_mut();
         self.call("fmi2DeSerializeFMUstate", None, |f, c| {
             // SAFETY: `bytes` is valid for bytes.len() bytes during the call; `state` is a
             // valid out-pointer, NULL so that the FMU allocates.
