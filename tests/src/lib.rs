@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 pub use fopid_orchestrator::package::PackageError;
 
+// `workspace_root` is tested where it is defined, in `fopid_test_support`.
 pub use fopid_test_support::workspace_root;
 
 /// The FMU's shared library `libfopid_fmu.so` built by the same cargo invocation (this crate
@@ -27,15 +28,4 @@ pub fn package_fmu(dir: &Path) -> Result<PathBuf, PackageError> {
 /// missing or stale (see [`fopid_test_support::ensure_venv`]).
 pub fn venv_python() -> PathBuf {
     fopid_test_support::ensure_venv()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn workspace_root_holds_the_workspace_manifest() {
-        let manifest = std::fs::read_to_string(workspace_root().join("Cargo.toml")).unwrap();
-        assert!(manifest.contains("[workspace]"), "{manifest}");
-    }
 }
