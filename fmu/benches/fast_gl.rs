@@ -11,35 +11,20 @@
 //! starts again from a copy of the controller prepared at that k (the copy is not timed), and
 //! runs at most [`CHUNK`] samples.
 
+mod common;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use fopid_fmu::core::{Controller, Method, Parameters};
-use std::hint::black_box;
-use std::time::{Duration, Instant};
 
 /// Samples per timed batch: k stays within [k0, k0 + CHUNK).
 const CHUNK: u64 = 500;
 
 fn params(method: Method, fast_tolerance: f64) -> Parameters {
     Parameters {
-        kp: 1.0,
-        ki: 0.5,
-        kd: 0.1,
-        lambda: 1.135,
-        mu: 0.7,
-        method,
         memory_length: 0,
         fast_tolerance,
-        ..Default::default()
+        ..common::parameters(method)
     }
-}
-
-/// A controller advanced to sample k0 with a sine error.
-fn prepared(p: &Parameters, k0: u64) -> Controller {
-    let mut c = Controller::new(p.clone()).expect("valid benchmark parameters");
-    for k in 0..k0 {
-        c.commit((1e-3 * k as f64).sin(), 0.0);
-    }
-    c
 }
 
 fn per_sample(c: &mut Criterion) {
@@ -71,26 +56,9 @@ fn per_sample(c: &mut Criterion) {
             );
         }
         for k0 in [1_000u64, 60_000] {
-            let start = prepared(p, k0);
+            let start = common::prepared(p.clone(), k0);
             group.bench_function(format!("{name}/k{k0}"), |b| {
-                b.iter_custom(|iters| {
-                    let mut total = Duration::ZERO;
-                    let mut left = iters;
-                    while left > 0 {
-                        let n = left.min(CHUNK);
-                        let mut ctl = start.clone();
-                        let t0 = Instant::now();
-                        for i in 0..n {
-                            let sp = black_box((i % 1000) as f64 * 1e-3);
-                            let out = ctl.evaluate(sp, 0.1);
-                            ctl.commit(sp, 0.1);
-                            black_box(out.u);
-                        }
-                        total += t0.elapsed();
-                        left -= n;
-                    }
-                    total
-                })
+                b.iter_custom(|iters| common::timed_batches(iters, CHUNK, &start))
             });
         }
     }

@@ -5,26 +5,18 @@
 //! Run: `cargo bench -p fopid-fmu --bench operators -- --warm-up-time 1 --measurement-time 3`.
 //! Each controller is first run for 2L samples so the history windows are full (steady state).
 
+mod common;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use fopid_fmu::core::{Controller, Method, Parameters};
 use std::hint::black_box;
 
 fn controller(method: Method, memory_length: u32) -> Controller {
     let p = Parameters {
-        kp: 1.0,
-        ki: 0.5,
-        kd: 0.1,
-        lambda: 1.135,
-        mu: 0.7,
-        method,
         memory_length,
-        ..Default::default()
+        ..common::parameters(method)
     };
-    let mut c = Controller::new(p).expect("valid benchmark parameters");
-    for k in 0..2 * memory_length.max(1000) as usize {
-        c.commit((1e-3 * k as f64).sin(), 0.0);
-    }
-    c
+    common::prepared(p, 2 * u64::from(memory_length.max(1000)))
 }
 
 fn per_sample(c: &mut Criterion) {
@@ -42,10 +34,7 @@ fn per_sample(c: &mut Criterion) {
         group.bench_function(name, |b| {
             b.iter(|| {
                 k += 1;
-                let sp = black_box(((k % 1000) as f64) * 1e-3);
-                let out = ctl.evaluate(sp, 0.1);
-                ctl.commit(sp, 0.1);
-                black_box(out.u)
+                black_box(common::step(&mut ctl, k))
             })
         });
     }

@@ -10,10 +10,12 @@
 //! (steady state: the cost no longer depends on k); the fast method is prepared at k = 60 000
 //! and every timed batch restarts from a copy of it, so k stays within [60 000, 60 500).
 
+mod common;
+
+use common::{prepared, step};
 use criterion::{Criterion, criterion_group, criterion_main};
 use fopid_fmu::core::{Controller, Method, Parameters};
 use std::hint::black_box;
-use std::time::{Duration, Instant};
 
 /// GL memory lengths of the scaling plot.
 const LENGTHS: [u32; 7] = [100, 300, 1000, 3000, 10_000, 30_000, 100_000];
@@ -22,31 +24,9 @@ const CHUNK: u64 = 500;
 
 fn params(method: Method, memory_length: u32) -> Parameters {
     Parameters {
-        kp: 1.0,
-        ki: 0.5,
-        kd: 0.1,
-        lambda: 1.135,
-        mu: 0.7,
-        method,
         memory_length,
-        ..Default::default()
+        ..common::parameters(method)
     }
-}
-
-/// A controller advanced by `samples` commits of a sine error.
-fn prepared(p: Parameters, samples: u64) -> Controller {
-    let mut c = Controller::new(p).expect("valid benchmark parameters");
-    for k in 0..samples {
-        c.commit((1e-3 * k as f64).sin(), 0.0);
-    }
-    c
-}
-
-fn step(ctl: &mut Controller, k: u64) -> f64 {
-    let sp = black_box((k % 1000) as f64 * 1e-3);
-    let out = ctl.evaluate(sp, 0.1);
-    ctl.commit(sp, 0.1);
-    out.u
 }
 
 fn scaling(c: &mut Criterion) {
@@ -79,21 +59,7 @@ fn scaling(c: &mut Criterion) {
     }
     let fast = prepared(params(Method::FastGrunwaldLetnikov, 0), 60_000);
     group.bench_function("FastGL_k60000", |b| {
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            let mut left = iters;
-            while left > 0 {
-                let n = left.min(CHUNK);
-                let mut ctl = fast.clone();
-                let t0 = Instant::now();
-                for i in 0..n {
-                    black_box(step(&mut ctl, i));
-                }
-                total += t0.elapsed();
-                left -= n;
-            }
-            total
-        })
+        b.iter_custom(|iters| common::timed_batches(iters, CHUNK, &fast))
     });
     group.finish();
 }
