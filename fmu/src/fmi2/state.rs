@@ -5,46 +5,75 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-/// The state of an FMU instance (FMI 2.0 CS states; `StepInProgress` does not exist because
-/// this FMU steps synchronously).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum ModelState {
-    /// After `fmi2Instantiate` / `fmi2Reset`: parameters and start values may be set.
-    Instantiated,
-    /// Between `fmi2EnterInitializationMode` and `fmi2ExitInitializationMode`.
-    InitializationMode,
-    /// Ready for `fmi2DoStep`.
-    StepComplete,
-    /// A step failed (not entered by this FMU: a failing step returns fmi2Error).
-    StepFailed,
-    /// A step was cancelled (not entered: there are no asynchronous steps to cancel).
-    StepCanceled,
-    /// After `fmi2Terminate`: results may be read.
-    Terminated,
-    /// After any call returned fmi2Error: only reads, `fmi2Reset`, `fmi2SetFMUstate` and
-    /// `fmi2FreeInstance` remain possible.
-    Error,
+/// Defines [`ModelState`] from its list of variants, with its `Display` (the variant's name)
+/// and [`ANY`] (every variant, in order), so the three cannot drift apart.
+macro_rules! model_states {
+    ($(#[$enum_meta:meta])* pub enum ModelState { $($(#[$meta:meta])* $variant:ident,)+ }) => {
+        $(#[$enum_meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+        pub enum ModelState {
+            $($(#[$meta])* $variant,)+
+        }
+
+        impl fmt::Display for ModelState {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                let name = match self {
+                    $(ModelState::$variant => stringify!($variant),)+
+                };
+                f.write_str(name)
+            }
+        }
+
+        /// Every state in which an instance exists.
+        const ANY: &[ModelState] = &[$(ModelState::$variant),+];
+    };
 }
 
-impl fmt::Display for ModelState {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let name = match self {
-            ModelState::Instantiated => "Instantiated",
-            ModelState::InitializationMode => "InitializationMode",
-            ModelState::StepComplete => "StepComplete",
-            ModelState::StepFailed => "StepFailed",
-            ModelState::StepCanceled => "StepCanceled",
-            ModelState::Terminated => "Terminated",
-            ModelState::Error => "Error",
-        };
-        f.write_str(name)
+model_states! {
+    /// The state of an FMU instance (FMI 2.0 CS states; `StepInProgress` does not exist because
+    /// this FMU steps synchronously).
+    pub enum ModelState {
+        /// After `fmi2Instantiate` / `fmi2Reset`: parameters and start values may be set.
+        Instantiated,
+        /// Between `fmi2EnterInitializationMode` and `fmi2ExitInitializationMode`.
+        InitializationMode,
+        /// Ready for `fmi2DoStep`.
+        StepComplete,
+        /// A step failed (not entered by this FMU: a failing step returns fmi2Error).
+        StepFailed,
+        /// A step was cancelled (not entered: there are no asynchronous steps to cancel).
+        StepCanceled,
+        /// After `fmi2Terminate`: results may be read.
+        Terminated,
+        /// After any call returned fmi2Error: only reads, `fmi2Reset`, `fmi2SetFMUstate` and
+        /// `fmi2FreeInstance` remain possible.
+        Error,
     }
 }
 
-/// The exported functions that take an instance (the state machine's transitions).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[allow(missing_docs)] // the variants are the FMI function names without the `fmi2` prefix
-pub enum Function {
+/// Defines [`Function`] from its list of variants, with [`Function::name`] (`fmi2` + the
+/// variant), so the two cannot drift apart.
+macro_rules! functions {
+    ($($variant:ident,)+) => {
+        /// The exported functions that take an instance (the state machine's transitions).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        #[allow(missing_docs)] // the variants are the FMI function names without the `fmi2` prefix
+        pub enum Function {
+            $($variant,)+
+        }
+
+        impl Function {
+            /// The C name of the function, e.g. `fmi2DoStep`.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Function::$variant => concat!("fmi2", stringify!($variant)),)+
+                }
+            }
+        }
+    };
+}
+
+functions! {
     SetDebugLogging,
     FreeInstance,
     SetupExperiment,
@@ -82,16 +111,6 @@ use ModelState::{
     Error, InitializationMode, Instantiated, StepCanceled, StepComplete, StepFailed, Terminated,
 };
 
-/// Every state in which an instance exists.
-const ANY: &[ModelState] = &[
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-];
 /// States in which values can be read.
 const READABLE: &[ModelState] = &[
     InitializationMode,
@@ -105,43 +124,6 @@ const READABLE: &[ModelState] = &[
 const WRITABLE: &[ModelState] = &[Instantiated, InitializationMode, StepComplete];
 
 impl Function {
-    /// The C name of the function, e.g. `fmi2DoStep`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Function::SetDebugLogging => "fmi2SetDebugLogging",
-            Function::FreeInstance => "fmi2FreeInstance",
-            Function::SetupExperiment => "fmi2SetupExperiment",
-            Function::EnterInitializationMode => "fmi2EnterInitializationMode",
-            Function::ExitInitializationMode => "fmi2ExitInitializationMode",
-            Function::Terminate => "fmi2Terminate",
-            Function::Reset => "fmi2Reset",
-            Function::GetReal => "fmi2GetReal",
-            Function::GetInteger => "fmi2GetInteger",
-            Function::GetBoolean => "fmi2GetBoolean",
-            Function::GetString => "fmi2GetString",
-            Function::SetReal => "fmi2SetReal",
-            Function::SetInteger => "fmi2SetInteger",
-            Function::SetBoolean => "fmi2SetBoolean",
-            Function::SetString => "fmi2SetString",
-            Function::GetFMUstate => "fmi2GetFMUstate",
-            Function::SetFMUstate => "fmi2SetFMUstate",
-            Function::FreeFMUstate => "fmi2FreeFMUstate",
-            Function::SerializedFMUstateSize => "fmi2SerializedFMUstateSize",
-            Function::SerializeFMUstate => "fmi2SerializeFMUstate",
-            Function::DeSerializeFMUstate => "fmi2DeSerializeFMUstate",
-            Function::GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
-            Function::SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
-            Function::GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
-            Function::DoStep => "fmi2DoStep",
-            Function::CancelStep => "fmi2CancelStep",
-            Function::GetStatus => "fmi2GetStatus",
-            Function::GetRealStatus => "fmi2GetRealStatus",
-            Function::GetIntegerStatus => "fmi2GetIntegerStatus",
-            Function::GetBooleanStatus => "fmi2GetBooleanStatus",
-            Function::GetStringStatus => "fmi2GetStringStatus",
-        }
-    }
-
     /// The states in which the function may be called (the FMI 2.0 CS calling-sequence table;
     /// the same masks as the modelica Reference-FMUs).
     pub fn allowed_states(self) -> &'static [ModelState] {
