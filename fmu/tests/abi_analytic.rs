@@ -21,6 +21,14 @@ use common::open_loop;
 use libm::{lgamma, tgamma};
 
 const TS: f64 = 1e-3;
+/// A pure half-derivative controller (u = D^0.5 e) at sample time [`TS`].
+const HALF_DERIVATIVE: &[(&str, f64)] = &[
+    ("Kp", 0.0),
+    ("Ki", 0.0),
+    ("Kd", 1.0),
+    ("mu", 0.5),
+    ("Ts", TS),
+];
 
 fn relative_error(value: f64, truth: f64) -> f64 {
     (value - truth).abs() / truth.abs()
@@ -135,19 +143,7 @@ fn half_derivative_of_a_ramp_full_memory_gl() {
     // D^0.5 t = t^0.5/Γ(1.5); at t = 1: 2/√π = 1.128379…. The ramp is sampled at every
     // controller sample (h = Ts): a coarser step would hold it as a staircase.
     let steps = 5000;
-    let u = open_loop(
-        &[
-            ("Kp", 0.0),
-            ("Ki", 0.0),
-            ("Kd", 1.0),
-            ("mu", 0.5),
-            ("Ts", TS),
-        ],
-        &[("method", 1)],
-        TS,
-        steps,
-        |t| (t, 0.0),
-    );
+    let u = open_loop(HALF_DERIVATIVE, &[("method", 1)], TS, steps, |t| (t, 0.0));
     // Γ(1.5) = (1/2)Γ(1/2) = √π/2, so 1/Γ(1.5) = 2/√π = 1.128379….
     assert!((1.0 / tgamma(1.5) - std::f64::consts::FRAC_2_SQRT_PI).abs() < 1e-15);
     for t in [1.0, 5.0] {
@@ -171,18 +167,9 @@ fn half_derivative_of_a_ramp_full_memory_gl() {
 #[test]
 fn half_derivative_of_a_step_with_held_inputs() {
     // D^0.5 of a unit step = t^-0.5/Γ(0.5), inputs constant so h = 10·Ts is exact too.
-    let u = at_times(
-        &[
-            ("Kp", 0.0),
-            ("Ki", 0.0),
-            ("Kd", 1.0),
-            ("mu", 0.5),
-            ("Ts", TS),
-        ],
-        &[("method", 1)],
-        &[1.0, 5.0],
-        |_| (1.0, 0.0),
-    );
+    let u = at_times(HALF_DERIVATIVE, &[("method", 1)], &[1.0, 5.0], |_| {
+        (1.0, 0.0)
+    });
     for (&t, &u) in [1.0_f64, 5.0].iter().zip(&u) {
         let k = (t / TS).round() as usize;
         assert!(relative_error(u, gl_step(0.5, k)) < 1e-9, "t = {t}");

@@ -44,6 +44,20 @@ fn running() -> Instance {
     inst
 }
 
+/// One call on a new instance named `name`.
+fn on_new(name: &str, call: impl FnOnce(&Instance) -> fmi2Status) -> Outcome {
+    let inst = Instance::new(name);
+    let s = call(&inst);
+    status(inst, s)
+}
+
+/// One call on an initialised instance ([`running`]).
+fn on_running(call: impl FnOnce(&Instance) -> fmi2Status) -> Outcome {
+    let inst = running();
+    let s = call(&inst);
+    status(inst, s)
+}
+
 /// Set a parameter before initialisation; refused at once or at fmi2ExitInitializationMode.
 fn bad_parameter(set: impl Fn(&Instance) -> fmi2Status) -> Outcome {
     let inst = Instance::new("bad-parameter");
@@ -61,9 +75,7 @@ fn bad_parameter(set: impl Fn(&Instance) -> fmi2Status) -> Outcome {
 }
 
 fn deserialize(bytes: &[u8]) -> Outcome {
-    let inst = running();
-    let s = inst.restore(bytes);
-    status(inst, s)
+    on_running(|inst| inst.restore(bytes))
 }
 
 fn valid_state_bytes() -> Vec<u8> {
@@ -132,20 +144,12 @@ const CASES: &[Case] = &[
     ),
     (
         "unknown value reference (get)",
-        || {
-            let inst = running();
-            let s = inst.get_real_vr(987654).0;
-            status(inst, s)
-        },
+        || on_running(|inst| inst.get_real_vr(987654).0),
         Some("unknown value reference 987654"),
     ),
     (
         "unknown value reference (set)",
-        || {
-            let inst = running();
-            let s = inst.set_real(&[987654], &[1.0]);
-            status(inst, s)
-        },
+        || on_running(|inst| inst.set_real(&[987654], &[1.0])),
         Some("unknown value reference 987654"),
     ),
     (
@@ -182,20 +186,12 @@ const CASES: &[Case] = &[
     ),
     (
         "NaN input",
-        || {
-            let inst = running();
-            let s = inst.set_reals(&[("setpoint", f64::NAN)]);
-            status(inst, s)
-        },
+        || on_running(|inst| inst.set_reals(&[("setpoint", f64::NAN)])),
         Some("input setpoint = NaN is not a finite number"),
     ),
     (
         "-Inf input",
-        || {
-            let inst = running();
-            let s = inst.set_reals(&[("measurement", f64::NEG_INFINITY)]);
-            status(inst, s)
-        },
+        || on_running(|inst| inst.set_reals(&[("measurement", f64::NEG_INFINITY)])),
         Some("input measurement = -inf"),
     ),
     (
@@ -205,11 +201,7 @@ const CASES: &[Case] = &[
     ),
     (
         "NaN tunable gain while running",
-        || {
-            let inst = running();
-            let s = inst.set_reals(&[("Ki", f64::NAN)]);
-            status(inst, s)
-        },
+        || on_running(|inst| inst.set_reals(&[("Ki", f64::NAN)])),
         Some("Ki = NaN"),
     ),
     (
@@ -249,65 +241,37 @@ const CASES: &[Case] = &[
     ),
     (
         "set an output",
-        || {
-            let inst = running();
-            let s = inst.set_reals(&[("u", 1.0)]);
-            status(inst, s)
-        },
+        || on_running(|inst| inst.set_reals(&[("u", 1.0)])),
         Some("u (value reference 2) cannot be set: it is an output"),
     ),
     (
         "set a fixed parameter after initialisation",
-        || {
-            let inst = running();
-            let s = inst.set_reals(&[("lambda", 0.5)]);
-            status(inst, s)
-        },
+        || on_running(|inst| inst.set_reals(&[("lambda", 0.5)])),
         Some("lambda (value reference 13) cannot be set: it is a fixed parameter"),
     ),
     (
         "fmi2DoStep before initialisation",
-        || {
-            let inst = Instance::new("step-before-init");
-            let s = inst.do_step(0.0, TS);
-            status(inst, s)
-        },
+        || on_new("step-before-init", |inst| inst.do_step(0.0, TS)),
         Some("Illegal call sequence: fmi2DoStep is not allowed in state Instantiated"),
     ),
     (
         "fmi2DoStep with h = 0",
-        || {
-            let inst = running();
-            let s = inst.do_step(0.0, 0.0);
-            status(inst, s)
-        },
+        || on_running(|inst| inst.do_step(0.0, 0.0)),
         Some("communicationStepSize = 0 must be a finite number > 0"),
     ),
     (
         "fmi2DoStep with h < 0",
-        || {
-            let inst = running();
-            let s = inst.do_step(0.0, -TS);
-            status(inst, s)
-        },
+        || on_running(|inst| inst.do_step(0.0, -TS)),
         Some("communicationStepSize = -0.001"),
     ),
     (
         "fmi2DoStep with h = NaN",
-        || {
-            let inst = running();
-            let s = inst.do_step(0.0, f64::NAN);
-            status(inst, s)
-        },
+        || on_running(|inst| inst.do_step(0.0, f64::NAN)),
         Some("communicationStepSize = NaN"),
     ),
     (
         "fmi2DoStep with an absurdly large h",
-        || {
-            let inst = running();
-            let s = inst.do_step(0.0, 1e300);
-            status(inst, s)
-        },
+        || on_running(|inst| inst.do_step(0.0, 1e300)),
         Some("controller samples"),
     ),
     (
@@ -337,11 +301,7 @@ const CASES: &[Case] = &[
     ),
     (
         "fmi2SetupExperiment with stopTime < startTime",
-        || {
-            let inst = Instance::new("stop-before-start");
-            let s = inst.setup(1.0, Some(0.5));
-            status(inst, s)
-        },
+        || on_new("stop-before-start", |inst| inst.setup(1.0, Some(0.5))),
         Some("stopTime = 0.5 must be a finite number >= startTime = 1"),
     ),
     (
