@@ -111,15 +111,8 @@ use ModelState::{
     Error, InitializationMode, Instantiated, StepCanceled, StepComplete, StepFailed, Terminated,
 };
 
-/// States in which values can be read.
-const READABLE: &[ModelState] = &[
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-];
+/// States in which values can be read: every state but `Instantiated` (the first of [`ANY`]).
+const READABLE: &[ModelState] = ANY.split_at(1).1;
 /// States in which values can be written.
 const WRITABLE: &[ModelState] = &[Instantiated, InitializationMode, StepComplete];
 
@@ -189,5 +182,8 @@ mod tests {
         assert!(!Function::Terminate.allowed_in(Instantiated));
         assert!(!Function::SetupExperiment.allowed_in(InitializationMode));
         assert!(ANY.iter().all(|s| !Function::CancelStep.allowed_in(*s)));
+        // Values can be read in every state but Instantiated.
+        assert!(!READABLE.contains(&Instantiated));
+        assert_eq!(READABLE.len(), ANY.len() - 1);
     }
 }
