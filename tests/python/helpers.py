@@ -101,10 +101,11 @@ _ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(free)
 
 
-def make_callbacks(env_id: int) -> fmi2CallbackFunctions:
-    """fmi2CallbackFunctions whose logger files messages under ``env_id``."""
+def make_callbacks(env_id: int | None, logger=_logger) -> fmi2CallbackFunctions:  # noqa: ANN001
+    """fmi2CallbackFunctions with componentEnvironment ``env_id`` (None = NULL) whose logger is
+    ``logger`` (by default: files messages under ``env_id`` in ``LOGBOOK``)."""
     callbacks = fmi2CallbackFunctions()
-    callbacks.logger = _logger
+    callbacks.logger = logger
     callbacks.allocateMemory = _ALLOCATE
     callbacks.freeMemory = _FREE
     callbacks.componentEnvironment = env_id

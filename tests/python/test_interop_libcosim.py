@@ -123,27 +123,29 @@ def test_declared_systems_match() -> None:
     assert links == sorted(tuple(c) for c in loop_system.CONNECTIONS)
 
 
+def check_loaded_system(load, what: str, make_instance) -> None:  # noqa: ANN001
+    """Loads a two-slave system with ``load()`` (a libcosim failure fails the test, naming
+    ``what``) and checks its u against our own master."""
+    try:
+        execution = load()
+    except AssertionError as exc:
+        pytest.fail(f"libcosim cannot load {what}: {get_last_error_message()} ({exc})")
+    assert execution.num_slaves() == 2
+    check_against_reference(run_libcosim(execution, STEPS), make_instance)
+
+
 def test_libcosim_osp_system_structure(fmu_path, tmp_path, make_instance) -> None:
     """OspSystemStructure.xml + the FMU in one directory → libcosim → same u as our master."""
     shutil.copy(INTEROP / "OspSystemStructure.xml", tmp_path / "OspSystemStructure.xml")
     shutil.copy(fmu_path, tmp_path / "FopidController.fmu")
-    try:
-        execution = CosimExecution.from_osp_config_file(str(tmp_path))
-    except AssertionError as exc:
-        pytest.fail(f"libcosim cannot load the OSP system: {get_last_error_message()} ({exc})")
-    assert execution.num_slaves() == 2
-    check_against_reference(run_libcosim(execution, STEPS), make_instance)
+    load = lambda: CosimExecution.from_osp_config_file(str(tmp_path))  # noqa: E731
+    check_loaded_system(load, "the OSP system", make_instance)
 
 
 def test_libcosim_ssp_archive(fmu_path, tmp_path, make_instance) -> None:
     """FopidLoop.ssp (SSP 1.0 zip) → libcosim, step size from the SSD's OSP annotation."""
     ssp = make_ssp(fmu_path, tmp_path)
-    try:
-        execution = CosimExecution.from_ssp_file(str(ssp))
-    except AssertionError as exc:
-        pytest.fail(f"libcosim cannot load {ssp.name}: {get_last_error_message()} ({exc})")
-    assert execution.num_slaves() == 2
-    check_against_reference(run_libcosim(execution, STEPS), make_instance)
+    check_loaded_system(lambda: CosimExecution.from_ssp_file(str(ssp)), ssp.name, make_instance)
 
 
 def test_libcosim_ssp_explicit_step_size(fmu_path, tmp_path, make_instance) -> None:

@@ -23,18 +23,14 @@ import pathlib
 import numpy as np
 import pytest
 
-from fmpy import calloc, free
 from fmpy.fmi2 import (
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
     fmi2CoSimulation,
 )
-from fmpy.logging import addLoggerProxy
 
 import reference
-from helpers import FMI2_ERROR, Fopid, unpack
+from helpers import FMI2_ERROR, Fopid, make_callbacks, unpack
 
 TS = 1e-3
 N = 150
@@ -66,18 +62,8 @@ def _recording_logger(env, instance_name, status, category, message):  # noqa: A
     RECORDS.append((env, int(status), message.decode("utf-8", "replace") if message else ""))
 
 
-_ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)
-_FREE = fmi2CallbackFreeMemoryTYPE(free)
-
-
 def null_env_callbacks() -> fmi2CallbackFunctions:
-    cb = fmi2CallbackFunctions()
-    cb.logger = _recording_logger
-    cb.allocateMemory = _ALLOCATE
-    cb.freeMemory = _FREE
-    cb.componentEnvironment = None
-    addLoggerProxy(ctypes.byref(cb))
-    return cb
+    return make_callbacks(None, _recording_logger)
 
 
 def instantiate_raw(inst: Fopid, resource: bytes | None, callbacks, logging_on: bool = True) -> None:

@@ -91,6 +91,13 @@ STATE_CASES = {
 }
 
 
+def restore(inst: Fopid, blob: bytes) -> None:
+    """Restores a serialized FMU state into ``inst`` (deserialize, set, free the copy)."""
+    state = inst.slave.deSerializeFMUstate(blob)
+    inst.slave.setFMUstate(state)
+    inst.slave.freeFMUstate(state)
+
+
 @pytest.mark.parametrize("case", STATE_CASES)
 def test_serialized_state_restored_into_fresh_instance_continues_bit_identically(fmu, case):
     params = STATE_CASES[case]
@@ -108,9 +115,7 @@ def test_serialized_state_restored_into_fresh_instance_continues_bit_identically
         first.slave.freeFMUstate(state)
         # Roll the same instance further, then back to the saved point.
         first.run(setpoint[half:], measurement[half:], TS, k0=half)
-        state = first.slave.deSerializeFMUstate(blob)
-        first.slave.setFMUstate(state)
-        first.slave.freeFMUstate(state)
+        restore(first, blob)
         u_rollback = first.run(setpoint[half:], measurement[half:], TS, k0=half)
         assert first.errors() == [], [str(r) for r in first.errors()]
     finally:
@@ -121,9 +126,7 @@ def test_serialized_state_restored_into_fresh_instance_continues_bit_identically
     try:
         # Default parameters only: everything needed must come from the state.
         second.initialize()
-        state = second.slave.deSerializeFMUstate(blob)
-        second.slave.setFMUstate(state)
-        second.slave.freeFMUstate(state)
+        restore(second, blob)
         u_second = second.run(setpoint[half:], measurement[half:], TS, k0=half)
         assert second.errors() == [], [str(r) for r in second.errors()]
     finally:
