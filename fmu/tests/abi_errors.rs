@@ -576,6 +576,36 @@ fn tunable_gains_change_during_the_run_and_reset_restores_start_values() {
     assert_eq!(t, TS);
 }
 
+/// FMI 2.0 section 4.2.3: fmi2LastSuccessfulTime is the end time of the last fmi2DoStep and
+/// fmi2Terminated says whether the slave wants to stop (never, here); other kinds of these two
+/// queries are fmi2Discard and leave the value alone.
+#[test]
+fn real_and_boolean_status_answer_their_one_kind_and_discard_the_others() {
+    let inst = running();
+    inst.step(0.0, TS);
+    inst.step(TS, TS);
+    let mut time = -1.0;
+    // SAFETY: a live component and a writable fmi2Real.
+    let s = unsafe { (api().get_real_status)(inst.c, fmi2LastSuccessfulTime, &mut time) };
+    assert_eq!((s, time), (fmi2OK, 2.0 * TS));
+    let mut terminated = fmi2True;
+    // SAFETY: a live component and a writable fmi2Boolean.
+    let s = unsafe { (api().get_boolean_status)(inst.c, fmi2Terminated, &mut terminated) };
+    assert_eq!((s, terminated), (fmi2OK, fmi2False));
+    let (mut time, mut terminated) = (-1.0, 7);
+    // SAFETY: as above.
+    let (sr, sb) = unsafe {
+        (
+            (api().get_real_status)(inst.c, fmi2DoStepStatus, &mut time),
+            (api().get_boolean_status)(inst.c, fmi2PendingStatus, &mut terminated),
+        )
+    };
+    assert_eq!(
+        (sr, time, sb, terminated),
+        (fmi2Discard, -1.0, fmi2Discard, 7)
+    );
+}
+
 #[test]
 fn logger_gets_instance_name_and_environment_and_logging_off_is_silent() {
     let mut args = InstantiateArgs::new("quiet");

@@ -678,6 +678,24 @@ fn discard(inst: &Instance, function: Function, kind: fmi2StatusKind, why: &str)
     fmi2Discard
 }
 
+/// A status query with one available kind: `answer.0` writes `answer.1` to `value` (fmi2OK),
+/// any other kind is [`discard`]ed with `why`.
+fn one_kind<T>(
+    inst: &Instance,
+    function: Function,
+    kind: fmi2StatusKind,
+    answer: (fmi2StatusKind, T),
+    value: &mut T,
+    why: &str,
+) -> fmi2Status {
+    if kind == answer.0 {
+        *value = answer.1;
+        fmi2OK
+    } else {
+        discard(inst, function, kind, why)
+    }
+}
+
 const SYNCHRONOUS: &str = "this FMU steps synchronously, no fmi2DoStep is ever pending";
 
 export! {
@@ -696,13 +714,9 @@ export! {
     |inst| {
         // SAFETY: `value` points to a writable fmi2Real (caller's contract).
         let value = unsafe { output_value(value, "value") }?;
-        if s == fmi2LastSuccessfulTime {
-            *value = inst.model.time();
-            Ok(fmi2OK)
-        } else {
-            let why = "only fmi2LastSuccessfulTime is a Real status";
-            Ok(discard(inst, Function::GetRealStatus, s, why))
-        }
+        let why = "only fmi2LastSuccessfulTime is a Real status";
+        let time = inst.model.time();
+        Ok(one_kind(inst, Function::GetRealStatus, s, (fmi2LastSuccessfulTime, time), value, why))
     }
 }
 
@@ -731,13 +745,8 @@ export! {
     |inst| {
         // SAFETY: `value` points to a writable fmi2Boolean (caller's contract).
         let value = unsafe { output_value(value, "value") }?;
-        if s == fmi2Terminated {
-            *value = fmi2False;
-            Ok(fmi2OK)
-        } else {
-            let why = "only fmi2Terminated is a Boolean status";
-            Ok(discard(inst, Function::GetBooleanStatus, s, why))
-        }
+        let why = "only fmi2Terminated is a Boolean status";
+        Ok(one_kind(inst, Function::GetBooleanStatus, s, (fmi2Terminated, fmi2False), value, why))
     }
 }
 
