@@ -43,6 +43,24 @@ impl AttributeReader<'_> {
         }
     }
 
+    /// An attribute with one of the values of `table` (`None` when absent); any other value is
+    /// an error `unknown <name>="<value>"`.
+    fn keyword_attr<T: Copy>(
+        &self,
+        context: &str,
+        name: &str,
+        value: &Option<String>,
+        table: &[(&str, T)],
+    ) -> Result<Option<T>, ImportError> {
+        let Some(text) = value.as_deref().map(str::trim) else {
+            return Ok(None);
+        };
+        match table.iter().find(|(keyword, _)| *keyword == text) {
+            Some(&(_, parsed)) => Ok(Some(parsed)),
+            None => Err(self.error(context, format!("unknown {name}=\"{text}\""))),
+        }
+    }
+
     fn f64_attr(
         &self,
         context: &str,
@@ -292,30 +310,45 @@ impl RawScalarVariable {
                 "an unsigned 32-bit integer",
             )?
             .ok_or_else(|| ctx.error(&c, "required attribute 'valueReference' is missing"))?;
-        let causality = match self.causality.as_deref().map(str::trim) {
-            None | Some("local") => Causality::Local,
-            Some("parameter") => Causality::Parameter,
-            Some("calculatedParameter") => Causality::CalculatedParameter,
-            Some("input") => Causality::Input,
-            Some("output") => Causality::Output,
-            Some("independent") => Causality::Independent,
-            Some(other) => return Err(ctx.error(&c, format!("unknown causality=\"{other}\""))),
-        };
-        let variability = match self.variability.as_deref().map(str::trim) {
-            None | Some("continuous") => Variability::Continuous,
-            Some("constant") => Variability::Constant,
-            Some("fixed") => Variability::Fixed,
-            Some("tunable") => Variability::Tunable,
-            Some("discrete") => Variability::Discrete,
-            Some(other) => return Err(ctx.error(&c, format!("unknown variability=\"{other}\""))),
-        };
-        let initial = match self.initial.as_deref().map(str::trim) {
-            None => None,
-            Some("exact") => Some(Initial::Exact),
-            Some("approx") => Some(Initial::Approx),
-            Some("calculated") => Some(Initial::Calculated),
-            Some(other) => return Err(ctx.error(&c, format!("unknown initial=\"{other}\""))),
-        };
+        let causality = ctx
+            .keyword_attr(
+                &c,
+                "causality",
+                &self.causality,
+                &[
+                    ("local", Causality::Local),
+                    ("parameter", Causality::Parameter),
+                    ("calculatedParameter", Causality::CalculatedParameter),
+                    ("input", Causality::Input),
+                    ("output", Causality::Output),
+                    ("independent", Causality::Independent),
+                ],
+            )?
+            .unwrap_or(Causality::Local);
+        let variability = ctx
+            .keyword_attr(
+                &c,
+                "variability",
+                &self.variability,
+                &[
+                    ("continuous", Variability::Continuous),
+                    ("constant", Variability::Constant),
+                    ("fixed", Variability::Fixed),
+                    ("tunable", Variability::Tunable),
+                    ("discrete", Variability::Discrete),
+                ],
+            )?
+            .unwrap_or(Variability::Continuous);
+        let initial = ctx.keyword_attr(
+            &c,
+            "initial",
+            &self.initial,
+            &[
+                ("exact", Initial::Exact),
+                ("approx", Initial::Approx),
+                ("calculated", Initial::Calculated),
+            ],
+        )?;
         let mut types = Vec::new();
         if let Some(t) = self.real {
             types.push((VariableType::Real, t));
