@@ -32,7 +32,7 @@
 //!    ln Γ(j+a) − ln Γ(j+1) in Bernoulli polynomials (relative error ~1e-14).
 
 use super::ParameterError;
-use super::gl::{dot, gl_weights};
+use super::gl::{dot, gl_weights, load_mirrored};
 use nalgebra::Complex;
 
 /// Number of newest weights w_0..w_{W−1} applied exactly (the rest is compressed). Measured
@@ -459,9 +459,7 @@ impl FastGl {
                 window.len()
             ));
         }
-        self.buf.iter_mut().for_each(|v| *v = 0.0);
-        self.buf[..window.len()].copy_from_slice(window);
-        self.buf[w..w + window.len()].copy_from_slice(window);
+        load_mirrored(&mut self.buf, w, window);
         self.pos = 0;
         self.len = window.len();
         self.modes.copy_from_slice(modes);

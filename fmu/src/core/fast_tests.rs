@@ -599,30 +599,27 @@ fn fmu_shell_takes_the_horizon_from_the_experiment() {
     let mut a = build(Some(62.0), None);
     let sp = by_name("setpoint").unwrap();
     let u = by_name("u").unwrap();
-    let mut t = 2.0;
-    for k in 0..300 {
-        a.set(
+    // Sample k: a sine setpoint, one 1 ms step from t.
+    let step = |m: &mut Model, k: usize, t: f64| {
+        m.set(
             sp,
             Value::Real((k as f64 * 0.05).sin()),
             ModelState::StepComplete,
         )
         .unwrap();
-        a.do_step(t, 1e-3).unwrap();
+        m.do_step(t, 1e-3).unwrap();
+    };
+    let mut t = 2.0;
+    for k in 0..300 {
+        step(&mut a, k, t);
         t = 2.0 + (k + 1) as f64 * 1e-3;
     }
     let bytes = serialize_state(ModelState::StepComplete, &a).unwrap();
     let (_, mut b) = deserialize_state(&bytes).unwrap();
     assert_eq!(horizon_of(&mut b), 60_000);
     for k in 300..600 {
-        for m in [&mut a, &mut b] {
-            m.set(
-                sp,
-                Value::Real((k as f64 * 0.05).sin()),
-                ModelState::StepComplete,
-            )
-            .unwrap();
-            m.do_step(t, 1e-3).unwrap();
-        }
+        step(&mut a, k, t);
+        step(&mut b, k, t);
         assert_eq!(a.get(u).unwrap(), b.get(u).unwrap(), "k={k}");
         t = 2.0 + (k + 1) as f64 * 1e-3;
     }

@@ -34,6 +34,14 @@ fn extend_weights(w: &mut Vec<f64>, alpha: f64, count: usize) {
     }
 }
 
+/// Refills a mirrored ring `buf` (`2 * period` values, each sample stored at p and p + period)
+/// with `samples` (at most `period`): written at 0 and at `period`, every other value zero.
+pub(crate) fn load_mirrored(buf: &mut [f64], period: usize, samples: &[f64]) {
+    buf.iter_mut().for_each(|v| *v = 0.0);
+    buf[..samples.len()].copy_from_slice(samples);
+    buf[period..period + samples.len()].copy_from_slice(samples);
+}
+
 /// Dot product with four independent accumulators, in a fixed order (bit-reproducible).
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     debug_assert_eq!(a.len(), b.len());
@@ -208,9 +216,7 @@ impl Gl {
                         history.len()
                     ));
                 }
-                self.buf.iter_mut().for_each(|v| *v = 0.0);
-                self.buf[..history.len()].copy_from_slice(history);
-                self.buf[l..l + history.len()].copy_from_slice(history);
+                load_mirrored(&mut self.buf, l, history);
                 self.pos = 0;
                 self.len = history.len();
             }

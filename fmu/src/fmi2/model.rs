@@ -648,6 +648,17 @@ mod tests {
         m
     }
 
+    /// A [`running`] model after `steps` steps of 1 ms with setpoint 1.
+    fn stepped(params: &[(&str, Value)], steps: usize) -> Model {
+        let mut m = running(params);
+        m.set(var("setpoint"), Value::Real(1.0), ModelState::StepComplete)
+            .unwrap();
+        for k in 0..steps {
+            m.do_step(k as f64 * 1e-3, 1e-3).unwrap();
+        }
+        m
+    }
+
     fn u(m: &mut Model) -> f64 {
         match m.get(var("u")).unwrap() {
             Value::Real(x) => x,
@@ -683,12 +694,10 @@ mod tests {
 
     #[test]
     fn serialized_state_round_trips_and_garbage_is_rejected() {
-        let mut m = running(&[("Ki", Value::Real(0.5)), ("lambda", Value::Real(0.5))]);
-        m.set(var("setpoint"), Value::Real(1.0), ModelState::StepComplete)
-            .unwrap();
-        for k in 0..50 {
-            m.do_step(k as f64 * 1e-3, 1e-3).unwrap();
-        }
+        let mut m = stepped(
+            &[("Ki", Value::Real(0.5)), ("lambda", Value::Real(0.5))],
+            50,
+        );
         let bytes = serialize_state(ModelState::StepComplete, &m).unwrap();
         let (state, mut restored) = deserialize_state(&bytes).unwrap();
         assert_eq!(state, ModelState::StepComplete);
@@ -715,12 +724,10 @@ mod tests {
     /// [`ShellError::BadFmuState`] (what `fmi2DeSerializeFMUstate` reports with fmi2Error).
     #[test]
     fn every_single_bit_flip_of_a_state_is_rejected_or_restores_cleanly() {
-        let mut m = running(&[("Ki", Value::Real(0.5)), ("lambda", Value::Real(1.135))]);
-        m.set(var("setpoint"), Value::Real(1.0), ModelState::StepComplete)
-            .unwrap();
-        for k in 0..30 {
-            m.do_step(k as f64 * 1e-3, 1e-3).unwrap();
-        }
+        let m = stepped(
+            &[("Ki", Value::Real(0.5)), ("lambda", Value::Real(1.135))],
+            30,
+        );
         let bytes = serialize_state(ModelState::StepComplete, &m).unwrap();
         let (mut accepted, mut rejected) = (0, 0);
         for i in 0..bytes.len() {
