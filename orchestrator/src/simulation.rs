@@ -17,7 +17,7 @@ use serde::Serialize;
 use serde_json::Value;
 
 use crate::gains::parameters_json;
-use crate::master::{self, Controllers, MasterError, RunOptions, RunSummary, Stop};
+use crate::master::{self, Controllers, GoalOutcome, MasterError, RunOptions, RunSummary, Stop};
 use crate::output::{AtomicFile, write_atomic};
 use crate::plant::ContactSummary;
 use crate::scenario::{PlantKind, ResolvedScenario, ScenarioError};
@@ -90,23 +90,6 @@ pub struct FirstCollision {
     pub obstacle: String,
 }
 
-/// The goal verdict in a summary.
-#[derive(Debug, Clone, Serialize)]
-pub struct GoalSummary {
-    /// The goal, m.
-    pub position: [f64; 2],
-    /// Its tolerance, m.
-    pub tolerance: f64,
-    /// Final distance to it, m.
-    pub distance: f64,
-    /// Within the tolerance at the end.
-    pub reached: bool,
-    /// Since when, s.
-    pub reached_at: Option<f64>,
-    /// Why not, if not.
-    pub reason: Option<String>,
-}
-
 /// What a run did: `summary.json` (written with sorted keys).
 #[derive(Debug, Clone, Serialize)]
 pub struct SimulationSummary {
@@ -152,7 +135,7 @@ pub struct SimulationSummary {
     /// The goal reached (scenarios with a goal only).
     pub goal_reached: Option<bool>,
     /// The goal verdict.
-    pub goal: Option<GoalSummary>,
+    pub goal: Option<GoalOutcome>,
     /// Wall time of the step loop (CSV writing included), s.
     pub wall_seconds: f64,
     /// Its rate, 1/s.
@@ -211,14 +194,7 @@ impl SimulationSummary {
             min_clearance: contacts.map(|c| c.min_clearance).filter(|c| c.is_finite()),
             safety_margin: sc.avoidance.map(|a| a.safety_margin),
             goal_reached: s.goal.as_ref().map(|g| g.reached),
-            goal: s.goal.as_ref().map(|g| GoalSummary {
-                position: g.position,
-                tolerance: g.tolerance,
-                distance: g.distance,
-                reached: g.reached,
-                reached_at: g.reached_at,
-                reason: g.reason.clone(),
-            }),
+            goal: s.goal.clone(),
             wall_seconds,
             steps_per_second: s.steps as f64 / wall_seconds,
             velocity: parameters_json(&resolved.velocity),

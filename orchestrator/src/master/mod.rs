@@ -65,8 +65,8 @@ pub struct StepRecord {
     pub avoiding: bool,
 }
 
-/// The goal verdict of a run (see the module docs).
-#[derive(Debug, Clone, PartialEq)]
+/// The goal verdict of a run (see the module docs); also the `goal` of a `summary.json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct GoalOutcome {
     /// The goal [x, y], m.
     pub position: [f64; 2],
