@@ -23,7 +23,7 @@ struct Cli {
 enum Command {
     /// Package the controller as DIR/FopidController.fmu.
     Fmu(cli::fmu::FmuArgs),
-    /// Simulate a scenario in closed loop and write trajectory.csv and summary.json.
+    /// Simulate a scenario in closed loop and write trajectory.csv, summary.json and scenario.toml.
     Simulate(cli::simulate::SimulateArgs),
     /// List the built-in scenarios.
     Scenarios(cli::scenarios::ScenariosArgs),
