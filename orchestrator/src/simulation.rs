@@ -5,8 +5,8 @@
 //!   columns for a plant with range sensors);
 //! - `summary.json`: the [`SimulationSummary`] (ISE_v, ISE_θ of eq. 27–28, the final state,
 //!   collisions, clearance, the goal verdict, every controller parameter);
-//! - `scenario.toml` ([`SCENARIO_FILE`]): the scenario as run, so `fopid plot --dir` and a
-//!   rerun need nothing else;
+//! - `scenario.toml` ([`SCENARIO_FILE`], unless the request says otherwise): the scenario as
+//!   run, so `fopid plot --dir` and a rerun need nothing else;
 //!
 //! each atomically (temp file + rename, so an error leaves nothing half-written). The same
 //! [`SimulationSummary`] is returned typed: no caller reads the JSON back.
@@ -64,6 +64,9 @@ pub struct SimulationRequest<'a> {
     pub controllers_label: String,
     /// A CSV row every this many steps (≥ 1), plus the final time.
     pub record_every: u64,
+    /// Write the scenario as run into [`SCENARIO_FILE`] (a caller that keeps its own input
+    /// scenario there, with the gains in a file beside it, says no).
+    pub write_scenario: bool,
 }
 
 /// The final plant state in a summary.
@@ -251,13 +254,19 @@ pub fn simulate(
     // Through a JSON value: keys sorted, as every summary of this program.
     let value = serde_json::to_value(&summary).expect("a summary serialises to JSON");
     let json_text = serde_json::to_string_pretty(&value).expect("JSON values print") + "\n";
-    let scenario_text = resolved.scenario.to_toml()?;
+    let scenario_text = if request.write_scenario {
+        Some(resolved.scenario.to_toml()?)
+    } else {
+        None
+    };
     csv.into_inner()
         .and_then(AtomicFile::commit)
         .map_err(io(&csv_path))?;
     let json_path = out.join("summary.json");
     write_atomic(&json_path, json_text).map_err(io(&json_path))?;
-    let scenario_path = out.join(SCENARIO_FILE);
-    write_atomic(&scenario_path, scenario_text).map_err(io(&scenario_path))?;
+    if let Some(text) = scenario_text {
+        let scenario_path = out.join(SCENARIO_FILE);
+        write_atomic(&scenario_path, text).map_err(io(&scenario_path))?;
+    }
     Ok(SimulationOutcome { summary, run })
 }

@@ -66,6 +66,33 @@ fn quick_main_job_writes_every_file_and_the_fmu_run_matches_the_tuned_cost() {
         tune["best_cost"]
     );
     assert_eq!(tune["evaluations"], 6, "3 particles × 2 iterations");
+    // OUT/scenario.toml is the job's input: the built-in scenario's own (hand-tuned) gains,
+    // not the tuned ones, and the table's baseline row is what `fopid simulate` computes
+    // for that file in-process.
+    let written: toml::Table =
+        toml::from_str(&std::fs::read_to_string(out.join("scenario.toml")).unwrap()).unwrap();
+    let builtin = fopid(&["scenarios", "--show", "square_obstacles"]);
+    let builtin: toml::Table = toml::from_str(&String::from_utf8_lossy(&builtin.stdout)).unwrap();
+    for table in ["velocity", "azimuth"] {
+        assert_eq!(written[table], builtin[table], "[{table}] of scenario.toml");
+    }
+    let base_dir = tmp.path().join("baseline");
+    let o = fopid(&[
+        "simulate",
+        "--scenario",
+        out.join("scenario.toml").to_str().unwrap(),
+        "--in-process",
+        "--out",
+        base_dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = json(&out.join("main_job.json"));
+    let base = json(&base_dir.join("summary.json"));
+    assert_eq!(report["rows"][0]["ise"], base["ise"], "baseline row");
+    assert_ne!(
+        report["rows"][0]["ise"], report["rows"][1]["ise"],
+        "baseline = tuned?"
+    );
     assert_eq!(
         std::fs::read(out.join("gains.toml")).unwrap(),
         std::fs::read(out.join("tune/gains.toml")).unwrap()

@@ -165,9 +165,8 @@ struct Row {
     note: Option<String>,
 }
 
-fn baseline(scenario_file: &Path) -> anyhow::Result<Row> {
-    let name = scenario_file.display().to_string();
-    let resolved = Scenario::load(&name)?.resolve(&name)?;
+fn baseline(scenario: &Scenario, origin: &str) -> anyhow::Result<Row> {
+    let resolved = scenario.clone().resolve(origin)?;
     let mut m = master::from_scenario(&resolved, &Controllers::InProcess)?;
     let s = m.run(
         RunOptions {
@@ -281,6 +280,9 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
             controllers: &controllers,
             controllers_label: format!("fmu:{}", fmu.display()),
             record_every: decimation(Some(OUTPUT_INTERVAL), scenario.communication_step)?,
+            // OUT/scenario.toml stays the job's input (the scenario's own gains); the tuned
+            // gains are OUT/gains.toml beside it.
+            write_scenario: false,
         },
         out,
     )
@@ -288,7 +290,7 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
     print_outcome(&simulated);
     let sim_seconds = t_sim.elapsed().as_secs_f64();
     let summary = &simulated.summary;
-    let base = baseline(&scenario_file).context("running the scenario's own gains")?;
+    let base = baseline(&scenario, &origin).context("running the scenario's own gains")?;
 
     let plots = plot_run(
         out,

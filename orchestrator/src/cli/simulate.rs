@@ -116,6 +116,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             controllers: &controllers,
             controllers_label: backend.clone(),
             record_every: every,
+            write_scenario: true,
         },
         out,
     )?;
