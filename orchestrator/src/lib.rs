@@ -6,6 +6,7 @@
 //! - One closed loop: [`master`] (fixed communication step; controllers through the FMU
 //!   [`importer`] or the FMU's own model in-process), [`plant`] (the paper's model, the rapier
 //!   world), [`reference`] and [`avoidance`] (the reference layer).
+//! - Navigation (not yet used by the loop): [`navigation`] (occupancy grids, footprint-aware A*).
 //! - Studies: [`tuning`] (PSO over the gains: [`pso`] with a robot objective, checkpoints,
 //!   typed summary), [`reproduction`] (the paper's experiments and their report).
 //! - Outputs: [`output`] (atomic files with the usual mode), [`plot`], [`package`] (the FMU
@@ -18,6 +19,7 @@ pub mod cli;
 pub mod gains;
 pub mod importer;
 pub mod master;
+pub mod navigation;
 pub mod output;
 pub mod package;
 pub mod plant;

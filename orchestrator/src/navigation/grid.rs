@@ -1,0 +1,551 @@
+//! Occupancy grids over an axis-aligned world rectangle.
+//!
+//! - [`OccupancyGrid`]: a binary map. [`OccupancyGrid::from_world`] rasterises a
+//!   [`WorldDescription`] exactly: a cell is occupied iff an obstacle or an arena wall overlaps
+//!   the cell's square with positive area (an exact shape-versus-square test, not a test of the
+//!   centre): a circle by its distance to the square, a box or convex polygon by separating
+//!   axes. A shape that only touches a cell's edge or corner leaves it free.
+//! - [`SensedGrid`]: log-odds occupancy built from range rays (occupancy grid mapping with an
+//!   inverse sensor model: cells a ray passes through get `l_free`, the cell of its end point
+//!   `l_occ`, clamped). Unknown cells count as free in [`SensedGrid::occupancy`] ("optimistic"
+//!   planning).
+use rapier_world::{Arena, Obstacle, Pose, WorldDescription};
+use thiserror::Error;
+
+/// The default cell size, m.
+pub const DEFAULT_RESOLUTION: f64 = 0.05;
+
+/// An axis-aligned rectangle, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rect {
+    /// Left edge.
+    pub x_min: f64,
+    /// Bottom edge.
+    pub y_min: f64,
+    /// Right edge.
+    pub x_max: f64,
+    /// Top edge.
+    pub y_max: f64,
+}
+
+/// Why a grid cannot be built.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum GridError {
+    /// The resolution is not a finite positive number.
+    #[error("grid resolution must be finite and positive, got {0}")]
+    BadResolution(f64),
+    /// The rectangle is empty or not finite.
+    #[error("grid rectangle must be finite with x_max > x_min and y_max > y_min, got {0:?}")]
+    BadRect(Rect),
+    /// The world has no arena and no rectangle was given.
+    #[error("the world has no arena: give the grid rectangle")]
+    NoBounds,
+    /// The grid would have more cells than fit in memory sensibly.
+    #[error("grid of {nx} × {ny} cells is too large")]
+    TooLarge {
+        /// Columns.
+        nx: usize,
+        /// Rows.
+        ny: usize,
+    },
+}
+
+/// The cell layout: origin, cell size and the number of columns and rows. Cell `(i, j)`
+/// covers `[x_min + i·res, x_min + (i+1)·res) × [y_min + j·res, y_min + (j+1)·res)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridGeometry {
+    /// Left edge of column 0, m.
+    pub x_min: f64,
+    /// Bottom edge of row 0, m.
+    pub y_min: f64,
+    /// Cell size, m.
+    pub resolution: f64,
+    /// Number of columns.
+    pub nx: usize,
+    /// Number of rows.
+    pub ny: usize,
+}
+
+impl GridGeometry {
+    /// The layout covering `rect` (the last column and row may reach past it).
+    pub fn new(rect: Rect, resolution: f64) -> Result<Self, GridError> {
+        if !(resolution.is_finite() && resolution > 0.0) {
+            return Err(GridError::BadResolution(resolution));
+        }
+        let finite = [rect.x_min, rect.y_min, rect.x_max, rect.y_max]
+            .iter()
+            .all(|v| v.is_finite());
+        if !finite || rect.x_max <= rect.x_min || rect.y_max <= rect.y_min {
+            return Err(GridError::BadRect(rect));
+        }
+        // The 1e-9 keeps a side that is a whole number of cells from gaining a sliver column.
+        let count = |len: f64| ((len / resolution) - 1e-9).ceil().max(1.0);
+        let (fx, fy) = (
+            count(rect.x_max - rect.x_min),
+            count(rect.y_max - rect.y_min),
+        );
+        if fx * fy > 1e8 {
+            return Err(GridError::TooLarge {
+                nx: fx as usize,
+                ny: fy as usize,
+            });
+        }
+        Ok(GridGeometry {
+            x_min: rect.x_min,
+            y_min: rect.y_min,
+            resolution,
+            nx: fx as usize,
+            ny: fy as usize,
+        })
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    /// Whether the grid has no cells (never, for a grid built by [`GridGeometry::new`]).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The flat index of cell `(i, j)` (row-major).
+    pub fn index(&self, i: usize, j: usize) -> usize {
+        j * self.nx + i
+    }
+
+    /// The cell `(i, j)` of a flat index.
+    pub fn cell(&self, index: usize) -> (usize, usize) {
+        (index % self.nx, index / self.nx)
+    }
+
+    /// The cell containing point `p`, or `None` outside the grid.
+    pub fn cell_of(&self, p: [f64; 2]) -> Option<(usize, usize)> {
+        let (fi, fj) = (
+            ((p[0] - self.x_min) / self.resolution).floor(),
+            ((p[1] - self.y_min) / self.resolution).floor(),
+        );
+        (fi >= 0.0 && fj >= 0.0 && fi < self.nx as f64 && fj < self.ny as f64)
+            .then_some((fi as usize, fj as usize))
+    }
+
+    /// Whether the signed cell `(i, j)` is inside the grid.
+    pub fn contains(&self, i: i64, j: i64) -> bool {
+        i >= 0 && j >= 0 && (i as usize) < self.nx && (j as usize) < self.ny
+    }
+
+    /// The centre of cell `(i, j)`, m.
+    pub fn center(&self, i: usize, j: usize) -> [f64; 2] {
+        [
+            self.x_min + (i as f64 + 0.5) * self.resolution,
+            self.y_min + (j as f64 + 0.5) * self.resolution,
+        ]
+    }
+
+    /// The square of cell `(i, j)`.
+    pub fn cell_rect(&self, i: usize, j: usize) -> Rect {
+        let (x, y) = (
+            self.x_min + i as f64 * self.resolution,
+            self.y_min + j as f64 * self.resolution,
+        );
+        Rect {
+            x_min: x,
+            y_min: y,
+            x_max: x + self.resolution,
+            y_max: y + self.resolution,
+        }
+    }
+
+    /// The cells whose squares the segment `a → b` passes through, column by column (the set
+    /// an Amanatides–Woo traversal visits), in no particular order. `pad` (m) widens each
+    /// column's row range: `pad > 0` also returns cells the segment only touches at an edge or
+    /// a corner (a conservative set for collision checks). Cells outside the grid are left out.
+    pub fn segment_cells(&self, a: [f64; 2], b: [f64; 2], pad: f64) -> Vec<(usize, usize)> {
+        let res = self.resolution;
+        let (ax, ay) = ((a[0] - self.x_min) / res, (a[1] - self.y_min) / res);
+        let (bx, by) = ((b[0] - self.x_min) / res, (b[1] - self.y_min) / res);
+        let pad = pad / res;
+        let (x_lo, x_hi) = (ax.min(bx), ax.max(bx));
+        let y_at = |x: f64| {
+            if bx == ax {
+                ay
+            } else {
+                ay + (by - ay) * (x - ax) / (bx - ax)
+            }
+        };
+        let mut cells = Vec::new();
+        let i_lo = (x_lo - pad).floor().max(0.0) as i64;
+        let i_hi = ((x_hi + pad).floor() as i64).min(self.nx as i64 - 1);
+        for i in i_lo..=i_hi {
+            let (cx0, cx1) = ((i as f64).max(x_lo), (i as f64 + 1.0).min(x_hi));
+            let (y0, y1) = if cx0 > cx1 {
+                // Only within pad of this column: the nearer end's row range.
+                let x = if (i as f64) > x_hi { x_hi } else { x_lo };
+                (y_at(x), y_at(x))
+            } else {
+                (y_at(cx0), y_at(cx1))
+            };
+            let (lo, hi) = (y0.min(y1) - pad, y0.max(y1) + pad);
+            let j_lo = lo.floor().max(0.0) as i64;
+            let j_hi = (hi.floor() as i64).min(self.ny as i64 - 1);
+            for j in j_lo..=j_hi {
+                if i >= 0 {
+                    cells.push((i as usize, j as usize));
+                }
+            }
+        }
+        cells
+    }
+}
+
+/// Whether the disc (`center`, `radius`) overlaps the rectangle with positive area: the
+/// distance from the centre to the rectangle is below the radius.
+pub fn disc_overlaps_rect(center: [f64; 2], radius: f64, rect: &Rect) -> bool {
+    let dx = (rect.x_min - center[0])
+        .max(0.0)
+        .max(center[0] - rect.x_max);
+    let dy = (rect.y_min - center[1])
+        .max(0.0)
+        .max(center[1] - rect.y_max);
+    dx * dx + dy * dy < radius * radius
+}
+
+/// Whether the convex polygon (vertices in order, either winding) overlaps the rectangle with
+/// positive area, by separating axes: the rectangle's two axes and every edge normal. Shapes
+/// whose projections only touch on some axis do not overlap.
+pub fn convex_polygon_overlaps_rect(poly: &[[f64; 2]], rect: &Rect) -> bool {
+    let corners = [
+        [rect.x_min, rect.y_min],
+        [rect.x_max, rect.y_min],
+        [rect.x_max, rect.y_max],
+        [rect.x_min, rect.y_max],
+    ];
+    let separated = |axis: [f64; 2]| {
+        let proj = |pts: &[[f64; 2]]| {
+            pts.iter()
+                .map(|p| p[0] * axis[0] + p[1] * axis[1])
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(v), hi.max(v))
+                })
+        };
+        let (a0, a1) = proj(poly);
+        let (b0, b1) = proj(&corners);
+        a1 <= b0 || b1 <= a0
+    };
+    if separated([1.0, 0.0]) || separated([0.0, 1.0]) {
+        return false;
+    }
+    (0..poly.len()).all(|k| {
+        let (p, q) = (poly[k], poly[(k + 1) % poly.len()]);
+        let normal = [q[1] - p[1], p[0] - q[0]];
+        normal == [0.0, 0.0] || !separated(normal)
+    })
+}
+
+/// The four corners of a rectangle with centre, half-extents along its own axes and rotation.
+pub fn box_corners(center: [f64; 2], half_extents: [f64; 2], angle: f64) -> [[f64; 2]; 4] {
+    let (s, c) = angle.sin_cos();
+    let [hx, hy] = half_extents;
+    [[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]]
+        .map(|[u, v]| [center[0] + c * u - s * v, center[1] + s * u + c * v])
+}
+
+/// A shape of the world, as the rasteriser sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    /// A disc.
+    Disc {
+        /// Centre, m.
+        center: [f64; 2],
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A convex polygon (a box becomes its four corners).
+    Convex(Vec<[f64; 2]>),
+}
+
+impl Shape {
+    /// The shape of an obstacle.
+    pub fn of_obstacle(obstacle: &Obstacle) -> Shape {
+        match obstacle {
+            Obstacle::Box {
+                center,
+                half_extents,
+                angle,
+                ..
+            } => Shape::Convex(box_corners(*center, *half_extents, *angle).to_vec()),
+            Obstacle::Circle { center, radius, .. } => Shape::Disc {
+                center: *center,
+                radius: *radius,
+            },
+            Obstacle::Polygon { vertices, .. } => Shape::Convex(vertices.clone()),
+        }
+    }
+
+    /// The arena's four walls: rectangles of the wall thickness outside the inner rectangle
+    /// (overlapping at the corners).
+    pub fn of_arena(arena: &Arena) -> [Shape; 4] {
+        let t = arena.wall_thickness;
+        let (x0, y0, x1, y1) = (arena.x_min, arena.y_min, arena.x_max, arena.y_max);
+        let rect = |xa: f64, ya: f64, xb: f64, yb: f64| {
+            Shape::Convex(vec![[xa, ya], [xb, ya], [xb, yb], [xa, yb]])
+        };
+        [
+            rect(x0 - t, y0 - t, x1 + t, y0),
+            rect(x1, y0 - t, x1 + t, y1 + t),
+            rect(x0 - t, y1, x1 + t, y1 + t),
+            rect(x0 - t, y0 - t, x0, y1 + t),
+        ]
+    }
+
+    /// The axis-aligned bounding rectangle.
+    pub fn bounds(&self) -> Rect {
+        match self {
+            Shape::Disc { center, radius } => Rect {
+                x_min: center[0] - radius,
+                y_min: center[1] - radius,
+                x_max: center[0] + radius,
+                y_max: center[1] + radius,
+            },
+            Shape::Convex(pts) => pts.iter().fold(
+                Rect {
+                    x_min: f64::INFINITY,
+                    y_min: f64::INFINITY,
+                    x_max: f64::NEG_INFINITY,
+                    y_max: f64::NEG_INFINITY,
+                },
+                |r, p| Rect {
+                    x_min: r.x_min.min(p[0]),
+                    y_min: r.y_min.min(p[1]),
+                    x_max: r.x_max.max(p[0]),
+                    y_max: r.y_max.max(p[1]),
+                },
+            ),
+        }
+    }
+
+    /// Whether the shape overlaps the rectangle with positive area.
+    pub fn overlaps_rect(&self, rect: &Rect) -> bool {
+        match self {
+            Shape::Disc { center, radius } => disc_overlaps_rect(*center, *radius, rect),
+            Shape::Convex(pts) => convex_polygon_overlaps_rect(pts, rect),
+        }
+    }
+}
+
+/// A binary occupancy map: `true` = occupied.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OccupancyGrid {
+    geometry: GridGeometry,
+    occupied: Vec<bool>,
+}
+
+impl OccupancyGrid {
+    /// An all-free grid.
+    pub fn empty(geometry: GridGeometry) -> Self {
+        OccupancyGrid {
+            geometry,
+            occupied: vec![false; geometry.len()],
+        }
+    }
+
+    /// The known map of a world: its obstacles and arena walls rasterised exactly (see the
+    /// module doc). `rect` defaults to the arena's inner rectangle grown by the wall thickness,
+    /// so the walls are inside the grid; a world without an arena needs `rect`.
+    pub fn from_world(
+        world: &WorldDescription,
+        rect: Option<Rect>,
+        resolution: f64,
+    ) -> Result<Self, GridError> {
+        let rect = match (rect, world.arena) {
+            (Some(r), _) => r,
+            (None, Some(a)) => Rect {
+                x_min: a.x_min - a.wall_thickness,
+                y_min: a.y_min - a.wall_thickness,
+                x_max: a.x_max + a.wall_thickness,
+                y_max: a.y_max + a.wall_thickness,
+            },
+            (None, None) => return Err(GridError::NoBounds),
+        };
+        let mut grid = OccupancyGrid::empty(GridGeometry::new(rect, resolution)?);
+        for obstacle in &world.obstacles {
+            grid.rasterise(&Shape::of_obstacle(obstacle));
+        }
+        if let Some(arena) = &world.arena {
+            for wall in Shape::of_arena(arena) {
+                grid.rasterise(&wall);
+            }
+        }
+        Ok(grid)
+    }
+
+    /// Mark every cell the shape overlaps (positive area) as occupied.
+    pub fn rasterise(&mut self, shape: &Shape) {
+        let g = self.geometry;
+        let b = shape.bounds();
+        let span = |lo: f64, hi: f64, origin: f64, n: usize| {
+            let a = ((lo - origin) / g.resolution).floor().max(0.0);
+            let z = ((hi - origin) / g.resolution).floor().min(n as f64 - 1.0);
+            (a as usize, z)
+        };
+        let (i0, i1) = span(b.x_min, b.x_max, g.x_min, g.nx);
+        let (j0, j1) = span(b.y_min, b.y_max, g.y_min, g.ny);
+        if i1 < 0.0 || j1 < 0.0 {
+            return;
+        }
+        for j in j0..=j1 as usize {
+            for i in i0..=i1 as usize {
+                if shape.overlaps_rect(&g.cell_rect(i, j)) {
+                    self.occupied[g.index(i, j)] = true;
+                }
+            }
+        }
+    }
+
+    /// The cell layout.
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    /// Whether cell `(i, j)` is occupied.
+    pub fn is_occupied(&self, i: usize, j: usize) -> bool {
+        self.occupied[self.geometry.index(i, j)]
+    }
+
+    /// Set cell `(i, j)`.
+    pub fn set(&mut self, i: usize, j: usize, occupied: bool) {
+        let k = self.geometry.index(i, j);
+        self.occupied[k] = occupied;
+    }
+
+    /// The cells, row-major (`true` = occupied).
+    pub fn cells(&self) -> &[bool] {
+        &self.occupied
+    }
+}
+
+/// The inverse sensor model's log-odds constants. The defaults are the textbook values of
+/// occupancy grid mapping (Thrun, Burgard and Fox, *Probabilistic Robotics*, ch. 9): a hit
+/// adds `l_occ = 0.85` (p ≈ 0.7), a pass adds `l_free = −0.4` (p ≈ 0.4); the prior is 0
+/// (p = 0.5) and the sum is clamped to ±3.5 (p ≈ 0.03 … 0.97) so the map can still change.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogOdds {
+    /// Added to the cell where a ray ends on an obstacle.
+    pub l_occ: f64,
+    /// Added to each cell a ray passes through.
+    pub l_free: f64,
+    /// Lower clamp.
+    pub l_min: f64,
+    /// Upper clamp.
+    pub l_max: f64,
+}
+
+impl Default for LogOdds {
+    /// `l_occ = 0.85`, `l_free = −0.4`, clamp ±3.5.
+    fn default() -> Self {
+        LogOdds {
+            l_occ: 0.85,
+            l_free: -0.4,
+            l_min: -3.5,
+            l_max: 3.5,
+        }
+    }
+}
+
+/// What a sensed cell is believed to be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CellState {
+    /// Never observed (log-odds exactly 0).
+    Unknown,
+    /// Log-odds below 0.
+    Free,
+    /// Log-odds above 0.
+    Occupied,
+}
+
+/// A log-odds occupancy map updated from range rays.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensedGrid {
+    geometry: GridGeometry,
+    log_odds: Vec<f64>,
+    model: LogOdds,
+}
+
+impl SensedGrid {
+    /// An all-unknown map.
+    pub fn new(geometry: GridGeometry, model: LogOdds) -> Self {
+        SensedGrid {
+            geometry,
+            log_odds: vec![0.0; geometry.len()],
+            model,
+        }
+    }
+
+    /// The cell layout.
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    /// Integrate one scan: rays from `pose` (position, heading) at `angles` relative to the
+    /// heading with `ranges`. Each ray's cells before its end point get `l_free`; the end
+    /// cell gets `l_occ` if the reading is below `max_range` (a hit), else `l_free` (a reading
+    /// ≥ `max_range` saw nothing up to `max_range`). Parts outside the grid are ignored;
+    /// non-finite or negative readings are skipped.
+    pub fn integrate_scan(&mut self, pose: Pose, angles: &[f64], ranges: &[f64], max_range: f64) {
+        for (&angle, &range) in angles.iter().zip(ranges) {
+            if !(range.is_finite() && range >= 0.0) {
+                continue;
+            }
+            let hit = range < max_range;
+            let length = range.min(max_range);
+            let (s, c) = (pose.theta + angle).sin_cos();
+            let from = [pose.x, pose.y];
+            let to = [pose.x + c * length, pose.y + s * length];
+            let end = self.geometry.cell_of(to);
+            for (i, j) in self.geometry.segment_cells(from, to, 0.0) {
+                if Some((i, j)) != end {
+                    self.add(i, j, self.model.l_free);
+                }
+            }
+            if let Some((i, j)) = end {
+                let l = if hit {
+                    self.model.l_occ
+                } else {
+                    self.model.l_free
+                };
+                self.add(i, j, l);
+            }
+        }
+    }
+
+    fn add(&mut self, i: usize, j: usize, l: f64) {
+        let k = self.geometry.index(i, j);
+        self.log_odds[k] = (self.log_odds[k] + l).clamp(self.model.l_min, self.model.l_max);
+    }
+
+    /// The log-odds of cell `(i, j)`.
+    pub fn log_odds(&self, i: usize, j: usize) -> f64 {
+        self.log_odds[self.geometry.index(i, j)]
+    }
+
+    /// The belief about cell `(i, j)`.
+    pub fn state(&self, i: usize, j: usize) -> CellState {
+        let l = self.log_odds(i, j);
+        if l > 0.0 {
+            CellState::Occupied
+        } else if l < 0.0 {
+            CellState::Free
+        } else {
+            CellState::Unknown
+        }
+    }
+
+    /// The binary map for planning: occupied iff log-odds > 0; unknown cells are free
+    /// (optimistic).
+    pub fn occupancy(&self) -> OccupancyGrid {
+        OccupancyGrid {
+            geometry: self.geometry,
+            occupied: self.log_odds.iter().map(|&l| l > 0.0).collect(),
+        }
+    }
+}
