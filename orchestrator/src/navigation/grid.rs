@@ -4,7 +4,8 @@
 //!   [`WorldDescription`] exactly: a cell is occupied iff an obstacle or an arena wall overlaps
 //!   the cell's square with positive area (an exact shape-versus-square test, not a test of the
 //!   centre): a circle by its distance to the square, a box or convex polygon by separating
-//!   axes. A shape that only touches a cell's edge or corner leaves it free.
+//!   axes. A shape that only touches a cell's edge or corner (to within 1 nm,
+//!   [`OVERLAP_TOLERANCE`]) leaves it free.
 //! - [`SensedGrid`]: log-odds occupancy built from range rays (occupancy grid mapping with an
 //!   inverse sensor model: cells a ray passes through get `l_free`, the cell of its end point
 //!   `l_occ`, clamped). Unknown cells count as free in [`SensedGrid::occupancy`] ("optimistic"
@@ -178,7 +179,9 @@ impl GridGeometry {
         let i_hi = ((x_hi + pad).floor() as i64).min(self.nx as i64 - 1);
         for i in i_lo..=i_hi {
             let (cx0, cx1) = ((i as f64).max(x_lo), (i as f64 + 1.0).min(x_hi));
-            let (y0, y1) = if cx0 > cx1 {
+            let (y0, y1) = if bx == ax {
+                (ay, by)
+            } else if cx0 > cx1 {
                 // Only within pad of this column: the nearer end's row range.
                 let x = if (i as f64) > x_hi { x_hi } else { x_lo };
                 (y_at(x), y_at(x))
@@ -198,8 +201,12 @@ impl GridGeometry {
     }
 }
 
-/// Whether the disc (`center`, `radius`) overlaps the rectangle with positive area: the
-/// distance from the centre to the rectangle is below the radius.
+/// How deep, m, a shape must reach into a cell to overlap it: 1 nm, so that a shape whose edge
+/// lies on a cell boundary (up to rounding of the boundary's coordinate) leaves that cell free.
+pub const OVERLAP_TOLERANCE: f64 = 1e-9;
+
+/// Whether the disc (`center`, `radius`) overlaps the rectangle: the distance from the centre
+/// to the rectangle is below the radius by more than [`OVERLAP_TOLERANCE`].
 pub fn disc_overlaps_rect(center: [f64; 2], radius: f64, rect: &Rect) -> bool {
     let dx = (rect.x_min - center[0])
         .max(0.0)
@@ -207,12 +214,12 @@ pub fn disc_overlaps_rect(center: [f64; 2], radius: f64, rect: &Rect) -> bool {
     let dy = (rect.y_min - center[1])
         .max(0.0)
         .max(center[1] - rect.y_max);
-    dx * dx + dy * dy < radius * radius
+    dx.hypot(dy) < radius - OVERLAP_TOLERANCE
 }
 
-/// Whether the convex polygon (vertices in order, either winding) overlaps the rectangle with
-/// positive area, by separating axes: the rectangle's two axes and every edge normal. Shapes
-/// whose projections only touch on some axis do not overlap.
+/// Whether the convex polygon (vertices in order, either winding) overlaps the rectangle, by
+/// separating axes: the rectangle's two axes and every edge normal. Shapes whose projections
+/// on some axis overlap by no more than [`OVERLAP_TOLERANCE`] do not overlap.
 pub fn convex_polygon_overlaps_rect(poly: &[[f64; 2]], rect: &Rect) -> bool {
     let corners = [
         [rect.x_min, rect.y_min],
@@ -221,6 +228,8 @@ pub fn convex_polygon_overlaps_rect(poly: &[[f64; 2]], rect: &Rect) -> bool {
         [rect.x_min, rect.y_max],
     ];
     let separated = |axis: [f64; 2]| {
+        let norm = axis[0].hypot(axis[1]);
+        let axis = [axis[0] / norm, axis[1] / norm];
         let proj = |pts: &[[f64; 2]]| {
             pts.iter()
                 .map(|p| p[0] * axis[0] + p[1] * axis[1])
@@ -230,7 +239,7 @@ pub fn convex_polygon_overlaps_rect(poly: &[[f64; 2]], rect: &Rect) -> bool {
         };
         let (a0, a1) = proj(poly);
         let (b0, b1) = proj(&corners);
-        a1 <= b0 || b1 <= a0
+        a1 <= b0 + OVERLAP_TOLERANCE || b1 <= a0 + OVERLAP_TOLERANCE
     };
     if separated([1.0, 0.0]) || separated([0.0, 1.0]) {
         return false;
@@ -501,7 +510,17 @@ impl SensedGrid {
             let (s, c) = (pose.theta + angle).sin_cos();
             let from = [pose.x, pose.y];
             let to = [pose.x + c * length, pose.y + s * length];
-            let end = self.geometry.cell_of(to);
+            // A hit point lies on the obstacle's surface; when that surface is a cell boundary,
+            // rounding could put it in the free cell in front. The cell just beyond it along the
+            // ray (by a millionth of a cell) is the one the obstacle overlaps.
+            let nudge = if hit {
+                1e-6 * self.geometry.resolution
+            } else {
+                0.0
+            };
+            let end = self
+                .geometry
+                .cell_of([to[0] + c * nudge, to[1] + s * nudge]);
             for (i, j) in self.geometry.segment_cells(from, to, 0.0) {
                 if Some((i, j)) != end {
                     self.add(i, j, self.model.l_free);

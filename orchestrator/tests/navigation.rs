@@ -1,0 +1,1149 @@
+//! The navigation layer against independent truths: a brute-force Dijkstra over a graph built
+//! here, a brute-force configuration space and distance transform, polygon clipping for
+//! footprints, point sampling for rasterisation, analytic ray casting for mapping, a flood
+//! fill for reachability, and doorways whose passability follows from their widths.
+//!
+//! `cargo test --release -p fopid-orchestrator --test navigation`; the planning-time
+//! measurement is `-- --ignored --nocapture plan_times`.
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, VecDeque};
+use std::f64::consts::{PI, SQRT_2, TAU};
+
+use fopid_orchestrator::navigation::grid::{GridGeometry, OccupancyGrid, Rect, Shape};
+use fopid_orchestrator::navigation::planner::{
+    BoxPlanner, ClearanceCost, DiscPlanner, MOVES, PlanError, disc_footprint, distance_transform,
+};
+use fopid_orchestrator::navigation::{CellState, LogOdds, SensedGrid};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rapier_world::{Arena, Obstacle, Pose, WorldDescription};
+
+// ---------------------------------------------------------------- helpers
+
+fn rect(x_min: f64, y_min: f64, x_max: f64, y_max: f64) -> Rect {
+    Rect {
+        x_min,
+        y_min,
+        x_max,
+        y_max,
+    }
+}
+
+/// A grid of `n × n` cells of `res` with each cell occupied with probability `p`.
+fn random_grid(rng: &mut ChaCha8Rng, n: usize, res: f64, p: f64) -> OccupancyGrid {
+    let g = GridGeometry::new(rect(0.0, 0.0, n as f64 * res, n as f64 * res), res).unwrap();
+    let mut grid = OccupancyGrid::empty(g);
+    for j in 0..g.ny {
+        for i in 0..g.nx {
+            if rng.random::<f64>() < p {
+                grid.set(i, j, true);
+            }
+        }
+    }
+    grid
+}
+
+/// Brute-force configuration space: the disc at each centre against every occupied cell's
+/// square (closest point by clamping).
+fn brute_free(grid: &OccupancyGrid, radius: f64) -> Vec<bool> {
+    let g = *grid.geometry();
+    let occupied: Vec<Rect> = (0..g.len())
+        .filter(|&k| grid.cells()[k])
+        .map(|k| {
+            let (i, j) = g.cell(k);
+            g.cell_rect(i, j)
+        })
+        .collect();
+    (0..g.len())
+        .map(|k| {
+            let (i, j) = g.cell(k);
+            let c = g.center(i, j);
+            occupied.iter().all(|r| point_rect_distance(c, r) >= radius)
+        })
+        .collect()
+}
+
+fn point_rect_distance(p: [f64; 2], r: &Rect) -> f64 {
+    let dx = (r.x_min - p[0]).max(p[0] - r.x_max).max(0.0);
+    let dy = (r.y_min - p[1]).max(p[1] - r.y_max).max(0.0);
+    dx.hypot(dy)
+}
+
+/// Plain Dijkstra with a binary heap over `n` nodes; costs scaled into `u64`-free ordering by
+/// sorting on the raw bits of non-negative `f64`s (their bit patterns order like the values).
+fn dijkstra(
+    n: usize,
+    start: usize,
+    goal: usize,
+    succ: impl Fn(usize) -> Vec<(usize, f64)>,
+) -> Option<f64> {
+    let mut dist = vec![f64::INFINITY; n];
+    dist[start] = 0.0;
+    let mut heap = BinaryHeap::new();
+    heap.push(Reverse((0f64.to_bits(), start)));
+    while let Some(Reverse((bits, u))) = heap.pop() {
+        let d = f64::from_bits(bits);
+        if d > dist[u] {
+            continue;
+        }
+        if u == goal {
+            return Some(d);
+        }
+        for (v, c) in succ(u) {
+            let nd = d + c;
+            if nd < dist[v] {
+                dist[v] = nd;
+                heap.push(Reverse((nd.to_bits(), v)));
+            }
+        }
+    }
+    None
+}
+
+/// The disc graph written out from the documented rule: 8 neighbours that are free, a diagonal
+/// only with both side cells free, cost `length · (1 + w · max(0, d_pref − (d − R)))` with d the
+/// brute-force distance to the nearest occupied centre.
+fn disc_graph(
+    g: &GridGeometry,
+    free: &[bool],
+    dist: &[f64],
+    radius: f64,
+    cost: ClearanceCost,
+) -> impl Fn(usize) -> Vec<(usize, f64)> {
+    move |k| {
+        let (i, j) = g.cell(k);
+        let ok = |a: i64, b: i64| g.contains(a, b) && free[g.index(a as usize, b as usize)];
+        let mut out = Vec::new();
+        for (di, dj) in MOVES {
+            let (a, b) = (i as i64 + di, j as i64 + dj);
+            let diag = di != 0 && dj != 0;
+            if !ok(a, b) || (diag && !(ok(i as i64 + di, j as i64) && ok(i as i64, j as i64 + dj)))
+            {
+                continue;
+            }
+            let to = g.index(a as usize, b as usize);
+            let len = if diag { SQRT_2 } else { 1.0 } * g.resolution;
+            let spare = dist[to] - radius;
+            out.push((
+                to,
+                len * (1.0 + cost.weight * (cost.preferred - spare).max(0.0)),
+            ));
+        }
+        out
+    }
+}
+
+fn brute_distance(grid: &OccupancyGrid) -> Vec<f64> {
+    let g = *grid.geometry();
+    let occ: Vec<[f64; 2]> = (0..g.len())
+        .filter(|&k| grid.cells()[k])
+        .map(|k| {
+            let (i, j) = g.cell(k);
+            g.center(i, j)
+        })
+        .collect();
+    (0..g.len())
+        .map(|k| {
+            let (i, j) = g.cell(k);
+            let c = g.center(i, j);
+            occ.iter()
+                .map(|o| (o[0] - c[0]).hypot(o[1] - c[1]))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
+/// Sutherland–Hodgman: the area of `poly` (counter-clockwise, convex) clipped to `r`.
+fn clipped_area(poly: &[[f64; 2]], r: &Rect) -> f64 {
+    let mut pts = poly.to_vec();
+    // Each clip keeps the half-plane a·x + b·y ≤ c.
+    for (a, b, c) in [
+        (-1.0, 0.0, -r.x_min),
+        (1.0, 0.0, r.x_max),
+        (0.0, -1.0, -r.y_min),
+        (0.0, 1.0, r.y_max),
+    ] {
+        let inside = |p: [f64; 2]| a * p[0] + b * p[1] <= c;
+        let mut out = Vec::new();
+        for k in 0..pts.len() {
+            let (p, q) = (pts[k], pts[(k + 1) % pts.len()]);
+            let (fp, fq) = (a * p[0] + b * p[1] - c, a * q[0] + b * q[1] - c);
+            if inside(p) {
+                out.push(p);
+            }
+            if (fp < 0.0) != (fq < 0.0) && fp != fq {
+                let t = fp / (fp - fq);
+                out.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
+            }
+        }
+        pts = out;
+        if pts.is_empty() {
+            return 0.0;
+        }
+    }
+    let n = pts.len();
+    0.5 * (0..n)
+        .map(|k| pts[k][0] * pts[(k + 1) % n][1] - pts[(k + 1) % n][0] * pts[k][1])
+        .sum::<f64>()
+        .abs()
+}
+
+fn corners(center: [f64; 2], half: [f64; 2], angle: f64) -> [[f64; 2]; 4] {
+    let (s, c) = angle.sin_cos();
+    [
+        [-half[0], -half[1]],
+        [half[0], -half[1]],
+        [half[0], half[1]],
+        [-half[0], half[1]],
+    ]
+    .map(|[u, v]| [center[0] + c * u - s * v, center[1] + s * u + c * v])
+}
+
+/// Whether `p` is strictly inside a convex counter-clockwise polygon.
+fn inside_convex(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+    (0..poly.len()).all(|k| {
+        let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+        (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) > 0.0
+    })
+}
+
+fn inside_shape(shape: &Shape, p: [f64; 2]) -> bool {
+    match shape {
+        Shape::Disc { center, radius } => (p[0] - center[0]).hypot(p[1] - center[1]) < *radius,
+        Shape::Convex(poly) => {
+            let mut ccw = poly.clone();
+            let area2: f64 = (0..ccw.len())
+                .map(|k| {
+                    let (a, b) = (ccw[k], ccw[(k + 1) % ccw.len()]);
+                    a[0] * b[1] - b[0] * a[1]
+                })
+                .sum();
+            if area2 < 0.0 {
+                ccw.reverse();
+            }
+            inside_convex(&ccw, p)
+        }
+    }
+}
+
+// ---------------------------------------------------------------- planner optimality
+
+#[test]
+fn distance_transform_matches_brute_force() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    for trial in 0..10 {
+        let n = 8 + trial * 3;
+        let grid = random_grid(&mut rng, n, 0.1, 0.05 + 0.03 * trial as f64);
+        let fast = distance_transform(&grid);
+        let slow = brute_distance(&grid);
+        for (a, b) in fast.iter().zip(&slow) {
+            assert!(
+                (a == b) || (a - b).abs() < 1e-9,
+                "EDT {a} vs brute force {b} (trial {trial})"
+            );
+        }
+    }
+}
+
+#[test]
+fn disc_configuration_space_matches_brute_force() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    for trial in 0..12 {
+        let grid = random_grid(&mut rng, 30, 0.05, 0.02 + 0.01 * trial as f64);
+        let radius = rng.random_range(0.02..0.4);
+        let planner = DiscPlanner::new(&grid, radius, 0.0, ClearanceCost::default());
+        let truth = brute_free(&grid, radius);
+        let g = grid.geometry();
+        for (k, &t) in truth.iter().enumerate() {
+            let (i, j) = g.cell(k);
+            assert_eq!(planner.is_free(i, j), t, "cell {i},{j}, r = {radius}");
+        }
+    }
+}
+
+/// Random 24 × 24 grids (0.1 m cells, 10–30 % occupied), random radii and start/goal pairs:
+/// A* and a brute-force Dijkstra over the graph written out here from the documented rule
+/// (brute-force configuration space and distances) agree on reachability and on the optimal
+/// cost to 1e-9; the returned path's cost, re-summed edge by edge here, equals its reported
+/// cost.
+#[test]
+fn disc_astar_is_optimal_against_brute_force_dijkstra() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let cost = ClearanceCost {
+        weight: 3.0,
+        preferred: 0.25,
+    };
+    let (mut found, mut unreachable) = (0, 0);
+    for trial in 0..20 {
+        let grid = random_grid(&mut rng, 24, 0.1, 0.1 + 0.01 * trial as f64);
+        let radius = rng.random_range(0.0..0.12);
+        let planner = DiscPlanner::new(&grid, radius, 0.0, cost);
+        let g = *grid.geometry();
+        let free = brute_free(&grid, radius);
+        let dist = brute_distance(&grid);
+        let graph = disc_graph(&g, &free, &dist, radius, cost);
+        let free_cells: Vec<usize> = (0..g.len()).filter(|&k| free[k]).collect();
+        for _ in 0..10 {
+            let s = free_cells[rng.random_range(0..free_cells.len())];
+            let t = free_cells[rng.random_range(0..free_cells.len())];
+            let (si, sj) = g.cell(s);
+            let (ti, tj) = g.cell(t);
+            let truth = dijkstra(g.len(), s, t, &graph);
+            match (planner.plan(g.center(si, sj), g.center(ti, tj)), truth) {
+                (Ok(path), Some(best)) => {
+                    found += 1;
+                    assert!(
+                        (path.cost - best).abs() < 1e-9,
+                        "A* {} vs Dijkstra {best}",
+                        path.cost
+                    );
+                    let mut resum = 0.0;
+                    for w in path.points.windows(2) {
+                        let a = g.index(g.cell_of(w[0]).unwrap().0, g.cell_of(w[0]).unwrap().1);
+                        let (bi, bj) = g.cell_of(w[1]).unwrap();
+                        let b = g.index(bi, bj);
+                        let edge = graph(a).into_iter().find(|&(v, _)| v == b);
+                        resum += edge.expect("path uses an edge of the graph").1;
+                    }
+                    assert!((resum - path.cost).abs() < 1e-9);
+                }
+                (Err(PlanError::NoPath), None) => unreachable += 1,
+                (got, want) => panic!("planner {got:?}, Dijkstra {want:?}"),
+            }
+        }
+    }
+    assert!(
+        found > 50 && unreachable > 5,
+        "{found} found, {unreachable} unreachable"
+    );
+}
+
+/// The box planner's A* against Dijkstra over the planner's own successor function (the search
+/// is checked here; the graph's footprints and sweeps by the footprint tests).
+#[test]
+fn box_astar_is_optimal_against_brute_force_dijkstra() {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let bins = 16;
+    let (mut found, mut unreachable) = (0, 0);
+    for trial in 0..8 {
+        let grid = random_grid(&mut rng, 20, 0.1, 0.04 + 0.01 * trial as f64);
+        let planner = BoxPlanner::new(&grid, 0.15, 0.08, 0.0, bins);
+        let g = *grid.geometry();
+        let id = |(i, j, k): (usize, usize, usize)| (j * g.nx + i) * bins + k;
+        let state = |n: usize| {
+            let (c, k) = (n / bins, n % bins);
+            (c % g.nx, c / g.nx, k)
+        };
+        let n = g.len() * bins;
+        for _ in 0..6 {
+            let (si, sj, sk) = (
+                rng.random_range(0..g.nx),
+                rng.random_range(0..g.ny),
+                rng.random_range(0..bins),
+            );
+            let (ti, tj) = (rng.random_range(0..g.nx), rng.random_range(0..g.ny));
+            if !planner.is_free(si, sj, sk) || (0..bins).all(|k| !planner.is_free(ti, tj, k)) {
+                continue;
+            }
+            // Many goal states: a virtual goal node n joined from every (ti, tj, k) at cost 0.
+            let succ = |u: usize| {
+                if u == n {
+                    return Vec::new();
+                }
+                let (i, j, k) = state(u);
+                let mut out: Vec<(usize, f64)> = planner
+                    .successors((i, j, k))
+                    .into_iter()
+                    .map(|(s, c)| (id(s), c))
+                    .collect();
+                if (i, j) == (ti, tj) {
+                    out.push((n, 0.0));
+                }
+                out
+            };
+            let truth = dijkstra(n + 1, id((si, sj, sk)), n, succ);
+            let start = Pose {
+                x: g.center(si, sj)[0],
+                y: g.center(si, sj)[1],
+                theta: planner.heading(sk),
+            };
+            match (planner.plan(start, g.center(ti, tj)), truth) {
+                (Ok(path), Some(best)) => {
+                    found += 1;
+                    assert!((path.cost - best).abs() < 1e-9, "{} vs {best}", path.cost);
+                }
+                (Err(PlanError::NoPath), None) => unreachable += 1,
+                (got, want) => panic!("planner {got:?}, Dijkstra {want:?}"),
+            }
+        }
+    }
+    assert!(found > 10, "{found} found, {unreachable} unreachable");
+}
+
+// ---------------------------------------------------------------- footprints
+
+/// The disc footprint against a direct test of every cell in a window: the disc overlaps the
+/// square iff its centre is inside the square or some edge of the square passes within the
+/// radius (point-to-segment distance).
+#[test]
+fn disc_footprint_is_exact() {
+    let seg_dist = |p: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let t = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+        (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+    };
+    let res = 0.05;
+    for radius in [0.01, 0.024, 0.025, 0.026, 0.07, 0.1, 0.2634, 0.42, 0.52] {
+        let mut cells = disc_footprint(radius, res);
+        cells.sort_unstable();
+        let w = (radius / res) as i64 + 3;
+        let mut truth = Vec::new();
+        for dj in -w..=w {
+            for di in -w..=w {
+                let (cx, cy, h) = (di as f64 * res, dj as f64 * res, res / 2.0);
+                let sq = [
+                    [cx - h, cy - h],
+                    [cx + h, cy - h],
+                    [cx + h, cy + h],
+                    [cx - h, cy + h],
+                ];
+                let centre_in = (di, dj) == (0, 0);
+                let edge_near =
+                    (0..4).any(|k| seg_dist([0.0, 0.0], sq[k], sq[(k + 1) % 4]) < radius);
+                if centre_in || edge_near {
+                    truth.push((di, dj));
+                }
+            }
+        }
+        truth.sort_unstable();
+        assert_eq!(cells, truth, "radius {radius}");
+    }
+}
+
+/// The box footprint of every heading bin (16 and 32 bins, two sizes) against polygon
+/// clipping: a cell is touched iff the rectangle clipped to the cell has positive area.
+#[test]
+fn box_footprint_is_exact_at_every_heading() {
+    let res = 0.05;
+    let grid = OccupancyGrid::empty(GridGeometry::new(rect(0.0, 0.0, 1.0, 1.0), res).unwrap());
+    for (hl, hw, margin, bins) in [(0.255, 0.215, 0.05, 16), (0.3, 0.1, 0.013, 32)] {
+        let planner = BoxPlanner::new(&grid, hl, hw, margin, bins);
+        let half = [hl + margin, hw + margin];
+        for k in 0..bins {
+            let poly = corners([0.0, 0.0], half, planner.heading(k));
+            let mut cells = planner.footprint(k).to_vec();
+            cells.sort_unstable();
+            let w = 12;
+            let mut truth = Vec::new();
+            for dj in -w..=w {
+                for di in -w..=w {
+                    let (cx, cy, h) = (di as f64 * res, dj as f64 * res, res / 2.0);
+                    if clipped_area(&poly, &rect(cx - h, cy - h, cx + h, cy + h)) > 1e-12 {
+                        truth.push((di, dj));
+                    }
+                }
+            }
+            truth.sort_unstable();
+            assert_eq!(cells, truth, "bin {k} of {bins}");
+        }
+    }
+}
+
+// ---------------------------------------------------------------- rasterisation
+
+/// Each obstacle kind and the arena walls, rasterised alone, against point sampling (16 × 16
+/// interior points per cell): a sampled hit implies an occupied cell, always; an occupied cell
+/// without a sampled hit is sampled again at 200 × 200 points, and those still without a hit
+/// (slivers thinner than 1/200 of a cell, which sampling cannot confirm) are at most 4 per shape.
+#[test]
+fn known_map_rasterisation_matches_point_sampling() {
+    let shapes = vec![
+        Obstacle::Circle {
+            name: None,
+            center: [0.313, -0.871],
+            radius: 0.737,
+        },
+        Obstacle::Box {
+            name: None,
+            center: [-0.52, 0.41],
+            half_extents: [0.61, 0.23],
+            angle: 0.47,
+        },
+        Obstacle::Box {
+            name: None,
+            center: [0.9, 1.1],
+            half_extents: [0.3, 0.3],
+            angle: 0.0,
+        },
+        Obstacle::Polygon {
+            name: None,
+            vertices: vec![[1.0, -1.2], [1.9, -0.4], [1.5, 0.7], [0.6, 0.1]],
+        },
+        Obstacle::Polygon {
+            name: None,
+            vertices: vec![[-1.0, -1.9], [-1.8, -0.5], [-0.3, -1.1]],
+        },
+    ];
+    let arena = Arena {
+        x_min: -2.03,
+        y_min: -2.011,
+        x_max: 2.07,
+        y_max: 2.04,
+        wall_thickness: 0.1,
+    };
+    let mut cases: Vec<(WorldDescription, Shape)> = shapes
+        .into_iter()
+        .map(|o| {
+            let shape = Shape::of_obstacle(&o);
+            (
+                WorldDescription {
+                    obstacles: vec![o],
+                    ..WorldDescription::default()
+                },
+                shape,
+            )
+        })
+        .collect();
+    for wall in Shape::of_arena(&arena) {
+        cases.push((
+            WorldDescription {
+                arena: Some(arena),
+                ..WorldDescription::default()
+            },
+            wall,
+        ));
+    }
+    let bounds = rect(-2.2, -2.2, 2.2, 2.2);
+    for (n, (world, shape)) in cases.iter().enumerate() {
+        let grid = OccupancyGrid::from_world(world, Some(bounds), 0.05).unwrap();
+        let g = *grid.geometry();
+        let walls: Vec<Shape> = world.arena.iter().flat_map(Shape::of_arena).collect();
+        let all: Vec<&Shape> = if world.arena.is_some() {
+            walls.iter().collect()
+        } else {
+            vec![shape]
+        };
+        let hit = |i: usize, j: usize, m: usize| {
+            let r = g.cell_rect(i, j);
+            (0..m).any(|a| {
+                (0..m).any(|b| {
+                    let p = [
+                        r.x_min + (a as f64 + 0.5) / m as f64 * g.resolution,
+                        r.y_min + (b as f64 + 0.5) / m as f64 * g.resolution,
+                    ];
+                    all.iter().any(|s| inside_shape(s, p))
+                })
+            })
+        };
+        let (mut occupied, mut slivers) = (0, 0);
+        for j in 0..g.ny {
+            for i in 0..g.nx {
+                let sampled = hit(i, j, 16);
+                let exact = grid.is_occupied(i, j);
+                occupied += exact as usize;
+                assert!(
+                    !sampled || exact,
+                    "case {n}: sampled hit in free cell {i},{j}"
+                );
+                if exact && !sampled && !hit(i, j, 200) {
+                    slivers += 1;
+                }
+            }
+        }
+        assert!(
+            occupied > 10 && slivers <= 4,
+            "case {n}: {occupied} occupied, {slivers} slivers"
+        );
+    }
+}
+
+// ---------------------------------------------------------------- mapping
+
+/// Distance along the unit ray `o + t·d` to a disc, if it is hit at t > 0 (from outside).
+fn ray_circle(o: [f64; 2], d: [f64; 2], c: [f64; 2], r: f64) -> Option<f64> {
+    let (fx, fy) = (o[0] - c[0], o[1] - c[1]);
+    let b = fx * d[0] + fy * d[1];
+    let disc = b * b - (fx * fx + fy * fy - r * r);
+    (disc >= 0.0).then(|| -b - disc.sqrt()).filter(|&t| t > 0.0)
+}
+
+/// Distance to a rotated box by the slab method in the box's frame (from outside).
+fn ray_box(o: [f64; 2], d: [f64; 2], c: [f64; 2], half: [f64; 2], angle: f64) -> Option<f64> {
+    let (s, co) = angle.sin_cos();
+    let (px, py) = (o[0] - c[0], o[1] - c[1]);
+    let lo = [co * px + s * py, -s * px + co * py];
+    let ld = [co * d[0] + s * d[1], -s * d[0] + co * d[1]];
+    let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+    for a in 0..2 {
+        if ld[a].abs() < 1e-15 {
+            if lo[a].abs() > half[a] {
+                return None;
+            }
+        } else {
+            let (ta, tb) = ((-half[a] - lo[a]) / ld[a], (half[a] - lo[a]) / ld[a]);
+            t0 = t0.max(ta.min(tb));
+            t1 = t1.min(ta.max(tb));
+        }
+    }
+    (t0 <= t1 && t0 > 0.0).then_some(t0)
+}
+
+/// A 6 m × 6 m arena with a circle and two boxes; rays hit those and the walls.
+fn mapping_world() -> WorldDescription {
+    WorldDescription {
+        arena: Some(Arena {
+            x_min: -3.0,
+            y_min: -3.0,
+            x_max: 3.0,
+            y_max: 3.0,
+            wall_thickness: 0.1,
+        }),
+        obstacles: vec![
+            Obstacle::Circle {
+                name: None,
+                center: [1.2, 0.7],
+                radius: 0.45,
+            },
+            Obstacle::Box {
+                name: None,
+                center: [-1.1, -0.9],
+                half_extents: [0.6, 0.25],
+                angle: 0.6,
+            },
+            Obstacle::Box {
+                name: None,
+                center: [0.4, -1.8],
+                half_extents: [0.3, 0.3],
+                angle: 0.0,
+            },
+        ],
+        ..WorldDescription::default()
+    }
+}
+
+fn cast(world: &WorldDescription, o: [f64; 2], heading: f64, max_range: f64) -> f64 {
+    let d = [heading.cos(), heading.sin()];
+    let mut best = max_range;
+    for ob in &world.obstacles {
+        let t = match ob {
+            Obstacle::Circle { center, radius, .. } => ray_circle(o, d, *center, *radius),
+            Obstacle::Box {
+                center,
+                half_extents,
+                angle,
+                ..
+            } => ray_box(o, d, *center, *half_extents, *angle),
+            Obstacle::Polygon { .. } => unreachable!("not in the mapping world"),
+        };
+        if let Some(t) = t {
+            best = best.min(t);
+        }
+    }
+    // The arena's inner faces, from inside.
+    let a = world.arena.unwrap();
+    for (axis, lo, hi) in [(0, a.x_min, a.x_max), (1, a.y_min, a.y_max)] {
+        if d[axis] > 0.0 {
+            best = best.min((hi - o[axis]) / d[axis]);
+        } else if d[axis] < 0.0 {
+            best = best.min((lo - o[axis]) / d[axis]);
+        }
+    }
+    best
+}
+
+/// Whether the cell lies entirely inside one obstacle or wall (all four corners inside a
+/// convex shape): a ray can never pass through such a cell.
+fn fully_inside(shapes: &[Shape], r: &Rect) -> bool {
+    let cs = [
+        [r.x_min, r.y_min],
+        [r.x_max, r.y_min],
+        [r.x_max, r.y_max],
+        [r.x_min, r.y_max],
+    ];
+    shapes
+        .iter()
+        .any(|s| cs.iter().all(|&c| inside_shape(s, c)))
+}
+
+struct MapScore {
+    occupied_wrong: usize,
+    /// Believed occupied, more than 5σ (two cells at σ = 0.02 m) from every known-occupied cell.
+    occupied_far: usize,
+    free_wrong: usize,
+    /// Rays that saw nothing (exact reading = max range) but read below it with noise: the
+    /// sensor clamps a noisy reading to [0, max_range], so they look like hits.
+    phantom: usize,
+    occupied: usize,
+    free: usize,
+}
+
+fn map_world(noise_std: f64) -> (MapScore, SensedGrid) {
+    let world = mapping_world();
+    let known = OccupancyGrid::from_world(&world, None, 0.05).unwrap();
+    let mut sensed = SensedGrid::new(*known.geometry(), LogOdds::default());
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let max_range = 4.0;
+    let mut phantom = 0;
+    let angles: Vec<f64> = (0..360).map(|k| -PI + TAU * k as f64 / 360.0).collect();
+    let poses = [
+        [0.0, 0.0, 0.0],
+        [-2.0, 1.5, 0.3],
+        [2.1, -1.0, 2.0],
+        [-0.5, -2.4, -1.0],
+        [1.9, 2.2, 4.0],
+        [-2.3, -0.2, 1.0],
+    ];
+    for [x, y, theta] in poses {
+        let ranges: Vec<f64> = angles
+            .iter()
+            .map(|a| {
+                let exact = cast(&world, [x, y], theta + a, max_range);
+                // Box–Muller: one standard normal draw.
+                let (u1, u2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
+                let z = (-2.0 * u1.ln()).sqrt() * (TAU * u2).cos();
+                // As the world's sensors: a noisy reading is clamped to [0, max_range].
+                let reading = (exact + noise_std * z).clamp(0.0, max_range);
+                phantom += (exact >= max_range && reading < max_range) as usize;
+                reading
+            })
+            .collect();
+        sensed.integrate_scan(Pose { x, y, theta }, &angles, &ranges, max_range);
+    }
+    let mut shapes: Vec<Shape> = world.obstacles.iter().map(Shape::of_obstacle).collect();
+    shapes.extend(Shape::of_arena(world.arena.as_ref().unwrap()));
+    let g = *known.geometry();
+    let mut score = MapScore {
+        occupied_wrong: 0,
+        occupied_far: 0,
+        phantom,
+        free_wrong: 0,
+        occupied: 0,
+        free: 0,
+    };
+    for j in 0..g.ny {
+        for i in 0..g.nx {
+            match sensed.state(i, j) {
+                CellState::Occupied => {
+                    score.occupied += 1;
+                    score.occupied_wrong += !known.is_occupied(i, j) as usize;
+                    // Square-to-square distance of cells (di, dj) apart:
+                    // res · hypot(max(0, |di| − 1), max(0, |dj| − 1)).
+                    let reach = 5.0 * noise_std;
+                    let w = (reach / g.resolution).ceil() as i64 + 1;
+                    let near = (-w..=w).any(|dj| {
+                        (-w..=w).any(|di| {
+                            let (a, b) = (i as i64 + di, j as i64 + dj);
+                            let gap = g.resolution
+                                * ((di.abs() - 1).max(0) as f64)
+                                    .hypot((dj.abs() - 1).max(0) as f64);
+                            g.contains(a, b)
+                                && gap <= reach
+                                && known.is_occupied(a as usize, b as usize)
+                        })
+                    });
+                    score.occupied_far += !near as usize;
+                }
+                CellState::Free => {
+                    score.free += 1;
+                    score.free_wrong += fully_inside(&shapes, &g.cell_rect(i, j)) as usize;
+                }
+                CellState::Unknown => {}
+            }
+        }
+    }
+    (score, sensed)
+}
+
+/// Exact rays from six poses, 360 rays each, 4 m range. A cell believed occupied was hit by a
+/// ray's end point on an obstacle surface, so the obstacle overlaps it: it must be occupied in
+/// the known map. A cell believed free was passed through by a ray before its end, so it holds
+/// free space: it cannot lie entirely inside an obstacle. (A free-believed cell may still be
+/// partly occupied: rays graze surface cells.) Both hold without exception.
+#[test]
+fn mapping_from_exact_rays_is_right() {
+    let (score, sensed) = map_world(0.0);
+    assert_eq!(score.occupied_wrong, 0);
+    assert_eq!(score.free_wrong, 0);
+    assert!(
+        score.occupied > 300 && score.free > 5000,
+        "{} {}",
+        score.occupied,
+        score.free
+    );
+    // Unknown cells plan as free: the cell behind the circle's centre was never seen.
+    let g = sensed.geometry();
+    let (i, j) = g.cell_of([1.2, 0.7]).unwrap();
+    assert_eq!(sensed.state(i, j), CellState::Unknown);
+    assert!(!sensed.occupancy().is_occupied(i, j));
+}
+
+/// The same with Gaussian range noise of σ = 0.02 m (0.4 cell). An end point now lands off the
+/// surface, in front of it (a free cell believed occupied) or behind it (cells inside believed
+/// free). Bounds, each with its reason:
+/// - no believed-occupied cell lies more than 5σ from a known-occupied cell (a ray's error
+///   exceeds 5σ with probability 6·10⁻⁷; 2160 rays), except phantom hits: rays that saw
+///   nothing but whose noisy max-range reading was clamped below the range (the world's sensor
+///   does the same), at most one cell each;
+/// - at most 40 % of the believed-occupied cells are known free. A surface at a uniform depth
+///   u·res inside its cell puts a noisy end point in the cell in front with probability
+///   E[Φ(−u·res/σ)] ≈ (σ/res)·φ(0) ≈ 0.16 per ray; each such miss tends to be a cell of its
+///   own while the right cells collect many hits, so by cells the share is about twice that;
+///   phantom hits add to it (32 % measured with this seed, phantoms included);
+/// - at most 1 % of the believed-free cells lie entirely inside an obstacle (only overshoots
+///   deeper than a cell reach one, and a later hit there outweighs a pass).
+#[test]
+fn mapping_with_noise_stays_within_bound() {
+    let (exact, _) = map_world(0.0);
+    let (noisy, _) = map_world(0.02);
+    println!(
+        "noise 0.02 m: {} of {} occupied-believed cells known free ({} beyond 5σ, {} phantom \
+         hits), {} of {} \
+         free-believed cells fully inside an obstacle (exact rays: {} occupied, {} free)",
+        noisy.occupied_wrong,
+        noisy.occupied,
+        noisy.occupied_far,
+        noisy.phantom,
+        noisy.free_wrong,
+        noisy.free,
+        exact.occupied,
+        exact.free
+    );
+    assert!(noisy.occupied_far <= noisy.phantom);
+    assert!(noisy.occupied_wrong * 10 <= noisy.occupied * 4);
+    assert!(noisy.free_wrong * 100 <= noisy.free);
+}
+
+#[test]
+fn log_odds_clamp() {
+    let g = GridGeometry::new(rect(0.0, 0.0, 1.0, 1.0), 0.1).unwrap();
+    let mut sensed = SensedGrid::new(g, LogOdds::default());
+    let pose = Pose {
+        x: 0.05,
+        y: 0.55,
+        theta: 0.0,
+    };
+    // A hit at 0.5 m: cells 0..4 of row 5 pass, cell 5 is hit; repeated 10 times.
+    for _ in 0..10 {
+        sensed.integrate_scan(pose, &[0.0], &[0.5], 4.0);
+    }
+    // 10 × 0.85 = 8.5 clamps to 3.5; 10 × −0.4 = −4 clamps to −3.5.
+    assert_eq!(sensed.log_odds(5, 5), 3.5);
+    assert_eq!(sensed.log_odds(2, 5), -3.5);
+    // A reading at max range is a free ray: no cell occupied.
+    let mut open = SensedGrid::new(g, LogOdds::default());
+    open.integrate_scan(pose, &[0.0], &[0.6], 0.6);
+    assert!((0..10).all(|i| open.state(i, 5) != CellState::Occupied));
+    assert_eq!(open.state(6, 5), CellState::Free);
+}
+
+// ---------------------------------------------------------------- reachability
+
+/// Reachability against a flood fill over the brute-force configuration space with the same
+/// moves (8 neighbours, no corner cutting).
+#[test]
+fn unreachable_detection_matches_flood_fill() {
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let (mut yes, mut no) = (0, 0);
+    for trial in 0..15 {
+        let grid = random_grid(&mut rng, 40, 0.05, 0.08 + 0.01 * trial as f64);
+        let radius = rng.random_range(0.0..0.06);
+        let planner = DiscPlanner::new(&grid, radius, 0.0, ClearanceCost::default());
+        let g = *grid.geometry();
+        let free = brute_free(&grid, radius);
+        let ok = |a: i64, b: i64| g.contains(a, b) && free[g.index(a as usize, b as usize)];
+        let free_cells: Vec<usize> = (0..g.len()).filter(|&k| free[k]).collect();
+        for _ in 0..5 {
+            let s = free_cells[rng.random_range(0..free_cells.len())];
+            let mut seen = vec![false; g.len()];
+            seen[s] = true;
+            let mut queue = VecDeque::from([s]);
+            while let Some(u) = queue.pop_front() {
+                let (i, j) = g.cell(u);
+                for (di, dj) in MOVES {
+                    let (a, b) = (i as i64 + di, j as i64 + dj);
+                    let corner = di == 0
+                        || dj == 0
+                        || (ok(i as i64 + di, j as i64) && ok(i as i64, j as i64 + dj));
+                    if ok(a, b) && corner {
+                        let v = g.index(a as usize, b as usize);
+                        if !seen[v] {
+                            seen[v] = true;
+                            queue.push_back(v);
+                        }
+                    }
+                }
+            }
+            for _ in 0..4 {
+                let t = free_cells[rng.random_range(0..free_cells.len())];
+                let (si, sj) = g.cell(s);
+                let (ti, tj) = g.cell(t);
+                let result = planner.plan(g.center(si, sj), g.center(ti, tj));
+                if seen[t] {
+                    yes += 1;
+                    assert!(result.is_ok(), "flood fill reaches {t}, planner {result:?}");
+                } else {
+                    no += 1;
+                    assert_eq!(result, Err(PlanError::NoPath));
+                }
+            }
+        }
+    }
+    assert!(yes > 30 && no > 30, "{yes} reachable, {no} unreachable");
+}
+
+#[test]
+fn collisions_at_the_ends_are_named() {
+    let mut grid = OccupancyGrid::empty(GridGeometry::new(rect(0.0, 0.0, 2.0, 2.0), 0.05).unwrap());
+    grid.set(5, 5, true);
+    let planner = DiscPlanner::new(&grid, 0.1, 0.0, ClearanceCost::default());
+    let near = [0.26, 0.31]; // 0.01 m from cell (5, 5)'s square
+    assert_eq!(
+        planner.plan(near, [1.5, 1.5]),
+        Err(PlanError::StartInCollision)
+    );
+    assert_eq!(
+        planner.plan([1.5, 1.5], near),
+        Err(PlanError::GoalInCollision)
+    );
+    assert_eq!(
+        planner.plan([2.5, 1.5], near),
+        Err(PlanError::StartOutsideGrid)
+    );
+    let boxes = BoxPlanner::new(&grid, 0.2, 0.1, 0.0, 16);
+    let pose = Pose {
+        x: near[0],
+        y: near[1],
+        theta: 0.0,
+    };
+    assert_eq!(
+        boxes.plan(pose, [1.5, 1.5]),
+        Err(PlanError::StartInCollision)
+    );
+}
+
+// ---------------------------------------------------------------- smoothing
+
+/// Smoothed paths on random grids: same ends, never longer, and collision-free as checked here
+/// independently: points every 1 mm along each segment lie in cells free in the brute-force
+/// configuration space, and their distance to every occupied cell's square is at least
+/// R − res·√2/2 (a point is within half a cell diagonal of its cell's centre).
+#[test]
+fn smoothing_never_collides() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut shortened = 0;
+    for trial in 0..10 {
+        let grid = random_grid(&mut rng, 40, 0.05, 0.03 + 0.005 * trial as f64);
+        let radius = rng.random_range(0.03..0.1);
+        let planner = DiscPlanner::new(&grid, radius, 0.0, ClearanceCost::default());
+        let g = *grid.geometry();
+        let free = brute_free(&grid, radius);
+        let occupied: Vec<Rect> = (0..g.len())
+            .filter(|&k| grid.cells()[k])
+            .map(|k| {
+                let (i, j) = g.cell(k);
+                g.cell_rect(i, j)
+            })
+            .collect();
+        let free_cells: Vec<usize> = (0..g.len()).filter(|&k| free[k]).collect();
+        for _ in 0..5 {
+            let (s, t) = (
+                free_cells[rng.random_range(0..free_cells.len())],
+                free_cells[rng.random_range(0..free_cells.len())],
+            );
+            let (si, sj) = g.cell(s);
+            let (ti, tj) = g.cell(t);
+            let Ok(path) = planner.plan(g.center(si, sj), g.center(ti, tj)) else {
+                continue;
+            };
+            let smooth = planner.smooth(&path);
+            assert_eq!(smooth.points.first(), path.points.first());
+            assert_eq!(smooth.points.last(), path.points.last());
+            assert!(smooth.length <= path.length + 1e-12);
+            shortened += (smooth.length < path.length - 1e-9) as usize;
+            for w in smooth.points.windows(2) {
+                let len = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+                let steps = (len / 0.001).ceil() as usize;
+                for k in 0..=steps {
+                    let u = k as f64 / steps as f64;
+                    let p = [
+                        w[0][0] + u * (w[1][0] - w[0][0]),
+                        w[0][1] + u * (w[1][1] - w[0][1]),
+                    ];
+                    let (i, j) = g.cell_of(p).unwrap();
+                    assert!(
+                        free[g.index(i, j)],
+                        "smoothed path leaves free space at {p:?}"
+                    );
+                    let clearance = occupied
+                        .iter()
+                        .map(|r| point_rect_distance(p, r))
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(clearance >= radius - g.resolution * SQRT_2 / 2.0 - 1e-12);
+                }
+            }
+        }
+    }
+    assert!(shortened > 10, "only {shortened} paths shortened");
+}
+
+// ---------------------------------------------------------------- doorways
+
+/// A 6 m × 6 m arena split by a wall at x ∈ [−0.1, 0.1] with a gap of `gap` centred on y = 0.
+fn doorway(gap: f64) -> OccupancyGrid {
+    let half = 0.5 * gap;
+    let leg = 0.5 * (3.0 - half);
+    let wall = |y: f64| Obstacle::Box {
+        name: None,
+        center: [0.0, y],
+        half_extents: [0.1, leg],
+        angle: 0.0,
+    };
+    let world = WorldDescription {
+        arena: Some(Arena {
+            x_min: -3.0,
+            y_min: -3.0,
+            x_max: 3.0,
+            y_max: 3.0,
+            wall_thickness: 0.1,
+        }),
+        obstacles: vec![wall(half + leg), wall(-half - leg)],
+        ..WorldDescription::default()
+    };
+    OccupancyGrid::from_world(&world, None, 0.05).unwrap()
+}
+
+/// The paper's disc robot, radius 0.42 m plus a 0.1 m margin (1.04 m across): through a 1.3 m
+/// gap it passes (0.13 m spare each side, over two cells), through a 0.9 m gap it cannot.
+#[test]
+fn disc_doorways() {
+    let (start, goal) = ([-2.0, 0.3], [2.0, -0.4]);
+    let wide = DiscPlanner::new(&doorway(1.3), 0.42, 0.1, ClearanceCost::default());
+    let path = wide.plan(start, goal).expect("1.3 m gap is passable");
+    // The wall is 0.2 m thick, so the path crosses x = 0 inside the gap.
+    let crossing = path.points.iter().find(|p| p[0].abs() < 0.03).unwrap();
+    assert!(
+        crossing[1].abs() < 0.65 - 0.52 + 0.03,
+        "crossing at {crossing:?}"
+    );
+    let smooth = wide.smooth(&path);
+    assert!(smooth.length < path.length && smooth.length >= 4.0);
+    let narrow = DiscPlanner::new(&doorway(0.9), 0.42, 0.1, ClearanceCost::default());
+    assert_eq!(narrow.plan(start, goal), Err(PlanError::NoPath));
+}
+
+/// A 0.51 m × 0.43 m box with a 0.05 m margin (0.61 m × 0.53 m; circumscribed circle of the
+/// bare box 0.667 m across) through a 0.62 m gap (edges at ±0.31 m, inside cells, so 12 cells
+/// = 0.60 m stay free): the footprint at heading 0 spans 11 cells across (centre cell plus
+/// ⌈(0.265 − 0.025)/0.05⌉ = 5 each side), so it passes lengthwise. A disc of the circumscribed
+/// radius cannot, nor can the box turned across the gap.
+#[test]
+fn box_passes_gap_narrower_than_its_circumscribed_circle() {
+    let grid = doorway(0.62);
+    let planner = BoxPlanner::new(&grid, 0.255, 0.215, 0.05, 16);
+    let start = Pose {
+        x: -2.0,
+        y: 0.5,
+        theta: 1.0,
+    };
+    let path = planner
+        .plan(start, [2.0, -0.6])
+        .expect("the box passes lengthwise");
+    let crossing = path
+        .points
+        .iter()
+        .zip(&path.headings)
+        .find(|(p, _)| p[0].abs() < 0.03)
+        .unwrap();
+    let heading = crossing.1.rem_euclid(PI);
+    assert!(
+        heading < 1e-9 || (PI - heading) < 1e-9,
+        "crosses at heading {heading}"
+    );
+    let circumscribed = 0.255f64.hypot(0.215);
+    let disc = DiscPlanner::new(&grid, circumscribed, 0.0, ClearanceCost::default());
+    assert_eq!(disc.plan([-2.0, 0.5], [2.0, -0.6]), Err(PlanError::NoPath));
+    // Across the gap (heading π/2) the box is 0.61 m long: it does not fit in 0.60 m.
+    let (i, j) = grid.geometry().cell_of([0.0, 0.0]).unwrap();
+    assert!(planner.is_free(i, j, 0) && !planner.is_free(i, j, 4));
+}
+
+// ---------------------------------------------------------------- timing
+
+/// A 20 m × 20 m arena at 0.05 m (400 × 400 cells) with 60 random obstacles: configuration
+/// space and one corner-to-corner plan for the paper's disc robot, timed and printed.
+#[test]
+#[ignore = "measurement: run with --ignored --nocapture"]
+fn plan_times() {
+    use std::time::Instant;
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let mut obstacles = Vec::new();
+    // Centres within ±8 m: the start and goal corners at ±9.3 m stay clear.
+    while obstacles.len() < 60 {
+        let c = [rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0)];
+        obstacles.push(if obstacles.len() % 2 == 0 {
+            Obstacle::Circle {
+                name: None,
+                center: c,
+                radius: rng.random_range(0.2..0.8),
+            }
+        } else {
+            Obstacle::Box {
+                name: None,
+                center: c,
+                half_extents: [rng.random_range(0.2..1.0), rng.random_range(0.1..0.4)],
+                angle: rng.random_range(0.0..PI),
+            }
+        });
+    }
+    let world = WorldDescription {
+        arena: Some(Arena {
+            x_min: -10.0,
+            y_min: -10.0,
+            x_max: 10.0,
+            y_max: 10.0,
+            wall_thickness: 0.1,
+        }),
+        obstacles,
+        ..WorldDescription::default()
+    };
+    let t0 = Instant::now();
+    let grid = OccupancyGrid::from_world(&world, None, 0.05).unwrap();
+    let t1 = Instant::now();
+    let planner = DiscPlanner::new(&grid, 0.42, 0.1, ClearanceCost::default());
+    let t2 = Instant::now();
+    let path = planner.plan([-9.3, -9.3], [9.3, 9.3]).unwrap();
+    let t3 = Instant::now();
+    let smooth = planner.smooth(&path);
+    let t4 = Instant::now();
+    let g = grid.geometry();
+    println!(
+        "{} × {} cells: rasterise {:.1} ms, configuration space {:.1} ms, A* {:.1} ms \
+         ({} points, {:.2} m), smoothing {:.1} ms ({} points, {:.2} m)",
+        g.nx,
+        g.ny,
+        (t1 - t0).as_secs_f64() * 1e3,
+        (t2 - t1).as_secs_f64() * 1e3,
+        (t3 - t2).as_secs_f64() * 1e3,
+        path.points.len(),
+        path.length,
+        (t4 - t3).as_secs_f64() * 1e3,
+        smooth.points.len(),
+        smooth.length
+    );
+    let t5 = Instant::now();
+    let boxes = BoxPlanner::new(&grid, 0.255, 0.215, 0.05, 16);
+    let t6 = Instant::now();
+    let start = Pose {
+        x: -9.3,
+        y: -9.3,
+        theta: 0.0,
+    };
+    let box_path = boxes.plan(start, [9.3, 9.3]);
+    let t7 = Instant::now();
+    println!(
+        "box 0.51 × 0.43 m, 16 bins: set-up {:.1} ms, A* {:.1} ms ({:?} m)",
+        (t6 - t5).as_secs_f64() * 1e3,
+        (t7 - t6).as_secs_f64() * 1e3,
+        box_path.map(|p| p.length)
+    );
+}
