@@ -479,12 +479,14 @@ const TURN_SUBSTEPS: usize = 8;
 #[derive(Debug, Clone)]
 pub struct BoxPlanner {
     grid: OccupancyGrid,
+    distance: Vec<f64>,
     bins: usize,
     half_extents: [f64; 2],
     footprints: Vec<Vec<(i64, i64)>>,
     sweeps: Vec<[Vec<(i64, i64)>; 8]>,
     turns: Vec<[Vec<(i64, i64)>; 2]>,
     turn_cost: f64,
+    reach: f64,
 }
 
 impl BoxPlanner {
@@ -505,7 +507,7 @@ impl BoxPlanner {
         let footprints: Vec<_> = (0..bins)
             .map(|k| polygon_footprint(&box_corners([0.0, 0.0], half, heading(k)), res))
             .collect();
-        let sweeps = (0..bins)
+        let sweeps: Vec<[Vec<(i64, i64)>; 8]> = (0..bins)
             .map(|k| {
                 MOVES.map(|(di, dj)| {
                     let a = box_corners([0.0, 0.0], half, heading(k));
@@ -521,7 +523,7 @@ impl BoxPlanner {
         let delta = dtheta / TURN_SUBSTEPS as f64;
         let grow = rho * delta / 2.0;
         let grown = [half[0] + grow, half[1] + grow];
-        let turns = (0..bins)
+        let turns: Vec<[Vec<(i64, i64)>; 2]> = (0..bins)
             .map(|k| {
                 [1.0, -1.0].map(|sign| {
                     let mut cells: Vec<(i64, i64)> = (0..=TURN_SUBSTEPS)
@@ -536,14 +538,23 @@ impl BoxPlanner {
                 })
             })
             .collect();
+        let farthest = footprints
+            .iter()
+            .chain(sweeps.iter().flatten())
+            .chain(turns.iter().flatten())
+            .flatten()
+            .map(|&(di, dj)| res * (di as f64).hypot(dj as f64))
+            .fold(0.0, f64::max);
         BoxPlanner {
             grid: grid.clone(),
+            distance: distance_transform(grid),
             bins,
             half_extents: half,
             footprints,
             sweeps,
             turns,
             turn_cost: rho * dtheta,
+            reach: farthest,
         }
     }
 
@@ -574,6 +585,11 @@ impl BoxPlanner {
 
     fn clear(&self, i: usize, j: usize, cells: &[(i64, i64)]) -> bool {
         let g = self.grid.geometry();
+        // Fast path, exact: the nearest occupied centre is farther than the farthest offset of
+        // any footprint, sweep or turn cover, so no cell of the set is occupied.
+        if self.distance[g.index(i, j)] > self.reach {
+            return true;
+        }
         cells.iter().all(|&(di, dj)| {
             let (a, b) = (i as i64 + di, j as i64 + dj);
             !g.contains(a, b) || !self.grid.is_occupied(a as usize, b as usize)
