@@ -986,6 +986,64 @@ fn smoothing_never_collides() {
     assert!(shortened > 10, "only {shortened} paths shortened");
 }
 
+/// Box paths smoothed on random grids: same ends, never longer, and collision-free as checked
+/// here independently: the rectangle at poses every 2 mm along each straight segment, at the
+/// segment's heading, clips to zero area against every occupied cell (polygon clipping).
+#[test]
+fn box_smoothing_never_collides() {
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let mut shortened = 0;
+    for trial in 0..6 {
+        let grid = random_grid(&mut rng, 30, 0.05, 0.01 + 0.003 * trial as f64);
+        let planner = BoxPlanner::new(&grid, 0.12, 0.06, 0.01, 16);
+        let g = *grid.geometry();
+        let occupied: Vec<Rect> = (0..g.len())
+            .filter(|&k| grid.cells()[k])
+            .map(|k| {
+                let (i, j) = g.cell(k);
+                g.cell_rect(i, j)
+            })
+            .collect();
+        for _ in 0..6 {
+            let (si, sj) = (rng.random_range(0..g.nx), rng.random_range(0..g.ny));
+            let (ti, tj) = (rng.random_range(0..g.nx), rng.random_range(0..g.ny));
+            let start = Pose {
+                x: g.center(si, sj)[0],
+                y: g.center(si, sj)[1],
+                theta: 0.0,
+            };
+            let Ok(path) = planner.plan(start, g.center(ti, tj)) else {
+                continue;
+            };
+            let smooth = planner.smooth(&path);
+            assert_eq!(smooth.points.first(), path.points.first());
+            assert_eq!(smooth.points.last(), path.points.last());
+            assert!(smooth.length <= path.length + 1e-12);
+            assert!(smooth.cost <= path.cost + 1e-9);
+            shortened += (smooth.length < path.length - 1e-9) as usize;
+            for (w, h) in smooth.points.windows(2).zip(&smooth.headings) {
+                let len = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+                let steps = (len / 0.002).ceil().max(1.0) as usize;
+                for k in 0..=steps {
+                    let u = k as f64 / steps as f64;
+                    let p = [
+                        w[0][0] + u * (w[1][0] - w[0][0]),
+                        w[0][1] + u * (w[1][1] - w[0][1]),
+                    ];
+                    let poly = corners(p, planner.half_extents(), *h);
+                    for r in &occupied {
+                        assert!(
+                            clipped_area(&poly, r) <= 1e-12,
+                            "box at {p:?}, {h} overlaps {r:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    assert!(shortened > 5, "only {shortened} paths shortened");
+}
+
 // ---------------------------------------------------------------- doorways
 
 /// A 6 m × 6 m arena split by a wall at x ∈ [−0.1, 0.1] with a gap of `gap` centred on y = 0.

@@ -663,4 +663,84 @@ impl BoxPlanner {
             cost: cost.0,
         })
     }
+
+    /// Whether the rectangle at `heading`, translated straight from `a` to `b`, overlaps no
+    /// occupied cell: every cell in the bounding box of the swept area (the convex hull of
+    /// the rectangle at both ends) is tested exactly against that hull.
+    pub fn sweep_clear(&self, a: [f64; 2], b: [f64; 2], heading: f64) -> bool {
+        let hull = convex_hull(
+            &[
+                box_corners(a, self.half_extents, heading),
+                box_corners(b, self.half_extents, heading),
+            ]
+            .concat(),
+        );
+        let g = self.grid.geometry();
+        let (lo_x, hi_x, lo_y, hi_y) = hull.iter().fold(
+            (
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ),
+            |(a, b, c, d), p| (a.min(p[0]), b.max(p[0]), c.min(p[1]), d.max(p[1])),
+        );
+        let col = |x: f64| ((x - g.x_min) / g.resolution).floor() as i64;
+        let row = |y: f64| ((y - g.y_min) / g.resolution).floor() as i64;
+        for j in row(lo_y).max(0)..=row(hi_y).min(g.ny as i64 - 1) {
+            for i in col(lo_x).max(0)..=col(hi_x).min(g.nx as i64 - 1) {
+                let (i, j) = (i as usize, j as usize);
+                if self.grid.is_occupied(i, j)
+                    && convex_polygon_overlaps_rect(&hull, &g.cell_rect(i, j))
+                {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Shortcut a path within each stretch of constant heading: from each kept point, jump to
+    /// the farthest later point of the stretch whose straight translation passes
+    /// [`BoxPlanner::sweep_clear`]. Turns in place are kept as they are. Never lengthens the
+    /// path; the cost is recomputed as length plus the turns' cost.
+    pub fn smooth(&self, path: &Path) -> Path {
+        let (pts, hs) = (&path.points, &path.headings);
+        if pts.len() < 3 || hs.len() != pts.len() {
+            return path.clone();
+        }
+        let (mut points, mut headings) = (vec![pts[0]], vec![hs[0]]);
+        let mut turns = 0usize;
+        let mut i = 0;
+        while i + 1 < pts.len() {
+            if hs[i + 1] != hs[i] {
+                turns += 1;
+                i += 1;
+                points.push(pts[i]);
+                headings.push(hs[i]);
+                continue;
+            }
+            let mut end = i + 1;
+            while end + 1 < pts.len() && hs[end + 1] == hs[i] {
+                end += 1;
+            }
+            let mut next = i + 1;
+            for j in (i + 2..=end).rev() {
+                if self.sweep_clear(pts[i], pts[j], hs[i]) {
+                    next = j;
+                    break;
+                }
+            }
+            points.push(pts[next]);
+            headings.push(hs[next]);
+            i = next;
+        }
+        let length = polyline_length(&points);
+        Path {
+            points,
+            headings,
+            length,
+            cost: length + turns as f64 * self.turn_cost,
+        }
+    }
 }
