@@ -1127,8 +1127,9 @@ fn box_passes_gap_narrower_than_its_circumscribed_circle() {
 
 // ---------------------------------------------------------------- timing
 
-/// A 20 m × 20 m arena at 0.05 m (400 × 400 cells) with 60 random obstacles: configuration
-/// space and one corner-to-corner plan for the paper's disc robot, timed and printed.
+/// A 20 m × 20 m arena at 0.05 m (404 × 404 cells with the walls) with 60 random obstacles:
+/// rasterisation, configuration space, one corner-to-corner plan and its smoothing for the
+/// paper's disc robot, an unreachable goal, and the box robot's plan, timed and printed.
 #[test]
 #[ignore = "measurement: run with --ignored --nocapture"]
 fn plan_times() {
@@ -1187,6 +1188,29 @@ fn plan_times() {
         (t4 - t3).as_secs_f64() * 1e3,
         smooth.points.len(),
         smooth.length
+    );
+    // The worst case: a goal walled in by four boxes, so A* exhausts the reachable space.
+    let mut walled = world.clone();
+    for (c, h) in [
+        ([9.0, 8.0], [1.0, 0.1]),
+        ([9.0, 10.0], [1.0, 0.1]),
+        ([8.0, 9.0], [0.1, 1.0]),
+        ([10.0, 9.0], [0.1, 1.0]),
+    ] {
+        walled.obstacles.push(Obstacle::Box {
+            name: None,
+            center: c,
+            half_extents: h,
+            angle: 0.0,
+        });
+    }
+    let walled_grid = OccupancyGrid::from_world(&walled, None, 0.05).unwrap();
+    let walled_planner = DiscPlanner::new(&walled_grid, 0.42, 0.1, ClearanceCost::default());
+    let t = Instant::now();
+    let none = walled_planner.plan([-9.3, -9.3], [9.0, 9.0]);
+    println!(
+        "unreachable goal (walled in): {:.3} ms ({none:?})",
+        t.elapsed().as_secs_f64() * 1e3
     );
     let t5 = Instant::now();
     let boxes = BoxPlanner::new(&grid, 0.255, 0.215, 0.05, 16);

@@ -128,21 +128,18 @@ fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
     z[0] = f64::NEG_INFINITY;
     z[1] = f64::INFINITY;
     for q in 1..n {
+        // Drop the parabolas that the new one (from site q) hides; z[0] = −∞ stops the loop.
         loop {
             let p = v[k];
             let s = ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q - p) as f64);
-            if s <= z[k] && k > 0 {
-                k -= 1;
-            } else if s <= z[k] {
-                // k == 0 and z[0] = −∞: cannot happen; kept for clarity.
-                break;
-            } else {
+            if s > z[k] {
                 k += 1;
                 v[k] = q;
                 z[k] = s;
                 z[k + 1] = f64::INFINITY;
                 break;
             }
+            k -= 1;
         }
     }
     k = 0;
@@ -301,6 +298,7 @@ pub struct DiscPlanner {
     geometry: GridGeometry,
     distance: Vec<f64>,
     free: Vec<bool>,
+    component: Vec<usize>,
     radius: f64,
     cost: ClearanceCost,
 }
@@ -329,13 +327,41 @@ impl DiscPlanner {
                 }
             })
             .collect();
-        DiscPlanner {
+        let mut planner = DiscPlanner {
             geometry,
             distance,
             free,
+            component: Vec::new(),
             radius: reach,
             cost,
+        };
+        planner.component = planner.components();
+        planner
+    }
+
+    /// Connected components of the free cells under the planner's moves (a breadth-first
+    /// flood fill from each unlabelled free cell); `usize::MAX` for a blocked cell.
+    fn components(&self) -> Vec<usize> {
+        let mut label = vec![usize::MAX; self.geometry.len()];
+        let mut queue = std::collections::VecDeque::new();
+        let mut next = 0;
+        for seed in 0..self.geometry.len() {
+            if !self.free[seed] || label[seed] != usize::MAX {
+                continue;
+            }
+            label[seed] = next;
+            queue.push_back(seed);
+            while let Some(k) = queue.pop_front() {
+                for (to, _) in self.successors(k) {
+                    if label[to] == usize::MAX {
+                        label[to] = next;
+                        queue.push_back(to);
+                    }
+                }
+            }
+            next += 1;
         }
+        label
     }
 
     /// The cell layout.
@@ -394,7 +420,9 @@ impl DiscPlanner {
         out
     }
 
-    /// The cheapest path from `start` to `goal` (both snapped to their cells' centres).
+    /// The cheapest path from `start` to `goal` (both snapped to their cells' centres). An
+    /// unreachable goal is known at once from the free space's connected components, computed
+    /// with the configuration space.
     pub fn plan(&self, start: [f64; 2], goal: [f64; 2]) -> Result<Path, PlanError> {
         let g = &self.geometry;
         let s = g.cell_of(start).ok_or(PlanError::StartOutsideGrid)?;
@@ -406,6 +434,9 @@ impl DiscPlanner {
             return Err(PlanError::GoalInCollision);
         }
         let goal_index = g.index(t.0, t.1);
+        if self.component[g.index(s.0, s.1)] != self.component[goal_index] {
+            return Err(PlanError::NoPath);
+        }
         let res = g.resolution;
         let (cells, cost) = astar(
             &g.index(s.0, s.1),
