@@ -226,6 +226,91 @@ fn inside_shape(shape: &Shape, p: [f64; 2]) -> bool {
     }
 }
 
+/// The ray/segment traversal against dense sampling: random segments (including vertical and
+/// horizontal ones) on a 0.05 m grid; every cell a point sampled every 10 µm falls in is
+/// returned, and every returned cell comes within 10 µm of the segment (a cell it grazes).
+#[test]
+fn segment_cells_match_dense_sampling() {
+    let g = GridGeometry::new(rect(-1.0, -1.0, 1.0, 1.0), 0.05).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(10);
+    // Exact distance from a segment to a square: 0 if the segment crosses the square (the
+    // clipped parameter interval is non-empty), else the least of the endpoint-to-square and
+    // corner-to-segment distances.
+    let seg_to_rect = |a: [f64; 2], b: [f64; 2], r: &Rect| {
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for (p, d, lo, hi) in [
+            (a[0], b[0] - a[0], r.x_min, r.x_max),
+            (a[1], b[1] - a[1], r.y_min, r.y_max),
+        ] {
+            if d == 0.0 {
+                if p < lo || p > hi {
+                    t0 = 2.0;
+                }
+            } else {
+                let (u, v) = ((lo - p) / d, (hi - p) / d);
+                t0 = t0.max(u.min(v));
+                t1 = t1.min(u.max(v));
+            }
+        }
+        if t0 <= t1 {
+            return 0.0;
+        }
+        let seg = |p: [f64; 2]| {
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let t =
+                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+            (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+        };
+        [
+            [r.x_min, r.y_min],
+            [r.x_max, r.y_min],
+            [r.x_max, r.y_max],
+            [r.x_min, r.y_max],
+        ]
+        .map(seg)
+        .into_iter()
+        .chain([point_rect_distance(a, r), point_rect_distance(b, r)])
+        .fold(f64::INFINITY, f64::min)
+    };
+    for trial in 0..60 {
+        let a = [rng.random_range(-0.9..0.9), rng.random_range(-0.9..0.9)];
+        let mut b = [rng.random_range(-0.9..0.9), rng.random_range(-0.9..0.9)];
+        match trial % 6 {
+            0 => b[0] = a[0],
+            1 => b[1] = a[1],
+            _ => {}
+        }
+        let cells = g.segment_cells(a, b, 0.0);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let steps = (len / 1e-5).ceil().max(1.0) as usize;
+        let mut sampled = std::collections::HashSet::new();
+        for k in 0..=steps {
+            let u = k as f64 / steps as f64;
+            sampled.insert(
+                g.cell_of([a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])])
+                    .unwrap(),
+            );
+        }
+        for c in &sampled {
+            assert!(
+                cells.contains(c),
+                "trial {trial}: sampled cell {c:?} missing"
+            );
+        }
+        for &(i, j) in &cells {
+            if !sampled.contains(&(i, j)) {
+                let d = seg_to_rect(a, b, &g.cell_rect(i, j));
+                assert!(
+                    d < 1e-5 + 1e-4,
+                    "trial {trial}: cell {i},{j} is {d} m off the segment"
+                );
+            }
+        }
+        let padded = g.segment_cells(a, b, 1e-6);
+        assert!(cells.iter().all(|c| padded.contains(c)));
+    }
+}
+
 // ---------------------------------------------------------------- planner optimality
 
 #[test]
