@@ -6,3 +6,27 @@ pub mod reproduce;
 pub mod scenarios;
 pub mod simulate;
 pub mod tune;
+
+use crate::scenario::{PlantKind, Scenario};
+
+/// The scenario a command runs and the plant that closes its loop (`--scenario`, `--plant`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct ScenarioArgs {
+    /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file.
+    #[arg(long = "scenario", value_name = "NAME|FILE")]
+    pub name: String,
+    /// The plant closing the loop (overrides the scenario's `plant`).
+    #[arg(long, value_enum)]
+    pub plant: Option<PlantKind>,
+}
+
+impl ScenarioArgs {
+    /// The scenario, with `--plant` applied.
+    pub fn load(&self) -> anyhow::Result<Scenario> {
+        let mut scenario = Scenario::load(&self.name)?;
+        if let Some(plant) = self.plant {
+            scenario.plant = plant;
+        }
+        Ok(scenario)
+    }
+}

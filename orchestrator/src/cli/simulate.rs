@@ -14,18 +14,15 @@ use anyhow::{Context, bail};
 use crate::gains::GainsFile;
 use crate::importer::Fmu;
 use crate::master::{Controllers, Stop};
-use crate::scenario::{PlantKind, ResolvedScenario, Scenario};
+use crate::scenario::{PlantKind, ResolvedScenario};
 use crate::simulation::{SimulationOutcome, SimulationRequest, simulate};
 
 /// Arguments of `fopid simulate`.
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
-    /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file.
-    #[arg(long, value_name = "NAME|FILE")]
-    pub scenario: String,
-    /// The plant (overrides the scenario's `plant`).
-    #[arg(long, value_enum)]
-    pub plant: Option<PlantKind>,
+    /// The scenario and its plant.
+    #[command(flatten)]
+    pub scenario: super::ScenarioArgs,
     /// A gains TOML file ([velocity] / [azimuth] tables of FMU variables) laid over the
     /// scenario's controller parameters.
     #[arg(long, value_name = "FILE")]
@@ -76,12 +73,9 @@ fn controllers(args: &SimulateArgs, out: &Path) -> anyhow::Result<(Controllers, 
 
 /// Load the scenario, lay the gains file over it and resolve it.
 pub fn load(args: &SimulateArgs) -> anyhow::Result<ResolvedScenario> {
-    let mut scenario = Scenario::load(&args.scenario)?;
+    let mut scenario = args.scenario.load()?;
     if let Some(path) = &args.gains {
         scenario = scenario.with_gains(&GainsFile::load(path)?);
-    }
-    if let Some(plant) = args.plant {
-        scenario.plant = plant;
     }
     if scenario.plant == PlantKind::Paper
         && scenario
@@ -95,7 +89,7 @@ pub fn load(args: &SimulateArgs) -> anyhow::Result<ResolvedScenario> {
             scenario.name
         );
     }
-    let resolved = scenario.resolve(&args.scenario);
+    let resolved = scenario.resolve(&args.scenario.name);
     match &args.gains {
         Some(path) => resolved.with_context(|| format!("with gains file {}", path.display())),
         None => Ok(resolved?),

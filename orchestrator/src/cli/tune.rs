@@ -29,18 +29,14 @@ use fopid_fmu::core::Method;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::pso::{Observer, ObserverError, Progress};
-use crate::scenario::{PlantKind, Scenario};
 use crate::tuning::{TuneOutcome, TuneRequest};
 
 /// Arguments of `fopid tune`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct TuneArgs {
-    /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file.
-    #[arg(long, value_name = "NAME|FILE")]
-    pub scenario: String,
-    /// The plant closing the loop in every evaluation (overrides the scenario's `plant`).
-    #[arg(long, value_enum)]
-    pub plant: Option<PlantKind>,
+    /// The scenario and the plant of every evaluation.
+    #[command(flatten)]
+    pub scenario: super::ScenarioArgs,
     /// Swarm size (paper Table 1: 40; default: the scenario's `[pso] particles`, else 40).
     #[arg(long, value_name = "N")]
     pub particles: Option<usize>,
@@ -91,9 +87,8 @@ pub fn parse_method(s: &str) -> Result<Method, String> {
 impl TuneArgs {
     /// The library request these arguments describe.
     pub fn request(&self) -> anyhow::Result<TuneRequest> {
-        let scenario = Scenario::load(&self.scenario)?;
+        let scenario = self.scenario.load()?;
         Ok(TuneRequest {
-            plant: self.plant,
             particles: self.particles,
             iterations: self.iterations,
             seed: self.seed,
@@ -102,7 +97,7 @@ impl TuneArgs {
             prune: !self.no_prune,
             resume: self.resume,
             method: self.method,
-            ..TuneRequest::new(scenario, self.scenario.clone())
+            ..TuneRequest::new(scenario, self.scenario.name.clone())
         })
     }
 }
