@@ -4,20 +4,14 @@
 //! real `fopid` binary and checks: non-zero exit, an error naming what was wrong, no panic,
 //! and no output file written (half-way or not).
 mod common;
-use common::fopid;
+use common::{fails_naming, fopid, simulate_args, simulate_ok};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
 /// Runs `fopid args`, expects failure with every needle in stderr, no panic, nothing in `out`.
 fn expect_error(args: &[&str], needles: &[&str], out: &Path) {
-    let o = fopid(args);
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "{args:?} should fail; stderr:\n{e}");
-    for n in needles {
-        assert!(e.contains(n), "{args:?}: error lacks {n:?}:\n{e}");
-    }
-    assert!(!e.contains("panicked"), "{args:?} panicked:\n{e}");
+    fails_naming(args, needles);
     let written: Vec<_> = std::fs::read_dir(out)
         .map(|d| d.filter_map(Result::ok).map(|e| e.file_name()).collect())
         .unwrap_or_default();
@@ -26,6 +20,14 @@ fn expect_error(args: &[&str], needles: &[&str], out: &Path) {
         "{args:?} wrote {written:?} into {}",
         out.display()
     );
+}
+
+/// `fopid simulate --scenario SCENARIO EXTRA… --in-process --out OUT` fails as
+/// `expect_error` says.
+fn simulate_fails(scenario: &str, extra: &[&str], needles: &[&str], out: &Path) {
+    let mut extra = extra.to_vec();
+    extra.push("--in-process");
+    expect_error(&simulate_args(scenario, &extra, out), needles, out);
 }
 
 fn builtin(name: &str) -> String {
@@ -67,129 +69,50 @@ fn bad_scenario_files_are_named_errors_and_write_nothing() {
     let out_s = out.to_str().unwrap();
     let circular = builtin("circular");
     let boxed = builtin("box_on_path");
-    let cases: Vec<(&str, String, Vec<&str>)> = vec![
-        (
-            "empty.toml",
-            String::new(),
-            vec!["empty.toml", "missing field `name`"],
-        ),
-        (
-            "blank.toml",
-            "\n# only a comment\n".into(),
-            vec!["blank.toml", "missing field"],
-        ),
-        (
-            "nan_duration.toml",
-            edit(&circular, "duration = 60.0", "duration = nan"),
-            vec!["duration = NaN"],
-        ),
-        (
-            "neg_duration.toml",
-            edit(&circular, "duration = 60.0", "duration = -5.0"),
-            vec!["duration = -5"],
-        ),
-        (
-            "inf_duration.toml",
-            edit(&circular, "duration = 60.0", "duration = inf"),
-            vec!["duration"],
-        ),
-        (
-            "neg_step.toml",
-            edit(
-                &circular,
-                "communication_step = 0.001",
-                "communication_step = -0.001",
-            ),
-            vec!["communication_step = -0.001"],
-        ),
-        (
-            "zero_step.toml",
-            edit(
-                &circular,
-                "communication_step = 0.001",
-                "communication_step = 0.0",
-            ),
-            vec!["communication_step = 0"],
-        ),
-        (
-            "type.toml",
-            edit(&circular, "duration = 60.0", "duration = \"long\""),
-            vec!["line 4", "invalid type: string \"long\", expected f64"],
-        ),
-        (
-            "int_for_bool.toml",
-            edit(&circular, "wrap_error = true", "wrap_error = 3"),
-            vec!["wrap_error"],
-        ),
-        (
-            "nan_gain.toml",
-            edit(&circular, "Kp = 28.3", "Kp = nan"),
-            vec!["[velocity] Kp = NaN"],
-        ),
-        (
-            "bad_order.toml",
-            edit(&circular, "lambda = 0.58", "lambda = 2.5"),
-            vec!["lambda", "2.5"],
-        ),
-        (
-            "unknown_reference.toml",
-            edit(&circular, "[reference.circular]", "[reference.spiral]"),
-            vec!["spiral"],
-        ),
-        (
-            "unknown_arena_key.toml",
-            edit(&boxed, "[world.arena]", "[world.arena]\nfoo = 3"),
-            vec!["unknown field `foo`", "x_min"],
-        ),
-        (
-            "unknown_shape.toml",
-            edit(&boxed, "shape = \"box\"", "shape = \"blob\""),
-            vec!["blob"],
-        ),
-        (
-            "overlap.toml",
-            edit(&boxed, "center = [4.0, 0.0]", "center = [0.0, 0.0]"),
-            vec!["start pose overlaps box"],
-        ),
-        (
-            "nan_obstacle.toml",
-            edit(&boxed, "center = [4.0, 0.0]", "center = [nan, 0.0]"),
-            vec!["box"],
-        ),
-        (
-            "neg_extent.toml",
-            edit(
-                &boxed,
-                "half_extents = [0.4, 0.6]",
-                "half_extents = [-0.4, 0.6]",
-            ),
-            vec!["box"],
-        ),
-        (
-            "nan_start.toml",
-            format!("{circular}\n[initial]\ntheta = nan\n"),
-            vec!["theta = NaN"],
-        ),
-        (
-            "not_toml.toml",
-            "\u{0}\u{1}binary garbage = = [".into(),
-            vec!["not_toml.toml", "invalid TOML"],
-        ),
+    // Whole files: (name, text, what the error must name).
+    #[rustfmt::skip]
+    let whole: [(&str, String, &[&str]); 3] = [
+        ("empty.toml", String::new(), &["empty.toml", "missing field `name`"]),
+        ("blank.toml", "\n# only a comment\n".into(), &["blank.toml", "missing field"]),
+        ("not_toml.toml", "\u{0}\u{1}binary garbage = = [".into(), &["not_toml.toml", "invalid TOML"]),
     ];
-    for (name, text, needles) in &cases {
-        let path = f.write(name, text);
-        expect_error(
-            &[
-                "simulate",
-                "--scenario",
-                &path,
-                "--in-process",
-                "--out",
-                out_s,
-            ],
-            needles,
-            &out,
-        );
+    // One edit of a built-in: (name, the built-in, replaced, replacement, what the error must
+    // name).
+    #[rustfmt::skip]
+    let edits: [(&str, &str, &str, &str, &[&str]); 15] = [
+        ("nan_duration.toml", &circular, "duration = 60.0", "duration = nan", &["duration = NaN"]),
+        ("neg_duration.toml", &circular, "duration = 60.0", "duration = -5.0", &["duration = -5"]),
+        ("inf_duration.toml", &circular, "duration = 60.0", "duration = inf", &["duration"]),
+        ("neg_step.toml", &circular, "communication_step = 0.001", "communication_step = -0.001",
+            &["communication_step = -0.001"]),
+        ("zero_step.toml", &circular, "communication_step = 0.001", "communication_step = 0.0",
+            &["communication_step = 0"]),
+        ("type.toml", &circular, "duration = 60.0", "duration = \"long\"",
+            &["line 4", "invalid type: string \"long\", expected f64"]),
+        ("int_for_bool.toml", &circular, "wrap_error = true", "wrap_error = 3", &["wrap_error"]),
+        ("nan_gain.toml", &circular, "Kp = 28.3", "Kp = nan", &["[velocity] Kp = NaN"]),
+        ("bad_order.toml", &circular, "lambda = 0.58", "lambda = 2.5", &["lambda", "2.5"]),
+        ("unknown_reference.toml", &circular, "[reference.circular]", "[reference.spiral]",
+            &["spiral"]),
+        ("unknown_arena_key.toml", &boxed, "[world.arena]", "[world.arena]\nfoo = 3",
+            &["unknown field `foo`", "x_min"]),
+        ("unknown_shape.toml", &boxed, "shape = \"box\"", "shape = \"blob\"", &["blob"]),
+        ("overlap.toml", &boxed, "center = [4.0, 0.0]", "center = [0.0, 0.0]",
+            &["start pose overlaps box"]),
+        ("nan_obstacle.toml", &boxed, "center = [4.0, 0.0]", "center = [nan, 0.0]", &["box"]),
+        ("neg_extent.toml", &boxed, "half_extents = [0.4, 0.6]", "half_extents = [-0.4, 0.6]",
+            &["box"]),
+    ];
+    let edited = edits
+        .iter()
+        .map(|&(name, base, from, to, needles)| (name, edit(base, from, to), needles));
+    let appended = (
+        "nan_start.toml",
+        format!("{circular}\n[initial]\ntheta = nan\n"),
+        &["theta = NaN"][..],
+    );
+    for (name, text, needles) in whole.into_iter().chain(edited).chain([appended]) {
+        simulate_fails(&f.write(name, &text), &[], needles, &out);
     }
     // The same files through `fopid tune` are refused before any evaluation.
     let path = f.write(
@@ -207,43 +130,18 @@ fn bad_scenario_files_are_named_errors_and_write_nothing() {
 fn bad_gains_files_are_named_errors_and_write_nothing() {
     let f = Files::new();
     let out = f.out("out");
-    let out_s = out.to_str().unwrap();
-    let cases: Vec<(&str, &str, Vec<&str>)> = vec![
-        ("nan.toml", "[velocity]\nKp = nan\n", vec!["nan.toml", "Kp"]),
-        (
-            "neg_ts.toml",
-            "[azimuth]\nTs = -0.001\n",
-            vec!["neg_ts.toml", "Ts"],
-        ),
-        (
-            "method.toml",
-            "[velocity]\nmethod = 9\n",
-            vec!["method", "9"],
-        ),
-        (
-            "type.toml",
-            "[velocity]\nmethod = \"fast\"\n",
-            vec!["type.toml", "method"],
-        ),
-        (
-            "not_a_table.toml",
-            "velocity = 3\n",
-            vec!["not_a_table.toml", "velocity"],
-        ),
+    #[rustfmt::skip]
+    let cases: [(&str, &str, &[&str]); 5] = [
+        ("nan.toml", "[velocity]\nKp = nan\n", &["nan.toml", "Kp"]),
+        ("neg_ts.toml", "[azimuth]\nTs = -0.001\n", &["neg_ts.toml", "Ts"]),
+        ("method.toml", "[velocity]\nmethod = 9\n", &["method", "9"]),
+        ("type.toml", "[velocity]\nmethod = \"fast\"\n", &["type.toml", "method"]),
+        ("not_a_table.toml", "velocity = 3\n", &["not_a_table.toml", "velocity"]),
     ];
-    for (name, text, needles) in &cases {
-        let path = f.write(name, text);
-        expect_error(
-            &[
-                "simulate",
-                "--scenario",
-                "circular",
-                "--gains",
-                &path,
-                "--in-process",
-                "--out",
-                out_s,
-            ],
+    for (name, text, needles) in cases {
+        simulate_fails(
+            "circular",
+            &["--gains", &f.write(name, text)],
             needles,
             &out,
         );
@@ -257,76 +155,31 @@ fn missing_files_and_unwritable_outputs_are_named() {
     let out_s = out.to_str().unwrap();
     let missing = f.out("no such dir").join("nope.toml");
     let missing_s = missing.to_str().unwrap();
-    expect_error(
-        &[
-            "simulate",
-            "--scenario",
-            missing_s,
-            "--in-process",
-            "--out",
-            out_s,
-        ],
-        &["nope.toml"],
-        &out,
-    );
-    expect_error(
-        &["tune", "--scenario", missing_s, "--out", out_s],
-        &["nope.toml"],
-        &out,
-    );
-    expect_error(
-        &[
-            "simulate",
-            "--scenario",
-            "circular",
-            "--fmu",
-            missing_s,
-            "--out",
-            out_s,
-        ],
-        &["nope.toml"],
-        &out,
-    );
-    expect_error(
+    simulate_fails(missing_s, &[], &["nope.toml"], &out);
+    let fmu_args = simulate_args("circular", &["--fmu", missing_s], &out);
+    for args in [
+        &["tune", "--scenario", missing_s, "--out", out_s][..],
+        &fmu_args,
         &["fmu", "--library", missing_s, "--out", out_s],
-        &["nope.toml"],
-        &out,
-    );
+    ] {
+        expect_error(args, &["nope.toml"], &out);
+    }
 
     // An output "directory" below a regular file cannot be created (root can write anywhere,
     // so permissions would not stop this test; a file in the way does).
     let file = f.write("a file", "x");
     let below = Path::new(&file).join("sub");
-    let below_s = below.to_str().unwrap();
-    let o = fopid(&[
-        "simulate",
-        "--scenario",
-        "circular",
-        "--in-process",
-        "--out",
-        below_s,
-    ]);
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        !o.status.success() && e.contains("output directory") && e.contains("a file/sub"),
-        "{e}"
+    let in_process = ["--in-process"];
+    fails_naming(
+        &simulate_args("circular", &in_process, &below),
+        &["output directory", "a file/sub"],
     );
-    assert!(!e.contains("panicked"), "{e}");
-    let o = fopid(&["fmu", "--out", below_s]);
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && e.contains("a file/sub"), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
+    fails_naming(&["fmu", "--out", below.to_str().unwrap()], &["a file/sub"]);
     // The output path is an existing regular file.
-    let o = fopid(&[
-        "simulate",
-        "--scenario",
-        "circular",
-        "--in-process",
-        "--out",
-        &file,
-    ]);
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && e.contains("a file"), "{e}");
+    fails_naming(
+        &simulate_args("circular", &in_process, Path::new(&file)),
+        &["a file"],
+    );
     assert_eq!(
         std::fs::read_to_string(&file).unwrap(),
         "x",
@@ -389,15 +242,7 @@ fn interrupted_simulate_leaves_no_result_file() {
             assert!(name.starts_with(".tmp"), "SIG{signal} left {name}");
         }
         // A rerun into the same directory completes and writes both files.
-        let o = fopid(&[
-            "simulate",
-            "--scenario",
-            "circular",
-            "--in-process",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        simulate_ok("circular", &["--in-process"], &out);
         assert!(out.join("trajectory.csv").exists() && out.join("summary.json").exists());
     }
 }

@@ -44,3 +44,48 @@ pub fn our_fmu() -> (tempfile::TempDir, Arc<Fmu>) {
     let fmu = Fmu::open(&path).expect("our FMU opens");
     (dir, fmu)
 }
+
+/// Run `fopid args` to the end and require success (its stderr is the failure message).
+pub fn fopid_ok(args: &[&str]) -> Output {
+    let o = fopid(args);
+    assert!(o.status.success(), "fopid {args:?} failed:\n{}", stderr(&o));
+    o
+}
+
+/// The arguments of `fopid simulate --scenario SCENARIO EXTRA… --out OUT`.
+pub fn simulate_args<'a>(scenario: &'a str, extra: &[&'a str], out: &'a Path) -> Vec<&'a str> {
+    let mut args = vec!["simulate", "--scenario", scenario];
+    args.extend_from_slice(extra);
+    args.extend(["--out", out.to_str().expect("a UTF-8 path")]);
+    args
+}
+
+/// Run `fopid simulate --scenario SCENARIO EXTRA… --out OUT` to the end.
+pub fn simulate(scenario: &str, extra: &[&str], out: &Path) -> Output {
+    fopid(&simulate_args(scenario, extra, out))
+}
+
+/// Run `fopid simulate --scenario SCENARIO EXTRA… --out OUT` and require success.
+pub fn simulate_ok(scenario: &str, extra: &[&str], out: &Path) -> Output {
+    fopid_ok(&simulate_args(scenario, extra, out))
+}
+
+/// Run `fopid args` and require it to fail with every needle in its stderr and no panic;
+/// the stderr is returned for further checks.
+pub fn fails_naming(args: &[&str], needles: &[&str]) -> String {
+    let o = fopid(args);
+    let e = stderr(&o);
+    assert!(!o.status.success(), "{args:?} should fail; stderr:\n{e}");
+    for n in needles {
+        assert!(e.contains(n), "{args:?}: error lacks {n:?}:\n{e}");
+    }
+    assert!(!e.contains("panicked"), "{args:?} panicked:\n{e}");
+    e
+}
+
+/// Every key is present, and not null, in the JSON object `v` (`what` names it in a failure).
+pub fn assert_keys_present(v: &serde_json::Value, what: &str, keys: &[&str]) {
+    for key in keys {
+        assert!(!v[key].is_null(), "{what} lacks {key}: {v}");
+    }
+}
