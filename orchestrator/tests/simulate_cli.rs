@@ -1,6 +1,8 @@
 //! `fopid simulate` and `fopid scenarios` end to end (the real binary).
 mod common;
-use common::{fopid, stderr};
+use common::{
+    assert_keys_present, fails_naming, fopid, fopid_ok, simulate_args, simulate_ok, stderr,
+};
 use std::path::Path;
 
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
@@ -21,31 +23,12 @@ fn summary(dir: &Path) -> serde_json::Value {
 fn simulate_writes_trajectory_and_summary_and_the_fmu_path_equals_in_process() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("fmu"), tmp.path().join("in process"));
-    let o = fopid(&[
-        "simulate",
-        "--scenario",
-        "linear",
-        "--output-interval",
-        "0.1",
-        "--out",
-        a.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    simulate_ok("linear", &["--output-interval", "0.1"], &a);
     assert!(
         a.join("FopidController.fmu").is_file(),
         "our FMU is packaged into --out"
     );
-    let o = fopid(&[
-        "simulate",
-        "--scenario",
-        "linear",
-        "--in-process",
-        "--output-interval",
-        "0.1",
-        "--out",
-        b.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    simulate_ok("linear", &["--in-process", "--output-interval", "0.1"], &b);
     let (header, rows) = read_csv(&a.join("trajectory.csv"));
     for col in [
         "time",
@@ -83,17 +66,12 @@ fn simulate_writes_trajectory_and_summary_and_the_fmu_path_equals_in_process() {
         std::fs::read(b.join("trajectory.csv")).unwrap()
     );
     let (sa, sb) = (summary(&a), summary(&b));
-    for key in [
-        "ise_v",
-        "ise_theta",
-        "final_position_error",
-        "max_abs_u",
-        "steps",
-        "wall_seconds",
+    #[rustfmt::skip]
+    let keys = [
+        "ise_v", "ise_theta", "final_position_error", "max_abs_u", "steps", "wall_seconds",
         "diverged",
-    ] {
-        assert!(!sa[key].is_null(), "summary.json lacks {key}: {sa}");
-    }
+    ];
+    assert_keys_present(&sa, "summary.json", &keys);
     assert_eq!(sa["steps"], 40000);
     assert_eq!(sa["diverged"], false);
     assert_eq!(sa["ise_v"], sb["ise_v"]);
@@ -123,18 +101,8 @@ fn a_given_fmu_is_used() {
     let tmp = tempfile::tempdir().unwrap();
     let fmu = fopid_orchestrator::package::package_fmu(tmp.path()).unwrap();
     let out = tmp.path().join("out");
-    let o = fopid(&[
-        "simulate",
-        "--scenario",
-        "square",
-        "--fmu",
-        fmu.to_str().unwrap(),
-        "--output-interval",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let fmu_s = fmu.to_str().unwrap();
+    simulate_ok("square", &["--fmu", fmu_s, "--output-interval", "1"], &out);
     let s = summary(&out);
     assert_eq!(s["controllers"], format!("fmu:{}", fmu.display()));
     assert!(
@@ -156,17 +124,8 @@ fn table2_gains_diverge_and_the_summary_says_when_and_why() {
     )
     .unwrap();
     let out = tmp.path().join("out");
-    let o = fopid(&[
-        "simulate",
-        "--scenario",
-        "circular",
-        "--in-process",
-        "--gains",
-        gains.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let gains = gains.to_str().unwrap();
+    let o = simulate_ok("circular", &["--in-process", "--gains", gains], &out);
     assert!(stderr(&o).contains("DIVERGED"), "{}", stderr(&o));
     let s = summary(&out);
     assert_eq!(s["diverged"], true);
@@ -191,17 +150,8 @@ fn a_scenario_file_run_is_self_describing_and_plots() {
     let gains = tmp.path().join("g.toml");
     std::fs::write(&gains, "[velocity]\nKi = 3.5\n").unwrap();
     let out = tmp.path().join("out");
-    let o = fopid(&[
-        "simulate",
-        "--scenario",
-        file.to_str().unwrap(),
-        "--gains",
-        gains.to_str().unwrap(),
-        "--in-process",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let (file, gains) = (file.to_str().unwrap(), gains.to_str().unwrap());
+    simulate_ok(file, &["--gains", gains, "--in-process"], &out);
     // The written scenario is the one that ran: the gains file is laid over it.
     let written = std::fs::read_to_string(out.join("scenario.toml")).unwrap();
     let back: toml::Table = toml::from_str(&written).unwrap();
@@ -210,21 +160,13 @@ fn a_scenario_file_run_is_self_describing_and_plots() {
     assert_eq!(back["velocity"]["Ki"].as_float(), Some(3.5));
     // Run again from the written file: the same trajectory, bit for bit.
     let again = tmp.path().join("again");
-    let o = fopid(&[
-        "simulate",
-        "--scenario",
-        out.join("scenario.toml").to_str().unwrap(),
-        "--in-process",
-        "--out",
-        again.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let written = out.join("scenario.toml");
+    simulate_ok(written.to_str().unwrap(), &["--in-process"], &again);
     assert_eq!(
         std::fs::read(out.join("trajectory.csv")).unwrap(),
         std::fs::read(again.join("trajectory.csv")).unwrap()
     );
-    let o = fopid(&["plot", "--dir", out.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    fopid_ok(&["plot", "--dir", out.to_str().unwrap()]);
     for svg in ["xy.svg", "errors.svg", "torques.svg"] {
         let text = std::fs::read_to_string(out.join(svg)).unwrap();
         assert!(text.starts_with("<svg"), "{svg}");
@@ -241,174 +183,87 @@ fn a_scenario_file_run_is_self_describing_and_plots() {
     }
 }
 
-fn expect_error(args: &[&str], needles: &[&str], out: &Path) {
-    let o = fopid(args);
-    assert!(!o.status.success(), "{args:?} should fail");
-    let e = stderr(&o);
-    for n in needles {
-        assert!(e.contains(n), "{args:?}: error lacks {n:?}:\n{e}");
-    }
-    assert!(!e.contains("panicked"), "{e}");
-    assert!(!out.join("trajectory.csv").exists() && !out.join("summary.json").exists());
+/// `fopid simulate --scenario SCENARIO EXTRA… --out OUT` fails naming every needle, without a
+/// panic, and writes no result.
+fn simulate_fails(scenario: &str, extra: &[&str], needles: &[&str], out: &Path) {
+    let args = simulate_args(scenario, extra, out);
+    fails_naming(&args, needles);
+    assert!(
+        !out.join("trajectory.csv").exists() && !out.join("summary.json").exists(),
+        "{args:?} wrote a result"
+    );
 }
 
 #[test]
 fn bad_scenarios_and_gains_files_are_clear_errors() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
-    let out_s = out.to_str().unwrap();
-    let circular = fopid(&["scenarios", "--show", "circular"]);
-    assert!(circular.status.success());
+    let in_process = ["--in-process"];
+    let circular = fopid_ok(&["scenarios", "--show", "circular"]);
     let text = String::from_utf8(circular.stdout).unwrap();
     let write = |name: &str, content: &str| {
         let p = tmp.path().join(name);
         std::fs::write(&p, content).unwrap();
         p.to_str().unwrap().to_string()
     };
-    // Unknown key inside the reference table: named, with its line.
-    let bad = text.replace("m = -60.0", "m = -60.0\nradius = 3.0");
-    let line = bad.lines().position(|l| l.starts_with("radius")).unwrap() + 1;
-    let f = write("bad1.toml", &bad);
-    expect_error(
-        &["simulate", "--scenario", &f, "--in-process", "--out", out_s],
-        &["radius", &format!("line {line}")],
-        &out,
-    );
-    // Unknown top-level key and unknown controller key.
-    let bad = text.replace("duration = 60.0", "duration = 60.0\nfoo = 1");
-    let line = bad.lines().position(|l| l.starts_with("foo")).unwrap() + 1;
-    let f = write("bad2.toml", &bad);
-    expect_error(
-        &["simulate", "--scenario", &f, "--in-process", "--out", out_s],
-        &["foo", &format!("line {line}")],
-        &out,
-    );
+    // Unknown key inside the reference table, unknown top-level key: named, with its line.
+    for (name, after, key) in [
+        ("bad1.toml", "m = -60.0", "radius = 3.0"),
+        ("bad2.toml", "duration = 60.0", "foo = 1"),
+    ] {
+        let bad = text.replace(after, &format!("{after}\n{key}"));
+        let unknown = key.split(' ').next().unwrap();
+        let line = bad.lines().position(|l| l.starts_with(unknown)).unwrap() + 1;
+        let f = write(name, &bad);
+        simulate_fails(&f, &in_process, &[unknown, &format!("line {line}")], &out);
+    }
     // A scenario that is not a whole number of steps.
     let f = write(
         "bad3.toml",
         &text.replace("duration = 60.0", "duration = 60.0005"),
     );
-    expect_error(
-        &["simulate", "--scenario", &f, "--in-process", "--out", out_s],
+    simulate_fails(
+        &f,
+        &in_process,
         &["duration = 60.0005", "whole number"],
         &out,
     );
     // Unknown built-in name: the list of built-ins.
-    expect_error(
-        &[
-            "simulate",
-            "--scenario",
-            "circle",
-            "--in-process",
-            "--out",
-            out_s,
-        ],
-        &["circle", "circular, linear, sinusoidal, bending, square"],
-        &out,
-    );
+    let list = "circular, linear, sinusoidal, bending, square";
+    simulate_fails("circle", &in_process, &["circle", list], &out);
     // Gains files: unknown key (with line), out-of-range value, wrong types (naming the file,
     // the key path, the line and column of the value), unknown table; then a missing file.
-    let with_gains = |g: &str, needles: &[&str]| {
-        let args = [
-            "simulate",
-            "--scenario",
-            "circular",
-            "--gains",
-            g,
-            "--in-process",
-            "--out",
-            out_s,
-        ];
-        expect_error(&args, needles, &out);
-    };
+    #[rustfmt::skip]
     let cases: [(&str, &str, &[&str]); 5] = [
-        (
-            "g1.toml",
-            "[velocity]\nKp = 1.0\nKq = 2.0\n",
-            &["Kq", "line 3", "g1.toml"],
-        ),
-        (
-            "g2.toml",
-            "[azimuth]\nlambda = 2.5\n",
-            &["[azimuth]", "lambda = 2.5"],
-        ),
-        (
-            "g5.toml",
-            "[velocity]\nKp = 2.0\n\n[azimuth]\nKp = \"a\"\n",
-            &[
-                "g5.toml",
-                "line 5, column 6",
-                "key `azimuth.Kp`",
-                "expected f64",
-            ],
-        ),
+        ("g1.toml", "[velocity]\nKp = 1.0\nKq = 2.0\n", &["Kq", "line 3", "g1.toml"]),
+        ("g2.toml", "[azimuth]\nlambda = 2.5\n", &["[azimuth]", "lambda = 2.5"]),
+        ("g5.toml", "[velocity]\nKp = 2.0\n\n[azimuth]\nKp = \"a\"\n",
+            &["g5.toml", "line 5, column 6", "key `azimuth.Kp`", "expected f64"]),
         ("g3.toml", "[velocity]\nKp = \"fast\"\n", &["Kp", "line 2"]),
         ("g4.toml", "[steering]\nKp = 1.0\n", &["steering", "line 1"]),
     ];
-    for (name, text, needles) in cases {
-        with_gains(&write(name, text), needles);
+    let missing = tmp.path().join("nope.toml");
+    let missing = missing.to_str().unwrap();
+    let gains_files = cases
+        .into_iter()
+        .map(|(name, text, needles)| (write(name, text), needles))
+        .chain([(missing.to_owned(), &["nope.toml"][..])]);
+    for (g, needles) in gains_files {
+        simulate_fails("circular", &["--gains", &g, "--in-process"], needles, &out);
     }
     // A duration past the step limit says so (1e12 s at h = 1 ms is 1e15 steps).
     let long = write(
         "long.toml",
         "name = \"long\"\nduration = 1e12\n[reference.circular]\nv_d = 0.25\nm = -60.0\n",
     );
-    expect_error(
-        &[
-            "simulate",
-            "--scenario",
-            &long,
-            "--in-process",
-            "--out",
-            out_s,
-        ],
-        &["1e15 communication steps", "past the limit of 1e9 steps"],
-        &out,
-    );
-    let missing = tmp.path().join("nope.toml");
-    expect_error(
-        &[
-            "simulate",
-            "--scenario",
-            "circular",
-            "--gains",
-            missing.to_str().unwrap(),
-            "--in-process",
-            "--out",
-            out_s,
-        ],
-        &["nope.toml"],
-        &out,
-    );
+    let limit = ["1e15 communication steps", "past the limit of 1e9 steps"];
+    simulate_fails(&long, &in_process, &limit, &out);
     // An output interval that is not a multiple of h.
-    expect_error(
-        &[
-            "simulate",
-            "--scenario",
-            "circular",
-            "--in-process",
-            "--output-interval",
-            "0.0015",
-            "--out",
-            out_s,
-        ],
-        &["--output-interval 0.0015"],
-        &out,
-    );
+    let interval = ["--in-process", "--output-interval", "0.0015"];
+    simulate_fails("circular", &interval, &["--output-interval 0.0015"], &out);
     // A missing FMU.
-    expect_error(
-        &[
-            "simulate",
-            "--scenario",
-            "circular",
-            "--fmu",
-            "/nonexistent.fmu",
-            "--out",
-            out_s,
-        ],
-        &["/nonexistent.fmu"],
-        &out,
-    );
+    let fmu = ["--fmu", "/nonexistent.fmu"];
+    simulate_fails("circular", &fmu, &["/nonexistent.fmu"], &out);
 }
 
 #[test]
@@ -443,17 +298,7 @@ fn scenarios_lists_the_five_and_show_round_trips() {
     let file = tmp.path().join("bending.toml");
     std::fs::write(&file, &o.stdout).unwrap();
     let run = |scenario: &str, out: &Path| {
-        let o = fopid(&[
-            "simulate",
-            "--scenario",
-            scenario,
-            "--in-process",
-            "--output-interval",
-            "0.5",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
+        simulate_ok(scenario, &["--in-process", "--output-interval", "0.5"], out);
         std::fs::read(out.join("trajectory.csv")).unwrap()
     };
     assert_eq!(
