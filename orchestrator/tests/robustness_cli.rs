@@ -4,9 +4,9 @@
 //! real `fopid` binary and checks: non-zero exit, an error naming what was wrong, no panic,
 //! and no output file written (half-way or not).
 mod common;
-use common::{fails_naming, fopid, simulate_args, simulate_ok};
+use common::{fails_naming, fopid, simulate_args, simulate_ok, spawn_quiet};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::Duration;
 
 /// Runs `fopid args`, expects failure with every needle in stderr, no panic, nothing in `out`.
@@ -196,19 +196,7 @@ fn interrupted_simulate_leaves_no_result_file() {
     let f = Files::new();
     for signal in ["TERM", "KILL"] {
         let out = f.out(&format!("out-{signal}"));
-        let mut child = Command::new(env!("CARGO_BIN_EXE_fopid"))
-            .args([
-                "simulate",
-                "--scenario",
-                "square_obstacles",
-                "--in-process",
-                "--out",
-            ])
-            .arg(&out)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
+        let mut child = spawn_quiet(&simulate_args("square_obstacles", &["--in-process"], &out));
         // Wait until the run is writing (its temporary CSV exists), then interrupt it.
         let mut writing = false;
         for _ in 0..400 {

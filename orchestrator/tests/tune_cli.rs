@@ -5,9 +5,8 @@
 //! Run with `cargo test --release -p fopid-orchestrator --test tune_cli -- --nocapture`; the
 //! paper-scale test is ignored in debug builds (it is 2400 closed-loop runs of 60 000 steps).
 mod common;
-use common::{fopid, json, stderr};
-use std::path::Path;
-use std::process::{Command, Stdio};
+use common::{assert_keys_present, fails_naming, fopid, fopid_ok, json, simulate_ok, spawn_quiet};
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use fopid_orchestrator::pso::Checkpoint;
@@ -24,13 +23,41 @@ fn tune(scenario: &str, particles: usize, iterations: usize, out: &Path, extra: 
         &p,
         "--iterations",
         &i,
-        "--out",
-        out.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
-    let o = fopid(&args);
-    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    args.extend(["--out", out.to_str().unwrap()]);
+    fopid_ok(&args);
 }
+
+/// Tunes `scenario` (`particles` × `iterations`, `extra`) into DIR/NAME1 with one thread and
+/// into DIR/NAME2 with two, and requires the same gains.toml and convergence.csv, bit for bit.
+fn tune_on_1_and_2_threads(
+    dir: &Path,
+    name: &str,
+    scenario: &str,
+    (particles, iterations): (usize, usize),
+    extra: &[&str],
+) -> (PathBuf, PathBuf) {
+    let (a, b) = (dir.join(format!("{name}1")), dir.join(format!("{name}2")));
+    for (out, threads) in [(&a, "1"), (&b, "2")] {
+        let mut args = extra.to_vec();
+        args.extend(["--threads", threads]);
+        tune(scenario, particles, iterations, out, &args);
+    }
+    // Same seed → the same bits whatever the thread count.
+    for f in ["gains.toml", "convergence.csv"] {
+        assert_eq!(read(&a.join(f)), read(&b.join(f)), "{f}");
+    }
+    (a, b)
+}
+
+/// What every tuning run writes into its --out.
+const OUTPUTS: [&str; 4] = [
+    "gains.toml",
+    "convergence.csv",
+    "checkpoint.json",
+    "summary.json",
+];
 
 /// The convergence file: header and rows (an empty field, a missing mean, is NaN).
 fn convergence(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
@@ -62,8 +89,7 @@ fn read(path: &Path) -> Vec<u8> {
 /// contain the paper's Table 2, most of the space diverges and only a paper-size swarm finds
 /// its way: see the paper-scale test.)
 fn small_scenario(dir: &Path) -> String {
-    let circular = fopid(&["scenarios", "--show", "circular"]);
-    assert!(circular.status.success());
+    let circular = fopid_ok(&["scenarios", "--show", "circular"]);
     let text = String::from_utf8(circular.stdout).unwrap()
         + "\n[pso.bounds]\nkp_v = [0.0, 1000.0]\nkd_v = [0.0, 1.0]\n\
            kp_theta = [0.0, 1000.0]\nkd_theta = [0.0, 1.0]\n";
@@ -80,15 +106,8 @@ const FLOOR_V: f64 = 0.25 * 0.25 * 1e-3;
 fn small_run_writes_the_four_files_and_is_identical_for_1_and_2_threads() {
     let tmp = tempfile::tempdir().unwrap();
     let sc = small_scenario(tmp.path());
-    let (a, b) = (tmp.path().join("t1"), tmp.path().join("t2"));
-    tune(&sc, 6, 4, &a, &["--threads", "1", "--seed", "3"]);
-    tune(&sc, 6, 4, &b, &["--threads", "2", "--seed", "3"]);
-    for f in [
-        "gains.toml",
-        "convergence.csv",
-        "checkpoint.json",
-        "summary.json",
-    ] {
+    let (a, b) = tune_on_1_and_2_threads(tmp.path(), "t", &sc, (6, 4), &["--seed", "3"]);
+    for f in OUTPUTS {
         assert!(a.join(f).is_file(), "{f} missing");
     }
     // Outputs get the mode of any newly created file under this process's umask (what
@@ -99,21 +118,10 @@ fn small_run_writes_the_four_files_and_is_identical_for_1_and_2_threads() {
         let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
         let plain = tmp.path().join("plain");
         std::fs::File::create(&plain).unwrap();
-        for f in [
-            "gains.toml",
-            "convergence.csv",
-            "checkpoint.json",
-            "summary.json",
-        ] {
+        for f in OUTPUTS {
             assert_eq!(mode(&a.join(f)), mode(&plain), "mode of {f}");
         }
     }
-    // Same seed → the same bits whatever the thread count.
-    assert_eq!(read(&a.join("gains.toml")), read(&b.join("gains.toml")));
-    assert_eq!(
-        read(&a.join("convergence.csv")),
-        read(&b.join("convergence.csv"))
-    );
 
     let (header, rows) = convergence(&a);
     assert_eq!(&header[..4], ["iteration", "best", "mean", "pruned"]);
@@ -139,25 +147,13 @@ fn small_run_writes_the_four_files_and_is_identical_for_1_and_2_threads() {
     }
 
     let s = json(&a.join("summary.json"));
-    for key in [
-        "best_cost",
-        "ise_v",
-        "ise_theta",
-        "evaluations",
-        "pruned_evaluations",
-        "pruned_steps",
-        "failed_evaluations",
-        "failures",
-        "wall_seconds",
-        "evaluations_per_second",
-        "seed",
-        "threads",
-        "particles",
-        "iterations",
-        "method",
-    ] {
-        assert!(!s[key].is_null(), "summary.json lacks {key}: {s}");
-    }
+    #[rustfmt::skip]
+    let keys = [
+        "best_cost", "ise_v", "ise_theta", "evaluations", "pruned_evaluations", "pruned_steps",
+        "failed_evaluations", "failures", "wall_seconds", "evaluations_per_second", "seed",
+        "threads", "particles", "iterations", "method",
+    ];
+    assert_keys_present(&s, "summary.json", &keys);
     assert_eq!(s["evaluations"], 24);
     assert_eq!(
         (s["seed"].clone(), s["threads"].clone()),
@@ -215,20 +211,9 @@ fn simulate_with_the_written_gains_reproduces_the_tuned_ise() {
     // In-process and through the FMU's C ABI: the same ISE, bit for bit.
     for (name, extra) in [("in-process", &["--in-process"][..]), ("fmu", &[][..])] {
         let out = tmp.path().join(name);
-        let mut args = vec![
-            "simulate",
-            "--scenario",
-            "circular",
-            "--gains",
-            gains.to_str().unwrap(),
-            "--output-interval",
-            "1",
-            "--out",
-            out.to_str().unwrap(),
-        ];
+        let mut args = vec!["--gains", gains.to_str().unwrap(), "--output-interval", "1"];
         args.extend_from_slice(extra);
-        let o = fopid(&args);
-        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        simulate_ok("circular", &args, &out);
         let sim = json(&out.join("summary.json"));
         assert_eq!(sim["diverged"], false);
         assert_eq!(sim["ise_v"], s["ise_v"], "{name}");
@@ -294,22 +279,21 @@ fn resume_after_a_completed_run_and_after_sigkill_gives_the_uninterrupted_result
 
     // A run SIGKILLed mid-way resumes to the bit-identical result.
     let killed = tmp.path().join("killed");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fopid"))
-        .args(["tune", "--scenario", &sc, "--particles", "6"])
-        .args([
-            "--iterations",
-            "20",
-            "--seed",
-            "5",
-            "--threads",
-            "1",
-            "--out",
-        ])
-        .arg(&killed)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_quiet(&[
+        "tune",
+        "--scenario",
+        &sc,
+        "--particles",
+        "6",
+        "--iterations",
+        "20",
+        "--seed",
+        "5",
+        "--threads",
+        "1",
+        "--out",
+        killed.to_str().unwrap(),
+    ]);
     let path = killed.join("checkpoint.json");
     let deadline = Instant::now() + Duration::from_secs(120);
     loop {
@@ -342,18 +326,6 @@ fn resume_after_a_completed_run_and_after_sigkill_gives_the_uninterrupted_result
     println!("killed after iteration {k} of 20; resumed run identical");
 }
 
-/// Runs `fopid ARGS`, expects failure with every needle in stderr and no panic.
-fn expect_error(args: &[&str], needles: &[&str]) -> String {
-    let o = fopid(args);
-    let e = stderr(&o);
-    assert!(!o.status.success(), "{args:?} should fail");
-    for n in needles {
-        assert!(e.contains(n), "{args:?}: error lacks {n:?}:\n{e}");
-    }
-    assert!(!e.contains("panicked"), "{e}");
-    e
-}
-
 #[test]
 fn checkpoints_are_never_overwritten_and_mismatches_are_named() {
     let tmp = tempfile::tempdir().unwrap();
@@ -379,14 +351,14 @@ fn checkpoints_are_never_overwritten_and_mismatches_are_named() {
         v
     };
     // Without --resume an existing checkpoint is an error (the run is kept).
-    expect_error(&with(&["--seed", "1"]), &["checkpoint.json", "--resume"]);
+    fails_naming(&with(&["--seed", "1"]), &["checkpoint.json", "--resume"]);
     // --resume with another configuration: the differing field is named.
-    expect_error(&with(&["--seed", "2", "--resume"]), &["seed", "1", "2"]);
-    expect_error(
+    fails_naming(&with(&["--seed", "2", "--resume"]), &["seed", "1", "2"]);
+    fails_naming(
         &with(&["--seed", "1", "--resume", "--pid"]),
         &["lambda_v", "fixed"],
     );
-    expect_error(
+    fails_naming(
         &with(&["--seed", "1", "--resume", "--method", "3"]),
         &[".method", "\"FastGrunwaldLetnikov\"", "RefinedOustaloup"],
     );
@@ -397,7 +369,7 @@ fn checkpoints_are_never_overwritten_and_mismatches_are_named() {
     std::fs::write(&other, text).unwrap();
     let mut args = with(&["--seed", "1", "--resume"]);
     args[2] = other.to_str().unwrap();
-    expect_error(&args, &["reference.circular.m", "-60", "-30"]);
+    fails_naming(&args, &["reference.circular.m", "-60", "-30"]);
     assert_eq!(
         read(&dir.join("checkpoint.json")),
         before,
@@ -409,65 +381,43 @@ fn checkpoints_are_never_overwritten_and_mismatches_are_named() {
     let mut args = base.to_vec();
     args[8] = empty.to_str().unwrap();
     args.push("--resume");
-    expect_error(&args, &["no checkpoint", "without --resume"]);
+    fails_naming(&args, &["no checkpoint", "without --resume"]);
 }
 
 #[test]
 fn bad_scenarios_settings_and_plants_are_clear_errors() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
-    let o = out.to_str().unwrap();
-    expect_error(
-        &["tune", "--scenario", "nosuch", "--out", o],
-        &["nosuch", "circular, linear, sinusoidal, bending, square"],
-    );
-    let circular = String::from_utf8(fopid(&["scenarios", "--show", "circular"]).stdout).unwrap();
-    let write = |name: &str, extra: &str| {
-        let p = tmp.path().join(name);
-        std::fs::write(&p, format!("{circular}\n{extra}")).unwrap();
-        p.to_str().unwrap().to_owned()
+    // `fopid tune --scenario SCENARIO EXTRA… --out OUT` fails naming every needle.
+    let tune_fails = |scenario: &str, extra: &[&str], needles: &[&str]| {
+        let mut args = vec!["tune", "--scenario", scenario];
+        args.extend_from_slice(extra);
+        args.extend(["--out", out.to_str().unwrap()]);
+        fails_naming(&args, needles);
     };
-    let s = write("key.toml", "[pso]\nparticle = 3\n");
-    expect_error(
-        &["tune", "--scenario", &s, "--out", o],
-        &["key `pso.particle`", "unknown field `particle`"],
-    );
-    let s = write("coord.toml", "[pso.bounds]\nkp = [0.0, 1.0]\n");
-    expect_error(&["tune", "--scenario", &s, "--out", o], &["\"kp\"", "kp_v"]);
-    let s = write("bounds.toml", "[pso.bounds]\nki_theta = [5.0, 1.0]\n");
-    expect_error(
-        &["tune", "--scenario", &s, "--out", o],
-        &["ki_theta", "[5, 1]"],
-    );
-    let s = write("pid.toml", "[pso.bounds]\nmu_v = [0.2, 0.9]\n");
-    expect_error(
-        &["tune", "--scenario", &s, "--pid", "--out", o],
-        &["mu_v", "fixed value 1"],
-    );
-    expect_error(
-        &[
-            "tune",
-            "--scenario",
-            "circular",
-            "--particles",
-            "0",
-            "--out",
-            o,
-        ],
+    let builtins = "circular, linear, sinusoidal, bending, square";
+    tune_fails("nosuch", &[], &["nosuch", builtins]);
+    let circular = String::from_utf8(fopid(&["scenarios", "--show", "circular"]).stdout).unwrap();
+    // (file, what is added to the circular scenario, EXTRA, what the error must name)
+    #[rustfmt::skip]
+    let cases: [(&str, &str, &[&str], &[&str]); 4] = [
+        ("key.toml", "[pso]\nparticle = 3\n", &[],
+            &["key `pso.particle`", "unknown field `particle`"]),
+        ("coord.toml", "[pso.bounds]\nkp = [0.0, 1.0]\n", &[], &["\"kp\"", "kp_v"]),
+        ("bounds.toml", "[pso.bounds]\nki_theta = [5.0, 1.0]\n", &[], &["ki_theta", "[5, 1]"]),
+        ("pid.toml", "[pso.bounds]\nmu_v = [0.2, 0.9]\n", &["--pid"], &["mu_v", "fixed value 1"]),
+    ];
+    for (name, added, extra, needles) in cases {
+        let p = tmp.path().join(name);
+        std::fs::write(&p, format!("{circular}\n{added}")).unwrap();
+        tune_fails(p.to_str().unwrap(), extra, needles);
+    }
+    tune_fails(
+        "circular",
+        &["--particles", "0"],
         &["particles", "at least 1"],
     );
-    expect_error(
-        &[
-            "tune",
-            "--scenario",
-            "circular",
-            "--method",
-            "9",
-            "--out",
-            o,
-        ],
-        &["method = 9"],
-    );
+    tune_fails("circular", &["--method", "9"], &["method = 9"]);
     assert!(!out.join("checkpoint.json").exists());
 }
 
@@ -475,40 +425,25 @@ fn bad_scenarios_settings_and_plants_are_clear_errors() {
 fn rapier_plant_tunes_reproducibly_and_its_gains_reproduce_the_ise() {
     let tmp = tempfile::tempdir().unwrap();
     let sc = small_scenario(tmp.path());
-    let (a, b) = (tmp.path().join("r1"), tmp.path().join("r2"));
-    tune(&sc, 4, 2, &a, &["--plant", "rapier", "--threads", "1"]);
-    tune(&sc, 4, 2, &b, &["--plant", "rapier", "--threads", "2"]);
-    assert_eq!(read(&a.join("gains.toml")), read(&b.join("gains.toml")));
-    assert_eq!(
-        read(&a.join("convergence.csv")),
-        read(&b.join("convergence.csv"))
-    );
+    let (a, _) = tune_on_1_and_2_threads(tmp.path(), "r", &sc, (4, 2), &["--plant", "rapier"]);
     let s = json(&a.join("summary.json"));
     assert_eq!(s["plant"], "rapier");
     assert_eq!(s["best_cost_reproduced"], true);
     let out = tmp.path().join("sim");
-    let o = fopid(&[
-        "simulate",
-        "--scenario",
-        "circular",
-        "--plant",
-        "rapier",
-        "--in-process",
-        "--gains",
-        a.join("gains.toml").to_str().unwrap(),
-        "--output-interval",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let gains = a.join("gains.toml");
+    #[rustfmt::skip]
+    let args = [
+        "--plant", "rapier", "--in-process", "--gains", gains.to_str().unwrap(),
+        "--output-interval", "1",
+    ];
+    simulate_ok("circular", &args, &out);
     let sim = json(&out.join("summary.json"));
     assert_eq!(
         (&sim["ise_v"], &sim["ise_theta"]),
         (&s["ise_v"], &s["ise_theta"])
     );
     // The plant is part of the run: resuming it with the paper's plant is refused.
-    let e = expect_error(
+    let e = fails_naming(
         &[
             "tune",
             "--scenario",
@@ -539,7 +474,7 @@ fn paper_scale_run_beats_the_paper_and_reaches_the_sampling_floor() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("paper");
     let start = Instant::now();
-    let o = fopid(&[
+    fopid_ok(&[
         "tune",
         "--scenario",
         "circular",
@@ -547,7 +482,6 @@ fn paper_scale_run_beats_the_paper_and_reaches_the_sampling_floor() {
         out.to_str().unwrap(),
     ]);
     let wall = start.elapsed().as_secs_f64();
-    assert!(o.status.success(), "{}", stderr(&o));
     let s = json(&out.join("summary.json"));
     assert_eq!(
         (s["particles"].clone(), s["iterations"].clone()),

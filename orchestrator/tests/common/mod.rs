@@ -89,3 +89,12 @@ pub fn assert_keys_present(v: &serde_json::Value, what: &str, keys: &[&str]) {
         assert!(!v[key].is_null(), "{what} lacks {key}: {v}");
     }
 }
+
+/// Start `fopid args` in the background, its output discarded.
+pub fn spawn_quiet(args: &[&str]) -> std::process::Child {
+    fopid_command(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("fopid starts")
+}
