@@ -5,6 +5,8 @@
 //! Run with `cargo test --release -p fopid-orchestrator --test pso -- --nocapture` to see the
 //! measured medians.
 
+mod common;
+use common::kill_at_checkpoint;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -183,6 +185,19 @@ fn same_seed_gives_bit_identical_results_for_any_thread_count() {
     assert_ne!(bits(&one.best_position), bits(&other.best_position));
 }
 
+/// An objective of the given dimension whose cost is `F` of the position (pruning ignored).
+struct FnObjective<F>(usize, F);
+
+impl<F: Fn(&[f64]) -> Evaluation + Sync> Objective for FnObjective<F> {
+    fn dimension(&self) -> usize {
+        self.0
+    }
+
+    fn evaluate(&self, x: &[f64], _: f64) -> Evaluation {
+        (self.1)(x)
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Exact pruning
 
@@ -309,22 +324,16 @@ fn pruning_leaves_the_swarm_path_unchanged_and_saves_steps() {
 /// path of the 8-D Rastrigin on the free coordinates: fixed coordinates draw no random numbers.
 #[test]
 fn fixed_coordinates_never_move_and_do_not_perturb_the_rest() {
-    struct Embedded;
-    impl Objective for Embedded {
-        fn dimension(&self) -> usize {
-            10
-        }
-        fn evaluate(&self, x: &[f64], _: f64) -> Evaluation {
-            assert!(x[2] == 0.0 && x[7] == 0.0, "fixed coordinate moved: {x:?}");
-            let free: Vec<f64> = x
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| *i != 2 && *i != 7)
-                .map(|(_, v)| *v)
-                .collect();
-            Evaluation::completed(Function::Rastrigin.value(&free))
-        }
-    }
+    let embedded = FnObjective(10, |x: &[f64]| {
+        assert!(x[2] == 0.0 && x[7] == 0.0, "fixed coordinate moved: {x:?}");
+        let free: Vec<f64> = x
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != 2 && *i != 7)
+            .map(|(_, v)| *v)
+            .collect();
+        Evaluation::completed(Function::Rastrigin.value(&free))
+    });
     let config = PsoConfig {
         seed: 11,
         iterations: 20,
@@ -347,7 +356,7 @@ fn fixed_coordinates_never_move_and_do_not_perturb_the_rest() {
     });
     let r10 = Pso::new(config.clone(), space10)
         .unwrap()
-        .run(&Embedded, &mut check)
+        .run(&embedded, &mut check)
         .unwrap();
     assert_eq!(seen, 20);
     let bench8 = Benchmark::new(Function::Rastrigin, 8);
@@ -447,15 +456,7 @@ fn failures_nan_and_panics_become_infinite_costs_and_are_counted() {
 
 #[test]
 fn all_failing_objective_ends_with_infinite_best_and_a_valid_checkpoint() {
-    struct AlwaysFails;
-    impl Objective for AlwaysFails {
-        fn dimension(&self) -> usize {
-            2
-        }
-        fn evaluate(&self, _: &[f64], _: f64) -> Evaluation {
-            Evaluation::failed("solver error")
-        }
-    }
+    let always_fails = FnObjective(2, |_: &[f64]| Evaluation::failed("solver error"));
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("checkpoint.json");
     let pso = Pso::new(
@@ -468,7 +469,7 @@ fn all_failing_objective_ends_with_infinite_best_and_a_valid_checkpoint() {
     )
     .unwrap();
     let r = pso
-        .run(&AlwaysFails, &mut CheckpointObserver::new(&path))
+        .run(&always_fails, &mut CheckpointObserver::new(&path))
         .unwrap();
     assert_eq!(r.best_cost, f64::INFINITY);
     assert_eq!(r.counters.failures.get("solver error"), Some(&15));
@@ -634,22 +635,7 @@ fn killed_child_run_resumes_to_the_uninterrupted_result() {
         .spawn()
         .unwrap();
     // Wait for the checkpoint of iteration ≥ 5, then SIGKILL.
-    let deadline = Instant::now() + Duration::from_secs(120);
-    loop {
-        if let Ok(ck) = Checkpoint::load(&path)
-            && ck.state.iteration >= 5
-        {
-            break;
-        }
-        if let Some(status) = child.try_wait().unwrap() {
-            panic!("child exited ({status}) before reaching iteration 5");
-        }
-        assert!(Instant::now() < deadline, "child made no progress");
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    child.kill().unwrap(); // SIGKILL on Unix
-    let status = child.wait().unwrap();
-    assert!(!status.success(), "child was not killed: {status}");
+    kill_at_checkpoint(&mut child, &path, 5);
 
     // The file is a complete checkpoint (atomic replacement), written mid-run.
     let ck = Checkpoint::load(&path).unwrap();

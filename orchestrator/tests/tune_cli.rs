@@ -5,9 +5,12 @@
 //! Run with `cargo test --release -p fopid-orchestrator --test tune_cli -- --nocapture`; the
 //! paper-scale test is ignored in debug builds (it is 2400 closed-loop runs of 60 000 steps).
 mod common;
-use common::{assert_keys_present, fails_naming, fopid, fopid_ok, json, simulate_ok, spawn_quiet};
+use common::{
+    assert_keys_present, fails_naming, fopid, fopid_ok, json, kill_at_checkpoint, simulate_ok,
+    spawn_quiet,
+};
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use fopid_orchestrator::pso::Checkpoint;
 
@@ -295,21 +298,7 @@ fn resume_after_a_completed_run_and_after_sigkill_gives_the_uninterrupted_result
         killed.to_str().unwrap(),
     ]);
     let path = killed.join("checkpoint.json");
-    let deadline = Instant::now() + Duration::from_secs(120);
-    loop {
-        if let Ok(ck) = Checkpoint::load(&path)
-            && ck.state.iteration >= 2
-        {
-            break;
-        }
-        if let Some(status) = child.try_wait().unwrap() {
-            panic!("fopid tune exited ({status}) before iteration 2");
-        }
-        assert!(Instant::now() < deadline, "no progress");
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    child.kill().unwrap(); // SIGKILL on Unix
-    assert!(!child.wait().unwrap().success());
+    kill_at_checkpoint(&mut child, &path, 2);
     // The checkpoint left behind is complete (atomic replacement) and mid-run.
     let k = Checkpoint::load(&path).unwrap().state.iteration;
     assert!((2..20).contains(&k), "killed at iteration {k}");

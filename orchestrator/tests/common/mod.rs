@@ -3,10 +3,12 @@
 #![allow(dead_code)]
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Child, Command, Output, Stdio};
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use fopid_orchestrator::importer::Fmu;
+use fopid_orchestrator::pso::Checkpoint;
 
 /// The `fopid` binary of this build with `args`: no backtraces (errors are compared as text),
 /// no stdin, the thread count left to the command line.
@@ -91,10 +93,31 @@ pub fn assert_keys_present(v: &serde_json::Value, what: &str, keys: &[&str]) {
 }
 
 /// Start `fopid args` in the background, its output discarded.
-pub fn spawn_quiet(args: &[&str]) -> std::process::Child {
+pub fn spawn_quiet(args: &[&str]) -> Child {
     fopid_command(args)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
         .expect("fopid starts")
+}
+
+/// Waits (two minutes at the most) until the checkpoint at `path` has reached `iteration`,
+/// then SIGKILLs `child`, which must not have finished on its own.
+pub fn kill_at_checkpoint(child: &mut Child, path: &Path, iteration: usize) {
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        if let Ok(ck) = Checkpoint::load(path)
+            && ck.state.iteration >= iteration
+        {
+            break;
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the child exited ({status}) before reaching iteration {iteration}");
+        }
+        assert!(Instant::now() < deadline, "the child made no progress");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap(); // SIGKILL on Unix
+    let status = child.wait().unwrap();
+    assert!(!status.success(), "the child was not killed: {status}");
 }
