@@ -11,7 +11,7 @@
 //!
 //! Simulation-heavy: `cargo test --release -p fopid-orchestrator --test obstacles`.
 mod common;
-use common::{fopid, our_fmu};
+use common::{json, our_fmu_controllers, simulate_ok, stderr};
 
 use fopid_orchestrator::master::{self, Controllers, RunOptions, RunSummary, StepRecord, Stop};
 use fopid_orchestrator::reference::ReferenceSpec;
@@ -97,11 +97,7 @@ fn analytic_clearance(desc: &WorldDescription, x: f64, y: f64) -> f64 {
 
 #[test]
 fn every_obstacle_scenario_reaches_its_goal_through_the_fmu_without_touching_anything() {
-    let (_dir, fmu) = our_fmu();
-    let controllers = Controllers::Fmu {
-        fmu,
-        logging_on: false,
-    };
+    let (_dir, controllers) = our_fmu_controllers();
     for b in OBSTACLE_BUILTINS.iter().filter(|b| b.name != "unreachable") {
         let s = Scenario::from_toml(b.toml, b.name).unwrap();
         let r = s.clone().resolve(b.name).unwrap();
@@ -187,11 +183,7 @@ fn every_obstacle_scenario_reaches_its_goal_through_the_fmu_without_touching_any
 
 #[test]
 fn an_unreachable_goal_ends_at_the_time_limit_with_a_clear_reason() {
-    let (_dir, fmu) = our_fmu();
-    let controllers = Controllers::Fmu {
-        fmu,
-        logging_on: false,
-    };
+    let (_dir, controllers) = our_fmu_controllers();
     let s = Scenario::load("unreachable").unwrap();
     let r = s.clone().resolve("unreachable").unwrap();
     let ([gx, gy], _) = s.goal_point().unwrap();
@@ -244,19 +236,11 @@ fn without_avoidance_the_box_is_hit() {
 fn simulate_with_the_rapier_plant_writes_ranges_collisions_clearance_and_goal() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("wall_gap");
-    let o = fopid(&[
-        "simulate",
-        "--scenario",
+    let o = simulate_ok(
         "wall_gap",
-        "--plant",
-        "rapier",
-        "--output-interval",
-        "0.1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{stderr}");
+        &["--plant", "rapier", "--output-interval", "0.1"],
+        &out,
+    );
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
         stdout.contains("0 collision(s)") && stdout.contains("reached"),
@@ -295,8 +279,7 @@ fn simulate_with_the_rapier_plant_writes_ranges_collisions_clearance_and_goal() 
         "the avoiding flag is set somewhere"
     );
 
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = json(&out.join("summary.json"));
     assert_eq!(summary["plant"], "rapier");
     assert_eq!(summary["collisions"], 0);
     assert_eq!(summary["goal_reached"], true);
@@ -309,23 +292,17 @@ fn simulate_with_the_rapier_plant_writes_ranges_collisions_clearance_and_goal() 
     // A paper scenario on the rapier plant: no sensors, no range columns, 0 collisions, no
     // obstacle so no clearance, and no goal for a tracking reference.
     let out = tmp.path().join("circular");
-    let o = fopid(&[
-        "simulate",
-        "--scenario",
-        "circular",
+    let args = [
         "--plant",
         "rapier",
         "--in-process",
         "--output-interval",
         "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    ];
+    simulate_ok("circular", &args, &out);
     let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     assert_eq!(text.lines().next().unwrap().split(',').count(), 16);
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = json(&out.join("summary.json"));
     assert_eq!(summary["plant"], "rapier");
     assert_eq!(summary["collisions"], 0);
     assert!(summary["min_clearance"].is_null());
@@ -338,22 +315,14 @@ fn simulate_with_the_rapier_plant_writes_ranges_collisions_clearance_and_goal() 
 #[test]
 fn simulate_reports_an_unreachable_goal() {
     let tmp = tempfile::tempdir().unwrap();
-    let o = fopid(&[
-        "simulate",
-        "--scenario",
+    let o = simulate_ok(
         "unreachable",
-        "--in-process",
-        "--output-interval",
-        "1",
-        "--out",
-        tmp.path().to_str().unwrap(),
-    ]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{stderr}");
+        &["--in-process", "--output-interval", "1"],
+        tmp.path(),
+    );
+    let stderr = stderr(&o);
     assert!(stderr.contains("goal not reached"), "{stderr}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("summary.json")).unwrap())
-            .unwrap();
+    let summary = json(&tmp.path().join("summary.json"));
     assert_eq!(summary["goal_reached"], false);
     assert_eq!(summary["diverged"], false);
     let reason = summary["reason"].as_str().unwrap();

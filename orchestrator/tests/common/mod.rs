@@ -8,6 +8,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use fopid_orchestrator::importer::Fmu;
+use fopid_orchestrator::master::Controllers;
 use fopid_orchestrator::pso::Checkpoint;
 
 /// The `fopid` binary of this build with `args`: no backtraces (errors are compared as text),
@@ -45,6 +46,16 @@ pub fn our_fmu() -> (tempfile::TempDir, Arc<Fmu>) {
     let path = fopid_orchestrator::package::package_fmu(dir.path()).expect("FMU packaged");
     let fmu = Fmu::open(&path).expect("our FMU opens");
     (dir, fmu)
+}
+
+/// [`our_fmu`] as the controllers of a run, logging off.
+pub fn our_fmu_controllers() -> (tempfile::TempDir, Controllers) {
+    let (dir, fmu) = our_fmu();
+    let controllers = Controllers::Fmu {
+        fmu,
+        logging_on: false,
+    };
+    (dir, controllers)
 }
 
 /// Run `fopid args` to the end and require success (its stderr is the failure message).
