@@ -104,22 +104,21 @@ fn fopid(args: &[&str]) -> std::process::Output {
         .expect("fopid runs")
 }
 
+/// `fopid simulate --scenario SCENARIO --in-process EXTRA… --out DIR`, without fonts, required
+/// to succeed.
+fn simulate_in_process(scenario: &str, extra: &[&str], dir: &Path) {
+    let mut extra = extra.to_vec();
+    extra.insert(0, "--in-process");
+    ok(&fopid(&common::simulate_args(scenario, &extra, dir)));
+}
+
 #[test]
 fn every_plot_is_well_formed_svg_with_its_series_and_labels() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
     let scen = scenario(dir, 30.0, true);
     let d = dir.to_str().unwrap();
-    ok(&fopid(&[
-        "simulate",
-        "--scenario",
-        &scen,
-        "--in-process",
-        "--output-interval",
-        "0.01",
-        "--out",
-        d,
-    ]));
+    simulate_in_process(&scen, &["--output-interval", "0.01"], dir);
     // A convergence file in the tuner's format (with an infinite best and an empty mean).
     std::fs::write(
         dir.join("convergence.csv"),
@@ -219,14 +218,7 @@ fn contact_points_agree_with_the_physics_engines_collision_events() {
     let dir = tmp.path();
     let scen = scenario(dir, 12.0, false);
     let d = dir.to_str().unwrap();
-    ok(&fopid(&[
-        "simulate",
-        "--scenario",
-        &scen,
-        "--in-process",
-        "--out",
-        d,
-    ]));
+    simulate_in_process(&scen, &[], dir);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let collisions = summary["collisions"].as_u64().unwrap();
@@ -289,16 +281,7 @@ fn plots_need_no_font_library_and_render_to_png() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
     let d = dir.to_str().unwrap();
-    ok(&fopid(&[
-        "simulate",
-        "--scenario",
-        "circular",
-        "--in-process",
-        "--output-interval",
-        "0.05",
-        "--out",
-        d,
-    ]));
+    simulate_in_process("circular", &["--output-interval", "0.05"], dir);
     ok(&fopid(&["plot", "--dir", d]));
     let (_, texts, _) = parse_svg(&dir.join("xy.svg"));
     assert!(has(&texts, "reference path (ideal robot)"), "{texts:?}");
