@@ -1,5 +1,7 @@
 //! The paper's robot model against analytic solutions and an independent integrator.
-use fopid_orchestrator::plant::{InitialState, PaperRobot, Plant, PlantError, RobotParameters};
+use fopid_orchestrator::plant::{
+    InitialState, PaperRobot, Plant, PlantError, PlantOutputs, RobotParameters,
+};
 
 fn robot(initial: InitialState) -> PaperRobot {
     PaperRobot::new(RobotParameters::default(), initial).expect("paper parameters are valid")
@@ -42,44 +44,45 @@ fn right_wheel_pushing_harder_turns_counter_clockwise() {
     );
 }
 
-#[test]
-fn velocity_is_the_first_order_step_response() {
-    let p = RobotParameters::default();
-    let (a1, b1) = (p.a1(), p.b1());
-    let u_v = 0.8;
-    let v_inf = -2.0 * b1 * u_v / a1;
+/// The step response from rest of ẏ = a y + 2 b u (eq. 8, 9 with a constant input u): y(t) =
+/// y∞ (1 − e^{a t}) and ∫y = y∞ (t + (1 − e^{a t})/a), y∞ = −2 b u / a.
+fn step_response(a: f64, b: f64, u: f64, t: f64) -> (f64, f64) {
+    let y_inf = -2.0 * b * u / a;
+    let rise = 1.0 - (a * t).exp();
+    (y_inf * rise, y_inf * (t + rise / a))
+}
+
+/// Steps the robot from rest with (u_v, u_φ) for 10 s at h = 1 ms, calling `check(t, outputs)`
+/// after every step.
+fn from_rest_for_10_s(u_v: f64, u_phi: f64, mut check: impl FnMut(f64, PlantOutputs)) {
     let h = 1e-3;
     let mut r = robot(InitialState::default());
     for n in 1..=10_000 {
-        run(&mut r, u_v, 0.0, h, 1);
-        let t = n as f64 * h;
-        let v = v_inf * (1.0 - (a1 * t).exp());
-        let o = r.outputs();
+        run(&mut r, u_v, u_phi, h, 1);
+        check(n as f64 * h, r.outputs());
+    }
+}
+
+#[test]
+fn velocity_is_the_first_order_step_response() {
+    let p = RobotParameters::default();
+    from_rest_for_10_s(0.8, 0.0, |t, o| {
+        // Straight line along +x: x(t) = ∫ v, a transient the mean-velocity arc would get
+        // wrong by O(h²) per step.
+        let (v, x) = step_response(p.a1(), p.b1(), 0.8, t);
         assert!((o.v - v).abs() < 1e-12, "t = {t}: v = {} vs {v}", o.v);
-        // Straight line along +x: x(t) = ∫ v = v∞ (t + (1 − e^{a1 t})/a1), a transient the
-        // mean-velocity arc would get wrong by O(h²) per step.
-        let x = v_inf * (t + (1.0 - (a1 * t).exp()) / a1);
         assert!((o.x - x).abs() < 1e-10, "t = {t}: x = {} vs {x}", o.x);
         assert_eq!(o.y, 0.0);
         assert_eq!(o.theta, 0.0);
-    }
+    });
 }
 
 #[test]
 fn azimuth_is_the_analytic_solution_for_constant_u_phi() {
     let p = RobotParameters::default();
-    let (a2, b2) = (p.a2(), p.b2());
-    let u_phi = 0.05;
-    // φ̈ = a2 φ̇ + 2 b2 u_φ from rest: φ̇ = ω∞ (1 − e^{a2 t}), φ = ω∞ (t + (1 − e^{a2 t})/a2).
-    let w_inf = -2.0 * b2 * u_phi / a2;
-    let h = 1e-3;
-    let mut r = robot(InitialState::default());
-    for n in 1..=10_000 {
-        run(&mut r, 0.0, u_phi, h, 1);
-        let t = n as f64 * h;
-        let o = r.outputs();
-        let w = w_inf * (1.0 - (a2 * t).exp());
-        let phi = w_inf * (t + (1.0 - (a2 * t).exp()) / a2);
+    from_rest_for_10_s(0.0, 0.05, |t, o| {
+        // φ̈ = a2 φ̇ + 2 b2 u_φ from rest: φ̇ = ω∞ (1 − e^{a2 t}), φ = ω∞ (t + (1 − e^{a2 t})/a2).
+        let (w, phi) = step_response(p.a2(), p.b2(), 0.05, t);
         assert!(
             (o.omega - w).abs() < 1e-12,
             "t = {t}: ω = {} vs {w}",
@@ -92,7 +95,7 @@ fn azimuth_is_the_analytic_solution_for_constant_u_phi() {
         );
         // Turning on the spot (u_v = 0): v stays 0, the robot does not move.
         assert_eq!((o.v, o.x, o.y), (0.0, 0.0, 0.0));
-    }
+    });
 }
 
 #[test]
