@@ -33,6 +33,14 @@ fn repo_root() -> PathBuf {
 }
 
 /// Writes a zip archive with the given (name, bytes) entries, stored uncompressed.
+/// The error's message contains every needle.
+fn assert_says(err: &impl std::fmt::Display, needles: &[&str]) {
+    let text = err.to_string();
+    for n in needles {
+        assert!(text.contains(n), "{n:?} not in: {text}");
+    }
+}
+
 fn write_zip(path: &Path, entries: &[(&str, &[u8])]) {
     let file = std::fs::File::create(path).unwrap();
     let mut zip = zip::ZipWriter::new(file);
@@ -598,10 +606,7 @@ fn fopid_fmu_state_round_trip_and_error_messages() {
     // An unknown value reference: fmi2Error, and the FMU's message (naming it) travels with it.
     let err = c.set_real(&[987_654], &[1.0]).unwrap_err();
     assert_eq!(err.status(), Some(Status::Error), "{err}");
-    assert!(
-        err.to_string().contains("fmi2SetReal") && err.to_string().contains("987654"),
-        "{err}"
-    );
+    assert_says(&err, &["fmi2SetReal", "987654"]);
     // Garbage state bytes: fmi2Error, never a crash.
     let err = c
         .deserialize_fmu_state(b"definitely not a state")
@@ -812,7 +817,7 @@ fn zip_slip_entry_is_refused_by_name_and_nothing_is_written() {
         matches!(&err, ImportError::UnsafeEntry { entry, .. } if entry == "../evil.txt"),
         "{err}"
     );
-    assert!(err.to_string().contains("'../evil.txt'"), "{err}");
+    assert_says(&err, &["'../evil.txt'"]);
     assert!(!parent.join("evil.txt").exists() && !tmp.path().join("evil.txt").exists());
     // The private unpack directory is gone again and no entry was written at all.
     assert_eq!(std::fs::read_dir(&parent).unwrap().count(), 0);
@@ -865,10 +870,7 @@ fn oversized_archive_is_refused_with_the_limit() {
         matches!(&err, ImportError::TooLarge { total: 8192, limit: 6000, entry: Some(e), .. } if e == "b.bin"),
         "{err}"
     );
-    assert!(
-        err.to_string().contains("above the limit of 6000 bytes"),
-        "{err}"
-    );
+    assert_says(&err, &["above the limit of 6000 bytes"]);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -891,10 +893,7 @@ fn missing_symbol_is_named() {
         }
         other => panic!("expected MissingSymbol, got {other}"),
     }
-    assert!(
-        err.to_string().contains("does not export fmi2DoStep"),
-        "{err}"
-    );
+    assert_says(&err, &["does not export fmi2DoStep"]);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -954,11 +953,7 @@ fn fmi_version_3_is_refused_clearly() {
         matches!(&err, ImportError::UnsupportedFmiVersion { found, .. } if found == "3.0"),
         "{err}"
     );
-    assert!(
-        err.to_string().contains("fmiVersion is \"3.0\"")
-            && err.to_string().contains("FMI 2.0 only"),
-        "{err}"
-    );
+    assert_says(&err, &["fmiVersion is \"3.0\"", "FMI 2.0 only"]);
 }
 
 #[test]
@@ -1147,10 +1142,7 @@ fn probe_steps_exactly_and_maps_every_status() {
     );
     assert_eq!(err.messages()[0].instance_name, "probe");
     let err = c.get_real(&[42], &mut out).unwrap_err();
-    assert!(
-        err.to_string().contains("unknown value reference 42"),
-        "{err}"
-    );
+    assert_says(&err, &["unknown value reference 42"]);
     // Reset brings the instance back (x = 0) after the error.
     c.reset().unwrap();
     start(&mut c);
@@ -1183,10 +1175,7 @@ fn probe_steps_exactly_and_maps_every_status() {
     c.get_real(&[x], &mut out).unwrap();
     assert_eq!(out[0], 0.75);
     let err = c.deserialize_fmu_state(&saved[..10]).unwrap_err();
-    assert!(
-        err.to_string().contains("bad serialized state of 10 bytes"),
-        "{err}"
-    );
+    assert_says(&err, &["bad serialized state of 10 bytes"]);
 }
 
 #[test]
@@ -1346,10 +1335,7 @@ fn not_an_fmu_gives_clear_errors() {
     std::fs::write(&text, "this is not a zip file").unwrap();
     let err = Fmu::open(&text).unwrap_err();
     assert!(matches!(err, ImportError::Zip { .. }), "{err}");
-    assert!(
-        err.to_string().contains("is not a valid FMU archive (zip)"),
-        "{err}"
-    );
+    assert_says(&err, &["is not a valid FMU archive (zip)"]);
     let empty = tmp.path().join("empty");
     std::fs::create_dir(&empty).unwrap();
     let err = Fmu::open(&empty).unwrap_err().to_string();
