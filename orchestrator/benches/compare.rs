@@ -18,6 +18,8 @@
 //! A plain program (one tune is seconds): `cargo bench -p fopid-orchestrator --bench compare --
 //! --out DIR [--repeats R] [--tune-repeats T] [--quick]`. No figure is asserted: these are
 //! benchmarks, the numbers go to the report.
+mod common;
+use common::timed_tune;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -30,12 +32,11 @@ use fopid_orchestrator::importer::Fmu;
 use fopid_orchestrator::master::{self, Controllers, RunOptions, RunSummary};
 use fopid_orchestrator::plant::{Plant, RapierRobot};
 use fopid_orchestrator::pso::benchmarks::{Benchmark, Function};
-use fopid_orchestrator::pso::robot::RobotObjective;
 use fopid_orchestrator::pso::{NoObserver, Pso, PsoConfig, VelocityInit};
 use fopid_orchestrator::reference::ReferenceSpec;
 use fopid_orchestrator::scenario::PlantKind;
 use fopid_orchestrator::scenario::{ResolvedScenario, Scenario};
-use fopid_orchestrator::tuning::{TuneRequest, setup};
+use fopid_orchestrator::tuning::TuneRequest;
 use rapier_world::{World, WorldDescription};
 
 /// Median of a non-empty sample.
@@ -198,31 +199,10 @@ fn cosim(o: &Options) -> anyhow::Result<Value> {
     )
 }
 
-fn tune_args(
-    threads: usize,
-    prune: bool,
-    plant: PlantKind,
-    particles: Option<usize>,
-) -> anyhow::Result<TuneRequest> {
-    Ok(TuneRequest {
-        plant: Some(plant),
-        particles,
-        threads,
-        prune,
-        ..TuneRequest::new(Scenario::load("circular")?, "circular")
-    })
-}
-
-/// One paper-scale tune, timed (the objective and swarm built before the clock starts).
+/// One paper-scale tune, timed, as JSON.
 fn tune_once(args: &TuneRequest) -> anyhow::Result<Value> {
-    let s = setup(args)?;
-    let steps = s.resolved.steps;
-    let pso = Pso::new(s.config, s.space)?;
-    let objective = RobotObjective::new(s.resolved);
-    let start = Instant::now();
-    let r = pso.run(&objective, &mut NoObserver)?;
-    let wall = start.elapsed().as_secs_f64();
-    let c = &r.counters;
+    let t = timed_tune(args)?;
+    let (c, wall) = (&t.result.counters, t.wall);
     Ok(json!({
         "wall_s": wall,
         "evaluations": c.evaluations,
@@ -231,9 +211,9 @@ fn tune_once(args: &TuneRequest) -> anyhow::Result<Value> {
         "pruned": c.pruned,
         "failed": c.failed,
         "steps_saved": c.steps_saved,
-        "simulated_steps": objective.simulated_steps(),
-        "steps_if_all_ran": c.evaluations * steps,
-        "best_cost": r.best_cost,
+        "simulated_steps": t.simulated_steps,
+        "steps_if_all_ran": c.evaluations * t.steps,
+        "best_cost": t.result.best_cost,
     }))
 }
 
@@ -270,7 +250,7 @@ fn tuning(o: &Options) -> anyhow::Result<Value> {
     let mut paper = Vec::new();
     for (threads, prune) in [(1, true), (2, true), (1, false), (2, false)] {
         paper.push(tune(
-            &tune_args(threads, prune, PlantKind::Paper, None)?,
+            &common::circular(PlantKind::Paper, threads, prune)?,
             o.tune_repeats,
             "paper",
         )?);
@@ -283,7 +263,7 @@ fn tuning(o: &Options) -> anyhow::Result<Value> {
     };
     for &(threads, prune) in rapier_cases {
         rapier.push(tune(
-            &tune_args(threads, prune, PlantKind::Rapier, None)?,
+            &common::circular(PlantKind::Rapier, threads, prune)?,
             1,
             "rapier",
         )?);
@@ -293,7 +273,10 @@ fn tuning(o: &Options) -> anyhow::Result<Value> {
         // 160 particles is 4× the work: one run (the time budget of a full report).
         let repeats = if n > 40 { 1 } else { o.tune_repeats };
         particles.push(tune(
-            &tune_args(2, true, PlantKind::Paper, Some(n))?,
+            &TuneRequest {
+                particles: Some(n),
+                ..common::circular(PlantKind::Paper, 2, true)?
+            },
             repeats,
             "paper",
         )?);

@@ -5,12 +5,14 @@
 //!
 //! `cargo bench -p fopid-orchestrator --bench tune` (add `-- --quick` to skip the methods
 //! table, `-- --plant rapier` to time the rapier plant instead of the paper's).
+mod common;
+use common::timed_tune;
 use std::time::Instant;
 
 use fopid_fmu::core::Method;
 use fopid_orchestrator::pso::robot::RobotObjective;
 use fopid_orchestrator::pso::{NoObserver, Pso};
-use fopid_orchestrator::scenario::{PlantKind, Scenario};
+use fopid_orchestrator::scenario::PlantKind;
 use fopid_orchestrator::tuning::{TuneRequest, setup};
 
 fn args(
@@ -20,11 +22,8 @@ fn args(
     plant: PlantKind,
 ) -> anyhow::Result<TuneRequest> {
     Ok(TuneRequest {
-        plant: Some(plant),
-        threads,
-        prune,
         method,
-        ..TuneRequest::new(Scenario::load("circular")?, "circular")
+        ..common::circular(plant, threads, prune)?
     })
 }
 
@@ -45,14 +44,8 @@ fn main() -> anyhow::Result<()> {
     );
     let mut walls = Vec::new();
     for (threads, prune) in [(1, true), (2, true), (1, false), (2, false)] {
-        let s = setup(&args(threads, prune, None, plant)?)?;
-        let steps = s.resolved.steps;
-        let pso = Pso::new(s.config, s.space)?;
-        let objective = RobotObjective::new(s.resolved);
-        let start = Instant::now();
-        let r = pso.run(&objective, &mut NoObserver)?;
-        let wall = start.elapsed().as_secs_f64();
-        let c = &r.counters;
+        let t = timed_tune(&args(threads, prune, None, plant)?)?;
+        let (c, wall, steps) = (&t.result.counters, t.wall, t.steps);
         walls.push(wall);
         println!(
             "{threads:>7} {prune:>5} {wall:>8.2} {:>8.0} {:>13} {:>7} {:>16} {:>12} {:.6e}  \
@@ -60,10 +53,10 @@ fn main() -> anyhow::Result<()> {
             c.evaluations as f64 / wall,
             c.pruned,
             c.failed,
-            objective.simulated_steps(),
+            t.simulated_steps,
             c.steps_saved,
-            r.best_cost,
-            100.0 * objective.simulated_steps() as f64 / (c.evaluations * steps) as f64,
+            t.result.best_cost,
+            100.0 * t.simulated_steps as f64 / (c.evaluations * steps) as f64,
             c.evaluations * steps
         );
     }
