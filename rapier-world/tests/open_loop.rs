@@ -12,6 +12,30 @@ fn world_with(robot: RobotParameters) -> World {
     .unwrap()
 }
 
+/// Eq. 14's first-order response from rest to a constant input u (ẏ = a y + 2 b u): the final
+/// value y∞ = −2 b u / a, y(t) = y∞ (1 − e^{a t}) and ∫y = y∞ (t − (1 − e^{a t}) / (−a)).
+struct FirstOrder {
+    a: f64,
+    inf: f64,
+}
+
+impl FirstOrder {
+    fn new(a: f64, b: f64, u: f64) -> Self {
+        FirstOrder {
+            a,
+            inf: -2.0 * b * u / a,
+        }
+    }
+
+    fn value(&self, t: f64) -> f64 {
+        self.inf * (1.0 - (self.a * t).exp())
+    }
+
+    fn integral(&self, t: f64) -> f64 {
+        self.inf * (t - (1.0 - (self.a * t).exp()) / (-self.a))
+    }
+}
+
 /// Lifted robot (μ = 0): each wheel is I_w φ̈ + c φ̇ = k u alone, so
 /// φ̇(t) = (k u / c)(1 − exp(−t c / I_w)): free-running speed k u / c, time constant I_w / c.
 #[test]
@@ -77,8 +101,8 @@ fn straight_run_follows_eq_14_speed_time_constant_and_distance() {
     let p = RobotParameters::default();
     let mut w = world_with(p);
     let u = 1.2;
-    let (a1, b1) = (p.a1(), p.b1());
-    let v_inf = -2.0 * b1 * u / a1;
+    let speed = FirstOrder::new(p.a1(), p.b1(), u);
+    let v_inf = speed.inf;
     assert!((v_inf - p.k * p.r * u / p.c).abs() < 1e-12);
     let mut worst = 0.0_f64;
     let mut crossing = None;
@@ -88,7 +112,7 @@ fn straight_run_follows_eq_14_speed_time_constant_and_distance() {
         w.step(u, u, DT).unwrap();
         let t = i as f64 * DT;
         let v = w.forward_speed();
-        let exact = v_inf * (1.0 - (a1 * t).exp());
+        let exact = speed.value(t);
         worst = worst.max((v - exact).abs() / v_inf);
         let target = (1.0 - (-1.0_f64).exp()) * v_inf;
         if crossing.is_none() && v >= target {
@@ -99,7 +123,7 @@ fn straight_run_follows_eq_14_speed_time_constant_and_distance() {
         assert!((p.r * pr - v).abs() < 1e-9 && (p.r * pl - v).abs() < 1e-9);
     }
     assert!(worst < 1e-5, "largest deviation from eq. 14: {worst} of v∞");
-    let tau = -1.0 / a1;
+    let tau = -1.0 / p.a1();
     let crossing = crossing.unwrap();
     assert!(
         (crossing / tau - 1.0).abs() < 0.01,
@@ -109,7 +133,7 @@ fn straight_run_follows_eq_14_speed_time_constant_and_distance() {
         "straight: τ = {crossing:.6} s (−1/a1 = {tau:.6}), max |v − v_exact| = {worst:.2e} v∞"
     );
     let t = n as f64 * DT;
-    let x_exact = v_inf * (t - (1.0 - (a1 * t).exp()) / (-a1));
+    let x_exact = speed.integral(t);
     let pose = w.pose();
     assert!(
         (pose.x - x_exact).abs() < 1e-3,
@@ -129,17 +153,17 @@ fn opposite_inputs_spin_in_place_at_the_paper_rate() {
     let p = RobotParameters::default();
     let mut w = world_with(p);
     let u = 0.8;
-    let (a2, b2) = (p.a2(), p.b2());
-    let omega_inf = -2.0 * b2 * u / a2;
+    let rate = FirstOrder::new(p.a2(), p.b2(), u);
+    let omega_inf = rate.inf;
     assert!((omega_inf - p.k * p.r * u / (p.c * p.l)).abs() < 1e-12);
     let mut worst = 0.0_f64;
     let mut theta_exact_worst = 0.0_f64;
     for i in 1..=2000 {
         w.step(u, -u, DT).unwrap();
         let t = i as f64 * DT;
-        let exact = omega_inf * (1.0 - (a2 * t).exp());
+        let exact = rate.value(t);
         worst = worst.max((w.omega() - exact).abs() / omega_inf);
-        let theta_exact = omega_inf * (t - (1.0 - (a2 * t).exp()) / (-a2));
+        let theta_exact = rate.integral(t);
         theta_exact_worst = theta_exact_worst.max((w.pose().theta - theta_exact).abs());
     }
     assert!(worst < 1e-5, "largest deviation from eq. 14: {worst} of ω∞");
