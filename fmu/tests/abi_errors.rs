@@ -74,6 +74,13 @@ fn bad_parameter(set: impl Fn(&Instance) -> fmi2Status) -> Outcome {
     status(inst, s)
 }
 
+/// An instantiation named `name` with the arguments `change` makes of the valid ones.
+fn instantiate_with(name: &str, change: impl FnOnce(&mut InstantiateArgs)) -> Outcome {
+    let mut args = InstantiateArgs::new(name);
+    change(&mut args);
+    instantiation(args)
+}
+
 fn deserialize(bytes: &[u8]) -> Outcome {
     on_running(|inst| inst.restore(bytes))
 }
@@ -91,235 +98,126 @@ fn valid_state_bytes() -> Vec<u8> {
 type Case = (&'static str, fn() -> Outcome, Option<&'static str>);
 
 /// (name, case, substring the logged error must contain; None = nothing can be logged).
+#[rustfmt::skip]
 const CASES: &[Case] = &[
     (
         "wrong GUID",
-        || {
-            let mut args = InstantiateArgs::new("wrong-guid");
-            args.guid = Some(CString::new("{00000000-0000-0000-0000-000000000000}").unwrap());
-            instantiation(args)
-        },
+        || instantiate_with("wrong-guid", |args| {
+            args.guid = Some(CString::new("{00000000-0000-0000-0000-000000000000}").unwrap())
+        }),
         Some("does not match the GUID"),
     ),
-    (
-        "NULL GUID",
-        || {
-            let mut args = InstantiateArgs::new("null-guid");
-            args.guid = None;
-            instantiation(args)
-        },
-        Some("fmuGUID is NULL"),
-    ),
-    (
-        "NULL callbacks",
-        || {
-            let mut args = InstantiateArgs::new("null-callbacks");
-            args.callbacks = false;
-            instantiation(args)
-        },
-        None,
-    ),
-    (
-        "NULL logger",
-        || {
-            let mut args = InstantiateArgs::new("null-logger");
-            args.logger = false;
-            instantiation(args)
-        },
-        None,
-    ),
-    (
-        "fmuType ModelExchange",
-        || {
-            let mut args = InstantiateArgs::new("model-exchange");
-            args.fmu_type = fmi2ModelExchange;
-            instantiation(args)
-        },
-        Some("fmuType = 0 (fmi2ModelExchange) is not supported"),
-    ),
-    (
-        "empty instance name",
-        || instantiation(InstantiateArgs::new("")),
-        Some("instanceName is NULL or empty"),
-    ),
-    (
-        "unknown value reference (get)",
-        || on_running(|inst| inst.get_real_vr(987654).0),
-        Some("unknown value reference 987654"),
-    ),
-    (
-        "unknown value reference (set)",
-        || on_running(|inst| inst.set_real(&[987654], &[1.0])),
-        Some("unknown value reference 987654"),
-    ),
+    ("NULL GUID", || instantiate_with("null-guid", |args| args.guid = None),
+        Some("fmuGUID is NULL")),
+    ("NULL callbacks", || instantiate_with("null-callbacks", |args| args.callbacks = false), None),
+    ("NULL logger", || instantiate_with("null-logger", |args| args.logger = false), None),
+    ("fmuType ModelExchange",
+        || instantiate_with("model-exchange", |args| args.fmu_type = fmi2ModelExchange),
+        Some("fmuType = 0 (fmi2ModelExchange) is not supported")),
+    ("empty instance name", || instantiation(InstantiateArgs::new("")),
+        Some("instanceName is NULL or empty")),
+    ("unknown value reference (get)", || on_running(|inst| inst.get_real_vr(987654).0),
+        Some("unknown value reference 987654")),
+    ("unknown value reference (set)", || on_running(|inst| inst.set_real(&[987654], &[1.0])),
+        Some("unknown value reference 987654")),
     (
         "Real variable read as Integer",
-        || {
-            let inst = running();
+        || on_running(|inst| {
             let mut n = 0;
             // SAFETY: one-element arrays.
-            let s = unsafe { (api().get_integer)(inst.c, &vr("Kp"), 1, &mut n) };
-            status(inst, s)
-        },
+            unsafe { (api().get_integer)(inst.c, &vr("Kp"), 1, &mut n) }
+        }),
         Some("is the Real variable Kp"),
     ),
     (
         "NULL vr array with nvr > 0",
-        || {
-            let inst = running();
+        || on_running(|inst| {
             let mut x = [0.0; 2];
             // SAFETY: testing the NULL check; the value array is valid.
-            let s = unsafe { (api().get_real)(inst.c, ptr::null(), 2, x.as_mut_ptr()) };
-            status(inst, s)
-        },
+            unsafe { (api().get_real)(inst.c, ptr::null(), 2, x.as_mut_ptr()) }
+        }),
         Some("argument vr is NULL but its length is 2"),
     ),
     (
         "NULL value array with nvr > 0",
-        || {
-            let inst = running();
+        || on_running(|inst| {
             // SAFETY: testing the NULL check; the vr array is valid.
-            let s = unsafe { (api().set_real)(inst.c, &vr("setpoint"), 1, ptr::null()) };
-            status(inst, s)
-        },
+            unsafe { (api().set_real)(inst.c, &vr("setpoint"), 1, ptr::null()) }
+        }),
         Some("argument value is NULL"),
     ),
-    (
-        "NaN input",
-        || on_running(|inst| inst.set_reals(&[("setpoint", f64::NAN)])),
-        Some("input setpoint = NaN is not a finite number"),
-    ),
-    (
-        "-Inf input",
-        || on_running(|inst| inst.set_reals(&[("measurement", f64::NEG_INFINITY)])),
-        Some("input measurement = -inf"),
-    ),
-    (
-        "Inf parameter",
-        || bad_parameter(|i| i.set_reals(&[("Kp", f64::INFINITY)])),
-        Some("Kp = inf is not a finite number"),
-    ),
-    (
-        "NaN tunable gain while running",
-        || on_running(|inst| inst.set_reals(&[("Ki", f64::NAN)])),
-        Some("Ki = NaN"),
-    ),
-    (
-        "lambda = 2.5",
-        || bad_parameter(|i| i.set_reals(&[("lambda", 2.5)])),
-        Some("lambda = 2.5 is out of range"),
-    ),
-    (
-        "mu = 0",
-        || bad_parameter(|i| i.set_reals(&[("mu", 0.0)])),
-        Some("mu = 0 is out of range"),
-    ),
-    (
-        "Ts = 0",
-        || bad_parameter(|i| i.set_reals(&[("Ts", 0.0)])),
-        Some("Ts = 0 is out of range"),
-    ),
-    (
-        "u_max below u_min",
-        || bad_parameter(|i| i.set_reals(&[("u_min", 1.0), ("u_max", -1.0)])),
-        Some("u_max = -1 is out of range"),
-    ),
-    (
-        "method = 7",
-        || bad_parameter(|i| i.set_integer("method", 7)),
-        Some("method = 7 is not a known method"),
-    ),
-    (
-        "huge memory_length",
-        || bad_parameter(|i| i.set_integer("memory_length", i32::MAX)),
-        Some("memory_length = 2147483647 is out of range"),
-    ),
-    (
-        "negative memory_length",
-        || bad_parameter(|i| i.set_integer("memory_length", -5)),
-        Some("memory_length = -5 is out of range"),
-    ),
-    (
-        "set an output",
-        || on_running(|inst| inst.set_reals(&[("u", 1.0)])),
-        Some("u (value reference 2) cannot be set: it is an output"),
-    ),
-    (
-        "set a fixed parameter after initialisation",
+    ("NaN input", || on_running(|inst| inst.set_reals(&[("setpoint", f64::NAN)])),
+        Some("input setpoint = NaN is not a finite number")),
+    ("-Inf input", || on_running(|inst| inst.set_reals(&[("measurement", f64::NEG_INFINITY)])),
+        Some("input measurement = -inf")),
+    ("Inf parameter", || bad_parameter(|i| i.set_reals(&[("Kp", f64::INFINITY)])),
+        Some("Kp = inf is not a finite number")),
+    ("NaN tunable gain while running", || on_running(|inst| inst.set_reals(&[("Ki", f64::NAN)])),
+        Some("Ki = NaN")),
+    ("lambda = 2.5", || bad_parameter(|i| i.set_reals(&[("lambda", 2.5)])),
+        Some("lambda = 2.5 is out of range")),
+    ("mu = 0", || bad_parameter(|i| i.set_reals(&[("mu", 0.0)])), Some("mu = 0 is out of range")),
+    ("Ts = 0", || bad_parameter(|i| i.set_reals(&[("Ts", 0.0)])), Some("Ts = 0 is out of range")),
+    ("u_max below u_min", || bad_parameter(|i| i.set_reals(&[("u_min", 1.0), ("u_max", -1.0)])),
+        Some("u_max = -1 is out of range")),
+    ("method = 7", || bad_parameter(|i| i.set_integer("method", 7)),
+        Some("method = 7 is not a known method")),
+    ("huge memory_length", || bad_parameter(|i| i.set_integer("memory_length", i32::MAX)),
+        Some("memory_length = 2147483647 is out of range")),
+    ("negative memory_length", || bad_parameter(|i| i.set_integer("memory_length", -5)),
+        Some("memory_length = -5 is out of range")),
+    ("set an output", || on_running(|inst| inst.set_reals(&[("u", 1.0)])),
+        Some("u (value reference 2) cannot be set: it is an output")),
+    ("set a fixed parameter after initialisation",
         || on_running(|inst| inst.set_reals(&[("lambda", 0.5)])),
-        Some("lambda (value reference 13) cannot be set: it is a fixed parameter"),
-    ),
-    (
-        "fmi2DoStep before initialisation",
+        Some("lambda (value reference 13) cannot be set: it is a fixed parameter")),
+    ("fmi2DoStep before initialisation",
         || on_new("step-before-init", |inst| inst.do_step(0.0, TS)),
-        Some("Illegal call sequence: fmi2DoStep is not allowed in state Instantiated"),
-    ),
-    (
-        "fmi2DoStep with h = 0",
-        || on_running(|inst| inst.do_step(0.0, 0.0)),
-        Some("communicationStepSize = 0 must be a finite number > 0"),
-    ),
-    (
-        "fmi2DoStep with h < 0",
-        || on_running(|inst| inst.do_step(0.0, -TS)),
-        Some("communicationStepSize = -0.001"),
-    ),
-    (
-        "fmi2DoStep with h = NaN",
-        || on_running(|inst| inst.do_step(0.0, f64::NAN)),
-        Some("communicationStepSize = NaN"),
-    ),
-    (
-        "fmi2DoStep with an absurdly large h",
-        || on_running(|inst| inst.do_step(0.0, 1e300)),
-        Some("controller samples"),
-    ),
+        Some("Illegal call sequence: fmi2DoStep is not allowed in state Instantiated")),
+    ("fmi2DoStep with h = 0", || on_running(|inst| inst.do_step(0.0, 0.0)),
+        Some("communicationStepSize = 0 must be a finite number > 0")),
+    ("fmi2DoStep with h < 0", || on_running(|inst| inst.do_step(0.0, -TS)),
+        Some("communicationStepSize = -0.001")),
+    ("fmi2DoStep with h = NaN", || on_running(|inst| inst.do_step(0.0, f64::NAN)),
+        Some("communicationStepSize = NaN")),
+    ("fmi2DoStep with an absurdly large h", || on_running(|inst| inst.do_step(0.0, 1e300)),
+        Some("controller samples")),
     (
         "fmi2DoStep at a wrong currentCommunicationPoint",
-        || {
-            let inst = running();
+        || on_running(|inst| {
             inst.step(0.0, TS);
-            let s = inst.do_step(5.0 * TS, TS);
-            status(inst, s)
-        },
+            inst.do_step(5.0 * TS, TS)
+        }),
         Some("does not match the end of the previous step"),
     ),
     (
         "fmi2DoStep past the stop time",
-        || {
-            let inst = Instance::new("past-stop");
+        || on_new("past-stop", |inst| {
             assert_eq!(inst.setup(0.0, Some(0.01)), fmi2OK);
             // SAFETY: a live component.
             unsafe {
                 (api().enter_initialization_mode)(inst.c);
                 (api().exit_initialization_mode)(inst.c);
             }
-            let s = inst.do_step(0.0, 0.02);
-            status(inst, s)
-        },
+            inst.do_step(0.0, 0.02)
+        }),
         Some("goes past the stop time 0.01"),
     ),
-    (
-        "fmi2SetupExperiment with stopTime < startTime",
+    ("fmi2SetupExperiment with stopTime < startTime",
         || on_new("stop-before-start", |inst| inst.setup(1.0, Some(0.5))),
-        Some("stopTime = 0.5 must be a finite number >= startTime = 1"),
-    ),
+        Some("stopTime = 0.5 must be a finite number >= startTime = 1")),
     (
         "fmi2SetFMUstate with a foreign pointer",
-        || {
-            let inst = running();
+        || on_running(|inst| {
             let mut garbage = [0u8; 64];
             // SAFETY: the FMU must not dereference an unknown state pointer.
-            let s = unsafe { (api().set_fmu_state)(inst.c, garbage.as_mut_ptr().cast()) };
-            status(inst, s)
-        },
+            unsafe { (api().set_fmu_state)(inst.c, garbage.as_mut_ptr().cast()) }
+        }),
         Some("is not a live FMU state of this instance"),
     ),
-    (
-        "fmi2DeSerializeFMUstate with garbage bytes",
+    ("fmi2DeSerializeFMUstate with garbage bytes",
         || deserialize(&(0..=255u8).cycle().take(1024).collect::<Vec<_>>()),
-        Some("not a serialized FopidController FMU state"),
-    ),
+        Some("not a serialized FopidController FMU state")),
     (
         "fmi2DeSerializeFMUstate with a truncated state",
         || {
@@ -348,49 +246,42 @@ const CASES: &[Case] = &[
     ),
     (
         "fmi2SerializeFMUstate into a too small buffer",
-        || {
-            let inst = running();
+        || on_running(|inst| {
             let mut state: fmi2FMUstate = ptr::null_mut();
             let mut buffer = [0 as fmi2Byte; 4];
             // SAFETY: live component, valid out-pointer, buffer of 4 bytes.
-            let s = unsafe {
+            unsafe {
                 assert_eq!((api().get_fmu_state)(inst.c, &mut state), fmi2OK);
                 (api().serialize_fmu_state)(inst.c, state, buffer.as_mut_ptr(), buffer.len())
-            };
-            status(inst, s)
-        },
+            }
+        }),
         Some("size = 4 is too small"),
     ),
     (
         "fmi2GetString of an unknown value reference",
-        || {
-            let inst = running();
+        || on_running(|inst| {
             let mut s: fmi2String = ptr::null();
             // SAFETY: one-element arrays.
-            let st = unsafe { (api().get_string)(inst.c, &42, 1, &mut s) };
-            status(inst, st)
-        },
+            unsafe { (api().get_string)(inst.c, &42, 1, &mut s) }
+        }),
         Some("has no String variable with this value reference"),
     ),
     (
         "unknown log category",
-        || {
-            let inst = Instance::new("unknown-category");
+        || on_new("unknown-category", |inst| {
             let category = CString::new("logNoSuchCategory").unwrap();
             let categories = [category.as_ptr()];
             // SAFETY: an array of one C string.
-            let s = unsafe { (api().set_debug_logging)(inst.c, fmi2True, 1, categories.as_ptr()) };
-            status(inst, s)
-        },
+            unsafe { (api().set_debug_logging)(inst.c, fmi2True, 1, categories.as_ptr()) }
+        }),
         Some("unknown log category \"logNoSuchCategory\""),
     ),
     (
         "fmi2GetDirectionalDerivative",
-        || {
-            let inst = running();
+        || on_running(|inst| {
             let mut dv = 0.0;
             // SAFETY: one-element arrays.
-            let s = unsafe {
+            unsafe {
                 (api().get_directional_derivative)(
                     inst.c,
                     &vr("u"),
@@ -400,64 +291,52 @@ const CASES: &[Case] = &[
                     &1.0,
                     &mut dv,
                 )
-            };
-            status(inst, s)
-        },
+            }
+        }),
         Some("directional derivatives"),
     ),
     (
         "fmi2SetRealInputDerivatives",
-        || {
-            let inst = running();
+        || on_running(|inst| {
             // SAFETY: one-element arrays.
-            let s =
-                unsafe { (api().set_real_input_derivatives)(inst.c, &vr("setpoint"), 1, &1, &0.5) };
-            status(inst, s)
-        },
+            unsafe { (api().set_real_input_derivatives)(inst.c, &vr("setpoint"), 1, &1, &0.5) }
+        }),
         Some("canInterpolateInputs"),
     ),
     (
         "fmi2CancelStep without a pending step",
-        || {
-            let inst = running();
+        || on_running(|inst| {
             // SAFETY: a live component.
-            let s = unsafe { (api().cancel_step)(inst.c) };
-            status(inst, s)
-        },
+            unsafe { (api().cancel_step)(inst.c) }
+        }),
         Some("fmi2CancelStep is not allowed in state StepComplete"),
     ),
     (
         "fmi2EnterInitializationMode twice",
-        || {
-            let inst = Instance::new("enter-twice");
+        || on_new("enter-twice", |inst| {
             // SAFETY: a live component.
-            let s = unsafe {
+            unsafe {
                 (api().enter_initialization_mode)(inst.c);
                 (api().enter_initialization_mode)(inst.c)
-            };
-            status(inst, s)
-        },
+            }
+        }),
         Some("fmi2EnterInitializationMode is not allowed in state InitializationMode"),
     ),
     (
         "fmi2DoStep after fmi2Terminate",
-        || {
-            let inst = running();
+        || on_running(|inst| {
             // SAFETY: a live component.
             assert_eq!(unsafe { (api().terminate)(inst.c) }, fmi2OK);
-            let s = inst.do_step(0.0, TS);
-            status(inst, s)
-        },
+            inst.do_step(0.0, TS)
+        }),
         Some("fmi2DoStep is not allowed in state Terminated"),
     ),
     (
         "any call after an error (state Error)",
-        || {
-            let inst = running();
+        || on_running(|inst| {
             assert_eq!(inst.set_reals(&[("setpoint", f64::NAN)]), fmi2Error);
-            let s = inst.do_step(0.0, TS);
-            status(inst, s)
-        },
+            inst.do_step(0.0, TS)
+        }),
         Some("fmi2DoStep is not allowed in state Error"),
     ),
 ];
