@@ -19,13 +19,12 @@ const COUNTS: [usize; 4] = [1, 100, 1000, 10_000];
 fn obstacles(n: usize) -> Vec<Obstacle> {
     let side = (n as f64).sqrt().ceil() as usize;
     (0..n)
-        .map(|i| Obstacle::Circle {
-            name: None,
-            center: [
-                3.0 + 0.25 * (i % side) as f64,
-                -0.125 * side as f64 + 0.25 * (i / side) as f64,
-            ],
-            radius: 0.05,
+        .map(|i| {
+            let (column, row) = ((i % side) as f64, (i / side) as f64);
+            Obstacle::circle(
+                [3.0 + 0.25 * column, -0.125 * side as f64 + 0.25 * row],
+                0.05,
+            )
         })
         .collect()
 }

@@ -117,6 +117,36 @@ pub enum Obstacle {
 }
 
 impl Obstacle {
+    /// An unnamed disc of `radius` about `center` (m); name it with [`Obstacle::named`].
+    pub fn circle(center: [f64; 2], radius: f64) -> Self {
+        Obstacle::Circle {
+            name: None,
+            center,
+            radius,
+        }
+    }
+
+    /// An unnamed rectangle about `center` with `half_extents` along its own axes (m), rotated
+    /// by `angle` (rad); name it with [`Obstacle::named`].
+    pub fn rectangle(center: [f64; 2], half_extents: [f64; 2], angle: f64) -> Self {
+        Obstacle::Box {
+            name: None,
+            center,
+            half_extents,
+            angle,
+        }
+    }
+
+    /// The same obstacle named `name` (in events and errors).
+    pub fn named(mut self, name: &str) -> Self {
+        match &mut self {
+            Obstacle::Box { name: n, .. }
+            | Obstacle::Circle { name: n, .. }
+            | Obstacle::Polygon { name: n, .. } => *n = Some(name.to_owned()),
+        }
+        self
+    }
+
     /// The name given in the description, if any.
     pub fn given_name(&self) -> Option<&str> {
         match self {

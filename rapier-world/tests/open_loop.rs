@@ -192,12 +192,9 @@ fn stall_force_against_a_wall_is_two_k_u_over_r() {
     };
     let mut w = World::new(&WorldDescription {
         robot: p,
-        obstacles: vec![Obstacle::Box {
-            name: Some("wall".into()),
-            center: [radius + 0.03 + 0.1, 0.0],
-            half_extents: [0.1, 2.0],
-            angle: 0.0,
-        }],
+        obstacles: vec![
+            Obstacle::rectangle([radius + 0.03 + 0.1, 0.0], [0.1, 2.0], 0.0).named("wall"),
+        ],
         ..WorldDescription::default()
     })
     .unwrap();

@@ -26,17 +26,8 @@ fn scene(start: Pose, sensors: SensorParams) -> WorldDescription {
     WorldDescription {
         obstacles: vec![
             // A long wall whose left face is the line x = 3.
-            Obstacle::Box {
-                name: Some("wall".into()),
-                center: [3.5, 0.0],
-                half_extents: [0.5, 20.0],
-                angle: 0.0,
-            },
-            Obstacle::Circle {
-                name: Some("pillar".into()),
-                center: [0.5, 2.5],
-                radius: 0.9,
-            },
+            Obstacle::rectangle([3.5, 0.0], [0.5, 20.0], 0.0).named("wall"),
+            Obstacle::circle([0.5, 2.5], 0.9).named("pillar"),
         ],
         sensors,
         start,

@@ -85,11 +85,7 @@ fn non_finite_and_non_positive_numbers_are_named() {
     ));
 
     let e = err(&WorldDescription {
-        obstacles: vec![Obstacle::Circle {
-            name: Some("pillar".into()),
-            center: [3.0, 0.0],
-            radius: 0.0,
-        }],
+        obstacles: vec![Obstacle::circle([3.0, 0.0], 0.0).named("pillar")],
         ..WorldDescription::default()
     });
     assert!(
@@ -98,12 +94,7 @@ fn non_finite_and_non_positive_numbers_are_named() {
     );
 
     let e = err(&WorldDescription {
-        obstacles: vec![Obstacle::Box {
-            name: None,
-            center: [f64::INFINITY, 0.0],
-            half_extents: [1.0, 1.0],
-            angle: 0.0,
-        }],
+        obstacles: vec![Obstacle::rectangle([f64::INFINITY, 0.0], [1.0, 1.0], 0.0)],
         ..WorldDescription::default()
     });
     assert!(
@@ -194,16 +185,8 @@ fn a_start_pose_overlapping_an_obstacle_names_it() {
     // Disc chassis of radius 0.42 at the origin; a circle 0.8 m away with radius 0.5 overlaps.
     let desc = WorldDescription {
         obstacles: vec![
-            Obstacle::Circle {
-                name: Some("far".into()),
-                center: [5.0, 0.0],
-                radius: 0.5,
-            },
-            Obstacle::Circle {
-                name: Some("pillar".into()),
-                center: [0.0, 0.8],
-                radius: 0.5,
-            },
+            Obstacle::circle([5.0, 0.0], 0.5).named("far"),
+            Obstacle::circle([0.0, 0.8], 0.5).named("pillar"),
         ],
         ..WorldDescription::default()
     };
@@ -378,4 +361,38 @@ fn extreme_inputs_do_not_panic() {
     }
     // The wheel speed (≈ k u dt / I_w per step) overflows f64 within two steps.
     assert!(failed);
+}
+
+/// `Obstacle::circle`, `Obstacle::rectangle` and `.named` build what the TOML form says.
+#[test]
+fn obstacle_constructors_build_the_toml_form() {
+    let text = r#"
+        [[obstacles]]
+        shape = "circle"
+        center = [1.0, 2.0]
+        radius = 0.5
+        [[obstacles]]
+        shape = "box"
+        name = "crate"
+        center = [3.0, -1.0]
+        half_extents = [0.5, 0.2]
+        angle = 0.3
+        [[obstacles]]
+        shape = "polygon"
+        name = "rock"
+        vertices = [[0.0, 3.0], [1.0, 3.0], [0.5, 4.0]]
+    "#;
+    let desc: WorldDescription = toml::from_str(text).unwrap();
+    let rock = Obstacle::Polygon {
+        name: None,
+        vertices: vec![[0.0, 3.0], [1.0, 3.0], [0.5, 4.0]],
+    };
+    assert_eq!(
+        desc.obstacles,
+        [
+            Obstacle::circle([1.0, 2.0], 0.5),
+            Obstacle::rectangle([3.0, -1.0], [0.5, 0.2], 0.3).named("crate"),
+            rock.named("rock"),
+        ]
+    );
 }

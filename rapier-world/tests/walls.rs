@@ -115,12 +115,9 @@ fn no_tunnelling_through_a_thin_wall_with_coarse_steps() {
     let u = full_power(&p);
     let wall_x = 6.0;
     let mut w = World::new(&WorldDescription {
-        obstacles: vec![Obstacle::Box {
-            name: Some("thin".into()),
-            center: [wall_x + 0.005, 0.0],
-            half_extents: [0.005, 3.0],
-            angle: 0.0,
-        }],
+        obstacles: vec![
+            Obstacle::rectangle([wall_x + 0.005, 0.0], [0.005, 3.0], 0.0).named("thin"),
+        ],
         robot: p,
         ..WorldDescription::default()
     })
@@ -157,17 +154,8 @@ fn clearance_is_the_distance_between_shapes() {
     let r = radius(&WorldDescription::default());
     let w = World::new(&WorldDescription {
         obstacles: vec![
-            Obstacle::Circle {
-                name: None,
-                center: [3.0, 4.0],
-                radius: 0.5,
-            },
-            Obstacle::Box {
-                name: None,
-                center: [-2.0, 0.0],
-                half_extents: [0.5, 0.5],
-                angle: std::f64::consts::FRAC_PI_4,
-            },
+            Obstacle::circle([3.0, 4.0], 0.5),
+            Obstacle::rectangle([-2.0, 0.0], [0.5, 0.5], std::f64::consts::FRAC_PI_4),
         ],
         robot: p,
         ..WorldDescription::default()
