@@ -91,14 +91,20 @@ fn read(path: &Path) -> Vec<u8> {
 /// (Kp ≤ 1000, Kd ≤ 1), where a 6 × 4 run finds finite costs. (With the default bounds, which
 /// contain the paper's Table 2, most of the space diverges and only a paper-size swarm finds
 /// its way: see the paper-scale test.)
-fn small_scenario(dir: &Path) -> String {
+///
+/// Written into a new temporary directory (the guard keeps it) as `small.toml`; returns the
+/// directory and the file's path.
+fn small_scenario() -> (tempfile::TempDir, String) {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let circular = fopid_ok(&["scenarios", "--show", "circular"]);
     let text = String::from_utf8(circular.stdout).unwrap()
         + "\n[pso.bounds]\nkp_v = [0.0, 1000.0]\nkd_v = [0.0, 1.0]\n\
            kp_theta = [0.0, 1000.0]\nkd_theta = [0.0, 1.0]\n";
     let path = dir.join("small.toml");
     std::fs::write(&path, text).unwrap();
-    path.to_str().unwrap().to_owned()
+    let path = path.to_str().unwrap().to_owned();
+    (tmp, path)
 }
 
 /// Sampling floor of ISE_v (eq. 27, rectangle rule): the first sample's error e_v(0) = v_d =
@@ -107,8 +113,7 @@ const FLOOR_V: f64 = 0.25 * 0.25 * 1e-3;
 
 #[test]
 fn small_run_writes_the_four_files_and_is_identical_for_1_and_2_threads() {
-    let tmp = tempfile::tempdir().unwrap();
-    let sc = small_scenario(tmp.path());
+    let (tmp, sc) = small_scenario();
     let (a, b) = tune_on_1_and_2_threads(tmp.path(), "t", &sc, (6, 4), &["--seed", "3"]);
     for f in OUTPUTS {
         assert!(a.join(f).is_file(), "{f} missing");
@@ -196,8 +201,7 @@ fn small_run_writes_the_four_files_and_is_identical_for_1_and_2_threads() {
 
 #[test]
 fn simulate_with_the_written_gains_reproduces_the_tuned_ise() {
-    let tmp = tempfile::tempdir().unwrap();
-    let sc = small_scenario(tmp.path());
+    let (tmp, sc) = small_scenario();
     let dir = tmp.path().join("tune");
     tune(&sc, 6, 4, &dir, &["--seed", "11"]);
     let s = json(&dir.join("summary.json"));
@@ -228,8 +232,7 @@ fn simulate_with_the_written_gains_reproduces_the_tuned_ise() {
 
 #[test]
 fn pruning_and_integer_pid_through_the_cli() {
-    let tmp = tempfile::tempdir().unwrap();
-    let sc = small_scenario(tmp.path());
+    let (tmp, sc) = small_scenario();
     let (on, off) = (tmp.path().join("on"), tmp.path().join("off"));
     tune(&sc, 6, 4, &on, &["--seed", "7"]);
     tune(&sc, 6, 4, &off, &["--seed", "7", "--no-prune"]);
@@ -262,8 +265,7 @@ fn pruning_and_integer_pid_through_the_cli() {
 
 #[test]
 fn resume_after_a_completed_run_and_after_sigkill_gives_the_uninterrupted_result() {
-    let tmp = tempfile::tempdir().unwrap();
-    let sc = small_scenario(tmp.path());
+    let (tmp, sc) = small_scenario();
     let full = tmp.path().join("full");
     tune(&sc, 6, 20, &full, &["--seed", "5"]);
 
@@ -317,8 +319,7 @@ fn resume_after_a_completed_run_and_after_sigkill_gives_the_uninterrupted_result
 
 #[test]
 fn checkpoints_are_never_overwritten_and_mismatches_are_named() {
-    let tmp = tempfile::tempdir().unwrap();
-    let sc = small_scenario(tmp.path());
+    let (tmp, sc) = small_scenario();
     let dir = tmp.path().join("run");
     let d = dir.to_str().unwrap();
     tune(&sc, 6, 4, &dir, &["--seed", "1"]);
@@ -412,8 +413,7 @@ fn bad_scenarios_settings_and_plants_are_clear_errors() {
 
 #[test]
 fn rapier_plant_tunes_reproducibly_and_its_gains_reproduce_the_ise() {
-    let tmp = tempfile::tempdir().unwrap();
-    let sc = small_scenario(tmp.path());
+    let (tmp, sc) = small_scenario();
     let (a, _) = tune_on_1_and_2_threads(tmp.path(), "r", &sc, (4, 2), &["--plant", "rapier"]);
     let s = json(&a.join("summary.json"));
     assert_eq!(s["plant"], "rapier");
