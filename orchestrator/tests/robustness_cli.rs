@@ -4,7 +4,7 @@
 //! real `fopid` binary and checks: non-zero exit, an error naming what was wrong, no panic,
 //! and no output file written (half-way or not).
 mod common;
-use common::{fails_naming, fopid, simulate_args, simulate_ok, spawn_quiet};
+use common::{fails_naming, fopid, simulate_args, simulate_ok, spawn_quiet, write_file};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
@@ -47,9 +47,7 @@ impl Files {
         }
     }
     fn write(&self, name: &str, text: &str) -> String {
-        let p = self.dir.path().join(name);
-        std::fs::write(&p, text).unwrap();
-        p.to_str().unwrap().to_string()
+        write_file(self.dir.path(), name, text)
     }
     fn out(&self, name: &str) -> PathBuf {
         self.dir.path().join(name)

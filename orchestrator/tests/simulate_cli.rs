@@ -2,6 +2,7 @@
 mod common;
 use common::{
     assert_keys_present, fails_naming, fopid, fopid_ok, simulate_args, simulate_ok, stderr,
+    write_file,
 };
 use std::path::Path;
 
@@ -116,16 +117,14 @@ fn a_given_fmu_is_used() {
 #[test]
 fn table2_gains_diverge_and_the_summary_says_when_and_why() {
     let tmp = tempfile::tempdir().unwrap();
-    let gains = tmp.path().join("table2.toml");
-    std::fs::write(
-        &gains,
+    let gains = write_file(
+        tmp.path(),
+        "table2.toml",
         "[velocity]\nKp = 5789.0\nKi = 150.0\nlambda = 0.87\nKd = 56.0\nmu = 0.9\n\
          [azimuth]\nKp = 322.3\nKi = 583.0\nlambda = 1.135\nKd = 0.0001\nmu = 0.8\n",
-    )
-    .unwrap();
+    );
     let out = tmp.path().join("out");
-    let gains = gains.to_str().unwrap();
-    let o = simulate_ok("circular", &["--in-process", "--gains", gains], &out);
+    let o = simulate_ok("circular", &["--in-process", "--gains", &gains], &out);
     assert!(stderr(&o).contains("DIVERGED"), "{}", stderr(&o));
     let s = summary(&out);
     assert_eq!(s["diverged"], true);
@@ -140,18 +139,15 @@ fn table2_gains_diverge_and_the_summary_says_when_and_why() {
 #[test]
 fn a_scenario_file_run_is_self_describing_and_plots() {
     let tmp = tempfile::tempdir().unwrap();
-    let file = tmp.path().join("mine.toml");
-    std::fs::write(
-        &file,
+    let file = write_file(
+        tmp.path(),
+        "mine.toml",
         "name = \"mine\"\nduration = 2.0\n[reference.circular]\nv_d = 0.25\nm = -60.0\n\
          [velocity]\nKp = 28.3\n[azimuth]\nKp = 13.2\n",
-    )
-    .unwrap();
-    let gains = tmp.path().join("g.toml");
-    std::fs::write(&gains, "[velocity]\nKi = 3.5\n").unwrap();
+    );
+    let gains = write_file(tmp.path(), "g.toml", "[velocity]\nKi = 3.5\n");
     let out = tmp.path().join("out");
-    let (file, gains) = (file.to_str().unwrap(), gains.to_str().unwrap());
-    simulate_ok(file, &["--gains", gains, "--in-process"], &out);
+    simulate_ok(&file, &["--gains", &gains, "--in-process"], &out);
     // The written scenario is the one that ran: the gains file is laid over it.
     let written = std::fs::read_to_string(out.join("scenario.toml")).unwrap();
     let back: toml::Table = toml::from_str(&written).unwrap();
@@ -201,11 +197,7 @@ fn bad_scenarios_and_gains_files_are_clear_errors() {
     let in_process = ["--in-process"];
     let circular = fopid_ok(&["scenarios", "--show", "circular"]);
     let text = String::from_utf8(circular.stdout).unwrap();
-    let write = |name: &str, content: &str| {
-        let p = tmp.path().join(name);
-        std::fs::write(&p, content).unwrap();
-        p.to_str().unwrap().to_string()
-    };
+    let write = |name: &str, content: &str| write_file(tmp.path(), name, content);
     // Unknown key inside the reference table, unknown top-level key: named, with its line.
     for (name, after, key) in [
         ("bad1.toml", "m = -60.0", "radius = 3.0"),
@@ -295,15 +287,14 @@ fn scenarios_lists_the_five_and_show_round_trips() {
     // `--show` prints a scenario file that simulates like the built-in.
     let tmp = tempfile::tempdir().unwrap();
     let o = fopid(&["scenarios", "--show", "bending"]);
-    let file = tmp.path().join("bending.toml");
-    std::fs::write(&file, &o.stdout).unwrap();
+    let file = write_file(tmp.path(), "bending.toml", &o.stdout);
     let run = |scenario: &str, out: &Path| {
         simulate_ok(scenario, &["--in-process", "--output-interval", "0.5"], out);
         std::fs::read(out.join("trajectory.csv")).unwrap()
     };
     assert_eq!(
         run("bending", &tmp.path().join("a")),
-        run(file.to_str().unwrap(), &tmp.path().join("b"))
+        run(&file, &tmp.path().join("b"))
     );
     let o = fopid(&["scenarios", "--show", "nope"]);
     assert!(!o.status.success());

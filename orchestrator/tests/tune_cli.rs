@@ -7,7 +7,7 @@
 mod common;
 use common::{
     assert_keys_present, fails_naming, fopid, fopid_ok, json, kill_at_checkpoint, simulate_ok,
-    spawn_quiet,
+    spawn_quiet, write_file,
 };
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -96,14 +96,11 @@ fn read(path: &Path) -> Vec<u8> {
 /// directory and the file's path.
 fn small_scenario() -> (tempfile::TempDir, String) {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path();
     let circular = fopid_ok(&["scenarios", "--show", "circular"]);
     let text = String::from_utf8(circular.stdout).unwrap()
         + "\n[pso.bounds]\nkp_v = [0.0, 1000.0]\nkd_v = [0.0, 1.0]\n\
            kp_theta = [0.0, 1000.0]\nkd_theta = [0.0, 1.0]\n";
-    let path = dir.join("small.toml");
-    std::fs::write(&path, text).unwrap();
-    let path = path.to_str().unwrap().to_owned();
+    let path = write_file(tmp.path(), "small.toml", text);
     (tmp, path)
 }
 
@@ -398,9 +395,11 @@ fn bad_scenarios_settings_and_plants_are_clear_errors() {
         ("pid.toml", "[pso.bounds]\nmu_v = [0.2, 0.9]\n", &["--pid"], &["mu_v", "fixed value 1"]),
     ];
     for (name, added, extra, needles) in cases {
-        let p = tmp.path().join(name);
-        std::fs::write(&p, format!("{circular}\n{added}")).unwrap();
-        tune_fails(p.to_str().unwrap(), extra, needles);
+        tune_fails(
+            &write_file(tmp.path(), name, format!("{circular}\n{added}")),
+            extra,
+            needles,
+        );
     }
     tune_fails(
         "circular",

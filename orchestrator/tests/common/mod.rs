@@ -132,3 +132,10 @@ pub fn kill_at_checkpoint(child: &mut Child, path: &Path, iteration: usize) {
     let status = child.wait().unwrap();
     assert!(!status.success(), "the child was not killed: {status}");
 }
+
+/// Writes `text` into DIR/NAME and returns that path as text (for a command line).
+pub fn write_file(dir: &Path, name: &str, text: impl AsRef<[u8]>) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
+    path.to_str().expect("a UTF-8 path").to_owned()
+}
