@@ -3,10 +3,13 @@
 #![allow(dead_code)]
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Child, Command, Output, Stdio};
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use fopid_orchestrator::importer::Fmu;
+use fopid_orchestrator::master::Controllers;
+use fopid_orchestrator::pso::Checkpoint;
 
 /// The `fopid` binary of this build with `args`: no backtraces (errors are compared as text),
 /// no stdin, the thread count left to the command line.
@@ -43,4 +46,96 @@ pub fn our_fmu() -> (tempfile::TempDir, Arc<Fmu>) {
     let path = fopid_orchestrator::package::package_fmu(dir.path()).expect("FMU packaged");
     let fmu = Fmu::open(&path).expect("our FMU opens");
     (dir, fmu)
+}
+
+/// [`our_fmu`] as the controllers of a run, logging off.
+pub fn our_fmu_controllers() -> (tempfile::TempDir, Controllers) {
+    let (dir, fmu) = our_fmu();
+    let controllers = Controllers::Fmu {
+        fmu,
+        logging_on: false,
+    };
+    (dir, controllers)
+}
+
+/// Run `fopid args` to the end and require success (its stderr is the failure message).
+pub fn fopid_ok(args: &[&str]) -> Output {
+    let o = fopid(args);
+    assert!(o.status.success(), "fopid {args:?} failed:\n{}", stderr(&o));
+    o
+}
+
+/// The arguments of `fopid simulate --scenario SCENARIO EXTRA… --out OUT`.
+pub fn simulate_args<'a>(scenario: &'a str, extra: &[&'a str], out: &'a Path) -> Vec<&'a str> {
+    let mut args = vec!["simulate", "--scenario", scenario];
+    args.extend_from_slice(extra);
+    args.extend(["--out", out.to_str().expect("a UTF-8 path")]);
+    args
+}
+
+/// Run `fopid simulate --scenario SCENARIO EXTRA… --out OUT` to the end.
+pub fn simulate(scenario: &str, extra: &[&str], out: &Path) -> Output {
+    fopid(&simulate_args(scenario, extra, out))
+}
+
+/// Run `fopid simulate --scenario SCENARIO EXTRA… --out OUT` and require success.
+pub fn simulate_ok(scenario: &str, extra: &[&str], out: &Path) -> Output {
+    fopid_ok(&simulate_args(scenario, extra, out))
+}
+
+/// Run `fopid args` and require it to fail with every needle in its stderr and no panic;
+/// the stderr is returned for further checks.
+pub fn fails_naming(args: &[&str], needles: &[&str]) -> String {
+    let o = fopid(args);
+    let e = stderr(&o);
+    assert!(!o.status.success(), "{args:?} should fail; stderr:\n{e}");
+    for n in needles {
+        assert!(e.contains(n), "{args:?}: error lacks {n:?}:\n{e}");
+    }
+    assert!(!e.contains("panicked"), "{args:?} panicked:\n{e}");
+    e
+}
+
+/// Every key is present, and not null, in the JSON object `v` (`what` names it in a failure).
+pub fn assert_keys_present(v: &serde_json::Value, what: &str, keys: &[&str]) {
+    for key in keys {
+        assert!(!v[key].is_null(), "{what} lacks {key}: {v}");
+    }
+}
+
+/// Start `fopid args` in the background, its output discarded.
+pub fn spawn_quiet(args: &[&str]) -> Child {
+    fopid_command(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("fopid starts")
+}
+
+/// Waits (two minutes at the most) until the checkpoint at `path` has reached `iteration`,
+/// then SIGKILLs `child`, which must not have finished on its own.
+pub fn kill_at_checkpoint(child: &mut Child, path: &Path, iteration: usize) {
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        if let Ok(ck) = Checkpoint::load(path)
+            && ck.state.iteration >= iteration
+        {
+            break;
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the child exited ({status}) before reaching iteration {iteration}");
+        }
+        assert!(Instant::now() < deadline, "the child made no progress");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap(); // SIGKILL on Unix
+    let status = child.wait().unwrap();
+    assert!(!status.success(), "the child was not killed: {status}");
+}
+
+/// Writes `text` into DIR/NAME and returns that path as text (for a command line).
+pub fn write_file(dir: &Path, name: &str, text: impl AsRef<[u8]>) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
+    path.to_str().expect("a UTF-8 path").to_owned()
 }
