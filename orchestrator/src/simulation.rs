@@ -10,7 +10,7 @@
 //!
 //! each atomically (temp file + rename, so an error leaves nothing half-written). The same
 //! [`SimulationSummary`] is returned typed: no caller reads the JSON back.
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use serde::Serialize;
@@ -18,7 +18,7 @@ use serde_json::Value;
 
 use crate::gains::parameters_json;
 use crate::master::{self, Controllers, GoalOutcome, MasterError, RunOptions, RunSummary, Stop};
-use crate::output::{AtomicFile, write_atomic};
+use crate::output::{AtomicFile, WriteError, write_atomic};
 use crate::plant::ContactSummary;
 use crate::scenario::{PlantKind, ResolvedScenario, ScenarioError};
 use crate::trajectory::TrajectoryWriter;
@@ -42,15 +42,9 @@ pub enum SimulationError {
     /// The scenario cannot be written back as TOML.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
-    /// An output cannot be written.
-    #[error("writing {}: {source}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The OS error.
-        #[source]
-        source: std::io::Error,
-    },
+    /// An output file or directory cannot be written.
+    #[error(transparent)]
+    Io(#[from] WriteError),
 }
 
 /// One run to do.
@@ -215,13 +209,6 @@ pub struct SimulationOutcome {
     pub run: RunSummary,
 }
 
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SimulationError + '_ {
-    move |source| SimulationError::Io {
-        path: path.to_owned(),
-        source,
-    }
-}
-
 /// Run `request` and write its results into `out` (which must exist); see the module docs.
 pub fn simulate(
     request: &SimulationRequest<'_>,
@@ -235,9 +222,9 @@ pub fn simulate(
     let mut master = master::from_scenario(resolved, request.controllers).map_err(master_error)?;
 
     let csv_path = out.join("trajectory.csv");
-    let file = AtomicFile::create(&csv_path).map_err(io(&csv_path))?;
+    let file = AtomicFile::create(&csv_path).map_err(WriteError::at(&csv_path))?;
     let rays = master.plant().sensing().map_or(0, |s| s.ranges.len());
-    let mut csv = TrajectoryWriter::new(file, rays).map_err(io(&csv_path))?;
+    let mut csv = TrajectoryWriter::new(file, rays).map_err(WriteError::at(&csv_path))?;
     let start = Instant::now();
     let run = master
         .run_observed(
@@ -261,12 +248,12 @@ pub fn simulate(
     };
     csv.into_inner()
         .and_then(AtomicFile::commit)
-        .map_err(io(&csv_path))?;
+        .map_err(WriteError::at(&csv_path))?;
     let json_path = out.join("summary.json");
-    write_atomic(&json_path, json_text).map_err(io(&json_path))?;
+    write_atomic(&json_path, json_text).map_err(WriteError::at(&json_path))?;
     if let Some(text) = scenario_text {
         let scenario_path = out.join(SCENARIO_FILE);
-        write_atomic(&scenario_path, text).map_err(io(&scenario_path))?;
+        write_atomic(&scenario_path, text).map_err(WriteError::at(&scenario_path))?;
     }
     Ok(SimulationOutcome { summary, run })
 }

@@ -28,7 +28,7 @@ use serde_json::Value;
 
 use crate::gains::TwoLoopGains;
 use crate::master::{self, Controllers, RunOptions, Stop};
-use crate::output::write_atomic;
+use crate::output::{WriteError, write_atomic};
 use crate::pso::Observer;
 use crate::scenario::{self, PlantKind, Scenario, ScenarioError};
 use crate::tuning::{TuneError, TuneOutcome, TuneRequest};
@@ -88,28 +88,15 @@ pub enum ReproductionError {
         /// What is wrong.
         message: String,
     },
-    /// A file or directory cannot be written.
-    #[error("writing {}: {source}", path.display())]
-    Io {
-        /// The file or directory.
-        path: PathBuf,
-        /// The OS error.
-        #[source]
-        source: std::io::Error,
-    },
+    /// An output file or directory cannot be written.
+    #[error(transparent)]
+    Io(#[from] WriteError),
     /// A plot cannot be drawn.
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
     /// An internal invariant does not hold.
     #[error("internal error: {0}")]
     Internal(String),
-}
-
-pub(crate) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReproductionError + '_ {
-    move |source| ReproductionError::Io {
-        path: path.to_owned(),
-        source,
-    }
 }
 
 /// What to reproduce.
@@ -445,7 +432,7 @@ pub fn reproduce(
     plan.validate()?;
     let out = &plan.out;
     let scen_dir = out.join("scenarios");
-    std::fs::create_dir_all(&scen_dir).map_err(io(&scen_dir))?;
+    std::fs::create_dir_all(&scen_dir).map_err(WriteError::at(&scen_dir))?;
 
     let mut files: BTreeMap<(usize, String), PathBuf> = BTreeMap::new();
     let mut table2_runs = Vec::new();
@@ -453,7 +440,7 @@ pub fn reproduce(
         for e in &plan.experiments {
             let text = scenario_text(e, p)?;
             let file = scen_dir.join(format!("{e}_{}.toml", plant_name(p)));
-            write_atomic(&file, &text).map_err(io(&file))?;
+            write_atomic(&file, &text).map_err(WriteError::at(&file))?;
             table2_runs.push(table2(&text, e, p)?);
             files.insert((pi, e.clone()), file);
         }
@@ -477,7 +464,7 @@ pub fn reproduce(
                         check_budget(&dir, plan.particles, plan.iterations)?;
                         continue;
                     }
-                    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+                    std::fs::create_dir_all(&dir).map_err(WriteError::at(&dir))?;
                     let job = TuningJob {
                         index,
                         total,

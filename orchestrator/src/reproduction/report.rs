@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 use serde_json::json;
 
 use super::{
-    PAPER_ISE, ReproductionError, ReproductionPlan, Spread, Table2Run, TunedRun, io, plant_name,
+    PAPER_ISE, ReproductionError, ReproductionPlan, Spread, Table2Run, TunedRun, plant_name,
     read_run, run_dir, sampled_kp_limit, spread,
 };
-use crate::output::write_atomic;
+use crate::output::{WriteError, write_atomic};
 use crate::plot::{ConvergenceRow, convergence_from_csv};
 
 /// `text` with every number rounded to 4 significant digits (`418.39842698566594` →
@@ -66,7 +66,7 @@ fn convergence_plot(
         return Ok(None);
     }
     let svg = crate::plot::best_cost_comparison_svg(&curves, title)?;
-    write_atomic(path, svg).map_err(io(path))?;
+    write_atomic(path, svg).map_err(WriteError::at(path))?;
     Ok(Some(path.to_owned()))
 }
 
@@ -89,7 +89,7 @@ pub fn write(plan: &ReproductionPlan, table2_runs: &[Table2Run]) -> Result<(), R
         }
     }
     let plots = out.join("plots");
-    std::fs::create_dir_all(&plots).map_err(io(&plots))?;
+    std::fs::create_dir_all(&plots).map_err(WriteError::at(&plots))?;
 
     let mut md = String::new();
     let _ = writeln!(md, "# Reproduction of the paper's five experiments\n");
@@ -310,7 +310,8 @@ pub fn write(plan: &ReproductionPlan, table2_runs: &[Table2Run]) -> Result<(), R
     let text = serde_json::to_string_pretty(&json)
         .map_err(|e| ReproductionError::Internal(format!("reproduction.json: {e}")))?
         + "\n";
-    write_atomic(&json_path, text).map_err(io(&json_path))?;
+    write_atomic(&json_path, text).map_err(WriteError::at(&json_path))?;
     let md_path = out.join("reproduction.md");
-    write_atomic(&md_path, md).map_err(io(&md_path))
+    write_atomic(&md_path, md).map_err(WriteError::at(&md_path))?;
+    Ok(())
 }

@@ -38,7 +38,7 @@ use serde_json::Value;
 
 use crate::gains::{ControllerVariables, GainsError, GainsFile, parameters_json};
 use crate::master::Stop;
-use crate::output::write_atomic;
+use crate::output::{WriteError, write_atomic};
 use crate::pso::robot::{RobotObjective, gain_space};
 use crate::pso::{
     Checkpoint, CheckpointObserver, Inertia, IterationRecord, Observer, ObserverError, Progress,
@@ -98,15 +98,9 @@ pub enum TuneError {
         /// What is wrong.
         message: String,
     },
-    /// An output cannot be written.
-    #[error("writing {}: {source}", path.display())]
-    Io {
-        /// The file or directory.
-        path: PathBuf,
-        /// The OS error.
-        #[source]
-        source: std::io::Error,
-    },
+    /// An output file or directory cannot be written.
+    #[error(transparent)]
+    Io(#[from] WriteError),
     /// Every evaluation failed: no gains were found.
     #[error("every evaluation failed, no gains found ({reasons}); see {}", checkpoint.display())]
     NothingFound {
@@ -121,13 +115,6 @@ pub enum TuneError {
     /// An internal invariant does not hold.
     #[error("internal error: {0}")]
     Internal(String),
-}
-
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> TuneError + '_ {
-    move |source| TuneError::Io {
-        path: path.to_owned(),
-        source,
-    }
 }
 
 /// One tuning run: the scenario and everything the caller may override. The optional
@@ -497,7 +484,7 @@ pub fn tune(
     observer: &mut dyn Observer,
 ) -> Result<TuneOutcome, TuneError> {
     let setup = setup(request)?;
-    std::fs::create_dir_all(out).map_err(io(out))?;
+    std::fs::create_dir_all(out).map_err(WriteError::at(out))?;
     let pso =
         Pso::new(setup.config.clone(), setup.space.clone()).map_err(|source| TuneError::Pso {
             context: "PSO settings".into(),
@@ -531,7 +518,7 @@ pub fn tune(
     let evaluations_here = result.counters.evaluations - evaluations_at_start;
 
     write_atomic(&convergence_path, convergence_csv(&result.history))
-        .map_err(io(&convergence_path))?;
+        .map_err(WriteError::at(&convergence_path))?;
     let c = &result.counters;
     if !result.best_cost.is_finite() {
         let reasons: Vec<String> = c
@@ -601,7 +588,7 @@ pub fn tune(
         ));
     }
     let gains_path = out.join("gains.toml");
-    write_atomic(&gains_path, &text).map_err(io(&gains_path))?;
+    write_atomic(&gains_path, &text).map_err(WriteError::at(&gains_path))?;
 
     let coordinates = setup.space.coordinates();
     let n = setup.resolved.steps;
@@ -667,7 +654,7 @@ pub fn tune(
         .map_err(|e| TuneError::Internal(format!("summary to JSON: {e}")))?;
     summary_text.push('\n');
     let summary_path = out.join("summary.json");
-    write_atomic(&summary_path, &summary_text).map_err(io(&summary_path))?;
+    write_atomic(&summary_path, &summary_text).map_err(WriteError::at(&summary_path))?;
 
     Ok(TuneOutcome {
         summary,
