@@ -319,7 +319,7 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
     let report = json!({
         "scenario": scenario.name,
         "quick": args.quick,
-        "pso": {"particles": tune_summary.particles, "iterations": tune_summary.iterations,
+        "pso": {"particles": tune_summary.budget.particles, "iterations": tune_summary.budget.iterations,
                 "seed": SEED, "evaluations": tune_summary.evaluations,
                 "pruned_evaluations": tune_summary.pruned_evaluations,
                 "best_cost": tune_summary.best_cost, "threads": tune_summary.threads},

@@ -18,7 +18,7 @@ use anyhow::bail;
 use crate::pso::{NoObserver, Observer};
 use crate::reproduction::{ReproductionObserver, ReproductionPlan, TuningJob};
 use crate::scenario::PlantKind;
-use crate::tuning::{TuneError, TuneOutcome};
+use crate::tuning::{Budget, TuneError, TuneOutcome};
 
 /// Arguments of `fopid reproduce`.
 #[derive(Debug, Clone, clap::Args)]
@@ -113,8 +113,10 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         seeds: args.seeds,
         plants,
         experiments,
-        particles: args.particles,
-        iterations: args.iterations,
+        budget: Budget {
+            particles: args.particles,
+            iterations: args.iterations,
+        },
         threads: args.threads,
         command,
     };

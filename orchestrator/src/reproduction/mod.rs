@@ -31,10 +31,16 @@ use crate::master::{self, Controllers, RunOptions, Stop};
 use crate::output::{WriteError, write_atomic};
 use crate::pso::Observer;
 use crate::scenario::{self, PlantKind, Scenario, ScenarioError};
-use crate::tuning::{TuneError, TuneOutcome, TuneRequest};
+use crate::tuning::{Budget, TuneError, TuneOutcome, TuneRequest};
 
 /// The paper's five experiments (§7), in its order.
 pub const EXPERIMENTS: [&str; 5] = ["circular", "linear", "sinusoidal", "bending", "square"];
+
+/// Paper Table 1's budget per tuning: 40 particles × 60 iterations.
+pub const PAPER_BUDGET: Budget = Budget {
+    particles: 40,
+    iterations: 60,
+};
 
 /// The paper's reported ISE_v and ISE_θ (§7) per experiment.
 pub const PAPER_ISE: [(&str, f64, f64); 5] = [
@@ -64,21 +70,17 @@ pub enum ReproductionError {
     Tune(#[from] TuneError),
     /// A finished run's directory holds another budget's result.
     #[error(
-        "{} was tuned with {particles} particles × {iterations} iterations, not {want_particles} × \
-         {want_iterations}: use the same budget or another output directory",
-        path.display()
+        "{} was tuned with {} particles × {} iterations, not {} × {}: use the same budget or \
+         another output directory",
+        path.display(), found.particles, found.iterations, want.particles, want.iterations
     )]
     Budget {
         /// The run's summary.
         path: PathBuf,
-        /// Its swarm size.
-        particles: usize,
-        /// Its iterations.
-        iterations: usize,
-        /// The plan's swarm size.
-        want_particles: usize,
-        /// The plan's iterations.
-        want_iterations: usize,
+        /// Its budget.
+        found: Budget,
+        /// The plan's budget.
+        want: Budget,
     },
     /// A finished run's summary cannot be read.
     #[error("{}: {message}", path.display())]
@@ -110,10 +112,8 @@ pub struct ReproductionPlan {
     pub plants: Vec<PlantKind>,
     /// The experiments ([`EXPERIMENTS`] names).
     pub experiments: Vec<String>,
-    /// Swarm size (paper Table 1: 40).
-    pub particles: usize,
-    /// Iterations (paper Table 1: 60).
-    pub iterations: usize,
+    /// Budget per tuning (paper Table 1: 40 particles × 60 iterations).
+    pub budget: Budget,
     /// Worker threads per tuning (0 = one per core).
     pub threads: usize,
     /// The command line that asked for it (written into the report).
@@ -328,8 +328,8 @@ struct FinishedSummary {
     evaluations: u64,
     wall_seconds: f64,
     best_position: Value,
-    particles: usize,
-    iterations: usize,
+    #[serde(flatten)]
+    budget: Budget,
 }
 
 /// The summary of a finished run (None: not finished).
@@ -375,17 +375,15 @@ fn read_run(
 }
 
 /// The settings a run directory was tuned with must be the ones asked for now.
-fn check_budget(dir: &Path, particles: usize, iterations: usize) -> Result<(), ReproductionError> {
+fn check_budget(dir: &Path, want: Budget) -> Result<(), ReproductionError> {
     let Some(j) = finished_summary(dir)? else {
         return Ok(());
     };
-    if (j.particles, j.iterations) != (particles, iterations) {
+    if j.budget != want {
         return Err(ReproductionError::Budget {
             path: dir.join("summary.json"),
-            particles: j.particles,
-            iterations: j.iterations,
-            want_particles: particles,
-            want_iterations: iterations,
+            found: j.budget,
+            want,
         });
     }
     Ok(())
@@ -461,7 +459,7 @@ pub fn reproduce(
                     index += 1;
                     let dir = run_dir(out, pn, e, mode, seed);
                     if dir.join("summary.json").exists() {
-                        check_budget(&dir, plan.particles, plan.iterations)?;
+                        check_budget(&dir, plan.budget)?;
                         continue;
                     }
                     std::fs::create_dir_all(&dir).map_err(WriteError::at(&dir))?;
@@ -477,8 +475,8 @@ pub fn reproduce(
                     let file = &files[&(pi, e.clone())];
                     let origin = file.display().to_string();
                     let request = TuneRequest {
-                        particles: Some(plan.particles),
-                        iterations: Some(plan.iterations),
+                        particles: Some(plan.budget.particles),
+                        iterations: Some(plan.budget.iterations),
                         seed: Some(seed),
                         threads: plan.threads,
                         integer_pid: pid,

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use serde_json::json;
 
 use super::{
-    PAPER_ISE, ReproductionError, ReproductionPlan, Spread, Table2Run, TunedRun, plant_name,
-    read_run, run_dir, sampled_kp_limit, spread,
+    PAPER_BUDGET, PAPER_ISE, ReproductionError, ReproductionPlan, Spread, Table2Run, TunedRun,
+    plant_name, read_run, run_dir, sampled_kp_limit, spread,
 };
 use crate::output::{WriteError, write_atomic};
 use crate::plot::{ConvergenceRow, convergence_from_csv};
@@ -99,9 +99,9 @@ pub fn write(plan: &ReproductionPlan, table2_runs: &[Table2Run]) -> Result<(), R
          seeds 0–{} (the same seeds for FOPID and PID), method 2 (Oustaloup) while tuning, 1 ms \
          loop (h = Ts = 1 ms), cost ISE_v + ISE_θ (eq. 27–28, rectangle rule). Cells: median \
          [min – max] over the finished seeds; `n` = finished seeds FOPID/PID.\n",
-        plan.particles,
-        plan.iterations,
-        if (plan.particles, plan.iterations) == (40, 60) {
+        plan.budget.particles,
+        plan.budget.iterations,
+        if plan.budget == PAPER_BUDGET {
             "paper Table 1"
         } else {
             "reduced from paper Table 1's 40 × 60"
@@ -295,8 +295,8 @@ pub fn write(plan: &ReproductionPlan, table2_runs: &[Table2Run]) -> Result<(), R
     }
     let json = json!({
         "command": command,
-        "particles": plan.particles,
-        "iterations": plan.iterations,
+        "particles": plan.budget.particles,
+        "iterations": plan.budget.iterations,
         "seeds": plan.seeds,
         "plants": plants.iter().map(|p| plant_name(*p)).collect::<Vec<_>>(),
         "experiments": experiments,

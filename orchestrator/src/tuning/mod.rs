@@ -382,6 +382,16 @@ pub struct BoundSummary {
     pub fixed: Option<f64>,
 }
 
+/// A tuning's budget: swarm size × iterations. Two runs with the same scenario, seed and
+/// budget find the same gains; serialised as the `particles` and `iterations` keys.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct Budget {
+    /// Swarm size.
+    pub particles: usize,
+    /// Swarm evaluations.
+    pub iterations: usize,
+}
+
 /// What a tuning run found and did: `summary.json` (written with sorted keys).
 #[derive(Debug, Clone, Serialize)]
 pub struct TuneSummary {
@@ -437,10 +447,9 @@ pub struct TuneSummary {
     pub seed: u64,
     /// Worker threads used.
     pub threads: usize,
-    /// Swarm size.
-    pub particles: usize,
-    /// Swarm evaluations.
-    pub iterations: usize,
+    /// Swarm size and iterations.
+    #[serde(flatten)]
+    pub budget: Budget,
     /// Exact pruning on.
     pub prune: bool,
     /// The optimiser settings.
@@ -627,8 +636,10 @@ pub fn tune(
         resumed_from_iteration: request.resume.then_some(resumed_from),
         seed: setup.config.seed,
         threads,
-        particles: setup.config.particles,
-        iterations: setup.config.iterations,
+        budget: Budget {
+            particles: setup.config.particles,
+            iterations: setup.config.iterations,
+        },
         prune: setup.config.prune,
         pso: setup.config.clone(),
         bounds: coordinates
