@@ -17,7 +17,9 @@ use serde::Serialize;
 use serde_json::Value;
 
 use crate::gains::parameters_json;
-use crate::master::{self, Controllers, GoalOutcome, MasterError, RunOptions, RunSummary, Stop};
+use crate::master::{
+    self, Controllers, GoalOutcome, Ise, MasterError, RunOptions, RunSummary, Stop,
+};
 use crate::output::{AtomicFile, WriteError, write_atomic};
 use crate::plant::ContactSummary;
 use crate::scenario::{PlantKind, ResolvedScenario, ScenarioError};
@@ -102,10 +104,9 @@ pub struct SimulationSummary {
     pub communication_step: f64,
     /// Steps done.
     pub steps: u64,
-    /// ISE_v (eq. 27).
-    pub ise_v: f64,
-    /// ISE_θ (eq. 28).
-    pub ise_theta: f64,
+    /// ISE_v and ISE_θ (eq. 27).
+    #[serde(flatten)]
+    pub ise_terms: Ise,
     /// ISE_v + ISE_θ.
     pub ise: f64,
     /// Distance of the final position from the reference's final point, m.
@@ -166,8 +167,7 @@ impl SimulationSummary {
             duration: sc.duration,
             communication_step: sc.communication_step,
             steps: s.steps,
-            ise_v: s.ise_v,
-            ise_theta: s.ise_theta,
+            ise_terms: Ise::from(s),
             ise: s.ise,
             final_position_error: s.final_position_error,
             max_abs_u: s.max_abs_u,

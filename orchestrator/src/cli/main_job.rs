@@ -193,8 +193,8 @@ fn baseline(scenario: &Scenario, origin: &str) -> anyhow::Result<Row> {
 fn row_from_summary(label: String, s: &SimulationSummary) -> Row {
     Row {
         label,
-        ise_v: s.ise_v,
-        ise_theta: s.ise_theta,
+        ise_v: s.ise_terms.ise_v,
+        ise_theta: s.ise_terms.ise_theta,
         ise: s.ise,
         collisions: s.collisions,
         min_clearance: s.min_clearance,

@@ -78,7 +78,12 @@ impl ReproductionObserver for Printer {
         println!(
             "{}: best ISE = {:.6e} (ISE_v = {:.6e}, ISE_theta = {:.6e}) after {} evaluations in \
              {:.2} s",
-            s.scenario, s.best_cost.0, s.ise_v, s.ise_theta, s.evaluations, s.wall_seconds
+            s.scenario,
+            s.best_cost.0,
+            s.ise_terms.ise_v,
+            s.ise_terms.ise_theta,
+            s.evaluations,
+            s.wall_seconds
         );
     }
     fn failed(&mut self, job: &TuningJob, error: &TuneError) {

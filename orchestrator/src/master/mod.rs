@@ -102,6 +102,32 @@ pub enum Stop {
     },
 }
 
+/// The two terms of the cost (eq. 27): serialised as the `ise_v` and `ise_theta` keys of
+/// the summaries that carry them.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Ise {
+    /// ISE of the velocity error, m²/s.
+    pub ise_v: f64,
+    /// ISE of the azimuth error, rad² s.
+    pub ise_theta: f64,
+}
+
+impl Ise {
+    /// ISE_v + ISE_θ (eq. 27–28).
+    pub fn total(&self) -> f64 {
+        self.ise_v + self.ise_theta
+    }
+}
+
+impl From<&RunSummary> for Ise {
+    fn from(s: &RunSummary) -> Self {
+        Self {
+            ise_v: s.ise_v,
+            ise_theta: s.ise_theta,
+        }
+    }
+}
+
 /// What a run produced.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunSummary {

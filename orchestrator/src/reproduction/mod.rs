@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::gains::TwoLoopGains;
-use crate::master::{self, Controllers, RunOptions, Stop};
+use crate::master::{self, Controllers, Ise, RunOptions, Stop};
 use crate::output::{WriteError, write_atomic};
 use crate::pso::Observer;
 use crate::scenario::{self, PlantKind, Scenario, ScenarioError};
@@ -151,10 +151,9 @@ pub struct TunedRun {
     pub mode: String,
     /// PSO seed.
     pub seed: u64,
-    /// ISE_v of the best gains (eq. 27), m²/s.
-    pub ise_v: f64,
-    /// ISE_θ of the best gains (eq. 27), rad²·s.
-    pub ise_theta: f64,
+    /// ISE_v and ISE_θ of the best gains (eq. 27).
+    #[serde(flatten)]
+    pub ise_terms: Ise,
     /// Evaluations of the run.
     pub evaluations: u64,
     /// Wall time of the last invocation, s.
@@ -178,10 +177,9 @@ pub struct Table2Run {
     pub time: Option<f64>,
     /// What went out of bounds.
     pub reason: Option<String>,
-    /// ISE_v up to the end or the divergence.
-    pub ise_v: f64,
-    /// ISE_θ up to the end or the divergence.
-    pub ise_theta: f64,
+    /// ISE_v and ISE_θ up to the end or the divergence.
+    #[serde(flatten)]
+    pub ise_terms: Ise,
 }
 
 /// Median and range of some values.
@@ -282,14 +280,21 @@ pub fn table2(text: &str, name: &str, plant: PlantKind) -> Result<Table2Run, Rep
             &mut |_| Ok(()),
         )
     });
-    let (diverged, time, reason, ise_v, ise_theta) = match run {
-        Ok(s) => match s.stop {
-            Stop::Diverged { time, reason } => {
-                (true, Some(time), Some(reason), s.ise_v, s.ise_theta)
+    let (diverged, time, reason, ise_terms) = match run {
+        Ok(s) => {
+            let ise = Ise::from(&s);
+            match s.stop {
+                Stop::Diverged { time, reason } => (true, Some(time), Some(reason), ise),
+                _ => (false, None, None, ise),
             }
-            _ => (false, None, None, s.ise_v, s.ise_theta),
-        },
-        Err(e) => (true, None, Some(e.to_string()), f64::NAN, f64::NAN),
+        }
+        Err(e) => {
+            let nan = Ise {
+                ise_v: f64::NAN,
+                ise_theta: f64::NAN,
+            };
+            (true, None, Some(e.to_string()), nan)
+        }
     };
     Ok(Table2Run {
         plant: plant_name(plant).into(),
@@ -297,8 +302,7 @@ pub fn table2(text: &str, name: &str, plant: PlantKind) -> Result<Table2Run, Rep
         diverged,
         time,
         reason,
-        ise_v,
-        ise_theta,
+        ise_terms,
     })
 }
 
@@ -323,8 +327,8 @@ fn run_dir(out: &Path, plant: &str, scenario: &str, mode: &str, seed: u64) -> Pa
 /// or mistyped field is an error naming the file, never a silent NaN.
 #[derive(Debug, Deserialize)]
 struct FinishedSummary {
-    ise_v: f64,
-    ise_theta: f64,
+    #[serde(flatten)]
+    ise_terms: Ise,
     evaluations: u64,
     wall_seconds: f64,
     best_position: Value,
@@ -365,8 +369,7 @@ fn read_run(
         scenario: scenario.into(),
         mode: mode.into(),
         seed,
-        ise_v: j.ise_v,
-        ise_theta: j.ise_theta,
+        ise_terms: j.ise_terms,
         evaluations: j.evaluations,
         wall_seconds: j.wall_seconds,
         gains: j.best_position,

@@ -139,8 +139,8 @@ pub fn write(plan: &ReproductionPlan, table2_runs: &[Table2Run]) -> Result<(), R
                 ),
                 Some(t) => format!(
                     "bounded, not tracking: ISE {} / {}",
-                    sci(t.ise_v),
-                    sci(t.ise_theta)
+                    sci(t.ise_terms.ise_v),
+                    sci(t.ise_terms.ise_theta)
                 ),
                 None => "-".into(),
             }
@@ -155,14 +155,14 @@ pub fn write(plan: &ReproductionPlan, table2_runs: &[Table2Run]) -> Result<(), R
                 spread(&v.iter().map(|r| k(r)).collect::<Vec<_>>())
             };
             let (fv, ft, fs) = (
-                sv(&f, |r| r.ise_v),
-                sv(&f, |r| r.ise_theta),
-                sv(&f, |r| r.ise_v + r.ise_theta),
+                sv(&f, |r| r.ise_terms.ise_v),
+                sv(&f, |r| r.ise_terms.ise_theta),
+                sv(&f, |r| r.ise_terms.total()),
             );
             let (qv, qt, qs) = (
-                sv(&q, |r| r.ise_v),
-                sv(&q, |r| r.ise_theta),
-                sv(&q, |r| r.ise_v + r.ise_theta),
+                sv(&q, |r| r.ise_terms.ise_v),
+                sv(&q, |r| r.ise_terms.ise_theta),
+                sv(&q, |r| r.ise_terms.total()),
             );
             let ratio = match (fs, qs) {
                 (Some(a), Some(b)) => a.median / b.median,
@@ -172,7 +172,7 @@ pub fn write(plan: &ReproductionPlan, table2_runs: &[Table2Run]) -> Result<(), R
             for a in &f {
                 if let Some(b) = q.iter().find(|b| b.seed == a.seed) {
                     paired.1 += 1;
-                    if a.ise_v + a.ise_theta < b.ise_v + b.ise_theta {
+                    if a.ise_terms.total() < b.ise_terms.total() {
                         paired.0 += 1;
                     }
                 }

@@ -37,7 +37,7 @@ use serde::Serialize;
 use serde_json::Value;
 
 use crate::gains::{ControllerVariables, GainsError, GainsFile, parameters_json};
-use crate::master::Stop;
+use crate::master::{Ise, Stop};
 use crate::output::{WriteError, write_atomic};
 use crate::pso::robot::{RobotObjective, gain_space};
 use crate::pso::{
@@ -405,10 +405,9 @@ pub struct TuneSummary {
     pub integer_pid: bool,
     /// The best ISE = ISE_v + ISE_θ (eq. 27–28).
     pub best_cost: Cost,
-    /// ISE_v of the best gains, from a full re-simulation.
-    pub ise_v: f64,
-    /// ISE_θ of the best gains, from a full re-simulation.
-    pub ise_theta: f64,
+    /// ISE_v and ISE_θ of the best gains, from a full re-simulation.
+    #[serde(flatten)]
+    pub ise_terms: Ise,
     /// The re-simulation gives the PSO's best cost bit for bit.
     pub best_cost_reproduced: bool,
     /// Largest |u_r|, |u_l| of the best gains.
@@ -610,8 +609,7 @@ pub fn tune(
         },
         integer_pid: request.integer_pid,
         best_cost: Cost(result.best_cost),
-        ise_v: run.ise_v,
-        ise_theta: run.ise_theta,
+        ise_terms: Ise::from(&run),
         best_cost_reproduced: reproduced,
         max_abs_u: run.max_abs_u,
         ise_integration: "rectangle rule over the sampled errors: sum_{n=0}^{N-1} e(t_n)^2 h, t_n = n h",
