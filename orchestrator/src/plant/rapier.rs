@@ -24,19 +24,24 @@ pub struct RapierRobot {
     first_collision: Option<(f64, String)>,
 }
 
+/// The radius of the smallest circle about the chassis centre that holds the chassis, m.
+pub fn bounding_radius(chassis: &Chassis) -> f64 {
+    match *chassis {
+        Chassis::Disc { radius } => radius,
+        Chassis::Box {
+            half_length,
+            half_width,
+        } => half_length.hypot(half_width),
+    }
+}
+
 impl RapierRobot {
     /// Build the world (validated by [`World::new`]: the error names the bad field, the
     /// malformed polygon or the obstacle the start pose overlaps). The robot starts at rest
     /// at `desc.start`.
     pub fn new(desc: &WorldDescription) -> Result<Self, PlantError> {
         let world = World::new(desc)?;
-        let body_radius = match desc.chassis {
-            Chassis::Disc { radius } => radius,
-            Chassis::Box {
-                half_length,
-                half_width,
-            } => half_length.hypot(half_width),
-        };
+        let body_radius = bounding_radius(&desc.chassis);
         Ok(RapierRobot {
             world,
             max_range: desc.sensors.max_range,

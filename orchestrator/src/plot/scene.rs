@@ -1,6 +1,6 @@
 //! What the XY plot draws besides the trajectory: obstacles, arena walls, start, goal, the
 //! planned path, and the contact points found from the trajectory by geometry.
-use rapier_world::{Arena, Chassis, Obstacle};
+use rapier_world::{Arena, Obstacle};
 
 use crate::reference::ReferenceSpec;
 use crate::scenario::{PlantKind, Scenario};
@@ -37,13 +37,7 @@ impl Scene {
     pub fn from_scenario(s: &Scenario) -> Self {
         let desc = s.world_description();
         let rapier = s.plant == PlantKind::Rapier;
-        let chassis_radius = match desc.chassis {
-            Chassis::Disc { radius } => radius,
-            Chassis::Box {
-                half_length,
-                half_width,
-            } => half_length.hypot(half_width),
-        };
+        let chassis_radius = crate::plant::bounding_radius(&desc.chassis);
         let waypoints = match &s.reference {
             ReferenceSpec::Waypoints { waypoints, .. } => Some(waypoints.clone()),
             _ => None,
