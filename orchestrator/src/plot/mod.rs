@@ -503,22 +503,45 @@ fn log_cost_chart<'a, 'b>(
     Ok(chart)
 }
 
+/// The points `(iteration, cost(row))` of the rows whose cost is finite and positive (a log
+/// scale shows no other).
+fn cost_points(rows: &[ConvergenceRow], cost: impl Fn(&ConvergenceRow) -> f64) -> Vec<(u32, f64)> {
+    rows.iter()
+        .map(|r| (r.iteration.round() as u32, cost(r)))
+        .filter(|&(_, v)| v.is_finite() && v > 0.0)
+        .collect()
+}
+
+/// An SVG of one [`LogCostChart`] (see [`log_cost_chart`] for the axes): `draw` adds the
+/// series, then the legend is drawn.
+fn log_cost_svg(
+    plot: &'static str,
+    caption: &str,
+    y_desc: &str,
+    last: u32,
+    lo: f64,
+    hi: f64,
+    draw: impl FnOnce(&mut LogCostChart<'_, '_>) -> Result<(), PlotError>,
+) -> Result<String, PlotError> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err(plot))?;
+        let mut chart = log_cost_chart(&root, plot, caption, y_desc, last, lo, hi)?;
+        draw(&mut chart)?;
+        draw_legend(&mut chart, plot)?;
+        finish(root, plot)?;
+    }
+    Ok(svg)
+}
+
 /// PSO convergence: best and mean cost (ISE, eq. 27–28) per iteration on a log scale; rows
 /// without a finite positive value are skipped.
 pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String, PlotError> {
     const P: &str = "convergence.svg";
     let e = draw_err(P);
-    let ok = |v: f64| v.is_finite() && v > 0.0;
-    let best: Vec<(u32, f64)> = rows
-        .iter()
-        .filter(|r| ok(r.best))
-        .map(|r| (r.iteration.round() as u32, r.best))
-        .collect();
-    let mean: Vec<(u32, f64)> = rows
-        .iter()
-        .filter(|r| ok(r.mean))
-        .map(|r| (r.iteration.round() as u32, r.mean))
-        .collect();
+    let best = cost_points(rows, |r| r.best);
+    let mean = cost_points(rows, |r| r.mean);
     if best.is_empty() && mean.is_empty() {
         return Err(PlotError::Data {
             origin: "convergence.csv".into(),
@@ -531,19 +554,8 @@ pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String,
         hi = hi.max(p.1);
     }
     let last = rows.iter().map(|r| r.iteration).fold(1.0, f64::max).round() as u32;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = log_cost_chart(
-            &root,
-            P,
-            caption,
-            "cost ISE_v + ISE_θ (log scale)",
-            last,
-            lo,
-            hi,
-        )?;
+    let y_desc = "cost ISE_v + ISE_θ (log scale)";
+    log_cost_svg(P, caption, y_desc, last, lo, hi, |chart| {
         chart
             .draw_series(LineSeries::new(
                 mean.iter().copied(),
@@ -563,10 +575,8 @@ pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String,
         chart
             .draw_series(best.iter().map(|p| Circle::new(*p, 3, ACTUAL.filled())))
             .map_err(&e)?;
-        draw_legend(&mut chart, P)?;
-        finish(root, P)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 fn write(path: &Path, text: &str) -> Result<(), PlotError> {
@@ -623,14 +633,15 @@ pub fn best_cost_comparison_svg(
 ) -> Result<String, PlotError> {
     const P: &str = "best-cost comparison";
     let e = draw_err(P);
-    let ok = |v: f64| v.is_finite() && v > 0.0;
+    let curves: Vec<Vec<(u32, f64)>> = runs
+        .iter()
+        .map(|(_, _, rows)| cost_points(rows, |r| r.best))
+        .collect();
     let (mut lo, mut hi, mut last) = (f64::INFINITY, 0.0_f64, 1u32);
-    for (_, _, rows) in runs {
-        for r in rows.iter().filter(|r| ok(r.best)) {
-            lo = lo.min(r.best);
-            hi = hi.max(r.best);
-            last = last.max(r.iteration.round() as u32);
-        }
+    for &(iteration, best) in curves.iter().flatten() {
+        lo = lo.min(best);
+        hi = hi.max(best);
+        last = last.max(iteration);
     }
     if !lo.is_finite() {
         return Err(PlotError::Data {
@@ -638,27 +649,11 @@ pub fn best_cost_comparison_svg(
             message: "no run has a finite best cost to plot".into(),
         });
     }
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = log_cost_chart(
-            &root,
-            P,
-            caption,
-            "best cost ISE_v + ISE_θ (log scale)",
-            last,
-            lo,
-            hi,
-        )?;
+    let y_desc = "best cost ISE_v + ISE_θ (log scale)";
+    log_cost_svg(P, caption, y_desc, last, lo, hi, |chart| {
         let (mut first_primary, mut first_other) = (true, true);
-        for (label, primary, rows) in runs {
+        for ((label, primary, _), pts) in runs.iter().zip(curves) {
             let color = if *primary { ACTUAL } else { SECOND };
-            let pts: Vec<(u32, f64)> = rows
-                .iter()
-                .filter(|r| ok(r.best))
-                .map(|r| (r.iteration.round() as u32, r.best))
-                .collect();
             let s = chart
                 .draw_series(LineSeries::new(pts, color.stroke_width(2)))
                 .map_err(&e)?;
@@ -673,8 +668,6 @@ pub fn best_cost_comparison_svg(
                     .legend(legend_line(color));
             }
         }
-        draw_legend(&mut chart, P)?;
-        finish(root, P)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
