@@ -46,21 +46,38 @@ fn random_grid(rng: &mut ChaCha8Rng, n: usize, res: f64, p: f64) -> OccupancyGri
 /// Brute-force configuration space: the disc at each centre against every occupied cell's
 /// square (closest point by clamping).
 fn brute_free(grid: &OccupancyGrid, radius: f64) -> Vec<bool> {
-    let g = *grid.geometry();
-    let occupied: Vec<Rect> = (0..g.len())
-        .filter(|&k| grid.cells()[k])
-        .map(|k| {
-            let (i, j) = g.cell(k);
-            g.cell_rect(i, j)
-        })
-        .collect();
+    let occupied = occupied_rects(grid);
+    at_centres(grid.geometry(), |c| {
+        occupied.iter().all(|r| point_rect_distance(c, r) >= radius)
+    })
+}
+
+/// The squares of the occupied cells, in index order.
+fn occupied_rects(grid: &OccupancyGrid) -> Vec<Rect> {
+    occupied_cells(grid)
+        .map(|(i, j)| grid.geometry().cell_rect(i, j))
+        .collect()
+}
+
+/// The `(i, j)` of the occupied cells, in index order.
+fn occupied_cells(grid: &OccupancyGrid) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let g = grid.geometry();
+    (0..g.len()).filter(|&k| grid.cells()[k]).map(|k| g.cell(k))
+}
+
+/// `f` of each cell's centre, in index order.
+fn at_centres<T>(g: &GridGeometry, f: impl Fn([f64; 2]) -> T) -> Vec<T> {
     (0..g.len())
         .map(|k| {
             let (i, j) = g.cell(k);
-            let c = g.center(i, j);
-            occupied.iter().all(|r| point_rect_distance(c, r) >= radius)
+            f(g.center(i, j))
         })
         .collect()
+}
+
+/// The indices of the cells that `free` marks free.
+fn free_cells(free: &[bool]) -> Vec<usize> {
+    (0..free.len()).filter(|&k| free[k]).collect()
 }
 
 fn point_rect_distance(p: [f64; 2], r: &Rect) -> f64 {
@@ -134,23 +151,13 @@ fn disc_graph(
 }
 
 fn brute_distance(grid: &OccupancyGrid) -> Vec<f64> {
-    let g = *grid.geometry();
-    let occ: Vec<[f64; 2]> = (0..g.len())
-        .filter(|&k| grid.cells()[k])
-        .map(|k| {
-            let (i, j) = g.cell(k);
-            g.center(i, j)
-        })
-        .collect();
-    (0..g.len())
-        .map(|k| {
-            let (i, j) = g.cell(k);
-            let c = g.center(i, j);
-            occ.iter()
-                .map(|o| (o[0] - c[0]).hypot(o[1] - c[1]))
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect()
+    let g = grid.geometry();
+    let occ: Vec<[f64; 2]> = occupied_cells(grid).map(|(i, j)| g.center(i, j)).collect();
+    at_centres(g, |c| {
+        occ.iter()
+            .map(|o| (o[0] - c[0]).hypot(o[1] - c[1]))
+            .fold(f64::INFINITY, f64::min)
+    })
 }
 
 /// Sutherland–Hodgman: the area of `poly` (counter-clockwise, convex) clipped to `r`.
@@ -367,7 +374,7 @@ fn disc_astar_is_optimal_against_brute_force_dijkstra() {
         let free = brute_free(&grid, radius);
         let dist = brute_distance(&grid);
         let graph = disc_graph(&g, &free, &dist, radius, cost);
-        let free_cells: Vec<usize> = (0..g.len()).filter(|&k| free[k]).collect();
+        let free_cells = free_cells(&free);
         for _ in 0..10 {
             let s = free_cells[rng.random_range(0..free_cells.len())];
             let t = free_cells[rng.random_range(0..free_cells.len())];
@@ -936,7 +943,7 @@ fn unreachable_detection_matches_flood_fill() {
         let g = *grid.geometry();
         let free = brute_free(&grid, radius);
         let ok = |a: i64, b: i64| g.contains(a, b) && free[g.index(a as usize, b as usize)];
-        let free_cells: Vec<usize> = (0..g.len()).filter(|&k| free[k]).collect();
+        let free_cells = free_cells(&free);
         for _ in 0..5 {
             let s = free_cells[rng.random_range(0..free_cells.len())];
             let mut seen = vec![false; g.len()];
@@ -1022,14 +1029,8 @@ fn smoothing_never_collides() {
         let planner = DiscPlanner::new(&grid, radius, 0.0, ClearanceCost::default());
         let g = *grid.geometry();
         let free = brute_free(&grid, radius);
-        let occupied: Vec<Rect> = (0..g.len())
-            .filter(|&k| grid.cells()[k])
-            .map(|k| {
-                let (i, j) = g.cell(k);
-                g.cell_rect(i, j)
-            })
-            .collect();
-        let free_cells: Vec<usize> = (0..g.len()).filter(|&k| free[k]).collect();
+        let occupied = occupied_rects(&grid);
+        let free_cells = free_cells(&free);
         for _ in 0..5 {
             let (s, t) = (
                 free_cells[rng.random_range(0..free_cells.len())],
@@ -1082,13 +1083,7 @@ fn box_smoothing_never_collides() {
         let grid = random_grid(&mut rng, 30, 0.05, 0.01 + 0.003 * trial as f64);
         let planner = BoxPlanner::new(&grid, 0.12, 0.06, 0.01, 16);
         let g = *grid.geometry();
-        let occupied: Vec<Rect> = (0..g.len())
-            .filter(|&k| grid.cells()[k])
-            .map(|k| {
-                let (i, j) = g.cell(k);
-                g.cell_rect(i, j)
-            })
-            .collect();
+        let occupied = occupied_rects(&grid);
         for _ in 0..6 {
             let (si, sj) = (rng.random_range(0..g.nx), rng.random_range(0..g.ny));
             let (ti, tj) = (rng.random_range(0..g.nx), rng.random_range(0..g.ny));
