@@ -405,19 +405,24 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_named() {
-        let e = AvoidanceParams {
-            hysteresis: 1.0,
-            ..AvoidanceParams::default()
+        let d = AvoidanceParams::default();
+        for (bad, name) in [
+            (
+                AvoidanceParams {
+                    hysteresis: 1.0,
+                    ..d
+                },
+                "hysteresis",
+            ),
+            (
+                AvoidanceParams {
+                    slow_distance: 0.05,
+                    ..d
+                },
+                "slow_distance",
+            ),
+        ] {
+            assert_eq!(bad.validate().unwrap_err().name, name);
         }
-        .validate()
-        .unwrap_err();
-        assert_eq!(e.name, "hysteresis");
-        let e = AvoidanceParams {
-            slow_distance: 0.05,
-            ..AvoidanceParams::default()
-        }
-        .validate()
-        .unwrap_err();
-        assert_eq!(e.name, "slow_distance");
     }
 }
