@@ -112,13 +112,20 @@ fn simulate_in_process(scenario: &str, extra: &[&str], dir: &Path) {
     ok(&fopid(&common::simulate_args(scenario, &extra, dir)));
 }
 
+/// Writes [`scenario`] into `dir` and runs it there in process (see [`simulate_in_process`]);
+/// returns the scenario file.
+fn simulate_square_obstacles(dir: &Path, duration: f64, avoidance: bool, extra: &[&str]) -> String {
+    let scen = scenario(dir, duration, avoidance);
+    simulate_in_process(&scen, extra, dir);
+    scen
+}
+
 #[test]
 fn every_plot_is_well_formed_svg_with_its_series_and_labels() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    let scen = scenario(dir, 30.0, true);
+    simulate_square_obstacles(dir, 30.0, true, &["--output-interval", "0.01"]);
     let d = dir.to_str().unwrap();
-    simulate_in_process(&scen, &["--output-interval", "0.01"], dir);
     // A convergence file in the tuner's format (with an infinite best and an empty mean).
     std::fs::write(
         dir.join("convergence.csv"),
@@ -216,9 +223,8 @@ fn contact_points_agree_with_the_physics_engines_collision_events() {
     // (chassis disc radius 0.42 m touching the obstacle), independently of rapier.
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    let scen = scenario(dir, 12.0, false);
+    let scen = simulate_square_obstacles(dir, 12.0, false, &[]);
     let d = dir.to_str().unwrap();
-    simulate_in_process(&scen, &[], dir);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let collisions = summary["collisions"].as_u64().unwrap();
