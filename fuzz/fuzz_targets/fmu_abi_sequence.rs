@@ -99,6 +99,23 @@ struct Harness {
     given: Vec<Box<fmi2CallbackFunctions>>,
 }
 
+/// Calls `get` (one of fmi2GetReal/Integer/Boolean/String) on `c` for the value references
+/// `vrs` (mod 32) into a buffer of as many `zero`s.
+///
+/// # Safety
+/// `c` is null or a live instance (`pick`'s contract).
+unsafe fn get_into<T: Clone>(
+    get: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut T) -> fmi2Status,
+    c: fmi2Component,
+    vrs: &[u8],
+    zero: T,
+) -> fmi2Status {
+    let vr: Vec<u32> = vrs.iter().map(|&r| r as u32 % 32).collect();
+    let mut v = vec![zero; vr.len()];
+    // SAFETY: `vr` and `v` hold `vr.len()` elements each; `c` as the caller guarantees.
+    unsafe { get(c, vr.as_ptr(), vr.len(), v.as_mut_ptr()) }
+}
+
 fn sane_real(vr: u8, x: f64) -> f64 {
     // Ts (vr 15) positive finite → at least 1 ms, so DoStep stays cheap.
     if vr == 15 && x.is_finite() && x > 0.0 {
@@ -202,26 +219,10 @@ impl Harness {
                     let v: Vec<fmi2String> = pairs.iter().map(|p| self.text(&p.1)).collect();
                     fmi2SetString(pick(self, *i), vr.as_ptr(), vr.len(), v.as_ptr())
                 }
-                Op::GetReal(i, vrs) => {
-                    let vr: Vec<u32> = vrs.iter().map(|&r| r as u32 % 32).collect();
-                    let mut v = vec![0.0; vr.len()];
-                    fmi2GetReal(pick(self, *i), vr.as_ptr(), vr.len(), v.as_mut_ptr())
-                }
-                Op::GetInteger(i, vrs) => {
-                    let vr: Vec<u32> = vrs.iter().map(|&r| r as u32 % 32).collect();
-                    let mut v = vec![0; vr.len()];
-                    fmi2GetInteger(pick(self, *i), vr.as_ptr(), vr.len(), v.as_mut_ptr())
-                }
-                Op::GetBoolean(i, vrs) => {
-                    let vr: Vec<u32> = vrs.iter().map(|&r| r as u32 % 32).collect();
-                    let mut v = vec![0; vr.len()];
-                    fmi2GetBoolean(pick(self, *i), vr.as_ptr(), vr.len(), v.as_mut_ptr())
-                }
-                Op::GetString(i, vrs) => {
-                    let vr: Vec<u32> = vrs.iter().map(|&r| r as u32 % 32).collect();
-                    let mut v: Vec<fmi2String> = vec![ptr::null(); vr.len()];
-                    fmi2GetString(pick(self, *i), vr.as_ptr(), vr.len(), v.as_mut_ptr())
-                }
+                Op::GetReal(i, vrs) => get_into(fmi2GetReal, pick(self, *i), vrs, 0.0),
+                Op::GetInteger(i, vrs) => get_into(fmi2GetInteger, pick(self, *i), vrs, 0),
+                Op::GetBoolean(i, vrs) => get_into(fmi2GetBoolean, pick(self, *i), vrs, 0),
+                Op::GetString(i, vrs) => get_into(fmi2GetString, pick(self, *i), vrs, ptr::null()),
                 Op::DoStep(i, t, h, no_prior) => {
                     let h = if h.is_finite() && *h > 0.0 { h.min(0.02) } else { *h };
                     fmi2DoStep(pick(self, *i), *t, h, *no_prior as fmi2Boolean)
