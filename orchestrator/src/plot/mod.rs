@@ -119,8 +119,20 @@ fn legend_line(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)
     move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
 }
 
-fn finish(root: DrawingArea<SVGBackend<'_>, Shift>, plot: &'static str) -> Result<(), PlotError> {
-    root.present().map_err(draw_err(plot))
+/// An SVG document of [`SIZE`] on white: `draw` fills the drawing area, then it is presented
+/// (errors name `plot`).
+fn svg_of(
+    plot: &'static str,
+    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), PlotError>,
+) -> Result<String, PlotError> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err(plot))?;
+        draw(&root)?;
+        root.present().map_err(draw_err(plot))?;
+    }
+    Ok(svg)
 }
 
 /// The XY plot: reference path (dashed), actual path, obstacles and walls, contact points,
@@ -170,11 +182,8 @@ pub fn xy_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
         yr = (yr.start - grow)..(yr.end + grow);
     }
 
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
+    svg_of(P, |root| {
+        let mut chart = ChartBuilder::on(root)
             .caption(title(scene, "Path"), ("sans-serif", 24))
             .margin(12)
             .x_label_area_size(45)
@@ -277,9 +286,8 @@ pub fn xy_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
             .label(format!("contact points ({})", contacts.len()))
             .legend(|(x, y)| Circle::new((x + 10, y), 5, SECOND.filled()));
         draw_legend(&mut chart, P)?;
-        finish(root, P)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 /// A named, coloured series of (time, value) points.
@@ -344,10 +352,7 @@ fn time_panel(
 /// The errors e_v (eq. 18, m/s) and e_θ (eq. 19, rad) over time, two panels.
 pub fn errors_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
     const P: &str = "errors.svg";
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err(P))?;
+    svg_of(P, |root| {
         let panels = root.split_evenly((2, 1));
         time_panel(
             &panels[0],
@@ -365,20 +370,16 @@ pub fn errors_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError>
             &[("e_θ", SECOND, series(&traj.time, &traj.e_theta))],
             None,
         )?;
-        finish(root, P)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 /// The wheel inputs u_r = u_v + u_φ and u_l = u_v − u_φ (eq. 16–17) over time.
 pub fn torques_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
     const P: &str = "torques.svg";
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err(P))?;
+    svg_of(P, |root| {
         time_panel(
-            &root,
+            root,
             P,
             &title(scene, "Wheel torques"),
             "wheel input u, N·m",
@@ -388,9 +389,8 @@ pub fn torques_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError
             ],
             None,
         )?;
-        finish(root, P)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 /// The range readings over time: the nearest reading of all rays and the rays closest to
@@ -435,21 +435,18 @@ pub fn ranges_svg(traj: &Trajectory, scene: &Scene) -> Result<Option<String>, Pl
     let hline = scene
         .safety_margin
         .map(|m| ("chassis radius + safety margin", scene.chassis_radius + m));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err(P))?;
+    svg_of(P, |root| {
         time_panel(
-            &root,
+            root,
             P,
             &title(scene, "Range readings (from the robot centre)"),
             "range, m",
             &lines,
             hline,
         )?;
-        finish(root, P)?;
-    }
-    Ok(Some(svg))
+        Ok(())
+    })
+    .map(Some)
 }
 
 /// The legend box every chart draws: upper right, on a translucent white background.
@@ -523,16 +520,12 @@ fn log_cost_svg(
     hi: f64,
     draw: impl FnOnce(&mut LogCostChart<'_, '_>) -> Result<(), PlotError>,
 ) -> Result<String, PlotError> {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err(plot))?;
-        let mut chart = log_cost_chart(&root, plot, caption, y_desc, last, lo, hi)?;
+    svg_of(plot, |root| {
+        let mut chart = log_cost_chart(root, plot, caption, y_desc, last, lo, hi)?;
         draw(&mut chart)?;
         draw_legend(&mut chart, plot)?;
-        finish(root, plot)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 /// PSO convergence: best and mean cost (ISE, eq. 27–28) per iteration on a log scale; rows
