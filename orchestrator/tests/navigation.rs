@@ -680,16 +680,21 @@ fn ray_box(o: [f64; 2], d: [f64; 2], c: [f64; 2], half: [f64; 2], angle: f64) ->
     (t0 <= t1 && t0 > 0.0).then_some(t0)
 }
 
+/// The arena from −`half` to `half` m on both axes, with walls 0.1 m thick.
+fn square_arena(half: f64) -> Arena {
+    Arena {
+        x_min: -half,
+        y_min: -half,
+        x_max: half,
+        y_max: half,
+        wall_thickness: 0.1,
+    }
+}
+
 /// A 6 m × 6 m arena with a circle and two boxes; rays hit those and the walls.
 fn mapping_world() -> WorldDescription {
     WorldDescription {
-        arena: Some(Arena {
-            x_min: -3.0,
-            y_min: -3.0,
-            x_max: 3.0,
-            y_max: 3.0,
-            wall_thickness: 0.1,
-        }),
+        arena: Some(square_arena(3.0)),
         obstacles: vec![
             Obstacle::Circle {
                 name: None,
@@ -1137,13 +1142,7 @@ fn doorway(gap: f64) -> OccupancyGrid {
         angle: 0.0,
     };
     let world = WorldDescription {
-        arena: Some(Arena {
-            x_min: -3.0,
-            y_min: -3.0,
-            x_max: 3.0,
-            y_max: 3.0,
-            wall_thickness: 0.1,
-        }),
+        arena: Some(square_arena(3.0)),
         obstacles: vec![wall(half + leg), wall(-half - leg)],
         ..WorldDescription::default()
     };
@@ -1235,13 +1234,7 @@ fn plan_times() {
         });
     }
     let world = WorldDescription {
-        arena: Some(Arena {
-            x_min: -10.0,
-            y_min: -10.0,
-            x_max: 10.0,
-            y_max: 10.0,
-            wall_thickness: 0.1,
-        }),
+        arena: Some(square_arena(10.0)),
         obstacles,
         ..WorldDescription::default()
     };
