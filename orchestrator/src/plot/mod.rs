@@ -549,22 +549,19 @@ pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String,
     let last = rows.iter().map(|r| r.iteration).fold(1.0, f64::max).round() as u32;
     let y_desc = "cost ISE_v + ISE_θ (log scale)";
     log_cost_svg(P, caption, y_desc, last, lo, hi, |chart| {
-        chart
-            .draw_series(LineSeries::new(
-                mean.iter().copied(),
-                SECOND.stroke_width(2),
-            ))
-            .map_err(&e)?
-            .label("iteration mean (completed runs)")
-            .legend(legend_line(SECOND));
-        chart
-            .draw_series(LineSeries::new(
-                best.iter().copied(),
-                ACTUAL.stroke_width(3),
-            ))
-            .map_err(&e)?
-            .label("global best")
-            .legend(legend_line(ACTUAL));
+        for (points, color, width, label) in [
+            (&mean, SECOND, 2, "iteration mean (completed runs)"),
+            (&best, ACTUAL, 3, "global best"),
+        ] {
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().copied(),
+                    color.stroke_width(width),
+                ))
+                .map_err(&e)?
+                .label(label)
+                .legend(legend_line(color));
+        }
         chart
             .draw_series(best.iter().map(|p| Circle::new(*p, 3, ACTUAL.filled())))
             .map_err(&e)?;
