@@ -119,8 +119,20 @@ fn legend_line(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)
     move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
 }
 
-fn finish(root: DrawingArea<SVGBackend<'_>, Shift>, plot: &'static str) -> Result<(), PlotError> {
-    root.present().map_err(draw_err(plot))
+/// An SVG document of [`SIZE`] on white: `draw` fills the drawing area, then it is presented
+/// (errors name `plot`).
+fn svg_of(
+    plot: &'static str,
+    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), PlotError>,
+) -> Result<String, PlotError> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err(plot))?;
+        draw(&root)?;
+        root.present().map_err(draw_err(plot))?;
+    }
+    Ok(svg)
 }
 
 /// The XY plot: reference path (dashed), actual path, obstacles and walls, contact points,
@@ -170,11 +182,8 @@ pub fn xy_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
         yr = (yr.start - grow)..(yr.end + grow);
     }
 
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
+    svg_of(P, |root| {
+        let mut chart = ChartBuilder::on(root)
             .caption(title(scene, "Path"), ("sans-serif", 24))
             .margin(12)
             .x_label_area_size(45)
@@ -277,9 +286,8 @@ pub fn xy_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
             .label(format!("contact points ({})", contacts.len()))
             .legend(|(x, y)| Circle::new((x + 10, y), 5, SECOND.filled()));
         draw_legend(&mut chart, P)?;
-        finish(root, P)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 /// A named, coloured series of (time, value) points.
@@ -344,10 +352,7 @@ fn time_panel(
 /// The errors e_v (eq. 18, m/s) and e_θ (eq. 19, rad) over time, two panels.
 pub fn errors_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
     const P: &str = "errors.svg";
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err(P))?;
+    svg_of(P, |root| {
         let panels = root.split_evenly((2, 1));
         time_panel(
             &panels[0],
@@ -365,20 +370,16 @@ pub fn errors_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError>
             &[("e_θ", SECOND, series(&traj.time, &traj.e_theta))],
             None,
         )?;
-        finish(root, P)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 /// The wheel inputs u_r = u_v + u_φ and u_l = u_v − u_φ (eq. 16–17) over time.
 pub fn torques_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
     const P: &str = "torques.svg";
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err(P))?;
+    svg_of(P, |root| {
         time_panel(
-            &root,
+            root,
             P,
             &title(scene, "Wheel torques"),
             "wheel input u, N·m",
@@ -388,9 +389,8 @@ pub fn torques_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError
             ],
             None,
         )?;
-        finish(root, P)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 /// The range readings over time: the nearest reading of all rays and the rays closest to
@@ -435,21 +435,18 @@ pub fn ranges_svg(traj: &Trajectory, scene: &Scene) -> Result<Option<String>, Pl
     let hline = scene
         .safety_margin
         .map(|m| ("chassis radius + safety margin", scene.chassis_radius + m));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err(P))?;
+    svg_of(P, |root| {
         time_panel(
-            &root,
+            root,
             P,
             &title(scene, "Range readings (from the robot centre)"),
             "range, m",
             &lines,
             hline,
         )?;
-        finish(root, P)?;
-    }
-    Ok(Some(svg))
+        Ok(())
+    })
+    .map(Some)
 }
 
 /// The legend box every chart draws: upper right, on a translucent white background.
@@ -503,22 +500,41 @@ fn log_cost_chart<'a, 'b>(
     Ok(chart)
 }
 
+/// The points `(iteration, cost(row))` of the rows whose cost is finite and positive (a log
+/// scale shows no other).
+fn cost_points(rows: &[ConvergenceRow], cost: impl Fn(&ConvergenceRow) -> f64) -> Vec<(u32, f64)> {
+    rows.iter()
+        .map(|r| (r.iteration.round() as u32, cost(r)))
+        .filter(|&(_, v)| v.is_finite() && v > 0.0)
+        .collect()
+}
+
+/// An SVG of one [`LogCostChart`] (see [`log_cost_chart`] for the axes): `draw` adds the
+/// series, then the legend is drawn.
+fn log_cost_svg(
+    plot: &'static str,
+    caption: &str,
+    y_desc: &str,
+    last: u32,
+    lo: f64,
+    hi: f64,
+    draw: impl FnOnce(&mut LogCostChart<'_, '_>) -> Result<(), PlotError>,
+) -> Result<String, PlotError> {
+    svg_of(plot, |root| {
+        let mut chart = log_cost_chart(root, plot, caption, y_desc, last, lo, hi)?;
+        draw(&mut chart)?;
+        draw_legend(&mut chart, plot)?;
+        Ok(())
+    })
+}
+
 /// PSO convergence: best and mean cost (ISE, eq. 27–28) per iteration on a log scale; rows
 /// without a finite positive value are skipped.
 pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String, PlotError> {
     const P: &str = "convergence.svg";
     let e = draw_err(P);
-    let ok = |v: f64| v.is_finite() && v > 0.0;
-    let best: Vec<(u32, f64)> = rows
-        .iter()
-        .filter(|r| ok(r.best))
-        .map(|r| (r.iteration.round() as u32, r.best))
-        .collect();
-    let mean: Vec<(u32, f64)> = rows
-        .iter()
-        .filter(|r| ok(r.mean))
-        .map(|r| (r.iteration.round() as u32, r.mean))
-        .collect();
+    let best = cost_points(rows, |r| r.best);
+    let mean = cost_points(rows, |r| r.mean);
     if best.is_empty() && mean.is_empty() {
         return Err(PlotError::Data {
             origin: "convergence.csv".into(),
@@ -531,42 +547,26 @@ pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String,
         hi = hi.max(p.1);
     }
     let last = rows.iter().map(|r| r.iteration).fold(1.0, f64::max).round() as u32;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = log_cost_chart(
-            &root,
-            P,
-            caption,
-            "cost ISE_v + ISE_θ (log scale)",
-            last,
-            lo,
-            hi,
-        )?;
-        chart
-            .draw_series(LineSeries::new(
-                mean.iter().copied(),
-                SECOND.stroke_width(2),
-            ))
-            .map_err(&e)?
-            .label("iteration mean (completed runs)")
-            .legend(legend_line(SECOND));
-        chart
-            .draw_series(LineSeries::new(
-                best.iter().copied(),
-                ACTUAL.stroke_width(3),
-            ))
-            .map_err(&e)?
-            .label("global best")
-            .legend(legend_line(ACTUAL));
+    let y_desc = "cost ISE_v + ISE_θ (log scale)";
+    log_cost_svg(P, caption, y_desc, last, lo, hi, |chart| {
+        for (points, color, width, label) in [
+            (&mean, SECOND, 2, "iteration mean (completed runs)"),
+            (&best, ACTUAL, 3, "global best"),
+        ] {
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().copied(),
+                    color.stroke_width(width),
+                ))
+                .map_err(&e)?
+                .label(label)
+                .legend(legend_line(color));
+        }
         chart
             .draw_series(best.iter().map(|p| Circle::new(*p, 3, ACTUAL.filled())))
             .map_err(&e)?;
-        draw_legend(&mut chart, P)?;
-        finish(root, P)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 fn write(path: &Path, text: &str) -> Result<(), PlotError> {
@@ -623,14 +623,15 @@ pub fn best_cost_comparison_svg(
 ) -> Result<String, PlotError> {
     const P: &str = "best-cost comparison";
     let e = draw_err(P);
-    let ok = |v: f64| v.is_finite() && v > 0.0;
+    let curves: Vec<Vec<(u32, f64)>> = runs
+        .iter()
+        .map(|(_, _, rows)| cost_points(rows, |r| r.best))
+        .collect();
     let (mut lo, mut hi, mut last) = (f64::INFINITY, 0.0_f64, 1u32);
-    for (_, _, rows) in runs {
-        for r in rows.iter().filter(|r| ok(r.best)) {
-            lo = lo.min(r.best);
-            hi = hi.max(r.best);
-            last = last.max(r.iteration.round() as u32);
-        }
+    for &(iteration, best) in curves.iter().flatten() {
+        lo = lo.min(best);
+        hi = hi.max(best);
+        last = last.max(iteration);
     }
     if !lo.is_finite() {
         return Err(PlotError::Data {
@@ -638,27 +639,11 @@ pub fn best_cost_comparison_svg(
             message: "no run has a finite best cost to plot".into(),
         });
     }
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = log_cost_chart(
-            &root,
-            P,
-            caption,
-            "best cost ISE_v + ISE_θ (log scale)",
-            last,
-            lo,
-            hi,
-        )?;
+    let y_desc = "best cost ISE_v + ISE_θ (log scale)";
+    log_cost_svg(P, caption, y_desc, last, lo, hi, |chart| {
         let (mut first_primary, mut first_other) = (true, true);
-        for (label, primary, rows) in runs {
+        for ((label, primary, _), pts) in runs.iter().zip(curves) {
             let color = if *primary { ACTUAL } else { SECOND };
-            let pts: Vec<(u32, f64)> = rows
-                .iter()
-                .filter(|r| ok(r.best))
-                .map(|r| (r.iteration.round() as u32, r.best))
-                .collect();
             let s = chart
                 .draw_series(LineSeries::new(pts, color.stroke_width(2)))
                 .map_err(&e)?;
@@ -673,8 +658,6 @@ pub fn best_cost_comparison_svg(
                     .legend(legend_line(color));
             }
         }
-        draw_legend(&mut chart, P)?;
-        finish(root, P)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
