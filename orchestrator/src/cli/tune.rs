@@ -102,24 +102,25 @@ impl TuneArgs {
     }
 }
 
-/// The progress bar (hidden when stderr is not a terminal), an info log line per iteration
-/// and the convergence file, after every iteration.
+/// The progress bar (hidden when stderr is not a terminal) and an info log line, after every
+/// iteration.
 struct ProgressObserver {
     bar: ProgressBar,
     start: Instant,
     /// Evaluations before this invocation's first iteration (known at its end: the count
     /// then, less one swarm).
     evaluations_at_start: Option<u64>,
-    particles: u64,
 }
 
 impl Observer for ProgressObserver {
     fn on_iteration(&mut self, p: &Progress<'_>) -> Result<(), ObserverError> {
         let c = &p.state.counters;
         let elapsed = self.start.elapsed().as_secs_f64();
-        let at_start = *self
-            .evaluations_at_start
-            .get_or_insert(c.evaluations.saturating_sub(self.particles));
+        let at_start = *self.evaluations_at_start.get_or_insert_with(|| {
+            // The run's length is known once it runs (a resumed run may start part-way).
+            self.bar.set_length(p.iterations as u64);
+            c.evaluations.saturating_sub(p.config.particles as u64)
+        });
         let rate = (c.evaluations - at_start) as f64 / elapsed.max(1e-9);
         let pruned = c.pruned as f64 / (c.evaluations.max(1)) as f64;
         let message = format!(
@@ -144,9 +145,7 @@ pub fn tune_with_progress(
     request: &TuneRequest,
     out: &std::path::Path,
 ) -> anyhow::Result<TuneOutcome> {
-    let config = crate::tuning::setup(request)?.config;
-    let iterations = config.iterations;
-    let bar = ProgressBar::with_draw_target(Some(iterations as u64), ProgressDrawTarget::stderr());
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
     bar.set_style(
         ProgressStyle::with_template(
             "{prefix} [{bar:30}] it {pos}/{len} | {msg} | {elapsed} elapsed, ETA {eta}",
@@ -159,7 +158,6 @@ pub fn tune_with_progress(
         bar: bar.clone(),
         start: Instant::now(),
         evaluations_at_start: None,
-        particles: config.particles as u64,
     };
     let outcome = crate::tuning::tune(request, out, &mut observer);
     bar.finish_and_clear();

@@ -224,9 +224,12 @@ pub fn plant_name(p: PlantKind) -> &'static str {
     }
 }
 
-/// The scenario text of `name` for `plant`: the built-in text, with `plant = "rapier"` for
-/// the rapier world.
-pub fn scenario_text(name: &str, plant: PlantKind) -> Result<String, ReproductionError> {
+/// The scenario of experiment `name` for `plant`, as TOML text (the built-in text, with
+/// `plant = "rapier"` for the rapier world) and parsed.
+pub fn experiment_scenario(
+    name: &str,
+    plant: PlantKind,
+) -> Result<(String, Scenario), ReproductionError> {
     let b = scenario::builtin(name)
         .filter(|_| EXPERIMENTS.contains(&name))
         .ok_or_else(|| ReproductionError::UnknownExperiment(name.to_string()))?;
@@ -255,14 +258,17 @@ pub fn scenario_text(name: &str, plant: PlantKind) -> Result<String, Reproductio
             "scenario {name} did not take plant {plant:?}"
         )));
     }
-    Ok(text)
+    Ok((text, s))
 }
 
 /// Table 2 in the experiment's 1 ms loop: the scenario's controller settings (Oustaloup),
 /// Table 2's ten gains, no derivative filter (the paper's controller), in-process.
-pub fn table2(text: &str, name: &str, plant: PlantKind) -> Result<Table2Run, ReproductionError> {
-    let scenario = Scenario::from_toml(text, name)?;
-    let mut resolved = scenario.resolve(name)?;
+pub fn table2(
+    scenario: &Scenario,
+    name: &str,
+    plant: PlantKind,
+) -> Result<Table2Run, ReproductionError> {
+    let mut resolved = scenario.clone().resolve(name)?;
     let g = TwoLoopGains::PAPER_TABLE2;
     for (p, l) in [
         (&mut resolved.velocity, &g.velocity),
@@ -435,15 +441,15 @@ pub fn reproduce(
     let scen_dir = out.join("scenarios");
     std::fs::create_dir_all(&scen_dir).map_err(WriteError::at(&scen_dir))?;
 
-    let mut files: BTreeMap<(usize, String), PathBuf> = BTreeMap::new();
+    let mut files: BTreeMap<(usize, String), (PathBuf, Scenario)> = BTreeMap::new();
     let mut table2_runs = Vec::new();
     for (pi, &p) in plan.plants.iter().enumerate() {
         for e in &plan.experiments {
-            let text = scenario_text(e, p)?;
+            let (text, scenario) = experiment_scenario(e, p)?;
             let file = scen_dir.join(format!("{e}_{}.toml", plant_name(p)));
             write_atomic(&file, &text).map_err(WriteError::at(&file))?;
-            table2_runs.push(table2(&text, e, p)?);
-            files.insert((pi, e.clone()), file);
+            table2_runs.push(table2(&scenario, e, p)?);
+            files.insert((pi, e.clone()), (file, scenario));
         }
     }
     report::write(plan, &table2_runs)?;
@@ -475,7 +481,7 @@ pub fn reproduce(
                         seed,
                         elapsed: start.elapsed().as_secs_f64(),
                     };
-                    let file = &files[&(pi, e.clone())];
+                    let (file, scenario) = &files[&(pi, e.clone())];
                     let origin = file.display().to_string();
                     let request = TuneRequest {
                         particles: Some(plan.budget.particles),
@@ -484,7 +490,7 @@ pub fn reproduce(
                         threads: plan.threads,
                         integer_pid: pid,
                         resume: dir.join("checkpoint.json").exists(),
-                        ..TuneRequest::new(Scenario::load(&origin)?, origin)
+                        ..TuneRequest::new(scenario.clone(), origin)
                     };
                     let result = crate::tuning::tune(&request, &dir, observer.starting(&job));
                     match result {
