@@ -29,6 +29,7 @@
 //! [avoidance]                 # optional: obstacle avoidance (paper §3C), crate::avoidance
 //! safety_margin = 0.1
 //! [goal]                      # optional: position = [x, y] (default: last waypoint), tolerance
+//! [navigation]                # optional: map = "sensed" | "known", resolution, lookahead, ...
 //! ```
 //!
 //! The time limit of a run is its `duration`. Besides the paper's five scenarios there are
@@ -41,6 +42,7 @@ use fopid_fmu::core::Parameters;
 use serde::{Deserialize, Serialize};
 
 use crate::avoidance::AvoidanceParams;
+use crate::navigation::{MapSource, NavigationSpec};
 use crate::gains::{ControllerVariables, GainsError, GainsFile};
 use crate::plant::{InitialState, RobotParameters};
 use crate::reference::{ReferenceError, ReferenceSpec};
@@ -195,6 +197,10 @@ pub struct Scenario {
     /// a 0.1 m tolerance, or no goal (tracking references).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub goal: Option<GoalSpec>,
+    /// Map, planner, path follower and recovery ([`crate::navigation::NavigationSpec`]); see
+    /// [`Scenario::navigation_spec`] for when navigation is on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub navigation: Option<NavigationSpec>,
 }
 
 fn default_step() -> f64 {
@@ -370,6 +376,32 @@ impl Scenario {
                 )));
             }
         }
+        if let Some(n) = &self.navigation {
+            n.validate().map_err(|e| invalid(e.to_string()))?;
+            if n.enabled && !matches!(self.reference, ReferenceSpec::Waypoints { .. }) {
+                return Err(invalid(format!(
+                    "[navigation] needs a waypoint reference ([reference.waypoints]), not \
+                     [reference.{}]; set enabled = false or remove the table",
+                    self.reference.kind()
+                )));
+            }
+        }
+        if let Some(n) = self.navigation_spec() {
+            if self.plant != PlantKind::Rapier {
+                return Err(invalid(
+                    "[navigation] drives the rapier world: set plant = \"rapier\" (or \
+                     [navigation] enabled = false)"
+                        .into(),
+                ));
+            }
+            if n.map == MapSource::Sensed && self.world_description().sensors.count == 0 {
+                return Err(invalid(
+                    "[navigation] map = \"sensed\" needs range sensors: [world.sensors] \
+                     count is 0 (use map = \"known\")"
+                        .into(),
+                ));
+            }
+        }
         if self.world.is_some() || self.plant == PlantKind::Rapier {
             let desc = self.world_description();
             desc.validate_numbers()
@@ -421,6 +453,17 @@ impl Scenario {
                 y: self.initial.y,
                 theta: self.initial.theta,
             },
+        }
+    }
+
+    /// The navigation of this scenario, `None` when it is off: on with a waypoint reference
+    /// and an `[avoidance]` table (defaults) or with a `[navigation]` table, unless that table
+    /// says `enabled = false`.
+    pub fn navigation_spec(&self) -> Option<NavigationSpec> {
+        let waypoints = matches!(self.reference, ReferenceSpec::Waypoints { .. });
+        match self.navigation {
+            Some(n) => n.enabled.then_some(n),
+            None => (waypoints && self.avoidance.is_some()).then(NavigationSpec::default),
         }
     }
 

@@ -134,6 +134,9 @@ pub struct SimulationSummary {
     pub goal_reached: Option<bool>,
     /// The goal verdict.
     pub goal: Option<GoalOutcome>,
+    /// What the navigator did (navigated runs only): planned and travelled length, replans,
+    /// recoveries, explored area, the plans.
+    pub navigation: Option<crate::navigation::NavigationSummary>,
     /// Wall time of the step loop (CSV writing included), s.
     pub wall_seconds: f64,
     /// Its rate, 1/s.
@@ -156,6 +159,11 @@ impl SimulationSummary {
             Stop::Completed => (false, None, None),
             Stop::Diverged { time, reason } => (true, Some(reason.clone()), Some(*time)),
             Stop::CostBound { time } => (false, Some("cost bound exceeded".into()), Some(*time)),
+            Stop::Unreachable { time, reason } => (
+                false,
+                Some(format!("goal unreachable: {reason}")),
+                Some(*time),
+            ),
         };
         let o = &s.final_outputs;
         let sc = &resolved.scenario;
@@ -192,6 +200,7 @@ impl SimulationSummary {
             safety_margin: sc.avoidance.map(|a| a.safety_margin),
             goal_reached: s.goal.as_ref().map(|g| g.reached),
             goal: s.goal.clone(),
+            navigation: s.navigation.clone(),
             wall_seconds,
             steps_per_second: s.steps as f64 / wall_seconds,
             velocity: parameters_json(&resolved.velocity),

@@ -100,6 +100,13 @@ pub enum Stop {
         /// t_n after whose step the bound was exceeded, s.
         time: f64,
     },
+    /// The navigator's map proves the goal unreachable for the robot's footprint.
+    Unreachable {
+        /// t_n at which it was found, s.
+        time: f64,
+        /// Why (the planner's verdict).
+        reason: String,
+    },
 }
 
 /// The two terms of the cost (eq. 27): serialised as the `ise_v` and `ise_theta` keys of
@@ -153,6 +160,8 @@ pub struct RunSummary {
     pub contacts: Option<ContactSummary>,
     /// The goal verdict (scenarios with a goal only).
     pub goal: Option<GoalOutcome>,
+    /// What the navigator did (navigated runs only).
+    pub navigation: Option<crate::navigation::NavigationSummary>,
 }
 
 /// Options of one run.
@@ -529,6 +538,9 @@ impl Master {
                     Stop::CostBound { time } => {
                         format!("the run stopped at the cost bound at t = {time} s")
                     }
+                    Stop::Unreachable { time, reason } => {
+                        format!("the goal was found unreachable at t = {time} s ({reason})")
+                    }
                 };
                 format!(
                     "goal not reached: {why}, the robot is {distance:.3} m from the goal \
@@ -556,6 +568,7 @@ impl Master {
             final_outputs: o,
             contacts: self.plant.contacts(),
             goal,
+            navigation: None,
         })
     }
 }

@@ -4,9 +4,11 @@
 //! it yet.
 pub mod grid;
 pub mod planner;
+pub mod spec;
 
 pub use grid::{
     CellState, DEFAULT_RESOLUTION, GridError, GridGeometry, LogOdds, OccupancyGrid, Rect,
     SensedGrid, Shape,
 };
-pub use planner::{BoxPlanner, ClearanceCost, DiscPlanner, Path, PlanError};
+pub use planner::{BoxPlanner, BoxShape, ClearanceCost, DiscPlanner, Path, PlanError};
+pub use spec::{MapSource, NavigationError, NavigationSpec, NavigationSummary, PlanRecord};

@@ -11,12 +11,16 @@
 //!   `length · (1 + w · max(0, d_pref − (d(c) − r − m)))`; the heuristic is the octile
 //!   distance (admissible and consistent: every move costs at least its length).
 //! - [`BoxPlanner`]: a rectangle (half-length along the heading, half-width, each grown by the
-//!   margin). States are (cell, heading bin); a state is free iff the rectangle at the cell's
-//!   centre and the bin's heading overlaps no occupied cell. Moves: the 8 translations at a
-//!   fixed heading, checked over the whole swept area (the convex hull of the rectangle at
-//!   both ends), and in-place turns to the adjacent bins, checked over a conservative cover of
-//!   the swept area and costing the arc ρ·Δθ of the farthest corner (ρ the circumscribed
-//!   radius). The heuristic is the octile distance. The goal is a position, at any heading.
+//!   margin) on a differential drive. States are (cell, heading bin), the bins a multiple of
+//!   the 8 move directions; a state is free iff the rectangle at the cell's centre and the
+//!   bin's heading overlaps no occupied cell. Moves: one step forward along the heading (for
+//!   the bins that are move directions), checked over the whole swept area (the convex hull
+//!   of the rectangle at both ends) and costing its length times the clearance factor, and
+//!   in-place turns to the adjacent bins, checked over a conservative cover of the swept area
+//!   and costing the arc ρ·Δθ of the farthest corner (ρ the circumscribed radius): a small
+//!   state lattice of the robot's own motions. The heuristic is the octile distance. The goal
+//!   is a position, at any heading. Its smoothing takes any-angle shortcuts, each a turn in
+//!   place and a straight translation, both checked against the map.
 //!
 //! Paths run through cell centres. Between two centres the robot's clearance can fall below
 //! r + m by at most half a cell diagonal (res·√2/2) for the disc's shortcuts; the margin m
@@ -506,31 +510,39 @@ impl DiscPlanner {
 /// Sub-steps per heading bin in the cover of a turn's swept area.
 const TURN_SUBSTEPS: usize = 8;
 
-/// A box robot's planner over a fixed map (see the module doc).
+/// The map-independent tables of a box robot: per heading bin the cells the rectangle covers,
+/// the cells each forward translation sweeps and the cover of each turn to an adjacent bin.
+/// Built once per robot and shared by every replan ([`BoxPlanner::with_shape`]).
 #[derive(Debug, Clone)]
-pub struct BoxPlanner {
-    grid: OccupancyGrid,
-    distance: Vec<f64>,
+pub struct BoxShape {
+    resolution: f64,
     bins: usize,
     half_extents: [f64; 2],
     footprints: Vec<Vec<(i64, i64)>>,
-    sweeps: Vec<[Vec<(i64, i64)>; 8]>,
+    /// The forward move of each bin (index into [`MOVES`]) and the cells it sweeps; `None`
+    /// for a bin whose heading is not one of the 8 move directions (a turn-only state).
+    forward: Vec<Option<(usize, Vec<(i64, i64)>)>>,
     turns: Vec<[Vec<(i64, i64)>; 2]>,
     turn_cost: f64,
     reach: f64,
 }
 
-impl BoxPlanner {
-    /// The planner for a rectangle of `half_length` × `half_width`, each grown by `margin`,
-    /// with `bins` heading bins (bin k is heading 2πk/bins).
+impl BoxShape {
+    /// The tables for a rectangle of `half_length` × `half_width`, each grown by `margin`, on
+    /// cells of `resolution`, with `bins` heading bins (bin k is heading 2πk/bins; `bins` is
+    /// a positive multiple of 8, so the 8 move directions are bins).
     pub fn new(
-        grid: &OccupancyGrid,
+        resolution: f64,
         half_length: f64,
         half_width: f64,
         margin: f64,
         bins: usize,
     ) -> Self {
-        let res = grid.geometry().resolution;
+        assert!(
+            bins >= 8 && bins.is_multiple_of(8),
+            "heading bins must be a positive multiple of 8, got {bins}"
+        );
+        let res = resolution;
         let half = [half_length + margin, half_width + margin];
         let rho = half[0].hypot(half[1]);
         let dtheta = std::f64::consts::TAU / bins as f64;
@@ -538,13 +550,15 @@ impl BoxPlanner {
         let footprints: Vec<_> = (0..bins)
             .map(|k| polygon_footprint(&box_corners([0.0, 0.0], half, heading(k)), res))
             .collect();
-        let sweeps: Vec<[Vec<(i64, i64)>; 8]> = (0..bins)
+        let per_move = bins / 8;
+        let forward: Vec<_> = (0..bins)
             .map(|k| {
-                MOVES.map(|(di, dj)| {
+                k.is_multiple_of(per_move).then(|| {
+                    let m = k / per_move;
+                    let (di, dj) = MOVES[m];
                     let a = box_corners([0.0, 0.0], half, heading(k));
                     let b = box_corners([di as f64 * res, dj as f64 * res], half, heading(k));
-                    let hull = convex_hull(&[a, b].concat());
-                    polygon_footprint(&hull, res)
+                    (m, polygon_footprint(&convex_hull(&[a, b].concat()), res))
                 })
             })
             .collect();
@@ -571,54 +585,110 @@ impl BoxPlanner {
             .collect();
         let farthest = footprints
             .iter()
-            .chain(sweeps.iter().flatten())
+            .chain(forward.iter().flatten().map(|(_, c)| c))
             .chain(turns.iter().flatten())
             .flatten()
             .map(|&(di, dj)| res * (di as f64).hypot(dj as f64))
             .fold(0.0, f64::max);
-        BoxPlanner {
-            grid: grid.clone(),
-            distance: distance_transform(grid),
+        BoxShape {
+            resolution,
             bins,
             half_extents: half,
             footprints,
-            sweeps,
+            forward,
             turns,
             turn_cost: rho * dtheta,
             reach: farthest,
         }
     }
+}
+
+/// A box robot's planner over a fixed map (see the module doc).
+#[derive(Debug, Clone)]
+pub struct BoxPlanner {
+    grid: OccupancyGrid,
+    distance: Vec<f64>,
+    shape: std::sync::Arc<BoxShape>,
+    cost: ClearanceCost,
+}
+
+impl BoxPlanner {
+    /// The planner for a rectangle of `half_length` × `half_width`, each grown by `margin`,
+    /// with `bins` heading bins (bin k is heading 2πk/bins, a positive multiple of 8) and the
+    /// default clearance cost.
+    pub fn new(
+        grid: &OccupancyGrid,
+        half_length: f64,
+        half_width: f64,
+        margin: f64,
+        bins: usize,
+    ) -> Self {
+        let shape = BoxShape::new(
+            grid.geometry().resolution,
+            half_length,
+            half_width,
+            margin,
+            bins,
+        );
+        Self::with_shape(grid, std::sync::Arc::new(shape), ClearanceCost::default())
+    }
+
+    /// The planner on `grid` for the precomputed `shape` (built for the grid's resolution)
+    /// with clearance cost `cost` on the translations: a move of length ℓ into cell c costs
+    /// `ℓ·(1 + w·max(0, d_pref − (d(c) − half_width)))`, d the distance transform and
+    /// half_width the grown half-width.
+    pub fn with_shape(
+        grid: &OccupancyGrid,
+        shape: std::sync::Arc<BoxShape>,
+        cost: ClearanceCost,
+    ) -> Self {
+        assert!(
+            (shape.resolution - grid.geometry().resolution).abs() <= 1e-12 * shape.resolution,
+            "box shape built for another resolution"
+        );
+        BoxPlanner {
+            grid: grid.clone(),
+            distance: distance_transform(grid),
+            shape,
+            cost,
+        }
+    }
+
+    /// Distance from cell `(i, j)`'s centre to the nearest occupied cell's centre, m.
+    pub fn distance(&self, i: usize, j: usize) -> f64 {
+        self.distance[self.grid.geometry().index(i, j)]
+    }
 
     /// Number of heading bins.
     pub fn bins(&self) -> usize {
-        self.bins
+        self.shape.bins
     }
 
     /// The heading of bin `k`, rad.
     pub fn heading(&self, k: usize) -> f64 {
-        k as f64 * std::f64::consts::TAU / self.bins as f64
+        k as f64 * std::f64::consts::TAU / self.shape.bins as f64
     }
 
     /// The half-extents grown by the margin, m.
     pub fn half_extents(&self) -> [f64; 2] {
-        self.half_extents
+        self.shape.half_extents
     }
 
     /// The cost of a turn by one bin: ρ·Δθ, m.
     pub fn turn_cost(&self) -> f64 {
-        self.turn_cost
+        self.shape.turn_cost
     }
 
     /// The offsets of the cells the rectangle at bin `k`, centred on a cell's centre, overlaps.
     pub fn footprint(&self, k: usize) -> &[(i64, i64)] {
-        &self.footprints[k]
+        &self.shape.footprints[k]
     }
 
     fn clear(&self, i: usize, j: usize, cells: &[(i64, i64)]) -> bool {
         let g = self.grid.geometry();
         // Fast path, exact: the nearest occupied centre is farther than the farthest offset of
         // any footprint, sweep or turn cover, so no cell of the set is occupied.
-        if self.distance[g.index(i, j)] > self.reach {
+        if self.distance[g.index(i, j)] > self.shape.reach {
             return true;
         }
         cells.iter().all(|&(di, dj)| {
@@ -629,32 +699,36 @@ impl BoxPlanner {
 
     /// Whether the rectangle at cell `(i, j)`'s centre and bin `k` overlaps no occupied cell.
     pub fn is_free(&self, i: usize, j: usize, k: usize) -> bool {
-        self.clear(i, j, &self.footprints[k])
+        self.clear(i, j, &self.shape.footprints[k])
     }
 
     /// The moves from state `(i, j, k)` (assumed free) to free states, with their costs: the
-    /// A* graph.
+    /// A* graph. A differential drive moves along its heading: the one translation is the
+    /// forward move of bin k (when its heading is a move direction), costing its length times
+    /// the clearance factor; the turns in place to the adjacent bins cost ρ·Δθ.
     pub fn successors(&self, state: (usize, usize, usize)) -> Vec<((usize, usize, usize), f64)> {
         let (i, j, k) = state;
         let g = self.grid.geometry();
-        let mut out = Vec::with_capacity(10);
-        for (m, (di, dj)) in MOVES.iter().enumerate() {
+        let bins = self.shape.bins;
+        let mut out = Vec::with_capacity(3);
+        if let Some((m, sweep)) = &self.shape.forward[k] {
+            let (di, dj) = MOVES[*m];
             let (a, b) = (i as i64 + di, j as i64 + dj);
-            if g.contains(a, b) && self.clear(i, j, &self.sweeps[k][m]) {
+            if g.contains(a, b) && self.clear(i, j, sweep) {
                 let length = if di * dj != 0 {
                     std::f64::consts::SQRT_2
                 } else {
                     1.0
                 } * g.resolution;
-                out.push(((a as usize, b as usize, k), length));
+                let spare = self.distance[g.index(a as usize, b as usize)]
+                    - self.shape.half_extents[1];
+                let factor = 1.0 + self.cost.weight * (self.cost.preferred - spare).max(0.0);
+                out.push(((a as usize, b as usize, k), length * factor));
             }
         }
-        for (side, next) in [
-            (0, (k + 1) % self.bins),
-            (1, (k + self.bins - 1) % self.bins),
-        ] {
-            if self.clear(i, j, &self.turns[k][side]) {
-                out.push(((i, j, next), self.turn_cost));
+        for (side, next) in [(0, (k + 1) % bins), (1, (k + bins - 1) % bins)] {
+            if self.clear(i, j, &self.shape.turns[k][side]) {
+                out.push(((i, j, next), self.shape.turn_cost));
             }
         }
         out
@@ -668,14 +742,15 @@ impl BoxPlanner {
             .cell_of([start.x, start.y])
             .ok_or(PlanError::StartOutsideGrid)?;
         let t = g.cell_of(goal).ok_or(PlanError::GoalOutsideGrid)?;
+        let bins = self.shape.bins;
         let bin = (start.theta.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU
-            * self.bins as f64)
+            * bins as f64)
             .round() as usize
-            % self.bins;
+            % bins;
         if !self.is_free(s.0, s.1, bin) {
             return Err(PlanError::StartInCollision);
         }
-        if (0..self.bins).all(|k| !self.is_free(t.0, t.1, k)) {
+        if (0..bins).all(|k| !self.is_free(t.0, t.1, k)) {
             return Err(PlanError::GoalInCollision);
         }
         let res = g.resolution;
@@ -701,13 +776,18 @@ impl BoxPlanner {
     pub fn sweep_clear(&self, a: [f64; 2], b: [f64; 2], heading: f64) -> bool {
         let hull = convex_hull(
             &[
-                box_corners(a, self.half_extents, heading),
-                box_corners(b, self.half_extents, heading),
+                box_corners(a, self.shape.half_extents, heading),
+                box_corners(b, self.shape.half_extents, heading),
             ]
             .concat(),
         );
+        self.polygon_clear(&hull)
+    }
+
+    /// Whether any occupied cell overlaps the convex polygon `poly` (exact per cell).
+    fn polygon_clear(&self, poly: &[[f64; 2]]) -> bool {
         let g = self.grid.geometry();
-        let (lo_x, hi_x, lo_y, hi_y) = hull.iter().fold(
+        let (lo_x, hi_x, lo_y, hi_y) = poly.iter().fold(
             (
                 f64::INFINITY,
                 f64::NEG_INFINITY,
@@ -722,7 +802,7 @@ impl BoxPlanner {
             for i in col(lo_x).max(0)..=col(hi_x).min(g.nx as i64 - 1) {
                 let (i, j) = (i as usize, j as usize);
                 if self.grid.is_occupied(i, j)
-                    && convex_polygon_overlaps_rect(&hull, &g.cell_rect(i, j))
+                    && convex_polygon_overlaps_rect(poly, &g.cell_rect(i, j))
                 {
                     return false;
                 }
@@ -731,47 +811,78 @@ impl BoxPlanner {
         true
     }
 
-    /// Shortcut a path within each stretch of constant heading: from each kept point, jump to
-    /// the farthest later point of the stretch whose straight translation passes
-    /// [`BoxPlanner::sweep_clear`]. Turns in place are kept as they are. Never lengthens the
-    /// path; the cost is recomputed as length plus the turns' cost.
+    /// Whether the rectangle turning in place at `center` from heading `from` to heading `to`
+    /// (the short way) overlaps no occupied cell: rectangles every δ ≤ 2° of the turn, each
+    /// grown by ρ·δ/2, cover the swept area (no point of the turning rectangle is farther than
+    /// that from a sample), and each is tested exactly against every cell it may touch.
+    pub fn turn_clear(&self, center: [f64; 2], from: f64, to: f64) -> bool {
+        let turn = crate::reference::wrap_angle(to - from);
+        let half = self.shape.half_extents;
+        let rho = half[0].hypot(half[1]);
+        let samples = (turn.abs() / 2f64.to_radians()).ceil().max(1.0) as usize;
+        let delta = turn.abs() / samples as f64;
+        let grow = rho * delta / 2.0;
+        let grown = [half[0] + grow, half[1] + grow];
+        (0..=samples).all(|s| {
+            let phi = from + turn * s as f64 / samples as f64;
+            self.polygon_clear(&box_corners(center, grown, phi))
+        })
+    }
+
+    /// Any-angle shortcuts for a differential drive: from each kept point (reached at heading
+    /// h), jump to the farthest later point p such that the robot can turn in place from h to
+    /// the direction of p ([`BoxPlanner::turn_clear`]) and translate straight there
+    /// ([`BoxPlanner::sweep_clear`]). A planned path's own steps pass both checks, so the
+    /// shortcut never fails. `headings[i]` of the result is the heading of segment i (the
+    /// last point keeps the last segment's). The cost is recomputed as length plus the turns'
+    /// arcs ρ·|Δθ|.
     pub fn smooth(&self, path: &Path) -> Path {
         let (pts, hs) = (&path.points, &path.headings);
-        if pts.len() < 3 || hs.len() != pts.len() {
+        if pts.len() < 2 || hs.len() != pts.len() {
             return path.clone();
         }
-        let (mut points, mut headings) = (vec![pts[0]], vec![hs[0]]);
-        let mut turns = 0usize;
+        // Drop the turn-in-place states: keep distinct positions (a turn is re-checked by
+        // the shortcut's own turn test).
+        let mut stops: Vec<([f64; 2], f64)> = vec![(pts[0], hs[0])];
+        for (p, h) in pts.iter().zip(hs).skip(1) {
+            if stops.last().is_some_and(|(q, _)| q == p) {
+                stops.last_mut().unwrap().1 = *h;
+            } else {
+                stops.push((*p, *h));
+            }
+        }
+        let rho = self.shape.half_extents[0].hypot(self.shape.half_extents[1]);
+        let direction = |a: [f64; 2], b: [f64; 2]| (b[1] - a[1]).atan2(b[0] - a[0]);
+        let (mut points, mut headings) = (vec![stops[0].0], Vec::new());
+        let mut heading = hs[0];
+        let mut turned = 0.0;
         let mut i = 0;
-        while i + 1 < pts.len() {
-            if hs[i + 1] != hs[i] {
-                turns += 1;
-                i += 1;
-                points.push(pts[i]);
-                headings.push(hs[i]);
-                continue;
-            }
-            let mut end = i + 1;
-            while end + 1 < pts.len() && hs[end + 1] == hs[i] {
-                end += 1;
-            }
-            let mut next = i + 1;
-            for j in (i + 2..=end).rev() {
-                if self.sweep_clear(pts[i], pts[j], hs[i]) {
-                    next = j;
+        while i + 1 < stops.len() {
+            let mut next = None;
+            for j in (i + 1..stops.len()).rev() {
+                let (a, b) = (stops[i].0, stops[j].0);
+                let d = direction(a, b);
+                if self.turn_clear(a, heading, d) && self.sweep_clear(a, b, d) {
+                    next = Some((j, d));
                     break;
                 }
             }
-            points.push(pts[next]);
-            headings.push(hs[next]);
-            i = next;
+            // The lattice step i → i+1 is a translation along the bin heading, already
+            // checked; take it if no shortcut (not even itself at the exact direction) passes.
+            let (j, d) = next.unwrap_or((i + 1, stops[i + 1].1));
+            turned += crate::reference::wrap_angle(d - heading).abs();
+            heading = d;
+            headings.push(d);
+            points.push(stops[j].0);
+            i = j;
         }
+        headings.push(heading);
         let length = polyline_length(&points);
         Path {
             points,
             headings,
             length,
-            cost: length + turns as f64 * self.turn_cost,
+            cost: length + rho * turned,
         }
     }
 }

@@ -134,6 +134,9 @@ impl Objective for RobotObjective {
                 Stop::Diverged { reason, .. } => {
                     Evaluation::failed(format!("diverged: {}", failure_kind(&reason)))
                 }
+                // A shorter run has a smaller ISE: an early stop must not look like a good
+                // cost.
+                Stop::Unreachable { .. } => Evaluation::failed("goal unreachable"),
             },
         }
     }
