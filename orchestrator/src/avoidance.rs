@@ -351,6 +351,8 @@ mod tests {
             ray_angles: angles,
             max_range: 4.0,
             body_radius: 0.42,
+            scan_pose: rapier_world::Pose::default(),
+            scan_index: 0,
         }
     }
 

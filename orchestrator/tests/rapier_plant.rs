@@ -77,6 +77,7 @@ fn run_rapier(name: &str, mu: f64) -> (RunSummary, Slip) {
         limits: r.scenario.limits,
         wrap_azimuth: r.azimuth.wrap_error,
         avoidance: None,
+        navigator: None,
         goal: r.scenario.goal_point(),
     })
     .unwrap();

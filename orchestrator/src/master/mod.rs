@@ -2,9 +2,10 @@
 //!
 //! # One step (t_n = n·h, computed as a product, never a running sum)
 //! 1. plant outputs y(t_n) = (v, θ, ω, x, y);
-//! 2. reference (v_d, θ_d) at t_n (path planning uses the position), then the obstacle
-//!    avoidance layer when the scenario has one ([`crate::avoidance`], from the plant's range
-//!    readings at t_n);
+//! 2. reference (v_d, θ_d) at t_n (path planning uses the position), then the navigator
+//!    when the scenario navigates ([`crate::navigation::navigator`]: map, planner, path
+//!    follower, safety check on the newest scan), else the obstacle avoidance layer when the
+//!    scenario has one ([`crate::avoidance`], from the plant's range readings at t_n);
 //! 3. controller inputs: `velocity` gets (setpoint v_d, measurement v), `azimuth` gets
 //!    (θ_d, θ) with `wrap_error` on;
 //! 4. controller outputs u_v, u_φ (direct feedthrough: the control for the current sample);
@@ -36,6 +37,7 @@ pub use backend::{BackendError, ControllerBackend, InProcessController};
 pub use fmu::FmuController;
 
 use crate::avoidance::Avoidance;
+use crate::navigation::Navigator;
 use crate::plant::{ContactSummary, Plant, PlantError, PlantOutputs};
 use crate::reference::{Reference, ReferenceSample, wrap_angle};
 use crate::scenario::DivergenceLimits;
@@ -228,6 +230,7 @@ pub struct Master {
     limits: DivergenceLimits,
     wrap_azimuth: bool,
     avoidance: Option<Avoidance>,
+    navigator: Option<Navigator>,
     goal: Option<([f64; 2], f64)>,
 }
 
@@ -263,6 +266,9 @@ pub struct ClosedLoop {
     /// The obstacle-avoidance layer on the reference (needs a plant with range sensors;
     /// inactive without readings).
     pub avoidance: Option<Avoidance>,
+    /// The navigator (map, planner, path follower, safety check) on the reference; when
+    /// present it replaces the avoidance layer's steering ([`crate::navigation::navigator`]).
+    pub navigator: Option<Navigator>,
     /// The goal ([x, y], tolerance) judged at the end of the run.
     pub goal: Option<([f64; 2], f64)>,
 }
@@ -333,6 +339,7 @@ impl Master {
             limits: parts.limits,
             wrap_azimuth: parts.wrap_azimuth,
             avoidance: parts.avoidance,
+            navigator: parts.navigator,
             goal: parts.goal,
         })
     }
@@ -356,6 +363,10 @@ impl Master {
     /// has range readings); the flag tells whether the layer turned away.
     fn reference_at(&mut self, time: f64, o: &PlantOutputs) -> (ReferenceSample, bool) {
         let r = self.reference.sample(time, o);
+        if let Some(nav) = &mut self.navigator {
+            let c = nav.command(time, &r, o, self.plant.sensing().as_ref());
+            return (c.sample, c.steering);
+        }
         match (&mut self.avoidance, self.plant.sensing()) {
             (Some(a), Some(sensing)) => {
                 let d = a.apply(&r, o, &sensing);
@@ -445,6 +456,13 @@ impl Master {
             }
             check_goal(time, &o);
             let (r, avoiding) = self.reference_at(time, &o);
+            if let Some(reason) = self.navigator.as_ref().and_then(|n| n.unreachable()) {
+                stop = Stop::Unreachable {
+                    time,
+                    reason: reason.to_string(),
+                };
+                break;
+            }
             let (e_v, e_theta) = self.errors(&r, &o);
             let (u_v, u_phi) = self.controls(time, &r, &o)?;
             if let Some(reason) = check_controls(u_v, u_phi, &self.limits) {
@@ -568,7 +586,7 @@ impl Master {
             final_outputs: o,
             contacts: self.plant.contacts(),
             goal,
-            navigation: None,
+            navigation: self.navigator.as_ref().map(Navigator::summary),
         })
     }
 }
@@ -615,6 +633,18 @@ pub fn from_scenario(
         .map(|p| Avoidance::new(p, &s.reference))
         .transpose()
         .map_err(|e| MasterError::Setup(e.to_string()))?;
+    let navigator = match (s.navigation_spec(), &s.reference) {
+        (Some(spec), crate::reference::ReferenceSpec::Waypoints { waypoints, .. }) => Some(
+            Navigator::new(
+                spec,
+                s.avoidance.unwrap_or_default(),
+                &s.world_description(),
+                waypoints,
+            )
+            .map_err(|e| MasterError::Setup(e.to_string()))?,
+        ),
+        _ => None,
+    };
     let make = |name: &str,
                 params: &fopid_fmu::core::Parameters|
      -> Result<Box<dyn ControllerBackend>, MasterError> {
@@ -638,6 +668,7 @@ pub fn from_scenario(
         limits: s.limits,
         wrap_azimuth: resolved.azimuth.wrap_error,
         avoidance,
+        navigator,
         goal: s.goal_point(),
     })
 }

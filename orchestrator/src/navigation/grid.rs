@@ -559,6 +559,30 @@ impl SensedGrid {
         }
     }
 
+    /// Forget every believed-occupied cell whose centre lies within `radius` of `center`: its
+    /// log-odds go back to the prior 0 (unknown), so a stale or phantom obstacle is dropped and
+    /// a real one is marked again by the next scans. Returns the number of cells cleared.
+    pub fn clear_occupied_within(&mut self, center: [f64; 2], radius: f64) -> usize {
+        let g = self.geometry;
+        let mut cleared = 0;
+        for k in 0..g.len() {
+            if self.log_odds[k] > 0.0 {
+                let (i, j) = g.cell(k);
+                let c = g.center(i, j);
+                if (c[0] - center[0]).hypot(c[1] - center[1]) <= radius {
+                    self.log_odds[k] = 0.0;
+                    cleared += 1;
+                }
+            }
+        }
+        cleared
+    }
+
+    /// Number of cells observed at least once and not back at the prior (log-odds ≠ 0).
+    pub fn observed_cells(&self) -> usize {
+        self.log_odds.iter().filter(|&&l| l != 0.0).count()
+    }
+
     /// The binary map for planning: occupied iff log-odds > 0; unknown cells are free
     /// (optimistic).
     pub fn occupancy(&self) -> OccupancyGrid {

@@ -1,8 +1,9 @@
 //! Navigation on occupancy grids: maps ([`grid`]: the known map of a world description, or a
 //! log-odds map built from range rays) and footprint-aware shortest paths ([`planner`]: a disc
-//! or a box robot, A*, shortcut smoothing). A library layer only: the closed loop does not use
-//! it yet.
+//! or a box robot, A*, shortcut smoothing), the scenario table ([`spec`]) and the
+//! [`navigator`] that turns them into (v_d, θ_d) for the two loops.
 pub mod grid;
+pub mod navigator;
 pub mod planner;
 pub mod spec;
 
@@ -10,5 +11,6 @@ pub use grid::{
     CellState, DEFAULT_RESOLUTION, GridError, GridGeometry, LogOdds, OccupancyGrid, Rect,
     SensedGrid, Shape,
 };
+pub use navigator::{Command, Navigator, NavigatorError, map_rect};
 pub use planner::{BoxPlanner, BoxShape, ClearanceCost, DiscPlanner, Path, PlanError};
 pub use spec::{MapSource, NavigationError, NavigationSpec, NavigationSummary, PlanRecord};

@@ -90,6 +90,8 @@ impl Plant for RapierRobot {
             ray_angles: self.world.ray_angles(),
             max_range: self.max_range,
             body_radius: self.body_radius,
+            scan_pose: self.world.pose(),
+            scan_index: self.world.steps(),
         })
     }
 
