@@ -495,6 +495,11 @@ impl SensedGrid {
         &self.geometry
     }
 
+    /// The inverse sensor model.
+    pub fn model(&self) -> &LogOdds {
+        &self.model
+    }
+
     /// Integrate one scan: rays from `pose` (position, heading) at `angles` relative to the
     /// heading with `ranges`. Each ray's cells before its end point get `l_free`; the end
     /// cell gets `l_occ` if the reading is below `max_range` (a hit), else `l_free` (a reading
@@ -559,14 +564,16 @@ impl SensedGrid {
         }
     }
 
-    /// Forget every believed-occupied cell whose centre lies within `radius` of `center`: its
-    /// log-odds go back to the prior 0 (unknown), so a stale or phantom obstacle is dropped and
-    /// a real one is marked again by the next scans. Returns the number of cells cleared.
-    pub fn clear_occupied_within(&mut self, center: [f64; 2], radius: f64) -> usize {
+    /// Forget the weakly believed occupied cells (0 < log-odds < `below`) whose centres lie
+    /// within `radius` of `center`: their log-odds go back to the prior 0 (unknown), so a
+    /// phantom or stale obstacle seen once or twice is dropped, while a cell confirmed by many
+    /// scans stays; a real obstacle is marked again by the next scans. Returns the number of
+    /// cells cleared.
+    pub fn clear_occupied_within(&mut self, center: [f64; 2], radius: f64, below: f64) -> usize {
         let g = self.geometry;
         let mut cleared = 0;
         for k in 0..g.len() {
-            if self.log_odds[k] > 0.0 {
+            if self.log_odds[k] > 0.0 && self.log_odds[k] < below {
                 let (i, j) = g.cell(k);
                 let c = g.center(i, j);
                 if (c[0] - center[0]).hypot(c[1] - center[1]) <= radius {

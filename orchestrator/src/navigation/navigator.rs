@@ -31,9 +31,9 @@
 //!    v_d = 0 (turning stays allowed). Backing off checks the swept footprint behind.
 //! 6. **Recovery.** When the remaining path has not shrunk by `progress_distance` within
 //!    `stall_time`: rotate once on the spot to rescan (sensors narrower than 300° only), back
-//!    off `backoff_distance` along the travelled path, clear the believed-occupied cells in
-//!    sensor range (sensed map; phantoms and stale cells go, real obstacles come back with the
-//!    next scans) and replan.
+//!    off `backoff_distance` along the travelled path, clear the weakly believed occupied
+//!    cells in sensor range (sensed map, log-odds below three hits: phantoms of noisy rays and
+//!    stale cells go, obstacles confirmed by many scans stay) and replan.
 //! 7. **Honesty.** On the known map a goal the planner proves unreachable for the footprint is
 //!    reported at once (the run stops with [`crate::master::Stop::Unreachable`] and the
 //!    reason). On a sensed map a failed plan first triggers a recovery (which clears stale
@@ -640,7 +640,9 @@ impl Navigator {
     fn finish_recovery(&mut self, o: &PlantOutputs) {
         self.recovery = None;
         if let Map::Sensed(grid, occupancy) = &mut self.map {
-            grid.clear_occupied_within([o.x, o.y], self.max_range);
+            // Below three hits' worth of evidence counts as weak (l_occ = 0.85 per hit).
+            let weak = 3.0 * grid.model().l_occ;
+            grid.clear_occupied_within([o.x, o.y], self.max_range, weak);
             *occupancy = grid.occupancy();
             self.occupied = occupied_indices(occupancy);
         }
