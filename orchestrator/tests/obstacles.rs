@@ -14,6 +14,7 @@ mod common;
 use common::{json, our_fmu_controllers, simulate_ok, stderr};
 
 use fopid_orchestrator::master::{self, Controllers, RunOptions, RunSummary, StepRecord, Stop};
+use fopid_orchestrator::navigation::{MapSource, NavigationSpec};
 use fopid_orchestrator::reference::ReferenceSpec;
 use fopid_orchestrator::scenario::{OBSTACLE_BUILTINS, ResolvedScenario, Scenario};
 use rapier_world::{Chassis, Obstacle, WorldDescription};
@@ -181,30 +182,52 @@ fn every_obstacle_scenario_reaches_its_goal_through_the_fmu_without_touching_any
     }
 }
 
+/// The goal is inside a closed room (four walls around it, no opening; the geometry of
+/// `unreachable.toml`). On the sensed map the robot explores until the walls it has seen close
+/// the room, then the run stops before its time limit with the reason; on the known map the
+/// planner proves it at t = 0, before a single step.
 #[test]
-fn an_unreachable_goal_ends_at_the_time_limit_with_a_clear_reason() {
+fn an_unreachable_goal_is_reported_as_soon_as_the_map_proves_it() {
     let (_dir, controllers) = our_fmu_controllers();
     let s = Scenario::load("unreachable").unwrap();
     let r = s.clone().resolve("unreachable").unwrap();
     let ([gx, gy], _) = s.goal_point().unwrap();
     let (summary, _) = run(&r, &controllers, 0);
-    assert_eq!(summary.stop, Stop::Completed);
-    assert_eq!(summary.steps, r.steps, "ran exactly to the time limit");
-    let o = summary.final_outputs;
-    // The goal is inside a closed room whose walls are 1.1 m from it (inner faces): the
-    // chassis centre cannot get closer than 1.1 − 0.42 m without a collision.
-    let d = (o.x - gx).hypot(o.y - gy);
-    assert!(d > 1.1 - 0.42, "{d}");
-    let g = summary.goal.unwrap();
-    assert!(!g.reached && g.reached_at.is_none());
-    let reason = g.reason.unwrap();
+    let Stop::Unreachable { time, reason } = &summary.stop else {
+        panic!("{:?}", summary.stop);
+    };
+    assert!(*time < s.duration, "reported at {time} s");
     assert!(
-        reason.starts_with("goal not reached")
-            && reason.contains("time limit t = 60 s")
-            && reason.contains(&format!("{d:.3} m")),
+        reason.starts_with("the map so far leaves no path"),
         "{reason}"
     );
-    println!("unreachable: {reason}");
+    let o = summary.final_outputs;
+    // The walls' inner faces are 1.1 m from the goal: the chassis centre cannot get closer
+    // than 1.1 − 0.42 m without a collision.
+    let d = (o.x - gx).hypot(o.y - gy);
+    assert!(d > 1.1 - 0.42, "{d}");
+    assert_eq!(summary.contacts.unwrap().collisions, 0);
+    let g = summary.goal.unwrap();
+    assert!(!g.reached && g.reached_at.is_none());
+    let why = g.reason.unwrap();
+    assert!(why.contains("found unreachable at t = "), "{why}");
+    let nav = summary.navigation.unwrap();
+    assert_eq!(nav.unreachable.as_deref(), Some(reason.as_str()));
+    println!("unreachable (sensed) at t = {time} s: {reason}");
+
+    let mut known = s.clone();
+    known.navigation = Some(NavigationSpec {
+        map: MapSource::Known,
+        ..NavigationSpec::default()
+    });
+    let r = known.resolve("unreachable, known map").unwrap();
+    let (summary, _) = run(&r, &controllers, 0);
+    assert_eq!(summary.steps, 0);
+    let Stop::Unreachable { time, reason } = &summary.stop else {
+        panic!("{:?}", summary.stop);
+    };
+    assert_eq!(*time, 0.0);
+    assert!(reason.contains("no path from start to goal"), "{reason}");
 }
 
 /// Without the avoidance layer the robot drives straight into the box: the world raises a
@@ -311,7 +334,8 @@ fn simulate_with_the_rapier_plant_writes_ranges_collisions_clearance_and_goal() 
 }
 
 /// The unreachable scenario through the CLI: exit status 0 (the run itself succeeded), the
-/// summary says `goal_reached = false` with the reason, and stderr says so too.
+/// summary says `goal_reached = false`, the run stopped before its limit with the reason, and
+/// stderr says so too.
 #[test]
 fn simulate_reports_an_unreachable_goal() {
     let tmp = tempfile::tempdir().unwrap();
@@ -321,14 +345,20 @@ fn simulate_reports_an_unreachable_goal() {
         tmp.path(),
     );
     let stderr = stderr(&o);
-    assert!(stderr.contains("goal not reached"), "{stderr}");
+    assert!(stderr.contains("goal unreachable"), "{stderr}");
     let summary = json(&tmp.path().join("summary.json"));
     assert_eq!(summary["goal_reached"], false);
     assert_eq!(summary["diverged"], false);
     let reason = summary["reason"].as_str().unwrap();
     assert!(
-        reason.starts_with("goal not reached: at the time limit t = 60 s"),
+        reason.starts_with("goal unreachable: the map so far leaves no path"),
         "{reason}"
     );
-    assert_eq!(summary["goal"]["reason"].as_str().unwrap(), reason);
+    assert!(summary["stop_time"].as_f64().unwrap() < 60.0);
+    let why = summary["goal"]["reason"].as_str().unwrap();
+    assert!(why.contains("found unreachable"), "{why}");
+    assert_eq!(
+        summary["navigation"]["unreachable"].as_str().unwrap(),
+        reason.trim_start_matches("goal unreachable: ")
+    );
 }

@@ -149,6 +149,24 @@ pub fn print_outcome(outcome: &SimulationOutcome) {
             Some(reason) => eprintln!("{}: {reason}", name),
         }
     }
+    if let Some(n) = &summary.navigation {
+        println!(
+            "{}: navigation on the {} map: planned {:.2} m, travelled {:.2} m, {} replan(s), {} \
+             recover(ies){}",
+            name,
+            n.map,
+            n.planned_length,
+            n.travelled_length,
+            n.replans,
+            n.recoveries,
+            n.explored_area
+                .map(|a| format!(", explored {a:.1} m²"))
+                .unwrap_or_default()
+        );
+    }
+    if let Stop::Unreachable { time, reason } = &summary.stop {
+        eprintln!("{name}: goal unreachable, found at t = {time} s: {reason}");
+    }
     match &summary.stop {
         Stop::Diverged { time, reason } => eprintln!(
             "{}: DIVERGED at t = {time} s: {reason} (ISE_v = {:.6e}, ISE_theta = {:.6e} up to then)",
