@@ -7,6 +7,8 @@
 //!   collisions, clearance, the goal verdict, every controller parameter);
 //! - `scenario.toml` ([`SCENARIO_FILE`], unless the request says otherwise): the scenario as
 //!   run, so `fopid plot --dir` and a rerun need nothing else;
+//! - `navigation.json` ([`NAVIGATION_FILE`], navigated runs only): every plan and the final
+//!   map, drawn by the XY plot;
 //!
 //! each atomically (temp file + rename, so an error leaves nothing half-written). The same
 //! [`SimulationSummary`] is returned typed: no caller reads the JSON back.
@@ -24,6 +26,10 @@ use crate::output::{AtomicFile, WriteError, write_atomic};
 use crate::plant::ContactSummary;
 use crate::scenario::{PlantKind, ResolvedScenario, ScenarioError};
 use crate::trajectory::TrajectoryWriter;
+
+/// The file of a navigated run's plans and final map ([`crate::navigation::NavigationRecord`]),
+/// which the XY plot draws.
+pub const NAVIGATION_FILE: &str = "navigation.json";
 
 /// The scenario a results directory was made from, as run: `fopid plot --dir DIR` reads it
 /// back.
@@ -260,6 +266,12 @@ pub fn simulate(
         .map_err(WriteError::at(&csv_path))?;
     let json_path = out.join("summary.json");
     write_atomic(&json_path, json_text).map_err(WriteError::at(&json_path))?;
+    if let Some(nav) = &run.navigation {
+        let record = crate::navigation::NavigationRecord::from(nav);
+        let text = serde_json::to_string(&record).expect("the record serialises") + "\n";
+        let path = out.join(NAVIGATION_FILE);
+        write_atomic(&path, text).map_err(WriteError::at(&path))?;
+    }
     if let Some(text) = scenario_text {
         let scenario_path = out.join(SCENARIO_FILE);
         write_atomic(&scenario_path, text).map_err(WriteError::at(&scenario_path))?;

@@ -13,4 +13,7 @@ pub use grid::{
 };
 pub use navigator::{Command, Navigator, NavigatorError, map_rect};
 pub use planner::{BoxPlanner, BoxShape, ClearanceCost, DiscPlanner, Path, PlanError};
-pub use spec::{MapSource, NavigationError, NavigationSpec, NavigationSummary, PlanRecord};
+pub use spec::{
+    MapCells, MapSource, NavigationError, NavigationRecord, NavigationSpec, NavigationSummary,
+    PlanRecord,
+};

@@ -31,7 +31,8 @@
 //!    v_d = 0 (turning stays allowed). Backing off checks the swept footprint behind.
 //! 6. **Recovery.** When the remaining path has not shrunk by `progress_distance` within
 //!    `stall_time`: rotate once on the spot to rescan (sensors narrower than 300° only), back
-//!    off `backoff_distance` along the travelled path, clear the weakly believed occupied
+//!    off `backoff_distance` along the travelled path, wait 1 s at rest for fresh scans, clear
+//!    the weakly believed occupied
 //!    cells in sensor range (sensed map, log-odds below three hits: phantoms of noisy rays and
 //!    stale cells go, obstacles confirmed by many scans stay) and replan.
 //! 7. **Honesty.** On the known map a goal the planner proves unreachable for the footprint is
@@ -42,7 +43,7 @@ use std::sync::Arc;
 
 use super::grid::{GridGeometry, OccupancyGrid, Rect, SensedGrid};
 use super::planner::{BoxPlanner, BoxShape, ClearanceCost, DiscPlanner, Path, PlanError};
-use super::spec::{MapSource, NavigationSpec, NavigationSummary, PlanRecord};
+use super::spec::{MapCells, MapSource, NavigationSpec, NavigationSummary, PlanRecord};
 use crate::avoidance::AvoidanceParams;
 use crate::plant::{PlantOutputs, Sensing};
 use crate::reference::{ReferenceSample, wrap_angle};
@@ -62,6 +63,8 @@ const VERTEX_REACHED: f64 = 0.05;
 const TICK: f64 = 0.05;
 /// Spacing of the travelled-path breadcrumbs a back-off follows, m.
 const BREADCRUMB: f64 = 0.05;
+/// How long a recovery waits at rest for fresh scans before it clears and replans, s.
+const SETTLE_TIME: f64 = 1.0;
 /// How far from the robot a free start state is searched when its cell is blocked, m.
 const START_SEARCH: f64 = 0.5;
 
@@ -130,6 +133,7 @@ struct ActivePath {
 enum Recovery {
     Rotate { start_theta: f64 },
     BackOff { since: f64, from: [f64; 2] },
+    Settle { until: f64 },
 }
 
 /// What the navigator asks of the loops at one step.
@@ -387,6 +391,21 @@ impl Navigator {
             explored_area,
             unreachable: self.unreachable.clone(),
             plans: self.plans.clone(),
+            final_map: {
+                let grid = self.map.occupancy();
+                let g = grid.geometry();
+                MapCells {
+                    resolution: g.resolution,
+                    occupied: self
+                        .occupied
+                        .iter()
+                        .map(|&k| {
+                            let (i, j) = g.cell(k);
+                            g.center(i, j)
+                        })
+                        .collect(),
+                }
+            },
         }
     }
 
@@ -531,7 +550,7 @@ impl Navigator {
         }
         self.plans.push(PlanRecord {
             time,
-            reason,
+            reason: reason.to_string(),
             points: points.to_vec(),
             length,
         });
@@ -908,11 +927,14 @@ impl Navigator {
             }
             Recovery::BackOff { since, from } => {
                 let moved = distance(from, [o.x, o.y]);
+                let settle = Recovery::Settle {
+                    until: time + SETTLE_TIME,
+                };
                 if moved >= self.spec.backoff_distance
                     || time - since > BACKOFF_TIME
                     || self.spec.backoff_distance == 0.0
                 {
-                    self.finish_recovery(o);
+                    self.recovery = Some(settle);
                     return self.stop(base, o);
                 }
                 // Back towards the breadcrumb `backoff_distance` behind along the travelled
@@ -925,13 +947,13 @@ impl Navigator {
                     .find(|b| distance(**b, here) >= self.spec.backoff_distance)
                     .copied();
                 let Some(crumb) = crumb else {
-                    self.finish_recovery(o);
+                    self.recovery = Some(settle);
                     return self.stop(base, o);
                 };
                 let away = bearing(crumb, here);
                 let turn = wrap_angle(away - o.theta);
                 if self.behind_blocked(o) {
-                    self.finish_recovery(o);
+                    self.recovery = Some(settle);
                     return self.stop(base, o);
                 }
                 Command {
@@ -942,6 +964,12 @@ impl Navigator {
                     },
                     steering: true,
                 }
+            }
+            Recovery::Settle { until } => {
+                if time >= until {
+                    self.finish_recovery(o);
+                }
+                self.stop(base, o)
             }
         }
     }

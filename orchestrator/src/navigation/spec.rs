@@ -160,12 +160,12 @@ impl NavigationSpec {
 }
 
 /// One plan the navigator made: when, why and the smoothed path.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanRecord {
     /// t_n of the plan, s.
     pub time: f64,
-    /// Why it was made: `"start"`, `"blocked"`, `"stalled"`, `"recovery"`.
-    pub reason: &'static str,
+    /// Why it was made: `"start"`, `"blocked"`, `"recovery"`.
+    pub reason: String,
     /// The way points [x, y], m (the direct segment to the target when it is clear).
     pub points: Vec<[f64; 2]>,
     /// Its length, m.
@@ -190,6 +190,40 @@ pub struct NavigationSummary {
     pub explored_area: Option<f64>,
     /// Why the goal cannot be reached, when the map proves it (`None` otherwise).
     pub unreachable: Option<String>,
+    /// Every plan, first to last (in `navigation.json`, not in `summary.json`).
+    #[serde(skip)]
+    pub plans: Vec<PlanRecord>,
+    /// The map at the end of the run (in `navigation.json`).
+    #[serde(skip)]
+    pub final_map: MapCells,
+}
+
+/// The occupied cells of a map, as `navigation.json` stores them for the XY plot.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct MapCells {
+    /// Cell size, m.
+    pub resolution: f64,
+    /// Centres [x, y] of the occupied cells, m.
+    pub occupied: Vec<[f64; 2]>,
+}
+
+/// `navigation.json` of a navigated run: every plan and the final map, for the XY plot.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct NavigationRecord {
+    /// `"sensed"` or `"known"`.
+    pub map: String,
     /// Every plan, first to last.
     pub plans: Vec<PlanRecord>,
+    /// The final map.
+    pub final_map: MapCells,
+}
+
+impl From<&NavigationSummary> for NavigationRecord {
+    fn from(s: &NavigationSummary) -> Self {
+        NavigationRecord {
+            map: s.map.to_string(),
+            plans: s.plans.clone(),
+            final_map: s.final_map.clone(),
+        }
+    }
 }

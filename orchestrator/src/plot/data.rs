@@ -65,7 +65,7 @@ fn value(field: Option<f64>) -> f64 {
     field.unwrap_or(f64::NAN)
 }
 
-fn data_error(origin: &str, message: String) -> PlotError {
+pub(super) fn data_error(origin: &str, message: String) -> PlotError {
     PlotError::Data {
         origin: origin.to_owned(),
         message,

@@ -25,6 +25,7 @@ use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
 pub use data::{ConvergenceRow, Trajectory, convergence_from_csv};
+use data::data_error;
 pub use scene::{Scene, box_corners, obstacle_distance, outline};
 
 /// Why a plot could not be made; the message names the file or the data at fault.
@@ -71,6 +72,7 @@ const THIRD: RGBColor = RGBColor(44, 160, 44);
 const FOURTH: RGBColor = RGBColor(148, 103, 189);
 const OBSTACLE: RGBColor = RGBColor(160, 110, 60);
 const WALL: RGBColor = RGBColor(70, 70, 70);
+const MAP: RGBColor = RGBColor(120, 120, 120);
 
 fn draw_err<E: std::fmt::Debug>(plot: &'static str) -> impl Fn(E) -> PlotError {
     move |e| PlotError::Draw {
@@ -137,7 +139,11 @@ fn svg_of(
 
 /// The XY plot: reference path (dashed), actual path, obstacles and walls, contact points,
 /// start and goal, with equal scales on both axes.
-pub fn xy_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
+pub fn xy_svg(
+    traj: &Trajectory,
+    scene: &Scene,
+    navigation: Option<&crate::navigation::NavigationRecord>,
+) -> Result<String, PlotError> {
     const P: &str = "xy.svg";
     let e = draw_err(P);
     // The reference path: start → waypoints for path planning, else the ideal robot's path.
@@ -214,6 +220,21 @@ pub fn xy_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
                 .label("arena walls")
                 .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], WALL.filled()));
         }
+        if let Some(nav) = navigation {
+            let h = 0.5 * nav.final_map.resolution;
+            chart
+                .draw_series(nav.final_map.occupied.iter().map(|c| {
+                    Rectangle::new(
+                        [(c[0] - h, c[1] - h), (c[0] + h, c[1] + h)],
+                        MAP.mix(0.5).filled(),
+                    )
+                }))
+                .map_err(&e)?
+                .label(format!("final {} map (occupied cells)", nav.map))
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], MAP.mix(0.5).filled())
+                });
+        }
         if !outlines.is_empty() {
             chart
                 .draw_series(outlines.iter().map(|o| {
@@ -242,6 +263,32 @@ pub fn xy_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
                 "reference path (ideal robot)"
             })
             .legend(legend_line(REFERENCE));
+        if let Some(nav) = navigation {
+            let line = |p: &crate::navigation::PlanRecord| -> Vec<(f64, f64)> {
+                p.points.iter().map(|q| (q[0], q[1])).collect()
+            };
+            if nav.plans.len() > 1 {
+                chart
+                    .draw_series(
+                        nav.plans[1..]
+                            .iter()
+                            .map(|p| PathElement::new(line(p), FOURTH.mix(0.35).stroke_width(1))),
+                    )
+                    .map_err(&e)?
+                    .label(format!("replans ({})", nav.plans.len() - 1))
+                    .legend(legend_line(FOURTH));
+            }
+            if let Some(first) = nav.plans.first() {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        line(first),
+                        FOURTH.stroke_width(2),
+                    )))
+                    .map_err(&e)?
+                    .label(format!("first plan ({:.2} m)", first.length))
+                    .legend(legend_line(FOURTH));
+            }
+        }
         chart
             .draw_series(LineSeries::new(actual, ACTUAL.stroke_width(2)))
             .map_err(&e)?
@@ -583,7 +630,8 @@ fn read(path: &Path) -> Result<String, PlotError> {
     })
 }
 
-/// Renders every plot the files in `dir` allow: `trajectory.csv` → `xy.svg`, `errors.svg`,
+/// Renders every plot the files in `dir` allow: `trajectory.csv` (with `navigation.json` when
+/// present: the plans and the final map) → `xy.svg`, `errors.svg`,
 /// `torques.svg` (and `ranges.svg` with range columns); `convergence` (a `convergence.csv`,
 /// if given and present) → `convergence.svg`. Returns the files written, in that order.
 pub fn plot_run(
@@ -600,7 +648,15 @@ pub fn plot_run(
         written.push(p);
         Ok(())
     };
-    put("xy.svg", xy_svg(&traj, scene)?)?;
+    let nav_path = dir.join(crate::simulation::NAVIGATION_FILE);
+    let navigation: Option<crate::navigation::NavigationRecord> = if nav_path.exists() {
+        Some(serde_json::from_str(&read(&nav_path)?).map_err(|e| {
+            data_error(&nav_path.display().to_string(), format!("not a navigation record: {e}"))
+        })?)
+    } else {
+        None
+    };
+    put("xy.svg", xy_svg(&traj, scene, navigation.as_ref())?)?;
     put("errors.svg", errors_svg(&traj, scene)?)?;
     put("torques.svg", torques_svg(&traj, scene)?)?;
     if let Some(svg) = ranges_svg(&traj, scene)? {
