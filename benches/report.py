@@ -341,7 +341,7 @@ def main() -> int:
     w("")
     w("The world of `rapier-world/benches/step.rs` (arena, a box, two pillars, a polygon; dt = "
       "1 ms, the robot circling between the obstacles). Criterion: the full world step (no-slip "
-      "drive solve, 9 range rays, clearance, events), without rays, and a bare rapier2d pipeline "
+      "drive solve, 9 range rays scanning at the default 20 Hz, clearance, events), without rays, and a bare rapier2d pipeline "
       "stepping the same colliders and chassis body. The plant adapter "
       "(`RapierRobot::advance` + outputs, `orchestrator/src/plant/rapier.rs`) against "
       "`World::step` on the same world: alternating batches, `compare.rs`.")

@@ -10,10 +10,14 @@
 //! A forward-looking variant of the vector field histogram (Borenstein & Koren 1991) that
 //! works on the geometry of the hit points instead of a polar histogram:
 //!
-//! 1. **Hit points.** Ray i (direction α_i from the heading, reading r_i) that hit something
-//!    (r_i < max range) gives the obstacle point p_i = r_i (cos(θ + α_i), sin(θ + α_i))
-//!    relative to the robot's centre. Points farther than `lookahead + w` cannot matter and
-//!    are dropped.
+//! 1. **Hit points.** The readings are the plant's last scan, cast from the scan pose
+//!    (x_s, y_s, θ_s) and held until the next one (the world scans at `[world.sensors] rate`).
+//!    Ray i (direction α_i from the heading, reading r_i) that hit something (r_i < max range)
+//!    gives the obstacle point p_i = (x_s − x, y_s − y) + r_i (cos(θ_s + α_i), sin(θ_s + α_i))
+//!    relative to the robot's current centre (x, y). For a scan cast at this very step the
+//!    offset is zero and is not added, so p_i is computed exactly as r_i (cos, sin)(θ + α_i).
+//!    Points farther than `lookahead + w` cannot matter (their free length is at least
+//!    |p_i| − w) and are dropped: with an offset d, readings r_i ≥ `lookahead + w + |d|`.
 //! 2. **Free length of a heading ψ.** The robot (a disc of radius R around its centre that
 //!    contains the chassis) moving along u = (cos ψ, sin ψ) sweeps a corridor of half-width
 //!    w = R + `safety_margin` + `buffer`. A point with forward distance f = p·u > 0 and
@@ -33,7 +37,9 @@
 //!    symmetric obstacle (exact ties go to the left). `hysteresis` < 1 guarantees that the
 //!    goal bearing wins as soon as it is admissible again. If no heading is admissible
 //!    (boxed in), the one with the largest free length is taken.
-//! 6. **Speed.** v_d is scaled by the nearest clearance c = min_i r_i − R,
+//! 6. **Speed.** v_d is scaled by the nearest clearance c = min_i r_i − |d| − R (the
+//!    triangle inequality makes min_i r_i − |d| a lower bound of the distance from the current
+//!    centre to every point the scan saw; d = 0 for a fresh scan),
 //!    s = clamp((c − `safety_margin`)/(`slow_distance` − `safety_margin`), `min_speed`, 1), and
 //!    while turning away additionally by max(0, cos(ψ* − θ)), so the robot turns on the spot
 //!    towards a heading more than 90° away instead of driving on into the obstacle.
@@ -163,7 +169,7 @@ pub struct Avoidance {
     target_reference: bool,
     /// (ψ_k, cos ψ_k, sin ψ_k) of the world-fixed candidate headings.
     candidates: Vec<(f64, f64, f64)>,
-    /// Hit points of the current scan, relative to the robot's centre (reused buffer).
+    /// Hit points of the held scan, relative to the robot's current centre (reused buffer).
     hits: Vec<[f64; 2]>,
     /// Heading chosen at the previous step while avoiding.
     previous: Option<f64>,
@@ -227,8 +233,8 @@ impl Avoidance {
         free
     }
 
-    /// Apply the layer to the reference `base` for a robot with outputs `out` and range
-    /// readings `sensing` (see the module docs).
+    /// Apply the layer to the reference `base` for a robot with outputs `out` and the range
+    /// scan `sensing`, cast from `sensing.scan_pose` (see the module docs).
     pub fn apply(
         &mut self,
         base: &ReferenceSample,
@@ -247,16 +253,33 @@ impl Avoidance {
         let radius = sensing.body_radius;
         let w = radius + p.safety_margin + p.buffer;
         let reach = p.lookahead + w;
+        // Where the robot has moved since the scan was cast: zero for a scan of this step,
+        // then the hit points are exactly r (cos, sin)(θ + α) as for a scan from here.
+        let scan = sensing.scan_pose;
+        let offset = [scan.x - out.x, scan.y - out.y];
+        let moved = offset[0] != 0.0 || offset[1] != 0.0;
+        let shift = if moved {
+            offset[0].hypot(offset[1])
+        } else {
+            0.0
+        };
         let mut nearest = f64::INFINITY;
         self.hits.clear();
         for (&r, &a) in sensing.ranges.iter().zip(sensing.ray_angles) {
             nearest = nearest.min(r);
-            if r < sensing.max_range && r < reach {
-                let (s, c) = (out.theta + a).sin_cos();
-                self.hits.push([r * c, r * s]);
+            if r < sensing.max_range && r < reach + shift {
+                let (s, c) = (scan.theta + a).sin_cos();
+                let hit = [r * c, r * s];
+                self.hits.push(if moved {
+                    [hit[0] + offset[0], hit[1] + offset[1]]
+                } else {
+                    hit
+                });
             }
         }
-        let clearance = nearest - radius;
+        // Nearest reading less the distance moved: no seen point is closer to the robot now.
+        let nearest_now = if moved { nearest - shift } else { nearest };
+        let clearance = nearest_now - radius;
         let slow = ((clearance - p.safety_margin) / (p.slow_distance - p.safety_margin))
             .clamp(p.min_speed, 1.0);
         let d_goal = if self.target_reference {
@@ -344,11 +367,14 @@ mod tests {
         (ranges, angles)
     }
 
-    /// A scan of the 4 m sensors of a 0.42 m disc robot.
+    /// A scan of the 4 m sensors of a 0.42 m disc robot, cast at the origin facing +x (the
+    /// pose of `PlantOutputs::default()`: a scan of this step).
     fn sensing<'a>(ranges: &'a [f64], angles: &'a [f64]) -> Sensing<'a> {
         Sensing {
             ranges,
             ray_angles: angles,
+            scan_pose: rapier_world::Pose::default(),
+            scan_index: 0,
             max_range: 4.0,
             body_radius: 0.42,
         }
@@ -389,6 +415,56 @@ mod tests {
         let slow = (0.58 - 0.1) / (0.6 - 0.1);
         let expect = 0.25 * slow * chosen.to_radians().cos();
         assert!((d.sample.v_d - expect).abs() < 1e-12, "{}", d.sample.v_d);
+    }
+
+    /// The same two points (1 m from the robot at ±5°) seen in a scan held from an earlier
+    /// pose: cast from (−0.4, 0.3) facing 0.7 rad, rays aimed at the points with the readings
+    /// |P − S|. Placed from the scan pose, the points are the ones of the previous test, so
+    /// the layer must take the same geometric heading and the same speed (nearest reading
+    /// less the distance moved: the clearance bound of step 6).
+    #[test]
+    fn a_held_scan_is_placed_from_its_scan_pose() {
+        let p = AvoidanceParams::default();
+        let scan_pose = rapier_world::Pose {
+            x: -0.4,
+            y: 0.3,
+            theta: 0.7,
+        };
+        let points = [5f64.to_radians(), -5f64.to_radians()].map(|b| [b.cos(), b.sin()]);
+        let (mut ranges, mut angles) = (Vec::new(), Vec::new());
+        for q in points {
+            let (dx, dy) = (q[0] - scan_pose.x, q[1] - scan_pose.y);
+            ranges.push(dx.hypot(dy));
+            angles.push(dy.atan2(dx) - scan_pose.theta);
+        }
+        let held = Sensing {
+            scan_pose,
+            scan_index: 3,
+            ..sensing(&ranges, &angles)
+        };
+        let mut a = Avoidance::new(p, &waypoint_spec()).unwrap();
+        let d = a.apply(&base(), &PlantOutputs::default(), &held);
+        assert!(d.avoiding);
+        let w = 0.42 + p.safety_margin + p.buffer;
+        let needed = 5.0 + (w / 1.0_f64).asin().to_degrees();
+        let chosen = d.sample.theta_d.to_degrees();
+        assert!(
+            chosen >= needed && chosen < needed + p.heading_step_deg + 1e-9,
+            "{chosen} vs {needed}"
+        );
+        let moved = 0.4_f64.hypot(0.3);
+        let nearest = ranges.iter().copied().fold(f64::INFINITY, f64::min);
+        let slow = ((nearest - moved - 0.42 - 0.1) / (0.6 - 0.1)).clamp(p.min_speed, 1.0);
+        let expect = 0.25 * slow * chosen.to_radians().cos();
+        assert!((d.sample.v_d - expect).abs() < 1e-12, "{}", d.sample.v_d);
+        // Read as if cast from the current pose instead, the points would lie elsewhere and
+        // the corridor straight ahead would be free.
+        let here = Sensing {
+            scan_pose: rapier_world::Pose::default(),
+            ..held
+        };
+        let mut b = Avoidance::new(p, &waypoint_spec()).unwrap();
+        assert!(!b.apply(&base(), &PlantOutputs::default(), &here).avoiding);
     }
 
     #[test]

@@ -25,7 +25,7 @@
 //! mu = 0.8                    #   ground friction; also g, chassis
 //! [world.arena]               #   x_min, y_min, x_max, y_max, wall_thickness
 //! [[world.obstacles]]         #   shape = "box" | "circle" | "polygon"
-//! [world.sensors]             #   count, fov, max_range, noise_std, seed
+//! [world.sensors]             #   count, fov, max_range, noise_std, seed, rate (Hz, 20)
 //! [avoidance]                 # optional: obstacle avoidance (paper §3C), crate::avoidance
 //! safety_margin = 0.1
 //! [goal]                      # optional: position = [x, y] (default: last waypoint), tolerance
@@ -72,7 +72,7 @@ pub struct WorldSection {
     /// Fixed obstacles (`[[world.obstacles]]`, `shape = "box" | "circle" | "polygon"`).
     #[serde(default)]
     pub obstacles: Vec<Obstacle>,
-    /// Range sensors (`[world.sensors]`; default 9 rays over 180°, 4 m).
+    /// Range sensors (`[world.sensors]`; default 9 rays over 180°, 4 m, 20 scans a second).
     #[serde(default)]
     pub sensors: SensorParams,
     /// Tyre–ground friction coefficient μ (default 0.8).

@@ -228,8 +228,9 @@ fn without_avoidance_the_box_is_hit() {
 }
 
 /// `fopid simulate --plant rapier` end to end through the packaged FMU: the CSV gains the
-/// avoidance flag and one column per ray (readings within [0, max_range], each no shorter than
-/// the analytic distance from the robot's centre to the nearest obstacle), the summary gains
+/// avoidance flag and one column per ray (the held scan's readings, within [0, max_range]; on
+/// rows written at a scan step each is no shorter than the analytic distance from the robot's
+/// centre to the nearest obstacle), the summary gains
 /// `collisions`, `min_clearance`, `goal_reached`; on an obstacle-free paper scenario the
 /// rapier plant writes no range columns and reports zero collisions.
 #[test]
@@ -262,6 +263,13 @@ fn simulate_with_the_rapier_plant_writes_ranges_collisions_clearance_and_goal() 
         .collect();
     assert_eq!(rows.len(), 1201, "0, 0.1, …, 120 s");
     let radius = 0.42;
+    // A reading is the distance along its ray from where the scan was cast, so it is no
+    // shorter than the nearest obstacle *from the scan pose*. The sensors scan at 20 Hz (every
+    // 50th step of 1 ms) and the rows are every 0.1 s = two scan periods, so every row is
+    // written at a scan step: its pose is the scan pose and the bound holds to rounding. (Between
+    // scans a held reading can be shorter than the current nearest distance by as much as the
+    // robot moved since the scan.)
+    assert_eq!(desc.sensors.rate, 20.0, "the default scan rate");
     for row in &rows {
         let (x, y) = (row[1], row[2]);
         let nearest = analytic_clearance(&desc, x, y) + radius;

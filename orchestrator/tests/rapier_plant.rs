@@ -281,3 +281,45 @@ fn plant_alone_settles_on_the_eq_14_circle_and_reports_its_cost() {
         println!("{name:<12} ({rays:>2} rays): {us:.2} µs per plant step (dt = 1 ms)");
     }
 }
+
+/// The adapter's sensing is the world's held scan: the scan index steps every 50 plant steps
+/// of 1 ms (the default 20 Hz, scan k at t = k/20 s), the scan pose is the plant's own
+/// outputs (x, y, θ) at the step that cast it and stays there until the next scan, and the
+/// readings are the world's.
+#[test]
+fn sensing_carries_the_held_scan_and_its_pose() {
+    let s = Scenario::load("box_on_path").unwrap();
+    let desc = s.world_description();
+    assert_eq!(desc.sensors.rate, 20.0);
+    let mut plant = RapierRobot::new(&desc).unwrap();
+    let first = plant.sensing().unwrap();
+    assert_eq!(first.scan_index, 0);
+    let o = plant.outputs();
+    assert_eq!(
+        (first.scan_pose.x, first.scan_pose.y, first.scan_pose.theta),
+        (o.x, o.y, o.theta)
+    );
+    let mut held = (o.x, o.y, o.theta);
+    for n in 1..=1000_u64 {
+        plant.advance(0.3, 0.1, 1e-3).unwrap();
+        let sensing = plant.sensing().unwrap();
+        let world = plant.world();
+        assert_eq!(sensing.scan_index, n / 50, "step {n}");
+        assert_eq!(sensing.scan_index, world.scan_index());
+        assert_eq!(sensing.scan_pose, world.scan_pose());
+        assert_eq!(sensing.ranges, world.ranges());
+        let scan = (
+            sensing.scan_pose.x,
+            sensing.scan_pose.y,
+            sensing.scan_pose.theta,
+        );
+        let o = plant.outputs();
+        if n % 50 == 0 {
+            held = (o.x, o.y, o.theta);
+        } else {
+            // Held from an earlier step while the robot drives on.
+            assert_ne!((o.x, o.y, o.theta), held, "step {n}");
+        }
+        assert_eq!(scan, held, "step {n}");
+    }
+}

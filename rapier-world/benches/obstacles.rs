@@ -1,7 +1,8 @@
 //! docs/benchmarks.md rows 6 and 7: µs per world step against the number of fixed obstacles
-//! (1, 100, 1000, 10 000), for the full world (no-slip drive, 9 range rays, clearance and
-//! events), the world without rays, and a bare rapier2d pipeline stepping the same colliders
-//! and the same chassis body (no drive model, no queries): the world's overhead over rapier.
+//! (1, 100, 1000, 10 000), for the full world (no-slip drive, 9 range rays scanning at the
+//! default 20 Hz, clearance and events), the world without rays, and a bare rapier2d pipeline
+//! stepping the same colliders and the same chassis body (no drive model, no queries): the
+//! world's overhead over rapier.
 //!
 //! The obstacles are circles of radius 0.05 m on a square grid of pitch 0.25 m starting 3 m to
 //! the right of the origin (within the rays' 4 m range), open plane, dt = 1 ms; the robot

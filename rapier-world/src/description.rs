@@ -190,7 +190,9 @@ impl Default for Chassis {
 }
 
 /// The range sensors: `count` rays spread evenly over `fov`, centred on the heading, cast from
-/// the robot's centre; each reports the distance to the first obstacle, or `max_range`.
+/// the robot's centre; each reports the distance to the first obstacle, or `max_range`. All
+/// rays are cast together (one scan) `rate` times a second, and the last scan is held between
+/// scans (see [`crate::World::scan_index`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorParams {
@@ -206,10 +208,17 @@ pub struct SensorParams {
     pub noise_std: f64,
     /// Seed of the noise generator (ChaCha8): the same seed gives the same readings.
     pub seed: u64,
+    /// Scan rate, Hz: scan k is cast at the end of the first step ending at t ≥ k/rate − 1 ns
+    /// (scan 0 when the world is built). A rate of at least 1/dt casts every step. Default 20
+    /// (a typical 2D lidar turns at 10–40 Hz).
+    pub rate: f64,
 }
 
+/// The default scan rate of the range sensors, Hz.
+pub const DEFAULT_SCAN_RATE: f64 = 20.0;
+
 impl Default for SensorParams {
-    /// 9 rays over 180°, 4 m range, no noise, seed 0.
+    /// 9 rays over 180°, 4 m range, no noise, seed 0, 20 scans a second.
     fn default() -> Self {
         SensorParams {
             count: 9,
@@ -217,6 +226,7 @@ impl Default for SensorParams {
             max_range: 4.0,
             noise_std: 0.0,
             seed: 0,
+            rate: DEFAULT_SCAN_RATE,
         }
     }
 }
@@ -245,6 +255,7 @@ impl SensorParams {
         }
         positive("sensors.max_range", self.max_range)?;
         non_negative("sensors.noise_std", self.noise_std)?;
+        positive("sensors.rate", self.rate)?;
         Ok(())
     }
 }

@@ -18,6 +18,11 @@ use crate::{
 /// the shapes actually touch or the contact solver pushed.
 pub const TOUCH_TOLERANCE: f64 = 1e-3;
 
+/// Slack of the scan schedule, s: scan k is due at the first step ending at
+/// t ≥ k/rate − `SCAN_TOLERANCE`, so that a step ending at k/rate up to the rounding of the
+/// time sum casts it (1 ms steps at 20 Hz scan every 50th step).
+pub const SCAN_TOLERANCE: f64 = 1e-9;
+
 /// What the chassis can collide with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ObstacleRef {
@@ -91,6 +96,12 @@ pub struct World {
     steps: u64,
     exact_ranges: Vec<f64>,
     ranges: Vec<f64>,
+    /// Scans cast so far.
+    scans: u64,
+    /// The schedule index k of the next scan, due at k / rate.
+    next_scan: u64,
+    scan_pose: crate::Pose,
+    scan_time: f64,
     rng: ChaCha8Rng,
     events: Vec<WorldEvent>,
     contacts: Vec<Contact>,
@@ -328,6 +339,10 @@ impl World {
             steps: 0,
             exact_ranges: Vec::new(),
             ranges: Vec::new(),
+            scans: 0,
+            next_scan: 0,
+            scan_pose: start,
+            scan_time: 0.0,
             rng: ChaCha8Rng::seed_from_u64(sensors.seed),
             events: Vec::new(),
             contacts: Vec::new(),
@@ -335,7 +350,7 @@ impl World {
             min_clearance: f64::INFINITY,
         };
         world.update_clearance_and_events(1.0);
-        world.update_ranges();
+        world.scan();
         Ok(world)
     }
 
@@ -346,7 +361,8 @@ impl World {
     /// end-of-step heading and applied with `add_force_at_point` at the two wheel contact
     /// points (user forces persist in rapier, so they are reset first); (2) the wheel states
     /// advance by eq. 11; (3) rapier steps (contacts, CCD); (4) contact forces, collision
-    /// events, clearance and range readings are updated.
+    /// events and clearance are updated, and the range sensors scan if a scan is due
+    /// ([`SensorParams::rate`]).
     pub fn step(&mut self, u_r: f64, u_l: f64, dt: f64) -> Result<(), WorldError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(WorldError::TimeStep(dt));
@@ -449,8 +465,32 @@ impl World {
         self.steps += 1;
 
         self.update_clearance_and_events(dt);
-        self.update_ranges();
+        if self.time >= self.scan_due_time(self.next_scan) {
+            self.scan();
+        }
         Ok(())
+    }
+
+    /// When scan `k` is due: k / rate less the schedule's slack, s (a division of the integer
+    /// index, not a running sum, so the schedule does not drift).
+    fn scan_due_time(&self, k: u64) -> f64 {
+        k as f64 / self.sensors.rate - SCAN_TOLERANCE
+    }
+
+    /// Cast a scan now and schedule the next one: the first index whose time is still ahead.
+    /// Every scan time up to now is covered by this one (with rate > 1/dt several fall in one
+    /// step; the float estimate skips them at once, the integer loop makes the choice exact).
+    fn scan(&mut self) {
+        self.update_ranges();
+        self.scan_pose = self.pose();
+        self.scan_time = self.time;
+        self.scans += 1;
+        let estimate = ((self.time + SCAN_TOLERANCE) * self.sensors.rate).floor() as u64;
+        let mut k = estimate.max(self.next_scan.saturating_add(1));
+        while k < u64::MAX && self.scan_due_time(k) <= self.time {
+            k += 1;
+        }
+        self.next_scan = k;
     }
 
     fn update_clearance_and_events(&mut self, dt: f64) {
@@ -583,15 +623,33 @@ impl World {
         &self.traction
     }
 
-    /// Range readings of the last update, m (noisy when `noise_std > 0`), in the order of
-    /// [`World::ray_angles`].
+    /// Range readings of the last scan, m (noisy when `noise_std > 0`), in the order of
+    /// [`World::ray_angles`]; held between scans. The rays were cast from
+    /// [`World::scan_pose`].
     pub fn ranges(&self) -> &[f64] {
         &self.ranges
     }
 
-    /// Range readings without noise, m.
+    /// Range readings of the last scan without noise, m.
     pub fn exact_ranges(&self) -> &[f64] {
         &self.exact_ranges
+    }
+
+    /// The robot's pose when the last scan was cast: centre position and continuous heading θ
+    /// (the rays left from there at θ + [`World::ray_angles`]).
+    pub fn scan_pose(&self) -> crate::Pose {
+        self.scan_pose
+    }
+
+    /// Simulated time of the last scan, s (0 for the scan cast at construction).
+    pub fn scan_time(&self) -> f64 {
+        self.scan_time
+    }
+
+    /// Index of the last scan: the number of scans cast so far minus 1 (0 after
+    /// construction). It changes exactly when a new scan is cast.
+    pub fn scan_index(&self) -> u64 {
+        self.scans - 1
     }
 
     /// Ray directions relative to the heading, rad.

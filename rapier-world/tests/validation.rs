@@ -112,6 +112,18 @@ fn non_finite_and_non_positive_numbers_are_named() {
     });
     assert!(e.to_string().contains("sensors.max_range"), "{e}");
 
+    // The scan rate must be a positive finite number of Hz.
+    for rate in [0.0, -20.0, f64::NAN, f64::INFINITY] {
+        let e = err(&WorldDescription {
+            sensors: SensorParams {
+                rate,
+                ..SensorParams::default()
+            },
+            ..WorldDescription::default()
+        });
+        assert!(e.to_string().contains("sensors.rate"), "rate {rate}: {e}");
+    }
+
     let e = err(&WorldDescription {
         start: Pose {
             theta: f64::NAN,
@@ -286,6 +298,7 @@ fn description_from_toml_with_defaults_and_unknown_fields_rejected() {
         Iw = 0.02
         [sensors]
         count = 5
+        rate = 30.0
     "#;
     let desc: WorldDescription = toml::from_str(text).unwrap();
     assert_eq!(desc.obstacles.len(), 3);
@@ -298,6 +311,12 @@ fn description_from_toml_with_defaults_and_unknown_fields_rejected() {
     );
     assert_eq!(desc.sensors.count, 5);
     assert_eq!(desc.sensors.max_range, SensorParams::default().max_range);
+    assert_eq!(desc.sensors.rate, 30.0);
+    assert_eq!(
+        SensorParams::default().rate,
+        20.0,
+        "a typical 2D lidar's scan rate"
+    );
     let w = World::new(&desc).unwrap();
     assert_eq!(w.ranges().len(), 5);
     assert_eq!(w.chassis_mass_properties(), (24.0, 0.4732));

@@ -12,13 +12,22 @@ pub use paper::{InitialState, PaperRobot};
 pub use rapier::{RapierRobot, bounding_radius};
 pub use rapier_world::{ParameterError, RobotParameters};
 
-/// What a plant with range sensors sees (paper §3C): the readings of the last update.
+/// What a plant with range sensors sees (paper §3C): the readings of the last scan, held
+/// between scans, and where the robot was when the scan was cast.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sensing<'a> {
-    /// Range readings, m (at most `max_range`), in the order of `ray_angles`.
+    /// Range readings, m (at most `max_range`), in the order of `ray_angles`, measured from
+    /// `scan_pose`.
     pub ranges: &'a [f64],
-    /// Ray directions relative to the heading, rad (counter-clockwise positive).
+    /// Ray directions relative to the heading at `scan_pose`, rad (counter-clockwise
+    /// positive).
     pub ray_angles: &'a [f64],
+    /// The robot's pose when the scan was cast (centre, continuous heading): ray i left
+    /// (x, y) at θ + `ray_angles[i]`.
+    pub scan_pose: rapier_world::Pose,
+    /// Index of the scan (0 for the one cast when the plant was built); it changes exactly
+    /// when a new scan is cast.
+    pub scan_index: u64,
     /// A reading of `max_range` means "nothing seen", m.
     pub max_range: f64,
     /// Radius of a disc around the ray origin (the robot's centre) that contains the whole
@@ -74,7 +83,7 @@ pub trait Plant: Send {
     /// (zero-order hold, as a co-simulation master hands them over).
     fn advance(&mut self, u_r: f64, u_l: f64, h: f64) -> Result<(), PlantError>;
 
-    /// The range sensors' current readings; `None` for a plant without sensors (the paper's
+    /// The range sensors' last scan; `None` for a plant without sensors (the paper's
     /// model).
     fn sensing(&self) -> Option<Sensing<'_>> {
         None

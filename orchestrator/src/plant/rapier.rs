@@ -9,7 +9,9 @@
 //!
 //! Collision-start events are counted as they are raised; the first one is kept (time and
 //! obstacle name) for the run summary. The range readings are exposed through
-//! [`Plant::sensing`] for the obstacle-avoidance layer ([`crate::avoidance`]).
+//! [`Plant::sensing`] for the obstacle-avoidance layer ([`crate::avoidance`]): the world's
+//! last scan (cast at `[world.sensors] rate`, 20 Hz by default, and held in between) with the
+//! pose it was cast from.
 use rapier_world::{Chassis, World, WorldDescription, WorldEvent};
 
 use super::{ContactSummary, Plant, PlantError, PlantOutputs, Sensing, check_step};
@@ -88,6 +90,8 @@ impl Plant for RapierRobot {
         (!ranges.is_empty()).then(|| Sensing {
             ranges,
             ray_angles: self.world.ray_angles(),
+            scan_pose: self.world.scan_pose(),
+            scan_index: self.world.scan_index(),
             max_range: self.max_range,
             body_radius: self.body_radius,
         })
