@@ -377,8 +377,6 @@ mod tests {
             scan_index: 0,
             max_range: 4.0,
             body_radius: 0.42,
-            scan_pose: rapier_world::Pose::default(),
-            scan_index: 0,
         }
     }
 

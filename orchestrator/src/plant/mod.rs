@@ -33,10 +33,6 @@ pub struct Sensing<'a> {
     /// Radius of a disc around the ray origin (the robot's centre) that contains the whole
     /// chassis, m.
     pub body_radius: f64,
-    /// The robot's pose when the scan was cast.
-    pub scan_pose: rapier_world::Pose,
-    /// Number of the scan (changes exactly when a new scan is cast).
-    pub scan_index: u64,
 }
 
 /// Collision bookkeeping of a plant with obstacles.

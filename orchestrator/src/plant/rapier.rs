@@ -94,8 +94,6 @@ impl Plant for RapierRobot {
             scan_index: self.world.scan_index(),
             max_range: self.max_range,
             body_radius: self.body_radius,
-            scan_pose: self.world.pose(),
-            scan_index: self.world.steps(),
         })
     }
 
