@@ -262,11 +262,13 @@ pub const BUILTINS: [Builtin; 5] =
     builtins!["circular", "linear", "sinusoidal", "bending", "square"];
 
 /// The built-in obstacle scenarios (rapier plant, range sensors, avoidance on; paper §3C).
-pub const OBSTACLE_BUILTINS: [Builtin; 6] = builtins![
+pub const OBSTACLE_BUILTINS: [Builtin; 8] = builtins![
     "box_on_path",
     "slalom",
     "corridor",
     "wall_gap",
+    "doorway",
+    "mixed_field",
     "square_obstacles",
     "unreachable",
 ];

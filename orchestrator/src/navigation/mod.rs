@@ -11,7 +11,7 @@ pub use grid::{
     CellState, DEFAULT_RESOLUTION, GridError, GridGeometry, LogOdds, OccupancyGrid, Rect,
     SensedGrid, Shape,
 };
-pub use navigator::{Command, Navigator, NavigatorError, map_rect};
+pub use navigator::{Command, Navigator, NavigatorError, map_rect, planning_margin};
 pub use planner::{BoxPlanner, BoxShape, ClearanceCost, DiscPlanner, Path, PlanError};
 pub use spec::{
     MapCells, MapSource, NavigationError, NavigationRecord, NavigationSpec, NavigationSummary,

@@ -16,7 +16,7 @@
 //! 3. **Plan.** Otherwise a footprint-aware A* plans to the waypoint: [`DiscPlanner`] for a
 //!    disc chassis (radius + margin), [`BoxPlanner`] (a forward-driving state lattice with
 //!    turns in place) for a box, both with the inflation cost, then smoothed. The margin is
-//!    `[avoidance] safety_margin`. A replan is made when a newly occupied cell lies within the
+//!    `[avoidance] safety_margin` plus half a cell diagonal ([`planning_margin`]). A replan is made when a newly occupied cell lies within the
 //!    footprint's reach of the remaining path ("blocked"), when progress stalls, and after a
 //!    recovery; at most `replan_rate` per second.
 //! 4. **Follow.** Pure pursuit on the smoothed path: the point `lookahead` ahead of the
@@ -196,6 +196,14 @@ pub enum NavigatorError {
     NoSensors,
 }
 
+/// The margin the planner grows the footprint by: the safety margin plus half a cell
+/// diagonal, which is what a path between cell centres (and its shortcuts) can lose against
+/// the exact geometry (see [`DiscPlanner::smooth`]). The pass criterion stays the safety
+/// margin itself.
+pub fn planning_margin(safety_margin: f64, resolution: f64) -> f64 {
+    safety_margin + resolution * std::f64::consts::FRAC_1_SQRT_2
+}
+
 /// The rectangle a world's map covers: the arena with its walls, or, without an arena, the
 /// box around the start, the waypoints and the obstacles grown by the sensor range plus 1 m.
 pub fn map_rect(world: &WorldDescription, waypoints: &[[f64; 2]]) -> Rect {
@@ -287,7 +295,7 @@ impl Navigator {
                 half_width,
             },
         };
-        let margin = safety.safety_margin;
+        let margin = planning_margin(safety.safety_margin, spec.resolution);
         let rect = map_rect(world, waypoints);
         let geometry = GridGeometry::new(rect, spec.resolution)?;
         let map = match spec.map {
@@ -519,7 +527,7 @@ impl Navigator {
             Err(e) => {
                 self.path = None;
                 let why = format!(
-                    "{} for the robot's footprint (circumscribed radius {:.3} m + margin {} m) \
+                    "{} for the robot's footprint (circumscribed radius {:.3} m + margin {:.3} m) \
                      on the {} map",
                     e,
                     self.footprint.circumscribed(),
