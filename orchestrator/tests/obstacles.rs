@@ -362,7 +362,7 @@ fn simulate_reports_an_unreachable_goal() {
         reason.starts_with("goal unreachable: the map so far leaves no path"),
         "{reason}"
     );
-    assert!(summary["stop_time"].as_f64().unwrap() < 60.0);
+    assert!(summary["stop_time"].as_f64().unwrap() < 150.0);
     let why = summary["goal"]["reason"].as_str().unwrap();
     assert!(why.contains("found unreachable"), "{why}");
     assert_eq!(

@@ -280,6 +280,8 @@ fn scenarios_lists_the_five_and_show_round_trips() {
             "slalom",
             "corridor",
             "wall_gap",
+            "doorway",
+            "mixed_field",
             "square_obstacles",
             "unreachable"
         ]
