@@ -42,8 +42,8 @@ use fopid_fmu::core::Parameters;
 use serde::{Deserialize, Serialize};
 
 use crate::avoidance::AvoidanceParams;
-use crate::navigation::{MapSource, NavigationSpec};
 use crate::gains::{ControllerVariables, GainsError, GainsFile};
+use crate::navigation::{MapSource, NavigationSpec};
 use crate::plant::{InitialState, RobotParameters};
 use crate::reference::{ReferenceError, ReferenceSpec};
 use rapier_world::{
@@ -458,14 +458,16 @@ impl Scenario {
         }
     }
 
-    /// The navigation of this scenario, `None` when it is off: on with a waypoint reference
-    /// and an `[avoidance]` table (defaults) or with a `[navigation]` table, unless that table
-    /// says `enabled = false`.
+    /// The navigation of this scenario, `None` when it is off: on with a waypoint reference,
+    /// an `[avoidance]` table and the rapier plant (defaults), or with a `[navigation]` table,
+    /// unless that table says `enabled = false`. The paper's model has no world to map: an
+    /// obstacle scenario run with `--plant paper` runs without navigation, as before.
     pub fn navigation_spec(&self) -> Option<NavigationSpec> {
         let waypoints = matches!(self.reference, ReferenceSpec::Waypoints { .. });
         match self.navigation {
             Some(n) => n.enabled.then_some(n),
-            None => (waypoints && self.avoidance.is_some()).then(NavigationSpec::default),
+            None => (waypoints && self.avoidance.is_some() && self.plant == PlantKind::Rapier)
+                .then(NavigationSpec::default),
         }
     }
 

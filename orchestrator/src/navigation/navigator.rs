@@ -434,13 +434,7 @@ impl Navigator {
             self.occupied = occupied_indices(occupancy);
             if let Some(path) = &self.path
                 && self.replan.is_none()
-                && Self::blocks(
-                    self.footprint,
-                    self.margin,
-                    occupancy,
-                    &self.occupied,
-                    path,
-                )
+                && Self::blocks(self.footprint, self.margin, occupancy, &self.occupied, path)
             {
                 self.replan = Some("blocked");
             }
@@ -594,8 +588,7 @@ impl Navigator {
                 };
                 let bins = planner.bins();
                 let bin = |theta: f64| {
-                    (theta.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU
-                        * bins as f64)
+                    (theta.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * bins as f64)
                         .round() as usize
                         % bins
                 };

@@ -720,8 +720,8 @@ impl BoxPlanner {
                 } else {
                     1.0
                 } * g.resolution;
-                let spare = self.distance[g.index(a as usize, b as usize)]
-                    - self.shape.half_extents[1];
+                let spare =
+                    self.distance[g.index(a as usize, b as usize)] - self.shape.half_extents[1];
                 let factor = 1.0 + self.cost.weight * (self.cost.preferred - spare).max(0.0);
                 out.push(((a as usize, b as usize, k), length * factor));
             }

@@ -1,8 +1,8 @@
 //! The scenario table `[navigation]` and what a navigated run reports.
 //!
-//! Navigation is **on** for a scenario with a waypoint reference and an `[avoidance]` table
-//! (an obstacle scenario written before this table existed navigates without edits), or with
-//! a `[navigation]` table; `enabled = false` turns it off. The paper's five experiments and
+//! Navigation is **on** for a scenario with a waypoint reference, an `[avoidance]` table and
+//! the rapier plant (an obstacle scenario written before this table existed navigates without
+//! edits), or with a `[navigation]` table; `enabled = false` turns it off. The paper's five experiments and
 //! obstacle-free scenarios have neither, so they run exactly as before.
 use serde::{Deserialize, Serialize};
 

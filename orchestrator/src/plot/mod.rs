@@ -24,8 +24,8 @@ use plotters::coord::types::RangedCoordu32;
 use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
-pub use data::{ConvergenceRow, Trajectory, convergence_from_csv};
 use data::data_error;
+pub use data::{ConvergenceRow, Trajectory, convergence_from_csv};
 pub use scene::{Scene, box_corners, obstacle_distance, outline};
 
 /// Why a plot could not be made; the message names the file or the data at fault.
@@ -651,7 +651,10 @@ pub fn plot_run(
     let nav_path = dir.join(crate::simulation::NAVIGATION_FILE);
     let navigation: Option<crate::navigation::NavigationRecord> = if nav_path.exists() {
         Some(serde_json::from_str(&read(&nav_path)?).map_err(|e| {
-            data_error(&nav_path.display().to_string(), format!("not a navigation record: {e}"))
+            data_error(
+                &nav_path.display().to_string(),
+                format!("not a navigation record: {e}"),
+            )
         })?)
     } else {
         None
