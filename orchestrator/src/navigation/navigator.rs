@@ -31,14 +31,16 @@
 //!    v_d = 0 (turning stays allowed). Backing off checks the swept footprint behind.
 //! 6. **Recovery.** When the remaining path has not shrunk by `progress_distance` within
 //!    `stall_time`: rotate once on the spot to rescan (sensors narrower than 300° only), back
-//!    off `backoff_distance` along the travelled path, wait 1 s at rest for fresh scans, clear
-//!    the weakly believed occupied
+//!    off `backoff_distance` straight back the way it came (reversing on its heading, checked
+//!    behind), wait 1 s at rest for fresh scans, clear the weakly believed occupied
 //!    cells in sensor range (sensed map, log-odds below three hits: phantoms of noisy rays and
 //!    stale cells go, obstacles confirmed by many scans stay) and replan.
 //! 7. **Honesty.** On the known map a goal the planner proves unreachable for the footprint is
 //!    reported at once (the run stops with [`crate::master::Stop::Unreachable`] and the
-//!    reason). On a sensed map a failed plan first triggers a recovery (which clears stale
-//!    cells); if the plan still fails, the map so far leaves no path and that is reported.
+//!    reason). Any later failed plan (and every one on a sensed map) first triggers a recovery
+//!    (which clears stale cells); if the plan still fails, the map so far leaves no path and
+//!    that is reported. A start in collision (the robot too close to an obstacle) is not a
+//!    proof: it triggers recoveries, and only a robot still stuck after 3 is reported.
 use std::sync::Arc;
 
 use super::grid::{GridGeometry, OccupancyGrid, Rect, SensedGrid};
@@ -61,8 +63,8 @@ const BACKOFF_TIME: f64 = 6.0;
 const VERTEX_REACHED: f64 = 0.05;
 /// How often the direct segment and the stall clock are checked without new scans, s.
 const TICK: f64 = 0.05;
-/// Spacing of the travelled-path breadcrumbs a back-off follows, m.
-const BREADCRUMB: f64 = 0.05;
+/// Recoveries in a row from a start in collision before the robot is reported stuck.
+const MAX_STUCK_RECOVERIES: u32 = 3;
 /// How long a recovery waits at rest for fresh scans before it clears and replans, s.
 const SETTLE_TIME: f64 = 1.0;
 /// How far from the robot a free start state is searched when its cell is blocked, m.
@@ -131,9 +133,17 @@ struct ActivePath {
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Recovery {
-    Rotate { start_theta: f64 },
-    BackOff { since: f64, from: [f64; 2] },
-    Settle { until: f64 },
+    Rotate {
+        start_theta: f64,
+    },
+    BackOff {
+        since: f64,
+        from: [f64; 2],
+        heading: f64,
+    },
+    Settle {
+        until: f64,
+    },
 }
 
 /// What the navigator asks of the loops at one step.
@@ -170,8 +180,8 @@ pub struct Navigator {
     best_time: f64,
     recovery: Option<Recovery>,
     verifying_unreachable: bool,
+    stuck: u32,
     turning_in_place: bool,
-    breadcrumbs: Vec<[f64; 2]>,
     last_position: Option<[f64; 2]>,
     travelled: f64,
     hits: Vec<[f64; 2]>,
@@ -353,8 +363,8 @@ impl Navigator {
             best_time: 0.0,
             recovery: None,
             verifying_unreachable: false,
+            stuck: 0,
             turning_in_place: false,
-            breadcrumbs: Vec::new(),
             last_position: None,
             travelled: 0.0,
             hits: Vec::new(),
@@ -494,6 +504,7 @@ impl Navigator {
         match result {
             Ok(path) => {
                 self.verifying_unreachable = false;
+                self.stuck = 0;
                 self.record_plan(time, reason, &path.points, path.length);
                 let n = path.points.len();
                 let limit = self.spec.turn_in_place_deg.to_radians();
@@ -528,17 +539,30 @@ impl Navigator {
                     self.margin,
                     self.spec.map.name()
                 );
-                match self.spec.map {
-                    MapSource::Known => self.unreachable = Some(why),
-                    MapSource::Sensed if self.verifying_unreachable => {
-                        self.unreachable = Some(format!("the map so far leaves no path: {why}"))
-                    }
-                    MapSource::Sensed => {
-                        // Phantom or stale cells may close the way: recover (which clears
-                        // them) and plan again before reporting.
-                        self.verifying_unreachable = true;
+                let proven = matches!(e, PlanError::NoPath | PlanError::GoalInCollision);
+                if !proven {
+                    // The robot itself is too close to an obstacle (or off the map): back off
+                    // and try again; only a robot that stays stuck is reported.
+                    self.stuck += 1;
+                    if self.stuck > MAX_STUCK_RECOVERIES {
+                        self.unreachable = Some(format!(
+                            "the robot cannot get clear of the obstacles around it after \
+                             {MAX_STUCK_RECOVERIES} recoveries: {why}"
+                        ));
+                    } else {
                         self.start_recovery(time, o);
                     }
+                } else if self.spec.map == MapSource::Known && self.first_length.is_none() {
+                    // The true map, from the start: a proof.
+                    self.unreachable = Some(why);
+                } else if self.verifying_unreachable {
+                    self.unreachable = Some(format!("the map so far leaves no path: {why}"));
+                } else {
+                    // Phantom or stale cells (or, on the known map, the robot's own place) may
+                    // close the way: recover (which clears weak cells) and plan again before
+                    // reporting.
+                    self.verifying_unreachable = true;
+                    self.start_recovery(time, o);
                 }
             }
         }
@@ -653,6 +677,7 @@ impl Navigator {
             Recovery::BackOff {
                 since: time,
                 from: [o.x, o.y],
+                heading: o.theta,
             }
         });
     }
@@ -683,13 +708,6 @@ impl Navigator {
             self.travelled += distance(last, here);
         }
         self.last_position = Some(here);
-        if self
-            .breadcrumbs
-            .last()
-            .is_none_or(|b| distance(*b, here) >= BREADCRUMB)
-        {
-            self.breadcrumbs.push(here);
-        }
         let pass = Command {
             sample: *base,
             steering: false,
@@ -920,13 +938,18 @@ impl Navigator {
                     self.recovery = Some(Recovery::BackOff {
                         since: time,
                         from: [o.x, o.y],
+                        heading: o.theta,
                     });
                     return self.stop(base, o);
                 }
                 // Keep the heading set point a quarter turn ahead: a steady spin.
                 self.turn_to(base, o, std::f64::consts::FRAC_PI_2)
             }
-            Recovery::BackOff { since, from } => {
+            Recovery::BackOff {
+                since,
+                from,
+                heading,
+            } => {
                 let moved = distance(from, [o.x, o.y]);
                 let settle = Recovery::Settle {
                     until: time + SETTLE_TIME,
@@ -938,29 +961,17 @@ impl Navigator {
                     self.recovery = Some(settle);
                     return self.stop(base, o);
                 }
-                // Back towards the breadcrumb `backoff_distance` behind along the travelled
-                // path, facing away from it (the robot reverses).
-                let here = [o.x, o.y];
-                let crumb = self
-                    .breadcrumbs
-                    .iter()
-                    .rev()
-                    .find(|b| distance(**b, here) >= self.spec.backoff_distance)
-                    .copied();
-                let Some(crumb) = crumb else {
-                    self.recovery = Some(settle);
-                    return self.stop(base, o);
-                };
-                let away = bearing(crumb, here);
-                let turn = wrap_angle(away - o.theta);
+                // Straight back on the heading held from the start of the back-off: the
+                // robot reverses the way it came in, without turning (a turn in place near
+                // obstacles is only made where a plan checked it).
                 if self.behind_blocked(o) {
                     self.recovery = Some(settle);
                     return self.stop(base, o);
                 }
                 Command {
                     sample: ReferenceSample {
-                        v_d: -BACKOFF_SPEED * turn.cos().max(0.0),
-                        theta_d: o.theta + turn,
+                        v_d: -BACKOFF_SPEED,
+                        theta_d: o.theta + wrap_angle(heading - o.theta),
                         ..*base
                     },
                     steering: true,
