@@ -23,7 +23,8 @@
 //!    robot's projection on the path, but never beyond a vertex that turns by more than
 //!    `turn_in_place_deg`: the robot drives to such a vertex, stops, turns in place, and goes
 //!    on. θ_d = θ + wrap(bearing − θ) (the bearing to the pursuit point, as eq. 21 is to a
-//!    waypoint); v_d is the reference's v_d scaled by cos of the heading error, by the
+//!    waypoint; a box path's backward segment is driven in reverse, facing away from it, at
+//!    most 0.12 m/s); v_d is the reference's v_d scaled by cos of the heading error, by the
 //!    deceleration needed to stop at the next sharp vertex (v² ≤ 2·a·d, a = 0.3 m/s²), and by
 //!    the free distance ahead in the newest scan (`[avoidance]` slow_distance, min_speed).
 //! 5. **Last safety check** against the newest scan: if a hit point lies in the footprint
@@ -123,8 +124,11 @@ impl Map {
 #[derive(Debug, Clone)]
 struct ActivePath {
     points: Vec<[f64; 2]>,
-    /// Whether vertex i turns by more than the turn-in-place angle.
+    /// Whether vertex i turns by more than the turn-in-place angle (or changes between
+    /// driving forward and backward).
     sharp: Vec<bool>,
+    /// Whether segment i is driven backward (box paths out of a dead end).
+    reverse: Vec<bool>,
     /// Index of the segment being followed (points[k] → points[k+1]).
     segment: usize,
     /// The occupancy the path was planned on.
@@ -508,21 +512,32 @@ impl Navigator {
                 self.record_plan(time, reason, &path.points, path.length);
                 let n = path.points.len();
                 let limit = self.spec.turn_in_place_deg.to_radians();
+                // Per segment: whether it is driven backward (a box path's heading points
+                // against the segment), and the heading the robot faces on it.
+                let facing: Vec<f64> = (0..n.saturating_sub(1))
+                    .map(|i| {
+                        let travel = bearing(path.points[i], path.points[i + 1]);
+                        path.headings.get(i).copied().unwrap_or(travel)
+                    })
+                    .collect();
+                let reverse: Vec<bool> = (0..n.saturating_sub(1))
+                    .map(|i| {
+                        let travel = bearing(path.points[i], path.points[i + 1]);
+                        wrap_angle(travel - facing[i]).abs() > std::f64::consts::FRAC_PI_2
+                    })
+                    .collect();
                 let sharp = (0..n)
                     .map(|i| {
                         i > 0
                             && i + 1 < n
-                            && wrap_angle(
-                                bearing(path.points[i], path.points[i + 1])
-                                    - bearing(path.points[i - 1], path.points[i]),
-                            )
-                            .abs()
-                                > limit
+                            && (wrap_angle(facing[i] - facing[i - 1]).abs() > limit
+                                || reverse[i] != reverse[i - 1])
                     })
                     .collect();
                 self.path = Some(ActivePath {
                     points: path.points,
                     sharp,
+                    reverse,
                     segment: 0,
                     planned_on: grid.cells().to_vec(),
                 });
@@ -898,11 +913,18 @@ impl Navigator {
             seg += 1;
             from_along = 0.0;
         };
+        let backward = path.reverse[k];
         let segment_heading = bearing(a, b);
-        let goal_bearing = if distance(here, pursuit) > 0.5 * VERTEX_REACHED {
+        let travel_bearing = if distance(here, pursuit) > 0.5 * VERTEX_REACHED {
             bearing(here, pursuit)
         } else {
             segment_heading
+        };
+        // Backward, the robot faces away from the pursuit point.
+        let goal_bearing = if backward {
+            travel_bearing + std::f64::consts::PI
+        } else {
+            travel_bearing
         };
         let turn = wrap_angle(goal_bearing - o.theta);
         if self.needs_turn_in_place(turn) {
@@ -911,6 +933,9 @@ impl Navigator {
         let mut v = base.v_d * turn.cos().max(0.0);
         if to_sharp.is_finite() {
             v = v.min((2.0 * APPROACH_DECELERATION * to_sharp).sqrt() + 0.02);
+        }
+        if backward {
+            v = -v.min(BACKOFF_SPEED);
         }
         let command = Command {
             sample: ReferenceSample {
@@ -1010,6 +1035,10 @@ impl Navigator {
     /// ahead (see the module docs).
     fn safe(&self, mut command: Command, o: &PlantOutputs) -> Command {
         let v = command.sample.v_d;
+        if v < 0.0 && self.behind_blocked(o) {
+            command.sample.v_d = 0.0;
+            return command;
+        }
         if !(v > 0.0) {
             return command;
         }

@@ -13,9 +13,10 @@
 //! - [`BoxPlanner`]: a rectangle (half-length along the heading, half-width, each grown by the
 //!   margin) on a differential drive. States are (cell, heading bin), the bins a multiple of
 //!   the 8 move directions; a state is free iff the rectangle at the cell's centre and the
-//!   bin's heading overlaps no occupied cell. Moves: one step forward along the heading (for
-//!   the bins that are move directions), checked over the whole swept area (the convex hull
-//!   of the rectangle at both ends) and costing its length times the clearance factor, and
+//!   bin's heading overlaps no occupied cell. Moves: one step forward or (at twice the cost)
+//!   backward along the heading (for the bins that are move directions), checked over the
+//!   whole swept area (the convex hull of the rectangle at both ends) and costing its length
+//!   times the clearance factor, and
 //!   in-place turns to the adjacent bins, checked over a conservative cover of the swept area
 //!   and costing the arc ρ·Δθ of the farthest corner (ρ the circumscribed radius): a small
 //!   state lattice of the robot's own motions. The heuristic is the octile distance. The goal
@@ -107,6 +108,10 @@ pub struct Path {
     pub length: f64,
     /// The planner's cost of the path (length plus clearance or turning cost), m.
     pub cost: f64,
+}
+
+fn distance_between(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (b[0] - a[0]).hypot(b[1] - a[1])
 }
 
 fn polyline_length(points: &[[f64; 2]]) -> f64 {
@@ -507,6 +512,10 @@ impl DiscPlanner {
     }
 }
 
+/// Cost factor of a step backward against the same step forward: the box lattice reverses
+/// only where that saves more than twice the distance (out of a dead end, typically).
+pub const REVERSE_FACTOR: f64 = 2.0;
+
 /// Sub-steps per heading bin in the cover of a turn's swept area.
 const TURN_SUBSTEPS: usize = 8;
 
@@ -522,6 +531,8 @@ pub struct BoxShape {
     /// The forward move of each bin (index into [`MOVES`]) and the cells it sweeps; `None`
     /// for a bin whose heading is not one of the 8 move directions (a turn-only state).
     forward: Vec<Option<(usize, Vec<(i64, i64)>)>>,
+    /// The same for the step backward (reversing, the opposite move at the same heading).
+    backward: Vec<Option<(usize, Vec<(i64, i64)>)>>,
     turns: Vec<[Vec<(i64, i64)>; 2]>,
     turn_cost: f64,
     reach: f64,
@@ -562,6 +573,17 @@ impl BoxShape {
                 })
             })
             .collect();
+        let backward: Vec<_> = (0..bins)
+            .map(|k| {
+                k.is_multiple_of(per_move).then(|| {
+                    let m = (k / per_move + 4) % 8;
+                    let (di, dj) = MOVES[m];
+                    let a = box_corners([0.0, 0.0], half, heading(k));
+                    let b = box_corners([di as f64 * res, dj as f64 * res], half, heading(k));
+                    (m, polygon_footprint(&convex_hull(&[a, b].concat()), res))
+                })
+            })
+            .collect();
         // A rectangle at φ within δ/2 of a sample φ_s lies inside the sample's rectangle grown
         // by ρ·δ/2 on each side (no point moves farther than ρ·δ/2), so the grown samples
         // cover the whole turn.
@@ -586,6 +608,7 @@ impl BoxShape {
         let farthest = footprints
             .iter()
             .chain(forward.iter().flatten().map(|(_, c)| c))
+            .chain(backward.iter().flatten().map(|(_, c)| c))
             .chain(turns.iter().flatten())
             .flatten()
             .map(|&(di, dj)| res * (di as f64).hypot(dj as f64))
@@ -596,6 +619,7 @@ impl BoxShape {
             half_extents: half,
             footprints,
             forward,
+            backward,
             turns,
             turn_cost: rho * dtheta,
             reach: farthest,
@@ -703,15 +727,20 @@ impl BoxPlanner {
     }
 
     /// The moves from state `(i, j, k)` (assumed free) to free states, with their costs: the
-    /// A* graph. A differential drive moves along its heading: the one translation is the
-    /// forward move of bin k (when its heading is a move direction), costing its length times
-    /// the clearance factor; the turns in place to the adjacent bins cost ρ·Δθ.
+    /// A* graph. A differential drive moves along its heading: one step forward (when bin k's
+    /// heading is a move direction), costing its length times the clearance factor, one step
+    /// backward at [`REVERSE_FACTOR`] times that (reversing out of a dead end), and the turns
+    /// in place to the adjacent bins, costing ρ·Δθ.
     pub fn successors(&self, state: (usize, usize, usize)) -> Vec<((usize, usize, usize), f64)> {
         let (i, j, k) = state;
         let g = self.grid.geometry();
         let bins = self.shape.bins;
-        let mut out = Vec::with_capacity(3);
-        if let Some((m, sweep)) = &self.shape.forward[k] {
+        let mut out = Vec::with_capacity(4);
+        for (step, factor) in [
+            (&self.shape.forward[k], 1.0),
+            (&self.shape.backward[k], REVERSE_FACTOR),
+        ] {
+            let Some((m, sweep)) = step else { continue };
             let (di, dj) = MOVES[*m];
             let (a, b) = (i as i64 + di, j as i64 + dj);
             if g.contains(a, b) && self.clear(i, j, sweep) {
@@ -722,8 +751,8 @@ impl BoxPlanner {
                 } * g.resolution;
                 let spare =
                     self.distance[g.index(a as usize, b as usize)] - self.shape.half_extents[1];
-                let factor = 1.0 + self.cost.weight * (self.cost.preferred - spare).max(0.0);
-                out.push(((a as usize, b as usize, k), length * factor));
+                let clearance = 1.0 + self.cost.weight * (self.cost.preferred - spare).max(0.0);
+                out.push(((a as usize, b as usize, k), length * clearance * factor));
             }
         }
         for (side, next) in [(0, (k + 1) % bins), (1, (k + bins - 1) % bins)] {
@@ -831,11 +860,12 @@ impl BoxPlanner {
 
     /// Any-angle shortcuts for a differential drive: from each kept point (reached at heading
     /// h), jump to the farthest later point p such that the robot can turn in place from h to
-    /// the direction of p ([`BoxPlanner::turn_clear`]) and translate straight there
-    /// ([`BoxPlanner::sweep_clear`]). A planned path's own steps pass both checks, so the
-    /// shortcut never fails. `headings[i]` of the result is the heading of segment i (the
-    /// last point keeps the last segment's). The cost is recomputed as length plus the turns'
-    /// arcs ρ·|Δθ|.
+    /// face p ([`BoxPlanner::turn_clear`]) and drive straight there
+    /// ([`BoxPlanner::sweep_clear`]); the lattice's own step is kept (forward or backward) when
+    /// no shortcut passes. `headings[i]` of the result is the robot's heading on segment i
+    /// (pointing against the segment on a backward one; the last point keeps the last
+    /// segment's). The cost is recomputed as length, plus (factor − 1) × the reversed length,
+    /// plus the turns' arcs ρ·|Δθ|.
     pub fn smooth(&self, path: &Path) -> Path {
         let (pts, hs) = (&path.points, &path.headings);
         if pts.len() < 2 || hs.len() != pts.len() {
@@ -856,23 +886,42 @@ impl BoxPlanner {
         let (mut points, mut headings) = (vec![stops[0].0], Vec::new());
         let mut heading = hs[0];
         let mut turned = 0.0;
+        let mut reversed = 0.0;
         let mut i = 0;
         while i + 1 < stops.len() {
+            // The lattice step i → i+1 translates at the heading held at stop i: forward when
+            // that heading points along the step, else backward.
+            let step_heading = stops[i].1;
+            let step_backward =
+                crate::reference::wrap_angle(direction(stops[i].0, stops[i + 1].0) - step_heading)
+                    .abs()
+                    > std::f64::consts::FRAC_PI_2;
             let mut next = None;
             for j in (i + 1..stops.len()).rev() {
                 let (a, b) = (stops[i].0, stops[j].0);
                 let d = direction(a, b);
-                if self.turn_clear(a, heading, d) && self.sweep_clear(a, b, d) {
-                    next = Some((j, d));
+                // Forward (facing d) or, as the lattice step does, backward (facing d + π).
+                let facing = if j == i + 1 && step_backward {
+                    crate::reference::wrap_angle(d + std::f64::consts::PI)
+                } else {
+                    d
+                };
+                if self.turn_clear(a, heading, facing) && self.sweep_clear(a, b, facing) {
+                    next = Some((j, facing));
                     break;
                 }
             }
-            // The lattice step i → i+1 is a translation along the bin heading, already
-            // checked; take it if no shortcut (not even itself at the exact direction) passes.
-            let (j, d) = next.unwrap_or((i + 1, stops[i + 1].1));
-            turned += crate::reference::wrap_angle(d - heading).abs();
-            heading = d;
-            headings.push(d);
+            // The lattice step itself, already checked, if no shortcut passes.
+            let (j, facing) = next.unwrap_or((i + 1, step_heading));
+            turned += crate::reference::wrap_angle(facing - heading).abs();
+            let backward = crate::reference::wrap_angle(direction(stops[i].0, stops[j].0) - facing)
+                .abs()
+                > std::f64::consts::FRAC_PI_2;
+            if backward {
+                reversed += distance_between(stops[i].0, stops[j].0);
+            }
+            heading = facing;
+            headings.push(facing);
             points.push(stops[j].0);
             i = j;
         }
@@ -882,7 +931,7 @@ impl BoxPlanner {
             points,
             headings,
             length,
-            cost: length + rho * turned,
+            cost: length + (REVERSE_FACTOR - 1.0) * reversed + rho * turned,
         }
     }
 }
