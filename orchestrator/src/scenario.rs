@@ -262,13 +262,14 @@ pub const BUILTINS: [Builtin; 5] =
     builtins!["circular", "linear", "sinusoidal", "bending", "square"];
 
 /// The built-in obstacle scenarios (rapier plant, range sensors, avoidance on; paper §3C).
-pub const OBSTACLE_BUILTINS: [Builtin; 8] = builtins![
+pub const OBSTACLE_BUILTINS: [Builtin; 9] = builtins![
     "box_on_path",
     "slalom",
     "corridor",
     "wall_gap",
     "doorway",
     "mixed_field",
+    "pillar_field_box",
     "square_obstacles",
     "unreachable",
 ];

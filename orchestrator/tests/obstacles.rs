@@ -76,24 +76,57 @@ fn distance_to(o: &Obstacle, x: f64, y: f64) -> f64 {
     }
 }
 
-/// Clearance of the chassis (a disc) at (x, y) from every obstacle and the arena walls.
-fn analytic_clearance(desc: &WorldDescription, x: f64, y: f64) -> f64 {
-    let Chassis::Disc { radius } = desc.chassis else {
-        panic!("the built-in scenarios use the disc chassis")
-    };
-    let mut d = desc
-        .obstacles
-        .iter()
-        .map(|o| distance_to(o, x, y))
-        .fold(f64::INFINITY, f64::min);
-    if let Some(a) = &desc.arena {
-        d = d
-            .min(x - a.x_min)
-            .min(a.x_max - x)
-            .min(y - a.y_min)
-            .min(a.y_max - y);
+/// Clearance of the chassis at pose (x, y, θ) from every obstacle and the arena walls: for a
+/// disc, the distance of its centre minus the radius; for a box, exact against circles (centre
+/// to rectangle distance minus the radius) and the arena walls (the lowest corner against each
+/// wall); the box built-in has only circles.
+fn analytic_clearance(desc: &WorldDescription, x: f64, y: f64, theta: f64) -> f64 {
+    match desc.chassis {
+        Chassis::Disc { radius } => {
+            let mut d = desc
+                .obstacles
+                .iter()
+                .map(|o| distance_to(o, x, y))
+                .fold(f64::INFINITY, f64::min);
+            if let Some(a) = &desc.arena {
+                d = d
+                    .min(x - a.x_min)
+                    .min(a.x_max - x)
+                    .min(y - a.y_min)
+                    .min(a.y_max - y);
+            }
+            d - radius
+        }
+        Chassis::Box {
+            half_length,
+            half_width,
+        } => {
+            let (s, c) = theta.sin_cos();
+            let mut d = f64::INFINITY;
+            for o in &desc.obstacles {
+                let Obstacle::Circle { center, radius, .. } = o else {
+                    panic!("the box built-in has circle obstacles only")
+                };
+                // The circle's centre in the chassis frame, then its distance to the rectangle.
+                let (dx, dy) = (center[0] - x, center[1] - y);
+                let (f, l) = (dx * c + dy * s, -dx * s + dy * c);
+                let gap = ((f.abs() - half_length).max(0.0)).hypot((l.abs() - half_width).max(0.0));
+                d = d.min(gap - radius);
+            }
+            if let Some(a) = &desc.arena {
+                for (sf, sl) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+                    let (f, l) = (sf * half_length, sl * half_width);
+                    let (px, py) = (x + f * c - l * s, y + f * s + l * c);
+                    d = d
+                        .min(px - a.x_min)
+                        .min(a.x_max - px)
+                        .min(py - a.y_min)
+                        .min(a.y_max - py);
+                }
+            }
+            d
+        }
     }
-    d - radius
 }
 
 #[test]
@@ -134,7 +167,7 @@ fn every_obstacle_scenario_reaches_its_goal_through_the_fmu_without_touching_any
         // above the margin, and never below the world's per-step minimum (to 1e-9 m).
         let analytic = rows
             .iter()
-            .map(|row| analytic_clearance(&desc, row.plant.x, row.plant.y))
+            .map(|row| analytic_clearance(&desc, row.plant.x, row.plant.y, row.plant.theta))
             .fold(f64::INFINITY, f64::min);
         assert!(
             analytic > margin,
@@ -295,7 +328,7 @@ fn simulate_with_the_rapier_plant_writes_ranges_collisions_clearance_and_goal() 
     assert_eq!(desc.sensors.rate, 20.0, "the default scan rate");
     for row in &rows {
         let (x, y) = (row[1], row[2]);
-        let nearest = analytic_clearance(&desc, x, y) + radius;
+        let nearest = analytic_clearance(&desc, x, y, 0.0) + radius;
         for &r in &row[17..] {
             assert!((0.0..=desc.sensors.max_range).contains(&r), "{r}");
             assert!(

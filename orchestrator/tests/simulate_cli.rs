@@ -282,6 +282,7 @@ fn scenarios_lists_the_five_and_show_round_trips() {
             "wall_gap",
             "doorway",
             "mixed_field",
+            "pillar_field_box",
             "square_obstacles",
             "unreachable"
         ]
