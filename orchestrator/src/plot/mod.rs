@@ -330,7 +330,14 @@ pub fn xy_svg(
                     .map(|p| Circle::new((p[0], p[1]), 6, SECOND.filled())),
             )
             .map_err(&e)?
-            .label(format!("contact points ({})", contacts.len()))
+            .label(if scene.chassis_is_disc {
+                format!("contact points ({})", contacts.len())
+            } else {
+                format!(
+                    "enclosing disc within touch ({}; the box itself may be clear)",
+                    contacts.len()
+                )
+            })
             .legend(|(x, y)| Circle::new((x + 10, y), 5, SECOND.filled()));
         draw_legend(&mut chart, P)?;
         Ok(())

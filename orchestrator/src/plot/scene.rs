@@ -18,6 +18,8 @@ pub struct Scene {
     pub arena: Option<Arena>,
     /// Radius of the disc that contains the chassis, m (contact detection).
     pub chassis_radius: f64,
+    /// Whether the chassis is that disc (a box chassis is only enclosed by it).
+    pub chassis_is_disc: bool,
     /// Start position, m.
     pub start: [f64; 2],
     /// Goal position and tolerance, m.
@@ -48,6 +50,7 @@ impl Scene {
             obstacles: if rapier { desc.obstacles } else { Vec::new() },
             arena: if rapier { desc.arena } else { None },
             chassis_radius,
+            chassis_is_disc: matches!(desc.chassis, rapier_world::Chassis::Disc { .. }),
             start: [s.initial.x, s.initial.y],
             goal: s.goal_point(),
             waypoints,
@@ -212,6 +215,7 @@ mod tests {
             }],
             arena: None,
             chassis_radius: 0.5,
+            chassis_is_disc: true,
             start: [3.0, 0.0],
             goal: None,
             waypoints: None,
