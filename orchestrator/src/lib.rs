@@ -19,6 +19,7 @@ pub mod cli;
 pub mod gains;
 pub mod importer;
 pub mod master;
+pub mod navbench;
 pub mod navigation;
 pub mod output;
 pub mod package;

@@ -35,6 +35,9 @@ enum Command {
     /// Reproduce the paper's five experiments: Table 2, PSO-tuned FOPID vs integer PID, N seeds,
     /// both plants; writes DIR/reproduction.md and DIR/reproduction.json.
     Reproduce(cli::reproduce::ReproduceArgs),
+    /// Benchmark navigation on generated worlds (tiers × robot classes × map modes); writes
+    /// DIR/navbench.json, DIR/navbench.md, DIR/contact_sheet.svg and DIR/worlds/*.toml.
+    Navbench(cli::navbench::NavbenchArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -55,6 +58,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Tune(args)) => cli::tune::run(args),
         Some(Command::Plot(args)) => cli::plot::run(args),
         Some(Command::Reproduce(args)) => cli::reproduce::run(args),
+        Some(Command::Navbench(args)) => cli::navbench::run(args),
         None => cli::main_job::run(cli.job),
     }
 }

@@ -1,6 +1,7 @@
 //! The `fopid` subcommands, one module each.
 pub mod fmu;
 pub mod main_job;
+pub mod navbench;
 pub mod plot;
 pub mod reproduce;
 pub mod scenarios;

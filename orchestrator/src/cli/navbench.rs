@@ -1,0 +1,201 @@
+//! `fopid navbench`: the navigation benchmark on generated worlds ([`crate::navbench`]).
+//!
+//! ```text
+//! fopid navbench --out DIR [--worlds N] [--seed S] [--tiers T,...] [--classes disc,box]
+//!                [--modes sensed,known] [--threads T]
+//! ```
+//!
+//! Generates N worlds per tier and robot class, writes every run's scenario to `DIR/worlds/`
+//! first (each can be replayed with `fopid simulate --scenario FILE`), runs every (world,
+//! map mode) with the in-process controllers, then writes `DIR/navbench.json`,
+//! `DIR/navbench.md` and `DIR/contact_sheet.svg` and prints the overall lines.
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::navbench::{self, NavbenchReport, NavbenchRequest, Progress, RobotClass, Tier, report};
+use crate::navigation::MapSource;
+
+/// Arguments of `fopid navbench`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct NavbenchArgs {
+    /// Worlds per tier and robot class (the default gives 210 worlds per class).
+    #[arg(long = "worlds", value_name = "N", default_value_t = 35,
+          value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    pub worlds: u64,
+    /// Seed of the world generator: the same seed gives the same worlds.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// Tiers, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "TIER,...",
+          default_values_t = Tier::ALL)]
+    pub tiers: Vec<Tier>,
+    /// Robot classes, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "CLASS,...",
+          default_values_t = RobotClass::ALL)]
+    pub classes: Vec<RobotClass>,
+    /// Map modes of the navigator, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "MODE,...",
+          default_values_t = [MapSource::Sensed, MapSource::Known])]
+    pub modes: Vec<MapSource>,
+    /// Worker threads (0 = one per core). Does not change the worlds or the runs.
+    #[arg(long, value_name = "T", default_value_t = 0)]
+    pub threads: usize,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+impl NavbenchArgs {
+    /// The library request these arguments describe (checked).
+    pub fn request(&self) -> anyhow::Result<NavbenchRequest> {
+        let request = NavbenchRequest {
+            worlds_per_tier: self.worlds as usize,
+            classes: self.classes.clone(),
+            modes: self.modes.clone(),
+            seed: self.seed,
+            tiers: self.tiers.clone(),
+            threads: self.threads,
+        };
+        request.validate()?;
+        Ok(request)
+    }
+}
+
+fn bar(template: &str, prefix: &str) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template(template)
+            .expect("the template is valid")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(prefix.to_owned());
+    bar
+}
+
+/// Run `fopid navbench`.
+pub fn run(args: NavbenchArgs) -> anyhow::Result<()> {
+    let request = args.request()?;
+    let out = &args.out;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("creating output directory {}", out.display()))?;
+    let template = "{prefix} [{bar:30}] {pos}/{len} | {msg} | {elapsed} elapsed, ETA {eta}";
+
+    let generating = bar(template, "generate");
+    let t0 = std::time::Instant::now();
+    let worlds = navbench::generate_worlds(&request, &|p| {
+        if let Progress::World { done, total, world } = p {
+            generating.set_length(total as u64);
+            generating.set_position(done as u64);
+            generating.set_message(world.id.clone());
+        }
+    })
+    .context("generating the worlds")?;
+    let generation_seconds = t0.elapsed().as_secs_f64();
+    generating.finish_and_clear();
+    let files = report::write_worlds(out, &worlds, &request.modes).with_context(|| {
+        format!(
+            "writing the scenarios into {}",
+            out.join("worlds").display()
+        )
+    })?;
+    eprintln!(
+        "{} worlds generated in {generation_seconds:.1} s; {} scenarios in {}",
+        worlds.len(),
+        files.len(),
+        out.join("worlds").display()
+    );
+
+    let running = bar(template, "run");
+    let counts = Mutex::new((0usize, 0u64));
+    let t1 = std::time::Instant::now();
+    let runs = navbench::run_worlds(&request, &worlds, &|p| {
+        if let Progress::Run { done, total, run } = p {
+            let mut c = counts.lock().expect("no panic holds the lock");
+            c.0 += usize::from(run.success);
+            c.1 += run.collisions;
+            running.set_length(total as u64);
+            running.set_position(done as u64);
+            running.set_message(format!("{} succeeded, {} collisions", c.0, c.1));
+            log::info!(
+                "{} {}: {} ({} collisions, {:.1} s)",
+                run.world,
+                run.mode.name(),
+                if run.success { "success" } else { "failure" },
+                run.collisions,
+                run.wall_seconds
+            );
+        }
+    })
+    .context("running the worlds")?;
+    running.finish_and_clear();
+    let report = NavbenchReport {
+        cruise_speed: navbench::cruise_speed(&navbench::template()?)?,
+        request,
+        worlds,
+        runs,
+        generation_seconds,
+        run_seconds: t1.elapsed().as_secs_f64(),
+    };
+    let written = report::write_report(out, &report)
+        .with_context(|| format!("writing the report into {}", out.display()))?;
+    print_summary(&report);
+    for f in written {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
+fn pct(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.1} %")).unwrap_or_else(|| "–".into())
+}
+
+fn ratio(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.3}")).unwrap_or_else(|| "–".into())
+}
+
+/// Print the overall lines: per class and mode the success rate over the solvable worlds,
+/// the unsolvable worlds reported, collisions and the median ratios.
+pub fn print_summary(report: &NavbenchReport) {
+    let a = report::aggregate(&report.request, &report.runs);
+    println!(
+        "navbench: {} runs of {} worlds (seed {}) in {:.1} s",
+        a.total_runs,
+        report.worlds.len(),
+        report.request.seed,
+        report.run_seconds
+    );
+    println!(
+        "{:<5} {:<6} {:>17} {:>14} {:>10} {:>11} {:>11}",
+        "class",
+        "mode",
+        "solvable success",
+        "unreachable",
+        "collisions",
+        "path ratio",
+        "time ratio"
+    );
+    for o in &a.overall {
+        println!(
+            "{:<5} {:<6} {:>17} {:>14} {:>10} {:>11} {:>11}",
+            o.class.name(),
+            o.mode.name(),
+            format!(
+                "{}/{} {}",
+                o.solvable_successes,
+                o.solvable_runs,
+                pct(o.success_pct)
+            ),
+            format!("{}/{}", o.unsolvable_successes, o.unsolvable_runs),
+            o.collisions,
+            ratio(o.median_path_ratio),
+            ratio(o.median_time_ratio)
+        );
+    }
+    println!(
+        "total collisions {}; runs stopped on an error {}",
+        a.total_collisions, a.errors
+    );
+}
