@@ -172,8 +172,8 @@ impl RobotClass {
                 RobotClass::Disc => 4.0,
                 RobotClass::Box => 3.5,
             },
-            noise_std: 0.0,
-            seed: 0,
+            // No noise, and the world's other sensor defaults.
+            ..SensorParams::default()
         }
     }
 
