@@ -52,6 +52,7 @@ use serde::Serialize;
 use super::{RobotClass, Tier};
 use crate::navigation::grid::{DEFAULT_RESOLUTION, GridError, OccupancyGrid};
 use crate::navigation::planner::{BoxPlanner, BoxShape, ClearanceCost, DiscPlanner, PlanError};
+use crate::navigation::planning_margin;
 
 /// Cell size of the labelling map, m.
 pub const LABEL_RESOLUTION: f64 = DEFAULT_RESOLUTION;
@@ -248,6 +249,7 @@ pub fn label(
     };
     let result = match class.footprint() {
         Footprint::Disc { radius, margin } => {
+            let margin = planning_margin(margin, LABEL_RESOLUTION);
             let planner = DiscPlanner::new(&grid, radius, margin, shortest);
             planner
                 .plan([start.x, start.y], goal)
@@ -262,7 +264,7 @@ pub fn label(
                 LABEL_RESOLUTION,
                 half_length,
                 half_width,
-                margin,
+                planning_margin(margin, LABEL_RESOLUTION),
                 HEADING_BINS,
             );
             let planner = BoxPlanner::with_shape(&grid, Arc::new(shape), shortest);

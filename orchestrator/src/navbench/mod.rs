@@ -43,6 +43,11 @@ use rapier_world::{Chassis, SensorParams};
 /// The built-in scenario every benchmark scenario is made from.
 pub const TEMPLATE: &str = "square_obstacles";
 
+/// The built-in scenario whose controller tables the box class uses: the template's gains with
+/// the azimuth output limited to what the small robot's wheels can transmit without slipping
+/// (the derivation is in that scenario's file); its robot and chassis are the box class's.
+pub const BOX_TEMPLATE: &str = "pillar_field_box";
+
 /// Goal tolerance of every run, m.
 pub const GOAL_TOLERANCE: f64 = 0.15;
 
@@ -392,6 +397,11 @@ pub fn scenario_for(
         slow_radius,
         stop_radius,
     };
+    if world.class == RobotClass::Box {
+        let b = Scenario::load(BOX_TEMPLATE).map_err(|e| NavbenchError::Template(e.to_string()))?;
+        s.velocity = b.velocity;
+        s.azimuth = b.azimuth;
+    }
     s.robot = world.class.robot();
     s.initial = InitialState {
         x: world.start.x,
