@@ -691,9 +691,14 @@ fn scenarios_are_built_from_the_template_and_round_trip() {
             let limit = (12.0 * length + 30.0).ceil();
             assert_eq!(s.duration, limit, "{}", w.id);
             assert_eq!(s.plant, PlantKind::Rapier);
+            // The box class takes the box built-in's tables (its azimuth output limited).
+            let tables = match w.class {
+                RobotClass::Box => Scenario::load(navbench::BOX_TEMPLATE).unwrap(),
+                RobotClass::Disc => template.clone(),
+            };
             assert_eq!(
                 (&s.velocity, &s.azimuth),
-                (&template.velocity, &template.azimuth)
+                (&tables.velocity, &tables.azimuth)
             );
             let ReferenceSpec::Waypoints {
                 waypoints,
