@@ -29,7 +29,11 @@
 //!    the free distance ahead in the newest scan (`[avoidance]` slow_distance, min_speed).
 //! 5. **Last safety check** against the newest scan: if a hit point lies in the footprint
 //!    (grown by half the margin) swept ahead by the stopping distance v²/(2·0.5 m/s²) + 5 cm,
-//!    v_d = 0 (turning stays allowed). Backing off checks the swept footprint behind.
+//!    v_d = 0 (turning stays allowed). A box robot's motion is also predicted 0.4 s ahead
+//!    from the commanded speed and the measured yaw rate (or 1 rad/s for a turn in place): if
+//!    it would close in on a hit point to within half the margin, it stops driving, and stops
+//!    turning too when the turn alone would. Backing off checks the swept footprint behind. A
+//!    path that a newly seen obstacle blocks is not followed until the replan.
 //! 6. **Recovery.** When the remaining path has not shrunk by `progress_distance` within
 //!    `stall_time`: rotate once on the spot to rescan (sensors narrower than 300° only), back
 //!    off `backoff_distance` straight back the way it came (reversing on its heading, checked
@@ -52,6 +56,8 @@ use crate::plant::{PlantOutputs, Sensing};
 use crate::reference::{ReferenceSample, wrap_angle};
 use rapier_world::{Chassis, Pose, WorldDescription};
 
+/// How far ahead the box robot's motion is predicted in the safety check, s.
+const PREDICTION_HORIZON: f64 = 0.4;
 /// Deceleration used to slow down before a sharp vertex, m/s².
 const APPROACH_DECELERATION: f64 = 0.3;
 /// Braking deceleration of the safety check's stopping distance, m/s².
@@ -798,6 +804,11 @@ impl Navigator {
                 return self.stop(base, o);
             }
         }
+        // A path a newly seen obstacle blocks is not followed while the replan waits for
+        // its slot.
+        if self.replan == Some("blocked") {
+            return self.stop(base, o);
+        }
         match self.path.is_some() {
             true => self.follow(base, o),
             false => self.stop(base, o),
@@ -928,6 +939,10 @@ impl Navigator {
         };
         let turn = wrap_angle(goal_bearing - o.theta);
         if self.needs_turn_in_place(turn) {
+            let rate = turn.signum() * o.omega.abs().max(1.0);
+            if self.motion_hits(o, 0.0, rate) {
+                return self.stop(base, o);
+            }
             return self.turn_to(base, o, turn);
         }
         let mut v = base.v_d * turn.cos().max(0.0);
@@ -1072,7 +1087,55 @@ impl Navigator {
             command.sample.v_d = v * slow;
             command.steering = true;
         }
+        // A box sweeps its corners sideways while it turns: the motion predicted from the
+        // commanded speed and the measured yaw rate must not close in on a hit point.
+        if !disc && self.motion_hits(o, command.sample.v_d, o.omega) {
+            command.sample.v_d = 0.0;
+            command.steering = true;
+            if self.motion_hits(o, 0.0, o.omega) {
+                command.sample.theta_d = o.theta;
+            }
+        }
         command
+    }
+
+    /// Whether the footprint (grown by half the margin), moved for up to
+    /// [`PREDICTION_HORIZON`] at forward speed `v` and yaw rate `omega` from the current pose,
+    /// comes closer than that growth to a hit point of the newest scan that it is now farther
+    /// from (points it already touches do not freeze it).
+    fn motion_hits(&self, o: &PlantOutputs, v: f64, omega: f64) -> bool {
+        let grow = 0.5 * self.margin;
+        let (hl, hw) = (self.footprint.half_length(), self.footprint.half_width());
+        let disc = matches!(self.footprint, Footprint::Disc { .. });
+        // Signed distance from a point in the robot frame to the footprint.
+        let gap = |f: f64, l: f64| {
+            if disc {
+                f.hypot(l) - hl
+            } else {
+                let (dx, dy) = (f.abs() - hl, l.abs() - hw);
+                if dx > 0.0 || dy > 0.0 {
+                    dx.max(0.0).hypot(dy.max(0.0))
+                } else {
+                    dx.max(dy)
+                }
+            }
+        };
+        let steps = 5;
+        self.hits.iter().any(|h| {
+            let (dx, dy) = (h[0] - o.x, h[1] - o.y);
+            let (s0, c0) = o.theta.sin_cos();
+            let now = gap(dx * c0 + dy * s0, -dx * s0 + dy * c0);
+            (1..=steps).any(|k| {
+                let t = PREDICTION_HORIZON * k as f64 / steps as f64;
+                let theta = o.theta + omega * t;
+                let mid = o.theta + 0.5 * omega * t;
+                let (x, y) = (o.x + v * t * mid.cos(), o.y + v * t * mid.sin());
+                let (s, c) = theta.sin_cos();
+                let (dx, dy) = (h[0] - x, h[1] - y);
+                let later = gap(dx * c + dy * s, -dx * s + dy * c);
+                later < grow && later < now - 1e-4
+            })
+        })
     }
 }
 
