@@ -686,7 +686,7 @@ fn scenarios_are_built_from_the_template_and_round_trip() {
             let length = w
                 .label
                 .optimal_length
-                .unwrap_or_else(|| (w.goal[0] - w.start.x).hypot(w.goal[1] - w.start.y));
+                .unwrap_or(2.0 * (w.arena.x_max - w.arena.x_min + w.arena.y_max - w.arena.y_min));
             // 3 × length / 0.25 m/s + 30 s, up to whole seconds.
             let limit = (12.0 * length + 30.0).ceil();
             assert_eq!(s.duration, limit, "{}", w.id);

@@ -333,12 +333,14 @@ pub fn time_limit(length: f64, cruise: f64) -> f64 {
 }
 
 /// The length the time limit of `world` is set from: its optimal length, else (unsolvable)
-/// the straight-line distance, m.
+/// the arena's perimeter, m: on a sensed map the robot proves a goal unreachable only by
+/// seeing the walls that close it off, which can take a tour of the arena.
 pub fn limit_length(world: &GeneratedWorld) -> f64 {
+    let a = &world.arena;
     world
         .label
         .optimal_length
-        .unwrap_or_else(|| world.straight_distance())
+        .unwrap_or(2.0 * ((a.x_max - a.x_min) + (a.y_max - a.y_min)))
 }
 
 /// The scenario name of a run: `navbench-ID-MODE`.

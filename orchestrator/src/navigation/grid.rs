@@ -13,6 +13,18 @@
 use rapier_world::{Arena, Obstacle, Pose, WorldDescription};
 use thiserror::Error;
 
+/// Distance from `p` to the segment `a → b`, m.
+pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let u = if len2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - a[0] - u * dx).hypot(p[1] - a[1] - u * dy)
+}
+
 /// The default cell size, m.
 pub const DEFAULT_RESOLUTION: f64 = 0.05;
 
@@ -501,9 +513,10 @@ impl SensedGrid {
     }
 
     /// Integrate one scan: rays from `pose` (position, heading) at `angles` relative to the
-    /// heading with `ranges`. Each ray's cells before its end point get `l_free`; the end
-    /// cell gets `l_occ` if the reading is below `max_range` (a hit), else `l_free` (a reading
-    /// ≥ `max_range` saw nothing up to `max_range`). Parts outside the grid are ignored;
+    /// heading with `ranges`. Each ray's cells before its end point get `l_free` (for a hit,
+    /// only the cells up to one cell length before the hit point); the end cell gets `l_occ`
+    /// if the reading is below `max_range` (a hit), else `l_free` (a reading ≥ `max_range` saw
+    /// nothing up to `max_range`). Parts outside the grid are ignored;
     /// non-finite or negative readings are skipped.
     pub fn integrate_scan(&mut self, pose: Pose, angles: &[f64], ranges: &[f64], max_range: f64) {
         for (&angle, &range) in angles.iter().zip(ranges) {
@@ -526,7 +539,17 @@ impl SensedGrid {
             let end = self
                 .geometry
                 .cell_of([to[0] + c * nudge, to[1] + s * nudge]);
-            for (i, j) in self.geometry.segment_cells(from, to, 0.0) {
+            // A hit ray frees its cells only up to one cell before the hit: a ray grazing a wall
+            // at a shallow angle runs through the cells of the wall's face just before it ends
+            // on it, and freeing them would carve holes into a face seen from the side (the
+            // obstacle thickness of the inverse sensor model).
+            let free_length = if hit {
+                (length - self.geometry.resolution).max(0.0)
+            } else {
+                length
+            };
+            let free_to = [pose.x + c * free_length, pose.y + s * free_length];
+            for (i, j) in self.geometry.segment_cells(from, free_to, 0.0) {
                 if Some((i, j)) != end {
                     self.add(i, j, self.model.l_free);
                 }

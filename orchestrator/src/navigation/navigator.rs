@@ -48,7 +48,7 @@
 //!    proof: it triggers recoveries, and only a robot still stuck after 3 is reported.
 use std::sync::Arc;
 
-use super::grid::{GridGeometry, OccupancyGrid, Rect, SensedGrid};
+use super::grid::{GridGeometry, OccupancyGrid, Rect, SensedGrid, point_segment_distance};
 use super::planner::{BoxPlanner, BoxShape, ClearanceCost, DiscPlanner, Path, PlanError};
 use super::spec::{MapCells, MapSource, NavigationSpec, NavigationSummary, PlanRecord};
 use crate::avoidance::AvoidanceParams;
@@ -273,18 +273,6 @@ fn occupied_indices(grid: &OccupancyGrid) -> Vec<usize> {
         .enumerate()
         .filter_map(|(k, &o)| o.then_some(k))
         .collect()
-}
-
-/// Distance from point `p` to segment `a → b`.
-fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let u = if len2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - u * dx).hypot(p[1] - a[1] - u * dy)
 }
 
 fn bearing(from: [f64; 2], to: [f64; 2]) -> f64 {
