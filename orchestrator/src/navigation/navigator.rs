@@ -192,6 +192,8 @@ pub struct Navigator {
     verifying_unreachable: bool,
     stuck: u32,
     turning_in_place: bool,
+    hold: Option<f64>,
+    stopping: bool,
     last_position: Option<[f64; 2]>,
     travelled: f64,
     hits: Vec<[f64; 2]>,
@@ -363,6 +365,8 @@ impl Navigator {
             verifying_unreachable: false,
             stuck: 0,
             turning_in_place: false,
+            hold: None,
+            stopping: false,
             last_position: None,
             travelled: 0.0,
             hits: Vec::new(),
@@ -712,6 +716,21 @@ impl Navigator {
         o: &PlantOutputs,
         sensing: Option<&Sensing<'_>>,
     ) -> Command {
+        self.stopping = false;
+        let c = self.decide(time, base, o, sensing);
+        if !self.stopping {
+            self.hold = None;
+        }
+        c
+    }
+
+    fn decide(
+        &mut self,
+        time: f64,
+        base: &ReferenceSample,
+        o: &PlantOutputs,
+        sensing: Option<&Sensing<'_>>,
+    ) -> Command {
         let here = [o.x, o.y];
         if let Some(last) = self.last_position {
             self.travelled += distance(last, here);
@@ -828,11 +847,15 @@ impl Navigator {
         self.turning_in_place
     }
 
-    fn stop(&self, base: &ReferenceSample, o: &PlantOutputs) -> Command {
+    /// Stand still: v_d = 0 and θ_d held at the heading the robot had when it began to stand
+    /// (a set point that followed θ would let the azimuth loop's integral keep it turning).
+    fn stop(&mut self, base: &ReferenceSample, o: &PlantOutputs) -> Command {
+        self.stopping = true;
+        let theta_d = *self.hold.get_or_insert(o.theta);
         Command {
             sample: ReferenceSample {
                 v_d: 0.0,
-                theta_d: o.theta,
+                theta_d,
                 ..*base
             },
             steering: true,
@@ -1036,7 +1059,7 @@ impl Navigator {
 
     /// The last safety check against the newest scan, and the slow-down for the free distance
     /// ahead (see the module docs).
-    fn safe(&self, mut command: Command, o: &PlantOutputs) -> Command {
+    fn safe(&mut self, mut command: Command, o: &PlantOutputs) -> Command {
         let v = command.sample.v_d;
         if v < 0.0 && self.behind_blocked(o) {
             command.sample.v_d = 0.0;
@@ -1081,7 +1104,8 @@ impl Navigator {
             command.sample.v_d = 0.0;
             command.steering = true;
             if self.motion_hits(o, 0.0, o.omega) {
-                command.sample.theta_d = o.theta;
+                self.stopping = true;
+                command.sample.theta_d = *self.hold.get_or_insert(o.theta);
             }
         }
         command
