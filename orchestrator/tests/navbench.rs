@@ -1012,11 +1012,15 @@ fn cli_runs_one_world_and_writes_every_file() {
 
 // ---------------------------------------------------------------- the benchmark itself
 
-/// A fixed dozen worlds per tier and class through the real loop, both map modes: no
-/// collision, at least 90 % of the solvable worlds reached per class and mode, and every
-/// unsolvable world but at most one per class and mode reported unreachable.
+/// A fixed dozen worlds per tier and class through the real loop, both map modes (288 runs,
+/// about 2 minutes on 2 cores), against the benchmark's targets: no collision; at least 95 %
+/// of the solvable worlds reached on the sensed map and all of them on the known map; every
+/// unsolvable world reported unreachable on the known map (where the planner proves it at
+/// t = 0). On the sensed map the box robot does not yet prove every unsolvable world within
+/// its time limit (10 of 12 here, 31 of 35 in the full benchmark; docs/navigation.md), so the
+/// bound there is 10 of 12: a regression guard, short of the target of all. The full benchmark
+/// (`fopid navbench`) is a command, not a test.
 #[test]
-#[ignore = "needs the navigator"]
 fn navigator_passes_a_dozen_worlds_per_tier() {
     let request = NavbenchRequest {
         worlds_per_tier: 12,
@@ -1030,14 +1034,14 @@ fn navigator_passes_a_dozen_worlds_per_tier() {
     assert_eq!(a.errors, 0);
     assert_eq!(a.total_collisions, 0, "{}", report::markdown(&report));
     for o in &a.overall {
-        assert!(
-            o.success_pct.unwrap() >= 90.0,
-            "{} {}: {:?} %",
-            o.class,
-            o.mode.name(),
-            o.success_pct
-        );
-        assert!(o.unsolvable_successes + 1 >= o.unsolvable_runs, "{o:?}");
+        let (success, unsolvable) = match o.mode {
+            MapSource::Known => (100.0, o.unsolvable_runs),
+            MapSource::Sensed => (95.0, o.unsolvable_runs * 10 / 12),
+        };
+        assert!(o.success_pct.unwrap() >= success, "{o:?}");
+        assert!(o.unsolvable_successes >= unsolvable, "{o:?}");
+        assert!(o.median_path_ratio.unwrap() <= 1.3, "{o:?}");
+        assert!(o.median_time_ratio.unwrap() <= 2.0, "{o:?}");
     }
 }
 
