@@ -8,8 +8,8 @@
 //!    the class's robot, sensors and safety margin, the start pose, the goal with a 0.15 m
 //!    tolerance, and `[navigation]` with the mode's map. Its time limit (the scenario's
 //!    `duration`) is [`time_limit`]: 3 × the optimal length at the cruise speed plus 30 s,
-//!    rounded up to whole seconds (for an unsolvable world the straight-line distance stands
-//!    in for the optimal length).
+//!    rounded up to whole seconds (for an unsolvable world the arena's perimeter stands in for
+//!    the optimal length: proving it on a sensed map can take a tour of the arena).
 //! 3. [`run_worlds`]: every (world, mode) in parallel (rayon), controllers in-process, the
 //!    position recorded every [`RECORD_INTERVAL`]. A run succeeds when the goal is reached
 //!    (within the tolerance at the time limit) without a collision; on an unsolvable world

@@ -356,10 +356,10 @@ pub fn markdown(report: &NavbenchReport) -> String {
          unreachable (the run stopped as unreachable, or its navigation summary gives a \
          reason) with no collision.\n\
          - **Labels**: the planner on the true map (0.05 m cells) for the class's footprint \
-         (chassis + safety margin); the **optimal length** is its smoothed shortest path.\n\
+         (chassis + the navigator's planning margin); the **optimal length** is its smoothed \
+         shortest path.\n\
          - **Time limit** of a run: 3 × optimal length / cruise speed + 30 s, rounded up to \
-         whole seconds (unsolvable worlds: the straight-line distance for the optimal \
-         length).\n\
+         whole seconds (unsolvable worlds: the arena's perimeter for the optimal length).\n\
          - **Path-length ratio**: travelled length / optimal length; **time ratio**: time to \
          goal / (optimal length / cruise speed). Both over the runs that reached the goal of \
          a solvable world; the time to goal is when the robot entered the tolerance for \
