@@ -1065,7 +1065,7 @@ impl Navigator {
             command.sample.v_d = 0.0;
             return command;
         }
-        if !(v > 0.0) {
+        if v.is_nan() || v <= 0.0 {
             return command;
         }
         let grow = 0.5 * self.margin;

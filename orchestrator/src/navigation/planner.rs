@@ -519,6 +519,10 @@ pub const REVERSE_FACTOR: f64 = 2.0;
 /// Sub-steps per heading bin in the cover of a turn's swept area.
 const TURN_SUBSTEPS: usize = 8;
 
+/// One translation of the box lattice: the index into [`MOVES`] and the cell offsets it
+/// sweeps.
+type Step = (usize, Vec<(i64, i64)>);
+
 /// The map-independent tables of a box robot: per heading bin the cells the rectangle covers,
 /// the cells each forward translation sweeps and the cover of each turn to an adjacent bin.
 /// Built once per robot and shared by every replan ([`BoxPlanner::with_shape`]).
@@ -530,9 +534,9 @@ pub struct BoxShape {
     footprints: Vec<Vec<(i64, i64)>>,
     /// The forward move of each bin (index into [`MOVES`]) and the cells it sweeps; `None`
     /// for a bin whose heading is not one of the 8 move directions (a turn-only state).
-    forward: Vec<Option<(usize, Vec<(i64, i64)>)>>,
+    forward: Vec<Option<Step>>,
     /// The same for the step backward (reversing, the opposite move at the same heading).
-    backward: Vec<Option<(usize, Vec<(i64, i64)>)>>,
+    backward: Vec<Option<Step>>,
     turns: Vec<[Vec<(i64, i64)>; 2]>,
     turn_cost: f64,
     reach: f64,
