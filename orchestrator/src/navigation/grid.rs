@@ -13,6 +13,10 @@
 use rapier_world::{Arena, Obstacle, Pose, WorldDescription};
 use thiserror::Error;
 
+/// A ray frees a believed-occupied cell it passes through only within this fraction of a cell
+/// from the cell's centre ([`SensedGrid::integrate_scan`]).
+pub const OCCUPIED_PASS_FRACTION: f64 = 0.35;
+
 /// Distance from `p` to the segment `a → b`, m.
 pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
@@ -549,10 +553,21 @@ impl SensedGrid {
                 length
             };
             let free_to = [pose.x + c * free_length, pose.y + s * free_length];
+            // A cell believed occupied is freed only by a ray passing near its middle (within
+            // 0.35 of a cell from its centre): a ray clipping the corner of a cell that an
+            // obstacle fills in part says little about it, and grazing rays would otherwise
+            // erase a wall's face cell by cell. Other cells are freed by every ray through them.
+            let near = OCCUPIED_PASS_FRACTION * self.geometry.resolution;
             for (i, j) in self.geometry.segment_cells(from, free_to, 0.0) {
-                if Some((i, j)) != end {
-                    self.add(i, j, self.model.l_free);
+                if Some((i, j)) == end {
+                    continue;
                 }
+                if self.log_odds(i, j) > 0.0
+                    && point_segment_distance(self.geometry.center(i, j), from, free_to) > near
+                {
+                    continue;
+                }
+                self.add(i, j, self.model.l_free);
             }
             if let Some((i, j)) = end {
                 let l = if hit {

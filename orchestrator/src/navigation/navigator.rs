@@ -28,10 +28,10 @@
 //!    deceleration needed to stop at the next sharp vertex (v² ≤ 2·a·d, a = 0.3 m/s²), and by
 //!    the free distance ahead in the newest scan (`[avoidance]` slow_distance, min_speed).
 //! 5. **Last safety check** against the newest scan: if a hit point lies in the footprint
-//!    (grown by half the margin) swept ahead by the stopping distance v²/(2·0.5 m/s²) + 5 cm,
+//!    (grown by the safety margin) swept ahead by the stopping distance v²/(2·0.5 m/s²) + 5 cm,
 //!    v_d = 0 (turning stays allowed). A box robot's motion is also predicted 0.4 s ahead
 //!    from the commanded speed and the measured yaw rate (or 1 rad/s for a turn in place): if
-//!    it would close in on a hit point to within half the margin, it stops driving, and stops
+//!    it would close in on a hit point to within the safety margin, it stops driving, and stops
 //!    turning too when the turn alone would. Backing off checks the swept footprint behind. A
 //!    path that a newly seen obstacle blocks is not followed until the replan.
 //! 6. **Recovery.** When the remaining path has not shrunk by `progress_distance` within
@@ -1047,10 +1047,10 @@ impl Navigator {
         })
     }
 
-    /// Whether a hit point lies in the footprint (grown by half the margin) swept back by
+    /// Whether a hit point lies in the footprint (grown by the safety margin) swept back by
     /// the back-off's stopping distance.
     fn behind_blocked(&self, o: &PlantOutputs) -> bool {
-        let grow = 0.5 * self.margin;
+        let grow = self.safety.safety_margin;
         let (hl, hw) = (self.footprint.half_length(), self.footprint.half_width());
         let reach = BACKOFF_SPEED * BACKOFF_SPEED / (2.0 * BRAKING_DECELERATION) + 0.05;
         self.local_hits(o)
@@ -1068,7 +1068,7 @@ impl Navigator {
         if v.is_nan() || v <= 0.0 {
             return command;
         }
-        let grow = 0.5 * self.margin;
+        let grow = self.safety.safety_margin;
         let (hl, hw) = (self.footprint.half_length(), self.footprint.half_width());
         let stopping = v * v / (2.0 * BRAKING_DECELERATION) + 0.05;
         let disc = matches!(self.footprint, Footprint::Disc { .. });
@@ -1111,12 +1111,12 @@ impl Navigator {
         command
     }
 
-    /// Whether the footprint (grown by half the margin), moved for up to
+    /// Whether the footprint (grown by the safety margin), moved for up to
     /// [`PREDICTION_HORIZON`] at forward speed `v` and yaw rate `omega` from the current pose,
     /// comes closer than that growth to a hit point of the newest scan that it is now farther
     /// from (points it already touches do not freeze it).
     fn motion_hits(&self, o: &PlantOutputs, v: f64, omega: f64) -> bool {
-        let grow = 0.5 * self.margin;
+        let grow = self.safety.safety_margin;
         let (hl, hw) = (self.footprint.half_length(), self.footprint.half_width());
         let disc = matches!(self.footprint, Footprint::Disc { .. });
         // Signed distance from a point in the robot frame to the footprint.
