@@ -433,12 +433,7 @@ fn panel(
         .margin(4)
         .build_cartesian_2d(xr, yr)
         .map_err(draw_err)?;
-    let walls = [
-        [(a.x_min - t, a.y_min - t), (a.x_max + t, a.y_min)],
-        [(a.x_min - t, a.y_max), (a.x_max + t, a.y_max + t)],
-        [(a.x_min - t, a.y_min - t), (a.x_min, a.y_max + t)],
-        [(a.x_max, a.y_min - t), (a.x_max + t, a.y_max + t)],
-    ];
+    let walls = crate::plot::arena_walls(&a);
     chart
         .draw_series(walls.iter().map(|w| Rectangle::new(*w, WALL.filled())))
         .map_err(draw_err)?;

@@ -45,6 +45,46 @@ pub struct Rect {
     pub y_max: f64,
 }
 
+impl Rect {
+    /// The smallest rectangle holding every point (an empty, inverted rectangle for none).
+    pub fn bounding(points: impl IntoIterator<Item = [f64; 2]>) -> Rect {
+        points.into_iter().fold(
+            Rect {
+                x_min: f64::INFINITY,
+                y_min: f64::INFINITY,
+                x_max: f64::NEG_INFINITY,
+                y_max: f64::NEG_INFINITY,
+            },
+            |r, p| Rect {
+                x_min: r.x_min.min(p[0]),
+                y_min: r.y_min.min(p[1]),
+                x_max: r.x_max.max(p[0]),
+                y_max: r.y_max.max(p[1]),
+            },
+        )
+    }
+
+    /// The smallest rectangle holding both.
+    pub fn union(self, other: Rect) -> Rect {
+        Rect {
+            x_min: self.x_min.min(other.x_min),
+            y_min: self.y_min.min(other.y_min),
+            x_max: self.x_max.max(other.x_max),
+            y_max: self.y_max.max(other.y_max),
+        }
+    }
+
+    /// The arena's inner rectangle grown by its wall thickness: the walls lie inside.
+    pub fn of_arena(a: &Arena) -> Rect {
+        Rect {
+            x_min: a.x_min - a.wall_thickness,
+            y_min: a.y_min - a.wall_thickness,
+            x_max: a.x_max + a.wall_thickness,
+            y_max: a.y_max + a.wall_thickness,
+        }
+    }
+}
+
 /// Why a grid cannot be built.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum GridError {
@@ -332,20 +372,7 @@ impl Shape {
                 x_max: center[0] + radius,
                 y_max: center[1] + radius,
             },
-            Shape::Convex(pts) => pts.iter().fold(
-                Rect {
-                    x_min: f64::INFINITY,
-                    y_min: f64::INFINITY,
-                    x_max: f64::NEG_INFINITY,
-                    y_max: f64::NEG_INFINITY,
-                },
-                |r, p| Rect {
-                    x_min: r.x_min.min(p[0]),
-                    y_min: r.y_min.min(p[1]),
-                    x_max: r.x_max.max(p[0]),
-                    y_max: r.y_max.max(p[1]),
-                },
-            ),
+            Shape::Convex(pts) => Rect::bounding(pts.iter().copied()),
         }
     }
 
@@ -384,12 +411,7 @@ impl OccupancyGrid {
     ) -> Result<Self, GridError> {
         let rect = match (rect, world.arena) {
             (Some(r), _) => r,
-            (None, Some(a)) => Rect {
-                x_min: a.x_min - a.wall_thickness,
-                y_min: a.y_min - a.wall_thickness,
-                x_max: a.x_max + a.wall_thickness,
-                y_max: a.y_max + a.wall_thickness,
-            },
+            (None, Some(a)) => Rect::of_arena(&a),
             (None, None) => return Err(GridError::NoBounds),
         };
         let mut grid = OccupancyGrid::empty(GridGeometry::new(rect, resolution)?);

@@ -229,37 +229,14 @@ pub fn planning_margin(safety_margin: f64, resolution: f64) -> f64 {
 /// The rectangle a world's map covers: the arena with its walls, or, without an arena, the
 /// box around the start, the waypoints and the obstacles grown by the sensor range plus 1 m.
 pub fn map_rect(world: &WorldDescription, waypoints: &[[f64; 2]]) -> Rect {
-    if let Some(a) = world.arena {
-        return Rect {
-            x_min: a.x_min - a.wall_thickness,
-            y_min: a.y_min - a.wall_thickness,
-            x_max: a.x_max + a.wall_thickness,
-            y_max: a.y_max + a.wall_thickness,
-        };
+    if let Some(a) = &world.arena {
+        return Rect::of_arena(a);
     }
-    let mut r = Rect {
-        x_min: world.start.x,
-        y_min: world.start.y,
-        x_max: world.start.x,
-        y_max: world.start.y,
-    };
-    let mut grow = |b: Rect| {
-        r.x_min = r.x_min.min(b.x_min);
-        r.y_min = r.y_min.min(b.y_min);
-        r.x_max = r.x_max.max(b.x_max);
-        r.y_max = r.y_max.max(b.y_max);
-    };
-    for p in waypoints {
-        grow(Rect {
-            x_min: p[0],
-            y_min: p[1],
-            x_max: p[0],
-            y_max: p[1],
-        });
-    }
-    for o in &world.obstacles {
-        grow(super::grid::Shape::of_obstacle(o).bounds());
-    }
+    let start = [world.start.x, world.start.y];
+    let r = world.obstacles.iter().fold(
+        Rect::bounding(std::iter::once(start).chain(waypoints.iter().copied())),
+        |r, o| r.union(super::grid::Shape::of_obstacle(o).bounds()),
+    );
     let pad = world.sensors.max_range + 1.0;
     Rect {
         x_min: r.x_min - pad,

@@ -820,15 +820,8 @@ impl BoxPlanner {
     /// Whether any occupied cell overlaps the convex polygon `poly` (exact per cell).
     fn polygon_clear(&self, poly: &[[f64; 2]]) -> bool {
         let g = self.grid.geometry();
-        let (lo_x, hi_x, lo_y, hi_y) = poly.iter().fold(
-            (
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-            ),
-            |(a, b, c, d), p| (a.min(p[0]), b.max(p[0]), c.min(p[1]), d.max(p[1])),
-        );
+        let b = Rect::bounding(poly.iter().copied());
+        let (lo_x, hi_x, lo_y, hi_y) = (b.x_min, b.x_max, b.y_min, b.y_max);
         let col = |x: f64| ((x - g.x_min) / g.resolution).floor() as i64;
         let row = |y: f64| ((y - g.y_min) / g.resolution).floor() as i64;
         for j in row(lo_y).max(0)..=row(hi_y).min(g.ny as i64 - 1) {

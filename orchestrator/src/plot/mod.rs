@@ -26,7 +26,7 @@ use plotters::prelude::*;
 
 use data::data_error;
 pub use data::{ConvergenceRow, Trajectory, convergence_from_csv};
-pub use scene::{Scene, box_corners, obstacle_distance, outline};
+pub use scene::{Scene, arena_walls, box_corners, obstacle_distance, outline};
 
 /// Why a plot could not be made; the message names the file or the data at fault.
 #[derive(Debug, thiserror::Error)]
@@ -207,13 +207,7 @@ pub fn xy_svg(
             .map_err(&e)?;
 
         if let Some(a) = &scene.arena {
-            let t = a.wall_thickness;
-            let walls = [
-                [(a.x_min - t, a.y_min - t), (a.x_max + t, a.y_min)],
-                [(a.x_min - t, a.y_max), (a.x_max + t, a.y_max + t)],
-                [(a.x_min - t, a.y_min - t), (a.x_min, a.y_max + t)],
-                [(a.x_max, a.y_min - t), (a.x_max + t, a.y_max + t)],
-            ];
+            let walls = scene::arena_walls(a);
             chart
                 .draw_series(walls.iter().map(|w| Rectangle::new(*w, WALL.filled())))
                 .map_err(&e)?

@@ -100,6 +100,18 @@ impl Scene {
     }
 }
 
+/// The four arena walls as (lower-left, upper-right) corners: each wall's inner face on the
+/// arena's rectangle, `wall_thickness` thick, the corners covered.
+pub fn arena_walls(a: &Arena) -> [[(f64, f64); 2]; 4] {
+    let t = a.wall_thickness;
+    [
+        [(a.x_min - t, a.y_min - t), (a.x_max + t, a.y_min)],
+        [(a.x_min - t, a.y_max), (a.x_max + t, a.y_max + t)],
+        [(a.x_min - t, a.y_min - t), (a.x_min, a.y_max + t)],
+        [(a.x_max, a.y_min - t), (a.x_max + t, a.y_max + t)],
+    ]
+}
+
 /// Corners of a box obstacle, counter-clockwise.
 pub fn box_corners(center: [f64; 2], half_extents: [f64; 2], angle: f64) -> Vec<[f64; 2]> {
     let (s, c) = angle.sin_cos();
