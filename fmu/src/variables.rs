@@ -20,104 +20,9 @@ pub const MODEL_IDENTIFIER: &str = "FopidController";
 /// Change it whenever the variable table changes incompatibly (value references, types).
 pub const GUID: &str = "{c8f0cf43-41d3-4dd7-beb0-9ebd52b701de}";
 
-/// FMI 2.0 `causality` of a variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    /// `parameter`: set by the user before (fixed) or also during (tunable) the simulation.
-    Parameter,
-    /// `input`: set by the master at every communication point.
-    Input,
-    /// `output`: computed by the FMU.
-    Output,
-}
-
-impl Causality {
-    /// The attribute value in modelDescription.xml.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        }
-    }
-}
-
-/// FMI 2.0 `variability` of a variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    /// `fixed`: can only change before `fmi2ExitInitializationMode`.
-    Fixed,
-    /// `tunable`: may also change between communication steps.
-    Tunable,
-    /// `discrete`: changes only at (sample) instants; the only choice for Booleans.
-    Discrete,
-    /// `continuous`: a Real that may change at any time.
-    Continuous,
-}
-
-impl Variability {
-    /// The attribute value in modelDescription.xml.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        }
-    }
-}
-
-/// FMI 2.0 `initial` attribute (only the values this FMU uses).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Initial {
-    /// `exact`: the start value is the value (parameters).
-    Exact,
-    /// `calculated`: computed by the FMU from the inputs and parameters (outputs).
-    Calculated,
-}
-
-impl Initial {
-    /// The attribute value in modelDescription.xml.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Initial::Exact => "exact",
-            Initial::Calculated => "calculated",
-        }
-    }
-}
-
-/// FMI 2.0 base type of a scalar variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum VarType {
-    /// `fmi2Real` (f64).
-    Real,
-    /// `fmi2Integer` (i32).
-    Integer,
-    /// `fmi2Boolean`.
-    Boolean,
-}
-
-impl VarType {
-    /// The element name in modelDescription.xml (`<Real>`, `<Integer>`, `<Boolean>`).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            VarType::Real => "Real",
-            VarType::Integer => "Integer",
-            VarType::Boolean => "Boolean",
-        }
-    }
-}
-
-/// A value of one of the FMU's base types.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Value {
-    /// A Real value.
-    Real(f64),
-    /// An Integer value.
-    Integer(i32),
-    /// A Boolean value.
-    Boolean(bool),
-}
+pub use crate::fmi2::description::{
+    Causality, Initial, LOG_CATEGORIES, Unit, Value, VarType, Variability,
+};
 
 /// Which quantity a variable is (used by the shell to read and write it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -175,31 +80,7 @@ pub enum VarId {
 }
 
 /// One row of the variable table (one `<ScalarVariable>`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Variable {
-    /// Which quantity this is.
-    pub id: VarId,
-    /// FMI variable name.
-    pub name: &'static str,
-    /// FMI value reference (unique over all types in this FMU).
-    pub value_reference: u32,
-    /// FMI causality.
-    pub causality: Causality,
-    /// FMI variability.
-    pub variability: Variability,
-    /// FMI initial (None = no attribute, as required for inputs).
-    pub initial: Option<Initial>,
-    /// FMI base type.
-    pub var_type: VarType,
-    /// Unit name (must be one of [`UNITS`]), or None for a generic quantity.
-    pub unit: Option<&'static str>,
-    /// Inclusive minimum (Integer variables only), written as `min`.
-    pub min: Option<i32>,
-    /// Inclusive maximum (Integer variables only), written as `max`.
-    pub max: Option<i32>,
-    /// Description, written as `description`.
-    pub description: &'static str,
-}
+pub type Variable = crate::fmi2::description::Variable<VarId>;
 
 impl Variable {
     /// The start value (from [`Parameters::default`] for parameters, 0 for inputs), or None
@@ -213,46 +94,18 @@ impl Variable {
     }
 }
 
-/// A unit definition: name and SI base-unit exponents (s, rad) for `<BaseUnit>`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Unit {
-    /// Unit name as referenced by variables.
-    pub name: &'static str,
-    /// Exponent of the second.
-    pub s: i32,
-    /// Exponent of the radian.
-    pub rad: i32,
-}
-
 /// The `<UnitDefinitions>` of the FMU.
 pub const UNITS: [Unit; 3] = [
+    Unit::named("1"),
     Unit {
-        name: "1",
-        s: 0,
-        rad: 0,
-    },
-    Unit {
-        name: "rad/s",
         s: -1,
         rad: 1,
+        ..Unit::named("rad/s")
     },
     Unit {
-        name: "s",
         s: 1,
-        rad: 0,
+        ..Unit::named("s")
     },
-];
-
-/// The FMI log categories (`<LogCategories>`, `fmi2SetDebugLogging`): name and description.
-pub const LOG_CATEGORIES: [(&str, &str); 2] = [
-    (
-        "logEvents",
-        "Mode changes: initialization, reset, termination, FMU state get/set",
-    ),
-    (
-        "logStatusError",
-        "Every call that returns fmi2Error, with the reason",
-    ),
 ];
 
 const fn real(

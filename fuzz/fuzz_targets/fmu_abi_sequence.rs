@@ -1,5 +1,5 @@
 //! Fuzz target: arbitrary FMI 2.0 call sequences through the FMU's exported C functions
-//! (linked from the `fopid_fmu` rlib, the same code as `libfopid_fmu.so`).
+//! (linked from the `fopid_controller_fmu` rlib, the same code as `libfopid_controller_fmu.so`).
 //!
 //! The harness only respects what the FMI standard makes the *caller* responsible for
 //! (arrays as long as their length argument, live component pointers, NUL-terminated strings);
@@ -18,7 +18,7 @@ use std::ffi::{CString, c_char, c_void};
 use std::ptr;
 
 use arbitrary::Arbitrary;
-use fopid_fmu::fmi2::exports::*;
+use fopid_controller_fmu::*;
 use fopid_fmu::fmi2::types::*;
 use fopid_fmu::variables::GUID;
 use libfuzzer_sys::fuzz_target;

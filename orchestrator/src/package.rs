@@ -1,6 +1,7 @@
 //! Packaging of `FopidController.fmu`: a zip (deflate) of `modelDescription.xml`, generated
 //! by [`fopid_fmu::model_description`] (the single source of truth), and the built cdylib
-//! `libfopid_fmu.so` stored as `binaries/linux64/FopidController.so`.
+//! `libfopid_controller_fmu.so` (crate `fopid-controller-fmu`) stored as
+//! `binaries/linux64/FopidController.so`.
 
 use std::ffi::OsString;
 use std::fs;
@@ -15,8 +16,8 @@ pub const FMU_FILE_NAME: &str = "FopidController.fmu";
 /// Environment variable naming the FMU library to package (overrides the search).
 pub const LIBRARY_ENV: &str = "FOPID_FMU_LIBRARY";
 
-/// File name of the cdylib cargo builds for the `fopid-fmu` crate.
-pub const LIBRARY_FILE_NAME: &str = "libfopid_fmu.so";
+/// File name of the cdylib cargo builds for the `fopid-controller-fmu` crate.
+pub const LIBRARY_FILE_NAME: &str = "libfopid_controller_fmu.so";
 
 /// Path of the binary inside the FMU archive.
 pub fn binary_entry() -> String {
@@ -62,7 +63,7 @@ pub enum PackageError {
     },
 }
 
-/// Locate the built `libfopid_fmu.so`: `$FOPID_FMU_LIBRARY` if set, else the newest of the copies
+/// Locate the built `libfopid_controller_fmu.so`: `$FOPID_FMU_LIBRARY` if set, else the newest of the copies
 /// next to the current executable (`target/<profile>/`), in its `deps/` directory (where cargo
 /// leaves a dependency's cdylib) and in its parent directory (test binaries live in
 /// `target/<profile>/deps/`).
@@ -81,9 +82,8 @@ pub fn locate_library_from(env: Option<OsString>, exe: &Path) -> Result<PathBuf,
             Err(PackageError::EnvLibraryMissing(path))
         };
     }
-    // When `fopid-fmu` is built only as a dependency (`cargo build --release` of the default
-    // member, `cargo test`), cargo leaves its cdylib in `target/<profile>/deps/` and does not
-    // uplift it, while an older top-level copy from an earlier `cargo build -p fopid-fmu` may
+    // When the FMU crate is built for its tests (`cargo test`), cargo leaves its cdylib in
+    // `target/<profile>/deps/`, while an older top-level copy from an earlier `cargo build` may
     // remain: take the newest of the candidates.
     let mut searched = Vec::new();
     if let Some(dir) = exe.parent() {
@@ -160,7 +160,8 @@ mod tests {
 
     #[test]
     fn archive_holds_exactly_the_generated_description_and_the_library() {
-        let library = locate_fmu_library().expect("the test build produces libfopid_fmu.so");
+        let library =
+            locate_fmu_library().expect("the test build produces libfopid_controller_fmu.so");
         let dir = tempfile::tempdir().unwrap();
         let fmu = write_fmu(&dir.path().join("new dir"), &library).unwrap();
         assert_eq!(fmu.file_name().unwrap(), FMU_FILE_NAME);

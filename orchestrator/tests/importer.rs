@@ -484,7 +484,7 @@ fn build_fopid_fmu(dir: &Path) -> (PathBuf, PathBuf) {
     );
     assert!(
         so.is_file(),
-        "{} is missing: build it with `cargo build -p fopid-fmu` (same profile as the tests)",
+        "{} is missing: build it with `cargo build -p fopid-controller-fmu` (same profile as the tests)",
         so.display()
     );
     let archive = fopid_orchestrator::package::write_fmu(&dir.join("packaged"), &so).unwrap();

@@ -1,5 +1,5 @@
 //! Shared helpers of the cross-crate integration tests in `tests/tests/`: where the workspace
-//! is, where the freshly built `libfopid_fmu.so` is, packaging it as `FopidController.fmu`
+//! is, where the freshly built `libfopid_controller_fmu.so` is, packaging it as `FopidController.fmu`
 //! (through the orchestrator's packager), and the Python venv of the interop suite.
 
 use std::path::{Path, PathBuf};
@@ -9,8 +9,9 @@ pub use fopid_orchestrator::package::PackageError;
 // `workspace_root` is tested where it is defined, in `fopid_test_support`.
 pub use fopid_test_support::workspace_root;
 
-/// The FMU's shared library `libfopid_fmu.so` built by the same cargo invocation (this crate
-/// depends on `fopid-fmu`, whose `cdylib` cargo builds into `target/<profile>/deps/` with it).
+/// The FMU's shared library `libfopid_controller_fmu.so` built by the same cargo invocation
+/// (`cargo test --workspace` builds the `fopid-controller-fmu` cdylib for that crate's tests,
+/// into `target/<profile>/deps/`).
 ///
 /// Delegates to [`fopid_orchestrator::package::locate_fmu_library`]: `$FOPID_FMU_LIBRARY` if
 /// set, else the newest copy next to the test executable, in `deps/` or in its parent.

@@ -1,13 +1,13 @@
-//! One FMU instance: its identity (name, resource location), the master's logger, the state
-//! machine state, the [`Model`] and the FMU states it handed out.
+//! One FMU instance of a model `M` ([`Fmi2Model`]): its identity (name, resource location), the
+//! master's logger, the state machine state, the model and the FMU states it handed out.
 
 use std::collections::HashMap;
 use std::ffi::{CStr, CString};
 
-use super::model::{Model, ShellError};
+use super::description::LOG_CATEGORIES;
+use super::shell::{Fmi2Model, ShellError};
 use super::state::ModelState;
 use super::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
-use crate::variables::LOG_CATEGORIES;
 
 /// Tag at the start of every live [`Instance`], checked on each call to catch a pointer that
 /// is not an instance (e.g. an FMU state passed as component). Cleared on free.
@@ -58,21 +58,21 @@ impl Logger {
 
 /// An in-memory FMU state (`fmi2FMUstate` points at one of these, owned by the instance).
 #[derive(Debug, Clone)]
-pub struct SavedState {
+pub struct SavedState<M> {
     /// The state machine state at the time of the snapshot.
     pub state: ModelState,
     /// The model at that time.
-    pub model: Model,
+    pub model: M,
 }
 
-/// An FMU instance; `fmi2Component` is a `Box<Instance>` turned into a raw pointer.
+/// An FMU instance; `fmi2Component` is a `Box<Instance<M>>` turned into a raw pointer.
 #[derive(Debug)]
-pub struct Instance {
+pub struct Instance<M> {
     /// [`INSTANCE_MAGIC`] while alive.
     pub magic: u64,
     /// Copy of the instance name given to fmi2Instantiate.
     pub name: CString,
-    /// Copy of fmuResourceLocation (unused by this FMU, kept for diagnostics).
+    /// Copy of fmuResourceLocation (given to [`Fmi2Model::instantiate`], also on reset).
     pub resource_location: Option<String>,
     /// The master's logger.
     pub logger: Logger,
@@ -83,20 +83,24 @@ pub struct Instance {
     /// State machine state.
     pub state: ModelState,
     /// The model.
-    pub model: Model,
+    pub model: M,
     /// FMU states handed out by this instance, by address (the `fmi2FMUstate` value).
-    pub fmu_states: HashMap<usize, Box<SavedState>>,
+    pub fmu_states: HashMap<usize, Box<SavedState<M>>>,
+    /// The strings of the last fmi2GetString (valid until the next call, FMI 2.0 §2.1.7).
+    pub strings: Vec<CString>,
 }
 
-impl Instance {
-    /// A fresh instance in state Instantiated.
+impl<M: Fmi2Model> Instance<M> {
+    /// A fresh instance in state Instantiated (the model's error if it cannot be made, e.g.
+    /// from a missing resource).
     pub fn new(
         name: CString,
         resource_location: Option<String>,
         logger: Logger,
         logging_on: bool,
-    ) -> Self {
-        Instance {
+    ) -> Result<Self, ShellError> {
+        let model = M::instantiate(resource_location.as_deref())?;
+        Ok(Instance {
             magic: INSTANCE_MAGIC,
             name,
             resource_location,
@@ -104,9 +108,10 @@ impl Instance {
             log_events: logging_on,
             log_errors: true,
             state: ModelState::Instantiated,
-            model: Model::new(),
+            model,
             fmu_states: HashMap::new(),
-        }
+            strings: Vec::new(),
+        })
     }
 
     /// Log under category `logEvents` (if enabled).
@@ -171,9 +176,10 @@ impl Instance {
     }
 
     /// `fmi2Reset`: back to Instantiated with all start values (FMU states stay valid).
-    pub fn reset(&mut self) {
+    pub fn reset(&mut self) -> Result<(), ShellError> {
+        self.model = M::instantiate(self.resource_location.as_deref())?;
         self.state = ModelState::Instantiated;
-        self.model = Model::new();
+        Ok(())
     }
 
     /// Store a snapshot; reuse `existing` (a live state of this instance) if given.
@@ -196,15 +202,15 @@ impl Instance {
     }
 
     /// Take ownership of a state and return its handle.
-    pub fn register_state(&mut self, saved: SavedState) -> usize {
+    pub fn register_state(&mut self, saved: SavedState<M>) -> usize {
         let boxed = Box::new(saved);
-        let address = &*boxed as *const SavedState as usize;
+        let address = &*boxed as *const SavedState<M> as usize;
         self.fmu_states.insert(address, boxed);
         address
     }
 
     /// A live FMU state of this instance.
-    pub fn saved_state(&self, handle: usize) -> Result<&SavedState, ShellError> {
+    pub fn saved_state(&self, handle: usize) -> Result<&SavedState<M>, ShellError> {
         self.fmu_states.get(&handle).map(|b| &**b).ok_or_else(|| {
             ShellError::BadFmuState(format!(
                 "FMUstate {handle:#x} is not a live FMU state of this instance (never \

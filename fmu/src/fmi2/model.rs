@@ -1,6 +1,6 @@
-//! The FMU-level model behind the C ABI: parameters, inputs, the controller core, the
-//! sample/communication time bookkeeping, and FMU-state (de)serialisation. No FFI here; the
-//! state machine is checked by the caller ([`super::instance`]).
+//! The controller's model behind the generic shell ([`Fmi2Model`]): parameters, inputs, the
+//! controller core (paper eq. 22–23), the sample/communication time bookkeeping, and its
+//! FMU-state snapshot. No FFI here; the state machine is checked by the shell.
 //!
 //! # Timing
 //! `fmi2SetupExperiment` gives the start time t0. The controller samples at t_k = t0 + k·Ts
@@ -13,10 +13,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::{Controller, ControllerState, Output, ParameterError, Parameters, StateError};
-use crate::model_description::format_real;
-use crate::variables::{self, Causality, SetParameterError, Value, VarId, Variability, Variable};
+use crate::core::{Controller, ControllerState, Output, Parameters, StateError};
+use crate::variables::{self, Causality, UNITS, Value, VarId, Variability, Variable};
 
+use super::description::{OutputDependencies, Unit, format_real};
+pub use super::shell::ShellError;
+use super::shell::{self, Fmi2Model};
 use super::state::ModelState;
 
 /// Tolerance, as a fraction of Ts, for deciding that a communication point is a sample time
@@ -30,78 +32,6 @@ pub const TIME_TOLERANCE: f64 = 1e-9;
 /// Largest number of controller samples one `fmi2DoStep` may commit (guards against a huge,
 /// finite step size that would otherwise run for hours).
 pub const MAX_SAMPLES_PER_STEP: u64 = 100_000_000;
-
-/// An error of an FMI call, shown to the master through the logger. The messages name the
-/// offending variable, value reference or argument.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ShellError {
-    /// The call is not allowed in the current state (FMI 2.0 calling sequence).
-    #[error("Illegal call sequence: {function} is not allowed in state {state}")]
-    IllegalCallSequence {
-        /// C name of the function.
-        function: &'static str,
-        /// The instance's state.
-        state: ModelState,
-    },
-    /// A NULL pointer where the standard requires a valid one.
-    #[error("argument {argument} is NULL{detail}")]
-    NullPointer {
-        /// Argument name as in the standard.
-        argument: &'static str,
-        /// Context (e.g. the array length).
-        detail: String,
-    },
-    /// A pointer that is not aligned for its type.
-    #[error("argument {argument} is not aligned for its type")]
-    Misaligned {
-        /// Argument name as in the standard.
-        argument: &'static str,
-    },
-    /// No variable of the requested type has this value reference.
-    #[error("unknown value reference {vr}{hint}")]
-    UnknownValueReference {
-        /// The value reference.
-        vr: u32,
-        /// What was expected / what it actually is.
-        hint: String,
-    },
-    /// A variable that cannot be set now (output, fixed parameter after initialisation).
-    #[error("{name} (value reference {vr}) cannot be set: {reason}")]
-    NotSettable {
-        /// Variable name.
-        name: &'static str,
-        /// Value reference.
-        vr: u32,
-        /// Why.
-        reason: String,
-    },
-    /// A NaN or infinite input.
-    #[error("input {name} = {value} is not a finite number")]
-    NotFiniteInput {
-        /// Variable name.
-        name: &'static str,
-        /// The rejected value.
-        value: f64,
-    },
-    /// A parameter value that cannot be stored.
-    #[error("{0}")]
-    Parameter(#[from] SetParameterError),
-    /// The parameters are inconsistent (the core's message).
-    #[error("invalid parameters: {0}")]
-    InvalidParameters(#[from] ParameterError),
-    /// An argument outside its valid range.
-    #[error("{0}")]
-    BadArgument(String),
-    /// An FMU state that cannot be used (garbage bytes, other FMU, version).
-    #[error("FMU state rejected: {0}")]
-    BadFmuState(String),
-    /// A feature this FMU does not provide.
-    #[error("not supported by FopidController: {0}")]
-    Unsupported(&'static str),
-    /// A panic inside the FMU (a bug); the instance is put in state Error.
-    #[error("internal error (caught panic): {0}")]
-    Panic(String),
-}
 
 /// The last committed sample's output, as stored in FMU states.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -437,7 +367,7 @@ impl Model {
     }
 
     /// The serialisable form of this model.
-    fn snapshot(&self) -> ModelSnapshot {
+    fn to_snapshot(&self) -> ModelSnapshot {
         ModelSnapshot {
             params: self.params.clone(),
             setpoint: self.setpoint,
@@ -451,7 +381,7 @@ impl Model {
     }
 
     /// Rebuild a model from its serialised form, checking everything.
-    fn from_snapshot(s: ModelSnapshot) -> Result<Self, ShellError> {
+    fn restore(s: ModelSnapshot) -> Result<Self, ShellError> {
         let bad = |m: String| ShellError::BadFmuState(m);
         for (name, value) in [
             ("setpoint", s.setpoint),
@@ -523,7 +453,7 @@ impl Model {
 
 /// The serialised form of a [`Model`].
 #[derive(Debug, Clone, Serialize, Deserialize)]
-struct ModelSnapshot {
+pub struct ModelSnapshot {
     params: Parameters,
     setpoint: f64,
     measurement: f64,
@@ -544,90 +474,110 @@ pub const STATE_MAGIC: [u8; 8] = *b"FOPIDFMU";
 /// start/stop/current time and the held output.
 pub const STATE_FORMAT_VERSION: u32 = 1;
 
-#[derive(Serialize, Deserialize)]
-struct Header {
-    magic: [u8; 8],
-    version: u32,
+impl Fmi2Model for Model {
+    type Id = VarId;
+    type Snapshot = ModelSnapshot;
+    const MODEL_IDENTIFIER: &'static str = variables::MODEL_IDENTIFIER;
+    const GUID: &'static str = variables::GUID;
+    const DESCRIPTION: &'static str = "Fractional-order PID controller (FOPID, PI^lambda D^mu, \
+        eq. 22-23): u = Kp*e + Ki*D^-lambda e + Kd*D^mu e, sampled every Ts";
+    const STATE_MAGIC: [u8; 8] = STATE_MAGIC;
+    const STATE_FORMAT_VERSION: u32 = STATE_FORMAT_VERSION;
+
+    fn variables() -> &'static [Variable] {
+        &variables::VARIABLES
+    }
+
+    fn by_value_reference(vr: u32) -> Option<&'static Variable> {
+        variables::by_value_reference(vr)
+    }
+
+    fn units() -> &'static [Unit] {
+        &UNITS
+    }
+
+    fn default_step_size() -> f64 {
+        Parameters::default().ts
+    }
+
+    fn start(var: &Variable) -> Option<Value> {
+        var.start()
+    }
+
+    /// Every output depends directly on both inputs at the current sample (feedthrough).
+    fn output_dependencies(_: &Variable) -> OutputDependencies {
+        OutputDependencies::AllInputs
+    }
+
+    fn instantiate(_resources: Option<&str>) -> Result<Self, ShellError> {
+        Ok(Model::new())
+    }
+
+    fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), ShellError> {
+        Model::setup_experiment(self, start, stop)
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), ShellError> {
+        Model::exit_initialization(self)
+    }
+
+    fn initialization_summary(&self) -> String {
+        let p = self.params();
+        format!(
+            "method {}, lambda {}, mu {}, Ts {} s, start time {} s",
+            p.method.code(),
+            p.lambda,
+            p.mu,
+            p.ts,
+            self.time()
+        )
+    }
+
+    fn get(&mut self, var: &Variable) -> Result<Value, ShellError> {
+        Model::get(self, var)
+    }
+
+    fn set(&mut self, var: &Variable, value: Value, state: ModelState) -> Result<(), ShellError> {
+        Model::set(self, var, value, state)
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ShellError> {
+        Model::do_step(self, t, h)
+    }
+
+    fn time(&self) -> f64 {
+        Model::time(self)
+    }
+
+    fn snapshot(&self) -> ModelSnapshot {
+        self.to_snapshot()
+    }
+
+    fn from_snapshot(snapshot: ModelSnapshot, state: ModelState) -> Result<Self, ShellError> {
+        let model = Model::restore(snapshot)?;
+        let initialized = !matches!(
+            state,
+            ModelState::Instantiated | ModelState::InitializationMode
+        );
+        if initialized && model.controller.is_none() {
+            return Err(ShellError::BadFmuState(format!(
+                "a state in mode {state} must carry the controller state"
+            )));
+        }
+        Ok(model)
+    }
 }
 
-#[derive(Serialize, Deserialize)]
-struct Body {
-    guid: String,
-    state: ModelState,
-    model: ModelSnapshot,
-}
-
-/// Serialise an FMU state (instance state + model) into the versioned byte format.
+/// Serialise an FMU state (instance state + model) into the versioned byte format
+/// ([`shell::serialize_state`] of the controller).
 pub fn serialize_state(state: ModelState, model: &Model) -> Result<Vec<u8>, ShellError> {
-    let header = Header {
-        magic: STATE_MAGIC,
-        version: STATE_FORMAT_VERSION,
-    };
-    let body = Body {
-        guid: variables::GUID.to_string(),
-        state,
-        model: model.snapshot(),
-    };
-    let mut bytes = postcard::to_stdvec(&header)
-        .map_err(|e| ShellError::BadFmuState(format!("cannot serialise: {e}")))?;
-    bytes.extend(
-        postcard::to_stdvec(&body)
-            .map_err(|e| ShellError::BadFmuState(format!("cannot serialise: {e}")))?,
-    );
-    Ok(bytes)
+    shell::serialize_state(state, model)
 }
 
 /// Parse bytes written by [`serialize_state`] (of this FMU, this format version). Trailing
 /// zero bytes (a master's larger buffer) are accepted; anything else is rejected.
 pub fn deserialize_state(bytes: &[u8]) -> Result<(ModelState, Model), ShellError> {
-    let bad = |m: String| ShellError::BadFmuState(m);
-    if bytes.len() < STATE_MAGIC.len() || bytes[..STATE_MAGIC.len()] != STATE_MAGIC {
-        return Err(bad(format!(
-            "the {} bytes are not a serialized FopidController FMU state (missing the \
-             \"FOPIDFMU\" signature)",
-            bytes.len()
-        )));
-    }
-    let (header, rest): (Header, _) = postcard::take_from_bytes(bytes)
-        .map_err(|e| bad(format!("unreadable header of the serialized state: {e}")))?;
-    if header.version != STATE_FORMAT_VERSION {
-        return Err(bad(format!(
-            "serialized state format version {} is not supported (this FMU reads version \
-             {STATE_FORMAT_VERSION})",
-            header.version
-        )));
-    }
-    let (body, rest): (Body, _) = postcard::take_from_bytes(rest).map_err(|e| {
-        bad(format!(
-            "the serialized state is corrupt or truncated ({} bytes): {e}",
-            bytes.len()
-        ))
-    })?;
-    if rest.iter().any(|&b| b != 0) {
-        return Err(bad(format!(
-            "{} unexpected bytes after the end of the serialized state",
-            rest.len()
-        )));
-    }
-    if body.guid != variables::GUID {
-        return Err(bad(format!(
-            "the serialized state belongs to an FMU with GUID {}, not {}",
-            body.guid,
-            variables::GUID
-        )));
-    }
-    let model = Model::from_snapshot(body.model)?;
-    let initialized = !matches!(
-        body.state,
-        ModelState::Instantiated | ModelState::InitializationMode
-    );
-    if initialized && model.controller.is_none() {
-        return Err(bad(format!(
-            "a state in mode {} must carry the controller state",
-            body.state
-        )));
-    }
-    Ok((body.state, model))
+    shell::deserialize_state(bytes)
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@ pub struct FmuArgs {
     /// Directory to write FopidController.fmu into (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// The built FMU library to package (default: $FOPID_FMU_LIBRARY, else libfopid_fmu.so
+    /// The built FMU library to package (default: $FOPID_FMU_LIBRARY, else libfopid_controller_fmu.so
     /// next to this executable).
     #[arg(long, value_name = "FILE")]
     pub library: Option<PathBuf>,

@@ -4,7 +4,7 @@
 use std::ffi::CStr;
 
 use super::super::instance::{INSTANCE_MAGIC, Instance};
-use super::super::model::ShellError;
+use super::super::shell::{Fmi2Model, ShellError};
 use super::super::types::*;
 
 /// The instance behind `c`, if `c` is a live instance.
@@ -12,8 +12,8 @@ use super::super::types::*;
 /// # Safety
 /// `c` must be NULL or a pointer returned by [`super::fmi2Instantiate`] that has not been freed, and
 /// no other reference to the instance may be live (FMI: one call at a time per instance).
-pub(super) unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
-    let p = c.cast::<Instance>();
+pub(super) unsafe fn instance<'a, M: Fmi2Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
+    let p = c.cast::<Instance<M>>();
     if p.is_null() || !p.is_aligned() {
         return None;
     }

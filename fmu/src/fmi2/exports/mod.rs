@@ -1,4 +1,6 @@
-//! The 34 exported `fmi2*` functions (FMI 2.0 common + Co-Simulation API), and nothing else.
+//! The 34 `fmi2*` functions (FMI 2.0 common + Co-Simulation API), generic over the model
+//! `M` ([`Fmi2Model`]). They are plain Rust functions; [`crate::export_fmi2!`] exports them for
+//! one model from a cdylib as `#[no_mangle] extern "C"` symbols, and nothing else.
 //!
 //! Every function: checks the instance pointer (NULL or not an instance → fmi2Error, nothing
 //! can be logged), checks the call against the state table ([`Function::allowed_in`]), checks
@@ -9,7 +11,7 @@
 //!
 //! # Safety (all functions)
 //! The caller must follow the FMI 2.0 standard: `c` is NULL or a component returned by
-//! [`fmi2Instantiate`] and not yet freed, used by one thread at a time; array arguments point
+//! [`fmi2Instantiate`] of the same model and not yet freed, used by one thread at a time; array arguments point
 //! to at least the given number of elements; strings are NUL-terminated.
 //!
 //! The functions that take an instance are written with the `export!` macro (the shared
@@ -20,15 +22,15 @@ use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
 
+use super::description::{Value, VarType};
 use super::instance::{Instance, Logger, SavedState};
-use super::model::{self, ShellError};
+use super::shell::{self, Fmi2Model, ShellError};
 use super::state::{Function, ModelState};
 use super::types::*;
-use crate::variables::{GUID, MODEL_IDENTIFIER, Value, VarType};
 use args::{
     handle_of, input_array, instance, optional_string, output_array, output_value, state_of,
 };
-use values::{boolean_of, get_values, integer_of, no_string_variables, real_of, set_values};
+use values::{boolean_of, get_strings, get_values, integer_of, real_of, set_strings, set_values};
 
 mod args;
 mod values;
@@ -48,10 +50,10 @@ fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
 
 /// Run `body` for the instance as FMI function `function` (see the module docs); `None`
 /// (NULL or not an instance) gives fmi2Error without logging.
-fn run(
-    inst: Option<&mut Instance>,
+fn run<M: Fmi2Model>(
+    inst: Option<&mut Instance<M>>,
     function: Function,
-    body: impl FnOnce(&mut Instance) -> Result<fmi2Status, ShellError>,
+    body: impl FnOnce(&mut Instance<M>) -> Result<fmi2Status, ShellError>,
 ) -> fmi2Status {
     let Some(inst) = inst else {
         return fmi2Error;
@@ -79,9 +81,9 @@ fn run(
     fmi2Error
 }
 
-/// Defines one exported `fmi2*` function of an instance: `#[unsafe(no_mangle)] pub unsafe
-/// extern "C"`, the lookup of the instance behind its first argument, and [`run`] around the
-/// body (state check, `catch_unwind`, error logging and status mapping). The body gets the
+/// Defines one `fmi2*` function of an instance, generic over the model: `pub unsafe fn
+/// name<M: Fmi2Model>`, the lookup of the instance behind its first argument, and [`run`]
+/// around the body (state check, `catch_unwind`, error logging and status mapping). The body gets the
 /// instance and returns `Result<fmi2Status, ShellError>`. The `# Safety` section refers to the
 /// module docs, plus the invocation's `safety:` note on pointer arguments if any.
 macro_rules! export {
@@ -95,11 +97,10 @@ macro_rules! export {
         ///
         /// # Safety
         #[doc = concat!("See the module docs", $("; ", $safety,)? ".")]
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $name($c: fmi2Component $(, $arg: $ty)*) -> fmi2Status {
+        pub unsafe fn $name<M: Fmi2Model>($c: fmi2Component $(, $arg: $ty)*) -> fmi2Status {
             // SAFETY: FMI contract on the component (module docs).
-            let inst = unsafe { instance($c) };
-            run(inst, Function::$function, |$inst: &mut Instance| $body)
+            let inst = unsafe { instance::<M>($c) };
+            run(inst, Function::$function, |$inst: &mut Instance<M>| $body)
         }
     };
 }
@@ -107,14 +108,12 @@ macro_rules! export {
 // ------------------------------------------------------- inquiry and logging (2.1.4/2.1.5)
 
 /// `fmi2GetTypesPlatform`: `"default"`.
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+pub fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 
 /// `fmi2GetVersion`: `"2.0"`.
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetVersion() -> *const c_char {
+pub fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
@@ -158,7 +157,7 @@ fn instantiate_failure(logger: &Logger, name: &CStr, message: &str) -> fmi2Compo
 
 /// # Safety
 /// As [`fmi2Instantiate`].
-unsafe fn instantiate(
+unsafe fn instantiate<M: Fmi2Model>(
     instance_name: fmi2String,
     fmu_type: fmi2Type,
     fmu_guid: fmi2String,
@@ -191,8 +190,9 @@ unsafe fn instantiate(
             &logger,
             &name_c,
             &format!(
-                "fmuType = {fmu_type}{kind} is not supported: {MODEL_IDENTIFIER} is a \
-                 Co-Simulation FMU (fmuType must be fmi2CoSimulation = 1)"
+                "fmuType = {fmu_type}{kind} is not supported: {} is a Co-Simulation FMU \
+                 (fmuType must be fmi2CoSimulation = 1)",
+                M::MODEL_IDENTIFIER
             ),
         );
     }
@@ -200,21 +200,31 @@ unsafe fn instantiate(
     let Some(guid) = (unsafe { optional_string(fmu_guid) }) else {
         return instantiate_failure(&logger, &name_c, "fmuGUID is NULL");
     };
-    if guid != GUID {
+    if guid != M::GUID {
         return instantiate_failure(
             &logger,
             &name_c,
             &format!(
-                "fmuGUID \"{guid}\" does not match the GUID of this binary \"{GUID}\" \
-                 (modelDescription.xml and binary come from different builds)"
+                "fmuGUID \"{guid}\" does not match the GUID of this binary \"{}\" \
+                 (modelDescription.xml and binary come from different builds)",
+                M::GUID
             ),
         );
     }
     // SAFETY: NULL or NUL-terminated (FMI contract).
     let resource_location = unsafe { optional_string(fmu_resource_location) };
-    let inst = Instance::new(name_c, resource_location, logger, logging_on != fmi2False);
+    let inst = match Instance::<M>::new(
+        name_c.clone(),
+        resource_location,
+        logger,
+        logging_on != fmi2False,
+    ) {
+        Ok(inst) => inst,
+        Err(error) => return instantiate_failure(&logger, &name_c, &error.to_string()),
+    };
     inst.log_event(&format!(
-        "fmi2Instantiate: instance \"{name}\" of {MODEL_IDENTIFIER} created (resources: {})",
+        "fmi2Instantiate: instance \"{name}\" of {} created (resources: {})",
+        M::MODEL_IDENTIFIER,
         inst.resource_location.as_deref().unwrap_or("none")
     ));
     Box::into_raw(Box::new(inst)).cast()
@@ -222,13 +232,13 @@ unsafe fn instantiate(
 
 /// `fmi2Instantiate`: a new Co-Simulation instance, or NULL (with a logged message when a
 /// logger is available) for NULL callbacks/logger, a NULL or empty name, fmuType ≠
-/// fmi2CoSimulation or a GUID that is not [`GUID`]. `visible` is ignored; the memory callbacks
-/// are never used (`canNotUseMemoryManagementFunctions="true"`).
+/// fmi2CoSimulation, a GUID that is not the model's, or a model that cannot be made (its
+/// message). `visible` is ignored; the memory callbacks are never used
+/// (`canNotUseMemoryManagementFunctions="true"`).
 ///
 /// # Safety
 /// Strings NULL or NUL-terminated; `functions` NULL or a valid `fmi2CallbackFunctions`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Instantiate(
+pub unsafe fn fmi2Instantiate<M: Fmi2Model>(
     instanceName: fmi2String,
     fmuType: fmi2Type,
     fmuGUID: fmi2String,
@@ -241,7 +251,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     catch_unwind(|| {
         // SAFETY: the arguments satisfy fmi2Instantiate's contract (forwarded).
         unsafe {
-            instantiate(
+            instantiate::<M>(
                 instanceName,
                 fmuType,
                 fmuGUID,
@@ -258,18 +268,17 @@ pub unsafe extern "C" fn fmi2Instantiate(
 ///
 /// # Safety
 /// See the module docs; `c` must not be used afterwards.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+pub unsafe fn fmi2FreeInstance<M: Fmi2Model>(c: fmi2Component) {
     let _ = catch_unwind(|| {
         // SAFETY: FMI contract on `c` (module docs).
-        let Some(inst) = (unsafe { instance(c) }) else {
+        let Some(inst) = (unsafe { instance::<M>(c) }) else {
             return;
         };
         inst.log_event("fmi2FreeInstance");
         inst.magic = 0;
         // SAFETY: `c` came from Box::into_raw in fmi2Instantiate, is live (magic checked) and
         // the reference above is no longer used.
-        drop(unsafe { Box::from_raw(c.cast::<Instance>()) });
+        drop(unsafe { Box::from_raw(c.cast::<Instance<M>>()) });
     });
 }
 
@@ -303,20 +312,15 @@ export! {
 }
 
 export! {
-    /// `fmi2ExitInitializationMode`: builds the controller; invalid parameters (e.g. λ ∉ (0, 2))
-    /// are reported here with the core's message naming the parameter.
+    /// `fmi2ExitInitializationMode`: the model builds what runs; invalid parameters (e.g. a
+    /// controller's λ ∉ (0, 2)) are reported here with a message naming the parameter.
     fn fmi2ExitInitializationMode(c: fmi2Component) as ExitInitializationMode,
     |inst| {
         inst.model.exit_initialization()?;
         inst.state = ModelState::StepComplete;
-        let p = inst.model.params();
         inst.log_event(&format!(
-            "fmi2ExitInitializationMode: method {}, lambda {}, mu {}, Ts {} s, start time {} s",
-            p.method.code(),
-            p.lambda,
-            p.mu,
-            p.ts,
-            inst.model.time()
+            "fmi2ExitInitializationMode: {}",
+            inst.model.initialization_summary()
         ));
         Ok(fmi2OK)
     }
@@ -336,7 +340,7 @@ export! {
     /// `fmi2Reset`: back to Instantiated with every start value.
     fn fmi2Reset(c: fmi2Component) as Reset,
     |inst| {
-        inst.reset();
+        inst.reset()?;
         inst.log_event("fmi2Reset");
         Ok(fmi2OK)
     }
@@ -381,19 +385,19 @@ export! {
 }
 
 export! {
-    /// `fmi2GetString`: the FMU has no String variables, so every value reference is unknown.
+    /// `fmi2GetString`: the strings stay valid until the next fmi2GetString of the instance.
     fn fmi2GetString(
         c: fmi2Component,
         vr: *const fmi2ValueReference,
         nvr: usize,
         value: *mut fmi2String,
     ) as GetString,
-    |_| {
+    |inst| {
         // SAFETY: `vr` holds `nvr` value references (caller's contract).
         let vrs = unsafe { input_array(vr, nvr, "vr") }?;
         // SAFETY: `value` has room for `nvr` strings (caller's contract).
-        let _ = unsafe { output_array(value, nvr, "value") }?;
-        no_string_variables(vrs)
+        let values = unsafe { output_array(value, nvr, "value") }?;
+        get_strings(inst, vrs, values)
     }
 }
 
@@ -439,19 +443,21 @@ export! {
 }
 
 export! {
-    /// `fmi2SetString`: the FMU has no String variables, so every value reference is unknown.
+    /// `fmi2SetString`: String parameters (a NULL string is an error naming the variable).
+    safety: "every entry of `value` is NULL or a NUL-terminated string",
     fn fmi2SetString(
         c: fmi2Component,
         vr: *const fmi2ValueReference,
         nvr: usize,
         value: *const fmi2String,
     ) as SetString,
-    |_| {
+    |inst| {
         // SAFETY: `vr` holds `nvr` value references (caller's contract).
         let vrs = unsafe { input_array(vr, nvr, "vr") }?;
         // SAFETY: `value` holds `nvr` strings (caller's contract).
-        let _ = unsafe { input_array(value, nvr, "value") }?;
-        no_string_variables(vrs)
+        let values = unsafe { input_array(value, nvr, "value") }?;
+        // SAFETY: each entry is NULL or NUL-terminated (caller's contract).
+        unsafe { set_strings(inst, vrs, values) }
     }
 }
 
@@ -516,13 +522,13 @@ export! {
         // SAFETY: `size` points to a writable size_t (caller's contract).
         let size = unsafe { output_value(size, "size") }?;
         let saved = inst.saved_state(handle_of(FMUstate))?;
-        *size = model::serialize_state(saved.state, &saved.model)?.len();
+        *size = shell::serialize_state(saved.state, &saved.model)?.len();
         Ok(fmi2OK)
     }
 }
 
 export! {
-    /// `fmi2SerializeFMUstate`: the versioned postcard format of [`model::serialize_state`];
+    /// `fmi2SerializeFMUstate`: the versioned postcard format of [`shell::serialize_state`];
     /// a larger buffer is zero-padded.
     safety: "`serializedState` has room for `size` bytes",
     fn fmi2SerializeFMUstate(
@@ -533,7 +539,7 @@ export! {
     ) as SerializeFMUstate,
     |inst| {
         let saved = inst.saved_state(handle_of(FMUstate))?;
-        let bytes = model::serialize_state(saved.state, &saved.model)?;
+        let bytes = shell::serialize_state(saved.state, &saved.model)?;
         if size < bytes.len() {
             return Err(ShellError::BadArgument(format!(
                 "size = {size} is too small: the serialized FMU state has {} bytes (see \
@@ -566,7 +572,7 @@ export! {
         let bytes = unsafe { input_array(serializedState.cast::<u8>(), size, "serializedState") }?;
         // SAFETY: `FMUstate` points to a writable fmi2FMUstate (caller's contract).
         let slot = unsafe { output_value(FMUstate, "FMUstate") }?;
-        let (state, model) = model::deserialize_state(bytes)?;
+        let (state, model) = shell::deserialize_state::<M>(bytes)?;
         let saved = SavedState { state, model };
         let existing = handle_of(*slot);
         let handle = match inst.fmu_states.get_mut(&existing) {
@@ -596,9 +602,10 @@ export! {
     ) as GetDirectionalDerivative,
     |_| {
         let _ = (vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown);
-        Err(ShellError::Unsupported(
-            "directional derivatives (providesDirectionalDerivative=\"false\")",
-        ))
+        Err(ShellError::Unsupported {
+            model: M::MODEL_IDENTIFIER,
+            what: "directional derivatives (providesDirectionalDerivative=\"false\")",
+        })
     }
 }
 
@@ -613,9 +620,10 @@ export! {
     ) as SetRealInputDerivatives,
     |_| {
         let _ = (vr, nvr, order, value);
-        Err(ShellError::Unsupported(
-            "input derivatives (canInterpolateInputs=\"false\"): inputs are held over a step",
-        ))
+        Err(ShellError::Unsupported {
+            model: M::MODEL_IDENTIFIER,
+            what: "input derivatives (canInterpolateInputs=\"false\"): inputs are held over a step",
+        })
     }
 }
 
@@ -630,9 +638,10 @@ export! {
     ) as GetRealOutputDerivatives,
     |_| {
         let _ = (vr, nvr, order, value);
-        Err(ShellError::Unsupported(
-            "output derivatives (maxOutputDerivativeOrder=\"0\")",
-        ))
+        Err(ShellError::Unsupported {
+            model: M::MODEL_IDENTIFIER,
+            what: "output derivatives (maxOutputDerivativeOrder=\"0\")",
+        })
     }
 }
 
@@ -663,7 +672,12 @@ export! {
 }
 
 /// Log a status kind that is not available and return fmi2Discard.
-fn discard(inst: &Instance, function: Function, kind: fmi2StatusKind, why: &str) -> fmi2Status {
+fn discard<M: Fmi2Model>(
+    inst: &Instance<M>,
+    function: Function,
+    kind: fmi2StatusKind,
+    why: &str,
+) -> fmi2Status {
     if inst.log_events {
         inst.logger.log(
             &inst.name,
@@ -680,8 +694,8 @@ fn discard(inst: &Instance, function: Function, kind: fmi2StatusKind, why: &str)
 
 /// A status query with one available kind: `answer.0` writes `answer.1` to `value` (fmi2OK),
 /// any other kind is [`discard`]ed with `why`.
-fn one_kind<T>(
-    inst: &Instance,
+fn one_kind<M: Fmi2Model, T>(
+    inst: &Instance<M>,
     function: Function,
     kind: fmi2StatusKind,
     answer: (fmi2StatusKind, T),
@@ -762,4 +776,187 @@ export! {
         let _ = unsafe { output_value(value, "value") }?;
         Ok(discard(inst, Function::GetStringStatus, s, SYNCHRONOUS))
     }
+}
+
+// --------------------------------------------------------------- the exports of one model
+
+/// Exports the 34 `fmi2*` functions for one model from the invoking crate (a cdylib): each is a
+/// `#[unsafe(no_mangle)] pub unsafe extern "C"` function that forwards to the generic function
+/// of the same name in [`crate::fmi2::exports`] for `$model` ([`crate::fmi2::shell::Fmi2Model`]).
+///
+/// Invoke it once, at the root of the cdylib crate of one FMU, and in no crate that another
+/// FMU's crate depends on (the symbols of two models would clash at link time).
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        #[allow(unused_imports)]
+        use $crate::fmi2::types::*;
+
+        /// `fmi2FreeInstance` of this FMU's model (see `fopid_fmu::fmi2::exports`).
+        ///
+        /// # Safety
+        /// The FMI 2.0 contract of the function (see `fopid_fmu::fmi2::exports`).
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+            // SAFETY: the argument is forwarded unchanged under the same FMI contract.
+            unsafe { $crate::fmi2::exports::fmi2FreeInstance::<$model>(c) }
+        }
+
+        $crate::export_fmi2!(@forward $model;
+            fmi2SetDebugLogging(
+                c: fmi2Component,
+                loggingOn: fmi2Boolean,
+                nCategories: usize,
+                categories: *const fmi2String,
+            ) -> fmi2Status;
+            fmi2Instantiate(
+                instanceName: fmi2String,
+                fmuType: fmi2Type,
+                fmuGUID: fmi2String,
+                fmuResourceLocation: fmi2String,
+                functions: *const fmi2CallbackFunctions,
+                visible: fmi2Boolean,
+                loggingOn: fmi2Boolean,
+            ) -> fmi2Component;
+            fmi2SetupExperiment(
+                c: fmi2Component,
+                toleranceDefined: fmi2Boolean,
+                tolerance: fmi2Real,
+                startTime: fmi2Real,
+                stopTimeDefined: fmi2Boolean,
+                stopTime: fmi2Real,
+            ) -> fmi2Status;
+            fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status;
+            fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status;
+            fmi2Terminate(c: fmi2Component) -> fmi2Status;
+            fmi2Reset(c: fmi2Component) -> fmi2Status;
+            fmi2GetReal(
+                c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real,
+            ) -> fmi2Status;
+            fmi2GetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *mut fmi2Integer,
+            ) -> fmi2Status;
+            fmi2GetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *mut fmi2Boolean,
+            ) -> fmi2Status;
+            fmi2GetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *mut fmi2String,
+            ) -> fmi2Status;
+            fmi2SetReal(
+                c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real,
+            ) -> fmi2Status;
+            fmi2SetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *const fmi2Integer,
+            ) -> fmi2Status;
+            fmi2SetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *const fmi2Boolean,
+            ) -> fmi2Status;
+            fmi2SetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *const fmi2String,
+            ) -> fmi2Status;
+            fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status;
+            fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status;
+            fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status;
+            fmi2SerializedFMUstateSize(
+                c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize,
+            ) -> fmi2Status;
+            fmi2SerializeFMUstate(
+                c: fmi2Component,
+                FMUstate: fmi2FMUstate,
+                serializedState: *mut fmi2Byte,
+                size: usize,
+            ) -> fmi2Status;
+            fmi2DeSerializeFMUstate(
+                c: fmi2Component,
+                serializedState: *const fmi2Byte,
+                size: usize,
+                FMUstate: *mut fmi2FMUstate,
+            ) -> fmi2Status;
+            fmi2GetDirectionalDerivative(
+                c: fmi2Component,
+                vUnknown_ref: *const fmi2ValueReference,
+                nUnknown: usize,
+                vKnown_ref: *const fmi2ValueReference,
+                nKnown: usize,
+                dvKnown: *const fmi2Real,
+                dvUnknown: *mut fmi2Real,
+            ) -> fmi2Status;
+            fmi2SetRealInputDerivatives(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                order: *const fmi2Integer,
+                value: *const fmi2Real,
+            ) -> fmi2Status;
+            fmi2GetRealOutputDerivatives(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                order: *const fmi2Integer,
+                value: *mut fmi2Real,
+            ) -> fmi2Status;
+            fmi2DoStep(
+                c: fmi2Component,
+                currentCommunicationPoint: fmi2Real,
+                communicationStepSize: fmi2Real,
+                noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+            ) -> fmi2Status;
+            fmi2CancelStep(c: fmi2Component) -> fmi2Status;
+            fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status;
+            fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status;
+            fmi2GetIntegerStatus(
+                c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Integer,
+            ) -> fmi2Status;
+            fmi2GetBooleanStatus(
+                c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean,
+            ) -> fmi2Status;
+            fmi2GetStringStatus(
+                c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String,
+            ) -> fmi2Status;
+        );
+
+        /// `fmi2GetTypesPlatform`: `"default"`.
+        #[unsafe(no_mangle)]
+        pub extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {
+            $crate::fmi2::exports::fmi2GetTypesPlatform()
+        }
+
+        /// `fmi2GetVersion`: `"2.0"`.
+        #[unsafe(no_mangle)]
+        pub extern "C" fn fmi2GetVersion() -> *const ::std::ffi::c_char {
+            $crate::fmi2::exports::fmi2GetVersion()
+        }
+    };
+    (@forward $model:ty; $($name:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty;)+) => {
+        $(
+            #[doc = concat!("`", stringify!($name), "` of this FMU's model (see `fopid_fmu::fmi2::exports`).")]
+            ///
+            /// # Safety
+            /// The FMI 2.0 contract of the function (see `fopid_fmu::fmi2::exports`).
+            #[unsafe(no_mangle)]
+            #[allow(non_snake_case)]
+            pub unsafe extern "C" fn $name($($arg: $ty),*) -> $ret {
+                // SAFETY: the arguments are forwarded unchanged under the same FMI contract.
+                unsafe { $crate::fmi2::exports::$name::<$model>($($arg),*) }
+            }
+        )+
+    };
 }

@@ -1,15 +1,20 @@
-//! The bodies of fmi2Get*/fmi2Set*: value references looked up in the variable table, values
-//! converted between the C types and [`Value`].
+//! The bodies of fmi2Get*/fmi2Set*: value references looked up in the model's variable table,
+//! values converted between the C types and [`Value`].
 
+use std::ffi::{CStr, CString};
+
+use super::super::description::{Value, VarType, Variable};
 use super::super::instance::Instance;
-use super::super::model::ShellError;
+use super::super::shell::{Fmi2Model, ShellError};
 use super::super::types::*;
 use super::args::{input_array, output_array};
-use crate::variables::{self, MODEL_IDENTIFIER, Value, VarType, Variable};
 
 /// The variable of type `ty` with value reference `vr`.
-fn lookup(vr: fmi2ValueReference, ty: &'static str) -> Result<&'static Variable, ShellError> {
-    match variables::by_value_reference(vr) {
+fn lookup<M: Fmi2Model>(
+    vr: fmi2ValueReference,
+    ty: &'static str,
+) -> Result<&'static Variable<M::Id>, ShellError> {
+    match M::by_value_reference(vr) {
         Some(v) if v.var_type.as_str() == ty => Ok(v),
         Some(v) => Err(ShellError::UnknownValueReference {
             vr,
@@ -21,17 +26,23 @@ fn lookup(vr: fmi2ValueReference, ty: &'static str) -> Result<&'static Variable,
         }),
         None => Err(ShellError::UnknownValueReference {
             vr,
-            hint: format!(": {MODEL_IDENTIFIER} has no {ty} variable with this value reference"),
+            hint: format!(
+                ": {} has no {ty} variable with this value reference",
+                M::MODEL_IDENTIFIER
+            ),
         }),
     }
 }
 
 /// [`lookup`] for a base type, the hot path of fmi2Get/Set: an enum comparison instead of a
 /// string comparison; any mismatch goes through [`lookup`] for its error message.
-fn lookup_typed(vr: fmi2ValueReference, ty: VarType) -> Result<&'static Variable, ShellError> {
-    match variables::by_value_reference(vr) {
+fn lookup_typed<M: Fmi2Model>(
+    vr: fmi2ValueReference,
+    ty: VarType,
+) -> Result<&'static Variable<M::Id>, ShellError> {
+    match M::by_value_reference(vr) {
         Some(v) if v.var_type == ty => Ok(v),
-        _ => lookup(vr, ty.as_str()),
+        _ => lookup::<M>(vr, ty.as_str()),
     }
 }
 
@@ -40,8 +51,8 @@ fn lookup_typed(vr: fmi2ValueReference, ty: VarType) -> Result<&'static Variable
 /// # Safety
 /// The array contracts of [`input_array`] (`vr`) and [`output_array`] (`value`), `nvr`
 /// elements each.
-pub(super) unsafe fn get_values<T>(
-    inst: &mut Instance,
+pub(super) unsafe fn get_values<M: Fmi2Model, T>(
+    inst: &mut Instance<M>,
     ty: VarType,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -53,7 +64,7 @@ pub(super) unsafe fn get_values<T>(
     // SAFETY: `value` has room for `nvr` values (caller's contract).
     let values = unsafe { output_array(value, nvr, "value") }?;
     for (&r, slot) in vrs.iter().zip(values) {
-        let var = lookup_typed(r, ty)?;
+        let var = lookup_typed::<M>(r, ty)?;
         *slot = convert(inst.model.get(var)?);
     }
     Ok(fmi2OK)
@@ -63,8 +74,8 @@ pub(super) unsafe fn get_values<T>(
 ///
 /// # Safety
 /// The array contract of [`input_array`] for `vr` and `value`, `nvr` elements each.
-pub(super) unsafe fn set_values<T: Copy>(
-    inst: &mut Instance,
+pub(super) unsafe fn set_values<M: Fmi2Model, T: Copy>(
+    inst: &mut Instance<M>,
     ty: VarType,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -76,19 +87,55 @@ pub(super) unsafe fn set_values<T: Copy>(
     // SAFETY: `value` holds `nvr` values (caller's contract).
     let values = unsafe { input_array(value, nvr, "value") }?;
     for (&r, &x) in vrs.iter().zip(values) {
-        let var = lookup_typed(r, ty)?;
+        let var = lookup_typed::<M>(r, ty)?;
         inst.model.set(var, convert(x), inst.state)?;
     }
     Ok(fmi2OK)
 }
 
-/// The end of fmi2GetString/SetString once the arrays are checked: the FMU has no String
-/// variables, so the first value reference (if any) is unknown.
-pub(super) fn no_string_variables(vrs: &[fmi2ValueReference]) -> Result<fmi2Status, ShellError> {
-    match vrs.first() {
-        Some(&r) => Err(lookup(r, "String").expect_err("FopidController has no String variables")),
-        None => Ok(fmi2OK),
+/// The body of fmi2GetString once the arrays are checked: each value is copied into a string
+/// the instance owns until the next fmi2GetString (FMI 2.0 §2.1.7: valid until the next call).
+pub(super) fn get_strings<M: Fmi2Model>(
+    inst: &mut Instance<M>,
+    vrs: &[fmi2ValueReference],
+    values: &mut [fmi2String],
+) -> Result<fmi2Status, ShellError> {
+    let mut owned = Vec::with_capacity(vrs.len());
+    for &r in vrs {
+        let var = lookup_typed::<M>(r, VarType::String)?;
+        let text = inst.model.get_string(var)?;
+        owned.push(CString::new(text.replace('\0', "\\0")).unwrap_or_default());
     }
+    inst.strings = owned;
+    for (slot, text) in values.iter_mut().zip(&inst.strings) {
+        *slot = text.as_ptr();
+    }
+    Ok(fmi2OK)
+}
+
+/// The body of fmi2SetString once the arrays are checked (a NULL string is an error naming the
+/// variable).
+///
+/// # Safety
+/// Every non-NULL entry of `values` is a NUL-terminated string (caller's contract).
+pub(super) unsafe fn set_strings<M: Fmi2Model>(
+    inst: &mut Instance<M>,
+    vrs: &[fmi2ValueReference],
+    values: &[fmi2String],
+) -> Result<fmi2Status, ShellError> {
+    for (&r, &p) in vrs.iter().zip(values) {
+        let var = lookup_typed::<M>(r, VarType::String)?;
+        if p.is_null() {
+            return Err(ShellError::NullPointer {
+                argument: "value",
+                detail: format!(" for the String variable {}", var.name),
+            });
+        }
+        // SAFETY: non-NULL and NUL-terminated (caller's contract).
+        let text = unsafe { CStr::from_ptr(p) }.to_string_lossy();
+        inst.model.set_string(var, &text, inst.state)?;
+    }
+    Ok(fmi2OK)
 }
 
 /// The fmi2Real of a Real variable's value.

@@ -1,4 +1,4 @@
-//! The built `libfopid_fmu.so` exports exactly the 34 FMI 2.0 common + Co-Simulation
+//! The built `libfopid_controller_fmu.so` exports exactly the 34 FMI 2.0 common + Co-Simulation
 //! functions and links only the C runtime, so any FMI 2.0 master on Linux can load it without
 //! further libraries. Checked with the system tools a user would use: `nm -D --defined-only`
 //! and `ldd`.

@@ -1,4 +1,4 @@
-//! Analytic checks THROUGH THE C ABI of the built `libfopid_fmu.so`: the controller's output,
+//! Analytic checks THROUGH THE C ABI of the built `libfopid_controller_fmu.so`: the controller's output,
 //! read through `fmi2GetReal` after `fmi2DoStep`, against closed-form truths.
 //!
 //! Truths (standard fractional calculus):
@@ -14,7 +14,7 @@
 //! FMU must commit the same samples, so u at common points is bit-identical.
 
 mod common;
-#[path = "../src/core/mittag_leffler_reference.rs"]
+#[path = "../../src/core/mittag_leffler_reference.rs"]
 mod mittag_leffler_reference;
 
 use common::open_loop;

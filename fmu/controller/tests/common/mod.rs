@@ -1,4 +1,4 @@
-//! Test harness: loads the REAL built cdylib `libfopid_fmu.so` with libloading (the file that
+//! Test harness: loads the REAL built cdylib `libfopid_controller_fmu.so` with libloading (the file that
 //! is packaged as `binaries/linux64/FopidController.so`) and drives it through the C ABI.
 //!
 //! The FMI logger is C-variadic, which Rust cannot define on stable; a 20-line C logger is
@@ -28,13 +28,15 @@ pub fn profile_dir() -> PathBuf {
         .to_path_buf()
 }
 
-/// Path of the built cdylib: the newer of `target/<profile>/deps/libfopid_fmu.so` (where cargo
-/// writes it, and leaves it when `fopid-fmu` is built only as a dependency, e.g. by
-/// `cargo test --workspace`) and the uplifted `target/<profile>/libfopid_fmu.so`.
+/// Path of the built cdylib: the newer of `target/<profile>/deps/libfopid_controller_fmu.so` (where cargo
+/// writes it, and leaves it when `fopid-controller-fmu` is built only for its tests, e.g. by
+/// `cargo test --workspace`) and the uplifted `target/<profile>/libfopid_controller_fmu.so`.
 pub fn library_path() -> PathBuf {
     let candidates = [
-        profile_dir().join("deps").join("libfopid_fmu.so"),
-        profile_dir().join("libfopid_fmu.so"),
+        profile_dir()
+            .join("deps")
+            .join("libfopid_controller_fmu.so"),
+        profile_dir().join("libfopid_controller_fmu.so"),
     ];
     candidates
         .iter()
@@ -43,7 +45,7 @@ pub fn library_path() -> PathBuf {
         .map(|(_, path)| path.clone())
         .unwrap_or_else(|| {
             panic!(
-                "{} is missing: `cargo test -p fopid-fmu` builds it (crate-type cdylib)",
+                "{} is missing: `cargo test -p fopid-controller-fmu` builds it (crate-type cdylib)",
                 candidates[0].display()
             )
         })
@@ -235,7 +237,7 @@ pub fn api() -> &'static Api {
     API.get_or_init(|| {
         // SAFETY: the library is the FMU under test; loading it runs no initialisers that
         // could conflict with the test process.
-        let fmu = unsafe { Library::new(library_path()) }.expect("load libfopid_fmu.so");
+        let fmu = unsafe { Library::new(library_path()) }.expect("load libfopid_controller_fmu.so");
         resolve(fmu, build_logger())
     })
 }

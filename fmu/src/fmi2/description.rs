@@ -1,0 +1,414 @@
+//! The generic half of a model's FMI 2.0 description: the types of one variable-table row
+//! (`<ScalarVariable>`), units, and the writer of `modelDescription.xml` from a model's table
+//! ([`write_model_description`]). Each model ([`super::shell::Fmi2Model`]) brings its own
+//! table; the shell and the XML both read it, so the two cannot disagree.
+
+use std::fmt::Write as _;
+
+use super::shell::Fmi2Model;
+
+/// FMI 2.0 `causality` of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// `parameter`: set by the user before (fixed) or also during (tunable) the simulation.
+    Parameter,
+    /// `input`: set by the master at every communication point.
+    Input,
+    /// `output`: computed by the FMU.
+    Output,
+}
+
+impl Causality {
+    /// The attribute value in modelDescription.xml.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+/// FMI 2.0 `variability` of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    /// `fixed`: can only change before `fmi2ExitInitializationMode`.
+    Fixed,
+    /// `tunable`: may also change between communication steps.
+    Tunable,
+    /// `discrete`: changes only at (sample) instants; the only choice for Booleans.
+    Discrete,
+    /// `continuous`: a Real that may change at any time.
+    Continuous,
+}
+
+impl Variability {
+    /// The attribute value in modelDescription.xml.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// FMI 2.0 `initial` attribute (only the values these FMUs use).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    /// `exact`: the start value is the value (parameters).
+    Exact,
+    /// `calculated`: computed by the FMU from the inputs and parameters (outputs).
+    Calculated,
+}
+
+impl Initial {
+    /// The attribute value in modelDescription.xml.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Initial::Exact => "exact",
+            Initial::Calculated => "calculated",
+        }
+    }
+}
+
+/// FMI 2.0 base type of a scalar variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    /// `fmi2Real` (f64).
+    Real,
+    /// `fmi2Integer` (i32).
+    Integer,
+    /// `fmi2Boolean`.
+    Boolean,
+    /// `fmi2String` (read and written through [`Fmi2Model::get_string`] /
+    /// [`Fmi2Model::set_string`], not through [`Value`]).
+    String,
+}
+
+impl VarType {
+    /// The element name in modelDescription.xml (`<Real>`, `<Integer>`, `<Boolean>`,
+    /// `<String>`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
+        }
+    }
+}
+
+/// A value of one of the numeric and Boolean base types (Strings go through their own calls).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    /// A Real value.
+    Real(f64),
+    /// An Integer value.
+    Integer(i32),
+    /// A Boolean value.
+    Boolean(bool),
+}
+
+/// One row of a model's variable table (one `<ScalarVariable>`); `Id` is the model's own name
+/// for the quantity, which its get/set code matches on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable<Id: 'static> {
+    /// Which quantity this is.
+    pub id: Id,
+    /// FMI variable name.
+    pub name: &'static str,
+    /// FMI value reference (unique over all types in this FMU).
+    pub value_reference: u32,
+    /// FMI causality.
+    pub causality: Causality,
+    /// FMI variability.
+    pub variability: Variability,
+    /// FMI initial (None = no attribute, as required for inputs).
+    pub initial: Option<Initial>,
+    /// FMI base type.
+    pub var_type: VarType,
+    /// Unit name (must be one of the model's units), or None for a generic quantity.
+    pub unit: Option<&'static str>,
+    /// Inclusive minimum (Integer variables only), written as `min`.
+    pub min: Option<i32>,
+    /// Inclusive maximum (Integer variables only), written as `max`.
+    pub max: Option<i32>,
+    /// Description, written as `description`.
+    pub description: &'static str,
+}
+
+/// A unit definition: name and SI base-unit exponents for `<BaseUnit>` (FMI 2.0 §2.2.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Unit {
+    /// Unit name as referenced by variables.
+    pub name: &'static str,
+    /// Exponent of the kilogram.
+    pub kg: i32,
+    /// Exponent of the metre.
+    pub m: i32,
+    /// Exponent of the second.
+    pub s: i32,
+    /// Exponent of the radian.
+    pub rad: i32,
+}
+
+impl Unit {
+    /// A unit with no base-unit exponents yet (set the ones it has with struct update syntax).
+    pub const fn named(name: &'static str) -> Unit {
+        Unit {
+            name,
+            kg: 0,
+            m: 0,
+            s: 0,
+            rad: 0,
+        }
+    }
+}
+
+/// The log categories every model of the shell provides (`<LogCategories>`,
+/// `fmi2SetDebugLogging`): name and description.
+pub const LOG_CATEGORIES: [(&str, &str); 2] = [
+    (
+        "logEvents",
+        "Mode changes: initialization, reset, termination, FMU state get/set",
+    ),
+    (
+        "logStatusError",
+        "Every call that returns fmi2Error, with the reason",
+    ),
+];
+
+/// What an output depends on directly within a step (`<ModelStructure><Outputs>`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutputDependencies {
+    /// Direct feedthrough: the output at a communication point depends on every input set
+    /// there (`dependenciesKind="dependent"`).
+    AllInputs,
+    /// No direct feedthrough: the output is a state, changed only by `fmi2DoStep`
+    /// (`dependencies=""`).
+    NoInputs,
+}
+
+/// Escape a string for an XML attribute value (`& < > " '` and control characters).
+pub fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c if (c as u32) < 0x20 => {
+                let _ = write!(out, "&#{};", c as u32);
+            }
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// An `xs:double` literal that reads back to exactly `x` (shortest round-trip form; exponent
+/// notation for very large or small magnitudes).
+pub fn format_real(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && !(1e-5..1e15).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// The text of a start value in modelDescription.xml.
+pub fn format_value(value: Value) -> String {
+    match value {
+        Value::Real(x) => format_real(x),
+        Value::Integer(n) => n.to_string(),
+        Value::Boolean(b) => b.to_string(),
+    }
+}
+
+/// The 1-based `<ModelVariables>` index of the variable with value reference `vr` in `table`.
+pub fn index_in<Id>(table: &[Variable<Id>], vr: u32) -> Option<usize> {
+    table
+        .iter()
+        .position(|v| v.value_reference == vr)
+        .map(|i| i + 1)
+}
+
+/// The complete `modelDescription.xml` (FMI 2.0, Co-Simulation) of model `M`, from its
+/// variable table, units and start values.
+///
+/// Deterministic (no generation date), so a checked-in copy can be compared byte for byte.
+pub fn write_model_description<M: Fmi2Model>() -> String {
+    let table = M::variables();
+    let identifier = M::MODEL_IDENTIFIER;
+    let mut x = String::new();
+    // `write!` into a String cannot fail; the results are ignored on purpose.
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(x, "<fmiModelDescription");
+    let _ = writeln!(x, r#"  fmiVersion="2.0""#);
+    let _ = writeln!(x, r#"  modelName="{identifier}""#);
+    let _ = writeln!(x, r#"  guid="{}""#, M::GUID);
+    let _ = writeln!(x, r#"  description="{}""#, escape(M::DESCRIPTION));
+    let _ = writeln!(x, r#"  version="{}""#, env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(x, r#"  license="{}""#, escape(env!("CARGO_PKG_LICENSE")));
+    let _ = writeln!(
+        x,
+        r#"  generationTool="fopid-fmu {}""#,
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(x, r#"  variableNamingConvention="flat""#);
+    let _ = writeln!(x, r#"  numberOfEventIndicators="0">"#);
+
+    let _ = writeln!(x, "  <CoSimulation");
+    let _ = writeln!(x, r#"    modelIdentifier="{identifier}""#);
+    let _ = writeln!(x, r#"    needsExecutionTool="false""#);
+    let _ = writeln!(x, r#"    canHandleVariableCommunicationStepSize="true""#);
+    let _ = writeln!(x, r#"    canInterpolateInputs="false""#);
+    let _ = writeln!(x, r#"    maxOutputDerivativeOrder="0""#);
+    let _ = writeln!(x, r#"    canRunAsynchronuously="false""#);
+    let _ = writeln!(x, r#"    canBeInstantiatedOnlyOncePerProcess="false""#);
+    let _ = writeln!(x, r#"    canNotUseMemoryManagementFunctions="true""#);
+    let _ = writeln!(x, r#"    canGetAndSetFMUstate="true""#);
+    let _ = writeln!(x, r#"    canSerializeFMUstate="true""#);
+    let _ = writeln!(x, r#"    providesDirectionalDerivative="false"/>"#);
+
+    let _ = writeln!(x, "  <UnitDefinitions>");
+    for unit in M::units() {
+        let _ = writeln!(x, r#"    <Unit name="{}">"#, escape(unit.name));
+        let mut base = String::new();
+        for (attribute, exponent) in [
+            ("kg", unit.kg),
+            ("m", unit.m),
+            ("s", unit.s),
+            ("rad", unit.rad),
+        ] {
+            if exponent != 0 {
+                let _ = write!(base, r#" {attribute}="{exponent}""#);
+            }
+        }
+        let _ = writeln!(x, "      <BaseUnit{base}/>");
+        let _ = writeln!(x, "    </Unit>");
+    }
+    let _ = writeln!(x, "  </UnitDefinitions>");
+
+    let _ = writeln!(x, "  <LogCategories>");
+    for (name, description) in LOG_CATEGORIES {
+        let _ = writeln!(
+            x,
+            r#"    <Category name="{name}" description="{}"/>"#,
+            escape(description)
+        );
+    }
+    let _ = writeln!(x, "  </LogCategories>");
+
+    let _ = writeln!(
+        x,
+        r#"  <DefaultExperiment startTime="0" stepSize="{}"/>"#,
+        format_real(M::default_step_size())
+    );
+
+    let _ = writeln!(x, "  <ModelVariables>");
+    for (i, v) in table.iter().enumerate() {
+        let _ = writeln!(x, "    <!-- index {} -->", i + 1);
+        let _ = write!(
+            x,
+            r#"    <ScalarVariable name="{}" valueReference="{}" description="{}" causality="{}" variability="{}""#,
+            escape(v.name),
+            v.value_reference,
+            escape(v.description),
+            v.causality.as_str(),
+            v.variability.as_str()
+        );
+        if let Some(initial) = v.initial {
+            let _ = write!(x, r#" initial="{}""#, initial.as_str());
+        }
+        let _ = writeln!(x, ">");
+        let _ = write!(x, "      <{}", v.var_type.as_str());
+        if let Some(unit) = v.unit {
+            let _ = write!(x, r#" unit="{}""#, escape(unit));
+        }
+        if let Some(min) = v.min {
+            let _ = write!(x, r#" min="{min}""#);
+        }
+        if let Some(max) = v.max {
+            let _ = write!(x, r#" max="{max}""#);
+        }
+        if v.var_type == VarType::String {
+            if let Some(start) = M::string_start(v) {
+                let _ = write!(x, r#" start="{}""#, escape(start));
+            }
+        } else if let Some(start) = M::start(v) {
+            let _ = write!(x, r#" start="{}""#, format_value(start));
+        }
+        let _ = writeln!(x, "/>");
+        let _ = writeln!(x, "    </ScalarVariable>");
+    }
+    let _ = writeln!(x, "  </ModelVariables>");
+
+    // Feedthrough outputs depend directly on every input at the current point; state outputs
+    // on none. Initial values depend on all knowns (inputs and parameters): no `dependencies`.
+    let inputs: Vec<usize> = table
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Input)
+        .map(|(i, _)| i + 1)
+        .collect();
+    let all_inputs = inputs
+        .iter()
+        .map(usize::to_string)
+        .collect::<Vec<_>>()
+        .join(" ");
+    let all_kinds = vec!["dependent"; inputs.len()].join(" ");
+    let outputs = table
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, v)| (i + 1, v));
+    let _ = writeln!(x, "  <ModelStructure>");
+    let _ = writeln!(x, "    <Outputs>");
+    for (index, v) in outputs.clone() {
+        let (dependencies, kinds) = match M::output_dependencies(v) {
+            OutputDependencies::AllInputs => (all_inputs.as_str(), all_kinds.as_str()),
+            OutputDependencies::NoInputs => ("", ""),
+        };
+        let _ = writeln!(
+            x,
+            r#"      <Unknown index="{index}" dependencies="{dependencies}" dependenciesKind="{kinds}"/> <!-- {} -->"#,
+            v.name
+        );
+    }
+    let _ = writeln!(x, "    </Outputs>");
+    let _ = writeln!(x, "    <InitialUnknowns>");
+    for (index, v) in outputs.filter(|(_, v)| v.initial == Some(Initial::Calculated)) {
+        let _ = writeln!(x, r#"      <Unknown index="{index}"/> <!-- {} -->"#, v.name);
+    }
+    let _ = writeln!(x, "    </InitialUnknowns>");
+    let _ = writeln!(x, "  </ModelStructure>");
+    let _ = writeln!(x, "</fmiModelDescription>");
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reals_round_trip_through_their_text() {
+        for x in [0.0, 1e-3, -1e12, 1e12, 2.5, 1e-300, 123456.789, -0.0] {
+            let text = format_real(x);
+            assert_eq!(text.parse::<f64>().unwrap(), x, "{text}");
+        }
+    }
+
+    #[test]
+    fn escaping_covers_markup_characters() {
+        assert_eq!(
+            escape(r#"a<b & "c">'"#),
+            "a&lt;b &amp; &quot;c&quot;&gt;&apos;"
+        );
+    }
+}

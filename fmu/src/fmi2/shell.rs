@@ -1,0 +1,277 @@
+//! The contract between the generic FMI 2.0 shell and one model (the split of the Modelica
+//! Reference FMUs: one generic layer, a small part per model).
+//!
+//! The shell ([`super::instance`], [`super::exports`]) owns the state machine
+//! ([`super::state`]), logging, the checks of every C argument, value-reference lookup in the
+//! model's table, the FMU states and their serialised framing. A model brings its variable
+//! table ([`Fmi2Model::variables`]), its start values, and what happens on get, set,
+//! initialisation and `fmi2DoStep`. Models implement [`Fmi2Model`] without any FFI; a cdylib
+//! turns one into an FMU binary with [`crate::export_fmi2!`].
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use super::description::{OutputDependencies, Unit, Value, Variable};
+use super::state::ModelState;
+use crate::core::ParameterError;
+use crate::variables::SetParameterError;
+
+/// An error of an FMI call, shown to the master through the logger. The messages name the
+/// offending variable, value reference or argument.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShellError {
+    /// The call is not allowed in the current state (FMI 2.0 calling sequence).
+    #[error("Illegal call sequence: {function} is not allowed in state {state}")]
+    IllegalCallSequence {
+        /// C name of the function.
+        function: &'static str,
+        /// The instance's state.
+        state: ModelState,
+    },
+    /// A NULL pointer where the standard requires a valid one.
+    #[error("argument {argument} is NULL{detail}")]
+    NullPointer {
+        /// Argument name as in the standard.
+        argument: &'static str,
+        /// Context (e.g. the array length).
+        detail: String,
+    },
+    /// A pointer that is not aligned for its type.
+    #[error("argument {argument} is not aligned for its type")]
+    Misaligned {
+        /// Argument name as in the standard.
+        argument: &'static str,
+    },
+    /// No variable of the requested type has this value reference.
+    #[error("unknown value reference {vr}{hint}")]
+    UnknownValueReference {
+        /// The value reference.
+        vr: u32,
+        /// What was expected / what it actually is.
+        hint: String,
+    },
+    /// A variable that cannot be set now (output, fixed parameter after initialisation).
+    #[error("{name} (value reference {vr}) cannot be set: {reason}")]
+    NotSettable {
+        /// Variable name.
+        name: &'static str,
+        /// Value reference.
+        vr: u32,
+        /// Why.
+        reason: String,
+    },
+    /// A NaN or infinite input.
+    #[error("input {name} = {value} is not a finite number")]
+    NotFiniteInput {
+        /// Variable name.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
+    /// A controller parameter value that cannot be stored.
+    #[error("{0}")]
+    Parameter(#[from] SetParameterError),
+    /// The controller's parameters are inconsistent (the core's message).
+    #[error("invalid parameters: {0}")]
+    InvalidParameters(#[from] ParameterError),
+    /// A model's own error (its message names what was wrong).
+    #[error("{0}")]
+    Model(String),
+    /// An argument outside its valid range.
+    #[error("{0}")]
+    BadArgument(String),
+    /// An FMU state that cannot be used (garbage bytes, other FMU, version).
+    #[error("FMU state rejected: {0}")]
+    BadFmuState(String),
+    /// A feature this FMU does not provide.
+    #[error("not supported by {model}: {what}")]
+    Unsupported {
+        /// The model identifier.
+        model: &'static str,
+        /// What is not provided.
+        what: &'static str,
+    },
+    /// A panic inside the FMU (a bug); the instance is put in state Error.
+    #[error("internal error (caught panic): {0}")]
+    Panic(String),
+}
+
+/// One model behind the generic FMI 2.0 Co-Simulation shell.
+///
+/// The shell calls these only in states where the standard allows the call, and only with
+/// variables of the right type from [`Fmi2Model::variables`].
+pub trait Fmi2Model: Clone + Send + Sized + 'static {
+    /// The model's name for its quantities (the `id` of its table rows).
+    type Id: Copy + Eq + std::fmt::Debug + Send + Sync + 'static;
+    /// The serialised form of the model (inside the shell's versioned FMU-state framing).
+    type Snapshot: Serialize + DeserializeOwned;
+
+    /// `CoSimulation/@modelIdentifier`: also the binary's and the model's name.
+    const MODEL_IDENTIFIER: &'static str;
+    /// `fmiModelDescription/@guid`, checked by `fmi2Instantiate` and in FMU states.
+    const GUID: &'static str;
+    /// `fmiModelDescription/@description`.
+    const DESCRIPTION: &'static str;
+    /// First bytes of every serialised FMU state of this model.
+    const STATE_MAGIC: [u8; 8];
+    /// Version of the serialised FMU-state body written by this build.
+    const STATE_FORMAT_VERSION: u32;
+
+    /// Every variable, in `<ModelVariables>` order (index = position + 1).
+    fn variables() -> &'static [Variable<Self::Id>];
+    /// The variable with value reference `vr`, whatever its type.
+    fn by_value_reference(vr: u32) -> Option<&'static Variable<Self::Id>> {
+        Self::variables().iter().find(|v| v.value_reference == vr)
+    }
+    /// The `<UnitDefinitions>`.
+    fn units() -> &'static [Unit];
+    /// `DefaultExperiment/@stepSize`.
+    fn default_step_size() -> f64;
+    /// The start value of a Real, Integer or Boolean variable (None for calculated outputs).
+    fn start(var: &Variable<Self::Id>) -> Option<Value>;
+    /// The start value of a String variable.
+    fn string_start(var: &Variable<Self::Id>) -> Option<&'static str> {
+        let _ = var;
+        None
+    }
+    /// What an output depends on directly within a step.
+    fn output_dependencies(var: &Variable<Self::Id>) -> OutputDependencies;
+
+    /// A model with every start value, for an instance whose `fmuResourceLocation` is
+    /// `resources` (a `file://` URI, or None). Also what `fmi2Reset` returns to.
+    fn instantiate(resources: Option<&str>) -> Result<Self, ShellError>;
+    /// `fmi2SetupExperiment`: start time and optional stop time.
+    fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), ShellError>;
+    /// `fmi2ExitInitializationMode`: check the parameters and build what runs.
+    fn exit_initialization(&mut self) -> Result<(), ShellError>;
+    /// What the `logEvents` line of a successful `fmi2ExitInitializationMode` says.
+    fn initialization_summary(&self) -> String;
+    /// Read a Real, Integer or Boolean variable.
+    fn get(&mut self, var: &Variable<Self::Id>) -> Result<Value, ShellError>;
+    /// Write a Real, Integer or Boolean variable, in instance state `state`.
+    fn set(
+        &mut self,
+        var: &Variable<Self::Id>,
+        value: Value,
+        state: ModelState,
+    ) -> Result<(), ShellError>;
+    /// Read a String variable.
+    fn get_string(&self, var: &Variable<Self::Id>) -> Result<String, ShellError> {
+        Err(ShellError::Model(format!(
+            "{} has no String variable {}",
+            Self::MODEL_IDENTIFIER,
+            var.name
+        )))
+    }
+    /// Write a String variable, in instance state `state`.
+    fn set_string(
+        &mut self,
+        var: &Variable<Self::Id>,
+        value: &str,
+        state: ModelState,
+    ) -> Result<(), ShellError> {
+        let _ = (value, state);
+        Err(ShellError::Model(format!(
+            "{} has no String variable {}",
+            Self::MODEL_IDENTIFIER,
+            var.name
+        )))
+    }
+    /// `fmi2DoStep(t, h)`.
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ShellError>;
+    /// The current communication point.
+    fn time(&self) -> f64;
+    /// The model as its serialisable snapshot.
+    fn snapshot(&self) -> Self::Snapshot;
+    /// The model from a snapshot read back in instance state `state` (checked: a snapshot that
+    /// could not have been written by [`Fmi2Model::snapshot`] in that state is refused).
+    fn from_snapshot(snapshot: Self::Snapshot, state: ModelState) -> Result<Self, ShellError>;
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Header {
+    magic: [u8; 8],
+    version: u32,
+}
+
+#[derive(serde::Serialize)]
+struct BodyOut<'a, S> {
+    guid: &'a str,
+    state: ModelState,
+    model: S,
+}
+
+#[derive(serde::Deserialize)]
+struct BodyIn<S> {
+    guid: String,
+    state: ModelState,
+    model: S,
+}
+
+/// Serialise an FMU state (instance state + model) into the versioned byte format.
+///
+/// Layout (postcard): [`Fmi2Model::STATE_MAGIC`] (8 raw bytes), the format version (varint
+/// u32), then the body: GUID string, instance state, the model's snapshot.
+pub fn serialize_state<M: Fmi2Model>(state: ModelState, model: &M) -> Result<Vec<u8>, ShellError> {
+    let header = Header {
+        magic: M::STATE_MAGIC,
+        version: M::STATE_FORMAT_VERSION,
+    };
+    let body = BodyOut {
+        guid: M::GUID,
+        state,
+        model: model.snapshot(),
+    };
+    let mut bytes = postcard::to_stdvec(&header)
+        .map_err(|e| ShellError::BadFmuState(format!("cannot serialise: {e}")))?;
+    bytes.extend(
+        postcard::to_stdvec(&body)
+            .map_err(|e| ShellError::BadFmuState(format!("cannot serialise: {e}")))?,
+    );
+    Ok(bytes)
+}
+
+/// Parse bytes written by [`serialize_state`] (of this model, this format version). Trailing
+/// zero bytes (a master's larger buffer) are accepted; anything else is rejected.
+pub fn deserialize_state<M: Fmi2Model>(bytes: &[u8]) -> Result<(ModelState, M), ShellError> {
+    let bad = |m: String| ShellError::BadFmuState(m);
+    let magic = M::STATE_MAGIC;
+    if bytes.len() < magic.len() || bytes[..magic.len()] != magic {
+        return Err(bad(format!(
+            "the {} bytes are not a serialized {} FMU state (missing the \"{}\" signature)",
+            bytes.len(),
+            M::MODEL_IDENTIFIER,
+            String::from_utf8_lossy(&magic)
+        )));
+    }
+    let (header, rest): (Header, _) = postcard::take_from_bytes(bytes)
+        .map_err(|e| bad(format!("unreadable header of the serialized state: {e}")))?;
+    if header.version != M::STATE_FORMAT_VERSION {
+        return Err(bad(format!(
+            "serialized state format version {} is not supported (this FMU reads version {})",
+            header.version,
+            M::STATE_FORMAT_VERSION
+        )));
+    }
+    let (body, rest): (BodyIn<M::Snapshot>, _) = postcard::take_from_bytes(rest).map_err(|e| {
+        bad(format!(
+            "the serialized state is corrupt or truncated ({} bytes): {e}",
+            bytes.len()
+        ))
+    })?;
+    if rest.iter().any(|&b| b != 0) {
+        return Err(bad(format!(
+            "{} unexpected bytes after the end of the serialized state",
+            rest.len()
+        )));
+    }
+    if body.guid != M::GUID {
+        return Err(bad(format!(
+            "the serialized state belongs to an FMU with GUID {}, not {}",
+            body.guid,
+            M::GUID
+        )));
+    }
+    let model = M::from_snapshot(body.model, body.state)?;
+    Ok((body.state, model))
+}
