@@ -13,7 +13,7 @@ use crate::fmi2::model::Model;
 ///
 /// Deterministic (no generation date), so the checked-in copy can be compared byte for byte.
 pub fn model_description() -> String {
-    write_model_description::<Model>()
+    write_model_description(&Model::new())
 }
 
 #[cfg(test)]

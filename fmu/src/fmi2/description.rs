@@ -191,6 +191,17 @@ pub enum OutputDependencies {
     NoInputs,
 }
 
+/// `<DefaultExperiment>`: what a master runs when the user gives nothing else.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefaultExperiment {
+    /// `startTime`, s.
+    pub start_time: f64,
+    /// `stopTime`, s (omitted when None).
+    pub stop_time: Option<f64>,
+    /// `stepSize`, s.
+    pub step_size: f64,
+}
+
 /// Escape a string for an XML attribute value (`& < > " '` and control characters).
 pub fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
@@ -238,12 +249,12 @@ pub fn index_in<Id>(table: &[Variable<Id>], vr: u32) -> Option<usize> {
         .map(|i| i + 1)
 }
 
-/// The complete `modelDescription.xml` (FMI 2.0, Co-Simulation) of model `M`, from its
+/// The complete `modelDescription.xml` (FMI 2.0, Co-Simulation) of `model`, from its
 /// variable table, units and start values.
 ///
 /// Deterministic (no generation date), so a checked-in copy can be compared byte for byte.
-pub fn write_model_description<M: Fmi2Model>() -> String {
-    let table = M::variables();
+pub fn write_model_description<M: Fmi2Model>(model: &M) -> String {
+    let table = model.variables();
     let identifier = M::MODEL_IDENTIFIER;
     let mut x = String::new();
     // `write!` into a String cannot fail; the results are ignored on purpose.
@@ -277,7 +288,7 @@ pub fn write_model_description<M: Fmi2Model>() -> String {
     let _ = writeln!(x, r#"    providesDirectionalDerivative="false"/>"#);
 
     let _ = writeln!(x, "  <UnitDefinitions>");
-    for unit in M::units() {
+    for unit in model.units() {
         let _ = writeln!(x, r#"    <Unit name="{}">"#, escape(unit.name));
         let mut base = String::new();
         for (attribute, exponent) in [
@@ -305,10 +316,16 @@ pub fn write_model_description<M: Fmi2Model>() -> String {
     }
     let _ = writeln!(x, "  </LogCategories>");
 
+    let experiment = model.default_experiment();
+    let stop = experiment
+        .stop_time
+        .map(|t| format!(r#" stopTime="{}""#, format_real(t)))
+        .unwrap_or_default();
     let _ = writeln!(
         x,
-        r#"  <DefaultExperiment startTime="0" stepSize="{}"/>"#,
-        format_real(M::default_step_size())
+        r#"  <DefaultExperiment startTime="{}"{stop} stepSize="{}"/>"#,
+        format_real(experiment.start_time),
+        format_real(experiment.step_size)
     );
 
     let _ = writeln!(x, "  <ModelVariables>");
@@ -338,10 +355,10 @@ pub fn write_model_description<M: Fmi2Model>() -> String {
             let _ = write!(x, r#" max="{max}""#);
         }
         if v.var_type == VarType::String {
-            if let Some(start) = M::string_start(v) {
-                let _ = write!(x, r#" start="{}""#, escape(start));
+            if let Some(start) = model.string_start(v) {
+                let _ = write!(x, r#" start="{}""#, escape(&start));
             }
-        } else if let Some(start) = M::start(v) {
+        } else if let Some(start) = model.start(v) {
             let _ = write!(x, r#" start="{}""#, format_value(start));
         }
         let _ = writeln!(x, "/>");
@@ -371,7 +388,7 @@ pub fn write_model_description<M: Fmi2Model>() -> String {
     let _ = writeln!(x, "  <ModelStructure>");
     let _ = writeln!(x, "    <Outputs>");
     for (index, v) in outputs.clone() {
-        let (dependencies, kinds) = match M::output_dependencies(v) {
+        let (dependencies, kinds) = match model.output_dependencies(v) {
             OutputDependencies::AllInputs => (all_inputs.as_str(), all_kinds.as_str()),
             OutputDependencies::NoInputs => ("", ""),
         };

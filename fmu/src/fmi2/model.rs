@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::core::{Controller, ControllerState, Output, Parameters, StateError};
 use crate::variables::{self, Causality, UNITS, Value, VarId, Variability, Variable};
 
-use super::description::{OutputDependencies, Unit, format_real};
+use super::description::{DefaultExperiment, OutputDependencies, Unit, format_real};
 pub use super::shell::ShellError;
 use super::shell::{self, Fmi2Model};
 use super::state::ModelState;
@@ -484,28 +484,33 @@ impl Fmi2Model for Model {
     const STATE_MAGIC: [u8; 8] = STATE_MAGIC;
     const STATE_FORMAT_VERSION: u32 = STATE_FORMAT_VERSION;
 
-    fn variables() -> &'static [Variable] {
+    fn variables(&self) -> &[Variable] {
         &variables::VARIABLES
     }
 
-    fn by_value_reference(vr: u32) -> Option<&'static Variable> {
+    fn by_value_reference(&self, vr: u32) -> Option<&Variable> {
         variables::by_value_reference(vr)
     }
 
-    fn units() -> &'static [Unit] {
+    fn units(&self) -> &[Unit] {
         &UNITS
     }
 
-    fn default_step_size() -> f64 {
-        Parameters::default().ts
+    /// Start 0, no stop time, the default sample period Ts as the step.
+    fn default_experiment(&self) -> DefaultExperiment {
+        DefaultExperiment {
+            start_time: 0.0,
+            stop_time: None,
+            step_size: Parameters::default().ts,
+        }
     }
 
-    fn start(var: &Variable) -> Option<Value> {
+    fn start(&self, var: &Variable) -> Option<Value> {
         var.start()
     }
 
     /// Every output depends directly on both inputs at the current sample (feedthrough).
-    fn output_dependencies(_: &Variable) -> OutputDependencies {
+    fn output_dependencies(&self, _: &Variable) -> OutputDependencies {
         OutputDependencies::AllInputs
     }
 

@@ -11,7 +11,7 @@
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use super::description::{OutputDependencies, Unit, Value, Variable};
+use super::description::{DefaultExperiment, OutputDependencies, Unit, Value, Variable};
 use super::state::ModelState;
 use crate::core::ParameterError;
 use crate::variables::SetParameterError;
@@ -117,25 +117,27 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
     /// Version of the serialised FMU-state body written by this build.
     const STATE_FORMAT_VERSION: u32;
 
-    /// Every variable, in `<ModelVariables>` order (index = position + 1).
-    fn variables() -> &'static [Variable<Self::Id>];
+    /// Every variable, in `<ModelVariables>` order (index = position + 1). A model's table
+    /// may depend on its configuration (e.g. one output per range ray of the world it loaded),
+    /// but never changes after [`Fmi2Model::instantiate`].
+    fn variables(&self) -> &[Variable<Self::Id>];
     /// The variable with value reference `vr`, whatever its type.
-    fn by_value_reference(vr: u32) -> Option<&'static Variable<Self::Id>> {
-        Self::variables().iter().find(|v| v.value_reference == vr)
+    fn by_value_reference(&self, vr: u32) -> Option<&Variable<Self::Id>> {
+        self.variables().iter().find(|v| v.value_reference == vr)
     }
     /// The `<UnitDefinitions>`.
-    fn units() -> &'static [Unit];
-    /// `DefaultExperiment/@stepSize`.
-    fn default_step_size() -> f64;
+    fn units(&self) -> &[Unit];
+    /// `DefaultExperiment`: start time, stop time if any, step size.
+    fn default_experiment(&self) -> DefaultExperiment;
     /// The start value of a Real, Integer or Boolean variable (None for calculated outputs).
-    fn start(var: &Variable<Self::Id>) -> Option<Value>;
+    fn start(&self, var: &Variable<Self::Id>) -> Option<Value>;
     /// The start value of a String variable.
-    fn string_start(var: &Variable<Self::Id>) -> Option<&'static str> {
+    fn string_start(&self, var: &Variable<Self::Id>) -> Option<String> {
         let _ = var;
         None
     }
     /// What an output depends on directly within a step.
-    fn output_dependencies(var: &Variable<Self::Id>) -> OutputDependencies;
+    fn output_dependencies(&self, var: &Variable<Self::Id>) -> OutputDependencies;
 
     /// A model with every start value, for an instance whose `fmuResourceLocation` is
     /// `resources` (a `file://` URI, or None). Also what `fmi2Reset` returns to.

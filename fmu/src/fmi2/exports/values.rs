@@ -11,11 +11,12 @@ use super::args::{input_array, output_array};
 
 /// The variable of type `ty` with value reference `vr`.
 fn lookup<M: Fmi2Model>(
+    model: &M,
     vr: fmi2ValueReference,
     ty: &'static str,
-) -> Result<&'static Variable<M::Id>, ShellError> {
-    match M::by_value_reference(vr) {
-        Some(v) if v.var_type.as_str() == ty => Ok(v),
+) -> Result<Variable<M::Id>, ShellError> {
+    match model.by_value_reference(vr) {
+        Some(v) if v.var_type.as_str() == ty => Ok(*v),
         Some(v) => Err(ShellError::UnknownValueReference {
             vr,
             hint: format!(
@@ -37,12 +38,13 @@ fn lookup<M: Fmi2Model>(
 /// [`lookup`] for a base type, the hot path of fmi2Get/Set: an enum comparison instead of a
 /// string comparison; any mismatch goes through [`lookup`] for its error message.
 fn lookup_typed<M: Fmi2Model>(
+    model: &M,
     vr: fmi2ValueReference,
     ty: VarType,
-) -> Result<&'static Variable<M::Id>, ShellError> {
-    match M::by_value_reference(vr) {
-        Some(v) if v.var_type == ty => Ok(v),
-        _ => lookup::<M>(vr, ty.as_str()),
+) -> Result<Variable<M::Id>, ShellError> {
+    match model.by_value_reference(vr) {
+        Some(v) if v.var_type == ty => Ok(*v),
+        _ => lookup(model, vr, ty.as_str()),
     }
 }
 
@@ -64,8 +66,8 @@ pub(super) unsafe fn get_values<M: Fmi2Model, T>(
     // SAFETY: `value` has room for `nvr` values (caller's contract).
     let values = unsafe { output_array(value, nvr, "value") }?;
     for (&r, slot) in vrs.iter().zip(values) {
-        let var = lookup_typed::<M>(r, ty)?;
-        *slot = convert(inst.model.get(var)?);
+        let var = lookup_typed(&inst.model, r, ty)?;
+        *slot = convert(inst.model.get(&var)?);
     }
     Ok(fmi2OK)
 }
@@ -87,8 +89,8 @@ pub(super) unsafe fn set_values<M: Fmi2Model, T: Copy>(
     // SAFETY: `value` holds `nvr` values (caller's contract).
     let values = unsafe { input_array(value, nvr, "value") }?;
     for (&r, &x) in vrs.iter().zip(values) {
-        let var = lookup_typed::<M>(r, ty)?;
-        inst.model.set(var, convert(x), inst.state)?;
+        let var = lookup_typed(&inst.model, r, ty)?;
+        inst.model.set(&var, convert(x), inst.state)?;
     }
     Ok(fmi2OK)
 }
@@ -102,8 +104,8 @@ pub(super) fn get_strings<M: Fmi2Model>(
 ) -> Result<fmi2Status, ShellError> {
     let mut owned = Vec::with_capacity(vrs.len());
     for &r in vrs {
-        let var = lookup_typed::<M>(r, VarType::String)?;
-        let text = inst.model.get_string(var)?;
+        let var = lookup_typed(&inst.model, r, VarType::String)?;
+        let text = inst.model.get_string(&var)?;
         owned.push(CString::new(text.replace('\0', "\\0")).unwrap_or_default());
     }
     inst.strings = owned;
@@ -124,7 +126,7 @@ pub(super) unsafe fn set_strings<M: Fmi2Model>(
     values: &[fmi2String],
 ) -> Result<fmi2Status, ShellError> {
     for (&r, &p) in vrs.iter().zip(values) {
-        let var = lookup_typed::<M>(r, VarType::String)?;
+        let var = lookup_typed(&inst.model, r, VarType::String)?;
         if p.is_null() {
             return Err(ShellError::NullPointer {
                 argument: "value",
@@ -133,7 +135,7 @@ pub(super) unsafe fn set_strings<M: Fmi2Model>(
         }
         // SAFETY: non-NULL and NUL-terminated (caller's contract).
         let text = unsafe { CStr::from_ptr(p) }.to_string_lossy();
-        inst.model.set_string(var, &text, inst.state)?;
+        inst.model.set_string(&var, &text, inst.state)?;
     }
     Ok(fmi2OK)
 }
