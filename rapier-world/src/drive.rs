@@ -79,7 +79,7 @@ pub(crate) struct ChassisState {
 }
 
 /// The ground forces of one step.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Traction {
     /// Longitudinal forces D_r, D_l along t', N (on the chassis; −r D_i on the wheel).
     pub d: [f64; 2],

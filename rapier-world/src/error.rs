@@ -64,4 +64,7 @@ pub enum WorldError {
         /// Simulated time of the failing step, s.
         time: f64,
     },
+    /// A world snapshot that cannot be written or read back ([`crate::World::snapshot`]).
+    #[error("{0}")]
+    Snapshot(String),
 }

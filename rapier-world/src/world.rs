@@ -4,6 +4,7 @@ use std::collections::HashMap;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 use rapier2d_f64::parry;
 use rapier2d_f64::prelude::*;
 
@@ -24,7 +25,7 @@ pub const TOUCH_TOLERANCE: f64 = 1e-3;
 pub const SCAN_TOLERANCE: f64 = 1e-9;
 
 /// What the chassis can collide with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum ObstacleRef {
     /// One of the arena walls.
     Wall(WallSide),
@@ -33,7 +34,7 @@ pub enum ObstacleRef {
 }
 
 /// A collision event (drained with [`World::drain_events`]).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum WorldEvent {
     /// The chassis started touching an obstacle at the end of the step ending at `time`.
     CollisionStarted {
@@ -60,7 +61,7 @@ pub enum WorldEvent {
 }
 
 /// The contact between the chassis and one obstacle during the last step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Contact {
     /// Which obstacle.
     pub obstacle: ObstacleRef,
@@ -68,6 +69,7 @@ pub struct Contact {
     pub force: f64,
 }
 
+#[derive(Clone, Serialize, Deserialize)]
 struct Target {
     obstacle: ObstacleRef,
     name: String,
@@ -77,10 +79,19 @@ struct Target {
 }
 
 /// A top-down world with one differential-drive robot (see the crate docs for the model).
+///
+/// `Clone` copies every set of the physics world (bodies, colliders, broad and narrow phase
+/// with their contact manifolds and warm-start impulses, islands) and starts fresh solver
+/// pipelines, which hold only per-step workspace: a clone continues bit for bit as the
+/// original would. [`World::snapshot`] / [`World::restore`] do the same through bytes.
+#[derive(Serialize, Deserialize)]
 pub struct World {
     physics: PhysicsWorld,
     chassis: RigidBodyHandle,
     chassis_collider: ColliderHandle,
+    /// The chassis as described (its shape is rebuilt from it on restore).
+    chassis_description: Chassis,
+    #[serde(skip, default = "placeholder_shape")]
     chassis_shape: SharedShape,
     robot: RobotParameters,
     max_wheel_force: f64,
@@ -118,6 +129,64 @@ impl std::fmt::Debug for World {
             .finish_non_exhaustive()
     }
 }
+
+impl Clone for World {
+    fn clone(&self) -> Self {
+        let p = &self.physics;
+        World {
+            physics: PhysicsWorld {
+                gravity: p.gravity,
+                integration_parameters: p.integration_parameters,
+                physics_pipeline: PhysicsPipeline::new(),
+                collision_pipeline: CollisionPipeline::new(),
+                islands: p.islands.clone(),
+                broad_phase: p.broad_phase.clone(),
+                narrow_phase: p.narrow_phase.clone(),
+                bodies: p.bodies.clone(),
+                colliders: p.colliders.clone(),
+                impulse_joints: p.impulse_joints.clone(),
+                multibody_joints: p.multibody_joints.clone(),
+                soft_bodies: p.soft_bodies.clone(),
+                ccd_solver: p.ccd_solver.clone(),
+            },
+            chassis: self.chassis,
+            chassis_collider: self.chassis_collider,
+            chassis_description: self.chassis_description,
+            chassis_shape: self.chassis_shape.clone(),
+            robot: self.robot,
+            max_wheel_force: self.max_wheel_force,
+            sensors: self.sensors,
+            ray_angles: self.ray_angles.clone(),
+            targets: self.targets.clone(),
+            target_of: self.target_of.clone(),
+            wheel_speeds: self.wheel_speeds,
+            traction: self.traction,
+            theta: self.theta,
+            time: self.time,
+            time_compensation: self.time_compensation,
+            steps: self.steps,
+            exact_ranges: self.exact_ranges.clone(),
+            ranges: self.ranges.clone(),
+            scans: self.scans,
+            next_scan: self.next_scan,
+            scan_pose: self.scan_pose,
+            scan_time: self.scan_time,
+            rng: self.rng.clone(),
+            events: self.events.clone(),
+            contacts: self.contacts.clone(),
+            clearance: self.clearance,
+            min_clearance: self.min_clearance,
+        }
+    }
+}
+
+/// Stands in for the chassis shape while a snapshot is read (replaced by [`World::restore`]).
+fn placeholder_shape() -> SharedShape {
+    SharedShape::ball(1.0)
+}
+
+/// First bytes of a [`World::snapshot`].
+pub const SNAPSHOT_MAGIC: [u8; 8] = *b"RWORLD01";
 
 fn vec2(p: [f64; 2]) -> Vector {
     Vector::new(p[0], p[1])
@@ -324,6 +393,7 @@ impl World {
             physics,
             chassis,
             chassis_collider,
+            chassis_description: desc.chassis,
             chassis_shape,
             robot,
             max_wheel_force: desc.max_wheel_force(),
@@ -709,6 +779,48 @@ impl World {
             .iter()
             .find(|t| t.obstacle == obstacle)
             .map(|t| t.name.as_str())
+    }
+
+    /// The whole world as bytes (MessagePack, after [`SNAPSHOT_MAGIC`]): every physics set,
+    /// the wheel states, sensors, noise generator and contact bookkeeping. [`World::restore`]
+    /// reads it back into a world that continues bit for bit.
+    pub fn snapshot(&self) -> Result<Vec<u8>, WorldError> {
+        let mut bytes = SNAPSHOT_MAGIC.to_vec();
+        rmp_serde::encode::write(&mut bytes, self)
+            .map_err(|e| WorldError::Snapshot(format!("cannot serialise the world: {e}")))?;
+        Ok(bytes)
+    }
+
+    /// The world saved by [`World::snapshot`]; garbage, truncated or foreign bytes are an
+    /// error naming what was wrong, never a panic.
+    pub fn restore(bytes: &[u8]) -> Result<World, WorldError> {
+        let body = bytes
+            .strip_prefix(&SNAPSHOT_MAGIC[..])
+            .ok_or_else(|| WorldError::Snapshot("missing the world snapshot signature".into()))?;
+        let mut reader = body;
+        let mut world: World = rmp_serde::decode::from_read(&mut reader)
+            .map_err(|e| WorldError::Snapshot(format!("corrupt world snapshot: {e}")))?;
+        if !reader.is_empty() {
+            return Err(WorldError::Snapshot(format!(
+                "{} unexpected bytes after the world snapshot",
+                reader.len()
+            )));
+        }
+        world.chassis_shape = chassis_shape(&world.chassis_description);
+        let consistent = world.physics.bodies.get(world.chassis).is_some()
+            && world.physics.colliders.get(world.chassis_collider).is_some()
+            && world
+                .targets
+                .iter()
+                .all(|t| world.physics.colliders.get(t.collider).is_some())
+            && world.ranges.len() == world.ray_angles.len()
+            && world.exact_ranges.len() == world.ray_angles.len();
+        if !consistent {
+            return Err(WorldError::Snapshot(
+                "inconsistent world snapshot (missing bodies, colliders or rays)".into(),
+            ));
+        }
+        Ok(world)
     }
 
     /// The chassis' total mass and yaw inertia as rapier sees them (kg, kg m²).
