@@ -8,5 +8,8 @@ fn main() {
         .file("csrc/fmi_logger.c")
         .warnings(true)
         .extra_warnings(true)
+        // Hidden: the shim is linked into FMU binaries that depend on this crate
+        // (RobotWorld.so), which must export nothing but their fmi2* functions.
+        .flag("-fvisibility=hidden")
         .compile("fopid_fmi_logger");
 }

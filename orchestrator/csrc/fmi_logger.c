@@ -1,15 +1,29 @@
 /* The FMI 2.0 logger callback of the fopid importer.
  *
  * fmi2CallbackLogger is variadic (printf-style), which stable Rust cannot define, so this shim
- * formats the message with vsnprintf and hands the finished text to the Rust function
- * `fopid_importer_log_message` (orchestrator/src/importer/ffi.rs). A message longer than the
- * stack buffer is formatted a second time into a heap buffer of the exact size. */
+ * formats the message with vsnprintf and hands the finished text to the Rust receiver
+ * (`log_message` in orchestrator/src/importer/ffi.rs), installed once per process by
+ * `fopid_importer_set_receiver` before any FMU is instantiated. The receiver is passed as a
+ * pointer, not linked by name, so that no Rust symbol has to be exported: binaries that link
+ * the importer (FMU binaries among them) export only what they mean to. A message longer than
+ * the stack buffer is formatted a second time into a heap buffer of the exact size. */
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 
-extern void fopid_importer_log_message(void *component_environment, const char *instance_name,
-                                       int status, const char *category, const char *message);
+typedef void (*fopid_receiver)(void *component_environment, const char *instance_name,
+                               int status, const char *category, const char *message);
+
+static fopid_receiver receiver = NULL;
+
+void fopid_importer_set_receiver(fopid_receiver r) { receiver = r; }
+
+static void fopid_importer_log_message(void *component_environment, const char *instance_name,
+                                       int status, const char *category, const char *message) {
+    if (receiver != NULL) {
+        receiver(component_environment, instance_name, status, category, message);
+    }
+}
 
 void fopid_importer_logger(void *component_environment, const char *instance_name, int status,
                            const char *category, const char *message, ...) {

@@ -9,13 +9,15 @@
 //! - Navigation (not yet used by the loop): [`navigation`] (occupancy grids, footprint-aware A*).
 //! - Studies: [`tuning`] (PSO over the gains: [`pso`] with a robot objective, checkpoints,
 //!   typed summary), [`reproduction`] (the paper's experiments and their report).
-//! - Outputs: [`output`] (atomic files with the usual mode), [`plot`], [`package`] (the FMU
-//!   archive).
+//! - FMUs: [`fmus`] (the models of `RobotWorld.fmu` on the FMU crate's generic FMI 2.0
+//!   shell), [`package`] (the FMU archives).
+//! - Outputs: [`output`] (atomic files with the usual mode), [`plot`].
 //!
 //! `unsafe` is denied here except in the importer's FFI modules.
 #![deny(unsafe_code)] // only the importer's `ffi` and `instance` modules allow it
 pub mod avoidance;
 pub mod cli;
+pub mod fmus;
 pub mod gains;
 pub mod importer;
 pub mod master;

@@ -4,9 +4,9 @@ use std::collections::HashMap;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
 use rapier2d_f64::parry;
 use rapier2d_f64::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use crate::drive::{ChassisState, Traction, WheelStep, solve_traction};
 use crate::{
@@ -808,7 +808,11 @@ impl World {
         }
         world.chassis_shape = chassis_shape(&world.chassis_description);
         let consistent = world.physics.bodies.get(world.chassis).is_some()
-            && world.physics.colliders.get(world.chassis_collider).is_some()
+            && world
+                .physics
+                .colliders
+                .get(world.chassis_collider)
+                .is_some()
             && world
                 .targets
                 .iter()

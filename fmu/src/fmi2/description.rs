@@ -241,6 +241,36 @@ pub fn format_value(value: Value) -> String {
     }
 }
 
+/// A GUID that identifies a variable table: `{prefix-…}` with the FNV-1a hash of every row's
+/// name, value reference, type, causality and variability, so it changes whenever the table
+/// does. `prefix` is 8 hexadecimal digits naming the model.
+pub fn table_guid<Id>(prefix: &str, table: &[Variable<Id>]) -> String {
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut feed = |bytes: &[u8]| {
+        for &b in bytes {
+            hash ^= u64::from(b);
+            hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for v in table {
+        feed(v.name.as_bytes());
+        feed(&v.value_reference.to_le_bytes());
+        feed(v.var_type.as_str().as_bytes());
+        feed(v.causality.as_str().as_bytes());
+        feed(v.variability.as_str().as_bytes());
+        feed(&[0xff]);
+    }
+    let h = format!("{hash:016x}");
+    format!(
+        "{{{prefix}-{}-{}-{}-{}{:08x}}}",
+        &h[0..4],
+        &h[4..8],
+        &h[8..12],
+        &h[12..16],
+        table.len()
+    )
+}
+
 /// The 1-based `<ModelVariables>` index of the variable with value reference `vr` in `table`.
 pub fn index_in<Id>(table: &[Variable<Id>], vr: u32) -> Option<usize> {
     table
@@ -262,7 +292,7 @@ pub fn write_model_description<M: Fmi2Model>(model: &M) -> String {
     let _ = writeln!(x, "<fmiModelDescription");
     let _ = writeln!(x, r#"  fmiVersion="2.0""#);
     let _ = writeln!(x, r#"  modelName="{identifier}""#);
-    let _ = writeln!(x, r#"  guid="{}""#, M::GUID);
+    let _ = writeln!(x, r#"  guid="{}""#, model.guid());
     let _ = writeln!(x, r#"  description="{}""#, escape(M::DESCRIPTION));
     let _ = writeln!(x, r#"  version="{}""#, env!("CARGO_PKG_VERSION"));
     let _ = writeln!(x, r#"  license="{}""#, escape(env!("CARGO_PKG_LICENSE")));

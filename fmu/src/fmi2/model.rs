@@ -478,11 +478,14 @@ impl Fmi2Model for Model {
     type Id = VarId;
     type Snapshot = ModelSnapshot;
     const MODEL_IDENTIFIER: &'static str = variables::MODEL_IDENTIFIER;
-    const GUID: &'static str = variables::GUID;
     const DESCRIPTION: &'static str = "Fractional-order PID controller (FOPID, PI^lambda D^mu, \
         eq. 22-23): u = Kp*e + Ki*D^-lambda e + Kd*D^mu e, sampled every Ts";
     const STATE_MAGIC: [u8; 8] = STATE_MAGIC;
     const STATE_FORMAT_VERSION: u32 = STATE_FORMAT_VERSION;
+
+    fn guid(&self) -> String {
+        variables::GUID.to_string()
+    }
 
     fn variables(&self) -> &[Variable] {
         &variables::VARIABLES
@@ -582,7 +585,7 @@ pub fn serialize_state(state: ModelState, model: &Model) -> Result<Vec<u8>, Shel
 /// Parse bytes written by [`serialize_state`] (of this FMU, this format version). Trailing
 /// zero bytes (a master's larger buffer) are accepted; anything else is rejected.
 pub fn deserialize_state(bytes: &[u8]) -> Result<(ModelState, Model), ShellError> {
-    shell::deserialize_state(bytes)
+    shell::deserialize_state(bytes, variables::GUID)
 }
 
 #[cfg(test)]

@@ -108,8 +108,6 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
 
     /// `CoSimulation/@modelIdentifier`: also the binary's and the model's name.
     const MODEL_IDENTIFIER: &'static str;
-    /// `fmiModelDescription/@guid`, checked by `fmi2Instantiate` and in FMU states.
-    const GUID: &'static str;
     /// `fmiModelDescription/@description`.
     const DESCRIPTION: &'static str;
     /// First bytes of every serialised FMU state of this model.
@@ -121,6 +119,10 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
     /// may depend on its configuration (e.g. one output per range ray of the world it loaded),
     /// but never changes after [`Fmi2Model::instantiate`].
     fn variables(&self) -> &[Variable<Self::Id>];
+    /// `fmiModelDescription/@guid`, checked by `fmi2Instantiate` and in FMU states. It
+    /// identifies the variable table, so a model whose table depends on its configuration
+    /// derives it from the table ([`crate::fmi2::description::table_guid`]).
+    fn guid(&self) -> String;
     /// The variable with value reference `vr`, whatever its type.
     fn by_value_reference(&self, vr: u32) -> Option<&Variable<Self::Id>> {
         self.variables().iter().find(|v| v.value_reference == vr)
@@ -220,7 +222,7 @@ pub fn serialize_state<M: Fmi2Model>(state: ModelState, model: &M) -> Result<Vec
         version: M::STATE_FORMAT_VERSION,
     };
     let body = BodyOut {
-        guid: M::GUID,
+        guid: &model.guid(),
         state,
         model: model.snapshot(),
     };
@@ -233,9 +235,13 @@ pub fn serialize_state<M: Fmi2Model>(state: ModelState, model: &M) -> Result<Vec
     Ok(bytes)
 }
 
-/// Parse bytes written by [`serialize_state`] (of this model, this format version). Trailing
-/// zero bytes (a master's larger buffer) are accepted; anything else is rejected.
-pub fn deserialize_state<M: Fmi2Model>(bytes: &[u8]) -> Result<(ModelState, M), ShellError> {
+/// Parse bytes written by [`serialize_state`] (of this model with GUID `guid`, this format
+/// version). Trailing zero bytes (a master's larger buffer) are accepted; anything else is
+/// rejected.
+pub fn deserialize_state<M: Fmi2Model>(
+    bytes: &[u8],
+    guid: &str,
+) -> Result<(ModelState, M), ShellError> {
     let bad = |m: String| ShellError::BadFmuState(m);
     let magic = M::STATE_MAGIC;
     if bytes.len() < magic.len() || bytes[..magic.len()] != magic {
@@ -267,11 +273,10 @@ pub fn deserialize_state<M: Fmi2Model>(bytes: &[u8]) -> Result<(ModelState, M), 
             rest.len()
         )));
     }
-    if body.guid != M::GUID {
+    if body.guid != guid {
         return Err(bad(format!(
-            "the serialized state belongs to an FMU with GUID {}, not {}",
-            body.guid,
-            M::GUID
+            "the serialized state belongs to an FMU with GUID {}, not {guid}",
+            body.guid
         )));
     }
     let model = M::from_snapshot(body.model, body.state)?;

@@ -4,7 +4,8 @@
 //!
 //! The logger (`fmi2CallbackLogger`) is variadic; it is the C shim `csrc/fmi_logger.c`
 //! (`fopid_importer_logger`), which formats the message with `vsnprintf` and calls
-//! [`fopid_importer_log_message`] here with the finished text.
+//! [`log_message`] here with the finished text, through the pointer [`install_receiver`] gives
+//! it (no Rust symbol is exported by name).
 
 use std::ffi::{CStr, c_char, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -32,6 +33,16 @@ unsafe extern "C" {
         message: fmi2String,
         ...
     );
+    /// Installs the receiver of the shim's formatted messages.
+    fn fopid_importer_set_receiver(
+        receiver: unsafe extern "C" fn(
+            fmi2ComponentEnvironment,
+            fmi2String,
+            fmi2Status,
+            fmi2String,
+            fmi2String,
+        ),
+    );
     /// C `calloc`, handed to the FMU as `allocateMemory`.
     pub fn calloc(nobj: usize, size: usize) -> *mut c_void;
     /// C `free`, handed to the FMU as `freeMemory`.
@@ -53,6 +64,16 @@ pub unsafe fn string_from_c(ptr: *const c_char) -> String {
     }
 }
 
+/// Hand [`log_message`] to the C shim (once per process; before the first fmi2Instantiate).
+pub fn install_receiver() {
+    static INSTALLED: std::sync::Once = std::sync::Once::new();
+    INSTALLED.call_once(|| {
+        // SAFETY: the C function only stores the pointer; `log_message` has the receiver's
+        // C signature and lives for the whole program.
+        unsafe { fopid_importer_set_receiver(log_message) }
+    });
+}
+
 /// Receives every message the FMU logs, already formatted by the C shim: records it in the
 /// instance's [`LogSink`] (the `componentEnvironment`) and forwards it to the `log` crate
 /// (target `fmu`; see [`LogSink::push`] for the levels). Never unwinds into C.
@@ -60,8 +81,7 @@ pub unsafe fn string_from_c(ptr: *const c_char) -> String {
 /// # Safety
 /// `component_environment` is NULL or the `*const LogSink` the importer passed to
 /// `fmi2Instantiate` (kept alive by the instance); the strings are NULL or NUL-terminated.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fopid_importer_log_message(
+pub unsafe extern "C" fn log_message(
     component_environment: fmi2ComponentEnvironment,
     instance_name: fmi2String,
     status: fmi2Status,

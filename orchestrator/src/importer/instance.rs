@@ -172,6 +172,7 @@ impl Instance {
         } else if !once_only {
             fmu.live_instances.fetch_add(1, Ordering::SeqCst);
         }
+        ffi::install_receiver();
         let sink = Box::new(LogSink::new());
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(ffi::fopid_importer_logger),

@@ -471,7 +471,7 @@ impl Master {
             }
             sum_v += e_v * e_v;
             sum_theta += e_theta * e_theta;
-            let (u_r, u_l) = (u_v + u_phi, u_v - u_phi);
+            let (u_r, u_l) = crate::plant::wheel_inputs(u_v, u_phi);
             max_abs_u = max_abs_u.max(u_r.abs()).max(u_l.abs());
             if options.record_every > 0 && n.is_multiple_of(options.record_every) {
                 let rec = StepRecord {
@@ -518,14 +518,15 @@ impl Master {
                 let (r, avoiding) = self.reference_at(t_end, &o);
                 let (e_v, e_theta) = self.errors(&r, &o);
                 let (u_v, u_phi) = self.controls(t_end, &r, &o)?;
+                let (u_r, u_l) = crate::plant::wheel_inputs(u_v, u_phi);
                 let rec = StepRecord {
                     time: t_end,
                     plant: o,
                     reference: r,
                     u_v,
                     u_phi,
-                    u_r: u_v + u_phi,
-                    u_l: u_v - u_phi,
+                    u_r,
+                    u_l,
                     e_v,
                     e_theta,
                     avoiding,

@@ -96,6 +96,11 @@ pub trait Plant: Send {
     }
 }
 
+/// The wheel inputs of the two loop outputs, eq. 16–17: u_r = u_v + u_φ, u_l = u_v − u_φ.
+pub fn wheel_inputs(u_v: f64, u_phi: f64) -> (f64, f64) {
+    (u_v + u_phi, u_v - u_phi)
+}
+
 /// The checks every plant makes before a step: h a positive finite number of seconds, both
 /// wheel inputs (eq. 16–17) finite.
 fn check_step(u_r: f64, u_l: f64, h: f64) -> Result<(), PlantError> {
@@ -140,6 +145,9 @@ pub enum PlantError {
         /// The rejected value.
         value: f64,
     },
+    /// A plant snapshot that cannot be written or read back.
+    #[error("{0}")]
+    Snapshot(String),
     /// An initial state value is NaN or infinite.
     #[error("initial state {name} = {value} is not finite")]
     Initial {

@@ -13,11 +13,13 @@
 //! last scan (cast at `[world.sensors] rate`, 20 Hz by default, and held in between) with the
 //! pose it was cast from.
 use rapier_world::{Chassis, World, WorldDescription, WorldEvent};
+use serde::{Deserialize, Serialize};
 
 use super::{ContactSummary, Plant, PlantError, PlantOutputs, Sensing, check_step};
 
-/// The rapier world's robot behind the [`Plant`] trait.
-#[derive(Debug)]
+/// The rapier world's robot behind the [`Plant`] trait (a clone continues bit for bit, as
+/// [`World`]'s does).
+#[derive(Debug, Clone)]
 pub struct RapierRobot {
     world: World,
     max_range: f64,
@@ -57,6 +59,42 @@ impl RapierRobot {
     pub fn world(&self) -> &World {
         &self.world
     }
+
+    /// The plant as bytes (the world's [`World::snapshot`] and the collision bookkeeping);
+    /// [`RapierRobot::restore`] continues from them bit for bit.
+    pub fn snapshot(&self) -> Result<Vec<u8>, PlantError> {
+        let saved = SavedRobot {
+            world: self.world.snapshot()?,
+            max_range: self.max_range,
+            body_radius: self.body_radius,
+            collisions: self.collisions,
+            first_collision: self.first_collision.clone(),
+        };
+        postcard::to_stdvec(&saved)
+            .map_err(|e| PlantError::Snapshot(format!("cannot serialise the plant: {e}")))
+    }
+
+    /// The plant saved by [`RapierRobot::snapshot`]; bad bytes are an error, never a panic.
+    pub fn restore(bytes: &[u8]) -> Result<Self, PlantError> {
+        let saved: SavedRobot = postcard::from_bytes(bytes)
+            .map_err(|e| PlantError::Snapshot(format!("corrupt plant snapshot: {e}")))?;
+        Ok(RapierRobot {
+            world: World::restore(&saved.world)?,
+            max_range: saved.max_range,
+            body_radius: saved.body_radius,
+            collisions: saved.collisions,
+            first_collision: saved.first_collision,
+        })
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+struct SavedRobot {
+    world: Vec<u8>,
+    max_range: f64,
+    body_radius: f64,
+    collisions: u64,
+    first_collision: Option<(f64, String)>,
 }
 
 impl Plant for RapierRobot {

@@ -200,17 +200,6 @@ unsafe fn instantiate<M: Fmi2Model>(
     let Some(guid) = (unsafe { optional_string(fmu_guid) }) else {
         return instantiate_failure(&logger, &name_c, "fmuGUID is NULL");
     };
-    if guid != M::GUID {
-        return instantiate_failure(
-            &logger,
-            &name_c,
-            &format!(
-                "fmuGUID \"{guid}\" does not match the GUID of this binary \"{}\" \
-                 (modelDescription.xml and binary come from different builds)",
-                M::GUID
-            ),
-        );
-    }
     // SAFETY: NULL or NUL-terminated (FMI contract).
     let resource_location = unsafe { optional_string(fmu_resource_location) };
     let inst = match Instance::<M>::new(
@@ -222,6 +211,17 @@ unsafe fn instantiate<M: Fmi2Model>(
         Ok(inst) => inst,
         Err(error) => return instantiate_failure(&logger, &name_c, &error.to_string()),
     };
+    let expected = inst.model.guid();
+    if guid != expected {
+        return instantiate_failure(
+            &logger,
+            &name_c,
+            &format!(
+                "fmuGUID \"{guid}\" does not match the GUID of this binary \"{expected}\" \
+                 (modelDescription.xml and binary come from different builds)"
+            ),
+        );
+    }
     inst.log_event(&format!(
         "fmi2Instantiate: instance \"{name}\" of {} created (resources: {})",
         M::MODEL_IDENTIFIER,
@@ -572,7 +572,7 @@ export! {
         let bytes = unsafe { input_array(serializedState.cast::<u8>(), size, "serializedState") }?;
         // SAFETY: `FMUstate` points to a writable fmi2FMUstate (caller's contract).
         let slot = unsafe { output_value(FMUstate, "FMUstate") }?;
-        let (state, model) = shell::deserialize_state::<M>(bytes)?;
+        let (state, model) = shell::deserialize_state::<M>(bytes, &inst.model.guid())?;
         let saved = SavedState { state, model };
         let existing = handle_of(*slot);
         let handle = match inst.fmu_states.get_mut(&existing) {
