@@ -1,14 +1,24 @@
-//! Packaging of `FopidController.fmu`: a zip (deflate) of `modelDescription.xml`, generated
-//! by [`fopid_fmu::model_description`] (the single source of truth), and the built cdylib
-//! `libfopid_controller_fmu.so` (crate `fopid-controller-fmu`) stored as
-//! `binaries/linux64/FopidController.so`.
+//! Packaging of the FMUs: a zip (deflate) of `modelDescription.xml`, generated from the
+//! model's variable table (the single source of truth), the built cdylib stored as
+//! `binaries/linux64/<modelIdentifier>.so`, and the model's resources.
+//!
+//! - `FopidController.fmu`: [`fopid_fmu::model_description`] and `libfopid_controller_fmu.so`
+//!   (crate `fopid-controller-fmu`).
+//! - `RobotWorld.fmu`: the description of [`RobotWorldModel`] for a scenario,
+//!   `libfopid_robot_world_fmu.so` (crate `fopid-robot-world-fmu`) and the scenario as
+//!   `resources/scenario.toml`.
 
 use std::ffi::OsString;
 use std::fs;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
+use fopid_fmu::fmi2::description::write_model_description;
 use fopid_fmu::variables::MODEL_IDENTIFIER;
+
+use crate::fmus::resources::SCENARIO_FILE;
+use crate::fmus::robot_world::{self, RobotWorldModel};
+use crate::scenario::Scenario;
 
 /// File name of the packaged FMU.
 pub const FMU_FILE_NAME: &str = "FopidController.fmu";
@@ -21,7 +31,39 @@ pub const LIBRARY_FILE_NAME: &str = "libfopid_controller_fmu.so";
 
 /// Path of the binary inside the FMU archive.
 pub fn binary_entry() -> String {
-    format!("binaries/linux64/{MODEL_IDENTIFIER}.so")
+    binary_entry_of(MODEL_IDENTIFIER)
+}
+
+/// Path of the binary of the model `identifier` inside its FMU archive (FMI 2.0 §2.3).
+pub fn binary_entry_of(identifier: &str) -> String {
+    format!("binaries/linux64/{identifier}.so")
+}
+
+/// Which FMU's binary: the library file cargo builds and the variable naming a replacement.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FmuBinary {
+    /// `FopidController.fmu`.
+    Controller,
+    /// `RobotWorld.fmu`.
+    RobotWorld,
+}
+
+impl FmuBinary {
+    /// The cdylib's file name.
+    pub fn library_file_name(self) -> &'static str {
+        match self {
+            FmuBinary::Controller => LIBRARY_FILE_NAME,
+            FmuBinary::RobotWorld => "libfopid_robot_world_fmu.so",
+        }
+    }
+
+    /// The environment variable that names the library to package instead.
+    pub fn library_env(self) -> &'static str {
+        match self {
+            FmuBinary::Controller => LIBRARY_ENV,
+            FmuBinary::RobotWorld => "FOPID_ROBOT_WORLD_LIBRARY",
+        }
+    }
 }
 
 /// Why the FMU could not be packaged.
@@ -32,14 +74,21 @@ pub enum PackageError {
     EnvLibraryMissing(PathBuf),
     /// The library was not found next to the executable or in its parent directory.
     #[error(
-        "the FMU library {LIBRARY_FILE_NAME} was not found (looked in: {}); build it with \
-         `cargo build --release` (or set {LIBRARY_ENV} to its path)",
+        "the FMU library {file} was not found (looked in: {}); build it with \
+         `cargo build --release` (or set {env} to its path)",
         .searched.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
     )]
     LibraryNotFound {
+        /// The library's file name.
+        file: &'static str,
+        /// The variable that would name it.
+        env: &'static str,
         /// Every path that was tried.
         searched: Vec<PathBuf>,
     },
+    /// The model's description could not be made (e.g. a scenario with too many rays).
+    #[error("{0}")]
+    Model(String),
     /// The current executable's path is unknown.
     #[error("cannot determine the current executable's path: {0}")]
     CurrentExe(#[source] std::io::Error),
@@ -68,12 +117,27 @@ pub enum PackageError {
 /// leaves a dependency's cdylib) and in its parent directory (test binaries live in
 /// `target/<profile>/deps/`).
 pub fn locate_fmu_library() -> Result<PathBuf, PackageError> {
+    locate_library(FmuBinary::Controller)
+}
+
+/// [`locate_fmu_library`] for any FMU's binary.
+pub fn locate_library(binary: FmuBinary) -> Result<PathBuf, PackageError> {
     let exe = std::env::current_exe().map_err(PackageError::CurrentExe)?;
-    locate_library_from(std::env::var_os(LIBRARY_ENV), &exe)
+    locate_binary_from(binary, std::env::var_os(binary.library_env()), &exe)
 }
 
 /// [`locate_fmu_library`] with the environment value and executable path given explicitly.
 pub fn locate_library_from(env: Option<OsString>, exe: &Path) -> Result<PathBuf, PackageError> {
+    locate_binary_from(FmuBinary::Controller, env, exe)
+}
+
+/// [`locate_library`] with the environment value and executable path given explicitly.
+pub fn locate_binary_from(
+    binary: FmuBinary,
+    env: Option<OsString>,
+    exe: &Path,
+) -> Result<PathBuf, PackageError> {
+    let file_name = binary.library_file_name();
     if let Some(value) = env.filter(|v| !v.is_empty()) {
         let path = PathBuf::from(value);
         return if path.is_file() {
@@ -87,10 +151,10 @@ pub fn locate_library_from(env: Option<OsString>, exe: &Path) -> Result<PathBuf,
     // remain: take the newest of the candidates.
     let mut searched = Vec::new();
     if let Some(dir) = exe.parent() {
-        searched.push(dir.join(LIBRARY_FILE_NAME));
-        searched.push(dir.join("deps").join(LIBRARY_FILE_NAME));
+        searched.push(dir.join(file_name));
+        searched.push(dir.join("deps").join(file_name));
         if let Some(parent) = dir.parent() {
-            searched.push(parent.join(LIBRARY_FILE_NAME));
+            searched.push(parent.join(file_name));
         }
     }
     let newest = searched
@@ -107,21 +171,39 @@ pub fn locate_library_from(env: Option<OsString>, exe: &Path) -> Result<PathBuf,
     if let Some((_, path)) = newest {
         return Ok(path.clone());
     }
-    Err(PackageError::LibraryNotFound { searched })
+    Err(PackageError::LibraryNotFound {
+        file: file_name,
+        env: binary.library_env(),
+        searched,
+    })
 }
 
-/// Write `out_dir/FopidController.fmu` from the given library (creating `out_dir` if needed;
+/// One file of an FMU archive.
+#[derive(Debug, Clone)]
+pub struct ArchiveEntry {
+    /// Path inside the archive.
+    pub name: String,
+    /// Its bytes.
+    pub bytes: Vec<u8>,
+    /// Unix permissions.
+    pub mode: u32,
+}
+
+/// Write `out_dir/file_name` as a deflated zip of `entries` (creating `out_dir` if needed;
 /// written to a temporary file first, then renamed, so a reader never sees half an archive).
-/// Returns the path of the FMU.
-pub fn write_fmu(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError> {
+/// Returns the path of the archive.
+pub fn write_archive(
+    out_dir: &Path,
+    file_name: &str,
+    entries: &[ArchiveEntry],
+) -> Result<PathBuf, PackageError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| PackageError::Io { path, source }
     };
-    let binary = fs::read(library).map_err(io(library))?;
     fs::create_dir_all(out_dir).map_err(io(out_dir))?;
-    let target = out_dir.join(FMU_FILE_NAME);
-    let temporary = out_dir.join(format!(".{FMU_FILE_NAME}.{}.tmp", std::process::id()));
+    let target = out_dir.join(file_name);
+    let temporary = out_dir.join(format!(".{file_name}.{}.tmp", std::process::id()));
     let zip_error = |source| PackageError::Zip {
         path: target.clone(),
         source,
@@ -130,14 +212,17 @@ pub fn write_fmu(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError
         let file = fs::File::create(&temporary).map_err(io(&temporary))?;
         let mut zip = zip::ZipWriter::new(file);
         let options = zip::write::SimpleFileOptions::default()
-            .compression_method(zip::CompressionMethod::Deflated);
-        zip.start_file("modelDescription.xml", options.unix_permissions(0o644))
-            .map_err(zip_error)?;
-        zip.write_all(fopid_fmu::model_description::model_description().as_bytes())
-            .map_err(io(&temporary))?;
-        zip.start_file(binary_entry(), options.unix_permissions(0o755))
-            .map_err(zip_error)?;
-        zip.write_all(&binary).map_err(io(&temporary))?;
+            .compression_method(zip::CompressionMethod::Deflated)
+            .large_file(
+                entries
+                    .iter()
+                    .any(|e| e.bytes.len() > u32::MAX as usize / 2),
+            );
+        for entry in entries {
+            zip.start_file(entry.name.as_str(), options.unix_permissions(entry.mode))
+                .map_err(zip_error)?;
+            zip.write_all(&entry.bytes).map_err(io(&temporary))?;
+        }
         let file = zip.finish().map_err(zip_error)?;
         file.sync_all().map_err(io(&temporary))?;
         fs::rename(&temporary, &target).map_err(io(&target))
@@ -146,6 +231,79 @@ pub fn write_fmu(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError
         let _ = fs::remove_file(&temporary);
     }
     result.map(|()| target)
+}
+
+fn read_library(library: &Path) -> Result<Vec<u8>, PackageError> {
+    fs::read(library).map_err(|source| PackageError::Io {
+        path: library.to_path_buf(),
+        source,
+    })
+}
+
+/// Write `out_dir/FopidController.fmu` from the given library (atomically, see
+/// [`write_archive`]). Returns the path of the FMU.
+pub fn write_fmu(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError> {
+    let binary = read_library(library)?;
+    write_archive(
+        out_dir,
+        FMU_FILE_NAME,
+        &[
+            ArchiveEntry {
+                name: "modelDescription.xml".into(),
+                bytes: fopid_fmu::model_description::model_description().into_bytes(),
+                mode: 0o644,
+            },
+            ArchiveEntry {
+                name: binary_entry(),
+                bytes: binary,
+                mode: 0o755,
+            },
+        ],
+    )
+}
+
+/// File name of the packaged robot world.
+pub const ROBOT_WORLD_FILE_NAME: &str = "RobotWorld.fmu";
+
+/// The `modelDescription.xml` of `RobotWorld.fmu` packaged with `scenario`.
+pub fn robot_world_description(scenario: &Scenario) -> Result<String, PackageError> {
+    let model = RobotWorldModel::from_scenario(scenario.clone(), SCENARIO_FILE, None)
+        .map_err(|e| PackageError::Model(e.to_string()))?;
+    Ok(write_model_description(&model))
+}
+
+/// Write `out_dir/RobotWorld.fmu` for `scenario` (its world, robot, start pose and goal) from
+/// the given library: the description, the binary and `resources/scenario.toml`.
+pub fn write_robot_world_fmu(
+    out_dir: &Path,
+    library: &Path,
+    scenario: &Scenario,
+) -> Result<PathBuf, PackageError> {
+    let binary = read_library(library)?;
+    let toml = scenario
+        .to_toml()
+        .map_err(|e| PackageError::Model(e.to_string()))?;
+    write_archive(
+        out_dir,
+        ROBOT_WORLD_FILE_NAME,
+        &[
+            ArchiveEntry {
+                name: "modelDescription.xml".into(),
+                bytes: robot_world_description(scenario)?.into_bytes(),
+                mode: 0o644,
+            },
+            ArchiveEntry {
+                name: binary_entry_of(robot_world::MODEL_IDENTIFIER),
+                bytes: binary,
+                mode: 0o755,
+            },
+            ArchiveEntry {
+                name: format!("resources/{SCENARIO_FILE}"),
+                bytes: toml.into_bytes(),
+                mode: 0o644,
+            },
+        ],
+    )
 }
 
 /// Locate the library ([`locate_fmu_library`]) and write `out_dir/FopidController.fmu`.
