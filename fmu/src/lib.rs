@@ -8,5 +8,6 @@
 #![deny(unsafe_code)] // only the FMI shell's `exports` and `instance` modules allow it
 pub mod core;
 pub mod fmi2;
+pub mod fmi3;
 pub mod model_description;
 pub mod variables;
