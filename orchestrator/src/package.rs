@@ -1,6 +1,9 @@
 //! Packaging of `FopidController.fmu`: a zip (deflate) of `modelDescription.xml`, generated
 //! by [`fopid_fmu::model_description`] (the single source of truth), and the built cdylib
-//! `libfopid_fmu.so` stored as `binaries/linux64/FopidController.so`.
+//! `libfopid_fmu.so` stored as `binaries/linux64/FopidController.so`; and of its FMI 3.0
+//! counterpart ([`write_fmu3`]): [`fopid_fmu::fmi3::model_description`] and the built
+//! `libfopid_controller_fmi3.so` as `binaries/x86_64-linux/FopidController.so` (the FMI 3.0
+//! platform tuple). The orchestrator does not link the FMI 3.0 crate, it only copies its binary.
 
 use std::ffi::OsString;
 use std::fs;
@@ -17,6 +20,12 @@ pub const LIBRARY_ENV: &str = "FOPID_FMU_LIBRARY";
 
 /// File name of the cdylib cargo builds for the `fopid-fmu` crate.
 pub const LIBRARY_FILE_NAME: &str = "libfopid_fmu.so";
+
+/// Environment variable naming the FMI 3.0 library to package (overrides the search).
+pub const FMI3_LIBRARY_ENV: &str = "FOPID_FMU3_LIBRARY";
+
+/// File name of the cdylib cargo builds for the `fopid-controller-fmi3` crate.
+pub const FMI3_LIBRARY_FILE_NAME: &str = "libfopid_controller_fmi3.so";
 
 /// Path of the binary inside the FMU archive.
 pub fn binary_entry() -> String {
@@ -36,6 +45,20 @@ pub enum PackageError {
         .searched.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
     )]
     LibraryNotFound {
+        /// Every path that was tried.
+        searched: Vec<PathBuf>,
+    },
+    /// `FOPID_FMU3_LIBRARY` names a file that does not exist.
+    #[error("{FMI3_LIBRARY_ENV}={} does not name an existing file", .0.display())]
+    Fmi3EnvLibraryMissing(PathBuf),
+    /// The FMI 3.0 library was not found next to the executable or in its parent directory.
+    #[error(
+        "the FMI 3.0 FMU library {FMI3_LIBRARY_FILE_NAME} was not found (looked in: {}); build \
+         it with `cargo build --release -p fopid-controller-fmi3` (or set {FMI3_LIBRARY_ENV} to \
+         its path)",
+        .searched.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+    )]
+    Fmi3LibraryNotFound {
         /// Every path that was tried.
         searched: Vec<PathBuf>,
     },
@@ -73,12 +96,55 @@ pub fn locate_fmu_library() -> Result<PathBuf, PackageError> {
 
 /// [`locate_fmu_library`] with the environment value and executable path given explicitly.
 pub fn locate_library_from(env: Option<OsString>, exe: &Path) -> Result<PathBuf, PackageError> {
+    locate_named(&FMI2_LIBRARY, env, exe)
+}
+
+/// Locate the built FMI 3.0 library `libfopid_controller_fmi3.so` by the same rules as
+/// [`locate_fmu_library`], with `$FOPID_FMU3_LIBRARY` as the override.
+pub fn locate_fmi3_library() -> Result<PathBuf, PackageError> {
+    let exe = std::env::current_exe().map_err(PackageError::CurrentExe)?;
+    locate_fmi3_library_from(std::env::var_os(FMI3_LIBRARY_ENV), &exe)
+}
+
+/// [`locate_fmi3_library`] with the environment value and executable path given explicitly.
+pub fn locate_fmi3_library_from(
+    env: Option<OsString>,
+    exe: &Path,
+) -> Result<PathBuf, PackageError> {
+    locate_named(&FMI3_LIBRARY, env, exe)
+}
+
+/// Which library a search looks for and how it reports failure.
+struct LibrarySpec {
+    file_name: &'static str,
+    env_missing: fn(PathBuf) -> PackageError,
+    not_found: fn(Vec<PathBuf>) -> PackageError,
+}
+
+const FMI2_LIBRARY: LibrarySpec = LibrarySpec {
+    file_name: LIBRARY_FILE_NAME,
+    env_missing: PackageError::EnvLibraryMissing,
+    not_found: |searched| PackageError::LibraryNotFound { searched },
+};
+
+const FMI3_LIBRARY: LibrarySpec = LibrarySpec {
+    file_name: FMI3_LIBRARY_FILE_NAME,
+    env_missing: PackageError::Fmi3EnvLibraryMissing,
+    not_found: |searched| PackageError::Fmi3LibraryNotFound { searched },
+};
+
+/// The search shared by [`locate_library_from`] and [`locate_fmi3_library_from`].
+fn locate_named(
+    spec: &LibrarySpec,
+    env: Option<OsString>,
+    exe: &Path,
+) -> Result<PathBuf, PackageError> {
     if let Some(value) = env.filter(|v| !v.is_empty()) {
         let path = PathBuf::from(value);
         return if path.is_file() {
             Ok(path)
         } else {
-            Err(PackageError::EnvLibraryMissing(path))
+            Err((spec.env_missing)(path))
         };
     }
     // When `fopid-fmu` is built only as a dependency (`cargo build --release` of the default
@@ -87,10 +153,10 @@ pub fn locate_library_from(env: Option<OsString>, exe: &Path) -> Result<PathBuf,
     // remain: take the newest of the candidates.
     let mut searched = Vec::new();
     if let Some(dir) = exe.parent() {
-        searched.push(dir.join(LIBRARY_FILE_NAME));
-        searched.push(dir.join("deps").join(LIBRARY_FILE_NAME));
+        searched.push(dir.join(spec.file_name));
+        searched.push(dir.join("deps").join(spec.file_name));
         if let Some(parent) = dir.parent() {
-            searched.push(parent.join(LIBRARY_FILE_NAME));
+            searched.push(parent.join(spec.file_name));
         }
     }
     let newest = searched
@@ -107,13 +173,34 @@ pub fn locate_library_from(env: Option<OsString>, exe: &Path) -> Result<PathBuf,
     if let Some((_, path)) = newest {
         return Ok(path.clone());
     }
-    Err(PackageError::LibraryNotFound { searched })
+    Err((spec.not_found)(searched))
 }
 
 /// Write `out_dir/FopidController.fmu` from the given library (creating `out_dir` if needed;
 /// written to a temporary file first, then renamed, so a reader never sees half an archive).
 /// Returns the path of the FMU.
 pub fn write_fmu(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError> {
+    let description = fopid_fmu::model_description::model_description();
+    write_archive(out_dir, library, &description, &binary_entry())
+}
+
+/// Write the FMI 3.0 `out_dir/FopidController.fmu` from the given library (built by the
+/// `fopid-controller-fmi3` crate, see [`locate_fmi3_library`]): `modelDescription.xml` from
+/// [`fopid_fmu::fmi3::model_description`] and the library as
+/// `binaries/x86_64-linux/FopidController.so`. Same atomic write as [`write_fmu`].
+pub fn write_fmu3(dir: &Path, library: &Path) -> Result<PathBuf, PackageError> {
+    let description = fopid_fmu::fmi3::model_description();
+    write_archive(dir, library, &description, &fopid_fmu::fmi3::binary_entry())
+}
+
+/// The archive writer of [`write_fmu`] and [`write_fmu3`]: `modelDescription.xml` =
+/// `description`, `binary_entry` = the library's bytes.
+fn write_archive(
+    out_dir: &Path,
+    library: &Path,
+    description: &str,
+    binary_entry: &str,
+) -> Result<PathBuf, PackageError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| PackageError::Io { path, source }
@@ -133,9 +220,9 @@ pub fn write_fmu(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError
             .compression_method(zip::CompressionMethod::Deflated);
         zip.start_file("modelDescription.xml", options.unix_permissions(0o644))
             .map_err(zip_error)?;
-        zip.write_all(fopid_fmu::model_description::model_description().as_bytes())
+        zip.write_all(description.as_bytes())
             .map_err(io(&temporary))?;
-        zip.start_file(binary_entry(), options.unix_permissions(0o755))
+        zip.start_file(binary_entry, options.unix_permissions(0o755))
             .map_err(zip_error)?;
         zip.write_all(&binary).map_err(io(&temporary))?;
         let file = zip.finish().map_err(zip_error)?;
@@ -249,6 +336,70 @@ mod tests {
             locate_library_from(Some(other.clone().into()), &exe).unwrap(),
             other
         );
+    }
+
+    #[test]
+    fn fmi3_archive_has_the_platform_tuple_directory_and_the_fmi3_description() {
+        let dir = tempfile::tempdir().unwrap();
+        // The packager copies bytes; which library it is does not matter for the layout.
+        let library = dir.path().join("libstand-in.so");
+        fs::write(
+            &library,
+            b"\x7fELF stand-in for libfopid_controller_fmi3.so",
+        )
+        .unwrap();
+        let fmu = write_fmu3(&dir.path().join("fmu3"), &library).unwrap();
+        assert_eq!(fmu.file_name().unwrap(), FMU_FILE_NAME);
+        let mut archive = zip::ZipArchive::new(fs::File::open(&fmu).unwrap()).unwrap();
+        let mut names: Vec<String> = archive
+            .file_names()
+            .map(|n| n.unwrap().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [
+                "binaries/x86_64-linux/FopidController.so",
+                "modelDescription.xml"
+            ]
+        );
+        let mut xml = String::new();
+        archive
+            .by_name("modelDescription.xml")
+            .unwrap()
+            .read_to_string(&mut xml)
+            .unwrap();
+        assert_eq!(xml, fopid_fmu::fmi3::model_description());
+        assert!(xml.contains(r#"fmiVersion="3.0""#));
+        let mut binary = Vec::new();
+        archive
+            .by_name("binaries/x86_64-linux/FopidController.so")
+            .unwrap()
+            .read_to_end(&mut binary)
+            .unwrap();
+        assert_eq!(binary, fs::read(&library).unwrap());
+        assert_eq!(fs::read_dir(fmu.parent().unwrap()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn locating_the_fmi3_library_uses_its_own_file_name_and_variable() {
+        let dir = tempfile::tempdir().unwrap();
+        let exe = dir.path().join("deps").join("fopid");
+        // The FMI 2.0 library next to it is not the FMI 3.0 one.
+        fs::write(dir.path().join(LIBRARY_FILE_NAME), b"fmi2").unwrap();
+        let err = locate_fmi3_library_from(None, &exe)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(FMI3_LIBRARY_FILE_NAME), "{err}");
+        assert!(err.contains("-p fopid-controller-fmi3"), "{err}");
+        fs::write(dir.path().join(FMI3_LIBRARY_FILE_NAME), b"fmi3").unwrap();
+        assert_eq!(
+            locate_fmi3_library_from(None, &exe).unwrap(),
+            dir.path().join(FMI3_LIBRARY_FILE_NAME)
+        );
+        let missing = dir.path().join("missing.so");
+        let err = locate_fmi3_library_from(Some(missing.into()), &exe).unwrap_err();
+        assert!(err.to_string().contains(FMI3_LIBRARY_ENV), "{err}");
     }
 
     #[test]
