@@ -78,9 +78,14 @@ fn generated_xml_follows_the_fmi3_rules_for_each_variable() {
         attribute(elements[0], "valueReference").unwrap(),
         TIME_VALUE_REFERENCE.to_string()
     );
-    assert_eq!(attribute(elements[0], "causality").as_deref(), Some("independent"));
+    assert_eq!(
+        attribute(elements[0], "causality").as_deref(),
+        Some("independent")
+    );
     // §2.4.7.4: the independent variable has no start value and no initial attribute.
-    assert!(attribute(elements[0], "start").is_none() && attribute(elements[0], "initial").is_none());
+    assert!(
+        attribute(elements[0], "start").is_none() && attribute(elements[0], "initial").is_none()
+    );
     for (element, v) in elements[1..].iter().zip(VARIABLES.iter()) {
         let expected_tag = match v.var_type {
             VarType::Real => "<Float64 ",
@@ -100,11 +105,16 @@ fn generated_xml_follows_the_fmi3_rules_for_each_variable() {
                 assert!(has_start && attribute(element, "initial").as_deref() == Some("exact"))
             }
             Causality::Output => {
-                assert!(!has_start && attribute(element, "initial").as_deref() == Some("calculated"))
+                assert!(
+                    !has_start && attribute(element, "initial").as_deref() == Some("calculated")
+                )
             }
         }
         if v.var_type == VarType::Integer {
-            assert_eq!(attribute(element, "min").unwrap(), v.min.unwrap().to_string());
+            assert_eq!(
+                attribute(element, "min").unwrap(),
+                v.min.unwrap().to_string()
+            );
         }
     }
     // <ModelStructure>: one <Output> and one <InitialUnknown> per output, by value reference;
@@ -115,8 +125,14 @@ fn generated_xml_follows_the_fmi3_rules_for_each_variable() {
         "dependencies=\"{} {}\" dependenciesKind=\"dependent dependent\"",
         setpoint.value_reference, measurement.value_reference
     );
-    for v in VARIABLES.iter().filter(|v| v.causality == Causality::Output) {
-        let output = format!("<Output valueReference=\"{}\" {dependencies}/>", v.value_reference);
+    for v in VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+    {
+        let output = format!(
+            "<Output valueReference=\"{}\" {dependencies}/>",
+            v.value_reference
+        );
         assert_eq!(xml.matches(&output).count(), 1, "{output}");
         let unknown = format!("<InitialUnknown valueReference=\"{}\"/>", v.value_reference);
         assert_eq!(xml.matches(&unknown).count(), 1, "{unknown}");
