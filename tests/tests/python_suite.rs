@@ -7,6 +7,11 @@
 //! and logging) and against independent references (a numpy Grünwald–Letnikov, analytic
 //! responses, other masters: fmpy's SSP runner, libcosim).
 //!
+//! The FMI 3.0 FMU (`fopid_orchestrator::package::write_fmu3`) goes into the same directory
+//! as `FOPID_FMU3`, and the paper's five scenarios are simulated with the FMI 2.0 FMU into
+//! `FOPID_SCENARIO_RUNS` (one `trajectory.csv` + `summary.json` each): `test_fmi3.py` drives
+//! both FMUs with those closed-loop inputs and compares the outputs bit for bit.
+//!
 //! The venv is built on first use (`tests/python/setup-venv`, pinned versions); when it cannot
 //! be built this test fails, it never skips. The suite's output is printed, so cargo shows it
 //! when the test fails.
@@ -14,6 +19,9 @@
 use std::fs::File;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+/// The paper's five experiments (path tracking eq. 29–31, path planning eq. 20–21).
+const PAPER_SCENARIOS: [&str; 5] = ["circular", "linear", "sinusoidal", "bending", "square"];
 
 /// The whole suite takes seconds; this only guards against a hung interpreter.
 const TIMEOUT: Duration = Duration::from_secs(600);
@@ -26,6 +34,27 @@ fn python_interop_suite_passes() {
     let work = tempfile::tempdir().expect("cannot create a temporary directory");
     let fmu = fopid_tests::package_fmu(work.path())
         .unwrap_or_else(|e| panic!("cannot package FopidController.fmu: {e}"));
+    let fmu3 = fopid_orchestrator::package::locate_fmi3_library()
+        .and_then(|library| {
+            fopid_orchestrator::package::write_fmu3(&work.path().join("fmi3"), &library)
+        })
+        .unwrap_or_else(|e| panic!("cannot package the FMI 3.0 FopidController.fmu: {e}"));
+    let runs = work.path().join("scenario-runs");
+    for name in PAPER_SCENARIOS {
+        use fopid_orchestrator::cli::{ScenarioArgs, simulate};
+        simulate::run(simulate::SimulateArgs {
+            scenario: ScenarioArgs {
+                name: name.to_string(),
+                plant: None,
+            },
+            gains: None,
+            fmu: Some(fmu.clone()),
+            in_process: false,
+            output_interval: None,
+            out: runs.join(name),
+        })
+        .unwrap_or_else(|e| panic!("cannot simulate scenario {name}: {e:#}"));
+    }
     let log_path = work.path().join("pytest.log");
     let log = File::create(&log_path).expect("cannot create the pytest log file");
     let log_err = log
@@ -38,6 +67,8 @@ fn python_interop_suite_passes() {
         .arg(work.path().join("pytest-tmp"))
         .current_dir(&root)
         .env("FOPID_FMU", &fmu)
+        .env("FOPID_FMU3", &fmu3)
+        .env("FOPID_SCENARIO_RUNS", &runs)
         .env("PYTHONDONTWRITEBYTECODE", "1")
         .env_remove("PYTHONPATH")
         .stdin(Stdio::null())
