@@ -17,8 +17,11 @@ loop's parameters from ``summary.json`` and, row by row, the closed-loop inputs 
 both inputs, read ``u``, step by h. Every ``u`` of the two FMUs must have the same bits, and the
 same bits as the CSV's ``u`` column (the master computed it with the FMI 2.0 FMU through the Rust
 importer; the CSV prints shortest round-trip decimals, which parse back to the exact doubles).
-The whole run of every scenario is used (215 s of simulated time, 215 001 rows); the test takes
-a few seconds per scenario.
+The whole run of every scenario is used (215 s of simulated time, 215 005 rows); each scenario
+takes about 1 s. The paper's gains use method 2 (Oustaloup); the other discretisations are
+compared on the first 5 s of the ``circular`` inputs (full-memory Grünwald–Letnikov costs O(k)
+per sample, so the whole minute would take long), FMI 2.0 against FMI 3.0 only, since the CSV was
+computed with method 2.
 """
 
 from __future__ import annotations
@@ -289,6 +292,31 @@ def test_fmi3_outputs_are_bit_identical_to_fmi2_on_the_papers_scenarios(
         assert len(set(u3)) > rows // 10
     print(f"{scenario}: {rows} rows x 2 loops x 2 FMUs bit-identical in "
           f"{time.perf_counter() - started:.2f} s")
+
+
+@pytest.mark.parametrize("method", [
+    dict(method=1, memory_length=0),    # full-memory Grünwald–Letnikov
+    dict(method=1, memory_length=200),  # short memory
+    dict(method=3),                     # refined Oustaloup
+    dict(method=4),                     # fast full-memory GL (kernel compression)
+], ids=["gl_full", "gl_short", "refined_oustaloup", "fast_gl"])
+def test_every_discretisation_is_bit_identical_between_the_two_fmus(
+        method: dict, make_instance, make_instance3) -> None:
+    summary, columns = read_run("circular")
+    h = summary["communication_step"]
+    rows = int(round(5.0 / h)) + 1  # the first 5 s
+    for loop, (key, setpoint_column, measurement_column, _) in LOOPS.items():
+        params = {**summary[key], **method}
+        fmi2 = make_instance(name=f"{loop}-fmi2")
+        fmi2.initialize(**params)
+        fmi3 = make_instance3(f"{loop}-fmi3")
+        fmi3.initialize(**params)
+        setpoint = columns[setpoint_column][:rows]
+        measurement = columns[measurement_column][:rows]
+        u2 = drive_fmi2(fmi2, setpoint, measurement, h)
+        u3 = drive_fmi3(fmi3, setpoint, measurement, h)
+        assert u2.tobytes() == u3.tobytes(), f"{loop}: FMI 2.0 and FMI 3.0 differ"
+        assert len(set(u3)) > rows // 10
 
 
 def test_a_state_serialized_by_the_fmi2_fmu_continues_in_the_fmi3_fmu(make_instance,
