@@ -514,3 +514,32 @@ fn output_derivatives_are_not_provided() {
         inst.errors()
     );
 }
+
+#[test]
+fn instances_in_different_threads_compute_the_same_bits() {
+    // No global state: four instances, each moved to its own thread, give exactly what one
+    // instance gives on the main thread.
+    let reference = {
+        let inst = Instance::new("main-thread");
+        inst.initialize(&FRACTIONAL, &[]);
+        run_loop(&inst, 0, 500, 1e-3, fractional_input)
+    };
+    let handles: Vec<_> = (0..4)
+        .map(|i| {
+            let inst = Instance::new(&format!("thread-{i}"));
+            std::thread::spawn(move || {
+                inst.initialize(&FRACTIONAL, &[]);
+                run_loop(&inst, 0, 500, 1e-3, fractional_input)
+            })
+        })
+        .collect();
+    for handle in handles {
+        let u = handle.join().unwrap();
+        assert!(
+            u.iter()
+                .zip(&reference)
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "a thread's run differs"
+        );
+    }
+}
