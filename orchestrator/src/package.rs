@@ -7,6 +7,12 @@
 //! - `RobotWorld.fmu`: the description of [`RobotWorldModel`] for a scenario,
 //!   `libfopid_robot_world_fmu.so` (crate `fopid-robot-world-fmu`) and the scenario as
 //!   `resources/scenario.toml`.
+//! - `FopidController.fmu` for FMI 3.0 ([`write_fmu3`]): [`fopid_fmu::fmi3::model_description`]
+//!   and the built `libfopid_controller_fmi3.so` as `binaries/x86_64-linux/FopidController.so`
+//!   (the FMI 3.0 platform tuple).
+//!
+//! The orchestrator links none of the FMU binary crates (their exported symbols would leak into
+//! other binaries); it only copies the built libraries.
 
 use std::ffi::OsString;
 use std::fs;
@@ -46,7 +52,15 @@ pub enum FmuBinary {
     Controller,
     /// `RobotWorld.fmu`.
     RobotWorld,
+    /// `FopidController.fmu` for FMI 3.0.
+    ControllerFmi3,
 }
+
+/// Environment variable naming the FMI 3.0 library to package (overrides the search).
+pub const FMI3_LIBRARY_ENV: &str = "FOPID_FMU3_LIBRARY";
+
+/// File name of the cdylib cargo builds for the `fopid-controller-fmi3` crate.
+pub const FMI3_LIBRARY_FILE_NAME: &str = "libfopid_controller_fmi3.so";
 
 impl FmuBinary {
     /// The cdylib's file name.
@@ -54,6 +68,7 @@ impl FmuBinary {
         match self {
             FmuBinary::Controller => LIBRARY_FILE_NAME,
             FmuBinary::RobotWorld => "libfopid_robot_world_fmu.so",
+            FmuBinary::ControllerFmi3 => FMI3_LIBRARY_FILE_NAME,
         }
     }
 
@@ -62,6 +77,7 @@ impl FmuBinary {
         match self {
             FmuBinary::Controller => LIBRARY_ENV,
             FmuBinary::RobotWorld => "FOPID_ROBOT_WORLD_LIBRARY",
+            FmuBinary::ControllerFmi3 => FMI3_LIBRARY_ENV,
         }
     }
 }
@@ -69,9 +85,14 @@ impl FmuBinary {
 /// Why the FMU could not be packaged.
 #[derive(Debug, thiserror::Error)]
 pub enum PackageError {
-    /// `FOPID_FMU_LIBRARY` names a file that does not exist.
-    #[error("{LIBRARY_ENV}={} does not name an existing file", .0.display())]
-    EnvLibraryMissing(PathBuf),
+    /// The library variable (`FOPID_FMU_LIBRARY`, …) names a file that does not exist.
+    #[error("{env}={} does not name an existing file", .path.display())]
+    EnvLibraryMissing {
+        /// The variable.
+        env: &'static str,
+        /// Its value.
+        path: PathBuf,
+    },
     /// The library was not found next to the executable or in its parent directory.
     #[error(
         "the FMU library {file} was not found (looked in: {}); build it with \
@@ -143,7 +164,10 @@ pub fn locate_binary_from(
         return if path.is_file() {
             Ok(path)
         } else {
-            Err(PackageError::EnvLibraryMissing(path))
+            Err(PackageError::EnvLibraryMissing {
+                env: binary.library_env(),
+                path,
+            })
         };
     }
     // When the FMU crate is built for its tests (`cargo test`), cargo leaves its cdylib in
@@ -255,6 +279,36 @@ pub fn write_fmu(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError
             },
             ArchiveEntry {
                 name: binary_entry(),
+                bytes: binary,
+                mode: 0o755,
+            },
+        ],
+    )
+}
+
+/// Locate the built FMI 3.0 library `libfopid_controller_fmi3.so` by the same rules as
+/// [`locate_fmu_library`], with `$FOPID_FMU3_LIBRARY` as the override.
+pub fn locate_fmi3_library() -> Result<PathBuf, PackageError> {
+    locate_library(FmuBinary::ControllerFmi3)
+}
+
+/// Write the FMI 3.0 `out_dir/FopidController.fmu` from the given library (built by the
+/// `fopid-controller-fmi3` crate, see [`locate_fmi3_library`]): `modelDescription.xml` from
+/// [`fopid_fmu::fmi3::model_description`] and the library as
+/// `binaries/x86_64-linux/FopidController.so`. Same atomic write as [`write_fmu`].
+pub fn write_fmu3(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError> {
+    let binary = read_library(library)?;
+    write_archive(
+        out_dir,
+        FMU_FILE_NAME,
+        &[
+            ArchiveEntry {
+                name: "modelDescription.xml".into(),
+                bytes: fopid_fmu::fmi3::model_description().into_bytes(),
+                mode: 0o644,
+            },
+            ArchiveEntry {
+                name: fopid_fmu::fmi3::binary_entry(),
                 bytes: binary,
                 mode: 0o755,
             },
@@ -417,5 +471,70 @@ mod tests {
         let err = write_fmu(dir.path(), &missing).unwrap_err().to_string();
         assert!(err.contains("missing.so"), "{err}");
         assert!(!dir.path().join(FMU_FILE_NAME).exists());
+    }
+
+    #[test]
+    fn fmi3_archive_has_the_platform_tuple_directory_and_the_fmi3_description() {
+        let dir = tempfile::tempdir().unwrap();
+        // The packager copies bytes; which library it is does not matter for the layout.
+        let library = dir.path().join("libstand-in.so");
+        fs::write(
+            &library,
+            b"\x7fELF stand-in for libfopid_controller_fmi3.so",
+        )
+        .unwrap();
+        let fmu = write_fmu3(&dir.path().join("fmu3"), &library).unwrap();
+        assert_eq!(fmu.file_name().unwrap(), FMU_FILE_NAME);
+        let mut archive = zip::ZipArchive::new(fs::File::open(&fmu).unwrap()).unwrap();
+        let mut names: Vec<String> = archive
+            .file_names()
+            .map(|n| n.unwrap().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [
+                "binaries/x86_64-linux/FopidController.so",
+                "modelDescription.xml"
+            ]
+        );
+        let mut xml = String::new();
+        archive
+            .by_name("modelDescription.xml")
+            .unwrap()
+            .read_to_string(&mut xml)
+            .unwrap();
+        assert_eq!(xml, fopid_fmu::fmi3::model_description());
+        assert!(xml.contains(r#"fmiVersion="3.0""#));
+        let mut binary = Vec::new();
+        archive
+            .by_name("binaries/x86_64-linux/FopidController.so")
+            .unwrap()
+            .read_to_end(&mut binary)
+            .unwrap();
+        assert_eq!(binary, fs::read(&library).unwrap());
+        assert_eq!(fs::read_dir(fmu.parent().unwrap()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn locating_the_fmi3_library_uses_its_own_file_name_and_variable() {
+        let dir = tempfile::tempdir().unwrap();
+        let exe = dir.path().join("deps").join("fopid");
+        // The FMI 2.0 library next to it is not the FMI 3.0 one.
+        fs::write(dir.path().join(LIBRARY_FILE_NAME), b"fmi2").unwrap();
+        let err = locate_binary_from(FmuBinary::ControllerFmi3, None, &exe)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(FMI3_LIBRARY_FILE_NAME), "{err}");
+        assert!(err.contains("-p fopid-controller-fmi3"), "{err}");
+        fs::write(dir.path().join(FMI3_LIBRARY_FILE_NAME), b"fmi3").unwrap();
+        assert_eq!(
+            locate_binary_from(FmuBinary::ControllerFmi3, None, &exe).unwrap(),
+            dir.path().join(FMI3_LIBRARY_FILE_NAME)
+        );
+        let missing = dir.path().join("missing.so");
+        let err =
+            locate_binary_from(FmuBinary::ControllerFmi3, Some(missing.into()), &exe).unwrap_err();
+        assert!(err.to_string().contains(FMI3_LIBRARY_ENV), "{err}");
     }
 }

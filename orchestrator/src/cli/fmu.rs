@@ -1,37 +1,78 @@
-//! `fopid fmu --out DIR`: package the controller as `DIR/FopidController.fmu`.
+//! `fopid fmu --out DIR [--model controller|robot-world] [--scenario NAME] [--fmi-version 2|3]`:
+//! package one FMU into DIR: the controller as `FopidController.fmu` (FMI 2.0 by default, FMI
+//! 3.0 with `--fmi-version 3`), or the robot world of a scenario as `RobotWorld.fmu`.
 
 use std::path::PathBuf;
 
-use anyhow::Context as _;
+use anyhow::{Context as _, bail};
 
-use crate::package;
+use crate::package::{self, FmuBinary};
+use crate::scenario::Scenario;
+
+/// Which FMU `fopid fmu` packages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FmuModel {
+    /// The FOPID controller (`FopidController.fmu`, one loop: setpoint, measurement → u).
+    Controller,
+    /// The rapier robot world of `--scenario` (`RobotWorld.fmu`: u_v, u_phi → pose, ranges).
+    RobotWorld,
+}
 
 /// Arguments of `fopid fmu`.
 #[derive(Debug, clap::Args)]
 pub struct FmuArgs {
-    /// Directory to write FopidController.fmu into (created if missing).
+    /// Directory to write the FMU into (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// The built FMU library to package (default: $FOPID_FMU_LIBRARY, else libfopid_controller_fmu.so
-    /// next to this executable).
+    /// Which FMU.
+    #[arg(long, value_enum, default_value_t = FmuModel::Controller)]
+    pub model: FmuModel,
+    /// The scenario (built-in name or TOML file) whose world, robot, start pose and goal the
+    /// robot world is packaged with (its resources/scenario.toml).
+    #[arg(long, value_name = "NAME", default_value = "square_obstacles")]
+    pub scenario: String,
+    /// The built FMU library to package (default: the variable named in the error message if
+    /// not found, else the library cargo built next to this executable:
+    /// libfopid_controller_fmu.so, libfopid_controller_fmi3.so or libfopid_robot_world_fmu.so).
     #[arg(long, value_name = "FILE")]
     pub library: Option<PathBuf>,
+    /// FMI version of the archive: 2 (binaries/linux64/) or 3 (binaries/x86_64-linux/; the
+    /// controller only).
+    #[arg(long, value_name = "2|3", default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
+    pub fmi_version: u8,
 }
 
 /// Run `fopid fmu`.
 pub fn run(args: FmuArgs) -> anyhow::Result<()> {
+    let binary = match (args.model, args.fmi_version) {
+        (FmuModel::Controller, 2) => FmuBinary::Controller,
+        (FmuModel::Controller, _) => FmuBinary::ControllerFmi3,
+        (FmuModel::RobotWorld, 2) => FmuBinary::RobotWorld,
+        (FmuModel::RobotWorld, v) => {
+            bail!("--fmi-version {v}: the robot world is an FMI 2.0 FMU only (use 2)")
+        }
+    };
     let library = match args.library {
         Some(path) => path,
-        None => package::locate_fmu_library().context("cannot find the FMU library to package")?,
+        None => {
+            package::locate_library(binary).context("cannot find the FMU library to package")?
+        }
     };
-    log::info!("packaging {}", library.display());
-    let fmu = package::write_fmu(&args.out, &library).with_context(|| {
-        format!(
-            "cannot write {} into {}",
-            package::FMU_FILE_NAME,
-            args.out.display()
-        )
-    })?;
+    log::info!(
+        "packaging {} as FMI {}.0",
+        library.display(),
+        args.fmi_version
+    );
+    let fmu = match binary {
+        FmuBinary::Controller => package::write_fmu(&args.out, &library),
+        FmuBinary::ControllerFmi3 => package::write_fmu3(&args.out, &library),
+        FmuBinary::RobotWorld => {
+            let scenario = Scenario::load(&args.scenario)
+                .with_context(|| format!("cannot load scenario {}", args.scenario))?;
+            package::write_robot_world_fmu(&args.out, &library, &scenario)
+        }
+    }
+    .with_context(|| format!("cannot write the FMU into {}", args.out.display()))?;
     println!("{}", fmu.display());
     Ok(())
 }
