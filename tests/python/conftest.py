@@ -66,3 +66,17 @@ def every_message_reached_its_instance():
     yield
     wrong = [(env, str(rec)) for env, rec in LOGBOOK.stray if env is not None]
     assert not wrong, f"log messages with an unknown componentEnvironment: {wrong[:5]}"
+
+
+@pytest.fixture(scope="session")
+def robot_world_path() -> pathlib.Path:
+    """Path to RobotWorld.fmu (packaged for the scenario square_obstacles) from
+    $FOPID_ROBOT_WORLD_FMU (required; never skipped)."""
+    value = os.environ.get("FOPID_ROBOT_WORLD_FMU")
+    if not value:
+        pytest.fail("environment variable FOPID_ROBOT_WORLD_FMU is not set: it must name "
+                    "RobotWorld.fmu (cargo test -p fopid-tests --release --test python_suite sets it)")
+    path = pathlib.Path(value)
+    if not path.is_file():
+        pytest.fail(f"FOPID_ROBOT_WORLD_FMU={value} is not a file")
+    return path

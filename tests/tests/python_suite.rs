@@ -12,6 +12,10 @@
 //! `FOPID_SCENARIO_RUNS` (one `trajectory.csv` + `summary.json` each): `test_fmi3.py` drives
 //! both FMUs with those closed-loop inputs and compares the outputs bit for bit.
 //!
+//! `RobotWorld.fmu` for the built-in scenario `square_obstacles` goes in as
+//! `FOPID_ROBOT_WORLD_FMU` (`test_robot_world.py`: validation, fmpy, libcosim, a third-party
+//! controller FMU driving it).
+//!
 //! The venv is built on first use (`tests/python/setup-venv`, pinned versions); when it cannot
 //! be built this test fails, it never skips. The suite's output is printed, so cargo shows it
 //! when the test fails.
@@ -22,6 +26,9 @@ use std::time::{Duration, Instant};
 
 /// The paper's five experiments (path tracking eq. 29–31, path planning eq. 20–21).
 const PAPER_SCENARIOS: [&str; 5] = ["circular", "linear", "sinusoidal", "bending", "square"];
+
+/// The scenario `RobotWorld.fmu` is packaged with for the suite.
+const ROBOT_WORLD_SCENARIO: &str = "square_obstacles";
 
 /// The whole suite takes seconds; this only guards against a hung interpreter.
 const TIMEOUT: Duration = Duration::from_secs(600);
@@ -39,6 +46,19 @@ fn python_interop_suite_passes() {
             fopid_orchestrator::package::write_fmu3(&work.path().join("fmi3"), &library)
         })
         .unwrap_or_else(|e| panic!("cannot package the FMI 3.0 FopidController.fmu: {e}"));
+    let robot_world = fopid_orchestrator::package::locate_library(
+        fopid_orchestrator::package::FmuBinary::RobotWorld,
+    )
+    .and_then(|library| {
+        let scenario = fopid_orchestrator::scenario::Scenario::load(ROBOT_WORLD_SCENARIO)
+            .expect("the built-in scenario loads");
+        fopid_orchestrator::package::write_robot_world_fmu(
+            &work.path().join("robot-world"),
+            &library,
+            &scenario,
+        )
+    })
+    .unwrap_or_else(|e| panic!("cannot package RobotWorld.fmu: {e}"));
     let runs = work.path().join("scenario-runs");
     for name in PAPER_SCENARIOS {
         use fopid_orchestrator::cli::{ScenarioArgs, simulate};
@@ -68,6 +88,7 @@ fn python_interop_suite_passes() {
         .current_dir(&root)
         .env("FOPID_FMU", &fmu)
         .env("FOPID_FMU3", &fmu3)
+        .env("FOPID_ROBOT_WORLD_FMU", &robot_world)
         .env("FOPID_SCENARIO_RUNS", &runs)
         .env("PYTHONDONTWRITEBYTECODE", "1")
         .env_remove("PYTHONPATH")
