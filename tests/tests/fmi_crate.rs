@@ -3,7 +3,8 @@
 //! FopidController.fmu and steps it. Its u must be bit-identical to what our importer (the
 //! master's, `fopid_orchestrator::importer`) computes for the same inputs, sample by sample,
 //! with the GL, Oustaloup and refined-Oustaloup methods, and with communication steps that are
-//! not a multiple of Ts.
+//! not a multiple of Ts. It also loads RobotWorld.fmu (with its resources) and steps it: every
+//! output at every step equals our importer's, bit for bit.
 //!
 //! The `fmi` crate runs bindgen at build time, which needs libclang. So it lives in a workspace
 //! of its own, `tests/fmi-crate` (a small program driven by a script on stdin, see its
@@ -16,6 +17,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use fopid_orchestrator::importer::Fmu;
+use fopid_orchestrator::package::{self, FmuBinary};
+use fopid_orchestrator::scenario::Scenario;
 
 /// One run: the method, the communication step and the number of steps.
 struct Case {
@@ -126,6 +129,14 @@ fn run_fmi_crate(runner: &Path, fmu: &Path, case: &Case) -> Vec<f64> {
         // `{:e}` prints the shortest digits that parse back to the same f64.
         script += &format!("step {:e} {s:e} {m:e}\n", case.h);
     }
+    run_script(runner, script)
+        .iter()
+        .map(|line| line[0])
+        .collect()
+}
+
+/// Run a script through the runner; each output line as its f64 values.
+fn run_script(runner: &Path, script: String) -> Vec<Vec<f64>> {
     let mut child = Command::new(runner)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -146,7 +157,11 @@ fn run_fmi_crate(runner: &Path, fmu: &Path, case: &Case) -> Vec<f64> {
     );
     String::from_utf8_lossy(&out.stdout)
         .lines()
-        .map(|l| f64::from_bits(u64::from_str_radix(l, 16).expect("16 hex digits")))
+        .map(|l| {
+            l.split_whitespace()
+                .map(|w| f64::from_bits(u64::from_str_radix(w, 16).expect("16 hex digits")))
+                .collect()
+        })
         .collect()
 }
 
@@ -236,4 +251,67 @@ fn fmi_crate_and_our_importer_compute_identical_u() {
             theirs[late / 2]
         );
     }
+}
+
+/// The robot world's outputs read before each step of a drive with eq. 16–17 inputs.
+const WORLD_OUTPUTS: [&str; 6] = ["x", "y", "theta", "v", "omega", "range_0"];
+
+/// (u_v, u_phi) of the drive at step n: forward with a slow weave.
+fn drive(n: usize) -> (f64, f64) {
+    let t = n as f64 * 1e-3;
+    (1.5, 0.4 * (0.9 * t).sin())
+}
+
+#[test]
+fn fmi_crate_and_our_importer_step_the_robot_world_identically() {
+    let runner = build_runner();
+    let work = tempfile::tempdir().expect("tempdir");
+    let library = package::locate_library(FmuBinary::RobotWorld).expect("RobotWorld library");
+    let fmu = package::write_robot_world_fmu(
+        work.path(),
+        &library,
+        &Scenario::load("square_obstacles").expect("built-in"),
+    )
+    .expect("package RobotWorld.fmu");
+    let steps = 3000;
+    let mut script = format!("fmu {}\n", fmu.display());
+    for n in 0..steps {
+        let (u_v, u_phi) = drive(n);
+        script += &format!(
+            "cycle 1e-3 u_v={u_v:e},u_phi={u_phi:e} {}\n",
+            WORLD_OUTPUTS.join(",")
+        );
+    }
+    let theirs = run_script(&runner, script);
+
+    let fmu = Fmu::open(&fmu).expect("our importer: open");
+    let mut inst = fmu.instantiate("ours", false).expect("instantiate");
+    let vr = |name: &str| fmu.value_reference(name).expect(name);
+    let outputs: Vec<u32> = WORLD_OUTPUTS.iter().map(|n| vr(n)).collect();
+    let inputs = [vr("u_v"), vr("u_phi")];
+    inst.setup_experiment(None, 0.0, None).expect("setup");
+    inst.enter_initialization_mode().expect("enter init");
+    inst.exit_initialization_mode().expect("exit init");
+    let mut ours = Vec::with_capacity(steps);
+    for n in 0..steps {
+        let (u_v, u_phi) = drive(n);
+        inst.set_real(&inputs, &[u_v, u_phi]).expect("set inputs");
+        let mut v = vec![0.0; outputs.len()];
+        inst.get_real(&outputs, &mut v).expect("get outputs");
+        ours.push(v);
+        inst.do_step(n as f64 * 1e-3, 1e-3, true).expect("do step");
+    }
+    assert_eq!(theirs.len(), steps);
+    let bits = |rows: &[Vec<f64>]| -> Vec<Vec<u64>> {
+        rows.iter()
+            .map(|r| r.iter().map(|x| x.to_bits()).collect())
+            .collect()
+    };
+    assert!(
+        bits(&theirs) == bits(&ours),
+        "the fmi crate and our importer disagree on RobotWorld.fmu"
+    );
+    // The drive moved the robot (the comparison is not of two idle worlds).
+    let last = &ours[steps - 1];
+    assert!(last[0] > 1.0 && last[3] > 0.5, "{last:?}");
 }

@@ -13,6 +13,8 @@
 //!                           set the inputs, read `u`, then fmi2DoStep(t, H): prints u as the
 //!                           16 hex digits of its IEEE-754 bits, so the comparison is exact;
 //!                           t = n·H at the n-th step (one H per script)
+//! cycle H IN=VALUE,… OUT,…  any model: set the Real inputs, read the Real outputs (printed
+//!                           as above, space-separated), then fmi2DoStep(t, H)
 //! ```
 //!
 //! Initialisation mode is entered and left before the first `step`. Exit status 1 with a
@@ -119,6 +121,42 @@ fn command(
                 inst.set_integer(&[r], &[v])
             }
             .map_err(|e| format!("set {name}: {e:?}"))?;
+        }
+        "cycle" => {
+            let h: f64 = number(words.get(1), "H")?;
+            let mut inputs = (Vec::new(), Vec::new());
+            for pair in words.get(2).ok_or("missing IN=VALUE,…")?.split(',') {
+                let (name, value) = pair
+                    .split_once('=')
+                    .ok_or_else(|| format!("{pair:?} is not NAME=VALUE"))?;
+                inputs.0.push(vr(name)?);
+                inputs.1.push(number::<f64>(Some(&value), "VALUE")?);
+            }
+            let outputs = words
+                .get(3)
+                .ok_or("missing OUT,…")?
+                .split(',')
+                .map(vr)
+                .collect::<Result<Vec<u32>, String>>()?;
+            let inst = &mut s.instance;
+            if !s.initialised {
+                inst.enter_initialization_mode()
+                    .map_err(|e| format!("enter initialization mode: {e:?}"))?;
+                inst.exit_initialization_mode()
+                    .map_err(|e| format!("exit initialization mode: {e:?}"))?;
+                s.initialised = true;
+            }
+            inst.set_real(&inputs.0, &inputs.1)
+                .map_err(|e| format!("set inputs: {e:?}"))?;
+            let mut v = vec![0.0; outputs.len()];
+            inst.get_real(&outputs, &mut v)
+                .map_err(|e| format!("get outputs: {e:?}"))?;
+            let text: Vec<String> = v.iter().map(|x| format!("{:016x}", x.to_bits())).collect();
+            writeln!(out, "{}", text.join(" ")).map_err(|e| format!("stdout: {e}"))?;
+            let t = s.steps as f64 * h;
+            inst.do_step(t, h, true)
+                .map_err(|e| format!("do step at t = {t}: {e:?}"))?;
+            s.steps += 1;
         }
         "step" => {
             let h: f64 = number(words.get(1), "H")?;
