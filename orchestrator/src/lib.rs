@@ -9,6 +9,8 @@
 //! - Navigation (not yet used by the loop): [`navigation`] (occupancy grids, footprint-aware A*).
 //! - Studies: [`tuning`] (PSO over the gains: [`pso`] with a robot objective, checkpoints,
 //!   typed summary), [`reproduction`] (the paper's experiments and their report).
+//! - Systems of FMUs: [`ssp`] (SSP 1.0 archives, a fixed-step master with Gauss–Seidel or
+//!   Jacobi coupling).
 //! - FMUs: [`fmus`] (the models of `RobotWorld.fmu` on the FMU crate's generic FMI 2.0
 //!   shell), [`package`] (the FMU archives).
 //! - Outputs: [`output`] (atomic files with the usual mode), [`plot`].
@@ -32,6 +34,7 @@ pub mod reference;
 pub mod reproduction;
 pub mod scenario;
 pub mod simulation;
+pub mod ssp;
 pub mod toml_input;
 pub mod trajectory;
 pub mod tuning;

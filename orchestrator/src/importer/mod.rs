@@ -301,6 +301,24 @@ impl Fmu {
     }
 }
 
+/// Unpack a zip archive (an `.fmu`, or an `.ssp`) into `target` with the same checks as
+/// [`Fmu::open_with`]: no entry may leave `target` (zip-slip) or be a link, and the sizes are
+/// limited by `options`.
+pub fn unpack_archive(
+    archive: &Path,
+    target: &Path,
+    options: &OpenOptions,
+) -> Result<(), ImportError> {
+    archive::unpack(
+        archive,
+        target,
+        archive::Limits {
+            max_total_size: options.max_unpacked_size,
+            max_entries: options.max_entries,
+        },
+    )
+}
+
 /// The sub-directories of `binaries/` (for the error of a missing platform binary).
 fn present_platforms(binaries: &Path) -> Vec<String> {
     let mut platforms: Vec<String> = std::fs::read_dir(binaries)
