@@ -60,19 +60,26 @@ fn python_interop_suite_passes() {
     })
     .unwrap_or_else(|e| panic!("cannot package RobotWorld.fmu: {e}"));
     let runs = work.path().join("scenario-runs");
+    let controllers = fopid_orchestrator::master::Controllers::Fmu {
+        fmu: fopid_orchestrator::importer::Fmu::open(&fmu)
+            .unwrap_or_else(|e| panic!("cannot open {}: {e}", fmu.display())),
+        logging_on: false,
+    };
     for name in PAPER_SCENARIOS {
-        use fopid_orchestrator::cli::{ScenarioArgs, simulate};
-        simulate::run(simulate::SimulateArgs {
-            scenario: ScenarioArgs {
-                name: name.to_string(),
-                plant: None,
+        use fopid_orchestrator::simulation::{SimulationRequest, simulate};
+        let resolved = fopid_orchestrator::scenario::Scenario::load(name)
+            .and_then(|s| s.resolve(name))
+            .unwrap_or_else(|e| panic!("cannot load scenario {name}: {e}"));
+        simulate(
+            &SimulationRequest {
+                resolved: &resolved,
+                controllers: &controllers,
+                controllers_label: format!("fmu:{}", fmu.display()),
+                record_every: 1,
+                write_scenario: true,
             },
-            gains: None,
-            fmu: Some(fmu.clone()),
-            in_process: false,
-            output_interval: None,
-            out: runs.join(name),
-        })
+            &runs.join(name),
+        )
         .unwrap_or_else(|e| panic!("cannot simulate scenario {name}: {e:#}"));
     }
     let log_path = work.path().join("pytest.log");
