@@ -70,6 +70,7 @@ fn python_interop_suite_passes() {
         let resolved = fopid_orchestrator::scenario::Scenario::load(name)
             .and_then(|s| s.resolve(name))
             .unwrap_or_else(|e| panic!("cannot load scenario {name}: {e}"));
+        std::fs::create_dir_all(runs.join(name)).expect("cannot create the run directory");
         simulate(
             &SimulationRequest {
                 resolved: &resolved,
@@ -82,6 +83,35 @@ fn python_interop_suite_passes() {
         )
         .unwrap_or_else(|e| panic!("cannot simulate scenario {name}: {e:#}"));
     }
+    // The interop loop (tests/interop/SystemStructure.ssd) through our SSP master with
+    // libcosim's coupling, for test_ssp_master.py to compare with libcosim itself.
+    let ssp_runs = work.path().join("ssp-runs");
+    let loop_ssp = fopid_orchestrator::package::write_archive(
+        &ssp_runs,
+        "FopidLoop.ssp",
+        &[
+            fopid_orchestrator::package::ArchiveEntry {
+                name: "SystemStructure.ssd".into(),
+                bytes: std::fs::read(root.join("tests/interop/SystemStructure.ssd"))
+                    .expect("tests/interop/SystemStructure.ssd"),
+                mode: 0o644,
+            },
+            fopid_orchestrator::package::ArchiveEntry {
+                name: "resources/FopidController.fmu".into(),
+                bytes: std::fs::read(&fmu).expect("the packaged FMU"),
+                mode: 0o644,
+            },
+        ],
+    )
+    .expect("cannot write FopidLoop.ssp");
+    fopid_orchestrator::ssp::simulate_ssp(
+        &loop_ssp,
+        fopid_orchestrator::ssp::Coupling::Jacobi,
+        None,
+        1,
+        &ssp_runs.join("FopidLoop-jacobi"),
+    )
+    .unwrap_or_else(|e| panic!("our SSP master cannot run FopidLoop.ssp: {e}"));
     let log_path = work.path().join("pytest.log");
     let log = File::create(&log_path).expect("cannot create the pytest log file");
     let log_err = log
@@ -96,6 +126,7 @@ fn python_interop_suite_passes() {
         .env("FOPID_FMU", &fmu)
         .env("FOPID_FMU3", &fmu3)
         .env("FOPID_ROBOT_WORLD_FMU", &robot_world)
+        .env("FOPID_SSP_RUNS", &ssp_runs)
         .env("FOPID_SCENARIO_RUNS", &runs)
         .env("PYTHONDONTWRITEBYTECODE", "1")
         .env_remove("PYTHONPATH")

@@ -1,3 +1,6 @@
+//! `fopid simulate --ssp FILE [--coupling gauss-seidel|jacobi]` runs an SSP 1.0 system of FMUs
+//! with [`crate::ssp::simulate_ssp`] instead (`signals.csv`, `summary.json`).
+//!
 //! `fopid simulate`: one closed-loop run of a scenario through [`crate::simulation::simulate`],
 //! which writes `trajectory.csv`, `summary.json` and `scenario.toml` (the scenario as run:
 //! gains file and `--plant` applied) into `--out`, each atomically.
@@ -20,9 +23,28 @@ use crate::simulation::{SimulationOutcome, SimulationRequest, simulate};
 /// Arguments of `fopid simulate`.
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
-    /// The scenario and its plant.
-    #[command(flatten)]
-    pub scenario: super::ScenarioArgs,
+    /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file (or `--ssp`).
+    #[arg(
+        long = "scenario",
+        value_name = "NAME|FILE",
+        required_unless_present = "ssp"
+    )]
+    pub scenario: Option<String>,
+    /// The plant closing the loop (overrides the scenario's `plant`).
+    #[arg(long, value_enum, conflicts_with = "ssp")]
+    pub plant: Option<crate::scenario::PlantKind>,
+    /// Run this SSP 1.0 archive (a system of FMUs, e.g. from `fopid ssp`) with our master
+    /// instead of a scenario.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "gains", "fmu", "in_process"])]
+    pub ssp: Option<PathBuf>,
+    /// How the SSP's FMUs exchange values within a step: gauss-seidel (feedthrough acts within
+    /// the step, as the native master) or jacobi (libcosim's: every FMU steps on the previous
+    /// step's outputs).
+    #[arg(long, value_enum, default_value_t = crate::ssp::Coupling::GaussSeidel, requires = "ssp")]
+    pub coupling: crate::ssp::Coupling,
+    /// The SSP's communication step, s (default: its OSP baseStepSize annotation).
+    #[arg(long, value_name = "S", requires = "ssp")]
+    pub step: Option<f64>,
     /// A gains TOML file ([velocity] / [azimuth] tables of FMU variables) laid over the
     /// scenario's controller parameters.
     #[arg(long, value_name = "FILE")]
@@ -73,7 +95,14 @@ fn controllers(args: &SimulateArgs, out: &Path) -> anyhow::Result<(Controllers, 
 
 /// Load the scenario, lay the gains file over it and resolve it.
 pub fn load(args: &SimulateArgs) -> anyhow::Result<ResolvedScenario> {
-    let mut scenario = args.scenario.load()?;
+    let scenario_args = super::ScenarioArgs {
+        name: args
+            .scenario
+            .clone()
+            .context("give --scenario NAME (or --ssp FILE)")?,
+        plant: args.plant,
+    };
+    let mut scenario = scenario_args.load()?;
     if let Some(path) = &args.gains {
         scenario = scenario.with_gains(&GainsFile::load(path)?);
     }
@@ -89,7 +118,7 @@ pub fn load(args: &SimulateArgs) -> anyhow::Result<ResolvedScenario> {
             scenario.name
         );
     }
-    let resolved = scenario.resolve(&args.scenario.name);
+    let resolved = scenario.resolve(&scenario_args.name);
     match &args.gains {
         Some(path) => resolved.with_context(|| format!("with gains file {}", path.display())),
         None => Ok(resolved?),
@@ -98,6 +127,9 @@ pub fn load(args: &SimulateArgs) -> anyhow::Result<ResolvedScenario> {
 
 /// Run `fopid simulate`.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
+    if let Some(ssp) = &args.ssp {
+        return run_ssp(ssp, &args);
+    }
     let resolved = load(&args)?;
     let every = decimation(args.output_interval, resolved.scenario.communication_step)?;
     let out = &args.out;
@@ -184,4 +216,45 @@ pub fn print_outcome(outcome: &SimulationOutcome) {
             backend
         ),
     }
+}
+
+/// `fopid simulate --ssp FILE`.
+fn run_ssp(ssp: &Path, args: &SimulateArgs) -> anyhow::Result<()> {
+    let every = match (args.output_interval, args.step) {
+        (None, _) => 1,
+        (Some(_), Some(h)) => decimation(args.output_interval, h)?,
+        (Some(s), None) => {
+            let h = crate::ssp::ssd::SystemStructure::parse(&read_ssd(ssp)?)?
+                .step_size
+                .context("the SSD gives no step size: give --step")?;
+            decimation(Some(s), h)?
+        }
+    };
+    let started = std::time::Instant::now();
+    let summary = crate::ssp::simulate_ssp(ssp, args.coupling, args.step, every, &args.out)
+        .with_context(|| format!("running {}", ssp.display()))?;
+    let ise: Vec<String> = summary
+        .ise
+        .iter()
+        .map(|(name, v)| format!("ISE[{name}] = {v:.6e}"))
+        .collect();
+    println!(
+        "{}: {} steps of {} s ({} coupling) in {:.3} s; {}",
+        summary.system,
+        summary.steps,
+        summary.step_size,
+        summary.coupling,
+        started.elapsed().as_secs_f64(),
+        ise.join(", ")
+    );
+    Ok(())
+}
+
+/// The SSD text of an `.ssp` (for its step size before the run).
+fn read_ssd(ssp: &Path) -> anyhow::Result<String> {
+    let dir = tempfile::tempdir()?;
+    crate::importer::unpack_archive(ssp, dir.path(), &Default::default())
+        .with_context(|| format!("unpacking {}", ssp.display()))?;
+    std::fs::read_to_string(dir.path().join("SystemStructure.ssd"))
+        .with_context(|| format!("{} has no SystemStructure.ssd", ssp.display()))
 }

@@ -118,6 +118,9 @@ struct Node {
     /// (input vr, type, slot of the producing output).
     inputs: Vec<Port>,
     feedthrough: bool,
+    /// The value reference of the controller's `error` output (FopidController components),
+    /// for the loop's ISE (eq. 27–28).
+    error_vr: Option<u32>,
 }
 
 /// A loaded SSP, ready to run.
@@ -125,8 +128,8 @@ pub struct System {
     /// The description.
     pub structure: SystemStructure,
     nodes: Vec<Node>,
-    /// Gauss–Seidel visiting order (indices into `nodes`).
-    order: Vec<usize>,
+    /// Gauss–Seidel visiting order (indices into `nodes`), or why there is none.
+    order: Result<Vec<usize>, String>,
     slots: Vec<Signal>,
     /// Slot names `component.connector`, for recording.
     slot_names: Vec<String>,
@@ -156,6 +159,9 @@ pub struct SystemRun {
     pub samples: Vec<Sample>,
     /// The final values, by `component.variable`, of every connected output.
     pub last: Vec<(String, f64)>,
+    /// ISE = h Σ e(t_n)² over the steps (eq. 27–28) of every FopidController component, from
+    /// its own `error` output at each communication point, by component name.
+    pub ise: Vec<(String, f64)>,
 }
 
 fn signal_of(kind: VariableType, instance: &mut Instance, vr: u32) -> Result<Signal, FmiError> {
@@ -323,16 +329,23 @@ impl System {
                     None => true,
                     Some(deps) => deps.iter().any(|d| input_indices.contains(d)),
                 });
+            let error_vr = md
+                .co_simulation
+                .as_ref()
+                .filter(|cs| cs.model_identifier == fopid_fmu::variables::MODEL_IDENTIFIER)
+                .and(md.model_variables.iter().find(|v| v.name == "error"))
+                .map(|v| v.value_reference);
             nodes.push(Node {
                 name: component.name.clone(),
                 instance,
                 outputs,
                 inputs,
                 feedthrough,
+                error_vr,
             });
             fmus.push(fmu);
         }
-        let order = feedthrough_order(&nodes, &structure)?;
+        let order = feedthrough_order(&nodes, &structure);
         Ok(System {
             slots: vec![Signal::Real(0.0); slot_names.len()],
             structure,
@@ -375,6 +388,18 @@ impl System {
         Ok(())
     }
 
+    /// Jacobi's exchange: every component sets the values transferred so far, then every
+    /// component's outputs are read (and so transferred).
+    fn jacobi_exchange(&mut self, time: f64) -> Result<(), SspError> {
+        for i in 0..self.nodes.len() {
+            self.set_inputs(i, time)?;
+        }
+        for i in 0..self.nodes.len() {
+            self.publish(i, time)?;
+        }
+        Ok(())
+    }
+
     /// Run `steps` steps of `h` from the SSD's start time with `coupling`, recording every
     /// `record_every` steps (0: only the last point).
     pub fn run(
@@ -389,6 +414,12 @@ impl System {
                 "communication step h = {h} must be a positive finite number"
             )));
         }
+        let order = match (&self.order, coupling) {
+            (Ok(order), _) => order.clone(),
+            (Err(why), Coupling::GaussSeidel) => return Err(SspError::Settings(why.clone())),
+            // Jacobi needs no order: initialisation rounds go in document order.
+            (Err(_), Coupling::Jacobi) => (0..self.nodes.len()).collect(),
+        };
         let t0 = self.structure.start_time;
         let stop = t0 + steps as f64 * h;
         for i in 0..self.nodes.len() {
@@ -398,17 +429,20 @@ impl System {
             let r = node.instance.enter_initialization_mode();
             Self::fmi(node, t0, r)?;
         }
-        // Initial values: outputs in the feedthrough order, so every consumer sees its
-        // producers' initial values (libcosim reaches the same with one round per component).
-        let rounds = match coupling {
-            Coupling::GaussSeidel => 1,
-            Coupling::Jacobi => self.nodes.len(),
-        };
-        for _ in 0..rounds {
-            for k in 0..self.order.len() {
-                let i = self.order[k];
-                self.set_inputs(i, t0)?;
-                self.publish(i, t0)?;
+        // Initial values. Gauss–Seidel: one pass in the feedthrough order, so every consumer
+        // sees its producers' initial values. Jacobi (libcosim): one round per component of
+        // (set every input, read every output, transfer), then, after initialisation, one more.
+        match coupling {
+            Coupling::GaussSeidel => {
+                for &i in &order {
+                    self.set_inputs(i, t0)?;
+                    self.publish(i, t0)?;
+                }
+            }
+            Coupling::Jacobi => {
+                for _ in 0..self.nodes.len() {
+                    self.jacobi_exchange(t0)?;
+                }
             }
         }
         for i in 0..self.nodes.len() {
@@ -416,7 +450,11 @@ impl System {
             let r = node.instance.exit_initialization_mode();
             Self::fmi(node, t0, r)?;
         }
+        if coupling == Coupling::Jacobi {
+            self.jacobi_exchange(t0)?;
+        }
         let mut samples = Vec::new();
+        let mut sums = vec![0.0_f64; self.nodes.len()];
         let record = |samples: &mut Vec<Sample>, time: f64, slots: &[Signal]| {
             samples.push(Sample {
                 time,
@@ -427,8 +465,7 @@ impl System {
             let time = t0 + n as f64 * h;
             match coupling {
                 Coupling::GaussSeidel => {
-                    for k in 0..self.order.len() {
-                        let i = self.order[k];
+                    for &i in &order {
                         self.set_inputs(i, time)?;
                         self.publish(i, time)?;
                     }
@@ -437,6 +474,14 @@ impl System {
                     for i in 0..self.nodes.len() {
                         self.set_inputs(i, time)?;
                     }
+                }
+            }
+            for (node, sum) in self.nodes.iter_mut().zip(&mut sums) {
+                if let Some(vr) = node.error_vr {
+                    let mut e = [0.0];
+                    let r = node.instance.get_real(&[vr], &mut e);
+                    Self::fmi(node, time, r)?;
+                    *sum += e[0] * e[0];
                 }
             }
             if record_every > 0 && n % record_every == 0 {
@@ -456,8 +501,7 @@ impl System {
         }
         let end = t0 + steps as f64 * h;
         if coupling == Coupling::GaussSeidel {
-            for k in 0..self.order.len() {
-                let i = self.order[k];
+            for &i in &order {
                 self.set_inputs(i, end)?;
                 self.publish(i, end)?;
             }
@@ -473,19 +517,27 @@ impl System {
             .zip(&self.slots)
             .map(|(n, s)| (n.clone(), s.as_f64()))
             .collect();
+        let ise = self
+            .nodes
+            .iter()
+            .zip(&sums)
+            .filter(|(node, _)| node.error_vr.is_some())
+            .map(|(node, sum)| (node.name.clone(), sum * h))
+            .collect();
         Ok(SystemRun {
             coupling,
             step_size: h,
             steps,
             samples,
             last,
+            ise,
         })
     }
 }
 
 /// Components in an order where every feedthrough component comes after the components that
 /// feed it; a loop of feedthrough components (an algebraic loop) is refused.
-fn feedthrough_order(nodes: &[Node], structure: &SystemStructure) -> Result<Vec<usize>, SspError> {
+fn feedthrough_order(nodes: &[Node], structure: &SystemStructure) -> Result<Vec<usize>, String> {
     let index: HashMap<&str, usize> = nodes
         .iter()
         .enumerate()
@@ -521,11 +573,98 @@ fn feedthrough_order(nodes: &[Node], structure: &SystemStructure) -> Result<Vec<
             .filter(|i| !order.contains(i))
             .map(|i| nodes[i].name.as_str())
             .collect();
-        return Err(SspError::Settings(format!(
+        return Err(format!(
             "the direct-feedthrough components {} form an algebraic loop, which a fixed-step \
              Gauss-Seidel master cannot order (use --coupling jacobi)",
             stuck.join(", ")
-        )));
+        ));
     }
     Ok(order)
+}
+
+/// File names of an SSP run's results.
+pub const SIGNALS_FILE: &str = "signals.csv";
+/// See [`SIGNALS_FILE`].
+pub const SSP_SUMMARY_FILE: &str = "summary.json";
+
+/// What `summary.json` of an SSP run holds.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SspSummary {
+    /// The archive that was run.
+    pub ssp: String,
+    /// The system's name.
+    pub system: String,
+    /// The coupling.
+    pub coupling: Coupling,
+    /// h, s.
+    pub step_size: f64,
+    /// N.
+    pub steps: u64,
+    /// ISE of each FopidController component (eq. 27–28).
+    pub ise: std::collections::BTreeMap<String, f64>,
+    /// The final value of every connected output.
+    pub last: std::collections::BTreeMap<String, f64>,
+}
+
+/// Run an `.ssp` for its default experiment (or `step_size` when given) and write
+/// `signals.csv` (every `record_every` steps and the last point) and `summary.json` into
+/// `out` atomically.
+pub fn simulate_ssp(
+    path: &Path,
+    coupling: Coupling,
+    step_size: Option<f64>,
+    record_every: u64,
+    out: &Path,
+) -> Result<SspSummary, SspError> {
+    let mut system = System::open(path)?;
+    let s = &system.structure;
+    let h = step_size.or(s.step_size).ok_or_else(|| {
+        SspError::Settings(
+            "the SSD gives no step size (an OSP FixedStepAlgorithm baseStepSize annotation): \
+             give --step"
+                .into(),
+        )
+    })?;
+    let stop = s
+        .stop_time
+        .ok_or_else(|| SspError::Settings("the SSD's DefaultExperiment has no stopTime".into()))?;
+    let steps = ((stop - s.start_time) / h).round();
+    if !(steps >= 1.0 && ((steps * h) - (stop - s.start_time)).abs() <= 1e-9 * stop.abs().max(1.0))
+    {
+        return Err(SspError::Settings(format!(
+            "the experiment from {} to {stop} s is not a whole number of steps of {h} s",
+            s.start_time
+        )));
+    }
+    let run = system.run(coupling, h, steps as u64, record_every)?;
+    let io = |e: std::io::Error| SspError::Settings(format!("{}: {e}", out.display()));
+    std::fs::create_dir_all(out).map_err(io)?;
+    let mut csv = String::from("time");
+    for name in system.signal_names() {
+        csv.push(',');
+        csv.push_str(name);
+    }
+    csv.push('\n');
+    for sample in &run.samples {
+        csv.push_str(&sample.time.to_string());
+        for v in &sample.values {
+            csv.push(',');
+            csv.push_str(&v.to_string());
+        }
+        csv.push('\n');
+    }
+    crate::output::write_atomic(&out.join(SIGNALS_FILE), csv).map_err(io)?;
+    let summary = SspSummary {
+        ssp: path.display().to_string(),
+        system: system.structure.name.clone(),
+        coupling,
+        step_size: h,
+        steps: run.steps,
+        ise: run.ise.iter().cloned().collect(),
+        last: run.last.iter().cloned().collect(),
+    };
+    let json = serde_json::to_string_pretty(&summary)
+        .map_err(|e| SspError::Settings(format!("cannot write the summary: {e}")))?;
+    crate::output::write_atomic(&out.join(SSP_SUMMARY_FILE), json).map_err(io)?;
+    Ok(summary)
 }
