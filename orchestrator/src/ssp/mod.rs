@@ -245,8 +245,8 @@ impl System {
         let mut slot_names = Vec::new();
         for c in &structure.connections {
             let key = (c.start_element.clone(), c.start_connector.clone());
-            if !slot_of.contains_key(&key) {
-                slot_of.insert(key, slot_names.len());
+            if let std::collections::hash_map::Entry::Vacant(e) = slot_of.entry(key) {
+                e.insert(slot_names.len());
                 slot_names.push(format!("{}.{}", c.start_element, c.start_connector));
             }
         }
