@@ -5,12 +5,13 @@
 //!   variable name, derived from the FMU's variable table; the ten tuned gains' layout).
 //! - One closed loop: [`master`] (fixed communication step; controllers through the FMU
 //!   [`importer`] or the FMU's own model in-process), [`plant`] (the paper's model, the rapier
-//!   world), [`reference`] and [`avoidance`] (the reference layer).
+//!   world), [`reference`] and [`avoidance`], chained with the navigator by
+//!   [`reference_layer`] (the reference layer the master and `Navigator.fmu` share).
 //! - Navigation (not yet used by the loop): [`navigation`] (occupancy grids, footprint-aware A*).
 //! - Studies: [`tuning`] (PSO over the gains: [`pso`] with a robot objective, checkpoints,
 //!   typed summary), [`reproduction`] (the paper's experiments and their report).
-//! - FMUs: [`fmus`] (the models of `RobotWorld.fmu` on the FMU crate's generic FMI 2.0
-//!   shell), [`package`] (the FMU archives).
+//! - FMUs: [`fmus`] (the models of `RobotWorld.fmu` and `Navigator.fmu` on the FMU crate's
+//!   generic FMI 2.0 shell), [`package`] (the FMU archives).
 //! - Outputs: [`output`] (atomic files with the usual mode), [`plot`].
 //!
 //! `unsafe` is denied here except in the importer's FFI modules.
@@ -29,6 +30,7 @@ pub mod plant;
 pub mod plot;
 pub mod pso;
 pub mod reference;
+pub mod reference_layer;
 pub mod reproduction;
 pub mod scenario;
 pub mod simulation;

@@ -7,6 +7,9 @@
 //! - `RobotWorld.fmu`: the description of [`RobotWorldModel`] for a scenario,
 //!   `libfopid_robot_world_fmu.so` (crate `fopid-robot-world-fmu`) and the scenario as
 //!   `resources/scenario.toml`.
+//! - `Navigator.fmu`: the description of [`NavigatorModel`] for a scenario,
+//!   `libfopid_navigator_fmu.so` (crate `fopid-navigator-fmu`) and the scenario as
+//!   `resources/scenario.toml`.
 //! - `FopidController.fmu` for FMI 3.0 ([`write_fmu3`]): [`fopid_fmu::fmi3::model_description`]
 //!   and the built `libfopid_controller_fmi3.so` as `binaries/x86_64-linux/FopidController.so`
 //!   (the FMI 3.0 platform tuple).
@@ -22,6 +25,7 @@ use std::path::{Path, PathBuf};
 use fopid_fmu::fmi2::description::write_model_description;
 use fopid_fmu::variables::MODEL_IDENTIFIER;
 
+use crate::fmus::navigator::{self, NavigatorModel};
 use crate::fmus::resources::SCENARIO_FILE;
 use crate::fmus::robot_world::{self, RobotWorldModel};
 use crate::scenario::Scenario;
@@ -54,6 +58,8 @@ pub enum FmuBinary {
     RobotWorld,
     /// `FopidController.fmu` for FMI 3.0.
     ControllerFmi3,
+    /// `Navigator.fmu`.
+    Navigator,
 }
 
 /// Environment variable naming the FMI 3.0 library to package (overrides the search).
@@ -69,6 +75,7 @@ impl FmuBinary {
             FmuBinary::Controller => LIBRARY_FILE_NAME,
             FmuBinary::RobotWorld => "libfopid_robot_world_fmu.so",
             FmuBinary::ControllerFmi3 => FMI3_LIBRARY_FILE_NAME,
+            FmuBinary::Navigator => "libfopid_navigator_fmu.so",
         }
     }
 
@@ -78,6 +85,7 @@ impl FmuBinary {
             FmuBinary::Controller => LIBRARY_ENV,
             FmuBinary::RobotWorld => "FOPID_ROBOT_WORLD_LIBRARY",
             FmuBinary::ControllerFmi3 => FMI3_LIBRARY_ENV,
+            FmuBinary::Navigator => "FOPID_NAVIGATOR_LIBRARY",
         }
     }
 }
@@ -348,6 +356,51 @@ pub fn write_robot_world_fmu(
             },
             ArchiveEntry {
                 name: binary_entry_of(robot_world::MODEL_IDENTIFIER),
+                bytes: binary,
+                mode: 0o755,
+            },
+            ArchiveEntry {
+                name: format!("resources/{SCENARIO_FILE}"),
+                bytes: toml.into_bytes(),
+                mode: 0o644,
+            },
+        ],
+    )
+}
+
+/// File name of the packaged reference layer.
+pub const NAVIGATOR_FILE_NAME: &str = "Navigator.fmu";
+
+/// The `modelDescription.xml` of `Navigator.fmu` packaged with `scenario`.
+pub fn navigator_description(scenario: &Scenario) -> Result<String, PackageError> {
+    let model = NavigatorModel::from_scenario(scenario.clone(), SCENARIO_FILE, None)
+        .map_err(|e| PackageError::Model(e.to_string()))?;
+    Ok(write_model_description(&model))
+}
+
+/// Write `out_dir/Navigator.fmu` for `scenario` (its reference, `[avoidance]`, `[navigation]`
+/// and world) from the given library: the description, the binary and
+/// `resources/scenario.toml`.
+pub fn write_navigator_fmu(
+    out_dir: &Path,
+    library: &Path,
+    scenario: &Scenario,
+) -> Result<PathBuf, PackageError> {
+    let binary = read_library(library)?;
+    let toml = scenario
+        .to_toml()
+        .map_err(|e| PackageError::Model(e.to_string()))?;
+    write_archive(
+        out_dir,
+        NAVIGATOR_FILE_NAME,
+        &[
+            ArchiveEntry {
+                name: "modelDescription.xml".into(),
+                bytes: navigator_description(scenario)?.into_bytes(),
+                mode: 0o644,
+            },
+            ArchiveEntry {
+                name: binary_entry_of(navigator::MODEL_IDENTIFIER),
                 bytes: binary,
                 mode: 0o755,
             },

@@ -183,6 +183,11 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
     }
     /// `fmi2DoStep(t, h)`.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ShellError>;
+    /// Messages the model wants logged under `logEvents` (taken by the shell after every
+    /// successful call; e.g. a verdict reached while computing outputs). None by default.
+    fn take_events(&mut self) -> Vec<String> {
+        Vec::new()
+    }
     /// The current communication point.
     fn time(&self) -> f64;
     /// The model as its serialisable snapshot.

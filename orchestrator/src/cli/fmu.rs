@@ -1,6 +1,7 @@
-//! `fopid fmu --out DIR [--model controller|robot-world] [--scenario NAME] [--fmi-version 2|3]`:
-//! package one FMU into DIR: the controller as `FopidController.fmu` (FMI 2.0 by default, FMI
-//! 3.0 with `--fmi-version 3`), or the robot world of a scenario as `RobotWorld.fmu`.
+//! `fopid fmu --out DIR [--model controller|robot-world|navigator] [--scenario NAME]
+//! [--fmi-version 2|3]`: package one FMU into DIR: the controller as `FopidController.fmu`
+//! (FMI 2.0 by default, FMI 3.0 with `--fmi-version 3`), the robot world of a scenario as
+//! `RobotWorld.fmu`, or its reference layer as `Navigator.fmu`.
 
 use std::path::PathBuf;
 
@@ -16,6 +17,8 @@ pub enum FmuModel {
     Controller,
     /// The rapier robot world of `--scenario` (`RobotWorld.fmu`: u_v, u_phi → pose, ranges).
     RobotWorld,
+    /// The reference layer of `--scenario` (`Navigator.fmu`: pose, scans → v_d, theta_d).
+    Navigator,
 }
 
 /// Arguments of `fopid fmu`.
@@ -28,12 +31,14 @@ pub struct FmuArgs {
     #[arg(long, value_enum, default_value_t = FmuModel::Controller)]
     pub model: FmuModel,
     /// The scenario (built-in name or TOML file) whose world, robot, start pose and goal the
-    /// robot world is packaged with (its resources/scenario.toml).
+    /// robot world, or whose reference layer the navigator, is packaged with (its
+    /// resources/scenario.toml).
     #[arg(long, value_name = "NAME", default_value = "square_obstacles")]
     pub scenario: String,
     /// The built FMU library to package (default: the variable named in the error message if
     /// not found, else the library cargo built next to this executable:
-    /// libfopid_controller_fmu.so, libfopid_controller_fmi3.so or libfopid_robot_world_fmu.so).
+    /// libfopid_controller_fmu.so, libfopid_controller_fmi3.so, libfopid_robot_world_fmu.so or
+    /// libfopid_navigator_fmu.so).
     #[arg(long, value_name = "FILE")]
     pub library: Option<PathBuf>,
     /// FMI version of the archive: 2 (binaries/linux64/) or 3 (binaries/x86_64-linux/; the
@@ -50,6 +55,10 @@ pub fn run(args: FmuArgs) -> anyhow::Result<()> {
         (FmuModel::RobotWorld, 2) => FmuBinary::RobotWorld,
         (FmuModel::RobotWorld, v) => {
             bail!("--fmi-version {v}: the robot world is an FMI 2.0 FMU only (use 2)")
+        }
+        (FmuModel::Navigator, 2) => FmuBinary::Navigator,
+        (FmuModel::Navigator, v) => {
+            bail!("--fmi-version {v}: the navigator is an FMI 2.0 FMU only (use 2)")
         }
     };
     let library = match args.library {
@@ -70,6 +79,11 @@ pub fn run(args: FmuArgs) -> anyhow::Result<()> {
             let scenario = Scenario::load(&args.scenario)
                 .with_context(|| format!("cannot load scenario {}", args.scenario))?;
             package::write_robot_world_fmu(&args.out, &library, &scenario)
+        }
+        FmuBinary::Navigator => {
+            let scenario = Scenario::load(&args.scenario)
+                .with_context(|| format!("cannot load scenario {}", args.scenario))?;
+            package::write_navigator_fmu(&args.out, &library, &scenario)
         }
     }
     .with_context(|| format!("cannot write the FMU into {}", args.out.display()))?;

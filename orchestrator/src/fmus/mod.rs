@@ -4,7 +4,10 @@
 //!
 //! - [`robot_world`]: `RobotWorld.fmu`, the rapier world (robot, obstacles, range sensors) of
 //!   a scenario, driven by the two loop outputs (eq. 16–17) or the wheel inputs.
+//! - [`navigator`]: `Navigator.fmu`, the reference layer of a scenario (reference, navigator
+//!   or avoidance) from the plant's pose and scans to the two loops' setpoints.
 //! - [`resources`]: the FMU's `resources/` directory from `fmuResourceLocation`, and the
 //!   scenario file in it.
+pub mod navigator;
 pub mod resources;
 pub mod robot_world;

@@ -538,8 +538,9 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
 ];
 
 /// `range_0`, `range_1`, …: the names of the range outputs, made once per process (an
-/// immutable table, like a constant).
-fn range_name(i: usize) -> &'static str {
+/// immutable table, like a constant); `i` < [`MAX_RANGE_OUTPUTS`] (also the names of
+/// `Navigator.fmu`'s range inputs).
+pub fn range_name(i: usize) -> &'static str {
     static NAMES: OnceLock<Vec<String>> = OnceLock::new();
     NAMES.get_or_init(|| {
         (0..MAX_RANGE_OUTPUTS)

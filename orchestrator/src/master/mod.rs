@@ -5,7 +5,8 @@
 //! 2. reference (v_d, θ_d) at t_n (path planning uses the position), then the navigator
 //!    when the scenario navigates ([`crate::navigation::navigator`]: map, planner, path
 //!    follower, safety check on the newest scan), else the obstacle avoidance layer when the
-//!    scenario has one ([`crate::avoidance`], from the plant's range readings at t_n);
+//!    scenario has one ([`crate::avoidance`], from the plant's range readings at t_n): one
+//!    call of [`ReferenceLayer::step`], the code `Navigator.fmu` runs too;
 //! 3. controller inputs: `velocity` gets (setpoint v_d, measurement v), `azimuth` gets
 //!    (θ_d, θ) with `wrap_error` on;
 //! 4. controller outputs u_v, u_φ (direct feedthrough: the control for the current sample);
@@ -40,6 +41,7 @@ use crate::avoidance::Avoidance;
 use crate::navigation::Navigator;
 use crate::plant::{ContactSummary, Plant, PlantError, PlantOutputs};
 use crate::reference::{Reference, ReferenceSample, wrap_angle};
+use crate::reference_layer::{ReferenceLayer, goal_reached};
 use crate::scenario::DivergenceLimits;
 
 /// One recorded row of the trajectory.
@@ -222,15 +224,13 @@ pub enum MasterError {
 /// A closed loop ready to run once.
 pub struct Master {
     plant: Box<dyn Plant>,
-    reference: Reference,
+    layer: ReferenceLayer,
     velocity: Box<dyn ControllerBackend>,
     azimuth: Box<dyn ControllerBackend>,
     h: f64,
     steps: u64,
     limits: DivergenceLimits,
     wrap_azimuth: bool,
-    avoidance: Option<Avoidance>,
-    navigator: Option<Navigator>,
     goal: Option<([f64; 2], f64)>,
 }
 
@@ -331,15 +331,13 @@ impl Master {
         }
         Ok(Master {
             plant: parts.plant,
-            reference: parts.reference,
+            layer: ReferenceLayer::new(parts.reference, parts.avoidance, parts.navigator),
             velocity: parts.velocity,
             azimuth: parts.azimuth,
             h: parts.h,
             steps: parts.steps,
             limits: parts.limits,
             wrap_azimuth: parts.wrap_azimuth,
-            avoidance: parts.avoidance,
-            navigator: parts.navigator,
             goal: parts.goal,
         })
     }
@@ -359,21 +357,12 @@ impl Master {
         self.plant.as_ref()
     }
 
-    /// The reference at t_n, through the avoidance layer when there is one (and the plant
-    /// has range readings); the flag tells whether the layer turned away.
+    /// The reference at t_n through the reference layer ([`ReferenceLayer::step`], with the
+    /// plant's newest scan); the flag tells whether the navigator or the avoidance layer
+    /// changed it.
     fn reference_at(&mut self, time: f64, o: &PlantOutputs) -> (ReferenceSample, bool) {
-        let r = self.reference.sample(time, o);
-        if let Some(nav) = &mut self.navigator {
-            let c = nav.command(time, &r, o, self.plant.sensing().as_ref());
-            return (c.sample, c.steering);
-        }
-        match (&mut self.avoidance, self.plant.sensing()) {
-            (Some(a), Some(sensing)) => {
-                let d = a.apply(&r, o, &sensing);
-                (d.sample, d.avoiding)
-            }
-            _ => (r, false),
-        }
+        let out = self.layer.step(time, o, self.plant.sensing().as_ref());
+        (out.sample, out.steering)
     }
 
     fn errors(&self, r: &ReferenceSample, o: &PlantOutputs) -> (f64, f64) {
@@ -430,8 +419,8 @@ impl Master {
         let mut reached_at = None;
         let goal = self.goal;
         let mut check_goal = |time: f64, o: &PlantOutputs| {
-            if let Some(([gx, gy], tol)) = goal {
-                if (o.x - gx).hypot(o.y - gy) <= tol {
+            if let Some(goal) = goal {
+                if goal_reached(goal, o) {
                     reached_at.get_or_insert(time);
                 } else {
                     reached_at = None;
@@ -456,7 +445,7 @@ impl Master {
             }
             check_goal(time, &o);
             let (r, avoiding) = self.reference_at(time, &o);
-            if let Some(reason) = self.navigator.as_ref().and_then(|n| n.unreachable()) {
+            if let Some(reason) = self.layer.unreachable() {
                 stop = Stop::Unreachable {
                     time,
                     reason: reason.to_string(),
@@ -535,7 +524,7 @@ impl Master {
             }
         }
         let final_position_error = o.is_finite().then(|| {
-            let (xt, yt) = self.reference.final_target(t_end, &o);
+            let (xt, yt) = self.layer.final_target(t_end, &o);
             (o.x - xt).hypot(o.y - yt)
         });
         for c in [&mut self.velocity, &mut self.azimuth] {
@@ -587,7 +576,7 @@ impl Master {
             final_outputs: o,
             contacts: self.plant.contacts(),
             goal,
-            navigation: self.navigator.as_ref().map(Navigator::summary),
+            navigation: self.layer.navigation_summary(),
         })
     }
 }
@@ -627,25 +616,9 @@ pub fn from_scenario(
             Box::new(crate::plant::RapierRobot::new(&s.world_description()).map_err(plant_error)?)
         }
     };
-    let reference = Reference::new(s.reference.clone(), &plant.outputs())
-        .map_err(|e| MasterError::Setup(e.to_string()))?;
-    let avoidance = s
-        .avoidance
-        .map(|p| Avoidance::new(p, &s.reference))
-        .transpose()
-        .map_err(|e| MasterError::Setup(e.to_string()))?;
-    let navigator = match (s.navigation_spec(), &s.reference) {
-        (Some(spec), crate::reference::ReferenceSpec::Waypoints { waypoints, .. }) => Some(
-            Navigator::new(
-                spec,
-                s.avoidance.unwrap_or_default(),
-                &s.world_description(),
-                waypoints,
-            )
-            .map_err(|e| MasterError::Setup(e.to_string()))?,
-        ),
-        _ => None,
-    };
+    let (reference, avoidance, navigator) = ReferenceLayer::from_scenario(s, &plant.outputs())
+        .map_err(|e| MasterError::Setup(e.to_string()))?
+        .into_parts();
     let make = |name: &str,
                 params: &fopid_fmu::core::Parameters|
      -> Result<Box<dyn ControllerBackend>, MasterError> {

@@ -68,7 +68,13 @@ fn run<M: Fmi2Model>(
         body(inst)
     }));
     let error = match outcome {
-        Ok(Ok(status)) => return status,
+        Ok(Ok(status)) => {
+            let events = catch_unwind(AssertUnwindSafe(|| inst.model.take_events()));
+            for message in events.unwrap_or_default() {
+                let _ = catch_unwind(AssertUnwindSafe(|| inst.log_event(&message)));
+            }
+            return status;
+        }
         Ok(Err(error)) => error,
         Err(payload) => ShellError::Panic(panic_message(payload)),
     };
