@@ -500,6 +500,44 @@ fn fmu_states_continue_bit_for_bit() {
     says(&e, &["corrupt or truncated"]);
 }
 
+/// A Jacobi-style master (libcosim, fmpy's `simulate_fmu`) reads the outputs right after
+/// `fmi2DoStep`, before it sets the inputs of the new point: that read is a preview, the
+/// inputs may still change, and the outputs read after they are set are the Gauss–Seidel
+/// loop's bit for bit.
+#[test]
+fn reads_before_the_inputs_of_a_point_are_previews() {
+    let name = "square_obstacles";
+    let points = recorded_points(name, 1500);
+    let fmus = package_fmus(&Scenario::load(name).unwrap());
+    let h = resolve(name).scenario.communication_step;
+    let mut nav = navigator_instance(&fmus);
+    let world = fmus.world.instantiate("w", false).unwrap();
+    let w = wiring(
+        &world,
+        &nav,
+        resolve(name).scenario.world_description().sensors.count,
+    );
+    let mut previews_differ = 0;
+    for (n, p) in points.iter().enumerate() {
+        let mut before = [0.0; 2];
+        nav.get_real(&[w.v_d, w.theta_d], &mut before).unwrap();
+        nav.set_real(&w.nav_reals, &p.reals).unwrap();
+        nav.set_integer(&[w.nav_scan_index], &[p.scan_index])
+            .unwrap();
+        let mut after = [0.0; 2];
+        nav.get_real(&[w.v_d, w.theta_d], &mut after).unwrap();
+        assert_eq!(
+            (bits(after[0]), bits(after[1])),
+            (bits(p.v_d), bits(p.theta_d)),
+            "point {n}"
+        );
+        previews_differ += usize::from(before != after);
+        nav.do_step(n as f64 * h, h, true).unwrap();
+    }
+    // The previews were made from the previous point's inputs: the loop moved, so some differ.
+    assert!(previews_differ > 0);
+}
+
 // ------------------------------------------------------------------------------- bad input
 
 fn navigator_instance(fmus: &Fmus) -> Instance {

@@ -32,13 +32,19 @@
 //! # Once per communication point
 //! [`ReferenceLayer::step`] mutates the layer (waypoint index, maps, plans, timers), and the
 //! native master calls it exactly once per step. So the outputs at a communication point are
-//! computed at the first read of an output after the inputs were set (or in `fmi2DoStep`
-//! when none was read), cached, and committed by `fmi2DoStep(t, h)`. The time handed to the
-//! layer is the communication point: start time + n·h while every step had the same h (the
-//! master's t_n = n·h, bit for bit), else the end of the previous step. Changing an input
-//! after the outputs were read at the same point is an error (the navigator decides once per
-//! communication point); setting it again to the same value is accepted. Reads during
-//! initialisation mode preview the outputs without committing anything.
+//! computed at the first read of an output after an input was set at that point (or in
+//! `fmi2DoStep` when none was read), cached, and committed by `fmi2DoStep(t, h)`. The time
+//! handed to the layer is the communication point: start time + n·h while every step had the
+//! same h (the master's t_n = n·h, bit for bit), else the end of the previous step.
+//!
+//! Changing an input after the outputs were read at the same point is an error (the
+//! navigator decides once per communication point); setting it again to the same value is
+//! accepted. A read *before* any input was set at the point (a Jacobi master such as
+//! libcosim, or fmpy's `simulate_fmu`, which record the outputs right after `fmi2DoStep` and
+//! set the inputs later) and every read in initialisation mode is a *preview*: the outputs
+//! for the inputs held from the previous point, computed on a copy of the layer (one clone
+//! of the maps per such point), committing nothing; the inputs may still change afterwards.
+//! Inputs set in initialisation mode count as set at the start time.
 //!
 //! # FMU state
 //! In memory (`fmi2GetFMUstate`) the model is cloned. Serialised (`fmi2SerializeFMUstate`)
@@ -424,8 +430,10 @@ pub struct NavigatorModel {
     layer: Option<ReferenceLayer>,
     /// The outputs computed (and committed to the layer) at the current point.
     decision: Option<Decision>,
-    /// An initialisation-mode preview of the outputs (nothing committed).
+    /// A preview of the outputs (nothing committed; see the module docs).
     preview: Option<Decision>,
+    /// An input was set at the current point (or in initialisation mode for the first).
+    inputs_set: bool,
     log: Vec<LogEntry>,
     /// The scan of the last log entry.
     logged_scan: Option<ScanInputs>,
@@ -450,6 +458,8 @@ pub struct NavigatorSnapshot {
     grid: Option<(f64, u64)>,
     /// Whether the outputs had been computed at the current point.
     decided: bool,
+    /// Whether an input was set at the current point.
+    inputs_set: bool,
     log: Vec<LogEntry>,
     unreachable_logged: bool,
 }
@@ -501,6 +511,7 @@ impl NavigatorModel {
             layer: None,
             decision: None,
             preview: None,
+            inputs_set: false,
             log: Vec::new(),
             logged_scan: None,
             unreachable_logged: false,
@@ -632,21 +643,32 @@ impl NavigatorModel {
         })
     }
 
-    /// The outputs at the current communication point (see the module docs).
+    /// The outputs read at the current communication point: committed once an input was
+    /// set at the point, else a preview (see the module docs).
+    fn read_outputs(&mut self) -> Result<Decision, ShellError> {
+        if self.initialized && self.inputs_set {
+            return self.decide();
+        }
+        if let Some(d) = self.decision {
+            return Ok(d);
+        }
+        if let Some(d) = self.preview {
+            return Ok(d);
+        }
+        let (plant, scan, time) = (self.plant, self.scan.clone(), self.time);
+        let mut layer = self.layer.clone();
+        let d = self.evaluate(&mut layer, &plant, &scan, time, false)?;
+        self.preview = Some(d);
+        Ok(d)
+    }
+
+    /// The outputs at the current communication point, computed and committed to the layer
+    /// if not yet (see the module docs).
     fn decide(&mut self) -> Result<Decision, ShellError> {
         if let Some(d) = self.decision {
             return Ok(d);
         }
         let (plant, scan, time) = (self.plant, self.scan.clone(), self.time);
-        if !self.initialized {
-            if let Some(d) = self.preview {
-                return Ok(d);
-            }
-            let mut layer = self.layer.clone();
-            let d = self.evaluate(&mut layer, &plant, &scan, time, false)?;
-            self.preview = Some(d);
-            return Ok(d);
-        }
         let mut layer = self.layer.take();
         let d = self.evaluate(&mut layer, &plant, &scan, time, true);
         self.layer = layer;
@@ -709,6 +731,7 @@ impl NavigatorModel {
             )));
         }
         let old = self.input(var.id);
+        self.inputs_set = true;
         if !changed(old) {
             return Ok(());
         }
@@ -911,7 +934,7 @@ impl Fmi2Model for NavigatorModel {
             Input => Ok(self.input(var.id)),
             Parameter => Ok(Value::Boolean(self.navigating())),
             Output => {
-                let d = self.decide()?;
+                let d = self.read_outputs()?;
                 Ok(match var.id {
                     NavVar::VD => Value::Real(d.v_d),
                     NavVar::ThetaD => Value::Real(d.theta_d),
@@ -966,16 +989,18 @@ impl Fmi2Model for NavigatorModel {
         if !before_initialization(state) {
             return Err(Self::fixed_parameter_error(var, state));
         }
-        let (plant, scan, start, stop) = (
+        let (plant, scan, start, stop, inputs_set) = (
             self.plant,
             self.scan.clone(),
             self.start_time,
             self.stop_time,
+            self.inputs_set,
         );
         self.load(value)?;
         // Inputs and the experiment set so far stay.
         self.plant = plant;
         self.scan = scan;
+        self.inputs_set = inputs_set;
         self.start_time = start;
         self.stop_time = stop;
         self.time = start;
@@ -1018,6 +1043,8 @@ impl Fmi2Model for NavigatorModel {
         self.decide()?;
         self.log_point();
         self.decision = None;
+        self.preview = None;
+        self.inputs_set = false;
         self.grid = match self.grid {
             None if self.log.len() == 1 => Some((h, 1)),
             Some((step, n)) if step.to_bits() == h.to_bits() => Some((step, n + 1)),
@@ -1051,6 +1078,7 @@ impl Fmi2Model for NavigatorModel {
             time: self.time,
             grid: self.grid,
             decided: self.decision.is_some(),
+            inputs_set: self.inputs_set,
             log: self.log.clone(),
             unreachable_logged: self.unreachable_logged,
         }
@@ -1092,6 +1120,7 @@ impl Fmi2Model for NavigatorModel {
         model.time = s.time;
         model.grid = s.grid;
         model.initialized = initialized;
+        model.inputs_set = s.inputs_set;
         model.replay(s.log)?;
         if s.decided {
             model.decide()?;
