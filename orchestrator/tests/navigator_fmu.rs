@@ -639,3 +639,60 @@ fn scenarios_with_other_rays_or_missing_files_are_refused() {
         .unwrap_err();
     says(&e, &["nowhere.toml"]);
 }
+
+// ------------------------------------------------------------------------------- packaging
+
+/// `fopid fmu --model navigator --scenario NAME` writes Navigator.fmu with the scenario's
+/// description and the scenario itself as resources/scenario.toml; FMI 3.0 is refused.
+#[test]
+fn fopid_fmu_packages_the_navigator_of_a_scenario() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let run = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_fopid"))
+            .args([
+                "fmu",
+                "--model",
+                "navigator",
+                "--scenario",
+                "circular",
+                "--out",
+            ])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let ok = run(&[]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let path = out.join(package::NAVIGATOR_FILE_NAME);
+    assert_eq!(
+        String::from_utf8_lossy(&ok.stdout).trim(),
+        path.display().to_string()
+    );
+    let fmu = Fmu::open(&path).unwrap();
+    assert_eq!(fmu.co_simulation().model_identifier, "Navigator");
+    let circular = Scenario::load("circular").unwrap();
+    let xml = std::fs::read_to_string(fmu.directory().join("modelDescription.xml")).unwrap();
+    assert_eq!(xml, package::navigator_description(&circular).unwrap());
+    let packaged =
+        std::fs::read_to_string(fmu.directory().join("resources/scenario.toml")).unwrap();
+    assert_eq!(
+        Scenario::from_toml(&packaged, "packaged")
+            .unwrap()
+            .to_toml()
+            .unwrap(),
+        circular.to_toml().unwrap()
+    );
+    let refused = run(&["--fmi-version", "3"]);
+    assert!(!refused.status.success());
+    assert!(
+        String::from_utf8_lossy(&refused.stderr).contains("FMI 2.0 FMU only"),
+        "{}",
+        String::from_utf8_lossy(&refused.stderr)
+    );
+}
