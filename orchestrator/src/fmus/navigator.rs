@@ -51,9 +51,11 @@
 //! the layer is stored by *replay*: the scenario, the parameters and the log of the inputs
 //! of every committed communication point (a scan only when it differs from the previous
 //! one), and the layer is rebuilt by running [`ReferenceLayer::step`] over the log again,
-//! which is deterministic. Cost: the state grows by about 60 bytes per step plus the ranges
-//! of each new scan, and deserialising re-runs the layer over the whole run so far (the
-//! navigator's share of the run's time).
+//! which is deterministic. Cost: the log grows by about 50 bytes per step serialised (about
+//! 110 in memory, where every fmi2GetFMUstate copies it) plus the ranges of each new scan
+//! (20 Hz by default), and deserialising re-runs the layer over the whole run so far (the
+//! navigator's share of the run's time: for 4000 steps of `square_obstacles`, well under a
+//! second).
 use std::path::PathBuf;
 use std::sync::Arc;
 
