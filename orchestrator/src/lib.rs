@@ -7,7 +7,9 @@
 //!   [`importer`] or the FMU's own model in-process), [`plant`] (the paper's model, the rapier
 //!   world), [`reference`] and [`avoidance`], chained with the navigator by
 //!   [`reference_layer`] (the reference layer the master and `Navigator.fmu` share).
-//! - Navigation (not yet used by the loop): [`navigation`] (occupancy grids, footprint-aware A*).
+//! - Navigation: [`navigation`] (occupancy grids, footprint-aware planners, the navigator),
+//!   [`reference_layer`] (reference → navigator or avoidance: one layer for the native master
+//!   and Navigator.fmu).
 //! - Studies: [`tuning`] (PSO over the gains: [`pso`] with a robot objective, checkpoints,
 //!   typed summary), [`reproduction`] (the paper's experiments and their report).
 //! - Systems of FMUs: [`ssp`] (SSP 1.0 archives, a fixed-step master with Gauss–Seidel or

@@ -7,8 +7,9 @@
 //!   the components are visited in the order of their direct feedthrough (an FMU whose outputs
 //!   depend on its inputs comes after the FMUs that feed it; the modelDescription's
 //!   `<ModelStructure>` says which): each sets its inputs from the values just produced and
-//!   publishes its outputs; then every component steps from t_n to t_n + h. A controller's
-//!   feedthrough acts within the step.
+//!   publishes its outputs; the components without feedthrough then take the values of this
+//!   point (their producers may come after them), and every component steps from t_n to
+//!   t_n + h. A controller's feedthrough acts within the step.
 //! - [`Coupling::Jacobi`] (libcosim's fixed-step algorithm): initialisation makes one round of
 //!   (set inputs, read outputs, transfer) per component, so that the initial values reach
 //!   every consumer; then each step every component sets the inputs transferred at the end of
@@ -16,6 +17,7 @@
 //!   passes through a feedthrough FMU reaches its consumer one step (h) later.
 //!
 //! Time is t_n = t0 + n·h from the integer n, never a running sum.
+pub mod robot_loop;
 pub mod ssd;
 
 use std::collections::HashMap;
@@ -421,10 +423,9 @@ impl System {
             (Err(_), Coupling::Jacobi) => (0..self.nodes.len()).collect(),
         };
         let t0 = self.structure.start_time;
-        let stop = t0 + steps as f64 * h;
         for i in 0..self.nodes.len() {
             let node = &mut self.nodes[i];
-            let r = node.instance.setup_experiment(None, t0, Some(stop));
+            let r = node.instance.setup_experiment(None, t0, None);
             Self::fmi(node, t0, r)?;
             let r = node.instance.enter_initialization_mode();
             Self::fmi(node, t0, r)?;
@@ -468,6 +469,14 @@ impl System {
                     for &i in &order {
                         self.set_inputs(i, time)?;
                         self.publish(i, time)?;
+                    }
+                    // A component without feedthrough may come before its producers in the
+                    // order (the world before the controllers that drive it): it takes their
+                    // values of this point just before the step.
+                    for i in 0..self.nodes.len() {
+                        if !self.nodes[i].feedthrough {
+                            self.set_inputs(i, time)?;
+                        }
                     }
                 }
                 Coupling::Jacobi => {

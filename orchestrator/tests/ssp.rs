@@ -1,0 +1,122 @@
+//! The closed loop as FMUs alone: `fopid ssp` writes the scenario's loop as an SSP 1.0
+//! archive (RobotWorld.fmu, Navigator.fmu, two FopidController.fmu), and our SSP master runs
+//! it through the C ABI of each. Truth: the native master (`fopid simulate --plant rapier`),
+//! which drives the rapier plant and the navigator directly and only the controllers through
+//! their FMU. With Gauss–Seidel coupling both run the same calls in the same order, so the
+//! final pose and both ISEs (eq. 27–28) must agree **to the bit**. With Jacobi coupling every
+//! feedthrough FMU acts one step late: the run must still complete, and differ.
+use fopid_orchestrator::importer::Fmu;
+use fopid_orchestrator::master::Controllers;
+use fopid_orchestrator::scenario::{PlantKind, Scenario};
+use fopid_orchestrator::simulation::{SimulationRequest, simulate};
+use fopid_orchestrator::ssp::robot_loop::{AZIMUTH, VELOCITY, WORLD, write_robot_loop_ssp};
+use fopid_orchestrator::ssp::{Coupling, System};
+
+fn value(run: &fopid_orchestrator::ssp::SystemRun, name: &str) -> f64 {
+    run.last
+        .iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("{name} is not recorded"))
+        .1
+}
+
+fn ise(run: &fopid_orchestrator::ssp::SystemRun, component: &str) -> f64 {
+    run.ise
+        .iter()
+        .find(|(n, _)| n == component)
+        .unwrap_or_else(|| panic!("no ISE for {component}"))
+        .1
+}
+
+/// Native run vs the SSP with Gauss–Seidel coupling, over the scenario's first `seconds`.
+fn gauss_seidel_equals_native(name: &str, seconds: f64) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut scenario = Scenario::load(name).unwrap();
+    scenario.plant = PlantKind::Rapier;
+    scenario.duration = seconds;
+    let resolved = scenario.resolve(name).unwrap();
+    let ssp = write_robot_loop_ssp(dir.path(), &resolved).unwrap();
+    assert_eq!(ssp.file_name().unwrap(), format!("{name}.ssp").as_str());
+
+    let native_dir = dir.path().join("native");
+    std::fs::create_dir_all(&native_dir).unwrap();
+    let fmu = fopid_orchestrator::package::package_fmu(dir.path()).unwrap();
+    let controllers = Controllers::Fmu {
+        fmu: Fmu::open(&fmu).unwrap(),
+        logging_on: false,
+    };
+    let native = simulate(
+        &SimulationRequest {
+            resolved: &resolved,
+            controllers: &controllers,
+            controllers_label: "fmu".into(),
+            record_every: resolved.steps,
+            write_scenario: false,
+        },
+        &native_dir,
+    )
+    .unwrap()
+    .run;
+
+    let mut system = System::open(&ssp).unwrap();
+    let h = resolved.scenario.communication_step;
+    let run = system
+        .run(Coupling::GaussSeidel, h, resolved.steps, 0)
+        .unwrap();
+    let o = native.final_outputs;
+    for (signal, native_value) in [
+        ("x", o.x),
+        ("y", o.y),
+        ("theta", o.theta),
+        ("v", o.v),
+        ("omega", o.omega),
+    ] {
+        let ours = value(&run, &format!("{WORLD}.{signal}"));
+        assert_eq!(
+            ours.to_bits(),
+            native_value.to_bits(),
+            "{name}: final {signal}: SSP {ours} vs native {native_value}"
+        );
+    }
+    assert_eq!(
+        ise(&run, VELOCITY).to_bits(),
+        native.ise_v.to_bits(),
+        "{name}: ISE_v"
+    );
+    assert_eq!(
+        ise(&run, AZIMUTH).to_bits(),
+        native.ise_theta.to_bits(),
+        "{name}: ISE_theta"
+    );
+    // The run moved the robot (not two idle systems compared).
+    assert!(o.x.hypot(o.y) > 0.5 || o.v.abs() > 0.05, "{name}: {o:?}");
+
+    // Jacobi: each feedthrough FMU one step late; a different, still sensible run.
+    let mut system = System::open(&ssp).unwrap();
+    let jacobi = system.run(Coupling::Jacobi, h, resolved.steps, 0).unwrap();
+    let (jx, jy) = (value(&jacobi, "world.x"), value(&jacobi, "world.y"));
+    assert!(jx.is_finite() && jy.is_finite());
+    assert_ne!((jx.to_bits(), jy.to_bits()), (o.x.to_bits(), o.y.to_bits()));
+    eprintln!(
+        "{name} ({seconds} s): native = SSP/Gauss-Seidel: ({:.6}, {:.6}), ISE {:.6e} / {:.6e}; \
+         Jacobi: ({jx:.6}, {jy:.6}), ISE {:.6e} / {:.6e}",
+        o.x,
+        o.y,
+        native.ise_v,
+        native.ise_theta,
+        ise(&jacobi, VELOCITY),
+        ise(&jacobi, AZIMUTH)
+    );
+}
+
+#[test]
+fn circular_as_fmus_alone_is_the_native_run_to_the_bit() {
+    gauss_seidel_equals_native("circular", 60.0);
+}
+
+#[test]
+fn square_obstacles_as_fmus_alone_is_the_native_run_to_the_bit() {
+    // The first 40 s: round the circle obstacle and along the first side (navigation, range
+    // scans and replans all in play), at a test's cost.
+    gauss_seidel_equals_native("square_obstacles", 40.0);
+}
