@@ -21,9 +21,13 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Package the controller as DIR/FopidController.fmu.
+    /// Package an FMU: the controller (DIR/FopidController.fmu, FMI 2.0 or 3.0), the robot world
+    /// or the navigator of a scenario (DIR/RobotWorld.fmu, DIR/Navigator.fmu).
     Fmu(cli::fmu::FmuArgs),
-    /// Simulate a scenario in closed loop and write trajectory.csv, summary.json and scenario.toml.
+    /// Write a scenario's closed loop as an SSP 1.0 archive of FMUs alone (DIR/NAME.ssp).
+    Ssp(cli::ssp::SspArgs),
+    /// Simulate a scenario in closed loop and write trajectory.csv, summary.json and scenario.toml;
+    /// or run an SSP system of FMUs (--ssp) and write signals.csv and summary.json.
     Simulate(cli::simulate::SimulateArgs),
     /// List the built-in scenarios.
     Scenarios(cli::scenarios::ScenariosArgs),
@@ -53,6 +57,7 @@ fn main() -> anyhow::Result<()> {
         .init();
     match cli.command {
         Some(Command::Fmu(args)) => cli::fmu::run(args),
+        Some(Command::Ssp(args)) => cli::ssp::run(args),
         Some(Command::Simulate(args)) => cli::simulate::run(args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(args),
         Some(Command::Tune(args)) => cli::tune::run(args),

@@ -27,6 +27,9 @@ use std::time::{Duration, Instant};
 /// The paper's five experiments (path tracking eq. 29–31, path planning eq. 20–21).
 const PAPER_SCENARIOS: [&str; 5] = ["circular", "linear", "sinusoidal", "bending", "square"];
 
+/// The scenarios whose loops go to libcosim and fmpy.ssp as SSP archives of FMUs alone.
+const SSP_SCENARIOS: [&str; 2] = ["circular", "square_obstacles"];
+
 /// The scenario `RobotWorld.fmu` is packaged with for the suite.
 const ROBOT_WORLD_SCENARIO: &str = "square_obstacles";
 
@@ -112,6 +115,57 @@ fn python_interop_suite_passes() {
         &ssp_runs.join("FopidLoop-jacobi"),
     )
     .unwrap_or_else(|e| panic!("our SSP master cannot run FopidLoop.ssp: {e}"));
+    // The loops of circular and square_obstacles as FMUs alone, and our master's run of each
+    // with both couplings, for test_ssp_robot_loop.py (libcosim, fmpy.ssp).
+    for name in SSP_SCENARIOS {
+        let mut scenario = fopid_orchestrator::scenario::Scenario::load(name).expect("built-in");
+        scenario.plant = fopid_orchestrator::scenario::PlantKind::Rapier;
+        let resolved = scenario.resolve(name).expect("resolves");
+        let ssp = fopid_orchestrator::ssp::robot_loop::write_robot_loop_ssp(&ssp_runs, &resolved)
+            .unwrap_or_else(|e| panic!("cannot write {name}.ssp: {e}"));
+        for (coupling, dir) in [
+            (
+                fopid_orchestrator::ssp::Coupling::GaussSeidel,
+                "gauss-seidel",
+            ),
+            (fopid_orchestrator::ssp::Coupling::Jacobi, "jacobi"),
+        ] {
+            fopid_orchestrator::ssp::simulate_ssp(
+                &ssp,
+                coupling,
+                None,
+                resolved.steps,
+                &ssp_runs.join(format!("{name}-{dir}")),
+            )
+            .unwrap_or_else(|e| panic!("our SSP master cannot run {name}.ssp: {e}"));
+        }
+        // Jacobi on libcosim's nanosecond time base: libcosim's run exactly.
+        let mut system = fopid_orchestrator::ssp::System::open(&ssp).expect("opens");
+        let run = system
+            .run_with(
+                fopid_orchestrator::ssp::Coupling::Jacobi,
+                fopid_orchestrator::ssp::TimeBase::Nanoseconds,
+                resolved.scenario.communication_step,
+                resolved.steps,
+                0,
+            )
+            .unwrap_or_else(|e| panic!("{name}.ssp on nanoseconds: {e}"));
+        let last: std::collections::BTreeMap<&str, f64> =
+            run.last.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+        let ise: std::collections::BTreeMap<&str, f64> =
+            run.ise.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+        let json = format!(
+            "{{\"last\": {}, \"ise\": {}}}",
+            serde_json::to_string(&last).expect("json"),
+            serde_json::to_string(&ise).expect("json")
+        );
+        std::fs::create_dir_all(ssp_runs.join(format!("{name}-jacobi-ns"))).expect("dir");
+        std::fs::write(
+            ssp_runs.join(format!("{name}-jacobi-ns/summary.json")),
+            json,
+        )
+        .expect("write");
+    }
     let log_path = work.path().join("pytest.log");
     let log = File::create(&log_path).expect("cannot create the pytest log file");
     let log_err = log

@@ -6,6 +6,7 @@ pub mod plot;
 pub mod reproduce;
 pub mod scenarios;
 pub mod simulate;
+pub mod ssp;
 pub mod tune;
 
 use crate::scenario::{PlantKind, Scenario};

@@ -48,6 +48,18 @@ impl std::fmt::Display for Coupling {
     }
 }
 
+/// How communication points are computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TimeBase {
+    /// t_n = t0 + n·h in double, every step exactly h (ours).
+    #[default]
+    Exact,
+    /// libcosim's: time in integer nanoseconds, t_n = (n·h_ns)/10⁹ s, each step
+    /// t_{n+1} − t_n in double (not always h: an ulp off at most steps). Only to reproduce a
+    /// libcosim run exactly.
+    Nanoseconds,
+}
+
 /// Why an SSP cannot be run.
 #[derive(Debug, thiserror::Error)]
 pub enum SspError {
@@ -411,6 +423,18 @@ impl System {
         steps: u64,
         record_every: u64,
     ) -> Result<SystemRun, SspError> {
+        self.run_with(coupling, TimeBase::Exact, h, steps, record_every)
+    }
+
+    /// [`System::run`] with the communication points of `time_base`.
+    pub fn run_with(
+        &mut self,
+        coupling: Coupling,
+        time_base: TimeBase,
+        h: f64,
+        steps: u64,
+        record_every: u64,
+    ) -> Result<SystemRun, SspError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(SspError::Settings(format!(
                 "communication step h = {h} must be a positive finite number"
@@ -423,6 +447,19 @@ impl System {
             (Err(_), Coupling::Jacobi) => (0..self.nodes.len()).collect(),
         };
         let t0 = self.structure.start_time;
+        let h_ns = (h * 1e9).round() as i64;
+        let t0_ns = (t0 * 1e9).round() as i64;
+        if time_base == TimeBase::Nanoseconds
+            && (h_ns <= 0 || (h_ns as f64 * 1e-9 - h).abs() > 1e-15)
+        {
+            return Err(SspError::Settings(format!(
+                "h = {h} s is not a whole number of nanoseconds"
+            )));
+        }
+        let point = |n: u64| match time_base {
+            TimeBase::Exact => t0 + n as f64 * h,
+            TimeBase::Nanoseconds => (t0_ns + n as i64 * h_ns) as f64 / 1e9,
+        };
         for i in 0..self.nodes.len() {
             let node = &mut self.nodes[i];
             let r = node.instance.setup_experiment(None, t0, None);
@@ -463,7 +500,11 @@ impl System {
             });
         };
         for n in 0..steps {
-            let time = t0 + n as f64 * h;
+            let time = point(n);
+            let step = match time_base {
+                TimeBase::Exact => h,
+                TimeBase::Nanoseconds => point(n + 1) - time,
+            };
             match coupling {
                 Coupling::GaussSeidel => {
                     for &i in &order {
@@ -498,17 +539,17 @@ impl System {
             }
             for i in 0..self.nodes.len() {
                 let node = &mut self.nodes[i];
-                let r = node.instance.do_step(time, h, true);
+                let r = node.instance.do_step(time, step, true);
                 Self::fmi(node, time, r)?;
             }
             if coupling == Coupling::Jacobi {
-                let after = t0 + (n + 1) as f64 * h;
+                let after = point(n + 1);
                 for i in 0..self.nodes.len() {
                     self.publish(i, after)?;
                 }
             }
         }
-        let end = t0 + steps as f64 * h;
+        let end = point(steps);
         if coupling == Coupling::GaussSeidel {
             for &i in &order {
                 self.set_inputs(i, end)?;

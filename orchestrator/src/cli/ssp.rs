@@ -1,0 +1,38 @@
+//! `fopid ssp --scenario NAME --out DIR`: the scenario's closed loop as an SSP 1.0 archive of
+//! FMUs alone (`DIR/NAME.ssp`: RobotWorld, Navigator and two FopidController FMUs, with the
+//! controllers' parameters bound inline), written by [`crate::ssp::robot_loop`]. Run it with
+//! `fopid simulate --ssp DIR/NAME.ssp`, libcosim or fmpy.ssp.
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+
+use crate::gains::GainsFile;
+
+/// Arguments of `fopid ssp`.
+#[derive(Debug, clap::Args)]
+pub struct SspArgs {
+    /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file; its plant is
+    /// always the rapier world (the paper's model is not an FMU).
+    #[arg(long, value_name = "NAME|FILE")]
+    pub scenario: String,
+    /// A gains TOML file ([velocity] / [azimuth] tables) laid over the scenario's controllers.
+    #[arg(long, value_name = "FILE")]
+    pub gains: Option<PathBuf>,
+    /// Directory to write NAME.ssp into (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Run `fopid ssp`.
+pub fn run(args: SspArgs) -> anyhow::Result<()> {
+    let mut scenario = crate::scenario::Scenario::load(&args.scenario)?;
+    if let Some(path) = &args.gains {
+        scenario = scenario.with_gains(&GainsFile::load(path)?);
+    }
+    scenario.plant = crate::scenario::PlantKind::Rapier;
+    let resolved = scenario.resolve(&args.scenario)?;
+    let ssp = crate::ssp::robot_loop::write_robot_loop_ssp(&args.out, &resolved)
+        .with_context(|| format!("cannot write the SSP into {}", args.out.display()))?;
+    println!("{}", ssp.display());
+    Ok(())
+}
