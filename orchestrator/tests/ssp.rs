@@ -120,3 +120,70 @@ fn square_obstacles_as_fmus_alone_is_the_native_run_to_the_bit() {
     // scans and replans all in play), at a test's cost.
     gauss_seidel_equals_native("square_obstacles", 40.0);
 }
+
+/// `fopid simulate --scenario NAME --coupling jacobi` runs the loop of FMUs through the SSP
+/// master (the numbers of a direct [`System::run`] with Jacobi coupling), and refuses the
+/// paper's plant, which is not an FMU, with a message saying what to do.
+#[test]
+fn the_cli_runs_a_scenario_with_jacobi_coupling_through_the_fmus() {
+    let dir = tempfile::tempdir().unwrap();
+    let fopid = env!("CARGO_BIN_EXE_fopid");
+    let refused = std::process::Command::new(fopid)
+        .args([
+            "simulate",
+            "--scenario",
+            "circular",
+            "--coupling",
+            "jacobi",
+            "--out",
+        ])
+        .arg(dir.path().join("paper"))
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    let text = String::from_utf8_lossy(&refused.stderr);
+    assert!(text.contains("--plant rapier"), "{text}");
+
+    let out = dir.path().join("jacobi");
+    let ran = std::process::Command::new(fopid)
+        .args([
+            "simulate",
+            "--scenario",
+            "circular",
+            "--plant",
+            "rapier",
+            "--coupling",
+            "jacobi",
+            "--output-interval",
+            "1",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        ran.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["coupling"], "jacobi");
+    let mut system = System::open(&out.join("circular.ssp")).unwrap();
+    let run = system.run(Coupling::Jacobi, 1e-3, 60_000, 0).unwrap();
+    assert_eq!(
+        summary["ise"]["velocity"].as_f64().unwrap().to_bits(),
+        ise(&run, VELOCITY).to_bits()
+    );
+    assert_eq!(
+        summary["last"]["world.x"].as_f64().unwrap().to_bits(),
+        value(&run, "world.x").to_bits()
+    );
+    // One CSV row a second and the last point.
+    let rows = std::fs::read_to_string(out.join("signals.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 1 + 61);
+}

@@ -37,10 +37,11 @@ pub struct SimulateArgs {
     /// instead of a scenario.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "gains", "fmu", "in_process"])]
     pub ssp: Option<PathBuf>,
-    /// How the SSP's FMUs exchange values within a step: gauss-seidel (feedthrough acts within
-    /// the step, as the native master) or jacobi (libcosim's: every FMU steps on the previous
-    /// step's outputs).
-    #[arg(long, value_enum, default_value_t = crate::ssp::Coupling::GaussSeidel, requires = "ssp")]
+    /// How the FMUs exchange values within a step: gauss-seidel (feedthrough acts within the
+    /// step: the native master) or jacobi (libcosim's: every FMU steps on the previous step's
+    /// outputs). With --scenario, jacobi runs the scenario's loop as FMUs alone (`fopid ssp`,
+    /// written into --out) through the SSP master, with the rapier plant.
+    #[arg(long, value_enum, default_value_t = crate::ssp::Coupling::GaussSeidel)]
     pub coupling: crate::ssp::Coupling,
     /// The SSP's communication step, s (default: its OSP baseStepSize annotation).
     #[arg(long, value_name = "S", requires = "ssp")]
@@ -131,6 +132,21 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         return run_ssp(ssp, &args);
     }
     let resolved = load(&args)?;
+    if args.coupling == crate::ssp::Coupling::Jacobi {
+        if resolved.scenario.plant == PlantKind::Paper {
+            bail!(
+                "--coupling jacobi runs the loop of FMUs, whose plant is the rapier world \
+                 (RobotWorld.fmu); the paper's model is not an FMU: add --plant rapier"
+            );
+        }
+        if args.in_process || args.fmu.is_some() {
+            bail!("--coupling jacobi runs our own FMUs: drop --in-process / --fmu");
+        }
+        let ssp = crate::ssp::robot_loop::write_robot_loop_ssp(&args.out, &resolved)
+            .with_context(|| format!("writing the loop's SSP into {}", args.out.display()))?;
+        println!("{}", ssp.display());
+        return run_ssp(&ssp, &args);
+    }
     let every = decimation(args.output_interval, resolved.scenario.communication_step)?;
     let out = &args.out;
     std::fs::create_dir_all(out)
