@@ -79,6 +79,16 @@ impl FmuBinary {
         }
     }
 
+    /// The crate whose cdylib it is.
+    pub fn package(self) -> &'static str {
+        match self {
+            FmuBinary::Controller => "fopid-controller-fmu",
+            FmuBinary::RobotWorld => "fopid-robot-world-fmu",
+            FmuBinary::ControllerFmi3 => "fopid-controller-fmi3",
+            FmuBinary::Navigator => "fopid-navigator-fmu",
+        }
+    }
+
     /// The environment variable that names the library to package instead.
     pub fn library_env(self) -> &'static str {
         match self {
@@ -104,7 +114,7 @@ pub enum PackageError {
     /// The library was not found next to the executable or in its parent directory.
     #[error(
         "the FMU library {file} was not found (looked in: {}); build it with \
-         `cargo build --release` (or set {env} to its path)",
+         `cargo build --release -p {package}` (or set {env} to its path)",
         .searched.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
     )]
     LibraryNotFound {
@@ -112,6 +122,8 @@ pub enum PackageError {
         file: &'static str,
         /// The variable that would name it.
         env: &'static str,
+        /// The crate that builds it.
+        package: &'static str,
         /// Every path that was tried.
         searched: Vec<PathBuf>,
     },
@@ -206,6 +218,7 @@ pub fn locate_binary_from(
     Err(PackageError::LibraryNotFound {
         file: file_name,
         env: binary.library_env(),
+        package: binary.package(),
         searched,
     })
 }

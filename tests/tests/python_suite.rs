@@ -12,8 +12,8 @@
 //! `FOPID_SCENARIO_RUNS` (one `trajectory.csv` + `summary.json` each): `test_fmi3.py` drives
 //! both FMUs with those closed-loop inputs and compares the outputs bit for bit.
 //!
-//! `RobotWorld.fmu` for the built-in scenario `square_obstacles` goes in as
-//! `FOPID_ROBOT_WORLD_FMU` (`test_robot_world.py`: validation, fmpy, libcosim, a third-party
+//! `RobotWorld.fmu` and `Navigator.fmu` for the built-in scenario `square_obstacles` go in as
+//! `FOPID_ROBOT_WORLD_FMU` and `FOPID_NAVIGATOR_FMU` (`test_robot_world.py`: validation, fmpy, libcosim, a third-party
 //! controller FMU driving it).
 //!
 //! The venv is built on first use (`tests/python/setup-venv`, pinned versions); when it cannot
@@ -62,6 +62,19 @@ fn python_interop_suite_passes() {
         )
     })
     .unwrap_or_else(|e| panic!("cannot package RobotWorld.fmu: {e}"));
+    let navigator = fopid_orchestrator::package::locate_library(
+        fopid_orchestrator::package::FmuBinary::Navigator,
+    )
+    .and_then(|library| {
+        let scenario = fopid_orchestrator::scenario::Scenario::load(ROBOT_WORLD_SCENARIO)
+            .expect("the built-in scenario loads");
+        fopid_orchestrator::package::write_navigator_fmu(
+            &work.path().join("navigator"),
+            &library,
+            &scenario,
+        )
+    })
+    .unwrap_or_else(|e| panic!("cannot package Navigator.fmu: {e}"));
     let runs = work.path().join("scenario-runs");
     let controllers = fopid_orchestrator::master::Controllers::Fmu {
         fmu: fopid_orchestrator::importer::Fmu::open(&fmu)
@@ -180,6 +193,7 @@ fn python_interop_suite_passes() {
         .env("FOPID_FMU", &fmu)
         .env("FOPID_FMU3", &fmu3)
         .env("FOPID_ROBOT_WORLD_FMU", &robot_world)
+        .env("FOPID_NAVIGATOR_FMU", &navigator)
         .env("FOPID_SSP_RUNS", &ssp_runs)
         .env("FOPID_SCENARIO_RUNS", &runs)
         .env("PYTHONDONTWRITEBYTECODE", "1")
