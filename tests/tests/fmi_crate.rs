@@ -315,3 +315,71 @@ fn fmi_crate_and_our_importer_step_the_robot_world_identically() {
     let last = &ours[steps - 1];
     assert!(last[0] > 1.0 && last[3] > 0.5, "{last:?}");
 }
+
+#[test]
+fn fmi_crate_and_our_importer_step_the_navigator_identically() {
+    let runner = build_runner();
+    let work = tempfile::tempdir().expect("tempdir");
+    let library = package::locate_library(FmuBinary::Navigator).expect("Navigator library");
+    let scenario = Scenario::load("square_obstacles").expect("built-in");
+    let rays = scenario.world_description().sensors.count;
+    let fmu = package::write_navigator_fmu(work.path(), &library, &scenario)
+        .expect("package Navigator.fmu");
+    // A robot driving along y = 0.1 t with a wall seen at a shrinking range by every ray.
+    let inputs = |n: usize| -> Vec<(String, f64)> {
+        let t = n as f64 * 1e-3;
+        let mut v = vec![
+            ("x".to_string(), 0.2 * t),
+            ("y".to_string(), 0.1 * t),
+            ("theta".to_string(), 0.05 * t),
+            ("v".to_string(), 0.22),
+        ];
+        v.extend((0..rays).map(|i| (format!("range_{i}"), 4.0 - 0.3 * t - 0.01 * i as f64)));
+        v
+    };
+    let steps = 2000;
+    let mut script = format!("fmu {}\n", fmu.display());
+    for n in 0..steps {
+        let pairs: Vec<String> = inputs(n)
+            .iter()
+            .map(|(k, x)| format!("{k}={x:e}"))
+            .collect();
+        script += &format!("cycle 1e-3 {} v_d,theta_d\n", pairs.join(","));
+    }
+    let theirs = run_script(&runner, script);
+
+    let fmu = Fmu::open(&fmu).expect("our importer: open");
+    let mut inst = fmu.instantiate("ours", false).expect("instantiate");
+    let outputs = [
+        fmu.value_reference("v_d").expect("v_d"),
+        fmu.value_reference("theta_d").expect("theta_d"),
+    ];
+    inst.setup_experiment(None, 0.0, None).expect("setup");
+    inst.enter_initialization_mode().expect("enter init");
+    inst.exit_initialization_mode().expect("exit init");
+    let mut ours = Vec::with_capacity(steps);
+    for n in 0..steps {
+        let (names, values): (Vec<String>, Vec<f64>) = inputs(n).into_iter().unzip();
+        let vrs: Vec<u32> = names
+            .iter()
+            .map(|k| fmu.value_reference(k).expect("input"))
+            .collect();
+        inst.set_real(&vrs, &values).expect("set inputs");
+        let mut v = vec![0.0; 2];
+        inst.get_real(&outputs, &mut v).expect("get outputs");
+        ours.push(v);
+        inst.do_step(n as f64 * 1e-3, 1e-3, true).expect("do step");
+    }
+    let bits = |rows: &[Vec<f64>]| -> Vec<Vec<u64>> {
+        rows.iter()
+            .map(|r| r.iter().map(|x| x.to_bits()).collect())
+            .collect()
+    };
+    assert_eq!(theirs.len(), steps);
+    assert!(
+        bits(&theirs) == bits(&ours),
+        "the fmi crate and our importer disagree on Navigator.fmu"
+    );
+    // The wall coming closer made the navigator change the reference (not a pass-through).
+    assert!(ours.iter().any(|r| r[0] != ours[0][0]), "{:?}", &ours[..3]);
+}
