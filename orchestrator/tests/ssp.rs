@@ -88,8 +88,9 @@ fn gauss_seidel_equals_native(name: &str, seconds: f64) {
         native.ise_theta.to_bits(),
         "{name}: ISE_theta"
     );
-    // The run moved the robot (not two idle systems compared).
-    assert!(o.x.hypot(o.y) > 0.5 || o.v.abs() > 0.05, "{name}: {o:?}");
+    // The run moved the robot (not two idle systems compared): both loops turn it round
+    // (circular once, the square four corners) back near its start.
+    assert!(o.theta.abs() > 3.0, "{name}: {o:?}");
 
     // Jacobi: each feedthrough FMU one step late; a different, still sensible run.
     let mut system = System::open(&ssp).unwrap();
@@ -116,9 +117,9 @@ fn circular_as_fmus_alone_is_the_native_run_to_the_bit() {
 
 #[test]
 fn square_obstacles_as_fmus_alone_is_the_native_run_to_the_bit() {
-    // The first 40 s: round the circle obstacle and along the first side (navigation, range
-    // scans and replans all in play), at a test's cost.
-    gauss_seidel_equals_native("square_obstacles", 40.0);
+    // The whole 200 s: round the square and its three obstacles (navigation, range scans,
+    // replans) to the goal.
+    gauss_seidel_equals_native("square_obstacles", 200.0);
 }
 
 /// `fopid simulate --scenario NAME --coupling jacobi` runs the loop of FMUs through the SSP
