@@ -35,10 +35,10 @@ pub struct FmuArgs {
     /// resources/scenario.toml).
     #[arg(long, value_name = "NAME", default_value = "square_obstacles")]
     pub scenario: String,
-    /// The built FMU library to package (default: the variable named in the error message if
-    /// not found, else the library cargo built next to this executable:
-    /// libfopid_controller_fmu.so, libfopid_controller_fmi3.so, libfopid_robot_world_fmu.so or
-    /// libfopid_navigator_fmu.so).
+    /// The built FMU library to package (default: $FOPID_FMU_LIBRARY, $FOPID_FMU3_LIBRARY,
+    /// $FOPID_ROBOT_WORLD_LIBRARY or $FOPID_NAVIGATOR_LIBRARY when set, else the library cargo
+    /// built next to this executable: libfopid_controller_fmu.so, libfopid_controller_fmi3.so,
+    /// libfopid_robot_world_fmu.so or libfopid_navigator_fmu.so).
     #[arg(long, value_name = "FILE")]
     pub library: Option<PathBuf>,
     /// FMI version of the archive: 2 (binaries/linux64/) or 3 (binaries/x86_64-linux/; the
