@@ -57,7 +57,7 @@ SAMPLER=$!
 trap 'kill "$SAMPLER" 2>/dev/null || true' EXIT
 
 # Build everything first (the FMU's .so included), so the timed sections do not compile.
-cargo build --release -p fopid-fmu
+cargo build --release -p fopid-controller-fmu -p fopid-fmu
 cargo bench --no-run -p fopid-fmu --bench scaling
 cargo bench --no-run -p rapier-world --bench step --bench obstacles
 cargo bench --no-run -p fopid-orchestrator --bench compare

@@ -2,7 +2,7 @@
 //! y(t) = 1 − E_α(−t^α), where E_α is the one-parameter Mittag-Leffler function.
 //!
 //! Written once and used by the core's unit tests (`core::tests`, declared `#[cfg(test)]` in
-//! `core/mod.rs`) and by the C-ABI integration test `fmu/tests/abi_analytic.rs` (which
+//! `core/mod.rs`) and by the C-ABI integration test `fmu/controller/tests/abi_analytic.rs` (which
 //! includes this file with `#[path]`). Nothing here shares code with the controller.
 //!
 //! Two methods, each used where it is accurate in f64:
