@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="utf-8"?>
-<!-- Closed loop of two FopidController instances for libcosim (issue 7), in the OSP system
+<!-- Closed loop of two FopidController instances for libcosim, in the OSP system
      structure format. "controller" is a FOPID (Kp 2, Ki 0.5, lambda 0.87, Kd 0.01, mu 0.9,
      setpoint 1); "plant" is a second instance configured as an exact discrete integrator
      (Kp 0, Ki 1, lambda 1: u = Ts * sum of its setpoint), fed with the controller's u; its u
