@@ -285,25 +285,54 @@ fn read_library(library: &Path) -> Result<Vec<u8>, PackageError> {
     })
 }
 
+/// An FMU archive: `modelDescription.xml` = `description`, the library's bytes at
+/// `binary_entry`, then `resources` (atomically, see [`write_archive`]).
+fn write_model_fmu(
+    out_dir: &Path,
+    file_name: &str,
+    description: String,
+    binary_entry: String,
+    library: &Path,
+    resources: Vec<ArchiveEntry>,
+) -> Result<PathBuf, PackageError> {
+    let mut entries = vec![
+        ArchiveEntry {
+            name: "modelDescription.xml".into(),
+            bytes: description.into_bytes(),
+            mode: 0o644,
+        },
+        ArchiveEntry {
+            name: binary_entry,
+            bytes: read_library(library)?,
+            mode: 0o755,
+        },
+    ];
+    entries.extend(resources);
+    write_archive(out_dir, file_name, &entries)
+}
+
+/// `resources/scenario.toml` of an FMU packaged with `scenario`.
+fn scenario_resource(scenario: &Scenario) -> Result<ArchiveEntry, PackageError> {
+    let toml = scenario
+        .to_toml()
+        .map_err(|e| PackageError::Model(e.to_string()))?;
+    Ok(ArchiveEntry {
+        name: format!("resources/{SCENARIO_FILE}"),
+        bytes: toml.into_bytes(),
+        mode: 0o644,
+    })
+}
+
 /// Write `out_dir/FopidController.fmu` from the given library (atomically, see
 /// [`write_archive`]). Returns the path of the FMU.
 pub fn write_fmu(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError> {
-    let binary = read_library(library)?;
-    write_archive(
+    write_model_fmu(
         out_dir,
         FMU_FILE_NAME,
-        &[
-            ArchiveEntry {
-                name: "modelDescription.xml".into(),
-                bytes: fopid_fmu::model_description::model_description().into_bytes(),
-                mode: 0o644,
-            },
-            ArchiveEntry {
-                name: binary_entry(),
-                bytes: binary,
-                mode: 0o755,
-            },
-        ],
+        fopid_fmu::model_description::model_description(),
+        binary_entry(),
+        library,
+        Vec::new(),
     )
 }
 
@@ -318,22 +347,13 @@ pub fn locate_fmi3_library() -> Result<PathBuf, PackageError> {
 /// [`fopid_fmu::fmi3::model_description`] and the library as
 /// `binaries/x86_64-linux/FopidController.so`. Same atomic write as [`write_fmu`].
 pub fn write_fmu3(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError> {
-    let binary = read_library(library)?;
-    write_archive(
+    write_model_fmu(
         out_dir,
         FMU_FILE_NAME,
-        &[
-            ArchiveEntry {
-                name: "modelDescription.xml".into(),
-                bytes: fopid_fmu::fmi3::model_description().into_bytes(),
-                mode: 0o644,
-            },
-            ArchiveEntry {
-                name: fopid_fmu::fmi3::binary_entry(),
-                bytes: binary,
-                mode: 0o755,
-            },
-        ],
+        fopid_fmu::fmi3::model_description(),
+        fopid_fmu::fmi3::binary_entry(),
+        library,
+        Vec::new(),
     )
 }
 
@@ -354,30 +374,13 @@ pub fn write_robot_world_fmu(
     library: &Path,
     scenario: &Scenario,
 ) -> Result<PathBuf, PackageError> {
-    let binary = read_library(library)?;
-    let toml = scenario
-        .to_toml()
-        .map_err(|e| PackageError::Model(e.to_string()))?;
-    write_archive(
+    write_model_fmu(
         out_dir,
         ROBOT_WORLD_FILE_NAME,
-        &[
-            ArchiveEntry {
-                name: "modelDescription.xml".into(),
-                bytes: robot_world_description(scenario)?.into_bytes(),
-                mode: 0o644,
-            },
-            ArchiveEntry {
-                name: binary_entry_of(robot_world::MODEL_IDENTIFIER),
-                bytes: binary,
-                mode: 0o755,
-            },
-            ArchiveEntry {
-                name: format!("resources/{SCENARIO_FILE}"),
-                bytes: toml.into_bytes(),
-                mode: 0o644,
-            },
-        ],
+        robot_world_description(scenario)?,
+        binary_entry_of(robot_world::MODEL_IDENTIFIER),
+        library,
+        vec![scenario_resource(scenario)?],
     )
 }
 
@@ -399,30 +402,13 @@ pub fn write_navigator_fmu(
     library: &Path,
     scenario: &Scenario,
 ) -> Result<PathBuf, PackageError> {
-    let binary = read_library(library)?;
-    let toml = scenario
-        .to_toml()
-        .map_err(|e| PackageError::Model(e.to_string()))?;
-    write_archive(
+    write_model_fmu(
         out_dir,
         NAVIGATOR_FILE_NAME,
-        &[
-            ArchiveEntry {
-                name: "modelDescription.xml".into(),
-                bytes: navigator_description(scenario)?.into_bytes(),
-                mode: 0o644,
-            },
-            ArchiveEntry {
-                name: binary_entry_of(navigator::MODEL_IDENTIFIER),
-                bytes: binary,
-                mode: 0o755,
-            },
-            ArchiveEntry {
-                name: format!("resources/{SCENARIO_FILE}"),
-                bytes: toml.into_bytes(),
-                mode: 0o644,
-            },
-        ],
+        navigator_description(scenario)?,
+        binary_entry_of(navigator::MODEL_IDENTIFIER),
+        library,
+        vec![scenario_resource(scenario)?],
     )
 }
 

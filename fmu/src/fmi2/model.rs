@@ -25,9 +25,7 @@ use super::state::ModelState;
 /// (floating-point rounding of a master's t = n·h must not create or drop a sample).
 pub const SAMPLE_TOLERANCE: f64 = 1e-6;
 
-/// Relative tolerance of `currentCommunicationPoint` against the end of the previous step
-/// (and of the step end against the stop time): 1e-9·max(1, |t|).
-pub const TIME_TOLERANCE: f64 = 1e-9;
+pub use super::shell::TIME_TOLERANCE;
 
 /// Largest number of controller samples one `fmi2DoStep` may commit (guards against a huge,
 /// finite step size that would otherwise run for hours).
@@ -164,18 +162,7 @@ impl Model {
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Result<(), ShellError> {
-        if !start_time.is_finite() {
-            return Err(ShellError::BadArgument(format!(
-                "startTime = {start_time} is not a finite number"
-            )));
-        }
-        if let Some(stop) = stop_time
-            && !(stop.is_finite() && stop >= start_time)
-        {
-            return Err(ShellError::BadArgument(format!(
-                "stopTime = {stop} must be a finite number >= startTime = {start_time}"
-            )));
-        }
+        shell::check_experiment(start_time, stop_time)?;
         self.start_time = start_time;
         self.stop_time = stop_time;
         self.time = start_time;
@@ -308,38 +295,7 @@ impl Model {
 
     /// `fmi2DoStep(t, h)`: commit every sample in [t, t + h) with the inputs held.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), ShellError> {
-        if !t.is_finite() {
-            return Err(ShellError::BadArgument(format!(
-                "currentCommunicationPoint = {} is not a finite number",
-                format_real(t)
-            )));
-        }
-        if !(h > 0.0 && h.is_finite()) {
-            return Err(ShellError::BadArgument(format!(
-                "communicationStepSize = {} must be a finite number > 0",
-                format_real(h)
-            )));
-        }
-        let tolerance = TIME_TOLERANCE * self.time.abs().max(1.0);
-        if (t - self.time).abs() > tolerance {
-            return Err(ShellError::BadArgument(format!(
-                "currentCommunicationPoint = {} does not match the end of the previous step \
-                 (expected {}, tolerance {tolerance:e})",
-                format_real(t),
-                format_real(self.time)
-            )));
-        }
-        let end = t + h;
-        if let Some(stop) = self.stop_time
-            && end > stop + TIME_TOLERANCE * stop.abs().max(1.0)
-        {
-            return Err(ShellError::BadArgument(format!(
-                "step to currentCommunicationPoint + communicationStepSize = {} goes past the \
-                 stop time {} set by fmi2SetupExperiment",
-                format_real(end),
-                format_real(stop)
-            )));
-        }
+        let end = shell::check_step(self.time, self.stop_time, t, h)?;
         let k_end = self.first_sample_from(end);
         let (setpoint, measurement) = (self.setpoint, self.measurement);
         let controller = self.controller()?;

@@ -197,6 +197,68 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
     fn from_snapshot(snapshot: Self::Snapshot, state: ModelState) -> Result<Self, ShellError>;
 }
 
+/// Relative tolerance of `currentCommunicationPoint` against the end of the previous step
+/// (and of the step end against the stop time): 1e-9·max(1, |t|).
+pub const TIME_TOLERANCE: f64 = 1e-9;
+
+/// The checks of `fmi2SetupExperiment` every model makes: a finite start time, and a stop time
+/// (if defined) that is finite and not before it.
+pub fn check_experiment(start: f64, stop: Option<f64>) -> Result<(), ShellError> {
+    if !start.is_finite() {
+        return Err(ShellError::BadArgument(format!(
+            "startTime = {start} is not a finite number"
+        )));
+    }
+    if let Some(stop) = stop
+        && !(stop.is_finite() && stop >= start)
+    {
+        return Err(ShellError::BadArgument(format!(
+            "stopTime = {stop} must be a finite number >= startTime = {start}"
+        )));
+    }
+    Ok(())
+}
+
+/// The checks of `fmi2DoStep(t, h)` every model makes, for a model whose last step ended at
+/// `time` with the stop time `stop`: t finite and equal to `time` (within
+/// [`TIME_TOLERANCE`]), h finite and > 0, t + h not past the stop time. Returns t + h.
+pub fn check_step(time: f64, stop: Option<f64>, t: f64, h: f64) -> Result<f64, ShellError> {
+    use super::description::format_real;
+    if !t.is_finite() {
+        return Err(ShellError::BadArgument(format!(
+            "currentCommunicationPoint = {} is not a finite number",
+            format_real(t)
+        )));
+    }
+    if !(h > 0.0 && h.is_finite()) {
+        return Err(ShellError::BadArgument(format!(
+            "communicationStepSize = {} must be a finite number > 0",
+            format_real(h)
+        )));
+    }
+    let tolerance = TIME_TOLERANCE * time.abs().max(1.0);
+    if (t - time).abs() > tolerance {
+        return Err(ShellError::BadArgument(format!(
+            "currentCommunicationPoint = {} does not match the end of the previous step \
+             (expected {}, tolerance {tolerance:e})",
+            format_real(t),
+            format_real(time)
+        )));
+    }
+    let end = t + h;
+    if let Some(stop) = stop
+        && end > stop + TIME_TOLERANCE * stop.abs().max(1.0)
+    {
+        return Err(ShellError::BadArgument(format!(
+            "step to currentCommunicationPoint + communicationStepSize = {} goes past the \
+             stop time {} set by fmi2SetupExperiment",
+            format_real(end),
+            format_real(stop)
+        )));
+    }
+    Ok(end)
+}
+
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Header {
     magic: [u8; 8],

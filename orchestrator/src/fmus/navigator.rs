@@ -63,7 +63,7 @@ use fopid_fmu::fmi2::description::{
     Causality, DefaultExperiment, Initial, OutputDependencies, Unit, Value, VarType, Variability,
     Variable, format_real, table_guid,
 };
-use fopid_fmu::fmi2::shell::{Fmi2Model, ShellError};
+use fopid_fmu::fmi2::shell::{self, Fmi2Model, ShellError};
 use fopid_fmu::fmi2::state::ModelState;
 use rapier_world::Pose;
 use serde::{Deserialize, Serialize};
@@ -76,9 +76,6 @@ use crate::scenario::{PlantKind, Scenario};
 
 /// The model identifier (binary `binaries/linux64/Navigator.so`).
 pub const MODEL_IDENTIFIER: &str = "Navigator";
-
-/// Relative tolerance of `currentCommunicationPoint` against the end of the previous step.
-const TIME_TOLERANCE: f64 = 1e-9;
 
 /// Which quantity a Navigator variable is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -885,18 +882,7 @@ impl Fmi2Model for NavigatorModel {
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), ShellError> {
-        if !start.is_finite() {
-            return Err(ShellError::BadArgument(format!(
-                "startTime = {start} is not a finite number"
-            )));
-        }
-        if let Some(stop) = stop
-            && !(stop.is_finite() && stop >= start)
-        {
-            return Err(ShellError::BadArgument(format!(
-                "stopTime = {stop} must be a finite number >= startTime = {start}"
-            )));
-        }
+        shell::check_experiment(start, stop)?;
         self.start_time = start;
         self.stop_time = stop;
         self.time = start;
@@ -1010,38 +996,7 @@ impl Fmi2Model for NavigatorModel {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ShellError> {
-        if !t.is_finite() {
-            return Err(ShellError::BadArgument(format!(
-                "currentCommunicationPoint = {} is not a finite number",
-                format_real(t)
-            )));
-        }
-        if !(h > 0.0 && h.is_finite()) {
-            return Err(ShellError::BadArgument(format!(
-                "communicationStepSize = {} must be a finite number > 0",
-                format_real(h)
-            )));
-        }
-        let tolerance = TIME_TOLERANCE * self.time.abs().max(1.0);
-        if (t - self.time).abs() > tolerance {
-            return Err(ShellError::BadArgument(format!(
-                "currentCommunicationPoint = {} does not match the end of the previous step \
-                 (expected {}, tolerance {tolerance:e})",
-                format_real(t),
-                format_real(self.time)
-            )));
-        }
-        let end = t + h;
-        if let Some(stop) = self.stop_time
-            && end > stop + TIME_TOLERANCE * stop.abs().max(1.0)
-        {
-            return Err(ShellError::BadArgument(format!(
-                "step to currentCommunicationPoint + communicationStepSize = {} goes past the \
-                 stop time {} set by fmi2SetupExperiment",
-                format_real(end),
-                format_real(stop)
-            )));
-        }
+        let end = shell::check_step(self.time, self.stop_time, t, h)?;
         self.decide()?;
         self.log_point();
         self.decision = None;

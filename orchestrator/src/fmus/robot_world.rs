@@ -30,9 +30,9 @@ use std::sync::{Arc, OnceLock};
 
 use fopid_fmu::fmi2::description::{
     Causality, DefaultExperiment, Initial, OutputDependencies, Unit, Value, VarType, Variability,
-    Variable, format_real, table_guid,
+    Variable, table_guid,
 };
-use fopid_fmu::fmi2::shell::{Fmi2Model, ShellError};
+use fopid_fmu::fmi2::shell::{self, Fmi2Model, ShellError};
 use fopid_fmu::fmi2::state::ModelState;
 use serde::{Deserialize, Serialize};
 
@@ -48,9 +48,6 @@ pub const MAX_RANGE_OUTPUTS: usize = 1024;
 
 /// Value reference of `range_0`; ray i is `RANGE_VR_BASE + i`.
 pub const RANGE_VR_BASE: u32 = 1000;
-
-/// Relative tolerance of `currentCommunicationPoint` against the end of the previous step.
-const TIME_TOLERANCE: f64 = 1e-9;
 
 /// Which quantity a RobotWorld variable is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -826,18 +823,7 @@ impl Fmi2Model for RobotWorldModel {
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), ShellError> {
-        if !start.is_finite() {
-            return Err(ShellError::BadArgument(format!(
-                "startTime = {start} is not a finite number"
-            )));
-        }
-        if let Some(stop) = stop
-            && !(stop.is_finite() && stop >= start)
-        {
-            return Err(ShellError::BadArgument(format!(
-                "stopTime = {stop} must be a finite number >= startTime = {start}"
-            )));
-        }
+        shell::check_experiment(start, stop)?;
         self.start_time = start;
         self.stop_time = stop;
         self.time = start;
@@ -1012,38 +998,7 @@ impl Fmi2Model for RobotWorldModel {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ShellError> {
-        if !t.is_finite() {
-            return Err(ShellError::BadArgument(format!(
-                "currentCommunicationPoint = {} is not a finite number",
-                format_real(t)
-            )));
-        }
-        if !(h > 0.0 && h.is_finite()) {
-            return Err(ShellError::BadArgument(format!(
-                "communicationStepSize = {} must be a finite number > 0",
-                format_real(h)
-            )));
-        }
-        let tolerance = TIME_TOLERANCE * self.time.abs().max(1.0);
-        if (t - self.time).abs() > tolerance {
-            return Err(ShellError::BadArgument(format!(
-                "currentCommunicationPoint = {} does not match the end of the previous step \
-                 (expected {}, tolerance {tolerance:e})",
-                format_real(t),
-                format_real(self.time)
-            )));
-        }
-        let end = t + h;
-        if let Some(stop) = self.stop_time
-            && end > stop + TIME_TOLERANCE * stop.abs().max(1.0)
-        {
-            return Err(ShellError::BadArgument(format!(
-                "step to currentCommunicationPoint + communicationStepSize = {} goes past the \
-                 stop time {} set by fmi2SetupExperiment",
-                format_real(end),
-                format_real(stop)
-            )));
-        }
+        let end = shell::check_step(self.time, self.stop_time, t, h)?;
         let [u_v, u_phi, u_r, u_l] = self.inputs;
         let (u_r, u_l) = if self.wheel_inputs() {
             (u_r, u_l)
