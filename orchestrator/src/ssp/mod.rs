@@ -507,13 +507,16 @@ impl System {
             };
             match coupling {
                 Coupling::GaussSeidel => {
+                    // A component without feedthrough publishes outputs that do not depend on
+                    // its inputs, and may come before its producers in the order (the world
+                    // before the controllers that drive it): it takes their values of this
+                    // point once, just before the step.
                     for &i in &order {
-                        self.set_inputs(i, time)?;
+                        if self.nodes[i].feedthrough {
+                            self.set_inputs(i, time)?;
+                        }
                         self.publish(i, time)?;
                     }
-                    // A component without feedthrough may come before its producers in the
-                    // order (the world before the controllers that drive it): it takes their
-                    // values of this point just before the step.
                     for i in 0..self.nodes.len() {
                         if !self.nodes[i].feedthrough {
                             self.set_inputs(i, time)?;
