@@ -1,0 +1,316 @@
+//! `fopid._fopid`: the library of `fopid-orchestrator` for Python (PyO3). The Python package
+//! `fopid` (`python/fopid/__init__.py`) wraps it; nothing here parses CLI arguments or reads
+//! a command's output back.
+//!
+//! - [`scenarios`], [`PyScenario`] (`fopid.Scenario`): the built-in and user scenarios.
+//! - [`simulate`]: one closed-loop run (the library's `simulation::simulate`, the same call as
+//!   `fopid simulate`), returning the summary and the trajectory columns as numpy arrays.
+//! - [`package_fmu`]: `FopidController.fmu` from the controller binary shipped in the wheel.
+//!
+//! Simulation releases the GIL. Library errors become Python exceptions with the library's
+//! message: `fopid.ScenarioError`, `fopid.SimulationError`, `fopid.PackageError`, all
+//! subclasses of `fopid.FopidError`.
+use std::path::PathBuf;
+
+use fopid_orchestrator::gains::GainsFile;
+use fopid_orchestrator::importer::Fmu;
+use fopid_orchestrator::master::Controllers;
+use fopid_orchestrator::scenario::{self, PlantKind, Scenario};
+use fopid_orchestrator::simulation::{SimulationRequest, simulate as run_simulation};
+use numpy::PyArray1;
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+create_exception!(_fopid, FopidError, PyException, "Base class of every fopid error.");
+create_exception!(
+    _fopid,
+    ScenarioError,
+    FopidError,
+    "A scenario or gains file that cannot be loaded or used."
+);
+create_exception!(
+    _fopid,
+    SimulationError,
+    FopidError,
+    "A closed-loop run that cannot be built or completed."
+);
+create_exception!(
+    _fopid,
+    PackageError,
+    FopidError,
+    "An FMU that cannot be packaged or opened."
+);
+
+/// A scenario (`fopid.Scenario`): robot, plant, reference, obstacles, controllers, PSO
+/// settings, as in the TOML files of `fopid scenarios`.
+#[pyclass(module = "fopid", name = "Scenario")]
+#[derive(Clone)]
+pub struct PyScenario {
+    inner: Scenario,
+    origin: String,
+}
+
+#[pymethods]
+impl PyScenario {
+    /// A built-in scenario name or a scenario TOML file.
+    #[staticmethod]
+    fn load(name_or_path: &str) -> PyResult<Self> {
+        let inner = Scenario::load(name_or_path).map_err(|e| ScenarioError::new_err(e.to_string()))?;
+        Ok(PyScenario {
+            inner,
+            origin: name_or_path.to_string(),
+        })
+    }
+
+    /// A scenario from TOML text (`origin` names it in errors).
+    #[staticmethod]
+    #[pyo3(signature = (text, origin = "<string>"))]
+    fn from_toml(text: &str, origin: &str) -> PyResult<Self> {
+        let inner =
+            Scenario::from_toml(text, origin).map_err(|e| ScenarioError::new_err(e.to_string()))?;
+        Ok(PyScenario {
+            inner,
+            origin: origin.to_string(),
+        })
+    }
+
+    /// Short name.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    /// One-line description.
+    #[getter]
+    fn description(&self) -> String {
+        self.inner.description.clone()
+    }
+
+    /// Simulated time T, s.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration
+    }
+
+    /// Communication step h, s.
+    #[getter]
+    fn communication_step(&self) -> f64 {
+        self.inner.communication_step
+    }
+
+    /// `"paper"` (eq. 14 + eq. 5) or `"rapier"` (the physics world).
+    #[getter]
+    fn plant(&self) -> &'static str {
+        plant_name(self.inner.plant)
+    }
+
+    /// The scenario as TOML text (reads back to an equal scenario).
+    fn to_toml(&self) -> PyResult<String> {
+        self.inner
+            .to_toml()
+            .map_err(|e| ScenarioError::new_err(e.to_string()))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario({:?}, plant={:?}, duration={}, communication_step={})",
+            self.inner.name,
+            plant_name(self.inner.plant),
+            self.inner.duration,
+            self.inner.communication_step
+        )
+    }
+}
+
+fn plant_name(p: PlantKind) -> &'static str {
+    match p {
+        PlantKind::Paper => "paper",
+        PlantKind::Rapier => "rapier",
+    }
+}
+
+/// Every built-in scenario as `{"name", "description", "plant"}`, the paper's five first.
+#[pyfunction]
+fn scenarios(py: Python<'_>) -> PyResult<Py<PyList>> {
+    let list = PyList::empty(py);
+    for b in scenario::all_builtins() {
+        let s = Scenario::from_toml(b.toml, b.name).map_err(|e| ScenarioError::new_err(e.to_string()))?;
+        let d = PyDict::new(py);
+        d.set_item("name", b.name)?;
+        d.set_item("description", s.description)?;
+        d.set_item("plant", plant_name(s.plant))?;
+        list.append(d)?;
+    }
+    Ok(list.unbind())
+}
+
+/// The scenario argument: a `Scenario` or a name/path.
+#[derive(FromPyObject)]
+enum ScenarioArg {
+    Loaded(PyScenario),
+    Name(String),
+}
+
+/// One closed-loop run: the library's simulation, the same call as `fopid simulate`, into the
+/// results directory `out` (a temporary one when None). Returns `{"summary": dict,
+/// "trajectory": {column: numpy.ndarray}, "out": str | None}`: the summary is
+/// `summary.json`'s, the columns are `trajectory.csv`'s, number for number.
+#[pyfunction]
+#[pyo3(signature = (scenario, gains = None, plant = None, backend = "fmu", fmu_library = None, out = None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate(
+    py: Python<'_>,
+    scenario: ScenarioArg,
+    gains: Option<PathBuf>,
+    plant: Option<&str>,
+    backend: &str,
+    fmu_library: Option<PathBuf>,
+    out: Option<PathBuf>,
+) -> PyResult<Py<PyDict>> {
+    let (mut scenario, origin) = match scenario {
+        ScenarioArg::Loaded(s) => (s.inner, s.origin),
+        ScenarioArg::Name(n) => (
+            Scenario::load(&n).map_err(|e| ScenarioError::new_err(e.to_string()))?,
+            n,
+        ),
+    };
+    if let Some(path) = &gains {
+        let file = GainsFile::load(path).map_err(|e| ScenarioError::new_err(format!("{e:#}")))?;
+        scenario = scenario.with_gains(&file);
+    }
+    scenario.plant = match plant {
+        None => scenario.plant,
+        Some("paper") => PlantKind::Paper,
+        Some("rapier") => PlantKind::Rapier,
+        Some(other) => {
+            return Err(ScenarioError::new_err(format!(
+                "plant {other:?} is not \"paper\" or \"rapier\""
+            )));
+        }
+    };
+    let resolved = scenario
+        .resolve(&origin)
+        .map_err(|e| ScenarioError::new_err(e.to_string()))?;
+    let keep = out.clone();
+    let (summary_text, columns) = py
+        .allow_threads(move || -> Result<(String, Vec<(String, Vec<f64>)>), PyErrKind> {
+            let temporary = tempfile::tempdir().map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+            let dir = out.unwrap_or_else(|| temporary.path().to_path_buf());
+            std::fs::create_dir_all(&dir).map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+            let (controllers, label) = match backend {
+                "in-process" => (Controllers::InProcess, "in-process".to_string()),
+                "fmu" => {
+                    let library = fmu_library.ok_or_else(|| {
+                        PyErrKind::Package("the fmu backend needs the controller library".into())
+                    })?;
+                    let fmu_path = fopid_orchestrator::package::write_fmu(temporary.path(), &library)
+                        .map_err(|e| PyErrKind::Package(e.to_string()))?;
+                    let fmu = Fmu::open(&fmu_path).map_err(|e| PyErrKind::Package(e.to_string()))?;
+                    (
+                        Controllers::Fmu {
+                            fmu,
+                            logging_on: false,
+                        },
+                        format!("fmu:{}", fmu_path.display()),
+                    )
+                }
+                other => {
+                    return Err(PyErrKind::Scenario(format!(
+                        "backend {other:?} is not \"fmu\" or \"in-process\""
+                    )));
+                }
+            };
+            run_simulation(
+                &SimulationRequest {
+                    resolved: &resolved,
+                    controllers: &controllers,
+                    controllers_label: label,
+                    record_every: 1,
+                    write_scenario: true,
+                },
+                &dir,
+            )
+            .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+            let summary = std::fs::read_to_string(dir.join("summary.json"))
+                .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+            let csv = std::fs::read_to_string(dir.join("trajectory.csv"))
+                .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+            Ok((summary, read_columns(&csv)?))
+        })
+        .map_err(PyErrKind::into_py)?;
+    let json = py.import("json")?;
+    let result = PyDict::new(py);
+    result.set_item("summary", json.call_method1("loads", (summary_text,))?)?;
+    let trajectory = PyDict::new(py);
+    for (name, values) in columns {
+        trajectory.set_item(name, PyArray1::from_vec(py, values))?;
+    }
+    result.set_item("trajectory", trajectory)?;
+    result.set_item("out", keep.map(|p| p.display().to_string()))?;
+    Ok(result.unbind())
+}
+
+/// An error made without the GIL, raised once it is back.
+enum PyErrKind {
+    Scenario(String),
+    Simulation(String),
+    Package(String),
+}
+
+impl PyErrKind {
+    fn into_py(self) -> PyErr {
+        match self {
+            PyErrKind::Scenario(m) => ScenarioError::new_err(m),
+            PyErrKind::Simulation(m) => SimulationError::new_err(m),
+            PyErrKind::Package(m) => PackageError::new_err(m),
+        }
+    }
+}
+
+/// The columns of a `trajectory.csv` (every value parses back to the bits it was written from).
+fn read_columns(csv: &str) -> Result<Vec<(String, Vec<f64>)>, PyErrKind> {
+    let mut lines = csv.lines();
+    let header = lines
+        .next()
+        .ok_or_else(|| PyErrKind::Simulation("trajectory.csv is empty".into()))?;
+    let mut columns: Vec<(String, Vec<f64>)> =
+        header.split(',').map(|n| (n.to_string(), Vec::new())).collect();
+    for (row, line) in lines.enumerate() {
+        for ((name, column), field) in columns.iter_mut().zip(line.split(',')) {
+            let x: f64 = field.parse().map_err(|_| {
+                PyErrKind::Simulation(format!(
+                    "trajectory.csv row {}: {name} = {field:?} is not a number",
+                    row + 1
+                ))
+            })?;
+            column.push(x);
+        }
+    }
+    Ok(columns)
+}
+
+/// Write `dir/FopidController.fmu` from the controller library `library` (the wheel ships
+/// it); returns the FMU's path.
+#[pyfunction]
+fn package_fmu(dir: PathBuf, library: PathBuf) -> PyResult<String> {
+    fopid_orchestrator::package::write_fmu(&dir, &library)
+        .map(|p| p.display().to_string())
+        .map_err(|e| PackageError::new_err(e.to_string()))
+}
+
+/// The module `fopid._fopid`.
+#[pymodule]
+fn _fopid(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyScenario>()?;
+    m.add_function(wrap_pyfunction!(scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(package_fmu, m)?)?;
+    let py = m.py();
+    m.add("FopidError", py.get_type::<FopidError>())?;
+    m.add("ScenarioError", py.get_type::<ScenarioError>())?;
+    m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("PackageError", py.get_type::<PackageError>())?;
+    Ok(())
+}
