@@ -5,11 +5,19 @@
 //! - [`scenarios`], [`PyScenario`] (`fopid.Scenario`): the built-in and user scenarios.
 //! - [`simulate`]: one closed-loop run (the library's `simulation::simulate`, the same call as
 //!   `fopid simulate`), returning the summary and the trajectory columns as numpy arrays.
+//! - [`tune::tune`], [`tune::PyObjective`] (`fopid.Objective`): PSO tuning (paper §5, eq.
+//!   24–28) as the library's `tuning::tune`, and the tuning cost (eq. 27–28) for other
+//!   optimisers; a tuning's evaluations may go to a Python evaluator (Ray tasks).
+//! - [`reproduction::PyReproduction`]: the paper's five experiments as a list of tunings and
+//!   the report, for `fopid.ray`.
 //! - [`package_fmu`]: `FopidController.fmu` from the controller binary shipped in the wheel.
 //!
-//! Simulation releases the GIL. Library errors become Python exceptions with the library's
-//! message: `fopid.ScenarioError`, `fopid.SimulationError`, `fopid.PackageError`, all
-//! subclasses of `fopid.FopidError`.
+//! Simulation and tuning release the GIL. Library errors become Python exceptions with the
+//! library's message: `fopid.ScenarioError`, `fopid.SimulationError`, `fopid.TuningError`,
+//! `fopid.PackageError`, all subclasses of `fopid.FopidError`.
+mod reproduction;
+mod tune;
+
 use std::path::PathBuf;
 
 use fopid_orchestrator::gains::GainsFile;
@@ -23,7 +31,12 @@ use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-create_exception!(_fopid, FopidError, PyException, "Base class of every fopid error.");
+create_exception!(
+    _fopid,
+    FopidError,
+    PyException,
+    "Base class of every fopid error."
+);
 create_exception!(
     _fopid,
     ScenarioError,
@@ -38,6 +51,12 @@ create_exception!(
 );
 create_exception!(
     _fopid,
+    TuningError,
+    FopidError,
+    "A tuning that cannot be set up, resumed or completed."
+);
+create_exception!(
+    _fopid,
     PackageError,
     FopidError,
     "An FMU that cannot be packaged or opened."
@@ -48,8 +67,8 @@ create_exception!(
 #[pyclass(module = "fopid", name = "Scenario")]
 #[derive(Clone)]
 pub struct PyScenario {
-    inner: Scenario,
-    origin: String,
+    pub(crate) inner: Scenario,
+    pub(crate) origin: String,
 }
 
 #[pymethods]
@@ -57,7 +76,8 @@ impl PyScenario {
     /// A built-in scenario name or a scenario TOML file.
     #[staticmethod]
     fn load(name_or_path: &str) -> PyResult<Self> {
-        let inner = Scenario::load(name_or_path).map_err(|e| ScenarioError::new_err(e.to_string()))?;
+        let inner =
+            Scenario::load(name_or_path).map_err(|e| ScenarioError::new_err(e.to_string()))?;
         Ok(PyScenario {
             inner,
             origin: name_or_path.to_string(),
@@ -124,7 +144,7 @@ impl PyScenario {
     }
 }
 
-fn plant_name(p: PlantKind) -> &'static str {
+pub(crate) fn plant_name(p: PlantKind) -> &'static str {
     match p {
         PlantKind::Paper => "paper",
         PlantKind::Rapier => "rapier",
@@ -136,7 +156,8 @@ fn plant_name(p: PlantKind) -> &'static str {
 fn scenarios(py: Python<'_>) -> PyResult<Py<PyList>> {
     let list = PyList::empty(py);
     for b in scenario::all_builtins() {
-        let s = Scenario::from_toml(b.toml, b.name).map_err(|e| ScenarioError::new_err(e.to_string()))?;
+        let s = Scenario::from_toml(b.toml, b.name)
+            .map_err(|e| ScenarioError::new_err(e.to_string()))?;
         let d = PyDict::new(py);
         d.set_item("name", b.name)?;
         d.set_item("description", s.description)?;
@@ -148,9 +169,34 @@ fn scenarios(py: Python<'_>) -> PyResult<Py<PyList>> {
 
 /// The scenario argument: a `Scenario` or a name/path.
 #[derive(FromPyObject)]
-enum ScenarioArg {
+pub(crate) enum ScenarioArg {
     Loaded(PyScenario),
     Name(String),
+}
+
+impl ScenarioArg {
+    /// The scenario and how it was named.
+    pub(crate) fn load(self) -> PyResult<(Scenario, String)> {
+        Ok(match self {
+            ScenarioArg::Loaded(s) => (s.inner, s.origin),
+            ScenarioArg::Name(n) => (
+                Scenario::load(&n).map_err(|e| ScenarioError::new_err(e.to_string()))?,
+                n,
+            ),
+        })
+    }
+}
+
+/// `"paper"`, `"rapier"` or None as a plant.
+pub(crate) fn parse_plant(plant: Option<&str>) -> PyResult<Option<PlantKind>> {
+    match plant {
+        None => Ok(None),
+        Some("paper") => Ok(Some(PlantKind::Paper)),
+        Some("rapier") => Ok(Some(PlantKind::Rapier)),
+        Some(other) => Err(ScenarioError::new_err(format!(
+            "plant {other:?} is not \"paper\" or \"rapier\""
+        ))),
+    }
 }
 
 /// One closed-loop run: the library's simulation, the same call as `fopid simulate`, into the
@@ -169,76 +215,70 @@ fn simulate(
     fmu_library: Option<PathBuf>,
     out: Option<PathBuf>,
 ) -> PyResult<Py<PyDict>> {
-    let (mut scenario, origin) = match scenario {
-        ScenarioArg::Loaded(s) => (s.inner, s.origin),
-        ScenarioArg::Name(n) => (
-            Scenario::load(&n).map_err(|e| ScenarioError::new_err(e.to_string()))?,
-            n,
-        ),
-    };
+    let (mut scenario, origin) = scenario.load()?;
     if let Some(path) = &gains {
         let file = GainsFile::load(path).map_err(|e| ScenarioError::new_err(format!("{e:#}")))?;
         scenario = scenario.with_gains(&file);
     }
-    scenario.plant = match plant {
-        None => scenario.plant,
-        Some("paper") => PlantKind::Paper,
-        Some("rapier") => PlantKind::Rapier,
-        Some(other) => {
-            return Err(ScenarioError::new_err(format!(
-                "plant {other:?} is not \"paper\" or \"rapier\""
-            )));
-        }
-    };
+    if let Some(p) = parse_plant(plant)? {
+        scenario.plant = p;
+    }
     let resolved = scenario
         .resolve(&origin)
         .map_err(|e| ScenarioError::new_err(e.to_string()))?;
     let keep = out.clone();
     let (summary_text, columns) = py
-        .allow_threads(move || -> Result<(String, Vec<(String, Vec<f64>)>), PyErrKind> {
-            let temporary = tempfile::tempdir().map_err(|e| PyErrKind::Simulation(e.to_string()))?;
-            let dir = out.unwrap_or_else(|| temporary.path().to_path_buf());
-            std::fs::create_dir_all(&dir).map_err(|e| PyErrKind::Simulation(e.to_string()))?;
-            let (controllers, label) = match backend {
-                "in-process" => (Controllers::InProcess, "in-process".to_string()),
-                "fmu" => {
-                    let library = fmu_library.ok_or_else(|| {
-                        PyErrKind::Package("the fmu backend needs the controller library".into())
-                    })?;
-                    let fmu_path = fopid_orchestrator::package::write_fmu(temporary.path(), &library)
-                        .map_err(|e| PyErrKind::Package(e.to_string()))?;
-                    let fmu = Fmu::open(&fmu_path).map_err(|e| PyErrKind::Package(e.to_string()))?;
-                    (
-                        Controllers::Fmu {
-                            fmu,
-                            logging_on: false,
-                        },
-                        format!("fmu:{}", fmu_path.display()),
-                    )
-                }
-                other => {
-                    return Err(PyErrKind::Scenario(format!(
-                        "backend {other:?} is not \"fmu\" or \"in-process\""
-                    )));
-                }
-            };
-            run_simulation(
-                &SimulationRequest {
-                    resolved: &resolved,
-                    controllers: &controllers,
-                    controllers_label: label,
-                    record_every: 1,
-                    write_scenario: true,
-                },
-                &dir,
-            )
-            .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
-            let summary = std::fs::read_to_string(dir.join("summary.json"))
+        .detach(
+            move || -> Result<(String, Vec<(String, Vec<f64>)>), PyErrKind> {
+                let temporary =
+                    tempfile::tempdir().map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+                let dir = out.unwrap_or_else(|| temporary.path().to_path_buf());
+                std::fs::create_dir_all(&dir).map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+                let (controllers, label) = match backend {
+                    "in-process" => (Controllers::InProcess, "in-process".to_string()),
+                    "fmu" => {
+                        let library = fmu_library.ok_or_else(|| {
+                            PyErrKind::Package(
+                                "the fmu backend needs the controller library".into(),
+                            )
+                        })?;
+                        let fmu_path =
+                            fopid_orchestrator::package::write_fmu(temporary.path(), &library)
+                                .map_err(|e| PyErrKind::Package(e.to_string()))?;
+                        let fmu =
+                            Fmu::open(&fmu_path).map_err(|e| PyErrKind::Package(e.to_string()))?;
+                        (
+                            Controllers::Fmu {
+                                fmu,
+                                logging_on: false,
+                            },
+                            format!("fmu:{}", fmu_path.display()),
+                        )
+                    }
+                    other => {
+                        return Err(PyErrKind::Scenario(format!(
+                            "backend {other:?} is not \"fmu\" or \"in-process\""
+                        )));
+                    }
+                };
+                run_simulation(
+                    &SimulationRequest {
+                        resolved: &resolved,
+                        controllers: &controllers,
+                        controllers_label: label,
+                        record_every: 1,
+                        write_scenario: true,
+                    },
+                    &dir,
+                )
                 .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
-            let csv = std::fs::read_to_string(dir.join("trajectory.csv"))
-                .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
-            Ok((summary, read_columns(&csv)?))
-        })
+                let summary = std::fs::read_to_string(dir.join("summary.json"))
+                    .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+                let csv = std::fs::read_to_string(dir.join("trajectory.csv"))
+                    .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+                Ok((summary, read_columns(&csv)?))
+            },
+        )
         .map_err(PyErrKind::into_py)?;
     let json = py.import("json")?;
     let result = PyDict::new(py);
@@ -253,38 +293,47 @@ fn simulate(
 }
 
 /// An error made without the GIL, raised once it is back.
-enum PyErrKind {
+pub(crate) enum PyErrKind {
     Scenario(String),
     Simulation(String),
+    Tuning(String),
     Package(String),
 }
 
 impl PyErrKind {
-    fn into_py(self) -> PyErr {
+    pub(crate) fn into_py(self) -> PyErr {
         match self {
             PyErrKind::Scenario(m) => ScenarioError::new_err(m),
             PyErrKind::Simulation(m) => SimulationError::new_err(m),
+            PyErrKind::Tuning(m) => TuningError::new_err(m),
             PyErrKind::Package(m) => PackageError::new_err(m),
         }
     }
 }
 
-/// The columns of a `trajectory.csv` (every value parses back to the bits it was written from).
-fn read_columns(csv: &str) -> Result<Vec<(String, Vec<f64>)>, PyErrKind> {
+/// The columns of a CSV file of numbers (`trajectory.csv`, `convergence.csv`; every value
+/// parses back to the bits it was written from; `inf` is +∞, an empty field NaN).
+pub(crate) fn read_columns(csv: &str) -> Result<Vec<(String, Vec<f64>)>, PyErrKind> {
     let mut lines = csv.lines();
     let header = lines
         .next()
-        .ok_or_else(|| PyErrKind::Simulation("trajectory.csv is empty".into()))?;
-    let mut columns: Vec<(String, Vec<f64>)> =
-        header.split(',').map(|n| (n.to_string(), Vec::new())).collect();
+        .ok_or_else(|| PyErrKind::Simulation("the CSV file is empty".into()))?;
+    let mut columns: Vec<(String, Vec<f64>)> = header
+        .split(',')
+        .map(|n| (n.to_string(), Vec::new()))
+        .collect();
     for (row, line) in lines.enumerate() {
         for ((name, column), field) in columns.iter_mut().zip(line.split(',')) {
-            let x: f64 = field.parse().map_err(|_| {
-                PyErrKind::Simulation(format!(
-                    "trajectory.csv row {}: {name} = {field:?} is not a number",
-                    row + 1
-                ))
-            })?;
+            let x: f64 = if field.is_empty() {
+                f64::NAN
+            } else {
+                field.parse().map_err(|_| {
+                    PyErrKind::Simulation(format!(
+                        "CSV row {}: {name} = {field:?} is not a number",
+                        row + 1
+                    ))
+                })?
+            };
             column.push(x);
         }
     }
@@ -304,6 +353,9 @@ fn package_fmu(dir: PathBuf, library: PathBuf) -> PyResult<String> {
 #[pymodule]
 fn _fopid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenario>()?;
+    m.add_class::<tune::PyObjective>()?;
+    m.add_class::<reproduction::PyReproduction>()?;
+    m.add_function(wrap_pyfunction!(tune::tune, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(package_fmu, m)?)?;
@@ -311,6 +363,7 @@ fn _fopid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FopidError", py.get_type::<FopidError>())?;
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("TuningError", py.get_type::<TuningError>())?;
     m.add("PackageError", py.get_type::<PackageError>())?;
     Ok(())
 }

@@ -59,6 +59,19 @@ pub trait Objective: Sync {
     /// off). An objective whose partial cost never decreases may stop once the partial cost is
     /// strictly above `prune_above` and return [`Status::Pruned`]; any other objective ignores it.
     fn evaluate(&self, x: &[f64], prune_above: f64) -> Evaluation;
+
+    /// Evaluates all particles of one iteration at once, elsewhere (e.g. as tasks on a
+    /// cluster): `points[i]` is particle `i`'s `(x, prune_above)`, and the result must hold
+    /// one evaluation per point, in order, each what [`Objective::evaluate`] would return for
+    /// it (so the swarm's path stays bit-identical). `None`, the default, lets the swarm call
+    /// `evaluate` on its own thread pool. An `Err` stops the run after the last checkpointed
+    /// iteration ([`PsoError::Evaluator`]).
+    fn evaluate_iteration(
+        &self,
+        _points: &[(&[f64], f64)],
+    ) -> Option<Result<Vec<Evaluation>, String>> {
+        None
+    }
 }
 
 /// How an evaluation ended.
@@ -244,6 +257,15 @@ pub enum PsoError {
         /// The observer's error.
         #[source]
         source: ObserverError,
+    },
+    /// [`Objective::evaluate_iteration`] failed (e.g. the cluster it uses is gone) or returned
+    /// the wrong number of evaluations.
+    #[error("evaluating iteration {iteration}: {message}")]
+    Evaluator {
+        /// The iteration being evaluated (1-based).
+        iteration: usize,
+        /// What went wrong.
+        message: String,
     },
     /// Reading or writing a checkpoint file failed.
     #[error("checkpoint {path}: {source}")]

@@ -220,7 +220,7 @@ impl Pso {
                 message: e.to_string(),
             })?;
         while state.iteration < self.config.iterations {
-            self.iterate(&mut state, objective, &pool);
+            self.iterate(&mut state, objective, &pool)?;
             let record = state.history.last().expect("iterate pushes a record");
             let progress = Progress {
                 record,
@@ -252,19 +252,41 @@ impl Pso {
         state: &mut SwarmState,
         objective: &O,
         pool: &rayon::ThreadPool,
-    ) {
+    ) -> Result<(), PsoError> {
         let prune = self.config.prune;
-        let evaluations: Vec<Evaluation> = pool.install(|| {
-            state
-                .positions
-                .par_iter()
-                .zip(state.pbest_costs.par_iter())
-                .map(|(x, &pbest)| {
-                    let prune_above = if prune { pbest } else { f64::INFINITY };
-                    guarded_evaluate(objective, x, prune_above)
-                })
-                .collect()
-        });
+        let prune_above = |pbest: f64| if prune { pbest } else { f64::INFINITY };
+        let points: Vec<(&[f64], f64)> = state
+            .positions
+            .iter()
+            .zip(&state.pbest_costs)
+            .map(|(x, &pbest)| (x.as_slice(), prune_above(pbest)))
+            .collect();
+        let evaluations: Vec<Evaluation> = match objective.evaluate_iteration(&points) {
+            Some(result) => {
+                let evaluations = result.map_err(|message| PsoError::Evaluator {
+                    iteration: state.iteration + 1,
+                    message,
+                })?;
+                if evaluations.len() != points.len() {
+                    return Err(PsoError::Evaluator {
+                        iteration: state.iteration + 1,
+                        message: format!(
+                            "{} evaluations returned for {} particles",
+                            evaluations.len(),
+                            points.len()
+                        ),
+                    });
+                }
+                evaluations
+            }
+            None => pool.install(|| {
+                points
+                    .par_iter()
+                    .map(|&(x, bound)| guarded_evaluate(objective, x, bound))
+                    .collect()
+            }),
+        };
+        drop(points);
 
         let mut record = IterationRecord {
             iteration: state.iteration + 1,
@@ -328,6 +350,7 @@ impl Pso {
         if state.iteration < self.config.iterations {
             self.move_particles(state, moved);
         }
+        Ok(())
     }
 
     /// Eq. 24 (+ optional clamp) and eq. 25 (+ boundary rule) for every particle.

@@ -428,14 +428,49 @@ pub trait ReproductionObserver {
     fn failed(&mut self, job: &TuningJob, error: &TuneError);
 }
 
-/// Write the scenarios, run Table 2 and write the report; then, unless `report_only`, run
-/// every tuning of the plan that has no result yet (resuming killed ones), rewriting the
-/// report after each.
-pub fn reproduce(
-    plan: &ReproductionPlan,
-    report_only: bool,
-    observer: &mut dyn ReproductionObserver,
-) -> Result<(), ReproductionError> {
+/// One tuning of a plan: where it goes and the request that runs it.
+#[derive(Debug, Clone)]
+pub struct PlannedTuning {
+    /// Plant name.
+    pub plant: &'static str,
+    /// Experiment.
+    pub scenario: String,
+    /// `fopid` or `pid`.
+    pub mode: &'static str,
+    /// PSO seed.
+    pub seed: u64,
+    /// Its run directory, `DIR/runs/PLANT/SCENARIO/MODE/seedS/`.
+    pub dir: PathBuf,
+    /// The scenario file it tunes (`DIR/scenarios/SCENARIO_PLANT.toml`, the request's origin).
+    pub scenario_file: PathBuf,
+    /// The request ([`crate::tuning::tune`] into `dir`); `resume` is set when the directory
+    /// holds a checkpoint at the time of [`prepare`].
+    pub request: TuneRequest,
+    /// A `summary.json` of the plan's budget is there: nothing to run.
+    pub finished: bool,
+}
+
+/// A plan made ready to run: its scenario files written, Table 2 run, the report written.
+#[derive(Debug, Clone)]
+pub struct PreparedReproduction {
+    /// The Table 2 runs, for [`report::write`].
+    pub table2_runs: Vec<Table2Run>,
+    /// Every tuning of the plan, in its order (plant, seed, experiment, mode).
+    pub tunings: Vec<PlannedTuning>,
+}
+
+impl PreparedReproduction {
+    /// Rewrites `reproduction.json` and `reproduction.md` from the finished runs.
+    pub fn write_report(&self, plan: &ReproductionPlan) -> Result<(), ReproductionError> {
+        report::write(plan, &self.table2_runs)
+    }
+}
+
+/// Write the scenarios, run Table 2 and write the report; list every tuning of the plan (a
+/// finished run of another budget is an error). [`reproduce`] runs the list here; a cluster
+/// front end may run it elsewhere, each tuning into its directory, and call
+/// [`PreparedReproduction::write_report`] as runs finish.
+pub fn prepare(plan: &ReproductionPlan) -> Result<PreparedReproduction, ReproductionError> {
     plan.validate()?;
     let out = &plan.out;
     let scen_dir = out.join("scenarios");
@@ -453,36 +488,19 @@ pub fn reproduce(
         }
     }
     report::write(plan, &table2_runs)?;
-    if report_only {
-        return Ok(());
-    }
 
-    let total = plan.plants.len() * plan.experiments.len() * 2 * plan.seeds as usize;
-    let mut index = 0usize;
-    let start = Instant::now();
+    let mut tunings = Vec::new();
     for (pi, &p) in plan.plants.iter().enumerate() {
         let pn = plant_name(p);
         for seed in 0..plan.seeds {
             for e in &plan.experiments {
                 for (mode, pid) in [("fopid", false), ("pid", true)] {
-                    index += 1;
                     let dir = run_dir(out, pn, e, mode, seed);
-                    if dir.join("summary.json").exists() {
+                    let finished = dir.join("summary.json").exists();
+                    if finished {
                         check_budget(&dir, plan.budget)?;
-                        continue;
                     }
-                    std::fs::create_dir_all(&dir).map_err(WriteError::at(&dir))?;
-                    let job = TuningJob {
-                        index,
-                        total,
-                        plant: pn,
-                        scenario: e.clone(),
-                        mode,
-                        seed,
-                        elapsed: start.elapsed().as_secs_f64(),
-                    };
                     let (file, scenario) = &files[&(pi, e.clone())];
-                    let origin = file.display().to_string();
                     let request = TuneRequest {
                         particles: Some(plan.budget.particles),
                         iterations: Some(plan.budget.iterations),
@@ -490,17 +508,61 @@ pub fn reproduce(
                         threads: plan.threads,
                         integer_pid: pid,
                         resume: dir.join("checkpoint.json").exists(),
-                        ..TuneRequest::new(scenario.clone(), origin)
+                        ..TuneRequest::new(scenario.clone(), file.display().to_string())
                     };
-                    let result = crate::tuning::tune(&request, &dir, observer.starting(&job));
-                    match result {
-                        Ok(outcome) => observer.finished(&job, &outcome),
-                        Err(err) => observer.failed(&job, &err),
-                    }
-                    report::write(plan, &table2_runs)?;
+                    tunings.push(PlannedTuning {
+                        plant: pn,
+                        scenario: e.clone(),
+                        mode,
+                        seed,
+                        dir,
+                        scenario_file: file.clone(),
+                        request,
+                        finished,
+                    });
                 }
             }
         }
     }
-    report::write(plan, &table2_runs)
+    Ok(PreparedReproduction {
+        table2_runs,
+        tunings,
+    })
+}
+
+/// [`prepare`]; then, unless `report_only`, run every tuning of the plan that has no result
+/// yet (resuming killed ones), rewriting the report after each.
+pub fn reproduce(
+    plan: &ReproductionPlan,
+    report_only: bool,
+    observer: &mut dyn ReproductionObserver,
+) -> Result<(), ReproductionError> {
+    let prepared = prepare(plan)?;
+    if report_only {
+        return Ok(());
+    }
+    let total = prepared.tunings.len();
+    let start = Instant::now();
+    for (index, tuning) in prepared.tunings.iter().enumerate() {
+        if tuning.finished {
+            continue;
+        }
+        std::fs::create_dir_all(&tuning.dir).map_err(WriteError::at(&tuning.dir))?;
+        let job = TuningJob {
+            index: index + 1,
+            total,
+            plant: tuning.plant,
+            scenario: tuning.scenario.clone(),
+            mode: tuning.mode,
+            seed: tuning.seed,
+            elapsed: start.elapsed().as_secs_f64(),
+        };
+        let result = crate::tuning::tune(&tuning.request, &tuning.dir, observer.starting(&job));
+        match result {
+            Ok(outcome) => observer.finished(&job, &outcome),
+            Err(err) => observer.failed(&job, &err),
+        }
+        prepared.write_report(plan)?;
+    }
+    prepared.write_report(plan)
 }

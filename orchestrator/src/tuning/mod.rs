@@ -41,8 +41,8 @@ use crate::master::{Ise, Stop};
 use crate::output::{WriteError, write_atomic};
 use crate::pso::robot::{RobotObjective, gain_space};
 use crate::pso::{
-    Checkpoint, CheckpointObserver, Inertia, IterationRecord, Observer, ObserverError, Progress,
-    Pso, PsoConfig, PsoError, SearchSpace, SwarmState,
+    Checkpoint, CheckpointObserver, Evaluation, Inertia, IterationRecord, Objective, Observer,
+    ObserverError, Progress, Pso, PsoConfig, PsoError, SearchSpace, SwarmState,
 };
 use crate::scenario::{PlantKind, ResolvedScenario, Scenario, ScenarioError};
 
@@ -483,6 +483,39 @@ impl TuneOutcome {
     }
 }
 
+/// Evaluations of whole PSO iterations done outside this process (e.g. one task per particle
+/// on a cluster), for [`tune_with`]. Each evaluation must be the one
+/// [`RobotObjective::evaluate`] gives for the same position and bound on an objective built
+/// from the same [`TuneSetup`] (bit-identical results need nothing else: an evaluation is a
+/// deterministic function of its position and bound).
+pub trait IterationEvaluator: Sync {
+    /// One evaluation per `(x, prune_above)` point, in order; an error stops the run.
+    fn evaluate_iteration(&self, points: &[(&[f64], f64)]) -> Result<Vec<Evaluation>, String>;
+}
+
+/// The tuning's objective: the closed-loop ISE, evaluated here or by an [`IterationEvaluator`].
+struct TuningObjective<'a> {
+    local: RobotObjective,
+    remote: Option<&'a dyn IterationEvaluator>,
+}
+
+impl Objective for TuningObjective<'_> {
+    fn dimension(&self) -> usize {
+        self.local.dimension()
+    }
+
+    fn evaluate(&self, x: &[f64], prune_above: f64) -> Evaluation {
+        self.local.evaluate(x, prune_above)
+    }
+
+    fn evaluate_iteration(
+        &self,
+        points: &[(&[f64], f64)],
+    ) -> Option<Result<Vec<Evaluation>, String>> {
+        self.remote.map(|r| r.evaluate_iteration(points))
+    }
+}
+
 /// Run the tuning of `request` into `out` (created if missing); see the module docs.
 /// `observer` sees every iteration after the checkpoint and convergence file are written
 /// (progress display, callbacks); its error stops the run.
@@ -490,6 +523,17 @@ pub fn tune(
     request: &TuneRequest,
     out: &Path,
     observer: &mut dyn Observer,
+) -> Result<TuneOutcome, TuneError> {
+    tune_with(request, out, observer, None)
+}
+
+/// [`tune`], with every iteration's evaluations done by `remote` when given (the result is
+/// bit-identical; `simulated_steps_this_invocation` then counts only the final re-run).
+pub fn tune_with(
+    request: &TuneRequest,
+    out: &Path,
+    observer: &mut dyn Observer,
+    remote: Option<&dyn IterationEvaluator>,
 ) -> Result<TuneOutcome, TuneError> {
     let setup = setup(request)?;
     std::fs::create_dir_all(out).map_err(WriteError::at(out))?;
@@ -502,7 +546,10 @@ pub fn tune(
     let state = starting_state(request, &setup, &pso, &checkpoint_path)?;
     let resumed_from = state.iteration;
     let evaluations_at_start = state.counters.evaluations;
-    let objective = RobotObjective::new(setup.resolved.clone());
+    let objective = TuningObjective {
+        local: RobotObjective::new(setup.resolved.clone()),
+        remote,
+    };
     let threads = effective_threads(setup.config.threads);
 
     let convergence_path = out.join("convergence.csv");
@@ -542,6 +589,7 @@ pub fn tune(
 
     // Re-run the best position in full: ISE_v and ISE_θ separately, and a check that the
     // PSO's cost is what a plain simulation gives.
+    let objective = objective.local;
     let best = objective.resolved_for(&result.best_position);
     let run = objective
         .simulate(&result.best_position, None)

@@ -5,32 +5,44 @@ The functions are the Rust library's (``fopid._fopid``), not the command line's:
 - :func:`scenarios`, :class:`Scenario` -- the built-in and user scenarios;
 - :func:`simulate` -- one closed-loop run: the summary (as ``fopid simulate``'s
   ``summary.json``) and the trajectory columns as numpy arrays;
-- :func:`package_fmu` -- ``FopidController.fmu``, loadable in fmpy.
+- :func:`tune` -- PSO tuning of the ten gains (paper Sec. 5, eq. 24-28), as ``fopid tune``;
+- :class:`Objective` -- the tuning cost ISE_v + ISE_theta (eq. 27-28) for other optimisers;
+- :class:`Reproduction` -- the paper's five experiments as a list of tunings and a report;
+- :func:`package_fmu` -- ``FopidController.fmu``, loadable in fmpy;
+- :mod:`fopid.ray` -- studies on a Ray cluster (``pip install fopid[ray]``).
 
-Errors are :class:`FopidError` subclasses carrying the library's message.
+Simulation and tuning release the GIL. Errors are :class:`FopidError` subclasses carrying
+the library's message.
 """
 
 from __future__ import annotations
 
+import os
 import pathlib
-from typing import Optional, Union
+from typing import Callable, Optional, Union
 
 from ._fopid import (
     FopidError,
+    Objective,
     PackageError,
+    Reproduction,
     Scenario,
     ScenarioError,
     SimulationError,
+    TuningError,
     scenarios,
 )
 from . import _fopid
 
 __all__ = [
-    "FopidError", "PackageError", "Scenario", "ScenarioError", "SimulationError",
-    "scenarios", "simulate", "package_fmu", "controller_library",
+    "FopidError", "PackageError", "ScenarioError", "SimulationError", "TuningError",
+    "Scenario", "Objective", "Reproduction",
+    "scenarios", "simulate", "tune", "package_fmu", "controller_library",
 ]
 
 _LIBRARY = "libfopid_controller_fmu.so"
+
+PathLike = Union[str, "os.PathLike[str]"]
 
 
 def controller_library() -> pathlib.Path:
@@ -41,19 +53,58 @@ def controller_library() -> pathlib.Path:
     return path
 
 
-def simulate(scenario: Union[Scenario, str], gains: Optional[str] = None, plant: Optional[str] = None,
-             backend: str = "fmu", out: Optional[str] = None) -> dict:
+def _path(p: Optional[PathLike]) -> Optional[str]:
+    return None if p is None else os.fspath(p)
+
+
+def simulate(scenario: Union[Scenario, str], gains: Optional[PathLike] = None,
+             plant: Optional[str] = None, backend: str = "fmu",
+             out: Optional[PathLike] = None) -> dict:
     """Run ``scenario`` (a :class:`Scenario` or a built-in name / TOML path) in closed loop.
 
-    ``backend="fmu"`` drives the two loops through FopidController.fmu's C ABI,
-    ``"in-process"`` through the controller core. ``out``: also keep the results directory
-    (trajectory.csv, summary.json, scenario.toml). The GIL is released while it runs.
+    ``gains``: a ``gains.toml`` (from :func:`tune` or ``fopid tune``). ``plant``: ``"paper"``
+    or ``"rapier"`` instead of the scenario's. ``backend="fmu"`` drives the two loops through
+    FopidController.fmu's C ABI, ``"in-process"`` through the controller core (the same
+    numbers). ``out``: also keep the results directory (trajectory.csv, summary.json,
+    scenario.toml).
+
+    Returns ``{"summary": dict, "trajectory": {column: numpy.ndarray}, "out": str | None}``.
     """
     library = str(controller_library()) if backend == "fmu" else None
-    return _fopid.simulate(scenario, gains=gains, plant=plant, backend=backend,
-                           fmu_library=library, out=out)
+    return _fopid.simulate(scenario, gains=_path(gains), plant=plant, backend=backend,
+                           fmu_library=library, out=_path(out))
 
 
-def package_fmu(directory: str) -> pathlib.Path:
+def tune(scenario: Union[Scenario, str], particles: Optional[int] = None,
+         iterations: Optional[int] = None, seed: Optional[int] = None, threads: int = 0,
+         pid: bool = False, out: Optional[PathLike] = None, plant: Optional[str] = None,
+         method: Optional[int] = None, prune: bool = True, resume: bool = False,
+         progress: Optional[Callable[[dict], None]] = None,
+         evaluator: Optional[Callable[[list], list]] = None) -> dict:
+    """Tune the ten FOPID gains of ``scenario`` by PSO, exactly as ``fopid tune``.
+
+    ``particles``, ``iterations``, ``seed``: default to the scenario's ``[pso]`` table, then
+    paper Table 1 (40 x 60, seed 0). ``threads``: evaluation threads (0 = one per core; the
+    result does not depend on it). ``pid=True``: integer-order PID (lambda = mu = 1).
+    ``out``: the run directory (checkpoint.json, convergence.csv, gains.toml, summary.json;
+    a temporary one when None); ``resume=True`` continues its checkpoint.
+
+    ``progress(info)`` is called after every iteration with ``{"iteration", "iterations",
+    "best", "mean", "completed", "pruned", "failed", "evaluations", "elapsed"}``; an exception
+    it raises (or Ctrl-C) stops the run after that iteration's checkpoint.
+
+    ``evaluator(points)``: evaluate each iteration's particles elsewhere; called with a list of
+    ``(position, prune_above)``, it returns ``Objective.evaluate``'s triple for each (see
+    :func:`fopid.ray.cluster_evaluator`). The result is the same bit for bit.
+
+    Returns ``{"gains": {name: value}, "best_cost": float, "convergence": {column:
+    numpy.ndarray}, "summary": dict, "gains_toml": str, "out": str | None}``.
+    """
+    return _fopid.tune(scenario, particles=particles, iterations=iterations, seed=seed,
+                       threads=threads, pid=pid, plant=plant, method=method, prune=prune,
+                       resume=resume, out=_path(out), progress=progress, evaluator=evaluator)
+
+
+def package_fmu(directory: PathLike) -> pathlib.Path:
     """Write ``directory/FopidController.fmu``; returns its path (fmpy loads it as it is)."""
-    return pathlib.Path(_fopid.package_fmu(directory, str(controller_library())))
+    return pathlib.Path(_fopid.package_fmu(os.fspath(directory), str(controller_library())))
