@@ -1,9 +1,11 @@
 """The ``fopid`` Python package against the ``fopid`` command line and fmpy.
 
-Truths: ``fopid simulate`` (the CLI, a separate program over the same library) writes
-``summary.json`` and ``trajectory.csv``; the package's numbers must equal them exactly. fmpy
-(an independent FMI importer) loads the FMU the package writes. Two simulations in two threads
-finish faster than one after the other only if the GIL is released while they run.
+Truths: ``fopid simulate`` and ``fopid tune`` (the CLI, a separate program over the same
+library) write ``summary.json``, ``trajectory.csv``, ``gains.toml`` and ``convergence.csv``;
+the package's numbers must equal them exactly. fmpy (an independent FMI importer) loads the
+FMU the package writes. Two simulations in two threads finish faster than one after the other
+only if the GIL is released while they run. ``FOPID_WHEEL`` (set by the cargo test that builds
+it) is installed into a fresh venv, which must then simulate as the CLI does.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import json
 import os
 import pathlib
 import subprocess
+import sys
 import threading
 import time
 
@@ -24,15 +27,22 @@ import fopid
 FOPID = os.environ.get("FOPID_BIN", str(pathlib.Path(__file__).resolve().parents[3] / "target/release/fopid"))
 
 
+def cli(*args: str) -> None:
+    subprocess.run([FOPID, *args], check=True, capture_output=True,
+                   env={**os.environ, "RUST_BACKTRACE": "0"})
+
+
+def read_csv(path: pathlib.Path) -> dict:
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    return {h: np.array([float(r[i]) if r[i] else np.nan for r in rows[1:]])
+            for i, h in enumerate(rows[0])}
+
+
 def cli_run(tmp: pathlib.Path, name: str) -> tuple[dict, dict]:
     out = tmp / "cli"
-    subprocess.run([FOPID, "simulate", "--scenario", name, "--out", str(out)], check=True,
-                   capture_output=True, env={**os.environ, "RUST_BACKTRACE": "0"})
-    summary = json.loads((out / "summary.json").read_text())
-    with open(out / "trajectory.csv") as f:
-        rows = list(csv.reader(f))
-    columns = {h: np.array([float(r[i]) for r in rows[1:]]) for i, h in enumerate(rows[0])}
-    return summary, columns
+    cli("simulate", "--scenario", name, "--out", str(out))
+    return json.loads((out / "summary.json").read_text()), read_csv(out / "trajectory.csv")
 
 
 def strip(summary: dict) -> dict:
@@ -85,6 +95,16 @@ def test_simulation_releases_the_gil():
     def run():
         fopid.simulate("sinusoidal", backend="in-process")
 
+    # While one thread simulates, another runs Python code: impossible with the GIL held.
+    done = threading.Event()
+    worker = threading.Thread(target=lambda: (run(), done.set()))
+    spins = 0
+    worker.start()
+    while not done.is_set():
+        spins += 1
+    worker.join()
+    assert spins > 10_000, spins
+
     start = time.perf_counter()
     run()
     run()
@@ -109,3 +129,107 @@ def test_the_packaged_fmu_loads_in_fmpy(tmp_path):
     result = simulate_fmu(str(path), start_values={"setpoint": 1.0, "Kp": 2.0, "Ki": 0.0,
                                                          "Kd": 0.0}, stop_time=0.01)
     assert np.all(result["u"] == 2.0)  # P only: u = Kp·e with e = 1
+
+
+def without_comments(toml: str) -> str:
+    """gains.toml without its comment header (which names the run's directory)."""
+    return "\n".join(line for line in toml.splitlines() if not line.startswith("#"))
+
+
+# A budget that finds stable gains on these seeds (most of the default box diverges in the
+# 1 ms loop) and runs in about a second.
+BUDGET = dict(particles=48, iterations=5)
+
+
+@pytest.mark.parametrize("pid", [False, True])
+def test_tune_gives_the_gains_of_fopid_tune(tmp_path, pid):
+    flags = ["--pid"] if pid else []
+    cli("tune", "--scenario", "linear", "--particles", "48", "--iterations", "5", "--seed", "4",
+        "--out", str(tmp_path / "cli"), *flags)
+    seen = []
+    ours = fopid.tune("linear", seed=4, pid=pid, out=tmp_path / "py", progress=seen.append,
+                      **BUDGET)
+    cli_summary = json.loads((tmp_path / "cli/summary.json").read_text())
+    assert ours["gains"] == cli_summary["best_position"]
+    assert ours["best_cost"] == cli_summary["best_cost"]
+    assert ours["summary"]["ise_v"] == cli_summary["ise_v"]
+    assert without_comments(ours["gains_toml"]) == without_comments(
+        (tmp_path / "cli/gains.toml").read_text())
+    assert (tmp_path / "py/convergence.csv").read_bytes() == (
+        tmp_path / "cli/convergence.csv").read_bytes()
+    cli_convergence = read_csv(tmp_path / "cli/convergence.csv")
+    for name, values in cli_convergence.items():
+        assert np.array_equal(ours["convergence"][name], values, equal_nan=True), name
+    # One progress call per iteration, in order, ending at the run's best.
+    assert [p["iteration"] for p in seen] == [1, 2, 3, 4, 5]
+    assert seen[-1]["best"] == ours["best_cost"] and seen[-1]["evaluations"] == 240
+    if pid:
+        assert ours["gains"]["lambda_v"] == ours["gains"]["mu_theta"] == 1.0
+
+
+def test_objective_is_the_cost_tune_minimises():
+    tuned = fopid.tune("circular", seed=0, **BUDGET)
+    objective = fopid.Objective("circular")
+    x = [tuned["gains"][n] for n in objective.names]
+    assert objective(x) == tuned["best_cost"]
+    status, cost, detail = objective.evaluate(x)
+    assert (status, cost, detail) == ("completed", tuned["best_cost"], None)
+    # With a bound below the cost the run stops early: the PSO's exact pruning.
+    status, partial, saved = objective.evaluate(x, prune_above=tuned["best_cost"] / 2)
+    assert status == "pruned" and partial > tuned["best_cost"] / 2 and saved > 0
+    costs = objective.costs(np.array([x, x]), threads=2)
+    assert costs.tolist() == [tuned["best_cost"]] * 2
+    pid = fopid.Objective("circular", pid=True)
+    assert pid.fixed == [None, None, 1.0, None, 1.0, None, None, 1.0, None, 1.0]
+    assert pid.position([1, 2, 3, 4, 5, 6]) == [1, 2, 1.0, 3, 1.0, 4, 5, 1.0, 6, 1.0]
+
+
+def test_a_raising_progress_callback_stops_the_run_and_resume_finishes_it(tmp_path):
+    class Stop(Exception):
+        pass
+
+    def stop_after_two(info):
+        if info["iteration"] == 2:
+            raise Stop("enough")
+
+    with pytest.raises(Stop, match="enough"):
+        fopid.tune("linear", seed=4, out=tmp_path / "run", progress=stop_after_two, **BUDGET)
+    assert json.loads((tmp_path / "run/checkpoint.json").read_text())["state"]["iteration"] == 2
+    resumed = fopid.tune("linear", seed=4, out=tmp_path / "run", resume=True, **BUDGET)
+    whole = fopid.tune("linear", seed=4, **BUDGET)
+    assert resumed["gains"] == whole["gains"] and resumed["best_cost"] == whole["best_cost"]
+
+
+def test_tuning_errors_are_exceptions_with_the_library_message(tmp_path):
+    with pytest.raises(fopid.TuningError, match="every evaluation failed"):
+        fopid.tune("circular", particles=4, iterations=2, seed=0)
+    with pytest.raises(fopid.TuningError, match="particles"):
+        fopid.tune("circular", particles=0, iterations=2)
+    with pytest.raises(fopid.TuningError, match="checkpoint"):
+        fopid.tune("circular", particles=4, iterations=2, resume=True, out=tmp_path / "none")
+    with pytest.raises(fopid.TuningError, match="method"):
+        fopid.tune("circular", method=99)
+    with pytest.raises(fopid.TuningError, match="10 coordinates"):
+        fopid.Objective("circular")([1.0, 2.0])
+    with pytest.raises(fopid.ScenarioError, match="no built-in scenario named"):
+        fopid.tune("no-such-scenario")
+
+
+def test_the_wheel_installs_into_a_fresh_venv_and_simulates_as_the_cli(tmp_path):
+    wheel = os.environ.get("FOPID_WHEEL")
+    assert wheel, "FOPID_WHEEL names the wheel under test (set by tests/tests/python_package.rs)"
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    python = venv / "bin/python"
+    numpy_pin = f"numpy=={np.__version__}"
+    subprocess.run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+                    wheel, numpy_pin], check=True)
+    script = ("import json, fopid; r = fopid.simulate('circular'); "
+              "print(json.dumps({'summary': r['summary'], "
+              "'x': r['trajectory']['x'].tolist()}))")
+    out = subprocess.run([str(python), "-c", script], check=True, capture_output=True,
+                         text=True, cwd=tmp_path).stdout
+    fresh = json.loads(out)
+    summary, columns = cli_run(tmp_path, "circular")
+    assert strip(fresh["summary"]) == strip(summary)
+    assert np.array_equal(np.array(fresh["x"]), columns["x"])

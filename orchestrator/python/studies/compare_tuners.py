@@ -1,0 +1,550 @@
+#!/usr/bin/env python3
+"""Compare the paper's PSO tuner with optuna (TPE, CMA-ES) and pyswarms at the same budget.
+
+What is compared
+----------------
+On each of the paper's five experiments (``circular``, ``linear``, ``sinusoidal``,
+``bending``, ``square``; the scenario's own plant, the paper plant by default) every tuner
+minimises the same cost, ``fopid.Objective(experiment)`` = ISE_v + ISE_theta (eq. 27-28) of one
+closed-loop run, over the same ten coordinates and bounds (the defaults of ``fopid tune``), with
+the same budget of cost evaluations per run (``--particles`` x ``--iterations``, 40 x 60 = 2400
+by default, paper Table 1):
+
+``pso``       the paper's tuner, ``fopid.tune`` (Table 1: c1 = 1.0, c2 = 1.3, inertia
+              0.9 -> 0.3, periodic boundary, velocity clamp 0.5 of each range, exact pruning),
+              one thread. Its evaluations go through the ``evaluator`` hook so that every one is
+              recorded in order (the result is bit-identical to a plain ``fopid.tune``; checked).
+              A pruned evaluation stopped once its partial ISE exceeded the particle's own best
+              (>= the swarm's best), so it cannot lower the best-so-far.
+``tpe``       ``optuna.samplers.TPESampler(seed=seed)``, optuna's defaults (multivariate TPE
+              for one objective, 10 random start-up trials), 2400 trials.
+``cmaes``     ``optuna.samplers.CmaEsSampler(seed=seed)``, optuna's defaults (mean at the box
+              centre, sigma0 = 1/6 of the [0, 1]-normalised box, population 10, no restarts),
+              2400 trials.
+``cmaes-warm`` not a default of any library, added because ``cmaes`` never leaves the
+              divergent centre of the box (see the report): optuna's ``RandomSampler(seed)``
+              for the first 10 % of the budget (240 trials), then
+              ``CmaEsSampler(seed=seed, x0=best random point)`` (otherwise defaults) for the
+              rest, in the same study.
+``pyswarms``  ``pyswarms.single.GlobalBestPSO`` with the paper's swarm (40 x 60, c1 = 1.0,
+              c2 = 1.3, w = 0.9 decreasing linearly by pyswarms' ``lin_variation``, whose end value
+              is fixed at 0.4, periodic boundary, velocity clamp +-0.5) on the box normalised to
+              [0, 1]^10 (so the clamp is 0.5 of each range, as in the paper's PSO); seeded through
+              ``numpy.random.seed(seed)`` (pyswarms draws from numpy's global generator).
+
+A run that diverges or fails has cost +inf. ``fopid.tune`` handles that itself; optuna and
+pyswarms are given a finite penalty instead (``--penalty``, 1e3 by default; every tuner only
+compares or ranks costs, so any value above all finite costs acts the same). The largest finite
+cost seen is recorded per run and the report says whether the penalty stayed above it.
+
+Outputs (all under ``--out DIR``, never into the repository)
+------------------------------------------------------------
+``runs/EXPERIMENT/TUNER/seedS.csv``   one row per evaluation, in order:
+                                      ``evaluation,status,cost,best`` (status completed, failed or
+                                      pruned; ``cost`` is the true cost, inf for a failure, the
+                                      partial ISE for a pruned PSO evaluation; ``best`` the best
+                                      cost so far, inf while nothing completed)
+``runs/EXPERIMENT/TUNER/seedS.json``  the run's result: best cost, best position, wall seconds,
+                                      seconds spent in the cost itself, counts, largest finite
+                                      cost, settings, versions and the best-so-far curve
+``results.json``, ``results.md``      the aggregate: per experiment and tuner the median
+                                      [min-max] best cost over seeds, the evaluations needed to
+                                      reach ``--target`` x the experiment's best cost (the lowest
+                                      any tuner or seed found), how many seeds reached it, the
+                                      median wall seconds
+
+Resumable: a run whose ``.json`` exists is skipped (results are written atomically: temporary
+file, fsync, rename); an existing result made with other settings (budget, penalty, tuner
+options) is an error, not silently mixed in. Runs go in the order seed, experiment, tuner, so
+an interrupted study holds complete seeds.
+
+How to run
+----------
+::
+
+    python3 -m venv /tmp/cmpvenv
+    /tmp/cmpvenv/bin/pip install fopid-*.whl -r orchestrator/python/studies/requirements.txt
+    nice -n 10 /tmp/cmpvenv/bin/python orchestrator/python/studies/compare_tuners.py \\
+        --out /tmp/tuner-comparison --jobs 2
+
+``--seeds 0 1 2`` (default 0-4), ``--experiments``, ``--tuners`` select a subset;
+``--report-only`` rewrites results.json and results.md from the runs already there. Every run
+uses one core (``--jobs`` runs at once, one process each).
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures
+import importlib.metadata
+import json
+import math
+import multiprocessing
+import os
+import platform
+import statistics
+import sys
+import tempfile
+import time
+
+EXPERIMENTS = ["circular", "linear", "sinusoidal", "bending", "square"]
+TUNERS = ["pso", "tpe", "cmaes", "cmaes-warm", "pyswarms"]
+WARM_FRACTION = 0.1  # cmaes-warm: share of the budget spent on the random start
+# The paper's PSO (Table 1); pyswarms is given the same swarm.
+C1, C2, W_START, W_END, VELOCITY_CLAMP = 1.0, 1.3, 0.9, 0.3, 0.5
+
+
+# ----------------------------------------------------------------------------- utilities
+
+def versions() -> dict:
+    out = {"python": platform.python_version()}
+    for name in ("fopid", "numpy", "optuna", "cmaes", "pyswarms"):
+        try:
+            out[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def atomic_write(path: str, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (temporary file, fsync, rename, fsync the dir)."""
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=directory)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    dfd = os.open(directory, os.O_RDONLY)
+    try:
+        os.fsync(dfd)
+    finally:
+        os.close(dfd)
+
+
+def finite_or_none(x: float):
+    return x if math.isfinite(x) else None
+
+
+def run_paths(out: str, experiment: str, tuner: str, seed: int) -> tuple[str, str]:
+    base = os.path.join(out, "runs", experiment, tuner, f"seed{seed}")
+    return base + ".json", base + ".csv"
+
+
+def settings_of(tuner: str, args) -> dict:
+    """Everything besides (experiment, seed) that determines a run's result."""
+    s = {"tuner": tuner, "budget": args.particles * args.iterations, "method": None}
+    if tuner == "pso":
+        s.update(particles=args.particles, iterations=args.iterations, prune=True,
+                 pso="fopid.tune defaults (paper Table 1)")
+    elif tuner == "tpe":
+        s.update(sampler="optuna TPESampler(seed) defaults", penalty=args.penalty)
+    elif tuner == "cmaes":
+        s.update(sampler="optuna CmaEsSampler(seed) defaults", penalty=args.penalty)
+    elif tuner == "cmaes-warm":
+        s.update(sampler=f"optuna RandomSampler(seed) for {WARM_FRACTION:g} of the budget, "
+                 "then CmaEsSampler(seed, x0 = best random point) defaults",
+                 penalty=args.penalty)
+    elif tuner == "pyswarms":
+        s.update(particles=args.particles, iterations=args.iterations, penalty=args.penalty,
+                 c1=C1, c2=C2, w_start=W_START, w_end="0.4 (pyswarms lin_variation)",
+                 boundary="periodic", velocity_clamp=VELOCITY_CLAMP, space="[0,1]^10")
+    return s
+
+
+class Recorder:
+    """Every evaluation of one run, in order, with the best cost so far."""
+
+    def __init__(self, objective):
+        self.objective = objective
+        self.status: list[str] = []
+        self.cost: list[float] = []
+        self.best: list[float] = []
+        self.best_cost = math.inf
+        self.best_position = None
+        self.max_finite = -math.inf
+        self.eval_seconds = 0.0
+
+    def add(self, status: str, cost: float, x) -> None:
+        self.status.append(status)
+        self.cost.append(cost)
+        if status == "completed" and math.isfinite(cost):
+            self.max_finite = max(self.max_finite, cost)
+            if cost < self.best_cost:
+                self.best_cost = cost
+                self.best_position = [float(v) for v in x]
+        self.best.append(self.best_cost)
+
+    def full(self, x) -> float:
+        """One full evaluation (no pruning)."""
+        t = time.perf_counter()
+        c = self.objective(list(x))
+        self.eval_seconds += time.perf_counter() - t
+        self.add("completed" if math.isfinite(c) else "failed", c, x)
+        return c
+
+    def many(self, positions):
+        t = time.perf_counter()
+        costs = self.objective.costs(positions, threads=1)
+        self.eval_seconds += time.perf_counter() - t
+        for x, c in zip(positions, costs):
+            c = float(c)
+            self.add("completed" if math.isfinite(c) else "failed", c, x)
+        return costs
+
+
+# ----------------------------------------------------------------------------- the tuners
+
+def tune_pso(experiment, seed, args, rec):
+    import fopid
+    obj = rec.objective
+
+    def evaluator(points):
+        t = time.perf_counter()
+        out = [obj.evaluate(list(x), prune_above) for x, prune_above in points]
+        rec.eval_seconds += time.perf_counter() - t
+        for (x, _), (status, cost, _detail) in zip(points, out):
+            rec.add(status, cost, x)
+        return out
+
+    result = fopid.tune(experiment, particles=args.particles, iterations=args.iterations,
+                        seed=seed, threads=1, evaluator=evaluator)
+    if result["best_cost"] != rec.best_cost:
+        raise RuntimeError(f"fopid.tune's best cost {result['best_cost']!r} is not the best "
+                           f"recorded evaluation {rec.best_cost!r}")
+    return {"fopid_tune_best_cost": result["best_cost"]}
+
+
+def _quiet_optuna():
+    import optuna
+    import warnings
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+    return optuna
+
+
+def tune_optuna(sampler, experiment, seed, args, rec):
+    optuna = _quiet_optuna()
+    obj = rec.objective
+    names, lower, upper = obj.names, obj.lower, obj.upper
+    penalty = args.penalty
+
+    def objective(trial):
+        x = [trial.suggest_float(n, lo, hi) for n, lo, hi in zip(names, lower, upper)]
+        c = rec.full(x)
+        return c if math.isfinite(c) else penalty
+
+    study = optuna.create_study(direction="minimize", sampler=sampler)
+    study.optimize(objective, n_trials=args.particles * args.iterations,
+                   gc_after_trial=False, show_progress_bar=False)
+    return {"trials": len(study.trials)}
+
+
+def tune_tpe(experiment, seed, args, rec):
+    optuna = _quiet_optuna()
+    return tune_optuna(optuna.samplers.TPESampler(seed=seed), experiment, seed, args, rec)
+
+
+def tune_cmaes(experiment, seed, args, rec):
+    optuna = _quiet_optuna()
+    return tune_optuna(optuna.samplers.CmaEsSampler(seed=seed), experiment, seed, args, rec)
+
+
+def tune_cmaes_warm(experiment, seed, args, rec):
+    optuna = _quiet_optuna()
+    import warnings
+    budget = args.particles * args.iterations
+    n_random = max(1, int(round(WARM_FRACTION * budget)))
+    study = {}
+
+    def run(sampler, n):
+        # one study for both phases, so optuna sees every trial
+        if "study" not in study:
+            study["study"] = optuna.create_study(direction="minimize", sampler=sampler)
+        study["study"].sampler = sampler
+        obj = rec.objective
+        names, lower, upper, penalty = obj.names, obj.lower, obj.upper, args.penalty
+
+        def objective(trial):
+            x = [trial.suggest_float(n_, lo, hi) for n_, lo, hi in zip(names, lower, upper)]
+            c = rec.full(x)
+            return c if math.isfinite(c) else penalty
+        study["study"].optimize(objective, n_trials=n, gc_after_trial=False)
+
+    run(optuna.samplers.RandomSampler(seed=seed), n_random)
+    s = study["study"]
+    x0 = s.best_params if s.best_value < args.penalty else None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)  # x0 is deprecated since optuna 4.9
+        sampler = optuna.samplers.CmaEsSampler(seed=seed, x0=x0)
+    run(sampler, budget - n_random)
+    return {"random_trials": n_random, "x0_found": x0 is not None,
+            "x0_cost": s.trials[s.best_trial.number].value if x0 is not None else None}
+
+
+def tune_pyswarms(experiment, seed, args, rec):
+    import logging
+    import numpy as np
+    import pyswarms
+    logging.getLogger("pyswarms").setLevel(logging.WARNING)
+    obj = rec.objective
+    lower, upper = np.array(obj.lower), np.array(obj.upper)
+    penalty = args.penalty
+
+    def cost(unit):  # pyswarms works in [0, 1]^10
+        c = np.array(rec.many(np.ascontiguousarray(lower + unit * (upper - lower))), dtype=float)
+        return np.where(np.isfinite(c), c, penalty)
+
+    np.random.seed(seed)
+    dims = len(obj.names)
+    optimizer = pyswarms.single.GlobalBestPSO(
+        n_particles=args.particles, dimensions=dims,
+        options={"c1": C1, "c2": C2, "w": W_START},
+        bounds=(np.zeros(dims), np.ones(dims)), oh_strategy={"w": "lin_variation"},
+        bh_strategy="periodic", velocity_clamp=(-VELOCITY_CLAMP, VELOCITY_CLAMP))
+    optimizer.optimize(cost, iters=args.iterations, verbose=False)
+    return {}
+
+
+TUNER_FUNCTIONS = {"pso": tune_pso, "tpe": tune_tpe, "cmaes": tune_cmaes,
+                   "cmaes-warm": tune_cmaes_warm, "pyswarms": tune_pyswarms}
+
+
+def run_one(experiment: str, tuner: str, seed: int, args) -> dict:
+    """One (experiment, tuner, seed) run; writes its .csv and .json, returns the summary."""
+    import fopid
+    json_path, csv_path = run_paths(args.out, experiment, tuner, seed)
+    obj = fopid.Objective(experiment)
+    rec = Recorder(obj)
+    start = time.perf_counter()
+    extra = TUNER_FUNCTIONS[tuner](experiment, seed, args, rec)
+    wall = time.perf_counter() - start
+    budget = args.particles * args.iterations
+    if len(rec.cost) != budget:
+        raise RuntimeError(f"{experiment}/{tuner}/seed{seed}: {len(rec.cost)} evaluations, "
+                           f"expected {budget}")
+    reproduced = None
+    if rec.best_position is not None:
+        reproduced = obj(rec.best_position) == rec.best_cost
+    counts = {s: rec.status.count(s) for s in ("completed", "failed", "pruned")}
+    rows = ["evaluation,status,cost,best"]
+    rows += [f"{i + 1},{s},{c!r},{b!r}" for i, (s, c, b) in
+             enumerate(zip(rec.status, rec.cost, rec.best))]
+    atomic_write(csv_path, "\n".join(rows) + "\n")
+    result = {
+        "experiment": experiment, "tuner": tuner, "seed": seed,
+        "settings": settings_of(tuner, args) | {"method": obj.method},
+        "best_cost": finite_or_none(rec.best_cost),
+        "best_position": None if rec.best_position is None
+        else dict(zip(obj.names, rec.best_position)),
+        "best_cost_reproduced": reproduced,
+        "evaluations": len(rec.cost), "counts": counts,
+        "max_finite_cost": finite_or_none(rec.max_finite),
+        "wall_seconds": wall, "evaluation_seconds": rec.eval_seconds,
+        "bounds": {"lower": list(obj.lower), "upper": list(obj.upper)},
+        "versions": versions(), "extra": extra,
+        "best_curve": [finite_or_none(b) for b in rec.best],
+    }
+    atomic_write(json_path, json.dumps(result, indent=1) + "\n")
+    return result
+
+
+def _worker(job):
+    experiment, tuner, seed, args = job
+    r = run_one(experiment, tuner, seed, args)
+    return (f"{experiment:<10} {tuner:<8} seed {seed}: best {r['best_cost']!r:<24} "
+            f"{r['wall_seconds']:7.1f} s wall, {r['evaluation_seconds']:6.1f} s in the cost")
+
+
+# ----------------------------------------------------------------------------- the report
+
+def first_reach(curve, threshold):
+    for i, b in enumerate(curve):
+        if b is not None and b <= threshold:
+            return i + 1
+    return None
+
+
+def fmt(x, digits=4):
+    return "—" if x is None else f"{x:.{digits}g}"
+
+
+def median_with_misses(values, n):
+    """Median over n seeds where a missing value (not reached) counts as +inf."""
+    vals = sorted(values) + [math.inf] * (n - len(values))
+    if not vals:
+        return None
+    m = statistics.median(vals)
+    return None if math.isinf(m) else m
+
+
+def report(args) -> dict:
+    runs = {}
+    for experiment in args.experiments:
+        for tuner in args.tuners:
+            for seed in args.seeds:
+                path, _ = run_paths(args.out, experiment, tuner, seed)
+                if os.path.exists(path):
+                    with open(path) as f:
+                        runs[(experiment, tuner, seed)] = json.load(f)
+    aggregate = {"targets": args.target, "penalty": args.penalty, "experiments": {},
+                 "versions": versions(), "seeds": args.seeds,
+                 "budget": args.particles * args.iterations, "penalty_check": {}}
+    lines = [f"Budget {args.particles * args.iterations} evaluations per run; seeds "
+             f"{' '.join(map(str, args.seeds))}; cost ISE_v + ISE_theta; failed runs = "
+             f"{args.penalty:g} for optuna and pyswarms.", ""]
+    target_cols = " | ".join(f"evals to {t:g}× best: median (reached)" for t in args.target)
+    lines.append(f"| experiment | tuner | best cost: median [min–max] | {target_cols} "
+                 f"| failed evals (median) | wall s (median) |")
+    lines.append("|---|---|---|" + "---|" * len(args.target) + "---|---|")
+    max_finite = -math.inf
+    for experiment in args.experiments:
+        exp_runs = [r for (e, _, _), r in runs.items() if e == experiment]
+        bests = [r["best_cost"] for r in exp_runs if r["best_cost"] is not None]
+        best = min(bests) if bests else None
+        holder = next((f"{r['tuner']} seed {r['seed']}" for r in exp_runs
+                       if best is not None and r["best_cost"] == best), None)
+        ex = {"best_cost": best, "found_by": holder, "tuners": {}}
+        for tuner in args.tuners:
+            rs = [runs[(experiment, tuner, s)] for s in args.seeds
+                  if (experiment, tuner, s) in runs]
+            if not rs:
+                continue
+            for r in rs:
+                if r["max_finite_cost"] is not None:
+                    max_finite = max(max_finite, r["max_finite_cost"])
+            costs = [r["best_cost"] if r["best_cost"] is not None else math.inf for r in rs]
+            walls = [r["wall_seconds"] for r in rs]
+            failed = [r["counts"]["failed"] for r in rs]
+            t = {"seeds": [r["seed"] for r in rs], "best_costs": costs,
+                 "median_best_cost": statistics.median(costs),
+                 "min_best_cost": min(costs), "max_best_cost": max(costs),
+                 "median_wall_seconds": statistics.median(walls), "wall_seconds": walls,
+                 "median_failed": statistics.median(failed),
+                 "reproduced": all(r["best_cost_reproduced"] is not False for r in rs),
+                 "reach": {}}
+            cells = []
+            for target in args.target:
+                reach = [first_reach(r["best_curve"], target * best) if best is not None
+                         else None for r in rs]
+                got = [v for v in reach if v is not None]
+                med = median_with_misses(got, len(rs))
+                t["reach"][str(target)] = {"evaluations": reach, "reached": len(got),
+                                           "runs": len(rs), "median": med}
+                cells.append(f"{'not reached' if med is None else f'{med:g}'} "
+                             f"({len(got)}/{len(rs)})")
+            ex["tuners"][tuner] = t
+            lines.append(f"| {experiment} | {tuner} | {fmt(t['median_best_cost'])} "
+                         f"[{fmt(t['min_best_cost'])}–{fmt(t['max_best_cost'])}] | "
+                         + " | ".join(cells)
+                         + f" | {t['median_failed']:g} | {t['median_wall_seconds']:.1f} |")
+        aggregate["experiments"][experiment] = ex
+    lines.append("")
+    for experiment, ex in aggregate["experiments"].items():
+        lines.append(f"- {experiment}: best cost {fmt(ex['best_cost'], 6)} ({ex['found_by']})")
+    ok = max_finite < args.penalty
+    aggregate["penalty_check"] = {"max_finite_cost": finite_or_none(max_finite),
+                                  "penalty_above_all_finite": ok}
+    lines.append(f"- largest finite cost seen in any run: {fmt(finite_or_none(max_finite))}"
+                 f" (penalty {args.penalty:g} {'above' if ok else 'NOT above'} it)")
+    not_repro = [f"{e}/{t}/seed{s}" for (e, t, s), r in runs.items()
+                 if r["best_cost_reproduced"] is False]
+    lines.append("- every best cost re-evaluated bit for bit" if not not_repro
+                 else f"- best cost NOT reproduced: {', '.join(not_repro)}")
+    v = aggregate["versions"]
+    lines.append("- versions: " + ", ".join(f"{k} {v[k]}" for k in v))
+    missing = [(e, t, s) for e in args.experiments for t in args.tuners for s in args.seeds
+               if (e, t, s) not in runs]
+    aggregate["missing_runs"] = [f"{e}/{t}/seed{s}" for e, t, s in missing]
+    if missing:
+        lines.append(f"- {len(missing)} runs missing (not run yet)")
+    atomic_write(os.path.join(args.out, "results.json"), json.dumps(aggregate, indent=1) + "\n")
+    atomic_write(os.path.join(args.out, "results.md"), "\n".join(lines) + "\n")
+    return aggregate
+
+
+# ----------------------------------------------------------------------------- main
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(
+        description="Compare the paper's PSO (fopid.tune) with optuna TPE, optuna CMA-ES and "
+        "pyswarms GlobalBestPSO at the same budget of cost evaluations on the paper's "
+        "experiments; writes per-run curves and results.md/results.json into --out.")
+    p.add_argument("--out", required=True,
+                   help="results directory (created; existing runs in it are skipped)")
+    p.add_argument("--experiments", nargs="+", default=EXPERIMENTS, choices=EXPERIMENTS,
+                   metavar="NAME", help="experiments (default: %(default)s)")
+    p.add_argument("--tuners", nargs="+", default=TUNERS, choices=TUNERS, metavar="TUNER",
+                   help="tuners, from %(choices)s (default: all)")
+    p.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4], metavar="S",
+                   help="seeds, one run per seed (default: 0 1 2 3 4)")
+    p.add_argument("--particles", type=int, default=40,
+                   help="PSO swarm size (default 40); the budget of every tuner is "
+                   "particles x iterations evaluations")
+    p.add_argument("--iterations", type=int, default=60, help="PSO iterations (default 60)")
+    p.add_argument("--penalty", type=float, default=1e3,
+                   help="cost given to optuna and pyswarms for a failed (diverged) run "
+                   "(default 1e3)")
+    p.add_argument("--target", nargs="+", type=float, default=[1.1], metavar="F",
+                   help="report the evaluations needed to reach F x the best cost found on "
+                   "the experiment (default 1.1; several allowed)")
+    p.add_argument("--jobs", type=int, default=1,
+                   help="runs at once, one process and one core each (default 1)")
+    p.add_argument("--report-only", action="store_true",
+                   help="only rewrite results.json and results.md from the existing runs")
+    args = p.parse_args(argv)
+    if args.jobs < 1:
+        p.error("--jobs must be at least 1")
+    if args.particles < 1 or args.iterations < 1:
+        p.error("--particles and --iterations must be at least 1")
+    return args
+
+
+def check_existing(path, experiment, tuner, seed, args):
+    with open(path) as f:
+        old = json.load(f)
+    want = settings_of(tuner, args)
+    for key, value in want.items():
+        if key != "method" and old["settings"].get(key) != value:
+            raise SystemExit(f"{path}: made with {key} = {old['settings'].get(key)!r}, this "
+                             f"study has {value!r}; use another --out")
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    args.out = os.path.abspath(args.out)
+    os.makedirs(args.out, exist_ok=True)
+    jobs = []
+    for seed in args.seeds:
+        for experiment in args.experiments:
+            for tuner in args.tuners:
+                path, _ = run_paths(args.out, experiment, tuner, seed)
+                if os.path.exists(path):
+                    check_existing(path, experiment, tuner, seed, args)
+                    continue
+                jobs.append((experiment, tuner, seed, args))
+    if not args.report_only and jobs:
+        total = len(args.seeds) * len(args.experiments) * len(args.tuners)
+        print(f"{len(jobs)} of {total} runs to do ({total - len(jobs)} already in {args.out}),"
+              f" {args.jobs} at once", flush=True)
+        start = time.perf_counter()
+        ctx = multiprocessing.get_context("spawn")
+        with concurrent.futures.ProcessPoolExecutor(max_workers=args.jobs,
+                                                    mp_context=ctx) as pool:
+            futures = [pool.submit(_worker, job) for job in jobs]
+            for i, future in enumerate(concurrent.futures.as_completed(futures), 1):
+                print(f"[{i}/{len(jobs)} {time.perf_counter() - start:6.0f} s] "
+                      f"{future.result()}", flush=True)
+    report(args)
+    print(open(os.path.join(args.out, "results.md")).read(), end="")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
