@@ -169,6 +169,8 @@ fn scenarios(py: Python<'_>) -> PyResult<Py<PyList>> {
 
 /// The scenario argument: a `Scenario` or a name/path.
 #[derive(FromPyObject)]
+// One value per call, extracted and consumed at once: its size does not matter.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum ScenarioArg {
     Loaded(PyScenario),
     Name(String),
@@ -228,57 +230,53 @@ fn simulate(
         .map_err(|e| ScenarioError::new_err(e.to_string()))?;
     let keep = out.clone();
     let (summary_text, columns) = py
-        .detach(
-            move || -> Result<(String, Vec<(String, Vec<f64>)>), PyErrKind> {
-                let temporary =
-                    tempfile::tempdir().map_err(|e| PyErrKind::Simulation(e.to_string()))?;
-                let dir = out.unwrap_or_else(|| temporary.path().to_path_buf());
-                std::fs::create_dir_all(&dir).map_err(|e| PyErrKind::Simulation(e.to_string()))?;
-                let (controllers, label) = match backend {
-                    "in-process" => (Controllers::InProcess, "in-process".to_string()),
-                    "fmu" => {
-                        let library = fmu_library.ok_or_else(|| {
-                            PyErrKind::Package(
-                                "the fmu backend needs the controller library".into(),
-                            )
-                        })?;
-                        let fmu_path =
-                            fopid_orchestrator::package::write_fmu(temporary.path(), &library)
-                                .map_err(|e| PyErrKind::Package(e.to_string()))?;
-                        let fmu =
-                            Fmu::open(&fmu_path).map_err(|e| PyErrKind::Package(e.to_string()))?;
-                        (
-                            Controllers::Fmu {
-                                fmu,
-                                logging_on: false,
-                            },
-                            format!("fmu:{}", fmu_path.display()),
-                        )
-                    }
-                    other => {
-                        return Err(PyErrKind::Scenario(format!(
-                            "backend {other:?} is not \"fmu\" or \"in-process\""
-                        )));
-                    }
-                };
-                run_simulation(
-                    &SimulationRequest {
-                        resolved: &resolved,
-                        controllers: &controllers,
-                        controllers_label: label,
-                        record_every: 1,
-                        write_scenario: true,
-                    },
-                    &dir,
-                )
+        .detach(move || -> Result<(String, Columns), PyErrKind> {
+            let temporary =
+                tempfile::tempdir().map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+            let dir = out.unwrap_or_else(|| temporary.path().to_path_buf());
+            std::fs::create_dir_all(&dir).map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+            let (controllers, label) = match backend {
+                "in-process" => (Controllers::InProcess, "in-process".to_string()),
+                "fmu" => {
+                    let library = fmu_library.ok_or_else(|| {
+                        PyErrKind::Package("the fmu backend needs the controller library".into())
+                    })?;
+                    let fmu_path =
+                        fopid_orchestrator::package::write_fmu(temporary.path(), &library)
+                            .map_err(|e| PyErrKind::Package(e.to_string()))?;
+                    let fmu =
+                        Fmu::open(&fmu_path).map_err(|e| PyErrKind::Package(e.to_string()))?;
+                    (
+                        Controllers::Fmu {
+                            fmu,
+                            logging_on: false,
+                        },
+                        format!("fmu:{}", fmu_path.display()),
+                    )
+                }
+                other => {
+                    return Err(PyErrKind::Scenario(format!(
+                        "backend {other:?} is not \"fmu\" or \"in-process\""
+                    )));
+                }
+            };
+            run_simulation(
+                &SimulationRequest {
+                    resolved: &resolved,
+                    controllers: &controllers,
+                    controllers_label: label,
+                    record_every: 1,
+                    write_scenario: true,
+                },
+                &dir,
+            )
+            .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+            let summary = std::fs::read_to_string(dir.join("summary.json"))
                 .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
-                let summary = std::fs::read_to_string(dir.join("summary.json"))
-                    .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
-                let csv = std::fs::read_to_string(dir.join("trajectory.csv"))
-                    .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
-                Ok((summary, read_columns(&csv)?))
-            },
-        )
+            let csv = std::fs::read_to_string(dir.join("trajectory.csv"))
+                .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
+            Ok((summary, read_columns(&csv)?))
+        })
         .map_err(PyErrKind::into_py)?;
     let json = py.import("json")?;
     let result = PyDict::new(py);
@@ -291,6 +289,9 @@ fn simulate(
     result.set_item("out", keep.map(|p| p.display().to_string()))?;
     Ok(result.unbind())
 }
+
+/// The columns of a CSV file: `(name, values)` in file order.
+pub(crate) type Columns = Vec<(String, Vec<f64>)>;
 
 /// An error made without the GIL, raised once it is back.
 pub(crate) enum PyErrKind {
@@ -313,7 +314,7 @@ impl PyErrKind {
 
 /// The columns of a CSV file of numbers (`trajectory.csv`, `convergence.csv`; every value
 /// parses back to the bits it was written from; `inf` is +∞, an empty field NaN).
-pub(crate) fn read_columns(csv: &str) -> Result<Vec<(String, Vec<f64>)>, PyErrKind> {
+pub(crate) fn read_columns(csv: &str) -> Result<Columns, PyErrKind> {
     let mut lines = csv.lines();
     let header = lines
         .next()
