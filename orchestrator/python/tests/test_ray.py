@@ -15,6 +15,7 @@ import os
 import pathlib
 import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -182,7 +183,13 @@ def test_reproduce_on_the_cluster_writes_the_cli_report(cluster, tmp_path):
             return value
         return clean(report)
 
-    assert comparable(ours) == comparable(cli)
+    # The CLI's own door to the cluster: `fopid reproduce --ray` runs `python -m fopid.ray`.
+    subprocess.run([FOPID, "reproduce", "--ray", cluster.address, "--python", sys.executable,
+                    "--seeds", "1", "--plants", "paper", "--scenarios", "linear", "--particles",
+                    str(SMALL[0]), "--iterations", str(SMALL[1]), "--out", str(tmp_path / "cli-ray")],
+                   check=True, capture_output=True, env={**os.environ, "RUST_BACKTRACE": "0"})
+    via_cli = json.loads((tmp_path / "cli-ray/reproduction.json").read_text())
+    assert comparable(ours) == comparable(cli) == comparable(via_cli)
     assert len(ours["runs"]) == 2
     plot = "plots/paper_linear_convergence.svg"
     assert (tmp_path / "ray" / plot).read_bytes() == (tmp_path / "cli" / plot).read_bytes()

@@ -8,12 +8,15 @@
 //! ```text
 //! fopid reproduce --out DIR [--seeds N] [--plants paper,rapier] [--scenarios a,b]
 //!                 [--particles N] [--iterations N] [--threads N] [--report-only]
+//!                 [--ray ADDRESS [--python PYTHON]]
 //! ```
 //! A thin front end of [`crate::reproduction::reproduce`] (see there for what it runs and
-//! writes).
+//! writes). With `--ray`, the same plan runs on a Ray cluster through the Python package's
+//! `python -m fopid.ray reproduce` (one task per tuning), which writes the same report.
 use std::path::PathBuf;
+use std::process::Command;
 
-use anyhow::bail;
+use anyhow::{Context, bail};
 
 use crate::pso::{NoObserver, Observer};
 use crate::reproduction::{ReproductionObserver, ReproductionPlan, TuningJob};
@@ -50,8 +53,65 @@ pub struct ReproduceArgs {
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
     /// Do not tune: only (re)write the report from the finished runs in DIR.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "ray")]
     pub report_only: bool,
+    /// Run the tunings on the Ray cluster at ADDRESS (host:port, or `auto`), one task per
+    /// tuning, through `python -m fopid.ray reproduce`; DIR must be on a path every node sees.
+    /// `--threads` is then the CPUs per task (0 = 1).
+    #[arg(long, value_name = "ADDRESS")]
+    pub ray: Option<String>,
+    /// The Python with the fopid package and Ray installed (pip install 'fopid-…whl[ray]').
+    #[arg(
+        long,
+        value_name = "PYTHON",
+        default_value = "python3",
+        requires = "ray"
+    )]
+    pub python: PathBuf,
+}
+
+/// `fopid reproduce --ray`: the plan of `args` through `python -m fopid.ray reproduce`.
+fn run_on_ray(args: &ReproduceArgs, address: &str) -> anyhow::Result<()> {
+    let python = &args.python;
+    let probe = Command::new(python)
+        .args(["-c", "import fopid.ray"])
+        .output()
+        .with_context(|| format!("--ray: cannot run the Python {}", python.display()))?;
+    if !probe.status.success() {
+        bail!(
+            "--ray: {} cannot import fopid.ray: install the fopid wheel with Ray \
+             (pip install 'fopid-…whl[ray]', see docs/distributed.md), or name another \
+             Python with --python\n{}",
+            python.display(),
+            String::from_utf8_lossy(&probe.stderr).trim()
+        );
+    }
+    let mut command = Command::new(python);
+    command
+        .args([
+            "-m",
+            "fopid.ray",
+            "reproduce",
+            "--address",
+            address,
+            "--out",
+        ])
+        .arg(&args.out)
+        .args(["--seeds", &args.seeds.to_string()])
+        .args(["--plants", &args.plants.join(",")])
+        .args(["--particles", &args.particles.to_string()])
+        .args(["--iterations", &args.iterations.to_string()])
+        .args(["--threads", &args.threads.max(1).to_string()]);
+    if !args.scenarios.is_empty() {
+        command.args(["--experiments", &args.scenarios.join(",")]);
+    }
+    let status = command
+        .status()
+        .with_context(|| format!("--ray: cannot run {} -m fopid.ray", python.display()))?;
+    if !status.success() {
+        bail!("python -m fopid.ray reproduce failed ({status}); its messages are above");
+    }
+    Ok(())
 }
 
 fn parse_plant(s: &str) -> anyhow::Result<PlantKind> {
@@ -96,6 +156,9 @@ impl ReproductionObserver for Printer {
 
 /// Run `fopid reproduce`.
 pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
+    if let Some(address) = &args.ray {
+        return run_on_ray(&args, address);
+    }
     let plants: Vec<PlantKind> = args
         .plants
         .iter()

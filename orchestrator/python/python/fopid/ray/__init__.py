@@ -340,7 +340,7 @@ def study(scenarios: Iterable[str], seeds: Union[int, Iterable[int]],
 
 
 def reproduce(out: Union[str, os.PathLike], seeds: int = 5,
-              plants: Iterable[str] = ("paper",), experiments: Optional[Iterable[str]] = None,
+              plants: Iterable[str] = ("paper", "rapier"), experiments: Optional[Iterable[str]] = None,
               budget: tuple = (40, 60), *, threads: int = 1,
               max_retries: int = DEFAULT_MAX_RETRIES,
               progress: Union[bool, Callable[[dict], None]] = True,

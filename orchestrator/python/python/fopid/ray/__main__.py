@@ -1,13 +1,14 @@
 """``python -m fopid.ray``: tuning studies on a Ray cluster from the command line.
 
-    python -m fopid.ray reproduce --address HOST:PORT --out DIR [--seeds N] [--plants paper,rapier]
+    python -m fopid.ray reproduce --address HOST:PORT --out DIR [--seeds 5] [--plants paper,rapier]
                                   [--experiments circular,...] [--particles 40] [--iterations 60]
     python -m fopid.ray study --address HOST:PORT --out DIR --scenarios circular,doorway
                               [--seeds N] [--controllers fopid,pid] [--plants paper]
                               [--particles 40] [--iterations 60] [--evaluate-on-cluster]
 
-``reproduce`` writes the same run directories and report (``reproduction.md``,
-``reproduction.json``) as ``fopid reproduce``; ``study`` writes ``study.md`` and
+``reproduce`` runs ``fopid reproduce``'s plan (the same defaults: seeds 0-4, both plants, all
+five experiments, 40 x 60) and writes the same run directories and report
+(``reproduction.md``, ``reproduction.json``); ``fopid reproduce --ray ADDRESS`` calls it; ``study`` writes ``study.md`` and
 ``study.json``. Without ``--address`` a local Ray cluster is started on this machine.
 Rerunning a command resumes it. See :mod:`fopid.ray`.
 """
@@ -36,14 +37,15 @@ def main(argv=None) -> int:
     common.add_argument("--out", required=True, help="results directory, on a path every node sees")
     common.add_argument("--seeds", type=int, default=5, help="seeds 0..N-1 per cell (default 5)")
     common.add_argument("--plants", type=_list, default=["paper"],
-                        help="comma-separated: paper, rapier (study also: own, each scenario's "
-                             "plant, its default)")
+                        help="comma-separated: paper, rapier (reproduce: both by default; study: also "
+                             "own, each scenario's plant, its default)")
     common.add_argument("--particles", type=int, default=40, help="swarm size (paper Table 1: 40)")
     common.add_argument("--iterations", type=int, default=60, help="iterations (paper Table 1: 60)")
     common.add_argument("--threads", type=int, default=1, help="CPUs (evaluation threads) per task")
     common.add_argument("--max-retries", type=int, default=fopid_ray.DEFAULT_MAX_RETRIES,
                         help="retries of a task whose worker died")
     rep = sub.add_parser("reproduce", parents=[common], help="the paper's five experiments")
+    rep.set_defaults(plants=["paper", "rapier"])
     rep.add_argument("--experiments", type=_list, default=None,
                      help="comma-separated subset of circular,linear,sinusoidal,bending,square")
     st = sub.add_parser("study", parents=[common], help="a grid of scenarios, seeds, controllers, plants")
