@@ -185,6 +185,97 @@ fn same_seed_gives_bit_identical_results_for_any_thread_count() {
     assert_ne!(bits(&one.best_position), bits(&other.best_position));
 }
 
+/// Evaluates whole iterations "elsewhere": sequentially, in reverse particle order, counting
+/// the batches, or fails/answers short when told to.
+struct Batched<'a> {
+    inner: &'a Benchmark,
+    batches: AtomicU64,
+    fail_at: Option<u64>,
+    short: bool,
+}
+
+impl Objective for Batched<'_> {
+    fn dimension(&self) -> usize {
+        self.inner.dimension()
+    }
+
+    fn evaluate(&self, _: &[f64], _: f64) -> Evaluation {
+        panic!("the swarm must use evaluate_iteration")
+    }
+
+    fn evaluate_iteration(
+        &self,
+        points: &[(&[f64], f64)],
+    ) -> Option<Result<Vec<Evaluation>, String>> {
+        let batch = self.batches.fetch_add(1, Ordering::Relaxed) + 1;
+        if self.fail_at == Some(batch) {
+            return Some(Err("the cluster is gone".into()));
+        }
+        let mut out: Vec<(usize, Evaluation)> = points
+            .iter()
+            .enumerate()
+            .rev()
+            .map(|(i, &(x, bound))| (i, self.inner.evaluate(x, bound)))
+            .collect();
+        out.sort_by_key(|(i, _)| *i);
+        let mut evaluations: Vec<Evaluation> = out.into_iter().map(|(_, e)| e).collect();
+        if self.short {
+            evaluations.pop();
+        }
+        Some(Ok(evaluations))
+    }
+}
+
+#[test]
+fn whole_iteration_evaluation_gives_the_same_swarm_and_its_errors_stop_the_run() {
+    let bench = Benchmark::new(Function::Rastrigin, 10);
+    let config = PsoConfig {
+        seed: 7,
+        threads: 2,
+        iterations: 20,
+        ..PsoConfig::default()
+    };
+    let pso = Pso::new(config.clone(), bench.space().unwrap()).unwrap();
+    let local = pso.run(&bench, &mut NoObserver).unwrap();
+    let batched = Batched {
+        inner: &bench,
+        batches: AtomicU64::new(0),
+        fail_at: None,
+        short: false,
+    };
+    let remote = pso.run(&batched, &mut NoObserver).unwrap();
+    assert_identical(&local, &remote, "rayon vs whole-iteration evaluation");
+    assert_eq!(
+        batched.batches.load(Ordering::Relaxed),
+        20,
+        "one batch per iteration"
+    );
+
+    let failing = Batched {
+        fail_at: Some(3),
+        batches: AtomicU64::new(0),
+        ..batched
+    };
+    match pso.run(&failing, &mut NoObserver) {
+        Err(PsoError::Evaluator { iteration, message }) => {
+            assert_eq!(iteration, 3);
+            assert_eq!(message, "the cluster is gone");
+        }
+        other => panic!("expected an evaluator error, got {other:?}"),
+    }
+    let short = Batched {
+        short: true,
+        fail_at: None,
+        batches: AtomicU64::new(0),
+        ..failing
+    };
+    let err = pso.run(&short, &mut NoObserver).unwrap_err().to_string();
+    assert!(
+        err.contains("39 evaluations returned for 40 particles"),
+        "{err}"
+    );
+}
+
 /// An objective of the given dimension whose cost is `F` of the position (pruning ignored).
 struct FnObjective<F>(usize, F);
 

@@ -8,8 +8,8 @@ machine: it times wall clocks. Writes ``RESULTS_DIR/ray_study.json`` and prints 
 
 What it measures:
 
-1. **Study speedup.** The same study (``circular``, ``linear`` x seeds 0, 4 x FOPID, PID:
-   8 tunings of ``--budget`` particles x iterations, one thread each) on a local Ray cluster
+1. **Study speedup.** The same study (the paper's five experiments x seeds 0, 1 x FOPID, PID:
+   20 tunings of ``--budget`` particles x iterations, one thread each, paper plant) on a local Ray cluster
    started with 1 CPU, then with 2 CPUs (one worker process per CPU), each into a fresh
    directory. Speedup = wall(1) / wall(2).
 2. **Per-task overhead.** wall(1 CPU) minus the sum of the tunings' own wall times (each
@@ -38,8 +38,8 @@ import ray
 import fopid
 import fopid.ray as fopid_ray
 
-SCENARIOS = ["circular", "linear"]
-SEEDS = [0, 4]
+SCENARIOS = ["circular", "linear", "sinusoidal", "bending", "square"]
+SEEDS = [0, 1]
 
 
 def study_run(out: pathlib.Path, cpus: int, budget) -> dict:
