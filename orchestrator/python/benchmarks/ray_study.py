@@ -17,7 +17,10 @@ What it measures:
    200).
 3. **Bytes moved per task.** The pickled task argument (the run's spec) and return value (its
    result record), and the bytes the run writes to the shared results directory.
-4. **Evaluations on the cluster.** One tuning (``circular``, seed 0) with rayon on 2 threads
+4. **The machine's own scaling, without Ray.** One tuning (``square``, seed 0, one thread)
+   alone, then two copies at once in two plain processes: how much one core's throughput drops
+   when both cores work, the bound any 2-process speedup here is held to.
+5. **Evaluations on the cluster.** One tuning (``circular``, seed 0) with rayon on 2 threads
    against :func:`fopid.ray.cluster_evaluator` on a 2-CPU local cluster (1 and 20 particles per
    task); the results are checked to be bit-identical.
 """
@@ -105,6 +108,25 @@ def evaluations(out: pathlib.Path, budget) -> dict:
     return rows
 
 
+def _one_tuning(_: int) -> float:
+    fopid.tune("square", seed=0, threads=1)
+    start = time.perf_counter()
+    fopid.tune("square", seed=0, threads=1)
+    return time.perf_counter() - start
+
+
+def machine_scaling() -> dict:
+    import multiprocessing
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(1) as pool:
+        alone = pool.map(_one_tuning, [0])[0]
+    with context.Pool(2) as pool:
+        both = pool.map(_one_tuning, [0, 1])
+    return {"alone_seconds": alone, "two_at_once_seconds": both,
+            "slowdown_two_at_once": statistics.mean(both) / alone,
+            "speedup_bound": 2 * alone / max(both)}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", required=True, type=pathlib.Path, help="results directory")
@@ -115,6 +137,7 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     budget = tuple(args.budget)
     load_at_start = os.getloadavg()
+    scaling = machine_scaling()
     one = study_run(out / "study-1cpu", 1, budget)
     two = study_run(out / "study-2cpu", 2, budget)
     for a, b in zip(sorted(one["runs"], key=lambda r: r["dir"][-30:]),
@@ -125,6 +148,9 @@ def main() -> None:
         "budget": budget, "tasks": tasks, "load_average_at_start": load_at_start,
         "wall_1_cpu": one["wall"], "wall_2_cpus": two["wall"],
         "speedup": one["wall"] / two["wall"],
+        "machine_scaling_without_ray": scaling,
+        "tuning_seconds_sum_1_cpu": one["tuning_seconds"],
+        "tuning_seconds_sum_2_cpus": two["tuning_seconds"],
         "overhead_per_task_ms": (one["wall"] - one["tuning_seconds"]) / tasks * 1e3,
         "empty_task_roundtrip_ms": one["empty_task_roundtrip_ms"],
         "bytes": bytes_per_task(out / "study-1cpu", budget),
