@@ -91,13 +91,16 @@ def test_errors_are_exceptions_with_the_library_message(tmp_path):
     assert issubclass(fopid.SimulationError, fopid.FopidError)
 
 
-def test_simulation_releases_the_gil():
-    def run():
-        fopid.simulate("sinusoidal", backend="in-process")
+# Stable gains for circular: the paper-scale tuning of docs/tuning.md (velocity Kp, Ki, lambda,
+# Kd, mu, then azimuth), rounded.
+CIRCULAR_GAINS = [588.2, 410.6, 0.878, 46.0, 0.270, 546.0, 325.7, 1.457, 68.0, 1.429]
 
+
+def test_simulation_releases_the_gil():
     # While one thread simulates, another runs Python code: impossible with the GIL held.
     done = threading.Event()
-    worker = threading.Thread(target=lambda: (run(), done.set()))
+    worker = threading.Thread(
+        target=lambda: (fopid.simulate("sinusoidal", backend="in-process"), done.set()))
     spins = 0
     worker.start()
     while not done.is_set():
@@ -105,19 +108,36 @@ def test_simulation_releases_the_gil():
     worker.join()
     assert spins > 10_000, spins
 
-    start = time.perf_counter()
-    run()
-    run()
-    sequential = time.perf_counter() - start
-    threads = [threading.Thread(target=run) for _ in range(2)]
-    start = time.perf_counter()
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    concurrent = time.perf_counter() - start
-    # Two cores: with the GIL held the threads would take as long as the sequential runs.
-    assert concurrent < 0.8 * sequential, (concurrent, sequential)
+    # Two threads of closed-loop runs (no files: `simulate` also waits on fsync) on two cores.
+    objective = fopid.Objective("circular")
+    assert np.isfinite(objective(CIRCULAR_GAINS))
+
+    def runs():
+        for _ in range(8):
+            objective(CIRCULAR_GAINS)
+
+    def sequential() -> float:
+        start = time.perf_counter()
+        runs()
+        runs()
+        return time.perf_counter() - start
+
+    def concurrent() -> tuple[float, float]:
+        threads = [threading.Thread(target=runs) for _ in range(2)]
+        start, cpu = time.perf_counter(), time.process_time()
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        return time.perf_counter() - start, time.process_time() - cpu
+
+    # Best of two of each, so that a burst of other work on the machine does not decide.
+    one_after_the_other = min(sequential(), sequential())
+    wall, cpu = min(concurrent(), concurrent())
+    # With the GIL held the threads could not run at once: they would take as long as the
+    # sequential runs, and the process could not use more CPU time than wall time.
+    assert wall < 0.75 * one_after_the_other, (wall, one_after_the_other)
+    assert cpu > 1.5 * wall, (cpu, wall)
 
 
 def test_the_packaged_fmu_loads_in_fmpy(tmp_path):
