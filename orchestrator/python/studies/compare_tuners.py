@@ -16,26 +16,36 @@ by default, paper Table 1):
               recorded in order (the result is bit-identical to a plain ``fopid.tune``; checked).
               A pruned evaluation stopped once its partial ISE exceeded the particle's own best
               (>= the swarm's best), so it cannot lower the best-so-far.
+``pso-clamp`` the same with ``[pso] boundary = "clamp"`` (a particle leaving the box stops on
+              its face instead of re-entering at the opposite face): the best gains found lie on
+              the box's faces (azimuth Kp at its upper bound 1000, for example), which the
+              periodic boundary cannot hold.
 ``tpe``       ``optuna.samplers.TPESampler(seed=seed)``, optuna's defaults (multivariate TPE
               for one objective, 10 random start-up trials), 2400 trials.
 ``cmaes``     ``optuna.samplers.CmaEsSampler(seed=seed)``, optuna's defaults (mean at the box
               centre, sigma0 = 1/6 of the [0, 1]-normalised box, population 10, no restarts),
               2400 trials.
-``cmaes-warm`` not a default of any library, added because ``cmaes`` never leaves the
-              divergent centre of the box (see the report): optuna's ``RandomSampler(seed)``
+``cmaes-warm`` not a default of any library, added because ``cmaes`` starts at the divergent
+              centre of the box and, in 3 seeds of 5, never finds a stable point: optuna's ``RandomSampler(seed)``
               for the first 10 % of the budget (240 trials), then
               ``CmaEsSampler(seed=seed, x0=best random point)`` (otherwise defaults) for the
               rest, in the same study.
 ``pyswarms``  ``pyswarms.single.GlobalBestPSO`` with the paper's swarm (40 x 60, c1 = 1.0,
-              c2 = 1.3, w = 0.9 decreasing linearly by pyswarms' ``lin_variation``, whose end value
-              is fixed at 0.4, periodic boundary, velocity clamp +-0.5) on the box normalised to
-              [0, 1]^10 (so the clamp is 0.5 of each range, as in the paper's PSO); seeded through
+              c2 = 1.3, w = 0.3 + 0.6 (T - i)/T through a replaced options handler as in
+              benches/pyswarms_compare.py, periodic boundary, velocity clamp +-0.5, pyswarms'
+              initial velocities U[-0.5, 0.5)) on the box normalised to [0, 1]^10 (so the clamp
+              is 0.5 of each range, as in the paper's PSO); seeded through
               ``numpy.random.seed(seed)`` (pyswarms draws from numpy's global generator).
+``random``    ``optuna.samplers.RandomSampler(seed=seed)``: uniform random search, the baseline.
 
 A run that diverges or fails has cost +inf. ``fopid.tune`` handles that itself; optuna and
-pyswarms are given a finite penalty instead (``--penalty``, 1e3 by default; every tuner only
-compares or ranks costs, so any value above all finite costs acts the same). The largest finite
-cost seen is recorded per run and the report says whether the penalty stayed above it.
+pyswarms are given a finite penalty instead (``--penalty``, 1e12 by default). All three only
+compare or rank costs (TPE splits the trials by sorted cost, CMA-ES weights by rank, pyswarms
+compares), so any penalty above every finite cost gives the same run. 1e3 is not enough: a
+run can stay finite with a large error (up to 1.2e4 seen); 1e12 is above anything a run that
+does not diverge can reach (|v| <= 100 m/s and |omega| <= 1000 rad/s for at most 60 s bound
+ISE_v by 6.1e5 and ISE_theta by about 2.2e11). The largest finite cost seen is recorded per run
+and the report says whether the penalty stayed above it.
 
 Outputs (all under ``--out DIR``, never into the repository)
 ------------------------------------------------------------
@@ -65,8 +75,11 @@ How to run
     python3 -m venv /tmp/cmpvenv
     /tmp/cmpvenv/bin/pip install fopid-*.whl -r orchestrator/python/studies/requirements.txt
     nice -n 10 /tmp/cmpvenv/bin/python orchestrator/python/studies/compare_tuners.py \\
-        --out /tmp/tuner-comparison --jobs 2
+        --out /tmp/tuner-comparison --jobs 2 --target 1.1 1.01
 
+The whole default study (5 experiments x 7 tuners x 5 seeds = 175 runs) took about 42 min on
+2 shared cores (docs/tuning.md); most of it is ``tpe`` (optuna's sampler time), ``cmaes-warm``
+and ``pso-clamp`` (their evaluations stay stable and run to the end).
 ``--seeds 0 1 2`` (default 0-4), ``--experiments``, ``--tuners`` select a subset;
 ``--report-only`` rewrites results.json and results.md from the runs already there. Every run
 uses one core (``--jobs`` runs at once, one process each).
@@ -88,7 +101,7 @@ import tempfile
 import time
 
 EXPERIMENTS = ["circular", "linear", "sinusoidal", "bending", "square"]
-TUNERS = ["pso", "tpe", "cmaes", "cmaes-warm", "pyswarms"]
+TUNERS = ["pso", "pso-clamp", "tpe", "cmaes", "cmaes-warm", "pyswarms", "random"]
 WARM_FRACTION = 0.1  # cmaes-warm: share of the budget spent on the random start
 # The paper's PSO (Table 1); pyswarms is given the same swarm.
 C1, C2, W_START, W_END, VELOCITY_CLAMP = 1.0, 1.3, 0.9, 0.3, 0.5
@@ -140,9 +153,13 @@ def run_paths(out: str, experiment: str, tuner: str, seed: int) -> tuple[str, st
 def settings_of(tuner: str, args) -> dict:
     """Everything besides (experiment, seed) that determines a run's result."""
     s = {"tuner": tuner, "budget": args.particles * args.iterations, "method": None}
-    if tuner == "pso":
+    if tuner in ("pso", "pso-clamp"):
         s.update(particles=args.particles, iterations=args.iterations, prune=True,
                  pso="fopid.tune defaults (paper Table 1)")
+        if tuner == "pso-clamp":
+            s.update(boundary="clamp")
+    elif tuner == "random":
+        s.update(sampler="optuna RandomSampler(seed)", penalty=args.penalty)
     elif tuner == "tpe":
         s.update(sampler="optuna TPESampler(seed) defaults", penalty=args.penalty)
     elif tuner == "cmaes":
@@ -153,7 +170,7 @@ def settings_of(tuner: str, args) -> dict:
                  penalty=args.penalty)
     elif tuner == "pyswarms":
         s.update(particles=args.particles, iterations=args.iterations, penalty=args.penalty,
-                 c1=C1, c2=C2, w_start=W_START, w_end="0.4 (pyswarms lin_variation)",
+                 c1=C1, c2=C2, w_start=W_START, w_end=W_END,
                  boundary="periodic", velocity_clamp=VELOCITY_CLAMP, space="[0,1]^10")
     return s
 
@@ -201,9 +218,16 @@ class Recorder:
 
 # ----------------------------------------------------------------------------- the tuners
 
-def tune_pso(experiment, seed, args, rec):
+def tune_pso(experiment, seed, args, rec, boundary=None):
     import fopid
     obj = rec.objective
+    scenario = experiment
+    if boundary is not None:
+        text = fopid.Scenario.load(experiment).to_toml()
+        if "[pso]" in text:
+            raise RuntimeError(f"{experiment} has its own [pso] table; not supported here")
+        scenario = fopid.Scenario.from_toml(text + f'\n[pso]\nboundary = "{boundary}"\n',
+                                            origin=f"{experiment} with boundary {boundary}")
 
     def evaluator(points):
         t = time.perf_counter()
@@ -213,12 +237,23 @@ def tune_pso(experiment, seed, args, rec):
             rec.add(status, cost, x)
         return out
 
-    result = fopid.tune(experiment, particles=args.particles, iterations=args.iterations,
-                        seed=seed, threads=1, evaluator=evaluator)
+    try:
+        result = fopid.tune(scenario, particles=args.particles, iterations=args.iterations,
+                            seed=seed, threads=1, evaluator=evaluator)
+    except fopid.TuningError as e:  # every evaluation failed: a run without a stable point
+        if math.isfinite(rec.best_cost) or len(rec.cost) != args.particles * args.iterations:
+            raise
+        return {"tune_error": str(e)}
     if result["best_cost"] != rec.best_cost:
         raise RuntimeError(f"fopid.tune's best cost {result['best_cost']!r} is not the best "
                            f"recorded evaluation {rec.best_cost!r}")
+    if result["summary"]["pso"].get("boundary", "").lower() != (boundary or "periodic"):
+        raise RuntimeError(f"fopid.tune ran with boundary {result['summary']['pso']!r}")
     return {"fopid_tune_best_cost": result["best_cost"]}
+
+
+def tune_pso_clamp(experiment, seed, args, rec):
+    return tune_pso(experiment, seed, args, rec, boundary="clamp")
 
 
 def _quiet_optuna():
@@ -251,6 +286,11 @@ def tune_tpe(experiment, seed, args, rec):
     return tune_optuna(optuna.samplers.TPESampler(seed=seed), experiment, seed, args, rec)
 
 
+def tune_random(experiment, seed, args, rec):
+    optuna = _quiet_optuna()
+    return tune_optuna(optuna.samplers.RandomSampler(seed=seed), experiment, seed, args, rec)
+
+
 def tune_cmaes(experiment, seed, args, rec):
     optuna = _quiet_optuna()
     return tune_optuna(optuna.samplers.CmaEsSampler(seed=seed), experiment, seed, args, rec)
@@ -280,12 +320,21 @@ def tune_cmaes_warm(experiment, seed, args, rec):
     run(optuna.samplers.RandomSampler(seed=seed), n_random)
     s = study["study"]
     x0 = s.best_params if s.best_value < args.penalty else None
+    x0_cost = s.best_value if x0 is not None else None
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)  # x0 is deprecated since optuna 4.9
         sampler = optuna.samplers.CmaEsSampler(seed=seed, x0=x0)
     run(sampler, budget - n_random)
-    return {"random_trials": n_random, "x0_found": x0 is not None,
-            "x0_cost": s.trials[s.best_trial.number].value if x0 is not None else None}
+    return {"random_trials": n_random, "x0_found": x0 is not None, "x0_cost": x0_cost}
+
+
+class LinearInertia:
+    """pyswarms options handler: c1, c2 fixed, w = w_end + (w_start - w_end)(T - i)/T
+    (pyswarms' own ``lin_variation`` ends at 0.4 and cannot be given the end value)."""
+
+    def __call__(self, options, iternow, itermax):
+        return {"c1": C1, "c2": C2,
+                "w": W_END + (W_START - W_END) * (itermax - iternow) / itermax}
 
 
 def tune_pyswarms(experiment, seed, args, rec):
@@ -306,14 +355,16 @@ def tune_pyswarms(experiment, seed, args, rec):
     optimizer = pyswarms.single.GlobalBestPSO(
         n_particles=args.particles, dimensions=dims,
         options={"c1": C1, "c2": C2, "w": W_START},
-        bounds=(np.zeros(dims), np.ones(dims)), oh_strategy={"w": "lin_variation"},
-        bh_strategy="periodic", velocity_clamp=(-VELOCITY_CLAMP, VELOCITY_CLAMP))
+        bounds=(np.zeros(dims), np.ones(dims)), bh_strategy="periodic",
+        velocity_clamp=(-VELOCITY_CLAMP, VELOCITY_CLAMP))
+    optimizer.oh = LinearInertia()
     optimizer.optimize(cost, iters=args.iterations, verbose=False)
     return {}
 
 
-TUNER_FUNCTIONS = {"pso": tune_pso, "tpe": tune_tpe, "cmaes": tune_cmaes,
-                   "cmaes-warm": tune_cmaes_warm, "pyswarms": tune_pyswarms}
+TUNER_FUNCTIONS = {"pso": tune_pso, "pso-clamp": tune_pso_clamp, "tpe": tune_tpe,
+                   "cmaes": tune_cmaes, "cmaes-warm": tune_cmaes_warm,
+                   "pyswarms": tune_pyswarms, "random": tune_random}
 
 
 def run_one(experiment: str, tuner: str, seed: int, args) -> dict:
@@ -322,6 +373,7 @@ def run_one(experiment: str, tuner: str, seed: int, args) -> dict:
     json_path, csv_path = run_paths(args.out, experiment, tuner, seed)
     obj = fopid.Objective(experiment)
     rec = Recorder(obj)
+    load_before = os.getloadavg()[0]
     start = time.perf_counter()
     extra = TUNER_FUNCTIONS[tuner](experiment, seed, args, rec)
     wall = time.perf_counter() - start
@@ -347,6 +399,7 @@ def run_one(experiment: str, tuner: str, seed: int, args) -> dict:
         "evaluations": len(rec.cost), "counts": counts,
         "max_finite_cost": finite_or_none(rec.max_finite),
         "wall_seconds": wall, "evaluation_seconds": rec.eval_seconds,
+        "load_average_1min": [load_before, os.getloadavg()[0]],
         "bounds": {"lower": list(obj.lower), "upper": list(obj.upper)},
         "versions": versions(), "extra": extra,
         "best_curve": [finite_or_none(b) for b in rec.best],
@@ -401,8 +454,8 @@ def report(args) -> dict:
              f"{args.penalty:g} for optuna and pyswarms.", ""]
     target_cols = " | ".join(f"evals to {t:g}× best: median (reached)" for t in args.target)
     lines.append(f"| experiment | tuner | best cost: median [min–max] | {target_cols} "
-                 f"| failed evals (median) | wall s (median) |")
-    lines.append("|---|---|---|" + "---|" * len(args.target) + "---|---|")
+                 f"| runs with no stable point | failed evals (median) | wall s (median) |")
+    lines.append("|---|---|---|" + "---|" * len(args.target) + "---|---|---|")
     max_finite = -math.inf
     for experiment in args.experiments:
         exp_runs = [r for (e, _, _), r in runs.items() if e == experiment]
@@ -427,6 +480,7 @@ def report(args) -> dict:
                  "min_best_cost": min(costs), "max_best_cost": max(costs),
                  "median_wall_seconds": statistics.median(walls), "wall_seconds": walls,
                  "median_failed": statistics.median(failed),
+                 "runs_without_stable_point": sum(1 for c in costs if math.isinf(c)),
                  "reproduced": all(r["best_cost_reproduced"] is not False for r in rs),
                  "reach": {}}
             cells = []
@@ -443,7 +497,8 @@ def report(args) -> dict:
             lines.append(f"| {experiment} | {tuner} | {fmt(t['median_best_cost'])} "
                          f"[{fmt(t['min_best_cost'])}–{fmt(t['max_best_cost'])}] | "
                          + " | ".join(cells)
-                         + f" | {t['median_failed']:g} | {t['median_wall_seconds']:.1f} |")
+                         + f" | {t['runs_without_stable_point']}/{len(rs)}"
+                         f" | {t['median_failed']:g} | {t['median_wall_seconds']:.1f} |")
         aggregate["experiments"][experiment] = ex
     lines.append("")
     for experiment, ex in aggregate["experiments"].items():
@@ -488,9 +543,9 @@ def parse_args(argv=None):
                    help="PSO swarm size (default 40); the budget of every tuner is "
                    "particles x iterations evaluations")
     p.add_argument("--iterations", type=int, default=60, help="PSO iterations (default 60)")
-    p.add_argument("--penalty", type=float, default=1e3,
+    p.add_argument("--penalty", type=float, default=1e12,
                    help="cost given to optuna and pyswarms for a failed (diverged) run "
-                   "(default 1e3)")
+                   "(default 1e12, above any finite cost)")
     p.add_argument("--target", nargs="+", type=float, default=[1.1], metavar="F",
                    help="report the evaluations needed to reach F x the best cost found on "
                    "the experiment (default 1.1; several allowed)")
