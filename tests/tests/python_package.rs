@@ -19,7 +19,8 @@ use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// Guards against a hung build or interpreter; the suite takes about two minutes.
+/// Guards against a hung build or interpreter: the test takes 3–4 min on a fresh clone (the
+/// wheel's first build), about 1 min after.
 const TIMEOUT: Duration = Duration::from_secs(1200);
 
 /// The `fopid` CLI of this cargo invocation: `target/<profile>/fopid`, next to `deps/` where
