@@ -117,24 +117,16 @@ const fn real(
     unit: Option<&'static str>,
     description: &'static str,
 ) -> Variable {
-    let initial = match causality {
-        Causality::Parameter => Some(Initial::Exact),
-        Causality::Output => Some(Initial::Calculated),
-        Causality::Input => None,
-    };
-    Variable {
+    Variable::new(
         id,
         name,
         value_reference,
         causality,
         variability,
-        initial,
-        var_type: VarType::Real,
+        VarType::Real,
         unit,
-        min: None,
-        max: None,
         description,
-    }
+    )
 }
 
 const fn integer(
@@ -146,17 +138,18 @@ const fn integer(
     description: &'static str,
 ) -> Variable {
     Variable {
-        id,
-        name,
-        value_reference,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        var_type: VarType::Integer,
-        unit: None,
         min: Some(min),
         max,
-        description,
+        ..Variable::new(
+            id,
+            name,
+            value_reference,
+            Causality::Parameter,
+            Variability::Fixed,
+            VarType::Integer,
+            None,
+            description,
+        )
     }
 }
 

@@ -139,6 +139,41 @@ pub struct Variable<Id: 'static> {
     pub description: &'static str,
 }
 
+impl<Id: 'static> Variable<Id> {
+    /// A variable without `min`/`max`, with the `initial` its causality takes in these FMUs
+    /// (FMI 2.0 §2.2.7): `exact` for parameters, `calculated` for outputs, none for inputs.
+    #[allow(clippy::too_many_arguments)]
+    pub const fn new(
+        id: Id,
+        name: &'static str,
+        value_reference: u32,
+        causality: Causality,
+        variability: Variability,
+        var_type: VarType,
+        unit: Option<&'static str>,
+        description: &'static str,
+    ) -> Self {
+        let initial = match causality {
+            Causality::Parameter => Some(Initial::Exact),
+            Causality::Output => Some(Initial::Calculated),
+            Causality::Input => None,
+        };
+        Variable {
+            id,
+            name,
+            value_reference,
+            causality,
+            variability,
+            initial,
+            var_type,
+            unit,
+            min: None,
+            max: None,
+            description,
+        }
+    }
+}
+
 /// A unit definition: name and SI base-unit exponents for `<BaseUnit>` (FMI 2.0 §2.2.2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Unit {

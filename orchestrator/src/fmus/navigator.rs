@@ -60,8 +60,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use fopid_fmu::fmi2::description::{
-    Causality, DefaultExperiment, Initial, OutputDependencies, Unit, Value, VarType, Variability,
-    Variable, format_real, table_guid,
+    Causality, DefaultExperiment, OutputDependencies, Unit, Value, VarType, Variability, Variable,
+    format_real, table_guid,
 };
 use fopid_fmu::fmi2::shell::{self, Fmi2Model, ShellError};
 use fopid_fmu::fmi2::state::ModelState;
@@ -138,44 +138,13 @@ pub const UNITS: [Unit; 4] = [
     },
 ];
 
-#[allow(clippy::too_many_arguments)]
-const fn row(
-    id: NavVar,
-    name: &'static str,
-    value_reference: u32,
-    causality: Causality,
-    variability: Variability,
-    var_type: VarType,
-    unit: Option<&'static str>,
-    description: &'static str,
-) -> Variable<NavVar> {
-    let initial = match causality {
-        Causality::Parameter => Some(Initial::Exact),
-        Causality::Output => Some(Initial::Calculated),
-        Causality::Input => None,
-    };
-    Variable {
-        id,
-        name,
-        value_reference,
-        causality,
-        variability,
-        initial,
-        var_type,
-        unit,
-        min: None,
-        max: None,
-        description,
-    }
-}
-
 use Causality::{Input, Output, Parameter};
 use VarType::{Boolean, Integer, Real};
 use Variability::{Continuous, Discrete, Fixed};
 
 /// The inputs before the range inputs, in `<ModelVariables>` order.
 const INPUT_ROWS: [Variable<NavVar>; 9] = [
-    row(
+    Variable::new(
         NavVar::X,
         "x",
         10,
@@ -185,7 +154,7 @@ const INPUT_ROWS: [Variable<NavVar>; 9] = [
         Some("m"),
         "x of the chassis centre (eq. 5), from RobotWorld",
     ),
-    row(
+    Variable::new(
         NavVar::Y,
         "y",
         11,
@@ -195,7 +164,7 @@ const INPUT_ROWS: [Variable<NavVar>; 9] = [
         Some("m"),
         "y of the chassis centre (eq. 5), from RobotWorld",
     ),
-    row(
+    Variable::new(
         NavVar::Theta,
         "theta",
         12,
@@ -205,7 +174,7 @@ const INPUT_ROWS: [Variable<NavVar>; 9] = [
         Some("rad"),
         "Heading (azimuth) theta, continuous, from RobotWorld",
     ),
-    row(
+    Variable::new(
         NavVar::V,
         "v",
         13,
@@ -215,7 +184,7 @@ const INPUT_ROWS: [Variable<NavVar>; 9] = [
         Some("m/s"),
         "Forward speed (eq. 14), from RobotWorld",
     ),
-    row(
+    Variable::new(
         NavVar::Omega,
         "omega",
         14,
@@ -225,7 +194,7 @@ const INPUT_ROWS: [Variable<NavVar>; 9] = [
         Some("rad/s"),
         "Yaw rate (eq. 14), from RobotWorld",
     ),
-    row(
+    Variable::new(
         NavVar::ScanX,
         "scan_x",
         15,
@@ -235,7 +204,7 @@ const INPUT_ROWS: [Variable<NavVar>; 9] = [
         Some("m"),
         "x of the pose the last scan was cast from",
     ),
-    row(
+    Variable::new(
         NavVar::ScanY,
         "scan_y",
         16,
@@ -245,7 +214,7 @@ const INPUT_ROWS: [Variable<NavVar>; 9] = [
         Some("m"),
         "y of the pose the last scan was cast from",
     ),
-    row(
+    Variable::new(
         NavVar::ScanTheta,
         "scan_theta",
         17,
@@ -257,7 +226,7 @@ const INPUT_ROWS: [Variable<NavVar>; 9] = [
     ),
     Variable {
         min: Some(0),
-        ..row(
+        ..Variable::new(
             NavVar::ScanIndex,
             "scan_index",
             18,
@@ -272,7 +241,7 @@ const INPUT_ROWS: [Variable<NavVar>; 9] = [
 
 /// The outputs and parameters, in `<ModelVariables>` order (after the range inputs).
 const OTHER_ROWS: [Variable<NavVar>; 7] = [
-    row(
+    Variable::new(
         NavVar::VD,
         "v_d",
         200,
@@ -282,7 +251,7 @@ const OTHER_ROWS: [Variable<NavVar>; 7] = [
         Some("m/s"),
         "Setpoint v_d of the velocity loop (eq. 18)",
     ),
-    row(
+    Variable::new(
         NavVar::ThetaD,
         "theta_d",
         201,
@@ -292,7 +261,7 @@ const OTHER_ROWS: [Variable<NavVar>; 7] = [
         Some("rad"),
         "Setpoint theta_d of the azimuth loop (eq. 19; eq. 20-21 towards a waypoint)",
     ),
-    row(
+    Variable::new(
         NavVar::Arrived,
         "arrived",
         202,
@@ -302,7 +271,7 @@ const OTHER_ROWS: [Variable<NavVar>; 7] = [
         None,
         "The position is within the tolerance of the scenario's goal",
     ),
-    row(
+    Variable::new(
         NavVar::Steering,
         "steering",
         203,
@@ -312,7 +281,7 @@ const OTHER_ROWS: [Variable<NavVar>; 7] = [
         None,
         "The navigator or the avoidance layer changed the reference",
     ),
-    row(
+    Variable::new(
         NavVar::Unreachable,
         "unreachable",
         204,
@@ -322,7 +291,7 @@ const OTHER_ROWS: [Variable<NavVar>; 7] = [
         None,
         "The navigator's map proves the goal unreachable for the robot's footprint (reason logged)",
     ),
-    row(
+    Variable::new(
         NavVar::ScenarioFile,
         "scenario",
         130,
@@ -332,7 +301,7 @@ const OTHER_ROWS: [Variable<NavVar>; 7] = [
         None,
         "Scenario file whose reference, [avoidance], [navigation] and [world] are used: a path relative to resources/, an absolute path or a built-in name",
     ),
-    row(
+    Variable::new(
         NavVar::Navigation,
         "navigation",
         131,
@@ -354,7 +323,7 @@ pub fn variable_table(rays: usize) -> Result<Vec<Variable<NavVar>>, ShellError> 
     }
     let mut table = INPUT_ROWS.to_vec();
     table.extend((0..rays).map(|i| {
-        row(
+        Variable::new(
             NavVar::Range(i as u16),
             range_name(i),
             RANGE_VR_BASE + i as u32,

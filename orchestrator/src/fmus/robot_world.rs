@@ -29,8 +29,8 @@ use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
 use fopid_fmu::fmi2::description::{
-    Causality, DefaultExperiment, Initial, OutputDependencies, Unit, Value, VarType, Variability,
-    Variable, table_guid,
+    Causality, DefaultExperiment, OutputDependencies, Unit, Value, VarType, Variability, Variable,
+    table_guid,
 };
 use fopid_fmu::fmi2::shell::{self, Fmi2Model, ShellError};
 use fopid_fmu::fmi2::state::ModelState;
@@ -195,44 +195,13 @@ pub const UNITS: [Unit; 9] = [
     },
 ];
 
-#[allow(clippy::too_many_arguments)]
-const fn row(
-    id: RobotVar,
-    name: &'static str,
-    value_reference: u32,
-    causality: Causality,
-    variability: Variability,
-    var_type: VarType,
-    unit: Option<&'static str>,
-    description: &'static str,
-) -> Variable<RobotVar> {
-    let initial = match causality {
-        Causality::Parameter => Some(Initial::Exact),
-        Causality::Output => Some(Initial::Calculated),
-        Causality::Input => None,
-    };
-    Variable {
-        id,
-        name,
-        value_reference,
-        causality,
-        variability,
-        initial,
-        var_type,
-        unit,
-        min: None,
-        max: None,
-        description,
-    }
-}
-
 use Causality::{Input, Output, Parameter};
 use VarType::{Boolean, Integer, Real};
 use Variability::{Continuous, Discrete, Fixed};
 
 /// Every variable except the range outputs, in `<ModelVariables>` order.
 const FIXED_ROWS: [Variable<RobotVar>; 30] = [
-    row(
+    Variable::new(
         RobotVar::UV,
         "u_v",
         0,
@@ -242,7 +211,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("1"),
         "Velocity loop output u_v: u_r = u_v + u_phi, u_l = u_v - u_phi (eq. 16-17)",
     ),
-    row(
+    Variable::new(
         RobotVar::UPhi,
         "u_phi",
         1,
@@ -252,7 +221,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("1"),
         "Azimuth loop output u_phi (eq. 16-17)",
     ),
-    row(
+    Variable::new(
         RobotVar::UR,
         "u_r",
         2,
@@ -262,7 +231,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("1"),
         "Right wheel input u_r (used when wheel_inputs = true)",
     ),
-    row(
+    Variable::new(
         RobotVar::UL,
         "u_l",
         3,
@@ -272,7 +241,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("1"),
         "Left wheel input u_l (used when wheel_inputs = true)",
     ),
-    row(
+    Variable::new(
         RobotVar::X,
         "x",
         10,
@@ -282,7 +251,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "x of the chassis centre (eq. 5)",
     ),
-    row(
+    Variable::new(
         RobotVar::Y,
         "y",
         11,
@@ -292,7 +261,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "y of the chassis centre (eq. 5)",
     ),
-    row(
+    Variable::new(
         RobotVar::Theta,
         "theta",
         12,
@@ -302,7 +271,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("rad"),
         "Heading (azimuth) theta, continuous (not wrapped)",
     ),
-    row(
+    Variable::new(
         RobotVar::V,
         "v",
         13,
@@ -312,7 +281,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m/s"),
         "Forward speed along the heading (eq. 14)",
     ),
-    row(
+    Variable::new(
         RobotVar::Omega,
         "omega",
         14,
@@ -322,7 +291,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("rad/s"),
         "Yaw rate (eq. 14)",
     ),
-    row(
+    Variable::new(
         RobotVar::ScanX,
         "scan_x",
         15,
@@ -332,7 +301,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "x of the pose the last scan was cast from",
     ),
-    row(
+    Variable::new(
         RobotVar::ScanY,
         "scan_y",
         16,
@@ -342,7 +311,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "y of the pose the last scan was cast from",
     ),
-    row(
+    Variable::new(
         RobotVar::ScanTheta,
         "scan_theta",
         17,
@@ -352,7 +321,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("rad"),
         "Heading of the pose the last scan was cast from",
     ),
-    row(
+    Variable::new(
         RobotVar::ScanIndex,
         "scan_index",
         18,
@@ -362,7 +331,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         None,
         "Index of the last scan (0: cast when the world was built)",
     ),
-    row(
+    Variable::new(
         RobotVar::Collisions,
         "collisions",
         19,
@@ -372,7 +341,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         None,
         "Collisions of the chassis begun so far",
     ),
-    row(
+    Variable::new(
         RobotVar::MinClearance,
         "min_clearance",
         20,
@@ -382,7 +351,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "Smallest chassis-obstacle distance so far",
     ),
-    row(
+    Variable::new(
         RobotVar::GoalDistance,
         "goal_distance",
         21,
@@ -392,7 +361,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "Distance of the chassis centre from (goal_x, goal_y)",
     ),
-    row(
+    Variable::new(
         RobotVar::Robot(RobotParameter::Mass),
         "M",
         100,
@@ -402,7 +371,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("kg"),
         "Robot mass M (eq. 10)",
     ),
-    row(
+    Variable::new(
         RobotVar::Robot(RobotParameter::InertiaV),
         "Iv",
         101,
@@ -412,7 +381,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("kg.m2"),
         "Yaw moment of inertia Iv (eq. 9)",
     ),
-    row(
+    Variable::new(
         RobotVar::Robot(RobotParameter::InertiaW),
         "Iw",
         102,
@@ -422,7 +391,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("kg.m2"),
         "Wheel moment of inertia Iw (eq. 11)",
     ),
-    row(
+    Variable::new(
         RobotVar::Robot(RobotParameter::L),
         "l",
         103,
@@ -432,7 +401,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "Half-track l: each wheel at distance l from the centre (eq. 9)",
     ),
-    row(
+    Variable::new(
         RobotVar::Robot(RobotParameter::R),
         "r",
         104,
@@ -442,7 +411,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "Wheel radius r (eq. 11)",
     ),
-    row(
+    Variable::new(
         RobotVar::Robot(RobotParameter::C),
         "c",
         105,
@@ -452,7 +421,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("kg.m2/s"),
         "Viscous friction factor c of a wheel (eq. 11)",
     ),
-    row(
+    Variable::new(
         RobotVar::Robot(RobotParameter::K),
         "k",
         106,
@@ -462,7 +431,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("N.m"),
         "Driving gain k: wheel torque per unit input (eq. 11)",
     ),
-    row(
+    Variable::new(
         RobotVar::X0,
         "x0",
         110,
@@ -472,7 +441,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "Start x (at rest)",
     ),
-    row(
+    Variable::new(
         RobotVar::Y0,
         "y0",
         111,
@@ -482,7 +451,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "Start y (at rest)",
     ),
-    row(
+    Variable::new(
         RobotVar::Theta0,
         "theta0",
         112,
@@ -492,7 +461,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("rad"),
         "Start heading",
     ),
-    row(
+    Variable::new(
         RobotVar::GoalX,
         "goal_x",
         113,
@@ -502,7 +471,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "Goal x (default: the scenario's goal, else 0)",
     ),
-    row(
+    Variable::new(
         RobotVar::GoalY,
         "goal_y",
         114,
@@ -512,7 +481,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "Goal y (default: the scenario's goal, else 0)",
     ),
-    row(
+    Variable::new(
         RobotVar::WheelInputs,
         "wheel_inputs",
         120,
@@ -522,7 +491,7 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         None,
         "false: inputs u_v, u_phi mixed by eq. 16-17; true: raw wheel inputs u_r, u_l",
     ),
-    row(
+    Variable::new(
         RobotVar::ScenarioFile,
         "scenario",
         130,
@@ -562,7 +531,7 @@ pub fn variable_table(rays: usize) -> Result<Vec<Variable<RobotVar>>, ShellError
         .map_or(0, |i| i + 1);
     let mut table = FIXED_ROWS[..outputs_end].to_vec();
     table.extend((0..rays).map(|i| {
-        row(
+        Variable::new(
             RobotVar::Range(i as u16),
             range_name(i),
             RANGE_VR_BASE + i as u32,
