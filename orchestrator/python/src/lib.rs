@@ -275,7 +275,7 @@ fn simulate(
                 .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
             let csv = std::fs::read_to_string(dir.join("trajectory.csv"))
                 .map_err(|e| PyErrKind::Simulation(e.to_string()))?;
-            Ok((summary, read_columns(&csv)?))
+            Ok((summary, read_columns(&csv, "trajectory.csv")?))
         })
         .map_err(PyErrKind::into_py)?;
     let json = py.import("json")?;
@@ -312,33 +312,11 @@ impl PyErrKind {
     }
 }
 
-/// The columns of a CSV file of numbers (`trajectory.csv`, `convergence.csv`; every value
-/// parses back to the bits it was written from; `inf` is +∞, an empty field NaN).
-pub(crate) fn read_columns(csv: &str) -> Result<Columns, PyErrKind> {
-    let mut lines = csv.lines();
-    let header = lines
-        .next()
-        .ok_or_else(|| PyErrKind::Simulation("the CSV file is empty".into()))?;
-    let mut columns: Vec<(String, Vec<f64>)> = header
-        .split(',')
-        .map(|n| (n.to_string(), Vec::new()))
-        .collect();
-    for (row, line) in lines.enumerate() {
-        for ((name, column), field) in columns.iter_mut().zip(line.split(',')) {
-            let x: f64 = if field.is_empty() {
-                f64::NAN
-            } else {
-                field.parse().map_err(|_| {
-                    PyErrKind::Simulation(format!(
-                        "CSV row {}: {name} = {field:?} is not a number",
-                        row + 1
-                    ))
-                })?
-            };
-            column.push(x);
-        }
-    }
-    Ok(columns)
+/// The columns of a CSV file of numbers (the library's reader: `inf` is +∞, an empty
+/// field NaN, every value the bits it was written from).
+pub(crate) fn read_columns(csv: &str, origin: &str) -> Result<Columns, PyErrKind> {
+    fopid_orchestrator::plot::numeric_columns(csv, origin)
+        .map_err(|e| PyErrKind::Simulation(e.to_string()))
 }
 
 /// Write `dir/FopidController.fmu` from the controller library `library` (the wheel ships

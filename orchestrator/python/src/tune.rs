@@ -248,7 +248,9 @@ pub fn tune(
     result.set_item("gains", summary.get_item("best_position")?)?;
     result.set_item("best_cost", summary.get_item("best_cost")?)?;
     let columns = PyDict::new(py);
-    for (name, values) in read_columns(&convergence).map_err(PyErrKind::into_py)? {
+    for (name, values) in
+        read_columns(&convergence, "convergence.csv").map_err(PyErrKind::into_py)?
+    {
         columns.set_item(name, PyArray1::from_vec(py, values))?;
     }
     result.set_item("convergence", columns)?;

@@ -282,6 +282,24 @@ struct ConvergenceRecord {
     mean: Option<f64>,
 }
 
+/// Every column of a CSV file of numbers (`trajectory.csv`, `convergence.csv`), in header
+/// order, as `(name, values)`: each value parses back to the bits it was written from, `inf`
+/// is +∞ and an empty field NaN. `origin` names the file in errors.
+pub fn numeric_columns(text: &str, origin: &str) -> Result<Vec<(String, Vec<f64>)>, PlotError> {
+    let mut table = Table::new(text, origin)?;
+    let mut columns: Vec<(String, Vec<f64>)> = table
+        .headers
+        .iter()
+        .map(|h| (h.to_owned(), Vec::new()))
+        .collect();
+    while let Some((record, line)) = table.next_row()? {
+        for (i, (_, values)) in columns.iter_mut().enumerate() {
+            values.push(table.number(&record, line, i)?);
+        }
+    }
+    Ok(columns)
+}
+
 /// Parses a `convergence.csv` (`iteration,best,mean,…`); `origin` names the file in errors.
 pub fn convergence_from_csv(text: &str, origin: &str) -> Result<Vec<ConvergenceRow>, PlotError> {
     let mut table = Table::new(text, origin)?;
@@ -319,6 +337,22 @@ mod tests {
         assert_eq!(t.e_theta, [8.0, 8.0]);
         assert_eq!(t.avoiding, [1.0, 0.0]);
         assert_eq!(t.ranges, vec![vec![9.0, 4.0], vec![10.0, 4.0]]);
+    }
+
+    #[test]
+    fn numeric_columns_keep_every_column_and_the_bits() {
+        // 0.1 + 0.2 is 0.30000000000000004 in f64: its shortest text must read back to it.
+        let third = 0.1_f64 + 0.2;
+        let csv = format!("iteration,best,mean\n1,inf,\n2,{third},0.5\n");
+        let c = numeric_columns(&csv, "c.csv").unwrap();
+        assert_eq!(c[0], ("iteration".to_string(), vec![1.0, 2.0]));
+        assert_eq!(c[1].1, [f64::INFINITY, third]);
+        assert!(c[2].1[0].is_nan() && c[2].1[1] == 0.5);
+        let e = numeric_columns("a,b\n1,x\n", "n.csv").unwrap_err();
+        assert!(
+            e.to_string().contains("n.csv") && e.to_string().contains("\"x\""),
+            "{e}"
+        );
     }
 
     #[test]

@@ -25,7 +25,7 @@ use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
 use data::data_error;
-pub use data::{ConvergenceRow, Trajectory, convergence_from_csv};
+pub use data::{ConvergenceRow, Trajectory, convergence_from_csv, numeric_columns};
 pub use scene::{Scene, arena_walls, box_corners, obstacle_distance, outline};
 
 /// Why a plot could not be made; the message names the file or the data at fault.
