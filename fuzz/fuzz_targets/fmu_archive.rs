@@ -7,7 +7,7 @@
 
 use std::io::Write;
 
-use fopid_orchestrator::importer::{Fmu, OpenOptions};
+use fopid_importer::{Fmu, OpenOptions};
 use libfuzzer_sys::fuzz_target;
 
 fn zip_of(entries: &[(String, Vec<u8>)]) -> Vec<u8> {

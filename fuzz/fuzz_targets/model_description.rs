@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use fopid_orchestrator::importer::ModelDescription;
+use fopid_importer::ModelDescription;
 use libfuzzer_sys::fuzz_target;
 
 const REAL: &str = include_str!("../../modelDescription/FopidController.xml");

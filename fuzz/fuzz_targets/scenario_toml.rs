@@ -4,7 +4,7 @@
 //! so valid tables with odd values get exercised.
 #![no_main]
 
-use fopid_orchestrator::scenario::{Scenario, all_builtins};
+use fopid_robot::scenario::{Scenario, all_builtins};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

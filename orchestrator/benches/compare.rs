@@ -26,17 +26,17 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use serde_json::{Value, json};
 
+use fopid_cosim::master::{self, Controllers, RunOptions, RunSummary};
 use fopid_fmu::variables::Value as FmuValue;
-use fopid_orchestrator::gains::fmu_parameters;
-use fopid_orchestrator::importer::Fmu;
-use fopid_orchestrator::master::{self, Controllers, RunOptions, RunSummary};
-use fopid_orchestrator::plant::{Plant, RapierRobot};
-use fopid_orchestrator::pso::benchmarks::{Benchmark, Function};
-use fopid_orchestrator::pso::{NoObserver, Pso, PsoConfig, VelocityInit};
-use fopid_orchestrator::reference::ReferenceSpec;
-use fopid_orchestrator::scenario::PlantKind;
-use fopid_orchestrator::scenario::{ResolvedScenario, Scenario};
-use fopid_orchestrator::tuning::TuneRequest;
+use fopid_importer::Fmu;
+use fopid_pso::benchmarks::{Benchmark, Function};
+use fopid_pso::{NoObserver, Pso, PsoConfig, VelocityInit};
+use fopid_robot::gains::fmu_parameters;
+use fopid_robot::plant::{Plant, RapierRobot};
+use fopid_robot::reference::ReferenceSpec;
+use fopid_robot::scenario::PlantKind;
+use fopid_robot::scenario::{ResolvedScenario, Scenario};
+use fopid_studies::tuning::TuneRequest;
 use rapier_world::{World, WorldDescription};
 
 /// Median of a non-empty sample.
@@ -138,8 +138,8 @@ fn variables_json(p: &fopid_fmu::core::Parameters) -> Value {
 /// Rows 1 and 2: FMU vs in-process master, and the setup file for fmpy.
 fn cosim(o: &Options) -> anyhow::Result<Value> {
     let resolved = circular()?;
-    let fmu_path = fopid_orchestrator::package::package_fmu(&o.out)
-        .context("packaging FopidController.fmu")?;
+    let fmu_path =
+        fopid_ssp::package::package_fmu(&o.out).context("packaging FopidController.fmu")?;
     let fmu = Fmu::open(&fmu_path).with_context(|| format!("opening {}", fmu_path.display()))?;
     let via_fmu = Controllers::Fmu {
         fmu,

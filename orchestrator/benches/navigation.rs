@@ -19,10 +19,10 @@
 //! worlds whose label contains it, e.g. `box-pillars-000` for a profile). Run it on an idle machine; it prints the load.
 use std::time::Instant;
 
-use fopid_orchestrator::master::{self, Controllers, RunOptions, RunSummary};
-use fopid_orchestrator::navbench::{self, RobotClass, Tier};
-use fopid_orchestrator::navigation::{MapSource, NavigationSpec};
-use fopid_orchestrator::scenario::Scenario;
+use fopid_cosim::master::{self, Controllers, RunOptions, RunSummary};
+use fopid_navigation::{MapSource, NavigationSpec};
+use fopid_robot::scenario::Scenario;
+use fopid_studies::navbench::{self, RobotClass, Tier};
 
 fn load() -> String {
     std::fs::read_to_string("/proc/loadavg")
@@ -126,7 +126,7 @@ fn main() -> anyhow::Result<()> {
 
 /// Median µs per step of `repeats` whole runs without output, and the last run's summary.
 fn time_runs(
-    resolved: &fopid_orchestrator::scenario::ResolvedScenario,
+    resolved: &fopid_robot::scenario::ResolvedScenario,
     repeats: usize,
 ) -> anyhow::Result<(f64, RunSummary)> {
     let mut per_step = Vec::new();

@@ -5,8 +5,8 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use fopid_orchestrator::pso::benchmarks::{Benchmark, Function};
-use fopid_orchestrator::pso::{NoObserver, Pso, PsoConfig, checkpoint};
+use fopid_pso::benchmarks::{Benchmark, Function};
+use fopid_pso::{NoObserver, Pso, PsoConfig, checkpoint};
 
 fn paper_size_runs(c: &mut Criterion) {
     let bench = Benchmark::new(Function::Rastrigin, 10);

@@ -10,10 +10,10 @@ use common::timed_tune;
 use std::time::Instant;
 
 use fopid_fmu::core::Method;
-use fopid_orchestrator::pso::robot::RobotObjective;
-use fopid_orchestrator::pso::{NoObserver, Pso};
-use fopid_orchestrator::scenario::PlantKind;
-use fopid_orchestrator::tuning::{TuneRequest, setup};
+use fopid_pso::{NoObserver, Pso};
+use fopid_robot::scenario::PlantKind;
+use fopid_studies::tuning::objective::RobotObjective;
+use fopid_studies::tuning::{TuneRequest, setup};
 
 fn args(
     threads: usize,

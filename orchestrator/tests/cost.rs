@@ -5,14 +5,14 @@
 //! Simulation-heavy: run with `cargo test --release -p fopid-orchestrator --test cost`.
 mod common;
 
-use fopid_orchestrator::cost::{
+use fopid_cosim::master::{Controllers, RunOptions, from_scenario};
+use fopid_pso::{NoObserver, Objective, Pso, PsoConfig};
+use fopid_robot::cost::{
     ConstraintHandling, Constraints, CostFunction, Criterion, DEFAULT_PENALTY_WEIGHT,
     DEFAULT_SETTLING_BAND,
 };
-use fopid_orchestrator::master::{Controllers, RunOptions, from_scenario};
-use fopid_orchestrator::pso::robot::{RobotObjective, gain_space};
-use fopid_orchestrator::pso::{NoObserver, Objective, Pso, PsoConfig};
-use fopid_orchestrator::scenario::Scenario;
+use fopid_robot::scenario::Scenario;
+use fopid_studies::tuning::objective::{RobotObjective, gain_space};
 
 fn itae_with_effort() -> CostFunction {
     CostFunction {
@@ -30,7 +30,7 @@ fn itae_with_effort() -> CostFunction {
     }
 }
 
-fn short_circular() -> fopid_orchestrator::scenario::ResolvedScenario {
+fn short_circular() -> fopid_robot::scenario::ResolvedScenario {
     let mut s = Scenario::load("circular").unwrap();
     s.duration = 1.0;
     s.resolve("circular").unwrap()
@@ -178,9 +178,7 @@ fn an_input_constraint_keeps_the_tuned_peak_in_the_motors_range() {
 
 #[test]
 fn the_pso_table_names_its_cost_and_refuses_bad_values() {
-    let base = fopid_orchestrator::scenario::builtin("square")
-        .unwrap()
-        .toml;
+    let base = fopid_robot::scenario::builtin("square").unwrap().toml;
     let with = |pso: &str| format!("{base}\n[pso]\n{pso}\n");
     let s = Scenario::from_toml(
         &with(

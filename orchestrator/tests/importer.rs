@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::{Arc, Mutex, OnceLock};
 
-use fopid_orchestrator::importer::{
+use fopid_importer::{
     Causality, FmiError, Fmu, ImportError, OpenOptions, Status, Variability, VariableType,
     file_uri, preload_global,
 };
@@ -461,7 +461,7 @@ fn probe_counters(so: &Path) -> [c_ulong; 4] {
     }
 }
 
-fn start(instance: &mut fopid_orchestrator::importer::Instance) {
+fn start(instance: &mut fopid_importer::Instance) {
     instance.setup_experiment(None, 0.0, None).unwrap();
     instance.enter_initialization_mode().unwrap();
     instance.exit_initialization_mode().unwrap();
@@ -476,7 +476,7 @@ fn start(instance: &mut fopid_orchestrator::importer::Instance) {
 /// cdylib of the `fmu` crate (`package::locate_fmu_library`). Returns (archive, directory).
 fn build_fopid_fmu(dir: &Path) -> (PathBuf, PathBuf) {
     let xml = repo_root().join("modelDescription/FopidController.xml");
-    let so = fopid_orchestrator::package::locate_fmu_library().unwrap();
+    let so = fopid_ssp::package::locate_fmu_library().unwrap();
     assert!(
         xml.is_file(),
         "{} is missing (written by the fmu crate)",
@@ -487,7 +487,7 @@ fn build_fopid_fmu(dir: &Path) -> (PathBuf, PathBuf) {
         "{} is missing: build it with `cargo build -p fopid-controller-fmu` (same profile as the tests)",
         so.display()
     );
-    let archive = fopid_orchestrator::package::write_fmu(&dir.join("packaged"), &so).unwrap();
+    let archive = fopid_ssp::package::write_fmu(&dir.join("packaged"), &so).unwrap();
     let unpacked = dir.join("FopidController");
     std::fs::create_dir_all(unpacked.join("binaries/linux64")).unwrap();
     std::fs::copy(&xml, unpacked.join("modelDescription.xml")).unwrap();
@@ -587,7 +587,7 @@ fn fopid_fmu_state_round_trip_and_error_messages() {
     c.set_real(&[ki], &[1.0]).unwrap();
     start(&mut c);
     let h = 1e-3;
-    let step = |c: &mut fopid_orchestrator::importer::Instance, n: usize| -> f64 {
+    let step = |c: &mut fopid_importer::Instance, n: usize| -> f64 {
         c.set_real(&[sp], &[(n as f64 * h).sin()]).unwrap();
         let mut value = [0.0];
         c.get_real(&[u], &mut value).unwrap();

@@ -4,8 +4,8 @@
 mod common;
 use common::{fails_naming, fopid_ok, json};
 
-use fopid_orchestrator::loop_robustness::{MonteCarlo, Outcome};
-use fopid_orchestrator::scenario::{ResolvedScenario, Scenario};
+use fopid_robot::scenario::{ResolvedScenario, Scenario};
+use fopid_studies::loop_robustness::{MonteCarlo, Outcome};
 
 fn short_circular() -> ResolvedScenario {
     let mut s = Scenario::load("circular").unwrap();

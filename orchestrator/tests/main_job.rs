@@ -135,10 +135,10 @@ fn main_job_rejects_an_unusable_output_directory() {
 /// reaching the goal. Without them the main job's gains peak at about 36.
 #[test]
 fn an_effort_aware_tune_of_the_main_job_stays_in_a_24_v_range() {
+    use fopid_cosim::master::{Controllers, RunOptions, from_scenario};
     use fopid_orchestrator::cli::main_job::{ITERATIONS, PARTICLES, SEED, scenario_text};
-    use fopid_orchestrator::master::{Controllers, RunOptions, from_scenario};
-    use fopid_orchestrator::scenario::Scenario;
-    use fopid_orchestrator::tuning::{TuneRequest, tune};
+    use fopid_robot::scenario::Scenario;
+    use fopid_studies::tuning::{TuneRequest, tune};
     let mut scenario = Scenario::from_toml(&scenario_text(false).unwrap(), "main job").unwrap();
     let pso = scenario.pso.as_mut().unwrap();
     pso.effort_weight = Some(1e-5);
@@ -150,12 +150,7 @@ fn an_effort_aware_tune_of_the_main_job_stays_in_a_24_v_range() {
         seed: Some(SEED),
         ..TuneRequest::new(scenario.clone(), "main job + effort")
     };
-    let outcome = tune(
-        &request,
-        tmp.path(),
-        &mut fopid_orchestrator::pso::NoObserver,
-    )
-    .unwrap();
+    let outcome = tune(&request, tmp.path(), &mut fopid_pso::NoObserver).unwrap();
     let resolved = scenario
         .with_gains(&outcome.gains)
         .resolve("tuned")

@@ -4,8 +4,8 @@
 //! Plants (paper eq. 14 with eq. 16–17): velocity G_v = K/(s + p), K = 2 b1, p = −a1; azimuth
 //! G_φ = K/(s (s + p)), K = 2 b2, p = −a2.
 use fopid_fmu::core::Parameters;
-use fopid_orchestrator::loop_robustness::margins::{LinearPlant, Loop, margins};
-use fopid_orchestrator::plant::RobotParameters;
+use fopid_robot::plant::RobotParameters;
+use fopid_studies::loop_robustness::margins::{LinearPlant, Loop, margins};
 use rapier_world::DcMotor;
 
 fn pid(kp: f64, ki: f64, kd: f64) -> Parameters {
@@ -90,7 +90,7 @@ fn integral_control_of_the_motor_driven_velocity_has_the_classic_gain_margin() {
         env!("CARGO_MANIFEST_DIR"),
         "/scenarios/examples/square_motor.toml"
     );
-    let motor = fopid_orchestrator::scenario::Scenario::load(example)
+    let motor = fopid_robot::scenario::Scenario::load(example)
         .unwrap()
         .robot
         .motor

@@ -3,12 +3,12 @@
 mod common;
 use common::our_fmu;
 
-use fopid_orchestrator::gains::{GainsFile, TwoLoopGains};
-use fopid_orchestrator::master::{
+use fopid_cosim::master::{
     self, ControllerBackend, Controllers, FmuController, RunOptions, RunSummary, StepRecord, Stop,
 };
-use fopid_orchestrator::plant::RobotParameters;
-use fopid_orchestrator::scenario::{BUILTINS, ResolvedScenario, Scenario};
+use fopid_robot::gains::{GainsFile, TwoLoopGains};
+use fopid_robot::plant::RobotParameters;
+use fopid_robot::scenario::{BUILTINS, ResolvedScenario, Scenario};
 
 fn resolve(s: Scenario) -> ResolvedScenario {
     let name = s.name.clone();

@@ -7,8 +7,8 @@
 
 use std::path::PathBuf;
 
-use fopid_orchestrator::package;
-use fopid_orchestrator::scenario::Scenario;
+use fopid_robot::scenario::Scenario;
+use fopid_ssp::package;
 
 /// The scenario the checked-in descriptions are for (`fopid fmu`'s default).
 const DEFAULT_SCENARIO: &str = "square_obstacles";

@@ -8,9 +8,9 @@
 //! I_w φ̈ + (c + G²k_t²/R) φ̇ = (G k_t/R) V − r D. For a robot driven straight (both wheels at
 //! V) the chassis adds M r²/2 per wheel to the inertia (eq. 10), so
 //! v(t) = v_∞ (1 − e^(−t/τ_m)), τ_m = (M r² + 2 I_w)/(2 c_V), v_∞ = r φ̇_nl.
-use fopid_orchestrator::master::{Controllers, RunOptions, from_scenario};
-use fopid_orchestrator::plant::{InitialState, PaperRobot, Plant, RapierRobot, RobotParameters};
-use fopid_orchestrator::scenario::{PlantKind, Scenario};
+use fopid_cosim::master::{Controllers, RunOptions, from_scenario};
+use fopid_robot::plant::{InitialState, PaperRobot, Plant, RapierRobot, RobotParameters};
+use fopid_robot::scenario::{PlantKind, Scenario};
 use rapier_world::{DcMotor, WorldDescription};
 
 /// The documented example scenario with motors.

@@ -12,15 +12,15 @@ mod common;
 use std::collections::VecDeque;
 use std::f64::consts::{FRAC_PI_4, SQRT_2, TAU};
 
-use fopid_orchestrator::navbench::generate::{self, Footprint, LABEL_RESOLUTION, PILLAR_RADIUS};
-use fopid_orchestrator::navbench::report::{self, aggregate};
-use fopid_orchestrator::navbench::{
+use fopid_navigation::grid::{OccupancyGrid, Rect};
+use fopid_navigation::{MapSource, PlanError};
+use fopid_robot::reference::ReferenceSpec;
+use fopid_robot::scenario::{PlantKind, Scenario};
+use fopid_studies::navbench::generate::{self, Footprint, LABEL_RESOLUTION, PILLAR_RADIUS};
+use fopid_studies::navbench::report::{self, aggregate};
+use fopid_studies::navbench::{
     self, GeneratedWorld, Label, NavbenchReport, NavbenchRequest, RobotClass, RunRecord, Tier,
 };
-use fopid_orchestrator::navigation::grid::{OccupancyGrid, Rect};
-use fopid_orchestrator::navigation::{MapSource, PlanError};
-use fopid_orchestrator::reference::ReferenceSpec;
-use fopid_orchestrator::scenario::{PlantKind, Scenario};
 use rapier_world::{Arena, Chassis, Obstacle, Pose};
 
 // ---------------------------------------------------------------- worlds
@@ -1050,7 +1050,7 @@ fn navigator_passes_a_dozen_worlds_per_tier() {
 /// the class's.
 #[test]
 fn the_box_class_is_the_pillar_field_box_robot() {
-    let b = fopid_orchestrator::scenario::Scenario::load(navbench::BOX_TEMPLATE).unwrap();
+    let b = fopid_robot::scenario::Scenario::load(navbench::BOX_TEMPLATE).unwrap();
     assert_eq!(b.robot, RobotClass::Box.robot());
     assert_eq!(b.world.as_ref().unwrap().chassis, RobotClass::Box.chassis());
     assert_eq!(

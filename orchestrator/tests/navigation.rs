@@ -9,15 +9,13 @@ use std::cmp::Reverse;
 use std::collections::{BinaryHeap, VecDeque};
 use std::f64::consts::{PI, SQRT_2, TAU};
 
-use fopid_orchestrator::avoidance::AvoidanceParams;
-use fopid_orchestrator::navigation::grid::{GridGeometry, OccupancyGrid, Rect, Shape};
-use fopid_orchestrator::navigation::planner::{
+use fopid_navigation::avoidance::AvoidanceParams;
+use fopid_navigation::grid::{GridGeometry, OccupancyGrid, Rect, Shape};
+use fopid_navigation::planner::{
     BoxPlanner, ClearanceCost, DiscPlanner, MOVES, PlanError, disc_footprint, distance_transform,
 };
-use fopid_orchestrator::navigation::{
-    CellState, LogOdds, MapSource, NavigationSpec, Navigator, SensedGrid,
-};
-use fopid_orchestrator::plant::{PlantOutputs, Sensing};
+use fopid_navigation::{CellState, LogOdds, MapSource, NavigationSpec, Navigator, SensedGrid};
+use fopid_robot::plant::{PlantOutputs, Sensing};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rapier_world::{Arena, Obstacle, Pose, WorldDescription};
@@ -1322,8 +1320,8 @@ fn open_world() -> WorldDescription {
     }
 }
 
-fn towards(target: [f64; 2]) -> fopid_orchestrator::reference::ReferenceSample {
-    fopid_orchestrator::reference::ReferenceSample {
+fn towards(target: [f64; 2]) -> fopid_robot::reference::ReferenceSample {
+    fopid_robot::reference::ReferenceSample {
         v_d: 0.25,
         theta_d: target[1].atan2(target[0]),
         x_ref: target[0],
@@ -1364,7 +1362,7 @@ fn a_clear_straight_line_passes_the_reference_through_bit_for_bit() {
                 omega: 0.0,
             };
             let base = towards([target[0] - x, target[1]]);
-            let base = fopid_orchestrator::reference::ReferenceSample {
+            let base = fopid_robot::reference::ReferenceSample {
                 x_ref: target[0],
                 y_ref: target[1],
                 ..base

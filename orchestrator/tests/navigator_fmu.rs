@@ -17,15 +17,15 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use fopid_fmu::fmi2::shell::{Fmi2Model, deserialize_state, serialize_state};
-use fopid_fmu::fmi2::state::ModelState;
-use fopid_orchestrator::fmus::navigator::NavigatorModel;
-use fopid_orchestrator::importer::{FmiError, Fmu, Instance};
-use fopid_orchestrator::master::{
+use fopid_cosim::master::{
     self, ControllerBackend, Controllers, InProcessController, RunOptions, Stop,
 };
-use fopid_orchestrator::package::{self, FmuBinary};
-use fopid_orchestrator::scenario::{PlantKind, ResolvedScenario, Scenario};
+use fopid_fmu::fmi2::shell::{Fmi2Model, deserialize_state, serialize_state};
+use fopid_fmu::fmi2::state::ModelState;
+use fopid_importer::{FmiError, Fmu, Instance};
+use fopid_robot::fmus::navigator::NavigatorModel;
+use fopid_robot::scenario::{PlantKind, ResolvedScenario, Scenario};
+use fopid_ssp::package::{self, FmuBinary};
 
 /// The two FMUs of a scenario, packaged into a temporary directory (kept alive here).
 struct Fmus {

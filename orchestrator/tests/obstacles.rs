@@ -13,10 +13,10 @@
 mod common;
 use common::{json, our_fmu_controllers, simulate_ok, stderr};
 
-use fopid_orchestrator::master::{self, Controllers, RunOptions, RunSummary, StepRecord, Stop};
-use fopid_orchestrator::navigation::{MapSource, NavigationSpec};
-use fopid_orchestrator::reference::ReferenceSpec;
-use fopid_orchestrator::scenario::{OBSTACLE_BUILTINS, ResolvedScenario, Scenario};
+use fopid_cosim::master::{self, Controllers, RunOptions, RunSummary, StepRecord, Stop};
+use fopid_navigation::{MapSource, NavigationSpec};
+use fopid_robot::reference::ReferenceSpec;
+use fopid_robot::scenario::{OBSTACLE_BUILTINS, ResolvedScenario, Scenario};
 use rapier_world::{Chassis, Obstacle, WorldDescription};
 
 fn run(r: &ResolvedScenario, c: &Controllers, every: u64) -> (RunSummary, Vec<StepRecord>) {

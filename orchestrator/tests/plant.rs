@@ -1,5 +1,5 @@
 //! The paper's robot model against analytic solutions and an independent integrator.
-use fopid_orchestrator::plant::{
+use fopid_robot::plant::{
     InitialState, PaperRobot, Plant, PlantError, PlantOutputs, RobotParameters,
 };
 

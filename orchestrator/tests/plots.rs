@@ -1,4 +1,4 @@
-//! The SVG plots (`fopid plot`, `crate::plot`): well-formed XML with the expected series and
+//! The SVG plots (`fopid plot`, `fopid_cosim::plot`): well-formed XML with the expected series and
 //! labels, contact points that agree with the physics engine's collision events, no font
 //! lookup, and a PNG rendering when `rsvg-convert` is installed.
 mod common;
@@ -71,7 +71,7 @@ fn has(texts: &[String], label: &str) -> bool {
 /// The built-in square_obstacles scenario, shortened to `duration` s, optionally without its
 /// avoidance layer (then the robot drives straight into the circle at (2, 0.1)).
 fn scenario(dir: &Path, duration: f64, avoidance: bool) -> String {
-    let text = fopid_orchestrator::scenario::builtin("square_obstacles")
+    let text = fopid_robot::scenario::builtin("square_obstacles")
         .unwrap()
         .toml;
     let mut out = Vec::new();
@@ -252,13 +252,13 @@ fn contact_points_agree_with_the_physics_engines_collision_events() {
 
     // The first contact point, from the same geometry on the CSV, lies where the chassis
     // disc touches the circle: 0.3 + 0.42 m from its centre.
-    let t = fopid_orchestrator::plot::Trajectory::from_csv(
+    let t = fopid_cosim::plot::Trajectory::from_csv(
         &std::fs::read_to_string(dir.join("trajectory.csv")).unwrap(),
         "trajectory.csv",
     )
     .unwrap();
-    let s = fopid_orchestrator::scenario::Scenario::load(&scen).unwrap();
-    let scene = fopid_orchestrator::plot::Scene::from_scenario(&s);
+    let s = fopid_robot::scenario::Scenario::load(&scen).unwrap();
+    let scene = fopid_cosim::plot::Scene::from_scenario(&s);
     let p = scene.contact_points(&t.x, &t.y, 1e-3)[0];
     let d = (p[0] - 2.0).hypot(p[1] - 0.1);
     assert!((d - 0.72).abs() < 2e-3, "first contact at distance {d}");

@@ -12,9 +12,9 @@ use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use fopid_orchestrator::pso::benchmarks::{Benchmark, Function};
-use fopid_orchestrator::pso::checkpoint::FORMAT;
-use fopid_orchestrator::pso::{
+use fopid_pso::benchmarks::{Benchmark, Function};
+use fopid_pso::checkpoint::FORMAT;
+use fopid_pso::{
     Boundary, Checkpoint, CheckpointObserver, Coordinate, Evaluation, FnObserver, NoObserver,
     Objective, ObserverError, Progress, Pso, PsoConfig, PsoError, PsoResult, SearchSpace,
     VelocityInit,
@@ -591,7 +591,7 @@ fn checkpoint_json_roundtrips_every_float_exactly() {
     let bench = Benchmark::new(Function::Ackley, 10);
     let pso = Pso::new(resumable_config(), bench.space().unwrap()).unwrap();
     let r = pso.run(&bench, &mut NoObserver).unwrap();
-    let json = fopid_orchestrator::pso::checkpoint::to_json(pso.config(), pso.space(), &r.state);
+    let json = fopid_pso::checkpoint::to_json(pso.config(), pso.space(), &r.state);
     let back = Checkpoint::from_json(&json, Path::new("test")).unwrap();
     for (a, b) in r.state.positions.iter().zip(&back.state.positions) {
         assert_eq!(bits(a), bits(b));
@@ -615,7 +615,7 @@ fn checkpoint_json_roundtrips_every_float_exactly() {
         9007199254740993.0,
     ];
     state.velocities[0][..awkward.len()].copy_from_slice(&awkward);
-    let json = fopid_orchestrator::pso::checkpoint::to_json(pso.config(), pso.space(), &state);
+    let json = fopid_pso::checkpoint::to_json(pso.config(), pso.space(), &state);
     let back = Checkpoint::from_json(&json, Path::new("test")).unwrap();
     assert_eq!(bits(&back.state.velocities[0]), bits(&state.velocities[0]));
 }
@@ -1046,10 +1046,10 @@ fn observer_sees_every_iteration_with_consistent_counts() {
 // ---------------------------------------------------------------------------------------------
 // Robot objective (ISE of the closed loop, eq. 27–28)
 
-fn short_circular() -> fopid_orchestrator::pso::robot::RobotObjective {
-    let mut s = fopid_orchestrator::scenario::Scenario::load("circular").unwrap();
+fn short_circular() -> fopid_studies::tuning::objective::RobotObjective {
+    let mut s = fopid_robot::scenario::Scenario::load("circular").unwrap();
     s.duration = 1.0;
-    fopid_orchestrator::pso::robot::RobotObjective::new(s.resolve("circular").unwrap())
+    fopid_studies::tuning::objective::RobotObjective::new(s.resolve("circular").unwrap())
 }
 
 #[test]

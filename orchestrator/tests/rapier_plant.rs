@@ -4,14 +4,12 @@
 //! Simulation-heavy: run with `cargo test --release -p fopid-orchestrator --test rapier_plant`.
 use std::sync::{Arc, Mutex};
 
-use fopid_orchestrator::master::{
+use fopid_cosim::master::{
     self, ClosedLoop, Controllers, InProcessController, Master, RunOptions, RunSummary, Stop,
 };
-use fopid_orchestrator::plant::{
-    ContactSummary, Plant, PlantError, PlantOutputs, RapierRobot, Sensing,
-};
-use fopid_orchestrator::reference::Reference;
-use fopid_orchestrator::scenario::{BUILTINS, PlantKind, ResolvedScenario, Scenario};
+use fopid_robot::plant::{ContactSummary, Plant, PlantError, PlantOutputs, RapierRobot, Sensing};
+use fopid_robot::reference::Reference;
+use fopid_robot::scenario::{BUILTINS, PlantKind, ResolvedScenario, Scenario};
 
 /// Slip bookkeeping of a run: number of steps in which a wheel slid, and the last such time.
 #[derive(Debug, Default, Clone, Copy)]

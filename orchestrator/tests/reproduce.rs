@@ -5,7 +5,7 @@ mod common;
 use common::{fopid, json};
 use std::path::Path;
 
-use fopid_orchestrator::reproduction::{sampled_kp_limit, spread};
+use fopid_studies::reproduction::{sampled_kp_limit, spread};
 
 /// Communication step and controller sample time of the paper's experiments, s.
 const H: f64 = 1e-3;
@@ -264,16 +264,16 @@ fn spread_is_median_and_range() {
 /// loop is linear) settles just below it and grows just above it.
 #[test]
 fn the_limits_studys_velocity_bound_is_the_sampled_stability_limit() {
-    use fopid_orchestrator::plant::{InitialState, PaperRobot, Plant};
-    use fopid_orchestrator::reproduction::experiment_scenario;
-    use fopid_orchestrator::scenario::PlantKind;
+    use fopid_robot::plant::{InitialState, PaperRobot, Plant};
+    use fopid_robot::scenario::PlantKind;
+    use fopid_studies::reproduction::experiment_scenario;
     let (text, scenario) = experiment_scenario("circular", PlantKind::Paper, true).unwrap();
     assert!(text.contains("[robot.motor]") && text.contains("effort_weight"));
     let motor = scenario.robot.motor.expect("the limits study has motors");
     let pso = scenario.pso.clone().unwrap();
     assert!(pso.cost_function().effort_weight > 0.0);
     let kp_limit = pso.bounds["kp_v"][1];
-    let linear = fopid_orchestrator::plant::RobotParameters {
+    let linear = fopid_robot::plant::RobotParameters {
         motor: Some(rapier_world::DcMotor {
             v_max: 1e9,
             current_limit: f64::INFINITY,

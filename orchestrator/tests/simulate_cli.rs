@@ -100,7 +100,7 @@ fn simulate_writes_trajectory_and_summary_and_the_fmu_path_equals_in_process() {
 #[test]
 fn a_given_fmu_is_used() {
     let tmp = tempfile::tempdir().unwrap();
-    let fmu = fopid_orchestrator::package::package_fmu(tmp.path()).unwrap();
+    let fmu = fopid_ssp::package::package_fmu(tmp.path()).unwrap();
     let out = tmp.path().join("out");
     let fmu_s = fmu.to_str().unwrap();
     simulate_ok("square", &["--fmu", fmu_s, "--output-interval", "1"], &out);
@@ -344,7 +344,7 @@ fn default_interval_is_10_ms_and_arrow_holds_the_same_rows() {
     );
     let bytes = std::fs::read(arrow.join("trajectory.arrow")).unwrap();
     assert_eq!(&bytes[..6], b"ARROW1", "the Arrow IPC file magic");
-    let columns = fopid_orchestrator::trajectory::arrow_columns(&bytes).unwrap();
+    let columns = fopid_cosim::trajectory::arrow_columns(&bytes).unwrap();
     assert_eq!(
         columns.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>(),
         header

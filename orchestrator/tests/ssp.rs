@@ -5,14 +5,14 @@
 //! their FMU. With Gauss–Seidel coupling both run the same calls in the same order, so the
 //! final pose and both ISEs (eq. 27–28) must agree **to the bit**. With Jacobi coupling every
 //! feedthrough FMU acts one step late: the run must still complete, and differ.
-use fopid_orchestrator::importer::Fmu;
-use fopid_orchestrator::master::Controllers;
-use fopid_orchestrator::scenario::{PlantKind, Scenario};
-use fopid_orchestrator::simulation::{SimulationRequest, simulate};
-use fopid_orchestrator::ssp::robot_loop::{AZIMUTH, VELOCITY, WORLD, write_robot_loop_ssp};
-use fopid_orchestrator::ssp::{Coupling, System};
+use fopid_cosim::master::Controllers;
+use fopid_cosim::simulation::{SimulationRequest, simulate};
+use fopid_importer::Fmu;
+use fopid_robot::scenario::{PlantKind, Scenario};
+use fopid_ssp::robot_loop::{AZIMUTH, VELOCITY, WORLD, write_robot_loop_ssp};
+use fopid_ssp::{Coupling, System};
 
-fn value(run: &fopid_orchestrator::ssp::SystemRun, name: &str) -> f64 {
+fn value(run: &fopid_ssp::SystemRun, name: &str) -> f64 {
     run.last
         .iter()
         .find(|(n, _)| n == name)
@@ -20,7 +20,7 @@ fn value(run: &fopid_orchestrator::ssp::SystemRun, name: &str) -> f64 {
         .1
 }
 
-fn ise(run: &fopid_orchestrator::ssp::SystemRun, component: &str) -> f64 {
+fn ise(run: &fopid_ssp::SystemRun, component: &str) -> f64 {
     run.ise
         .iter()
         .find(|(n, _)| n == component)
@@ -40,7 +40,7 @@ fn gauss_seidel_equals_native(name: &str, seconds: f64) {
 
     let native_dir = dir.path().join("native");
     std::fs::create_dir_all(&native_dir).unwrap();
-    let fmu = fopid_orchestrator::package::package_fmu(dir.path()).unwrap();
+    let fmu = fopid_ssp::package::package_fmu(dir.path()).unwrap();
     let controllers = Controllers::Fmu {
         fmu: Fmu::open(&fmu).unwrap(),
         logging_on: false,
@@ -51,7 +51,7 @@ fn gauss_seidel_equals_native(name: &str, seconds: f64) {
             controllers: &controllers,
             controllers_label: "fmu".into(),
             record_every: resolved.steps,
-            format: fopid_orchestrator::trajectory::TrajectoryFormat::Csv,
+            format: fopid_cosim::trajectory::TrajectoryFormat::Csv,
             write_scenario: false,
         },
         &native_dir,

@@ -12,7 +12,7 @@ use common::{
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use fopid_orchestrator::pso::Checkpoint;
+use fopid_pso::Checkpoint;
 
 /// `fopid tune --scenario SCENARIO --particles P --iterations I --out DIR EXTRA…`, asserted to
 /// succeed.
@@ -253,7 +253,7 @@ fn pruning_and_integer_pid_through_the_cli() {
     // --pid: λ = μ = 1 in both loops.
     let pid = tmp.path().join("pid");
     tune(&sc, 6, 4, &pid, &["--pid"]);
-    let g = fopid_orchestrator::gains::GainsFile::load(&pid.join("gains.toml")).unwrap();
+    let g = fopid_robot::gains::GainsFile::load(&pid.join("gains.toml")).unwrap();
     for t in [&g.velocity, &g.azimuth] {
         assert_eq!((t.lambda, t.mu), (Some(1.0), Some(1.0)));
     }

@@ -1,7 +1,7 @@
 //! The `fmi` 0.8 crate, a second FMI 2.0 importer written independently of ours (bindgen
 //! bindings, its own unpacking, its own callbacks with a NULL componentEnvironment), loads
 //! FopidController.fmu and steps it. Its u must be bit-identical to what our importer (the
-//! master's, `fopid_orchestrator::importer`) computes for the same inputs, sample by sample,
+//! master's, `fopid_importer`) computes for the same inputs, sample by sample,
 //! with the GL, Oustaloup and refined-Oustaloup methods, and with communication steps that are
 //! not a multiple of Ts. It also loads RobotWorld.fmu (with its resources) and steps it: every
 //! output at every step equals our importer's, bit for bit.
@@ -16,9 +16,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use fopid_orchestrator::importer::Fmu;
-use fopid_orchestrator::package::{self, FmuBinary};
-use fopid_orchestrator::scenario::Scenario;
+use fopid_importer::Fmu;
+use fopid_robot::scenario::Scenario;
+use fopid_ssp::package::{self, FmuBinary};
 
 /// One run: the method, the communication step and the number of steps.
 struct Case {

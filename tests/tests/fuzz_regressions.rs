@@ -23,8 +23,8 @@ use std::path::{Path, PathBuf};
 
 use fopid_fmu::fmi2::model::{ShellError, deserialize_state, serialize_state};
 use fopid_fmu::fmi2::state::ModelState;
-use fopid_orchestrator::importer::{Fmu, ImportError, ModelDescription, OpenOptions};
-use fopid_orchestrator::scenario::Scenario;
+use fopid_importer::{Fmu, ImportError, ModelDescription, OpenOptions};
+use fopid_robot::scenario::Scenario;
 
 fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
     let dir = fopid_tests::workspace_root()

@@ -7,7 +7,7 @@
 //! and logging) and against independent references (a numpy Grünwald–Letnikov, analytic
 //! responses, other masters: fmpy's SSP runner, libcosim).
 //!
-//! The FMI 3.0 FMU (`fopid_orchestrator::package::write_fmu3`) goes into the same directory
+//! The FMI 3.0 FMU (`fopid_ssp::package::write_fmu3`) goes into the same directory
 //! as `FOPID_FMU3`, and the paper's five scenarios are simulated with the FMI 2.0 FMU into
 //! `FOPID_SCENARIO_RUNS` (one `trajectory.csv` + `summary.json` each): `test_fmi3.py` drives
 //! both FMUs with those closed-loop inputs and compares the outputs bit for bit.
@@ -19,7 +19,7 @@
 //! `square_obstacles` recorded every step as `trajectory.csv` and as `trajectory.arrow` goes
 //! in as `FOPID_ARROW_RUNS` (`test_arrow.py`: pyarrow reads the Arrow file, the same numbers).
 //!
-//! The margins of three gain sets (`fopid_orchestrator::loop_robustness::loop_margins`) go in
+//! The margins of three gain sets (`fopid_studies::loop_robustness::loop_margins`) go in
 //! as `FOPID_MARGIN_RUNS` (`test_margins.py`: recomputed with numpy and scipy from the plant
 //! constants and the gains).
 //!
@@ -51,46 +51,40 @@ fn python_interop_suite_passes() {
     let work = tempfile::tempdir().expect("cannot create a temporary directory");
     let fmu = fopid_tests::package_fmu(work.path())
         .unwrap_or_else(|e| panic!("cannot package FopidController.fmu: {e}"));
-    let fmu3 = fopid_orchestrator::package::locate_fmi3_library()
-        .and_then(|library| {
-            fopid_orchestrator::package::write_fmu3(&work.path().join("fmi3"), &library)
-        })
+    let fmu3 = fopid_ssp::package::locate_fmi3_library()
+        .and_then(|library| fopid_ssp::package::write_fmu3(&work.path().join("fmi3"), &library))
         .unwrap_or_else(|e| panic!("cannot package the FMI 3.0 FopidController.fmu: {e}"));
-    let robot_world = fopid_orchestrator::package::locate_library(
-        fopid_orchestrator::package::FmuBinary::RobotWorld,
-    )
-    .and_then(|library| {
-        let scenario = fopid_orchestrator::scenario::Scenario::load(ROBOT_WORLD_SCENARIO)
-            .expect("the built-in scenario loads");
-        fopid_orchestrator::package::write_robot_world_fmu(
-            &work.path().join("robot-world"),
-            &library,
-            &scenario,
-        )
-    })
-    .unwrap_or_else(|e| panic!("cannot package RobotWorld.fmu: {e}"));
-    let navigator = fopid_orchestrator::package::locate_library(
-        fopid_orchestrator::package::FmuBinary::Navigator,
-    )
-    .and_then(|library| {
-        let scenario = fopid_orchestrator::scenario::Scenario::load(ROBOT_WORLD_SCENARIO)
-            .expect("the built-in scenario loads");
-        fopid_orchestrator::package::write_navigator_fmu(
-            &work.path().join("navigator"),
-            &library,
-            &scenario,
-        )
-    })
-    .unwrap_or_else(|e| panic!("cannot package Navigator.fmu: {e}"));
+    let robot_world = fopid_ssp::package::locate_library(fopid_ssp::package::FmuBinary::RobotWorld)
+        .and_then(|library| {
+            let scenario = fopid_robot::scenario::Scenario::load(ROBOT_WORLD_SCENARIO)
+                .expect("the built-in scenario loads");
+            fopid_ssp::package::write_robot_world_fmu(
+                &work.path().join("robot-world"),
+                &library,
+                &scenario,
+            )
+        })
+        .unwrap_or_else(|e| panic!("cannot package RobotWorld.fmu: {e}"));
+    let navigator = fopid_ssp::package::locate_library(fopid_ssp::package::FmuBinary::Navigator)
+        .and_then(|library| {
+            let scenario = fopid_robot::scenario::Scenario::load(ROBOT_WORLD_SCENARIO)
+                .expect("the built-in scenario loads");
+            fopid_ssp::package::write_navigator_fmu(
+                &work.path().join("navigator"),
+                &library,
+                &scenario,
+            )
+        })
+        .unwrap_or_else(|e| panic!("cannot package Navigator.fmu: {e}"));
     let runs = work.path().join("scenario-runs");
-    let controllers = fopid_orchestrator::master::Controllers::Fmu {
-        fmu: fopid_orchestrator::importer::Fmu::open(&fmu)
+    let controllers = fopid_cosim::master::Controllers::Fmu {
+        fmu: fopid_importer::Fmu::open(&fmu)
             .unwrap_or_else(|e| panic!("cannot open {}: {e}", fmu.display())),
         logging_on: false,
     };
     for name in PAPER_SCENARIOS {
-        use fopid_orchestrator::simulation::{SimulationRequest, simulate};
-        let resolved = fopid_orchestrator::scenario::Scenario::load(name)
+        use fopid_cosim::simulation::{SimulationRequest, simulate};
+        let resolved = fopid_robot::scenario::Scenario::load(name)
             .and_then(|s| s.resolve(name))
             .unwrap_or_else(|e| panic!("cannot load scenario {name}: {e}"));
         std::fs::create_dir_all(runs.join(name)).expect("cannot create the run directory");
@@ -100,7 +94,7 @@ fn python_interop_suite_passes() {
                 controllers: &controllers,
                 controllers_label: format!("fmu:{}", fmu.display()),
                 record_every: 1,
-                format: fopid_orchestrator::trajectory::TrajectoryFormat::Csv,
+                format: fopid_cosim::trajectory::TrajectoryFormat::Csv,
                 write_scenario: true,
             },
             &runs.join(name),
@@ -111,9 +105,9 @@ fn python_interop_suite_passes() {
     // Arrow, for test_arrow.py to read the Arrow file with pyarrow and compare.
     let arrow_runs = work.path().join("arrow-runs");
     {
-        use fopid_orchestrator::simulation::{SimulationRequest, simulate};
-        use fopid_orchestrator::trajectory::TrajectoryFormat;
-        let resolved = fopid_orchestrator::scenario::Scenario::load("square_obstacles")
+        use fopid_cosim::simulation::{SimulationRequest, simulate};
+        use fopid_cosim::trajectory::TrajectoryFormat;
+        let resolved = fopid_robot::scenario::Scenario::load("square_obstacles")
             .and_then(|s| s.resolve("square_obstacles"))
             .expect("the built-in scenario resolves");
         for format in [TrajectoryFormat::Csv, TrajectoryFormat::Arrow] {
@@ -122,7 +116,7 @@ fn python_interop_suite_passes() {
             simulate(
                 &SimulationRequest {
                     resolved: &resolved,
-                    controllers: &fopid_orchestrator::master::Controllers::InProcess,
+                    controllers: &fopid_cosim::master::Controllers::InProcess,
                     controllers_label: "in-process".into(),
                     record_every: 1,
                     format,
@@ -140,18 +134,15 @@ fn python_interop_suite_passes() {
     let margin_runs = work.path().join("margin-runs");
     std::fs::create_dir_all(&margin_runs).expect("cannot create the margins directory");
     for (label, scenario) in [
-        (
-            "square",
-            fopid_orchestrator::scenario::Scenario::load("square"),
-        ),
+        ("square", fopid_robot::scenario::Scenario::load("square")),
         (
             "circular-table2",
-            fopid_orchestrator::scenario::Scenario::load("circular")
-                .map(|s| s.with_gains(&fopid_orchestrator::gains::GainsFile::paper_table2())),
+            fopid_robot::scenario::Scenario::load("circular")
+                .map(|s| s.with_gains(&fopid_robot::gains::GainsFile::paper_table2())),
         ),
         (
             "square-motor",
-            fopid_orchestrator::scenario::Scenario::load(
+            fopid_robot::scenario::Scenario::load(
                 &root
                     .join("orchestrator/scenarios/examples/square_motor.toml")
                     .display()
@@ -162,7 +153,7 @@ fn python_interop_suite_passes() {
         let resolved = scenario
             .and_then(|s| s.resolve(label))
             .unwrap_or_else(|e| panic!("cannot load {label}: {e}"));
-        let margins = fopid_orchestrator::loop_robustness::loop_margins(
+        let margins = fopid_studies::loop_robustness::loop_margins(
             &resolved.scenario.robot,
             &resolved.velocity,
             &resolved.azimuth,
@@ -188,17 +179,17 @@ fn python_interop_suite_passes() {
     // The interop loop (tests/interop/SystemStructure.ssd) through our SSP master with
     // libcosim's coupling, for test_ssp_master.py to compare with libcosim itself.
     let ssp_runs = work.path().join("ssp-runs");
-    let loop_ssp = fopid_orchestrator::package::write_archive(
+    let loop_ssp = fopid_ssp::package::write_archive(
         &ssp_runs,
         "FopidLoop.ssp",
         &[
-            fopid_orchestrator::package::ArchiveEntry {
+            fopid_ssp::package::ArchiveEntry {
                 name: "SystemStructure.ssd".into(),
                 bytes: std::fs::read(root.join("tests/interop/SystemStructure.ssd"))
                     .expect("tests/interop/SystemStructure.ssd"),
                 mode: 0o644,
             },
-            fopid_orchestrator::package::ArchiveEntry {
+            fopid_ssp::package::ArchiveEntry {
                 name: "resources/FopidController.fmu".into(),
                 bytes: std::fs::read(&fmu).expect("the packaged FMU"),
                 mode: 0o644,
@@ -206,9 +197,9 @@ fn python_interop_suite_passes() {
         ],
     )
     .expect("cannot write FopidLoop.ssp");
-    fopid_orchestrator::ssp::simulate_ssp(
+    fopid_ssp::simulate_ssp(
         &loop_ssp,
-        fopid_orchestrator::ssp::Coupling::Jacobi,
+        fopid_ssp::Coupling::Jacobi,
         None,
         1,
         &ssp_runs.join("FopidLoop-jacobi"),
@@ -217,19 +208,16 @@ fn python_interop_suite_passes() {
     // The loops of circular and square_obstacles as FMUs alone, and our master's run of each
     // with both couplings, for test_ssp_robot_loop.py (libcosim, fmpy.ssp).
     for name in SSP_SCENARIOS {
-        let mut scenario = fopid_orchestrator::scenario::Scenario::load(name).expect("built-in");
-        scenario.plant = fopid_orchestrator::scenario::PlantKind::Rapier;
+        let mut scenario = fopid_robot::scenario::Scenario::load(name).expect("built-in");
+        scenario.plant = fopid_robot::scenario::PlantKind::Rapier;
         let resolved = scenario.resolve(name).expect("resolves");
-        let ssp = fopid_orchestrator::ssp::robot_loop::write_robot_loop_ssp(&ssp_runs, &resolved)
+        let ssp = fopid_ssp::robot_loop::write_robot_loop_ssp(&ssp_runs, &resolved)
             .unwrap_or_else(|e| panic!("cannot write {name}.ssp: {e}"));
         for (coupling, dir) in [
-            (
-                fopid_orchestrator::ssp::Coupling::GaussSeidel,
-                "gauss-seidel",
-            ),
-            (fopid_orchestrator::ssp::Coupling::Jacobi, "jacobi"),
+            (fopid_ssp::Coupling::GaussSeidel, "gauss-seidel"),
+            (fopid_ssp::Coupling::Jacobi, "jacobi"),
         ] {
-            fopid_orchestrator::ssp::simulate_ssp(
+            fopid_ssp::simulate_ssp(
                 &ssp,
                 coupling,
                 None,
@@ -239,11 +227,11 @@ fn python_interop_suite_passes() {
             .unwrap_or_else(|e| panic!("our SSP master cannot run {name}.ssp: {e}"));
         }
         // Jacobi on libcosim's nanosecond time base: libcosim's run exactly.
-        let mut system = fopid_orchestrator::ssp::System::open(&ssp).expect("opens");
+        let mut system = fopid_ssp::System::open(&ssp).expect("opens");
         let run = system
             .run_with(
-                fopid_orchestrator::ssp::Coupling::Jacobi,
-                fopid_orchestrator::ssp::TimeBase::Nanoseconds,
+                fopid_ssp::Coupling::Jacobi,
+                fopid_ssp::TimeBase::Nanoseconds,
                 resolved.scenario.communication_step,
                 resolved.steps,
                 0,

@@ -12,10 +12,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Arc;
 
-use fopid_orchestrator::importer::{Fmu, Instance};
-use fopid_orchestrator::package::{self, FmuBinary};
-use fopid_orchestrator::plant::{Plant, RapierRobot, wheel_inputs};
-use fopid_orchestrator::scenario::Scenario;
+use fopid_importer::{Fmu, Instance};
+use fopid_robot::plant::{Plant, RapierRobot, wheel_inputs};
+use fopid_robot::scenario::Scenario;
+use fopid_ssp::package::{self, FmuBinary};
 use rapier_world::Obstacle;
 
 const SCENARIO: &str = "square_obstacles";

@@ -1,10 +1,10 @@
 //! What the tuning benchmarks share: the circular scenario's tune request and one timed tune.
 use std::time::Instant;
 
-use fopid_orchestrator::pso::robot::RobotObjective;
-use fopid_orchestrator::pso::{NoObserver, Pso, PsoResult};
-use fopid_orchestrator::scenario::{PlantKind, Scenario};
-use fopid_orchestrator::tuning::{TuneRequest, setup};
+use fopid_pso::{NoObserver, Pso, PsoResult};
+use fopid_robot::scenario::{PlantKind, Scenario};
+use fopid_studies::tuning::objective::RobotObjective;
+use fopid_studies::tuning::{TuneRequest, setup};
 
 /// Tuning the circular scenario on `plant` with `threads` threads (0: all), pruning or not;
 /// everything else (particles, iterations, method, bounds, seed) the scenario's defaults.

@@ -20,11 +20,11 @@ mod tune;
 
 use std::path::PathBuf;
 
-use fopid_orchestrator::gains::GainsFile;
-use fopid_orchestrator::importer::Fmu;
-use fopid_orchestrator::master::Controllers;
-use fopid_orchestrator::scenario::{self, PlantKind, Scenario};
-use fopid_orchestrator::simulation::{SimulationRequest, simulate as run_simulation};
+use fopid_cosim::master::Controllers;
+use fopid_cosim::simulation::{SimulationRequest, simulate as run_simulation};
+use fopid_importer::Fmu;
+use fopid_robot::gains::GainsFile;
+use fopid_robot::scenario::{self, PlantKind, Scenario};
 use numpy::PyArray1;
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
@@ -230,7 +230,7 @@ fn simulate(
     let resolved = scenario
         .resolve(&origin)
         .map_err(|e| ScenarioError::new_err(e.to_string()))?;
-    let record_every = fopid_orchestrator::simulation::record_every(
+    let record_every = fopid_cosim::simulation::record_every(
         output_interval,
         resolved.scenario.communication_step,
     )
@@ -248,9 +248,8 @@ fn simulate(
                     let library = fmu_library.ok_or_else(|| {
                         PyErrKind::Package("the fmu backend needs the controller library".into())
                     })?;
-                    let fmu_path =
-                        fopid_orchestrator::package::write_fmu(temporary.path(), &library)
-                            .map_err(|e| PyErrKind::Package(e.to_string()))?;
+                    let fmu_path = fopid_ssp::package::write_fmu(temporary.path(), &library)
+                        .map_err(|e| PyErrKind::Package(e.to_string()))?;
                     let fmu =
                         Fmu::open(&fmu_path).map_err(|e| PyErrKind::Package(e.to_string()))?;
                     (
@@ -273,7 +272,7 @@ fn simulate(
                     controllers: &controllers,
                     controllers_label: label,
                     record_every,
-                    format: fopid_orchestrator::trajectory::TrajectoryFormat::Csv,
+                    format: fopid_cosim::trajectory::TrajectoryFormat::Csv,
                     write_scenario: true,
                 },
                 &dir,
@@ -323,7 +322,7 @@ impl PyErrKind {
 /// The columns of a CSV file of numbers (the library's reader: `inf` is +∞, an empty
 /// field NaN, every value the bits it was written from).
 pub(crate) fn read_columns(csv: &str, origin: &str) -> Result<Columns, PyErrKind> {
-    fopid_orchestrator::plot::numeric_columns(csv, origin)
+    fopid_cosim::plot::numeric_columns(csv, origin)
         .map_err(|e| PyErrKind::Simulation(e.to_string()))
 }
 
@@ -331,7 +330,7 @@ pub(crate) fn read_columns(csv: &str, origin: &str) -> Result<Columns, PyErrKind
 /// it); returns the FMU's path.
 #[pyfunction]
 fn package_fmu(dir: PathBuf, library: PathBuf) -> PyResult<String> {
-    fopid_orchestrator::package::write_fmu(&dir, &library)
+    fopid_ssp::package::write_fmu(&dir, &library)
         .map(|p| p.display().to_string())
         .map_err(|e| PackageError::new_err(e.to_string()))
 }

@@ -5,10 +5,10 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use fopid_orchestrator::reproduction::{
+use fopid_studies::reproduction::{
     self, EXPERIMENTS, PreparedReproduction, ReproductionError, ReproductionPlan,
 };
-use fopid_orchestrator::tuning::Budget;
+use fopid_studies::tuning::Budget;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 

@@ -6,9 +6,9 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use fopid_fmu::core::Method;
-use fopid_orchestrator::pso::robot::RobotObjective;
-use fopid_orchestrator::pso::{Evaluation, FnObserver, Objective, ObserverError, Progress, Status};
-use fopid_orchestrator::tuning::{self, IterationEvaluator, TuneError, TuneRequest, TuneSetup};
+use fopid_pso::{Evaluation, FnObserver, Objective, ObserverError, Progress, Status};
+use fopid_studies::tuning::objective::RobotObjective;
+use fopid_studies::tuning::{self, IterationEvaluator, TuneError, TuneRequest, TuneSetup};
 use numpy::{PyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};

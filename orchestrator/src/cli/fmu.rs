@@ -7,8 +7,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context as _, bail};
 
-use crate::package::{self, FmuBinary};
-use crate::scenario::Scenario;
+use fopid_robot::scenario::Scenario;
+use fopid_ssp::package::{self, FmuBinary};
 
 /// Which FMU `fopid fmu` packages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

@@ -1,18 +1,18 @@
 //! `fopid` with no subcommand (`cargo run --release`): the main job.
 //!
-//! 1. packages the controller as `OUT/FopidController.fmu` ([`crate::package`]);
+//! 1. packages the controller as `OUT/FopidController.fmu` ([`fopid_ssp::package`]);
 //! 2. writes the scenario it runs, `OUT/scenario.toml`: the built-in `square_obstacles`
 //!    (paper §7B-2's square path with a circle, a box and a triangle on it, in the rapier
 //!    world, 200 s) plus a `[pso]` table sizing a short tuning run;
 //! 3. tunes the ten FOPID gains by PSO through the tuner's library API
-//!    ([`crate::tuning::tune`], in-process controllers, the rapier plant, seed 0) into
+//!    ([`fopid_studies::tuning::tune`], in-process controllers, the rapier plant, seed 0) into
 //!    `OUT/tune/` (`gains.toml`, `convergence.csv`, `checkpoint.json`, `summary.json`); a
 //!    checkpoint of the same problem left by an interrupted run is resumed;
 //! 4. simulates the tuned controllers **through the FMU** (the importer, the real C ABI) in
-//!    the rapier world ([`crate::simulation::simulate`]): `OUT/trajectory.csv` (a row every
+//!    the rapier world ([`fopid_cosim::simulation::simulate`]): `OUT/trajectory.csv` (a row every
 //!    10 ms) and `OUT/summary.json`, and copies the gains to `OUT/gains.toml`;
 //! 5. runs the scenario's own (hand-tuned) gains in-process as a baseline;
-//! 6. renders the plots ([`crate::plot`]): `xy.svg`, `errors.svg`, `torques.svg`,
+//! 6. renders the plots ([`fopid_cosim::plot`]): `xy.svg`, `errors.svg`, `torques.svg`,
 //!    `ranges.svg`, `convergence.svg`;
 //! 7. writes `OUT/main_job.json` and prints a short table (ISE_v, ISE_θ (eq. 27–28),
 //!    collisions, minimum clearance, goal reached) and where the files are.
@@ -28,12 +28,12 @@ use serde_json::json;
 
 use crate::cli::simulate::{decimation, print_outcome};
 use crate::cli::tune::tune_with_progress;
-use crate::importer::Fmu;
-use crate::master::{self, Controllers, RunOptions, Stop};
-use crate::plot::{Scene, plot_run};
-use crate::scenario::{self, Scenario};
-use crate::simulation::{SimulationRequest, SimulationSummary, simulate};
-use crate::tuning::{TuneOutcome, TuneRequest};
+use fopid_cosim::master::{self, Controllers, RunOptions, Stop};
+use fopid_cosim::plot::{Scene, plot_run};
+use fopid_cosim::simulation::{SimulationRequest, SimulationSummary, simulate};
+use fopid_importer::Fmu;
+use fopid_robot::scenario::{self, Scenario};
+use fopid_studies::tuning::{TuneOutcome, TuneRequest};
 
 /// The built-in scenario of the main job.
 pub const SCENARIO: &str = "square_obstacles";
@@ -234,12 +234,12 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(out)
         .with_context(|| format!("creating output directory {}", out.display()))?;
 
-    let fmu = crate::package::package_fmu(out)
+    let fmu = fopid_ssp::package::package_fmu(out)
         .with_context(|| format!("packaging FopidController.fmu into {}", out.display()))?;
     println!("[1/5] packaged {}", fmu.display());
 
-    let scenario_file = out.join(crate::simulation::SCENARIO_FILE);
-    crate::output::write_atomic(&scenario_file, scenario_text(args.quick)?)
+    let scenario_file = out.join(fopid_cosim::simulation::SCENARIO_FILE);
+    fopid_output::write_atomic(&scenario_file, scenario_text(args.quick)?)
         .with_context(|| format!("writing {}", scenario_file.display()))?;
     let scenario = Scenario::load(&scenario_file.display().to_string())?;
     println!(
@@ -278,7 +278,7 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
             controllers: &controllers,
             controllers_label: format!("fmu:{}", fmu.display()),
             record_every: decimation(None, scenario.communication_step)?,
-            format: crate::trajectory::TrajectoryFormat::Csv,
+            format: fopid_cosim::trajectory::TrajectoryFormat::Csv,
             // OUT/scenario.toml stays the job's input (the scenario's own gains); the tuned
             // gains are OUT/gains.toml beside it.
             write_scenario: false,
@@ -333,7 +333,7 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
         },
     });
     let report_path = out.join("main_job.json");
-    crate::output::write_atomic(&report_path, serde_json::to_string_pretty(&report)? + "\n")
+    fopid_output::write_atomic(&report_path, serde_json::to_string_pretty(&report)? + "\n")
         .with_context(|| format!("writing {}", report_path.display()))?;
 
     print_table(&rows);

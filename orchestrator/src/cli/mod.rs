@@ -10,7 +10,7 @@ pub mod simulate;
 pub mod ssp;
 pub mod tune;
 
-use crate::scenario::{PlantKind, Scenario};
+use fopid_robot::scenario::{PlantKind, Scenario};
 
 /// The scenario a command runs and the plant that closes its loop (`--scenario`, `--plant`).
 #[derive(Debug, Clone, clap::Args)]

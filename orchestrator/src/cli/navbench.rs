@@ -1,4 +1,4 @@
-//! `fopid navbench`: the navigation benchmark on generated worlds ([`crate::navbench`]).
+//! `fopid navbench`: the navigation benchmark on generated worlds ([`fopid_studies::navbench`]).
 //!
 //! ```text
 //! fopid navbench --out DIR [--worlds N] [--seed S] [--tiers T,...] [--classes disc,box]
@@ -15,8 +15,10 @@ use std::sync::Mutex;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::navbench::{self, NavbenchReport, NavbenchRequest, Progress, RobotClass, Tier, report};
-use crate::navigation::MapSource;
+use fopid_navigation::MapSource;
+use fopid_studies::navbench::{
+    self, NavbenchReport, NavbenchRequest, Progress, RobotClass, Tier, report,
+};
 
 /// Arguments of `fopid navbench`.
 #[derive(Debug, Clone, clap::Args)]

@@ -1,4 +1,4 @@
-//! `fopid plot`: (re-)render the SVG plots of a results directory ([`crate::plot`]).
+//! `fopid plot`: (re-)render the SVG plots of a results directory ([`fopid_cosim::plot`]).
 //!
 //! ```text
 //! fopid plot --dir DIR [--scenario NAME|FILE] [--convergence FILE]
@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
-use crate::plot::{Scene, plot_run};
-use crate::scenario::Scenario;
+use fopid_cosim::plot::{Scene, plot_run};
+use fopid_robot::scenario::Scenario;
 
 /// Arguments of `fopid plot`.
 #[derive(Debug, Clone, clap::Args)]
@@ -34,7 +34,7 @@ pub fn scenario_of(dir: &Path, given: Option<&str>) -> anyhow::Result<Scenario> 
     if let Some(s) = given {
         return Ok(Scenario::load(s)?);
     }
-    let file = dir.join(crate::simulation::SCENARIO_FILE);
+    let file = dir.join(fopid_cosim::simulation::SCENARIO_FILE);
     if file.exists() {
         return Ok(Scenario::load(&file.display().to_string())?);
     }

@@ -10,7 +10,7 @@
 //!                 [--particles N] [--iterations N] [--threads N] [--limits] [--report-only]
 //!                 [--ray ADDRESS [--python PYTHON]]
 //! ```
-//! A thin front end of [`crate::reproduction::reproduce`] (see there for what it runs and
+//! A thin front end of [`fopid_studies::reproduction::reproduce`] (see there for what it runs and
 //! writes). With `--ray`, the same plan runs on a Ray cluster through the Python package's
 //! `python -m fopid.ray reproduce` (one task per tuning), which writes the same report.
 use std::path::PathBuf;
@@ -18,10 +18,10 @@ use std::process::Command;
 
 use anyhow::{Context, bail};
 
-use crate::pso::{NoObserver, Observer};
-use crate::reproduction::{ReproductionObserver, ReproductionPlan, TuningJob};
-use crate::scenario::PlantKind;
-use crate::tuning::{Budget, TuneError, TuneOutcome};
+use fopid_pso::{NoObserver, Observer};
+use fopid_robot::scenario::PlantKind;
+use fopid_studies::reproduction::{ReproductionObserver, ReproductionPlan, TuningJob};
+use fopid_studies::tuning::{Budget, TuneError, TuneOutcome};
 
 /// Arguments of `fopid reproduce`.
 #[derive(Debug, Clone, clap::Args)]
@@ -172,7 +172,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         .map(|p| parse_plant(p))
         .collect::<anyhow::Result<_>>()?;
     let experiments: Vec<String> = if args.scenarios.is_empty() {
-        crate::reproduction::EXPERIMENTS
+        fopid_studies::reproduction::EXPERIMENTS
             .iter()
             .map(|s| s.to_string())
             .collect()
@@ -196,7 +196,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         command,
         limits: args.limits,
     };
-    crate::reproduction::reproduce(&plan, args.report_only, &mut Printer(NoObserver))?;
+    fopid_studies::reproduction::reproduce(&plan, args.report_only, &mut Printer(NoObserver))?;
     println!("report: {}", args.out.join("reproduction.md").display());
     Ok(())
 }

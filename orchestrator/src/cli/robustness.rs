@@ -1,4 +1,4 @@
-//! `fopid robustness`: how robust a gain set is ([`crate::loop_robustness`]).
+//! `fopid robustness`: how robust a gain set is ([`fopid_studies::loop_robustness`]).
 //!
 //! ```text
 //! fopid robustness --scenario NAME|FILE [--gains FILE] [--draws 20] [--spread 0.2]
@@ -13,7 +13,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use crate::gains::GainsFile;
+use fopid_robot::gains::GainsFile;
 
 /// Arguments of `fopid robustness`.
 #[derive(Debug, clap::Args)]
@@ -43,7 +43,7 @@ pub struct RobustnessArgs {
 
 /// Run `fopid robustness`.
 pub fn run(args: RobustnessArgs) -> anyhow::Result<()> {
-    let mut scenario = crate::scenario::Scenario::load(&args.scenario)?;
+    let mut scenario = fopid_robot::scenario::Scenario::load(&args.scenario)?;
     if let Some(path) = &args.gains {
         scenario = scenario.with_gains(&GainsFile::load(path)?);
     }
@@ -56,7 +56,9 @@ pub fn run(args: RobustnessArgs) -> anyhow::Result<()> {
         .build()
         .context("starting the worker threads")?;
     let report = pool
-        .install(|| crate::loop_robustness::study(&resolved, args.draws, args.spread, args.seed))
+        .install(|| {
+            fopid_studies::loop_robustness::study(&resolved, args.draws, args.spread, args.seed)
+        })
         .with_context(|| format!("robustness study of {name}"))?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
@@ -66,10 +68,10 @@ pub fn run(args: RobustnessArgs) -> anyhow::Result<()> {
     print!("{}", report.table());
     println!(
         "wrote {}, {}, {} and {} into {}",
-        crate::loop_robustness::REPORT_JSON,
-        crate::loop_robustness::REPORT_MD,
-        crate::loop_robustness::DRAWS_CSV,
-        crate::loop_robustness::PLOT_SVG,
+        fopid_studies::loop_robustness::REPORT_JSON,
+        fopid_studies::loop_robustness::REPORT_MD,
+        fopid_studies::loop_robustness::DRAWS_CSV,
+        fopid_studies::loop_robustness::PLOT_SVG,
         args.out.display()
     );
     Ok(())

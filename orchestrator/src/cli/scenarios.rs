@@ -1,7 +1,7 @@
 //! `fopid scenarios`: list the built-in scenarios or print one as TOML.
 use anyhow::Context;
 
-use crate::scenario::{Scenario, all_builtins, builtin};
+use fopid_robot::scenario::{Scenario, all_builtins, builtin};
 
 /// Arguments of `fopid scenarios`.
 #[derive(Debug, clap::Args)]

@@ -1,14 +1,14 @@
 //! `fopid simulate --ssp FILE [--coupling gauss-seidel|jacobi]` runs an SSP 1.0 system of FMUs
-//! with [`crate::ssp::simulate_ssp`] instead (`signals.csv`, `summary.json`).
+//! with [`fopid_ssp::simulate_ssp`] instead (`signals.csv`, `summary.json`).
 //!
-//! `fopid simulate`: one closed-loop run of a scenario through [`crate::simulation::simulate`],
+//! `fopid simulate`: one closed-loop run of a scenario through [`fopid_cosim::simulation::simulate`],
 //! which writes `trajectory.csv` (or `trajectory.arrow` with `--format arrow`), `summary.json`
 //! and `scenario.toml` (the scenario as run: gains file and `--plant` applied) into `--out`,
 //! each atomically.
 //!
-//! The trajectory's columns are those of [`crate::trajectory`] (with range columns for a plant
+//! The trajectory's columns are those of [`fopid_cosim::trajectory`] (with range columns for a plant
 //! with range sensors: the rapier world with `[world.sensors] count > 0`), a row every
-//! `--output-interval` (default [`crate::simulation::DEFAULT_OUTPUT_INTERVAL`]).
+//! `--output-interval` (default [`fopid_cosim::simulation::DEFAULT_OUTPUT_INTERVAL`]).
 //! `summary.json` has `collisions` (collision-start events; null for the paper's plant, which
 //! has no obstacles), `first_collision`, `min_clearance` (m; null without obstacles) and
 //! `goal_reached` (null when the scenario has no goal) with the `goal` details.
@@ -16,11 +16,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
-use crate::gains::GainsFile;
-use crate::importer::Fmu;
-use crate::master::{Controllers, Stop};
-use crate::scenario::{PlantKind, ResolvedScenario};
-use crate::simulation::{SimulationOutcome, SimulationRequest, record_every, simulate};
+use fopid_cosim::master::{Controllers, Stop};
+use fopid_cosim::simulation::{SimulationOutcome, SimulationRequest, record_every, simulate};
+use fopid_importer::Fmu;
+use fopid_robot::gains::GainsFile;
+use fopid_robot::scenario::{PlantKind, ResolvedScenario};
 
 /// Arguments of `fopid simulate`.
 #[derive(Debug, clap::Args)]
@@ -34,7 +34,7 @@ pub struct SimulateArgs {
     pub scenario: Option<String>,
     /// The plant closing the loop (overrides the scenario's `plant`).
     #[arg(long, value_enum, conflicts_with = "ssp")]
-    pub plant: Option<crate::scenario::PlantKind>,
+    pub plant: Option<fopid_robot::scenario::PlantKind>,
     /// Run this SSP 1.0 archive (a system of FMUs, e.g. from `fopid ssp`) with our master
     /// instead of a scenario.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "gains", "fmu", "in_process"])]
@@ -43,8 +43,8 @@ pub struct SimulateArgs {
     /// step: the native master) or jacobi (libcosim's: every FMU steps on the previous step's
     /// outputs). With --scenario, jacobi runs the scenario's loop as FMUs alone (`fopid ssp`,
     /// written into --out) through the SSP master, with the rapier plant.
-    #[arg(long, value_enum, default_value_t = crate::ssp::Coupling::GaussSeidel)]
-    pub coupling: crate::ssp::Coupling,
+    #[arg(long, value_enum, default_value_t = fopid_ssp::Coupling::GaussSeidel)]
+    pub coupling: fopid_ssp::Coupling,
     /// The SSP's communication step, s (default: its OSP baseStepSize annotation).
     #[arg(long, value_name = "S", requires = "ssp")]
     pub step: Option<f64>,
@@ -65,8 +65,8 @@ pub struct SimulateArgs {
     pub output_interval: Option<f64>,
     /// The trajectory's file format: csv (trajectory.csv) or arrow (trajectory.arrow, the
     /// Arrow IPC file format that pyarrow, polars and pandas read; for long runs).
-    #[arg(long, value_enum, default_value_t = crate::trajectory::TrajectoryFormat::Csv)]
-    pub format: crate::trajectory::TrajectoryFormat,
+    #[arg(long, value_enum, default_value_t = fopid_cosim::trajectory::TrajectoryFormat::Csv)]
+    pub format: fopid_cosim::trajectory::TrajectoryFormat,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -88,7 +88,7 @@ fn controllers(args: &SimulateArgs, out: &Path) -> anyhow::Result<(Controllers, 
     }
     let path = match &args.fmu {
         Some(p) => p.clone(),
-        None => crate::package::package_fmu(out)
+        None => fopid_ssp::package::package_fmu(out)
             .with_context(|| format!("packaging FopidController.fmu into {}", out.display()))?,
     };
     let fmu = Fmu::open(&path).with_context(|| format!("opening FMU {}", path.display()))?;
@@ -137,7 +137,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         return run_ssp(ssp, &args);
     }
     let resolved = load(&args)?;
-    if args.coupling == crate::ssp::Coupling::Jacobi {
+    if args.coupling == fopid_ssp::Coupling::Jacobi {
         if resolved.scenario.plant == PlantKind::Paper {
             bail!(
                 "--coupling jacobi runs the loop of FMUs, whose plant is the rapier world \
@@ -147,7 +147,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         if args.in_process || args.fmu.is_some() {
             bail!("--coupling jacobi runs our own FMUs: drop --in-process / --fmu");
         }
-        let ssp = crate::ssp::robot_loop::write_robot_loop_ssp(&args.out, &resolved)
+        let ssp = fopid_ssp::robot_loop::write_robot_loop_ssp(&args.out, &resolved)
             .with_context(|| format!("writing the loop's SSP into {}", args.out.display()))?;
         println!("{}", ssp.display());
         return run_ssp(&ssp, &args);
@@ -244,13 +244,13 @@ pub fn print_outcome(outcome: &SimulationOutcome) {
 fn run_ssp(ssp: &Path, args: &SimulateArgs) -> anyhow::Result<()> {
     let h = match args.step {
         Some(h) => h,
-        None => crate::ssp::ssd::SystemStructure::parse(&read_ssd(ssp)?)?
+        None => fopid_ssp::ssd::SystemStructure::parse(&read_ssd(ssp)?)?
             .step_size
             .context("the SSD gives no step size: give --step")?,
     };
     let every = decimation(args.output_interval, h)?;
     let started = std::time::Instant::now();
-    let summary = crate::ssp::simulate_ssp(ssp, args.coupling, args.step, every, &args.out)
+    let summary = fopid_ssp::simulate_ssp(ssp, args.coupling, args.step, every, &args.out)
         .with_context(|| format!("running {}", ssp.display()))?;
     let ise: Vec<String> = summary
         .ise
@@ -272,7 +272,7 @@ fn run_ssp(ssp: &Path, args: &SimulateArgs) -> anyhow::Result<()> {
 /// The SSD text of an `.ssp` (for its step size before the run).
 fn read_ssd(ssp: &Path) -> anyhow::Result<String> {
     let dir = tempfile::tempdir()?;
-    crate::importer::unpack_archive(ssp, dir.path(), &Default::default())
+    fopid_importer::unpack_archive(ssp, dir.path(), &Default::default())
         .with_context(|| format!("unpacking {}", ssp.display()))?;
     std::fs::read_to_string(dir.path().join("SystemStructure.ssd"))
         .with_context(|| format!("{} has no SystemStructure.ssd", ssp.display()))

@@ -1,12 +1,12 @@
 //! `fopid ssp --scenario NAME --out DIR`: the scenario's closed loop as an SSP 1.0 archive of
 //! FMUs alone (`DIR/NAME.ssp`: RobotWorld, Navigator and two FopidController FMUs, with the
-//! controllers' parameters bound inline), written by [`crate::ssp::robot_loop`]. Run it with
+//! controllers' parameters bound inline), written by [`fopid_ssp::robot_loop`]. Run it with
 //! `fopid simulate --ssp DIR/NAME.ssp`, libcosim or fmpy.ssp.
 use std::path::PathBuf;
 
 use anyhow::Context as _;
 
-use crate::gains::GainsFile;
+use fopid_robot::gains::GainsFile;
 
 /// Arguments of `fopid ssp`.
 #[derive(Debug, clap::Args)]
@@ -25,13 +25,13 @@ pub struct SspArgs {
 
 /// Run `fopid ssp`.
 pub fn run(args: SspArgs) -> anyhow::Result<()> {
-    let mut scenario = crate::scenario::Scenario::load(&args.scenario)?;
+    let mut scenario = fopid_robot::scenario::Scenario::load(&args.scenario)?;
     if let Some(path) = &args.gains {
         scenario = scenario.with_gains(&GainsFile::load(path)?);
     }
-    scenario.plant = crate::scenario::PlantKind::Rapier;
+    scenario.plant = fopid_robot::scenario::PlantKind::Rapier;
     let resolved = scenario.resolve(&args.scenario)?;
-    let ssp = crate::ssp::robot_loop::write_robot_loop_ssp(&args.out, &resolved)
+    let ssp = fopid_ssp::robot_loop::write_robot_loop_ssp(&args.out, &resolved)
         .with_context(|| format!("cannot write the SSP into {}", args.out.display()))?;
     println!("{}", ssp.display());
     Ok(())

@@ -5,7 +5,7 @@
 //!            [--seed S] [--threads N] [--pid] [--no-prune] [--resume] [--method M] --out DIR
 //! ```
 //!
-//! A thin front end of [`crate::tuning::tune`], which writes into `DIR`:
+//! A thin front end of [`fopid_studies::tuning::tune`], which writes into `DIR`:
 //! - `checkpoint.json` after every iteration (atomic: temp file, fsync, rename), with the run's
 //!   tuning context (scenario, plant, every non-tuned controller parameter) so that `--resume`
 //!   refuses a checkpoint of another problem, naming the field that differs;
@@ -19,7 +19,7 @@
 //!   pruned steps, failures by reason), wall time, evaluations/s, seed, threads, particles,
 //!   iterations, method.
 //!
-//! The cost, the method and the scenario's `[pso]` table: [`crate::tuning`]. Command-line flags
+//! The cost, the method and the scenario's `[pso]` table: [`fopid_studies::tuning`]. Command-line flags
 //! override `particles`, `iterations`, `seed` and `method`.
 use std::path::PathBuf;
 use std::time::Instant;
@@ -28,8 +28,8 @@ use anyhow::Context;
 use fopid_fmu::core::Method;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::pso::{Observer, ObserverError, Progress};
-use crate::tuning::{TuneOutcome, TuneRequest};
+use fopid_pso::{Observer, ObserverError, Progress};
+use fopid_studies::tuning::{TuneOutcome, TuneRequest};
 
 /// Arguments of `fopid tune`.
 #[derive(Debug, Clone, clap::Args)]
@@ -159,7 +159,7 @@ pub fn tune_with_progress(
         start: Instant::now(),
         evaluations_at_start: None,
     };
-    let outcome = crate::tuning::tune(request, out, &mut observer);
+    let outcome = fopid_studies::tuning::tune(request, out, &mut observer);
     bar.finish_and_clear();
     Ok(outcome?)
 }

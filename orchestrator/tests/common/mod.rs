@@ -7,10 +7,10 @@ use std::process::{Child, Command, Output, Stdio};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use fopid_orchestrator::importer::Fmu;
-use fopid_orchestrator::master::Controllers;
-use fopid_orchestrator::pso::robot::gain_space;
-use fopid_orchestrator::pso::{Checkpoint, SearchSpace};
+use fopid_cosim::master::Controllers;
+use fopid_importer::Fmu;
+use fopid_pso::{Checkpoint, SearchSpace};
+use fopid_studies::tuning::objective::gain_space;
 
 /// The `fopid` binary of this build with `args`: no backtraces (errors are compared as text),
 /// no stdin, the thread count left to the command line.
@@ -44,7 +44,7 @@ pub fn json(path: &Path) -> serde_json::Value {
 /// the returned guard), opened by our importer.
 pub fn our_fmu() -> (tempfile::TempDir, Arc<Fmu>) {
     let dir = tempfile::tempdir().unwrap();
-    let path = fopid_orchestrator::package::package_fmu(dir.path()).expect("FMU packaged");
+    let path = fopid_ssp::package::package_fmu(dir.path()).expect("FMU packaged");
     let fmu = Fmu::open(&path).expect("our FMU opens");
     (dir, fmu)
 }

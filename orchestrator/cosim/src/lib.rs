@@ -1,0 +1,9 @@
+//! One co-simulation run: the [`master`] (fixed communication step; controllers through the
+//! FMU importer or the FMU's own model in-process, paper eq. 16–17 between loops and plant),
+//! the results directory of a run ([`simulation`]), its [`trajectory`] rows and the SVG
+//! [`plot`]s of a run and of the studies.
+#![deny(unsafe_code)]
+pub mod master;
+pub mod plot;
+pub mod simulation;
+pub mod trajectory;

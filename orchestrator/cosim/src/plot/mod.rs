@@ -1,0 +1,830 @@
+//! Plots of a run (plotters, SVG): the XY path, errors, wheel inputs, range readings and the
+//! PSO convergence.
+//!
+//! plotters is built without any font feature (no `ttf`/font-kit, no `ab_glyph`), so nothing
+//! looks up system fonts: the SVG backend writes `<text>` elements (font-family `sans-serif`)
+//! and lays them out with plotters' built-in size estimate (0.7 em per character). The files
+//! therefore render on a machine with no fonts at all; the viewer picks the font.
+//!
+//! | file | what |
+//! |---|---|
+//! | `xy.svg` | reference path, actual path, obstacles and walls, contact points, start, goal |
+//! | `errors.svg` | e_v (eq. 18) and e_θ (eq. 19) over time |
+//! | `torques.svg` | wheel inputs u_r, u_l (eq. 16–17) over time |
+//! | `ranges.svg` | range readings over time (nearest of all rays, front, left, right) |
+//! | `convergence.svg` | PSO best and mean cost (ISE, eq. 27–28) per iteration, log scale |
+mod data;
+mod scene;
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use plotters::coord::combinators::LogCoord;
+use plotters::coord::types::RangedCoordu32;
+use plotters::coord::{CoordTranslate, Shift};
+use plotters::prelude::*;
+
+use data::data_error;
+pub use data::{ConvergenceRow, Trajectory, convergence_from_csv, numeric_columns};
+pub use scene::{Scene, arena_walls, box_corners, obstacle_distance, outline};
+
+/// Why a plot could not be made; the message names the file or the data at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// A CSV could not be used.
+    #[error("{origin}: {message}")]
+    Data {
+        /// The file (or label) the data came from.
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// plotters failed while drawing.
+    #[error("drawing {plot}: {message}")]
+    Draw {
+        /// The plot being drawn.
+        plot: &'static str,
+        /// plotters' error.
+        message: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// Plot size in pixels (SVG user units).
+const SIZE: (u32, u32) = (960, 720);
+/// At most this many points per series (longer series are decimated evenly).
+const MAX_POINTS: usize = 4000;
+/// Touch tolerance of the contact points, m (the world's `TOUCH_TOLERANCE`).
+const TOUCH: f64 = rapier_world::TOUCH_TOLERANCE;
+
+const REFERENCE: RGBColor = RGBColor(90, 90, 90);
+const ACTUAL: RGBColor = RGBColor(31, 119, 180);
+const SECOND: RGBColor = RGBColor(214, 39, 40);
+const THIRD: RGBColor = RGBColor(44, 160, 44);
+const FOURTH: RGBColor = RGBColor(148, 103, 189);
+const OBSTACLE: RGBColor = RGBColor(160, 110, 60);
+const WALL: RGBColor = RGBColor(70, 70, 70);
+const MAP: RGBColor = RGBColor(120, 120, 120);
+
+fn draw_err<E: std::fmt::Debug>(plot: &'static str) -> impl Fn(E) -> PlotError {
+    move |e| PlotError::Draw {
+        plot,
+        message: format!("{e:?}"),
+    }
+}
+
+/// Every k-th index so that at most [`MAX_POINTS`] remain (the last one always kept).
+fn decimated(n: usize) -> impl Iterator<Item = usize> {
+    let k = n.div_ceil(MAX_POINTS).max(1);
+    (0..n)
+        .step_by(k)
+        .chain((n > 0 && !(n - 1).is_multiple_of(k)).then_some(n - 1))
+}
+
+fn series(t: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    decimated(t.len().min(y.len()))
+        .map(|i| (t[i], y[i]))
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .collect()
+}
+
+/// [min, max] of the finite values, padded by 5 % (a degenerate range is widened by ±1).
+fn padded_range<'a>(values: impl IntoIterator<Item = &'a f64>) -> Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &v in values {
+        if v.is_finite() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() {
+        return -1.0..1.0;
+    }
+    let pad = if hi > lo { 0.05 * (hi - lo) } else { 1.0 };
+    (lo - pad)..(hi + pad)
+}
+
+fn title(scene: &Scene, what: &str) -> String {
+    format!("{what} - {} ({:?} plant)", scene.name, scene.plant)
+        .replace("Paper plant", "paper plant")
+}
+
+fn legend_line(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+}
+
+/// An SVG document of [`SIZE`] on white: `draw` fills the drawing area, then it is presented
+/// (errors name `plot`).
+fn svg_of(
+    plot: &'static str,
+    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), PlotError>,
+) -> Result<String, PlotError> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err(plot))?;
+        draw(&root)?;
+        root.present().map_err(draw_err(plot))?;
+    }
+    Ok(svg)
+}
+
+/// The XY plot: reference path (dashed), actual path, obstacles and walls, contact points,
+/// start and goal, with equal scales on both axes.
+pub fn xy_svg(
+    traj: &Trajectory,
+    scene: &Scene,
+    navigation: Option<&fopid_navigation::NavigationRecord>,
+) -> Result<String, PlotError> {
+    const P: &str = "xy.svg";
+    let e = draw_err(P);
+    // The reference path: start → waypoints for path planning, else the ideal robot's path.
+    let reference: Vec<(f64, f64)> = match &scene.waypoints {
+        Some(w) => std::iter::once(scene.start)
+            .chain(w.iter().copied())
+            .map(|p| (p[0], p[1]))
+            .collect(),
+        None => decimated(traj.len())
+            .map(|i| (traj.x_ref[i], traj.y_ref[i]))
+            .filter(|(a, b)| a.is_finite() && b.is_finite())
+            .collect(),
+    };
+    let actual = series(&traj.x, &traj.y);
+    let contacts = scene.contact_points(&traj.x, &traj.y, TOUCH);
+    let outlines: Vec<Vec<[f64; 2]>> = scene.obstacles.iter().map(outline).collect();
+
+    // Data bounds: paths, obstacles, goal; the arena only if the robot got near its walls.
+    let mut xs: Vec<f64> = reference.iter().chain(&actual).map(|p| p.0).collect();
+    let mut ys: Vec<f64> = reference.iter().chain(&actual).map(|p| p.1).collect();
+    for p in outlines.iter().flatten() {
+        xs.push(p[0]);
+        ys.push(p[1]);
+    }
+    xs.push(scene.start[0]);
+    ys.push(scene.start[1]);
+    if let Some((g, _)) = scene.goal {
+        xs.push(g[0]);
+        ys.push(g[1]);
+    }
+    let (mut xr, mut yr) = (padded_range(&xs), padded_range(&ys));
+    // Headroom at the top for the legend box (upper right).
+    yr.end += 0.3 * (yr.end - yr.start);
+    // Equal aspect: widen the narrower range to the plotting area's ratio (≈ 860 × 600 px).
+    let ratio = (SIZE.0 as f64 - 100.0) / (SIZE.1 as f64 - 120.0);
+    let (w, h) = (xr.end - xr.start, yr.end - yr.start);
+    if w / h < ratio {
+        let grow = 0.5 * (h * ratio - w);
+        xr = (xr.start - grow)..(xr.end + grow);
+    } else {
+        let grow = 0.5 * (w / ratio - h);
+        yr = (yr.start - grow)..(yr.end + grow);
+    }
+
+    svg_of(P, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(title(scene, "Path"), ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(xr.clone(), yr.clone())
+            .map_err(&e)?;
+        chart
+            .configure_mesh()
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .x_desc("x, m")
+            .y_desc("y, m")
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(&e)?;
+
+        if let Some(a) = &scene.arena {
+            let walls = scene::arena_walls(a);
+            chart
+                .draw_series(walls.iter().map(|w| Rectangle::new(*w, WALL.filled())))
+                .map_err(&e)?
+                .label("arena walls")
+                .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], WALL.filled()));
+        }
+        if let Some(nav) = navigation {
+            let h = 0.5 * nav.final_map.resolution;
+            chart
+                .draw_series(nav.final_map.occupied.iter().map(|c| {
+                    Rectangle::new(
+                        [(c[0] - h, c[1] - h), (c[0] + h, c[1] + h)],
+                        MAP.mix(0.5).filled(),
+                    )
+                }))
+                .map_err(&e)?
+                .label(format!("final {} map (occupied cells)", nav.map))
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], MAP.mix(0.5).filled())
+                });
+        }
+        if !outlines.is_empty() {
+            chart
+                .draw_series(outlines.iter().map(|o| {
+                    Polygon::new(
+                        o.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>(),
+                        OBSTACLE.mix(0.6).filled(),
+                    )
+                }))
+                .map_err(&e)?
+                .label("obstacles")
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], OBSTACLE.mix(0.6).filled())
+                });
+        }
+        chart
+            .draw_series(DashedLineSeries::new(
+                reference,
+                8,
+                5,
+                REFERENCE.stroke_width(2),
+            ))
+            .map_err(&e)?
+            .label(if scene.waypoints.is_some() {
+                "reference path (waypoints)"
+            } else {
+                "reference path (ideal robot)"
+            })
+            .legend(legend_line(REFERENCE));
+        if let Some(nav) = navigation {
+            let line = |p: &fopid_navigation::PlanRecord| -> Vec<(f64, f64)> {
+                p.points.iter().map(|q| (q[0], q[1])).collect()
+            };
+            if nav.plans.len() > 1 {
+                chart
+                    .draw_series(
+                        nav.plans[1..]
+                            .iter()
+                            .map(|p| PathElement::new(line(p), FOURTH.mix(0.35).stroke_width(1))),
+                    )
+                    .map_err(&e)?
+                    .label(format!("replans ({})", nav.plans.len() - 1))
+                    .legend(legend_line(FOURTH));
+            }
+            if let Some(first) = nav.plans.first() {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        line(first),
+                        FOURTH.stroke_width(2),
+                    )))
+                    .map_err(&e)?
+                    .label(format!("first plan ({:.2} m)", first.length))
+                    .legend(legend_line(FOURTH));
+            }
+        }
+        chart
+            .draw_series(LineSeries::new(actual, ACTUAL.stroke_width(2)))
+            .map_err(&e)?
+            .label("actual path")
+            .legend(legend_line(ACTUAL));
+        if let Some((g, tol)) = scene.goal {
+            let ring: Vec<(f64, f64)> = (0..=48)
+                .map(|i| {
+                    let a = std::f64::consts::TAU * i as f64 / 48.0;
+                    (g[0] + tol * a.cos(), g[1] + tol * a.sin())
+                })
+                .collect();
+            chart
+                .draw_series(LineSeries::new(ring, BLACK.stroke_width(1)))
+                .map_err(&e)?;
+            chart
+                .draw_series(std::iter::once(Cross::new(
+                    (g[0], g[1]),
+                    8,
+                    BLACK.stroke_width(3),
+                )))
+                .map_err(&e)?
+                .label(format!("goal (within {tol} m)"))
+                .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(3)));
+        }
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new(
+                (scene.start[0], scene.start[1]),
+                9,
+                THIRD.filled(),
+            )))
+            .map_err(&e)?
+            .label("start")
+            .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, THIRD.filled()));
+        chart
+            .draw_series(
+                contacts
+                    .iter()
+                    .map(|p| Circle::new((p[0], p[1]), 6, SECOND.filled())),
+            )
+            .map_err(&e)?
+            .label(if scene.chassis_is_disc {
+                format!("contact points ({})", contacts.len())
+            } else {
+                format!(
+                    "enclosing disc within touch ({}; the box itself may be clear)",
+                    contacts.len()
+                )
+            })
+            .legend(|(x, y)| Circle::new((x + 10, y), 5, SECOND.filled()));
+        draw_legend(&mut chart, P)?;
+        Ok(())
+    })
+}
+
+/// A named, coloured series of (time, value) points.
+type Line<'a> = (&'a str, RGBColor, Vec<(f64, f64)>);
+
+/// One time-series panel: several named series against time with a y label.
+fn time_panel(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    plot: &'static str,
+    caption: &str,
+    y_desc: &str,
+    lines: &[Line<'_>],
+    hline: Option<(&str, f64)>,
+) -> Result<(), PlotError> {
+    let e = draw_err(plot);
+    let xr = padded_range(lines.iter().flat_map(|l| l.2.iter().map(|p| &p.0)));
+    let mut yvals: Vec<f64> = lines.iter().flat_map(|l| l.2.iter().map(|p| p.1)).collect();
+    if let Some((_, v)) = hline {
+        yvals.push(v);
+    }
+    let yr = padded_range(&yvals);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 22))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(75)
+        .build_cartesian_2d(xr.start.max(0.0)..xr.end, yr)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .x_desc("time, s")
+        .y_desc(y_desc)
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(&e)?;
+    for (name, color, pts) in lines {
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
+            .map_err(&e)?
+            .label(*name)
+            .legend(legend_line(*color));
+    }
+    if let Some((name, v)) = hline {
+        let (x0, x1) = (xr.start.max(0.0), xr.end);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(x0, v), (x1, v)],
+                8,
+                5,
+                BLACK.stroke_width(1),
+            ))
+            .map_err(&e)?
+            .label(name)
+            .legend(legend_line(BLACK));
+    }
+    draw_legend(&mut chart, plot)?;
+    Ok(())
+}
+
+/// The errors e_v (eq. 18, m/s) and e_θ (eq. 19, rad) over time, two panels.
+pub fn errors_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
+    const P: &str = "errors.svg";
+    svg_of(P, |root| {
+        let panels = root.split_evenly((2, 1));
+        time_panel(
+            &panels[0],
+            P,
+            &title(scene, "Velocity error e_v = v_d - v"),
+            "e_v, m/s",
+            &[("e_v", ACTUAL, series(&traj.time, &traj.e_v))],
+            None,
+        )?;
+        time_panel(
+            &panels[1],
+            P,
+            "Azimuth error e_θ = θ_d - θ",
+            "e_θ, rad",
+            &[("e_θ", SECOND, series(&traj.time, &traj.e_theta))],
+            None,
+        )?;
+        Ok(())
+    })
+}
+
+/// The wheel inputs u_r = u_v + u_φ and u_l = u_v − u_φ (eq. 16–17) over time.
+pub fn torques_svg(traj: &Trajectory, scene: &Scene) -> Result<String, PlotError> {
+    const P: &str = "torques.svg";
+    svg_of(P, |root| {
+        time_panel(
+            root,
+            P,
+            &title(scene, "Wheel torques"),
+            "wheel input u, N·m",
+            &[
+                ("u_r (right)", ACTUAL, series(&traj.time, &traj.u_r)),
+                ("u_l (left)", SECOND, series(&traj.time, &traj.u_l)),
+            ],
+            None,
+        )?;
+        Ok(())
+    })
+}
+
+/// The range readings over time: the nearest reading of all rays and the rays closest to
+/// front (0), left (+90°) and right (−90°); `None` when the trajectory has no range columns.
+pub fn ranges_svg(traj: &Trajectory, scene: &Scene) -> Result<Option<String>, PlotError> {
+    const P: &str = "ranges.svg";
+    if traj.ranges.is_empty() {
+        return Ok(None);
+    }
+    let nearest: Vec<f64> = (0..traj.len())
+        .map(|n| {
+            traj.ranges
+                .iter()
+                .map(|r| r[n])
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let mut lines = vec![("nearest (all rays)", ACTUAL, series(&traj.time, &nearest))];
+    // The ray angles come from the scenario; without them (or a count mismatch) only the
+    // nearest reading is drawn.
+    if scene.ray_angles.len() == traj.ranges.len() {
+        let closest = |target: f64| {
+            let (i, a) = scene
+                .ray_angles
+                .iter()
+                .enumerate()
+                .min_by(|a, b| (a.1 - target).abs().total_cmp(&(b.1 - target).abs()))
+                .expect("at least one ray");
+            ((a - target).abs() < 0.2).then_some(i)
+        };
+        use std::f64::consts::FRAC_PI_2;
+        for (name, color, target) in [
+            ("front", SECOND, 0.0),
+            ("left (+90°)", THIRD, FRAC_PI_2),
+            ("right (-90°)", FOURTH, -FRAC_PI_2),
+        ] {
+            if let Some(i) = closest(target) {
+                lines.push((name, color, series(&traj.time, &traj.ranges[i])));
+            }
+        }
+    }
+    let hline = scene
+        .safety_margin
+        .map(|m| ("chassis radius + safety margin", scene.chassis_radius + m));
+    svg_of(P, |root| {
+        time_panel(
+            root,
+            P,
+            &title(scene, "Range readings (from the robot centre)"),
+            "range, m",
+            &lines,
+            hline,
+        )?;
+        Ok(())
+    })
+    .map(Some)
+}
+
+/// The legend box every chart draws: upper right, on a translucent white background.
+fn draw_legend<'a, 'b: 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, SVGBackend<'b>, CT>,
+    plot: &'static str,
+) -> Result<(), PlotError> {
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(draw_err(plot))
+}
+
+/// A chart of cost per PSO iteration: iterations 0 to `last` + 1, cost on a log scale.
+type LogCostChart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordu32, LogCoord<f64>>>;
+
+/// A [`LogCostChart`] with its mesh drawn: the y axis spans the costs `lo`..`hi` with a margin
+/// (a factor 1.5 each way; up to 10 `lo` when all costs are equal).
+fn log_cost_chart<'a, 'b>(
+    root: &DrawingArea<SVGBackend<'b>, Shift>,
+    plot: &'static str,
+    caption: &str,
+    y_desc: &str,
+    last: u32,
+    lo: f64,
+    hi: f64,
+) -> Result<LogCostChart<'a, 'b>, PlotError> {
+    let e = draw_err(plot);
+    let (lo, hi) = (lo / 1.5, if hi > lo { hi * 1.5 } else { lo * 10.0 });
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 24))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0u32..last + 1, (lo..hi).log_scale())
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .x_desc("iteration")
+        .y_desc(y_desc)
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .draw()
+        .map_err(&e)?;
+    Ok(chart)
+}
+
+/// The points `(iteration, cost(row))` of the rows whose cost is finite and positive (a log
+/// scale shows no other).
+fn cost_points(rows: &[ConvergenceRow], cost: impl Fn(&ConvergenceRow) -> f64) -> Vec<(u32, f64)> {
+    rows.iter()
+        .map(|r| (r.iteration.round() as u32, cost(r)))
+        .filter(|&(_, v)| v.is_finite() && v > 0.0)
+        .collect()
+}
+
+/// An SVG of one [`LogCostChart`] (see [`log_cost_chart`] for the axes): `draw` adds the
+/// series, then the legend is drawn.
+fn log_cost_svg(
+    plot: &'static str,
+    caption: &str,
+    y_desc: &str,
+    last: u32,
+    lo: f64,
+    hi: f64,
+    draw: impl FnOnce(&mut LogCostChart<'_, '_>) -> Result<(), PlotError>,
+) -> Result<String, PlotError> {
+    svg_of(plot, |root| {
+        let mut chart = log_cost_chart(root, plot, caption, y_desc, last, lo, hi)?;
+        draw(&mut chart)?;
+        draw_legend(&mut chart, plot)?;
+        Ok(())
+    })
+}
+
+/// PSO convergence: best and mean cost (ISE, eq. 27–28) per iteration on a log scale; rows
+/// without a finite positive value are skipped.
+pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String, PlotError> {
+    const P: &str = "convergence.svg";
+    let e = draw_err(P);
+    let best = cost_points(rows, |r| r.best);
+    let mean = cost_points(rows, |r| r.mean);
+    if best.is_empty() && mean.is_empty() {
+        return Err(PlotError::Data {
+            origin: "convergence.csv".into(),
+            message: "no iteration has a finite cost to plot".into(),
+        });
+    }
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    for p in best.iter().chain(&mean) {
+        lo = lo.min(p.1);
+        hi = hi.max(p.1);
+    }
+    let last = rows.iter().map(|r| r.iteration).fold(1.0, f64::max).round() as u32;
+    let y_desc = "cost ISE_v + ISE_θ (log scale)";
+    log_cost_svg(P, caption, y_desc, last, lo, hi, |chart| {
+        for (points, color, width, label) in [
+            (&mean, SECOND, 2, "iteration mean (completed runs)"),
+            (&best, ACTUAL, 3, "global best"),
+        ] {
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().copied(),
+                    color.stroke_width(width),
+                ))
+                .map_err(&e)?
+                .label(label)
+                .legend(legend_line(color));
+        }
+        chart
+            .draw_series(best.iter().map(|p| Circle::new(*p, 3, ACTUAL.filled())))
+            .map_err(&e)?;
+        Ok(())
+    })
+}
+
+fn write(path: &Path, text: &str) -> Result<(), PlotError> {
+    fopid_output::write_atomic(path, text.as_bytes()).map_err(|source| PlotError::Io {
+        path: path.to_owned(),
+        source,
+    })
+}
+
+fn read(path: &Path) -> Result<String, PlotError> {
+    std::fs::read_to_string(path).map_err(|source| PlotError::Io {
+        path: path.to_owned(),
+        source,
+    })
+}
+
+/// Renders every plot the files in `dir` allow: `trajectory.csv` (or `trajectory.arrow` when
+/// there is no CSV; with `navigation.json` when
+/// present: the plans and the final map) → `xy.svg`, `errors.svg`,
+/// `torques.svg` (and `ranges.svg` with range columns); `convergence` (a `convergence.csv`,
+/// if given and present) → `convergence.svg`. Returns the files written, in that order.
+pub fn plot_run(
+    dir: &Path,
+    scene: &Scene,
+    convergence: Option<&Path>,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let csv = dir.join(crate::trajectory::TrajectoryFormat::Csv.file_name());
+    let arrow = dir.join(crate::trajectory::TrajectoryFormat::Arrow.file_name());
+    let traj = if !csv.exists() && arrow.exists() {
+        let origin = arrow.display().to_string();
+        let bytes = std::fs::read(&arrow).map_err(|source| PlotError::Io {
+            path: arrow.clone(),
+            source,
+        })?;
+        let columns = crate::trajectory::arrow_columns(&bytes)
+            .map_err(|message| data::data_error(&origin, message))?;
+        Trajectory::from_columns(columns, &origin)?
+    } else {
+        Trajectory::from_csv(&read(&csv)?, &csv.display().to_string())?
+    };
+    let mut written = Vec::new();
+    let mut put = |name: &str, svg: String| -> Result<(), PlotError> {
+        let p = dir.join(name);
+        write(&p, &svg)?;
+        written.push(p);
+        Ok(())
+    };
+    let nav_path = dir.join(crate::simulation::NAVIGATION_FILE);
+    let navigation: Option<fopid_navigation::NavigationRecord> = if nav_path.exists() {
+        Some(serde_json::from_str(&read(&nav_path)?).map_err(|e| {
+            data_error(
+                &nav_path.display().to_string(),
+                format!("not a navigation record: {e}"),
+            )
+        })?)
+    } else {
+        None
+    };
+    put("xy.svg", xy_svg(&traj, scene, navigation.as_ref())?)?;
+    put("errors.svg", errors_svg(&traj, scene)?)?;
+    put("torques.svg", torques_svg(&traj, scene)?)?;
+    if let Some(svg) = ranges_svg(&traj, scene)? {
+        put("ranges.svg", svg)?;
+    }
+    if let Some(c) = convergence.filter(|c| c.exists()) {
+        let rows = convergence_from_csv(&read(c)?, &c.display().to_string())?;
+        let caption = format!("PSO convergence - {}", scene.name);
+        put("convergence.svg", convergence_svg(&rows, &caption)?)?;
+    }
+    Ok(written)
+}
+
+/// Best cost (ISE, eq. 27–28) per iteration of several PSO runs on one log-scale chart:
+/// `(label, primary, rows)` per run; primary runs (FOPID) are drawn in blue, the others
+/// (integer PID) in red.
+pub fn best_cost_comparison_svg(
+    runs: &[(String, bool, Vec<ConvergenceRow>)],
+    caption: &str,
+) -> Result<String, PlotError> {
+    const P: &str = "best-cost comparison";
+    let e = draw_err(P);
+    let curves: Vec<Vec<(u32, f64)>> = runs
+        .iter()
+        .map(|(_, _, rows)| cost_points(rows, |r| r.best))
+        .collect();
+    let (mut lo, mut hi, mut last) = (f64::INFINITY, 0.0_f64, 1u32);
+    for &(iteration, best) in curves.iter().flatten() {
+        lo = lo.min(best);
+        hi = hi.max(best);
+        last = last.max(iteration);
+    }
+    if !lo.is_finite() {
+        return Err(PlotError::Data {
+            origin: caption.to_owned(),
+            message: "no run has a finite best cost to plot".into(),
+        });
+    }
+    let y_desc = "best cost ISE_v + ISE_θ (log scale)";
+    log_cost_svg(P, caption, y_desc, last, lo, hi, |chart| {
+        let (mut first_primary, mut first_other) = (true, true);
+        for ((label, primary, _), pts) in runs.iter().zip(curves) {
+            let color = if *primary { ACTUAL } else { SECOND };
+            let s = chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                .map_err(&e)?;
+            let first = if *primary {
+                &mut first_primary
+            } else {
+                &mut first_other
+            };
+            if std::mem::take(first) {
+                let name = label.split(" seed").next().unwrap_or(label).to_owned();
+                s.label(format!("{name} (one line per seed)"))
+                    .legend(legend_line(color));
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The Monte-Carlo robustness plot ([`fopid_studies::loop_robustness`]): the empirical distribution
+/// of the draws' ISE (eq. 27–28; fraction of draws with ISE ≤ x, log x), passing draws as
+/// dots, failed draws as crosses, the nominal ISE as a vertical dashed line.
+pub fn robustness_svg(
+    draws: &[(f64, bool)],
+    nominal: f64,
+    caption: &str,
+) -> Result<String, PlotError> {
+    const P: &str = "robustness";
+    let e = draw_err(P);
+    let mut sorted: Vec<(f64, bool)> = draws
+        .iter()
+        .copied()
+        .filter(|(ise, _)| ise.is_finite() && *ise > 0.0)
+        .collect();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let values = sorted
+        .iter()
+        .map(|d| d.0)
+        .chain([nominal])
+        .filter(|v| v.is_finite() && *v > 0.0);
+    let (lo, hi) = values.fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    if !lo.is_finite() {
+        return Err(PlotError::Data {
+            origin: caption.to_owned(),
+            message: "no draw has a finite positive ISE to plot".into(),
+        });
+    }
+    let (lo, hi) = (lo / 1.2, if hi > lo { hi * 1.2 } else { lo * 10.0 });
+    let n = sorted.len().max(1) as f64;
+    svg_of(P, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(caption, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d((lo..hi).log_scale(), 0.0..1.05)
+            .map_err(&e)?;
+        chart
+            .configure_mesh()
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .x_desc("ISE_v + ISE_θ of a draw (log scale)")
+            .y_desc("fraction of draws with ISE ≤ x")
+            .x_label_formatter(&|v| format!("{v:.2e}"))
+            .draw()
+            .map_err(&e)?;
+        let cdf = |k: usize| (k + 1) as f64 / n;
+        chart
+            .draw_series(LineSeries::new(
+                sorted.iter().enumerate().map(|(k, d)| (d.0, cdf(k))),
+                ACTUAL.stroke_width(1),
+            ))
+            .map_err(&e)?;
+        chart
+            .draw_series(
+                sorted
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, d)| d.1)
+                    .map(|(k, d)| Circle::new((d.0, cdf(k)), 4, ACTUAL.filled())),
+            )
+            .map_err(&e)?
+            .label("passed")
+            .legend(|(x, y)| Circle::new((x + 10, y), 4, ACTUAL.filled()));
+        chart
+            .draw_series(
+                sorted
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, d)| !d.1)
+                    .map(|(k, d)| Cross::new((d.0, cdf(k)), 6, SECOND.stroke_width(2))),
+            )
+            .map_err(&e)?
+            .label("failed (diverged, collided or goal missed)")
+            .legend(|(x, y)| Cross::new((x + 10, y), 6, SECOND.stroke_width(2)));
+        if nominal.is_finite() && nominal > 0.0 {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(nominal, 0.0), (nominal, 1.05)],
+                    6,
+                    4,
+                    REFERENCE.stroke_width(2),
+                ))
+                .map_err(&e)?
+                .label("nominal parameters")
+                .legend(legend_line(REFERENCE));
+        }
+        draw_legend(&mut chart, P)
+    })
+}

@@ -1,0 +1,205 @@
+//! How robust a gain set is: the loops' stability margins on the paper's linear plant
+//! ([`margins`]), and a Monte-Carlo test in the rapier world with the robot's physical
+//! parameters varied ([`monte_carlo`]). `fopid robustness` runs both.
+pub mod margins;
+pub mod monte_carlo;
+
+pub use margins::{LinearPlant, Loop, Margins, loop_margins};
+pub use monte_carlo::{Draw, MonteCarlo, MonteCarloReport, Outcome, Spread};
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use fopid_robot::scenario::ResolvedScenario;
+
+/// The files of a robustness study in its output directory.
+pub const REPORT_JSON: &str = "robustness.json";
+/// The table of [`RobustnessReport::table`].
+pub const REPORT_MD: &str = "robustness.md";
+/// One row per Monte-Carlo draw.
+pub const DRAWS_CSV: &str = "draws.csv";
+/// The plot: the draws' ISE distribution against the nominal ISE.
+pub const PLOT_SVG: &str = "robustness.svg";
+
+/// Both parts of a robustness study of one gain set.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RobustnessReport {
+    /// The scenario's name.
+    pub scenario: String,
+    /// Margins of the velocity and azimuth loops on the paper's linear plant.
+    pub margins: [Margins; 2],
+    /// The Monte-Carlo test in the rapier world.
+    pub monte_carlo: MonteCarloReport,
+}
+
+/// Why a study could not run or be written.
+#[derive(Debug, thiserror::Error)]
+pub enum RobustnessError {
+    /// The Monte-Carlo settings or a draw failed.
+    #[error(transparent)]
+    MonteCarlo(#[from] monte_carlo::MonteCarloError),
+    /// An output file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The file.
+        path: String,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The plot could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] fopid_cosim::plot::PlotError),
+}
+
+/// Margins and Monte-Carlo of `resolved` (its gains), with `draws` draws of ±`spread`.
+pub fn study(
+    resolved: &ResolvedScenario,
+    draws: usize,
+    spread: f64,
+    seed: u64,
+) -> Result<RobustnessReport, RobustnessError> {
+    let margins = loop_margins(
+        &resolved.scenario.robot,
+        &resolved.velocity,
+        &resolved.azimuth,
+    );
+    let monte_carlo = MonteCarlo {
+        resolved: resolved.clone(),
+        draws,
+        spread,
+        seed,
+    }
+    .run_all()?;
+    Ok(RobustnessReport {
+        scenario: resolved.scenario.name.clone(),
+        margins,
+        monte_carlo,
+    })
+}
+
+impl RobustnessReport {
+    /// The margins and spread as a Markdown table.
+    pub fn table(&self) -> String {
+        let opt = |x: Option<f64>, unit: &str| {
+            x.map_or("—".to_owned(), |x| format!("{}{unit}", significant(x)))
+        };
+        let mut t = String::from(
+            "| loop | GM | GM (dB) | ω_p (rad/s) | lower GM | PM | ω_c (rad/s) | Ms |\n|---|---|---|---|---|---|---|---|\n",
+        );
+        for m in &self.margins {
+            t += &format!(
+                "| {:?} | {} | {} | {} | {} | {} | {} | {} |\n",
+                m.which,
+                significant(m.gain_margin),
+                significant(m.gain_margin_db),
+                opt(m.phase_crossover, ""),
+                opt(m.lower_gain_margin, ""),
+                opt(m.phase_margin_deg, "°"),
+                opt(m.gain_crossover, ""),
+                significant(m.sensitivity_peak)
+            );
+        }
+        let mc = &self.monte_carlo;
+        t += &format!(
+            "\nMonte-Carlo, rapier world, {} draws of ±{:.0} % (seed {}): nominal ISE {:.6}, \
+             {} failed",
+            mc.draws.len(),
+            100.0 * mc.relative_spread,
+            mc.seed,
+            mc.nominal_ise,
+            mc.failures
+        );
+        if let Some(s) = &mc.spread {
+            t += &format!(
+                "; ISE of the passing draws: min {:.6}, median {:.6}, p90 {:.6}, max {:.6} \
+                 ({:.3}× nominal)",
+                s.min, s.median, s.p90, s.max, s.max_over_nominal
+            );
+        }
+        t + "\n"
+    }
+
+    /// Write [`REPORT_JSON`], [`REPORT_MD`], [`DRAWS_CSV`] and [`PLOT_SVG`] into `out`
+    /// (which must exist), each atomically.
+    pub fn write(&self, out: &Path) -> Result<(), RobustnessError> {
+        let write = |name: &str, text: String| {
+            let path = out.join(name);
+            fopid_output::write_atomic(&path, text).map_err(|source| RobustnessError::Write {
+                path: path.display().to_string(),
+                source,
+            })
+        };
+        write(
+            REPORT_JSON,
+            serde_json::to_string_pretty(self).expect("a report serialises to JSON"),
+        )?;
+        write(
+            REPORT_MD,
+            format!("# Robustness of {}\n\n{}", self.scenario, self.table()),
+        )?;
+        let mut csv = format!(
+            "draw,{},ise,collisions,outcome\n",
+            monte_carlo::VARIED.join(",")
+        );
+        for d in &self.monte_carlo.draws {
+            let factors: Vec<String> = d.factors.iter().map(|f| f.to_string()).collect();
+            let outcome = match &d.outcome {
+                Outcome::Passed => "passed".to_owned(),
+                Outcome::Failed(why) => format!("\"failed: {}\"", why.replace('"', "'")),
+            };
+            csv += &format!(
+                "{},{},{},{},{}\n",
+                d.index,
+                factors.join(","),
+                d.ise,
+                d.collisions,
+                outcome
+            );
+        }
+        write(DRAWS_CSV, csv)?;
+        let points: Vec<(f64, bool)> = self
+            .monte_carlo
+            .draws
+            .iter()
+            .map(|d| (d.ise, d.outcome == Outcome::Passed))
+            .collect();
+        let caption = format!(
+            "{}: ISE over {} draws of ±{:.0} % (GM {} / {}, PM {} / {})",
+            self.scenario,
+            points.len(),
+            100.0 * self.monte_carlo.relative_spread,
+            significant(self.margins[0].gain_margin),
+            significant(self.margins[1].gain_margin),
+            self.margins[0]
+                .phase_margin_deg
+                .map_or("—".into(), |p| format!("{p:.0}°")),
+            self.margins[1]
+                .phase_margin_deg
+                .map_or("—".into(), |p| format!("{p:.0}°")),
+        );
+        write(
+            PLOT_SVG,
+            fopid_cosim::plot::robustness_svg(&points, self.monte_carlo.nominal_ise, &caption)?,
+        )
+    }
+}
+
+/// `x` with four significant digits (∞ for an infinite margin).
+fn significant(x: f64) -> String {
+    if x.is_infinite() {
+        return if x > 0.0 { "∞" } else { "−∞" }.to_owned();
+    }
+    let a = x.abs();
+    if a == 0.0 || (1e-2..1e5).contains(&a) {
+        let decimals = if a == 0.0 {
+            0
+        } else {
+            (3 - a.log10().floor() as i32).max(0) as usize
+        };
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}

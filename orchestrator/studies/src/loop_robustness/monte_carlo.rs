@@ -1,0 +1,249 @@
+//! Monte-Carlo robustness in the rapier world: the robot's mass M, yaw inertia I_v, wheel
+//! inertia I_w, viscous friction c, ground friction μ and, with `[robot.motor]`, the motor's
+//! resistance R and torque constant k_t, each scaled by an independent factor drawn uniformly
+//! from [1 − spread, 1 + spread]; N draws of one gain set.
+//!
+//! Draw i uses a ChaCha8 stream seeded with (`seed`, i), so the table is the same whatever the
+//! thread count and draw i is the same whatever N. Each draw runs the scenario's whole closed
+//! loop (reference layer, avoidance, navigation) with the in-process controllers and reports
+//! ISE_v + ISE_θ (eq. 27–28) and its outcome. A draw *fails* when the run diverges, the robot
+//! touches an obstacle, the goal is found unreachable or is missed at the time limit.
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use fopid_cosim::master::{Controllers, RunOptions, Stop, from_scenario};
+use fopid_robot::scenario::{PlantKind, ResolvedScenario, WorldSection};
+
+/// The parameters a draw varies, in table order.
+pub const VARIED: [&str; 7] = [
+    "M",
+    "Iv",
+    "Iw",
+    "c",
+    "mu",
+    "motor.resistance",
+    "motor.torque_constant",
+];
+
+/// A Monte-Carlo study of one resolved scenario (its gains included).
+#[derive(Debug, Clone)]
+pub struct MonteCarlo {
+    /// The scenario with the gains under test.
+    pub resolved: ResolvedScenario,
+    /// Number of draws N.
+    pub draws: usize,
+    /// Relative half-width of each factor's range (0.2: ±20 %).
+    pub spread: f64,
+    /// Seed of the draws.
+    pub seed: u64,
+}
+
+/// How a draw's run ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind", content = "reason")]
+pub enum Outcome {
+    /// Completed without touching anything and (if there is a goal) reached it.
+    Passed,
+    /// Diverged, collided, unreachable or goal missed: why.
+    Failed(String),
+}
+
+/// One draw: its factors, ISE and outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Draw {
+    /// Draw index i.
+    pub index: usize,
+    /// The factor applied to each of [`VARIED`] (1 for motor constants without a motor).
+    pub factors: [f64; 7],
+    /// ISE_v + ISE_θ of the run (eq. 27–28; of the steps done when it stopped early).
+    pub ise: f64,
+    /// Collision-start events.
+    pub collisions: u64,
+    /// How it ended.
+    pub outcome: Outcome,
+}
+
+/// Order statistics of the passing draws' ISE.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Spread {
+    /// Smallest.
+    pub min: f64,
+    /// Median.
+    pub median: f64,
+    /// 90th percentile (nearest rank).
+    pub p90: f64,
+    /// Largest.
+    pub max: f64,
+    /// Largest over the nominal ISE.
+    pub max_over_nominal: f64,
+}
+
+/// The study's result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MonteCarloReport {
+    /// ISE of the nominal parameters (all factors 1).
+    pub nominal_ise: f64,
+    /// The nominal run's outcome.
+    pub nominal: Outcome,
+    /// Spread of the passing draws' ISE (None when none passed).
+    pub spread: Option<Spread>,
+    /// Draws that failed.
+    pub failures: usize,
+    /// Every draw, by index.
+    pub draws: Vec<Draw>,
+    /// The relative half-width used.
+    pub relative_spread: f64,
+    /// The seed used.
+    pub seed: u64,
+}
+
+/// Why a study cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MonteCarloError {
+    /// The settings are out of range.
+    #[error("{0}")]
+    Settings(String),
+    /// A draw's loop could not be built (the message names the draw and the cause).
+    #[error("draw {index}: {message}")]
+    Draw {
+        /// The draw.
+        index: usize,
+        /// What failed.
+        message: String,
+    },
+}
+
+impl MonteCarlo {
+    /// The factors of draw `index` (module docs).
+    pub fn factors(&self, index: usize) -> [f64; 7] {
+        let mut seed = [0u8; 32];
+        seed[..8].copy_from_slice(&self.seed.to_le_bytes());
+        seed[8..16].copy_from_slice(&(index as u64).to_le_bytes());
+        let mut rng = ChaCha8Rng::from_seed(seed);
+        let has_motor = self.resolved.scenario.robot.motor.is_some();
+        std::array::from_fn(|k| {
+            let f = 1.0 + self.spread * (2.0 * rng.random::<f64>() - 1.0);
+            if VARIED[k].starts_with("motor.") && !has_motor {
+                1.0
+            } else {
+                f
+            }
+        })
+    }
+
+    /// The scenario of one set of factors, on the rapier plant.
+    fn scenario_with(&self, f: &[f64; 7]) -> ResolvedScenario {
+        let mut r = self.resolved.clone();
+        let s = &mut r.scenario;
+        s.plant = PlantKind::Rapier;
+        let robot = &mut s.robot;
+        robot.mass *= f[0];
+        robot.inertia_v *= f[1];
+        robot.inertia_w *= f[2];
+        robot.c *= f[3];
+        if let Some(m) = &mut robot.motor {
+            m.resistance *= f[5];
+            m.torque_constant *= f[6];
+        }
+        let world = s.world.get_or_insert_with(|| WorldSection {
+            arena: None,
+            obstacles: Vec::new(),
+            sensors: rapier_world::SensorParams {
+                count: 0,
+                ..rapier_world::SensorParams::default()
+            },
+            mu: rapier_world::DEFAULT_MU,
+            g: rapier_world::DEFAULT_G,
+            chassis: rapier_world::Chassis::default(),
+        });
+        world.mu *= f[4];
+        r
+    }
+
+    fn run(&self, index: usize, f: [f64; 7]) -> Result<Draw, MonteCarloError> {
+        let resolved = self.scenario_with(&f);
+        let error = |message: String| MonteCarloError::Draw { index, message };
+        let mut master =
+            from_scenario(&resolved, &Controllers::InProcess).map_err(|e| error(e.to_string()))?;
+        let s = master
+            .run(
+                RunOptions {
+                    record_every: 0,
+                    cost_bound: None,
+                },
+                &mut |_| Ok(()),
+            )
+            .map_err(|e| error(e.to_string()))?;
+        let collisions = s.contacts.as_ref().map_or(0, |c| c.collisions);
+        let outcome = match &s.stop {
+            Stop::Diverged { time, reason } => {
+                Outcome::Failed(format!("diverged at t = {time} s: {reason}"))
+            }
+            Stop::Unreachable { reason, .. } => Outcome::Failed(format!("unreachable: {reason}")),
+            Stop::CostBound { .. } => Outcome::Failed("stopped at a cost bound".into()),
+            Stop::Completed if collisions > 0 => {
+                Outcome::Failed(format!("{collisions} collision(s)"))
+            }
+            Stop::Completed => match s.goal.as_ref() {
+                Some(g) if !g.reached => {
+                    Outcome::Failed(g.reason.clone().unwrap_or_else(|| "goal missed".into()))
+                }
+                _ => Outcome::Passed,
+            },
+        };
+        Ok(Draw {
+            index,
+            factors: f,
+            ise: s.ise,
+            collisions,
+            outcome,
+        })
+    }
+
+    /// Run the nominal case and the N draws (in parallel on rayon's pool).
+    pub fn run_all(&self) -> Result<MonteCarloReport, MonteCarloError> {
+        if !(self.spread.is_finite() && self.spread >= 0.0 && self.spread < 1.0) {
+            return Err(MonteCarloError::Settings(format!(
+                "spread = {} must lie in [0, 1) (a relative half-width: 0.2 is ±20 %)",
+                self.spread
+            )));
+        }
+        if self.draws == 0 {
+            return Err(MonteCarloError::Settings("draws must be at least 1".into()));
+        }
+        let nominal = self.run(usize::MAX, [1.0; 7])?;
+        let draws: Vec<Draw> = (0..self.draws)
+            .into_par_iter()
+            .map(|i| self.run(i, self.factors(i)))
+            .collect::<Result<_, _>>()?;
+        let mut passed: Vec<f64> = draws
+            .iter()
+            .filter(|d| d.outcome == Outcome::Passed)
+            .map(|d| d.ise)
+            .collect();
+        passed.sort_by(f64::total_cmp);
+        let rank =
+            |q: f64| passed[((q * passed.len() as f64).ceil() as usize).clamp(1, passed.len()) - 1];
+        let spread = (!passed.is_empty()).then(|| Spread {
+            min: passed[0],
+            median: rank(0.5),
+            p90: rank(0.9),
+            max: passed[passed.len() - 1],
+            max_over_nominal: passed[passed.len() - 1] / nominal.ise,
+        });
+        Ok(MonteCarloReport {
+            nominal_ise: nominal.ise,
+            nominal: nominal.outcome,
+            spread,
+            failures: draws
+                .iter()
+                .filter(|d| d.outcome != Outcome::Passed)
+                .count(),
+            draws,
+            relative_spread: self.spread,
+            seed: self.seed,
+        })
+    }
+}

@@ -1,0 +1,615 @@
+//! The benchmark's files, all under the output directory and each written atomically:
+//!
+//! | file | what |
+//! |---|---|
+//! | `navbench.json` | the request, every world (geometry summary and label), every run, the aggregates |
+//! | `navbench.md` | the overall lines per class and mode, a table per tier, class and mode, definitions |
+//! | `contact_sheet.svg` | one panel per world: obstacles, start, goal, the optimal path (dashed), the travelled path of each mode coloured by success |
+//! | `worlds/NAME.toml` | the scenario of every run (`fopid simulate --scenario worlds/NAME.toml` replays it) |
+//!
+//! Aggregates ([`aggregate`]): a run's success is defined in [`super`]. Ratios are taken over
+//! the runs that reached the goal of a solvable world; medians of an even count are the mean
+//! of the two middle values; a median over no run is absent.
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use serde::Serialize;
+
+use super::{
+    GeneratedWorld, NavbenchError, NavbenchReport, NavbenchRequest, RobotClass, RunRecord, Tier,
+    run_name,
+};
+use fopid_navigation::MapSource;
+use fopid_output::{WriteError, write_atomic};
+use fopid_robot::scenario::Scenario;
+
+/// The median of `values` (mean of the two middle ones for an even count); `None` if empty.
+pub fn median(values: impl IntoIterator<Item = f64>) -> Option<f64> {
+    let mut v: Vec<f64> = values.into_iter().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    })
+}
+
+/// 100 · part / whole; `None` when whole is 0.
+fn percent(part: usize, whole: usize) -> Option<f64> {
+    (whole > 0).then(|| 100.0 * part as f64 / whole as f64)
+}
+
+/// The statistics of one (tier, class, mode).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GroupStats {
+    /// The tier.
+    pub tier: Tier,
+    /// The robot class.
+    pub class: RobotClass,
+    /// The map mode.
+    pub mode: MapSource,
+    /// Runs (one per world).
+    pub worlds: usize,
+    /// Successful runs.
+    pub successes: usize,
+    /// 100 · successes / worlds.
+    pub success_pct: Option<f64>,
+    /// Collision-start events over the runs.
+    pub collisions: u64,
+    /// Runs that reported the goal unreachable on an unsolvable world.
+    pub unreachable_correct: usize,
+    /// Runs that reported the goal unreachable on a solvable world.
+    pub unreachable_false: usize,
+    /// Median travelled / optimal length.
+    pub median_path_ratio: Option<f64>,
+    /// Median time to goal / (optimal length / cruise speed).
+    pub median_time_ratio: Option<f64>,
+    /// Runs that stopped on an error.
+    pub errors: usize,
+}
+
+/// The overall line of one (class, mode): the figures the benchmark's targets are judged by.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OverallStats {
+    /// The robot class.
+    pub class: RobotClass,
+    /// The map mode.
+    pub mode: MapSource,
+    /// Runs on solvable worlds.
+    pub solvable_runs: usize,
+    /// Of them, successful.
+    pub solvable_successes: usize,
+    /// 100 · solvable successes / solvable runs.
+    pub success_pct: Option<f64>,
+    /// Runs on unsolvable worlds.
+    pub unsolvable_runs: usize,
+    /// Of them, successful (unreachable reported, no collision).
+    pub unsolvable_successes: usize,
+    /// Collision-start events over all runs of the class and mode.
+    pub collisions: u64,
+    /// Median travelled / optimal length over the solvable runs that reached the goal.
+    pub median_path_ratio: Option<f64>,
+    /// Median time ratio over the same runs.
+    pub median_time_ratio: Option<f64>,
+}
+
+/// Everything [`aggregate`] computes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Aggregates {
+    /// Per (tier, class, mode), in the request's order: tier, then class, then mode.
+    pub groups: Vec<GroupStats>,
+    /// Per (class, mode).
+    pub overall: Vec<OverallStats>,
+    /// Collision-start events over every run.
+    pub total_collisions: u64,
+    /// Runs.
+    pub total_runs: usize,
+    /// Runs that stopped on an error.
+    pub errors: usize,
+}
+
+/// The aggregates of a set of runs for the classes, modes and tiers of `request`.
+pub fn aggregate(request: &NavbenchRequest, runs: &[RunRecord]) -> Aggregates {
+    let mut groups = Vec::new();
+    for &tier in &request.tiers {
+        for &class in &request.classes {
+            for &mode in &request.modes {
+                let g: Vec<&RunRecord> = runs
+                    .iter()
+                    .filter(|r| r.tier == tier && r.class == class && r.mode == mode)
+                    .collect();
+                let successes = g.iter().filter(|r| r.success).count();
+                groups.push(GroupStats {
+                    tier,
+                    class,
+                    mode,
+                    worlds: g.len(),
+                    successes,
+                    success_pct: percent(successes, g.len()),
+                    collisions: g.iter().map(|r| r.collisions).sum(),
+                    unreachable_correct: g
+                        .iter()
+                        .filter(|r| !r.solvable && r.unreachable_reported)
+                        .count(),
+                    unreachable_false: g
+                        .iter()
+                        .filter(|r| r.solvable && r.unreachable_reported)
+                        .count(),
+                    median_path_ratio: median(g.iter().filter_map(|r| r.path_length_ratio)),
+                    median_time_ratio: median(g.iter().filter_map(|r| r.time_ratio)),
+                    errors: g.iter().filter(|r| r.error.is_some()).count(),
+                });
+            }
+        }
+    }
+    let mut overall = Vec::new();
+    for &class in &request.classes {
+        for &mode in &request.modes {
+            let all: Vec<&RunRecord> = runs
+                .iter()
+                .filter(|r| r.class == class && r.mode == mode)
+                .collect();
+            let solvable: Vec<&RunRecord> = all.iter().copied().filter(|r| r.solvable).collect();
+            let unsolvable: Vec<&RunRecord> = all.iter().copied().filter(|r| !r.solvable).collect();
+            let solvable_successes = solvable.iter().filter(|r| r.success).count();
+            overall.push(OverallStats {
+                class,
+                mode,
+                solvable_runs: solvable.len(),
+                solvable_successes,
+                success_pct: percent(solvable_successes, solvable.len()),
+                unsolvable_runs: unsolvable.len(),
+                unsolvable_successes: unsolvable.iter().filter(|r| r.success).count(),
+                collisions: all.iter().map(|r| r.collisions).sum(),
+                median_path_ratio: median(solvable.iter().filter_map(|r| r.path_length_ratio)),
+                median_time_ratio: median(solvable.iter().filter_map(|r| r.time_ratio)),
+            });
+        }
+    }
+    Aggregates {
+        groups,
+        overall,
+        total_collisions: runs.iter().map(|r| r.collisions).sum(),
+        total_runs: runs.len(),
+        errors: runs.iter().filter(|r| r.error.is_some()).count(),
+    }
+}
+
+/// A world as `navbench.json` lists it (the geometry is in its scenario files).
+#[derive(Debug, Serialize)]
+struct WorldEntry<'a> {
+    id: &'a str,
+    class: RobotClass,
+    tier: Tier,
+    index: usize,
+    variant: &'static str,
+    attempts: usize,
+    arena: [f64; 4],
+    obstacles: usize,
+    start: [f64; 3],
+    goal: [f64; 2],
+    solvable: bool,
+    verdict: Option<String>,
+    optimal_length: Option<f64>,
+    optimal_path: &'a [[f64; 2]],
+    straight_distance: f64,
+    scenarios: Vec<String>,
+}
+
+#[derive(Debug, Serialize)]
+struct JsonReport<'a> {
+    request: &'a NavbenchRequest,
+    cruise_speed: f64,
+    goal_tolerance: f64,
+    generation_seconds: f64,
+    run_seconds: f64,
+    aggregates: Aggregates,
+    worlds: Vec<WorldEntry<'a>>,
+    runs: &'a [RunRecord],
+}
+
+/// The file name of a run's scenario under `worlds/`.
+pub fn scenario_file(world: &GeneratedWorld, mode: MapSource) -> String {
+    format!("{}.toml", run_name(world, mode))
+}
+
+/// The text of `navbench.json`.
+pub fn json(report: &NavbenchReport) -> String {
+    let worlds = report
+        .worlds
+        .iter()
+        .map(|w| WorldEntry {
+            id: &w.id,
+            class: w.class,
+            tier: w.tier,
+            index: w.index,
+            variant: w.variant,
+            attempts: w.attempts,
+            arena: [w.arena.x_min, w.arena.y_min, w.arena.x_max, w.arena.y_max],
+            obstacles: w.obstacles.len(),
+            start: [w.start.x, w.start.y, w.start.theta],
+            goal: w.goal,
+            solvable: w.label.solvable,
+            verdict: w.label.verdict.map(|e| e.to_string()),
+            optimal_length: w.label.optimal_length,
+            optimal_path: &w.label.optimal_path,
+            straight_distance: w.straight_distance(),
+            scenarios: report
+                .request
+                .modes
+                .iter()
+                .map(|&m| format!("worlds/{}", scenario_file(w, m)))
+                .collect(),
+        })
+        .collect();
+    let doc = JsonReport {
+        request: &report.request,
+        cruise_speed: report.cruise_speed,
+        goal_tolerance: super::GOAL_TOLERANCE,
+        generation_seconds: report.generation_seconds,
+        run_seconds: report.run_seconds,
+        aggregates: aggregate(&report.request, &report.runs),
+        worlds,
+        runs: &report.runs,
+    };
+    serde_json::to_string_pretty(&doc).expect("the report serialises") + "\n"
+}
+
+fn cell(v: Option<f64>, digits: usize) -> String {
+    v.map(|x| format!("{x:.digits$}"))
+        .unwrap_or_else(|| "–".into())
+}
+
+fn names<T>(v: &[T], name: impl Fn(&T) -> &'static str) -> String {
+    v.iter().map(name).collect::<Vec<_>>().join(", ")
+}
+
+/// The text of `navbench.md`.
+pub fn markdown(report: &NavbenchReport) -> String {
+    use std::fmt::Write;
+    let r = &report.request;
+    let a = aggregate(r, &report.runs);
+    let mut s = String::new();
+    let _ = writeln!(s, "# Navigation benchmark\n");
+    let _ = writeln!(
+        s,
+        "Seed {}, {} world(s) per tier and class; classes {}; map modes {}; tiers {}. \
+         Cruise speed {} m/s, goal tolerance {} m. {} runs; generation {:.1} s, runs {:.1} s \
+         (wall clock).\n",
+        r.seed,
+        r.worlds_per_tier,
+        names(&r.classes, |c| c.name()),
+        names(&r.modes, |m| m.name()),
+        names(&r.tiers, |t| t.name()),
+        report.cruise_speed,
+        super::GOAL_TOLERANCE,
+        a.total_runs,
+        report.generation_seconds,
+        report.run_seconds
+    );
+    let _ = writeln!(s, "## Overall\n");
+    let _ = writeln!(
+        s,
+        "| class | mode | solvable runs | success % | unsolvable runs | unreachable reported | \
+         collisions | median path-length ratio | median time ratio |"
+    );
+    let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|");
+    for o in &a.overall {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            o.class,
+            o.mode.name(),
+            o.solvable_runs,
+            cell(o.success_pct, 1),
+            o.unsolvable_runs,
+            o.unsolvable_successes,
+            o.collisions,
+            cell(o.median_path_ratio, 3),
+            cell(o.median_time_ratio, 3)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nTotal collisions over all {} runs: **{}**. Runs stopped on an error: {}.\n",
+        a.total_runs, a.total_collisions, a.errors
+    );
+    let _ = writeln!(s, "## Per tier\n");
+    let _ = writeln!(
+        s,
+        "| tier | class | mode | worlds | success % | collisions | unreachable correctly \
+         reported | unreachable falsely reported | median path-length ratio | median time \
+         ratio | errors |"
+    );
+    let _ = writeln!(s, "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for g in &a.groups {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            g.tier,
+            g.class,
+            g.mode.name(),
+            g.worlds,
+            cell(g.success_pct, 1),
+            g.collisions,
+            if g.tier.solvable() {
+                "–".to_owned()
+            } else {
+                g.unreachable_correct.to_string()
+            },
+            g.unreachable_false,
+            cell(g.median_path_ratio, 3),
+            cell(g.median_time_ratio, 3),
+            g.errors
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n## Definitions\n\n\
+         - **Success** on a solvable world: the goal reached (within the tolerance at the time \
+         limit) with no collision. On an unsolvable world: the navigator reported the goal \
+         unreachable (the run stopped as unreachable, or its navigation summary gives a \
+         reason) with no collision.\n\
+         - **Labels**: the planner on the true map (0.05 m cells) for the class's footprint \
+         (chassis + the navigator's planning margin); the **optimal length** is its smoothed \
+         shortest path.\n\
+         - **Time limit** of a run: 3 × optimal length / cruise speed + 30 s, rounded up to \
+         whole seconds (unsolvable worlds: the arena's perimeter for the optimal length).\n\
+         - **Path-length ratio**: travelled length / optimal length; **time ratio**: time to \
+         goal / (optimal length / cruise speed). Both over the runs that reached the goal of \
+         a solvable world; the time to goal is when the robot entered the tolerance for \
+         good.\n\
+         - **Collisions**: collision-start events of the chassis with an obstacle or wall.\n\
+         - Every run's scenario is in `worlds/`: `fopid simulate --scenario \
+         worlds/NAME.toml --in-process --out DIR` replays it. The contact sheet is \
+         `contact_sheet.svg`.\n"
+    );
+    s
+}
+
+const PANEL: (u32, u32) = (260, 230);
+const COLUMNS: u32 = 8;
+const HEADER: u32 = 48;
+const OK: RGBColor = RGBColor(30, 150, 60);
+const FAIL: RGBColor = RGBColor(210, 40, 40);
+const OPTIMAL: RGBColor = RGBColor(70, 70, 70);
+const OBSTACLE: RGBColor = RGBColor(160, 110, 60);
+const WALL: RGBColor = RGBColor(70, 70, 70);
+const START: RGBColor = RGBColor(40, 90, 200);
+
+fn draw_err<E: std::fmt::Debug>(e: E) -> NavbenchError {
+    NavbenchError::Draw(format!("{e:?}"))
+}
+
+/// Every k-th point so that at most `max` remain (the last one kept).
+fn thinned(points: &[[f64; 2]], max: usize) -> Vec<(f64, f64)> {
+    let k = points.len().div_ceil(max).max(1);
+    let mut out: Vec<(f64, f64)> = points.iter().step_by(k).map(|p| (p[0], p[1])).collect();
+    if let Some(last) = points.last()
+        && !(points.len() - 1).is_multiple_of(k)
+    {
+        out.push((last[0], last[1]));
+    }
+    out
+}
+
+fn panel(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    world: &GeneratedWorld,
+    runs: &[&RunRecord],
+) -> Result<(), NavbenchError> {
+    let verdicts: Vec<String> = runs
+        .iter()
+        .map(|r| {
+            format!(
+                "{}:{}",
+                &r.mode.name()[..1].to_uppercase(),
+                if r.success { "ok" } else { "fail" }
+            )
+        })
+        .collect();
+    let caption = format!("{} {}", world.id, verdicts.join(" "));
+    let a = world.arena;
+    let t = a.wall_thickness;
+    let (mut xr, mut yr) = ((a.x_min - t)..(a.x_max + t), (a.y_min - t)..(a.y_max + t));
+    // Equal scales: widen the narrower range to the plotting area's ratio.
+    let (pw, ph) = (PANEL.0 as f64 - 8.0, PANEL.1 as f64 - 26.0);
+    let (w, h) = (xr.end - xr.start, yr.end - yr.start);
+    if w / h < pw / ph {
+        let grow = 0.5 * (h * pw / ph - w);
+        xr = (xr.start - grow)..(xr.end + grow);
+    } else {
+        let grow = 0.5 * (w * ph / pw - h);
+        yr = (yr.start - grow)..(yr.end + grow);
+    }
+    let px_per_m = pw / (xr.end - xr.start);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 12))
+        .margin(4)
+        .build_cartesian_2d(xr, yr)
+        .map_err(draw_err)?;
+    let walls = fopid_cosim::plot::arena_walls(&a);
+    chart
+        .draw_series(walls.iter().map(|w| Rectangle::new(*w, WALL.filled())))
+        .map_err(draw_err)?;
+    // Circles as SVG circles (pillar fields have hundreds), the rest as polygons.
+    chart
+        .draw_series(world.obstacles.iter().filter_map(|o| match o {
+            rapier_world::Obstacle::Circle { center, radius, .. } => Some(Circle::new(
+                (center[0], center[1]),
+                (radius * px_per_m).max(1.0),
+                OBSTACLE.filled(),
+            )),
+            _ => None,
+        }))
+        .map_err(draw_err)?;
+    chart
+        .draw_series(world.obstacles.iter().filter_map(|o| {
+            match o {
+                rapier_world::Obstacle::Circle { .. } => None,
+                other => Some(Polygon::new(
+                    fopid_cosim::plot::outline(other)
+                        .into_iter()
+                        .map(|p| (p[0], p[1]))
+                        .collect::<Vec<_>>(),
+                    OBSTACLE.filled(),
+                )),
+            }
+        }))
+        .map_err(draw_err)?;
+    if world.label.optimal_path.len() > 1 {
+        chart
+            .draw_series(DashedLineSeries::new(
+                world.label.optimal_path.iter().map(|p| (p[0], p[1])),
+                5,
+                3,
+                OPTIMAL.stroke_width(1),
+            ))
+            .map_err(draw_err)?;
+    }
+    for r in runs {
+        let color = if r.success { OK } else { FAIL };
+        // Sensed thick, known thin.
+        let width = if r.mode == MapSource::Sensed { 2 } else { 1 };
+        chart
+            .draw_series(LineSeries::new(
+                thinned(&r.path, 400),
+                color.stroke_width(width),
+            ))
+            .map_err(draw_err)?;
+    }
+    chart
+        .draw_series(std::iter::once(TriangleMarker::new(
+            (world.start.x, world.start.y),
+            4,
+            START.filled(),
+        )))
+        .map_err(draw_err)?;
+    chart
+        .draw_series(std::iter::once(Cross::new(
+            (world.goal[0], world.goal[1]),
+            4,
+            BLACK.stroke_width(2),
+        )))
+        .map_err(draw_err)?;
+    Ok(())
+}
+
+/// The text of `contact_sheet.svg`: a header line, then one panel per world (left to right,
+/// [`COLUMNS`] per row) with every run of the world drawn over it.
+pub fn contact_sheet(report: &NavbenchReport) -> Result<String, NavbenchError> {
+    let n = report.worlds.len().max(1) as u32;
+    let rows = n.div_ceil(COLUMNS);
+    let size = (PANEL.0 * COLUMNS, HEADER + PANEL.1 * rows);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let (head, body) = root.split_vertically(HEADER);
+        let style = ("sans-serif", 15).into_font().color(&BLACK);
+        head.draw_text(
+            &format!(
+                "navbench seed {}: {} worlds. Travelled path green = success, red = failure \
+                 (sensed map thick, known map thin; caption S/K = sensed/known);",
+                report.request.seed,
+                report.worlds.len()
+            ),
+            &style,
+            (8, 6),
+        )
+        .map_err(draw_err)?;
+        head.draw_text(
+            "dashed grey = optimal path on the true map; blue triangle = start, black cross = \
+             goal; brown = obstacles.",
+            &style,
+            (8, 26),
+        )
+        .map_err(draw_err)?;
+        let panels = body.split_evenly((rows as usize, COLUMNS as usize));
+        for (world, area) in report.worlds.iter().zip(&panels) {
+            let runs: Vec<&RunRecord> =
+                report.runs.iter().filter(|r| r.world == world.id).collect();
+            panel(area, world, &runs)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+fn write(path: &Path, text: &str) -> Result<PathBuf, NavbenchError> {
+    write_atomic(path, text.as_bytes()).map_err(WriteError::at(path))?;
+    Ok(path.to_owned())
+}
+
+/// Write the scenario of every (world, mode) to `out/worlds/` (created if missing); returns
+/// the files written.
+pub fn write_worlds(
+    out: &Path,
+    worlds: &[GeneratedWorld],
+    modes: &[MapSource],
+) -> Result<Vec<PathBuf>, NavbenchError> {
+    let dir = out.join("worlds");
+    std::fs::create_dir_all(&dir).map_err(WriteError::at(&dir))?;
+    let template = super::template()?;
+    let mut written = Vec::new();
+    for world in worlds {
+        for &mode in modes {
+            let scenario: Scenario = super::scenario_for(world, mode, &template)?;
+            let text = scenario
+                .to_toml()
+                .map_err(|source| NavbenchError::Scenario {
+                    id: scenario.name.clone(),
+                    source,
+                })?;
+            let header = format!(
+                "# {}\n# Replay: fopid simulate --scenario {} --in-process --out DIR\n",
+                scenario.description,
+                scenario_file(world, mode)
+            );
+            written.push(write(
+                &dir.join(scenario_file(world, mode)),
+                &(header + &text),
+            )?);
+        }
+    }
+    Ok(written)
+}
+
+/// Write `navbench.json`, `navbench.md` and `contact_sheet.svg` into `out` (created if
+/// missing); returns the files written. The scenarios are written by [`write_worlds`].
+pub fn write_report(out: &Path, report: &NavbenchReport) -> Result<Vec<PathBuf>, NavbenchError> {
+    std::fs::create_dir_all(out).map_err(WriteError::at(out))?;
+    Ok(vec![
+        write(&out.join("navbench.json"), &json(report))?,
+        write(&out.join("navbench.md"), &markdown(report))?,
+        write(&out.join("contact_sheet.svg"), &contact_sheet(report)?)?,
+    ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_by_hand() {
+        assert_eq!(median([3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(median([4.0, 1.0, 3.0, 2.0]), Some(2.5));
+        assert_eq!(median([f64::NAN, 5.0]), Some(5.0));
+        assert_eq!(median(std::iter::empty()), None);
+    }
+
+    #[test]
+    fn thinning_keeps_the_ends() {
+        let pts: Vec<[f64; 2]> = (0..10).map(|i| [i as f64, 0.0]).collect();
+        let t = thinned(&pts, 4);
+        assert_eq!(t.first(), Some(&(0.0, 0.0)));
+        assert_eq!(t.last(), Some(&(9.0, 0.0)));
+        assert!(t.len() <= 5);
+        assert_eq!(thinned(&pts, 100).len(), 10);
+    }
+}

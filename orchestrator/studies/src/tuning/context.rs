@@ -1,0 +1,94 @@
+//! The tuning context: what determines the cost of a PSO position besides the gains. It is
+//! written into every checkpoint, and a resumed run must have the same one, so a checkpoint of
+//! another problem is refused, naming the first field that differs.
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+use fopid_fmu::core::Parameters;
+use serde_json::Value;
+
+use super::TuneError;
+use fopid_robot::scenario::ResolvedScenario;
+
+/// The parameters of one loop that the PSO does not tune, as JSON.
+fn fixed_parameters(p: &Parameters) -> Value {
+    let mut v = serde_json::to_value(p).expect("parameters serialise to JSON");
+    if let Value::Object(m) = &mut v {
+        for k in ["kp", "ki", "kd", "lambda", "mu"] {
+            m.remove(k);
+        }
+    }
+    v
+}
+
+/// The whole scenario (plant, reference, robot, initial state, limits, duration, step and any
+/// other table that a plant reads) except its description, its `[pso]` table (whose settings
+/// are in the checkpoint's configuration and search space) and its controller tables, which
+/// are replaced by the resolved non-tuned parameters of both loops (method and its
+/// parameters, Ts, limits, …).
+pub fn tuning_context(r: &ResolvedScenario) -> Value {
+    let mut v = serde_json::to_value(&r.scenario).expect("a scenario serialises to JSON");
+    if let Value::Object(m) = &mut v {
+        for k in ["description", "pso"] {
+            m.remove(k);
+        }
+        m.insert("velocity".into(), fixed_parameters(&r.velocity));
+        m.insert("azimuth".into(), fixed_parameters(&r.azimuth));
+    }
+    v
+}
+
+/// `a.b.c → value` for every leaf of a JSON document.
+fn flatten(prefix: &str, v: &Value, out: &mut BTreeMap<String, Value>) {
+    match v {
+        Value::Object(m) if !m.is_empty() => {
+            for (k, x) in m {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten(&key, x, out);
+            }
+        }
+        _ => {
+            out.insert(prefix.to_owned(), v.clone());
+        }
+    }
+}
+
+/// Checks that a checkpoint's tuning context equals the current one; the error names the
+/// first field that differs.
+pub fn check_context(
+    path: &Path,
+    checkpoint: Option<&Value>,
+    current: &Value,
+) -> Result<(), TuneError> {
+    let Some(checkpoint) = checkpoint else {
+        return Err(TuneError::Checkpoint {
+            path: path.to_owned(),
+            message: "it has no tuning context (it was not written by `fopid tune`); choose \
+                      another output directory"
+                .into(),
+        });
+    };
+    let (mut a, mut b) = (BTreeMap::new(), BTreeMap::new());
+    flatten("", checkpoint, &mut a);
+    flatten("", current, &mut b);
+    let keys: BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+    for k in keys {
+        let (x, y) = (a.get(k), b.get(k));
+        if x != y {
+            let show = |v: Option<&Value>| v.map_or("absent".to_owned(), |v| v.to_string());
+            return Err(TuneError::Checkpoint {
+                path: path.to_owned(),
+                message: format!(
+                    "it belongs to another run: scenario {k} is {} in the checkpoint but {} now",
+                    show(x),
+                    show(y)
+                ),
+            });
+        }
+    }
+    Ok(())
+}
