@@ -1,15 +1,16 @@
-//! FOPID controller (paper eq. 22–23) and its FMI 2.0 Co-Simulation shell.
+//! FOPID controller (paper eq. 22–23) and its FMI 2.0 and 3.0 Co-Simulation shells.
 //!
 //! - [`core`]: the controller maths, no FFI.
-//! - [`variables`]: the table of FMU variables, the single source of truth for the shell and
-//!   for `modelDescription.xml`.
-//! - [`model_description`]: generates `modelDescription.xml` from that table.
+//! - [`controller`]: the controller as an FMU: its variable table (the single source of truth
+//!   for the shells and for `modelDescription.xml`), its model and its description.
 //! - [`fmi2`]: the generic FMI 2.0 shell (`fmi2*` C ABI, exported per model by
-//!   [`export_fmi2!`]) and the controller's model. The binary `FopidController.so` is built by
-//!   the `fopid-controller-fmu` crate (`fmu/controller`).
+//!   [`export_fmi2!`]). The binary `FopidController.so` is built by the `fopid-controller-fmu`
+//!   crate (`fmu/controller`).
+//! - [`fmi3`]: the FMI 3.0 shell.
 #![deny(unsafe_code)] // only the FMI shell's `exports` and `instance` modules allow it
+pub mod controller;
 pub mod core;
 pub mod fmi2;
 pub mod fmi3;
-pub mod model_description;
-pub mod variables;
+
+pub use controller::{model_description, variables};

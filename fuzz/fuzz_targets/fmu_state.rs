@@ -1,11 +1,11 @@
 //! Fuzz target: FMU-state deserialisation. Arbitrary bytes go to
-//! `fopid_fmu::fmi2::model::deserialize_state` (the parser behind fmi2DeSerializeFMUstate);
+//! `fopid_fmu::controller::model::deserialize_state` (the parser behind fmi2DeSerializeFMUstate);
 //! half of the inputs are a real serialised state with the fuzz bytes laid over its end, so
 //! the fuzzer reaches deep into the format. Whatever the bytes: an error or a model that can be
 //! stepped and serialised again — never a panic, an abort or a huge allocation.
 #![no_main]
 
-use fopid_fmu::fmi2::model::{Model, deserialize_state, serialize_state};
+use fopid_fmu::controller::model::{Model, deserialize_state, serialize_state};
 use fopid_fmu::fmi2::state::ModelState;
 use libfuzzer_sys::fuzz_target;
 

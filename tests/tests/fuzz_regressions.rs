@@ -21,7 +21,7 @@
 
 use std::path::{Path, PathBuf};
 
-use fopid_fmu::fmi2::model::{ShellError, deserialize_state, serialize_state};
+use fopid_fmu::controller::model::{ShellError, deserialize_state, serialize_state};
 use fopid_fmu::fmi2::state::ModelState;
 use fopid_importer::{Fmu, ImportError, ModelDescription, OpenOptions};
 use fopid_robot::scenario::Scenario;
@@ -96,7 +96,7 @@ fn fmu_state_inputs() {
         }
     }
     // Every stored input is refused today (the corpus picks are cut or corrupted states); the
-    // accepted branch is exercised by the bit-flip test of fopid_fmu::fmi2::model.
+    // accepted branch is exercised by the bit-flip test of fopid_fmu::controller::model.
     println!("{rejected} rejected, {accepted} accepted");
     assert!(rejected > 0, "no input exercised the error checks");
 }

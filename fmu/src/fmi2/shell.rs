@@ -13,8 +13,6 @@ use serde::de::DeserializeOwned;
 
 use super::description::{DefaultExperiment, OutputDependencies, Unit, Value, Variable};
 use super::state::ModelState;
-use crate::core::ParameterError;
-use crate::variables::SetParameterError;
 
 /// An error of an FMI call, shown to the master through the logger. The messages name the
 /// offending variable, value reference or argument.
@@ -68,12 +66,6 @@ pub enum ShellError {
         /// The rejected value.
         value: f64,
     },
-    /// A controller parameter value that cannot be stored.
-    #[error("{0}")]
-    Parameter(#[from] SetParameterError),
-    /// The controller's parameters are inconsistent (the core's message).
-    #[error("invalid parameters: {0}")]
-    InvalidParameters(#[from] ParameterError),
     /// A model's own error (its message names what was wrong).
     #[error("{0}")]
     Model(String),

@@ -1,6 +1,6 @@
 //! Generation of the FMI 3.0 `modelDescription.xml` of `FopidController.fmu` (FMI 3.0
-//! Co-Simulation) from the variable table in [`crate::variables`], the single source of truth
-//! it shares with the FMI 2.0 description ([`crate::model_description`]).
+//! Co-Simulation) from the variable table in [`crate::controller::variables`], the single source of truth
+//! it shares with the FMI 2.0 description ([`crate::controller::model_description`]).
 //!
 //! The FMI 2.0 → 3.0 mapping: `<ScalarVariable><Real/>` → `<Float64>`, `<Integer>` → `<Int32>`
 //! (with `min`/`max`), `<Boolean>` → `<Boolean>`, the attributes moving onto the typed element;
@@ -14,12 +14,12 @@
 
 use std::fmt::Write as _;
 
-use crate::core::Parameters;
-use crate::fmi2::description::{escape, format_real};
-use crate::variables::{
+use crate::controller::variables::{
     Causality, GUID, Initial, LOG_CATEGORIES, MODEL_IDENTIFIER, UNITS, VARIABLES, Value, VarType,
     Variable,
 };
+use crate::core::Parameters;
+use crate::fmi2::description::{escape, format_real};
 
 /// Name of the independent variable (simulation time).
 pub const TIME_NAME: &str = "time";

@@ -19,9 +19,9 @@ use super::state::{Fmi3State, Function};
 use super::types::{
     fmi3DependencyKind, fmi3Dependent, fmi3Error, fmi3OK, fmi3Status, fmi3ValueReference,
 };
-use crate::fmi2::model::{self, Model, ShellError, TIME_TOLERANCE};
-use crate::model_description::format_real;
-use crate::variables::{
+use crate::controller::model::{self, Model, ShellError, TIME_TOLERANCE};
+use crate::controller::model_description::format_real;
+use crate::controller::variables::{
     self, Causality, GUID, LOG_CATEGORIES, MODEL_IDENTIFIER, Value, Variability, Variable,
 };
 
@@ -783,11 +783,6 @@ impl Instance {
             }
             None => self.register_state(saved),
         })
-    }
-
-    /// Number of FMU states this instance owns.
-    pub fn fmu_state_count(&self) -> usize {
-        self.fmu_states.len()
     }
 }
 

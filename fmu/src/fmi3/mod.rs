@@ -5,8 +5,8 @@
 //! - [`types`]: the FMI 3.0 C types, written from the standard (no bindgen).
 //! - [`state`]: the Co-Simulation calling-sequence table.
 //! - [`description`]: the FMI 3.0 `modelDescription.xml`, generated from
-//!   [`crate::variables::VARIABLES`] like the FMI 2.0 one ([`model_description`]).
-//! - [`instance`]: one instance over the FMI 2.0 FMU's [`crate::fmi2::model::Model`], so the
+//!   [`crate::controller::variables::VARIABLES`] like the FMI 2.0 one ([`model_description`]).
+//! - [`instance`]: one instance over the FMI 2.0 FMU's [`crate::controller::model::Model`], so the
 //!   two FMUs compute identical results.
 pub mod description;
 pub mod instance;
@@ -17,9 +17,6 @@ pub use description::{TIME_NAME, TIME_VALUE_REFERENCE, model_description};
 pub use instance::{CoSimulationArgs, Fmi3Error, Instance, LogSink};
 pub use state::{Fmi3State, Function};
 
-/// The string `fmi3GetVersion` returns.
-pub const FMI_VERSION: &str = "3.0";
-
 /// The FMI 3.0 platform tuple of the binary (FMI 3.0 §2.5.1.1): `binaries/x86_64-linux/`.
 pub const PLATFORM_TUPLE: &str = "x86_64-linux";
 
@@ -27,6 +24,6 @@ pub const PLATFORM_TUPLE: &str = "x86_64-linux";
 pub fn binary_entry() -> String {
     format!(
         "binaries/{PLATFORM_TUPLE}/{}.so",
-        crate::variables::MODEL_IDENTIFIER
+        crate::controller::variables::MODEL_IDENTIFIER
     )
 }

@@ -22,7 +22,7 @@ use std::fs;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use fopid_fmu::fmi2::description::write_model_description;
+use fopid_fmu::fmi2::write_model_description;
 use fopid_fmu::variables::MODEL_IDENTIFIER;
 
 use fopid_robot::fmus::navigator::{self, NavigatorModel};

@@ -1,7 +1,7 @@
 //! How the master talks to a controller: the [`ControllerBackend`] trait and its in-process
 //! implementation (the FMU's model called directly, no FFI).
 use fopid_fmu::core::{Controller, Parameters};
-use fopid_fmu::fmi2::model::{Model, ShellError};
+use fopid_fmu::controller::model::{Model, ShellError};
 
 /// A controller call that failed; carries the FMU's logged messages when there are any.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -41,7 +41,7 @@ pub trait ControllerBackend: Send {
 /// A thin wrapper over [`Model`], the type the FMU's C ABI drives, started at time 0 with the
 /// stop time [`FmuController`](super::FmuController) would pass: the sampling rule (samples at t_k = k·Ts, `do_step(t, h)` commits those in
 /// [t, t + h), feedthrough at a sample time and zero-order hold between samples, within
-/// [`SAMPLE_TOLERANCE`](fopid_fmu::fmi2::model::SAMPLE_TOLERANCE)·Ts) and the argument
+/// [`SAMPLE_TOLERANCE`](fopid_fmu::controller::model::SAMPLE_TOLERANCE)·Ts) and the argument
 /// checks are the FMU's own, so both paths give identical numbers for any communication step.
 /// A step looks up no variable and allocates nothing.
 #[derive(Debug, Clone)]

@@ -1,7 +1,7 @@
 //! The table of `FopidController` FMU variables: THE single source of truth.
 //!
 //! The FMI 2.0 shell ([`crate::fmi2`]) resolves value references through [`VARIABLES`] for every
-//! `fmi2Get*`/`fmi2Set*`, and [`crate::model_description`] generates `modelDescription.xml` from
+//! `fmi2Get*`/`fmi2Set*`, and [`crate::controller::model_description`] generates `modelDescription.xml` from
 //! the same table. Start values come from [`Parameters::default`] (the controller core's
 //! defaults), never from a second copy.
 //!
@@ -415,15 +415,6 @@ pub fn by_id(id: VarId) -> &'static Variable {
         .iter()
         .find(|v| v.id == id)
         .expect("every VarId has a row in VARIABLES")
-}
-
-/// The 1-based `<ModelVariables>` index of a variable (as used in `<ModelStructure>`).
-pub fn index_of(id: VarId) -> usize {
-    VARIABLES
-        .iter()
-        .position(|v| v.id == id)
-        .expect("every VarId has a row in VARIABLES")
-        + 1
 }
 
 /// The value of a parameter variable in `params`; None for inputs and outputs.

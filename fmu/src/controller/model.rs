@@ -13,19 +13,33 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::variables::{self, Causality, UNITS, Value, VarId, Variability, Variable};
 use crate::core::{Controller, ControllerState, Output, Parameters, StateError};
-use crate::variables::{self, Causality, UNITS, Value, VarId, Variability, Variable};
 
-use super::description::{DefaultExperiment, OutputDependencies, Unit, format_real};
-pub use super::shell::ShellError;
-use super::shell::{self, Fmi2Model};
-use super::state::ModelState;
+use crate::fmi2::description::{DefaultExperiment, OutputDependencies, Unit, format_real};
+pub use crate::fmi2::shell::ShellError;
+use crate::fmi2::shell::{self, Fmi2Model};
+use crate::fmi2::state::ModelState;
+
+/// A parameter value that cannot be stored: the shell's error with the value's message.
+impl From<variables::SetParameterError> for ShellError {
+    fn from(e: variables::SetParameterError) -> Self {
+        ShellError::Model(e.to_string())
+    }
+}
+
+/// Inconsistent parameters: the shell's error with the core's message.
+impl From<crate::core::ParameterError> for ShellError {
+    fn from(e: crate::core::ParameterError) -> Self {
+        ShellError::Model(format!("invalid parameters: {e}"))
+    }
+}
 
 /// Tolerance, as a fraction of Ts, for deciding that a communication point is a sample time
 /// (floating-point rounding of a master's t = n·h must not create or drop a sample).
 pub const SAMPLE_TOLERANCE: f64 = 1e-6;
 
-pub use super::shell::TIME_TOLERANCE;
+pub use crate::fmi2::shell::TIME_TOLERANCE;
 
 /// Largest number of controller samples one `fmi2DoStep` may commit (guards against a huge,
 /// finite step size that would otherwise run for hours).

@@ -1,12 +1,12 @@
 //! Generation of the FMU's `modelDescription.xml` (FMI 2.0 Co-Simulation) from the variable
-//! table in [`crate::variables`], the single source of truth.
+//! table in [`crate::controller::variables`], the single source of truth.
 //!
 //! The checked-in `modelDescription/FopidController.xml` must equal [`model_description`]
 //! (test `fmu/tests/model_description.rs`; `UPDATE_MODEL_DESCRIPTION=1` rewrites it).
 
+use super::model::Model;
 pub use crate::fmi2::description::format_real;
-use crate::fmi2::description::write_model_description;
-use crate::fmi2::model::Model;
+use crate::fmi2::xml::write_model_description;
 
 /// The complete `modelDescription.xml` of `FopidController.fmu` (FMI 2.0, Co-Simulation),
 /// written by the generic [`write_model_description`] from the controller's table.
@@ -18,8 +18,8 @@ pub fn model_description() -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::super::variables::{GUID, VARIABLES};
     use super::*;
-    use crate::variables::{GUID, VARIABLES};
 
     #[test]
     fn every_variable_appears_once_with_its_value_reference() {

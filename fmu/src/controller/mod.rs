@@ -1,0 +1,15 @@
+//! The FOPID controller as an FMU (`FopidController.fmu`): its variable table, its model behind
+//! the generic FMI 2.0 shell ([`crate::fmi2`]) and its `modelDescription.xml`. The controller
+//! maths is [`crate::core`] (paper eq. 22–23); the shells know nothing of it.
+//!
+//! - [`variables`]: the table of FMU variables, the single source of truth for the shells and
+//!   for `modelDescription.xml`.
+//! - [`model`]: the controller's model (parameters, inputs, controller, sample timing, its
+//!   FMU-state snapshot), without FFI.
+//! - [`model_description`]: the FMI 2.0 `modelDescription.xml` generated from that table.
+pub mod model;
+pub mod model_description;
+pub mod variables;
+
+#[cfg(test)]
+mod tests;
