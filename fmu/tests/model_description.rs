@@ -1,53 +1,17 @@
 //! The checked-in `modelDescription/FopidController.xml` is exactly what the variable table
-//! generates (one source of truth). Regenerate with
-//! `UPDATE_MODEL_DESCRIPTION=1 cargo test -p fopid-fmu --test model_description`.
-
-use std::path::PathBuf;
+//! generates (one source of truth). A difference fails; regenerate the file with
+//! `cargo run --release -p fopid-orchestrator --example write_model_descriptions`.
 
 use fopid_fmu::model_description::model_description;
-
-fn checked_in_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join("modelDescription")
-        .join("FopidController.xml")
-}
+use fopid_test_support::fmu::{REGENERATE_MODEL_DESCRIPTIONS, assert_equals_checked_in};
 
 #[test]
 fn checked_in_model_description_equals_the_generated_one() {
-    let generated = model_description();
-    let path = checked_in_path();
-    if std::env::var_os("UPDATE_MODEL_DESCRIPTION").is_some_and(|v| v == "1") {
-        std::fs::write(&path, &generated).expect("write modelDescription/FopidController.xml");
-    }
-    let checked_in = std::fs::read_to_string(&path).unwrap_or_else(|e| {
-        panic!(
-            "cannot read {}: {e}\nregenerate it with: UPDATE_MODEL_DESCRIPTION=1 cargo test -p \
-             fopid-fmu --test model_description",
-            path.display()
-        )
-    });
-    if checked_in != generated {
-        let first_difference = checked_in
-            .lines()
-            .zip(generated.lines())
-            .enumerate()
-            .find(|(_, (a, b))| a != b)
-            .map(|(i, (a, b))| format!("line {}:\n  checked in: {a}\n  generated:  {b}", i + 1))
-            .unwrap_or_else(|| {
-                format!(
-                    "one is a prefix of the other ({} vs {} lines)",
-                    checked_in.lines().count(),
-                    generated.lines().count()
-                )
-            });
-        panic!(
-            "{} differs from the generated model description; first difference at {first_difference}\n\
-             regenerate it with: UPDATE_MODEL_DESCRIPTION=1 cargo test -p fopid-fmu --test \
-             model_description",
-            path.display()
-        );
-    }
+    assert_equals_checked_in(
+        "modelDescription/FopidController.xml",
+        &model_description(),
+        REGENERATE_MODEL_DESCRIPTIONS,
+    );
 }
 
 /// Independent structural check of the XML text (not of the generator's own code paths): the

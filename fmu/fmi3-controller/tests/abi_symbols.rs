@@ -6,8 +6,7 @@
 
 mod common;
 
-use std::collections::BTreeSet;
-use std::process::Command;
+use fopid_test_support::fmu::{assert_exports_exactly, assert_links_only_the_c_runtime};
 
 /// The function types of `fmi3FunctionTypes.h` (FMI 3.0), in header order.
 const FMI3_FUNCTIONS: [&str; 75] = [
@@ -88,66 +87,16 @@ const FMI3_FUNCTIONS: [&str; 75] = [
     "fmi3ActivateModelPartition",
 ];
 
-fn tool_output(tool: &str, args: &[&str]) -> String {
-    let library = common::library_path();
-    let output = Command::new(tool)
-        .args(args)
-        .arg(&library)
-        .output()
-        .unwrap_or_else(|e| {
-            panic!(
-                "`{tool}` is needed for this test but could not be run ({e}); install it \
-                 (Debian/Ubuntu: apt-get install binutils libc-bin)"
-            )
-        });
-    assert!(
-        output.status.success(),
-        "`{tool} {} {}` failed: {}",
-        args.join(" "),
-        library.display(),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    String::from_utf8(output.stdout).expect("utf-8 tool output")
-}
-
 #[test]
 fn exports_exactly_the_75_fmi3_functions_and_no_fmi2_function() {
-    let listing = tool_output("nm", &["-D", "--defined-only"]);
-    let exported: BTreeSet<&str> = listing
-        .lines()
-        .filter_map(|line| line.split_whitespace().last())
-        .collect();
-    let expected: BTreeSet<&str> = FMI3_FUNCTIONS.into_iter().collect();
-    assert_eq!(expected.len(), 75, "duplicate in the list");
-    let extra: Vec<_> = exported.difference(&expected).collect();
-    let missing: Vec<_> = expected.difference(&exported).collect();
-    assert!(
-        extra.is_empty() && missing.is_empty(),
-        "extra exports {extra:?}, missing {missing:?}\n{listing}"
-    );
-    assert!(
-        !listing.contains("fmi2"),
-        "an FMI 2.0 symbol leaked:\n{listing}"
-    );
-    for line in listing.lines() {
-        let fields: Vec<_> = line.split_whitespace().collect();
-        assert_eq!(fields.get(1), Some(&"T"), "not a text symbol: {line}");
-    }
+    // No name of the list starts with fmi2, so an FMI 2.0 symbol of the linked rlib would be
+    // an extra export.
+    assert_exports_exactly(&common::library_path(), &FMI3_FUNCTIONS);
 }
 
 #[test]
 fn links_only_the_c_runtime() {
-    let listing = tool_output("ldd", &[]);
-    let allowed = ["linux-vdso.so.1", "libc.so.6", "libm.so.6", "libgcc_s.so.1"];
-    for line in listing.lines().map(str::trim).filter(|l| !l.is_empty()) {
-        let name = line.split_whitespace().next().unwrap();
-        let base = name.rsplit('/').next().unwrap();
-        assert!(
-            allowed.contains(&base) || base.starts_with("ld-linux"),
-            "unexpected dependency {name}:\n{listing}"
-        );
-        assert!(!line.contains("not found"), "{line}");
-    }
+    assert_links_only_the_c_runtime(&common::library_path());
 }
 
 #[test]

@@ -18,9 +18,9 @@ use super::instance::LogSink;
 // importer keeps the `fmi2CallbackFunctions` it passes boxed inside the [`super::Instance`]
 // until `fmi2FreeInstance` returned: FMI 2.0 allows the FMU to keep the pointer.
 pub use fopid_fmu::fmi2::types::{
-    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component,
-    fmi2ComponentEnvironment, fmi2FMUstate, fmi2False, fmi2Integer, fmi2Real, fmi2Status,
-    fmi2StatusKind, fmi2String, fmi2True, fmi2Type, fmi2ValueReference,
+    FMI2_CS_FUNCTIONS, fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CoSimulation,
+    fmi2Component, fmi2ComponentEnvironment, fmi2FMUstate, fmi2False, fmi2Integer, fmi2Real,
+    fmi2Status, fmi2StatusKind, fmi2String, fmi2True, fmi2Type, fmi2ValueReference,
 };
 
 unsafe extern "C" {
@@ -199,6 +199,29 @@ pub type DoStepFn =
 /// `fmi2GetStringStatus`: `T` is the type of the status value.
 pub type GetStatusFn<T> = unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut T) -> fmi2Status;
 
+/// Whether `a` and `b` hold the same strings in the same order (usable in a `const`).
+const fn same_names(a: &[&str], b: &[&str]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        let (x, y) = (a[i].as_bytes(), b[i].as_bytes());
+        if x.len() != y.len() {
+            return false;
+        }
+        let mut j = 0;
+        while j < x.len() {
+            if x[j] != y[j] {
+                return false;
+            }
+            j += 1;
+        }
+        i += 1;
+    }
+    true
+}
+
 /// Defines [`Functions`] and its loader from one list, so the struct fields, the symbol names
 /// and the resolution order (that of `fmi2Functions.h`) cannot drift apart.
 macro_rules! fmi2_functions {
@@ -217,8 +240,14 @@ macro_rules! fmi2_functions {
             )+
         }
 
-        /// Every symbol the importer resolves, in the order of `fmi2Functions.h`.
-        pub const SYMBOLS: &[&str] = &[$($symbol),+];
+        /// Every symbol the importer resolves, in the order of `fmi2Functions.h`: the one
+        /// list of the FMI 2.0 functions, [`FMI2_CS_FUNCTIONS`], which the fields above must
+        /// name in that order (checked at compile time).
+        pub const SYMBOLS: &[&str] = &FMI2_CS_FUNCTIONS;
+        const _: () = assert!(
+            same_names(&[$($symbol),+], &FMI2_CS_FUNCTIONS),
+            "the fields of Functions must resolve FMI2_CS_FUNCTIONS, in its order"
+        );
 
         impl Functions {
             /// Resolves every function; if any is missing, the error names the first missing

@@ -3,7 +3,12 @@
 //! pythonfmu, libcosimpy, libclang, …), which the tests build themselves on first use, so that
 //! `cargo test --workspace --release` needs no step by hand on a fresh machine.
 //!
+//! [`fmu`]: the checks of the FMU binaries' tests (library path, exported symbols, linked
+//! libraries) and of golden files.
+//!
 //! No dependency on the project's crates, so any crate can take it as a dev-dependency.
+
+pub mod fmu;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

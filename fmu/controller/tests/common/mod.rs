@@ -16,6 +16,7 @@ use std::sync::{Mutex, OnceLock};
 
 pub use fopid_fmu::fmi2::types::*;
 use fopid_fmu::variables;
+use fopid_test_support::fmu::cdylib_path;
 use libloading::Library;
 
 /// The directory holding the test binary's build artefacts: target/<profile>.
@@ -28,27 +29,9 @@ pub fn profile_dir() -> PathBuf {
         .to_path_buf()
 }
 
-/// Path of the built cdylib: the newer of `target/<profile>/deps/libfopid_controller_fmu.so` (where cargo
-/// writes it, and leaves it when `fopid-controller-fmu` is built only for its tests, e.g. by
-/// `cargo test --workspace`) and the uplifted `target/<profile>/libfopid_controller_fmu.so`.
+/// Path of the built cdylib `libfopid_controller_fmu.so` (the harness's [`cdylib_path`]).
 pub fn library_path() -> PathBuf {
-    let candidates = [
-        profile_dir()
-            .join("deps")
-            .join("libfopid_controller_fmu.so"),
-        profile_dir().join("libfopid_controller_fmu.so"),
-    ];
-    candidates
-        .iter()
-        .filter_map(|path| Some((std::fs::metadata(path).ok()?.modified().ok()?, path)))
-        .max_by_key(|(modified, _)| *modified)
-        .map(|(_, path)| path.clone())
-        .unwrap_or_else(|| {
-            panic!(
-                "{} is missing: `cargo test -p fopid-controller-fmu` builds it (crate-type cdylib)",
-                candidates[0].display()
-            )
-        })
+    cdylib_path("fopid_controller_fmu", "fopid-controller-fmu")
 }
 
 const LOGGER_C: &str = r#"

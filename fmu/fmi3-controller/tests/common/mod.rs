@@ -8,42 +8,18 @@
 #![allow(dead_code)] // each test binary uses a different part of the harness
 
 use std::ffi::{CStr, CString, c_char, c_void};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::ptr;
 use std::sync::{Mutex, OnceLock};
 
 pub use fopid_fmu::fmi3::types::*;
 use fopid_fmu::variables;
+use fopid_test_support::fmu::cdylib_path;
 use libloading::Library;
 
-/// The directory holding the test binary's build artefacts: target/<profile>.
-pub fn profile_dir() -> PathBuf {
-    let exe = std::env::current_exe().expect("current_exe");
-    exe.parent()
-        .and_then(Path::parent)
-        .expect("test binary lives in target/<profile>/deps")
-        .to_path_buf()
-}
-
-/// Path of the built cdylib: the newer of `target/<profile>/deps/libfopid_controller_fmi3.so`
-/// and the uplifted `target/<profile>/libfopid_controller_fmi3.so`.
+/// Path of the built cdylib `libfopid_controller_fmi3.so` (the harness's [`cdylib_path`]).
 pub fn library_path() -> PathBuf {
-    let name = "libfopid_controller_fmi3.so";
-    let candidates = [
-        profile_dir().join("deps").join(name),
-        profile_dir().join(name),
-    ];
-    candidates
-        .iter()
-        .filter_map(|path| Some((std::fs::metadata(path).ok()?.modified().ok()?, path)))
-        .max_by_key(|(modified, _)| *modified)
-        .map(|(_, path)| path.clone())
-        .unwrap_or_else(|| {
-            panic!(
-                "{} is missing: `cargo test --release -p fopid-controller-fmi3` builds it",
-                candidates[0].display()
-            )
-        })
+    cdylib_path("fopid_controller_fmi3", "fopid-controller-fmi3")
 }
 
 /// One logger call.
