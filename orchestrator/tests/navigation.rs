@@ -3,8 +3,7 @@
 //! footprints, point sampling for rasterisation, analytic ray casting for mapping, a flood
 //! fill for reachability, and doorways whose passability follows from their widths.
 //!
-//! `cargo test --release -p fopid-orchestrator --test navigation`; the planning-time
-//! measurement is `-- --ignored --nocapture plan_times`.
+//! `cargo test --release -p fopid-orchestrator --test navigation`.
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, VecDeque};
 use std::f64::consts::{PI, SQRT_2, TAU};
@@ -1204,105 +1203,6 @@ fn box_passes_gap_narrower_than_its_circumscribed_circle() {
     // Across the gap (heading π/2) the box is 0.61 m long: it does not fit in 0.60 m.
     let (i, j) = grid.geometry().cell_of([0.0, 0.0]).unwrap();
     assert!(planner.is_free(i, j, 0) && !planner.is_free(i, j, 4));
-}
-
-// ---------------------------------------------------------------- timing
-
-/// A 20 m × 20 m arena at 0.05 m (404 × 404 cells with the walls) with 60 random obstacles:
-/// rasterisation, configuration space, one corner-to-corner plan and its smoothing for the
-/// paper's disc robot, an unreachable goal, and the box robot's plan, timed and printed.
-#[test]
-#[ignore = "measurement: run with --ignored --nocapture"]
-fn plan_times() {
-    use std::time::Instant;
-    let mut rng = ChaCha8Rng::seed_from_u64(8);
-    let mut obstacles = Vec::new();
-    // Centres within ±8 m: the start and goal corners at ±9.3 m stay clear.
-    while obstacles.len() < 60 {
-        let c = [rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0)];
-        obstacles.push(if obstacles.len() % 2 == 0 {
-            Obstacle::Circle {
-                name: None,
-                center: c,
-                radius: rng.random_range(0.2..0.8),
-            }
-        } else {
-            Obstacle::Box {
-                name: None,
-                center: c,
-                half_extents: [rng.random_range(0.2..1.0), rng.random_range(0.1..0.4)],
-                angle: rng.random_range(0.0..PI),
-            }
-        });
-    }
-    let world = WorldDescription {
-        arena: Some(square_arena(10.0)),
-        obstacles,
-        ..WorldDescription::default()
-    };
-    let t0 = Instant::now();
-    let grid = OccupancyGrid::from_world(&world, None, 0.05).unwrap();
-    let t1 = Instant::now();
-    let planner = DiscPlanner::new(&grid, 0.42, 0.1, ClearanceCost::default());
-    let t2 = Instant::now();
-    let path = planner.plan([-9.3, -9.3], [9.3, 9.3]).unwrap();
-    let t3 = Instant::now();
-    let smooth = planner.smooth(&path);
-    let t4 = Instant::now();
-    let g = grid.geometry();
-    println!(
-        "{} × {} cells: rasterise {:.1} ms, configuration space {:.1} ms, A* {:.1} ms \
-         ({} points, {:.2} m), smoothing {:.1} ms ({} points, {:.2} m)",
-        g.nx,
-        g.ny,
-        (t1 - t0).as_secs_f64() * 1e3,
-        (t2 - t1).as_secs_f64() * 1e3,
-        (t3 - t2).as_secs_f64() * 1e3,
-        path.points.len(),
-        path.length,
-        (t4 - t3).as_secs_f64() * 1e3,
-        smooth.points.len(),
-        smooth.length
-    );
-    // The worst case: a goal walled in by four boxes, so A* exhausts the reachable space.
-    let mut walled = world.clone();
-    for (c, h) in [
-        ([9.0, 8.0], [1.0, 0.1]),
-        ([9.0, 10.0], [1.0, 0.1]),
-        ([8.0, 9.0], [0.1, 1.0]),
-        ([10.0, 9.0], [0.1, 1.0]),
-    ] {
-        walled.obstacles.push(Obstacle::Box {
-            name: None,
-            center: c,
-            half_extents: h,
-            angle: 0.0,
-        });
-    }
-    let walled_grid = OccupancyGrid::from_world(&walled, None, 0.05).unwrap();
-    let walled_planner = DiscPlanner::new(&walled_grid, 0.42, 0.1, ClearanceCost::default());
-    let t = Instant::now();
-    let none = walled_planner.plan([-9.3, -9.3], [9.0, 9.0]);
-    println!(
-        "unreachable goal (walled in): {:.3} ms ({none:?})",
-        t.elapsed().as_secs_f64() * 1e3
-    );
-    let t5 = Instant::now();
-    let boxes = BoxPlanner::new(&grid, 0.255, 0.215, 0.05, 16);
-    let t6 = Instant::now();
-    let start = Pose {
-        x: -9.3,
-        y: -9.3,
-        theta: 0.0,
-    };
-    let box_path = boxes.plan(start, [9.3, 9.3]);
-    let t7 = Instant::now();
-    println!(
-        "box 0.51 × 0.43 m, 16 bins: set-up {:.1} ms, A* {:.1} ms ({:?} m)",
-        (t6 - t5).as_secs_f64() * 1e3,
-        (t7 - t6).as_secs_f64() * 1e3,
-        box_path.map(|p| p.length)
-    );
 }
 
 // ---------------------------------------------------------------- the navigator

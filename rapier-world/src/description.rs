@@ -194,6 +194,51 @@ impl Chassis {
             } => half_length.hypot(half_width),
         }
     }
+
+    /// Half the chassis' width across its heading, m: the radius for a disc.
+    pub fn half_width(&self) -> f64 {
+        match *self {
+            Chassis::Disc { radius } => radius,
+            Chassis::Box { half_width, .. } => half_width,
+        }
+    }
+
+    /// Distance from the centre to the front (or the back) of the chassis, m: the radius for a
+    /// disc.
+    pub fn half_length(&self) -> f64 {
+        match *self {
+            Chassis::Disc { radius } => radius,
+            Chassis::Box { half_length, .. } => half_length,
+        }
+    }
+
+    /// The chassis grown by `margin` on every side: a disc's radius, a box's half-extents.
+    pub fn grown(&self, margin: f64) -> Chassis {
+        match *self {
+            Chassis::Disc { radius } => Chassis::Disc {
+                radius: radius + margin,
+            },
+            Chassis::Box {
+                half_length,
+                half_width,
+            } => Chassis::Box {
+                half_length: half_length + margin,
+                half_width: half_width + margin,
+            },
+        }
+    }
+
+    /// The width across the heading, m: the narrowest gap the chassis fits through going
+    /// straight.
+    pub fn pass_width(&self) -> f64 {
+        2.0 * self.half_width()
+    }
+
+    /// The diameter of the circle the chassis sweeps turning in place, m: twice
+    /// [`Chassis::bounding_radius`].
+    pub fn turn_diameter(&self) -> f64 {
+        2.0 * self.bounding_radius()
+    }
 }
 
 impl Default for Chassis {
@@ -351,6 +396,65 @@ impl Default for WorldDescription {
             chassis: Chassis::default(),
             sensors: SensorParams::default(),
             start: Pose::default(),
+        }
+    }
+}
+
+/// The surroundings of a robot: everything of a [`WorldDescription`] but the robot's
+/// parameters and start pose. A scenario's `[world]` table is read straight into it (the robot
+/// comes from `[robot]`, the start from `[initial]`); [`Environment::with_robot`] puts the two
+/// together.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Environment {
+    /// Walls around the world (`[world.arena]`); none for an open plane.
+    #[serde(default)]
+    pub arena: Option<Arena>,
+    /// Fixed obstacles (`[[world.obstacles]]`, `shape = "box" | "circle" | "polygon"`).
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+    /// Range sensors (`[world.sensors]`; default 9 rays over 180°, 4 m, 20 scans a second).
+    #[serde(default)]
+    pub sensors: SensorParams,
+    /// Tyre–ground friction coefficient μ (default [`DEFAULT_MU`]).
+    #[serde(default = "default_mu")]
+    pub mu: f64,
+    /// Gravitational acceleration for the wheel loads, m/s² (default [`DEFAULT_G`]).
+    #[serde(default = "default_g")]
+    pub g: f64,
+    /// The chassis collider (default a disc of radius 0.42 m).
+    #[serde(default)]
+    pub chassis: Chassis,
+}
+
+impl Environment {
+    /// An open plane without range sensors (count 0), default μ, g and chassis: the world of
+    /// a scenario without a `[world]` table.
+    pub fn open_plane() -> Self {
+        Environment {
+            arena: None,
+            obstacles: Vec::new(),
+            sensors: SensorParams {
+                count: 0,
+                ..SensorParams::default()
+            },
+            mu: DEFAULT_MU,
+            g: DEFAULT_G,
+            chassis: Chassis::default(),
+        }
+    }
+
+    /// The world of this environment with `robot` at rest at `start`.
+    pub fn with_robot(self, robot: RobotParameters, start: Pose) -> WorldDescription {
+        WorldDescription {
+            arena: self.arena,
+            obstacles: self.obstacles,
+            robot,
+            mu: self.mu,
+            g: self.g,
+            chassis: self.chassis,
+            sensors: self.sensors,
+            start,
         }
     }
 }

@@ -15,7 +15,9 @@ pub use grid::{
     SensedGrid, Shape,
 };
 pub use navigator::{Command, Navigator, NavigatorError, map_rect, planning_margin};
-pub use planner::{BoxPlanner, BoxShape, ClearanceCost, DiscPlanner, Path, PlanError};
+pub use planner::{
+    BoxPlanner, BoxShape, ClearanceCost, DiscPlanner, PlanError, PlannedPath, Planner,
+};
 pub use spec::{
     MapCells, MapSource, NavigationError, NavigationRecord, NavigationSpec, NavigationSummary,
     PlanRecord,

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::grid::DEFAULT_RESOLUTION;
 
 /// Where the navigator's map comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum MapSource {
     /// Built online from the range scans (log-odds, unknown cells free): a real robot's case.

@@ -1,0 +1,115 @@
+//! The navigator's map upkeep: the known map, or the sensed log-odds map each new scan is
+//! integrated into; the list of occupied cells; whether a newly occupied cell blocks the
+//! path being followed, and whether the straight segment to the waypoint is clear.
+use super::{ActivePath, Navigator, distance};
+use crate::grid::{OccupancyGrid, SensedGrid, point_segment_distance};
+use crate::signals::Sensing;
+use rapier_world::{Chassis, Pose};
+
+/// The map the navigator plans on.
+#[derive(Debug, Clone)]
+pub(super) enum Map {
+    /// The world rasterised at the start.
+    Known(OccupancyGrid),
+    /// The log-odds grid built from the scans, and its planning occupancy.
+    Sensed(SensedGrid, OccupancyGrid),
+}
+
+impl Map {
+    /// The planning occupancy (unknown cells are free).
+    pub(super) fn occupancy(&self) -> &OccupancyGrid {
+        match self {
+            Map::Known(g) | Map::Sensed(_, g) => g,
+        }
+    }
+}
+
+/// The indices of the occupied cells, row-major.
+pub(super) fn occupied_indices(grid: &OccupancyGrid) -> Vec<usize> {
+    grid.cells()
+        .iter()
+        .enumerate()
+        .filter_map(|(k, &o)| o.then_some(k))
+        .collect()
+}
+
+impl Navigator {
+    /// Integrate a new scan (sensed map), keep its hit points for the safety check, and flag
+    /// a replan when a newly occupied cell blocks the remaining path.
+    pub(super) fn take_scan(&mut self, sensing: &Sensing<'_>) {
+        let pose: Pose = sensing.scan_pose;
+        self.hits.clear();
+        for (&r, &a) in sensing.ranges.iter().zip(sensing.ray_angles) {
+            if r < sensing.max_range {
+                let (s, c) = (pose.theta + a).sin_cos();
+                self.hits.push([pose.x + r * c, pose.y + r * s]);
+            }
+        }
+        if let Map::Sensed(grid, occupancy) = &mut self.map {
+            grid.integrate_scan(pose, sensing.ray_angles, sensing.ranges, sensing.max_range);
+            *occupancy = grid.occupancy();
+            self.occupied = occupied_indices(occupancy);
+            if let Some(path) = &self.path
+                && self.replan.is_none()
+                && Self::blocks(self.footprint, self.margin, occupancy, &self.occupied, path)
+            {
+                self.replan = Some("blocked");
+            }
+        }
+    }
+
+    /// Whether a cell occupied now but free when the path was planned lies within the
+    /// footprint's reach of the remaining path: half the width plus the margin from a
+    /// segment, the circumscribed radius plus the margin from a sharp vertex (a turn in
+    /// place), plus half a cell diagonal for the cell's extent.
+    fn blocks(
+        footprint: Chassis,
+        margin: f64,
+        occupancy: &OccupancyGrid,
+        occupied: &[usize],
+        path: &ActivePath,
+    ) -> bool {
+        let g = occupancy.geometry();
+        let pad = g.resolution * std::f64::consts::FRAC_1_SQRT_2;
+        let along = footprint.half_width() + margin + pad;
+        let turning = footprint.bounding_radius() + margin + pad;
+        let rest = &path.points[path.segment..];
+        occupied.iter().any(|&k| {
+            if path.planned_on[k] {
+                return false;
+            }
+            let (i, j) = g.cell(k);
+            let c = g.center(i, j);
+            rest.windows(2)
+                .any(|w| point_segment_distance(c, w[0], w[1]) < along)
+                || rest
+                    .iter()
+                    .enumerate()
+                    .any(|(n, v)| path.sharp[path.segment + n] && distance(c, *v) < turning)
+        })
+    }
+
+    /// Whether the straight segment from `from` to `to` keeps every occupied cell farther than
+    /// the circumscribed radius plus the margin (plus half a cell diagonal).
+    pub(super) fn direct_clear(&self, from: [f64; 2], to: [f64; 2]) -> bool {
+        let g = self.map.occupancy().geometry();
+        let reach = self.footprint.bounding_radius()
+            + self.margin
+            + g.resolution * std::f64::consts::FRAC_1_SQRT_2;
+        self.occupied.iter().all(|&k| {
+            let (i, j) = g.cell(k);
+            point_segment_distance(g.center(i, j), from, to) >= reach
+        })
+    }
+
+    /// Clear the weakly believed occupied cells in sensor range of `here` (sensed map only).
+    pub(super) fn clear_weak_cells(&mut self, here: [f64; 2]) {
+        if let Map::Sensed(grid, occupancy) = &mut self.map {
+            // Below three hits' worth of evidence counts as weak (l_occ = 0.85 per hit).
+            let weak = 3.0 * grid.model().l_occ;
+            grid.clear_occupied_within(here, self.max_range, weak);
+            *occupancy = grid.occupancy();
+            self.occupied = occupied_indices(occupancy);
+        }
+    }
+}

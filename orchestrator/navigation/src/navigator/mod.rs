@@ -1,0 +1,474 @@
+//! The navigator: map → planner → path follower → last safety check, in the reference layer.
+//!
+//! Each step the master hands the navigator the reference's sample (for a waypoint reference:
+//! the current waypoint as (x_ref, y_ref), the cruise speed and the final slow-down as v_d;
+//! eq. 20–21 give its θ_d), the plant's outputs and the newest range scan. The navigator
+//! returns the (v_d, θ_d) the two FOPID loops follow. It never touches the plant.
+//!
+//! 1. **Map.** `known`: the world rasterised at the start ([`OccupancyGrid::from_world`]).
+//!    `sensed`: each new scan is integrated into a log-odds grid ([`SensedGrid`]) from the pose
+//!    at which it was cast; unknown cells are free.
+//! 2. **Direct while clear.** While the straight segment from the robot to the waypoint keeps
+//!    every occupied cell farther than the circumscribed radius plus the margin, the reference
+//!    is passed through **unchanged** (only a turn of more than `turn_in_place_deg` is first
+//!    made on the spot). An obstacle scenario whose obstacles never come near the straight
+//!    line runs as it did without navigation.
+//! 3. **Plan.** Otherwise a footprint-aware A* plans to the waypoint:
+//!    [`DiscPlanner`](crate::planner::DiscPlanner) for a disc chassis (radius + margin),
+//!    [`BoxPlanner`](crate::planner::BoxPlanner) (a forward-driving state lattice with turns in
+//!    place) for a box, both with the inflation cost, then smoothed. The margin is `[avoidance]
+//!    safety_margin` plus half a cell diagonal ([`planning_margin`]). A replan is made when a newly
+//!    occupied cell lies within the footprint's reach of the remaining path ("blocked"), when
+//!    progress stalls, and after a recovery; at most `replan_rate` per second.
+//! 4. **Follow.** Pure pursuit on the smoothed path: the point `lookahead` ahead of the
+//!    robot's projection on the path, but never beyond a vertex that turns by more than
+//!    `turn_in_place_deg`: the robot drives to such a vertex, stops, turns in place, and goes
+//!    on. θ_d = θ + wrap(bearing − θ) (the bearing to the pursuit point, as eq. 21 is to a
+//!    waypoint; a box path's backward segment is driven in reverse, facing away from it, at
+//!    most 0.12 m/s); v_d is the reference's v_d scaled by cos of the heading error, by the
+//!    deceleration needed to stop at the next sharp vertex (v² ≤ 2·a·d, a = 0.3 m/s²), and by
+//!    the free distance ahead in the newest scan (`[avoidance]` slow_distance, min_speed).
+//! 5. **Last safety check** against the newest scan: if a hit point lies in the footprint
+//!    (grown by the safety margin) swept ahead by the stopping distance v²/(2·0.5 m/s²) + 5 cm,
+//!    v_d = 0 (turning stays allowed). A box robot's motion is also predicted 0.4 s ahead
+//!    from the commanded speed and the measured yaw rate (or 1 rad/s for a turn in place): if
+//!    it would close in on a hit point to within the safety margin, it stops driving, and stops
+//!    turning too when the turn alone would. Backing off checks the swept footprint behind. A
+//!    path that a newly seen obstacle blocks is not followed until the replan.
+//! 6. **Recovery.** When the remaining path has not shrunk by `progress_distance` within
+//!    `stall_time`: rotate once on the spot to rescan (sensors narrower than 300° only), back
+//!    off `backoff_distance` straight back the way it came (reversing on its heading, checked
+//!    behind), wait 1 s at rest for fresh scans, clear the weakly believed occupied
+//!    cells in sensor range (sensed map, log-odds below three hits: phantoms of noisy rays and
+//!    stale cells go, obstacles confirmed by many scans stay) and replan.
+//! 7. **Honesty.** On the known map a goal the planner proves unreachable for the footprint is
+//!    reported at once (the run stops with [`fopid_cosim::master::Stop::Unreachable`] and the
+//!    reason). Any later failed plan (and every one on a sensed map) first triggers a recovery
+//!    (which clears stale cells); if the plan still fails, the map so far leaves no path and
+//!    that is reported. A start in collision (the robot too close to an obstacle) is not a
+//!    proof: it triggers recoveries, and only a robot still stuck after 3 is reported.
+mod follow;
+mod map;
+mod planning;
+mod recovery;
+mod safety;
+
+use std::sync::Arc;
+
+use crate::avoidance::AvoidanceParams;
+use crate::grid::{GridGeometry, OccupancyGrid, Rect, SensedGrid};
+use crate::planner::{BoxShape, ClearanceCost};
+use crate::signals::{PlantOutputs, ReferenceSample, Sensing, wrap_angle};
+use crate::spec::{MapCells, MapSource, NavigationSpec, NavigationSummary, PlanRecord};
+use follow::ActivePath;
+use map::{Map, occupied_indices};
+use rapier_world::{Chassis, WorldDescription};
+use recovery::Recovery;
+
+/// Speed of a back-off, m/s.
+const BACKOFF_SPEED: f64 = 0.12;
+/// How often the direct segment and the stall clock are checked without new scans, s.
+const TICK: f64 = 0.05;
+/// Recoveries in a row from a start in collision before the robot is reported stuck.
+const MAX_STUCK_RECOVERIES: u32 = 3;
+/// How far from the robot a free start state is searched when its cell is blocked, m.
+const START_SEARCH: f64 = 0.5;
+
+/// What the navigator asks of the loops at one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command {
+    /// The reference for the two loops.
+    pub sample: ReferenceSample,
+    /// True when the navigator changed the reference (following a plan, turning, stopping or
+    /// recovering).
+    pub steering: bool,
+}
+
+/// The navigator of one run (see the module docs).
+#[derive(Debug, Clone)]
+pub struct Navigator {
+    spec: NavigationSpec,
+    safety: AvoidanceParams,
+    /// The chassis (the footprint the planner and the safety check see).
+    footprint: Chassis,
+    margin: f64,
+    cost: ClearanceCost,
+    box_shape: Option<Arc<BoxShape>>,
+    map: Map,
+    occupied: Vec<usize>,
+    max_range: f64,
+    rescan_by_rotating: bool,
+    path: Option<ActivePath>,
+    direct: bool,
+    target: Option<[f64; 2]>,
+    last_scan: Option<u64>,
+    last_tick: f64,
+    last_plan: f64,
+    replan: Option<&'static str>,
+    best_remaining: f64,
+    best_time: f64,
+    recovery: Option<Recovery>,
+    verifying_unreachable: bool,
+    stuck: u32,
+    turning_in_place: bool,
+    hold: Option<f64>,
+    stopping: bool,
+    last_position: Option<[f64; 2]>,
+    travelled: f64,
+    hits: Vec<[f64; 2]>,
+    replans: u64,
+    recoveries: u64,
+    plans: Vec<PlanRecord>,
+    first_length: Option<f64>,
+    unreachable: Option<String>,
+}
+
+/// Why a navigator cannot be built; the message names the setting.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NavigatorError {
+    /// A `[navigation]` value is out of range.
+    #[error(transparent)]
+    Spec(#[from] crate::spec::NavigationError),
+    /// The map's grid cannot be laid out.
+    #[error("[navigation] map grid: {0}")]
+    Grid(#[from] crate::grid::GridError),
+    /// A sensed map needs range sensors.
+    #[error("[navigation] map = \"sensed\" needs range sensors ([world.sensors] count > 0)")]
+    NoSensors,
+}
+
+/// The margin the planner grows the footprint by: the safety margin plus half a cell
+/// diagonal, which is what a path between cell centres (and its shortcuts) can lose against
+/// the exact geometry (see [`DiscPlanner::smooth`](crate::planner::DiscPlanner::smooth)). The
+/// pass criterion stays the safety margin itself.
+pub fn planning_margin(safety_margin: f64, resolution: f64) -> f64 {
+    safety_margin + resolution * std::f64::consts::FRAC_1_SQRT_2
+}
+
+/// The rectangle a world's map covers: the arena with its walls, or, without an arena, the
+/// box around the start, the waypoints and the obstacles grown by the sensor range plus 1 m.
+pub fn map_rect(world: &WorldDescription, waypoints: &[[f64; 2]]) -> Rect {
+    if let Some(a) = &world.arena {
+        return Rect::of_arena(a);
+    }
+    let start = [world.start.x, world.start.y];
+    let r = world.obstacles.iter().fold(
+        Rect::bounding(std::iter::once(start).chain(waypoints.iter().copied())),
+        |r, o| r.union(crate::grid::Shape::of_obstacle(o).bounds()),
+    );
+    let pad = world.sensors.max_range + 1.0;
+    Rect {
+        x_min: r.x_min - pad,
+        y_min: r.y_min - pad,
+        x_max: r.x_max + pad,
+        y_max: r.y_max + pad,
+    }
+}
+
+/// The bearing from `from` to `to`, rad.
+pub(super) fn bearing(from: [f64; 2], to: [f64; 2]) -> f64 {
+    (to[1] - from[1]).atan2(to[0] - from[0])
+}
+
+/// The distance between two points, m.
+pub(super) fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (b[0] - a[0]).hypot(b[1] - a[1])
+}
+
+impl Navigator {
+    /// The navigator for a world (chassis, sensors, obstacles for the known map), the
+    /// waypoints (to size a map without an arena) and the safety settings of `[avoidance]`.
+    pub fn new(
+        spec: NavigationSpec,
+        safety: AvoidanceParams,
+        world: &WorldDescription,
+        waypoints: &[[f64; 2]],
+    ) -> Result<Self, NavigatorError> {
+        spec.validate()?;
+        let footprint = world.chassis;
+        let margin = planning_margin(safety.safety_margin, spec.resolution);
+        let rect = map_rect(world, waypoints);
+        let geometry = GridGeometry::new(rect, spec.resolution)?;
+        let map = match spec.map {
+            MapSource::Known => Map::Known(OccupancyGrid::from_world(
+                world,
+                Some(rect),
+                spec.resolution,
+            )?),
+            MapSource::Sensed => {
+                if world.sensors.count == 0 {
+                    return Err(NavigatorError::NoSensors);
+                }
+                Map::Sensed(
+                    SensedGrid::new(geometry, Default::default()),
+                    OccupancyGrid::empty(geometry),
+                )
+            }
+        };
+        let box_shape = match footprint {
+            Chassis::Box {
+                half_length,
+                half_width,
+            } => Some(Arc::new(BoxShape::new(
+                spec.resolution,
+                half_length,
+                half_width,
+                margin,
+                spec.heading_bins,
+            ))),
+            Chassis::Disc { .. } => None,
+        };
+        let occupied = occupied_indices(map.occupancy());
+        Ok(Navigator {
+            cost: ClearanceCost {
+                weight: spec.inflation_weight,
+                preferred: spec.inflation,
+            },
+            spec,
+            safety,
+            footprint,
+            margin,
+            box_shape,
+            map,
+            occupied,
+            max_range: world.sensors.max_range,
+            rescan_by_rotating: world.sensors.fov < 300f64.to_radians(),
+            path: None,
+            direct: false,
+            target: None,
+            last_scan: None,
+            last_tick: f64::NEG_INFINITY,
+            last_plan: f64::NEG_INFINITY,
+            replan: None,
+            best_remaining: f64::INFINITY,
+            best_time: 0.0,
+            recovery: None,
+            verifying_unreachable: false,
+            stuck: 0,
+            turning_in_place: false,
+            hold: None,
+            stopping: false,
+            last_position: None,
+            travelled: 0.0,
+            hits: Vec::new(),
+            replans: 0,
+            recoveries: 0,
+            plans: Vec::new(),
+            first_length: None,
+            unreachable: None,
+        })
+    }
+
+    /// Why the goal cannot be reached, once the map proves it.
+    pub fn unreachable(&self) -> Option<&str> {
+        self.unreachable.as_deref()
+    }
+
+    /// The current map (planning occupancy: occupied cells; unknown cells are free).
+    pub fn occupancy(&self) -> &OccupancyGrid {
+        self.map.occupancy()
+    }
+
+    /// The path being followed, if any (the direct segment is not stored).
+    pub fn path(&self) -> Option<&[[f64; 2]]> {
+        self.path.as_ref().map(|p| p.points.as_slice())
+    }
+
+    /// What the navigator did so far.
+    pub fn summary(&self) -> NavigationSummary {
+        let explored_area = match &self.map {
+            Map::Sensed(s, _) => {
+                let r = s.geometry().resolution;
+                Some(s.observed_cells() as f64 * r * r)
+            }
+            Map::Known(_) => None,
+        };
+        NavigationSummary {
+            map: self.spec.map.name(),
+            planned_length: self.first_length.unwrap_or(0.0),
+            travelled_length: self.travelled,
+            replans: self.replans,
+            recoveries: self.recoveries,
+            explored_area,
+            unreachable: self.unreachable.clone(),
+            plans: self.plans.clone(),
+            final_map: {
+                let grid = self.map.occupancy();
+                let g = grid.geometry();
+                MapCells {
+                    resolution: g.resolution,
+                    occupied: self
+                        .occupied
+                        .iter()
+                        .map(|&k| {
+                            let (i, j) = g.cell(k);
+                            g.center(i, j)
+                        })
+                        .collect(),
+                }
+            },
+        }
+    }
+
+    /// The reference for the loops at t_n (see the module docs).
+    pub fn command(
+        &mut self,
+        time: f64,
+        base: &ReferenceSample,
+        o: &PlantOutputs,
+        sensing: Option<&Sensing<'_>>,
+    ) -> Command {
+        self.stopping = false;
+        let here = [o.x, o.y];
+        if let Some(last) = self.last_position {
+            self.travelled += distance(last, here);
+        }
+        self.last_position = Some(here);
+        let c = if self.unreachable.is_some() {
+            self.stop(base, o)
+        } else if base.v_d.is_nan() || base.v_d <= 0.0 {
+            Command {
+                sample: *base,
+                steering: false,
+            }
+        } else {
+            let tick = self.take_news(time, sensing);
+            self.steer(time, base, o, tick)
+        };
+        if !self.stopping {
+            self.hold = None;
+        }
+        c
+    }
+
+    /// Take a scan not seen yet; whether the periodic checks (direct segment, stall clock)
+    /// are due: every [`TICK`] and at each new scan.
+    fn take_news(&mut self, time: f64, sensing: Option<&Sensing<'_>>) -> bool {
+        let mut tick = time - self.last_tick >= TICK;
+        if let Some(s) = sensing
+            && self.last_scan != Some(s.scan_index)
+        {
+            self.last_scan = Some(s.scan_index);
+            self.take_scan(s);
+            tick = true;
+        }
+        if tick {
+            self.last_tick = time;
+        }
+        tick
+    }
+
+    /// The command while the reference drives on: direct, planned, recovering or stopped.
+    fn steer(
+        &mut self,
+        time: f64,
+        base: &ReferenceSample,
+        o: &PlantOutputs,
+        mut tick: bool,
+    ) -> Command {
+        let here = [o.x, o.y];
+        let pass = Command {
+            sample: *base,
+            steering: false,
+        };
+        let target = [base.x_ref, base.y_ref];
+        if self.target != Some(target) {
+            self.target = Some(target);
+            self.path = None;
+            self.direct = false;
+            self.best_remaining = f64::INFINITY;
+            self.best_time = time;
+            tick = true;
+        }
+        if let Some(r) = self.recovery {
+            return self.recover(time, r, base, o);
+        }
+        if tick {
+            let was_direct = self.direct;
+            self.direct = self.direct_clear(here, target);
+            if self.direct && !was_direct {
+                if self.first_length.is_none() {
+                    self.record_plan(time, "start", &[here, target], distance(here, target));
+                }
+                self.path = None;
+                self.replan = None;
+            }
+            let remaining = self.remaining(here, target);
+            if remaining < self.best_remaining - self.spec.progress_distance {
+                self.best_remaining = remaining;
+                self.best_time = time;
+            } else if time - self.best_time > self.spec.stall_time {
+                self.best_remaining = f64::INFINITY;
+                self.best_time = time;
+                self.start_recovery(time, o);
+                return self.stop(base, o);
+            }
+        }
+        if self.direct {
+            let turn = wrap_angle(base.theta_d - o.theta);
+            if self.needs_turn_in_place(turn) {
+                return self.turn_to(base, o, turn);
+            }
+            return self.safe(pass, o);
+        }
+        let want = if self.path.is_none() {
+            Some(self.replan.unwrap_or("start"))
+        } else {
+            self.replan
+        };
+        if let Some(reason) = want
+            && time - self.last_plan >= 1.0 / self.spec.replan_rate
+        {
+            self.replan = None;
+            self.plan(time, o, target, reason);
+            if self.unreachable.is_some() || self.recovery.is_some() {
+                return self.stop(base, o);
+            }
+        }
+        // A path a newly seen obstacle blocks is not followed while the replan waits for
+        // its slot.
+        if self.replan == Some("blocked") {
+            return self.stop(base, o);
+        }
+        match self.path.is_some() {
+            true => self.follow(base, o),
+            false => self.stop(base, o),
+        }
+    }
+
+    pub(super) fn needs_turn_in_place(&mut self, turn: f64) -> bool {
+        let limit = self.spec.turn_in_place_deg.to_radians();
+        self.turning_in_place = if self.turning_in_place {
+            turn.abs() > limit / 3.0
+        } else {
+            turn.abs() > limit
+        };
+        self.turning_in_place
+    }
+
+    /// Stand still: v_d = 0 and θ_d held at the heading the robot had when it began to stand
+    /// (a set point that followed θ would let the azimuth loop's integral keep it turning).
+    pub(super) fn stop(&mut self, base: &ReferenceSample, o: &PlantOutputs) -> Command {
+        self.stopping = true;
+        let theta_d = *self.hold.get_or_insert(o.theta);
+        Command {
+            sample: ReferenceSample {
+                v_d: 0.0,
+                theta_d,
+                ..*base
+            },
+            steering: true,
+        }
+    }
+
+    pub(super) fn turn_to(&self, base: &ReferenceSample, o: &PlantOutputs, turn: f64) -> Command {
+        Command {
+            sample: ReferenceSample {
+                v_d: 0.0,
+                theta_d: o.theta + turn,
+                ..*base
+            },
+            steering: true,
+        }
+    }
+}

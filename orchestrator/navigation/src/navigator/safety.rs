@@ -1,0 +1,139 @@
+//! The navigator's last safety check against the newest scan: the swept footprint ahead (or
+//! behind), the slow-down for the free distance ahead, and a box's predicted motion.
+use super::{BACKOFF_SPEED, Command, Navigator};
+use crate::signals::PlantOutputs;
+use rapier_world::Chassis;
+
+/// How far ahead the box robot's motion is predicted in the safety check, s.
+const PREDICTION_HORIZON: f64 = 0.4;
+/// Braking deceleration of the safety check's stopping distance, m/s².
+const BRAKING_DECELERATION: f64 = 0.5;
+
+impl Navigator {
+    /// The newest scan's hit points in the robot's frame: (ahead, left).
+    fn local_hits<'a>(&'a self, o: &PlantOutputs) -> impl Iterator<Item = [f64; 2]> + 'a {
+        let (s, c) = o.theta.sin_cos();
+        let (x, y) = (o.x, o.y);
+        self.hits.iter().map(move |h| {
+            let (dx, dy) = (h[0] - x, h[1] - y);
+            [dx * c + dy * s, -dx * s + dy * c]
+        })
+    }
+
+    /// Whether a hit point lies in the footprint (grown by the safety margin) swept back by
+    /// the back-off's stopping distance.
+    pub(super) fn behind_blocked(&self, o: &PlantOutputs) -> bool {
+        let grow = self.safety.safety_margin;
+        let (hl, hw) = (self.footprint.half_length(), self.footprint.half_width());
+        let reach = BACKOFF_SPEED * BACKOFF_SPEED / (2.0 * BRAKING_DECELERATION) + 0.05;
+        self.local_hits(o)
+            .any(|[f, l]| f < 0.0 && -f < hl + grow + reach && l.abs() < hw + grow)
+    }
+
+    /// The last safety check against the newest scan, and the slow-down for the free distance
+    /// ahead (see the module docs).
+    pub(super) fn safe(&mut self, mut command: Command, o: &PlantOutputs) -> Command {
+        let v = command.sample.v_d;
+        if v < 0.0 && self.behind_blocked(o) {
+            command.sample.v_d = 0.0;
+            return command;
+        }
+        if v.is_nan() || v <= 0.0 {
+            return command;
+        }
+        let grow = self.safety.safety_margin;
+        let (hl, hw) = (self.footprint.half_length(), self.footprint.half_width());
+        let stopping = v * v / (2.0 * BRAKING_DECELERATION) + 0.05;
+        let disc = matches!(self.footprint, Chassis::Disc { .. });
+        let r = self.footprint.bounding_radius() + grow;
+        let mut free_ahead = f64::INFINITY;
+        for [f, l] in self.local_hits(o) {
+            let inside = if disc {
+                // The disc swept ahead: a capsule from the centre to `stopping` ahead.
+                let along = f.clamp(0.0, stopping);
+                (f - along).hypot(l) < r
+            } else {
+                f > -hl - grow && f < hl + grow + stopping && l.abs() < hw + grow
+            };
+            if inside {
+                command.sample.v_d = 0.0;
+                command.steering = true;
+                return command;
+            }
+            if f > 0.0 && l.abs() < hw + self.margin {
+                free_ahead = free_ahead.min(f - hl);
+            }
+        }
+        let p = &self.safety;
+        let slow = ((free_ahead - p.safety_margin) / (p.slow_distance - p.safety_margin))
+            .clamp(p.min_speed, 1.0);
+        if slow < 1.0 {
+            command.sample.v_d = v * slow;
+            command.steering = true;
+        }
+        // A box sweeps its corners sideways while it turns: the motion predicted from the
+        // commanded speed and the measured yaw rate must not close in on a hit point.
+        if !disc && self.motion_hits(o, command.sample.v_d, o.omega) {
+            command.sample.v_d = 0.0;
+            command.steering = true;
+            if self.motion_hits(o, 0.0, o.omega) {
+                self.stopping = true;
+                command.sample.theta_d = *self.hold.get_or_insert(o.theta);
+            }
+        }
+        command
+    }
+
+    /// Whether the footprint (grown by the safety margin), moved for up to
+    /// [`PREDICTION_HORIZON`] at forward speed `v` and yaw rate `omega` from the current pose,
+    /// comes closer than that growth to a hit point of the newest scan that it is now farther
+    /// from (points it already touches do not freeze it).
+    pub(super) fn motion_hits(&self, o: &PlantOutputs, v: f64, omega: f64) -> bool {
+        let grow = self.safety.safety_margin;
+        let (hl, hw) = (self.footprint.half_length(), self.footprint.half_width());
+        let disc = matches!(self.footprint, Chassis::Disc { .. });
+        // Signed distance from a point in the robot frame to the footprint.
+        let gap = |f: f64, l: f64| {
+            if disc {
+                f.hypot(l) - hl
+            } else {
+                let (dx, dy) = (f.abs() - hl, l.abs() - hw);
+                if dx > 0.0 || dy > 0.0 {
+                    dx.max(0.0).hypot(dy.max(0.0))
+                } else {
+                    dx.max(dy)
+                }
+            }
+        };
+        // The predicted poses (x, y, sin θ, cos θ) at PREDICTION_HORIZON·k/5, k = 1…5: the
+        // same for every hit point, so computed once.
+        const STEPS: usize = 5;
+        let poses: [[f64; 4]; STEPS] = std::array::from_fn(|j| {
+            let t = PREDICTION_HORIZON * (j + 1) as f64 / STEPS as f64;
+            let theta = o.theta + omega * t;
+            let mid = o.theta + 0.5 * omega * t;
+            let (x, y) = (o.x + v * t * mid.cos(), o.y + v * t * mid.sin());
+            let (s, c) = theta.sin_cos();
+            [x, y, s, c]
+        });
+        let (s0, c0) = o.theta.sin_cos();
+        // A point farther than R + grow + |v|·T from the centre now (R the circumscribed
+        // radius) is farther than `grow` from the footprint at every predicted pose, whose
+        // centre moves by at most |v|·T: such points are skipped (the slack covers rounding).
+        let reach = (self.footprint.bounding_radius() + grow + v.abs() * PREDICTION_HORIZON)
+            * (1.0 + 1e-9)
+            + 1e-9;
+        self.hits.iter().any(|h| {
+            let (dx, dy) = (h[0] - o.x, h[1] - o.y);
+            if dx * dx + dy * dy > reach * reach {
+                return false;
+            }
+            let now = gap(dx * c0 + dy * s0, -dx * s0 + dy * c0);
+            poses.iter().any(|&[x, y, s, c]| {
+                let (dx, dy) = (h[0] - x, h[1] - y);
+                let later = gap(dx * c + dy * s, -dx * s + dy * c);
+                later < grow && later < now - 1e-4
+            })
+        })
+    }
+}
