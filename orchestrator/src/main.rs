@@ -23,7 +23,7 @@ struct Cli {
 enum Command {
     /// Package an FMU: the controller (DIR/FopidController.fmu, FMI 2.0 or 3.0), the robot world
     /// or the navigator of a scenario (DIR/RobotWorld.fmu, DIR/Navigator.fmu).
-    Fmu(cli::fmu::FmuArgs),
+    Fmu(cli::package::FmuArgs),
     /// Write a scenario's closed loop as an SSP 1.0 archive of FMUs alone (DIR/NAME.ssp).
     Ssp(cli::ssp::SspArgs),
     /// Simulate a scenario in closed loop and write trajectory.csv, summary.json and scenario.toml;
@@ -60,7 +60,7 @@ fn main() -> anyhow::Result<()> {
         .format_timestamp(None)
         .init();
     match cli.command {
-        Some(Command::Fmu(args)) => cli::fmu::run(args),
+        Some(Command::Fmu(args)) => cli::package::run(args),
         Some(Command::Ssp(args)) => cli::ssp::run(args),
         Some(Command::Simulate(args)) => cli::simulate::run(args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(args),

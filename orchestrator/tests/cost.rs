@@ -84,21 +84,10 @@ fn the_masters_cost_is_the_trajectorys() {
 #[test]
 fn a_cost_function_prunes_exactly() {
     let objective = RobotObjective::new(short_circular()).with_cost(itae_with_effort());
-    let space = common::small_gain_space();
     let run = |prune: bool| {
-        let pso = Pso::new(
-            PsoConfig {
-                seed: 5,
-                particles: 6,
-                iterations: 4,
-                prune,
-                threads: 1,
-                ..PsoConfig::default()
-            },
-            space.clone(),
-        )
-        .unwrap();
-        pso.run(&objective, &mut NoObserver).unwrap()
+        common::small_pruning_pso(prune, 1)
+            .run(&objective, &mut NoObserver)
+            .unwrap()
     };
     let (off, on) = (run(false), run(true));
     assert_eq!(on.best_cost.to_bits(), off.best_cost.to_bits());

@@ -99,14 +99,12 @@ fn quick_main_job_writes_every_file_and_the_fmu_run_matches_the_tuned_cost() {
     );
     // The trajectory covers the (quick) 10 s scenario with a row every 10 ms.
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
-    let last = csv.lines().last().unwrap();
-    let t_end: f64 = last.split(',').next().unwrap().parse().unwrap();
+    let columns = fopid_cosim::plot::numeric_columns(&csv, "trajectory.csv").unwrap();
+    let (name, time) = &columns[0];
+    assert_eq!(name, "time");
+    let t_end = time[time.len() - 1];
     assert!((t_end - 10.0).abs() < 1e-9, "last row at {t_end}");
-    assert_eq!(
-        csv.lines().count(),
-        1 + 1001,
-        "header + rows at 0, 0.01, …, 10 s"
-    );
+    assert_eq!(time.len(), 1001, "rows at 0, 0.01, …, 10 s");
     let report = json(&out.join("main_job.json"));
     assert_eq!(report["rows"].as_array().unwrap().len(), 2);
 

@@ -307,16 +307,12 @@ fn simulate_with_the_rapier_plant_writes_ranges_collisions_clearance_and_goal() 
     let s = Scenario::load("wall_gap").unwrap();
     let desc = s.world_description();
     let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (header, rows) = fopid_cosim::plot::numeric_rows(&text, "trajectory.csv").unwrap();
     let rays = desc.sensors.count;
     assert_eq!(header.len(), 16 + 1 + rays, "{header:?}");
     assert_eq!(header[16], "avoiding");
     assert_eq!(header[17], "range_0");
     assert_eq!(header[16 + rays], format!("range_{}", rays - 1));
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
     assert_eq!(rows.len(), 1201, "0, 0.1, …, 120 s");
     let radius = 0.42;
     // A reading is the distance along its ray from where the scan was cast, so it is no
@@ -365,7 +361,8 @@ fn simulate_with_the_rapier_plant_writes_ranges_collisions_clearance_and_goal() 
     ];
     simulate_ok("circular", &args, &out);
     let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
-    assert_eq!(text.lines().next().unwrap().split(',').count(), 16);
+    let (header, _) = fopid_cosim::plot::numeric_rows(&text, "trajectory.csv").unwrap();
+    assert_eq!(header.len(), 16, "{header:?}");
     let summary = json(&out.join("summary.json"));
     assert_eq!(summary["plant"], "rapier");
     assert_eq!(summary["collisions"], 0);

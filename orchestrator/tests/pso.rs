@@ -1055,21 +1055,10 @@ fn short_circular() -> fopid_studies::tuning::objective::RobotObjective {
 #[test]
 fn robot_objective_prunes_exactly_and_reproduces_its_cost() {
     let objective = short_circular();
-    let space = common::small_gain_space();
     let run = |prune: bool, threads: usize| {
-        let pso = Pso::new(
-            PsoConfig {
-                seed: 5,
-                particles: 6,
-                iterations: 4,
-                prune,
-                threads,
-                ..PsoConfig::default()
-            },
-            space.clone(),
-        )
-        .unwrap();
-        pso.run(&objective, &mut NoObserver).unwrap()
+        common::small_pruning_pso(prune, threads)
+            .run(&objective, &mut NoObserver)
+            .unwrap()
     };
     let off = run(false, 2);
     let on = run(true, 1);

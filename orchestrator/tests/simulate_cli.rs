@@ -6,14 +6,10 @@ use common::{
 };
 use std::path::Path;
 
+/// A CSV's header and rows, read by the library's reader.
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
+    fopid_cosim::plot::numeric_rows(&text, &path.display().to_string()).unwrap()
 }
 
 fn summary(dir: &Path) -> serde_json::Value {

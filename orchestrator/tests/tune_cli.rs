@@ -65,22 +65,7 @@ const OUTPUTS: [&str; 4] = [
 /// The convergence file: header and rows (an empty field, a missing mean, is NaN).
 fn convergence(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(dir.join("convergence.csv")).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| {
-            l.split(',')
-                .map(|v| {
-                    if v.is_empty() {
-                        f64::NAN
-                    } else {
-                        v.parse().unwrap()
-                    }
-                })
-                .collect()
-        })
-        .collect();
-    (header, rows)
+    fopid_cosim::plot::numeric_rows(&text, "convergence.csv").unwrap()
 }
 
 fn read(path: &Path) -> Vec<u8> {

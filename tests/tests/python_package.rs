@@ -14,10 +14,9 @@
 //! cargo runs test binaries one after another, so nothing else loads the two cores while the
 //! suite times its threads and its cluster.
 
-use std::fs::File;
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
+use std::time::Duration;
 
 /// Guards against a hung build or interpreter: the test takes 3–4 min on a fresh clone (the
 /// wheel's first build), about 1 min after.
@@ -41,31 +40,8 @@ fn fopid_cli() -> PathBuf {
 }
 
 /// Runs `command` to the end within [`TIMEOUT`], its output into `log`; panics naming `what`.
-fn run(mut command: Command, what: &str, log: &std::path::Path) -> String {
-    let out = File::create(log).expect("cannot create a log file");
-    let err = out
-        .try_clone()
-        .expect("cannot duplicate the log file handle");
-    let started = Instant::now();
-    let mut child = command
-        .stdin(Stdio::null())
-        .stdout(out)
-        .stderr(err)
-        .spawn()
-        .unwrap_or_else(|e| panic!("cannot start {what}: {e}"));
-    let status = loop {
-        match child.try_wait().expect("cannot wait for a child process") {
-            Some(status) => break Some(status),
-            None if started.elapsed() > TIMEOUT => {
-                let _ = child.kill();
-                let _ = child.wait();
-                break None;
-            }
-            None => std::thread::sleep(Duration::from_millis(100)),
-        }
-    };
-    let output = std::fs::read_to_string(log).unwrap_or_default();
-    println!("{output}");
+fn run(command: Command, what: &str, log: &std::path::Path) -> String {
+    let (status, output) = fopid_tests::run_logged(command, what, log, TIMEOUT);
     match status {
         None => panic!("{what} did not finish within {TIMEOUT:?}; output above"),
         Some(s) => assert!(s.success(), "{what} failed ({s}); output above"),

@@ -27,9 +27,8 @@
 //! be built this test fails, it never skips. The suite's output is printed, so cargo shows it
 //! when the test fails.
 
-use std::fs::File;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
+use std::time::Duration;
 
 /// The paper's five experiments (path tracking eq. 29–31, path planning eq. 20–21).
 const PAPER_SCENARIOS: [&str; 5] = ["circular", "linear", "sinusoidal", "bending", "square"];
@@ -253,14 +252,8 @@ fn python_interop_suite_passes() {
         )
         .expect("write");
     }
-    let log_path = work.path().join("pytest.log");
-    let log = File::create(&log_path).expect("cannot create the pytest log file");
-    let log_err = log
-        .try_clone()
-        .expect("cannot duplicate the log file handle");
-
-    let started = Instant::now();
-    let mut child = Command::new(&python)
+    let mut pytest = Command::new(&python);
+    pytest
         .args(["-m", "pytest", "tests/python", "-q", "-rA", "--basetemp"])
         .arg(work.path().join("pytest-tmp"))
         .current_dir(&root)
@@ -273,26 +266,10 @@ fn python_interop_suite_passes() {
         .env("FOPID_ARROW_RUNS", &arrow_runs)
         .env("FOPID_MARGIN_RUNS", &margin_runs)
         .env("PYTHONDONTWRITEBYTECODE", "1")
-        .env_remove("PYTHONPATH")
-        .stdin(Stdio::null())
-        .stdout(log)
-        .stderr(log_err)
-        .spawn()
-        .unwrap_or_else(|e| panic!("cannot run {}: {e}", python.display()));
-
-    let status = loop {
-        match child.try_wait().expect("cannot wait for pytest") {
-            Some(status) => break Some(status),
-            None if started.elapsed() > TIMEOUT => {
-                let _ = child.kill();
-                let _ = child.wait();
-                break None;
-            }
-            None => std::thread::sleep(Duration::from_millis(100)),
-        }
-    };
-    let output = std::fs::read_to_string(&log_path).unwrap_or_default();
-    println!("{output}");
+        .env_remove("PYTHONPATH");
+    let what = format!("pytest ({})", python.display());
+    let log = work.path().join("pytest.log");
+    let (status, output) = fopid_tests::run_logged(pytest, &what, &log, TIMEOUT);
     match status {
         None => panic!("pytest did not finish within {TIMEOUT:?}; output above"),
         Some(status) => assert!(

@@ -83,7 +83,7 @@ impl<W: io::Write> TrajectoryWriter<W> {
 }
 
 /// The file format of the recorded trajectory.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TrajectoryFormat {
     /// `trajectory.csv`: text, one row per recorded step.

@@ -428,14 +428,6 @@ impl TwoLoopGains {
         },
     };
 
-    /// One loop's gains.
-    pub fn of_loop(&self, l: ControlLoop) -> &FopidGains {
-        match l {
-            ControlLoop::Velocity => &self.velocity,
-            ControlLoop::Azimuth => &self.azimuth,
-        }
-    }
-
     /// A PSO position (`x.len()` = 10, [`GAIN_LAYOUT`] order) as gains.
     pub fn from_position(x: &[f64]) -> Self {
         let zero = FopidGains {

@@ -52,7 +52,7 @@ use rapier_world::{
 };
 
 /// Which plant closes the loop (scenario key `plant`, and `--plant` of the commands).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PlantKind {
     /// The paper's analytic model (eq. 14 + eq. 5).

@@ -1,7 +1,8 @@
 //! The `fopid` subcommands, one module each.
-pub mod fmu;
+pub mod choices;
 pub mod main_job;
 pub mod navbench;
+pub mod package;
 pub mod plot;
 pub mod reproduce;
 pub mod robustness;
@@ -10,7 +11,9 @@ pub mod simulate;
 pub mod ssp;
 pub mod tune;
 
-use fopid_robot::scenario::{PlantKind, Scenario};
+use fopid_robot::scenario::Scenario;
+
+use choices::PlantChoice;
 
 /// The scenario a command runs and the plant that closes its loop (`--scenario`, `--plant`).
 #[derive(Debug, Clone, clap::Args)]
@@ -20,7 +23,7 @@ pub struct ScenarioArgs {
     pub name: String,
     /// The plant closing the loop (overrides the scenario's `plant`).
     #[arg(long, value_enum)]
-    pub plant: Option<PlantKind>,
+    pub plant: Option<PlantChoice>,
 }
 
 impl ScenarioArgs {
@@ -28,7 +31,7 @@ impl ScenarioArgs {
     pub fn load(&self) -> anyhow::Result<Scenario> {
         let mut scenario = Scenario::load(&self.name)?;
         if let Some(plant) = self.plant {
-            scenario.plant = plant;
+            scenario.plant = plant.into();
         }
         Ok(scenario)
     }

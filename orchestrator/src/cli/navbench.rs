@@ -20,6 +20,8 @@ use fopid_studies::navbench::{
     self, NavbenchReport, NavbenchRequest, Progress, RobotClass, Tier, report,
 };
 
+use super::choices::{MapSourceChoice, RobotClassChoice, TierChoice};
+
 /// Arguments of `fopid navbench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct NavbenchArgs {
@@ -32,16 +34,16 @@ pub struct NavbenchArgs {
     pub seed: u64,
     /// Tiers, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', value_name = "TIER,...",
-          default_values_t = Tier::ALL)]
-    pub tiers: Vec<Tier>,
+          default_values_t = Tier::ALL.map(TierChoice::from))]
+    pub tiers: Vec<TierChoice>,
     /// Robot classes, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', value_name = "CLASS,...",
-          default_values_t = RobotClass::ALL)]
-    pub classes: Vec<RobotClass>,
+          default_values_t = RobotClass::ALL.map(RobotClassChoice::from))]
+    pub classes: Vec<RobotClassChoice>,
     /// Map modes of the navigator, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', value_name = "MODE,...",
-          default_values_t = [MapSource::Sensed, MapSource::Known])]
-    pub modes: Vec<MapSource>,
+          default_values_t = [MapSourceChoice::Sensed, MapSourceChoice::Known])]
+    pub modes: Vec<MapSourceChoice>,
     /// Worker threads (0 = one per core). Does not change the worlds or the runs.
     #[arg(long, value_name = "T", default_value_t = 0)]
     pub threads: usize,
@@ -55,10 +57,10 @@ impl NavbenchArgs {
     pub fn request(&self) -> anyhow::Result<NavbenchRequest> {
         let request = NavbenchRequest {
             worlds_per_tier: self.worlds as usize,
-            classes: self.classes.clone(),
-            modes: self.modes.clone(),
+            classes: self.classes.iter().map(|&c| RobotClass::from(c)).collect(),
+            modes: self.modes.iter().map(|&m| MapSource::from(m)).collect(),
             seed: self.seed,
-            tiers: self.tiers.clone(),
+            tiers: self.tiers.iter().map(|&t| Tier::from(t)).collect(),
             threads: self.threads,
         };
         request.validate()?;

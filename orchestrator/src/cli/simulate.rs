@@ -21,6 +21,9 @@ use fopid_cosim::simulation::{SimulationOutcome, SimulationRequest, record_every
 use fopid_importer::Fmu;
 use fopid_robot::gains::GainsFile;
 use fopid_robot::scenario::{PlantKind, ResolvedScenario};
+use fopid_ssp::Coupling;
+
+use super::choices::{CouplingChoice, PlantChoice, TrajectoryFormatChoice};
 
 /// Arguments of `fopid simulate`.
 #[derive(Debug, clap::Args)]
@@ -34,7 +37,7 @@ pub struct SimulateArgs {
     pub scenario: Option<String>,
     /// The plant closing the loop (overrides the scenario's `plant`).
     #[arg(long, value_enum, conflicts_with = "ssp")]
-    pub plant: Option<fopid_robot::scenario::PlantKind>,
+    pub plant: Option<PlantChoice>,
     /// Run this SSP 1.0 archive (a system of FMUs, e.g. from `fopid ssp`) with our master
     /// instead of a scenario.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "gains", "fmu", "in_process"])]
@@ -43,8 +46,8 @@ pub struct SimulateArgs {
     /// step: the native master) or jacobi (libcosim's: every FMU steps on the previous step's
     /// outputs). With --scenario, jacobi runs the scenario's loop as FMUs alone (`fopid ssp`,
     /// written into --out) through the SSP master, with the rapier plant.
-    #[arg(long, value_enum, default_value_t = fopid_ssp::Coupling::GaussSeidel)]
-    pub coupling: fopid_ssp::Coupling,
+    #[arg(long, value_enum, default_value_t = CouplingChoice::GaussSeidel)]
+    pub coupling: CouplingChoice,
     /// The SSP's communication step, s (default: its OSP baseStepSize annotation).
     #[arg(long, value_name = "S", requires = "ssp")]
     pub step: Option<f64>,
@@ -65,8 +68,8 @@ pub struct SimulateArgs {
     pub output_interval: Option<f64>,
     /// The trajectory's file format: csv (trajectory.csv) or arrow (trajectory.arrow, the
     /// Arrow IPC file format that pyarrow, polars and pandas read; for long runs).
-    #[arg(long, value_enum, default_value_t = fopid_cosim::trajectory::TrajectoryFormat::Csv)]
-    pub format: fopid_cosim::trajectory::TrajectoryFormat,
+    #[arg(long, value_enum, default_value_t = TrajectoryFormatChoice::Csv)]
+    pub format: TrajectoryFormatChoice,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -137,7 +140,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         return run_ssp(ssp, &args);
     }
     let resolved = load(&args)?;
-    if args.coupling == fopid_ssp::Coupling::Jacobi {
+    if Coupling::from(args.coupling) == Coupling::Jacobi {
         if resolved.scenario.plant == PlantKind::Paper {
             bail!(
                 "--coupling jacobi runs the loop of FMUs, whose plant is the rapier world \
@@ -163,7 +166,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             controllers: &controllers,
             controllers_label: backend.clone(),
             record_every: every,
-            format: args.format,
+            format: args.format.into(),
             write_scenario: true,
         },
         out,
@@ -250,7 +253,7 @@ fn run_ssp(ssp: &Path, args: &SimulateArgs) -> anyhow::Result<()> {
     };
     let every = decimation(args.output_interval, h)?;
     let started = std::time::Instant::now();
-    let summary = fopid_ssp::simulate_ssp(ssp, args.coupling, args.step, every, &args.out)
+    let summary = fopid_ssp::simulate_ssp(ssp, args.coupling.into(), args.step, every, &args.out)
         .with_context(|| format!("running {}", ssp.display()))?;
     let ise: Vec<String> = summary
         .ise

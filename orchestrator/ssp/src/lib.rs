@@ -30,7 +30,7 @@ use fopid_importer::{FmiError, Fmu, ImportError, Instance};
 use ssd::{ParameterValue, SsdError, SystemStructure};
 
 /// How values move between components within a step (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Coupling {
     /// Feedthrough acts within the step (ours).

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 use fopid_cosim::master::Controllers;
 use fopid_importer::Fmu;
-use fopid_pso::{Checkpoint, SearchSpace};
+use fopid_pso::{Checkpoint, Pso, PsoConfig, SearchSpace};
 use fopid_studies::tuning::objective::gain_space;
 
 /// The `fopid` binary of this build with `args`: no backtraces (errors are compared as text),
@@ -151,4 +151,18 @@ pub fn small_gain_space() -> SearchSpace {
         false,
     )
     .expect("the bounds are ordered and finite")
+}
+
+/// The pruning tests' swarm: 6 particles, 4 iterations, seed 5 on [`small_gain_space`], with
+/// pruning on or off and `threads` workers.
+pub fn small_pruning_pso(prune: bool, threads: usize) -> Pso {
+    let config = PsoConfig {
+        seed: 5,
+        particles: 6,
+        iterations: 4,
+        prune,
+        threads,
+        ..PsoConfig::default()
+    };
+    Pso::new(config, small_gain_space()).expect("the configuration is valid")
 }

@@ -32,10 +32,10 @@
 //! exceeds it (ISE only grows, so the verdict "worse than the bound" is final). FMU errors
 //! and plant errors end the run with an error carrying the FMU's logged message.
 mod backend;
-mod fmu;
+mod fmu_controller;
 
 pub use backend::{BackendError, ControllerBackend, InProcessController};
-pub use fmu::FmuController;
+pub use fmu_controller::FmuController;
 
 use fopid_navigation::Navigator;
 use fopid_navigation::avoidance::Avoidance;

@@ -321,22 +321,31 @@ struct ConvergenceRecord {
     mean: Option<f64>,
 }
 
-/// Every column of a CSV file of numbers (`trajectory.csv`, `convergence.csv`), in header
-/// order, as `(name, values)`: each value parses back to the bits it was written from, `inf`
-/// is +∞ and an empty field NaN. `origin` names the file in errors.
-pub fn numeric_columns(text: &str, origin: &str) -> Result<Vec<(String, Vec<f64>)>, PlotError> {
+/// A CSV file of numbers (`trajectory.csv`, `convergence.csv`, `signals.csv`) as its header
+/// and its rows: each value parses back to the bits it was written from, `inf` is +∞ and an
+/// empty field NaN. `origin` names the file in errors.
+pub fn numeric_rows(text: &str, origin: &str) -> Result<(Vec<String>, Vec<Vec<f64>>), PlotError> {
     let mut table = Table::new(text, origin)?;
-    let mut columns: Vec<(String, Vec<f64>)> = table
-        .headers
-        .iter()
-        .map(|h| (h.to_owned(), Vec::new()))
-        .collect();
+    let header = table.headers.iter().map(str::to_owned).collect();
+    let mut rows = Vec::new();
     while let Some((record, line)) = table.next_row()? {
-        for (i, (_, values)) in columns.iter_mut().enumerate() {
-            values.push(table.number(&record, line, i)?);
-        }
+        let row = (0..record.len())
+            .map(|i| table.number(&record, line, i))
+            .collect::<Result<_, _>>()?;
+        rows.push(row);
     }
-    Ok(columns)
+    Ok((header, rows))
+}
+
+/// Every column of a CSV file of numbers ([`numeric_rows`]), in header order, as
+/// `(name, values)`.
+pub fn numeric_columns(text: &str, origin: &str) -> Result<Vec<(String, Vec<f64>)>, PlotError> {
+    let (header, rows) = numeric_rows(text, origin)?;
+    Ok(header
+        .into_iter()
+        .enumerate()
+        .map(|(i, name)| (name, rows.iter().map(|row| row[i]).collect()))
+        .collect())
 }
 
 /// Parses a `convergence.csv` (`iteration,best,mean,…`); `origin` names the file in errors.

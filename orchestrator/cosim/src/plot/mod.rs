@@ -13,19 +13,20 @@
 //! | `torques.svg` | wheel inputs u_r, u_l (eq. 16–17) over time |
 //! | `ranges.svg` | range readings over time (nearest of all rays, front, left, right) |
 //! | `convergence.svg` | PSO best and mean cost (ISE, eq. 27–28) per iteration, log scale |
+mod cost_charts;
 mod data;
 mod scene;
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use plotters::coord::combinators::LogCoord;
-use plotters::coord::types::RangedCoordu32;
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
+pub use cost_charts::{best_cost_comparison_svg, convergence_svg, robustness_svg};
 use data::data_error;
-pub use data::{ConvergenceRow, Trajectory, convergence_from_csv, numeric_columns};
+pub use data::{ConvergenceRow, Trajectory, convergence_from_csv, numeric_columns, numeric_rows};
 pub use scene::{Scene, arena_walls, box_corners, obstacle_distance, outline};
 
 /// Why a plot could not be made; the message names the file or the data at fault.
@@ -117,6 +118,62 @@ fn title(scene: &Scene, what: &str) -> String {
         .replace("Paper plant", "paper plant")
 }
 
+/// The caption's font size and the chart's margin and label areas, px.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    caption_size: u32,
+    margin: u32,
+    x_labels: u32,
+    y_labels: u32,
+}
+
+impl Frame {
+    /// The frame of a whole-page chart with a y label area of `y_labels` px (to fit the
+    /// chart's tick labels).
+    const fn page(y_labels: u32) -> Frame {
+        Frame {
+            caption_size: 24,
+            margin: 12,
+            x_labels: 45,
+            y_labels,
+        }
+    }
+
+    /// A chart builder on `area` with this frame and `caption`.
+    fn builder<'a, 'b>(
+        self,
+        area: &'a DrawingArea<SVGBackend<'b>, Shift>,
+        caption: &str,
+    ) -> ChartBuilder<'a, 'static, SVGBackend<'b>> {
+        let mut builder = ChartBuilder::on(area);
+        builder
+            .caption(caption, ("sans-serif", self.caption_size))
+            .margin(self.margin)
+            .x_label_area_size(self.x_labels)
+            .y_label_area_size(self.y_labels);
+        builder
+    }
+}
+
+/// The mesh of `chart` with the house label and axis-description fonts and these axis
+/// descriptions; the caller adds its own settings and draws it.
+fn mesh<'a, 'c, 'b, X, Y, XT, YT>(
+    chart: &'c mut ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, Y>>,
+    x_desc: &str,
+    y_desc: &str,
+) -> plotters::chart::MeshStyle<'a, 'c, X, Y, SVGBackend<'b>>
+where
+    X: Ranged<ValueType = XT> + ValueFormatter<XT>,
+    Y: Ranged<ValueType = YT> + ValueFormatter<YT>,
+{
+    let mut mesh = chart.configure_mesh();
+    mesh.label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .x_desc(x_desc)
+        .y_desc(y_desc);
+    mesh
+}
+
 fn legend_line(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
     move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
 }
@@ -189,19 +246,11 @@ pub fn xy_svg(
     }
 
     svg_of(P, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title(scene, "Path"), ("sans-serif", 24))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
+        let mut chart = Frame::page(60)
+            .builder(root, &title(scene, "Path"))
             .build_cartesian_2d(xr.clone(), yr.clone())
             .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .x_desc("x, m")
-            .y_desc("y, m")
+        mesh(&mut chart, "x, m", "y, m")
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(&e)?;
@@ -357,19 +406,17 @@ fn time_panel(
         yvals.push(v);
     }
     let yr = padded_range(&yvals);
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", 22))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(75)
+    let panel = Frame {
+        caption_size: 22,
+        margin: 10,
+        x_labels: 40,
+        y_labels: 75,
+    };
+    let mut chart = panel
+        .builder(area, caption)
         .build_cartesian_2d(xr.start.max(0.0)..xr.end, yr)
         .map_err(&e)?;
-    chart
-        .configure_mesh()
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .x_desc("time, s")
-        .y_desc(y_desc)
+    mesh(&mut chart, "time, s", y_desc)
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(&e)?;
@@ -512,111 +559,6 @@ fn draw_legend<'a, 'b: 'a, CT: CoordTranslate>(
         .map_err(draw_err(plot))
 }
 
-/// A chart of cost per PSO iteration: iterations 0 to `last` + 1, cost on a log scale.
-type LogCostChart<'a, 'b> =
-    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordu32, LogCoord<f64>>>;
-
-/// A [`LogCostChart`] with its mesh drawn: the y axis spans the costs `lo`..`hi` with a margin
-/// (a factor 1.5 each way; up to 10 `lo` when all costs are equal).
-fn log_cost_chart<'a, 'b>(
-    root: &DrawingArea<SVGBackend<'b>, Shift>,
-    plot: &'static str,
-    caption: &str,
-    y_desc: &str,
-    last: u32,
-    lo: f64,
-    hi: f64,
-) -> Result<LogCostChart<'a, 'b>, PlotError> {
-    let e = draw_err(plot);
-    let (lo, hi) = (lo / 1.5, if hi > lo { hi * 1.5 } else { lo * 10.0 });
-    let mut chart = ChartBuilder::on(root)
-        .caption(caption, ("sans-serif", 24))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(80)
-        .build_cartesian_2d(0u32..last + 1, (lo..hi).log_scale())
-        .map_err(&e)?;
-    chart
-        .configure_mesh()
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .x_desc("iteration")
-        .y_desc(y_desc)
-        .y_label_formatter(&|v| format!("{v:.0e}"))
-        .draw()
-        .map_err(&e)?;
-    Ok(chart)
-}
-
-/// The points `(iteration, cost(row))` of the rows whose cost is finite and positive (a log
-/// scale shows no other).
-fn cost_points(rows: &[ConvergenceRow], cost: impl Fn(&ConvergenceRow) -> f64) -> Vec<(u32, f64)> {
-    rows.iter()
-        .map(|r| (r.iteration.round() as u32, cost(r)))
-        .filter(|&(_, v)| v.is_finite() && v > 0.0)
-        .collect()
-}
-
-/// An SVG of one [`LogCostChart`] (see [`log_cost_chart`] for the axes): `draw` adds the
-/// series, then the legend is drawn.
-fn log_cost_svg(
-    plot: &'static str,
-    caption: &str,
-    y_desc: &str,
-    last: u32,
-    lo: f64,
-    hi: f64,
-    draw: impl FnOnce(&mut LogCostChart<'_, '_>) -> Result<(), PlotError>,
-) -> Result<String, PlotError> {
-    svg_of(plot, |root| {
-        let mut chart = log_cost_chart(root, plot, caption, y_desc, last, lo, hi)?;
-        draw(&mut chart)?;
-        draw_legend(&mut chart, plot)?;
-        Ok(())
-    })
-}
-
-/// PSO convergence: best and mean cost (ISE, eq. 27–28) per iteration on a log scale; rows
-/// without a finite positive value are skipped.
-pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String, PlotError> {
-    const P: &str = "convergence.svg";
-    let e = draw_err(P);
-    let best = cost_points(rows, |r| r.best);
-    let mean = cost_points(rows, |r| r.mean);
-    if best.is_empty() && mean.is_empty() {
-        return Err(PlotError::Data {
-            origin: "convergence.csv".into(),
-            message: "no iteration has a finite cost to plot".into(),
-        });
-    }
-    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
-    for p in best.iter().chain(&mean) {
-        lo = lo.min(p.1);
-        hi = hi.max(p.1);
-    }
-    let last = rows.iter().map(|r| r.iteration).fold(1.0, f64::max).round() as u32;
-    let y_desc = "cost ISE_v + ISE_θ (log scale)";
-    log_cost_svg(P, caption, y_desc, last, lo, hi, |chart| {
-        for (points, color, width, label) in [
-            (&mean, SECOND, 2, "iteration mean (completed runs)"),
-            (&best, ACTUAL, 3, "global best"),
-        ] {
-            chart
-                .draw_series(LineSeries::new(
-                    points.iter().copied(),
-                    color.stroke_width(width),
-                ))
-                .map_err(&e)?
-                .label(label)
-                .legend(legend_line(color));
-        }
-        chart
-            .draw_series(best.iter().map(|p| Circle::new(*p, 3, ACTUAL.filled())))
-            .map_err(&e)?;
-        Ok(())
-    })
-}
-
 fn write(path: &Path, text: &str) -> Result<(), PlotError> {
     fopid_output::write_atomic(path, text.as_bytes()).map_err(|source| PlotError::Io {
         path: path.to_owned(),
@@ -685,146 +627,4 @@ pub fn plot_run(
         put("convergence.svg", convergence_svg(&rows, &caption)?)?;
     }
     Ok(written)
-}
-
-/// Best cost (ISE, eq. 27–28) per iteration of several PSO runs on one log-scale chart:
-/// `(label, primary, rows)` per run; primary runs (FOPID) are drawn in blue, the others
-/// (integer PID) in red.
-pub fn best_cost_comparison_svg(
-    runs: &[(String, bool, Vec<ConvergenceRow>)],
-    caption: &str,
-) -> Result<String, PlotError> {
-    const P: &str = "best-cost comparison";
-    let e = draw_err(P);
-    let curves: Vec<Vec<(u32, f64)>> = runs
-        .iter()
-        .map(|(_, _, rows)| cost_points(rows, |r| r.best))
-        .collect();
-    let (mut lo, mut hi, mut last) = (f64::INFINITY, 0.0_f64, 1u32);
-    for &(iteration, best) in curves.iter().flatten() {
-        lo = lo.min(best);
-        hi = hi.max(best);
-        last = last.max(iteration);
-    }
-    if !lo.is_finite() {
-        return Err(PlotError::Data {
-            origin: caption.to_owned(),
-            message: "no run has a finite best cost to plot".into(),
-        });
-    }
-    let y_desc = "best cost ISE_v + ISE_θ (log scale)";
-    log_cost_svg(P, caption, y_desc, last, lo, hi, |chart| {
-        let (mut first_primary, mut first_other) = (true, true);
-        for ((label, primary, _), pts) in runs.iter().zip(curves) {
-            let color = if *primary { ACTUAL } else { SECOND };
-            let s = chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                .map_err(&e)?;
-            let first = if *primary {
-                &mut first_primary
-            } else {
-                &mut first_other
-            };
-            if std::mem::take(first) {
-                let name = label.split(" seed").next().unwrap_or(label).to_owned();
-                s.label(format!("{name} (one line per seed)"))
-                    .legend(legend_line(color));
-            }
-        }
-        Ok(())
-    })
-}
-
-/// The Monte-Carlo robustness plot ([`fopid_studies::loop_robustness`]): the empirical distribution
-/// of the draws' ISE (eq. 27–28; fraction of draws with ISE ≤ x, log x), passing draws as
-/// dots, failed draws as crosses, the nominal ISE as a vertical dashed line.
-pub fn robustness_svg(
-    draws: &[(f64, bool)],
-    nominal: f64,
-    caption: &str,
-) -> Result<String, PlotError> {
-    const P: &str = "robustness";
-    let e = draw_err(P);
-    let mut sorted: Vec<(f64, bool)> = draws
-        .iter()
-        .copied()
-        .filter(|(ise, _)| ise.is_finite() && *ise > 0.0)
-        .collect();
-    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let values = sorted
-        .iter()
-        .map(|d| d.0)
-        .chain([nominal])
-        .filter(|v| v.is_finite() && *v > 0.0);
-    let (lo, hi) = values.fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| {
-        (lo.min(v), hi.max(v))
-    });
-    if !lo.is_finite() {
-        return Err(PlotError::Data {
-            origin: caption.to_owned(),
-            message: "no draw has a finite positive ISE to plot".into(),
-        });
-    }
-    let (lo, hi) = (lo / 1.2, if hi > lo { hi * 1.2 } else { lo * 10.0 });
-    let n = sorted.len().max(1) as f64;
-    svg_of(P, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(caption, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d((lo..hi).log_scale(), 0.0..1.05)
-            .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .x_desc("ISE_v + ISE_θ of a draw (log scale)")
-            .y_desc("fraction of draws with ISE ≤ x")
-            .x_label_formatter(&|v| format!("{v:.2e}"))
-            .draw()
-            .map_err(&e)?;
-        let cdf = |k: usize| (k + 1) as f64 / n;
-        chart
-            .draw_series(LineSeries::new(
-                sorted.iter().enumerate().map(|(k, d)| (d.0, cdf(k))),
-                ACTUAL.stroke_width(1),
-            ))
-            .map_err(&e)?;
-        chart
-            .draw_series(
-                sorted
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, d)| d.1)
-                    .map(|(k, d)| Circle::new((d.0, cdf(k)), 4, ACTUAL.filled())),
-            )
-            .map_err(&e)?
-            .label("passed")
-            .legend(|(x, y)| Circle::new((x + 10, y), 4, ACTUAL.filled()));
-        chart
-            .draw_series(
-                sorted
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, d)| !d.1)
-                    .map(|(k, d)| Cross::new((d.0, cdf(k)), 6, SECOND.stroke_width(2))),
-            )
-            .map_err(&e)?
-            .label("failed (diverged, collided or goal missed)")
-            .legend(|(x, y)| Cross::new((x + 10, y), 6, SECOND.stroke_width(2)));
-        if nominal.is_finite() && nominal > 0.0 {
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(nominal, 0.0), (nominal, 1.05)],
-                    6,
-                    4,
-                    REFERENCE.stroke_width(2),
-                ))
-                .map_err(&e)?
-                .label("nominal parameters")
-                .legend(legend_line(REFERENCE));
-        }
-        draw_legend(&mut chart, P)
-    })
 }

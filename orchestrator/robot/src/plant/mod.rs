@@ -50,7 +50,7 @@ pub fn wheel_inputs(u_v: f64, u_phi: f64) -> (f64, f64) {
 
 /// The checks every plant makes before a step: h a positive finite number of seconds, both
 /// wheel inputs (eq. 16–17) finite.
-fn check_step(u_r: f64, u_l: f64, h: f64) -> Result<(), PlantError> {
+fn check_inputs_and_step_size(u_r: f64, u_l: f64, h: f64) -> Result<(), PlantError> {
     if !(h.is_finite() && h > 0.0) {
         return Err(PlantError::Step(h));
     }

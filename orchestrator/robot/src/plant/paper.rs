@@ -53,7 +53,7 @@
 use nalgebra::{Matrix3, Matrix3x2, SMatrix, SVector, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::{Plant, PlantError, PlantOutputs, check_step};
+use super::{Plant, PlantError, PlantOutputs, check_inputs_and_step_size};
 use rapier_world::{DcMotor, RobotParameters};
 
 /// The matrices A (3×3) and B (3×2) of eq. 14 for the state [v, φ, φ̇].
@@ -369,7 +369,7 @@ impl Plant for PaperRobot {
     }
 
     fn advance(&mut self, u_r: f64, u_l: f64, h: f64) -> Result<(), PlantError> {
-        check_step(u_r, u_l, h)?;
+        check_inputs_and_step_size(u_r, u_l, h)?;
         let applied = match &self.params.motor {
             None => [u_r, u_l],
             Some(m) => {

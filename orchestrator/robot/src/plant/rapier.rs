@@ -15,7 +15,9 @@
 use rapier_world::{World, WorldDescription, WorldEvent};
 use serde::{Deserialize, Serialize};
 
-use super::{ContactSummary, Plant, PlantError, PlantOutputs, Sensing, check_step};
+use super::{
+    ContactSummary, Plant, PlantError, PlantOutputs, Sensing, check_inputs_and_step_size,
+};
 
 /// The rapier world's robot behind the [`Plant`] trait (a clone continues bit for bit, as
 /// [`World`]'s does).
@@ -99,7 +101,7 @@ impl Plant for RapierRobot {
     }
 
     fn advance(&mut self, u_r: f64, u_l: f64, h: f64) -> Result<(), PlantError> {
-        check_step(u_r, u_l, h)?;
+        check_inputs_and_step_size(u_r, u_l, h)?;
         self.world.step(u_r, u_l, h)?;
         for event in self.world.drain_events() {
             if let WorldEvent::CollisionStarted { time, name, .. } = event {

@@ -59,7 +59,7 @@ pub const RECORD_INTERVAL: f64 = 0.1;
 pub const RAYS: usize = 72;
 
 /// A tier of worlds (see [`generate`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Tier {
     /// Pillar fields grown by cellular automata.
@@ -112,7 +112,7 @@ impl std::fmt::Display for Tier {
 }
 
 /// A robot class of the benchmark.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RobotClass {
     /// The paper's robot: a 0.42 m disc chassis.

@@ -362,11 +362,12 @@ fn effective_threads(threads: usize) -> usize {
         .unwrap_or(1)
 }
 
-/// A cost: a finite number, or `"inf"` (JSON has no infinities).
+/// A cost as the summary's JSON holds it: a finite number, or `"inf"` (JSON has no
+/// infinities).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cost(pub f64);
+pub struct JsonCost(pub f64);
 
-impl Serialize for Cost {
+impl Serialize for JsonCost {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         if self.0.is_finite() {
             s.serialize_f64(self.0)
@@ -419,7 +420,7 @@ pub struct TuneSummary {
     pub integer_pid: bool,
     /// The best cost: ISE = ISE_v + ISE_θ (eq. 27–28), or the `[pso]` cost function's
     /// total ([`fopid_robot::cost`]).
-    pub best_cost: Cost,
+    pub best_cost: JsonCost,
     /// The cost function's parts for the best gains (absent for the plain ISE).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cost: Option<fopid_robot::cost::CostBreakdown>,
@@ -675,7 +676,7 @@ pub fn tune_with(
             name: format!("{:?}", setup.method),
         },
         integer_pid: request.integer_pid,
-        best_cost: Cost(result.best_cost),
+        best_cost: JsonCost(result.best_cost),
         cost: run.cost.clone(),
         ise_terms: Ise::from(&run),
         best_cost_reproduced: reproduced,
