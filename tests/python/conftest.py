@@ -6,25 +6,18 @@ fails. Skips are turned into failures: nothing in this suite may pass by not run
 
 from __future__ import annotations
 
-import os
+import functools
 import pathlib
 
 import pytest
 
-from helpers import FMU_ENV, LOGBOOK, Fopid, UnpackedFmu, unpack
+from helpers import FMU_ENV, LOGBOOK, Fopid, UnpackedFmu, env_path, freed_at_the_end, unpack
 
 
 @pytest.fixture(scope="session")
 def fmu_path() -> pathlib.Path:
     """Path to FopidController.fmu from $FOPID_FMU (required; never skipped)."""
-    value = os.environ.get(FMU_ENV)
-    if not value:
-        pytest.fail(f"environment variable {FMU_ENV} is not set: it must name FopidController.fmu "
-                    "(cargo test -p fopid-tests --release --test python_suite sets it)")
-    path = pathlib.Path(value)
-    if not path.is_file():
-        pytest.fail(f"{FMU_ENV}={value} is not a file")
-    return path
+    return env_path(FMU_ENV, "FopidController.fmu")
 
 
 @pytest.fixture(scope="session")
@@ -33,19 +26,16 @@ def fmu(fmu_path: pathlib.Path, tmp_path_factory: pytest.TempPathFactory) -> Unp
     return unpack(fmu_path, tmp_path_factory.mktemp("fmu"))
 
 
+@pytest.fixture(scope="session")
+def u_vr(fmu: UnpackedFmu) -> int:
+    """The valueReference of the controller's output u, from the FMU's model description."""
+    return fmu.variables["u"].vr
+
+
 @pytest.fixture
 def make_instance(fmu: UnpackedFmu):
     """Factory of Fopid instances, all freed at the end of the test."""
-    made: list[Fopid] = []
-
-    def factory(*args, **kwargs) -> Fopid:
-        inst = Fopid(fmu, *args, **kwargs)
-        made.append(inst)
-        return inst
-
-    yield factory
-    for inst in made:
-        inst.free()
+    yield from freed_at_the_end(functools.partial(Fopid, fmu))
 
 
 @pytest.hookimpl(hookwrapper=True)
@@ -72,11 +62,17 @@ def every_message_reached_its_instance():
 def robot_world_path() -> pathlib.Path:
     """Path to RobotWorld.fmu (packaged for the scenario square_obstacles) from
     $FOPID_ROBOT_WORLD_FMU (required; never skipped)."""
-    value = os.environ.get("FOPID_ROBOT_WORLD_FMU")
-    if not value:
-        pytest.fail("environment variable FOPID_ROBOT_WORLD_FMU is not set: it must name "
-                    "RobotWorld.fmu (cargo test -p fopid-tests --release --test python_suite sets it)")
-    path = pathlib.Path(value)
-    if not path.is_file():
-        pytest.fail(f"FOPID_ROBOT_WORLD_FMU={value} is not a file")
-    return path
+    return env_path("FOPID_ROBOT_WORLD_FMU", "RobotWorld.fmu")
+
+
+@pytest.fixture(scope="session")
+def navigator_path() -> pathlib.Path:
+    """Path to Navigator.fmu (packaged for the scenario square_obstacles) from
+    $FOPID_NAVIGATOR_FMU (required; never skipped)."""
+    return env_path("FOPID_NAVIGATOR_FMU", "Navigator.fmu")
+
+
+@pytest.fixture(scope="session")
+def ssp_runs() -> pathlib.Path:
+    """The directory of the SSP archives and our master's runs of them, $FOPID_SSP_RUNS."""
+    return env_path("FOPID_SSP_RUNS", "the directory of the SSP runs")

@@ -17,11 +17,14 @@ from __future__ import annotations
 
 import ctypes
 import itertools
+import os
 import pathlib
 import threading
 from dataclasses import dataclass
+from typing import Callable, Iterator
 
 import numpy as np
+import pytest
 
 import fmpy
 from fmpy import calloc, free
@@ -42,6 +45,34 @@ FMI2_ERROR = 3
 FMI2_FATAL = 4
 
 FMU_ENV = "FOPID_FMU"
+
+
+def env_path(name: str, what: str) -> pathlib.Path:
+    """The existing path that the environment variable ``name`` gives (``what`` it must name);
+    the test fails, never skips, when it is unset or names nothing."""
+    value = os.environ.get(name)
+    if not value:
+        pytest.fail(f"environment variable {name} is not set: it must name {what} "
+                    "(cargo test -p fopid-tests --release --test python_suite sets it)")
+    path = pathlib.Path(value)
+    if not path.exists():
+        pytest.fail(f"{name}={value} does not exist")
+    return path
+
+
+def freed_at_the_end(make: Callable) -> Iterator[Callable]:
+    """The body of an instance-factory fixture: yields a factory that calls ``make`` and frees
+    every instance it made when the test ends."""
+    made = []
+
+    def factory(*args, **kwargs):
+        inst = make(*args, **kwargs)
+        made.append(inst)
+        return inst
+
+    yield factory
+    for inst in made:
+        inst.free()
 
 
 # --------------------------------------------------------------------------------------- logging

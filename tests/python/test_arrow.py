@@ -15,21 +15,17 @@ from __future__ import annotations
 
 import csv
 import math
-import os
 import pathlib
 
 import pyarrow as pa
 import pyarrow.feather as feather
 import pyarrow.ipc as ipc
-import pytest
+
+from helpers import env_path
 
 
 def runs() -> pathlib.Path:
-    value = os.environ.get("FOPID_ARROW_RUNS")
-    if not value:
-        pytest.fail("environment variable FOPID_ARROW_RUNS is not set: it must name the "
-                    "directory of the CSV and Arrow runs (tests/tests/python_suite.rs sets it)")
-    return pathlib.Path(value)
+    return env_path("FOPID_ARROW_RUNS", "the directory of the CSV and Arrow runs")
 
 
 def csv_columns(path: pathlib.Path) -> dict[str, list[float]]:

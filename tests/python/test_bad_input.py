@@ -299,8 +299,20 @@ def assert_fresh_instance_works(fmu) -> None:
         inst.free()
 
 
-def test_matrix_has_at_least_15_cases():
-    assert len(CASES) >= 15
+def test_matrix_is_the_one_the_docs_describe():
+    """docs/robustness.md and the suite's README give the number of cases; each case runs its
+    own bad call (no case registered twice under two names)."""
+    root = pathlib.Path(__file__).resolve().parents[2]
+    claims = {
+        "docs/robustness.md": r"The Python suite repeats (\d+) of the ABI\s+cases",
+        "tests/python/README.md": r"`test_bad_input\.py` \| (\d+) bad calls",
+    }
+    for doc, pattern in claims.items():
+        found = re.search(pattern, (root / doc).read_text(encoding="utf-8"))
+        assert found, f"{doc} no longer says how many cases test_bad_input.py has (/{pattern}/)"
+        assert int(found.group(1)) == len(CASES), f"{doc} says {found.group(1)} cases, the matrix has {len(CASES)}"
+    runs = [case.run for case in CASES.values()]
+    assert len(set(runs)) == len(runs), "two cases run the same function"
 
 
 @pytest.mark.parametrize("name", CASES)

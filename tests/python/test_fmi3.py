@@ -28,8 +28,8 @@ from __future__ import annotations
 
 import csv
 import ctypes
+import functools
 import json
-import os
 import pathlib
 import struct
 import time
@@ -45,7 +45,7 @@ from fmpy.fmi2 import fmi2True
 from fmpy.fmi3 import FMU3Slave, fmi3Float64, fmi3ValueReference
 from fmpy.validation import validate_fmu
 
-from helpers import UnpackedFmu, unpack
+from helpers import UnpackedFmu, env_path, freed_at_the_end, unpack
 
 FMU3_ENV = "FOPID_FMU3"
 RUNS_ENV = "FOPID_SCENARIO_RUNS"
@@ -53,21 +53,10 @@ PAPER_SCENARIOS = ["circular", "linear", "sinusoidal", "bending", "square"]
 FMI3_ERROR = 3
 
 
-def env_path(name: str) -> pathlib.Path:
-    value = os.environ.get(name)
-    if not value:
-        pytest.fail(f"environment variable {name} is not set (cargo test -p fopid-tests --release "
-                    "--test python_suite sets it)")
-    path = pathlib.Path(value)
-    if not path.exists():
-        pytest.fail(f"{name}={value} does not exist")
-    return path
-
-
 @pytest.fixture(scope="session")
 def fmu3_path() -> pathlib.Path:
     """Path to the FMI 3.0 FopidController.fmu from $FOPID_FMU3 (required)."""
-    return env_path(FMU3_ENV)
+    return env_path(FMU3_ENV, "the FMI 3.0 FopidController.fmu")
 
 
 @pytest.fixture(scope="session")
@@ -121,16 +110,7 @@ class Fopid3:
 @pytest.fixture
 def make_instance3(fmu3: UnpackedFmu):
     """Factory of Fopid3 instances, all freed at the end of the test."""
-    made: list[Fopid3] = []
-
-    def factory(*args, **kwargs) -> Fopid3:
-        inst = Fopid3(fmu3, *args, **kwargs)
-        made.append(inst)
-        return inst
-
-    yield factory
-    for inst in made:
-        inst.free()
+    yield from freed_at_the_end(functools.partial(Fopid3, fmu3))
 
 
 # ------------------------------------------------------------------------ archive and validation
@@ -195,7 +175,7 @@ LOOPS = {
 
 def read_run(name: str) -> tuple[dict, dict[str, array]]:
     """summary.json and the CSV columns (exact doubles) of one scenario run."""
-    directory = env_path(RUNS_ENV) / name
+    directory = env_path(RUNS_ENV, "the directory of the paper scenarios' runs") / name
     summary = json.loads((directory / "summary.json").read_text())
     columns: dict[str, array] = {}
     with open(directory / "trajectory.csv", newline="") as f:

@@ -31,7 +31,6 @@ sys.path.insert(0, str(INTEROP))
 import loop_system  # noqa: E402  (lives in tests/interop, next to the system files)
 
 STEPS = 3000
-U_VR = 2  # valueReference of u (checked against the model description below)
 
 log_output_level(CosimLogLevel.WARNING)
 
@@ -45,17 +44,17 @@ def make_ssp(fmu_path: pathlib.Path, directory: pathlib.Path) -> pathlib.Path:
     return ssp
 
 
-def run_libcosim(execution: CosimExecution, steps: int) -> np.ndarray:
+def run_libcosim(execution: CosimExecution, steps: int, u_vr: int) -> np.ndarray:
     """u of (controller, plant) at libcosim steps 0..steps−1 from its time series observer."""
     observer = CosimObserver.create_time_series(buffer_size=steps + 10)
     execution.add_observer(observer)
     index = {name: execution.slave_index_from_instance_name(name) for name in ("controller", "plant")}
     for i in index.values():
-        observer.start_time_series(i, U_VR, CosimVariableType.REAL)
+        observer.start_time_series(i, u_vr, CosimVariableType.REAL)
     assert execution.step(steps), get_last_error_message()
     cols = []
     for name in ("controller", "plant"):
-        times, step_numbers, values = observer.time_series_real_samples(index[name], U_VR, 0, steps + 1)
+        times, step_numbers, values = observer.time_series_real_samples(index[name], u_vr, 0, steps + 1)
         # libcosim's step(n) from the initial state records steps 0..n−1 (step 0: after
         # initialisation); its time stamps are integer nanoseconds, n·1 ms exactly.
         assert list(step_numbers) == list(range(steps)), f"{name}: steps {step_numbers[:3]}..{step_numbers[-3:]}"
@@ -83,47 +82,54 @@ def check_against_reference(got: np.ndarray, make_instance) -> None:
     assert abs(y[-1] - 1.0) < 0.1, y[-1]
 
 
-def test_u_valuereference(fmu) -> None:
-    assert fmu.variables["u"].vr == U_VR
-
-
-def test_declared_systems_match() -> None:
-    """Both system files declare exactly loop_system.CONTROLLER / PLANT and its connections."""
+def osp_system() -> tuple[dict, list]:
+    """OspSystemStructure.xml: each simulator's initial values, and the connections."""
     osp = ET.parse(INTEROP / "OspSystemStructure.xml").getroot()
     ns = {"o": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
-    declared = {}
-    for sim in osp.findall("o:Simulators/o:Simulator", ns):
-        declared[sim.get("name")] = {
+    declared = {
+        sim.get("name"): {
             iv.get("variable"): float(iv.find("o:Real", ns).get("value"))
             for iv in sim.findall("o:InitialValues/o:InitialValue", ns)
         }
-    assert declared == {"controller": loop_system.CONTROLLER, "plant": loop_system.PLANT}
-    links = sorted(
+        for sim in osp.findall("o:Simulators/o:Simulator", ns)
+    }
+    links = [
         tuple((v.get("simulator"), v.get("name")) for v in c.findall("o:Variable", ns))
         for c in osp.findall("o:Connections/o:VariableConnection", ns)
-    )
-    assert links == sorted(tuple(c) for c in loop_system.CONNECTIONS)
+    ]
+    return declared, links
 
+
+def ssd_system() -> tuple[dict, list]:
+    """SystemStructure.ssd: each component's parameter values, and the connections."""
     ssd = ET.parse(INTEROP / "SystemStructure.ssd").getroot()
     ns = {
         "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
         "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     }
-    declared = {}
-    for comp in ssd.findall("ssd:System/ssd:Elements/ssd:Component", ns):
-        declared[comp.get("name")] = {
+    declared = {
+        comp.get("name"): {
             p.get("name"): float(p.find("ssv:Real", ns).get("value"))
             for p in comp.findall(".//ssv:Parameter", ns)
         }
-    assert declared == {"controller": loop_system.CONTROLLER, "plant": loop_system.PLANT}
-    links = sorted(
+        for comp in ssd.findall("ssd:System/ssd:Elements/ssd:Component", ns)
+    }
+    links = [
         ((c.get("startElement"), c.get("startConnector")), (c.get("endElement"), c.get("endConnector")))
         for c in ssd.findall("ssd:System/ssd:Connections/ssd:Connection", ns)
-    )
-    assert links == sorted(tuple(c) for c in loop_system.CONNECTIONS)
+    ]
+    return declared, links
 
 
-def check_loaded_system(load, what: str, make_instance) -> None:  # noqa: ANN001
+@pytest.mark.parametrize("read", [osp_system, ssd_system], ids=["osp", "ssd"])
+def test_declared_systems_match(read) -> None:
+    """Both system files declare exactly loop_system.CONTROLLER / PLANT and its connections."""
+    declared, links = read()
+    assert declared == {"controller": loop_system.CONTROLLER, "plant": loop_system.PLANT}
+    assert sorted(links) == sorted(tuple(c) for c in loop_system.CONNECTIONS)
+
+
+def check_loaded_system(load, what: str, make_instance, u_vr: int) -> None:  # noqa: ANN001
     """Loads a two-slave system with ``load()`` (a libcosim failure fails the test, naming
     ``what``) and checks its u against our own master."""
     try:
@@ -131,25 +137,25 @@ def check_loaded_system(load, what: str, make_instance) -> None:  # noqa: ANN001
     except AssertionError as exc:
         pytest.fail(f"libcosim cannot load {what}: {get_last_error_message()} ({exc})")
     assert execution.num_slaves() == 2
-    check_against_reference(run_libcosim(execution, STEPS), make_instance)
+    check_against_reference(run_libcosim(execution, STEPS, u_vr), make_instance)
 
 
-def test_libcosim_osp_system_structure(fmu_path, tmp_path, make_instance) -> None:
+def test_libcosim_osp_system_structure(fmu_path, tmp_path, make_instance, u_vr) -> None:
     """OspSystemStructure.xml + the FMU in one directory → libcosim → same u as our master."""
     shutil.copy(INTEROP / "OspSystemStructure.xml", tmp_path / "OspSystemStructure.xml")
     shutil.copy(fmu_path, tmp_path / "FopidController.fmu")
     load = lambda: CosimExecution.from_osp_config_file(str(tmp_path))  # noqa: E731
-    check_loaded_system(load, "the OSP system", make_instance)
+    check_loaded_system(load, "the OSP system", make_instance, u_vr)
 
 
-def test_libcosim_ssp_archive(fmu_path, tmp_path, make_instance) -> None:
+def test_libcosim_ssp_archive(fmu_path, tmp_path, make_instance, u_vr) -> None:
     """FopidLoop.ssp (SSP 1.0 zip) → libcosim, step size from the SSD's OSP annotation."""
     ssp = make_ssp(fmu_path, tmp_path)
-    check_loaded_system(lambda: CosimExecution.from_ssp_file(str(ssp)), ssp.name, make_instance)
+    check_loaded_system(lambda: CosimExecution.from_ssp_file(str(ssp)), ssp.name, make_instance, u_vr)
 
 
-def test_libcosim_ssp_explicit_step_size(fmu_path, tmp_path, make_instance) -> None:
+def test_libcosim_ssp_explicit_step_size(fmu_path, tmp_path, make_instance, u_vr) -> None:
     """The same archive with the step size given to libcosim (integer nanoseconds)."""
     ssp = make_ssp(fmu_path, tmp_path)
     execution = CosimExecution.from_ssp_file(str(ssp), step_size=1_000_000)
-    check_against_reference(run_libcosim(execution, STEPS), make_instance)
+    check_against_reference(run_libcosim(execution, STEPS, u_vr), make_instance)

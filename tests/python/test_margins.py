@@ -19,21 +19,19 @@ by scipy's bounded scalar minimiser.
 from __future__ import annotations
 
 import json
-import os
 import pathlib
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq, minimize_scalar
 
+from helpers import env_path
+
 RUNS_ENV = "FOPID_MARGIN_RUNS"
 
 
 def runs() -> list[pathlib.Path]:
-    value = os.environ.get(RUNS_ENV)
-    if not value:
-        pytest.fail(f"{RUNS_ENV} is not set (cargo test -p fopid-tests --release --test python_suite sets it)")
-    files = sorted(pathlib.Path(value).glob("*.json"))
+    files = sorted(env_path(RUNS_ENV, "the directory of the margin runs").glob("*.json"))
     assert len(files) == 3, files
     return files
 

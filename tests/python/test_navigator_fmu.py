@@ -12,31 +12,18 @@ bearing theta_d = atan2(0 - 0, 4 - 0) = 0 and v_d = the scenario's ``cruise_spee
 
 from __future__ import annotations
 
-import os
 import pathlib
 import re
 import subprocess
 import sys
 
 import numpy as np
-import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 BIN = pathlib.Path(sys.executable).parent
 RAYS = 36
 MAX_RANGE = 4.0
-
-
-@pytest.fixture(scope="session")
-def navigator_path() -> pathlib.Path:
-    value = os.environ.get("FOPID_NAVIGATOR_FMU")
-    if not value:
-        pytest.fail("FOPID_NAVIGATOR_FMU is not set (cargo test -p fopid-tests --test python_suite sets it)")
-    path = pathlib.Path(value)
-    if not path.is_file():
-        pytest.fail(f"FOPID_NAVIGATOR_FMU={value} is not a file")
-    return path
 
 
 def run(cmd: list[str]) -> subprocess.CompletedProcess:

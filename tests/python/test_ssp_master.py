@@ -12,31 +12,23 @@ made by ``tests/tests/python_suite.rs`` into ``$FOPID_SSP_RUNS/FopidLoop-jacobi`
 
 from __future__ import annotations
 
+import csv
 import json
-import os
-import pathlib
 
 import numpy as np
-import pytest
 from libcosimpy.CosimExecution import CosimExecution
 
 from test_interop_libcosim import STEPS, make_ssp, run_libcosim
 
 
-@pytest.fixture(scope="session")
-def ssp_runs() -> pathlib.Path:
-    value = os.environ.get("FOPID_SSP_RUNS")
-    if not value:
-        pytest.fail("FOPID_SSP_RUNS is not set (cargo test -p fopid-tests --test python_suite sets it)")
-    return pathlib.Path(value)
-
-
-def test_our_jacobi_master_is_libcosim_bit_for_bit(fmu_path, tmp_path, ssp_runs) -> None:
-    libcosim = run_libcosim(CosimExecution.from_ssp_file(str(make_ssp(fmu_path, tmp_path))), STEPS)
+def test_our_jacobi_master_is_libcosim_bit_for_bit(fmu_path, tmp_path, ssp_runs, u_vr) -> None:
+    execution = CosimExecution.from_ssp_file(str(make_ssp(fmu_path, tmp_path)))
+    libcosim = run_libcosim(execution, STEPS, u_vr)
     run = ssp_runs / "FopidLoop-jacobi"
-    header = (run / "signals.csv").read_text().splitlines()[0].split(",")
+    with (run / "signals.csv").open(newline="") as f:
+        header, *rows = csv.reader(f)
     assert header == ["time", "controller.u", "plant.u"]
-    ours = np.loadtxt(run / "signals.csv", delimiter=",", skiprows=1)
+    ours = np.array(rows, dtype=float)
     # Our rows: t_n = n·1 ms for n = 0..3000 (the last point after the last step).
     assert ours.shape == (STEPS + 1, 3)
     np.testing.assert_array_equal(ours[:, 0], np.arange(STEPS + 1) * 0.001)

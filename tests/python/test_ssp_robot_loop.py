@@ -24,7 +24,6 @@ Truths and bounds:
 from __future__ import annotations
 
 import json
-import os
 import pathlib
 import xml.etree.ElementTree as ET
 import zipfile
@@ -38,14 +37,6 @@ from libcosimpy.CosimObserver import CosimObserver
 from libcosimpy._internal import get_last_error_message
 
 H = 0.001
-
-
-@pytest.fixture(scope="session")
-def ssp_runs() -> pathlib.Path:
-    value = os.environ.get("FOPID_SSP_RUNS")
-    if not value:
-        pytest.fail("FOPID_SSP_RUNS is not set (cargo test -p fopid-tests --test python_suite sets it)")
-    return pathlib.Path(value)
 
 
 def ours(ssp_runs: pathlib.Path, name: str, coupling: str) -> dict:

@@ -10,6 +10,7 @@ iteration) and equal to the local run; a second study submits nothing.
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import pathlib
@@ -109,8 +110,9 @@ def test_study_equals_local_runs_survives_a_killed_worker_and_resumes(cluster, t
     for run in first["runs"]:
         d = pathlib.Path(run["dir"])
         assert len(list(d.glob("summary.json"))) == 1
-        rows = (d / "convergence.csv").read_text().splitlines()
-        assert len(rows) == 1 + KILLABLE[1], run["dir"]
+        with (d / "convergence.csv").open(newline="") as f:
+            header, *iterations = csv.reader(f)
+        assert header[0] == "iteration" and len(iterations) == KILLABLE[1], run["dir"]
         scenario_file = str(out / "scenarios" / f"{run['scenario']}_paper.toml")
         local = local_run(tmp_path, scenario_file, run["seed"], run["mode"] == "pid", KILLABLE)
         assert_equal_to_local(run, local)
