@@ -1044,17 +1044,3 @@ fn navigator_passes_a_dozen_worlds_per_tier() {
         assert!(o.median_time_ratio.unwrap() <= 2.0, "{o:?}");
     }
 }
-
-/// The box class and the built-in `pillar_field_box` describe the same robot: the benchmark's
-/// box runs take that scenario's controller tables, so its robot, chassis and margin must be
-/// the class's.
-#[test]
-fn the_box_class_is_the_pillar_field_box_robot() {
-    let b = fopid_robot::scenario::Scenario::load(navbench::BOX_TEMPLATE).unwrap();
-    assert_eq!(b.robot, RobotClass::Box.robot());
-    assert_eq!(b.world.as_ref().unwrap().chassis, RobotClass::Box.chassis());
-    assert_eq!(
-        b.avoidance.unwrap().safety_margin,
-        RobotClass::Box.safety_margin()
-    );
-}

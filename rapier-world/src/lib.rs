@@ -51,11 +51,11 @@ mod robot;
 mod world;
 
 pub use description::{
-    Arena, Chassis, DEFAULT_G, DEFAULT_MU, DEFAULT_SCAN_RATE, Obstacle, Pose, SensorParams,
-    WallSide, WorldDescription,
+    Arena, Chassis, DEFAULT_G, DEFAULT_MU, DEFAULT_SCAN_RATE, Environment, Obstacle, Pose,
+    SensorParams, WallSide, WorldDescription,
 };
 pub use drive::Traction;
 pub use error::WorldError;
 pub use motor::DcMotor;
-pub use robot::{ParameterError, RobotParameters};
+pub use robot::{ParameterError, Range, RobotField, RobotParameters};
 pub use world::{Contact, ObstacleRef, SCAN_TOLERANCE, TOUCH_TOLERANCE, World, WorldEvent};

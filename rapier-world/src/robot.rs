@@ -47,6 +47,84 @@ pub struct RobotParameters {
     pub motor: Option<crate::DcMotor>,
 }
 
+/// The range a robot parameter must lie in (besides being finite).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Range {
+    /// > 0 (M, Iv, l, r).
+    Positive,
+    /// ≥ 0 (Iw, c; not both 0).
+    NonNegative,
+    /// ≠ 0 (k).
+    NonZero,
+}
+
+/// One of the seven parameters of eq. 9–11 by its name in the `[robot]` table (also the
+/// RobotWorld FMU's variable name): how to read and write it, and its range.
+#[derive(Debug, Clone, Copy)]
+pub struct RobotField {
+    /// The `[robot]` key: `M`, `Iv`, `Iw`, `l`, `r`, `c` or `k`.
+    pub name: &'static str,
+    /// The value in a parameter set.
+    pub get: fn(&RobotParameters) -> f64,
+    /// The place of the value in a parameter set.
+    pub slot: fn(&mut RobotParameters) -> &mut f64,
+    /// The accepted range ([`RobotParameters::validate`]).
+    pub range: Range,
+}
+
+impl RobotParameters {
+    /// The seven parameters of eq. 9–11 in the `[robot]` table's order: M, Iv, Iw, l, r, c, k.
+    pub const FIELDS: [RobotField; 7] = [
+        RobotField {
+            name: "M",
+            get: |p| p.mass,
+            slot: |p| &mut p.mass,
+            range: Range::Positive,
+        },
+        RobotField {
+            name: "Iv",
+            get: |p| p.inertia_v,
+            slot: |p| &mut p.inertia_v,
+            range: Range::Positive,
+        },
+        RobotField {
+            name: "Iw",
+            get: |p| p.inertia_w,
+            slot: |p| &mut p.inertia_w,
+            range: Range::NonNegative,
+        },
+        RobotField {
+            name: "l",
+            get: |p| p.l,
+            slot: |p| &mut p.l,
+            range: Range::Positive,
+        },
+        RobotField {
+            name: "r",
+            get: |p| p.r,
+            slot: |p| &mut p.r,
+            range: Range::Positive,
+        },
+        RobotField {
+            name: "c",
+            get: |p| p.c,
+            slot: |p| &mut p.c,
+            range: Range::NonNegative,
+        },
+        RobotField {
+            name: "k",
+            get: |p| p.k,
+            slot: |p| &mut p.k,
+            range: Range::NonZero,
+        },
+    ];
+
+    /// The parameter named `name` in the `[robot]` table, if it is one of the seven.
+    pub fn field(name: &str) -> Option<&'static RobotField> {
+        Self::FIELDS.iter().find(|f| f.name == name)
+    }
+}
+
 impl Default for RobotParameters {
     /// The paper's values (§7, after Altamiro 2004).
     fn default() -> Self {
@@ -73,28 +151,21 @@ impl RobotParameters {
     /// or friction (Iw + c > 0). k = 0 (and l = 0 for the azimuth) would leave the robot
     /// uncontrollable (b1 = b2 = 0).
     pub fn validate(&self) -> Result<(), ParameterError> {
-        let positive = [
-            ("M", self.mass),
-            ("Iv", self.inertia_v),
-            ("l", self.l),
-            ("r", self.r),
-        ];
-        for (name, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(ParameterError {
-                    name,
-                    value,
-                    expected: "a finite number > 0",
-                });
-            }
-        }
-        for (name, value) in [("Iw", self.inertia_w), ("c", self.c)] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(ParameterError {
-                    name,
-                    value,
-                    expected: "a finite number >= 0",
-                });
+        for range in [Range::Positive, Range::NonNegative] {
+            for field in Self::FIELDS.iter().filter(|f| f.range == range) {
+                let value = (field.get)(self);
+                let (ok, expected) = match range {
+                    Range::Positive => (value > 0.0, "a finite number > 0"),
+                    Range::NonNegative => (value >= 0.0, "a finite number >= 0"),
+                    Range::NonZero => continue,
+                };
+                if !(value.is_finite() && ok) {
+                    return Err(ParameterError {
+                        name: field.name,
+                        value,
+                        expected,
+                    });
+                }
             }
         }
         if self.inertia_w == 0.0 && self.c == 0.0 {
@@ -104,12 +175,15 @@ impl RobotParameters {
                 expected: "> 0 when Iw = 0 (a wheel needs inertia or friction)",
             });
         }
-        if !(self.k.is_finite() && self.k != 0.0) {
-            return Err(ParameterError {
-                name: "k",
-                value: self.k,
-                expected: "a finite non-zero number",
-            });
+        for field in Self::FIELDS.iter().filter(|f| f.range == Range::NonZero) {
+            let value = (field.get)(self);
+            if !(value.is_finite() && value != 0.0) {
+                return Err(ParameterError {
+                    name: field.name,
+                    value,
+                    expected: "a finite non-zero number",
+                });
+            }
         }
         if let Some(motor) = &self.motor {
             motor.validate()?;

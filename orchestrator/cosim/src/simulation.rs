@@ -26,7 +26,7 @@ use crate::trajectory::{TrajectoryFormat, TrajectorySink};
 use fopid_output::{AtomicFile, WriteError, write_atomic};
 use fopid_robot::gains::parameters_json;
 use fopid_robot::plant::ContactSummary;
-use fopid_robot::scenario::{PlantKind, ResolvedScenario, ScenarioError};
+use fopid_robot::scenario::{PlantKind, ResolvedScenario, ScenarioError, whole_steps};
 
 /// The default time between trajectory rows, s: 10 ms resolves every plot of a run (the
 /// loops' transients last tenths of a second) at a tenth of the rows of a 1 ms step. Every
@@ -35,21 +35,18 @@ pub const DEFAULT_OUTPUT_INTERVAL: f64 = 0.01;
 
 /// Steps between trajectory rows for an output interval of `interval` s with communication
 /// step `h`. `None`: [`DEFAULT_OUTPUT_INTERVAL`], rounded down to a whole number of steps
-/// (every step when h is longer). A given interval must be a positive multiple of h.
+/// (every step when h is longer). A given interval must be a whole number of steps
+/// ([`whole_steps`]).
 pub fn record_every(interval: Option<f64>, h: f64) -> Result<u64, SimulationError> {
     let Some(s) = interval else {
         return Ok(((DEFAULT_OUTPUT_INTERVAL / h) * (1.0 + 1e-9))
             .floor()
             .max(1.0) as u64);
     };
-    let k = (s / h).round();
-    if !(s.is_finite() && s > 0.0) || k < 1.0 || (k * h - s).abs() > 1e-9 * s {
-        return Err(SimulationError::OutputInterval {
-            interval: s,
-            communication_step: h,
-        });
-    }
-    Ok(k as u64)
+    whole_steps(s, h).ok_or(SimulationError::OutputInterval {
+        interval: s,
+        communication_step: h,
+    })
 }
 
 /// The file of a navigated run's plans and final map ([`fopid_navigation::NavigationRecord`]),

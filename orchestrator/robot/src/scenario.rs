@@ -22,7 +22,7 @@
 //! Kp = 1.0
 //! [pso]                       # optional, read by the tuner (its cost: crate::cost)
 //!
-//! [world]                     # optional: the rapier world (plant = "rapier"), see WorldSection
+//! [world]                     # optional: the rapier world (plant = "rapier"), rapier_world::Environment
 //! mu = 0.8                    #   ground friction; also g, chassis
 //! [world.arena]               #   x_min, y_min, x_max, y_max, wall_thickness
 //! [[world.obstacles]]         #   shape = "box" | "circle" | "polygon"
@@ -47,9 +47,7 @@ use crate::plant::{InitialState, RobotParameters};
 use crate::reference::{ReferenceError, ReferenceSpec};
 use fopid_navigation::avoidance::AvoidanceParams;
 use fopid_navigation::{MapSource, NavigationSpec};
-use rapier_world::{
-    Arena, Chassis, DEFAULT_G, DEFAULT_MU, Obstacle, Pose, SensorParams, WorldDescription,
-};
+use rapier_world::{Environment, Pose, WorldDescription};
 
 /// Which plant closes the loop (scenario key `plant`, and `--plant` of the commands).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -61,40 +59,6 @@ pub enum PlantKind {
     /// The rapier2d world (`rapier-world`): the same robot with a no-slip traction solve capped
     /// by friction, obstacles, range sensors and collision events (scenario table `[world]`).
     Rapier,
-}
-
-/// The rapier world of a scenario, table `[world]`: the `rapier_world` serde types for the
-/// arena, obstacles and sensors, plus the ground contact. The robot's M, Iv, Iw, l, r, c, k
-/// come from `[robot]` and its start pose from `[initial]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WorldSection {
-    /// Walls around the world (`[world.arena]`); none for an open plane.
-    #[serde(default)]
-    pub arena: Option<Arena>,
-    /// Fixed obstacles (`[[world.obstacles]]`, `shape = "box" | "circle" | "polygon"`).
-    #[serde(default)]
-    pub obstacles: Vec<Obstacle>,
-    /// Range sensors (`[world.sensors]`; default 9 rays over 180°, 4 m, 20 scans a second).
-    #[serde(default)]
-    pub sensors: SensorParams,
-    /// Tyre–ground friction coefficient μ (default 0.8).
-    #[serde(default = "default_mu")]
-    pub mu: f64,
-    /// Gravitational acceleration for the wheel loads, m/s² (default 9.81).
-    #[serde(default = "default_g")]
-    pub g: f64,
-    /// The chassis collider (default a disc of radius 0.42 m).
-    #[serde(default)]
-    pub chassis: Chassis,
-}
-
-fn default_mu() -> f64 {
-    DEFAULT_MU
-}
-
-fn default_g() -> f64 {
-    DEFAULT_G
 }
 
 /// Where a run should end, table `[goal]`: judged at the time limit (`duration`).
@@ -151,6 +115,25 @@ impl Default for DivergenceLimits {
 /// loop).
 pub const MAX_STEPS: u64 = 1_000_000_000;
 
+/// The number of communication steps of `h` s in `span` s, when it is a whole number:
+/// n = round(span / h) ≥ 1 with |n·h − span| ≤ 1e-9·span; `None` otherwise, and for a span or
+/// step that is not a positive finite number. The one rule for a scenario's duration, a
+/// trajectory's output interval and an SSP experiment's length.
+///
+/// The tolerance, 10⁻⁹ relative to the span, is the one the scenario and output-interval
+/// checks always used: it is millions of times the rounding error of n·h (about n·2⁻⁵³·h, so
+/// 10⁻¹⁶·span) and so accepts every span that is meant as whole steps (60 s of 1 ms, 0.01 s of
+/// 1 ms), yet refuses a step that does not divide the span by even a nanosecond in a second.
+/// (The SSP master used 10⁻⁹·max(|stop|, 1 s); no shipped or tested experiment lies between
+/// the two bounds, so every output stays the same.)
+pub fn whole_steps(span: f64, h: f64) -> Option<u64> {
+    if !(span.is_finite() && span > 0.0 && h.is_finite() && h > 0.0) {
+        return None;
+    }
+    let n = (span / h).round();
+    (n >= 1.0 && (n * h - span).abs() <= 1e-9 * span).then_some(n as u64)
+}
+
 /// A closed-loop scenario (see the module docs for the TOML layout).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -190,7 +173,7 @@ pub struct Scenario {
     pub pso: Option<crate::pso_settings::PsoSettings>,
     /// The rapier world (arena, obstacles, sensors, ground contact); used by the rapier plant.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub world: Option<WorldSection>,
+    pub world: Option<Environment>,
     /// Obstacle avoidance (paper §3C) on the reference; off when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub avoidance: Option<AvoidanceParams>,
@@ -426,13 +409,8 @@ impl Scenario {
         if self.plant == PlantKind::Rapier {
             crate::plant::RapierRobot::new(&self.world_description())
                 .map_err(|e| invalid(e.to_string()))?;
-            for (name, value) in [("v", self.initial.v), ("omega", self.initial.omega)] {
-                if value != 0.0 {
-                    return Err(invalid(
-                        crate::plant::PlantError::NotAtRest { name, value }.to_string(),
-                    ));
-                }
-            }
+            crate::plant::RapierRobot::check_at_rest(&self.initial)
+                .map_err(|e| invalid(e.to_string()))?;
         }
         Ok(())
     }
@@ -441,35 +419,15 @@ impl Scenario {
     /// the robot of `[robot]` at the start pose of `[initial]`. Without a `[world]` table: an
     /// open plane and no range sensors.
     pub fn world_description(&self) -> WorldDescription {
-        let section = self.world.clone();
-        let (arena, obstacles, sensors, mu, g, chassis) = match section {
-            Some(w) => (w.arena, w.obstacles, w.sensors, w.mu, w.g, w.chassis),
-            None => (
-                None,
-                Vec::new(),
-                SensorParams {
-                    count: 0,
-                    ..SensorParams::default()
-                },
-                default_mu(),
-                default_g(),
-                Chassis::default(),
-            ),
-        };
-        WorldDescription {
-            arena,
-            obstacles,
-            robot: self.robot,
-            mu,
-            g,
-            chassis,
-            sensors,
-            start: Pose {
+        let environment = self.world.clone().unwrap_or_else(Environment::open_plane);
+        environment.with_robot(
+            self.robot,
+            Pose {
                 x: self.initial.x,
                 y: self.initial.y,
                 theta: self.initial.theta,
             },
-        }
+        )
     }
 
     /// The navigation of this scenario, `None` when it is off: on with a waypoint reference,
@@ -496,7 +454,7 @@ impl Scenario {
         Some((position, spec.tolerance))
     }
 
-    /// N = duration / h, which must be a whole number (within 1e-9 relative) and at most
+    /// N = duration / h, which must be a whole number ([`whole_steps`]) and at most
     /// [`MAX_STEPS`].
     pub fn steps(&self) -> Result<u64, String> {
         let (t, h) = (self.duration, self.communication_step);
@@ -517,12 +475,9 @@ impl Scenario {
                  {MAX_STEPS:e} steps per run"
             ));
         }
-        if (n * h - t).abs() > 1e-9 * t || n < 1.0 {
-            return Err(format!(
-                "duration = {t} s is not a whole number of communication steps of {h} s"
-            ));
-        }
-        Ok(n as u64)
+        whole_steps(t, h).ok_or_else(|| {
+            format!("duration = {t} s is not a whole number of communication steps of {h} s")
+        })
     }
 
     /// The two loops' full parameters (velocity: wrap off by default; azimuth: on). With

@@ -684,15 +684,13 @@ pub fn simulate_ssp(
     let stop = s
         .stop_time
         .ok_or_else(|| SspError::Settings("the SSD's DefaultExperiment has no stopTime".into()))?;
-    let steps = ((stop - s.start_time) / h).round();
-    if !(steps >= 1.0 && ((steps * h) - (stop - s.start_time)).abs() <= 1e-9 * stop.abs().max(1.0))
-    {
-        return Err(SspError::Settings(format!(
+    let steps = fopid_robot::scenario::whole_steps(stop - s.start_time, h).ok_or_else(|| {
+        SspError::Settings(format!(
             "the experiment from {} to {stop} s is not a whole number of steps of {h} s",
             s.start_time
-        )));
-    }
-    let run = system.run(coupling, h, steps as u64, record_every)?;
+        ))
+    })?;
+    let run = system.run(coupling, h, steps, record_every)?;
     let io = |e: std::io::Error| SspError::Settings(format!("{}: {e}", out.display()));
     std::fs::create_dir_all(out).map_err(io)?;
     let mut csv = String::from("time");

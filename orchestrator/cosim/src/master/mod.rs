@@ -647,11 +647,7 @@ pub fn from_scenario(
             Box::new(fopid_robot::plant::PaperRobot::new(s.robot, s.initial).map_err(plant_error)?)
         }
         fopid_robot::scenario::PlantKind::Rapier => {
-            for (name, value) in [("v", s.initial.v), ("omega", s.initial.omega)] {
-                if value != 0.0 {
-                    return Err(plant_error(PlantError::NotAtRest { name, value }));
-                }
-            }
+            fopid_robot::plant::RapierRobot::check_at_rest(&s.initial).map_err(plant_error)?;
             Box::new(
                 fopid_robot::plant::RapierRobot::new(&s.world_description())
                     .map_err(plant_error)?,

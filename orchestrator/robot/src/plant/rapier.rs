@@ -16,7 +16,8 @@ use rapier_world::{World, WorldDescription, WorldEvent};
 use serde::{Deserialize, Serialize};
 
 use super::{
-    ContactSummary, Plant, PlantError, PlantOutputs, Sensing, check_inputs_and_step_size,
+    ContactSummary, InitialState, Plant, PlantError, PlantOutputs, Sensing,
+    check_inputs_and_step_size,
 };
 
 /// The rapier world's robot behind the [`Plant`] trait (a clone continues bit for bit, as
@@ -31,6 +32,18 @@ pub struct RapierRobot {
 }
 
 impl RapierRobot {
+    /// The one check that `initial` can be the rapier world's start: the world starts at rest
+    /// (it takes a pose, no velocity), so a non-zero `v` or `omega` is refused
+    /// ([`PlantError::NotAtRest`], `v` first).
+    pub fn check_at_rest(initial: &InitialState) -> Result<(), PlantError> {
+        for (name, value) in [("v", initial.v), ("omega", initial.omega)] {
+            if value != 0.0 {
+                return Err(PlantError::NotAtRest { name, value });
+            }
+        }
+        Ok(())
+    }
+
     /// Build the world (validated by [`World::new`]: the error names the bad field, the
     /// malformed polygon or the obstacle the start pose overlaps). The robot starts at rest
     /// at `desc.start`.

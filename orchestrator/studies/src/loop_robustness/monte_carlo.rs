@@ -14,9 +14,11 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use fopid_cosim::master::{Controllers, RunOptions, Stop, from_scenario};
-use fopid_robot::scenario::{PlantKind, ResolvedScenario, WorldSection};
+use fopid_robot::scenario::{PlantKind, ResolvedScenario};
+use rapier_world::RobotParameters;
 
-/// The parameters a draw varies, in table order.
+/// The parameters a draw varies, in table order: `[robot]` keys ([`RobotParameters::field`]),
+/// the ground's `mu` and `[robot.motor]` constants.
 pub const VARIED: [&str; 7] = [
     "M",
     "Iv",
@@ -138,27 +140,21 @@ impl MonteCarlo {
         let mut r = self.resolved.clone();
         let s = &mut r.scenario;
         s.plant = PlantKind::Rapier;
-        let robot = &mut s.robot;
-        robot.mass *= f[0];
-        robot.inertia_v *= f[1];
-        robot.inertia_w *= f[2];
-        robot.c *= f[3];
-        if let Some(m) = &mut robot.motor {
-            m.resistance *= f[5];
-            m.torque_constant *= f[6];
+        let world = s
+            .world
+            .get_or_insert_with(rapier_world::Environment::open_plane);
+        for (name, factor) in VARIED.into_iter().zip(f) {
+            let value = match (name, &mut s.robot.motor) {
+                ("mu", _) => &mut world.mu,
+                ("motor.resistance", Some(m)) => &mut m.resistance,
+                ("motor.torque_constant", Some(m)) => &mut m.torque_constant,
+                (_, None) if name.starts_with("motor.") => continue,
+                _ => (RobotParameters::field(name)
+                    .expect("VARIED names robot parameters, mu and motor constants")
+                    .slot)(&mut s.robot),
+            };
+            *value *= factor;
         }
-        let world = s.world.get_or_insert_with(|| WorldSection {
-            arena: None,
-            obstacles: Vec::new(),
-            sensors: rapier_world::SensorParams {
-                count: 0,
-                ..rapier_world::SensorParams::default()
-            },
-            mu: rapier_world::DEFAULT_MU,
-            g: rapier_world::DEFAULT_G,
-            chassis: rapier_world::Chassis::default(),
-        });
-        world.mu *= f[4];
         r
     }
 

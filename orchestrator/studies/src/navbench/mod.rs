@@ -19,8 +19,8 @@
 //!
 //! The classes ([`RobotClass`]): `disc`, the paper's robot (`RobotParameters::default()`, a
 //! 0.42 m disc chassis, 4 m sensor range, safety margin 0.1 m); `box`, a 0.51 × 0.43 m box
-//! robot (17 kg, wheel radius 0.098 m, track 0.37 m, 3.5 m sensor range, margin 0.05 m). Both
-//! have 72 rays all round.
+//! robot (17 kg, wheel radius 0.098 m, track 0.37 m, 3.5 m sensor range, margin 0.05 m), read
+//! from the built-in scenario [`BOX_TEMPLATE`]. Both have 72 rays all round.
 pub mod generate;
 pub mod report;
 
@@ -37,15 +37,16 @@ use fopid_navigation::avoidance::AvoidanceParams;
 use fopid_navigation::{MapSource, NavigationSpec};
 use fopid_robot::plant::{InitialState, RobotParameters};
 use fopid_robot::reference::ReferenceSpec;
-use fopid_robot::scenario::{GoalSpec, PlantKind, Scenario, ScenarioError, WorldSection};
-use rapier_world::{Chassis, SensorParams};
+use fopid_robot::scenario::{GoalSpec, PlantKind, Scenario, ScenarioError};
+use rapier_world::{Chassis, Environment, SensorParams};
 
 /// The built-in scenario every benchmark scenario is made from.
 pub const TEMPLATE: &str = "square_obstacles";
 
-/// The built-in scenario whose controller tables the box class uses: the template's gains with
-/// the azimuth output limited to what the small robot's wheels can transmit without slipping
-/// (the derivation is in that scenario's file); its robot and chassis are the box class's.
+/// The built-in scenario that defines the box class: its robot, chassis, range sensors and
+/// safety margin, and its controller tables (the template's gains with the azimuth output
+/// limited to what the small robot's wheels can transmit without slipping; the derivation is
+/// in that scenario's file).
 pub const BOX_TEMPLATE: &str = "pillar_field_box";
 
 /// Goal tolerance of every run, m.
@@ -133,60 +134,50 @@ impl RobotClass {
         }
     }
 
-    /// The robot's parameters of eq. 9–11.
-    ///
-    /// The box robot: M = 17 kg, wheel radius r = 0.098 m, track 0.37 m so l = 0.185 m (`l`
-    /// is the half-track, the lever arm of each wheel force), the paper's Iw, c and k. Its yaw
-    /// inertia is that of a uniform rectangular plate of the chassis' sides a = 0.51 m and
-    /// b = 0.43 m about its centre: Iv = ∫ (x² + y²) dm over the plate = M (a² + b²) / 12
-    /// (each side contributes M s²/12, the inertia of a uniform rod of length s), so
-    /// Iv = 17 · (0.2601 + 0.1849) / 12 = 0.630 kg m².
+    /// The robot's parameters of eq. 9–11: the paper's (disc), or the `[robot]` table of
+    /// [`BOX_TEMPLATE`] (box: M = 17 kg, r = 0.098 m, l = 0.185 m, the half of a 0.37 m track,
+    /// Iv of a uniform 0.51 × 0.43 m plate; the derivation is in that file).
     pub fn robot(self) -> RobotParameters {
         match self {
             RobotClass::Disc => RobotParameters::default(),
-            RobotClass::Box => {
-                let (a, b, mass) = (0.51_f64, 0.43_f64, 17.0);
-                RobotParameters {
-                    mass,
-                    inertia_v: mass * (a * a + b * b) / 12.0,
-                    l: 0.37 / 2.0,
-                    r: 0.098,
-                    ..RobotParameters::default()
-                }
-            }
+            RobotClass::Box => box_template().robot,
         }
     }
 
-    /// The chassis collider.
+    /// The chassis collider: a 0.42 m disc, or the `[world] chassis` of [`BOX_TEMPLATE`].
     pub fn chassis(self) -> Chassis {
         match self {
             RobotClass::Disc => Chassis::Disc { radius: 0.42 },
-            RobotClass::Box => Chassis::Box {
-                half_length: 0.255,
-                half_width: 0.215,
-            },
+            RobotClass::Box => box_environment().chassis,
         }
     }
 
-    /// The range sensors: [`RAYS`] rays all round; 4 m range (disc), 3.5 m (box).
+    /// The range sensors: [`RAYS`] rays all round with a 4 m range (disc), or the
+    /// `[world.sensors]` of [`BOX_TEMPLATE`] (the same rays, 3.5 m range).
     pub fn sensors(self) -> SensorParams {
-        SensorParams {
-            count: RAYS,
-            fov: std::f64::consts::TAU * (RAYS - 1) as f64 / RAYS as f64,
-            max_range: match self {
-                RobotClass::Disc => 4.0,
-                RobotClass::Box => 3.5,
+        match self {
+            RobotClass::Disc => SensorParams {
+                count: RAYS,
+                fov: std::f64::consts::TAU * (RAYS - 1) as f64 / RAYS as f64,
+                max_range: 4.0,
+                // No noise, and the world's other sensor defaults.
+                ..SensorParams::default()
             },
-            // No noise, and the world's other sensor defaults.
-            ..SensorParams::default()
+            RobotClass::Box => box_environment().sensors,
         }
     }
 
-    /// The `[avoidance] safety_margin`, also the planner footprint's margin, m.
+    /// The `[avoidance] safety_margin`, also the planner footprint's margin, m: 0.1 (disc), or
+    /// that of [`BOX_TEMPLATE`].
     pub fn safety_margin(self) -> f64 {
         match self {
             RobotClass::Disc => 0.1,
-            RobotClass::Box => 0.05,
+            RobotClass::Box => {
+                box_template()
+                    .avoidance
+                    .expect("the box template has an [avoidance] table")
+                    .safety_margin
+            }
         }
     }
 
@@ -205,6 +196,23 @@ impl RobotClass {
             },
         }
     }
+}
+
+/// The built-in scenario [`BOX_TEMPLATE`], parsed once: the box class's robot, chassis,
+/// sensors, safety margin and controller tables.
+pub fn box_template() -> &'static Scenario {
+    static BOX: std::sync::LazyLock<Scenario> = std::sync::LazyLock::new(|| {
+        Scenario::load(BOX_TEMPLATE).expect("every built-in scenario loads")
+    });
+    &BOX
+}
+
+/// The `[world]` table of [`BOX_TEMPLATE`].
+fn box_environment() -> &'static Environment {
+    box_template()
+        .world
+        .as_ref()
+        .expect("the box template has a [world] table")
 }
 
 impl std::fmt::Display for RobotClass {
@@ -400,9 +408,9 @@ pub fn scenario_for(
         stop_radius,
     };
     if world.class == RobotClass::Box {
-        let b = Scenario::load(BOX_TEMPLATE).map_err(|e| NavbenchError::Template(e.to_string()))?;
-        s.velocity = b.velocity;
-        s.azimuth = b.azimuth;
+        let b = box_template();
+        s.velocity = b.velocity.clone();
+        s.azimuth = b.azimuth.clone();
     }
     s.robot = world.class.robot();
     s.initial = InitialState {
@@ -412,7 +420,7 @@ pub fn scenario_for(
         v: 0.0,
         omega: 0.0,
     };
-    s.world = Some(WorldSection {
+    s.world = Some(Environment {
         arena: Some(world.arena),
         obstacles: world.obstacles.clone(),
         sensors: world.class.sensors(),
