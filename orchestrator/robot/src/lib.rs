@@ -3,12 +3,12 @@
 //! [`reference_layer`] (reference → navigator or avoidance), the controller tables of
 //! [`gains`], the [`cost`] of a run (eq. 27–28 and the engineers' costs), the [`plant`]s (the
 //! paper's model, eq. 5 and 14; the rapier world) and the models of `RobotWorld.fmu` and
-//! `Navigator.fmu` on the FMU crate's generic FMI 2.0 shell ([`fmus`]).
+//! `Navigator.fmu` on the FMU crate's generic FMI 2.0 shell ([`fmu_models`]).
 //!
 //! An FMU model links this crate and nothing above it: no importer, no master, no plots.
 #![deny(unsafe_code)]
 pub mod cost;
-pub mod fmus;
+pub mod fmu_models;
 pub mod gains;
 pub mod plant;
 pub mod pso_settings;

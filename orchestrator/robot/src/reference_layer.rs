@@ -5,7 +5,7 @@
 //! scenario has one and the plant has range readings, else the reference unchanged.
 //!
 //! The native co-simulation master ([`fopid_cosim::master::Master`]) and `Navigator.fmu`
-//! ([`crate::fmus::navigator`]) both run [`ReferenceLayer::step`], so the two give the same
+//! ([`crate::fmu_models::navigator`]) both run [`ReferenceLayer::step`], so the two give the same
 //! setpoints (v_d, θ_d) bit for bit for the same plant outputs and scans.
 //!
 //! [`ReferenceLayer::step`] mutates the layer (the reference's waypoint index, the navigator's

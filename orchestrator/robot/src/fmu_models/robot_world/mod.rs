@@ -26,525 +26,27 @@
 //! co-simulation master's rapier plant ([`RapierRobot`]) makes, so a loop of FMUs reproduces
 //! the native run.
 use std::path::PathBuf;
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
 use fopid_fmu::fmi2::description::{
-    Causality, DefaultExperiment, OutputDependencies, Unit, Value, VarType, Variability, Variable,
-    table_guid,
+    Causality, DefaultExperiment, OutputDependencies, Unit, Value, Variable, table_guid,
 };
 use fopid_fmu::fmi2::shell::{self, Fmi2Model, ShellError};
 use fopid_fmu::fmi2::state::ModelState;
 use serde::{Deserialize, Serialize};
 
-use super::resources::{SCENARIO_FILE, load_scenario, resource_dir};
+use super::scenario_parameter::{ScenarioModel, ScenarioParameter, ScenarioSnapshot};
+use super::signals::{WorldSignal, find_variable};
 use crate::plant::{Plant, RapierRobot, wheel_inputs};
 use crate::scenario::Scenario;
 
+mod variables;
+
+use fopid_fmu::fmi2::description::Causality::{Input, Output, Parameter};
+pub use variables::{FIRST_RANGE_ROW, RobotParameter, RobotVar, UNITS, variable_table};
+
 /// The model identifier (binary `binaries/linux64/RobotWorld.so`).
 pub const MODEL_IDENTIFIER: &str = "RobotWorld";
-
-/// The most range outputs a RobotWorld FMU can have (one per ray).
-pub const MAX_RANGE_OUTPUTS: usize = 1024;
-
-/// Value reference of `range_0`; ray i is `RANGE_VR_BASE + i`.
-pub const RANGE_VR_BASE: u32 = 1000;
-
-/// Which quantity a RobotWorld variable is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RobotVar {
-    /// Input u_v, the velocity loop's output (eq. 16–17).
-    UV,
-    /// Input u_φ, the azimuth loop's output (eq. 16–17).
-    UPhi,
-    /// Input u_r, the right wheel's input (with `wheel_inputs`).
-    UR,
-    /// Input u_l, the left wheel's input (with `wheel_inputs`).
-    UL,
-    /// Output x, m.
-    X,
-    /// Output y, m.
-    Y,
-    /// Output θ, rad (continuous).
-    Theta,
-    /// Output v, m/s.
-    V,
-    /// Output ω, rad/s.
-    Omega,
-    /// Output: x of the pose the last scan was cast from, m.
-    ScanX,
-    /// Output: y of that pose, m.
-    ScanY,
-    /// Output: θ of that pose, rad.
-    ScanTheta,
-    /// Output: index of the last scan (0 = the scan cast when the world was built).
-    ScanIndex,
-    /// Output: collisions begun so far.
-    Collisions,
-    /// Output: the smallest chassis–obstacle clearance so far, m.
-    MinClearance,
-    /// Output: distance from the goal (goal_x, goal_y), m.
-    GoalDistance,
-    /// Output: range reading of ray i, m.
-    Range(u16),
-    /// A robot parameter of `[robot]` (eq. 9–11).
-    Robot(RobotParameter),
-    /// Parameter x0, m.
-    X0,
-    /// Parameter y0, m.
-    Y0,
-    /// Parameter θ0, rad.
-    Theta0,
-    /// Parameter goal_x, m.
-    GoalX,
-    /// Parameter goal_y, m.
-    GoalY,
-    /// Parameter wheel_inputs.
-    WheelInputs,
-    /// Parameter scenario (String).
-    ScenarioFile,
-}
-
-/// The seven robot parameters of eq. 9–11, by their `[robot]` names.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RobotParameter {
-    /// M, kg.
-    Mass,
-    /// Iv, kg m².
-    InertiaV,
-    /// Iw, kg m².
-    InertiaW,
-    /// l (half-track), m.
-    L,
-    /// r (wheel radius), m.
-    R,
-    /// c (viscous friction), kg m²/s.
-    C,
-    /// k (torque per unit input), N m.
-    K,
-}
-
-impl RobotParameter {
-    const ALL: [RobotParameter; 7] = [
-        RobotParameter::Mass,
-        RobotParameter::InertiaV,
-        RobotParameter::InertiaW,
-        RobotParameter::L,
-        RobotParameter::R,
-        RobotParameter::C,
-        RobotParameter::K,
-    ];
-
-    fn slot(self, robot: &mut rapier_world::RobotParameters) -> &mut f64 {
-        match self {
-            RobotParameter::Mass => &mut robot.mass,
-            RobotParameter::InertiaV => &mut robot.inertia_v,
-            RobotParameter::InertiaW => &mut robot.inertia_w,
-            RobotParameter::L => &mut robot.l,
-            RobotParameter::R => &mut robot.r,
-            RobotParameter::C => &mut robot.c,
-            RobotParameter::K => &mut robot.k,
-        }
-    }
-
-    fn index(self) -> usize {
-        Self::ALL.iter().position(|p| *p == self).unwrap_or(0)
-    }
-}
-
-/// The `<UnitDefinitions>`.
-pub const UNITS: [Unit; 9] = [
-    Unit::named("1"),
-    Unit {
-        m: 1,
-        ..Unit::named("m")
-    },
-    Unit {
-        rad: 1,
-        ..Unit::named("rad")
-    },
-    Unit {
-        m: 1,
-        s: -1,
-        ..Unit::named("m/s")
-    },
-    Unit {
-        rad: 1,
-        s: -1,
-        ..Unit::named("rad/s")
-    },
-    Unit {
-        kg: 1,
-        ..Unit::named("kg")
-    },
-    Unit {
-        kg: 1,
-        m: 2,
-        ..Unit::named("kg.m2")
-    },
-    Unit {
-        kg: 1,
-        m: 2,
-        s: -1,
-        ..Unit::named("kg.m2/s")
-    },
-    Unit {
-        kg: 1,
-        m: 2,
-        s: -2,
-        ..Unit::named("N.m")
-    },
-];
-
-use Causality::{Input, Output, Parameter};
-use VarType::{Boolean, Integer, Real};
-use Variability::{Continuous, Discrete, Fixed};
-
-/// Every variable except the range outputs, in `<ModelVariables>` order.
-const FIXED_ROWS: [Variable<RobotVar>; 30] = [
-    Variable::new(
-        RobotVar::UV,
-        "u_v",
-        0,
-        Input,
-        Continuous,
-        Real,
-        Some("1"),
-        "Velocity loop output u_v: u_r = u_v + u_phi, u_l = u_v - u_phi (eq. 16-17)",
-    ),
-    Variable::new(
-        RobotVar::UPhi,
-        "u_phi",
-        1,
-        Input,
-        Continuous,
-        Real,
-        Some("1"),
-        "Azimuth loop output u_phi (eq. 16-17)",
-    ),
-    Variable::new(
-        RobotVar::UR,
-        "u_r",
-        2,
-        Input,
-        Continuous,
-        Real,
-        Some("1"),
-        "Right wheel input u_r (used when wheel_inputs = true)",
-    ),
-    Variable::new(
-        RobotVar::UL,
-        "u_l",
-        3,
-        Input,
-        Continuous,
-        Real,
-        Some("1"),
-        "Left wheel input u_l (used when wheel_inputs = true)",
-    ),
-    Variable::new(
-        RobotVar::X,
-        "x",
-        10,
-        Output,
-        Continuous,
-        Real,
-        Some("m"),
-        "x of the chassis centre (eq. 5)",
-    ),
-    Variable::new(
-        RobotVar::Y,
-        "y",
-        11,
-        Output,
-        Continuous,
-        Real,
-        Some("m"),
-        "y of the chassis centre (eq. 5)",
-    ),
-    Variable::new(
-        RobotVar::Theta,
-        "theta",
-        12,
-        Output,
-        Continuous,
-        Real,
-        Some("rad"),
-        "Heading (azimuth) theta, continuous (not wrapped)",
-    ),
-    Variable::new(
-        RobotVar::V,
-        "v",
-        13,
-        Output,
-        Continuous,
-        Real,
-        Some("m/s"),
-        "Forward speed along the heading (eq. 14)",
-    ),
-    Variable::new(
-        RobotVar::Omega,
-        "omega",
-        14,
-        Output,
-        Continuous,
-        Real,
-        Some("rad/s"),
-        "Yaw rate (eq. 14)",
-    ),
-    Variable::new(
-        RobotVar::ScanX,
-        "scan_x",
-        15,
-        Output,
-        Discrete,
-        Real,
-        Some("m"),
-        "x of the pose the last scan was cast from",
-    ),
-    Variable::new(
-        RobotVar::ScanY,
-        "scan_y",
-        16,
-        Output,
-        Discrete,
-        Real,
-        Some("m"),
-        "y of the pose the last scan was cast from",
-    ),
-    Variable::new(
-        RobotVar::ScanTheta,
-        "scan_theta",
-        17,
-        Output,
-        Discrete,
-        Real,
-        Some("rad"),
-        "Heading of the pose the last scan was cast from",
-    ),
-    Variable::new(
-        RobotVar::ScanIndex,
-        "scan_index",
-        18,
-        Output,
-        Discrete,
-        Integer,
-        None,
-        "Index of the last scan (0: cast when the world was built)",
-    ),
-    Variable::new(
-        RobotVar::Collisions,
-        "collisions",
-        19,
-        Output,
-        Discrete,
-        Integer,
-        None,
-        "Collisions of the chassis begun so far",
-    ),
-    Variable::new(
-        RobotVar::MinClearance,
-        "min_clearance",
-        20,
-        Output,
-        Continuous,
-        Real,
-        Some("m"),
-        "Smallest chassis-obstacle distance so far",
-    ),
-    Variable::new(
-        RobotVar::GoalDistance,
-        "goal_distance",
-        21,
-        Output,
-        Continuous,
-        Real,
-        Some("m"),
-        "Distance of the chassis centre from (goal_x, goal_y)",
-    ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::Mass),
-        "M",
-        100,
-        Parameter,
-        Fixed,
-        Real,
-        Some("kg"),
-        "Robot mass M (eq. 10)",
-    ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::InertiaV),
-        "Iv",
-        101,
-        Parameter,
-        Fixed,
-        Real,
-        Some("kg.m2"),
-        "Yaw moment of inertia Iv (eq. 9)",
-    ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::InertiaW),
-        "Iw",
-        102,
-        Parameter,
-        Fixed,
-        Real,
-        Some("kg.m2"),
-        "Wheel moment of inertia Iw (eq. 11)",
-    ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::L),
-        "l",
-        103,
-        Parameter,
-        Fixed,
-        Real,
-        Some("m"),
-        "Half-track l: each wheel at distance l from the centre (eq. 9)",
-    ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::R),
-        "r",
-        104,
-        Parameter,
-        Fixed,
-        Real,
-        Some("m"),
-        "Wheel radius r (eq. 11)",
-    ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::C),
-        "c",
-        105,
-        Parameter,
-        Fixed,
-        Real,
-        Some("kg.m2/s"),
-        "Viscous friction factor c of a wheel (eq. 11)",
-    ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::K),
-        "k",
-        106,
-        Parameter,
-        Fixed,
-        Real,
-        Some("N.m"),
-        "Driving gain k: wheel torque per unit input (eq. 11)",
-    ),
-    Variable::new(
-        RobotVar::X0,
-        "x0",
-        110,
-        Parameter,
-        Fixed,
-        Real,
-        Some("m"),
-        "Start x (at rest)",
-    ),
-    Variable::new(
-        RobotVar::Y0,
-        "y0",
-        111,
-        Parameter,
-        Fixed,
-        Real,
-        Some("m"),
-        "Start y (at rest)",
-    ),
-    Variable::new(
-        RobotVar::Theta0,
-        "theta0",
-        112,
-        Parameter,
-        Fixed,
-        Real,
-        Some("rad"),
-        "Start heading",
-    ),
-    Variable::new(
-        RobotVar::GoalX,
-        "goal_x",
-        113,
-        Parameter,
-        Fixed,
-        Real,
-        Some("m"),
-        "Goal x (default: the scenario's goal, else 0)",
-    ),
-    Variable::new(
-        RobotVar::GoalY,
-        "goal_y",
-        114,
-        Parameter,
-        Fixed,
-        Real,
-        Some("m"),
-        "Goal y (default: the scenario's goal, else 0)",
-    ),
-    Variable::new(
-        RobotVar::WheelInputs,
-        "wheel_inputs",
-        120,
-        Parameter,
-        Fixed,
-        Boolean,
-        None,
-        "false: inputs u_v, u_phi mixed by eq. 16-17; true: raw wheel inputs u_r, u_l",
-    ),
-    Variable::new(
-        RobotVar::ScenarioFile,
-        "scenario",
-        130,
-        Parameter,
-        Fixed,
-        VarType::String,
-        None,
-        "Scenario file whose [world] is simulated: a path relative to resources/, an absolute path or a built-in name",
-    ),
-];
-
-/// `range_0`, `range_1`, …: the names of the range outputs, made once per process (an
-/// immutable table, like a constant); `i` < [`MAX_RANGE_OUTPUTS`] (also the names of
-/// `Navigator.fmu`'s range inputs).
-pub fn range_name(i: usize) -> &'static str {
-    static NAMES: OnceLock<Vec<String>> = OnceLock::new();
-    NAMES.get_or_init(|| {
-        (0..MAX_RANGE_OUTPUTS)
-            .map(|i| format!("range_{i}"))
-            .collect()
-    })[i]
-        .as_str()
-}
-
-/// The variable table of a RobotWorld with `rays` range rays: [`FIXED_ROWS`] with the range
-/// outputs after the other outputs.
-pub fn variable_table(rays: usize) -> Result<Vec<Variable<RobotVar>>, ShellError> {
-    if rays > MAX_RANGE_OUTPUTS {
-        return Err(ShellError::Model(format!(
-            "the scenario has {rays} range rays; RobotWorld.fmu provides at most \
-             {MAX_RANGE_OUTPUTS} range outputs"
-        )));
-    }
-    let outputs_end = FIXED_ROWS
-        .iter()
-        .rposition(|v| v.causality == Output)
-        .map_or(0, |i| i + 1);
-    let mut table = FIXED_ROWS[..outputs_end].to_vec();
-    table.extend((0..rays).map(|i| {
-        Variable::new(
-            RobotVar::Range(i as u16),
-            range_name(i),
-            RANGE_VR_BASE + i as u32,
-            Output,
-            Discrete,
-            Real,
-            Some("m"),
-            "Range reading of one ray of the last scan (held between scans), clamped to the sensors' max_range",
-        )
-    }));
-    table.extend_from_slice(&FIXED_ROWS[outputs_end..]);
-    Ok(table)
-}
 
 /// Parameter values set explicitly (they survive loading another scenario).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -562,9 +64,7 @@ struct Overrides {
 #[derive(Debug, Clone)]
 pub struct RobotWorldModel {
     table: Arc<Vec<Variable<RobotVar>>>,
-    resources: Option<PathBuf>,
-    scenario_file: String,
-    scenario: Scenario,
+    scenario_parameter: ScenarioParameter,
     overrides: Overrides,
     /// u_v, u_phi, u_r, u_l.
     inputs: [f64; 4],
@@ -579,10 +79,7 @@ pub struct RobotWorldModel {
 /// The serialised form of a [`RobotWorldModel`] (inside the shell's FMU-state framing).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RobotWorldSnapshot {
-    resources: Option<PathBuf>,
-    scenario_file: String,
-    /// The loaded scenario as TOML.
-    scenario: String,
+    scenario: ScenarioSnapshot,
     overrides: Overrides,
     inputs: [f64; 4],
     start_time: f64,
@@ -600,12 +97,14 @@ impl RobotWorldModel {
         scenario_file: &str,
         resources: Option<PathBuf>,
     ) -> Result<Self, ShellError> {
-        let rays = scenario.world_description().sensors.count;
+        Self::from_parameter(ScenarioParameter::new(scenario, scenario_file, resources))
+    }
+
+    fn with_parameter(scenario: ScenarioParameter) -> Result<Self, ShellError> {
+        let rays = scenario.scenario().world_description().sensors.count;
         Ok(RobotWorldModel {
             table: Arc::new(variable_table(rays)?),
-            resources,
-            scenario_file: scenario_file.to_string(),
-            scenario,
+            scenario_parameter: scenario,
             overrides: Overrides::default(),
             inputs: [0.0; 4],
             start_time: 0.0,
@@ -623,8 +122,13 @@ impl RobotWorldModel {
             .count()
     }
 
+    /// The loaded scenario.
+    fn scenario(&self) -> &Scenario {
+        self.scenario_parameter.scenario()
+    }
+
     fn robot(&self) -> rapier_world::RobotParameters {
-        let mut robot = self.scenario.robot;
+        let mut robot = self.scenario().robot;
         for p in RobotParameter::ALL {
             if let Some(x) = self.overrides.robot[p.index()] {
                 *p.slot(&mut robot) = x;
@@ -634,7 +138,7 @@ impl RobotWorldModel {
     }
 
     fn goal(&self) -> [f64; 2] {
-        let default = self.scenario.goal_point().map_or([0.0, 0.0], |(p, _)| p);
+        let default = self.scenario().goal_point().map_or([0.0, 0.0], |(p, _)| p);
         [
             self.overrides.goal_x.unwrap_or(default[0]),
             self.overrides.goal_y.unwrap_or(default[1]),
@@ -646,7 +150,7 @@ impl RobotWorldModel {
     }
 
     fn parameter(&self, id: RobotVar) -> Option<Value> {
-        let initial = &self.scenario.initial;
+        let initial = &self.scenario().initial;
         Some(match id {
             RobotVar::Robot(p) => {
                 let mut robot = self.robot();
@@ -664,7 +168,7 @@ impl RobotWorldModel {
 
     /// The world of the loaded scenario with the parameters' robot and start pose.
     fn world_description(&self) -> rapier_world::WorldDescription {
-        let mut desc = self.scenario.world_description();
+        let mut desc = self.scenario().world_description();
         desc.robot = self.robot();
         let real = |id| match self.parameter(id) {
             Some(Value::Real(x)) => x,
@@ -688,30 +192,19 @@ impl RobotWorldModel {
 
     /// Load another scenario for the `scenario` parameter (same number of rays).
     fn load(&mut self, name: &str) -> Result<(), ShellError> {
-        let scenario = load_scenario(self.resources.as_deref(), name)?;
-        let rays = scenario.world_description().sensors.count;
-        if rays != self.rays() {
-            return Err(ShellError::Model(format!(
-                "scenario \"{name}\" has {rays} range rays, but this RobotWorld.fmu was \
-                 packaged with {} (its modelDescription lists one output per ray); package one \
-                 for it with `fopid fmu --model robot-world --scenario {name}`",
-                self.rays()
-            )));
-        }
-        self.scenario = scenario;
-        self.scenario_file = name.to_string();
+        self.scenario_parameter = self.scenario_parameter.load::<Self>(name, self.rays())?;
         self.plant = None;
         Ok(())
     }
 
     fn check_initial_values(&self) -> Result<(), ShellError> {
-        let initial = &self.scenario.initial;
+        let initial = &self.scenario().initial;
         for (name, value) in [("v", initial.v), ("omega", initial.omega)] {
             if value != 0.0 {
                 return Err(ShellError::Model(format!(
                     "scenario \"{}\": initial {name} = {value}: the robot world starts at \
                      rest (use 0)",
-                    self.scenario_file
+                    self.scenario_parameter.file()
                 )));
             }
         }
@@ -738,15 +231,7 @@ impl Fmi2Model for RobotWorldModel {
     }
 
     fn by_value_reference(&self, vr: u32) -> Option<&Variable<RobotVar>> {
-        if vr >= RANGE_VR_BASE {
-            let i = (vr - RANGE_VR_BASE) as usize;
-            let first = self.table.iter().position(|v| v.id == RobotVar::Range(0))?;
-            return self
-                .table
-                .get(first + i)
-                .filter(|v| v.value_reference == vr);
-        }
-        self.table.iter().find(|v| v.value_reference == vr)
+        find_variable(&self.table, FIRST_RANGE_ROW, vr)
     }
 
     fn units(&self) -> &[Unit] {
@@ -755,11 +240,7 @@ impl Fmi2Model for RobotWorldModel {
 
     /// The scenario's duration and communication step.
     fn default_experiment(&self) -> DefaultExperiment {
-        DefaultExperiment {
-            start_time: 0.0,
-            stop_time: Some(self.scenario.duration),
-            step_size: self.scenario.communication_step,
-        }
+        self.scenario_parameter.default_experiment()
     }
 
     fn start(&self, var: &Variable<RobotVar>) -> Option<Value> {
@@ -771,7 +252,7 @@ impl Fmi2Model for RobotWorldModel {
     }
 
     fn string_start(&self, var: &Variable<RobotVar>) -> Option<String> {
-        (var.id == RobotVar::ScenarioFile).then(|| self.scenario_file.clone())
+        (var.id == RobotVar::ScenarioFile).then(|| self.scenario_parameter.file().to_string())
     }
 
     /// The outputs are states of the world: no direct feedthrough.
@@ -780,15 +261,7 @@ impl Fmi2Model for RobotWorldModel {
     }
 
     fn instantiate(resources: Option<&str>) -> Result<Self, ShellError> {
-        let uri = resources.ok_or_else(|| {
-            ShellError::Model(format!(
-                "fmuResourceLocation is NULL: RobotWorld reads its world from \
-                 resources/{SCENARIO_FILE}"
-            ))
-        })?;
-        let dir = resource_dir(uri)?;
-        let scenario = load_scenario(Some(&dir), SCENARIO_FILE)?;
-        RobotWorldModel::from_scenario(scenario, SCENARIO_FILE, Some(dir))
+        ScenarioParameter::instantiate(resources)
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), ShellError> {
@@ -810,7 +283,7 @@ impl Fmi2Model for RobotWorldModel {
         let desc = self.world_description();
         format!(
             "scenario {} ({} obstacles, {} range rays), start ({}, {}, {}) at t = {} s, {}",
-            self.scenario_file,
+            self.scenario_parameter.file(),
             desc.obstacles.len(),
             self.rays(),
             desc.start.x,
@@ -843,15 +316,17 @@ impl Fmi2Model for RobotWorldModel {
         let world = plant.world();
         let integer = |n: u64| Value::Integer(i32::try_from(n).unwrap_or(i32::MAX));
         Ok(match var.id {
-            RobotVar::X => Value::Real(o.x),
-            RobotVar::Y => Value::Real(o.y),
-            RobotVar::Theta => Value::Real(o.theta),
-            RobotVar::V => Value::Real(o.v),
-            RobotVar::Omega => Value::Real(o.omega),
-            RobotVar::ScanX => Value::Real(world.scan_pose().x),
-            RobotVar::ScanY => Value::Real(world.scan_pose().y),
-            RobotVar::ScanTheta => Value::Real(world.scan_pose().theta),
-            RobotVar::ScanIndex => integer(world.scan_index()),
+            RobotVar::Signal(signal) => match signal {
+                WorldSignal::X => Value::Real(o.x),
+                WorldSignal::Y => Value::Real(o.y),
+                WorldSignal::Theta => Value::Real(o.theta),
+                WorldSignal::V => Value::Real(o.v),
+                WorldSignal::Omega => Value::Real(o.omega),
+                WorldSignal::ScanX => Value::Real(world.scan_pose().x),
+                WorldSignal::ScanY => Value::Real(world.scan_pose().y),
+                WorldSignal::ScanTheta => Value::Real(world.scan_pose().theta),
+                WorldSignal::ScanIndex => integer(world.scan_index()),
+            },
             RobotVar::Collisions => integer(plant.contacts().map_or(0, |c| c.collisions)),
             RobotVar::MinClearance => Value::Real(world.min_clearance()),
             RobotVar::GoalDistance => Value::Real((o.x - goal[0]).hypot(o.y - goal[1])),
@@ -941,7 +416,7 @@ impl Fmi2Model for RobotWorldModel {
 
     fn get_string(&self, var: &Variable<RobotVar>) -> Result<String, ShellError> {
         debug_assert_eq!(var.id, RobotVar::ScenarioFile);
-        Ok(self.scenario_file.clone())
+        Ok(self.scenario_parameter.file().to_string())
     }
 
     fn set_string(
@@ -987,9 +462,7 @@ impl Fmi2Model for RobotWorldModel {
 
     fn snapshot(&self) -> RobotWorldSnapshot {
         RobotWorldSnapshot {
-            resources: self.resources.clone(),
-            scenario_file: self.scenario_file.clone(),
-            scenario: self.scenario.to_toml().unwrap_or_default(),
+            scenario: self.scenario_parameter.snapshot(),
             overrides: self.overrides.clone(),
             inputs: self.inputs,
             start_time: self.start_time,
@@ -1001,10 +474,8 @@ impl Fmi2Model for RobotWorldModel {
 
     fn from_snapshot(s: RobotWorldSnapshot, state: ModelState) -> Result<Self, ShellError> {
         let bad = |m: String| ShellError::BadFmuState(m);
-        let scenario = Scenario::from_toml(&s.scenario, &s.scenario_file)
-            .map_err(|e| bad(format!("the scenario in the state is invalid: {e}")))?;
-        let mut model = RobotWorldModel::from_scenario(scenario, &s.scenario_file, s.resources)
-            .map_err(|e| bad(e.to_string()))?;
+        let scenario = ScenarioParameter::from_snapshot(s.scenario)?;
+        let mut model = Self::from_parameter(scenario).map_err(|e| bad(e.to_string()))?;
         for (name, value) in [
             ("start time", s.start_time),
             ("time", s.time),
@@ -1042,5 +513,15 @@ impl Fmi2Model for RobotWorldModel {
             return Err(bad("the world's rays do not match the scenario".into()));
         }
         Ok(model)
+    }
+}
+
+impl ScenarioModel for RobotWorldModel {
+    const READS: &'static str = "its world";
+    const CLI_MODEL: &'static str = "robot-world";
+    const RANGE_CAUSALITY: Causality = Causality::Output;
+
+    fn from_parameter(scenario: ScenarioParameter) -> Result<Self, ShellError> {
+        Self::with_parameter(scenario)
     }
 }

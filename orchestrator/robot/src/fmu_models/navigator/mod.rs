@@ -59,284 +59,28 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use fopid_fmu::fmi2::description::Causality::{self, Input, Output, Parameter};
 use fopid_fmu::fmi2::description::{
-    Causality, DefaultExperiment, OutputDependencies, Unit, Value, VarType, Variability, Variable,
-    format_real, table_guid,
+    DefaultExperiment, OutputDependencies, Unit, Value, Variable, format_real, table_guid,
 };
 use fopid_fmu::fmi2::shell::{self, Fmi2Model, ShellError};
 use fopid_fmu::fmi2::state::ModelState;
 use rapier_world::Pose;
 use serde::{Deserialize, Serialize};
 
-use super::resources::{SCENARIO_FILE, load_scenario, resource_dir};
-use super::robot_world::{MAX_RANGE_OUTPUTS, RANGE_VR_BASE, range_name};
+use super::scenario_parameter::{ScenarioModel, ScenarioParameter, ScenarioSnapshot};
+use super::signals::{WorldSignal, find_variable};
 use crate::plant::{PlantOutputs, Sensing};
 use crate::reference_layer::{ReferenceLayer, goal_reached};
 use crate::scenario::{PlantKind, Scenario};
 
+mod variables;
+
+use variables::INPUT_ROWS;
+pub use variables::{NavVar, UNITS, variable_table};
+
 /// The model identifier (binary `binaries/linux64/Navigator.so`).
 pub const MODEL_IDENTIFIER: &str = "Navigator";
-
-/// Which quantity a Navigator variable is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum NavVar {
-    /// Input x, m.
-    X,
-    /// Input y, m.
-    Y,
-    /// Input θ, rad (continuous).
-    Theta,
-    /// Input v, m/s.
-    V,
-    /// Input ω, rad/s.
-    Omega,
-    /// Input: x of the pose the last scan was cast from, m.
-    ScanX,
-    /// Input: y of that pose, m.
-    ScanY,
-    /// Input: θ of that pose, rad.
-    ScanTheta,
-    /// Input: index of the last scan (Integer).
-    ScanIndex,
-    /// Input: range reading of ray i, m.
-    Range(u16),
-    /// Output v_d, m/s (setpoint of the velocity loop, eq. 18).
-    VD,
-    /// Output θ_d, rad (setpoint of the azimuth loop, eq. 19).
-    ThetaD,
-    /// Output: the goal is reached.
-    Arrived,
-    /// Output: the navigator or the avoidance layer changed the reference.
-    Steering,
-    /// Output: the goal is proved unreachable.
-    Unreachable,
-    /// Parameter navigation (Boolean).
-    Navigation,
-    /// Parameter scenario (String).
-    ScenarioFile,
-}
-
-/// The `<UnitDefinitions>`.
-pub const UNITS: [Unit; 4] = [
-    Unit {
-        m: 1,
-        ..Unit::named("m")
-    },
-    Unit {
-        rad: 1,
-        ..Unit::named("rad")
-    },
-    Unit {
-        m: 1,
-        s: -1,
-        ..Unit::named("m/s")
-    },
-    Unit {
-        rad: 1,
-        s: -1,
-        ..Unit::named("rad/s")
-    },
-];
-
-use Causality::{Input, Output, Parameter};
-use VarType::{Boolean, Integer, Real};
-use Variability::{Continuous, Discrete, Fixed};
-
-/// The inputs before the range inputs, in `<ModelVariables>` order.
-const INPUT_ROWS: [Variable<NavVar>; 9] = [
-    Variable::new(
-        NavVar::X,
-        "x",
-        10,
-        Input,
-        Continuous,
-        Real,
-        Some("m"),
-        "x of the chassis centre (eq. 5), from RobotWorld",
-    ),
-    Variable::new(
-        NavVar::Y,
-        "y",
-        11,
-        Input,
-        Continuous,
-        Real,
-        Some("m"),
-        "y of the chassis centre (eq. 5), from RobotWorld",
-    ),
-    Variable::new(
-        NavVar::Theta,
-        "theta",
-        12,
-        Input,
-        Continuous,
-        Real,
-        Some("rad"),
-        "Heading (azimuth) theta, continuous, from RobotWorld",
-    ),
-    Variable::new(
-        NavVar::V,
-        "v",
-        13,
-        Input,
-        Continuous,
-        Real,
-        Some("m/s"),
-        "Forward speed (eq. 14), from RobotWorld",
-    ),
-    Variable::new(
-        NavVar::Omega,
-        "omega",
-        14,
-        Input,
-        Continuous,
-        Real,
-        Some("rad/s"),
-        "Yaw rate (eq. 14), from RobotWorld",
-    ),
-    Variable::new(
-        NavVar::ScanX,
-        "scan_x",
-        15,
-        Input,
-        Discrete,
-        Real,
-        Some("m"),
-        "x of the pose the last scan was cast from",
-    ),
-    Variable::new(
-        NavVar::ScanY,
-        "scan_y",
-        16,
-        Input,
-        Discrete,
-        Real,
-        Some("m"),
-        "y of the pose the last scan was cast from",
-    ),
-    Variable::new(
-        NavVar::ScanTheta,
-        "scan_theta",
-        17,
-        Input,
-        Discrete,
-        Real,
-        Some("rad"),
-        "Heading of the pose the last scan was cast from",
-    ),
-    Variable {
-        min: Some(0),
-        ..Variable::new(
-            NavVar::ScanIndex,
-            "scan_index",
-            18,
-            Input,
-            Discrete,
-            Integer,
-            None,
-            "Index of the last scan: a new scan is integrated into the map when it changes",
-        )
-    },
-];
-
-/// The outputs and parameters, in `<ModelVariables>` order (after the range inputs).
-const OTHER_ROWS: [Variable<NavVar>; 7] = [
-    Variable::new(
-        NavVar::VD,
-        "v_d",
-        200,
-        Output,
-        Continuous,
-        Real,
-        Some("m/s"),
-        "Setpoint v_d of the velocity loop (eq. 18)",
-    ),
-    Variable::new(
-        NavVar::ThetaD,
-        "theta_d",
-        201,
-        Output,
-        Continuous,
-        Real,
-        Some("rad"),
-        "Setpoint theta_d of the azimuth loop (eq. 19; eq. 20-21 towards a waypoint)",
-    ),
-    Variable::new(
-        NavVar::Arrived,
-        "arrived",
-        202,
-        Output,
-        Discrete,
-        Boolean,
-        None,
-        "The position is within the tolerance of the scenario's goal",
-    ),
-    Variable::new(
-        NavVar::Steering,
-        "steering",
-        203,
-        Output,
-        Discrete,
-        Boolean,
-        None,
-        "The navigator or the avoidance layer changed the reference",
-    ),
-    Variable::new(
-        NavVar::Unreachable,
-        "unreachable",
-        204,
-        Output,
-        Discrete,
-        Boolean,
-        None,
-        "The navigator's map proves the goal unreachable for the robot's footprint (reason logged)",
-    ),
-    Variable::new(
-        NavVar::ScenarioFile,
-        "scenario",
-        130,
-        Parameter,
-        Fixed,
-        VarType::String,
-        None,
-        "Scenario file whose reference, [avoidance], [navigation] and [world] are used: a path relative to resources/, an absolute path or a built-in name",
-    ),
-    Variable::new(
-        NavVar::Navigation,
-        "navigation",
-        131,
-        Parameter,
-        Fixed,
-        Boolean,
-        None,
-        "Navigate (map, planner, path follower, safety check); false: the [avoidance] layer only (default: the scenario's choice)",
-    ),
-];
-
-/// The variable table of a Navigator with `rays` range inputs.
-pub fn variable_table(rays: usize) -> Result<Vec<Variable<NavVar>>, ShellError> {
-    if rays > MAX_RANGE_OUTPUTS {
-        return Err(ShellError::Model(format!(
-            "the scenario has {rays} range rays; Navigator.fmu provides at most \
-             {MAX_RANGE_OUTPUTS} range inputs"
-        )));
-    }
-    let mut table = INPUT_ROWS.to_vec();
-    table.extend((0..rays).map(|i| {
-        Variable::new(
-            NavVar::Range(i as u16),
-            range_name(i),
-            RANGE_VR_BASE + i as u32,
-            Input,
-            Discrete,
-            Real,
-            Some("m"),
-            "Range reading of one ray of the last scan, from RobotWorld",
-        )
-    }));
-    table.extend_from_slice(&OTHER_ROWS);
-    Ok(table)
-}
 
 /// The scan inputs: pose, index and ranges of the last scan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -379,9 +123,7 @@ struct Setup {
 #[derive(Debug, Clone)]
 pub struct NavigatorModel {
     setup: Arc<Setup>,
-    resources: Option<PathBuf>,
-    scenario_file: String,
-    scenario: Scenario,
+    scenario_parameter: ScenarioParameter,
     /// The `navigation` parameter when set explicitly.
     navigation: Option<bool>,
     /// x, y, θ, v, ω.
@@ -413,10 +155,7 @@ pub struct NavigatorModel {
 /// scenario, the parameters, the inputs and the replay log (see the module docs).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct NavigatorSnapshot {
-    resources: Option<PathBuf>,
-    scenario_file: String,
-    /// The loaded scenario as TOML.
-    scenario: String,
+    scenario: ScenarioSnapshot,
     navigation: Option<bool>,
     plant: [f64; 5],
     scan: ScanInputs,
@@ -431,6 +170,10 @@ pub struct NavigatorSnapshot {
     log: Vec<LogEntry>,
     unreachable_logged: bool,
 }
+
+/// The Real inputs are held in [`WorldSignal::ALL`] order: the first five (x, y, θ, v, ω) in
+/// `plant`, the next three (the scan's x, y, θ) in `scan.pose`.
+const PLANT_SIGNALS: usize = 5;
 
 fn plant_outputs(p: &[f64; 5]) -> PlantOutputs {
     PlantOutputs {
@@ -451,7 +194,12 @@ impl NavigatorModel {
         scenario_file: &str,
         resources: Option<PathBuf>,
     ) -> Result<Self, ShellError> {
-        let desc = scenario.world_description();
+        Self::from_parameter(ScenarioParameter::new(scenario, scenario_file, resources))
+    }
+
+    /// The model of `scenario_parameter` (see [`NavigatorModel::from_scenario`]).
+    fn with_parameter(scenario_parameter: ScenarioParameter) -> Result<Self, ShellError> {
+        let desc = scenario_parameter.scenario().world_description();
         let setup = Setup {
             table: variable_table(desc.sensors.count)?,
             ray_angles: desc.sensors.ray_angles(),
@@ -467,9 +215,7 @@ impl NavigatorModel {
                 ranges: vec![setup.max_range; setup.ray_angles.len()],
             },
             setup: Arc::new(setup),
-            resources,
-            scenario_file: scenario_file.to_string(),
-            scenario,
+            scenario_parameter,
             navigation: None,
             start_time: 0.0,
             stop_time: None,
@@ -497,7 +243,7 @@ impl NavigatorModel {
     /// The scenario the layer is built from: the loaded one on the rapier plant, with the
     /// `navigation` parameter applied.
     fn run_scenario(&self) -> Scenario {
-        let mut s = self.scenario.clone();
+        let mut s = self.scenario().clone();
         s.plant = PlantKind::Rapier;
         if let Some(on) = self.navigation {
             let mut spec = s.navigation.unwrap_or_default();
@@ -505,6 +251,11 @@ impl NavigatorModel {
             s.navigation = Some(spec);
         }
         s
+    }
+
+    /// The loaded scenario.
+    fn scenario(&self) -> &Scenario {
+        self.scenario_parameter.scenario()
     }
 
     fn navigating(&self) -> bool {
@@ -522,7 +273,7 @@ impl NavigatorModel {
         {
             return Err(ShellError::Model(format!(
                 "navigation = true needs a waypoint reference; scenario \"{}\" has a {} reference",
-                self.scenario_file,
+                self.scenario_parameter.file(),
                 s.reference.kind()
             )));
         }
@@ -531,24 +282,15 @@ impl NavigatorModel {
             .map_err(|e| {
                 ShellError::Model(format!(
                     "scenario \"{}\": the reference layer cannot be built: {e}",
-                    self.scenario_file
+                    self.scenario_parameter.file()
                 ))
             })
     }
 
     /// Load another scenario for the `scenario` parameter (same number of rays).
     fn load(&mut self, name: &str) -> Result<(), ShellError> {
-        let scenario = load_scenario(self.resources.as_deref(), name)?;
-        let rays = scenario.world_description().sensors.count;
-        if rays != self.rays() {
-            return Err(ShellError::Model(format!(
-                "scenario \"{name}\" has {rays} range rays, but this Navigator.fmu was packaged \
-                 with {} (its modelDescription lists one input per ray); package one for it \
-                 with `fopid fmu --model navigator --scenario {name}`",
-                self.rays()
-            )));
-        }
-        let mut model = NavigatorModel::from_scenario(scenario, name, self.resources.clone())?;
+        let scenario = self.scenario_parameter.load::<Self>(name, self.rays())?;
+        let mut model = NavigatorModel::from_parameter(scenario)?;
         model.navigation = self.navigation;
         model.check_layer()?;
         *self = model;
@@ -603,7 +345,7 @@ impl NavigatorModel {
             v_d: out.sample.v_d,
             theta_d: out.sample.theta_d,
             arrived: self
-                .scenario
+                .scenario()
                 .goal_point()
                 .is_some_and(|goal| goal_reached(goal, &o)),
             steering: out.steering,
@@ -717,15 +459,11 @@ impl NavigatorModel {
         }
         self.preview = None;
         match (var.id, value) {
-            (NavVar::X, Value::Real(x)) => self.plant[0] = x,
-            (NavVar::Y, Value::Real(x)) => self.plant[1] = x,
-            (NavVar::Theta, Value::Real(x)) => self.plant[2] = x,
-            (NavVar::V, Value::Real(x)) => self.plant[3] = x,
-            (NavVar::Omega, Value::Real(x)) => self.plant[4] = x,
-            (NavVar::ScanX, Value::Real(x)) => self.scan.pose[0] = x,
-            (NavVar::ScanY, Value::Real(x)) => self.scan.pose[1] = x,
-            (NavVar::ScanTheta, Value::Real(x)) => self.scan.pose[2] = x,
-            (NavVar::ScanIndex, Value::Integer(n)) => self.scan.index = n,
+            (NavVar::Signal(WorldSignal::ScanIndex), Value::Integer(n)) => self.scan.index = n,
+            (NavVar::Signal(s), Value::Real(x)) => match s as usize {
+                i if i < PLANT_SIGNALS => self.plant[i] = x,
+                i => self.scan.pose[i - PLANT_SIGNALS] = x,
+            },
             (NavVar::Range(i), Value::Real(x)) => self.scan.ranges[usize::from(i)] = x,
             (id, value) => unreachable!("{id:?} = {value:?}: the shell checked the type"),
         }
@@ -734,15 +472,11 @@ impl NavigatorModel {
 
     fn input(&self, id: NavVar) -> Value {
         match id {
-            NavVar::X => Value::Real(self.plant[0]),
-            NavVar::Y => Value::Real(self.plant[1]),
-            NavVar::Theta => Value::Real(self.plant[2]),
-            NavVar::V => Value::Real(self.plant[3]),
-            NavVar::Omega => Value::Real(self.plant[4]),
-            NavVar::ScanX => Value::Real(self.scan.pose[0]),
-            NavVar::ScanY => Value::Real(self.scan.pose[1]),
-            NavVar::ScanTheta => Value::Real(self.scan.pose[2]),
-            NavVar::ScanIndex => Value::Integer(self.scan.index),
+            NavVar::Signal(WorldSignal::ScanIndex) => Value::Integer(self.scan.index),
+            NavVar::Signal(s) => Value::Real(match s as usize {
+                i if i < PLANT_SIGNALS => self.plant[i],
+                i => self.scan.pose[i - PLANT_SIGNALS],
+            }),
             NavVar::Range(i) => Value::Real(self.scan.ranges[usize::from(i)]),
             other => unreachable!("{other:?} is not an input"),
         }
@@ -787,14 +521,7 @@ impl Fmi2Model for NavigatorModel {
     }
 
     fn by_value_reference(&self, vr: u32) -> Option<&Variable<NavVar>> {
-        let table = &self.setup.table;
-        if vr >= RANGE_VR_BASE {
-            let i = (vr - RANGE_VR_BASE) as usize;
-            return table
-                .get(INPUT_ROWS.len() + i)
-                .filter(|v| v.value_reference == vr && matches!(v.id, NavVar::Range(_)));
-        }
-        table.iter().find(|v| v.value_reference == vr)
+        find_variable(&self.setup.table, INPUT_ROWS.len(), vr)
     }
 
     fn units(&self) -> &[Unit] {
@@ -803,23 +530,21 @@ impl Fmi2Model for NavigatorModel {
 
     /// The scenario's duration and communication step.
     fn default_experiment(&self) -> DefaultExperiment {
-        DefaultExperiment {
-            start_time: 0.0,
-            stop_time: Some(self.scenario.duration),
-            step_size: self.scenario.communication_step,
-        }
+        self.scenario_parameter.default_experiment()
     }
 
     /// Inputs start at the scenario's start pose, at rest, with every ray reading max_range.
     fn start(&self, var: &Variable<NavVar>) -> Option<Value> {
         match var.causality {
             Input => {
-                let s = self.scenario.world_description().start;
+                let s = self.scenario().world_description().start;
                 Some(match var.id {
-                    NavVar::X | NavVar::ScanX => Value::Real(s.x),
-                    NavVar::Y | NavVar::ScanY => Value::Real(s.y),
-                    NavVar::Theta | NavVar::ScanTheta => Value::Real(s.theta),
-                    NavVar::ScanIndex => Value::Integer(0),
+                    NavVar::Signal(WorldSignal::X | WorldSignal::ScanX) => Value::Real(s.x),
+                    NavVar::Signal(WorldSignal::Y | WorldSignal::ScanY) => Value::Real(s.y),
+                    NavVar::Signal(WorldSignal::Theta | WorldSignal::ScanTheta) => {
+                        Value::Real(s.theta)
+                    }
+                    NavVar::Signal(WorldSignal::ScanIndex) => Value::Integer(0),
                     NavVar::Range(_) => Value::Real(self.setup.max_range),
                     _ => Value::Real(0.0),
                 })
@@ -830,7 +555,7 @@ impl Fmi2Model for NavigatorModel {
     }
 
     fn string_start(&self, var: &Variable<NavVar>) -> Option<String> {
-        (var.id == NavVar::ScenarioFile).then(|| self.scenario_file.clone())
+        (var.id == NavVar::ScenarioFile).then(|| self.scenario_parameter.file().to_string())
     }
 
     /// Direct feedthrough: every output depends on every input at the same point.
@@ -839,15 +564,7 @@ impl Fmi2Model for NavigatorModel {
     }
 
     fn instantiate(resources: Option<&str>) -> Result<Self, ShellError> {
-        let uri = resources.ok_or_else(|| {
-            ShellError::Model(format!(
-                "fmuResourceLocation is NULL: Navigator reads its scenario from \
-                 resources/{SCENARIO_FILE}"
-            ))
-        })?;
-        let dir = resource_dir(uri)?;
-        let scenario = load_scenario(Some(&dir), SCENARIO_FILE)?;
-        NavigatorModel::from_scenario(scenario, SCENARIO_FILE, Some(dir))
+        ScenarioParameter::instantiate(resources)
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), ShellError> {
@@ -872,7 +589,7 @@ impl Fmi2Model for NavigatorModel {
         let s = self.run_scenario();
         format!(
             "scenario {} ({} reference, {} range rays), {} at t = {} s",
-            self.scenario_file,
+            self.scenario_parameter.file(),
             s.reference.kind(),
             self.rays(),
             if self.navigating() {
@@ -934,7 +651,7 @@ impl Fmi2Model for NavigatorModel {
 
     fn get_string(&self, var: &Variable<NavVar>) -> Result<String, ShellError> {
         debug_assert_eq!(var.id, NavVar::ScenarioFile);
-        Ok(self.scenario_file.clone())
+        Ok(self.scenario_parameter.file().to_string())
     }
 
     fn set_string(
@@ -993,9 +710,7 @@ impl Fmi2Model for NavigatorModel {
 
     fn snapshot(&self) -> NavigatorSnapshot {
         NavigatorSnapshot {
-            resources: self.resources.clone(),
-            scenario_file: self.scenario_file.clone(),
-            scenario: self.scenario.to_toml().unwrap_or_default(),
+            scenario: self.scenario_parameter.snapshot(),
             navigation: self.navigation,
             plant: self.plant,
             scan: self.scan.clone(),
@@ -1012,10 +727,8 @@ impl Fmi2Model for NavigatorModel {
 
     fn from_snapshot(s: NavigatorSnapshot, state: ModelState) -> Result<Self, ShellError> {
         let bad = |m: String| ShellError::BadFmuState(m);
-        let scenario = Scenario::from_toml(&s.scenario, &s.scenario_file)
-            .map_err(|e| bad(format!("the scenario in the state is invalid: {e}")))?;
-        let mut model = NavigatorModel::from_scenario(scenario, &s.scenario_file, s.resources)
-            .map_err(|e| bad(e.to_string()))?;
+        let scenario = ScenarioParameter::from_snapshot(s.scenario)?;
+        let mut model = Self::from_parameter(scenario).map_err(|e| bad(e.to_string()))?;
         let finite = s.plant.iter().chain(&s.scan.pose).chain(&s.scan.ranges);
         if s.scan.ranges.len() != model.rays()
             || s.log.iter().any(|e| {
@@ -1054,5 +767,15 @@ impl Fmi2Model for NavigatorModel {
         model.unreachable_logged = s.unreachable_logged;
         model.events.clear();
         Ok(model)
+    }
+}
+
+impl ScenarioModel for NavigatorModel {
+    const READS: &'static str = "its scenario";
+    const CLI_MODEL: &'static str = "navigator";
+    const RANGE_CAUSALITY: Causality = Causality::Input;
+
+    fn from_parameter(scenario: ScenarioParameter) -> Result<Self, ShellError> {
+        Self::with_parameter(scenario)
     }
 }

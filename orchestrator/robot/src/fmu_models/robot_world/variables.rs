@@ -1,0 +1,388 @@
+//! The variable table of `RobotWorld.fmu`: inputs, outputs (the signals Navigator.fmu reads,
+//! [`WorldSignal`], then the collision count, clearance, goal distance and one range per ray)
+//! and parameters.
+use fopid_fmu::fmi2::description::{Causality, Unit, VarType, Variability, Variable};
+use fopid_fmu::fmi2::shell::ShellError;
+
+use super::MODEL_IDENTIFIER;
+use crate::fmu_models::scenario_parameter::ScenarioParameter;
+use crate::fmu_models::signals::{WorldSignal, range_variables};
+use crate::fmu_models::units::{
+    DIMENSIONLESS, KILOGRAM, KILOGRAM_METRE2, KILOGRAM_METRE2_PER_SECOND, METRE, METRE_PER_SECOND,
+    NEWTON_METRE, RADIAN, RADIAN_PER_SECOND,
+};
+
+/// Which quantity a RobotWorld variable is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RobotVar {
+    /// Input u_v, the velocity loop's output (eq. 16–17).
+    UV,
+    /// Input u_φ, the azimuth loop's output (eq. 16–17).
+    UPhi,
+    /// Input u_r, the right wheel's input (with `wheel_inputs`).
+    UR,
+    /// Input u_l, the left wheel's input (with `wheel_inputs`).
+    UL,
+    /// An output read by Navigator.fmu (value references 10–18).
+    Signal(WorldSignal),
+    /// Output: collisions begun so far.
+    Collisions,
+    /// Output: the smallest chassis–obstacle clearance so far, m.
+    MinClearance,
+    /// Output: distance from the goal (goal_x, goal_y), m.
+    GoalDistance,
+    /// Output: range reading of ray i, m.
+    Range(u16),
+    /// A robot parameter of `[robot]` (eq. 9–11).
+    Robot(RobotParameter),
+    /// Parameter x0, m.
+    X0,
+    /// Parameter y0, m.
+    Y0,
+    /// Parameter θ0, rad.
+    Theta0,
+    /// Parameter goal_x, m.
+    GoalX,
+    /// Parameter goal_y, m.
+    GoalY,
+    /// Parameter wheel_inputs.
+    WheelInputs,
+    /// Parameter scenario (String).
+    ScenarioFile,
+}
+
+/// The seven robot parameters of eq. 9–11, by their `[robot]` names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RobotParameter {
+    /// M, kg.
+    Mass,
+    /// Iv, kg m².
+    InertiaV,
+    /// Iw, kg m².
+    InertiaW,
+    /// l (half-track), m.
+    L,
+    /// r (wheel radius), m.
+    R,
+    /// c (viscous friction), kg m²/s.
+    C,
+    /// k (torque per unit input), N m.
+    K,
+}
+
+impl RobotParameter {
+    pub(super) const ALL: [RobotParameter; 7] = [
+        RobotParameter::Mass,
+        RobotParameter::InertiaV,
+        RobotParameter::InertiaW,
+        RobotParameter::L,
+        RobotParameter::R,
+        RobotParameter::C,
+        RobotParameter::K,
+    ];
+
+    pub(super) fn slot(self, robot: &mut rapier_world::RobotParameters) -> &mut f64 {
+        match self {
+            RobotParameter::Mass => &mut robot.mass,
+            RobotParameter::InertiaV => &mut robot.inertia_v,
+            RobotParameter::InertiaW => &mut robot.inertia_w,
+            RobotParameter::L => &mut robot.l,
+            RobotParameter::R => &mut robot.r,
+            RobotParameter::C => &mut robot.c,
+            RobotParameter::K => &mut robot.k,
+        }
+    }
+
+    pub(super) fn index(self) -> usize {
+        Self::ALL.iter().position(|p| *p == self).unwrap_or(0)
+    }
+}
+
+/// The `<UnitDefinitions>`.
+pub const UNITS: [Unit; 9] = [
+    DIMENSIONLESS,
+    METRE,
+    RADIAN,
+    METRE_PER_SECOND,
+    RADIAN_PER_SECOND,
+    KILOGRAM,
+    KILOGRAM_METRE2,
+    KILOGRAM_METRE2_PER_SECOND,
+    NEWTON_METRE,
+];
+
+use Causality::{Input, Output, Parameter};
+use VarType::{Boolean, Integer, Real};
+use Variability::{Continuous, Discrete, Fixed};
+
+/// Position of `range_0` in the table: after the inputs and the other outputs.
+pub const FIRST_RANGE_ROW: usize = 16;
+
+/// Every variable except the range outputs, in `<ModelVariables>` order.
+const FIXED_ROWS: [Variable<RobotVar>; 30] = [
+    Variable::new(
+        RobotVar::UV,
+        "u_v",
+        0,
+        Input,
+        Continuous,
+        Real,
+        Some("1"),
+        "Velocity loop output u_v: u_r = u_v + u_phi, u_l = u_v - u_phi (eq. 16-17)",
+    ),
+    Variable::new(
+        RobotVar::UPhi,
+        "u_phi",
+        1,
+        Input,
+        Continuous,
+        Real,
+        Some("1"),
+        "Azimuth loop output u_phi (eq. 16-17)",
+    ),
+    Variable::new(
+        RobotVar::UR,
+        "u_r",
+        2,
+        Input,
+        Continuous,
+        Real,
+        Some("1"),
+        "Right wheel input u_r (used when wheel_inputs = true)",
+    ),
+    Variable::new(
+        RobotVar::UL,
+        "u_l",
+        3,
+        Input,
+        Continuous,
+        Real,
+        Some("1"),
+        "Left wheel input u_l (used when wheel_inputs = true)",
+    ),
+    WorldSignal::X.variable(
+        RobotVar::Signal(WorldSignal::X),
+        Output,
+        "x of the chassis centre (eq. 5)",
+    ),
+    WorldSignal::Y.variable(
+        RobotVar::Signal(WorldSignal::Y),
+        Output,
+        "y of the chassis centre (eq. 5)",
+    ),
+    WorldSignal::Theta.variable(
+        RobotVar::Signal(WorldSignal::Theta),
+        Output,
+        "Heading (azimuth) theta, continuous (not wrapped)",
+    ),
+    WorldSignal::V.variable(
+        RobotVar::Signal(WorldSignal::V),
+        Output,
+        "Forward speed along the heading (eq. 14)",
+    ),
+    WorldSignal::Omega.variable(
+        RobotVar::Signal(WorldSignal::Omega),
+        Output,
+        "Yaw rate (eq. 14)",
+    ),
+    WorldSignal::ScanX.variable(
+        RobotVar::Signal(WorldSignal::ScanX),
+        Output,
+        "x of the pose the last scan was cast from",
+    ),
+    WorldSignal::ScanY.variable(
+        RobotVar::Signal(WorldSignal::ScanY),
+        Output,
+        "y of the pose the last scan was cast from",
+    ),
+    WorldSignal::ScanTheta.variable(
+        RobotVar::Signal(WorldSignal::ScanTheta),
+        Output,
+        "Heading of the pose the last scan was cast from",
+    ),
+    WorldSignal::ScanIndex.variable(
+        RobotVar::Signal(WorldSignal::ScanIndex),
+        Output,
+        "Index of the last scan (0: cast when the world was built)",
+    ),
+    Variable::new(
+        RobotVar::Collisions,
+        "collisions",
+        19,
+        Output,
+        Discrete,
+        Integer,
+        None,
+        "Collisions of the chassis begun so far",
+    ),
+    Variable::new(
+        RobotVar::MinClearance,
+        "min_clearance",
+        20,
+        Output,
+        Continuous,
+        Real,
+        Some("m"),
+        "Smallest chassis-obstacle distance so far",
+    ),
+    Variable::new(
+        RobotVar::GoalDistance,
+        "goal_distance",
+        21,
+        Output,
+        Continuous,
+        Real,
+        Some("m"),
+        "Distance of the chassis centre from (goal_x, goal_y)",
+    ),
+    Variable::new(
+        RobotVar::Robot(RobotParameter::Mass),
+        "M",
+        100,
+        Parameter,
+        Fixed,
+        Real,
+        Some("kg"),
+        "Robot mass M (eq. 10)",
+    ),
+    Variable::new(
+        RobotVar::Robot(RobotParameter::InertiaV),
+        "Iv",
+        101,
+        Parameter,
+        Fixed,
+        Real,
+        Some("kg.m2"),
+        "Yaw moment of inertia Iv (eq. 9)",
+    ),
+    Variable::new(
+        RobotVar::Robot(RobotParameter::InertiaW),
+        "Iw",
+        102,
+        Parameter,
+        Fixed,
+        Real,
+        Some("kg.m2"),
+        "Wheel moment of inertia Iw (eq. 11)",
+    ),
+    Variable::new(
+        RobotVar::Robot(RobotParameter::L),
+        "l",
+        103,
+        Parameter,
+        Fixed,
+        Real,
+        Some("m"),
+        "Half-track l: each wheel at distance l from the centre (eq. 9)",
+    ),
+    Variable::new(
+        RobotVar::Robot(RobotParameter::R),
+        "r",
+        104,
+        Parameter,
+        Fixed,
+        Real,
+        Some("m"),
+        "Wheel radius r (eq. 11)",
+    ),
+    Variable::new(
+        RobotVar::Robot(RobotParameter::C),
+        "c",
+        105,
+        Parameter,
+        Fixed,
+        Real,
+        Some("kg.m2/s"),
+        "Viscous friction factor c of a wheel (eq. 11)",
+    ),
+    Variable::new(
+        RobotVar::Robot(RobotParameter::K),
+        "k",
+        106,
+        Parameter,
+        Fixed,
+        Real,
+        Some("N.m"),
+        "Driving gain k: wheel torque per unit input (eq. 11)",
+    ),
+    Variable::new(
+        RobotVar::X0,
+        "x0",
+        110,
+        Parameter,
+        Fixed,
+        Real,
+        Some("m"),
+        "Start x (at rest)",
+    ),
+    Variable::new(
+        RobotVar::Y0,
+        "y0",
+        111,
+        Parameter,
+        Fixed,
+        Real,
+        Some("m"),
+        "Start y (at rest)",
+    ),
+    Variable::new(
+        RobotVar::Theta0,
+        "theta0",
+        112,
+        Parameter,
+        Fixed,
+        Real,
+        Some("rad"),
+        "Start heading",
+    ),
+    Variable::new(
+        RobotVar::GoalX,
+        "goal_x",
+        113,
+        Parameter,
+        Fixed,
+        Real,
+        Some("m"),
+        "Goal x (default: the scenario's goal, else 0)",
+    ),
+    Variable::new(
+        RobotVar::GoalY,
+        "goal_y",
+        114,
+        Parameter,
+        Fixed,
+        Real,
+        Some("m"),
+        "Goal y (default: the scenario's goal, else 0)",
+    ),
+    Variable::new(
+        RobotVar::WheelInputs,
+        "wheel_inputs",
+        120,
+        Parameter,
+        Fixed,
+        Boolean,
+        None,
+        "false: inputs u_v, u_phi mixed by eq. 16-17; true: raw wheel inputs u_r, u_l",
+    ),
+    ScenarioParameter::variable(
+        RobotVar::ScenarioFile,
+        "Scenario file whose [world] is simulated: a path relative to resources/, an absolute path or a built-in name",
+    ),
+];
+
+/// The variable table of a RobotWorld with `rays` range rays: [`FIXED_ROWS`] with the range
+/// outputs after the other outputs.
+pub fn variable_table(rays: usize) -> Result<Vec<Variable<RobotVar>>, ShellError> {
+    let ranges = range_variables(
+        MODEL_IDENTIFIER,
+        rays,
+        Output,
+        RobotVar::Range,
+        "Range reading of one ray of the last scan (held between scans), clamped to the sensors' max_range",
+    )?;
+    let mut table = FIXED_ROWS[..FIRST_RANGE_ROW].to_vec();
+    table.extend(ranges);
+    table.extend_from_slice(&FIXED_ROWS[FIRST_RANGE_ROW..]);
+    Ok(table)
+}
