@@ -13,7 +13,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::variables::{self, Causality, UNITS, Value, VarId, Variability, Variable};
+use super::variables::{self, Causality, UNITS, Value, VarId, Variable};
 use crate::core::{Controller, ControllerState, Output, Parameters, StateError};
 
 use crate::fmi2::description::{DefaultExperiment, OutputDependencies, Unit, format_real};
@@ -280,12 +280,12 @@ impl Model {
                 Ok(())
             }
             Causality::Parameter => {
-                if initialized && var.variability == Variability::Fixed {
-                    return Err(not_settable(format!(
-                        "it is a fixed parameter, settable only before \
-                         fmi2ExitInitializationMode (state is {state})"
-                    )));
-                }
+                shell::check_fixed_parameter_settable(
+                    var,
+                    initialized,
+                    state,
+                    "fmi2ExitInitializationMode",
+                )?;
                 let mut params = self.params.clone();
                 variables::set_parameter(&mut params, var.id, value)?;
                 if initialized {

@@ -11,7 +11,9 @@
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use super::description::{DefaultExperiment, OutputDependencies, Unit, Value, Variable};
+use super::description::{
+    Causality, DefaultExperiment, OutputDependencies, Unit, Value, Variability, Variable,
+};
 use super::state::ModelState;
 
 /// An error of an FMI call, shown to the master through the logger. The messages name the
@@ -238,17 +240,49 @@ pub fn check_step(time: f64, stop: Option<f64>, t: f64, h: f64) -> Result<f64, S
         )));
     }
     let end = t + h;
+    check_stop_time(end, stop, "fmi2SetupExperiment")?;
+    Ok(end)
+}
+
+/// The rule of FMI 2.0 §2.2.7 and FMI 3.0 §2.4.7.4 every model and shell applies: a fixed
+/// parameter is settable only before `ExitInitializationMode`. `initialized` says whether the
+/// instance has left initialization mode, `state` is shown in the message and
+/// `exit_function` names the standard's function (`fmi2ExitInitializationMode`,
+/// `fmi3ExitInitializationMode`).
+pub fn check_fixed_parameter_settable<Id>(
+    var: &Variable<Id>,
+    initialized: bool,
+    state: impl std::fmt::Display,
+    exit_function: &str,
+) -> Result<(), ShellError> {
+    if initialized && var.causality == Causality::Parameter && var.variability == Variability::Fixed
+    {
+        return Err(ShellError::NotSettable {
+            name: var.name,
+            vr: var.value_reference,
+            reason: format!(
+                "it is a fixed parameter, settable only before {exit_function} (state is {state})"
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The stop-time check of a step every shell makes: the step's end `end` may pass the stop time
+/// `stop` (set by the function `set_by`) by at most [`TIME_TOLERANCE`]·max(1, |stop|).
+pub fn check_stop_time(end: f64, stop: Option<f64>, set_by: &str) -> Result<(), ShellError> {
+    use super::description::format_real;
     if let Some(stop) = stop
         && end > stop + TIME_TOLERANCE * stop.abs().max(1.0)
     {
         return Err(ShellError::BadArgument(format!(
             "step to currentCommunicationPoint + communicationStepSize = {} goes past the \
-             stop time {} set by fmi2SetupExperiment",
+             stop time {} set by {set_by}",
             format_real(end),
             format_real(stop)
         )));
     }
-    Ok(end)
+    Ok(())
 }
 
 #[derive(serde::Serialize, serde::Deserialize)]

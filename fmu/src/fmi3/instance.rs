@@ -19,11 +19,12 @@ use super::state::{Fmi3State, Function};
 use super::types::{
     fmi3DependencyKind, fmi3Dependent, fmi3Error, fmi3OK, fmi3Status, fmi3ValueReference,
 };
-use crate::controller::model::{self, Model, ShellError, TIME_TOLERANCE};
+use crate::controller::model::{self, Model, ShellError};
 use crate::controller::model_description::format_real;
 use crate::controller::variables::{
-    self, Causality, GUID, LOG_CATEGORIES, MODEL_IDENTIFIER, Value, Variability, Variable,
+    self, Causality, GUID, LOG_CATEGORIES, MODEL_IDENTIFIER, Value, Variable,
 };
+use crate::fmi2::shell::{check_fixed_parameter_settable, check_stop_time};
 
 /// Log category of mode changes and FMU-state events.
 pub const LOG_EVENTS: &str = "logEvents";
@@ -488,20 +489,12 @@ impl Instance {
     /// Write one variable: inputs (finite only) and parameters before the end of
     /// initialisation; in Step Mode inputs and the tunable gains `Kp`, `Ki`, `Kd`.
     fn set(&mut self, var: &'static Variable, value: Value) -> Result<(), Fmi3Error> {
-        if self.state.initialized()
-            && var.causality == Causality::Parameter
-            && var.variability == Variability::Fixed
-        {
-            return Err(Fmi3Error::NotSettable {
-                name: var.name,
-                vr: var.value_reference,
-                reason: format!(
-                    "it is a fixed parameter, settable only before fmi3ExitInitializationMode \
-                     (state is {})",
-                    self.state
-                ),
-            });
-        }
+        check_fixed_parameter_settable(
+            var,
+            self.state.initialized(),
+            self.state,
+            "fmi3ExitInitializationMode",
+        )?;
         Ok(self.model.set(var, value, self.state.to_payload())?)
     }
 
@@ -674,17 +667,7 @@ impl Instance {
     /// (the FMI 2.0 model's step, unchanged). Returns `lastSuccessfulTime` = t + h; the FMU
     /// never needs event handling, never asks to terminate and never returns early.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<f64, Fmi3Error> {
-        if let Some(stop) = self.stop_time {
-            let end = t + h;
-            if end > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
-                return Err(Fmi3Error::BadArgument(format!(
-                    "step to currentCommunicationPoint + communicationStepSize = {} goes past \
-                     the stop time {} set by fmi3EnterInitializationMode",
-                    format_real(end),
-                    format_real(stop)
-                )));
-            }
-        }
+        check_stop_time(t + h, self.stop_time, "fmi3EnterInitializationMode")?;
         self.model.do_step(t, h)?;
         Ok(self.model.time())
     }
