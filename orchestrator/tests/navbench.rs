@@ -16,7 +16,7 @@ use fopid_navigation::grid::{OccupancyGrid, Rect};
 use fopid_navigation::{MapSource, PlanError};
 use fopid_robot::reference::ReferenceSpec;
 use fopid_robot::scenario::{PlantKind, Scenario};
-use fopid_studies::navbench::generate::{self, Footprint, LABEL_RESOLUTION, PILLAR_RADIUS};
+use fopid_studies::navbench::generate::{self, LABEL_RESOLUTION, PILLAR_RADIUS};
 use fopid_studies::navbench::report::{self, aggregate};
 use fopid_studies::navbench::{
     self, GeneratedWorld, Label, NavbenchReport, NavbenchRequest, RobotClass, RunRecord, Tier,
@@ -167,21 +167,20 @@ fn rectangle_free(world: &GeneratedWorld, rect: &[P], tol: f64) -> bool {
         })
 }
 
-fn grown_half(fp: &Footprint) -> P {
+fn grown_half(fp: &Chassis) -> P {
     match *fp {
-        Footprint::Box {
+        Chassis::Box {
             half_length,
             half_width,
-            margin,
-        } => [half_length + margin, half_width + margin],
-        Footprint::Disc { .. } => panic!("a box footprint"),
+        } => [half_length, half_width],
+        Chassis::Disc { .. } => panic!("a box footprint"),
     }
 }
 
-fn reach(fp: &Footprint) -> f64 {
+fn reach(fp: &Chassis) -> f64 {
     match *fp {
-        Footprint::Disc { radius, margin } => radius + margin,
-        Footprint::Box { .. } => panic!("a disc footprint"),
+        Chassis::Disc { radius } => radius,
+        Chassis::Box { .. } => panic!("a disc footprint"),
     }
 }
 
@@ -466,7 +465,7 @@ fn optimal_paths_are_collision_free_by_sampling() {
         let fp = w.class.footprint();
         let segments = path.windows(2).map(|s| (s[0], s[1]));
         match fp {
-            Footprint::Disc { .. } => {
+            Chassis::Disc { .. } => {
                 let need = reach(&fp) - LABEL_RESOLUTION * SQRT_2 / 2.0 - 1e-9;
                 for (a, b) in segments {
                     let n = ((b[0] - a[0]).hypot(b[1] - a[1]) / 0.01).ceil().max(1.0) as usize;
@@ -478,7 +477,7 @@ fn optimal_paths_are_collision_free_by_sampling() {
                     }
                 }
             }
-            Footprint::Box { .. } => {
+            Chassis::Box { .. } => {
                 let half = grown_half(&fp);
                 // The planner starts from the start heading's nearest bin.
                 let mut heading = (w.start.theta / FRAC_PI_4).round() * FRAC_PI_4;
@@ -513,12 +512,12 @@ fn starts_and_goals_are_free_for_the_footprint() {
     for w in worlds(&RobotClass::ALL, 5, 2) {
         let fp = w.class.footprint();
         match fp {
-            Footprint::Disc { .. } => {
+            Chassis::Disc { .. } => {
                 let r = reach(&fp);
                 assert!(clearance(&w, [w.start.x, w.start.y]) >= r, "{} start", w.id);
                 assert!(clearance(&w, w.goal) >= r, "{} goal", w.id);
             }
-            Footprint::Box { .. } => {
+            Chassis::Box { .. } => {
                 let half = grown_half(&fp);
                 let start = rectangle([w.start.x, w.start.y], half, w.start.theta);
                 assert!(rectangle_free(&w, &start, 0.0), "{} start", w.id);
@@ -589,20 +588,7 @@ fn bounds(o: &Obstacle) -> Rect {
         Solid::Poly(v) => v,
         Solid::Disc(c, r) => vec![[c[0] - r, c[1] - r], [c[0] + r, c[1] + r]],
     };
-    pts.iter().fold(
-        Rect {
-            x_min: f64::INFINITY,
-            y_min: f64::INFINITY,
-            x_max: f64::NEG_INFINITY,
-            y_max: f64::NEG_INFINITY,
-        },
-        |r, p| Rect {
-            x_min: r.x_min.min(p[0]),
-            y_min: r.y_min.min(p[1]),
-            x_max: r.x_max.max(p[0]),
-            y_max: r.y_max.max(p[1]),
-        },
-    )
+    Rect::bounding(pts)
 }
 
 /// Whether the straight segment start → goal passes through an obstacle (samples every mm).

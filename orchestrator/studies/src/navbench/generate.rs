@@ -46,7 +46,7 @@ use std::sync::Arc;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rapier_world::{Arena, Obstacle, Pose, WorldDescription};
+use rapier_world::{Arena, Chassis, Obstacle, Pose, WorldDescription};
 use serde::Serialize;
 
 use super::{RobotClass, Tier};
@@ -71,60 +71,6 @@ pub const PILLAR_SPACING: f64 = 2.0 * PILLAR_RADIUS;
 
 /// Thickness of the arena walls, m.
 const ARENA_WALL: f64 = 0.1;
-
-/// The footprint a robot class plans with: its chassis grown by its safety margin.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Footprint {
-    /// A disc.
-    Disc {
-        /// Chassis radius, m.
-        radius: f64,
-        /// Safety margin, m.
-        margin: f64,
-    },
-    /// A rectangle, long side along the heading.
-    Box {
-        /// Chassis half-length, m.
-        half_length: f64,
-        /// Chassis half-width, m.
-        half_width: f64,
-        /// Safety margin, m.
-        margin: f64,
-    },
-}
-
-impl Footprint {
-    /// The width of the grown footprint across its heading, m: the narrowest gap it fits
-    /// through going straight.
-    pub fn pass_width(&self) -> f64 {
-        match *self {
-            Footprint::Disc { radius, margin } => 2.0 * (radius + margin),
-            Footprint::Box {
-                half_width, margin, ..
-            } => 2.0 * (half_width + margin),
-        }
-    }
-
-    /// The diameter of the circle the grown footprint sweeps turning in place, m.
-    pub fn turn_diameter(&self) -> f64 {
-        match *self {
-            Footprint::Disc { radius, margin } => 2.0 * (radius + margin),
-            Footprint::Box {
-                half_length,
-                half_width,
-                margin,
-            } => 2.0 * (half_length + margin).hypot(half_width + margin),
-        }
-    }
-
-    /// The safety margin, m.
-    pub fn margin(&self) -> f64 {
-        match *self {
-            Footprint::Disc { margin, .. } | Footprint::Box { margin, .. } => margin,
-        }
-    }
-}
 
 /// What the planner says about a world on its true map.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -247,24 +193,23 @@ pub fn label(
         weight: 0.0,
         preferred: 0.0,
     };
-    let result = match class.footprint() {
-        Footprint::Disc { radius, margin } => {
-            let margin = planning_margin(margin, LABEL_RESOLUTION);
+    let margin = planning_margin(class.safety_margin(), LABEL_RESOLUTION);
+    let result = match class.chassis() {
+        Chassis::Disc { radius } => {
             let planner = DiscPlanner::new(&grid, radius, margin, shortest);
             planner
                 .plan([start.x, start.y], goal)
                 .map(|p| planner.smooth(&p))
         }
-        Footprint::Box {
+        Chassis::Box {
             half_length,
             half_width,
-            margin,
         } => {
             let shape = BoxShape::new(
                 LABEL_RESOLUTION,
                 half_length,
                 half_width,
-                planning_margin(margin, LABEL_RESOLUTION),
+                margin,
                 HEADING_BINS,
             );
             let planner = BoxPlanner::with_shape(&grid, Arc::new(shape), shortest);
@@ -506,21 +451,21 @@ fn start_pose(rng: &mut ChaCha8Rng, p: [f64; 2], goal: [f64; 2]) -> Pose {
 }
 
 /// A doorway or gap width for the footprint (see the module doc), m.
-fn gap_width(rng: &mut ChaCha8Rng, fp: &Footprint) -> f64 {
+fn gap_width(rng: &mut ChaCha8Rng, fp: &Chassis) -> f64 {
     fp.pass_width() + rng.random_range(0.2..0.5)
 }
 
 /// A corridor width for the footprint (see the module doc), m.
-fn corridor_width(rng: &mut ChaCha8Rng, fp: &Footprint) -> f64 {
+fn corridor_width(rng: &mut ChaCha8Rng, fp: &Chassis) -> f64 {
     fp.turn_diameter() + rng.random_range(0.2..0.5)
 }
 
 /// The arena scale of a class: 1 for the disc robot, smaller for a smaller turning circle.
-fn scale(fp: &Footprint) -> f64 {
+fn scale(fp: &Chassis) -> f64 {
     (fp.turn_diameter() / 1.04).clamp(0.75, 1.0)
 }
 
-fn draw(tier: Tier, fp: &Footprint, rng: &mut ChaCha8Rng) -> Draft {
+fn draw(tier: Tier, fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     match tier {
         Tier::Pillars => pillars(fp, rng),
         Tier::Corridor => corridor(fp, rng),
@@ -552,7 +497,7 @@ pub fn smooth_4_5(filled: &[bool], nx: usize, ny: usize) -> Vec<bool> {
         .collect()
 }
 
-fn pillars(fp: &Footprint, rng: &mut ChaCha8Rng) -> Draft {
+fn pillars(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let s = scale(fp);
     // Pillars per coarse cell side: BARN's 0.15 m cell for the box robot (its size), 0.3 m
     // for the disc robot.
@@ -632,7 +577,7 @@ fn pillars(fp: &Footprint, rng: &mut ChaCha8Rng) -> Draft {
     }
 }
 
-fn corridor(fp: &Footprint, rng: &mut ChaCha8Rng) -> Draft {
+fn corridor(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let s = scale(fp);
     let (w, h) = (
         rng.random_range(7.0..9.5) * s,
@@ -768,7 +713,7 @@ fn cross_wall(x: f64, t: f64, h: f64, door: Option<(f64, f64)>) -> Vec<Obstacle>
 
 /// Start and goal in the canonical frame: near the west and east walls, `y` in the middle
 /// `spread` of the height.
-fn ends(rng: &mut ChaCha8Rng, fp: &Footprint, w: f64, h: f64, spread: f64) -> ([f64; 2], [f64; 2]) {
+fn ends(rng: &mut ChaCha8Rng, fp: &Chassis, w: f64, h: f64, spread: f64) -> ([f64; 2], [f64; 2]) {
     let x = 0.5 * fp.turn_diameter() + rng.random_range(0.3..0.8);
     let y = |rng: &mut ChaCha8Rng| h * (0.5 + spread * rng.random_range(-0.5..0.5));
     let start = [x, y(rng)];
@@ -779,7 +724,7 @@ fn ends(rng: &mut ChaCha8Rng, fp: &Footprint, w: f64, h: f64, spread: f64) -> ([
     (start, goal)
 }
 
-fn doorway(fp: &Footprint, rng: &mut ChaCha8Rng) -> Draft {
+fn doorway(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let s = scale(fp);
     let (w, h) = (
         rng.random_range(7.0..10.0) * s,
@@ -807,7 +752,7 @@ fn doorway(fp: &Footprint, rng: &mut ChaCha8Rng) -> Draft {
     }
 }
 
-fn trap(fp: &Footprint, rng: &mut ChaCha8Rng) -> Draft {
+fn trap(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let s = scale(fp);
     let turn = fp.turn_diameter();
     let (w, h) = (
@@ -885,7 +830,7 @@ fn mixed_obstacle(rng: &mut ChaCha8Rng, center: [f64; 2], s: f64) -> (Obstacle, 
     }
 }
 
-fn mixed(fp: &Footprint, rng: &mut ChaCha8Rng) -> Draft {
+fn mixed(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let s = scale(fp);
     let (w, h) = (
         rng.random_range(7.0..10.0) * s,
@@ -927,7 +872,7 @@ fn mixed(fp: &Footprint, rng: &mut ChaCha8Rng) -> Draft {
     }
 }
 
-fn unsolvable(fp: &Footprint, rng: &mut ChaCha8Rng) -> Draft {
+fn unsolvable(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let s = scale(fp);
     let turn = fp.turn_diameter();
     let (w, h) = (

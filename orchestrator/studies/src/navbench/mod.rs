@@ -30,7 +30,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use generate::{Footprint, GenerateError, GeneratedWorld, Label};
+pub use generate::{GenerateError, GeneratedWorld, Label};
 
 use fopid_cosim::master::{self, Controllers, RunOptions, Stop};
 use fopid_navigation::avoidance::AvoidanceParams;
@@ -181,20 +181,9 @@ impl RobotClass {
         }
     }
 
-    /// The planner footprint: chassis and safety margin.
-    pub fn footprint(self) -> Footprint {
-        let margin = self.safety_margin();
-        match self.chassis() {
-            Chassis::Disc { radius } => Footprint::Disc { radius, margin },
-            Chassis::Box {
-                half_length,
-                half_width,
-            } => Footprint::Box {
-                half_length,
-                half_width,
-                margin,
-            },
-        }
+    /// The planner footprint: the chassis grown by the safety margin.
+    pub fn footprint(self) -> Chassis {
+        self.chassis().grown(self.safety_margin())
     }
 }
 
