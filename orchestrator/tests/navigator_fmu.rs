@@ -20,10 +20,12 @@ use std::sync::Arc;
 use fopid_cosim::master::{
     self, ControllerBackend, Controllers, InProcessController, RunOptions, Stop,
 };
+use fopid_fmu::fmi2::description::VarType;
 use fopid_fmu::fmi2::shell::{Fmi2Model, deserialize_state, serialize_state};
 use fopid_fmu::fmi2::state::ModelState;
 use fopid_importer::{FmiError, Fmu, Instance};
-use fopid_robot::fmus::navigator::NavigatorModel;
+use fopid_robot::fmu_models::navigator::NavigatorModel;
+use fopid_robot::fmu_models::signals::WorldSignal;
 use fopid_robot::scenario::{PlantKind, ResolvedScenario, Scenario};
 use fopid_ssp::package::{self, FmuBinary};
 
@@ -101,18 +103,12 @@ struct Wiring {
 }
 
 fn wiring(world: &Instance, nav: &Instance, rays: usize) -> Wiring {
-    let mut names: Vec<String> = [
-        "x",
-        "y",
-        "theta",
-        "v",
-        "omega",
-        "scan_x",
-        "scan_y",
-        "scan_theta",
-    ]
-    .map(String::from)
-    .to_vec();
+    // The Real signals of the world → navigator table (the scan index is the Integer one).
+    let mut names: Vec<String> = WorldSignal::ALL
+        .iter()
+        .filter(|s| s.var_type() == VarType::Real)
+        .map(|s| s.name().to_string())
+        .collect();
     names.extend((0..rays).map(|i| format!("range_{i}")));
     let vr = |i: &Instance, n: &str| i.value_reference(n).unwrap();
     Wiring {

@@ -12,7 +12,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Arc;
 
+use fopid_fmu::fmi2::description::VarType;
 use fopid_importer::{Fmu, Instance};
+use fopid_robot::fmu_models::signals::WorldSignal;
 use fopid_robot::plant::{Plant, RapierRobot, wheel_inputs};
 use fopid_robot::scenario::Scenario;
 use fopid_ssp::package::{self, FmuBinary};
@@ -50,16 +52,12 @@ fn loop_outputs(n: usize) -> (f64, f64) {
 
 /// Pose, speeds, every range, scan pose and index, as bits.
 fn fmu_state(fmu: &Fmu, inst: &mut Instance, rays: usize) -> Vec<u64> {
-    let mut names = vec![
-        "x",
-        "y",
-        "theta",
-        "v",
-        "omega",
-        "scan_x",
-        "scan_y",
-        "scan_theta",
-    ];
+    // The Real signals Navigator.fmu reads (the scan index is the Integer one).
+    let mut names: Vec<&str> = WorldSignal::ALL
+        .iter()
+        .filter(|s| s.var_type() == VarType::Real)
+        .map(|s| s.name())
+        .collect();
     let range_names: Vec<String> = (0..rays).map(|i| format!("range_{i}")).collect();
     names.extend(range_names.iter().map(String::as_str));
     let vrs: Vec<u32> = names.iter().map(|n| vr(fmu, n)).collect();

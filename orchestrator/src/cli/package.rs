@@ -1,14 +1,15 @@
 //! `fopid fmu --out DIR [--model controller|robot-world|navigator] [--scenario NAME]
-//! [--fmi-version 2|3]`: package one FMU into DIR: the controller as `FopidController.fmu`
-//! (FMI 2.0 by default, FMI 3.0 with `--fmi-version 3`), the robot world of a scenario as
-//! `RobotWorld.fmu`, or its reference layer as `Navigator.fmu`.
+//! [--fmi-version 2|3] [--keep-debug-info]`: package one FMU into DIR: the controller as
+//! `FopidController.fmu` (FMI 2.0 by default, FMI 3.0 with `--fmi-version 3`), the robot world
+//! of a scenario as `RobotWorld.fmu`, or its reference layer as `Navigator.fmu`; the binary
+//! without its debug information unless `--keep-debug-info`.
 
 use std::path::PathBuf;
 
 use anyhow::{Context as _, bail};
 
 use fopid_robot::scenario::Scenario;
-use fopid_ssp::package::{self, FmuBinary};
+use fopid_ssp::package::{self, DebugInfo, FmuBinary};
 
 /// Which FMU `fopid fmu` packages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -45,6 +46,11 @@ pub struct FmuArgs {
     /// controller only).
     #[arg(long, value_name = "2|3", default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
     pub fmi_version: u8,
+    /// Package the library as built, with its debug information (line tables: about 50 MB
+    /// for the robot world). By default it is left out (`strip --strip-debug` on a copy, GNU
+    /// binutils), which makes the binary a fifth to a tenth of that size.
+    #[arg(long)]
+    pub keep_debug_info: bool,
 }
 
 /// Run `fopid fmu`.
@@ -72,21 +78,20 @@ pub fn run(args: FmuArgs) -> anyhow::Result<()> {
         library.display(),
         args.fmi_version
     );
-    let fmu = match binary {
-        FmuBinary::Controller => package::write_fmu(&args.out, &library),
-        FmuBinary::ControllerFmi3 => package::write_fmu3(&args.out, &library),
-        FmuBinary::RobotWorld => {
-            let scenario = Scenario::load(&args.scenario)
-                .with_context(|| format!("cannot load scenario {}", args.scenario))?;
-            package::write_robot_world_fmu(&args.out, &library, &scenario)
-        }
-        FmuBinary::Navigator => {
-            let scenario = Scenario::load(&args.scenario)
-                .with_context(|| format!("cannot load scenario {}", args.scenario))?;
-            package::write_navigator_fmu(&args.out, &library, &scenario)
-        }
-    }
-    .with_context(|| format!("cannot write the FMU into {}", args.out.display()))?;
+    let scenario = match binary {
+        FmuBinary::RobotWorld | FmuBinary::Navigator => Some(
+            Scenario::load(&args.scenario)
+                .with_context(|| format!("cannot load scenario {}", args.scenario))?,
+        ),
+        FmuBinary::Controller | FmuBinary::ControllerFmi3 => None,
+    };
+    let debug_info = if args.keep_debug_info {
+        DebugInfo::Keep
+    } else {
+        DebugInfo::Strip
+    };
+    let fmu = package::write_binary_fmu(&args.out, binary, &library, scenario.as_ref(), debug_info)
+        .with_context(|| format!("cannot write the FMU into {}", args.out.display()))?;
     println!("{}", fmu.display());
     Ok(())
 }

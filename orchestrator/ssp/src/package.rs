@@ -15,7 +15,9 @@
 //!   (the FMI 3.0 platform tuple).
 //!
 //! The orchestrator links none of the FMU binary crates (their exported symbols would leak into
-//! other binaries); it only copies the built libraries.
+//! other binaries); it only copies the built libraries, without their debug information by
+//! default ([`DebugInfo`]: `strip --strip-debug` on a copy; the release profile builds them
+//! with line tables, most of their size).
 
 use std::ffi::OsString;
 use std::fs;
@@ -25,9 +27,11 @@ use std::path::{Path, PathBuf};
 use fopid_fmu::fmi2::write_model_description;
 use fopid_fmu::variables::MODEL_IDENTIFIER;
 
-use fopid_robot::fmus::navigator::{self, NavigatorModel};
-use fopid_robot::fmus::resources::SCENARIO_FILE;
-use fopid_robot::fmus::robot_world::{self, RobotWorldModel};
+use fopid_robot::fmu_models::navigator::NavigatorModel;
+use fopid_robot::fmu_models::robot_world::RobotWorldModel;
+use fopid_robot::fmu_models::scenario_parameter::{
+    SCENARIO_FILE, ScenarioModel, ScenarioParameter,
+};
 use fopid_robot::scenario::Scenario;
 
 /// File name of the packaged FMU.
@@ -141,6 +145,20 @@ pub enum PackageError {
         /// The I/O error.
         #[source]
         source: std::io::Error,
+    },
+    /// The tool that strips the debug information could not be run or failed.
+    #[error(
+        "cannot strip the debug information of {}: `{tool}` {why} (install binutils, or package \
+         the binary as built: `fopid fmu --keep-debug-info`)",
+        .library.display()
+    )]
+    Strip {
+        /// The library.
+        library: PathBuf,
+        /// The tool.
+        tool: &'static str,
+        /// What went wrong (the tool's message).
+        why: String,
     },
     /// The archive could not be written.
     #[error("{}: {source}", .path.display())]
@@ -278,21 +296,67 @@ pub fn write_archive(
     result.map(|()| target)
 }
 
-fn read_library(library: &Path) -> Result<Vec<u8>, PackageError> {
-    fs::read(library).map_err(|source| PackageError::Io {
-        path: library.to_path_buf(),
-        source,
-    })
+/// What the packager does with the debug information of an FMU binary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DebugInfo {
+    /// Leave it out (`strip --strip-debug` on a copy): the code, its symbols and unwind tables
+    /// stay, the DWARF sections (most of a release build's size) go.
+    #[default]
+    Strip,
+    /// Package the binary as built.
+    Keep,
 }
 
-/// An FMU archive: `modelDescription.xml` = `description`, the library's bytes at
-/// `binary_entry`, then `resources` (atomically, see [`write_archive`]).
+/// The tool that strips the debug information (GNU binutils).
+pub const STRIP_TOOL: &str = "strip";
+
+/// The bytes of `library` as packaged with `debug_info`.
+fn read_library(library: &Path, debug_info: DebugInfo) -> Result<Vec<u8>, PackageError> {
+    let read = |path: &Path| {
+        fs::read(path).map_err(|source| PackageError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    };
+    let bytes = read(library)?;
+    if debug_info == DebugInfo::Keep {
+        return Ok(bytes);
+    }
+    let strip_error = |why: String| PackageError::Strip {
+        library: library.to_path_buf(),
+        tool: STRIP_TOOL,
+        why,
+    };
+    let staging = tempfile::tempdir().map_err(|source| PackageError::Io {
+        path: std::env::temp_dir(),
+        source,
+    })?;
+    let stripped = staging.path().join("stripped.so");
+    let output = std::process::Command::new(STRIP_TOOL)
+        .arg("--strip-debug")
+        .arg("-o")
+        .arg(&stripped)
+        .arg(library)
+        .output()
+        .map_err(|e| strip_error(format!("cannot be run: {e}")))?;
+    if !output.status.success() {
+        return Err(strip_error(format!(
+            "failed ({}): {}",
+            output.status,
+            String::from_utf8_lossy(&output.stderr).trim()
+        )));
+    }
+    read(&stripped)
+}
+
+/// An FMU archive: `modelDescription.xml` = `description`, the library's bytes (as
+/// `debug_info` says) at `binary_entry`, then `resources` (atomically, see [`write_archive`]).
 fn write_model_fmu(
     out_dir: &Path,
     file_name: &str,
     description: String,
     binary_entry: String,
-    library: &Path,
+    (library, debug_info): (&Path, DebugInfo),
     resources: Vec<ArchiveEntry>,
 ) -> Result<PathBuf, PackageError> {
     let mut entries = vec![
@@ -303,7 +367,7 @@ fn write_model_fmu(
         },
         ArchiveEntry {
             name: binary_entry,
-            bytes: read_library(library)?,
+            bytes: read_library(library, debug_info)?,
             mode: 0o755,
         },
     ];
@@ -323,16 +387,66 @@ fn scenario_resource(scenario: &Scenario) -> Result<ArchiveEntry, PackageError> 
     })
 }
 
-/// Write `out_dir/FopidController.fmu` from the given library (atomically, see
-/// [`write_archive`]). Returns the path of the FMU.
+/// Write the FMU of `binary` into `out_dir` from `library` (atomically, see
+/// [`write_archive`]), its binary as `debug_info` says; the robot world and the navigator are
+/// packaged with `scenario` (see [`write_robot_world_fmu`], [`write_navigator_fmu`]). Returns
+/// the path of the FMU.
+pub fn write_binary_fmu(
+    out_dir: &Path,
+    binary: FmuBinary,
+    library: &Path,
+    scenario: Option<&Scenario>,
+    debug_info: DebugInfo,
+) -> Result<PathBuf, PackageError> {
+    let library = (library, debug_info);
+    let scenario = || {
+        scenario.ok_or_else(|| {
+            PackageError::Model(format!(
+                "{binary:?} is packaged with a scenario; none given"
+            ))
+        })
+    };
+    match binary {
+        FmuBinary::Controller => write_model_fmu(
+            out_dir,
+            FMU_FILE_NAME,
+            fopid_fmu::model_description::model_description(),
+            binary_entry(),
+            library,
+            Vec::new(),
+        ),
+        FmuBinary::ControllerFmi3 => write_model_fmu(
+            out_dir,
+            FMU_FILE_NAME,
+            fopid_fmu::fmi3::model_description(),
+            fopid_fmu::fmi3::binary_entry(),
+            library,
+            Vec::new(),
+        ),
+        FmuBinary::RobotWorld => write_scenario_model_fmu::<RobotWorldModel>(
+            out_dir,
+            ROBOT_WORLD_FILE_NAME,
+            library,
+            scenario()?,
+        ),
+        FmuBinary::Navigator => write_scenario_model_fmu::<NavigatorModel>(
+            out_dir,
+            NAVIGATOR_FILE_NAME,
+            library,
+            scenario()?,
+        ),
+    }
+}
+
+/// Write `out_dir/FopidController.fmu` from the given library, without its debug information
+/// ([`write_binary_fmu`]). Returns the path of the FMU.
 pub fn write_fmu(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError> {
-    write_model_fmu(
+    write_binary_fmu(
         out_dir,
-        FMU_FILE_NAME,
-        fopid_fmu::model_description::model_description(),
-        binary_entry(),
+        FmuBinary::Controller,
         library,
-        Vec::new(),
+        None,
+        DebugInfo::Strip,
     )
 }
 
@@ -347,69 +461,80 @@ pub fn locate_fmi3_library() -> Result<PathBuf, PackageError> {
 /// [`fopid_fmu::fmi3::model_description`] and the library as
 /// `binaries/x86_64-linux/FopidController.so`. Same atomic write as [`write_fmu`].
 pub fn write_fmu3(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError> {
-    write_model_fmu(
+    write_binary_fmu(
         out_dir,
-        FMU_FILE_NAME,
-        fopid_fmu::fmi3::model_description(),
-        fopid_fmu::fmi3::binary_entry(),
+        FmuBinary::ControllerFmi3,
         library,
-        Vec::new(),
+        None,
+        DebugInfo::Strip,
     )
 }
 
 /// File name of the packaged robot world.
 pub const ROBOT_WORLD_FILE_NAME: &str = "RobotWorld.fmu";
 
-/// The `modelDescription.xml` of `RobotWorld.fmu` packaged with `scenario`.
-pub fn robot_world_description(scenario: &Scenario) -> Result<String, PackageError> {
-    let model = RobotWorldModel::from_scenario(scenario.clone(), SCENARIO_FILE, None)
-        .map_err(|e| PackageError::Model(e.to_string()))?;
+/// File name of the packaged reference layer.
+pub const NAVIGATOR_FILE_NAME: &str = "Navigator.fmu";
+
+/// The `modelDescription.xml` of the model `M` packaged with `scenario`.
+fn scenario_model_description<M: ScenarioModel>(
+    scenario: &Scenario,
+) -> Result<String, PackageError> {
+    let parameter = ScenarioParameter::new(scenario.clone(), SCENARIO_FILE, None);
+    let model = M::from_parameter(parameter).map_err(|e| PackageError::Model(e.to_string()))?;
     Ok(write_model_description(&model))
 }
 
+/// `out_dir/file_name` of the model `M` for `scenario`: the description, the binary and the
+/// scenario as `resources/scenario.toml`.
+fn write_scenario_model_fmu<M: ScenarioModel>(
+    out_dir: &Path,
+    file_name: &str,
+    library: (&Path, DebugInfo),
+    scenario: &Scenario,
+) -> Result<PathBuf, PackageError> {
+    write_model_fmu(
+        out_dir,
+        file_name,
+        scenario_model_description::<M>(scenario)?,
+        binary_entry_of(M::MODEL_IDENTIFIER),
+        library,
+        vec![scenario_resource(scenario)?],
+    )
+}
+
+/// The `modelDescription.xml` of `RobotWorld.fmu` packaged with `scenario`.
+pub fn robot_world_description(scenario: &Scenario) -> Result<String, PackageError> {
+    scenario_model_description::<RobotWorldModel>(scenario)
+}
+
 /// Write `out_dir/RobotWorld.fmu` for `scenario` (its world, robot, start pose and goal) from
-/// the given library: the description, the binary and `resources/scenario.toml`.
+/// the given library: the description, the binary without its debug information and
+/// `resources/scenario.toml`.
 pub fn write_robot_world_fmu(
     out_dir: &Path,
     library: &Path,
     scenario: &Scenario,
 ) -> Result<PathBuf, PackageError> {
-    write_model_fmu(
-        out_dir,
-        ROBOT_WORLD_FILE_NAME,
-        robot_world_description(scenario)?,
-        binary_entry_of(robot_world::MODEL_IDENTIFIER),
-        library,
-        vec![scenario_resource(scenario)?],
-    )
+    let binary = FmuBinary::RobotWorld;
+    write_binary_fmu(out_dir, binary, library, Some(scenario), DebugInfo::Strip)
 }
-
-/// File name of the packaged reference layer.
-pub const NAVIGATOR_FILE_NAME: &str = "Navigator.fmu";
 
 /// The `modelDescription.xml` of `Navigator.fmu` packaged with `scenario`.
 pub fn navigator_description(scenario: &Scenario) -> Result<String, PackageError> {
-    let model = NavigatorModel::from_scenario(scenario.clone(), SCENARIO_FILE, None)
-        .map_err(|e| PackageError::Model(e.to_string()))?;
-    Ok(write_model_description(&model))
+    scenario_model_description::<NavigatorModel>(scenario)
 }
 
 /// Write `out_dir/Navigator.fmu` for `scenario` (its reference, `[avoidance]`, `[navigation]`
-/// and world) from the given library: the description, the binary and
-/// `resources/scenario.toml`.
+/// and world) from the given library: the description, the binary without its debug
+/// information and `resources/scenario.toml`.
 pub fn write_navigator_fmu(
     out_dir: &Path,
     library: &Path,
     scenario: &Scenario,
 ) -> Result<PathBuf, PackageError> {
-    write_model_fmu(
-        out_dir,
-        NAVIGATOR_FILE_NAME,
-        navigator_description(scenario)?,
-        binary_entry_of(navigator::MODEL_IDENTIFIER),
-        library,
-        vec![scenario_resource(scenario)?],
-    )
+    let binary = FmuBinary::Navigator;
+    write_binary_fmu(out_dir, binary, library, Some(scenario), DebugInfo::Strip)
 }
 
 /// Locate the library ([`locate_fmu_library`]) and write `out_dir/FopidController.fmu`.
@@ -427,7 +552,9 @@ mod tests {
         let library =
             locate_fmu_library().expect("the test build produces libfopid_controller_fmu.so");
         let dir = tempfile::tempdir().unwrap();
-        let fmu = write_fmu(&dir.path().join("new dir"), &library).unwrap();
+        let out = dir.path().join("new dir");
+        let fmu =
+            write_binary_fmu(&out, FmuBinary::Controller, &library, None, DebugInfo::Keep).unwrap();
         assert_eq!(fmu.file_name().unwrap(), FMU_FILE_NAME);
 
         let mut archive = zip::ZipArchive::new(fs::File::open(&fmu).unwrap()).unwrap();
@@ -516,6 +643,86 @@ mod tests {
         );
     }
 
+    /// The sections of an ELF64 little-endian file: name, offset, size (System V ABI, the
+    /// section header table).
+    fn sections(elf: &[u8]) -> Vec<(String, usize, usize)> {
+        let int = |at: usize, n: usize| {
+            let mut b = [0; 8];
+            b[..n].copy_from_slice(&elf[at..at + n]);
+            u64::from_le_bytes(b) as usize
+        };
+        let (table, entry_size, count, names) =
+            (int(0x28, 8), int(0x3A, 2), int(0x3C, 2), int(0x3E, 2));
+        let header = |i: usize| table + i * entry_size;
+        let strings = int(header(names) + 0x18, 8);
+        (0..count)
+            .map(|i| {
+                let name = &elf[strings + int(header(i), 4)..];
+                let end = name.iter().position(|&c| c == 0).unwrap();
+                let name = String::from_utf8_lossy(&name[..end]).into_owned();
+                (name, int(header(i) + 0x18, 8), int(header(i) + 0x20, 8))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn packaging_strips_the_debug_sections_and_keeps_the_code() {
+        let library =
+            locate_fmu_library().expect("the test build produces libfopid_controller_fmu.so");
+        let built = fs::read(&library).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let fmu = write_fmu(dir.path(), &library).unwrap();
+        let mut archive = zip::ZipArchive::new(fs::File::open(&fmu).unwrap()).unwrap();
+        let mut packaged = Vec::new();
+        archive
+            .by_name("binaries/linux64/FopidController.so")
+            .unwrap()
+            .read_to_end(&mut packaged)
+            .unwrap();
+        let is_debug = |(name, _, _): &&(String, usize, usize)| name.starts_with(".debug_");
+        let (built_sections, packaged_sections) = (sections(&built), sections(&packaged));
+        assert!(
+            built_sections.iter().any(|s| is_debug(&s)),
+            "the release profile builds with line tables"
+        );
+        assert_eq!(packaged_sections.iter().filter(is_debug).count(), 0);
+        assert!(packaged.len() < built.len());
+        // The code, its dynamic symbols and unwind tables are the built ones, byte for byte.
+        for wanted in [".text", ".rodata", ".dynsym", ".eh_frame"] {
+            let bytes = |elf: &[u8], list: &[(String, usize, usize)]| {
+                let (_, at, size) = list.iter().find(|s| s.0 == wanted).unwrap().clone();
+                elf[at..at + size].to_vec()
+            };
+            assert!(
+                bytes(&built, &built_sections) == bytes(&packaged, &packaged_sections),
+                "{wanted} differs"
+            );
+        }
+        // Kept on request.
+        let out = dir.path().join("kept");
+        let kept = write_binary_fmu(&out, FmuBinary::Controller, &library, None, DebugInfo::Keep);
+        let mut archive = zip::ZipArchive::new(fs::File::open(kept.unwrap()).unwrap()).unwrap();
+        let mut as_built = Vec::new();
+        archive
+            .by_name("binaries/linux64/FopidController.so")
+            .unwrap()
+            .read_to_end(&mut as_built)
+            .unwrap();
+        assert!(as_built == built);
+    }
+
+    #[test]
+    fn stripping_a_file_that_is_no_library_names_the_tool_and_the_way_out() {
+        let dir = tempfile::tempdir().unwrap();
+        let library = dir.path().join("not-elf.so");
+        fs::write(&library, b"not an ELF file").unwrap();
+        let err = write_fmu(dir.path(), &library).unwrap_err().to_string();
+        for needle in ["not-elf.so", "`strip`", "--keep-debug-info"] {
+            assert!(err.contains(needle), "{needle} not in: {err}");
+        }
+        assert!(!dir.path().join(FMU_FILE_NAME).exists());
+    }
+
     #[test]
     fn unreadable_library_is_an_error_naming_it() {
         let dir = tempfile::tempdir().unwrap();
@@ -535,7 +742,9 @@ mod tests {
             b"\x7fELF stand-in for libfopid_controller_fmi3.so",
         )
         .unwrap();
-        let fmu = write_fmu3(&dir.path().join("fmu3"), &library).unwrap();
+        let out = dir.path().join("fmu3");
+        let binary = FmuBinary::ControllerFmi3;
+        let fmu = write_binary_fmu(&out, binary, &library, None, DebugInfo::Keep).unwrap();
         assert_eq!(fmu.file_name().unwrap(), FMU_FILE_NAME);
         let mut archive = zip::ZipArchive::new(fs::File::open(&fmu).unwrap()).unwrap();
         let mut names: Vec<String> = archive

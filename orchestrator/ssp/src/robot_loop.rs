@@ -17,31 +17,26 @@
 //! compare with the native run `fopid simulate --scenario NAME --plant rapier`.
 use std::path::{Path, PathBuf};
 
+use fopid_fmu::fmi2::description::VarType;
 use fopid_fmu::variables::Value;
 
 use super::ssd::{
     Component, Connection, Connector, ConnectorKind, ParameterValue, SystemStructure,
 };
 use crate::package::{self, ArchiveEntry, FmuBinary, PackageError};
+use fopid_robot::fmu_models::signals::WorldSignal;
 use fopid_robot::gains::fmu_parameters;
 use fopid_robot::scenario::{PlantKind, ResolvedScenario};
 
-/// The world's outputs the navigator reads, by the same name on both sides (Real unless
-/// listed in [`INTEGER_SIGNALS`]); the range outputs `range_i` follow.
-pub const WORLD_TO_NAVIGATOR: [&str; 9] = [
-    "x",
-    "y",
-    "theta",
-    "v",
-    "omega",
-    "scan_x",
-    "scan_y",
-    "scan_theta",
-    "scan_index",
-];
-
-/// The signals of [`WORLD_TO_NAVIGATOR`] that are Integers.
-pub const INTEGER_SIGNALS: [&str; 1] = ["scan_index"];
+/// The world's outputs the navigator reads, by the same name on both sides, with their FMI
+/// types: the signals of [`WorldSignal::ALL`], then `range_0` … `range_{rays-1}`.
+pub fn world_to_navigator(rays: usize) -> Vec<(String, VarType)> {
+    WorldSignal::ALL
+        .iter()
+        .map(|s| (s.name().to_string(), s.var_type()))
+        .chain((0..rays).map(|i| (format!("range_{i}"), VarType::Real)))
+        .collect()
+}
 
 /// Component names of the loop.
 pub const WORLD: &str = "world";
@@ -52,17 +47,16 @@ pub const VELOCITY: &str = "velocity";
 /// See [`WORLD`].
 pub const AZIMUTH: &str = "azimuth";
 
-fn connector(name: &str, kind: ConnectorKind) -> Connector {
+fn typed_connector(name: &str, kind: ConnectorKind, var_type: VarType) -> Connector {
     Connector {
         name: name.to_string(),
         kind,
-        type_name: if INTEGER_SIGNALS.contains(&name) {
-            "Integer"
-        } else {
-            "Real"
-        }
-        .to_string(),
+        type_name: var_type.as_str().to_string(),
     }
+}
+
+fn connector(name: &str, kind: ConnectorKind) -> Connector {
+    typed_connector(name, kind, VarType::Real)
 }
 
 fn link(from: (&str, &str), to: (&str, &str)) -> Connection {
@@ -100,22 +94,25 @@ fn controller(name: &str, params: &fopid_fmu::core::Parameters) -> Component {
 pub fn robot_loop(resolved: &ResolvedScenario) -> SystemStructure {
     let scenario = &resolved.scenario;
     let rays = scenario.world_description().sensors.count;
-    let mut signals: Vec<String> = WORLD_TO_NAVIGATOR.iter().map(|s| s.to_string()).collect();
-    signals.extend((0..rays).map(|i| format!("range_{i}")));
+    let signals = world_to_navigator(rays);
     let mut world_connectors = vec![
         connector("u_v", ConnectorKind::Input),
         connector("u_phi", ConnectorKind::Input),
     ];
-    world_connectors.extend(signals.iter().map(|s| connector(s, ConnectorKind::Output)));
+    world_connectors.extend(
+        signals
+            .iter()
+            .map(|(s, t)| typed_connector(s, ConnectorKind::Output, *t)),
+    );
     let mut navigator_connectors: Vec<Connector> = signals
         .iter()
-        .map(|s| connector(s, ConnectorKind::Input))
+        .map(|(s, t)| typed_connector(s, ConnectorKind::Input, *t))
         .collect();
     navigator_connectors.push(connector("v_d", ConnectorKind::Output));
     navigator_connectors.push(connector("theta_d", ConnectorKind::Output));
     let mut connections: Vec<Connection> = signals
         .iter()
-        .map(|s| link((WORLD, s), (NAVIGATOR, s)))
+        .map(|(s, _)| link((WORLD, s), (NAVIGATOR, s)))
         .collect();
     connections.extend([
         link((NAVIGATOR, "v_d"), (VELOCITY, "setpoint")),

@@ -1,7 +1,7 @@
 //! How the master talks to a controller: the [`ControllerBackend`] trait and its in-process
 //! implementation (the FMU's model called directly, no FFI).
-use fopid_fmu::core::{Controller, Parameters};
 use fopid_fmu::controller::model::{Model, ShellError};
+use fopid_fmu::core::{Controller, Parameters};
 
 /// A controller call that failed; carries the FMU's logged messages when there are any.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
