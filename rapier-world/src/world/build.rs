@@ -1,0 +1,233 @@
+//! Building a [`World`] from a [`WorldDescription`]: the arena walls, the obstacles' collider
+//! shapes, the chassis body, and the checks of the start pose.
+use std::collections::HashMap;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rapier2d_f64::parry;
+use rapier2d_f64::prelude::*;
+
+use super::clearance::NearTargets;
+use super::{ObstacleRef, Target, World};
+use crate::drive::Traction;
+use crate::{Arena, Chassis, Obstacle, WallSide, WorldDescription, WorldError};
+
+fn vec2(p: [f64; 2]) -> Vector {
+    Vector::new(p[0], p[1])
+}
+
+pub(super) fn chassis_shape(chassis: &Chassis) -> SharedShape {
+    match *chassis {
+        Chassis::Disc { radius } => SharedShape::ball(radius),
+        Chassis::Box {
+            half_length,
+            half_width,
+        } => SharedShape::cuboid(half_length, half_width),
+    }
+}
+
+/// The four walls: (side, centre, half-extents); inner faces on the rectangle, corners
+/// overlapping.
+fn arena_walls(a: &Arena) -> [(WallSide, Vector, Vector); 4] {
+    let t = a.wall_thickness;
+    let cx = 0.5 * (a.x_min + a.x_max);
+    let cy = 0.5 * (a.y_min + a.y_max);
+    let hx = 0.5 * (a.x_max - a.x_min) + t;
+    let hy = 0.5 * (a.y_max - a.y_min) + t;
+    [
+        (
+            WallSide::South,
+            Vector::new(cx, a.y_min - 0.5 * t),
+            Vector::new(hx, 0.5 * t),
+        ),
+        (
+            WallSide::East,
+            Vector::new(a.x_max + 0.5 * t, cy),
+            Vector::new(0.5 * t, hy),
+        ),
+        (
+            WallSide::North,
+            Vector::new(cx, a.y_max + 0.5 * t),
+            Vector::new(hx, 0.5 * t),
+        ),
+        (
+            WallSide::West,
+            Vector::new(a.x_min - 0.5 * t, cy),
+            Vector::new(0.5 * t, hy),
+        ),
+    ]
+}
+
+/// The collider shape and pose of an obstacle (already validated).
+fn obstacle_shape(o: &Obstacle, name: &str) -> Result<(SharedShape, Pose), WorldError> {
+    Ok(match o {
+        Obstacle::Box {
+            center,
+            half_extents,
+            angle,
+            ..
+        } => (
+            SharedShape::cuboid(half_extents[0], half_extents[1]),
+            Pose::new(vec2(*center), *angle),
+        ),
+        Obstacle::Circle { center, radius, .. } => {
+            (SharedShape::ball(*radius), Pose::new(vec2(*center), 0.0))
+        }
+        Obstacle::Polygon { vertices, .. } => {
+            let ccw = crate::description::check_convex(vertices).map_err(|reason| {
+                WorldError::Polygon {
+                    obstacle: name.to_owned(),
+                    reason,
+                }
+            })?;
+            let n = ccw.len() as f64;
+            let c = ccw.iter().fold(Vector::ZERO, |acc, v| acc + vec2(*v) / n);
+            let local: Vec<Vector> = ccw.iter().map(|v| vec2(*v) - c).collect();
+            let shape = SharedShape::convex_polyline_unmodified(local).ok_or_else(|| {
+                WorldError::Polygon {
+                    obstacle: name.to_owned(),
+                    reason: "rejected by the collision library".into(),
+                }
+            })?;
+            (shape, Pose::new(c, 0.0))
+        }
+    })
+}
+
+impl World {
+    /// Build the world: validate the description, create the fixed colliders (arena walls,
+    /// obstacles) and the robot's chassis at its start pose, at rest.
+    ///
+    /// Errors name the bad field, the malformed polygon, or the obstacle the start pose
+    /// overlaps.
+    pub fn new(desc: &WorldDescription) -> Result<World, WorldError> {
+        desc.validate_numbers()?;
+        let robot = desc.robot;
+        let start = desc.start;
+        if let Some(a) = &desc.arena
+            && !(start.x > a.x_min && start.x < a.x_max && start.y > a.y_min && start.y < a.y_max)
+        {
+            return Err(WorldError::StartOutsideArena {
+                x: start.x,
+                y: start.y,
+            });
+        }
+        let chassis_shape = chassis_shape(&desc.chassis);
+        let start_pose = Pose::new(Vector::new(start.x, start.y), start.theta);
+
+        let mut physics = PhysicsWorld {
+            gravity: Vector::ZERO,
+            ..PhysicsWorld::default()
+        };
+        physics.integration_parameters.dt = 1e-3;
+
+        let mut fixed: Vec<(ObstacleRef, String, SharedShape, Pose)> = Vec::new();
+        if let Some(a) = &desc.arena {
+            for (side, c, h) in arena_walls(a) {
+                fixed.push((
+                    ObstacleRef::Wall(side),
+                    side.name().to_owned(),
+                    SharedShape::cuboid(h.x, h.y),
+                    Pose::new(c, 0.0),
+                ));
+            }
+        }
+        for (i, o) in desc.obstacles.iter().enumerate() {
+            let name = o.display_name(i);
+            let (shape, pose) = obstacle_shape(o, &name)?;
+            fixed.push((ObstacleRef::Obstacle(i), name, shape, pose));
+        }
+
+        let mut targets = Vec::with_capacity(fixed.len());
+        let mut target_of = HashMap::with_capacity(fixed.len());
+        for (obstacle, name, shape, pose) in fixed {
+            let overlap = parry::query::intersection_test(
+                &start_pose,
+                chassis_shape.as_ref(),
+                &pose,
+                shape.as_ref(),
+            )
+            .map(|i| i.intersecting)
+            .unwrap_or(true);
+            if overlap {
+                return Err(WorldError::StartOverlaps { obstacle: name });
+            }
+            let collider = ColliderBuilder::new(shape)
+                .position(pose)
+                .friction(0.0)
+                .restitution(0.0)
+                .build();
+            let handle = physics.colliders.insert(collider);
+            target_of.insert(handle, targets.len());
+            targets.push(Target {
+                obstacle,
+                name,
+                collider: handle,
+                touching: false,
+                peak_force: 0.0,
+            });
+        }
+
+        let body = RigidBodyBuilder::dynamic()
+            .pose(start_pose)
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                robot.mass,
+                robot.inertia_v,
+            ))
+            .can_sleep(false)
+            .ccd_enabled(true)
+            .build();
+        let collider = ColliderBuilder::new(chassis_shape.clone())
+            .density(0.0)
+            .friction(0.0)
+            .friction_combine_rule(CoefficientCombineRule::Min)
+            .restitution(0.0)
+            .restitution_combine_rule(CoefficientCombineRule::Min)
+            .build();
+        let (chassis, chassis_collider) = physics.insert(body, collider);
+        // Build the broad phase so that scene queries work before the first step.
+        physics.detect_collisions(&(), &());
+
+        let sensors = desc.sensors;
+        let mut world = World {
+            physics,
+            chassis,
+            chassis_collider,
+            chassis_description: desc.chassis,
+            chassis_shape,
+            robot,
+            max_wheel_force: desc.max_wheel_force(),
+            sensors,
+            ray_angles: sensors.ray_angles(),
+            targets,
+            target_of,
+            wheel_speeds: [0.0; 2],
+            motor_currents: [0.0; 2],
+            applied_inputs: [0.0; 2],
+            traction: Traction::default(),
+            theta: start.theta,
+            time: 0.0,
+            time_compensation: 0.0,
+            steps: 0,
+            exact_ranges: Vec::new(),
+            ranges: Vec::new(),
+            scans: 0,
+            next_scan: 0,
+            scan_pose: start,
+            scan_time: 0.0,
+            rng: ChaCha8Rng::seed_from_u64(sensors.seed),
+            events: Vec::new(),
+            contacts: Vec::new(),
+            clearance: f64::INFINITY,
+            min_clearance: f64::INFINITY,
+            near: NearTargets::default(),
+            touching: Vec::new(),
+            scratch_forces: Vec::new(),
+            scratch_visit: Vec::new(),
+        };
+        world.update_clearance_and_events(1.0);
+        world.scan();
+        Ok(world)
+    }
+}
