@@ -1,0 +1,335 @@
+//! Running the benchmark: each (world, map mode) as an in-process co-simulation in parallel,
+//! with its score ([`RunRecord`]), progress reports and the whole benchmark's result
+//! ([`NavbenchReport`]).
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::{
+    GenerateError, GeneratedWorld, NavbenchError, NavbenchRequest, RECORD_INTERVAL, RobotClass,
+    Tier, cruise_speed, generate, scenario_for, template,
+};
+use fopid_cosim::master::{self, Controllers, RunOptions, Stop};
+use fopid_navigation::MapSource;
+use fopid_robot::scenario::Scenario;
+
+/// One run of the benchmark.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunRecord {
+    /// The world's id.
+    pub world: String,
+    /// The robot class.
+    pub class: RobotClass,
+    /// The tier.
+    pub tier: Tier,
+    /// The map mode.
+    pub mode: MapSource,
+    /// The world's label.
+    pub solvable: bool,
+    /// The world's optimal length, m (solvable worlds).
+    pub optimal_length: Option<f64>,
+    /// The run's time limit, s.
+    pub time_limit: f64,
+    /// The verdict (see the module doc).
+    pub success: bool,
+    /// The goal was reached (within the tolerance at the time limit).
+    pub reached: bool,
+    /// Time to goal: from when the robot stayed within the tolerance, s.
+    pub reached_at: Option<f64>,
+    /// Final distance to the goal, m.
+    pub final_distance: Option<f64>,
+    /// The navigator reported the goal unreachable.
+    pub unreachable_reported: bool,
+    /// Its reason.
+    pub unreachable_reason: Option<String>,
+    /// How the run ended: `completed`, `unreachable`, `diverged`, `cost bound` or `error`.
+    pub stop: &'static str,
+    /// Collision-start events.
+    pub collisions: u64,
+    /// Smallest chassis–obstacle distance, m.
+    pub min_clearance: Option<f64>,
+    /// Length travelled, m: the navigator's figure, else summed over the recorded positions.
+    pub travelled_length: f64,
+    /// Travelled length / optimal length (runs that reached the goal of a solvable world).
+    pub path_length_ratio: Option<f64>,
+    /// Time to goal / (optimal length / cruise speed) (same runs).
+    pub time_ratio: Option<f64>,
+    /// Plans after the first (navigated runs).
+    pub replans: Option<u64>,
+    /// Recoveries started (navigated runs).
+    pub recoveries: Option<u64>,
+    /// Wall-clock time of the run, s.
+    pub wall_seconds: f64,
+    /// Why the run could not go on (a master error), if it failed so.
+    pub error: Option<String>,
+    /// The recorded positions, every [`RECORD_INTERVAL`] (not in the JSON).
+    #[serde(skip)]
+    pub path: Vec<[f64; 2]>,
+}
+
+/// What [`run_worlds`] and [`generate_worlds`] report as they go.
+#[derive(Debug, Clone, Copy)]
+pub enum Progress<'a> {
+    /// A world was generated (`done` of `total`).
+    World {
+        /// Worlds done.
+        done: usize,
+        /// Worlds to do.
+        total: usize,
+        /// The world.
+        world: &'a GeneratedWorld,
+    },
+    /// A run finished (`done` of `total`).
+    Run {
+        /// Runs done.
+        done: usize,
+        /// Runs to do.
+        total: usize,
+        /// The run.
+        run: &'a RunRecord,
+    },
+}
+
+/// A progress callback (called from the worker threads).
+pub type ProgressFn<'a> = &'a (dyn Fn(Progress<'_>) + Sync);
+
+fn pool(threads: usize) -> Result<rayon::ThreadPool, NavbenchError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| NavbenchError::ThreadPool(e.to_string()))
+}
+
+/// Every world of the request, class by class, tier by tier, index by index (generated in
+/// parallel; the result does not depend on the thread count).
+pub fn generate_worlds(
+    request: &NavbenchRequest,
+    progress: ProgressFn<'_>,
+) -> Result<Vec<GeneratedWorld>, NavbenchError> {
+    request.validate()?;
+    let jobs: Vec<(RobotClass, Tier, usize)> = request
+        .classes
+        .iter()
+        .flat_map(|&c| {
+            request
+                .tiers
+                .iter()
+                .flat_map(move |&t| (0..request.worlds_per_tier).map(move |i| (c, t, i)))
+        })
+        .collect();
+    let done = AtomicUsize::new(0);
+    let total = jobs.len();
+    let worlds = pool(request.threads)?.install(|| {
+        jobs.par_iter()
+            .map(|&(class, tier, index)| {
+                let world = generate::generate(class, tier, request.seed, index)?;
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                progress(Progress::World {
+                    done: n,
+                    total,
+                    world: &world,
+                });
+                Ok(world)
+            })
+            .collect::<Result<Vec<_>, GenerateError>>()
+    })?;
+    Ok(worlds)
+}
+
+/// Run one world with one map mode (the scenario from [`scenario_for`]).
+pub fn run_one(world: &GeneratedWorld, mode: MapSource, scenario: &Scenario) -> RunRecord {
+    let cruise = cruise_speed(scenario).unwrap_or(f64::NAN);
+    let started = Instant::now();
+    let mut path = Vec::new();
+    let outcome = scenario
+        .clone()
+        .resolve(&scenario.name)
+        .map_err(|e| e.to_string())
+        .and_then(|resolved| {
+            let mut m = master::from_scenario(&resolved, &Controllers::InProcess)
+                .map_err(|e| e.to_string())?;
+            let every = (RECORD_INTERVAL / scenario.communication_step)
+                .round()
+                .max(1.0) as u64;
+            m.run(
+                RunOptions {
+                    record_every: every,
+                    cost_bound: None,
+                },
+                &mut |rec| {
+                    path.push([rec.plant.x, rec.plant.y]);
+                    Ok(())
+                },
+            )
+            .map_err(|e| e.to_string())
+        });
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let recorded_length: f64 = path
+        .windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum();
+    let mut record = RunRecord {
+        world: world.id.clone(),
+        class: world.class,
+        tier: world.tier,
+        mode,
+        solvable: world.label.solvable,
+        optimal_length: world.label.optimal_length,
+        time_limit: scenario.duration,
+        success: false,
+        reached: false,
+        reached_at: None,
+        final_distance: None,
+        unreachable_reported: false,
+        unreachable_reason: None,
+        stop: "error",
+        collisions: 0,
+        min_clearance: None,
+        travelled_length: recorded_length,
+        path_length_ratio: None,
+        time_ratio: None,
+        replans: None,
+        recoveries: None,
+        wall_seconds,
+        error: None,
+        path,
+    };
+    let summary = match outcome {
+        Ok(s) => s,
+        Err(e) => {
+            record.error = Some(e);
+            return record;
+        }
+    };
+    record.stop = match &summary.stop {
+        Stop::Completed => "completed",
+        Stop::Diverged { .. } => "diverged",
+        Stop::CostBound { .. } => "cost bound",
+        Stop::Unreachable { .. } => "unreachable",
+    };
+    if let Some(g) = &summary.goal {
+        record.reached = g.reached;
+        record.reached_at = g.reached_at;
+        record.final_distance = g.distance.is_finite().then_some(g.distance);
+    }
+    if let Some(c) = &summary.contacts {
+        record.collisions = c.collisions;
+        record.min_clearance = c.min_clearance.is_finite().then_some(c.min_clearance);
+    }
+    let stop_reason = match &summary.stop {
+        Stop::Unreachable { reason, .. } => Some(reason.clone()),
+        _ => None,
+    };
+    if let Some(n) = &summary.navigation {
+        record.travelled_length = n.travelled_length;
+        record.replans = Some(n.replans);
+        record.recoveries = Some(n.recoveries);
+        record.unreachable_reason = n.unreachable.clone();
+    }
+    record.unreachable_reason = record.unreachable_reason.take().or(stop_reason);
+    record.unreachable_reported = record.unreachable_reason.is_some();
+    if let (true, Some(optimal)) = (record.reached, world.label.optimal_length) {
+        record.path_length_ratio = Some(record.travelled_length / optimal);
+        record.time_ratio = record.reached_at.map(|t| t / (optimal / cruise));
+    }
+    record.success = record.collisions == 0
+        && if world.label.solvable {
+            record.reached
+        } else {
+            record.unreachable_reported
+        };
+    record
+}
+
+/// Every (world, mode) of the request: its scenario, built and validated before any run.
+pub fn scenarios(
+    request: &NavbenchRequest,
+    worlds: &[GeneratedWorld],
+) -> Result<Vec<(usize, MapSource, Scenario)>, NavbenchError> {
+    let template = template()?;
+    let mut out = Vec::with_capacity(worlds.len() * request.modes.len());
+    for (k, world) in worlds.iter().enumerate() {
+        for &mode in &request.modes {
+            out.push((k, mode, scenario_for(world, mode, &template)?));
+        }
+    }
+    Ok(out)
+}
+
+/// Run every (world, mode) of the request in parallel, the longest time limits first; the
+/// records come back world by world, mode by mode (the request's order).
+pub fn run_worlds(
+    request: &NavbenchRequest,
+    worlds: &[GeneratedWorld],
+    progress: ProgressFn<'_>,
+) -> Result<Vec<RunRecord>, NavbenchError> {
+    request.validate()?;
+    let mut jobs: Vec<(usize, (usize, MapSource, Scenario))> = scenarios(request, worlds)?
+        .into_iter()
+        .enumerate()
+        .collect();
+    jobs.sort_by(|a, b| {
+        b.1.2
+            .duration
+            .total_cmp(&a.1.2.duration)
+            .then(a.0.cmp(&b.0))
+    });
+    let done = AtomicUsize::new(0);
+    let total = jobs.len();
+    let mut runs: Vec<(usize, RunRecord)> = pool(request.threads)?.install(|| {
+        jobs.par_iter()
+            .map(|(order, (k, mode, scenario))| {
+                let run = run_one(&worlds[*k], *mode, scenario);
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                progress(Progress::Run {
+                    done: n,
+                    total,
+                    run: &run,
+                });
+                (*order, run)
+            })
+            .collect()
+    });
+    runs.sort_by_key(|r| r.0);
+    Ok(runs.into_iter().map(|r| r.1).collect())
+}
+
+/// A finished benchmark.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NavbenchReport {
+    /// What was asked.
+    pub request: NavbenchRequest,
+    /// The cruise speed of every run, m/s.
+    pub cruise_speed: f64,
+    /// Every world.
+    pub worlds: Vec<GeneratedWorld>,
+    /// Every run, world by world, mode by mode.
+    pub runs: Vec<RunRecord>,
+    /// Wall-clock time of the generation, s.
+    pub generation_seconds: f64,
+    /// Wall-clock time of the runs, s.
+    pub run_seconds: f64,
+}
+
+/// Generate the worlds and run them all (no files written; see
+/// [`super::report::write_report`]).
+pub fn run(
+    request: &NavbenchRequest,
+    progress: ProgressFn<'_>,
+) -> Result<NavbenchReport, NavbenchError> {
+    let t0 = Instant::now();
+    let worlds = generate_worlds(request, progress)?;
+    let generation_seconds = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let runs = run_worlds(request, &worlds, progress)?;
+    Ok(NavbenchReport {
+        request: request.clone(),
+        cruise_speed: cruise_speed(&template()?)?,
+        worlds,
+        runs,
+        generation_seconds,
+        run_seconds: t1.elapsed().as_secs_f64(),
+    })
+}
