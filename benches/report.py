@@ -295,7 +295,7 @@ def main() -> int:
     paper, rap = tuning["paper"], tuning["rapier"]
     w("## 4. Paper-scale tuning (Table 1: 40 × 60, circular, seed 0)")
     w("")
-    w(f"What `fopid tune --scenario circular` runs (its setup, `orchestrator/src/tuning/`: "
+    w(f"What `fopid tune --scenario circular` runs (its setup, `orchestrator/studies/src/tuning/`: "
       "default bounds, the tuning default method — the fast full-memory GL, method 4), timed "
       f"from the first evaluation to the result; {tuning['repeats']} run(s) per paper-plant "
       "configuration (median wall), 1 run per rapier configuration. `steps saved` counts the "
@@ -377,7 +377,7 @@ def main() -> int:
       "1 ms, the robot circling between the obstacles). Criterion: the full world step (no-slip "
       "drive solve, 9 range rays scanning at the default 20 Hz, clearance, events), without rays, and a bare rapier2d pipeline "
       "stepping the same colliders and chassis body. The plant adapter "
-      "(`RapierRobot::advance` + outputs, `orchestrator/src/plant/rapier.rs`) against "
+      "(`RapierRobot::advance` + outputs, `orchestrator/robot/src/plant/rapier.rs`) against "
       "`World::step` on the same world: alternating batches, `compare.rs`.")
     w("")
     w("| step | µs/step | × bare rapier2d |")
