@@ -173,50 +173,101 @@ struct FmuRun {
     navigator_log: Vec<String>,
 }
 
-/// RobotWorld.fmu + Navigator.fmu + the two controllers in the native master's order
-/// (plant outputs → reference layer → controller inputs → controller outputs → plant inputs →
-/// doSteps), Gauss–Seidel.
+/// RobotWorld.fmu + Navigator.fmu + the two controllers of a scenario, started, stepped in
+/// the native master's order (plant outputs → reference layer → controller inputs →
+/// controller outputs → plant inputs → doSteps), Gauss–Seidel.
+struct FmuLoop {
+    world: Instance,
+    nav: Instance,
+    wiring: Wiring,
+    velocity: InProcessController,
+    azimuth: InProcessController,
+    h: f64,
+    /// Declared last so the instances are freed before their FMUs.
+    _fmus: Fmus,
+}
+
+impl FmuLoop {
+    /// Packages and starts the loop of `r` (resolved from `name`); `nav_logging` turns the
+    /// Navigator's logging on.
+    fn start(name: &str, r: &ResolvedScenario, nav_logging: bool) -> Self {
+        let fmus = package_fmus(&Scenario::load(name).unwrap());
+        let rays = r.scenario.world_description().sensors.count;
+        let mut world = fmus.world.instantiate("world", false).unwrap();
+        let mut nav = fmus
+            .navigator
+            .instantiate("navigator", nav_logging)
+            .unwrap();
+        start(&mut world);
+        start(&mut nav);
+        let wiring = wiring(&world, &nav, rays);
+        let velocity =
+            InProcessController::new("velocity", r.velocity.clone(), Some(r.stop_time())).unwrap();
+        let azimuth =
+            InProcessController::new("azimuth", r.azimuth.clone(), Some(r.stop_time())).unwrap();
+        FmuLoop {
+            world,
+            nav,
+            wiring,
+            velocity,
+            azimuth,
+            h: r.scenario.communication_step,
+            _fmus: fmus,
+        }
+    }
+
+    /// What the Navigator sees and says at the current communication point.
+    fn point(&mut self) -> Point {
+        navigator_point(&mut self.world, &mut self.nav, &self.wiring)
+    }
+
+    /// The controllers on the point `p` read at step `n`, their outputs into the plant, then
+    /// every doStep.
+    fn step(&mut self, n: u64, p: &Point) {
+        let (time, h, w) = (n as f64 * self.h, self.h, &self.wiring);
+        let u_v = self.velocity.evaluate(p.v_d, p.reals[w.v_at]).unwrap();
+        let u_phi = self
+            .azimuth
+            .evaluate(p.theta_d, p.reals[w.theta_at])
+            .unwrap();
+        self.world
+            .set_real(&[w.u_v, w.u_phi], &[u_v, u_phi])
+            .unwrap();
+        self.velocity.do_step(time, h).unwrap();
+        self.azimuth.do_step(time, h).unwrap();
+        self.nav.do_step(time, h, true).unwrap();
+        self.world.do_step(time, h, true).unwrap();
+    }
+}
+
+/// The FMU loop of `name` to T or to the Navigator's unreachable verdict, with its log.
 fn run_fmu_loop(name: &str) -> FmuRun {
     let r = resolve(name);
-    let fmus = package_fmus(&Scenario::load(name).unwrap());
-    let rays = r.scenario.world_description().sensors.count;
-    let mut world = fmus.world.instantiate("world", false).unwrap();
-    let mut nav = fmus.navigator.instantiate("navigator", true).unwrap();
-    start(&mut world);
-    start(&mut nav);
-    let w = wiring(&world, &nav, rays);
-    let mut velocity =
-        InProcessController::new("velocity", r.velocity.clone(), Some(r.stop_time())).unwrap();
-    let mut azimuth =
-        InProcessController::new("azimuth", r.azimuth.clone(), Some(r.stop_time())).unwrap();
-    let h = r.scenario.communication_step;
+    let mut fmu_loop = FmuLoop::start(name, &r, true);
     let mut points = Vec::new();
     let mut stopped_unreachable_at = None;
     for n in 0..r.steps {
-        let time = n as f64 * h;
-        let p = navigator_point(&mut world, &mut nav, &w);
-        let (v, theta) = (p.reals[w.v_at], p.reals[w.theta_at]);
-        let unreachable = p.flags[2];
-        let (v_d, theta_d) = (p.v_d, p.theta_d);
-        points.push(p);
-        if unreachable {
+        let p = fmu_loop.point();
+        // flags[2]: unreachable.
+        if p.flags[2] {
+            points.push(p);
             stopped_unreachable_at = Some(n);
             break;
         }
-        let u_v = velocity.evaluate(v_d, v).unwrap();
-        let u_phi = azimuth.evaluate(theta_d, theta).unwrap();
-        world.set_real(&[w.u_v, w.u_phi], &[u_v, u_phi]).unwrap();
-        velocity.do_step(time, h).unwrap();
-        azimuth.do_step(time, h).unwrap();
-        nav.do_step(time, h, true).unwrap();
-        world.do_step(time, h, true).unwrap();
+        fmu_loop.step(n, &p);
+        points.push(p);
     }
     if stopped_unreachable_at.is_none() {
-        points.push(navigator_point(&mut world, &mut nav, &w));
+        points.push(fmu_loop.point());
     }
     let last = &points.last().unwrap().reals;
     let final_pose = [last[0], last[1], last[2]];
-    let navigator_log = nav.take_log().into_iter().map(|l| l.message).collect();
+    let navigator_log = fmu_loop
+        .nav
+        .take_log()
+        .into_iter()
+        .map(|l| l.message)
+        .collect();
     FmuRun {
         points,
         final_pose,
@@ -337,32 +388,13 @@ fn unreachable_goal_stops_both_loops_at_the_same_point_and_is_logged_once() {
 // ------------------------------------------------------------------------------- FMU state
 
 /// The Navigator's inputs of the first `steps` points of the FMU loop of `name`.
-fn recorded_points(name: &str, steps: usize) -> Vec<Point> {
-    let r = resolve(name);
-    let fmus = package_fmus(&Scenario::load(name).unwrap());
-    let rays = r.scenario.world_description().sensors.count;
-    let mut world = fmus.world.instantiate("world", false).unwrap();
-    let mut nav = fmus.navigator.instantiate("navigator", false).unwrap();
-    start(&mut world);
-    start(&mut nav);
-    let w = wiring(&world, &nav, rays);
-    let mut velocity =
-        InProcessController::new("velocity", r.velocity.clone(), Some(r.stop_time())).unwrap();
-    let mut azimuth =
-        InProcessController::new("azimuth", r.azimuth.clone(), Some(r.stop_time())).unwrap();
-    let h = r.scenario.communication_step;
+fn recorded_points(name: &str, steps: u64) -> Vec<Point> {
+    let mut fmu_loop = FmuLoop::start(name, &resolve(name), false);
     let mut points = Vec::new();
     for n in 0..steps {
-        let time = n as f64 * h;
-        let p = navigator_point(&mut world, &mut nav, &w);
-        let u_v = velocity.evaluate(p.v_d, p.reals[w.v_at]).unwrap();
-        let u_phi = azimuth.evaluate(p.theta_d, p.reals[w.theta_at]).unwrap();
+        let p = fmu_loop.point();
+        fmu_loop.step(n, &p);
         points.push(p);
-        world.set_real(&[w.u_v, w.u_phi], &[u_v, u_phi]).unwrap();
-        velocity.do_step(time, h).unwrap();
-        azimuth.do_step(time, h).unwrap();
-        nav.do_step(time, h, true).unwrap();
-        world.do_step(time, h, true).unwrap();
     }
     points
 }
