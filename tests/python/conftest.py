@@ -11,19 +11,12 @@ import pathlib
 
 import pytest
 
-from helpers import FMU_ENV, LOGBOOK, Fopid, UnpackedFmu, env_path, freed_at_the_end, unpack
+from helpers import FMU_ENV, LOGBOOK, Fopid, UnpackedFmu, env_path, fmu_under_test, freed_at_the_end
 
 
-@pytest.fixture(scope="session")
-def fmu_path() -> pathlib.Path:
-    """Path to FopidController.fmu from $FOPID_FMU (required; never skipped)."""
-    return env_path(FMU_ENV, "FopidController.fmu")
-
-
-@pytest.fixture(scope="session")
-def fmu(fmu_path: pathlib.Path, tmp_path_factory: pytest.TempPathFactory) -> UnpackedFmu:
-    """The FMU extracted once for the whole session."""
-    return unpack(fmu_path, tmp_path_factory.mktemp("fmu"))
+# fmu_path: FopidController.fmu from $FOPID_FMU (required; never skipped); fmu: the FMU
+# extracted once for the whole session.
+fmu_path, fmu = fmu_under_test(FMU_ENV, "FopidController.fmu", "fmu")
 
 
 @pytest.fixture(scope="session")

@@ -60,6 +60,23 @@ def env_path(name: str, what: str) -> pathlib.Path:
     return path
 
 
+def fmu_under_test(env: str, what: str, name: str) -> tuple[Callable, Callable]:
+    """The two session fixtures of an FMU under test: ``NAME_path``, the path $``env`` gives
+    (``what`` it must name; see env_path), and ``NAME``, that FMU extracted once for the session
+    (see unpack). Assign them to those names in a conftest or test module."""
+
+    @pytest.fixture(scope="session", name=f"{name}_path")
+    def path_fixture() -> pathlib.Path:
+        return env_path(env, what)
+
+    @pytest.fixture(scope="session", name=name)
+    def unpacked_fixture(request: pytest.FixtureRequest,
+                         tmp_path_factory: pytest.TempPathFactory) -> UnpackedFmu:
+        return unpack(request.getfixturevalue(f"{name}_path"), tmp_path_factory.mktemp(name))
+
+    return path_fixture, unpacked_fixture
+
+
 def freed_at_the_end(make: Callable) -> Iterator[Callable]:
     """The body of an instance-factory fixture: yields a factory that calls ``make`` and frees
     every instance it made when the test ends."""

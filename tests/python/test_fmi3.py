@@ -45,7 +45,7 @@ from fmpy.fmi2 import fmi2True
 from fmpy.fmi3 import FMU3Slave, fmi3Float64, fmi3ValueReference
 from fmpy.validation import validate_fmu
 
-from helpers import UnpackedFmu, env_path, freed_at_the_end, unpack
+from helpers import UnpackedFmu, env_path, fmu_under_test, freed_at_the_end
 
 FMU3_ENV = "FOPID_FMU3"
 RUNS_ENV = "FOPID_SCENARIO_RUNS"
@@ -53,16 +53,9 @@ PAPER_SCENARIOS = ["circular", "linear", "sinusoidal", "bending", "square"]
 FMI3_ERROR = 3
 
 
-@pytest.fixture(scope="session")
-def fmu3_path() -> pathlib.Path:
-    """Path to the FMI 3.0 FopidController.fmu from $FOPID_FMU3 (required)."""
-    return env_path(FMU3_ENV, "the FMI 3.0 FopidController.fmu")
-
-
-@pytest.fixture(scope="session")
-def fmu3(fmu3_path: pathlib.Path, tmp_path_factory: pytest.TempPathFactory) -> UnpackedFmu:
-    """The FMI 3.0 FMU extracted once for the session."""
-    return unpack(fmu3_path, tmp_path_factory.mktemp("fmu3"))
+# fmu3_path: the FMI 3.0 FopidController.fmu from $FOPID_FMU3 (required); fmu3: that FMU
+# extracted once for the session.
+fmu3_path, fmu3 = fmu_under_test(FMU3_ENV, "the FMI 3.0 FopidController.fmu", "fmu3")
 
 
 class Fopid3:
