@@ -176,22 +176,19 @@ pub type GetDirectionalDerivativeFn = unsafe extern "C" fn(
     *const fmi2Real,
     *mut fmi2Real,
 ) -> fmi2Status;
+/// `fmi2SetRealInputDerivatives` (`P` = `*const fmi2Real`) and `fmi2GetRealOutputDerivatives`
+/// (`P` = `*mut fmi2Real`): value references, their count, derivative orders, values.
+pub type RealDerivativesFn<P> = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    usize,
+    *const fmi2Integer,
+    P,
+) -> fmi2Status;
 /// `fmi2SetRealInputDerivatives`.
-pub type SetRealInputDerivativesFn = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *const fmi2Integer,
-    *const fmi2Real,
-) -> fmi2Status;
+pub type SetRealInputDerivativesFn = RealDerivativesFn<*const fmi2Real>;
 /// `fmi2GetRealOutputDerivatives`.
-pub type GetRealOutputDerivativesFn = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *const fmi2Integer,
-    *mut fmi2Real,
-) -> fmi2Status;
+pub type GetRealOutputDerivativesFn = RealDerivativesFn<*mut fmi2Real>;
 /// `fmi2DoStep`.
 pub type DoStepFn =
     unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;

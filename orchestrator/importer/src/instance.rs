@@ -304,6 +304,21 @@ impl Instance {
         Ok(())
     }
 
+    /// Runs one FMI call that takes only the component (`pick` chooses it from the table):
+    /// `fmi2EnterInitializationMode`, `fmi2ExitInitializationMode`, `fmi2Terminate`,
+    /// `fmi2Reset`, `fmi2CancelStep`.
+    fn call_component_fn(
+        &mut self,
+        function: &'static str,
+        next: Option<Lifecycle>,
+        pick: impl FnOnce(&ffi::Functions) -> ffi::ComponentFn,
+    ) -> Result<(), FmiError> {
+        self.call(function, next, |f, c| {
+            // SAFETY: `c` is this instance's live component, the only argument.
+            unsafe { pick(f)(c) }
+        })
+    }
+
     /// `fmi2SetDebugLogging`: turns logging on/off for the given categories (all when empty).
     pub fn set_debug_logging(
         &mut self,
@@ -354,25 +369,19 @@ impl Instance {
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Result<(), FmiError> {
-        self.call(
+        self.call_component_fn(
             "fmi2EnterInitializationMode",
             Some(Lifecycle::InitializationMode),
-            |f, c| {
-                // SAFETY: `c` is this instance's live component.
-                unsafe { (f.enter_initialization_mode)(c) }
-            },
+            |f| f.enter_initialization_mode,
         )
     }
 
     /// `fmi2ExitInitializationMode`.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
-        self.call(
+        self.call_component_fn(
             "fmi2ExitInitializationMode",
             Some(Lifecycle::StepComplete),
-            |f, c| {
-                // SAFETY: `c` is this instance's live component.
-                unsafe { (f.exit_initialization_mode)(c) }
-            },
+            |f| f.exit_initialization_mode,
         )
     }
 
@@ -532,9 +541,27 @@ impl Instance {
     /// `fmi2CancelStep` (only meaningful for asynchronous steps, which this importer never
     /// starts; provided for completeness).
     pub fn cancel_step(&mut self) -> Result<(), FmiError> {
-        self.call("fmi2CancelStep", None, |f, c| {
-            // SAFETY: `c` is this instance's live component.
-            unsafe { (f.cancel_step)(c) }
+        self.call_component_fn("fmi2CancelStep", None, |f| f.cancel_step)
+    }
+
+    /// Calls `fmi2SetRealInputDerivatives` or `fmi2GetRealOutputDerivatives` (`pick` chooses
+    /// it from the table) after checking that `order` and the `values_len` values behind
+    /// `values` have `vr.len()` elements each (else an error and no call).
+    fn call_real_derivatives<P>(
+        &mut self,
+        function: &'static str,
+        pick: impl FnOnce(&ffi::Functions) -> ffi::RealDerivativesFn<P>,
+        vr: &[u32],
+        order: &[i32],
+        values_len: usize,
+        values: P,
+    ) -> Result<(), FmiError> {
+        check_lengths(function, vr.len(), order.len())?;
+        check_lengths(function, vr.len(), values_len)?;
+        self.call(function, None, |f, c| {
+            // SAFETY: `vr` and `order` have vr.len() elements and `values` points at the first
+            // of the caller's values_len == vr.len() values (checked); all outlive the call.
+            unsafe { pick(f)(c, vr.as_ptr(), vr.len(), order.as_ptr(), values) }
         })
     }
 
@@ -546,21 +573,14 @@ impl Instance {
         order: &[i32],
         values: &[f64],
     ) -> Result<(), FmiError> {
-        const F: &str = "fmi2SetRealInputDerivatives";
-        check_lengths(F, vr.len(), order.len())?;
-        check_lengths(F, vr.len(), values.len())?;
-        self.call(F, None, |f, c| {
-            // SAFETY: all three slices have vr.len() elements (checked) and outlive the call.
-            unsafe {
-                (f.set_real_input_derivatives)(
-                    c,
-                    vr.as_ptr(),
-                    vr.len(),
-                    order.as_ptr(),
-                    values.as_ptr(),
-                )
-            }
-        })
+        self.call_real_derivatives(
+            "fmi2SetRealInputDerivatives",
+            |f| f.set_real_input_derivatives,
+            vr,
+            order,
+            values.len(),
+            values.as_ptr(),
+        )
     }
 
     /// `fmi2GetRealOutputDerivatives`; the three slices must have one length.
@@ -570,21 +590,14 @@ impl Instance {
         order: &[i32],
         values: &mut [f64],
     ) -> Result<(), FmiError> {
-        const F: &str = "fmi2GetRealOutputDerivatives";
-        check_lengths(F, vr.len(), order.len())?;
-        check_lengths(F, vr.len(), values.len())?;
-        self.call(F, None, |f, c| {
-            // SAFETY: all three slices have vr.len() elements (checked) and outlive the call.
-            unsafe {
-                (f.get_real_output_derivatives)(
-                    c,
-                    vr.as_ptr(),
-                    vr.len(),
-                    order.as_ptr(),
-                    values.as_mut_ptr(),
-                )
-            }
-        })
+        self.call_real_derivatives(
+            "fmi2GetRealOutputDerivatives",
+            |f| f.get_real_output_derivatives,
+            vr,
+            order,
+            values.len(),
+            values.as_mut_ptr(),
+        )
     }
 
     /// `fmi2GetDirectionalDerivative`: `dv_unknown = J · dv_known` for the unknowns `v_unknown`
@@ -624,18 +637,14 @@ impl Instance {
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), FmiError> {
-        self.call("fmi2Terminate", Some(Lifecycle::Terminated), |f, c| {
-            // SAFETY: `c` is this instance's live component.
-            unsafe { (f.terminate)(c) }
+        self.call_component_fn("fmi2Terminate", Some(Lifecycle::Terminated), |f| {
+            f.terminate
         })
     }
 
     /// `fmi2Reset`: back to the state right after instantiation.
     pub fn reset(&mut self) -> Result<(), FmiError> {
-        self.call("fmi2Reset", Some(Lifecycle::Instantiated), |f, c| {
-            // SAFETY: `c` is this instance's live component.
-            unsafe { (f.reset)(c) }
-        })
+        self.call_component_fn("fmi2Reset", Some(Lifecycle::Instantiated), |f| f.reset)
     }
 
     fn require_state_serialization(&self, function: &'static str) -> Result<(), FmiError> {
@@ -667,10 +676,21 @@ impl Instance {
             unsafe { (f.get_fmu_state)(c, &mut state) }
         })?;
         let result = self.serialize_state(state);
+        self.free_state_after(state, result)
+    }
+
+    /// `fmi2FreeFMUstate` of a state this instance made (unless NULL or the instance is
+    /// fatal), after the calls that used it returned `result`: `result` if it is an error,
+    /// else the error of freeing, if any.
+    fn free_state_after<T>(
+        &mut self,
+        mut state: ffi::fmi2FMUstate,
+        result: Result<T, FmiError>,
+    ) -> Result<T, FmiError> {
         if !state.is_null() && self.state != Lifecycle::Fatal {
             let freed = self.call("fmi2FreeFMUstate", None, |f, c| {
-                // SAFETY: `state` was returned by fmi2GetFMUstate of this instance and is
-                // freed exactly once.
+                // SAFETY: `state` was made by fmi2GetFMUstate or fmi2DeSerializeFMUstate of
+                // this instance and is freed exactly once (here; the callers drop it after).
                 unsafe { (f.free_fmu_state)(c, &mut state) }
             });
             if result.is_ok() {
@@ -709,16 +729,7 @@ impl Instance {
             // SAFETY: `state` was just made by this instance's fmi2DeSerializeFMUstate.
             unsafe { (f.set_fmu_state)(c, state) }
         });
-        if !state.is_null() && self.state != Lifecycle::Fatal {
-            let freed = self.call("fmi2FreeFMUstate", None, |f, c| {
-                // SAFETY: `state` belongs to this instance and is freed exactly once.
-                unsafe { (f.free_fmu_state)(c, &mut state) }
-            });
-            if result.is_ok() {
-                freed?;
-            }
-        }
-        result
+        self.free_state_after(state, result)
     }
 }
 
