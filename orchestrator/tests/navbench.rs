@@ -12,7 +12,7 @@ mod common;
 use std::collections::VecDeque;
 use std::f64::consts::{FRAC_PI_4, SQRT_2, TAU};
 
-use fopid_navigation::grid::{OccupancyGrid, Rect};
+use fopid_navigation::grid::{OccupancyGrid, Rect, point_segment_distance};
 use fopid_navigation::{MapSource, PlanError};
 use fopid_robot::reference::ReferenceSpec;
 use fopid_robot::scenario::{PlantKind, Scenario};
@@ -56,17 +56,6 @@ fn rectangle(c: P, half: P, angle: f64) -> Vec<P> {
         .collect()
 }
 
-fn segment_distance(p: P, a: P, b: P) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
-}
-
 /// Distance from `p` to a convex polygon, 0 inside.
 fn polygon_distance(p: P, poly: &[P]) -> f64 {
     let n = poly.len();
@@ -77,7 +66,7 @@ fn polygon_distance(p: P, poly: &[P]) -> f64 {
         let cross = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
         pos |= cross > 0.0;
         neg |= cross < 0.0;
-        d = d.min(segment_distance(p, a, b));
+        d = d.min(point_segment_distance(p, a, b));
     }
     if pos && neg { d } else { 0.0 }
 }

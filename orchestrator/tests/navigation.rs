@@ -9,9 +9,10 @@ use std::collections::{BinaryHeap, VecDeque};
 use std::f64::consts::{PI, SQRT_2, TAU};
 
 use fopid_navigation::avoidance::AvoidanceParams;
-use fopid_navigation::grid::{GridGeometry, OccupancyGrid, Rect, Shape};
+use fopid_navigation::grid::{GridGeometry, OccupancyGrid, Rect, Shape, point_segment_distance};
 use fopid_navigation::planner::{
-    BoxPlanner, ClearanceCost, DiscPlanner, MOVES, PlanError, disc_footprint, distance_transform,
+    BoxPlanner, ClearanceCost, DiscPlanner, MOVES, PlanError, PlannedPath, disc_footprint,
+    distance_transform,
 };
 use fopid_navigation::{CellState, LogOdds, MapSource, NavigationSpec, Navigator, SensedGrid};
 use fopid_robot::plant::{PlantOutputs, Sensing};
@@ -79,6 +80,55 @@ fn at_centres<T>(g: &GridGeometry, f: impl Fn([f64; 2]) -> T) -> Vec<T> {
 /// The indices of the cells that `free` marks free.
 fn free_cells(free: &[bool]) -> Vec<usize> {
     (0..free.len()).filter(|&k| free[k]).collect()
+}
+/// A random disc-planning case: an `n × n` grid of `res` (each cell occupied with probability
+/// `p`), a radius drawn from `radii`, the planner under test and the brute-force truth.
+struct DiscCase {
+    grid: OccupancyGrid,
+    radius: f64,
+    planner: DiscPlanner,
+    g: GridGeometry,
+    /// The brute-force configuration space ([`brute_free`]).
+    free: Vec<bool>,
+    /// The indices of its free cells.
+    free_cells: Vec<usize>,
+}
+
+impl DiscCase {
+    fn random(
+        rng: &mut ChaCha8Rng,
+        (n, res, p): (usize, f64, f64),
+        radii: std::ops::Range<f64>,
+        cost: ClearanceCost,
+    ) -> Self {
+        let grid = random_grid(rng, n, res, p);
+        let radius = rng.random_range(radii);
+        let planner = DiscPlanner::new(&grid, radius, 0.0, cost);
+        let g = *grid.geometry();
+        let free = brute_free(&grid, radius);
+        let free_cells = free_cells(&free);
+        DiscCase {
+            grid,
+            radius,
+            planner,
+            g,
+            free,
+            free_cells,
+        }
+    }
+
+    /// A free cell (brute force) drawn at random.
+    fn random_free_cell(&self, rng: &mut ChaCha8Rng) -> usize {
+        self.free_cells[rng.random_range(0..self.free_cells.len())]
+    }
+
+    /// The planner's path from the centre of cell `s` to the centre of cell `t`.
+    fn plan(&self, s: usize, t: usize) -> Result<PlannedPath, PlanError> {
+        let (si, sj) = self.g.cell(s);
+        let (ti, tj) = self.g.cell(t);
+        self.planner
+            .plan(self.g.center(si, sj), self.g.center(ti, tj))
+    }
 }
 
 fn point_rect_distance(p: [f64; 2], r: &Rect) -> f64 {
@@ -342,14 +392,16 @@ fn distance_transform_matches_brute_force() {
 fn disc_configuration_space_matches_brute_force() {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     for trial in 0..12 {
-        let grid = random_grid(&mut rng, 30, 0.05, 0.02 + 0.01 * trial as f64);
-        let radius = rng.random_range(0.02..0.4);
-        let planner = DiscPlanner::new(&grid, radius, 0.0, ClearanceCost::default());
-        let truth = brute_free(&grid, radius);
-        let g = grid.geometry();
-        for (k, &t) in truth.iter().enumerate() {
-            let (i, j) = g.cell(k);
-            assert_eq!(planner.is_free(i, j), t, "cell {i},{j}, r = {radius}");
+        let case = DiscCase::random(
+            &mut rng,
+            (30, 0.05, 0.02 + 0.01 * trial as f64),
+            0.02..0.4,
+            ClearanceCost::default(),
+        );
+        for (k, &t) in case.free.iter().enumerate() {
+            let (i, j) = case.g.cell(k);
+            let radius = case.radius;
+            assert_eq!(case.planner.is_free(i, j), t, "cell {i},{j}, r = {radius}");
         }
     }
 }
@@ -368,21 +420,20 @@ fn disc_astar_is_optimal_against_brute_force_dijkstra() {
     };
     let (mut found, mut unreachable) = (0, 0);
     for trial in 0..20 {
-        let grid = random_grid(&mut rng, 24, 0.1, 0.1 + 0.01 * trial as f64);
-        let radius = rng.random_range(0.0..0.12);
-        let planner = DiscPlanner::new(&grid, radius, 0.0, cost);
-        let g = *grid.geometry();
-        let free = brute_free(&grid, radius);
-        let dist = brute_distance(&grid);
-        let graph = disc_graph(&g, &free, &dist, radius, cost);
-        let free_cells = free_cells(&free);
+        let case = DiscCase::random(
+            &mut rng,
+            (24, 0.1, 0.1 + 0.01 * trial as f64),
+            0.0..0.12,
+            cost,
+        );
+        let g = case.g;
+        let dist = brute_distance(&case.grid);
+        let graph = disc_graph(&g, &case.free, &dist, case.radius, cost);
         for _ in 0..10 {
-            let s = free_cells[rng.random_range(0..free_cells.len())];
-            let t = free_cells[rng.random_range(0..free_cells.len())];
-            let (si, sj) = g.cell(s);
-            let (ti, tj) = g.cell(t);
+            let s = case.random_free_cell(&mut rng);
+            let t = case.random_free_cell(&mut rng);
             let truth = dijkstra(g.len(), s, t, &graph);
-            match (planner.plan(g.center(si, sj), g.center(ti, tj)), truth) {
+            match (case.plan(s, t), truth) {
                 (Ok(path), Some(best)) => {
                     found += 1;
                     assert!(
@@ -934,6 +985,28 @@ fn log_odds_clamp() {
     assert_eq!(open.state(6, 5), CellState::Free);
 }
 
+/// The point–segment distance (the navbench test's exact geometry uses it) against cases
+/// worked by hand on the segment (1, 1) → (4, 5), of length 5 along (0.6, 0.8) with normal
+/// (−0.8, 0.6): a foot inside the segment, points beyond either end (3–4–5 triangles to that
+/// end), a point on it, and a segment of zero length.
+#[test]
+fn point_segment_distance_matches_hand_worked_cases() {
+    let (a, b) = ([1.0, 1.0], [4.0, 5.0]);
+    for (p, want) in [
+        ([0.9, 4.2], 2.0),  // a + 2.5·(0.6, 0.8) + 2·(−0.8, 0.6)
+        ([2.6, 9.8], 5.0),  // b + 3·(0.6, 0.8) + 4·(−0.8, 0.6)
+        ([2.4, -3.8], 5.0), // a − 3·(0.6, 0.8) − 4·(−0.8, 0.6)
+        ([1.6, 1.8], 0.0),  // a + (0.6, 0.8)
+    ] {
+        let d = point_segment_distance(p, a, b);
+        assert!((d - want).abs() < 1e-12, "{p:?}: {d} vs {want}");
+    }
+    assert_eq!(
+        point_segment_distance([5.0, 7.0], [2.0, 3.0], [2.0, 3.0]),
+        5.0
+    );
+}
+
 // ---------------------------------------------------------------- reachability
 
 /// Reachability against a flood fill over the brute-force configuration space with the same
@@ -943,15 +1016,16 @@ fn unreachable_detection_matches_flood_fill() {
     let mut rng = ChaCha8Rng::seed_from_u64(6);
     let (mut yes, mut no) = (0, 0);
     for trial in 0..15 {
-        let grid = random_grid(&mut rng, 40, 0.05, 0.08 + 0.01 * trial as f64);
-        let radius = rng.random_range(0.0..0.06);
-        let planner = DiscPlanner::new(&grid, radius, 0.0, ClearanceCost::default());
-        let g = *grid.geometry();
-        let free = brute_free(&grid, radius);
+        let case = DiscCase::random(
+            &mut rng,
+            (40, 0.05, 0.08 + 0.01 * trial as f64),
+            0.0..0.06,
+            ClearanceCost::default(),
+        );
+        let (g, free) = (case.g, &case.free);
         let ok = |a: i64, b: i64| g.contains(a, b) && free[g.index(a as usize, b as usize)];
-        let free_cells = free_cells(&free);
         for _ in 0..5 {
-            let s = free_cells[rng.random_range(0..free_cells.len())];
+            let s = case.random_free_cell(&mut rng);
             let mut seen = vec![false; g.len()];
             seen[s] = true;
             let mut queue = VecDeque::from([s]);
@@ -972,10 +1046,8 @@ fn unreachable_detection_matches_flood_fill() {
                 }
             }
             for _ in 0..4 {
-                let t = free_cells[rng.random_range(0..free_cells.len())];
-                let (si, sj) = g.cell(s);
-                let (ti, tj) = g.cell(t);
-                let result = planner.plan(g.center(si, sj), g.center(ti, tj));
+                let t = case.random_free_cell(&mut rng);
+                let result = case.plan(s, t);
                 if seen[t] {
                     yes += 1;
                     assert!(result.is_ok(), "flood fill reaches {t}, planner {result:?}");
@@ -1030,24 +1102,23 @@ fn smoothing_never_collides() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let mut shortened = 0;
     for trial in 0..10 {
-        let grid = random_grid(&mut rng, 40, 0.05, 0.03 + 0.005 * trial as f64);
-        let radius = rng.random_range(0.03..0.1);
-        let planner = DiscPlanner::new(&grid, radius, 0.0, ClearanceCost::default());
-        let g = *grid.geometry();
-        let free = brute_free(&grid, radius);
-        let occupied = occupied_rects(&grid);
-        let free_cells = free_cells(&free);
+        let case = DiscCase::random(
+            &mut rng,
+            (40, 0.05, 0.03 + 0.005 * trial as f64),
+            0.03..0.1,
+            ClearanceCost::default(),
+        );
+        let (g, free, radius) = (case.g, &case.free, case.radius);
+        let occupied = occupied_rects(&case.grid);
         for _ in 0..5 {
             let (s, t) = (
-                free_cells[rng.random_range(0..free_cells.len())],
-                free_cells[rng.random_range(0..free_cells.len())],
+                case.random_free_cell(&mut rng),
+                case.random_free_cell(&mut rng),
             );
-            let (si, sj) = g.cell(s);
-            let (ti, tj) = g.cell(t);
-            let Ok(path) = planner.plan(g.center(si, sj), g.center(ti, tj)) else {
+            let Ok(path) = case.plan(s, t) else {
                 continue;
             };
-            let smooth = planner.smooth(&path);
+            let smooth = case.planner.smooth(&path);
             assert_eq!(smooth.points.first(), path.points.first());
             assert_eq!(smooth.points.last(), path.points.last());
             assert!(smooth.length <= path.length + 1e-12);

@@ -4,6 +4,7 @@ use common::{
     assert_keys_present, fails_naming, fopid, fopid_ok, simulate_args, simulate_ok, stderr,
     write_file,
 };
+use fopid_robot::scenario::OBSTACLE_BUILTINS;
 use std::path::Path;
 
 /// A CSV's header and rows, read by the library's reader.
@@ -263,26 +264,26 @@ fn scenarios_lists_the_five_and_show_round_trips() {
         .lines()
         .map(|l| l.split_whitespace().next().unwrap())
         .collect();
-    // The paper's five (§7), then the obstacle scenarios (paper §3C).
+    // The paper's five (§7), then the obstacle scenarios (paper §3C) in the library's order.
     assert_eq!(
-        names,
-        [
-            "circular",
-            "linear",
-            "sinusoidal",
-            "bending",
-            "square",
-            "box_on_path",
-            "slalom",
-            "corridor",
-            "wall_gap",
-            "doorway",
-            "mixed_field",
-            "pillar_field_box",
-            "square_obstacles",
-            "unreachable"
-        ]
+        names[..5],
+        ["circular", "linear", "sinusoidal", "bending", "square"]
     );
+    let obstacles: Vec<&str> = OBSTACLE_BUILTINS.iter().map(|b| b.name).collect();
+    assert_eq!(names[5..], obstacles);
+    // Each scenario file of orchestrator/scenarios is listed, once.
+    let mut files: Vec<String> =
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"))
+            .unwrap()
+            .filter_map(|e| {
+                let name = e.unwrap().file_name().into_string().unwrap();
+                name.strip_suffix(".toml").map(str::to_string)
+            })
+            .collect();
+    files.sort();
+    let mut listed = names.clone();
+    listed.sort();
+    assert_eq!(listed, files);
     // `--show` prints a scenario file that simulates like the built-in.
     let tmp = tempfile::tempdir().unwrap();
     let o = fopid(&["scenarios", "--show", "bending"]);

@@ -5,6 +5,8 @@
 //! their FMU. With Gauss–Seidel coupling both run the same calls in the same order, so the
 //! final pose and both ISEs (eq. 27–28) must agree **to the bit**. With Jacobi coupling every
 //! feedthrough FMU acts one step late: the run must still complete, and differ.
+mod common;
+
 use fopid_cosim::master::Controllers;
 use fopid_cosim::simulation::{SimulationRequest, simulate};
 use fopid_importer::Fmu;
@@ -129,48 +131,35 @@ fn square_obstacles_as_fmus_alone_is_the_native_run_to_the_bit() {
 #[test]
 fn the_cli_runs_a_scenario_with_jacobi_coupling_through_the_fmus() {
     let dir = tempfile::tempdir().unwrap();
-    let fopid = env!("CARGO_BIN_EXE_fopid");
-    let refused = std::process::Command::new(fopid)
-        .args([
-            "simulate",
-            "--scenario",
-            "circular",
-            "--coupling",
-            "jacobi",
-            "--out",
-        ])
-        .arg(dir.path().join("paper"))
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap();
+    let paper = dir.path().join("paper");
+    let refused = common::fopid(&[
+        "simulate",
+        "--scenario",
+        "circular",
+        "--coupling",
+        "jacobi",
+        "--out",
+        paper.to_str().unwrap(),
+    ]);
     assert!(!refused.status.success());
-    let text = String::from_utf8_lossy(&refused.stderr);
+    let text = common::stderr(&refused);
     assert!(text.contains("--plant rapier"), "{text}");
 
     let out = dir.path().join("jacobi");
-    let ran = std::process::Command::new(fopid)
-        .args([
-            "simulate",
-            "--scenario",
-            "circular",
-            "--plant",
-            "rapier",
-            "--coupling",
-            "jacobi",
-            "--output-interval",
-            "1",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        ran.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ran.stderr)
-    );
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    common::fopid_ok(&[
+        "simulate",
+        "--scenario",
+        "circular",
+        "--plant",
+        "rapier",
+        "--coupling",
+        "jacobi",
+        "--output-interval",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let summary = common::json(&out.join("summary.json"));
     assert_eq!(summary["coupling"], "jacobi");
     let mut system = System::open(&out.join("circular.ssp")).unwrap();
     let run = system.run(Coupling::Jacobi, 1e-3, 60_000, 0).unwrap();
