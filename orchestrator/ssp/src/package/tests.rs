@@ -2,6 +2,19 @@
 use super::*;
 use std::io::Read as _;
 
+/// The archive of a packaged FMU, after checking it has the packager's file name, and the
+/// names of its entries, sorted.
+fn open_packaged_fmu(fmu: &Path) -> (zip::ZipArchive<fs::File>, Vec<String>) {
+    assert_eq!(fmu.file_name().unwrap(), FMU_FILE_NAME);
+    let archive = zip::ZipArchive::new(fs::File::open(fmu).unwrap()).unwrap();
+    let mut names: Vec<String> = archive
+        .file_names()
+        .map(|n| n.unwrap().into_owned())
+        .collect();
+    names.sort();
+    (archive, names)
+}
+
 #[test]
 fn archive_holds_exactly_the_generated_description_and_the_library() {
     let library = locate_fmu_library().expect("the test build produces libfopid_controller_fmu.so");
@@ -9,14 +22,7 @@ fn archive_holds_exactly_the_generated_description_and_the_library() {
     let out = dir.path().join("new dir");
     let fmu =
         write_binary_fmu(&out, FmuBinary::Controller, &library, None, DebugInfo::Keep).unwrap();
-    assert_eq!(fmu.file_name().unwrap(), FMU_FILE_NAME);
-
-    let mut archive = zip::ZipArchive::new(fs::File::open(&fmu).unwrap()).unwrap();
-    let mut names: Vec<String> = archive
-        .file_names()
-        .map(|n| n.unwrap().into_owned())
-        .collect();
-    names.sort();
+    let (mut archive, names) = open_packaged_fmu(&fmu);
     assert_eq!(
         names,
         [
@@ -198,13 +204,7 @@ fn fmi3_archive_has_the_platform_tuple_directory_and_the_fmi3_description() {
     let out = dir.path().join("fmu3");
     let binary = FmuBinary::ControllerFmi3;
     let fmu = write_binary_fmu(&out, binary, &library, None, DebugInfo::Keep).unwrap();
-    assert_eq!(fmu.file_name().unwrap(), FMU_FILE_NAME);
-    let mut archive = zip::ZipArchive::new(fs::File::open(&fmu).unwrap()).unwrap();
-    let mut names: Vec<String> = archive
-        .file_names()
-        .map(|n| n.unwrap().into_owned())
-        .collect();
-    names.sort();
+    let (mut archive, names) = open_packaged_fmu(&fmu);
     assert_eq!(
         names,
         [
@@ -218,7 +218,7 @@ fn fmi3_archive_has_the_platform_tuple_directory_and_the_fmi3_description() {
         .unwrap()
         .read_to_string(&mut xml)
         .unwrap();
-    assert_eq!(xml, fopid_fmu::fmi3::model_description());
+    assert_eq!(xml, fopid_fmu::model_description::fmi3_model_description());
     assert!(xml.contains(r#"fmiVersion="3.0""#));
     let mut binary = Vec::new();
     archive
