@@ -72,51 +72,29 @@ pub struct RobotField {
     pub range: Range,
 }
 
+/// The [`RobotField`] of the `[robot]` key `$name` stored in the field `$field`, accepted in
+/// `$range` (the field is named once, so the read and the write cannot point at two fields).
+macro_rules! robot_field {
+    ($name:literal, $field:ident, $range:ident) => {
+        RobotField {
+            name: $name,
+            get: |p| p.$field,
+            slot: |p| &mut p.$field,
+            range: Range::$range,
+        }
+    };
+}
+
 impl RobotParameters {
     /// The seven parameters of eq. 9–11 in the `[robot]` table's order: M, Iv, Iw, l, r, c, k.
     pub const FIELDS: [RobotField; 7] = [
-        RobotField {
-            name: "M",
-            get: |p| p.mass,
-            slot: |p| &mut p.mass,
-            range: Range::Positive,
-        },
-        RobotField {
-            name: "Iv",
-            get: |p| p.inertia_v,
-            slot: |p| &mut p.inertia_v,
-            range: Range::Positive,
-        },
-        RobotField {
-            name: "Iw",
-            get: |p| p.inertia_w,
-            slot: |p| &mut p.inertia_w,
-            range: Range::NonNegative,
-        },
-        RobotField {
-            name: "l",
-            get: |p| p.l,
-            slot: |p| &mut p.l,
-            range: Range::Positive,
-        },
-        RobotField {
-            name: "r",
-            get: |p| p.r,
-            slot: |p| &mut p.r,
-            range: Range::Positive,
-        },
-        RobotField {
-            name: "c",
-            get: |p| p.c,
-            slot: |p| &mut p.c,
-            range: Range::NonNegative,
-        },
-        RobotField {
-            name: "k",
-            get: |p| p.k,
-            slot: |p| &mut p.k,
-            range: Range::NonZero,
-        },
+        robot_field!("M", mass, Positive),
+        robot_field!("Iv", inertia_v, Positive),
+        robot_field!("Iw", inertia_w, NonNegative),
+        robot_field!("l", l, Positive),
+        robot_field!("r", r, Positive),
+        robot_field!("c", c, NonNegative),
+        robot_field!("k", k, NonZero),
     ];
 
     /// The parameter named `name` in the `[robot]` table, if it is one of the seven.

@@ -489,6 +489,22 @@ mod tests {
         assert!(!d.avoiding);
     }
 
+    /// Checks that `d` avoids two points 1 m ahead at ±5° by the closest heading on the left
+    /// whose corridor clears them: clearing the +5° point needs ψ − 5° ≥ asin(w / 1 m) (the
+    /// point is at 1 m, so the corridor clears it once its lateral offset reaches w), within
+    /// one heading step. Returns the chosen heading, degrees.
+    fn assert_passes_the_points_at_5_degrees_on_the_left(p: &AvoidanceParams, d: &Decision) -> f64 {
+        assert!(d.avoiding);
+        let w = 0.42 + p.safety_margin + p.buffer;
+        let needed = 5.0 + (w / 1.0_f64).asin().to_degrees();
+        let chosen = d.sample.theta_d.to_degrees();
+        assert!(
+            chosen >= needed && chosen < needed + p.heading_step_deg + 1e-9,
+            "{chosen} vs {needed}"
+        );
+        chosen
+    }
+
     /// A wall point straight ahead at 1 m: the straight corridor is blocked; the chosen
     /// heading is the closest one whose corridor clears the point, i.e. the smallest ψ with
     /// lateral offset sin ψ · 1 m ≥ w (geometry of step 2), on the left (tie rule).
@@ -500,16 +516,7 @@ mod tests {
         let (ranges, angles) = scan(4.0, &[(17, 1.0), (18, 1.0)]);
         let s = sensing(&ranges, &angles);
         let d = a.apply(&base(), &PlantOutputs::default(), &s);
-        assert!(d.avoiding);
-        let w = 0.42 + p.safety_margin + p.buffer;
-        // Clearing the +5° point needs ψ − 5° ≥ asin(w / 1 m) (the point is at 1 m, so the
-        // corridor clears it once its lateral offset reaches w).
-        let needed = 5.0 + (w / 1.0_f64).asin().to_degrees();
-        let chosen = d.sample.theta_d.to_degrees();
-        assert!(
-            chosen >= needed && chosen < needed + p.heading_step_deg + 1e-9,
-            "{chosen} vs {needed}"
-        );
+        let chosen = assert_passes_the_points_at_5_degrees_on_the_left(&p, &d);
         // Slowed: nearest clearance 1 − 0.42 = 0.58 m < slow_distance, and cos of the turn.
         let slow = (0.58 - 0.1) / (0.6 - 0.1);
         let expect = 0.25 * slow * chosen.to_radians().cos();
@@ -543,14 +550,7 @@ mod tests {
         };
         let mut a = Avoidance::new(p, true).unwrap();
         let d = a.apply(&base(), &PlantOutputs::default(), &held);
-        assert!(d.avoiding);
-        let w = 0.42 + p.safety_margin + p.buffer;
-        let needed = 5.0 + (w / 1.0_f64).asin().to_degrees();
-        let chosen = d.sample.theta_d.to_degrees();
-        assert!(
-            chosen >= needed && chosen < needed + p.heading_step_deg + 1e-9,
-            "{chosen} vs {needed}"
-        );
+        let chosen = assert_passes_the_points_at_5_degrees_on_the_left(&p, &d);
         let moved = 0.4_f64.hypot(0.3);
         let nearest = ranges.iter().copied().fold(f64::INFINITY, f64::min);
         let slow = ((nearest - moved - 0.42 - 0.1) / (0.6 - 0.1)).clamp(p.min_speed, 1.0);

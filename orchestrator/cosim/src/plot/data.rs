@@ -412,30 +412,25 @@ mod tests {
             e.to_string().contains("line 2") && e.to_string().contains("best"),
             "{e}"
         );
-        let e = Trajectory::from_csv("", "e.csv").unwrap_err();
-        assert!(e.to_string().contains("empty file"), "{e}");
         let header = "time,x,y,x_ref,y_ref,e_v,e_theta,u_r,u_l,avoiding,range_0";
-        let e = Trajectory::from_csv(&format!("{header}\n0,0,0,0,0,0,0,0,0,0,1\n\n0,0\n"), "f")
-            .unwrap_err();
-        assert!(
-            e.to_string()
-                .contains("line 4: 2 fields, the header has 11"),
-            "{e}"
-        );
-        let e =
-            Trajectory::from_csv(&format!("{header}\n0,0,0,0,0,0,0,0,0,0,far\n"), "r").unwrap_err();
-        assert!(
-            e.to_string()
-                .contains("line 2, column \"range_0\": \"far\" is not a number"),
-            "{e}"
-        );
-        let e =
-            Trajectory::from_csv(&format!("{header}\n0,0,0,0,0,0,0,0,?,0,1\n"), "u").unwrap_err();
-        assert!(
-            e.to_string()
-                .contains("line 2, column \"u_l\": \"?\" is not a number"),
-            "{e}"
-        );
+        for (csv, expected) in [
+            (String::new(), "empty file"),
+            (
+                format!("{header}\n0,0,0,0,0,0,0,0,0,0,1\n\n0,0\n"),
+                "line 4: 2 fields, the header has 11",
+            ),
+            (
+                format!("{header}\n0,0,0,0,0,0,0,0,0,0,far\n"),
+                "line 2, column \"range_0\": \"far\" is not a number",
+            ),
+            (
+                format!("{header}\n0,0,0,0,0,0,0,0,?,0,1\n"),
+                "line 2, column \"u_l\": \"?\" is not a number",
+            ),
+        ] {
+            let e = Trajectory::from_csv(&csv, "t.csv").unwrap_err();
+            assert!(e.to_string().contains(expected), "{e}");
+        }
         let rows = convergence_from_csv("iteration,best,mean,pruned\n1,inf,,0\n", "c").unwrap();
         assert!(rows[0].best.is_infinite() && rows[0].mean.is_nan());
     }

@@ -71,8 +71,10 @@ const ACTUAL: RGBColor = RGBColor(31, 119, 180);
 const SECOND: RGBColor = RGBColor(214, 39, 40);
 const THIRD: RGBColor = RGBColor(44, 160, 44);
 const FOURTH: RGBColor = RGBColor(148, 103, 189);
-const OBSTACLE: RGBColor = RGBColor(160, 110, 60);
-const WALL: RGBColor = RGBColor(70, 70, 70);
+/// Fill colour of obstacles, in these plots and in the navbench contact sheet.
+pub const OBSTACLE_COLOR: RGBColor = RGBColor(160, 110, 60);
+/// Fill colour of arena walls, in these plots and in the navbench contact sheet.
+pub const WALL_COLOR: RGBColor = RGBColor(70, 70, 70);
 const MAP: RGBColor = RGBColor(120, 120, 120);
 
 fn draw_err<E: std::fmt::Debug>(plot: &'static str) -> impl Fn(E) -> PlotError {
@@ -82,16 +84,17 @@ fn draw_err<E: std::fmt::Debug>(plot: &'static str) -> impl Fn(E) -> PlotError {
     }
 }
 
-/// Every k-th index so that at most [`MAX_POINTS`] remain (the last one always kept).
-fn decimated(n: usize) -> impl Iterator<Item = usize> {
-    let k = n.div_ceil(MAX_POINTS).max(1);
+/// Every k-th of the indices 0..n so that at most `max` remain (the last one always kept):
+/// how the plots thin a long series (with `max` = 4000).
+pub fn decimated_indices(n: usize, max: usize) -> impl Iterator<Item = usize> {
+    let k = n.div_ceil(max).max(1);
     (0..n)
         .step_by(k)
         .chain((n > 0 && !(n - 1).is_multiple_of(k)).then_some(n - 1))
 }
 
 fn series(t: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
-    decimated(t.len().min(y.len()))
+    decimated_indices(t.len().min(y.len()), MAX_POINTS)
         .map(|i| (t[i], y[i]))
         .filter(|(a, b)| a.is_finite() && b.is_finite())
         .collect()
@@ -209,7 +212,7 @@ pub fn xy_svg(
             .chain(w.iter().copied())
             .map(|p| (p[0], p[1]))
             .collect(),
-        None => decimated(traj.len())
+        None => decimated_indices(traj.len(), MAX_POINTS)
             .map(|i| (traj.x_ref[i], traj.y_ref[i]))
             .filter(|(a, b)| a.is_finite() && b.is_finite())
             .collect(),
@@ -258,10 +261,16 @@ pub fn xy_svg(
         if let Some(a) = &scene.arena {
             let walls = scene::arena_walls(a);
             chart
-                .draw_series(walls.iter().map(|w| Rectangle::new(*w, WALL.filled())))
+                .draw_series(
+                    walls
+                        .iter()
+                        .map(|w| Rectangle::new(*w, WALL_COLOR.filled())),
+                )
                 .map_err(&e)?
                 .label("arena walls")
-                .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], WALL.filled()));
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], WALL_COLOR.filled())
+                });
         }
         if let Some(nav) = navigation {
             let h = 0.5 * nav.final_map.resolution;
@@ -283,13 +292,16 @@ pub fn xy_svg(
                 .draw_series(outlines.iter().map(|o| {
                     Polygon::new(
                         o.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>(),
-                        OBSTACLE.mix(0.6).filled(),
+                        OBSTACLE_COLOR.mix(0.6).filled(),
                     )
                 }))
                 .map_err(&e)?
                 .label("obstacles")
                 .legend(|(x, y)| {
-                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], OBSTACLE.mix(0.6).filled())
+                    Rectangle::new(
+                        [(x, y - 5), (x + 20, y + 5)],
+                        OBSTACLE_COLOR.mix(0.6).filled(),
+                    )
                 });
         }
         chart

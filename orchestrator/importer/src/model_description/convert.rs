@@ -61,21 +61,34 @@ impl AttributeReader<'_> {
         }
     }
 
+    /// An attribute `parse` reads (`None` when absent); text it refuses is an error
+    /// `attribute <name>="<text>" is not <what>`.
+    fn parsed_attr<T>(
+        &self,
+        context: &str,
+        name: &str,
+        value: &Option<String>,
+        what: &str,
+        parse: impl FnOnce(&str) -> Option<T>,
+    ) -> Result<Option<T>, ImportError> {
+        match value.as_deref().map(str::trim) {
+            None => Ok(None),
+            Some(text) => parse(text).map(Some).ok_or_else(|| {
+                self.error(
+                    context,
+                    format!("attribute {name}=\"{text}\" is not {what}"),
+                )
+            }),
+        }
+    }
+
     fn f64_attr(
         &self,
         context: &str,
         name: &str,
         value: &Option<String>,
     ) -> Result<Option<f64>, ImportError> {
-        match value.as_deref().map(str::trim) {
-            None => Ok(None),
-            Some(text) => parse_xs_double(text).map(Some).ok_or_else(|| {
-                self.error(
-                    context,
-                    format!("attribute {name}=\"{text}\" is not a real number"),
-                )
-            }),
-        }
+        self.parsed_attr(context, name, value, "a real number", parse_xs_double)
     }
 
     fn int_attr<T: std::str::FromStr>(
@@ -85,15 +98,7 @@ impl AttributeReader<'_> {
         value: &Option<String>,
         what: &str,
     ) -> Result<Option<T>, ImportError> {
-        match value.as_deref().map(str::trim) {
-            None => Ok(None),
-            Some(text) => text.parse::<T>().map(Some).map_err(|_| {
-                self.error(
-                    context,
-                    format!("attribute {name}=\"{text}\" is not {what}"),
-                )
-            }),
-        }
+        self.parsed_attr(context, name, value, what, |text| text.parse::<T>().ok())
     }
 }
 

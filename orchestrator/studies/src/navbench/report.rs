@@ -20,6 +20,7 @@ use super::{
     GeneratedWorld, NavbenchError, NavbenchReport, NavbenchRequest, RobotClass, RunRecord, Tier,
     run_name,
 };
+use fopid_cosim::plot::{OBSTACLE_COLOR, WALL_COLOR, decimated_indices};
 use fopid_navigation::MapSource;
 use fopid_output::{WriteError, write_atomic};
 use fopid_robot::scenario::Scenario;
@@ -378,24 +379,17 @@ const HEADER: u32 = 48;
 const OK: RGBColor = RGBColor(30, 150, 60);
 const FAIL: RGBColor = RGBColor(210, 40, 40);
 const OPTIMAL: RGBColor = RGBColor(70, 70, 70);
-const OBSTACLE: RGBColor = RGBColor(160, 110, 60);
-const WALL: RGBColor = RGBColor(70, 70, 70);
 const START: RGBColor = RGBColor(40, 90, 200);
 
 fn draw_err<E: std::fmt::Debug>(e: E) -> NavbenchError {
     NavbenchError::Draw(format!("{e:?}"))
 }
 
-/// Every k-th point so that at most `max` remain (the last one kept).
+/// Every k-th point so that at most `max` remain (the last one kept), as the plots thin.
 fn thinned(points: &[[f64; 2]], max: usize) -> Vec<(f64, f64)> {
-    let k = points.len().div_ceil(max).max(1);
-    let mut out: Vec<(f64, f64)> = points.iter().step_by(k).map(|p| (p[0], p[1])).collect();
-    if let Some(last) = points.last()
-        && !(points.len() - 1).is_multiple_of(k)
-    {
-        out.push((last[0], last[1]));
-    }
-    out
+    decimated_indices(points.len(), max)
+        .map(|i| (points[i][0], points[i][1]))
+        .collect()
 }
 
 fn panel(
@@ -435,7 +429,11 @@ fn panel(
         .map_err(draw_err)?;
     let walls = fopid_cosim::plot::arena_walls(&a);
     chart
-        .draw_series(walls.iter().map(|w| Rectangle::new(*w, WALL.filled())))
+        .draw_series(
+            walls
+                .iter()
+                .map(|w| Rectangle::new(*w, WALL_COLOR.filled())),
+        )
         .map_err(draw_err)?;
     // Circles as SVG circles (pillar fields have hundreds), the rest as polygons.
     chart
@@ -443,7 +441,7 @@ fn panel(
             rapier_world::Obstacle::Circle { center, radius, .. } => Some(Circle::new(
                 (center[0], center[1]),
                 (radius * px_per_m).max(1.0),
-                OBSTACLE.filled(),
+                OBSTACLE_COLOR.filled(),
             )),
             _ => None,
         }))
@@ -457,7 +455,7 @@ fn panel(
                         .into_iter()
                         .map(|p| (p[0], p[1]))
                         .collect::<Vec<_>>(),
-                    OBSTACLE.filled(),
+                    OBSTACLE_COLOR.filled(),
                 )),
             }
         }))

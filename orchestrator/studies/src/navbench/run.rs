@@ -8,8 +8,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::{
-    GenerateError, GeneratedWorld, NavbenchError, NavbenchRequest, RECORD_INTERVAL, RobotClass,
-    Tier, cruise_speed, generate, scenario_for, template,
+    GeneratedWorld, NavbenchError, NavbenchRequest, RECORD_INTERVAL, RobotClass, Tier,
+    cruise_speed, generate, scenario_for, template,
 };
 use fopid_cosim::master::{self, Controllers, RunOptions, Stop};
 use fopid_navigation::MapSource;
@@ -69,6 +69,40 @@ pub struct RunRecord {
     pub path: Vec<[f64; 2]>,
 }
 
+impl RunRecord {
+    /// The record of a run of `world` in `mode` with the time limit `time_limit`, s, before
+    /// anything is measured or scored: not a success, goal not reached, stop `error`, no
+    /// collisions, nothing travelled, no path; [`run_one`] fills in what the run gave.
+    pub fn unscored(world: &GeneratedWorld, mode: MapSource, time_limit: f64) -> RunRecord {
+        RunRecord {
+            world: world.id.clone(),
+            class: world.class,
+            tier: world.tier,
+            mode,
+            solvable: world.label.solvable,
+            optimal_length: world.label.optimal_length,
+            time_limit,
+            success: false,
+            reached: false,
+            reached_at: None,
+            final_distance: None,
+            unreachable_reported: false,
+            unreachable_reason: None,
+            stop: "error",
+            collisions: 0,
+            min_clearance: None,
+            travelled_length: 0.0,
+            path_length_ratio: None,
+            time_ratio: None,
+            replans: None,
+            recoveries: None,
+            wall_seconds: 0.0,
+            error: None,
+            path: Vec::new(),
+        }
+    }
+}
+
 /// What [`run_worlds`] and [`generate_worlds`] report as they go.
 #[derive(Debug, Clone, Copy)]
 pub enum Progress<'a> {
@@ -102,6 +136,29 @@ fn pool(threads: usize) -> Result<rayon::ThreadPool, NavbenchError> {
         .map_err(|e| NavbenchError::ThreadPool(e.to_string()))
 }
 
+/// `work` on every job on a pool of `threads` threads, the results in the jobs' order; after
+/// each job that succeeded, `report(done, total, &result)` with the count of jobs succeeded so
+/// far (called from the worker threads). The first error in the jobs' order is returned.
+fn in_parallel<J: Sync, R: Send>(
+    threads: usize,
+    jobs: &[J],
+    work: impl Fn(&J) -> Result<R, NavbenchError> + Sync,
+    report: impl Fn(usize, usize, &R) + Sync,
+) -> Result<Vec<R>, NavbenchError> {
+    let done = AtomicUsize::new(0);
+    let total = jobs.len();
+    pool(threads)?.install(|| {
+        jobs.par_iter()
+            .map(|job| {
+                let result = work(job)?;
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                report(n, total, &result);
+                Ok(result)
+            })
+            .collect()
+    })
+}
+
 /// Every world of the request, class by class, tier by tier, index by index (generated in
 /// parallel; the result does not depend on the thread count).
 pub fn generate_worlds(
@@ -119,23 +176,14 @@ pub fn generate_worlds(
                 .flat_map(move |&t| (0..request.worlds_per_tier).map(move |i| (c, t, i)))
         })
         .collect();
-    let done = AtomicUsize::new(0);
-    let total = jobs.len();
-    let worlds = pool(request.threads)?.install(|| {
-        jobs.par_iter()
-            .map(|&(class, tier, index)| {
-                let world = generate::generate(class, tier, request.seed, index)?;
-                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                progress(Progress::World {
-                    done: n,
-                    total,
-                    world: &world,
-                });
-                Ok(world)
-            })
-            .collect::<Result<Vec<_>, GenerateError>>()
-    })?;
-    Ok(worlds)
+    in_parallel(
+        request.threads,
+        &jobs,
+        |&(class, tier, index)| Ok(generate::generate(class, tier, request.seed, index)?),
+        |done, total, world| {
+            progress(Progress::World { done, total, world });
+        },
+    )
 }
 
 /// Run one world with one map mode (the scenario from [`scenario_for`]).
@@ -171,30 +219,10 @@ pub fn run_one(world: &GeneratedWorld, mode: MapSource, scenario: &Scenario) -> 
         .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
         .sum();
     let mut record = RunRecord {
-        world: world.id.clone(),
-        class: world.class,
-        tier: world.tier,
-        mode,
-        solvable: world.label.solvable,
-        optimal_length: world.label.optimal_length,
-        time_limit: scenario.duration,
-        success: false,
-        reached: false,
-        reached_at: None,
-        final_distance: None,
-        unreachable_reported: false,
-        unreachable_reason: None,
-        stop: "error",
-        collisions: 0,
-        min_clearance: None,
         travelled_length: recorded_length,
-        path_length_ratio: None,
-        time_ratio: None,
-        replans: None,
-        recoveries: None,
         wall_seconds,
-        error: None,
         path,
+        ..RunRecord::unscored(world, mode, scenario.duration)
     };
     let summary = match outcome {
         Ok(s) => s,
@@ -276,22 +304,14 @@ pub fn run_worlds(
             .total_cmp(&a.1.2.duration)
             .then(a.0.cmp(&b.0))
     });
-    let done = AtomicUsize::new(0);
-    let total = jobs.len();
-    let mut runs: Vec<(usize, RunRecord)> = pool(request.threads)?.install(|| {
-        jobs.par_iter()
-            .map(|(order, (k, mode, scenario))| {
-                let run = run_one(&worlds[*k], *mode, scenario);
-                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                progress(Progress::Run {
-                    done: n,
-                    total,
-                    run: &run,
-                });
-                (*order, run)
-            })
-            .collect()
-    });
+    let mut runs: Vec<(usize, RunRecord)> = in_parallel(
+        request.threads,
+        &jobs,
+        |(order, (k, mode, scenario))| Ok((*order, run_one(&worlds[*k], *mode, scenario))),
+        |done, total, (_, run)| {
+            progress(Progress::Run { done, total, run });
+        },
+    )?;
     runs.sort_by_key(|r| r.0);
     Ok(runs.into_iter().map(|r| r.1).collect())
 }
