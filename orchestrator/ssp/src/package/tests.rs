@@ -2,17 +2,25 @@
 use super::*;
 use std::io::Read as _;
 
-/// The archive of a packaged FMU, after checking it has the packager's file name, and the
-/// names of its entries, sorted.
-fn open_packaged_fmu(fmu: &Path) -> (zip::ZipArchive<fs::File>, Vec<String>) {
+/// `binary`'s FMU written from `library` into `out` (no scenario, debug information kept) and
+/// its archive, after checking it has the packager's file name and holds exactly
+/// `binary_entry` and the model description.
+fn packaged_archive(
+    out: &Path,
+    binary: FmuBinary,
+    library: &Path,
+    binary_entry: &str,
+) -> (PathBuf, zip::ZipArchive<fs::File>) {
+    let fmu = write_binary_fmu(out, binary, library, None, DebugInfo::Keep).unwrap();
     assert_eq!(fmu.file_name().unwrap(), FMU_FILE_NAME);
-    let archive = zip::ZipArchive::new(fs::File::open(fmu).unwrap()).unwrap();
+    let archive = zip::ZipArchive::new(fs::File::open(&fmu).unwrap()).unwrap();
     let mut names: Vec<String> = archive
         .file_names()
         .map(|n| n.unwrap().into_owned())
         .collect();
     names.sort();
-    (archive, names)
+    assert_eq!(names, [binary_entry, "modelDescription.xml"]);
+    (fmu, archive)
 }
 
 #[test]
@@ -20,15 +28,11 @@ fn archive_holds_exactly_the_generated_description_and_the_library() {
     let library = locate_fmu_library().expect("the test build produces libfopid_controller_fmu.so");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("new dir");
-    let fmu =
-        write_binary_fmu(&out, FmuBinary::Controller, &library, None, DebugInfo::Keep).unwrap();
-    let (mut archive, names) = open_packaged_fmu(&fmu);
-    assert_eq!(
-        names,
-        [
-            "binaries/linux64/FopidController.so",
-            "modelDescription.xml"
-        ]
+    let (fmu, mut archive) = packaged_archive(
+        &out,
+        FmuBinary::Controller,
+        &library,
+        "binaries/linux64/FopidController.so",
     );
 
     let mut xml = String::new();
@@ -202,15 +206,11 @@ fn fmi3_archive_has_the_platform_tuple_directory_and_the_fmi3_description() {
     )
     .unwrap();
     let out = dir.path().join("fmu3");
-    let binary = FmuBinary::ControllerFmi3;
-    let fmu = write_binary_fmu(&out, binary, &library, None, DebugInfo::Keep).unwrap();
-    let (mut archive, names) = open_packaged_fmu(&fmu);
-    assert_eq!(
-        names,
-        [
-            "binaries/x86_64-linux/FopidController.so",
-            "modelDescription.xml"
-        ]
+    let (fmu, mut archive) = packaged_archive(
+        &out,
+        FmuBinary::ControllerFmi3,
+        &library,
+        "binaries/x86_64-linux/FopidController.so",
     );
     let mut xml = String::new();
     archive
