@@ -222,49 +222,34 @@ fn crate_cycles(src: &Path, root: &Path) -> Vec<String> {
         // A file that is a folder's mod.rs or a plain file: `super` is the parent of `module`.
         for (n, line) in code_lines(&text).iter().enumerate() {
             let at = format!("{rel}:{}", n + 1);
+            // The paths that can name a module from `module`: (the parent of both modules,
+            // the one writing the path, the prefix before the other one's name).
+            let mut scopes: Vec<(&[String], &String, String)> = Vec::new();
             if let Some(top) = module.first() {
-                for b in names_after(line, "crate::") {
-                    if known.contains(&vec![b.clone()]) {
-                        add(&[], top, &b, at.clone());
-                    }
-                }
+                // crate::b names the top-level module b.
+                scopes.push((&[], top, "crate::".to_string()));
             }
-            // super:: from `module` names a sibling of `module` within its parent.
             if module.len() >= 2 {
-                let parent = &module[..module.len() - 1];
-                let me = &module[module.len() - 1];
-                for b in names_after(line, "super::") {
-                    let mut sib = parent.to_vec();
-                    sib.push(b.clone());
-                    if known.contains(&sib) {
-                        add(parent, me, &b, at.clone());
-                    }
-                }
-            }
-            // super::super:: from a file inside a folder module names a sibling of the folder.
-            if module.len() >= 2 {
-                let parent = &module[..module.len() - 2];
-                let me = &module[module.len() - 2];
-                for b in names_after(line, "super::super::") {
-                    let mut sib = parent.to_vec();
-                    sib.push(b.clone());
-                    if known.contains(&sib) {
-                        add(parent, me, &b, at.clone());
-                    }
-                }
-            }
-            // crate::a::b from inside a::c names the sibling b of c.
-            if module.len() >= 2 {
+                let (me, parent) = module.split_last().unwrap();
+                // super:: from `module` names a sibling of `module` within its parent.
+                scopes.push((parent, me, "super::".to_string()));
+                // super::super:: from a file inside a folder module names a sibling of the
+                // folder.
+                let (folder, grandparent) = parent.split_last().unwrap();
+                scopes.push((grandparent, folder, "super::super::".to_string()));
+                // crate::a::b from inside a::c names the sibling b of c.
                 for prefix_len in 1..module.len() {
                     let parent = &module[..prefix_len];
-                    let me = &module[prefix_len];
                     let prefix = format!("crate::{}::", parent.join("::"));
-                    for b in names_after(line, &prefix) {
-                        let mut sib = parent.to_vec();
-                        sib.push(b.clone());
-                        if known.contains(&sib) {
-                            add(parent, me, &b, at.clone());
-                        }
+                    scopes.push((parent, &module[prefix_len], prefix));
+                }
+            }
+            for (parent, me, prefix) in scopes {
+                for b in names_after(line, &prefix) {
+                    let mut sib = parent.to_vec();
+                    sib.push(b.clone());
+                    if known.contains(&sib) {
+                        add(parent, me, &b, at.clone());
                     }
                 }
             }
