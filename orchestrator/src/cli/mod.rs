@@ -11,6 +11,9 @@ pub mod simulate;
 pub mod ssp;
 pub mod tune;
 
+use std::path::PathBuf;
+
+use fopid_robot::gains::GainsFile;
 use fopid_robot::scenario::Scenario;
 
 use choices::PlantChoice;
@@ -24,6 +27,15 @@ pub struct ScenarioArgs {
     /// The plant closing the loop (overrides the scenario's `plant`).
     #[arg(long, value_enum)]
     pub plant: Option<PlantChoice>,
+}
+
+/// `scenario` with the gains file `gains` (`--gains`; [velocity] / [azimuth] tables), if
+/// given, laid over its controllers.
+pub fn with_gains_file(scenario: Scenario, gains: &Option<PathBuf>) -> anyhow::Result<Scenario> {
+    Ok(match gains {
+        Some(path) => scenario.with_gains(&GainsFile::load(path)?),
+        None => scenario,
+    })
 }
 
 impl ScenarioArgs {

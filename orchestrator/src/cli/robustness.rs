@@ -13,8 +13,6 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use fopid_robot::gains::GainsFile;
-
 /// Arguments of `fopid robustness`.
 #[derive(Debug, clap::Args)]
 pub struct RobustnessArgs {
@@ -43,10 +41,10 @@ pub struct RobustnessArgs {
 
 /// Run `fopid robustness`.
 pub fn run(args: RobustnessArgs) -> anyhow::Result<()> {
-    let mut scenario = fopid_robot::scenario::Scenario::load(&args.scenario)?;
-    if let Some(path) = &args.gains {
-        scenario = scenario.with_gains(&GainsFile::load(path)?);
-    }
+    let scenario = super::with_gains_file(
+        fopid_robot::scenario::Scenario::load(&args.scenario)?,
+        &args.gains,
+    )?;
     let name = scenario.name.clone();
     let resolved = scenario
         .resolve(&args.scenario)

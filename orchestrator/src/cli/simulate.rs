@@ -19,7 +19,6 @@ use anyhow::{Context, bail};
 use fopid_cosim::master::{Controllers, Stop};
 use fopid_cosim::simulation::{SimulationOutcome, SimulationRequest, record_every, simulate};
 use fopid_importer::Fmu;
-use fopid_robot::gains::GainsFile;
 use fopid_robot::scenario::{PlantKind, ResolvedScenario};
 use fopid_ssp::Coupling;
 
@@ -111,10 +110,7 @@ pub fn load(args: &SimulateArgs) -> anyhow::Result<ResolvedScenario> {
             .context("give --scenario NAME (or --ssp FILE)")?,
         plant: args.plant,
     };
-    let mut scenario = scenario_args.load()?;
-    if let Some(path) = &args.gains {
-        scenario = scenario.with_gains(&GainsFile::load(path)?);
-    }
+    let scenario = super::with_gains_file(scenario_args.load()?, &args.gains)?;
     if scenario.plant == PlantKind::Paper
         && scenario
             .world

@@ -6,8 +6,6 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 
-use fopid_robot::gains::GainsFile;
-
 /// Arguments of `fopid ssp`.
 #[derive(Debug, clap::Args)]
 pub struct SspArgs {
@@ -25,10 +23,10 @@ pub struct SspArgs {
 
 /// Run `fopid ssp`.
 pub fn run(args: SspArgs) -> anyhow::Result<()> {
-    let mut scenario = fopid_robot::scenario::Scenario::load(&args.scenario)?;
-    if let Some(path) = &args.gains {
-        scenario = scenario.with_gains(&GainsFile::load(path)?);
-    }
+    let mut scenario = super::with_gains_file(
+        fopid_robot::scenario::Scenario::load(&args.scenario)?,
+        &args.gains,
+    )?;
     scenario.plant = fopid_robot::scenario::PlantKind::Rapier;
     let resolved = scenario.resolve(&args.scenario)?;
     let ssp = fopid_ssp::robot_loop::write_robot_loop_ssp(&args.out, &resolved)
