@@ -52,7 +52,12 @@ fn run() -> Result<(), String> {
     let mut session: Option<Session> = None;
     for (n, line) in stdin.lock().lines().enumerate() {
         let line = line.map_err(|e| format!("reading stdin: {e}"))?;
-        let words: Vec<&str> = line.split('#').next().unwrap_or("").split_whitespace().collect();
+        let words: Vec<&str> = line
+            .split('#')
+            .next()
+            .unwrap_or("")
+            .split_whitespace()
+            .collect();
         if words.is_empty() {
             continue;
         }
@@ -69,7 +74,8 @@ fn run() -> Result<(), String> {
 
 fn number<T: std::str::FromStr>(word: Option<&&str>, what: &str) -> Result<T, String> {
     let w = word.ok_or_else(|| format!("missing {what}"))?;
-    w.parse().map_err(|_| format!("{what} {w:?} is not a number"))
+    w.parse()
+        .map_err(|_| format!("{what} {w:?} is not a number"))
 }
 
 fn command(
@@ -99,7 +105,9 @@ fn command(
         });
         return Ok(());
     }
-    let s = session.as_mut().ok_or("the first command must be `fmu PATH`")?;
+    let s = session
+        .as_mut()
+        .ok_or("the first command must be `fmu PATH`")?;
     let vr = |name: &str| -> Result<u32, String> {
         s.import
             .model_description()
@@ -138,25 +146,7 @@ fn command(
                 .split(',')
                 .map(vr)
                 .collect::<Result<Vec<u32>, String>>()?;
-            let inst = &mut s.instance;
-            if !s.initialised {
-                inst.enter_initialization_mode()
-                    .map_err(|e| format!("enter initialization mode: {e:?}"))?;
-                inst.exit_initialization_mode()
-                    .map_err(|e| format!("exit initialization mode: {e:?}"))?;
-                s.initialised = true;
-            }
-            inst.set_real(&inputs.0, &inputs.1)
-                .map_err(|e| format!("set inputs: {e:?}"))?;
-            let mut v = vec![0.0; outputs.len()];
-            inst.get_real(&outputs, &mut v)
-                .map_err(|e| format!("get outputs: {e:?}"))?;
-            let text: Vec<String> = v.iter().map(|x| format!("{:016x}", x.to_bits())).collect();
-            writeln!(out, "{}", text.join(" ")).map_err(|e| format!("stdout: {e}"))?;
-            let t = s.steps as f64 * h;
-            inst.do_step(t, h, true)
-                .map_err(|e| format!("do step at t = {t}: {e:?}"))?;
-            s.steps += 1;
+            communication_step(s, h, &inputs.0, &inputs.1, &outputs, out)?;
         }
         "step" => {
             let h: f64 = number(words.get(1), "H")?;
@@ -164,27 +154,43 @@ fn command(
             let measurement: f64 = number(words.get(3), "MEASUREMENT")?;
             let io = [vr("setpoint")?, vr("measurement")?];
             let u = vr("u")?;
-            let inst = &mut s.instance;
-            if !s.initialised {
-                inst.enter_initialization_mode()
-                    .map_err(|e| format!("enter initialization mode: {e:?}"))?;
-                inst.exit_initialization_mode()
-                    .map_err(|e| format!("exit initialization mode: {e:?}"))?;
-                s.initialised = true;
-            }
-            inst.set_real(&io, &[setpoint, measurement])
-                .map_err(|e| format!("set inputs: {e:?}"))?;
-            let mut v = [0.0];
-            inst.get_real(&[u], &mut v)
-                .map_err(|e| format!("get u: {e:?}"))?;
-            writeln!(out, "{:016x}", v[0].to_bits()).map_err(|e| format!("stdout: {e}"))?;
-            // t_n = n·h, as the project's master computes it (never a running sum).
-            let t = s.steps as f64 * h;
-            inst.do_step(t, h, true)
-                .map_err(|e| format!("do step at t = {t}: {e:?}"))?;
-            s.steps += 1;
+            communication_step(s, h, &io, &[setpoint, measurement], &[u], out)?;
         }
         other => return Err(format!("unknown command {other:?}")),
     }
+    Ok(())
+}
+
+/// One communication step of `step` and `cycle`: initialisation mode entered and left before
+/// the first, the Real `inputs` set to `values`, the Real `outputs` read and printed as the
+/// 16 hex digits of their bits (space-separated), then fmi2DoStep(t, h) at the n-th step.
+fn communication_step(
+    s: &mut Session,
+    h: f64,
+    inputs: &[u32],
+    values: &[f64],
+    outputs: &[u32],
+    out: &mut impl Write,
+) -> Result<(), String> {
+    let inst = &mut s.instance;
+    if !s.initialised {
+        inst.enter_initialization_mode()
+            .map_err(|e| format!("enter initialization mode: {e:?}"))?;
+        inst.exit_initialization_mode()
+            .map_err(|e| format!("exit initialization mode: {e:?}"))?;
+        s.initialised = true;
+    }
+    inst.set_real(inputs, values)
+        .map_err(|e| format!("set inputs: {e:?}"))?;
+    let mut v = vec![0.0; outputs.len()];
+    inst.get_real(outputs, &mut v)
+        .map_err(|e| format!("get outputs: {e:?}"))?;
+    let text: Vec<String> = v.iter().map(|x| format!("{:016x}", x.to_bits())).collect();
+    writeln!(out, "{}", text.join(" ")).map_err(|e| format!("stdout: {e}"))?;
+    // t_n = n·h, as the project's master computes it (never a running sum).
+    let t = s.steps as f64 * h;
+    inst.do_step(t, h, true)
+        .map_err(|e| format!("do step at t = {t}: {e:?}"))?;
+    s.steps += 1;
     Ok(())
 }
