@@ -27,8 +27,12 @@
 //! be built this test fails, it never skips. The suite's output is printed, so cargo shows it
 //! when the test fails.
 
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
+
+use fopid_robot::scenario::Scenario;
+use fopid_ssp::package::{FmuBinary, PackageError};
 
 /// The paper's five experiments (path tracking eq. 29–31, path planning eq. 20–21).
 const PAPER_SCENARIOS: [&str; 5] = ["circular", "linear", "sinusoidal", "bending", "square"];
@@ -42,6 +46,22 @@ const ROBOT_WORLD_SCENARIO: &str = "square_obstacles";
 /// The whole suite takes seconds; this only guards against a hung interpreter.
 const TIMEOUT: Duration = Duration::from_secs(600);
 
+/// The FMU of `binary` for [`ROBOT_WORLD_SCENARIO`], written into `dir` by `write` (the
+/// packager's writer of that binary) from this build's library.
+fn scenario_fmu(
+    binary: FmuBinary,
+    dir: &Path,
+    write: fn(&Path, &Path, &Scenario) -> Result<PathBuf, PackageError>,
+) -> PathBuf {
+    fopid_ssp::package::locate_library(binary)
+        .and_then(|library| {
+            let scenario =
+                Scenario::load(ROBOT_WORLD_SCENARIO).expect("the built-in scenario loads");
+            write(dir, &library, &scenario)
+        })
+        .unwrap_or_else(|e| panic!("cannot package the {binary:?} FMU: {e}"))
+}
+
 #[test]
 fn python_interop_suite_passes() {
     let root = fopid_tests::workspace_root();
@@ -53,28 +73,16 @@ fn python_interop_suite_passes() {
     let fmu3 = fopid_ssp::package::locate_fmi3_library()
         .and_then(|library| fopid_ssp::package::write_fmu3(&work.path().join("fmi3"), &library))
         .unwrap_or_else(|e| panic!("cannot package the FMI 3.0 FopidController.fmu: {e}"));
-    let robot_world = fopid_ssp::package::locate_library(fopid_ssp::package::FmuBinary::RobotWorld)
-        .and_then(|library| {
-            let scenario = fopid_robot::scenario::Scenario::load(ROBOT_WORLD_SCENARIO)
-                .expect("the built-in scenario loads");
-            fopid_ssp::package::write_robot_world_fmu(
-                &work.path().join("robot-world"),
-                &library,
-                &scenario,
-            )
-        })
-        .unwrap_or_else(|e| panic!("cannot package RobotWorld.fmu: {e}"));
-    let navigator = fopid_ssp::package::locate_library(fopid_ssp::package::FmuBinary::Navigator)
-        .and_then(|library| {
-            let scenario = fopid_robot::scenario::Scenario::load(ROBOT_WORLD_SCENARIO)
-                .expect("the built-in scenario loads");
-            fopid_ssp::package::write_navigator_fmu(
-                &work.path().join("navigator"),
-                &library,
-                &scenario,
-            )
-        })
-        .unwrap_or_else(|e| panic!("cannot package Navigator.fmu: {e}"));
+    let robot_world = scenario_fmu(
+        FmuBinary::RobotWorld,
+        &work.path().join("robot-world"),
+        fopid_ssp::package::write_robot_world_fmu,
+    );
+    let navigator = scenario_fmu(
+        FmuBinary::Navigator,
+        &work.path().join("navigator"),
+        fopid_ssp::package::write_navigator_fmu,
+    );
     let runs = work.path().join("scenario-runs");
     let controllers = fopid_cosim::master::Controllers::Fmu {
         fmu: fopid_importer::Fmu::open(&fmu)
