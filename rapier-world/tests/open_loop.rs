@@ -27,6 +27,18 @@ impl FirstOrder {
         }
     }
 
+    /// [`FirstOrder::new`], after checking its final value −2 b u / a against `closed_form`
+    /// (the paper's expression of it in the robot's constants).
+    fn with_final_value(a: f64, b: f64, u: f64, closed_form: f64) -> Self {
+        let response = Self::new(a, b, u);
+        assert!(
+            (response.inf - closed_form).abs() < 1e-12,
+            "y∞ = {} vs {closed_form}",
+            response.inf
+        );
+        response
+    }
+
     fn value(&self, t: f64) -> f64 {
         self.inf * (1.0 - (self.a * t).exp())
     }
@@ -101,9 +113,8 @@ fn straight_run_follows_eq_14_speed_time_constant_and_distance() {
     let p = RobotParameters::default();
     let mut w = world_with(p);
     let u = 1.2;
-    let speed = FirstOrder::new(p.a1(), p.b1(), u);
+    let speed = FirstOrder::with_final_value(p.a1(), p.b1(), u, p.k * p.r * u / p.c);
     let v_inf = speed.inf;
-    assert!((v_inf - p.k * p.r * u / p.c).abs() < 1e-12);
     let mut worst = 0.0_f64;
     let mut crossing = None;
     let n = 4000;
@@ -153,9 +164,8 @@ fn opposite_inputs_spin_in_place_at_the_paper_rate() {
     let p = RobotParameters::default();
     let mut w = world_with(p);
     let u = 0.8;
-    let rate = FirstOrder::new(p.a2(), p.b2(), u);
+    let rate = FirstOrder::with_final_value(p.a2(), p.b2(), u, p.k * p.r * u / (p.c * p.l));
     let omega_inf = rate.inf;
-    assert!((omega_inf - p.k * p.r * u / (p.c * p.l)).abs() < 1e-12);
     let mut worst = 0.0_f64;
     let mut theta_exact_worst = 0.0_f64;
     for i in 1..=2000 {
