@@ -9,7 +9,10 @@
 //! - [`signals`]: what flows from the world to the navigator (names, value references, types).
 //! - [`scenario_parameter`]: the `scenario` String parameter of both, loaded from the FMU's
 //!   `resources/` directory.
+//! - [`experiment`]: the experiment and current communication point of both, and the rule
+//!   for their fixed parameters.
 //! - [`units`]: the units of both.
+pub mod experiment;
 pub mod navigator;
 pub mod robot_world;
 pub mod scenario_parameter;

@@ -78,6 +78,8 @@ pub fn load_scenario(resources: Option<&Path>, name: &str) -> Result<Scenario, S
 pub const SCENARIO_VR: u32 = 130;
 
 /// A model FMU configured by a scenario: what its [`ScenarioParameter`] needs to know of it.
+/// Its [`Fmi2Model`] functions of the parameter are written by the macro
+/// `scenario_parameter_functions!`.
 pub trait ScenarioModel: Fmi2Model {
     /// What the model reads from the scenario (`"its world"`), for the error when the FMU has
     /// no resources directory.
@@ -89,7 +91,87 @@ pub trait ScenarioModel: Fmi2Model {
 
     /// The model of a loaded scenario, every other start value being the scenario's.
     fn from_parameter(scenario: ScenarioParameter) -> Result<Self, ShellError>;
+
+    /// The model's `scenario` parameter.
+    fn scenario_parameter(&self) -> &ScenarioParameter;
+
+    /// Load the scenario `name` for the parameter ([`ScenarioParameter::load`]; called by
+    /// `fmi2SetString` once the parameter is settable).
+    fn load_scenario(&mut self, name: &str) -> Result<(), ShellError>;
+
+    /// A model of `scenario`, loaded from `scenario_file` in `resources` (both as the
+    /// `scenario` parameter and the FMU's resources directory will report them). The error
+    /// names what is wrong with the scenario for this model.
+    fn from_scenario(
+        scenario: Scenario,
+        scenario_file: &str,
+        resources: Option<PathBuf>,
+    ) -> Result<Self, ShellError> {
+        Self::from_parameter(ScenarioParameter::new(scenario, scenario_file, resources))
+    }
+
+    /// The model of a serialised state's parameter, every other value being the scenario's
+    /// (its error is a rejected FMU state).
+    fn from_scenario_snapshot(snapshot: ScenarioSnapshot) -> Result<Self, ShellError> {
+        let scenario = ScenarioParameter::from_snapshot(snapshot)?;
+        Self::from_parameter(scenario).map_err(|e| ShellError::BadFmuState(e.to_string()))
+    }
 }
+
+/// The [`Fmi2Model`] functions of the `scenario` parameter, the same in every
+/// [`ScenarioModel`] (written inside its `impl Fmi2Model`): `fmi2Instantiate` from the
+/// packaged scenario, the `<DefaultExperiment>` of the scenario, and the String parameter's
+/// start value, `fmi2GetString` and `fmi2SetString` (a fixed parameter,
+/// [`check_fixed_parameter`](crate::fmu_models::experiment::check_fixed_parameter)).
+macro_rules! scenario_parameter_functions {
+    () => {
+        fn instantiate(
+            resources: Option<&str>,
+        ) -> Result<Self, ::fopid_fmu::fmi2::shell::ShellError> {
+            $crate::fmu_models::scenario_parameter::ScenarioParameter::instantiate(resources)
+        }
+
+        /// The scenario's duration and communication step.
+        fn default_experiment(&self) -> ::fopid_fmu::fmi2::description::DefaultExperiment {
+            $crate::fmu_models::scenario_parameter::ScenarioModel::scenario_parameter(self)
+                .default_experiment()
+        }
+
+        fn string_start(
+            &self,
+            var: &::fopid_fmu::fmi2::description::Variable<Self::Id>,
+        ) -> Option<String> {
+            let parameter =
+                $crate::fmu_models::scenario_parameter::ScenarioModel::scenario_parameter(self);
+            (var.value_reference == $crate::fmu_models::scenario_parameter::SCENARIO_VR)
+                .then(|| parameter.file().to_string())
+        }
+
+        fn get_string(
+            &self,
+            var: &::fopid_fmu::fmi2::description::Variable<Self::Id>,
+        ) -> Result<String, ::fopid_fmu::fmi2::shell::ShellError> {
+            debug_assert_eq!(
+                var.value_reference,
+                $crate::fmu_models::scenario_parameter::SCENARIO_VR
+            );
+            let parameter =
+                $crate::fmu_models::scenario_parameter::ScenarioModel::scenario_parameter(self);
+            Ok(parameter.file().to_string())
+        }
+
+        fn set_string(
+            &mut self,
+            var: &::fopid_fmu::fmi2::description::Variable<Self::Id>,
+            value: &str,
+            state: ::fopid_fmu::fmi2::state::ModelState,
+        ) -> Result<(), ::fopid_fmu::fmi2::shell::ShellError> {
+            $crate::fmu_models::experiment::check_fixed_parameter(var, state)?;
+            $crate::fmu_models::scenario_parameter::ScenarioModel::load_scenario(self, value)
+        }
+    };
+}
+pub(crate) use scenario_parameter_functions;
 
 /// The scenario a model is configured by: the loaded scenario, the name it was loaded by (the
 /// value of the `scenario` parameter) and the FMU's resources directory, where a name is looked

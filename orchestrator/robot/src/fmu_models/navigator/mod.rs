@@ -56,19 +56,21 @@
 //! (20 Hz by default), and deserialising re-runs the layer over the whole run so far (the
 //! navigator's share of the run's time: for 4000 steps of `square_obstacles`, well under a
 //! second).
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use fopid_fmu::fmi2::description::Causality::{self, Input, Output, Parameter};
 use fopid_fmu::fmi2::description::{
-    DefaultExperiment, OutputDependencies, Unit, Value, Variable, format_real, table_guid,
+    OutputDependencies, Unit, Value, Variable, format_real, table_guid,
 };
-use fopid_fmu::fmi2::shell::{self, Fmi2Model, ShellError};
+use fopid_fmu::fmi2::shell::{Fmi2Model, ShellError};
 use fopid_fmu::fmi2::state::ModelState;
 use rapier_world::Pose;
 use serde::{Deserialize, Serialize};
 
-use super::scenario_parameter::{ScenarioModel, ScenarioParameter, ScenarioSnapshot};
+use super::experiment::{Experiment, check_fixed_parameter, initialized};
+use super::scenario_parameter::{
+    ScenarioModel, ScenarioParameter, ScenarioSnapshot, scenario_parameter_functions,
+};
 use super::signals::{WorldSignal, find_variable};
 use crate::plant::{PlantOutputs, Sensing};
 use crate::reference_layer::{ReferenceLayer, goal_reached};
@@ -129,10 +131,7 @@ pub struct NavigatorModel {
     /// x, y, θ, v, ω.
     plant: [f64; 5],
     scan: ScanInputs,
-    start_time: f64,
-    stop_time: Option<f64>,
-    /// The current communication point.
-    time: f64,
+    experiment: Experiment,
     /// (h, n): every step so far had the size h, n steps done.
     grid: Option<(f64, u64)>,
     initialized: bool,
@@ -159,9 +158,7 @@ pub struct NavigatorSnapshot {
     navigation: Option<bool>,
     plant: [f64; 5],
     scan: ScanInputs,
-    start_time: f64,
-    stop_time: Option<f64>,
-    time: f64,
+    experiment: Experiment,
     grid: Option<(f64, u64)>,
     /// Whether the outputs had been computed at the current point.
     decided: bool,
@@ -186,55 +183,6 @@ fn plant_outputs(p: &[f64; 5]) -> PlantOutputs {
 }
 
 impl NavigatorModel {
-    /// A model of `scenario`, loaded from `scenario_file` in `resources` (both as the
-    /// `scenario` parameter and the FMU's resources directory will report them). The error
-    /// names what is wrong with the scenario's reference layer.
-    pub fn from_scenario(
-        scenario: Scenario,
-        scenario_file: &str,
-        resources: Option<PathBuf>,
-    ) -> Result<Self, ShellError> {
-        Self::from_parameter(ScenarioParameter::new(scenario, scenario_file, resources))
-    }
-
-    /// The model of `scenario_parameter` (see [`NavigatorModel::from_scenario`]).
-    fn with_parameter(scenario_parameter: ScenarioParameter) -> Result<Self, ShellError> {
-        let desc = scenario_parameter.scenario().world_description();
-        let setup = Setup {
-            table: variable_table(desc.sensors.count)?,
-            ray_angles: desc.sensors.ray_angles(),
-            max_range: desc.sensors.max_range,
-            body_radius: desc.chassis.bounding_radius(),
-        };
-        let start = desc.start;
-        let model = NavigatorModel {
-            plant: [start.x, start.y, start.theta, 0.0, 0.0],
-            scan: ScanInputs {
-                pose: [start.x, start.y, start.theta],
-                index: 0,
-                ranges: vec![setup.max_range; setup.ray_angles.len()],
-            },
-            setup: Arc::new(setup),
-            scenario_parameter,
-            navigation: None,
-            start_time: 0.0,
-            stop_time: None,
-            time: 0.0,
-            grid: None,
-            initialized: false,
-            layer: None,
-            decision: None,
-            preview: None,
-            inputs_set: false,
-            log: Vec::new(),
-            logged_scan: None,
-            unreachable_logged: false,
-            events: Vec::new(),
-        };
-        model.check_layer()?;
-        Ok(model)
-    }
-
     /// The number of range inputs.
     pub fn rays(&self) -> usize {
         self.setup.ray_angles.len()
@@ -285,16 +233,6 @@ impl NavigatorModel {
                     self.scenario_parameter.file()
                 ))
             })
-    }
-
-    /// Load another scenario for the `scenario` parameter (same number of rays).
-    fn load(&mut self, name: &str) -> Result<(), ShellError> {
-        let scenario = self.scenario_parameter.load::<Self>(name, self.rays())?;
-        let mut model = NavigatorModel::from_parameter(scenario)?;
-        model.navigation = self.navigation;
-        model.check_layer()?;
-        *self = model;
-        Ok(())
     }
 
     /// The layer's outputs for the given inputs at `time` (the layer built from these inputs
@@ -365,7 +303,7 @@ impl NavigatorModel {
         if let Some(d) = self.preview {
             return Ok(d);
         }
-        let (plant, scan, time) = (self.plant, self.scan.clone(), self.time);
+        let (plant, scan, time) = (self.plant, self.scan.clone(), self.experiment.time);
         let mut layer = self.layer.clone();
         let d = self.evaluate(&mut layer, &plant, &scan, time, false)?;
         self.preview = Some(d);
@@ -378,7 +316,7 @@ impl NavigatorModel {
         if let Some(d) = self.decision {
             return Ok(d);
         }
-        let (plant, scan, time) = (self.plant, self.scan.clone(), self.time);
+        let (plant, scan, time) = (self.plant, self.scan.clone(), self.experiment.time);
         let mut layer = self.layer.take();
         let d = self.evaluate(&mut layer, &plant, &scan, time, true);
         self.layer = layer;
@@ -394,7 +332,7 @@ impl NavigatorModel {
             self.logged_scan = Some(self.scan.clone());
         }
         self.log.push(LogEntry {
-            time: self.time,
+            time: self.experiment.time,
             plant: self.plant,
             scan,
         });
@@ -453,7 +391,7 @@ impl NavigatorModel {
                     "the outputs at t = {} were already read: the navigator decides once per \
                      communication point, so set every input before reading v_d, theta_d, \
                      arrived, steering or unreachable",
-                    format_real(self.time)
+                    format_real(self.experiment.time)
                 ),
             });
         }
@@ -481,24 +419,6 @@ impl NavigatorModel {
             other => unreachable!("{other:?} is not an input"),
         }
     }
-
-    fn fixed_parameter_error(var: &Variable<NavVar>, state: ModelState) -> ShellError {
-        ShellError::NotSettable {
-            name: var.name,
-            vr: var.value_reference,
-            reason: format!(
-                "it is a fixed parameter, settable only before fmi2ExitInitializationMode \
-                 (state is {state})"
-            ),
-        }
-    }
-}
-
-fn before_initialization(state: ModelState) -> bool {
-    matches!(
-        state,
-        ModelState::Instantiated | ModelState::InitializationMode
-    )
 }
 
 impl Fmi2Model for NavigatorModel {
@@ -528,10 +448,7 @@ impl Fmi2Model for NavigatorModel {
         &UNITS
     }
 
-    /// The scenario's duration and communication step.
-    fn default_experiment(&self) -> DefaultExperiment {
-        self.scenario_parameter.default_experiment()
-    }
+    scenario_parameter_functions!();
 
     /// Inputs start at the scenario's start pose, at rest, with every ray reading max_range.
     fn start(&self, var: &Variable<NavVar>) -> Option<Value> {
@@ -554,31 +471,20 @@ impl Fmi2Model for NavigatorModel {
         }
     }
 
-    fn string_start(&self, var: &Variable<NavVar>) -> Option<String> {
-        (var.id == NavVar::ScenarioFile).then(|| self.scenario_parameter.file().to_string())
-    }
-
     /// Direct feedthrough: every output depends on every input at the same point.
     fn output_dependencies(&self, _: &Variable<NavVar>) -> OutputDependencies {
         OutputDependencies::AllInputs
     }
 
-    fn instantiate(resources: Option<&str>) -> Result<Self, ShellError> {
-        ScenarioParameter::instantiate(resources)
-    }
-
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), ShellError> {
-        shell::check_experiment(start, stop)?;
-        self.start_time = start;
-        self.stop_time = stop;
-        self.time = start;
+        self.experiment.setup(start, stop)?;
         self.preview = None;
         Ok(())
     }
 
     fn exit_initialization(&mut self) -> Result<(), ShellError> {
         self.check_layer()?;
-        self.time = self.start_time;
+        self.experiment.restart();
         self.grid = None;
         self.initialized = true;
         self.preview = None;
@@ -599,7 +505,7 @@ impl Fmi2Model for NavigatorModel {
             } else {
                 "reference passed through"
             },
-            self.time
+            self.experiment.time
         )
     }
 
@@ -634,9 +540,7 @@ impl Fmi2Model for NavigatorModel {
             }),
             Input => self.set_input(var, value),
             Parameter => {
-                if !before_initialization(state) {
-                    return Err(Self::fixed_parameter_error(var, state));
-                }
+                check_fixed_parameter(var, state)?;
                 let Value::Boolean(on) = value else {
                     unreachable!("navigation is Boolean; the shell checked the type")
                 };
@@ -649,40 +553,8 @@ impl Fmi2Model for NavigatorModel {
         }
     }
 
-    fn get_string(&self, var: &Variable<NavVar>) -> Result<String, ShellError> {
-        debug_assert_eq!(var.id, NavVar::ScenarioFile);
-        Ok(self.scenario_parameter.file().to_string())
-    }
-
-    fn set_string(
-        &mut self,
-        var: &Variable<NavVar>,
-        value: &str,
-        state: ModelState,
-    ) -> Result<(), ShellError> {
-        if !before_initialization(state) {
-            return Err(Self::fixed_parameter_error(var, state));
-        }
-        let (plant, scan, start, stop, inputs_set) = (
-            self.plant,
-            self.scan.clone(),
-            self.start_time,
-            self.stop_time,
-            self.inputs_set,
-        );
-        self.load(value)?;
-        // Inputs and the experiment set so far stay.
-        self.plant = plant;
-        self.scan = scan;
-        self.inputs_set = inputs_set;
-        self.start_time = start;
-        self.stop_time = stop;
-        self.time = start;
-        Ok(())
-    }
-
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ShellError> {
-        let end = shell::check_step(self.time, self.stop_time, t, h)?;
+        let end = self.experiment.check_step(t, h)?;
         self.decide()?;
         self.log_point();
         self.decision = None;
@@ -693,15 +565,15 @@ impl Fmi2Model for NavigatorModel {
             Some((step, n)) if step.to_bits() == h.to_bits() => Some((step, n + 1)),
             _ => None,
         };
-        self.time = match self.grid {
-            Some((step, n)) => self.start_time + n as f64 * step,
+        self.experiment.time = match self.grid {
+            Some((step, n)) => self.experiment.start_time + n as f64 * step,
             None => end,
         };
         Ok(())
     }
 
     fn time(&self) -> f64 {
-        self.time
+        self.experiment.time
     }
 
     fn take_events(&mut self) -> Vec<String> {
@@ -714,9 +586,7 @@ impl Fmi2Model for NavigatorModel {
             navigation: self.navigation,
             plant: self.plant,
             scan: self.scan.clone(),
-            start_time: self.start_time,
-            stop_time: self.stop_time,
-            time: self.time,
+            experiment: self.experiment,
             grid: self.grid,
             decided: self.decision.is_some(),
             inputs_set: self.inputs_set,
@@ -727,8 +597,7 @@ impl Fmi2Model for NavigatorModel {
 
     fn from_snapshot(s: NavigatorSnapshot, state: ModelState) -> Result<Self, ShellError> {
         let bad = |m: String| ShellError::BadFmuState(m);
-        let scenario = ScenarioParameter::from_snapshot(s.scenario)?;
-        let mut model = Self::from_parameter(scenario).map_err(|e| bad(e.to_string()))?;
+        let mut model = Self::from_scenario_snapshot(s.scenario)?;
         let finite = s.plant.iter().chain(&s.scan.pose).chain(&s.scan.ranges);
         if s.scan.ranges.len() != model.rays()
             || s.log.iter().any(|e| {
@@ -740,12 +609,12 @@ impl Fmi2Model for NavigatorModel {
             return Err(bad("the scans do not match the scenario's rays".into()));
         }
         if let Some(x) = finite
-            .chain([&s.start_time, &s.time])
+            .chain([&s.experiment.start_time, &s.experiment.time])
             .find(|x| !x.is_finite())
         {
             return Err(bad(format!("an input or time = {x} is not finite")));
         }
-        let initialized = !before_initialization(state);
+        let initialized = initialized(state);
         if !initialized && (!s.log.is_empty() || s.decided) {
             return Err(bad(format!(
                 "a state in mode {state} cannot have committed communication points"
@@ -754,9 +623,7 @@ impl Fmi2Model for NavigatorModel {
         model.navigation = s.navigation;
         model.plant = s.plant;
         model.scan = s.scan;
-        model.start_time = s.start_time;
-        model.stop_time = s.stop_time;
-        model.time = s.time;
+        model.experiment = s.experiment;
         model.grid = s.grid;
         model.initialized = initialized;
         model.inputs_set = s.inputs_set;
@@ -775,7 +642,59 @@ impl ScenarioModel for NavigatorModel {
     const CLI_MODEL: &'static str = "navigator";
     const RANGE_CAUSALITY: Causality = Causality::Input;
 
-    fn from_parameter(scenario: ScenarioParameter) -> Result<Self, ShellError> {
-        Self::with_parameter(scenario)
+    /// The error names what is wrong with the scenario's reference layer.
+    fn from_parameter(scenario_parameter: ScenarioParameter) -> Result<Self, ShellError> {
+        let desc = scenario_parameter.scenario().world_description();
+        let setup = Setup {
+            table: variable_table(desc.sensors.count)?,
+            ray_angles: desc.sensors.ray_angles(),
+            max_range: desc.sensors.max_range,
+            body_radius: desc.chassis.bounding_radius(),
+        };
+        let start = desc.start;
+        let model = NavigatorModel {
+            plant: [start.x, start.y, start.theta, 0.0, 0.0],
+            scan: ScanInputs {
+                pose: [start.x, start.y, start.theta],
+                index: 0,
+                ranges: vec![setup.max_range; setup.ray_angles.len()],
+            },
+            setup: Arc::new(setup),
+            scenario_parameter,
+            navigation: None,
+            experiment: Experiment::default(),
+            grid: None,
+            initialized: false,
+            layer: None,
+            decision: None,
+            preview: None,
+            inputs_set: false,
+            log: Vec::new(),
+            logged_scan: None,
+            unreachable_logged: false,
+            events: Vec::new(),
+        };
+        model.check_layer()?;
+        Ok(model)
+    }
+
+    fn scenario_parameter(&self) -> &ScenarioParameter {
+        &self.scenario_parameter
+    }
+
+    /// Another scenario with the same number of rays, keeping the `navigation` parameter, the
+    /// inputs and the experiment set so far.
+    fn load_scenario(&mut self, name: &str) -> Result<(), ShellError> {
+        let scenario = self.scenario_parameter.load::<Self>(name, self.rays())?;
+        let mut model = NavigatorModel::from_parameter(scenario)?;
+        model.navigation = self.navigation;
+        model.check_layer()?;
+        model.plant = self.plant;
+        model.scan = self.scan.clone();
+        model.inputs_set = self.inputs_set;
+        model.experiment = self.experiment;
+        model.experiment.restart();
+        *self = model;
+        Ok(())
     }
 }

@@ -25,17 +25,19 @@
 //! One `fmi2DoStep(t, h)` is one world step of h with the inputs held: the same call the
 //! co-simulation master's rapier plant ([`RapierRobot`]) makes, so a loop of FMUs reproduces
 //! the native run.
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use fopid_fmu::fmi2::description::{
-    Causality, DefaultExperiment, OutputDependencies, Unit, Value, Variable, table_guid,
+    Causality, OutputDependencies, Unit, Value, Variable, table_guid,
 };
-use fopid_fmu::fmi2::shell::{self, Fmi2Model, ShellError};
+use fopid_fmu::fmi2::shell::{Fmi2Model, ShellError};
 use fopid_fmu::fmi2::state::ModelState;
 use serde::{Deserialize, Serialize};
 
-use super::scenario_parameter::{ScenarioModel, ScenarioParameter, ScenarioSnapshot};
+use super::experiment::{Experiment, check_fixed_parameter, initialized};
+use super::scenario_parameter::{
+    ScenarioModel, ScenarioParameter, ScenarioSnapshot, scenario_parameter_functions,
+};
 use super::signals::{WorldSignal, find_variable};
 use crate::plant::{Plant, RapierRobot, wheel_inputs};
 use crate::scenario::Scenario;
@@ -51,7 +53,8 @@ pub const MODEL_IDENTIFIER: &str = "RobotWorld";
 /// Parameter values set explicitly (they survive loading another scenario).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 struct Overrides {
-    robot: [Option<f64>; 7],
+    /// In [`rapier_world::RobotParameters::FIELDS`] order.
+    robot: [Option<f64>; rapier_world::RobotParameters::FIELDS.len()],
     x0: Option<f64>,
     y0: Option<f64>,
     theta0: Option<f64>,
@@ -68,9 +71,7 @@ pub struct RobotWorldModel {
     overrides: Overrides,
     /// u_v, u_phi, u_r, u_l.
     inputs: [f64; 4],
-    start_time: f64,
-    stop_time: Option<f64>,
-    time: f64,
+    experiment: Experiment,
     /// Built from the parameters when first needed; dropped when one changes before
     /// initialisation.
     plant: Option<RapierRobot>,
@@ -82,38 +83,12 @@ pub struct RobotWorldSnapshot {
     scenario: ScenarioSnapshot,
     overrides: Overrides,
     inputs: [f64; 4],
-    start_time: f64,
-    stop_time: Option<f64>,
-    time: f64,
+    experiment: Experiment,
     /// [`RapierRobot::snapshot`].
     plant: Option<Vec<u8>>,
 }
 
 impl RobotWorldModel {
-    /// A model of `scenario`, loaded from `scenario_file` in `resources` (both as the
-    /// `scenario` parameter and the FMU's resources directory will report them).
-    pub fn from_scenario(
-        scenario: Scenario,
-        scenario_file: &str,
-        resources: Option<PathBuf>,
-    ) -> Result<Self, ShellError> {
-        Self::from_parameter(ScenarioParameter::new(scenario, scenario_file, resources))
-    }
-
-    fn with_parameter(scenario: ScenarioParameter) -> Result<Self, ShellError> {
-        let rays = scenario.scenario().world_description().sensors.count;
-        Ok(RobotWorldModel {
-            table: Arc::new(variable_table(rays)?),
-            scenario_parameter: scenario,
-            overrides: Overrides::default(),
-            inputs: [0.0; 4],
-            start_time: 0.0,
-            stop_time: None,
-            time: 0.0,
-            plant: None,
-        })
-    }
-
     /// The number of range outputs.
     pub fn rays(&self) -> usize {
         self.table
@@ -129,9 +104,12 @@ impl RobotWorldModel {
 
     fn robot(&self) -> rapier_world::RobotParameters {
         let mut robot = self.scenario().robot;
-        for p in RobotParameter::ALL {
-            if let Some(x) = self.overrides.robot[p.index()] {
-                *p.slot(&mut robot) = x;
+        for (field, value) in rapier_world::RobotParameters::FIELDS
+            .iter()
+            .zip(self.overrides.robot)
+        {
+            if let Some(x) = value {
+                *(field.slot)(&mut robot) = x;
             }
         }
         robot
@@ -152,10 +130,7 @@ impl RobotWorldModel {
     fn parameter(&self, id: RobotVar) -> Option<Value> {
         let initial = &self.scenario().initial;
         Some(match id {
-            RobotVar::Robot(p) => {
-                let mut robot = self.robot();
-                Value::Real(*p.slot(&mut robot))
-            }
+            RobotVar::Robot(p) => Value::Real((p.field().get)(&self.robot())),
             RobotVar::X0 => Value::Real(self.overrides.x0.unwrap_or(initial.x)),
             RobotVar::Y0 => Value::Real(self.overrides.y0.unwrap_or(initial.y)),
             RobotVar::Theta0 => Value::Real(self.overrides.theta0.unwrap_or(initial.theta)),
@@ -188,13 +163,6 @@ impl RobotWorldModel {
             self.plant = Some(plant);
         }
         Ok(self.plant.as_mut().expect("plant was just built"))
-    }
-
-    /// Load another scenario for the `scenario` parameter (same number of rays).
-    fn load(&mut self, name: &str) -> Result<(), ShellError> {
-        self.scenario_parameter = self.scenario_parameter.load::<Self>(name, self.rays())?;
-        self.plant = None;
-        Ok(())
     }
 
     fn check_initial_values(&self) -> Result<(), ShellError> {
@@ -238,10 +206,7 @@ impl Fmi2Model for RobotWorldModel {
         &UNITS
     }
 
-    /// The scenario's duration and communication step.
-    fn default_experiment(&self) -> DefaultExperiment {
-        self.scenario_parameter.default_experiment()
-    }
+    scenario_parameter_functions!();
 
     fn start(&self, var: &Variable<RobotVar>) -> Option<Value> {
         match var.causality {
@@ -251,31 +216,19 @@ impl Fmi2Model for RobotWorldModel {
         }
     }
 
-    fn string_start(&self, var: &Variable<RobotVar>) -> Option<String> {
-        (var.id == RobotVar::ScenarioFile).then(|| self.scenario_parameter.file().to_string())
-    }
-
     /// The outputs are states of the world: no direct feedthrough.
     fn output_dependencies(&self, _: &Variable<RobotVar>) -> OutputDependencies {
         OutputDependencies::NoInputs
     }
 
-    fn instantiate(resources: Option<&str>) -> Result<Self, ShellError> {
-        ScenarioParameter::instantiate(resources)
-    }
-
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), ShellError> {
-        shell::check_experiment(start, stop)?;
-        self.start_time = start;
-        self.stop_time = stop;
-        self.time = start;
-        Ok(())
+        self.experiment.setup(start, stop)
     }
 
     fn exit_initialization(&mut self) -> Result<(), ShellError> {
         self.check_initial_values()?;
         self.plant()?;
-        self.time = self.start_time;
+        self.experiment.restart();
         Ok(())
     }
 
@@ -289,7 +242,7 @@ impl Fmi2Model for RobotWorldModel {
             desc.start.x,
             desc.start.y,
             desc.start.theta,
-            self.time,
+            self.experiment.time,
             if self.wheel_inputs() {
                 "wheel inputs u_r, u_l"
             } else {
@@ -346,10 +299,6 @@ impl Fmi2Model for RobotWorldModel {
             vr: var.value_reference,
             reason,
         };
-        let initialized = !matches!(
-            state,
-            ModelState::Instantiated | ModelState::InitializationMode
-        );
         match var.causality {
             Output => Err(not_settable("it is an output, computed by the FMU".into())),
             Input => {
@@ -372,12 +321,7 @@ impl Fmi2Model for RobotWorldModel {
                 Ok(())
             }
             Parameter => {
-                if initialized {
-                    return Err(not_settable(format!(
-                        "it is a fixed parameter, settable only before \
-                         fmi2ExitInitializationMode (state is {state})"
-                    )));
-                }
+                check_fixed_parameter(var, state)?;
                 let o = &mut self.overrides;
                 match (var.id, value) {
                     (RobotVar::WheelInputs, Value::Boolean(b)) => o.wheel_inputs = Some(b),
@@ -414,35 +358,8 @@ impl Fmi2Model for RobotWorldModel {
         }
     }
 
-    fn get_string(&self, var: &Variable<RobotVar>) -> Result<String, ShellError> {
-        debug_assert_eq!(var.id, RobotVar::ScenarioFile);
-        Ok(self.scenario_parameter.file().to_string())
-    }
-
-    fn set_string(
-        &mut self,
-        var: &Variable<RobotVar>,
-        value: &str,
-        state: ModelState,
-    ) -> Result<(), ShellError> {
-        if !matches!(
-            state,
-            ModelState::Instantiated | ModelState::InitializationMode
-        ) {
-            return Err(ShellError::NotSettable {
-                name: var.name,
-                vr: var.value_reference,
-                reason: format!(
-                    "it is a fixed parameter, settable only before fmi2ExitInitializationMode \
-                     (state is {state})"
-                ),
-            });
-        }
-        self.load(value)
-    }
-
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ShellError> {
-        let end = shell::check_step(self.time, self.stop_time, t, h)?;
+        let end = self.experiment.check_step(t, h)?;
         let [u_v, u_phi, u_r, u_l] = self.inputs;
         let (u_r, u_l) = if self.wheel_inputs() {
             (u_r, u_l)
@@ -452,12 +369,12 @@ impl Fmi2Model for RobotWorldModel {
         self.plant()?
             .advance(u_r, u_l, h)
             .map_err(|e| ShellError::Model(format!("the world step failed at t = {t}: {e}")))?;
-        self.time = end;
+        self.experiment.time = end;
         Ok(())
     }
 
     fn time(&self) -> f64 {
-        self.time
+        self.experiment.time
     }
 
     fn snapshot(&self) -> RobotWorldSnapshot {
@@ -465,20 +382,17 @@ impl Fmi2Model for RobotWorldModel {
             scenario: self.scenario_parameter.snapshot(),
             overrides: self.overrides.clone(),
             inputs: self.inputs,
-            start_time: self.start_time,
-            stop_time: self.stop_time,
-            time: self.time,
+            experiment: self.experiment,
             plant: self.plant.as_ref().and_then(|p| p.snapshot().ok()),
         }
     }
 
     fn from_snapshot(s: RobotWorldSnapshot, state: ModelState) -> Result<Self, ShellError> {
         let bad = |m: String| ShellError::BadFmuState(m);
-        let scenario = ScenarioParameter::from_snapshot(s.scenario)?;
-        let mut model = Self::from_parameter(scenario).map_err(|e| bad(e.to_string()))?;
+        let mut model = Self::from_scenario_snapshot(s.scenario)?;
         for (name, value) in [
-            ("start time", s.start_time),
-            ("time", s.time),
+            ("start time", s.experiment.start_time),
+            ("time", s.experiment.time),
             ("u_v", s.inputs[0]),
             ("u_phi", s.inputs[1]),
             ("u_r", s.inputs[2]),
@@ -490,9 +404,7 @@ impl Fmi2Model for RobotWorldModel {
         }
         model.overrides = s.overrides;
         model.inputs = s.inputs;
-        model.start_time = s.start_time;
-        model.stop_time = s.stop_time;
-        model.time = s.time;
+        model.experiment = s.experiment;
         model.plant = match s.plant {
             None => None,
             Some(bytes) => Some(
@@ -500,11 +412,7 @@ impl Fmi2Model for RobotWorldModel {
                     .map_err(|e| bad(format!("the world cannot be restored: {e}")))?,
             ),
         };
-        let initialized = !matches!(
-            state,
-            ModelState::Instantiated | ModelState::InitializationMode
-        );
-        if initialized && model.plant.is_none() {
+        if initialized(state) && model.plant.is_none() {
             return Err(bad(format!("a state in mode {state} must carry the world")));
         }
         if let Some(p) = &model.plant
@@ -522,6 +430,25 @@ impl ScenarioModel for RobotWorldModel {
     const RANGE_CAUSALITY: Causality = Causality::Output;
 
     fn from_parameter(scenario: ScenarioParameter) -> Result<Self, ShellError> {
-        Self::with_parameter(scenario)
+        let rays = scenario.scenario().world_description().sensors.count;
+        Ok(RobotWorldModel {
+            table: Arc::new(variable_table(rays)?),
+            scenario_parameter: scenario,
+            overrides: Overrides::default(),
+            inputs: [0.0; 4],
+            experiment: Experiment::default(),
+            plant: None,
+        })
+    }
+
+    fn scenario_parameter(&self) -> &ScenarioParameter {
+        &self.scenario_parameter
+    }
+
+    /// Another scenario with the same number of rays; the world is rebuilt when next needed.
+    fn load_scenario(&mut self, name: &str) -> Result<(), ShellError> {
+        self.scenario_parameter = self.scenario_parameter.load::<Self>(name, self.rays())?;
+        self.plant = None;
+        Ok(())
     }
 }

@@ -3,6 +3,7 @@
 //! and parameters.
 use fopid_fmu::fmi2::description::{Causality, Unit, VarType, Variability, Variable};
 use fopid_fmu::fmi2::shell::ShellError;
+use rapier_world::{RobotField, RobotParameters};
 
 use super::MODEL_IDENTIFIER;
 use crate::fmu_models::scenario_parameter::ScenarioParameter;
@@ -51,51 +52,40 @@ pub enum RobotVar {
     ScenarioFile,
 }
 
-/// The seven robot parameters of eq. 9–11, by their `[robot]` names.
+/// One of the seven robot parameters of eq. 9–11: its place in [`RobotParameters::FIELDS`]
+/// (the `[robot]` table's order M, Iv, Iw, l, r, c, k), whose name is the variable's name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RobotParameter {
-    /// M, kg.
-    Mass,
-    /// Iv, kg m².
-    InertiaV,
-    /// Iw, kg m².
-    InertiaW,
-    /// l (half-track), m.
-    L,
-    /// r (wheel radius), m.
-    R,
-    /// c (viscous friction), kg m²/s.
-    C,
-    /// k (torque per unit input), N m.
-    K,
-}
+pub struct RobotParameter(usize);
 
 impl RobotParameter {
-    pub(super) const ALL: [RobotParameter; 7] = [
-        RobotParameter::Mass,
-        RobotParameter::InertiaV,
-        RobotParameter::InertiaW,
-        RobotParameter::L,
-        RobotParameter::R,
-        RobotParameter::C,
-        RobotParameter::K,
-    ];
-
-    pub(super) fn slot(self, robot: &mut rapier_world::RobotParameters) -> &mut f64 {
-        match self {
-            RobotParameter::Mass => &mut robot.mass,
-            RobotParameter::InertiaV => &mut robot.inertia_v,
-            RobotParameter::InertiaW => &mut robot.inertia_w,
-            RobotParameter::L => &mut robot.l,
-            RobotParameter::R => &mut robot.r,
-            RobotParameter::C => &mut robot.c,
-            RobotParameter::K => &mut robot.k,
-        }
+    /// Its name, value and slot in a parameter set.
+    pub fn field(self) -> &'static RobotField {
+        &RobotParameters::FIELDS[self.0]
     }
 
+    /// Its position in [`RobotParameters::FIELDS`].
     pub(super) fn index(self) -> usize {
-        Self::ALL.iter().position(|p| *p == self).unwrap_or(0)
+        self.0
     }
+}
+
+/// Value reference of the first robot parameter (M); the others follow in
+/// [`RobotParameters::FIELDS`] order.
+const FIRST_ROBOT_VR: u32 = 100;
+
+/// The row of the robot parameter at `index` in [`RobotParameters::FIELDS`], named as there,
+/// in `unit`.
+const fn robot_row(index: usize, unit: Unit, description: &'static str) -> Variable<RobotVar> {
+    Variable::new(
+        RobotVar::Robot(RobotParameter(index)),
+        RobotParameters::FIELDS[index].name,
+        FIRST_ROBOT_VR + index as u32,
+        Parameter,
+        Fixed,
+        Real,
+        Some(unit.name),
+        description,
+    )
 }
 
 /// The `<UnitDefinitions>`.
@@ -235,74 +225,23 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
         Some("m"),
         "Distance of the chassis centre from (goal_x, goal_y)",
     ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::Mass),
-        "M",
-        100,
-        Parameter,
-        Fixed,
-        Real,
-        Some("kg"),
-        "Robot mass M (eq. 10)",
-    ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::InertiaV),
-        "Iv",
-        101,
-        Parameter,
-        Fixed,
-        Real,
-        Some("kg.m2"),
-        "Yaw moment of inertia Iv (eq. 9)",
-    ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::InertiaW),
-        "Iw",
-        102,
-        Parameter,
-        Fixed,
-        Real,
-        Some("kg.m2"),
-        "Wheel moment of inertia Iw (eq. 11)",
-    ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::L),
-        "l",
-        103,
-        Parameter,
-        Fixed,
-        Real,
-        Some("m"),
+    robot_row(0, KILOGRAM, "Robot mass M (eq. 10)"),
+    robot_row(1, KILOGRAM_METRE2, "Yaw moment of inertia Iv (eq. 9)"),
+    robot_row(2, KILOGRAM_METRE2, "Wheel moment of inertia Iw (eq. 11)"),
+    robot_row(
+        3,
+        METRE,
         "Half-track l: each wheel at distance l from the centre (eq. 9)",
     ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::R),
-        "r",
-        104,
-        Parameter,
-        Fixed,
-        Real,
-        Some("m"),
-        "Wheel radius r (eq. 11)",
-    ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::C),
-        "c",
-        105,
-        Parameter,
-        Fixed,
-        Real,
-        Some("kg.m2/s"),
+    robot_row(4, METRE, "Wheel radius r (eq. 11)"),
+    robot_row(
+        5,
+        KILOGRAM_METRE2_PER_SECOND,
         "Viscous friction factor c of a wheel (eq. 11)",
     ),
-    Variable::new(
-        RobotVar::Robot(RobotParameter::K),
-        "k",
-        106,
-        Parameter,
-        Fixed,
-        Real,
-        Some("N.m"),
+    robot_row(
+        6,
+        NEWTON_METRE,
         "Driving gain k: wheel torque per unit input (eq. 11)",
     ),
     Variable::new(
