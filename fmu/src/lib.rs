@@ -6,8 +6,10 @@
 //! - [`fmi2`]: the generic FMI 2.0 shell (`fmi2*` C ABI, exported per model by
 //!   [`export_fmi2!`]). The binary `FopidController.so` is built by the `fopid-controller-fmu`
 //!   crate (`fmu/controller`).
-//! - [`fmi3`]: the FMI 3.0 shell.
-#![deny(unsafe_code)] // only the FMI shell's `exports` and `instance` modules allow it
+//! - [`fmi3`]: the generic FMI 3.0 shell (`fmi3*` C ABI, exported per model by
+//!   [`export_fmi3!`]). The binary of the FMI 3.0 `FopidController.fmu` is built by the
+//!   `fopid-controller-fmi3` crate (`fmu/fmi3-controller`).
+#![deny(unsafe_code)] // only the FMI shells' `exports`, `instance` and `c_args` modules allow it
 pub mod controller;
 pub mod core;
 pub mod fmi2;

@@ -3,7 +3,8 @@
 //! difference fails; regenerate the file with
 //! `cargo run --release -p fopid-orchestrator --example write_model_descriptions`.
 
-use fopid_fmu::fmi3::{TIME_VALUE_REFERENCE, model_description};
+use fopid_fmu::controller::model::FMI3_TIME_VALUE_REFERENCE as TIME_VALUE_REFERENCE;
+use fopid_fmu::model_description::fmi3_model_description as model_description;
 use fopid_fmu::variables::{Causality, VARIABLES, VarType};
 use fopid_test_support::fmu::{REGENERATE_MODEL_DESCRIPTIONS, assert_equals_checked_in};
 

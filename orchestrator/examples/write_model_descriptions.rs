@@ -26,7 +26,7 @@ fn main() -> anyhow::Result<()> {
         ),
         (
             "FopidController.fmi3.xml",
-            fopid_fmu::fmi3::model_description(),
+            fopid_fmu::model_description::fmi3_model_description(),
         ),
         ("Navigator.xml", package::navigator_description(&scenario)?),
         (

@@ -208,7 +208,7 @@ fn booleans_and_the_time_variable_read_through_the_abi() {
     let status = unsafe { (api().get_boolean)(inst.c, &vr("saturated"), 1, &mut saturated, 1) };
     assert_eq!((status, saturated, inst.real("u")), (fmi3OK, true, 1.0));
     inst.step(0.0, 0.25);
-    let (status, t) = inst.get_real_vr(fopid_fmu::fmi3::TIME_VALUE_REFERENCE);
+    let (status, t) = inst.get_real_vr(fopid_fmu::controller::model::FMI3_TIME_VALUE_REFERENCE);
     assert_eq!((status, t), (fmi3OK, 0.25));
 }
 

@@ -6,10 +6,13 @@
 //!   for `modelDescription.xml`.
 //! - [`model`]: the controller's model (parameters, inputs, controller, sample timing, its
 //!   FMU-state snapshot), without FFI.
-//! - [`model_description`]: the FMI 2.0 `modelDescription.xml` generated from that table.
+//! - [`model_description`]: the FMI 2.0 and 3.0 `modelDescription.xml` generated from that
+//!   table.
 pub mod model;
 pub mod model_description;
 pub mod variables;
 
+#[cfg(test)]
+mod fmi3_tests;
 #[cfg(test)]
 mod tests;

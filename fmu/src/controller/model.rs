@@ -548,6 +548,15 @@ impl Fmi2Model for Model {
     }
 }
 
+/// The controller in the FMI 3.0 shell: the same model; `time` takes value reference 1000,
+/// outside the table's range 0–26, so the FMI 2.0 table stays as it is.
+impl crate::fmi3::Fmi3Model for Model {
+    const TIME_VALUE_REFERENCE: u32 = FMI3_TIME_VALUE_REFERENCE;
+}
+
+/// Value reference of the independent variable `time` of the FMI 3.0 `FopidController.fmu`.
+pub const FMI3_TIME_VALUE_REFERENCE: u32 = 1000;
+
 /// Serialise an FMU state (instance state + model) into the versioned byte format
 /// ([`shell::serialize_state`] of the controller).
 pub fn serialize_state(state: ModelState, model: &Model) -> Result<Vec<u8>, ShellError> {

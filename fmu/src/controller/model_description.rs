@@ -1,5 +1,5 @@
-//! Generation of the FMU's `modelDescription.xml` (FMI 2.0 Co-Simulation) from the variable
-//! table in [`crate::controller::variables`], the single source of truth.
+//! Generation of the FMU's `modelDescription.xml` (FMI 2.0 and FMI 3.0 Co-Simulation) from the
+//! variable table in [`crate::controller::variables`], the single source of truth.
 //!
 //! The checked-in `modelDescription/FopidController.xml` must equal [`model_description`]
 //! (test `fmu/tests/model_description.rs`; `UPDATE_MODEL_DESCRIPTION=1` rewrites it).
@@ -16,10 +16,23 @@ pub fn model_description() -> String {
     write_model_description(&Model::new())
 }
 
+/// The FMI 3.0 `modelDescription.xml` of `FopidController.fmu`, written by the generic
+/// [`crate::fmi3::write_model_description`] from the same table.
+pub fn fmi3_model_description() -> String {
+    crate::fmi3::write_model_description(&Model::new())
+}
+
+/// Path of the FMI 3.0 binary inside its archive: `binaries/x86_64-linux/FopidController.so`.
+pub fn fmi3_binary_entry() -> String {
+    crate::fmi3::binary_entry(super::variables::MODEL_IDENTIFIER)
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::variables::{GUID, VARIABLES};
     use super::*;
+    use crate::fmi3::description::{log_category_description, type_name};
+    use crate::fmi3::model::check_time_value_reference;
 
     #[test]
     fn every_variable_appears_once_with_its_value_reference() {
@@ -33,5 +46,39 @@ mod tests {
         }
         assert!(xml.contains(r#"stepSize="0.001""#));
         assert!(xml.contains(GUID));
+    }
+
+    #[test]
+    fn every_variable_appears_once_with_its_fmi3_type_and_value_reference() {
+        let xml = fmi3_model_description();
+        for v in &VARIABLES {
+            let needle = format!(
+                r#"<{} name="{}" valueReference="{}""#,
+                type_name(v.var_type),
+                v.name,
+                v.value_reference
+            );
+            assert_eq!(xml.matches(&needle).count(), 1, "{}", v.name);
+        }
+        assert_eq!(xml.matches(r#"causality="independent""#).count(), 1);
+        assert!(xml.contains(&format!(r#"instantiationToken="{GUID}""#)));
+        assert!(
+            !xml.contains("fmi2"),
+            "an FMI 2.0 name leaked into the FMI 3.0 text"
+        );
+        assert!(!xml.contains("ScalarVariable"));
+    }
+
+    #[test]
+    fn the_time_variable_does_not_collide_with_the_table() {
+        assert_eq!(check_time_value_reference(&Model::new()), Ok(()));
+    }
+
+    #[test]
+    fn log_category_descriptions_name_the_fmi3_status() {
+        assert_eq!(
+            log_category_description("Every call that returns fmi2Error"),
+            "Every call that returns fmi3Error"
+        );
     }
 }

@@ -1,6 +1,8 @@
 //! The generic FMI 2.0 Co-Simulation shell (the `fmi2*` C ABI). Its models are the controller
 //! of `FopidController.fmu` ([`crate::controller::model`]), the robot world and the navigator.
 //!
+//! - [`c_args`]: the checked C arguments (arrays, values, strings, FMU-state handles), shared
+//!   with the FMI 3.0 shell.
 //! - [`types`]: the FMI 2.0 C types, written from the standard (no bindgen).
 //! - [`shell`]: the contract of one model with the generic shell ([`shell::Fmi2Model`]),
 //!   the shell's errors and the FMU-state framing.
@@ -15,6 +17,8 @@
 //! The shell knows nothing of fractional calculus or robots: a model maps its variables onto
 //! its own computation. There is no global mutable state: each instance owns everything it
 //! uses, so instances may run in different threads.
+#[allow(unsafe_code)] // raw C pointers into slices and strings
+pub mod c_args;
 pub mod description;
 #[allow(unsafe_code)] // the 34 C functions
 pub mod exports;

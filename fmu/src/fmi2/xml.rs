@@ -4,8 +4,8 @@
 use std::fmt::Write as _;
 
 use super::description::{
-    Causality, Initial, LOG_CATEGORIES, OutputDependencies, VarType, escape, format_real,
-    format_value,
+    Causality, DefaultExperiment, Initial, LOG_CATEGORIES, OutputDependencies, Unit, VarType,
+    escape, format_real, format_value,
 };
 use super::shell::Fmi2Model;
 
@@ -47,46 +47,10 @@ pub fn write_model_description<M: Fmi2Model>(model: &M) -> String {
     let _ = writeln!(x, r#"    canSerializeFMUstate="true""#);
     let _ = writeln!(x, r#"    providesDirectionalDerivative="false"/>"#);
 
-    let _ = writeln!(x, "  <UnitDefinitions>");
-    for unit in model.units() {
-        let _ = writeln!(x, r#"    <Unit name="{}">"#, escape(unit.name));
-        let mut base = String::new();
-        for (attribute, exponent) in [
-            ("kg", unit.kg),
-            ("m", unit.m),
-            ("s", unit.s),
-            ("rad", unit.rad),
-        ] {
-            if exponent != 0 {
-                let _ = write!(base, r#" {attribute}="{exponent}""#);
-            }
-        }
-        let _ = writeln!(x, "      <BaseUnit{base}/>");
-        let _ = writeln!(x, "    </Unit>");
-    }
-    let _ = writeln!(x, "  </UnitDefinitions>");
+    write_units(&mut x, model.units());
+    write_log_categories(&mut x, |description| description.to_string());
 
-    let _ = writeln!(x, "  <LogCategories>");
-    for (name, description) in LOG_CATEGORIES {
-        let _ = writeln!(
-            x,
-            r#"    <Category name="{name}" description="{}"/>"#,
-            escape(description)
-        );
-    }
-    let _ = writeln!(x, "  </LogCategories>");
-
-    let experiment = model.default_experiment();
-    let stop = experiment
-        .stop_time
-        .map(|t| format!(r#" stopTime="{}""#, format_real(t)))
-        .unwrap_or_default();
-    let _ = writeln!(
-        x,
-        r#"  <DefaultExperiment startTime="{}"{stop} stepSize="{}"/>"#,
-        format_real(experiment.start_time),
-        format_real(experiment.step_size)
-    );
+    write_default_experiment(&mut x, &model.default_experiment());
 
     let _ = writeln!(x, "  <ModelVariables>");
     for (i, v) in table.iter().enumerate() {
@@ -167,4 +131,55 @@ pub fn write_model_description<M: Fmi2Model>(model: &M) -> String {
     let _ = writeln!(x, "  </ModelStructure>");
     let _ = writeln!(x, "</fmiModelDescription>");
     x
+}
+
+/// `<UnitDefinitions>`: one `<Unit>` with its `<BaseUnit>` exponents per unit (the same
+/// element in FMI 2.0 and 3.0).
+pub(crate) fn write_units(x: &mut String, units: &[Unit]) {
+    let _ = writeln!(x, "  <UnitDefinitions>");
+    for unit in units {
+        let _ = writeln!(x, r#"    <Unit name="{}">"#, escape(unit.name));
+        let mut base = String::new();
+        for (attribute, exponent) in [
+            ("kg", unit.kg),
+            ("m", unit.m),
+            ("s", unit.s),
+            ("rad", unit.rad),
+        ] {
+            if exponent != 0 {
+                let _ = write!(base, r#" {attribute}="{exponent}""#);
+            }
+        }
+        let _ = writeln!(x, "      <BaseUnit{base}/>");
+        let _ = writeln!(x, "    </Unit>");
+    }
+    let _ = writeln!(x, "  </UnitDefinitions>");
+}
+
+/// `<LogCategories>`: the shell's categories ([`LOG_CATEGORIES`]), each description passed
+/// through `describe` (FMI 3.0 names its own status there).
+pub(crate) fn write_log_categories(x: &mut String, describe: impl Fn(&str) -> String) {
+    let _ = writeln!(x, "  <LogCategories>");
+    for (name, description) in LOG_CATEGORIES {
+        let _ = writeln!(
+            x,
+            r#"    <Category name="{name}" description="{}"/>"#,
+            escape(&describe(description))
+        );
+    }
+    let _ = writeln!(x, "  </LogCategories>");
+}
+
+/// `<DefaultExperiment>` with its start time, stop time (if any) and step size.
+pub(crate) fn write_default_experiment(x: &mut String, experiment: &DefaultExperiment) {
+    let stop = experiment
+        .stop_time
+        .map(|t| format!(r#" stopTime="{}""#, format_real(t)))
+        .unwrap_or_default();
+    let _ = writeln!(
+        x,
+        r#"  <DefaultExperiment startTime="{}"{stop} stepSize="{}"/>"#,
+        format_real(experiment.start_time),
+        format_real(experiment.step_size)
+    );
 }

@@ -1,32 +1,24 @@
-//! Generation of the FMI 3.0 `modelDescription.xml` of `FopidController.fmu` (FMI 3.0
-//! Co-Simulation) from the variable table in [`crate::controller::variables`], the single source of truth
-//! it shares with the FMI 2.0 description ([`crate::controller::model_description`]).
+//! The generic FMI 3.0 `modelDescription.xml` writer ([`write_model_description`]) of a model
+//! of the FMI 3.0 shell, from the same variable table as its FMI 2.0 description
+//! ([`crate::fmi2::xml::write_model_description`]), so the two cannot disagree.
 //!
 //! The FMI 2.0 → 3.0 mapping: `<ScalarVariable><Real/>` → `<Float64>`, `<Integer>` → `<Int32>`
-//! (with `min`/`max`), `<Boolean>` → `<Boolean>`, the attributes moving onto the typed element;
-//! `guid` → `instantiationToken` (the same string, [`GUID`]); `<ModelStructure>` refers to
-//! value references instead of indices (`<Output>`, `<InitialUnknown>`). FMI 3.0 also requires
-//! exactly one variable with `causality="independent"`: [`TIME_NAME`] with value reference
-//! [`TIME_VALUE_REFERENCE`], which is not in the FMI 2.0 table (FMI 2.0 has no such variable).
-//!
-//! The checked-in `modelDescription/FopidController.fmi3.xml` must equal [`model_description`]
-//! (test `fmu/tests/fmi3_model_description.rs`; `UPDATE_MODEL_DESCRIPTION=1` rewrites it).
+//! (with `min`/`max`), `<Boolean>` → `<Boolean>`, `<String>` → `<String>` with a `<Start>`
+//! child, the attributes moving onto the typed element; `guid` → `instantiationToken` (the
+//! same string); `<ModelStructure>` refers to value references instead of indices
+//! (`<Output>`, `<InitialUnknown>`). FMI 3.0 also requires exactly one variable with
+//! `causality="independent"`: [`TIME_NAME`] with the model's
+//! [`Fmi3Model::TIME_VALUE_REFERENCE`], which is not in the FMI 2.0 table (FMI 2.0 has no such
+//! variable).
 
 use std::fmt::Write as _;
 
-use crate::controller::variables::{
-    Causality, GUID, Initial, LOG_CATEGORIES, MODEL_IDENTIFIER, UNITS, VARIABLES, Value, VarType,
-    Variable,
+use super::TIME_NAME;
+use super::model::Fmi3Model;
+use crate::fmi2::description::{
+    Causality, Initial, OutputDependencies, VarType, Variable, escape, format_value,
 };
-use crate::core::Parameters;
-use crate::fmi2::description::{escape, format_real};
-
-/// Name of the independent variable (simulation time).
-pub const TIME_NAME: &str = "time";
-
-/// Value reference of the independent variable: outside the range the table uses (0–26), so
-/// the FMI 2.0 table stays as it is; a test checks that no table row uses it.
-pub const TIME_VALUE_REFERENCE: u32 = 1000;
+use crate::fmi2::xml::{write_default_experiment, write_log_categories, write_units};
 
 /// The FMI 3.0 element name of a variable's type.
 pub fn type_name(ty: VarType) -> &'static str {
@@ -38,31 +30,27 @@ pub fn type_name(ty: VarType) -> &'static str {
     }
 }
 
-fn format_value(value: Value) -> String {
-    match value {
-        Value::Real(x) => format_real(x),
-        Value::Integer(n) => n.to_string(),
-        Value::Boolean(b) => b.to_string(),
-    }
-}
-
 /// The description of a log category for FMI 3.0: the table's text names FMI 2.0's status
 /// (`fmi2Error`), which is `fmi3Error` here.
 pub fn log_category_description(description: &str) -> String {
     description.replace("fmi2Error", "fmi3Error")
 }
 
-/// The outputs' direct dependencies: every input (the controller has direct feedthrough at the
-/// current sample), as value references in table order.
-pub fn output_dependencies() -> Vec<u32> {
-    VARIABLES
-        .iter()
-        .filter(|v| v.causality == Causality::Input)
-        .map(|v| v.value_reference)
-        .collect()
+/// The direct dependencies of the output `output` within a step, as value references in
+/// table order: every input for a feedthrough output, none for a state output.
+pub fn output_dependencies<M: Fmi3Model>(model: &M, output: &Variable<M::Id>) -> Vec<u32> {
+    match model.output_dependencies(output) {
+        OutputDependencies::AllInputs => model
+            .variables()
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+            .map(|v| v.value_reference)
+            .collect(),
+        OutputDependencies::NoInputs => Vec::new(),
+    }
 }
 
-fn write_variable(x: &mut String, v: &Variable) {
+fn write_variable<M: Fmi3Model>(x: &mut String, model: &M, v: &Variable<M::Id>) {
     let _ = write!(
         x,
         r#"    <{} name="{}" valueReference="{}" description="{}" causality="{}" variability="{}""#,
@@ -85,32 +73,40 @@ fn write_variable(x: &mut String, v: &Variable) {
     if let Some(max) = v.max {
         let _ = write!(x, r#" max="{max}""#);
     }
-    if let Some(start) = v.start() {
+    if v.var_type == VarType::String {
+        // FMI 3.0 §2.4.7.5: a String's start value is a child element.
+        match model.string_start(v) {
+            Some(start) => {
+                let _ = writeln!(x, ">");
+                let _ = writeln!(x, r#"      <Start value="{}"/>"#, escape(&start));
+                let _ = writeln!(x, "    </String>");
+            }
+            None => {
+                let _ = writeln!(x, "/>");
+            }
+        }
+        return;
+    }
+    if let Some(start) = model.start(v) {
         let _ = write!(x, r#" start="{}""#, format_value(start));
     }
     let _ = writeln!(x, "/>");
 }
 
-/// The complete FMI 3.0 `modelDescription.xml` of `FopidController.fmu` (Co-Simulation).
+/// The complete FMI 3.0 `modelDescription.xml` (Co-Simulation) of `model`.
 ///
-/// Deterministic (no generation date), so the checked-in copy can be compared byte for byte.
-pub fn model_description() -> String {
-    let defaults = Parameters::default();
+/// Deterministic (no generation date), so a checked-in copy can be compared byte for byte.
+pub fn write_model_description<M: Fmi3Model>(model: &M) -> String {
+    let identifier = M::MODEL_IDENTIFIER;
+    let table = model.variables();
     let mut x = String::new();
     // `write!` into a String cannot fail; the results are ignored on purpose.
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(x, "<fmiModelDescription");
     let _ = writeln!(x, r#"  fmiVersion="3.0""#);
-    let _ = writeln!(x, r#"  modelName="{MODEL_IDENTIFIER}""#);
-    let _ = writeln!(x, r#"  instantiationToken="{GUID}""#);
-    let _ = writeln!(
-        x,
-        r#"  description="{}""#,
-        escape(
-            "Fractional-order PID controller (FOPID, PI^lambda D^mu, eq. 22-23): \
-             u = Kp*e + Ki*D^-lambda e + Kd*D^mu e, sampled every Ts"
-        )
-    );
+    let _ = writeln!(x, r#"  modelName="{identifier}""#);
+    let _ = writeln!(x, r#"  instantiationToken="{}""#, model.guid());
+    let _ = writeln!(x, r#"  description="{}""#, escape(M::DESCRIPTION));
     let _ = writeln!(x, r#"  version="{}""#, env!("CARGO_PKG_VERSION"));
     let _ = writeln!(x, r#"  license="{}""#, escape(env!("CARGO_PKG_LICENSE")));
     let _ = writeln!(
@@ -121,78 +117,58 @@ pub fn model_description() -> String {
     let _ = writeln!(x, r#"  variableNamingConvention="flat">"#);
 
     let _ = writeln!(x, "  <CoSimulation");
-    let _ = writeln!(x, r#"    modelIdentifier="{MODEL_IDENTIFIER}""#);
-    let _ = writeln!(x, r#"    needsExecutionTool="false""#);
-    let _ = writeln!(x, r#"    canBeInstantiatedOnlyOncePerProcess="false""#);
-    let _ = writeln!(x, r#"    canGetAndSetFMUState="true""#);
-    let _ = writeln!(x, r#"    canSerializeFMUState="true""#);
-    let _ = writeln!(x, r#"    providesDirectionalDerivatives="false""#);
-    let _ = writeln!(x, r#"    providesAdjointDerivatives="false""#);
-    let _ = writeln!(x, r#"    providesPerElementDependencies="true""#);
-    let _ = writeln!(x, r#"    canHandleVariableCommunicationStepSize="true""#);
+    let _ = writeln!(x, r#"    modelIdentifier="{identifier}""#);
+    for (attribute, value) in [
+        ("needsExecutionTool", false),
+        ("canBeInstantiatedOnlyOncePerProcess", false),
+        ("canGetAndSetFMUState", true),
+        ("canSerializeFMUState", true),
+        ("providesDirectionalDerivatives", false),
+        ("providesAdjointDerivatives", false),
+        ("providesPerElementDependencies", true),
+        ("canHandleVariableCommunicationStepSize", true),
+    ] {
+        let _ = writeln!(x, r#"    {attribute}="{value}""#);
+    }
     let _ = writeln!(x, r#"    maxOutputDerivativeOrder="0""#);
-    let _ = writeln!(x, r#"    providesIntermediateUpdate="false""#);
-    let _ = writeln!(x, r#"    mightReturnEarlyFromDoStep="false""#);
-    let _ = writeln!(x, r#"    canReturnEarlyAfterIntermediateUpdate="false""#);
-    let _ = writeln!(x, r#"    hasEventMode="false""#);
+    for attribute in [
+        "providesIntermediateUpdate",
+        "mightReturnEarlyFromDoStep",
+        "canReturnEarlyAfterIntermediateUpdate",
+        "hasEventMode",
+    ] {
+        let _ = writeln!(x, r#"    {attribute}="false""#);
+    }
     let _ = writeln!(x, r#"    providesEvaluateDiscreteStates="false"/>"#);
 
-    let _ = writeln!(x, "  <UnitDefinitions>");
-    for unit in &UNITS {
-        let _ = writeln!(x, r#"    <Unit name="{}">"#, escape(unit.name));
-        let mut base = String::new();
-        if unit.s != 0 {
-            let _ = write!(base, r#" s="{}""#, unit.s);
-        }
-        if unit.rad != 0 {
-            let _ = write!(base, r#" rad="{}""#, unit.rad);
-        }
-        let _ = writeln!(x, "      <BaseUnit{base}/>");
-        let _ = writeln!(x, "    </Unit>");
-    }
-    let _ = writeln!(x, "  </UnitDefinitions>");
-
-    let _ = writeln!(x, "  <LogCategories>");
-    for (name, description) in LOG_CATEGORIES {
-        let _ = writeln!(
-            x,
-            r#"    <Category name="{name}" description="{}"/>"#,
-            escape(&log_category_description(description))
-        );
-    }
-    let _ = writeln!(x, "  </LogCategories>");
-
-    let _ = writeln!(
-        x,
-        r#"  <DefaultExperiment startTime="0" stepSize="{}"/>"#,
-        format_real(defaults.ts)
-    );
+    write_units(&mut x, model.units());
+    write_log_categories(&mut x, log_category_description);
+    write_default_experiment(&mut x, &model.default_experiment());
 
     let _ = writeln!(x, "  <ModelVariables>");
     let _ = writeln!(
         x,
-        r#"    <Float64 name="{TIME_NAME}" valueReference="{TIME_VALUE_REFERENCE}" description="Simulation time (the independent variable)" causality="independent" variability="continuous" unit="s"/>"#
+        r#"    <Float64 name="{TIME_NAME}" valueReference="{}" description="Simulation time (the independent variable)" causality="independent" variability="continuous" unit="s"/>"#,
+        M::TIME_VALUE_REFERENCE
     );
-    for v in &VARIABLES {
-        write_variable(&mut x, v);
+    for v in table {
+        write_variable(&mut x, model, v);
     }
     let _ = writeln!(x, "  </ModelVariables>");
 
-    // Outputs depend directly on both inputs at the current sample (feedthrough). Their
-    // initial values depend on all knowns (inputs and parameters): no `dependencies` list,
-    // which FMI 3.0 §2.4.8 reads as "depends on all knowns".
-    let inputs = output_dependencies();
-    let dependencies = inputs
-        .iter()
-        .map(u32::to_string)
-        .collect::<Vec<_>>()
-        .join(" ");
-    let kinds = vec!["dependent"; inputs.len()].join(" ");
-    let outputs = VARIABLES
-        .iter()
-        .filter(|v| v.causality == Causality::Output);
+    // Each output lists its direct dependencies within a step. Initial values depend on all
+    // knowns (inputs and parameters): no `dependencies` list, which FMI 3.0 §2.4.8 reads as
+    // "depends on all knowns".
+    let outputs = table.iter().filter(|v| v.causality == Causality::Output);
     let _ = writeln!(x, "  <ModelStructure>");
     for v in outputs.clone() {
+        let inputs = output_dependencies(model, v);
+        let dependencies = inputs
+            .iter()
+            .map(u32::to_string)
+            .collect::<Vec<_>>()
+            .join(" ");
+        let kinds = vec!["dependent"; inputs.len()].join(" ");
         let _ = writeln!(
             x,
             r#"    <Output valueReference="{}" dependencies="{dependencies}" dependenciesKind="{kinds}"/> <!-- {} -->"#,
@@ -209,48 +185,4 @@ pub fn model_description() -> String {
     let _ = writeln!(x, "  </ModelStructure>");
     let _ = writeln!(x, "</fmiModelDescription>");
     x
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_variable_appears_once_with_its_fmi3_type_and_value_reference() {
-        let xml = model_description();
-        for v in &VARIABLES {
-            let needle = format!(
-                r#"<{} name="{}" valueReference="{}""#,
-                type_name(v.var_type),
-                v.name,
-                v.value_reference
-            );
-            assert_eq!(xml.matches(&needle).count(), 1, "{}", v.name);
-        }
-        assert_eq!(xml.matches(r#"causality="independent""#).count(), 1);
-        assert!(xml.contains(&format!(r#"instantiationToken="{GUID}""#)));
-        assert!(
-            !xml.contains("fmi2"),
-            "an FMI 2.0 name leaked into the FMI 3.0 text"
-        );
-        assert!(!xml.contains("ScalarVariable"));
-    }
-
-    #[test]
-    fn the_time_variable_does_not_collide_with_the_table() {
-        assert!(
-            VARIABLES
-                .iter()
-                .all(|v| v.value_reference != TIME_VALUE_REFERENCE)
-        );
-        assert!(VARIABLES.iter().all(|v| v.name != TIME_NAME));
-    }
-
-    #[test]
-    fn log_category_descriptions_name_the_fmi3_status() {
-        assert_eq!(
-            log_category_description("Every call that returns fmi2Error"),
-            "Every call that returns fmi3Error"
-        );
-    }
 }

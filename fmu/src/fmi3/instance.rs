@@ -1,30 +1,31 @@
-//! One FMI 3.0 Co-Simulation instance of `FopidController`, without FFI: identity, logging,
-//! the state machine ([`super::state`]), the controller model and the FMU states it handed out.
+//! One FMI 3.0 Co-Simulation instance of a model ([`Fmi3Model`]), without FFI: identity,
+//! logging, the state machine ([`super::state`]), the model and the FMU states it handed out.
 //!
 //! The behaviour (parameters, inputs, sampling, feedthrough, limits, the FMU-state payload) is
-//! the FMI 2.0 FMU's [`Model`], unchanged, so both FMUs compute the same numbers to the bit.
-//! This type adds what FMI 3.0 does differently: instantiation arguments, the state table and
-//! its error rule (fmi3Error → Terminated), typed getters/setters with `nValues`, the
+//! the model's FMI 2.0 behaviour, unchanged, so both FMUs of a model compute the same numbers
+//! to the bit. This type adds what FMI 3.0 does differently: instantiation arguments, the state
+//! table and its error rule (fmi3Error → Terminated), typed getters/setters with `nValues`, the
 //! independent variable `time`, fmi3DoStep's out-arguments and per-element dependencies.
 //!
-//! The `fopid-controller-fmi3` crate turns C pointers into the slices and strings taken here
-//! and exports the `fmi3*` symbols; everything that can be decided without `unsafe` is here.
+//! [`crate::export_fmi3!`] turns C pointers into the slices and strings taken here and exports
+//! the `fmi3*` symbols; everything that can be decided without `unsafe` is here.
 
 use std::collections::HashMap;
 use std::ffi::CStr;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use super::description::{TIME_NAME, TIME_VALUE_REFERENCE, output_dependencies, type_name};
+use super::TIME_NAME;
+use super::description::{output_dependencies, type_name};
+pub use super::error::Fmi3Error;
+use super::model::{Fmi3Model, resource_uri};
 use super::state::{Fmi3State, Function};
 use super::types::{
     fmi3DependencyKind, fmi3Dependent, fmi3Error, fmi3OK, fmi3Status, fmi3ValueReference,
 };
-use crate::controller::model::{self, Model, ShellError};
-use crate::controller::model_description::format_real;
-use crate::controller::variables::{
-    self, Causality, GUID, LOG_CATEGORIES, MODEL_IDENTIFIER, Value, Variable,
+use crate::fmi2::description::{Causality, LOG_CATEGORIES, Value, Variable, format_real};
+use crate::fmi2::shell::{
+    check_fixed_parameter_settable, check_stop_time, deserialize_state, serialize_state,
 };
-use crate::fmi2::shell::{check_fixed_parameter_settable, check_stop_time};
 
 /// Log category of mode changes and FMU-state events.
 pub const LOG_EVENTS: &str = "logEvents";
@@ -38,76 +39,13 @@ pub trait LogSink: Send {
     fn log(&self, status: fmi3Status, category: &str, message: &str);
 }
 
-/// An error of an FMI 3.0 call, shown to the importer through the logger. The messages name
-/// the offending variable, value reference or argument.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum Fmi3Error {
-    /// The call is not allowed in the current state.
-    #[error("Illegal call sequence: {function} is not allowed in state {state}{}", .reason.map(|r| format!(" ({r})")).unwrap_or_default())]
-    IllegalCallSequence {
-        /// C name of the function.
-        function: &'static str,
-        /// The instance's state.
-        state: Fmi3State,
-        /// Why the function is never legal for this FMU, if it is not.
-        reason: Option<&'static str>,
-    },
-    /// A NULL pointer where the standard requires a valid one.
-    #[error("argument {argument} is NULL{detail}")]
-    NullPointer {
-        /// Argument name as in the standard.
-        argument: &'static str,
-        /// Context (e.g. the array length).
-        detail: String,
-    },
-    /// A pointer that is not aligned for its type.
-    #[error("argument {argument} is not aligned for its type")]
-    Misaligned {
-        /// Argument name as in the standard.
-        argument: &'static str,
-    },
-    /// No variable of the requested type has this value reference.
-    #[error("unknown value reference {vr}{hint}")]
-    UnknownValueReference {
-        /// The value reference.
-        vr: fmi3ValueReference,
-        /// What it actually is, or that nothing has it.
-        hint: String,
-    },
-    /// A variable that cannot be set now.
-    #[error("{name} (value reference {vr}) cannot be set: {reason}")]
-    NotSettable {
-        /// Variable name.
-        name: &'static str,
-        /// Value reference.
-        vr: fmi3ValueReference,
-        /// Why.
-        reason: String,
-    },
-    /// An argument outside its valid range (array lengths, step sizes, instantiation flags).
-    #[error("{0}")]
-    BadArgument(String),
-    /// An FMU-state handle that is not a live state of this instance.
-    #[error("FMU state rejected: {0}")]
-    BadFmuState(String),
-    /// A feature this FMU does not provide.
-    #[error("not supported by FopidController: {0}")]
-    Unsupported(&'static str),
-    /// An error of the shared controller model (parameters, inputs, timing, FMU-state bytes).
-    #[error(transparent)]
-    Model(#[from] ShellError),
-    /// A panic inside the FMU (a bug); the instance is put in state Terminated.
-    #[error("internal error (caught panic): {0}")]
-    Panic(String),
-}
-
 /// An in-memory FMU state (`fmi3FMUState` points at one of these, owned by the instance).
 #[derive(Debug, Clone)]
-pub struct SavedState {
+pub struct SavedState<M> {
     /// The state machine state at the time of the snapshot.
     pub state: Fmi3State,
     /// The model at that time.
-    pub model: Model,
+    pub model: M,
 }
 
 /// The arguments of `fmi3InstantiateCoSimulation`, as Rust values.
@@ -117,7 +55,7 @@ pub struct CoSimulationArgs<'a> {
     pub instance_name: Option<&'a str>,
     /// `instantiationToken` (None = NULL).
     pub instantiation_token: Option<&'a str>,
-    /// `resourcePath` (None = NULL: no resources, which this FMU does not need).
+    /// `resourcePath` (None = NULL: no resources).
     pub resource_path: Option<&'a str>,
     /// `loggingOn`.
     pub logging_on: bool,
@@ -129,21 +67,21 @@ pub struct CoSimulationArgs<'a> {
     pub required_intermediate_variables: &'a [fmi3ValueReference],
 }
 
-/// An FMI 3.0 Co-Simulation instance.
-pub struct Instance {
+/// An FMI 3.0 Co-Simulation instance of model `M`.
+pub struct Instance<M: Fmi3Model> {
     name: String,
     resource_path: Option<String>,
     logger: Box<dyn LogSink>,
     log_events: bool,
     log_errors: bool,
     state: Fmi3State,
-    model: Model,
+    model: M,
     /// stopTime of fmi3EnterInitializationMode, if defined (checked by fmi3DoStep).
     stop_time: Option<f64>,
-    fmu_states: HashMap<usize, Box<SavedState>>,
+    fmu_states: HashMap<usize, Box<SavedState<M>>>,
 }
 
-impl std::fmt::Debug for Instance {
+impl<M: Fmi3Model> std::fmt::Debug for Instance<M> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Instance")
             .field("name", &self.name)
@@ -167,7 +105,11 @@ fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
 
 /// Log why an instantiation function returned NULL (always: FMI 3.0 §2.3.1 requires the
 /// reason whenever NULL is returned, whatever `loggingOn`).
-fn refuse(logger: &dyn LogSink, function: &str, message: &str) -> Option<Instance> {
+fn refuse<M: Fmi3Model>(
+    logger: &dyn LogSink,
+    function: &str,
+    message: &str,
+) -> Option<Instance<M>> {
     logger.log(
         fmi3Error,
         LOG_STATUS_ERROR,
@@ -178,21 +120,26 @@ fn refuse(logger: &dyn LogSink, function: &str, message: &str) -> Option<Instanc
 
 /// Log that `fmi3InstantiateModelExchange` or `fmi3InstantiateScheduledExecution` is not
 /// available (the FMU has only a `<CoSimulation>` element); the caller returns NULL.
-pub fn refuse_interface(logger: &dyn LogSink, function: &str, interface: &str) {
-    refuse(
+pub fn refuse_interface<M: Fmi3Model>(logger: &dyn LogSink, function: &str, interface: &str) {
+    refuse::<M>(
         logger,
         function,
         &format!(
-            "{MODEL_IDENTIFIER} is a Co-Simulation FMU: its modelDescription.xml has no \
-             <{interface}> element (use fmi3InstantiateCoSimulation)"
+            "{} is a Co-Simulation FMU: its modelDescription.xml has no \
+             <{interface}> element (use fmi3InstantiateCoSimulation)",
+            M::MODEL_IDENTIFIER
         ),
     );
 }
 
-/// The variable of FMI 3.0 type `ty` with value reference `vr`.
-fn lookup(vr: fmi3ValueReference, ty: &'static str) -> Result<&'static Variable, Fmi3Error> {
-    match variables::by_value_reference(vr) {
-        Some(v) if type_name(v.var_type) == ty => Ok(v),
+/// The variable of FMI 3.0 type `ty` with value reference `vr` in `model`'s table.
+fn lookup<M: Fmi3Model>(
+    model: &M,
+    vr: fmi3ValueReference,
+    ty: &'static str,
+) -> Result<Variable<M::Id>, Fmi3Error> {
+    match model.by_value_reference(vr) {
+        Some(v) if type_name(v.var_type) == ty => Ok(*v),
         Some(v) => Err(Fmi3Error::UnknownValueReference {
             vr,
             hint: format!(
@@ -201,7 +148,7 @@ fn lookup(vr: fmi3ValueReference, ty: &'static str) -> Result<&'static Variable,
                 v.name
             ),
         }),
-        None if vr == TIME_VALUE_REFERENCE => Err(Fmi3Error::UnknownValueReference {
+        None if vr == M::TIME_VALUE_REFERENCE => Err(Fmi3Error::UnknownValueReference {
             vr,
             hint: format!(
                 ": it is not of type {ty} (value reference {vr} is the Float64 variable \
@@ -210,17 +157,22 @@ fn lookup(vr: fmi3ValueReference, ty: &'static str) -> Result<&'static Variable,
         }),
         None => Err(Fmi3Error::UnknownValueReference {
             vr,
-            hint: format!(": {MODEL_IDENTIFIER} has no {ty} variable with this value reference"),
+            hint: format!(
+                ": {} has no {ty} variable with this value reference",
+                M::MODEL_IDENTIFIER
+            ),
         }),
     }
 }
 
-/// Every variable of this FMU is a scalar, so `nValues` must equal `nValueReferences`.
-fn check_counts(n_value_references: usize, n_values: usize) -> Result<(), Fmi3Error> {
+/// Every variable of the shell's models is a scalar, so `nValues` must equal
+/// `nValueReferences`.
+fn check_counts<M: Fmi3Model>(n_value_references: usize, n_values: usize) -> Result<(), Fmi3Error> {
     if n_values != n_value_references {
         return Err(Fmi3Error::BadArgument(format!(
             "nValues = {n_values} but the {n_value_references} value references need \
-             {n_value_references} values (every variable of {MODEL_IDENTIFIER} is a scalar)"
+             {n_value_references} values (every variable of {} is a scalar)",
+            M::MODEL_IDENTIFIER
         )));
     }
     Ok(())
@@ -247,14 +199,15 @@ fn boolean_of(value: Value) -> bool {
     }
 }
 
-impl Instance {
+impl<M: Fmi3Model> Instance<M> {
     /// `fmi3InstantiateCoSimulation`: a new instance in state Instantiated, or None (with the
     /// reason logged to `logger`) for a NULL/blank name, a NULL or foreign instantiation
-    /// token, `eventModeUsed`, or required intermediate variables.
+    /// token, `eventModeUsed`, required intermediate variables, or a model that cannot be
+    /// instantiated (e.g. unreadable resources).
     pub fn instantiate_co_simulation(
         args: CoSimulationArgs<'_>,
         logger: Box<dyn LogSink>,
-    ) -> Option<Instance> {
+    ) -> Option<Instance<M>> {
         const F: &str = "fmi3InstantiateCoSimulation";
         let Some(name) = args.instance_name.filter(|n| !n.trim().is_empty()) else {
             return refuse(
@@ -266,13 +219,19 @@ impl Instance {
         let Some(token) = args.instantiation_token else {
             return refuse(&*logger, F, "instantiationToken is NULL");
         };
-        if token != GUID {
+        let resources = args.resource_path.map(resource_uri);
+        let model = match M::instantiate(resources.as_deref()) {
+            Ok(model) => model,
+            Err(e) => return refuse(&*logger, F, &e.to_string()),
+        };
+        let guid = model.guid();
+        if token != guid {
             return refuse(
                 &*logger,
                 F,
                 &format!(
                     "instantiationToken \"{token}\" does not match the token of this binary \
-                     \"{GUID}\" (modelDescription.xml and binary come from different builds)"
+                     \"{guid}\" (modelDescription.xml and binary come from different builds)"
                 ),
             );
         }
@@ -280,8 +239,10 @@ impl Instance {
             return refuse(
                 &*logger,
                 F,
-                "eventModeUsed = true, but FopidController has no Event Mode \
-                 (hasEventMode=\"false\")",
+                &format!(
+                    "eventModeUsed = true, but {} has no Event Mode (hasEventMode=\"false\")",
+                    M::MODEL_IDENTIFIER
+                ),
             );
         }
         if let Some(&vr) = args.required_intermediate_variables.first() {
@@ -290,8 +251,8 @@ impl Instance {
                 F,
                 &format!(
                     "requiredIntermediateVariables lists value reference {vr}, but no variable \
-                     of {MODEL_IDENTIFIER} has intermediateUpdate=\"true\" \
-                     (providesIntermediateUpdate=\"false\")"
+                     of {} has intermediateUpdate=\"true\" (providesIntermediateUpdate=\"false\")",
+                    M::MODEL_IDENTIFIER
                 ),
             );
         }
@@ -302,13 +263,13 @@ impl Instance {
             log_events: args.logging_on,
             log_errors: args.logging_on,
             state: Fmi3State::Instantiated,
-            model: Model::new(),
+            model,
             stop_time: None,
             fmu_states: HashMap::new(),
         };
         inst.log_event(&format!(
-            "{F}: instance \"{name}\" of {MODEL_IDENTIFIER} created (resources: {}, early \
-             return {})",
+            "{F}: instance \"{name}\" of {} created (resources: {}, early return {})",
+            M::MODEL_IDENTIFIER,
             inst.resource_path.as_deref().unwrap_or("none"),
             if args.early_return_allowed {
                 "allowed but never used"
@@ -329,8 +290,8 @@ impl Instance {
         self.state
     }
 
-    /// The controller model.
-    pub fn model(&self) -> &Model {
+    /// The model.
+    pub fn model(&self) -> &M {
         &self.model
     }
 
@@ -354,7 +315,7 @@ impl Instance {
     pub fn run(
         &mut self,
         function: Function,
-        body: impl FnOnce(&mut Instance) -> Result<(), Fmi3Error>,
+        body: impl FnOnce(&mut Instance<M>) -> Result<(), Fmi3Error>,
     ) -> fmi3Status {
         let outcome = catch_unwind(AssertUnwindSafe(|| {
             if !function.allowed_in(self.state) {
@@ -420,8 +381,9 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi3EnterInitializationMode`: the experiment (samples at startTime + k·Ts, optional
-    /// stop time); the tolerance is ignored (the controller is a discrete-time system).
+    /// `fmi3EnterInitializationMode`: the experiment (start time, optional stop time), as the
+    /// model's `fmi2SetupExperiment`; the tolerance is not used by the shell's models (they
+    /// are sampled or fixed-step systems).
     pub fn enter_initialization_mode(
         &mut self,
         tolerance: Option<f64>,
@@ -440,19 +402,14 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi3ExitInitializationMode`: builds the controller (invalid parameters are reported
-    /// here with the core's message naming the parameter) and enters Step Mode.
+    /// `fmi3ExitInitializationMode`: the model checks its parameters and builds what runs
+    /// (an invalid parameter is reported here, named), and the instance enters Step Mode.
     pub fn exit_initialization_mode(&mut self) -> Result<(), Fmi3Error> {
         self.model.exit_initialization()?;
         self.state = Fmi3State::StepMode;
-        let p = self.model.params();
         self.log_event(&format!(
-            "fmi3ExitInitializationMode: method {}, lambda {}, mu {}, Ts {} s, start time {} s",
-            p.method.code(),
-            p.lambda,
-            p.mu,
-            p.ts,
-            self.model.time()
+            "fmi3ExitInitializationMode: {}",
+            self.model.initialization_summary()
         ));
         Ok(())
     }
@@ -466,8 +423,9 @@ impl Instance {
 
     /// `fmi3Reset`: back to Instantiated with every start value (FMU states stay valid).
     pub fn reset(&mut self) -> Result<(), Fmi3Error> {
+        let resources = self.resource_path.as_deref().map(resource_uri);
+        self.model = M::instantiate(resources.as_deref())?;
         self.state = Fmi3State::Instantiated;
-        self.model = Model::new();
         self.stop_time = None;
         self.log_event("fmi3Reset");
         Ok(())
@@ -475,7 +433,7 @@ impl Instance {
 
     /// Read one variable (outputs are computed for the current sample from the current
     /// inputs, exactly as in the FMI 2.0 FMU).
-    fn get(&mut self, var: &'static Variable) -> Result<Value, Fmi3Error> {
+    fn get(&mut self, var: &Variable<M::Id>) -> Result<Value, Fmi3Error> {
         if self.state == Fmi3State::Instantiated && var.causality == Causality::Output {
             return Err(Fmi3Error::BadArgument(format!(
                 "{} (value reference {}) is an output with initial=\"calculated\": it has no \
@@ -486,9 +444,9 @@ impl Instance {
         Ok(self.model.get(var)?)
     }
 
-    /// Write one variable: inputs (finite only) and parameters before the end of
-    /// initialisation; in Step Mode inputs and the tunable gains `Kp`, `Ki`, `Kd`.
-    fn set(&mut self, var: &'static Variable, value: Value) -> Result<(), Fmi3Error> {
+    /// Write one variable: fixed parameters only before the end of initialisation; what else
+    /// may be set when is the model's rule (FMI 2.0 §2.2.7 mapped by [`Fmi3State::to_payload`]).
+    fn set(&mut self, var: &Variable<M::Id>, value: Value) -> Result<(), Fmi3Error> {
         check_fixed_parameter_settable(
             var,
             self.state.initialized(),
@@ -504,12 +462,13 @@ impl Instance {
         vrs: &[fmi3ValueReference],
         values: &mut [f64],
     ) -> Result<(), Fmi3Error> {
-        check_counts(vrs.len(), values.len())?;
+        check_counts::<M>(vrs.len(), values.len())?;
         for (&vr, slot) in vrs.iter().zip(values) {
-            *slot = if vr == TIME_VALUE_REFERENCE {
+            *slot = if vr == M::TIME_VALUE_REFERENCE {
                 self.model.time()
             } else {
-                real_of(self.get(lookup(vr, "Float64")?)?)
+                let var = lookup(&self.model, vr, "Float64")?;
+                real_of(self.get(&var)?)
             };
         }
         Ok(())
@@ -521,9 +480,10 @@ impl Instance {
         vrs: &[fmi3ValueReference],
         values: &mut [i32],
     ) -> Result<(), Fmi3Error> {
-        check_counts(vrs.len(), values.len())?;
+        check_counts::<M>(vrs.len(), values.len())?;
         for (&vr, slot) in vrs.iter().zip(values) {
-            *slot = integer_of(self.get(lookup(vr, "Int32")?)?);
+            let var = lookup(&self.model, vr, "Int32")?;
+            *slot = integer_of(self.get(&var)?);
         }
         Ok(())
     }
@@ -534,9 +494,10 @@ impl Instance {
         vrs: &[fmi3ValueReference],
         values: &mut [bool],
     ) -> Result<(), Fmi3Error> {
-        check_counts(vrs.len(), values.len())?;
+        check_counts::<M>(vrs.len(), values.len())?;
         for (&vr, slot) in vrs.iter().zip(values) {
-            *slot = boolean_of(self.get(lookup(vr, "Boolean")?)?);
+            let var = lookup(&self.model, vr, "Boolean")?;
+            *slot = boolean_of(self.get(&var)?);
         }
         Ok(())
     }
@@ -548,9 +509,9 @@ impl Instance {
         vrs: &[fmi3ValueReference],
         values: &[f64],
     ) -> Result<(), Fmi3Error> {
-        check_counts(vrs.len(), values.len())?;
+        check_counts::<M>(vrs.len(), values.len())?;
         for (&vr, &x) in vrs.iter().zip(values) {
-            if vr == TIME_VALUE_REFERENCE {
+            if vr == M::TIME_VALUE_REFERENCE {
                 return Err(Fmi3Error::NotSettable {
                     name: TIME_NAME,
                     vr,
@@ -558,7 +519,8 @@ impl Instance {
                         .to_string(),
                 });
             }
-            self.set(lookup(vr, "Float64")?, Value::Real(x))?;
+            let var = lookup(&self.model, vr, "Float64")?;
+            self.set(&var, Value::Real(x))?;
         }
         Ok(())
     }
@@ -569,9 +531,10 @@ impl Instance {
         vrs: &[fmi3ValueReference],
         values: &[i32],
     ) -> Result<(), Fmi3Error> {
-        check_counts(vrs.len(), values.len())?;
+        check_counts::<M>(vrs.len(), values.len())?;
         for (&vr, &n) in vrs.iter().zip(values) {
-            self.set(lookup(vr, "Int32")?, Value::Integer(n))?;
+            let var = lookup(&self.model, vr, "Int32")?;
+            self.set(&var, Value::Integer(n))?;
         }
         Ok(())
     }
@@ -582,33 +545,40 @@ impl Instance {
         vrs: &[fmi3ValueReference],
         values: &[bool],
     ) -> Result<(), Fmi3Error> {
-        check_counts(vrs.len(), values.len())?;
+        check_counts::<M>(vrs.len(), values.len())?;
         for (&vr, &b) in vrs.iter().zip(values) {
-            self.set(lookup(vr, "Boolean")?, Value::Boolean(b))?;
+            let var = lookup(&self.model, vr, "Boolean")?;
+            self.set(&var, Value::Boolean(b))?;
         }
         Ok(())
     }
 
-    /// The end of every getter/setter of a type this FMU has no variable of (Float32, the
-    /// other integer widths, String, Binary, Clock, and the clock interval/shift functions):
-    /// the first value reference, if any, is unknown for that type.
+    /// The end of every getter/setter of a type the shell's models have no variable of
+    /// (Float32, the other integer widths, Binary, Clock, and the clock interval/shift
+    /// functions): the first value reference, if any, is unknown for that type.
     pub fn no_variables_of_type(
         &self,
         type_name: &'static str,
         vrs: &[fmi3ValueReference],
     ) -> Result<(), Fmi3Error> {
         match vrs.first() {
-            Some(&vr) => Err(lookup(vr, type_name)
-                .expect_err("FopidController has only Float64, Int32 and Boolean variables")),
+            // Only a String row can match one of these types.
+            Some(&vr) => match lookup(&self.model, vr, type_name) {
+                Err(e) => Err(e),
+                Ok(_) => Err(Fmi3Error::Unsupported {
+                    model: M::MODEL_IDENTIFIER,
+                    what: "String variables through FMI 3.0 (fmi3GetString, fmi3SetString)",
+                }),
+            },
             None => Ok(()),
         }
     }
 
-    /// The unknown `vr` of the dependency functions: an output (the only unknowns of this
+    /// The unknown `vr` of the dependency functions: an output (the only unknowns of a
     /// Co-Simulation FMU besides their initial values).
-    fn dependent(vr: fmi3ValueReference) -> Result<&'static Variable, Fmi3Error> {
-        match variables::by_value_reference(vr) {
-            Some(v) if v.causality == Causality::Output => Ok(v),
+    fn dependent(&self, vr: fmi3ValueReference) -> Result<Variable<M::Id>, Fmi3Error> {
+        match self.model.by_value_reference(vr) {
+            Some(v) if v.causality == Causality::Output => Ok(*v),
             Some(v) => Err(Fmi3Error::BadArgument(format!(
                 "value reference {vr} is the {} {}, not an output: dependencies are defined for \
                  outputs (the unknowns of <ModelStructure>)",
@@ -617,19 +587,22 @@ impl Instance {
             ))),
             None => Err(Fmi3Error::UnknownValueReference {
                 vr,
-                hint: format!(": {MODEL_IDENTIFIER} has no output with this value reference"),
+                hint: format!(
+                    ": {} has no output with this value reference",
+                    M::MODEL_IDENTIFIER
+                ),
             }),
         }
     }
 
     /// `fmi3GetNumberOfVariableDependencies` of an output: its direct dependencies on the
-    /// inputs (both of them, as in `<ModelStructure>`).
+    /// inputs (as in `<ModelStructure>`).
     pub fn number_of_variable_dependencies(
         &self,
         vr: fmi3ValueReference,
     ) -> Result<usize, Fmi3Error> {
-        Self::dependent(vr)?;
-        Ok(output_dependencies().len())
+        let dependent = self.dependent(vr)?;
+        Ok(output_dependencies(&self.model, &dependent).len())
     }
 
     /// `fmi3GetVariableDependencies` of an output: element indices 0 (scalars), the inputs'
@@ -643,8 +616,8 @@ impl Instance {
         element_indices_of_independents: &mut [usize],
         dependency_kinds: &mut [fmi3DependencyKind],
     ) -> Result<(), Fmi3Error> {
-        let dependent = Self::dependent(vr)?;
-        let dependencies = output_dependencies();
+        let dependent = self.dependent(vr)?;
+        let dependencies = output_dependencies(&self.model, &dependent);
         if independents.len() != dependencies.len() {
             return Err(Fmi3Error::BadArgument(format!(
                 "nDependencies = {} but {} depends on {} variables (see \
@@ -663,8 +636,7 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi3DoStep(t, h)`: commit every controller sample in [t, t + h) with the inputs held
-    /// (the FMI 2.0 model's step, unchanged). Returns `lastSuccessfulTime` = t + h; the FMU
+    /// `fmi3DoStep(t, h)`: the model's FMI 2.0 step over [t, t + h), unchanged. Returns `lastSuccessfulTime` = t + h; the FMU
     /// never needs event handling, never asks to terminate and never returns early.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<f64, Fmi3Error> {
         check_stop_time(t + h, self.stop_time, "fmi3EnterInitializationMode")?;
@@ -696,15 +668,15 @@ impl Instance {
     }
 
     /// Take ownership of a state and return its handle (its address, unique while it lives).
-    fn register_state(&mut self, saved: SavedState) -> usize {
+    fn register_state(&mut self, saved: SavedState<M>) -> usize {
         let boxed = Box::new(saved);
-        let address = &*boxed as *const SavedState as usize;
+        let address = &*boxed as *const SavedState<M> as usize;
         self.fmu_states.insert(address, boxed);
         address
     }
 
     /// A live FMU state of this instance.
-    fn saved_state(&self, handle: usize) -> Result<&SavedState, Fmi3Error> {
+    fn saved_state(&self, handle: usize) -> Result<&SavedState<M>, Fmi3Error> {
         self.fmu_states.get(&handle).map(|b| &**b).ok_or_else(|| {
             Fmi3Error::BadFmuState(format!(
                 "FMUState {handle:#x} is not a live FMU state of this instance (never returned \
@@ -736,14 +708,11 @@ impl Instance {
         Ok(())
     }
 
-    /// The bytes of a state in the FMI 2.0 FMU's versioned format
-    /// ([`model::serialize_state`]), with the state mapped by [`Fmi3State::to_payload`].
+    /// The bytes of a state in the FMI 2.0 FMU's versioned format ([`serialize_state`]), with
+    /// the state mapped by [`Fmi3State::to_payload`].
     pub fn serialize_fmu_state(&self, handle: usize) -> Result<Vec<u8>, Fmi3Error> {
         let saved = self.saved_state(handle)?;
-        Ok(model::serialize_state(
-            saved.state.to_payload(),
-            &saved.model,
-        )?)
+        Ok(serialize_state(saved.state.to_payload(), &saved.model)?)
     }
 
     /// `fmi3DeserializeFMUState`: parse and check bytes (signature, format version, token,
@@ -754,7 +723,7 @@ impl Instance {
         bytes: &[u8],
         existing: usize,
     ) -> Result<usize, Fmi3Error> {
-        let (state, model) = model::deserialize_state(bytes)?;
+        let (state, model) = deserialize_state::<M>(bytes, &self.model.guid())?;
         let saved = SavedState {
             state: Fmi3State::from_payload(state)?,
             model,
@@ -768,6 +737,3 @@ impl Instance {
         })
     }
 }
-
-#[cfg(test)]
-mod tests;

@@ -13,7 +13,7 @@
 
 use std::fmt;
 
-use crate::controller::model::ShellError;
+use crate::fmi2::shell::ShellError;
 use crate::fmi2::state::ModelState;
 
 /// Defines [`Fmi3State`] with its `Display` (the variant's name) and [`ANY`].
@@ -55,7 +55,7 @@ fmi3_states! {
 
 impl Fmi3State {
     /// The FMI 2.0 state stored in the shared FMU-state payload
-    /// ([`crate::controller::model::serialize_state`]): the same payload serves both FMUs.
+    /// ([`crate::fmi2::shell::serialize_state`]): the same payload serves both FMUs.
     pub fn to_payload(self) -> ModelState {
         match self {
             Fmi3State::Instantiated => ModelState::Instantiated,

@@ -10,7 +10,7 @@
 //! - `Navigator.fmu`: the description of [`NavigatorModel`] for a scenario,
 //!   `libfopid_navigator_fmu.so` (crate `fopid-navigator-fmu`) and the scenario as
 //!   `resources/scenario.toml`.
-//! - `FopidController.fmu` for FMI 3.0 ([`write_fmu3`]): [`fopid_fmu::fmi3::model_description`]
+//! - `FopidController.fmu` for FMI 3.0 ([`write_fmu3`]): [`fopid_fmu::model_description::fmi3_model_description`]
 //!   and the built `libfopid_controller_fmi3.so` as `binaries/x86_64-linux/FopidController.so`
 //!   (the FMI 3.0 platform tuple).
 //!
@@ -418,8 +418,8 @@ pub fn write_binary_fmu(
         FmuBinary::ControllerFmi3 => write_model_fmu(
             out_dir,
             FMU_FILE_NAME,
-            fopid_fmu::fmi3::model_description(),
-            fopid_fmu::fmi3::binary_entry(),
+            fopid_fmu::model_description::fmi3_model_description(),
+            fopid_fmu::model_description::fmi3_binary_entry(),
             library,
             Vec::new(),
         ),
@@ -458,7 +458,7 @@ pub fn locate_fmi3_library() -> Result<PathBuf, PackageError> {
 
 /// Write the FMI 3.0 `out_dir/FopidController.fmu` from the given library (built by the
 /// `fopid-controller-fmi3` crate, see [`locate_fmi3_library`]): `modelDescription.xml` from
-/// [`fopid_fmu::fmi3::model_description`] and the library as
+/// [`fopid_fmu::model_description::fmi3_model_description`] and the library as
 /// `binaries/x86_64-linux/FopidController.so`. Same atomic write as [`write_fmu`].
 pub fn write_fmu3(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError> {
     write_binary_fmu(

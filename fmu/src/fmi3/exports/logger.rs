@@ -2,13 +2,13 @@
 
 use std::ffi::CString;
 
-use fopid_fmu::fmi3::LogSink;
-use fopid_fmu::fmi3::types::{fmi3InstanceEnvironment, fmi3LogMessageCallback, fmi3Status};
+use crate::fmi3::LogSink;
+use crate::fmi3::types::{fmi3InstanceEnvironment, fmi3LogMessageCallback, fmi3Status};
 
 /// The logger given to an instantiation function with its instanceEnvironment. A NULL
 /// callback (allowed by the C signature) silently drops messages.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct CLogger {
+pub struct CLogger {
     callback: Option<fmi3LogMessageCallback>,
     environment: fmi3InstanceEnvironment,
 }
@@ -20,7 +20,7 @@ unsafe impl Send for CLogger {}
 
 impl CLogger {
     /// A logger calling `callback` (if any) with `environment` as its first argument.
-    pub(crate) fn new(
+    pub fn new(
         callback: Option<fmi3LogMessageCallback>,
         environment: fmi3InstanceEnvironment,
     ) -> Self {
@@ -33,7 +33,7 @@ impl CLogger {
 
 /// The message as FMI 3.0 §2.3.1 wants it: `#` starts a value-reference reference
 /// (`#<vr>#`), so a literal `#` is written `##`; an interior NUL would cut the C string.
-pub(crate) fn escape_message(message: &str) -> String {
+pub fn escape_message(message: &str) -> String {
     message.replace('#', "##").replace('\0', "\\0")
 }
 

@@ -1,5 +1,10 @@
-//! Tests of one FMI 3.0 instance without FFI.
-use super::*;
+//! Tests of one FMI 3.0 instance of the controller without FFI (the generic shell's instance,
+//! [`crate::fmi3::Instance`]).
+use super::model::Model;
+use super::variables::{self, GUID};
+use crate::fmi3::instance::*;
+use crate::fmi3::types::*;
+use crate::fmi3::{Fmi3State, Function};
 use std::sync::{Arc, Mutex};
 
 type Records = Arc<Mutex<Vec<(fmi3Status, String, String)>>>;
@@ -27,10 +32,13 @@ fn args(token: &str) -> CoSimulationArgs<'_> {
     }
 }
 
-fn instance() -> (Instance, Records) {
+fn instance() -> (Instance<Model>, Records) {
     let records = Records::default();
-    let inst = Instance::instantiate_co_simulation(args(GUID), Box::new(Recorder(records.clone())))
-        .unwrap();
+    let inst = Instance::<Model>::instantiate_co_simulation(
+        args(GUID),
+        Box::new(Recorder(records.clone())),
+    )
+    .unwrap();
     (inst, records)
 }
 
@@ -41,7 +49,7 @@ fn vr(name: &str) -> u32 {
 #[test]
 fn a_foreign_token_or_event_mode_is_refused_with_a_message() {
     let records = Records::default();
-    let refused = Instance::instantiate_co_simulation(
+    let refused = Instance::<Model>::instantiate_co_simulation(
         args("{not-this-fmu}"),
         Box::new(Recorder(records.clone())),
     );
@@ -51,8 +59,11 @@ fn a_foreign_token_or_event_mode_is_refused_with_a_message() {
         ..args(GUID)
     };
     assert!(
-        Instance::instantiate_co_simulation(event_mode, Box::new(Recorder(records.clone())))
-            .is_none()
+        Instance::<Model>::instantiate_co_simulation(
+            event_mode,
+            Box::new(Recorder(records.clone()))
+        )
+        .is_none()
     );
     let messages: Vec<_> = records
         .lock()
