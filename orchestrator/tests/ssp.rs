@@ -131,34 +131,25 @@ fn square_obstacles_as_fmus_alone_is_the_native_run_to_the_bit() {
 #[test]
 fn the_cli_runs_a_scenario_with_jacobi_coupling_through_the_fmus() {
     let dir = tempfile::tempdir().unwrap();
-    let paper = dir.path().join("paper");
-    let refused = common::fopid(&[
-        "simulate",
-        "--scenario",
+    let refused = common::simulate(
         "circular",
-        "--coupling",
-        "jacobi",
-        "--out",
-        paper.to_str().unwrap(),
-    ]);
+        &["--coupling", "jacobi"],
+        &dir.path().join("paper"),
+    );
     assert!(!refused.status.success());
     let text = common::stderr(&refused);
     assert!(text.contains("--plant rapier"), "{text}");
 
     let out = dir.path().join("jacobi");
-    common::fopid_ok(&[
-        "simulate",
-        "--scenario",
-        "circular",
+    let jacobi_on_rapier = [
         "--plant",
         "rapier",
         "--coupling",
         "jacobi",
         "--output-interval",
         "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    ];
+    common::simulate_ok("circular", &jacobi_on_rapier, &out);
     let summary = common::json(&out.join("summary.json"));
     assert_eq!(summary["coupling"], "jacobi");
     let mut system = System::open(&out.join("circular.ssp")).unwrap();
