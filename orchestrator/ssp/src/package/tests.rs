@@ -2,58 +2,54 @@
 use super::*;
 use std::io::Read as _;
 
-/// `binary`'s FMU written from `library` into `out` (no scenario, debug information kept) and
-/// its archive, after checking it has the packager's file name and holds exactly
-/// `binary_entry` and the model description.
-fn packaged_archive(
+/// `binary`'s FMU written from `library` into `out` (no scenario, debug information kept),
+/// checked for what every such archive must be: the packager's file name, no temporary file
+/// left beside it, exactly `binary_entry` (the library's bytes unchanged) and a deflated
+/// model description. Returns the description's text.
+fn packaged_description(
     out: &Path,
     binary: FmuBinary,
     library: &Path,
     binary_entry: &str,
-) -> (PathBuf, zip::ZipArchive<fs::File>) {
+) -> String {
     let fmu = write_binary_fmu(out, binary, library, None, DebugInfo::Keep).unwrap();
     assert_eq!(fmu.file_name().unwrap(), FMU_FILE_NAME);
-    let archive = zip::ZipArchive::new(fs::File::open(&fmu).unwrap()).unwrap();
+    assert_eq!(fs::read_dir(fmu.parent().unwrap()).unwrap().count(), 1);
+    let mut archive = zip::ZipArchive::new(fs::File::open(&fmu).unwrap()).unwrap();
     let mut names: Vec<String> = archive
         .file_names()
         .map(|n| n.unwrap().into_owned())
         .collect();
     names.sort();
     assert_eq!(names, [binary_entry, "modelDescription.xml"]);
-    (fmu, archive)
+    let mut packaged = Vec::new();
+    archive
+        .by_name(binary_entry)
+        .unwrap()
+        .read_to_end(&mut packaged)
+        .unwrap();
+    assert_eq!(packaged, fs::read(library).unwrap());
+    let mut xml = String::new();
+    let mut entry = archive.by_name("modelDescription.xml").unwrap();
+    assert_eq!(entry.compression(), zip::CompressionMethod::Deflated);
+    entry.read_to_string(&mut xml).unwrap();
+    xml
 }
 
 #[test]
 fn archive_holds_exactly_the_generated_description_and_the_library() {
     let library = locate_fmu_library().expect("the test build produces libfopid_controller_fmu.so");
+    assert_eq!(&fs::read(&library).unwrap()[..4], b"\x7fELF");
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("new dir");
-    let (fmu, mut archive) = packaged_archive(
-        &out,
+    let xml = packaged_description(
+        &dir.path().join("new dir"),
         FmuBinary::Controller,
         &library,
         "binaries/linux64/FopidController.so",
     );
-
-    let mut xml = String::new();
-    let mut entry = archive.by_name("modelDescription.xml").unwrap();
-    assert_eq!(entry.compression(), zip::CompressionMethod::Deflated);
-    entry.read_to_string(&mut xml).unwrap();
-    drop(entry);
     assert_eq!(xml, fopid_fmu::model_description::model_description());
     // The checked-in copy (modelDescription/) is the same text (tested in fmu/tests).
     assert!(xml.contains(r#"modelIdentifier="FopidController""#));
-
-    let mut binary = Vec::new();
-    archive
-        .by_name("binaries/linux64/FopidController.so")
-        .unwrap()
-        .read_to_end(&mut binary)
-        .unwrap();
-    assert_eq!(binary, fs::read(&library).unwrap());
-    assert_eq!(&binary[..4], b"\x7fELF");
-    // No temporary file is left behind.
-    assert_eq!(fs::read_dir(fmu.parent().unwrap()).unwrap().count(), 1);
 }
 
 #[test]
@@ -205,29 +201,14 @@ fn fmi3_archive_has_the_platform_tuple_directory_and_the_fmi3_description() {
         b"\x7fELF stand-in for libfopid_controller_fmi3.so",
     )
     .unwrap();
-    let out = dir.path().join("fmu3");
-    let (fmu, mut archive) = packaged_archive(
-        &out,
+    let xml = packaged_description(
+        &dir.path().join("fmu3"),
         FmuBinary::ControllerFmi3,
         &library,
         "binaries/x86_64-linux/FopidController.so",
     );
-    let mut xml = String::new();
-    archive
-        .by_name("modelDescription.xml")
-        .unwrap()
-        .read_to_string(&mut xml)
-        .unwrap();
     assert_eq!(xml, fopid_fmu::model_description::fmi3_model_description());
     assert!(xml.contains(r#"fmiVersion="3.0""#));
-    let mut binary = Vec::new();
-    archive
-        .by_name("binaries/x86_64-linux/FopidController.so")
-        .unwrap()
-        .read_to_end(&mut binary)
-        .unwrap();
-    assert_eq!(binary, fs::read(&library).unwrap());
-    assert_eq!(fs::read_dir(fmu.parent().unwrap()).unwrap().count(), 1);
 }
 
 #[test]
