@@ -165,12 +165,7 @@ fn unknown_value_references_and_missing_types_name_the_value_reference() {
     let inst = Instance::new("vr");
     inst.initialize(&[], &[]);
     let (status, _) = inst.get_real_vr(99);
-    assert_eq!(status, fmi3Error);
-    assert!(
-        inst.errors()[0].contains("unknown value reference 99"),
-        "{:?}",
-        inst.errors()
-    );
+    inst.assert_failed_naming(status, "unknown value reference 99");
     let inst = Instance::new("float32");
     inst.initialize(&[], &[]);
     let mut x = 0f32;
@@ -189,12 +184,7 @@ fn unknown_value_references_and_missing_types_name_the_value_reference() {
     let status = unsafe { (api().get_int32)(inst.c, &vr("method"), 1, &mut method, 1) };
     assert_eq!((status, method), (fmi3OK, 1));
     let (status, _) = inst.get_real_vr(vr("method"));
-    assert_eq!(status, fmi3Error);
-    assert!(
-        inst.errors()[0].contains("Int32 variable method"),
-        "{:?}",
-        inst.errors()
-    );
+    inst.assert_failed_naming(status, "Int32 variable method");
 }
 
 #[test]
@@ -435,12 +425,7 @@ fn step_arguments_and_the_stop_time_are_checked() {
     assert_eq!(unsafe { (api().exit_initialization_mode)(inst.c) }, fmi3OK);
     inst.step(0.0, 0.005);
     let (status, _, _) = inst.do_step(0.005, 0.01);
-    assert_eq!(status, fmi3Error);
-    assert!(
-        inst.errors()[0].contains("stop time"),
-        "{:?}",
-        inst.errors()
-    );
+    inst.assert_failed_naming(status, "stop time");
 
     for (t, h, needle) in [
         (0.0, 0.0, "communicationStepSize"),
@@ -507,12 +492,7 @@ fn output_derivatives_are_not_provided() {
     let mut value = 0.0;
     // SAFETY: a live instance, one-element arrays.
     let status = unsafe { (api().get_output_derivatives)(inst.c, &vr("u"), 1, &1, &mut value, 1) };
-    assert_eq!(status, fmi3Error);
-    assert!(
-        inst.errors()[0].contains("maxOutputDerivativeOrder"),
-        "{:?}",
-        inst.errors()
-    );
+    inst.assert_failed_naming(status, "maxOutputDerivativeOrder");
 }
 
 #[test]

@@ -191,6 +191,17 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
     fn from_snapshot(snapshot: Self::Snapshot, state: ModelState) -> Result<Self, ShellError>;
 }
 
+/// The text of a caught panic (both shells log it and return an error status).
+pub fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic payload".to_string()
+    }
+}
+
 /// Relative tolerance of `currentCommunicationPoint` against the end of the previous step
 /// (and of the step end against the stop time): 1e-9·max(1, |t|).
 pub const TIME_TOLERANCE: f64 = 1e-9;

@@ -18,19 +18,7 @@ pub fn write_model_description<M: Fmi2Model>(model: &M) -> String {
     let identifier = M::MODEL_IDENTIFIER;
     let mut x = String::new();
     // `write!` into a String cannot fail; the results are ignored on purpose.
-    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
-    let _ = writeln!(x, "<fmiModelDescription");
-    let _ = writeln!(x, r#"  fmiVersion="2.0""#);
-    let _ = writeln!(x, r#"  modelName="{identifier}""#);
-    let _ = writeln!(x, r#"  guid="{}""#, model.guid());
-    let _ = writeln!(x, r#"  description="{}""#, escape(M::DESCRIPTION));
-    let _ = writeln!(x, r#"  version="{}""#, env!("CARGO_PKG_VERSION"));
-    let _ = writeln!(x, r#"  license="{}""#, escape(env!("CARGO_PKG_LICENSE")));
-    let _ = writeln!(
-        x,
-        r#"  generationTool="fopid-fmu {}""#,
-        env!("CARGO_PKG_VERSION")
-    );
+    write_header::<M>(&mut x, "2.0", ("guid", &model.guid()));
     let _ = writeln!(x, r#"  variableNamingConvention="flat""#);
     let _ = writeln!(x, r#"  numberOfEventIndicators="0">"#);
 
@@ -181,5 +169,25 @@ pub(crate) fn write_default_experiment(x: &mut String, experiment: &DefaultExper
         r#"  <DefaultExperiment startTime="{}"{stop} stepSize="{}"/>"#,
         format_real(experiment.start_time),
         format_real(experiment.step_size)
+    );
+}
+
+/// The XML declaration and the `<fmiModelDescription` attributes every model shares, up to
+/// `generationTool`: `fmiVersion`, `modelName`, the identity attribute `token` (FMI 2.0's
+/// `guid`, FMI 3.0's `instantiationToken`: name and value), `description`, `version`,
+/// `license` and `generationTool`.
+pub(crate) fn write_header<M: Fmi2Model>(x: &mut String, fmi_version: &str, token: (&str, &str)) {
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(x, "<fmiModelDescription");
+    let _ = writeln!(x, r#"  fmiVersion="{fmi_version}""#);
+    let _ = writeln!(x, r#"  modelName="{}""#, M::MODEL_IDENTIFIER);
+    let _ = writeln!(x, r#"  {}="{}""#, token.0, token.1);
+    let _ = writeln!(x, r#"  description="{}""#, escape(M::DESCRIPTION));
+    let _ = writeln!(x, r#"  version="{}""#, env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(x, r#"  license="{}""#, escape(env!("CARGO_PKG_LICENSE")));
+    let _ = writeln!(
+        x,
+        r#"  generationTool="fopid-fmu {}""#,
+        env!("CARGO_PKG_VERSION")
     );
 }

@@ -18,7 +18,7 @@ use super::model::Fmi3Model;
 use crate::fmi2::description::{
     Causality, Initial, OutputDependencies, VarType, Variable, escape, format_value,
 };
-use crate::fmi2::xml::{write_default_experiment, write_log_categories, write_units};
+use crate::fmi2::xml::{write_default_experiment, write_header, write_log_categories, write_units};
 
 /// The FMI 3.0 element name of a variable's type.
 pub fn type_name(ty: VarType) -> &'static str {
@@ -101,19 +101,7 @@ pub fn write_model_description<M: Fmi3Model>(model: &M) -> String {
     let table = model.variables();
     let mut x = String::new();
     // `write!` into a String cannot fail; the results are ignored on purpose.
-    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
-    let _ = writeln!(x, "<fmiModelDescription");
-    let _ = writeln!(x, r#"  fmiVersion="3.0""#);
-    let _ = writeln!(x, r#"  modelName="{identifier}""#);
-    let _ = writeln!(x, r#"  instantiationToken="{}""#, model.guid());
-    let _ = writeln!(x, r#"  description="{}""#, escape(M::DESCRIPTION));
-    let _ = writeln!(x, r#"  version="{}""#, env!("CARGO_PKG_VERSION"));
-    let _ = writeln!(x, r#"  license="{}""#, escape(env!("CARGO_PKG_LICENSE")));
-    let _ = writeln!(
-        x,
-        r#"  generationTool="fopid-fmu {}""#,
-        env!("CARGO_PKG_VERSION")
-    );
+    write_header::<M>(&mut x, "3.0", ("instantiationToken", &model.guid()));
     let _ = writeln!(x, r#"  variableNamingConvention="flat">"#);
 
     let _ = writeln!(x, "  <CoSimulation");

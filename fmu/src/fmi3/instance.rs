@@ -24,7 +24,8 @@ use super::types::{
 };
 use crate::fmi2::description::{Causality, LOG_CATEGORIES, Value, Variable, format_real};
 use crate::fmi2::shell::{
-    check_fixed_parameter_settable, check_stop_time, deserialize_state, serialize_state,
+    check_fixed_parameter_settable, check_stop_time, deserialize_state, panic_message,
+    serialize_state,
 };
 
 /// Log category of mode changes and FMU-state events.
@@ -89,17 +90,6 @@ impl<M: Fmi3Model> std::fmt::Debug for Instance<M> {
             .field("time", &self.model.time())
             .field("fmu_states", &self.fmu_states.len())
             .finish_non_exhaustive()
-    }
-}
-
-/// The text of a caught panic.
-fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic payload".to_string()
     }
 }
 

@@ -2,7 +2,7 @@
 //! call is legal in which state. One table, [`Function::allowed_states`], checked before every
 //! exported call that takes an instance.
 //!
-//! This FMU declares `hasEventMode="false"` and has no structural parameters, clocks or
+//! The shell's FMUs declare `hasEventMode="false"` and have no structural parameters, clocks or
 //! continuous states, so Event Mode, Configuration Mode, Reconfiguration Mode, Intermediate
 //! Update Mode and the Model Exchange / Scheduled Execution states are never entered: the
 //! functions that need them are legal in no state, and [`Function::never_reason`] says why.
@@ -229,23 +229,9 @@ impl Function {
             }
             GetDirectionalDerivative | GetAdjointDerivative => DERIVATIVES,
             GetOutputDerivatives => &[StepMode, Terminated],
-            EnterEventMode
-            | EnterStepMode
-            | EnterConfigurationMode
-            | ExitConfigurationMode
-            | EvaluateDiscreteStates
-            | UpdateDiscreteStates
-            | EnterContinuousTimeMode
-            | CompletedIntegratorStep
-            | SetTime
-            | SetContinuousStates
-            | GetContinuousStateDerivatives
-            | GetEventIndicators
-            | GetContinuousStates
-            | GetNominalsOfContinuousStates
-            | GetNumberOfEventIndicators
-            | GetNumberOfContinuousStates
-            | ActivateModelPartition => &[],
+            // The functions of the modes and interfaces the shell never enters: legal in no
+            // state, each with the reason of `never_reason` (a test checks both agree).
+            _ => &[],
         }
     }
 
@@ -259,15 +245,15 @@ impl Function {
         use Function::*;
         Some(match self {
             EnterEventMode | EvaluateDiscreteStates | UpdateDiscreteStates => {
-                "FopidController has no Event Mode (hasEventMode=\"false\", so eventModeUsed is \
-                 always false)"
+                "the FMU has no Event Mode (hasEventMode=\"false\", so eventModeUsed is always \
+                 false)"
             }
             EnterStepMode => {
                 "Step Mode is entered by fmi3ExitInitializationMode; fmi3EnterStepMode leaves \
                  Event Mode, which this FMU never enters (hasEventMode=\"false\")"
             }
             EnterConfigurationMode | ExitConfigurationMode => {
-                "FopidController has no structural parameters"
+                "the FMU has no structural parameters"
             }
             EnterContinuousTimeMode
             | CompletedIntegratorStep
@@ -279,10 +265,10 @@ impl Function {
             | GetNominalsOfContinuousStates
             | GetNumberOfEventIndicators
             | GetNumberOfContinuousStates => {
-                "it is a Model Exchange function and FopidController is a Co-Simulation FMU"
+                "it is a Model Exchange function and this is a Co-Simulation FMU"
             }
             ActivateModelPartition => {
-                "it is a Scheduled Execution function and FopidController is a Co-Simulation FMU"
+                "it is a Scheduled Execution function and this is a Co-Simulation FMU"
             }
             _ => return None,
         })

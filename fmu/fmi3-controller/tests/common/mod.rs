@@ -265,6 +265,18 @@ impl Instance {
             .collect()
     }
 
+    /// The call that returned `status` failed (fmi3Error) and the first logged error names
+    /// `needle`.
+    #[track_caller]
+    pub fn assert_failed_naming(&self, status: fmi3Status, needle: &str) {
+        assert_eq!(status, fmi3Error);
+        let errors = self.errors();
+        assert!(
+            errors.first().is_some_and(|e| e.contains(needle)),
+            "expected an error naming {needle:?}, got {errors:?}"
+        );
+    }
+
     /// fmi3SetFloat64 by names.
     pub fn set_reals(&self, values: &[(&str, f64)]) -> fmi3Status {
         let vrs: Vec<_> = values.iter().map(|(n, _)| vr(n)).collect();

@@ -24,7 +24,7 @@ use std::ptr;
 
 use super::description::{Value, VarType};
 use super::instance::{Instance, Logger, SavedState};
-use super::shell::{self, Fmi2Model, ShellError};
+use super::shell::{self, Fmi2Model, ShellError, panic_message};
 use super::state::{Function, ModelState};
 use super::types::*;
 use args::{
@@ -37,17 +37,6 @@ mod symbols;
 mod values;
 
 // ------------------------------------------------------------------------------- helpers
-
-/// The text of a caught panic.
-fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic payload".to_string()
-    }
-}
 
 /// Run `body` for the instance as FMI function `function` (see the module docs); `None`
 /// (NULL or not an instance) gives fmi2Error without logging.
