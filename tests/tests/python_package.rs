@@ -62,6 +62,11 @@ fn python_package_builds_installs_and_passes_its_suite() {
         .arg(&wheels)
         .env("MATURIN", bin.join("maturin"))
         .env("CARGO", env!("CARGO"))
+        // The controller binary this `cargo test --workspace` built (see build-wheel).
+        .env(
+            "FOPID_CONTROLLER_LIBRARY",
+            fopid_cli().with_file_name("libfopid_controller_fmu.so"),
+        )
         .current_dir(&root);
     run(
         build,
