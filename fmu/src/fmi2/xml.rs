@@ -57,15 +57,7 @@ pub fn write_model_description<M: Fmi2Model>(model: &M) -> String {
         }
         let _ = writeln!(x, ">");
         let _ = write!(x, "      <{}", v.var_type.as_str());
-        if let Some(unit) = v.unit {
-            let _ = write!(x, r#" unit="{}""#, escape(unit));
-        }
-        if let Some(min) = v.min {
-            let _ = write!(x, r#" min="{min}""#);
-        }
-        if let Some(max) = v.max {
-            let _ = write!(x, r#" max="{max}""#);
-        }
+        write_unit_and_range(&mut x, v);
         if v.var_type == VarType::String {
             if let Some(start) = model.string_start(v) {
                 let _ = write!(x, r#" start="{}""#, escape(&start));
@@ -190,4 +182,18 @@ pub(crate) fn write_header<M: Fmi2Model>(x: &mut String, fmi_version: &str, toke
         r#"  generationTool="fopid-fmu {}""#,
         env!("CARGO_PKG_VERSION")
     );
+}
+
+/// A variable's `unit`, `min` and `max` attributes, those it has (FMI 2.0 writes them on the
+/// type element, FMI 3.0 on the variable element).
+pub(crate) fn write_unit_and_range<Id>(x: &mut String, v: &super::description::Variable<Id>) {
+    if let Some(unit) = v.unit {
+        let _ = write!(x, r#" unit="{}""#, escape(unit));
+    }
+    if let Some(min) = v.min {
+        let _ = write!(x, r#" min="{min}""#);
+    }
+    if let Some(max) = v.max {
+        let _ = write!(x, r#" max="{max}""#);
+    }
 }

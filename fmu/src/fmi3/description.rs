@@ -18,7 +18,9 @@ use super::model::Fmi3Model;
 use crate::fmi2::description::{
     Causality, Initial, OutputDependencies, VarType, Variable, escape, format_value,
 };
-use crate::fmi2::xml::{write_default_experiment, write_header, write_log_categories, write_units};
+use crate::fmi2::xml::{
+    write_default_experiment, write_header, write_log_categories, write_unit_and_range, write_units,
+};
 
 /// The FMI 3.0 element name of a variable's type.
 pub fn type_name(ty: VarType) -> &'static str {
@@ -64,15 +66,7 @@ fn write_variable<M: Fmi3Model>(x: &mut String, model: &M, v: &Variable<M::Id>) 
     if let Some(initial) = v.initial {
         let _ = write!(x, r#" initial="{}""#, initial.as_str());
     }
-    if let Some(unit) = v.unit {
-        let _ = write!(x, r#" unit="{}""#, escape(unit));
-    }
-    if let Some(min) = v.min {
-        let _ = write!(x, r#" min="{min}""#);
-    }
-    if let Some(max) = v.max {
-        let _ = write!(x, r#" max="{max}""#);
-    }
+    write_unit_and_range(x, v);
     if v.var_type == VarType::String {
         // FMI 3.0 §2.4.7.5: a String's start value is a child element.
         match model.string_start(v) {
