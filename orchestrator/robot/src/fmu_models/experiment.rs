@@ -1,6 +1,7 @@
 //! What `RobotWorld.fmu` and `Navigator.fmu` keep of time ([`Experiment`]: the experiment of
-//! `fmi2SetupExperiment` and the current communication point) and the rule for their fixed
-//! parameters ([`check_fixed_parameter`]), on the checks of [`fopid_fmu::fmi2::shell`].
+//! `fmi2SetupExperiment` and the current communication point), the rule for their fixed
+//! parameters ([`check_fixed_parameter`]), on the checks of [`fopid_fmu::fmi2::shell`], and
+//! the checks of a set output or input ([`output_not_settable`], [`finite_input`]).
 use fopid_fmu::fmi2::description::Variable;
 use fopid_fmu::fmi2::shell::{self, ShellError};
 use fopid_fmu::fmi2::state::ModelState;
@@ -60,4 +61,25 @@ pub fn check_fixed_parameter<Id>(var: &Variable<Id>, state: ModelState) -> Resul
         state,
         "fmi2ExitInitializationMode",
     )
+}
+
+/// The error of setting an output: it is computed by the FMU.
+pub fn output_not_settable<Id>(var: &Variable<Id>) -> ShellError {
+    ShellError::NotSettable {
+        name: var.name,
+        vr: var.value_reference,
+        reason: "it is an output, computed by the FMU".into(),
+    }
+}
+
+/// The value `x` set to the Real input `var`, refused when it is not finite.
+pub fn finite_input<Id>(var: &Variable<Id>, x: f64) -> Result<f64, ShellError> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(ShellError::NotFiniteInput {
+            name: var.name,
+            value: x,
+        })
+    }
 }

@@ -67,7 +67,9 @@ use fopid_fmu::fmi2::state::ModelState;
 use rapier_world::Pose;
 use serde::{Deserialize, Serialize};
 
-use super::experiment::{Experiment, check_fixed_parameter, initialized};
+use super::experiment::{
+    Experiment, check_fixed_parameter, finite_input, initialized, output_not_settable,
+};
 use super::scenario_parameter::{
     ScenarioModel, ScenarioParameter, ScenarioSnapshot, scenario_parameter_functions,
 };
@@ -362,13 +364,8 @@ impl NavigatorModel {
             (Value::Real(a), Value::Real(b)) => a.to_bits() != b.to_bits(),
             (a, b) => a != b,
         };
-        if let Value::Real(x) = value
-            && !x.is_finite()
-        {
-            return Err(ShellError::NotFiniteInput {
-                name: var.name,
-                value: x,
-            });
+        if let Value::Real(x) = value {
+            finite_input(var, x)?;
         }
         if let Value::Integer(n) = value
             && n < 0
@@ -533,11 +530,7 @@ impl Fmi2Model for NavigatorModel {
         state: ModelState,
     ) -> Result<(), ShellError> {
         match var.causality {
-            Output => Err(ShellError::NotSettable {
-                name: var.name,
-                vr: var.value_reference,
-                reason: "it is an output, computed by the FMU".into(),
-            }),
+            Output => Err(output_not_settable(var)),
             Input => self.set_input(var, value),
             Parameter => {
                 check_fixed_parameter(var, state)?;

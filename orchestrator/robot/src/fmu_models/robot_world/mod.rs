@@ -34,7 +34,9 @@ use fopid_fmu::fmi2::shell::{Fmi2Model, ShellError};
 use fopid_fmu::fmi2::state::ModelState;
 use serde::{Deserialize, Serialize};
 
-use super::experiment::{Experiment, check_fixed_parameter, initialized};
+use super::experiment::{
+    Experiment, check_fixed_parameter, finite_input, initialized, output_not_settable,
+};
 use super::scenario_parameter::{
     ScenarioModel, ScenarioParameter, ScenarioSnapshot, scenario_parameter_functions,
 };
@@ -294,23 +296,13 @@ impl Fmi2Model for RobotWorldModel {
         value: Value,
         state: ModelState,
     ) -> Result<(), ShellError> {
-        let not_settable = |reason: String| ShellError::NotSettable {
-            name: var.name,
-            vr: var.value_reference,
-            reason,
-        };
         match var.causality {
-            Output => Err(not_settable("it is an output, computed by the FMU".into())),
+            Output => Err(output_not_settable(var)),
             Input => {
                 let Value::Real(x) = value else {
                     unreachable!("inputs are Real; the shell checked the type")
                 };
-                if !x.is_finite() {
-                    return Err(ShellError::NotFiniteInput {
-                        name: var.name,
-                        value: x,
-                    });
-                }
+                let x = finite_input(var, x)?;
                 let i = match var.id {
                     RobotVar::UV => 0,
                     RobotVar::UPhi => 1,
