@@ -789,30 +789,13 @@ fn both_classes_reach_a_goal_4_m_ahead_on_an_empty_arena() {
 
 fn record(world: &GeneratedWorld, mode: MapSource) -> RunRecord {
     RunRecord {
-        world: world.id.clone(),
-        class: world.class,
-        tier: world.tier,
-        mode,
-        solvable: world.label.solvable,
-        optimal_length: world.label.optimal_length,
-        time_limit: 100.0,
-        success: false,
-        reached: false,
-        reached_at: None,
         final_distance: Some(1.0),
-        unreachable_reported: false,
-        unreachable_reason: None,
         stop: "completed",
-        collisions: 0,
         min_clearance: Some(0.2),
         travelled_length: 5.0,
-        path_length_ratio: None,
-        time_ratio: None,
-        replans: None,
-        recoveries: None,
         wall_seconds: 1.0,
-        error: None,
         path: vec![[world.start.x, world.start.y], world.goal],
+        ..RunRecord::unscored(world, mode, 100.0)
     }
 }
 

@@ -43,18 +43,8 @@ pub fn write_model_description<M: Fmi2Model>(model: &M) -> String {
     let _ = writeln!(x, "  <ModelVariables>");
     for (i, v) in table.iter().enumerate() {
         let _ = writeln!(x, "    <!-- index {} -->", i + 1);
-        let _ = write!(
-            x,
-            r#"    <ScalarVariable name="{}" valueReference="{}" description="{}" causality="{}" variability="{}""#,
-            escape(v.name),
-            v.value_reference,
-            escape(v.description),
-            v.causality.as_str(),
-            v.variability.as_str()
-        );
-        if let Some(initial) = v.initial {
-            let _ = write!(x, r#" initial="{}""#, initial.as_str());
-        }
+        let _ = write!(x, "    <ScalarVariable");
+        write_identity(&mut x, v);
         let _ = writeln!(x, ">");
         let _ = write!(x, "      <{}", v.var_type.as_str());
         write_unit_and_range(&mut x, v);
@@ -195,5 +185,22 @@ pub(crate) fn write_unit_and_range<Id>(x: &mut String, v: &super::description::V
     }
     if let Some(max) = v.max {
         let _ = write!(x, r#" max="{max}""#);
+    }
+}
+
+/// A variable's `name`, `valueReference`, `description`, `causality`, `variability` and (if
+/// it has one) `initial` attributes, the same in FMI 2.0 and 3.0.
+pub(crate) fn write_identity<Id>(x: &mut String, v: &super::description::Variable<Id>) {
+    let _ = write!(
+        x,
+        r#" name="{}" valueReference="{}" description="{}" causality="{}" variability="{}""#,
+        escape(v.name),
+        v.value_reference,
+        escape(v.description),
+        v.causality.as_str(),
+        v.variability.as_str()
+    );
+    if let Some(initial) = v.initial {
+        let _ = write!(x, r#" initial="{}""#, initial.as_str());
     }
 }

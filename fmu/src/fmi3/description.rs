@@ -19,7 +19,8 @@ use crate::fmi2::description::{
     Causality, Initial, OutputDependencies, VarType, Variable, escape, format_value,
 };
 use crate::fmi2::xml::{
-    write_default_experiment, write_header, write_log_categories, write_unit_and_range, write_units,
+    write_default_experiment, write_header, write_identity, write_log_categories,
+    write_unit_and_range, write_units,
 };
 
 /// The FMI 3.0 element name of a variable's type.
@@ -53,19 +54,8 @@ pub fn output_dependencies<M: Fmi3Model>(model: &M, output: &Variable<M::Id>) ->
 }
 
 fn write_variable<M: Fmi3Model>(x: &mut String, model: &M, v: &Variable<M::Id>) {
-    let _ = write!(
-        x,
-        r#"    <{} name="{}" valueReference="{}" description="{}" causality="{}" variability="{}""#,
-        type_name(v.var_type),
-        escape(v.name),
-        v.value_reference,
-        escape(v.description),
-        v.causality.as_str(),
-        v.variability.as_str()
-    );
-    if let Some(initial) = v.initial {
-        let _ = write!(x, r#" initial="{}""#, initial.as_str());
-    }
+    let _ = write!(x, "    <{}", type_name(v.var_type));
+    write_identity(x, v);
     write_unit_and_range(x, v);
     if v.var_type == VarType::String {
         // FMI 3.0 §2.4.7.5: a String's start value is a child element.
