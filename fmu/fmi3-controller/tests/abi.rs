@@ -107,19 +107,11 @@ fn functions_this_fmu_never_allows_say_why() {
     inst.initialize(&[], &[]);
     // SAFETY: a live instance.
     assert_eq!(unsafe { (api().enter_event_mode)(inst.c) }, fmi3Error);
-    assert!(
-        inst.errors()[0].contains("hasEventMode"),
-        "{:?}",
-        inst.errors()
-    );
+    inst.assert_first_error_names("hasEventMode");
     let inst = Instance::new("model-exchange-call");
     // SAFETY: a live instance.
     assert_eq!(unsafe { (api().set_time)(inst.c, 1.0) }, fmi3Error);
-    assert!(
-        inst.errors()[0].contains("Model Exchange"),
-        "{:?}",
-        inst.errors()
-    );
+    inst.assert_first_error_names("Model Exchange");
     let inst = Instance::new("derivatives");
     inst.initialize(&[], &[]);
     let mut out = 0.0;
@@ -286,31 +278,19 @@ fn instantiation_refusals_return_null_with_a_message() {
     wrong_token.token = Some(c("{00000000-0000-0000-0000-000000000000}"));
     let inst = Instance::instantiate(wrong_token);
     assert!(inst.c.is_null());
-    assert!(
-        inst.errors()[0].contains("does not match"),
-        "{:?}",
-        inst.errors()
-    );
+    inst.assert_first_error_names("does not match");
 
     let mut event_mode = InstantiateArgs::new("event");
     event_mode.event_mode_used = true;
     let inst = Instance::instantiate(event_mode);
     assert!(inst.c.is_null());
-    assert!(
-        inst.errors()[0].contains("eventModeUsed"),
-        "{:?}",
-        inst.errors()
-    );
+    inst.assert_first_error_names("eventModeUsed");
 
     let mut blank = InstantiateArgs::new("  ");
     blank.logging_on = false; // the reason for NULL is logged whatever loggingOn
     let inst = Instance::instantiate(blank);
     assert!(inst.c.is_null());
-    assert!(
-        inst.errors()[0].contains("instanceName"),
-        "{:?}",
-        inst.errors()
-    );
+    inst.assert_first_error_names("instanceName");
 
     let env = Instance::environment();
     let envp = (&*env as *const Environment).cast_mut().cast();
@@ -414,7 +394,7 @@ fn dependencies_of_an_output_are_the_two_inputs() {
             fmi3Error
         );
     }
-    assert!(inst.errors()[0].contains("setpoint"), "{:?}", inst.errors());
+    inst.assert_first_error_names("setpoint");
 }
 
 #[test]
@@ -434,7 +414,7 @@ fn step_arguments_and_the_stop_time_are_checked() {
         let inst = Instance::new("arguments");
         inst.initialize(&[], &[]);
         assert_eq!(inst.do_step(t, h).0, fmi3Error);
-        assert!(inst.errors()[0].contains(needle), "{:?}", inst.errors());
+        inst.assert_first_error_names(needle);
     }
 }
 
@@ -447,11 +427,7 @@ fn log_categories_are_switched_and_hash_signs_escaped() {
     let status = unsafe { (api().set_debug_logging)(inst.c, true, 1, categories.as_ptr()) };
     assert_eq!(status, fmi3Error);
     // FMI 3.0 §2.3.1: `#` starts a value-reference reference in a message, so it is doubled.
-    assert!(
-        inst.errors()[0].contains("\"no##such\""),
-        "{:?}",
-        inst.errors()
-    );
+    inst.assert_first_error_names("\"no##such\"");
 
     // Only logEvents on: errors are no longer reported.
     let inst = Instance::new("events-only");
@@ -478,11 +454,8 @@ fn fixed_parameters_are_frozen_and_tunable_gains_are_not() {
     assert_eq!(inst.set_reals(&[("Kp", 3.0), ("setpoint", 1.0)]), fmi3OK);
     assert_eq!(inst.real("u"), 3.0);
     assert_eq!(inst.set_integer("method", 2), fmi3Error);
-    assert!(
-        inst.errors()[0].contains("method") && inst.errors()[0].contains("fixed"),
-        "{:?}",
-        inst.errors()
-    );
+    inst.assert_first_error_names("method");
+    inst.assert_first_error_names("fixed");
 }
 
 #[test]

@@ -270,6 +270,12 @@ impl Instance {
     #[track_caller]
     pub fn assert_failed_naming(&self, status: fmi3Status, needle: &str) {
         assert_eq!(status, fmi3Error);
+        self.assert_first_error_names(needle);
+    }
+
+    /// The first logged error names `needle`.
+    #[track_caller]
+    pub fn assert_first_error_names(&self, needle: &str) {
         let errors = self.errors();
         assert!(
             errors.first().is_some_and(|e| e.contains(needle)),
