@@ -65,7 +65,7 @@ fn python_package_builds_installs_and_passes_its_suite() {
         // The controller binary this `cargo test --workspace` built (see build-wheel).
         .env(
             "FOPID_CONTROLLER_LIBRARY",
-            fopid_cli().with_file_name("libfopid_controller_fmu.so"),
+            fopid_test_support::fmu::cdylib_path("fopid_controller_fmu", "fopid-controller-fmu"),
         )
         .current_dir(&root);
     run(
