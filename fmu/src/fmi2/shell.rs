@@ -202,6 +202,21 @@ pub fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
     }
 }
 
+/// The `file://` URI (RFC 8089) of an absolute path given as bytes, the form of FMI 2.0's
+/// `fmuResourceLocation`: every byte outside RFC 3986's unreserved set and `/` is
+/// percent-encoded, so a space is `%20`.
+pub fn file_uri(path: &[u8]) -> String {
+    let mut uri = String::from("file://");
+    for &b in path {
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
+            uri.push(char::from(b));
+        } else {
+            uri.push_str(&format!("%{b:02X}"));
+        }
+    }
+    uri
+}
+
 /// Relative tolerance of `currentCommunicationPoint` against the end of the previous step
 /// (and of the step end against the stop time): 1e-9·max(1, |t|).
 pub const TIME_TOLERANCE: f64 = 1e-9;

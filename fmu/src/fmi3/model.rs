@@ -8,7 +8,7 @@
 //! ([`super::state::Fmi3State::to_payload`]), and the independent variable `time`, which the
 //! FMI 2.0 table does not have, gets the value reference the model names here.
 
-use crate::fmi2::shell::Fmi2Model;
+use crate::fmi2::shell::{Fmi2Model, file_uri};
 
 /// One model behind the generic FMI 3.0 Co-Simulation shell ([`crate::export_fmi3!`]).
 pub trait Fmi3Model: Fmi2Model {
@@ -43,15 +43,7 @@ pub fn check_time_value_reference<M: Fmi3Model>(model: &M) -> Result<(), String>
 /// model's [`Fmi2Model::instantiate`] takes it: every byte outside RFC 3986's unreserved set
 /// and `/` is percent-encoded.
 pub fn resource_uri(resource_path: &str) -> String {
-    let mut uri = String::from("file://");
-    for &b in resource_path.as_bytes() {
-        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
-            uri.push(char::from(b));
-        } else {
-            uri.push_str(&format!("%{b:02X}"));
-        }
-    }
-    uri
+    file_uri(resource_path.as_bytes())
 }
 
 #[cfg(test)]

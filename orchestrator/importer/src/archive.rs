@@ -190,19 +190,11 @@ pub fn unpack(archive_path: &Path, target: &Path, limits: Limits) -> Result<(), 
     Ok(())
 }
 
-/// Percent-encodes an absolute path as a `file://` URI (RFC 3986 / RFC 8089): every byte
-/// outside the unreserved set and `/` becomes `%XX`, so a space is `%20`.
+/// Percent-encodes an absolute path as a `file://` URI (RFC 3986 / RFC 8089), with the FMU
+/// side's encoder ([`fopid_fmu::fmi2::shell::file_uri`]): a space is `%20`.
 pub fn file_uri(path: &Path) -> String {
     use std::os::unix::ffi::OsStrExt;
-    let mut uri = String::from("file://");
-    for &byte in path.as_os_str().as_bytes() {
-        if byte.is_ascii_alphanumeric() || matches!(byte, b'-' | b'.' | b'_' | b'~' | b'/') {
-            uri.push(byte as char);
-        } else {
-            uri.push_str(&format!("%{byte:02X}"));
-        }
-    }
-    uri
+    fopid_fmu::fmi2::shell::file_uri(path.as_os_str().as_bytes())
 }
 
 #[cfg(test)]
