@@ -10,9 +10,9 @@
 //! - [`xml`]: the generic `modelDescription.xml` writer.
 //! - [`state`]: the calling-sequence table (which call is legal in which state).
 //! - [`instance`]: one instance of a model (name, logger, state, model, FMU states).
-//! - [`exports`]: the 34 `fmi2*` functions generic over the model, and [`crate::export_fmi2!`],
-//!   which exports them for one model from a cdylib (the controller's is
-//!   `fmu/controller`, whose binary is `FopidController.so`).
+//! - [`exports`]: the 34 `fmi2*` functions as the macro [`crate::export_fmi2!`], which
+//!   exports them for one model from a cdylib (the controller's is `fmu/controller`, whose
+//!   binary is `FopidController.so`), and the helpers their bodies call.
 //!
 //! The shell knows nothing of fractional calculus or robots: a model maps its variables onto
 //! its own computation. There is no global mutable state: each instance owns everything it
@@ -20,7 +20,7 @@
 #[allow(unsafe_code)] // raw C pointers into slices and strings
 pub mod c_args;
 pub mod description;
-#[allow(unsafe_code)] // the 34 C functions
+#[allow(unsafe_code)] // the 34 C functions and the instance lookup they share
 pub mod exports;
 #[allow(unsafe_code)] // the master's logger callback, called through its C pointer
 pub mod instance;

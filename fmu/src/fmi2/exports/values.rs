@@ -1,5 +1,6 @@
-//! The bodies of fmi2Get*/fmi2Set*: value references looked up in the model's variable table,
-//! values converted between the C types and [`Value`].
+//! The exported fmi2Get*/fmi2Set* functions (FMI 2.0 §2.1.7) and their bodies: value
+//! references looked up in the model's variable table, values converted between the C types
+//! and [`Value`].
 
 use std::ffi::{CStr, CString};
 
@@ -7,7 +8,7 @@ use super::super::description::{Value, VarType, Variable};
 use super::super::instance::Instance;
 use super::super::shell::{Fmi2Model, ShellError};
 use super::super::types::*;
-use super::args::{input_array, output_array};
+use super::{input_array, output_array};
 
 /// The variable of type `ty` with value reference `vr`.
 fn lookup<M: Fmi2Model>(
@@ -53,7 +54,7 @@ fn lookup_typed<M: Fmi2Model>(
 /// # Safety
 /// The array contracts of [`input_array`] (`vr`) and [`output_array`] (`value`), `nvr`
 /// elements each.
-pub(super) unsafe fn get_values<M: Fmi2Model, T>(
+pub unsafe fn get_values<M: Fmi2Model, T>(
     inst: &mut Instance<M>,
     ty: VarType,
     vr: *const fmi2ValueReference,
@@ -76,7 +77,7 @@ pub(super) unsafe fn get_values<M: Fmi2Model, T>(
 ///
 /// # Safety
 /// The array contract of [`input_array`] for `vr` and `value`, `nvr` elements each.
-pub(super) unsafe fn set_values<M: Fmi2Model, T: Copy>(
+pub unsafe fn set_values<M: Fmi2Model, T: Copy>(
     inst: &mut Instance<M>,
     ty: VarType,
     vr: *const fmi2ValueReference,
@@ -97,7 +98,7 @@ pub(super) unsafe fn set_values<M: Fmi2Model, T: Copy>(
 
 /// The body of fmi2GetString once the arrays are checked: each value is copied into a string
 /// the instance owns until the next fmi2GetString (FMI 2.0 §2.1.7: valid until the next call).
-pub(super) fn get_strings<M: Fmi2Model>(
+pub fn get_strings<M: Fmi2Model>(
     inst: &mut Instance<M>,
     vrs: &[fmi2ValueReference],
     values: &mut [fmi2String],
@@ -120,7 +121,7 @@ pub(super) fn get_strings<M: Fmi2Model>(
 ///
 /// # Safety
 /// Every non-NULL entry of `values` is a NUL-terminated string (caller's contract).
-pub(super) unsafe fn set_strings<M: Fmi2Model>(
+pub unsafe fn set_strings<M: Fmi2Model>(
     inst: &mut Instance<M>,
     vrs: &[fmi2ValueReference],
     values: &[fmi2String],
@@ -141,7 +142,7 @@ pub(super) unsafe fn set_strings<M: Fmi2Model>(
 }
 
 /// The fmi2Real of a Real variable's value.
-pub(super) fn real_of(value: Value) -> fmi2Real {
+pub fn real_of(value: Value) -> fmi2Real {
     match value {
         Value::Real(x) => x,
         other => unreachable!("a Real variable gave {other:?}"),
@@ -149,7 +150,7 @@ pub(super) fn real_of(value: Value) -> fmi2Real {
 }
 
 /// The fmi2Integer of an Integer variable's value.
-pub(super) fn integer_of(value: Value) -> fmi2Integer {
+pub fn integer_of(value: Value) -> fmi2Integer {
     match value {
         Value::Integer(n) => n,
         other => unreachable!("an Integer variable gave {other:?}"),
@@ -157,7 +158,7 @@ pub(super) fn integer_of(value: Value) -> fmi2Integer {
 }
 
 /// The fmi2Boolean of a Boolean variable's value.
-pub(super) fn boolean_of(value: Value) -> fmi2Boolean {
+pub fn boolean_of(value: Value) -> fmi2Boolean {
     match value {
         Value::Boolean(b) => {
             if b {
@@ -168,4 +169,110 @@ pub(super) fn boolean_of(value: Value) -> fmi2Boolean {
         }
         other => unreachable!("a Boolean variable gave {other:?}"),
     }
+}
+
+/// The exported fmi2Get*/fmi2Set* functions (expanded by [`crate::export_fmi2!`]).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_values {
+    ($model:ty) => {
+        $crate::__fmi2_numbers! { $model; get
+            /// `fmi2GetReal`: outputs are computed for the current sample from the current
+            /// inputs.
+            fn fmi2GetReal(value: *mut fmi2Real) as GetReal, Real, real_of;
+            /// `fmi2GetInteger`.
+            fn fmi2GetInteger(value: *mut fmi2Integer) as GetInteger, Integer, integer_of;
+            /// `fmi2GetBoolean`.
+            fn fmi2GetBoolean(value: *mut fmi2Boolean) as GetBoolean, Boolean, boolean_of;
+        }
+
+        $crate::__fmi2_function! { $model;
+            /// `fmi2GetString`: the strings stay valid until the next fmi2GetString of the
+            /// instance.
+            fn fmi2GetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *mut fmi2String,
+            ) as GetString,
+            |inst| {
+                // SAFETY: `vr` holds `nvr` value references (caller's contract).
+                let vrs = unsafe { input_array(vr, nvr, "vr") }?;
+                // SAFETY: `value` has room for `nvr` strings (caller's contract).
+                let values = unsafe { output_array(value, nvr, "value") }?;
+                get_strings(inst, vrs, values)
+            }
+        }
+
+        $crate::__fmi2_numbers! { $model; set
+            /// `fmi2SetReal`: inputs (finite values only), parameters before initialisation,
+            /// tunable gains `Kp`, `Ki`, `Kd` also in StepComplete.
+            fn fmi2SetReal(value: *const fmi2Real) as SetReal, Real, Value::Real;
+            /// `fmi2SetInteger`.
+            fn fmi2SetInteger(value: *const fmi2Integer) as SetInteger, Integer, Value::Integer;
+            /// `fmi2SetBoolean` (any non-zero value is true).
+            fn fmi2SetBoolean(value: *const fmi2Boolean) as SetBoolean, Boolean,
+                |b| Value::Boolean(b != fmi2False);
+        }
+
+        $crate::__fmi2_function! { $model;
+            /// `fmi2SetString`: String parameters (a NULL string is an error naming the
+            /// variable).
+            safety: "every entry of `value` is NULL or a NUL-terminated string",
+            fn fmi2SetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *const fmi2String,
+            ) as SetString,
+            |inst| {
+                // SAFETY: `vr` holds `nvr` value references (caller's contract).
+                let vrs = unsafe { input_array(vr, nvr, "vr") }?;
+                // SAFETY: `value` holds `nvr` strings (caller's contract).
+                let values = unsafe { input_array(value, nvr, "value") }?;
+                // SAFETY: each entry is NULL or NUL-terminated (caller's contract).
+                unsafe { set_strings(inst, vrs, values) }
+            }
+        }
+    };
+}
+
+/// Defines exported fmi2Get/fmi2Set functions of a numeric base type (`get`: [`get_values`]
+/// converting with the given function, `set`: [`set_values`] converting into a [`Value`]);
+/// only the doc, the type of `value`, the base type and the conversion differ.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_numbers {
+    ($model:ty; get $($(#[$doc:meta])* fn $name:ident(value: *mut $ty:ty) as $function:ident,
+        $var_type:ident, $convert:expr;)+) => {
+        $(
+            $crate::__fmi2_function! { $model;
+                $(#[$doc])*
+                fn $name(
+                    c: fmi2Component,
+                    vr: *const fmi2ValueReference,
+                    nvr: usize,
+                    value: *mut $ty,
+                ) as $function,
+                // SAFETY: FMI array contracts (module docs of the exports).
+                |inst| unsafe { get_values(inst, VarType::$var_type, vr, nvr, value, $convert) }
+            }
+        )+
+    };
+    ($model:ty; set $($(#[$doc:meta])* fn $name:ident(value: *const $ty:ty) as $function:ident,
+        $var_type:ident, $convert:expr;)+) => {
+        $(
+            $crate::__fmi2_function! { $model;
+                $(#[$doc])*
+                fn $name(
+                    c: fmi2Component,
+                    vr: *const fmi2ValueReference,
+                    nvr: usize,
+                    value: *const $ty,
+                ) as $function,
+                // SAFETY: FMI array contracts (module docs of the exports).
+                |inst| unsafe { set_values(inst, VarType::$var_type, vr, nvr, value, $convert) }
+            }
+        )+
+    };
 }
