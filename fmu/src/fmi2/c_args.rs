@@ -91,6 +91,50 @@ pub unsafe fn optional_string(s: *const c_char) -> Option<String> {
     Some(unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned())
 }
 
+/// A C array of `n` optional strings (`categories` of fmi2/fmi3SetDebugLogging): each entry
+/// NULL (`None`) or borrowed as a `CStr`.
+///
+/// # Safety
+/// As [`input_array`] for `n` pointers, each NULL or a NUL-terminated string valid for `'a`.
+pub unsafe fn optional_strings<'a>(
+    ptr: *const *const c_char,
+    n: usize,
+    argument: &'static str,
+) -> Result<Vec<Option<&'a CStr>>, ShellError> {
+    // SAFETY: `ptr` holds `n` pointers (caller's contract).
+    let raw = unsafe { input_array(ptr, n, argument) }?;
+    Ok(raw
+        .iter()
+        .map(|&p| {
+            // SAFETY: each entry is NULL or a NUL-terminated string (caller's contract).
+            (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) })
+        })
+        .collect())
+}
+
+/// The live `T` behind a C instance pointer (`fmi2Component`, `fmi3Instance`): `None` for
+/// NULL, a misaligned pointer or one whose tag (`tag_of`) is not `magic` (not an instance,
+/// or freed).
+///
+/// # Safety
+/// `ptr` must be NULL or point to a `T` made by `Box::into_raw` that has not been dropped,
+/// and no other reference to it may be live during `'a` (FMI: one call at a time per
+/// instance).
+pub unsafe fn tagged_mut<'a, T>(
+    ptr: *mut c_void,
+    magic: u64,
+    tag_of: fn(&T) -> u64,
+) -> Option<&'a mut T> {
+    let p = ptr.cast::<T>();
+    if p.is_null() || !p.is_aligned() {
+        return None;
+    }
+    // SAFETY: non-NULL and aligned; by the caller's contract it points to a live T with no
+    // other reference in use.
+    let value = unsafe { &mut *p };
+    (tag_of(value) == magic).then_some(value)
+}
+
 /// The handle of an FMU state pointer (`fmi2FMUstate`, `fmi3FMUState`): the instance's key
 /// for it, 0 for NULL.
 pub fn handle_of(state: *mut c_void) -> usize {

@@ -31,16 +31,9 @@ macro_rules! __fmi2_lifecycle {
                 categories: *const fmi2String,
             ) as SetDebugLogging,
             |inst| {
-                // SAFETY: `categories` holds `nCategories` pointers (caller's contract).
-                let raw = unsafe { input_array(categories, nCategories, "categories") }?;
-                let names: Vec<Option<&std::ffi::CStr>> = raw
-                    .iter()
-                    .map(|&p| {
-                        // SAFETY: each entry is NULL or a NUL-terminated string (caller's
-                        // contract).
-                        (!p.is_null()).then(|| unsafe { std::ffi::CStr::from_ptr(p) })
-                    })
-                    .collect();
+                // SAFETY: `categories` holds `nCategories` strings, each NULL or
+                // NUL-terminated (caller's contract).
+                let names = unsafe { optional_strings(categories, nCategories, "categories") }?;
                 inst.set_debug_logging(loggingOn != fmi2False, &names)?;
                 Ok(fmi2OK)
             }

@@ -28,8 +28,9 @@ use super::instance::{INSTANCE_MAGIC, Instance, Logger};
 use super::shell::{Fmi2Model, ShellError, panic_message};
 use super::state::{Function, ModelState};
 use super::types::*;
+use crate::fmi2::c_args::tagged_mut;
 pub use crate::fmi2::c_args::{
-    handle_of, input_array, optional_string, output_array, output_value, state_of,
+    handle_of, input_array, optional_string, optional_strings, output_array, output_value, state_of,
 };
 pub use values::{
     boolean_of, get_strings, get_values, integer_of, real_of, set_strings, set_values,
@@ -48,14 +49,8 @@ mod values;
 /// freed, and no other reference to the instance may be live (FMI: one call at a time per
 /// instance).
 pub unsafe fn instance<'a, M: Fmi2Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
-    let p = c.cast::<Instance<M>>();
-    if p.is_null() || !p.is_aligned() {
-        return None;
-    }
-    // SAFETY: non-NULL and aligned; by the caller's contract it points to a live Instance
-    // created by Box::into_raw in fmi2Instantiate with no other reference in use.
-    let inst = unsafe { &mut *p };
-    (inst.magic == INSTANCE_MAGIC).then_some(inst)
+    // SAFETY: forwarded from the caller; instances are boxed by fmi2Instantiate.
+    unsafe { tagged_mut(c, INSTANCE_MAGIC, |inst: &Instance<M>| inst.magic) }
 }
 
 /// Run `body` for the instance as FMI function `function` (see the module docs); `None`
@@ -159,96 +154,71 @@ pub unsafe fn instantiate<M: Fmi2Model>(
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
     catch_unwind(|| {
-        // SAFETY: the arguments satisfy fmi2Instantiate's contract (forwarded).
-        unsafe {
-            try_instantiate::<M>(
-                instance_name,
-                fmu_type,
-                fmu_guid,
-                fmu_resource_location,
-                functions,
-                logging_on,
-            )
+        if functions.is_null() || !functions.is_aligned() {
+            return ptr::null_mut();
         }
+        // SAFETY: non-NULL and aligned; the master passes a valid fmi2CallbackFunctions.
+        let callbacks = unsafe { *functions };
+        let Some(logger) = callbacks.logger else {
+            return ptr::null_mut();
+        };
+        let logger = Logger::new(logger, callbacks.componentEnvironment);
+        // SAFETY: NULL or NUL-terminated (FMI contract).
+        let name = unsafe { optional_string(instance_name) };
+        let name_c = CString::new(name.clone().unwrap_or_default()).unwrap_or_default();
+        let Some(name) = name.filter(|n| !n.is_empty()) else {
+            return instantiate_failure(&logger, &name_c, "instanceName is NULL or empty");
+        };
+        if fmu_type != fmi2CoSimulation {
+            let kind = if fmu_type == fmi2ModelExchange {
+                " (fmi2ModelExchange)"
+            } else {
+                ""
+            };
+            return instantiate_failure(
+                &logger,
+                &name_c,
+                &format!(
+                    "fmuType = {fmu_type}{kind} is not supported: {} is a Co-Simulation FMU \
+                     (fmuType must be fmi2CoSimulation = 1)",
+                    M::MODEL_IDENTIFIER
+                ),
+            );
+        }
+        // SAFETY: NULL or NUL-terminated (FMI contract).
+        let Some(guid) = (unsafe { optional_string(fmu_guid) }) else {
+            return instantiate_failure(&logger, &name_c, "fmuGUID is NULL");
+        };
+        // SAFETY: NULL or NUL-terminated (FMI contract).
+        let resource_location = unsafe { optional_string(fmu_resource_location) };
+        let inst = match Instance::<M>::new(
+            name_c.clone(),
+            resource_location,
+            logger,
+            logging_on != fmi2False,
+        ) {
+            Ok(inst) => inst,
+            Err(error) => return instantiate_failure(&logger, &name_c, &error.to_string()),
+        };
+        let expected = inst.model.guid();
+        if guid != expected {
+            return instantiate_failure(
+                &logger,
+                &name_c,
+                &format!(
+                    "fmuGUID \"{guid}\" does not match the GUID of this binary \"{expected}\" \
+                     (modelDescription.xml and binary come from different builds)"
+                ),
+            );
+        }
+        inst.log_event(&format!(
+            "fmi2Instantiate: instance \"{name}\" of {} created (resources: {})",
+            M::MODEL_IDENTIFIER,
+            inst.resource_location.as_deref().unwrap_or("none")
+        ));
+        Box::into_raw(Box::new(inst)).cast()
     })
     .unwrap_or(ptr::null_mut())
-}
-
-/// The body of [`instantiate`], which may unwind.
-///
-/// # Safety
-/// As [`instantiate`].
-unsafe fn try_instantiate<M: Fmi2Model>(
-    instance_name: fmi2String,
-    fmu_type: fmi2Type,
-    fmu_guid: fmi2String,
-    fmu_resource_location: fmi2String,
-    functions: *const fmi2CallbackFunctions,
-    logging_on: fmi2Boolean,
-) -> fmi2Component {
-    if functions.is_null() || !functions.is_aligned() {
-        return ptr::null_mut();
-    }
-    // SAFETY: non-NULL and aligned; the master passes a valid fmi2CallbackFunctions.
-    let callbacks = unsafe { *functions };
-    let Some(logger) = callbacks.logger else {
-        return ptr::null_mut();
-    };
-    let logger = Logger::new(logger, callbacks.componentEnvironment);
-    // SAFETY: NULL or NUL-terminated (FMI contract).
-    let name = unsafe { optional_string(instance_name) };
-    let name_c = CString::new(name.clone().unwrap_or_default()).unwrap_or_default();
-    let Some(name) = name.filter(|n| !n.is_empty()) else {
-        return instantiate_failure(&logger, &name_c, "instanceName is NULL or empty");
-    };
-    if fmu_type != fmi2CoSimulation {
-        let kind = if fmu_type == fmi2ModelExchange {
-            " (fmi2ModelExchange)"
-        } else {
-            ""
-        };
-        return instantiate_failure(
-            &logger,
-            &name_c,
-            &format!(
-                "fmuType = {fmu_type}{kind} is not supported: {} is a Co-Simulation FMU \
-                 (fmuType must be fmi2CoSimulation = 1)",
-                M::MODEL_IDENTIFIER
-            ),
-        );
-    }
-    // SAFETY: NULL or NUL-terminated (FMI contract).
-    let Some(guid) = (unsafe { optional_string(fmu_guid) }) else {
-        return instantiate_failure(&logger, &name_c, "fmuGUID is NULL");
-    };
-    // SAFETY: NULL or NUL-terminated (FMI contract).
-    let resource_location = unsafe { optional_string(fmu_resource_location) };
-    let inst = match Instance::<M>::new(
-        name_c.clone(),
-        resource_location,
-        logger,
-        logging_on != fmi2False,
-    ) {
-        Ok(inst) => inst,
-        Err(error) => return instantiate_failure(&logger, &name_c, &error.to_string()),
-    };
-    let expected = inst.model.guid();
-    if guid != expected {
-        return instantiate_failure(
-            &logger,
-            &name_c,
-            &format!(
-                "fmuGUID \"{guid}\" does not match the GUID of this binary \"{expected}\" \
-                 (modelDescription.xml and binary come from different builds)"
-            ),
-        );
-    }
-    inst.log_event(&format!(
-        "fmi2Instantiate: instance \"{name}\" of {} created (resources: {})",
-        M::MODEL_IDENTIFIER,
-        inst.resource_location.as_deref().unwrap_or("none")
-    ));
-    Box::into_raw(Box::new(inst)).cast()
 }
 
 /// `fmi2FreeInstance` of model `M`: release the instance and every FMU state it handed out.
@@ -329,8 +299,8 @@ macro_rules! export_fmi2 {
             #[allow(unused_imports)]
             use $crate::fmi2::exports::{
                 SYNCHRONOUS, boolean_of, discard, get_strings, get_values, handle_of, input_array,
-                integer_of, one_kind, output_array, output_value, real_of, set_strings, set_values,
-                state_of,
+                integer_of, one_kind, optional_strings, output_array, output_value, real_of,
+                set_strings, set_values, state_of,
             };
             #[allow(unused_imports)]
             use $crate::fmi2::shell::{Fmi2Model, ShellError};

@@ -135,60 +135,32 @@ macro_rules! __fmi2_state_and_step {
 
         // ------------------------------------------------------------ not provided by this FMU
 
-        $crate::__fmi2_function! { $model;
+        $crate::__fmi2_unsupported! { $model;
             /// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative="false"`).
             fn fmi2GetDirectionalDerivative(
-                c: fmi2Component,
                 vUnknown_ref: *const fmi2ValueReference,
                 nUnknown: usize,
                 vKnown_ref: *const fmi2ValueReference,
                 nKnown: usize,
                 dvKnown: *const fmi2Real,
-                dvUnknown: *mut fmi2Real,
+                dvUnknown: *mut fmi2Real
             ) as GetDirectionalDerivative,
-            |_| {
-                let _ = (vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown);
-                Err(ShellError::Unsupported {
-                    model: <$model as Fmi2Model>::MODEL_IDENTIFIER,
-                    what: "directional derivatives (providesDirectionalDerivative=\"false\")",
-                })
-            }
-        }
-
-        $crate::__fmi2_function! { $model;
+                "directional derivatives (providesDirectionalDerivative=\"false\")";
             /// `fmi2SetRealInputDerivatives`: not provided (`canInterpolateInputs="false"`).
             fn fmi2SetRealInputDerivatives(
-                c: fmi2Component,
                 vr: *const fmi2ValueReference,
                 nvr: usize,
                 order: *const fmi2Integer,
-                value: *const fmi2Real,
+                value: *const fmi2Real
             ) as SetRealInputDerivatives,
-            |_| {
-                let _ = (vr, nvr, order, value);
-                Err(ShellError::Unsupported {
-                    model: <$model as Fmi2Model>::MODEL_IDENTIFIER,
-                    what: "input derivatives (canInterpolateInputs=\"false\"): inputs are held over a step",
-                })
-            }
-        }
-
-        $crate::__fmi2_function! { $model;
+                "input derivatives (canInterpolateInputs=\"false\"): inputs are held over a step";
             /// `fmi2GetRealOutputDerivatives`: not provided (`maxOutputDerivativeOrder="0"`).
             fn fmi2GetRealOutputDerivatives(
-                c: fmi2Component,
                 vr: *const fmi2ValueReference,
                 nvr: usize,
                 order: *const fmi2Integer,
-                value: *mut fmi2Real,
-            ) as GetRealOutputDerivatives,
-            |_| {
-                let _ = (vr, nvr, order, value);
-                Err(ShellError::Unsupported {
-                    model: <$model as Fmi2Model>::MODEL_IDENTIFIER,
-                    what: "output derivatives (maxOutputDerivativeOrder=\"0\")",
-                })
-            }
+                value: *mut fmi2Real
+            ) as GetRealOutputDerivatives, "output derivatives (maxOutputDerivativeOrder=\"0\")";
         }
 
         // ---------------------------------------------------------------- Co-Simulation (4.2)
@@ -282,5 +254,29 @@ macro_rules! __fmi2_state_and_step {
                 Ok(discard(inst, Function::GetStringStatus, s, SYNCHRONOUS))
             }
         }
+    };
+}
+
+/// Defines exported functions this FMU does not provide (derivatives): each checks the
+/// instance and its state like every other function, then fails with a message naming the
+/// capability flag of the model description.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_unsupported {
+    ($model:ty; $($(#[$doc:meta])* fn $name:ident($($arg:ident: $argty:ty),*) as $function:ident,
+        $what:literal;)+) => {
+        $(
+            $crate::__fmi2_function! { $model;
+                $(#[$doc])*
+                fn $name(c: fmi2Component $(, $arg: $argty)*) as $function,
+                |_| {
+                    $(let _ = $arg;)*
+                    Err(ShellError::Unsupported {
+                        model: <$model as Fmi2Model>::MODEL_IDENTIFIER,
+                        what: $what,
+                    })
+                }
+            }
+        )+
     };
 }

@@ -23,15 +23,9 @@ macro_rules! __fmi3_lifecycle {
                 categories: *const fmi3String,
             ) as SetDebugLogging,
             |inst| {
-                // SAFETY: `categories` holds `nCategories` pointers (caller's contract).
-                let raw = unsafe { input_array(categories, nCategories, "categories") }?;
-                let names: Vec<Option<&std::ffi::CStr>> = raw
-                    .iter()
-                    .map(|&p| {
-                        // SAFETY: each entry is NULL or a NUL-terminated string (caller's contract).
-                        (!p.is_null()).then(|| unsafe { std::ffi::CStr::from_ptr(p) })
-                    })
-                    .collect();
+                // SAFETY: `categories` holds `nCategories` strings, each NULL or
+                // NUL-terminated (caller's contract).
+                let names = unsafe { optional_strings(categories, nCategories, "categories") }?;
                 inst.set_debug_logging(loggingOn, &names)
             }
         }
@@ -78,52 +72,16 @@ macro_rules! __fmi3_lifecycle {
             unsafe { $crate::fmi3::exports::instantiate::<$model>(raw, logger) }
         }
 
-        /// `fmi3InstantiateModelExchange`: NULL, with a logged message: Co-Simulation only.
-        ///
-        /// # Safety
-        /// `logMessage` NULL or a valid callback.
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-            instanceName: fmi3String,
-            instantiationToken: fmi3String,
-            resourcePath: fmi3String,
-            visible: fmi3Boolean,
-            loggingOn: fmi3Boolean,
-            instanceEnvironment: fmi3InstanceEnvironment,
-            logMessage: Option<fmi3LogMessageCallback>,
-        ) -> fmi3Instance {
-            let _ = (instanceName, instantiationToken, resourcePath, visible, loggingOn);
-            $crate::fmi3::exports::refuse_other_interface::<$model>(
-                $crate::fmi3::exports::CLogger::new(logMessage, instanceEnvironment),
-                "fmi3InstantiateModelExchange",
-                "ModelExchange",
-            )
-        }
-
-        /// `fmi3InstantiateScheduledExecution`: NULL, with a logged message: Co-Simulation only.
-        ///
-        /// # Safety
-        /// `logMessage` NULL or a valid callback.
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
-            instanceName: fmi3String,
-            instantiationToken: fmi3String,
-            resourcePath: fmi3String,
-            visible: fmi3Boolean,
-            loggingOn: fmi3Boolean,
-            instanceEnvironment: fmi3InstanceEnvironment,
-            logMessage: Option<fmi3LogMessageCallback>,
-            clockUpdate: Option<fmi3ClockUpdateCallback>,
-            lockPreemption: Option<fmi3LockPreemptionCallback>,
-            unlockPreemption: Option<fmi3UnlockPreemptionCallback>,
-        ) -> fmi3Instance {
-            let _ = (instanceName, instantiationToken, resourcePath, visible, loggingOn);
-            let _ = (clockUpdate, lockPreemption, unlockPreemption);
-            $crate::fmi3::exports::refuse_other_interface::<$model>(
-                $crate::fmi3::exports::CLogger::new(logMessage, instanceEnvironment),
-                "fmi3InstantiateScheduledExecution",
-                "ScheduledExecution",
-            )
+        $crate::__fmi3_refused_interface! { $model;
+            /// `fmi3InstantiateModelExchange`: NULL, with a logged message: Co-Simulation only.
+            fn fmi3InstantiateModelExchange() as "ModelExchange";
+            /// `fmi3InstantiateScheduledExecution`: NULL, with a logged message: Co-Simulation
+            /// only.
+            fn fmi3InstantiateScheduledExecution(
+                clockUpdate: Option<fmi3ClockUpdateCallback>,
+                lockPreemption: Option<fmi3LockPreemptionCallback>,
+                unlockPreemption: Option<fmi3UnlockPreemptionCallback>
+            ) as "ScheduledExecution";
         }
 
         /// `fmi3FreeInstance`: release the instance and every FMU state it handed out. NULL (or a
@@ -241,5 +199,40 @@ macro_rules! __fmi3_lifecycle {
                 activationTime: fmi3Float64
             ) as ActivateModelPartition;
         }
+    };
+}
+
+/// Defines the exported instantiation functions of the interfaces the shell's FMUs do not
+/// implement (Model Exchange, Scheduled Execution): the seven arguments both start with, then
+/// the interface's own callbacks; each returns NULL with a logged message naming the interface.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_refused_interface {
+    ($model:ty; $($(#[$doc:meta])* fn $name:ident($($arg:ident: $argty:ty),*) as $interface:literal;)+) => {
+        $(
+            $(#[$doc])*
+            ///
+            /// # Safety
+            /// `logMessage` NULL or a valid callback.
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn $name(
+                instanceName: fmi3String,
+                instantiationToken: fmi3String,
+                resourcePath: fmi3String,
+                visible: fmi3Boolean,
+                loggingOn: fmi3Boolean,
+                instanceEnvironment: fmi3InstanceEnvironment,
+                logMessage: Option<fmi3LogMessageCallback>
+                $(, $arg: $argty)*
+            ) -> fmi3Instance {
+                let _ = (instanceName, instantiationToken, resourcePath, visible, loggingOn);
+                $(let _ = $arg;)*
+                $crate::fmi3::exports::refuse_other_interface::<$model>(
+                    $crate::fmi3::exports::CLogger::new(logMessage, instanceEnvironment),
+                    stringify!($name),
+                    $interface,
+                )
+            }
+        )+
     };
 }

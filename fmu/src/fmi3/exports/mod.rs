@@ -22,8 +22,9 @@
 use std::panic::catch_unwind;
 use std::ptr;
 
+use crate::fmi2::c_args::tagged_mut;
 pub use crate::fmi2::c_args::{
-    handle_of, input_array, optional_string, output_array, output_value, state_of,
+    handle_of, input_array, optional_string, optional_strings, output_array, output_value, state_of,
 };
 use crate::fmi3::instance::refuse_interface;
 use crate::fmi3::types::*;
@@ -53,14 +54,8 @@ pub struct Handle<M: Fmi3Model> {
 /// that has not been freed, and no other reference to it may be live (FMI: one call at a time
 /// per instance).
 pub unsafe fn handle<'a, M: Fmi3Model>(instance: fmi3Instance) -> Option<&'a mut Handle<M>> {
-    let p = instance.cast::<Handle<M>>();
-    if p.is_null() || !p.is_aligned() {
-        return None;
-    }
-    // SAFETY: non-NULL and aligned; by the caller's contract it points to a live Handle made
-    // by Box::into_raw in `instantiate`, with no other reference in use.
-    let handle = unsafe { &mut *p };
-    (handle.magic == INSTANCE_MAGIC).then_some(handle)
+    // SAFETY: forwarded from the caller; handles are boxed by `instantiate`.
+    unsafe { tagged_mut(instance, INSTANCE_MAGIC, |handle: &Handle<M>| handle.magic) }
 }
 
 /// Booleans of a C input array (`fmi3Boolean` = C `bool`), read as bytes so that a byte other
@@ -291,8 +286,8 @@ macro_rules! export_fmi3 {
             use $crate::fmi3::Fmi3Error;
             #[allow(unused_imports)]
             use $crate::fmi3::exports::{
-                handle_of, input_array, input_booleans, output_array, output_value, state_of,
-                write_boolean,
+                handle_of, input_array, input_booleans, optional_strings, output_array,
+                output_value, state_of, write_boolean,
             };
             #[allow(unused_imports)]
             use $crate::fmi3::types::*;
