@@ -21,6 +21,28 @@ fn fractional_input(t: f64) -> (f64, f64) {
     ((3.0 * t).sin(), 0.3 * (2.0 * t).cos())
 }
 
+/// The communication step of the fractional loop's runs.
+const H: f64 = 1e-3;
+
+/// A new instance of the fractional loop, initialised and run for `steps` steps of [`H`] from
+/// t = 0.
+fn fractional_loop(name: &str, steps: usize) -> Instance {
+    let inst = Instance::new(name);
+    inst.initialize(&FRACTIONAL, &[]);
+    run_loop(&inst, 0, steps, H, fractional_input);
+    inst
+}
+
+/// `steps` more steps of the fractional loop from step `n0`: u at every point.
+fn continue_fractional(inst: &Instance, n0: usize, steps: usize) -> Vec<f64> {
+    run_loop(inst, n0, steps, H, fractional_input)
+}
+
+/// The bit patterns of `v` (for exact comparisons that also tell -0.0 from 0.0).
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
 #[test]
 fn p_only_output_is_kp_times_the_error_exactly() {
     // Eq. 22 with Ki = Kd = 0: u = Kp·e + 0 + 0 with e = r − y, the same two IEEE operations
@@ -198,18 +220,14 @@ fn booleans_and_the_time_variable_read_through_the_abi() {
 /// repeating the 200 steps must give the same bits.
 #[test]
 fn fmu_state_get_and_set_continue_bit_identically() {
-    let h = 1e-3;
-    let inst = Instance::new("state");
-    inst.initialize(&FRACTIONAL, &[]);
-    run_loop(&inst, 0, 300, h, fractional_input);
+    let inst = fractional_loop("state", 300);
     let mut state: fmi3FMUState = ptr::null_mut();
     // SAFETY: a live instance and a valid out-pointer.
     assert_eq!(unsafe { (api().get_fmu_state)(inst.c, &mut state) }, fmi3OK);
-    let first = run_loop(&inst, 300, 200, h, fractional_input);
+    let first = continue_fractional(&inst, 300, 200);
     // SAFETY: a live instance and its own FMU state.
     assert_eq!(unsafe { (api().set_fmu_state)(inst.c, state) }, fmi3OK);
-    let again = run_loop(&inst, 300, 200, h, fractional_input);
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let again = continue_fractional(&inst, 300, 200);
     assert_eq!(bits(&first), bits(&again));
     // The history matters (a constant output would make the check empty).
     assert!(first.windows(2).any(|w| w[0] != w[1]));
@@ -221,18 +239,14 @@ fn fmu_state_get_and_set_continue_bit_identically() {
 
 #[test]
 fn serialized_state_continues_bit_identically_in_a_fresh_instance() {
-    let h = 1e-3;
-    let original = Instance::new("original");
-    original.initialize(&FRACTIONAL, &[]);
-    run_loop(&original, 0, 250, h, fractional_input);
+    let original = fractional_loop("original", 250);
     let bytes = original.serialize();
-    let expected = run_loop(&original, 250, 250, h, fractional_input);
+    let expected = continue_fractional(&original, 250, 250);
 
     // A fresh instance that was never initialised takes the whole state from the bytes.
     let copy = Instance::new("copy");
     assert_eq!(copy.restore(&bytes), fmi3OK, "{:?}", copy.errors());
-    let continued = run_loop(&copy, 250, 250, h, fractional_input);
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let continued = continue_fractional(&copy, 250, 250);
     assert_eq!(bits(&expected), bits(&continued));
     // The bytes are the FMI 2.0 FMU's versioned format.
     assert_eq!(&bytes[..8], b"FOPIDFMU");
@@ -240,12 +254,7 @@ fn serialized_state_continues_bit_identically_in_a_fresh_instance() {
 
 #[test]
 fn garbage_serialized_state_is_an_error_not_a_crash() {
-    let good = {
-        let inst = Instance::new("source");
-        inst.initialize(&FRACTIONAL, &[]);
-        run_loop(&inst, 0, 20, 1e-3, fractional_input);
-        inst.serialize()
-    };
+    let good = fractional_loop("source", 20).serialize();
     let mut flipped = good.clone();
     flipped[8] = 0x7f; // the format version
     let cases: Vec<(&str, Vec<u8>)> = vec![
@@ -274,62 +283,76 @@ fn garbage_serialized_state_is_an_error_not_a_crash() {
 
 #[test]
 fn instantiation_refusals_return_null_with_a_message() {
-    let mut wrong_token = InstantiateArgs::new("token");
-    wrong_token.token = Some(c("{00000000-0000-0000-0000-000000000000}"));
-    let inst = Instance::instantiate(wrong_token);
-    assert!(inst.c.is_null());
-    inst.assert_first_error_names("does not match");
+    // fmi3InstantiateCoSimulation: (instance name, change to the valid arguments, what the
+    // logged reason names).
+    let co_simulation: [(&str, fn(&mut InstantiateArgs), &str); 3] = [
+        (
+            "token",
+            |args| args.token = Some(c("{00000000-0000-0000-0000-000000000000}")),
+            "does not match",
+        ),
+        ("event", |args| args.event_mode_used = true, "eventModeUsed"),
+        // The reason for NULL is logged whatever loggingOn.
+        ("  ", |args| args.logging_on = false, "instanceName"),
+    ];
+    for (name, change, needle) in co_simulation {
+        let mut args = InstantiateArgs::new(name);
+        change(&mut args);
+        let inst = Instance::instantiate(args);
+        assert!(inst.c.is_null(), "{name:?}");
+        inst.assert_first_error_names(needle);
+    }
 
-    let mut event_mode = InstantiateArgs::new("event");
-    event_mode.event_mode_used = true;
-    let inst = Instance::instantiate(event_mode);
-    assert!(inst.c.is_null());
-    inst.assert_first_error_names("eventModeUsed");
-
-    let mut blank = InstantiateArgs::new("  ");
-    blank.logging_on = false; // the reason for NULL is logged whatever loggingOn
-    let inst = Instance::instantiate(blank);
-    assert!(inst.c.is_null());
-    inst.assert_first_error_names("instanceName");
-
-    let env = Instance::environment();
-    let envp = (&*env as *const Environment).cast_mut().cast();
+    // The other interfaces: (call with name, token and environment, the interface named).
+    type Instantiate = fn(fmi3String, fmi3String, fmi3InstanceEnvironment) -> fmi3Instance;
+    let other_interfaces: [(Instantiate, &str); 2] = [
+        (
+            // SAFETY: valid strings, environment and logger; NULL resource path.
+            |name, token, env| unsafe {
+                (api().instantiate_me)(
+                    name,
+                    token,
+                    ptr::null(),
+                    false,
+                    true,
+                    env,
+                    Some(test_logger),
+                )
+            },
+            "<ModelExchange>",
+        ),
+        (
+            // SAFETY: as above, with NULL Scheduled Execution callbacks.
+            |name, token, env| unsafe {
+                let logger = Some(test_logger as fmi3LogMessageCallback);
+                (api().instantiate_se)(
+                    name,
+                    token,
+                    ptr::null(),
+                    false,
+                    true,
+                    env,
+                    logger,
+                    None,
+                    None,
+                    None,
+                )
+            },
+            "<ScheduledExecution>",
+        ),
+    ];
     let token = c(fopid_fmu::variables::GUID);
     let name = c("me");
-    // SAFETY: valid strings, environment and logger; NULL resource path.
-    let me = unsafe {
-        (api().instantiate_me)(
-            name.as_ptr(),
-            token.as_ptr(),
-            ptr::null(),
-            false,
-            true,
-            envp,
-            Some(test_logger),
-        )
-    };
-    // SAFETY: as above, with NULL Scheduled Execution callbacks.
-    let se = unsafe {
-        (api().instantiate_se)(
-            name.as_ptr(),
-            token.as_ptr(),
-            ptr::null(),
-            false,
-            true,
-            envp,
-            Some(test_logger),
-            None,
-            None,
-            None,
-        )
-    };
-    assert!(me.is_null() && se.is_null());
-    let messages: Vec<_> = Instance::records_of(&env)
-        .into_iter()
-        .map(|r| r.message)
-        .collect();
-    assert!(messages[0].contains("<ModelExchange>"), "{messages:?}");
-    assert!(messages[1].contains("<ScheduledExecution>"), "{messages:?}");
+    for (instantiate, interface) in other_interfaces {
+        let env = Instance::environment();
+        let envp = (&*env as *const Environment).cast_mut().cast();
+        assert!(instantiate(name.as_ptr(), token.as_ptr(), envp).is_null());
+        let messages: Vec<_> = Instance::records_of(&env)
+            .into_iter()
+            .map(|r| r.message)
+            .collect();
+        assert!(messages[0].contains(interface), "{messages:?}");
+    }
 
     // A NULL logger is accepted (messages are dropped).
     let mut silent = InstantiateArgs::new("silent");
@@ -475,14 +498,14 @@ fn instances_in_different_threads_compute_the_same_bits() {
     let reference = {
         let inst = Instance::new("main-thread");
         inst.initialize(&FRACTIONAL, &[]);
-        run_loop(&inst, 0, 500, 1e-3, fractional_input)
+        continue_fractional(&inst, 0, 500)
     };
     let handles: Vec<_> = (0..4)
         .map(|i| {
             let inst = Instance::new(&format!("thread-{i}"));
             std::thread::spawn(move || {
                 inst.initialize(&FRACTIONAL, &[]);
-                run_loop(&inst, 0, 500, 1e-3, fractional_input)
+                continue_fractional(&inst, 0, 500)
             })
         })
         .collect();

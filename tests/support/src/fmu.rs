@@ -167,3 +167,48 @@ mod tests {
         assert_equals_checked_in("Cargo.toml", "not the manifest", "nothing");
     }
 }
+
+/// Defines the `Api` of an FMU test harness, the C functions its tests call, each resolved by
+/// its C name from the FMU library under test, and `api()`, which loads the library at `load`
+/// once per test binary and panics naming a function the library does not export. The
+/// invoking crate depends on `libloading`; each `$ty` must be the standard's prototype of the
+/// function `$name` (the loader's SAFETY argument).
+#[macro_export]
+macro_rules! fmu_api {
+    (
+        $(#[$doc:meta])*
+        load: $path:expr;
+        $($field:ident: $name:literal => $ty:ty,)*
+    ) => {
+        $(#[$doc])*
+        pub struct Api {
+            _library: ::libloading::Library,
+            $(
+                #[doc = $name]
+                pub $field: $ty,
+            )*
+        }
+
+        /// The loaded FMU library (once per test binary).
+        pub fn api() -> &'static Api {
+            static API: ::std::sync::OnceLock<Api> = ::std::sync::OnceLock::new();
+            API.get_or_init(|| {
+                let path: ::std::path::PathBuf = $path;
+                // SAFETY: the library is the FMU under test; loading it runs no initialisers
+                // that could conflict with the test process.
+                let library = unsafe { ::libloading::Library::new(&path) }
+                    .unwrap_or_else(|e| panic!("load {}: {e}", path.display()));
+                // SAFETY: each symbol type is the standard's prototype of the function of that
+                // name (the invocation's contract), which the library exports.
+                unsafe {
+                    Api {
+                        $($field: *library
+                            .get::<$ty>(concat!($name, "\0").as_bytes())
+                            .unwrap_or_else(|e| panic!("{} not exported: {e}", $name)),)*
+                        _library: library,
+                    }
+                }
+            })
+        }
+    };
+}

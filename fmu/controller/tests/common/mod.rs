@@ -115,44 +115,12 @@ extern "C" fn sink(
     });
 }
 
-macro_rules! api {
-    ($($field:ident: $name:literal => $ty:ty,)*) => {
-        /// The 34 FMI functions resolved from the library, plus the C test logger.
-        pub struct Api {
-            _fmu: Library,
-            _logger_lib: Library,
-            /// The variadic C logger.
-            pub logger: fmi2CallbackLogger,
-            $(
-                #[doc = $name]
-                pub $field: $ty,
-            )*
-        }
-
-        fn resolve(fmu: Library, logger_lib: Library) -> Api {
-            // SAFETY: the symbol types are the FMI 2.0 prototypes (fmi2FunctionTypes.h) of
-            // functions the library exports; the logger has the fmi2CallbackLogger prototype.
-            unsafe {
-                let logger = *logger_lib
-                    .get::<fmi2CallbackLogger>(b"fopid_test_logger\0")
-                    .expect("fopid_test_logger");
-                Api {
-                    $($field: *fmu
-                        .get::<$ty>(concat!($name, "\0").as_bytes())
-                        .unwrap_or_else(|e| panic!("{} not exported: {e}", $name)),)*
-                    logger,
-                    _fmu: fmu,
-                    _logger_lib: logger_lib,
-                }
-            }
-        }
-    };
-}
-
 type C = fmi2Component;
 type Vr = *const fmi2ValueReference;
 
-api! {
+fopid_test_support::fmu_api! {
+    /// The 34 FMI 2.0 functions resolved from the library.
+    load: library_path();
     get_types_platform: "fmi2GetTypesPlatform" => unsafe extern "C" fn() -> *const c_char,
     get_version: "fmi2GetVersion" => unsafe extern "C" fn() -> *const c_char,
     set_debug_logging: "fmi2SetDebugLogging" => unsafe extern "C" fn(C, fmi2Boolean, usize, *const fmi2String) -> fmi2Status,
@@ -214,15 +182,18 @@ fn build_logger() -> Library {
     lib
 }
 
-/// The loaded FMU library (once per test binary).
-pub fn api() -> &'static Api {
-    static API: OnceLock<Api> = OnceLock::new();
-    API.get_or_init(|| {
-        // SAFETY: the library is the FMU under test; loading it runs no initialisers that
-        // could conflict with the test process.
-        let fmu = unsafe { Library::new(library_path()) }.expect("load libfopid_controller_fmu.so");
-        resolve(fmu, build_logger())
-    })
+/// The variadic C test logger, compiled and loaded once per test binary.
+pub fn test_logger() -> fmi2CallbackLogger {
+    static LOGGER: OnceLock<(Library, fmi2CallbackLogger)> = OnceLock::new();
+    LOGGER
+        .get_or_init(|| {
+            let library = build_logger();
+            // SAFETY: the library's `fopid_test_logger` has the fmi2CallbackLogger prototype.
+            let logger = *unsafe { library.get::<fmi2CallbackLogger>(b"fopid_test_logger\0") }
+                .expect("fopid_test_logger");
+            (library, logger)
+        })
+        .1
 }
 
 /// The value reference of a variable by name.
@@ -286,7 +257,7 @@ impl Instance {
             user: &*log as *const LogBook as *mut c_void,
         });
         let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: args.logger.then_some(api.logger),
+            logger: args.logger.then_some(test_logger()),
             allocateMemory: None,
             freeMemory: None,
             stepFinished: None,

@@ -10,12 +10,11 @@
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::path::PathBuf;
 use std::ptr;
-use std::sync::{Mutex, OnceLock};
+use std::sync::Mutex;
 
 pub use fopid_fmu::fmi3::types::*;
 use fopid_fmu::variables;
 use fopid_test_support::fmu::cdylib_path;
-use libloading::Library;
 
 /// Path of the built cdylib `libfopid_controller_fmi3.so` (the harness's [`cdylib_path`]).
 pub fn library_path() -> PathBuf {
@@ -74,36 +73,12 @@ pub unsafe extern "C" fn test_logger(
     }
 }
 
-macro_rules! api {
-    ($($field:ident: $name:literal => $ty:ty,)*) => {
-        /// The FMI 3.0 functions the tests call, resolved from the library.
-        pub struct Api {
-            _library: Library,
-            $(
-                #[doc = $name]
-                pub $field: $ty,
-            )*
-        }
-
-        fn resolve(library: Library) -> Api {
-            // SAFETY: the symbol types are the FMI 3.0 prototypes (fmi3FunctionTypes.h) of
-            // functions the library exports.
-            unsafe {
-                Api {
-                    $($field: *library
-                        .get::<$ty>(concat!($name, "\0").as_bytes())
-                        .unwrap_or_else(|e| panic!("{} not exported: {e}", $name)),)*
-                    _library: library,
-                }
-            }
-        }
-    };
-}
-
 type I = fmi3Instance;
 type Vr = *const fmi3ValueReference;
 
-api! {
+fopid_test_support::fmu_api! {
+    /// The FMI 3.0 functions the tests call, resolved from the library.
+    load: library_path();
     get_version: "fmi3GetVersion" => unsafe extern "C" fn() -> *const c_char,
     set_debug_logging: "fmi3SetDebugLogging" => unsafe extern "C" fn(I, fmi3Boolean, usize, *const fmi3String) -> fmi3Status,
     instantiate_me: "fmi3InstantiateModelExchange" => unsafe extern "C" fn(fmi3String, fmi3String, fmi3String, fmi3Boolean, fmi3Boolean, fmi3InstanceEnvironment, Option<fmi3LogMessageCallback>) -> I,
@@ -134,17 +109,6 @@ api! {
     get_output_derivatives: "fmi3GetOutputDerivatives" => unsafe extern "C" fn(I, Vr, usize, *const i32, *mut f64, usize) -> fmi3Status,
     set_time: "fmi3SetTime" => unsafe extern "C" fn(I, f64) -> fmi3Status,
     do_step: "fmi3DoStep" => unsafe extern "C" fn(I, f64, f64, fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut f64) -> fmi3Status,
-}
-
-/// The loaded FMU library (once per test binary).
-pub fn api() -> &'static Api {
-    static API: OnceLock<Api> = OnceLock::new();
-    API.get_or_init(|| {
-        // SAFETY: the library is the FMU under test; loading it runs no initialisers that
-        // could conflict with the test process.
-        let library = unsafe { Library::new(library_path()) }.expect("load the FMI 3.0 FMU");
-        resolve(library)
-    })
 }
 
 /// The value reference of a variable by name.
