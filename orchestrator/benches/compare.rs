@@ -26,7 +26,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use serde_json::{Value, json};
 
-use fopid_cosim::master::{self, Controllers, RunOptions, RunSummary};
+use fopid_cosim::master::{self, Controllers, RunSummary};
 use fopid_fmu::variables::Value as FmuValue;
 use fopid_importer::Fmu;
 use fopid_pso::benchmarks::{Benchmark, Function};
@@ -109,12 +109,8 @@ fn run_loop(
     controllers: &Controllers,
 ) -> anyhow::Result<(f64, RunSummary)> {
     let mut m = master::from_scenario(resolved, controllers)?;
-    let options = RunOptions {
-        record_every: 0,
-        cost_bound: None,
-    };
     let start = Instant::now();
-    let summary = m.run(options, &mut |_| Ok(()))?;
+    let summary = m.run_unrecorded(None)?;
     Ok((start.elapsed().as_secs_f64(), summary))
 }
 

@@ -19,7 +19,7 @@
 //! worlds whose label contains it, e.g. `box-pillars-000` for a profile). Run it on an idle machine; it prints the load.
 use std::time::Instant;
 
-use fopid_cosim::master::{self, Controllers, RunOptions, RunSummary};
+use fopid_cosim::master::{self, Controllers, RunSummary};
 use fopid_navigation::{MapSource, NavigationSpec};
 use fopid_robot::scenario::Scenario;
 use fopid_studies::navbench::{self, RobotClass, Tier};
@@ -134,13 +134,7 @@ fn time_runs(
     for _ in 0..repeats.max(1) {
         let mut m = master::from_scenario(resolved, &Controllers::InProcess)?;
         let t = Instant::now();
-        let r = m.run(
-            RunOptions {
-                record_every: 0,
-                cost_bound: None,
-            },
-            &mut |_| Ok(()),
-        )?;
+        let r = m.run_unrecorded(None)?;
         per_step.push(t.elapsed().as_secs_f64() * 1e6 / r.steps as f64);
         last = Some(r);
     }

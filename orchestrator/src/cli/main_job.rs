@@ -28,7 +28,7 @@ use serde_json::json;
 
 use crate::cli::simulate::{decimation, print_outcome};
 use crate::cli::tune::tune_with_progress;
-use fopid_cosim::master::{self, Controllers, RunOptions, Stop};
+use fopid_cosim::master::{self, Controllers, Stop};
 use fopid_cosim::plot::{Scene, plot_run};
 use fopid_cosim::simulation::{SimulationRequest, SimulationSummary, simulate};
 use fopid_importer::Fmu;
@@ -166,13 +166,7 @@ struct Row {
 fn baseline(scenario: &Scenario, origin: &str) -> anyhow::Result<Row> {
     let resolved = scenario.clone().resolve(origin)?;
     let mut m = master::from_scenario(&resolved, &Controllers::InProcess)?;
-    let s = m.run(
-        RunOptions {
-            record_every: 0,
-            cost_bound: None,
-        },
-        &mut |_| Ok(()),
-    )?;
+    let s = m.run_unrecorded(None)?;
     Ok(Row {
         label: "scenario's hand-tuned gains (in-process)".into(),
         ise_v: s.ise_v,

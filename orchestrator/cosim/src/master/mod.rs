@@ -421,6 +421,33 @@ impl Master {
         Ok((u_v, u_phi))
     }
 
+    /// The row at t_n for the plant outputs `o` and the reference `r` at t_n: the errors
+    /// (eq. 18–19), the loop outputs (the controllers evaluated, no step taken) and the wheel
+    /// inputs (eq. 16–17).
+    fn row(
+        &mut self,
+        time: f64,
+        o: PlantOutputs,
+        r: ReferenceSample,
+        avoiding: bool,
+    ) -> Result<StepRecord, MasterError> {
+        let (e_v, e_theta) = self.errors(&r, &o);
+        let (u_v, u_phi) = self.controls(time, &r, &o)?;
+        let (u_r, u_l) = self.wheel_inputs(u_v, u_phi);
+        Ok(StepRecord {
+            time,
+            plant: o,
+            reference: r,
+            u_v,
+            u_phi,
+            u_r,
+            u_l,
+            e_v,
+            e_theta,
+            avoiding,
+        })
+    }
+
     /// Run the N steps (or until a stop), handing recorded rows to `record`.
     /// No allocation per step with the paper's plant (the recorder decides what it does with
     /// a row).
@@ -430,6 +457,16 @@ impl Master {
         record: &mut dyn FnMut(&StepRecord) -> std::io::Result<()>,
     ) -> Result<RunSummary, MasterError> {
         self.run_observed(options, &mut |r, _| record(r))
+    }
+
+    /// [`Master::run`] recording no row: only the summary, stopping at `cost_bound` when
+    /// given ([`RunOptions::cost_bound`]).
+    pub fn run_unrecorded(&mut self, cost_bound: Option<f64>) -> Result<RunSummary, MasterError> {
+        let options = RunOptions {
+            record_every: 0,
+            cost_bound,
+        };
+        self.run(options, &mut |_| Ok(()))
     }
 
     /// [`Master::run`], also handing the recorder the plant in the state of the row (to read
@@ -483,32 +520,25 @@ impl Master {
                 };
                 break;
             }
-            let (e_v, e_theta) = self.errors(&r, &o);
-            let (u_v, u_phi) = self.controls(time, &r, &o)?;
-            if let Some(reason) = check_controls(u_v, u_phi, &self.limits) {
+            let rec = self.row(time, o, r, avoiding)?;
+            if let Some(reason) = check_controls(rec.u_v, rec.u_phi, &self.limits) {
                 stop = Stop::Diverged { time, reason };
                 break;
             }
+            let StepRecord {
+                e_v,
+                e_theta,
+                u_r,
+                u_l,
+                ..
+            } = rec;
             sum_v += e_v * e_v;
             sum_theta += e_theta * e_theta;
-            let (u_r, u_l) = self.wheel_inputs(u_v, u_phi);
             max_abs_u = max_abs_u.max(u_r.abs()).max(u_l.abs());
             if let Some(acc) = &mut cost {
                 acc.sample(time, [e_v, e_theta], [u_r, u_l]);
             }
             if options.record_every > 0 && n.is_multiple_of(options.record_every) {
-                let rec = StepRecord {
-                    time,
-                    plant: o,
-                    reference: r,
-                    u_v,
-                    u_phi,
-                    u_r,
-                    u_l,
-                    e_v,
-                    e_theta,
-                    avoiding,
-                };
                 emit(&rec, self.plant.as_ref(), record)?;
             }
             for c in [&mut self.velocity, &mut self.azimuth] {
@@ -543,21 +573,7 @@ impl Master {
                 // The final row at T: the state the last step reached, with the reference
                 // and the controls for it (inputs set, no step taken).
                 let (r, avoiding) = self.reference_at(t_end, &o);
-                let (e_v, e_theta) = self.errors(&r, &o);
-                let (u_v, u_phi) = self.controls(t_end, &r, &o)?;
-                let (u_r, u_l) = self.wheel_inputs(u_v, u_phi);
-                let rec = StepRecord {
-                    time: t_end,
-                    plant: o,
-                    reference: r,
-                    u_v,
-                    u_phi,
-                    u_r,
-                    u_l,
-                    e_v,
-                    e_theta,
-                    avoiding,
-                };
+                let rec = self.row(t_end, o, r, avoiding)?;
                 emit(&rec, self.plant.as_ref(), record)?;
             }
         }

@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use fopid_cosim::master::{Controllers, RunOptions, Stop, from_scenario};
+use fopid_cosim::master::{Controllers, Stop, from_scenario};
 use fopid_robot::scenario::{PlantKind, ResolvedScenario};
 use rapier_world::RobotParameters;
 
@@ -164,13 +164,7 @@ impl MonteCarlo {
         let mut master =
             from_scenario(&resolved, &Controllers::InProcess).map_err(|e| error(e.to_string()))?;
         let s = master
-            .run(
-                RunOptions {
-                    record_every: 0,
-                    cost_bound: None,
-                },
-                &mut |_| Ok(()),
-            )
+            .run_unrecorded(None)
             .map_err(|e| error(e.to_string()))?;
         let collisions = s.contacts.as_ref().map_or(0, |c| c.collisions);
         let outcome = match &s.stop {

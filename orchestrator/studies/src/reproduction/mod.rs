@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::tuning::{Budget, TuneError, TuneOutcome, TuneRequest};
-use fopid_cosim::master::{self, Controllers, Ise, RunOptions, Stop};
+use fopid_cosim::master::{self, Controllers, Ise, Stop};
 use fopid_output::{WriteError, write_atomic};
 use fopid_pso::Observer;
 use fopid_robot::gains::TwoLoopGains;
@@ -344,15 +344,8 @@ pub fn table2(
         l.apply_to(p);
         p.derivative_filter = 0.0;
     }
-    let run = master::from_scenario(&resolved, &Controllers::InProcess).and_then(|mut m| {
-        m.run(
-            RunOptions {
-                record_every: 0,
-                cost_bound: None,
-            },
-            &mut |_| Ok(()),
-        )
-    });
+    let run = master::from_scenario(&resolved, &Controllers::InProcess)
+        .and_then(|mut m| m.run_unrecorded(None));
     let (diverged, time, reason, ise_terms) = match run {
         Ok(s) => {
             let ise = Ise::from(&s);

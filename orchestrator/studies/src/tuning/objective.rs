@@ -15,7 +15,7 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use fopid_cosim::master::{Controllers, RunOptions, RunSummary, Stop, from_scenario};
+use fopid_cosim::master::{Controllers, RunSummary, Stop, from_scenario};
 use fopid_robot::cost::CostFunction;
 use fopid_robot::gains::{GAIN_LAYOUT, TwoLoopGains};
 use fopid_robot::scenario::ResolvedScenario;
@@ -105,15 +105,7 @@ impl RobotObjective {
         if let Some(cost) = self.cost {
             master = master.with_cost(cost);
         }
-        master
-            .run(
-                RunOptions {
-                    record_every: 0,
-                    cost_bound,
-                },
-                &mut |_| Ok(()),
-            )
-            .map_err(|e| e.to_string())
+        master.run_unrecorded(cost_bound).map_err(|e| e.to_string())
     }
 }
 
