@@ -1,11 +1,11 @@
 //! The command line's enumerated choices: one clap `ValueEnum` per library enum that an option
 //! selects, mapped one to one onto it (the libraries do not depend on clap). The variants'
-//! doc comments are the help lines of their values.
+//! doc comments are the help lines of their values. The navbench enums (`Tier`, `RobotClass`)
+//! derive `ValueEnum` themselves, behind fopid-studies' `clap` feature.
 use fopid_cosim::trajectory::TrajectoryFormat;
 use fopid_navigation::MapSource;
 use fopid_robot::scenario::PlantKind;
 use fopid_ssp::Coupling;
-use fopid_studies::navbench::{RobotClass, Tier};
 
 /// A command-line enum `$choice` with the variants of the library enum `$library`, converted
 /// both ways (the matches are exhaustive: a variant added to the library must be added here).
@@ -73,33 +73,5 @@ choice_of! {
         Sensed,
         /// Rasterised from the scenario's world at the start.
         Known,
-    }
-}
-
-choice_of! {
-    /// `--tiers`: a tier of generated worlds ([`Tier`]).
-    TierChoice => Tier {
-        /// Pillar fields grown by cellular automata.
-        Pillars,
-        /// Corridors with bends.
-        Corridor,
-        /// A wall across with a doorway off the straight line.
-        Doorway,
-        /// A U-shaped trap across the straight line.
-        Trap,
-        /// Circles, rotated boxes and convex polygons.
-        Mixed,
-        /// No path exists.
-        Unsolvable,
-    }
-}
-
-choice_of! {
-    /// `--classes`: a robot class of the benchmark ([`RobotClass`]).
-    RobotClassChoice => RobotClass {
-        /// The paper's robot: a 0.42 m disc chassis.
-        Disc,
-        /// A 0.51 × 0.43 m box robot.
-        Box,
     }
 }

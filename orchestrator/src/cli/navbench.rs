@@ -20,7 +20,7 @@ use fopid_studies::navbench::{
     self, NavbenchReport, NavbenchRequest, Progress, RobotClass, Tier, report,
 };
 
-use super::choices::{MapSourceChoice, RobotClassChoice, TierChoice};
+use super::choices::MapSourceChoice;
 
 /// Arguments of `fopid navbench`.
 #[derive(Debug, Clone, clap::Args)]
@@ -34,12 +34,12 @@ pub struct NavbenchArgs {
     pub seed: u64,
     /// Tiers, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', value_name = "TIER,...",
-          default_values_t = Tier::ALL.map(TierChoice::from))]
-    pub tiers: Vec<TierChoice>,
+          default_values_t = Tier::ALL)]
+    pub tiers: Vec<Tier>,
     /// Robot classes, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', value_name = "CLASS,...",
-          default_values_t = RobotClass::ALL.map(RobotClassChoice::from))]
-    pub classes: Vec<RobotClassChoice>,
+          default_values_t = RobotClass::ALL)]
+    pub classes: Vec<RobotClass>,
     /// Map modes of the navigator, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', value_name = "MODE,...",
           default_values_t = [MapSourceChoice::Sensed, MapSourceChoice::Known])]
@@ -57,10 +57,10 @@ impl NavbenchArgs {
     pub fn request(&self) -> anyhow::Result<NavbenchRequest> {
         let request = NavbenchRequest {
             worlds_per_tier: self.worlds as usize,
-            classes: self.classes.iter().map(|&c| RobotClass::from(c)).collect(),
+            classes: self.classes.clone(),
             modes: self.modes.iter().map(|&m| MapSource::from(m)).collect(),
             seed: self.seed,
-            tiers: self.tiers.iter().map(|&t| Tier::from(t)).collect(),
+            tiers: self.tiers.clone(),
             threads: self.threads,
         };
         request.validate()?;

@@ -61,6 +61,7 @@ pub const RAYS: usize = 72;
 
 /// A tier of worlds (see [`generate`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Tier {
     /// Pillar fields grown by cellular automata.
@@ -114,6 +115,7 @@ impl std::fmt::Display for Tier {
 
 /// A robot class of the benchmark.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum RobotClass {
     /// The paper's robot: a 0.42 m disc chassis.
