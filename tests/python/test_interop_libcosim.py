@@ -82,17 +82,23 @@ def check_against_reference(got: np.ndarray, make_instance) -> None:
     assert abs(y[-1] - 1.0) < 0.1, y[-1]
 
 
+def real_values(root: ET.Element, ns: dict, components: str, values: str, key: str, real: str) -> dict:
+    """{component name: {variable: value}} of a system file: each element at ``components``
+    (by its ``name``), the elements at ``values`` below it, named by their attribute ``key``,
+    with the ``value`` of their ``real`` child."""
+    return {
+        comp.get("name"): {v.get(key): float(v.find(real, ns).get("value")) for v in comp.findall(values, ns)}
+        for comp in root.findall(components, ns)
+    }
+
+
 def osp_system() -> tuple[dict, list]:
     """OspSystemStructure.xml: each simulator's initial values, and the connections."""
     osp = ET.parse(INTEROP / "OspSystemStructure.xml").getroot()
     ns = {"o": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
-    declared = {
-        sim.get("name"): {
-            iv.get("variable"): float(iv.find("o:Real", ns).get("value"))
-            for iv in sim.findall("o:InitialValues/o:InitialValue", ns)
-        }
-        for sim in osp.findall("o:Simulators/o:Simulator", ns)
-    }
+    declared = real_values(
+        osp, ns, "o:Simulators/o:Simulator", "o:InitialValues/o:InitialValue", "variable", "o:Real"
+    )
     links = [
         tuple((v.get("simulator"), v.get("name")) for v in c.findall("o:Variable", ns))
         for c in osp.findall("o:Connections/o:VariableConnection", ns)
@@ -107,13 +113,9 @@ def ssd_system() -> tuple[dict, list]:
         "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
         "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     }
-    declared = {
-        comp.get("name"): {
-            p.get("name"): float(p.find("ssv:Real", ns).get("value"))
-            for p in comp.findall(".//ssv:Parameter", ns)
-        }
-        for comp in ssd.findall("ssd:System/ssd:Elements/ssd:Component", ns)
-    }
+    declared = real_values(
+        ssd, ns, "ssd:System/ssd:Elements/ssd:Component", ".//ssv:Parameter", "name", "ssv:Real"
+    )
     links = [
         ((c.get("startElement"), c.get("startConnector")), (c.get("endElement"), c.get("endConnector")))
         for c in ssd.findall("ssd:System/ssd:Connections/ssd:Connection", ns)

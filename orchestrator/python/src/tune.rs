@@ -6,7 +6,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use fopid_fmu::core::Method;
-use fopid_pso::{Evaluation, FnObserver, Objective, ObserverError, Progress, Status};
+use fopid_pso::{Coordinate, Evaluation, FnObserver, Objective, ObserverError, Progress, Status};
 use fopid_studies::tuning::objective::RobotObjective;
 use fopid_studies::tuning::{self, IterationEvaluator, TuneError, TuneRequest, TuneSetup};
 use numpy::{PyArray1, PyReadonlyArray2};
@@ -284,12 +284,12 @@ impl PyObjective {
     }
 
     fn names(&self) -> Vec<String> {
-        self.setup
-            .space
-            .coordinates()
-            .iter()
-            .map(|c| c.name.clone())
-            .collect()
+        self.each_coordinate(|c| c.name.clone())
+    }
+
+    /// `value` of every coordinate of the search space, in position order.
+    fn each_coordinate<T>(&self, value: impl Fn(&Coordinate) -> T) -> Vec<T> {
+        self.setup.space.coordinates().iter().map(value).collect()
     }
 }
 
@@ -329,34 +329,19 @@ impl PyObjective {
     /// Lower bounds (paper Table 1 unless the scenario's `[pso]` says otherwise).
     #[getter]
     fn lower(&self) -> Vec<f64> {
-        self.setup
-            .space
-            .coordinates()
-            .iter()
-            .map(|c| c.lower)
-            .collect()
+        self.each_coordinate(|c| c.lower)
     }
 
     /// Upper bounds.
     #[getter]
     fn upper(&self) -> Vec<f64> {
-        self.setup
-            .space
-            .coordinates()
-            .iter()
-            .map(|c| c.upper)
-            .collect()
+        self.each_coordinate(|c| c.upper)
     }
 
     /// The fixed value of each coordinate (λ = μ = 1 for a PID), None when free.
     #[getter]
     fn fixed(&self) -> Vec<Option<f64>> {
-        self.setup
-            .space
-            .coordinates()
-            .iter()
-            .map(|c| c.fixed)
-            .collect()
+        self.each_coordinate(|c| c.fixed)
     }
 
     /// The fractional method code used in every evaluation (1 GL, 2 Oustaloup, …).

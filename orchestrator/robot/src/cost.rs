@@ -436,26 +436,18 @@ mod tests {
             },
             ..criterion(Criterion::Ise)
         };
+        // 5 s at h = 1 ms with the error e(t) and the input u(t) (u_r = u, u_l = −u).
+        let run = |handling, e: fn(f64) -> f64, u: fn(f64) -> f64| {
+            integrate(limited(handling), 1e-3, 5.0, e, u)
+        };
         // u = 1 (twice the limit: relative violation 1); e = e^(−t) settles at ln 50 = 3.91 s
         // (relative violation 0.956).
-        let b = integrate(
-            limited(ConstraintHandling::Penalty),
-            1e-3,
-            5.0,
-            |t| (-t).exp(),
-            |_| 1.0,
-        );
+        let b = run(ConstraintHandling::Penalty, |t| (-t).exp(), |_| 1.0);
         let relative = 1.0 + (b.settling_time[0] - 2.0) / 2.0;
         assert!((b.penalty - 100.0 * relative).abs() < 1e-9, "{b:?}");
         assert!((b.total - (b.tracking + b.penalty)).abs() < 1e-12);
         assert_eq!(b.violations.len(), 2, "{:?}", b.violations);
-        let b = integrate(
-            limited(ConstraintHandling::Reject),
-            1e-3,
-            5.0,
-            |t| (-t).exp(),
-            |_| 1.0,
-        );
+        let b = run(ConstraintHandling::Reject, |t| (-t).exp(), |_| 1.0);
         assert_eq!((b.total, b.penalty), (f64::INFINITY, 0.0));
         // Reject judges the peak input at once: the partial cost turns infinite.
         let mut acc = CostAccumulator::new(limited(ConstraintHandling::Reject), 1e-3);
@@ -464,13 +456,7 @@ mod tests {
         acc.sample(1e-3, [0.1, 0.0], [0.6, 0.0]);
         assert!(acc.rejected_early() && acc.partial() == f64::INFINITY);
         // Within every limit nothing is added.
-        let b = integrate(
-            limited(ConstraintHandling::Penalty),
-            1e-3,
-            5.0,
-            |_| 0.0,
-            |_| 0.1,
-        );
+        let b = run(ConstraintHandling::Penalty, |_| 0.0, |_| 0.1);
         assert_eq!((b.penalty, b.total), (0.0, 0.0));
     }
 

@@ -1,5 +1,6 @@
 //! What the XY plot draws besides the trajectory: obstacles, arena walls, start, goal, the
 //! planned path, and the contact points found from the trajectory by geometry.
+use fopid_navigation::grid::point_segment_distance;
 use rapier_world::{Arena, Obstacle};
 
 use fopid_robot::reference::ReferenceSpec;
@@ -143,17 +144,6 @@ pub fn outline(o: &Obstacle) -> Vec<[f64; 2]> {
     }
 }
 
-fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
-}
-
 /// Signed distance from `p` to a convex polygon (negative inside), m.
 fn polygon_distance(p: [f64; 2], v: &[[f64; 2]]) -> f64 {
     let n = v.len();
@@ -161,7 +151,7 @@ fn polygon_distance(p: [f64; 2], v: &[[f64; 2]]) -> f64 {
     let (mut pos, mut neg) = (false, false);
     for i in 0..n {
         let (a, b) = (v[i], v[(i + 1) % n]);
-        edge = edge.min(segment_distance(p, a, b));
+        edge = edge.min(point_segment_distance(p, a, b));
         let cross = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
         pos |= cross > 0.0;
         neg |= cross < 0.0;
