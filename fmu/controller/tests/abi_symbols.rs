@@ -6,16 +6,11 @@
 mod common;
 
 use fopid_fmu::fmi2::types::FMI2_CS_FUNCTIONS;
-use fopid_test_support::fmu::{assert_exports_exactly, assert_links_only_the_c_runtime};
+use fopid_test_support::fmu::assert_loadable_by_any_master;
 
 #[test]
-fn exports_exactly_the_34_fmi2_functions() {
-    assert_exports_exactly(&common::library_path(), &FMI2_CS_FUNCTIONS);
-}
-
-#[test]
-fn links_only_the_c_runtime() {
-    assert_links_only_the_c_runtime(&common::library_path());
+fn exports_exactly_the_34_fmi2_functions_and_links_only_the_c_runtime() {
+    assert_loadable_by_any_master(&common::library_path(), &FMI2_CS_FUNCTIONS);
 }
 
 #[test]

@@ -6,7 +6,7 @@
 
 mod common;
 
-use fopid_test_support::fmu::{assert_exports_exactly, assert_links_only_the_c_runtime};
+use fopid_test_support::fmu::assert_loadable_by_any_master;
 
 /// The function types of `fmi3FunctionTypes.h` (FMI 3.0), in header order.
 const FMI3_FUNCTIONS: [&str; 75] = [
@@ -88,15 +88,10 @@ const FMI3_FUNCTIONS: [&str; 75] = [
 ];
 
 #[test]
-fn exports_exactly_the_75_fmi3_functions_and_no_fmi2_function() {
+fn exports_exactly_the_75_fmi3_functions_and_no_fmi2_function_and_links_only_the_c_runtime() {
     // No name of the list starts with fmi2, so an FMI 2.0 symbol of the linked rlib would be
     // an extra export.
-    assert_exports_exactly(&common::library_path(), &FMI3_FUNCTIONS);
-}
-
-#[test]
-fn links_only_the_c_runtime() {
-    assert_links_only_the_c_runtime(&common::library_path());
+    assert_loadable_by_any_master(&common::library_path(), &FMI3_FUNCTIONS);
 }
 
 #[test]

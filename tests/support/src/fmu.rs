@@ -97,6 +97,14 @@ pub fn assert_links_only_the_c_runtime(library: &Path) {
     assert!(libraries.iter().any(|l| l == "libc.so.6"), "{listing}");
 }
 
+/// Asserts what any FMI master on Linux relies on in the FMU binary `library`: it exports
+/// exactly the functions `expected` ([`assert_exports_exactly`]) and links only the C runtime
+/// ([`assert_links_only_the_c_runtime`]).
+pub fn assert_loadable_by_any_master(library: &Path, expected: &[&str]) {
+    assert_exports_exactly(library, expected);
+    assert_links_only_the_c_runtime(library);
+}
+
 /// The command that rewrites every checked-in model description from the code.
 pub const REGENERATE_MODEL_DESCRIPTIONS: &str =
     "cargo run --release -p fopid-orchestrator --example write_model_descriptions";

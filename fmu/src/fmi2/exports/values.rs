@@ -176,14 +176,14 @@ pub fn boolean_of(value: Value) -> fmi2Boolean {
 #[macro_export]
 macro_rules! __fmi2_values {
     ($model:ty) => {
-        $crate::__fmi2_numbers! { $model; get
+        $crate::__fmi2_numbers! { $model;
             /// `fmi2GetReal`: outputs are computed for the current sample from the current
             /// inputs.
-            fn fmi2GetReal(value: *mut fmi2Real) as GetReal, Real, real_of;
+            fn fmi2GetReal(value: *mut fmi2Real) as GetReal, get_values(Real, real_of);
             /// `fmi2GetInteger`.
-            fn fmi2GetInteger(value: *mut fmi2Integer) as GetInteger, Integer, integer_of;
+            fn fmi2GetInteger(value: *mut fmi2Integer) as GetInteger, get_values(Integer, integer_of);
             /// `fmi2GetBoolean`.
-            fn fmi2GetBoolean(value: *mut fmi2Boolean) as GetBoolean, Boolean, boolean_of;
+            fn fmi2GetBoolean(value: *mut fmi2Boolean) as GetBoolean, get_values(Boolean, boolean_of);
         }
 
         $crate::__fmi2_function! { $model;
@@ -204,15 +204,15 @@ macro_rules! __fmi2_values {
             }
         }
 
-        $crate::__fmi2_numbers! { $model; set
+        $crate::__fmi2_numbers! { $model;
             /// `fmi2SetReal`: inputs (finite values only), parameters before initialisation,
             /// tunable gains `Kp`, `Ki`, `Kd` also in StepComplete.
-            fn fmi2SetReal(value: *const fmi2Real) as SetReal, Real, Value::Real;
+            fn fmi2SetReal(value: *const fmi2Real) as SetReal, set_values(Real, Value::Real);
             /// `fmi2SetInteger`.
-            fn fmi2SetInteger(value: *const fmi2Integer) as SetInteger, Integer, Value::Integer;
+            fn fmi2SetInteger(value: *const fmi2Integer) as SetInteger, set_values(Integer, Value::Integer);
             /// `fmi2SetBoolean` (any non-zero value is true).
-            fn fmi2SetBoolean(value: *const fmi2Boolean) as SetBoolean, Boolean,
-                |b| Value::Boolean(b != fmi2False);
+            fn fmi2SetBoolean(value: *const fmi2Boolean) as SetBoolean,
+                set_values(Boolean, |b| Value::Boolean(b != fmi2False));
         }
 
         $crate::__fmi2_function! { $model;
@@ -237,14 +237,14 @@ macro_rules! __fmi2_values {
     };
 }
 
-/// Defines exported fmi2Get/fmi2Set functions of a numeric base type (`get`: [`get_values`]
-/// converting with the given function, `set`: [`set_values`] converting into a [`Value`]);
-/// only the doc, the type of `value`, the base type and the conversion differ.
+/// Defines exported fmi2Get/fmi2Set functions of a numeric base type: [`get_values`] or
+/// [`set_values`] for the variables of that type, with the conversion between the C type and
+/// [`Value`]; only the doc, the type of `value`, the body and the conversion differ.
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi2_numbers {
-    ($model:ty; get $($(#[$doc:meta])* fn $name:ident(value: *mut $ty:ty) as $function:ident,
-        $var_type:ident, $convert:expr;)+) => {
+    ($model:ty; $($(#[$doc:meta])* fn $name:ident(value: *$pointer:ident $ty:ty) as $function:ident,
+        $body:ident($var_type:ident, $convert:expr);)+) => {
         $(
             $crate::__fmi2_function! { $model;
                 $(#[$doc])*
@@ -252,26 +252,10 @@ macro_rules! __fmi2_numbers {
                     c: fmi2Component,
                     vr: *const fmi2ValueReference,
                     nvr: usize,
-                    value: *mut $ty,
+                    value: *$pointer $ty,
                 ) as $function,
                 // SAFETY: FMI array contracts (module docs of the exports).
-                |inst| unsafe { get_values(inst, VarType::$var_type, vr, nvr, value, $convert) }
-            }
-        )+
-    };
-    ($model:ty; set $($(#[$doc:meta])* fn $name:ident(value: *const $ty:ty) as $function:ident,
-        $var_type:ident, $convert:expr;)+) => {
-        $(
-            $crate::__fmi2_function! { $model;
-                $(#[$doc])*
-                fn $name(
-                    c: fmi2Component,
-                    vr: *const fmi2ValueReference,
-                    nvr: usize,
-                    value: *const $ty,
-                ) as $function,
-                // SAFETY: FMI array contracts (module docs of the exports).
-                |inst| unsafe { set_values(inst, VarType::$var_type, vr, nvr, value, $convert) }
+                |inst| unsafe { $body(inst, VarType::$var_type, vr, nvr, value, $convert) }
             }
         )+
     };

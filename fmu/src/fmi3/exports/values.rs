@@ -7,41 +7,13 @@ macro_rules! __fmi3_values {
     ($model:ty) => {
         // ------------------------------------------------------------- getting and setting values
 
-        $crate::__fmi3_function! { $model;
-            /// `fmi3GetFloat64`: outputs are computed for the current sample from the current inputs
-            /// (direct feedthrough, as the FMI 2.0 FMU); `time` is the current communication point.
-            fn fmi3GetFloat64(
-                instance,
-                valueReferences: *const fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut fmi3Float64,
-                nValues: usize,
-            ) as GetFloat64,
-            |inst| {
-                // SAFETY: FMI array contracts (module docs of the exports).
-                let vrs = unsafe { input_array(valueReferences, nValueReferences, "valueReferences") }?;
-                // SAFETY: FMI array contracts (module docs of the exports).
-                let values = unsafe { output_array(values, nValues, "values") }?;
-                inst.get_float64(vrs, values)
-            }
-        }
-
-        $crate::__fmi3_function! { $model;
+        $crate::__fmi3_numbers! { $model;
+            /// `fmi3GetFloat64`: outputs are computed for the current sample from the current
+            /// inputs (direct feedthrough, as the FMI 2.0 FMU); `time` is the current
+            /// communication point.
+            fn fmi3GetFloat64(values: *mut fmi3Float64) as GetFloat64, output_array, get_float64;
             /// `fmi3GetInt32`.
-            fn fmi3GetInt32(
-                instance,
-                valueReferences: *const fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut fmi3Int32,
-                nValues: usize,
-            ) as GetInt32,
-            |inst| {
-                // SAFETY: FMI array contracts (module docs of the exports).
-                let vrs = unsafe { input_array(valueReferences, nValueReferences, "valueReferences") }?;
-                // SAFETY: FMI array contracts (module docs of the exports).
-                let values = unsafe { output_array(values, nValues, "values") }?;
-                inst.get_int32(vrs, values)
-            }
+            fn fmi3GetInt32(values: *mut fmi3Int32) as GetInt32, output_array, get_int32;
         }
 
         $crate::__fmi3_function! { $model;
@@ -67,41 +39,12 @@ macro_rules! __fmi3_values {
             }
         }
 
-        $crate::__fmi3_function! { $model;
-            /// `fmi3SetFloat64`: inputs (finite values only), parameters before initialisation, the
-            /// tunable gains `Kp`, `Ki`, `Kd` also in Step Mode.
-            fn fmi3SetFloat64(
-                instance,
-                valueReferences: *const fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const fmi3Float64,
-                nValues: usize,
-            ) as SetFloat64,
-            |inst| {
-                // SAFETY: FMI array contracts (module docs of the exports).
-                let vrs = unsafe { input_array(valueReferences, nValueReferences, "valueReferences") }?;
-                // SAFETY: FMI array contracts (module docs of the exports).
-                let values = unsafe { input_array(values, nValues, "values") }?;
-                inst.set_float64(vrs, values)
-            }
-        }
-
-        $crate::__fmi3_function! { $model;
+        $crate::__fmi3_numbers! { $model;
+            /// `fmi3SetFloat64`: inputs (finite values only), parameters before initialisation,
+            /// the tunable gains `Kp`, `Ki`, `Kd` also in Step Mode.
+            fn fmi3SetFloat64(values: *const fmi3Float64) as SetFloat64, input_array, set_float64;
             /// `fmi3SetInt32`.
-            fn fmi3SetInt32(
-                instance,
-                valueReferences: *const fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const fmi3Int32,
-                nValues: usize,
-            ) as SetInt32,
-            |inst| {
-                // SAFETY: FMI array contracts (module docs of the exports).
-                let vrs = unsafe { input_array(valueReferences, nValueReferences, "valueReferences") }?;
-                // SAFETY: FMI array contracts (module docs of the exports).
-                let values = unsafe { input_array(values, nValues, "values") }?;
-                inst.set_int32(vrs, values)
-            }
+            fn fmi3SetInt32(values: *const fmi3Int32) as SetInt32, input_array, set_int32;
         }
 
         $crate::__fmi3_function! { $model;
@@ -122,48 +65,24 @@ macro_rules! __fmi3_values {
             }
         }
 
+        $crate::__fmi3_no_such_type_pair! { $model;
+            "Float32": fmi3GetFloat32 as GetFloat32, fmi3SetFloat32 as SetFloat32, fmi3Float32;
+            "Int8": fmi3GetInt8 as GetInt8, fmi3SetInt8 as SetInt8, fmi3Int8;
+            "UInt8": fmi3GetUInt8 as GetUInt8, fmi3SetUInt8 as SetUInt8, fmi3UInt8;
+            "Int16": fmi3GetInt16 as GetInt16, fmi3SetInt16 as SetInt16, fmi3Int16;
+            "UInt16": fmi3GetUInt16 as GetUInt16, fmi3SetUInt16 as SetUInt16, fmi3UInt16;
+            "UInt32": fmi3GetUInt32 as GetUInt32, fmi3SetUInt32 as SetUInt32, fmi3UInt32;
+            "Int64": fmi3GetInt64 as GetInt64, fmi3SetInt64 as SetInt64, fmi3Int64;
+            "UInt64": fmi3GetUInt64 as GetUInt64, fmi3SetUInt64 as SetUInt64, fmi3UInt64;
+            "String": fmi3GetString as GetString, fmi3SetString as SetString, fmi3String;
+        }
+
         $crate::__fmi3_no_such_type! { $model;
-            /// `fmi3GetFloat32`: the FMU has no Float32 variables (error naming the value reference).
-            fn fmi3GetFloat32(values: *mut fmi3Float32, nValues: usize) as GetFloat32, "Float32";
-            /// `fmi3GetInt8`: no Int8 variables.
-            fn fmi3GetInt8(values: *mut fmi3Int8, nValues: usize) as GetInt8, "Int8";
-            /// `fmi3GetUInt8`: no UInt8 variables.
-            fn fmi3GetUInt8(values: *mut fmi3UInt8, nValues: usize) as GetUInt8, "UInt8";
-            /// `fmi3GetInt16`: no Int16 variables.
-            fn fmi3GetInt16(values: *mut fmi3Int16, nValues: usize) as GetInt16, "Int16";
-            /// `fmi3GetUInt16`: no UInt16 variables.
-            fn fmi3GetUInt16(values: *mut fmi3UInt16, nValues: usize) as GetUInt16, "UInt16";
-            /// `fmi3GetUInt32`: no UInt32 variables.
-            fn fmi3GetUInt32(values: *mut fmi3UInt32, nValues: usize) as GetUInt32, "UInt32";
-            /// `fmi3GetInt64`: no Int64 variables.
-            fn fmi3GetInt64(values: *mut fmi3Int64, nValues: usize) as GetInt64, "Int64";
-            /// `fmi3GetUInt64`: no UInt64 variables.
-            fn fmi3GetUInt64(values: *mut fmi3UInt64, nValues: usize) as GetUInt64, "UInt64";
-            /// `fmi3GetString`: no String variables.
-            fn fmi3GetString(values: *mut fmi3String, nValues: usize) as GetString, "String";
             /// `fmi3GetBinary`: no Binary variables.
             fn fmi3GetBinary(valueSizes: *mut usize, values: *mut fmi3Binary, nValues: usize)
                 as GetBinary, "Binary";
             /// `fmi3GetClock`: no Clock variables.
             fn fmi3GetClock(values: *mut fmi3Clock) as GetClock, "Clock";
-            /// `fmi3SetFloat32`: no Float32 variables.
-            fn fmi3SetFloat32(values: *const fmi3Float32, nValues: usize) as SetFloat32, "Float32";
-            /// `fmi3SetInt8`: no Int8 variables.
-            fn fmi3SetInt8(values: *const fmi3Int8, nValues: usize) as SetInt8, "Int8";
-            /// `fmi3SetUInt8`: no UInt8 variables.
-            fn fmi3SetUInt8(values: *const fmi3UInt8, nValues: usize) as SetUInt8, "UInt8";
-            /// `fmi3SetInt16`: no Int16 variables.
-            fn fmi3SetInt16(values: *const fmi3Int16, nValues: usize) as SetInt16, "Int16";
-            /// `fmi3SetUInt16`: no UInt16 variables.
-            fn fmi3SetUInt16(values: *const fmi3UInt16, nValues: usize) as SetUInt16, "UInt16";
-            /// `fmi3SetUInt32`: no UInt32 variables.
-            fn fmi3SetUInt32(values: *const fmi3UInt32, nValues: usize) as SetUInt32, "UInt32";
-            /// `fmi3SetInt64`: no Int64 variables.
-            fn fmi3SetInt64(values: *const fmi3Int64, nValues: usize) as SetInt64, "Int64";
-            /// `fmi3SetUInt64`: no UInt64 variables.
-            fn fmi3SetUInt64(values: *const fmi3UInt64, nValues: usize) as SetUInt64, "UInt64";
-            /// `fmi3SetString`: no String variables.
-            fn fmi3SetString(values: *const fmi3String, nValues: usize) as SetString, "String";
             /// `fmi3SetBinary`: no Binary variables.
             fn fmi3SetBinary(valueSizes: *const usize, values: *const fmi3Binary, nValues: usize)
                 as SetBinary, "Binary";
@@ -237,6 +156,54 @@ macro_rules! __fmi3_values {
                 };
                 inst.variable_dependencies(dependent, a, b, c, d)
             }
+        }
+    };
+}
+
+/// Defines exported fmi3Get/fmi3Set functions of a numeric type the models have: after the
+/// array checks (`output_array` for a get, `input_array` for a set), the instance's method of
+/// that type; only the doc, the element type, the array check and the method differ.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_numbers {
+    ($model:ty; $($(#[$doc:meta])* fn $name:ident(values: *$pointer:ident $ty:ty) as $function:ident,
+        $array:ident, $method:ident;)+) => {
+        $(
+            $crate::__fmi3_function! { $model;
+                $(#[$doc])*
+                fn $name(
+                    instance,
+                    valueReferences: *const fmi3ValueReference,
+                    nValueReferences: usize,
+                    values: *$pointer $ty,
+                    nValues: usize,
+                ) as $function,
+                |inst| {
+                    // SAFETY: FMI array contracts (module docs of the exports).
+                    let vrs = unsafe { input_array(valueReferences, nValueReferences, "valueReferences") }?;
+                    // SAFETY: FMI array contracts (module docs of the exports).
+                    let values = unsafe { $array(values, nValues, "values") }?;
+                    inst.$method(vrs, values)
+                }
+            }
+        )+
+    };
+}
+
+/// Defines the exported getter and setter (`values`, `nValues`) of each type the shell's
+/// models have no variables of, through [`__fmi3_no_such_type`](crate::__fmi3_no_such_type).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_no_such_type_pair {
+    ($model:ty; $($ty:literal: $get:ident as $get_function:ident, $set:ident as $set_function:ident,
+        $c_type:ty;)+) => {
+        $crate::__fmi3_no_such_type! { $model;
+            $(
+                #[doc = concat!("`", stringify!($get), "`: no ", $ty, " variables.")]
+                fn $get(values: *mut $c_type, nValues: usize) as $get_function, $ty;
+                #[doc = concat!("`", stringify!($set), "`: no ", $ty, " variables.")]
+                fn $set(values: *const $c_type, nValues: usize) as $set_function, $ty;
+            )+
         }
     };
 }
