@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 use std::ffi::{CStr, CString};
 
-use super::description::LOG_CATEGORIES;
+use super::description::listed_log_categories;
 use super::shell::{Fmi2Model, ShellError};
 use super::state::ModelState;
 use super::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
@@ -140,32 +140,11 @@ impl<M: Fmi2Model> Instance<M> {
         logging_on: bool,
         categories: &[Option<&CStr>],
     ) -> Result<(), ShellError> {
-        let mut events = false;
-        let mut errors = false;
-        if categories.is_empty() {
-            events = true;
-            errors = true;
-        }
-        for (i, category) in categories.iter().enumerate() {
-            let Some(category) = category else {
-                return Err(ShellError::NullPointer {
-                    argument: "categories",
-                    detail: format!(" at index {i}"),
-                });
-            };
-            match category.to_bytes() {
-                b"logEvents" => events = true,
-                b"logStatusError" => errors = true,
-                other => {
-                    let names: Vec<_> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
-                    return Err(ShellError::BadArgument(format!(
-                        "unknown log category \"{}\" at index {i} (known: {})",
-                        String::from_utf8_lossy(other),
-                        names.join(", ")
-                    )));
-                }
-            }
-        }
+        let (events, errors) = if categories.is_empty() {
+            (true, true)
+        } else {
+            listed_log_categories(categories)?
+        };
         if events {
             self.log_events = logging_on;
         }

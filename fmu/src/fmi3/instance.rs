@@ -22,7 +22,7 @@ use super::state::{Fmi3State, Function};
 use super::types::{
     fmi3DependencyKind, fmi3Dependent, fmi3Error, fmi3OK, fmi3Status, fmi3ValueReference,
 };
-use crate::fmi2::description::{Causality, LOG_CATEGORIES, Value, Variable, format_real};
+use crate::fmi2::description::{Causality, Value, Variable, format_real, listed_log_categories};
 use crate::fmi2::shell::{
     check_fixed_parameter_settable, check_stop_time, deserialize_state, panic_message,
     serialize_state,
@@ -339,27 +339,7 @@ impl<M: Fmi3Model> Instance<M> {
         logging_on: bool,
         categories: &[Option<&CStr>],
     ) -> Result<(), Fmi3Error> {
-        let mut listed = (false, false);
-        for (i, category) in categories.iter().enumerate() {
-            let Some(category) = category else {
-                return Err(Fmi3Error::NullPointer {
-                    argument: "categories",
-                    detail: format!(" at index {i}"),
-                });
-            };
-            match category.to_bytes() {
-                b"logEvents" => listed.0 = true,
-                b"logStatusError" => listed.1 = true,
-                other => {
-                    let names: Vec<_> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
-                    return Err(Fmi3Error::BadArgument(format!(
-                        "unknown log category \"{}\" at index {i} (known: {})",
-                        String::from_utf8_lossy(other),
-                        names.join(", ")
-                    )));
-                }
-            }
-        }
+        let listed = listed_log_categories(categories)?;
         if categories.is_empty() {
             (self.log_events, self.log_errors) = (logging_on, logging_on);
         } else if logging_on {

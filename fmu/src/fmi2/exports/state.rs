@@ -189,14 +189,16 @@ macro_rules! __fmi2_state_and_step {
             |_| Ok(fmi2OK)
         }
 
-        $crate::__fmi2_function! { $model;
-            /// `fmi2GetStatus`: no kind is available (there are no asynchronous steps): fmi2Discard.
-            fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) as GetStatus,
-            |inst| {
-                // SAFETY: `value` points to a writable fmi2Status (caller's contract).
-                let _ = unsafe { output_value(value, "value") }?;
-                Ok(discard(inst, Function::GetStatus, s, SYNCHRONOUS))
-            }
+        $crate::__fmi2_no_status! { $model;
+            /// `fmi2GetStatus`: no kind is available (there are no asynchronous steps):
+            /// fmi2Discard.
+            fn fmi2GetStatus(value: *mut fmi2Status) as GetStatus, SYNCHRONOUS;
+            /// `fmi2GetIntegerStatus`: FMI 2.0 defines no Integer status kind: fmi2Discard.
+            fn fmi2GetIntegerStatus(value: *mut fmi2Integer) as GetIntegerStatus,
+                "FMI 2.0 defines no Integer status";
+            /// `fmi2GetStringStatus`: `fmi2PendingStatus` is never available (no pending step):
+            /// fmi2Discard.
+            fn fmi2GetStringStatus(value: *mut fmi2String) as GetStringStatus, SYNCHRONOUS;
         }
 
         $crate::__fmi2_function! { $model;
@@ -212,21 +214,6 @@ macro_rules! __fmi2_state_and_step {
         }
 
         $crate::__fmi2_function! { $model;
-            /// `fmi2GetIntegerStatus`: FMI 2.0 defines no Integer status kind: fmi2Discard.
-            fn fmi2GetIntegerStatus(
-                c: fmi2Component,
-                s: fmi2StatusKind,
-                value: *mut fmi2Integer,
-            ) as GetIntegerStatus,
-            |inst| {
-                // SAFETY: `value` points to a writable fmi2Integer (caller's contract).
-                let _ = unsafe { output_value(value, "value") }?;
-                let why = "FMI 2.0 defines no Integer status";
-                Ok(discard(inst, Function::GetIntegerStatus, s, why))
-            }
-        }
-
-        $crate::__fmi2_function! { $model;
             /// `fmi2GetBooleanStatus`: `fmi2Terminated` is always false (the FMU never asks to stop).
             fn fmi2GetBooleanStatus(
                 c: fmi2Component,
@@ -238,20 +225,6 @@ macro_rules! __fmi2_state_and_step {
                 let value = unsafe { output_value(value, "value") }?;
                 let why = "only fmi2Terminated is a Boolean status";
                 Ok(one_kind(inst, Function::GetBooleanStatus, s, (fmi2Terminated, fmi2False), value, why))
-            }
-        }
-
-        $crate::__fmi2_function! { $model;
-            /// `fmi2GetStringStatus`: `fmi2PendingStatus` is never available (no pending step): fmi2Discard.
-            fn fmi2GetStringStatus(
-                c: fmi2Component,
-                s: fmi2StatusKind,
-                value: *mut fmi2String,
-            ) as GetStringStatus,
-            |inst| {
-                // SAFETY: `value` points to a writable fmi2String (caller's contract).
-                let _ = unsafe { output_value(value, "value") }?;
-                Ok(discard(inst, Function::GetStringStatus, s, SYNCHRONOUS))
             }
         }
     };
@@ -275,6 +248,28 @@ macro_rules! __fmi2_unsupported {
                         model: <$model as Fmi2Model>::MODEL_IDENTIFIER,
                         what: $what,
                     })
+                }
+            }
+        )+
+    };
+}
+
+/// Defines exported status queries of which no kind is available: after the check of the
+/// output pointer, fmi2Discard ([`discard`](crate::fmi2::exports::discard)) with the reason.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_no_status {
+    ($model:ty; $($(#[$doc:meta])* fn $name:ident(value: *mut $ty:ty) as $function:ident,
+        $why:expr;)+) => {
+        $(
+            $crate::__fmi2_function! { $model;
+                $(#[$doc])*
+                fn $name(c: fmi2Component, s: fmi2StatusKind, value: *mut $ty) as $function,
+                |inst| {
+                    // SAFETY: `value` points to a writable value of its type (caller's
+                    // contract).
+                    let _ = unsafe { output_value(value, "value") }?;
+                    Ok(discard(inst, Function::$function, s, $why))
                 }
             }
         )+
