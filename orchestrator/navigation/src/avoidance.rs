@@ -63,6 +63,7 @@ use std::f64::consts::TAU;
 
 use serde::{Deserialize, Serialize};
 
+use crate::range_check::{OutOfRange, check_range};
 use crate::signals::{PlantOutputs, Sensing};
 use crate::signals::{ReferenceSample, wrap_angle};
 
@@ -103,32 +104,13 @@ impl Default for AvoidanceParams {
     }
 }
 
-/// A bad `[avoidance]` value; the message names the key.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("[avoidance] {name} = {value} is out of range: {expected}")]
-pub struct AvoidanceError {
-    /// The key.
-    pub name: &'static str,
-    /// The rejected value.
-    pub value: f64,
-    /// What is accepted.
-    pub expected: &'static str,
-}
+/// A bad `[avoidance]` value (section `avoidance`); the message names the key.
+pub type AvoidanceError = OutOfRange;
 
 impl AvoidanceParams {
     /// Check every parameter.
     pub fn validate(&self) -> Result<(), AvoidanceError> {
-        let check = |name, value: f64, ok: bool, expected| {
-            if value.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(AvoidanceError {
-                    name,
-                    value,
-                    expected,
-                })
-            }
-        };
+        let check = |name, value, ok, expected| check_range("avoidance", name, value, ok, expected);
         let p = self;
         check(
             "safety_margin",

@@ -7,6 +7,7 @@ pub mod avoidance;
 pub mod grid;
 pub mod navigator;
 pub mod planner;
+pub mod range_check;
 pub mod signals;
 pub mod spec;
 

@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::grid::DEFAULT_RESOLUTION;
+use crate::range_check::{OutOfRange, check_range};
 
 /// Where the navigator's map comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -82,32 +83,14 @@ impl Default for NavigationSpec {
     }
 }
 
-/// A bad `[navigation]` value; the message names the key.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("[navigation] {name} = {value} is out of range: {expected}")]
-pub struct NavigationError {
-    /// The key.
-    pub name: &'static str,
-    /// The rejected value, as text.
-    pub value: String,
-    /// What is accepted.
-    pub expected: &'static str,
-}
+/// A bad `[navigation]` value (section `navigation`); the message names the key.
+pub type NavigationError = OutOfRange;
 
 impl NavigationSpec {
     /// Check every value.
     pub fn validate(&self) -> Result<(), NavigationError> {
-        let check = |name, value: f64, ok: bool, expected| {
-            if value.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(NavigationError {
-                    name,
-                    value: value.to_string(),
-                    expected,
-                })
-            }
-        };
+        let check =
+            |name, value, ok, expected| check_range("navigation", name, value, ok, expected);
         let s = self;
         check(
             "resolution",
@@ -150,6 +133,7 @@ impl NavigationSpec {
         )?;
         if !(s.heading_bins >= 8 && s.heading_bins.is_multiple_of(8) && s.heading_bins <= 64) {
             return Err(NavigationError {
+                section: "navigation",
                 name: "heading_bins",
                 value: s.heading_bins.to_string(),
                 expected: "a multiple of 8 from 8 to 64",
