@@ -285,7 +285,8 @@ fn garbage_serialized_state_is_an_error_not_a_crash() {
 fn instantiation_refusals_return_null_with_a_message() {
     // fmi3InstantiateCoSimulation: (instance name, change to the valid arguments, what the
     // logged reason names).
-    let co_simulation: [(&str, fn(&mut InstantiateArgs), &str); 3] = [
+    type Change = fn(&mut InstantiateArgs);
+    let co_simulation: [(&str, Change, &str); 3] = [
         (
             "token",
             |args| args.token = Some(c("{00000000-0000-0000-0000-000000000000}")),

@@ -151,31 +151,6 @@ fn first_difference(checked_in: &str, generated: &str) -> Option<String> {
     )
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_difference_is_found_and_located() {
-        assert_eq!(first_difference("a\nb\n", "a\nb\n"), None);
-        let d = first_difference("a\nb\n", "a\nc\n").unwrap();
-        assert!(
-            d.starts_with("line 2:") && d.contains("checked in: b"),
-            "{d}"
-        );
-        let d = first_difference("a\n", "a\nb\n").unwrap();
-        assert!(d.contains("prefix") && d.contains("1 vs 2"), "{d}");
-        // A trailing newline alone is a difference too.
-        assert!(first_difference("a", "a\n").is_some());
-    }
-
-    #[test]
-    #[should_panic(expected = "differs from the generated text")]
-    fn a_changed_checked_in_file_fails() {
-        assert_equals_checked_in("Cargo.toml", "not the manifest", "nothing");
-    }
-}
-
 /// Defines the `Api` of an FMU test harness, the C functions its tests call, each resolved by
 /// its C name from the FMU library under test, and `api()`, which loads the library at `load`
 /// once per test binary and panics naming a function the library does not export. The
@@ -219,4 +194,29 @@ macro_rules! fmu_api {
             })
         }
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_difference_is_found_and_located() {
+        assert_eq!(first_difference("a\nb\n", "a\nb\n"), None);
+        let d = first_difference("a\nb\n", "a\nc\n").unwrap();
+        assert!(
+            d.starts_with("line 2:") && d.contains("checked in: b"),
+            "{d}"
+        );
+        let d = first_difference("a\n", "a\nb\n").unwrap();
+        assert!(d.contains("prefix") && d.contains("1 vs 2"), "{d}");
+        // A trailing newline alone is a difference too.
+        assert!(first_difference("a", "a\n").is_some());
+    }
+
+    #[test]
+    #[should_panic(expected = "differs from the generated text")]
+    fn a_changed_checked_in_file_fails() {
+        assert_equals_checked_in("Cargo.toml", "not the manifest", "nothing");
+    }
 }
