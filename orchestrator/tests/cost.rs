@@ -2,8 +2,8 @@
 //! cost summed independently over the recorded trajectory, pruning stays exact, and an
 //! input constraint keeps the tuned peak input inside a 24 V motor's range.
 //!
-//! Simulation-heavy: run with `cargo test --release -p fopid-orchestrator --test cost`.
-mod common;
+//! Simulation-heavy: run with `cargo test --release -p fopid-orchestrator --test suite cost::`.
+use crate::common;
 
 use fopid_cosim::master::{Controllers, RunOptions, from_scenario};
 use fopid_pso::{NoObserver, Objective, Pso, PsoConfig};

@@ -1,8 +1,7 @@
 //! The Monte-Carlo robustness test and `fopid robustness`: draws reproducible whatever the
 //! thread count and the number of draws, a zero spread giving the nominal run exactly, the
 //! factors inside their range, and the command's files and errors.
-mod common;
-use common::{fails_naming, fopid_ok, json};
+use crate::common::{fails_naming, fopid_ok, json};
 
 use fopid_robot::scenario::{ResolvedScenario, Scenario};
 use fopid_studies::loop_robustness::{MonteCarlo, Outcome};

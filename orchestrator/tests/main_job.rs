@@ -1,8 +1,7 @@
 //! The main job (`fopid` with no subcommand) end to end with the hidden tiny budget
 //! `--quick`: every file is written, the FMU run reproduces the tuner's in-process cost, and
 //! a second invocation resumes the finished tuning instead of redoing it.
-mod common;
-use common::{fopid, json};
+use crate::common::{fopid, json};
 
 #[test]
 fn quick_main_job_writes_every_file_and_the_fmu_run_matches_the_tuned_cost() {

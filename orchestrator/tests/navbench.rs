@@ -5,9 +5,9 @@
 //! exact geometry; the tiers' documented shapes; the report's figures counted by hand; the
 //! command line end to end.
 //!
-//! `cargo test --release -p fopid-orchestrator --test navbench`. The end-to-end benchmark
-//! through the navigator is `-- --ignored navigator_passes_a_dozen_worlds_per_tier`.
-mod common;
+//! `cargo test --release -p fopid-orchestrator --test suite navbench::`. The end-to-end benchmark
+//! through the navigator alone: `... --test suite navbench::navigator_passes_a_dozen_worlds_per_tier`.
+use crate::common;
 
 use std::collections::VecDeque;
 use std::f64::consts::{FRAC_PI_4, SQRT_2, TAU};

@@ -3,7 +3,7 @@
 //! footprints, point sampling for rasterisation, analytic ray casting for mapping, a flood
 //! fill for reachability, and doorways whose passability follows from their widths.
 //!
-//! `cargo test --release -p fopid-orchestrator --test navigation`.
+//! `cargo test --release -p fopid-orchestrator --test suite navigation::`.
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, VecDeque};
 use std::f64::consts::{PI, SQRT_2, TAU};

@@ -9,9 +9,8 @@
 //! (point–circle, point–rotated-box, point–convex-polygon and arena distances minus the chassis
 //! radius).
 //!
-//! Simulation-heavy: `cargo test --release -p fopid-orchestrator --test obstacles`.
-mod common;
-use common::{json, our_fmu_controllers, simulate_ok, stderr};
+//! Simulation-heavy: `cargo test --release -p fopid-orchestrator --test suite obstacles::`.
+use crate::common::{json, our_fmu_controllers, simulate_ok, stderr};
 
 use fopid_cosim::master::{self, Controllers, RunOptions, RunSummary, StepRecord, Stop};
 use fopid_navigation::{MapSource, NavigationSpec};

@@ -1,7 +1,7 @@
 //! The SVG plots (`fopid plot`, `fopid_cosim::plot`): well-formed XML with the expected series and
 //! labels, contact points that agree with the physics engine's collision events, no font
 //! lookup, and a PNG rendering when `rsvg-convert` is installed.
-mod common;
+use crate::common;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Command, Output};

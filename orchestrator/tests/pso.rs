@@ -2,11 +2,11 @@
 //! pyswarms 1.3.0, thread-count reproducibility, exact pruning, checkpoints (including a SIGKILL'ed
 //! child process), fixed coordinates, failure handling and bad configurations.
 //!
-//! Run with `cargo test --release -p fopid-orchestrator --test pso -- --nocapture` to see the
+//! Run with `cargo test --release -p fopid-orchestrator --test suite pso:: -- --nocapture` to see the
 //! measured medians.
 
-mod common;
-use common::kill_at_checkpoint;
+use crate::common;
+use crate::common::kill_at_checkpoint;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -718,8 +718,14 @@ fn killed_child_run_resumes_to_the_uninterrupted_result() {
 
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("checkpoint.json");
+    // This file is the module `pso` of the test binary `suite`: the child's full test name.
     let mut child = Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", "kill_test_child", "--ignored", "--nocapture"])
+        .args([
+            "--exact",
+            "pso::kill_test_child",
+            "--ignored",
+            "--nocapture",
+        ])
         .env(CHILD_ENV, &path)
         .stdout(Stdio::null())
         .stderr(Stdio::null())

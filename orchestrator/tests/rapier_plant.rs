@@ -1,7 +1,7 @@
 //! The rapier plant adapter against the paper's model (with enough friction for the wheels not
 //! to slip, the rapier robot must follow eq. 14's trajectory) and the adapter's own contract (outputs, errors, every scenario runs on it).
 //!
-//! Simulation-heavy: run with `cargo test --release -p fopid-orchestrator --test rapier_plant`.
+//! Simulation-heavy: run with `cargo test --release -p fopid-orchestrator --test suite rapier_plant::`.
 use std::sync::{Arc, Mutex};
 
 use fopid_cosim::master::{

@@ -1,8 +1,7 @@
 //! `fopid reproduce` with a tiny budget on the paper's plant: the report and its numbers
 //! against independent truths (the sampling floor of ISE_v, the analytic sampled stability
 //! limit, the paper's values), resuming, and bad arguments.
-mod common;
-use common::{fopid, json};
+use crate::common::{fopid, json};
 use std::path::Path;
 
 use fopid_studies::reproduction::{sampled_kp_limit, spread};

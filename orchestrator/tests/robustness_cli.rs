@@ -3,8 +3,7 @@
 //! pose; missing files; unwritable output directories; interrupted runs. Each case runs the
 //! real `fopid` binary and checks: non-zero exit, an error naming what was wrong, no panic,
 //! and no output file written (half-way or not).
-mod common;
-use common::{fails_naming, fopid, simulate_args, simulate_ok, spawn_quiet, write_file};
+use crate::common::{fails_naming, fopid, simulate_args, simulate_ok, spawn_quiet, write_file};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;

@@ -1,6 +1,6 @@
 //! `fopid simulate` and `fopid scenarios` end to end (the real binary).
-mod common;
-use common::{
+use crate::common;
+use crate::common::{
     assert_keys_present, fails_naming, fopid, fopid_ok, simulate_args, simulate_ok, stderr,
     write_file,
 };

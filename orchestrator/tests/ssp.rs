@@ -5,7 +5,7 @@
 //! their FMU. With Gauss–Seidel coupling both run the same calls in the same order, so the
 //! final pose and both ISEs (eq. 27–28) must agree **to the bit**. With Jacobi coupling every
 //! feedthrough FMU acts one step late: the run must still complete, and differ.
-mod common;
+use crate::common;
 
 use fopid_cosim::master::Controllers;
 use fopid_cosim::simulation::{SimulationRequest, simulate};

@@ -2,10 +2,9 @@
 //! pruning identity, resume (after a completed run and after SIGKILL), clear errors, and the
 //! paper-scale run (Table 1 budget) against the paper's ISE and the sampling floor.
 //!
-//! Run with `cargo test --release -p fopid-orchestrator --test tune_cli -- --nocapture`; the
+//! Run with `cargo test --release -p fopid-orchestrator --test suite tune_cli:: -- --nocapture`; the
 //! paper-scale test is ignored in debug builds (it is 2400 closed-loop runs of 60 000 steps).
-mod common;
-use common::{
+use crate::common::{
     assert_keys_present, fails_naming, fopid, fopid_ok, json, kill_at_checkpoint, simulate_ok,
     spawn_quiet, write_file,
 };
