@@ -32,6 +32,16 @@ fn open(dir: &Path) -> Arc<Fmu> {
     Fmu::open(&package(dir, SCENARIO)).unwrap()
 }
 
+/// The FMU of [`SCENARIO`] (packaged in a temporary directory, kept alive with it), the
+/// scenario and the native plant of the same world, for comparing the two.
+fn fmu_and_native_plant() -> (Arc<Fmu>, Scenario, RapierRobot, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = open(dir.path());
+    let scenario = Scenario::load(SCENARIO).unwrap();
+    let plant = RapierRobot::new(&scenario.world_description()).unwrap();
+    (fmu, scenario, plant, dir)
+}
+
 fn vr(fmu: &Fmu, name: &str) -> u32 {
     fmu.value_reference(name).unwrap()
 }
@@ -93,10 +103,7 @@ fn step_fmu(fmu: &Fmu, inst: &mut Instance, n: usize) {
 
 #[test]
 fn the_fmu_is_the_native_plant_to_the_bit() {
-    let dir = tempfile::tempdir().unwrap();
-    let fmu = open(dir.path());
-    let scenario = Scenario::load(SCENARIO).unwrap();
-    let mut plant = RapierRobot::new(&scenario.world_description()).unwrap();
+    let (fmu, scenario, mut plant, _dir) = fmu_and_native_plant();
     let rays = scenario.world_description().sensors.count;
     let mut inst = start(&fmu, "world");
     assert_eq!(
@@ -137,10 +144,7 @@ fn the_fmu_is_the_native_plant_to_the_bit() {
 
 #[test]
 fn raw_wheel_inputs_drive_the_wheels_directly() {
-    let dir = tempfile::tempdir().unwrap();
-    let fmu = open(dir.path());
-    let scenario = Scenario::load(SCENARIO).unwrap();
-    let mut plant = RapierRobot::new(&scenario.world_description()).unwrap();
+    let (fmu, scenario, mut plant, _dir) = fmu_and_native_plant();
     let mut inst = fmu.instantiate("wheels", false).unwrap();
     inst.setup_experiment(None, 0.0, None).unwrap();
     inst.set_boolean(&[vr(&fmu, "wheel_inputs")], &[true])

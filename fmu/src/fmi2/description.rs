@@ -213,36 +213,6 @@ pub const LOG_CATEGORIES: [(&str, &str); 2] = [
     ),
 ];
 
-/// Which of [`LOG_CATEGORIES`] the `categories` argument of fmi2/fmi3SetDebugLogging lists:
-/// (`logEvents`, `logStatusError`). A NULL entry or an unknown name is an error naming its
-/// index (and the known names).
-pub fn listed_log_categories(
-    categories: &[Option<&std::ffi::CStr>],
-) -> Result<(bool, bool), super::shell::ShellError> {
-    let mut listed = (false, false);
-    for (i, category) in categories.iter().enumerate() {
-        let Some(category) = category else {
-            return Err(super::shell::ShellError::NullPointer {
-                argument: "categories",
-                detail: format!(" at index {i}"),
-            });
-        };
-        match category.to_bytes() {
-            b"logEvents" => listed.0 = true,
-            b"logStatusError" => listed.1 = true,
-            other => {
-                let names: Vec<_> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
-                return Err(super::shell::ShellError::BadArgument(format!(
-                    "unknown log category \"{}\" at index {i} (known: {})",
-                    String::from_utf8_lossy(other),
-                    names.join(", ")
-                )));
-            }
-        }
-    }
-    Ok(listed)
-}
-
 /// What an output depends on directly within a step (`<ModelStructure><Outputs>`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OutputDependencies {

@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 use std::ffi::{CStr, CString};
 
-use super::description::listed_log_categories;
+use super::description::LOG_CATEGORIES;
 use super::shell::{Fmi2Model, ShellError};
 use super::state::ModelState;
 use super::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
@@ -54,6 +54,34 @@ impl Logger {
             );
         }
     }
+}
+
+/// Which of [`LOG_CATEGORIES`] the `categories` argument of fmi2/fmi3SetDebugLogging lists:
+/// (`logEvents`, `logStatusError`). A NULL entry or an unknown name is an error naming its
+/// index (and the known names).
+pub fn listed_log_categories(categories: &[Option<&CStr>]) -> Result<(bool, bool), ShellError> {
+    let mut listed = (false, false);
+    for (i, category) in categories.iter().enumerate() {
+        let Some(category) = category else {
+            return Err(ShellError::NullPointer {
+                argument: "categories",
+                detail: format!(" at index {i}"),
+            });
+        };
+        match category.to_bytes() {
+            b"logEvents" => listed.0 = true,
+            b"logStatusError" => listed.1 = true,
+            other => {
+                let names: Vec<_> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+                return Err(ShellError::BadArgument(format!(
+                    "unknown log category \"{}\" at index {i} (known: {})",
+                    String::from_utf8_lossy(other),
+                    names.join(", ")
+                )));
+            }
+        }
+    }
+    Ok(listed)
 }
 
 /// An in-memory FMU state (`fmi2FMUstate` points at one of these, owned by the instance).

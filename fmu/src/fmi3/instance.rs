@@ -22,7 +22,8 @@ use super::state::{Fmi3State, Function};
 use super::types::{
     fmi3DependencyKind, fmi3Dependent, fmi3Error, fmi3OK, fmi3Status, fmi3ValueReference,
 };
-use crate::fmi2::description::{Causality, Value, Variable, format_real, listed_log_categories};
+use crate::fmi2::description::{Causality, Value, Variable, format_real};
+use crate::fmi2::instance::listed_log_categories;
 use crate::fmi2::shell::{
     check_fixed_parameter_settable, check_stop_time, deserialize_state, panic_message,
     serialize_state,
