@@ -44,22 +44,9 @@ pub enum Fmi3Error {
         /// Why.
         reason: String,
     },
-    /// An argument outside its valid range (array lengths, step sizes, instantiation flags).
-    #[error("{0}")]
-    BadArgument(String),
-    /// An FMU-state handle that is not a live state of this instance.
-    #[error("FMU state rejected: {0}")]
-    BadFmuState(String),
-    /// A feature this FMU does not provide.
-    #[error("not supported by {model}: {what}")]
-    Unsupported {
-        /// The model identifier.
-        model: &'static str,
-        /// What is not provided.
-        what: &'static str,
-    },
     /// An error of the model or of a C argument, shared with the FMI 2.0 shell (parameters,
-    /// inputs, timing, FMU-state bytes, NULL or misaligned pointers).
+    /// inputs, timing, bad arguments, FMU-state bytes and handles, unsupported features, NULL
+    /// or misaligned pointers).
     #[error(transparent)]
     Model(#[from] ShellError),
     /// A panic inside the FMU (a bug); the instance is put in state Terminated.

@@ -25,7 +25,7 @@ use super::types::{
 use crate::fmi2::description::{Causality, Value, Variable, format_real};
 use crate::fmi2::instance::listed_log_categories;
 use crate::fmi2::shell::{
-    check_fixed_parameter_settable, check_stop_time, deserialize_state, panic_message,
+    ShellError, check_fixed_parameter_settable, check_stop_time, deserialize_state, panic_message,
     serialize_state,
 };
 
@@ -160,11 +160,11 @@ fn lookup<M: Fmi3Model>(
 /// `nValueReferences`.
 fn check_counts<M: Fmi3Model>(n_value_references: usize, n_values: usize) -> Result<(), Fmi3Error> {
     if n_values != n_value_references {
-        return Err(Fmi3Error::BadArgument(format!(
+        return Err(Fmi3Error::Model(ShellError::BadArgument(format!(
             "nValues = {n_values} but the {n_value_references} value references need \
              {n_value_references} values (every variable of {} is a scalar)",
             M::MODEL_IDENTIFIER
-        )));
+        ))));
     }
     Ok(())
 }
@@ -406,11 +406,11 @@ impl<M: Fmi3Model> Instance<M> {
     /// inputs, exactly as in the FMI 2.0 FMU).
     fn get(&mut self, var: &Variable<M::Id>) -> Result<Value, Fmi3Error> {
         if self.state == Fmi3State::Instantiated && var.causality == Causality::Output {
-            return Err(Fmi3Error::BadArgument(format!(
+            return Err(Fmi3Error::Model(ShellError::BadArgument(format!(
                 "{} (value reference {}) is an output with initial=\"calculated\": it has no \
                  value before fmi3EnterInitializationMode",
                 var.name, var.value_reference
-            )));
+            ))));
         }
         Ok(self.model.get(var)?)
     }
@@ -536,10 +536,10 @@ impl<M: Fmi3Model> Instance<M> {
             // Only a String row can match one of these types.
             Some(&vr) => match lookup(&self.model, vr, type_name) {
                 Err(e) => Err(e),
-                Ok(_) => Err(Fmi3Error::Unsupported {
+                Ok(_) => Err(Fmi3Error::Model(ShellError::Unsupported {
                     model: M::MODEL_IDENTIFIER,
                     what: "String variables through FMI 3.0 (fmi3GetString, fmi3SetString)",
-                }),
+                })),
             },
             None => Ok(()),
         }
@@ -550,12 +550,12 @@ impl<M: Fmi3Model> Instance<M> {
     fn dependent(&self, vr: fmi3ValueReference) -> Result<Variable<M::Id>, Fmi3Error> {
         match self.model.by_value_reference(vr) {
             Some(v) if v.causality == Causality::Output => Ok(*v),
-            Some(v) => Err(Fmi3Error::BadArgument(format!(
+            Some(v) => Err(Fmi3Error::Model(ShellError::BadArgument(format!(
                 "value reference {vr} is the {} {}, not an output: dependencies are defined for \
                  outputs (the unknowns of <ModelStructure>)",
                 v.causality.as_str(),
                 v.name
-            ))),
+            )))),
             None => Err(Fmi3Error::UnknownValueReference {
                 vr,
                 hint: format!(
@@ -590,13 +590,13 @@ impl<M: Fmi3Model> Instance<M> {
         let dependent = self.dependent(vr)?;
         let dependencies = output_dependencies(&self.model, &dependent);
         if independents.len() != dependencies.len() {
-            return Err(Fmi3Error::BadArgument(format!(
+            return Err(Fmi3Error::Model(ShellError::BadArgument(format!(
                 "nDependencies = {} but {} depends on {} variables (see \
                  fmi3GetNumberOfVariableDependencies)",
                 independents.len(),
                 dependent.name,
                 dependencies.len()
-            )));
+            ))));
         }
         for (i, independent) in dependencies.into_iter().enumerate() {
             element_indices_of_dependent[i] = 0;
@@ -624,10 +624,10 @@ impl<M: Fmi3Model> Instance<M> {
         };
         let handle = if existing != 0 {
             let slot = self.fmu_states.get_mut(&existing).ok_or_else(|| {
-                Fmi3Error::BadFmuState(format!(
+                Fmi3Error::Model(ShellError::BadFmuState(format!(
                     "*FMUState = {existing:#x} is neither NULL nor a live FMU state of this \
                      instance"
-                ))
+                )))
             })?;
             **slot = saved;
             existing
@@ -649,10 +649,10 @@ impl<M: Fmi3Model> Instance<M> {
     /// A live FMU state of this instance.
     fn saved_state(&self, handle: usize) -> Result<&SavedState<M>, Fmi3Error> {
         self.fmu_states.get(&handle).map(|b| &**b).ok_or_else(|| {
-            Fmi3Error::BadFmuState(format!(
+            Fmi3Error::Model(ShellError::BadFmuState(format!(
                 "FMUState {handle:#x} is not a live FMU state of this instance (never returned \
                  by fmi3GetFMUState/fmi3DeserializeFMUState, or already freed)"
-            ))
+            )))
         })
     }
 

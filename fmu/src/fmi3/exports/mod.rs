@@ -283,6 +283,7 @@ macro_rules! export_fmi3 {
         #[allow(non_snake_case)]
         pub mod fmi3 {
             #[allow(unused_imports)]
+            use $crate::fmi2::shell::ShellError;
             use $crate::fmi3::Fmi3Error;
             #[allow(unused_imports)]
             use $crate::fmi3::exports::{

@@ -64,11 +64,11 @@ macro_rules! __fmi3_state_and_step {
             |inst| {
                 let bytes = inst.serialize_fmu_state(handle_of(FMUState))?;
                 if size < bytes.len() {
-                    return Err(Fmi3Error::BadArgument(format!(
+                    return Err(Fmi3Error::Model(ShellError::BadArgument(format!(
                         "size = {size} is too small: the serialized FMU state has {} bytes (see \
 fmi3SerializedFMUStateSize)",
                         bytes.len()
-                    )));
+                    ))));
                 }
                 // SAFETY: `serializedState` has room for `size` bytes (caller's contract).
                 let out = unsafe { output_array(serializedState, size, "serializedState") }?;
@@ -156,10 +156,10 @@ fmi3SerializedFMUStateSize)",
             ) as GetOutputDerivatives,
             |_| {
                 let _ = (valueReferences, nValueReferences, orders, values, nValues);
-                Err(Fmi3Error::Unsupported {
+                Err(Fmi3Error::Model(ShellError::Unsupported {
                     model: <$model as $crate::fmi2::shell::Fmi2Model>::MODEL_IDENTIFIER,
                     what: "output derivatives (maxOutputDerivativeOrder=\"0\")",
-                })
+                }))
             }
         }
     };
@@ -189,10 +189,10 @@ macro_rules! __fmi3_derivative {
                 |_| {
                     let _ = (unknowns, nUnknowns, knowns, nKnowns, seed, nSeed, sensitivity);
                     let _ = nSensitivity;
-                    Err(Fmi3Error::Unsupported {
+                    Err(Fmi3Error::Model(ShellError::Unsupported {
                         model: <$model as $crate::fmi2::shell::Fmi2Model>::MODEL_IDENTIFIER,
                         what: $what,
-                    })
+                    }))
                 }
             }
         )+
