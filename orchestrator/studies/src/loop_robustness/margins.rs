@@ -29,7 +29,7 @@
 //!   undefined (None) when |L| never crosses 1;
 //! - sensitivity peak Ms = max_ω |1/(1 + L(jω))|, refined by golden-section search around the
 //!   grid's maximum.
-use nalgebra::{Complex, SMatrix};
+use nalgebra::{Complex, DMatrix, SMatrix};
 use serde::Serialize;
 
 use fopid_fmu::core::Parameters;
@@ -88,10 +88,7 @@ impl LinearPlant {
 
     /// G(jω) of `which` loop (module docs).
     pub fn response(&self, which: Loop, omega: f64) -> C64 {
-        let (row, dir) = match which {
-            Loop::Velocity => (0, [1.0, 1.0]),
-            Loop::Azimuth => (1, [1.0, -1.0]),
-        };
+        let (row, dir) = which.output_and_direction();
         let n = self.n;
         let s = C64::new(0.0, omega);
         let mut m = nalgebra::DMatrix::<C64>::zeros(n, n);
@@ -113,6 +110,26 @@ impl LinearPlant {
     /// Number of states in use: 3 (eq. 14), or 5 with a motor's armature currents.
     pub fn states(&self) -> usize {
         self.n
+    }
+
+    /// The state space (A, B) of the states in use (n × n and n × 2).
+    pub fn state_space(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = self.n;
+        (
+            DMatrix::from_fn(n, n, |i, j| self.a[(i, j)]),
+            DMatrix::from_fn(n, 2, |i, j| self.b[(i, j)]),
+        )
+    }
+}
+
+impl Loop {
+    /// The loop's output row e and input direction (eq. 16–17): v with [1, 1] (u_r = u_l = u_v),
+    /// φ with [1, −1] (u_r = −u_l = u_φ).
+    pub fn output_and_direction(self) -> (usize, [f64; 2]) {
+        match self {
+            Loop::Velocity => (0, [1.0, 1.0]),
+            Loop::Azimuth => (1, [1.0, -1.0]),
+        }
     }
 }
 
@@ -158,70 +175,137 @@ pub struct Margins {
 /// The margins of `which` loop with controller `c` on `plant`.
 pub fn margins(plant: &LinearPlant, which: Loop, c: &Parameters) -> Margins {
     let l = |w: f64| controller_response(c, w) * plant.response(which, w);
-    let decades = (OMEGA_HIGH / OMEGA_LOW).log10();
-    let count = (decades * POINTS_PER_DECADE as f64).round() as usize + 1;
-    let grid: Vec<f64> = (0..count)
-        .map(|i| OMEGA_LOW * 10f64.powf(decades * i as f64 / (count - 1) as f64))
-        .collect();
+    let grid = log_grid(OMEGA_LOW, OMEGA_HIGH, POINTS_PER_DECADE);
     let values: Vec<C64> = grid.iter().map(|&w| l(w)).collect();
+    let x = crossings(&l, &grid, &values);
+    let sensitivity = |w: f64| 1.0 / (C64::new(1.0, 0.0) + l(w)).norm();
+    let peak = refined_peak(&sensitivity, &grid, &values, |v| {
+        1.0 / (C64::new(1.0, 0.0) + v).norm()
+    });
+    Margins {
+        which,
+        gain_margin: x.gain_margin,
+        gain_margin_db: 20.0 * x.gain_margin.log10(),
+        phase_crossover: x.phase_crossover,
+        lower_gain_margin: x.lower_gain_margin,
+        lower_phase_crossover: x.lower_phase_crossover,
+        phase_margin_deg: x.phase_margin_deg,
+        gain_crossover: x.gain_crossover,
+        sensitivity_peak: peak.value,
+        sensitivity_peak_frequency: peak.frequency,
+    }
+}
 
-    // Refine a sign change of f between grid points k and k+1 by bisection in log ω.
-    let refine = |f: &dyn Fn(f64) -> f64, lo: f64, hi: f64| {
-        let (mut lo, mut hi) = (lo.ln(), hi.ln());
-        let f_lo = f(lo.exp());
-        for _ in 0..80 {
-            let mid = 0.5 * (lo + hi);
-            if (f(mid.exp()) > 0.0) == (f_lo > 0.0) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
+/// `count` points, logarithmically spaced from `low` to `high` inclusive, with
+/// `points_per_decade` per decade (rounded to whole points).
+pub fn log_grid(low: f64, high: f64, points_per_decade: usize) -> Vec<f64> {
+    let decades = (high / low).log10();
+    let count = ((decades * points_per_decade as f64).round() as usize + 1).max(2);
+    (0..count)
+        .map(|i| low * 10f64.powf(decades * i as f64 / (count - 1) as f64))
+        .collect()
+}
+
+/// The crossings of a loop response on a grid (module docs): gain margins at the phase
+/// crossovers, the phase margin at the gain crossovers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Crossings {
+    pub gain_margin: f64,
+    pub phase_crossover: Option<f64>,
+    pub lower_gain_margin: Option<f64>,
+    pub lower_phase_crossover: Option<f64>,
+    pub phase_margin_deg: Option<f64>,
+    pub gain_crossover: Option<f64>,
+}
+
+impl Crossings {
+    /// A phase crossover at ω with |L| = `magnitude` (Re L < 0): the gain margin 1/|L| ≥ 1 if
+    /// it is the smallest so far, else the lower gain margin if it is the largest below 1.
+    pub fn phase_crossing(&mut self, w: f64, magnitude: f64) {
+        let gm = 1.0 / magnitude;
+        if gm >= 1.0 && gm < self.gain_margin {
+            self.gain_margin = gm;
+            self.phase_crossover = Some(w);
+        } else if gm < 1.0 && self.lower_gain_margin.is_none_or(|best| gm > best) {
+            self.lower_gain_margin = Some(gm);
+            self.lower_phase_crossover = Some(w);
         }
-        (0.5 * (lo + hi)).exp()
-    };
+    }
+}
 
-    let mut gain_margin = f64::INFINITY;
-    let mut phase_crossover = None;
-    let mut lower_gain_margin: Option<f64> = None;
-    let mut lower_phase_crossover = None;
-    let mut phase_margin: Option<f64> = None;
-    let mut gain_crossover = None;
-    for k in 0..count - 1 {
+/// Refine a sign change of f between `lo` and `hi` by bisection in log ω.
+pub(crate) fn refine(f: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+    let (mut lo, mut hi) = (lo.ln(), hi.ln());
+    let f_lo = f(lo.exp());
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if (f(mid.exp()) > 0.0) == (f_lo > 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    (0.5 * (lo + hi)).exp()
+}
+
+/// The crossings of `l` between the points of `grid` (`values` = l on the grid), each refined
+/// by bisection in log ω.
+pub(crate) fn crossings(l: &dyn Fn(f64) -> C64, grid: &[f64], values: &[C64]) -> Crossings {
+    let mut x = Crossings {
+        gain_margin: f64::INFINITY,
+        phase_crossover: None,
+        lower_gain_margin: None,
+        lower_phase_crossover: None,
+        phase_margin_deg: None,
+        gain_crossover: None,
+    };
+    for k in 0..grid.len() - 1 {
         let (v0, v1) = (values[k], values[k + 1]);
         if v0.im.signum() != v1.im.signum() && (v0.re < 0.0 || v1.re < 0.0) {
             let w = refine(&|w| l(w).im, grid[k], grid[k + 1]);
             let lw = l(w);
             if lw.re < 0.0 {
-                let gm = 1.0 / lw.norm();
-                if gm >= 1.0 && gm < gain_margin {
-                    gain_margin = gm;
-                    phase_crossover = Some(w);
-                } else if gm < 1.0 && lower_gain_margin.is_none_or(|best| gm > best) {
-                    lower_gain_margin = Some(gm);
-                    lower_phase_crossover = Some(w);
-                }
+                x.phase_crossing(w, lw.norm());
             }
         }
         if (v0.norm() - 1.0).signum() != (v1.norm() - 1.0).signum() {
             let w = refine(&|w| l(w).norm() - 1.0, grid[k], grid[k + 1]);
             let pm = 180.0 + l(w).arg().to_degrees();
             let pm = if pm > 180.0 { pm - 360.0 } else { pm };
-            if phase_margin.is_none_or(|best| pm < best) {
-                phase_margin = Some(pm);
-                gain_crossover = Some(w);
+            if x.phase_margin_deg.is_none_or(|best| pm < best) {
+                x.phase_margin_deg = Some(pm);
+                x.gain_crossover = Some(w);
             }
         }
     }
+    x
+}
 
-    let sensitivity = |w: f64| 1.0 / (C64::new(1.0, 0.0) + l(w)).norm();
+/// A peak of a function of ω and where it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Peak {
+    pub value: f64,
+    pub frequency: f64,
+    /// Index of the grid maximum.
+    pub index: usize,
+}
+
+/// The maximum of `f` (`on_grid` = f from the grid's loop values), refined by golden-section
+/// search in log ω between the neighbours of the grid maximum.
+pub(crate) fn refined_peak(
+    f: &dyn Fn(f64) -> f64,
+    grid: &[f64],
+    values: &[C64],
+    on_grid: impl Fn(&C64) -> f64,
+) -> Peak {
+    let count = grid.len();
     let (mut k_max, mut s_max) = (0, 0.0);
     for (k, v) in values.iter().enumerate() {
-        let s = 1.0 / (C64::new(1.0, 0.0) + v).norm();
+        let s = on_grid(v);
         if s > s_max {
             (k_max, s_max) = (k, s);
         }
     }
-    // Golden-section search for the peak between the neighbours of the grid maximum.
     let (mut a, mut b) = (
         grid[k_max.saturating_sub(1)].ln(),
         grid[(k_max + 1).min(count - 1)].ln(),
@@ -229,30 +313,22 @@ pub fn margins(plant: &LinearPlant, which: Loop, c: &Parameters) -> Margins {
     let phi = 0.5 * (5f64.sqrt() - 1.0);
     for _ in 0..100 {
         let (x1, x2) = (b - phi * (b - a), a + phi * (b - a));
-        if sensitivity(x1.exp()) > sensitivity(x2.exp()) {
+        if f(x1.exp()) > f(x2.exp()) {
             b = x2;
         } else {
             a = x1;
         }
     }
     let w_peak = (0.5 * (a + b)).exp();
-    let (peak, w_peak) = if sensitivity(w_peak) >= s_max {
-        (sensitivity(w_peak), w_peak)
+    let (value, frequency) = if f(w_peak) >= s_max {
+        (f(w_peak), w_peak)
     } else {
         (s_max, grid[k_max])
     };
-
-    Margins {
-        which,
-        gain_margin,
-        gain_margin_db: 20.0 * gain_margin.log10(),
-        phase_crossover,
-        lower_gain_margin,
-        lower_phase_crossover,
-        phase_margin_deg: phase_margin,
-        gain_crossover,
-        sensitivity_peak: peak,
-        sensitivity_peak_frequency: w_peak,
+    Peak {
+        value,
+        frequency,
+        index: k_max,
     }
 }
 

@@ -3,9 +3,14 @@
 //! parameters varied ([`monte_carlo`]). `fopid robustness` runs both.
 pub mod margins;
 pub mod monte_carlo;
+pub mod sampled;
 
 pub use margins::{LinearPlant, Loop, Margins, loop_margins};
 pub use monte_carlo::{Draw, MonteCarlo, MonteCarloReport, Outcome, Spread};
+pub use sampled::{
+    SampledLoop, SampledMargins, frequency_grid, loop_sampled_margins, sampled_loop_response,
+    sampled_margins,
+};
 
 use std::path::Path;
 
