@@ -315,7 +315,7 @@ impl PyObjective {
         let request = request(scenario, plant, None, None, None, 1, pid, method)?;
         let setup = tuning::setup(&request).map_err(|e| tune_error(e).into_py())?;
         Ok(PyObjective {
-            objective: RobotObjective::new(setup.resolved.clone()).with_cost(setup.cost),
+            objective: setup.objective(),
             setup,
         })
     }

@@ -20,6 +20,8 @@
 //! max_overshoot = 0.1     #   overshoot of either loop (fraction of its initial error),
 //! max_settling_time = 5.0 #   settling time of either loop, s (band: settling_band = 0.02)
 //! constraints = "penalty" # or "reject"; penalty_weight = 100 per unit relative violation
+//! require_goal = true     # a completed run that misses the scenario's goal fails
+//! allow_contacts = false  # a run that touches an obstacle fails
 //! [pso.bounds]            # [lower, upper] per coordinate (defaults: DEFAULT_LOWER/UPPER)
 //! kp_v = [0.0, 10000.0]
 //! ```
@@ -85,6 +87,12 @@ pub struct PsoSettings {
     pub constraints: Option<crate::cost::ConstraintHandling>,
     /// Penalty per unit of relative violation (default 100).
     pub penalty_weight: Option<f64>,
+    /// With a goal in the scenario: a completed run that ends outside the goal's tolerance
+    /// fails its evaluation (default true).
+    pub require_goal: Option<bool>,
+    /// Whether a run that touches an obstacle (a collision-start event, or a chassis
+    /// clearance of 0) may still be scored (default false: it fails its evaluation).
+    pub allow_contacts: Option<bool>,
     /// `[lower, upper]` per coordinate name ([`GAIN_LAYOUT`]).
     #[serde(
         default,

@@ -2,7 +2,8 @@
 //!
 //! ```text
 //! fopid tune --scenario NAME|FILE [--plant paper|rapier] [--particles N] [--iterations N]
-//!            [--seed S] [--threads N] [--pid] [--no-prune] [--resume] [--method M] --out DIR
+//!            [--seed S] [--threads N] [--pid] [--no-prune] [--resume] [--method M]
+//!            [--gains FILE] --out DIR
 //! ```
 //!
 //! A thin front end of [`fopid_studies::tuning::tune`], which writes into `DIR`:
@@ -17,7 +18,12 @@
 //!   DIR/gains.toml` reproduces the tuned cost bit for bit;
 //! - `summary.json`: best cost, ISE_v, ISE_θ, counters (evaluations, pruned evaluations,
 //!   pruned steps, failures by reason), wall time, evaluations/s, seed, threads, particles,
-//!   iterations, method.
+//!   iterations, the methods of both loops and where they came from (`methods`), the
+//!   best run's `outcome` (the cost's terms, goal reached and when, minimum clearance,
+//!   collisions, max |u|).
+//!
+//! At the end it prints the best cost with its terms named, the best run's outcome, the
+//! methods (and why a scenario's method was replaced) and the failed evaluations by reason.
 //!
 //! The cost, the method and the scenario's `[pso]` table: [`fopid_studies::tuning`]. Command-line flags
 //! override `particles`, `iterations`, `seed` and `method`.
@@ -59,9 +65,15 @@ pub struct TuneArgs {
     #[arg(long)]
     pub resume: bool,
     /// Fractional method while tuning: 1 / gl, 2 / oustaloup, 3 / refined-oustaloup,
-    /// 4 / fast-gl, or any FMU `method` code (default: `[pso] method`, else 4 = fast GL).
+    /// 4 / fast-gl, or any FMU `method` code (default: `[pso] method`, else each loop's
+    /// `method` in the scenario, else 4 = fast GL).
     #[arg(long, value_name = "M", value_parser = parse_method)]
     pub method: Option<Method>,
+    /// Start the swarm's first particle at these gains (a gains file, e.g. another tune's
+    /// gains.toml: only its ten gains are used, clamped into the search box with a warning).
+    /// A resume must be given the same file.
+    #[arg(long, value_name = "FILE")]
+    pub gains: Option<PathBuf>,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -88,7 +100,13 @@ impl TuneArgs {
     /// The library request these arguments describe.
     pub fn request(&self) -> anyhow::Result<TuneRequest> {
         let scenario = self.scenario.load()?;
+        let start = self
+            .gains
+            .as_deref()
+            .map(fopid_robot::gains::GainsFile::load)
+            .transpose()?;
         Ok(TuneRequest {
+            start,
             particles: self.particles,
             iterations: self.iterations,
             seed: self.seed,
@@ -171,12 +189,10 @@ pub fn run(args: TuneArgs) -> anyhow::Result<()> {
         .with_context(|| format!("tuning into {}", args.out.display()))?;
     let s = &outcome.summary;
     println!(
-        "{}: best cost = {:.6e} (ISE_v = {:.6e}, ISE_theta = {:.6e}) after {} evaluations \
-         ({} pruned, {} failed) in {:.2} s on {} threads; gains in {}",
+        "{}: best cost = {} after {} evaluations ({} pruned, {} failed) in {:.2} s on {} \
+         threads; gains in {}",
         s.scenario,
-        s.best_cost.0,
-        s.ise_terms.ise_v,
-        s.ise_terms.ise_theta,
+        s.outcome.cost_text,
         s.evaluations,
         s.pruned_evaluations,
         s.failed_evaluations,
@@ -184,5 +200,22 @@ pub fn run(args: TuneArgs) -> anyhow::Result<()> {
         s.threads,
         outcome.gains_path().display()
     );
+    println!("  best run: {}", s.outcome.text());
+    let (v, a) = (&s.methods.velocity, &s.methods.azimuth);
+    println!(
+        "  methods: velocity {} ({}), azimuth {} ({})",
+        v.code, v.name, a.code, a.name
+    );
+    for note in &s.methods.notes {
+        println!("  note: {note}");
+    }
+    if !s.failures.is_empty() {
+        let reasons: Vec<String> = s
+            .failures
+            .iter()
+            .map(|(why, n)| format!("{n}× {why}"))
+            .collect();
+        println!("  failed evaluations: {}", reasons.join("; "));
+    }
     Ok(())
 }

@@ -109,12 +109,14 @@ impl RobustnessReport {
         let mc = &self.monte_carlo;
         t += &format!(
             "\nMonte-Carlo, rapier world, {} draws of ±{:.0} % (seed {}): nominal ISE {:.6}, \
-             {} failed",
+             {} failed ({} control, {} navigation)",
             mc.draws.len(),
             100.0 * mc.relative_spread,
             mc.seed,
             mc.nominal_ise,
-            mc.failures
+            mc.failures,
+            mc.control_failures,
+            mc.navigation_failures
         );
         if let Some(s) = &mc.spread {
             t += &format!(
@@ -150,10 +152,7 @@ impl RobustnessReport {
         );
         for d in &self.monte_carlo.draws {
             let factors: Vec<String> = d.factors.iter().map(|f| f.to_string()).collect();
-            let outcome = match &d.outcome {
-                Outcome::Passed => "passed".to_owned(),
-                Outcome::Failed(why) => format!("\"failed: {}\"", why.replace('"', "'")),
-            };
+            let outcome = d.outcome.csv_field();
             csv += &format!(
                 "{},{},{},{},{}\n",
                 d.index,

@@ -7,13 +7,23 @@
 //! thread count and draw i is the same whatever N. Each draw runs the scenario's whole closed
 //! loop (reference layer, avoidance, navigation) with the in-process controllers and reports
 //! ISE_v + ISE_θ (eq. 27–28) and its outcome. A draw *fails* when the run diverges, the robot
-//! touches an obstacle, the goal is found unreachable or is missed at the time limit.
+//! touches an obstacle, the goal is found unreachable or is missed at the time limit; the
+//! failures are counted in two classes, because only one of them says something about the
+//! gains:
+//! - a **control failure**: the run diverged, or the robot touched an obstacle (the loops did
+//!   not keep it on its collision-free reference), or it missed a goal that its reference
+//!   could reach in time;
+//! - a **navigation failure**: the navigator proved the goal unreachable (the run stops
+//!   there, or the map proved it by the end), or the goal is missed and even the first plan
+//!   is longer than the run's duration allows at the cruise speed (a task the reference
+//!   itself cannot finish, whatever the controller does).
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use fopid_cosim::master::{Controllers, Stop, from_scenario};
+use fopid_cosim::master::{Controllers, RunSummary, Stop, from_scenario};
+use fopid_robot::reference::ReferenceSpec;
 use fopid_robot::scenario::{PlantKind, ResolvedScenario};
 use rapier_world::RobotParameters;
 
@@ -42,14 +52,29 @@ pub struct MonteCarlo {
     pub seed: u64,
 }
 
-/// How a draw's run ended.
+/// How a draw's run ended (module docs).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case", tag = "kind", content = "reason")]
 pub enum Outcome {
     /// Completed without touching anything and (if there is a goal) reached it.
     Passed,
-    /// Diverged, collided, unreachable or goal missed: why.
-    Failed(String),
+    /// Diverged, collided, or missed a goal its reference could reach: why.
+    ControlFailure(String),
+    /// The goal unreachable, or missed on a reference that cannot reach it in time: why.
+    NavigationFailure(String),
+}
+
+impl Outcome {
+    /// The `outcome` column of `draws.csv`: `passed`, `control failure: …` or `navigation
+    /// failure: …` (quoted when it has a reason).
+    pub fn csv_field(&self) -> String {
+        let quoted = |class: &str, why: &str| format!("\"{class}: {}\"", why.replace('"', "'"));
+        match self {
+            Outcome::Passed => "passed".to_owned(),
+            Outcome::ControlFailure(why) => quoted("control failure", why),
+            Outcome::NavigationFailure(why) => quoted("navigation failure", why),
+        }
+    }
 }
 
 /// One draw: its factors, ISE and outcome.
@@ -91,8 +116,14 @@ pub struct MonteCarloReport {
     pub nominal: Outcome,
     /// Spread of the passing draws' ISE (None when none passed).
     pub spread: Option<Spread>,
-    /// Draws that failed.
+    /// Draws that failed (control and navigation failures).
     pub failures: usize,
+    /// Draws that failed for the controller: diverged, collided, goal missed on a reachable
+    /// reference.
+    pub control_failures: usize,
+    /// Draws that failed for navigation: goal unreachable, or a reference too long for the
+    /// run's duration.
+    pub navigation_failures: usize,
     /// Every draw, by index.
     pub draws: Vec<Draw>,
     /// The relative half-width used.
@@ -167,22 +198,7 @@ impl MonteCarlo {
             .run_unrecorded(None)
             .map_err(|e| error(e.to_string()))?;
         let collisions = s.contacts.as_ref().map_or(0, |c| c.collisions);
-        let outcome = match &s.stop {
-            Stop::Diverged { time, reason } => {
-                Outcome::Failed(format!("diverged at t = {time} s: {reason}"))
-            }
-            Stop::Unreachable { reason, .. } => Outcome::Failed(format!("unreachable: {reason}")),
-            Stop::CostBound { .. } => Outcome::Failed("stopped at a cost bound".into()),
-            Stop::Completed if collisions > 0 => {
-                Outcome::Failed(format!("{collisions} collision(s)"))
-            }
-            Stop::Completed => match s.goal.as_ref() {
-                Some(g) if !g.reached => {
-                    Outcome::Failed(g.reason.clone().unwrap_or_else(|| "goal missed".into()))
-                }
-                _ => Outcome::Passed,
-            },
-        };
+        let outcome = classify(&s, collisions, self.reachable_in_time(&s));
         Ok(Draw {
             index,
             factors: f,
@@ -190,6 +206,18 @@ impl MonteCarlo {
             collisions,
             outcome,
         })
+    }
+
+    /// Whether the reference could reach the goal within the run: true without a navigator;
+    /// with one, when the first plan is no longer than the cruise speed times the duration.
+    fn reachable_in_time(&self, s: &RunSummary) -> bool {
+        let sc = &self.resolved.scenario;
+        match (&s.navigation, &sc.reference) {
+            (Some(n), ReferenceSpec::Waypoints { cruise_speed, .. }) => {
+                n.planned_length <= cruise_speed * sc.duration
+            }
+            _ => true,
+        }
     }
 
     /// Run the nominal case and the N draws (in parallel on rayon's pool).
@@ -223,6 +251,7 @@ impl MonteCarlo {
             max: passed[passed.len() - 1],
             max_over_nominal: passed[passed.len() - 1] / nominal.ise,
         });
+        let count = |class: fn(&Outcome) -> bool| draws.iter().filter(|d| class(&d.outcome)).count();
         Ok(MonteCarloReport {
             nominal_ise: nominal.ise,
             nominal: nominal.outcome,
@@ -231,9 +260,42 @@ impl MonteCarlo {
                 .iter()
                 .filter(|d| d.outcome != Outcome::Passed)
                 .count(),
+            control_failures: count(|o| matches!(o, Outcome::ControlFailure(_))),
+            navigation_failures: count(|o| matches!(o, Outcome::NavigationFailure(_))),
             draws,
             relative_spread: self.spread,
             seed: self.seed,
         })
+    }
+}
+
+/// The outcome of a finished draw's run (module docs); `reachable_in_time` says whether its
+/// reference could reach the goal within the run.
+fn classify(s: &RunSummary, collisions: u64, reachable_in_time: bool) -> Outcome {
+    let proved_unreachable = s.navigation.as_ref().and_then(|n| n.unreachable.clone());
+    match &s.stop {
+        Stop::Diverged { time, reason } => {
+            Outcome::ControlFailure(format!("diverged at t = {time} s: {reason}"))
+        }
+        Stop::Unreachable { reason, .. } => {
+            Outcome::NavigationFailure(format!("unreachable: {reason}"))
+        }
+        Stop::CostBound { .. } => Outcome::ControlFailure("stopped at a cost bound".into()),
+        Stop::Completed if collisions > 0 => {
+            Outcome::ControlFailure(format!("{collisions} collision(s)"))
+        }
+        Stop::Completed => match s.goal.as_ref() {
+            Some(g) if !g.reached => {
+                let why = g.reason.clone().unwrap_or_else(|| "goal missed".into());
+                match proved_unreachable {
+                    Some(reason) => Outcome::NavigationFailure(format!("unreachable: {reason}")),
+                    None if !reachable_in_time => Outcome::NavigationFailure(format!(
+                        "{why}; the first plan is longer than the cruise speed covers in the run"
+                    )),
+                    None => Outcome::ControlFailure(why),
+                }
+            }
+            _ => Outcome::Passed,
+        },
     }
 }

@@ -8,7 +8,9 @@ use fopid_fmu::core::Parameters;
 use serde_json::Value;
 
 use super::TuneError;
-use fopid_robot::scenario::ResolvedScenario;
+use super::rules::RunRules;
+use fopid_robot::cost::CostFunction;
+use fopid_robot::scenario::{PlantKind, ResolvedScenario};
 
 /// The parameters of one loop that the PSO does not tune, as JSON.
 fn fixed_parameters(p: &Parameters) -> Value {
@@ -36,6 +38,38 @@ pub fn tuning_context(r: &ResolvedScenario) -> Value {
         m.insert("azimuth".into(), fixed_parameters(&r.azimuth));
     }
     v
+}
+
+/// `context` with the tuning's settings that change what an evaluation scores: a cost other
+/// than the paper's ISE (`cost`), the run rules where they can fail a run (`run_rules`: a
+/// scenario with a goal, or the rapier plant, which reports contacts) and the first particle's
+/// start (`start`). Each is absent where it cannot matter, so a checkpoint of a run without
+/// them keeps its context.
+pub fn with_tuning_settings(
+    mut context: Value,
+    r: &ResolvedScenario,
+    cost: &CostFunction,
+    rules: RunRules,
+    start: Option<&[f64]>,
+) -> Value {
+    if let Value::Object(m) = &mut context {
+        if !cost.is_plain_ise() {
+            m.insert(
+                "cost".into(),
+                serde_json::to_value(cost).expect("a cost function serialises to JSON"),
+            );
+        }
+        if r.scenario.goal_point().is_some() || r.scenario.plant == PlantKind::Rapier {
+            m.insert(
+                "run_rules".into(),
+                serde_json::to_value(rules).expect("run rules serialise to JSON"),
+            );
+        }
+        if let Some(x) = start {
+            m.insert("start".into(), x.into());
+        }
+    }
+    context
 }
 
 /// `a.b.c → value` for every leaf of a JSON document.

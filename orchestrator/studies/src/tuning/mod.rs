@@ -20,13 +20,25 @@
 //!
 //! # Method
 //! Every evaluation is a full closed-loop run (60 000 steps for the 60 s scenarios), 2400 of
-//! them for the paper's 40 × 60. Full-memory Grünwald–Letnikov is O(k) per sample, so the tuner
-//! uses, for both loops, the request's method, else the scenario's `[pso] method`, else
-//! [`DEFAULT_METHOD`] (fast GL: full-memory GL to `fast_tolerance` at O(K) per sample). The
-//! method's own parameters and every other non-tuned parameter come from the scenario's
-//! `[velocity]` / `[azimuth]` tables. The `[pso]` table: [`settings`].
+//! them for the paper's 40 × 60. Each loop is tuned with the request's method, else the
+//! scenario's `[pso] method`, else the loop's own `method` in the scenario, else
+//! [`DEFAULT_METHOD`] (fast GL: full-memory GL to `fast_tolerance` at O(K) per sample; the
+//! full-memory GL is O(k) per sample); a replaced scenario method is noted
+//! ([`outcome::choose_methods`]). The method's own parameters and every other non-tuned
+//! parameter come from the scenario's `[velocity]` / `[azimuth]` tables. The `[pso]` table:
+//! [`fopid_robot::pso_settings`].
+//!
+//! # Failed evaluations
+//! A run that diverges, is found unreachable or breaks a `constraints = "reject"` limit fails
+//! its evaluation; so does, by default, a completed run that misses the scenario's goal or
+//! touches an obstacle ([`rules`]). The best run's outcome (goal, clearance, peak input, the
+//! cost's terms) is reported ([`outcome`]).
 pub mod context;
+pub mod convergence;
 pub mod objective;
+pub mod outcome;
+pub mod rules;
+pub mod start;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -40,28 +52,19 @@ use crate::tuning::objective::{RobotObjective, gain_space};
 use fopid_cosim::master::{Ise, Stop};
 use fopid_output::{WriteError, write_atomic};
 use fopid_pso::{
-    Checkpoint, CheckpointObserver, Evaluation, Inertia, IterationRecord, Objective, Observer,
-    ObserverError, Progress, Pso, PsoConfig, PsoError, SearchSpace, SwarmState,
+    Checkpoint, CheckpointObserver, Evaluation, Inertia, IterationRecord, Objective, Observer, Pso,
+    PsoConfig, PsoError, SearchSpace, SwarmState,
 };
 use fopid_robot::gains::{ControllerVariables, GainsError, GainsFile, parameters_json};
 use fopid_robot::scenario::{PlantKind, ResolvedScenario, Scenario, ScenarioError};
 
+pub use convergence::{CONVERGENCE_HEADER, convergence_csv};
 pub use fopid_robot::pso_settings::{DEFAULT_LOWER, DEFAULT_UPPER, PsoSettings};
+
+use convergence::ConvergenceObserver;
 
 /// The method used while tuning when neither the request nor `[pso] method` gives one.
 pub const DEFAULT_METHOD: Method = Method::FastGrunwaldLetnikov;
-
-/// `convergence.csv` header: one row per iteration.
-pub const CONVERGENCE_HEADER: [&str; 8] = [
-    "iteration",
-    "best",
-    "mean",
-    "pruned",
-    "completed",
-    "failed",
-    "steps_saved",
-    "evaluations",
-];
 
 /// What cannot be tuned, and why.
 #[derive(Debug, thiserror::Error)]
@@ -145,6 +148,8 @@ pub struct TuneRequest {
     pub resume: bool,
     /// The fractional method while tuning.
     pub method: Option<Method>,
+    /// The gains the swarm's first particle starts from ([`start`]).
+    pub start: Option<GainsFile>,
 }
 
 impl TuneRequest {
@@ -162,6 +167,7 @@ impl TuneRequest {
             prune: true,
             resume: false,
             method: None,
+            start: None,
         }
     }
 }
@@ -175,8 +181,14 @@ pub struct TuneSetup {
     pub config: PsoConfig,
     /// The named 10-D gain space (λ, μ fixed at 1 for an integer PID).
     pub space: SearchSpace,
-    /// The fractional method used in every evaluation.
+    /// The fractional method of the velocity loop in every evaluation (see `methods`).
     pub method: Method,
+    /// Both loops' methods and where they came from ([`outcome::choose_methods`]).
+    pub methods: outcome::MethodChoice,
+    /// Which completed runs fail their evaluation (`[pso] require_goal`, `allow_contacts`).
+    pub rules: rules::RunRules,
+    /// The first particle's start position (`TuneRequest::start`), inside the box.
+    pub start: Option<start::StartPosition>,
     /// What determines the objective besides the gains (written into checkpoints).
     pub context: Value,
     /// The cost minimised (`[pso] cost`, weights and constraints; [`fopid_robot::cost`]).
@@ -191,22 +203,21 @@ pub fn setup(request: &TuneRequest) -> Result<TuneSetup, TuneError> {
         scenario.plant = plant;
     }
     let table = scenario.pso.clone().unwrap_or_default();
-    let method = match (request.method, table.method) {
-        (Some(m), _) => m,
-        (None, Some(code)) => Method::from_code(code).map_err(|source| TuneError::Parameters {
-            context: format!("scenario {origin}: [pso] method"),
+    let methods = outcome::choose_methods(request.method, table.method, &scenario).map_err(
+        |(what, source)| TuneError::Parameters {
+            context: format!("scenario {origin}: {what}"),
             source,
-        })?,
-        (None, None) => DEFAULT_METHOD,
-    };
+        },
+    )?;
+    let method = methods.velocity.method();
     let mut resolved = scenario.resolve(origin)?;
-    for (name, p) in [
-        ("velocity", &mut resolved.velocity),
-        ("azimuth", &mut resolved.azimuth),
+    for (name, p, m) in [
+        ("velocity", &mut resolved.velocity, method),
+        ("azimuth", &mut resolved.azimuth, methods.azimuth.method()),
     ] {
-        p.method = method;
+        p.method = m;
         p.validate().map_err(|source| TuneError::Parameters {
-            context: format!("[{name}] with method {}", method.code()),
+            context: format!("[{name}] with method {}", m.code()),
             source,
         })?;
     }
@@ -248,67 +259,42 @@ pub fn setup(request: &TuneRequest) -> Result<TuneSetup, TuneError> {
         source,
     })?;
     let cost = table.cost_function();
-    let mut context = context::tuning_context(&resolved);
-    // The paper's ISE leaves the context as it always was (old checkpoints resume); any other
-    // cost is part of what a checkpoint must match.
-    if !cost.is_plain_ise()
-        && let Value::Object(m) = &mut context
-    {
-        m.insert(
-            "cost".into(),
-            serde_json::to_value(cost).expect("a cost function serialises to JSON"),
-        );
-    }
+    let rules = rules::RunRules::from_settings(&table);
+    let start = match &request.start {
+        Some(gains) => Some(start::start_position(
+            &request.scenario,
+            origin,
+            gains,
+            &space,
+        )?),
+        None => None,
+    };
+    let context = context::with_tuning_settings(
+        context::tuning_context(&resolved),
+        &resolved,
+        &cost,
+        rules,
+        start.as_ref().map(|s| s.position.as_slice()),
+    );
     Ok(TuneSetup {
         resolved,
         config,
         space,
         method,
+        methods,
+        rules,
+        start,
         context,
         cost,
     })
 }
 
-/// The convergence history as CSV (see [`CONVERGENCE_HEADER`]); floats in shortest round-trip
-/// form, `inf` for an infinite best, an empty `mean` when nothing completed.
-pub fn convergence_csv(history: &[IterationRecord]) -> String {
-    let mut w = csv::Writer::from_writer(Vec::with_capacity(64 * (history.len() + 1)));
-    let record = |w: &mut csv::Writer<Vec<u8>>, fields: [String; 8]| {
-        w.write_record(&fields)
-            .expect("writing CSV into memory cannot fail");
-    };
-    record(&mut w, CONVERGENCE_HEADER.map(String::from));
-    for r in history {
-        record(
-            &mut w,
-            [
-                r.iteration.to_string(),
-                r.best_cost.to_string(),
-                r.mean_cost.map(|m| m.to_string()).unwrap_or_default(),
-                r.pruned.to_string(),
-                r.completed.to_string(),
-                r.failed.to_string(),
-                r.steps_saved.to_string(),
-                r.evaluations.to_string(),
-            ],
-        );
-    }
-    let bytes = w
-        .into_inner()
-        .expect("flushing CSV into memory cannot fail");
-    String::from_utf8(bytes).expect("the CSV fields are UTF-8")
-}
-
-/// Rewrites `convergence.csv` after every iteration.
-struct ConvergenceObserver {
-    path: PathBuf,
-}
-
-impl Observer for ConvergenceObserver {
-    fn on_iteration(&mut self, p: &Progress<'_>) -> Result<(), ObserverError> {
-        write_atomic(&self.path, convergence_csv(&p.state.history)).map_err(|e| -> ObserverError {
-            format!("writing {}: {e}", self.path.display()).into()
-        })
+impl TuneSetup {
+    /// The objective every evaluation of this setup runs: its scenario, cost and rules.
+    pub fn objective(&self) -> RobotObjective {
+        RobotObjective::new(self.resolved.clone())
+            .with_cost(self.cost)
+            .with_rules(self.rules)
     }
 }
 
@@ -331,7 +317,11 @@ fn starting_state(
                  another output directory",
             ));
         }
-        return Ok(pso.initial_state());
+        let mut state = pso.initial_state();
+        if let Some(s) = &setup.start {
+            start::seed_first_particle(&mut state, &s.position);
+        }
+        return Ok(state);
     }
     if !path.exists() {
         return Err(refuse(
@@ -431,6 +421,14 @@ pub struct TuneSummary {
     pub best_cost_reproduced: bool,
     /// Largest |u_r|, |u_l| of the best gains.
     pub max_abs_u: f64,
+    /// The best gains' run: the cost's terms, goal, clearance, peak input.
+    pub outcome: outcome::BestRunOutcome,
+    /// Both loops' tuning methods, where they came from, and why a scenario's was replaced.
+    pub methods: outcome::MethodChoice,
+    /// Which completed runs failed their evaluation.
+    pub rules: rules::RunRules,
+    /// The first particle's start by coordinate name (`--gains`), after clamping.
+    pub start: Option<BTreeMap<String, f64>>,
     /// How the ISE is integrated.
     pub ise_integration: &'static str,
     /// The best position by coordinate name.
@@ -449,7 +447,7 @@ pub struct TuneSummary {
     pub simulated_steps_this_invocation: u64,
     /// pruned_steps / (evaluations · N).
     pub pruned_steps_fraction: f64,
-    /// Evaluations that failed (diverged, invalid).
+    /// Evaluations that failed (diverged, invalid, unreachable, goal missed, touched).
     pub failed_evaluations: u64,
     /// Failures by kind.
     pub failures: BTreeMap<String, u64>,
@@ -555,6 +553,9 @@ pub fn tune_with(
     remote: Option<&dyn IterationEvaluator>,
 ) -> Result<TuneOutcome, TuneError> {
     let setup = setup(request)?;
+    for warning in setup.start.iter().flat_map(|s| &s.warnings) {
+        log::warn!("{warning}");
+    }
     std::fs::create_dir_all(out).map_err(WriteError::at(out))?;
     let pso =
         Pso::new(setup.config.clone(), setup.space.clone()).map_err(|source| TuneError::Pso {
@@ -566,7 +567,7 @@ pub fn tune_with(
     let resumed_from = state.iteration;
     let evaluations_at_start = state.counters.evaluations;
     let objective = TuningObjective {
-        local: RobotObjective::new(setup.resolved.clone()).with_cost(setup.cost),
+        local: setup.objective(),
         remote,
     };
     let threads = effective_threads(setup.config.threads);
@@ -628,28 +629,17 @@ pub fn tune_with(
         velocity: ControllerVariables::from_parameters(&best.velocity),
         azimuth: ControllerVariables::from_parameters(&best.azimuth),
     };
-    let mut text = format!(
-        "# fopid tune: scenario {}, plant {:?}, method {} ({:?}), seed {}, {} particles × {} \
-         iterations{}\n# best ISE = ISE_v + ISE_theta = {:e} (ISE_v = {:e}, ISE_theta = {:e}; \
-         rectangle rule, h = {} s)\n# use: fopid simulate --scenario {} --gains gains.toml\n",
-        setup.resolved.scenario.name,
-        setup.resolved.scenario.plant,
-        setup.method.code(),
-        setup.method,
-        setup.config.seed,
-        setup.config.particles,
-        setup.config.iterations,
-        if request.integer_pid {
-            ", integer PID (λ = μ = 1)"
-        } else {
-            ""
-        },
-        result.best_cost,
-        run.ise_v,
-        run.ise_theta,
-        setup.resolved.scenario.communication_step,
-        request.origin,
+    let best_outcome = outcome::BestRunOutcome::of(
+        &run,
+        objective.cost_of(&run),
+        &setup.cost,
+        setup.rules,
+        &setup.resolved.scenario,
     );
+    if let Some(why) = best_outcome.failure {
+        log::warn!("the best gains' re-simulated run fails the tuning's rules: {why}");
+    }
+    let mut text = outcome::gains_header(&setup, request, &best_outcome);
     text.push_str(
         &toml::to_string(&gains)
             .map_err(|e| TuneError::Internal(format!("formatting gains.toml: {e}")))?,
@@ -681,6 +671,16 @@ pub fn tune_with(
         ise_terms: Ise::from(&run),
         best_cost_reproduced: reproduced,
         max_abs_u: run.max_abs_u,
+        outcome: best_outcome,
+        methods: setup.methods.clone(),
+        rules: setup.rules,
+        start: setup.start.as_ref().map(|st| {
+            coordinates
+                .iter()
+                .zip(&st.position)
+                .map(|(c, &x)| (c.name.clone(), x))
+                .collect()
+        }),
         ise_integration: "rectangle rule over the sampled errors: sum_{n=0}^{N-1} e(t_n)^2 h, t_n = n h",
         best_position: coordinates
             .iter()

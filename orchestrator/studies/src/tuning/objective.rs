@@ -22,6 +22,8 @@ use fopid_robot::scenario::ResolvedScenario;
 
 use fopid_pso::{Coordinate, Evaluation, Objective, PsoError, SearchSpace};
 
+use super::rules::RunRules;
+
 /// Relative safety margin on the bound handed to the master (see the module docs).
 const BOUND_MARGIN: f64 = 1e-12;
 
@@ -51,6 +53,8 @@ pub struct RobotObjective {
     resolved: ResolvedScenario,
     /// The cost when it is not the plain ISE ([`RobotObjective::with_cost`]).
     cost: Option<CostFunction>,
+    /// Which completed runs still fail ([`RobotObjective::with_rules`]; none by default).
+    rules: RunRules,
     /// Communication steps simulated by [`Objective::evaluate`] so far (shared by clones).
     simulated_steps: Arc<AtomicU64>,
 }
@@ -61,6 +65,7 @@ impl RobotObjective {
         RobotObjective {
             resolved,
             cost: None,
+            rules: RunRules::PERMISSIVE,
             simulated_steps: Arc::default(),
         }
     }
@@ -70,6 +75,18 @@ impl RobotObjective {
     pub fn with_cost(mut self, cost: CostFunction) -> Self {
         self.cost = (!cost.is_plain_ise()).then_some(cost);
         self
+    }
+
+    /// Fail a completed run that breaks `rules` (missed goal, touched obstacle:
+    /// [`super::rules`]) instead of scoring it.
+    pub fn with_rules(mut self, rules: RunRules) -> Self {
+        self.rules = rules;
+        self
+    }
+
+    /// The rules a completed run must pass.
+    pub fn rules(&self) -> RunRules {
+        self.rules
     }
 
     /// The cost of a run: its ISE, or the cost function's total.
@@ -147,7 +164,10 @@ impl Objective for RobotObjective {
                 Evaluation::failed(format!("constraint violated: {}", what.join(", ")))
             }
             Ok(s) => match s.stop {
-                Stop::Completed => Evaluation::completed(self.cost_of(&s)),
+                Stop::Completed => match self.rules.violation(&s) {
+                    Some(why) => Evaluation::failed(why),
+                    None => Evaluation::completed(self.cost_of(&s)),
+                },
                 Stop::CostBound { .. } => Evaluation::pruned(
                     self.cost_of(&s),
                     self.resolved.steps.saturating_sub(s.steps),
