@@ -24,9 +24,11 @@ mod pso;
 mod rapier_plant;
 mod reproduce;
 mod robustness_cli;
+mod sampled_margins;
 mod simulate_cli;
 mod ssp;
 mod tune_cli;
+mod tune_outcome;
 
 /// Every `tests/*.rs` file is compiled: a module of this binary or a `[[test]]` target of its
 /// own in `Cargo.toml` (with `autotests = false`, cargo builds nothing else).

@@ -55,7 +55,9 @@
 //! (iso-damping) condition dφ/dω = 0 there, robustness of the overshoot to gain changes.
 //! A peak at the grid's low edge widens the grid down to [`OMEGA_LOWEST`]; still at the edge,
 //! it is the limit for ω → 0 and says so.
-use nalgebra::{Complex, DMatrix, DVector};
+/// The complex numbers of the responses (nalgebra's).
+pub use nalgebra::Complex;
+use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use fopid_fmu::core::{Controller, Method, Parameters};
@@ -79,13 +81,11 @@ const INTEGER_TOLERANCE: f64 = 0.05;
 /// The zero-order-hold plant Ad, Bd of [`LinearPlant`] at sample period Ts (module docs).
 #[derive(Debug, Clone)]
 pub struct ZohPlant {
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
     ad: DMatrix<f64>,
     bd: DMatrix<f64>,
     ts: f64,
-    /// Eigenvalues of A with Re > 0 (poles outside the unit circle).
-    unstable_poles: usize,
-    /// Eigenvalues of A at 0 (poles at z = 1).
-    integrators: usize,
 }
 
 impl ZohPlant {
@@ -97,17 +97,60 @@ impl ZohPlant {
         m.view_mut((0, 0), (n, n)).copy_from(&(&a * ts));
         m.view_mut((0, n), (n, 2)).copy_from(&(&b * ts));
         let e = m.exp();
-        let scale = a.iter().fold(0.0_f64, |s, x| s.max(x.abs())).max(1.0);
-        let eigen = a.complex_eigenvalues();
-        let unstable_poles = eigen.iter().filter(|l| l.re > 1e-9 * scale).count();
-        let integrators = eigen.iter().filter(|l| l.norm() <= 1e-9 * scale).count();
         ZohPlant {
             ad: e.view((0, 0), (n, n)).into_owned(),
             bd: e.view((0, n), (n, 2)).into_owned(),
+            a,
+            b,
             ts,
-            unstable_poles,
-            integrators,
         }
+    }
+
+    /// The poles of `which` loop's transfer function outside the unit circle (eigenvalues λ of
+    /// A with Re λ > 0) and at z = 1 (λ = 0, integrators): the modes both controllable from the
+    /// loop's input direction and observable in its output (Popov–Belevitch–Hautus: λI − A
+    /// keeps full rank with the input column appended, and with the output row appended).
+    pub fn loop_poles(&self, which: Loop) -> (usize, usize) {
+        let (row, dir) = which.output_and_direction();
+        let n = self.a.nrows();
+        let scale = self.a.iter().fold(0.0_f64, |s, x| s.max(x.abs())).max(1.0);
+        let column = &self.b.column(0) * dir[0] + &self.b.column(1) * dir[1];
+        let full_rank = |m: DMatrix<C64>| {
+            let sv = m.singular_values();
+            let max = sv.max();
+            sv.iter().filter(|&&x| x > 1e-9 * max).count() == n
+        };
+        let in_loop = |lambda: C64| {
+            let shifted = DMatrix::<C64>::from_fn(n, n, |i, j| {
+                let d = if i == j { lambda } else { C64::new(0.0, 0.0) };
+                d - self.a[(i, j)]
+            });
+            let controllable = DMatrix::<C64>::from_fn(n, n + 1, |i, j| {
+                if j < n {
+                    shifted[(i, j)]
+                } else {
+                    C64::new(column[i], 0.0)
+                }
+            });
+            let observable = DMatrix::<C64>::from_fn(n + 1, n, |i, j| {
+                if i < n {
+                    shifted[(i, j)]
+                } else {
+                    C64::new(if j == row { 1.0 } else { 0.0 }, 0.0)
+                }
+            });
+            full_rank(controllable) && full_rank(observable)
+        };
+        let eigen = self.a.complex_eigenvalues();
+        let unstable = eigen
+            .iter()
+            .filter(|l| l.re > 1e-9 * scale && in_loop(**l))
+            .count();
+        let integrators = eigen
+            .iter()
+            .filter(|l| l.norm() <= 1e-9 * scale && in_loop(C64::new(0.0, 0.0)))
+            .count();
+        (unstable, integrators)
     }
 
     /// Sample period Ts, s.
@@ -242,13 +285,17 @@ pub struct SampledLoop {
     plant: ZohPlant,
     which: Loop,
     controller: SampledController,
+    /// P and the plant's integrators of this loop ([`ZohPlant::loop_poles`]).
+    poles: (usize, usize),
 }
 
 impl SampledLoop {
     /// `which` loop of `plant` with controller `c`, sampled at the controller's Ts.
     pub fn new(plant: &LinearPlant, which: Loop, c: &Parameters) -> Self {
+        let plant = ZohPlant::new(plant, c.ts);
         SampledLoop {
-            plant: ZohPlant::new(plant, c.ts),
+            poles: plant.loop_poles(which),
+            plant,
             which,
             controller: SampledController::new(c),
         }
@@ -277,12 +324,12 @@ impl SampledLoop {
 
     /// ν of the module docs: the order of L's singularity at z = 1, 0 when L is finite there.
     pub fn singularity_order(&self) -> f64 {
-        (self.plant.integrators as f64 + self.controller.order_at_one()).max(0.0)
+        (self.poles.1 as f64 + self.controller.order_at_one()).max(0.0)
     }
 
     /// P of the module docs: open-loop poles outside the unit circle.
     pub fn unstable_open_loop_poles(&self) -> usize {
-        self.plant.unstable_poles
+        self.poles.0
     }
 
     /// Z = P + ν/2 − Δ/π unrounded, with arg(1 + L) unwrapped from `omega_low` to π/Ts.
@@ -295,8 +342,7 @@ impl SampledLoop {
             delta += unwrapped_change(&f, pair[0], pair[1], previous, 0);
             previous = f(pair[1]);
         }
-        self.plant.unstable_poles as f64 + 0.5 * self.singularity_order()
-            - delta / std::f64::consts::PI
+        self.poles.0 as f64 + 0.5 * self.singularity_order() - delta / std::f64::consts::PI
     }
 }
 
