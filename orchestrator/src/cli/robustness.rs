@@ -8,7 +8,9 @@
 //! linear plant (with the scenario's `[robot.motor]`), then runs the scenario in the rapier
 //! world with the robot's M, Iv, Iw, c, μ (and motor R, k_t) each scaled by a factor drawn from
 //! [1 − spread, 1 + spread]. Writes `robustness.json`, `robustness.md` (the table),
-//! `draws.csv` and `robustness.svg` into `--out` and prints the table.
+//! `draws.csv`, `robustness.svg`, per loop a Bode diagram and a Nyquist plot of the sampled
+//! loop response (`bode_velocity.svg`, `bode_azimuth.svg`, `nyquist_velocity.svg`,
+//! `nyquist_azimuth.svg`) and `frequency_response.csv` into `--out` and prints the table.
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -64,13 +66,17 @@ pub fn run(args: RobustnessArgs) -> anyhow::Result<()> {
         .write(&args.out)
         .with_context(|| format!("writing into {}", args.out.display()))?;
     print!("{}", report.table());
-    println!(
-        "wrote {}, {}, {} and {} into {}",
-        fopid_studies::loop_robustness::REPORT_JSON,
-        fopid_studies::loop_robustness::REPORT_MD,
-        fopid_studies::loop_robustness::DRAWS_CSV,
-        fopid_studies::loop_robustness::PLOT_SVG,
-        args.out.display()
-    );
+    use fopid_studies::loop_robustness as study;
+    let files: Vec<String> = [
+        study::REPORT_JSON,
+        study::REPORT_MD,
+        study::DRAWS_CSV,
+        study::PLOT_SVG,
+    ]
+    .map(str::to_owned)
+    .into_iter()
+    .chain(study::frequency_files())
+    .collect();
+    println!("wrote {} into {}", files.join(", "), args.out.display());
     Ok(())
 }

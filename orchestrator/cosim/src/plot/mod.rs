@@ -13,8 +13,13 @@
 //! | `torques.svg` | wheel inputs u_r, u_l (eq. 16–17) over time |
 //! | `ranges.svg` | range readings over time (nearest of all rays, front, left, right) |
 //! | `convergence.svg` | PSO best and mean cost (ISE, eq. 27–28) per iteration, log scale |
+//!
+//! A loop's frequency-domain pictures (Bode diagram, Nyquist plot) are drawn by [`bode_svg`]
+//! and [`nyquist_svg`] from numbers the robustness study computes.
 mod cost_charts;
+mod curves;
 mod data;
+mod frequency;
 mod scene;
 
 use std::ops::Range;
@@ -25,8 +30,10 @@ use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
 pub use cost_charts::{best_cost_comparison_svg, convergence_svg, robustness_svg};
+pub use curves::{clip_polyline, unwrapped_phase_deg};
 use data::data_error;
 pub use data::{ConvergenceRow, Trajectory, convergence_from_csv, numeric_columns, numeric_rows};
+pub use frequency::{LoopResponse, MarginMarks, Mark, ReIm, bode_svg, nyquist_svg};
 pub use scene::{Scene, arena_walls, box_corners, obstacle_distance, outline};
 
 /// Why a plot could not be made; the message names the file or the data at fault.
@@ -187,9 +194,18 @@ fn svg_of(
     plot: &'static str,
     draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), PlotError>,
 ) -> Result<String, PlotError> {
+    svg_sized(plot, SIZE, draw)
+}
+
+/// [`svg_of`] with a picture of `size` px.
+fn svg_sized(
+    plot: &'static str,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), PlotError>,
+) -> Result<String, PlotError> {
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err(plot))?;
         draw(&root)?;
         root.present().map_err(draw_err(plot))?;

@@ -1,10 +1,12 @@
 //! How robust a gain set is: the loops' stability margins on the paper's linear plant
 //! ([`margins`]), and a Monte-Carlo test in the rapier world with the robot's physical
 //! parameters varied ([`monte_carlo`]). `fopid robustness` runs both.
+pub mod frequency;
 pub mod margins;
 pub mod monte_carlo;
 pub mod sampled;
 
+pub use frequency::{FREQUENCY_CSV, FrequencyPictures, frequency_files};
 pub use margins::{LinearPlant, Loop, Margins, loop_margins};
 pub use monte_carlo::{Draw, MonteCarlo, MonteCarloReport, Outcome, Spread};
 pub use sampled::{
@@ -36,6 +38,10 @@ pub struct RobustnessReport {
     pub margins: [Margins; 2],
     /// The Monte-Carlo test in the rapier world.
     pub monte_carlo: MonteCarloReport,
+    /// Both loops' frequency responses, for the Bode and Nyquist pictures and
+    /// [`FREQUENCY_CSV`] (not part of the JSON).
+    #[serde(skip)]
+    pub frequency: FrequencyPictures,
 }
 
 /// Why a study could not run or be written.
@@ -81,6 +87,12 @@ pub fn study(
         scenario: resolved.scenario.name.clone(),
         margins,
         monte_carlo,
+        frequency: FrequencyPictures::new(
+            &resolved.scenario.name,
+            &resolved.scenario.robot,
+            &resolved.velocity,
+            &resolved.azimuth,
+        ),
     })
 }
 
@@ -128,8 +140,9 @@ impl RobustnessReport {
         t + "\n"
     }
 
-    /// Write [`REPORT_JSON`], [`REPORT_MD`], [`DRAWS_CSV`] and [`PLOT_SVG`] into `out`
-    /// (which must exist), each atomically.
+    /// Write [`REPORT_JSON`], [`REPORT_MD`], [`DRAWS_CSV`], [`PLOT_SVG`] and the frequency
+    /// pictures and table ([`frequency_files`]) into `out` (which must exist), each
+    /// atomically.
     pub fn write(&self, out: &Path) -> Result<(), RobustnessError> {
         let write = |name: &str, text: String| {
             let path = out.join(name);
@@ -186,7 +199,9 @@ impl RobustnessReport {
         write(
             PLOT_SVG,
             fopid_cosim::plot::robustness_svg(&points, self.monte_carlo.nominal_ise, &caption)?,
-        )
+        )?;
+        self.frequency.write(out)?;
+        Ok(())
     }
 }
 

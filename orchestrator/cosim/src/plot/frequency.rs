@@ -1,0 +1,658 @@
+//! Frequency-domain pictures of one control loop: the Bode diagram (|L|, arg L, |S|, |T|) and
+//! the Nyquist plot of the loop response L around the critical point −1.
+//!
+//! The study ([`fopid_studies::loop_robustness`]) computes the numbers; these functions take
+//! them as plain data: the frequencies ω, the loop response L (the sampled one, L(e^{jωTs}),
+//! and optionally the continuous-time L(jω) on the same frequencies), the Nyquist limit π/Ts
+//! and where the margins lie. S = 1/(1 + L) and T = L/(1 + L) are formed here.
+//!
+//! Legends sit in a strip to the right of the plotting areas, so they never cover a curve.
+//! plotters draws points outside a chart's ranges outside its plotting area (it does not
+//! clip), so every curve is clipped to the chart's window first ([`clip_polyline`]).
+use std::f64::consts::PI;
+use std::ops::Range;
+
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use super::curves::{at_frequency, clip_polyline, unwrapped_phase_deg};
+use super::{
+    ACTUAL, FOURTH, Frame, PlotError, REFERENCE, SECOND, THIRD, draw_err, mesh, svg_sized,
+};
+
+/// A complex number as (real part, imaginary part).
+pub type ReIm = (f64, f64);
+
+/// A margin's position: the frequency ω (rad/s) and the margin's value there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mark {
+    /// Frequency, rad/s.
+    pub omega: f64,
+    /// The margin: a gain factor (GM, lower GM, Ms) or degrees (PM).
+    pub value: f64,
+}
+
+/// The margins of a loop to mark on its pictures (None: that margin does not exist).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MarginMarks {
+    /// Gain margin GM (factor ≥ 1) at the phase crossover ω_p.
+    pub gain_margin: Option<Mark>,
+    /// Lower gain margin (factor < 1) of a conditionally stable loop, at its phase crossover.
+    pub lower_gain_margin: Option<Mark>,
+    /// Phase margin PM (degrees) at the gain crossover ω_c.
+    pub phase_margin: Option<Mark>,
+    /// Sensitivity peak Ms = max |S| at its frequency.
+    pub sensitivity_peak: Option<Mark>,
+}
+
+/// One loop's frequency response, as the pictures take it.
+#[derive(Debug, Clone, Copy)]
+pub struct LoopResponse<'a> {
+    /// The caption's subject, e.g. "velocity loop - square".
+    pub name: &'a str,
+    /// Frequencies, rad/s, increasing.
+    pub omega: &'a [f64],
+    /// The sampled loop response L(e^{jωTs}) at `omega` (the primary curve; S and T from it).
+    pub sampled: &'a [ReIm],
+    /// The continuous-time L(jω) at `omega` (drawn dashed for comparison), if any.
+    pub continuous: Option<&'a [ReIm]>,
+    /// The Nyquist limit π/Ts, rad/s.
+    pub nyquist_limit: f64,
+    /// The sampled loop's margins.
+    pub marks: MarginMarks,
+}
+
+/// Size of the frequency pictures, px: the charts take [`CHART_WIDTH`], the legend the rest.
+const FREQUENCY_SIZE: (u32, u32) = (1260, 900);
+/// Width of the charts' part of a frequency picture, px.
+const CHART_WIDTH: u32 = 930;
+/// |L|, |S|, |T| are drawn within ±this many dB.
+const DB_LIMIT: f64 = 120.0;
+
+/// 20 log10 |z|.
+fn db(z: ReIm) -> f64 {
+    20.0 * z.0.hypot(z.1).log10()
+}
+
+/// 1/(1 + L) and L/(1 + L).
+fn sensitivities(l: ReIm) -> (ReIm, ReIm) {
+    let d = (1.0 + l.0).powi(2) + l.1 * l.1;
+    let s = ((1.0 + l.0) / d, -l.1 / d);
+    (s, (1.0 - s.0, -s.1))
+}
+
+/// A polyline with its style, dashed or not.
+type StyledLine = (Vec<(f64, f64)>, ShapeStyle, bool);
+
+/// How a legend entry's swatch looks.
+#[derive(Debug, Clone, Copy)]
+enum Swatch {
+    Line(RGBColor, u32),
+    Dashed(RGBColor),
+    Dot(RGBColor),
+    Cross(RGBColor),
+    Ring(RGBColor),
+    Faint(RGBColor),
+    Note,
+}
+
+/// One legend row.
+type Entry = (Swatch, String);
+
+/// Words of `label` in lines of at most `width` characters.
+fn wrapped(label: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = vec![String::new()];
+    for word in label.split(' ') {
+        let line = lines.last_mut().expect("one line at least");
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
+            lines.push(word.to_owned());
+        } else {
+            if !line.is_empty() {
+                line.push(' ');
+            }
+            line.push_str(word);
+        }
+    }
+    lines
+}
+
+/// The legend in its own strip `area` (beside the charts): a swatch and a wrapped label a row.
+fn side_legend(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    plot: &'static str,
+    heading: &str,
+    entries: &[Entry],
+) -> Result<(), PlotError> {
+    let e = draw_err(plot);
+    let font = ("sans-serif", 15).into_font();
+    let mut y = 60;
+    area.draw(&Text::new(
+        heading.to_owned(),
+        (10, y - 28),
+        ("sans-serif", 17),
+    ))
+    .map_err(&e)?;
+    for (swatch, label) in entries {
+        let (x, cy) = (14, y + 8);
+        match *swatch {
+            Swatch::Line(c, w) => area.draw(&PathElement::new(
+                vec![(x, cy), (x + 26, cy)],
+                c.stroke_width(w),
+            )),
+            Swatch::Dashed(c) => area.draw(&DashedPathElement::new(
+                vec![(x, cy), (x + 26, cy)],
+                5,
+                3,
+                c.stroke_width(2),
+            )),
+            Swatch::Dot(c) => area.draw(&Circle::new((x + 13, cy), 5, c.filled())),
+            Swatch::Cross(c) => area.draw(&Cross::new((x + 13, cy), 6, c.stroke_width(3))),
+            Swatch::Ring(c) => area.draw(&Circle::new((x + 13, cy), 6, c.stroke_width(2))),
+            Swatch::Faint(c) => area.draw(&PathElement::new(
+                vec![(x, cy), (x + 26, cy)],
+                c.mix(0.35).stroke_width(1),
+            )),
+            Swatch::Note => Ok(()),
+        }
+        .map_err(&e)?;
+        for line in wrapped(label, 27) {
+            area.draw(&Text::new(line, (x + 36, y), font.clone()))
+                .map_err(&e)?;
+            y += 19;
+        }
+        y += 9;
+    }
+    Ok(())
+}
+
+/// `x` with four significant digits.
+fn num(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || !(1e-2..1e5).contains(&a) {
+        return format!("{x:.3e}");
+    }
+    let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+/// The legend rows of the margins (those that exist).
+fn margin_entries(m: &MarginMarks) -> Vec<Entry> {
+    let mut rows = Vec::new();
+    if let Some(g) = m.gain_margin {
+        rows.push((
+            Swatch::Dot(BLACK),
+            format!(
+                "gain margin GM = {} ({} dB) at ω_p = {} rad/s",
+                num(g.value),
+                num(20.0 * g.value.log10()),
+                num(g.omega)
+            ),
+        ));
+    }
+    if let Some(g) = m.lower_gain_margin {
+        rows.push((
+            Swatch::Ring(BLACK),
+            format!(
+                "lower gain margin {} ({} dB) at {} rad/s",
+                num(g.value),
+                num(20.0 * g.value.log10()),
+                num(g.omega)
+            ),
+        ));
+    }
+    if let Some(p) = m.phase_margin {
+        rows.push((
+            Swatch::Dot(FOURTH),
+            format!(
+                "phase margin PM = {}° at ω_c = {} rad/s",
+                num(p.value),
+                num(p.omega)
+            ),
+        ));
+    }
+    if let Some(s) = m.sensitivity_peak {
+        rows.push((
+            Swatch::Ring(SECOND),
+            format!(
+                "sensitivity peak Ms = {} ({} dB) at {} rad/s",
+                num(s.value),
+                num(20.0 * s.value.log10()),
+                num(s.omega)
+            ),
+        ));
+    }
+    rows
+}
+
+/// [min, max] of the finite values padded by 5 %, within ±`limit`.
+fn value_range(values: impl IntoIterator<Item = f64>, limit: f64) -> Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.into_iter().filter(|v| v.is_finite()) {
+        lo = lo.min(v.max(-limit));
+        hi = hi.max(v.min(limit));
+    }
+    if lo >= hi {
+        return (lo.min(0.0) - 1.0)..(hi.max(0.0) + 1.0);
+    }
+    let pad = 0.05 * (hi - lo);
+    (lo - pad)..(hi + pad)
+}
+
+/// The Bode diagram: |L|, |S|, |T| in dB (upper panel) and the unwrapped arg L in degrees
+/// (lower panel) against log ω up to beyond the Nyquist limit (a vertical line); GM marked
+/// at the phase crossover (a bar from |L| up to 0 dB), PM at the gain crossover (a bar from
+/// −180° to arg L), Ms at its peak on |S|.
+pub fn bode_svg(r: &LoopResponse<'_>) -> Result<String, PlotError> {
+    const P: &str = "Bode diagram";
+    let e = draw_err(P);
+    let n = r.omega.len().min(r.sampled.len());
+    if n < 2 {
+        return Err(PlotError::Data {
+            origin: r.name.to_owned(),
+            message: "fewer than two frequencies to plot".into(),
+        });
+    }
+    let omega = &r.omega[..n];
+    let (s, t): (Vec<ReIm>, Vec<ReIm>) = r.sampled[..n].iter().map(|&l| sensitivities(l)).unzip();
+    let curve = |v: &[ReIm]| -> Vec<(f64, f64)> {
+        omega.iter().zip(v).map(|(w, z)| (*w, db(*z))).collect()
+    };
+    let mag_l = curve(&r.sampled[..n]);
+    let mag_s = curve(&s);
+    let mag_t = curve(&t);
+    let phase = unwrapped_phase_deg(&r.sampled[..n]);
+    let cont: Option<&[ReIm]> = r.continuous.map(|c| &c[..n.min(c.len())]);
+    let mag_c = cont.map(curve);
+    let phase_c = cont.map(unwrapped_phase_deg);
+
+    let xr = omega[0]..r.nyquist_limit.max(omega[n - 1]) * 1.3;
+    let mag_values = mag_l
+        .iter()
+        .chain(&mag_s)
+        .chain(&mag_t)
+        .chain(mag_c.iter().flatten());
+    let yr_mag = value_range(mag_values.map(|p| p.1).chain([0.0]), DB_LIMIT);
+    let yr_phase = value_range(
+        phase
+            .iter()
+            .chain(phase_c.iter().flatten())
+            .copied()
+            .chain([-180.0]),
+        f64::INFINITY,
+    );
+    // Clip in (log ω, y), where the chart's segments are straight.
+    let clipped = |pts: &[(f64, f64)], yr: &Range<f64>| -> Vec<Vec<(f64, f64)>> {
+        let logged: Vec<(f64, f64)> = pts.iter().map(|p| (p.0.ln(), p.1)).collect();
+        clip_polyline(&logged, &(xr.start.ln()..xr.end.ln()), yr)
+            .into_iter()
+            .map(|part| part.into_iter().map(|p| (p.0.exp(), p.1)).collect())
+            .collect()
+    };
+    let m = r.marks;
+
+    svg_sized(P, FREQUENCY_SIZE, |root| {
+        let (charts, legend) = root.split_horizontally(CHART_WIDTH);
+        let panels = charts.split_evenly((2, 1));
+        let frame = Frame {
+            caption_size: 20,
+            ..Frame::page(70)
+        };
+        let x_desc = "ω, rad/s (log scale)";
+
+        let mut chart = frame
+            .builder(&panels[0], &format!("Bode diagram, {}", r.name))
+            .build_cartesian_2d(xr.clone().log_scale(), yr_mag.clone())
+            .map_err(&e)?;
+        mesh(&mut chart, x_desc, "magnitude, dB")
+            .draw()
+            .map_err(&e)?;
+        let line =
+            |pts: Vec<(f64, f64)>, c: RGBColor| DashedLineSeries::new(pts, 6, 4, c.stroke_width(1));
+        chart
+            .draw_series(line(vec![(xr.start, 0.0), (xr.end, 0.0)], BLACK))
+            .map_err(&e)?;
+        chart
+            .draw_series(line(
+                vec![
+                    (r.nyquist_limit, yr_mag.start),
+                    (r.nyquist_limit, yr_mag.end),
+                ],
+                FOURTH,
+            ))
+            .map_err(&e)?;
+        if let Some(c) = &mag_c {
+            for part in clipped(c, &yr_mag) {
+                chart
+                    .draw_series(DashedLineSeries::new(part, 7, 4, REFERENCE.stroke_width(2)))
+                    .map_err(&e)?;
+            }
+        }
+        for (pts, color) in [(&mag_t, THIRD), (&mag_s, SECOND), (&mag_l, ACTUAL)] {
+            for part in clipped(pts, &yr_mag) {
+                chart
+                    .draw_series(LineSeries::new(part, color.stroke_width(2)))
+                    .map_err(&e)?;
+            }
+        }
+        let inside = |y: f64| y.clamp(yr_mag.start, yr_mag.end);
+        if let Some(g) = m.gain_margin {
+            let y = inside(-20.0 * g.value.log10());
+            chart
+                .draw_series(LineSeries::new(
+                    [(g.omega, y), (g.omega, 0.0)],
+                    BLACK.stroke_width(3),
+                ))
+                .map_err(&e)?;
+            chart
+                .draw_series([Circle::new((g.omega, y), 5, BLACK.filled())])
+                .map_err(&e)?;
+        }
+        if let Some(g) = m.lower_gain_margin {
+            let y = inside(-20.0 * g.value.log10());
+            chart
+                .draw_series(LineSeries::new(
+                    [(g.omega, y), (g.omega, 0.0)],
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(&e)?;
+            chart
+                .draw_series([Circle::new((g.omega, y), 6, BLACK.stroke_width(2))])
+                .map_err(&e)?;
+        }
+        if let Some(p) = m.phase_margin {
+            chart
+                .draw_series([Circle::new((p.omega, 0.0), 5, FOURTH.filled())])
+                .map_err(&e)?;
+        }
+        if let Some(s) = m.sensitivity_peak {
+            let y = inside(20.0 * s.value.log10());
+            chart
+                .draw_series([Circle::new((s.omega, y), 7, SECOND.stroke_width(2))])
+                .map_err(&e)?;
+        }
+
+        let mut chart = frame
+            .builder(&panels[1], "phase of L (unwrapped)")
+            .build_cartesian_2d(xr.clone().log_scale(), yr_phase.clone())
+            .map_err(&e)?;
+        mesh(&mut chart, x_desc, "phase, degrees")
+            .draw()
+            .map_err(&e)?;
+        let first = (yr_phase.start / 180.0).ceil() as i64;
+        let last = (yr_phase.end / 180.0).floor() as i64;
+        for k in (first..=last).filter(|k| k % 2 != 0) {
+            let y = 180.0 * k as f64;
+            chart
+                .draw_series(line(vec![(xr.start, y), (xr.end, y)], BLACK))
+                .map_err(&e)?;
+        }
+        chart
+            .draw_series(line(
+                vec![
+                    (r.nyquist_limit, yr_phase.start),
+                    (r.nyquist_limit, yr_phase.end),
+                ],
+                FOURTH,
+            ))
+            .map_err(&e)?;
+        if let Some(pc) = &phase_c {
+            let pts: Vec<(f64, f64)> = omega.iter().copied().zip(pc.iter().copied()).collect();
+            for part in clipped(&pts, &yr_phase) {
+                chart
+                    .draw_series(DashedLineSeries::new(part, 7, 4, REFERENCE.stroke_width(2)))
+                    .map_err(&e)?;
+            }
+        }
+        let pts: Vec<(f64, f64)> = omega.iter().copied().zip(phase.iter().copied()).collect();
+        for part in clipped(&pts, &yr_phase) {
+            chart
+                .draw_series(LineSeries::new(part, ACTUAL.stroke_width(2)))
+                .map_err(&e)?;
+        }
+        // The margins on the phase curve: its value there, on the branch drawn.
+        let here = |w: f64| at_frequency(omega, &phase, w);
+        if let Some(p) = m.phase_margin {
+            let on_curve = here(p.omega);
+            let critical = on_curve - p.value;
+            let critical = -180.0 + 360.0 * ((critical + 180.0) / 360.0).round();
+            chart
+                .draw_series(LineSeries::new(
+                    [(p.omega, critical), (p.omega, on_curve)],
+                    FOURTH.stroke_width(3),
+                ))
+                .map_err(&e)?;
+            chart
+                .draw_series([Circle::new((p.omega, on_curve), 5, FOURTH.filled())])
+                .map_err(&e)?;
+        }
+        for (g, style) in [
+            (m.gain_margin, BLACK.filled()),
+            (m.lower_gain_margin, BLACK.stroke_width(2)),
+        ] {
+            if let Some(g) = g {
+                chart
+                    .draw_series([Circle::new((g.omega, here(g.omega)), 5, style)])
+                    .map_err(&e)?;
+            }
+        }
+
+        let mut entries: Vec<Entry> = vec![(
+            Swatch::Line(ACTUAL, 3),
+            "L(e^(jωTs)), sampled (discrete controller, ZOH plant)".into(),
+        )];
+        if cont.is_some() {
+            entries.push((
+                Swatch::Dashed(REFERENCE),
+                "L, continuous time (no sampling)".into(),
+            ));
+        }
+        entries.push((Swatch::Line(SECOND, 3), "|S| = |1/(1 + L)|, sampled".into()));
+        entries.push((Swatch::Line(THIRD, 3), "|T| = |L/(1 + L)|, sampled".into()));
+        entries.push((
+            Swatch::Dashed(FOURTH),
+            format!("Nyquist limit π/Ts = {} rad/s", num(r.nyquist_limit)),
+        ));
+        entries.push((Swatch::Dashed(BLACK), "0 dB, −180° (+ k·360°)".into()));
+        entries.extend(margin_entries(&m));
+        side_legend(&legend, P, "Legend", &entries)
+    })
+}
+
+/// The Nyquist plot: L(e^{jωTs}) for ω > 0 (and its mirror image for ω < 0, faint) in the
+/// complex plane with equal scales, zoomed around −1 (the window holds the unit circle, the
+/// Ms circle and the part of L within 2.5 of −1; the far branches are clipped), with the
+/// critical point, the unit circle, the Ms circle (centre −1, radius 1/Ms) and the margins:
+/// −1/GM on the real axis, the unit-circle point of the PM, the point of L nearest −1.
+pub fn nyquist_svg(r: &LoopResponse<'_>) -> Result<String, PlotError> {
+    const P: &str = "Nyquist plot";
+    let e = draw_err(P);
+    let n = r.omega.len().min(r.sampled.len());
+    let m = r.marks;
+    let ms = m
+        .sensitivity_peak
+        .map(|s| s.value)
+        .filter(|v| v.is_finite() && *v > 0.0);
+    // The window: unit circle, Ms circle, −1/GM and the curve near −1.
+    let (mut x0, mut x1, mut y0, mut y1) = (-1.0_f64, 1.0_f64, -1.0_f64, 1.0_f64);
+    let mut grow = |p: ReIm| {
+        x0 = x0.min(p.0);
+        x1 = x1.max(p.0);
+        y0 = y0.min(p.1);
+        y1 = y1.max(p.1);
+    };
+    if let Some(ms) = ms {
+        grow((-1.0 - 1.0 / ms, -1.0 / ms));
+        grow((-1.0 + 1.0 / ms, 1.0 / ms));
+    }
+    for l in &r.sampled[..n] {
+        if l.0.is_finite() && l.1.is_finite() && (l.0 + 1.0).hypot(l.1) < 2.5 {
+            grow(*l);
+            grow((l.0, -l.1));
+        }
+    }
+    let pad = 0.08 * (x1 - x0).max(y1 - y0);
+    let (mut xr, mut yr) = ((x0 - pad)..(x1 + pad), (y0 - pad)..(y1 + pad));
+    // Equal scales: widen the narrower range to the plotting area's ratio.
+    let frame = Frame {
+        caption_size: 20,
+        ..Frame::page(60)
+    };
+    let ratio = f64::from(CHART_WIDTH - 2 * frame.margin - frame.y_labels)
+        / f64::from(FREQUENCY_SIZE.1 - 2 * frame.margin - frame.x_labels - 2 * frame.caption_size);
+    let (w, h) = (xr.end - xr.start, yr.end - yr.start);
+    if w / h < ratio {
+        let g = 0.5 * (h * ratio - w);
+        xr = (xr.start - g)..(xr.end + g);
+    } else {
+        let g = 0.5 * (w / ratio - h);
+        yr = (yr.start - g)..(yr.end + g);
+    }
+    let circle = |c: ReIm, radius: f64| -> Vec<(f64, f64)> {
+        (0..=180)
+            .map(|i| {
+                let a = 2.0 * PI * f64::from(i) / 180.0;
+                (c.0 + radius * a.cos(), c.1 + radius * a.sin())
+            })
+            .collect()
+    };
+    let positive: Vec<(f64, f64)> = r.sampled[..n].to_vec();
+    let negative: Vec<(f64, f64)> = positive.iter().map(|p| (p.0, -p.1)).collect();
+    let continuous: Option<Vec<(f64, f64)>> = r.continuous.map(|c| c.to_vec());
+    let (re, im): (Vec<f64>, Vec<f64>) = positive.iter().copied().unzip();
+
+    svg_sized(P, FREQUENCY_SIZE, |root| {
+        let (area, legend) = root.split_horizontally(CHART_WIDTH);
+        let mut chart = frame
+            .builder(&area, &format!("Nyquist plot, {}", r.name))
+            .build_cartesian_2d(xr.clone(), yr.clone())
+            .map_err(&e)?;
+        mesh(&mut chart, "Re L", "Im L").draw().map_err(&e)?;
+        // (points, style, dashed), each clipped to the window.
+        let mut lines: Vec<StyledLine> = Vec::new();
+        let mut add = |pts: &[(f64, f64)], style: ShapeStyle, dashed: bool| {
+            for part in clip_polyline(pts, &xr, &yr) {
+                lines.push((part, style, dashed));
+            }
+        };
+        let axis = BLACK.mix(0.4).stroke_width(1);
+        add(&[(xr.start, 0.0), (xr.end, 0.0)], axis, false);
+        add(&[(0.0, yr.start), (0.0, yr.end)], axis, false);
+        add(&circle((0.0, 0.0), 1.0), REFERENCE.stroke_width(1), false);
+        if let Some(ms) = ms {
+            add(&circle((-1.0, 0.0), 1.0 / ms), SECOND.stroke_width(2), true);
+        }
+        if let Some(c) = &continuous {
+            add(c, REFERENCE.stroke_width(2), true);
+        }
+        add(&negative, ACTUAL.mix(0.35).stroke_width(1), false);
+        add(&positive, ACTUAL.stroke_width(2), false);
+        let nearest = m.sensitivity_peak.filter(|_| n > 0).map(|s| {
+            let at = |v: &[f64]| at_frequency(&r.omega[..n], v, s.omega);
+            (at(&re), at(&im))
+        });
+        if let Some(l) = nearest {
+            add(&[(-1.0, 0.0), l], SECOND.stroke_width(1), false);
+        }
+        for (part, style, dashed) in lines {
+            if dashed {
+                chart.draw_series(DashedLineSeries::new(part, 7, 4, style))
+            } else {
+                chart.draw_series(LineSeries::new(part, style))
+            }
+            .map_err(&e)?;
+        }
+        // Direction of increasing ω: an arrowhead half-way along each visible part, pointing
+        // from 8 px before to 8 px after (in pixels on the root area, which starts at the
+        // picture's origin).
+        for part in clip_polyline(&positive, &xr, &yr) {
+            let px: Vec<(f64, f64)> = part
+                .iter()
+                .map(|p| {
+                    let q = chart.plotting_area().map_coordinate(p);
+                    (f64::from(q.0), f64::from(q.1))
+                })
+                .collect();
+            let mut along = vec![0.0];
+            for w in px.windows(2) {
+                let last = along[along.len() - 1];
+                along.push(last + (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1));
+            }
+            let half = along[along.len() - 1] / 2.0;
+            if half < 20.0 {
+                continue;
+            }
+            let at = |d: f64| px[along.partition_point(|&a| a < d).min(px.len() - 1)];
+            let (a, tip) = (at(half - 8.0), at(half + 8.0));
+            let len = (tip.0 - a.0).hypot(tip.1 - a.1);
+            if len > 0.0 {
+                let (ux, uy) = ((tip.0 - a.0) / len, (tip.1 - a.1) / len);
+                let corner = |s: f64, t: f64| {
+                    (
+                        (tip.0 + s * ux - t * uy).round() as i32,
+                        (tip.1 + s * uy + t * ux).round() as i32,
+                    )
+                };
+                let head = vec![corner(0.0, 0.0), corner(-14.0, 6.0), corner(-14.0, -6.0)];
+                root.draw(&Polygon::new(head, ACTUAL.filled()))
+                    .map_err(&e)?;
+            }
+        }
+        chart
+            .draw_series([Cross::new((-1.0, 0.0), 8, SECOND.stroke_width(3))])
+            .map_err(&e)?;
+        if let Some(g) = m.gain_margin {
+            chart
+                .draw_series([Circle::new((-1.0 / g.value, 0.0), 5, BLACK.filled())])
+                .map_err(&e)?;
+        }
+        if let Some(g) = m.lower_gain_margin {
+            let x = -1.0 / g.value;
+            if xr.contains(&x) {
+                chart
+                    .draw_series([Circle::new((x, 0.0), 6, BLACK.stroke_width(2))])
+                    .map_err(&e)?;
+            }
+        }
+        if let Some(p) = m.phase_margin {
+            let a = (p.value - 180.0).to_radians();
+            chart
+                .draw_series([Circle::new((a.cos(), a.sin()), 5, FOURTH.filled())])
+                .map_err(&e)?;
+        }
+        if let Some(l) = nearest {
+            chart
+                .draw_series([Circle::new(l, 7, SECOND.stroke_width(2))])
+                .map_err(&e)?;
+        }
+
+        let mut entries: Vec<Entry> = vec![
+            (
+                Swatch::Line(ACTUAL, 3),
+                "L(e^(jωTs)), sampled, ω from the lowest frequency to π/Ts (arrows: ω increasing)"
+                    .into(),
+            ),
+            (Swatch::Faint(ACTUAL), "its mirror image (ω < 0)".into()),
+        ];
+        if continuous.is_some() {
+            entries.push((
+                Swatch::Dashed(REFERENCE),
+                "L(jω), continuous time (no sampling)".into(),
+            ));
+        }
+        entries.push((Swatch::Cross(SECOND), "critical point −1".into()));
+        entries.push((Swatch::Line(REFERENCE, 1), "unit circle |L| = 1".into()));
+        if let Some(ms) = ms {
+            entries.push((
+                Swatch::Dashed(SECOND),
+                format!("Ms circle: centre −1, radius 1/Ms = {}", num(1.0 / ms)),
+            ));
+        }
+        entries.extend(margin_entries(&m));
+        entries.push((
+            Swatch::Note,
+            "window zoomed around −1; L beyond it is clipped".into(),
+        ));
+        side_legend(&legend, P, "Legend", &entries)
+    })
+}
