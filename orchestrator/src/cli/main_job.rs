@@ -13,7 +13,10 @@
 //!    10 ms) and `OUT/summary.json`, and copies the gains to `OUT/gains.toml`;
 //! 5. runs the scenario's own (hand-tuned) gains in-process as a baseline;
 //! 6. renders the plots ([`fopid_cosim::plot`]): `xy.svg`, `errors.svg`, `torques.svg`,
-//!    `ranges.svg`, `convergence.svg`;
+//!    `ranges.svg`, `convergence.svg`, and the tuned loops in the frequency domain on the
+//!    paper's linear plant with this robot ([`fopid_studies::loop_robustness::frequency`]):
+//!    `bode_velocity.svg`, `bode_azimuth.svg`, `nyquist_velocity.svg`, `nyquist_azimuth.svg`
+//!    and `frequency_response.csv` (the sampled loop responses);
 //! 7. writes `OUT/main_job.json` and prints a short table (ISE_v, ISE_θ (eq. 27–28),
 //!    collisions, minimum clearance, goal reached) and where the files are.
 //!
@@ -285,12 +288,24 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
     let summary = &simulated.summary;
     let base = baseline(&scenario, &origin).context("running the scenario's own gains")?;
 
-    let plots = plot_run(
+    let mut plots = plot_run(
         out,
         &Scene::from_scenario(&scenario),
         Some(&tune_dir.join("convergence.csv")),
     )
     .context("plotting")?;
+    // The tuned loops in the frequency domain on the paper's linear plant with this robot
+    // (`fopid robustness`'s pictures and table, without its Monte-Carlo).
+    plots.extend(
+        fopid_studies::loop_robustness::FrequencyPictures::new(
+            &scenario.name,
+            &resolved.scenario.robot,
+            &resolved.velocity,
+            &resolved.azimuth,
+        )
+        .write(out)
+        .context("drawing the tuned loops' frequency responses")?,
+    );
     println!(
         "[5/5] plots: {}",
         plots
