@@ -153,7 +153,10 @@ fn small_run_writes_the_four_files_and_is_identical_for_1_and_2_threads() {
         (s["particles"].clone(), s["iterations"].clone()),
         (6.into(), 4.into())
     );
-    assert_eq!(s["method"]["code"], 4, "fast GL by default");
+    assert_eq!(
+        s["method"]["code"], 2,
+        "the scenario's method (circular.toml: 2)"
+    );
     let pruned: f64 = rows.iter().map(|r| r[col("pruned")]).sum();
     assert_eq!(s["pruned_evaluations"].as_f64().unwrap(), pruned);
     let failed: u64 = s["failures"]
@@ -189,7 +192,7 @@ fn simulate_with_the_written_gains_reproduces_the_tuned_ise() {
     let gains = dir.join("gains.toml");
     let text = std::fs::read_to_string(&gains).unwrap();
     for key in [
-        "method = 4",
+        "method = 2",
         "fast_tolerance = 0.000001",
         "Ts = 0.001",
         "derivative_filter",
@@ -331,7 +334,7 @@ fn checkpoints_are_never_overwritten_and_mismatches_are_named() {
     );
     fails_naming(
         &with(&["--seed", "1", "--resume", "--method", "3"]),
-        &[".method", "\"FastGrunwaldLetnikov\"", "RefinedOustaloup"],
+        &[".method", "\"Oustaloup\"", "RefinedOustaloup"],
     );
     let other = tmp.path().join("other.toml");
     let text = std::fs::read_to_string(&sc)
