@@ -82,7 +82,12 @@ fn the_robustness_command_writes_its_table_json_and_plot() {
     );
     let report = json(&out.join("robustness.json"));
     assert_eq!(report["monte_carlo"]["draws"].as_array().unwrap().len(), 3);
-    assert!(report["margins"][1]["phase_margin_deg"].as_f64().is_some());
+    assert!(
+        report["continuous_margins"][1]["phase_margin_deg"]
+            .as_f64()
+            .is_some()
+    );
+    assert!(report["sampled_margins"][1]["stable"].as_bool().unwrap());
     let table = std::fs::read_to_string(out.join("robustness.md")).unwrap();
     assert!(
         table.contains("| Azimuth |") && table.contains("Monte-Carlo"),

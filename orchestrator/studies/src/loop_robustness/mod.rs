@@ -1,9 +1,12 @@
-//! How robust a gain set is: the loops' stability margins on the paper's linear plant
-//! ([`margins`]), and a Monte-Carlo test in the rapier world with the robot's physical
-//! parameters varied ([`monte_carlo`]). `fopid robustness` runs both.
+//! How robust a gain set is: the loops' stability margins on the paper's linear plant as they
+//! are sampled ([`sampled`]: the controller's discrete operators on the zero-order-hold plant,
+//! the loop as it runs) and in continuous time ([`margins`]), and a Monte-Carlo test in the
+//! rapier world with the robot's physical parameters varied ([`monte_carlo`]).
+//! `fopid robustness` runs both.
 pub mod frequency;
 pub mod margins;
 pub mod monte_carlo;
+mod report_table;
 pub mod sampled;
 
 pub use frequency::{FREQUENCY_CSV, FrequencyPictures, frequency_files};
@@ -17,6 +20,8 @@ pub use sampled::{
 use std::path::Path;
 
 use serde::Serialize;
+
+use report_table::significant;
 
 use fopid_robot::scenario::ResolvedScenario;
 
@@ -34,8 +39,12 @@ pub const PLOT_SVG: &str = "robustness.svg";
 pub struct RobustnessReport {
     /// The scenario's name.
     pub scenario: String,
-    /// Margins of the velocity and azimuth loops on the paper's linear plant.
-    pub margins: [Margins; 2],
+    /// Margins of the velocity and azimuth loops as they are sampled (the loop as it runs,
+    /// [`sampled`]), with the warnings about the continuous figures.
+    pub sampled_margins: [SampledMargins; 2],
+    /// Margins of the same loops in continuous time (no sampling), as FOMCON reports them
+    /// ([`margins`]).
+    pub continuous_margins: [Margins; 2],
     /// The Monte-Carlo test in the rapier world.
     pub monte_carlo: MonteCarloReport,
     /// Both loops' frequency responses, for the Bode and Nyquist pictures and
@@ -71,11 +80,12 @@ pub fn study(
     spread: f64,
     seed: u64,
 ) -> Result<RobustnessReport, RobustnessError> {
-    let margins = loop_margins(
-        &resolved.scenario.robot,
-        &resolved.velocity,
-        &resolved.azimuth,
-    );
+    let robot = &resolved.scenario.robot;
+    let continuous_margins = loop_margins(robot, &resolved.velocity, &resolved.azimuth);
+    let mut sampled_margins = loop_sampled_margins(robot, &resolved.velocity, &resolved.azimuth);
+    for (s, c) in sampled_margins.iter_mut().zip(&continuous_margins) {
+        s.warn_about_continuous(c);
+    }
     let monte_carlo = MonteCarlo {
         resolved: resolved.clone(),
         draws,
@@ -85,7 +95,8 @@ pub fn study(
     .run_all()?;
     Ok(RobustnessReport {
         scenario: resolved.scenario.name.clone(),
-        margins,
+        sampled_margins,
+        continuous_margins,
         monte_carlo,
         frequency: FrequencyPictures::new(
             &resolved.scenario.name,
@@ -99,25 +110,7 @@ pub fn study(
 impl RobustnessReport {
     /// The margins and spread as a Markdown table.
     pub fn table(&self) -> String {
-        let opt = |x: Option<f64>, unit: &str| {
-            x.map_or("—".to_owned(), |x| format!("{}{unit}", significant(x)))
-        };
-        let mut t = String::from(
-            "| loop | GM | GM (dB) | ω_p (rad/s) | lower GM | PM | ω_c (rad/s) | Ms |\n|---|---|---|---|---|---|---|---|\n",
-        );
-        for m in &self.margins {
-            t += &format!(
-                "| {:?} | {} | {} | {} | {} | {} | {} | {} |\n",
-                m.which,
-                significant(m.gain_margin),
-                significant(m.gain_margin_db),
-                opt(m.phase_crossover, ""),
-                opt(m.lower_gain_margin, ""),
-                opt(m.phase_margin_deg, "°"),
-                opt(m.gain_crossover, ""),
-                significant(m.sensitivity_peak)
-            );
-        }
+        let mut t = report_table::margins_table(&self.sampled_margins, &self.continuous_margins);
         let mc = &self.monte_carlo;
         t += &format!(
             "\nMonte-Carlo, rapier world, {} draws of ±{:.0} % (seed {}): nominal ISE {:.6}, \
@@ -183,16 +176,16 @@ impl RobustnessReport {
             .map(|d| (d.ise, d.outcome == Outcome::Passed))
             .collect();
         let caption = format!(
-            "{}: ISE over {} draws of ±{:.0} % (GM {} / {}, PM {} / {})",
+            "{}: ISE over {} draws of ±{:.0} % (sampled GM {} / {}, PM {} / {})",
             self.scenario,
             points.len(),
             100.0 * self.monte_carlo.relative_spread,
-            significant(self.margins[0].gain_margin),
-            significant(self.margins[1].gain_margin),
-            self.margins[0]
+            significant(self.sampled_margins[0].gain_margin),
+            significant(self.sampled_margins[1].gain_margin),
+            self.sampled_margins[0]
                 .phase_margin_deg
                 .map_or("—".into(), |p| format!("{p:.0}°")),
-            self.margins[1]
+            self.sampled_margins[1]
                 .phase_margin_deg
                 .map_or("—".into(), |p| format!("{p:.0}°")),
         );
@@ -202,23 +195,5 @@ impl RobustnessReport {
         )?;
         self.frequency.write(out)?;
         Ok(())
-    }
-}
-
-/// `x` with four significant digits (∞ for an infinite margin).
-fn significant(x: f64) -> String {
-    if x.is_infinite() {
-        return if x > 0.0 { "∞" } else { "−∞" }.to_owned();
-    }
-    let a = x.abs();
-    if a == 0.0 || (1e-2..1e5).contains(&a) {
-        let decimals = if a == 0.0 {
-            0
-        } else {
-            (3 - a.log10().floor() as i32).max(0) as usize
-        };
-        format!("{x:.decimals$}")
-    } else {
-        format!("{x:.3e}")
     }
 }

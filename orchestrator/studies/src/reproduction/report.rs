@@ -444,7 +444,9 @@ fn limits_section(
                     robust.push(run_robustness(r)?);
                 }
                 let margin = |v: &serde_json::Value, i: usize, key: &str| {
-                    v["margins"][i][key].as_f64().unwrap_or(f64::INFINITY)
+                    v["continuous_margins"][i][key]
+                        .as_f64()
+                        .unwrap_or(f64::INFINITY)
                 };
                 let cost = median(chosen.iter().map(|r| r.best_cost).collect());
                 let ise = median(chosen.iter().map(|r| r.ise_terms.total()).collect());
@@ -465,7 +467,11 @@ fn limits_section(
                 });
                 let conditional = robust
                     .iter()
-                    .filter(|v| v["margins"][1]["lower_gain_margin"].as_f64().is_some())
+                    .filter(|v| {
+                        v["continuous_margins"][1]["lower_gain_margin"]
+                            .as_f64()
+                            .is_some()
+                    })
                     .count();
                 let failures: u64 = robust
                     .iter()
