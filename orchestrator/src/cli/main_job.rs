@@ -86,7 +86,7 @@ pub struct MainJobArgs {
 }
 
 /// The scenario file of the main job: the built-in text plus [`PSO_TABLE`] (and, with
-/// `quick`, a shorter duration).
+/// `quick`, a shorter duration and `require_goal = false`).
 pub fn scenario_text(quick: bool) -> anyhow::Result<String> {
     let builtin = scenario::builtin(SCENARIO)
         .with_context(|| format!("internal error: no built-in scenario {SCENARIO}"))?;
@@ -109,7 +109,18 @@ pub fn scenario_text(quick: bool) -> anyhow::Result<String> {
             bail!("internal error: the built-in {SCENARIO} has no duration line");
         }
     }
-    text.push_str(PSO_TABLE);
+    if quick {
+        // The goal is the square's last waypoint (0, 0), back at the start after 16 m: a 10 s
+        // run cannot reach it, so a tuning that requires it (the default, docs/tuning.md)
+        // would fail every evaluation.
+        text.push_str(&PSO_TABLE.replacen(
+            "[pso]\n",
+            "[pso]\nrequire_goal = false # --quick: the goal is out of reach in 10 s\n",
+            1,
+        ));
+    } else {
+        text.push_str(PSO_TABLE);
+    }
     Scenario::from_toml(&text, "main job scenario")
         .context("internal error: the main job's scenario does not parse")?;
     Ok(text)
