@@ -18,7 +18,8 @@ use plotters::prelude::*;
 
 use super::curves::{at_frequency, clip_polyline, unwrapped_phase_deg};
 use super::{
-    ACTUAL, FOURTH, Frame, PlotError, REFERENCE, SECOND, THIRD, draw_err, mesh, svg_sized,
+    ACTUAL, FOURTH, Frame, PlotError, REFERENCE, SECOND, THIRD, draw_err, equal_aspect, mesh,
+    svg_sized,
 };
 
 /// A complex number as (real part, imaginary part).
@@ -178,51 +179,51 @@ fn num(x: f64) -> String {
 
 /// The legend rows of the margins (those that exist).
 fn margin_entries(m: &MarginMarks) -> Vec<Entry> {
-    let mut rows = Vec::new();
-    if let Some(g) = m.gain_margin {
-        rows.push((
+    // (mark, swatch, name, where, in degrees)
+    let rows = [
+        (
+            m.gain_margin,
             Swatch::Dot(BLACK),
-            format!(
-                "gain margin GM = {} ({} dB) at ω_p = {} rad/s",
-                num(g.value),
-                num(20.0 * g.value.log10()),
-                num(g.omega)
-            ),
-        ));
-    }
-    if let Some(g) = m.lower_gain_margin {
-        rows.push((
+            "gain margin GM",
+            "at ω_p =",
+            false,
+        ),
+        (
+            m.lower_gain_margin,
             Swatch::Ring(BLACK),
-            format!(
-                "lower gain margin {} ({} dB) at {} rad/s",
-                num(g.value),
-                num(20.0 * g.value.log10()),
-                num(g.omega)
-            ),
-        ));
-    }
-    if let Some(p) = m.phase_margin {
-        rows.push((
+            "lower gain margin",
+            "at",
+            false,
+        ),
+        (
+            m.phase_margin,
             Swatch::Dot(FOURTH),
-            format!(
-                "phase margin PM = {}° at ω_c = {} rad/s",
-                num(p.value),
-                num(p.omega)
-            ),
-        ));
-    }
-    if let Some(s) = m.sensitivity_peak {
-        rows.push((
+            "phase margin PM",
+            "at ω_c =",
+            true,
+        ),
+        (
+            m.sensitivity_peak,
             Swatch::Ring(SECOND),
-            format!(
-                "sensitivity peak Ms = {} ({} dB) at {} rad/s",
-                num(s.value),
-                num(20.0 * s.value.log10()),
-                num(s.omega)
-            ),
-        ));
-    }
-    rows
+            "sensitivity peak Ms",
+            "at",
+            false,
+        ),
+    ];
+    rows.into_iter()
+        .filter_map(|(mark, swatch, name, at, degrees)| {
+            let Mark { omega, value } = mark?;
+            let value = if degrees {
+                format!("{}°", num(value))
+            } else {
+                format!("{} ({} dB)", num(value), num(20.0 * value.log10()))
+            };
+            Some((
+                swatch,
+                format!("{name} = {value} {at} {} rad/s", num(omega)),
+            ))
+        })
+        .collect()
 }
 
 /// [min, max] of the finite values padded by 5 %, within ±`limit`.
@@ -500,14 +501,7 @@ pub fn nyquist_svg(r: &LoopResponse<'_>) -> Result<String, PlotError> {
     };
     let ratio = f64::from(CHART_WIDTH - 2 * frame.margin - frame.y_labels)
         / f64::from(FREQUENCY_SIZE.1 - 2 * frame.margin - frame.x_labels - 2 * frame.caption_size);
-    let (w, h) = (xr.end - xr.start, yr.end - yr.start);
-    if w / h < ratio {
-        let g = 0.5 * (h * ratio - w);
-        xr = (xr.start - g)..(xr.end + g);
-    } else {
-        let g = 0.5 * (w / ratio - h);
-        yr = (yr.start - g)..(yr.end + g);
-    }
+    (xr, yr) = equal_aspect(xr, yr, ratio);
     let circle = |c: ReIm, radius: f64| -> Vec<(f64, f64)> {
         (0..=180)
             .map(|i| {

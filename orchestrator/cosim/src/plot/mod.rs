@@ -123,6 +123,20 @@ fn padded_range<'a>(values: impl IntoIterator<Item = &'a f64>) -> Range<f64> {
     (lo - pad)..(hi + pad)
 }
 
+/// The ranges `x`, `y` with the narrower one widened about its centre so that
+/// width / height = `ratio` (the plotting area's, in pixels): equal scales on both axes.
+fn equal_aspect(mut x: Range<f64>, mut y: Range<f64>, ratio: f64) -> (Range<f64>, Range<f64>) {
+    let (w, h) = (x.end - x.start, y.end - y.start);
+    if w / h < ratio {
+        let grow = 0.5 * (h * ratio - w);
+        x = (x.start - grow)..(x.end + grow);
+    } else {
+        let grow = 0.5 * (w / ratio - h);
+        y = (y.start - grow)..(y.end + grow);
+    }
+    (x, y)
+}
+
 fn title(scene: &Scene, what: &str) -> String {
     format!("{what} - {} ({:?} plant)", scene.name, scene.plant)
         .replace("Paper plant", "paper plant")
@@ -255,14 +269,7 @@ pub fn xy_svg(
     yr.end += 0.3 * (yr.end - yr.start);
     // Equal aspect: widen the narrower range to the plotting area's ratio (≈ 860 × 600 px).
     let ratio = (SIZE.0 as f64 - 100.0) / (SIZE.1 as f64 - 120.0);
-    let (w, h) = (xr.end - xr.start, yr.end - yr.start);
-    if w / h < ratio {
-        let grow = 0.5 * (h * ratio - w);
-        xr = (xr.start - grow)..(xr.end + grow);
-    } else {
-        let grow = 0.5 * (w / ratio - h);
-        yr = (yr.start - grow)..(yr.end + grow);
-    }
+    (xr, yr) = equal_aspect(xr, yr, ratio);
 
     svg_of(P, |root| {
         let mut chart = Frame::page(60)
