@@ -23,6 +23,12 @@
 //! as `FOPID_MARGIN_RUNS` (`test_margins.py`: recomputed with numpy and scipy from the plant
 //! constants and the gains).
 //!
+//! The sampled frequency responses of two gain sets (`frequency_response.csv` of
+//! `fopid_studies::loop_robustness::FrequencyPictures`, with the Bode and Nyquist pictures) go
+//! in as `FOPID_FREQUENCY_RUNS` (`test_frequency_response.py`: python-control's ZOH
+//! discretisation and discrete transfer functions for the integer case, numpy and scipy's
+//! matrix exponential with the Grünwald–Letnikov operators for the fractional one).
+//!
 //! The venv is built on first use (`tests/python/setup-venv`, pinned versions); when it cannot
 //! be built this test fails, it never skips. The suite's output is printed, so cargo shows it
 //! when the test fails.
@@ -183,6 +189,58 @@ fn python_interop_suite_passes() {
         )
         .expect("cannot write the margins");
     }
+    // The sampled frequency responses (`fopid_studies::loop_robustness::FrequencyPictures`:
+    // frequency_response.csv and the Bode and Nyquist pictures) of the square scenario's robot,
+    // for test_frequency_response.py to recompute with python-control and numpy: the
+    // integer case (λ = μ = 1, no derivative filter, Ts = 10 ms) and the fractional one (the
+    // built-in gains with their 20 ms derivative filter, Ts = 1 ms), both with full-memory
+    // Grünwald–Letnikov operators.
+    let frequency_runs = work.path().join("frequency-runs");
+    for (label, integer) in [("square-integer", true), ("square-fractional", false)] {
+        let resolved = fopid_robot::scenario::Scenario::load("square")
+            .and_then(|s| s.resolve("square"))
+            .expect("the built-in scenario resolves");
+        let controller = |p: &fopid_fmu::core::Parameters| {
+            let mut p = p.clone();
+            p.method = fopid_fmu::core::Method::GrunwaldLetnikov;
+            p.memory_length = 0;
+            if integer {
+                (p.lambda, p.mu, p.derivative_filter, p.ts) = (1.0, 1.0, 0.0, 0.01);
+            }
+            p
+        };
+        let (velocity, azimuth) = (
+            controller(&resolved.velocity),
+            controller(&resolved.azimuth),
+        );
+        let dir = frequency_runs.join(label);
+        std::fs::create_dir_all(&dir).expect("cannot create the frequency-response directory");
+        fopid_studies::loop_robustness::FrequencyPictures::new(
+            label,
+            &resolved.scenario.robot,
+            &velocity,
+            &azimuth,
+        )
+        .write(&dir)
+        .unwrap_or_else(|e| panic!("cannot write the frequency responses of {label}: {e}"));
+        let gains = |p: &fopid_fmu::core::Parameters| {
+            serde_json::json!({
+                "kp": p.kp, "ki": p.ki, "lambda": p.lambda, "kd": p.kd, "mu": p.mu,
+                "derivative_filter": p.derivative_filter, "ts": p.ts,
+            })
+        };
+        let json = serde_json::json!({
+            "integer": integer,
+            "robot": resolved.scenario.robot,
+            "velocity": gains(&velocity),
+            "azimuth": gains(&azimuth),
+        });
+        std::fs::write(
+            dir.join("loops.json"),
+            serde_json::to_string_pretty(&json).expect("json"),
+        )
+        .expect("cannot write the loops");
+    }
     // The interop loop (tests/interop/SystemStructure.ssd) through our SSP master with
     // libcosim's coupling, for test_ssp_master.py to compare with libcosim itself.
     let ssp_runs = work.path().join("ssp-runs");
@@ -273,6 +331,7 @@ fn python_interop_suite_passes() {
         .env("FOPID_SCENARIO_RUNS", &runs)
         .env("FOPID_ARROW_RUNS", &arrow_runs)
         .env("FOPID_MARGIN_RUNS", &margin_runs)
+        .env("FOPID_FREQUENCY_RUNS", &frequency_runs)
         .env("PYTHONDONTWRITEBYTECODE", "1")
         .env_remove("PYTHONPATH");
     let what = format!("pytest ({})", python.display());
