@@ -251,7 +251,8 @@ impl MonteCarlo {
             max: passed[passed.len() - 1],
             max_over_nominal: passed[passed.len() - 1] / nominal.ise,
         });
-        let count = |class: fn(&Outcome) -> bool| draws.iter().filter(|d| class(&d.outcome)).count();
+        let count =
+            |class: fn(&Outcome) -> bool| draws.iter().filter(|d| class(&d.outcome)).count();
         Ok(MonteCarloReport {
             nominal_ise: nominal.ise,
             nominal: nominal.outcome,
