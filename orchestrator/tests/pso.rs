@@ -290,6 +290,70 @@ impl<F: Fn(&[f64]) -> Evaluation + Sync> Objective for FnObjective<F> {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Deb's rule: failed evaluations ranked by infeasibility
+
+/// Feasible only inside the ball |x − c| ≤ 1 around c = (50, …, 50) in [−100, 100]^5 (cost
+/// |x − c|² there); outside, a failure whose infeasibility is the distance to the ball when
+/// `graded`, else unknown (+∞, as `Evaluation::failed`). The ball is 1.6e-10 of the box's
+/// volume (π^(5/2)/Γ(7/2) ≈ 5.26 of 200^5 = 3.2e11), so 10 particles × 40 iterations
+/// sampling the box blindly hit it with probability ≈ 400 × 1.6e-10 ≈ 7e-8: a swarm that
+/// finds it has followed the infeasibility down to it.
+fn ball_objective(graded: bool) -> impl Objective {
+    FnObjective(5, move |x: &[f64]| {
+        let d = x.iter().map(|v| (v - 50.0).powi(2)).sum::<f64>().sqrt();
+        if d <= 1.0 {
+            Evaluation::completed(d * d)
+        } else if graded {
+            Evaluation::infeasible("outside the ball", d - 1.0)
+        } else {
+            Evaluation::failed("outside the ball")
+        }
+    })
+}
+
+#[test]
+fn an_all_infeasible_swarm_follows_the_infeasibility_to_the_feasible_region() {
+    let space = SearchSpace::uniform(5, -100.0, 100.0).unwrap();
+    let config = |threads| PsoConfig {
+        particles: 10,
+        iterations: 40,
+        threads,
+        ..PsoConfig::default()
+    };
+    let run = |graded, threads| {
+        Pso::new(config(threads), space.clone())
+            .unwrap()
+            .run(&ball_objective(graded), &mut NoObserver)
+            .unwrap()
+    };
+    let graded = run(true, 1);
+    let first = &graded.history[0];
+    assert_eq!(first.failed, 10, "every start is infeasible: {first:?}");
+    assert!(graded.best_cost <= 1.0, "best {}", graded.best_cost);
+    let d = graded
+        .best_position
+        .iter()
+        .map(|v| (v - 50.0).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert_eq!(
+        d * d,
+        graded.best_cost,
+        "the best is the ball's cost at its position"
+    );
+    assert_identical(&graded, &run(true, 2), "graded, 1 vs 2 threads");
+    // Failures of unknown infeasibility never become bests: the old, flat behaviour.
+    let flat = run(false, 1);
+    assert_eq!(flat.best_cost, f64::INFINITY);
+    assert!(
+        flat.state
+            .pbest_infeasibility
+            .iter()
+            .all(|f| f.is_infinite())
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
 // Exact pruning
 
 /// ISE of a PID loop (derivative on the measurement) around the first-order plant
@@ -874,7 +938,11 @@ fn corrupt_or_foreign_checkpoint_files_give_clear_errors() {
     assert!(invalid("not json").contains("not JSON"));
     assert!(invalid(&good[..good.len() / 2]).contains("not JSON"));
     assert!(invalid(r#"{"format":"something else","version":1}"#).contains("format"));
-    assert!(invalid(&good.replacen("\"version\":1", "\"version\":99", 1)).contains("version 1"));
+    let version = format!("\"version\":{}", fopid_pso::checkpoint::VERSION);
+    assert!(invalid(&good.replacen(&version, "\"version\":99", 1)).contains("reads version 2"));
+    // A checkpoint of the layout before infeasibility ranking is refused with what to do.
+    let old = invalid(&good.replacen(&version, "\"version\":1", 1));
+    assert!(old.contains("start a new run"), "{old}");
     // A cost that is neither a number nor "inf".
     let bad_cost = good.replacen("\"gbest_cost\":", "\"gbest_cost\":\"-inf\",\"x\":", 1);
     assert!(!invalid(&bad_cost).is_empty());

@@ -21,7 +21,8 @@ use super::{Observer, ObserverError, Progress, PsoConfig, PsoError, SearchSpace}
 /// Value of the `format` field.
 pub const FORMAT: &str = "fopid-pso-checkpoint";
 /// Version of the layout; bumped on any incompatible change.
-pub const VERSION: u32 = 1;
+/// Version 2 added each personal best's infeasibility (Deb's rule); version 1 files are refused.
+pub const VERSION: u32 = 2;
 
 /// A checkpoint as read from a file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -112,8 +113,14 @@ impl Checkpoint {
             )));
         }
         if header.version != Some(VERSION) {
+            let hint = if header.version == Some(1) {
+                " (version 1 predates ranking failed evaluations by infeasibility and cannot \
+                 be resumed to the same result: start a new run)"
+            } else {
+                ""
+            };
             return Err(invalid(format!(
-                "version is {:?}, this program reads version {VERSION}",
+                "version is {:?}, this program reads version {VERSION}{hint}",
                 header.version
             )));
         }

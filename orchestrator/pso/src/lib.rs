@@ -32,10 +32,17 @@
 //! result is counted and otherwise ignored — its partial cost is used nowhere, not even in the
 //! iteration's mean.
 //!
-//! # Failures
+//! # Failures and Deb's rule
 //! [`Status::Failed`], a NaN or infinite cost reported as completed, and a panic inside
 //! `evaluate` all become cost +∞ with the reason counted in [`Counters::failures`]; they never
-//! abort the run.
+//! abort the run. A failed evaluation carries an [`Evaluation::infeasibility`] > 0 (how badly
+//! it failed; +∞ when the objective does not say). Personal and global bests are compared by
+//! Deb's rule: a feasible point (finite cost) beats every infeasible one, two feasible points
+//! compare by cost, two infeasible ones by infeasibility (strict `<` throughout). A swarm whose
+//! every start fails thus still moves, towards its least infeasible points; an objective that
+//! reports every failure as +∞ infeasible gets exactly the old behaviour (failures never
+//! become bests). Pruning stays exact: a pruned particle already has a feasible pbest, which
+//! no failure can beat.
 
 pub mod benchmarks;
 pub mod checkpoint;
@@ -98,6 +105,10 @@ pub struct Evaluation {
     pub cost: f64,
     /// How the evaluation ended.
     pub status: Status,
+    /// How infeasible the point is: 0 for completed and pruned evaluations, > 0 for failed
+    /// ones, larger = worse (+∞ when unknown). Ranks failed points among themselves (Deb's
+    /// rule, see the crate docs).
+    pub infeasibility: f64,
 }
 
 impl Evaluation {
@@ -106,6 +117,7 @@ impl Evaluation {
         Evaluation {
             cost,
             status: Status::Completed,
+            infeasibility: 0.0,
         }
     }
 
@@ -114,16 +126,23 @@ impl Evaluation {
         Evaluation {
             cost: partial_cost,
             status: Status::Pruned { steps_saved },
+            infeasibility: 0.0,
         }
     }
 
-    /// A failed evaluation (cost +∞).
+    /// A failed evaluation (cost +∞) of unknown infeasibility (+∞: it never becomes a best).
     pub fn failed(reason: impl Into<String>) -> Self {
+        Self::infeasible(reason, f64::INFINITY)
+    }
+
+    /// A failed evaluation (cost +∞) with its `infeasibility` (> 0, larger = worse).
+    pub fn infeasible(reason: impl Into<String>, infeasibility: f64) -> Self {
         Evaluation {
             cost: f64::INFINITY,
             status: Status::Failed {
                 reason: reason.into(),
             },
+            infeasibility,
         }
     }
 }

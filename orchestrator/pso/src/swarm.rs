@@ -68,12 +68,19 @@ pub struct SwarmState {
     /// Personal-best costs (+∞ until the particle's first success).
     #[serde(with = "cost_vec")]
     pub pbest_costs: Vec<f64>,
+    /// Infeasibility of each personal best: 0 once it is feasible, else the least
+    /// infeasibility the particle has met (+∞ before its first evaluation; Deb's rule).
+    #[serde(with = "cost_vec")]
+    pub pbest_infeasibility: Vec<f64>,
     /// Global-best position.
     pub gbest_position: Vec<f64>,
     /// Global-best cost.
     #[serde(with = "cost")]
     pub gbest_cost: f64,
-    /// Index of the particle whose pbest is the gbest (0 while nothing succeeded).
+    /// Global-best infeasibility (0 once anything succeeded; Deb's rule).
+    #[serde(with = "cost")]
+    pub gbest_infeasibility: f64,
+    /// Index of the particle whose pbest is the gbest (0 while nothing was ranked).
     pub gbest_particle: usize,
     /// Position of each particle's random stream, in 32-bit words (decimal strings in JSON).
     #[serde(with = "u128_vec")]
@@ -171,8 +178,10 @@ impl Pso {
             iteration: 0,
             pbest_positions: positions.clone(),
             pbest_costs: vec![f64::INFINITY; n],
+            pbest_infeasibility: vec![f64::INFINITY; n],
             gbest_position: positions[0].clone(),
             gbest_cost: f64::INFINITY,
+            gbest_infeasibility: f64::INFINITY,
             gbest_particle: 0,
             positions,
             velocities,
@@ -313,6 +322,17 @@ impl Pso {
                     record.failed += 1;
                     counters.failed += 1;
                     *counters.failures.entry(reason).or_insert(0) += 1;
+                    // A failure ranks only by a positive infeasibility; anything else
+                    // (0, negative, NaN) is an objective's mistake and ranks last.
+                    let infeasibility = if eval.infeasibility > 0.0 {
+                        eval.infeasibility
+                    } else {
+                        f64::INFINITY
+                    };
+                    if infeasibility < state.pbest_infeasibility[i] {
+                        state.pbest_infeasibility[i] = infeasibility;
+                        state.pbest_positions[i].clone_from(&state.positions[i]);
+                    }
                 }
                 Status::Completed if !eval.cost.is_finite() => {
                     record.failed += 1;
@@ -326,13 +346,16 @@ impl Pso {
                     sum += eval.cost;
                     if eval.cost < state.pbest_costs[i] {
                         state.pbest_costs[i] = eval.cost;
+                        state.pbest_infeasibility[i] = 0.0;
                         state.pbest_positions[i].clone_from(&state.positions[i]);
                     }
                 }
             }
         }
         for i in 0..self.config.particles {
-            if state.pbest_costs[i] < state.gbest_cost {
+            let candidate = (state.pbest_infeasibility[i], state.pbest_costs[i]);
+            if deb_better(candidate, (state.gbest_infeasibility, state.gbest_cost)) {
+                state.gbest_infeasibility = state.pbest_infeasibility[i];
                 state.gbest_cost = state.pbest_costs[i];
                 state.gbest_particle = i;
                 state.gbest_position.clone_from(&state.pbest_positions[i]);
@@ -405,6 +428,7 @@ impl Pso {
             ("velocities", state.velocities.len()),
             ("pbest_positions", state.pbest_positions.len()),
             ("pbest_costs", state.pbest_costs.len()),
+            ("pbest_infeasibility", state.pbest_infeasibility.len()),
             ("rng_word_pos", state.rng_word_pos.len()),
         ] {
             if len != n {
@@ -453,12 +477,22 @@ impl Pso {
             if c.is_nan() || c == f64::NEG_INFINITY {
                 return Err(format!("pbest_costs[{i}] = {c}"));
             }
+            // A feasible pbest has infeasibility 0, an infeasible one a positive value.
+            let f = state.pbest_infeasibility[i];
+            if c.is_finite() != (f == 0.0) || f.is_nan() || f < 0.0 {
+                return Err(format!(
+                    "pbest_infeasibility[{i}] = {f} does not fit pbest_costs[{i}] = {c}"
+                ));
+            }
         }
-        // Invariant kept by `iterate`: gbest is a copy of the lowest pbest (earliest on ties).
+        // Invariant kept by `iterate`: gbest is a copy of the best pbest by Deb's rule.
         let g = state.gbest_particle;
+        let gbest = (state.gbest_infeasibility, state.gbest_cost);
         if state.gbest_cost.to_bits() != state.pbest_costs[g].to_bits()
+            || state.gbest_infeasibility.to_bits() != state.pbest_infeasibility[g].to_bits()
             || state.gbest_position != state.pbest_positions[g]
-            || state.pbest_costs.iter().any(|&c| c < state.gbest_cost)
+            || (0..n)
+                .any(|i| deb_better((state.pbest_infeasibility[i], state.pbest_costs[i]), gbest))
         {
             return Err(format!(
                 "gbest (cost {}, particle {g}) is not the lowest personal best",
@@ -467,6 +501,13 @@ impl Pso {
         }
         Ok(())
     }
+}
+
+/// Deb's rule on `(infeasibility, cost)` pairs: whether `a` is strictly better than `b`.
+/// Feasible points have infeasibility 0 and beat every infeasible one; feasible points compare
+/// by cost, infeasible ones (cost +∞) by infeasibility: the lexicographic order.
+fn deb_better(a: (f64, f64), b: (f64, f64)) -> bool {
+    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
 }
 
 /// Calls the objective, turning a panic into a failed evaluation.

@@ -168,6 +168,11 @@ pub struct CostBreakdown {
     pub penalty: f64,
     /// The violated constraints, e.g. `max |u| = 30.2 > 24`.
     pub violations: Vec<String>,
+    /// Σ relative violations (value − limit)/limit over the violated constraints (0 when
+    /// none): the penalty's factor, and the infeasibility of a rejected run. Not written to
+    /// summaries (the penalty and the violations are).
+    #[serde(skip)]
+    pub relative_violation: f64,
     /// J: tracking + weighted effort and rate + penalty (∞ when rejected).
     pub total: f64,
 }
@@ -310,6 +315,7 @@ impl CostAccumulator {
             settling_time,
             penalty,
             violations,
+            relative_violation: relative,
             total,
         }
     }

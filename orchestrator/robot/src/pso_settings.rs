@@ -10,7 +10,7 @@
 //! c2 = 1.3
 //! inertia_start = 0.9     # linear inertia schedule
 //! inertia_end = 0.3
-//! boundary = "periodic"   # or "reflect", "clamp"
+//! boundary = "clamp"      # DEFAULT_BOUNDARY; or "periodic" (the paper's), "reflect"
 //! velocity_clamp = 0.5    # fraction of each range; 0 = no clamp
 //! method = 4              # FMU `method` code used while tuning
 //! cost = "ise"            # or "iae", "itae", "itse" (crate::cost); the paper's: ise
@@ -44,6 +44,13 @@ pub const DEFAULT_UPPER: [f64; 10] = [
     10000.0, 1000.0, 1.9, 100.0, 1.9, 1000.0, 1000.0, 1.9, 100.0, 1.9,
 ];
 
+/// The boundary rule of a tuning whose `[pso]` table names none: clamp (a coordinate that
+/// leaves the box stays on the face it crossed). The optima of the paper's experiments lie on
+/// faces of the default box, where the paper's periodic rule cannot settle: with it the
+/// median of 5 seeds at Table 1's budget is 19–22 % above the best known cost on three of the
+/// five experiments, with clamp within 1 % on all five (docs/tuning.md, "PSO against optuna").
+pub const DEFAULT_BOUNDARY: Boundary = Boundary::Clamp;
+
 /// The scenario's optional `[pso]` table (see the module docs); `None` = the default (and not
 /// written: TOML has no null).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -63,7 +70,7 @@ pub struct PsoSettings {
     pub inertia_start: Option<f64>,
     /// Inertia weight of the last move.
     pub inertia_end: Option<f64>,
-    /// Boundary rule after eq. 25.
+    /// Boundary rule after eq. 25 (default [`DEFAULT_BOUNDARY`]).
     pub boundary: Option<Boundary>,
     /// Velocity clamp as a fraction of each range; 0 = no clamp.
     pub velocity_clamp: Option<f64>,

@@ -32,6 +32,7 @@
 //! exceeds it (ISE only grows, so the verdict "worse than the bound" is final). FMU errors
 //! and plant errors end the run with an error carrying the FMU's logged message.
 mod backend;
+mod divergence;
 mod fmu_controller;
 
 pub use backend::{BackendError, ControllerBackend, InProcessController};
@@ -168,6 +169,10 @@ pub struct RunSummary {
     pub navigation: Option<fopid_navigation::NavigationSummary>,
     /// The cost function's parts ([`Master::with_cost`] only).
     pub cost: Option<fopid_robot::cost::CostBreakdown>,
+    /// For a diverged run, the time at which the diverging quantity crossed its limit,
+    /// interpolated in log scale between the last two samples (s, ≤ the detection time of
+    /// [`Stop::Diverged`]; continuous in the gains); `None` otherwise.
+    pub divergence_crossing: Option<f64>,
 }
 
 /// Options of one run.
@@ -483,6 +488,9 @@ impl Master {
             .cost
             .map(|f| fopid_robot::cost::CostAccumulator::new(f, h));
         let mut stop = Stop::Completed;
+        let mut divergence_crossing = None;
+        // The previous sample's outputs and controls (for the crossing's interpolation).
+        let (mut outputs_before, mut controls_before) = (None, None);
         let mut done = 0_u64;
         let mut reached_at = None;
         let goal = self.goal;
@@ -508,9 +516,17 @@ impl Master {
             let time = n as f64 * h;
             let o = self.plant.outputs();
             if let Some(reason) = check_outputs(&o, &self.limits) {
+                let after = divergence::output_ratio(&o, &self.limits);
+                divergence_crossing = Some(divergence::crossing_time(
+                    outputs_before.map(|p| divergence::output_ratio(&p, &self.limits)),
+                    after,
+                    time,
+                    h,
+                ));
                 stop = Stop::Diverged { time, reason };
                 break;
             }
+            outputs_before = Some(o);
             check_goal(time, &o);
             let (r, avoiding) = self.reference_at(time, &o);
             if let Some(reason) = self.layer.unreachable() {
@@ -522,9 +538,18 @@ impl Master {
             }
             let rec = self.row(time, o, r, avoiding)?;
             if let Some(reason) = check_controls(rec.u_v, rec.u_phi, &self.limits) {
+                let after = divergence::control_ratio(rec.u_v, rec.u_phi, &self.limits);
+                divergence_crossing = Some(divergence::crossing_time(
+                    controls_before
+                        .map(|(u_v, u_phi)| divergence::control_ratio(u_v, u_phi, &self.limits)),
+                    after,
+                    time,
+                    h,
+                ));
                 stop = Stop::Diverged { time, reason };
                 break;
             }
+            controls_before = Some((rec.u_v, rec.u_phi));
             let StepRecord {
                 e_v,
                 e_theta,
@@ -565,6 +590,12 @@ impl Master {
         if stop == Stop::Completed {
             check_goal(t_end, &o);
             if let Some(reason) = check_outputs(&o, &self.limits) {
+                divergence_crossing = Some(divergence::crossing_time(
+                    outputs_before.map(|p| divergence::output_ratio(&p, &self.limits)),
+                    divergence::output_ratio(&o, &self.limits),
+                    t_end,
+                    h,
+                ));
                 stop = Stop::Diverged {
                     time: t_end,
                     reason,
@@ -632,6 +663,7 @@ impl Master {
             goal,
             navigation: self.layer.navigation_summary(),
             cost: cost.map(|acc| acc.finish()),
+            divergence_crossing,
         })
     }
 }

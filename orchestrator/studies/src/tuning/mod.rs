@@ -34,6 +34,7 @@
 //! touches an obstacle ([`rules`]). The best run's outcome (goal, clearance, peak input, the
 //! cost's terms) is reported ([`outcome`]).
 pub mod context;
+pub mod infeasibility;
 pub mod convergence;
 pub mod objective;
 pub mod outcome;
@@ -243,7 +244,9 @@ pub fn setup(request: &TuneRequest) -> Result<TuneSetup, TuneError> {
             start: table.inertia_start.unwrap_or(defaults.inertia.start),
             end: table.inertia_end.unwrap_or(defaults.inertia.end),
         },
-        boundary: table.boundary.unwrap_or(defaults.boundary),
+        boundary: table
+            .boundary
+            .unwrap_or(fopid_robot::pso_settings::DEFAULT_BOUNDARY),
         velocity_clamp,
         velocity_init: defaults.velocity_init,
         threads: request.threads,

@@ -22,6 +22,7 @@ use fopid_robot::scenario::ResolvedScenario;
 
 use fopid_pso::{Coordinate, Evaluation, Objective, PsoError, SearchSpace};
 
+use super::infeasibility;
 use super::rules::RunRules;
 
 /// Relative safety margin on the bound handed to the master (see the module docs).
@@ -104,6 +105,11 @@ impl RobotObjective {
         self.simulated_steps.load(Ordering::Relaxed)
     }
 
+    /// The duration T of a full run, s: N steps of h.
+    fn duration(&self) -> f64 {
+        self.resolved.steps as f64 * self.resolved.scenario.communication_step
+    }
+
     /// The scenario with the gains of position `x` (`x.len() == 10`).
     pub fn resolved_for(&self, x: &[f64]) -> ResolvedScenario {
         let mut r = self.resolved.clone();
@@ -159,25 +165,31 @@ impl Objective for RobotObjective {
         match result {
             Err(e) => Evaluation::failed(format!("run failed: {}", failure_kind(&e))),
             Ok(s) if s.cost.as_ref().is_some_and(|c| c.total == f64::INFINITY) => {
+                let amount = infeasibility::constraint(&s);
                 let violated = s.cost.map(|c| c.violations).unwrap_or_default();
                 let what: Vec<String> = violated.iter().map(|v| failure_kind(v)).collect();
-                Evaluation::failed(format!("constraint violated: {}", what.join(", ")))
+                let reason = format!("constraint violated: {}", what.join(", "));
+                Evaluation::infeasible(reason, amount)
             }
             Ok(s) => match s.stop {
                 Stop::Completed => match self.rules.violation(&s) {
-                    Some(why) => Evaluation::failed(why),
+                    Some(why) => Evaluation::infeasible(why, infeasibility::rule(&s)),
                     None => Evaluation::completed(self.cost_of(&s)),
                 },
                 Stop::CostBound { .. } => Evaluation::pruned(
                     self.cost_of(&s),
                     self.resolved.steps.saturating_sub(s.steps),
                 ),
-                Stop::Diverged { reason, .. } => {
-                    Evaluation::failed(format!("diverged: {}", failure_kind(&reason)))
-                }
+                Stop::Diverged { time, ref reason } => Evaluation::infeasible(
+                    format!("diverged: {}", failure_kind(reason)),
+                    infeasibility::divergence(&s, time, self.duration()),
+                ),
                 // A shorter run has a smaller ISE: an early stop must not look like a good
                 // cost.
-                Stop::Unreachable { .. } => Evaluation::failed("goal unreachable"),
+                Stop::Unreachable { time, .. } => Evaluation::infeasible(
+                    "goal unreachable",
+                    infeasibility::early_stop(time, self.duration()),
+                ),
             },
         }
     }
