@@ -5,14 +5,17 @@ use std::ops::Range;
 
 use super::frequency::ReIm;
 
-/// arg L in degrees along the frequencies, unwrapped: the principal value at the first
-/// frequency, then each step the one within ±180° of the previous value.
+/// arg L in degrees along the frequencies, unwrapped: at the first frequency the value in
+/// (−270°, 90°] (a loop's low-frequency phase: down to −270° for an integrating plant under a
+/// fractional integral of order up to 2, up to +90° for a derivative), then each step the one
+/// within ±180° of the previous value.
 pub fn unwrapped_phase_deg(l: &[ReIm]) -> Vec<f64> {
     let mut out: Vec<f64> = Vec::with_capacity(l.len());
     for z in l {
         let p = z.1.atan2(z.0).to_degrees();
         out.push(match out.last() {
             Some(prev) => p + 360.0 * ((prev - p) / 360.0).round(),
+            None if p > 90.0 => p - 360.0,
             None => p,
         });
     }
@@ -128,7 +131,8 @@ mod tests {
 
     #[test]
     fn phase_is_unwrapped_across_the_negative_real_axis() {
-        // e^{jθ} for θ from 0 down to −400°: the unwrapped phase is θ itself.
+        // e^{jθ} for θ from 0 down to −400°: the unwrapped phase is θ itself; starting at
+        // −190° (principal value +170°), the first value is taken in (−270°, 90°].
         let theta: Vec<f64> = (0..=80).map(|k| -5.0 * f64::from(k)).collect();
         let l: Vec<ReIm> = theta
             .iter()
@@ -137,5 +141,8 @@ mod tests {
         for (p, t) in unwrapped_phase_deg(&l).iter().zip(&theta) {
             assert!((p - t).abs() < 1e-9, "{p} vs {t}");
         }
+        let (a, b) = ((-190f64).to_radians(), (-200f64).to_radians());
+        let from_190 = unwrapped_phase_deg(&[(a.cos(), a.sin()), (b.cos(), b.sin())]);
+        assert!((from_190[0] + 190.0).abs() < 1e-9 && (from_190[1] + 200.0).abs() < 1e-9);
     }
 }

@@ -240,13 +240,81 @@ fn value_range(values: impl IntoIterator<Item = f64>, limit: f64) -> Range<f64> 
     (lo - pad)..(hi + pad)
 }
 
+/// The Bode diagram's name in errors.
+const BODE: &str = "Bode diagram";
+
+/// What one Bode panel draws: dashed reference levels, and lines (curves and margin bars,
+/// each clipped to the window) and dots (margins) over them.
+struct Panel {
+    caption: String,
+    y_desc: &'static str,
+    y: Range<f64>,
+    levels: Vec<f64>,
+    lines: Vec<StyledLine>,
+    dots: Vec<((f64, f64), u32, ShapeStyle)>,
+}
+
+/// One Bode panel on `area`: ω on a log scale over `x`, the Nyquist limit as a dashed line.
+fn bode_panel(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    x: &Range<f64>,
+    nyquist: f64,
+    panel: &Panel,
+) -> Result<(), PlotError> {
+    let e = draw_err(BODE);
+    let frame = Frame {
+        caption_size: 20,
+        ..Frame::page(70)
+    };
+    let mut chart = frame
+        .builder(area, &panel.caption)
+        .build_cartesian_2d(x.clone().log_scale(), panel.y.clone())
+        .map_err(&e)?;
+    mesh(&mut chart, "ω, rad/s (log scale)", panel.y_desc)
+        .draw()
+        .map_err(&e)?;
+    let reference =
+        |pts: Vec<(f64, f64)>, c: RGBColor| DashedLineSeries::new(pts, 6, 4, c.stroke_width(1));
+    for &level in &panel.levels {
+        chart
+            .draw_series(reference(vec![(x.start, level), (x.end, level)], BLACK))
+            .map_err(&e)?;
+    }
+    let (y0, y1) = (panel.y.start, panel.y.end);
+    chart
+        .draw_series(reference(vec![(nyquist, y0), (nyquist, y1)], FOURTH))
+        .map_err(&e)?;
+    // Clip in (log ω, y), where the chart's segments are straight.
+    let window = x.start.ln()..x.end.ln();
+    for (pts, style, dashed) in &panel.lines {
+        let logged: Vec<(f64, f64)> = pts.iter().map(|p| (p.0.ln(), p.1)).collect();
+        for part in clip_polyline(&logged, &window, &panel.y) {
+            let part = part.into_iter().map(|p| (p.0.exp(), p.1));
+            if *dashed {
+                chart.draw_series(DashedLineSeries::new(part, 7, 4, *style))
+            } else {
+                chart.draw_series(LineSeries::new(part, *style))
+            }
+            .map_err(&e)?;
+        }
+    }
+    chart
+        .draw_series(
+            panel
+                .dots
+                .iter()
+                .map(|&(p, size, style)| Circle::new(p, size, style)),
+        )
+        .map_err(&e)?;
+    Ok(())
+}
+
 /// The Bode diagram: |L|, |S|, |T| in dB (upper panel) and the unwrapped arg L in degrees
 /// (lower panel) against log ω up to beyond the Nyquist limit (a vertical line); GM marked
 /// at the phase crossover (a bar from |L| up to 0 dB), PM at the gain crossover (a bar from
 /// −180° to arg L), Ms at its peak on |S|.
 pub fn bode_svg(r: &LoopResponse<'_>) -> Result<String, PlotError> {
-    const P: &str = "Bode diagram";
-    let e = draw_err(P);
+    const P: &str = BODE;
     let n = r.omega.len().min(r.sampled.len());
     if n < 2 {
         return Err(PlotError::Data {
@@ -282,162 +350,88 @@ pub fn bode_svg(r: &LoopResponse<'_>) -> Result<String, PlotError> {
             .chain([-180.0]),
         f64::INFINITY,
     );
-    // Clip in (log ω, y), where the chart's segments are straight.
-    let clipped = |pts: &[(f64, f64)], yr: &Range<f64>| -> Vec<Vec<(f64, f64)>> {
-        let logged: Vec<(f64, f64)> = pts.iter().map(|p| (p.0.ln(), p.1)).collect();
-        clip_polyline(&logged, &(xr.start.ln()..xr.end.ln()), yr)
-            .into_iter()
-            .map(|part| part.into_iter().map(|p| (p.0.exp(), p.1)).collect())
-            .collect()
-    };
     let m = r.marks;
+    let solid = |width: u32, c: RGBColor| (c.stroke_width(width), false);
+    let dashed = (REFERENCE.stroke_width(2), true);
+    let with = |pts: &[(f64, f64)], (style, dash): (ShapeStyle, bool)| (pts.to_vec(), style, dash);
+
+    // Upper panel: magnitudes, GM as a bar from |L| up to 0 dB, PM at 0 dB, Ms on |S|.
+    let inside = |y: f64| y.clamp(yr_mag.start, yr_mag.end);
+    let mut lines: Vec<StyledLine> = mag_c.iter().map(|c| with(c, dashed)).collect();
+    lines.push(with(&mag_t, solid(2, THIRD)));
+    lines.push(with(&mag_s, solid(2, SECOND)));
+    lines.push(with(&mag_l, solid(2, ACTUAL)));
+    let mut dots = Vec::new();
+    for (g, width, dot) in [
+        (m.gain_margin, 3, BLACK.filled()),
+        (m.lower_gain_margin, 1, BLACK.stroke_width(2)),
+    ] {
+        if let Some(g) = g {
+            let y = inside(-20.0 * g.value.log10());
+            lines.push(with(&[(g.omega, y), (g.omega, 0.0)], solid(width, BLACK)));
+            dots.push(((g.omega, y), 5, dot));
+        }
+    }
+    if let Some(p) = m.phase_margin {
+        dots.push(((p.omega, 0.0), 5, FOURTH.filled()));
+    }
+    if let Some(s) = m.sensitivity_peak {
+        dots.push((
+            (s.omega, inside(20.0 * s.value.log10())),
+            7,
+            SECOND.stroke_width(2),
+        ));
+    }
+    let magnitude = Panel {
+        caption: format!("Bode diagram, {}", r.name),
+        y_desc: "magnitude, dB",
+        y: yr_mag.clone(),
+        levels: vec![0.0],
+        lines,
+        dots,
+    };
+
+    // Lower panel: phase, PM as a bar from −180° (on the branch drawn) up to arg L, GM dots.
+    let pair =
+        |p: &[f64]| -> Vec<(f64, f64)> { omega.iter().copied().zip(p.iter().copied()).collect() };
+    let mut lines: Vec<StyledLine> = phase_c.iter().map(|c| with(&pair(c), dashed)).collect();
+    lines.push(with(&pair(&phase), solid(2, ACTUAL)));
+    let mut dots = Vec::new();
+    let here = |w: f64| at_frequency(omega, &phase, w);
+    if let Some(p) = m.phase_margin {
+        let on_curve = here(p.omega);
+        let critical = -180.0 + 360.0 * ((on_curve - p.value + 180.0) / 360.0).round();
+        lines.push(with(
+            &[(p.omega, critical), (p.omega, on_curve)],
+            solid(3, FOURTH),
+        ));
+        dots.push(((p.omega, on_curve), 5, FOURTH.filled()));
+    }
+    for (g, dot) in [
+        (m.gain_margin, BLACK.filled()),
+        (m.lower_gain_margin, BLACK.stroke_width(2)),
+    ] {
+        if let Some(g) = g {
+            dots.push(((g.omega, here(g.omega)), 5, dot));
+        }
+    }
+    let odd = ((yr_phase.start / 180.0).ceil() as i64..=(yr_phase.end / 180.0).floor() as i64)
+        .filter(|k| k % 2 != 0);
+    let phase_panel = Panel {
+        caption: "phase of L (unwrapped)".into(),
+        y_desc: "phase, degrees",
+        levels: odd.map(|k| 180.0 * k as f64).collect(),
+        y: yr_phase,
+        lines,
+        dots,
+    };
 
     svg_sized(P, FREQUENCY_SIZE, |root| {
         let (charts, legend) = root.split_horizontally(CHART_WIDTH);
-        let panels = charts.split_evenly((2, 1));
-        let frame = Frame {
-            caption_size: 20,
-            ..Frame::page(70)
-        };
-        let x_desc = "ω, rad/s (log scale)";
-
-        let mut chart = frame
-            .builder(&panels[0], &format!("Bode diagram, {}", r.name))
-            .build_cartesian_2d(xr.clone().log_scale(), yr_mag.clone())
-            .map_err(&e)?;
-        mesh(&mut chart, x_desc, "magnitude, dB")
-            .draw()
-            .map_err(&e)?;
-        let line =
-            |pts: Vec<(f64, f64)>, c: RGBColor| DashedLineSeries::new(pts, 6, 4, c.stroke_width(1));
-        chart
-            .draw_series(line(vec![(xr.start, 0.0), (xr.end, 0.0)], BLACK))
-            .map_err(&e)?;
-        chart
-            .draw_series(line(
-                vec![
-                    (r.nyquist_limit, yr_mag.start),
-                    (r.nyquist_limit, yr_mag.end),
-                ],
-                FOURTH,
-            ))
-            .map_err(&e)?;
-        if let Some(c) = &mag_c {
-            for part in clipped(c, &yr_mag) {
-                chart
-                    .draw_series(DashedLineSeries::new(part, 7, 4, REFERENCE.stroke_width(2)))
-                    .map_err(&e)?;
-            }
+        let areas = charts.split_evenly((2, 1));
+        for (area, panel) in areas.iter().zip([&magnitude, &phase_panel]) {
+            bode_panel(area, &xr, r.nyquist_limit, panel)?;
         }
-        for (pts, color) in [(&mag_t, THIRD), (&mag_s, SECOND), (&mag_l, ACTUAL)] {
-            for part in clipped(pts, &yr_mag) {
-                chart
-                    .draw_series(LineSeries::new(part, color.stroke_width(2)))
-                    .map_err(&e)?;
-            }
-        }
-        let inside = |y: f64| y.clamp(yr_mag.start, yr_mag.end);
-        if let Some(g) = m.gain_margin {
-            let y = inside(-20.0 * g.value.log10());
-            chart
-                .draw_series(LineSeries::new(
-                    [(g.omega, y), (g.omega, 0.0)],
-                    BLACK.stroke_width(3),
-                ))
-                .map_err(&e)?;
-            chart
-                .draw_series([Circle::new((g.omega, y), 5, BLACK.filled())])
-                .map_err(&e)?;
-        }
-        if let Some(g) = m.lower_gain_margin {
-            let y = inside(-20.0 * g.value.log10());
-            chart
-                .draw_series(LineSeries::new(
-                    [(g.omega, y), (g.omega, 0.0)],
-                    BLACK.stroke_width(1),
-                ))
-                .map_err(&e)?;
-            chart
-                .draw_series([Circle::new((g.omega, y), 6, BLACK.stroke_width(2))])
-                .map_err(&e)?;
-        }
-        if let Some(p) = m.phase_margin {
-            chart
-                .draw_series([Circle::new((p.omega, 0.0), 5, FOURTH.filled())])
-                .map_err(&e)?;
-        }
-        if let Some(s) = m.sensitivity_peak {
-            let y = inside(20.0 * s.value.log10());
-            chart
-                .draw_series([Circle::new((s.omega, y), 7, SECOND.stroke_width(2))])
-                .map_err(&e)?;
-        }
-
-        let mut chart = frame
-            .builder(&panels[1], "phase of L (unwrapped)")
-            .build_cartesian_2d(xr.clone().log_scale(), yr_phase.clone())
-            .map_err(&e)?;
-        mesh(&mut chart, x_desc, "phase, degrees")
-            .draw()
-            .map_err(&e)?;
-        let first = (yr_phase.start / 180.0).ceil() as i64;
-        let last = (yr_phase.end / 180.0).floor() as i64;
-        for k in (first..=last).filter(|k| k % 2 != 0) {
-            let y = 180.0 * k as f64;
-            chart
-                .draw_series(line(vec![(xr.start, y), (xr.end, y)], BLACK))
-                .map_err(&e)?;
-        }
-        chart
-            .draw_series(line(
-                vec![
-                    (r.nyquist_limit, yr_phase.start),
-                    (r.nyquist_limit, yr_phase.end),
-                ],
-                FOURTH,
-            ))
-            .map_err(&e)?;
-        if let Some(pc) = &phase_c {
-            let pts: Vec<(f64, f64)> = omega.iter().copied().zip(pc.iter().copied()).collect();
-            for part in clipped(&pts, &yr_phase) {
-                chart
-                    .draw_series(DashedLineSeries::new(part, 7, 4, REFERENCE.stroke_width(2)))
-                    .map_err(&e)?;
-            }
-        }
-        let pts: Vec<(f64, f64)> = omega.iter().copied().zip(phase.iter().copied()).collect();
-        for part in clipped(&pts, &yr_phase) {
-            chart
-                .draw_series(LineSeries::new(part, ACTUAL.stroke_width(2)))
-                .map_err(&e)?;
-        }
-        // The margins on the phase curve: its value there, on the branch drawn.
-        let here = |w: f64| at_frequency(omega, &phase, w);
-        if let Some(p) = m.phase_margin {
-            let on_curve = here(p.omega);
-            let critical = on_curve - p.value;
-            let critical = -180.0 + 360.0 * ((critical + 180.0) / 360.0).round();
-            chart
-                .draw_series(LineSeries::new(
-                    [(p.omega, critical), (p.omega, on_curve)],
-                    FOURTH.stroke_width(3),
-                ))
-                .map_err(&e)?;
-            chart
-                .draw_series([Circle::new((p.omega, on_curve), 5, FOURTH.filled())])
-                .map_err(&e)?;
-        }
-        for (g, style) in [
-            (m.gain_margin, BLACK.filled()),
-            (m.lower_gain_margin, BLACK.stroke_width(2)),
-        ] {
-            if let Some(g) = g {
-                chart
-                    .draw_series([Circle::new((g.omega, here(g.omega)), 5, style)])
-                    .map_err(&e)?;
-            }
-        }
-
         let mut entries: Vec<Entry> = vec![(
             Swatch::Line(ACTUAL, 3),
             "L(e^(jωTs)), sampled (discrete controller, ZOH plant)".into(),

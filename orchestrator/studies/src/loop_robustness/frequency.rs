@@ -12,7 +12,8 @@
 //!
 //! `frequency_response.csv` has one row per loop and frequency: `omega` (rad/s), `loop`
 //! (`velocity`, `azimuth`), `re_L`, `im_L` (L(e^{jωTs})), `mag_L_db` (20 log10 |L|),
-//! `phase_L_deg` (arg L in degrees, unwrapped along ω from its principal value at ω_low),
+//! `phase_L_deg` (arg L in degrees, unwrapped along ω from its value in (−270°, 90°] at
+//! ω_low: [`fopid_cosim::plot::unwrapped_phase_deg`]),
 //! `mag_S` = |1/(1 + L)| and `mag_T` = |L/(1 + L)|, every number with the digits that read
 //! back to the same f64.
 use std::path::{Path, PathBuf};
