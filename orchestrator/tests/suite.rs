@@ -24,6 +24,7 @@ mod pso;
 mod rapier_plant;
 mod reproduce;
 mod robustness_cli;
+mod robustness_specs;
 mod sampled_margins;
 mod simulate_cli;
 mod ssp;

@@ -24,6 +24,9 @@
 //! allow_contacts = false  # a run that touches an obstacle fails
 //! [pso.bounds]            # [lower, upper] per coordinate (defaults: DEFAULT_LOWER/UPPER)
 //! kp_v = [0.0, 10000.0]
+//! [pso.robustness]        # specs on the sampled loops, checked before each run (RobustnessSpecs)
+//! pm_min = 45.0           # phase margin, degrees
+//! ms_max = 1.4            # sensitivity peak
 //! ```
 use std::collections::BTreeMap;
 
@@ -107,6 +110,46 @@ pub struct PsoSettings {
         deserialize_with = "known_coordinates"
     )]
     pub bounds: BTreeMap<String, [f64; 2]>,
+    /// Robustness specs of the sampled loops, checked before each run (`[pso.robustness]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robustness: Option<RobustnessSpecs>,
+}
+
+/// `[pso.robustness]`: specs on the sampled loops' robustness (fopid_studies'
+/// `loop_robustness::sampled`), each optional, checked for a candidate before its run; handled
+/// like the time-domain constraints (`constraints = "penalty"` or `"reject"`, `penalty_weight`).
+/// A sampled loop that is unstable violates the table whatever its keys.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobustnessSpecs {
+    /// Smallest upward gain margin, dB.
+    pub gm_min: Option<f64>,
+    /// Smallest phase margin, degrees.
+    pub pm_min: Option<f64>,
+    /// Largest sensitivity peak Ms.
+    pub ms_max: Option<f64>,
+    /// Largest complementary sensitivity peak Mt.
+    pub mt_max: Option<f64>,
+    /// Refuse a conditionally stable loop (one with a lower gain margin).
+    pub no_conditional_stability: Option<bool>,
+    /// Largest |dφ/d ln ω| at the gain crossover, rad (flat phase, iso-damping).
+    pub flat_phase_tolerance: Option<f64>,
+    /// Lowest gain crossover ω_c, rad/s.
+    pub crossover_min: Option<f64>,
+    /// Highest gain crossover ω_c, rad/s.
+    pub crossover_max: Option<f64>,
+    /// The loops the specs apply to (default both).
+    pub loops: Option<Vec<SpecLoop>>,
+}
+
+/// A loop named in `[pso.robustness] loops`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SpecLoop {
+    /// The velocity loop (u_v → v).
+    Velocity,
+    /// The azimuth loop (u_φ → φ).
+    Azimuth,
 }
 
 /// `[pso.bounds]`, refusing a name that is not a coordinate.

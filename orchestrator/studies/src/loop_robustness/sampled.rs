@@ -114,7 +114,7 @@ impl ZohPlant {
         let (row, dir) = which.output_and_direction();
         let n = self.a.nrows();
         let scale = self.a.iter().fold(0.0_f64, |s, x| s.max(x.abs())).max(1.0);
-        let column = &self.b.column(0) * dir[0] + &self.b.column(1) * dir[1];
+        let column = self.b.column(0) * dir[0] + self.b.column(1) * dir[1];
         let full_rank = |m: DMatrix<C64>| {
             let sv = m.singular_values();
             let max = sv.max();

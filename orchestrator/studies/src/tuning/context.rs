@@ -24,8 +24,9 @@ fn fixed_parameters(p: &Parameters) -> Value {
 }
 
 /// The whole scenario (plant, reference, robot, initial state, limits, duration, step and any
-/// other table that a plant reads) except its description, its `[pso]` table (whose settings
-/// are in the checkpoint's configuration and search space) and its controller tables, which
+/// other table that a plant reads; `robustness_specs`: its `[pso.robustness]` table with the
+/// constraint handling, when it has one) except its description, its `[pso]` table (whose
+/// settings are in the checkpoint's configuration and search space) and its controller tables, which
 /// are replaced by the resolved non-tuned parameters of both loops (method and its
 /// parameters, Ts, limits, …).
 pub fn tuning_context(r: &ResolvedScenario) -> Value {
@@ -36,6 +37,10 @@ pub fn tuning_context(r: &ResolvedScenario) -> Value {
         }
         m.insert("velocity".into(), fixed_parameters(&r.velocity));
         m.insert("azimuth".into(), fixed_parameters(&r.azimuth));
+        // `[pso.robustness]` and its handling decide which candidates run (absent without one).
+        if let Some(check) = super::constraints::RobustnessCheck::from_scenario(r) {
+            m.insert("robustness_specs".into(), check.context());
+        }
     }
     v
 }

@@ -33,9 +33,10 @@
 //! its evaluation; so does, by default, a completed run that misses the scenario's goal or
 //! touches an obstacle ([`rules`]). The best run's outcome (goal, clearance, peak input, the
 //! cost's terms) is reported ([`outcome`]).
+pub mod constraints;
 pub mod context;
-pub mod infeasibility;
 pub mod convergence;
+pub mod infeasibility;
 pub mod objective;
 pub mod outcome;
 pub mod rules;

@@ -22,6 +22,7 @@ use fopid_robot::scenario::ResolvedScenario;
 
 use fopid_pso::{Coordinate, Evaluation, Objective, PsoError, SearchSpace};
 
+use super::constraints::{RobustnessCheck, Verdict};
 use super::infeasibility;
 use super::rules::RunRules;
 
@@ -58,16 +59,19 @@ pub struct RobotObjective {
     rules: RunRules,
     /// Communication steps simulated by [`Objective::evaluate`] so far (shared by clones).
     simulated_steps: Arc<AtomicU64>,
+    /// The scenario's `[pso.robustness]` specs, checked before each run ([`super::constraints`]).
+    robustness: Option<Arc<RobustnessCheck>>,
 }
 
 impl RobotObjective {
     /// The objective for a resolved scenario (its gains are replaced by each position's).
     pub fn new(resolved: ResolvedScenario) -> Self {
         RobotObjective {
-            resolved,
             cost: None,
             rules: RunRules::PERMISSIVE,
             simulated_steps: Arc::default(),
+            robustness: RobustnessCheck::from_scenario(&resolved).map(Arc::new),
+            resolved,
         }
     }
 
@@ -155,6 +159,18 @@ impl Objective for RobotObjective {
     }
 
     fn evaluate(&self, x: &[f64], prune_above: f64) -> Evaluation {
+        let penalty = match self
+            .robustness
+            .as_ref()
+            .map(|c| c.check(&self.resolved_for(x)))
+        {
+            Some(Verdict::Rejected(reason, amount)) => {
+                return Evaluation::infeasible(reason, amount);
+            }
+            Some(Verdict::Penalty(p)) => p,
+            Some(Verdict::Meets) | None => 0.0,
+        };
+        let prune_above = prune_above - penalty;
         let bound = prune_above
             .is_finite()
             .then(|| prune_above + prune_above.abs() * BOUND_MARGIN);
@@ -174,10 +190,10 @@ impl Objective for RobotObjective {
             Ok(s) => match s.stop {
                 Stop::Completed => match self.rules.violation(&s) {
                     Some(why) => Evaluation::infeasible(why, infeasibility::rule(&s)),
-                    None => Evaluation::completed(self.cost_of(&s)),
+                    None => Evaluation::completed(self.cost_of(&s) + penalty),
                 },
                 Stop::CostBound { .. } => Evaluation::pruned(
-                    self.cost_of(&s),
+                    self.cost_of(&s) + penalty,
                     self.resolved.steps.saturating_sub(s.steps),
                 ),
                 Stop::Diverged { time, ref reason } => Evaluation::infeasible(
