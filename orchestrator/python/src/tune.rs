@@ -76,8 +76,29 @@ fn progress_dict<'py>(
     Ok(d)
 }
 
-/// An evaluation as the Python triple `(status, cost, detail)`: `("completed", ISE, None)`,
-/// `("pruned", partial ISE, steps saved)` or `("failed", inf, reason)`.
+/// The penalty scale of [`penalised`]: above every finite cost of a run that stays within the
+/// divergence limits (|v| ≤ 100 m/s and |ω| ≤ 1000 rad/s for ≤ 60 s keep ISE_v ≤ 6.1e5 and
+/// ISE_θ ≤ 2.2e11; docs/tuning.md).
+const PENALTY: f64 = 1e12;
+
+/// One scalar for rank-based samplers (optuna TPE, CMA-ES): the cost when the evaluation
+/// completed, else `PENALTY·(1 + s/(1 + s))` with s its infeasibility, which lies in
+/// (PENALTY, 2·PENALTY], is finite even for s = +∞, and grows with s: failures rank above
+/// every finite cost and among themselves by how infeasible they are.
+fn penalised(e: &Evaluation) -> f64 {
+    match e.status {
+        Status::Completed if e.cost.is_finite() => e.cost,
+        _ => {
+            let s = e.infeasibility;
+            let graded = if s.is_infinite() { 1.0 } else { s / (1.0 + s) };
+            PENALTY * (1.0 + graded)
+        }
+    }
+}
+
+/// An evaluation as the Python tuple `(status, cost, detail, infeasibility)`:
+/// `("completed", ISE, None, 0.0)`, `("pruned", partial ISE, steps saved, 0.0)` or
+/// `("failed", inf, reason, infeasibility > 0)`.
 fn evaluation_tuple<'py>(py: Python<'py>, e: &Evaluation) -> PyResult<Bound<'py, PyTuple>> {
     let (status, detail): (&str, Bound<'py, PyAny>) = match &e.status {
         Status::Completed => ("completed", py.None().into_bound(py)),
@@ -90,16 +111,26 @@ fn evaluation_tuple<'py>(py: Python<'py>, e: &Evaluation) -> PyResult<Bound<'py,
             status.into_pyobject(py)?.into_any(),
             e.cost.into_pyobject(py)?.into_any(),
             detail,
+            e.infeasibility.into_pyobject(py)?.into_any(),
         ],
     )
 }
 
-/// The inverse of [`evaluation_tuple`]; the message names what is wrong.
+/// The inverse of [`evaluation_tuple`]; the message names what is wrong. A 3-tuple without
+/// the infeasibility is accepted: a failure then ranks last (+∞).
 fn evaluation_from(item: &Bound<'_, PyAny>, index: usize) -> Result<Evaluation, String> {
     let bad = |what: String| format!("evaluation {index}: {what}");
-    let (status, cost, detail): (String, f64, Bound<'_, PyAny>) = item
+    let (status, cost, detail, infeasibility): (String, f64, Bound<'_, PyAny>, f64) = item
         .extract()
-        .map_err(|e| bad(format!("expected a (status, cost, detail) tuple: {e}")))?;
+        .or_else(|_| {
+            item.extract::<(String, f64, Bound<'_, PyAny>)>()
+                .map(|(s, c, d)| (s, c, d, f64::INFINITY))
+        })
+        .map_err(|e| {
+            bad(format!(
+                "expected a (status, cost, detail, infeasibility) tuple: {e}"
+            ))
+        })?;
     match status.as_str() {
         "completed" => Ok(Evaluation::completed(cost)),
         "pruned" => {
@@ -114,7 +145,7 @@ fn evaluation_from(item: &Bound<'_, PyAny>, index: usize) -> Result<Evaluation, 
             let reason: String = detail
                 .extract()
                 .map_err(|e| bad(format!("a failed evaluation's detail is its reason: {e}")))?;
-            Ok(Evaluation::failed(reason))
+            Ok(Evaluation::infeasible(reason, infeasibility))
         }
         other => Err(bad(format!(
             "status {other:?} is not \"completed\", \"pruned\" or \"failed\""
@@ -124,7 +155,7 @@ fn evaluation_from(item: &Bound<'_, PyAny>, index: usize) -> Result<Evaluation, 
 
 /// A Python callable evaluating whole PSO iterations: called with a list of `(position,
 /// prune_above)` pairs (position a list of 10 floats), it returns one `(status, cost,
-/// detail)` per pair, each what `Objective.evaluate` gives for it.
+/// detail, infeasibility)` per pair, each what `Objective.evaluate` gives for it.
 struct PythonEvaluator {
     callable: Py<PyAny>,
     /// The exception it raised, re-raised by `tune` as it is.
@@ -370,9 +401,11 @@ impl PyObjective {
             .collect())
     }
 
-    /// One evaluation as the PSO makes it: `(status, cost, detail)` with status
-    /// `"completed"`, `"pruned"` (stopped once the partial cost exceeded `prune_above`;
-    /// detail = steps saved) or `"failed"` (cost inf; detail = reason).
+    /// One evaluation as the PSO makes it: `(status, cost, detail, infeasibility)` with
+    /// status `"completed"`, `"pruned"` (stopped once the partial cost exceeded
+    /// `prune_above`; detail = steps saved) or `"failed"` (cost inf; detail = reason); the
+    /// infeasibility is 0 unless failed, then > 0, larger = worse (for a divergence
+    /// 2 − t*/T, t* the interpolated time the run crossed its limit; docs/tuning.md).
     #[pyo3(signature = (x, prune_above = f64::INFINITY))]
     fn evaluate<'py>(
         &self,
@@ -390,6 +423,21 @@ impl PyObjective {
     fn __call__(&self, py: Python<'_>, x: Vec<f64>) -> PyResult<f64> {
         self.check(&x)?;
         Ok(py.detach(|| full_cost(self.objective.evaluate(&x, f64::INFINITY))))
+    }
+
+    /// The scalar for rank-based samplers at `x` (full run): the cost when the run
+    /// completes, else `PENALTY·(1 + s/(1 + s))` for its infeasibility s, in
+    /// (PENALTY, 2·PENALTY] (above every finite cost, graded by how badly it failed).
+    fn penalised(&self, py: Python<'_>, x: Vec<f64>) -> PyResult<f64> {
+        self.check(&x)?;
+        Ok(py.detach(|| penalised(&self.objective.evaluate(&x, f64::INFINITY))))
+    }
+
+    /// The penalty scale of `penalised` (1e12): above every finite cost.
+    #[classattr]
+    #[pyo3(name = "PENALTY")]
+    fn penalty() -> f64 {
+        PENALTY
     }
 
     /// The tuning cost of every row of `positions` (an n × 10 array), on `threads` threads

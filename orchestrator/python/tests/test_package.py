@@ -194,16 +194,35 @@ def test_objective_is_the_cost_tune_minimises():
     objective = fopid.Objective("circular")
     x = [tuned["gains"][n] for n in objective.names]
     assert objective(x) == tuned["best_cost"]
-    status, cost, detail = objective.evaluate(x)
-    assert (status, cost, detail) == ("completed", tuned["best_cost"], None)
+    status, cost, detail, infeasibility = objective.evaluate(x)
+    assert (status, cost, detail, infeasibility) == ("completed", tuned["best_cost"], None, 0.0)
+    assert objective.penalised(x) == tuned["best_cost"]
     # With a bound below the cost the run stops early: the PSO's exact pruning.
-    status, partial, saved = objective.evaluate(x, prune_above=tuned["best_cost"] / 2)
+    status, partial, saved, _ = objective.evaluate(x, prune_above=tuned["best_cost"] / 2)
     assert status == "pruned" and partial > tuned["best_cost"] / 2 and saved > 0
     costs = objective.costs(np.array([x, x]), threads=2)
     assert costs.tolist() == [tuned["best_cost"]] * 2
     pid = fopid.Objective("circular", pid=True)
     assert pid.fixed == [None, None, 1.0, None, 1.0, None, None, 1.0, None, 1.0]
     assert pid.position([1, 2, 3, 4, 5, 6]) == [1, 2, 1.0, 3, 1.0, 4, 5, 1.0, 6, 1.0]
+
+
+def test_a_divergence_is_graded_by_how_early_it_crossed_its_limit():
+    # The paper's Table 2 gains diverge in the 1 ms loop within 2-3 ms (docs/scenarios.md,
+    # from the master's detection step): the infeasibility 2 - t*/T of the interpolated
+    # crossing t* must put t* there, and a larger velocity Kp (a faster-growing instability)
+    # must cross earlier. The penalised scalar is PENALTY (1 + s/(1 + s)).
+    objective = fopid.Objective("circular")
+    table2 = dict(kp_v=5789, ki_v=150, lambda_v=0.87, kd_v=56, mu_v=0.9, kp_theta=322.3,
+                  ki_theta=583, lambda_theta=1.135, kd_theta=0.0001, mu_theta=0.8)
+    x = [table2[n] for n in objective.names]
+    status, cost, reason, s = objective.evaluate(x)
+    assert status == "failed" and cost == float("inf") and "diverged" in reason
+    crossing = (2 - s) * 60.0
+    assert 0.002 <= crossing <= 0.003, crossing
+    assert objective.penalised(x) == objective.PENALTY * (1 + s / (1 + s))
+    faster = [9000.0 if n == "kp_v" else table2[n] for n in objective.names]
+    assert objective.evaluate(faster)[3] > s
 
 
 def test_objective_minimises_the_scenarios_pso_cost(tmp_path):

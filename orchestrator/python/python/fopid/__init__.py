@@ -99,7 +99,7 @@ def tune(scenario: Union[Scenario, str], particles: Optional[int] = None,
     it raises (or Ctrl-C) stops the run after that iteration's checkpoint.
 
     ``evaluator(points)``: evaluate each iteration's particles elsewhere; called with a list of
-    ``(position, prune_above)``, it returns ``Objective.evaluate``'s triple for each (see
+    ``(position, prune_above)``, it returns ``Objective.evaluate``'s tuple for each (see
     :func:`fopid.ray.cluster_evaluator`). The result is the same bit for bit.
 
     Returns ``{"gains": {name: value}, "best_cost": float, "convergence": {column:

@@ -60,9 +60,9 @@ class TuneResult(TypedDict):
     gains_toml: str
     out: Optional[str]
 
-#: ``(status, cost, detail)``: ("completed", cost, None), ("pruned", partial cost, steps saved)
-#: or ("failed", inf, reason).
-EvaluationTuple = tuple[str, float, Union[None, int, str]]
+#: ``(status, cost, detail, infeasibility)``: ("completed", cost, None, 0.0), ("pruned", partial
+#: cost, steps saved, 0.0) or ("failed", inf, reason, infeasibility > 0, larger = worse).
+EvaluationTuple = tuple[str, float, Union[None, int, str], float]
 
 class Objective:
     def __init__(self, scenario: Union[Scenario, str], plant: Optional[str] = None,
@@ -80,6 +80,8 @@ class Objective:
     def position(self, free: list[float]) -> list[float]: ...
     def evaluate(self, x: list[float], prune_above: float = ...) -> EvaluationTuple: ...
     def __call__(self, x: list[float]) -> float: ...
+    PENALTY: float
+    def penalised(self, x: list[float]) -> float: ...
     def costs(self, positions: np.ndarray, threads: int = 0) -> np.ndarray: ...
 
 class PlannedTuning(TypedDict):
