@@ -9,7 +9,8 @@
 //! a conditionally stable loop under `no_conditional_stability`, for a missing figure (no gain
 //! crossover, no phase margin) and for each closed-loop root outside the unit circle (an
 //! unstable sampled loop always violates a spec table). The violation amount is their sum over
-//! the specs and loops; `constraints = "reject"` fails the candidate, `"penalty"` adds
+//! the specs and loops; `constraints = "reject"` fails the candidate (its infeasibility
+//! r/(1 + r) of the amount r, like a broken time-domain limit), `"penalty"` adds
 //! `penalty_weight` × the amount to its cost.
 use fopid_fmu::core::Parameters;
 use fopid_robot::cost::{ConstraintHandling, DEFAULT_PENALTY_WEIGHT};
@@ -50,7 +51,8 @@ pub enum Verdict {
     Meets,
     /// Specs violated, handled by penalty: add this to the cost.
     Penalty(f64),
-    /// Specs violated, handled by rejection: the reason and the violation amount.
+    /// Specs violated, handled by rejection: the reason and the graded infeasibility r/(1 + r)
+    /// of the violation amount r (the band of a broken limit, [`super::infeasibility`]).
     Rejected(String, f64),
 }
 
@@ -129,9 +131,11 @@ impl RobustnessCheck {
                         what.push(name);
                     }
                 }
+                // The band (0, 1) of a broken limit (super::infeasibility): r/(1 + r).
+                let graded = (amount / (1.0 + amount)).clamp(f64::EPSILON, 1.0 - f64::EPSILON);
                 Verdict::Rejected(
                     format!("robustness spec violated: {}", what.join(", ")),
-                    amount,
+                    graded,
                 )
             }
         }
@@ -227,5 +231,66 @@ fn loop_name(which: Loop) -> &'static str {
     match which {
         Loop::Velocity => "velocity",
         Loop::Azimuth => "azimuth",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stable sampled loop with these figures (the rest irrelevant to the specs).
+    fn margins(pm: f64, ms: f64, lower: Option<f64>) -> SampledMargins {
+        SampledMargins {
+            which: Loop::Azimuth,
+            stable: true,
+            unstable_roots: 0,
+            encirclement_count: 0.0,
+            gain_margin: 10.0,
+            gain_margin_db: 20.0,
+            phase_crossover: Some(100.0),
+            lower_gain_margin: lower,
+            lower_phase_crossover: lower.map(|_| 1.0),
+            phase_margin_deg: Some(pm),
+            gain_crossover: Some(10.0),
+            phase_slope: Some(-0.2),
+            sensitivity_peak: ms,
+            sensitivity_peak_frequency: 20.0,
+            complementary_peak: 1.1,
+            complementary_peak_frequency: 5.0,
+            nyquist_frequency: std::f64::consts::PI * 1e3,
+            omega_low: 1e-4,
+            approximation: None,
+            warnings: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn violations_are_relative_and_sum() {
+        let specs = RobustnessSpecs {
+            pm_min: Some(45.0),
+            ms_max: Some(1.4),
+            no_conditional_stability: Some(true),
+            gm_min: Some(6.0),
+            flat_phase_tolerance: Some(0.1),
+            ..RobustnessSpecs::default()
+        };
+        // Meets PM, Ms, GM (20 dB) and conditional stability; |slope| 0.2 is twice 0.1.
+        let v = spec_violations(&specs, &margins(50.0, 1.3, None));
+        assert_eq!(v.len(), 1, "{v:?}");
+        assert_eq!(v[0].spec, "flat_phase_tolerance");
+        assert!((v[0].amount - 1.0).abs() < 1e-12);
+        // PM 36° is (45 − 36)/45 = 0.2 short, Ms 2.1 is (2.1 − 1.4)/1.4 = 0.5 over, a lower GM 1.
+        let v = spec_violations(&specs, &margins(36.0, 2.1, Some(0.5)));
+        let total: f64 = v.iter().map(|v| v.amount).sum();
+        assert!((total - (0.2 + 0.5 + 1.0 + 1.0)).abs() < 1e-12, "{v:?}");
+        // An unstable loop always violates, even with no spec key.
+        let unstable = SampledMargins {
+            stable: false,
+            unstable_roots: 2,
+            ..margins(50.0, 1.3, None)
+        };
+        let v = spec_violations(&RobustnessSpecs::default(), &unstable);
+        assert_eq!(v.len(), 1);
+        assert_eq!((v[0].spec, v[0].amount), ("stable", 2.0));
     }
 }
