@@ -145,3 +145,144 @@ def test_margins_match_a_numeric_bode_evaluation(index):
             assert abs(ours["lower_phase_crossover"] / ref["wl"] - 1) < 1e-8, where
         assert abs(ours["sensitivity_peak"] / ref["ms"] - 1) < 1e-7, where
     assert fractional > 0, f"{path.stem}: no fractional loop"
+
+
+# The sampled loops (loop_robustness::sampled): the same gains with full-memory GL operators,
+# L(z) = C(z) G_zoh(z) on z = e^{jwTs}, 0 < w <= pi/Ts, rebuilt here from the plant constants:
+# G_zoh(z) = e (zI - Ad)^-1 bd with [[Ad, bd], [0, 1]] = expm([[A, b], [0, 0]] Ts) (scipy), and
+# C(z) = Kp + Ki D^-lambda + Kd D^mu (1 - a)/(1 - a z^-1), D = (1 - z^-1)/Ts, a = exp(-Ts/tau),
+# complex powers on numpy's principal branch (arg D is in (0, pi/2]).
+
+
+def state_space(robot: dict, loop: str):
+    """(A, b, row) of the loop: b is B times the loop's input direction (eq. 16-17)."""
+    M, Iv, Iw, l, r, c, k = (robot[key] for key in ("M", "Iv", "Iw", "l", "r", "c", "k"))
+    motor = robot.get("motor")
+    row = 0 if loop == "v" else 1
+    if motor is not None and motor.get("inductance", 0.0) > 0.0:
+        g = motor["gear_ratio"] * motor["torque_constant"]
+        R, L = motor["resistance"], motor["inductance"]
+        m_eff, j_eff = M * r * r + 2 * Iw, Iv * r * r + 2 * Iw * l * l
+        A = np.array([
+            [-2 * c / m_eff, 0, 0, r * g / m_eff, r * g / m_eff],
+            [0, 0, 1, 0, 0],
+            [0, 0, -2 * c * l * l / j_eff, r * l * g / j_eff, -r * l * g / j_eff],
+            [-g / (r * L), 0, -g * l / (r * L), -R / L, 0],
+            [-g / (r * L), 0, g * l / (r * L), 0, -R / L],
+        ])
+        b = np.array([0, 0, 0, 1 / L, 1 / L]) if loop == "v" else np.array([0, 0, 0, 1 / L, -1 / L])
+        return A, b, row
+    if motor is not None:
+        k = motor["gear_ratio"] * motor["torque_constant"] / motor["resistance"]
+        c = c + (motor["gear_ratio"] * motor["torque_constant"]) ** 2 / motor["resistance"]
+    a1 = -2 * c / (M * r * r + 2 * Iw)
+    b1 = k * r / (M * r * r + 2 * Iw)
+    a2 = -2 * c * l * l / (Iv * r * r + 2 * Iw * l * l)
+    b2 = k * r * l / (Iv * r * r + 2 * Iw * l * l)
+    A = np.array([[a1, 0, 0], [0, 0, 1], [0, 0, a2]])
+    b = np.array([2 * b1, 0, 0]) if loop == "v" else np.array([0, 0, 2 * b2])
+    return A, b, row
+
+
+def sampled_loop(robot: dict, gains: dict, loop: str, ts: float):
+    from scipy.linalg import expm
+
+    A, b, row = state_space(robot, loop)
+    n = len(b)
+    aug = np.zeros((n + 1, n + 1))
+    aug[:n, :n], aug[:n, n] = A * ts, b * ts
+    e = expm(aug)
+    Ad, bd = e[:n, :n], e[:n, n]
+
+    def L(w):
+        z = np.exp(1j * w * ts)
+        g = np.linalg.solve(z * np.eye(n) - Ad, bd)[row]
+        d = (1 - 1 / z) / ts
+        tau = gains["derivative_filter"]
+        f = 1.0
+        if tau > 0:
+            a = np.exp(-ts / tau)
+            f = (1 - a) / (1 - a / z)
+        cz = gains["kp"] + gains["ki"] * d ** (-gains["lambda"]) + gains["kd"] * d ** gains["mu"] * f
+        return cz * g
+
+    return L
+
+
+def reference_sampled(robot: dict, gains: dict, loop: str, ts: float, omega_low: float) -> dict:
+    L = sampled_loop(robot, gains, loop, ts)
+    nyquist = np.pi / ts
+    grid = np.logspace(np.log10(omega_low), np.log10(nyquist), 4000 * 8)
+    values = np.array([L(w) for w in grid])
+    pm, wc, gm, wp, lower = None, None, np.inf, None, None
+    mag = np.abs(values) - 1
+    for i in np.nonzero(np.sign(mag[:-1]) != np.sign(mag[1:]))[0]:
+        w = brentq(lambda x: abs(L(x)) - 1, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-15)
+        margin = 180 + np.degrees(np.angle(L(w)))
+        margin = margin - 360 if margin > 180 else margin
+        if pm is None or margin < pm:
+            pm, wc = margin, w
+    crossings = []
+    im = values.imag
+    for i in np.nonzero(np.sign(im[:-2]) != np.sign(im[1:-1]))[0]:
+        w = brentq(lambda x: L(x).imag, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-15)
+        crossings.append(w)
+    crossings.append(nyquist)  # z = -1: L is real there
+    for w in crossings:
+        if L(w).real >= 0:
+            continue
+        margin = 1 / abs(L(w))
+        if 1 <= margin < gm:
+            gm, wp = margin, w
+        elif margin < 1 and (lower is None or margin > lower):
+            lower = margin
+
+    def peak(f):
+        vals = np.array([f(w) for w in grid])
+        i = int(np.argmax(vals))
+        lo, hi = np.log(grid[max(i - 1, 0)]), np.log(grid[min(i + 1, len(grid) - 1)])
+        best = minimize_scalar(lambda x: -f(np.exp(x)), bounds=(lo, hi), method="bounded",
+                               options={"xatol": 1e-12})
+        return max(-best.fun, vals[i])
+
+    ms = peak(lambda w: 1 / abs(1 + L(w)))
+    mt = peak(lambda w: abs(L(w) / (1 + L(w))))
+    # Encirclements: Z = P + nu/2 - Delta/pi (module docs of sampled.rs), P = 0 (no plant
+    # eigenvalue in the right half plane here, asserted), nu from the low-frequency slope of |L|,
+    # Delta the unwrapped change of arg(1 + L) on a dense grid from 1e-7 rad/s.
+    assert np.all(np.linalg.eigvals(state_space(robot, loop)[0]).real <= 1e-9)
+    low = np.logspace(-7, np.log10(nyquist), 400000)
+    phase = np.unwrap(np.angle([1 + L(w) for w in low]))
+    nu = -np.log(abs(L(2e-7)) / abs(L(1e-7))) / np.log(2)
+    nu = max(nu, 0.0)
+    z = nu / 2 - (phase[-1] - phase[0]) / np.pi
+    return {"pm": pm, "wc": wc, "gm": gm, "wp": wp, "lower": lower, "ms": ms, "mt": mt, "z": z}
+
+
+@pytest.mark.parametrize("index", range(3))
+def test_sampled_margins_match_a_numeric_evaluation_on_the_unit_circle(index):
+    path = runs()[index]
+    data = json.loads(path.read_text())
+    for ours, loop, gains, ts in zip(data["sampled_margins_full_gl"], ("v", "phi"),
+                                     (data["velocity"], data["azimuth"]), data["ts"]):
+        ref = reference_sampled(data["robot"], gains, loop, ts, ours["omega_low"])
+        where = f"{path.stem} {ours['loop']}: ours {ours}, reference {ref}"
+        assert abs(ref["z"] - round(ref["z"])) < 0.05, where
+        assert ours["unstable_roots"] == round(ref["z"]), where
+        assert ours["stable"] == (round(ref["z"]) == 0), where
+        if ref["pm"] is None:
+            assert ours["phase_margin_deg"] is None, where
+        else:
+            assert abs(ours["phase_margin_deg"] - ref["pm"]) < 1e-6, where
+            assert abs(ours["gain_crossover"] / ref["wc"] - 1) < 1e-8, where
+        if np.isinf(ref["gm"]):
+            assert ours["gain_margin"] is None or ours["gain_margin"] == float("inf"), where
+        else:
+            assert abs(ours["gain_margin"] / ref["gm"] - 1) < 1e-8, where
+            assert abs(ours["phase_crossover"] / ref["wp"] - 1) < 1e-8, where
+        if ref["lower"] is None:
+            assert ours["lower_gain_margin"] is None, where
+        else:
+            assert abs(ours["lower_gain_margin"] / ref["lower"] - 1) < 1e-8, where
+        assert abs(ours["sensitivity_peak"] / ref["ms"] - 1) < 1e-7, where
+        assert abs(ours["complementary_peak"] / ref["mt"] - 1) < 1e-7, where

@@ -177,11 +177,25 @@ fn python_interop_suite_passes() {
                 "derivative_filter": p.derivative_filter,
             })
         };
+        // The sampled loops with full-memory GL operators (the scenarios' Oustaloup filters
+        // are not rebuilt in Python), for the sampled part of test_margins.py.
+        let full_gl = |p: &fopid_fmu::core::Parameters| fopid_fmu::core::Parameters {
+            method: fopid_fmu::core::Method::GrunwaldLetnikov,
+            memory_length: 0,
+            ..p.clone()
+        };
+        let sampled = fopid_studies::loop_robustness::loop_sampled_margins(
+            &resolved.scenario.robot,
+            &full_gl(&resolved.velocity),
+            &full_gl(&resolved.azimuth),
+        );
         let json = serde_json::json!({
             "robot": resolved.scenario.robot,
             "velocity": gains(&resolved.velocity),
             "azimuth": gains(&resolved.azimuth),
             "margins": margins,
+            "ts": [resolved.velocity.ts, resolved.azimuth.ts],
+            "sampled_margins_full_gl": sampled,
         });
         std::fs::write(
             margin_runs.join(format!("{label}.json")),
