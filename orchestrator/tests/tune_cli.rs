@@ -484,5 +484,8 @@ fn paper_scale_run_beats_the_paper_and_reaches_the_sampling_floor() {
         "ISE_v {v} not within 15 % of {FLOOR_V}"
     );
     assert_eq!(s["best_cost_reproduced"], true);
-    assert!(wall < 120.0, "took {wall} s");
+    // With the default clamp boundary the swarm stays in the stable region and about half of
+    // the 2400 runs improve their particle's best, so they run all 60 000 steps (exact pruning
+    // cannot stop them): ~1 min on two idle cores, more on a shared machine.
+    assert!(wall < 600.0, "took {wall} s");
 }
