@@ -265,8 +265,9 @@ fn spread_is_median_and_range() {
 fn the_limits_studys_velocity_bound_is_the_sampled_stability_limit() {
     use fopid_robot::plant::{InitialState, PaperRobot, Plant};
     use fopid_robot::scenario::PlantKind;
-    use fopid_studies::reproduction::experiment_scenario;
-    let (text, scenario) = experiment_scenario("circular", PlantKind::Paper, true).unwrap();
+    use fopid_studies::reproduction::{Study, experiment_scenario};
+    let (text, scenario) =
+        experiment_scenario("circular", PlantKind::Paper, Study::Limits).unwrap();
     assert!(text.contains("[robot.motor]") && text.contains("effort_weight"));
     let motor = scenario.robot.motor.expect("the limits study has motors");
     let pso = scenario.pso.clone().unwrap();

@@ -61,7 +61,7 @@ impl PyReproduction {
             },
             threads,
             command,
-            limits: false,
+            study: fopid_studies::reproduction::Study::Paper,
         };
         plan.validate().map_err(reproduction_error)?;
         Ok(PyReproduction {

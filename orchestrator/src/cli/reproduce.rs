@@ -7,7 +7,7 @@
 //!
 //! ```text
 //! fopid reproduce --out DIR [--seeds N] [--plants paper,rapier] [--scenarios a,b]
-//!                 [--particles N] [--iterations N] [--threads N] [--limits] [--report-only]
+//!                 [--particles N] [--iterations N] [--threads N] [--limits [--robust]] [--report-only]
 //!                 [--ray ADDRESS [--python PYTHON]]
 //! ```
 //! A thin front end of [`fopid_studies::reproduction::reproduce`] (see there for what it runs and
@@ -20,7 +20,7 @@ use anyhow::{Context, bail};
 
 use fopid_pso::{NoObserver, Observer};
 use fopid_robot::scenario::PlantKind;
-use fopid_studies::reproduction::{ReproductionObserver, ReproductionPlan, TuningJob};
+use fopid_studies::reproduction::{ReproductionObserver, ReproductionPlan, Study, TuningJob};
 use fopid_studies::tuning::{Budget, TuneError, TuneOutcome};
 
 /// Arguments of `fopid reproduce`.
@@ -59,6 +59,11 @@ pub struct ReproduceArgs {
     /// DIR.
     #[arg(long, conflicts_with = "ray")]
     pub limits: bool,
+    /// With --limits: tune FOPID and PID under the same robustness specs of the sampled loops
+    /// (PM ≥ 45°, Ms ≤ 1.4, no conditional stability; a candidate that violates one is
+    /// rejected before its run). Use its own DIR.
+    #[arg(long, requires = "limits")]
+    pub robust: bool,
     /// Do not tune: only (re)write the report from the finished runs in DIR.
     #[arg(long, conflicts_with = "ray")]
     pub report_only: bool,
@@ -194,7 +199,11 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         },
         threads: args.threads,
         command,
-        limits: args.limits,
+        study: match (args.limits, args.robust) {
+            (false, _) => Study::Paper,
+            (true, false) => Study::Limits,
+            (true, true) => Study::RobustLimits,
+        },
     };
     fopid_studies::reproduction::reproduce(&plan, args.report_only, &mut Printer(NoObserver))?;
     println!("report: {}", args.out.join("reproduction.md").display());

@@ -126,11 +126,46 @@ pub struct ReproductionPlan {
     pub threads: usize,
     /// The command line that asked for it (written into the report).
     pub command: String,
-    /// The study under realistic limits ([`limits_tables`]): every experiment with the
-    /// documented 24 V DC motors and an effort-aware cost, and the report adds each run's
-    /// stability margins and Monte-Carlo spread.
-    pub limits: bool,
+    /// Which study: the paper's, or under realistic limits ([`limits_tables`]), optionally
+    /// with robustness specs ([`ROBUSTNESS_SPECS`]).
+    pub study: Study,
 }
+
+/// Which comparison a reproduction runs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Study {
+    /// The paper's experiments as published (ISE, no motor).
+    #[default]
+    Paper,
+    /// The limits study ([`limits_tables`]): every experiment with the documented 24 V DC
+    /// motors and an effort-aware cost; the report adds each run's stability margins and
+    /// Monte-Carlo spread.
+    Limits,
+    /// The limits study with the same robustness specs for FOPID and PID
+    /// ([`ROBUSTNESS_SPECS`], checked on the sampled loops before each run).
+    RobustLimits,
+}
+
+impl Study {
+    /// The study has the motors and the effort-aware cost.
+    pub fn limits(self) -> bool {
+        self != Study::Paper
+    }
+
+    /// Its name in messages and in `study.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Study::Paper => "paper's",
+            Study::Limits => "limits",
+            Study::RobustLimits => "robust limits",
+        }
+    }
+}
+
+/// The robustness specs of [`Study::RobustLimits`], the same for FOPID and PID: PM ≥ 45°,
+/// Ms ≤ 1.4 and no conditional stability, on both sampled loops (a `[pso.robustness]`
+/// table; candidates that violate them are rejected before their run).
+pub const ROBUSTNESS_SPECS: &str = "pm_min = 45.0\nms_max = 1.4\nno_conditional_stability = true\n";
 
 impl ReproductionPlan {
     /// Checks the plan; the error names what is wrong.
@@ -267,7 +302,7 @@ pub const LIMITS_SPREAD: f64 = 0.2;
 /// [`sampled_kp_limit`] of the motor-driven plant at the experiment's h, and Kd_v ≤ that limit
 /// over 2/h (a μ = 1 derivative's gain at the Nyquist frequency). Past them the velocity loop
 /// of the sampled, saturated system can only chatter between ±v_max.
-pub fn limits_tables(h: f64) -> Result<String, ReproductionError> {
+pub fn limits_tables(h: f64, study: Study) -> Result<String, ReproductionError> {
     let example = Scenario::from_toml(MOTOR_EXAMPLE, "examples/square_motor.toml")?;
     let motor = example.robot.motor.ok_or_else(|| {
         ReproductionError::Internal("the motor example has no [robot.motor]".into())
@@ -281,17 +316,22 @@ pub fn limits_tables(h: f64) -> Result<String, ReproductionError> {
         "\n# The limits study (docs/realism.md): 24 V DC motors and an effort-aware cost.\n\
          [robot.motor]\n{motor}\n[pso]\neffort_weight = {LIMITS_EFFORT_WEIGHT:e}\n\
          rate_weight = {LIMITS_RATE_WEIGHT:e}\n[pso.bounds]\nkp_v = [0.0, {kp_limit}]\n\
-         kd_v = [0.0, {kd_limit}]\n"
+         kd_v = [0.0, {kd_limit}]\n{}",
+        if study == Study::RobustLimits {
+            format!("constraints = \"reject\"\n[pso.robustness]\n{ROBUSTNESS_SPECS}")
+        } else {
+            String::new()
+        }
     ))
 }
 
 /// The scenario of experiment `name` for `plant`, as TOML text (the built-in text, with
-/// `plant = "rapier"` for the rapier world, and with [`limits_tables`] when `limits`) and
+/// `plant = "rapier"` for the rapier world, and with [`limits_tables`] for a limits study) and
 /// parsed.
 pub fn experiment_scenario(
     name: &str,
     plant: PlantKind,
-    limits: bool,
+    study: Study,
 ) -> Result<(String, Scenario), ReproductionError> {
     let b = scenario::builtin(name)
         .filter(|_| EXPERIMENTS.contains(&name))
@@ -315,9 +355,9 @@ pub fn experiment_scenario(
         text = format!("{line}\n{text}");
     }
     text.push('\n');
-    if limits {
+    if study.limits() {
         let base = Scenario::from_toml(&text, name)?;
-        text.push_str(&limits_tables(base.communication_step)?);
+        text.push_str(&limits_tables(base.communication_step, study)?);
     }
     let s = Scenario::from_toml(&text, name)?;
     if s.plant != plant {
@@ -446,31 +486,46 @@ fn read_run(
     }))
 }
 
-/// `DIR/study.json` records whether DIR holds the limits study; a directory of the other
-/// study is refused (its finished runs would be mixed into this report).
-fn check_study(out: &Path, limits: bool) -> Result<(), ReproductionError> {
+/// `DIR/study.json` records which study DIR holds; a directory of another study is refused
+/// (its finished runs would be mixed into this report).
+fn check_study(out: &Path, study: Study) -> Result<(), ReproductionError> {
     let path = out.join("study.json");
-    let want = serde_json::json!({ "limits": limits });
+    // The paper's and the limits study keep the marker they always had.
+    let want = match study {
+        Study::RobustLimits => serde_json::json!({ "limits": true, "robustness_specs": true }),
+        _ => serde_json::json!({ "limits": study.limits() }),
+    };
     match std::fs::read_to_string(&path) {
         Ok(text) => {
             let found: Value = serde_json::from_str(&text).map_err(|e| {
                 ReproductionError::Plan(format!("{} is not JSON: {e}", path.display()))
             })?;
             if found != want {
+                let held = match (
+                    found["limits"].as_bool(),
+                    found["robustness_specs"].as_bool(),
+                ) {
+                    (Some(true), Some(true)) => Study::RobustLimits,
+                    (Some(true), _) => Study::Limits,
+                    _ => Study::Paper,
+                };
                 return Err(ReproductionError::Plan(format!(
                     "{} holds the {} study; this is the {} study: use another output directory",
                     out.display(),
-                    if limits { "paper's" } else { "limits" },
-                    if limits { "limits" } else { "paper's" },
+                    held.name(),
+                    study.name(),
                 )));
             }
             Ok(())
         }
-        Err(_) if limits && out.join("runs").exists() => Err(ReproductionError::Plan(format!(
-            "{} holds runs of the paper's study (no study.json): use another output directory \
-             for the limits study",
-            out.display()
-        ))),
+        Err(_) if study.limits() && out.join("runs").exists() => {
+            Err(ReproductionError::Plan(format!(
+                "{} holds runs of the paper's study (no study.json): use another output \
+                 directory for the {} study",
+                out.display(),
+                study.name()
+            )))
+        }
         Err(_) => {
             std::fs::create_dir_all(out).map_err(WriteError::at(out))?;
             write_atomic(&path, want.to_string()).map_err(WriteError::at(&path))?;
@@ -569,7 +624,7 @@ impl PreparedReproduction {
 pub fn prepare(plan: &ReproductionPlan) -> Result<PreparedReproduction, ReproductionError> {
     plan.validate()?;
     let out = &plan.out;
-    check_study(out, plan.limits)?;
+    check_study(out, plan.study)?;
     let scen_dir = out.join("scenarios");
     std::fs::create_dir_all(&scen_dir).map_err(WriteError::at(&scen_dir))?;
 
@@ -577,7 +632,7 @@ pub fn prepare(plan: &ReproductionPlan) -> Result<PreparedReproduction, Reproduc
     let mut table2_runs = Vec::new();
     for (pi, &p) in plan.plants.iter().enumerate() {
         for e in &plan.experiments {
-            let (text, scenario) = experiment_scenario(e, p, plan.limits)?;
+            let (text, scenario) = experiment_scenario(e, p, plan.study)?;
             let file = scen_dir.join(format!("{e}_{}.toml", plant_name(p)));
             write_atomic(&file, &text).map_err(WriteError::at(&file))?;
             table2_runs.push(table2(&scenario, e, p)?);

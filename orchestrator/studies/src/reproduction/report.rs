@@ -107,7 +107,7 @@ pub fn write(plan: &ReproductionPlan, table2_runs: &[Table2Run]) -> Result<(), R
             "reduced from paper Table 1's 40 × 60"
         },
         plan.seeds.saturating_sub(1),
-        if plan.limits {
+        if plan.study.limits() {
             format!(
                 "J = ISE + {:e} ∫(u_r² + u_l²) dt + {:e} ∫(u̇_r² + u̇_l²) dt with 24 V DC motors \
                  on both wheels (the limits study, docs/realism.md)",
@@ -273,14 +273,14 @@ pub fn write(plan: &ReproductionPlan, table2_runs: &[Table2Run]) -> Result<(), R
         let _ = writeln!(md);
     }
 
-    if plan.limits {
+    if plan.study.limits() {
         limits_section(plan, &runs, &mut md, &mut summary)?;
     }
 
     // Table 2 explanation with the numbers of the paper's robot.
     let robot = fopid_robot::plant::RobotParameters::default();
     let limit = sampled_kp_limit(robot.a1(), robot.b1(), 1e-3);
-    if plan.limits {
+    if plan.study.limits() {
         let _ = writeln!(
             md,
             "## Table 2 under the limits\n\nWith the motors, Table 2's gains no longer diverge: \
@@ -291,7 +291,7 @@ pub fn write(plan: &ReproductionPlan, table2_runs: &[Table2Run]) -> Result<(), R
             5789.0 / limit
         );
     }
-    if !plan.limits {
+    if !plan.study.limits() {
         let _ = writeln!(
             md,
             "## Why Table 2 diverges in the 1 ms loop\n\nTable 2 (Kp1 = 5789, Ki1 = 150, λ1 = 0.87, \
@@ -346,7 +346,10 @@ pub fn write(plan: &ReproductionPlan, table2_runs: &[Table2Run]) -> Result<(), R
 /// The robustness of one finished run of the limits study: its `robustness.json`, computed
 /// (margins, [`super::LIMITS_DRAWS`] Monte-Carlo draws of ±[`super::LIMITS_SPREAD`], seed 0)
 /// and written with its table and plot into the run directory the first time.
-fn run_robustness(run: &TunedRun) -> Result<serde_json::Value, ReproductionError> {
+fn run_robustness(
+    run: &TunedRun,
+    study: super::Study,
+) -> Result<serde_json::Value, ReproductionError> {
     let failed = |message: String| ReproductionError::Robustness {
         dir: run.dir.display().to_string(),
         message,
@@ -359,7 +362,7 @@ fn run_robustness(run: &TunedRun) -> Result<serde_json::Value, ReproductionError
         "rapier" => fopid_robot::scenario::PlantKind::Rapier,
         _ => fopid_robot::scenario::PlantKind::Paper,
     };
-    let (_, scenario) = super::experiment_scenario(&run.scenario, plant, true)?;
+    let (_, scenario) = super::experiment_scenario(&run.scenario, plant, study)?;
     let gains = fopid_robot::gains::GainsFile::load(&run.dir.join("gains.toml"))
         .map_err(|e| failed(e.to_string()))?;
     let resolved = scenario
@@ -386,15 +389,26 @@ fn limits_section(
 ) -> Result<(), ReproductionError> {
     let _ = writeln!(
         md,
-        "## Robustness under the limits (the limits study)\n\nPer run: the loops' margins on \
-         the paper's linear plant with the motors (continuous fractional-order frequency \
-         response, docs/realism.md) and a Monte-Carlo in the rapier world, {} draws with M, \
+        "## Robustness under the limits (the {} study)\n\n{}Per run: the loops' margins on \
+         the paper's linear plant with the motors, as the loops are sampled (discrete time at \
+         Ts with the zero-order hold, docs/realism.md) and a Monte-Carlo in the rapier world, \
+         {} draws with M, \
          Iv, Iw, c, μ, R and k_t each scaled by a factor in [1 − {s}, 1 + {s}]. Cells: median \
          over the finished seeds; GM_θ is the factor the azimuth loop's gain may grow by (∞: \
          no phase crossover with |L| < 1); a conditionally stable loop also has a phase \
          crossover where |L| > 1 (a lower gain margin: the gain may not shrink below it); Ms \
          is the larger of the two loops'; MC ratio = the worst passing draw's ISE over the \
          nominal ISE; failures are summed over the seeds' draws.\n",
+        plan.study.name(),
+        if plan.study == super::Study::RobustLimits {
+            format!(
+                "Both controllers were tuned under the same robustness specs, rejected before \
+                 their run when a sampled loop violates one: `{}`.\n\n",
+                super::ROBUSTNESS_SPECS.trim().replace('\n', ", ")
+            )
+        } else {
+            String::new()
+        },
         super::LIMITS_DRAWS,
         s = super::LIMITS_SPREAD
     );
@@ -441,10 +455,10 @@ fn limits_section(
                 }
                 let mut robust = Vec::new();
                 for r in &chosen {
-                    robust.push(run_robustness(r)?);
+                    robust.push(run_robustness(r, plan.study)?);
                 }
                 let margin = |v: &serde_json::Value, i: usize, key: &str| {
-                    v["continuous_margins"][i][key]
+                    v["sampled_margins"][i][key]
                         .as_f64()
                         .unwrap_or(f64::INFINITY)
                 };
@@ -468,7 +482,7 @@ fn limits_section(
                 let conditional = robust
                     .iter()
                     .filter(|v| {
-                        v["continuous_margins"][1]["lower_gain_margin"]
+                        v["sampled_margins"][1]["lower_gain_margin"]
                             .as_f64()
                             .is_some()
                     })
