@@ -98,6 +98,42 @@ fn the_robustness_command_writes_its_table_json_and_plot() {
     assert!(csv.starts_with("draw,M,Iv,Iw,c,mu,"));
     let svg = std::fs::read_to_string(out.join("robustness.svg")).unwrap();
     assert!(svg.contains("<svg") && svg.contains("nominal parameters"));
+    // The frequency pictures and their table: each loop's rows end at the Nyquist limit
+    // π/Ts (Ts = 1 ms), and |S| = 1/|1 + L|, |T| = |L|/|1 + L| of the tabulated L. (The
+    // values themselves are checked against python-control in tests/python.)
+    for (name, needle) in [
+        ("bode_velocity.svg", "Nyquist limit"),
+        ("bode_azimuth.svg", "phase margin PM"),
+        ("nyquist_velocity.svg", "critical point"),
+        ("nyquist_azimuth.svg", "Ms circle"),
+    ] {
+        let svg = std::fs::read_to_string(out.join(name)).unwrap();
+        assert!(svg.contains("<svg") && svg.contains(needle), "{name}");
+    }
+    let table = std::fs::read_to_string(out.join("frequency_response.csv")).unwrap();
+    let mut lines = table.lines();
+    assert_eq!(
+        lines.next(),
+        Some("omega,loop,re_L,im_L,mag_L_db,phase_L_deg,mag_S,mag_T")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    for which in ["velocity", "azimuth"] {
+        let last = rows.iter().rfind(|r| r[1] == which).unwrap();
+        let omega: f64 = last[0].parse().unwrap();
+        assert!(
+            (omega * 1e-3 / std::f64::consts::PI - 1.0).abs() < 1e-12,
+            "{last:?}"
+        );
+    }
+    for r in &rows {
+        let v: Vec<f64> = [2, 3, 6, 7]
+            .iter()
+            .map(|&i| r[i].parse().unwrap())
+            .collect();
+        let (l, one_plus) = (v[0].hypot(v[1]), (1.0 + v[0]).hypot(v[1]));
+        assert!((v[2] * one_plus - 1.0).abs() < 1e-12, "{r:?}");
+        assert!((v[3] * one_plus / l - 1.0).abs() < 1e-12, "{r:?}");
+    }
     let bad = dir.path().join("bad");
     fails_naming(
         &[

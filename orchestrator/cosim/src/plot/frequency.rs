@@ -180,35 +180,12 @@ fn num(x: f64) -> String {
 /// The legend rows of the margins (those that exist).
 fn margin_entries(m: &MarginMarks) -> Vec<Entry> {
     // (mark, swatch, name, where, in degrees)
+    #[rustfmt::skip]
     let rows = [
-        (
-            m.gain_margin,
-            Swatch::Dot(BLACK),
-            "gain margin GM",
-            "at ω_p =",
-            false,
-        ),
-        (
-            m.lower_gain_margin,
-            Swatch::Ring(BLACK),
-            "lower gain margin",
-            "at",
-            false,
-        ),
-        (
-            m.phase_margin,
-            Swatch::Dot(FOURTH),
-            "phase margin PM",
-            "at ω_c =",
-            true,
-        ),
-        (
-            m.sensitivity_peak,
-            Swatch::Ring(SECOND),
-            "sensitivity peak Ms",
-            "at",
-            false,
-        ),
+        (m.gain_margin, Swatch::Dot(BLACK), "gain margin GM", "at ω_p =", false),
+        (m.lower_gain_margin, Swatch::Ring(BLACK), "lower gain margin", "at", false),
+        (m.phase_margin, Swatch::Dot(FOURTH), "phase margin PM", "at ω_c =", true),
+        (m.sensitivity_peak, Swatch::Ring(SECOND), "sensitivity peak Ms", "at", false),
     ];
     rows.into_iter()
         .filter_map(|(mark, swatch, name, at, degrees)| {
