@@ -10,16 +10,18 @@ closed-loop run, over the same ten coordinates and bounds (the defaults of ``fop
 the same budget of cost evaluations per run (``--particles`` x ``--iterations``, 40 x 60 = 2400
 by default, paper Table 1):
 
-``pso``       the paper's tuner, ``fopid.tune`` (Table 1: c1 = 1.0, c2 = 1.3, inertia
-              0.9 -> 0.3, periodic boundary, velocity clamp 0.5 of each range, exact pruning),
+``pso``       the default tuner, ``fopid.tune`` (Table 1: c1 = 1.0, c2 = 1.3, inertia
+              0.9 -> 0.3, velocity clamp 0.5 of each range, exact pruning; the default
+              ``clamp`` boundary; failed particles ranked by infeasibility, Deb's rule),
               one thread. Its evaluations go through the ``evaluator`` hook so that every one is
               recorded in order (the result is bit-identical to a plain ``fopid.tune``; checked).
               A pruned evaluation stopped once its partial ISE exceeded the particle's own best
               (>= the swarm's best), so it cannot lower the best-so-far.
-``pso-clamp`` the same with ``[pso] boundary = "clamp"`` (a particle leaving the box stops on
-              its face instead of re-entering at the opposite face): the best gains found lie on
-              the box's faces (azimuth Kp at its upper bound 1000, for example), which the
-              periodic boundary cannot hold.
+``pso-periodic`` the same with ``[pso] boundary = "periodic"``, the paper's rule (a particle
+              leaving the box re-enters at the opposite face): the best gains lie on the box's
+              faces (azimuth Kp at its upper bound 1000, for example), which it cannot hold.
+``pso-clamp`` the same with ``[pso] boundary = "clamp"`` written out (the default; kept so
+              that the first study's runs stay addressable).
 ``tpe``       ``optuna.samplers.TPESampler(seed=seed)``, optuna's defaults (multivariate TPE
               for one objective, 10 random start-up trials), 2400 trials.
 ``cmaes``     ``optuna.samplers.CmaEsSampler(seed=seed)``, optuna's defaults (mean at the box
@@ -38,10 +40,14 @@ by default, paper Table 1):
               ``numpy.random.seed(seed)`` (pyswarms draws from numpy's global generator).
 ``random``    ``optuna.samplers.RandomSampler(seed=seed)``: uniform random search, the baseline.
 
-A run that diverges or fails has cost +inf. ``fopid.tune`` handles that itself; optuna and
-pyswarms are given a finite penalty instead (``--penalty``, 1e12 by default). All three only
-compare or rank costs (TPE splits the trials by sorted cost, CMA-ES weights by rank, pyswarms
-compares), so any penalty above every finite cost gives the same run. 1e3 is not enough: a
+A run that diverges or fails has cost +inf. ``fopid.tune`` handles that itself (Deb's rule on
+the evaluations' infeasibility); optuna is given ``Objective.penalised(x)``: the cost when the
+run completes, else ``PENALTY (1 + s/(1 + s))`` for its infeasibility s (for a divergence
+2 - t*/T: how early it diverged), graded, in (1e12, 2e12]. ``--flat-penalty`` gives optuna
+and pyswarms the first study's flat ``--penalty`` (1e12) for every failure instead (pyswarms
+always gets it). All these samplers only compare or rank costs (TPE splits the trials by
+sorted cost, CMA-ES weights by rank, pyswarms compares), so any flat penalty above every
+finite cost gives the same run; the graded one orders the failures. 1e3 is not enough: a
 run can stay finite with a large error (up to 1.2e4 seen); 1e12 is above anything a run that
 does not diverge can reach (|v| <= 100 m/s and |omega| <= 1000 rad/s for at most 60 s bound
 ISE_v by 6.1e5 and ISE_theta by about 2.2e11). The largest finite cost seen is recorded per run
@@ -81,7 +87,11 @@ The whole default study (5 experiments x 7 tuners x 5 seeds = 175 runs) took abo
 2 shared cores (docs/tuning.md); most of it is ``tpe`` (optuna's sampler time), ``cmaes-warm``
 and ``pso-clamp`` (their evaluations stay stable and run to the end).
 ``--seeds 0 1 2`` (default 0-4), ``--experiments``, ``--tuners`` select a subset;
-``--report-only`` rewrites results.json and results.md from the runs already there. Every run
+``--report-only`` rewrites results.json and results.md from the runs already there;
+``--table`` writes table.md: per experiment the default PSO's median over the seeds against
+the best known cost (best_known.json next to this script, or lower if a run here found lower),
+the ratio, whether it is within 1 %, and in how many seeds ``tpe`` and ``cmaes`` found a stable
+point. Every run
 uses one core (``--jobs`` runs at once, one process each).
 """
 
@@ -101,7 +111,10 @@ import tempfile
 import time
 
 EXPERIMENTS = ["circular", "linear", "sinusoidal", "bending", "square"]
-TUNERS = ["pso", "pso-clamp", "tpe", "cmaes", "cmaes-warm", "pyswarms", "random"]
+TUNERS = ["pso", "pso-periodic", "pso-clamp", "tpe", "cmaes", "cmaes-warm", "pyswarms",
+          "random"]
+DEFAULT_BOUNDARY = "clamp"  # fopid.tune's default (fopid_robot::pso_settings::DEFAULT_BOUNDARY)
+BEST_KNOWN = os.path.join(os.path.dirname(os.path.abspath(__file__)), "best_known.json")
 WARM_FRACTION = 0.1  # cmaes-warm: share of the budget spent on the random start
 # The paper's PSO (Table 1); pyswarms is given the same swarm.
 C1, C2, W_START, W_END, VELOCITY_CLAMP = 1.0, 1.3, 0.9, 0.3, 0.5
@@ -153,21 +166,22 @@ def run_paths(out: str, experiment: str, tuner: str, seed: int) -> tuple[str, st
 def settings_of(tuner: str, args) -> dict:
     """Everything besides (experiment, seed) that determines a run's result."""
     s = {"tuner": tuner, "budget": args.particles * args.iterations, "method": None}
-    if tuner in ("pso", "pso-clamp"):
+    penalty = args.penalty if args.flat_penalty else "graded: Objective.penalised"
+    if tuner in ("pso", "pso-clamp", "pso-periodic"):
         s.update(particles=args.particles, iterations=args.iterations, prune=True,
-                 pso="fopid.tune defaults (paper Table 1)")
-        if tuner == "pso-clamp":
-            s.update(boundary="clamp")
+                 pso="fopid.tune defaults (paper Table 1, clamp boundary, Deb's rule)")
+        if tuner != "pso":
+            s.update(boundary=tuner.removeprefix("pso-"))
     elif tuner == "random":
-        s.update(sampler="optuna RandomSampler(seed)", penalty=args.penalty)
+        s.update(sampler="optuna RandomSampler(seed)", penalty=penalty)
     elif tuner == "tpe":
-        s.update(sampler="optuna TPESampler(seed) defaults", penalty=args.penalty)
+        s.update(sampler="optuna TPESampler(seed) defaults", penalty=penalty)
     elif tuner == "cmaes":
-        s.update(sampler="optuna CmaEsSampler(seed) defaults", penalty=args.penalty)
+        s.update(sampler="optuna CmaEsSampler(seed) defaults", penalty=penalty)
     elif tuner == "cmaes-warm":
         s.update(sampler=f"optuna RandomSampler(seed) for {WARM_FRACTION:g} of the budget, "
                  "then CmaEsSampler(seed, x0 = best random point) defaults",
-                 penalty=args.penalty)
+                 penalty=penalty)
     elif tuner == "pyswarms":
         s.update(particles=args.particles, iterations=args.iterations, penalty=args.penalty,
                  c1=C1, c2=C2, w_start=W_START, w_end=W_END,
@@ -206,6 +220,16 @@ class Recorder:
         self.add("completed" if math.isfinite(c) else "failed", c, x)
         return c
 
+    def penalised(self, x) -> float:
+        """One full evaluation, as ``Objective.penalised``: the cost, or the graded penalty
+        (>= PENALTY, above every finite cost) for a failure."""
+        t = time.perf_counter()
+        p = self.objective.penalised(list(x))
+        self.eval_seconds += time.perf_counter() - t
+        completed = p < self.objective.PENALTY
+        self.add("completed" if completed else "failed", p if completed else math.inf, x)
+        return p
+
     def many(self, positions):
         t = time.perf_counter()
         costs = self.objective.costs(positions, threads=1)
@@ -233,7 +257,7 @@ def tune_pso(experiment, seed, args, rec, boundary=None):
         t = time.perf_counter()
         out = [obj.evaluate(list(x), prune_above) for x, prune_above in points]
         rec.eval_seconds += time.perf_counter() - t
-        for (x, _), (status, cost, _detail) in zip(points, out):
+        for (x, _), (status, cost, _detail, _infeasibility) in zip(points, out):
             rec.add(status, cost, x)
         return out
 
@@ -247,13 +271,17 @@ def tune_pso(experiment, seed, args, rec, boundary=None):
     if result["best_cost"] != rec.best_cost:
         raise RuntimeError(f"fopid.tune's best cost {result['best_cost']!r} is not the best "
                            f"recorded evaluation {rec.best_cost!r}")
-    if result["summary"]["pso"].get("boundary", "").lower() != (boundary or "periodic"):
+    if result["summary"]["pso"].get("boundary", "").lower() != (boundary or DEFAULT_BOUNDARY):
         raise RuntimeError(f"fopid.tune ran with boundary {result['summary']['pso']!r}")
     return {"fopid_tune_best_cost": result["best_cost"]}
 
 
 def tune_pso_clamp(experiment, seed, args, rec):
     return tune_pso(experiment, seed, args, rec, boundary="clamp")
+
+
+def tune_pso_periodic(experiment, seed, args, rec):
+    return tune_pso(experiment, seed, args, rec, boundary="periodic")
 
 
 def _quiet_optuna():
@@ -272,6 +300,8 @@ def tune_optuna(sampler, experiment, seed, args, rec):
 
     def objective(trial):
         x = [trial.suggest_float(n, lo, hi) for n, lo, hi in zip(names, lower, upper)]
+        if not args.flat_penalty:
+            return rec.penalised(x)
         c = rec.full(x)
         return c if math.isfinite(c) else penalty
 
@@ -313,13 +343,15 @@ def tune_cmaes_warm(experiment, seed, args, rec):
 
         def objective(trial):
             x = [trial.suggest_float(n_, lo, hi) for n_, lo, hi in zip(names, lower, upper)]
+            if not args.flat_penalty:
+                return rec.penalised(x)
             c = rec.full(x)
             return c if math.isfinite(c) else penalty
         study["study"].optimize(objective, n_trials=n, gc_after_trial=False)
 
     run(optuna.samplers.RandomSampler(seed=seed), n_random)
     s = study["study"]
-    x0 = s.best_params if s.best_value < args.penalty else None
+    x0 = s.best_params if s.best_value < rec.objective.PENALTY else None
     x0_cost = s.best_value if x0 is not None else None
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)  # x0 is deprecated since optuna 4.9
@@ -362,7 +394,8 @@ def tune_pyswarms(experiment, seed, args, rec):
     return {}
 
 
-TUNER_FUNCTIONS = {"pso": tune_pso, "pso-clamp": tune_pso_clamp, "tpe": tune_tpe,
+TUNER_FUNCTIONS = {"pso": tune_pso, "pso-clamp": tune_pso_clamp,
+                   "pso-periodic": tune_pso_periodic, "tpe": tune_tpe,
                    "cmaes": tune_cmaes, "cmaes-warm": tune_cmaes_warm,
                    "pyswarms": tune_pyswarms, "random": tune_random}
 
@@ -524,6 +557,59 @@ def report(args) -> dict:
     return aggregate
 
 
+def load_run(args, experiment, tuner, seed):
+    path, _ = run_paths(args.out, experiment, tuner, seed)
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
+
+
+def table(args) -> None:
+    """table.md: the default tuner against the best known cost, and optuna's cold starts."""
+    with open(BEST_KNOWN) as f:
+        known = json.load(f)["experiments"]
+    # A best known cost holds for one objective: an entry whose method is not the runs' is
+    # ignored.
+    lines = [f"| experiment | best known (source) | default PSO median of {len(args.seeds)} "
+             f"seeds [min–max] | median / best known | within 1 % | tpe: seeds with a stable "
+             f"point | cmaes: seeds with a stable point |", "|---|---|---|---|---|---|---|"]
+    for experiment in args.experiments:
+        runs = {t: [load_run(args, experiment, t, s) for s in args.seeds]
+                for t in ("pso", "tpe", "cmaes")}
+        entry = known.get(experiment, {})
+        methods = {r["settings"]["method"] for rs in runs.values() for r in rs if r is not None}
+        if methods and entry.get("method") not in methods:
+            entry = {}  # the file's best is of another objective (another method)
+        best = entry.get("cost")
+        source = entry.get("source", "none")
+        # A lower cost found by any run here (same objective and box) replaces the file's.
+        found = [r for t in TUNERS for r in (load_run(args, experiment, t, s) for s in args.seeds)
+                 if r is not None and r["best_cost"] is not None]
+        for r in found:
+            if best is None or r["best_cost"] < best:
+                best, source = r["best_cost"], f"{r['tuner']} seed {r['seed']}, this study"
+        pso = [r["best_cost"] if r["best_cost"] is not None else math.inf
+               for r in runs["pso"] if r is not None]
+        if len(pso) == len(args.seeds) and best is not None:
+            median = statistics.median(pso)
+            ratio = median / best
+            cells = (f"{median:.6g} [{min(pso):.6g}–{max(pso):.6g}]", f"{ratio:.4f}",
+                     "yes" if ratio <= 1.01 else "no")
+        else:
+            cells = (f"{len(pso)} of {len(args.seeds)} seeds run", "—", "—")
+
+        def stable(tuner):
+            rs = [r for r in runs[tuner] if r is not None]
+            if not rs:
+                return "not run"
+            found = sum(1 for r in rs if r["best_cost"] is not None)
+            return f"{found}/{len(rs)}"
+        lines.append(f"| {experiment} | {fmt(best, 6)} ({source}) | " + " | ".join(cells)
+                     + f" | {stable('tpe')} | {stable('cmaes')} |")
+    atomic_write(os.path.join(args.out, "table.md"), "\n".join(lines) + "\n")
+
+
 # ----------------------------------------------------------------------------- main
 
 def parse_args(argv=None):
@@ -544,8 +630,14 @@ def parse_args(argv=None):
                    "particles x iterations evaluations")
     p.add_argument("--iterations", type=int, default=60, help="PSO iterations (default 60)")
     p.add_argument("--penalty", type=float, default=1e12,
-                   help="cost given to optuna and pyswarms for a failed (diverged) run "
-                   "(default 1e12, above any finite cost)")
+                   help="flat cost given to pyswarms (and with --flat-penalty to optuna) for "
+                   "a failed (diverged) run (default 1e12, above any finite cost)")
+    p.add_argument("--flat-penalty", action="store_true",
+                   help="give optuna the flat --penalty for every failure, as the first "
+                   "study did, instead of the graded Objective.penalised")
+    p.add_argument("--table", action="store_true",
+                   help="also write table.md: the default PSO's median against the best "
+                   "known cost, and the seeds in which tpe and cmaes found a stable point")
     p.add_argument("--target", nargs="+", type=float, default=[1.1], metavar="F",
                    help="report the evaluations needed to reach F x the best cost found on "
                    "the experiment (default 1.1; several allowed)")
@@ -598,6 +690,9 @@ def main(argv=None) -> int:
                       f"{future.result()}", flush=True)
     report(args)
     print(open(os.path.join(args.out, "results.md")).read(), end="")
+    if args.table:
+        table(args)
+        print(open(os.path.join(args.out, "table.md")).read(), end="")
     return 0
 
 
