@@ -315,8 +315,8 @@ pub fn limits_tables(h: f64, study: Study) -> Result<String, ReproductionError> 
     Ok(format!(
         "\n# The limits study (docs/realism.md): 24 V DC motors and an effort-aware cost.\n\
          [robot.motor]\n{motor}\n[pso]\neffort_weight = {LIMITS_EFFORT_WEIGHT:e}\n\
-         rate_weight = {LIMITS_RATE_WEIGHT:e}\n[pso.bounds]\nkp_v = [0.0, {kp_limit}]\n\
-         kd_v = [0.0, {kd_limit}]\n{}",
+         rate_weight = {LIMITS_RATE_WEIGHT:e}\n{}[pso.bounds]\nkp_v = [0.0, {kp_limit}]\n\
+         kd_v = [0.0, {kd_limit}]\n",
         if study == Study::RobustLimits {
             format!("constraints = \"reject\"\n[pso.robustness]\n{ROBUSTNESS_SPECS}")
         } else {
