@@ -3,7 +3,8 @@
 //! frequencies, a value read off a curve at a frequency.
 use std::ops::Range;
 
-use super::frequency::ReIm;
+/// A complex number as (real part, imaginary part).
+pub type ReIm = (f64, f64);
 
 /// arg L in degrees along the frequencies, unwrapped: at the first frequency the value in
 /// (−270°, 90°] (a loop's low-frequency phase: down to −270° for an integrating plant under a

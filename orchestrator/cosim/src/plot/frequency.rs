@@ -16,14 +16,11 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::curves::{at_frequency, clip_polyline, unwrapped_phase_deg};
+use super::curves::{ReIm, at_frequency, clip_polyline, unwrapped_phase_deg};
 use super::{
     ACTUAL, FOURTH, Frame, PlotError, REFERENCE, SECOND, THIRD, draw_err, equal_aspect, mesh,
     svg_sized,
 };
-
-/// A complex number as (real part, imaginary part).
-pub type ReIm = (f64, f64);
 
 /// A margin's position: the frequency ω (rad/s) and the margin's value there.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -30,10 +30,10 @@ use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
 pub use cost_charts::{best_cost_comparison_svg, convergence_svg, robustness_svg};
-pub use curves::{clip_polyline, unwrapped_phase_deg};
+pub use curves::{ReIm, clip_polyline, unwrapped_phase_deg};
 use data::data_error;
 pub use data::{ConvergenceRow, Trajectory, convergence_from_csv, numeric_columns, numeric_rows};
-pub use frequency::{LoopResponse, MarginMarks, Mark, ReIm, bode_svg, nyquist_svg};
+pub use frequency::{LoopResponse, MarginMarks, Mark, bode_svg, nyquist_svg};
 pub use scene::{Scene, arena_walls, box_corners, obstacle_distance, outline};
 
 /// Why a plot could not be made; the message names the file or the data at fault.
