@@ -145,6 +145,9 @@ fn an_effort_aware_tune_of_the_main_job_stays_in_a_24_v_range() {
     let pso = scenario.pso.as_mut().unwrap();
     pso.effort_weight = Some(1e-5);
     pso.max_abs_u = Some(24.0);
+    // The 24 V bound is a hard limit here: a penalty would let a slightly better ISE buy a
+    // slightly larger input (24.185 V was seen), so the bound rejects instead.
+    pso.constraints = Some(fopid_robot::cost::ConstraintHandling::Reject);
     let tmp = tempfile::tempdir().unwrap();
     let request = TuneRequest {
         particles: Some(PARTICLES),
