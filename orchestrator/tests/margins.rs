@@ -3,25 +3,10 @@
 //!
 //! Plants (paper eq. 14 with eq. 16–17): velocity G_v = K/(s + p), K = 2 b1, p = −a1; azimuth
 //! G_φ = K/(s (s + p)), K = 2 b2, p = −a2.
-use fopid_fmu::core::Parameters;
+use crate::common::{integer_pid, rel};
 use fopid_robot::plant::RobotParameters;
 use fopid_studies::loop_robustness::margins::{LinearPlant, Loop, margins};
 use rapier_world::DcMotor;
-
-fn pid(kp: f64, ki: f64, kd: f64) -> Parameters {
-    Parameters {
-        kp,
-        ki,
-        kd,
-        lambda: 1.0,
-        mu: 1.0,
-        ..Parameters::default()
-    }
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
 
 #[test]
 fn pi_cancelling_the_velocity_pole_is_an_integrator() {
@@ -33,11 +18,17 @@ fn pi_cancelling_the_velocity_pole_is_an_integrator() {
     let m = margins(
         &LinearPlant::new(&p),
         Loop::Velocity,
-        &pid(kp, kp * pole, 0.0),
+        &integer_pid(kp, kp * pole, 0.0),
     );
-    assert!(rel(m.gain_crossover.unwrap(), kp * k) < 1e-9, "{m:?}");
-    assert!((m.phase_margin_deg.unwrap() - 90.0).abs() < 1e-6, "{m:?}");
-    assert_eq!(m.gain_margin, f64::INFINITY);
+    assert!(
+        rel(m.crossings.gain_crossover.unwrap(), kp * k) < 1e-9,
+        "{m:?}"
+    );
+    assert!(
+        (m.crossings.phase_margin_deg.unwrap() - 90.0).abs() < 1e-6,
+        "{m:?}"
+    );
+    assert_eq!(m.crossings.gain_margin, f64::INFINITY);
     assert!(
         m.sensitivity_peak <= 1.0 && m.sensitivity_peak > 0.9999,
         "{m:?}"
@@ -53,14 +44,21 @@ fn proportional_azimuth_loop_has_the_second_order_margins() {
     for kp in [0.5, 5.0, 50.0] {
         let g = kp * k;
         let wc = ((-pole * pole + (pole.powi(4) + 4.0 * g * g).sqrt()) / 2.0).sqrt();
-        let m = margins(&LinearPlant::new(&p), Loop::Azimuth, &pid(kp, 0.0, 0.0));
-        assert!(rel(m.gain_crossover.unwrap(), wc) < 1e-9, "Kp {kp}: {m:?}");
+        let m = margins(
+            &LinearPlant::new(&p),
+            Loop::Azimuth,
+            &integer_pid(kp, 0.0, 0.0),
+        );
+        assert!(
+            rel(m.crossings.gain_crossover.unwrap(), wc) < 1e-9,
+            "Kp {kp}: {m:?}"
+        );
         let pm = 90.0 - (wc / pole).atan().to_degrees();
         assert!(
-            (m.phase_margin_deg.unwrap() - pm).abs() < 1e-6,
+            (m.crossings.phase_margin_deg.unwrap() - pm).abs() < 1e-6,
             "Kp {kp}: {m:?} vs {pm}"
         );
-        assert_eq!(m.gain_margin, f64::INFINITY);
+        assert_eq!(m.crossings.gain_margin, f64::INFINITY);
         // Ms against a dense evaluation of the closed form |s (s + p) / (s (s + p) + g)|.
         let ms = (0..2_000_000)
             .map(|i| {
@@ -111,12 +109,15 @@ fn integral_control_of_the_motor_driven_velocity_has_the_classic_gain_margin() {
     let plant = LinearPlant::new(&p);
     assert_eq!(plant.states(), 5);
     let ki = 50.0;
-    let m = margins(&plant, Loop::Velocity, &pid(0.0, ki, 0.0));
+    let m = margins(&plant, Loop::Velocity, &integer_pid(0.0, ki, 0.0));
     assert!(
-        rel(m.phase_crossover.unwrap(), product.sqrt()) < 1e-9,
+        rel(m.crossings.phase_crossover.unwrap(), product.sqrt()) < 1e-9,
         "{m:?}"
     );
-    assert!(rel(m.gain_margin, product * sum / (ki * k)) < 1e-8, "{m:?}");
+    assert!(
+        rel(m.crossings.gain_margin, product * sum / (ki * k)) < 1e-8,
+        "{m:?}"
+    );
     // Without inductance the same loop is first order: no phase crossover.
     let resistive = RobotParameters {
         motor: Some(DcMotor {
@@ -128,7 +129,7 @@ fn integral_control_of_the_motor_driven_velocity_has_the_classic_gain_margin() {
     let m = margins(
         &LinearPlant::new(&resistive),
         Loop::Velocity,
-        &pid(0.0, ki, 0.0),
+        &integer_pid(0.0, ki, 0.0),
     );
-    assert_eq!(m.gain_margin, f64::INFINITY);
+    assert_eq!(m.crossings.gain_margin, f64::INFINITY);
 }

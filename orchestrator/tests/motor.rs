@@ -8,6 +8,7 @@
 //! I_w φ̈ + (c + G²k_t²/R) φ̇ = (G k_t/R) V − r D. For a robot driven straight (both wheels at
 //! V) the chassis adds M r²/2 per wheel to the inertia (eq. 10), so
 //! v(t) = v_∞ (1 − e^(−t/τ_m)), τ_m = (M r² + 2 I_w)/(2 c_V), v_∞ = r φ̇_nl.
+use crate::common::rel;
 use fopid_cosim::master::{Controllers, RunOptions, from_scenario};
 use fopid_robot::plant::{InitialState, PaperRobot, Plant, RapierRobot, RobotParameters};
 use fopid_robot::scenario::{PlantKind, Scenario};
@@ -47,10 +48,6 @@ fn run(plant: &mut dyn Plant, u: [f64; 2], h: f64, steps: u64) {
     for _ in 0..steps {
         plant.advance(u[0], u[1], h).unwrap();
     }
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
 }
 
 #[test]

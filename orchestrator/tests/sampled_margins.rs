@@ -4,6 +4,7 @@
 //! Velocity plant (paper eq. 14 with eq. 16–17): G_v = k/(s + p), k = 2 b1, p = −a1. Its
 //! zero-order hold at Ts: x_{k+1} = ad x_k + bd u_k with ad = e^{a1 Ts},
 //! bd = k ∫₀^Ts e^{a1 τ} dτ = 2 b1 (ad − 1)/a1, so G_zoh(z) = bd/(z − ad).
+use crate::common::{integer_pid, rel};
 use fopid_fmu::core::{Method, Parameters};
 use fopid_robot::plant::RobotParameters;
 use fopid_studies::loop_robustness::margins::{LinearPlant, Loop, controller_response, margins};
@@ -12,21 +13,6 @@ use fopid_studies::loop_robustness::sampled::{
 };
 
 type C64 = Complex<f64>;
-
-fn pid(kp: f64, ki: f64, kd: f64) -> Parameters {
-    Parameters {
-        kp,
-        ki,
-        kd,
-        lambda: 1.0,
-        mu: 1.0,
-        ..Parameters::default()
-    }
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
 
 /// (ad, bd) of the velocity plant's zero-order hold (module docs).
 fn zoh_velocity(p: &RobotParameters, ts: f64) -> (f64, f64) {
@@ -41,12 +27,22 @@ fn proportional_velocity_loop_continuous_margins_are_first_order() {
     let p = RobotParameters::default();
     let (k, pole) = (2.0 * p.b1(), -p.a1());
     for kp in [5.0, 50.0, 5789.0] {
-        let m = margins(&LinearPlant::new(&p), Loop::Velocity, &pid(kp, 0.0, 0.0));
+        let m = margins(
+            &LinearPlant::new(&p),
+            Loop::Velocity,
+            &integer_pid(kp, 0.0, 0.0),
+        );
         let wc = ((kp * k).powi(2) - pole * pole).sqrt();
-        assert!(rel(m.gain_crossover.unwrap(), wc) < 1e-9, "Kp {kp}: {m:?}");
+        assert!(
+            rel(m.crossings.gain_crossover.unwrap(), wc) < 1e-9,
+            "Kp {kp}: {m:?}"
+        );
         let pm = 180.0 - (wc / pole).atan().to_degrees();
-        assert!((m.phase_margin_deg.unwrap() - pm).abs() < 1e-6, "{m:?}");
-        assert_eq!(m.gain_margin, f64::INFINITY);
+        assert!(
+            (m.crossings.phase_margin_deg.unwrap() - pm).abs() < 1e-6,
+            "{m:?}"
+        );
+        assert_eq!(m.crossings.gain_margin, f64::INFINITY);
         let at_edge = 1e5 / (1e5 * 1e5 + (pole + kp * k).powi(2)).sqrt()
             * (1.0 + (pole / 1e5).powi(2)).sqrt();
         assert!(
@@ -71,21 +67,29 @@ fn sampled_proportional_velocity_loop_has_the_first_order_closed_forms() {
     let plant = LinearPlant::new(&p);
     let deadbeat = ad / bd;
     for kp in [5.0, 100.0, 0.5 * deadbeat, deadbeat, 1.5 * deadbeat] {
-        let m = sampled_margins(&plant, Loop::Velocity, &pid(kp, 0.0, 0.0));
+        let m = sampled_margins(&plant, Loop::Velocity, &integer_pid(kp, 0.0, 0.0));
         let g = kp * bd;
         let c = ad - g;
         assert!(m.stable && m.warnings.is_empty(), "Kp {kp}: {m:?}");
         assert!(m.encirclement_count.abs() < 0.01, "Kp {kp}: {m:?}");
-        assert!(rel(m.gain_margin, (1.0 + ad) / g) < 1e-9, "Kp {kp}: {m:?}");
-        assert!(rel(m.phase_crossover.unwrap(), std::f64::consts::PI / ts) < 1e-12);
+        assert!(
+            rel(m.crossings.gain_margin, (1.0 + ad) / g) < 1e-9,
+            "Kp {kp}: {m:?}"
+        );
+        assert!(
+            rel(
+                m.crossings.phase_crossover.unwrap(),
+                std::f64::consts::PI / ts
+            ) < 1e-12
+        );
         let theta = ((1.0 + ad * ad - g * g) / (2.0 * ad)).acos();
         assert!(
-            rel(m.gain_crossover.unwrap(), theta / ts) < 1e-9,
+            rel(m.crossings.gain_crossover.unwrap(), theta / ts) < 1e-9,
             "Kp {kp}: {m:?}"
         );
         let pm = 180.0 - (C64::from_polar(1.0, theta) - ad).arg().to_degrees();
         assert!(
-            (m.phase_margin_deg.unwrap() - pm).abs() < 1e-6,
+            (m.crossings.phase_margin_deg.unwrap() - pm).abs() < 1e-6,
             "Kp {kp}: {m:?} vs {pm}"
         );
         let ms = ((1.0 - ad) / (1.0 - c).abs()).max((1.0 + ad) / (1.0 + c).abs());
@@ -95,13 +99,13 @@ fn sampled_proportional_velocity_loop_has_the_first_order_closed_forms() {
             rel(m.complementary_peak, mt) < 1e-9,
             "Kp {kp}: {m:?} vs {mt}"
         );
-        assert_eq!(m.lower_gain_margin, None);
+        assert_eq!(m.crossings.lower_gain_margin, None);
     }
     // Beyond (1 + ad)/bd the root c < −1: unstable (one root outside), GM < 1 reported.
     let m = sampled_margins(
         &plant,
         Loop::Velocity,
-        &pid(1.2 * (1.0 + ad) / bd, 0.0, 0.0),
+        &integer_pid(1.2 * (1.0 + ad) / bd, 0.0, 0.0),
     );
     assert!(!m.stable && m.unstable_roots == 1, "{m:?}");
     assert!((m.encirclement_count - 1.0).abs() < 0.01, "{m:?}");
@@ -116,10 +120,13 @@ fn sampled_pi_velocity_loop_gain_margin_is_at_the_nyquist_limit() {
     let (ad, bd) = zoh_velocity(&p, ts);
     let plant = LinearPlant::new(&p);
     let (kp, ki) = (100.0, 2000.0);
-    let m = sampled_margins(&plant, Loop::Velocity, &pid(kp, ki, 0.0));
+    let m = sampled_margins(&plant, Loop::Velocity, &integer_pid(kp, ki, 0.0));
     assert!(m.stable && m.warnings.is_empty(), "{m:?}");
     let l_nyquist = (kp + ki * ts / 2.0) * bd / (1.0 + ad);
-    assert!(rel(m.gain_margin, 1.0 / l_nyquist) < 1e-9, "{m:?}");
+    assert!(
+        rel(m.crossings.gain_margin, 1.0 / l_nyquist) < 1e-9,
+        "{m:?}"
+    );
 }
 
 #[test]
@@ -178,7 +185,7 @@ fn encirclement_count_is_the_number_of_closed_loop_eigenvalues_outside_the_circl
                     .iter()
                     .filter(|l| l.norm() > 1.0 + 1e-12)
                     .count() as i64;
-                let sm = sampled_margins(&plant, which, &pid(kp, 0.0, 0.0));
+                let sm = sampled_margins(&plant, which, &integer_pid(kp, 0.0, 0.0));
                 assert_eq!(
                     sm.unstable_roots, outside,
                     "{which:?} Kp {kp} ({n} states): {sm:?}"
@@ -215,7 +222,7 @@ fn papers_table2_gains_are_unstable_sampled_and_diverge_in_the_master() {
         "{:?}",
         sampled[0]
     );
-    assert!(continuous[0].gain_crossover.unwrap() > sampled[0].nyquist_frequency);
+    assert!(continuous[0].crossings.gain_crossover.unwrap() > sampled[0].nyquist_frequency);
     assert!(
         sampled[0].warnings.is_empty(),
         "the count is an integer: {:?}",

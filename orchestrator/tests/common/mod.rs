@@ -166,3 +166,21 @@ pub fn small_pruning_pso(prune: bool, threads: usize) -> Pso {
     };
     Pso::new(config, small_gain_space()).expect("the configuration is valid")
 }
+
+/// An integer-order PID (λ = μ = 1, the default derivative filter), the controller of the
+/// margins tests' closed forms.
+pub fn integer_pid(kp: f64, ki: f64, kd: f64) -> fopid_fmu::core::Parameters {
+    fopid_fmu::core::Parameters {
+        kp,
+        ki,
+        kd,
+        lambda: 1.0,
+        mu: 1.0,
+        ..fopid_fmu::core::Parameters::default()
+    }
+}
+
+/// |a − b| / |b|.
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}

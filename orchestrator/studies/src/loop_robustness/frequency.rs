@@ -87,9 +87,9 @@ impl LoopFrequencyResponse {
         let sampled = SampledLoop::new(plant, which, c);
         let nyquist = sampled.nyquist_frequency();
         let lowest_mark = [
-            margins.phase_crossover,
-            margins.lower_phase_crossover,
-            margins.gain_crossover,
+            margins.crossings.phase_crossover,
+            margins.crossings.lower_phase_crossover,
+            margins.crossings.gain_crossover,
             Some(margins.sensitivity_peak_frequency),
         ]
         .into_iter()
@@ -115,13 +115,14 @@ impl LoopFrequencyResponse {
     /// The margins to mark on the pictures.
     fn marks(&self) -> MarginMarks {
         let m = &self.margins;
+        let x = &m.crossings;
         let mark = |omega: Option<f64>, value: Option<f64>| {
             omega.zip(value).map(|(omega, value)| Mark { omega, value })
         };
         MarginMarks {
-            gain_margin: mark(m.phase_crossover, Some(m.gain_margin)),
-            lower_gain_margin: mark(m.lower_phase_crossover, m.lower_gain_margin),
-            phase_margin: mark(m.gain_crossover, m.phase_margin_deg),
+            gain_margin: mark(x.phase_crossover, Some(x.gain_margin)),
+            lower_gain_margin: mark(x.lower_phase_crossover, x.lower_gain_margin),
+            phase_margin: mark(x.gain_crossover, x.phase_margin_deg),
             sensitivity_peak: mark(Some(m.sensitivity_peak_frequency), Some(m.sensitivity_peak)),
         }
     }

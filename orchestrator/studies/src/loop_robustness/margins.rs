@@ -150,6 +150,49 @@ pub struct Margins {
     /// Which loop.
     #[serde(rename = "loop")]
     pub which: Loop,
+    /// Gain and phase margins and their crossovers.
+    #[serde(flatten)]
+    pub crossings: Crossings,
+    /// Sensitivity peak Ms = max |1/(1 + L)|.
+    pub sensitivity_peak: f64,
+    /// Frequency of the peak, rad/s.
+    pub sensitivity_peak_frequency: f64,
+}
+
+/// The margins of `which` loop with controller `c` on `plant`.
+pub fn margins(plant: &LinearPlant, which: Loop, c: &Parameters) -> Margins {
+    let l = |w: f64| controller_response(c, w) * plant.response(which, w);
+    let grid = log_grid(OMEGA_LOW, OMEGA_HIGH, POINTS_PER_DECADE);
+    let values: Vec<C64> = grid.iter().map(|&w| l(w)).collect();
+    let sensitivity = |w: f64| sensitivity_of(&l(w));
+    let peak = refined_peak(&sensitivity, &grid, &values, sensitivity_of);
+    Margins {
+        which,
+        crossings: crossings(&l, &grid, &values),
+        sensitivity_peak: peak.value,
+        sensitivity_peak_frequency: peak.frequency,
+    }
+}
+
+/// `count` points, logarithmically spaced from `low` to `high` inclusive, with
+/// `points_per_decade` per decade (rounded to whole points).
+pub fn log_grid(low: f64, high: f64, points_per_decade: usize) -> Vec<f64> {
+    let decades = (high / low).log10();
+    let count = ((decades * points_per_decade as f64).round() as usize + 1).max(2);
+    (0..count)
+        .map(|i| low * 10f64.powf(decades * i as f64 / (count - 1) as f64))
+        .collect()
+}
+
+/// |S| = |1/(1 + L)| of a loop value L.
+pub(crate) fn sensitivity_of(l: &C64) -> f64 {
+    1.0 / (C64::new(1.0, 0.0) + l).norm()
+}
+
+/// The crossings of a loop response on a grid (module docs): gain margins at the phase
+/// crossovers, the phase margin at the gain crossovers.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Crossings {
     /// Gain margin, as a factor ≥ 1 by which the loop gain may grow (∞: no phase crossover
     /// with |L| < 1; serialised as null).
     pub gain_margin: f64,
@@ -166,56 +209,6 @@ pub struct Margins {
     pub phase_margin_deg: Option<f64>,
     /// Gain crossover ω_c of the phase margin, rad/s.
     pub gain_crossover: Option<f64>,
-    /// Sensitivity peak Ms = max |1/(1 + L)|.
-    pub sensitivity_peak: f64,
-    /// Frequency of the peak, rad/s.
-    pub sensitivity_peak_frequency: f64,
-}
-
-/// The margins of `which` loop with controller `c` on `plant`.
-pub fn margins(plant: &LinearPlant, which: Loop, c: &Parameters) -> Margins {
-    let l = |w: f64| controller_response(c, w) * plant.response(which, w);
-    let grid = log_grid(OMEGA_LOW, OMEGA_HIGH, POINTS_PER_DECADE);
-    let values: Vec<C64> = grid.iter().map(|&w| l(w)).collect();
-    let x = crossings(&l, &grid, &values);
-    let sensitivity = |w: f64| 1.0 / (C64::new(1.0, 0.0) + l(w)).norm();
-    let peak = refined_peak(&sensitivity, &grid, &values, |v| {
-        1.0 / (C64::new(1.0, 0.0) + v).norm()
-    });
-    Margins {
-        which,
-        gain_margin: x.gain_margin,
-        gain_margin_db: 20.0 * x.gain_margin.log10(),
-        phase_crossover: x.phase_crossover,
-        lower_gain_margin: x.lower_gain_margin,
-        lower_phase_crossover: x.lower_phase_crossover,
-        phase_margin_deg: x.phase_margin_deg,
-        gain_crossover: x.gain_crossover,
-        sensitivity_peak: peak.value,
-        sensitivity_peak_frequency: peak.frequency,
-    }
-}
-
-/// `count` points, logarithmically spaced from `low` to `high` inclusive, with
-/// `points_per_decade` per decade (rounded to whole points).
-pub fn log_grid(low: f64, high: f64, points_per_decade: usize) -> Vec<f64> {
-    let decades = (high / low).log10();
-    let count = ((decades * points_per_decade as f64).round() as usize + 1).max(2);
-    (0..count)
-        .map(|i| low * 10f64.powf(decades * i as f64 / (count - 1) as f64))
-        .collect()
-}
-
-/// The crossings of a loop response on a grid (module docs): gain margins at the phase
-/// crossovers, the phase margin at the gain crossovers.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Crossings {
-    pub gain_margin: f64,
-    pub phase_crossover: Option<f64>,
-    pub lower_gain_margin: Option<f64>,
-    pub lower_phase_crossover: Option<f64>,
-    pub phase_margin_deg: Option<f64>,
-    pub gain_crossover: Option<f64>,
 }
 
 impl Crossings {
@@ -225,6 +218,7 @@ impl Crossings {
         let gm = 1.0 / magnitude;
         if gm >= 1.0 && gm < self.gain_margin {
             self.gain_margin = gm;
+            self.gain_margin_db = 20.0 * gm.log10();
             self.phase_crossover = Some(w);
         } else if gm < 1.0 && self.lower_gain_margin.is_none_or(|best| gm > best) {
             self.lower_gain_margin = Some(gm);
@@ -253,6 +247,7 @@ pub(crate) fn refine(f: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
 pub(crate) fn crossings(l: &dyn Fn(f64) -> C64, grid: &[f64], values: &[C64]) -> Crossings {
     let mut x = Crossings {
         gain_margin: f64::INFINITY,
+        gain_margin_db: f64::INFINITY,
         phase_crossover: None,
         lower_gain_margin: None,
         lower_phase_crossover: None,

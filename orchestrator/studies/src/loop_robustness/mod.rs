@@ -180,12 +180,14 @@ impl RobustnessReport {
             self.scenario,
             points.len(),
             100.0 * self.monte_carlo.relative_spread,
-            significant(self.sampled_margins[0].gain_margin),
-            significant(self.sampled_margins[1].gain_margin),
+            significant(self.sampled_margins[0].crossings.gain_margin),
+            significant(self.sampled_margins[1].crossings.gain_margin),
             self.sampled_margins[0]
+                .crossings
                 .phase_margin_deg
                 .map_or("—".into(), |p| format!("{p:.0}°")),
             self.sampled_margins[1]
+                .crossings
                 .phase_margin_deg
                 .map_or("—".into(), |p| format!("{p:.0}°")),
         );

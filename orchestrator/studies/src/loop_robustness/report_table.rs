@@ -1,14 +1,11 @@
 //! The margins part of `robustness.md` and of the printed table: the sampled loop first (the
 //! loop as it runs, [`super::sampled`]), then the continuous-time figures ([`super::margins`]),
 //! each table saying which it is.
-use super::margins::Margins;
+use super::margins::{Crossings, Margins};
 use super::sampled::SampledMargins;
 
 /// The two margin tables, sampled then continuous, with the sampled loops' warnings.
 pub(crate) fn margins_table(sampled: &[SampledMargins; 2], continuous: &[Margins; 2]) -> String {
-    let opt = |x: Option<f64>, unit: &str| {
-        x.map_or("—".to_owned(), |x| format!("{}{unit}", significant(x)))
-    };
     let ts = std::f64::consts::PI / sampled[0].nyquist_frequency;
     let mut t = format!(
         "Sampled loop (as it runs: Ts = {} ms, zero-order hold, z = e^{{jωTs}}, ω ≤ π/Ts):\n\n\
@@ -19,16 +16,11 @@ pub(crate) fn margins_table(sampled: &[SampledMargins; 2], continuous: &[Margins
     );
     for m in sampled {
         t += &format!(
-            "| {:?} | {} ({}) | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {:?} | {} ({}) | {} | {} | {} | {} | {} |\n",
             m.which,
             if m.stable { "yes" } else { "NO" },
             m.unstable_roots,
-            significant(m.gain_margin),
-            significant(m.gain_margin_db),
-            opt(m.phase_crossover, ""),
-            opt(m.lower_gain_margin, ""),
-            opt(m.phase_margin_deg, "°"),
-            opt(m.gain_crossover, ""),
+            crossing_cells(&m.crossings),
             opt(m.phase_slope, ""),
             significant(m.sensitivity_peak),
             significant(m.complementary_peak),
@@ -49,18 +41,31 @@ pub(crate) fn margins_table(sampled: &[SampledMargins; 2], continuous: &[Margins
           |---|---|---|---|---|---|---|---|\n";
     for m in continuous {
         t += &format!(
-            "| {:?} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {:?} | {} | {} |\n",
             m.which,
-            significant(m.gain_margin),
-            significant(m.gain_margin_db),
-            opt(m.phase_crossover, ""),
-            opt(m.lower_gain_margin, ""),
-            opt(m.phase_margin_deg, "°"),
-            opt(m.gain_crossover, ""),
+            crossing_cells(&m.crossings),
             significant(m.sensitivity_peak)
         );
     }
     t
+}
+
+/// The GM, GM (dB), ω_p, lower GM, PM and ω_c cells of a table row, joined by " | ".
+fn crossing_cells(x: &Crossings) -> String {
+    [
+        significant(x.gain_margin),
+        significant(x.gain_margin_db),
+        opt(x.phase_crossover, ""),
+        opt(x.lower_gain_margin, ""),
+        opt(x.phase_margin_deg, "°"),
+        opt(x.gain_crossover, ""),
+    ]
+    .join(" | ")
+}
+
+/// `x` with four significant digits and `unit`, or "—" for None.
+fn opt(x: Option<f64>, unit: &str) -> String {
+    x.map_or("—".to_owned(), |x| format!("{}{unit}", significant(x)))
 }
 
 /// `x` with four significant digits (∞ for an infinite margin).

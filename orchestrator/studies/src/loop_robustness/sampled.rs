@@ -63,8 +63,8 @@ use serde::Serialize;
 use fopid_fmu::core::{Controller, Method, Parameters};
 
 use super::margins::{
-    LinearPlant, Loop, Margins, OMEGA_HIGH, OMEGA_LOW, POINTS_PER_DECADE, crossings, log_grid,
-    refined_peak,
+    Crossings, LinearPlant, Loop, Margins, OMEGA_HIGH, OMEGA_LOW, POINTS_PER_DECADE, crossings,
+    log_grid, refined_peak, sensitivity_of,
 };
 
 type C64 = Complex<f64>;
@@ -385,21 +385,9 @@ pub struct SampledMargins {
     pub unstable_roots: i64,
     /// Z before rounding (an integer up to the unwrapping's accuracy).
     pub encirclement_count: f64,
-    /// Upward gain margin, a factor ≥ 1 (∞ without a phase crossover where |L| < 1; null in
-    /// JSON).
-    pub gain_margin: f64,
-    /// Upward gain margin, dB.
-    pub gain_margin_db: f64,
-    /// Phase crossover of the upward gain margin, rad/s.
-    pub phase_crossover: Option<f64>,
-    /// Lower gain margin (conditional stability), a factor < 1; None without one.
-    pub lower_gain_margin: Option<f64>,
-    /// Phase crossover of the lower gain margin, rad/s.
-    pub lower_phase_crossover: Option<f64>,
-    /// Phase margin, degrees (None: |L| never crosses 1).
-    pub phase_margin_deg: Option<f64>,
-    /// Gain crossover ω_c, rad/s.
-    pub gain_crossover: Option<f64>,
+    /// Gain and phase margins and their crossovers (a phase crossover at π/Ts included).
+    #[serde(flatten)]
+    pub crossings: Crossings,
     /// Phase slope dφ/d ln ω at ω_c, rad (0: flat phase, iso-damping).
     pub phase_slope: Option<f64>,
     /// Ms = max |S|.
@@ -427,8 +415,8 @@ impl SampledMargins {
     pub fn warn_about_continuous(&mut self, ct: &Margins) {
         let nyquist = self.nyquist_frequency;
         for (what, w) in [
-            ("gain crossover", ct.gain_crossover),
-            ("phase crossover", ct.phase_crossover),
+            ("gain crossover", ct.crossings.gain_crossover),
+            ("phase crossover", ct.crossings.phase_crossover),
         ] {
             if let Some(w) = w.filter(|&w| w > nyquist) {
                 self.warnings.push(format!(
@@ -480,9 +468,7 @@ pub fn sampled_margins(plant: &LinearPlant, which: Loop, c: &Parameters) -> Samp
     let (grid, values, ms, mt) = loop {
         let grid = frequency_grid(low, nyquist, POINTS_PER_DECADE);
         let values: Vec<C64> = grid.iter().map(|&w| l(w)).collect();
-        let ms = refined_peak(&sensitivity, &grid, &values, |v| {
-            1.0 / (C64::new(1.0, 0.0) + v).norm()
-        });
+        let ms = refined_peak(&sensitivity, &grid, &values, sensitivity_of);
         let mt = refined_peak(&complementary, &grid, &values, |v| {
             (v / (C64::new(1.0, 0.0) + v)).norm()
         });
@@ -512,13 +498,7 @@ pub fn sampled_margins(plant: &LinearPlant, which: Loop, c: &Parameters) -> Samp
         stable: unstable_roots == 0,
         unstable_roots,
         encirclement_count: z,
-        gain_margin: x.gain_margin,
-        gain_margin_db: 20.0 * x.gain_margin.log10(),
-        phase_crossover: x.phase_crossover,
-        lower_gain_margin: x.lower_gain_margin,
-        lower_phase_crossover: x.lower_phase_crossover,
-        phase_margin_deg: x.phase_margin_deg,
-        gain_crossover: x.gain_crossover,
+        crossings: x,
         phase_slope,
         sensitivity_peak: ms.value,
         sensitivity_peak_frequency: ms.frequency,

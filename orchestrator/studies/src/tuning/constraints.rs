@@ -167,12 +167,12 @@ pub fn spec_violations(specs: &RobustnessSpecs, m: &SampledMargins) -> Vec<SpecV
     if let Some(limit) = specs.gm_min {
         push(
             "gm_min",
-            format!("GM {:.3} dB < {limit} dB", m.gain_margin_db),
-            below(m.gain_margin_db, limit).min(1e6),
+            format!("GM {:.3} dB < {limit} dB", m.crossings.gain_margin_db),
+            below(m.crossings.gain_margin_db, limit).min(1e6),
         );
     }
     if let Some(limit) = specs.pm_min {
-        match m.phase_margin_deg {
+        match m.crossings.phase_margin_deg {
             Some(pm) => push(
                 "pm_min",
                 format!("PM {pm:.3}° < {limit}°"),
@@ -194,7 +194,7 @@ pub fn spec_violations(specs: &RobustnessSpecs, m: &SampledMargins) -> Vec<SpecV
         push("mt_max", format!("Mt {mt:.4} > {limit}"), above(mt, limit));
     }
     if specs.no_conditional_stability == Some(true)
-        && let Some(lower) = m.lower_gain_margin
+        && let Some(lower) = m.crossings.lower_gain_margin
     {
         push(
             "no_conditional_stability",
@@ -217,7 +217,7 @@ pub fn spec_violations(specs: &RobustnessSpecs, m: &SampledMargins) -> Vec<SpecV
         ("crossover_max", specs.crossover_max, false),
     ] {
         let Some(limit) = limit else { continue };
-        match m.gain_crossover {
+        match m.crossings.gain_crossover {
             Some(w) if lower => push(spec, format!("ω_c {w:.4} < {limit} rad/s"), below(w, limit)),
             Some(w) => push(spec, format!("ω_c {w:.4} > {limit} rad/s"), above(w, limit)),
             None => push(spec, "no gain crossover".into(), 1.0),
@@ -237,6 +237,7 @@ fn loop_name(which: Loop) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::loop_robustness::margins::Crossings;
 
     /// A stable sampled loop with these figures (the rest irrelevant to the specs).
     fn margins(pm: f64, ms: f64, lower: Option<f64>) -> SampledMargins {
@@ -245,13 +246,15 @@ mod tests {
             stable: true,
             unstable_roots: 0,
             encirclement_count: 0.0,
-            gain_margin: 10.0,
-            gain_margin_db: 20.0,
-            phase_crossover: Some(100.0),
-            lower_gain_margin: lower,
-            lower_phase_crossover: lower.map(|_| 1.0),
-            phase_margin_deg: Some(pm),
-            gain_crossover: Some(10.0),
+            crossings: Crossings {
+                gain_margin: 10.0,
+                gain_margin_db: 20.0,
+                phase_crossover: Some(100.0),
+                lower_gain_margin: lower,
+                lower_phase_crossover: lower.map(|_| 1.0),
+                phase_margin_deg: Some(pm),
+                gain_crossover: Some(10.0),
+            },
             phase_slope: Some(-0.2),
             sensitivity_peak: ms,
             sensitivity_peak_frequency: 20.0,
