@@ -3,7 +3,7 @@
 //!
 //! Plants (paper eq. 14 with eq. 16–17): velocity G_v = K/(s + p), K = 2 b1, p = −a1; azimuth
 //! G_φ = K/(s (s + p)), K = 2 b2, p = −a2.
-use crate::common::{integer_pid, rel};
+use crate::common::{assert_crossover_without_gain_limit, integer_pid, rel, square_motor};
 use fopid_robot::plant::RobotParameters;
 use fopid_studies::loop_robustness::margins::{LinearPlant, Loop, margins};
 use rapier_world::DcMotor;
@@ -20,15 +20,7 @@ fn pi_cancelling_the_velocity_pole_is_an_integrator() {
         Loop::Velocity,
         &integer_pid(kp, kp * pole, 0.0),
     );
-    assert!(
-        rel(m.crossings.gain_crossover.unwrap(), kp * k) < 1e-9,
-        "{m:?}"
-    );
-    assert!(
-        (m.crossings.phase_margin_deg.unwrap() - 90.0).abs() < 1e-6,
-        "{m:?}"
-    );
-    assert_eq!(m.crossings.gain_margin, f64::INFINITY);
+    assert_crossover_without_gain_limit(&m.crossings, kp * k, 90.0, "Ki = Kp p");
     assert!(
         m.sensitivity_peak <= 1.0 && m.sensitivity_peak > 0.9999,
         "{m:?}"
@@ -49,16 +41,8 @@ fn proportional_azimuth_loop_has_the_second_order_margins() {
             Loop::Azimuth,
             &integer_pid(kp, 0.0, 0.0),
         );
-        assert!(
-            rel(m.crossings.gain_crossover.unwrap(), wc) < 1e-9,
-            "Kp {kp}: {m:?}"
-        );
         let pm = 90.0 - (wc / pole).atan().to_degrees();
-        assert!(
-            (m.crossings.phase_margin_deg.unwrap() - pm).abs() < 1e-6,
-            "Kp {kp}: {m:?} vs {pm}"
-        );
-        assert_eq!(m.crossings.gain_margin, f64::INFINITY);
+        assert_crossover_without_gain_limit(&m.crossings, wc, pm, &format!("Kp {kp}"));
         // Ms against a dense evaluation of the closed form |s (s + p) / (s (s + p) + g)|.
         let ms = (0..2_000_000)
             .map(|i| {
@@ -84,15 +68,7 @@ fn integral_control_of_the_motor_driven_velocity_has_the_classic_gain_margin() {
     // Pure integral control L(s) = Ki K/(s (s + p1)(s + p2)) crosses −180° at ω_p = √(p1 p2)
     // with GM = p1 p2 (p1 + p2)/(Ki K).
     // The documented example's motor (orchestrator/scenarios/examples/square_motor.toml).
-    let example = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/examples/square_motor.toml"
-    );
-    let motor = fopid_robot::scenario::Scenario::load(example)
-        .unwrap()
-        .robot
-        .motor
-        .unwrap();
+    let motor = square_motor();
     assert!(motor.inductance > 0.0);
     let p = RobotParameters {
         motor: Some(motor),

@@ -4,7 +4,7 @@
 //! Velocity plant (paper eq. 14 with eq. 16–17): G_v = k/(s + p), k = 2 b1, p = −a1. Its
 //! zero-order hold at Ts: x_{k+1} = ad x_k + bd u_k with ad = e^{a1 Ts},
 //! bd = k ∫₀^Ts e^{a1 τ} dτ = 2 b1 (ad − 1)/a1, so G_zoh(z) = bd/(z − ad).
-use crate::common::{integer_pid, rel};
+use crate::common::{assert_crossover_without_gain_limit, integer_pid, rel, square_motor};
 use fopid_fmu::core::{Method, Parameters};
 use fopid_robot::plant::RobotParameters;
 use fopid_studies::loop_robustness::margins::{LinearPlant, Loop, controller_response, margins};
@@ -14,10 +14,15 @@ use fopid_studies::loop_robustness::sampled::{
 
 type C64 = Complex<f64>;
 
-/// (ad, bd) of the velocity plant's zero-order hold (module docs).
-fn zoh_velocity(p: &RobotParameters, ts: f64) -> (f64, f64) {
-    let ad = (p.a1() * ts).exp();
-    (ad, 2.0 * p.b1() * (ad - 1.0) / p.a1())
+/// The sampling interval of the closed-form tests, s (the default controllers' Ts).
+const TS: f64 = 1e-3;
+
+/// The default robot's plant and (ad, bd) of its velocity loop's zero-order hold at [`TS`]
+/// (module docs).
+fn zoh_velocity() -> (LinearPlant, f64, f64) {
+    let p = RobotParameters::default();
+    let ad = (p.a1() * TS).exp();
+    (LinearPlant::new(&p), ad, 2.0 * p.b1() * (ad - 1.0) / p.a1())
 }
 
 #[test]
@@ -33,16 +38,8 @@ fn proportional_velocity_loop_continuous_margins_are_first_order() {
             &integer_pid(kp, 0.0, 0.0),
         );
         let wc = ((kp * k).powi(2) - pole * pole).sqrt();
-        assert!(
-            rel(m.crossings.gain_crossover.unwrap(), wc) < 1e-9,
-            "Kp {kp}: {m:?}"
-        );
         let pm = 180.0 - (wc / pole).atan().to_degrees();
-        assert!(
-            (m.crossings.phase_margin_deg.unwrap() - pm).abs() < 1e-6,
-            "{m:?}"
-        );
-        assert_eq!(m.crossings.gain_margin, f64::INFINITY);
+        assert_crossover_without_gain_limit(&m.crossings, wc, pm, &format!("Kp {kp}"));
         let at_edge = 1e5 / (1e5 * 1e5 + (pole + kp * k).powi(2)).sqrt()
             * (1.0 + (pole / 1e5).powi(2)).sqrt();
         assert!(
@@ -61,10 +58,7 @@ fn sampled_proportional_velocity_loop_has_the_first_order_closed_forms() {
     // - |S|² = (1 − 2 ad x + ad²)/(1 − 2 c x + c²), x = cos θ: a ratio of linear functions of x,
     //   monotone on [−1, 1], so Ms = max((1 − ad)/|1 − c|, (1 + ad)/|1 + c|); likewise
     //   |T| = K bd/|z − c| gives Mt = K bd/(1 − |c|) (a stable loop).
-    let p = RobotParameters::default();
-    let ts = 1e-3;
-    let (ad, bd) = zoh_velocity(&p, ts);
-    let plant = LinearPlant::new(&p);
+    let (plant, ad, bd) = zoh_velocity();
     let deadbeat = ad / bd;
     for kp in [5.0, 100.0, 0.5 * deadbeat, deadbeat, 1.5 * deadbeat] {
         let m = sampled_margins(&plant, Loop::Velocity, &integer_pid(kp, 0.0, 0.0));
@@ -79,12 +73,12 @@ fn sampled_proportional_velocity_loop_has_the_first_order_closed_forms() {
         assert!(
             rel(
                 m.crossings.phase_crossover.unwrap(),
-                std::f64::consts::PI / ts
+                std::f64::consts::PI / TS
             ) < 1e-12
         );
         let theta = ((1.0 + ad * ad - g * g) / (2.0 * ad)).acos();
         assert!(
-            rel(m.crossings.gain_crossover.unwrap(), theta / ts) < 1e-9,
+            rel(m.crossings.gain_crossover.unwrap(), theta / TS) < 1e-9,
             "Kp {kp}: {m:?}"
         );
         let pm = 180.0 - (C64::from_polar(1.0, theta) - ad).arg().to_degrees();
@@ -115,14 +109,11 @@ fn sampled_proportional_velocity_loop_has_the_first_order_closed_forms() {
 fn sampled_pi_velocity_loop_gain_margin_is_at_the_nyquist_limit() {
     // PI with GL order 1: the GL integral of order 1 is Ts/(1 − z⁻¹), Ts/2 at z = −1, so
     // L(−1) = −(Kp + Ki Ts/2) bd/(1 + ad) is real and GM = 1/|L(−1)|.
-    let p = RobotParameters::default();
-    let ts = 1e-3;
-    let (ad, bd) = zoh_velocity(&p, ts);
-    let plant = LinearPlant::new(&p);
+    let (plant, ad, bd) = zoh_velocity();
     let (kp, ki) = (100.0, 2000.0);
     let m = sampled_margins(&plant, Loop::Velocity, &integer_pid(kp, ki, 0.0));
     assert!(m.stable && m.warnings.is_empty(), "{m:?}");
-    let l_nyquist = (kp + ki * ts / 2.0) * bd / (1.0 + ad);
+    let l_nyquist = (kp + ki * TS / 2.0) * bd / (1.0 + ad);
     assert!(
         rel(m.crossings.gain_margin, 1.0 / l_nyquist) < 1e-9,
         "{m:?}"
@@ -135,14 +126,7 @@ fn encirclement_count_is_the_number_of_closed_loop_eigenvalues_outside_the_circl
     // −K y_k, held over the step): its eigenvalues outside the unit circle must be Z. Ad, Bd
     // from a Taylor series of the augmented exponential here (independent of nalgebra's
     // Padé `exp`), for both loops and the 5-state motor-driven plant.
-    let example = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/examples/square_motor.toml"
-    );
-    let motor = fopid_robot::scenario::Scenario::load(example)
-        .unwrap()
-        .robot
-        .motor;
+    let motor = Some(square_motor());
     for robot in [
         RobotParameters::default(),
         RobotParameters {

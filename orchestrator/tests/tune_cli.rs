@@ -5,8 +5,8 @@
 //! Run with `cargo test --release -p fopid-orchestrator --test suite tune_cli:: -- --nocapture`; the
 //! paper-scale test is ignored in debug builds (it is 2400 closed-loop runs of 60 000 steps).
 use crate::common::{
-    assert_keys_present, fails_naming, fopid, fopid_ok, json, kill_at_checkpoint, simulate_ok,
-    spawn_quiet, write_file,
+    assert_failures_add_up, assert_keys_present, fails_naming, fopid, fopid_ok, json,
+    kill_at_checkpoint, simulate_ok, spawn_quiet, write_file,
 };
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -159,13 +159,7 @@ fn small_run_writes_the_four_files_and_is_identical_for_1_and_2_threads() {
     );
     let pruned: f64 = rows.iter().map(|r| r[col("pruned")]).sum();
     assert_eq!(s["pruned_evaluations"].as_f64().unwrap(), pruned);
-    let failed: u64 = s["failures"]
-        .as_object()
-        .unwrap()
-        .values()
-        .map(|v| v.as_u64().unwrap())
-        .sum();
-    assert_eq!(s["failed_evaluations"].as_u64().unwrap(), failed);
+    assert_failures_add_up(&s);
     // The cost is ISE_v + ISE_θ (eq. 27–28) and the last convergence row's best.
     let (best, v, t) = (
         s["best_cost"].as_f64().unwrap(),

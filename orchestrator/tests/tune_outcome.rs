@@ -8,7 +8,9 @@
 use std::path::Path;
 use std::process::Output;
 
-use crate::common::{fopid, fopid_ok, json, simulate_ok, stderr, write_file};
+use crate::common::{
+    assert_failures_add_up, fopid, fopid_ok, json, simulate_ok, stderr, write_file,
+};
 
 use fopid_pso::Checkpoint;
 use fopid_robot::scenario::{ResolvedScenario, Scenario};
@@ -104,13 +106,7 @@ fn an_obstacle_world_tune_returns_gains_that_reach_the_goal_without_touching() {
     assert_eq!(outcome["min_clearance"], sim["min_clearance"]);
     assert_eq!(outcome["max_abs_u"], sim["max_abs_u"]);
     assert_eq!(outcome["failure"], serde_json::Value::Null);
-    let counted: u64 = s["failures"]
-        .as_object()
-        .unwrap()
-        .values()
-        .map(|n| n.as_u64().unwrap())
-        .sum();
-    assert_eq!(counted, s["failed_evaluations"].as_u64().unwrap());
+    assert_failures_add_up(&s);
     let stdout = String::from_utf8(o.stdout).unwrap();
     assert!(stdout.contains("goal reached at t = "), "{stdout}");
     assert!(stdout.contains("min clearance"), "{stdout}");
@@ -264,6 +260,16 @@ fn monte_carlo(resolved: ResolvedScenario, draws: usize) -> MonteCarloReport {
     .unwrap()
 }
 
+/// Assert how many Monte-Carlo draws failed by navigation and how many by control.
+fn assert_blame(report: &MonteCarloReport, navigation: usize, control: usize) {
+    assert_eq!(
+        (report.navigation_failures, report.control_failures),
+        (navigation, control),
+        "{:?}",
+        report.draws
+    );
+}
+
 #[test]
 fn the_monte_carlo_blames_navigation_for_an_unreachable_goal_and_control_for_a_divergence() {
     // unreachable.toml: the goal (5, 0) is inside a closed box; the navigator stops every run
@@ -271,12 +277,7 @@ fn the_monte_carlo_blames_navigation_for_an_unreachable_goal_and_control_for_a_d
     // navigation failure, none a control failure.
     let unreachable = Scenario::load("unreachable").unwrap();
     let report = monte_carlo(unreachable.resolve("unreachable").unwrap(), 2);
-    assert_eq!(
-        (report.navigation_failures, report.control_failures),
-        (2, 0),
-        "{:?}",
-        report.draws
-    );
+    assert_blame(&report, 2, 0);
     assert!(matches!(report.nominal, Outcome::NavigationFailure(_)));
     // A divergent gain set: the velocity loop is a pure P controller (Ki = Kd = 0), so its
     // first output is Kp · e_v(0) = 28.3 · 0.25 m/s ≈ 7.1, far past max_control = 1: every
@@ -287,12 +288,7 @@ fn the_monte_carlo_blames_navigation_for_an_unreachable_goal_and_control_for_a_d
     circular.velocity.Ki = Some(0.0);
     circular.velocity.Kd = Some(0.0);
     let report = monte_carlo(circular.resolve("circular").unwrap(), 3);
-    assert_eq!(
-        (report.control_failures, report.navigation_failures),
-        (3, 0),
-        "{:?}",
-        report.draws
-    );
+    assert_blame(&report, 0, 3);
     for d in &report.draws {
         let Outcome::ControlFailure(why) = &d.outcome else {
             panic!("{d:?}")

@@ -36,23 +36,25 @@ def runs() -> list[pathlib.Path]:
     return files
 
 
-def plant(robot: dict, loop: str):
-    """G(jw) of the velocity ('v') or azimuth ('phi') loop as a numpy function of w."""
+def first_order_constants(robot: dict):
+    """(a1, b1, a2, b2) of eq. 14, with a motor without inductance folded into k and c."""
     M, Iv, Iw, l, r, c, k = (robot[key] for key in ("M", "Iv", "Iw", "l", "r", "c", "k"))
     motor = robot.get("motor")
+    if motor is not None:
+        k = motor["gear_ratio"] * motor["torque_constant"] / motor["resistance"]
+        c = c + (motor["gear_ratio"] * motor["torque_constant"]) ** 2 / motor["resistance"]
+    a1 = -2 * c / (M * r * r + 2 * Iw)
+    b1 = k * r / (M * r * r + 2 * Iw)
+    a2 = -2 * c * l * l / (Iv * r * r + 2 * Iw * l * l)
+    b2 = k * r * l / (Iv * r * r + 2 * Iw * l * l)
+    return a1, b1, a2, b2
+
+
+def plant(robot: dict, loop: str):
+    """G(jw) of the velocity ('v') or azimuth ('phi') loop as a numpy function of w."""
+    motor = robot.get("motor")
     if motor is not None and motor.get("inductance", 0.0) > 0.0:
-        g = motor["gear_ratio"] * motor["torque_constant"]
-        R, L = motor["resistance"], motor["inductance"]
-        m_eff, j_eff = M * r * r + 2 * Iw, Iv * r * r + 2 * Iw * l * l
-        A = np.array([
-            [-2 * c / m_eff, 0, 0, r * g / m_eff, r * g / m_eff],
-            [0, 0, 1, 0, 0],
-            [0, 0, -2 * c * l * l / j_eff, r * l * g / j_eff, -r * l * g / j_eff],
-            [-g / (r * L), 0, -g * l / (r * L), -R / L, 0],
-            [-g / (r * L), 0, g * l / (r * L), 0, -R / L],
-        ])
-        b = np.array([0, 0, 0, 1 / L, 1 / L]) if loop == "v" else np.array([0, 0, 0, 1 / L, -1 / L])
-        row = 0 if loop == "v" else 1
+        A, b, row = state_space(robot, loop)
 
         def response(w):
             w = np.atleast_1d(w)
@@ -62,13 +64,7 @@ def plant(robot: dict, loop: str):
             return out
 
         return response
-    if motor is not None:
-        k = motor["gear_ratio"] * motor["torque_constant"] / motor["resistance"]
-        c = c + (motor["gear_ratio"] * motor["torque_constant"]) ** 2 / motor["resistance"]
-    a1 = -2 * c / (M * r * r + 2 * Iw)
-    b1 = k * r / (M * r * r + 2 * Iw)
-    a2 = -2 * c * l * l / (Iv * r * r + 2 * Iw * l * l)
-    b2 = k * r * l / (Iv * r * r + 2 * Iw * l * l)
+    a1, b1, a2, b2 = first_order_constants(robot)
     if loop == "v":
         return lambda w: 2 * b1 / (1j * np.atleast_1d(w) - a1)
     return lambda w: 2 * b2 / (1j * np.atleast_1d(w) * (1j * np.atleast_1d(w) - a2))
@@ -84,12 +80,9 @@ def controller(p: dict):
     return response
 
 
-def reference_margins(robot: dict, gains: dict, loop: str) -> dict:
-    G, C = plant(robot, loop), controller(gains)
-    L = lambda w: (C(w) * G(w))[0]
-    grid = np.logspace(-4, 5, 9 * 2000 + 1)
-    values = C(grid) * G(grid)
-    pm, wc, gm, wp, lower, wl = None, None, np.inf, None, None, None
+def phase_margin(L, grid, values):
+    """(PM in degrees, w_c): the smallest of 180 + arg L at the crossings of |L| = 1 on the grid."""
+    pm, wc = None, None
     mag = np.abs(values) - 1
     for i in np.nonzero(np.sign(mag[:-1]) != np.sign(mag[1:]))[0]:
         w = brentq(lambda x: abs(L(x)) - 1, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-15)
@@ -97,11 +90,19 @@ def reference_margins(robot: dict, gains: dict, loop: str) -> dict:
         margin = margin - 360 if margin > 180 else margin
         if pm is None or margin < pm:
             pm, wc = margin, w
-    im = values.imag
-    for i in np.nonzero(np.sign(im[:-1]) != np.sign(im[1:]))[0]:
-        if values.real[i] >= 0 and values.real[i + 1] >= 0:
-            continue
-        w = brentq(lambda x: L(x).imag, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-15)
+    return pm, wc
+
+
+def imaginary_zero(L, grid, i):
+    """The w between grid[i] and grid[i + 1] where Im L = 0."""
+    return brentq(lambda x: L(x).imag, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-15)
+
+
+def gain_margins(L, crossings):
+    """(GM, w_p, lower GM, w_l) from the phase crossovers among `crossings` (Re L < 0): the
+    smallest 1/|L| >= 1 and the largest below 1."""
+    gm, wp, lower, wl = np.inf, None, None, None
+    for w in crossings:
         if L(w).real >= 0:
             continue
         margin = 1 / abs(L(w))
@@ -109,13 +110,53 @@ def reference_margins(robot: dict, gains: dict, loop: str) -> dict:
             gm, wp = margin, w
         elif margin < 1 and (lower is None or margin > lower):
             lower, wl = margin, w
-    sens = 1 / np.abs(1 + values)
-    i = int(np.argmax(sens))
+    return gm, wp, lower, wl
+
+
+def refined_peak(f, grid, on_grid):
+    """max f: the grid maximum of `on_grid` (f on the grid), refined by a bounded search in ln w
+    between its neighbours."""
+    i = int(np.argmax(on_grid))
     lo, hi = np.log(grid[max(i - 1, 0)]), np.log(grid[min(i + 1, len(grid) - 1)])
-    best = minimize_scalar(lambda x: -1 / abs(1 + L(np.exp(x))), bounds=(lo, hi), method="bounded",
+    best = minimize_scalar(lambda x: -f(np.exp(x)), bounds=(lo, hi), method="bounded",
                            options={"xatol": 1e-12})
-    ms = max(-best.fun, sens[i])
+    return max(-best.fun, on_grid[i])
+
+
+def reference_margins(robot: dict, gains: dict, loop: str) -> dict:
+    G, C = plant(robot, loop), controller(gains)
+    L = lambda w: (C(w) * G(w))[0]
+    grid = np.logspace(-4, 5, 9 * 2000 + 1)
+    values = C(grid) * G(grid)
+    pm, wc = phase_margin(L, grid, values)
+    im = values.imag
+    crossings = [imaginary_zero(L, grid, i)
+                 for i in np.nonzero(np.sign(im[:-1]) != np.sign(im[1:]))[0]
+                 if values.real[i] < 0 or values.real[i + 1] < 0]
+    gm, wp, lower, wl = gain_margins(L, crossings)
+    ms = refined_peak(lambda w: 1 / abs(1 + L(w)), grid, 1 / np.abs(1 + values))
     return {"pm": pm, "wc": wc, "gm": gm, "wp": wp, "lower": lower, "wl": wl, "ms": ms}
+
+
+def assert_margins_match(ours: dict, ref: dict, where: str):
+    """Our PM, GM, lower GM with their crossovers and Ms against the reference's."""
+    if ref["pm"] is None:
+        assert ours["phase_margin_deg"] is None, where
+    else:
+        assert abs(ours["phase_margin_deg"] - ref["pm"]) < 1e-6, where
+        assert abs(ours["gain_crossover"] / ref["wc"] - 1) < 1e-8, where
+    if np.isinf(ref["gm"]):
+        # serde_json writes an infinite gain margin as null
+        assert ours["gain_margin"] is None or ours["gain_margin"] == float("inf"), where
+    else:
+        assert abs(ours["gain_margin"] / ref["gm"] - 1) < 1e-8, where
+        assert abs(ours["phase_crossover"] / ref["wp"] - 1) < 1e-8, where
+    if ref["lower"] is None:
+        assert ours["lower_gain_margin"] is None, where
+    else:
+        assert abs(ours["lower_gain_margin"] / ref["lower"] - 1) < 1e-8, where
+        assert abs(ours["lower_phase_crossover"] / ref["wl"] - 1) < 1e-8, where
+    assert abs(ours["sensitivity_peak"] / ref["ms"] - 1) < 1e-7, where
 
 
 @pytest.mark.parametrize("index", range(3))
@@ -127,23 +168,7 @@ def test_margins_match_a_numeric_bode_evaluation(index):
         ref = reference_margins(data["robot"], gains, loop)
         fractional += gains["lambda"] != 1 or gains["mu"] != 1
         where = f"{path.stem} {ours['loop']}: ours {ours}, reference {ref}"
-        if ref["pm"] is None:
-            assert ours["phase_margin_deg"] is None, where
-        else:
-            assert abs(ours["phase_margin_deg"] - ref["pm"]) < 1e-6, where
-            assert abs(ours["gain_crossover"] / ref["wc"] - 1) < 1e-8, where
-        if np.isinf(ref["gm"]):
-            # serde_json writes an infinite gain margin as null
-            assert ours["gain_margin"] is None or ours["gain_margin"] == float("inf"), where
-        else:
-            assert abs(ours["gain_margin"] / ref["gm"] - 1) < 1e-8, where
-            assert abs(ours["phase_crossover"] / ref["wp"] - 1) < 1e-8, where
-        if ref["lower"] is None:
-            assert ours["lower_gain_margin"] is None, where
-        else:
-            assert abs(ours["lower_gain_margin"] / ref["lower"] - 1) < 1e-8, where
-            assert abs(ours["lower_phase_crossover"] / ref["wl"] - 1) < 1e-8, where
-        assert abs(ours["sensitivity_peak"] / ref["ms"] - 1) < 1e-7, where
+        assert_margins_match(ours, ref, where)
     assert fractional > 0, f"{path.stem}: no fractional loop"
 
 
@@ -172,13 +197,7 @@ def state_space(robot: dict, loop: str):
         ])
         b = np.array([0, 0, 0, 1 / L, 1 / L]) if loop == "v" else np.array([0, 0, 0, 1 / L, -1 / L])
         return A, b, row
-    if motor is not None:
-        k = motor["gear_ratio"] * motor["torque_constant"] / motor["resistance"]
-        c = c + (motor["gear_ratio"] * motor["torque_constant"]) ** 2 / motor["resistance"]
-    a1 = -2 * c / (M * r * r + 2 * Iw)
-    b1 = k * r / (M * r * r + 2 * Iw)
-    a2 = -2 * c * l * l / (Iv * r * r + 2 * Iw * l * l)
-    b2 = k * r * l / (Iv * r * r + 2 * Iw * l * l)
+    a1, b1, a2, b2 = first_order_constants(robot)
     A = np.array([[a1, 0, 0], [0, 0, 1], [0, 0, a2]])
     b = np.array([2 * b1, 0, 0]) if loop == "v" else np.array([0, 0, 2 * b2])
     return A, b, row
@@ -214,36 +233,15 @@ def reference_sampled(robot: dict, gains: dict, loop: str, ts: float, omega_low:
     nyquist = np.pi / ts
     grid = np.logspace(np.log10(omega_low), np.log10(nyquist), 4000 * 8)
     values = np.array([L(w) for w in grid])
-    pm, wc, gm, wp, lower = None, None, np.inf, None, None
-    mag = np.abs(values) - 1
-    for i in np.nonzero(np.sign(mag[:-1]) != np.sign(mag[1:]))[0]:
-        w = brentq(lambda x: abs(L(x)) - 1, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-15)
-        margin = 180 + np.degrees(np.angle(L(w)))
-        margin = margin - 360 if margin > 180 else margin
-        if pm is None or margin < pm:
-            pm, wc = margin, w
-    crossings = []
+    pm, wc = phase_margin(L, grid, values)
     im = values.imag
-    for i in np.nonzero(np.sign(im[:-2]) != np.sign(im[1:-1]))[0]:
-        w = brentq(lambda x: L(x).imag, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-15)
-        crossings.append(w)
+    crossings = [imaginary_zero(L, grid, i)
+                 for i in np.nonzero(np.sign(im[:-2]) != np.sign(im[1:-1]))[0]]
     crossings.append(nyquist)  # z = -1: L is real there
-    for w in crossings:
-        if L(w).real >= 0:
-            continue
-        margin = 1 / abs(L(w))
-        if 1 <= margin < gm:
-            gm, wp = margin, w
-        elif margin < 1 and (lower is None or margin > lower):
-            lower = margin
+    gm, wp, lower, wl = gain_margins(L, crossings)
 
     def peak(f):
-        vals = np.array([f(w) for w in grid])
-        i = int(np.argmax(vals))
-        lo, hi = np.log(grid[max(i - 1, 0)]), np.log(grid[min(i + 1, len(grid) - 1)])
-        best = minimize_scalar(lambda x: -f(np.exp(x)), bounds=(lo, hi), method="bounded",
-                               options={"xatol": 1e-12})
-        return max(-best.fun, vals[i])
+        return refined_peak(f, grid, np.array([f(w) for w in grid]))
 
     ms = peak(lambda w: 1 / abs(1 + L(w)))
     mt = peak(lambda w: abs(L(w) / (1 + L(w))))
@@ -256,7 +254,8 @@ def reference_sampled(robot: dict, gains: dict, loop: str, ts: float, omega_low:
     nu = -np.log(abs(L(2e-7)) / abs(L(1e-7))) / np.log(2)
     nu = max(nu, 0.0)
     z = nu / 2 - (phase[-1] - phase[0]) / np.pi
-    return {"pm": pm, "wc": wc, "gm": gm, "wp": wp, "lower": lower, "ms": ms, "mt": mt, "z": z}
+    return {"pm": pm, "wc": wc, "gm": gm, "wp": wp, "lower": lower, "wl": wl, "ms": ms, "mt": mt,
+            "z": z}
 
 
 @pytest.mark.parametrize("index", range(3))
@@ -270,19 +269,5 @@ def test_sampled_margins_match_a_numeric_evaluation_on_the_unit_circle(index):
         assert abs(ref["z"] - round(ref["z"])) < 0.05, where
         assert ours["unstable_roots"] == round(ref["z"]), where
         assert ours["stable"] == (round(ref["z"]) == 0), where
-        if ref["pm"] is None:
-            assert ours["phase_margin_deg"] is None, where
-        else:
-            assert abs(ours["phase_margin_deg"] - ref["pm"]) < 1e-6, where
-            assert abs(ours["gain_crossover"] / ref["wc"] - 1) < 1e-8, where
-        if np.isinf(ref["gm"]):
-            assert ours["gain_margin"] is None or ours["gain_margin"] == float("inf"), where
-        else:
-            assert abs(ours["gain_margin"] / ref["gm"] - 1) < 1e-8, where
-            assert abs(ours["phase_crossover"] / ref["wp"] - 1) < 1e-8, where
-        if ref["lower"] is None:
-            assert ours["lower_gain_margin"] is None, where
-        else:
-            assert abs(ours["lower_gain_margin"] / ref["lower"] - 1) < 1e-8, where
-        assert abs(ours["sensitivity_peak"] / ref["ms"] - 1) < 1e-7, where
+        assert_margins_match(ours, ref, where)
         assert abs(ours["complementary_peak"] / ref["mt"] - 1) < 1e-7, where

@@ -210,12 +210,10 @@ pub fn run(args: TuneArgs) -> anyhow::Result<()> {
         println!("  note: {note}");
     }
     if !s.failures.is_empty() {
-        let reasons: Vec<String> = s
-            .failures
-            .iter()
-            .map(|(why, n)| format!("{n}× {why}"))
-            .collect();
-        println!("  failed evaluations: {}", reasons.join("; "));
+        println!(
+            "  failed evaluations: {}",
+            fopid_studies::tuning::outcome::failure_reasons(&s.failures)
+        );
     }
     Ok(())
 }

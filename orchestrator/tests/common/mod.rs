@@ -184,3 +184,51 @@ pub fn integer_pid(kp: f64, ki: f64, kd: f64) -> fopid_fmu::core::Parameters {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
+
+/// The motor of the documented example orchestrator/scenarios/examples/square_motor.toml (with
+/// an armature inductance).
+pub fn square_motor() -> rapier_world::DcMotor {
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/examples/square_motor.toml"
+    );
+    fopid_robot::scenario::Scenario::load(example)
+        .unwrap()
+        .robot
+        .motor
+        .unwrap()
+}
+
+/// Assert a loop without a phase crossover (GM = ∞) whose gain crossover and phase margin are
+/// the closed form's `wc` (relative 1e-9) and `pm` degrees (1e-6); `what` names the case.
+pub fn assert_crossover_without_gain_limit(
+    x: &fopid_studies::loop_robustness::margins::Crossings,
+    wc: f64,
+    pm: f64,
+    what: &str,
+) {
+    assert!(
+        rel(x.gain_crossover.unwrap(), wc) < 1e-9,
+        "{what}: {x:?} vs ω_c {wc}"
+    );
+    assert!(
+        (x.phase_margin_deg.unwrap() - pm).abs() < 1e-6,
+        "{what}: {x:?} vs PM {pm}"
+    );
+    assert_eq!(x.gain_margin, f64::INFINITY, "{what}: {x:?}");
+}
+
+/// Assert that a tune summary's failure counts by reason add up to its `failed_evaluations`.
+pub fn assert_failures_add_up(summary: &serde_json::Value) {
+    let counted: u64 = summary["failures"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|n| n.as_u64().unwrap())
+        .sum();
+    assert_eq!(
+        counted,
+        summary["failed_evaluations"].as_u64().unwrap(),
+        "{summary}"
+    );
+}

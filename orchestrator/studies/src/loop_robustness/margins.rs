@@ -333,9 +333,20 @@ pub fn loop_margins(
     velocity: &Parameters,
     azimuth: &Parameters,
 ) -> [Margins; 2] {
+    both_loops(robot, velocity, azimuth, margins)
+}
+
+/// `figures` of the velocity loop with `velocity` and of the azimuth loop with `azimuth`, on
+/// the robot's linear plant.
+pub(crate) fn both_loops<T>(
+    robot: &RobotParameters,
+    velocity: &Parameters,
+    azimuth: &Parameters,
+    figures: impl Fn(&LinearPlant, Loop, &Parameters) -> T,
+) -> [T; 2] {
     let plant = LinearPlant::new(robot);
     [
-        margins(&plant, Loop::Velocity, velocity),
-        margins(&plant, Loop::Azimuth, azimuth),
+        figures(&plant, Loop::Velocity, velocity),
+        figures(&plant, Loop::Azimuth, azimuth),
     ]
 }

@@ -63,8 +63,8 @@ use serde::Serialize;
 use fopid_fmu::core::{Controller, Method, Parameters};
 
 use super::margins::{
-    Crossings, LinearPlant, Loop, Margins, OMEGA_HIGH, OMEGA_LOW, POINTS_PER_DECADE, crossings,
-    log_grid, refined_peak, sensitivity_of,
+    Crossings, LinearPlant, Loop, Margins, OMEGA_HIGH, OMEGA_LOW, POINTS_PER_DECADE, both_loops,
+    crossings, log_grid, refined_peak, sensitivity_of,
 };
 
 type C64 = Complex<f64>;
@@ -525,9 +525,5 @@ pub fn loop_sampled_margins(
     velocity: &Parameters,
     azimuth: &Parameters,
 ) -> [SampledMargins; 2] {
-    let plant = LinearPlant::new(robot);
-    [
-        sampled_margins(&plant, Loop::Velocity, velocity),
-        sampled_margins(&plant, Loop::Azimuth, azimuth),
-    ]
+    both_loops(robot, velocity, azimuth, sampled_margins)
 }

@@ -600,13 +600,8 @@ pub fn tune_with(
         .map_err(WriteError::at(&convergence_path))?;
     let c = &result.counters;
     if !result.best_cost.is_finite() {
-        let reasons: Vec<String> = c
-            .failures
-            .iter()
-            .map(|(r, n)| format!("{n}× {r}"))
-            .collect();
         return Err(TuneError::NothingFound {
-            reasons: reasons.join("; "),
+            reasons: outcome::failure_reasons(&c.failures),
             checkpoint: checkpoint_path,
         });
     }

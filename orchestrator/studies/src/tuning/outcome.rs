@@ -10,6 +10,8 @@
 //! `[azimuth]` table, else [`super::DEFAULT_METHOD`]. When a higher rule replaces a method the
 //! scenario's controller table names, a note says so (printed, and kept in `summary.json`
 //! under `methods.notes`).
+use std::collections::BTreeMap;
+
 use fopid_cosim::master::{RunSummary, Stop};
 use fopid_fmu::core::{Method, ParameterError};
 use fopid_robot::cost::{CostFunction, Criterion};
@@ -346,4 +348,13 @@ pub fn gains_header(
         outcome.text(),
         request.origin,
     )
+}
+
+/// Failed evaluations counted by reason, as `n× reason` joined by "; " (for a message).
+pub fn failure_reasons(failures: &BTreeMap<String, u64>) -> String {
+    let reasons: Vec<String> = failures
+        .iter()
+        .map(|(why, n)| format!("{n}× {why}"))
+        .collect();
+    reasons.join("; ")
 }
