@@ -292,19 +292,25 @@ def _quiet_optuna():
     return optuna
 
 
-def tune_optuna(sampler, experiment, seed, args, rec):
-    optuna = _quiet_optuna()
+def trial_objective(args, rec):
+    """The optuna objective over the box: the graded scalar `penalised`, or with
+    --flat-penalty the cost with every failure at the same penalty (the first study's)."""
     obj = rec.objective
     names, lower, upper = obj.names, obj.lower, obj.upper
-    penalty = args.penalty
 
     def objective(trial):
         x = [trial.suggest_float(n, lo, hi) for n, lo, hi in zip(names, lower, upper)]
         if not args.flat_penalty:
             return rec.penalised(x)
         c = rec.full(x)
-        return c if math.isfinite(c) else penalty
+        return c if math.isfinite(c) else args.penalty
 
+    return objective
+
+
+def tune_optuna(sampler, experiment, seed, args, rec):
+    optuna = _quiet_optuna()
+    objective = trial_objective(args, rec)
     study = optuna.create_study(direction="minimize", sampler=sampler)
     study.optimize(objective, n_trials=args.particles * args.iterations,
                    gc_after_trial=False, show_progress_bar=False)
@@ -338,16 +344,7 @@ def tune_cmaes_warm(experiment, seed, args, rec):
         if "study" not in study:
             study["study"] = optuna.create_study(direction="minimize", sampler=sampler)
         study["study"].sampler = sampler
-        obj = rec.objective
-        names, lower, upper, penalty = obj.names, obj.lower, obj.upper, args.penalty
-
-        def objective(trial):
-            x = [trial.suggest_float(n_, lo, hi) for n_, lo, hi in zip(names, lower, upper)]
-            if not args.flat_penalty:
-                return rec.penalised(x)
-            c = rec.full(x)
-            return c if math.isfinite(c) else penalty
-        study["study"].optimize(objective, n_trials=n, gc_after_trial=False)
+        study["study"].optimize(trial_objective(args, rec), n_trials=n, gc_after_trial=False)
 
     run(optuna.samplers.RandomSampler(seed=seed), n_random)
     s = study["study"]
