@@ -50,8 +50,10 @@ pub const DEFAULT_UPPER: [f64; 10] = [
 /// The boundary rule of a tuning whose `[pso]` table names none: clamp (a coordinate that
 /// leaves the box stays on the face it crossed). The optima of the paper's experiments lie on
 /// faces of the default box, where the paper's periodic rule cannot settle: with it the
-/// median of 5 seeds at Table 1's budget is 19–22 % above the best known cost on three of the
-/// five experiments, with clamp within 1 % on all five (docs/tuning.md, "PSO against optuna").
+/// median of 5 seeds at Table 1's budget was 19–22 % above the best known cost on three of the
+/// five experiments, with clamp within 0.5 % on all five (docs/tuning.md, "PSO against
+/// optuna"); on the current objective clamp is within 1 % on four and 2.9 % above on linear
+/// (docs/tuning.md, "Second study").
 pub const DEFAULT_BOUNDARY: Boundary = Boundary::Clamp;
 
 /// The scenario's optional `[pso]` table (see the module docs); `None` = the default (and not
