@@ -432,8 +432,9 @@ fn rapier_plant_tunes_reproducibly_and_its_gains_reproduce_the_ise() {
     assert!(e.contains("another run"), "{e}");
 }
 
-/// The paper's budget (Table 1: 40 particles × 60 iterations) on the
-/// circular scenario with the paper's plant, default bounds (Table 2 inside) and seed.
+/// The paper's budget (Table 1: 2400 evaluations) in the default swarm (80 particles × 30
+/// iterations) on the circular scenario with the paper's plant, default bounds (Table 2
+/// inside) and seed.
 #[test]
 #[cfg_attr(
     debug_assertions,
@@ -454,7 +455,10 @@ fn paper_scale_run_beats_the_paper_and_reaches_the_sampling_floor() {
     let s = json(&out.join("summary.json"));
     assert_eq!(
         (s["particles"].clone(), s["iterations"].clone()),
-        (40.into(), 60.into())
+        (
+            fopid_robot::pso_settings::DEFAULT_PARTICLES.into(),
+            fopid_robot::pso_settings::DEFAULT_ITERATIONS.into()
+        )
     );
     assert_eq!(s["evaluations"], 2400);
     assert_eq!(s["plant"], "paper");

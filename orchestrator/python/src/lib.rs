@@ -351,5 +351,14 @@ fn _fopid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add("TuningError", py.get_type::<TuningError>())?;
     m.add("PackageError", py.get_type::<PackageError>())?;
+    // `tune`'s swarm when neither the call nor the scenario's `[pso]` table names one.
+    m.add(
+        "DEFAULT_PARTICLES",
+        fopid_robot::pso_settings::DEFAULT_PARTICLES,
+    )?;
+    m.add(
+        "DEFAULT_ITERATIONS",
+        fopid_robot::pso_settings::DEFAULT_ITERATIONS,
+    )?;
     Ok(())
 }

@@ -10,18 +10,22 @@ closed-loop run, over the same ten coordinates and bounds (the defaults of ``fop
 the same budget of cost evaluations per run (``--particles`` x ``--iterations``, 40 x 60 = 2400
 by default, paper Table 1):
 
-``pso``       the default tuner, ``fopid.tune`` (Table 1: c1 = 1.0, c2 = 1.3, inertia
-              0.9 -> 0.3, velocity clamp 0.5 of each range, exact pruning; the default
-              ``clamp`` boundary; failed particles ranked by infeasibility, Deb's rule),
-              one thread. Its evaluations go through the ``evaluator`` hook so that every one is
-              recorded in order (the result is bit-identical to a plain ``fopid.tune``; checked).
-              A pruned evaluation stopped once its partial ISE exceeded the particle's own best
-              (>= the swarm's best), so it cannot lower the best-so-far.
-``pso-periodic`` the same with ``[pso] boundary = "periodic"``, the paper's rule (a particle
-              leaving the box re-enters at the opposite face): the best gains lie on the box's
-              faces (azimuth Kp at its upper bound 1000, for example), which it cannot hold.
-``pso-clamp`` the same with ``[pso] boundary = "clamp"`` written out (the default; kept so
-              that the first study's runs stay addressable).
+``pso``       the default tuner, ``fopid.tune`` with every default: its swarm
+              (``fopid.DEFAULT_PARTICLES`` x ``fopid.DEFAULT_ITERATIONS`` = 80 x 30, the
+              same 2400 evaluations; the study refuses another budget for it), Table 1's
+              coefficients (c1 = 1.0, c2 = 1.3, inertia 0.9 -> 0.3), velocity clamp 0.5 of each
+              range, exact pruning, the ``clamp`` boundary, failed particles ranked by
+              infeasibility (Deb's rule); one thread. Its evaluations go through the
+              ``evaluator`` hook so that every one is recorded in order (the result is
+              bit-identical to a plain ``fopid.tune``; checked). A pruned evaluation stopped
+              once its partial ISE exceeded the particle's own best (>= the swarm's best), so
+              it cannot lower the best-so-far.
+``pso-periodic`` the paper's PSO: Table 1's swarm (``--particles`` x ``--iterations``, 40 x
+              60) with ``[pso] boundary = "periodic"``, the paper's rule (a particle leaving the
+              box re-enters at the opposite face): the best gains lie on the box's faces
+              (azimuth Kp at its upper bound 1000, for example), which it cannot hold.
+``pso-clamp`` Table 1's swarm (40 x 60) with the ``clamp`` boundary: the default tuner of the
+              second study, before the default swarm became 80 x 30.
 ``tpe``       ``optuna.samplers.TPESampler(seed=seed)``, optuna's defaults (multivariate TPE
               for one objective, 10 random start-up trials), 2400 trials.
 ``cmaes``     ``optuna.samplers.CmaEsSampler(seed=seed)``, optuna's defaults (mean at the box
@@ -91,7 +95,9 @@ and ``pso-clamp`` (their evaluations stay stable and run to the end).
 ``--table`` writes table.md: per experiment the default PSO's median over the seeds against
 the best known cost (best_known.json next to this script, or lower if a run here found lower),
 the ratio, whether it is within 1 %, and in how many seeds ``tpe`` and ``cmaes`` found a stable
-point. Every run
+point, at which trial the first one, and at what budget (``--cold-out DIR`` reads those two
+from a study of their own, e.g. at a smaller budget: a stable point found within 600 trials
+is found within 2400). Every run
 uses one core (``--jobs`` runs at once, one process each).
 """
 
@@ -167,11 +173,15 @@ def settings_of(tuner: str, args) -> dict:
     """Everything besides (experiment, seed) that determines a run's result."""
     s = {"tuner": tuner, "budget": args.particles * args.iterations, "method": None}
     penalty = args.penalty if args.flat_penalty else "graded: Objective.penalised"
-    if tuner in ("pso", "pso-clamp", "pso-periodic"):
+    if tuner == "pso":
+        import fopid
+        s.update(particles=fopid.DEFAULT_PARTICLES, iterations=fopid.DEFAULT_ITERATIONS,
+                 prune=True, pso="fopid.tune defaults (its swarm, Table 1 coefficients, "
+                 "clamp boundary, Deb's rule)")
+    elif tuner in ("pso-clamp", "pso-periodic"):
         s.update(particles=args.particles, iterations=args.iterations, prune=True,
-                 pso="fopid.tune defaults (paper Table 1, clamp boundary, Deb's rule)")
-        if tuner != "pso":
-            s.update(boundary=tuner.removeprefix("pso-"))
+                 pso="fopid.tune, Table 1 swarm and coefficients, Deb's rule",
+                 boundary=tuner.removeprefix("pso-"))
     elif tuner == "random":
         s.update(sampler="optuna RandomSampler(seed)", penalty=penalty)
     elif tuner == "tpe":
@@ -261,9 +271,11 @@ def tune_pso(experiment, seed, args, rec, boundary=None):
             rec.add(status, cost, x)
         return out
 
+    # The default tuner keeps fopid.tune's own swarm; the paper's variants get Table 1's.
+    swarm = {} if boundary is None else {"particles": args.particles,
+                                         "iterations": args.iterations}
     try:
-        result = fopid.tune(scenario, particles=args.particles, iterations=args.iterations,
-                            seed=seed, threads=1, evaluator=evaluator)
+        result = fopid.tune(scenario, seed=seed, threads=1, evaluator=evaluator, **swarm)
     except fopid.TuningError as e:  # every evaluation failed: a run without a stable point
         if math.isfinite(rec.best_cost) or len(rec.cost) != args.particles * args.iterations:
             raise
@@ -554,8 +566,8 @@ def report(args) -> dict:
     return aggregate
 
 
-def load_run(args, experiment, tuner, seed):
-    path, _ = run_paths(args.out, experiment, tuner, seed)
+def load_run(args, experiment, tuner, seed, out=None):
+    path, _ = run_paths(out or args.out, experiment, tuner, seed)
     if not os.path.exists(path):
         return None
     with open(path) as f:
@@ -572,10 +584,11 @@ def table(args) -> None:
              f"seeds [min–max] | median / best known | within 1 % | tpe: seeds with a stable "
              f"point | cmaes: seeds with a stable point |", "|---|---|---|---|---|---|---|"]
     for experiment in args.experiments:
-        runs = {t: [load_run(args, experiment, t, s) for s in args.seeds]
-                for t in ("pso", "tpe", "cmaes")}
+        runs = {"pso": [load_run(args, experiment, "pso", s) for s in args.seeds]}
+        runs.update({t: [load_run(args, experiment, t, s, args.cold_out) for s in args.seeds]
+                     for t in ("tpe", "cmaes")})
         entry = known.get(experiment, {})
-        methods = {r["settings"]["method"] for rs in runs.values() for r in rs if r is not None}
+        methods = {r["settings"]["method"] for r in runs["pso"] if r is not None}
         if methods and entry.get("method") not in methods:
             entry = {}  # the file's best is of another objective (another method)
         best = entry.get("cost")
@@ -600,8 +613,15 @@ def table(args) -> None:
             rs = [r for r in runs[tuner] if r is not None]
             if not rs:
                 return "not run"
-            found = sum(1 for r in rs if r["best_cost"] is not None)
-            return f"{found}/{len(rs)}"
+            found = [r for r in rs if r["best_cost"] is not None]
+            if not found:
+                return f"0/{len(rs)}"
+            # The first trial whose run completed: where the best-so-far curve becomes finite.
+            first = [next(i + 1 for i, c in enumerate(r["best_curve"]) if c is not None)
+                     for r in found]
+            budgets = sorted({r["settings"]["budget"] for r in rs})
+            return (f"{len(found)}/{len(rs)} (first at trial {min(first)}–{max(first)}; "
+                    f"budget {', '.join(map(str, budgets))})")
         lines.append(f"| {experiment} | {fmt(best, 6)} ({source}) | " + " | ".join(cells)
                      + f" | {stable('tpe')} | {stable('cmaes')} |")
     atomic_write(os.path.join(args.out, "table.md"), "\n".join(lines) + "\n")
@@ -635,6 +655,9 @@ def parse_args(argv=None):
     p.add_argument("--table", action="store_true",
                    help="also write table.md: the default PSO's median against the best "
                    "known cost, and the seeds in which tpe and cmaes found a stable point")
+    p.add_argument("--cold-out", metavar="DIR", default=None,
+                   help="with --table: read the tpe and cmaes runs from DIR (a study at "
+                   "another budget) instead of --out")
     p.add_argument("--target", nargs="+", type=float, default=[1.1], metavar="F",
                    help="report the evaluations needed to reach F x the best cost found on "
                    "the experiment (default 1.1; several allowed)")
@@ -647,6 +670,14 @@ def parse_args(argv=None):
         p.error("--jobs must be at least 1")
     if args.particles < 1 or args.iterations < 1:
         p.error("--particles and --iterations must be at least 1")
+    if "pso" in args.tuners:
+        import fopid
+        default = fopid.DEFAULT_PARTICLES * fopid.DEFAULT_ITERATIONS
+        if args.particles * args.iterations != default:
+            p.error(f"tuner pso is fopid.tune's default swarm ({fopid.DEFAULT_PARTICLES} x "
+                    f"{fopid.DEFAULT_ITERATIONS} = {default} evaluations), not the budget "
+                    f"{args.particles} x {args.iterations}: leave pso out of --tuners or use "
+                    f"a budget of {default}")
     return args
 
 

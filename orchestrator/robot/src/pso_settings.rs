@@ -3,8 +3,8 @@
 //!
 //! ```toml
 //! [pso]
-//! particles = 40          # Table 1
-//! iterations = 60         # Table 1
+//! particles = 80          # DEFAULT_PARTICLES (Table 1: 40)
+//! iterations = 30         # DEFAULT_ITERATIONS (Table 1: 60)
 //! seed = 0
 //! c1 = 1.0                # eq. 24
 //! c2 = 1.3
@@ -55,6 +55,17 @@ pub const DEFAULT_UPPER: [f64; 10] = [
 /// optuna"); on the current objective clamp is within 1 % on four and 2.9 % above on linear
 /// (docs/tuning.md, "Second study").
 pub const DEFAULT_BOUNDARY: Boundary = Boundary::Clamp;
+
+/// The swarm size of a tuning that names none (request, `[pso]` table): 80 particles, with
+/// [`DEFAULT_ITERATIONS`] = 30 iterations, Table 1's budget of 2400 evaluations in a swarm
+/// twice as wide and half as long as the paper's 40 × 60. Measured with the clamp boundary
+/// over seeds 0–4 (docs/tuning.md, "Third study"): 40 × 60 left 3 of 5 linear seeds in
+/// another basin (median 2.9 % above the best known cost), 80 × 30 brought all five of them
+/// within 0.12 %; the 80 uniform initial positions sample the box's basins twice as densely.
+pub const DEFAULT_PARTICLES: usize = 80;
+
+/// The iterations of a tuning that names none (see [`DEFAULT_PARTICLES`]).
+pub const DEFAULT_ITERATIONS: usize = 30;
 
 /// The scenario's optional `[pso]` table (see the module docs); `None` = the default (and not
 /// written: TOML has no null).

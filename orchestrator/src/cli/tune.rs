@@ -43,10 +43,10 @@ pub struct TuneArgs {
     /// The scenario and the plant of every evaluation.
     #[command(flatten)]
     pub scenario: super::ScenarioArgs,
-    /// Swarm size (paper Table 1: 40; default: the scenario's `[pso] particles`, else 40).
+    /// Swarm size (default: the scenario's `[pso] particles`, else 80; paper Table 1: 40).
     #[arg(long, value_name = "N")]
     pub particles: Option<usize>,
-    /// Swarm evaluations (paper Table 1: 60; default: `[pso] iterations`, else 60).
+    /// Swarm evaluations (default: `[pso] iterations`, else 30; paper Table 1: 60).
     #[arg(long, value_name = "N")]
     pub iterations: Option<usize>,
     /// Seed of the per-particle random streams (default: `[pso] seed`, else 0).

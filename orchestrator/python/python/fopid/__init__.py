@@ -23,6 +23,8 @@ import pathlib
 from typing import Callable, Optional, Union
 
 from ._fopid import (
+    DEFAULT_ITERATIONS,
+    DEFAULT_PARTICLES,
     FopidError,
     Objective,
     PackageError,
@@ -39,6 +41,7 @@ __all__ = [
     "FopidError", "PackageError", "ScenarioError", "SimulationError", "TuningError",
     "Scenario", "Objective", "Reproduction",
     "scenarios", "simulate", "tune", "package_fmu", "controller_library",
+    "DEFAULT_PARTICLES", "DEFAULT_ITERATIONS",
 ]
 
 _LIBRARY = "libfopid_controller_fmu.so"
@@ -89,7 +92,7 @@ def tune(scenario: Union[Scenario, str], particles: Optional[int] = None,
     """Tune the ten FOPID gains of ``scenario`` by PSO, exactly as ``fopid tune``.
 
     ``particles``, ``iterations``, ``seed``: default to the scenario's ``[pso]`` table, then
-    paper Table 1 (40 x 60, seed 0). ``threads``: evaluation threads (0 = one per core; the
+    80 x 30 (Table 1's budget of 2400 evaluations; the paper's swarm is 40 x 60), seed 0. ``threads``: evaluation threads (0 = one per core; the
     result does not depend on it). ``pid=True``: integer-order PID (lambda = mu = 1).
     ``out``: the run directory (checkpoint.json, convergence.csv, gains.toml, summary.json;
     a temporary one when None); ``resume=True`` continues its checkpoint.

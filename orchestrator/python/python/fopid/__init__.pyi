@@ -8,6 +8,9 @@ import numpy as np
 
 PathLike = Union[str, os.PathLike[str]]
 
+DEFAULT_PARTICLES: int  # tune's swarm size when neither the call nor [pso] names one (80)
+DEFAULT_ITERATIONS: int  # tune's iterations when neither names them (30)
+
 class FopidError(Exception): ...
 class ScenarioError(FopidError): ...
 class SimulationError(FopidError): ...

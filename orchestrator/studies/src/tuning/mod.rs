@@ -20,7 +20,8 @@
 //!
 //! # Method
 //! Every evaluation is a full closed-loop run (60 000 steps for the 60 s scenarios), 2400 of
-//! them for the paper's 40 × 60. Each loop is tuned with the request's method, else the
+//! them for the default 80 × 30 (`fopid_robot::pso_settings::DEFAULT_PARTICLES`) as for the
+//! paper's 40 × 60. Each loop is tuned with the request's method, else the
 //! scenario's `[pso] method`, else the loop's own `method` in the scenario, else
 //! [`DEFAULT_METHOD`] (fast GL: full-memory GL to `fast_tolerance` at O(K) per sample; the
 //! full-memory GL is O(k) per sample); a replaced scenario method is noted
@@ -233,11 +234,11 @@ pub fn setup(request: &TuneRequest) -> Result<TuneSetup, TuneError> {
         particles: request
             .particles
             .or(table.particles)
-            .unwrap_or(defaults.particles),
+            .unwrap_or(fopid_robot::pso_settings::DEFAULT_PARTICLES),
         iterations: request
             .iterations
             .or(table.iterations)
-            .unwrap_or(defaults.iterations),
+            .unwrap_or(fopid_robot::pso_settings::DEFAULT_ITERATIONS),
         seed: request.seed.or(table.seed).unwrap_or(defaults.seed),
         c1: table.c1.unwrap_or(defaults.c1),
         c2: table.c2.unwrap_or(defaults.c2),
