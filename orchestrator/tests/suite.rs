@@ -9,6 +9,7 @@
 //! silently left out of the build.
 mod common;
 mod cost;
+mod grip;
 mod loop_robustness;
 mod main_job;
 mod margins;

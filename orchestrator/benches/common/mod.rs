@@ -6,13 +6,17 @@ use fopid_robot::scenario::{PlantKind, Scenario};
 use fopid_studies::tuning::objective::RobotObjective;
 use fopid_studies::tuning::{TuneRequest, setup};
 
-/// Tuning the circular scenario on `plant` with `threads` threads (0: all), pruning or not;
-/// everything else (particles, iterations, method, bounds, seed) the scenario's defaults.
+/// Tuning the circular scenario on `plant` with `threads` threads (0: all), pruning or not, in
+/// Table 1's swarm (40 × 60); everything else (method, bounds, seed) the scenario's defaults.
 pub fn circular(plant: PlantKind, threads: usize, prune: bool) -> anyhow::Result<TuneRequest> {
+    // Table 1's swarm, written out: the benchmarks' figures are the paper-scale run's, whatever
+    // `fopid tune`'s default swarm is.
     Ok(TuneRequest {
         plant: Some(plant),
         threads,
         prune,
+        particles: Some(40),
+        iterations: Some(60),
         ..TuneRequest::new(Scenario::load("circular")?, "circular")
     })
 }

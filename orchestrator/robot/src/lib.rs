@@ -10,6 +10,7 @@
 pub mod cost;
 pub mod fmu_models;
 pub mod gains;
+pub mod grip;
 pub mod plant;
 pub mod pso_settings;
 pub mod reference;

@@ -484,10 +484,27 @@ impl Scenario {
     /// `[robot.motor]` the loop outputs are voltages: `u_min`/`u_max` default to ∓V_max, so
     /// the controllers' anti-windup acts on the motor's real limit, and a table may set them
     /// tighter but not wider.
+    /// On the rapier plant without `[robot.motor]` an `[azimuth]` table that sets no
+    /// `u_min`/`u_max` gets the heading loop's share of the wheels' grip instead
+    /// ([`crate::grip`]), so a turn in place cannot slide the wheels and spin the robot.
     pub fn controllers(&self) -> Result<(Parameters, Parameters), GainsError> {
+        let grip = self.grip_share();
         let limited = |table: &'static str, t: &ControllerVariables| {
             let Some(motor) = &self.robot.motor else {
-                return Ok(t.clone());
+                let Some(share) = &grip else {
+                    return Ok(t.clone());
+                };
+                // Only the heading loop is limited by default: a saturated velocity loop
+                // slides both wheels alike, which does not turn the robot (crate::grip).
+                let a = share.azimuth;
+                return Ok(match (t.u_min, t.u_max) {
+                    (None, None) if table == "azimuth" => ControllerVariables {
+                        u_min: Some(-a),
+                        u_max: Some(a),
+                        ..t.clone()
+                    },
+                    _ => t.clone(),
+                });
             };
             let v_max = motor.v_max;
             for (name, value) in [("u_min", t.u_min.map(|u| -u)), ("u_max", t.u_max)] {
@@ -509,6 +526,43 @@ impl Scenario {
         let v = limited("velocity", &self.velocity)?.to_parameters("velocity", false)?;
         let a = limited("azimuth", &self.azimuth)?.to_parameters("azimuth", true)?;
         Ok((v, a))
+    }
+
+    /// The heading loop's share of the grip ([`crate::grip`]): `None` on the paper's plant (no
+    /// friction limit) and with `[robot.motor]` (the outputs are voltages).
+    pub fn grip_share(&self) -> Option<crate::grip::GripShare> {
+        if self.plant != PlantKind::Rapier || self.robot.motor.is_some() {
+            return None;
+        }
+        let w = self.world_description();
+        let grip = crate::grip::Grip::new(&w.robot, w.mu, w.g);
+        let derivation = format!(
+            "μ M g r / (2 k) = {}·{}·{}·{}/(2·{})",
+            w.mu, w.robot.mass, w.g, w.robot.r, w.robot.k
+        );
+        Some(crate::grip::share(
+            grip,
+            (self.velocity.u_min, self.velocity.u_max),
+            (self.azimuth.u_min, self.azimuth.u_max),
+            &derivation,
+        ))
+    }
+
+    /// What the scenario's limits ask beyond the wheels' grip on the rapier plant, naming the
+    /// keys ([`crate::grip`]); empty on the paper's plant and when everything fits.
+    pub fn grip_warnings(&self) -> Vec<String> {
+        if self.plant != PlantKind::Rapier {
+            return Vec::new();
+        }
+        match self.grip_share() {
+            Some(share) => share.warnings,
+            None => {
+                let w = self.world_description();
+                crate::grip::motor_warning(&w.robot, w.mu, w.g)
+                    .into_iter()
+                    .collect()
+            }
+        }
     }
 
     /// Lay a gains file over the controller tables (only the keys it sets change).

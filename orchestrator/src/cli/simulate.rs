@@ -123,6 +123,9 @@ pub fn load(args: &SimulateArgs) -> anyhow::Result<ResolvedScenario> {
             scenario.name
         );
     }
+    for warning in scenario.grip_warnings() {
+        log::warn!("scenario {}: {warning}", scenario.name);
+    }
     let resolved = scenario.resolve(&scenario_args.name);
     match &args.gains {
         Some(path) => resolved.with_context(|| format!("with gains file {}", path.display())),

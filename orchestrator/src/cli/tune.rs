@@ -100,6 +100,9 @@ impl TuneArgs {
     /// The library request these arguments describe.
     pub fn request(&self) -> anyhow::Result<TuneRequest> {
         let scenario = self.scenario.load()?;
+        for warning in scenario.grip_warnings() {
+            log::warn!("scenario {}: {warning}", scenario.name);
+        }
         let start = self
             .gains
             .as_deref()

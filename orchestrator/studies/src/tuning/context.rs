@@ -1,6 +1,6 @@
 //! The tuning context: what determines the cost of a PSO position besides the gains. It is
 //! written into every checkpoint, and a resumed run must have the same one, so a checkpoint of
-//! another problem is refused, naming the first field that differs.
+//! another problem is refused, naming every field that differs.
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
@@ -96,8 +96,8 @@ fn flatten(prefix: &str, v: &Value, out: &mut BTreeMap<String, Value>) {
     }
 }
 
-/// Checks that a checkpoint's tuning context equals the current one; the error names the
-/// first field that differs.
+/// Checks that a checkpoint's tuning context equals the current one; the error names every
+/// field that differs.
 pub fn check_context(
     path: &Path,
     checkpoint: Option<&Value>,
@@ -115,19 +115,24 @@ pub fn check_context(
     flatten("", checkpoint, &mut a);
     flatten("", current, &mut b);
     let keys: BTreeSet<&String> = a.keys().chain(b.keys()).collect();
-    for k in keys {
-        let (x, y) = (a.get(k), b.get(k));
-        if x != y {
-            let show = |v: Option<&Value>| v.map_or("absent".to_owned(), |v| v.to_string());
-            return Err(TuneError::Checkpoint {
-                path: path.to_owned(),
-                message: format!(
-                    "it belongs to another run: scenario {k} is {} in the checkpoint but {} now",
-                    show(x),
-                    show(y)
-                ),
-            });
-        }
+    let show = |v: Option<&Value>| v.map_or("absent".to_owned(), |v| v.to_string());
+    // Every field that differs (one change, such as the plant, can move several).
+    let differences: Vec<String> = keys
+        .into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(|k| {
+            format!(
+                "scenario {k} is {} in the checkpoint but {} now",
+                show(a.get(k)),
+                show(b.get(k))
+            )
+        })
+        .collect();
+    if !differences.is_empty() {
+        return Err(TuneError::Checkpoint {
+            path: path.to_owned(),
+            message: format!("it belongs to another run: {}", differences.join("; ")),
+        });
     }
     Ok(())
 }
