@@ -52,8 +52,8 @@ pub const DEFAULT_UPPER: [f64; 10] = [
 /// faces of the default box, where the paper's periodic rule cannot settle: with it the
 /// median of 5 seeds at Table 1's budget was 19–22 % above the best known cost on three of the
 /// five experiments, with clamp within 0.5 % on all five (docs/tuning.md, "PSO against
-/// optuna"); on the current objective clamp is within 1 % on four and 2.9 % above on linear
-/// (docs/tuning.md, "Second study").
+/// optuna"); on the current objective, with the default swarm [`DEFAULT_PARTICLES`], clamp is
+/// within 0.1 % on all five (docs/tuning.md, "Third study").
 pub const DEFAULT_BOUNDARY: Boundary = Boundary::Clamp;
 
 /// The swarm size of a tuning that names none (request, `[pso]` table): 80 particles, with
