@@ -230,16 +230,15 @@ fn tune(args: &TuneRequest, repeats: usize, label: &str) -> anyhow::Result<Value
     last["evals_per_s"] = json!(evals / med);
     last["threads"] = json!(args.threads);
     last["prune"] = json!(args.prune);
-    last["particles"] = json!(
-        args.particles
-            .expect("the benchmark requests name their swarm")
-    );
+    let particles = args
+        .particles
+        .expect("the benchmark requests name their swarm");
+    last["particles"] = json!(particles);
     eprintln!(
         "tune {label}: threads {} prune {} particles {}: {med:.2} s, best {:.6e}",
         args.threads,
         args.prune,
-        args.particles
-            .expect("the benchmark requests name their swarm"),
+        particles,
         last["best_cost"].as_f64().unwrap_or(f64::NAN)
     );
     Ok(last)

@@ -112,7 +112,7 @@ fn the_grip_limit_keeps_a_turn_in_place_from_spinning_the_box_robot() {
         (-share.azimuth, share.azimuth)
     );
     let w = limited.world_description();
-    let g = Grip::new(&w.robot, w.mu, w.g);
+    let g = Grip::new(&w);
     // a_φ = u_grip / (2 α_φ) = 3.8455 / (2 · 0.8170) = 2.353.
     assert!((share.azimuth - g.u_grip / (2.0 * g.alpha_phi)).abs() < 1e-12);
     assert!((share.azimuth - 2.353).abs() < 1e-3, "{}", share.azimuth);

@@ -41,7 +41,7 @@
 //! (the driver's `current_limit` is the knob).
 //!
 //! The paper's model (eq. 14) has no friction limit: there the outputs stay unlimited.
-use rapier_world::RobotParameters;
+use rapier_world::WorldDescription;
 
 /// The grip's share of the heading loop, and the warnings that the scenario's limits ask
 /// more than the grip.
@@ -66,8 +66,9 @@ pub struct Grip {
 }
 
 impl Grip {
-    /// The grip of `robot` on ground of friction coefficient `mu` under gravity `g`.
-    pub fn new(robot: &RobotParameters, mu: f64, g: f64) -> Self {
+    /// The grip of the robot of `world` on its ground (μ, g).
+    pub fn new(world: &WorldDescription) -> Self {
+        let robot = &world.robot;
         let (m, r, l, iv, iw) = (
             robot.mass,
             robot.r,
@@ -76,7 +77,7 @@ impl Grip {
             robot.inertia_w,
         );
         Grip {
-            u_grip: mu * m * g / 2.0 * r / robot.k.abs(),
+            u_grip: world.max_wheel_force() * r / robot.k.abs(),
             alpha_v: m * r * r / (m * r * r + 2.0 * iw),
             alpha_phi: iv * r * r / (iv * r * r + 2.0 * iw * l * l),
         }
@@ -137,10 +138,10 @@ pub fn share(
 
 /// With `[robot.motor]`: the warning when the motor's stall torque at the wheel,
 /// G k_t min(V_max/R, i_max), exceeds the grip torque μ N r (see the module docs).
-pub fn motor_warning(robot: &RobotParameters, mu: f64, g: f64) -> Option<String> {
-    let motor = robot.motor.as_ref()?;
+pub fn motor_warning(world: &WorldDescription) -> Option<String> {
+    let motor = world.robot.motor.as_ref()?;
     let stall = motor.stall_torque(motor.v_max);
-    let grip = mu * robot.mass * g / 2.0 * robot.r;
+    let grip = world.max_wheel_force() * world.robot.r;
     (stall > grip * (1.0 + 1e-9)).then(|| {
         format!(
             "[robot.motor] stalls at {stall:.4} N m per wheel (G k_t min(v_max/R, current_limit)), \
@@ -154,6 +155,15 @@ pub fn motor_warning(robot: &RobotParameters, mu: f64, g: f64) -> Option<String>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rapier_world::RobotParameters;
+
+    /// The default world (μ = 0.8, g = 9.81) with `robot`.
+    fn world(robot: RobotParameters) -> WorldDescription {
+        WorldDescription {
+            robot,
+            ..WorldDescription::default()
+        }
+    }
 
     fn box_robot() -> RobotParameters {
         RobotParameters {
@@ -171,10 +181,10 @@ mod tests {
     /// 2·0.0198·0.185²) = 0.8170; the paper's robot: u_grip = 3.1577, α_φ = 0.2305.
     #[test]
     fn the_grip_is_the_closed_form() {
-        let g = Grip::new(&box_robot(), 0.8, 9.81);
+        let g = Grip::new(&world(box_robot()));
         assert!((g.u_grip - 3.8455).abs() < 1e-4, "{g:?}");
         assert!((g.alpha_phi - 0.8170).abs() < 1e-4, "{g:?}");
-        let p = Grip::new(&RobotParameters::default(), 0.8, 9.81);
+        let p = Grip::new(&world(RobotParameters::default()));
         assert!((p.u_grip - 3.1577).abs() < 1e-4, "{p:?}");
         assert!((p.alpha_phi - 0.2305).abs() < 1e-4, "{p:?}");
         assert!(
@@ -188,7 +198,7 @@ mod tests {
     #[test]
     fn the_alphas_are_the_ground_force_of_eq_14() {
         let p = box_robot();
-        let g = Grip::new(&p, 0.8, 9.81);
+        let g = Grip::new(&world(p));
         let (u_v, u_phi) = (0.7, -0.4);
         let (vdot, wdot) = (p.b1() * 2.0 * u_v, p.b2() * 2.0 * u_phi);
         let d_r = p.mass * vdot / 2.0 + p.inertia_v * wdot / (2.0 * p.l);

@@ -488,23 +488,9 @@ impl Scenario {
     /// `u_min`/`u_max` gets the heading loop's share of the wheels' grip instead
     /// ([`crate::grip`]), so a turn in place cannot slide the wheels and spin the robot.
     pub fn controllers(&self) -> Result<(Parameters, Parameters), GainsError> {
-        let grip = self.grip_share();
         let limited = |table: &'static str, t: &ControllerVariables| {
             let Some(motor) = &self.robot.motor else {
-                let Some(share) = &grip else {
-                    return Ok(t.clone());
-                };
-                // Only the heading loop is limited by default: a saturated velocity loop
-                // slides both wheels alike, which does not turn the robot (crate::grip).
-                let a = share.azimuth;
-                return Ok(match (t.u_min, t.u_max) {
-                    (None, None) if table == "azimuth" => ControllerVariables {
-                        u_min: Some(-a),
-                        u_max: Some(a),
-                        ..t.clone()
-                    },
-                    _ => t.clone(),
-                });
+                return Ok(t.clone());
             };
             let v_max = motor.v_max;
             for (name, value) in [("u_min", t.u_min.map(|u| -u)), ("u_max", t.u_max)] {
@@ -523,8 +509,20 @@ impl Scenario {
                 ..t.clone()
             })
         };
+        // Only the heading loop is limited by default: a saturated velocity loop slides both
+        // wheels alike, which does not turn the robot (crate::grip).
+        let azimuth = match self.grip_share() {
+            Some(share) if self.azimuth.u_min.is_none() && self.azimuth.u_max.is_none() => {
+                ControllerVariables {
+                    u_min: Some(-share.azimuth),
+                    u_max: Some(share.azimuth),
+                    ..self.azimuth.clone()
+                }
+            }
+            _ => self.azimuth.clone(),
+        };
         let v = limited("velocity", &self.velocity)?.to_parameters("velocity", false)?;
-        let a = limited("azimuth", &self.azimuth)?.to_parameters("azimuth", true)?;
+        let a = limited("azimuth", &azimuth)?.to_parameters("azimuth", true)?;
         Ok((v, a))
     }
 
@@ -535,7 +533,7 @@ impl Scenario {
             return None;
         }
         let w = self.world_description();
-        let grip = crate::grip::Grip::new(&w.robot, w.mu, w.g);
+        let grip = crate::grip::Grip::new(&w);
         let derivation = format!(
             "μ M g r / (2 k) = {}·{}·{}·{}/(2·{})",
             w.mu, w.robot.mass, w.g, w.robot.r, w.robot.k
@@ -556,12 +554,9 @@ impl Scenario {
         }
         match self.grip_share() {
             Some(share) => share.warnings,
-            None => {
-                let w = self.world_description();
-                crate::grip::motor_warning(&w.robot, w.mu, w.g)
-                    .into_iter()
-                    .collect()
-            }
+            None => crate::grip::motor_warning(&self.world_description())
+                .into_iter()
+                .collect(),
         }
     }
 
