@@ -90,6 +90,7 @@ fn run(s: &Scenario) -> (f64, bool, u64) {
             RunOptions {
                 record_every: 1,
                 cost_bound: None,
+                goal_hold: None,
             },
             &mut |rec| {
                 omega = omega.max(rec.plant.omega.abs());

@@ -166,6 +166,7 @@ fn an_effort_aware_tune_of_the_main_job_stays_in_a_24_v_range() {
             RunOptions {
                 record_every: 0,
                 cost_bound: None,
+                goal_hold: None,
             },
             &mut |_| Ok(()),
         )

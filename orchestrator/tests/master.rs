@@ -188,6 +188,7 @@ fn cost_bound_stops_when_the_partial_ise_first_exceeds_it() {
     let opts = RunOptions {
         record_every: 0,
         cost_bound: Some(bound),
+        goal_hold: None,
     };
     let (s, rows) = run(&r, &Controllers::InProcess, opts);
     assert!(rows.is_empty());
@@ -292,6 +293,7 @@ fn all_five_scenarios_run_stably_with_the_default_gains() {
         let opts = RunOptions {
             record_every: 100,
             cost_bound: None,
+            goal_hold: None,
         };
         let (s, rows) = run(&r, &Controllers::InProcess, opts);
         assert_eq!(s.stop, Stop::Completed, "{}", b.name);
@@ -383,6 +385,7 @@ fn the_step_loop_does_not_allocate() {
             let opts = RunOptions {
                 record_every: 10,
                 cost_bound: None,
+                goal_hold: None,
             };
             let s = m.run(opts, &mut |_| Ok(())).unwrap();
             assert_eq!(s.stop, Stop::Completed);

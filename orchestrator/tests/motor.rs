@@ -246,6 +246,7 @@ fn no_trajectory_exceeds_the_supply() {
                 RunOptions {
                     record_every: 1,
                     cost_bound: None,
+                    goal_hold: None,
                 },
                 &mut |r| {
                     for (p, u) in peak.iter_mut().zip([r.u_v, r.u_phi, r.u_r, r.u_l]) {

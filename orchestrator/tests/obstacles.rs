@@ -26,6 +26,7 @@ fn run(r: &ResolvedScenario, c: &Controllers, every: u64) -> (RunSummary, Vec<St
             RunOptions {
                 record_every: every,
                 cost_bound: None,
+                goal_hold: None,
             },
             &mut |rec| {
                 rows.push(*rec);

@@ -201,6 +201,7 @@ impl SimulationSummary {
             Stop::Completed => (false, None, None),
             Stop::Diverged { time, reason } => (true, Some(reason.clone()), Some(*time)),
             Stop::CostBound { time } => (false, Some("cost bound exceeded".into()), Some(*time)),
+            Stop::GoalHeld { time } => (false, Some("goal held".into()), Some(*time)),
             Stop::Unreachable { time, reason } => (
                 false,
                 Some(format!("goal unreachable: {reason}")),
@@ -283,6 +284,7 @@ pub fn simulate(
             RunOptions {
                 record_every: request.record_every,
                 cost_bound: None,
+                goal_hold: None,
             },
             &mut |r, plant| csv.write(r, plant),
         )

@@ -105,6 +105,12 @@ pub enum Stop {
         /// t_n after whose step the bound was exceeded, s.
         time: f64,
     },
+    /// The robot stayed within the goal's tolerance for [`RunOptions::goal_hold`] (from `time`
+    /// minus that hold on): the run ended early.
+    GoalHeld {
+        /// t_n at which the hold was complete, s.
+        time: f64,
+    },
     /// The navigator's map proves the goal unreachable for the robot's footprint.
     Unreachable {
         /// t_n at which it was found, s.
@@ -183,6 +189,9 @@ pub struct RunOptions {
     /// Stop as soon as the partial ISE (or the partial cost of [`Master::with_cost`])
     /// exceeds this.
     pub cost_bound: Option<f64>,
+    /// End the run once the robot has stayed within the goal's tolerance for this long, s
+    /// (a benchmark's "goal held"; a tuning run integrates its cost to T and leaves it `None`).
+    pub goal_hold: Option<f64>,
 }
 
 impl Default for RunOptions {
@@ -190,6 +199,7 @@ impl Default for RunOptions {
         RunOptions {
             record_every: 1,
             cost_bound: None,
+            goal_hold: None,
         }
     }
 }
@@ -470,6 +480,7 @@ impl Master {
         let options = RunOptions {
             record_every: 0,
             cost_bound,
+            goal_hold: None,
         };
         self.run(options, &mut |_| Ok(()))
     }
@@ -494,7 +505,8 @@ impl Master {
         let mut done = 0_u64;
         let mut reached_at = None;
         let goal = self.goal;
-        let mut check_goal = |time: f64, o: &PlantOutputs| {
+        // Whether the robot is within the goal's tolerance at `time`, and since when.
+        let mut check_goal = |time: f64, o: &PlantOutputs| -> Option<f64> {
             if let Some(goal) = goal {
                 if goal_reached(goal, o) {
                     reached_at.get_or_insert(time);
@@ -502,6 +514,7 @@ impl Master {
                     reached_at = None;
                 }
             }
+            reached_at
         };
         let emit =
             |rec: &StepRecord,
@@ -527,7 +540,12 @@ impl Master {
                 break;
             }
             outputs_before = Some(o);
-            check_goal(time, &o);
+            if let (Some(since), Some(hold)) = (check_goal(time, &o), options.goal_hold)
+                && time - since >= hold
+            {
+                stop = Stop::GoalHeld { time };
+                break;
+            }
             let (r, avoiding) = self.reference_at(time, &o);
             if let Some(reason) = self.layer.unreachable() {
                 stop = Stop::Unreachable {
@@ -630,6 +648,9 @@ impl Master {
                     }
                     Stop::CostBound { time } => {
                         format!("the run stopped at the cost bound at t = {time} s")
+                    }
+                    Stop::GoalHeld { time } => {
+                        format!("the run ended with the goal held at t = {time} s")
                     }
                     Stop::Unreachable { time, reason } => {
                         format!("the goal was found unreachable at t = {time} s ({reason})")

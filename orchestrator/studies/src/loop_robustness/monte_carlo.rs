@@ -282,10 +282,10 @@ fn classify(s: &RunSummary, collisions: u64, reachable_in_time: bool) -> Outcome
             Outcome::NavigationFailure(format!("unreachable: {reason}"))
         }
         Stop::CostBound { .. } => Outcome::ControlFailure("stopped at a cost bound".into()),
-        Stop::Completed if collisions > 0 => {
+        Stop::Completed | Stop::GoalHeld { .. } if collisions > 0 => {
             Outcome::ControlFailure(format!("{collisions} collision(s)"))
         }
-        Stop::Completed => match s.goal.as_ref() {
+        Stop::Completed | Stop::GoalHeld { .. } => match s.goal.as_ref() {
             Some(g) if !g.reached => {
                 let why = g.reason.clone().unwrap_or_else(|| "goal missed".into());
                 match proved_unreachable {

@@ -21,6 +21,7 @@
 //! 0.42 m disc chassis, 4 m sensor range, safety margin 0.1 m); `box`, a 0.51 × 0.43 m box
 //! robot (17 kg, wheel radius 0.098 m, track 0.37 m, 3.5 m sensor range, margin 0.05 m), read
 //! from the built-in scenario [`BOX_TEMPLATE`]. Both have 72 rays all round.
+pub mod difficulty;
 pub mod generate;
 pub mod report;
 mod run;
@@ -29,8 +30,8 @@ use serde::Serialize;
 
 pub use generate::{GenerateError, GeneratedWorld, Label};
 pub use run::{
-    NavbenchReport, Progress, ProgressFn, RunRecord, generate_worlds, run, run_one, run_worlds,
-    scenarios,
+    GOAL_HOLD, NavbenchReport, Progress, ProgressFn, RunRecord, generate_worlds, run, run_one,
+    run_worlds, scenarios,
 };
 
 use fopid_navigation::avoidance::AvoidanceParams;
@@ -76,16 +77,20 @@ pub enum Tier {
     Mixed,
     /// No path exists.
     Unsolvable,
+    /// BARN-density pillar fields at full scale, starting along the course (declared last:
+    /// a tier's discriminant seeds its worlds' random streams).
+    Barn,
 }
 
 impl Tier {
     /// Every tier, in the report's order.
-    pub const ALL: [Tier; 6] = [
+    pub const ALL: [Tier; 7] = [
         Tier::Pillars,
         Tier::Corridor,
         Tier::Doorway,
         Tier::Trap,
         Tier::Mixed,
+        Tier::Barn,
         Tier::Unsolvable,
     ];
 
@@ -97,6 +102,7 @@ impl Tier {
             Tier::Doorway => "doorway",
             Tier::Trap => "trap",
             Tier::Mixed => "mixed",
+            Tier::Barn => "barn",
             Tier::Unsolvable => "unsolvable",
         }
     }

@@ -15,6 +15,9 @@ use fopid_cosim::master::{self, Controllers, RunOptions, Stop};
 use fopid_navigation::MapSource;
 use fopid_robot::scenario::Scenario;
 
+/// How long a run holds the goal within its tolerance before it ends, s.
+pub const GOAL_HOLD: f64 = 1.0;
+
 /// One run of the benchmark.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunRecord {
@@ -44,7 +47,8 @@ pub struct RunRecord {
     pub unreachable_reported: bool,
     /// Its reason.
     pub unreachable_reason: Option<String>,
-    /// How the run ended: `completed`, `unreachable`, `diverged`, `cost bound` or `error`.
+    /// How the run ended: `goal held` (for [`GOAL_HOLD`]), `completed` (at the time limit),
+    /// `unreachable`, `diverged`, `cost bound` or `error`.
     pub stop: &'static str,
     /// Collision-start events.
     pub collisions: u64,
@@ -205,6 +209,7 @@ pub fn run_one(world: &GeneratedWorld, mode: MapSource, scenario: &Scenario) -> 
                 RunOptions {
                     record_every: every,
                     cost_bound: None,
+                    goal_hold: Some(GOAL_HOLD),
                 },
                 &mut |rec| {
                     path.push([rec.plant.x, rec.plant.y]);
@@ -235,6 +240,7 @@ pub fn run_one(world: &GeneratedWorld, mode: MapSource, scenario: &Scenario) -> 
         Stop::Completed => "completed",
         Stop::Diverged { .. } => "diverged",
         Stop::CostBound { .. } => "cost bound",
+        Stop::GoalHeld { .. } => "goal held",
         Stop::Unreachable { .. } => "unreachable",
     };
     if let Some(g) = &summary.goal {

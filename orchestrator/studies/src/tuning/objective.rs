@@ -188,7 +188,8 @@ impl Objective for RobotObjective {
                 Evaluation::infeasible(reason, amount)
             }
             Ok(s) => match s.stop {
-                Stop::Completed => match self.rules.violation(&s) {
+                // A tuning run asks no goal hold (its cost runs to T), so it never ends held.
+                Stop::Completed | Stop::GoalHeld { .. } => match self.rules.violation(&s) {
                     Some(why) => Evaluation::infeasible(why, infeasibility::rule(&s)),
                     None => Evaluation::completed(self.cost_of(&s) + penalty),
                 },

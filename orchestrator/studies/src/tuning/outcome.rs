@@ -260,6 +260,7 @@ impl BestRunOutcome {
                 Stop::Completed => "completed",
                 Stop::Diverged { .. } => "diverged",
                 Stop::CostBound { .. } => "cost bound",
+                Stop::GoalHeld { .. } => "goal held",
                 Stop::Unreachable { .. } => "unreachable",
             },
             goal_reached: run.goal.as_ref().map(|g| g.reached),

@@ -27,6 +27,8 @@
 //!   towards the goal: driving straight at the goal leads into its pocket.
 //! - `mixed`: circles, rotated boxes and convex polygons, one or two of them on the straight
 //!   line.
+//! - `barn`: BARN-density pillar fields at full scale, the robot starting along the course
+//!   ([`barn`]).
 //! - `unsolvable`: a goal walled in by a closed room, a wall fully across, a wall whose
 //!   doorway is narrower than the footprint, or a goal ringed by pillars with too narrow gaps.
 //!
@@ -41,6 +43,7 @@
 //!
 //! Reproducible: world `index` of a (class, tier) draws from its own ChaCha8 stream of the
 //! seed, so it does not depend on which other worlds, tiers or classes are generated.
+pub mod barn;
 mod tiers;
 
 use std::f64::consts::{PI, TAU};
