@@ -625,6 +625,42 @@ fn tiers_have_their_documented_shape() {
                 let bottom = |o: &Obstacle| o.given_name() == Some("trap_bottom");
                 assert!(line_hits(&w, bottom), "{}: the line misses the trap", w.id);
             }
+            Tier::Barn => {
+                // The 11 × 4.5 m arena of the tier's documentation (in either orientation),
+                // the start facing along its long axis, at most 35 % of the 40 × 30 field's
+                // lattice points filled, every pillar on the 0.15 m lattice of the field.
+                let a = &w.arena;
+                let (lx, ly) = (a.x_max - a.x_min, a.y_max - a.y_min);
+                let along_x = lx > ly;
+                let (long, short) = if along_x { (lx, ly) } else { (ly, lx) };
+                assert!(
+                    (long - 11.0).abs() < 1e-9 && (short - 4.5).abs() < 1e-9,
+                    "{}",
+                    w.id
+                );
+                let (s, c) = w.start.theta.sin_cos();
+                let along = if along_x { c.abs() } else { s.abs() };
+                assert!(
+                    (along - 1.0).abs() < 1e-9,
+                    "{}: θ = {}",
+                    w.id,
+                    w.start.theta
+                );
+                assert!(w.obstacles.len() as f64 <= 0.35 * 1200.0, "{}", w.id);
+                let Some(Obstacle::Circle { center: c0, .. }) = w.obstacles.first() else {
+                    panic!("{}: no pillar first", w.id)
+                };
+                for o in &w.obstacles {
+                    let Obstacle::Circle { center, radius, .. } = o else {
+                        panic!("{}: {o:?}", w.id)
+                    };
+                    assert_eq!(*radius, PILLAR_RADIUS);
+                    for d in [center[0] - c0[0], center[1] - c0[1]] {
+                        let cells = d / (2.0 * PILLAR_RADIUS);
+                        assert!((cells - cells.round()).abs() < 1e-6, "{}: {d}", w.id);
+                    }
+                }
+            }
             Tier::Pillars => {
                 let c0 = match &w.obstacles[0] {
                     Obstacle::Circle { center, .. } => *center,

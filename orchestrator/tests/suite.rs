@@ -26,6 +26,7 @@ mod rapier_plant;
 mod reproduce;
 mod robustness_cli;
 mod robustness_specs;
+mod safety_guarantee;
 mod sampled_margins;
 mod simulate_cli;
 mod ssp;

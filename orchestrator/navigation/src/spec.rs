@@ -62,6 +62,10 @@ pub struct NavigationSpec {
     pub backoff_distance: f64,
     /// Heading bins of the box robot's planner, a multiple of 8 (default 8).
     pub heading_bins: usize,
+    /// The safety checks against the newest scan and the map: the last check's slow-down and
+    /// stop, the box's predicted motion, the check behind a back-off, and the admissibility
+    /// check on every command (default true; `false` only to see what they prevent).
+    pub safety_check: bool,
 }
 
 impl Default for NavigationSpec {
@@ -79,6 +83,7 @@ impl Default for NavigationSpec {
             progress_distance: 0.15,
             backoff_distance: 0.3,
             heading_bins: 8,
+            safety_check: true,
         }
     }
 }
@@ -170,6 +175,9 @@ pub struct NavigationSummary {
     pub replans: u64,
     /// Recoveries (rotate, back off, clear, replan) started.
     pub recoveries: u64,
+    /// Steps at which the admissibility check vetoed the command (the robot stopped driving,
+    /// or stood, instead).
+    pub safety_vetoes: u64,
     /// Cells observed (free or occupied) times the cell area, m² (sensed map only).
     pub explored_area: Option<f64>,
     /// Why the goal cannot be reached, when the map proves it (`None` otherwise).

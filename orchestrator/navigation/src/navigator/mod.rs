@@ -47,6 +47,7 @@
 //!    (which clears stale cells); if the plan still fails, the map so far leaves no path and
 //!    that is reported. A start in collision (the robot too close to an obstacle) is not a
 //!    proof: it triggers recoveries, and only a robot still stuck after 3 is reported.
+mod admissible;
 mod follow;
 mod map;
 mod planning;
@@ -64,6 +65,8 @@ use follow::ActivePath;
 use map::{Map, occupied_indices};
 use rapier_world::{Chassis, WorldDescription};
 use recovery::Recovery;
+
+pub use admissible::{Braking, MIN_TURN_RATE, REACTION_TIME, SWEEP_STEP, TURN_TOLERANCE};
 
 /// Speed of a back-off, m/s.
 const BACKOFF_SPEED: f64 = 0.12;
@@ -116,6 +119,9 @@ pub struct Navigator {
     last_position: Option<[f64; 2]>,
     travelled: f64,
     hits: Vec<[f64; 2]>,
+    braking: Braking,
+    near_cells: admissible::NearCells,
+    vetoes: u64,
     replans: u64,
     recoveries: u64,
     plans: Vec<PlanRecord>,
@@ -251,6 +257,9 @@ impl Navigator {
             last_position: None,
             travelled: 0.0,
             hits: Vec::new(),
+            braking: Braking::of_world(world),
+            near_cells: Default::default(),
+            vetoes: 0,
             replans: 0,
             recoveries: 0,
             plans: Vec::new(),
@@ -289,6 +298,7 @@ impl Navigator {
             travelled_length: self.travelled,
             replans: self.replans,
             recoveries: self.recoveries,
+            safety_vetoes: self.vetoes,
             explored_area,
             unreachable: self.unreachable.clone(),
             plans: self.plans.clone(),
@@ -335,6 +345,7 @@ impl Navigator {
             let tick = self.take_news(time, sensing);
             self.steer(time, base, o, tick)
         };
+        let c = self.admit(c, o);
         if !self.stopping {
             self.hold = None;
         }

@@ -1,6 +1,6 @@
 //! The navigator's recovery from a stall or a failed plan: rotate once on the spot to rescan,
 //! back off straight, wait at rest for fresh scans, clear the weak cells and replan.
-use super::{BACKOFF_SPEED, Command, Navigator, distance};
+use super::{BACKOFF_SPEED, Command, MIN_TURN_RATE, Navigator, distance};
 use crate::signals::{PlantOutputs, ReferenceSample, wrap_angle};
 
 /// Longest a back-off may take, s.
@@ -59,7 +59,10 @@ impl Navigator {
         match phase {
             Recovery::Rotate { start_theta } => {
                 let turned = o.theta - start_theta;
-                if turned.abs() >= std::f64::consts::TAU {
+                // A spin the admissibility check would veto is skipped, not waited on.
+                let blocked = self.spec.safety_check
+                    && self.stopping_sweep_meets(o, 0.0, o.omega.abs().max(MIN_TURN_RATE));
+                if turned.abs() >= std::f64::consts::TAU || blocked {
                     self.recovery = Some(Recovery::BackOff {
                         since: time,
                         from: [o.x, o.y],

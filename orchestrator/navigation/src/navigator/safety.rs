@@ -23,6 +23,9 @@ impl Navigator {
     /// Whether a hit point lies in the footprint (grown by the safety margin) swept back by
     /// the back-off's stopping distance.
     pub(super) fn behind_blocked(&self, o: &PlantOutputs) -> bool {
+        if !self.spec.safety_check {
+            return false;
+        }
         let grow = self.safety.safety_margin;
         let (hl, hw) = (self.footprint.half_length(), self.footprint.half_width());
         let reach = BACKOFF_SPEED * BACKOFF_SPEED / (2.0 * BRAKING_DECELERATION) + 0.05;
@@ -33,6 +36,9 @@ impl Navigator {
     /// The last safety check against the newest scan, and the slow-down for the free distance
     /// ahead (see the module docs).
     pub(super) fn safe(&mut self, mut command: Command, o: &PlantOutputs) -> Command {
+        if !self.spec.safety_check {
+            return command;
+        }
         let v = command.sample.v_d;
         if v < 0.0 && self.behind_blocked(o) {
             command.sample.v_d = 0.0;
@@ -89,6 +95,9 @@ impl Navigator {
     /// comes closer than that growth to a hit point of the newest scan that it is now farther
     /// from (points it already touches do not freeze it).
     pub(super) fn motion_hits(&self, o: &PlantOutputs, v: f64, omega: f64) -> bool {
+        if !self.spec.safety_check {
+            return false;
+        }
         let grow = self.safety.safety_margin;
         let (hl, hw) = (self.footprint.half_length(), self.footprint.half_width());
         let disc = matches!(self.footprint, Chassis::Disc { .. });

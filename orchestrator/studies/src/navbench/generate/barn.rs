@@ -6,17 +6,19 @@
 //! [`PILLAR_SPACING`] lattice (x from [`FIELD_START`]) × [`FIELD_ROWS`] rows hold the field:
 //!
 //! 1. **Fill.** Each lattice point is filled with probability p, p drawn from
-//!    [[`FILL_MIN`], [`FILL_MAX`]] (BARN's 0.15 … 0.35).
+//!    [`INITIAL_FILL`].
 //! 2. **Smooth.** 2 to 4 steps of BARN's rule: a point with more than 4 filled neighbours of
 //!    its 8 is filled, one with fewer than 2 is emptied, the others keep their state;
 //!    neighbours beyond the long walls count as filled, those beyond the field's ends as empty.
+//!    A field whose fill ends outside [`FILL_MIN`] … [`FILL_MAX`] (10 … 35 %, BARN's range) is
+//!    drawn again.
 //! 3. **Keep a path.** The footprint's free space is the set of lattice windows of k × k
 //!    points that are all empty, k = ⌈pass width / spacing⌉ (BARN's "jackal space"). When no
 //!    4-connected run of such windows joins the field's two ends, a channel is cleared along a
 //!    random polyline from the start's side to the goal's (three interior vertices at random
-//!    heights): every point within half the footprint's turning diameter plus a pillar radius
-//!    and 5 cm of it is emptied, room for the robot to turn at its bends. The planner's label
-//!    then decides, as for every tier.
+//!    heights): every point within half the footprint's width plus a pillar radius and 5 cm of
+//!    it is emptied, a lane just wide enough to drive. The planner's label then decides, as for
+//!    every tier (a bend too tight to turn in is drawn again).
 //! 4. **Pillars.** Every filled point becomes a cylinder of radius [`PILLAR_RADIUS`]: the
 //!    field's fill is BARN's, not thinned as in the `pillars` tier.
 //!
@@ -39,10 +41,31 @@ pub const FIELD_ROWS: usize = 30;
 pub const FIELD_COLUMNS: usize = 40;
 /// x of the field's west edge, m (2.5 m of free lead-in).
 pub const FIELD_START: f64 = 2.5;
-/// Smallest initial fill.
-pub const FILL_MIN: f64 = 0.15;
-/// Largest initial fill.
+/// Smallest fill of the smoothed field (filled lattice points / all).
+pub const FILL_MIN: f64 = 0.10;
+/// Largest fill of the smoothed field.
 pub const FILL_MAX: f64 = 0.35;
+/// The range of the initial fill p: around the smoothing rule's unstable density (≈ 0.35),
+/// below which a field thins out and above which it fills up, so that the smoothed fills
+/// spread over [`FILL_MIN`] … [`FILL_MAX`].
+pub const INITIAL_FILL: std::ops::Range<f64> = 0.30..0.42;
+
+/// The share of filled points of a field.
+pub fn fill(cells: &[bool]) -> f64 {
+    cells.iter().filter(|&&c| c).count() as f64 / cells.len() as f64
+}
+
+/// A field filled at random with p from [`INITIAL_FILL`], then smoothed 2 to 4 times.
+fn field(rng: &mut ChaCha8Rng) -> Vec<bool> {
+    let (nx, ny) = (FIELD_COLUMNS, FIELD_ROWS);
+    let p = rng.random_range(INITIAL_FILL);
+    let iterations = rng.random_range(2..=4);
+    let mut cells: Vec<bool> = (0..nx * ny).map(|_| rng.random_bool(p)).collect();
+    for _ in 0..iterations {
+        cells = barn_smooth(&cells, nx, ny);
+    }
+    cells
+}
 
 /// One step of BARN's smoothing rule on the field (see the module doc).
 pub fn barn_smooth(filled: &[bool], nx: usize, ny: usize) -> Vec<bool> {
@@ -100,11 +123,9 @@ pub fn footprint_connected(filled: &[bool], nx: usize, ny: usize, k: usize) -> b
 /// A BARN-density world for the planning footprint `fp` (see the module doc).
 pub(super) fn barn(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let (nx, ny) = (FIELD_COLUMNS, FIELD_ROWS);
-    let fill = rng.random_range(FILL_MIN..=FILL_MAX);
-    let iterations = rng.random_range(2..=4);
-    let mut cells: Vec<bool> = (0..nx * ny).map(|_| rng.random_bool(fill)).collect();
-    for _ in 0..iterations {
-        cells = barn_smooth(&cells, nx, ny);
+    let mut cells = field(rng);
+    while !(FILL_MIN..=FILL_MAX).contains(&fill(&cells)) {
+        cells = field(rng);
     }
     let point = |i: usize, j: usize| {
         [
@@ -127,7 +148,7 @@ pub(super) fn barn(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
             corners.push([x, height(rng)]);
         }
         corners.extend([[field_end + 0.5, goal[1]], goal]);
-        let clear = 0.5 * fp.turn_diameter() + PILLAR_RADIUS + 0.05;
+        let clear = 0.5 * fp.pass_width() + PILLAR_RADIUS + 0.05;
         for (c, filled) in cells.iter_mut().enumerate() {
             let p = point(c % nx, c / nx);
             let near = corners

@@ -1,0 +1,369 @@
+//! The admissibility check every command passes before it leaves the navigator: the
+//! chassis' exact footprint (a box's corners included), grown by the safety margin, swept
+//! over the commanded motion until the robot could have stopped, must not close in on any
+//! hit point of the newest scan or any occupied cell of the map.
+//!
+//! # The motion and its stopping horizon
+//! A command (v_d, θ_d) is read as the unicycle motion (v, ω): v = v_d, and ω = the measured
+//! yaw rate, or, when θ_d asks a turn of more than [`TURN_TOLERANCE`], that turn's sign times
+//! max(|ω|, [`MIN_TURN_RATE`]). The robot keeps it for the reaction time t_r
+//! ([`REACTION_TIME`]: the loops' lag and a scan period) and then brakes at most as hard as
+//! the wheels' grip lets it ([`Braking`]): each wheel's ground force is at most μMg/2, so
+//! the speed falls at most at a = μg and the yaw rate at most at α = μMg·l/I_v (both wheels'
+//! forces opposed, lever arm l). Braking v to rest covers v²/(2a), which at speed v takes
+//! v/(2a): the motion is swept at constant (v, ω) for T = t_r + |v|/(2a) + |ω|/(2α), which
+//! covers the braking distance and the braking turn.
+//!
+//! # The check
+//! The poses of the sweep are taken every [`SWEEP_STEP`] of travel of the footprint's
+//! farthest point. An obstacle point (a hit of the newest scan; the centre of an occupied
+//! map cell, less half the cell's diagonal for its extent) vetoes the command when, at some
+//! pose of the sweep, its distance to the footprint is below the safety margin and below its
+//! distance now (a point the robot already is that close to and is not nearing does not
+//! freeze it: backing away stays allowed). Every hit point is treated as possibly moving:
+//! only the newest scan's hits are used, never older ones.
+//!
+//! # What the robot does on a veto
+//! It keeps turning but stops driving, if the turn alone is admissible; else it stands, its
+//! heading held. Standing is always allowed: a robot at rest does not move into a static
+//! obstacle.
+use super::{Command, Navigator};
+use crate::grid::OccupancyGrid;
+use crate::signals::{PlantOutputs, wrap_angle};
+use rapier_world::{Chassis, WorldDescription};
+
+/// The loops' reaction time before braking takes hold, s.
+pub const REACTION_TIME: f64 = 0.4;
+/// A heading set point further than this from θ counts as a commanded turn, rad.
+pub const TURN_TOLERANCE: f64 = 0.05;
+/// The smallest yaw rate a commanded turn is swept at, rad/s.
+pub const MIN_TURN_RATE: f64 = 1.0;
+/// Largest travel of the footprint's farthest point between two poses of a sweep, m.
+pub const SWEEP_STEP: f64 = 0.01;
+/// The share of the safety margin a swept footprint may not enter.
+pub const VETO_SHARE: f64 = 0.5;
+/// Beyond the footprint's reach, map cells are gathered this far ahead, m.
+const GATHER_SLACK: f64 = 1.0;
+
+/// The hardest braking the wheels' grip allows (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Braking {
+    /// Largest deceleration of the forward speed, μg, m/s².
+    pub linear: f64,
+    /// Largest deceleration of the yaw rate, μMg·l/I_v, rad/s².
+    pub angular: f64,
+}
+
+impl Braking {
+    /// The braking of the world's robot on its ground.
+    pub fn of_world(world: &WorldDescription) -> Braking {
+        let f = world.max_wheel_force();
+        let p = &world.robot;
+        Braking {
+            linear: 2.0 * f / p.mass,
+            angular: 2.0 * f * p.l / p.inertia_v,
+        }
+    }
+
+    /// The sweep time of the motion (v, ω): t_r + |v|/(2a) + |ω|/(2α), s.
+    pub fn horizon(&self, v: f64, omega: f64) -> f64 {
+        REACTION_TIME + v.abs() / (2.0 * self.linear) + omega.abs() / (2.0 * self.angular)
+    }
+}
+
+/// The occupied cells near the robot: their centres, gathered at a tick.
+#[derive(Debug, Clone, Default)]
+pub(super) struct NearCells {
+    /// Where they were gathered, m.
+    at: [f64; 2],
+    /// Within this distance of `at`, m.
+    radius: f64,
+    /// The cell centres.
+    pub(super) centres: Vec<[f64; 2]>,
+}
+
+impl NearCells {
+    /// The occupied cells of `grid` within `radius` of `at`.
+    pub(super) fn gather(grid: &OccupancyGrid, at: [f64; 2], radius: f64) -> NearCells {
+        let g = grid.geometry();
+        let r = g.resolution;
+        let span = |lo: f64, c: f64, n: usize| {
+            let a = ((c - radius - lo) / r).floor().max(0.0) as usize;
+            let b = (((c + radius - lo) / r).ceil().max(0.0) as usize).min(n);
+            a..b
+        };
+        let mut centres = Vec::new();
+        for j in span(g.y_min, at[1], g.ny) {
+            for i in span(g.x_min, at[0], g.nx) {
+                if grid.is_occupied(i, j) {
+                    let c = g.center(i, j);
+                    if (c[0] - at[0]).hypot(c[1] - at[1]) <= radius + r {
+                        centres.push(c);
+                    }
+                }
+            }
+        }
+        NearCells {
+            at,
+            radius,
+            centres,
+        }
+    }
+
+    /// Whether every cell within `reach` of `p` is among these.
+    fn covers(&self, p: [f64; 2], reach: f64) -> bool {
+        (p[0] - self.at[0]).hypot(p[1] - self.at[1]) + reach <= self.radius
+    }
+}
+
+/// Signed distance from a point (ahead f, left l, robot frame) to the chassis, m.
+fn gap(chassis: &Chassis, f: f64, l: f64) -> f64 {
+    match *chassis {
+        Chassis::Disc { radius } => f.hypot(l) - radius,
+        Chassis::Box {
+            half_length,
+            half_width,
+        } => {
+            let (dx, dy) = (f.abs() - half_length, l.abs() - half_width);
+            if dx > 0.0 || dy > 0.0 {
+                dx.max(0.0).hypot(dy.max(0.0))
+            } else {
+                dx.max(dy)
+            }
+        }
+    }
+}
+
+/// The poses (x, y, sin θ, cos θ) of the unicycle motion (v, ω) from `o` over `horizon`, one
+/// every `step` of travel of a point at distance `radius` from the centre (at least one).
+pub(super) fn sweep(
+    o: &PlantOutputs,
+    v: f64,
+    omega: f64,
+    horizon: f64,
+    radius: f64,
+    step: f64,
+) -> Vec<[f64; 4]> {
+    let travel = (v.abs() + omega.abs() * radius) * horizon;
+    let n = ((travel / step).ceil() as usize).clamp(1, 2000);
+    (1..=n)
+        .map(|k| {
+            let t = horizon * k as f64 / n as f64;
+            let theta = o.theta + omega * t;
+            // The chord of the arc: exact for ω = 0, and within step of the arc otherwise.
+            let mid = o.theta + 0.5 * omega * t;
+            let (x, y) = (o.x + v * t * mid.cos(), o.y + v * t * mid.sin());
+            let (s, c) = theta.sin_cos();
+            [x, y, s, c]
+        })
+        .collect()
+}
+
+/// Whether the chassis grown by `grow`, at any of `poses`, comes closer than `grow` to a
+/// point (less its `extent`) that it is now farther from (see the module docs).
+pub(super) fn sweep_meets(
+    chassis: &Chassis,
+    o: &PlantOutputs,
+    poses: &[[f64; 4]],
+    grow: f64,
+    reach: f64,
+    points: impl Iterator<Item = ([f64; 2], f64)>,
+) -> bool {
+    let (s0, c0) = o.theta.sin_cos();
+    let local = |p: [f64; 2], x: f64, y: f64, s: f64, c: f64| {
+        let (dx, dy) = (p[0] - x, p[1] - y);
+        gap(chassis, dx * c + dy * s, -dx * s + dy * c)
+    };
+    for (p, extent) in points {
+        let (dx, dy) = (p[0] - o.x, p[1] - o.y);
+        if dx * dx + dy * dy > reach * reach {
+            continue;
+        }
+        let now = local(p, o.x, o.y, s0, c0) - extent;
+        let meets = poses.iter().any(|&[x, y, s, c]| {
+            let later = local(p, x, y, s, c) - extent;
+            later < grow && later < now - 1e-4
+        });
+        if meets {
+            return true;
+        }
+    }
+    false
+}
+
+impl Navigator {
+    /// Whether the motion (v, ω) swept to its stopping horizon meets an obstacle point of the
+    /// newest scan or the map (see the module docs).
+    pub(super) fn stopping_sweep_meets(&mut self, o: &PlantOutputs, v: f64, omega: f64) -> bool {
+        let horizon = self.braking.horizon(v, omega);
+        let grow = VETO_SHARE * self.safety.safety_margin;
+        let radius = self.footprint.bounding_radius();
+        // A point farther than R + grow + |v|·T from the centre is farther than grow from
+        // every pose (the centre moves by at most |v|·T); the slack covers rounding.
+        let reach = (radius + grow + v.abs() * horizon) * (1.0 + 1e-9) + 1e-9;
+        let here = [o.x, o.y];
+        let extent = self.occupancy().geometry().resolution * std::f64::consts::FRAC_1_SQRT_2;
+        if !self.near_cells.covers(here, reach + extent) {
+            self.near_cells =
+                NearCells::gather(self.map.occupancy(), here, reach + extent + GATHER_SLACK);
+        }
+        let poses = sweep(o, v, omega, horizon, radius, SWEEP_STEP);
+        let hits = self.hits.iter().map(|&h| (h, 0.0));
+        let cells = self.near_cells.centres.iter().map(|&c| (c, extent));
+        sweep_meets(
+            &self.footprint,
+            o,
+            &poses,
+            grow,
+            reach + extent,
+            hits.chain(cells),
+        )
+    }
+
+    /// The command made admissible (see the module docs).
+    pub(super) fn admit(&mut self, mut command: Command, o: &PlantOutputs) -> Command {
+        if !self.spec.safety_check {
+            return command;
+        }
+        let v = if command.sample.v_d.is_finite() {
+            command.sample.v_d
+        } else {
+            0.0
+        };
+        let turn = wrap_angle(command.sample.theta_d - o.theta);
+        let omega = if turn.abs() > TURN_TOLERANCE {
+            turn.signum() * o.omega.abs().max(MIN_TURN_RATE)
+        } else {
+            o.omega
+        };
+        if !self.stopping_sweep_meets(o, v, omega) {
+            return command;
+        }
+        self.vetoes += 1;
+        if v != 0.0 && !self.stopping_sweep_meets(o, 0.0, omega) {
+            command.sample.v_d = 0.0;
+            command.steering = true;
+            return command;
+        }
+        self.stopping = true;
+        command.sample.v_d = 0.0;
+        command.sample.theta_d = *self.hold.get_or_insert(o.theta);
+        command.steering = true;
+        command
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(x: f64, y: f64, theta: f64, omega: f64) -> PlantOutputs {
+        PlantOutputs {
+            v: 0.0,
+            theta,
+            omega,
+            x,
+            y,
+        }
+    }
+
+    #[test]
+    fn braking_is_the_grip_limit() {
+        // The paper's robot on μ = 0.8: a = μ g = 7.848 m/s²; α = μ M g l / I_v.
+        let w = WorldDescription::default();
+        let b = Braking::of_world(&w);
+        assert!((b.linear - w.mu * w.g).abs() < 1e-12);
+        let alpha = w.mu * w.robot.mass * w.g * w.robot.l / w.robot.inertia_v;
+        assert!((b.angular - alpha).abs() < 1e-9 * alpha);
+        // v = 0.5 m/s and ω = 2 rad/s: T = 0.4 + 0.5/(2a) + 2/(2α).
+        let t = b.horizon(0.5, -2.0);
+        assert!((t - (0.4 + 0.25 / b.linear + 1.0 / b.angular)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_box_corner_sweeps_into_a_point_the_disc_would_miss() {
+        // A 0.6 × 0.4 m box turning in place: its corners reach √(0.3² + 0.2²) = 0.3606 m,
+        // the front-left one at atan(0.2/0.3) = 33.7°. A point 0.33 m out at 45° lies beside
+        // the long side: 0.33 sin 45° − 0.2 = 0.0333 m from the box. Turning left brings that
+        // corner across it; turning right takes it away.
+        let chassis = Chassis::Box {
+            half_length: 0.3,
+            half_width: 0.2,
+        };
+        let o = at(0.0, 0.0, 0.0, 0.0);
+        let (s, c) = std::f64::consts::FRAC_PI_4.sin_cos();
+        let p = [0.33 * c, 0.33 * s];
+        let now = gap(&chassis, p[0], p[1]);
+        assert!((now - (0.33 * s - 0.2)).abs() < 1e-12, "{now}");
+        let turning = sweep(&o, 0.0, 1.0, 0.5, 0.3606, 0.01);
+        assert!(sweep_meets(
+            &chassis,
+            &o,
+            &turning,
+            0.0,
+            1.0,
+            [(p, 0.0)].into_iter()
+        ));
+        // Turning the other way takes the corner at −33.7° away from it.
+        let away = sweep(&o, 0.0, -1.0, 0.5, 0.3606, 0.01);
+        assert!(!sweep_meets(
+            &chassis,
+            &o,
+            &away,
+            0.0,
+            1.0,
+            [(p, 0.0)].into_iter()
+        ));
+        // The inscribed disc of the same box (radius 0.2) misses it either way: rotation
+        // does not move a disc.
+        let disc = Chassis::Disc { radius: 0.2 };
+        assert!(!sweep_meets(
+            &disc,
+            &o,
+            &turning,
+            0.0,
+            1.0,
+            [(p, 0.0)].into_iter()
+        ));
+    }
+
+    #[test]
+    fn a_point_behind_stops_a_reverse_not_a_forward_motion() {
+        let chassis = Chassis::Disc { radius: 0.3 };
+        let o = at(1.0, 1.0, 0.0, 0.0);
+        let p = [0.5, 1.0];
+        // Reversing at 0.2 m/s for 1 s closes the 0.2 m gap; driving forward opens it.
+        let back = sweep(&o, -0.2, 0.0, 1.0, 0.3, 0.01);
+        let ahead = sweep(&o, 0.2, 0.0, 1.0, 0.3, 0.01);
+        let pts = || [(p, 0.0)].into_iter();
+        assert!(sweep_meets(&chassis, &o, &back, 0.05, 2.0, pts()));
+        assert!(!sweep_meets(&chassis, &o, &ahead, 0.05, 2.0, pts()));
+        // Within the margin already and not nearing: standing and driving away stay allowed.
+        let close = at(0.85, 1.0, 0.0, 0.0);
+        let still = sweep(&close, 0.0, 0.0, 1.0, 0.3, 0.01);
+        assert!(!sweep_meets(&chassis, &close, &still, 0.1, 2.0, pts()));
+    }
+
+    #[test]
+    fn gathered_cells_are_the_occupied_ones_in_range() {
+        use crate::grid::{GridGeometry, Rect};
+        let geometry = GridGeometry::new(
+            Rect {
+                x_min: 0.0,
+                y_min: 0.0,
+                x_max: 2.0,
+                y_max: 2.0,
+            },
+            0.1,
+        )
+        .expect("a valid grid");
+        let mut grid = OccupancyGrid::empty(geometry);
+        grid.set(2, 2, true); // centre (0.25, 0.25)
+        grid.set(15, 15, true); // centre (1.55, 1.55)
+        let near = NearCells::gather(&grid, [0.3, 0.3], 0.5);
+        assert_eq!(near.centres.len(), 1);
+        assert!((near.centres[0][0] - 0.25).abs() < 1e-12);
+        assert!(near.covers([0.3, 0.3], 0.4) && !near.covers([0.3, 0.3], 0.6));
+        assert_eq!(NearCells::gather(&grid, [0.3, 0.3], 2.0).centres.len(), 2);
+    }
+}

@@ -1,0 +1,51 @@
+//! The navigator's safety checks against rapier's contact events (the plant counts every
+//! collision start of the chassis with an obstacle or wall): the box robot on the sensed map
+//! in four cluttered worlds of navbench seed 0 (three of the BARN-density tier, one pillar
+//! field) reaches the goal with no contact; with `[navigation] safety_check = false` (the
+//! planner and the path follower alone) every one of the same runs touches a pillar.
+//!
+//! `cargo test --release -p fopid-orchestrator --test suite safety_guarantee::`.
+use fopid_navigation::MapSource;
+use fopid_studies::navbench::{self, RobotClass, Tier, generate};
+
+/// The worlds: each touched with the checks off when this test was written (9, 1, 1 and 4
+/// contacts).
+const WORLDS: [(Tier, usize); 4] = [
+    (Tier::Barn, 0),
+    (Tier::Barn, 10),
+    (Tier::Barn, 16),
+    (Tier::Pillars, 5),
+];
+
+#[test]
+fn the_checks_keep_the_robot_off_every_obstacle_and_without_them_it_touches() {
+    let template = navbench::template().expect("the template loads");
+    for (tier, index) in WORLDS {
+        let world = generate::generate(RobotClass::Box, tier, 0, index).expect("world");
+        let checked = navbench::scenario_for(&world, MapSource::Sensed, &template).unwrap();
+        let on = navbench::run_one(&world, MapSource::Sensed, &checked);
+        assert_eq!(on.error, None, "{}", world.id);
+        assert_eq!(
+            on.collisions, 0,
+            "{}: contacts with the checks on",
+            world.id
+        );
+        assert!(
+            on.reached,
+            "{}: goal not reached with the checks on",
+            world.id
+        );
+        let mut unchecked = checked.clone();
+        unchecked
+            .navigation
+            .as_mut()
+            .expect("navbench scenarios navigate")
+            .safety_check = false;
+        let off = navbench::run_one(&world, MapSource::Sensed, &unchecked);
+        assert!(
+            off.collisions > 0,
+            "{}: no contact with the checks off, so this world no longer shows what they prevent",
+            world.id
+        );
+    }
+}
