@@ -799,6 +799,7 @@ fn both_classes_reach_a_goal_4_m_ahead_on_an_empty_arena() {
                             optimal_length: Some(4.0),
                             optimal_path: vec![[2.0, 3.0], [6.0, 3.0]],
                         },
+                        difficulty: None,
                     };
                     let s = navbench::scenario_for(&world, MapSource::Known, template).unwrap();
                     navbench::run_one(&world, MapSource::Known, &s)

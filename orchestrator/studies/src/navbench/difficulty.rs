@@ -251,6 +251,13 @@ pub enum DifficultyBin {
 }
 
 impl DifficultyBin {
+    /// The three terciles, easiest first.
+    pub const ALL: [DifficultyBin; 3] = [
+        DifficultyBin::Easy,
+        DifficultyBin::Medium,
+        DifficultyBin::Hard,
+    ];
+
     /// The name in reports.
     pub fn name(self) -> &'static str {
         match self {

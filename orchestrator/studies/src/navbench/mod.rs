@@ -30,8 +30,8 @@ use serde::Serialize;
 
 pub use generate::{GenerateError, GeneratedWorld, Label};
 pub use run::{
-    GOAL_HOLD, NavbenchReport, Progress, ProgressFn, RunRecord, generate_worlds, run, run_one,
-    run_worlds, scenarios,
+    GOAL_HOLD, NavbenchReport, Progress, ProgressFn, RunRecord, difficulty_bins, generate_worlds,
+    navigation_score, run, run_one, run_worlds, scenarios,
 };
 
 use fopid_navigation::avoidance::AvoidanceParams;
@@ -449,6 +449,16 @@ pub fn scenario_for(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn navigation_score_is_barns_clipped_ratio() {
+        // OT = 20 s: arriving within 2·OT scores OT/(2·OT) = 0.5; at 4·OT, 1/4; beyond 8·OT
+        // the clip holds it at 1/8; a failure scores 0 whatever its time.
+        assert_eq!(navigation_score(true, 15.0, 20.0), 0.5);
+        assert_eq!(navigation_score(true, 80.0, 20.0), 0.25);
+        assert_eq!(navigation_score(true, 1000.0, 20.0), 0.125);
+        assert_eq!(navigation_score(false, 15.0, 20.0), 0.0);
+    }
 
     #[test]
     fn time_limit_rounds_up_to_whole_seconds() {

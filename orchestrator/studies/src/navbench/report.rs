@@ -16,6 +16,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde::Serialize;
 
+use super::difficulty::DifficultyBin;
 use super::{
     GeneratedWorld, NavbenchError, NavbenchReport, NavbenchRequest, RobotClass, RunRecord, Tier,
     run_name,
@@ -70,6 +71,8 @@ pub struct GroupStats {
     pub median_path_ratio: Option<f64>,
     /// Median time to goal / (optimal length / cruise speed).
     pub median_time_ratio: Option<f64>,
+    /// Mean navigation score over the solvable worlds' runs (failures count 0).
+    pub mean_navigation_score: Option<f64>,
     /// Runs that stopped on an error.
     pub errors: usize,
 }
@@ -97,6 +100,33 @@ pub struct OverallStats {
     pub median_path_ratio: Option<f64>,
     /// Median time ratio over the same runs.
     pub median_time_ratio: Option<f64>,
+    /// Mean navigation score over the solvable runs (failures count 0).
+    pub mean_navigation_score: Option<f64>,
+}
+
+/// Success and score of one (class, mode) over the solvable worlds of one difficulty tercile.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DifficultyStats {
+    /// The robot class.
+    pub class: RobotClass,
+    /// The map mode.
+    pub mode: MapSource,
+    /// The tercile.
+    pub bin: DifficultyBin,
+    /// Runs.
+    pub runs: usize,
+    /// 100 · successes / runs.
+    pub success_pct: Option<f64>,
+    /// Mean navigation score.
+    pub mean_navigation_score: Option<f64>,
+}
+
+/// The mean of `values`; `None` if empty.
+fn mean(values: impl IntoIterator<Item = f64>) -> Option<f64> {
+    let (n, sum) = values
+        .into_iter()
+        .fold((0usize, 0.0), |(n, s), v| (n + 1, s + v));
+    (n > 0).then(|| sum / n as f64)
 }
 
 /// Everything [`aggregate`] computes.
@@ -106,6 +136,8 @@ pub struct Aggregates {
     pub groups: Vec<GroupStats>,
     /// Per (class, mode).
     pub overall: Vec<OverallStats>,
+    /// Per (class, mode, difficulty tercile), for the runs that carry a tercile.
+    pub by_difficulty: Vec<DifficultyStats>,
     /// Collision-start events over every run.
     pub total_collisions: u64,
     /// Runs.
@@ -143,6 +175,7 @@ pub fn aggregate(request: &NavbenchRequest, runs: &[RunRecord]) -> Aggregates {
                         .count(),
                     median_path_ratio: median(g.iter().filter_map(|r| r.path_length_ratio)),
                     median_time_ratio: median(g.iter().filter_map(|r| r.time_ratio)),
+                    mean_navigation_score: mean(g.iter().filter_map(|r| r.navigation_score)),
                     errors: g.iter().filter(|r| r.error.is_some()).count(),
                 });
             }
@@ -169,12 +202,36 @@ pub fn aggregate(request: &NavbenchRequest, runs: &[RunRecord]) -> Aggregates {
                 collisions: all.iter().map(|r| r.collisions).sum(),
                 median_path_ratio: median(solvable.iter().filter_map(|r| r.path_length_ratio)),
                 median_time_ratio: median(solvable.iter().filter_map(|r| r.time_ratio)),
+                mean_navigation_score: mean(solvable.iter().filter_map(|r| r.navigation_score)),
             });
+        }
+    }
+    let mut by_difficulty = Vec::new();
+    for &class in &request.classes {
+        for &mode in &request.modes {
+            for bin in DifficultyBin::ALL {
+                let g: Vec<&RunRecord> = runs
+                    .iter()
+                    .filter(|r| r.class == class && r.mode == mode && r.difficulty == Some(bin))
+                    .collect();
+                if g.is_empty() {
+                    continue;
+                }
+                by_difficulty.push(DifficultyStats {
+                    class,
+                    mode,
+                    bin,
+                    runs: g.len(),
+                    success_pct: percent(g.iter().filter(|r| r.success).count(), g.len()),
+                    mean_navigation_score: mean(g.iter().filter_map(|r| r.navigation_score)),
+                });
+            }
         }
     }
     Aggregates {
         groups,
         overall,
+        by_difficulty,
         total_collisions: runs.iter().map(|r| r.collisions).sum(),
         total_runs: runs.len(),
         errors: runs.iter().filter(|r| r.error.is_some()).count(),
@@ -199,6 +256,7 @@ struct WorldEntry<'a> {
     optimal_length: Option<f64>,
     optimal_path: &'a [[f64; 2]],
     straight_distance: f64,
+    difficulty: Option<super::difficulty::Difficulty>,
     scenarios: Vec<String>,
 }
 
@@ -240,6 +298,7 @@ pub fn json(report: &NavbenchReport) -> String {
             optimal_length: w.label.optimal_length,
             optimal_path: &w.label.optimal_path,
             straight_distance: w.straight_distance(),
+            difficulty: w.difficulty,
             scenarios: report
                 .request
                 .modes
@@ -297,13 +356,13 @@ pub fn markdown(report: &NavbenchReport) -> String {
     let _ = writeln!(
         s,
         "| class | mode | solvable runs | success % | unsolvable runs | unreachable reported | \
-         collisions | median path-length ratio | median time ratio |"
+         collisions | median path-length ratio | median time ratio | navigation score |"
     );
-    let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for o in &a.overall {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             o.class,
             o.mode.name(),
             o.solvable_runs,
@@ -312,7 +371,8 @@ pub fn markdown(report: &NavbenchReport) -> String {
             o.unsolvable_successes,
             o.collisions,
             cell(o.median_path_ratio, 3),
-            cell(o.median_time_ratio, 3)
+            cell(o.median_time_ratio, 3),
+            cell(o.mean_navigation_score, 3)
         );
     }
     let _ = writeln!(
@@ -325,13 +385,16 @@ pub fn markdown(report: &NavbenchReport) -> String {
         s,
         "| tier | class | mode | worlds | success % | collisions | unreachable correctly \
          reported | unreachable falsely reported | median path-length ratio | median time \
-         ratio | errors |"
+         ratio | navigation score | errors |"
     );
-    let _ = writeln!(s, "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(
+        s,
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    );
     for g in &a.groups {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             g.tier,
             g.class,
             g.mode.name(),
@@ -346,8 +409,29 @@ pub fn markdown(report: &NavbenchReport) -> String {
             g.unreachable_false,
             cell(g.median_path_ratio, 3),
             cell(g.median_time_ratio, 3),
+            cell(g.mean_navigation_score, 3),
             g.errors
         );
+    }
+    if !a.by_difficulty.is_empty() {
+        let _ = writeln!(s, "\n## By difficulty (solvable worlds)\n");
+        let _ = writeln!(
+            s,
+            "| class | mode | difficulty | runs | success % | navigation score |"
+        );
+        let _ = writeln!(s, "|---|---|---|---:|---:|---:|");
+        for d in &a.by_difficulty {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} |",
+                d.class,
+                d.mode.name(),
+                d.bin.name(),
+                d.runs,
+                cell(d.success_pct, 1),
+                cell(d.mean_navigation_score, 3)
+            );
+        }
     }
     let _ = writeln!(
         s,
@@ -366,6 +450,14 @@ pub fn markdown(report: &NavbenchReport) -> String {
          a solvable world; the time to goal is when the robot entered the tolerance for \
          good.\n\
          - **Collisions**: collision-start events of the chassis with an obstacle or wall.\n\
+         - **Navigation score** (BARN's): success · OT / clip(T, 2·OT, 8·OT), T the time to \
+         goal, OT the optimal length / the cruise speed; 0 for a failure, at most 0.5; the \
+         mean over a group's solvable worlds.\n\
+         - **Difficulty**: BARN's five metrics along the optimal path on the labelling map \
+         (distance to the closest obstacle, average visibility, dispersion, characteristic \
+         dimension, tortuosity); a world's rank is the mean of its five percentile ranks among \
+         its class's solvable worlds (each oriented so that higher is harder), binned in \
+         terciles: easy, medium, hard.\n\
          - Every run's scenario is in `worlds/`: `fopid simulate --scenario \
          worlds/NAME.toml --in-process --out DIR` replays it. The contact sheet is \
          `contact_sheet.svg`.\n"

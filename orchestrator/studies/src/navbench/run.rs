@@ -4,9 +4,12 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
+use std::collections::HashMap;
+
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::difficulty::{Difficulty, DifficultyBin, bin, difficulty_rank};
 use super::{
     GeneratedWorld, NavbenchError, NavbenchRequest, RECORD_INTERVAL, RobotClass, Tier,
     cruise_speed, generate, scenario_for, template,
@@ -17,6 +20,17 @@ use fopid_robot::scenario::Scenario;
 
 /// How long a run holds the goal within its tolerance before it ends, s.
 pub const GOAL_HOLD: f64 = 1.0;
+
+/// BARN's navigation score of a run (Perille et al. 2020; the BARN Challenge's metric):
+/// success · OT / clip(T, 2·OT, 8·OT), T the time to goal and OT the optimal traversal time,
+/// the optimal length at the top speed (here the cruise speed). It is 0 for a failed run and
+/// at most 1/2, reached by arriving within 2·OT.
+pub fn navigation_score(success: bool, time_to_goal: f64, optimal_time: f64) -> f64 {
+    if !success {
+        return 0.0;
+    }
+    optimal_time / time_to_goal.clamp(2.0 * optimal_time, 8.0 * optimal_time)
+}
 
 /// One run of the benchmark.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -60,6 +74,11 @@ pub struct RunRecord {
     pub path_length_ratio: Option<f64>,
     /// Time to goal / (optimal length / cruise speed) (same runs).
     pub time_ratio: Option<f64>,
+    /// BARN's navigation score ([`navigation_score`]; solvable worlds).
+    pub navigation_score: Option<f64>,
+    /// The world's difficulty tercile among the class's solvable worlds of the benchmark
+    /// ([`difficulty_bins`]).
+    pub difficulty: Option<DifficultyBin>,
     /// Plans after the first (navigated runs).
     pub replans: Option<u64>,
     /// Recoveries started (navigated runs).
@@ -98,6 +117,8 @@ impl RunRecord {
             travelled_length: 0.0,
             path_length_ratio: None,
             time_ratio: None,
+            navigation_score: None,
+            difficulty: None,
             replans: None,
             recoveries: None,
             wall_seconds: 0.0,
@@ -274,6 +295,13 @@ pub fn run_one(world: &GeneratedWorld, mode: MapSource, scenario: &Scenario) -> 
         } else {
             record.unreachable_reported
         };
+    record.navigation_score = world.label.optimal_length.map(|optimal| {
+        navigation_score(
+            record.success,
+            record.reached_at.unwrap_or(f64::INFINITY),
+            optimal / cruise,
+        )
+    });
     record
 }
 
@@ -322,6 +350,24 @@ pub fn run_worlds(
     Ok(runs.into_iter().map(|r| r.1).collect())
 }
 
+/// Each solvable world's difficulty tercile among its class's solvable worlds: the bin of
+/// its [`difficulty_rank`] (BARN's five metrics, see [`super::difficulty`]), by world id.
+pub fn difficulty_bins(worlds: &[GeneratedWorld]) -> HashMap<String, DifficultyBin> {
+    let mut bins = HashMap::new();
+    for class in RobotClass::ALL {
+        let rated: Vec<(&GeneratedWorld, Difficulty)> = worlds
+            .iter()
+            .filter(|w| w.class == class)
+            .filter_map(|w| w.difficulty.map(|d| (w, d)))
+            .collect();
+        let metrics: Vec<Difficulty> = rated.iter().map(|r| r.1).collect();
+        for ((w, _), rank) in rated.iter().zip(difficulty_rank(&metrics)) {
+            bins.insert(w.id.clone(), bin(rank));
+        }
+    }
+    bins
+}
+
 /// A finished benchmark.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct NavbenchReport {
@@ -349,7 +395,11 @@ pub fn run(
     let worlds = generate_worlds(request, progress)?;
     let generation_seconds = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let runs = run_worlds(request, &worlds, progress)?;
+    let mut runs = run_worlds(request, &worlds, progress)?;
+    let bins = difficulty_bins(&worlds);
+    for r in &mut runs {
+        r.difficulty = bins.get(&r.world).copied();
+    }
     Ok(NavbenchReport {
         request: request.clone(),
         cruise_speed: cruise_speed(&template()?)?,

@@ -54,6 +54,7 @@ use rand_chacha::ChaCha8Rng;
 use rapier_world::{Arena, Chassis, Obstacle, Pose, WorldDescription};
 use serde::Serialize;
 
+use super::difficulty::{Difficulty, difficulty};
 use super::{RobotClass, Tier};
 use fopid_navigation::grid::{DEFAULT_RESOLUTION, GridError, OccupancyGrid};
 use fopid_navigation::planner::{BoxPlanner, BoxShape, ClearanceCost, DiscPlanner, PlanError};
@@ -127,6 +128,9 @@ pub struct GeneratedWorld {
     pub goal: [f64; 2],
     /// The planner's label.
     pub label: Label,
+    /// BARN's difficulty metrics along the optimal path on the labelling map (solvable
+    /// worlds).
+    pub difficulty: Option<Difficulty>,
 }
 
 impl GeneratedWorld {
@@ -190,12 +194,7 @@ pub fn label(
     start: Pose,
     goal: [f64; 2],
 ) -> Result<Label, GridError> {
-    let desc = WorldDescription {
-        arena: Some(*arena),
-        obstacles: obstacles.to_vec(),
-        ..WorldDescription::default()
-    };
-    let grid = OccupancyGrid::from_world(&desc, None, LABEL_RESOLUTION)?;
+    let grid = label_grid(arena, obstacles)?;
     let shortest = ClearanceCost {
         weight: 0.0,
         preferred: 0.0,
@@ -237,6 +236,29 @@ pub fn label(
             optimal_path: Vec::new(),
         },
     })
+}
+
+/// The labelling map of a world: its arena and obstacles at [`LABEL_RESOLUTION`].
+fn label_grid(arena: &Arena, obstacles: &[Obstacle]) -> Result<OccupancyGrid, GridError> {
+    let desc = WorldDescription {
+        arena: Some(*arena),
+        obstacles: obstacles.to_vec(),
+        ..WorldDescription::default()
+    };
+    OccupancyGrid::from_world(&desc, None, LABEL_RESOLUTION)
+}
+
+/// BARN's difficulty metrics of a world along `path` on its labelling map (`None` without
+/// a path).
+fn difficulty_of(
+    arena: &Arena,
+    obstacles: &[Obstacle],
+    path: &[[f64; 2]],
+) -> Result<Option<Difficulty>, GridError> {
+    if path.is_empty() {
+        return Ok(None);
+    }
+    Ok(difficulty(&label_grid(arena, obstacles)?, path))
 }
 
 /// The random stream of world `index` of (class, tier).
@@ -286,7 +308,13 @@ pub fn generate(
         };
         match accepted {
             Ok(()) => {
+                let difficulty = difficulty_of(&draft.arena, &draft.obstacles, &label.optimal_path)
+                    .map_err(|source| GenerateError::Grid {
+                        id: id.clone(),
+                        source,
+                    })?;
                 return Ok(GeneratedWorld {
+                    difficulty,
                     id,
                     class,
                     tier,
