@@ -44,14 +44,18 @@
 //! 7. **Honesty.** On the known map a goal the planner proves unreachable for the footprint is
 //!    reported at once (the run stops with [`fopid_cosim::master::Stop::Unreachable`] and the
 //!    reason). Any later failed plan (and every one on a sensed map) first triggers a recovery
-//!    (which clears stale cells); if the plan still fails, the map so far leaves no path and
-//!    that is reported. A start in collision (the robot too close to an obstacle) is not a
-//!    proof: it triggers recoveries, and only a robot still stuck after 3 is reported.
+//!    (which clears stale cells); if the plan still fails, a plan from a pose of the robot's
+//!    trail is tried ([`retrace`]: back the way it came, then on); only when no pose it has
+//!    been at has a path is the goal reported unreachable. A start in collision (the robot
+//!    too close to an obstacle) is not a proof: it triggers recoveries, and only a robot
+//!    still stuck after 3, with no way back along its trail, is reported.
+//! 8. **Admissibility.** Every command passes [`admissible`]'s check before it leaves.
 mod admissible;
 mod follow;
 mod map;
 mod planning;
 mod recovery;
+mod retrace;
 mod safety;
 
 use std::sync::Arc;
@@ -67,6 +71,7 @@ use rapier_world::{Chassis, WorldDescription};
 use recovery::Recovery;
 
 pub use admissible::{Braking, MIN_TURN_RATE, REACTION_TIME, SWEEP_STEP, TURN_TOLERANCE};
+pub use retrace::{RETRACE_STRIDE, RETRACE_TRIES, TRAIL_SPACING};
 
 /// Speed of a back-off, m/s.
 const BACKOFF_SPEED: f64 = 0.12;
@@ -118,6 +123,7 @@ pub struct Navigator {
     stopping: bool,
     last_position: Option<[f64; 2]>,
     travelled: f64,
+    trail: Vec<rapier_world::Pose>,
     hits: Vec<[f64; 2]>,
     braking: Braking,
     near_cells: admissible::NearCells,
@@ -256,6 +262,7 @@ impl Navigator {
             stopping: false,
             last_position: None,
             travelled: 0.0,
+            trail: Vec::new(),
             hits: Vec::new(),
             braking: Braking::of_world(world),
             near_cells: Default::default(),
@@ -334,6 +341,7 @@ impl Navigator {
             self.travelled += distance(last, here);
         }
         self.last_position = Some(here);
+        self.extend_trail(o);
         let c = if self.unreachable.is_some() {
             self.stop(base, o)
         } else if base.v_d.is_nan() || base.v_d <= 0.0 {

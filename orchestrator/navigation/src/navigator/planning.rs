@@ -22,15 +22,7 @@ impl Navigator {
         let grid = self.map.occupancy().clone();
         let result = self.plan_on(&grid, o, target);
         match result {
-            Ok(path) => {
-                self.verifying_unreachable = false;
-                self.stuck = 0;
-                self.record_plan(time, reason, &path.points, path.length);
-                let limit = self.spec.turn_in_place_deg.to_radians();
-                self.path = Some(ActivePath::new(path, limit, grid.cells().to_vec()));
-                self.best_remaining = f64::INFINITY;
-                self.best_time = time;
-            }
+            Ok(path) => self.adopt(time, reason, path, &grid),
             Err(e) => {
                 self.path = None;
                 let why = format!(
@@ -47,6 +39,9 @@ impl Navigator {
                     // and try again; only a robot that stays stuck is reported.
                     self.stuck += 1;
                     if self.stuck > MAX_STUCK_RECOVERIES {
+                        if let Some(path) = self.retrace_plan(o, target) {
+                            return self.adopt(time, "retrace", path, &grid);
+                        }
                         self.unreachable = Some(format!(
                             "the robot cannot get clear of the obstacles around it after \
                              {MAX_STUCK_RECOVERIES} recoveries: {why}"
@@ -58,7 +53,12 @@ impl Navigator {
                     // The true map, from the start: a proof.
                     self.unreachable = Some(why);
                 } else if self.verifying_unreachable {
-                    self.unreachable = Some(format!("the map so far leaves no path: {why}"));
+                    if let Some(path) = self.retrace_plan(o, target) {
+                        return self.adopt(time, "retrace", path, &grid);
+                    }
+                    self.unreachable = Some(format!(
+                        "the map so far leaves no path from anywhere the robot has been: {why}"
+                    ));
                 } else {
                     // Phantom or stale cells (or, on the known map, the robot's own place) may
                     // close the way: recover (which clears weak cells) and plan again before
@@ -68,6 +68,17 @@ impl Navigator {
                 }
             }
         }
+    }
+
+    /// Follow `path`, planned on `grid`, from now on.
+    fn adopt(&mut self, time: f64, reason: &'static str, path: PlannedPath, grid: &OccupancyGrid) {
+        self.verifying_unreachable = false;
+        self.stuck = 0;
+        self.record_plan(time, reason, &path.points, path.length);
+        let limit = self.spec.turn_in_place_deg.to_radians();
+        self.path = Some(ActivePath::new(path, limit, grid.cells().to_vec()));
+        self.best_remaining = f64::INFINITY;
+        self.best_time = time;
     }
 
     pub(super) fn record_plan(
@@ -91,7 +102,7 @@ impl Navigator {
     }
 
     /// A plan on `grid` from the robot to `target` by the chassis' planner.
-    fn plan_on(
+    pub(super) fn plan_on(
         &self,
         grid: &OccupancyGrid,
         o: &PlantOutputs,
