@@ -321,7 +321,8 @@ pub fn scenarios(
 }
 
 /// Run every (world, mode) of the request in parallel, the longest time limits first; the
-/// records come back world by world, mode by mode (the request's order).
+/// records come back world by world, mode by mode (the request's order), each with its world's
+/// difficulty tercile among `worlds` ([`difficulty_bins`]).
 pub fn run_worlds(
     request: &NavbenchRequest,
     worlds: &[GeneratedWorld],
@@ -347,7 +348,14 @@ pub fn run_worlds(
         },
     )?;
     runs.sort_by_key(|r| r.0);
-    Ok(runs.into_iter().map(|r| r.1).collect())
+    let bins = difficulty_bins(worlds);
+    Ok(runs
+        .into_iter()
+        .map(|(_, mut r)| {
+            r.difficulty = bins.get(&r.world).copied();
+            r
+        })
+        .collect())
 }
 
 /// Each solvable world's difficulty tercile among its class's solvable worlds: the bin of
@@ -395,11 +403,7 @@ pub fn run(
     let worlds = generate_worlds(request, progress)?;
     let generation_seconds = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let mut runs = run_worlds(request, &worlds, progress)?;
-    let bins = difficulty_bins(&worlds);
-    for r in &mut runs {
-        r.difficulty = bins.get(&r.world).copied();
-    }
+    let runs = run_worlds(request, &worlds, progress)?;
     Ok(NavbenchReport {
         request: request.clone(),
         cruise_speed: cruise_speed(&template()?)?,
