@@ -4,6 +4,8 @@
 //! field) reaches the goal with no contact; with `[navigation] safety_check = false` (the
 //! planner and the path follower alone) every one of the same runs touches a pillar.
 //!
+//! A box robot with no controller tables crosses a BARN-density world at 0.25 and 0.5 m/s.
+//!
 //! `cargo test --release -p fopid-orchestrator --test suite safety_guarantee::`.
 use fopid_navigation::MapSource;
 use fopid_studies::navbench::{self, RobotClass, Tier, generate};
@@ -46,6 +48,37 @@ fn the_checks_keep_the_robot_off_every_obstacle_and_without_them_it_touches() {
             off.collisions > 0,
             "{}: no contact with the checks off, so this world no longer shows what they prevent",
             world.id
+        );
+    }
+}
+
+/// A box robot with no controller tables at all (the FMUs' start values, the heading loop's
+/// output limited by the grip) in a BARN-density world (navbench seed 0, box-barn-000, sensed
+/// map) reaches the goal with no contact at the navbench cruise speed 0.25 m/s and at
+/// 0.5 m/s.
+#[test]
+fn a_box_robot_without_controller_tables_crosses_a_barn_world_at_two_speeds() {
+    use fopid_robot::gains::ControllerVariables;
+    use fopid_robot::reference::ReferenceSpec;
+    let template = navbench::template().expect("the template loads");
+    let world = generate::generate(RobotClass::Box, Tier::Barn, 0, 0).expect("world");
+    let optimal = world.label.optimal_length.expect("a solvable world");
+    for speed in [0.25, 0.5] {
+        let mut s = navbench::scenario_for(&world, MapSource::Sensed, &template).unwrap();
+        s.velocity = ControllerVariables::default();
+        s.azimuth = ControllerVariables::default();
+        let ReferenceSpec::Waypoints { cruise_speed, .. } = &mut s.reference else {
+            panic!("navbench runs follow waypoints")
+        };
+        *cruise_speed = speed;
+        s.duration = navbench::time_limit(optimal, speed);
+        let run = navbench::run_one(&world, MapSource::Sensed, &s);
+        assert_eq!(run.error, None, "{speed} m/s");
+        assert_eq!(run.collisions, 0, "{speed} m/s: contacts");
+        assert!(
+            run.reached,
+            "{speed} m/s: goal not reached ({:?})",
+            run.final_distance
         );
     }
 }
