@@ -16,6 +16,7 @@ use fopid_navigation::grid::{OccupancyGrid, Rect, point_segment_distance};
 use fopid_navigation::{MapSource, PlanError};
 use fopid_robot::reference::ReferenceSpec;
 use fopid_robot::scenario::{PlantKind, Scenario};
+use fopid_studies::navbench::difficulty::DifficultyBin;
 use fopid_studies::navbench::generate::{self, LABEL_RESOLUTION, PILLAR_RADIUS};
 use fopid_studies::navbench::report::{self, aggregate};
 use fopid_studies::navbench::{
@@ -861,6 +862,13 @@ fn report_figures_match_hand_counts() {
     runs[1].collisions = 3;
     runs[1].path_length_ratio = Some(1.4);
     runs[1].time_ratio = Some(3.0);
+    // Navigation scores: mixed 0 arrived at T = 2·OT, so OT / clip(2·OT, 2·OT, 8·OT) = 1/2;
+    // mixed 1 failed (its collisions), 0. Both are hard worlds: that bin has 2 runs, 50 %,
+    // mean score 0.25.
+    runs[0].navigation_score = Some(0.5);
+    runs[1].navigation_score = Some(0.0);
+    runs[0].difficulty = Some(DifficultyBin::Hard);
+    runs[1].difficulty = Some(DifficultyBin::Hard);
     // unsolvable 0: reported, success; unsolvable 1: reported but 1 collision.
     runs[2].unreachable_reported = true;
     runs[2].success = true;
@@ -878,6 +886,18 @@ fn report_figures_match_hand_counts() {
     assert_eq!(mixed.collisions, 3);
     assert!((mixed.median_path_ratio.unwrap() - 1.3).abs() < 1e-12);
     assert!((mixed.median_time_ratio.unwrap() - 2.5).abs() < 1e-12);
+    assert_eq!(mixed.mean_navigation_score, Some(0.25));
+    assert_eq!(a.by_difficulty.len(), 1);
+    let hard = &a.by_difficulty[0];
+    assert_eq!(
+        (
+            hard.bin,
+            hard.runs,
+            hard.success_pct,
+            hard.mean_navigation_score
+        ),
+        (DifficultyBin::Hard, 2, Some(50.0), Some(0.25))
+    );
     let uns = &a.groups[1];
     assert_eq!(
         (uns.unreachable_correct, uns.successes, uns.collisions),
@@ -916,11 +936,17 @@ fn report_figures_match_hand_counts() {
     );
     let md = std::fs::read_to_string(dir.path().join("navbench.md")).unwrap();
     assert!(
-        md.contains("| disc | known | 2 | 50.0 | 2 | 1 | 4 | 1.300 | 2.500 |"),
+        md.contains("| disc | known | 2 | 50.0 | 2 | 1 | 4 | 1.300 | 2.500 | 0.250 |"),
         "{md}"
     );
-    assert!(md.contains("| mixed | disc | known | 2 | 50.0 | 3 | – | 0 | 1.300 | 2.500 | 0 |"));
-    assert!(md.contains("| unsolvable | disc | known | 2 | 50.0 | 1 | 2 | 0 | – | – | 0 |"));
+    assert!(
+        md.contains("| mixed | disc | known | 2 | 50.0 | 3 | – | 0 | 1.300 | 2.500 | 0.250 | 0 |")
+    );
+    assert!(md.contains("| unsolvable | disc | known | 2 | 50.0 | 1 | 2 | 0 | – | – | – | 0 |"));
+    assert!(
+        md.contains("| disc | known | hard | 2 | 50.0 | 0.250 |"),
+        "{md}"
+    );
     let svg = std::fs::read_to_string(dir.path().join("contact_sheet.svg")).unwrap();
     for w in &ws {
         assert_eq!(svg.matches(&format!("{} ", w.id)).count(), 1, "{}", w.id);

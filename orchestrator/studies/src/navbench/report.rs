@@ -456,8 +456,9 @@ pub fn markdown(report: &NavbenchReport) -> String {
          - **Difficulty**: BARN's five metrics along the optimal path on the labelling map \
          (distance to the closest obstacle, average visibility, dispersion, characteristic \
          dimension, tortuosity); a world's rank is the mean of its five percentile ranks among \
-         its class's solvable worlds (each oriented so that higher is harder), binned in \
-         terciles: easy, medium, hard.\n\
+         its class's solvable worlds (each oriented so that higher is harder), cut at 1/3 and \
+         2/3: easy, medium, hard (a mean of five ranks gathers in the middle, so medium holds \
+         the most worlds).\n\
          - Every run's scenario is in `worlds/`: `fopid simulate --scenario \
          worlds/NAME.toml --in-process --out DIR` replays it. The contact sheet is \
          `contact_sheet.svg`.\n"
