@@ -595,6 +595,24 @@ fn line_hits(w: &GeneratedWorld, pred: impl Fn(&Obstacle) -> bool) -> bool {
     })
 }
 
+/// Every obstacle of `w` is a pillar of radius 0.075 m on one 0.15 m lattice (its offsets
+/// from the first pillar are whole multiples of the spacing).
+fn assert_pillar_lattice(w: &GeneratedWorld) {
+    let Some(Obstacle::Circle { center: c0, .. }) = w.obstacles.first() else {
+        panic!("{}: no pillar first", w.id)
+    };
+    for o in &w.obstacles {
+        let Obstacle::Circle { center, radius, .. } = o else {
+            panic!("{}: {o:?}", w.id)
+        };
+        assert_eq!(*radius, PILLAR_RADIUS);
+        for d in [center[0] - c0[0], center[1] - c0[1]] {
+            let cells = d / (2.0 * PILLAR_RADIUS);
+            assert!((cells - cells.round()).abs() < 1e-6, "{}: {d}", w.id);
+        }
+    }
+}
+
 /// The tiers' documented shapes: the doorway's width in its class's range and the straight
 /// line blocked by its wall; the trap's closed end across the straight line; pillars of
 /// radius 0.075 m on a 0.15 m lattice; unsolvable worlds with free ends and no path.
@@ -648,36 +666,9 @@ fn tiers_have_their_documented_shape() {
                     w.start.theta
                 );
                 assert!(w.obstacles.len() as f64 <= 0.35 * 1200.0, "{}", w.id);
-                let Some(Obstacle::Circle { center: c0, .. }) = w.obstacles.first() else {
-                    panic!("{}: no pillar first", w.id)
-                };
-                for o in &w.obstacles {
-                    let Obstacle::Circle { center, radius, .. } = o else {
-                        panic!("{}: {o:?}", w.id)
-                    };
-                    assert_eq!(*radius, PILLAR_RADIUS);
-                    for d in [center[0] - c0[0], center[1] - c0[1]] {
-                        let cells = d / (2.0 * PILLAR_RADIUS);
-                        assert!((cells - cells.round()).abs() < 1e-6, "{}: {d}", w.id);
-                    }
-                }
+                assert_pillar_lattice(&w);
             }
-            Tier::Pillars => {
-                let c0 = match &w.obstacles[0] {
-                    Obstacle::Circle { center, .. } => *center,
-                    o => panic!("{}: {o:?}", w.id),
-                };
-                for o in &w.obstacles {
-                    let Obstacle::Circle { center, radius, .. } = o else {
-                        panic!("{}: {o:?}", w.id)
-                    };
-                    assert_eq!(*radius, PILLAR_RADIUS);
-                    for d in [center[0] - c0[0], center[1] - c0[1]] {
-                        let cells = d / (2.0 * PILLAR_RADIUS);
-                        assert!((cells - cells.round()).abs() < 1e-6, "{}: {d}", w.id);
-                    }
-                }
-            }
+            Tier::Pillars => assert_pillar_lattice(&w),
             Tier::Unsolvable => assert_eq!(w.label.verdict, Some(PlanError::NoPath)),
             Tier::Corridor | Tier::Mixed => assert!(w.label.optimal_path.len() > 2, "{}", w.id),
         }
