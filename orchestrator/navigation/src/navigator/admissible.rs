@@ -40,12 +40,6 @@ pub const TURN_TOLERANCE: f64 = 0.05;
 pub const MIN_TURN_RATE: f64 = 1.0;
 /// Largest travel of the footprint's farthest point between two poses of a sweep, m.
 pub const SWEEP_STEP: f64 = 0.01;
-/// How much closer than its centre an occupied map cell is taken to reach, m: none. A cell
-/// is occupied when an obstacle overlaps it, so a half cell diagonal would be the bound; it
-/// made turns in place that the planner had checked with that margin fail in pillar fields
-/// (navbench box pillars, sensed map: median time ratio 1.465 against 1.356 at 0). What the
-/// robot sees, the newest scan's exact hit points, carries the guarantee.
-pub const MAP_CELL_EXTENT: f64 = 0.0;
 /// The share of the safety margin a swept footprint may not enter.
 pub const VETO_SHARE: f64 = 0.5;
 /// Beyond the footprint's reach, map cells are gathered this far ahead, m.
@@ -166,28 +160,28 @@ pub(super) fn sweep(
 }
 
 /// Whether the chassis grown by `grow`, at any of `poses`, comes closer than `grow` to a
-/// point (less its `extent`) that it is now farther from (see the module docs).
+/// point that it is now farther from (see the module docs).
 pub(super) fn sweep_meets(
     chassis: &Chassis,
     o: &PlantOutputs,
     poses: &[[f64; 4]],
     grow: f64,
     reach: f64,
-    points: impl Iterator<Item = ([f64; 2], f64)>,
+    points: impl Iterator<Item = [f64; 2]>,
 ) -> bool {
     let (s0, c0) = o.theta.sin_cos();
     let local = |p: [f64; 2], x: f64, y: f64, s: f64, c: f64| {
         let (dx, dy) = (p[0] - x, p[1] - y);
         gap(chassis, dx * c + dy * s, -dx * s + dy * c)
     };
-    for (p, extent) in points {
+    for p in points {
         let (dx, dy) = (p[0] - o.x, p[1] - o.y);
         if dx * dx + dy * dy > reach * reach {
             continue;
         }
-        let now = local(p, o.x, o.y, s0, c0) - extent;
+        let now = local(p, o.x, o.y, s0, c0);
         let meets = poses.iter().any(|&[x, y, s, c]| {
-            let later = local(p, x, y, s, c) - extent;
+            let later = local(p, x, y, s, c);
             later < grow && later < now - 1e-4
         });
         if meets {
@@ -208,22 +202,18 @@ impl Navigator {
         // every pose (the centre moves by at most |v|·T); the slack covers rounding.
         let reach = (radius + grow + v.abs() * horizon) * (1.0 + 1e-9) + 1e-9;
         let here = [o.x, o.y];
-        let extent = MAP_CELL_EXTENT;
-        if !self.near_cells.covers(here, reach + extent) {
-            self.near_cells =
-                NearCells::gather(self.map.occupancy(), here, reach + extent + GATHER_SLACK);
+        // A map cell counts at its centre. It is occupied when an obstacle overlaps it, so half
+        // its diagonal would bound how much closer the obstacle may reach; counting that made
+        // turns in place the planner had checked with that margin fail in pillar fields (box
+        // pillars, sensed map: median time ratio 1.465 against 1.356). The newest scan's exact
+        // hit points carry the guarantee.
+        if !self.near_cells.covers(here, reach) {
+            self.near_cells = NearCells::gather(self.map.occupancy(), here, reach + GATHER_SLACK);
         }
         let poses = sweep(o, v, omega, horizon, radius, SWEEP_STEP);
-        let hits = self.hits.iter().map(|&h| (h, 0.0));
-        let cells = self.near_cells.centres.iter().map(|&c| (c, extent));
-        sweep_meets(
-            &self.footprint,
-            o,
-            &poses,
-            grow,
-            reach + extent,
-            hits.chain(cells),
-        )
+        let hits = self.hits.iter().copied();
+        let cells = self.near_cells.centres.iter().copied();
+        sweep_meets(&self.footprint, o, &poses, grow, reach, hits.chain(cells))
     }
 
     /// The command made admissible (see the module docs).
@@ -308,29 +298,15 @@ mod tests {
             &turning,
             0.0,
             1.0,
-            [(p, 0.0)].into_iter()
+            [p].into_iter()
         ));
         // Turning the other way takes the corner at −33.7° away from it.
         let away = sweep(&o, 0.0, -1.0, 0.5, 0.3606, 0.01);
-        assert!(!sweep_meets(
-            &chassis,
-            &o,
-            &away,
-            0.0,
-            1.0,
-            [(p, 0.0)].into_iter()
-        ));
+        assert!(!sweep_meets(&chassis, &o, &away, 0.0, 1.0, [p].into_iter()));
         // The inscribed disc of the same box (radius 0.2) misses it either way: rotation
         // does not move a disc.
         let disc = Chassis::Disc { radius: 0.2 };
-        assert!(!sweep_meets(
-            &disc,
-            &o,
-            &turning,
-            0.0,
-            1.0,
-            [(p, 0.0)].into_iter()
-        ));
+        assert!(!sweep_meets(&disc, &o, &turning, 0.0, 1.0, [p].into_iter()));
     }
 
     #[test]
@@ -341,7 +317,7 @@ mod tests {
         // Reversing at 0.2 m/s for 1 s closes the 0.2 m gap; driving forward opens it.
         let back = sweep(&o, -0.2, 0.0, 1.0, 0.3, 0.01);
         let ahead = sweep(&o, 0.2, 0.0, 1.0, 0.3, 0.01);
-        let pts = || [(p, 0.0)].into_iter();
+        let pts = || [p].into_iter();
         assert!(sweep_meets(&chassis, &o, &back, 0.05, 2.0, pts()));
         assert!(!sweep_meets(&chassis, &o, &ahead, 0.05, 2.0, pts()));
         // Within the margin already and not nearing: standing and driving away stay allowed.
