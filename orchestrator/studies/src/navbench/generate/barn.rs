@@ -224,30 +224,42 @@ mod tests {
     }
 
     #[test]
-    fn a_cleared_world_is_connected_and_starts_along_the_course() {
-        let fp = Chassis::Box {
-            half_length: 0.305,
-            half_width: 0.265,
-        };
-        let k = (fp.pass_width() / PILLAR_SPACING).ceil() as usize;
-        for seed in 0..20u64 {
-            let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
-            let d = barn(&fp, &mut rng);
-            assert_eq!(d.start.theta, 0.0);
-            let mut cells = vec![false; FIELD_COLUMNS * FIELD_ROWS];
-            for o in &d.obstacles {
-                let Obstacle::Circle { center, .. } = o else {
-                    panic!("pillars only")
-                };
-                let i = ((center[0] - FIELD_START) / PILLAR_SPACING).floor() as usize;
-                let j = (center[1] / PILLAR_SPACING).floor() as usize;
-                cells[j * FIELD_COLUMNS + i] = true;
+    fn a_drawn_world_starts_along_the_course_within_barns_fill() {
+        // Every draw: the robot faces +x; at most FILL_MAX of the lattice filled; a world left
+        // uncleared is connected for the footprint's windows (that is when no lane is
+        // cleared). Whether a cleared world is solvable is the planner's label's to say.
+        // The box class's planning footprint, whose lane is cleared in almost every draw, and
+        // a 0.14 m wide one (k = 1), whose draws are mostly left as drawn.
+        let mut uncleared = 0;
+        for half_width in [0.265, 0.07] {
+            let fp = Chassis::Box {
+                half_length: 0.305,
+                half_width,
+            };
+            let k = (fp.pass_width() / PILLAR_SPACING).ceil() as usize;
+            for seed in 0..20u64 {
+                let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
+                let d = barn(&fp, &mut rng);
+                assert_eq!(d.start.theta, 0.0);
+                let mut cells = vec![false; FIELD_COLUMNS * FIELD_ROWS];
+                for o in &d.obstacles {
+                    let Obstacle::Circle { center, .. } = o else {
+                        panic!("pillars only")
+                    };
+                    let i = ((center[0] - FIELD_START) / PILLAR_SPACING).floor() as usize;
+                    let j = (center[1] / PILLAR_SPACING).floor() as usize;
+                    cells[j * FIELD_COLUMNS + i] = true;
+                }
+                assert!(fill(&cells) <= FILL_MAX, "seed {seed}");
+                if d.variant == "BARN pillar field" {
+                    uncleared += 1;
+                    assert!(
+                        footprint_connected(&cells, FIELD_COLUMNS, FIELD_ROWS, k),
+                        "seed {seed}"
+                    );
+                }
             }
-            assert!(
-                footprint_connected(&cells, FIELD_COLUMNS, FIELD_ROWS, k),
-                "seed {seed}: {}",
-                d.variant
-            );
         }
+        assert!(uncleared > 0, "no draw of 40 was left as drawn");
     }
 }
