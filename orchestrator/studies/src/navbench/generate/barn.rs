@@ -67,9 +67,36 @@ fn field(rng: &mut ChaCha8Rng) -> Vec<bool> {
     cells
 }
 
+/// One step of a cellular-automaton rule on an `nx × ny` grid: cell k's next state is
+/// `rule(filled[k], n)`, n its filled neighbours among the 8; a neighbour beyond the grid's
+/// rows (y) counts as filled when `rows_beyond_filled`, one beyond its columns as empty.
+pub(super) fn automaton_step(
+    filled: &[bool],
+    (nx, ny): (usize, usize),
+    rows_beyond_filled: bool,
+    rule: impl Fn(bool, usize) -> bool,
+) -> Vec<bool> {
+    let at = |i: i64, j: i64| {
+        if j < 0 || j >= ny as i64 {
+            return rows_beyond_filled;
+        }
+        i >= 0 && (i as usize) < nx && filled[j as usize * nx + i as usize]
+    };
+    (0..nx * ny)
+        .map(|k| {
+            let (i, j) = ((k % nx) as i64, (k / nx) as i64);
+            let n = (-1..=1)
+                .flat_map(|dj| (-1..=1).map(move |di| (di, dj)))
+                .filter(|&(di, dj)| (di, dj) != (0, 0) && at(i + di, j + dj))
+                .count();
+            rule(filled[k], n)
+        })
+        .collect()
+}
+
 /// One step of BARN's smoothing rule on the field (see the module doc).
 pub fn barn_smooth(filled: &[bool], nx: usize, ny: usize) -> Vec<bool> {
-    super::tiers::automaton_step(filled, (nx, ny), true, |f, n| match n {
+    automaton_step(filled, (nx, ny), true, |f, n| match n {
         5.. => true,
         0 | 1 => false,
         _ => f,

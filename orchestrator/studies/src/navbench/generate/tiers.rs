@@ -57,36 +57,9 @@ pub(super) fn draw(tier: Tier, fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     }
 }
 
-/// One step of a cellular-automaton rule on an `nx × ny` grid: cell k's next state is
-/// `rule(filled[k], n)`, n its filled neighbours among the 8; a neighbour beyond the grid's
-/// rows (y) counts as filled when `rows_beyond_filled`, one beyond its columns as empty.
-pub(super) fn automaton_step(
-    filled: &[bool],
-    (nx, ny): (usize, usize),
-    rows_beyond_filled: bool,
-    rule: impl Fn(bool, usize) -> bool,
-) -> Vec<bool> {
-    let at = |i: i64, j: i64| {
-        if j < 0 || j >= ny as i64 {
-            return rows_beyond_filled;
-        }
-        i >= 0 && (i as usize) < nx && filled[j as usize * nx + i as usize]
-    };
-    (0..nx * ny)
-        .map(|k| {
-            let (i, j) = ((k % nx) as i64, (k / nx) as i64);
-            let n = (-1..=1)
-                .flat_map(|dj| (-1..=1).map(move |di| (di, dj)))
-                .filter(|&(di, dj)| (di, dj) != (0, 0) && at(i + di, j + dj))
-                .count();
-            rule(filled[k], n)
-        })
-        .collect()
-}
-
 /// One step of the 4-5 rule on an `nx × ny` grid (cells outside count as empty).
 pub fn smooth_4_5(filled: &[bool], nx: usize, ny: usize) -> Vec<bool> {
-    automaton_step(filled, (nx, ny), false, |f, n| n >= 5 || (f && n >= 4))
+    super::barn::automaton_step(filled, (nx, ny), false, |f, n| n >= 5 || (f && n >= 4))
 }
 
 fn pillars(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
