@@ -1,5 +1,6 @@
 //! The navigator's last safety check against the newest scan: the swept footprint ahead (or
 //! behind), the slow-down for the free distance ahead, and a box's predicted motion.
+use super::admissible::sweep_meets;
 use super::{BACKOFF_SPEED, Command, Navigator};
 use crate::signals::PlantOutputs;
 use rapier_world::Chassis;
@@ -99,50 +100,31 @@ impl Navigator {
             return false;
         }
         let grow = self.safety.safety_margin;
-        let (hl, hw) = (self.footprint.half_length(), self.footprint.half_width());
-        let disc = matches!(self.footprint, Chassis::Disc { .. });
-        // Signed distance from a point in the robot frame to the footprint.
-        let gap = |f: f64, l: f64| {
-            if disc {
-                f.hypot(l) - hl
-            } else {
-                let (dx, dy) = (f.abs() - hl, l.abs() - hw);
-                if dx > 0.0 || dy > 0.0 {
-                    dx.max(0.0).hypot(dy.max(0.0))
-                } else {
-                    dx.max(dy)
-                }
-            }
-        };
-        // The predicted poses (x, y, sin θ, cos θ) at PREDICTION_HORIZON·k/5, k = 1…5: the
-        // same for every hit point, so computed once.
+        // The predicted poses at PREDICTION_HORIZON·k/5, k = 1…5.
         const STEPS: usize = 5;
-        let poses: [[f64; 4]; STEPS] = std::array::from_fn(|j| {
-            let t = PREDICTION_HORIZON * (j + 1) as f64 / STEPS as f64;
-            let theta = o.theta + omega * t;
-            let mid = o.theta + 0.5 * omega * t;
-            let (x, y) = (o.x + v * t * mid.cos(), o.y + v * t * mid.sin());
-            let (s, c) = theta.sin_cos();
-            [x, y, s, c]
-        });
-        let (s0, c0) = o.theta.sin_cos();
+        let poses: Vec<[f64; 4]> = (1..=STEPS)
+            .map(|j| {
+                let t = PREDICTION_HORIZON * j as f64 / STEPS as f64;
+                let theta = o.theta + omega * t;
+                let mid = o.theta + 0.5 * omega * t;
+                let (x, y) = (o.x + v * t * mid.cos(), o.y + v * t * mid.sin());
+                let (s, c) = theta.sin_cos();
+                [x, y, s, c]
+            })
+            .collect();
         // A point farther than R + grow + |v|·T from the centre now (R the circumscribed
         // radius) is farther than `grow` from the footprint at every predicted pose, whose
         // centre moves by at most |v|·T: such points are skipped (the slack covers rounding).
         let reach = (self.footprint.bounding_radius() + grow + v.abs() * PREDICTION_HORIZON)
             * (1.0 + 1e-9)
             + 1e-9;
-        self.hits.iter().any(|h| {
-            let (dx, dy) = (h[0] - o.x, h[1] - o.y);
-            if dx * dx + dy * dy > reach * reach {
-                return false;
-            }
-            let now = gap(dx * c0 + dy * s0, -dx * s0 + dy * c0);
-            poses.iter().any(|&[x, y, s, c]| {
-                let (dx, dy) = (h[0] - x, h[1] - y);
-                let later = gap(dx * c + dy * s, -dx * s + dy * c);
-                later < grow && later < now - 1e-4
-            })
-        })
+        sweep_meets(
+            &self.footprint,
+            o,
+            &poses,
+            grow,
+            reach,
+            self.hits.iter().copied(),
+        )
     }
 }
