@@ -80,7 +80,12 @@ impl Navigator {
     }
 
     /// Pure pursuit on the active path (see the module docs).
-    pub(super) fn follow(&mut self, base: &ReferenceSample, o: &PlantOutputs) -> Command {
+    pub(super) fn follow(
+        &mut self,
+        time: f64,
+        base: &ReferenceSample,
+        o: &PlantOutputs,
+    ) -> Command {
         let here = [o.x, o.y];
         let lookahead = self.spec.lookahead;
         let path = self.path.as_mut().expect("following a path");
@@ -156,12 +161,9 @@ impl Navigator {
         };
         let turn = wrap_angle(goal_bearing - o.theta);
         if self.needs_turn_in_place(turn) {
-            let rate = turn.signum() * o.omega.abs().max(1.0);
-            if self.motion_hits(o, 0.0, rate) {
-                return self.stop(base, o);
-            }
-            return self.turn_to(base, o, turn);
+            return self.turn_in_place(time, base, o, turn);
         }
+        self.turn_refused_since = None;
         let mut v = base.v_d * turn.cos().max(0.0);
         if to_sharp.is_finite() {
             v = v.min((2.0 * APPROACH_DECELERATION * to_sharp).sqrt() + 0.02);

@@ -81,6 +81,11 @@ const TICK: f64 = 0.05;
 const MAX_STUCK_RECOVERIES: u32 = 3;
 /// How far from the robot a free start state is searched when its cell is blocked, m.
 const START_SEARCH: f64 = 0.5;
+/// How long a turn in place may make no progress while the safety check refuses it before a
+/// recovery, s: against a static obstacle, waiting longer changes nothing.
+const TURN_PATIENCE: f64 = 1.0;
+/// Progress of a turn in place that resets [`TURN_PATIENCE`], rad.
+const TURN_PROGRESS: f64 = 0.1;
 
 /// What the navigator asks of the loops at one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -119,6 +124,9 @@ pub struct Navigator {
     verifying_unreachable: bool,
     stuck: u32,
     turning_in_place: bool,
+    /// Since when the turn in place the path or the waypoint asks for has made no progress
+    /// while the safety check refused it, and the smallest turn left then, rad.
+    turn_refused_since: Option<(f64, f64)>,
     hold: Option<f64>,
     stopping: bool,
     last_position: Option<[f64; 2]>,
@@ -258,6 +266,7 @@ impl Navigator {
             verifying_unreachable: false,
             stuck: 0,
             turning_in_place: false,
+            turn_refused_since: None,
             hold: None,
             stopping: false,
             last_position: None,
@@ -426,8 +435,9 @@ impl Navigator {
         if self.direct {
             let turn = wrap_angle(base.theta_d - o.theta);
             if self.needs_turn_in_place(turn) {
-                return self.turn_to(base, o, turn);
+                return self.turn_in_place(time, base, o, turn);
             }
+            self.turn_refused_since = None;
             return self.safe(pass, o);
         }
         let want = if self.path.is_none() {
@@ -450,7 +460,7 @@ impl Navigator {
             return self.stop(base, o);
         }
         match self.path.is_some() {
-            true => self.follow(base, o),
+            true => self.follow(time, base, o),
             false => self.stop(base, o),
         }
     }
@@ -478,6 +488,37 @@ impl Navigator {
             },
             steering: true,
         }
+    }
+
+    /// A turn in place by `turn`, if the safety check admits it; else stand. When the turn
+    /// has not come [`TURN_PROGRESS`] closer within [`TURN_PATIENCE`] and is refused, start a
+    /// recovery (backing off gives the corners room).
+    pub(super) fn turn_in_place(
+        &mut self,
+        time: f64,
+        base: &ReferenceSample,
+        o: &PlantOutputs,
+        turn: f64,
+    ) -> Command {
+        let left = turn.abs();
+        let rate = turn.signum() * o.omega.abs().max(MIN_TURN_RATE);
+        let refused = self.motion_hits(o, 0.0, rate);
+        let (since, best) = match self.turn_refused_since {
+            Some((_, best)) if left < best - TURN_PROGRESS => (time, left),
+            Some(entry) => entry,
+            None => (time, left),
+        };
+        self.turn_refused_since = Some((since, best));
+        if !refused {
+            return self.turn_to(base, o, turn);
+        }
+        if time - since > TURN_PATIENCE {
+            self.turn_refused_since = None;
+            self.best_remaining = f64::INFINITY;
+            self.best_time = time;
+            self.start_recovery(time, o);
+        }
+        self.stop(base, o)
     }
 
     pub(super) fn turn_to(&self, base: &ReferenceSample, o: &PlantOutputs, turn: f64) -> Command {
