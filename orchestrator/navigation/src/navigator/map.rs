@@ -6,6 +6,9 @@ use crate::grid::{OccupancyGrid, SensedGrid, point_segment_distance};
 use crate::signals::Sensing;
 use rapier_world::{Chassis, Pose};
 
+/// How far beyond the footprint's reach a recovery forgets weakly believed cells, m.
+const WEAK_CELL_SLACK: f64 = 0.5;
+
 /// The map the navigator plans on.
 #[derive(Debug, Clone)]
 pub(super) enum Map {
@@ -102,12 +105,16 @@ impl Navigator {
         })
     }
 
-    /// Clear the weakly believed occupied cells in sensor range of `here` (sensed map only).
+    /// Clear the weakly believed occupied cells that may hold the robot at `here`: within its
+    /// circumscribed radius + margin + [`WEAK_CELL_SLACK`] (sensed map only). Farther cells
+    /// stay: a wall face seen only at grazing angles is weak too, and forgetting it in the
+    /// whole sensor range would let the next plan run through it again, round after round.
     pub(super) fn clear_weak_cells(&mut self, here: [f64; 2]) {
         if let Map::Sensed(grid, occupancy) = &mut self.map {
             // Below three hits' worth of evidence counts as weak (l_occ = 0.85 per hit).
             let weak = 3.0 * grid.model().l_occ;
-            grid.clear_occupied_within(here, self.max_range, weak);
+            let reach = self.footprint.bounding_radius() + self.margin + WEAK_CELL_SLACK;
+            grid.clear_occupied_within(here, reach, weak);
             *occupancy = grid.occupancy();
             self.occupied = occupied_indices(occupancy);
         }

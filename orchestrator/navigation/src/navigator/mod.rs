@@ -39,8 +39,10 @@
 //!    `stall_time`: rotate once on the spot to rescan (sensors narrower than 300° only), back
 //!    off `backoff_distance` straight back the way it came (reversing on its heading, checked
 //!    behind), wait 1 s at rest for fresh scans, clear the weakly believed occupied
-//!    cells in sensor range (sensed map, log-odds below three hits: phantoms of noisy rays and
-//!    stale cells go, obstacles confirmed by many scans stay) and replan.
+//!    cells within the footprint's reach + 0.5 m (sensed map, log-odds below three hits:
+//!    phantoms of noisy rays and stale cells that hold the robot go, obstacles confirmed by
+//!    many scans and farther cells stay) and replan. A turn in place that the safety check
+//!    refuses, with no progress for 1 s, starts a recovery at once.
 //! 7. **Honesty.** On the known map a goal the planner proves unreachable for the footprint is
 //!    reported at once (the run stops with [`fopid_cosim::master::Stop::Unreachable`] and the
 //!    reason). Any later failed plan (and every one on a sensed map) first triggers a recovery
@@ -109,7 +111,6 @@ pub struct Navigator {
     box_shape: Option<Arc<BoxShape>>,
     map: Map,
     occupied: Vec<usize>,
-    max_range: f64,
     rescan_by_rotating: bool,
     path: Option<ActivePath>,
     direct: bool,
@@ -251,7 +252,6 @@ impl Navigator {
             box_shape,
             map,
             occupied,
-            max_range: world.sensors.max_range,
             rescan_by_rotating: world.sensors.fov < 300f64.to_radians(),
             path: None,
             direct: false,
