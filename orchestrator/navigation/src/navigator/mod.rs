@@ -31,7 +31,8 @@
 //! 5. **Last safety check** against the newest scan: if a hit point lies in the footprint
 //!    (grown by the safety margin) swept ahead by the stopping distance v²/(2·0.5 m/s²) + 5 cm,
 //!    v_d = 0 (turning stays allowed). A box robot's motion is also predicted 0.4 s ahead
-//!    from the commanded speed and the measured yaw rate (or 1 rad/s for a turn in place): if
+//!    from the commanded speed and the measured yaw rate (or 1 rad/s for a turn in place, whose
+//!    heading is swept to its set point + 0.05 rad, not beyond): if
 //!    it would close in on a hit point to within the safety margin, it stops driving, and stops
 //!    turning too when the turn alone would. Backing off checks the swept footprint behind. A
 //!    path that a newly seen obstacle blocks is not followed until the replan.
@@ -501,8 +502,7 @@ impl Navigator {
         turn: f64,
     ) -> Command {
         let left = turn.abs();
-        let rate = turn.signum() * o.omega.abs().max(MIN_TURN_RATE);
-        let refused = self.motion_hits(o, 0.0, rate);
+        let refused = self.turn_hits(o, turn);
         let (since, best) = match self.turn_refused_since {
             Some((_, best)) if left < best - TURN_PROGRESS => (time, left),
             Some(entry) => entry,

@@ -1,7 +1,7 @@
 //! The navigator's last safety check against the newest scan: the swept footprint ahead (or
 //! behind), the slow-down for the free distance ahead, and a box's predicted motion.
 use super::admissible::sweep_meets;
-use super::{BACKOFF_SPEED, Command, Navigator};
+use super::{BACKOFF_SPEED, Command, MIN_TURN_RATE, Navigator};
 use crate::signals::PlantOutputs;
 use rapier_world::Chassis;
 
@@ -9,6 +9,8 @@ use rapier_world::Chassis;
 const PREDICTION_HORIZON: f64 = 0.4;
 /// Braking deceleration of the safety check's stopping distance, m/s².
 const BRAKING_DECELERATION: f64 = 0.5;
+/// How far past its set point a turn in place is predicted to swing, rad.
+const TURN_OVERSHOOT: f64 = 0.05;
 
 impl Navigator {
     /// The newest scan's hit points in the robot's frame: (ahead, left).
@@ -96,17 +98,32 @@ impl Navigator {
     /// comes closer than that growth to a hit point of the newest scan that it is now farther
     /// from (points it already touches do not freeze it).
     pub(super) fn motion_hits(&self, o: &PlantOutputs, v: f64, omega: f64) -> bool {
+        self.predicted_motion_hits(o, v, omega, f64::INFINITY)
+    }
+
+    /// [`Navigator::motion_hits`] for a turn in place by `turn` (rad): the heading sweeps
+    /// to the set point plus [`TURN_OVERSHOOT`], not beyond (the azimuth loop stops there).
+    pub(super) fn turn_hits(&self, o: &PlantOutputs, turn: f64) -> bool {
+        let rate = turn.signum() * o.omega.abs().max(MIN_TURN_RATE);
+        self.predicted_motion_hits(o, 0.0, rate, turn.abs() + TURN_OVERSHOOT)
+    }
+
+    /// The prediction of [`Navigator::motion_hits`], the heading change capped at
+    /// `max_turn` (rad).
+    fn predicted_motion_hits(&self, o: &PlantOutputs, v: f64, omega: f64, max_turn: f64) -> bool {
         if !self.spec.safety_check {
             return false;
         }
         let grow = self.safety.safety_margin;
-        // The predicted poses at PREDICTION_HORIZON·k/5, k = 1…5.
-        const STEPS: usize = 5;
-        let poses: Vec<[f64; 4]> = (1..=STEPS)
+        // The predicted poses at PREDICTION_HORIZON·k/n: five, or one per 2° of the turn.
+        let turned = (omega.abs() * PREDICTION_HORIZON).min(max_turn);
+        let steps = ((turned / 2f64.to_radians()).ceil() as usize).max(5);
+        let poses: Vec<[f64; 4]> = (1..=steps)
             .map(|j| {
-                let t = PREDICTION_HORIZON * j as f64 / STEPS as f64;
-                let theta = o.theta + omega * t;
-                let mid = o.theta + 0.5 * omega * t;
+                let t = PREDICTION_HORIZON * j as f64 / steps as f64;
+                let dtheta = (omega * t).clamp(-max_turn, max_turn);
+                let theta = o.theta + dtheta;
+                let mid = o.theta + 0.5 * dtheta;
                 let (x, y) = (o.x + v * t * mid.cos(), o.y + v * t * mid.sin());
                 let (s, c) = theta.sin_cos();
                 [x, y, s, c]
