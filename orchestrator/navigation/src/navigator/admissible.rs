@@ -10,7 +10,10 @@
 //! ([`REACTION_TIME`]: the loops' lag and a scan period) and then brakes at most as hard as
 //! the wheels' grip lets it ([`Braking`]): each wheel's ground force is at most μMg/2, so
 //! the speed falls at most at a = μg and the yaw rate at most at α = μMg·l/I_v (both wheels'
-//! forces opposed, lever arm l). Braking v to rest covers v²/(2a), which at speed v takes
+//! forces opposed, lever arm l). With a `[robot.motor]` the wheel torque is at most the
+//! motor's stall torque τ = G k_t min(V_max/R, i_max) (braking against the back-EMF drives
+//! more current, never less), and the wheel's inertia I_w keeps back its share: a is at most
+//! 2τr/(Mr² + 2I_w) and α at most 2τrl/(I_v r² + 2I_w l²), whichever is lower. Braking v to rest covers v²/(2a), which at speed v takes
 //! v/(2a): the motion is swept at constant (v, ω) for T = t_r + |v|/(2a) + |ω|/(2α), which
 //! covers the braking distance and the braking turn.
 //!
@@ -55,13 +58,31 @@ pub struct Braking {
 }
 
 impl Braking {
-    /// The braking of the world's robot on its ground.
+    /// The braking of the world's robot on its ground: the grip's, or less where a
+    /// `[robot.motor]` cannot reach it (see the module docs).
     pub fn of_world(world: &WorldDescription) -> Braking {
         let f = world.max_wheel_force();
         let p = &world.robot;
-        Braking {
+        let grip = Braking {
             linear: 2.0 * f / p.mass,
             angular: 2.0 * f * p.l / p.inertia_v,
+        };
+        let Some(motor) = &p.motor else {
+            return grip;
+        };
+        // The motor's least braking torque at the wheel is its stall torque at V_max:
+        // reversing the supply against the back-EMF only drives more current. Of a wheel
+        // torque τ, the wheel's own inertia keeps back a share: M v̇/2 = τ/r − I_w v̇/r², so
+        // v̇ = 2 τ r/(M r² + 2 I_w), and likewise ω̇ = 2 τ r l/(I_v r² + 2 I_w l²).
+        let tau = motor.stall_torque(motor.v_max);
+        let (r, l) = (p.r, p.l);
+        Braking {
+            linear: grip
+                .linear
+                .min(2.0 * tau * r / (p.mass * r * r + 2.0 * p.inertia_w)),
+            angular: grip
+                .angular
+                .min(2.0 * tau * r * l / (p.inertia_v * r * r + 2.0 * p.inertia_w * l * l)),
         }
     }
 
@@ -274,6 +295,85 @@ mod tests {
         // v = 0.5 m/s and ω = 2 rad/s: T = 0.4 + 0.5/(2a) + 2/(2α).
         let t = b.horizon(0.5, -2.0);
         assert!((t - (0.4 + 0.25 / b.linear + 1.0 / b.angular)).abs() < 1e-12);
+    }
+
+    /// The paper's robot with a current-limited motor whose stall torque (G k_t i_max =
+    /// 10 · 0.03 · 3 = 0.9 N m) is below its grip, driven by rapier at ±V_max.
+    fn motor_world() -> WorldDescription {
+        let mut w = WorldDescription::default();
+        w.robot.motor = Some(rapier_world::DcMotor {
+            v_max: 12.0,
+            resistance: 1.5,
+            torque_constant: 0.03,
+            gear_ratio: 10.0,
+            current_limit: 3.0,
+            inductance: 0.0,
+        });
+        w
+    }
+
+    /// Drive rapier's robot with (u_r, u_l) for `spin_up` s, then with the reverse until the
+    /// `rate` (forward speed or yaw rate) changes sign: (the rate at the switch, how far it
+    /// went after it: metres or radians).
+    fn brake_in_rapier(
+        w: &WorldDescription,
+        u: [f64; 2],
+        spin_up: f64,
+        rate: impl Fn(&rapier_world::World) -> f64,
+        travel: impl Fn(&rapier_world::World) -> f64,
+    ) -> (f64, f64) {
+        let dt = 1e-3;
+        let mut world = rapier_world::World::new(w).unwrap();
+        for _ in 0..(spin_up / dt) as usize {
+            world.step(u[0], u[1], dt).unwrap();
+        }
+        let (rate0, from) = (rate(&world), travel(&world));
+        let mut steps = 0;
+        while rate(&world) * rate0 > 0.0 && steps < 100_000 {
+            world.step(-u[0], -u[1], dt).unwrap();
+            steps += 1;
+        }
+        (rate0, (travel(&world) - from).abs())
+    }
+
+    #[test]
+    fn a_motor_weaker_than_the_grip_bounds_the_braking_and_rapier_stops_within_it() {
+        let w = motor_world();
+        let grip = Braking::of_world(&WorldDescription::default());
+        let b = Braking::of_world(&w);
+        let p = &w.robot;
+        // τ = 0.9 N m: a = 2 τ r / (M r² + 2 I_w), α = 2 τ r l / (I_v r² + 2 I_w l²).
+        let tau = 0.9;
+        let a = 2.0 * tau * p.r / (p.mass * p.r * p.r + 2.0 * p.inertia_w);
+        let alpha =
+            2.0 * tau * p.r * p.l / (p.inertia_v * p.r * p.r + 2.0 * p.inertia_w * p.l * p.l);
+        assert!(
+            a < grip.linear && alpha < grip.angular,
+            "the motor is the limit here"
+        );
+        assert!((b.linear - a).abs() < 1e-12 * a, "{} vs {a}", b.linear);
+        assert!(
+            (b.angular - alpha).abs() < 1e-12 * alpha,
+            "{} vs {alpha}",
+            b.angular
+        );
+        // Physics: braking at −V_max from full speed stops within v²/(2a) (viscous friction
+        // and the back-EMF only help), and the bound is not loose by more than a factor 2.
+        let (v0, d) = brake_in_rapier(&w, [12.0, 12.0], 3.0, |r| r.forward_speed(), |r| r.pose().x);
+        let bound = v0 * v0 / (2.0 * b.linear);
+        assert!(v0 > 0.2, "spun up to {v0} m/s");
+        assert!(
+            d <= bound * 1.01 + 1e-3 && d > 0.5 * bound,
+            "stopped in {d} m, bound {bound} m"
+        );
+        let (w0, turned) =
+            brake_in_rapier(&w, [12.0, -12.0], 3.0, |r| r.omega(), |r| r.pose().theta);
+        let bound = w0 * w0 / (2.0 * b.angular);
+        assert!(w0.abs() > 0.5, "spun up to {w0} rad/s");
+        assert!(
+            turned <= bound * 1.01 + 1e-3 && turned > 0.5 * bound,
+            "stopped turning in {turned} rad, bound {bound} rad"
+        );
     }
 
     #[test]
