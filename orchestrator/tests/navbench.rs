@@ -754,14 +754,26 @@ fn scenarios_are_built_from_the_template_and_round_trip() {
 
 /// An empty arena with the goal 4 m straight ahead: both classes reach it within the
 /// tolerance, without a collision, at about the cruise speed (16 s plus the slow-down), with
-/// the template's gains.
+/// the template's gains; and at the top speed (1 m/s) they drive faster than 0.95 m/s. The
+/// navigation score follows from its definition: OT = 4 m / 1 m/s = 4 s, so at 0.25 m/s
+/// (T ≥ 16 s, within 8·OT = 32 s) it is 4/T, and at the top speed (T < 2·OT = 8 s) 0.5.
 #[test]
 fn both_classes_reach_a_goal_4_m_ahead_on_an_empty_arena() {
-    let template = navbench::template().unwrap();
-    let results: Vec<RunRecord> = std::thread::scope(|scope| {
-        let handles: Vec<_> = RobotClass::ALL
-            .map(|class| {
-                let template = &template;
+    let cruise = navbench::template().unwrap();
+    let top = navbench::template_for(&NavbenchRequest {
+        cruise_speed: Some(navbench::TOP_SPEED),
+        ..NavbenchRequest::default()
+    })
+    .unwrap();
+    assert_eq!(navbench::TOP_SPEED, 1.0);
+    let cases: Vec<(RobotClass, &Scenario)> = RobotClass::ALL
+        .into_iter()
+        .flat_map(|c| [(c, &cruise), (c, &top)])
+        .collect();
+    let results: Vec<(f64, RunRecord)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = cases
+            .iter()
+            .map(|&(class, template)| {
                 scope.spawn(move || {
                     let world = GeneratedWorld {
                         id: format!("{class}-empty"),
@@ -794,22 +806,58 @@ fn both_classes_reach_a_goal_4_m_ahead_on_an_empty_arena() {
                         difficulty: None,
                     };
                     let s = navbench::scenario_for(&world, MapSource::Known, template).unwrap();
-                    navbench::run_one(&world, MapSource::Known, &s)
+                    let speed = navbench::cruise_speed(&s).unwrap();
+                    (speed, navbench::run_one(&world, MapSource::Known, &s))
                 })
             })
-            .into_iter()
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
-    for r in results {
+    for (speed, r) in results {
         assert!(r.error.is_none(), "{}: {:?}", r.world, r.error);
         assert!(r.success && r.reached && r.collisions == 0, "{r:?}");
         let t = r.reached_at.unwrap();
-        assert!((15.0..25.0).contains(&t), "{}: reached at {t} s", r.world);
         assert!(r.final_distance.unwrap() <= 0.15);
         assert!(
             (0.98..1.05).contains(&r.path_length_ratio.unwrap()),
             "{r:?}"
+        );
+        let score = r.navigation_score.unwrap();
+        if speed == 0.25 {
+            assert!((15.0..25.0).contains(&t), "{}: reached at {t} s", r.world);
+            assert!(
+                (score - 4.0 / t).abs() < 1e-12,
+                "{}: score {score}",
+                r.world
+            );
+        } else {
+            // The positions are recorded every 0.1 s: the fastest 0.1 s of the run.
+            let fastest = r
+                .path
+                .windows(2)
+                .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]) / navbench::RECORD_INTERVAL)
+                .fold(0.0, f64::max);
+            assert!(fastest > 0.95, "{}: at most {fastest} m/s", r.world);
+            assert!(t < 8.0, "{}: reached at {t} s", r.world);
+            assert_eq!(score, 0.5, "{}", r.world);
+        }
+    }
+}
+
+/// A cruise speed outside (0, top speed] is refused, naming the limit.
+#[test]
+fn a_cruise_speed_beyond_the_top_speed_is_refused() {
+    for v in [0.0, -0.1, 1.5, f64::NAN] {
+        let e = NavbenchRequest {
+            cruise_speed: Some(v),
+            ..NavbenchRequest::default()
+        }
+        .validate()
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("cruise speed") && e.contains("(0, 1] m/s"),
+            "{v}: {e}"
         );
     }
 }
@@ -839,6 +887,7 @@ fn report_figures_match_hand_counts() {
         tiers: vec![Tier::Mixed, Tier::Unsolvable],
         seed: 4,
         threads: 1,
+        cruise_speed: None,
     };
     let ws = navbench::generate_worlds(&request, &|_| {}).unwrap();
     assert_eq!(ws.len(), 4);

@@ -44,6 +44,10 @@ pub struct NavbenchArgs {
     #[arg(long, value_enum, value_delimiter = ',', value_name = "MODE,...",
           default_values_t = [MapSourceChoice::Sensed, MapSourceChoice::Known])]
     pub modes: Vec<MapSourceChoice>,
+    /// Cruise speed of every run, m/s, up to the robots' top speed of 1 m/s (default: the
+    /// template's 0.25).
+    #[arg(long, value_name = "V")]
+    pub cruise_speed: Option<f64>,
     /// Worker threads (0 = one per core). Does not change the worlds or the runs.
     #[arg(long, value_name = "T", default_value_t = 0)]
     pub threads: usize,
@@ -62,6 +66,7 @@ impl NavbenchArgs {
             seed: self.seed,
             tiers: self.tiers.clone(),
             threads: self.threads,
+            cruise_speed: self.cruise_speed,
         };
         request.validate()?;
         Ok(request)

@@ -50,6 +50,11 @@ pub const TEMPLATE: &str = "square_obstacles";
 /// in that scenario's file).
 pub const BOX_TEMPLATE: &str = "pillar_field_box";
 
+/// The top speed of both classes in the benchmark, m/s: the fastest cruise speed it offers,
+/// and the speed of the optimal traversal time OT in BARN's navigation score. Both robots
+/// reach it in the open with their tables (a test drives them there).
+pub const TOP_SPEED: f64 = 1.0;
+
 /// Goal tolerance of every run, m.
 pub const GOAL_TOLERANCE: f64 = 0.15;
 
@@ -233,6 +238,8 @@ pub struct NavbenchRequest {
     pub tiers: Vec<Tier>,
     /// Worker threads (0 = one per core).
     pub threads: usize,
+    /// Cruise speed of every run, m/s, in (0, [`TOP_SPEED`]] (`None`: the template's).
+    pub cruise_speed: Option<f64>,
 }
 
 impl Default for NavbenchRequest {
@@ -245,14 +252,23 @@ impl Default for NavbenchRequest {
             seed: 0,
             tiers: Tier::ALL.to_vec(),
             threads: 0,
+            cruise_speed: None,
         }
     }
 }
 
 impl NavbenchRequest {
-    /// Check the request: at least one world, class, mode and tier, none given twice.
+    /// Check the request: at least one world, class, mode and tier, none given twice; a
+    /// cruise speed in (0, [`TOP_SPEED`]].
     pub fn validate(&self) -> Result<(), NavbenchError> {
         let bad = |m: String| Err(NavbenchError::Request(m));
+        if let Some(v) = self.cruise_speed
+            && !(v > 0.0 && v <= TOP_SPEED)
+        {
+            return bad(format!(
+                "cruise speed {v} m/s is outside (0, {TOP_SPEED}] m/s (the robots' top speed)"
+            ));
+        }
         if self.worlds_per_tier == 0 {
             return bad("worlds per tier must be at least 1".into());
         }
@@ -318,6 +334,17 @@ pub enum NavbenchError {
 /// The template scenario ([`TEMPLATE`]).
 pub fn template() -> Result<Scenario, NavbenchError> {
     Scenario::load(TEMPLATE).map_err(|e| NavbenchError::Template(e.to_string()))
+}
+
+/// The template with the request's cruise speed, if it sets one.
+pub fn template_for(request: &NavbenchRequest) -> Result<Scenario, NavbenchError> {
+    let mut t = template()?;
+    if let (Some(v), ReferenceSpec::Waypoints { cruise_speed, .. }) =
+        (request.cruise_speed, &mut t.reference)
+    {
+        *cruise_speed = v;
+    }
+    Ok(t)
 }
 
 /// The cruise speed of the template's waypoint reference, m/s.

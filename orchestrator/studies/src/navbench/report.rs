@@ -451,7 +451,8 @@ pub fn markdown(report: &NavbenchReport) -> String {
          good.\n\
          - **Collisions**: collision-start events of the chassis with an obstacle or wall.\n\
          - **Navigation score** (BARN's): success · OT / clip(T, 2·OT, 8·OT), T the time to \
-         goal, OT the optimal length / the cruise speed; 0 for a failure, at most 0.5; the \
+         goal, OT the optimal length / the robots' top speed ({top} m/s); 0 for a failure, \
+         at most 0.5, and at most c / {top} at a cruise speed c up to half the top speed; the \
          mean over a group's solvable worlds.\n\
          - **Difficulty**: BARN's five metrics along the optimal path on the labelling map \
          (distance to the closest obstacle, average visibility, dispersion, characteristic \
@@ -461,7 +462,8 @@ pub fn markdown(report: &NavbenchReport) -> String {
          the most worlds).\n\
          - Every run's scenario is in `worlds/`: `fopid simulate --scenario \
          worlds/NAME.toml --in-process --out DIR` replays it. The contact sheet is \
-         `contact_sheet.svg`.\n"
+         `contact_sheet.svg`.\n",
+        top = super::TOP_SPEED
     );
     s
 }

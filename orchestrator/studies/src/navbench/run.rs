@@ -11,8 +11,8 @@ use serde::Serialize;
 
 use super::difficulty::{Difficulty, DifficultyBin, bin, difficulty_rank};
 use super::{
-    GeneratedWorld, NavbenchError, NavbenchRequest, RECORD_INTERVAL, RobotClass, Tier,
-    cruise_speed, generate, scenario_for, template,
+    GeneratedWorld, NavbenchError, NavbenchRequest, RECORD_INTERVAL, RobotClass, TOP_SPEED, Tier,
+    cruise_speed, generate, scenario_for, template_for,
 };
 use fopid_cosim::master::{self, Controllers, RunOptions, Stop};
 use fopid_navigation::MapSource;
@@ -23,8 +23,9 @@ pub const GOAL_HOLD: f64 = 1.0;
 
 /// BARN's navigation score of a run (Perille et al. 2020; the BARN Challenge's metric):
 /// success · OT / clip(T, 2·OT, 8·OT), T the time to goal and OT the optimal traversal time,
-/// the optimal length at the top speed (here the cruise speed). It is 0 for a failed run and
-/// at most 1/2, reached by arriving within 2·OT.
+/// the optimal length at the top speed ([`TOP_SPEED`]). It is 0 for a failed run and at most
+/// 1/2, reached by arriving within 2·OT. At a cruise speed c ≤ TOP_SPEED/2 it is at most
+/// c/TOP_SPEED: the optimal path at c takes OT·TOP_SPEED/c.
 pub fn navigation_score(success: bool, time_to_goal: f64, optimal_time: f64) -> f64 {
     if !success {
         return 0.0;
@@ -299,7 +300,7 @@ pub fn run_one(world: &GeneratedWorld, mode: MapSource, scenario: &Scenario) -> 
         navigation_score(
             record.success,
             record.reached_at.unwrap_or(f64::INFINITY),
-            optimal / cruise,
+            optimal / TOP_SPEED,
         )
     });
     record
@@ -310,7 +311,7 @@ pub fn scenarios(
     request: &NavbenchRequest,
     worlds: &[GeneratedWorld],
 ) -> Result<Vec<(usize, MapSource, Scenario)>, NavbenchError> {
-    let template = template()?;
+    let template = template_for(request)?;
     let mut out = Vec::with_capacity(worlds.len() * request.modes.len());
     for (k, world) in worlds.iter().enumerate() {
         for &mode in &request.modes {
@@ -406,7 +407,7 @@ pub fn run(
     let runs = run_worlds(request, &worlds, progress)?;
     Ok(NavbenchReport {
         request: request.clone(),
-        cruise_speed: cruise_speed(&template()?)?,
+        cruise_speed: cruise_speed(&template_for(request)?)?,
         worlds,
         runs,
         generation_seconds,
