@@ -991,12 +991,22 @@ fn report_figures_match_hand_counts() {
     for w in &ws {
         assert_eq!(svg.matches(&format!("{} ", w.id)).count(), 1, "{}", w.id);
     }
-    let files = report::write_worlds(dir.path(), &ws, &request.modes).unwrap();
+    let files = report::write_worlds(dir.path(), &ws, &request).unwrap();
     assert_eq!(files.len(), 4);
     for (w, f) in ws.iter().zip(&files) {
         let s = Scenario::load(f.to_str().unwrap()).unwrap();
         let want = navbench::scenario_for(w, MapSource::Known, &navbench::template().unwrap());
         assert_eq!(s, want.unwrap());
+    }
+    // At another cruise speed the files carry it: a replay runs what the benchmark ran.
+    let fast = NavbenchRequest {
+        cruise_speed: Some(0.5),
+        ..request.clone()
+    };
+    let other = tempfile::tempdir().unwrap();
+    for f in report::write_worlds(other.path(), &ws, &fast).unwrap() {
+        let s = Scenario::load(f.to_str().unwrap()).unwrap();
+        assert_eq!(navbench::cruise_speed(&s).unwrap(), 0.5, "{}", f.display());
     }
 }
 

@@ -104,7 +104,7 @@ pub fn run(args: NavbenchArgs) -> anyhow::Result<()> {
     .context("generating the worlds")?;
     let generation_seconds = t0.elapsed().as_secs_f64();
     generating.finish_and_clear();
-    let files = report::write_worlds(out, &worlds, &request.modes).with_context(|| {
+    let files = report::write_worlds(out, &worlds, &request).with_context(|| {
         format!(
             "writing the scenarios into {}",
             out.join("worlds").display()
@@ -141,7 +141,7 @@ pub fn run(args: NavbenchArgs) -> anyhow::Result<()> {
     .context("running the worlds")?;
     running.finish_and_clear();
     let report = NavbenchReport {
-        cruise_speed: navbench::cruise_speed(&navbench::template()?)?,
+        cruise_speed: navbench::cruise_speed(&navbench::template_for(&request)?)?,
         request,
         worlds,
         runs,

@@ -639,19 +639,19 @@ fn write(path: &Path, text: &str) -> Result<PathBuf, NavbenchError> {
     Ok(path.to_owned())
 }
 
-/// Write the scenario of every (world, mode) to `out/worlds/` (created if missing); returns
-/// the files written.
+/// Write the scenario of every (world, mode of `request`) to `out/worlds/` (created if
+/// missing), at the request's cruise speed; returns the files written.
 pub fn write_worlds(
     out: &Path,
     worlds: &[GeneratedWorld],
-    modes: &[MapSource],
+    request: &NavbenchRequest,
 ) -> Result<Vec<PathBuf>, NavbenchError> {
     let dir = out.join("worlds");
     std::fs::create_dir_all(&dir).map_err(WriteError::at(&dir))?;
-    let template = super::template()?;
+    let template = super::template_for(request)?;
     let mut written = Vec::new();
     for world in worlds {
-        for &mode in modes {
+        for &mode in &request.modes {
             let scenario: Scenario = super::scenario_for(world, mode, &template)?;
             let text = scenario
                 .to_toml()
