@@ -108,38 +108,37 @@ def test_simulation_releases_the_gil():
     worker.join()
     assert spins > 10_000, spins
 
-    # Two threads of closed-loop runs (no files: `simulate` also waits on fsync) on two cores.
+    # While another thread evaluates the objective (closed-loop runs, no files), this one keeps
+    # running: were the GIL held through a call, this thread would stand still for the whole
+    # call, once per call. So the time it spends in pauses longer than half the shortest call
+    # would be about the calls' total; with the GIL released it is only what the OS takes for
+    # other work now and then. (CPU against wall time is a busy machine's to decide: it failed
+    # beside a benchmark on this 2-core VM.)
     objective = fopid.Objective("circular")
     assert np.isfinite(objective(CIRCULAR_GAINS))
+    calls = []
+    evaluated = threading.Event()
 
     def runs():
-        for _ in range(8):
+        for _ in range(16):
+            start = time.perf_counter()
             objective(CIRCULAR_GAINS)
+            calls.append(time.perf_counter() - start)
+        evaluated.set()
 
-    def sequential() -> float:
-        start = time.perf_counter()
-        runs()
-        runs()
-        return time.perf_counter() - start
-
-    def concurrent() -> tuple[float, float]:
-        threads = [threading.Thread(target=runs) for _ in range(2)]
-        start, cpu = time.perf_counter(), time.process_time()
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-        return time.perf_counter() - start, time.process_time() - cpu
-
-    # Best of two of each, so that a burst of other work on the machine does not decide.
-    one_after_the_other = min(sequential(), sequential())
-    wall, cpu = min(concurrent(), concurrent())
-    # With the GIL held the threads could not run at once: the process could not use more CPU
-    # time than wall time. (How much faster two threads finish is a benchmark's question, not
-    # this test's: on this 2-core VM two runs gave 0.80 and 0.87 of the sequential time where
-    # others gave under 0.75, so it is only required to be faster.)
-    assert cpu > 1.5 * wall, (cpu, wall)
-    assert wall < one_after_the_other, (wall, one_after_the_other)
+    pauses = []
+    worker = threading.Thread(target=runs)
+    last = time.perf_counter()
+    worker.start()
+    while not evaluated.is_set():
+        now = time.perf_counter()
+        if now - last > 0.005:
+            pauses.append(now - last)
+        last = now
+    worker.join()
+    shortest = min(calls)
+    stalled = sum(p for p in pauses if p > 0.5 * shortest)
+    assert stalled < 0.25 * sum(calls), (stalled, sum(calls), sorted(pauses)[-5:])
 
 
 def test_the_packaged_fmu_loads_in_fmpy(tmp_path):
