@@ -13,8 +13,8 @@
 //! forces opposed, lever arm l). With a `[robot.motor]` the wheel torque is at most the
 //! motor's stall torque τ = G k_t min(V_max/R, i_max) (braking against the back-EMF drives
 //! more current, never less), and the wheel's inertia I_w keeps back its share: a is at most
-//! 2τr/(Mr² + 2I_w) and α at most 2τrl/(I_v r² + 2I_w l²), whichever is lower. Braking v to rest covers v²/(2a), which at speed v takes
-//! v/(2a): the motion is swept at constant (v, ω) for T = t_r + |v|/(2a) + |ω|/(2α), which
+//! 2τr/(Mr² + 2I_w) and α at most 2τrl/(I_v r² + 2I_w l²), whichever is lower. Braking v to
+//! rest covers v²/(2a), which at speed v takes v/(2a): the motion is swept at constant (v, ω) for T = t_r + |v|/(2a) + |ω|/(2α), which
 //! covers the braking distance and the braking turn.
 //!
 //! # The check
@@ -339,24 +339,13 @@ mod tests {
     #[test]
     fn a_motor_weaker_than_the_grip_bounds_the_braking_and_rapier_stops_within_it() {
         let w = motor_world();
-        let grip = Braking::of_world(&WorldDescription::default());
         let b = Braking::of_world(&w);
-        let p = &w.robot;
-        // τ = 0.9 N m: a = 2 τ r / (M r² + 2 I_w), α = 2 τ r l / (I_v r² + 2 I_w l²).
-        let tau = 0.9;
-        let a = 2.0 * tau * p.r / (p.mass * p.r * p.r + 2.0 * p.inertia_w);
-        let alpha =
-            2.0 * tau * p.r * p.l / (p.inertia_v * p.r * p.r + 2.0 * p.inertia_w * p.l * p.l);
-        assert!(
-            a < grip.linear && alpha < grip.angular,
-            "the motor is the limit here"
-        );
-        assert!((b.linear - a).abs() < 1e-12 * a, "{} vs {a}", b.linear);
-        assert!(
-            (b.angular - alpha).abs() < 1e-12 * alpha,
-            "{} vs {alpha}",
-            b.angular
-        );
+        // By hand, the paper's robot (M = 24, r = 0.057, l = 0.36, I_v = 0.4732, I_w = 0.0198)
+        // and τ = 0.9 N m: a = 2·0.9·0.057/(24·0.057² + 2·0.0198) = 0.87263 m/s² against the
+        // grip's μg = 7.848; α = 2·0.9·0.057·0.36/(0.4732·0.057² + 2·0.0198·0.36²) =
+        // 5.53797 rad/s² against μMg·l/I_v = 143.29.
+        assert!((b.linear - 0.872_627).abs() < 1e-6, "{}", b.linear);
+        assert!((b.angular - 5.537_974).abs() < 1e-6, "{}", b.angular);
         // Physics: braking at −V_max from full speed stops within v²/(2a) (viscous friction
         // and the back-EMF only help), and the bound is not loose by more than a factor 2.
         let (v0, d) = brake_in_rapier(&w, [12.0, 12.0], 3.0, |r| r.forward_speed(), |r| r.pose().x);

@@ -24,7 +24,6 @@ use super::{
 use fopid_cosim::plot::{OBSTACLE_COLOR, WALL_COLOR, decimated_indices};
 use fopid_navigation::MapSource;
 use fopid_output::{WriteError, write_atomic};
-use fopid_robot::scenario::Scenario;
 
 /// The median of `values` (mean of the two middle ones for an even count); `None` if empty.
 pub fn median(values: impl IntoIterator<Item = f64>) -> Option<f64> {
@@ -648,27 +647,20 @@ pub fn write_worlds(
 ) -> Result<Vec<PathBuf>, NavbenchError> {
     let dir = out.join("worlds");
     std::fs::create_dir_all(&dir).map_err(WriteError::at(&dir))?;
-    let template = super::template_for(request)?;
     let mut written = Vec::new();
-    for world in worlds {
-        for &mode in &request.modes {
-            let scenario: Scenario = super::scenario_for(world, mode, &template)?;
-            let text = scenario
-                .to_toml()
-                .map_err(|source| NavbenchError::Scenario {
-                    id: scenario.name.clone(),
-                    source,
-                })?;
-            let header = format!(
-                "# {}\n# Replay: fopid simulate --scenario {} --in-process --out DIR\n",
-                scenario.description,
-                scenario_file(world, mode)
-            );
-            written.push(write(
-                &dir.join(scenario_file(world, mode)),
-                &(header + &text),
-            )?);
-        }
+    for (k, mode, scenario) in super::scenarios(request, worlds)? {
+        let file = scenario_file(&worlds[k], mode);
+        let text = scenario
+            .to_toml()
+            .map_err(|source| NavbenchError::Scenario {
+                id: scenario.name.clone(),
+                source,
+            })?;
+        let header = format!(
+            "# {}\n# Replay: fopid simulate --scenario {file} --in-process --out DIR\n",
+            scenario.description
+        );
+        written.push(write(&dir.join(&file), &(header + &text))?);
     }
     Ok(written)
 }
