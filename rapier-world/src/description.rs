@@ -41,6 +41,14 @@ pub struct Arena {
     pub wall_thickness: f64,
 }
 
+impl Arena {
+    /// Whether the point `p` lies strictly inside the inner rectangle (where the robot's start
+    /// position must be).
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        p[0] > self.x_min && p[0] < self.x_max && p[1] > self.y_min && p[1] < self.y_max
+    }
+}
+
 fn default_wall_thickness() -> f64 {
     0.1
 }

@@ -58,4 +58,6 @@ pub use drive::Traction;
 pub use error::WorldError;
 pub use motor::DcMotor;
 pub use robot::{ParameterError, Range, RobotField, RobotParameters};
-pub use world::{Contact, ObstacleRef, SCAN_TOLERANCE, TOUCH_TOLERANCE, World, WorldEvent};
+pub use world::{
+    Contact, ObstacleRef, PointPlacement, SCAN_TOLERANCE, TOUCH_TOLERANCE, World, WorldEvent,
+};

@@ -74,13 +74,39 @@ pub enum ReferenceSpec {
         waypoints: Vec<[f64; 2]>,
         /// Speed on the way, m/s.
         cruise_speed: f64,
-        /// A waypoint (not the last) is passed when the robot is closer than this, m.
+        /// A waypoint (not the last) is passed when the robot is closer than this, m
+        /// (default [`DEFAULT_SWITCH_RADIUS`]).
+        #[serde(default = "default_switch_radius")]
         switch_radius: f64,
-        /// Distance to the last waypoint below which the robot slows down, m.
+        /// Distance to the last waypoint below which the robot slows down, m (default
+        /// [`DEFAULT_SLOW_RADIUS`]).
+        #[serde(default = "default_slow_radius")]
         slow_radius: f64,
-        /// Distance to the last waypoint below which the robot stops, m.
+        /// Distance to the last waypoint below which the robot stops, m (default
+        /// [`DEFAULT_STOP_RADIUS`]).
+        #[serde(default = "default_stop_radius")]
         stop_radius: f64,
     },
+}
+
+/// `switch_radius` of `[reference.waypoints]` when the table leaves it out, m: the radius
+/// every built-in waypoint scenario uses.
+pub const DEFAULT_SWITCH_RADIUS: f64 = 0.2;
+/// `slow_radius` of `[reference.waypoints]` when the table leaves it out, m: the built-ins'.
+pub const DEFAULT_SLOW_RADIUS: f64 = 0.5;
+/// `stop_radius` of `[reference.waypoints]` when the table leaves it out, m: the built-ins'.
+pub const DEFAULT_STOP_RADIUS: f64 = 0.01;
+
+fn default_switch_radius() -> f64 {
+    DEFAULT_SWITCH_RADIUS
+}
+
+fn default_slow_radius() -> f64 {
+    DEFAULT_SLOW_RADIUS
+}
+
+fn default_stop_radius() -> f64 {
+    DEFAULT_STOP_RADIUS
 }
 
 fn one() -> f64 {

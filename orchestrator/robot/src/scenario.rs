@@ -37,6 +37,8 @@
 //! built-in obstacle scenarios ([`OBSTACLE_BUILTINS`], rapier plant, avoidance on).
 //!
 //! Every table rejects unknown keys; the error names the key with its line and column.
+mod checks;
+
 use std::path::Path;
 
 use fopid_fmu::core::Parameters;
@@ -48,6 +50,8 @@ use crate::reference::{ReferenceError, ReferenceSpec};
 use fopid_navigation::avoidance::AvoidanceParams;
 use fopid_navigation::{MapSource, NavigationSpec};
 use rapier_world::{Environment, Pose, WorldDescription};
+
+pub use checks::{PLAUSIBLE_MASS, PLAUSIBLE_WHEEL_RADIUS};
 
 /// Which plant closes the loop (scenario key `plant`, and `--plant` of the commands).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -405,6 +409,8 @@ impl Scenario {
             let desc = self.world_description();
             desc.validate_numbers()
                 .map_err(|e| invalid(format!("[world] {e}")))?;
+            self.check_track_fits_chassis().map_err(invalid)?;
+            self.check_targets_in_free_space().map_err(invalid)?;
         }
         if self.plant == PlantKind::Rapier {
             crate::plant::RapierRobot::new(&self.world_description())

@@ -187,7 +187,12 @@ fn baseline(scenario: &Scenario, origin: &str) -> anyhow::Result<Row> {
         ise_theta: s.ise_theta,
         ise: s.ise,
         collisions: s.contacts.as_ref().map(|c| c.collisions),
-        min_clearance: s.contacts.as_ref().map(|c| c.min_clearance),
+        // Infinite without obstacles or walls: "-" in the table, null in main_job.json.
+        min_clearance: s
+            .contacts
+            .as_ref()
+            .map(|c| c.min_clearance)
+            .filter(|c| c.is_finite()),
         goal_reached: s.goal.as_ref().map(|g| g.reached),
         note: match s.stop {
             Stop::Diverged { time, reason } => Some(format!("diverged at {time} s: {reason}")),

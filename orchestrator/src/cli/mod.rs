@@ -38,6 +38,25 @@ pub fn with_gains_file(scenario: Scenario, gains: &Option<PathBuf>) -> anyhow::R
     })
 }
 
+/// Log (at warn level, on stderr) what in `scenario` loads but is probably not meant: limits
+/// beyond the wheels' grip, an implausible wheel radius or mass, and, when the run uses the
+/// scenario's own gains (`own_gains`; not a tuner, which sets them), a loop without gains.
+pub fn warn_about(scenario: &Scenario, own_gains: bool) {
+    let gains = if own_gains {
+        scenario.default_gains_warnings()
+    } else {
+        Vec::new()
+    };
+    for warning in scenario
+        .grip_warnings()
+        .into_iter()
+        .chain(scenario.robot_warnings())
+        .chain(gains)
+    {
+        log::warn!("scenario {}: {warning}", scenario.name);
+    }
+}
+
 impl ScenarioArgs {
     /// The scenario, with `--plant` applied.
     pub fn load(&self) -> anyhow::Result<Scenario> {

@@ -47,6 +47,7 @@ pub fn run(args: RobustnessArgs) -> anyhow::Result<()> {
         fopid_robot::scenario::Scenario::load(&args.scenario)?,
         &args.gains,
     )?;
+    super::warn_about(&scenario, true);
     let name = scenario.name.clone();
     let resolved = scenario
         .resolve(&args.scenario)

@@ -123,9 +123,7 @@ pub fn load(args: &SimulateArgs) -> anyhow::Result<ResolvedScenario> {
             scenario.name
         );
     }
-    for warning in scenario.grip_warnings() {
-        log::warn!("scenario {}: {warning}", scenario.name);
-    }
+    super::warn_about(&scenario, true);
     let resolved = scenario.resolve(&scenario_args.name);
     match &args.gains {
         Some(path) => resolved.with_context(|| format!("with gains file {}", path.display())),
@@ -174,6 +172,16 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The minimum clearance as the summaries print it: `minimum clearance 0.142 m`, or, in a
+/// world without obstacles or walls (the clearance is then infinite), `no obstacles or walls`.
+pub fn clearance_text(min_clearance: f64) -> String {
+    if min_clearance.is_finite() {
+        format!("minimum clearance {min_clearance:.3} m")
+    } else {
+        "no obstacles or walls (no clearance to measure)".to_string()
+    }
+}
+
 /// Print what a run did: collisions, the goal verdict, the ISE (or the divergence).
 pub fn print_outcome(outcome: &SimulationOutcome) {
     let (summary, wall_seconds) = (&outcome.run, outcome.summary.wall_seconds);
@@ -181,14 +189,14 @@ pub fn print_outcome(outcome: &SimulationOutcome) {
     let backend = &outcome.summary.controllers;
     if let Some(c) = &summary.contacts {
         println!(
-            "{}: {} collision(s){}, minimum clearance {:.3} m",
+            "{}: {} collision(s){}, {}",
             name,
             c.collisions,
             c.first_collision
                 .as_ref()
                 .map(|(t, name)| format!(" (first: {name} at t = {t} s)"))
                 .unwrap_or_default(),
-            c.min_clearance
+            clearance_text(c.min_clearance)
         );
     }
     if let Some(g) = &summary.goal {

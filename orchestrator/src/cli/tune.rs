@@ -100,9 +100,7 @@ impl TuneArgs {
     /// The library request these arguments describe.
     pub fn request(&self) -> anyhow::Result<TuneRequest> {
         let scenario = self.scenario.load()?;
-        for warning in scenario.grip_warnings() {
-            log::warn!("scenario {}: {warning}", scenario.name);
-        }
+        super::warn_about(&scenario, false);
         let start = self
             .gains
             .as_deref()

@@ -94,6 +94,73 @@ fn obstacle_shape(o: &Obstacle, name: &str) -> Result<(SharedShape, Pose), World
     })
 }
 
+/// A fixed target of the world: what it is, its name, its collider shape and pose.
+type FixedTarget = (ObstacleRef, String, SharedShape, Pose);
+
+/// The world's fixed targets in collider order: the arena's four walls, then the obstacles.
+fn fixed_targets(desc: &WorldDescription) -> Result<Vec<FixedTarget>, WorldError> {
+    let mut fixed = Vec::new();
+    if let Some(a) = &desc.arena {
+        for (side, c, h) in arena_walls(a) {
+            fixed.push((
+                ObstacleRef::Wall(side),
+                side.name().to_owned(),
+                SharedShape::cuboid(h.x, h.y),
+                Pose::new(c, 0.0),
+            ));
+        }
+    }
+    for (i, o) in desc.obstacles.iter().enumerate() {
+        let name = o.display_name(i);
+        let (shape, pose) = obstacle_shape(o, &name)?;
+        fixed.push((ObstacleRef::Obstacle(i), name, shape, pose));
+    }
+    Ok(fixed)
+}
+
+/// The name of the first fixed target that `shape` at `pose` overlaps (touching counts; a
+/// query the collision library cannot answer counts as an overlap).
+fn first_overlap<'a>(fixed: &'a [FixedTarget], shape: &dyn Shape, pose: &Pose) -> Option<&'a str> {
+    fixed.iter().find_map(|(_, name, target, target_pose)| {
+        parry::query::intersection_test(pose, shape, target_pose, target.as_ref())
+            .map(|i| i.intersecting)
+            .unwrap_or(true)
+            .then_some(name.as_str())
+    })
+}
+
+/// Where a point lies in a world ([`WorldDescription::place_point`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum PointPlacement {
+    /// In the free space: inside the arena (if any) and in no obstacle.
+    Free,
+    /// Outside the arena's inner rectangle (or on its edge).
+    OutsideArena,
+    /// Inside (or on the boundary of) the named obstacle's own shape.
+    InsideObstacle(String),
+}
+
+impl WorldDescription {
+    /// Where the point `p` lies: outside the arena (the start pose's rule: strictly inside
+    /// the inner rectangle is inside), inside an obstacle's own shape (the start pose's
+    /// overlap test, with a point instead of the chassis: not grown by the robot), or free.
+    /// Errors name a malformed polygon.
+    pub fn place_point(&self, p: [f64; 2]) -> Result<PointPlacement, WorldError> {
+        if self.arena.as_ref().is_some_and(|a| !a.contains(p)) {
+            return Ok(PointPlacement::OutsideArena);
+        }
+        let fixed = fixed_targets(self)?;
+        // A ball of radius 0 overlaps a shape exactly when the shape contains its centre.
+        let point = parry::shape::Ball::new(0.0);
+        Ok(
+            match first_overlap(&fixed, &point, &Pose::new(vec2(p), 0.0)) {
+                Some(name) => PointPlacement::InsideObstacle(name.to_owned()),
+                None => PointPlacement::Free,
+            },
+        )
+    }
+}
+
 impl World {
     /// Build the world: validate the description, create the fixed colliders (arena walls,
     /// obstacles) and the robot's chassis at its start pose, at rest.
@@ -105,7 +172,7 @@ impl World {
         let robot = desc.robot;
         let start = desc.start;
         if let Some(a) = &desc.arena
-            && !(start.x > a.x_min && start.x < a.x_max && start.y > a.y_min && start.y < a.y_max)
+            && !a.contains([start.x, start.y])
         {
             return Err(WorldError::StartOutsideArena {
                 x: start.x,
@@ -121,37 +188,15 @@ impl World {
         };
         physics.integration_parameters.dt = 1e-3;
 
-        let mut fixed: Vec<(ObstacleRef, String, SharedShape, Pose)> = Vec::new();
-        if let Some(a) = &desc.arena {
-            for (side, c, h) in arena_walls(a) {
-                fixed.push((
-                    ObstacleRef::Wall(side),
-                    side.name().to_owned(),
-                    SharedShape::cuboid(h.x, h.y),
-                    Pose::new(c, 0.0),
-                ));
-            }
+        let fixed = fixed_targets(desc)?;
+        if let Some(name) = first_overlap(&fixed, chassis_shape.as_ref(), &start_pose) {
+            return Err(WorldError::StartOverlaps {
+                obstacle: name.to_owned(),
+            });
         }
-        for (i, o) in desc.obstacles.iter().enumerate() {
-            let name = o.display_name(i);
-            let (shape, pose) = obstacle_shape(o, &name)?;
-            fixed.push((ObstacleRef::Obstacle(i), name, shape, pose));
-        }
-
         let mut targets = Vec::with_capacity(fixed.len());
         let mut target_of = HashMap::with_capacity(fixed.len());
         for (obstacle, name, shape, pose) in fixed {
-            let overlap = parry::query::intersection_test(
-                &start_pose,
-                chassis_shape.as_ref(),
-                &pose,
-                shape.as_ref(),
-            )
-            .map(|i| i.intersecting)
-            .unwrap_or(true);
-            if overlap {
-                return Err(WorldError::StartOverlaps { obstacle: name });
-            }
             let collider = ColliderBuilder::new(shape)
                 .position(pose)
                 .friction(0.0)

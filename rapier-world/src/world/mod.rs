@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::drive::{ChassisState, Traction, WheelStep, solve_traction};
 use crate::{Chassis, RobotParameters, SensorParams, WallSide, WorldError};
+pub use build::PointPlacement;
 use clearance::NearTargets;
 pub use sensors::SCAN_TOLERANCE;
 
