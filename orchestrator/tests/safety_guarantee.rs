@@ -4,7 +4,8 @@
 //! field) reaches the goal with no contact; with `[navigation] safety_check = false` (the
 //! planner and the path follower alone) every one of the same runs touches a pillar.
 //!
-//! A box robot with no controller tables crosses a BARN-density world at 0.25 and 0.5 m/s.
+//! A box robot with no controller tables crosses a BARN-density world at 0.25 and 0.5 m/s, and
+//! one whose pursuit cuts a corner into the last check's margin does not stand for good.
 //!
 //! `cargo test --release -p fopid-orchestrator --test suite safety_guarantee::`.
 use fopid_navigation::MapSource;
@@ -81,4 +82,29 @@ fn a_box_robot_without_controller_tables_crosses_a_barn_world_at_two_speeds() {
             run.final_distance
         );
     }
+}
+
+/// A check that refuses the drive must not leave the robot standing for good. In navbench
+/// seed 0's `box-pillars-012` (sensed map) the way back along the trail turns sharply beside a
+/// pillar cluster; pure pursuit aims at the sharp vertex, and that chord passes the pillar
+/// 4.5 cm outside the chassis' side, inside the last check's 5 cm margin, while the path's own
+/// line (the trail, which the robot drove) clears it. Aiming at the chord, the robot faced its
+/// set point already, so the refused drive left it standing until the 137 s time limit. The
+/// world is solvable for the box by the labels' state-lattice search on the true map (checked
+/// against an independent search in `navbench.rs`), so a navigator that never touches anything
+/// must reach its goal, and does so with no contact.
+#[test]
+fn a_refused_corner_cut_does_not_leave_the_box_robot_standing() {
+    let template = navbench::template().expect("the template loads");
+    let world = generate::generate(RobotClass::Box, Tier::Pillars, 0, 12).expect("world");
+    assert!(world.label.solvable, "{} is labelled solvable", world.id);
+    let scenario = navbench::scenario_for(&world, MapSource::Sensed, &template).unwrap();
+    let run = navbench::run_one(&world, MapSource::Sensed, &scenario);
+    assert_eq!(run.error, None);
+    assert_eq!(run.collisions, 0, "contacts");
+    assert!(
+        run.reached,
+        "goal not reached: {:?} m from it, {:?} recoveries",
+        run.final_distance, run.recoveries
+    );
 }

@@ -8,6 +8,10 @@ use crate::signals::{PlantOutputs, ReferenceSample, wrap_angle};
 const APPROACH_DECELERATION: f64 = 0.3;
 /// A vertex counts as reached within this distance, m.
 const VERTEX_REACHED: f64 = 0.05;
+/// The pursuit's lookahead on a segment where the safety check refused the robot's drive
+/// toward the usual pursuit point, m: the path's own line, which was planned clear of the
+/// obstacles with the margin, instead of the chord that cuts its corners.
+const TIGHT_LOOKAHEAD: f64 = 0.1;
 
 /// The path being followed.
 #[derive(Debug, Clone)]
@@ -23,6 +27,9 @@ pub(super) struct ActivePath {
     pub(super) segment: usize,
     /// The occupancy the path was planned on.
     pub(super) planned_on: Vec<bool>,
+    /// The segment on which the pursuit keeps to [`TIGHT_LOOKAHEAD`], once the safety check
+    /// refused the drive toward the usual pursuit point there.
+    pub(super) tight_segment: Option<usize>,
 }
 
 impl ActivePath {
@@ -59,6 +66,7 @@ impl ActivePath {
             reverse,
             segment: 0,
             planned_on,
+            tight_segment: None,
         }
     }
 }
@@ -87,7 +95,6 @@ impl Navigator {
         o: &PlantOutputs,
     ) -> Command {
         let here = [o.x, o.y];
-        let lookahead = self.spec.lookahead;
         let path = self.path.as_mut().expect("following a path");
         let last = path.points.len() - 1;
         // Advance the segment: past a smooth vertex once the projection passes it, past a
@@ -111,6 +118,12 @@ impl Navigator {
             path.segment += 1;
         }
         let k = path.segment;
+        let tight = path.tight_segment == Some(k);
+        let lookahead = if tight {
+            TIGHT_LOOKAHEAD.min(self.spec.lookahead)
+        } else {
+            self.spec.lookahead
+        };
         let (a, b) = (path.points[k], path.points[k + 1]);
         // The pursuit point: `lookahead` ahead of the projection, stopping at a sharp vertex.
         let len = distance(a, b);
@@ -179,6 +192,17 @@ impl Navigator {
             },
             steering: true,
         };
-        self.safe(command, o)
+        let admitted = self.safe(command, o);
+        // A drive forward the check refuses while the robot faces its pursuit point would
+        // stand for good (the set point is the heading it already has): pursue along the
+        // path's own line on this segment from now on.
+        if !tight
+            && v > 0.0
+            && admitted.sample.v_d == 0.0
+            && let Some(path) = self.path.as_mut()
+        {
+            path.tight_segment = Some(k);
+        }
+        admitted
     }
 }
