@@ -3,7 +3,7 @@
 //! wheel radius or mass, loops without gains), the documented defaults of the waypoint radii, and
 //! what a run without obstacles prints. Every expected message and number below is derived by
 //! hand from the geometry written in the test.
-use crate::common::{fails_naming, fopid_ok, json, stderr, write_file};
+use crate::common::{fails_naming, fopid_ok, json, simulate_args, simulate_ok, stderr, write_file};
 use fopid_robot::reference::ReferenceSpec;
 use fopid_robot::scenario::{Scenario, all_builtins, builtin};
 
@@ -153,10 +153,7 @@ fn a_waypoint_or_goal_inside_an_obstacle_or_outside_the_arena_is_refused_naming_
     );
     let out = tmp.path().join("out");
     let e = fails_naming(
-        &["simulate", "--scenario", &file, "--in-process", "--out"]
-            .into_iter()
-            .chain([out.to_str().unwrap()])
-            .collect::<Vec<_>>(),
+        &simulate_args(&file, &["--in-process"], &out),
         &["[reference.waypoints] waypoints[0] = [4.35, 0.55] is inside the obstacle box"],
     );
     assert!(!out.join("summary.json").exists(), "{e}");
@@ -233,15 +230,7 @@ fn an_implausible_wheel_radius_or_mass_warns_and_runs() {
         format!("{base}\n[robot]\nr = 57.0\nM = 24000.0\n"),
     );
     let out = tmp.path().join("out");
-    let o = fopid_ok(&[
-        "simulate",
-        "--scenario",
-        &file,
-        "--in-process",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let e = stderr(&o);
+    let e = stderr(&simulate_ok(&file, &["--in-process"], &out));
     for needle in [
         "scenario circular: [robot] r = 57 m is outside the plausible wheel radius of a wheeled \
          mobile robot, 0.01–0.5 m: check its unit",
@@ -314,18 +303,12 @@ fn the_waypoint_radii_default_to_the_documented_values() {
 fn a_run_without_obstacles_says_so_and_summary_json_stays_valid() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("open");
-    let o = fopid_ok(&[
-        "simulate",
-        "--scenario",
+    let quick = ["--in-process", "--output-interval", "0.1"];
+    let o = simulate_ok(
         "circular",
-        "--plant",
-        "rapier",
-        "--in-process",
-        "--output-interval",
-        "0.1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+        &[&quick[..], &["--plant", "rapier"]].concat(),
+        &out,
+    );
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
         stdout
@@ -338,16 +321,7 @@ fn a_run_without_obstacles_says_so_and_summary_json_stays_valid() {
     assert!(summary["min_clearance"].is_null(), "{summary}");
 
     let out = tmp.path().join("box");
-    let o = fopid_ok(&[
-        "simulate",
-        "--scenario",
-        "box_on_path",
-        "--in-process",
-        "--output-interval",
-        "0.1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = simulate_ok("box_on_path", &quick, &out);
     let stdout = String::from_utf8_lossy(&o.stdout);
     let clearance = json(&out.join("summary.json"))["min_clearance"]
         .as_f64()
@@ -379,15 +353,12 @@ fn loops_without_gain_tables_warn_and_run_p_only() {
              with Kp = 1, Ki = 0, Kd = 0 (set them in [{table}] or give --gains FILE)"
         )
     };
-    let run = |extra: &[&str], out: &str| {
+    let run = |file: &str, gains: &[&str], out: &str| {
         let out = tmp.path().join(out);
-        let mut args = vec!["simulate", "--scenario", &file, "--in-process"];
-        args.extend_from_slice(extra);
-        args.extend(["--out", out.to_str().unwrap()]);
-        let o = fopid_ok(&args);
+        let o = simulate_ok(file, &[&["--in-process"], gains].concat(), &out);
         (stderr(&o), json(&out.join("summary.json")))
     };
-    let (e, summary) = run(&[], "p_only");
+    let (e, summary) = run(&file, &[], "p_only");
     assert!(e.contains(&warning("velocity")), "{e}");
     assert!(e.contains(&warning("azimuth")), "{e}");
     for table in ["velocity", "azimuth"] {
@@ -402,20 +373,12 @@ fn loops_without_gain_tables_warn_and_run_p_only() {
         "gains.toml",
         "[velocity]\nKp = 28.3\nKi = 133.0\n",
     );
-    let (e, summary) = run(&["--gains", &gains], "velocity_gains");
+    let (e, summary) = run(&file, &["--gains", &gains], "velocity_gains");
     assert!(!e.contains(&warning("velocity")), "{e}");
     assert!(e.contains(&warning("azimuth")), "{e}");
     assert_eq!(summary["velocity"]["Kp"], 28.3);
     // The built-in with its tables: no such warning.
     let file = write_file(tmp.path(), "with_gains.toml", &base);
-    let out = tmp.path().join("with");
-    let o = fopid_ok(&[
-        "simulate",
-        "--scenario",
-        &file,
-        "--in-process",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(!stderr(&o).contains("no gains"), "{}", stderr(&o));
+    let (e, _) = run(&file, &[], "with");
+    assert!(!e.contains("no gains"), "{e}");
 }
