@@ -4,7 +4,7 @@
 constants c1 = 1, c2 = 1.3, inertia linear 0.9 -> 0.3 (w = 0.3 + 0.6 (T - i)/T through a replaced
 options handler: pyswarms' own ``lin_variation`` cannot take the end value from ``optimize``),
 periodic boundaries (pyswarms' default), no velocity clamp, numpy seeds 0..29. This script is
-the measurement behind the pyswarms reference medians that orchestrator/tests/pso.rs compares
+the measurement behind the pyswarms reference medians that orchestrator/tests/pso/benchmarks.rs compares
 our PSO with (Sphere 1.0e-2, Rosenbrock 43.6, Rastrigin 11.1, Ackley 1.16); it prints each
 measured median next to that reference.
 
@@ -141,7 +141,7 @@ def main() -> int:
             "wall_s_all": walls,
         }
         print(
-            f"pyswarms {name}: median best {med:.4g} (reference in tests/pso.rs {reference}), "
+            f"pyswarms {name}: median best {med:.4g} (reference in tests/pso/benchmarks.rs {reference}), "
             f"{1e3 * statistics.median(walls):.1f} ms per run",
             file=sys.stderr,
         )

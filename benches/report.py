@@ -354,7 +354,7 @@ def main() -> int:
       "c1 = 1, c2 = 1.3, inertia 0.9 → 0.3, periodic boundaries, seeds 0..29, one thread. "
       f"pyswarms: `GlobalBestPSO` ({pysw['tool']}, numpy {pysw['numpy']}) with the linear "
       "inertia through a replaced options handler, no clamp (`benches/pyswarms_compare.py`; it "
-      "reproduces the reference medians of orchestrator/tests/pso.rs). Ours: the defaults (velocity clamp 0.5·range, "
+      "reproduces the reference medians of orchestrator/tests/pso/benchmarks.rs). Ours: the defaults (velocity clamp 0.5·range, "
       "U[−0.1, 0.1)·range initial velocities) and pyswarms' settings (no clamp, U[0, 1) "
       "velocities). Median best cost over the 30 seeds; wall time median per run.")
     w("")
