@@ -64,6 +64,14 @@ Kp = 13.2
     )
 }
 
+/// The `circular` built-in cut to 0.1 s (100 steps), for runs that only look at what is
+/// printed before and after.
+fn short_circular() -> String {
+    let text = builtin("circular").unwrap().toml;
+    assert!(text.contains("duration = 60.0\n"), "{text}");
+    text.replace("duration = 60.0\n", "duration = 0.1\n")
+}
+
 fn load_error(text: &str) -> String {
     match Scenario::from_toml(text, "t") {
         Ok(_) => panic!("should be refused:\n{text}"),
@@ -219,10 +227,7 @@ fn every_builtin_loads_without_error_or_warning() {
 /// plausible (no warning).
 #[test]
 fn an_implausible_wheel_radius_or_mass_warns_and_runs() {
-    let base = builtin("circular")
-        .unwrap()
-        .toml
-        .replace("duration = 60.0", "duration = 0.1");
+    let base = short_circular();
     let tmp = tempfile::tempdir().unwrap();
     let file = write_file(
         tmp.path(),
@@ -339,10 +344,7 @@ fn a_run_without_obstacles_says_so_and_summary_json_stays_valid() {
 /// values; a gains file that sets the velocity gains leaves only the azimuth warning.
 #[test]
 fn loops_without_gain_tables_warn_and_run_p_only() {
-    let base = builtin("circular")
-        .unwrap()
-        .toml
-        .replace("duration = 60.0", "duration = 0.1");
+    let base = short_circular();
     let cut = base.find("[velocity]").expect("circular has [velocity]");
     let tmp = tempfile::tempdir().unwrap();
     let file = write_file(tmp.path(), "no_gains.toml", &base[..cut]);

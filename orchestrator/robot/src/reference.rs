@@ -92,19 +92,19 @@ pub enum ReferenceSpec {
 /// `switch_radius` of `[reference.waypoints]` when the table leaves it out, m: the radius
 /// every built-in waypoint scenario uses.
 pub const DEFAULT_SWITCH_RADIUS: f64 = 0.2;
-/// `slow_radius` of `[reference.waypoints]` when the table leaves it out, m: the built-ins'.
-pub const DEFAULT_SLOW_RADIUS: f64 = 0.5;
-/// `stop_radius` of `[reference.waypoints]` when the table leaves it out, m: the built-ins'.
-pub const DEFAULT_STOP_RADIUS: f64 = 0.01;
-
 fn default_switch_radius() -> f64 {
     DEFAULT_SWITCH_RADIUS
 }
 
+/// `slow_radius` of `[reference.waypoints]` when the table leaves it out, m: the built-ins'
+/// (v_cruise = 0.25 m/s then decelerates at v²/(2·slow_radius) = 0.0625 m/s²).
+pub const DEFAULT_SLOW_RADIUS: f64 = 0.5;
 fn default_slow_radius() -> f64 {
     DEFAULT_SLOW_RADIUS
 }
 
+/// `stop_radius` of `[reference.waypoints]` when the table leaves it out, m: the built-ins'.
+pub const DEFAULT_STOP_RADIUS: f64 = 0.01;
 fn default_stop_radius() -> f64 {
     DEFAULT_STOP_RADIUS
 }
