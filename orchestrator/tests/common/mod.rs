@@ -2,6 +2,8 @@
 //! (`mod common;`) and uses what it needs.
 #![allow(dead_code)]
 
+pub mod geometry;
+
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::Arc;
