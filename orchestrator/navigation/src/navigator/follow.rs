@@ -12,6 +12,11 @@ const VERTEX_REACHED: f64 = 0.05;
 /// toward the usual pursuit point, m: the path's own line, which was planned clear of the
 /// obstacles with the margin, instead of the chord that cuts its corners.
 const TIGHT_LOOKAHEAD: f64 = 0.1;
+/// The shortest time to the pursuit point, lookahead / speed, s, at which the loops follow it
+/// without overshooting into a swing: 0.4 s (0.1 m at 0.25 m/s) crossed every navbench world
+/// without contact, 0.2 s (0.1 m at 0.5 m/s) swung the box's heading by ±0.4 rad and touched.
+/// On a tight segment the speed is at most [`TIGHT_LOOKAHEAD`] / this.
+const LOOKAHEAD_TIME: f64 = 0.4;
 
 /// The path being followed.
 #[derive(Debug, Clone)]
@@ -183,6 +188,8 @@ impl Navigator {
         }
         if backward {
             v = -v.min(BACKOFF_SPEED);
+        } else if tight {
+            v = v.min(lookahead / LOOKAHEAD_TIME);
         }
         let command = Command {
             sample: ReferenceSample {

@@ -29,9 +29,10 @@
 //!    deceleration needed to stop at the next sharp vertex (v² ≤ 2·a·d, a = 0.3 m/s²), and by
 //!    the free distance ahead in the newest scan (`[avoidance]` slow_distance, min_speed).
 //!    When the last check (5.) refuses the drive toward the pursuit point, the pursuit keeps
-//!    to 0.1 m ahead on that segment (`TIGHT_LOOKAHEAD`): the path's own line, planned
-//!    clear with the margin, instead of the chord that cuts its corner (aiming at the chord,
-//!    the robot already faced its set point, and a refused drive left it standing).
+//!    to 0.1 m ahead on that segment (`TIGHT_LOOKAHEAD`), at most 0.25 m/s (0.4 s to the
+//!    pursuit point, `LOOKAHEAD_TIME`): the path's own line, planned clear with the margin, instead of the chord that
+//!    cuts its corner (aiming at the chord, the robot already faced its set point, and a
+//!    refused drive left it standing).
 //! 5. **Last safety check** against the newest scan: if a hit point lies in the footprint
 //!    (grown by the safety margin) swept ahead by the stopping distance v²/(2·0.5 m/s²) + 5 cm,
 //!    v_d = 0 (turning stays allowed). A box robot's motion is also predicted 0.4 s ahead
