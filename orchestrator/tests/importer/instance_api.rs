@@ -4,14 +4,15 @@
 
 use fopid_importer::{FmiError, Fmu, OpenOptions, Status, file_uri};
 
-use crate::probe_fmu::{PROBE_GUID, make_probe_dir, probe_counters, probe_model_description};
+use crate::probe_fmu::{
+    PROBE_GUID, make_probe_dir, probe_counters, probe_in, probe_model_description,
+};
 use crate::{assert_says, capture, start, zip_dir};
 
 #[test]
 fn length_mismatch_makes_no_call() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = make_probe_dir(&tmp.path().join("Probe"), &[]);
-    let so = dir.join("binaries/linux64/Probe.so");
+    let (dir, so) = probe_in(tmp.path());
     let fmu = Fmu::open(&dir).unwrap();
     let mut c = fmu.instantiate("probe", false).unwrap();
     let (input, k) = (
@@ -313,8 +314,7 @@ fn instances_keep_the_library_and_directory_alive_and_drop_terminates_and_frees(
 #[test]
 fn dropping_an_initialised_instance_calls_terminate_then_free() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = make_probe_dir(&tmp.path().join("Probe"), &[]);
-    let so = dir.join("binaries/linux64/Probe.so");
+    let (dir, so) = probe_in(tmp.path());
     let fmu = Fmu::open(&dir).unwrap();
     let mut c = fmu.instantiate("t", false).unwrap();
     start(&mut c);

@@ -343,6 +343,13 @@ pub(crate) fn make_probe_dir(dir: &Path, defines: &[&str]) -> PathBuf {
     dir.to_path_buf()
 }
 
+/// A Probe FMU unpacked into `tmp/Probe`: its directory and its library.
+pub(crate) fn probe_in(tmp: &Path) -> (PathBuf, PathBuf) {
+    let dir = make_probe_dir(&tmp.join("Probe"), &[]);
+    let so = dir.join("binaries/linux64/Probe.so");
+    (dir, so)
+}
+
 /// Reads `probe_counters` from the Probe library at `so` (dlopen of the same path gives the
 /// same, already loaded library): [instantiated, terminated, freed, fmi2SetReal calls].
 pub(crate) fn probe_counters(so: &Path) -> [c_ulong; 4] {

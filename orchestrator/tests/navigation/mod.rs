@@ -88,7 +88,13 @@ struct DiscCase {
 }
 
 impl DiscCase {
-    fn random(
+    /// [`DiscCase::random_with_cost`] with the default clearance cost.
+    fn random(rng: &mut ChaCha8Rng, shape: (usize, f64, f64), radii: std::ops::Range<f64>) -> Self {
+        Self::random_with_cost(rng, shape, radii, ClearanceCost::default())
+    }
+
+    /// A case drawn from `rng` whose planner has the clearance cost `cost`.
+    fn random_with_cost(
         rng: &mut ChaCha8Rng,
         (n, res, p): (usize, f64, f64),
         radii: std::ops::Range<f64>,

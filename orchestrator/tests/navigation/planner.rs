@@ -110,12 +110,7 @@ fn distance_transform_matches_brute_force() {
 fn disc_configuration_space_matches_brute_force() {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     for trial in 0..12 {
-        let case = DiscCase::random(
-            &mut rng,
-            (30, 0.05, 0.02 + 0.01 * trial as f64),
-            0.02..0.4,
-            ClearanceCost::default(),
-        );
+        let case = DiscCase::random(&mut rng, (30, 0.05, 0.02 + 0.01 * trial as f64), 0.02..0.4);
         for (k, &t) in case.free.iter().enumerate() {
             let (i, j) = case.g.cell(k);
             let radius = case.radius;
@@ -138,7 +133,7 @@ fn disc_astar_is_optimal_against_brute_force_dijkstra() {
     };
     let (mut found, mut unreachable) = (0, 0);
     for trial in 0..20 {
-        let case = DiscCase::random(
+        let case = DiscCase::random_with_cost(
             &mut rng,
             (24, 0.1, 0.1 + 0.01 * trial as f64),
             0.0..0.12,

@@ -21,12 +21,7 @@ fn unreachable_detection_matches_flood_fill() {
     let mut rng = ChaCha8Rng::seed_from_u64(6);
     let (mut yes, mut no) = (0, 0);
     for trial in 0..15 {
-        let case = DiscCase::random(
-            &mut rng,
-            (40, 0.05, 0.08 + 0.01 * trial as f64),
-            0.0..0.06,
-            ClearanceCost::default(),
-        );
+        let case = DiscCase::random(&mut rng, (40, 0.05, 0.08 + 0.01 * trial as f64), 0.0..0.06);
         let (g, free) = (case.g, &case.free);
         let ok = |a: i64, b: i64| g.contains(a, b) && free[g.index(a as usize, b as usize)];
         for _ in 0..5 {

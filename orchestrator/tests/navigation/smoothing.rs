@@ -3,7 +3,7 @@
 
 use std::f64::consts::SQRT_2;
 
-use fopid_navigation::planner::{BoxPlanner, ClearanceCost};
+use fopid_navigation::planner::BoxPlanner;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rapier_world::Pose;
@@ -20,12 +20,7 @@ fn smoothing_never_collides() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let mut shortened = 0;
     for trial in 0..10 {
-        let case = DiscCase::random(
-            &mut rng,
-            (40, 0.05, 0.03 + 0.005 * trial as f64),
-            0.03..0.1,
-            ClearanceCost::default(),
-        );
+        let case = DiscCase::random(&mut rng, (40, 0.05, 0.03 + 0.005 * trial as f64), 0.03..0.1);
         let (g, free, radius) = (case.g, &case.free, case.radius);
         let occupied = occupied_rects(&case.grid);
         for _ in 0..5 {
