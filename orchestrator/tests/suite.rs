@@ -10,6 +10,7 @@
 mod common;
 mod cost;
 mod grip;
+mod help_text;
 mod loop_robustness;
 mod main_job;
 mod margins;

@@ -77,7 +77,7 @@ pub struct MainJobArgs {
     /// Output directory of the main job (created if missing).
     #[arg(long, value_name = "DIR", default_value = "results")]
     pub out: PathBuf,
-    /// Worker threads of the PSO (0 = one per core).
+    /// Worker threads (0 = one per core). They share the PSO's evaluations.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
     /// Tiny budget for tests: a 10 s scenario and a 3 × 2 swarm.

@@ -25,12 +25,14 @@ use super::choices::MapSourceChoice;
 /// Arguments of `fopid navbench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct NavbenchArgs {
-    /// Worlds per tier and robot class (the default gives 210 worlds per class).
+    /// Worlds per tier and robot class (the default, 35 over the 7 tiers, gives 245 worlds per
+    /// class, 210 of them solvable).
     #[arg(long = "worlds", value_name = "N", default_value_t = 35,
           value_parser = clap::value_parser!(u64).range(1..=10_000))]
     pub worlds: u64,
-    /// Seed of the world generator: the same seed gives the same worlds.
-    #[arg(long, value_name = "S", default_value_t = 0)]
+    /// Seed of the random streams. Here: the world generator's (the same seed gives the same
+    /// worlds).
+    #[arg(long, value_name = "SEED", default_value_t = 0)]
     pub seed: u64,
     /// Tiers, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', value_name = "TIER,...",
@@ -46,10 +48,10 @@ pub struct NavbenchArgs {
     pub modes: Vec<MapSourceChoice>,
     /// Cruise speed of every run, m/s, up to the robots' top speed of 1 m/s (default: the
     /// template's 0.25).
-    #[arg(long, value_name = "V")]
+    #[arg(long, value_name = "M_PER_S")]
     pub cruise_speed: Option<f64>,
     /// Worker threads (0 = one per core). Does not change the worlds or the runs.
-    #[arg(long, value_name = "T", default_value_t = 0)]
+    #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]

@@ -22,20 +22,25 @@ pub enum FmuModel {
     Navigator,
 }
 
+/// The scenario of the robot-world and navigator FMUs when `--scenario` is not given.
+pub const DEFAULT_SCENARIO: &str = "square_obstacles";
+
 /// Arguments of `fopid fmu`.
 #[derive(Debug, clap::Args)]
 pub struct FmuArgs {
-    /// Directory to write the FMU into (created if missing).
+    /// Output directory (created if missing). The FMU is written into it.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Which FMU.
     #[arg(long, value_enum, default_value_t = FmuModel::Controller)]
     pub model: FmuModel,
-    /// The scenario (built-in name or TOML file) whose world, robot, start pose and goal the
-    /// robot world, or whose reference layer the navigator, is packaged with (its
-    /// resources/scenario.toml).
-    #[arg(long, value_name = "NAME", default_value = "square_obstacles")]
-    pub scenario: String,
+    /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file. For
+    /// --model robot-world and navigator only (the controller FMU has no scenario): the
+    /// scenario whose world, robot, start pose and goal the robot world, or whose reference
+    /// layer the navigator, is packaged with (its resources/scenario.toml). Default for those
+    /// two: square_obstacles.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub scenario: Option<String>,
     /// The built FMU library to package (default: $FOPID_FMU_LIBRARY, $FOPID_FMU3_LIBRARY,
     /// $FOPID_ROBOT_WORLD_LIBRARY or $FOPID_NAVIGATOR_LIBRARY when set, else the library cargo
     /// built next to this executable: libfopid_controller_fmu.so, libfopid_controller_fmi3.so,
@@ -79,11 +84,16 @@ pub fn run(args: FmuArgs) -> anyhow::Result<()> {
         args.fmi_version
     );
     let scenario = match binary {
-        FmuBinary::RobotWorld | FmuBinary::Navigator => Some(
-            Scenario::load(&args.scenario)
-                .with_context(|| format!("cannot load scenario {}", args.scenario))?,
-        ),
-        FmuBinary::Controller | FmuBinary::ControllerFmi3 => None,
+        FmuBinary::RobotWorld | FmuBinary::Navigator => {
+            let name = args.scenario.as_deref().unwrap_or(DEFAULT_SCENARIO);
+            Some(Scenario::load(name).with_context(|| format!("cannot load scenario {name}"))?)
+        }
+        FmuBinary::Controller | FmuBinary::ControllerFmi3 => {
+            if args.scenario.is_some() {
+                bail!("--scenario applies to --model robot-world and navigator only");
+            }
+            None
+        }
     };
     let debug_info = if args.keep_debug_info {
         DebugInfo::Keep

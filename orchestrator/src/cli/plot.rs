@@ -20,7 +20,8 @@ pub struct PlotArgs {
     /// The directory holding trajectory.csv; the SVG files are written next to it.
     #[arg(long, value_name = "DIR")]
     pub dir: PathBuf,
-    /// The scenario of the run (default: DIR/scenario.toml, else summary.json's scenario).
+    /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file. The scenario
+    /// of the run; default: DIR/scenario.toml, else summary.json's scenario.
     #[arg(long, value_name = "NAME|FILE")]
     pub scenario: Option<String>,
     /// A convergence.csv of `fopid tune` (default: DIR/convergence.csv or
@@ -65,6 +66,9 @@ pub fn scenario_of(dir: &Path, given: Option<&str>) -> anyhow::Result<Scenario> 
 
 /// Run `fopid plot`.
 pub fn run(args: PlotArgs) -> anyhow::Result<()> {
+    if !args.dir.is_dir() {
+        bail!("--dir {}: no such directory", args.dir.display());
+    }
     let scenario = scenario_of(&args.dir, args.scenario.as_deref())?;
     let convergence = args.convergence.clone().or_else(|| {
         [

@@ -26,7 +26,7 @@ use fopid_studies::tuning::{Budget, TuneError, TuneOutcome};
 /// Arguments of `fopid reproduce`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReproduceArgs {
-    /// Output directory (created if missing; an existing one is resumed).
+    /// Output directory (created if missing). An existing one is resumed.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Seeds per experiment, plant and mode (seeds 0 … N−1).
@@ -43,13 +43,13 @@ pub struct ReproduceArgs {
     /// Experiments, comma-separated (default: all five).
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     pub scenarios: Vec<String>,
-    /// Swarm size (paper Table 1: 40).
+    /// Swarm size: particles per PSO iteration. Paper Table 1: 40.
     #[arg(long, value_name = "N", default_value_t = 40)]
     pub particles: usize,
-    /// Iterations (paper Table 1: 60).
+    /// PSO iterations: swarm updates, each evaluating every particle. Paper Table 1: 60.
     #[arg(long, value_name = "N", default_value_t = 60)]
     pub iterations: usize,
-    /// Worker threads per tuning (0 = one per core).
+    /// Worker threads (0 = one per core). They are per tuning.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
     /// The study under realistic limits (docs/realism.md): every experiment with 24 V DC

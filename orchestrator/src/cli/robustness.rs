@@ -21,22 +21,24 @@ pub struct RobustnessArgs {
     /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file.
     #[arg(long, value_name = "NAME|FILE")]
     pub scenario: String,
-    /// A gains TOML file (e.g. a tune's gains.toml) laid over the scenario's controllers.
+    /// A gains TOML file ([velocity] / [azimuth] tables, e.g. a tune's gains.toml). Laid over
+    /// the scenario's controllers.
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
     /// Number of Monte-Carlo draws.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, value_name = "N", default_value_t = 20)]
     pub draws: usize,
     /// Relative half-width of each parameter's range (0.2: ±20 %).
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.2)]
     pub spread: f64,
-    /// Seed of the draws (draw i is the same whatever --draws and --threads).
-    #[arg(long, default_value_t = 0)]
+    /// Seed of the random streams. Here: the draws' (draw i is the same whatever --draws and
+    /// --threads).
+    #[arg(long, value_name = "SEED", default_value_t = 0)]
     pub seed: u64,
-    /// Worker threads for the draws (0: one per core).
-    #[arg(long, default_value_t = 0)]
+    /// Worker threads (0 = one per core). They share the draws.
+    #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
-    /// Output directory (created).
+    /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }

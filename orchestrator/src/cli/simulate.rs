@@ -26,20 +26,18 @@ use super::choices::{CouplingChoice, PlantChoice, TrajectoryFormatChoice};
 
 /// Arguments of `fopid simulate`.
 #[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("what_to_run").required(true).args(["scenario", "ssp"])))]
 pub struct SimulateArgs {
-    /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file (or `--ssp`).
-    #[arg(
-        long = "scenario",
-        value_name = "NAME|FILE",
-        required_unless_present = "ssp"
-    )]
+    /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file. Required
+    /// unless --ssp is given.
+    #[arg(long = "scenario", value_name = "NAME|FILE")]
     pub scenario: Option<String>,
     /// The plant closing the loop (overrides the scenario's `plant`).
     #[arg(long, value_enum, conflicts_with = "ssp")]
     pub plant: Option<PlantChoice>,
     /// Run this SSP 1.0 archive (a system of FMUs, e.g. from `fopid ssp`) with our master
     /// instead of a scenario.
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "gains", "fmu", "in_process"])]
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["gains", "fmu", "in_process"])]
     pub ssp: Option<PathBuf>,
     /// How the FMUs exchange values within a step: gauss-seidel (feedthrough acts within the
     /// step: the native master) or jacobi (libcosim's: every FMU steps on the previous step's
@@ -48,14 +46,14 @@ pub struct SimulateArgs {
     #[arg(long, value_enum, default_value_t = CouplingChoice::GaussSeidel)]
     pub coupling: CouplingChoice,
     /// The SSP's communication step, s (default: its OSP baseStepSize annotation).
-    #[arg(long, value_name = "S", requires = "ssp")]
+    #[arg(long, value_name = "SECONDS", requires = "ssp")]
     pub step: Option<f64>,
-    /// A gains TOML file ([velocity] / [azimuth] tables of FMU variables) laid over the
-    /// scenario's controller parameters.
+    /// A gains TOML file ([velocity] / [azimuth] tables, e.g. a tune's gains.toml). Its FMU
+    /// variables are laid over the scenario's controller parameters.
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
     /// Use this FMU instead of packaging ours.
-    #[arg(long, value_name = "PATH", conflicts_with = "in_process")]
+    #[arg(long, value_name = "FILE", conflicts_with = "in_process")]
     pub fmu: Option<PathBuf>,
     /// Use the controller core in-process (no FMU, no FFI).
     #[arg(long)]
@@ -63,7 +61,7 @@ pub struct SimulateArgs {
     /// Write a trajectory row every S seconds, a multiple of the communication step (default:
     /// 0.01 s rounded down to whole steps, at least one step; give the communication step for
     /// every step). The summary's ISE sums every step whatever the interval.
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "SECONDS")]
     pub output_interval: Option<f64>,
     /// The trajectory's file format: csv (trajectory.csv) or arrow (trajectory.arrow, the
     /// Arrow IPC file format that pyarrow, polars and pandas read; for long runs).

@@ -9,14 +9,15 @@ use anyhow::Context as _;
 /// Arguments of `fopid ssp`.
 #[derive(Debug, clap::Args)]
 pub struct SspArgs {
-    /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file; its plant is
+    /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file. Its plant is
     /// always the rapier world (the paper's model is not an FMU).
     #[arg(long, value_name = "NAME|FILE")]
     pub scenario: String,
-    /// A gains TOML file ([velocity] / [azimuth] tables) laid over the scenario's controllers.
+    /// A gains TOML file ([velocity] / [azimuth] tables, e.g. a tune's gains.toml). Laid over
+    /// the scenario's controllers.
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
-    /// Directory to write NAME.ssp into (created if missing).
+    /// Output directory (created if missing). NAME.ssp is written into it.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }

@@ -43,16 +43,20 @@ pub struct TuneArgs {
     /// The scenario and the plant of every evaluation.
     #[command(flatten)]
     pub scenario: super::ScenarioArgs,
-    /// Swarm size (default: the scenario's `[pso] particles`, else 80; paper Table 1: 40).
+    /// Swarm size: particles per PSO iteration. Default: the scenario's `[pso] particles`,
+    /// else 80 (paper Table 1: 40).
     #[arg(long, value_name = "N")]
     pub particles: Option<usize>,
-    /// Swarm evaluations (default: `[pso] iterations`, else 30; paper Table 1: 60).
+    /// PSO iterations: swarm updates, each evaluating every particle. Default: the scenario's
+    /// `[pso] iterations`, else 30 (paper Table 1: 60).
     #[arg(long, value_name = "N")]
     pub iterations: Option<usize>,
-    /// Seed of the per-particle random streams (default: `[pso] seed`, else 0).
-    #[arg(long, value_name = "S")]
+    /// Seed of the random streams. Here: the swarm's per-particle streams. Default: the
+    /// scenario's `[pso] seed`, else 0.
+    #[arg(long, value_name = "SEED")]
     pub seed: Option<u64>,
-    /// Worker threads for the evaluations (0 = one per core). Does not change the result.
+    /// Worker threads (0 = one per core). They share the evaluations; they do not change the
+    /// result.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
     /// Integer-order PID: fix λ = μ = 1 in both loops (6 free dimensions).
@@ -67,11 +71,11 @@ pub struct TuneArgs {
     /// Fractional method while tuning: 1 / gl, 2 / oustaloup, 3 / refined-oustaloup,
     /// 4 / fast-gl, or any FMU `method` code (default: `[pso] method`, else each loop's
     /// `method` in the scenario, else 4 = fast GL).
-    #[arg(long, value_name = "M", value_parser = parse_method)]
+    #[arg(long, value_name = "METHOD", value_parser = parse_method)]
     pub method: Option<Method>,
-    /// Start the swarm's first particle at these gains (a gains file, e.g. another tune's
-    /// gains.toml: only its ten gains are used, clamped into the search box with a warning).
-    /// A resume must be given the same file.
+    /// A gains TOML file ([velocity] / [azimuth] tables, e.g. a tune's gains.toml). The
+    /// swarm's first particle starts at its ten gains, clamped into the search box with a
+    /// warning. A resume must be given the same file.
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
     /// Output directory (created if missing).
