@@ -17,6 +17,9 @@ const TIGHT_LOOKAHEAD: f64 = 0.1;
 /// without contact, 0.2 s (0.1 m at 0.5 m/s) swung the box's heading by ±0.4 rad and touched.
 /// On a tight segment the speed is at most [`TIGHT_LOOKAHEAD`] / this.
 const LOOKAHEAD_TIME: f64 = 0.4;
+/// How far along its segment the robot keeps to the tight pursuit once it began it, m (the
+/// usual lookahead's length, past which the chord that was refused lies behind).
+const TIGHT_HOLD: f64 = 0.5;
 
 /// The path being followed.
 #[derive(Debug, Clone)]
@@ -33,8 +36,9 @@ pub(super) struct ActivePath {
     /// The occupancy the path was planned on.
     pub(super) planned_on: Vec<bool>,
     /// The segment on which the pursuit keeps to [`TIGHT_LOOKAHEAD`], once the safety check
-    /// refused the drive toward the usual pursuit point there.
-    pub(super) tight_segment: Option<usize>,
+    /// refused the drive toward the usual pursuit point there, and how far along it (m) it
+    /// keeps to it: [`TIGHT_HOLD`] past where it began.
+    pub(super) tight_segment: Option<(usize, f64)>,
 }
 
 impl ActivePath {
@@ -123,12 +127,6 @@ impl Navigator {
             path.segment += 1;
         }
         let k = path.segment;
-        let tight = path.tight_segment == Some(k);
-        let lookahead = if tight {
-            TIGHT_LOOKAHEAD.min(self.spec.lookahead)
-        } else {
-            self.spec.lookahead
-        };
         let (a, b) = (path.points[k], path.points[k + 1]);
         // The pursuit point: `lookahead` ahead of the projection, stopping at a sharp vertex.
         let len = distance(a, b);
@@ -137,6 +135,14 @@ impl Navigator {
                 .clamp(0.0, len)
         } else {
             0.0
+        };
+        let tight = path
+            .tight_segment
+            .is_some_and(|(segment, until)| segment == k && along <= until);
+        let lookahead = if tight {
+            TIGHT_LOOKAHEAD.min(self.spec.lookahead)
+        } else {
+            self.spec.lookahead
         };
         let mut budget = lookahead;
         let mut seg = k;
@@ -208,7 +214,7 @@ impl Navigator {
             && admitted.sample.v_d == 0.0
             && let Some(path) = self.path.as_mut()
         {
-            path.tight_segment = Some(k);
+            path.tight_segment = Some((k, along + TIGHT_HOLD));
         }
         admitted
     }
