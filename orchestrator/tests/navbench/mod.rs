@@ -163,9 +163,9 @@ fn reach(fp: &Chassis) -> f64 {
 /// about 2 minutes on 2 cores), against the benchmark's targets: no collision; at least 95 %
 /// of the solvable worlds reached on the sensed map and all of them on the known map; every
 /// unsolvable world reported unreachable on the known map (where the planner proves it at
-/// t = 0). On the sensed map the box robot does not yet prove every unsolvable world within
-/// its time limit (10 of 12 here, 31 of 35 in the full benchmark; docs/navigation.md), so the
-/// bound there is 10 of 12: a regression guard, short of the target of all. The full benchmark
+/// t = 0). On the sensed map the box robot proved 10 of these 12 unsolvable worlds within its
+/// time limit when the bound was set (it proves all 35 of the seed-0 benchmark now;
+/// docs/navigation.md), so the bound there is 10 of 12: a regression guard. The full benchmark
 /// (`fopid navbench`) is a command, not a test.
 #[test]
 fn navigator_passes_a_dozen_worlds_per_tier() {
