@@ -1,8 +1,8 @@
 //! `fopid navbench`: the navigation benchmark on generated worlds ([`fopid_studies::navbench`]).
 //!
 //! ```text
-//! fopid navbench --out DIR [--worlds N] [--seed S] [--tiers T,...] [--classes disc,box]
-//!                [--modes sensed,known] [--threads T]
+//! fopid navbench --out DIR [--worlds N] [--seed SEED] [--tiers T,...] [--classes disc,box]
+//!                [--modes sensed,known] [--threads N]
 //! ```
 //!
 //! Generates N worlds per tier and robot class, writes every run's scenario to `DIR/worlds/`

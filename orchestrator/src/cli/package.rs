@@ -1,4 +1,4 @@
-//! `fopid fmu --out DIR [--model controller|robot-world|navigator] [--scenario NAME]
+//! `fopid fmu --out DIR [--model controller|robot-world|navigator] [--scenario NAME|FILE]
 //! [--fmi-version 2|3] [--keep-debug-info]`: package one FMU into DIR: the controller as
 //! `FopidController.fmu` (FMI 2.0 by default, FMI 3.0 with `--fmi-version 3`), the robot world
 //! of a scenario as `RobotWorld.fmu`, or its reference layer as `Navigator.fmu`; the binary

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! fopid tune --scenario NAME|FILE [--plant paper|rapier] [--particles N] [--iterations N]
-//!            [--seed S] [--threads N] [--pid] [--no-prune] [--resume] [--method M]
+//!            [--seed SEED] [--threads N] [--pid] [--no-prune] [--resume] [--method METHOD]
 //!            [--gains FILE] --out DIR
 //! ```
 //!
