@@ -243,19 +243,22 @@ fn plot_of_a_missing_directory_names_it() {
     );
 }
 
+/// The text of `text` after the first `start`, up to the next `end` (or its end).
+fn between<'a>(text: &'a str, start: &str, end: &str) -> &'a str {
+    let after = text
+        .split_once(start)
+        .unwrap_or_else(|| panic!("no {start:?} in {text}"))
+        .1;
+    after.split(end).next().unwrap_or(after)
+}
+
 /// `fopid fmu`'s `--scenario` says which FMUs it applies to and shows no default that would
 /// seem to apply to the controller; given with the controller it is refused.
 #[test]
 fn fmu_scenario_names_the_kinds_it_applies_to() {
     let shown = &options("fmu")["scenario"];
     let help = stdout(&["fmu", "--help"]);
-    let scenario_help = help
-        .split("--scenario <")
-        .nth(1)
-        .unwrap()
-        .split("\n\n")
-        .next()
-        .unwrap();
+    let scenario_help = between(&help, "--scenario <", "\n\n");
     assert!(
         scenario_help.contains("robot-world and navigator only"),
         "{scenario_help}"
@@ -272,27 +275,12 @@ fn fmu_scenario_names_the_kinds_it_applies_to() {
 #[test]
 fn navbench_worlds_help_counts_the_worlds() {
     let help = stdout(&["navbench", "--help"]);
-    let tiers = help
-        .split("--tiers")
-        .nth(1)
-        .unwrap()
-        .split("[default:")
-        .nth(1)
-        .unwrap();
-    let tiers: Vec<&str> = tiers
-        .split(']')
-        .next()
-        .unwrap()
+    let after_tiers = between(&help, "--tiers", "\u{0}");
+    let tiers: Vec<&str> = between(after_tiers, "[default:", "]")
         .split_whitespace()
         .collect();
     assert_eq!(tiers.len(), 7, "{tiers:?}");
-    let worlds = help
-        .split("--worlds")
-        .nth(1)
-        .unwrap()
-        .split("\n\n")
-        .next()
-        .unwrap();
+    let worlds = between(&help, "--worlds", "\n\n");
     let per_class = 35 * tiers.len();
     let solvable = 35 * tiers.iter().filter(|t| **t != "unsolvable").count();
     let expected = format!("gives {per_class} worlds per class, {solvable} of them solvable");
