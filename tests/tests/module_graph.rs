@@ -1,6 +1,6 @@
 //! The house's structure, checked from the sources: no module imports a module that imports
-//! it back (directly or through others), and no source file outside `tests/` directories is
-//! over 800 lines.
+//! it back (directly or through others), and no source file of the repository, tests
+//! included, is over 800 lines.
 //!
 //! A crate boundary already makes a cycle between crates a compile error (cargo refuses a
 //! dependency cycle); inside one crate the compiler allows cycles, so this test reads every
@@ -329,21 +329,54 @@ fn the_checker_finds_a_cycle_it_is_shown() {
     assert!(report[1].contains("modules d, e of c"), "{}", report[1]);
 }
 
-#[test]
-fn no_source_file_outside_tests_is_over_800_lines() {
-    let root = workspace_root();
-    let mut long = Vec::new();
-    for src in source_roots(&root) {
-        for file in rust_files(&src) {
-            let n = fs::read_to_string(&file).unwrap().lines().count();
-            if n > 800 && file.file_name().is_some_and(|f| f != "tests.rs") {
-                long.push(format!(
-                    "{} ({n} lines)",
-                    file.strip_prefix(&root).unwrap().display()
-                ));
+/// Every `.rs` file of the repository (tests, benches, examples and fuzz targets included),
+/// outside build outputs (`target/`), hidden folders and `node_modules/`.
+fn every_rust_file(root: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        let Ok(entries) = fs::read_dir(&dir) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if path.is_dir() {
+                if !(name.starts_with('.') || name == "target" || name == "node_modules") {
+                    stack.push(path);
+                }
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                files.push(path);
             }
         }
     }
+    files.sort();
+    files
+}
+
+#[test]
+fn no_source_file_is_over_800_lines() {
+    let root = workspace_root();
+    let files = every_rust_file(&root);
+    // The walk reaches the test files too: this one among them.
+    assert!(
+        files
+            .iter()
+            .any(|f| f.ends_with("tests/tests/module_graph.rs")),
+        "the walk missed the tests"
+    );
+    let long: Vec<String> = files
+        .iter()
+        .filter_map(|file| {
+            let n = fs::read_to_string(file).unwrap().lines().count();
+            (n > 800).then(|| {
+                format!(
+                    "{} ({n} lines)",
+                    file.strip_prefix(&root).unwrap().display()
+                )
+            })
+        })
+        .collect();
     assert!(
         long.is_empty(),
         "source files over 800 lines:\n{}",
