@@ -21,30 +21,39 @@ use std::path::{Path, PathBuf};
 
 use fopid_test_support::workspace_root;
 
+/// The repository's root and every folder below it, outside build outputs (`target/`),
+/// hidden folders and `node_modules/`.
+fn repository_dirs(root: &Path) -> Vec<PathBuf> {
+    let mut dirs = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        if let Ok(entries) = fs::read_dir(&dir) {
+            for entry in entries.flatten() {
+                let path = entry.path();
+                let name = entry.file_name().to_string_lossy().into_owned();
+                if path.is_dir()
+                    && !(name.starts_with('.') || name == "target" || name == "node_modules")
+                {
+                    stack.push(path);
+                }
+            }
+        }
+        dirs.push(dir);
+    }
+    dirs.sort();
+    dirs
+}
+
 /// Every `src/` directory of the workspace's crates (the fuzz and `fmi` crate workspaces
 /// included).
 fn source_roots(root: &Path) -> Vec<PathBuf> {
-    let mut roots = Vec::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        let Ok(entries) = fs::read_dir(&dir) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            let name = entry.file_name().to_string_lossy().into_owned();
-            if !path.is_dir() || name.starts_with('.') || name == "target" || name == "node_modules"
-            {
-                continue;
-            }
-            if name == "src" && path.parent().is_some_and(|p| p.join("Cargo.toml").exists()) {
-                roots.push(path.clone());
-            }
-            stack.push(path);
-        }
-    }
-    roots.sort();
-    roots
+    repository_dirs(root)
+        .into_iter()
+        .filter(|d| {
+            d.file_name().is_some_and(|n| n == "src")
+                && d.parent().is_some_and(|p| p.join("Cargo.toml").exists())
+        })
+        .collect()
 }
 
 /// All `.rs` files under `dir`.
@@ -329,27 +338,15 @@ fn the_checker_finds_a_cycle_it_is_shown() {
     assert!(report[1].contains("modules d, e of c"), "{}", report[1]);
 }
 
-/// Every `.rs` file of the repository (tests, benches, examples and fuzz targets included),
-/// outside build outputs (`target/`), hidden folders and `node_modules/`.
+/// Every `.rs` file of the repository (tests, benches, examples and fuzz targets included)
+/// in [`repository_dirs`].
 fn every_rust_file(root: &Path) -> Vec<PathBuf> {
-    let mut files = Vec::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        let Ok(entries) = fs::read_dir(&dir) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            let name = entry.file_name().to_string_lossy().into_owned();
-            if path.is_dir() {
-                if !(name.starts_with('.') || name == "target" || name == "node_modules") {
-                    stack.push(path);
-                }
-            } else if path.extension().is_some_and(|e| e == "rs") {
-                files.push(path);
-            }
-        }
-    }
+    let mut files: Vec<PathBuf> = repository_dirs(root)
+        .iter()
+        .filter_map(|d| fs::read_dir(d).ok())
+        .flat_map(|entries| entries.flatten().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|e| e == "rs"))
+        .collect();
     files.sort();
     files
 }
