@@ -259,8 +259,10 @@ impl Default for Chassis {
 /// The range sensors: `count` rays spread evenly over `fov`, centred on the heading, cast from
 /// the robot's centre; each reports the distance to the first obstacle, or `max_range`. All
 /// rays are cast together (one scan) `rate` times a second, and the last scan is held between
-/// scans (see [`crate::World::scan_index`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// scans (see [`crate::World::scan_index`]). Written out (serde), a human-readable format
+/// such as TOML leaves out zero `dropout` and `spurious` rates, so a scenario without them
+/// reads as before they existed; a binary one (the world snapshot) writes every field.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorParams {
     /// Number of rays (0 disables the sensors). Default 9.
@@ -273,7 +275,15 @@ pub struct SensorParams {
     /// Standard deviation of additive Gaussian noise, m (0: exact). Noisy readings are clamped
     /// to [0, max_range]. Default 0.
     pub noise_std: f64,
-    /// Seed of the noise generator (ChaCha8): the same seed gives the same readings.
+    /// Probability per ray and scan that the ray returns nothing (a dropout): the reading is
+    /// `max_range`, whatever the ray would have hit. In [0, 1); default 0 (no dropouts).
+    pub dropout: f64,
+    /// Probability per ray and scan of a spurious return (dust, a reflection): the reading is
+    /// uniform in [0, d), d the true range (`max_range` for a ray that hits nothing). It
+    /// takes the place of a dropout or of the noisy true reading. In [0, 1); default 0.
+    pub spurious: f64,
+    /// Seed of the noise generator (ChaCha8) behind `noise_std`, `dropout` and `spurious`:
+    /// the same seed gives the same readings.
     pub seed: u64,
     /// Scan rate, Hz: scan k is cast at the end of the first step ending at t ≥ k/rate − 1 ns
     /// (scan 0 when the world is built). A rate of at least 1/dt casts every step. Default 20
@@ -292,6 +302,8 @@ impl Default for SensorParams {
             fov: std::f64::consts::PI,
             max_range: 4.0,
             noise_std: 0.0,
+            dropout: 0.0,
+            spurious: 0.0,
             seed: 0,
             rate: DEFAULT_SCAN_RATE,
         }
@@ -322,6 +334,8 @@ impl SensorParams {
         }
         positive("sensors.max_range", self.max_range)?;
         non_negative("sensors.noise_std", self.noise_std)?;
+        probability("sensors.dropout", self.dropout)?;
+        probability("sensors.spurious", self.spurious)?;
         positive("sensors.rate", self.rate)?;
         Ok(())
     }
@@ -663,6 +677,21 @@ fn positive(field: &str, value: f64) -> Result<(), WorldError> {
             field: field.into(),
             value,
             expected: "greater than 0",
+        })
+    }
+}
+
+/// A probability of a per-ray event: finite and in [0, 1) (a rate of 1 would leave no true
+/// reading).
+fn probability(field: &str, value: f64) -> Result<(), WorldError> {
+    finite(field, value)?;
+    if (0.0..1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(WorldError::OutOfRange {
+            field: field.into(),
+            value,
+            expected: "in [0, 1)",
         })
     }
 }

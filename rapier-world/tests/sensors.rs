@@ -170,6 +170,7 @@ fn pillar_scene(rate: f64, noise_std: f64) -> WorldDescription {
             noise_std,
             seed: 3,
             rate,
+            ..SensorParams::default()
         },
         ..WorldDescription::default()
     }

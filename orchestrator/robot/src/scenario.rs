@@ -26,7 +26,8 @@
 //! mu = 0.8                    #   ground friction; also g, chassis
 //! [world.arena]               #   x_min, y_min, x_max, y_max, wall_thickness
 //! [[world.obstacles]]         #   shape = "box" | "circle" | "polygon"
-//! [world.sensors]             #   count, fov, max_range, noise_std, seed, rate (Hz, 20)
+//! [world.sensors]             #   count, fov, max_range, noise_std, dropout, spurious, seed,
+//!                             #   rate (Hz, 20)
 //! [avoidance]                 # optional: obstacle avoidance (paper §3C), fopid_navigation::avoidance
 //! safety_margin = 0.1
 //! [goal]                      # optional: position = [x, y] (default: last waypoint), tolerance

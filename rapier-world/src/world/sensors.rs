@@ -1,9 +1,25 @@
 //! The range sensors: the scan schedule and the ray casts with their measurement noise.
+//!
+//! **Noise model.** Each ray of a scan with true range d (the exact cast, `max_range` when it
+//! hits nothing) reads
+//! - a spurious return, uniform in [0, d), with probability `spurious` (dust, a reflection:
+//!   an early return that comes before the true surface, whether or not that would return);
+//! - else nothing, `max_range`, with probability `dropout` (so a dropout reading has
+//!   probability dropout · (1 − spurious));
+//! - else d + σ z, z standard normal, clamped to [0, max_range] (σ = `noise_std`).
+//!
+//! The draws come from the world's one ChaCha8 stream (seeded by `seed`), ray by ray in
+//! order, and only for the parts that are on: z when σ > 0 (Box–Muller, two uniforms), then
+//! one uniform for the dropout when its rate is > 0, then one for the spurious return when its
+//! rate is > 0 and a second one for its value when it fires. A world with only `noise_std`
+//! draws exactly what it drew before the other two existed, so its readings are unchanged.
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rapier2d_f64::prelude::*;
+use serde::ser::{Serialize, SerializeStruct, Serializer};
 
 use super::World;
+use crate::SensorParams;
 
 /// Slack of the scan schedule, s: scan k is due at the first step ending at
 /// t ≥ k/rate − `SCAN_TOLERANCE`, so that a step ending at k/rate up to the rounding of the
@@ -59,12 +75,53 @@ impl World {
         }
         self.ranges.clear();
         for &d in &self.exact_ranges {
-            let noisy = if self.sensors.noise_std > 0.0 {
-                (d + self.sensors.noise_std * standard_normal(&mut self.rng)).clamp(0.0, max)
-            } else {
-                d
-            };
-            self.ranges.push(noisy);
+            let reading = noisy_reading(&self.sensors, d, &mut self.rng);
+            self.ranges.push(reading);
         }
+    }
+}
+
+/// One ray's reading for the true range `d` under the sensors' noise model (module doc):
+/// draws from `rng` only for the parts whose rate or σ is > 0.
+fn noisy_reading(sensors: &SensorParams, d: f64, rng: &mut ChaCha8Rng) -> f64 {
+    let max = sensors.max_range;
+    let gaussian = if sensors.noise_std > 0.0 {
+        (d + sensors.noise_std * standard_normal(rng)).clamp(0.0, max)
+    } else {
+        d
+    };
+    let dropped = sensors.dropout > 0.0 && rng.random::<f64>() < sensors.dropout;
+    if sensors.spurious > 0.0 && rng.random::<f64>() < sensors.spurious {
+        // u ≤ 1 − 2⁻⁵³, so the rounded u·d is below d for every d > 0 (d − d·2⁻⁵³ lies
+        // within half a spacing above the float next below d only when d is a power of two,
+        // where it is that float exactly).
+        return rng.random::<f64>() * d;
+    }
+    if dropped { max } else { gaussian }
+}
+
+impl Serialize for SensorParams {
+    /// The fields in their declared order (what the derived `Deserialize` reads from a
+    /// sequence); a human-readable format skips zero `dropout` and `spurious` rates (a
+    /// binary one, whose structs are sequences, cannot skip a field).
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let readable = serializer.is_human_readable();
+        let rates = [("dropout", self.dropout), ("spurious", self.spurious)];
+        let written = rates.iter().filter(|r| !readable || r.1 != 0.0).count();
+        let mut s = serializer.serialize_struct("SensorParams", 6 + written)?;
+        s.serialize_field("count", &self.count)?;
+        s.serialize_field("fov", &self.fov)?;
+        s.serialize_field("max_range", &self.max_range)?;
+        s.serialize_field("noise_std", &self.noise_std)?;
+        for (key, rate) in rates {
+            if readable && rate == 0.0 {
+                s.skip_field(key)?;
+            } else {
+                s.serialize_field(key, &rate)?;
+            }
+        }
+        s.serialize_field("seed", &self.seed)?;
+        s.serialize_field("rate", &self.rate)?;
+        s.end()
     }
 }
