@@ -6,7 +6,7 @@
 //! clear of every obstacle; [`crate::World::new`] calls it.
 use serde::{Deserialize, Serialize};
 
-use crate::{RobotParameters, WorldError};
+use crate::{Motion, RobotParameters, WorldError};
 
 /// A planar pose: position (m) and heading θ (rad, counter-clockwise from the x axis, as the
 /// azimuth of the paper's eq. 5).
@@ -87,7 +87,8 @@ impl WallSide {
     }
 }
 
-/// A fixed obstacle. In TOML: `[[obstacles]]` with `shape = "box" | "circle" | "polygon"`.
+/// An obstacle, fixed or (with a `motion` table) moving. In TOML: `[[obstacles]]` with
+/// `shape = "box" | "circle" | "polygon"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Obstacle {
@@ -103,6 +104,9 @@ pub enum Obstacle {
         /// Rotation of the box, rad (default 0).
         #[serde(default)]
         angle: f64,
+        /// How it moves (`motion = { kind = … }`, [`Motion`]); none for a fixed obstacle.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<Motion>,
     },
     /// A disc.
     Circle {
@@ -113,6 +117,9 @@ pub enum Obstacle {
         center: [f64; 2],
         /// Radius, m.
         radius: f64,
+        /// How it moves (`motion = { kind = … }`, [`Motion`]); none for a fixed obstacle.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<Motion>,
     },
     /// A convex polygon given by its vertices in order (either winding).
     Polygon {
@@ -121,6 +128,9 @@ pub enum Obstacle {
         name: Option<String>,
         /// Vertices, m, at least 3, strictly convex.
         vertices: Vec<[f64; 2]>,
+        /// How it moves (`motion = { kind = … }`, [`Motion`]); none for a fixed obstacle.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<Motion>,
     },
 }
 
@@ -131,6 +141,7 @@ impl Obstacle {
             name: None,
             center,
             radius,
+            motion: None,
         }
     }
 
@@ -142,6 +153,7 @@ impl Obstacle {
             center,
             half_extents,
             angle,
+            motion: None,
         }
     }
 
@@ -500,25 +512,13 @@ impl WorldDescription {
                 wall_thickness: 0.1,
             }),
             obstacles: vec![
-                Obstacle::Box {
-                    name: Some("crate".into()),
-                    center: [5.0, 0.0],
-                    half_extents: [0.5, 0.8],
-                    angle: 0.3,
-                },
-                Obstacle::Circle {
-                    name: Some("pillar A".into()),
-                    center: [-4.5, 2.0],
-                    radius: 0.4,
-                },
-                Obstacle::Circle {
-                    name: Some("pillar B".into()),
-                    center: [0.0, 6.0],
-                    radius: 0.6,
-                },
+                Obstacle::rectangle([5.0, 0.0], [0.5, 0.8], 0.3).named("crate"),
+                Obstacle::circle([-4.5, 2.0], 0.4).named("pillar A"),
+                Obstacle::circle([0.0, 6.0], 0.6).named("pillar B"),
                 Obstacle::Polygon {
                     name: Some("rock".into()),
                     vertices: vec![[-1.0, -4.0], [1.0, -4.5], [1.5, -3.0], [-0.5, -2.8]],
+                    motion: None,
                 },
             ],
             ..WorldDescription::default()
@@ -602,6 +602,9 @@ impl WorldDescription {
                     })?;
                 }
             }
+            if let Some(m) = o.motion() {
+                m.validate(o.center(), &name, &|f| field(&format!("motion.{f}")))?;
+            }
         }
         Ok(())
     }
@@ -657,7 +660,7 @@ pub(crate) fn check_convex(vertices: &[[f64; 2]]) -> Result<Vec<[f64; 2]>, Strin
     Ok(out)
 }
 
-fn finite(field: &str, value: f64) -> Result<(), WorldError> {
+pub(crate) fn finite(field: &str, value: f64) -> Result<(), WorldError> {
     if value.is_finite() {
         Ok(())
     } else {
@@ -668,7 +671,7 @@ fn finite(field: &str, value: f64) -> Result<(), WorldError> {
     }
 }
 
-fn positive(field: &str, value: f64) -> Result<(), WorldError> {
+pub(crate) fn positive(field: &str, value: f64) -> Result<(), WorldError> {
     finite(field, value)?;
     if value > 0.0 {
         Ok(())
@@ -696,7 +699,7 @@ fn probability(field: &str, value: f64) -> Result<(), WorldError> {
     }
 }
 
-fn non_negative(field: &str, value: f64) -> Result<(), WorldError> {
+pub(crate) fn non_negative(field: &str, value: f64) -> Result<(), WorldError> {
     finite(field, value)?;
     if value >= 0.0 {
         Ok(())

@@ -32,6 +32,16 @@ pub enum WorldError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A moving obstacle's motion cannot be run: a waypoint path with a leg of length 0 or
+    /// leaving the arena, a moving obstacle starting outside the arena or overlapping a wall
+    /// or another obstacle.
+    #[error("moving obstacle {obstacle}: {reason}")]
+    Motion {
+        /// The obstacle's name.
+        obstacle: String,
+        /// What is wrong, naming the key.
+        reason: String,
+    },
     /// The robot's chassis at its start pose overlaps an obstacle or an arena wall.
     #[error("the robot's start pose overlaps {obstacle}")]
     StartOverlaps {

@@ -1,5 +1,6 @@
-//! A top-down rapier2d world with the paper's differential-drive robot, fixed obstacles,
-//! range sensors and collision events. Knows nothing of FMI or of the co-simulation master.
+//! A top-down rapier2d world with the paper's differential-drive robot, fixed and moving
+//! obstacles, range sensors and collision events. Knows nothing of FMI or of the
+//! co-simulation master.
 //!
 //! # Model
 //! One dynamic chassis body of mass M and yaw inertia I_v (set as additional mass properties;
@@ -33,6 +34,38 @@
 //! velocity in the predicted end-of-step frame). The tests check both against the analytic
 //! solution of eq. 14.
 //!
+//! # Moving obstacles
+//! An obstacle with a `motion` table ([`Motion`]: `constant_velocity`, `waypoints`,
+//! `random_walk`) is a kinematic position-based body; before each physics step the world sets
+//! its next position from its motion ([`motion`] holds the kinematics). The bouncing kinds are
+//! reflected elastically (v' = v − 2 (v·n) n) off the walls and the other obstacles at the
+//! contact time that parry's shape casts find inside the step, not at the step's end, so a
+//! disc of radius r at speed v towards a wall at distance d touches it at t = (d − r)/v to
+//! the solver's precision. Movers do not rotate, do not bounce off the robot (they push it)
+//! and are seen by the rays, counted in the contacts and the clearance like any obstacle.
+//! [`World::moving_obstacles`] and [`World::obstacle_pose`] read them,
+//! [`World::set_obstacle_motion`] stops them where they are. A collision start is
+//! `passive` ([`WorldEvent::CollisionStarted`], [`World::passive_collisions`]) when a mover
+//! touched the robot while its fastest point moved slower than [`PASSIVE_SPEED`]. A world
+//! without movers steps exactly as before (no extra work, the same bits).
+//!
+//! ```
+//! use rapier_world::{Motion, Obstacle, World, WorldDescription};
+//! let desc = WorldDescription {
+//!     obstacles: vec![
+//!         Obstacle::circle([2.0, 1.0], 0.3).moving(Motion::constant_velocity([0.4, 0.0])),
+//!     ],
+//!     ..WorldDescription::default()
+//! };
+//! let mut world = World::new(&desc).unwrap();
+//! for _ in 0..1000 {
+//!     world.step(0.0, 0.0, 1e-3).unwrap();
+//! }
+//! let (index, pose, velocity) = world.moving_obstacles().next().unwrap();
+//! assert_eq!((index, velocity), (0, [0.4, 0.0]));
+//! assert!((pose.x - 2.4).abs() < 1e-12);
+//! ```
+//!
 //! # Quick start
 //! ```
 //! use rapier_world::{World, WorldDescription};
@@ -46,6 +79,7 @@
 mod description;
 pub mod drive;
 mod error;
+pub mod motion;
 pub mod motor;
 mod robot;
 mod world;
@@ -56,8 +90,10 @@ pub use description::{
 };
 pub use drive::Traction;
 pub use error::WorldError;
+pub use motion::Motion;
 pub use motor::DcMotor;
 pub use robot::{ParameterError, Range, RobotField, RobotParameters};
 pub use world::{
-    Contact, ObstacleRef, PointPlacement, SCAN_TOLERANCE, TOUCH_TOLERANCE, World, WorldEvent,
+    Contact, MAX_BOUNCES_PER_STEP, ObstacleRef, PASSIVE_SPEED, PointPlacement, SCAN_TOLERANCE,
+    TOUCH_TOLERANCE, World, WorldEvent,
 };

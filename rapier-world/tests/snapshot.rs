@@ -23,6 +23,7 @@ fn world() -> World {
             center: [1.6, 0.2],
             half_extents: [0.3, 0.4],
             angle: 0.4,
+            motion: None,
         }],
         sensors: SensorParams {
             count: 12,

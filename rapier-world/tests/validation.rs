@@ -152,6 +152,7 @@ fn bad_polygons_are_rejected_with_the_reason() {
         obstacles: vec![Obstacle::Polygon {
             name: Some("rock".into()),
             vertices,
+            motion: None,
         }],
         ..WorldDescription::default()
     };
@@ -405,6 +406,7 @@ fn obstacle_constructors_build_the_toml_form() {
     let rock = Obstacle::Polygon {
         name: None,
         vertices: vec![[0.0, 3.0], [1.0, 3.0], [0.5, 4.0]],
+        motion: None,
     };
     assert_eq!(
         desc.obstacles,

@@ -166,6 +166,11 @@ pub struct SimulationSummary {
     pub final_state: FinalState,
     /// Collision-start events (plants with obstacles only).
     pub collisions: Option<u64>,
+    /// How many of `collisions` were passive: a moving obstacle touched the robot standing
+    /// still (`rapier_world::PASSIVE_SPEED`). Only in a world with moving obstacles: the key is
+    /// absent otherwise, so that static runs' summaries keep their keys.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub passive_collisions: Option<u64>,
     /// The first of them.
     pub first_collision: Option<FirstCollision>,
     /// Minimum clearance between chassis and obstacles, m (plants with obstacles only).
@@ -233,6 +238,7 @@ impl SimulationSummary {
                 omega: o.omega,
             },
             collisions: contacts.map(|c| c.collisions),
+            passive_collisions: contacts.and_then(|c| c.passive_collisions),
             first_collision: contacts.and_then(|c| c.first_collision.as_ref()).map(
                 |(time, name)| FirstCollision {
                     time: *time,

@@ -50,6 +50,9 @@ pub struct Sensing<'a> {
 pub struct ContactSummary {
     /// Number of collision-start events so far (chassis starts touching an obstacle).
     pub collisions: u64,
+    /// How many of them were passive: a moving obstacle touched the robot while it stood
+    /// still ([`rapier_world::PASSIVE_SPEED`]); `None` in a world without moving obstacles.
+    pub passive_collisions: Option<u64>,
     /// The first collision: (time in s, obstacle name).
     pub first_collision: Option<(f64, String)>,
     /// Smallest chassis–obstacle distance seen so far (start included), m; ∞ with no

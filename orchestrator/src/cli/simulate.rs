@@ -10,8 +10,10 @@
 //! with range sensors: the rapier world with `[world.sensors] count > 0`), a row every
 //! `--output-interval` (default [`fopid_cosim::simulation::DEFAULT_OUTPUT_INTERVAL`]).
 //! `summary.json` has `collisions` (collision-start events; null for the paper's plant, which
-//! has no obstacles), `first_collision`, `min_clearance` (m; null without obstacles) and
-//! `goal_reached` (null when the scenario has no goal) with the `goal` details.
+//! has no obstacles), `passive_collisions` (only in a world with moving obstacles: how many of
+//! them a mover began while the robot stood still), `first_collision`, `min_clearance` (m;
+//! null without obstacles) and `goal_reached` (null when the scenario has no goal) with the
+//! `goal` details.
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
@@ -187,9 +189,12 @@ pub fn print_outcome(outcome: &SimulationOutcome) {
     let backend = &outcome.summary.controllers;
     if let Some(c) = &summary.contacts {
         println!(
-            "{}: {} collision(s){}, {}",
+            "{}: {} collision(s){}{}, {}",
             name,
             c.collisions,
+            c.passive_collisions
+                .map(|p| format!(" ({p} passive)"))
+                .unwrap_or_default(),
             c.first_collision
                 .as_ref()
                 .map(|(t, name)| format!(" (first: {name} at t = {t} s)"))

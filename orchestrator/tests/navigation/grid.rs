@@ -108,26 +108,31 @@ fn known_map_rasterisation_matches_point_sampling() {
             name: None,
             center: [0.313, -0.871],
             radius: 0.737,
+            motion: None,
         },
         Obstacle::Box {
             name: None,
             center: [-0.52, 0.41],
             half_extents: [0.61, 0.23],
             angle: 0.47,
+            motion: None,
         },
         Obstacle::Box {
             name: None,
             center: [0.9, 1.1],
             half_extents: [0.3, 0.3],
             angle: 0.0,
+            motion: None,
         },
         Obstacle::Polygon {
             name: None,
             vertices: vec![[1.0, -1.2], [1.9, -0.4], [1.5, 0.7], [0.6, 0.1]],
+            motion: None,
         },
         Obstacle::Polygon {
             name: None,
             vertices: vec![[-1.0, -1.9], [-1.8, -0.5], [-0.3, -1.1]],
+            motion: None,
         },
     ];
     let arena = Arena {

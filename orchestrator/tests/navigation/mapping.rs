@@ -49,18 +49,21 @@ fn mapping_world() -> WorldDescription {
                 name: None,
                 center: [1.2, 0.7],
                 radius: 0.45,
+                motion: None,
             },
             Obstacle::Box {
                 name: None,
                 center: [-1.1, -0.9],
                 half_extents: [0.6, 0.25],
                 angle: 0.6,
+                motion: None,
             },
             Obstacle::Box {
                 name: None,
                 center: [0.4, -1.8],
                 half_extents: [0.3, 0.3],
                 angle: 0.0,
+                motion: None,
             },
         ],
         ..WorldDescription::default()

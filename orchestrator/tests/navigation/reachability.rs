@@ -102,6 +102,7 @@ fn doorway(gap: f64) -> OccupancyGrid {
         center: [0.0, y],
         half_extents: [0.1, leg],
         angle: 0.0,
+        motion: None,
     };
     let world = WorldDescription {
         arena: Some(square_arena(3.0)),

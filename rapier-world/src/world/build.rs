@@ -8,6 +8,7 @@ use rapier2d_f64::parry;
 use rapier2d_f64::prelude::*;
 
 use super::clearance::NearTargets;
+use super::movers::Mover;
 use super::{ObstacleRef, Target, World};
 use crate::drive::Traction;
 use crate::{Arena, Chassis, Obstacle, WallSide, WorldDescription, WorldError};
@@ -94,11 +95,12 @@ fn obstacle_shape(o: &Obstacle, name: &str) -> Result<(SharedShape, Pose), World
     })
 }
 
-/// A fixed target of the world: what it is, its name, its collider shape and pose.
-type FixedTarget = (ObstacleRef, String, SharedShape, Pose);
+/// A target of the world: what it is, its name, its collider shape and (start) pose.
+pub(super) type TargetShape = (ObstacleRef, String, SharedShape, Pose);
 
-/// The world's fixed targets in collider order: the arena's four walls, then the obstacles.
-fn fixed_targets(desc: &WorldDescription) -> Result<Vec<FixedTarget>, WorldError> {
+/// The world's targets in collider order: the arena's four walls, then the obstacles (the
+/// moving ones at their start).
+pub(super) fn targets(desc: &WorldDescription) -> Result<Vec<TargetShape>, WorldError> {
     let mut fixed = Vec::new();
     if let Some(a) = &desc.arena {
         for (side, c, h) in arena_walls(a) {
@@ -120,7 +122,7 @@ fn fixed_targets(desc: &WorldDescription) -> Result<Vec<FixedTarget>, WorldError
 
 /// The name of the first fixed target that `shape` at `pose` overlaps (touching counts; a
 /// query the collision library cannot answer counts as an overlap).
-fn first_overlap<'a>(fixed: &'a [FixedTarget], shape: &dyn Shape, pose: &Pose) -> Option<&'a str> {
+fn first_overlap<'a>(fixed: &'a [TargetShape], shape: &dyn Shape, pose: &Pose) -> Option<&'a str> {
     fixed.iter().find_map(|(_, name, target, target_pose)| {
         parry::query::intersection_test(pose, shape, target_pose, target.as_ref())
             .map(|i| i.intersecting)
@@ -142,14 +144,19 @@ pub enum PointPlacement {
 
 impl WorldDescription {
     /// Where the point `p` lies: outside the arena (the start pose's rule: strictly inside
-    /// the inner rectangle is inside), inside an obstacle's own shape (the start pose's
+    /// the inner rectangle is inside), inside a fixed obstacle's own shape (the start pose's
     /// overlap test, with a point instead of the chassis: not grown by the robot), or free.
-    /// Errors name a malformed polygon.
+    /// A moving obstacle's start place does not count: it moves away. Errors name a
+    /// malformed polygon.
     pub fn place_point(&self, p: [f64; 2]) -> Result<PointPlacement, WorldError> {
         if self.arena.as_ref().is_some_and(|a| !a.contains(p)) {
             return Ok(PointPlacement::OutsideArena);
         }
-        let fixed = fixed_targets(self)?;
+        let mut fixed = targets(self)?;
+        fixed.retain(|t| match t.0 {
+            ObstacleRef::Obstacle(i) => self.obstacles[i].motion().is_none(),
+            ObstacleRef::Wall(_) => true,
+        });
         // A ball of radius 0 overlaps a shape exactly when the shape contains its centre.
         let point = parry::shape::Ball::new(0.0);
         Ok(
@@ -163,12 +170,15 @@ impl WorldDescription {
 
 impl World {
     /// Build the world: validate the description, create the fixed colliders (arena walls,
-    /// obstacles) and the robot's chassis at its start pose, at rest.
+    /// obstacles), a kinematic body for each moving obstacle and the robot's chassis at its
+    /// start pose, at rest.
     ///
-    /// Errors name the bad field, the malformed polygon, or the obstacle the start pose
-    /// overlaps.
+    /// Errors name the bad field, the malformed polygon, the obstacle the start pose
+    /// overlaps, or what a moving obstacle's motion cannot do
+    /// ([`WorldDescription::check_moving_obstacles`]).
     pub fn new(desc: &WorldDescription) -> Result<World, WorldError> {
         desc.validate_numbers()?;
+        desc.check_moving_obstacles()?;
         let robot = desc.robot;
         let start = desc.start;
         if let Some(a) = &desc.arena
@@ -188,7 +198,7 @@ impl World {
         };
         physics.integration_parameters.dt = 1e-3;
 
-        let fixed = fixed_targets(desc)?;
+        let fixed = targets(desc)?;
         if let Some(name) = first_overlap(&fixed, chassis_shape.as_ref(), &start_pose) {
             return Err(WorldError::StartOverlaps {
                 obstacle: name.to_owned(),
@@ -196,13 +206,27 @@ impl World {
         }
         let mut targets = Vec::with_capacity(fixed.len());
         let mut target_of = HashMap::with_capacity(fixed.len());
+        let mut movers = Vec::new();
         for (obstacle, name, shape, pose) in fixed {
-            let collider = ColliderBuilder::new(shape)
-                .position(pose)
-                .friction(0.0)
-                .restitution(0.0)
-                .build();
-            let handle = physics.colliders.insert(collider);
+            let motion = match obstacle {
+                ObstacleRef::Obstacle(i) => desc.obstacles[i].motion(),
+                ObstacleRef::Wall(_) => None,
+            };
+            let collider = ColliderBuilder::new(shape).friction(0.0).restitution(0.0);
+            let handle = match (motion, obstacle) {
+                (Some(motion), ObstacleRef::Obstacle(i)) => {
+                    let body = RigidBodyBuilder::kinematic_position_based()
+                        .pose(pose)
+                        .can_sleep(false)
+                        .build();
+                    let body = physics.bodies.insert(body);
+                    movers.push(Mover::new(i, targets.len(), body, pose.translation, motion));
+                    physics
+                        .colliders
+                        .insert_with_parent(collider, body, &mut physics.bodies)
+                }
+                _ => physics.colliders.insert(collider.position(pose).build()),
+            };
             target_of.insert(handle, targets.len());
             targets.push(Target {
                 obstacle,
@@ -210,6 +234,7 @@ impl World {
                 collider: handle,
                 touching: false,
                 peak_force: 0.0,
+                moving: motion.is_some(),
             });
         }
 
@@ -270,6 +295,10 @@ impl World {
             touching: Vec::new(),
             scratch_forces: Vec::new(),
             scratch_visit: Vec::new(),
+            movers,
+            motion_enabled: true,
+            passive_collisions: 0,
+            start_speed: 0.0,
         };
         world.update_clearance_and_events(1.0);
         world.scan();

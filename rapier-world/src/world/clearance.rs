@@ -1,9 +1,12 @@
 //! Contact bookkeeping after a step: the contact forces on the chassis, the collision events
 //! and the clearance, computed over a near-target set ([`NearTargets`]) gathered from the
-//! broad phase.
+//! broad phase. The near set is of the fixed targets: its invariant needs targets that stay
+//! where they are, so the moving obstacles (if any) are measured apart every step
+//! ([`World::mover_clearance`]).
 use rapier2d_f64::parry;
 use rapier2d_f64::prelude::*;
 
+use super::movers::PASSIVE_SPEED;
 use super::{Contact, TOUCH_TOLERANCE, World, WorldEvent};
 
 /// Margin of the near-target set, m: the targets within the current clearance plus this margin
@@ -37,7 +40,7 @@ pub(super) struct NearTargets {
 
 /// Distance from `p` to the box `b` (0 inside): a lower bound of the distance to any shape
 /// inside it.
-fn point_aabb_distance(p: Vector, b: &Aabb) -> f64 {
+pub(super) fn point_aabb_distance(p: Vector, b: &Aabb) -> f64 {
     let dx = (b.mins.x - p.x).max(p.x - b.maxs.x).max(0.0);
     let dy = (b.mins.y - p.y).max(p.y - b.maxs.y).max(0.0);
     dx.hypot(dy)
@@ -85,6 +88,10 @@ impl World {
             visit.clear();
             clearance = self.near_clearance(&chassis_pose, &mut visit);
         }
+        if !self.movers.is_empty() {
+            // The near set holds the fixed targets only; the movers are measured every step.
+            clearance = self.mover_clearance(&chassis_pose, clearance, &mut visit);
+        }
         visit.extend(forces.iter().map(|&(i, _)| i));
         visit.extend_from_slice(&self.touching);
         visit.sort_unstable();
@@ -110,11 +117,14 @@ impl World {
                 self.touching.push(i);
             }
             if touching && !target.touching {
+                let passive = target.moving && self.start_speed < PASSIVE_SPEED;
+                self.passive_collisions += u64::from(passive);
                 self.events.push(WorldEvent::CollisionStarted {
                     time: self.time,
                     obstacle: target.obstacle,
                     name: target.name.clone(),
                     force,
+                    passive,
                 });
             } else if !touching && target.touching {
                 self.events.push(WorldEvent::CollisionStopped {
@@ -134,7 +144,7 @@ impl World {
     }
 
     /// The exact chassis–target distance of target `i` (0 when the query fails).
-    fn distance_to(&self, chassis_pose: &Pose, i: usize) -> f64 {
+    pub(super) fn distance_to(&self, chassis_pose: &Pose, i: usize) -> f64 {
         let collider = &self.physics.colliders[self.targets[i].collider];
         parry::query::distance(
             chassis_pose,
@@ -184,8 +194,15 @@ impl World {
     /// `upper` is not finite) plus [`NEAR_MARGIN`] of the chassis, through the broad phase's
     /// BVH.
     fn gather_near(&mut self, centre: Vector, upper: f64) {
-        let filter = QueryFilter::default().exclude_rigid_body(self.chassis);
-        let query = self.physics.query_pipeline_with_filter(filter);
+        let filter = if self.movers.is_empty() {
+            QueryFilter::default()
+        } else {
+            // The movers are measured apart (see `mover_clearance`): the set is of the fixed.
+            QueryFilter::exclude_kinematic()
+        };
+        let query = self
+            .physics
+            .query_pipeline_with_filter(filter.exclude_rigid_body(self.chassis));
         let upper = if upper.is_finite() {
             upper
         } else {

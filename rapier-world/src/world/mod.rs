@@ -1,11 +1,13 @@
-//! The world: a rapier2d pipeline with the robot's chassis, fixed obstacles, the wheel–ground
-//! model of [`crate::drive`], range sensors and collision bookkeeping.
+//! The world: a rapier2d pipeline with the robot's chassis, fixed and moving obstacles, the
+//! wheel–ground model of [`crate::drive`], range sensors and collision bookkeeping.
 //!
 //! This file holds the world's state, its step and its read-outs; the parts live in
-//! [`build`] (construction from a description), [`sensors`] (range scans), [`clearance`]
-//! (contact forces, collision events, clearance) and [`snapshot`] (saving and restoring).
+//! [`build`] (construction from a description), [`movers`] (moving obstacles), [`sensors`]
+//! (range scans), [`clearance`] (contact forces, collision events, clearance) and [`snapshot`]
+//! (saving and restoring).
 mod build;
 mod clearance;
+mod movers;
 mod sensors;
 mod snapshot;
 
@@ -19,6 +21,8 @@ use crate::drive::{ChassisState, Traction, WheelStep, solve_traction};
 use crate::{Chassis, RobotParameters, SensorParams, WallSide, WorldError};
 pub use build::PointPlacement;
 use clearance::NearTargets;
+use movers::Mover;
+pub use movers::{MAX_BOUNCES_PER_STEP, PASSIVE_SPEED};
 pub use sensors::SCAN_TOLERANCE;
 
 /// Distance (m) below which the chassis counts as touching an obstacle (collision events).
@@ -49,6 +53,11 @@ pub enum WorldEvent {
         name: String,
         /// Contact force at that step, N.
         force: f64,
+        /// A passive contact: the obstacle is a moving one and the robot stood still when the
+        /// contact began (its fastest point slower than [`PASSIVE_SPEED`] at the start of the
+        /// step).
+        #[serde(default)]
+        passive: bool,
     },
     /// The chassis stopped touching an obstacle.
     CollisionStopped {
@@ -79,6 +88,9 @@ struct Target {
     collider: ColliderHandle,
     touching: bool,
     peak_force: f64,
+    /// A moving obstacle.
+    #[serde(default)]
+    moving: bool,
 }
 
 /// A top-down world with one differential-drive robot (see the crate docs for the model).
@@ -140,6 +152,23 @@ pub struct World {
     scratch_forces: Vec<(usize, f64)>,
     #[serde(skip)]
     scratch_visit: Vec<usize>,
+    /// The moving obstacles, in description order.
+    #[serde(default)]
+    movers: Vec<Mover>,
+    /// Whether the movers move ([`World::set_obstacle_motion`]).
+    #[serde(default = "motion_default")]
+    motion_enabled: bool,
+    /// Collision starts with a mover while the robot stood still.
+    #[serde(default)]
+    passive_collisions: u64,
+    /// The chassis' fastest point speed at the start of the last step, m/s (kept only with
+    /// movers: the passive-contact rule).
+    #[serde(default)]
+    start_speed: f64,
+}
+
+fn motion_default() -> bool {
+    true
 }
 
 impl std::fmt::Debug for World {
@@ -204,6 +233,10 @@ impl Clone for World {
             touching: self.touching.clone(),
             scratch_forces: Vec::new(),
             scratch_visit: Vec::new(),
+            movers: self.movers.clone(),
+            motion_enabled: self.motion_enabled,
+            passive_collisions: self.passive_collisions,
+            start_speed: self.start_speed,
         }
     }
 }
@@ -231,9 +264,10 @@ impl World {
     /// One step: (1) the traction forces of [`crate::drive`] are solved against the predicted
     /// end-of-step heading and applied with `add_force_at_point` at the two wheel contact
     /// points (user forces persist in rapier, so they are reset first); (2) the wheel states
-    /// advance by eq. 11; (3) rapier steps (contacts, CCD); (4) contact forces, collision
-    /// events and clearance are updated, and the range sensors scan if a scan is due
-    /// ([`SensorParams::rate`]).
+    /// advance by eq. 11; (3) the moving obstacles' next positions are set from their motion
+    /// (bounces included, see the crate docs); (4) rapier steps (contacts, CCD); (5) contact
+    /// forces, collision events and clearance are updated, and the range sensors scan if a
+    /// scan is due ([`SensorParams::rate`]).
     pub fn step(&mut self, u_r: f64, u_l: f64, dt: f64) -> Result<(), WorldError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(WorldError::TimeStep(dt));
@@ -249,6 +283,10 @@ impl World {
         let rot = *body.rotation();
         let vel = body.linvel();
         let omega = body.angvel();
+        if !self.movers.is_empty() {
+            self.start_speed =
+                vel.length() + omega.abs() * self.chassis_description.bounding_radius();
+        }
         let lateral_axis = Vector::new(-rot.im, rot.re);
         let heading = Vector::new(rot.re, rot.im);
         let arm_r = -p.l * lateral_axis; // right wheel contact point, relative to the centre
@@ -337,6 +375,9 @@ impl World {
         self.wheel_speeds = new_speeds;
         self.traction = traction;
 
+        if !self.movers.is_empty() {
+            self.advance_movers(dt);
+        }
         self.physics.integration_parameters.dt = dt;
         self.physics.step();
 

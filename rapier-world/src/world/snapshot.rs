@@ -15,7 +15,8 @@ pub const SNAPSHOT_MAGIC: [u8; 8] = *b"RWORLD01";
 
 impl World {
     /// The whole world as bytes (MessagePack, after [`SNAPSHOT_MAGIC`]): every physics set,
-    /// the wheel states, sensors, noise generator and contact bookkeeping. [`World::restore`]
+    /// the wheel states, sensors, noise generator, contact bookkeeping and the moving
+    /// obstacles' motion states (legs, waypoint clocks, random-walk generators). [`World::restore`]
     /// reads it back into a world that continues bit for bit.
     pub fn snapshot(&self) -> Result<Vec<u8>, WorldError> {
         let mut bytes = SNAPSHOT_MAGIC.to_vec();
@@ -53,11 +54,12 @@ impl World {
                 .targets
                 .iter()
                 .all(|t| world.physics.colliders.get(t.collider).is_some())
+            && world.movers.iter().all(|m| m.consistent(&world))
             && world.ranges.len() == world.ray_angles.len()
             && world.exact_ranges.len() == world.ray_angles.len();
         if !consistent {
             return Err(WorldError::Snapshot(
-                "inconsistent world snapshot (missing bodies, colliders or rays)".into(),
+                "inconsistent world snapshot (missing bodies, colliders, movers or rays)".into(),
             ));
         }
         Ok(world)

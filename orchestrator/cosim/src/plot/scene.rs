@@ -185,6 +185,7 @@ mod tests {
             name: None,
             center: [1.0, 1.0],
             radius: 0.5,
+            motion: None,
         };
         assert!((obstacle_distance(&c, [4.0, 5.0]) - 4.5).abs() < 1e-12);
         // A unit square rotated by 45°: its corner is at distance √2/2 from the centre on x.
@@ -193,6 +194,7 @@ mod tests {
             center: [0.0, 0.0],
             half_extents: [0.5, 0.5],
             angle: std::f64::consts::FRAC_PI_4,
+            motion: None,
         };
         let corner = 0.5 * std::f64::consts::SQRT_2;
         assert!((obstacle_distance(&b, [2.0, 0.0]) - (2.0 - corner)).abs() < 1e-12);
@@ -200,6 +202,7 @@ mod tests {
         let t = Obstacle::Polygon {
             name: None,
             vertices: vec![[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]],
+            motion: None,
         };
         // Nearest point of the hypotenuse x + y = 2 from (2, 2): distance √2.
         assert!((obstacle_distance(&t, [2.0, 2.0]) - std::f64::consts::SQRT_2).abs() < 1e-12);
@@ -214,6 +217,7 @@ mod tests {
                 name: None,
                 center: [0.0, 0.0],
                 radius: 1.0,
+                motion: None,
             }],
             arena: None,
             chassis_radius: 0.5,

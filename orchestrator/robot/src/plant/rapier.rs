@@ -8,7 +8,9 @@
 //! centre position (x, y): the quantities of the paper's eq. 5 and 14.
 //!
 //! Collision-start events are counted as they are raised; the first one is kept (time and
-//! obstacle name) for the run summary. The range readings are exposed through
+//! obstacle name) for the run summary. In a world with moving obstacles the summary also has
+//! the world's count of passive collisions (a mover touched the robot standing still,
+//! [`World::passive_collisions`]). The range readings are exposed through
 //! [`Plant::sensing`] for the obstacle-avoidance layer ([`fopid_navigation::avoidance`]): the world's
 //! last scan (cast at `[world.sensors] rate`, 20 Hz by default, and held in between) with the
 //! pose it was cast from.
@@ -146,6 +148,8 @@ impl Plant for RapierRobot {
     fn contacts(&self) -> Option<ContactSummary> {
         Some(ContactSummary {
             collisions: self.collisions,
+            passive_collisions: (self.world.moving_obstacle_count() > 0)
+                .then(|| self.world.passive_collisions()),
             first_collision: self.first_collision.clone(),
             min_clearance: self.world.min_clearance(),
         })

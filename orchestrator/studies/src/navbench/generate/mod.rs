@@ -396,29 +396,35 @@ impl Draft {
             .obstacles
             .into_iter()
             .map(|o| match o {
+                // The tiers generate fixed obstacles only (no `motion`).
                 Obstacle::Circle {
                     name,
                     center,
                     radius,
+                    ..
                 } => Obstacle::Circle {
                     name,
                     center: t.point(center, w, h),
                     radius,
+                    motion: None,
                 },
                 Obstacle::Box {
                     name,
                     center,
                     half_extents,
                     angle,
+                    ..
                 } => Obstacle::Box {
                     name,
                     center: t.point(center, w, h),
                     half_extents,
                     angle: normal_box_angle(t.angle(angle)),
+                    motion: None,
                 },
-                Obstacle::Polygon { name, vertices } => Obstacle::Polygon {
+                Obstacle::Polygon { name, vertices, .. } => Obstacle::Polygon {
                     name,
                     vertices: vertices.into_iter().map(|v| t.point(v, w, h)).collect(),
+                    motion: None,
                 },
             })
             .collect();

@@ -388,6 +388,7 @@ fn mixed_obstacle(rng: &mut ChaCha8Rng, center: [f64; 2], s: f64) -> (Obstacle, 
                 Obstacle::Polygon {
                     name: None,
                     vertices: convex_polygon(rng, center, r, n),
+                    motion: None,
                 },
                 r,
             )
