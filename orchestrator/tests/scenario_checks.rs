@@ -254,8 +254,8 @@ fn an_implausible_wheel_radius_or_mass_warns_and_runs() {
 
 /// docs/scenarios.md gives `switch_radius` = 0.2 m, `slow_radius` = 0.5 m and `stop_radius` =
 /// 0.01 m as the defaults: a table without them loads with those values (the `bending`
-/// built-in with the three lines removed is the built-in itself); `cruise_speed` stays
-/// required, and its absence is named.
+/// built-in with the three lines removed is the built-in itself). `cruise_speed` defaults to
+/// the built-ins' 0.25 m/s (docs/scenarios.md), so without it too the table is the built-in's.
 #[test]
 fn the_waypoint_radii_default_to_the_documented_values() {
     let bending = builtin("bending").unwrap().toml;
@@ -293,12 +293,13 @@ fn the_waypoint_radii_default_to_the_documented_values() {
         "`switch_radius` = 0.2 m",
         "`slow_radius` = 0.5 m",
         "`stop_radius` = 0.01 m",
+        "`cruise_speed` = 0.25 m/s",
     ] {
         assert!(docs.contains(stated), "docs/scenarios.md lacks {stated:?}");
     }
-    let e = load_error(&stripped.replace("cruise_speed = 0.25\n", ""));
-    assert!(e.contains("missing field `cruise_speed`"), "{e}");
-    assert!(e.contains("reference"), "{e}");
+    let no_speed = stripped.replace("cruise_speed = 0.25\n", "");
+    assert_eq!(no_speed.lines().count(), stripped.lines().count() - 1);
+    assert_eq!(s, Scenario::from_toml(&no_speed, "t").unwrap());
 }
 
 /// The rapier plant with no `[world]` has no obstacles and no walls: the run says so instead

@@ -9,6 +9,7 @@
 //! one is not, so that no test file is silently left out of the build.
 mod common;
 mod cost;
+mod first_hour;
 mod grip;
 mod help_text;
 mod loop_robustness;

@@ -72,7 +72,8 @@ pub enum ReferenceSpec {
     Waypoints {
         /// The targets [x, y] in m, visited in order; the last one is where the robot stops.
         waypoints: Vec<[f64; 2]>,
-        /// Speed on the way, m/s.
+        /// Speed on the way, m/s (default [`DEFAULT_CRUISE_SPEED`]).
+        #[serde(default = "default_cruise_speed")]
         cruise_speed: f64,
         /// A waypoint (not the last) is passed when the robot is closer than this, m
         /// (default [`DEFAULT_SWITCH_RADIUS`]).
@@ -87,6 +88,16 @@ pub enum ReferenceSpec {
         #[serde(default = "default_stop_radius")]
         stop_radius: f64,
     },
+}
+
+/// `cruise_speed` of `[reference.waypoints]` when the table leaves it out, m/s: the speed
+/// every built-in waypoint scenario uses (and the paper's v_d of eq. 29–30). A run reaches
+/// its goal only if `duration` leaves time for the path at this speed (and at the speed the
+/// loop actually holds: with the P-only start gains, Kp = 1, the paper's robot cruises at
+/// 2b₁/(2b₁ − a₁) ≈ 38 % of it; docs/scenarios.md).
+pub const DEFAULT_CRUISE_SPEED: f64 = 0.25;
+fn default_cruise_speed() -> f64 {
+    DEFAULT_CRUISE_SPEED
 }
 
 /// `switch_radius` of `[reference.waypoints]` when the table leaves it out, m: the radius
