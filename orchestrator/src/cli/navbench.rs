@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! fopid navbench --out DIR [--worlds N] [--seed SEED] [--tiers T,...] [--classes disc,box]
-//!                [--modes sensed,known] [--threads N]
+//!                [--modes sensed,known] [--cruise-speed M_PER_S] [--noise] [--threads N]
 //! ```
 //!
 //! Generates N worlds per tier and robot class, writes every run's scenario to `DIR/worlds/`
@@ -17,7 +17,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use fopid_navigation::MapSource;
 use fopid_studies::navbench::{
-    self, NavbenchReport, NavbenchRequest, Progress, RobotClass, Tier, report,
+    self, NavbenchReport, NavbenchRequest, Progress, RobotClass, SensorNoise, Tier, report,
 };
 
 use super::choices::MapSourceChoice;
@@ -31,7 +31,7 @@ pub struct NavbenchArgs {
           value_parser = clap::value_parser!(u64).range(1..=10_000))]
     pub worlds: u64,
     /// Seed of the random streams. Here: the world generator's (the same seed gives the same
-    /// worlds).
+    /// worlds) and, with --noise, each world's sensor noise.
     #[arg(long, value_name = "SEED", default_value_t = 0)]
     pub seed: u64,
     /// Tiers, comma-separated.
@@ -50,6 +50,11 @@ pub struct NavbenchArgs {
     /// template's 0.25).
     #[arg(long, value_name = "M_PER_S")]
     pub cruise_speed: Option<f64>,
+    /// Noisy range sensors in every run: Gaussian noise of σ = 0.03 m, 2 % dropouts (no
+    /// return) and 1 % spurious returns (uniform below the true range) per ray and scan, seeded
+    /// per world (default: exact sensors).
+    #[arg(long)]
+    pub noise: bool,
     /// Worker threads (0 = one per core). Does not change the worlds or the runs.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
@@ -69,6 +74,7 @@ impl NavbenchArgs {
             tiers: self.tiers.clone(),
             threads: self.threads,
             cruise_speed: self.cruise_speed,
+            noise: self.noise.then_some(SensorNoise::NOISY),
         };
         request.validate()?;
         Ok(request)
@@ -178,6 +184,9 @@ pub fn print_summary(report: &NavbenchReport) {
         report.request.seed,
         report.run_seconds
     );
+    if let Some(noise) = report.request.noise {
+        println!("noisy range sensors: {noise}, seeded per world");
+    }
     println!(
         "{:<5} {:<6} {:>17} {:>14} {:>10} {:>11} {:>11}",
         "class",

@@ -12,6 +12,7 @@
 mod command_line;
 mod generator;
 mod labels;
+mod noise;
 mod report_figures;
 mod scenarios;
 

@@ -34,6 +34,7 @@ fn report_figures_match_hand_counts() {
         seed: 4,
         threads: 1,
         cruise_speed: None,
+        noise: None,
     };
     let ws = navbench::generate_worlds(&request, &|_| {}).unwrap();
     assert_eq!(ws.len(), 4);

@@ -21,6 +21,11 @@
 //! 0.42 m disc chassis, 4 m sensor range, safety margin 0.1 m); `box`, a 0.51 × 0.43 m box
 //! robot (17 kg, wheel radius 0.098 m, track 0.37 m, 3.5 m sensor range, margin 0.05 m), read
 //! from the built-in scenario [`BOX_TEMPLATE`]. Both have 72 rays all round.
+//!
+//! The sensors are exact by default; with [`NavbenchRequest::noise`] (`fopid navbench
+//! --noise`: [`SensorNoise::NOISY`], σ = [`NOISE_STD`], [`NOISE_DROPOUT`] dropouts and
+//! [`NOISE_SPURIOUS`] spurious returns per ray and scan) every run's sensors carry that noise,
+//! seeded per world ([`noise_seed`]), so a noisy benchmark is as reproducible as an exact one.
 pub mod difficulty;
 pub mod generate;
 pub mod report;
@@ -64,6 +69,75 @@ pub const RECORD_INTERVAL: f64 = 0.1;
 /// Range rays of both classes: 72, every 5° (field of view 2π·71/72, as the built-ins' 36 rays
 /// over 2π·35/36: the first and last ray 5° apart, not on top of each other).
 pub const RAYS: usize = 72;
+
+/// σ of the noisy variant's Gaussian range noise, m (`fopid navbench --noise`).
+pub const NOISE_STD: f64 = 0.03;
+
+/// Probability per ray and scan of a dropout (no return) in the noisy variant.
+pub const NOISE_DROPOUT: f64 = 0.02;
+
+/// Probability per ray and scan of a spurious return in the noisy variant.
+pub const NOISE_SPURIOUS: f64 = 0.01;
+
+/// Range sensor noise of every run (the model of `[world.sensors]`: Gaussian σ, dropouts,
+/// spurious returns; `rapier-world`'s sensors module).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SensorNoise {
+    /// σ of the Gaussian noise of a true reading, m (`noise_std`).
+    pub std: f64,
+    /// Probability per ray and scan of no return (`dropout`).
+    pub dropout: f64,
+    /// Probability per ray and scan of a spurious return (`spurious`).
+    pub spurious: f64,
+}
+
+impl SensorNoise {
+    /// The noisy variant: [`NOISE_STD`], [`NOISE_DROPOUT`], [`NOISE_SPURIOUS`].
+    pub const NOISY: SensorNoise = SensorNoise {
+        std: NOISE_STD,
+        dropout: NOISE_DROPOUT,
+        spurious: NOISE_SPURIOUS,
+    };
+
+    /// The noise of `sensors`, if any is on.
+    pub fn of(sensors: &SensorParams) -> Option<SensorNoise> {
+        let noise = SensorNoise {
+            std: sensors.noise_std,
+            dropout: sensors.dropout,
+            spurious: sensors.spurious,
+        };
+        (noise.std > 0.0 || noise.dropout > 0.0 || noise.spurious > 0.0).then_some(noise)
+    }
+
+    /// `sensors` with this noise.
+    pub fn apply(self, sensors: SensorParams) -> SensorParams {
+        SensorParams {
+            noise_std: self.std,
+            dropout: self.dropout,
+            spurious: self.spurious,
+            ..sensors
+        }
+    }
+}
+
+impl std::fmt::Display for SensorNoise {
+    /// E.g. `σ = 0.03 m, 2 % dropouts, 1 % spurious returns per ray and scan`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "σ = {} m, {} % dropouts, {} % spurious returns per ray and scan",
+            self.std,
+            100.0 * self.dropout,
+            100.0 * self.spurious
+        )
+    }
+}
+
+/// The seed of `world`'s sensor noise: the benchmark seed XOR the world's generator stream
+/// (class, tier and index), so every world has its own reproducible noise.
+pub fn noise_seed(world: &GeneratedWorld) -> u64 {
+    world.seed ^ generate::stream(world.class, world.tier, world.index)
+}
 
 /// A tier of worlds (see [`generate`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -240,10 +314,14 @@ pub struct NavbenchRequest {
     pub threads: usize,
     /// Cruise speed of every run, m/s, in (0, [`TOP_SPEED`]] (`None`: the template's).
     pub cruise_speed: Option<f64>,
+    /// Range sensor noise of every run (`None`: exact sensors; left out of the JSON then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise: Option<SensorNoise>,
 }
 
 impl Default for NavbenchRequest {
-    /// 35 worlds per tier (210 per class), both classes, both modes, every tier, seed 0.
+    /// 35 worlds per tier (210 per class), both classes, both modes, every tier, seed 0,
+    /// exact sensors.
     fn default() -> Self {
         NavbenchRequest {
             worlds_per_tier: 35,
@@ -253,15 +331,21 @@ impl Default for NavbenchRequest {
             tiers: Tier::ALL.to_vec(),
             threads: 0,
             cruise_speed: None,
+            noise: None,
         }
     }
 }
 
 impl NavbenchRequest {
     /// Check the request: at least one world, class, mode and tier, none given twice; a
-    /// cruise speed in (0, [`TOP_SPEED`]].
+    /// cruise speed in (0, [`TOP_SPEED`]]; noise the sensors accept (σ ≥ 0, rates in [0, 1)).
     pub fn validate(&self) -> Result<(), NavbenchError> {
         let bad = |m: String| Err(NavbenchError::Request(m));
+        if let Some(noise) = self.noise
+            && let Err(e) = noise.apply(SensorParams::default()).validate()
+        {
+            return bad(format!("sensor noise: {e}"));
+        }
         if let Some(v) = self.cruise_speed
             && !(v > 0.0 && v <= TOP_SPEED)
         {
@@ -336,7 +420,8 @@ pub fn template() -> Result<Scenario, NavbenchError> {
     Scenario::load(TEMPLATE).map_err(|e| NavbenchError::Template(e.to_string()))
 }
 
-/// The template with the request's cruise speed, if it sets one.
+/// The template with the request's cruise speed, if it sets one, and its sensor noise, if
+/// any, in the template's `[world.sensors]` (where [`scenario_for`] takes it from).
 pub fn template_for(request: &NavbenchRequest) -> Result<Scenario, NavbenchError> {
     let mut t = template()?;
     if let (Some(v), ReferenceSpec::Waypoints { cruise_speed, .. }) =
@@ -344,7 +429,31 @@ pub fn template_for(request: &NavbenchRequest) -> Result<Scenario, NavbenchError
     {
         *cruise_speed = v;
     }
+    if let Some(noise) = request.noise {
+        let world = t
+            .world
+            .as_mut()
+            .ok_or_else(|| NavbenchError::Template("has no [world] table".into()))?;
+        world.sensors = noise.apply(world.sensors);
+    }
     Ok(t)
+}
+
+/// The sensors of a run of `world`: its class's, with the noise of the template's
+/// `[world.sensors]` and [`noise_seed`] when any is on (else the class's sensors unchanged).
+pub fn sensors_for(world: &GeneratedWorld, template: &Scenario) -> SensorParams {
+    let sensors = world.class.sensors();
+    match template
+        .world
+        .as_ref()
+        .and_then(|w| SensorNoise::of(&w.sensors))
+    {
+        Some(noise) => SensorParams {
+            seed: noise_seed(world),
+            ..noise.apply(sensors)
+        },
+        None => sensors,
+    }
 }
 
 /// The cruise speed of the template's waypoint reference, m/s.
@@ -447,7 +556,7 @@ pub fn scenario_for(
     s.world = Some(Environment {
         arena: Some(world.arena),
         obstacles: world.obstacles.clone(),
-        sensors: world.class.sensors(),
+        sensors: sensors_for(world, template),
         mu: ground.mu,
         g: ground.g,
         chassis: world.class.chassis(),

@@ -351,6 +351,13 @@ pub fn markdown(report: &NavbenchReport) -> String {
         report.generation_seconds,
         report.run_seconds
     );
+    if let Some(noise) = r.noise {
+        let _ = writeln!(
+            s,
+            "Noisy range sensors: {noise} (`[world.sensors]` noise_std, dropout, spurious), \
+             seeded per world.\n"
+        );
+    }
     let _ = writeln!(s, "## Overall\n");
     let _ = writeln!(
         s,

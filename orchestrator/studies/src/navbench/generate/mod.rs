@@ -262,7 +262,7 @@ fn difficulty_of(
 }
 
 /// The random stream of world `index` of (class, tier).
-fn stream(class: RobotClass, tier: Tier, index: usize) -> u64 {
+pub(crate) fn stream(class: RobotClass, tier: Tier, index: usize) -> u64 {
     ((class as u64) << 56) | ((tier as u64) << 48) | index as u64
 }
 
