@@ -31,6 +31,9 @@ enum Command {
     Simulate(cli::simulate::SimulateArgs),
     /// List the built-in scenarios.
     Scenarios(cli::scenarios::ScenariosArgs),
+    /// Validate a scenario without running it and print it as a run uses it, every default
+    /// filled in (TOML); --defaults prints the table of every default.
+    Check(cli::check::CheckArgs),
     /// Tune the ten FOPID gains of a scenario by PSO; writes gains.toml, convergence.csv,
     /// checkpoint.json and summary.json.
     Tune(cli::tune::TuneArgs),
@@ -64,6 +67,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Ssp(args)) => cli::ssp::run(args),
         Some(Command::Simulate(args)) => cli::simulate::run(args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(args),
+        Some(Command::Check(args)) => cli::check::run(args),
         Some(Command::Tune(args)) => cli::tune::run(args),
         Some(Command::Plot(args)) => cli::plot::run(args),
         Some(Command::Reproduce(args)) => cli::reproduce::run(args),

@@ -1,5 +1,6 @@
 //! The parts of one closed robot loop, below any master: the [`scenario`] (TOML, read by
-//! [`toml_input`]) with its [`pso_settings`], the [`reference`] (paper eq. 18–21, 29–30), the
+//! [`toml_input`]; its defaults and resolved form: [`scenario_defaults`]) with its
+//! [`pso_settings`], the [`reference`] (paper eq. 18–21, 29–30), the
 //! [`reference_layer`] (reference → navigator or avoidance), the controller tables of
 //! [`gains`] and the heading loop's default limit from the wheels' [`grip`], the [`cost`] of a
 //! run (eq. 27–28 and the engineers' costs), the [`plant`]s (the paper's model, eq. 5 and 14;
@@ -17,4 +18,5 @@ pub mod pso_settings;
 pub mod reference;
 pub mod reference_layer;
 pub mod scenario;
+pub mod scenario_defaults;
 pub mod toml_input;

@@ -1,4 +1,5 @@
 //! The `fopid` subcommands, one module each.
+pub mod check;
 pub mod choices;
 pub mod main_job;
 pub mod navbench;
