@@ -3,3 +3,4 @@
 //! while it works.
 mod check;
 mod minimal;
+mod readme;
