@@ -612,6 +612,13 @@ impl SensedGrid {
         self.log_odds[self.geometry.index(i, j)]
     }
 
+    /// Set the log-odds of cell `(i, j)` (clamped): a moving obstacle's marks go back to what
+    /// the cell was believed before it came.
+    pub fn set_log_odds(&mut self, i: usize, j: usize, l: f64) {
+        let k = self.geometry.index(i, j);
+        self.log_odds[k] = l.clamp(self.model.l_min, self.model.l_max);
+    }
+
     /// The belief about cell `(i, j)`.
     pub fn state(&self, i: usize, j: usize) -> CellState {
         let l = self.log_odds(i, j);

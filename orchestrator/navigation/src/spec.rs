@@ -66,6 +66,11 @@ pub struct NavigationSpec {
     /// stop, the box's predicted motion, the check behind a back-off, and the admissibility
     /// check on every command (default true; `false` only to see what they prevent).
     pub safety_check: bool,
+    /// Predict the tracked moving obstacles at constant velocity: in the admissibility check
+    /// (their discs at the same time along the swept motion) and in giving way to them
+    /// (waiting, yielding, replanning around their swept region) (default true; `false` only
+    /// to see what the prediction prevents). Tracking and keeping movers out of the map stay.
+    pub predict_motion: bool,
 }
 
 impl Default for NavigationSpec {
@@ -84,6 +89,7 @@ impl Default for NavigationSpec {
             backoff_distance: 0.3,
             heading_bins: 8,
             safety_check: true,
+            predict_motion: true,
         }
     }
 }
@@ -180,6 +186,12 @@ pub struct NavigationSummary {
     pub safety_vetoes: u64,
     /// Cells observed (free or occupied) times the cell area, m² (sensed map only).
     pub explored_area: Option<f64>,
+    /// Tracks that became moving obstacles (absent from `summary.json` when 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub movers: u64,
+    /// Times the robot began to wait for a moving obstacle (absent when 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub mover_waits: u64,
     /// Why the goal cannot be reached, when the map proves it (`None` otherwise).
     pub unreachable: Option<String>,
     /// Every plan, first to last (in `navigation.json`, not in `summary.json`).
@@ -188,6 +200,10 @@ pub struct NavigationSummary {
     /// The map at the end of the run (in `navigation.json`).
     #[serde(skip)]
     pub final_map: MapCells,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 /// The occupied cells of a map, as `navigation.json` stores them for the XY plot.

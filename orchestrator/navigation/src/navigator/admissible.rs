@@ -26,6 +26,16 @@
 //! freeze it: backing away stays allowed). Every hit point is treated as possibly moving:
 //! only the newest scan's hits are used, never older ones.
 //!
+//! # Moving obstacles
+//! With `predict_motion` on, each confirmed mover ([`crate::tracking`]) is predicted at
+//! constant velocity from its last scan: at the pose of the sweep at time t the footprint
+//! must not come within the same veto distance of its disc at t (its radius grown by
+//! [`PREDICTION_SLACK`] per second predicted, for the velocity's error), wherever the two are
+//! closer than now. A mover that would come that close to the robot standing still is one
+//! that drives into it: no motion avoids it for sure, so then a motion is vetoed only if it
+//! comes closer to the mover than standing does (a yield that keeps farther is its best
+//! effort). Without a confirmed mover the check is the static one, step for step.
+//!
 //! # What the robot does on a veto
 //! It keeps turning but stops driving, if the turn alone is admissible; else it stands, its
 //! heading held. Standing is always allowed: a robot at rest does not move into a static
@@ -47,6 +57,9 @@ pub const SWEEP_STEP: f64 = 0.01;
 pub const VETO_SHARE: f64 = 0.5;
 /// Beyond the footprint's reach, map cells are gathered this far ahead, m.
 const GATHER_SLACK: f64 = 1.0;
+/// How fast a mover's predicted disc grows with the time it is predicted ahead (for the
+/// error of its estimated velocity), m/s.
+pub const PREDICTION_SLACK: f64 = 0.1;
 
 /// The hardest braking the wheels' grip allows (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -237,6 +250,48 @@ impl Navigator {
         sweep_meets(&self.footprint, o, &poses, grow, reach, hits.chain(cells))
     }
 
+    /// The smallest gap between the footprint swept over the motion (v, ω) to its stopping
+    /// horizon and a mover's predicted disc at the same time, among the poses at which the two
+    /// are closer than now: +∞ when none closes in (see the module docs).
+    fn mover_gap(&self, o: &PlantOutputs, v: f64, omega: f64) -> f64 {
+        let horizon = self.braking.horizon(v, omega);
+        let radius = self.footprint.bounding_radius();
+        let poses = sweep(o, v, omega, horizon, radius, SWEEP_STEP);
+        let n = poses.len() as f64;
+        let (s0, c0) = o.theta.sin_cos();
+        let gap_at = |m: &crate::tracking::Track, t: f64, [x, y, s, c]: [f64; 4]| {
+            let p = m.predicted(self.now + t);
+            let (dx, dy) = (p[0] - x, p[1] - y);
+            let slack = PREDICTION_SLACK * (self.now + t - m.time).max(0.0);
+            gap(&self.footprint, dx * c + dy * s, -dx * s + dy * c) - m.radius - slack
+        };
+        let mut worst = f64::INFINITY;
+        for m in self.movers() {
+            let now = gap_at(m, 0.0, [o.x, o.y, s0, c0]);
+            for (k, &pose) in poses.iter().enumerate() {
+                let later = gap_at(m, horizon * (k + 1) as f64 / n, pose);
+                if later < now - 1e-4 {
+                    worst = worst.min(later);
+                }
+            }
+        }
+        worst
+    }
+
+    /// Whether a mover vetoes the motion (v, ω): its predicted disc comes within the veto
+    /// distance of the swept footprint, and closer than it comes to the robot standing (when
+    /// even standing cannot keep clear, the motions that keep farther are its best effort).
+    fn mover_vetoes(&self, o: &PlantOutputs, v: f64, omega: f64) -> bool {
+        let grow = VETO_SHARE * self.safety.safety_margin;
+        let worst = self.mover_gap(o, v, omega);
+        worst < grow && worst < self.mover_gap(o, 0.0, o.omega)
+    }
+
+    /// Whether the static check, or with `movers` a mover, vetoes the motion (v, ω).
+    fn refused(&mut self, o: &PlantOutputs, v: f64, omega: f64, movers: bool) -> bool {
+        self.stopping_sweep_meets(o, v, omega) || (movers && self.mover_vetoes(o, v, omega))
+    }
+
     /// The command made admissible (see the module docs).
     pub(super) fn admit(&mut self, mut command: Command, o: &PlantOutputs) -> Command {
         if !self.spec.safety_check {
@@ -253,11 +308,12 @@ impl Navigator {
         } else {
             o.omega
         };
-        if !self.stopping_sweep_meets(o, v, omega) {
+        let movers = self.predicting();
+        if !self.refused(o, v, omega, movers) {
             return command;
         }
         self.vetoes += 1;
-        if v != 0.0 && !self.stopping_sweep_meets(o, 0.0, omega) {
+        if v != 0.0 && !self.refused(o, 0.0, omega, movers) {
             command.sample.v_d = 0.0;
             command.steering = true;
             return command;

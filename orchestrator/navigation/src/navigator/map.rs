@@ -2,8 +2,9 @@
 //! integrated into; the list of occupied cells; whether a newly occupied cell blocks the
 //! path being followed, and whether the straight segment to the waypoint is clear.
 use super::{ActivePath, Navigator, distance};
-use crate::grid::{OccupancyGrid, SensedGrid, point_segment_distance};
+use crate::grid::{GridGeometry, OccupancyGrid, SensedGrid, point_segment_distance};
 use crate::signals::Sensing;
+use crate::tracking::{Evidence, ScanHit, TrackerScan};
 use rapier_world::{Chassis, Pose};
 
 /// How far beyond the footprint's reach a recovery forgets weakly believed cells, m.
@@ -25,6 +26,49 @@ impl Map {
             Map::Known(g) | Map::Sensed(_, g) => g,
         }
     }
+
+    /// How the tracker reads this map's belief: log-odds on the sensed map (seen free: three
+    /// free rays' worth, `3·l_free`), and on the known map ±[`KNOWN_BELIEF`].
+    pub(super) fn evidence(&self) -> Evidence {
+        match self {
+            Map::Known(_) => Evidence {
+                free_below: -KNOWN_BELIEF,
+                occupied_above: 0.0,
+            },
+            Map::Sensed(s, _) => Evidence {
+                free_below: 3.0 * s.model().l_free,
+                occupied_above: 0.0,
+            },
+        }
+    }
+
+    /// The belief about the cell of index `k`: its log-odds, or ±[`KNOWN_BELIEF`].
+    fn belief(&self, k: usize) -> f64 {
+        match self {
+            Map::Known(g) => {
+                if g.cells()[k] {
+                    KNOWN_BELIEF
+                } else {
+                    -KNOWN_BELIEF
+                }
+            }
+            Map::Sensed(s, _) => {
+                let (i, j) = s.geometry().cell(k);
+                s.log_odds(i, j)
+            }
+        }
+    }
+}
+
+/// The belief the tracker reads from a known map's cells: occupied +this, free −this.
+const KNOWN_BELIEF: f64 = 10.0;
+
+/// The index of the cell a hit at `point` on a ray of direction (c, s) lies in: a point on a
+/// cell boundary counts to the cell beyond it, as [`SensedGrid::integrate_scan`] counts it.
+fn hit_cell(g: &GridGeometry, point: [f64; 2], c: f64, s: f64) -> Option<usize> {
+    let nudge = 1e-6 * g.resolution;
+    g.cell_of([point[0] + c * nudge, point[1] + s * nudge])
+        .map(|(i, j)| g.index(i, j))
 }
 
 /// The indices of the occupied cells, row-major.
@@ -39,17 +83,32 @@ pub(super) fn occupied_indices(grid: &OccupancyGrid) -> Vec<usize> {
 impl Navigator {
     /// Integrate a new scan (sensed map), keep its hit points for the safety check, and flag
     /// a replan when a newly occupied cell blocks the remaining path.
-    pub(super) fn take_scan(&mut self, sensing: &Sensing<'_>) {
+    pub(super) fn take_scan(&mut self, time: f64, sensing: &Sensing<'_>) {
         let pose: Pose = sensing.scan_pose;
         self.hits.clear();
-        for (&r, &a) in sensing.ranges.iter().zip(sensing.ray_angles) {
-            if r < sensing.max_range {
+        let geometry = *self.map.occupancy().geometry();
+        let mut scan_hits = Vec::new();
+        for (ray, (&r, &a)) in sensing.ranges.iter().zip(sensing.ray_angles).enumerate() {
+            if self.hit_filter.is_hit(a, r, sensing.max_range) {
                 let (s, c) = (pose.theta + a).sin_cos();
-                self.hits.push([pose.x + r * c, pose.y + r * s]);
+                let point = [pose.x + r * c, pose.y + r * s];
+                self.hits.push(point);
+                scan_hits.push(ScanHit {
+                    point,
+                    ray,
+                    cell: hit_cell(&geometry, point, c, s),
+                });
             }
         }
+        let scan = TrackerScan::of_sensing(time, sensing, &scan_hits);
+        let map = &self.map;
+        let verdict = self.tracker.update(&scan, |k| map.belief(k));
         if let Map::Sensed(grid, occupancy) = &mut self.map {
-            grid.integrate_scan(pose, sensing.ray_angles, sensing.ranges, sensing.max_range);
+            if verdict.restore.is_empty() && !verdict.moving.contains(&true) {
+                grid.integrate_scan(pose, sensing.ray_angles, sensing.ranges, sensing.max_range);
+            } else {
+                integrate_without_movers(grid, sensing, &scan_hits, &verdict);
+            }
             *occupancy = grid.occupancy();
             self.occupied = occupied_indices(occupancy);
             if let Some(path) = &self.path
@@ -117,6 +176,41 @@ impl Navigator {
             grid.clear_occupied_within(here, reach, weak);
             *occupancy = grid.occupancy();
             self.occupied = occupied_indices(occupancy);
+        }
+    }
+}
+
+/// Integrate a scan with the movers kept out: the cells a new mover had marked go back to
+/// what they were believed before it, and a ray that ends on a mover frees the cells up to a
+/// cell before it without marking its end (it says nothing of what lies behind the mover).
+fn integrate_without_movers(
+    grid: &mut SensedGrid,
+    sensing: &Sensing<'_>,
+    hits: &[ScanHit],
+    verdict: &crate::tracking::ScanVerdict,
+) {
+    let g = *grid.geometry();
+    for &(k, before) in &verdict.restore {
+        let (i, j) = g.cell(k);
+        grid.set_log_odds(i, j, before);
+    }
+    let mut on_mover = vec![false; sensing.ranges.len()];
+    for (h, &moving) in hits.iter().zip(&verdict.moving) {
+        on_mover[h.ray] = moving;
+    }
+    let (mut angles, mut ranges) = (Vec::new(), Vec::new());
+    for ((&a, &r), &m) in sensing.ray_angles.iter().zip(sensing.ranges).zip(&on_mover) {
+        if !m {
+            angles.push(a);
+            ranges.push(r);
+        }
+    }
+    grid.integrate_scan(sensing.scan_pose, &angles, &ranges, sensing.max_range);
+    for ((&a, &r), &m) in sensing.ray_angles.iter().zip(sensing.ranges).zip(&on_mover) {
+        if m {
+            // A reading at its own maximum range is a free ray of that length.
+            let free = (r - g.resolution).max(0.0);
+            grid.integrate_scan(sensing.scan_pose, &[a], &[free], free);
         }
     }
 }

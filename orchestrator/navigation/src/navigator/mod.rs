@@ -58,8 +58,16 @@
 //!    too close to an obstacle) is not a proof: it triggers recoveries, and only a robot
 //!    still stuck after 3, with no way back along its trail, is reported.
 //! 8. **Admissibility.** Every command passes [`admissible`]'s check before it leaves.
+//! 9. **Movers.** Each scan also feeds the [`Tracker`] (clusters, tracks, movers:
+//!    [`crate::tracking`]); a mover's hits are kept out of the sensed map, and the known map
+//!    holds the fixed obstacles only. With `predict_motion` on, the robot gives way to the
+//!    movers predicted at constant velocity ([`give_way`]: it waits, yields, and replans
+//!    around a mover's swept region after a long wait), and the admissibility check predicts
+//!    them over the stopping horizon. Without a confirmed mover (every static world) nothing
+//!    of this changes a command.
 mod admissible;
 mod follow;
+mod give_way;
 mod map;
 mod planning;
 mod recovery;
@@ -73,12 +81,16 @@ use crate::grid::{GridGeometry, OccupancyGrid, Rect, SensedGrid};
 use crate::planner::{BoxShape, ClearanceCost};
 use crate::signals::{PlantOutputs, ReferenceSample, Sensing, wrap_angle};
 use crate::spec::{MapCells, MapSource, NavigationSpec, NavigationSummary, PlanRecord};
+use crate::tracking::Tracker;
 use follow::ActivePath;
 use map::{Map, occupied_indices};
 use rapier_world::{Chassis, WorldDescription};
 use recovery::Recovery;
 
-pub use admissible::{Braking, MIN_TURN_RATE, REACTION_TIME, SWEEP_STEP, TURN_TOLERANCE};
+pub use admissible::{
+    Braking, MIN_TURN_RATE, PREDICTION_SLACK, REACTION_TIME, SWEEP_STEP, TURN_TOLERANCE,
+};
+pub use give_way::{SWEPT_HORIZON, WAIT_TIMEOUT, WAY_HORIZON, YIELD_HORIZON};
 pub use retrace::{RETRACE_STRIDE, RETRACE_TRIES, TRAIL_SPACING};
 
 /// Speed of a back-off, m/s.
@@ -140,6 +152,17 @@ pub struct Navigator {
     travelled: f64,
     trail: Vec<rapier_world::Pose>,
     hits: Vec<[f64; 2]>,
+    /// Which readings are hits (the sensor's spec).
+    hit_filter: crate::grid::HitFilter,
+    /// The moving obstacles tracked in the scans.
+    tracker: Tracker,
+    /// t_n of the current command, s.
+    now: f64,
+    /// Since when the robot waits for a mover to pass, s.
+    waiting_since: Option<f64>,
+    /// A plan around the movers' swept region: until when it holds, s, and the cells.
+    avoiding: Option<(f64, Vec<usize>)>,
+    mover_waits: u64,
     braking: Braking,
     near_cells: admissible::NearCells,
     vetoes: u64,
@@ -192,6 +215,17 @@ pub fn map_rect(world: &WorldDescription, waypoints: &[[f64; 2]]) -> Rect {
     }
 }
 
+/// The world with its fixed obstacles only: the known map is the static world (a moving
+/// obstacle is tracked in the scans, not mapped where it started).
+fn without_movers(world: &WorldDescription) -> std::borrow::Cow<'_, WorldDescription> {
+    if world.obstacles.iter().all(|o| o.motion().is_none()) {
+        return std::borrow::Cow::Borrowed(world);
+    }
+    let mut fixed = world.clone();
+    fixed.obstacles.retain(|o| o.motion().is_none());
+    std::borrow::Cow::Owned(fixed)
+}
+
 /// The bearing from `from` to `to`, rad.
 pub(super) fn bearing(from: [f64; 2], to: [f64; 2]) -> f64 {
     (to[1] - from[1]).atan2(to[0] - from[0])
@@ -218,7 +252,7 @@ impl Navigator {
         let geometry = GridGeometry::new(rect, spec.resolution)?;
         let map = match spec.map {
             MapSource::Known => Map::Known(OccupancyGrid::from_world(
-                world,
+                &without_movers(world),
                 Some(rect),
                 spec.resolution,
             )?),
@@ -227,7 +261,7 @@ impl Navigator {
                     return Err(NavigatorError::NoSensors);
                 }
                 Map::Sensed(
-                    SensedGrid::new(geometry, Default::default()),
+                    SensedGrid::new(geometry, crate::grid::LogOdds::for_sensors(&world.sensors)),
                     OccupancyGrid::empty(geometry),
                 )
             }
@@ -246,6 +280,7 @@ impl Navigator {
             Chassis::Disc { .. } => None,
         };
         let occupied = occupied_indices(map.occupancy());
+        let tracker = Tracker::new(map.evidence());
         Ok(Navigator {
             cost: ClearanceCost {
                 weight: spec.inflation_weight,
@@ -279,6 +314,12 @@ impl Navigator {
             travelled: 0.0,
             trail: Vec::new(),
             hits: Vec::new(),
+            hit_filter: crate::grid::HitFilter::for_sensors(&world.sensors, world.chassis),
+            tracker,
+            now: 0.0,
+            waiting_since: None,
+            avoiding: None,
+            mover_waits: 0,
             braking: Braking::of_world(world),
             near_cells: Default::default(),
             vetoes: 0,
@@ -298,6 +339,11 @@ impl Navigator {
     /// The current map (planning occupancy: occupied cells; unknown cells are free).
     pub fn occupancy(&self) -> &OccupancyGrid {
         self.map.occupancy()
+    }
+
+    /// The tracks of moving obstacles (and of clusters that may be ones), newest scan's.
+    pub fn tracks(&self) -> &[crate::tracking::Track] {
+        self.tracker.tracks()
     }
 
     /// The path being followed, if any (the direct segment is not stored).
@@ -321,6 +367,8 @@ impl Navigator {
             replans: self.replans,
             recoveries: self.recoveries,
             safety_vetoes: self.vetoes,
+            movers: self.tracker.movers_seen(),
+            mover_waits: self.mover_waits,
             explored_area,
             unreachable: self.unreachable.clone(),
             plans: self.plans.clone(),
@@ -351,6 +399,7 @@ impl Navigator {
         sensing: Option<&Sensing<'_>>,
     ) -> Command {
         self.stopping = false;
+        self.now = time;
         let here = [o.x, o.y];
         if let Some(last) = self.last_position {
             self.travelled += distance(last, here);
@@ -368,6 +417,7 @@ impl Navigator {
             let tick = self.take_news(time, sensing);
             self.steer(time, base, o, tick)
         };
+        let c = self.give_way(time, c, base, o);
         let c = self.admit(c, o);
         if !self.stopping {
             self.hold = None;
@@ -383,7 +433,7 @@ impl Navigator {
             && self.last_scan != Some(s.scan_index)
         {
             self.last_scan = Some(s.scan_index);
-            self.take_scan(s);
+            self.take_scan(time, s);
             tick = true;
         }
         if tick {
@@ -419,7 +469,7 @@ impl Navigator {
         }
         if tick {
             let was_direct = self.direct;
-            self.direct = self.direct_clear(here, target);
+            self.direct = self.direct_clear(here, target) && !self.avoiding_movers(time);
             if self.direct && !was_direct {
                 if self.first_length.is_none() {
                     self.record_plan(time, "start", &[here, target], distance(here, target));

@@ -19,7 +19,7 @@ impl Navigator {
         reason: &'static str,
     ) {
         self.last_plan = time;
-        let grid = self.map.occupancy().clone();
+        let grid = self.planning_grid();
         let result = self.plan_on(&grid, o, target);
         match result {
             Ok(path) => self.adopt(time, reason, path, &grid),
@@ -71,7 +71,13 @@ impl Navigator {
     }
 
     /// Follow `path`, planned on `grid`, from now on.
-    fn adopt(&mut self, time: f64, reason: &'static str, path: PlannedPath, grid: &OccupancyGrid) {
+    pub(super) fn adopt(
+        &mut self,
+        time: f64,
+        reason: &'static str,
+        path: PlannedPath,
+        grid: &OccupancyGrid,
+    ) {
         self.verifying_unreachable = false;
         self.stuck = 0;
         self.record_plan(time, reason, &path.points, path.length);
