@@ -9,8 +9,10 @@
 //! - [`SensedGrid`]: log-odds occupancy built from range rays (occupancy grid mapping with an
 //!   inverse sensor model: cells a ray passes through get `l_free`, the cell of its end point
 //!   `l_occ`, clamped). Unknown cells count as free in [`SensedGrid::occupancy`] ("optimistic"
-//!   planning).
-use rapier_world::{Arena, Obstacle, Pose, WorldDescription};
+//!   planning). A cell is believed occupied above [`LogOdds::occupied_above`]: one hit for
+//!   an exact sensor, a second, confirming hit for one that makes spurious returns
+//!   ([`LogOdds::for_sensors`]).
+use rapier_world::{Arena, Chassis, Obstacle, Pose, SensorParams, WorldDescription};
 use thiserror::Error;
 
 /// A ray frees a believed-occupied cell it passes through only within this fraction of a cell
@@ -477,6 +479,13 @@ impl OccupancyGrid {
 /// (p = 0.5) and the sum is clamped to ±3.5 (p ≈ 0.03 … 0.97) so the map can still change.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LogOdds {
+    /// A cell is believed occupied when its log-odds exceed this: for planning
+    /// ([`SensedGrid::occupancy`]) and for the rule that only a ray near its centre frees it
+    /// ([`SensedGrid::integrate_scan`]). 0 by default: one hit suffices.
+    pub occupied_above: f64,
+    /// A reading within this of the sensor's maximum range is taken as no return, m: the ray
+    /// is free up to `max_range − no_return_margin` and marks no hit. 0 by default.
+    pub no_return_margin: f64,
     /// Added to the cell where a ray ends on an obstacle.
     pub l_occ: f64,
     /// Added to each cell a ray passes through.
@@ -488,9 +497,12 @@ pub struct LogOdds {
 }
 
 impl Default for LogOdds {
-    /// `l_occ = 0.85`, `l_free = −0.4`, clamp ±3.5.
+    /// `l_occ = 0.85`, `l_free = −0.4`, clamp ±3.5; a cell is occupied above 0, a reading
+    /// below `max_range` is a hit.
     fn default() -> Self {
         LogOdds {
+            occupied_above: 0.0,
+            no_return_margin: 0.0,
             l_occ: 0.85,
             l_free: -0.4,
             l_min: -3.5,
@@ -499,14 +511,92 @@ impl Default for LogOdds {
     }
 }
 
+/// Standard deviations of the range noise within which a reading near the maximum range is
+/// taken as no return ([`LogOdds::for_sensors`]).
+pub const NO_RETURN_SIGMAS: f64 = 5.0;
+
+impl LogOdds {
+    /// The model for a range sensor's spec (the default for exact sensors):
+    /// - with Gaussian noise σ (`noise_std > 0`) a ray that hits nothing reads max_range + σz,
+    ///   clamped, so half of those readings fall below max_range and would be hits on a ring
+    ///   around the robot; a reading within [`NO_RETURN_SIGMAS`] σ of max_range is taken as no
+    ///   return (`no_return_margin = 5σ`; a miss reads below that with probability 3·10⁻⁷);
+    /// - with spurious returns (`spurious > 0`: a reading anywhere short of the true range) a
+    ///   cell is believed occupied only above one hit's evidence (`occupied_above = l_occ`),
+    ///   so it takes a second hit that no free ray has cancelled. A spurious return lands in
+    ///   a free cell along its ray; before a second one lands in the same cell, rays passing
+    ///   anywhere through it free it again, as they free an unknown cell (the near-centre
+    ///   rule guards believed cells only). A real surface is hit again by the next scan.
+    ///
+    /// Dropouts keep the default: a dropout is a free ray, and it lowers a confirmed cell by
+    /// one `l_free` only.
+    pub fn for_sensors(sensors: &SensorParams) -> LogOdds {
+        let model = LogOdds::default();
+        LogOdds {
+            no_return_margin: NO_RETURN_SIGMAS * sensors.noise_std,
+            occupied_above: if sensors.spurious > 0.0 {
+                model.l_occ
+            } else {
+                model.occupied_above
+            },
+            ..model
+        }
+    }
+}
+
+/// Which readings of a range sensor the navigator takes as obstacle hits (the points its
+/// checks and its tracker see): a reading below the maximum range, and for a sensor that
+/// makes spurious returns not one that ends inside the robot's own chassis. The rays leave
+/// the chassis' centre, and no obstacle can be inside the rigid chassis, so such a reading is
+/// a spurious return (dust, a reflection): left in, it would stop the robot at once, its
+/// footprint already overlapping the point. Exact sensors take every reading below the
+/// maximum range, as before.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HitFilter {
+    /// The chassis whose inside returns are dropped (`None`: none are).
+    pub body: Option<Chassis>,
+}
+
+impl HitFilter {
+    /// The filter for a sensor's spec on the robot `chassis`: its body's returns are dropped
+    /// when the sensor makes spurious returns (`spurious > 0`).
+    pub fn for_sensors(sensors: &SensorParams, chassis: Chassis) -> HitFilter {
+        HitFilter {
+            body: (sensors.spurious > 0.0).then_some(chassis),
+        }
+    }
+
+    /// Whether the reading `range` of the ray at `angle` from the heading (rad) is a hit:
+    /// below `max_range`, and not strictly inside the body.
+    pub fn is_hit(&self, angle: f64, range: f64, max_range: f64) -> bool {
+        range < max_range && !self.body.is_some_and(|b| inside_chassis(&b, angle, range))
+    }
+}
+
+/// Whether the point `range` from the chassis' centre at `angle` from its heading lies
+/// strictly inside the chassis.
+fn inside_chassis(chassis: &Chassis, angle: f64, range: f64) -> bool {
+    match *chassis {
+        Chassis::Disc { radius } => range < radius,
+        Chassis::Box {
+            half_length,
+            half_width,
+        } => {
+            let (s, c) = angle.sin_cos();
+            (range * c).abs() < half_length && (range * s).abs() < half_width
+        }
+    }
+}
+
 /// What a sensed cell is believed to be.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CellState {
-    /// Never observed (log-odds exactly 0).
+    /// Never observed, or hit but not yet believed occupied (log-odds in
+    /// [0, [`LogOdds::occupied_above`]]; exactly 0 with the default model).
     Unknown,
     /// Log-odds below 0.
     Free,
-    /// Log-odds above 0.
+    /// Log-odds above [`LogOdds::occupied_above`].
     Occupied,
 }
 
@@ -542,15 +632,21 @@ impl SensedGrid {
     /// heading with `ranges`. Each ray's cells before its end point get `l_free` (for a hit,
     /// only the cells up to one cell length before the hit point); the end cell gets `l_occ`
     /// if the reading is below `max_range` (a hit), else `l_free` (a reading ≥ `max_range` saw
-    /// nothing up to `max_range`). Parts outside the grid are ignored;
-    /// non-finite or negative readings are skipped.
+    /// nothing up to `max_range`); with a [`LogOdds::no_return_margin`] m the ray ends at
+    /// `max_range` less the margin, and only a reading below that is a hit. A cell believed
+    /// occupied (above
+    /// [`LogOdds::occupied_above`]) is freed only by a ray passing within
+    /// [`OCCUPIED_PASS_FRACTION`] of a cell from its centre. Parts outside the grid are
+    /// ignored; non-finite or negative readings are skipped.
     pub fn integrate_scan(&mut self, pose: Pose, angles: &[f64], ranges: &[f64], max_range: f64) {
+        // Exactly max_range with the default margin of 0.
+        let reach = max_range - self.model.no_return_margin;
         for (&angle, &range) in angles.iter().zip(ranges) {
             if !(range.is_finite() && range >= 0.0) {
                 continue;
             }
-            let hit = range < max_range;
-            let length = range.min(max_range);
+            let hit = range < reach;
+            let length = range.min(reach);
             let (s, c) = (pose.theta + angle).sin_cos();
             let from = [pose.x, pose.y];
             let to = [pose.x + c * length, pose.y + s * length];
@@ -584,7 +680,7 @@ impl SensedGrid {
                 if Some((i, j)) == end {
                     continue;
                 }
-                if self.log_odds(i, j) > 0.0
+                if self.log_odds(i, j) > self.model.occupied_above
                     && point_segment_distance(self.geometry.center(i, j), from, free_to) > near
                 {
                     continue;
@@ -622,7 +718,7 @@ impl SensedGrid {
     /// The belief about cell `(i, j)`.
     pub fn state(&self, i: usize, j: usize) -> CellState {
         let l = self.log_odds(i, j);
-        if l > 0.0 {
+        if l > self.model.occupied_above {
             CellState::Occupied
         } else if l < 0.0 {
             CellState::Free
@@ -657,12 +753,16 @@ impl SensedGrid {
         self.log_odds.iter().filter(|&&l| l != 0.0).count()
     }
 
-    /// The binary map for planning: occupied iff log-odds > 0; unknown cells are free
-    /// (optimistic).
+    /// The binary map for planning: occupied iff log-odds > [`LogOdds::occupied_above`] (0
+    /// by default); unknown cells are free (optimistic).
     pub fn occupancy(&self) -> OccupancyGrid {
         OccupancyGrid {
             geometry: self.geometry,
-            occupied: self.log_odds.iter().map(|&l| l > 0.0).collect(),
+            occupied: self
+                .log_odds
+                .iter()
+                .map(|&l| l > self.model.occupied_above)
+                .collect(),
         }
     }
 }
