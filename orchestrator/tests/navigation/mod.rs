@@ -10,6 +10,7 @@ mod footprints;
 mod grid;
 mod mapping;
 mod navigator;
+mod noisy_map;
 mod planner;
 mod reachability;
 mod smoothing;
