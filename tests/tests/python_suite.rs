@@ -68,6 +68,59 @@ fn scenario_fmu(
         .unwrap_or_else(|e| panic!("cannot package the {binary:?} FMU: {e}"))
 }
 
+/// For test_gains_fmu.py, in `dir/velocity` and `dir/azimuth`: the controller FMU with that
+/// loop's table of a gains file as its start values (`fopid fmu --gains FILE --loop LOOP`), the
+/// parameters the table gives the loop (`start.json`) and the library's controller with them
+/// (`library.csv`: a setpoint step at 0.05 s and a 3 Hz sine measurement, 400 samples, the
+/// inputs set at t_k, u read, then a step of Ts, as a master drives the FMU).
+fn write_gains_runs(dir: &Path) {
+    use fopid_fmu::controller::model::Model;
+    // The built-in scenarios' gains (Oustaloup, a derivative filter on the velocity loop).
+    let gains = fopid_robot::gains::GainsFile::from_toml(
+        "[velocity]\nKp = 28.3\nKi = 133.0\nlambda = 0.58\nKd = 0.34\nmu = 1.03\nmethod = 2\n\
+         derivative_filter = 0.02\n[azimuth]\nKp = 13.2\nKi = 2.94\nlambda = 0.855\nKd = 1.16\n\
+         mu = 0.8\nmethod = 2\n",
+        "gains",
+    )
+    .expect("the gains file parses");
+    let library = fopid_ssp::package::locate_library(FmuBinary::Controller)
+        .expect("the controller library is built");
+    for (name, table, wrap) in [
+        ("velocity", &gains.velocity, false),
+        ("azimuth", &gains.azimuth, true),
+    ] {
+        let params = table.to_parameters(name, wrap).expect("valid gains");
+        let out = dir.join(name);
+        fopid_ssp::package::write_controller_fmu_with_start_values(
+            &out,
+            FmuBinary::Controller,
+            &library,
+            &params,
+            fopid_ssp::package::DebugInfo::Strip,
+        )
+        .unwrap_or_else(|e| panic!("cannot package the {name} FMU: {e}"));
+        std::fs::write(
+            out.join("start.json"),
+            fopid_robot::gains::parameters_json(&params).to_string(),
+        )
+        .expect("cannot write start.json");
+        let mut model = Model::running(params.clone(), None).expect("the controller starts");
+        let mut csv = String::from("t,setpoint,measurement,u\n");
+        for k in 0..400 {
+            let t = k as f64 * params.ts;
+            let setpoint = if t >= 0.05 { 1.0 } else { 0.0 };
+            let measurement = 0.3 * (2.0 * std::f64::consts::PI * 3.0 * t).sin();
+            model
+                .set_inputs(setpoint, measurement)
+                .expect("finite inputs");
+            let u = model.u().expect("u");
+            model.do_step(t, params.ts).expect("a step");
+            csv += &format!("{t:?},{setpoint:?},{measurement:?},{u:?}\n");
+        }
+        std::fs::write(out.join("library.csv"), csv).expect("cannot write library.csv");
+    }
+}
+
 #[test]
 fn python_interop_suite_passes() {
     let root = fopid_tests::workspace_root();
@@ -332,6 +385,8 @@ fn python_interop_suite_passes() {
         )
         .expect("write");
     }
+    let gains_runs = work.path().join("gains-runs");
+    write_gains_runs(&gains_runs);
     let mut pytest = Command::new(&python);
     pytest
         .args(["-m", "pytest", "tests/python", "-q", "-rA", "--basetemp"])
@@ -346,6 +401,7 @@ fn python_interop_suite_passes() {
         .env("FOPID_ARROW_RUNS", &arrow_runs)
         .env("FOPID_MARGIN_RUNS", &margin_runs)
         .env("FOPID_FREQUENCY_RUNS", &frequency_runs)
+        .env("FOPID_GAINS_RUNS", &gains_runs)
         .env("PYTHONDONTWRITEBYTECODE", "1")
         .env_remove("PYTHONPATH");
     let what = format!("pytest ({})", python.display());

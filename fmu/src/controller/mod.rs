@@ -8,8 +8,10 @@
 //!   FMU-state snapshot), without FFI.
 //! - [`model_description`]: the FMI 2.0 and 3.0 `modelDescription.xml` generated from that
 //!   table.
+//! - [`start_values`]: other start values for one packaged FMU (`resources/start_values.txt`).
 pub mod model;
 pub mod model_description;
+pub mod start_values;
 pub mod variables;
 
 #[cfg(test)]

@@ -116,6 +116,15 @@ impl Model {
         }
     }
 
+    /// A model before initialisation whose parameters start at `params` (an FMU packaged with
+    /// those start values, [`super::start_values`]); [`Model::new`] has the table's.
+    pub fn with_start_values(params: Parameters) -> Self {
+        Model {
+            params,
+            ..Model::new()
+        }
+    }
+
     /// A model past initialisation with `params`, start time 0 and stop time `stop_time`
     /// (`None`: undefined): what `fmi2SetupExperiment(0, stop_time)` and
     /// `fmi2ExitInitializationMode` make of an instance whose parameters are `params`, without
@@ -480,8 +489,13 @@ impl Fmi2Model for Model {
         }
     }
 
+    /// The instance's own values: [`Variable::start`] unless the FMU was packaged with other
+    /// start values ([`super::start_values`]).
     fn start(&self, var: &Variable) -> Option<Value> {
-        var.start()
+        match var.causality {
+            Causality::Parameter => variables::parameter_value(&self.params, var.id),
+            _ => var.start(),
+        }
     }
 
     /// Every output depends directly on both inputs at the current sample (feedthrough).
@@ -489,8 +503,12 @@ impl Fmi2Model for Model {
         OutputDependencies::AllInputs
     }
 
-    fn instantiate(_resources: Option<&str>) -> Result<Self, ShellError> {
-        Ok(Model::new())
+    /// The start values of `resources/start_values.txt` when the FMU has one
+    /// ([`super::start_values`]), else the table's.
+    fn instantiate(resources: Option<&str>) -> Result<Self, ShellError> {
+        Ok(Model::with_start_values(
+            super::start_values::load_start_values(resources)?,
+        ))
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), ShellError> {

@@ -16,6 +16,17 @@ pub fn model_description() -> String {
     write_model_description(&Model::new())
 }
 
+/// [`model_description`] with the start values `params` instead of the table's (an FMU
+/// packaged with them, [`super::start_values`]).
+pub fn model_description_with(params: &crate::core::Parameters) -> String {
+    write_model_description(&Model::with_start_values(params.clone()))
+}
+
+/// [`fmi3_model_description`] with the start values `params` instead of the table's.
+pub fn fmi3_model_description_with(params: &crate::core::Parameters) -> String {
+    crate::fmi3::write_model_description(&Model::with_start_values(params.clone()))
+}
+
 /// The FMI 3.0 `modelDescription.xml` of `FopidController.fmu`, written by the generic
 /// [`crate::fmi3::write_model_description`] from the same table.
 pub fn fmi3_model_description() -> String {

@@ -3,6 +3,14 @@
 //! `FopidController.fmu` (FMI 2.0 by default, FMI 3.0 with `--fmi-version 3`), the robot world
 //! of a scenario as `RobotWorld.fmu`, or its reference layer as `Navigator.fmu`; the binary
 //! without its debug information unless `--keep-debug-info`.
+//!
+//! `--gains FILE --loop velocity|azimuth` packages the controller with one loop's table of a
+//! gains file (e.g. a tune's gains.toml) as its start values: the `start` attributes of
+//! modelDescription.xml and `resources/start_values.txt`, read by the binary at instantiation
+//! ([`fopid_ssp::package::write_controller_fmu_with_start_values`]). The FMU runs one loop, so
+//! a robot's two loops are two FMUs: package each into its own directory. A key the table does
+//! not set keeps the FMU's start value, except `wrap_error`, on for the azimuth loop (as in a
+//! scenario, [`fopid_robot::gains`]).
 
 use std::path::PathBuf;
 
@@ -20,6 +28,15 @@ pub enum FmuModel {
     RobotWorld,
     /// The reference layer of `--scenario` (`Navigator.fmu`: pose, scans → v_d, theta_d).
     Navigator,
+}
+
+/// The loop of a gains file whose table `fopid fmu --gains` packages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LoopChoice {
+    /// `[velocity]`: setpoint v_d, measurement v.
+    Velocity,
+    /// `[azimuth]`: setpoint θ_d, measurement θ (`wrap_error` on unless the table says off).
+    Azimuth,
 }
 
 /// The scenario of the robot-world and navigator FMUs when `--scenario` is not given.
@@ -56,6 +73,15 @@ pub struct FmuArgs {
     /// binutils), which makes the binary a fifth to a tenth of that size.
     #[arg(long)]
     pub keep_debug_info: bool,
+    /// A gains TOML file ([velocity] / [azimuth] tables, e.g. a tune's gains.toml). For the
+    /// controller: the table of --loop becomes the FMU's start values (modelDescription and
+    /// resources/start_values.txt), so a master that sets no parameter runs those gains.
+    #[arg(long, value_name = "FILE", requires = "control_loop")]
+    pub gains: Option<PathBuf>,
+    /// Which table of --gains: velocity or azimuth (one FMU runs one loop; package the other
+    /// loop into another directory).
+    #[arg(long = "loop", value_name = "LOOP", value_enum, requires = "gains")]
+    pub control_loop: Option<LoopChoice>,
 }
 
 /// Run `fopid fmu`.
@@ -100,8 +126,26 @@ pub fn run(args: FmuArgs) -> anyhow::Result<()> {
     } else {
         DebugInfo::Strip
     };
-    let fmu = package::write_binary_fmu(&args.out, binary, &library, scenario.as_ref(), debug_info)
-        .with_context(|| format!("cannot write the FMU into {}", args.out.display()))?;
+    let fmu = match (&args.gains, args.control_loop) {
+        (Some(path), Some(control_loop)) => {
+            if scenario.is_some() {
+                bail!("--gains applies to --model controller only");
+            }
+            let gains = fopid_robot::gains::GainsFile::load(path)?;
+            let (table, name, wrap) = match control_loop {
+                LoopChoice::Velocity => (&gains.velocity, "velocity", false),
+                LoopChoice::Azimuth => (&gains.azimuth, "azimuth", true),
+            };
+            let params = table
+                .to_parameters(name, wrap)
+                .with_context(|| format!("gains file {}", path.display()))?;
+            package::write_controller_fmu_with_start_values(
+                &args.out, binary, &library, &params, debug_info,
+            )
+        }
+        _ => package::write_binary_fmu(&args.out, binary, &library, scenario.as_ref(), debug_info),
+    }
+    .with_context(|| format!("cannot write the FMU into {}", args.out.display()))?;
     println!("{}", fmu.display());
     Ok(())
 }

@@ -13,44 +13,7 @@ use crate::scenario::Scenario;
 /// The file name of the scenario packaged in an FMU's `resources/`.
 pub const SCENARIO_FILE: &str = "scenario.toml";
 
-/// The directory named by an `fmuResourceLocation` URI (`file:` scheme only; `%XX` escapes
-/// decoded). The error names the URI and what is wrong with it.
-pub fn resource_dir(uri: &str) -> Result<PathBuf, ShellError> {
-    let bad = |why: &str| ShellError::Model(format!("fmuResourceLocation \"{uri}\" {why}"));
-    let rest = uri
-        .strip_prefix("file:")
-        .ok_or_else(|| bad("is not a file: URI"))?;
-    // file:///path, file://localhost/path or file:/path
-    let path = if let Some(authority) = rest.strip_prefix("//") {
-        let slash = authority.find('/').ok_or_else(|| bad("has no path"))?;
-        let host = &authority[..slash];
-        if !(host.is_empty() || host == "localhost") {
-            return Err(bad("names a remote host"));
-        }
-        &authority[slash..]
-    } else {
-        rest
-    };
-    let bytes = path.as_bytes();
-    let mut decoded = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = bytes
-                .get(i + 1..i + 3)
-                .and_then(|h| std::str::from_utf8(h).ok())
-                .and_then(|h| u8::from_str_radix(h, 16).ok())
-                .ok_or_else(|| bad("has a malformed %-escape"))?;
-            decoded.push(hex);
-            i += 3;
-        } else {
-            decoded.push(bytes[i]);
-            i += 1;
-        }
-    }
-    let text = String::from_utf8(decoded).map_err(|_| bad("is not UTF-8 once decoded"))?;
-    Ok(PathBuf::from(text))
-}
+pub use fopid_fmu::fmi2::shell::resource_dir;
 
 /// Load the scenario `name` for an FMU: a path relative to the FMU's resources directory (when
 /// it has one), else an absolute path, a path relative to the working directory, or a

@@ -438,6 +438,49 @@ pub fn write_binary_fmu(
     }
 }
 
+/// Write `out_dir/FopidController.fmu` (FMI 2.0, or 3.0 for [`FmuBinary::ControllerFmi3`])
+/// whose start values are `params` instead of the table's: the `start` attributes of its
+/// `modelDescription.xml` and `resources/start_values.txt`, which the binary reads when it is
+/// instantiated ([`fopid_fmu::controller::start_values`]), so a master that sets nothing runs
+/// this controller. The binary is the same as [`write_binary_fmu`]'s (and so is the GUID).
+pub fn write_controller_fmu_with_start_values(
+    out_dir: &Path,
+    binary: FmuBinary,
+    library: &Path,
+    params: &fopid_fmu::core::Parameters,
+    debug_info: DebugInfo,
+) -> Result<PathBuf, PackageError> {
+    use fopid_fmu::controller::{model_description as md, start_values};
+    params
+        .validate()
+        .map_err(|e| PackageError::Model(format!("start values: {e}")))?;
+    let (description, entry) = match binary {
+        FmuBinary::Controller => (md::model_description_with(params), binary_entry()),
+        FmuBinary::ControllerFmi3 => (
+            md::fmi3_model_description_with(params),
+            md::fmi3_binary_entry(),
+        ),
+        FmuBinary::RobotWorld | FmuBinary::Navigator => {
+            return Err(PackageError::Model(format!(
+                "{binary:?} has no controller start values"
+            )));
+        }
+    };
+    let resource = ArchiveEntry {
+        name: format!("resources/{}", start_values::START_VALUES_FILE),
+        bytes: start_values::start_values_text(params).into_bytes(),
+        mode: 0o644,
+    };
+    write_model_fmu(
+        out_dir,
+        FMU_FILE_NAME,
+        description,
+        entry,
+        (library, debug_info),
+        vec![resource],
+    )
+}
+
 /// Write `out_dir/FopidController.fmu` from the given library, without its debug information
 /// ([`write_binary_fmu`]). Returns the path of the FMU.
 pub fn write_fmu(out_dir: &Path, library: &Path) -> Result<PathBuf, PackageError> {
