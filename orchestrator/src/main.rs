@@ -34,8 +34,9 @@ enum Command {
     /// Validate a scenario without running it and print it as a run uses it, every default
     /// filled in (TOML); --defaults prints the table of every default.
     Check(cli::check::CheckArgs),
-    /// Tune the ten FOPID gains of a scenario by PSO; writes gains.toml, convergence.csv,
-    /// checkpoint.json and summary.json.
+    /// Tune the ten FOPID gains of a scenario by PSO, minimising its [pso] cost (default ISE =
+    /// ISE_v + ISE_θ, eq. 27–28); writes gains.toml, convergence.csv, checkpoint.json and
+    /// summary.json.
     Tune(cli::tune::TuneArgs),
     /// Render the SVG plots of a results directory (trajectory.csv, convergence.csv).
     Plot(cli::plot::PlotArgs),

@@ -22,11 +22,19 @@
 //!   best run's `outcome` (the cost's terms, goal reached and when, minimum clearance,
 //!   collisions, max |u|).
 //!
+//! Before it starts it prints on stderr the cost it minimises (name, weights, constraints),
+//! the budget (particles × iterations = evaluations, threads) and an estimate of the run time
+//! from one timed full evaluation of the scenario's own gains
+//! ([`fopid_studies::tuning::estimate`]); while it runs, a progress bar with an ETA measured on
+//! the iterations done, or, when stderr is not a terminal (a file, a pipe, CI), a plain line
+//! every tenth of the iterations.
+//!
 //! At the end it prints the best cost with its terms named, the best run's outcome, the
 //! methods (and why a scenario's method was replaced) and the failed evaluations by reason.
 //!
 //! The cost, the method and the scenario's `[pso]` table: [`fopid_studies::tuning`]. Command-line flags
 //! override `particles`, `iterations`, `seed` and `method`.
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -35,6 +43,7 @@ use fopid_fmu::core::Method;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use fopid_pso::{Observer, ObserverError, Progress};
+use fopid_studies::tuning::estimate::{Plan, cost_description, human_duration};
 use fopid_studies::tuning::{TuneOutcome, TuneRequest};
 
 /// Arguments of `fopid tune`.
@@ -125,37 +134,67 @@ impl TuneArgs {
     }
 }
 
-/// The progress bar (hidden when stderr is not a terminal) and an info log line, after every
-/// iteration.
+/// The progress after every iteration: a bar on a terminal, else (stderr redirected to a file
+/// or a pipe, where indicatif draws nothing) a plain line every tenth of the run; and an info
+/// log line. The ETA is measured on this invocation's iterations, before the first one the
+/// up-front estimate.
 struct ProgressObserver {
-    bar: ProgressBar,
+    bar: Option<ProgressBar>,
+    label: String,
     start: Instant,
-    /// Evaluations before this invocation's first iteration (known at its end: the count
-    /// then, less one swarm).
-    evaluations_at_start: Option<u64>,
+    /// Evaluations and iterations before this invocation's first iteration (known at its
+    /// end: the count then, less one swarm).
+    at_start: Option<(u64, usize)>,
+    /// A plain line every this many iterations (and at the last).
+    every: usize,
 }
 
 impl Observer for ProgressObserver {
     fn on_iteration(&mut self, p: &Progress<'_>) -> Result<(), ObserverError> {
         let c = &p.state.counters;
+        let it = p.record.iteration;
         let elapsed = self.start.elapsed().as_secs_f64();
-        let at_start = *self.evaluations_at_start.get_or_insert_with(|| {
+        let (evals_before, iters_before) = *self.at_start.get_or_insert_with(|| {
             // The run's length is known once it runs (a resumed run may start part-way).
-            self.bar.set_length(p.iterations as u64);
-            c.evaluations.saturating_sub(p.config.particles as u64)
+            if let Some(bar) = &self.bar {
+                bar.set_length(p.iterations as u64);
+            }
+            (
+                c.evaluations.saturating_sub(p.config.particles as u64),
+                it.saturating_sub(1),
+            )
         });
-        let rate = (c.evaluations - at_start) as f64 / elapsed.max(1e-9);
+        let done_here = (it - iters_before).max(1) as f64;
+        let eta = elapsed / done_here * p.iterations.saturating_sub(it) as f64;
+        let rate = (c.evaluations - evals_before) as f64 / elapsed.max(1e-9);
         let pruned = c.pruned as f64 / (c.evaluations.max(1)) as f64;
         let message = format!(
-            "best {:.4e} | {rate:.0} eval/s | pruned {:.0} %",
+            "best {:.4e} | {rate:.0} eval/s | pruned {:.0} % | ETA {}",
             p.record.best_cost,
-            100.0 * pruned
+            100.0 * pruned,
+            human_duration(eta)
         );
-        self.bar.set_position(p.record.iteration as u64);
-        self.bar.set_message(message.clone());
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(it as u64);
+                bar.set_message(message.clone());
+            }
+            None if it.is_multiple_of(self.every) || it == p.iterations => eprintln!(
+                "{}: iteration {it}/{} ({:.0} %), {} of {} evaluations, best {:.4e}, {} \
+                 elapsed, ETA {}",
+                self.label,
+                p.iterations,
+                100.0 * it as f64 / p.iterations.max(1) as f64,
+                c.evaluations,
+                p.iterations * p.config.particles,
+                p.record.best_cost,
+                human_duration(elapsed),
+                human_duration(eta)
+            ),
+            None => {}
+        }
         log::info!(
-            "iteration {}/{}: {message} | {} failed",
-            p.record.iteration,
+            "iteration {it}/{}: {message} | {} failed",
             p.iterations,
             c.failed
         );
@@ -163,27 +202,74 @@ impl Observer for ProgressObserver {
     }
 }
 
-/// Run the tuning of `request` into `out` with a progress bar on stderr.
+/// The lines printed before a tuning starts (on stderr): the cost, the budget and the run
+/// time estimated from one timed evaluation ([`Plan`]); returns that estimate, s, and the
+/// number of iterations.
+fn print_plan(request: &TuneRequest, label: &str) -> anyhow::Result<(Option<f64>, usize)> {
+    let setup = fopid_studies::tuning::setup(request)?;
+    let threads = match request.threads {
+        0 => rayon::current_num_threads(),
+        n => n,
+    };
+    eprintln!("{label}: cost {}", cost_description(&setup.cost));
+    let c = &setup.config;
+    eprintln!(
+        "{label}: budget {} particles × {} iterations = {} evaluations on {threads} thread(s)",
+        c.particles,
+        c.iterations,
+        c.particles * c.iterations
+    );
+    let estimate = match Plan::new(&setup, threads) {
+        Ok(plan) => {
+            let total = plan.estimated_seconds();
+            eprintln!(
+                "{label}: one full evaluation (the scenario's own gains) took {}: at most \
+                 about {} in all (exact pruning and diverging runs end many evaluations early)",
+                human_duration(plan.one_evaluation_seconds),
+                human_duration(total)
+            );
+            Some(total)
+        }
+        Err(e) => {
+            eprintln!("{label}: no estimate of the run time (the scenario's own gains fail: {e})");
+            None
+        }
+    };
+    Ok((estimate, c.iterations))
+}
+
+/// Run the tuning of `request` into `out`: its plan ([`print_plan`]), then the progress on
+/// stderr (a bar on a terminal, plain lines otherwise).
 pub fn tune_with_progress(
     request: &TuneRequest,
     out: &std::path::Path,
 ) -> anyhow::Result<TuneOutcome> {
-    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{prefix} [{bar:30}] it {pos}/{len} | {msg} | {elapsed} elapsed, ETA {eta}",
-        )
-        .expect("the template is valid")
-        .progress_chars("=> "),
-    );
-    bar.set_prefix(format!("tune {}", request.scenario.name));
+    let label = format!("tune {}", request.scenario.name);
+    let (estimate, iterations) = print_plan(request, &label)?;
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template("{prefix} [{bar:30}] it {pos}/{len} | {msg} | {elapsed}")
+                .expect("the template is valid")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(label.clone());
+        if let Some(total) = estimate {
+            bar.set_message(format!("ETA ≤ {}", human_duration(total)));
+        }
+        bar
+    });
     let mut observer = ProgressObserver {
         bar: bar.clone(),
+        label,
         start: Instant::now(),
-        evaluations_at_start: None,
+        at_start: None,
+        every: iterations.div_ceil(10).max(1),
     };
     let outcome = fopid_studies::tuning::tune(request, out, &mut observer);
-    bar.finish_and_clear();
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
     Ok(outcome?)
 }
 

@@ -4,3 +4,4 @@
 mod check;
 mod minimal;
 mod readme;
+mod tune_progress;

@@ -37,6 +37,7 @@
 pub mod constraints;
 pub mod context;
 pub mod convergence;
+pub mod estimate;
 pub mod infeasibility;
 pub mod objective;
 pub mod outcome;
