@@ -521,6 +521,11 @@ fn motion_off_keeps_the_movers_at_rest_and_on_again_continues() {
         assert_eq!(mover(&w, 0), (p1, [0.0, 0.0]));
     }
     w.set_obstacle_motion(true);
+    assert_eq!(
+        mover(&w, 0),
+        (p1, v),
+        "on again: it moves on at v from where it stood"
+    );
     for _ in 0..1000 {
         w.step(0.0, 0.0, DT).unwrap();
     }

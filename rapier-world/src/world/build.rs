@@ -11,7 +11,7 @@ use super::clearance::NearTargets;
 use super::movers::Mover;
 use super::{ObstacleRef, Target, World};
 use crate::drive::Traction;
-use crate::{Arena, Chassis, Obstacle, WallSide, WorldDescription, WorldError};
+use crate::{Arena, Chassis, Motion, Obstacle, WallSide, WorldDescription, WorldError};
 
 fn vec2(p: [f64; 2]) -> Vector {
     Vector::new(p[0], p[1])
@@ -303,5 +303,101 @@ impl World {
         world.update_clearance_and_events(1.0);
         world.scan();
         Ok(world)
+    }
+}
+
+impl WorldDescription {
+    /// Whether an obstacle has a `motion` table.
+    pub fn has_moving_obstacles(&self) -> bool {
+        self.obstacles.iter().any(|o| o.motion().is_some())
+    }
+
+    /// The geometry a moving obstacle needs (its numbers checked first by
+    /// [`WorldDescription::validate_numbers`]): it starts inside the arena and clear of the
+    /// walls, the other obstacles and the robot's start pose, and a waypoint loop keeps its
+    /// shape inside the arena at every point (so along the whole path: the arena is convex).
+    /// The error ([`WorldError::Motion`]) names the obstacle and the key.
+    pub fn check_moving_obstacles(&self) -> Result<(), WorldError> {
+        if !self.has_moving_obstacles() {
+            return Ok(());
+        }
+        let targets = targets(self)?;
+        let chassis = chassis_shape(&self.chassis);
+        let start = Pose::new(Vector::new(self.start.x, self.start.y), self.start.theta);
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let Some(motion) = o.motion() else {
+                continue;
+            };
+            let name = o.display_name(i);
+            let error = |reason: String| WorldError::Motion {
+                obstacle: name.clone(),
+                reason,
+            };
+            let key = |k: &str| format!("obstacles[{i}] ({name}).{k}");
+            let Some((_, _, shape, pose)) =
+                targets.iter().find(|t| t.0 == ObstacleRef::Obstacle(i))
+            else {
+                continue;
+            };
+            let touches = |other_shape: &dyn Shape, other: &Pose| {
+                parry::query::intersection_test(pose, shape.as_ref(), other, other_shape)
+                    .map(|x| x.intersecting)
+                    .unwrap_or(true)
+            };
+            if touches(chassis.as_ref(), &start) {
+                return Err(error(format!(
+                    "it overlaps the robot's start pose ({}, {}, {}) where it starts",
+                    self.start.x, self.start.y, self.start.theta
+                )));
+            }
+            for (other, other_name, other_shape, other_pose) in &targets {
+                if *other != ObstacleRef::Obstacle(i) && touches(other_shape.as_ref(), other_pose) {
+                    return Err(error(format!(
+                        "it overlaps {other_name} where it starts (a moving obstacle must start \
+                         clear of the walls and the other obstacles)"
+                    )));
+                }
+            }
+            let Some(arena) = &self.arena else {
+                continue;
+            };
+            let centre_key = match o {
+                Obstacle::Polygon { .. } => "vertices (their mean)",
+                _ => "center",
+            };
+            let centre = [pose.translation.x, pose.translation.y];
+            let mut places = vec![(centre_key.to_owned(), centre)];
+            if let Motion::Waypoints { points, .. } = motion {
+                for (j, p) in points.iter().enumerate() {
+                    places.push((format!("motion.points[{j}]"), *p));
+                }
+            }
+            for (k, p) in places {
+                let b = shape.compute_aabb(&Pose {
+                    translation: vec2(p),
+                    rotation: pose.rotation,
+                });
+                let inside = b.mins.x >= arena.x_min
+                    && b.mins.y >= arena.y_min
+                    && b.maxs.x <= arena.x_max
+                    && b.maxs.y <= arena.y_max;
+                if !inside {
+                    return Err(error(format!(
+                        "{} = {p:?} puts it outside the arena (its shape spans x {} to {}, y {} \
+                         to {}; the arena's inside is x {} to {}, y {} to {})",
+                        key(&k),
+                        b.mins.x,
+                        b.maxs.x,
+                        b.mins.y,
+                        b.maxs.y,
+                        arena.x_min,
+                        arena.x_max,
+                        arena.y_min,
+                        arena.y_max
+                    )));
+                }
+            }
+        }
+        Ok(())
     }
 }

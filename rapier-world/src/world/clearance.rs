@@ -6,8 +6,7 @@
 use rapier2d_f64::parry;
 use rapier2d_f64::prelude::*;
 
-use super::movers::PASSIVE_SPEED;
-use super::{Contact, TOUCH_TOLERANCE, World, WorldEvent};
+use super::{Contact, PASSIVE_SPEED, TOUCH_TOLERANCE, World, WorldEvent};
 
 /// Margin of the near-target set, m: the targets within the current clearance plus this margin
 /// of the chassis are gathered from the broad phase's BVH, and the set serves every step until
@@ -40,7 +39,7 @@ pub(super) struct NearTargets {
 
 /// Distance from `p` to the box `b` (0 inside): a lower bound of the distance to any shape
 /// inside it.
-pub(super) fn point_aabb_distance(p: Vector, b: &Aabb) -> f64 {
+fn point_aabb_distance(p: Vector, b: &Aabb) -> f64 {
     let dx = (b.mins.x - p.x).max(p.x - b.maxs.x).max(0.0);
     let dy = (b.mins.y - p.y).max(p.y - b.maxs.y).max(0.0);
     dx.hypot(dy)
@@ -141,6 +140,33 @@ impl World {
         self.scratch_visit = visit;
         self.clearance = clearance;
         self.min_clearance = self.min_clearance.min(clearance);
+    }
+
+    /// The clearance over the movers: the smallest of `clearance` (the fixed targets') and the
+    /// exact distance to every mover; pushes onto `touch` the movers within
+    /// [`TOUCH_TOLERANCE`]. A mover whose box (less the chassis radius) is farther than
+    /// both the smallest distance so far and the touch tolerance is skipped.
+    pub(super) fn mover_clearance(
+        &self,
+        chassis_pose: &Pose,
+        mut clearance: f64,
+        touch: &mut Vec<usize>,
+    ) -> f64 {
+        let centre = chassis_pose.translation;
+        let radius = self.chassis_description.bounding_radius();
+        for m in &self.movers {
+            let collider = &self.physics.colliders[self.targets[m.target].collider];
+            let lower = point_aabb_distance(centre, &collider.compute_aabb()) - radius;
+            if lower > clearance && lower > TOUCH_TOLERANCE {
+                continue;
+            }
+            let d = self.distance_to(chassis_pose, m.target);
+            clearance = clearance.min(d);
+            if d <= TOUCH_TOLERANCE {
+                touch.push(m.target);
+            }
+        }
+        clearance
     }
 
     /// The exact chassis–target distance of target `i` (0 when the query fails).

@@ -21,8 +21,8 @@ use crate::drive::{ChassisState, Traction, WheelStep, solve_traction};
 use crate::{Chassis, RobotParameters, SensorParams, WallSide, WorldError};
 pub use build::PointPlacement;
 use clearance::NearTargets;
+pub use movers::MAX_BOUNCES_PER_STEP;
 use movers::Mover;
-pub use movers::{MAX_BOUNCES_PER_STEP, PASSIVE_SPEED};
 pub use sensors::SCAN_TOLERANCE;
 
 /// Distance (m) below which the chassis counts as touching an obstacle (collision events).
@@ -30,6 +30,11 @@ pub use sensors::SCAN_TOLERANCE;
 /// error (5 mm × length unit) and speculative contacts act from 2 cm: a collision here means
 /// the shapes actually touch or the contact solver pushed.
 pub const TOUCH_TOLERANCE: f64 = 1e-3;
+
+/// A contact with a moving obstacle is passive ([`crate::WorldEvent::CollisionStarted`]) when
+/// the chassis' fastest point moved slower than this at the start of the step in which the
+/// contact began, m/s: |v| + |ω|·R with R the chassis' bounding radius.
+pub const PASSIVE_SPEED: f64 = 0.01;
 
 /// What the chassis can collide with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -24,18 +24,12 @@ use rapier2d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::World;
-use super::clearance::point_aabb_distance;
+use crate::Motion;
 use crate::motion::{RandomWalk, WaypointLoop, reflect};
-use crate::{Motion, Obstacle, WorldDescription, WorldError};
 
 /// At most this many bounces (all movers together) in one world step; a mover trapped in a
 /// gap narrower than itself moves on without more bounces for the rest of the step.
 pub const MAX_BOUNCES_PER_STEP: usize = 16;
-
-/// A contact with a moving obstacle is passive ([`crate::WorldEvent::CollisionStarted`]) when
-/// the chassis' fastest point moved slower than this at the start of the step in which the
-/// contact began, m/s: |v| + |ω|·R with R the chassis' bounding radius.
-pub const PASSIVE_SPEED: f64 = 0.01;
 
 /// A moving obstacle's state.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -236,6 +230,15 @@ impl Mover {
         }
     }
 
+    /// The velocity it moves on with from where it is (that of its leg, its loop's leg or its
+    /// walk's last draw).
+    fn moving_velocity(&self) -> Vector {
+        match &self.kind {
+            MoverKind::Bouncing { leg, .. } => leg.velocity,
+            MoverKind::Path { path, elapsed } => vec2(path.at(*elapsed).1),
+        }
+    }
+
     /// End the step of `dt`: the new centre and velocity.
     fn end_step(&mut self, dt: f64) {
         match &mut self.kind {
@@ -380,33 +383,6 @@ impl World {
         best
     }
 
-    /// The clearance over the movers: the smallest of `clearance` (the fixed targets') and the
-    /// exact distance to every mover; pushes onto `touch` the movers within
-    /// [`super::TOUCH_TOLERANCE`]. A mover whose box (less the chassis radius) is farther than
-    /// both the smallest distance so far and the touch tolerance is skipped.
-    pub(super) fn mover_clearance(
-        &self,
-        chassis_pose: &Pose,
-        mut clearance: f64,
-        touch: &mut Vec<usize>,
-    ) -> f64 {
-        let centre = chassis_pose.translation;
-        let radius = self.chassis_description.bounding_radius();
-        for m in &self.movers {
-            let collider = &self.physics.colliders[self.targets[m.target].collider];
-            let lower = point_aabb_distance(centre, &collider.compute_aabb()) - radius;
-            if lower > clearance && lower > super::TOUCH_TOLERANCE {
-                continue;
-            }
-            let d = self.distance_to(chassis_pose, m.target);
-            clearance = clearance.min(d);
-            if d <= super::TOUCH_TOLERANCE {
-                touch.push(m.target);
-            }
-        }
-        clearance
-    }
-
     /// The pose of `obstacles[index]` now: centre (a polygon's collider centre, its vertex
     /// mean) and rotation; `None` past the last obstacle. A moving obstacle's pose follows its
     /// motion; a fixed one's is where it was described.
@@ -459,10 +435,12 @@ impl World {
     /// stopped); on again, it goes on from there.
     pub fn set_obstacle_motion(&mut self, enabled: bool) {
         self.motion_enabled = enabled;
-        if !enabled {
-            for m in &mut self.movers {
-                m.velocity = Vector::ZERO;
-            }
+        for m in &mut self.movers {
+            m.velocity = if enabled {
+                m.moving_velocity()
+            } else {
+                Vector::ZERO
+            };
         }
     }
 
@@ -472,106 +450,8 @@ impl World {
     }
 
     /// The number of passive collisions so far: collision-start events with a moving obstacle
-    /// while the robot stood still ([`PASSIVE_SPEED`]).
+    /// while the robot stood still ([`super::PASSIVE_SPEED`]).
     pub fn passive_collisions(&self) -> u64 {
         self.passive_collisions
-    }
-}
-
-impl WorldDescription {
-    /// Whether an obstacle has a `motion` table.
-    pub fn has_moving_obstacles(&self) -> bool {
-        self.obstacles.iter().any(|o| o.motion().is_some())
-    }
-
-    /// The geometry a moving obstacle needs (its numbers checked first by
-    /// [`WorldDescription::validate_numbers`]): it starts inside the arena and clear of the
-    /// walls, the other obstacles and the robot's start pose, and a waypoint loop keeps its
-    /// shape inside the arena at every point (so along the whole path: the arena is convex).
-    /// The error ([`WorldError::Motion`]) names the obstacle and the key.
-    pub fn check_moving_obstacles(&self) -> Result<(), WorldError> {
-        if !self.has_moving_obstacles() {
-            return Ok(());
-        }
-        let targets = super::build::targets(self)?;
-        let chassis = super::build::chassis_shape(&self.chassis);
-        let start = Pose::new(Vector::new(self.start.x, self.start.y), self.start.theta);
-        for (i, o) in self.obstacles.iter().enumerate() {
-            let Some(motion) = o.motion() else {
-                continue;
-            };
-            let name = o.display_name(i);
-            let error = |reason: String| WorldError::Motion {
-                obstacle: name.clone(),
-                reason,
-            };
-            let key = |k: &str| format!("obstacles[{i}] ({name}).{k}");
-            let Some((_, _, shape, pose)) = targets
-                .iter()
-                .find(|t| t.0 == super::ObstacleRef::Obstacle(i))
-            else {
-                continue;
-            };
-            let touches = |other_shape: &dyn Shape, other: &Pose| {
-                parry::query::intersection_test(pose, shape.as_ref(), other, other_shape)
-                    .map(|x| x.intersecting)
-                    .unwrap_or(true)
-            };
-            if touches(chassis.as_ref(), &start) {
-                return Err(error(format!(
-                    "it overlaps the robot's start pose ({}, {}, {}) where it starts",
-                    self.start.x, self.start.y, self.start.theta
-                )));
-            }
-            for (other, other_name, other_shape, other_pose) in &targets {
-                if *other != super::ObstacleRef::Obstacle(i)
-                    && touches(other_shape.as_ref(), other_pose)
-                {
-                    return Err(error(format!(
-                        "it overlaps {other_name} where it starts (a moving obstacle must start \
-                         clear of the walls and the other obstacles)"
-                    )));
-                }
-            }
-            let Some(arena) = &self.arena else {
-                continue;
-            };
-            let centre_key = match o {
-                Obstacle::Polygon { .. } => "vertices (their mean)",
-                _ => "center",
-            };
-            let mut places = vec![(centre_key.to_owned(), arr(pose.translation))];
-            if let Motion::Waypoints { points, .. } = motion {
-                for (j, p) in points.iter().enumerate() {
-                    places.push((format!("motion.points[{j}]"), *p));
-                }
-            }
-            for (k, p) in places {
-                let b = shape.compute_aabb(&Pose {
-                    translation: vec2(p),
-                    rotation: pose.rotation,
-                });
-                let inside = b.mins.x >= arena.x_min
-                    && b.mins.y >= arena.y_min
-                    && b.maxs.x <= arena.x_max
-                    && b.maxs.y <= arena.y_max;
-                if !inside {
-                    return Err(error(format!(
-                        "{} = {p:?} puts it outside the arena (its shape spans x {} to {}, y {} \
-                         to {}; the arena's inside is x {} to {}, y {} to {})",
-                        key(&k),
-                        b.mins.x,
-                        b.maxs.x,
-                        b.mins.y,
-                        b.maxs.y,
-                        arena.x_min,
-                        arena.x_max,
-                        arena.y_min,
-                        arena.y_max
-                    )));
-                }
-            }
-        }
-        Ok(())
     }
 }
