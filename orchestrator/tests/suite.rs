@@ -17,6 +17,7 @@ mod main_job;
 mod margins;
 mod model_descriptions;
 mod motor;
+mod moving_obstacles;
 mod navbench;
 mod navigation;
 mod navigator_fmu;

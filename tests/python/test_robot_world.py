@@ -11,10 +11,22 @@ Truths:
 - another master: libcosim (libcosimpy 0.0.6) steps the same FMU with the same input, and its
   numbers must equal fmpy's bit for bit (the world is deterministic; both masters only call
   fmi2SetReal / fmi2DoStep / fmi2GetReal).
+
+RobotWorld.fmu of the example with moving obstacles (orchestrator/scenarios/examples/
+moving_obstacles.toml, $FOPID_ROBOT_WORLD_MOVERS_FMU) against:
+- the native world: the Rust side stepped the same scenario's rapier plant with the same input
+  and fmpy's step sizes ($FOPID_MOVER_RUNS/native.json; simulate_fmu steps t_{n+1} - t_n with
+  t_n = n h, which is not always h to the last bit); fmpy's ``<name>.x``, ``<name>.y`` must
+  equal its mover centres bit for bit;
+- straight-line kinematics: the constant-velocity ball is at x0 + v t (its centre and velocity
+  as the scenario file gives them, passed on in native.json) until it first meets something
+  (not in its first 3 s);
+- rest: with ``obstacle_motion = false`` every mover stays at its start centre.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import pathlib
 import re
@@ -22,6 +34,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 from libcosimpy.CosimEnums import CosimVariableType
@@ -29,6 +42,8 @@ from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimObserver import CosimObserver
 from libcosimpy.CosimSlave import CosimLocalSlave
 from libcosimpy._internal import get_last_error_message
+
+from helpers import env_path
 
 BIN = pathlib.Path(sys.executable).parent
 RAYS = 36  # [world.sensors] count of square_obstacles
@@ -182,3 +197,68 @@ def test_libcosim_steps_the_world_to_the_bits_of_its_schedule(robot_world_path):
         assert np.max(np.abs(values - plain[name])) < 1e-9, name
     _, x, _ = straight_run_truth(robot_world_path, plain["time"])
     assert np.max(np.abs(schedule["x"] - x)) < 1e-4
+
+
+@pytest.fixture(scope="module")
+def movers_fmu() -> pathlib.Path:
+    """RobotWorld.fmu packaged for the moving-obstacles example ($FOPID_ROBOT_WORLD_MOVERS_FMU)."""
+    return env_path("FOPID_ROBOT_WORLD_MOVERS_FMU", "RobotWorld.fmu of the moving-obstacles example")
+
+
+@pytest.fixture(scope="module")
+def native_movers() -> dict:
+    """The native world's mover centres under a straight run ($FOPID_MOVER_RUNS/native.json)."""
+    return json.loads((env_path("FOPID_MOVER_RUNS", "the native mover run") / "native.json").read_text())
+
+
+def mover_run(path: pathlib.Path, native: dict, **start_values) -> np.ndarray:
+    names = [f"{n}.{axis}" for n in native["names"] for axis in "xy"]
+    return simulate_fmu(
+        str(path),
+        start_values={"u_v": native["u_v"], "u_phi": native["u_phi"], **start_values},
+        stop_time=native["steps"] * native["h"],
+        step_size=native["h"],
+        output_interval=native["h"],
+        output=names,
+    )
+
+
+def test_the_movers_fmu_validates_and_lists_each_movers_centre(movers_fmu, native_movers):
+    problems = validate_fmu(str(movers_fmu))
+    assert problems == [], "\n".join(problems)
+    v = variables(movers_fmu)
+    assert native_movers["names"] == ["ball", "cart", "walker"]
+    for name in native_movers["names"]:
+        for axis in "xy":
+            x = v[f"{name}.{axis}"]
+            assert x.causality == "output" and x.type == "Real" and x.unit == "m", x
+        assert f"{name}.theta" not in v  # movers do not rotate
+    assert v["obstacle_motion"].type == "Boolean" and v["obstacle_motion"].start == "true"
+
+
+def test_fmpy_mover_poses_equal_the_native_worlds(movers_fmu, native_movers):
+    result = mover_run(movers_fmu, native_movers)
+    centres = np.array(native_movers["centres"])  # [step, mover, axis]
+    assert len(result["time"]) == native_movers["steps"] + 1 == len(centres)
+    for k, name in enumerate(native_movers["names"]):
+        for a, axis in enumerate("xy"):
+            assert np.array_equal(result[f"{name}.{axis}"], centres[:, k, a]), f"{name}.{axis}"
+    # The ball on its straight line x0 + v t (the scenario's center and velocity).
+    ball = native_movers["ball"]
+    t = result["time"]
+    early = t <= 3.0
+    for a, axis in enumerate("xy"):
+        line = ball["center"][a] + ball["velocity"][a] * t[early]
+        assert np.max(np.abs(result[f"ball.{axis}"][early] - line)) < 1e-11, axis
+    # And every mover does move.
+    for name in native_movers["names"]:
+        travelled = np.hypot(np.diff(result[f"{name}.x"]), np.diff(result[f"{name}.y"])).sum()
+        assert travelled > 0.3, (name, travelled)
+
+
+def test_obstacle_motion_false_keeps_the_movers_at_rest(movers_fmu, native_movers):
+    result = mover_run(movers_fmu, native_movers, obstacle_motion=False)
+    centres = np.array(native_movers["centres"])
+    for k, name in enumerate(native_movers["names"]):
+        for a, axis in enumerate("xy"):
+            assert np.all(result[f"{name}.{axis}"] == centres[0, k, a]), f"{name}.{axis}"

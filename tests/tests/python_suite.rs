@@ -16,6 +16,12 @@
 //! `FOPID_ROBOT_WORLD_FMU` and `FOPID_NAVIGATOR_FMU` (`test_robot_world.py`: validation, fmpy, libcosim, a third-party
 //! controller FMU driving it).
 //!
+//! `RobotWorld.fmu` for the example with moving obstacles
+//! (`orchestrator/scenarios/examples/moving_obstacles.toml`) goes in as
+//! `FOPID_ROBOT_WORLD_MOVERS_FMU`, and the native world's mover poses under a straight-run input
+//! as `FOPID_MOVER_RUNS/native.json` with the ball's centre and velocity from the scenario
+//! (`test_robot_world.py`: fmpy's mover outputs equal them; the ball is on its straight line).
+//!
 //! `square_obstacles` recorded every step as `trajectory.csv` and as `trajectory.arrow` goes
 //! in as `FOPID_ARROW_RUNS` (`test_arrow.py`: pyarrow reads the Arrow file, the same numbers).
 //!
@@ -49,6 +55,13 @@ const SSP_SCENARIOS: [&str; 2] = ["circular", "square_obstacles"];
 /// The scenario `RobotWorld.fmu` is packaged with for the suite.
 const ROBOT_WORLD_SCENARIO: &str = "square_obstacles";
 
+/// The example with moving obstacles (a ball, a cart on a loop, a random walker).
+const MOVERS_EXAMPLE: &str = "orchestrator/scenarios/examples/moving_obstacles.toml";
+
+/// The native world's straight run for the mover test: u_v, u_φ held, `steps` steps on the
+/// 1 ms grid of h.
+const MOVER_RUN: (f64, f64, f64, usize) = (0.2, 0.0, 1e-3, 6000);
+
 /// The whole suite takes seconds; this only guards against a hung interpreter.
 const TIMEOUT: Duration = Duration::from_secs(600);
 
@@ -66,6 +79,51 @@ fn scenario_fmu(
             write(dir, &library, &scenario)
         })
         .unwrap_or_else(|e| panic!("cannot package the {binary:?} FMU: {e}"))
+}
+
+/// The native rapier plant of `scenario` stepped [`MOVER_RUN`]: `native.json` in `dir` with the
+/// input, the step, the movers' names and their centres after every step (t = 0 first). The
+/// steps are fmpy's `simulate_fmu` schedule, t_{n+1} − t_n with t_n = n·h in double (not
+/// always h to the last bit), so that the two worlds see the same step sizes.
+fn write_native_mover_run(scenario: &Scenario, dir: &Path) {
+    use fopid_robot::plant::{Plant, RapierRobot, wheel_inputs};
+    let (u_v, u_phi, h, steps) = MOVER_RUN;
+    let mut plant = RapierRobot::new(&scenario.world_description()).expect("the world builds");
+    let world = scenario.world.as_ref().expect("the example has a world");
+    let names: Vec<String> = world
+        .obstacles
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.motion().is_some())
+        .map(|(i, o)| o.display_name(i))
+        .collect();
+    let centres = |p: &RapierRobot| -> Vec<[f64; 2]> {
+        p.world()
+            .moving_obstacles()
+            .map(|(_, pose, _)| [pose.x, pose.y])
+            .collect()
+    };
+    let mut rows = vec![centres(&plant)];
+    let (u_r, u_l) = wheel_inputs(u_v, u_phi);
+    for n in 0..steps {
+        let step = (n + 1) as f64 * h - n as f64 * h;
+        plant.advance(u_r, u_l, step).expect("the world steps");
+        rows.push(centres(&plant));
+    }
+    // The ball's centre and velocity as the scenario gives them (the straight-line truth).
+    let ball = &world.obstacles[0];
+    let motion = serde_json::to_value(ball.motion()).expect("a motion serialises");
+    assert_eq!(
+        motion["kind"], "constant_velocity",
+        "{MOVERS_EXAMPLE}: the first obstacle is the constant-velocity ball"
+    );
+    let velocity = &motion["velocity"];
+    let json = serde_json::json!({
+        "u_v": u_v, "u_phi": u_phi, "h": h, "steps": steps, "names": names, "centres": rows,
+        "ball": {"center": ball.center(), "velocity": velocity},
+    });
+    std::fs::create_dir_all(dir).expect("cannot create the mover-run directory");
+    std::fs::write(dir.join("native.json"), json.to_string()).expect("cannot write native.json");
 }
 
 /// For test_gains_fmu.py, in `dir/velocity` and `dir/azimuth`: the controller FMU with that
@@ -142,6 +200,19 @@ fn python_interop_suite_passes() {
         &work.path().join("navigator"),
         fopid_ssp::package::write_navigator_fmu,
     );
+    let movers = Scenario::load(&root.join(MOVERS_EXAMPLE).display().to_string())
+        .expect("the moving-obstacles example loads");
+    let robot_world_movers = fopid_ssp::package::locate_library(FmuBinary::RobotWorld)
+        .and_then(|library| {
+            fopid_ssp::package::write_robot_world_fmu(
+                &work.path().join("robot-world-movers"),
+                &library,
+                &movers,
+            )
+        })
+        .unwrap_or_else(|e| panic!("cannot package RobotWorld.fmu of {MOVERS_EXAMPLE}: {e}"));
+    let mover_runs = work.path().join("mover-runs");
+    write_native_mover_run(&movers, &mover_runs);
     let runs = work.path().join("scenario-runs");
     let controllers = fopid_cosim::master::Controllers::Fmu {
         fmu: fopid_importer::Fmu::open(&fmu)
@@ -395,6 +466,8 @@ fn python_interop_suite_passes() {
         .env("FOPID_FMU", &fmu)
         .env("FOPID_FMU3", &fmu3)
         .env("FOPID_ROBOT_WORLD_FMU", &robot_world)
+        .env("FOPID_ROBOT_WORLD_MOVERS_FMU", &robot_world_movers)
+        .env("FOPID_MOVER_RUNS", &mover_runs)
         .env("FOPID_NAVIGATOR_FMU", &navigator)
         .env("FOPID_SSP_RUNS", &ssp_runs)
         .env("FOPID_SCENARIO_RUNS", &runs)

@@ -411,6 +411,7 @@ impl Scenario {
             desc.validate_numbers()
                 .map_err(|e| invalid(format!("[world] {e}")))?;
             self.check_track_fits_chassis().map_err(invalid)?;
+            self.check_moving_obstacles().map_err(invalid)?;
             self.check_targets_in_free_space().map_err(invalid)?;
         }
         if self.plant == PlantKind::Rapier {

@@ -66,6 +66,12 @@ impl RapierRobot {
         &self.world
     }
 
+    /// Switch the moving obstacles' motion on or off ([`World::set_obstacle_motion`]; off,
+    /// they stand where they are).
+    pub fn set_obstacle_motion(&mut self, enabled: bool) {
+        self.world.set_obstacle_motion(enabled);
+    }
+
     /// The plant as bytes (the world's [`World::snapshot`] and the collision bookkeeping);
     /// [`RapierRobot::restore`] continues from them bit for bit.
     pub fn snapshot(&self) -> Result<Vec<u8>, PlantError> {

@@ -1,8 +1,9 @@
 //! Checks of a scenario that look at more than one table: the targets against the world
-//! (errors), the wheels against the chassis (an error), and values that load but are probably
-//! a slip (warnings the commands print).
+//! (errors), the moving obstacles against the world and the start pose (errors), the wheels
+//! against the chassis (an error), and values that load but are probably a slip (warnings the
+//! commands print).
 use fopid_fmu::core::Parameters;
-use rapier_world::{Chassis, PointPlacement};
+use rapier_world::{Chassis, PointPlacement, WorldError};
 
 use super::Scenario;
 use crate::gains::ControllerVariables;
@@ -21,8 +22,9 @@ pub const PLAUSIBLE_MASS: (f64, f64) = (0.1, 1000.0);
 
 impl Scenario {
     /// Every waypoint of `[reference.waypoints]` and the `[goal] position` must lie inside the
-    /// arena and outside every obstacle's own shape (not grown by the robot: a target the robot
-    /// cannot reach for its size is the planner's verdict, reported at run time). The same
+    /// arena and outside every fixed obstacle's own shape (not grown by the robot: a target the
+    /// robot cannot reach for its size is the planner's verdict, reported at run time; a moving
+    /// obstacle's start does not count, it moves away). The same
     /// geometry as the start pose's check ([`rapier_world::WorldDescription::place_point`]).
     /// Only for a scenario with a `[world]` table; the message names the key and the obstacle.
     pub(super) fn check_targets_in_free_space(&self) -> Result<(), String> {
@@ -65,6 +67,23 @@ impl Scenario {
             }
         }
         Ok(())
+    }
+
+    /// The moving obstacles of `[[world.obstacles]]` (those with a `motion` table) against the
+    /// rest of the world, whatever the plant: each starts inside the arena, clear of the walls,
+    /// the other obstacles and the robot's start pose (`[initial]`), and a `waypoints` loop
+    /// keeps it inside the arena ([`rapier_world::WorldDescription::check_moving_obstacles`]).
+    /// The message names the obstacle and the key.
+    pub(super) fn check_moving_obstacles(&self) -> Result<(), String> {
+        if self.world.is_none() {
+            return Ok(());
+        }
+        self.world_description()
+            .check_moving_obstacles()
+            .map_err(|e| match e {
+                WorldError::Motion { .. } => format!("[[world.obstacles]] {e}"),
+                other => format!("[world] {other}"),
+            })
     }
 
     /// The wheels sit at ∓l across the heading ([`rapier_world`]'s half-track), so with a box

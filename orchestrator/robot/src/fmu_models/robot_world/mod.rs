@@ -10,17 +10,21 @@
 //!   14); one output `range_i` per ray of the scenario's sensors (the last scan, held between
 //!   scans) with the pose it was cast from (`scan_x`, `scan_y`, `scan_theta`) and its index
 //!   `scan_index`; the number of collisions begun so far, the smallest clearance so far and
-//!   the distance from the goal.
+//!   the distance from the goal; in a world with moving obstacles (`[[world.obstacles]]` with
+//!   a `motion` table), `<name>.x` and `<name>.y` of each mover's centre (its name as in
+//!   events: the given name, else `obstacle[i]`; movers do not rotate, so no `.theta`).
 //! - **Parameters**: the robot of `[robot]` (`M`, `Iv`, `Iw`, `l`, `r`, `c`, `k`), the start
-//!   pose `x0`, `y0`, `theta0` (`[initial]`), the goal `goal_x`, `goal_y`, `wheel_inputs`, and
-//!   the String `scenario`: the scenario file whose `[world]` (arena, obstacles, sensors,
+//!   pose `x0`, `y0`, `theta0` (`[initial]`), the goal `goal_x`, `goal_y`, `wheel_inputs`,
+//!   with moving obstacles the Boolean `obstacle_motion` (default true; false: the movers stand
+//!   at their start, [`rapier_world::World::set_obstacle_motion`]), and the String `scenario`: the scenario file whose `[world]` (arena, obstacles, sensors,
 //!   ground contact) is simulated, by default `scenario.toml` in the FMU's `resources/`
 //!   (chosen when the FMU is packaged). Every parameter's start value is the loaded
 //!   scenario's; a parameter set explicitly keeps its value when another scenario is loaded.
 //!
-//! The number of range outputs is fixed by the packaged scenario (the modelDescription lists
-//! them); a scenario with another ray count is refused with a message saying how to package
-//! one for it. The GUID is derived from the variable table ([`table_guid`]).
+//! The number of range outputs and the moving obstacles' outputs are fixed by the packaged
+//! scenario (the modelDescription lists them); a scenario with another ray count or other
+//! moving obstacles is refused with a message saying how to package one for it. A scenario
+//! without moving obstacles has exactly the static world's variables. The GUID is derived from the variable table ([`table_guid`]).
 //!
 //! One `fmi2DoStep(t, h)` is one world step of h with the inputs held: the same call the
 //! co-simulation master's rapier plant ([`RapierRobot`]) makes, so a loop of FMUs reproduces
@@ -47,7 +51,9 @@ use crate::scenario::Scenario;
 mod variables;
 
 use fopid_fmu::fmi2::description::Causality::{Input, Output, Parameter};
-pub use variables::{FIRST_RANGE_ROW, RobotParameter, RobotVar, UNITS, variable_table};
+pub use variables::{
+    FIRST_MOVER_VR, FIRST_RANGE_ROW, MAX_MOVERS, RobotParameter, RobotVar, UNITS, variable_table,
+};
 
 /// The model identifier (binary `binaries/linux64/RobotWorld.so`).
 pub const MODEL_IDENTIFIER: &str = "RobotWorld";
@@ -63,6 +69,7 @@ struct Overrides {
     goal_x: Option<f64>,
     goal_y: Option<f64>,
     wheel_inputs: Option<bool>,
+    obstacle_motion: Option<bool>,
 }
 
 /// The RobotWorld model behind the shell.
@@ -129,6 +136,18 @@ impl RobotWorldModel {
         self.overrides.wheel_inputs.unwrap_or(false)
     }
 
+    fn obstacle_motion(&self) -> bool {
+        self.overrides.obstacle_motion.unwrap_or(true)
+    }
+
+    /// The number of moving-obstacle outputs' movers.
+    fn movers(&self) -> usize {
+        self.table
+            .iter()
+            .filter(|v| matches!(v.id, RobotVar::MoverX(_)))
+            .count()
+    }
+
     fn parameter(&self, id: RobotVar) -> Option<Value> {
         let initial = &self.scenario().initial;
         Some(match id {
@@ -139,6 +158,7 @@ impl RobotWorldModel {
             RobotVar::GoalX => Value::Real(self.goal()[0]),
             RobotVar::GoalY => Value::Real(self.goal()[1]),
             RobotVar::WheelInputs => Value::Boolean(self.wheel_inputs()),
+            RobotVar::ObstacleMotion => Value::Boolean(self.obstacle_motion()),
             _ => return None,
         })
     }
@@ -160,8 +180,9 @@ impl RobotWorldModel {
     /// The plant, built from the parameters if needed (its error names the bad value).
     fn plant(&mut self) -> Result<&mut RapierRobot, ShellError> {
         if self.plant.is_none() {
-            let plant = RapierRobot::new(&self.world_description())
+            let mut plant = RapierRobot::new(&self.world_description())
                 .map_err(|e| ShellError::Model(format!("the world cannot be built: {e}")))?;
+            plant.set_obstacle_motion(self.obstacle_motion());
             self.plant = Some(plant);
         }
         Ok(self.plant.as_mut().expect("plant was just built"))
@@ -190,7 +211,8 @@ impl Fmi2Model for RobotWorldModel {
         differential drive with motor-driven wheels (eq. 9-11), arena, obstacles and range \
         sensors, driven by the two FOPID loop outputs (eq. 16-17)";
     const STATE_MAGIC: [u8; 8] = *b"RWORLDFM";
-    const STATE_FORMAT_VERSION: u32 = 1;
+    /// 2: the `obstacle_motion` parameter and the world's moving obstacles.
+    const STATE_FORMAT_VERSION: u32 = 2;
 
     fn guid(&self) -> String {
         table_guid("52b0e1d0", &self.table)
@@ -237,9 +259,14 @@ impl Fmi2Model for RobotWorldModel {
     fn initialization_summary(&self) -> String {
         let desc = self.world_description();
         format!(
-            "scenario {} ({} obstacles, {} range rays), start ({}, {}, {}) at t = {} s, {}",
+            "scenario {} ({} obstacles{}, {} range rays), start ({}, {}, {}) at t = {} s, {}",
             self.scenario_parameter.file(),
             desc.obstacles.len(),
+            match self.movers() {
+                0 => String::new(),
+                n if self.obstacle_motion() => format!(", {n} moving"),
+                n => format!(", {n} moving but standing (obstacle_motion = false)"),
+            },
             self.rays(),
             desc.start.x,
             desc.start.y,
@@ -286,6 +313,20 @@ impl Fmi2Model for RobotWorldModel {
             RobotVar::MinClearance => Value::Real(world.min_clearance()),
             RobotVar::GoalDistance => Value::Real((o.x - goal[0]).hypot(o.y - goal[1])),
             RobotVar::Range(i) => Value::Real(world.ranges()[usize::from(i)]),
+            RobotVar::MoverX(k) | RobotVar::MoverY(k) => {
+                let (_, pose, _) =
+                    world
+                        .moving_obstacles()
+                        .nth(usize::from(k))
+                        .ok_or_else(|| {
+                            ShellError::Model(format!("{}: the world has no such mover", var.name))
+                        })?;
+                Value::Real(if matches!(var.id, RobotVar::MoverX(_)) {
+                    pose.x
+                } else {
+                    pose.y
+                })
+            }
             other => unreachable!("{other:?} is an input or a parameter"),
         })
     }
@@ -317,6 +358,7 @@ impl Fmi2Model for RobotWorldModel {
                 let o = &mut self.overrides;
                 match (var.id, value) {
                     (RobotVar::WheelInputs, Value::Boolean(b)) => o.wheel_inputs = Some(b),
+                    (RobotVar::ObstacleMotion, Value::Boolean(b)) => o.obstacle_motion = Some(b),
                     (id, Value::Real(x)) => {
                         if !x.is_finite() {
                             return Err(ShellError::Model(format!(
@@ -408,9 +450,12 @@ impl Fmi2Model for RobotWorldModel {
             return Err(bad(format!("a state in mode {state} must carry the world")));
         }
         if let Some(p) = &model.plant
-            && p.world().ranges().len() != model.rays()
+            && (p.world().ranges().len() != model.rays()
+                || p.world().moving_obstacle_count() != model.movers())
         {
-            return Err(bad("the world's rays do not match the scenario".into()));
+            return Err(bad(
+                "the world's rays or moving obstacles do not match the scenario".into(),
+            ));
         }
         Ok(model)
     }
@@ -423,8 +468,9 @@ impl ScenarioModel for RobotWorldModel {
 
     fn from_parameter(scenario: ScenarioParameter) -> Result<Self, ShellError> {
         let rays = scenario.scenario().world_description().sensors.count;
+        let movers = mover_names(scenario.scenario());
         Ok(RobotWorldModel {
-            table: Arc::new(variable_table(rays)?),
+            table: Arc::new(variable_table(rays, &movers)?),
             scenario_parameter: scenario,
             overrides: Overrides::default(),
             inputs: [0.0; 4],
@@ -437,10 +483,37 @@ impl ScenarioModel for RobotWorldModel {
         &self.scenario_parameter
     }
 
-    /// Another scenario with the same number of rays; the world is rebuilt when next needed.
+    /// Another scenario with the same number of rays and the same moving obstacles (names, in
+    /// order); the world is rebuilt when next needed.
     fn load_scenario(&mut self, name: &str) -> Result<(), ShellError> {
-        self.scenario_parameter = self.scenario_parameter.load::<Self>(name, self.rays())?;
+        let loaded = self.scenario_parameter.load::<Self>(name, self.rays())?;
+        let (packaged, movers) = (mover_names(self.scenario()), mover_names(loaded.scenario()));
+        if movers != packaged {
+            return Err(ShellError::Model(format!(
+                "scenario \"{name}\" has the moving obstacles {movers:?}, but this \
+                 {MODEL_IDENTIFIER}.fmu was packaged with {packaged:?} (its modelDescription \
+                 lists <name>.x and <name>.y of each); package one for it with `fopid fmu \
+                 --model {} --scenario {name}`",
+                Self::CLI_MODEL
+            )));
+        }
+        self.scenario_parameter = loaded;
         self.plant = None;
         Ok(())
     }
+}
+
+/// The names of the moving obstacles of `scenario`'s world, in description order (as in its
+/// events: the given name, else `obstacle[i]`).
+fn mover_names(scenario: &Scenario) -> Vec<String> {
+    let Some(world) = &scenario.world else {
+        return Vec::new();
+    };
+    world
+        .obstacles
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.motion().is_some())
+        .map(|(i, o)| o.display_name(i))
+        .collect()
 }

@@ -1,6 +1,10 @@
 //! The variable table of `RobotWorld.fmu`: inputs, outputs (the signals Navigator.fmu reads,
-//! [`WorldSignal`], then the collision count, clearance, goal distance and one range per ray)
-//! and parameters.
+//! [`WorldSignal`], then the collision count, clearance, goal distance, one range per ray and,
+//! in a world with moving obstacles, `<name>.x`, `<name>.y` per mover) and parameters (with
+//! `obstacle_motion` when there are movers).
+use std::collections::HashMap;
+use std::sync::{Mutex, OnceLock, PoisonError};
+
 use fopid_fmu::fmi2::description::{Causality, Unit, VarType, Variability, Variable};
 use fopid_fmu::fmi2::shell::ShellError;
 use rapier_world::{RobotField, RobotParameters};
@@ -34,6 +38,10 @@ pub enum RobotVar {
     GoalDistance,
     /// Output: range reading of ray i, m.
     Range(u16),
+    /// Output: x of the centre of the k-th moving obstacle (in description order), m.
+    MoverX(u16),
+    /// Output: y of the centre of the k-th moving obstacle, m.
+    MoverY(u16),
     /// A robot parameter of `[robot]` (eq. 9–11).
     Robot(RobotParameter),
     /// Parameter x0, m.
@@ -48,6 +56,8 @@ pub enum RobotVar {
     GoalY,
     /// Parameter wheel_inputs.
     WheelInputs,
+    /// Parameter obstacle_motion (only with moving obstacles).
+    ObstacleMotion,
     /// Parameter scenario (String).
     ScenarioFile,
 }
@@ -310,9 +320,100 @@ const FIXED_ROWS: [Variable<RobotVar>; 30] = [
     ),
 ];
 
-/// The variable table of a RobotWorld with `rays` range rays: [`FIXED_ROWS`] with the range
-/// outputs after the other outputs.
-pub fn variable_table(rays: usize) -> Result<Vec<Variable<RobotVar>>, ShellError> {
+/// Value reference of `<name>.x` of the first moving obstacle; mover k has `x` at
+/// `FIRST_MOVER_VR + 2k` and `y` after it (below the range signals' 1000).
+pub const FIRST_MOVER_VR: u32 = 200;
+
+/// The most moving obstacles a RobotWorld FMU outputs (their value references stay below the
+/// range signals').
+pub const MAX_MOVERS: usize = 400;
+
+/// The `obstacle_motion` parameter (listed only in a world with moving obstacles).
+const OBSTACLE_MOTION: Variable<RobotVar> = Variable::new(
+    RobotVar::ObstacleMotion,
+    "obstacle_motion",
+    121,
+    Parameter,
+    Fixed,
+    Boolean,
+    None,
+    "true: the moving obstacles move ([[world.obstacles]] motion); false: they stand at their start",
+);
+
+/// `<name>.x` and `<name>.y` of the moving obstacle `name`. The table holds `&'static str`
+/// names (as the range names of [`crate::fmu_models::signals::range_name`]): each distinct
+/// name is made once per process and kept (an append-only table of strings, shared by every
+/// instance; no instance's behaviour depends on it).
+fn mover_names(name: &str) -> (&'static str, &'static str) {
+    type Names = HashMap<String, (&'static str, &'static str)>;
+    static NAMES: OnceLock<Mutex<Names>> = OnceLock::new();
+    let mut names = NAMES
+        .get_or_init(Mutex::default)
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner);
+    *names.entry(name.to_owned()).or_insert_with(|| {
+        let leak = |axis: &str| &*Box::leak(format!("{name}.{axis}").into_boxed_str());
+        (leak("x"), leak("y"))
+    })
+}
+
+/// The rows of the moving obstacles named `movers` (in description order): `<name>.x`,
+/// `<name>.y` each. The error names a repeated name or too many movers.
+fn mover_variables(movers: &[String]) -> Result<Vec<Variable<RobotVar>>, ShellError> {
+    if movers.len() > MAX_MOVERS {
+        return Err(ShellError::Model(format!(
+            "the scenario has {} moving obstacles; {MODEL_IDENTIFIER}.fmu outputs at most \
+             {MAX_MOVERS}",
+            movers.len()
+        )));
+    }
+    let mut rows = Vec::with_capacity(2 * movers.len());
+    for (k, name) in movers.iter().enumerate() {
+        if movers[..k].contains(name) {
+            return Err(ShellError::Model(format!(
+                "two moving obstacles are named \"{name}\": {MODEL_IDENTIFIER}.fmu outputs \
+                 <name>.x and <name>.y for each, so give them different names \
+                 ([[world.obstacles]] name)"
+            )));
+        }
+        let (x, y) = mover_names(name);
+        let vr = FIRST_MOVER_VR + 2 * k as u32;
+        let row = |id, name, vr, description| {
+            Variable::new(
+                id,
+                name,
+                vr,
+                Output,
+                Continuous,
+                Real,
+                Some("m"),
+                description,
+            )
+        };
+        rows.push(row(
+            RobotVar::MoverX(k as u16),
+            x,
+            vr,
+            "x of a moving obstacle's centre (a polygon's vertex mean)",
+        ));
+        rows.push(row(
+            RobotVar::MoverY(k as u16),
+            y,
+            vr + 1,
+            "y of a moving obstacle's centre (a polygon's vertex mean)",
+        ));
+    }
+    Ok(rows)
+}
+
+/// The variable table of a RobotWorld with `rays` range rays and the moving obstacles named
+/// `movers`: [`FIXED_ROWS`] with the range outputs and then the movers' outputs after the
+/// other outputs, and `obstacle_motion` last when there are movers (without movers the table
+/// is exactly the static world's).
+pub fn variable_table(
+    rays: usize,
+    movers: &[String],
+) -> Result<Vec<Variable<RobotVar>>, ShellError> {
     let ranges = range_variables(
         MODEL_IDENTIFIER,
         rays,
@@ -322,6 +423,10 @@ pub fn variable_table(rays: usize) -> Result<Vec<Variable<RobotVar>>, ShellError
     )?;
     let mut table = FIXED_ROWS[..FIRST_RANGE_ROW].to_vec();
     table.extend(ranges);
+    table.extend(mover_variables(movers)?);
     table.extend_from_slice(&FIXED_ROWS[FIRST_RANGE_ROW..]);
+    if !movers.is_empty() {
+        table.push(OBSTACLE_MOTION);
+    }
     Ok(table)
 }
