@@ -13,6 +13,8 @@ use fopid_cosim::master::{self, Controllers, RunOptions};
 use fopid_robot::grip::Grip;
 use fopid_robot::scenario::Scenario;
 
+use crate::common::builtin_gain_tables;
+
 /// The box robot of `pillar_field_box` (its `[robot]`, chassis and sensors) in an empty
 /// arena, facing +x, with a goal 2 m behind it, and the template's (`square_obstacles`)
 /// controller tables, which set no output limits. `extra` is appended to `[azimuth]`.
@@ -56,26 +58,9 @@ safety_margin = 0.05
 [goal]
 tolerance = 0.1
 
-[velocity]
-Kp = 28.3
-Ki = 133.0
-lambda = 0.58
-Kd = 0.34
-mu = 1.03
-method = 2
-derivative_filter = 0.02
-
-[azimuth]
-Kp = 13.2
-Ki = 2.94
-lambda = 0.855
-Kd = 1.16
-mu = 0.8
-method = 2
-derivative_filter = 0.02
-wrap_error = true
-{extra}
-"#
+{gains}{extra}
+"#,
+        gains = builtin_gain_tables().trim_start(),
     );
     Scenario::from_toml(&text, "turn_around").expect("the test scenario reads")
 }

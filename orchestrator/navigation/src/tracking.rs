@@ -15,9 +15,11 @@
 //! arc, and a box as deep as its visible face is wide.
 //!
 //! # Movers and static structure
-//! A cluster of at least [`MIN_POINTS`] points whose extent is at most [`MAX_EXTENT`] and that
-//! stays [`RANGE_EDGE`] inside the maximum range can be a mover; larger ones (walls), sparser
-//! ones and ones the range may cut short never become tracks. A cluster is
+//! A cluster of at least [`MIN_POINTS`] points whose extent is at most [`MAX_EXTENT`] can be a
+//! mover; larger ones (walls) and sparser ones never become tracks. A cluster with a point
+//! within [`RANGE_EDGE`] of the maximum range may be cut short by it (a wall seen to the edge
+//! of the range looks short): it keeps its track and the marks it made, but only scans that
+//! see the whole cluster count towards confirming the track. A cluster is
 //! evidence of motion when at least two of its points, and at least half of them, lie on cells
 //! the map had seen free before the track touched them (log-odds at most the caller's
 //! `free_below`, three free rays' worth on the sensed map: rays passed through them and
@@ -54,7 +56,8 @@ pub const MIN_POINTS: usize = 3;
 /// Largest extent of a cluster that can become a track, m: larger ones are walls.
 pub const MAX_EXTENT: f64 = 1.5;
 /// A cluster with a point within this of the maximum range can be cut off by it (a wall
-/// seen to the edge of the range looks short): it does not become a track, m.
+/// seen to the edge of the range looks short): its scans do not count towards confirming a
+/// track, m.
 pub const RANGE_EDGE: f64 = 0.25;
 /// Smallest radius of a cluster's disc, m.
 pub const MIN_RADIUS: f64 = 0.05;
@@ -169,11 +172,15 @@ pub struct Cluster {
 
 impl Cluster {
     /// Whether it can be a mover's: at least [`MIN_POINTS`] points, an extent of at most
-    /// [`MAX_EXTENT`], no point within [`RANGE_EDGE`] of the maximum range.
-    pub fn eligible(&self, max_range: f64) -> bool {
-        self.members.len() >= MIN_POINTS
-            && self.extent <= MAX_EXTENT
-            && self.reach <= max_range - RANGE_EDGE
+    /// [`MAX_EXTENT`].
+    pub fn eligible(&self) -> bool {
+        self.members.len() >= MIN_POINTS && self.extent <= MAX_EXTENT
+    }
+
+    /// Whether the range may cut it short: a point within [`RANGE_EDGE`] of the maximum
+    /// range.
+    pub fn cut(&self, max_range: f64) -> bool {
+        self.reach > max_range - RANGE_EDGE
     }
 }
 
@@ -308,7 +315,7 @@ pub struct Track {
     pub depth: f64,
     /// The time of the scan the filter has reached, s.
     pub time: f64,
-    /// Scans associated with it.
+    /// Scans associated with it whose cluster the range did not cut.
     pub hits: u32,
     /// Scans in a row without a cluster.
     pub misses: u32,
@@ -325,7 +332,7 @@ pub struct Track {
 }
 
 impl Track {
-    fn new(id: u64, time: f64, cluster: &Cluster) -> Track {
+    fn new(id: u64, time: f64, cluster: &Cluster, cut: bool) -> Track {
         let r = MEASUREMENT_STD * MEASUREMENT_STD;
         Track {
             id,
@@ -334,7 +341,7 @@ impl Track {
             radius: (cluster.radius + MEASUREMENT_STD).min(MAX_EXTENT),
             depth: 0.5 * cluster.extent,
             time,
-            hits: 1,
+            hits: u32::from(!cut),
             misses: 0,
             confirmed: false,
             moving: false,
@@ -463,9 +470,7 @@ impl Tracker {
     /// before this scan is integrated.
     pub fn update(&mut self, scan: &TrackerScan<'_>, belief: impl Fn(usize) -> f64) -> ScanVerdict {
         let found = clusters(scan);
-        let eligible: Vec<usize> = (0..found.len())
-            .filter(|&c| found[c].eligible(scan.max_range))
-            .collect();
+        let eligible: Vec<usize> = (0..found.len()).filter(|&c| found[c].eligible()).collect();
         for t in &mut self.tracks {
             t.predict(scan.time);
         }
@@ -509,7 +514,12 @@ impl Tracker {
         });
         for &c in &eligible {
             if !cluster_taken[c] {
-                let mut t = Track::new(self.next_id, scan.time, &found[c]);
+                let mut t = Track::new(
+                    self.next_id,
+                    scan.time,
+                    &found[c],
+                    found[c].cut(scan.max_range),
+                );
                 self.next_id += 1;
                 remember(&mut t, scan, &found[c], &belief);
                 self.tracks.push(t);
@@ -543,7 +553,7 @@ impl Tracker {
             .radius
             .max(covering_radius(&points, centre) + MEASUREMENT_STD)
             .min(MAX_EXTENT);
-        t.hits += 1;
+        t.hits += u32::from(!cluster.cut(scan.max_range));
         t.misses = 0;
         t.confirmed = t.hits >= CONFIRM_HITS;
         let (mut free, mut occupied) = (0, 0);

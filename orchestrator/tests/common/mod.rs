@@ -234,3 +234,20 @@ pub fn assert_failures_add_up(summary: &serde_json::Value) {
         "{summary}"
     );
 }
+
+/// The built-in scenarios' FOPID gain tables, `[velocity]` and `[azimuth]` as TOML (the end of
+/// `square_obstacles`, docs/scenarios.md), for test scenarios that drive as the built-ins do.
+pub fn builtin_gain_tables() -> &'static str {
+    let text = fopid_robot::scenario::builtin("square_obstacles")
+        .expect("square_obstacles is built in")
+        .toml;
+    let start = text
+        .find("\n[velocity]")
+        .expect("square_obstacles has its gain tables");
+    let tables = &text[start..];
+    assert!(
+        tables.contains("\n[azimuth]"),
+        "the gains end the file: {tables}"
+    );
+    tables
+}

@@ -12,7 +12,7 @@ use rapier_world::{Obstacle, Pose, WorldDescription};
 use super::{inside_shape, rect, square_arena};
 
 /// Distance along the unit ray `o + t·d` to a disc, if it is hit at t > 0 (from outside).
-fn ray_circle(o: [f64; 2], d: [f64; 2], c: [f64; 2], r: f64) -> Option<f64> {
+pub(super) fn ray_circle(o: [f64; 2], d: [f64; 2], c: [f64; 2], r: f64) -> Option<f64> {
     let (fx, fy) = (o[0] - c[0], o[1] - c[1]);
     let b = fx * d[0] + fy * d[1];
     let disc = b * b - (fx * fx + fy * fy - r * r);
@@ -40,8 +40,14 @@ fn ray_box(o: [f64; 2], d: [f64; 2], c: [f64; 2], half: [f64; 2], angle: f64) ->
     (t0 <= t1 && t0 > 0.0).then_some(t0)
 }
 
+/// One standard normal draw (Box–Muller).
+pub(super) fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+    let (u1, u2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
+    (-2.0 * u1.ln()).sqrt() * (TAU * u2).cos()
+}
+
 /// A 6 m × 6 m arena with a circle and two boxes; rays hit those and the walls.
-fn mapping_world() -> WorldDescription {
+pub(super) fn mapping_world() -> WorldDescription {
     WorldDescription {
         arena: Some(square_arena(3.0)),
         obstacles: vec![
@@ -70,7 +76,8 @@ fn mapping_world() -> WorldDescription {
     }
 }
 
-fn cast(world: &WorldDescription, o: [f64; 2], heading: f64, max_range: f64) -> f64 {
+/// The range of the ray from `o` at `heading` in `world` (its obstacles and arena faces).
+pub(super) fn cast(world: &WorldDescription, o: [f64; 2], heading: f64, max_range: f64) -> f64 {
     let d = [heading.cos(), heading.sin()];
     let mut best = max_range;
     for ob in &world.obstacles {
@@ -147,9 +154,7 @@ fn map_world(noise_std: f64) -> (MapScore, SensedGrid) {
             .iter()
             .map(|a| {
                 let exact = cast(&world, [x, y], theta + a, max_range);
-                // Box–Muller: one standard normal draw.
-                let (u1, u2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
-                let z = (-2.0 * u1.ln()).sqrt() * (TAU * u2).cos();
+                let z = standard_normal(&mut rng);
                 // As the world's sensors: a noisy reading is clamped to [0, max_range].
                 let reading = (exact + noise_std * z).clamp(0.0, max_range);
                 phantom += (exact >= max_range && reading < max_range) as usize;

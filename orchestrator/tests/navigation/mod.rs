@@ -9,6 +9,8 @@
 mod footprints;
 mod grid;
 mod mapping;
+mod movers;
+mod movers_world;
 mod navigator;
 mod noisy_map;
 mod planner;

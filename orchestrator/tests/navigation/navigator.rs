@@ -32,7 +32,8 @@ fn towards(target: [f64; 2]) -> fopid_robot::reference::ReferenceSample {
     }
 }
 
-fn navigator(world: &WorldDescription, map: MapSource, target: [f64; 2]) -> Navigator {
+/// A navigator of the default spec on `map` towards `target`.
+pub(super) fn navigator(world: &WorldDescription, map: MapSource, target: [f64; 2]) -> Navigator {
     Navigator::new(
         NavigationSpec {
             map,

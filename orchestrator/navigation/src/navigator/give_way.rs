@@ -19,11 +19,13 @@
 //! cannot avoid a mover that drives into the robot, and yielding is best effort.
 //!
 //! # Replanning around a mover
-//! A wait longer than [`WAIT_TIMEOUT`] replans with each mover's swept region over
-//! [`SWEPT_HORIZON`] (its disc along its predicted track) marked occupied, except around the
-//! robot itself. The plan holds, and the straight segment to the waypoint is not taken, for
-//! [`SWEPT_HORIZON`]; a failed plan only waits on (a mover's region proves nothing about the
-//! map).
+//! A wait longer than [`WAIT_TIMEOUT`], or a mover that neither going on nor standing keeps
+//! clear of (one that comes at the robot), replans with each mover's swept region over
+//! [`SWEPT_HORIZON`] marked occupied: its disc grown by [`SWEPT_SLACK`] along its predicted
+//! track, ending where it would reach the robot (so the robot can step aside out of its
+//! lane), and not around the robot itself. The plan holds, and the straight segment to the
+//! waypoint is not taken, for [`SWEPT_HORIZON`]; yielding waits for it; a failed plan only
+//! waits on (a mover's region proves nothing about the map).
 use super::admissible::PREDICTION_SLACK;
 use super::{BACKOFF_SPEED, Command, Navigator, distance};
 use crate::grid::OccupancyGrid;
@@ -35,9 +37,12 @@ pub const WAY_HORIZON: f64 = 3.0;
 /// How far ahead a standing robot checks whether a mover comes at it, s.
 pub const YIELD_HORIZON: f64 = 2.0;
 /// How long the robot waits for a mover before it replans around its swept region, s.
-pub const WAIT_TIMEOUT: f64 = 5.0;
+pub const WAIT_TIMEOUT: f64 = 10.0;
 /// How far ahead a mover's swept region reaches, and how long a plan around it holds, s.
-pub const SWEPT_HORIZON: f64 = 4.0;
+pub const SWEPT_HORIZON: f64 = 8.0;
+/// How much wider than the mover's disc its swept region is, m: the growth of its predicted
+/// disc over [`WAY_HORIZON`], so that a path around the region passes the check of the way.
+pub const SWEPT_SLACK: f64 = PREDICTION_SLACK * WAY_HORIZON;
 /// The step of the predictions in time, s.
 const TIME_STEP: f64 = 0.05;
 /// A mover not seen in a scan for this long is not predicted, s.
@@ -74,6 +79,25 @@ fn closest(mover: &Track, now: f64, horizon: f64, robot: impl Fn(f64) -> [f64; 2
         .map(|k| gap(horizon * k as f64 / steps as f64))
         .filter(|&g| g < start - 1e-6)
         .fold(f64::INFINITY, f64::min)
+}
+
+/// The end of a mover's swept segment from `a` towards `b`: `b`, or, when the segment comes
+/// within `reach` of the robot at `here` (the mover would drive into it), the point where it
+/// first does, so that the region ends in front of the robot and leaves it a way out.
+fn swept_end(a: [f64; 2], b: [f64; 2], here: [f64; 2], reach: f64) -> [f64; 2] {
+    let length = distance(a, b);
+    if length == 0.0 {
+        return b;
+    }
+    let u = [(b[0] - a[0]) / length, (b[1] - a[1]) / length];
+    let (dx, dy) = (here[0] - a[0], here[1] - a[1]);
+    let along = dx * u[0] + dy * u[1];
+    let aside = (dx * u[1] - dy * u[0]).abs();
+    if aside >= reach || along < 0.0 {
+        return b;
+    }
+    let entry = (along - (reach * reach - aside * aside).sqrt()).clamp(0.0, length);
+    [a[0] + entry * u[0], a[1] + entry * u[1]]
 }
 
 impl Navigator {
@@ -144,13 +168,18 @@ impl Navigator {
         }
         let v = command.sample.v_d;
         let here = [o.x, o.y];
+        let target = [base.x_ref, base.y_ref];
         let clearance = self.mover_clearance();
         if v.is_finite() && v > 0.0 && self.recovery.is_none() {
-            let way = self.way_ahead(here, [base.x_ref, base.y_ref]);
-            let conflict = self
-                .movers()
-                .any(|m| closest(m, time, WAY_HORIZON, |t| along(&way, v * t)) < clearance);
-            if conflict {
+            let way = self.way_ahead(here, target);
+            let going = self.movers_gap(WAY_HORIZON, |t| along(&way, v * t));
+            let standing = self.movers_gap(WAY_HORIZON, |_| here);
+            // Neither going on nor standing keeps clear: a mover comes at the robot. Plan
+            // around its swept region at once (the robot steps aside).
+            if going < clearance && standing < clearance {
+                self.plan_around_movers(time, o, target);
+            }
+            if going < clearance && going < standing {
                 let since = *self.waiting_since.get_or_insert_with(|| {
                     self.mover_waits += 1;
                     time
@@ -160,7 +189,7 @@ impl Navigator {
                 self.turn_refused_since = None;
                 if time - since > WAIT_TIMEOUT {
                     self.waiting_since = None;
-                    self.plan_around_movers(time, o, [base.x_ref, base.y_ref]);
+                    self.plan_around_movers(time, o, target);
                 }
                 let stand = self.stop(base, o);
                 return self.yield_to_movers(stand, o);
@@ -173,31 +202,48 @@ impl Navigator {
         self.yield_to_movers(command, o)
     }
 
+    /// The smallest [`closest`] distance of a robot at `robot(t)` to any mover over `horizon`.
+    fn movers_gap(&self, horizon: f64, robot: impl Fn(f64) -> [f64; 2] + Copy) -> f64 {
+        self.movers()
+            .map(|m| closest(m, self.now, horizon, robot))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// A standing command, or a back-off when a mover comes at the robot and backing keeps
     /// farther from it (see the module docs).
     fn yield_to_movers(&mut self, stand: Command, o: &PlantOutputs) -> Command {
         let (now, clearance) = (self.now, self.mover_clearance());
+        if self.avoiding_movers(now) {
+            return stand;
+        }
         let here = [o.x, o.y];
         let (s, c) = o.theta.sin_cos();
-        let back = |t: f64| {
-            [
-                here[0] - BACKOFF_SPEED * t * c,
-                here[1] - BACKOFF_SPEED * t * s,
-            ]
-        };
-        let (mut standing, mut backing) = (f64::INFINITY, f64::INFINITY);
-        for m in self.movers() {
-            standing = standing.min(closest(m, now, YIELD_HORIZON, |_| here));
-            backing = backing.min(closest(m, now, YIELD_HORIZON, back));
+        let moving = |speed: f64| move |t: f64| [here[0] + speed * t * c, here[1] + speed * t * s];
+        let standing = self.movers_gap(YIELD_HORIZON, |_| here);
+        if standing >= clearance {
+            return stand;
         }
-        if standing >= clearance || backing <= standing || self.behind_blocked(o) {
+        // Straight back or straight on, whichever keeps farther (and farther than standing);
+        // backing only where the check behind the robot is clear.
+        let back = if self.behind_blocked(o) {
+            f64::NEG_INFINITY
+        } else {
+            self.movers_gap(YIELD_HORIZON, moving(-BACKOFF_SPEED))
+        };
+        let on = self.movers_gap(YIELD_HORIZON, moving(BACKOFF_SPEED));
+        let v_d = if back >= on {
+            -BACKOFF_SPEED
+        } else {
+            BACKOFF_SPEED
+        };
+        if back.max(on) <= standing {
             return stand;
         }
         self.stopping = true;
         let theta_d = *self.hold.get_or_insert(o.theta);
         Command {
             sample: ReferenceSample {
-                v_d: -BACKOFF_SPEED,
+                v_d,
                 theta_d,
                 ..stand.sample
             },
@@ -207,32 +253,42 @@ impl Navigator {
 
     /// Replan with the movers' swept regions occupied (see the module docs).
     fn plan_around_movers(&mut self, time: f64, o: &PlantOutputs, target: [f64; 2]) {
+        if self.avoiding_movers(time) || time - self.last_plan < 1.0 / self.spec.replan_rate {
+            return;
+        }
         let mut grid = self.map.occupancy().clone();
         let g = *grid.geometry();
         let here = [o.x, o.y];
         let keep_free = self.footprint.bounding_radius() + self.margin + g.resolution;
         let pad = g.resolution * std::f64::consts::FRAC_1_SQRT_2;
         let mut cells = Vec::new();
+        let reach = self.footprint.bounding_radius() + self.margin;
         for m in self.movers() {
             let a = m.predicted(time);
-            let b = m.predicted(time + SWEPT_HORIZON);
-            let r = m.radius + PREDICTION_SLACK * SWEPT_HORIZON + pad;
-            for k in 0..g.len() {
-                let (i, j) = g.cell(k);
-                let centre = g.center(i, j);
-                if crate::grid::point_segment_distance(centre, a, b) <= r
-                    && distance(centre, here) > keep_free
-                {
-                    cells.push(k);
+            let r = m.radius + SWEPT_SLACK + pad;
+            let b = swept_end(a, m.predicted(time + SWEPT_HORIZON), here, r + reach);
+            let span = |lo: f64, n: usize, a: f64, b: f64| {
+                let from = ((a.min(b) - r - lo) / g.resolution).floor().max(0.0) as usize;
+                let to = (((a.max(b) + r - lo) / g.resolution).ceil().max(0.0) as usize).min(n);
+                from..to
+            };
+            for j in span(g.y_min, g.ny, a[1], b[1]) {
+                for i in span(g.x_min, g.nx, a[0], b[0]) {
+                    let centre = g.center(i, j);
+                    if crate::grid::point_segment_distance(centre, a, b) <= r
+                        && distance(centre, here) > keep_free
+                    {
+                        cells.push(g.index(i, j));
+                    }
                 }
             }
         }
+        self.last_plan = time;
         for &k in &cells {
             let (i, j) = g.cell(k);
             grid.set(i, j, true);
         }
         if let Ok(path) = self.plan_on(&grid, o, target) {
-            self.last_plan = time;
             self.avoiding = Some((time + SWEPT_HORIZON, cells));
             self.direct = false;
             self.replan = None;

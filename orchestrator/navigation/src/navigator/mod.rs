@@ -90,7 +90,7 @@ use recovery::Recovery;
 pub use admissible::{
     Braking, MIN_TURN_RATE, PREDICTION_SLACK, REACTION_TIME, SWEEP_STEP, TURN_TOLERANCE,
 };
-pub use give_way::{SWEPT_HORIZON, WAIT_TIMEOUT, WAY_HORIZON, YIELD_HORIZON};
+pub use give_way::{SWEPT_HORIZON, SWEPT_SLACK, WAIT_TIMEOUT, WAY_HORIZON, YIELD_HORIZON};
 pub use retrace::{RETRACE_STRIDE, RETRACE_TRIES, TRAIL_SPACING};
 
 /// Speed of a back-off, m/s.
