@@ -40,12 +40,7 @@ r = 0.098
 
 [world]
 chassis = {{ kind = "box", half_length = 0.255, half_width = 0.215 }}
-
-[world.arena]
-x_min = -4.0
-y_min = -2.5
-x_max = 2.0
-y_max = 2.5
+arena = {{ x_min = -4.0, y_min = -2.5, x_max = 2.0, y_max = 2.5 }}
 
 [world.sensors]
 count = 72

@@ -23,11 +23,8 @@ plant = "{plant}"
 [reference.waypoints]
 waypoints = [[1.0, 0.0]]
 
-[world.arena]
-x_min = -3.0
-y_min = -3.0
-x_max = 7.0
-y_max = 3.0
+[world]
+arena = {{ x_min = -3.0, y_min = -3.0, x_max = 7.0, y_max = 3.0 }}
 
 [[world.obstacles]]
 shape = "circle"

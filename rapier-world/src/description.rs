@@ -42,6 +42,18 @@ pub struct Arena {
 }
 
 impl Arena {
+    /// The square arena from −`half` to `half` m on both axes, with walls of the default
+    /// thickness (0.1 m).
+    pub fn square(half: f64) -> Arena {
+        Arena {
+            x_min: -half,
+            y_min: -half,
+            x_max: half,
+            y_max: half,
+            wall_thickness: default_wall_thickness(),
+        }
+    }
+
     /// Whether the point `p` lies strictly inside the inner rectangle (where the robot's start
     /// position must be).
     pub fn contains(&self, p: [f64; 2]) -> bool {

@@ -12,13 +12,7 @@ use rapier_world::{
 const DT: f64 = 1e-3;
 
 fn arena(half: f64) -> Arena {
-    Arena {
-        x_min: -half,
-        y_min: -half,
-        x_max: half,
-        y_max: half,
-        wall_thickness: 0.1,
-    }
+    Arena::square(half)
 }
 
 /// A world with `obstacles`, the robot at rest at the origin (disc chassis 0.42 m), no rays.

@@ -2,7 +2,7 @@
 //! it is while it runs, also when stderr is a file (where a progress bar draws nothing).
 use std::process::Stdio;
 
-use crate::common::{fopid_command, fopid_ok, write_file};
+use crate::common::{builtin_gain_tables, fopid_command, fopid_ok, write_file};
 
 /// The seconds of a printed duration (`0.03 s`, `42 s`, `3 min 20 s`).
 fn seconds(text: &str) -> f64 {
@@ -33,12 +33,7 @@ fn a_tune_with_stderr_in_a_file_prints_its_plan_and_progress_lines() {
         circular.replace("duration = 60.0\n", "duration = 30.0\n"),
     );
     // The swarm's first particle starts at the built-in gains, so that some evaluation succeeds.
-    let gains = write_file(
-        tmp.path(),
-        "gains.toml",
-        "[velocity]\nKp = 28.3\nKi = 133.0\nlambda = 0.58\nKd = 0.34\nmu = 1.03\n\
-         [azimuth]\nKp = 13.2\nKi = 2.94\nlambda = 0.855\nKd = 1.16\nmu = 0.8\n",
-    );
+    let gains = write_file(tmp.path(), "gains.toml", builtin_gain_tables());
     let log = tmp.path().join("stderr.txt");
     let out = tmp.path().join("tune");
     let status = fopid_command(&[

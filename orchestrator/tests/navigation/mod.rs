@@ -197,11 +197,5 @@ fn inside_shape(shape: &Shape, p: [f64; 2]) -> bool {
 
 /// The arena from −`half` to `half` m on both axes, with walls 0.1 m thick.
 fn square_arena(half: f64) -> Arena {
-    Arena {
-        x_min: -half,
-        y_min: -half,
-        x_max: half,
-        y_max: half,
-        wall_thickness: 0.1,
-    }
+    Arena::square(half)
 }
