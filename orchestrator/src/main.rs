@@ -40,6 +40,9 @@ enum Command {
     Tune(cli::tune::TuneArgs),
     /// Render the SVG plots of a results directory (trajectory.csv, convergence.csv).
     Plot(cli::plot::PlotArgs),
+    /// Export a results directory of `fopid simulate` as DIR/run.mcap (MCAP, Foxglove's
+    /// schemas, JSON) for Foxglove Studio.
+    Export(cli::export::ExportArgs),
     /// Reproduce the paper's five experiments: Table 2, PSO-tuned FOPID vs integer PID, N seeds,
     /// both plants; writes DIR/reproduction.md and DIR/reproduction.json.
     Reproduce(cli::reproduce::ReproduceArgs),
@@ -71,6 +74,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Check(args)) => cli::check::run(args),
         Some(Command::Tune(args)) => cli::tune::run(args),
         Some(Command::Plot(args)) => cli::plot::run(args),
+        Some(Command::Export(args)) => cli::export::run(args),
         Some(Command::Reproduce(args)) => cli::reproduce::run(args),
         Some(Command::Robustness(args)) => cli::robustness::run(args),
         Some(Command::Navbench(args)) => cli::navbench::run(args),

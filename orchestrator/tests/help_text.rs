@@ -144,7 +144,7 @@ fn shared_options_read_the_same_in_every_subcommand() {
     let mut seen: BTreeMap<String, (String, Shown)> = BTreeMap::new();
     let mut differ = Vec::new();
     let subs = subcommands();
-    assert!(subs.len() >= 9, "{subs:?}");
+    assert!(subs.len() >= 10, "{subs:?}");
     for sub in &subs {
         for (name, shown) in options(sub) {
             if ["help", "version"].contains(&name.as_str()) {
@@ -239,6 +239,24 @@ fn plot_of_a_missing_directory_names_it() {
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(
         err.contains("--dir no_such_results_dir: no such directory"),
+        "{err}"
+    );
+}
+
+/// `fopid export` requires `--mcap DIR` (shown in its usage line) and names a missing
+/// directory.
+#[test]
+fn export_requires_its_directory_and_names_a_missing_one() {
+    assert!(
+        required("export").iter().any(|a| a == "--mcap <DIR>"),
+        "{:?}",
+        required("export")
+    );
+    let out = fopid(&["export", "--mcap", "no_such_results_dir"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("--mcap no_such_results_dir: no such directory"),
         "{err}"
     );
 }

@@ -15,6 +15,7 @@ mod help_text;
 mod loop_robustness;
 mod main_job;
 mod margins;
+mod mcap_export;
 mod model_descriptions;
 mod motor;
 mod moving_obstacles;

@@ -25,6 +25,10 @@
 //! `square_obstacles` recorded every step as `trajectory.csv` and as `trajectory.arrow` goes
 //! in as `FOPID_ARROW_RUNS` (`test_arrow.py`: pyarrow reads the Arrow file, the same numbers).
 //!
+//! `box_on_path` simulated and exported as `run.mcap` (`fopid_cosim::mcap_export`) goes in as
+//! `FOPID_MCAP_RUNS` (`test_mcap.py`: the mcap package reads every channel back, Foxglove's
+//! schema names, the poses, scans, signals, plans and map of the results directory).
+//!
 //! The margins of three gain sets (`fopid_studies::loop_robustness::loop_margins`) go in
 //! as `FOPID_MARGIN_RUNS` (`test_margins.py`: recomputed with numpy and scipy from the plant
 //! constants and the gains).
@@ -264,6 +268,32 @@ fn python_interop_suite_passes() {
             .unwrap_or_else(|e| panic!("cannot simulate square_obstacles as {format:?}: {e:#}"));
         }
     }
+    // box_on_path (navigated, range rays, a disc chassis) simulated and exported as run.mcap,
+    // for test_mcap.py to read back with the mcap package and compare with the directory.
+    let mcap_runs = work.path().join("mcap-runs");
+    {
+        use fopid_cosim::simulation::{SimulationRequest, record_every, simulate};
+        let resolved = fopid_robot::scenario::Scenario::load("box_on_path")
+            .and_then(|s| s.resolve("box_on_path"))
+            .expect("the built-in scenario resolves");
+        let dir = mcap_runs.join("box_on_path");
+        std::fs::create_dir_all(&dir).expect("cannot create the run directory");
+        simulate(
+            &SimulationRequest {
+                resolved: &resolved,
+                controllers: &fopid_cosim::master::Controllers::InProcess,
+                controllers_label: "in-process".into(),
+                record_every: record_every(None, resolved.scenario.communication_step)
+                    .expect("the default interval"),
+                format: fopid_cosim::trajectory::TrajectoryFormat::Csv,
+                write_scenario: true,
+            },
+            &dir,
+        )
+        .unwrap_or_else(|e| panic!("cannot simulate box_on_path: {e:#}"));
+        fopid_cosim::mcap_export::export(&dir, &resolved.scenario)
+            .unwrap_or_else(|e| panic!("cannot export box_on_path as MCAP: {e}"));
+    }
     // Stability margins of fractional loops, for test_margins.py to recompute from the plant
     // constants and gains with numpy and scipy: the paper's square (the built-in FOPID gains,
     // derivative filter), circular with the paper's Table 2 gains, and the example with DC
@@ -472,6 +502,7 @@ fn python_interop_suite_passes() {
         .env("FOPID_SSP_RUNS", &ssp_runs)
         .env("FOPID_SCENARIO_RUNS", &runs)
         .env("FOPID_ARROW_RUNS", &arrow_runs)
+        .env("FOPID_MCAP_RUNS", &mcap_runs)
         .env("FOPID_MARGIN_RUNS", &margin_runs)
         .env("FOPID_FREQUENCY_RUNS", &frequency_runs)
         .env("FOPID_GAINS_RUNS", &gains_runs)

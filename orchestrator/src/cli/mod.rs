@@ -1,6 +1,7 @@
 //! The `fopid` subcommands, one module each.
 pub mod check;
 pub mod choices;
+pub mod export;
 pub mod main_job;
 pub mod navbench;
 pub mod package;

@@ -1,0 +1,408 @@
+//! `run.mcap`: a results directory of `fopid simulate --out DIR` as one MCAP file, the log
+//! format robotics tools read; Foxglove Studio opens it as it is (3D panel, plots).
+//!
+//! Every channel is JSON (message encoding `json`) with a JSON Schema (schema encoding
+//! `jsonschema`) named after Foxglove's well-known type, so the viewer knows how to draw it.
+//! Log and publish times are the run's time t in ns (t rounded to the nearest ns):
+//!
+//! | topic | schema | messages |
+//! |---|---|---|
+//! | `/robot/pose` | `foxglove.FrameTransform` | `world` → `base_link` (x, y, θ) of every trajectory row |
+//! | `/world` | `foxglove.SceneUpdate` | at the first row: arena walls, obstacles (moving ones at their start), the goal and the chassis (disc or box, locked to `base_link`); then every row when the trajectory records moving obstacles' poses (`NAME.x`, `NAME.y` columns) |
+//! | `/scan` | `foxglove.LaserScan` | the `range_i` columns of every row (runs with range sensors), rays at the scenario's `[world.sensors]` angles |
+//! | `/plan` | `foxglove.SceneUpdate` | each plan of `navigation.json` at its time, a line strip (navigated runs) |
+//! | `/map` | `foxglove.Grid` | the navigator's final map at the last row (navigated runs with occupied cells) |
+//! | `/signals` | `fopid.Signals` | every trajectory column but the ranges, every row |
+//!
+//! The file is written atomically ([`fopid_output::AtomicFile`]), streamed: chunked,
+//! uncompressed, with the summary (statistics, channel message counts) and indexes at the end.
+mod messages;
+mod schemas;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use crate::simulation::NAVIGATION_FILE;
+use crate::trajectory::TrajectoryFormat;
+use fopid_navigation::NavigationRecord;
+use fopid_output::{AtomicFile, WriteError};
+use fopid_robot::scenario::{PlantKind, Scenario};
+
+pub use messages::{OCCUPIED, ROBOT_FRAME, WORLD_FRAME};
+
+/// The file written into the results directory.
+pub const MCAP_FILE: &str = "run.mcap";
+
+/// The schema name of the `/signals` channel (not one of Foxglove's: a trajectory row).
+pub const SIGNALS_SCHEMA: &str = "fopid.Signals";
+
+/// Each topic of `run.mcap` and its schema name (see the module docs for which are present).
+pub const TOPICS: [(&str, &str); 6] = [
+    ("/robot/pose", "foxglove.FrameTransform"),
+    ("/world", "foxglove.SceneUpdate"),
+    ("/scan", "foxglove.LaserScan"),
+    ("/plan", "foxglove.SceneUpdate"),
+    ("/map", "foxglove.Grid"),
+    ("/signals", SIGNALS_SCHEMA),
+];
+
+/// Why a results directory cannot be exported; each names the file at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum McapExportError {
+    /// The results directory does not exist.
+    #[error("{}: no such directory", path.display())]
+    NoDirectory {
+        /// The directory.
+        path: PathBuf,
+    },
+    /// Neither `trajectory.csv` nor `trajectory.arrow` is in the directory.
+    #[error("{}: no such file (nor trajectory.arrow): `fopid simulate --out DIR` writes it", path.display())]
+    NoTrajectory {
+        /// The `trajectory.csv` looked for.
+        path: PathBuf,
+    },
+    /// A file cannot be read.
+    #[error("reading {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file's contents cannot be used.
+    #[error("{}: {message}", path.display())]
+    Data {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// The MCAP writer failed.
+    #[error("writing {}: {source}", path.display())]
+    Mcap {
+        /// `run.mcap`.
+        path: PathBuf,
+        /// The writer's error.
+        #[source]
+        source: mcap::McapError,
+    },
+    /// The file cannot be written or moved into place.
+    #[error(transparent)]
+    Write(#[from] WriteError),
+}
+
+/// What a results directory holds for the export: the trajectory's columns and the
+/// navigator's plans and map.
+#[derive(Debug, Clone)]
+pub struct RunRecord {
+    /// The directory.
+    pub dir: PathBuf,
+    /// The trajectory file read (`trajectory.csv`, else `trajectory.arrow`).
+    pub trajectory: PathBuf,
+    /// Every trajectory column in file order, `(name, values)`.
+    pub columns: Vec<(String, Vec<f64>)>,
+    /// `navigation.json`, when the run was navigated.
+    pub navigation: Option<NavigationRecord>,
+}
+
+/// What [`write_mcap`] wrote.
+#[derive(Debug, Clone)]
+pub struct ExportSummary {
+    /// The file.
+    pub path: PathBuf,
+    /// Messages per topic.
+    pub messages: BTreeMap<String, u64>,
+}
+
+impl RunRecord {
+    /// Read the trajectory (CSV, else Arrow) and `navigation.json` (if present) of `dir`.
+    pub fn read(dir: &Path) -> Result<Self, McapExportError> {
+        if !dir.is_dir() {
+            return Err(McapExportError::NoDirectory { path: dir.into() });
+        }
+        let csv = dir.join(TrajectoryFormat::Csv.file_name());
+        let arrow = dir.join(TrajectoryFormat::Arrow.file_name());
+        let read = |path: &Path| {
+            std::fs::read(path).map_err(|source| McapExportError::Read {
+                path: path.into(),
+                source,
+            })
+        };
+        let data = |path: &Path, message: String| McapExportError::Data {
+            path: path.into(),
+            message,
+        };
+        let (trajectory, columns) = if csv.is_file() {
+            let text =
+                String::from_utf8(read(&csv)?).map_err(|_| data(&csv, "not UTF-8 text".into()))?;
+            let origin = csv.display().to_string();
+            let columns = crate::plot::numeric_columns(&text, &origin)
+                .map_err(|e| data(&csv, strip_origin(&e.to_string(), &origin)))?;
+            (csv, columns)
+        } else if arrow.is_file() {
+            let columns = crate::trajectory::arrow_columns(&read(&arrow)?)
+                .map_err(|message| data(&arrow, message))?;
+            (arrow, columns)
+        } else {
+            return Err(McapExportError::NoTrajectory { path: csv });
+        };
+        for needed in ["time", "x", "y", "theta"] {
+            if !columns.iter().any(|(n, _)| n == needed) {
+                return Err(data(&trajectory, format!("no column {needed:?}")));
+            }
+        }
+        if columns[0].1.is_empty() {
+            return Err(data(&trajectory, "no data rows".into()));
+        }
+        let nav_path = dir.join(NAVIGATION_FILE);
+        let navigation = if nav_path.is_file() {
+            let bytes = read(&nav_path)?;
+            Some(
+                serde_json::from_slice(&bytes)
+                    .map_err(|e| data(&nav_path, format!("not a navigation record: {e}")))?,
+            )
+        } else {
+            None
+        };
+        Ok(RunRecord {
+            dir: dir.into(),
+            trajectory,
+            columns,
+            navigation,
+        })
+    }
+
+    /// The values of column `name`.
+    fn column(&self, name: &str) -> Option<&[f64]> {
+        self.columns
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+    }
+}
+
+/// A message of the plot's `PlotError::Data` without its `origin: ` prefix (the export's own
+/// error names the file).
+fn strip_origin(message: &str, origin: &str) -> String {
+    message
+        .strip_prefix(origin)
+        .and_then(|m| m.strip_prefix(": "))
+        .unwrap_or(message)
+        .to_string()
+}
+
+/// A time of the run, s, as ns (rounded to the nearest); `None` when negative or not finite.
+fn nanoseconds(t: f64) -> Option<u64> {
+    (t.is_finite() && t >= 0.0 && t * 1e9 < u64::MAX as f64).then(|| (t * 1e9).round() as u64)
+}
+
+/// Read `dir` ([`RunRecord::read`]) and write `dir/run.mcap` for the run of `scenario`.
+pub fn export(dir: &Path, scenario: &Scenario) -> Result<ExportSummary, McapExportError> {
+    let run = RunRecord::read(dir)?;
+    write_mcap(&run, scenario, &dir.join(MCAP_FILE))
+}
+
+/// Write `run` (of `scenario`: obstacles, arena, chassis, sensors) into `path` (see the
+/// module docs), atomically.
+pub fn write_mcap(
+    run: &RunRecord,
+    scenario: &Scenario,
+    path: &Path,
+) -> Result<ExportSummary, McapExportError> {
+    let mcap_error = |source| McapExportError::Mcap {
+        path: path.into(),
+        source,
+    };
+    let data = |message: String| McapExportError::Data {
+        path: run.trajectory.clone(),
+        message,
+    };
+    let desc = scenario.world_description();
+    let rapier = scenario.plant == PlantKind::Rapier;
+    let time = run.column("time").expect("checked by RunRecord::read");
+    let ns: Vec<u64> = time
+        .iter()
+        .enumerate()
+        .map(|(row, &t)| {
+            nanoseconds(t)
+                .ok_or_else(|| data(format!("row {}: time {t} s is not a time ≥ 0", row + 1)))
+        })
+        .collect::<Result<_, _>>()?;
+    let ranges: Vec<&[f64]> = (0..)
+        .map_while(|i| run.column(&format!("range_{i}")))
+        .collect();
+    if !ranges.is_empty() && ranges.len() != desc.sensors.count {
+        return Err(data(format!(
+            "{} range columns, but the scenario's [world.sensors] count is {}",
+            ranges.len(),
+            desc.sensors.count
+        )));
+    }
+    let obstacles = if rapier {
+        desc.obstacles.clone()
+    } else {
+        Vec::new()
+    };
+    // A moving obstacle's recorded centre: columns NAME.x, NAME.y.
+    let recorded: Vec<(usize, &[f64], &[f64])> = obstacles
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.motion().is_some())
+        .filter_map(|(i, o)| {
+            let name = o.display_name(i);
+            Some((
+                i,
+                run.column(&format!("{name}.x"))?,
+                run.column(&format!("{name}.y"))?,
+            ))
+        })
+        .collect();
+    let signal_columns: Vec<&str> = run
+        .columns
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .filter(|n| !n.starts_with("range_"))
+        .collect();
+    let plans = run.navigation.as_ref().map_or(&[][..], |n| &n.plans[..]);
+    let last = *ns.last().expect("RunRecord::read checks there are rows");
+    let grid = run
+        .navigation
+        .as_ref()
+        .and_then(|n| messages::grid(last, &n.final_map));
+
+    let file = AtomicFile::create(path).map_err(WriteError::at(path))?;
+    let options = mcap::WriteOptions::new()
+        .compression(None)
+        .disable_seeking(true)
+        .profile("")
+        .library(concat!("fopid ", env!("CARGO_PKG_VERSION")));
+    let mut writer = options
+        .create(mcap::write::NoSeek::new(file))
+        .map_err(mcap_error)?;
+    let mut channels: BTreeMap<&str, u16> = BTreeMap::new();
+    let present = |topic: &str| match topic {
+        "/scan" => !ranges.is_empty(),
+        "/plan" => !plans.is_empty(),
+        "/map" => grid.is_some(),
+        _ => true,
+    };
+    for (topic, schema) in TOPICS.into_iter().filter(|(t, _)| present(t)) {
+        let schema_json = match topic {
+            "/robot/pose" => schemas::frame_transform(),
+            "/world" | "/plan" => schemas::scene_update(),
+            "/scan" => schemas::laser_scan(),
+            "/map" => schemas::grid(),
+            _ => schemas::signals(&signal_columns),
+        };
+        let text = serde_json::to_vec(&schema_json).expect("a schema serialises");
+        let schema_id = writer
+            .add_schema(schema, "jsonschema", &text)
+            .map_err(mcap_error)?;
+        let id = writer
+            .add_channel(schema_id, topic, "json", &BTreeMap::new())
+            .map_err(mcap_error)?;
+        channels.insert(topic, id);
+    }
+    let mut counts: BTreeMap<String, u64> = BTreeMap::new();
+    let mut put = |topic: &str, at: u64, message: &Value| -> Result<(), McapExportError> {
+        let count = counts.entry(topic.to_string()).or_insert(0);
+        let header = mcap::records::MessageHeader {
+            channel_id: channels[topic],
+            sequence: u32::try_from(*count).unwrap_or(u32::MAX),
+            log_time: at,
+            publish_time: at,
+        };
+        *count += 1;
+        let bytes = serde_json::to_vec(message).expect("a message serialises");
+        writer
+            .write_to_known_channel(&header, &bytes)
+            .map_err(mcap_error)
+    };
+
+    // The static scene at the first row.
+    let first = ns[0];
+    let mover_note = if recorded.is_empty() {
+        "drawn at its start: the trajectory records no pose of it"
+    } else {
+        "at its recorded pose"
+    };
+    let mut scene = Vec::new();
+    if rapier && let Some(a) = &desc.arena {
+        scene.push(messages::arena(first, a));
+    }
+    for (i, o) in obstacles.iter().enumerate() {
+        scene.push(messages::obstacle(first, o, i, None, mover_note));
+    }
+    if let Some((at, tolerance)) = scenario.goal_point() {
+        scene.push(messages::goal(first, at, tolerance));
+    }
+    scene.push(messages::robot(first, &desc.chassis));
+    put("/world", first, &messages::scene_update(scene))?;
+
+    let (x, y, theta) = (
+        run.column("x").expect("checked"),
+        run.column("y").expect("checked"),
+        run.column("theta").expect("checked"),
+    );
+    let mut next_plan = 0;
+    for (row, &at) in ns.iter().enumerate() {
+        while let Some(p) = plans.get(next_plan) {
+            let plan_ns = nanoseconds(p.time).unwrap_or(0);
+            if plan_ns > at {
+                break;
+            }
+            put("/plan", plan_ns, &messages::plan(plan_ns, p))?;
+            next_plan += 1;
+        }
+        put(
+            "/robot/pose",
+            at,
+            &messages::frame_transform(at, x[row], y[row], theta[row]),
+        )?;
+        if !ranges.is_empty() {
+            let scan: Vec<f64> = ranges.iter().map(|r| r[row]).collect();
+            put(
+                "/scan",
+                at,
+                &messages::laser_scan(at, desc.sensors.fov, &scan),
+            )?;
+        }
+        if !recorded.is_empty() {
+            let movers = recorded
+                .iter()
+                .map(|&(i, mx, my)| {
+                    messages::obstacle(at, &obstacles[i], i, Some([mx[row], my[row]]), mover_note)
+                })
+                .collect();
+            put("/world", at, &messages::scene_update(movers))?;
+        }
+        let mut signals = serde_json::Map::new();
+        signals.insert("timestamp".into(), messages::time(at));
+        for name in &signal_columns {
+            let v = run.column(name).expect("a column of the run")[row];
+            signals.insert((*name).into(), serde_json::json!(v));
+        }
+        put("/signals", at, &Value::Object(signals))?;
+    }
+    for p in &plans[next_plan..] {
+        let plan_ns = nanoseconds(p.time).unwrap_or(last);
+        put("/plan", plan_ns, &messages::plan(plan_ns, p))?;
+    }
+    if let Some(g) = &grid {
+        put("/map", last, g)?;
+    }
+    drop(put);
+    writer.finish().map_err(mcap_error)?;
+    writer
+        .into_inner()
+        .into_inner()
+        .commit()
+        .map_err(WriteError::at(path))?;
+    Ok(ExportSummary {
+        path: path.into(),
+        messages: counts,
+    })
+}
