@@ -288,8 +288,8 @@ fn fmu_scenario_names_the_kinds_it_applies_to() {
 }
 
 /// The world count `navbench --worlds` promises is the generator's: the default 35 worlds in
-/// each of the 7 tiers (one of them, `unsolvable`, with no path) is 35 × 7 = 245 worlds per
-/// robot class, 35 × 6 = 210 of them solvable.
+/// each of the 8 tiers (one of them, `unsolvable`, with no path) is 35 × 8 = 280 worlds per
+/// robot class, 35 × 7 = 245 of them solvable.
 #[test]
 fn navbench_worlds_help_counts_the_worlds() {
     let help = stdout(&["navbench", "--help"]);
@@ -297,7 +297,7 @@ fn navbench_worlds_help_counts_the_worlds() {
     let tiers: Vec<&str> = between(after_tiers, "[default:", "]")
         .split_whitespace()
         .collect();
-    assert_eq!(tiers.len(), 7, "{tiers:?}");
+    assert_eq!(tiers.len(), 8, "{tiers:?}");
     let worlds = between(&help, "--worlds", "\n\n");
     let per_class = 35 * tiers.len();
     let solvable = 35 * tiers.iter().filter(|t| **t != "unsolvable").count();

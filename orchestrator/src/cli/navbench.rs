@@ -25,8 +25,8 @@ use super::choices::MapSourceChoice;
 /// Arguments of `fopid navbench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct NavbenchArgs {
-    /// Worlds per tier and robot class (the default, 35 over the 7 tiers, gives 245 worlds per
-    /// class, 210 of them solvable).
+    /// Worlds per tier and robot class (the default, 35 over the 8 tiers, gives 280 worlds per
+    /// class, 245 of them solvable).
     #[arg(long = "worlds", value_name = "N", default_value_t = 35,
           value_parser = clap::value_parser!(u64).range(1..=10_000))]
     pub worlds: u64,
@@ -34,7 +34,7 @@ pub struct NavbenchArgs {
     /// worlds) and, with --noise, each world's sensor noise.
     #[arg(long, value_name = "SEED", default_value_t = 0)]
     pub seed: u64,
-    /// Tiers, comma-separated.
+    /// Tiers, comma-separated (`dynamic`: fixed obstacles and moving discs).
     #[arg(long, value_enum, value_delimiter = ',', value_name = "TIER,...",
           default_values_t = Tier::ALL)]
     pub tiers: Vec<Tier>,
@@ -174,9 +174,11 @@ fn ratio(v: Option<f64>) -> String {
 }
 
 /// Print the overall lines: per class and mode the success rate over the solvable worlds,
-/// the unsolvable worlds reported, collisions and the median ratios.
+/// the unsolvable worlds reported, collisions and the median ratios; with movers in any
+/// world the collisions are the robot-caused ones, and the passive contacts follow.
 pub fn print_summary(report: &NavbenchReport) {
     let a = report::aggregate(&report.request, &report.runs);
+    let movers = a.total_passive_collisions.is_some();
     println!(
         "navbench: {} runs of {} worlds (seed {}) in {:.1} s",
         a.total_runs,
@@ -188,18 +190,23 @@ pub fn print_summary(report: &NavbenchReport) {
         println!("noisy range sensors: {noise}, seeded per world");
     }
     println!(
-        "{:<5} {:<6} {:>17} {:>14} {:>10} {:>11} {:>11}",
+        "{:<5} {:<6} {:>17} {:>14} {:>10} {:>11} {:>11}{}",
         "class",
         "mode",
         "solvable success",
         "unreachable",
         "collisions",
         "path ratio",
-        "time ratio"
+        "time ratio",
+        if movers { "     passive" } else { "" }
     );
     for o in &a.overall {
+        let passive = match (movers, o.passive_collisions) {
+            (false, _) => String::new(),
+            (true, p) => format!(" {:>11}", p.map_or("–".into(), |p| p.to_string())),
+        };
         println!(
-            "{:<5} {:<6} {:>17} {:>14} {:>10} {:>11} {:>11}",
+            "{:<5} {:<6} {:>17} {:>14} {:>10} {:>11} {:>11}{passive}",
             o.class.name(),
             o.mode.name(),
             format!(
@@ -209,13 +216,20 @@ pub fn print_summary(report: &NavbenchReport) {
                 pct(o.success_pct)
             ),
             format!("{}/{}", o.unsolvable_successes, o.unsolvable_runs),
-            o.collisions,
+            o.robot_collisions(),
             ratio(o.median_path_ratio),
             ratio(o.median_time_ratio)
         );
     }
-    println!(
-        "total collisions {}; runs stopped on an error {}",
-        a.total_collisions, a.errors
-    );
+    match a.total_passive_collisions {
+        None => println!(
+            "total collisions {}; runs stopped on an error {}",
+            a.total_collisions, a.errors
+        ),
+        Some(p) => println!(
+            "total robot-caused collisions {}, passive contacts {p}; runs stopped on an error {}",
+            a.total_collisions - p,
+            a.errors
+        ),
+    }
 }

@@ -3,14 +3,15 @@
 
 use fopid_navigation::PlanError;
 use fopid_navigation::grid::Rect;
+use fopid_navigation::grid::point_segment_distance;
 use fopid_studies::navbench::generate::PILLAR_RADIUS;
 use fopid_studies::navbench::{self, GeneratedWorld, NavbenchRequest, RobotClass, Tier};
-use rapier_world::{Arena, Obstacle, Pose};
+use rapier_world::{Arena, Chassis, Motion, Obstacle, Pose};
 
 use super::{P, Solid, distance_to, solid, worlds};
 
 fn geometry(w: &GeneratedWorld) -> (Arena, Vec<Obstacle>, Pose, P) {
-    (w.arena, w.obstacles.clone(), w.start, w.goal)
+    (w.arena, w.all_obstacles(), w.start, w.goal)
 }
 
 /// The same seed gives the same worlds whatever the thread count and whatever else is
@@ -158,6 +159,150 @@ fn tiers_have_their_documented_shape() {
             Tier::Pillars => assert_pillar_lattice(&w),
             Tier::Unsolvable => assert_eq!(w.label.verdict, Some(PlanError::NoPath)),
             Tier::Corridor | Tier::Mixed => assert!(w.label.optimal_path.len() > 2, "{}", w.id),
+            Tier::Dynamic => assert_dynamic(&w),
+        }
+    }
+}
+
+/// The circumscribed radius of the footprint (chassis + safety margin): a disc's radius, a
+/// box's half-diagonal.
+fn footprint_radius(w: &GeneratedWorld) -> f64 {
+    match w.class.footprint() {
+        Chassis::Disc { radius } => radius,
+        Chassis::Box {
+            half_length,
+            half_width,
+        } => half_length.hypot(half_width),
+    }
+}
+
+/// The centre of an obstacle's circumscribed circle: a circle's or box's centre, a polygon's
+/// circumcentre (of its first three vertices; the test below checks that every vertex lies on
+/// that circle).
+fn bounding_centre(o: &Obstacle) -> P {
+    match o {
+        Obstacle::Circle { center, .. } | Obstacle::Box { center, .. } => *center,
+        Obstacle::Polygon { vertices: v, .. } => {
+            let (a, b, c) = (v[0], v[1], v[2]);
+            let d = 2.0 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]));
+            let n = |p: P| p[0] * p[0] + p[1] * p[1];
+            let centre = [
+                (n(a) * (b[1] - c[1]) + n(b) * (c[1] - a[1]) + n(c) * (a[1] - b[1])) / d,
+                (n(a) * (c[0] - b[0]) + n(b) * (a[0] - c[0]) + n(c) * (b[0] - a[0])) / d,
+            ];
+            let r = (a[0] - centre[0]).hypot(a[1] - centre[1]);
+            for p in v {
+                assert!(((p[0] - centre[0]).hypot(p[1] - centre[1]) - r).abs() < 1e-9);
+            }
+            centre
+        }
+    }
+}
+
+/// Whether segments p–q and r–s cross (strictly, by orientation signs).
+fn segments_cross(p: P, q: P, r: P, s: P) -> bool {
+    let orient = |a: P, b: P, c: P| (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    orient(p, q, r) * orient(p, q, s) < 0.0 && orient(r, s, p) * orient(r, s, q) < 0.0
+}
+
+/// A `dynamic` world as documented (docs/navbench.md): 2–5 fixed obstacles, one centred on
+/// the straight line (its circumscribed circle's centre, 35–65 % of the way); 1–8 discs of radius 0.1–0.25 m at 0.2–0.8 m/s whose motions cycle through
+/// constant velocity, waypoints and random walk; every mover starting at least 1 m + its
+/// radius + the footprint's from the start and the goal, inside the arena and off every fixed
+/// obstacle (exact shapes); a waypoints mover going back and forth once along an axis-aligned
+/// segment that crosses the straight line, kept as clear along its whole length.
+fn assert_dynamic(w: &GeneratedWorld) {
+    let id = &w.id;
+    assert!(
+        (2..=5).contains(&w.obstacles.len()),
+        "{id}: {}",
+        w.obstacles.len()
+    );
+    assert!(w.obstacles.iter().all(|o| o.motion().is_none()), "{id}");
+    let start = [w.start.x, w.start.y];
+    let on_line = w.obstacles.iter().any(|o| {
+        let c = bounding_centre(o);
+        let (d, e) = (
+            [w.goal[0] - start[0], w.goal[1] - start[1]],
+            [c[0] - start[0], c[1] - start[1]],
+        );
+        let f = (d[0] * e[0] + d[1] * e[1]) / (d[0] * d[0] + d[1] * d[1]);
+        point_segment_distance(c, start, w.goal) < 1e-9 && (0.35 - 1e-9..=0.65 + 1e-9).contains(&f)
+    });
+    assert!(
+        on_line,
+        "{id}: no fixed obstacle centred on the straight line"
+    );
+    assert!(
+        (1..=8).contains(&w.movers.len()),
+        "{id}: {}",
+        w.movers.len()
+    );
+    assert!(w.label.optimal_path.len() > 2, "{id}");
+    let kinds = ["constant_velocity", "waypoints", "random_walk"];
+    let reach = footprint_radius(w);
+    let a = w.arena;
+    for (k, m) in w.movers.iter().enumerate() {
+        let Obstacle::Circle { center, radius, .. } = m else {
+            panic!("{id}: mover {k} is not a disc: {m:?}")
+        };
+        let (c, r) = (*center, *radius);
+        assert!((0.1..=0.25).contains(&r), "{id}: mover {k} radius {r}");
+        let motion = m.motion().expect("a mover moves");
+        assert_eq!(motion.kind(), kinds[k % 3], "{id}: mover {k}");
+        let speed = match motion {
+            Motion::ConstantVelocity { velocity } => velocity[0].hypot(velocity[1]),
+            Motion::Waypoints { speed, .. } => *speed,
+            Motion::RandomWalk { max_speed, .. } => *max_speed,
+        };
+        assert!(
+            (0.2 - 1e-12..=0.8).contains(&speed),
+            "{id}: mover {k} speed {speed}"
+        );
+        // Its path: the segment to the far end and back for waypoints, else its start.
+        let far = match motion {
+            Motion::Waypoints { points, .. } => {
+                assert_eq!(points.len(), 1, "{id}: mover {k}");
+                let f = points[0];
+                assert!(
+                    f[0] == c[0] || f[1] == c[1],
+                    "{id}: {c:?} → {f:?} not axis-aligned"
+                );
+                assert!(
+                    segments_cross(c, f, start, w.goal),
+                    "{id}: mover {k} does not cross the straight line"
+                );
+                f
+            }
+            _ => c,
+        };
+        let need = 1.0 + r + reach;
+        for end in [start, w.goal] {
+            let d = point_segment_distance(end, c, far);
+            assert!(
+                d >= need - 1e-9,
+                "{id}: mover {k} {d} m from {end:?} < {need}"
+            );
+        }
+        let n = ((far[0] - c[0]).hypot(far[1] - c[1]) / 0.01)
+            .ceil()
+            .max(1.0) as usize;
+        for s in 0..=n {
+            let f = s as f64 / n as f64;
+            let p = [c[0] + f * (far[0] - c[0]), c[1] + f * (far[1] - c[1])];
+            assert!(
+                p[0] - r >= a.x_min
+                    && p[0] + r <= a.x_max
+                    && p[1] - r >= a.y_min
+                    && p[1] + r <= a.y_max,
+                "{id}: mover {k} leaves the arena at {p:?}"
+            );
+            for o in &w.obstacles {
+                assert!(
+                    distance_to(o, p) >= r,
+                    "{id}: mover {k} overlaps {o:?} at {p:?}"
+                );
+            }
         }
     }
 }

@@ -9,13 +9,18 @@ use fopid_navigation::PlanError;
 use fopid_navigation::grid::OccupancyGrid;
 use fopid_studies::navbench::generate::LABEL_RESOLUTION;
 use fopid_studies::navbench::{GeneratedWorld, RobotClass};
-use rapier_world::{Chassis, Pose};
+use rapier_world::{Chassis, Pose, WorldDescription};
 
 use super::{P, clearance, grown_half, polygons_overlap, reach, rectangle_free, worlds};
 use crate::common::geometry::{disc_free, rectangle_corners};
 
+/// The true map of the fixed obstacles (a label ignores the movers: they move away).
 fn grid_of(world: &GeneratedWorld) -> OccupancyGrid {
-    OccupancyGrid::from_world(&world.description(), None, LABEL_RESOLUTION).unwrap()
+    let fixed = WorldDescription {
+        obstacles: world.obstacles.clone(),
+        ..world.description()
+    };
+    OccupancyGrid::from_world(&fixed, None, LABEL_RESOLUTION).unwrap()
 }
 
 // ---------------------------------------------------------------- independent searches

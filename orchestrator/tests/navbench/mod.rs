@@ -10,6 +10,7 @@
 //! through the navigator alone: `... --test suite navbench::navigator_passes_a_dozen_worlds_per_tier`.
 
 mod command_line;
+mod dynamic;
 mod generator;
 mod labels;
 mod noise;
@@ -19,7 +20,7 @@ mod scenarios;
 use fopid_navigation::MapSource;
 use fopid_navigation::grid::point_segment_distance;
 use fopid_studies::navbench::report::{self, aggregate};
-use fopid_studies::navbench::{self, GeneratedWorld, NavbenchRequest, RobotClass};
+use fopid_studies::navbench::{self, GeneratedWorld, NavbenchRequest, RobotClass, Tier};
 use rapier_world::{Chassis, Obstacle};
 
 use crate::common::geometry::rectangle_corners;
@@ -160,19 +161,25 @@ fn reach(fp: &Chassis) -> f64 {
 
 // ---------------------------------------------------------------- the benchmark itself
 
-/// A fixed dozen worlds per tier and class through the real loop, both map modes (288 runs,
+/// A fixed dozen worlds per tier and class through the real loop, both map modes (336 runs over the 7 static tiers,
 /// about 2 minutes on 2 cores), against the benchmark's targets: no collision; at least 95 %
 /// of the solvable worlds reached on the sensed map and all of them on the known map; every
 /// unsolvable world reported unreachable on the known map (where the planner proves it at
 /// t = 0). On the sensed map the box robot proved 10 of these 12 unsolvable worlds within its
 /// time limit when the bound was set (it proves all 35 of the seed-0 benchmark now;
 /// docs/navigation.md), so the bound there is 10 of 12: a regression guard. The full benchmark
-/// (`fopid navbench`) is a command, not a test.
+/// (`fopid navbench`) is a command, not a test. The `dynamic` tier is left out: its movers can
+/// push a robot into a contact it did not cause, and its figures are measured by the command
+/// (docs/navbench.md).
 #[test]
 fn navigator_passes_a_dozen_worlds_per_tier() {
     let request = NavbenchRequest {
         worlds_per_tier: 12,
         seed: 2025,
+        tiers: Tier::ALL
+            .into_iter()
+            .filter(|&t| t != Tier::Dynamic)
+            .collect(),
         ..NavbenchRequest::default()
     };
     let report = navbench::run(&request, &|_| {}).unwrap();

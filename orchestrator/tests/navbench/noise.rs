@@ -65,11 +65,11 @@ fn the_noisy_variant_puts_the_task_noise_on_every_run_seeded_per_world() {
         let back: Scenario = toml::from_str(&text).unwrap();
         assert_eq!(back.world_description().sensors, sensors, "{}", w.id);
     }
-    // A seed of its own for each of the 2 × 7 × 2 worlds, the same for the same world.
+    // A seed of its own for each of the 2 × 8 × 2 worlds, the same for the same world.
     let mut distinct = seeds.clone();
     distinct.sort_unstable();
     distinct.dedup();
-    assert_eq!((seeds.len(), distinct.len()), (28, 28));
+    assert_eq!((seeds.len(), distinct.len()), (32, 32));
     let again = worlds(&RobotClass::ALL, 3, 2);
     for (w, seed) in again.iter().zip(&seeds) {
         let s = navbench::scenario_for(w, MapSource::Sensed, &noisy_template).unwrap();

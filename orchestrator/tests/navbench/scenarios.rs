@@ -53,7 +53,8 @@ fn scenarios_are_built_from_the_template_and_round_trip() {
                 (w.start.x, w.start.y, w.start.theta)
             );
             let desc = s.world_description();
-            assert_eq!(desc.obstacles, w.obstacles);
+            // The fixed obstacles, then the movers (the dynamic tier's) with their motion.
+            assert_eq!(desc.obstacles, w.all_obstacles());
             assert_eq!(desc.arena, Some(w.arena));
             assert_eq!(desc.sensors.count, 72);
             match w.class {
@@ -125,6 +126,7 @@ fn both_classes_reach_a_goal_4_m_ahead_on_an_empty_arena() {
                             wall_thickness: 0.1,
                         },
                         obstacles: Vec::new(),
+                        movers: Vec::new(),
                         start: Pose {
                             x: 2.0,
                             y: 3.0,

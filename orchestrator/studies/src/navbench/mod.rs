@@ -12,9 +12,11 @@
 //!    the optimal length: proving it on a sensed map can take a tour of the arena).
 //! 3. [`run_worlds`]: every (world, mode) in parallel (rayon), controllers in-process, the
 //!    position recorded every [`RECORD_INTERVAL`]. A run succeeds when the goal is reached
-//!    (within the tolerance at the time limit) without a collision; on an unsolvable world
-//!    when the navigator reports the goal unreachable (the run stops as unreachable, or its
-//!    navigation summary gives a reason) without a collision.
+//!    (within the tolerance at the time limit) without a robot-caused collision; on an
+//!    unsolvable world when the navigator reports the goal unreachable (the run stops as
+//!    unreachable, or its navigation summary gives a reason) without one. A *passive* contact
+//!    (a mover of the `dynamic` tier touching the robot while it stood still) does not fail a
+//!    run; the report counts those apart ([`RunRecord::passive_collisions`]).
 //! 4. [`report`]: `navbench.json`, `navbench.md`, `contact_sheet.svg` and `worlds/*.toml`.
 //!
 //! The classes ([`RobotClass`]): `disc`, the paper's robot (`RobotParameters::default()`, a
@@ -156,20 +158,23 @@ pub enum Tier {
     Mixed,
     /// No path exists.
     Unsolvable,
-    /// BARN-density pillar fields at full scale, starting along the course (declared last:
-    /// a tier's discriminant seeds its worlds' random streams).
+    /// BARN-density pillar fields at full scale, starting along the course (declared after
+    /// the older tiers: a tier's discriminant seeds its worlds' random streams).
     Barn,
+    /// A few fixed mixed obstacles and 1–8 moving discs (declared last, as `Barn`).
+    Dynamic,
 }
 
 impl Tier {
     /// Every tier, in the report's order.
-    pub const ALL: [Tier; 7] = [
+    pub const ALL: [Tier; 8] = [
         Tier::Pillars,
         Tier::Corridor,
         Tier::Doorway,
         Tier::Trap,
         Tier::Mixed,
         Tier::Barn,
+        Tier::Dynamic,
         Tier::Unsolvable,
     ];
 
@@ -182,6 +187,7 @@ impl Tier {
             Tier::Trap => "trap",
             Tier::Mixed => "mixed",
             Tier::Barn => "barn",
+            Tier::Dynamic => "dynamic",
             Tier::Unsolvable => "unsolvable",
         }
     }
@@ -555,7 +561,7 @@ pub fn scenario_for(
     };
     s.world = Some(Environment {
         arena: Some(world.arena),
-        obstacles: world.obstacles.clone(),
+        obstacles: world.all_obstacles(),
         sensors: sensors_for(world, template),
         mu: ground.mu,
         g: ground.g,

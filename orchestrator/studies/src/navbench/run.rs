@@ -50,7 +50,8 @@ pub struct RunRecord {
     pub optimal_length: Option<f64>,
     /// The run's time limit, s.
     pub time_limit: f64,
-    /// The verdict (see the module doc).
+    /// The verdict (see the module doc): a robot-caused collision fails a run, a passive one
+    /// does not.
     pub success: bool,
     /// The goal was reached (within the tolerance at the time limit).
     pub reached: bool,
@@ -65,8 +66,12 @@ pub struct RunRecord {
     /// How the run ended: `goal held` (for [`GOAL_HOLD`]), `completed` (at the time limit),
     /// `unreachable`, `diverged`, `cost bound` or `error`.
     pub stop: &'static str,
-    /// Collision-start events.
+    /// Collision-start events (robot-caused and passive).
     pub collisions: u64,
+    /// Of them, passive: a mover touching the robot while it stood still (only in a world with
+    /// movers; `rapier_world::PASSIVE_SPEED`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub passive_collisions: Option<u64>,
     /// Smallest chassis–obstacle distance, m.
     pub min_clearance: Option<f64>,
     /// Length travelled, m: the navigator's figure, else summed over the recorded positions.
@@ -114,6 +119,7 @@ impl RunRecord {
             unreachable_reason: None,
             stop: "error",
             collisions: 0,
+            passive_collisions: None,
             min_clearance: None,
             travelled_length: 0.0,
             path_length_ratio: None,
@@ -126,6 +132,16 @@ impl RunRecord {
             error: None,
             path: Vec::new(),
         }
+    }
+
+    /// The collisions the robot caused: all collision starts but the passive ones.
+    pub fn robot_collisions(&self) -> u64 {
+        self.collisions - self.passive_collisions.unwrap_or(0)
+    }
+
+    /// Whether the run's only contacts were passive (at least one, none robot-caused).
+    pub fn passive_only(&self) -> bool {
+        self.collisions > 0 && self.robot_collisions() == 0
     }
 }
 
@@ -272,6 +288,7 @@ pub fn run_one(world: &GeneratedWorld, mode: MapSource, scenario: &Scenario) -> 
     }
     if let Some(c) = &summary.contacts {
         record.collisions = c.collisions;
+        record.passive_collisions = c.passive_collisions;
         record.min_clearance = c.min_clearance.is_finite().then_some(c.min_clearance);
     }
     let stop_reason = match &summary.stop {
@@ -290,7 +307,7 @@ pub fn run_one(world: &GeneratedWorld, mode: MapSource, scenario: &Scenario) -> 
         record.path_length_ratio = Some(record.travelled_length / optimal);
         record.time_ratio = record.reached_at.map(|t| t / (optimal / cruise));
     }
-    record.success = record.collisions == 0
+    record.success = record.robot_collisions() == 0
         && if world.label.solvable {
             record.reached
         } else {

@@ -194,6 +194,7 @@ pub(super) fn barn(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
         variant,
         arena: arena(w, h),
         obstacles,
+        movers: Vec::new(),
         start: Pose {
             x: start[0],
             y: start[1],

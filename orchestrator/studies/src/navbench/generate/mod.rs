@@ -29,6 +29,8 @@
 //!   line.
 //! - `barn`: BARN-density pillar fields at full scale, the robot starting along the course
 //!   ([`barn`]).
+//! - `dynamic`: a few `mixed` obstacles, one on the straight line, and 1–8 moving discs
+//!   ([`dynamic`]); the label is the fixed obstacles' (the movers move away).
 //! - `unsolvable`: a goal walled in by a closed room, a wall fully across, a wall whose
 //!   doorway is narrower than the footprint, or a goal ringed by pillars with too narrow gaps.
 //!
@@ -44,6 +46,7 @@
 //! Reproducible: world `index` of a (class, tier) draws from its own ChaCha8 stream of the
 //! seed, so it does not depend on which other worlds, tiers or classes are generated.
 pub mod barn;
+pub mod dynamic;
 mod tiers;
 
 use std::f64::consts::{PI, TAU};
@@ -51,7 +54,7 @@ use std::sync::Arc;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rapier_world::{Arena, Chassis, Obstacle, Pose, WorldDescription};
+use rapier_world::{Arena, Chassis, Motion, Obstacle, Pose, WorldDescription};
 use serde::Serialize;
 
 use super::difficulty::{Difficulty, difficulty};
@@ -120,13 +123,16 @@ pub struct GeneratedWorld {
     pub variant: &'static str,
     /// The walls.
     pub arena: Arena,
-    /// The obstacles.
+    /// The fixed obstacles (the ones the label is computed on).
     pub obstacles: Vec<Obstacle>,
+    /// The moving obstacles (each with a `motion`; only the `dynamic` tier has any).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub movers: Vec<Obstacle>,
     /// The robot's start pose.
     pub start: Pose,
     /// The goal position, m.
     pub goal: [f64; 2],
-    /// The planner's label.
+    /// The planner's label (on the fixed obstacles).
     pub label: Label,
     /// BARN's difficulty metrics along the optimal path on the labelling map (solvable
     /// worlds).
@@ -134,11 +140,17 @@ pub struct GeneratedWorld {
 }
 
 impl GeneratedWorld {
-    /// The world as the rapier plant and the map see it, with the class's robot at the start.
+    /// Every obstacle as the rapier plant sees it: the fixed ones, then the movers.
+    pub fn all_obstacles(&self) -> Vec<Obstacle> {
+        self.obstacles.iter().chain(&self.movers).cloned().collect()
+    }
+
+    /// The world as the rapier plant sees it (movers included), with the class's robot at the
+    /// start.
     pub fn description(&self) -> WorldDescription {
         WorldDescription {
             arena: Some(self.arena),
-            obstacles: self.obstacles.clone(),
+            obstacles: self.all_obstacles(),
             robot: self.class.robot(),
             chassis: self.class.chassis(),
             sensors: self.class.sensors(),
@@ -280,6 +292,10 @@ pub fn generate(
     let mut last = String::new();
     for attempt in 1..=MAX_ATTEMPTS {
         let draft = draw(tier, &fp, &mut rng).transformed(Symmetry::draw(&mut rng));
+        if tier == Tier::Dynamic && draft.movers.is_empty() {
+            last = format!("{} with no mover placed", draft.variant);
+            continue;
+        }
         let label = label(
             class,
             &draft.arena,
@@ -324,6 +340,7 @@ pub fn generate(
                     variant: draft.variant,
                     arena: draft.arena,
                     obstacles: draft.obstacles,
+                    movers: draft.movers,
                     start: draft.start,
                     goal: draft.goal,
                     label,
@@ -347,7 +364,10 @@ pub fn generate(
 struct Draft {
     variant: &'static str,
     arena: Arena,
+    /// The fixed obstacles.
     obstacles: Vec<Obstacle>,
+    /// The moving obstacles.
+    movers: Vec<Obstacle>,
     start: Pose,
     goal: [f64; 2],
 }
@@ -388,51 +408,82 @@ impl Symmetry {
     }
 }
 
+impl Symmetry {
+    /// The image of a vector (a velocity): the point map's linear part, the rotation or
+    /// reflection without the translation (`point` in a 0 × 0 arena).
+    fn vector(&self, v: [f64; 2]) -> [f64; 2] {
+        self.point(v, 0.0, 0.0)
+    }
+
+    /// The image of a motion in an arena `[0, w] × [0, h]`: a velocity as a vector, waypoints
+    /// as points; a random walk is unchanged (its heading is drawn from its own seed).
+    fn motion(&self, m: Motion, w: f64, h: f64) -> Motion {
+        match m {
+            Motion::ConstantVelocity { velocity } => Motion::ConstantVelocity {
+                velocity: self.vector(velocity),
+            },
+            Motion::Waypoints { points, speed } => Motion::Waypoints {
+                points: points.into_iter().map(|p| self.point(p, w, h)).collect(),
+                speed,
+            },
+            walk @ Motion::RandomWalk { .. } => walk,
+        }
+    }
+
+    /// The image of an obstacle (and its motion) in an arena `[0, w] × [0, h]`.
+    fn obstacle(&self, o: Obstacle, w: f64, h: f64) -> Obstacle {
+        let motion = |m: Option<Motion>| m.map(|m| self.motion(m, w, h));
+        match o {
+            Obstacle::Circle {
+                name,
+                center,
+                radius,
+                motion: m,
+            } => Obstacle::Circle {
+                name,
+                center: self.point(center, w, h),
+                radius,
+                motion: motion(m),
+            },
+            Obstacle::Box {
+                name,
+                center,
+                half_extents,
+                angle,
+                motion: m,
+            } => Obstacle::Box {
+                name,
+                center: self.point(center, w, h),
+                half_extents,
+                angle: normal_box_angle(self.angle(angle)),
+                motion: motion(m),
+            },
+            Obstacle::Polygon {
+                name,
+                vertices,
+                motion: m,
+            } => Obstacle::Polygon {
+                name,
+                vertices: vertices.into_iter().map(|v| self.point(v, w, h)).collect(),
+                motion: motion(m),
+            },
+        }
+    }
+}
+
 impl Draft {
     fn transformed(self, t: Symmetry) -> Draft {
         let (w, h) = (self.arena.x_max, self.arena.y_max);
         let arena = if t.swap { arena(h, w) } else { arena(w, h) };
-        let obstacles = self
-            .obstacles
-            .into_iter()
-            .map(|o| match o {
-                // The tiers generate fixed obstacles only (no `motion`).
-                Obstacle::Circle {
-                    name,
-                    center,
-                    radius,
-                    ..
-                } => Obstacle::Circle {
-                    name,
-                    center: t.point(center, w, h),
-                    radius,
-                    motion: None,
-                },
-                Obstacle::Box {
-                    name,
-                    center,
-                    half_extents,
-                    angle,
-                    ..
-                } => Obstacle::Box {
-                    name,
-                    center: t.point(center, w, h),
-                    half_extents,
-                    angle: normal_box_angle(t.angle(angle)),
-                    motion: None,
-                },
-                Obstacle::Polygon { name, vertices, .. } => Obstacle::Polygon {
-                    name,
-                    vertices: vertices.into_iter().map(|v| t.point(v, w, h)).collect(),
-                    motion: None,
-                },
-            })
-            .collect();
+        let map = |v: Vec<Obstacle>| -> Vec<Obstacle> {
+            v.into_iter().map(|o| t.obstacle(o, w, h)).collect()
+        };
         let start = t.point([self.start.x, self.start.y], w, h);
         Draft {
             variant: self.variant,
             arena,
-            obstacles,
+            obstacles: map(self.obstacles),
+            movers: map(self.movers),
             start: Pose {
                 x: start[0],
                 y: start[1],
@@ -500,6 +551,29 @@ mod tests {
             let dir = (b[1] - a[1]).atan2(b[0] - a[0]);
             let mapped = (qb[1] - qa[1]).atan2(qb[0] - qa[0]);
             assert!(wrap_pi(t.angle(dir) - mapped).abs() < 1e-12);
+            // A velocity maps like the difference of two points a time apart, a waypoint as
+            // a point; a random walk keeps its seed.
+            let v = [0.3, -0.4];
+            let moved = [a[0] + v[0], a[1] + v[1]];
+            let q = t.point(moved, w, h);
+            let mover = Obstacle::circle(a, 0.2)
+                .moving(Motion::constant_velocity(v))
+                .named("m");
+            let image = t.obstacle(mover, w, h);
+            let Some(Motion::ConstantVelocity { velocity }) = image.motion() else {
+                panic!("a constant velocity stays one")
+            };
+            assert!((velocity[0] - (q[0] - qa[0])).abs() < 1e-12);
+            assert!((velocity[1] - (q[1] - qa[1])).abs() < 1e-12);
+            let looped = Obstacle::circle(a, 0.2).moving(Motion::waypoints(vec![b], 0.5));
+            assert_eq!(
+                t.obstacle(looped, w, h).motion(),
+                Some(&Motion::waypoints(vec![qb], 0.5))
+            );
+            let walk = Obstacle::circle(a, 0.2).moving(Motion::random_walk(0.5, 9));
+            let image = t.obstacle(walk, w, h);
+            assert_eq!(image.motion(), Some(&Motion::random_walk(0.5, 9)));
+            assert_eq!(image.center(), qa);
         }
     }
 }

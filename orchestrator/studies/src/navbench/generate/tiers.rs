@@ -21,7 +21,7 @@ fn wall(name: &str, x0: f64, y0: f64, x1: f64, y1: f64) -> Obstacle {
 }
 
 /// The start pose at `p`, facing `goal` within ±30°.
-fn start_pose(rng: &mut ChaCha8Rng, p: [f64; 2], goal: [f64; 2]) -> Pose {
+pub(super) fn start_pose(rng: &mut ChaCha8Rng, p: [f64; 2], goal: [f64; 2]) -> Pose {
     let bearing = (goal[1] - p[1]).atan2(goal[0] - p[0]);
     Pose {
         x: p[0],
@@ -54,6 +54,7 @@ pub(super) fn draw(tier: Tier, fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
         Tier::Mixed => mixed(fp, rng),
         Tier::Unsolvable => unsolvable(fp, rng),
         Tier::Barn => super::barn::barn(fp, rng),
+        Tier::Dynamic => super::dynamic::dynamic(fp, rng),
     }
 }
 
@@ -137,6 +138,7 @@ fn pillars(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
         variant: "cellular pillar field",
         arena: arena(w, h),
         obstacles,
+        movers: Vec::new(),
         start: start_pose(rng, start, goal),
         goal,
     }
@@ -259,6 +261,7 @@ fn corridor(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
         variant: if legs == 1 { "two bends" } else { "four bends" },
         arena: arena(w, h),
         obstacles,
+        movers: Vec::new(),
         start: start_pose(rng, start, goal),
         goal,
     }
@@ -312,6 +315,7 @@ fn doorway(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
         variant: "doorway off the line",
         arena: arena(w, h),
         obstacles: cross_wall(x, t, h, Some((centre - 0.5 * gap, centre + 0.5 * gap))),
+        movers: Vec::new(),
         start: start_pose(rng, start, goal),
         goal,
     }
@@ -345,6 +349,7 @@ fn trap(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
         variant: "U open towards the start",
         arena: arena(w, h),
         obstacles,
+        movers: Vec::new(),
         start: start_pose(rng, start, goal),
         goal,
     }
@@ -396,16 +401,61 @@ fn mixed_obstacle(rng: &mut ChaCha8Rng, center: [f64; 2], s: f64) -> (Obstacle, 
     }
 }
 
-fn mixed(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
+/// The arena, start and goal of a `mixed` (or `dynamic`) world in the canonical frame, and
+/// the class's arena scale.
+pub(super) struct Course {
+    /// The arena scale ([`scale`]).
+    pub s: f64,
+    /// Arena width (x), m.
+    pub w: f64,
+    /// Arena height (y), m.
+    pub h: f64,
+    /// The start position.
+    pub start: [f64; 2],
+    /// The goal.
+    pub goal: [f64; 2],
+}
+
+/// A `mixed` course: a 7–10 × 6–9 m arena times the class's scale, start and goal near the
+/// west and east walls in the middle 60 % of the height.
+pub(super) fn mixed_course(fp: &Chassis, rng: &mut ChaCha8Rng) -> Course {
     let s = scale(fp);
     let (w, h) = (
         rng.random_range(7.0..10.0) * s,
         rng.random_range(6.0..9.0) * s,
     );
     let (start, goal) = ends(rng, fp, w, h, 0.6);
+    Course {
+        s,
+        w,
+        h,
+        start,
+        goal,
+    }
+}
+
+/// A fixed obstacle with its bounding disc: the obstacle, the disc's centre and radius.
+pub(super) type Bounded = (Obstacle, [f64; 2], f64);
+
+/// Up to `n` obstacles of the `mixed` kinds ([`mixed_obstacle`]) on `course`, the first
+/// `on_line` of them centred on the straight start–goal line (35–65 % of the way), each
+/// inside the arena and its bounding disc at least half the footprint's turning diameter +
+/// 0.3 m from the start and the goal (500 tries in all).
+pub(super) fn mixed_obstacles(
+    rng: &mut ChaCha8Rng,
+    fp: &Chassis,
+    course: &Course,
+    n: usize,
+    on_line: usize,
+) -> Vec<Bounded> {
+    let Course {
+        s,
+        w,
+        h,
+        start,
+        goal,
+    } = *course;
     let keep_out = 0.5 * fp.turn_diameter() + 0.3;
-    let n = rng.random_range(8..=14);
-    let on_line = rng.random_range(1..=2);
     let mut obstacles = Vec::new();
     let mut tries = 0;
     while obstacles.len() < n && tries < 500 {
@@ -426,13 +476,28 @@ fn mixed(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
             && center[1] - r > 0.05
             && center[1] + r < h - 0.05;
         if clear(start) && clear(goal) && inside {
-            obstacles.push(o);
+            obstacles.push((o, center, r));
         }
     }
+    obstacles
+}
+
+fn mixed(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
+    let course = mixed_course(fp, rng);
+    let n = rng.random_range(8..=14);
+    let on_line = rng.random_range(1..=2);
+    let obstacles = mixed_obstacles(rng, fp, &course, n, on_line)
+        .into_iter()
+        .map(|b| b.0)
+        .collect();
+    let Course {
+        w, h, start, goal, ..
+    } = course;
     Draft {
         variant: "circles, boxes, polygons",
         arena: arena(w, h),
         obstacles,
+        movers: Vec::new(),
         start: start_pose(rng, start, goal),
         goal,
     }
@@ -512,6 +577,7 @@ fn unsolvable(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
         variant,
         arena: arena(w, h),
         obstacles,
+        movers: Vec::new(),
         start: start_pose(rng, start, goal),
         goal,
     }

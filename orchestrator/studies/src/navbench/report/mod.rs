@@ -10,10 +10,10 @@
 //! Aggregates ([`aggregate`]): a run's success is defined in [`super`]. Ratios are taken over
 //! the runs that reached the goal of a solvable world; medians of an even count are the mean
 //! of the two middle values; a median over no run is absent.
+mod sheet;
+
 use std::path::{Path, PathBuf};
 
-use plotters::coord::Shift;
-use plotters::prelude::*;
 use serde::Serialize;
 
 use super::difficulty::DifficultyBin;
@@ -21,9 +21,9 @@ use super::{
     GeneratedWorld, NavbenchError, NavbenchReport, NavbenchRequest, RobotClass, RunRecord, Tier,
     run_name,
 };
-use fopid_cosim::plot::{OBSTACLE_COLOR, WALL_COLOR, decimated_indices};
 use fopid_navigation::MapSource;
 use fopid_output::{WriteError, write_atomic};
+pub use sheet::contact_sheet;
 
 /// The median of `values` (mean of the two middle ones for an even count); `None` if empty.
 pub fn median(values: impl IntoIterator<Item = f64>) -> Option<f64> {
@@ -60,8 +60,15 @@ pub struct GroupStats {
     pub successes: usize,
     /// 100 · successes / worlds.
     pub success_pct: Option<f64>,
-    /// Collision-start events over the runs.
+    /// Collision-start events over the runs (robot-caused and passive).
     pub collisions: u64,
+    /// Of them, passive ones ([`RunRecord::passive_collisions`]; groups with movers only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub passive_collisions: Option<u64>,
+    /// Runs whose only contacts were passive ([`RunRecord::passive_only`]; groups with movers
+    /// only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub passive_only_runs: Option<usize>,
     /// Runs that reported the goal unreachable on an unsolvable world.
     pub unreachable_correct: usize,
     /// Runs that reported the goal unreachable on a solvable world.
@@ -93,8 +100,14 @@ pub struct OverallStats {
     pub unsolvable_runs: usize,
     /// Of them, successful (unreachable reported, no collision).
     pub unsolvable_successes: usize,
-    /// Collision-start events over all runs of the class and mode.
+    /// Collision-start events over all runs of the class and mode (robot-caused and passive).
     pub collisions: u64,
+    /// Of them, passive ones (when any run has movers).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub passive_collisions: Option<u64>,
+    /// Runs whose only contacts were passive (when any run has movers).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub passive_only_runs: Option<usize>,
     /// Median travelled / optimal length over the solvable runs that reached the goal.
     pub median_path_ratio: Option<f64>,
     /// Median time ratio over the same runs.
@@ -120,6 +133,37 @@ pub struct DifficultyStats {
     pub mean_navigation_score: Option<f64>,
 }
 
+/// The passive contacts of `runs` and the runs with passive contacts only; `None` when no
+/// run is in a world with movers.
+fn passive(runs: &[&RunRecord]) -> (Option<u64>, Option<usize>) {
+    if runs.iter().all(|r| r.passive_collisions.is_none()) {
+        return (None, None);
+    }
+    (
+        Some(runs.iter().filter_map(|r| r.passive_collisions).sum()),
+        Some(runs.iter().filter(|r| r.passive_only()).count()),
+    )
+}
+
+/// Collisions less passive contacts: the robot-caused ones.
+fn robot_caused(collisions: u64, passive: Option<u64>) -> u64 {
+    collisions - passive.unwrap_or(0)
+}
+
+impl GroupStats {
+    /// The collisions the robot caused (all but the passive ones).
+    pub fn robot_collisions(&self) -> u64 {
+        robot_caused(self.collisions, self.passive_collisions)
+    }
+}
+
+impl OverallStats {
+    /// The collisions the robot caused (all but the passive ones).
+    pub fn robot_collisions(&self) -> u64 {
+        robot_caused(self.collisions, self.passive_collisions)
+    }
+}
+
 /// The mean of `values`; `None` if empty.
 fn mean(values: impl IntoIterator<Item = f64>) -> Option<f64> {
     let (n, sum) = values
@@ -137,8 +181,11 @@ pub struct Aggregates {
     pub overall: Vec<OverallStats>,
     /// Per (class, mode, difficulty tercile), for the runs that carry a tercile.
     pub by_difficulty: Vec<DifficultyStats>,
-    /// Collision-start events over every run.
+    /// Collision-start events over every run (robot-caused and passive).
     pub total_collisions: u64,
+    /// Of them, passive ones (when any run has movers).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub total_passive_collisions: Option<u64>,
     /// Runs.
     pub total_runs: usize,
     /// Runs that stopped on an error.
@@ -156,6 +203,7 @@ pub fn aggregate(request: &NavbenchRequest, runs: &[RunRecord]) -> Aggregates {
                     .filter(|r| r.tier == tier && r.class == class && r.mode == mode)
                     .collect();
                 let successes = g.iter().filter(|r| r.success).count();
+                let (passive_collisions, passive_only_runs) = passive(&g);
                 groups.push(GroupStats {
                     tier,
                     class,
@@ -164,6 +212,8 @@ pub fn aggregate(request: &NavbenchRequest, runs: &[RunRecord]) -> Aggregates {
                     successes,
                     success_pct: percent(successes, g.len()),
                     collisions: g.iter().map(|r| r.collisions).sum(),
+                    passive_collisions,
+                    passive_only_runs,
                     unreachable_correct: g
                         .iter()
                         .filter(|r| !r.solvable && r.unreachable_reported)
@@ -190,6 +240,7 @@ pub fn aggregate(request: &NavbenchRequest, runs: &[RunRecord]) -> Aggregates {
             let solvable: Vec<&RunRecord> = all.iter().copied().filter(|r| r.solvable).collect();
             let unsolvable: Vec<&RunRecord> = all.iter().copied().filter(|r| !r.solvable).collect();
             let solvable_successes = solvable.iter().filter(|r| r.success).count();
+            let (passive_collisions, passive_only_runs) = passive(&all);
             overall.push(OverallStats {
                 class,
                 mode,
@@ -199,6 +250,8 @@ pub fn aggregate(request: &NavbenchRequest, runs: &[RunRecord]) -> Aggregates {
                 unsolvable_runs: unsolvable.len(),
                 unsolvable_successes: unsolvable.iter().filter(|r| r.success).count(),
                 collisions: all.iter().map(|r| r.collisions).sum(),
+                passive_collisions,
+                passive_only_runs,
                 median_path_ratio: median(solvable.iter().filter_map(|r| r.path_length_ratio)),
                 median_time_ratio: median(solvable.iter().filter_map(|r| r.time_ratio)),
                 mean_navigation_score: mean(solvable.iter().filter_map(|r| r.navigation_score)),
@@ -232,6 +285,7 @@ pub fn aggregate(request: &NavbenchRequest, runs: &[RunRecord]) -> Aggregates {
         overall,
         by_difficulty,
         total_collisions: runs.iter().map(|r| r.collisions).sum(),
+        total_passive_collisions: passive(&runs.iter().collect::<Vec<_>>()).0,
         total_runs: runs.len(),
         errors: runs.iter().filter(|r| r.error.is_some()).count(),
     }
@@ -248,6 +302,8 @@ struct WorldEntry<'a> {
     attempts: usize,
     arena: [f64; 4],
     obstacles: usize,
+    #[serde(skip_serializing_if = "is_zero")]
+    movers: usize,
     start: [f64; 3],
     goal: [f64; 2],
     solvable: bool,
@@ -271,6 +327,10 @@ struct JsonReport<'a> {
     runs: &'a [RunRecord],
 }
 
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
 /// The file name of a run's scenario under `worlds/`.
 pub fn scenario_file(world: &GeneratedWorld, mode: MapSource) -> String {
     format!("{}.toml", run_name(world, mode))
@@ -290,6 +350,7 @@ pub fn json(report: &NavbenchReport) -> String {
             attempts: w.attempts,
             arena: [w.arena.x_min, w.arena.y_min, w.arena.x_max, w.arena.y_max],
             obstacles: w.obstacles.len(),
+            movers: w.movers.len(),
             start: [w.start.x, w.start.y, w.start.theta],
             goal: w.goal,
             solvable: w.label.solvable,
@@ -328,6 +389,47 @@ fn names<T>(v: &[T], name: impl Fn(&T) -> &'static str) -> String {
     v.iter().map(name).collect::<Vec<_>>().join(", ")
 }
 
+/// The contact columns of the Markdown tables: `collisions`, or, when any run is in a world
+/// with movers, robot-caused collisions, passive contacts and passive-only runs.
+struct Contacts {
+    movers: bool,
+    header: &'static str,
+    rule: &'static str,
+}
+
+impl Contacts {
+    fn new(movers: bool) -> Self {
+        if movers {
+            Contacts {
+                movers,
+                header: "robot-caused collisions | passive contacts | runs with passive \
+                         contacts only",
+                rule: "---:|---:|---:|",
+            }
+        } else {
+            Contacts {
+                movers,
+                header: "collisions",
+                rule: "---:|",
+            }
+        }
+    }
+
+    /// The cells of a group's contacts.
+    fn cells(&self, collisions: u64, passive: Option<u64>, passive_only: Option<usize>) -> String {
+        if !self.movers {
+            return collisions.to_string();
+        }
+        let or_dash = |v: Option<String>| v.unwrap_or_else(|| "–".into());
+        format!(
+            "{} | {} | {}",
+            robot_caused(collisions, passive),
+            or_dash(passive.map(|p| p.to_string())),
+            or_dash(passive_only.map(|p| p.to_string()))
+        )
+    }
+}
+
 /// The text of `navbench.md`.
 pub fn markdown(report: &NavbenchReport) -> String {
     use std::fmt::Write;
@@ -358,13 +460,19 @@ pub fn markdown(report: &NavbenchReport) -> String {
              seeded per world.\n"
         );
     }
+    let contacts = Contacts::new(report.runs.iter().any(|r| r.passive_collisions.is_some()));
     let _ = writeln!(s, "## Overall\n");
     let _ = writeln!(
         s,
         "| class | mode | solvable runs | success % | unsolvable runs | unreachable reported | \
-         collisions | median path-length ratio | median time ratio | navigation score |"
+         {} | median path-length ratio | median time ratio | navigation score |",
+        contacts.header
     );
-    let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(
+        s,
+        "|---|---|---:|---:|---:|---:|{}---:|---:|---:|",
+        contacts.rule
+    );
     for o in &a.overall {
         let _ = writeln!(
             s,
@@ -375,27 +483,44 @@ pub fn markdown(report: &NavbenchReport) -> String {
             cell(o.success_pct, 1),
             o.unsolvable_runs,
             o.unsolvable_successes,
-            o.collisions,
+            contacts.cells(o.collisions, o.passive_collisions, o.passive_only_runs),
             cell(o.median_path_ratio, 3),
             cell(o.median_time_ratio, 3),
             cell(o.mean_navigation_score, 3)
         );
     }
-    let _ = writeln!(
-        s,
-        "\nTotal collisions over all {} runs: **{}**. Runs stopped on an error: {}.\n",
-        a.total_runs, a.total_collisions, a.errors
-    );
+    match a.total_passive_collisions.filter(|_| contacts.movers) {
+        None => {
+            let _ = writeln!(
+                s,
+                "\nTotal collisions over all {} runs: **{}**. Runs stopped on an error: {}.\n",
+                a.total_runs, a.total_collisions, a.errors
+            );
+        }
+        Some(passive) => {
+            let _ = writeln!(
+                s,
+                "\nRobot-caused collisions over all {} runs: **{}**; passive contacts (a mover \
+                 touching the robot standing still): {}. Runs stopped on an error: {}.\n",
+                a.total_runs,
+                robot_caused(a.total_collisions, Some(passive)),
+                passive,
+                a.errors
+            );
+        }
+    }
     let _ = writeln!(s, "## Per tier\n");
     let _ = writeln!(
         s,
-        "| tier | class | mode | worlds | success % | collisions | unreachable correctly \
+        "| tier | class | mode | worlds | success % | {} | unreachable correctly \
          reported | unreachable falsely reported | median path-length ratio | median time \
-         ratio | navigation score | errors |"
+         ratio | navigation score | errors |",
+        contacts.header
     );
     let _ = writeln!(
         s,
-        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        "|---|---|---|---:|---:|{}---:|---:|---:|---:|---:|---:|",
+        contacts.rule
     );
     for g in &a.groups {
         let _ = writeln!(
@@ -406,7 +531,7 @@ pub fn markdown(report: &NavbenchReport) -> String {
             g.mode.name(),
             g.worlds,
             cell(g.success_pct, 1),
-            g.collisions,
+            contacts.cells(g.collisions, g.passive_collisions, g.passive_only_runs),
             if g.tier.solvable() {
                 "–".to_owned()
             } else {
@@ -455,7 +580,7 @@ pub fn markdown(report: &NavbenchReport) -> String {
          goal / (optimal length / cruise speed). Both over the runs that reached the goal of \
          a solvable world; the time to goal is when the robot entered the tolerance for \
          good.\n\
-         - **Collisions**: collision-start events of the chassis with an obstacle or wall.\n\
+         - **Collisions**: collision-start events of the chassis with an obstacle or wall.{passive}\n\
          - **Navigation score** (BARN's): success · OT / clip(T, 2·OT, 8·OT), T the time to \
          goal, OT the optimal length / the robots' top speed ({top} m/s); 0 for a failure, \
          at most 0.5, and at most c / {top} at a cruise speed c up to half the top speed; the \
@@ -469,175 +594,19 @@ pub fn markdown(report: &NavbenchReport) -> String {
          - Every run's scenario is in `worlds/`: `fopid simulate --scenario \
          worlds/NAME.toml --in-process --out DIR` replays it. The contact sheet is \
          `contact_sheet.svg`.\n",
-        top = super::TOP_SPEED
+        top = super::TOP_SPEED,
+        passive = if contacts.movers {
+            format!(
+                " A contact is **passive** when a mover touched the robot while it stood \
+                 still (its fastest chassis point slower than {} m/s); it does not fail a run. \
+                 Robot-caused collisions are all the others, and any fails the run.",
+                rapier_world::PASSIVE_SPEED
+            )
+        } else {
+            String::new()
+        }
     );
     s
-}
-
-const PANEL: (u32, u32) = (260, 230);
-const COLUMNS: u32 = 8;
-const HEADER: u32 = 48;
-const OK: RGBColor = RGBColor(30, 150, 60);
-const FAIL: RGBColor = RGBColor(210, 40, 40);
-const OPTIMAL: RGBColor = RGBColor(70, 70, 70);
-const START: RGBColor = RGBColor(40, 90, 200);
-
-fn draw_err<E: std::fmt::Debug>(e: E) -> NavbenchError {
-    NavbenchError::Draw(format!("{e:?}"))
-}
-
-/// Every k-th point so that at most `max` remain (the last one kept), as the plots thin.
-fn thinned(points: &[[f64; 2]], max: usize) -> Vec<(f64, f64)> {
-    decimated_indices(points.len(), max)
-        .map(|i| (points[i][0], points[i][1]))
-        .collect()
-}
-
-fn panel(
-    area: &DrawingArea<SVGBackend<'_>, Shift>,
-    world: &GeneratedWorld,
-    runs: &[&RunRecord],
-) -> Result<(), NavbenchError> {
-    let verdicts: Vec<String> = runs
-        .iter()
-        .map(|r| {
-            format!(
-                "{}:{}",
-                &r.mode.name()[..1].to_uppercase(),
-                if r.success { "ok" } else { "fail" }
-            )
-        })
-        .collect();
-    let caption = format!("{} {}", world.id, verdicts.join(" "));
-    let a = world.arena;
-    let t = a.wall_thickness;
-    let (mut xr, mut yr) = ((a.x_min - t)..(a.x_max + t), (a.y_min - t)..(a.y_max + t));
-    // Equal scales: widen the narrower range to the plotting area's ratio.
-    let (pw, ph) = (PANEL.0 as f64 - 8.0, PANEL.1 as f64 - 26.0);
-    let (w, h) = (xr.end - xr.start, yr.end - yr.start);
-    if w / h < pw / ph {
-        let grow = 0.5 * (h * pw / ph - w);
-        xr = (xr.start - grow)..(xr.end + grow);
-    } else {
-        let grow = 0.5 * (w * ph / pw - h);
-        yr = (yr.start - grow)..(yr.end + grow);
-    }
-    let px_per_m = pw / (xr.end - xr.start);
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", 12))
-        .margin(4)
-        .build_cartesian_2d(xr, yr)
-        .map_err(draw_err)?;
-    let walls = fopid_cosim::plot::arena_walls(&a);
-    chart
-        .draw_series(
-            walls
-                .iter()
-                .map(|w| Rectangle::new(*w, WALL_COLOR.filled())),
-        )
-        .map_err(draw_err)?;
-    // Circles as SVG circles (pillar fields have hundreds), the rest as polygons.
-    chart
-        .draw_series(world.obstacles.iter().filter_map(|o| match o {
-            rapier_world::Obstacle::Circle { center, radius, .. } => Some(Circle::new(
-                (center[0], center[1]),
-                (radius * px_per_m).max(1.0),
-                OBSTACLE_COLOR.filled(),
-            )),
-            _ => None,
-        }))
-        .map_err(draw_err)?;
-    chart
-        .draw_series(world.obstacles.iter().filter_map(|o| {
-            match o {
-                rapier_world::Obstacle::Circle { .. } => None,
-                other => Some(Polygon::new(
-                    fopid_cosim::plot::outline(other)
-                        .into_iter()
-                        .map(|p| (p[0], p[1]))
-                        .collect::<Vec<_>>(),
-                    OBSTACLE_COLOR.filled(),
-                )),
-            }
-        }))
-        .map_err(draw_err)?;
-    if world.label.optimal_path.len() > 1 {
-        chart
-            .draw_series(DashedLineSeries::new(
-                world.label.optimal_path.iter().map(|p| (p[0], p[1])),
-                5,
-                3,
-                OPTIMAL.stroke_width(1),
-            ))
-            .map_err(draw_err)?;
-    }
-    for r in runs {
-        let color = if r.success { OK } else { FAIL };
-        // Sensed thick, known thin.
-        let width = if r.mode == MapSource::Sensed { 2 } else { 1 };
-        chart
-            .draw_series(LineSeries::new(
-                thinned(&r.path, 400),
-                color.stroke_width(width),
-            ))
-            .map_err(draw_err)?;
-    }
-    chart
-        .draw_series(std::iter::once(TriangleMarker::new(
-            (world.start.x, world.start.y),
-            4,
-            START.filled(),
-        )))
-        .map_err(draw_err)?;
-    chart
-        .draw_series(std::iter::once(Cross::new(
-            (world.goal[0], world.goal[1]),
-            4,
-            BLACK.stroke_width(2),
-        )))
-        .map_err(draw_err)?;
-    Ok(())
-}
-
-/// The text of `contact_sheet.svg`: a header line, then one panel per world (left to right,
-/// [`COLUMNS`] per row) with every run of the world drawn over it.
-pub fn contact_sheet(report: &NavbenchReport) -> Result<String, NavbenchError> {
-    let n = report.worlds.len().max(1) as u32;
-    let rows = n.div_ceil(COLUMNS);
-    let size = (PANEL.0 * COLUMNS, HEADER + PANEL.1 * rows);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
-        let (head, body) = root.split_vertically(HEADER);
-        let style = ("sans-serif", 15).into_font().color(&BLACK);
-        head.draw_text(
-            &format!(
-                "navbench seed {}: {} worlds. Travelled path green = success, red = failure \
-                 (sensed map thick, known map thin; caption S/K = sensed/known);",
-                report.request.seed,
-                report.worlds.len()
-            ),
-            &style,
-            (8, 6),
-        )
-        .map_err(draw_err)?;
-        head.draw_text(
-            "dashed grey = optimal path on the true map; blue triangle = start, black cross = \
-             goal; brown = obstacles.",
-            &style,
-            (8, 26),
-        )
-        .map_err(draw_err)?;
-        let panels = body.split_evenly((rows as usize, COLUMNS as usize));
-        for (world, area) in report.worlds.iter().zip(&panels) {
-            let runs: Vec<&RunRecord> =
-                report.runs.iter().filter(|r| r.world == world.id).collect();
-            panel(area, world, &runs)?;
-        }
-        root.present().map_err(draw_err)?;
-    }
-    Ok(svg)
 }
 
 fn write(path: &Path, text: &str) -> Result<PathBuf, NavbenchError> {
@@ -693,15 +662,5 @@ mod tests {
         assert_eq!(median([4.0, 1.0, 3.0, 2.0]), Some(2.5));
         assert_eq!(median([f64::NAN, 5.0]), Some(5.0));
         assert_eq!(median(std::iter::empty()), None);
-    }
-
-    #[test]
-    fn thinning_keeps_the_ends() {
-        let pts: Vec<[f64; 2]> = (0..10).map(|i| [i as f64, 0.0]).collect();
-        let t = thinned(&pts, 4);
-        assert_eq!(t.first(), Some(&(0.0, 0.0)));
-        assert_eq!(t.last(), Some(&(9.0, 0.0)));
-        assert!(t.len() <= 5);
-        assert_eq!(thinned(&pts, 100).len(), 10);
     }
 }
