@@ -456,8 +456,10 @@ pub struct Environment {
     /// Walls around the world (`[world.arena]`); none for an open plane.
     #[serde(default)]
     pub arena: Option<Arena>,
-    /// Fixed obstacles (`[[world.obstacles]]`, `shape = "box" | "circle" | "polygon"`).
-    #[serde(default)]
+    /// Obstacles (`[[world.obstacles]]`, `shape = "box" | "circle" | "polygon"`, fixed or with
+    /// a `motion`); an entry with `centers` stands for one circle or box per centre
+    /// ([`crate::obstacle_groups`]).
+    #[serde(default, deserialize_with = "crate::obstacle_groups::deserialize")]
     pub obstacles: Vec<Obstacle>,
     /// Range sensors (`[world.sensors]`; default 9 rays over 180°, 4 m, 20 scans a second).
     #[serde(default)]

@@ -81,6 +81,7 @@ pub mod drive;
 mod error;
 pub mod motion;
 pub mod motor;
+pub mod obstacle_groups;
 mod robot;
 mod world;
 
