@@ -258,30 +258,22 @@ fn bad_input_names_the_file() {
         "trajectory.csv",
         "time,x,y,theta\n0,0,0,0\n0.01,far,0,0\n",
     );
+    let bad_args = [
+        "export",
+        "--mcap",
+        bad.to_str().unwrap(),
+        "--scenario",
+        "circular",
+    ];
     fails_naming(
-        &[
-            "export",
-            "--mcap",
-            bad.to_str().unwrap(),
-            "--scenario",
-            "circular",
-        ],
+        &bad_args,
         &[
             "bad/trajectory.csv",
             "line 3, column \"x\": \"far\" is not a number",
         ],
     );
     write_file(&bad, "trajectory.csv", "time,x,y\n0,0,0\n");
-    fails_naming(
-        &[
-            "export",
-            "--mcap",
-            bad.to_str().unwrap(),
-            "--scenario",
-            "circular",
-        ],
-        &["bad/trajectory.csv: no column \"theta\""],
-    );
+    fails_naming(&bad_args, &["bad/trajectory.csv: no column \"theta\""]);
     let names: Vec<_> = std::fs::read_dir(&bad)
         .unwrap()
         .map(|e| e.unwrap().file_name())

@@ -315,12 +315,14 @@ mod tests {
         }
     }
 
-    /// A quarter turn is (0, 0, sin π/4, cos π/4): both √2/2.
+    /// A quarter turn is (0, 0, sin π/4, cos π/4): both √2/2, to within an ulp (π/4 itself is
+    /// rounded).
     #[test]
     fn yaw_quaternion_of_a_quarter_turn() {
         let q = yaw_quaternion(std::f64::consts::FRAC_PI_2);
         let half = std::f64::consts::FRAC_1_SQRT_2;
-        assert!((q["z"].as_f64().unwrap() - half).abs() < 1e-16);
-        assert!((q["w"].as_f64().unwrap() - half).abs() < 1e-16);
+        assert!((q["z"].as_f64().unwrap() - half).abs() <= f64::EPSILON);
+        assert!((q["w"].as_f64().unwrap() - half).abs() <= f64::EPSILON);
+        assert_eq!((q["x"].as_f64(), q["y"].as_f64()), (Some(0.0), Some(0.0)));
     }
 }

@@ -394,7 +394,6 @@ pub fn write_mcap(
     if let Some(g) = &grid {
         put("/map", last, g)?;
     }
-    drop(put);
     writer.finish().map_err(mcap_error)?;
     writer
         .into_inner()
