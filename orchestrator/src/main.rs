@@ -38,7 +38,7 @@ enum Command {
     /// ISE_v + ISE_θ, eq. 27–28); writes gains.toml, convergence.csv, checkpoint.json and
     /// summary.json.
     Tune(cli::tune::TuneArgs),
-    /// Render the SVG plots of a results directory (trajectory.csv, convergence.csv).
+    /// Render the plots of a results directory (trajectory.csv, convergence.csv) as SVG or PNG.
     Plot(cli::plot::PlotArgs),
     /// Export a results directory of `fopid simulate` as DIR/run.mcap (MCAP, Foxglove's
     /// schemas, JSON) for Foxglove Studio.

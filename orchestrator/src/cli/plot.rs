@@ -1,23 +1,27 @@
-//! `fopid plot`: (re-)render the SVG plots of a results directory ([`fopid_cosim::plot`]).
+//! `fopid plot`: (re-)render the plots of a results directory ([`fopid_cosim::plot`]).
 //!
 //! ```text
-//! fopid plot --dir DIR [--scenario NAME|FILE] [--convergence FILE]
+//! fopid plot --dir DIR [--scenario NAME|FILE] [--convergence FILE] [--out DIR]
+//!            [--format svg|png] [--size WIDTHxHEIGHT]
 //! ```
 //! Reads `DIR/trajectory.csv` (of `fopid simulate` or the main job) and, if present, a
 //! `convergence.csv` (default: `DIR/convergence.csv`, else `DIR/tune/convergence.csv`).
-//! The scenario (for obstacles, walls, start, goal) is `--scenario`, else `DIR/scenario.toml`,
-//! else the name recorded in `DIR/summary.json`.
+//! The scenario (for obstacles, walls, start, goal, chassis, motor) is `--scenario`, else
+//! `DIR/scenario.toml`, else the name recorded in `DIR/summary.json`. The plots go to
+//! `--out` (default: DIR) as SVG or PNG (rasterised in Rust by resvg) of `--size` pixels
+//! (default 960x720).
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
-use fopid_cosim::plot::{Scene, plot_run};
+use fopid_cosim::plot::{ImageFormat, PlotOptions, SIZE, Scene, parse_size, plot_run_with};
 use fopid_robot::scenario::Scenario;
 
 /// Arguments of `fopid plot`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct PlotArgs {
-    /// The directory holding trajectory.csv; the SVG files are written next to it.
+    /// The results directory holding trajectory.csv. The plots are written into it unless
+    /// --out is given.
     #[arg(long, value_name = "DIR")]
     pub dir: PathBuf,
     /// A built-in scenario name (see `fopid scenarios`) or a scenario TOML file. The scenario
@@ -28,6 +32,26 @@ pub struct PlotArgs {
     /// DIR/tune/convergence.csv when present).
     #[arg(long, value_name = "FILE")]
     pub convergence: Option<PathBuf>,
+    /// Output directory (created if missing). Default: the results directory of --dir.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// File format of the output. svg: xy.svg, errors.svg, ...; png: the same pictures as
+    /// xy.png, errors.png, ..., rasterised in Rust (resvg; text needs an installed font).
+    #[arg(long, value_enum, default_value_t = PlotFormat::Svg)]
+    pub format: PlotFormat,
+    /// Picture size in pixels, as WIDTHxHEIGHT (e.g. 1280x960; each side 200 to 10000).
+    /// Default: 960x720.
+    #[arg(long, value_name = "SIZE", value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+}
+
+/// `--format` of `fopid plot`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlotFormat {
+    /// SVG files.
+    Svg,
+    /// PNG files.
+    Png,
 }
 
 /// The scenario of a results directory (see the module docs).
@@ -67,7 +91,11 @@ pub fn scenario_of(dir: &Path, given: Option<&str>) -> anyhow::Result<Scenario> 
 /// Run `fopid plot`.
 pub fn run(args: PlotArgs) -> anyhow::Result<()> {
     if !args.dir.is_dir() {
-        bail!("--dir {}: no such directory", args.dir.display());
+        bail!(
+            "--dir {}: no such directory: {}",
+            args.dir.display(),
+            args.dir.display()
+        );
     }
     let scenario = scenario_of(&args.dir, args.scenario.as_deref())?;
     let convergence = args.convergence.clone().or_else(|| {
@@ -83,10 +111,19 @@ pub fn run(args: PlotArgs) -> anyhow::Result<()> {
     {
         bail!("--convergence {}: no such file", c.display());
     }
-    let written = plot_run(
+    let options = PlotOptions {
+        out: args.out.clone(),
+        format: match args.format {
+            PlotFormat::Svg => ImageFormat::Svg,
+            PlotFormat::Png => ImageFormat::Png,
+        },
+        size: args.size.unwrap_or(SIZE),
+    };
+    let written = plot_run_with(
         &args.dir,
         &Scene::from_scenario(&scenario),
         convergence.as_deref(),
+        &options,
     )
     .with_context(|| format!("plotting {}", args.dir.display()))?;
     for p in written {

@@ -65,8 +65,8 @@ pub struct SimulateArgs {
     /// every step). The summary's ISE sums every step whatever the interval.
     #[arg(long, value_name = "SECONDS")]
     pub output_interval: Option<f64>,
-    /// The trajectory's file format: csv (trajectory.csv) or arrow (trajectory.arrow, the
-    /// Arrow IPC file format that pyarrow, polars and pandas read; for long runs).
+    /// File format of the output. csv: trajectory.csv; arrow: trajectory.arrow (the Arrow
+    /// IPC file format that pyarrow, polars and pandas read; for long runs).
     #[arg(long, value_enum, default_value_t = TrajectoryFormatChoice::Csv)]
     pub format: TrajectoryFormatChoice,
     /// Output directory (created if missing).

@@ -1,17 +1,17 @@
 //! Charts of costs (ISE, eq. 27–28) on a log scale: the PSO convergence of a run, the best
 //! cost of several runs, and the Monte-Carlo draws' distribution.
-use plotters::coord::combinators::LogCoord;
 use plotters::coord::types::RangedCoordu32;
 use plotters::prelude::*;
 
+use super::legend::{LineStyle, draw_legend};
+use super::ticks::LogAxis;
 use super::{
-    ACTUAL, ConvergenceRow, Frame, PlotError, REFERENCE, SECOND, draw_err, draw_legend,
-    legend_line, mesh, svg_of,
+    ACTUAL, ConvergenceRow, Frame, PlotError, REFERENCE, SECOND, SIZE, draw_err, mesh, svg_of,
+    svg_sized,
 };
 
 /// A chart of cost per PSO iteration: iterations 0 to `last` + 1, cost on a log scale.
-type LogCostChart<'a, 'b> =
-    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordu32, LogCoord<f64>>>;
+type LogCostChart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordu32, LogAxis>>;
 
 /// The points `(iteration, cost(row))` of the rows whose cost is finite and positive (a log
 /// scale shows no other).
@@ -22,11 +22,14 @@ fn cost_points(rows: &[ConvergenceRow], cost: impl Fn(&ConvergenceRow) -> f64) -
         .collect()
 }
 
-/// An SVG of one [`LogCostChart`] with its mesh drawn: the y axis spans the costs `lo`..`hi`
-/// with a margin (a factor 1.5 each way; up to 10 `lo` when all costs are equal); `draw` adds
-/// the series, then the legend is drawn.
+/// An SVG of one [`LogCostChart`] of `size` px with its mesh drawn: the y axis spans the
+/// costs `lo`..`hi` with a margin (a factor 1.5 each way; up to 10 `lo` when all costs are
+/// equal), its label area as wide as its tick labels need; `draw` adds the series, then the
+/// legend is drawn.
+#[allow(clippy::too_many_arguments)]
 fn log_cost_svg(
     plot: &'static str,
+    size: (u32, u32),
     caption: &str,
     y_desc: &str,
     last: u32,
@@ -36,24 +39,26 @@ fn log_cost_svg(
 ) -> Result<String, PlotError> {
     let e = draw_err(plot);
     let (lo, hi) = (lo / 1.5, if hi > lo { hi * 1.5 } else { lo * 10.0 });
-    svg_of(plot, |root| {
-        let mut chart = Frame::page(80)
+    let y = LogAxis::new(lo..hi);
+    svg_sized(plot, size, |root| {
+        let mut chart = Frame::page(y.label_room(15))
             .builder(root, caption)
-            .build_cartesian_2d(0u32..last + 1, (lo..hi).log_scale())
+            .build_cartesian_2d(0u32..last + 1, y)
             .map_err(&e)?;
-        mesh(&mut chart, "iteration", y_desc)
-            .y_label_formatter(&|v| format!("{v:.0e}"))
-            .draw()
-            .map_err(&e)?;
+        mesh(&mut chart, "iteration", y_desc).draw().map_err(&e)?;
         draw(&mut chart)?;
         draw_legend(&mut chart, plot)?;
         Ok(())
     })
 }
 
-/// PSO convergence: best and mean cost (ISE, eq. 27–28) per iteration on a log scale; rows
-/// without a finite positive value are skipped.
-pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String, PlotError> {
+/// PSO convergence: best and mean cost (ISE, eq. 27–28) per iteration on a log scale, `size`
+/// px; rows without a finite positive value are skipped.
+pub fn convergence_svg(
+    rows: &[ConvergenceRow],
+    caption: &str,
+    size: (u32, u32),
+) -> Result<String, PlotError> {
     const P: &str = "convergence.svg";
     let e = draw_err(P);
     let best = cost_points(rows, |r| r.best);
@@ -71,19 +76,14 @@ pub fn convergence_svg(rows: &[ConvergenceRow], caption: &str) -> Result<String,
     }
     let last = rows.iter().map(|r| r.iteration).fold(1.0, f64::max).round() as u32;
     let y_desc = "cost ISE_v + ISE_θ (log scale)";
-    log_cost_svg(P, caption, y_desc, last, lo, hi, |chart| {
+    log_cost_svg(P, size, caption, y_desc, last, lo, hi, |chart| {
         for (points, color, width, label) in [
             (&mean, SECOND, 2, "iteration mean (completed runs)"),
             (&best, ACTUAL, 3, "global best"),
         ] {
-            chart
-                .draw_series(LineSeries::new(
-                    points.iter().copied(),
-                    color.stroke_width(width),
-                ))
-                .map_err(&e)?
-                .label(label)
-                .legend(legend_line(color));
+            LineStyle::solid(color, width)
+                .draw(chart, points.clone(), P)?
+                .label(label);
         }
         chart
             .draw_series(best.iter().map(|p| Circle::new(*p, 3, ACTUAL.filled())))
@@ -100,7 +100,6 @@ pub fn best_cost_comparison_svg(
     caption: &str,
 ) -> Result<String, PlotError> {
     const P: &str = "best-cost comparison";
-    let e = draw_err(P);
     let curves: Vec<Vec<(u32, f64)>> = runs
         .iter()
         .map(|(_, _, rows)| cost_points(rows, |r| r.best))
@@ -118,13 +117,11 @@ pub fn best_cost_comparison_svg(
         });
     }
     let y_desc = "best cost ISE_v + ISE_θ (log scale)";
-    log_cost_svg(P, caption, y_desc, last, lo, hi, |chart| {
+    log_cost_svg(P, SIZE, caption, y_desc, last, lo, hi, |chart| {
         let (mut first_primary, mut first_other) = (true, true);
         for ((label, primary, _), pts) in runs.iter().zip(curves) {
             let color = if *primary { ACTUAL } else { SECOND };
-            let s = chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                .map_err(&e)?;
+            let s = LineStyle::solid(color, 2).draw(chart, pts, P)?;
             let first = if *primary {
                 &mut first_primary
             } else {
@@ -132,8 +129,7 @@ pub fn best_cost_comparison_svg(
             };
             if std::mem::take(first) {
                 let name = label.split(" seed").next().unwrap_or(label).to_owned();
-                s.label(format!("{name} (one line per seed)"))
-                    .legend(legend_line(color));
+                s.label(format!("{name} (one line per seed)"));
             }
         }
         Ok(())
@@ -179,11 +175,10 @@ pub fn robustness_svg(
         };
         let mut chart = frame
             .builder(root, caption)
-            .build_cartesian_2d((lo..hi).log_scale(), 0.0..1.05)
+            .build_cartesian_2d(LogAxis::new(lo..hi), 0.0..1.05)
             .map_err(&e)?;
         let x_desc = "ISE_v + ISE_θ of a draw (log scale)";
         mesh(&mut chart, x_desc, "fraction of draws with ISE ≤ x")
-            .x_label_formatter(&|v| format!("{v:.2e}"))
             .draw()
             .map_err(&e)?;
         let cdf = |k: usize| (k + 1) as f64 / n;
@@ -216,16 +211,9 @@ pub fn robustness_svg(
             .label("failed (diverged, collided or goal missed)")
             .legend(|(x, y)| Cross::new((x + 10, y), 6, SECOND.stroke_width(2)));
         if nominal.is_finite() && nominal > 0.0 {
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(nominal, 0.0), (nominal, 1.05)],
-                    6,
-                    4,
-                    REFERENCE.stroke_width(2),
-                ))
-                .map_err(&e)?
-                .label("nominal parameters")
-                .legend(legend_line(REFERENCE));
+            LineStyle::dashed(REFERENCE, 2, 6, 4)
+                .draw(&mut chart, vec![(nominal, 0.0), (nominal, 1.05)], P)?
+                .label("nominal parameters");
         }
         draw_legend(&mut chart, P)
     })

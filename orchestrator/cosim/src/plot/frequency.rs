@@ -13,14 +13,34 @@ use std::f64::consts::PI;
 use std::ops::Range;
 
 use plotters::coord::Shift;
-use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::curves::{ReIm, at_frequency, clip_polyline, unwrapped_phase_deg};
+use super::legend::{Entry, LineStyle, Swatch, side_legend};
+use super::ticks::LogAxis;
 use super::{
     ACTUAL, FOURTH, Frame, PlotError, REFERENCE, SECOND, THIRD, draw_err, equal_aspect, mesh,
     svg_sized,
 };
+
+/// The sampled loop response L(e^{jωTs}).
+const SAMPLED: LineStyle = LineStyle::solid(ACTUAL, 2);
+/// The continuous-time L(jω).
+const CONTINUOUS: LineStyle = LineStyle::dashed(REFERENCE, 2, 7, 4);
+/// |S|.
+const SENSITIVITY: LineStyle = LineStyle::solid(SECOND, 2);
+/// |T|.
+const COMPLEMENTARY: LineStyle = LineStyle::solid(THIRD, 2);
+/// The Nyquist limit π/Ts.
+const NYQUIST_LIMIT: LineStyle = LineStyle::dashed(FOURTH, 1, 6, 4);
+/// The reference levels 0 dB and −180° (+ k·360°).
+const LEVEL: LineStyle = LineStyle::dashed(BLACK, 1, 6, 4);
+/// The Ms circle.
+const MS_CIRCLE: LineStyle = LineStyle::dashed(SECOND, 2, 7, 4);
+/// The unit circle.
+const UNIT_CIRCLE: LineStyle = LineStyle::solid(REFERENCE, 1);
+/// The mirror image of L (ω < 0).
+const MIRROR: LineStyle = LineStyle::solid(ACTUAL, 1).faint(0.35);
 
 /// A margin's position: the frequency ω (rad/s) and the margin's value there.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,89 +100,8 @@ fn sensitivities(l: ReIm) -> (ReIm, ReIm) {
     (s, (1.0 - s.0, -s.1))
 }
 
-/// A polyline with its style, dashed or not.
-type StyledLine = (Vec<(f64, f64)>, ShapeStyle, bool);
-
-/// How a legend entry's swatch looks.
-#[derive(Debug, Clone, Copy)]
-enum Swatch {
-    Line(RGBColor, u32),
-    Dashed(RGBColor),
-    Dot(RGBColor),
-    Cross(RGBColor),
-    Ring(RGBColor),
-    Faint(RGBColor),
-    Note,
-}
-
-/// One legend row.
-type Entry = (Swatch, String);
-
-/// Words of `label` in lines of at most `width` characters.
-fn wrapped(label: &str, width: usize) -> Vec<String> {
-    let mut lines: Vec<String> = vec![String::new()];
-    for word in label.split(' ') {
-        let line = lines.last_mut().expect("one line at least");
-        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
-            lines.push(word.to_owned());
-        } else {
-            if !line.is_empty() {
-                line.push(' ');
-            }
-            line.push_str(word);
-        }
-    }
-    lines
-}
-
-/// The legend in its own strip `area` (beside the charts): a swatch and a wrapped label a row.
-fn side_legend(
-    area: &DrawingArea<SVGBackend<'_>, Shift>,
-    plot: &'static str,
-    heading: &str,
-    entries: &[Entry],
-) -> Result<(), PlotError> {
-    let e = draw_err(plot);
-    let font = ("sans-serif", 15).into_font();
-    let mut y = 60;
-    area.draw(&Text::new(
-        heading.to_owned(),
-        (10, y - 28),
-        ("sans-serif", 17),
-    ))
-    .map_err(&e)?;
-    for (swatch, label) in entries {
-        let (x, cy) = (14, y + 8);
-        match *swatch {
-            Swatch::Line(c, w) => area.draw(&PathElement::new(
-                vec![(x, cy), (x + 26, cy)],
-                c.stroke_width(w),
-            )),
-            Swatch::Dashed(c) => area.draw(&DashedPathElement::new(
-                vec![(x, cy), (x + 26, cy)],
-                5,
-                3,
-                c.stroke_width(2),
-            )),
-            Swatch::Dot(c) => area.draw(&Circle::new((x + 13, cy), 5, c.filled())),
-            Swatch::Cross(c) => area.draw(&Cross::new((x + 13, cy), 6, c.stroke_width(3))),
-            Swatch::Ring(c) => area.draw(&Circle::new((x + 13, cy), 6, c.stroke_width(2))),
-            Swatch::Faint(c) => area.draw(&PathElement::new(
-                vec![(x, cy), (x + 26, cy)],
-                c.mix(0.35).stroke_width(1),
-            )),
-            Swatch::Note => Ok(()),
-        }
-        .map_err(&e)?;
-        for line in wrapped(label, 27) {
-            area.draw(&Text::new(line, (x + 36, y), font.clone()))
-                .map_err(&e)?;
-            y += 19;
-        }
-        y += 9;
-    }
-    Ok(())
-}
+/// A polyline with its style.
+type StyledLine = (Vec<(f64, f64)>, LineStyle);
 
 /// `x` with four significant digits.
 fn num(x: f64) -> String {
@@ -179,9 +118,9 @@ fn margin_entries(m: &MarginMarks) -> Vec<Entry> {
     // (mark, swatch, name, where, in degrees)
     #[rustfmt::skip]
     let rows = [
-        (m.gain_margin, Swatch::Dot(BLACK), "gain margin GM", "at ω_p =", false),
+        (m.gain_margin, Swatch::Dot(BLACK, 5), "gain margin GM", "at ω_p =", false),
         (m.lower_gain_margin, Swatch::Ring(BLACK), "lower gain margin", "at", false),
-        (m.phase_margin, Swatch::Dot(FOURTH), "phase margin PM", "at ω_c =", true),
+        (m.phase_margin, Swatch::Dot(FOURTH, 5), "phase margin PM", "at ω_c =", true),
         (m.sensitivity_peak, Swatch::Ring(SECOND), "sensitivity peak Ms", "at", false),
     ];
     rows.into_iter()
@@ -242,34 +181,23 @@ fn bode_panel(
     };
     let mut chart = frame
         .builder(area, &panel.caption)
-        .build_cartesian_2d(x.clone().log_scale(), panel.y.clone())
+        .build_cartesian_2d(LogAxis::new(x.clone()), panel.y.clone())
         .map_err(&e)?;
     mesh(&mut chart, "ω, rad/s (log scale)", panel.y_desc)
         .draw()
         .map_err(&e)?;
-    let reference =
-        |pts: Vec<(f64, f64)>, c: RGBColor| DashedLineSeries::new(pts, 6, 4, c.stroke_width(1));
     for &level in &panel.levels {
-        chart
-            .draw_series(reference(vec![(x.start, level), (x.end, level)], BLACK))
-            .map_err(&e)?;
+        LEVEL.draw(&mut chart, vec![(x.start, level), (x.end, level)], BODE)?;
     }
     let (y0, y1) = (panel.y.start, panel.y.end);
-    chart
-        .draw_series(reference(vec![(nyquist, y0), (nyquist, y1)], FOURTH))
-        .map_err(&e)?;
+    NYQUIST_LIMIT.draw(&mut chart, vec![(nyquist, y0), (nyquist, y1)], BODE)?;
     // Clip in (log ω, y), where the chart's segments are straight.
     let window = x.start.ln()..x.end.ln();
-    for (pts, style, dashed) in &panel.lines {
+    for (pts, style) in &panel.lines {
         let logged: Vec<(f64, f64)> = pts.iter().map(|p| (p.0.ln(), p.1)).collect();
         for part in clip_polyline(&logged, &window, &panel.y) {
-            let part = part.into_iter().map(|p| (p.0.exp(), p.1));
-            if *dashed {
-                chart.draw_series(DashedLineSeries::new(part, 7, 4, *style))
-            } else {
-                chart.draw_series(LineSeries::new(part, *style))
-            }
-            .map_err(&e)?;
+            let part = part.into_iter().map(|p| (p.0.exp(), p.1)).collect();
+            style.draw(&mut chart, part, BODE)?;
         }
     }
     chart
@@ -325,16 +253,16 @@ pub fn bode_svg(r: &LoopResponse<'_>) -> Result<String, PlotError> {
         f64::INFINITY,
     );
     let m = r.marks;
-    let solid = |width: u32, c: RGBColor| (c.stroke_width(width), false);
-    let dashed = (REFERENCE.stroke_width(2), true);
-    let with = |pts: &[(f64, f64)], (style, dash): (ShapeStyle, bool)| (pts.to_vec(), style, dash);
+    let solid = LineStyle::solid;
+    let dashed = CONTINUOUS;
+    let with = |pts: &[(f64, f64)], style: LineStyle| (pts.to_vec(), style);
 
     // Upper panel: magnitudes, GM as a bar from |L| up to 0 dB, PM at 0 dB, Ms on |S|.
     let inside = |y: f64| y.clamp(yr_mag.start, yr_mag.end);
     let mut lines: Vec<StyledLine> = mag_c.iter().map(|c| with(c, dashed)).collect();
-    lines.push(with(&mag_t, solid(2, THIRD)));
-    lines.push(with(&mag_s, solid(2, SECOND)));
-    lines.push(with(&mag_l, solid(2, ACTUAL)));
+    lines.push(with(&mag_t, COMPLEMENTARY));
+    lines.push(with(&mag_s, SENSITIVITY));
+    lines.push(with(&mag_l, SAMPLED));
     let mut dots = Vec::new();
     for (g, width, dot) in [
         (m.gain_margin, 3, BLACK.filled()),
@@ -342,7 +270,7 @@ pub fn bode_svg(r: &LoopResponse<'_>) -> Result<String, PlotError> {
     ] {
         if let Some(g) = g {
             let y = inside(-20.0 * g.value.log10());
-            lines.push(with(&[(g.omega, y), (g.omega, 0.0)], solid(width, BLACK)));
+            lines.push(with(&[(g.omega, y), (g.omega, 0.0)], solid(BLACK, width)));
             dots.push(((g.omega, y), 5, dot));
         }
     }
@@ -369,7 +297,7 @@ pub fn bode_svg(r: &LoopResponse<'_>) -> Result<String, PlotError> {
     let pair =
         |p: &[f64]| -> Vec<(f64, f64)> { omega.iter().copied().zip(p.iter().copied()).collect() };
     let mut lines: Vec<StyledLine> = phase_c.iter().map(|c| with(&pair(c), dashed)).collect();
-    lines.push(with(&pair(&phase), solid(2, ACTUAL)));
+    lines.push(with(&pair(&phase), SAMPLED));
     let mut dots = Vec::new();
     let here = |w: f64| at_frequency(omega, &phase, w);
     if let Some(p) = m.phase_margin {
@@ -377,7 +305,7 @@ pub fn bode_svg(r: &LoopResponse<'_>) -> Result<String, PlotError> {
         let critical = -180.0 + 360.0 * ((on_curve - p.value + 180.0) / 360.0).round();
         lines.push(with(
             &[(p.omega, critical), (p.omega, on_curve)],
-            solid(3, FOURTH),
+            solid(FOURTH, 3),
         ));
         dots.push(((p.omega, on_curve), 5, FOURTH.filled()));
     }
@@ -407,22 +335,28 @@ pub fn bode_svg(r: &LoopResponse<'_>) -> Result<String, PlotError> {
             bode_panel(area, &xr, r.nyquist_limit, panel)?;
         }
         let mut entries: Vec<Entry> = vec![(
-            Swatch::Line(ACTUAL, 3),
+            Swatch::Line(SAMPLED),
             "L(e^(jωTs)), sampled (discrete controller, ZOH plant)".into(),
         )];
         if cont.is_some() {
             entries.push((
-                Swatch::Dashed(REFERENCE),
+                Swatch::Line(CONTINUOUS),
                 "L, continuous time (no sampling)".into(),
             ));
         }
-        entries.push((Swatch::Line(SECOND, 3), "|S| = |1/(1 + L)|, sampled".into()));
-        entries.push((Swatch::Line(THIRD, 3), "|T| = |L/(1 + L)|, sampled".into()));
         entries.push((
-            Swatch::Dashed(FOURTH),
+            Swatch::Line(SENSITIVITY),
+            "|S| = |1/(1 + L)|, sampled".into(),
+        ));
+        entries.push((
+            Swatch::Line(COMPLEMENTARY),
+            "|T| = |L/(1 + L)|, sampled".into(),
+        ));
+        entries.push((
+            Swatch::Line(NYQUIST_LIMIT),
             format!("Nyquist limit π/Ts = {} rad/s", num(r.nyquist_limit)),
         ));
-        entries.push((Swatch::Dashed(BLACK), "0 dB, −180° (+ k·360°)".into()));
+        entries.push((Swatch::Line(LEVEL), "0 dB, −180° (+ k·360°)".into()));
         entries.extend(margin_entries(&m));
         side_legend(&legend, P, "Legend", &entries)
     })
@@ -492,37 +426,32 @@ pub fn nyquist_svg(r: &LoopResponse<'_>) -> Result<String, PlotError> {
         mesh(&mut chart, "Re L", "Im L").draw().map_err(&e)?;
         // (points, style, dashed), each clipped to the window.
         let mut lines: Vec<StyledLine> = Vec::new();
-        let mut add = |pts: &[(f64, f64)], style: ShapeStyle, dashed: bool| {
+        let mut add = |pts: &[(f64, f64)], style: LineStyle| {
             for part in clip_polyline(pts, &xr, &yr) {
-                lines.push((part, style, dashed));
+                lines.push((part, style));
             }
         };
-        let axis = BLACK.mix(0.4).stroke_width(1);
-        add(&[(xr.start, 0.0), (xr.end, 0.0)], axis, false);
-        add(&[(0.0, yr.start), (0.0, yr.end)], axis, false);
-        add(&circle((0.0, 0.0), 1.0), REFERENCE.stroke_width(1), false);
+        let axis = LineStyle::solid(BLACK, 1).faint(0.4);
+        add(&[(xr.start, 0.0), (xr.end, 0.0)], axis);
+        add(&[(0.0, yr.start), (0.0, yr.end)], axis);
+        add(&circle((0.0, 0.0), 1.0), UNIT_CIRCLE);
         if let Some(ms) = ms {
-            add(&circle((-1.0, 0.0), 1.0 / ms), SECOND.stroke_width(2), true);
+            add(&circle((-1.0, 0.0), 1.0 / ms), MS_CIRCLE);
         }
         if let Some(c) = &continuous {
-            add(c, REFERENCE.stroke_width(2), true);
+            add(c, CONTINUOUS);
         }
-        add(&negative, ACTUAL.mix(0.35).stroke_width(1), false);
-        add(&positive, ACTUAL.stroke_width(2), false);
+        add(&negative, MIRROR);
+        add(&positive, SAMPLED);
         let nearest = m.sensitivity_peak.filter(|_| n > 0).map(|s| {
             let at = |v: &[f64]| at_frequency(&r.omega[..n], v, s.omega);
             (at(&re), at(&im))
         });
         if let Some(l) = nearest {
-            add(&[(-1.0, 0.0), l], SECOND.stroke_width(1), false);
+            add(&[(-1.0, 0.0), l], LineStyle::solid(SECOND, 1));
         }
-        for (part, style, dashed) in lines {
-            if dashed {
-                chart.draw_series(DashedLineSeries::new(part, 7, 4, style))
-            } else {
-                chart.draw_series(LineSeries::new(part, style))
-            }
-            .map_err(&e)?;
+        for (part, style) in lines {
+            style.draw(&mut chart, part, P)?;
         }
         // Direction of increasing ω: an arrowhead half-way along each visible part, pointing
         // from 8 px before to 8 px after (in pixels on the root area, which starts at the
@@ -590,23 +519,23 @@ pub fn nyquist_svg(r: &LoopResponse<'_>) -> Result<String, PlotError> {
 
         let mut entries: Vec<Entry> = vec![
             (
-                Swatch::Line(ACTUAL, 3),
+                Swatch::Line(SAMPLED),
                 "L(e^(jωTs)), sampled, ω from the lowest frequency to π/Ts (arrows: ω increasing)"
                     .into(),
             ),
-            (Swatch::Faint(ACTUAL), "its mirror image (ω < 0)".into()),
+            (Swatch::Line(MIRROR), "its mirror image (ω < 0)".into()),
         ];
         if continuous.is_some() {
             entries.push((
-                Swatch::Dashed(REFERENCE),
+                Swatch::Line(CONTINUOUS),
                 "L(jω), continuous time (no sampling)".into(),
             ));
         }
         entries.push((Swatch::Cross(SECOND), "critical point −1".into()));
-        entries.push((Swatch::Line(REFERENCE, 1), "unit circle |L| = 1".into()));
+        entries.push((Swatch::Line(UNIT_CIRCLE), "unit circle |L| = 1".into()));
         if let Some(ms) = ms {
             entries.push((
-                Swatch::Dashed(SECOND),
+                Swatch::Line(MS_CIRCLE),
                 format!("Ms circle: centre −1, radius 1/Ms = {}", num(1.0 / ms)),
             ));
         }

@@ -21,6 +21,11 @@ pub struct Scene {
     pub chassis_radius: f64,
     /// Whether the chassis is that disc (a box chassis is only enclosed by it).
     pub chassis_is_disc: bool,
+    /// Radius of the largest circle about the chassis centre inside the chassis, m: the
+    /// radius for a disc, half the shorter side for a box.
+    pub chassis_inscribed_radius: f64,
+    /// What the wheel inputs u_r, u_l (eq. 16–17) are.
+    pub wheel_input: WheelInput,
     /// Start position, m.
     pub start: [f64; 2],
     /// Goal position and tolerance, m.
@@ -33,6 +38,15 @@ pub struct Scene {
     pub max_range: f64,
     /// The avoidance layer's safety margin (clearance criterion), m.
     pub safety_margin: Option<f64>,
+}
+
+/// What the loops' outputs u_r, u_l (eq. 16–17) drive at the wheels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WheelInput {
+    /// Wheel torques, N·m (either plant without `[robot.motor]`).
+    Torque,
+    /// DC-motor terminal voltages, V (either plant with `[robot.motor]`).
+    Voltage,
 }
 
 impl Scene {
@@ -52,6 +66,18 @@ impl Scene {
             arena: if rapier { desc.arena } else { None },
             chassis_radius,
             chassis_is_disc: matches!(desc.chassis, rapier_world::Chassis::Disc { .. }),
+            chassis_inscribed_radius: match desc.chassis {
+                rapier_world::Chassis::Disc { radius } => radius,
+                rapier_world::Chassis::Box {
+                    half_length,
+                    half_width,
+                } => half_length.min(half_width),
+            },
+            wheel_input: if desc.robot.motor.is_some() {
+                WheelInput::Voltage
+            } else {
+                WheelInput::Torque
+            },
             start: [s.initial.x, s.initial.y],
             goal: s.goal_point(),
             waypoints,
@@ -222,6 +248,8 @@ mod tests {
             arena: None,
             chassis_radius: 0.5,
             chassis_is_disc: true,
+            chassis_inscribed_radius: 0.5,
+            wheel_input: WheelInput::Torque,
             start: [3.0, 0.0],
             goal: None,
             waypoints: None,
