@@ -267,7 +267,9 @@ fn bad_rates_are_refused_naming_the_key() {
                 "dropout" => sensors.dropout = bad,
                 _ => sensors.spurious = bad,
             }
-            let e = World::new(&scene(sensors)).err().expect("refused");
+            let Err(e) = World::new(&scene(sensors)) else {
+                panic!("{key} = {bad} was accepted");
+            };
             let text = e.to_string();
             assert!(
                 text.contains(&format!("sensors.{key}")),
