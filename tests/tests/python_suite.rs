@@ -183,6 +183,35 @@ fn write_gains_runs(dir: &Path) {
     }
 }
 
+/// `name` (a built-in scenario) simulated in-process into `dir` (created), a row every
+/// `record_every` steps, the trajectory as `format`, with `scenario.toml` when `write_scenario`.
+fn in_process_run(
+    name: &str,
+    dir: &Path,
+    record_every: u64,
+    format: fopid_cosim::trajectory::TrajectoryFormat,
+    write_scenario: bool,
+) -> fopid_robot::scenario::ResolvedScenario {
+    use fopid_cosim::simulation::{SimulationRequest, simulate};
+    let resolved = Scenario::load(name)
+        .and_then(|s| s.resolve(name))
+        .expect("the built-in scenario resolves");
+    std::fs::create_dir_all(dir).expect("cannot create the run directory");
+    simulate(
+        &SimulationRequest {
+            resolved: &resolved,
+            controllers: &fopid_cosim::master::Controllers::InProcess,
+            controllers_label: "in-process".into(),
+            record_every,
+            format,
+            write_scenario,
+        },
+        dir,
+    )
+    .unwrap_or_else(|e| panic!("cannot simulate {name} as {format:?}: {e:#}"));
+    resolved
+}
+
 #[test]
 fn python_interop_suite_passes() {
     let root = fopid_tests::workspace_root();
@@ -245,55 +274,30 @@ fn python_interop_suite_passes() {
     // square_obstacles (the rapier world, range columns) recorded every step as CSV and as
     // Arrow, for test_arrow.py to read the Arrow file with pyarrow and compare.
     let arrow_runs = work.path().join("arrow-runs");
-    {
-        use fopid_cosim::simulation::{SimulationRequest, simulate};
-        use fopid_cosim::trajectory::TrajectoryFormat;
-        let resolved = fopid_robot::scenario::Scenario::load("square_obstacles")
-            .and_then(|s| s.resolve("square_obstacles"))
-            .expect("the built-in scenario resolves");
-        for format in [TrajectoryFormat::Csv, TrajectoryFormat::Arrow] {
-            let dir = arrow_runs.join(format.file_name());
-            std::fs::create_dir_all(&dir).expect("cannot create the run directory");
-            simulate(
-                &SimulationRequest {
-                    resolved: &resolved,
-                    controllers: &fopid_cosim::master::Controllers::InProcess,
-                    controllers_label: "in-process".into(),
-                    record_every: 1,
-                    format,
-                    write_scenario: false,
-                },
-                &dir,
-            )
-            .unwrap_or_else(|e| panic!("cannot simulate square_obstacles as {format:?}: {e:#}"));
-        }
+    for format in [
+        fopid_cosim::trajectory::TrajectoryFormat::Csv,
+        fopid_cosim::trajectory::TrajectoryFormat::Arrow,
+    ] {
+        let dir = arrow_runs.join(format.file_name());
+        in_process_run("square_obstacles", &dir, 1, format, false);
     }
     // box_on_path (navigated, range rays, a disc chassis) simulated and exported as run.mcap,
     // for test_mcap.py to read back with the mcap package and compare with the directory.
     let mcap_runs = work.path().join("mcap-runs");
-    {
-        use fopid_cosim::simulation::{SimulationRequest, record_every, simulate};
-        let resolved = fopid_robot::scenario::Scenario::load("box_on_path")
-            .and_then(|s| s.resolve("box_on_path"))
-            .expect("the built-in scenario resolves");
-        let dir = mcap_runs.join("box_on_path");
-        std::fs::create_dir_all(&dir).expect("cannot create the run directory");
-        simulate(
-            &SimulationRequest {
-                resolved: &resolved,
-                controllers: &fopid_cosim::master::Controllers::InProcess,
-                controllers_label: "in-process".into(),
-                record_every: record_every(None, resolved.scenario.communication_step)
-                    .expect("the default interval"),
-                format: fopid_cosim::trajectory::TrajectoryFormat::Csv,
-                write_scenario: true,
-            },
-            &dir,
-        )
-        .unwrap_or_else(|e| panic!("cannot simulate box_on_path: {e:#}"));
-        fopid_cosim::mcap_export::export(&dir, &resolved.scenario)
-            .unwrap_or_else(|e| panic!("cannot export box_on_path as MCAP: {e}"));
-    }
+    let mcap_dir = mcap_runs.join("box_on_path");
+    let h = Scenario::load("box_on_path")
+        .expect("the built-in scenario loads")
+        .communication_step;
+    let every = fopid_cosim::simulation::record_every(None, h).expect("the default interval");
+    let resolved = in_process_run(
+        "box_on_path",
+        &mcap_dir,
+        every,
+        fopid_cosim::trajectory::TrajectoryFormat::Csv,
+        true,
+    );
+    fopid_cosim::mcap_export::export(&mcap_dir, &resolved.scenario)
+        .unwrap_or_else(|e| panic!("cannot export box_on_path as MCAP: {e}"));
     // Stability margins of fractional loops, for test_margins.py to recompute from the plant
     // constants and gains with numpy and scipy: the paper's square (the built-in FOPID gains,
     // derivative filter), circular with the paper's Table 2 gains, and the example with DC
