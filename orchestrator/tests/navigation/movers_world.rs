@@ -50,12 +50,12 @@ tolerance = 0.1
 
 "#;
 
+/// [`CROSSING`] with the prediction on or off.
 fn crossing(predict: bool) -> RunSummary {
     run(&CROSSING.replace("PREDICT", if predict { "true" } else { "false" }))
 }
 
 /// The scenario `text` with the built-ins' gains, run to its goal (held 1 s) or its end.
-
 fn run(text: &str) -> RunSummary {
     let text = format!("{text}{}", builtin_gain_tables());
     let scenario = Scenario::from_toml(&text, "crossing_mover").expect("the scenario parses");
