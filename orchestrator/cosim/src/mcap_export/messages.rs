@@ -1,5 +1,5 @@
 //! The JSON messages of `run.mcap`, one builder per message type (the fields of
-//! [`super::schemas`]). Lengths in m, angles in rad, in the frames `world` (the scenario's x, y;
+//! `schemas`). Lengths in m, angles in rad, in the frames `world` (the scenario's x, y;
 //! z up) and `base_link` (the chassis centre, x along the heading).
 use rapier_world::{Arena, Chassis, Obstacle};
 use serde_json::{Value, json};

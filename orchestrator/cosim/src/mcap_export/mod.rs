@@ -31,12 +31,10 @@ use fopid_output::{AtomicFile, WriteError};
 use fopid_robot::scenario::{PlantKind, Scenario};
 
 pub use messages::{OCCUPIED, ROBOT_FRAME, WORLD_FRAME};
+pub use schemas::SIGNALS_SCHEMA;
 
 /// The file written into the results directory.
 pub const MCAP_FILE: &str = "run.mcap";
-
-/// The schema name of the `/signals` channel (not one of Foxglove's: a trajectory row).
-pub const SIGNALS_SCHEMA: &str = "fopid.Signals";
 
 /// Each topic of `run.mcap` and its schema name (see the module docs for which are present).
 pub const TOPICS: [(&str, &str); 6] = [

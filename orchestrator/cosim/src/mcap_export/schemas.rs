@@ -3,6 +3,9 @@
 //! fields this export writes, and the `/signals` row of a trajectory.
 use serde_json::{Value, json};
 
+/// The schema name of the `/signals` channel (not one of Foxglove's: a trajectory row).
+pub const SIGNALS_SCHEMA: &str = "fopid.Signals";
+
 /// A number.
 fn number() -> Value {
     json!({"type": "number"})
@@ -174,5 +177,5 @@ pub fn signals(columns: &[&str]) -> Value {
     for c in columns {
         properties.insert((*c).into(), json!({"type": ["number", "null"]}));
     }
-    object(super::SIGNALS_SCHEMA, Value::Object(properties))
+    object(SIGNALS_SCHEMA, Value::Object(properties))
 }
