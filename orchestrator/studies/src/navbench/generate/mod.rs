@@ -62,8 +62,21 @@ use super::{RobotClass, Tier};
 use fopid_navigation::grid::{DEFAULT_RESOLUTION, GridError, OccupancyGrid};
 use fopid_navigation::planner::{BoxPlanner, BoxShape, ClearanceCost, DiscPlanner, PlanError};
 use fopid_navigation::planning_margin;
-use tiers::draw;
 pub use tiers::smooth_4_5;
+
+/// One world draft of `tier` for the footprint `fp`, from the world's stream `rng`.
+fn draw(tier: Tier, fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
+    match tier {
+        Tier::Pillars => tiers::pillars(fp, rng),
+        Tier::Corridor => tiers::corridor(fp, rng),
+        Tier::Doorway => tiers::doorway(fp, rng),
+        Tier::Trap => tiers::trap(fp, rng),
+        Tier::Mixed => tiers::mixed(fp, rng),
+        Tier::Unsolvable => tiers::unsolvable(fp, rng),
+        Tier::Barn => barn::barn(fp, rng),
+        Tier::Dynamic => dynamic::dynamic(fp, rng),
+    }
+}
 
 /// Cell size of the labelling map, m.
 pub const LABEL_RESOLUTION: f64 = DEFAULT_RESOLUTION;

@@ -8,7 +8,6 @@ use rand_chacha::ChaCha8Rng;
 use rapier_world::{Chassis, Obstacle, Pose};
 
 use super::{Draft, PILLAR_RADIUS, PILLAR_SPACING, arena, wrap_pi};
-use crate::navbench::Tier;
 
 /// An axis-aligned box wall covering `[x0, x1] × [y0, y1]`.
 fn wall(name: &str, x0: f64, y0: f64, x1: f64, y1: f64) -> Obstacle {
@@ -45,25 +44,12 @@ fn scale(fp: &Chassis) -> f64 {
     (fp.turn_diameter() / 1.04).clamp(0.75, 1.0)
 }
 
-pub(super) fn draw(tier: Tier, fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
-    match tier {
-        Tier::Pillars => pillars(fp, rng),
-        Tier::Corridor => corridor(fp, rng),
-        Tier::Doorway => doorway(fp, rng),
-        Tier::Trap => trap(fp, rng),
-        Tier::Mixed => mixed(fp, rng),
-        Tier::Unsolvable => unsolvable(fp, rng),
-        Tier::Barn => super::barn::barn(fp, rng),
-        Tier::Dynamic => super::dynamic::dynamic(fp, rng),
-    }
-}
-
 /// One step of the 4-5 rule on an `nx × ny` grid (cells outside count as empty).
 pub fn smooth_4_5(filled: &[bool], nx: usize, ny: usize) -> Vec<bool> {
     super::barn::automaton_step(filled, (nx, ny), false, |f, n| n >= 5 || (f && n >= 4))
 }
 
-fn pillars(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
+pub(super) fn pillars(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let s = scale(fp);
     // Pillars per coarse cell side: BARN's 0.15 m cell for the box robot (its size), 0.3 m
     // for the disc robot.
@@ -144,7 +130,7 @@ fn pillars(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     }
 }
 
-fn corridor(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
+pub(super) fn corridor(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let s = scale(fp);
     let (w, h) = (
         rng.random_range(7.0..9.5) * s,
@@ -292,7 +278,7 @@ fn ends(rng: &mut ChaCha8Rng, fp: &Chassis, w: f64, h: f64, spread: f64) -> ([f6
     (start, goal)
 }
 
-fn doorway(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
+pub(super) fn doorway(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let s = scale(fp);
     let (w, h) = (
         rng.random_range(7.0..10.0) * s,
@@ -321,7 +307,7 @@ fn doorway(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     }
 }
 
-fn trap(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
+pub(super) fn trap(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let s = scale(fp);
     let turn = fp.turn_diameter();
     let (w, h) = (
@@ -482,7 +468,7 @@ pub(super) fn mixed_obstacles(
     obstacles
 }
 
-fn mixed(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
+pub(super) fn mixed(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let course = mixed_course(fp, rng);
     let n = rng.random_range(8..=14);
     let on_line = rng.random_range(1..=2);
@@ -503,7 +489,7 @@ fn mixed(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     }
 }
 
-fn unsolvable(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
+pub(super) fn unsolvable(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
     let s = scale(fp);
     let turn = fp.turn_diameter();
     let (w, h) = (
