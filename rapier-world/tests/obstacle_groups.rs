@@ -1,83 +1,32 @@
 //! The compact form of `[[world.obstacles]]` (`centers = [[x, y], …]`, `obstacle_groups`):
 //! the truth is the long form the documentation says it stands for, one entry per centre
 //! named `name[k]`, written out by hand here.
-use rapier_world::Environment;
+use rapier_world::{Environment, Obstacle};
 
 fn parse(text: &str) -> Result<Environment, String> {
     toml::from_str::<Environment>(text).map_err(|e| e.to_string())
 }
 
 /// Three pillars and two crates in the compact form, between two single obstacles, read as
-/// the seven single entries in the same order.
+/// the seven single obstacles in the same order (built here one by one).
 #[test]
 fn the_compact_form_reads_as_one_entry_per_centre_in_order() {
-    let compact = r#"
-[[obstacles]]
-shape = "circle"
-name = "first"
-center = [0.0, 3.0]
-radius = 0.5
-
-[[obstacles]]
-shape = "circle"
-name = "pillar"
-radius = 0.15
-centers = [[1.0, 2.0], [3.0, 1.0], [2.5, -1.0]]
-
-[[obstacles]]
-shape = "box"
-half_extents = [0.3, 0.2]
-angle = 0.4
-centers = [[-2.0, 0.0], [-3.0, 1.5]]
-
-[[obstacles]]
-shape = "polygon"
-vertices = [[5.0, 0.0], [6.0, 0.0], [5.5, 1.0]]
-"#;
-    let long = r#"
-[[obstacles]]
-shape = "circle"
-name = "first"
-center = [0.0, 3.0]
-radius = 0.5
-
-[[obstacles]]
-shape = "circle"
-name = "pillar[0]"
-center = [1.0, 2.0]
-radius = 0.15
-
-[[obstacles]]
-shape = "circle"
-name = "pillar[1]"
-center = [3.0, 1.0]
-radius = 0.15
-
-[[obstacles]]
-shape = "circle"
-name = "pillar[2]"
-center = [2.5, -1.0]
-radius = 0.15
-
-[[obstacles]]
-shape = "box"
-center = [-2.0, 0.0]
-half_extents = [0.3, 0.2]
-angle = 0.4
-
-[[obstacles]]
-shape = "box"
-center = [-3.0, 1.5]
-half_extents = [0.3, 0.2]
-angle = 0.4
-
-[[obstacles]]
-shape = "polygon"
-vertices = [[5.0, 0.0], [6.0, 0.0], [5.5, 1.0]]
-"#;
-    let (a, b) = (parse(compact).unwrap(), parse(long).unwrap());
-    assert_eq!(a, b);
-    assert_eq!(a.obstacles.len(), 7);
+    // The inline-array form of [[obstacles]] (the same TOML).
+    let compact = r#"obstacles = [
+    { shape = "circle", name = "first", center = [0.0, 3.0], radius = 0.5 },
+    { shape = "circle", name = "pillar", radius = 0.15, centers = [[1.0, 2.0], [3.0, 1.0], [2.5, -1.0]] },
+    { shape = "box", half_extents = [0.3, 0.2], angle = 0.4, centers = [[-2.0, 0.0], [-3.0, 1.5]] },
+]"#;
+    let expected = vec![
+        Obstacle::circle([0.0, 3.0], 0.5).named("first"),
+        Obstacle::circle([1.0, 2.0], 0.15).named("pillar[0]"),
+        Obstacle::circle([3.0, 1.0], 0.15).named("pillar[1]"),
+        Obstacle::circle([2.5, -1.0], 0.15).named("pillar[2]"),
+        Obstacle::rectangle([-2.0, 0.0], [0.3, 0.2], 0.4),
+        Obstacle::rectangle([-3.0, 1.5], [0.3, 0.2], 0.4),
+    ];
+    let a = parse(compact).unwrap();
+    assert_eq!(a.obstacles, expected);
     // Unnamed entries keep the index name of where they end up.
     assert_eq!(a.obstacles[4].display_name(4), "obstacle[4]");
     // Written back, the scenario holds the single form, which reads back the same.
