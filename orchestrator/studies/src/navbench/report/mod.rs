@@ -416,6 +416,15 @@ impl Contacts {
     }
 
     /// The cells of a group's contacts.
+    /// A table's header line and its rule, the contact columns in place of `{contacts}` in
+    /// each.
+    fn table_head(&self, s: &mut String, columns: &str, rule: &str) {
+        for (line, contacts) in [(columns, self.header), (rule, self.rule)] {
+            s.push_str(&line.replace("{contacts}", contacts));
+            s.push('\n');
+        }
+    }
+
     fn cells(&self, collisions: u64, passive: Option<u64>, passive_only: Option<usize>) -> String {
         if !self.movers {
             return collisions.to_string();
@@ -462,16 +471,11 @@ pub fn markdown(report: &NavbenchReport) -> String {
     }
     let contacts = Contacts::new(report.runs.iter().any(|r| r.passive_collisions.is_some()));
     let _ = writeln!(s, "## Overall\n");
-    let _ = writeln!(
-        s,
+    contacts.table_head(
+        &mut s,
         "| class | mode | solvable runs | success % | unsolvable runs | unreachable reported | \
-         {} | median path-length ratio | median time ratio | navigation score |",
-        contacts.header
-    );
-    let _ = writeln!(
-        s,
-        "|---|---|---:|---:|---:|---:|{}---:|---:|---:|",
-        contacts.rule
+         {contacts} | median path-length ratio | median time ratio | navigation score |",
+        "|---|---|---:|---:|---:|---:|{contacts}---:|---:|---:|",
     );
     for o in &a.overall {
         let _ = writeln!(
@@ -510,17 +514,12 @@ pub fn markdown(report: &NavbenchReport) -> String {
         }
     }
     let _ = writeln!(s, "## Per tier\n");
-    let _ = writeln!(
-        s,
-        "| tier | class | mode | worlds | success % | {} | unreachable correctly \
+    contacts.table_head(
+        &mut s,
+        "| tier | class | mode | worlds | success % | {contacts} | unreachable correctly \
          reported | unreachable falsely reported | median path-length ratio | median time \
          ratio | navigation score | errors |",
-        contacts.header
-    );
-    let _ = writeln!(
-        s,
-        "|---|---|---|---:|---:|{}---:|---:|---:|---:|---:|---:|",
-        contacts.rule
+        "|---|---|---|---:|---:|{contacts}---:|---:|---:|---:|---:|---:|",
     );
     for g in &a.groups {
         let _ = writeln!(
