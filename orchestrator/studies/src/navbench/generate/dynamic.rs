@@ -30,8 +30,8 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rapier_world::{Chassis, Motion, Obstacle};
 
-use super::tiers::{Bounded, Course, mixed_course, mixed_obstacles, start_pose};
-use super::{Draft, arena};
+use super::tiers::{Bounded, Course, mixed_course, mixed_obstacles};
+use super::Draft;
 use fopid_navigation::grid::point_segment_distance;
 
 /// The number of fixed obstacles.
@@ -187,17 +187,8 @@ pub(super) fn dynamic(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
             None => break,
         }
     }
-    let Course {
-        w, h, start, goal, ..
-    } = course;
-    Draft {
-        variant: "mixed obstacles and movers",
-        arena: arena(w, h),
-        obstacles: fixed.into_iter().map(|b| b.0).collect(),
-        movers,
-        start: start_pose(rng, start, goal),
-        goal,
-    }
+    let fixed = fixed.into_iter().map(|b| b.0).collect();
+    course.draft(rng, "mixed obstacles and movers", fixed, movers)
 }
 
 #[cfg(test)]

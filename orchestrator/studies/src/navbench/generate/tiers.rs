@@ -402,6 +402,27 @@ pub(super) struct Course {
     pub goal: [f64; 2],
 }
 
+impl Course {
+    /// The draft of this course with `obstacles` and `movers`: its arena, a start pose facing
+    /// roughly the goal ([`start_pose`]), and its goal.
+    pub(super) fn draft(
+        self,
+        rng: &mut ChaCha8Rng,
+        variant: &'static str,
+        obstacles: Vec<Obstacle>,
+        movers: Vec<Obstacle>,
+    ) -> Draft {
+        Draft {
+            variant,
+            arena: arena(self.w, self.h),
+            obstacles,
+            movers,
+            start: start_pose(rng, self.start, self.goal),
+            goal: self.goal,
+        }
+    }
+}
+
 /// A `mixed` course: a 7–10 × 6–9 m arena times the class's scale, start and goal near the
 /// west and east walls in the middle 60 % of the height.
 pub(super) fn mixed_course(fp: &Chassis, rng: &mut ChaCha8Rng) -> Course {
@@ -476,17 +497,7 @@ pub(super) fn mixed(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
         .into_iter()
         .map(|b| b.0)
         .collect();
-    let Course {
-        w, h, start, goal, ..
-    } = course;
-    Draft {
-        variant: "circles, boxes, polygons",
-        arena: arena(w, h),
-        obstacles,
-        movers: Vec::new(),
-        start: start_pose(rng, start, goal),
-        goal,
-    }
+    course.draft(rng, "circles, boxes, polygons", obstacles, Vec::new())
 }
 
 pub(super) fn unsolvable(fp: &Chassis, rng: &mut ChaCha8Rng) -> Draft {
