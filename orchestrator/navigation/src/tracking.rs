@@ -26,7 +26,7 @@
 //! nothing was hit there). The map a track's own earlier hits marked does not count: each
 //! track remembers the belief each cell had before its first hit on it. A track is a
 //! **mover** once it is confirmed (associated in [`CONFIRM_HITS`] scans), its estimated speed
-//! is at least [`MIN_SPEED`], and either two of its scans were evidence of motion, or it moved
+//! is at least [`MIN_SPEED`], its radius at most [`MAX_MOVER_RADIUS`], and either two of its scans were evidence of motion, or it moved
 //! (its centre is more than [`MOVED_DISTANCE`] plus its diameter from where it was first
 //! seen, its points do not lie on cells the map believed occupied before it, and the motion is
 //! not along the long axis of an elongated cluster: a wall seen through a window slides along
@@ -82,6 +82,11 @@ pub const MIN_SPEED: f64 = 0.1;
 /// How far beyond its diameter a track must have gone from where it was first seen to count
 /// as moved without free-cell evidence, m.
 pub const MOVED_DISTANCE: f64 = 0.3;
+/// Largest radius of a track that can be a mover, m: a track whose disc grew larger is static
+/// structure seen part by part (the end of a wall, the arm of a trap), whose centre drifts by
+/// about its size as the robot sees other parts of it, and whose points can land on cells a
+/// grazing ray freed. Movers are people and robots, well inside it.
+pub const MAX_MOVER_RADIUS: f64 = 0.75;
 /// Standard deviation of a cluster centre's measurement, m.
 pub const MEASUREMENT_STD: f64 = 0.04;
 /// Standard deviation of a mover's acceleration (white noise), m/s².
@@ -568,7 +573,7 @@ impl Tracker {
         if free >= FREE_POINTS && 2 * free >= n {
             t.free_scans += 1;
         }
-        if !t.moving && t.confirmed && t.speed() >= MIN_SPEED {
+        if !t.moving && t.confirmed && t.speed() >= MIN_SPEED && t.radius <= MAX_MOVER_RADIUS {
             let displacement = [t.position[0] - t.birth[0], t.position[1] - t.birth[1]];
             let travelled = displacement[0].hypot(displacement[1]);
             // A static object's centre drifts as the robot sees other sides of it, by less
