@@ -30,8 +30,8 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rapier_world::{Chassis, Motion, Obstacle};
 
-use super::tiers::{Bounded, Course, mixed_course, mixed_obstacles};
 use super::Draft;
+use super::tiers::{Bounded, Course, mixed_course, mixed_obstacles};
 use fopid_navigation::grid::point_segment_distance;
 
 /// The number of fixed obstacles.
