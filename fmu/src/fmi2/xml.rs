@@ -68,12 +68,7 @@ pub fn write_model_description<M: Fmi2Model>(model: &M) -> String {
         .filter(|(_, v)| v.causality == Causality::Input)
         .map(|(i, _)| i + 1)
         .collect();
-    let all_inputs = inputs
-        .iter()
-        .map(usize::to_string)
-        .collect::<Vec<_>>()
-        .join(" ");
-    let all_kinds = vec!["dependent"; inputs.len()].join(" ");
+    let (all_inputs, all_kinds) = dependency_lists(&inputs);
     let outputs = table
         .iter()
         .enumerate()
@@ -105,6 +100,17 @@ pub fn write_model_description<M: Fmi2Model>(model: &M) -> String {
 
 /// `<UnitDefinitions>`: one `<Unit>` with its `<BaseUnit>` exponents per unit (the same
 /// element in FMI 2.0 and 3.0).
+/// The `dependencies` and `dependenciesKind` attribute values of an unknown that depends on
+/// `inputs` (indices or value references), each of kind `dependent`.
+pub(crate) fn dependency_lists<T: std::fmt::Display>(inputs: &[T]) -> (String, String) {
+    let dependencies = inputs
+        .iter()
+        .map(T::to_string)
+        .collect::<Vec<_>>()
+        .join(" ");
+    (dependencies, vec!["dependent"; inputs.len()].join(" "))
+}
+
 pub(crate) fn write_units(x: &mut String, units: &[Unit]) {
     let _ = writeln!(x, "  <UnitDefinitions>");
     for unit in units {

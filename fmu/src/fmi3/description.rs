@@ -19,7 +19,7 @@ use crate::fmi2::description::{
     Causality, Initial, OutputDependencies, VarType, Variable, escape, format_value,
 };
 use crate::fmi2::xml::{
-    write_default_experiment, write_header, write_identity, write_log_categories,
+    dependency_lists, write_default_experiment, write_header, write_identity, write_log_categories,
     write_unit_and_range, write_units,
 };
 
@@ -135,12 +135,7 @@ pub fn write_model_description<M: Fmi3Model>(model: &M) -> String {
     let _ = writeln!(x, "  <ModelStructure>");
     for v in outputs.clone() {
         let inputs = output_dependencies(model, v);
-        let dependencies = inputs
-            .iter()
-            .map(u32::to_string)
-            .collect::<Vec<_>>()
-            .join(" ");
-        let kinds = vec!["dependent"; inputs.len()].join(" ");
+        let (dependencies, kinds) = dependency_lists(&inputs);
         let _ = writeln!(
             x,
             r#"    <Output valueReference="{}" dependencies="{dependencies}" dependenciesKind="{kinds}"/> <!-- {} -->"#,
