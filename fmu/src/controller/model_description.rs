@@ -40,21 +40,27 @@ pub fn fmi3_binary_entry() -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::super::variables::{GUID, VARIABLES};
+    use super::super::variables::{GUID, VARIABLES, Variable};
     use super::*;
     use crate::fmi3::description::{log_category_description, type_name};
     use crate::fmi3::model::check_time_value_reference;
 
+    /// Assert that `xml` holds `needle(v)` exactly once for every variable of the table.
+    fn assert_each_variable_once(xml: &str, needle: impl Fn(&Variable) -> String) {
+        for v in &VARIABLES {
+            assert_eq!(xml.matches(&needle(v)).count(), 1, "{}", v.name);
+        }
+    }
+
     #[test]
     fn every_variable_appears_once_with_its_value_reference() {
         let xml = model_description();
-        for v in &VARIABLES {
-            let needle = format!(
+        assert_each_variable_once(&xml, |v| {
+            format!(
                 r#"name="{}" valueReference="{}""#,
                 v.name, v.value_reference
-            );
-            assert_eq!(xml.matches(&needle).count(), 1, "{}", v.name);
-        }
+            )
+        });
         assert!(xml.contains(r#"stepSize="0.001""#));
         assert!(xml.contains(GUID));
     }
@@ -62,15 +68,13 @@ mod tests {
     #[test]
     fn every_variable_appears_once_with_its_fmi3_type_and_value_reference() {
         let xml = fmi3_model_description();
-        for v in &VARIABLES {
-            let needle = format!(
-                r#"<{} name="{}" valueReference="{}""#,
-                type_name(v.var_type),
-                v.name,
-                v.value_reference
-            );
-            assert_eq!(xml.matches(&needle).count(), 1, "{}", v.name);
-        }
+        assert_each_variable_once(&xml, |v| {
+            let ty = type_name(v.var_type);
+            format!(
+                r#"<{ty} name="{}" valueReference="{}""#,
+                v.name, v.value_reference
+            )
+        });
         assert_eq!(xml.matches(r#"causality="independent""#).count(), 1);
         assert!(xml.contains(&format!(r#"instantiationToken="{GUID}""#)));
         assert!(

@@ -459,9 +459,7 @@ impl FastGl {
                 window.len()
             ));
         }
-        load_mirrored(&mut self.buf, w, window);
-        self.pos = 0;
-        self.len = window.len();
+        (self.pos, self.len) = load_mirrored(&mut self.buf, w, window);
         self.modes.copy_from_slice(modes);
         self.update_h();
         Ok(())

@@ -36,10 +36,12 @@ fn extend_weights(w: &mut Vec<f64>, alpha: f64, count: usize) {
 
 /// Refills a mirrored ring `buf` (`2 * period` values, each sample stored at p and p + period)
 /// with `samples` (at most `period`): written at 0 and at `period`, every other value zero.
-pub(crate) fn load_mirrored(buf: &mut [f64], period: usize, samples: &[f64]) {
+/// Returns the ring's new start and length: (0, number of samples).
+pub(crate) fn load_mirrored(buf: &mut [f64], period: usize, samples: &[f64]) -> (usize, usize) {
     buf.iter_mut().for_each(|v| *v = 0.0);
     buf[..samples.len()].copy_from_slice(samples);
     buf[period..period + samples.len()].copy_from_slice(samples);
+    (0, samples.len())
 }
 
 /// Dot product with four independent accumulators, in a fixed order (bit-reproducible).
@@ -216,9 +218,7 @@ impl Gl {
                         history.len()
                     ));
                 }
-                load_mirrored(&mut self.buf, l, history);
-                self.pos = 0;
-                self.len = history.len();
+                (self.pos, self.len) = load_mirrored(&mut self.buf, l, history);
             }
             None => {
                 let cap = (history.len() + 1).next_power_of_two().max(MIN_CAPACITY);
