@@ -146,6 +146,17 @@ pub enum Obstacle {
     },
 }
 
+/// The (name, motion) of an obstacle, borrowed as the obstacle is (one match for every shape).
+macro_rules! shared_fields {
+    ($obstacle:expr) => {
+        match $obstacle {
+            Obstacle::Box { name, motion, .. }
+            | Obstacle::Circle { name, motion, .. }
+            | Obstacle::Polygon { name, motion, .. } => (name, motion),
+        }
+    };
+}
+
 impl Obstacle {
     /// An unnamed disc of `radius` about `center` (m); name it with [`Obstacle::named`].
     pub fn circle(center: [f64; 2], radius: f64) -> Self {
@@ -169,23 +180,25 @@ impl Obstacle {
         }
     }
 
+    /// The fields every shape has: its name and its motion.
+    pub(crate) fn shared_fields(&self) -> (&Option<String>, &Option<Motion>) {
+        shared_fields!(self)
+    }
+
+    /// [`Obstacle::shared_fields`], to change.
+    pub(crate) fn shared_fields_mut(&mut self) -> (&mut Option<String>, &mut Option<Motion>) {
+        shared_fields!(self)
+    }
+
     /// The same obstacle named `name` (in events and errors).
     pub fn named(mut self, name: &str) -> Self {
-        match &mut self {
-            Obstacle::Box { name: n, .. }
-            | Obstacle::Circle { name: n, .. }
-            | Obstacle::Polygon { name: n, .. } => *n = Some(name.to_owned()),
-        }
+        *self.shared_fields_mut().0 = Some(name.to_owned());
         self
     }
 
     /// The name given in the description, if any.
     pub fn given_name(&self) -> Option<&str> {
-        match self {
-            Obstacle::Box { name, .. }
-            | Obstacle::Circle { name, .. }
-            | Obstacle::Polygon { name, .. } => name.as_deref(),
-        }
+        self.shared_fields().0.as_deref()
     }
 
     /// The name used in events and errors: the given name, else `obstacle[index]`.

@@ -169,21 +169,13 @@ impl Motion {
 impl Obstacle {
     /// The same obstacle moving by `motion` ([`Motion`]).
     pub fn moving(mut self, motion: Motion) -> Self {
-        match &mut self {
-            Obstacle::Box { motion: m, .. }
-            | Obstacle::Circle { motion: m, .. }
-            | Obstacle::Polygon { motion: m, .. } => *m = Some(motion),
-        }
+        *self.shared_fields_mut().1 = Some(motion);
         self
     }
 
     /// How the obstacle moves; `None` for a fixed obstacle.
     pub fn motion(&self) -> Option<&Motion> {
-        match self {
-            Obstacle::Box { motion, .. }
-            | Obstacle::Circle { motion, .. }
-            | Obstacle::Polygon { motion, .. } => motion.as_ref(),
-        }
+        self.shared_fields().1.as_ref()
     }
 
     /// The obstacle's centre, m: a box's or circle's `center`, a polygon's vertex mean (the
