@@ -90,34 +90,33 @@ pub enum ReferenceSpec {
     },
 }
 
-/// `cruise_speed` of `[reference.waypoints]` when the table leaves it out, m/s: the speed
-/// every built-in waypoint scenario uses (and the paper's v_d of eq. 29–30). A run reaches
-/// its goal only if `duration` leaves time for the path at this speed (and at the speed the
-/// loop actually holds: with the P-only start gains, Kp = 1, the paper's robot cruises at
-/// 2b₁/(2b₁ − a₁) ≈ 38 % of it; docs/scenarios.md).
-pub const DEFAULT_CRUISE_SPEED: f64 = 0.25;
-fn default_cruise_speed() -> f64 {
-    DEFAULT_CRUISE_SPEED
+/// A public default of a `[reference.waypoints]` key and the private function that its
+/// field's `#[serde(default = "…")]` names.
+macro_rules! waypoint_defaults {
+    ($($(#[$doc:meta])* $name:ident = $value:expr, $function:ident;)*) => {$(
+        $(#[$doc])*
+        pub const $name: f64 = $value;
+        fn $function() -> f64 {
+            $name
+        }
+    )*};
 }
 
-/// `switch_radius` of `[reference.waypoints]` when the table leaves it out, m: the radius
-/// every built-in waypoint scenario uses.
-pub const DEFAULT_SWITCH_RADIUS: f64 = 0.2;
-fn default_switch_radius() -> f64 {
-    DEFAULT_SWITCH_RADIUS
-}
-
-/// `slow_radius` of `[reference.waypoints]` when the table leaves it out, m: the built-ins'
-/// (v_cruise = 0.25 m/s then decelerates at v²/(2·slow_radius) = 0.0625 m/s²).
-pub const DEFAULT_SLOW_RADIUS: f64 = 0.5;
-fn default_slow_radius() -> f64 {
-    DEFAULT_SLOW_RADIUS
-}
-
-/// `stop_radius` of `[reference.waypoints]` when the table leaves it out, m: the built-ins'.
-pub const DEFAULT_STOP_RADIUS: f64 = 0.01;
-fn default_stop_radius() -> f64 {
-    DEFAULT_STOP_RADIUS
+waypoint_defaults! {
+    /// `cruise_speed` of `[reference.waypoints]` when the table leaves it out, m/s: the speed
+    /// every built-in waypoint scenario uses (and the paper's v_d of eq. 29–30). A run reaches
+    /// its goal only if `duration` leaves time for the path at this speed (and at the speed the
+    /// loop actually holds: with the P-only start gains, Kp = 1, the paper's robot cruises at
+    /// 2b₁/(2b₁ − a₁) ≈ 38 % of it; docs/scenarios.md).
+    DEFAULT_CRUISE_SPEED = 0.25, default_cruise_speed;
+    /// `switch_radius` of `[reference.waypoints]` when the table leaves it out, m: the radius
+    /// every built-in waypoint scenario uses.
+    DEFAULT_SWITCH_RADIUS = 0.2, default_switch_radius;
+    /// `slow_radius` of `[reference.waypoints]` when the table leaves it out, m: the built-ins'
+    /// (v_cruise = 0.25 m/s then decelerates at v²/(2·slow_radius) = 0.0625 m/s²).
+    DEFAULT_SLOW_RADIUS = 0.5, default_slow_radius;
+    /// `stop_radius` of `[reference.waypoints]` when the table leaves it out, m: the built-ins'.
+    DEFAULT_STOP_RADIUS = 0.01, default_stop_radius;
 }
 
 fn one() -> f64 {
