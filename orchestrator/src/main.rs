@@ -28,6 +28,7 @@ enum Command {
     Ssp(cli::ssp::SspArgs),
     /// Simulate a scenario in closed loop and write trajectory.csv, summary.json and scenario.toml;
     /// or run an SSP system of FMUs (--ssp) and write signals.csv and summary.json.
+    /// Writes DIR/replay.html too (--no-replay: not).
     Simulate(cli::simulate::SimulateArgs),
     /// List the built-in scenarios.
     Scenarios(cli::scenarios::ScenariosArgs),
@@ -43,6 +44,9 @@ enum Command {
     /// Export a results directory of `fopid simulate` as DIR/run.mcap (MCAP, Foxglove's
     /// schemas, JSON) for Foxglove Studio.
     Export(cli::export::ExportArgs),
+    /// Write DIR/replay.html for a results directory: one self-contained page that plays the
+    /// run (arena, robot, scans, map, plans, time plots); opens from disk.
+    View(cli::view::ViewArgs),
     /// Reproduce the paper's five experiments: Table 2, PSO-tuned FOPID vs integer PID, N seeds,
     /// both plants; writes DIR/reproduction.md and DIR/reproduction.json.
     Reproduce(cli::reproduce::ReproduceArgs),
@@ -75,6 +79,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Tune(args)) => cli::tune::run(args),
         Some(Command::Plot(args)) => cli::plot::run(args),
         Some(Command::Export(args)) => cli::export::run(args),
+        Some(Command::View(args)) => cli::view::run(args),
         Some(Command::Reproduce(args)) => cli::reproduce::run(args),
         Some(Command::Robustness(args)) => cli::robustness::run(args),
         Some(Command::Navbench(args)) => cli::navbench::run(args),

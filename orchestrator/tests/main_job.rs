@@ -21,6 +21,7 @@ fn quick_main_job_writes_every_file_and_the_fmu_run_matches_the_tuned_cost() {
         "trajectory.csv",
         "summary.json",
         "main_job.json",
+        "replay.html",
         "xy.svg",
         "errors.svg",
         "torques.svg",

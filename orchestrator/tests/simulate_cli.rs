@@ -87,6 +87,7 @@ fn simulate_writes_trajectory_and_summary_and_the_fmu_path_equals_in_process() {
         names,
         [
             "FopidController.fmu",
+            "replay.html",
             "scenario.toml",
             "summary.json",
             "trajectory.csv"

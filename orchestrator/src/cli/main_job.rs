@@ -17,7 +17,8 @@
 //!    paper's linear plant with this robot ([`fopid_studies::loop_robustness::frequency`]):
 //!    `bode_velocity.svg`, `bode_azimuth.svg`, `nyquist_velocity.svg`, `nyquist_azimuth.svg`
 //!    and `frequency_response.csv` (the sampled loop responses);
-//! 7. writes `OUT/main_job.json` and prints a short table (ISE_v, ISE_θ (eq. 27–28),
+//! 7. writes `OUT/replay.html`, the page that plays the tuned run ([`fopid_cosim::replay`]),
+//!    and `OUT/main_job.json` and prints a short table (ISE_v, ISE_θ (eq. 27–28),
 //!    collisions, minimum clearance, goal reached) and where the files are.
 //!
 //! The PSO budget ([`PARTICLES`] × [`ITERATIONS`]) is sized to take about two minutes on two
@@ -331,6 +332,9 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
             .join(", ")
     );
 
+    // The page that plays the tuned run (not listed in main_job.json, which keeps its keys).
+    let replay = crate::cli::view::write_page(out, &resolved.scenario)?;
+
     let tuned = row_from_summary(
         format!(
             "PSO-tuned FOPID ({} evaluations, via FMU)",
@@ -373,6 +377,7 @@ pub fn run(args: MainJobArgs) -> anyhow::Result<()> {
         ("summary", out.join("summary.json")),
         ("PSO run", tune_dir.clone()),
         ("this table", report_path.clone()),
+        ("replay page", replay.path.clone()),
     ] {
         println!("  {what:<12} {}", p.display());
     }

@@ -12,6 +12,7 @@ pub mod scenarios;
 pub mod simulate;
 pub mod ssp;
 pub mod tune;
+pub mod view;
 
 use std::path::PathBuf;
 

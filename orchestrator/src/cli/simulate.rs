@@ -4,7 +4,8 @@
 //! `fopid simulate`: one closed-loop run of a scenario through [`fopid_cosim::simulation::simulate`],
 //! which writes `trajectory.csv` (or `trajectory.arrow` with `--format arrow`), `summary.json`
 //! and `scenario.toml` (the scenario as run: gains file and `--plant` applied) into `--out`,
-//! each atomically.
+//! each atomically, and `replay.html` ([`fopid_cosim::replay`], the page that plays the run;
+//! not with `--no-replay`).
 //!
 //! The trajectory's columns are those of [`fopid_cosim::trajectory`] (with range columns for a plant
 //! with range sensors: the rapier world with `[world.sensors] count > 0`), a row every
@@ -72,6 +73,10 @@ pub struct SimulateArgs {
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Do not write DIR/replay.html (the page that plays the run; `fopid view DIR` writes it
+    /// later).
+    #[arg(long)]
+    pub no_replay: bool,
 }
 
 /// Steps between trajectory rows for `--output-interval` ([`record_every`]).
@@ -169,6 +174,9 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         out,
     )?;
     print_outcome(&outcome);
+    if !args.no_replay {
+        super::view::print_page(&super::view::write_page(out, &resolved.scenario)?);
+    }
     Ok(())
 }
 

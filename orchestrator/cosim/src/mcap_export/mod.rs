@@ -24,9 +24,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use crate::simulation::NAVIGATION_FILE;
-use crate::trajectory::TrajectoryFormat;
-use fopid_navigation::NavigationRecord;
+pub use crate::run_record::{RunRecord, RunRecordError};
 use fopid_output::{AtomicFile, WriteError};
 use fopid_robot::scenario::{PlantKind, Scenario};
 
@@ -49,27 +47,9 @@ pub const TOPICS: [(&str, &str); 6] = [
 /// Why a results directory cannot be exported; each names the file at fault.
 #[derive(Debug, thiserror::Error)]
 pub enum McapExportError {
-    /// The results directory does not exist.
-    #[error("{}: no such directory", path.display())]
-    NoDirectory {
-        /// The directory.
-        path: PathBuf,
-    },
-    /// Neither `trajectory.csv` nor `trajectory.arrow` is in the directory.
-    #[error("{}: no such file (nor trajectory.arrow): `fopid simulate --out DIR` writes it", path.display())]
-    NoTrajectory {
-        /// The `trajectory.csv` looked for.
-        path: PathBuf,
-    },
-    /// A file cannot be read.
-    #[error("reading {}: {source}", path.display())]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// The OS error.
-        #[source]
-        source: std::io::Error,
-    },
+    /// The results directory cannot be read ([`RunRecord::read`]).
+    #[error(transparent)]
+    Record(#[from] RunRecordError),
     /// A file's contents cannot be used.
     #[error("{}: {message}", path.display())]
     Data {
@@ -92,20 +72,6 @@ pub enum McapExportError {
     Write(#[from] WriteError),
 }
 
-/// What a results directory holds for the export: the trajectory's columns and the
-/// navigator's plans and map.
-#[derive(Debug, Clone)]
-pub struct RunRecord {
-    /// The directory.
-    pub dir: PathBuf,
-    /// The trajectory file read (`trajectory.csv`, else `trajectory.arrow`).
-    pub trajectory: PathBuf,
-    /// Every trajectory column in file order, `(name, values)`.
-    pub columns: Vec<(String, Vec<f64>)>,
-    /// `navigation.json`, when the run was navigated.
-    pub navigation: Option<NavigationRecord>,
-}
-
 /// What [`write_mcap`] wrote.
 #[derive(Debug, Clone)]
 pub struct ExportSummary {
@@ -113,83 +79,6 @@ pub struct ExportSummary {
     pub path: PathBuf,
     /// Messages per topic.
     pub messages: BTreeMap<String, u64>,
-}
-
-impl RunRecord {
-    /// Read the trajectory (CSV, else Arrow) and `navigation.json` (if present) of `dir`.
-    pub fn read(dir: &Path) -> Result<Self, McapExportError> {
-        if !dir.is_dir() {
-            return Err(McapExportError::NoDirectory { path: dir.into() });
-        }
-        let csv = dir.join(TrajectoryFormat::Csv.file_name());
-        let arrow = dir.join(TrajectoryFormat::Arrow.file_name());
-        let read = |path: &Path| {
-            std::fs::read(path).map_err(|source| McapExportError::Read {
-                path: path.into(),
-                source,
-            })
-        };
-        let data = |path: &Path, message: String| McapExportError::Data {
-            path: path.into(),
-            message,
-        };
-        let (trajectory, columns) = if csv.is_file() {
-            let text =
-                String::from_utf8(read(&csv)?).map_err(|_| data(&csv, "not UTF-8 text".into()))?;
-            let origin = csv.display().to_string();
-            let columns = crate::plot::numeric_columns(&text, &origin)
-                .map_err(|e| data(&csv, strip_origin(&e.to_string(), &origin)))?;
-            (csv, columns)
-        } else if arrow.is_file() {
-            let columns = crate::trajectory::arrow_columns(&read(&arrow)?)
-                .map_err(|message| data(&arrow, message))?;
-            (arrow, columns)
-        } else {
-            return Err(McapExportError::NoTrajectory { path: csv });
-        };
-        for needed in ["time", "x", "y", "theta"] {
-            if !columns.iter().any(|(n, _)| n == needed) {
-                return Err(data(&trajectory, format!("no column {needed:?}")));
-            }
-        }
-        if columns[0].1.is_empty() {
-            return Err(data(&trajectory, "no data rows".into()));
-        }
-        let nav_path = dir.join(NAVIGATION_FILE);
-        let navigation = if nav_path.is_file() {
-            let bytes = read(&nav_path)?;
-            Some(
-                serde_json::from_slice(&bytes)
-                    .map_err(|e| data(&nav_path, format!("not a navigation record: {e}")))?,
-            )
-        } else {
-            None
-        };
-        Ok(RunRecord {
-            dir: dir.into(),
-            trajectory,
-            columns,
-            navigation,
-        })
-    }
-
-    /// The values of column `name`.
-    fn column(&self, name: &str) -> Option<&[f64]> {
-        self.columns
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, v)| v.as_slice())
-    }
-}
-
-/// A message of the plot's `PlotError::Data` without its `origin: ` prefix (the export's own
-/// error names the file).
-fn strip_origin(message: &str, origin: &str) -> String {
-    message
-        .strip_prefix(origin)
-        .and_then(|m| m.strip_prefix(": "))
-        .unwrap_or(message)
-        .to_string()
 }
 
 /// A time of the run, s, as ns (rounded to the nearest); `None` when negative or not finite.
@@ -229,9 +118,7 @@ pub fn write_mcap(
                 .ok_or_else(|| data(format!("row {}: time {t} s is not a time ≥ 0", row + 1)))
         })
         .collect::<Result<_, _>>()?;
-    let ranges: Vec<&[f64]> = (0..)
-        .map_while(|i| run.column(&format!("range_{i}")))
-        .collect();
+    let ranges = run.ranges();
     if !ranges.is_empty() && ranges.len() != desc.sensors.count {
         return Err(data(format!(
             "{} range columns, but the scenario's [world.sensors] count is {}",
