@@ -4,6 +4,7 @@
 //! variable tables are the one source of truth). A difference fails; regenerate the files with
 //! `cargo run --release -p fopid-orchestrator --example write_model_descriptions`.
 
+use crate::common::assert_contains_all;
 use fopid_robot::scenario::Scenario;
 use fopid_ssp::package;
 use fopid_test_support::fmu::{REGENERATE_MODEL_DESCRIPTIONS, assert_equals_checked_in};
@@ -28,7 +29,7 @@ fn checked_in_navigator_description_equals_the_generated_one() {
     let xml = package::navigator_description(&scenario()).unwrap();
     // Independent of the generator: the connections RobotWorld → Navigator are name to name,
     // and the Navigator's outputs are direct feedthrough.
-    for needle in [
+    let needles = [
         r#"name="x" valueReference="10""#,
         r#"name="scan_index" valueReference="18""#,
         r#"name="range_0" valueReference="1000""#,
@@ -37,9 +38,8 @@ fn checked_in_navigator_description_equals_the_generated_one() {
         r#"name="unreachable" valueReference="204""#,
         r#"name="scenario" valueReference="130""#,
         r#"dependenciesKind="dependent"#,
-    ] {
-        assert!(xml.contains(needle), "{needle} not in the description");
-    }
+    ];
+    assert_contains_all(&xml, &needles, "the description");
     check("Navigator.xml", &xml);
 }
 

@@ -2,7 +2,7 @@
 //! before each candidate's run. A tune under specs returns gains that meet them when
 //! `fopid robustness` re-checks the gains file (the same sampled analysis, computed again from
 //! the gains alone); unknown keys are refused by name; a resume with other specs is refused.
-use crate::common::{fails_naming, fopid_ok, json, write_file};
+use crate::common::{fails_naming, fopid_ok, json, temp_file, write_file};
 
 /// The circular scenario (paper plant), 10 s, with a box around stable gains and `specs`.
 fn circular_with(specs: &str) -> String {
@@ -25,8 +25,7 @@ const SPECS: &str = "pm_min = 45.0\nms_max = 1.4\nno_conditional_stability = tru
 
 #[test]
 fn a_tune_under_robustness_specs_returns_gains_that_meet_them() {
-    let dir = tempfile::tempdir().unwrap();
-    let scenario = write_file(dir.path(), "circular_specs.toml", circular_with(SPECS));
+    let (dir, scenario) = temp_file("circular_specs.toml", circular_with(SPECS));
     let out = dir.path().join("tune");
     let tune = [
         "tune",
@@ -91,9 +90,7 @@ fn a_tune_under_robustness_specs_returns_gains_that_meet_them() {
 
 #[test]
 fn unknown_robustness_spec_keys_are_refused_by_name() {
-    let dir = tempfile::tempdir().unwrap();
-    let scenario = write_file(
-        dir.path(),
+    let (dir, scenario) = temp_file(
         "bad_specs.toml",
         circular_with("pm_min = 45.0\ngain_margin = 6.0"),
     );

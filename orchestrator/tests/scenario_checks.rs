@@ -3,7 +3,10 @@
 //! wheel radius or mass, loops without gains), the documented defaults of the waypoint radii, and
 //! what a run without obstacles prints. Every expected message and number below is derived by
 //! hand from the geometry written in the test.
-use crate::common::{fails_naming, fopid_ok, json, simulate_args, simulate_ok, stderr, write_file};
+use crate::common::{
+    assert_contains_all, fails_naming, fopid_ok, json, simulate_args, simulate_ok, stderr,
+    temp_file, write_file,
+};
 use fopid_robot::reference::ReferenceSpec;
 use fopid_robot::scenario::{Scenario, all_builtins, builtin};
 
@@ -153,9 +156,7 @@ fn a_waypoint_or_goal_inside_an_obstacle_or_outside_the_arena_is_refused_naming_
     let text = world("waypoints = [[1.0, 3.0]]", "position = [-2.5, 0.0]");
     assert_eq!(load_error(&text), outside("[goal] position", "[-2.5, 0.0]"));
     // The CLI refuses the file before anything runs, with the same message and no panic.
-    let tmp = tempfile::tempdir().unwrap();
-    let file = write_file(
-        tmp.path(),
+    let (tmp, file) = temp_file(
         "inside.toml",
         world("waypoints = [[4.35, 0.55], [1.0, 3.0]]", ""),
     );
@@ -228,22 +229,19 @@ fn every_builtin_loads_without_error_or_warning() {
 #[test]
 fn an_implausible_wheel_radius_or_mass_warns_and_runs() {
     let base = short_circular();
-    let tmp = tempfile::tempdir().unwrap();
-    let file = write_file(
-        tmp.path(),
+    let (tmp, file) = temp_file(
         "units.toml",
         format!("{base}\n[robot]\nr = 57.0\nM = 24000.0\n"),
     );
     let out = tmp.path().join("out");
     let e = stderr(&simulate_ok(&file, &["--in-process"], &out));
-    for needle in [
+    let warnings = [
         "scenario circular: [robot] r = 57 m is outside the plausible wheel radius of a wheeled \
          mobile robot, 0.01–0.5 m: check its unit",
         "scenario circular: [robot] M = 24000 kg is outside the plausible mass of a wheeled \
          mobile robot, 0.1–1000 kg: check its unit",
-    ] {
-        assert!(e.contains(needle), "lacks {needle:?}:\n{e}");
-    }
+    ];
+    assert_contains_all(&e, &warnings, "stderr");
     assert!(out.join("summary.json").is_file());
     for (r, m) in [(0.01, 0.1), (0.5, 1000.0)] {
         let text = format!("{base}\n[robot]\nr = {r:?}\nM = {m:?}\n");
@@ -289,14 +287,13 @@ fn the_waypoint_radii_default_to_the_documented_values() {
     .split_whitespace()
     .collect::<Vec<_>>()
     .join(" ");
-    for stated in [
+    let stated = [
         "`switch_radius` = 0.2 m",
         "`slow_radius` = 0.5 m",
         "`stop_radius` = 0.01 m",
         "`cruise_speed` = 0.25 m/s",
-    ] {
-        assert!(docs.contains(stated), "docs/scenarios.md lacks {stated:?}");
-    }
+    ];
+    assert_contains_all(&docs, &stated, "docs/scenarios.md");
     let no_speed = stripped.replace("cruise_speed = 0.25\n", "");
     assert_eq!(no_speed.lines().count(), stripped.lines().count() - 1);
     assert_eq!(s, Scenario::from_toml(&no_speed, "t").unwrap());
@@ -347,8 +344,7 @@ fn a_run_without_obstacles_says_so_and_summary_json_stays_valid() {
 fn loops_without_gain_tables_warn_and_run_p_only() {
     let base = short_circular();
     let cut = base.find("[velocity]").expect("circular has [velocity]");
-    let tmp = tempfile::tempdir().unwrap();
-    let file = write_file(tmp.path(), "no_gains.toml", &base[..cut]);
+    let (tmp, file) = temp_file("no_gains.toml", &base[..cut]);
     let warning = |table: &str| {
         format!(
             "scenario circular: no gains for the {table} loop: neither [{table}] nor a gains file \

@@ -2,7 +2,7 @@
 use crate::common;
 use crate::common::{
     assert_keys_present, fails_naming, fopid, fopid_ok, simulate_args, simulate_ok, stderr,
-    write_file,
+    temp_file, write_file,
 };
 use fopid_robot::scenario::OBSTACLE_BUILTINS;
 use std::path::Path;
@@ -114,9 +114,7 @@ fn a_given_fmu_is_used() {
 
 #[test]
 fn table2_gains_diverge_and_the_summary_says_when_and_why() {
-    let tmp = tempfile::tempdir().unwrap();
-    let gains = write_file(
-        tmp.path(),
+    let (tmp, gains) = temp_file(
         "table2.toml",
         "[velocity]\nKp = 5789.0\nKi = 150.0\nlambda = 0.87\nKd = 56.0\nmu = 0.9\n\
          [azimuth]\nKp = 322.3\nKi = 583.0\nlambda = 1.135\nKd = 0.0001\nmu = 0.8\n",
@@ -136,9 +134,7 @@ fn table2_gains_diverge_and_the_summary_says_when_and_why() {
 /// `plot --dir DIR` then draws the run without being told the scenario.
 #[test]
 fn a_scenario_file_run_is_self_describing_and_plots() {
-    let tmp = tempfile::tempdir().unwrap();
-    let file = write_file(
-        tmp.path(),
+    let (tmp, file) = temp_file(
         "mine.toml",
         "name = \"mine\"\nduration = 2.0\n[reference.circular]\nv_d = 0.25\nm = -60.0\n\
          [velocity]\nKp = 28.3\n[azimuth]\nKp = 13.2\n",

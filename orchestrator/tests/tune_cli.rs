@@ -5,8 +5,8 @@
 //! Run with `cargo test --release -p fopid-orchestrator --test suite tune_cli:: -- --nocapture`; the
 //! paper-scale test is ignored in debug builds (it is 2400 closed-loop runs of 60 000 steps).
 use crate::common::{
-    assert_failures_add_up, assert_keys_present, fails_naming, fopid, fopid_ok, json,
-    kill_at_checkpoint, simulate_ok, spawn_quiet, write_file,
+    assert_contains_all, assert_failures_add_up, assert_keys_present, fails_naming, fopid,
+    fopid_ok, json, kill_at_checkpoint, simulate_ok, spawn_quiet, write_file,
 };
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -185,14 +185,13 @@ fn simulate_with_the_written_gains_reproduces_the_tuned_ise() {
     let s = json(&dir.join("summary.json"));
     let gains = dir.join("gains.toml");
     let text = std::fs::read_to_string(&gains).unwrap();
-    for key in [
+    let keys = [
         "method = 2",
         "fast_tolerance = 0.000001",
         "Ts = 0.001",
         "derivative_filter",
-    ] {
-        assert!(text.contains(key), "gains.toml lacks {key}:\n{text}");
-    }
+    ];
+    assert_contains_all(&text, &keys, "gains.toml");
     // In-process and through the FMU's C ABI: the same ISE, bit for bit.
     for (name, extra) in [("in-process", &["--in-process"][..]), ("fmu", &[][..])] {
         let out = tmp.path().join(name);

@@ -106,6 +106,13 @@ pub fn assert_keys_present(v: &serde_json::Value, what: &str, keys: &[&str]) {
     }
 }
 
+/// Assert that `text` contains every needle (`what` names the text in a failure).
+pub fn assert_contains_all(text: &str, needles: &[&str], what: &str) {
+    for needle in needles {
+        assert!(text.contains(needle), "{what} lacks {needle:?}:\n{text}");
+    }
+}
+
 /// Start `fopid args` in the background, its output discarded.
 pub fn spawn_quiet(args: &[&str]) -> Child {
     fopid_command(args)
@@ -141,6 +148,14 @@ pub fn write_file(dir: &Path, name: &str, text: impl AsRef<[u8]>) -> String {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
     path.to_str().expect("a UTF-8 path").to_owned()
+}
+
+/// A fresh temporary directory (kept alive by the returned guard) holding `text` as NAME, and
+/// that file's path as text ([`write_file`]).
+pub fn temp_file(name: &str, text: impl AsRef<[u8]>) -> (tempfile::TempDir, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_file(dir.path(), name, text);
+    (dir, path)
 }
 
 /// The 10-D FOPID gain space of the pruning tests (`[Kp, Ki, λ, Kd, μ]` per loop, the layout

@@ -1,6 +1,6 @@
 //! `fopid check`: a scenario validated without a run, and printed as a run uses it. The printed
 //! file is the same run: simulated, it writes the trajectory of the original byte for byte.
-use crate::common::{fails_naming, fopid_ok, simulate_ok, stderr, write_file};
+use crate::common::{fails_naming, fopid_ok, simulate_ok, stderr, temp_file, write_file};
 use fopid_robot::scenario::{PlantKind, Scenario};
 
 /// The trajectory.csv of `fopid simulate --scenario FILE EXTRA --in-process`.
@@ -14,8 +14,7 @@ fn trajectory(scenario: &str, extra: &[&str], out: &std::path::Path) -> Vec<u8> 
 /// default filled in changes nothing); the warnings go to stderr, the TOML alone to stdout.
 #[test]
 fn check_prints_the_scenario_a_run_uses_and_it_runs_the_same() {
-    let tmp = tempfile::tempdir().unwrap();
-    let minimal = write_file(tmp.path(), "minimal.toml", super::minimal::MINIMAL);
+    let (tmp, minimal) = temp_file("minimal.toml", super::minimal::MINIMAL);
     let gains = write_file(
         tmp.path(),
         "gains.toml",
@@ -66,9 +65,7 @@ fn check_prints_the_scenario_a_run_uses_and_it_runs_the_same() {
 /// stdout; `--defaults` prints the defaults table of docs/scenarios.md.
 #[test]
 fn check_refuses_a_bad_scenario_and_prints_the_defaults_table() {
-    let tmp = tempfile::tempdir().unwrap();
-    let bad = write_file(
-        tmp.path(),
+    let (_tmp, bad) = temp_file(
         "bad.toml",
         super::minimal::MINIMAL.replace("duration = 60.0", "duration = 60.0\nstep = 0.01"),
     );

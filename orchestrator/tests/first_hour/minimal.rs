@@ -10,7 +10,7 @@
 //! integrator, so the heading follows the bearing of eq. 21 without steady-state error. The
 //! robot therefore drives at a positive speed straight at the waypoint until the reference
 //! latches "arrived" within `stop_radius` and sets v_d = 0.
-use crate::common::{json, simulate_ok, stderr, write_file};
+use crate::common::{json, simulate_ok, stderr, temp_file};
 
 /// The whole scenario file.
 pub const MINIMAL: &str = r#"name = "minimal"
@@ -25,8 +25,7 @@ waypoints = [[2.0, 1.0]]
 /// loop's speed predicts, and the robot stopped within the stop radius plus its coasting.
 #[test]
 fn a_name_a_duration_and_one_waypoint_reach_the_goal_on_both_plants() {
-    let tmp = tempfile::tempdir().unwrap();
-    let file = write_file(tmp.path(), "minimal.toml", MINIMAL);
+    let (tmp, file) = temp_file("minimal.toml", MINIMAL);
     // The time to come within the tolerance, from the 0.380 speed ratio (module docs) and the
     // defaults cruise_speed = 0.25 m/s, slow_radius = 0.5 m: √5 − 0.5 m at 0.380·0.25 =
     // 0.0949 m/s, then v = 0.0949·√(d/0.5) (the decelerating profile) from d = 0.5 to 0.1 m,
