@@ -18,6 +18,13 @@ fn fopid(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// The stderr of `fopid ARGS`, which must fail.
+fn failure(args: &[&str]) -> String {
+    let out = fopid(args);
+    assert!(!out.status.success(), "fopid {args:?} should fail");
+    String::from_utf8(out.stderr).unwrap()
+}
+
 fn stdout(args: &[&str]) -> String {
     let out = fopid(args);
     assert!(out.status.success(), "fopid {args:?} failed");
@@ -234,9 +241,7 @@ fn simulate_without_scenario_names_the_flag() {
 /// `fopid plot --dir MISSING` says the directory does not exist, naming it.
 #[test]
 fn plot_of_a_missing_directory_names_it() {
-    let out = fopid(&["plot", "--dir", "no_such_results_dir"]);
-    assert!(!out.status.success());
-    let err = String::from_utf8(out.stderr).unwrap();
+    let err = failure(&["plot", "--dir", "no_such_results_dir"]);
     assert!(
         err.contains("--dir no_such_results_dir: no such directory"),
         "{err}"
@@ -252,9 +257,7 @@ fn export_requires_its_directory_and_names_a_missing_one() {
         "{:?}",
         required("export")
     );
-    let out = fopid(&["export", "--mcap", "no_such_results_dir"]);
-    assert!(!out.status.success());
-    let err = String::from_utf8(out.stderr).unwrap();
+    let err = failure(&["export", "--mcap", "no_such_results_dir"]);
     assert!(
         err.contains("--mcap no_such_results_dir: no such directory"),
         "{err}"
