@@ -9,7 +9,27 @@
 //!
 //! `cargo test --release -p fopid-orchestrator --test suite safety_guarantee::`.
 use fopid_navigation::MapSource;
-use fopid_studies::navbench::{self, RobotClass, Tier, generate};
+use fopid_robot::scenario::Scenario;
+use fopid_studies::navbench::{self, GeneratedWorld, RobotClass, RunRecord, Tier, generate};
+
+/// Navbench seed 0's box-robot world `index` of `tier`, and its scenario on the sensed map.
+fn box_world(tier: Tier, index: usize) -> (GeneratedWorld, Scenario) {
+    let template = navbench::template().expect("the template loads");
+    let world = generate::generate(RobotClass::Box, tier, 0, index).expect("world");
+    let scenario = navbench::scenario_for(&world, MapSource::Sensed, &template).unwrap();
+    (world, scenario)
+}
+
+/// Assert that `run` ended at its goal without an error and with no contact (`what` names it).
+fn assert_reached_without_contact(run: &RunRecord, what: &str) {
+    assert_eq!(run.error, None, "{what}");
+    assert_eq!(run.collisions, 0, "{what}: contacts");
+    assert!(
+        run.reached,
+        "{what}: goal not reached: {:?} m from it, {:?} recoveries",
+        run.final_distance, run.recoveries
+    );
+}
 
 /// The worlds: each touched with the checks off when this test was written (9, 1, 1 and 4
 /// contacts).
@@ -22,22 +42,10 @@ const WORLDS: [(Tier, usize); 4] = [
 
 #[test]
 fn the_checks_keep_the_robot_off_every_obstacle_and_without_them_it_touches() {
-    let template = navbench::template().expect("the template loads");
     for (tier, index) in WORLDS {
-        let world = generate::generate(RobotClass::Box, tier, 0, index).expect("world");
-        let checked = navbench::scenario_for(&world, MapSource::Sensed, &template).unwrap();
+        let (world, checked) = box_world(tier, index);
         let on = navbench::run_one(&world, MapSource::Sensed, &checked);
-        assert_eq!(on.error, None, "{}", world.id);
-        assert_eq!(
-            on.collisions, 0,
-            "{}: contacts with the checks on",
-            world.id
-        );
-        assert!(
-            on.reached,
-            "{}: goal not reached with the checks on",
-            world.id
-        );
+        assert_reached_without_contact(&on, &format!("{} with the checks on", world.id));
         let mut unchecked = checked.clone();
         unchecked
             .navigation
@@ -61,11 +69,10 @@ fn the_checks_keep_the_robot_off_every_obstacle_and_without_them_it_touches() {
 fn a_box_robot_without_controller_tables_crosses_a_barn_world_at_two_speeds() {
     use fopid_robot::gains::ControllerVariables;
     use fopid_robot::reference::ReferenceSpec;
-    let template = navbench::template().expect("the template loads");
-    let world = generate::generate(RobotClass::Box, Tier::Barn, 0, 0).expect("world");
+    let (world, scenario) = box_world(Tier::Barn, 0);
     let optimal = world.label.optimal_length.expect("a solvable world");
     for speed in [0.25, 0.5] {
-        let mut s = navbench::scenario_for(&world, MapSource::Sensed, &template).unwrap();
+        let mut s = scenario.clone();
         s.velocity = ControllerVariables::default();
         s.azimuth = ControllerVariables::default();
         let ReferenceSpec::Waypoints { cruise_speed, .. } = &mut s.reference else {
@@ -74,13 +81,7 @@ fn a_box_robot_without_controller_tables_crosses_a_barn_world_at_two_speeds() {
         *cruise_speed = speed;
         s.duration = navbench::time_limit(optimal, speed);
         let run = navbench::run_one(&world, MapSource::Sensed, &s);
-        assert_eq!(run.error, None, "{speed} m/s");
-        assert_eq!(run.collisions, 0, "{speed} m/s: contacts");
-        assert!(
-            run.reached,
-            "{speed} m/s: goal not reached ({:?})",
-            run.final_distance
-        );
+        assert_reached_without_contact(&run, &format!("{speed} m/s"));
     }
 }
 
@@ -95,16 +96,8 @@ fn a_box_robot_without_controller_tables_crosses_a_barn_world_at_two_speeds() {
 /// must reach its goal, and does so with no contact.
 #[test]
 fn a_refused_corner_cut_does_not_leave_the_box_robot_standing() {
-    let template = navbench::template().expect("the template loads");
-    let world = generate::generate(RobotClass::Box, Tier::Pillars, 0, 12).expect("world");
+    let (world, scenario) = box_world(Tier::Pillars, 12);
     assert!(world.label.solvable, "{} is labelled solvable", world.id);
-    let scenario = navbench::scenario_for(&world, MapSource::Sensed, &template).unwrap();
     let run = navbench::run_one(&world, MapSource::Sensed, &scenario);
-    assert_eq!(run.error, None);
-    assert_eq!(run.collisions, 0, "contacts");
-    assert!(
-        run.reached,
-        "goal not reached: {:?} m from it, {:?} recoveries",
-        run.final_distance, run.recoveries
-    );
+    assert_reached_without_contact(&run, &world.id);
 }
