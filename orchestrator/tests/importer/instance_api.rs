@@ -5,15 +5,14 @@
 use fopid_importer::{FmiError, Fmu, OpenOptions, Status, file_uri};
 
 use crate::probe_fmu::{
-    PROBE_GUID, make_probe_dir, probe_counters, probe_in, probe_model_description,
+    PROBE_GUID, make_probe_dir, probe_archive, probe_counters, probe_in, probe_model_description,
 };
-use crate::{assert_says, capture, start, zip_dir};
+use crate::{assert_says, capture, start};
 
 #[test]
 fn length_mismatch_makes_no_call() {
     let tmp = tempfile::tempdir().unwrap();
-    let (dir, so) = probe_in(tmp.path());
-    let fmu = Fmu::open(&dir).unwrap();
+    let (fmu, so) = probe_in(tmp.path());
     let mut c = fmu.instantiate("probe", false).unwrap();
     let (input, k) = (
         c.value_reference("in").unwrap(),
@@ -240,9 +239,7 @@ fn logger_shim_formats_long_messages_and_reaches_the_log_crate() {
 #[test]
 fn resource_location_is_a_percent_encoded_file_uri_the_fmu_can_open() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = make_probe_dir(&tmp.path().join("Probe"), &[]);
-    let archive = tmp.path().join("Probe.fmu");
-    zip_dir(&dir, &archive);
+    let archive = probe_archive(tmp.path());
     let parent = tmp.path().join("dir with spaces & ümlauts");
     std::fs::create_dir(&parent).unwrap();
     let fmu = Fmu::open_with(
@@ -275,9 +272,7 @@ fn resource_location_is_a_percent_encoded_file_uri_the_fmu_can_open() {
 #[test]
 fn instances_keep_the_library_and_directory_alive_and_drop_terminates_and_frees() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = make_probe_dir(&tmp.path().join("Probe"), &[]);
-    let archive = tmp.path().join("Probe.fmu");
-    zip_dir(&dir, &archive);
+    let archive = probe_archive(tmp.path());
     let fmu = Fmu::open(&archive).unwrap();
     let unpacked = fmu.directory().to_path_buf();
     let so = fmu.library_path().to_path_buf();
@@ -314,8 +309,7 @@ fn instances_keep_the_library_and_directory_alive_and_drop_terminates_and_frees(
 #[test]
 fn dropping_an_initialised_instance_calls_terminate_then_free() {
     let tmp = tempfile::tempdir().unwrap();
-    let (dir, so) = probe_in(tmp.path());
-    let fmu = Fmu::open(&dir).unwrap();
+    let (fmu, so) = probe_in(tmp.path());
     let mut c = fmu.instantiate("t", false).unwrap();
     start(&mut c);
     drop(c);

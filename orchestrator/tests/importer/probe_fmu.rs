@@ -5,6 +5,9 @@
 use std::ffi::c_ulong;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::Arc;
+
+use fopid_importer::Fmu;
 
 /// Compiles C source into a shared library with gcc.
 fn compile_shared(source: &str, output: &Path, defines: &[&str]) {
@@ -161,13 +164,17 @@ EXPORT fmi2Status fmi2Reset(fmi2Component c) {
 
 #define UNKNOWN(vr) do { LOG(p, fmi2Error, "unknown value reference %u", (vr)); return fmi2Error; } while (0)
 
-EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
-    Probe *p = c;
-    for (size_t i = 0; i < n; i++) {
-        switch (vr[i]) { case 0: v[i] = p->x; break; case 1: v[i] = p->in; break; case 2: v[i] = p->k; break; default: UNKNOWN(vr[i]); }
-    }
-    return fmi2OK;
+/* A getter of TYPE: each value reference is looked up in CASES (`case VR: v[i] = ...; break;`). */
+#define GETTER(NAME, TYPE, CASES) \
+EXPORT fmi2Status NAME(fmi2Component c, const fmi2ValueReference vr[], size_t n, TYPE v[]) { \
+    Probe *p = c; \
+    for (size_t i = 0; i < n; i++) { \
+        switch (vr[i]) { CASES default: UNKNOWN(vr[i]); } \
+    } \
+    return fmi2OK; \
 }
+
+GETTER(fmi2GetReal, fmi2Real, case 0: v[i] = p->x; break; case 1: v[i] = p->in; break; case 2: v[i] = p->k; break;)
 EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
     Probe *p = c;
     fmi2Status status = fmi2OK;
@@ -184,13 +191,7 @@ EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], si
     }
     return status;
 }
-EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
-    Probe *p = c;
-    for (size_t i = 0; i < n; i++) {
-        switch (vr[i]) { case 3: v[i] = (int)probe_counters[3]; break; case 7: v[i] = p->log_length; break; default: UNKNOWN(vr[i]); }
-    }
-    return fmi2OK;
-}
+GETTER(fmi2GetInteger, fmi2Integer, case 3: v[i] = (int)probe_counters[3]; break; case 7: v[i] = p->log_length; break;)
 EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
     Probe *p = c;
     for (size_t i = 0; i < n; i++) {
@@ -215,13 +216,7 @@ EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[],
     for (size_t i = 0; i < n; i++) { if (vr[i] != 6) UNKNOWN(vr[i]); p->flag = v[i] ? 7 : 0; /* any non-zero is true */ }
     return fmi2OK;
 }
-EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
-    Probe *p = c;
-    for (size_t i = 0; i < n; i++) {
-        switch (vr[i]) { case 4: v[i] = p->resource_text; break; case 5: v[i] = p->resource_location; break; case 8: v[i] = p->label; break; default: UNKNOWN(vr[i]); }
-    }
-    return fmi2OK;
-}
+GETTER(fmi2GetString, fmi2String, case 4: v[i] = p->resource_text; break; case 5: v[i] = p->resource_location; break; case 8: v[i] = p->label; break;)
 EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) {
     Probe *p = c;
     for (size_t i = 0; i < n; i++) { if (vr[i] != 8) UNKNOWN(vr[i]); snprintf(p->label, sizeof p->label, "%s", v[i]); }
@@ -343,11 +338,19 @@ pub(crate) fn make_probe_dir(dir: &Path, defines: &[&str]) -> PathBuf {
     dir.to_path_buf()
 }
 
-/// A Probe FMU unpacked into `tmp/Probe`: its directory and its library.
-pub(crate) fn probe_in(tmp: &Path) -> (PathBuf, PathBuf) {
+/// A Probe FMU built in `tmp/Probe` and zipped into `tmp/Probe.fmu`; returns the archive.
+pub(crate) fn probe_archive(tmp: &Path) -> PathBuf {
+    let dir = make_probe_dir(&tmp.join("Probe"), &[]);
+    let archive = tmp.join("Probe.fmu");
+    crate::zip_dir(&dir, &archive);
+    archive
+}
+
+/// A Probe FMU unpacked into `tmp/Probe` and opened by the importer, and its library's path.
+pub(crate) fn probe_in(tmp: &Path) -> (Arc<Fmu>, PathBuf) {
     let dir = make_probe_dir(&tmp.join("Probe"), &[]);
     let so = dir.join("binaries/linux64/Probe.so");
-    (dir, so)
+    (Fmu::open(&dir).unwrap(), so)
 }
 
 /// Reads `probe_counters` from the Probe library at `so` (dlopen of the same path gives the
