@@ -29,6 +29,11 @@
 //! `FOPID_MCAP_RUNS` (`test_mcap.py`: the mcap package reads every channel back, Foxglove's
 //! schema names, the poses, scans, signals, plans and map of the results directory).
 //!
+//! The moving-obstacles example and `square_obstacles` simulated with `replay.html`
+//! (`fopid_cosim::replay`) go in as `FOPID_REPLAY_RUNS`, and Debian's chromium
+//! (`tests/python/setup-chromium` installs it when missing) as `FOPID_CHROMIUM`
+//! (`test_replay.py`: the page in headless chromium through playwright).
+//!
 //! The margins of three gain sets (`fopid_studies::loop_robustness::loop_margins`) go in
 //! as `FOPID_MARGIN_RUNS` (`test_margins.py`: recomputed with numpy and scipy from the plant
 //! constants and the gains).
@@ -47,6 +52,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
 
+use fopid_cosim::trajectory::TrajectoryFormat;
 use fopid_robot::scenario::Scenario;
 use fopid_ssp::package::{FmuBinary, PackageError};
 
@@ -210,6 +216,21 @@ fn in_process_run(
     )
     .unwrap_or_else(|e| panic!("cannot simulate {name} as {format:?}: {e:#}"));
     resolved
+}
+
+/// Debian's chromium for the replay page's test: `tests/python/setup-chromium` (installs it
+/// with apt-get when it is missing) prints its path.
+fn chromium(root: &Path) -> PathBuf {
+    let out = Command::new(root.join("tests/python/setup-chromium"))
+        .output()
+        .expect("cannot run tests/python/setup-chromium");
+    assert!(
+        out.status.success(),
+        "tests/python/setup-chromium failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let path = String::from_utf8_lossy(&out.stdout);
+    PathBuf::from(path.lines().last().unwrap_or_default().trim())
 }
 
 #[test]
@@ -492,6 +513,24 @@ fn python_interop_suite_passes() {
     }
     let gains_runs = work.path().join("gains-runs");
     write_gains_runs(&gains_runs);
+    let replay_runs = work.path().join("replay-runs");
+    for (name, scenario) in [
+        (
+            "moving_obstacles",
+            root.join(MOVERS_EXAMPLE).display().to_string(),
+        ),
+        ("square_obstacles", "square_obstacles".to_string()),
+    ] {
+        let dir = replay_runs.join(name);
+        let h = Scenario::load(&scenario)
+            .expect("the scenario loads")
+            .communication_step;
+        let every = fopid_cosim::simulation::record_every(None, h).expect("the default interval");
+        let resolved = in_process_run(&scenario, &dir, every, TrajectoryFormat::Csv, true);
+        fopid_cosim::replay::write_replay(&dir, &resolved.scenario)
+            .unwrap_or_else(|e| panic!("cannot write the replay page of {name}: {e}"));
+    }
+    let chromium = chromium(&root);
     let mut pytest = Command::new(&python);
     pytest
         .args(["-m", "pytest", "tests/python", "-q", "-rA", "--basetemp"])
@@ -510,6 +549,8 @@ fn python_interop_suite_passes() {
         .env("FOPID_MARGIN_RUNS", &margin_runs)
         .env("FOPID_FREQUENCY_RUNS", &frequency_runs)
         .env("FOPID_GAINS_RUNS", &gains_runs)
+        .env("FOPID_REPLAY_RUNS", &replay_runs)
+        .env("FOPID_CHROMIUM", &chromium)
         .env("PYTHONDONTWRITEBYTECODE", "1")
         .env_remove("PYTHONPATH");
     let what = format!("pytest ({})", python.display());
