@@ -26,9 +26,9 @@ enum Command {
     Fmu(cli::package::FmuArgs),
     /// Write a scenario's closed loop as an SSP 1.0 archive of FMUs alone (DIR/NAME.ssp).
     Ssp(cli::ssp::SspArgs),
-    /// Simulate a scenario in closed loop and write trajectory.csv, summary.json and scenario.toml;
-    /// or run an SSP system of FMUs (--ssp) and write signals.csv and summary.json.
-    /// Writes DIR/replay.html too (--no-replay: not).
+    /// Simulate a scenario in closed loop and write trajectory.csv, summary.json, scenario.toml
+    /// and replay.html; or run an SSP system of FMUs (--ssp) and write signals.csv and
+    /// summary.json.
     Simulate(cli::simulate::SimulateArgs),
     /// List the built-in scenarios.
     Scenarios(cli::scenarios::ScenariosArgs),

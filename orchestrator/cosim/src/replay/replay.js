@@ -374,7 +374,7 @@
       li.addEventListener('click', () => seek(s));
       ol.appendChild(li);
     }
-    const notes = [`${N} of ${D.source_rows} rows of ${D.source} shown (${D.stride === 1 ? 'every row' : 'every ' + D.stride + 'th row and the rows at the events'}); the pose between rows is interpolated.`];
+    const notes = [`${N} of ${D.source_rows} rows of ${D.source} shown (${D.stride === 1 ? 'every row' : 'one row in ' + D.stride + ' and the rows at the events'}); the pose between rows is interpolated.`];
     if (MAP && MAP.kind !== 'known') notes.push('The navigator records only its final map: a cell is drawn from the first recorded scan whose hit falls within one cell of it.');
     if (MOVERS.length) notes.push('Moving obstacles are not in the trajectory: their centres come from the scenario\'s world stepped on the run\'s time grid (a mover\'s motion does not depend on the robot).');
     if (FIRST && D.contacts.count > 1) notes.push('Only the first contact is recorded with its time; the others are counted.');
