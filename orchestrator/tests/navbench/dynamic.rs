@@ -5,8 +5,8 @@
 use fopid_navigation::MapSource;
 use fopid_studies::navbench::report::{self, aggregate};
 use fopid_studies::navbench::{
-    self, GeneratedWorld, Label, NavbenchReport, NavbenchRequest, RobotClass, RunRecord,
-    SensorNoise, Tier, generate,
+    self, GeneratedWorld, NavbenchReport, NavbenchRequest, RobotClass, RunRecord, SensorNoise,
+    Tier, generate,
 };
 use rapier_world::{Arena, Motion, Obstacle, Pose};
 
@@ -41,12 +41,7 @@ fn pushed_world() -> GeneratedWorld {
         ],
         start,
         goal: [1.0, 1.0],
-        label: Label {
-            solvable: true,
-            verdict: None,
-            optimal_length: Some(0.0),
-            optimal_path: vec![[1.0, 1.0], [1.0, 1.0]],
-        },
+        label: super::straight_label([1.0, 1.0], [1.0, 1.0]),
         difficulty: None,
     }
 }
@@ -82,16 +77,7 @@ fn a_passive_contact_does_not_fail_a_run() {
 /// movers keeps its one collisions column and no passive key.
 #[test]
 fn the_report_separates_robot_caused_from_passive_contacts() {
-    let request = NavbenchRequest {
-        worlds_per_tier: 3,
-        classes: vec![RobotClass::Disc],
-        modes: vec![MapSource::Known],
-        tiers: vec![Tier::Dynamic],
-        seed: 8,
-        threads: 1,
-        cruise_speed: None,
-        noise: None,
-    };
+    let request = super::disc_request(3, MapSource::Known, &[Tier::Dynamic], 8);
     let ws = navbench::generate_worlds(&request, &|_| {}).unwrap();
     let mut runs: Vec<RunRecord> = ws
         .iter()

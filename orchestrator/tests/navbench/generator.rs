@@ -19,10 +19,8 @@ fn geometry(w: &GeneratedWorld) -> (Arena, Vec<Obstacle>, Pose, P) {
 #[test]
 fn generation_is_reproducible_and_seeds_differ() {
     let base = NavbenchRequest {
-        worlds_per_tier: 2,
-        seed: 31,
         threads: 1,
-        ..NavbenchRequest::default()
+        ..super::request(&RobotClass::ALL, 31, 2)
     };
     let a = navbench::generate_worlds(&base, &|_| {}).unwrap();
     let b = navbench::generate_worlds(

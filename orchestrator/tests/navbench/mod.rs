@@ -20,22 +20,59 @@ mod scenarios;
 use fopid_navigation::MapSource;
 use fopid_navigation::grid::point_segment_distance;
 use fopid_studies::navbench::report::{self, aggregate};
-use fopid_studies::navbench::{self, GeneratedWorld, NavbenchRequest, RobotClass, Tier};
+use fopid_studies::navbench::{self, GeneratedWorld, Label, NavbenchRequest, RobotClass, Tier};
 use rapier_world::{Chassis, Obstacle};
 
 use crate::common::geometry::rectangle_corners;
 
 // ---------------------------------------------------------------- worlds
 
-/// `per_tier` worlds of every tier for `classes` from `seed`.
-fn worlds(classes: &[RobotClass], seed: u64, per_tier: usize) -> Vec<GeneratedWorld> {
-    let request = NavbenchRequest {
+/// The request of `per_tier` worlds of every tier for `classes` from `seed` (both map modes,
+/// the default thread count).
+fn request(classes: &[RobotClass], seed: u64, per_tier: usize) -> NavbenchRequest {
+    NavbenchRequest {
         worlds_per_tier: per_tier,
         classes: classes.to_vec(),
         seed,
         ..NavbenchRequest::default()
-    };
-    navbench::generate_worlds(&request, &|_| {}).expect("worlds generate")
+    }
+}
+
+/// `per_tier` worlds of every tier for `classes` from `seed`.
+fn worlds(classes: &[RobotClass], seed: u64, per_tier: usize) -> Vec<GeneratedWorld> {
+    navbench::generate_worlds(&request(classes, seed, per_tier), &|_| {}).expect("worlds generate")
+}
+
+/// A one-thread request for the disc robot on the `mode` map: `per_tier` worlds of each of
+/// `tiers` from `seed`, the default cruise speed and exact sensors.
+fn disc_request(per_tier: usize, mode: MapSource, tiers: &[Tier], seed: u64) -> NavbenchRequest {
+    NavbenchRequest {
+        worlds_per_tier: per_tier,
+        classes: vec![RobotClass::Disc],
+        modes: vec![mode],
+        tiers: tiers.to_vec(),
+        seed,
+        threads: 1,
+        ..NavbenchRequest::default()
+    }
+}
+
+/// The label of a hand-made solvable world whose optimal path is the segment `from` → `to`.
+fn straight_label(from: P, to: P) -> Label {
+    Label {
+        solvable: true,
+        verdict: None,
+        optimal_length: Some((to[0] - from[0]).hypot(to[1] - from[1])),
+        optimal_path: vec![from, to],
+    }
+}
+
+/// The error `request` is refused with by its validation, as text.
+fn refusal(request: NavbenchRequest) -> String {
+    request
+        .validate()
+        .expect_err("the request is refused")
+        .to_string()
 }
 
 // ---------------------------------------------------------------- exact geometry

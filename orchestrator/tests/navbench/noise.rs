@@ -102,13 +102,10 @@ fn bad_noise_is_refused_naming_the_key() {
             "sensors.noise_std",
         ),
     ] {
-        let e = NavbenchRequest {
+        let e = super::refusal(NavbenchRequest {
             noise: Some(noise),
             ..NavbenchRequest::default()
-        }
-        .validate()
-        .unwrap_err()
-        .to_string();
+        });
         assert!(e.contains(key), "{noise:?}: {e}");
     }
 }
@@ -119,13 +116,8 @@ fn bad_noise_is_refused_naming_the_key() {
 #[test]
 fn a_noisy_run_replays_and_its_report_names_the_noise() {
     let request = NavbenchRequest {
-        worlds_per_tier: 1,
-        classes: vec![RobotClass::Disc],
-        modes: vec![MapSource::Sensed],
-        tiers: vec![Tier::Mixed],
-        seed: 5,
-        threads: 1,
-        ..noisy()
+        noise: Some(SensorNoise::NOISY),
+        ..super::disc_request(1, MapSource::Sensed, &[Tier::Mixed], 5)
     };
     let ws = navbench::generate_worlds(&request, &|_| {}).unwrap();
     let scenario = |r: &NavbenchRequest| {

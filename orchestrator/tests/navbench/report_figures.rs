@@ -5,7 +5,7 @@ use fopid_robot::scenario::Scenario;
 use fopid_studies::navbench::difficulty::DifficultyBin;
 use fopid_studies::navbench::report::{self, aggregate};
 use fopid_studies::navbench::{
-    self, GeneratedWorld, NavbenchReport, NavbenchRequest, RobotClass, RunRecord, Tier,
+    self, GeneratedWorld, NavbenchReport, NavbenchRequest, RunRecord, Tier,
 };
 
 use crate::common;
@@ -26,16 +26,7 @@ fn record(world: &GeneratedWorld, mode: MapSource) -> RunRecord {
 /// files parse and carry the same figures; the contact sheet has a panel per world.
 #[test]
 fn report_figures_match_hand_counts() {
-    let request = NavbenchRequest {
-        worlds_per_tier: 2,
-        classes: vec![RobotClass::Disc],
-        modes: vec![MapSource::Known],
-        tiers: vec![Tier::Mixed, Tier::Unsolvable],
-        seed: 4,
-        threads: 1,
-        cruise_speed: None,
-        noise: None,
-    };
+    let request = super::disc_request(2, MapSource::Known, &[Tier::Mixed, Tier::Unsolvable], 4);
     let ws = navbench::generate_worlds(&request, &|_| {}).unwrap();
     assert_eq!(ws.len(), 4);
     let mut runs: Vec<RunRecord> = ws.iter().map(|w| record(w, MapSource::Known)).collect();

@@ -4,9 +4,7 @@
 use fopid_navigation::MapSource;
 use fopid_robot::reference::ReferenceSpec;
 use fopid_robot::scenario::{PlantKind, Scenario};
-use fopid_studies::navbench::{
-    self, GeneratedWorld, Label, NavbenchRequest, RobotClass, RunRecord, Tier,
-};
+use fopid_studies::navbench::{self, GeneratedWorld, NavbenchRequest, RobotClass, RunRecord, Tier};
 use rapier_world::{Arena, Chassis, Pose};
 
 use super::worlds;
@@ -133,12 +131,7 @@ fn both_classes_reach_a_goal_4_m_ahead_on_an_empty_arena() {
                             theta: 0.0,
                         },
                         goal: [6.0, 3.0],
-                        label: Label {
-                            solvable: true,
-                            verdict: None,
-                            optimal_length: Some(4.0),
-                            optimal_path: vec![[2.0, 3.0], [6.0, 3.0]],
-                        },
+                        label: super::straight_label([2.0, 3.0], [6.0, 3.0]),
                         difficulty: None,
                     };
                     let s = navbench::scenario_for(&world, MapSource::Known, template).unwrap();
@@ -184,13 +177,10 @@ fn both_classes_reach_a_goal_4_m_ahead_on_an_empty_arena() {
 #[test]
 fn a_cruise_speed_beyond_the_top_speed_is_refused() {
     for v in [0.0, -0.1, 1.5, f64::NAN] {
-        let e = NavbenchRequest {
+        let e = super::refusal(NavbenchRequest {
             cruise_speed: Some(v),
             ..NavbenchRequest::default()
-        }
-        .validate()
-        .unwrap_err()
-        .to_string();
+        });
         assert!(
             e.contains("cruise speed") && e.contains("(0, 1] m/s"),
             "{v}: {e}"
