@@ -161,32 +161,35 @@ impl<const N: usize> Discretisation<N> {
     }
 }
 
-/// The blocks of exp(M τ), M = [[A, B], [0, 0]] (3 states, 2 inputs: a 5×5 exponential).
-fn transition3(a: &Matrix3<f64>, b: &Matrix3x2<f64>, tau: f64) -> (Matrix3<f64>, Matrix3x2<f64>) {
-    let mut m = SMatrix::<f64, 5, 5>::zeros();
-    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&(a * tau));
-    m.fixed_view_mut::<3, 2>(0, 3).copy_from(&(b * tau));
-    let e = m.exp();
-    (
-        e.fixed_view::<3, 3>(0, 0).into_owned(),
-        e.fixed_view::<3, 2>(0, 3).into_owned(),
-    )
+/// Defines `$name`, the blocks (Φ, Γ) of exp(M τ) with M = [[A, B], [0, 0]] for `$n` states
+/// and 2 inputs: an `$s` × `$s` exponential, `$s` = `$n` + 2.
+macro_rules! block_exponential {
+    ($(#[$doc:meta])* $name:ident, $n:literal, $s:literal) => {
+        $(#[$doc])*
+        fn $name(
+            a: &SMatrix<f64, $n, $n>,
+            b: &SMatrix<f64, $n, 2>,
+            tau: f64,
+        ) -> (SMatrix<f64, $n, $n>, SMatrix<f64, $n, 2>) {
+            let mut m = SMatrix::<f64, $s, $s>::zeros();
+            m.fixed_view_mut::<$n, $n>(0, 0).copy_from(&(a * tau));
+            m.fixed_view_mut::<$n, 2>(0, $n).copy_from(&(b * tau));
+            let e = m.exp();
+            (
+                e.fixed_view::<$n, $n>(0, 0).into_owned(),
+                e.fixed_view::<$n, 2>(0, $n).into_owned(),
+            )
+        }
+    };
 }
 
-/// The blocks of exp(M τ) for the 5-state model with armature currents (a 7×7 exponential).
-fn transition5(
-    a: &SMatrix<f64, 5, 5>,
-    b: &SMatrix<f64, 5, 2>,
-    tau: f64,
-) -> (SMatrix<f64, 5, 5>, SMatrix<f64, 5, 2>) {
-    let mut m = SMatrix::<f64, 7, 7>::zeros();
-    m.fixed_view_mut::<5, 5>(0, 0).copy_from(&(a * tau));
-    m.fixed_view_mut::<5, 2>(0, 5).copy_from(&(b * tau));
-    let e = m.exp();
-    (
-        e.fixed_view::<5, 5>(0, 0).into_owned(),
-        e.fixed_view::<5, 2>(0, 5).into_owned(),
-    )
+block_exponential! {
+    /// The blocks of exp(M τ) for the 3-state model of eq. 14 (a 5×5 exponential).
+    transition3, 3, 5
+}
+block_exponential! {
+    /// The blocks of exp(M τ) for the 5-state model with armature currents (a 7×7 exponential).
+    transition5, 5, 7
 }
 
 /// The state of eq. 14 extended by the armature currents [v, φ, φ̇, i_r, i_l] of a motor
