@@ -62,30 +62,31 @@ pub fn errors_svg(traj: &Trajectory, scene: &Scene, size: (u32, u32)) -> Result<
     const P: &str = "errors.svg";
     svg_sized(P, size, |root| {
         let panels = root.split_evenly((2, 1));
-        time_panel(
-            &panels[0],
-            P,
-            &title(scene, "Velocity error e_v = v_d - v"),
-            "e_v, m/s",
-            &[(
+        // (caption, y axis, series name, colour, values) of each panel, top to bottom.
+        let errors = [
+            (
+                title(scene, "Velocity error e_v = v_d - v"),
+                "e_v, m/s",
                 "e_v",
-                LineStyle::solid(ACTUAL, 2),
-                series(&traj.time, &traj.e_v),
-            )],
-            &[],
-        )?;
-        time_panel(
-            &panels[1],
-            P,
-            "Azimuth error e_θ = θ_d - θ",
-            "e_θ, rad",
-            &[(
+                ACTUAL,
+                &traj.e_v,
+            ),
+            (
+                "Azimuth error e_θ = θ_d - θ".to_owned(),
+                "e_θ, rad",
                 "e_θ",
-                LineStyle::solid(SECOND, 2),
-                series(&traj.time, &traj.e_theta),
-            )],
-            &[],
-        )?;
+                SECOND,
+                &traj.e_theta,
+            ),
+        ];
+        for (panel, (caption, y_desc, name, colour, values)) in panels.iter().zip(errors) {
+            let line = (
+                name,
+                LineStyle::solid(colour, 2),
+                series(&traj.time, values),
+            );
+            time_panel(panel, P, &caption, y_desc, &[line], &[])?;
+        }
         Ok(())
     })
 }
