@@ -293,6 +293,32 @@ impl RawModelDescription {
     }
 }
 
+/// The `causality` keywords (FMI 2.0 section 2.2.7).
+const CAUSALITIES: &[(&str, Causality)] = &[
+    ("local", Causality::Local),
+    ("parameter", Causality::Parameter),
+    ("calculatedParameter", Causality::CalculatedParameter),
+    ("input", Causality::Input),
+    ("output", Causality::Output),
+    ("independent", Causality::Independent),
+];
+
+/// The `variability` keywords.
+const VARIABILITIES: &[(&str, Variability)] = &[
+    ("continuous", Variability::Continuous),
+    ("constant", Variability::Constant),
+    ("fixed", Variability::Fixed),
+    ("tunable", Variability::Tunable),
+    ("discrete", Variability::Discrete),
+];
+
+/// The `initial` keywords.
+const INITIALS: &[(&str, Initial)] = &[
+    ("exact", Initial::Exact),
+    ("approx", Initial::Approx),
+    ("calculated", Initial::Calculated),
+];
+
 impl RawScalarVariable {
     /// The variable at `position` (0-based) of `<ModelVariables>`.
     fn convert(
@@ -316,60 +342,23 @@ impl RawScalarVariable {
             )?
             .ok_or_else(|| ctx.error(&c, "required attribute 'valueReference' is missing"))?;
         let causality = ctx
-            .keyword_attr(
-                &c,
-                "causality",
-                &self.causality,
-                &[
-                    ("local", Causality::Local),
-                    ("parameter", Causality::Parameter),
-                    ("calculatedParameter", Causality::CalculatedParameter),
-                    ("input", Causality::Input),
-                    ("output", Causality::Output),
-                    ("independent", Causality::Independent),
-                ],
-            )?
+            .keyword_attr(&c, "causality", &self.causality, CAUSALITIES)?
             .unwrap_or(Causality::Local);
         let variability = ctx
-            .keyword_attr(
-                &c,
-                "variability",
-                &self.variability,
-                &[
-                    ("continuous", Variability::Continuous),
-                    ("constant", Variability::Constant),
-                    ("fixed", Variability::Fixed),
-                    ("tunable", Variability::Tunable),
-                    ("discrete", Variability::Discrete),
-                ],
-            )?
+            .keyword_attr(&c, "variability", &self.variability, VARIABILITIES)?
             .unwrap_or(Variability::Continuous);
-        let initial = ctx.keyword_attr(
-            &c,
-            "initial",
-            &self.initial,
-            &[
-                ("exact", Initial::Exact),
-                ("approx", Initial::Approx),
-                ("calculated", Initial::Calculated),
-            ],
-        )?;
-        let mut types = Vec::new();
-        if let Some(t) = self.real {
-            types.push((VariableType::Real, t));
-        }
-        if let Some(t) = self.integer {
-            types.push((VariableType::Integer, t));
-        }
-        if let Some(t) = self.boolean {
-            types.push((VariableType::Boolean, t));
-        }
-        if let Some(t) = self.string {
-            types.push((VariableType::String, t));
-        }
-        if let Some(t) = self.enumeration {
-            types.push((VariableType::Enumeration, t));
-        }
+        let initial = ctx.keyword_attr(&c, "initial", &self.initial, INITIALS)?;
+        // The type elements given, in the standard's order.
+        let mut types: Vec<_> = [
+            (VariableType::Real, self.real),
+            (VariableType::Integer, self.integer),
+            (VariableType::Boolean, self.boolean),
+            (VariableType::String, self.string),
+            (VariableType::Enumeration, self.enumeration),
+        ]
+        .into_iter()
+        .filter_map(|(ty, element)| element.map(|e| (ty, e)))
+        .collect();
         if types.len() != 1 {
             return Err(ctx.error(
                 &c,
