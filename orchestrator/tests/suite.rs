@@ -27,6 +27,7 @@ mod plant;
 mod plots;
 mod pso;
 mod rapier_plant;
+mod replay_view;
 mod reproduce;
 mod robustness_cli;
 mod robustness_specs;
