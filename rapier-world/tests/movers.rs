@@ -3,6 +3,8 @@
 //! perimeter / speed period of a waypoint loop, the speed bound of a random walk, the analytic
 //! range of a ray to a moving disc, the determinism of a restored snapshot (the same state
 //! stepped the same way gives the same bits) and the passive / active contact rule.
+mod common;
+
 use rapier_world::motion::reflect;
 use rapier_world::{
     Arena, Motion, Obstacle, ObstacleRef, SensorParams, World, WorldDescription, WorldError,
@@ -530,75 +532,38 @@ fn motion_off_keeps_the_movers_at_rest_and_on_again_continues() {
 
 /// A robot driving among a bouncing, a waypoint and a random-walk mover, with noisy 50 Hz rays.
 fn busy_world() -> World {
-    World::new(&WorldDescription {
-        arena: Some(arena(3.0)),
-        obstacles: vec![
-            Obstacle::circle([1.5, 1.0], 0.3).moving(Motion::constant_velocity([-0.7, 0.4])),
-            Obstacle::rectangle([-1.5, -1.5], [0.3, 0.2], 0.2)
-                .moving(Motion::waypoints(vec![[1.5, -1.5], [1.5, -2.2]], 0.6)),
-            Obstacle::circle([-1.5, 1.8], 0.25).moving(Motion::random_walk(0.9, 4)),
-            Obstacle::rectangle([2.0, -0.3], [0.2, 0.4], 0.0),
-        ],
-        sensors: SensorParams {
-            count: 16,
-            noise_std: 0.01,
-            seed: 2,
-            rate: 50.0,
-            ..SensorParams::default()
-        },
-        ..WorldDescription::default()
-    })
-    .unwrap()
-}
-
-fn observe(w: &World) -> Vec<u64> {
-    let p = w.pose();
-    let mut bits = vec![
-        p.x.to_bits(),
-        p.y.to_bits(),
-        p.theta.to_bits(),
-        w.contact_force().to_bits(),
-        w.clearance().to_bits(),
-        w.passive_collisions(),
+    let obstacles = vec![
+        Obstacle::circle([1.5, 1.0], 0.3).moving(Motion::constant_velocity([-0.7, 0.4])),
+        Obstacle::rectangle([-1.5, -1.5], [0.3, 0.2], 0.2)
+            .moving(Motion::waypoints(vec![[1.5, -1.5], [1.5, -2.2]], 0.6)),
+        Obstacle::circle([-1.5, 1.8], 0.25).moving(Motion::random_walk(0.9, 4)),
+        Obstacle::rectangle([2.0, -0.3], [0.2, 0.4], 0.0),
     ];
-    for (_, pose, v) in w.moving_obstacles() {
-        bits.extend([pose.x, pose.y, v[0], v[1]].map(f64::to_bits));
-    }
-    bits.extend(w.ranges().iter().map(|x| x.to_bits()));
-    bits
+    common::noisy_world(arena(3.0), obstacles, 16, 2)
 }
 
-fn drive(w: &mut World, from: usize, to: usize) -> Vec<Vec<u64>> {
-    (from..to)
-        .map(|n| {
-            let u = if (n / 700) % 2 == 0 {
-                (2.0, 1.2)
-            } else {
-                (1.0, 2.5)
-            };
-            w.step(u.0, u.1, DT).unwrap();
-            observe(w)
-        })
-        .collect()
+/// The wheel inputs of [`busy_world`]'s drive at step `n`: arcs one way, then the other.
+fn drive_inputs(n: usize) -> (f64, f64) {
+    if (n / 700).is_multiple_of(2) {
+        (2.0, 1.2)
+    } else {
+        (1.0, 2.5)
+    }
 }
 
 #[test]
 fn a_clone_and_a_restored_snapshot_mid_motion_continue_bit_for_bit() {
     let mut original = busy_world();
-    drive(&mut original, 0, 3000);
-    let mut cloned = original.clone();
-    let mut restored = World::restore(&original.snapshot().unwrap()).unwrap();
-    let expected = drive(&mut original, 3000, 8000);
-    assert!(drive(&mut cloned, 3000, 8000) == expected, "clone diverged");
-    assert!(
-        drive(&mut restored, 3000, 8000) == expected,
-        "restored diverged"
-    );
+    common::observed_run(&mut original, 0..3000, drive_inputs);
+    common::assert_copies_continue(&mut original, 3000..8000, drive_inputs);
     // Motion off survives a snapshot too.
     original.set_obstacle_motion(false);
     let mut again = World::restore(&original.snapshot().unwrap()).unwrap();
     assert!(!again.obstacle_motion());
-    assert!(drive(&mut again, 8000, 8500) == drive(&mut original, 8000, 8500));
+    assert!(
+        common::observed_run(&mut again, 8000..8500, drive_inputs)
+            == common::observed_run(&mut original, 8000..8500, drive_inputs)
+    );
 }
 
 #[test]
