@@ -18,7 +18,8 @@
 //!
 //! For tests, the page exposes `window.replay`: `seek(t)`, `state()` (`{t, x, y, theta,
 //! row_time, plan_index, plan_time, plan_reason, replans, scan_index, scan_time, map_cells,
-//! movers, contact}`), `play()`, `pause()`, `speed(s)` and `data`, the embedded JSON.
+//! movers, contact}`), `play()`, `pause()`, `speed(s)`, `data` (the embedded JSON) and `timing`
+//! (`{script_start, ready}`, ms since the navigation began).
 mod data;
 mod movers;
 

@@ -2,6 +2,7 @@
 // No network, no library: canvas 2D only. window.replay is the page's state for tests.
 (function () {
   'use strict';
+  const started = performance.now();
   const D = JSON.parse(document.getElementById('replay-data').textContent);
   const R = D.rows, T = R.time, N = T.length;
   const T0 = T[0], T1 = T[N - 1];
@@ -91,7 +92,7 @@
     const scale = Math.min((w - 2 * pad) / (x1 - x0 || 1), (h - 2 * pad) / (y1 - y0 || 1));
     const ox = (w - scale * (x1 - x0)) / 2 - scale * x0;
     const oy = (h + scale * (y1 - y0)) / 2 + scale * y0;
-    view = { dpr: dpr, scale: scale, ox: ox, oy: oy };
+    view = { dpr: dpr, scale: scale, ox: ox, oy: oy, w: w, h: h };
     for (const p of plots) p.resize();
     draw();
   }
@@ -159,7 +160,7 @@
     if (!view) return;
     const st = state();
     ctx.setTransform(view.dpr, 0, 0, view.dpr, 0, 0);
-    ctx.clearRect(0, 0, canvas.clientWidth, canvas.clientHeight);
+    ctx.clearRect(0, 0, view.w, view.h);
     if (D.arena) {
       const a = D.arena, w = a.wall_thickness || 0;
       ctx.fillStyle = COLORS.wall;
@@ -246,10 +247,12 @@
     const names = spec.series.map((s, n) =>
       `<span style="color:${SERIES[n % SERIES.length]}">${s}</span>`).join(', ');
     div.innerHTML = `<h3>${spec.title} <small>${spec.unit ? '[' + spec.unit + '] ' : ''}${names}</small></h3>`;
-    const cv = document.createElement('canvas');
-    div.appendChild(cv);
+    const wrap = document.createElement('div');
+    wrap.className = 'wrap';
+    const cv = document.createElement('canvas'), over = document.createElement('canvas');
+    wrap.appendChild(cv); wrap.appendChild(over); div.appendChild(wrap);
     document.getElementById('plots').appendChild(div);
-    const c = cv.getContext('2d');
+    const c = cv.getContext('2d'), o = over.getContext('2d');
     const data = spec.series.map(s => D.signals[s]);
     let lo = Infinity, hi = -Infinity;
     for (const d of data) for (const v of d) if (v !== null) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
@@ -257,45 +260,61 @@
     const padY = 0.05 * (hi - lo);
     lo -= padY; hi += padY;
     const L = 46, B = 16;
-    let base = null;
-    const X = s => L + (cv.clientWidth - L - 4) * (s - T0) / (T1 - T0 || 1);
-    const Y = v => 4 + (cv.clientHeight - B - 4) * (hi - v) / (hi - lo);
-    this.resize = function () {
-      const dpr = window.devicePixelRatio || 1;
-      cv.width = Math.round(cv.clientWidth * dpr); cv.height = Math.round(cv.clientHeight * dpr);
-      c.setTransform(dpr, 0, 0, dpr, 0, 0);
-      c.clearRect(0, 0, cv.clientWidth, cv.clientHeight);
-      c.fillStyle = '#666'; c.font = '10px system-ui, sans-serif'; c.strokeStyle = '#eee';
-      for (const v of [lo + padY, (lo + hi) / 2, hi - padY]) {
-        c.beginPath(); c.moveTo(L, Y(v)); c.lineTo(cv.clientWidth, Y(v)); c.stroke();
-        c.fillText(v.toPrecision(3), 2, Y(v) + 3);
-      }
-      c.fillText(T0.toFixed(0) + ' s', L, cv.clientHeight - 3);
-      c.fillText(T1.toFixed(1) + ' s', cv.clientWidth - 40, cv.clientHeight - 3);
-      c.strokeStyle = 'rgba(148,103,189,0.5)';
-      for (const p of PLANS.slice(1)) { c.beginPath(); c.moveTo(X(p.time), 4); c.lineTo(X(p.time), cv.clientHeight - B); c.stroke(); }
-      if (FIRST) { c.strokeStyle = COLORS.contact; c.beginPath(); c.moveTo(X(FIRST.time), 4); c.lineTo(X(FIRST.time), cv.clientHeight - B); c.stroke(); }
-      data.forEach((d, n) => {
-        c.strokeStyle = SERIES[n % SERIES.length]; c.lineWidth = 1; c.beginPath();
-        let pen = false;
-        for (let i = 0; i < N; i++) {
-          if (d[i] === null) { pen = false; continue; }
-          if (pen) c.lineTo(X(T[i]), Y(d[i])); else c.moveTo(X(T[i]), Y(d[i]));
+    let ready = false, W = 0, H = 0;  // CSS pixels, read once per resize (a read can lay out)
+    const X = s => L + (W - L - 4) * (s - T0) / (T1 - T0 || 1);
+    const Y = v => 4 + (H - B - 4) * (hi - v) / (hi - lo);
+    // One series as a line through, per pixel column, its first, lowest, highest and last
+    // value there: the same picture as every row at the screen's resolution.
+    function series(d) {
+      let col = null, first, min, max, last, pen = false;
+      const flush = () => {
+        if (col === null) return;
+        const pts = [first, min, max, last];
+        for (const v of pts) {
+          if (pen) c.lineTo(col, Y(v)); else c.moveTo(col, Y(v));
           pen = true;
         }
-        c.stroke();
-      });
-      base = c.getImageData(0, 0, cv.width, cv.height);
+      };
+      c.beginPath();
+      for (let i = 0; i < N; i++) {
+        const v = d[i];
+        if (v === null) { flush(); col = null; pen = false; continue; }
+        const x = Math.round(X(T[i]));
+        if (x !== col) { flush(); col = x; first = min = max = v; } else { min = Math.min(min, v); max = Math.max(max, v); }
+        last = v;
+      }
+      flush();
+      c.stroke();
+    }
+    this.resize = function () {
+      const dpr = window.devicePixelRatio || 1;
+      W = cv.clientWidth; H = cv.clientHeight;
+      for (const k of [cv, over]) { k.width = Math.round(W * dpr); k.height = Math.round(H * dpr); }
+      c.setTransform(dpr, 0, 0, dpr, 0, 0); o.setTransform(dpr, 0, 0, dpr, 0, 0);
+      c.clearRect(0, 0, W, H);
+      c.fillStyle = '#666'; c.font = '10px system-ui, sans-serif'; c.strokeStyle = '#eee';
+      for (const v of [lo + padY, (lo + hi) / 2, hi - padY]) {
+        c.beginPath(); c.moveTo(L, Y(v)); c.lineTo(W, Y(v)); c.stroke();
+        c.fillText(v.toPrecision(3), 2, Y(v) + 3);
+      }
+      c.fillText(T0.toFixed(0) + ' s', L, H - 3);
+      c.fillText(T1.toFixed(1) + ' s', W - 40, H - 3);
+      c.strokeStyle = 'rgba(148,103,189,0.5)';
+      for (const p of PLANS.slice(1)) { c.beginPath(); c.moveTo(X(p.time), 4); c.lineTo(X(p.time), H - B); c.stroke(); }
+      if (FIRST) { c.strokeStyle = COLORS.contact; c.beginPath(); c.moveTo(X(FIRST.time), 4); c.lineTo(X(FIRST.time), H - B); c.stroke(); }
+      c.lineWidth = 1;
+      data.forEach((d, n) => { c.strokeStyle = SERIES[n % SERIES.length]; series(d); });
+      ready = true;
     };
     this.cursor = function () {
-      if (!base) return;
-      c.putImageData(base, 0, 0);
-      c.strokeStyle = '#000'; c.lineWidth = 1; c.beginPath();
-      c.moveTo(X(t), 4); c.lineTo(X(t), cv.clientHeight - B); c.stroke();
+      if (!ready) return;
+      o.clearRect(0, 0, W, H);
+      o.strokeStyle = '#000'; o.lineWidth = 1; o.beginPath();
+      o.moveTo(X(t), 4); o.lineTo(X(t), H - B); o.stroke();
     };
-    cv.addEventListener('click', e => {
-      const r = cv.getBoundingClientRect();
-      seek(T0 + (e.clientX - r.left - L) / (cv.clientWidth - L - 4) * (T1 - T0));
+    over.addEventListener('click', e => {
+      const r = over.getBoundingClientRect();
+      seek(T0 + (e.clientX - r.left - L) / (W - L - 4) * (T1 - T0));
     });
   }
 
@@ -411,5 +430,10 @@
   setup();
   window.addEventListener('resize', resize);
   resize();
-  window.replay = { seek: seek, state: state, play: play, pause: pause, speed: setSpeed, data: D, ready: true };
+  // timing: ms since the navigation began when this script started and when it was done.
+  const timing = { script_start: started, ready: performance.now() };
+  window.replay = {
+    seek: seek, state: state, play: play, pause: pause, speed: setSpeed, data: D, timing: timing,
+    ready: true,
+  };
 })();
