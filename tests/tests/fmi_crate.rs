@@ -19,6 +19,7 @@ use std::process::{Command, Stdio};
 use fopid_importer::Fmu;
 use fopid_robot::scenario::Scenario;
 use fopid_ssp::package::{self, FmuBinary};
+use fopid_test_support::run_ok;
 
 /// One run: the method, the communication step and the number of steps.
 struct Case {
@@ -44,17 +45,13 @@ fn inputs(t: f64) -> [f64; 2] {
 /// The directory holding `libclang.so` in the venv's `libclang` wheel.
 fn libclang_dir() -> PathBuf {
     let python = fopid_tests::venv_python();
-    let out = Command::new(&python)
-        .args([
+    let out = run_ok(
+        Command::new(&python).args([
             "-c",
             "import clang.native, os; print(os.path.dirname(clang.native.__file__))",
-        ])
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run {}: {e}", python.display()));
-    assert!(
-        out.status.success(),
-        "the venv has no libclang wheel: {}",
-        String::from_utf8_lossy(&out.stderr)
+        ]),
+        "the venv's libclang wheel lookup",
+        "the venv needs the libclang wheel (tests/python/setup-venv)",
     );
     let dir = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
     assert!(
@@ -86,7 +83,8 @@ fn build_runner() -> PathBuf {
     let root = fopid_tests::workspace_root();
     let target = root.join("target/fmi-crate");
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = Command::new(&cargo)
+    let mut build = Command::new(&cargo);
+    build
         .args([
             "build",
             "--release",
@@ -104,13 +102,11 @@ fn build_runner() -> PathBuf {
         )
         .env_remove("CARGO_TARGET_DIR")
         .env_remove("CARGO_BUILD_TARGET_DIR")
-        .stdin(Stdio::null())
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run {cargo}: {e}"));
-    assert!(
-        out.status.success(),
-        "building tests/fmi-crate failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
+        .stdin(Stdio::null());
+    run_ok(
+        &mut build,
+        "building tests/fmi-crate",
+        &format!("{cargo} must be on the PATH"),
     );
     let runner = target.join("release/fopid-fmi-crate-runner");
     assert!(runner.is_file(), "{} was not built", runner.display());

@@ -31,13 +31,10 @@ fn compile_shared(source: &str, output: &Path, defines: &[&str]) {
     for d in defines {
         cmd.arg(format!("-D{d}"));
     }
-    let result = cmd
-        .output()
-        .expect("gcc must be installed to build the test FMUs");
-    assert!(
-        result.status.success(),
-        "gcc failed:\n{}",
-        String::from_utf8_lossy(&result.stderr)
+    fopid_test_support::run_ok(
+        &mut cmd,
+        "gcc",
+        "gcc must be installed to build the test FMUs",
     );
     std::fs::remove_file(&c_file).unwrap();
 }

@@ -35,22 +35,11 @@ pub fn cdylib_path(stem: &str, crate_name: &str) -> PathBuf {
 /// The standard output of `tool ARGS library`, panicking with a hint when the tool is missing
 /// or fails.
 pub fn tool_output(tool: &str, args: &[&str], library: &Path) -> String {
-    let output = Command::new(tool)
-        .args(args)
-        .arg(library)
-        .output()
-        .unwrap_or_else(|e| {
-            panic!(
-                "`{tool}` is needed for this test but could not be run ({e}); install it \
-                 (Debian/Ubuntu: apt-get install binutils libc-bin)"
-            )
-        });
-    assert!(
-        output.status.success(),
-        "`{tool} {} {}` failed: {}",
-        args.join(" "),
-        library.display(),
-        String::from_utf8_lossy(&output.stderr)
+    let what = format!("`{tool} {} {}`", args.join(" "), library.display());
+    let output = crate::run_ok(
+        Command::new(tool).args(args).arg(library),
+        &what,
+        "it is needed for this test; install it (Debian/Ubuntu: apt-get install binutils libc-bin)",
     );
     String::from_utf8(output.stdout).expect("utf-8 tool output")
 }

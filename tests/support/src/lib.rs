@@ -11,8 +11,22 @@
 pub mod fmu;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
 use std::sync::OnceLock;
+
+/// Run `command` to the end and require success: a command that cannot be started panics
+/// with `install` (what to install for it), one that fails with its stderr; `what` names it.
+pub fn run_ok(command: &mut Command, what: &str, install: &str) -> Output {
+    let output = command
+        .output()
+        .unwrap_or_else(|e| panic!("{what} could not be run ({e}): {install}"));
+    assert!(
+        output.status.success(),
+        "{what} failed:\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
 
 /// The workspace root (the directory holding the root `Cargo.toml`).
 pub fn workspace_root() -> PathBuf {
