@@ -309,6 +309,31 @@ mod tests {
         }
     }
 
+    /// The schedule is the world's own: a rapier world of `square_obstacles` scanning at
+    /// 30 Hz, stepped on an awkward 7 ms grid, casts its scans at exactly these times.
+    #[test]
+    fn scan_times_are_the_worlds() {
+        let scenario = Scenario::load("square_obstacles").unwrap();
+        let mut desc = scenario.world_description();
+        desc.sensors.rate = 30.0;
+        let (h, steps) = (0.007, 300);
+        let mut world = rapier_world::World::new(&desc).unwrap();
+        let mut cast = vec![world.scan_time()];
+        let mut index = world.scan_index();
+        for _ in 0..steps {
+            world.step(0.0, 0.0, h).unwrap();
+            if world.scan_index() != index {
+                index = world.scan_index();
+                cast.push(world.scan_time());
+            }
+        }
+        let ours = scan_times(30.0, h, steps as f64 * h);
+        assert_eq!(ours.len(), cast.len());
+        for (a, b) in ours.iter().zip(&cast) {
+            assert!((a - b).abs() < 1e-12, "{a} vs the world's {b}");
+        }
+    }
+
     /// Decimation keeps the first and last rows and every event's row, at most
     /// MAX_DISPLAY_ROWS plus the events.
     #[test]

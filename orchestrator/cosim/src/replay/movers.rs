@@ -57,3 +57,40 @@ pub fn mover_tracks(
     }
     Ok(tracks)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The premise: the movers of the moving-obstacles example move the same, bit for bit,
+    /// whether the robot drives (here straight ahead, into the ball's way) or stands.
+    #[test]
+    fn movers_do_not_depend_on_the_robot() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../scenarios/examples/moving_obstacles.toml"
+        );
+        let scenario = Scenario::load(path).unwrap();
+        let h = scenario.communication_step;
+        let times: Vec<f64> = (0..=120).map(|k| (k * 100) as f64 * h).collect();
+        let idle = mover_tracks(&scenario, &times).unwrap();
+        assert_eq!(idle.len(), 3, "ball, cart, walker");
+        let mut world = World::new(&scenario.world_description()).unwrap();
+        let mut steps = 0;
+        for (k, &t) in times.iter().enumerate() {
+            while (steps as f64) * h < t - 1e-12 {
+                world.step(3.0, 3.0, h).unwrap();
+                steps += 1;
+            }
+            for (track, (_, pose, _)) in idle.iter().zip(world.moving_obstacles()) {
+                assert_eq!(
+                    (track.x[k], track.y[k]),
+                    (pose.x, pose.y),
+                    "{} at {t} s",
+                    track.name
+                );
+            }
+        }
+        assert!(world.pose().x > 1.0, "the robot drove");
+    }
+}
