@@ -46,7 +46,9 @@
 //! [`World::moving_obstacles`] and [`World::obstacle_pose`] read them,
 //! [`World::set_obstacle_motion`] stops them where they are. A collision start is
 //! `passive` ([`WorldEvent::CollisionStarted`], [`World::passive_collisions`]) when a mover
-//! touched the robot while its fastest point moved slower than [`PASSIVE_SPEED`]. A world
+//! touched the robot while its footprint moved slower than [`PASSIVE_SPEED`], or when it
+//! begins during a passive encounter (a passive contact lasting or ended within
+//! [`ENCOUNTER_GAP`]: the mover's push). A world
 //! without movers steps exactly as before (no extra work, the same bits).
 //!
 //! ```
@@ -95,6 +97,6 @@ pub use motion::Motion;
 pub use motor::DcMotor;
 pub use robot::{ParameterError, Range, RobotField, RobotParameters};
 pub use world::{
-    Contact, MAX_BOUNCES_PER_STEP, ObstacleRef, PASSIVE_SPEED, PointPlacement, SCAN_TOLERANCE,
-    TOUCH_TOLERANCE, World, WorldEvent,
+    Contact, ENCOUNTER_GAP, MAX_BOUNCES_PER_STEP, ObstacleRef, PASSIVE_SPEED, PointPlacement,
+    SCAN_TOLERANCE, TOUCH_TOLERANCE, World, WorldEvent,
 };

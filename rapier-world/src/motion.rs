@@ -23,6 +23,10 @@ use crate::{Obstacle, WorldError};
 /// deviation grows as σ_ψ √t, so after 1 s it has turned by about 1 rad (57°).
 pub const DEFAULT_TURN_STD: f64 = 1.0;
 
+/// The largest seed of a random walk, 2^63 − 1: the largest integer a TOML file holds, so
+/// that every world can be written as a scenario and read back.
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
 /// How a moving obstacle moves (the `motion` table of an obstacle, `kind = …`).
 ///
 /// ```toml
@@ -151,11 +155,21 @@ impl Motion {
             }
             Motion::RandomWalk {
                 max_speed,
+                seed,
                 turn_std,
                 speed_std,
-                ..
             } => {
                 positive(&field("max_speed"), *max_speed)?;
+                if *seed > MAX_SEED {
+                    return Err(WorldError::Motion {
+                        obstacle: name.to_owned(),
+                        reason: format!(
+                            "{} = {seed} is above {MAX_SEED} (2^63 − 1), the largest integer a \
+                             TOML scenario holds",
+                            field("seed")
+                        ),
+                    });
+                }
                 non_negative(&field("turn_std"), *turn_std)?;
                 if let Some(s) = speed_std {
                     non_negative(&field("speed_std"), *s)?;

@@ -2,13 +2,12 @@
 //! analytic contact time and mirror reflection of a disc off a wall and off another disc, the
 //! perimeter / speed period of a waypoint loop, the speed bound of a random walk, the analytic
 //! range of a ray to a moving disc, the determinism of a restored snapshot (the same state
-//! stepped the same way gives the same bits) and the passive / active contact rule.
+//! stepped the same way gives the same bits); the contact rules are in `encounters.rs`.
 mod common;
 
 use rapier_world::motion::reflect;
 use rapier_world::{
-    Arena, Motion, Obstacle, ObstacleRef, SensorParams, World, WorldDescription, WorldError,
-    WorldEvent,
+    Arena, Motion, Obstacle, SensorParams, World, WorldDescription, WorldError, WorldEvent,
 };
 
 const DT: f64 = 1e-3;
@@ -445,62 +444,6 @@ fn the_clearance_follows_a_mover_that_comes_from_afar() {
 }
 
 #[test]
-fn a_mover_driving_into_a_robot_at_rest_is_a_passive_contact() {
-    // A disc at 2 m coming at 0.5 m/s touches the chassis (0.42 m) at (2 − 0.72) / 0.5 = 2.56 s.
-    let mut w = world(
-        None,
-        vec![Obstacle::circle([2.0, 0.0], 0.3).moving(Motion::constant_velocity([-0.5, 0.0]))],
-    );
-    let mut events = Vec::new();
-    for _ in 0..3000 {
-        w.step(0.0, 0.0, DT).unwrap();
-        events.extend(w.drain_events());
-    }
-    match &events[..] {
-        [
-            WorldEvent::CollisionStarted {
-                obstacle,
-                passive,
-                time,
-                ..
-            },
-            ..,
-        ] => {
-            assert_eq!(*obstacle, ObstacleRef::Obstacle(0));
-            assert!(*passive, "the robot stood still");
-            assert!((time - 2.56).abs() < 2e-3, "contact at {time}");
-        }
-        other => panic!("expected a collision start, got {other:?}"),
-    }
-    assert_eq!(w.passive_collisions(), 1);
-    // The mover pushes the robot (a kinematic body does not yield).
-    assert!(w.pose().x < -0.1, "{:?}", w.pose());
-}
-
-#[test]
-fn a_robot_driving_into_a_standing_mover_is_an_active_contact() {
-    let mut w = world(
-        None,
-        vec![Obstacle::circle([2.0, 0.0], 0.3).moving(Motion::constant_velocity([-0.5, 0.0]))],
-    );
-    w.set_obstacle_motion(false);
-    assert!(!w.obstacle_motion());
-    let mut events = Vec::new();
-    for _ in 0..6000 {
-        w.step(3.0, 3.0, DT).unwrap();
-        events.extend(w.drain_events());
-    }
-    // Motion off: it stood where it started.
-    let (p, v) = mover(&w, 0);
-    assert_eq!((p, v), ([2.0, 0.0], [0.0, 0.0]));
-    match &events[..] {
-        [WorldEvent::CollisionStarted { passive, .. }, ..] => assert!(!passive),
-        other => panic!("expected a collision start, got {other:?}"),
-    }
-    assert_eq!(w.passive_collisions(), 0);
-}
-
-#[test]
 fn motion_off_keeps_the_movers_at_rest_and_on_again_continues() {
     let v = [0.3, 0.0];
     let mut w = world(
@@ -617,6 +560,8 @@ fn bad_motions_are_refused_naming_the_obstacle_and_the_key() {
             },
             "motion.speed_std",
         ),
+        // A TOML integer is a signed 64-bit one: 2^63 could not be read back from a scenario.
+        (Motion::random_walk(1.0, 1 << 63), "motion.seed"),
         // 2.9 + 0.2 reaches past the arena's x_max = 3.
         (Motion::waypoints(vec![[2.9, 0.0]], 1.0), "motion.points[0]"),
     ] {

@@ -180,3 +180,21 @@ fn a_dynamic_world_runs_on_noisy_sensors() {
     assert!(r.passive_collisions.is_some(), "{r:?}");
     assert_eq!(r.success, r.reached && r.robot_collisions() == 0, "{r:?}");
 }
+
+/// Every world of the tier is written as a scenario that reads back equal: a random walk's
+/// seed is drawn below 2^63 (a TOML integer is a signed 64-bit one, so a larger seed would be
+/// written and then refused on reading; seed 0 drew four such worlds of 35 for the disc).
+#[test]
+fn every_dynamic_world_reads_back_from_its_scenario_file() {
+    let template = navbench::template_for(&NavbenchRequest::default()).unwrap();
+    for class in [RobotClass::Disc, RobotClass::Box] {
+        for i in 0..35 {
+            let world = generate::generate(class, Tier::Dynamic, i, 0).unwrap();
+            let s = navbench::scenario_for(&world, MapSource::Sensed, &template).unwrap();
+            let text = s.to_toml().unwrap();
+            let back = fopid_robot::scenario::Scenario::from_toml(&text, &world.id)
+                .unwrap_or_else(|e| panic!("{}: {e}", world.id));
+            assert_eq!(back, s, "{}", world.id);
+        }
+    }
+}

@@ -235,6 +235,7 @@ impl World {
                 touching: false,
                 peak_force: 0.0,
                 moving: motion.is_some(),
+                passive_now: false,
             });
         }
 
@@ -299,6 +300,7 @@ impl World {
             motion_enabled: true,
             passive_collisions: 0,
             start_speed: 0.0,
+            passive_ended: None,
         };
         world.update_clearance_and_events(1.0);
         world.scan();

@@ -6,7 +6,7 @@
 use rapier2d_f64::parry;
 use rapier2d_f64::prelude::*;
 
-use super::{Contact, PASSIVE_SPEED, TOUCH_TOLERANCE, World, WorldEvent};
+use super::{Contact, ENCOUNTER_GAP, PASSIVE_SPEED, TOUCH_TOLERANCE, World, WorldEvent};
 
 /// Margin of the near-target set, m: the targets within the current clearance plus this margin
 /// of the chassis are gathered from the broad phase's BVH, and the set serves every step until
@@ -95,6 +95,12 @@ impl World {
         visit.extend_from_slice(&self.touching);
         visit.sort_unstable();
         visit.dedup();
+        // A passive contact lasts, or ended within ENCOUNTER_GAP (never without movers).
+        let in_encounter = !self.movers.is_empty()
+            && (self.touching.iter().any(|&i| self.targets[i].passive_now)
+                || self
+                    .passive_ended
+                    .is_some_and(|ended| self.time - ended <= ENCOUNTER_GAP));
         self.touching.clear();
         for &i in &visit {
             let force = forces
@@ -116,7 +122,10 @@ impl World {
                 self.touching.push(i);
             }
             if touching && !target.touching {
-                let passive = target.moving && self.start_speed < PASSIVE_SPEED;
+                // Passive: a mover touched the robot standing still, or the contact belongs
+                // to a passive encounter (the mover's push, ENCOUNTER_GAP).
+                let passive = (target.moving && self.start_speed < PASSIVE_SPEED) || in_encounter;
+                target.passive_now = passive;
                 self.passive_collisions += u64::from(passive);
                 self.events.push(WorldEvent::CollisionStarted {
                     time: self.time,
@@ -126,6 +135,9 @@ impl World {
                     passive,
                 });
             } else if !touching && target.touching {
+                if target.passive_now {
+                    self.passive_ended = Some(self.time);
+                }
                 self.events.push(WorldEvent::CollisionStopped {
                     time: self.time,
                     obstacle: target.obstacle,

@@ -32,9 +32,18 @@ pub use sensors::SCAN_TOLERANCE;
 pub const TOUCH_TOLERANCE: f64 = 1e-3;
 
 /// A contact with a moving obstacle is passive ([`crate::WorldEvent::CollisionStarted`]) when
-/// the chassis' fastest point moved slower than this at the start of the step in which the
-/// contact began, m/s: |v| + |ω|·R with R the chassis' bounding radius.
+/// the chassis' footprint moved slower than this at the start of the step in which the
+/// contact began, m/s: |v| + |ω|·R for a box (R its circumscribed radius), |v| for a disc
+/// (turning in place does not move a disc's footprint).
 pub const PASSIVE_SPEED: f64 = 0.01;
+
+/// A contact that begins while a passive one lasts, or within this time of its end, belongs
+/// to that passive encounter and is passive too, s: a mover that drove into a standing robot
+/// pushes it on, and the push alone parts and rejoins the two (the robot, shoved to the
+/// mover's speed, brakes on its wheels and the mover catches up, every few tenths of a
+/// second) or shoves the robot into a wall or another obstacle, each a new collision start
+/// while the robot is moving.
+pub const ENCOUNTER_GAP: f64 = 1.0;
 
 /// What the chassis can collide with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -59,8 +68,8 @@ pub enum WorldEvent {
         /// Contact force at that step, N.
         force: f64,
         /// A passive contact: the obstacle is a moving one and the robot stood still when the
-        /// contact began (its fastest point slower than [`PASSIVE_SPEED`] at the start of the
-        /// step).
+        /// contact began (its footprint slower than [`PASSIVE_SPEED`] at the start of the
+        /// step), or the contact belongs to a passive encounter ([`ENCOUNTER_GAP`]).
         #[serde(default)]
         passive: bool,
     },
@@ -96,6 +105,9 @@ struct Target {
     /// A moving obstacle.
     #[serde(default)]
     moving: bool,
+    /// Whether the current contact with it is passive.
+    #[serde(default)]
+    passive_now: bool,
 }
 
 /// A top-down world with one differential-drive robot (see the crate docs for the model).
@@ -166,10 +178,13 @@ pub struct World {
     /// Collision starts with a mover while the robot stood still.
     #[serde(default)]
     passive_collisions: u64,
-    /// The chassis' fastest point speed at the start of the last step, m/s (kept only with
-    /// movers: the passive-contact rule).
+    /// The chassis' footprint speed at the start of the last step, m/s (kept only with
+    /// movers: the passive-contact rule, [`PASSIVE_SPEED`]).
     #[serde(default)]
     start_speed: f64,
+    /// When the last passive contact ended, s ([`ENCOUNTER_GAP`]).
+    #[serde(default)]
+    passive_ended: Option<f64>,
 }
 
 fn motion_default() -> bool {
@@ -242,6 +257,7 @@ impl Clone for World {
             motion_enabled: self.motion_enabled,
             passive_collisions: self.passive_collisions,
             start_speed: self.start_speed,
+            passive_ended: self.passive_ended,
         }
     }
 }
@@ -289,8 +305,12 @@ impl World {
         let vel = body.linvel();
         let omega = body.angvel();
         if !self.movers.is_empty() {
-            self.start_speed =
-                vel.length() + omega.abs() * self.chassis_description.bounding_radius();
+            // A disc turning in place covers the same ground: only a box's turn moves it.
+            let spin = match self.chassis_description {
+                Chassis::Disc { .. } => 0.0,
+                Chassis::Box { .. } => omega.abs() * self.chassis_description.bounding_radius(),
+            };
+            self.start_speed = vel.length() + spin;
         }
         let lateral_axis = Vector::new(-rot.im, rot.re);
         let heading = Vector::new(rot.re, rot.im);

@@ -32,9 +32,12 @@
 //! must not come within the same veto distance of its disc at t (its radius grown by
 //! [`PREDICTION_SLACK`] per second predicted, for the velocity's error), wherever the two are
 //! closer than now. A mover that would come that close to the robot standing still is one
-//! that drives into it: no motion avoids it for sure, so then a motion is vetoed only if it
-//! comes closer to the mover than standing does (a yield that keeps farther is its best
-//! effort). Without a confirmed mover the check is the static one, step for step.
+//! that drives into it: a motion that keeps farther from it than standing does still passes
+//! if it does not touch the predicted disc at all (the way out of a mover's lane); every other
+//! one is vetoed, and the robot stands, its heading held. A robot that cannot get out of the
+//! way meets the mover at rest, where the contact is the mover's (a passive contact,
+//! `rapier_world::PASSIVE_SPEED`): a motion that only softens the blow would still be hit,
+//! and hit moving. Without a confirmed mover the check is the static one, step for step.
 //!
 //! # What the robot does on a veto
 //! It keeps turning but stops driving, if the turn alone is admissible; else it stands, its
@@ -279,12 +282,13 @@ impl Navigator {
     }
 
     /// Whether a mover vetoes the motion (v, ω): its predicted disc comes within the veto
-    /// distance of the swept footprint, and closer than it comes to the robot standing (when
-    /// even standing cannot keep clear, the motions that keep farther are its best effort).
+    /// distance of the swept footprint. When even standing cannot keep clear of it, a motion
+    /// that keeps farther than standing passes only if it does not touch the predicted disc
+    /// at all; else the robot stands (see the module docs).
     fn mover_vetoes(&self, o: &PlantOutputs, v: f64, omega: f64) -> bool {
-        let grow = VETO_SHARE * self.safety.safety_margin;
         let worst = self.mover_gap(o, v, omega);
-        worst < grow && worst < self.mover_gap(o, 0.0, o.omega)
+        worst < VETO_SHARE * self.safety.safety_margin
+            && (worst <= 0.0 || worst < self.mover_gap(o, 0.0, o.omega))
     }
 
     /// Whether the static check, or with `movers` a mover, vetoes the motion (v, ω).

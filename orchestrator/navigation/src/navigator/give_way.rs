@@ -14,9 +14,11 @@
 //! # Yielding
 //! A robot that stands (waiting, turning, recovering, at its goal) while a mover is predicted
 //! to come within that distance of it in [`YIELD_HORIZON`] backs off straight on its heading
-//! at the back-off speed, if the check behind it is clear and backing keeps it farther from
-//! the mover than standing does. A mover faster than the back-off still reaches it: standing
-//! cannot avoid a mover that drives into the robot, and yielding is best effort.
+//! (or on) at the back-off speed, if the check behind it is clear and the yield keeps it
+//! clear of the mover over that horizon: farther than its circumscribed radius from the
+//! mover's predicted disc. A yield that would only soften the blow (a mover faster than the
+//! back-off) is not taken: the robot meets the mover at rest, where the contact is the
+//! mover's (passive), not moving.
 //!
 //! # Replanning around a mover
 //! A wait longer than [`WAIT_TIMEOUT`], or a mover that neither going on nor standing keeps
@@ -210,7 +212,7 @@ impl Navigator {
     }
 
     /// A standing command, or a back-off when a mover comes at the robot and backing keeps
-    /// farther from it (see the module docs).
+    /// clear of it (see the module docs).
     fn yield_to_movers(&mut self, stand: Command, o: &PlantOutputs) -> Command {
         let (now, clearance) = (self.now, self.mover_clearance());
         if self.avoiding_movers(now) {
@@ -236,7 +238,9 @@ impl Navigator {
         } else {
             BACKOFF_SPEED
         };
-        if back.max(on) <= standing {
+        // A yield that does not keep clear of the mover is not taken (see the module docs).
+        let clear = self.footprint.bounding_radius();
+        if back.max(on) <= standing || back.max(on) <= clear {
             return stand;
         }
         self.stopping = true;

@@ -180,6 +180,20 @@ impl Navigator {
     }
 }
 
+impl Navigator {
+    /// Clear every weakly believed occupied cell of the sensed map (below three hits, as
+    /// [`Navigator::clear_weak_cells`]), wherever it lies: the trail a mover leaves before it
+    /// is told apart from static structure, or after it is lost.
+    pub(super) fn clear_weak_cells_everywhere(&mut self) {
+        if let Map::Sensed(grid, occupancy) = &mut self.map {
+            let weak = 3.0 * grid.model().l_occ;
+            grid.clear_occupied_within([0.0, 0.0], f64::INFINITY, weak);
+            *occupancy = grid.occupancy();
+            self.occupied = occupied_indices(occupancy);
+        }
+    }
+}
+
 /// Integrate a scan with the movers kept out: the cells a new mover had marked go back to
 /// what they were believed before it, and a ray that ends on a mover frees the cells up to a
 /// cell before it without marking its end (it says nothing of what lies behind the mover).

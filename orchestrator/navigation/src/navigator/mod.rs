@@ -54,7 +54,9 @@
 //!    reason). Any later failed plan (and every one on a sensed map) first triggers a recovery
 //!    (which clears stale cells); if the plan still fails, a plan from a pose of the robot's
 //!    trail is tried ([`retrace`]: back the way it came, then on); only when no pose it has
-//!    been at has a path is the goal reported unreachable. A start in collision (the robot
+//!    been at has a path is the goal reported unreachable; in a world where a mover has been
+//!    seen, only after the weak cells of the whole map (a mover's trail) have been forgotten
+//!    and the goal looked at again, up to three times. A start in collision (the robot
 //!    too close to an obstacle) is not a proof: it triggers recoveries, and only a robot
 //!    still stuck after 3, with no way back along its trail, is reported.
 //! 8. **Admissibility.** Every command passes [`admissible`]'s check before it leaves.
@@ -99,6 +101,9 @@ const BACKOFF_SPEED: f64 = 0.12;
 const TICK: f64 = 0.05;
 /// Recoveries in a row from a start in collision before the robot is reported stuck.
 const MAX_STUCK_RECOVERIES: u32 = 3;
+/// In a world where a mover has been seen, how many more times a goal found unreachable is
+/// looked at again, the weak cells of the whole map forgotten, before it is reported.
+const MOVER_VERIFICATIONS: u32 = 3;
 /// How far from the robot a free start state is searched when its cell is blocked, m.
 const START_SEARCH: f64 = 0.5;
 /// How long a turn in place may make no progress while the safety check refuses it before a
@@ -141,6 +146,8 @@ pub struct Navigator {
     best_time: f64,
     recovery: Option<Recovery>,
     verifying_unreachable: bool,
+    /// Verifications of an unreachable goal after the movers' trails were forgotten.
+    mover_verifications: u32,
     stuck: u32,
     turning_in_place: bool,
     /// Since when the turn in place the path or the waypoint asks for has made no progress
@@ -305,6 +312,7 @@ impl Navigator {
             best_time: 0.0,
             recovery: None,
             verifying_unreachable: false,
+            mover_verifications: 0,
             stuck: 0,
             turning_in_place: false,
             turn_refused_since: None,

@@ -1,7 +1,9 @@
 //! The navigator's planning: a footprint-aware plan from the robot to the waypoint on the
 //! current map (from a nearby free start when the robot's own cell is blocked), what a failed
 //! plan means (a recovery, or a goal reported unreachable), and the record of the plans.
-use super::{ActivePath, MAX_STUCK_RECOVERIES, Navigator, START_SEARCH, distance};
+use super::{
+    ActivePath, MAX_STUCK_RECOVERIES, MOVER_VERIFICATIONS, Navigator, START_SEARCH, distance,
+};
 use crate::grid::{GridGeometry, OccupancyGrid};
 use crate::planner::{BoxPlanner, DiscPlanner, PlanError, PlannedPath, Planner};
 use crate::signals::PlantOutputs;
@@ -56,6 +58,16 @@ impl Navigator {
                     if let Some(path) = self.retrace_plan(o, target) {
                         return self.adopt(time, "retrace", path, &grid);
                     }
+                    if self.mover_verifications < MOVER_VERIFICATIONS
+                        && self.tracker.movers_seen() > 0
+                    {
+                        // Movers leave a trail of weak cells anywhere they passed: forget
+                        // them in the whole map, look again and plan again.
+                        self.mover_verifications += 1;
+                        self.clear_weak_cells_everywhere();
+                        self.start_recovery(time, o);
+                        return;
+                    }
                     self.unreachable = Some(format!(
                         "the map so far leaves no path from anywhere the robot has been: {why}"
                     ));
@@ -79,6 +91,7 @@ impl Navigator {
         grid: &OccupancyGrid,
     ) {
         self.verifying_unreachable = false;
+        self.mover_verifications = 0;
         self.stuck = 0;
         self.record_plan(time, reason, &path.points, path.length);
         let limit = self.spec.turn_in_place_deg.to_radians();

@@ -153,7 +153,7 @@ fn mover(
                 Motion::constant_velocity([speed * a.cos(), speed * a.sin()])
             }
             1 => Motion::waypoints(vec![far.expect("a waypoints mover has a far end")], speed),
-            _ => Motion::random_walk(speed, rng.random()),
+            _ => Motion::random_walk(speed, rng.random::<u64>() & rapier_world::motion::MAX_SEED),
         };
         let o = Obstacle::circle(center, radius)
             .named(&format!("mover_{k}"))

@@ -597,9 +597,11 @@ pub fn markdown(report: &NavbenchReport) -> String {
         passive = if contacts.movers {
             format!(
                 " A contact is **passive** when a mover touched the robot while it stood \
-                 still (its fastest chassis point slower than {} m/s); it does not fail a run. \
-                 Robot-caused collisions are all the others, and any fails the run.",
-                rapier_world::PASSIVE_SPEED
+                 still (its footprint slower than {} m/s), or began within {} s of such a \
+                 contact (the mover's push); it does not fail a run. Robot-caused collisions \
+                 are all the others, and any fails the run.",
+                rapier_world::PASSIVE_SPEED,
+                rapier_world::ENCOUNTER_GAP
             )
         } else {
             String::new()
