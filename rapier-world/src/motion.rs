@@ -110,6 +110,22 @@ impl Motion {
         }
     }
 
+    /// A random walk's seed must be a TOML integer (at most [`MAX_SEED`]), so that the world
+    /// can be written as a scenario and read back.
+    fn check_seed(&self, name: &str, field: &dyn Fn(&str) -> String) -> Result<(), WorldError> {
+        match self {
+            Motion::RandomWalk { seed, .. } if *seed > MAX_SEED => Err(WorldError::Motion {
+                obstacle: name.to_owned(),
+                reason: format!(
+                    "{} = {seed} is above {MAX_SEED} (2^63 − 1), the largest integer a TOML \
+                     scenario holds",
+                    field("seed")
+                ),
+            }),
+            _ => Ok(()),
+        }
+    }
+
     /// Check every number of the motion of an obstacle starting at `start` (its centre);
     /// `field("speed")` names a key in errors (`obstacles[2] (cart).motion.speed`), `name`
     /// the obstacle.
@@ -155,21 +171,12 @@ impl Motion {
             }
             Motion::RandomWalk {
                 max_speed,
-                seed,
                 turn_std,
                 speed_std,
+                ..
             } => {
                 positive(&field("max_speed"), *max_speed)?;
-                if *seed > MAX_SEED {
-                    return Err(WorldError::Motion {
-                        obstacle: name.to_owned(),
-                        reason: format!(
-                            "{} = {seed} is above {MAX_SEED} (2^63 − 1), the largest integer a \
-                             TOML scenario holds",
-                            field("seed")
-                        ),
-                    });
-                }
+                self.check_seed(name, field)?;
                 non_negative(&field("turn_std"), *turn_std)?;
                 if let Some(s) = speed_std {
                     non_negative(&field("speed_std"), *s)?;

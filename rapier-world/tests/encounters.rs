@@ -6,26 +6,14 @@ use rapier_world::{
     WorldDescription, WorldEvent,
 };
 
+mod common;
+use common::mover;
+
 const DT: f64 = 1e-3;
 
 /// A world of the paper's robot at the origin facing +x, no arena, no sensors.
 fn world(obstacles: Vec<Obstacle>) -> World {
-    World::new(&WorldDescription {
-        arena: None,
-        obstacles,
-        sensors: SensorParams {
-            count: 0,
-            ..SensorParams::default()
-        },
-        ..WorldDescription::default()
-    })
-    .unwrap()
-}
-
-/// The mover of `world` at position `k` of [`World::moving_obstacles`]: centre and velocity.
-fn mover(w: &World, k: usize) -> ([f64; 2], [f64; 2]) {
-    let (_, pose, v) = w.moving_obstacles().nth(k).unwrap();
-    ([pose.x, pose.y], v)
+    common::world(None, obstacles)
 }
 
 #[test]

@@ -4,6 +4,7 @@
 //! range of a ray to a moving disc, the determinism of a restored snapshot (the same state
 //! stepped the same way gives the same bits); the contact rules are in `encounters.rs`.
 mod common;
+use common::{mover, world};
 
 use rapier_world::motion::reflect;
 use rapier_world::{
@@ -14,26 +15,6 @@ const DT: f64 = 1e-3;
 
 fn arena(half: f64) -> Arena {
     Arena::square(half)
-}
-
-/// A world with `obstacles`, the robot at rest at the origin (disc chassis 0.42 m), no rays.
-fn world(arena: Option<Arena>, obstacles: Vec<Obstacle>) -> World {
-    World::new(&WorldDescription {
-        arena,
-        obstacles,
-        sensors: SensorParams {
-            count: 0,
-            ..SensorParams::default()
-        },
-        ..WorldDescription::default()
-    })
-    .unwrap()
-}
-
-/// The mover of `world` at position `k` of [`World::moving_obstacles`]: centre and velocity.
-fn mover(w: &World, k: usize) -> ([f64; 2], [f64; 2]) {
-    let (_, pose, v) = w.moving_obstacles().nth(k).unwrap();
-    ([pose.x, pose.y], v)
 }
 
 fn norm(v: [f64; 2]) -> f64 {

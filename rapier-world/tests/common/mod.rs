@@ -89,3 +89,24 @@ pub fn assert_copies_continue(
     );
     restored
 }
+
+/// A world of `arena` and `obstacles`, the robot at rest at the origin (disc chassis 0.42 m),
+/// no rays.
+pub fn world(arena: Option<Arena>, obstacles: Vec<Obstacle>) -> World {
+    World::new(&WorldDescription {
+        arena,
+        obstacles,
+        sensors: SensorParams {
+            count: 0,
+            ..SensorParams::default()
+        },
+        ..WorldDescription::default()
+    })
+    .unwrap()
+}
+
+/// The mover of `world` at position `k` of [`World::moving_obstacles`]: centre and velocity.
+pub fn mover(w: &World, k: usize) -> ([f64; 2], [f64; 2]) {
+    let (_, pose, v) = w.moving_obstacles().nth(k).unwrap();
+    ([pose.x, pose.y], v)
+}
