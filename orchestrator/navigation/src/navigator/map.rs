@@ -169,25 +169,23 @@ impl Navigator {
     /// stay: a wall face seen only at grazing angles is weak too, and forgetting it in the
     /// whole sensor range would let the next plan run through it again, round after round.
     pub(super) fn clear_weak_cells(&mut self, here: [f64; 2]) {
-        if let Map::Sensed(grid, occupancy) = &mut self.map {
-            // Below three hits' worth of evidence counts as weak (l_occ = 0.85 per hit).
-            let weak = 3.0 * grid.model().l_occ;
-            let reach = self.footprint.bounding_radius() + self.margin + WEAK_CELL_SLACK;
-            grid.clear_occupied_within(here, reach, weak);
-            *occupancy = grid.occupancy();
-            self.occupied = occupied_indices(occupancy);
-        }
+        let reach = self.footprint.bounding_radius() + self.margin + WEAK_CELL_SLACK;
+        self.clear_weak_cells_within(here, reach);
     }
-}
 
-impl Navigator {
     /// Clear every weakly believed occupied cell of the sensed map (below three hits, as
     /// [`Navigator::clear_weak_cells`]), wherever it lies: the trail a mover leaves before it
     /// is told apart from static structure, or after it is lost.
     pub(super) fn clear_weak_cells_everywhere(&mut self) {
+        self.clear_weak_cells_within([0.0, 0.0], f64::INFINITY);
+    }
+
+    /// Clear the weakly believed occupied cells of the sensed map within `reach` of `centre`.
+    fn clear_weak_cells_within(&mut self, centre: [f64; 2], reach: f64) {
         if let Map::Sensed(grid, occupancy) = &mut self.map {
+            // Below three hits' worth of evidence counts as weak (l_occ = 0.85 per hit).
             let weak = 3.0 * grid.model().l_occ;
-            grid.clear_occupied_within([0.0, 0.0], f64::INFINITY, weak);
+            grid.clear_occupied_within(centre, reach, weak);
             *occupancy = grid.occupancy();
             self.occupied = occupied_indices(occupancy);
         }
