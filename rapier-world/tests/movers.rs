@@ -580,13 +580,7 @@ fn bad_motions_are_refused_naming_the_obstacle_and_the_key() {
 
 #[test]
 fn the_motion_table_reads_from_toml_and_writes_back() {
-    let text = r#"
-        start = { x = 0.0, y = 0.0 }
-        [arena]
-        x_min = -4.0
-        y_min = -4.0
-        x_max = 4.0
-        y_max = 4.0
+    let obstacles = r#"
         [[obstacles]]
         shape = "circle"
         name = "ball"
@@ -607,7 +601,11 @@ fn the_motion_table_reads_from_toml_and_writes_back() {
         center = [0.0, -3.0]
         radius = 0.2
     "#;
-    let desc: WorldDescription = toml::from_str(text).unwrap();
+    let text = format!(
+        "start = {{ x = 0.0, y = 0.0 }}\n{}{obstacles}",
+        common::square_arena_toml(4.0)
+    );
+    let desc: WorldDescription = toml::from_str(&text).unwrap();
     assert_eq!(
         desc.obstacles[0].motion(),
         Some(&Motion::constant_velocity([0.4, 0.0]))

@@ -5,6 +5,8 @@ use rapier_world::{
     WorldError,
 };
 
+mod common;
+
 fn err(desc: &WorldDescription) -> WorldError {
     World::new(desc).expect_err("the description should be rejected")
 }
@@ -273,15 +275,12 @@ fn bad_step_inputs_are_errors_and_leave_the_world_usable() {
 
 #[test]
 fn description_from_toml_with_defaults_and_unknown_fields_rejected() {
-    let text = r#"
+    let top = r#"
         start = { x = 0.5, y = -0.5, theta = 0.25 }
         mu = 0.6
         chassis = { kind = "box", half_length = 0.3, half_width = 0.4 }
-        [arena]
-        x_min = -5.0
-        y_min = -5.0
-        x_max = 5.0
-        y_max = 5.0
+    "#;
+    let rest = r#"
         [[obstacles]]
         shape = "circle"
         name = "pillar"
@@ -301,7 +300,8 @@ fn description_from_toml_with_defaults_and_unknown_fields_rejected() {
         count = 5
         rate = 30.0
     "#;
-    let desc: WorldDescription = toml::from_str(text).unwrap();
+    let text = format!("{top}{}{rest}", common::square_arena_toml(5.0));
+    let desc: WorldDescription = toml::from_str(&text).unwrap();
     assert_eq!(desc.obstacles.len(), 3);
     assert_eq!(desc.arena.unwrap().wall_thickness, 0.1);
     assert_eq!(desc.mu, 0.6);

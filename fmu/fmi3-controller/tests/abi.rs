@@ -305,20 +305,18 @@ fn instantiation_refusals_return_null_with_a_message() {
     }
 
     // The other interfaces: (call with name, token and environment, the interface named).
+    // Both take the same leading arguments: NULL resource path, not visible, logging on.
+    macro_rules! instantiate_other {
+        ($function:ident, $name:expr, $token:expr, $env:expr, $($callbacks:expr),+) => {
+            (api().$function)($name, $token, ptr::null(), false, true, $env, $($callbacks),+)
+        };
+    }
     type Instantiate = fn(fmi3String, fmi3String, fmi3InstanceEnvironment) -> fmi3Instance;
     let other_interfaces: [(Instantiate, &str); 2] = [
         (
             // SAFETY: valid strings, environment and logger; NULL resource path.
             |name, token, env| unsafe {
-                (api().instantiate_me)(
-                    name,
-                    token,
-                    ptr::null(),
-                    false,
-                    true,
-                    env,
-                    Some(test_logger),
-                )
+                instantiate_other!(instantiate_me, name, token, env, Some(test_logger))
             },
             "<ModelExchange>",
         ),
@@ -326,18 +324,7 @@ fn instantiation_refusals_return_null_with_a_message() {
             // SAFETY: as above, with NULL Scheduled Execution callbacks.
             |name, token, env| unsafe {
                 let logger = Some(test_logger as fmi3LogMessageCallback);
-                (api().instantiate_se)(
-                    name,
-                    token,
-                    ptr::null(),
-                    false,
-                    true,
-                    env,
-                    logger,
-                    None,
-                    None,
-                    None,
-                )
+                instantiate_other!(instantiate_se, name, token, env, logger, None, None, None)
             },
             "<ScheduledExecution>",
         ),

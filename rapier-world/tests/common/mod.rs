@@ -110,3 +110,12 @@ pub fn mover(w: &World, k: usize) -> ([f64; 2], [f64; 2]) {
     let (_, pose, v) = w.moving_obstacles().nth(k).unwrap();
     ([pose.x, pose.y], v)
 }
+
+/// The TOML `[arena]` table of the square arena from (−h, −h) to (h, h), m (a table ends the
+/// keys of the document's top level, so it follows them).
+pub fn square_arena_toml(h: f64) -> String {
+    format!(
+        "[arena]\nx_min = {:?}\ny_min = {:?}\nx_max = {h:?}\ny_max = {h:?}\n",
+        -h, -h
+    )
+}
