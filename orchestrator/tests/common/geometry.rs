@@ -24,21 +24,29 @@ pub fn point_rect_distance(p: [f64; 2], r: &Rect) -> f64 {
 }
 
 /// Brute-force disc configuration space, in index order: a cell is free when no occupied
-/// cell's square lies within `radius` of its centre.
+/// cell's square lies within `radius` of its centre. Each cell measures the occupied squares of
+/// a window of `ceil(radius / resolution) + 2` cells on each side: a square d ≥ 1 columns (or
+/// rows) away lies at least (d − ½)·resolution from the centre, so every square outside the
+/// window is more than a cell farther than `radius` and a scan of all of them would find the
+/// same verdict (the window only leaves out distances that are certainly ≥ `radius`).
 pub fn disc_free(grid: &OccupancyGrid, radius: f64) -> Vec<bool> {
     let g = *grid.geometry();
-    let occupied: Vec<Rect> = (0..g.len())
-        .filter(|&k| grid.cells()[k])
-        .map(|k| {
-            let (i, j) = g.cell(k);
-            g.cell_rect(i, j)
-        })
-        .collect();
+    let cells = grid.cells();
+    let w = (radius / g.resolution).ceil() as i64 + 2;
     (0..g.len())
         .map(|k| {
             let (i, j) = g.cell(k);
             let c = g.center(i, j);
-            occupied.iter().all(|r| point_rect_distance(c, r) >= radius)
+            let (i, j) = (i as i64, j as i64);
+            (j - w..=j + w).all(|b| {
+                (i - w..=i + w).all(|a| {
+                    if !g.contains(a, b) {
+                        return true;
+                    }
+                    let (a, b) = (a as usize, b as usize);
+                    !cells[g.index(a, b)] || point_rect_distance(c, &g.cell_rect(a, b)) >= radius
+                })
+            })
         })
         .collect()
 }
