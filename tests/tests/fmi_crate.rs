@@ -8,9 +8,10 @@
 //!
 //! The `fmi` crate runs bindgen at build time, which needs libclang. So it lives in a workspace
 //! of its own, `tests/fmi-crate` (a small program driven by a script on stdin, see its
-//! `src/main.rs`), which this test builds with `cargo build` into `target/fmi-crate`, with the
-//! `libclang.so` of PyPI's `libclang` wheel from the tests' venv (`LIBCLANG_PATH`) and the C
-//! compiler's own `stddef.h` (`BINDGEN_EXTRA_CLANG_ARGS`): no system libclang is needed.
+//! `src/main.rs`), which this test builds once with `cargo build` (dev profile, see
+//! [`build_runner`]) into `target/fmi-crate`, with the `libclang.so` of PyPI's `libclang` wheel
+//! from the tests' venv (`LIBCLANG_PATH`) and the C compiler's own `stddef.h`
+//! (`BINDGEN_EXTRA_CLANG_ARGS`): no system libclang is needed.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -78,21 +79,28 @@ fn compiler_include_dir() -> String {
     dir
 }
 
-/// Build the runner (quick when it is up to date) and return its path.
+/// Build the runner once for the whole binary (quick when it is up to date) and return its
+/// path; the three tests share it (one cargo invocation, not three queued on one lock).
+///
+/// Built with the dev profile without debug info: the runner only parses the script's numbers
+/// (`f64` parsing is exact at any optimisation level), hands them to the FMU and prints the bits
+/// it gets back, so optimising the `fmi` crate and its ~150 dependencies would only lengthen the
+/// build. The FMUs' own code is this workspace's release build in either case.
 fn build_runner() -> PathBuf {
+    static RUNNER: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    RUNNER.get_or_init(build_runner_once).clone()
+}
+
+fn build_runner_once() -> PathBuf {
     let root = fopid_tests::workspace_root();
     let target = root.join("target/fmi-crate");
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut build = Command::new(&cargo);
     build
-        .args([
-            "build",
-            "--release",
-            "--locked",
-            "--quiet",
-            "--manifest-path",
-        ])
+        .args(["build", "--locked", "--quiet", "--manifest-path"])
         .arg(root.join("tests/fmi-crate/Cargo.toml"))
+        .args(["--config", "profile.dev.debug=0"])
+        .args(["--config", "profile.dev.incremental=false"])
         .arg("--target-dir")
         .arg(&target)
         .env("LIBCLANG_PATH", libclang_dir())
@@ -108,7 +116,7 @@ fn build_runner() -> PathBuf {
         "building tests/fmi-crate",
         &format!("{cargo} must be on the PATH"),
     );
-    let runner = target.join("release/fopid-fmi-crate-runner");
+    let runner = target.join("debug/fopid-fmi-crate-runner");
     assert!(runner.is_file(), "{} was not built", runner.display());
     runner
 }
