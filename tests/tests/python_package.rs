@@ -40,8 +40,11 @@ fn fopid_cli() -> PathBuf {
 }
 
 /// Runs `command` to the end within [`TIMEOUT`], its output into `log`; panics naming `what`.
+/// Prints how long it took (cargo shows it with `--nocapture` or when the test fails).
 fn run(command: Command, what: &str, log: &std::path::Path) -> String {
+    let started = std::time::Instant::now();
     let (status, output) = fopid_tests::run_logged(command, what, log, TIMEOUT);
+    println!("{what}: {:.1} s", started.elapsed().as_secs_f64());
     match status {
         None => panic!("{what} did not finish within {TIMEOUT:?}; output above"),
         Some(s) => assert!(s.success(), "{what} failed ({s}); output above"),
@@ -104,6 +107,7 @@ fn python_package_builds_installs_and_passes_its_suite() {
             "orchestrator/python/tests",
             "-q",
             "-rA",
+            "--durations=20",
             "--basetemp",
         ])
         .arg(work.path().join("pytest-tmp"))

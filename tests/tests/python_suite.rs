@@ -44,6 +44,9 @@
 //! discretisation and discrete transfer functions for the integer case, numpy and scipy's
 //! matrix exponential with the Grünwald–Letnikov operators for the fractional one).
 //!
+//! These inputs are independent deterministic runs, prepared on one thread per core
+//! ([`run_jobs`]) while chromium is set up beside them; pytest starts when all are written.
+//!
 //! The venv is built on first use (`tests/python/setup-venv`, pinned versions); when it cannot
 //! be built this test fails, it never skips. The suite's output is printed, so cargo shows it
 //! when the test fails.
@@ -233,49 +236,54 @@ fn chromium(root: &Path) -> PathBuf {
     PathBuf::from(path.lines().last().unwrap_or_default().trim())
 }
 
-#[test]
-fn python_interop_suite_passes() {
-    let root = fopid_tests::workspace_root();
-    let python = fopid_tests::venv_python();
+/// One preparation of the suite's inputs: it writes its own directory and reads nothing another
+/// one writes, so the preparations may run in any order, at the same time.
+type Job<'a> = Box<dyn FnOnce() + Send + 'a>;
 
-    let work = tempfile::tempdir().expect("cannot create a temporary directory");
-    let fmu = fopid_tests::package_fmu(work.path())
-        .unwrap_or_else(|e| panic!("cannot package FopidController.fmu: {e}"));
-    let fmu3 = fopid_ssp::package::locate_fmi3_library()
-        .and_then(|library| fopid_ssp::package::write_fmu3(&work.path().join("fmi3"), &library))
-        .unwrap_or_else(|e| panic!("cannot package the FMI 3.0 FopidController.fmu: {e}"));
-    let robot_world = scenario_fmu(
-        FmuBinary::RobotWorld,
-        &work.path().join("robot-world"),
-        fopid_ssp::package::write_robot_world_fmu,
+/// Runs `jobs` on one thread per core (two workers take them in the order listed, so the
+/// longest go first). The simulations are deterministic and share no state, so every file they
+/// write is the same as in a run one after another; this only uses the second core while the
+/// suite is prepared. A panic in a job fails the test with its message once every job is done.
+fn run_jobs(jobs: Vec<Job<'_>>) {
+    let queue = std::sync::Mutex::new(jobs.into_iter());
+    let busy = std::sync::Mutex::new(Vec::new());
+    let workers = std::thread::available_parallelism().map_or(2, |n| n.get());
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                loop {
+                    // The guard is dropped before the job runs, so the others keep taking jobs.
+                    let job = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
+                    let Some(job) = job else { break };
+                    let started = std::time::Instant::now();
+                    job();
+                    busy.lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .push(started.elapsed());
+                }
+            });
+        }
+    });
+    let busy = busy.into_inner().unwrap_or_else(|e| e.into_inner());
+    println!(
+        "{} preparations, {:.1} s one after another, the longest {:.1} s",
+        busy.len(),
+        busy.iter().sum::<std::time::Duration>().as_secs_f64(),
+        busy.iter().max().copied().unwrap_or_default().as_secs_f64()
     );
-    let navigator = scenario_fmu(
-        FmuBinary::Navigator,
-        &work.path().join("navigator"),
-        fopid_ssp::package::write_navigator_fmu,
-    );
-    let movers = Scenario::load(&root.join(MOVERS_EXAMPLE).display().to_string())
-        .expect("the moving-obstacles example loads");
-    let robot_world_movers = fopid_ssp::package::locate_library(FmuBinary::RobotWorld)
-        .and_then(|library| {
-            fopid_ssp::package::write_robot_world_fmu(
-                &work.path().join("robot-world-movers"),
-                &library,
-                &movers,
-            )
-        })
-        .unwrap_or_else(|e| panic!("cannot package RobotWorld.fmu of {MOVERS_EXAMPLE}: {e}"));
-    let mover_runs = work.path().join("mover-runs");
-    write_native_mover_run(&movers, &mover_runs);
-    let runs = work.path().join("scenario-runs");
+}
+
+/// The paper's five scenarios through the FMU at `fmu`, every step recorded, into `runs/<name>`
+/// (`trajectory.csv`, `summary.json`, `scenario.toml`).
+fn write_paper_runs(fmu: &Path, runs: &Path) {
+    use fopid_cosim::simulation::{SimulationRequest, simulate};
     let controllers = fopid_cosim::master::Controllers::Fmu {
-        fmu: fopid_importer::Fmu::open(&fmu)
+        fmu: fopid_importer::Fmu::open(fmu)
             .unwrap_or_else(|e| panic!("cannot open {}: {e}", fmu.display())),
         logging_on: false,
     };
     for name in PAPER_SCENARIOS {
-        use fopid_cosim::simulation::{SimulationRequest, simulate};
-        let resolved = fopid_robot::scenario::Scenario::load(name)
+        let resolved = Scenario::load(name)
             .and_then(|s| s.resolve(name))
             .unwrap_or_else(|e| panic!("cannot load scenario {name}: {e}"));
         std::fs::create_dir_all(runs.join(name)).expect("cannot create the run directory");
@@ -285,46 +293,46 @@ fn python_interop_suite_passes() {
                 controllers: &controllers,
                 controllers_label: format!("fmu:{}", fmu.display()),
                 record_every: 1,
-                format: fopid_cosim::trajectory::TrajectoryFormat::Csv,
+                format: TrajectoryFormat::Csv,
                 write_scenario: true,
             },
             &runs.join(name),
         )
         .unwrap_or_else(|e| panic!("cannot simulate scenario {name}: {e:#}"));
     }
-    // square_obstacles (the rapier world, range columns) recorded every step as CSV and as
-    // Arrow, for test_arrow.py to read the Arrow file with pyarrow and compare.
-    let arrow_runs = work.path().join("arrow-runs");
-    for format in [
-        fopid_cosim::trajectory::TrajectoryFormat::Csv,
-        fopid_cosim::trajectory::TrajectoryFormat::Arrow,
-    ] {
-        let dir = arrow_runs.join(format.file_name());
-        in_process_run("square_obstacles", &dir, 1, format, false);
-    }
-    // box_on_path (navigated, range rays, a disc chassis) simulated and exported as run.mcap,
-    // for test_mcap.py to read back with the mcap package and compare with the directory.
-    let mcap_runs = work.path().join("mcap-runs");
-    let mcap_dir = mcap_runs.join("box_on_path");
+}
+
+/// box_on_path (navigated, range rays, a disc chassis) simulated into `dir` and exported as
+/// `run.mcap`, for test_mcap.py to read back with the mcap package and compare with the
+/// directory.
+fn write_mcap_run(dir: &Path) {
     let h = Scenario::load("box_on_path")
         .expect("the built-in scenario loads")
         .communication_step;
     let every = fopid_cosim::simulation::record_every(None, h).expect("the default interval");
-    let resolved = in_process_run(
-        "box_on_path",
-        &mcap_dir,
-        every,
-        fopid_cosim::trajectory::TrajectoryFormat::Csv,
-        true,
-    );
-    fopid_cosim::mcap_export::export(&mcap_dir, &resolved.scenario)
+    let resolved = in_process_run("box_on_path", dir, every, TrajectoryFormat::Csv, true);
+    fopid_cosim::mcap_export::export(dir, &resolved.scenario)
         .unwrap_or_else(|e| panic!("cannot export box_on_path as MCAP: {e}"));
-    // Stability margins of fractional loops, for test_margins.py to recompute from the plant
-    // constants and gains with numpy and scipy: the paper's square (the built-in FOPID gains,
-    // derivative filter), circular with the paper's Table 2 gains, and the example with DC
-    // motors (inductance: the 5-state plant).
-    let margin_runs = work.path().join("margin-runs");
-    std::fs::create_dir_all(&margin_runs).expect("cannot create the margins directory");
+}
+
+/// `scenario` (a built-in name or a file) simulated into `dir` at the default recording
+/// interval with its `replay.html`, for test_replay.py.
+fn write_replay_run(scenario: &str, dir: &Path) {
+    let h = Scenario::load(scenario)
+        .expect("the scenario loads")
+        .communication_step;
+    let every = fopid_cosim::simulation::record_every(None, h).expect("the default interval");
+    let resolved = in_process_run(scenario, dir, every, TrajectoryFormat::Csv, true);
+    fopid_cosim::replay::write_replay(dir, &resolved.scenario)
+        .unwrap_or_else(|e| panic!("cannot write the replay page of {scenario}: {e}"));
+}
+
+/// Stability margins of fractional loops into `margin_runs/<label>.json`, for test_margins.py
+/// to recompute from the plant constants and gains with numpy and scipy: the paper's square
+/// (the built-in FOPID gains, derivative filter), circular with the paper's Table 2 gains, and
+/// the example with DC motors (inductance: the 5-state plant).
+fn write_margin_runs(root: &Path, margin_runs: &Path) {
+    std::fs::create_dir_all(margin_runs).expect("cannot create the margins directory");
     for (label, scenario) in [
         ("square", fopid_robot::scenario::Scenario::load("square")),
         (
@@ -382,13 +390,15 @@ fn python_interop_suite_passes() {
         )
         .expect("cannot write the margins");
     }
-    // The sampled frequency responses (`fopid_studies::loop_robustness::FrequencyPictures`:
-    // frequency_response.csv and the Bode and Nyquist pictures) of the square scenario's robot,
-    // for test_frequency_response.py to recompute with python-control and numpy: the
-    // integer case (λ = μ = 1, no derivative filter, Ts = 10 ms) and the fractional one (the
-    // built-in gains with their 20 ms derivative filter, Ts = 1 ms), both with full-memory
-    // Grünwald–Letnikov operators.
-    let frequency_runs = work.path().join("frequency-runs");
+}
+
+/// The sampled frequency responses (`fopid_studies::loop_robustness::FrequencyPictures`:
+/// frequency_response.csv and the Bode and Nyquist pictures) of the square scenario's robot
+/// into `frequency_runs/<label>`, for test_frequency_response.py to recompute with
+/// python-control and numpy: the integer case (λ = μ = 1, no derivative filter, Ts = 10 ms)
+/// and the fractional one (the built-in gains with their 20 ms derivative filter, Ts = 1 ms),
+/// both with full-memory Grünwald–Letnikov operators.
+fn write_frequency_runs(frequency_runs: &Path) {
     for (label, integer) in [("square-integer", true), ("square-fractional", false)] {
         let resolved = fopid_robot::scenario::Scenario::load("square")
             .and_then(|s| s.resolve("square"))
@@ -434,11 +444,13 @@ fn python_interop_suite_passes() {
         )
         .expect("cannot write the loops");
     }
-    // The interop loop (tests/interop/SystemStructure.ssd) through our SSP master with
-    // libcosim's coupling, for test_ssp_master.py to compare with libcosim itself.
-    let ssp_runs = work.path().join("ssp-runs");
+}
+/// The interop loop (tests/interop/SystemStructure.ssd) with `fmu` as `ssp_runs/FopidLoop.ssp`,
+/// run by our SSP master with libcosim's coupling into `FopidLoop-jacobi`, for
+/// test_ssp_master.py to compare with libcosim itself.
+fn write_fopid_loop_run(root: &Path, fmu: &Path, ssp_runs: &Path) {
     let loop_ssp = fopid_ssp::package::write_archive(
-        &ssp_runs,
+        ssp_runs,
         "FopidLoop.ssp",
         &[
             fopid_ssp::package::ArchiveEntry {
@@ -449,7 +461,7 @@ fn python_interop_suite_passes() {
             },
             fopid_ssp::package::ArchiveEntry {
                 name: "resources/FopidController.fmu".into(),
-                bytes: std::fs::read(&fmu).expect("the packaged FMU"),
+                bytes: std::fs::read(fmu).expect("the packaged FMU"),
                 mode: 0o644,
             },
         ],
@@ -463,35 +475,40 @@ fn python_interop_suite_passes() {
         &ssp_runs.join("FopidLoop-jacobi"),
     )
     .unwrap_or_else(|e| panic!("our SSP master cannot run FopidLoop.ssp: {e}"));
-    // The loops of circular and square_obstacles as FMUs alone, and our master's run of each
-    // with both couplings, for test_ssp_robot_loop.py (libcosim, fmpy.ssp).
-    for name in SSP_SCENARIOS {
-        let mut scenario = fopid_robot::scenario::Scenario::load(name).expect("built-in");
-        scenario.plant = fopid_robot::scenario::PlantKind::Rapier;
-        let resolved = scenario.resolve(name).expect("resolves");
-        let ssp = fopid_ssp::robot_loop::write_robot_loop_ssp(&ssp_runs, &resolved)
-            .unwrap_or_else(|e| panic!("cannot write {name}.ssp: {e}"));
-        for (coupling, dir) in [
-            (fopid_ssp::Coupling::GaussSeidel, "gauss-seidel"),
-            (fopid_ssp::Coupling::Jacobi, "jacobi"),
-        ] {
-            fopid_ssp::simulate_ssp(
-                &ssp,
-                coupling,
-                None,
-                resolved.steps,
-                &ssp_runs.join(format!("{name}-{dir}")),
-            )
-            .unwrap_or_else(|e| panic!("our SSP master cannot run {name}.ssp: {e}"));
-        }
-        // Jacobi on libcosim's nanosecond time base: libcosim's run exactly.
+}
+
+/// The loop of the built-in `name` on the rapier plant as FMUs alone, `ssp_runs/<name>.ssp`
+/// (written here, before any run reads it), and the three runs of it by our master that
+/// test_ssp_robot_loop.py compares with libcosim and fmpy.ssp, as jobs: both couplings
+/// (`<name>-gauss-seidel`, `<name>-jacobi`) and Jacobi on libcosim's nanosecond time base
+/// (`<name>-jacobi-ns`: libcosim's run exactly).
+fn robot_loop_jobs(name: &'static str, ssp_runs: &Path) -> Vec<Job<'static>> {
+    let mut scenario = Scenario::load(name).expect("built-in");
+    scenario.plant = fopid_robot::scenario::PlantKind::Rapier;
+    let resolved = scenario.resolve(name).expect("resolves");
+    let ssp = fopid_ssp::robot_loop::write_robot_loop_ssp(ssp_runs, &resolved)
+        .unwrap_or_else(|e| panic!("cannot write {name}.ssp: {e}"));
+    let (steps, h) = (resolved.steps, resolved.scenario.communication_step);
+    let mut jobs: Vec<Job<'static>> = Vec::new();
+    for (coupling, dir) in [
+        (fopid_ssp::Coupling::GaussSeidel, "gauss-seidel"),
+        (fopid_ssp::Coupling::Jacobi, "jacobi"),
+    ] {
+        let (ssp, out) = (ssp.clone(), ssp_runs.join(format!("{name}-{dir}")));
+        jobs.push(Box::new(move || {
+            fopid_ssp::simulate_ssp(&ssp, coupling, None, steps, &out)
+                .unwrap_or_else(|e| panic!("our SSP master cannot run {name}.ssp: {e}"));
+        }));
+    }
+    let out = ssp_runs.join(format!("{name}-jacobi-ns"));
+    jobs.push(Box::new(move || {
         let mut system = fopid_ssp::System::open(&ssp).expect("opens");
         let run = system
             .run_with(
                 fopid_ssp::Coupling::Jacobi,
                 fopid_ssp::TimeBase::Nanoseconds,
-                resolved.scenario.communication_step,
-                resolved.steps,
+                h,
+                steps,
                 0,
             )
             .unwrap_or_else(|e| panic!("{name}.ssp on nanoseconds: {e}"));
@@ -504,36 +521,109 @@ fn python_interop_suite_passes() {
             serde_json::to_string(&last).expect("json"),
             serde_json::to_string(&ise).expect("json")
         );
-        std::fs::create_dir_all(ssp_runs.join(format!("{name}-jacobi-ns"))).expect("dir");
-        std::fs::write(
-            ssp_runs.join(format!("{name}-jacobi-ns/summary.json")),
-            json,
-        )
-        .expect("write");
-    }
+        std::fs::create_dir_all(&out).expect("dir");
+        std::fs::write(out.join("summary.json"), json).expect("write");
+    }));
+    jobs
+}
+
+#[test]
+fn python_interop_suite_passes() {
+    let root = fopid_tests::workspace_root();
+    let python = fopid_tests::venv_python();
+
+    let work = tempfile::tempdir().expect("cannot create a temporary directory");
+    let fmu = fopid_tests::package_fmu(work.path())
+        .unwrap_or_else(|e| panic!("cannot package FopidController.fmu: {e}"));
+    let fmu3 = fopid_ssp::package::locate_fmi3_library()
+        .and_then(|library| fopid_ssp::package::write_fmu3(&work.path().join("fmi3"), &library))
+        .unwrap_or_else(|e| panic!("cannot package the FMI 3.0 FopidController.fmu: {e}"));
+    let robot_world = scenario_fmu(
+        FmuBinary::RobotWorld,
+        &work.path().join("robot-world"),
+        fopid_ssp::package::write_robot_world_fmu,
+    );
+    let navigator = scenario_fmu(
+        FmuBinary::Navigator,
+        &work.path().join("navigator"),
+        fopid_ssp::package::write_navigator_fmu,
+    );
+    let movers = Scenario::load(&root.join(MOVERS_EXAMPLE).display().to_string())
+        .expect("the moving-obstacles example loads");
+    let robot_world_movers = fopid_ssp::package::locate_library(FmuBinary::RobotWorld)
+        .and_then(|library| {
+            fopid_ssp::package::write_robot_world_fmu(
+                &work.path().join("robot-world-movers"),
+                &library,
+                &movers,
+            )
+        })
+        .unwrap_or_else(|e| panic!("cannot package RobotWorld.fmu of {MOVERS_EXAMPLE}: {e}"));
+    let mover_runs = work.path().join("mover-runs");
+    let runs = work.path().join("scenario-runs");
+    let arrow_runs = work.path().join("arrow-runs");
+    let mcap_runs = work.path().join("mcap-runs");
+    let margin_runs = work.path().join("margin-runs");
+    let frequency_runs = work.path().join("frequency-runs");
+    let ssp_runs = work.path().join("ssp-runs");
     let gains_runs = work.path().join("gains-runs");
-    write_gains_runs(&gains_runs);
     let replay_runs = work.path().join("replay-runs");
+    let movers_file = root.join(MOVERS_EXAMPLE).display().to_string();
+    // The SSP archives first (written here): the runs of each read it.
+    let [circular_loop, square_loop] = SSP_SCENARIOS.map(|name| robot_loop_jobs(name, &ssp_runs));
+    // square_obstacles (the rapier world, navigated, 200 s) is the longest to simulate: its
+    // runs go first, so that no long one is left for the end on one core.
+    let mut jobs: Vec<Job<'_>> = square_loop;
+    // square_obstacles (the rapier world, range columns) recorded every step as CSV and as
+    // Arrow, for test_arrow.py to read the Arrow file with pyarrow and compare.
+    for format in [TrajectoryFormat::Csv, TrajectoryFormat::Arrow] {
+        let dir = arrow_runs.join(format.file_name());
+        jobs.push(Box::new(move || {
+            in_process_run("square_obstacles", &dir, 1, format, false);
+        }));
+    }
+    // The moving-obstacles example and square_obstacles with their replay pages.
     for (name, scenario) in [
-        (
-            "moving_obstacles",
-            root.join(MOVERS_EXAMPLE).display().to_string(),
-        ),
-        ("square_obstacles", "square_obstacles".to_string()),
+        ("square_obstacles", "square_obstacles"),
+        ("moving_obstacles", movers_file.as_str()),
     ] {
         let dir = replay_runs.join(name);
-        let h = Scenario::load(&scenario)
-            .expect("the scenario loads")
-            .communication_step;
-        let every = fopid_cosim::simulation::record_every(None, h).expect("the default interval");
-        let resolved = in_process_run(&scenario, &dir, every, TrajectoryFormat::Csv, true);
-        fopid_cosim::replay::write_replay(&dir, &resolved.scenario)
-            .unwrap_or_else(|e| panic!("cannot write the replay page of {name}: {e}"));
+        jobs.push(Box::new(move || write_replay_run(scenario, &dir)));
     }
-    let chromium = chromium(&root);
+    jobs.extend(circular_loop);
+    jobs.push(Box::new(|| write_mcap_run(&mcap_runs.join("box_on_path"))));
+    jobs.push(Box::new(|| write_paper_runs(&fmu, &runs)));
+    jobs.push(Box::new(|| write_native_mover_run(&movers, &mover_runs)));
+    jobs.push(Box::new(|| write_fopid_loop_run(&root, &fmu, &ssp_runs)));
+    jobs.push(Box::new(|| write_margin_runs(&root, &margin_runs)));
+    jobs.push(Box::new(|| write_frequency_runs(&frequency_runs)));
+    jobs.push(Box::new(|| write_gains_runs(&gains_runs)));
+    let started = std::time::Instant::now();
+    // The browser's set-up (apt-get on a machine without chromium) waits on the network and
+    // dpkg, not on the cores: it runs beside the simulations.
+    let browser = std::thread::spawn({
+        let root = root.clone();
+        move || chromium(&root)
+    });
+    run_jobs(jobs);
+    let chromium = browser
+        .join()
+        .unwrap_or_else(|e| std::panic::resume_unwind(e));
+    println!(
+        "the suite's inputs prepared in {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
     let mut pytest = Command::new(&python);
     pytest
-        .args(["-m", "pytest", "tests/python", "-q", "-rA", "--basetemp"])
+        .args([
+            "-m",
+            "pytest",
+            "tests/python",
+            "-q",
+            "-rA",
+            "--durations=20",
+        ])
+        .arg("--basetemp")
         .arg(work.path().join("pytest-tmp"))
         .current_dir(&root)
         .env("FOPID_FMU", &fmu)
