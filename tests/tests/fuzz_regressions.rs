@@ -16,6 +16,9 @@
 //!   archive or the file inside it that is at fault, and nothing is written outside its
 //!   private unpack directory.
 //!
+//! The targets of the FMU models' states, the SSP reader and the gains file are replayed in
+//! `fuzz_regressions/new_surfaces.rs` through the targets' own property checks.
+//!
 //! The files are inputs the fuzzers found interesting (crashes they found, once fixed, and
 //! minimised corpus entries), so the properties stay checked without nightly or libFuzzer.
 
@@ -25,6 +28,9 @@ use fopid_fmu::controller::model::{ShellError, deserialize_state, serialize_stat
 use fopid_fmu::fmi2::state::ModelState;
 use fopid_importer::{Fmu, ImportError, ModelDescription, OpenOptions};
 use fopid_robot::scenario::Scenario;
+
+#[path = "fuzz_regressions/new_surfaces.rs"]
+mod new_surfaces;
 
 fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
     let dir = fopid_tests::workspace_root()

@@ -440,5 +440,13 @@ pub fn deserialize_state<M: Fmi2Model>(
         )));
     }
     let model = M::from_snapshot(body.model, body.state)?;
+    // A model configured by its state (a scenario's rays and movers fix its variable table)
+    // must still be the model of this FMU's modelDescription.
+    if model.guid() != guid {
+        return Err(bad(format!(
+            "the serialized state describes a model with GUID {}, not this FMU's {guid}",
+            model.guid()
+        )));
+    }
     Ok((body.state, model))
 }

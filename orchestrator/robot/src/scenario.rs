@@ -359,6 +359,13 @@ impl Scenario {
                 return Err(invalid(format!("[limits] {name} = {v} must be > 0")));
             }
         }
+        // The world's numbers before the controllers: the heading loop's default limit on the
+        // rapier plant is a share of the world's grip (crate::grip), which needs g, mu > 0.
+        if self.world.is_some() || self.plant == PlantKind::Rapier {
+            self.world_description()
+                .validate_numbers()
+                .map_err(|e| invalid(format!("[world] {e}")))?;
+        }
         self.controllers().map_err(|e| invalid(e.to_string()))?;
         if let Some(a) = &self.avoidance {
             a.validate().map_err(|e| invalid(e.to_string()))?;
@@ -407,9 +414,6 @@ impl Scenario {
             }
         }
         if self.world.is_some() || self.plant == PlantKind::Rapier {
-            let desc = self.world_description();
-            desc.validate_numbers()
-                .map_err(|e| invalid(format!("[world] {e}")))?;
             self.check_track_fits_chassis().map_err(invalid)?;
             self.check_moving_obstacles().map_err(invalid)?;
             self.check_targets_in_free_space().map_err(invalid)?;

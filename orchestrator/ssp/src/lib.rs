@@ -231,9 +231,15 @@ impl System {
     /// Unpack and load an `.ssp`: every component's FMU is opened and instantiated, its
     /// parameter bindings set (before initialisation).
     pub fn open(path: &Path) -> Result<System, SspError> {
+        Self::open_in(path, &std::env::temp_dir())
+    }
+
+    /// [`System::open`], unpacking into a new directory under `parent` (removed when the
+    /// system is dropped or the archive is refused) instead of the system's temporary one.
+    pub fn open_in(path: &Path, parent: &Path) -> Result<System, SspError> {
         let unpacked = tempfile::Builder::new()
             .prefix("fopid-ssp-")
-            .tempdir()
+            .tempdir_in(parent)
             .map_err(|e| SspError::Read {
                 path: path.to_path_buf(),
                 message: format!("cannot create a temporary directory: {e}"),

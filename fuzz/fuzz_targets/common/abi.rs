@@ -1,0 +1,447 @@
+//! The harness of the `robot_world_abi` and `navigator_abi` fuzz targets: arbitrary FMI 2.0
+//! call sequences through the 34 `fmi2*` functions the binary exports for one scenario model
+//! (`crate::fmi2`, written by `fopid_fmu::export_fmi2!` in the target, the same code as
+//! `RobotWorld.so` / `Navigator.so`), over up to three instances alive at once and
+//! interleaved.
+//!
+//! As in `fmu_abi_sequence` (the controller's), the harness respects only what FMI makes the
+//! caller responsible for (arrays as long as their length, live component pointers,
+//! NUL-terminated strings); the call order, value references (the model's own, or any
+//! number), values (NaN, Inf, huge), FMU states (real, freed, foreign, serialised and then
+//! bit-flipped or cut, arbitrary bytes) are the fuzzer's. Each instance gets one of two
+//! resource directories (`square_obstacles`, or the example `moving_obstacles.toml` with its
+//! movers), a NULL resource location or a URI that is not a directory, the right GUID or not.
+//! Two limits keep one input cheap and on this process's files: a positive step size is capped
+//! at 20 ms, and a `scenario` String parameter is a built-in name, `scenario.toml`, or fuzzed
+//! text without `/` (a file in the resources directory or the working directory, never a path
+//! elsewhere such as `/dev/zero`).
+//!
+//! Property: no crash, no sanitizer report, no hang, no panic (the shell catches a model's
+//! panic as fmi2Error, but the fuzzer's panic hook aborts on it first, so one counts), statuses
+//! in fmi2OK..fmi2Fatal, every logged string readable.
+use std::ffi::{CString, c_char, c_void};
+use std::ptr;
+use std::sync::OnceLock;
+
+use arbitrary::Arbitrary;
+use fopid_fmu::fmi2::shell::{Fmi2Model, file_uri};
+use fopid_fmu::fmi2::types::*;
+use fopid_robot::fmu_models::scenario_parameter::{SCENARIO_FILE, ScenarioModel};
+use fopid_robot::scenario::all_builtins;
+
+use crate::fmi2::*;
+
+/// The FMI logger (C-variadic): checks that every string is readable.
+unsafe extern "C" fn logger(
+    _env: fmi2ComponentEnvironment,
+    name: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    message: fmi2String,
+    _args: ...
+) {
+    assert!((fmi2OK..=fmi2Fatal).contains(&status), "logger status {status}");
+    for s in [name, category, message] {
+        if !s.is_null() {
+            // SAFETY: the FMU passes NUL-terminated strings (ASan reports any overrun).
+            let _ = unsafe { std::ffi::CStr::from_ptr(s) }.to_bytes().len();
+        }
+    }
+    assert!(!message.is_null(), "NULL log message");
+}
+
+/// A string argument.
+#[derive(Arbitrary, Debug)]
+pub enum Text {
+    Null,
+    Empty,
+    Plain,
+    Builtin(u8),
+    Other(String),
+}
+
+/// A value reference: one of the model's (index into its table) or any number.
+#[derive(Arbitrary, Debug, Clone, Copy)]
+pub enum Vr {
+    Known(u16),
+    Any(u32),
+}
+
+/// One call.
+#[derive(Arbitrary, Debug)]
+pub enum Op {
+    Instantiate { name: Text, fmu_type: i8, right_guid: bool, resource: u8, callbacks: bool, logging_on: bool },
+    Free(u8),
+    DebugLogging(u8, bool, Vec<Text>),
+    Setup(u8, bool, f64, f64, bool, f64),
+    EnterInit(u8),
+    ExitInit(u8),
+    Terminate(u8),
+    Reset(u8),
+    SetReal(u8, Vec<(Vr, f64)>),
+    SetInteger(u8, Vec<(Vr, i32)>),
+    SetBoolean(u8, Vec<(Vr, i32)>),
+    SetString(u8, Vec<(Vr, Text)>),
+    GetReal(u8, Vec<Vr>),
+    GetInteger(u8, Vec<Vr>),
+    GetBoolean(u8, Vec<Vr>),
+    GetString(u8, Vec<Vr>),
+    /// Instance, the communication point (None: the end of its last step as the harness
+    /// tracked it), h, noSetFMUStatePriorToCurrentPoint.
+    DoStep(u8, Option<f64>, f64, bool),
+    GetState(u8, bool),
+    SetState(u8, u8, bool),
+    FreeState(u8, u8),
+    Serialize(u8, u8),
+    Deserialize(u8, Vec<u8>, Option<(u8, u32, u8)>),
+    Status(u8, i8),
+    Cancel(u8),
+}
+
+/// The resource directories and what the harness needs of the model.
+struct Setup {
+    /// `file:` URIs of the resource directories, and the GUID of the model packaged there.
+    resources: Vec<(CString, String)>,
+    /// Every value reference of the model's tables.
+    vrs: Vec<u32>,
+    _dirs: Vec<tempfile::TempDir>,
+}
+
+fn setup<M: ScenarioModel>() -> &'static Setup {
+    static SETUP: OnceLock<Setup> = OnceLock::new();
+    SETUP.get_or_init(|| {
+        let square = all_builtins().find(|b| b.name == "square_obstacles").expect("built-in").toml;
+        let moving = include_str!("../../../orchestrator/scenarios/examples/moving_obstacles.toml");
+        let mut resources = Vec::new();
+        let mut dirs = Vec::new();
+        let mut vrs = Vec::new();
+        for text in [square, moving] {
+            let dir = tempfile::tempdir().expect("tempdir");
+            std::fs::write(dir.path().join(SCENARIO_FILE), text).expect("scenario");
+            let uri = file_uri(dir.path().as_os_str().as_encoded_bytes());
+            let model = M::instantiate(Some(&uri)).expect("the packaged scenario loads");
+            vrs.extend(model.variables().iter().map(|v| v.value_reference));
+            resources.push((CString::new(uri).expect("no NUL"), model.guid()));
+            dirs.push(dir);
+        }
+        vrs.sort_unstable();
+        vrs.dedup();
+        Setup { resources, vrs, _dirs: dirs }
+    })
+}
+
+struct Harness {
+    setup: &'static Setup,
+    /// Live instances and the end of their last step as far as the harness knows.
+    instances: Vec<(fmi2Component, f64)>,
+    states: Vec<(usize, fmi2FMUstate)>,
+    serialized: Vec<Vec<u8>>,
+    strings: Vec<CString>,
+    callbacks: fmi2CallbackFunctions,
+    /// Every callbacks struct handed to fmi2Instantiate, alive until the harness ends.
+    given: Vec<Box<fmi2CallbackFunctions>>,
+}
+
+impl Harness {
+    fn text(&mut self, t: &Text) -> fmi2String {
+        let s = match t {
+            Text::Null => return ptr::null(),
+            Text::Empty => String::new(),
+            Text::Plain => SCENARIO_FILE.to_string(),
+            Text::Builtin(i) => {
+                let names: Vec<_> = all_builtins().map(|b| b.name).collect();
+                names[usize::from(*i) % names.len()].to_string()
+            }
+            Text::Other(s) => s.replace(['\0', '/'], ""),
+        };
+        let c = CString::new(s).expect("NUL bytes removed");
+        let p = c.as_ptr();
+        self.strings.push(c);
+        p
+    }
+
+    fn vrs(&self, list: &[Vr]) -> Vec<u32> {
+        list.iter()
+            .take(64)
+            .map(|v| match *v {
+                Vr::Known(i) => self.setup.vrs[usize::from(i) % self.setup.vrs.len()],
+                Vr::Any(n) => n,
+            })
+            .collect()
+    }
+
+    fn pick(&self, i: u8) -> fmi2Component {
+        if self.instances.is_empty() {
+            ptr::null_mut()
+        } else {
+            self.instances[usize::from(i) % self.instances.len()].0
+        }
+    }
+
+    fn time_of(&mut self, c: fmi2Component) -> Option<&mut f64> {
+        self.instances.iter_mut().find(|(x, _)| *x == c).map(|(_, t)| t)
+    }
+
+    fn check(&self, status: fmi2Status) {
+        assert!((fmi2OK..=fmi2Fatal).contains(&status), "status {status}");
+    }
+
+    fn op(&mut self, op: &Op) {
+        // SAFETY (all calls below): every component is NULL or live (freed ones are removed
+        // from `instances`), every array holds as many elements as its length argument, every
+        // string is NUL-terminated and outlives the call (kept in `strings`).
+        let status = unsafe {
+            match op {
+                Op::Instantiate { name, fmu_type, right_guid, resource, callbacks, logging_on } => {
+                    if self.instances.len() >= 3 {
+                        return;
+                    }
+                    let n = self.text(name);
+                    let k = usize::from(*resource) % (self.setup.resources.len() + 2);
+                    let (r, guid) = match self.setup.resources.get(k) {
+                        Some((uri, guid)) => (uri.as_ptr(), guid.clone()),
+                        None if k == self.setup.resources.len() => (ptr::null(), String::new()),
+                        None => (self.text(&Text::Other("file:nowhere".into())), String::new()),
+                    };
+                    let g = if *right_guid { guid } else { "{wrong}".to_string() };
+                    let g = self.text(&Text::Other(g));
+                    let mut cb = Box::new(self.callbacks);
+                    cb.componentEnvironment = k as *mut c_void;
+                    let cbp: *const fmi2CallbackFunctions = if *callbacks { &*cb } else { ptr::null() };
+                    self.given.push(cb);
+                    let c = fmi2Instantiate(n, *fmu_type as fmi2Type, g, r, cbp, fmi2False, *logging_on as fmi2Boolean);
+                    if !c.is_null() {
+                        self.instances.push((c, 0.0));
+                    }
+                    fmi2OK
+                }
+                Op::Free(i) => {
+                    if self.instances.is_empty() {
+                        fmi2FreeInstance(ptr::null_mut());
+                    } else {
+                        let k = usize::from(*i) % self.instances.len();
+                        let (c, _) = self.instances.swap_remove(k);
+                        self.states.retain(|(owner, _)| *owner != c as usize);
+                        fmi2FreeInstance(c);
+                    }
+                    fmi2OK
+                }
+                Op::DebugLogging(i, on, cats) => {
+                    let ptrs: Vec<fmi2String> = cats.iter().take(4).map(|t| self.text(t)).collect();
+                    fmi2SetDebugLogging(self.pick(*i), *on as fmi2Boolean, ptrs.len(), ptrs.as_ptr())
+                }
+                Op::Setup(i, tol_def, tol, start, stop_def, stop) => {
+                    let c = self.pick(*i);
+                    let s = fmi2SetupExperiment(c, *tol_def as fmi2Boolean, *tol, *start, *stop_def as fmi2Boolean, *stop);
+                    if s == fmi2OK {
+                        if let Some(t) = self.time_of(c) {
+                            *t = *start;
+                        }
+                    }
+                    s
+                }
+                Op::EnterInit(i) => fmi2EnterInitializationMode(self.pick(*i)),
+                Op::ExitInit(i) => fmi2ExitInitializationMode(self.pick(*i)),
+                Op::Terminate(i) => fmi2Terminate(self.pick(*i)),
+                Op::Reset(i) => {
+                    let c = self.pick(*i);
+                    let s = fmi2Reset(c);
+                    if let Some(t) = self.time_of(c) {
+                        *t = 0.0;
+                    }
+                    s
+                }
+                Op::SetReal(i, pairs) => {
+                    let vr = self.vrs(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
+                    let v: Vec<f64> = pairs.iter().take(vr.len()).map(|p| p.1).collect();
+                    fmi2SetReal(self.pick(*i), vr.as_ptr(), vr.len(), v.as_ptr())
+                }
+                Op::SetInteger(i, pairs) => {
+                    let vr = self.vrs(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
+                    let v: Vec<i32> = pairs.iter().take(vr.len()).map(|p| p.1).collect();
+                    fmi2SetInteger(self.pick(*i), vr.as_ptr(), vr.len(), v.as_ptr())
+                }
+                Op::SetBoolean(i, pairs) => {
+                    let vr = self.vrs(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
+                    let v: Vec<i32> = pairs.iter().take(vr.len()).map(|p| p.1).collect();
+                    fmi2SetBoolean(self.pick(*i), vr.as_ptr(), vr.len(), v.as_ptr())
+                }
+                Op::SetString(i, pairs) => {
+                    let vr = self.vrs(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
+                    let v: Vec<fmi2String> = pairs.iter().take(vr.len()).map(|p| self.text(&p.1)).collect();
+                    fmi2SetString(self.pick(*i), vr.as_ptr(), vr.len(), v.as_ptr())
+                }
+                Op::GetReal(i, list) => {
+                    let vr = self.vrs(list);
+                    let mut v = vec![0.0; vr.len()];
+                    fmi2GetReal(self.pick(*i), vr.as_ptr(), vr.len(), v.as_mut_ptr())
+                }
+                Op::GetInteger(i, list) => {
+                    let vr = self.vrs(list);
+                    let mut v = vec![0; vr.len()];
+                    fmi2GetInteger(self.pick(*i), vr.as_ptr(), vr.len(), v.as_mut_ptr())
+                }
+                Op::GetBoolean(i, list) => {
+                    let vr = self.vrs(list);
+                    let mut v = vec![0; vr.len()];
+                    fmi2GetBoolean(self.pick(*i), vr.as_ptr(), vr.len(), v.as_mut_ptr())
+                }
+                Op::GetString(i, list) => {
+                    let vr = self.vrs(list);
+                    let mut v: Vec<fmi2String> = vec![ptr::null(); vr.len()];
+                    let s = fmi2GetString(self.pick(*i), vr.as_ptr(), vr.len(), v.as_mut_ptr());
+                    if s == fmi2OK {
+                        for p in v {
+                            assert!(!p.is_null(), "fmi2GetString gave NULL with fmi2OK");
+                            // SAFETY: the FMU returned a NUL-terminated string (ASan checks).
+                            let _ = std::ffi::CStr::from_ptr(p).to_bytes().len();
+                        }
+                    }
+                    s
+                }
+                Op::DoStep(i, t, h, no_prior) => {
+                    let c = self.pick(*i);
+                    let h = if h.is_finite() && *h > 0.0 { h.min(0.02) } else { *h };
+                    let t = t.unwrap_or_else(|| self.time_of(c).map_or(0.0, |t| *t));
+                    let s = fmi2DoStep(c, t, h, *no_prior as fmi2Boolean);
+                    if s == fmi2OK {
+                        if let Some(end) = self.time_of(c) {
+                            *end = t + h;
+                        }
+                    }
+                    s
+                }
+                Op::GetState(i, reuse) => {
+                    let c = self.pick(*i);
+                    let mut s: fmi2FMUstate = ptr::null_mut();
+                    if *reuse {
+                        if let Some(&(_, st)) = self.states.iter().find(|(o, _)| *o == c as usize) {
+                            s = st;
+                        }
+                    }
+                    let status = fmi2GetFMUstate(c, &mut s);
+                    if status == fmi2OK && !c.is_null() && !s.is_null() && !self.states.contains(&(c as usize, s)) {
+                        self.states.push((c as usize, s));
+                    }
+                    status
+                }
+                Op::SetState(i, k, garbage) => {
+                    let c = self.pick(*i);
+                    let s = if *garbage || self.states.is_empty() {
+                        (usize::from(*k) * 7919) as fmi2FMUstate
+                    } else {
+                        self.states[usize::from(*k) % self.states.len()].1
+                    };
+                    fmi2SetFMUstate(c, s)
+                }
+                Op::FreeState(i, k) => {
+                    let c = self.pick(*i);
+                    let mut s = if self.states.is_empty() {
+                        ptr::null_mut()
+                    } else {
+                        self.states[usize::from(*k) % self.states.len()].1
+                    };
+                    let before = s;
+                    let status = fmi2FreeFMUstate(c, &mut s);
+                    if status == fmi2OK {
+                        self.states.retain(|&(o, st)| !(o == c as usize && st == before));
+                    }
+                    status
+                }
+                Op::Serialize(i, k) => {
+                    let c = self.pick(*i);
+                    let mine: Vec<fmi2FMUstate> =
+                        self.states.iter().filter(|(o, _)| *o == c as usize).map(|s| s.1).collect();
+                    let s = if mine.is_empty() { (usize::from(*k) + 1) as fmi2FMUstate } else { mine[usize::from(*k) % mine.len()] };
+                    let mut size = 0usize;
+                    let status = fmi2SerializedFMUstateSize(c, s, &mut size);
+                    if status == fmi2OK {
+                        assert!(size < 1 << 28, "state of {size} bytes");
+                        let mut buf = vec![0 as c_char; size];
+                        let st = fmi2SerializeFMUstate(c, s, buf.as_mut_ptr(), size);
+                        if st == fmi2OK && self.serialized.len() < 8 {
+                            self.serialized.push(buf.iter().map(|&b| b as u8).collect());
+                        }
+                        st
+                    } else {
+                        status
+                    }
+                }
+                Op::Deserialize(i, bytes, mutation) => {
+                    let c = self.pick(*i);
+                    let mut data = match (mutation, self.serialized.is_empty()) {
+                        (Some((which, at, xor)), false) => {
+                            let mut d = self.serialized[usize::from(*which) % self.serialized.len()].clone();
+                            if !d.is_empty() {
+                                let n = d.len();
+                                d[*at as usize % n] ^= *xor;
+                                if *xor == 0 {
+                                    d.truncate(*at as usize % n);
+                                }
+                            }
+                            d
+                        }
+                        _ => bytes.clone(),
+                    };
+                    data.shrink_to_fit();
+                    let mut s: fmi2FMUstate = ptr::null_mut();
+                    let status = fmi2DeSerializeFMUstate(c, data.as_ptr().cast(), data.len(), &mut s);
+                    if status == fmi2OK && !c.is_null() && !s.is_null() && !self.states.contains(&(c as usize, s)) {
+                        self.states.push((c as usize, s));
+                    }
+                    status
+                }
+                Op::Status(i, kind) => {
+                    let c = self.pick(*i);
+                    let (mut st, mut r, mut n, mut b) = (0, 0.0, 0, 0);
+                    let mut s: fmi2String = ptr::null();
+                    let k = *kind as fmi2StatusKind;
+                    let a = fmi2GetStatus(c, k, &mut st);
+                    for x in [
+                        fmi2GetRealStatus(c, k, &mut r),
+                        fmi2GetIntegerStatus(c, k, &mut n),
+                        fmi2GetBooleanStatus(c, k, &mut b),
+                        fmi2GetStringStatus(c, k, &mut s),
+                    ] {
+                        self.check(x);
+                    }
+                    a
+                }
+                Op::Cancel(i) => fmi2CancelStep(self.pick(*i)),
+            }
+        };
+        self.check(status);
+    }
+}
+
+impl Drop for Harness {
+    fn drop(&mut self) {
+        for (c, _) in self.instances.drain(..) {
+            // SAFETY: every component in `instances` is live and freed exactly once.
+            unsafe { fmi2FreeInstance(c) };
+        }
+    }
+}
+
+/// Runs up to 64 calls of `ops` on model `M` (the model `crate::fmi2` exports).
+pub fn run<M: ScenarioModel + Fmi2Model>(ops: &[Op]) {
+    let callbacks = fmi2CallbackFunctions {
+        logger: Some(logger),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: ptr::null_mut(),
+    };
+    let mut h = Harness {
+        setup: setup::<M>(),
+        instances: Vec::new(),
+        states: Vec::new(),
+        serialized: Vec::new(),
+        strings: Vec::new(),
+        callbacks,
+        given: Vec::new(),
+    };
+    for op in ops.iter().take(64) {
+        h.op(op);
+    }
+}
