@@ -1,13 +1,13 @@
 //! One FMU instance of a model `M` ([`Fmi2Model`]): its identity (name, resource location), the
 //! master's logger, the state machine state, the model and the FMU states it handed out.
 
-use std::collections::HashMap;
 use std::ffi::{CStr, CString};
 
 use super::description::LOG_CATEGORIES;
 use super::shell::{Fmi2Model, ShellError};
 use super::state::ModelState;
 use super::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
+use crate::fmu_states::{FmuStates, StateNames};
 
 /// Tag at the start of every live [`Instance`], checked on each call to catch a pointer that
 /// is not an instance (e.g. an FMU state passed as component). Cleared on free.
@@ -85,13 +85,14 @@ pub fn listed_log_categories(categories: &[Option<&CStr>]) -> Result<(bool, bool
 }
 
 /// An in-memory FMU state (`fmi2FMUstate` points at one of these, owned by the instance).
-#[derive(Debug, Clone)]
-pub struct SavedState<M> {
-    /// The state machine state at the time of the snapshot.
-    pub state: ModelState,
-    /// The model at that time.
-    pub model: M,
-}
+pub type SavedState<M> = crate::fmu_states::SavedState<ModelState, M>;
+
+/// FMI 2.0's spelling of the FMU-state names in messages.
+static STATE_NAMES: StateNames = StateNames {
+    handle: "FMUstate",
+    get: "fmi2GetFMUstate",
+    deserialize: "fmi2DeSerializeFMUstate",
+};
 
 /// An FMU instance; `fmi2Component` is a `Box<Instance<M>>` turned into a raw pointer.
 #[derive(Debug)]
@@ -113,7 +114,7 @@ pub struct Instance<M> {
     /// The model.
     pub model: M,
     /// FMU states handed out by this instance, by address (the `fmi2FMUstate` value).
-    pub fmu_states: HashMap<usize, Box<SavedState<M>>>,
+    pub fmu_states: FmuStates<ModelState, M>,
     /// The strings of the last fmi2GetString (valid until the next call, FMI 2.0 §2.1.7).
     pub strings: Vec<CString>,
 }
@@ -137,7 +138,7 @@ impl<M: Fmi2Model> Instance<M> {
             log_errors: true,
             state: ModelState::Instantiated,
             model,
-            fmu_states: HashMap::new(),
+            fmu_states: FmuStates::new(&STATE_NAMES),
             strings: Vec::new(),
         })
     }
@@ -195,34 +196,23 @@ impl<M: Fmi2Model> Instance<M> {
             state: self.state,
             model: self.model.clone(),
         };
-        if existing != 0 {
-            let slot = self.fmu_states.get_mut(&existing).ok_or_else(|| {
-                ShellError::BadFmuState(format!(
-                    "*FMUstate = {existing:#x} is neither NULL nor a live FMU state of this \
-                     instance"
-                ))
-            })?;
-            **slot = saved;
-            return Ok(existing);
-        }
-        Ok(self.register_state(saved))
-    }
-
-    /// Take ownership of a state and return its handle.
-    pub fn register_state(&mut self, saved: SavedState<M>) -> usize {
-        let boxed = Box::new(saved);
-        let address = &*boxed as *const SavedState<M> as usize;
-        self.fmu_states.insert(address, boxed);
-        address
+        self.fmu_states
+            .save(existing, saved)
+            .map_err(ShellError::BadFmuState)
     }
 
     /// A live FMU state of this instance.
     pub fn saved_state(&self, handle: usize) -> Result<&SavedState<M>, ShellError> {
-        self.fmu_states.get(&handle).map(|b| &**b).ok_or_else(|| {
-            ShellError::BadFmuState(format!(
-                "FMUstate {handle:#x} is not a live FMU state of this instance (never \
-                     returned by fmi2GetFMUstate/fmi2DeSerializeFMUstate, or already freed)"
-            ))
-        })
+        self.fmu_states.get(handle).map_err(ShellError::BadFmuState)
+    }
+
+    /// `fmi2SetFMUstate`'s body: state and model become those of the live state `handle`.
+    pub fn restore_state(&mut self, handle: usize) -> Result<(), ShellError> {
+        let saved = self
+            .fmu_states
+            .get(handle)
+            .map_err(ShellError::BadFmuState)?;
+        saved.restore_into(&mut self.state, &mut self.model);
+        Ok(())
     }
 }

@@ -10,7 +10,6 @@
 //! [`crate::export_fmi3!`] turns C pointers into the slices and strings taken here and exports
 //! the `fmi3*` symbols; everything that can be decided without `unsafe` is here.
 
-use std::collections::HashMap;
 use std::ffi::CStr;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -28,6 +27,7 @@ use crate::fmi2::shell::{
     ShellError, check_fixed_parameter_settable, check_stop_time, deserialize_state, panic_message,
     serialize_state,
 };
+use crate::fmu_states::{FmuStates, StateNames};
 
 /// Log category of mode changes and FMU-state events.
 pub const LOG_EVENTS: &str = "logEvents";
@@ -42,13 +42,14 @@ pub trait LogSink: Send {
 }
 
 /// An in-memory FMU state (`fmi3FMUState` points at one of these, owned by the instance).
-#[derive(Debug, Clone)]
-pub struct SavedState<M> {
-    /// The state machine state at the time of the snapshot.
-    pub state: Fmi3State,
-    /// The model at that time.
-    pub model: M,
-}
+pub type SavedState<M> = crate::fmu_states::SavedState<Fmi3State, M>;
+
+/// FMI 3.0's spelling of the FMU-state names in messages.
+static STATE_NAMES: StateNames = StateNames {
+    handle: "FMUState",
+    get: "fmi3GetFMUState",
+    deserialize: "fmi3DeserializeFMUState",
+};
 
 /// The arguments of `fmi3InstantiateCoSimulation`, as Rust values.
 #[derive(Debug, Clone, Copy)]
@@ -80,7 +81,7 @@ pub struct Instance<M: Fmi3Model> {
     model: M,
     /// stopTime of fmi3EnterInitializationMode, if defined (checked by fmi3DoStep).
     stop_time: Option<f64>,
-    fmu_states: HashMap<usize, Box<SavedState<M>>>,
+    fmu_states: FmuStates<Fmi3State, M>,
 }
 
 impl<M: Fmi3Model> std::fmt::Debug for Instance<M> {
@@ -256,7 +257,7 @@ impl<M: Fmi3Model> Instance<M> {
             state: Fmi3State::Instantiated,
             model,
             stop_time: None,
-            fmu_states: HashMap::new(),
+            fmu_states: FmuStates::new(&STATE_NAMES),
         };
         inst.log_event(&format!(
             "{F}: instance \"{name}\" of {} created (resources: {}, early return {})",
@@ -451,12 +452,7 @@ impl<M: Fmi3Model> Instance<M> {
         vrs: &[fmi3ValueReference],
         values: &mut [i32],
     ) -> Result<(), Fmi3Error> {
-        check_counts::<M>(vrs.len(), values.len())?;
-        for (&vr, slot) in vrs.iter().zip(values) {
-            let var = lookup(&self.model, vr, "Int32")?;
-            *slot = integer_of(self.get(&var)?);
-        }
-        Ok(())
+        self.get_values(vrs, values, "Int32", integer_of)
     }
 
     /// `fmi3GetBoolean`.
@@ -465,10 +461,21 @@ impl<M: Fmi3Model> Instance<M> {
         vrs: &[fmi3ValueReference],
         values: &mut [bool],
     ) -> Result<(), Fmi3Error> {
+        self.get_values(vrs, values, "Boolean", boolean_of)
+    }
+
+    /// The body of a getter of variables of type `ty` (not `time`), each value read as `T`.
+    fn get_values<T>(
+        &mut self,
+        vrs: &[fmi3ValueReference],
+        values: &mut [T],
+        ty: &'static str,
+        convert: fn(Value) -> T,
+    ) -> Result<(), Fmi3Error> {
         check_counts::<M>(vrs.len(), values.len())?;
         for (&vr, slot) in vrs.iter().zip(values) {
-            let var = lookup(&self.model, vr, "Boolean")?;
-            *slot = boolean_of(self.get(&var)?);
+            let var = lookup(&self.model, vr, ty)?;
+            *slot = convert(self.get(&var)?);
         }
         Ok(())
     }
@@ -502,12 +509,7 @@ impl<M: Fmi3Model> Instance<M> {
         vrs: &[fmi3ValueReference],
         values: &[i32],
     ) -> Result<(), Fmi3Error> {
-        check_counts::<M>(vrs.len(), values.len())?;
-        for (&vr, &n) in vrs.iter().zip(values) {
-            let var = lookup(&self.model, vr, "Int32")?;
-            self.set(&var, Value::Integer(n))?;
-        }
-        Ok(())
+        self.set_values(vrs, values, "Int32", Value::Integer)
     }
 
     /// `fmi3SetBoolean`.
@@ -516,10 +518,21 @@ impl<M: Fmi3Model> Instance<M> {
         vrs: &[fmi3ValueReference],
         values: &[bool],
     ) -> Result<(), Fmi3Error> {
+        self.set_values(vrs, values, "Boolean", Value::Boolean)
+    }
+
+    /// The body of a setter of variables of type `ty` (not `time`), each value given as `T`.
+    fn set_values<T: Copy>(
+        &mut self,
+        vrs: &[fmi3ValueReference],
+        values: &[T],
+        ty: &'static str,
+        convert: fn(T) -> Value,
+    ) -> Result<(), Fmi3Error> {
         check_counts::<M>(vrs.len(), values.len())?;
-        for (&vr, &b) in vrs.iter().zip(values) {
-            let var = lookup(&self.model, vr, "Boolean")?;
-            self.set(&var, Value::Boolean(b))?;
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let var = lookup(&self.model, vr, ty)?;
+            self.set(&var, convert(x))?;
         }
         Ok(())
     }
@@ -622,45 +635,20 @@ impl<M: Fmi3Model> Instance<M> {
             state: self.state,
             model: self.model.clone(),
         };
-        let handle = if existing != 0 {
-            let slot = self.fmu_states.get_mut(&existing).ok_or_else(|| {
-                Fmi3Error::Model(ShellError::BadFmuState(format!(
-                    "*FMUState = {existing:#x} is neither NULL nor a live FMU state of this \
-                     instance"
-                )))
-            })?;
-            **slot = saved;
-            existing
-        } else {
-            self.register_state(saved)
-        };
+        let handle = self.fmu_states.save(existing, saved).map_err(not_live)?;
         self.log_event(&format!("fmi3GetFMUState at t = {}", self.model.time()));
         Ok(handle)
     }
 
-    /// Take ownership of a state and return its handle (its address, unique while it lives).
-    fn register_state(&mut self, saved: SavedState<M>) -> usize {
-        let boxed = Box::new(saved);
-        let address = &*boxed as *const SavedState<M> as usize;
-        self.fmu_states.insert(address, boxed);
-        address
-    }
-
     /// A live FMU state of this instance.
     fn saved_state(&self, handle: usize) -> Result<&SavedState<M>, Fmi3Error> {
-        self.fmu_states.get(&handle).map(|b| &**b).ok_or_else(|| {
-            Fmi3Error::Model(ShellError::BadFmuState(format!(
-                "FMUState {handle:#x} is not a live FMU state of this instance (never returned \
-                 by fmi3GetFMUState/fmi3DeserializeFMUState, or already freed)"
-            )))
-        })
+        self.fmu_states.get(handle).map_err(not_live)
     }
 
     /// `fmi3SetFMUState`: restore a state handed out by this instance (state and model).
     pub fn set_fmu_state(&mut self, handle: usize) -> Result<(), Fmi3Error> {
-        let saved = self.saved_state(handle)?.clone();
-        self.state = saved.state;
-        self.model = saved.model;
+        let saved = self.fmu_states.get(handle).map_err(not_live)?;
+        saved.restore_into(&mut self.state, &mut self.model);
         self.log_event(&format!(
             "fmi3SetFMUState: state {} at t = {}",
             self.state,
@@ -675,7 +663,7 @@ impl<M: Fmi3Model> Instance<M> {
             return Ok(());
         }
         self.saved_state(handle)?;
-        self.fmu_states.remove(&handle);
+        self.fmu_states.remove(handle);
         Ok(())
     }
 
@@ -699,12 +687,11 @@ impl<M: Fmi3Model> Instance<M> {
             state: Fmi3State::from_payload(state)?,
             model,
         };
-        Ok(match self.fmu_states.get_mut(&existing) {
-            Some(live) => {
-                **live = saved;
-                existing
-            }
-            None => self.register_state(saved),
-        })
+        Ok(self.fmu_states.overwrite_or_register(existing, saved))
     }
+}
+
+/// The error of a handle that is not a live FMU state (`message` from [`FmuStates`]).
+fn not_live(message: String) -> Fmi3Error {
+    Fmi3Error::Model(ShellError::BadFmuState(message))
 }

@@ -28,9 +28,7 @@ macro_rules! __fmi2_state_and_step {
             /// `fmi2SetFMUstate`: restore a state handed out by this instance.
             fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) as SetFMUstate,
             |inst| {
-                let saved = inst.saved_state(handle_of(FMUstate))?.clone();
-                inst.state = saved.state;
-                inst.model = saved.model;
+                inst.restore_state(handle_of(FMUstate))?;
                 inst.log_event(&format!(
                     "fmi2SetFMUstate: state {} at t = {}",
                     inst.state,
@@ -51,7 +49,7 @@ macro_rules! __fmi2_state_and_step {
                 }
                 let handle = handle_of(*slot);
                 inst.saved_state(handle)?;
-                inst.fmu_states.remove(&handle);
+                inst.fmu_states.remove(handle);
                 *slot = std::ptr::null_mut();
                 Ok(fmi2OK)
             }
@@ -120,14 +118,7 @@ macro_rules! __fmi2_state_and_step {
                 let slot = unsafe { output_value(FMUstate, "FMUstate") }?;
                 let (state, model) = $crate::fmi2::shell::deserialize_state::<$model>(bytes, &inst.model.guid())?;
                 let saved = $crate::fmi2::instance::SavedState { state, model };
-                let existing = handle_of(*slot);
-                let handle = match inst.fmu_states.get_mut(&existing) {
-                    Some(live) => {
-                        **live = saved;
-                        existing
-                    }
-                    None => inst.register_state(saved),
-                };
+                let handle = inst.fmu_states.overwrite_or_register(handle_of(*slot), saved);
                 *slot = state_of(handle);
                 Ok(fmi2OK)
             }
