@@ -214,8 +214,19 @@ def sampled_loop(robot: dict, gains: dict, loop: str, ts: float):
     Ad, bd = e[:n, :n], e[:n, n]
 
     def L(w):
+        # w a number or an array of them: one (zI - Ad) solve per frequency, in batches (numpy
+        # solves a stack matrix by matrix, as it solves one), so the dense grids below cost no
+        # Python call per point.
+        w = np.asarray(w, dtype=float)
         z = np.exp(1j * w * ts)
-        g = np.linalg.solve(z * np.eye(n) - Ad, bd)[row]
+        flat = z.reshape(-1)
+        g = np.empty(flat.shape, dtype=complex)
+        for start in range(0, flat.size, 20000):
+            batch = flat[start:start + 20000]
+            m = batch[:, None, None] * np.eye(n) - Ad
+            rhs = np.broadcast_to(bd, (batch.size, n))[..., None]
+            g[start:start + 20000] = np.linalg.solve(m, rhs)[:, row, 0]
+        g = g.reshape(z.shape)
         d = (1 - 1 / z) / ts
         tau = gains["derivative_filter"]
         f = 1.0
@@ -223,7 +234,7 @@ def sampled_loop(robot: dict, gains: dict, loop: str, ts: float):
             a = np.exp(-ts / tau)
             f = (1 - a) / (1 - a / z)
         cz = gains["kp"] + gains["ki"] * d ** (-gains["lambda"]) + gains["kd"] * d ** gains["mu"] * f
-        return cz * g
+        return (cz * g)[()]  # a number for a number
 
     return L
 
@@ -232,7 +243,7 @@ def reference_sampled(robot: dict, gains: dict, loop: str, ts: float, omega_low:
     L = sampled_loop(robot, gains, loop, ts)
     nyquist = np.pi / ts
     grid = np.logspace(np.log10(omega_low), np.log10(nyquist), 4000 * 8)
-    values = np.array([L(w) for w in grid])
+    values = L(grid)
     pm, wc = phase_margin(L, grid, values)
     im = values.imag
     crossings = [imaginary_zero(L, grid, i)
@@ -241,7 +252,7 @@ def reference_sampled(robot: dict, gains: dict, loop: str, ts: float, omega_low:
     gm, wp, lower, wl = gain_margins(L, crossings)
 
     def peak(f):
-        return refined_peak(f, grid, np.array([f(w) for w in grid]))
+        return refined_peak(f, grid, f(grid))
 
     ms = peak(lambda w: 1 / abs(1 + L(w)))
     mt = peak(lambda w: abs(L(w) / (1 + L(w))))
@@ -250,7 +261,7 @@ def reference_sampled(robot: dict, gains: dict, loop: str, ts: float, omega_low:
     # Delta the unwrapped change of arg(1 + L) on a dense grid from 1e-7 rad/s.
     assert np.all(np.linalg.eigvals(state_space(robot, loop)[0]).real <= 1e-9)
     low = np.logspace(-7, np.log10(nyquist), 400000)
-    phase = np.unwrap(np.angle([1 + L(w) for w in low]))
+    phase = np.unwrap(np.angle(1 + L(low)))
     nu = -np.log(abs(L(2e-7)) / abs(L(1e-7))) / np.log(2)
     nu = max(nu, 0.0)
     z = nu / 2 - (phase[-1] - phase[0]) / np.pi
