@@ -601,11 +601,22 @@ impl Fmi2Model for NavigatorModel {
         {
             return Err(bad("the scans do not match the scenario's rays".into()));
         }
+        // The logged inputs obey the rules of fmi2SetReal/fmi2SetInteger as the current ones.
+        let logged = s.log.iter().flat_map(|e| {
+            let scan = e.scan.iter().flat_map(|c| c.pose.iter().chain(&c.ranges));
+            e.plant.iter().chain([&e.time]).chain(scan)
+        });
         if let Some(x) = finite
             .chain([&s.experiment.start_time, &s.experiment.time])
+            .chain(logged)
             .find(|x| !x.is_finite())
         {
             return Err(bad(format!("an input or time = {x} is not finite")));
+        }
+        let mut scans =
+            std::iter::once(&s.scan).chain(s.log.iter().filter_map(|e| e.scan.as_ref()));
+        if let Some(scan) = scans.find(|c| c.index < 0) {
+            return Err(bad(format!("scan_index = {} is negative", scan.index)));
         }
         let initialized = initialized(state);
         if !initialized && (!s.log.is_empty() || s.decided) {
@@ -620,9 +631,14 @@ impl Fmi2Model for NavigatorModel {
         model.grid = s.grid;
         model.initialized = initialized;
         model.inputs_set = s.inputs_set;
-        model.replay(s.log)?;
+        // The replayed layer refuses what the live one would: the state is what is wrong.
+        let replayed = |e: ShellError| match e {
+            ShellError::BadFmuState(m) => ShellError::BadFmuState(m),
+            other => bad(format!("the replay of its inputs fails: {other}")),
+        };
+        model.replay(s.log).map_err(replayed)?;
         if s.decided {
-            model.decide()?;
+            model.decide().map_err(replayed)?;
         }
         model.unreachable_logged = s.unreachable_logged;
         model.events.clear();
