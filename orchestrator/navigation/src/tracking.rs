@@ -23,8 +23,11 @@
 //! evidence of motion when at least two of its points, and at least half of them, lie on cells
 //! the map had seen free before the track touched them (log-odds at most the caller's
 //! `free_below`, three free rays' worth on the sensed map: rays passed through them and
-//! nothing was hit there). The map a track's own earlier hits marked does not count: each
-//! track remembers the belief each cell had before its first hit on it. A track is a
+//! nothing was hit there). With range noise σ a point may lie up to 3σ off the surface it
+//! saw, along its ray: it is on seen-free ground only when every cell its ray crosses within
+//! that window is, and on an occupied cell when any is, so the short readings of a pillar
+//! that land in front of it are no evidence. The map a track's own earlier hits marked does
+//! not count: each track remembers the belief each cell had before its first hit on it. A track is a
 //! **mover** once it is confirmed (associated in [`CONFIRM_HITS`] scans), its estimated speed
 //! is at least [`MIN_SPEED`], its radius at most [`MAX_MOVER_RADIUS`], and either two of its scans were evidence of motion, or it moved
 //! (its centre is more than [`MOVED_DISTANCE`] plus its diameter from where it was first
@@ -105,6 +108,9 @@ pub struct ScanHit {
     pub ray: usize,
     /// Index of the map cell the point lies in (`None` off the map).
     pub cell: Option<usize>,
+    /// With range noise, the cells its ray crosses where the surface it saw may lie: the
+    /// range `window.0..window.1` of the scan's `window_cells` (empty for exact readings).
+    pub window: (usize, usize),
 }
 
 /// One scan: its time, where it was cast from, its hits in ray order and its rays' layout.
@@ -124,6 +130,8 @@ pub struct TrackerScan<'a> {
     pub wraps: bool,
     /// The sensor's maximum range, m.
     pub max_range: f64,
+    /// The cells of the hits' windows (see [`ScanHit::window`]).
+    pub window_cells: &'a [usize],
 }
 
 impl<'a> TrackerScan<'a> {
@@ -145,6 +153,7 @@ impl<'a> TrackerScan<'a> {
             spacing,
             wraps: angles.len() > 2 && (span - std::f64::consts::TAU).abs() < 0.5 * spacing,
             max_range: sensing.max_range,
+            window_cells: &[],
         }
     }
 }
@@ -563,8 +572,20 @@ impl Tracker {
         t.confirmed = t.hits >= CONFIRM_HITS;
         let (mut free, mut occupied) = (0, 0);
         for &k in &cluster.members {
-            if let Some(cell) = scan.hits[k].cell {
-                let before = t.before(cell, belief);
+            let hit = &scan.hits[k];
+            let window = &scan.window_cells[hit.window.0..hit.window.1];
+            // With range noise the point may lie up to the window off its surface: it is
+            // on seen-free ground only when every cell of its window is, and on an occupied
+            // cell when any is.
+            let before = if window.is_empty() {
+                hit.cell.map(|cell| t.before(cell, belief))
+            } else {
+                window
+                    .iter()
+                    .map(|&cell| t.before(cell, belief))
+                    .reduce(f64::max)
+            };
+            if let Some(before) = before {
                 free += usize::from(before <= ev.free_below);
                 occupied += usize::from(before > ev.occupied_above);
             }

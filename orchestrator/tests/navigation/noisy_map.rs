@@ -316,3 +316,82 @@ fn spurious_returns_leave_no_single_hit_phantom_on_a_confirming_map() {
         surface.len()
     );
 }
+
+/// A wall whose face stands 10 mm beyond a cell boundary (x = 2.01 m, 0.05 m cells), seen
+/// from 2 m by 21 rays over ±20° with σ = 0.03 m, 500 scans at rest. Along a ray at α from the
+/// wall's normal the boundary lies 0.01/cos α in front of the face, so a reading ends in the
+/// cell in front of it with probability p_F = Φ(−0.01/(0.03 cos α)) ≤ Φ(−1/3) = 0.37, and in
+/// the face's cell with p_T = Φ(0.04/(0.03 cos α)) − p_F ≥ 0.91 − 0.37 = 0.54.
+/// - The textbook model grows the map towards the sensor: the cell in front gains
+///   0.37·l_occ = 0.31 a scan from its hits and, once believed, only a ray near its centre
+///   frees it, so it is believed in most of the rows the rays end in.
+/// - With the sensor's model a reading is credited to the cell most readings of its window
+///   (±3σ) ended in: after 500 scans the face's cell leads the cell in front by
+///   500·(0.54 − 0.37) = 85 readings, about 4 standard deviations (√(500·0.91) = 21), so no
+///   cell wholly in front of the face is believed, and the face's cells are.
+#[test]
+fn a_noisy_surface_does_not_grow_towards_the_sensor() {
+    let face = 2.01;
+    let desc = WorldDescription {
+        obstacles: vec![Obstacle::rectangle([face + 0.25, 0.0], [0.25, 1.5], 0.0)],
+        sensors: SensorParams {
+            count: 21,
+            fov: 40f64.to_radians(),
+            max_range: 4.0,
+            noise_std: 0.03,
+            seed: 11,
+            rate: 1000.0,
+            ..SensorParams::default()
+        },
+        ..WorldDescription::default()
+    };
+    let g = GridGeometry::new(rect(-1.0, -2.0, 3.0, 2.0), 0.05).unwrap();
+    let model = LogOdds::for_sensors(&desc.sensors);
+    assert!((model.range_window - 0.09).abs() < 1e-15);
+    let mut textbook = SensedGrid::new(
+        g,
+        LogOdds {
+            range_window: 0.0,
+            ..model
+        },
+    );
+    let mut windowed = SensedGrid::new(g, model);
+    let mut w = World::new(&desc).unwrap();
+    for _ in 0..500 {
+        let pose = w.scan_pose();
+        textbook.integrate_scan(pose, w.ray_angles(), w.ranges(), 4.0);
+        windowed.integrate_scan(pose, w.ray_angles(), w.ranges(), 4.0);
+        w.step(0.0, 0.0, 1e-3).unwrap();
+    }
+    // The rows the rays end in: y = face·tan α at the face.
+    let pose = w.scan_pose();
+    let rows: Vec<usize> = w
+        .ray_angles()
+        .iter()
+        .map(|a| g.cell_of([face + 0.001, pose.y + face * (pose.theta + a).tan()]))
+        .map(|cell| cell.expect("on the grid").1)
+        .collect();
+    let (front, at_face) = (
+        g.cell_of([face - 0.02, 0.0]).unwrap().0,
+        g.cell_of([face, 0.0]).unwrap().0,
+    );
+    assert_eq!(at_face, front + 1);
+    let believed = |m: &SensedGrid, i: usize| {
+        rows.iter()
+            .filter(|&&j| m.state(i, j) == CellState::Occupied)
+            .count()
+    };
+    let grown = believed(&textbook, front);
+    assert!(
+        2 * grown > rows.len(),
+        "{grown} of {} rows grown on the textbook map",
+        rows.len()
+    );
+    // No cell wholly in front of the face, in any row.
+    for j in 0..g.ny {
+        for i in 0..=front {
+            assert_ne!(windowed.state(i, j), CellState::Occupied, "cell ({i}, {j})");
+        }
+    }
+    assert_eq!(believed(&windowed, at_face), rows.len());
+}

@@ -87,20 +87,39 @@ impl Navigator {
         let pose: Pose = sensing.scan_pose;
         self.hits.clear();
         let geometry = *self.map.occupancy().geometry();
+        let w = self.range_window;
         let mut scan_hits = Vec::new();
+        let mut window_cells = Vec::new();
         for (ray, (&r, &a)) in sensing.ranges.iter().zip(sensing.ray_angles).enumerate() {
             if self.hit_filter.is_hit(a, r, sensing.max_range) {
                 let (s, c) = (pose.theta + a).sin_cos();
                 let point = [pose.x + r * c, pose.y + r * s];
                 self.hits.push(point);
+                let cell = match &self.map {
+                    Map::Sensed(grid, _) if w > 0.0 => grid
+                        .credited_cell([pose.x, pose.y], [c, s], r)
+                        .map(|(i, j)| geometry.index(i, j)),
+                    _ => hit_cell(&geometry, point, c, s),
+                };
+                let start = window_cells.len();
+                if w > 0.0 {
+                    let at = |t: f64| [pose.x + c * t, pose.y + s * t];
+                    let crossed = geometry.segment_cells(at((r - w).max(0.0)), at(r + w), 0.0);
+                    window_cells.extend(crossed.into_iter().map(|(i, j)| geometry.index(i, j)));
+                    window_cells.extend(cell);
+                }
                 scan_hits.push(ScanHit {
                     point,
                     ray,
-                    cell: hit_cell(&geometry, point, c, s),
+                    cell,
+                    window: (start, window_cells.len()),
                 });
             }
         }
-        let scan = TrackerScan::of_sensing(time, sensing, &scan_hits);
+        let scan = TrackerScan {
+            window_cells: &window_cells,
+            ..TrackerScan::of_sensing(time, sensing, &scan_hits)
+        };
         let map = &self.map;
         let verdict = self.tracker.update(&scan, |k| map.belief(k));
         if let Map::Sensed(grid, occupancy) = &mut self.map {

@@ -161,6 +161,9 @@ pub struct Navigator {
     hits: Vec<[f64; 2]>,
     /// Which readings are hits (the sensor's spec).
     hit_filter: crate::grid::HitFilter,
+    /// Half-width of the stretch of a ray around a reading where its surface may lie, m
+    /// ([`crate::grid::range_window`]; 0 for exact readings).
+    range_window: f64,
     /// The moving obstacles tracked in the scans.
     tracker: Tracker,
     /// t_n of the current command, s.
@@ -323,6 +326,7 @@ impl Navigator {
             trail: Vec::new(),
             hits: Vec::new(),
             hit_filter: crate::grid::HitFilter::for_sensors(&world.sensors, world.chassis),
+            range_window: crate::grid::range_window(&world.sensors),
             tracker,
             now: 0.0,
             waiting_since: None,
