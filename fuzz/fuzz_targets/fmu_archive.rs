@@ -5,26 +5,12 @@
 //! is ever written outside the private unpack directory.
 #![no_main]
 
-use std::io::Write;
-
 use fopid_importer::{Fmu, OpenOptions};
 use libfuzzer_sys::fuzz_target;
 
-fn zip_of(entries: &[(String, Vec<u8>)]) -> Vec<u8> {
-    let mut out = std::io::Cursor::new(Vec::new());
-    {
-        let mut w = zip::ZipWriter::new(&mut out);
-        for (name, body) in entries {
-            let opts = zip::write::SimpleFileOptions::default()
-                .compression_method(zip::CompressionMethod::Stored);
-            if w.start_file(name.as_str(), opts).is_ok() {
-                let _ = w.write_all(body);
-            }
-        }
-        let _ = w.finish();
-    }
-    out.into_inner()
-}
+#[path = "common/zip_of.rs"]
+mod zip_file;
+use zip_file::zip_of;
 
 fuzz_target!(|data: &[u8]| {
     let Some((&mode, rest)) = data.split_first() else { return };

@@ -16,7 +16,7 @@
 //! and step accepted or refused with a typed error. Never a panic.
 use std::sync::OnceLock;
 
-use fopid_fmu::fmi2::description::{Causality, Value, VarType, Variable};
+use fopid_fmu::fmi2::description::{Causality, Value, Variable};
 use fopid_fmu::fmi2::shell::{Fmi2Model, ShellError, deserialize_state, serialize_state};
 use fopid_fmu::fmi2::state::{Function, ModelState};
 use fopid_robot::fmu_models::navigator::{NavVar, NavigatorModel};
@@ -28,6 +28,7 @@ use fopid_robot::fmu_models::scenario_parameter::ScenarioModel;
 #[path = "world_state.rs"]
 pub mod world_state;
 pub use world_state::{Outcome, mutate, scenario};
+use world_state::{read_all, step_error as typed};
 
 /// One real navigator state.
 pub struct Base {
@@ -112,27 +113,6 @@ impl<M: Fmi2Model> Setup for M {
 pub fn bases() -> &'static [Base; 2] {
     static BASES: OnceLock<[Base; 2]> = OnceLock::new();
     BASES.get_or_init(|| [base(0), base(1)])
-}
-
-fn typed(e: &ShellError) {
-    assert!(!matches!(e, ShellError::Panic(_)), "{e}");
-    assert!(!e.to_string().is_empty());
-}
-
-fn read_all(model: &mut NavigatorModel, state: ModelState) {
-    if !Function::GetReal.allowed_in(state) {
-        return;
-    }
-    let vars: Vec<Variable<NavVar>> = model.variables().to_vec();
-    for var in &vars {
-        let read = match var.var_type {
-            VarType::String => model.get_string(var).map(|_| ()),
-            _ => model.get(var).map(|_| ()),
-        };
-        if let Err(e) = read {
-            typed(&e);
-        }
-    }
 }
 
 /// Checks the property for one fuzz input (see the module docs); panics when it fails.

@@ -13,10 +13,12 @@
 //! `SystemStructure.ssd`. An archive opens into a system, or is refused with an error naming
 //! the archive, the SSD or the component at fault; nothing is ever written outside the private
 //! unpack directory, which is empty again once the system is dropped. Never a panic.
-use std::io::Write;
-
 use fopid_ssp::System;
 use fopid_ssp::ssd::SystemStructure;
+
+#[path = "zip_of.rs"]
+mod zip_file;
+use zip_file::zip_of;
 
 /// The interop suite's SSD: two FopidController components in a closed loop.
 pub const INTEROP_SSD: &str = include_str!("../../../tests/interop/SystemStructure.ssd");
@@ -32,22 +34,6 @@ pub enum Outcome {
     BadArchive,
     /// Archive opened.
     Archive,
-}
-
-fn zip_of(entries: &[(String, Vec<u8>)]) -> Vec<u8> {
-    let mut out = std::io::Cursor::new(Vec::new());
-    {
-        let mut w = zip::ZipWriter::new(&mut out);
-        for (name, body) in entries {
-            let opts = zip::write::SimpleFileOptions::default()
-                .compression_method(zip::CompressionMethod::Stored);
-            if w.start_file(name.as_str(), opts).is_ok() {
-                let _ = w.write_all(body);
-            }
-        }
-        let _ = w.finish();
-    }
-    out.into_inner()
 }
 
 /// The interop SSD cut at `cut / 256` of its length with `rest` after it.

@@ -19,7 +19,7 @@ use std::sync::OnceLock;
 use fopid_fmu::fmi2::description::{Value, VarType, Variable};
 use fopid_fmu::fmi2::shell::{Fmi2Model, ShellError, deserialize_state, serialize_state};
 use fopid_fmu::fmi2::state::{Function, ModelState};
-use fopid_robot::fmu_models::robot_world::{RobotVar, RobotWorldModel};
+use fopid_robot::fmu_models::robot_world::RobotWorldModel;
 use fopid_robot::fmu_models::scenario_parameter::ScenarioModel;
 use fopid_robot::plant::{Plant, RapierRobot};
 use fopid_robot::scenario::{Scenario, builtin};
@@ -118,17 +118,19 @@ pub fn check(data: &[u8]) -> Outcome {
     }
 }
 
-/// A step's error must be typed and say what was wrong.
-fn step_error(e: &ShellError) {
+/// A call's error must be typed and say what was wrong.
+pub fn step_error(e: &ShellError) {
     assert!(!matches!(e, ShellError::Panic(_)), "{e}");
     assert!(!e.to_string().is_empty());
 }
 
-fn read_all(model: &mut RobotWorldModel, state: ModelState) {
+/// Reads every variable of `model` (when the shell allows reads in `state`): each read gives
+/// a value or a typed error.
+pub fn read_all<M: Fmi2Model>(model: &mut M, state: ModelState) {
     if !Function::GetReal.allowed_in(state) {
         return;
     }
-    let vars: Vec<Variable<RobotVar>> = model.variables().to_vec();
+    let vars: Vec<Variable<M::Id>> = model.variables().to_vec();
     for var in &vars {
         let read = match var.var_type {
             VarType::String => model.get_string(var).map(|_| ()),
