@@ -97,7 +97,23 @@ fn returns_from_inside_the_chassis_are_not_hits() {
 /// around the robot. With the sensor's model a reading within 5σ of the range is no return,
 /// and a miss reads below that with probability Φ(−5) = 2.9·10⁻⁷ (about 1300 misses here: the
 /// chance of even one is below 10⁻³): no believed cell lies more than 0.5 m from the pillar,
-/// and the pillar is still mapped.
+/// and the pillar is still mapped: the rays lie at odd multiples of 2.5° from the heading, so
+/// four of them (±2.5°, ±7.5°) are within asin(0.3/2) = 8.6° of the pillar's bearing, and
+/// each maps at least the cell its readings pile up in.
+/// `count` rays over `fov` reaching 4 m with Gaussian noise σ = 0.03 m (seed `seed`), a scan
+/// every step of 1 ms.
+fn gaussian_sensors(count: usize, fov: f64, seed: u64) -> SensorParams {
+    SensorParams {
+        count,
+        fov,
+        max_range: 4.0,
+        noise_std: 0.03,
+        seed,
+        rate: 1000.0,
+        ..SensorParams::default()
+    }
+}
+
 #[test]
 fn a_noisy_miss_is_no_return() {
     let desc = WorldDescription {
@@ -109,15 +125,7 @@ fn a_noisy_miss_is_no_return() {
             wall_thickness: 0.1,
         }),
         obstacles: vec![Obstacle::circle([2.0, 0.0], 0.3)],
-        sensors: SensorParams {
-            count: 72,
-            fov: std::f64::consts::TAU * 71.0 / 72.0,
-            max_range: 4.0,
-            noise_std: 0.03,
-            seed: 4,
-            rate: 1000.0,
-            ..SensorParams::default()
-        },
+        sensors: gaussian_sensors(72, std::f64::consts::TAU * 71.0 / 72.0, 4),
         ..WorldDescription::default()
     };
     let g = GridGeometry::new(rect(-5.0, -5.0, 5.0, 5.0), 0.05).unwrap();
@@ -146,7 +154,7 @@ fn a_noisy_miss_is_no_return() {
         .flat_map(|j| (0..g.nx).map(move |i| (i, j)))
         .filter(|&(i, j)| model.state(i, j) == CellState::Occupied)
         .count();
-    assert!(pillar >= 5, "{pillar} pillar cells");
+    assert!(pillar >= 4, "{pillar} pillar cells");
 }
 
 /// 0.1 m cells; a ray along row 5 from (0.05, 0.55) ending at 0.5 m hits cell (5, 5).
@@ -334,15 +342,7 @@ fn a_noisy_surface_does_not_grow_towards_the_sensor() {
     let face = 2.01;
     let desc = WorldDescription {
         obstacles: vec![Obstacle::rectangle([face + 0.25, 0.0], [0.25, 1.5], 0.0)],
-        sensors: SensorParams {
-            count: 21,
-            fov: 40f64.to_radians(),
-            max_range: 4.0,
-            noise_std: 0.03,
-            seed: 11,
-            rate: 1000.0,
-            ..SensorParams::default()
-        },
+        sensors: gaussian_sensors(21, 40f64.to_radians(), 11),
         ..WorldDescription::default()
     };
     let g = GridGeometry::new(rect(-1.0, -2.0, 3.0, 2.0), 0.05).unwrap();
