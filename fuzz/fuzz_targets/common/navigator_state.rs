@@ -17,7 +17,7 @@
 use std::sync::OnceLock;
 
 use fopid_fmu::fmi2::description::{Causality, Value, Variable};
-use fopid_fmu::fmi2::shell::{Fmi2Model, ShellError, deserialize_state, serialize_state};
+use fopid_fmu::fmi2::shell::{Fmi2Model, serialize_state};
 use fopid_fmu::fmi2::state::{Function, ModelState};
 use fopid_robot::fmu_models::navigator::{NavVar, NavigatorModel};
 use fopid_robot::fmu_models::robot_world::RobotWorldModel;
@@ -47,6 +47,15 @@ fn value<M: Fmi2Model>(model: &mut M, name: &str) -> Value {
     model.get(&var).expect("readable")
 }
 
+/// The navigator's input variables.
+fn inputs_of(nav: &NavigatorModel) -> Vec<Variable<NavVar>> {
+    nav.variables()
+        .iter()
+        .filter(|v| v.causality == Causality::Input)
+        .copied()
+        .collect()
+}
+
 fn base(which: usize) -> Base {
     let mut world =
         RobotWorldModel::from_scenario(scenario(which), "scenario.toml", None).expect("world");
@@ -55,12 +64,7 @@ fn base(which: usize) -> Base {
     for m in [&mut world as &mut dyn Setup, &mut nav] {
         m.start();
     }
-    let inputs: Vec<Variable<NavVar>> = nav
-        .variables()
-        .iter()
-        .filter(|v| v.causality == Causality::Input)
-        .copied()
-        .collect();
+    let inputs = inputs_of(&nav);
     for _ in 0..100 {
         for var in &inputs {
             let x = value(&mut world, var.name);
@@ -128,24 +132,11 @@ pub fn check(data: &[u8]) -> Outcome {
         mutated = mutate(&base.fmu_state, rest);
         &mutated[..]
     };
-    let (state, mut model) = match deserialize_state::<NavigatorModel>(bytes, &base.guid) {
-        Err(ShellError::BadFmuState(m)) => {
-            assert!(!m.is_empty(), "a refusal without a reason");
-            return Outcome::Refused;
-        }
-        Err(e) => panic!("not the documented BadFmuState: {e:?}"),
-        Ok(decoded) => decoded,
+    let Some((state, mut model)) = world_state::decoded::<NavigatorModel>(bytes, &base.guid) else {
+        return Outcome::Refused;
     };
-    let again = serialize_state(state, &model).expect("a decoded state serialises again");
-    deserialize_state::<NavigatorModel>(&again, &base.guid)
-        .unwrap_or_else(|e| panic!("a re-serialised state is refused: {e}"));
     if Function::DoStep.allowed_in(state) {
-        let inputs: Vec<Variable<NavVar>> = model
-            .variables()
-            .iter()
-            .filter(|v| v.causality == Causality::Input)
-            .copied()
-            .collect();
+        let inputs = inputs_of(&model);
         for k in 0..10 {
             for var in &inputs {
                 let held = model.get(var).expect("an input reads back");

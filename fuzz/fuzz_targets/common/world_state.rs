@@ -142,18 +142,28 @@ pub fn read_all<M: Fmi2Model>(model: &mut M, state: ModelState) {
     }
 }
 
-fn fmu_state(bytes: &[u8], guid: &str) -> Outcome {
-    let (state, mut model) = match deserialize_state::<RobotWorldModel>(bytes, guid) {
+/// The model `bytes` decode into as an FMU state of `guid`, which serialises again into bytes
+/// that decode; `None` when they are refused with `ShellError::BadFmuState` and a message.
+/// Panics on any other error.
+pub fn decoded<M: Fmi2Model>(bytes: &[u8], guid: &str) -> Option<(ModelState, M)> {
+    let (state, model) = match deserialize_state::<M>(bytes, guid) {
         Err(ShellError::BadFmuState(m)) => {
             assert!(!m.is_empty(), "a refusal without a reason");
-            return Outcome::Refused;
+            return None;
         }
         Err(e) => panic!("not the documented BadFmuState: {e:?}"),
         Ok(decoded) => decoded,
     };
     let again = serialize_state(state, &model).expect("a decoded state serialises again");
-    deserialize_state::<RobotWorldModel>(&again, guid)
+    deserialize_state::<M>(&again, guid)
         .unwrap_or_else(|e| panic!("a re-serialised state is refused: {e}"));
+    Some((state, model))
+}
+
+fn fmu_state(bytes: &[u8], guid: &str) -> Outcome {
+    let Some((state, mut model)) = decoded::<RobotWorldModel>(bytes, guid) else {
+        return Outcome::Refused;
+    };
     read_all(&mut model, state);
     if Function::DoStep.allowed_in(state) {
         for k in 0..10 {

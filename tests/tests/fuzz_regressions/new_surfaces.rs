@@ -25,6 +25,22 @@ mod ssp_reader;
 
 use navigator_state::world_state;
 
+/// Replays every input of `target` through `check`, and asserts that each outcome of
+/// `expected` ended at least one input (so each branch of the property is exercised).
+fn replay_expecting<O: Ord + Debug>(
+    target: &str,
+    check: impl Fn(&[u8]) -> O,
+    expected: impl IntoIterator<Item = O>,
+) {
+    let seen = replay(target, check);
+    for kind in expected {
+        assert!(
+            seen.contains_key(&kind),
+            "no input ended {kind:?}: {seen:?}"
+        );
+    }
+}
+
 /// Replays every input of `target` through `check` and counts the outcomes.
 fn replay<O: Ord + Debug>(target: &str, check: impl Fn(&[u8]) -> O) -> BTreeMap<O, usize> {
     let mut seen = BTreeMap::new();
@@ -38,55 +54,33 @@ fn replay<O: Ord + Debug>(target: &str, check: impl Fn(&[u8]) -> O) -> BTreeMap<
 }
 
 #[test]
-fn robot_world_state_inputs() {
-    let seen = replay("robot_world_state", world_state::check);
+fn fmu_state_inputs() {
     // The seeds hold whole real states (decoded and stepped) and cut ones (refused), so both
-    // branches of the property are exercised.
-    for kind in [
-        world_state::Outcome::Refused,
-        world_state::Outcome::Accepted,
+    // branches of the property are exercised, for each model.
+    type Check = fn(&[u8]) -> world_state::Outcome;
+    for (target, check) in [
+        ("robot_world_state", world_state::check as Check),
+        ("navigator_state", navigator_state::check),
     ] {
-        assert!(
-            seen.contains_key(&kind),
-            "no input ended {kind:?}: {seen:?}"
-        );
-    }
-}
-
-#[test]
-fn navigator_state_inputs() {
-    let seen = replay("navigator_state", navigator_state::check);
-    for kind in [
-        world_state::Outcome::Refused,
-        world_state::Outcome::Accepted,
-    ] {
-        assert!(
-            seen.contains_key(&kind),
-            "no input ended {kind:?}: {seen:?}"
+        replay_expecting(
+            target,
+            check,
+            [
+                world_state::Outcome::Refused,
+                world_state::Outcome::Accepted,
+            ],
         );
     }
 }
 
 #[test]
 fn ssp_reader_inputs() {
-    let seen = replay("ssp_reader", ssp_reader::check);
     use ssp_reader::Outcome::*;
-    for kind in [BadSsd, Ssd, BadArchive] {
-        assert!(
-            seen.contains_key(&kind),
-            "no input ended {kind:?}: {seen:?}"
-        );
-    }
+    replay_expecting("ssp_reader", ssp_reader::check, [BadSsd, Ssd, BadArchive]);
 }
 
 #[test]
 fn gains_file_inputs() {
-    let seen = replay("gains_file", gains_file::check);
     use gains_file::Outcome::*;
-    for kind in [Refused, Accepted] {
-        assert!(
-            seen.contains_key(&kind),
-            "no input ended {kind:?}: {seen:?}"
-        );
-    }
+    replay_expecting("gains_file", gains_file::check, [Refused, Accepted]);
 }
