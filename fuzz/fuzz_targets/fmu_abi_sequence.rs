@@ -89,12 +89,7 @@ struct Harness {
 /// # Safety
 /// `c` is null or a live instance (`pick`'s contract).
 unsafe fn get_into<T: Clone>(
-    get: unsafe extern "C" fn(
-        fmi2Component,
-        *const fmi2ValueReference,
-        usize,
-        *mut T,
-    ) -> fmi2Status,
+    get: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut T) -> fmi2Status,
     c: fmi2Component,
     vrs: &[u8],
     zero: T,
@@ -145,15 +140,7 @@ impl Harness {
         // string is NUL-terminated and outlives the call (kept in `strings`).
         let status = unsafe {
             match op {
-                Op::Instantiate {
-                    name,
-                    fmu_type,
-                    right_guid,
-                    resource,
-                    callbacks,
-                    logging_on,
-                    env,
-                } => {
+                Op::Instantiate { name, fmu_type, right_guid, resource, callbacks, logging_on, env } => {
                     if self.instances.len() >= 3 {
                         return;
                     }
@@ -166,18 +153,9 @@ impl Harness {
                     let r = self.text(resource);
                     let mut cb = Box::new(self.callbacks);
                     cb.componentEnvironment = *env as usize as *mut c_void;
-                    let cbp: *const fmi2CallbackFunctions =
-                        if *callbacks { &*cb } else { ptr::null() };
+                    let cbp: *const fmi2CallbackFunctions = if *callbacks { &*cb } else { ptr::null() };
                     self.given.push(cb);
-                    let c = fmi2Instantiate(
-                        n,
-                        *fmu_type as fmi2Type,
-                        g,
-                        r,
-                        cbp,
-                        fmi2False,
-                        *logging_on as fmi2Boolean,
-                    );
+                    let c = fmi2Instantiate(n, *fmu_type as fmi2Type, g, r, cbp, fmi2False, *logging_on as fmi2Boolean);
                     if !c.is_null() {
                         self.instances.push(c);
                     }
@@ -196,20 +174,10 @@ impl Harness {
                 }
                 Op::DebugLogging(i, on, cats) => {
                     let ptrs: Vec<fmi2String> = cats.iter().take(4).map(|t| self.text(t)).collect();
-                    fmi2SetDebugLogging(
-                        pick(self, *i),
-                        *on as fmi2Boolean,
-                        ptrs.len(),
-                        ptrs.as_ptr(),
-                    )
+                    fmi2SetDebugLogging(pick(self, *i), *on as fmi2Boolean, ptrs.len(), ptrs.as_ptr())
                 }
                 Op::Setup(i, tol_def, tol, start, stop_def, stop) => fmi2SetupExperiment(
-                    pick(self, *i),
-                    *tol_def as fmi2Boolean,
-                    *tol,
-                    *start,
-                    *stop_def as fmi2Boolean,
-                    *stop,
+                    pick(self, *i), *tol_def as fmi2Boolean, *tol, *start, *stop_def as fmi2Boolean, *stop,
                 ),
                 Op::EnterInit(i) => fmi2EnterInitializationMode(pick(self, *i)),
                 Op::ExitInit(i) => fmi2ExitInitializationMode(pick(self, *i)),
@@ -217,11 +185,7 @@ impl Harness {
                 Op::Reset(i) => fmi2Reset(pick(self, *i)),
                 Op::SetReal(i, pairs) => {
                     let vr: Vec<u32> = pairs.iter().map(|p| p.0 as u32 % 32).collect();
-                    let v: Vec<f64> = pairs
-                        .iter()
-                        .zip(&vr)
-                        .map(|(p, &r)| sane_real(r as u8, p.1))
-                        .collect();
+                    let v: Vec<f64> = pairs.iter().zip(&vr).map(|(p, &r)| sane_real(r as u8, p.1)).collect();
                     fmi2SetReal(pick(self, *i), vr.as_ptr(), vr.len(), v.as_ptr())
                 }
                 Op::SetInteger(i, pairs) => {
@@ -244,30 +208,20 @@ impl Harness {
                 Op::GetBoolean(i, vrs) => get_into(fmi2GetBoolean, pick(self, *i), vrs, 0),
                 Op::GetString(i, vrs) => get_into(fmi2GetString, pick(self, *i), vrs, ptr::null()),
                 Op::DoStep(i, t, h, no_prior) => {
-                    let h = if h.is_finite() && *h > 0.0 {
-                        h.min(0.02)
-                    } else {
-                        *h
-                    };
+                    let h = if h.is_finite() && *h > 0.0 { h.min(0.02) } else { *h };
                     fmi2DoStep(pick(self, *i), *t, h, *no_prior as fmi2Boolean)
                 }
                 Op::GetState(i, reuse) => {
                     let c = pick(self, *i);
                     let mut s: fmi2FMUstate = ptr::null_mut();
                     if *reuse {
-                        if let Some(&(owner, st)) =
-                            self.states.iter().find(|(o, _)| *o == c as usize)
-                        {
+                        if let Some(&(owner, st)) = self.states.iter().find(|(o, _)| *o == c as usize) {
                             let _ = owner;
                             s = st;
                         }
                     }
                     let status = fmi2GetFMUstate(c, &mut s);
-                    if status == fmi2OK
-                        && !c.is_null()
-                        && !s.is_null()
-                        && !self.states.contains(&(c as usize, s))
-                    {
+                    if status == fmi2OK && !c.is_null() && !s.is_null() && !self.states.contains(&(c as usize, s)) {
                         self.states.push((c as usize, s));
                     }
                     status
@@ -291,24 +245,15 @@ impl Harness {
                     let before = s;
                     let status = fmi2FreeFMUstate(c, &mut s);
                     if status == fmi2OK {
-                        self.states
-                            .retain(|&(o, st)| !(o == c as usize && st == before));
+                        self.states.retain(|&(o, st)| !(o == c as usize && st == before));
                     }
                     status
                 }
                 Op::Serialize(i, k) => {
                     let c = pick(self, *i);
-                    let mine: Vec<fmi2FMUstate> = self
-                        .states
-                        .iter()
-                        .filter(|(o, _)| *o == c as usize)
-                        .map(|s| s.1)
-                        .collect();
-                    let s = if mine.is_empty() {
-                        (*k as usize + 1) as fmi2FMUstate
-                    } else {
-                        mine[*k as usize % mine.len()]
-                    };
+                    let mine: Vec<fmi2FMUstate> =
+                        self.states.iter().filter(|(o, _)| *o == c as usize).map(|s| s.1).collect();
+                    let s = if mine.is_empty() { (*k as usize + 1) as fmi2FMUstate } else { mine[*k as usize % mine.len()] };
                     let mut size = 0usize;
                     let status = fmi2SerializedFMUstateSize(c, s, &mut size);
                     if status == fmi2OK {
@@ -327,8 +272,7 @@ impl Harness {
                     let c = pick(self, *i);
                     let mut data = match (mutation, self.serialized.last()) {
                         (Some((which, at, xor)), Some(_)) => {
-                            let mut d =
-                                self.serialized[*which as usize % self.serialized.len()].clone();
+                            let mut d = self.serialized[*which as usize % self.serialized.len()].clone();
                             if !d.is_empty() {
                                 let n = d.len();
                                 d[*at as usize % n] ^= *xor;
@@ -342,13 +286,8 @@ impl Harness {
                     };
                     data.shrink_to_fit();
                     let mut s: fmi2FMUstate = ptr::null_mut();
-                    let status =
-                        fmi2DeSerializeFMUstate(c, data.as_ptr().cast(), data.len(), &mut s);
-                    if status == fmi2OK
-                        && !c.is_null()
-                        && !s.is_null()
-                        && !self.states.contains(&(c as usize, s))
-                    {
+                    let status = fmi2DeSerializeFMUstate(c, data.as_ptr().cast(), data.len(), &mut s);
+                    if status == fmi2OK && !c.is_null() && !s.is_null() && !self.states.contains(&(c as usize, s)) {
                         self.states.push((c as usize, s));
                     }
                     status
@@ -377,20 +316,8 @@ impl Harness {
                     let order: Vec<i32> = list.iter().map(|p| p.1).collect();
                     let v: Vec<f64> = list.iter().map(|p| p.2).collect();
                     let mut out = vec![0.0; vr.len()];
-                    let a = fmi2SetRealInputDerivatives(
-                        pick(self, *i),
-                        vr.as_ptr(),
-                        vr.len(),
-                        order.as_ptr(),
-                        v.as_ptr(),
-                    );
-                    let b = fmi2GetRealOutputDerivatives(
-                        pick(self, *i),
-                        vr.as_ptr(),
-                        vr.len(),
-                        order.as_ptr(),
-                        out.as_mut_ptr(),
-                    );
+                    let a = fmi2SetRealInputDerivatives(pick(self, *i), vr.as_ptr(), vr.len(), order.as_ptr(), v.as_ptr());
+                    let b = fmi2GetRealOutputDerivatives(pick(self, *i), vr.as_ptr(), vr.len(), order.as_ptr(), out.as_mut_ptr());
                     self.check(b);
                     a
                 }
@@ -417,14 +344,7 @@ fuzz_target!(|ops: Vec<Op>| {
         stepFinished: None,
         componentEnvironment: ptr::null_mut(),
     };
-    let mut h = Harness {
-        instances: Vec::new(),
-        states: Vec::new(),
-        serialized: Vec::new(),
-        strings: Vec::new(),
-        callbacks,
-        given: Vec::new(),
-    };
+    let mut h = Harness { instances: Vec::new(), states: Vec::new(), serialized: Vec::new(), strings: Vec::new(), callbacks, given: Vec::new() };
     for op in ops.iter().take(64) {
         h.op(op);
     }

@@ -55,14 +55,7 @@ pub enum Vr {
 /// One call.
 #[derive(Arbitrary, Debug)]
 pub enum Op {
-    Instantiate {
-        name: Text,
-        fmu_type: i8,
-        right_guid: bool,
-        resource: u8,
-        callbacks: bool,
-        logging_on: bool,
-    },
+    Instantiate { name: Text, fmu_type: i8, right_guid: bool, resource: u8, callbacks: bool, logging_on: bool },
     Free(u8),
     DebugLogging(u8, bool, Vec<Text>),
     Setup(u8, bool, f64, f64, bool, f64),
@@ -102,10 +95,7 @@ struct Setup {
 fn setup<M: ScenarioModel>() -> &'static Setup {
     static SETUP: OnceLock<Setup> = OnceLock::new();
     SETUP.get_or_init(|| {
-        let square = all_builtins()
-            .find(|b| b.name == "square_obstacles")
-            .expect("built-in")
-            .toml;
+        let square = all_builtins().find(|b| b.name == "square_obstacles").expect("built-in").toml;
         let moving = include_str!("../../../orchestrator/scenarios/examples/moving_obstacles.toml");
         let mut resources = Vec::new();
         let mut dirs = Vec::new();
@@ -121,11 +111,7 @@ fn setup<M: ScenarioModel>() -> &'static Setup {
         }
         vrs.sort_unstable();
         vrs.dedup();
-        Setup {
-            resources,
-            vrs,
-            _dirs: dirs,
-        }
+        Setup { resources, vrs, _dirs: dirs }
     })
 }
 
@@ -178,10 +164,7 @@ impl Harness {
     }
 
     fn time_of(&mut self, c: fmi2Component) -> Option<&mut f64> {
-        self.instances
-            .iter_mut()
-            .find(|(x, _)| *x == c)
-            .map(|(_, t)| t)
+        self.instances.iter_mut().find(|(x, _)| *x == c).map(|(_, t)| t)
     }
 
     fn check(&self, status: fmi2Status) {
@@ -194,14 +177,7 @@ impl Harness {
         // string is NUL-terminated and outlives the call (kept in `strings`).
         let status = unsafe {
             match op {
-                Op::Instantiate {
-                    name,
-                    fmu_type,
-                    right_guid,
-                    resource,
-                    callbacks,
-                    logging_on,
-                } => {
+                Op::Instantiate { name, fmu_type, right_guid, resource, callbacks, logging_on } => {
                     if self.instances.len() >= 3 {
                         return;
                     }
@@ -210,31 +186,15 @@ impl Harness {
                     let (r, guid) = match self.setup.resources.get(k) {
                         Some((uri, guid)) => (uri.as_ptr(), guid.clone()),
                         None if k == self.setup.resources.len() => (ptr::null(), String::new()),
-                        None => (
-                            self.text(&Text::Other("file:nowhere".into())),
-                            String::new(),
-                        ),
+                        None => (self.text(&Text::Other("file:nowhere".into())), String::new()),
                     };
-                    let g = if *right_guid {
-                        guid
-                    } else {
-                        "{wrong}".to_string()
-                    };
+                    let g = if *right_guid { guid } else { "{wrong}".to_string() };
                     let g = self.text(&Text::Other(g));
                     let mut cb = Box::new(self.callbacks);
                     cb.componentEnvironment = k as *mut c_void;
-                    let cbp: *const fmi2CallbackFunctions =
-                        if *callbacks { &*cb } else { ptr::null() };
+                    let cbp: *const fmi2CallbackFunctions = if *callbacks { &*cb } else { ptr::null() };
                     self.given.push(cb);
-                    let c = fmi2Instantiate(
-                        n,
-                        *fmu_type as fmi2Type,
-                        g,
-                        r,
-                        cbp,
-                        fmi2False,
-                        *logging_on as fmi2Boolean,
-                    );
+                    let c = fmi2Instantiate(n, *fmu_type as fmi2Type, g, r, cbp, fmi2False, *logging_on as fmi2Boolean);
                     if !c.is_null() {
                         self.instances.push((c, 0.0));
                     }
@@ -253,23 +213,11 @@ impl Harness {
                 }
                 Op::DebugLogging(i, on, cats) => {
                     let ptrs: Vec<fmi2String> = cats.iter().take(4).map(|t| self.text(t)).collect();
-                    fmi2SetDebugLogging(
-                        self.pick(*i),
-                        *on as fmi2Boolean,
-                        ptrs.len(),
-                        ptrs.as_ptr(),
-                    )
+                    fmi2SetDebugLogging(self.pick(*i), *on as fmi2Boolean, ptrs.len(), ptrs.as_ptr())
                 }
                 Op::Setup(i, tol_def, tol, start, stop_def, stop) => {
                     let c = self.pick(*i);
-                    let s = fmi2SetupExperiment(
-                        c,
-                        *tol_def as fmi2Boolean,
-                        *tol,
-                        *start,
-                        *stop_def as fmi2Boolean,
-                        *stop,
-                    );
+                    let s = fmi2SetupExperiment(c, *tol_def as fmi2Boolean, *tol, *start, *stop_def as fmi2Boolean, *stop);
                     if s == fmi2OK {
                         if let Some(t) = self.time_of(c) {
                             *t = *start;
@@ -305,11 +253,7 @@ impl Harness {
                 }
                 Op::SetString(i, pairs) => {
                     let vr = self.vrs(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
-                    let v: Vec<fmi2String> = pairs
-                        .iter()
-                        .take(vr.len())
-                        .map(|p| self.text(&p.1))
-                        .collect();
+                    let v: Vec<fmi2String> = pairs.iter().take(vr.len()).map(|p| self.text(&p.1)).collect();
                     fmi2SetString(self.pick(*i), vr.as_ptr(), vr.len(), v.as_ptr())
                 }
                 Op::GetReal(i, list) => {
@@ -342,11 +286,7 @@ impl Harness {
                 }
                 Op::DoStep(i, t, h, no_prior) => {
                     let c = self.pick(*i);
-                    let h = if h.is_finite() && *h > 0.0 {
-                        h.min(0.02)
-                    } else {
-                        *h
-                    };
+                    let h = if h.is_finite() && *h > 0.0 { h.min(0.02) } else { *h };
                     let t = t.unwrap_or_else(|| self.time_of(c).map_or(0.0, |t| *t));
                     let s = fmi2DoStep(c, t, h, *no_prior as fmi2Boolean);
                     if s == fmi2OK {
@@ -365,11 +305,7 @@ impl Harness {
                         }
                     }
                     let status = fmi2GetFMUstate(c, &mut s);
-                    if status == fmi2OK
-                        && !c.is_null()
-                        && !s.is_null()
-                        && !self.states.contains(&(c as usize, s))
-                    {
+                    if status == fmi2OK && !c.is_null() && !s.is_null() && !self.states.contains(&(c as usize, s)) {
                         self.states.push((c as usize, s));
                     }
                     status
@@ -393,24 +329,15 @@ impl Harness {
                     let before = s;
                     let status = fmi2FreeFMUstate(c, &mut s);
                     if status == fmi2OK {
-                        self.states
-                            .retain(|&(o, st)| !(o == c as usize && st == before));
+                        self.states.retain(|&(o, st)| !(o == c as usize && st == before));
                     }
                     status
                 }
                 Op::Serialize(i, k) => {
                     let c = self.pick(*i);
-                    let mine: Vec<fmi2FMUstate> = self
-                        .states
-                        .iter()
-                        .filter(|(o, _)| *o == c as usize)
-                        .map(|s| s.1)
-                        .collect();
-                    let s = if mine.is_empty() {
-                        (usize::from(*k) + 1) as fmi2FMUstate
-                    } else {
-                        mine[usize::from(*k) % mine.len()]
-                    };
+                    let mine: Vec<fmi2FMUstate> =
+                        self.states.iter().filter(|(o, _)| *o == c as usize).map(|s| s.1).collect();
+                    let s = if mine.is_empty() { (usize::from(*k) + 1) as fmi2FMUstate } else { mine[usize::from(*k) % mine.len()] };
                     let mut size = 0usize;
                     let status = fmi2SerializedFMUstateSize(c, s, &mut size);
                     if status == fmi2OK {
@@ -429,9 +356,7 @@ impl Harness {
                     let c = self.pick(*i);
                     let mut data = match (mutation, self.serialized.is_empty()) {
                         (Some((which, at, xor)), false) => {
-                            let mut d = self.serialized
-                                [usize::from(*which) % self.serialized.len()]
-                            .clone();
+                            let mut d = self.serialized[usize::from(*which) % self.serialized.len()].clone();
                             if !d.is_empty() {
                                 let n = d.len();
                                 d[*at as usize % n] ^= *xor;
@@ -445,13 +370,8 @@ impl Harness {
                     };
                     data.shrink_to_fit();
                     let mut s: fmi2FMUstate = ptr::null_mut();
-                    let status =
-                        fmi2DeSerializeFMUstate(c, data.as_ptr().cast(), data.len(), &mut s);
-                    if status == fmi2OK
-                        && !c.is_null()
-                        && !s.is_null()
-                        && !self.states.contains(&(c as usize, s))
-                    {
+                    let status = fmi2DeSerializeFMUstate(c, data.as_ptr().cast(), data.len(), &mut s);
+                    if status == fmi2OK && !c.is_null() && !s.is_null() && !self.states.contains(&(c as usize, s)) {
                         self.states.push((c as usize, s));
                     }
                     status
