@@ -8,6 +8,7 @@
 //! module here, and every file in a folder a module of that folder; the test below fails when
 //! one is not, so that no test file is silently left out of the build.
 mod common;
+mod concurrency;
 mod cost;
 mod first_hour;
 mod grip;
