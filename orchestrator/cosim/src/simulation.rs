@@ -292,7 +292,14 @@ pub fn simulate(
                 cost_bound: None,
                 goal_hold: None,
             },
-            &mut |r, plant| csv.write(r, plant),
+            // The error names the file being written (not only its temporary sibling).
+            &mut |r, plant| {
+                csv.write(r, plant).map_err(|source| {
+                    let kind = source.kind();
+                    let path = csv_path.clone();
+                    std::io::Error::new(kind, WriteError { path, source })
+                })
+            },
         )
         .map_err(master_error)?;
     let wall_seconds = start.elapsed().as_secs_f64();
