@@ -5,7 +5,8 @@ result must equal, bit for bit, a local ``fopid.tune`` of the same run (itself t
 ``fopid tune``), whichever node ran it; ``fopid.ray.reproduce`` must write the report that
 ``fopid reproduce`` (the CLI) writes for the same plan. A worker killed with SIGKILL mid-task
 must leave, after Ray's retry, each run exactly once (one summary, one convergence row per
-iteration) and equal to the local run; a second study submits nothing.
+iteration) and equal to the local run; a second study submits nothing. So must a whole node
+removed abruptly mid-study: its running task is retried on the other node, from its checkpoint.
 """
 
 from __future__ import annotations
@@ -38,6 +39,9 @@ SMALL = (48, 5)
 # Long enough (about 2 s a task) to be killed in the middle.
 KILLABLE = (48, 20)
 STORE = 80 * 1024 * 1024
+# The node-death study: four short linear tunings (two per node before the death).
+NODE_KILL_SEEDS = [0, 1, 2, 4]
+NODE_KILL = (12, 6)
 
 
 @pytest.fixture(scope="module")
@@ -209,3 +213,103 @@ def test_study_arguments_are_checked():
         fopid_ray.study(["circular"], 1, budget=(0, 5), out="/nonexistent/never-written")
     with pytest.raises(fopid.ScenarioError, match="no built-in scenario named"):
         fopid_ray.study(["no-such-scenario"], 1, out="/tmp/fopid-never-used")
+
+
+def ray_worker_pids(pids) -> list:
+    """Those of ``pids`` that are still Ray worker processes (``default_worker.py``)."""
+    alive = []
+    for pid in pids:
+        try:
+            cmdline = pathlib.Path(f"/proc/{pid}/cmdline").read_bytes()
+        except OSError:
+            continue
+        if b"default_worker.py" in cmdline:
+            alive.append(pid)
+    return alive
+
+
+def test_a_node_killed_mid_study_loses_and_repeats_no_run(cluster, tmp_path):
+    """The non-head node dies (raylet and its other processes SIGKILLed by
+    ``remove_node(allow_graceful=False)``, then its workers) once it has finished a run and
+    is in the middle of another: Ray retries that task on the head node, which resumes it from
+    its checkpoint; the finished run is kept; every run once, equal to the local one.
+
+    Last in this file: it leaves the module's cluster with its head node alone."""
+    (node,) = cluster.worker_nodes
+    victim = node.node_id
+    out = tmp_path / "study"
+    modes = ("fopid",)
+    errors, result = [], {}
+
+    def run_study():
+        try:
+            result["study"] = fopid_ray.study(["linear"], NODE_KILL_SEEDS, modes, (None,),
+                                              NODE_KILL, out=out, progress=False)
+        except BaseException as e:  # reported by the main thread
+            errors.append(e)
+
+    def records(attempts: pathlib.Path) -> list:
+        """The attempts recorded so far (a line being appended is not one yet)."""
+        found = []
+        for line in attempts.read_text().splitlines():
+            try:
+                found.append(json.loads(line))
+            except json.JSONDecodeError:
+                pass
+        return found
+
+    thread = threading.Thread(target=run_study)
+    thread.start()
+    killed, worker_pids = None, set()
+    try:
+        deadline = time.time() + 120
+        while killed is None and time.time() < deadline and thread.is_alive():
+            on_victim = {a.parent: records(a) for a in out.glob("runs/*/*/*/*/attempts.jsonl")}
+            on_victim = {d: r for d, r in on_victim.items() if r and r[-1]["node"] == victim}
+            finished = [d for d in on_victim if (d / "summary.json").exists()]
+            running = [d for d in on_victim if (d / "checkpoint.json").exists()
+                       and not (d / "summary.json").exists()]
+            if finished and running:
+                worker_pids = {r["pid"] for rs in on_victim.values() for r in rs
+                               if r["node"] == victim}
+                cluster.remove_node(node, allow_graceful=False)
+                # A machine that dies takes its workers along (they exit with their raylet;
+                # any still alive is killed here).
+                for pid in ray_worker_pids(worker_pids):
+                    os.kill(pid, signal.SIGKILL)
+                killed = running[0]
+                break
+            time.sleep(0.05)
+        thread.join(timeout=300)
+    finally:
+        if node in cluster.worker_nodes:
+            cluster.remove_node(node, allow_graceful=False)
+    assert not thread.is_alive(), "the study did not finish"
+    assert not errors, errors
+    assert killed is not None, "no run was seen on the non-head node to kill it in"
+    study = result["study"]
+    assert study["failed"] == []
+    keys = sorted((r["scenario"], r["mode"], r["seed"]) for r in study["runs"])
+    assert keys == sorted(("linear", m, seed) for m in modes for seed in NODE_KILL_SEEDS)
+    head = cluster.head_node.node_id
+    for run in study["runs"]:
+        d = pathlib.Path(run["dir"])
+        with (d / "convergence.csv").open(newline="") as f:
+            header, *iterations = csv.reader(f)
+        assert header[0] == "iteration" and len(iterations) == NODE_KILL[1], run["dir"]
+        # Only the killed attempt may have left a temporary file (a SIGKILLed writer cannot
+        # delete its own), never a file under a result's name.
+        hidden = [p.name for p in d.iterdir() if p.name.startswith(".")]
+        assert all(n.startswith(".tmp") for n in hidden) and (d == killed or not hidden), hidden
+        scenario_file = str(out / "scenarios" / f"{run['scenario']}_paper.toml")
+        assert_equal_to_local(run, local_run(tmp_path, scenario_file, run["seed"], False,
+                                             NODE_KILL))
+        summary = json.loads((d / "summary.json").read_text())
+        if d == killed:
+            # Started on the dead node, finished on the head node from its checkpoint.
+            assert run["attempts"] == 2 and run["nodes"] == sorted({victim, head}), run
+            assert summary["resumed_from_iteration"] >= 1, summary
+        else:
+            assert run["attempts"] == 1 and summary["resumed_from_iteration"] is None, run
+    # The dead node's finished run is in the result as it ran there.
+    assert any(r["nodes"] == [victim] for r in study["runs"])
