@@ -231,3 +231,125 @@ fn interrupted_simulate_leaves_no_result_file() {
         assert!(out.join("trajectory.csv").exists() && out.join("summary.json").exists());
     }
 }
+
+/// The keys of a result JSON that hold wall-clock figures or record a resume itself (where it
+/// started, the work of the last invocation alone): all that may differ between a resumed run
+/// and an uninterrupted one.
+fn without_timing(mut v: serde_json::Value) -> serde_json::Value {
+    match &mut v {
+        serde_json::Value::Object(map) => {
+            map.retain(|k, _| {
+                !matches!(
+                    k.as_str(),
+                    "wall_seconds" | "evaluations_per_second" | "resumed_from_iteration"
+                ) && !k.ends_with("_this_invocation")
+            });
+            for x in map.values_mut() {
+                *x = without_timing(x.take());
+            }
+        }
+        serde_json::Value::Array(items) => {
+            for x in items.iter_mut() {
+                *x = without_timing(x.take());
+            }
+        }
+        _ => {}
+    }
+    v
+}
+
+/// Every file under `dir` (relative path → bytes) but the `.tmp*` temporaries a SIGKILLed
+/// writer leaves.
+fn result_files(dir: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
+    let mut found = std::collections::BTreeMap::new();
+    let mut todo = vec![dir.to_owned()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let path = e.unwrap().path();
+            if path.is_dir() {
+                todo.push(path);
+            } else if !path
+                .file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with(".tmp")
+            {
+                let rel = path.strip_prefix(dir).unwrap().to_owned();
+                found.insert(rel, std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    found
+}
+
+/// `fopid reproduce` SIGKILLed in its first tuning (after that tuning's checkpoint of
+/// iteration 2), then rerun into the same directory: it resumes that tuning from the
+/// checkpoint and ends with the files of an uninterrupted reproduction into a fresh directory,
+/// byte for byte, JSON files value for value but for their timing keys. Both run with the
+/// relative `--out out` from their own working directory, so the paths written into the
+/// results are the same.
+#[test]
+fn reproduce_killed_in_a_tuning_resumes_to_the_uninterrupted_files() {
+    let args = [
+        "reproduce",
+        "--seeds",
+        "1",
+        "--plants",
+        "paper",
+        "--scenarios",
+        "linear",
+        "--particles",
+        "6",
+        "--iterations",
+        "5",
+        "--threads",
+        "1",
+        "--out",
+        "out",
+    ];
+    let quiet = |cwd: &Path| {
+        let mut c = crate::common::fopid_command(&args);
+        c.current_dir(cwd)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null());
+        c
+    };
+    let f = Files::new();
+    let (fresh, killed) = (f.out("fresh"), f.out("killed"));
+    std::fs::create_dir_all(&fresh).unwrap();
+    std::fs::create_dir_all(&killed).unwrap();
+    // The uninterrupted run, alongside (one thread each).
+    let mut reference = quiet(&fresh).spawn().unwrap();
+    let mut child = quiet(&killed).spawn().unwrap();
+    let first = killed.join("out/runs/paper/linear/fopid/seed0");
+    crate::common::kill_at_checkpoint(&mut child, &first.join("checkpoint.json"), 2);
+    assert!(
+        !first.join("summary.json").exists(),
+        "killed after its first tuning had finished"
+    );
+    assert!(reference.wait().unwrap().success());
+    let rerun = quiet(&killed).output().unwrap();
+    assert!(rerun.status.success(), "{}", crate::common::stderr(&rerun));
+
+    let summary = crate::common::json(&first.join("summary.json"));
+    assert!(
+        summary["resumed_from_iteration"].as_u64().unwrap() >= 2,
+        "{summary}"
+    );
+    let (want, got) = (
+        result_files(&fresh.join("out")),
+        result_files(&killed.join("out")),
+    );
+    assert_eq!(
+        want.keys().collect::<Vec<_>>(),
+        got.keys().collect::<Vec<_>>()
+    );
+    for (rel, bytes) in &want {
+        if rel.extension().is_some_and(|e| e == "json") {
+            let parse = |b: &[u8]| without_timing(serde_json::from_slice(b).unwrap());
+            assert_eq!(parse(&got[rel]), parse(bytes), "{}", rel.display());
+        } else {
+            assert!(got[rel] == *bytes, "{} differs", rel.display());
+        }
+    }
+}

@@ -7,7 +7,10 @@ For each of `fopid tune`, `reproduce`, `navbench` and `simulate` (small budgets)
 1. two uninterrupted reference runs, each into a fresh folder (`fresh-a/out`, `fresh-b/out`);
 2. N times: start the command into one folder (`killed/out`; `tune` with `--resume` once a
    checkpoint exists, as a user resumes), SIGKILL it after a random delay drawn from a seeded
-   RNG (the seed is printed; `--seed` replays a loop), then check the folder (below);
+   RNG (the seed is printed; `--seed` replays a loop), then check the folder (below). The
+   delays are uniform over the reference run's wall time for the commands that start over
+   (`navbench`, `simulate`), and over its start-up and 1.5/N of it for those that resume
+   (`tune`, `reproduce`), so that every start has work left to be killed in;
 3. `tune` only: a start without `--resume` into the killed folder must refuse with a clear
    error and change nothing;
 4. one last start, run to completion, and a comparison of its folder with the references.
@@ -232,8 +235,13 @@ def loop(name: str, fopid: str, kills: int, rng: random.Random, work: pathlib.Pa
             return [*args, "--resume"]
         return args
 
+    # A resumable command keeps the progress of each killed start: delays drawn over its
+    # whole run would let the first few starts finish the work and the rest find nothing to
+    # do. Its delays span the start-up (0.3 s) and 1.5 / N of the run, so that N starts
+    # together cover about 3/4 of it and the final start still has work left.
+    span = wall if name in ("navbench", "simulate") else min(wall, 0.3 + 1.5 * wall / kills)
     for i in range(kills):
-        delay = rng.uniform(0.0, wall)
+        delay = rng.uniform(0.0, span)
         p = subprocess.Popen([fopid, *start_args()], cwd=killed_dir, env=env,
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         try:
