@@ -158,4 +158,6 @@ def test_tune_from_eight_threads_equals_one_thread():
     alone = one_thread(calls)
     for i, (a, b) in enumerate(zip(threaded, alone)):
         assert bits(a) == bits(b), f"seed {i}: {a!r:.300} on a thread, {b!r:.300} alone"
-    assert any(isinstance(r, dict) for r in alone), "no seed found gains"
+    found = [json.dumps(bits(r), default=repr, sort_keys=True) for r in alone if isinstance(r, dict)]
+    assert found, "no seed found gains"
+    assert len(set(found)) == len(found), "two seeds found the same swarm history"
