@@ -9,9 +9,9 @@ crossing from one call into another would show.
 ``simulate``, ``Objective.evaluate`` (one ``Objective`` shared by the 8 threads) and ``tune``
 run their closed loops without the GIL (``py.detach``). That the threads really ran at the same
 time is proven twice: the 8 calls' intervals overlap (all 8 in progress at one instant), and
-meanwhile the main thread kept running Python: were the GIL held through a call, it would stand
-still for the whole call (the measure of ``test_simulation_releases_the_gil`` in
-test_package.py).
+meanwhile the main thread kept running Python, never pausing for half as long as the shortest
+call took: were the GIL held through a call's run, it would stand still for the whole run
+(as ``test_simulation_releases_the_gil`` in test_package.py measures it for one thread).
 """
 
 from __future__ import annotations
@@ -36,7 +36,8 @@ BUILTIN_GAINS = [28.3, 133.0, 0.58, 0.34, 1.03, 13.2, 2.94, 0.855, 1.16, 0.8]
 
 def at_once(calls: list[Callable[[], object]]) -> list[object]:
     """Run each call on a thread of its own, all released together; assert that the calls
-    overlapped and that the main thread, running Python meanwhile, was never held up for long.
+    overlapped and that the main thread, running Python meanwhile, was never held up for as
+    long as a call.
     Returns the calls' results (or the exceptions they raised), in order."""
     barrier = threading.Barrier(len(calls))
     results: list[object] = [None] * len(calls)
@@ -66,12 +67,15 @@ def at_once(calls: list[Callable[[], object]]) -> list[object]:
     durations = [end - start for start, end in intervals]
     last_start = max(start for start, _ in intervals)
     first_end = min(end for _, end in intervals)
-    stalled = sum(p for p in pauses if p > 0.5 * min(durations))
+    longest = max(pauses, default=0.0)
     print(f"{len(calls)} calls on threads: {max(e for _, e in intervals) - min(s for s, _ in intervals):.2f} s, "
-          f"all in progress together for {first_end - last_start:.3f} s, main thread stalled "
-          f"{stalled:.3f} s of {sum(durations):.2f} s of calls")
+          f"all in progress together for {first_end - last_start:.3f} s; the main thread's longest "
+          f"pause {longest * 1e3:.1f} ms, the shortest call {min(durations):.3f} s")
     assert last_start < first_end, "the calls did not all run at one instant"
-    assert stalled < 0.25 * sum(durations), (stalled, sum(durations), sorted(pauses)[-5:])
+    # Were the GIL held through a call's run, the main thread would stand still for the
+    # longest run at least, which is longer than the first call to finish took (it ran
+    # before or beside the others); with the GIL released it waits only for the OS.
+    assert longest < 0.5 * min(durations), (longest, min(durations), sorted(pauses)[-5:])
     return results
 
 
@@ -132,8 +136,8 @@ def test_one_objective_evaluated_from_eight_threads_equals_one_thread():
     objective = fopid.Objective("circular")
 
     def evaluations(i: int) -> Callable[[], object]:
-        # Three positions per thread, each gain scaled by its own factor.
-        points = [[g * (1 + 0.03 * i + 0.01 * j) for g in BUILTIN_GAINS] for j in range(3)]
+        # Two positions per thread, each gain scaled by its own factor.
+        points = [[g * (1 + 0.03 * i + 0.01 * j) for g in BUILTIN_GAINS] for j in range(2)]
         return lambda: [objective.evaluate(x) for x in points]
 
     calls = [evaluations(i) for i in range(THREADS)]
@@ -141,12 +145,12 @@ def test_one_objective_evaluated_from_eight_threads_equals_one_thread():
 
 
 def test_tune_from_eight_threads_equals_one_thread():
-    # A tiny swarm per seed, one worker thread each: the outcome (the gains found, or the
-    # error when every evaluation of the budget diverged) is a function of the seed alone.
+    # A small swarm (16 x 3) per seed, one worker thread each: the outcome (the gains found, or
+    # the error when every evaluation of the budget diverged) is a function of the seed alone.
     def tuning(seed: int) -> Callable[[], object]:
         def call() -> object:
             try:
-                r = fopid.tune("linear", particles=12, iterations=2, seed=seed, threads=1)
+                r = fopid.tune("linear", particles=16, iterations=3, seed=seed, threads=1)
             except fopid.TuningError as e:
                 # Without the run's temporary directory, which the message names.
                 return re.sub(r"\S*/checkpoint\.json", "checkpoint.json", str(e))
