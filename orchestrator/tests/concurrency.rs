@@ -1,8 +1,7 @@
 //! Many FMU instances at once in one process: an FMI 2.0 instance owns all its state (FMI 2.0
-//! §2.1.5: the functions of one instance may be called from any thread, and no instance may
-//! see another's data, so a model keeps no mutable global state), hence running 16 closed
-//! loops side by side on 16 threads must give every sample bit for bit what the same 16 loops
-//! give one after the other.
+//! §2.1.5: no mutable global state), and each loop below is wired only to itself, hence
+//! running 16 closed loops side by side on 16 threads must give every sample bit for bit what
+//! the same 16 loops give one after the other.
 //!
 //! One `RobotWorld.fmu` and one `FopidController.fmu` are opened through our importer (one
 //! `dlopen` each: every instance calls the same loaded library, so a global variable in either
