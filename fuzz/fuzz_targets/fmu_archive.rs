@@ -39,6 +39,7 @@ fuzz_target!(|data: &[u8]| {
         unpack_parent: Some(unpack.clone()),
         max_unpacked_size: 1 << 20,
         max_entries: 64,
+        max_ratio: 100,
     };
     match Fmu::open_with(&archive, &options) {
         Ok(_) => {}

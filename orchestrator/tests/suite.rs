@@ -30,6 +30,7 @@ mod pso;
 mod rapier_plant;
 mod replay_view;
 mod reproduce;
+mod resource_limits;
 mod robustness_cli;
 mod robustness_specs;
 mod safety_guarantee;

@@ -328,6 +328,18 @@ pub struct SensorParams {
     pub rate: f64,
 }
 
+/// The most rays a scan may have (`sensors.count`). Each scan casts every ray against the
+/// world and the navigator clusters the hits, so a step's work grows with the count; 1024 is
+/// more than a 2D lidar's 0.36° resolution over a full turn (1000 rays) and is also the number
+/// of range signals the RobotWorld and Navigator FMUs provide.
+pub const MAX_RAYS: usize = 1024;
+
+/// The most obstacles a world may have (`obstacles`, fixed and moving together). A world keeps
+/// about 3 KB per obstacle (the description, rapier's collider and broad-phase entry, the
+/// clearance index): 10⁵ obstacles ran a 1 s scenario in 0.3 GB peak, 10⁶ in 3.0 GB. The
+/// limit keeps a world, and each FMU state that carries it, well under a gigabyte.
+pub const MAX_OBSTACLES: usize = 100_000;
+
 /// The default scan rate of the range sensors, Hz.
 pub const DEFAULT_SCAN_RATE: f64 = 20.0;
 
@@ -374,6 +386,14 @@ impl SensorParams {
         probability("sensors.dropout", self.dropout)?;
         probability("sensors.spurious", self.spurious)?;
         positive("sensors.rate", self.rate)?;
+        if self.count > MAX_RAYS {
+            return Err(WorldError::TooMany {
+                field: "sensors.count",
+                count: self.count,
+                limit: MAX_RAYS,
+                why: "a scan casts every ray each time it is taken",
+            });
+        }
         Ok(())
     }
 }
@@ -596,6 +616,14 @@ impl WorldDescription {
                     expected: "greater than arena.y_min",
                 });
             }
+        }
+        if self.obstacles.len() > MAX_OBSTACLES {
+            return Err(WorldError::TooMany {
+                field: "obstacles",
+                count: self.obstacles.len(),
+                limit: MAX_OBSTACLES,
+                why: "a world keeps about 3 KB per obstacle",
+            });
         }
         for (i, o) in self.obstacles.iter().enumerate() {
             let name = o.display_name(i);

@@ -21,6 +21,18 @@ pub enum WorldError {
         /// What is accepted.
         expected: &'static str,
     },
+    /// A list is longer than the world accepts ([`crate::MAX_RAYS`], [`crate::MAX_OBSTACLES`]).
+    #[error("{field} = {count} is more than the limit of {limit}: {why}")]
+    TooMany {
+        /// The key, e.g. `sensors.count` or `obstacles`.
+        field: &'static str,
+        /// How many were given.
+        count: usize,
+        /// The most accepted.
+        limit: usize,
+        /// What the limit protects.
+        why: &'static str,
+    },
     /// A robot parameter of eq. 9–11 is out of range (see [`crate::RobotParameters::validate`]).
     #[error(transparent)]
     Robot(#[from] crate::ParameterError),

@@ -88,8 +88,8 @@ mod robot;
 mod world;
 
 pub use description::{
-    Arena, Chassis, DEFAULT_G, DEFAULT_MU, DEFAULT_SCAN_RATE, Environment, Obstacle, Pose,
-    SensorParams, WallSide, WorldDescription,
+    Arena, Chassis, DEFAULT_G, DEFAULT_MU, DEFAULT_SCAN_RATE, Environment, MAX_OBSTACLES, MAX_RAYS,
+    Obstacle, Pose, SensorParams, WallSide, WorldDescription,
 };
 pub use drive::Traction;
 pub use error::WorldError;

@@ -211,6 +211,7 @@ fn open_archive(path: &Path, bytes: &[u8]) -> &'static str {
             unpack_parent: Some(unpack.clone()),
             max_unpacked_size: 1 << 20,
             max_entries: 64,
+            max_ratio: 100,
         };
         let kind = match Fmu::open_with(&archive, &options) {
             Ok(_) => "FMU",

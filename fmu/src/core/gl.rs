@@ -65,6 +65,14 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
 }
 
+/// The longest run, in samples, a full-memory Grünwald–Letnikov operator (method 1 with
+/// `memory_length` = 0, eq. 16 summed from the first sample) is given by a scenario: 10⁷. It
+/// keeps a weight and a sample for every step, 16 bytes each (the history buffer grows by
+/// doubling, so up to 32), which is 160–320 MB per operator at the limit, and sample k costs k
+/// multiply-adds, 5·10¹³ over such a run. Method 4 (kernel compression) or a `memory_length`
+/// runs any length in bounded memory.
+pub const MAX_FULL_MEMORY_SAMPLES: u64 = 10_000_000;
+
 /// Smallest capacity of the full-memory history buffer.
 const MIN_CAPACITY: usize = 256;
 

@@ -45,7 +45,7 @@ mod operator;
 pub mod oustaloup;
 
 pub use fast_gl::{DEFAULT_FAST_HORIZON, FAST_WINDOW, FastKernel};
-pub use gl::gl_weights;
+pub use gl::{MAX_FULL_MEMORY_SAMPLES, gl_weights};
 pub use operator::StageState;
 
 use nalgebra::Complex;

@@ -4,7 +4,10 @@
 //! NUL byte, a symbolic link or a special file is refused with [`ImportError::UnsafeEntry`]
 //! naming the entry (zip-slip); so is an archive whose declared sizes add up to more than the
 //! limit ([`ImportError::TooLarge`]). While extracting, the bytes actually written are counted
-//! too, so an entry that lies about its size cannot exceed the limit either. Files are created
+//! too, so an entry that lies about its size cannot exceed the limit either. An entry over
+//! [`RATIO_FLOOR`] that inflates more than `max_ratio` times its compressed size (a zip bomb:
+//! 2 GB of zeros deflate to 2 MB, 1000:1) is refused with [`ImportError::CompressionRatio`],
+//! by its header first and by the bytes it yields while extracting. Files are created
 //! with `create_new`, so nothing pre-existing is ever followed or overwritten.
 
 use std::fs;
@@ -20,6 +23,18 @@ pub struct Limits {
     pub max_total_size: u64,
     /// Largest number of entries.
     pub max_entries: usize,
+    /// Largest ratio of an entry's uncompressed to compressed size, once it is over
+    /// [`RATIO_FLOOR`] bytes uncompressed ([`super::OpenOptions::max_ratio`]).
+    pub max_ratio: u64,
+}
+
+/// An entry up to this size (1 MiB) is never refused for its compression ratio: small
+/// entries of repeated text compress far (a zero-filled page, an XML header).
+pub const RATIO_FLOOR: u64 = 1 << 20;
+
+/// The most bytes an entry of `compressed` bytes may inflate to under `max_ratio`.
+fn inflation_bound(compressed: u64, max_ratio: u64) -> u64 {
+    compressed.saturating_mul(max_ratio).max(RATIO_FLOOR)
 }
 
 /// Unix file-type bits of `st_mode`.
@@ -31,6 +46,7 @@ const S_IFDIR: u32 = 0o040000;
 struct Planned {
     index: usize,
     name: String,
+    compressed: u64,
     relative: PathBuf,
     is_dir: bool,
 }
@@ -120,6 +136,15 @@ pub fn unpack(archive_path: &Path, target: &Path, limits: Limits) -> Result<(), 
         if entry.encrypted() {
             return Err(unsafe_entry(&name, "encrypted entries are not supported"));
         }
+        let bound = inflation_bound(entry.compressed_size(), limits.max_ratio);
+        if entry.size() > bound {
+            return Err(ImportError::CompressionRatio {
+                archive: archive_path.to_path_buf(),
+                entry: name,
+                compressed: entry.compressed_size(),
+                limit: limits.max_ratio,
+            });
+        }
         declared_total = declared_total.saturating_add(entry.size());
         if declared_total > limits.max_total_size {
             return Err(ImportError::TooLarge {
@@ -132,6 +157,7 @@ pub fn unpack(archive_path: &Path, target: &Path, limits: Limits) -> Result<(), 
         plan.push(Planned {
             index,
             name,
+            compressed: entry.compressed_size(),
             relative,
             is_dir,
         });
@@ -164,8 +190,10 @@ pub fn unpack(archive_path: &Path, target: &Path, limits: Limits) -> Result<(), 
                 path: destination.clone(),
                 source,
             })?;
+        // An entry whose header lies about its size is stopped one byte past either limit.
         let remaining = limits.max_total_size - written_total;
-        let mut limited = (&mut entry).take(remaining.saturating_add(1));
+        let bound = inflation_bound(planned.compressed, limits.max_ratio);
+        let mut limited = (&mut entry).take(remaining.min(bound).saturating_add(1));
         let copied =
             std::io::copy(&mut limited, &mut output).map_err(|source| ImportError::Io {
                 action: "cannot extract",
@@ -173,6 +201,14 @@ pub fn unpack(archive_path: &Path, target: &Path, limits: Limits) -> Result<(), 
                 source,
             })?;
         written_total += copied;
+        if copied > bound {
+            return Err(ImportError::CompressionRatio {
+                archive: archive_path.to_path_buf(),
+                entry: planned.name,
+                compressed: planned.compressed,
+                limit: limits.max_ratio,
+            });
+        }
         if written_total > limits.max_total_size {
             return Err(ImportError::TooLarge {
                 archive: archive_path.to_path_buf(),

@@ -150,6 +150,22 @@ pub enum ImportError {
         /// The entry at which the limit was passed, when known.
         entry: Option<String>,
     },
+    /// An archive entry inflates more than the allowed ratio (a zip bomb).
+    #[error(
+        "refusing {}: entry '{entry}' inflates from {compressed} bytes to more than {limit} \
+         times that (a zip bomb?)",
+        archive.display()
+    )]
+    CompressionRatio {
+        /// The archive.
+        archive: PathBuf,
+        /// The entry name.
+        entry: String,
+        /// Its compressed size, bytes.
+        compressed: u64,
+        /// The ratio limit ([`super::OpenOptions::max_ratio`]).
+        limit: u64,
+    },
     /// The archive has more entries than allowed.
     #[error("refusing {}: {count} entries, above the limit of {limit}", archive.display())]
     TooManyEntries {

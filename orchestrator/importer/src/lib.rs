@@ -78,6 +78,9 @@ pub struct OpenOptions {
     pub max_unpacked_size: u64,
     /// Largest number of archive entries (default 100 000).
     pub max_entries: usize,
+    /// Largest ratio of an entry's uncompressed to compressed size for an entry over 1 MiB
+    /// (default 100: a shared library deflates about 3:1, a 2 GB zip bomb of zeros 1000:1).
+    pub max_ratio: u64,
 }
 
 impl Default for OpenOptions {
@@ -86,6 +89,7 @@ impl Default for OpenOptions {
             unpack_parent: None,
             max_unpacked_size: 2 << 30,
             max_entries: 100_000,
+            max_ratio: 100,
         }
     }
 }
@@ -161,6 +165,7 @@ impl Fmu {
                 archive::Limits {
                     max_total_size: options.max_unpacked_size,
                     max_entries: options.max_entries,
+                    max_ratio: options.max_ratio,
                 },
             )?;
             (temp.path().to_path_buf(), Some(temp))
@@ -316,6 +321,7 @@ pub fn unpack_archive(
         archive::Limits {
             max_total_size: options.max_unpacked_size,
             max_entries: options.max_entries,
+            max_ratio: options.max_ratio,
         },
     )
 }

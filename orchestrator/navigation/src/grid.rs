@@ -92,6 +92,12 @@ impl Rect {
     }
 }
 
+/// The most cells a map grid may have: 2·10⁷, a 45 m square arena at 1 cm or a 220 m one at
+/// the default 5 cm. A known map whose first plan searched every cell (an unreachable goal)
+/// peaked at 1.8 GB on a 10⁸-cell grid, 18 bytes a cell, after 80 s of planning; the limit
+/// keeps such a navigator near 0.4 GB and its plans to seconds.
+pub const MAX_CELLS: usize = 20_000_000;
+
 /// Why a grid cannot be built.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum GridError {
@@ -104,13 +110,23 @@ pub enum GridError {
     /// The world has no arena and no rectangle was given.
     #[error("the world has no arena: give the grid rectangle")]
     NoBounds,
-    /// The grid would have more cells than fit in memory sensibly.
-    #[error("grid of {nx} × {ny} cells is too large")]
+    /// The grid would have more than [`MAX_CELLS`] cells.
+    #[error(
+        "a grid of {nx} × {ny} cells of {resolution} m (a {width:.1} m × {height:.1} m map) \
+         is more than the limit of {MAX_CELLS} cells: raise [navigation] resolution or make \
+         the arena smaller"
+    )]
     TooLarge {
         /// Columns.
-        nx: usize,
+        nx: f64,
         /// Rows.
-        ny: usize,
+        ny: f64,
+        /// The cell size, m.
+        resolution: f64,
+        /// The map's width, m.
+        width: f64,
+        /// The map's height, m.
+        height: f64,
     },
 }
 
@@ -148,10 +164,13 @@ impl GridGeometry {
             count(rect.x_max - rect.x_min),
             count(rect.y_max - rect.y_min),
         );
-        if fx * fy > 1e8 {
+        if fx * fy > MAX_CELLS as f64 {
             return Err(GridError::TooLarge {
-                nx: fx as usize,
-                ny: fy as usize,
+                nx: fx,
+                ny: fy,
+                resolution,
+                width: rect.x_max - rect.x_min,
+                height: rect.y_max - rect.y_min,
             });
         }
         Ok(GridGeometry {

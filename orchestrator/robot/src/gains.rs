@@ -257,6 +257,12 @@ impl GainsFile {
 
     /// Read and parse a gains file.
     pub fn load(path: &Path) -> Result<Self, GainsError> {
+        if let Ok(meta) = std::fs::metadata(path) {
+            crate::toml_input::check_size(meta.len()).map_err(|e| GainsError::Parse {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
+        }
         let text = std::fs::read_to_string(path).map_err(|e| GainsError::Read {
             path: path.display().to_string(),
             message: e.to_string(),

@@ -42,7 +42,7 @@ mod checks;
 
 use std::path::Path;
 
-use fopid_fmu::core::Parameters;
+use fopid_fmu::core::{MAX_FULL_MEMORY_SAMPLES, Method, Parameters};
 use serde::{Deserialize, Serialize};
 
 use crate::gains::{ControllerVariables, GainsError, GainsFile};
@@ -319,7 +319,14 @@ impl Scenario {
         if let Some(b) = builtin(name_or_path) {
             return Self::from_toml(b.toml, b.name);
         }
-        match std::fs::read_to_string(Path::new(name_or_path)) {
+        let path = Path::new(name_or_path);
+        if let Ok(meta) = std::fs::metadata(path) {
+            crate::toml_input::check_size(meta.len()).map_err(|e| ScenarioError::Parse {
+                origin: name_or_path.to_string(),
+                message: e.to_string(),
+            })?;
+        }
+        match std::fs::read_to_string(path) {
             Ok(text) => Self::from_toml(&text, name_or_path),
             Err(e) => Err(ScenarioError::NotFound {
                 name: name_or_path.to_string(),
@@ -366,7 +373,19 @@ impl Scenario {
                 .validate_numbers()
                 .map_err(|e| invalid(format!("[world] {e}")))?;
         }
-        self.controllers().map_err(|e| invalid(e.to_string()))?;
+        let (velocity, azimuth) = self.controllers().map_err(|e| invalid(e.to_string()))?;
+        for (table, p) in [("velocity", velocity), ("azimuth", azimuth)] {
+            let samples = self.duration / p.ts;
+            let full_memory = p.method == Method::GrunwaldLetnikov && p.memory_length == 0;
+            if full_memory && samples > MAX_FULL_MEMORY_SAMPLES as f64 {
+                return Err(invalid(format!(
+                    "[{table}] method = 1 with memory_length = 0 keeps all {samples:e} samples of \
+                     the run, more than the limit of {MAX_FULL_MEMORY_SAMPLES:e} for exact \
+                     full-memory Grünwald–Letnikov (16 bytes and one multiply-add per sample \
+                     and step); use method = 4, set memory_length, or shorten the duration"
+                )));
+            }
+        }
         if let Some(a) = &self.avoidance {
             a.validate().map_err(|e| invalid(e.to_string()))?;
         }
@@ -404,6 +423,11 @@ impl Scenario {
                      [navigation] enabled = false)"
                         .into(),
                 ));
+            }
+            if let ReferenceSpec::Waypoints { waypoints, .. } = &self.reference {
+                let rect = fopid_navigation::map_rect(&self.world_description(), waypoints);
+                fopid_navigation::GridGeometry::new(rect, n.resolution)
+                    .map_err(|e| invalid(format!("[navigation] map grid: {e}")))?;
             }
             if n.map == MapSource::Sensed && self.world_description().sensors.count == 0 {
                 return Err(invalid(

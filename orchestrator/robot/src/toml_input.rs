@@ -73,8 +73,31 @@ impl TomlError {
     }
 }
 
+/// The longest TOML input accepted, bytes (16 MiB). The parser holds about 40 bytes per byte
+/// of text: a 75 MB scenario of 10⁶ obstacles peaked at 3.0 GB before its obstacle count could
+/// be checked. A world at the obstacle limit ([`rapier_world::MAX_OBSTACLES`], 10⁵ circles)
+/// is about 7.4 MB of TOML.
+pub const MAX_TOML_BYTES: u64 = 16 << 20;
+
+/// `Err` for an input of `len` bytes over [`MAX_TOML_BYTES`]; checked before a file is read.
+pub fn check_size(len: u64) -> Result<(), TomlError> {
+    if len <= MAX_TOML_BYTES {
+        return Ok(());
+    }
+    Err(TomlError {
+        line: None,
+        column: None,
+        key: String::new(),
+        message: format!(
+            "the TOML is {len} bytes, more than the limit of {MAX_TOML_BYTES} bytes (16 MiB)"
+        ),
+        source_line: None,
+    })
+}
+
 /// Parse `text` into `T`, naming line, column and key on failure.
 pub fn parse<T: DeserializeOwned>(text: &str) -> Result<T, TomlError> {
+    check_size(text.len() as u64)?;
     let de = toml::Deserializer::parse(text)
         .map_err(|e| TomlError::new(text, &e, String::new(), true))?;
     serde_path_to_error::deserialize(de).map_err(|e| {

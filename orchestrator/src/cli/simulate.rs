@@ -175,7 +175,12 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     )?;
     print_outcome(&outcome);
     if !args.no_replay {
-        super::view::print_page(&super::view::write_page(out, &resolved.scenario)?);
+        let trajectory =
+            out.join(fopid_cosim::trajectory::TrajectoryFormat::from(args.format).file_name());
+        match fopid_cosim::run_record::check_trajectory_size(&trajectory) {
+            Ok(()) => super::view::print_page(&super::view::write_page(out, &resolved.scenario)?),
+            Err(e) => println!("replay.html not written: {e}"),
+        }
     }
     Ok(())
 }

@@ -251,6 +251,9 @@ impl System {
             },
         )?;
         let ssd_path = unpacked.path().join("SystemStructure.ssd");
+        if let Ok(meta) = std::fs::metadata(&ssd_path) {
+            ssd::check_ssd_size(meta.len())?;
+        }
         let text = std::fs::read_to_string(&ssd_path).map_err(|e| SspError::Read {
             path: path.to_path_buf(),
             message: format!("cannot read SystemStructure.ssd from the archive: {e}"),

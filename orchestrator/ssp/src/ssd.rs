@@ -174,8 +174,28 @@ fn node_of(start: &BytesStart, reader: &Reader<&[u8]>) -> Result<Node, SsdError>
     Ok(node)
 }
 
+/// The largest `SystemStructure.ssd` read: 64 MiB. The element tree takes a few times the
+/// text; a flat system of a thousand FMUs and their connections is well under a megabyte.
+pub const MAX_SSD_BYTES: usize = 64 << 20;
+
+/// The deepest element nesting read: 64 levels. A flat SSD nests 6 deep
+/// (`SystemStructureDescription/System/Elements/Component/Connectors/Connector`, plus the
+/// annotations'); the tree is built without recursion, but dropping it recurses once a level.
+pub const MAX_SSD_DEPTH: usize = 64;
+
+/// `Err` for an SSD of `len` bytes over [`MAX_SSD_BYTES`] (checked before a file is read).
+pub fn check_ssd_size(len: u64) -> Result<(), SsdError> {
+    if len <= MAX_SSD_BYTES as u64 {
+        return Ok(());
+    }
+    Err(SsdError::Invalid(format!(
+        "the file is {len} bytes, more than the limit of {MAX_SSD_BYTES} bytes (64 MiB)"
+    )))
+}
+
 /// The element tree of an XML text.
 fn parse_tree(text: &str) -> Result<Node, SsdError> {
+    check_ssd_size(text.len() as u64)?;
     let mut reader = Reader::from_str(text);
     let mut stack: Vec<Node> = vec![Node::default()];
     loop {
@@ -184,6 +204,14 @@ fn parse_tree(text: &str) -> Result<Node, SsdError> {
             message: e.to_string(),
         })?;
         match event {
+            Event::Start(_) if stack.len() > MAX_SSD_DEPTH => {
+                return Err(SsdError::Xml {
+                    position: reader.buffer_position(),
+                    message: format!(
+                        "elements nest deeper than the limit of {MAX_SSD_DEPTH} levels"
+                    ),
+                });
+            }
             Event::Start(start) => stack.push(node_of(&start, &reader)?),
             Event::Empty(start) => {
                 let node = node_of(&start, &reader)?;

@@ -248,6 +248,10 @@ fn write(path: &Path, text: &str) -> Result<(), PlotError> {
 }
 
 fn read(path: &Path) -> Result<String, PlotError> {
+    crate::run_record::check_trajectory_size(path).map_err(|e| PlotError::Data {
+        origin: path.display().to_string(),
+        message: e.to_string(),
+    })?;
     std::fs::read_to_string(path).map_err(|source| PlotError::Io {
         path: path.to_owned(),
         source,

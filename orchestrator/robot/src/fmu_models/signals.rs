@@ -125,8 +125,9 @@ impl WorldSignal {
     }
 }
 
-/// The most range signals (rays) a RobotWorld or Navigator FMU can have.
-pub const MAX_RAYS: usize = 1024;
+/// The most range signals (rays) a RobotWorld or Navigator FMU can have: the world's own
+/// limit on `sensors.count`.
+pub use rapier_world::MAX_RAYS;
 
 /// Value reference of `range_0`; ray i is `RANGE_VR_BASE + i`.
 pub const RANGE_VR_BASE: u32 = 1000;
