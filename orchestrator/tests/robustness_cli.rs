@@ -353,3 +353,49 @@ fn reproduce_killed_in_a_tuning_resumes_to_the_uninterrupted_files() {
         }
     }
 }
+
+/// A tuning of `fopid reproduce` that cannot write its files (here a directory in the place of
+/// its `convergence.csv`; on a full disk, "No space left on device") makes the command fail
+/// naming the file, after the report of the finished runs, with no temporary file left; once
+/// the obstacle is gone, the same command finishes the run.
+#[test]
+fn reproduce_fails_when_a_tuning_cannot_write_and_a_rerun_finishes_it() {
+    let f = Files::new();
+    let out = f.out("repro");
+    let run = out.join("runs/paper/linear/fopid/seed0");
+    std::fs::create_dir_all(run.join("convergence.csv")).unwrap();
+    let mut args = vec!["reproduce", "--out", out.to_str().unwrap()];
+    args.extend([
+        "--seeds",
+        "1",
+        "--plants",
+        "paper",
+        "--scenarios",
+        "linear",
+        "--particles",
+        "8",
+        "--iterations",
+        "3",
+        "--threads",
+        "1",
+    ]);
+    fails_naming(
+        &args,
+        &[
+            "seed0/convergence.csv: Is a directory",
+            "1 tuning(s) could not write their files",
+        ],
+    );
+    assert!(out.join("reproduction.md").is_file(), "no report written");
+    assert!(!run.join("summary.json").exists());
+    let left: Vec<_> = std::fs::read_dir(&run)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .filter(|n| n.to_string_lossy().starts_with(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+    std::fs::remove_dir(run.join("convergence.csv")).unwrap();
+    let o = fopid(&args);
+    assert!(o.status.success(), "{}", crate::common::stderr(&o));
+    assert!(run.join("summary.json").is_file());
+}

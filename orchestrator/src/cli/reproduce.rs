@@ -134,8 +134,24 @@ fn parse_plant(s: &str) -> anyhow::Result<PlantKind> {
     }
 }
 
-/// Prints one line per tuning.
-struct Printer(NoObserver);
+/// Prints one line per tuning; counts the tunings that could not write their files.
+struct Printer {
+    observer: NoObserver,
+    unwritten: usize,
+}
+
+/// Whether a tuning failed writing its files (its checkpoint, convergence history, gains or
+/// summary; a full disk, say), not for the tuning problem itself (every evaluation failed).
+fn failed_writing(error: &TuneError) -> bool {
+    matches!(
+        error,
+        TuneError::Io(_)
+            | TuneError::Pso {
+                source: fopid_pso::PsoError::Observer { .. },
+                ..
+            }
+    )
+}
 
 impl ReproductionObserver for Printer {
     fn starting(&mut self, job: &TuningJob) -> &mut dyn Observer {
@@ -143,7 +159,7 @@ impl ReproductionObserver for Printer {
             "[{}/{}] {} {} {} seed {} ({:.0} s so far)",
             job.index, job.total, job.plant, job.scenario, job.mode, job.seed, job.elapsed
         );
-        &mut self.0
+        &mut self.observer
     }
     fn finished(&mut self, _job: &TuningJob, outcome: &TuneOutcome) {
         let s = &outcome.summary;
@@ -159,6 +175,7 @@ impl ReproductionObserver for Printer {
         );
     }
     fn failed(&mut self, job: &TuningJob, error: &TuneError) {
+        self.unwritten += usize::from(failed_writing(error));
         eprintln!(
             "tuning {} {} {} seed {} failed: {error}",
             job.plant, job.scenario, job.mode, job.seed
@@ -205,7 +222,19 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
             (true, true) => Study::RobustLimits,
         },
     };
-    fopid_studies::reproduction::reproduce(&plan, args.report_only, &mut Printer(NoObserver))?;
+    let mut printer = Printer {
+        observer: NoObserver,
+        unwritten: 0,
+    };
+    fopid_studies::reproduction::reproduce(&plan, args.report_only, &mut printer)?;
     println!("report: {}", args.out.join("reproduction.md").display());
+    if printer.unwritten > 0 {
+        bail!(
+            "{} tuning(s) could not write their files (the errors above) and are unfinished; \
+             the report holds the finished runs. Make room and rerun the same command: it \
+             resumes them",
+            printer.unwritten
+        );
+    }
     Ok(())
 }
