@@ -253,7 +253,8 @@ pub struct ArchiveEntry {
 }
 
 /// Write `out_dir/file_name` as a deflated zip of `entries` (creating `out_dir` if needed;
-/// written to a temporary file first, then renamed, so a reader never sees half an archive).
+/// built in memory and written with [`fopid_output::write_atomic`], so a reader never sees
+/// half an archive and a failed write leaves no temporary file behind).
 /// Returns the path of the archive.
 pub fn write_archive(
     out_dir: &Path,
@@ -266,34 +267,26 @@ pub fn write_archive(
     };
     fs::create_dir_all(out_dir).map_err(io(out_dir))?;
     let target = out_dir.join(file_name);
-    let temporary = out_dir.join(format!(".{file_name}.{}.tmp", std::process::id()));
     let zip_error = |source| PackageError::Zip {
         path: target.clone(),
         source,
     };
-    let result = (|| {
-        let file = fs::File::create(&temporary).map_err(io(&temporary))?;
-        let mut zip = zip::ZipWriter::new(file);
-        let options = zip::write::SimpleFileOptions::default()
-            .compression_method(zip::CompressionMethod::Deflated)
-            .large_file(
-                entries
-                    .iter()
-                    .any(|e| e.bytes.len() > u32::MAX as usize / 2),
-            );
-        for entry in entries {
-            zip.start_file(entry.name.as_str(), options.unix_permissions(entry.mode))
-                .map_err(zip_error)?;
-            zip.write_all(&entry.bytes).map_err(io(&temporary))?;
-        }
-        let file = zip.finish().map_err(zip_error)?;
-        file.sync_all().map_err(io(&temporary))?;
-        fs::rename(&temporary, &target).map_err(io(&target))
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&temporary);
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .large_file(
+            entries
+                .iter()
+                .any(|e| e.bytes.len() > u32::MAX as usize / 2),
+        );
+    for entry in entries {
+        zip.start_file(entry.name.as_str(), options.unix_permissions(entry.mode))
+            .map_err(zip_error)?;
+        zip.write_all(&entry.bytes).map_err(io(&target))?;
     }
-    result.map(|()| target)
+    let bytes = zip.finish().map_err(zip_error)?.into_inner();
+    fopid_output::write_atomic(&target, bytes).map_err(io(&target))?;
+    Ok(target)
 }
 
 /// What the packager does with the debug information of an FMU binary.
