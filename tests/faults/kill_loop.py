@@ -26,8 +26,8 @@ Final comparison: the same files as the references (temporaries aside). A file t
 references write byte for byte alike must be byte for byte alike; JSON files are compared as
 values without the timing keys (`TIMING_KEYS`: wall-clock figures, and
 `resumed_from_iteration` and the `*_this_invocation` counts, which record the resume itself),
-after checking that this makes the two references equal; other text files line by line, but for the lines in which the two
-references themselves differ (wall-clock figures in prose).
+after checking that this makes the two references equal; other text files line by line, durations in sentences about wall
+clock time masked, and but for the lines in which the two references themselves differ.
 
 Plain python3 (3.11+, stdlib only). Exit status 0 when every check passed; each failure is
 printed as `FAIL ...`.
@@ -45,6 +45,7 @@ import json
 import os
 import pathlib
 import random
+import re
 import shutil
 import signal
 import subprocess
@@ -157,6 +158,12 @@ def strip_timing(value):
     return value
 
 
+def wall_clock_masked(line: str) -> str:
+    """A line of a text report with the durations of its wall-clock sentences as `N s`
+    (navbench.md: "generation 0.0 s, runs 0.9 s (wall clock)")."""
+    return re.sub(r"\d+(\.\d+)? s\b", "N s", line) if "wall clock" in line else line
+
+
 def first_difference(x, y, path="") -> str:
     """The path of the first value where the JSON values `x` and `y` differ, and both values."""
     if isinstance(x, dict) and isinstance(y, dict):
@@ -194,7 +201,8 @@ def compare(result: pathlib.Path, a: pathlib.Path, b: pathlib.Path) -> list:
                 problems.append(f"{rel}: differs from the uninterrupted run's (timing aside) at "
                                 f"{first_difference(jr, ja)}")
             continue
-        la, lb, lr = (x.decode(errors="replace").splitlines() for x in (ra, rb, rr))
+        la, lb, lr = ([wall_clock_masked(line) for line in x.decode(errors="replace").splitlines()]
+                      for x in (ra, rb, rr))
         if len(la) != len(lb) or len(lr) != len(la):
             problems.append(f"{rel}: line counts {len(lr)} vs {len(la)} / {len(lb)}")
             continue
