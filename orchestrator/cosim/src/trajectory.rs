@@ -57,6 +57,13 @@ impl<W: io::Write> TrajectoryWriter<W> {
         self.record.push_field(self.field.as_bytes());
     }
 
+    /// A number in its shortest round-trip digits ([`fopid_output::csv_number`]).
+    fn push_number(&mut self, value: f64) {
+        self.field.clear();
+        fopid_output::csv_number(&mut self.field, value);
+        self.record.push_field(self.field.as_bytes());
+    }
+
     /// Write the row of one recorded step; the range columns come from `plant`'s sensors.
     pub fn write(&mut self, r: &StepRecord, plant: &dyn Plant) -> io::Result<()> {
         let (p, q) = (&r.plant, &r.reference);
@@ -65,12 +72,12 @@ impl<W: io::Write> TrajectoryWriter<W> {
             r.time, p.x, p.y, p.theta, p.v, p.omega, q.v_d, q.theta_d, q.x_ref, q.y_ref, r.u_v,
             r.u_phi, r.u_r, r.u_l, r.e_v, r.e_theta,
         ] {
-            self.push(v);
+            self.push_number(v);
         }
         if let Some(s) = plant.sensing() {
             self.push(u8::from(r.avoiding));
             for d in s.ranges {
-                self.push(d);
+                self.push_number(*d);
             }
         }
         Ok(self.csv.write_byte_record(&self.record)?)
@@ -294,29 +301,49 @@ mod tests {
     use super::*;
     use fopid_robot::plant::{InitialState, PaperRobot, RobotParameters};
 
-    /// Every number is written with `Display` (shortest round trip, no exponent), unquoted.
+    /// Every number is written in its shortest round-trip digits, unquoted: positional from
+    /// 10⁻⁵ to 10¹⁶ (`Display`), in exponent form outside (`LowerExp`), so that a tiny value
+    /// takes a few characters rather than one per decimal place; each reads back to its bits.
     #[test]
-    fn rows_are_display_formatted_numbers() {
+    fn rows_are_shortest_round_trip_numbers() {
         let plant = PaperRobot::new(RobotParameters::default(), InitialState::default()).unwrap();
         let mut r = StepRecord {
             time: 0.00001,
             u_v: f64::NAN,
             u_phi: f64::NEG_INFINITY,
+            u_r: 3.5e-19,
+            u_l: -1e-300,
             e_v: -0.0,
             e_theta: 1e21,
             ..StepRecord::default()
         };
         r.plant.x = 0.1 + 0.2;
+        r.plant.y = 9_007_199_254_740_992.0; // 2⁵³ < 10¹⁶: still positional
         let mut w = TrajectoryWriter::new(Vec::new(), 0).unwrap();
         w.write(&r, &plant).unwrap();
         let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
         assert_eq!(
             text,
             format!(
-                "{CSV_HEADER}\n0.00001,0.30000000000000004,0,0,0,0,0,0,0,0,NaN,-inf,0,0,-0,\
-                 1000000000000000000000\n"
+                "{CSV_HEADER}\n0.00001,0.30000000000000004,9007199254740992,0,0,0,0,0,0,0,NaN,\
+                 -inf,3.5e-19,-1e-300,-0,1e21\n"
             )
         );
+        let row = text.lines().nth(1).unwrap();
+        let want = [
+            0.00001,
+            0.1 + 0.2,
+            9_007_199_254_740_992.0,
+            3.5e-19,
+            -1e-300,
+            1e21,
+        ];
+        for w in want {
+            let mut s = String::new();
+            fopid_output::csv_number(&mut s, w);
+            assert!(row.split(',').any(|f| f == s), "{s} in {row}");
+            assert_eq!(s.parse::<f64>().unwrap().to_bits(), w.to_bits(), "{s}");
+        }
     }
 
     /// An Arrow file read back gives every value's bits (−0, NaN, ±∞, the shortest-text

@@ -7,6 +7,8 @@
 //!   mix);
 //! - the file gets the mode any program's `creat(path, 0666)` gets under the caller's umask
 //!   (0644 under the usual 022), not the 0600 of a bare temporary file: results are for sharing.
+//!
+//! Numbers in the CSV files (trajectories, SSP signals) are written by [`csv_number`].
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -99,6 +101,19 @@ impl WriteError {
             path: path.to_owned(),
             source,
         }
+    }
+}
+
+/// Append `v` to `out` in the shortest digits that read back to the same f64 (Rust's `{}` and
+/// `{:e}` both print those), positional between 10⁻⁵ and 10¹⁶ and in exponent form outside:
+/// a decaying error of 3.5·10⁻¹⁹ is `3.5e-19`, not 18 zeros and the digits (positional,
+/// 10⁻³⁰⁰ alone would take 300 characters, and a converged run's rows grew to kilobytes).
+pub fn csv_number(out: &mut String, v: f64) {
+    let a = v.abs();
+    if a != 0.0 && a.is_finite() && !(1e-5..1e16).contains(&a) {
+        out.push_str(&format!("{v:e}"));
+    } else {
+        out.push_str(&v.to_string());
     }
 }
 

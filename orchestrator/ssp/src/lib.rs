@@ -709,10 +709,10 @@ pub fn simulate_ssp(
     }
     csv.push('\n');
     for sample in &run.samples {
-        csv.push_str(&sample.time.to_string());
+        fopid_output::csv_number(&mut csv, sample.time);
         for v in &sample.values {
             csv.push(',');
-            csv.push_str(&v.to_string());
+            fopid_output::csv_number(&mut csv, *v);
         }
         csv.push('\n');
     }
