@@ -26,8 +26,9 @@ Final comparison: the same files as the references (temporaries aside). A file t
 references write byte for byte alike must be byte for byte alike; JSON files are compared as
 values without the timing keys (`TIMING_KEYS`: wall-clock figures, and
 `resumed_from_iteration` and the `*_this_invocation` counts, which record the resume itself),
-after checking that this makes the two references equal; other text files line by line, durations in sentences about wall
-clock time masked, and but for the lines in which the two references themselves differ.
+after checking that this makes the two references equal; other text files line by line, with
+the durations of wall-clock sentences masked, but for the lines in which the two references
+themselves differ.
 
 Plain python3 (3.11+, stdlib only). Exit status 0 when every check passed; each failure is
 printed as `FAIL ...`.

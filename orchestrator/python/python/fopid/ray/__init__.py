@@ -18,9 +18,10 @@ Guarantees (tested on a 2-node cluster):
   must be a path every node sees (a shared file system).
 - **Resumable.** A run with a ``summary.json`` is done: a second call submits nothing for
   it. A run with only a checkpoint continues from it.
-- **Retried without loss or duplication.** A worker killed mid-task is retried by Ray
-  (``max_retries``); the retry continues from the last checkpoint, and a task that finds its
-  summary already written returns it. Each run has one result.
+- **Retried without loss or duplication.** A worker killed mid-task, or its whole node, is
+  retried by Ray (``max_retries``) on a node still alive; the retry continues from the last
+  checkpoint, and a task that finds its summary already written returns it. Each run has one
+  result.
 - **Node-independent.** A tuning's result is a deterministic function of its scenario, seed
   and budget (the PSO's random streams are per particle, its reductions sequential), so it
   is bit-identical to a local ``fopid.tune`` / ``fopid tune`` whichever node ran it.
