@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Compares two output trees of tests/outputs/fingerprint.sh file by file.
 
-trajectory.csv, gains.toml and convergence.csv must be byte-identical; summary.json must be
+gains.toml must be byte-identical; a CSV (trajectory.csv, convergence.csv, signals.csv) must have
+the same header and every field the same text or the same float bit for bit (so a number spelt
+`0.000035` before and `3.5e-5` after is the same number); summary.json must be
 equal as JSON apart from wall-time fields (wall_seconds, steps_per_second, and any key ending in
 "_seconds") and the tree's own path (the FMU's path in "controllers"). Files present in only one tree are reported (a new output is listed, not a failure,
 when --allow-new is given). Exit status 1 on any difference.
@@ -9,6 +11,7 @@ when --allow-new is given). Exit status 1 on any difference.
 Usage: tests/outputs/compare.py BEFORE AFTER [--allow-new]
 """
 import json
+import struct
 import sys
 from pathlib import Path
 
@@ -24,6 +27,26 @@ def strip_wall(v, root):
     if isinstance(v, str):
         return v.replace(str(root), "<root>")
     return v
+
+
+def same_csv(a: Path, b: Path) -> bool:
+    """Same header, same rows; fields equal as text or as the same float (struct-packed bits)."""
+    la, lb = a.read_text().splitlines(), b.read_text().splitlines()
+    if len(la) != len(lb) or la[:1] != lb[:1]:
+        return False
+    for ra, rb in zip(la[1:], lb[1:]):
+        fa, fb = ra.split(","), rb.split(",")
+        if len(fa) != len(fb):
+            return False
+        for x, y in zip(fa, fb):
+            if x == y:
+                continue
+            try:
+                if struct.pack("<d", float(x)) != struct.pack("<d", float(y)):
+                    return False
+            except ValueError:
+                return False
+    return True
 
 
 def main():
@@ -47,6 +70,8 @@ def main():
             ja = strip_wall(json.loads(a.read_text()), before)
             jb = strip_wall(json.loads(b.read_text()), after)
             ok = ja == jb
+        elif rel.suffix == ".csv":
+            ok = same_csv(a, b)
         else:
             ok = a.read_bytes() == b.read_bytes()
         if ok:
