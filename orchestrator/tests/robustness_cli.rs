@@ -1,6 +1,7 @@
 //! Bad-input matrix, CLI part (docs/robustness.md): scenario and gains files with
 //! empty content, wrong types, NaN, negative times, unknown keys, obstacles over the start
-//! pose; missing files; unwritable output directories; interrupted runs. Each case runs the
+//! pose; missing files; unwritable output directories; interrupted and resumed runs, and
+//! tunings that cannot write their files (docs/robustness.md, "Faults"). Each case runs the
 //! real `fopid` binary and checks: non-zero exit, an error naming what was wrong, no panic,
 //! and no output file written (half-way or not).
 use crate::common::{fails_naming, fopid, simulate_args, simulate_ok, spawn_quiet, write_file};
