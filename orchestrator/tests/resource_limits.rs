@@ -170,7 +170,9 @@ fn a_zip_bomb_is_refused_by_its_ratio_before_anything_is_unpacked() {
         unpack_parent: Some(unpack.clone()),
         ..OpenOptions::default()
     };
-    let err = Fmu::open_with(&bomb, &options).err().expect("refused");
+    let Err(err) = Fmu::open_with(&bomb, &options) else {
+        panic!("the zip bomb was opened as an FMU")
+    };
     assert!(
         matches!(&err, ImportError::CompressionRatio { entry, limit: 100, .. } if entry == "resources/zeros.bin"),
         "{err}"
@@ -179,10 +181,10 @@ fn a_zip_bomb_is_refused_by_its_ratio_before_anything_is_unpacked() {
     // The same archive as an SSP: refused by the same check, nothing left unpacked.
     let ssp = dir.path().join("bomb.ssp");
     std::fs::copy(&bomb, &ssp).unwrap();
-    let err = fopid_ssp::System::open_in(&ssp, &unpack)
-        .err()
-        .expect("refused")
-        .to_string();
+    let Err(err) = fopid_ssp::System::open_in(&ssp, &unpack) else {
+        panic!("the zip bomb was opened as an SSP")
+    };
+    let err = err.to_string();
     assert_names(&err, &["zip bomb"]);
     assert_eq!(
         std::fs::read_dir(&unpack).unwrap().count(),

@@ -271,6 +271,17 @@ fn names_its_cause(e: &ImportError, archive: &Path, unpack: &Path) -> Result<&'s
             *limit == 1 << 20 && total >= limit,
             format!("{total} bytes against the limit {limit}"),
         ),
+        ImportError::CompressionRatio {
+            archive: a,
+            entry,
+            limit,
+            ..
+        } => of_archive(
+            "CompressionRatio",
+            a,
+            *limit == 100 && !entry.is_empty(),
+            format!("entry {entry:?} against the ratio {limit}"),
+        ),
         ImportError::TooManyEntries {
             archive: a,
             count,
