@@ -7,7 +7,8 @@
 //! docs/robustness.md).
 use std::io::Write;
 
-use fopid_cosim::run_record::{MAX_TRAJECTORY_BYTES, RunRecord, RunRecordError};
+use fopid_cosim::run_record::{RunRecord, RunRecordError};
+use fopid_cosim::trajectory::{MAX_TRAJECTORY_BYTES, TooLarge};
 use fopid_importer::{Fmu, ImportError, OpenOptions};
 use fopid_robot::scenario::{Scenario, builtin};
 use fopid_ssp::ssd::{MAX_SSD_BYTES, MAX_SSD_DEPTH, SystemStructure};
@@ -137,7 +138,7 @@ fn a_trajectory_over_the_read_back_limit_is_refused_before_it_is_read() {
     file.set_len(MAX_TRAJECTORY_BYTES + 1).unwrap();
     let err = RunRecord::read(dir.path()).unwrap_err();
     assert!(
-        matches!(&err, RunRecordError::TooLarge { bytes, .. } if *bytes == MAX_TRAJECTORY_BYTES + 1),
+        matches!(&err, RunRecordError::TooLarge(TooLarge { bytes, .. }) if *bytes == MAX_TRAJECTORY_BYTES + 1),
         "{err}"
     );
     assert_names(&err.to_string(), &["536870913 bytes", "--output-interval"]);

@@ -31,19 +31,10 @@ pub enum RunRecordError {
         #[source]
         source: std::io::Error,
     },
-    /// The trajectory is larger than a run is read back with ([`MAX_TRAJECTORY_BYTES`]).
-    #[error(
-        "{}: {bytes} bytes, more than the limit of {MAX_TRAJECTORY_BYTES} bytes (512 MiB, about \
-         2.9 million CSV rows) a run is read back with; record fewer rows (fopid simulate \
-         --output-interval)",
-        path.display()
-    )]
-    TooLarge {
-        /// The trajectory file.
-        path: PathBuf,
-        /// Its size, bytes.
-        bytes: u64,
-    },
+    /// The trajectory is larger than a run is read back with
+    /// ([`crate::trajectory::MAX_TRAJECTORY_BYTES`]).
+    #[error(transparent)]
+    TooLarge(#[from] crate::trajectory::TooLarge),
     /// A file's contents cannot be used.
     #[error("{}: {message}", path.display())]
     Data {
@@ -68,24 +59,6 @@ pub struct RunRecord {
     pub navigation: Option<NavigationRecord>,
 }
 
-/// The largest trajectory file read back (the replay page, MCAP export): 512 MiB. Reading
-/// holds the file and its columns, about 2.7 times its size: a 10⁷-step run recorded every
-/// 10 ms (10⁶ rows of 186 bytes, 186 MB of CSV) peaked at 0.50 GB while its replay page was
-/// written, so the limit keeps that near 1.4 GB.
-pub const MAX_TRAJECTORY_BYTES: u64 = 512 << 20;
-
-/// `Err` when the trajectory file at `path` is over [`MAX_TRAJECTORY_BYTES`] (checked before
-/// it is read; a missing file passes, for the reader to report).
-pub fn check_trajectory_size(path: &Path) -> Result<(), RunRecordError> {
-    match std::fs::metadata(path) {
-        Ok(meta) if meta.len() > MAX_TRAJECTORY_BYTES => Err(RunRecordError::TooLarge {
-            path: path.into(),
-            bytes: meta.len(),
-        }),
-        _ => Ok(()),
-    }
-}
-
 /// `path`'s bytes, or the error naming it.
 pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, RunRecordError> {
     std::fs::read(path).map_err(|source| RunRecordError::Read {
@@ -108,7 +81,7 @@ impl RunRecord {
             message,
         };
         let (trajectory, columns) = if csv.is_file() {
-            check_trajectory_size(&csv)?;
+            crate::trajectory::check_size(&csv)?;
             let text = String::from_utf8(read_file(&csv)?)
                 .map_err(|_| data(&csv, "not UTF-8 text".into()))?;
             let origin = csv.display().to_string();
@@ -116,7 +89,7 @@ impl RunRecord {
                 .map_err(|e| data(&csv, strip_origin(&e.to_string(), &origin)))?;
             (csv, columns)
         } else if arrow.is_file() {
-            check_trajectory_size(&arrow)?;
+            crate::trajectory::check_size(&arrow)?;
             let columns = crate::trajectory::arrow_columns(&read_file(&arrow)?)
                 .map_err(|message| data(&arrow, message))?;
             (arrow, columns)

@@ -32,6 +32,39 @@ pub fn csv_header(rays: usize) -> String {
     h
 }
 
+/// The largest trajectory file read back (the replay page, MCAP export, `fopid plot`):
+/// 512 MiB. Reading holds the file and its columns, about 2.7 times its size: a 10⁷-step run
+/// recorded every 10 ms (10⁶ rows, 186 MB of CSV) peaked at 0.50 GB while its replay page was
+/// written, so the limit keeps that near 1.4 GB.
+pub const MAX_TRAJECTORY_BYTES: u64 = 512 << 20;
+
+/// A trajectory file over [`MAX_TRAJECTORY_BYTES`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "{}: {bytes} bytes, more than the limit of {MAX_TRAJECTORY_BYTES} bytes (512 MiB, about 2.9 \
+     million CSV rows) a run is read back with; record fewer rows (fopid simulate \
+     --output-interval)",
+    path.display()
+)]
+pub struct TooLarge {
+    /// The trajectory file.
+    pub path: std::path::PathBuf,
+    /// Its size, bytes.
+    pub bytes: u64,
+}
+
+/// `Err` when the file at `path` is over [`MAX_TRAJECTORY_BYTES`] (checked before it is read;
+/// a missing file passes, for the reader to report).
+pub fn check_size(path: &std::path::Path) -> Result<(), TooLarge> {
+    match std::fs::metadata(path) {
+        Ok(meta) if meta.len() > MAX_TRAJECTORY_BYTES => Err(TooLarge {
+            path: path.into(),
+            bytes: meta.len(),
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// Writes a `trajectory.csv`: the header on creation, then one row per [`StepRecord`].
 pub struct TrajectoryWriter<W: io::Write> {
     csv: csv::Writer<W>,

@@ -177,7 +177,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     if !args.no_replay {
         let trajectory =
             out.join(fopid_cosim::trajectory::TrajectoryFormat::from(args.format).file_name());
-        match fopid_cosim::run_record::check_trajectory_size(&trajectory) {
+        match fopid_cosim::trajectory::check_size(&trajectory) {
             Ok(()) => super::view::print_page(&super::view::write_page(out, &resolved.scenario)?),
             Err(e) => println!("replay.html not written: {e}"),
         }

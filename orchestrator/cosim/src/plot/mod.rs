@@ -48,6 +48,10 @@ pub use xy::xy_svg;
 /// Why a plot could not be made; the message names the file or the data at fault.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
+    /// A file is larger than a run is read back with
+    /// ([`crate::trajectory::MAX_TRAJECTORY_BYTES`]).
+    #[error(transparent)]
+    TooLarge(#[from] crate::trajectory::TooLarge),
     /// A CSV could not be used.
     #[error("{origin}: {message}")]
     Data {
@@ -248,10 +252,7 @@ fn write(path: &Path, text: &str) -> Result<(), PlotError> {
 }
 
 fn read(path: &Path) -> Result<String, PlotError> {
-    crate::run_record::check_trajectory_size(path).map_err(|e| PlotError::Data {
-        origin: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    crate::trajectory::check_size(path)?;
     std::fs::read_to_string(path).map_err(|source| PlotError::Io {
         path: path.to_owned(),
         source,
