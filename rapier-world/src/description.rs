@@ -334,10 +334,10 @@ pub struct SensorParams {
 /// of range signals the RobotWorld and Navigator FMUs provide.
 pub const MAX_RAYS: usize = 1024;
 
-/// The most obstacles a world may have (`obstacles`, fixed and moving together). A world keeps
-/// about 3 KB per obstacle (the description, rapier's collider and broad-phase entry, the
-/// clearance index): 10⁵ obstacles ran a 1 s scenario in 0.3 GB peak, 10⁶ in 3.0 GB. The
-/// limit keeps a world, and each FMU state that carries it, well under a gigabyte.
+/// The most obstacles a world may have (`obstacles`, fixed and moving together). A scenario
+/// costs about 3 KB per obstacle to read and build, most of it the TOML parse: 10⁵ obstacles
+/// ran a 1 s scenario in 0.3 GB peak, 10⁶ in 3.0 GB. The limit keeps that, and each FMU state
+/// that carries the world, well under a gigabyte.
 pub const MAX_OBSTACLES: usize = 100_000;
 
 /// The default scan rate of the range sensors, Hz.
@@ -622,7 +622,7 @@ impl WorldDescription {
                 field: "obstacles",
                 count: self.obstacles.len(),
                 limit: MAX_OBSTACLES,
-                why: "a world keeps about 3 KB per obstacle",
+                why: "a scenario costs about 3 KB per obstacle to read and build",
             });
         }
         for (i, o) in self.obstacles.iter().enumerate() {
