@@ -260,7 +260,7 @@ def test_a_node_killed_mid_study_loses_and_repeats_no_run(cluster, tmp_path):
 
     thread = threading.Thread(target=run_study)
     thread.start()
-    killed, worker_pids = None, set()
+    killed, at_kill, worker_pids = None, [], set()
     try:
         deadline = time.time() + 120
         while killed is None and time.time() < deadline and thread.is_alive():
@@ -277,7 +277,12 @@ def test_a_node_killed_mid_study_loses_and_repeats_no_run(cluster, tmp_path):
                 # any still alive is killed here).
                 for pid in ray_worker_pids(worker_pids):
                     os.kill(pid, signal.SIGKILL)
-                killed = running[0]
+                # A run may finish in the moment between the look and the node's death (on a
+                # loaded machine it did): the interrupted runs are those without a summary now
+                # that nothing of the dead node can write any more.
+                at_kill = running
+                interrupted = [d for d in running if not (d / "summary.json").exists()]
+                killed = interrupted[0] if interrupted else pathlib.Path()
                 break
             time.sleep(0.05)
         thread.join(timeout=300)
@@ -309,6 +314,10 @@ def test_a_node_killed_mid_study_loses_and_repeats_no_run(cluster, tmp_path):
             # Started on the dead node, finished on the head node from its checkpoint.
             assert run["attempts"] == 2 and run["nodes"] == sorted({victim, head}), run
             assert summary["resumed_from_iteration"] >= 1, summary
+        elif d in at_kill:
+            # Finished on the dead node just before it died: kept as it ran there, or (if its
+            # result had not reached the driver yet) run once more to the same numbers.
+            assert run["attempts"] in (1, 2) and victim in run["nodes"], run
         else:
             assert run["attempts"] == 1 and summary["resumed_from_iteration"] is None, run
     # The dead node's finished run is in the result as it ran there.
