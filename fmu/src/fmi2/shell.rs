@@ -204,6 +204,18 @@ pub fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
     }
 }
 
+/// The hint of an unknown value reference `vr` (both shells' `UnknownValueReference`) that is
+/// the `actual`-typed variable `name` where one of type `ty` was asked for.
+pub fn wrong_type_hint(ty: &str, vr: u32, actual: &str, name: &str) -> String {
+    format!(": it is not of type {ty} (value reference {vr} is the {actual} variable {name})")
+}
+
+/// The hint of an unknown value reference (both shells' `UnknownValueReference`) that no
+/// variable of type `ty` of model `model` has.
+pub fn no_variable_hint(model: &str, ty: &str) -> String {
+    format!(": {model} has no {ty} variable with this value reference")
+}
+
 /// The `file://` URI (RFC 8089) of an absolute path given as bytes, the form of FMI 2.0's
 /// `fmuResourceLocation`: every byte outside RFC 3986's unreserved set and `/` is
 /// percent-encoded, so a space is `%20`.

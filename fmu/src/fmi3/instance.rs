@@ -24,8 +24,8 @@ use super::types::{
 use crate::fmi2::description::{Causality, Value, Variable, format_real};
 use crate::fmi2::instance::listed_log_categories;
 use crate::fmi2::shell::{
-    ShellError, check_fixed_parameter_settable, check_stop_time, deserialize_state, panic_message,
-    serialize_state,
+    ShellError, check_fixed_parameter_settable, check_stop_time, deserialize_state,
+    no_variable_hint, panic_message, serialize_state, wrong_type_hint,
 };
 use crate::fmu_states::{FmuStates, StateNames};
 
@@ -134,25 +134,15 @@ fn lookup<M: Fmi3Model>(
         Some(v) if type_name(v.var_type) == ty => Ok(*v),
         Some(v) => Err(Fmi3Error::UnknownValueReference {
             vr,
-            hint: format!(
-                ": it is not of type {ty} (value reference {vr} is the {} variable {})",
-                type_name(v.var_type),
-                v.name
-            ),
+            hint: wrong_type_hint(ty, vr, type_name(v.var_type), v.name),
         }),
         None if vr == M::TIME_VALUE_REFERENCE => Err(Fmi3Error::UnknownValueReference {
             vr,
-            hint: format!(
-                ": it is not of type {ty} (value reference {vr} is the Float64 variable \
-                 {TIME_NAME})"
-            ),
+            hint: wrong_type_hint(ty, vr, "Float64", TIME_NAME),
         }),
         None => Err(Fmi3Error::UnknownValueReference {
             vr,
-            hint: format!(
-                ": {} has no {ty} variable with this value reference",
-                M::MODEL_IDENTIFIER
-            ),
+            hint: no_variable_hint(M::MODEL_IDENTIFIER, ty),
         }),
     }
 }

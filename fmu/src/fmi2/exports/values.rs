@@ -6,7 +6,7 @@ use std::ffi::{CStr, CString};
 
 use super::super::description::{Value, VarType, Variable};
 use super::super::instance::Instance;
-use super::super::shell::{Fmi2Model, ShellError};
+use super::super::shell::{Fmi2Model, ShellError, no_variable_hint, wrong_type_hint};
 use super::super::types::*;
 use super::{input_array, output_array};
 
@@ -20,18 +20,11 @@ fn lookup<M: Fmi2Model>(
         Some(v) if v.var_type.as_str() == ty => Ok(*v),
         Some(v) => Err(ShellError::UnknownValueReference {
             vr,
-            hint: format!(
-                ": it is not of type {ty} (value reference {vr} is the {} variable {})",
-                v.var_type.as_str(),
-                v.name
-            ),
+            hint: wrong_type_hint(ty, vr, v.var_type.as_str(), v.name),
         }),
         None => Err(ShellError::UnknownValueReference {
             vr,
-            hint: format!(
-                ": {} has no {ty} variable with this value reference",
-                M::MODEL_IDENTIFIER
-            ),
+            hint: no_variable_hint(M::MODEL_IDENTIFIER, ty),
         }),
     }
 }
