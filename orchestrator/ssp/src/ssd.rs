@@ -10,7 +10,6 @@
 //! hold (nested systems, signal dictionaries, parameter files and mappings, connection
 //! transformations, system-level connectors) is refused with a message that names it, rather
 //! than silently simulated differently.
-use std::fmt::Write as _;
 
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::reader::Reader;
@@ -538,130 +537,147 @@ impl SystemStructure {
 
     /// The SSD text (SSP 1.0, with the OSP step-size annotation libcosim reads).
     pub fn to_xml(&self) -> String {
-        let mut x = String::new();
-        let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
-        let _ = writeln!(
-            x,
-            r#"<ssd:SystemStructureDescription version="1.0" name="{}""#,
+        let mut x = XmlLines::default();
+        x.line(r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+        let root = format!(
+            r#" version="1.0" name="{}"{NAMESPACES}"#,
             escape(&self.name)
         );
-        let _ = writeln!(
-            x,
-            r#"    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon""#
-        );
-        let _ = writeln!(
-            x,
-            r#"    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription""#
-        );
-        let _ = writeln!(
-            x,
-            r#"    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues""#
-        );
-        let _ = writeln!(
-            x,
-            r#"    xmlns:osp="http://opensimulationplatform.com/SSP/OSPAnnotations">"#
-        );
-        let _ = writeln!(x, r#"  <ssd:System name="{}">"#, escape(&self.name));
-        let _ = writeln!(x, "    <ssd:Elements>");
-        for c in &self.components {
-            let _ = writeln!(
-                x,
-                r#"      <ssd:Component name="{}" source="{}" type="application/x-fmu-sharedlibrary">"#,
-                escape(&c.name),
-                escape(&c.source)
-            );
-            let _ = writeln!(x, "        <ssd:Connectors>");
+        x.element("ssd:SystemStructureDescription", &root, |x| {
+            let name = format!(r#" name="{}""#, escape(&self.name));
+            x.element("ssd:System", &name, |x| {
+                x.element("ssd:Elements", "", |x| {
+                    for c in &self.components {
+                        component_xml(x, c);
+                    }
+                });
+                x.element("ssd:Connections", "", |x| {
+                    for c in &self.connections {
+                        x.line(&format!(
+                            r#"<ssd:Connection startElement="{}" startConnector="{}" endElement="{}" endConnector="{}"/>"#,
+                            escape(&c.start_element),
+                            escape(&c.start_connector),
+                            escape(&c.end_element),
+                            escape(&c.end_connector)
+                        ));
+                    }
+                });
+            });
+            let stop = self
+                .stop_time
+                .map(|t| format!(r#" stopTime="{}""#, format_real(t)))
+                .unwrap_or_default();
+            let times = format!(r#" startTime="{}"{stop}"#, format_real(self.start_time));
+            x.element("ssd:DefaultExperiment", &times, |x| {
+                let Some(h) = self.step_size else {
+                    return;
+                };
+                x.element("ssd:Annotations", "", |x| {
+                    let osp = r#" type="com.opensimulationplatform""#;
+                    x.element("ssc:Annotation", osp, |x| {
+                        x.element("osp:Algorithm", "", |x| {
+                            x.line(&format!(
+                                r#"<osp:FixedStepAlgorithm baseStepSize="{}"/>"#,
+                                format_real(h)
+                            ));
+                        });
+                    });
+                });
+            });
+        });
+        x.text
+    }
+}
+
+/// The namespace declarations of the root element, one a line under its name.
+const NAMESPACES: &str = r#"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+    xmlns:osp="http://opensimulationplatform.com/SSP/OSPAnnotations""#;
+
+/// One `<ssd:Component>`: its connectors and, when it has any, its inline parameter values.
+fn component_xml(x: &mut XmlLines, c: &Component) {
+    let attributes = format!(
+        r#" name="{}" source="{}" type="application/x-fmu-sharedlibrary""#,
+        escape(&c.name),
+        escape(&c.source)
+    );
+    x.element("ssd:Component", &attributes, |x| {
+        x.element("ssd:Connectors", "", |x| {
             for k in &c.connectors {
                 let kind = match k.kind {
                     ConnectorKind::Input => "input",
                     ConnectorKind::Output => "output",
                     ConnectorKind::Parameter => "parameter",
                 };
-                let _ = writeln!(
-                    x,
-                    r#"          <ssd:Connector name="{}" kind="{kind}"><ssc:{}/></ssd:Connector>"#,
+                x.line(&format!(
+                    r#"<ssd:Connector name="{}" kind="{kind}"><ssc:{}/></ssd:Connector>"#,
                     escape(&k.name),
                     k.type_name
-                );
+                ));
             }
-            let _ = writeln!(x, "        </ssd:Connectors>");
-            if !c.parameters.is_empty() {
-                let _ = writeln!(x, "        <ssd:ParameterBindings>");
-                let _ = writeln!(x, "          <ssd:ParameterBinding>");
-                let _ = writeln!(x, "            <ssd:ParameterValues>");
-                let _ = writeln!(
-                    x,
-                    r#"              <ssv:ParameterSet version="1.0" name="{}">"#,
-                    escape(&c.name)
-                );
-                let _ = writeln!(x, "                <ssv:Parameters>");
-                for (name, value) in &c.parameters {
-                    let value = match value {
-                        ParameterValue::Real(v) => {
-                            format!(r#"<ssv:Real value="{}"/>"#, format_real(*v))
-                        }
-                        ParameterValue::Integer(v) => format!(r#"<ssv:Integer value="{v}"/>"#),
-                        ParameterValue::Boolean(v) => format!(r#"<ssv:Boolean value="{v}"/>"#),
-                        ParameterValue::String(v) => {
-                            format!(r#"<ssv:String value="{}"/>"#, escape(v))
-                        }
-                    };
-                    let _ = writeln!(
-                        x,
-                        r#"                  <ssv:Parameter name="{}">{value}</ssv:Parameter>"#,
-                        escape(name)
-                    );
-                }
-                let _ = writeln!(x, "                </ssv:Parameters>");
-                let _ = writeln!(x, "              </ssv:ParameterSet>");
-                let _ = writeln!(x, "            </ssd:ParameterValues>");
-                let _ = writeln!(x, "          </ssd:ParameterBinding>");
-                let _ = writeln!(x, "        </ssd:ParameterBindings>");
-            }
-            let _ = writeln!(x, "      </ssd:Component>");
+        });
+        if c.parameters.is_empty() {
+            return;
         }
-        let _ = writeln!(x, "    </ssd:Elements>");
-        let _ = writeln!(x, "    <ssd:Connections>");
-        for c in &self.connections {
-            let _ = writeln!(
-                x,
-                r#"      <ssd:Connection startElement="{}" startConnector="{}" endElement="{}" endConnector="{}"/>"#,
-                escape(&c.start_element),
-                escape(&c.start_connector),
-                escape(&c.end_element),
-                escape(&c.end_connector)
-            );
+        let set = format!(r#" version="1.0" name="{}""#, escape(&c.name));
+        x.element("ssd:ParameterBindings", "", |x| {
+            x.element("ssd:ParameterBinding", "", |x| {
+                x.element("ssd:ParameterValues", "", |x| {
+                    x.element("ssv:ParameterSet", &set, |x| {
+                        x.element("ssv:Parameters", "", |x| {
+                            for (name, value) in &c.parameters {
+                                parameter_xml(x, name, value);
+                            }
+                        });
+                    });
+                });
+            });
+        });
+    });
+}
+
+/// One `<ssv:Parameter>` with its typed value.
+fn parameter_xml(x: &mut XmlLines, name: &str, value: &ParameterValue) {
+    let value = match value {
+        ParameterValue::Real(v) => format!(r#"<ssv:Real value="{}"/>"#, format_real(*v)),
+        ParameterValue::Integer(v) => format!(r#"<ssv:Integer value="{v}"/>"#),
+        ParameterValue::Boolean(v) => format!(r#"<ssv:Boolean value="{v}"/>"#),
+        ParameterValue::String(v) => format!(r#"<ssv:String value="{}"/>"#, escape(v)),
+    };
+    x.line(&format!(
+        r#"<ssv:Parameter name="{}">{value}</ssv:Parameter>"#,
+        escape(name)
+    ));
+}
+
+/// XML text written one element a line, indented two spaces for each element it is inside;
+/// an element's end tag is written by [`XmlLines::element`] itself, so it always matches.
+#[derive(Default)]
+struct XmlLines {
+    text: String,
+    depth: usize,
+}
+
+impl XmlLines {
+    /// `line` at the current depth.
+    fn line(&mut self, line: &str) {
+        for _ in 0..self.depth {
+            self.text.push_str("  ");
         }
-        let _ = writeln!(x, "    </ssd:Connections>");
-        let _ = writeln!(x, "  </ssd:System>");
-        let stop = self
-            .stop_time
-            .map(|t| format!(r#" stopTime="{}""#, format_real(t)))
-            .unwrap_or_default();
-        let _ = writeln!(
-            x,
-            r#"  <ssd:DefaultExperiment startTime="{}"{stop}>"#,
-            format_real(self.start_time)
-        );
-        if let Some(h) = self.step_size {
-            let _ = writeln!(x, "    <ssd:Annotations>");
-            let _ = writeln!(
-                x,
-                r#"      <ssc:Annotation type="com.opensimulationplatform">"#
-            );
-            let _ = writeln!(x, "        <osp:Algorithm>");
-            let _ = writeln!(
-                x,
-                r#"          <osp:FixedStepAlgorithm baseStepSize="{}"/>"#,
-                format_real(h)
-            );
-            let _ = writeln!(x, "        </osp:Algorithm>");
-            let _ = writeln!(x, "      </ssc:Annotation>");
-            let _ = writeln!(x, "    </ssd:Annotations>");
-        }
-        let _ = writeln!(x, "  </ssd:DefaultExperiment>");
-        let _ = writeln!(x, "</ssd:SystemStructureDescription>");
-        x
+        self.text.push_str(line);
+        self.text.push('\n');
+    }
+
+    /// `<tag attributes>` (each attribute with its leading space, escaped by the caller), the
+    /// content `inside` writes one level deeper, then `</tag>`.
+    fn element(&mut self, tag: &str, attributes: &str, inside: impl FnOnce(&mut XmlLines)) {
+        self.line(&format!("<{tag}{attributes}>"));
+        self.depth += 1;
+        inside(self);
+        self.depth -= 1;
+        self.line(&format!("</{tag}>"));
     }
 }
 
