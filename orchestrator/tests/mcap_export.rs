@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::common::{fails_naming, fopid_ok, simulate_ok, write_file};
+use crate::common::{fails_naming, fails_without_a_run, fopid_ok, simulate_ok, write_file};
 
 /// One message read back: topic, schema name, log time, the JSON body.
 struct Read {
@@ -235,21 +235,8 @@ fn a_recorded_mover_is_drawn_at_its_recorded_centre() {
 #[test]
 fn bad_input_names_the_file() {
     let tmp = tempfile::tempdir().unwrap();
-    let missing = tmp.path().join("no_such_run");
-    fails_naming(
-        &["export", "--mcap", missing.to_str().unwrap()],
-        &["no_such_run: no such directory"],
-    );
-    let empty = tmp.path().join("empty");
-    std::fs::create_dir(&empty).unwrap();
-    write_file(&empty, "scenario.toml", "name = \"x\"\n");
-    fails_naming(
-        &["export", "--mcap", empty.to_str().unwrap()],
-        &[
-            "empty/trajectory.csv: no such file",
-            "fopid simulate --out DIR",
-        ],
-    );
+    let scenario = [("scenario.toml", "name = \"x\"\n")];
+    let empty = fails_without_a_run(tmp.path(), &["export", "--mcap"], &scenario, &[]);
     assert!(!empty.join("run.mcap").exists());
     let bad = tmp.path().join("bad");
     std::fs::create_dir(&bad).unwrap();

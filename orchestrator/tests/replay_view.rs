@@ -3,7 +3,7 @@
 //! directory or the file. The truth is the results directory: the page embeds the CSV's pose
 //! rows (every bit) and every plan of `navigation.json`. The page in a browser:
 //! `tests/python/test_replay.py`.
-use crate::common::{fails_naming, fopid_ok, json, simulate_ok, write_file};
+use crate::common::{fails_naming, fails_without_a_run, fopid_ok, json, simulate_ok, write_file};
 
 /// The JSON the page embeds (between `id="replay-data">` and `</script>`).
 fn embedded(page: &str) -> serde_json::Value {
@@ -74,20 +74,7 @@ fn simulate_writes_the_page_and_view_rewrites_it() {
 #[test]
 fn bad_input_names_the_directory_or_the_file() {
     let tmp = tempfile::tempdir().unwrap();
-    let missing = tmp.path().join("no_such_run");
-    fails_naming(
-        &["view", missing.to_str().unwrap()],
-        &["no_such_run: no such directory"],
-    );
-    let empty = tmp.path().join("empty");
-    std::fs::create_dir(&empty).unwrap();
-    fails_naming(
-        &["view", empty.to_str().unwrap(), "--scenario", "circular"],
-        &[
-            "empty/trajectory.csv: no such file",
-            "fopid simulate --out DIR",
-        ],
-    );
+    fails_without_a_run(tmp.path(), &["view"], &[], &["--scenario", "circular"]);
     let bad = tmp.path().join("bad");
     std::fs::create_dir(&bad).unwrap();
     write_file(

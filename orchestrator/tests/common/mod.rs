@@ -4,7 +4,7 @@
 
 pub mod geometry;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -97,6 +97,39 @@ pub fn fails_naming(args: &[&str], needles: &[&str]) -> String {
     }
     assert!(!e.contains("panicked"), "{args:?} panicked:\n{e}");
     e
+}
+
+/// The two results directories without a run that every reader of one refuses:
+/// `fopid COMMAND… TMP/no_such_run` fails naming the missing directory, and
+/// `fopid COMMAND… TMP/empty EXTRA…` on a directory holding only `files` (name, text) fails
+/// naming `empty/trajectory.csv` with the hint that writes one (`fopid simulate --out DIR`).
+/// Returns the empty directory.
+pub fn fails_without_a_run(
+    tmp: &Path,
+    command: &[&str],
+    files: &[(&str, &str)],
+    extra: &[&str],
+) -> PathBuf {
+    let missing = tmp.join("no_such_run");
+    let mut args = command.to_vec();
+    args.push(missing.to_str().expect("a UTF-8 path"));
+    fails_naming(&args, &["no_such_run: no such directory"]);
+    let empty = tmp.join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    for (name, text) in files {
+        write_file(&empty, name, text);
+    }
+    let mut args = command.to_vec();
+    args.push(empty.to_str().expect("a UTF-8 path"));
+    args.extend_from_slice(extra);
+    fails_naming(
+        &args,
+        &[
+            "empty/trajectory.csv: no such file",
+            "fopid simulate --out DIR",
+        ],
+    );
+    empty
 }
 
 /// Every key is present, and not null, in the JSON object `v` (`what` names it in a failure).
