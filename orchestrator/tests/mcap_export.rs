@@ -5,7 +5,9 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::common::{fails_naming, fails_without_a_run, fopid_ok, simulate_ok, write_file};
+use crate::common::{
+    dir_with_files, fails_naming, fails_without_a_run, fopid_ok, simulate_ok, write_file,
+};
 
 /// One message read back: topic, schema name, log time, the JSON body.
 struct Read {
@@ -238,13 +240,8 @@ fn bad_input_names_the_file() {
     let scenario = [("scenario.toml", "name = \"x\"\n")];
     let empty = fails_without_a_run(tmp.path(), &["export", "--mcap"], &scenario, &[]);
     assert!(!empty.join("run.mcap").exists());
-    let bad = tmp.path().join("bad");
-    std::fs::create_dir(&bad).unwrap();
-    write_file(
-        &bad,
-        "trajectory.csv",
-        "time,x,y,theta\n0,0,0,0\n0.01,far,0,0\n",
-    );
+    let bad_number = "time,x,y,theta\n0,0,0,0\n0.01,far,0,0\n";
+    let bad = dir_with_files(tmp.path(), "bad", &[("trajectory.csv", bad_number)]);
     let bad_args = [
         "export",
         "--mcap",

@@ -3,7 +3,9 @@
 //! directory or the file. The truth is the results directory: the page embeds the CSV's pose
 //! rows (every bit) and every plan of `navigation.json`. The page in a browser:
 //! `tests/python/test_replay.py`.
-use crate::common::{fails_naming, fails_without_a_run, fopid_ok, json, simulate_ok, write_file};
+use crate::common::{
+    dir_with_files, fails_naming, fails_without_a_run, fopid_ok, json, simulate_ok, write_file,
+};
 
 /// The JSON the page embeds (between `id="replay-data">` and `</script>`).
 fn embedded(page: &str) -> serde_json::Value {
@@ -75,14 +77,11 @@ fn simulate_writes_the_page_and_view_rewrites_it() {
 fn bad_input_names_the_directory_or_the_file() {
     let tmp = tempfile::tempdir().unwrap();
     fails_without_a_run(tmp.path(), &["view"], &[], &["--scenario", "circular"]);
-    let bad = tmp.path().join("bad");
-    std::fs::create_dir(&bad).unwrap();
-    write_file(
-        &bad,
-        "trajectory.csv",
-        "time,x,y,theta\n0,0,0,0\n0.01,0.1,0,0\n",
-    );
-    write_file(&bad, "navigation.json", "{\"plans\": 3}");
+    let files = [
+        ("trajectory.csv", "time,x,y,theta\n0,0,0,0\n0.01,0.1,0,0\n"),
+        ("navigation.json", "{\"plans\": 3}"),
+    ];
+    let bad = dir_with_files(tmp.path(), "bad", &files);
     fails_naming(
         &["view", bad.to_str().unwrap(), "--scenario", "circular"],
         &["bad/navigation.json: not a navigation record"],

@@ -99,6 +99,16 @@ pub fn fails_naming(args: &[&str], needles: &[&str]) -> String {
     e
 }
 
+/// A new directory `parent/name` holding `files` (name, text).
+pub fn dir_with_files(parent: &Path, name: &str, files: &[(&str, &str)]) -> PathBuf {
+    let dir = parent.join(name);
+    std::fs::create_dir(&dir).unwrap_or_else(|e| panic!("cannot create {}: {e}", dir.display()));
+    for (name, text) in files {
+        write_file(&dir, name, text);
+    }
+    dir
+}
+
 /// The two results directories without a run that every reader of one refuses:
 /// `fopid COMMAND… TMP/no_such_run` fails naming the missing directory, and
 /// `fopid COMMAND… TMP/empty EXTRA…` on a directory holding only `files` (name, text) fails
@@ -114,11 +124,7 @@ pub fn fails_without_a_run(
     let mut args = command.to_vec();
     args.push(missing.to_str().expect("a UTF-8 path"));
     fails_naming(&args, &["no_such_run: no such directory"]);
-    let empty = tmp.join("empty");
-    std::fs::create_dir(&empty).unwrap();
-    for (name, text) in files {
-        write_file(&empty, name, text);
-    }
+    let empty = dir_with_files(tmp, "empty", files);
     let mut args = command.to_vec();
     args.push(empty.to_str().expect("a UTF-8 path"));
     args.extend_from_slice(extra);
