@@ -8,7 +8,7 @@
 //! caller's environment back to the logger.
 #![allow(dead_code)] // each test binary uses a different part of the harness
 
-use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::ffi::{CString, c_char, c_int, c_void};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::ptr;
@@ -18,6 +18,12 @@ pub use fopid_fmu::fmi2::types::*;
 use fopid_fmu::variables;
 use fopid_test_support::fmu::cdylib_path;
 use libloading::Library;
+
+/// The C-ABI helpers the FMI 3.0 harness has too (one file for both).
+#[macro_use]
+mod c_abi;
+use c_abi::text;
+pub use c_abi::vr;
 
 /// The directory holding the test binary's build artefacts: target/<profile>.
 pub fn profile_dir() -> PathBuf {
@@ -86,15 +92,6 @@ pub struct Record {
 #[derive(Debug, Default)]
 pub struct LogBook {
     records: Mutex<Vec<Record>>,
-}
-
-fn text(p: *const c_char) -> String {
-    if p.is_null() {
-        "<NULL>".into()
-    } else {
-        // SAFETY: the C logger passes NUL-terminated strings valid for the call.
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-    }
 }
 
 extern "C" fn sink(
@@ -196,13 +193,6 @@ pub fn test_logger() -> fmi2CallbackLogger {
         .1
 }
 
-/// The value reference of a variable by name.
-pub fn vr(name: &str) -> fmi2ValueReference {
-    variables::by_name(name)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-        .value_reference
-}
-
 /// Arguments of fmi2Instantiate (defaults: a correct Co-Simulation instantiation).
 pub struct InstantiateArgs {
     /// instanceName (None = NULL).
@@ -289,29 +279,9 @@ impl Instance {
         }
     }
 
-    /// A valid instance (panics if fmi2Instantiate fails).
-    pub fn new(name: &str) -> Instance {
-        let inst = Instance::instantiate(InstantiateArgs::new(name));
-        assert!(
-            !inst.c.is_null(),
-            "fmi2Instantiate failed: {:?}",
-            inst.records()
-        );
-        inst
-    }
-
     /// Everything logged so far.
     pub fn records(&self) -> Vec<Record> {
         self.log.records.lock().unwrap().clone()
-    }
-
-    /// Messages logged with status fmi2Error or worse.
-    pub fn errors(&self) -> Vec<String> {
-        self.records()
-            .into_iter()
-            .filter(|r| r.status >= fmi2Error)
-            .map(|r| r.message)
-            .collect()
     }
 
     /// fmi2SetReal by names.
@@ -415,59 +385,9 @@ impl Instance {
     pub fn step(&self, t: f64, h: f64) {
         assert_eq!(self.do_step(t, h), fmi2OK, "{:?}", self.errors());
     }
-
-    /// fmi2GetFMUstate + fmi2SerializeFMUstate + fmi2FreeFMUstate.
-    pub fn serialize(&self) -> Vec<u8> {
-        let api = api();
-        let mut state: fmi2FMUstate = ptr::null_mut();
-        let mut size = 0usize;
-        // SAFETY: a live component and valid out-pointers; the buffer has `size` bytes.
-        unsafe {
-            assert_eq!((api.get_fmu_state)(self.c, &mut state), fmi2OK);
-            assert_eq!(
-                (api.serialized_fmu_state_size)(self.c, state, &mut size),
-                fmi2OK
-            );
-            let mut bytes = vec![0u8; size];
-            assert_eq!(
-                (api.serialize_fmu_state)(self.c, state, bytes.as_mut_ptr().cast(), size),
-                fmi2OK
-            );
-            assert_eq!((api.free_fmu_state)(self.c, &mut state), fmi2OK);
-            assert!(state.is_null());
-            bytes
-        }
-    }
-
-    /// fmi2DeSerializeFMUstate + fmi2SetFMUstate + fmi2FreeFMUstate; returns the first
-    /// failing status.
-    pub fn restore(&self, bytes: &[u8]) -> fmi2Status {
-        let api = api();
-        let mut state: fmi2FMUstate = ptr::null_mut();
-        // SAFETY: a live component, a buffer of `bytes.len()` bytes, valid out-pointer.
-        unsafe {
-            let s =
-                (api.deserialize_fmu_state)(self.c, bytes.as_ptr().cast(), bytes.len(), &mut state);
-            if s != fmi2OK {
-                return s;
-            }
-            let s = (api.set_fmu_state)(self.c, state);
-            let f = (api.free_fmu_state)(self.c, &mut state);
-            if s != fmi2OK { s } else { f }
-        }
-    }
 }
 
-impl Drop for Instance {
-    fn drop(&mut self) {
-        if !self.c.is_null() {
-            // SAFETY: a live component, freed once.
-            unsafe { (api().free_instance)(self.c) };
-            self.c = ptr::null_mut();
-        }
-        let _ = &self.env;
-    }
-}
+instance_methods!(status: fmi2Status, byte: fmi2Byte, error: fmi2Error, instantiate: "fmi2Instantiate");
 
 /// An open-loop run: set the parameters, then for n = 0, 1, … with t = n·h set the inputs
 /// `input(t)`, read `u` and step by h. Returns u at every communication point.

@@ -7,7 +7,7 @@
 //! that the FMU hands the importer's environment back.
 #![allow(dead_code)] // each test binary uses a different part of the harness
 
-use std::ffi::{CStr, CString, c_char, c_void};
+use std::ffi::{CString, c_char, c_void};
 use std::path::PathBuf;
 use std::ptr;
 use std::sync::Mutex;
@@ -15,6 +15,13 @@ use std::sync::Mutex;
 pub use fopid_fmu::fmi3::types::*;
 use fopid_fmu::variables;
 use fopid_test_support::fmu::cdylib_path;
+
+/// The C-ABI helpers the FMI 2.0 harness has too (one file for both).
+#[macro_use]
+#[path = "../../../controller/tests/common/c_abi.rs"]
+mod c_abi;
+use c_abi::text;
+pub use c_abi::vr;
 
 /// Path of the built cdylib `libfopid_controller_fmi3.so` (the harness's [`cdylib_path`]).
 pub fn library_path() -> PathBuf {
@@ -42,15 +49,6 @@ const ENV_MAGIC: u64 = u64::from_le_bytes(*b"FMI3TEST");
 
 /// Records of messages whose environment was not one of ours (must stay empty).
 pub static STRAY: Mutex<Vec<String>> = Mutex::new(Vec::new());
-
-fn text(p: *const c_char) -> String {
-    if p.is_null() {
-        "<NULL>".into()
-    } else {
-        // SAFETY: the FMU passes NUL-terminated strings valid for the call.
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-    }
-}
 
 /// The `fmi3LogMessageCallback` of the tests.
 pub unsafe extern "C" fn test_logger(
@@ -109,13 +107,6 @@ fopid_test_support::fmu_api! {
     get_output_derivatives: "fmi3GetOutputDerivatives" => unsafe extern "C" fn(I, Vr, usize, *const i32, *mut f64, usize) -> fmi3Status,
     set_time: "fmi3SetTime" => unsafe extern "C" fn(I, f64) -> fmi3Status,
     do_step: "fmi3DoStep" => unsafe extern "C" fn(I, f64, f64, fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut f64) -> fmi3Status,
-}
-
-/// The value reference of a variable by name.
-pub fn vr(name: &str) -> fmi3ValueReference {
-    variables::by_name(name)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-        .value_reference
 }
 
 /// Arguments of fmi3InstantiateCoSimulation (defaults: a correct instantiation).
@@ -194,17 +185,6 @@ impl Instance {
         Instance { c, env }
     }
 
-    /// A valid instance (panics if instantiation fails).
-    pub fn new(name: &str) -> Instance {
-        let inst = Instance::instantiate(InstantiateArgs::new(name));
-        assert!(
-            !inst.c.is_null(),
-            "instantiation failed: {:?}",
-            inst.records()
-        );
-        inst
-    }
-
     /// The environment pointer handed to the FMU.
     pub fn env_ptr(&self) -> fmi3InstanceEnvironment {
         (&*self.env as *const Environment).cast_mut().cast()
@@ -218,15 +198,6 @@ impl Instance {
     /// Records of an environment.
     pub fn records_of(env: &Environment) -> Vec<Record> {
         env.records.lock().unwrap().clone()
-    }
-
-    /// Messages logged with status fmi3Error or worse.
-    pub fn errors(&self) -> Vec<String> {
-        self.records()
-            .into_iter()
-            .filter(|r| r.status >= fmi3Error)
-            .map(|r| r.message)
-            .collect()
     }
 
     /// The call that returned `status` failed (fmi3Error) and the first logged error names
@@ -342,58 +313,9 @@ impl Instance {
         assert_eq!(flags, [false; 3]);
         assert_eq!(last, t + h);
     }
-
-    /// fmi3GetFMUState + fmi3SerializedFMUStateSize + fmi3SerializeFMUState +
-    /// fmi3FreeFMUState.
-    pub fn serialize(&self) -> Vec<u8> {
-        let api = api();
-        let mut state: fmi3FMUState = ptr::null_mut();
-        let mut size = 0usize;
-        // SAFETY: a live instance, valid out-pointers, a buffer of `size` bytes.
-        unsafe {
-            assert_eq!((api.get_fmu_state)(self.c, &mut state), fmi3OK);
-            assert_eq!(
-                (api.serialized_fmu_state_size)(self.c, state, &mut size),
-                fmi3OK
-            );
-            let mut bytes = vec![0u8; size];
-            assert_eq!(
-                (api.serialize_fmu_state)(self.c, state, bytes.as_mut_ptr(), size),
-                fmi3OK
-            );
-            assert_eq!((api.free_fmu_state)(self.c, &mut state), fmi3OK);
-            assert!(state.is_null());
-            bytes
-        }
-    }
-
-    /// fmi3DeserializeFMUState + fmi3SetFMUState + fmi3FreeFMUState; the first failing
-    /// status.
-    pub fn restore(&self, bytes: &[u8]) -> fmi3Status {
-        let api = api();
-        let mut state: fmi3FMUState = ptr::null_mut();
-        // SAFETY: a live instance, a buffer of `bytes.len()` bytes, valid out-pointer.
-        unsafe {
-            let s = (api.deserialize_fmu_state)(self.c, bytes.as_ptr(), bytes.len(), &mut state);
-            if s != fmi3OK {
-                return s;
-            }
-            let s = (api.set_fmu_state)(self.c, state);
-            let f = (api.free_fmu_state)(self.c, &mut state);
-            if s != fmi3OK { s } else { f }
-        }
-    }
 }
 
-impl Drop for Instance {
-    fn drop(&mut self) {
-        if !self.c.is_null() {
-            // SAFETY: a live instance, freed once.
-            unsafe { (api().free_instance)(self.c) };
-            self.c = ptr::null_mut();
-        }
-    }
-}
+instance_methods!(status: fmi3Status, byte: fmi3Byte, error: fmi3Error, instantiate: "instantiation");
 
 /// A master-style run, one communication step per controller sample: at t_n = n·h set the
 /// inputs `input(t_n)`, read u, then fmi3DoStep(t_n, h). Returns u at every point.
