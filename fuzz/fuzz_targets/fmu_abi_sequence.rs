@@ -14,18 +14,18 @@
 #![no_main]
 #![feature(c_variadic)]
 
-use std::ffi::{CString, c_char, c_void};
 use std::ptr;
 
 use arbitrary::Arbitrary;
+use fopid_controller_fmu::fmi2;
 use fopid_controller_fmu::*;
 use fopid_fmu::fmi2::types::*;
 use fopid_fmu::variables::GUID;
 use libfuzzer_sys::fuzz_target;
 
-#[path = "common/logger.rs"]
-mod logger;
-use logger::logger;
+#[path = "common/fmi2_calls.rs"]
+mod calls;
+use calls::{Held, get_values, set_values, statuses, step_size};
 
 #[derive(Arbitrary, Debug)]
 enum Text {
@@ -74,30 +74,13 @@ enum Op {
 
 struct Harness {
     instances: Vec<fmi2Component>,
-    states: Vec<(usize, fmi2FMUstate)>,
-    serialized: Vec<Vec<u8>>,
-    strings: Vec<CString>,
-    callbacks: fmi2CallbackFunctions,
-    /// Every callbacks struct handed to fmi2Instantiate, alive until the harness ends (FMI 2.0:
-    /// the pointer stays valid until fmi2FreeInstance).
-    given: Vec<Box<fmi2CallbackFunctions>>,
+    /// Strings, callbacks structs and FMU states (all serialised states kept).
+    held: Held,
 }
 
-/// Calls `get` (one of fmi2GetReal/Integer/Boolean/String) on `c` for the value references
-/// `vrs` (mod 32) into a buffer of as many `zero`s.
-///
-/// # Safety
-/// `c` is null or a live instance (`pick`'s contract).
-unsafe fn get_into<T: Clone>(
-    get: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut T) -> fmi2Status,
-    c: fmi2Component,
-    vrs: &[u8],
-    zero: T,
-) -> fmi2Status {
-    let vr: Vec<u32> = vrs.iter().map(|&r| r as u32 % 32).collect();
-    let mut v = vec![zero; vr.len()];
-    // SAFETY: `vr` and `v` hold `vr.len()` elements each; `c` as the caller guarantees.
-    unsafe { get(c, vr.as_ptr(), vr.len(), v.as_mut_ptr()) }
+/// The value references `vrs` mod 32 (the controller has fewer than 32 variables).
+fn vrs_of(vrs: impl Iterator<Item = u8>) -> Vec<u32> {
+    vrs.map(|r| r as u32 % 32).collect()
 }
 
 fn sane_real(vr: u8, x: f64) -> f64 {
@@ -117,10 +100,7 @@ impl Harness {
             Text::Plain => "fuzz".to_string(),
             Text::Other(s) => s.replace('\0', ""),
         };
-        let c = CString::new(s).expect("NUL bytes removed");
-        let p = c.as_ptr();
-        self.strings.push(c);
-        p
+        self.held.string(s)
     }
 
     fn inst(&self, i: u8) -> Option<fmi2Component> {
@@ -137,7 +117,7 @@ impl Harness {
         let pick = |h: &Harness, i: u8| h.inst(i).unwrap_or(ptr::null_mut());
         // SAFETY (all calls below): every component is NULL or live (freed ones are removed
         // from `instances`), every array holds as many elements as its length argument, every
-        // string is NUL-terminated and outlives the call (kept in `strings`).
+        // string is NUL-terminated and outlives the call (kept in `held`).
         let status = unsafe {
             match op {
                 Op::Instantiate { name, fmu_type, right_guid, resource, callbacks, logging_on, env } => {
@@ -151,10 +131,7 @@ impl Harness {
                         self.text(&Text::Other("{wrong}".to_string()))
                     };
                     let r = self.text(resource);
-                    let mut cb = Box::new(self.callbacks);
-                    cb.componentEnvironment = *env as usize as *mut c_void;
-                    let cbp: *const fmi2CallbackFunctions = if *callbacks { &*cb } else { ptr::null() };
-                    self.given.push(cb);
+                    let cbp = self.held.callbacks(usize::from(*env), *callbacks);
                     let c = fmi2Instantiate(n, *fmu_type as fmi2Type, g, r, cbp, fmi2False, *logging_on as fmi2Boolean);
                     if !c.is_null() {
                         self.instances.push(c);
@@ -167,7 +144,7 @@ impl Harness {
                     } else {
                         let k = *i as usize % self.instances.len();
                         let c = self.instances.swap_remove(k);
-                        self.states.retain(|(owner, _)| *owner != c as usize);
+                        self.held.forget(c);
                         fmi2FreeInstance(c);
                     }
                     fmi2OK
@@ -184,135 +161,47 @@ impl Harness {
                 Op::Terminate(i) => fmi2Terminate(pick(self, *i)),
                 Op::Reset(i) => fmi2Reset(pick(self, *i)),
                 Op::SetReal(i, pairs) => {
-                    let vr: Vec<u32> = pairs.iter().map(|p| p.0 as u32 % 32).collect();
+                    let vr = vrs_of(pairs.iter().map(|p| p.0));
                     let v: Vec<f64> = pairs.iter().zip(&vr).map(|(p, &r)| sane_real(r as u8, p.1)).collect();
-                    fmi2SetReal(pick(self, *i), vr.as_ptr(), vr.len(), v.as_ptr())
+                    set_values(fmi2SetReal, pick(self, *i), &vr, &v)
                 }
                 Op::SetInteger(i, pairs) => {
-                    let vr: Vec<u32> = pairs.iter().map(|p| p.0 as u32 % 32).collect();
                     let v: Vec<i32> = pairs.iter().map(|p| p.1).collect();
-                    fmi2SetInteger(pick(self, *i), vr.as_ptr(), vr.len(), v.as_ptr())
+                    set_values(fmi2SetInteger, pick(self, *i), &vrs_of(pairs.iter().map(|p| p.0)), &v)
                 }
                 Op::SetBoolean(i, pairs) => {
-                    let vr: Vec<u32> = pairs.iter().map(|p| p.0 as u32 % 32).collect();
                     let v: Vec<i32> = pairs.iter().map(|p| p.1).collect();
-                    fmi2SetBoolean(pick(self, *i), vr.as_ptr(), vr.len(), v.as_ptr())
+                    set_values(fmi2SetBoolean, pick(self, *i), &vrs_of(pairs.iter().map(|p| p.0)), &v)
                 }
                 Op::SetString(i, pairs) => {
-                    let vr: Vec<u32> = pairs.iter().map(|p| p.0 as u32 % 32).collect();
                     let v: Vec<fmi2String> = pairs.iter().map(|p| self.text(&p.1)).collect();
-                    fmi2SetString(pick(self, *i), vr.as_ptr(), vr.len(), v.as_ptr())
+                    set_values(fmi2SetString, pick(self, *i), &vrs_of(pairs.iter().map(|p| p.0)), &v)
                 }
-                Op::GetReal(i, vrs) => get_into(fmi2GetReal, pick(self, *i), vrs, 0.0),
-                Op::GetInteger(i, vrs) => get_into(fmi2GetInteger, pick(self, *i), vrs, 0),
-                Op::GetBoolean(i, vrs) => get_into(fmi2GetBoolean, pick(self, *i), vrs, 0),
-                Op::GetString(i, vrs) => get_into(fmi2GetString, pick(self, *i), vrs, ptr::null()),
-                Op::DoStep(i, t, h, no_prior) => {
-                    let h = if h.is_finite() && *h > 0.0 { h.min(0.02) } else { *h };
-                    fmi2DoStep(pick(self, *i), *t, h, *no_prior as fmi2Boolean)
+                Op::GetReal(i, vrs) => get_values(fmi2GetReal, pick(self, *i), &vrs_of(vrs.iter().copied()), 0.0).0,
+                Op::GetInteger(i, vrs) => get_values(fmi2GetInteger, pick(self, *i), &vrs_of(vrs.iter().copied()), 0).0,
+                Op::GetBoolean(i, vrs) => get_values(fmi2GetBoolean, pick(self, *i), &vrs_of(vrs.iter().copied()), 0).0,
+                Op::GetString(i, vrs) => {
+                    get_values(fmi2GetString, pick(self, *i), &vrs_of(vrs.iter().copied()), ptr::null()).0
                 }
-                Op::GetState(i, reuse) => {
-                    let c = pick(self, *i);
-                    let mut s: fmi2FMUstate = ptr::null_mut();
-                    if *reuse {
-                        if let Some(&(owner, st)) = self.states.iter().find(|(o, _)| *o == c as usize) {
-                            let _ = owner;
-                            s = st;
-                        }
-                    }
-                    let status = fmi2GetFMUstate(c, &mut s);
-                    if status == fmi2OK && !c.is_null() && !s.is_null() && !self.states.contains(&(c as usize, s)) {
-                        self.states.push((c as usize, s));
-                    }
-                    status
-                }
-                Op::SetState(i, k, garbage) => {
-                    let c = pick(self, *i);
-                    let s = if *garbage || self.states.is_empty() {
-                        (*k as usize * 7919) as fmi2FMUstate
-                    } else {
-                        self.states[*k as usize % self.states.len()].1
-                    };
-                    fmi2SetFMUstate(c, s)
-                }
-                Op::FreeState(i, k) => {
-                    let c = pick(self, *i);
-                    let mut s = if self.states.is_empty() {
-                        ptr::null_mut()
-                    } else {
-                        self.states[*k as usize % self.states.len()].1
-                    };
-                    let before = s;
-                    let status = fmi2FreeFMUstate(c, &mut s);
-                    if status == fmi2OK {
-                        self.states.retain(|&(o, st)| !(o == c as usize && st == before));
-                    }
-                    status
-                }
-                Op::Serialize(i, k) => {
-                    let c = pick(self, *i);
-                    let mine: Vec<fmi2FMUstate> =
-                        self.states.iter().filter(|(o, _)| *o == c as usize).map(|s| s.1).collect();
-                    let s = if mine.is_empty() { (*k as usize + 1) as fmi2FMUstate } else { mine[*k as usize % mine.len()] };
-                    let mut size = 0usize;
-                    let status = fmi2SerializedFMUstateSize(c, s, &mut size);
-                    if status == fmi2OK {
-                        assert!(size < 1 << 28, "state of {size} bytes");
-                        let mut buf = vec![0 as c_char; size];
-                        let st = fmi2SerializeFMUstate(c, s, buf.as_mut_ptr(), size);
-                        if st == fmi2OK {
-                            self.serialized.push(buf.iter().map(|&b| b as u8).collect());
-                        }
-                        st
-                    } else {
-                        status
-                    }
-                }
+                Op::DoStep(i, t, h, no_prior) => fmi2DoStep(pick(self, *i), *t, step_size(*h), *no_prior as fmi2Boolean),
+                Op::GetState(i, reuse) => self.held.get_state(pick(self, *i), *reuse),
+                Op::SetState(i, k, garbage) => self.held.set_state(pick(self, *i), *k, *garbage),
+                Op::FreeState(i, k) => self.held.free_state(pick(self, *i), *k),
+                Op::Serialize(i, k) => self.held.serialize(pick(self, *i), *k),
                 Op::Deserialize(i, bytes, mutation) => {
-                    let c = pick(self, *i);
-                    let mut data = match (mutation, self.serialized.last()) {
-                        (Some((which, at, xor)), Some(_)) => {
-                            let mut d = self.serialized[*which as usize % self.serialized.len()].clone();
-                            if !d.is_empty() {
-                                let n = d.len();
-                                d[*at as usize % n] ^= *xor;
-                                if *xor == 0 {
-                                    d.truncate(*at as usize % n);
-                                }
-                            }
-                            d
-                        }
-                        _ => bytes.clone(),
-                    };
-                    data.shrink_to_fit();
-                    let mut s: fmi2FMUstate = ptr::null_mut();
-                    let status = fmi2DeSerializeFMUstate(c, data.as_ptr().cast(), data.len(), &mut s);
-                    if status == fmi2OK && !c.is_null() && !s.is_null() && !self.states.contains(&(c as usize, s)) {
-                        self.states.push((c as usize, s));
-                    }
-                    status
+                    let mutation = mutation.map(|(which, at, xor)| (which, usize::from(at), xor));
+                    self.held.deserialize(pick(self, *i), bytes, mutation)
                 }
                 Op::Status(i, kind) => {
-                    let c = pick(self, *i);
-                    let mut st = 0;
-                    let mut r = 0.0;
-                    let mut n = 0;
-                    let mut b = 0;
-                    let mut s: fmi2String = ptr::null();
-                    let k = *kind as fmi2StatusKind;
-                    let a = fmi2GetStatus(c, k, &mut st);
-                    let bb = fmi2GetRealStatus(c, k, &mut r);
-                    let cc = fmi2GetIntegerStatus(c, k, &mut n);
-                    let d = fmi2GetBooleanStatus(c, k, &mut b);
-                    let e = fmi2GetStringStatus(c, k, &mut s);
-                    for x in [a, bb, cc, d, e] {
+                    let all = statuses(pick(self, *i), *kind);
+                    for x in all {
                         self.check(x);
                     }
-                    a
+                    all[0]
                 }
                 Op::Cancel(i) => fmi2CancelStep(pick(self, *i)),
                 Op::Derivatives(i, list) => {
-                    let vr: Vec<u32> = list.iter().map(|p| p.0 as u32 % 32).collect();
+                    let vr = vrs_of(list.iter().map(|p| p.0));
                     let order: Vec<i32> = list.iter().map(|p| p.1).collect();
                     let v: Vec<f64> = list.iter().map(|p| p.2).collect();
                     let mut out = vec![0.0; vr.len()];
@@ -337,14 +226,7 @@ impl Drop for Harness {
 }
 
 fuzz_target!(|ops: Vec<Op>| {
-    let callbacks = fmi2CallbackFunctions {
-        logger: Some(logger),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: ptr::null_mut(),
-    };
-    let mut h = Harness { instances: Vec::new(), states: Vec::new(), serialized: Vec::new(), strings: Vec::new(), callbacks, given: Vec::new() };
+    let mut h = Harness { instances: Vec::new(), held: Held::new(usize::MAX) };
     for op in ops.iter().take(64) {
         h.op(op);
     }

@@ -1,18 +1,12 @@
 //! Fuzz target: arbitrary FMI 2.0 call sequences through the exported C functions of
 //! `Navigator.so` (the shell's 34 `fmi2*` functions, exported here for the model by
-//! `fopid_fmu::export_fmi2!`, as `fmu/navigator` does), over up to three instances alive
-//! at once. The harness and the property: `common/abi.rs`.
+//! `fopid_fmu::export_fmi2!` in `abi_target!`, as `fmu/navigator` does), over up to three
+//! instances alive at once. The harness and the property: `common/abi.rs`.
 #![no_main]
 #![feature(c_variadic)]
 
-use fopid_robot::fmu_models::navigator::NavigatorModel;
-use libfuzzer_sys::fuzz_target;
-
-fopid_fmu::export_fmi2!(fopid_robot::fmu_models::navigator::NavigatorModel);
-
+#[macro_use]
 #[path = "common/abi.rs"]
 mod abi;
 
-fuzz_target!(|ops: Vec<abi::Op>| {
-    abi::run::<NavigatorModel>(&ops);
-});
+abi_target!(fopid_robot::fmu_models::navigator::NavigatorModel);

@@ -1,6 +1,6 @@
 //! The harness of the `robot_world_abi` and `navigator_abi` fuzz targets: arbitrary FMI 2.0
 //! call sequences through the 34 `fmi2*` functions the binary exports for one scenario model
-//! (`crate::fmi2`, written by `fopid_fmu::export_fmi2!` in the target, the same code as
+//! (`crate::fmi2`, written by `fopid_fmu::export_fmi2!` in [`abi_target!`], the same code as
 //! `RobotWorld.so` / `Navigator.so`), over up to three instances alive at once and
 //! interleaved.
 //!
@@ -19,7 +19,7 @@
 //! Property: no crash, no sanitizer report, no hang, no panic (the shell catches a model's
 //! panic as fmi2Error, but the fuzzer's panic hook aborts on it first, so one counts), statuses
 //! in fmi2OK..fmi2Fatal, every logged string readable.
-use std::ffi::{CString, c_char, c_void};
+use std::ffi::CString;
 use std::ptr;
 use std::sync::OnceLock;
 
@@ -31,9 +31,21 @@ use fopid_robot::scenario::all_builtins;
 
 use crate::fmi2::*;
 
-#[path = "logger.rs"]
-mod logger;
-use logger::logger;
+#[path = "fmi2_calls.rs"]
+mod calls;
+use calls::{Held, get_values, set_values, statuses, step_size};
+
+/// The body of an ABI fuzz target of scenario model `$model`: the model's `fmi2*` exports
+/// (`crate::fmi2`, as its FMU binary has them) and the fuzz entry point running [`run`].
+macro_rules! abi_target {
+    ($model:ty) => {
+        fopid_fmu::export_fmi2!($model);
+
+        libfuzzer_sys::fuzz_target!(|ops: Vec<abi::Op>| {
+            abi::run::<$model>(&ops);
+        });
+    };
+}
 
 /// A string argument.
 #[derive(Arbitrary, Debug)]
@@ -119,12 +131,8 @@ struct Harness {
     setup: &'static Setup,
     /// Live instances and the end of their last step as far as the harness knows.
     instances: Vec<(fmi2Component, f64)>,
-    states: Vec<(usize, fmi2FMUstate)>,
-    serialized: Vec<Vec<u8>>,
-    strings: Vec<CString>,
-    callbacks: fmi2CallbackFunctions,
-    /// Every callbacks struct handed to fmi2Instantiate, alive until the harness ends.
-    given: Vec<Box<fmi2CallbackFunctions>>,
+    /// Strings, callbacks structs, FMU states and up to 8 serialised states.
+    held: Held,
 }
 
 impl Harness {
@@ -139,16 +147,12 @@ impl Harness {
             }
             Text::Other(s) => s.replace(['\0', '/'], ""),
         };
-        let c = CString::new(s).expect("NUL bytes removed");
-        let p = c.as_ptr();
-        self.strings.push(c);
-        p
+        self.held.string(s)
     }
 
-    fn vrs(&self, list: &[Vr]) -> Vec<u32> {
-        list.iter()
-            .take(64)
-            .map(|v| match *v {
+    fn vrs(&self, list: impl Iterator<Item = Vr>) -> Vec<u32> {
+        list.take(64)
+            .map(|v| match v {
                 Vr::Known(i) => self.setup.vrs[usize::from(i) % self.setup.vrs.len()],
                 Vr::Any(n) => n,
             })
@@ -171,10 +175,17 @@ impl Harness {
         assert!((fmi2OK..=fmi2Fatal).contains(&status), "status {status}");
     }
 
+    /// The value references and (as many) values of `pairs`.
+    fn pairs<T, U>(&mut self, pairs: &[(Vr, T)], mut value: impl FnMut(&mut Self, &T) -> U) -> (Vec<u32>, Vec<U>) {
+        let vr = self.vrs(pairs.iter().map(|p| p.0));
+        let v = pairs.iter().take(vr.len()).map(|p| value(self, &p.1)).collect();
+        (vr, v)
+    }
+
     fn op(&mut self, op: &Op) {
         // SAFETY (all calls below): every component is NULL or live (freed ones are removed
         // from `instances`), every array holds as many elements as its length argument, every
-        // string is NUL-terminated and outlives the call (kept in `strings`).
+        // string is NUL-terminated and outlives the call (kept in `held`).
         let status = unsafe {
             match op {
                 Op::Instantiate { name, fmu_type, right_guid, resource, callbacks, logging_on } => {
@@ -190,10 +201,7 @@ impl Harness {
                     };
                     let g = if *right_guid { guid } else { "{wrong}".to_string() };
                     let g = self.text(&Text::Other(g));
-                    let mut cb = Box::new(self.callbacks);
-                    cb.componentEnvironment = k as *mut c_void;
-                    let cbp: *const fmi2CallbackFunctions = if *callbacks { &*cb } else { ptr::null() };
-                    self.given.push(cb);
+                    let cbp = self.held.callbacks(k, *callbacks);
                     let c = fmi2Instantiate(n, *fmu_type as fmi2Type, g, r, cbp, fmi2False, *logging_on as fmi2Boolean);
                     if !c.is_null() {
                         self.instances.push((c, 0.0));
@@ -206,7 +214,7 @@ impl Harness {
                     } else {
                         let k = usize::from(*i) % self.instances.len();
                         let (c, _) = self.instances.swap_remove(k);
-                        self.states.retain(|(owner, _)| *owner != c as usize);
+                        self.held.forget(c);
                         fmi2FreeInstance(c);
                     }
                     fmi2OK
@@ -237,44 +245,27 @@ impl Harness {
                     s
                 }
                 Op::SetReal(i, pairs) => {
-                    let vr = self.vrs(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
-                    let v: Vec<f64> = pairs.iter().take(vr.len()).map(|p| p.1).collect();
-                    fmi2SetReal(self.pick(*i), vr.as_ptr(), vr.len(), v.as_ptr())
+                    let (vr, v) = self.pairs(pairs, |_, x| *x);
+                    set_values(fmi2SetReal, self.pick(*i), &vr, &v)
                 }
                 Op::SetInteger(i, pairs) => {
-                    let vr = self.vrs(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
-                    let v: Vec<i32> = pairs.iter().take(vr.len()).map(|p| p.1).collect();
-                    fmi2SetInteger(self.pick(*i), vr.as_ptr(), vr.len(), v.as_ptr())
+                    let (vr, v) = self.pairs(pairs, |_, x| *x);
+                    set_values(fmi2SetInteger, self.pick(*i), &vr, &v)
                 }
                 Op::SetBoolean(i, pairs) => {
-                    let vr = self.vrs(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
-                    let v: Vec<i32> = pairs.iter().take(vr.len()).map(|p| p.1).collect();
-                    fmi2SetBoolean(self.pick(*i), vr.as_ptr(), vr.len(), v.as_ptr())
+                    let (vr, v) = self.pairs(pairs, |_, x| *x);
+                    set_values(fmi2SetBoolean, self.pick(*i), &vr, &v)
                 }
                 Op::SetString(i, pairs) => {
-                    let vr = self.vrs(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
-                    let v: Vec<fmi2String> = pairs.iter().take(vr.len()).map(|p| self.text(&p.1)).collect();
-                    fmi2SetString(self.pick(*i), vr.as_ptr(), vr.len(), v.as_ptr())
+                    let (vr, v) = self.pairs(pairs, |h, t| h.text(t));
+                    set_values(fmi2SetString, self.pick(*i), &vr, &v)
                 }
-                Op::GetReal(i, list) => {
-                    let vr = self.vrs(list);
-                    let mut v = vec![0.0; vr.len()];
-                    fmi2GetReal(self.pick(*i), vr.as_ptr(), vr.len(), v.as_mut_ptr())
-                }
-                Op::GetInteger(i, list) => {
-                    let vr = self.vrs(list);
-                    let mut v = vec![0; vr.len()];
-                    fmi2GetInteger(self.pick(*i), vr.as_ptr(), vr.len(), v.as_mut_ptr())
-                }
-                Op::GetBoolean(i, list) => {
-                    let vr = self.vrs(list);
-                    let mut v = vec![0; vr.len()];
-                    fmi2GetBoolean(self.pick(*i), vr.as_ptr(), vr.len(), v.as_mut_ptr())
-                }
+                Op::GetReal(i, list) => get_values(fmi2GetReal, self.pick(*i), &self.vrs(list.iter().copied()), 0.0).0,
+                Op::GetInteger(i, list) => get_values(fmi2GetInteger, self.pick(*i), &self.vrs(list.iter().copied()), 0).0,
+                Op::GetBoolean(i, list) => get_values(fmi2GetBoolean, self.pick(*i), &self.vrs(list.iter().copied()), 0).0,
                 Op::GetString(i, list) => {
-                    let vr = self.vrs(list);
-                    let mut v: Vec<fmi2String> = vec![ptr::null(); vr.len()];
-                    let s = fmi2GetString(self.pick(*i), vr.as_ptr(), vr.len(), v.as_mut_ptr());
+                    let vr = self.vrs(list.iter().copied());
+                    let (s, v) = get_values(fmi2GetString, self.pick(*i), &vr, ptr::null());
                     if s == fmi2OK {
                         for p in v {
                             assert!(!p.is_null(), "fmi2GetString gave NULL with fmi2OK");
@@ -286,7 +277,7 @@ impl Harness {
                 }
                 Op::DoStep(i, t, h, no_prior) => {
                     let c = self.pick(*i);
-                    let h = if h.is_finite() && *h > 0.0 { h.min(0.02) } else { *h };
+                    let h = step_size(*h);
                     let t = t.unwrap_or_else(|| self.time_of(c).map_or(0.0, |t| *t));
                     let s = fmi2DoStep(c, t, h, *no_prior as fmi2Boolean);
                     if s == fmi2OK {
@@ -296,101 +287,20 @@ impl Harness {
                     }
                     s
                 }
-                Op::GetState(i, reuse) => {
-                    let c = self.pick(*i);
-                    let mut s: fmi2FMUstate = ptr::null_mut();
-                    if *reuse {
-                        if let Some(&(_, st)) = self.states.iter().find(|(o, _)| *o == c as usize) {
-                            s = st;
-                        }
-                    }
-                    let status = fmi2GetFMUstate(c, &mut s);
-                    if status == fmi2OK && !c.is_null() && !s.is_null() && !self.states.contains(&(c as usize, s)) {
-                        self.states.push((c as usize, s));
-                    }
-                    status
-                }
-                Op::SetState(i, k, garbage) => {
-                    let c = self.pick(*i);
-                    let s = if *garbage || self.states.is_empty() {
-                        (usize::from(*k) * 7919) as fmi2FMUstate
-                    } else {
-                        self.states[usize::from(*k) % self.states.len()].1
-                    };
-                    fmi2SetFMUstate(c, s)
-                }
-                Op::FreeState(i, k) => {
-                    let c = self.pick(*i);
-                    let mut s = if self.states.is_empty() {
-                        ptr::null_mut()
-                    } else {
-                        self.states[usize::from(*k) % self.states.len()].1
-                    };
-                    let before = s;
-                    let status = fmi2FreeFMUstate(c, &mut s);
-                    if status == fmi2OK {
-                        self.states.retain(|&(o, st)| !(o == c as usize && st == before));
-                    }
-                    status
-                }
-                Op::Serialize(i, k) => {
-                    let c = self.pick(*i);
-                    let mine: Vec<fmi2FMUstate> =
-                        self.states.iter().filter(|(o, _)| *o == c as usize).map(|s| s.1).collect();
-                    let s = if mine.is_empty() { (usize::from(*k) + 1) as fmi2FMUstate } else { mine[usize::from(*k) % mine.len()] };
-                    let mut size = 0usize;
-                    let status = fmi2SerializedFMUstateSize(c, s, &mut size);
-                    if status == fmi2OK {
-                        assert!(size < 1 << 28, "state of {size} bytes");
-                        let mut buf = vec![0 as c_char; size];
-                        let st = fmi2SerializeFMUstate(c, s, buf.as_mut_ptr(), size);
-                        if st == fmi2OK && self.serialized.len() < 8 {
-                            self.serialized.push(buf.iter().map(|&b| b as u8).collect());
-                        }
-                        st
-                    } else {
-                        status
-                    }
-                }
+                Op::GetState(i, reuse) => self.held.get_state(self.pick(*i), *reuse),
+                Op::SetState(i, k, garbage) => self.held.set_state(self.pick(*i), *k, *garbage),
+                Op::FreeState(i, k) => self.held.free_state(self.pick(*i), *k),
+                Op::Serialize(i, k) => self.held.serialize(self.pick(*i), *k),
                 Op::Deserialize(i, bytes, mutation) => {
-                    let c = self.pick(*i);
-                    let mut data = match (mutation, self.serialized.is_empty()) {
-                        (Some((which, at, xor)), false) => {
-                            let mut d = self.serialized[usize::from(*which) % self.serialized.len()].clone();
-                            if !d.is_empty() {
-                                let n = d.len();
-                                d[*at as usize % n] ^= *xor;
-                                if *xor == 0 {
-                                    d.truncate(*at as usize % n);
-                                }
-                            }
-                            d
-                        }
-                        _ => bytes.clone(),
-                    };
-                    data.shrink_to_fit();
-                    let mut s: fmi2FMUstate = ptr::null_mut();
-                    let status = fmi2DeSerializeFMUstate(c, data.as_ptr().cast(), data.len(), &mut s);
-                    if status == fmi2OK && !c.is_null() && !s.is_null() && !self.states.contains(&(c as usize, s)) {
-                        self.states.push((c as usize, s));
-                    }
-                    status
+                    let mutation = mutation.map(|(which, at, xor)| (which, at as usize, xor));
+                    self.held.deserialize(self.pick(*i), bytes, mutation)
                 }
                 Op::Status(i, kind) => {
-                    let c = self.pick(*i);
-                    let (mut st, mut r, mut n, mut b) = (0, 0.0, 0, 0);
-                    let mut s: fmi2String = ptr::null();
-                    let k = *kind as fmi2StatusKind;
-                    let a = fmi2GetStatus(c, k, &mut st);
-                    for x in [
-                        fmi2GetRealStatus(c, k, &mut r),
-                        fmi2GetIntegerStatus(c, k, &mut n),
-                        fmi2GetBooleanStatus(c, k, &mut b),
-                        fmi2GetStringStatus(c, k, &mut s),
-                    ] {
+                    let all = statuses(self.pick(*i), *kind);
+                    for x in all {
                         self.check(x);
                     }
-                    a
+                    all[0]
                 }
                 Op::Cancel(i) => fmi2CancelStep(self.pick(*i)),
             }
@@ -410,22 +320,7 @@ impl Drop for Harness {
 
 /// Runs up to 64 calls of `ops` on model `M` (the model `crate::fmi2` exports).
 pub fn run<M: ScenarioModel + Fmi2Model>(ops: &[Op]) {
-    let callbacks = fmi2CallbackFunctions {
-        logger: Some(logger),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: ptr::null_mut(),
-    };
-    let mut h = Harness {
-        setup: setup::<M>(),
-        instances: Vec::new(),
-        states: Vec::new(),
-        serialized: Vec::new(),
-        strings: Vec::new(),
-        callbacks,
-        given: Vec::new(),
-    };
+    let mut h = Harness { setup: setup::<M>(), instances: Vec::new(), held: Held::new(8) };
     for op in ops.iter().take(64) {
         h.op(op);
     }

@@ -195,49 +195,67 @@ fn finite_pose(world: &World) {
     );
 }
 
-fn plant(bytes: &[u8]) -> Outcome {
-    let mut plant = match RapierRobot::restore(bytes) {
+/// The property at a snapshot layer below the FMU state (`what`: "plant" or "world"):
+/// `restore` refuses `bytes` with a message, or what it restores takes ten steps of `step`
+/// (commands 4 and 2 − 0.4·k, 10 ms; a step refused with a message ends them, each other one
+/// checks what it reaches) and snapshots again into bytes that `restore` reads.
+fn restored<T, E: std::fmt::Display + std::fmt::Debug>(
+    bytes: &[u8],
+    what: &str,
+    restore: fn(&[u8]) -> Result<T, E>,
+    step: fn(&mut T, f64, f64, f64) -> Result<(), E>,
+    snapshot: fn(&T) -> Result<Vec<u8>, E>,
+) -> Outcome {
+    let mut value = match restore(bytes) {
         Err(e) => {
             assert!(!e.to_string().is_empty());
             return Outcome::Refused;
         }
-        Ok(p) => p,
+        Ok(v) => v,
     };
     for k in 0..10 {
-        if let Err(e) = plant.advance(4.0, 2.0 - 0.4 * f64::from(k), 0.01) {
+        if let Err(e) = step(&mut value, 4.0, 2.0 - 0.4 * f64::from(k), 0.01) {
             assert!(!e.to_string().is_empty());
             break;
         }
-        finite_pose(plant.world());
-        let _ = (plant.outputs(), plant.sensing().map(|s| s.ranges.len()));
     }
-    let again = plant.snapshot().expect("a restored plant serialises again");
-    RapierRobot::restore(&again).expect("and restores again");
+    let again =
+        snapshot(&value).unwrap_or_else(|e| panic!("a restored {what} serialises again: {e:?}"));
+    restore(&again).expect("and restores again");
     Outcome::Accepted
 }
 
+fn plant(bytes: &[u8]) -> Outcome {
+    restored(
+        bytes,
+        "plant",
+        RapierRobot::restore,
+        |plant, u_r, u_l, h| {
+            plant.advance(u_r, u_l, h)?;
+            finite_pose(plant.world());
+            let _ = (plant.outputs(), plant.sensing().map(|s| s.ranges.len()));
+            Ok(())
+        },
+        RapierRobot::snapshot,
+    )
+}
+
 fn world(bytes: &[u8]) -> Outcome {
-    let mut world = match World::restore(bytes) {
-        Err(e) => {
-            assert!(!e.to_string().is_empty());
-            return Outcome::Refused;
-        }
-        Ok(w) => w,
-    };
-    for k in 0..10 {
-        if let Err(e) = world.step(4.0, 2.0 - 0.4 * f64::from(k), 0.01) {
-            assert!(!e.to_string().is_empty());
-            break;
-        }
-        finite_pose(&world);
-        let _ = (
-            world.ranges().len(),
-            world.contacts().len(),
-            world.min_clearance(),
-        );
-        let _ = world.drain_events();
-    }
-    let again = world.snapshot().expect("a restored world serialises again");
-    World::restore(&again).expect("and restores again");
-    Outcome::Accepted
+    restored(
+        bytes,
+        "world",
+        World::restore,
+        |world, u_r, u_l, h| {
+            world.step(u_r, u_l, h)?;
+            finite_pose(world);
+            let _ = (
+                world.ranges().len(),
+                world.contacts().len(),
+                world.min_clearance(),
+            );
+            let _ = world.drain_events();
+            Ok(())
+        },
+        World::snapshot,
+    )
 }
