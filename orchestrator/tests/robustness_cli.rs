@@ -283,15 +283,10 @@ fn result_files(dir: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
     found
 }
 
-/// `fopid reproduce` SIGKILLed in its first tuning (after that tuning's checkpoint of
-/// iteration 2), then rerun into the same directory: it resumes that tuning from the
-/// checkpoint and ends with the files of an uninterrupted reproduction into a fresh directory,
-/// byte for byte, JSON files value for value but for their timing keys. Both run with the
-/// relative `--out out` from their own working directory, so the paths written into the
-/// results are the same.
-#[test]
-fn reproduce_killed_in_a_tuning_resumes_to_the_uninterrupted_files() {
-    let args = [
+/// The arguments of `fopid reproduce` for one seed of the paper plant on the linear scenario,
+/// one thread, `particles` particles for `iterations` iterations, into `out`.
+fn reproduce_args<'a>(particles: &'a str, iterations: &'a str, out: &'a str) -> Vec<&'a str> {
+    vec![
         "reproduce",
         "--seeds",
         "1",
@@ -300,14 +295,25 @@ fn reproduce_killed_in_a_tuning_resumes_to_the_uninterrupted_files() {
         "--scenarios",
         "linear",
         "--particles",
-        "6",
+        particles,
         "--iterations",
-        "5",
+        iterations,
         "--threads",
         "1",
         "--out",
-        "out",
-    ];
+        out,
+    ]
+}
+
+/// `fopid reproduce` SIGKILLed in its first tuning (after that tuning's checkpoint of
+/// iteration 2), then rerun into the same directory: it resumes that tuning from the
+/// checkpoint and ends with the files of an uninterrupted reproduction into a fresh directory,
+/// byte for byte, JSON files value for value but for their timing keys. Both run with the
+/// relative `--out out` from their own working directory, so the paths written into the
+/// results are the same.
+#[test]
+fn reproduce_killed_in_a_tuning_resumes_to_the_uninterrupted_files() {
+    let args = reproduce_args("6", "5", "out");
     let quiet = |cwd: &Path| {
         let mut c = crate::common::fopid_command(&args);
         c.current_dir(cwd)
@@ -365,21 +371,7 @@ fn reproduce_fails_when_a_tuning_cannot_write_and_a_rerun_finishes_it() {
     let out = f.out("repro");
     let run = out.join("runs/paper/linear/fopid/seed0");
     std::fs::create_dir_all(run.join("convergence.csv")).unwrap();
-    let mut args = vec!["reproduce", "--out", out.to_str().unwrap()];
-    args.extend([
-        "--seeds",
-        "1",
-        "--plants",
-        "paper",
-        "--scenarios",
-        "linear",
-        "--particles",
-        "8",
-        "--iterations",
-        "3",
-        "--threads",
-        "1",
-    ]);
+    let args = reproduce_args("8", "3", out.to_str().unwrap());
     fails_naming(
         &args,
         &[
