@@ -14,7 +14,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use super::description::{
-    Causality, DefaultExperiment, OutputDependencies, Unit, Value, Variability, Variable,
+    Causality, DefaultExperiment, OutputDependencies, Unit, Value, VarType, Variability, Variable,
 };
 use super::state::ModelState;
 
@@ -204,16 +204,29 @@ pub fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
     }
 }
 
+/// The variable of `model` with value reference `vr` and the type `type_name` calls `ty` (the
+/// names of FMI 2.0 or of FMI 3.0), or else the hint of both shells' `UnknownValueReference`:
+/// the type of the variable `vr` is, or that `model` has no variable of type `ty` there.
+pub fn variable_of_type<M: Fmi2Model>(
+    model: &M,
+    vr: u32,
+    ty: &str,
+    type_name: fn(VarType) -> &'static str,
+) -> Result<Variable<M::Id>, String> {
+    match model.by_value_reference(vr) {
+        Some(v) if type_name(v.var_type) == ty => Ok(*v),
+        Some(v) => Err(wrong_type_hint(ty, vr, type_name(v.var_type), v.name)),
+        None => Err(format!(
+            ": {} has no {ty} variable with this value reference",
+            M::MODEL_IDENTIFIER
+        )),
+    }
+}
+
 /// The hint of an unknown value reference `vr` (both shells' `UnknownValueReference`) that is
 /// the `actual`-typed variable `name` where one of type `ty` was asked for.
 pub fn wrong_type_hint(ty: &str, vr: u32, actual: &str, name: &str) -> String {
     format!(": it is not of type {ty} (value reference {vr} is the {actual} variable {name})")
-}
-
-/// The hint of an unknown value reference (both shells' `UnknownValueReference`) that no
-/// variable of type `ty` of model `model` has.
-pub fn no_variable_hint(model: &str, ty: &str) -> String {
-    format!(": {model} has no {ty} variable with this value reference")
 }
 
 /// The `file://` URI (RFC 8089) of an absolute path given as bytes, the form of FMI 2.0's

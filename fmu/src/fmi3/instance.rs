@@ -24,8 +24,8 @@ use super::types::{
 use crate::fmi2::description::{Causality, Value, Variable, format_real};
 use crate::fmi2::instance::listed_log_categories;
 use crate::fmi2::shell::{
-    ShellError, check_fixed_parameter_settable, check_stop_time, deserialize_state,
-    no_variable_hint, panic_message, serialize_state, wrong_type_hint,
+    ShellError, check_fixed_parameter_settable, check_stop_time, deserialize_state, panic_message,
+    serialize_state, variable_of_type, wrong_type_hint,
 };
 use crate::fmu_states::{FmuStates, StateNames};
 
@@ -130,21 +130,12 @@ fn lookup<M: Fmi3Model>(
     vr: fmi3ValueReference,
     ty: &'static str,
 ) -> Result<Variable<M::Id>, Fmi3Error> {
-    match model.by_value_reference(vr) {
-        Some(v) if type_name(v.var_type) == ty => Ok(*v),
-        Some(v) => Err(Fmi3Error::UnknownValueReference {
-            vr,
-            hint: wrong_type_hint(ty, vr, type_name(v.var_type), v.name),
-        }),
-        None if vr == M::TIME_VALUE_REFERENCE => Err(Fmi3Error::UnknownValueReference {
-            vr,
-            hint: wrong_type_hint(ty, vr, "Float64", TIME_NAME),
-        }),
-        None => Err(Fmi3Error::UnknownValueReference {
-            vr,
-            hint: no_variable_hint(M::MODEL_IDENTIFIER, ty),
-        }),
-    }
+    let found = if vr == M::TIME_VALUE_REFERENCE && model.by_value_reference(vr).is_none() {
+        Err(wrong_type_hint(ty, vr, "Float64", TIME_NAME))
+    } else {
+        variable_of_type(model, vr, ty, type_name)
+    };
+    found.map_err(|hint| Fmi3Error::UnknownValueReference { vr, hint })
 }
 
 /// Every variable of the shell's models is a scalar, so `nValues` must equal

@@ -6,7 +6,7 @@ use std::ffi::{CStr, CString};
 
 use super::super::description::{Value, VarType, Variable};
 use super::super::instance::Instance;
-use super::super::shell::{Fmi2Model, ShellError, no_variable_hint, wrong_type_hint};
+use super::super::shell::{Fmi2Model, ShellError, variable_of_type};
 use super::super::types::*;
 use super::{input_array, output_array};
 
@@ -16,17 +16,8 @@ fn lookup<M: Fmi2Model>(
     vr: fmi2ValueReference,
     ty: &'static str,
 ) -> Result<Variable<M::Id>, ShellError> {
-    match model.by_value_reference(vr) {
-        Some(v) if v.var_type.as_str() == ty => Ok(*v),
-        Some(v) => Err(ShellError::UnknownValueReference {
-            vr,
-            hint: wrong_type_hint(ty, vr, v.var_type.as_str(), v.name),
-        }),
-        None => Err(ShellError::UnknownValueReference {
-            vr,
-            hint: no_variable_hint(M::MODEL_IDENTIFIER, ty),
-        }),
-    }
+    variable_of_type(model, vr, ty, VarType::as_str)
+        .map_err(|hint| ShellError::UnknownValueReference { vr, hint })
 }
 
 /// [`lookup`] for a base type, the hot path of fmi2Get/Set: an enum comparison instead of a
