@@ -25,7 +25,7 @@ use libfuzzer_sys::fuzz_target;
 
 #[path = "common/fmi2_calls.rs"]
 mod calls;
-use calls::{Held, get_values, set_values, statuses, step_size};
+use calls::{Held, free_all, get_values, set_values, statuses, step_size};
 
 #[derive(Arbitrary, Debug)]
 enum Text {
@@ -139,14 +139,7 @@ impl Harness {
                     fmi2OK
                 }
                 Op::Free(i) => {
-                    if self.instances.is_empty() {
-                        fmi2FreeInstance(ptr::null_mut());
-                    } else {
-                        let k = *i as usize % self.instances.len();
-                        let c = self.instances.swap_remove(k);
-                        self.held.forget(c);
-                        fmi2FreeInstance(c);
-                    }
+                    self.held.free_instance(&mut self.instances, *i, |&c| c);
                     fmi2OK
                 }
                 Op::DebugLogging(i, on, cats) => {
@@ -218,10 +211,8 @@ impl Harness {
 
 impl Drop for Harness {
     fn drop(&mut self) {
-        for c in self.instances.drain(..) {
-            // SAFETY: every component in `instances` is live and freed exactly once.
-            unsafe { fmi2FreeInstance(c) };
-        }
+        // SAFETY: every component in `instances` is live.
+        unsafe { free_all(&mut self.instances, |&c| c) };
     }
 }
 

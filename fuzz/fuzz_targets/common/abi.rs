@@ -33,7 +33,7 @@ use crate::fmi2::*;
 
 #[path = "fmi2_calls.rs"]
 mod calls;
-use calls::{Held, get_values, set_values, statuses, step_size};
+use calls::{Held, free_all, get_values, set_values, statuses, step_size};
 
 /// The body of an ABI fuzz target of scenario model `$model`: the model's `fmi2*` exports
 /// (`crate::fmi2`, as its FMU binary has them) and the fuzz entry point running [`run`].
@@ -209,14 +209,7 @@ impl Harness {
                     fmi2OK
                 }
                 Op::Free(i) => {
-                    if self.instances.is_empty() {
-                        fmi2FreeInstance(ptr::null_mut());
-                    } else {
-                        let k = usize::from(*i) % self.instances.len();
-                        let (c, _) = self.instances.swap_remove(k);
-                        self.held.forget(c);
-                        fmi2FreeInstance(c);
-                    }
+                    self.held.free_instance(&mut self.instances, *i, |&(c, _)| c);
                     fmi2OK
                 }
                 Op::DebugLogging(i, on, cats) => {
@@ -311,10 +304,8 @@ impl Harness {
 
 impl Drop for Harness {
     fn drop(&mut self) {
-        for (c, _) in self.instances.drain(..) {
-            // SAFETY: every component in `instances` is live and freed exactly once.
-            unsafe { fmi2FreeInstance(c) };
-        }
+        // SAFETY: every component in `instances` is live.
+        unsafe { free_all(&mut self.instances, |&(c, _)| c) };
     }
 }
 

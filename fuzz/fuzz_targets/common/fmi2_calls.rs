@@ -1,11 +1,11 @@
 //! The FMI 2.0 calls the ABI fuzz harnesses (`fmu_abi_sequence`, the controller's, and
 //! `common/abi.rs`, the scenario models') make alike, through `crate::fmi2` (the exports of
 //! the FMU under test): what a harness holds across calls ([`Held`]: strings, callbacks
-//! structs, FMU states and serialised states), the FMU-state calls on it, the five status
-//! getters and the value getters and setters of one base type.
+//! structs, FMU states and serialised states), the FMU-state calls on it, the freeing of
+//! instances, the five status getters and the value getters and setters of one base type.
 //!
 //! Every `unsafe fn` here has one contract: `c` is NULL or a live component of the FMU under
-//! test.
+//! test, and every component in `instances` is a live one.
 use std::ffi::{CString, c_char, c_void};
 use std::ptr;
 
@@ -69,9 +69,18 @@ impl Held {
         cbp
     }
 
-    /// Forgets the states of `c` (freed with it).
-    pub fn forget(&mut self, c: fmi2Component) {
-        self.states.retain(|(owner, _)| *owner != c as usize);
+    /// fmi2FreeInstance of instance `i` (mod their number) of `instances`, which is removed
+    /// with its states, or of NULL when there is none. `component`: the component of an entry.
+    pub unsafe fn free_instance<T>(&mut self, instances: &mut Vec<T>, i: u8, component: fn(&T) -> fmi2Component) {
+        if instances.is_empty() {
+            // SAFETY: NULL is a valid argument (the FMU must ignore it).
+            unsafe { fmi2FreeInstance(ptr::null_mut()) };
+        } else {
+            let c = component(&instances.swap_remove(usize::from(i) % instances.len()));
+            self.states.retain(|(owner, _)| *owner != c as usize);
+            // SAFETY: `c` was live (the caller's contract on `instances`) and is freed once.
+            unsafe { fmi2FreeInstance(c) };
+        }
     }
 
     /// Keeps the new state `s` of `c` if the call gave one.
@@ -168,6 +177,15 @@ impl Held {
         let status = unsafe { fmi2DeSerializeFMUstate(c, data.as_ptr().cast(), data.len(), &mut s) };
         self.got(status, c, s);
         status
+    }
+}
+
+/// fmi2FreeInstance of every entry of `instances` (all live), which ends empty.
+/// `component`: the component of an entry.
+pub unsafe fn free_all<T>(instances: &mut Vec<T>, component: fn(&T) -> fmi2Component) {
+    for entry in instances.drain(..) {
+        // SAFETY: every component in `instances` is live and freed exactly once.
+        unsafe { fmi2FreeInstance(component(&entry)) };
     }
 }
 
