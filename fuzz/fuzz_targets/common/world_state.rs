@@ -21,9 +21,9 @@ use fopid_fmu::fmi2::shell::{Fmi2Model, ShellError, deserialize_state, serialize
 use fopid_fmu::fmi2::state::{Function, ModelState};
 use fopid_robot::fmu_models::robot_world::RobotWorldModel;
 use fopid_robot::fmu_models::scenario_parameter::ScenarioModel;
-use fopid_robot::plant::{Plant, RapierRobot};
+use fopid_robot::plant::{Plant, PlantError, RapierRobot};
 use fopid_robot::scenario::{Scenario, builtin};
-use rapier_world::World;
+use rapier_world::{World, WorldError};
 
 #[path = "mutate.rs"]
 mod mutate_bytes;
@@ -195,67 +195,73 @@ fn finite_pose(world: &World) {
     );
 }
 
-/// The property at a snapshot layer below the FMU state (`what`: "plant" or "world"):
-/// `restore` refuses `bytes` with a message, or what it restores takes ten steps of `step`
-/// (commands 4 and 2 − 0.4·k, 10 ms; a step refused with a message ends them, each other one
-/// checks what it reaches) and snapshots again into bytes that `restore` reads.
-fn restored<T, E: std::fmt::Display + std::fmt::Debug>(
-    bytes: &[u8],
-    what: &str,
+/// A snapshot layer below the FMU state: its name in messages, `restore`, one step (commands
+/// ω_R, ω_L, step size) and `snapshot`.
+struct Layer<T, E> {
+    what: &'static str,
     restore: fn(&[u8]) -> Result<T, E>,
     step: fn(&mut T, f64, f64, f64) -> Result<(), E>,
     snapshot: fn(&T) -> Result<Vec<u8>, E>,
-) -> Outcome {
-    let mut value = match restore(bytes) {
-        Err(e) => {
-            assert!(!e.to_string().is_empty());
-            return Outcome::Refused;
-        }
-        Ok(v) => v,
-    };
-    for k in 0..10 {
-        if let Err(e) = step(&mut value, 4.0, 2.0 - 0.4 * f64::from(k), 0.01) {
-            assert!(!e.to_string().is_empty());
-            break;
-        }
-    }
-    let again =
-        snapshot(&value).unwrap_or_else(|e| panic!("a restored {what} serialises again: {e:?}"));
-    restore(&again).expect("and restores again");
-    Outcome::Accepted
 }
 
+impl<T, E: std::fmt::Display + std::fmt::Debug> Layer<T, E> {
+    /// The property at this layer: it refuses `bytes` with a message, or what it restores
+    /// takes ten steps (commands 4 and 2 − 0.4·k, 10 ms; a step refused with a message ends
+    /// them, `check` looks at what each other one reaches) and snapshots again into bytes that
+    /// it restores.
+    fn restored(&self, bytes: &[u8], check: fn(&mut T)) -> Outcome {
+        let mut value = match (self.restore)(bytes) {
+            Err(e) => {
+                assert!(!e.to_string().is_empty());
+                return Outcome::Refused;
+            }
+            Ok(v) => v,
+        };
+        for k in 0..10 {
+            if let Err(e) = (self.step)(&mut value, 4.0, 2.0 - 0.4 * f64::from(k), 0.01) {
+                assert!(!e.to_string().is_empty());
+                break;
+            }
+            check(&mut value);
+        }
+        let again = (self.snapshot)(&value)
+            .unwrap_or_else(|e| panic!("a restored {} serialises again: {e:?}", self.what));
+        (self.restore)(&again).expect("and restores again");
+        Outcome::Accepted
+    }
+}
+
+/// The plant's layer ([`RapierRobot::snapshot`]).
+const PLANT: Layer<RapierRobot, PlantError> = Layer {
+    what: "plant",
+    restore: RapierRobot::restore,
+    step: RapierRobot::advance,
+    snapshot: RapierRobot::snapshot,
+};
+
+/// The world's layer ([`World::snapshot`]).
+const WORLD: Layer<World, WorldError> = Layer {
+    what: "world",
+    restore: World::restore,
+    step: World::step,
+    snapshot: World::snapshot,
+};
+
 fn plant(bytes: &[u8]) -> Outcome {
-    restored(
-        bytes,
-        "plant",
-        RapierRobot::restore,
-        |plant, u_r, u_l, h| {
-            plant.advance(u_r, u_l, h)?;
-            finite_pose(plant.world());
-            let _ = (plant.outputs(), plant.sensing().map(|s| s.ranges.len()));
-            Ok(())
-        },
-        RapierRobot::snapshot,
-    )
+    PLANT.restored(bytes, |plant| {
+        finite_pose(plant.world());
+        let _ = (plant.outputs(), plant.sensing().map(|s| s.ranges.len()));
+    })
 }
 
 fn world(bytes: &[u8]) -> Outcome {
-    restored(
-        bytes,
-        "world",
-        World::restore,
-        |world, u_r, u_l, h| {
-            world.step(u_r, u_l, h)?;
-            finite_pose(world);
-            let _ = (
-                world.ranges().len(),
-                world.contacts().len(),
-                world.min_clearance(),
-            );
-            let _ = world.drain_events();
-            Ok(())
-        },
-        World::snapshot,
-    )
+    WORLD.restored(bytes, |world| {
+        finite_pose(world);
+        let _ = (
+            world.ranges().len(),
+            world.contacts().len(),
+            world.min_clearance(),
+        );
+        let _ = world.drain_events();
+    })
 }
