@@ -58,15 +58,19 @@ pub struct Base {
     pub world: Vec<u8>,
 }
 
-fn set_real(model: &mut RobotWorldModel, name: &str, x: f64) {
+/// Sets the Real variable `name` of `model` (in instance state `state`) to `x`.
+fn set_real(
+    model: &mut RobotWorldModel,
+    name: &str,
+    x: f64,
+    state: ModelState,
+) -> Result<(), ShellError> {
     let var = *model
         .variables()
         .iter()
         .find(|v| v.name == name)
         .expect("variable");
-    model
-        .set(&var, Value::Real(x), ModelState::StepComplete)
-        .expect("input");
+    model.set(&var, Value::Real(x), state)
 }
 
 fn base(which: usize) -> Base {
@@ -74,8 +78,8 @@ fn base(which: usize) -> Base {
         RobotWorldModel::from_scenario(scenario(which), "scenario.toml", None).expect("model");
     model.setup_experiment(0.0, None).expect("setup");
     model.exit_initialization().expect("initialisation");
-    set_real(&mut model, "u_v", 4.0);
-    set_real(&mut model, "u_phi", 1.0);
+    set_real(&mut model, "u_v", 4.0, ModelState::StepComplete).expect("input");
+    set_real(&mut model, "u_phi", 1.0, ModelState::StepComplete).expect("input");
     let mut plant = RapierRobot::new(&scenario(which).world_description()).expect("plant");
     for _ in 0..150 {
         model.do_step(model.time(), 0.01).expect("step");
@@ -168,14 +172,7 @@ fn fmu_state(bytes: &[u8], guid: &str) -> Outcome {
     if Function::DoStep.allowed_in(state) {
         for k in 0..10 {
             for (name, x) in [("u_v", 3.0), ("u_phi", -1.0 + 0.2 * f64::from(k))] {
-                let var = *model
-                    .variables()
-                    .iter()
-                    .find(|v| v.name == name)
-                    .expect("input");
-                model
-                    .set(&var, Value::Real(x), state)
-                    .expect("a finite input");
+                set_real(&mut model, name, x, state).expect("a finite input");
             }
             if let Err(e) = model.do_step(model.time(), 0.01) {
                 step_error(&e);
