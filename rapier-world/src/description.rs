@@ -546,6 +546,11 @@ impl WorldDescription {
         self.mu * self.robot.mass * self.g / 2.0
     }
 
+    /// Whether any obstacle has a `motion` (a moving obstacle, [`Motion`]).
+    pub fn has_movers(&self) -> bool {
+        self.obstacles.iter().any(|o| o.motion().is_some())
+    }
+
     /// The benchmark world: a 16 m × 16 m arena (walls 0.1 m thick) with four obstacles
     /// (a box, two discs, a quadrilateral) clear of a 1.8 m circle about (0, 1.8), the paper's
     /// robot at rest at the origin, 9 range rays; everything else default.

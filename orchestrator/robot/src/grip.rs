@@ -25,12 +25,21 @@
 //! unlimited template gains asked |u| ≈ 200 and spun it at 17–22 rad/s. The paper's robot,
 //! whose wheels hold most of its yaw inertia (α_φ = 0.231), gets a_φ = 6.85.
 //!
-//! The velocity loop keeps its table's limit (none by default): a saturated velocity loop asks
-//! both wheels alike, so when they slide they slide together and the robot does not turn;
-//! limiting it to its half of the grip (a_v = 2.38 for the paper's robot) slowed the box robot
-//! in the navigation benchmark's pillar fields (median time ratio 1.52 against 1.18, sensed
-//! map, seed 0) for no fewer contacts. Limits a scenario sets that ask more than the grip
-//! together, α_v a_v + α_φ a_φ > u_grip, are warned about, naming the keys.
+//! In a static world the velocity loop keeps its table's limit (none by default): a saturated
+//! velocity loop asks both wheels alike, so when they slide they slide together and the robot
+//! does not turn; limiting it to its half of the grip (a_v = 2.38 for the paper's robot) slowed
+//! the box robot in the navigation benchmark's pillar fields (median time ratio 1.52 against
+//! 1.18, sensed map, seed 0) for no fewer contacts.
+//!
+//! In a world with moving obstacles a velocity loop whose table sets no limit gets the rest of
+//! the grip, a_v = (u_grip − α_φ a_φ)/α_v ([`GripShare::velocity`]). A mover can push the
+//! robot: while it does, the speed error of a robot told to stand is the mover's speed, the
+//! unlimited loop's fractional integral winds up far beyond what the wheels can pass to the
+//! ground, and once the push ends it unwinds along its power-law memory, so the robot "at
+//! rest" creeps at centimetres per second for seconds, moving when the next mover arrives.
+//! Bounded at the grip, the controllers' conditional integration holds the integral while
+//! the output is saturated. Limits a scenario sets that ask more than the grip together,
+//! α_v a_v + α_φ a_φ > u_grip, are warned about, naming the keys.
 //!
 //! The bound is exact at rest. Moving at v, ω the viscous terms of eq. 14 add
 //! (M a1 v ± (I_v/l) a2 ω)/2 to D_r, D_l (for the paper's robot at 0.5 m/s, 16 N of its
@@ -49,6 +58,10 @@ use rapier_world::WorldDescription;
 pub struct GripShare {
     /// Default |u| limit of the azimuth loop (used where `[azimuth]` sets no `u_min`/`u_max`).
     pub azimuth: f64,
+    /// The rest of the grip a velocity loop gets in a world with moving obstacles where
+    /// `[velocity]` sets no `u_min`/`u_max`, (u_grip − α_φ a_φ)/α_v; `None` when the velocity
+    /// table sets a limit or the heading loop leaves no grip.
+    pub velocity: Option<f64>,
     /// What the scenario asks beyond the grip, naming the keys; empty when it fits.
     pub warnings: Vec<String>,
 }
@@ -133,7 +146,13 @@ pub fn share(
         (Some(_), None) if left > 0.5 * u_grip => left / alpha_phi,
         _ => u_grip / (2.0 * alpha_phi),
     };
-    GripShare { azimuth, warnings }
+    let rest = u_grip - alpha_phi * azimuth;
+    let velocity = (a_v.is_none() && rest > 0.0).then(|| rest / alpha_v);
+    GripShare {
+        azimuth,
+        velocity,
+        warnings,
+    }
 }
 
 /// With `[robot.motor]`: the warning when the motor's stall torque at the wheel,

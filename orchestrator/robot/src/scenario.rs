@@ -545,8 +545,8 @@ impl Scenario {
                 ..t.clone()
             })
         };
-        // Only the heading loop is limited by default: a saturated velocity loop slides both
-        // wheels alike, which does not turn the robot (crate::grip).
+        // In a static world only the heading loop is limited by default: a saturated velocity
+        // loop slides both wheels alike, which does not turn the robot (crate::grip).
         let azimuth = match self.grip_share() {
             Some(share) if self.azimuth.u_min.is_none() && self.azimuth.u_max.is_none() => {
                 ControllerVariables {
@@ -557,7 +557,17 @@ impl Scenario {
             }
             _ => self.azimuth.clone(),
         };
-        let v = limited("velocity", &self.velocity)?.to_parameters("velocity", false)?;
+        // In a world with moving obstacles the velocity loop is bounded too: a push winds an
+        // unlimited loop up (crate::grip).
+        let velocity = match self.grip_share().and_then(|share| share.velocity) {
+            Some(a_v) if self.world_description().has_movers() => ControllerVariables {
+                u_min: Some(-a_v),
+                u_max: Some(a_v),
+                ..self.velocity.clone()
+            },
+            _ => self.velocity.clone(),
+        };
+        let v = limited("velocity", &velocity)?.to_parameters("velocity", false)?;
         let a = limited("azimuth", &azimuth)?.to_parameters("azimuth", true)?;
         Ok((v, a))
     }

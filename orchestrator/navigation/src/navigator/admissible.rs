@@ -58,6 +58,10 @@ pub const MIN_TURN_RATE: f64 = 1.0;
 pub const SWEEP_STEP: f64 = 0.01;
 /// The share of the safety margin a swept footprint may not enter.
 pub const VETO_SHARE: f64 = 0.5;
+/// How far ahead a box standing or turning in place looks for a mover that could reach it
+/// whichever way the mover turns, s: the reaction time and a turn's braking with the azimuth
+/// loop's overshoot.
+pub const FREEZE_HORIZON: f64 = 1.0;
 /// Beyond the footprint's reach, map cells are gathered this far ahead, m.
 const GATHER_SLACK: f64 = 1.0;
 /// How fast a mover's predicted disc grows with the time it is predicted ahead (for the
@@ -291,6 +295,24 @@ impl Navigator {
             && (worst <= 0.0 || worst < self.mover_gap(o, 0.0, o.omega))
     }
 
+    /// Whether turning in place moves the footprint (every chassis but a disc).
+    fn turn_moves_footprint(&self) -> bool {
+        !matches!(self.footprint, Chassis::Disc { .. })
+    }
+
+    /// Whether a mover could reach the footprint standing where it is within
+    /// [`FREEZE_HORIZON`], whichever way it turns (a random walk or a bounce turns it): its
+    /// disc, grown by the safety margin, is within (its speed + [`PREDICTION_SLACK`]) ·
+    /// [`FREEZE_HORIZON`] of the footprint's bounding circle.
+    fn mover_within_reach(&self, o: &PlantOutputs) -> bool {
+        let radius = self.footprint.bounding_radius() + self.safety.safety_margin;
+        self.movers().any(|m| {
+            let p = m.predicted(self.now);
+            let speed = m.velocity[0].hypot(m.velocity[1]) + PREDICTION_SLACK;
+            (p[0] - o.x).hypot(p[1] - o.y) - radius - m.radius < speed * FREEZE_HORIZON
+        })
+    }
+
     /// Whether the static check, or with `movers` a mover, vetoes the motion (v, ω).
     fn refused(&mut self, o: &PlantOutputs, v: f64, omega: f64, movers: bool) -> bool {
         self.stopping_sweep_meets(o, v, omega) || (movers && self.mover_vetoes(o, v, omega))
@@ -313,6 +335,16 @@ impl Navigator {
             o.omega
         };
         let movers = self.predicting();
+        if movers && v == 0.0 && self.turn_moves_footprint() && self.mover_within_reach(o) {
+            // A box that turns moves its footprint: with a mover able to reach it, it stands,
+            // its heading held where it was when the mover came within reach.
+            self.vetoes += 1;
+            self.stopping = true;
+            command.sample.theta_d = *self.freeze.get_or_insert(o.theta);
+            command.steering = true;
+            return command;
+        }
+        self.freeze = None;
         if !self.refused(o, v, omega, movers) {
             return command;
         }

@@ -154,6 +154,8 @@ pub struct Navigator {
     /// while the safety check refused it, and the smallest turn left then, rad.
     turn_refused_since: Option<(f64, f64)>,
     hold: Option<f64>,
+    /// The heading a box holds while a mover is within reach (`admissible`).
+    freeze: Option<f64>,
     stopping: bool,
     last_position: Option<[f64; 2]>,
     travelled: f64,
@@ -320,6 +322,7 @@ impl Navigator {
             turning_in_place: false,
             turn_refused_since: None,
             hold: None,
+            freeze: None,
             stopping: false,
             last_position: None,
             travelled: 0.0,
