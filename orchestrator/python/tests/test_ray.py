@@ -216,14 +216,16 @@ def test_study_arguments_are_checked():
 
 
 def ray_worker_pids(pids) -> list:
-    """Those of ``pids`` that are still Ray worker processes (``default_worker.py``)."""
+    """Those of ``pids`` that are still running Ray worker processes: ``default_worker.py``,
+    or the title Ray gives a worker while it runs a task (``ray::run_tuning``, ``ray::IDLE``),
+    which replaces its command line. A killed process (a zombie, or gone) is not one."""
     alive = []
     for pid in pids:
         try:
             cmdline = pathlib.Path(f"/proc/{pid}/cmdline").read_bytes()
         except OSError:
             continue
-        if b"default_worker.py" in cmdline:
+        if b"default_worker.py" in cmdline or cmdline.startswith(b"ray::"):
             alive.append(pid)
     return alive
 
@@ -277,6 +279,10 @@ def test_a_node_killed_mid_study_loses_and_repeats_no_run(cluster, tmp_path):
                 # any still alive is killed here).
                 for pid in ray_worker_pids(worker_pids):
                     os.kill(pid, signal.SIGKILL)
+                # SIGKILL lands when the process next runs: wait until none of them does.
+                gone = time.time() + 10
+                while ray_worker_pids(worker_pids) and time.time() < gone:
+                    time.sleep(0.01)
                 # A run may finish in the moment between the look and the node's death (on a
                 # loaded machine it did): the interrupted runs are those without a summary now
                 # that nothing of the dead node can write any more.
