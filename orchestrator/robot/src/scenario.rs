@@ -522,7 +522,9 @@ impl Scenario {
     /// tighter but not wider.
     /// On the rapier plant without `[robot.motor]` an `[azimuth]` table that sets no
     /// `u_min`/`u_max` gets the heading loop's share of the wheels' grip instead
-    /// ([`crate::grip`]), so a turn in place cannot slide the wheels and spin the robot.
+    /// ([`crate::grip`]), so a turn in place cannot slide the wheels and spin the robot; in a
+    /// world with moving obstacles a `[velocity]` table that sets neither gets the rest of the
+    /// grip, so a push cannot wind the velocity loop up.
     pub fn controllers(&self) -> Result<(Parameters, Parameters), GainsError> {
         let limited = |table: &'static str, t: &ControllerVariables| {
             let Some(motor) = &self.robot.motor else {
@@ -547,7 +549,8 @@ impl Scenario {
         };
         // In a static world only the heading loop is limited by default: a saturated velocity
         // loop slides both wheels alike, which does not turn the robot (crate::grip).
-        let azimuth = match self.grip_share() {
+        let share = self.grip_share();
+        let azimuth = match &share {
             Some(share) if self.azimuth.u_min.is_none() && self.azimuth.u_max.is_none() => {
                 ControllerVariables {
                     u_min: Some(-share.azimuth),
@@ -559,7 +562,7 @@ impl Scenario {
         };
         // In a world with moving obstacles the velocity loop is bounded too: a push winds an
         // unlimited loop up (crate::grip).
-        let velocity = match self.grip_share().and_then(|share| share.velocity) {
+        let velocity = match share.and_then(|share| share.velocity) {
             Some(a_v) if self.world_description().has_movers() => ControllerVariables {
                 u_min: Some(-a_v),
                 u_max: Some(a_v),
