@@ -17,6 +17,7 @@ import csv
 import math
 import pathlib
 
+import numpy as np
 import pyarrow as pa
 import pyarrow.feather as feather
 import pyarrow.ipc as ipc
@@ -35,9 +36,13 @@ def csv_columns(path: pathlib.Path) -> dict[str, list[float]]:
     return {name: [float(r[i]) for r in body] for i, name in enumerate(header)}
 
 
-def same_bits(a: float, b: float) -> bool:
-    return a == b and math.copysign(1.0, a) == math.copysign(1.0, b) or (
-        math.isnan(a) and math.isnan(b))
+def first_differing_bits(got: np.ndarray, want: list[float]) -> int | None:
+    """The first row whose two doubles differ in any bit (a NaN equals a NaN of any payload),
+    or None."""
+    want = np.array(want, dtype=np.float64)
+    same = (got.view(np.uint64) == want.view(np.uint64)) | (np.isnan(got) & np.isnan(want))
+    bad = np.flatnonzero(~same)
+    return int(bad[0]) if bad.size else None
 
 
 def test_pyarrow_reads_the_same_numbers_as_the_csv():
@@ -55,11 +60,11 @@ def test_pyarrow_reads_the_same_numbers_as_the_csv():
         assert field.type == want, field
         assert not field.nullable, field
     for name, values in expected.items():
-        got = table.column(name).to_pylist()
+        got = table.column(name).to_numpy()
         if name == "avoiding":
-            got = [1.0 if v else 0.0 for v in got]
-        bad = [k for k, (a, b) in enumerate(zip(got, values)) if not same_bits(a, b)]
-        assert not bad, f"{name}: row {bad[0]}: arrow {got[bad[0]]!r}, csv {values[bad[0]]!r}"
+            got = got.astype(np.float64)
+        row = first_differing_bits(got, values)
+        assert row is None, f"{name}: row {row}: arrow {got[row]!r}, csv {values[row]!r}"
     assert sum(expected["avoiding"]) > 0, "the run steered around obstacles (a real check)"
 
 

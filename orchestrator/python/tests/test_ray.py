@@ -36,8 +36,8 @@ SCENARIOS = ["circular", "linear"]
 # Seeds whose 48-particle swarms find stable gains in 5 iterations for both controllers.
 SEEDS = [0, 4]
 SMALL = (48, 5)
-# Long enough (about 2 s a task) to be killed in the middle.
-KILLABLE = (48, 20)
+# Long enough (about 3 s a task on one CPU) to be killed in the middle.
+KILLABLE = (16, 12)
 STORE = 80 * 1024 * 1024
 # The node-death study: four short linear tunings (two per node before the death).
 NODE_KILL_SEEDS = [0, 1, 2, 4]
