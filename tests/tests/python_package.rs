@@ -18,7 +18,7 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::Duration;
 
-/// Guards against a hung build or interpreter: the test takes 3–4 min on a fresh clone (the
+/// Guards against a hung build or interpreter: the test takes about 2 min on a fresh clone (the
 /// wheel's first build), about 1 min after.
 const TIMEOUT: Duration = Duration::from_secs(1200);
 
