@@ -14,8 +14,8 @@
 //!
 //! Run with `cargo test --release -p fopid-orchestrator --test suite concurrency::` (the FMU
 //! binaries built first: `cargo build --release -p fopid-robot-world-fmu`).
-use std::sync::{Arc, Barrier};
-use std::time::Instant;
+use std::sync::{Arc, Barrier, Condvar, Mutex};
+use std::time::{Duration, Instant};
 
 use fopid_cosim::master::{ClosedLoop, FmuController, Master, RunOptions, StepRecord};
 use fopid_importer::{Fmu, Instance};
@@ -134,7 +134,45 @@ fn loop_scenario(k: usize) -> ResolvedScenario {
 
 /// Every recorded row of one loop's run, as the bits of its numbers (and the steering flag),
 /// followed by the run's ISE_v and ISE_θ.
-fn run_loop(world: &Arc<Fmu>, controller: &Arc<Fmu>, r: &ResolvedScenario) -> Vec<u64> {
+/// A meeting point for [`LOOPS`] threads with a time-out, so that a loop that fails before
+/// it arrives leaves the others a clear failure instead of a hang.
+struct Rendezvous {
+    arrived: Mutex<usize>,
+    all_here: Condvar,
+}
+
+impl Rendezvous {
+    /// How long a thread waits for the others, s: the 16 loops take well under a second.
+    const PATIENCE: Duration = Duration::from_secs(60);
+
+    fn new() -> Rendezvous {
+        Rendezvous {
+            arrived: Mutex::new(0),
+            all_here: Condvar::new(),
+        }
+    }
+
+    /// Arrive and wait for every loop; whether all [`LOOPS`] were here at once.
+    fn arrive(&self) -> bool {
+        let mut n = self.arrived.lock().unwrap();
+        *n += 1;
+        self.all_here.notify_all();
+        let (n, _) = self
+            .all_here
+            .wait_timeout_while(n, Self::PATIENCE, |n| *n < LOOPS)
+            .unwrap();
+        *n >= LOOPS
+    }
+}
+
+/// The loop's recorded words; with `halfway`, the loop meets the others there after half its
+/// steps and records whether all of them were there ([`Rendezvous::arrive`]).
+fn run_loop(
+    world: &Arc<Fmu>,
+    controller: &Arc<Fmu>,
+    r: &ResolvedScenario,
+    halfway: Option<(&Rendezvous, &mut bool)>,
+) -> Vec<u64> {
     let s = &r.scenario;
     let stop = r.stop_time();
     let plant = WorldFmu::new(world, s, stop);
@@ -157,9 +195,17 @@ fn run_loop(world: &Arc<Fmu>, controller: &Arc<Fmu>, r: &ResolvedScenario) -> Ve
     })
     .unwrap();
     let mut bits = Vec::new();
+    let mut rows = 0;
+    let mut halfway = halfway;
     let summary = master
         .run(RunOptions::default(), &mut |row: &StepRecord| {
             bits.extend(row_bits(row));
+            rows += 1;
+            if rows == r.steps / 2
+                && let Some((rendezvous, together)) = halfway.take()
+            {
+                *together = rendezvous.arrive();
+            }
             Ok(())
         })
         .unwrap();
@@ -186,25 +232,29 @@ fn row_bits(r: &StepRecord) -> [u64; ROW] {
 
 /// 16 closed loops of FMUs (16 RobotWorld and 32 FopidController instances of one loaded
 /// library each) on 16 threads at once give every recorded sample bit for bit what the same
-/// loops give one at a time; the threads' run intervals overlap (all 16 were running at one
-/// instant), and the 16 loops differ from each other (so a crossed wire would show).
+/// loops give one at a time; all 16 are running at one instant (each waits for the others
+/// halfway through its run: on 2 cores a timing check of overlap failed when another test
+/// held the cores, the last thread starting 25 ms after the first had ended), and the 16 loops
+/// differ from each other (so a crossed wire would show).
 #[test]
 fn sixteen_fmu_loops_on_threads_equal_the_loops_one_at_a_time() {
     let (_controller_dir, controller) = our_fmu();
     let (_world_dir, world) = world_fmu();
     let scenarios: Vec<ResolvedScenario> = (0..LOOPS).map(loop_scenario).collect();
     let barrier = Barrier::new(LOOPS);
+    let halfway = Rendezvous::new();
     let started = Instant::now();
-    let concurrent: Vec<(Vec<u64>, Instant, Instant)> = std::thread::scope(|scope| {
+    let concurrent: Vec<(Vec<u64>, bool)> = std::thread::scope(|scope| {
         let threads: Vec<_> = scenarios
             .iter()
             .map(|r| {
                 let (world, controller, barrier) = (&world, &controller, &barrier);
+                let halfway = &halfway;
                 scope.spawn(move || {
                     barrier.wait();
-                    let start = Instant::now();
-                    let bits = run_loop(world, controller, r);
-                    (bits, start, Instant::now())
+                    let mut together = false;
+                    let bits = run_loop(world, controller, r, Some((halfway, &mut together)));
+                    (bits, together)
                 })
             })
             .collect();
@@ -214,7 +264,7 @@ fn sixteen_fmu_loops_on_threads_equal_the_loops_one_at_a_time() {
     let started = Instant::now();
     let one_at_a_time: Vec<Vec<u64>> = scenarios
         .iter()
-        .map(|r| run_loop(&world, &controller, r))
+        .map(|r| run_loop(&world, &controller, r, None))
         .collect();
     let sequential_time = started.elapsed();
     println!(
@@ -222,19 +272,12 @@ fn sixteen_fmu_loops_on_threads_equal_the_loops_one_at_a_time() {
          {sequential_time:.2?}"
     );
 
-    let last_start = concurrent.iter().map(|c| c.1).max().unwrap();
-    let first_end = concurrent.iter().map(|c| c.2).min().unwrap();
-    assert!(
-        last_start < first_end,
-        "the threads did not all run at one instant: the last started {:?} after the first \
-         ended",
-        last_start - first_end
+    let together = concurrent.iter().filter(|c| c.1).count();
+    assert_eq!(
+        together, LOOPS,
+        "only {together} of the {LOOPS} loops were halfway through their runs at one instant"
     );
-    println!(
-        "all {LOOPS} threads were running together for {:.2?}",
-        first_end - last_start
-    );
-    for (k, ((bits, _, _), alone)) in concurrent.iter().zip(&one_at_a_time).enumerate() {
+    for (k, ((bits, _), alone)) in concurrent.iter().zip(&one_at_a_time).enumerate() {
         let name = &scenarios[k].scenario.name;
         assert_eq!(bits.len(), alone.len(), "loop {k} ({name})");
         if let Some(i) = (0..bits.len()).find(|&i| bits[i] != alone[i]) {
