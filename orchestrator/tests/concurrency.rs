@@ -132,8 +132,6 @@ fn loop_scenario(k: usize) -> ResolvedScenario {
     s.resolve(builtin.name).unwrap()
 }
 
-/// Every recorded row of one loop's run, as the bits of its numbers (and the steering flag),
-/// followed by the run's ISE_v and ISE_θ.
 /// A meeting point for [`LOOPS`] threads with a time-out, so that a loop that fails before
 /// it arrives leaves the others a clear failure instead of a hang.
 struct Rendezvous {
@@ -165,8 +163,9 @@ impl Rendezvous {
     }
 }
 
-/// The loop's recorded words; with `halfway`, the loop meets the others there after half its
-/// steps and records whether all of them were there ([`Rendezvous::arrive`]).
+/// Every recorded row of one loop's run, as the bits of its numbers (and the steering flag),
+/// followed by the run's ISE_v and ISE_θ. With `halfway`, the loop meets the others there
+/// after half its steps and records whether all of them were there ([`Rendezvous::arrive`]).
 fn run_loop(
     world: &Arc<Fmu>,
     controller: &Arc<Fmu>,
