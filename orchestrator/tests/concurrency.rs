@@ -14,7 +14,7 @@
 //!
 //! Run with `cargo test --release -p fopid-orchestrator --test suite concurrency::` (the FMU
 //! binaries built first: `cargo build --release -p fopid-robot-world-fmu`).
-use std::sync::{Arc, Barrier, Condvar, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 use fopid_cosim::master::{ClosedLoop, FmuController, Master, RunOptions, StepRecord};
@@ -170,7 +170,7 @@ fn run_loop(
     world: &Arc<Fmu>,
     controller: &Arc<Fmu>,
     r: &ResolvedScenario,
-    halfway: Option<(&Rendezvous, &mut bool)>,
+    mut halfway: Option<(&Rendezvous, &mut bool)>,
 ) -> Vec<u64> {
     let s = &r.scenario;
     let stop = r.stop_time();
@@ -195,7 +195,6 @@ fn run_loop(
     .unwrap();
     let mut bits = Vec::new();
     let mut rows = 0;
-    let mut halfway = halfway;
     let summary = master
         .run(RunOptions::default(), &mut |row: &StepRecord| {
             bits.extend(row_bits(row));
@@ -240,17 +239,14 @@ fn sixteen_fmu_loops_on_threads_equal_the_loops_one_at_a_time() {
     let (_controller_dir, controller) = our_fmu();
     let (_world_dir, world) = world_fmu();
     let scenarios: Vec<ResolvedScenario> = (0..LOOPS).map(loop_scenario).collect();
-    let barrier = Barrier::new(LOOPS);
     let halfway = Rendezvous::new();
     let started = Instant::now();
     let concurrent: Vec<(Vec<u64>, bool)> = std::thread::scope(|scope| {
         let threads: Vec<_> = scenarios
             .iter()
             .map(|r| {
-                let (world, controller, barrier) = (&world, &controller, &barrier);
-                let halfway = &halfway;
+                let (world, controller, halfway) = (&world, &controller, &halfway);
                 scope.spawn(move || {
-                    barrier.wait();
                     let mut together = false;
                     let bits = run_loop(world, controller, r, Some((halfway, &mut together)));
                     (bits, together)
