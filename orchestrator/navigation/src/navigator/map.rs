@@ -6,6 +6,7 @@ use crate::grid::{GridGeometry, OccupancyGrid, SensedGrid, point_segment_distanc
 use crate::signals::Sensing;
 use crate::tracking::{Evidence, ScanHit, TrackerScan};
 use rapier_world::{Chassis, Pose};
+use std::f64::consts::FRAC_1_SQRT_2;
 
 /// How far beyond the footprint's reach a recovery forgets weakly believed cells, m.
 const WEAK_CELL_SLACK: f64 = 0.5;
@@ -199,6 +200,32 @@ impl Navigator {
         self.clear_weak_cells_within([0.0, 0.0], f64::INFINITY);
     }
 
+    /// Clear the occupied cells of the sensed map that keep the footprint off `goal` (within
+    /// the circumscribed radius + margin + half a cell diagonal) and that no hit of the latest
+    /// scan lies near, however strongly believed. For a goal found in collision in a world with
+    /// movers (`planning`): a mover that lingered there marks cells as strongly as a wall
+    /// does. A fixed obstacle in view keeps its hit cells and the goal stays in collision; one
+    /// out of view is seen again as the robot drives nearer.
+    pub(super) fn clear_unseen_goal_cells(&mut self, goal: [f64; 2]) {
+        if let Map::Sensed(grid, occupancy) = &mut self.map {
+            let g = *grid.geometry();
+            let reach =
+                self.footprint.bounding_radius() + self.margin + g.resolution * FRAC_1_SQRT_2;
+            // A hit within a cell diagonal of a cell's centre sees it (a noisy reading may
+            // credit the cell next to the one its point lies in).
+            let near = g.resolution * std::f64::consts::SQRT_2;
+            for &k in &self.occupied {
+                let (i, j) = g.cell(k);
+                let c = g.center(i, j);
+                if distance(c, goal) <= reach && self.hits.iter().all(|&p| distance(p, c) > near) {
+                    grid.set_log_odds(i, j, 0.0);
+                }
+            }
+            *occupancy = grid.occupancy();
+            self.occupied = occupied_indices(occupancy);
+        }
+    }
+
     /// Clear the weakly believed occupied cells of the sensed map within `reach` of `centre`.
     fn clear_weak_cells_within(&mut self, centre: [f64; 2], reach: f64) {
         if let Map::Sensed(grid, occupancy) = &mut self.map {
@@ -243,5 +270,76 @@ fn integrate_without_movers(
             let free = (r - g.resolution).max(0.0);
             grid.integrate_scan(sensing.scan_pose, &[a], &[free], free);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::avoidance::AvoidanceParams;
+    use crate::spec::NavigationSpec;
+    use rapier_world::{Arena, WorldDescription};
+
+    /// The paper's disc robot (radius 0.42 m) in a 10 m × 10 m arena, sensed map.
+    fn navigator() -> Navigator {
+        let world = WorldDescription {
+            arena: Some(Arena {
+                x_min: 0.0,
+                y_min: 0.0,
+                x_max: 10.0,
+                y_max: 10.0,
+                wall_thickness: 0.1,
+            }),
+            ..WorldDescription::default()
+        };
+        let spec = NavigationSpec::default();
+        Navigator::new(spec, AvoidanceParams::default(), &world, &[[8.0, 8.0]])
+            .expect("the navigator builds")
+    }
+
+    /// Mark the cell holding `p` occupied at the log-odds cap.
+    fn mark(nav: &mut Navigator, p: [f64; 2]) {
+        let Map::Sensed(grid, occupancy) = &mut nav.map else {
+            panic!("a sensed map");
+        };
+        let (i, j) = grid.geometry().cell_of(p).expect("on the map");
+        grid.set_log_odds(i, j, f64::INFINITY);
+        *occupancy = grid.occupancy();
+        nav.occupied = occupied_indices(occupancy);
+    }
+
+    fn occupied_at(nav: &Navigator, p: [f64; 2]) -> bool {
+        let g = nav.map.occupancy().geometry();
+        let (i, j) = g.cell_of(p).expect("on the map");
+        nav.map.occupancy().is_occupied(i, j)
+    }
+
+    #[test]
+    fn a_goal_keeps_only_the_cells_the_latest_scan_hits() {
+        let mut nav = navigator();
+        let goal = [8.0, 8.0];
+        // The footprint's reach around the goal: 0.42 m + the planning margin
+        // (0.1 + 0.05/√2) + half a cell diagonal (0.05/√2) = 0.5907 m.
+        let res = nav.map.occupancy().geometry().resolution;
+        let reach = 0.42 + 0.1 + 2.0 * res * FRAC_1_SQRT_2;
+        assert!((reach - 0.590_711).abs() < 1e-6, "{reach}");
+        let seen = [8.3, 8.0]; // 0.3 m from the goal, hit by the latest scan
+        let stale = [8.0, 8.35]; // 0.35 m, not hit now
+        let far = [8.0, 8.75]; // 0.75 m: beyond the reach, left as it is
+        for p in [seen, stale, far] {
+            mark(&mut nav, p);
+        }
+        nav.hits = vec![[seen[0] + 0.01, seen[1] - 0.01]];
+        nav.clear_unseen_goal_cells(goal);
+        assert!(occupied_at(&nav, seen), "a cell the scan hits now stays");
+        assert!(
+            !occupied_at(&nav, stale),
+            "a strong cell no scan hits now goes"
+        );
+        assert!(
+            occupied_at(&nav, far),
+            "a cell beyond the footprint's reach stays"
+        );
+        assert_eq!(nav.occupied.len(), 2);
     }
 }

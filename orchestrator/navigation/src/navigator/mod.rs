@@ -56,7 +56,10 @@
 //!    trail is tried ([`retrace`]: back the way it came, then on); only when no pose it has
 //!    been at has a path is the goal reported unreachable; in a world where a mover has been
 //!    seen, only after the weak cells of the whole map (a mover's trail) have been forgotten
-//!    and the goal looked at again, up to three times. A start in collision (the robot
+//!    and the goal looked at again, up to three times; a goal found in collision there also
+//!    has the cells around it forgotten that the latest scan does not hit, however strongly
+//!    believed (a mover that lingered at the goal marks cells as a wall does; what blocks
+//!    the goal now is what a scan sees now). A start in collision (the robot
 //!    too close to an obstacle) is not a proof: it triggers recoveries, and only a robot
 //!    still stuck after 3, with no way back along its trail, is reported.
 //! 8. **Admissibility.** Every command passes [`admissible`]'s check before it leaves.

@@ -62,9 +62,14 @@ impl Navigator {
                         && self.tracker.movers_seen() > 0
                     {
                         // Movers leave a trail of weak cells anywhere they passed: forget
-                        // them in the whole map, look again and plan again.
+                        // them in the whole map, look again and plan again. One that
+                        // lingered at the goal marked it strongly: there, only what the
+                        // latest scan hits stays.
                         self.mover_verifications += 1;
                         self.clear_weak_cells_everywhere();
+                        if e == PlanError::GoalInCollision {
+                            self.clear_unseen_goal_cells(target);
+                        }
                         self.start_recovery(time, o);
                         return;
                     }
