@@ -3,7 +3,7 @@
 //! without a contact; with `predict_motion = false` (the static check alone) the same run
 //! touches (rapier's contact events).
 
-use fopid_cosim::master::{self, Controllers, RunOptions, RunSummary};
+use fopid_cosim::master::{self, Controllers, RunOptions, RunSummary, Stop};
 use fopid_robot::scenario::Scenario;
 
 use crate::common::builtin_gain_tables;
@@ -126,4 +126,76 @@ fn the_robot_steps_aside_from_a_head_on_mover_only_when_it_predicts_it() {
         "the static check alone never touched the head-on mover"
     );
     assert_eq!(first.as_deref(), Some("mover"));
+}
+
+/// A goal between two fixed boxes 0.8 m apart, where the 0.84 m disc robot cannot stand, in a
+/// world where a mover crosses: the mover makes
+/// the navigator look again before it reports (the weak cells of the whole map forgotten, the
+/// cells around the goal that the latest scan does not hit forgotten too, and a wait at rest
+/// of 5 s each time, up to three times), but the boxes' cells that its scans hit stay, so the
+/// goal is still reported in collision, and the waits leave the mover no way to find the robot
+/// moving.
+const GOAL_BETWEEN_BOXES: &str = r#"
+name = "goal_between_boxes"
+description = "the goal between two boxes narrower than the robot, a mover crossing"
+duration = 90.0
+communication_step = 0.001
+plant = "rapier"
+
+[reference.waypoints]
+waypoints = [[5.0, 0.0]]
+cruise_speed = 0.25
+
+[world]
+arena = { x_min = -2.0, y_min = -5.0, x_max = 8.0, y_max = 5.0 }
+
+[[world.obstacles]]
+shape = "box"
+center = [5.0, 0.6]
+half_extents = [0.3, 0.2]
+
+[[world.obstacles]]
+shape = "box"
+center = [5.0, -0.6]
+half_extents = [0.3, 0.2]
+
+[[world.obstacles]]
+shape = "circle"
+name = "mover"
+center = [2.0, 3.0]
+radius = 0.3
+motion = { kind = "constant_velocity", velocity = [0.0, -0.3] }
+
+[world.sensors]
+count = 180
+fov = 6.248278722139463
+max_range = 4.0
+
+[avoidance]
+safety_margin = 0.1
+
+[goal]
+tolerance = 0.1
+
+"#;
+
+#[test]
+fn a_goal_the_robot_cannot_stand_on_is_still_reported_in_a_world_with_a_mover() {
+    let s = run(GOAL_BETWEEN_BOXES);
+    let Stop::Unreachable { time, reason } = &s.stop else {
+        panic!("the goal between the boxes was not reported: {:?}", s.stop);
+    };
+    assert!(reason.contains("goal is in collision"), "{reason}");
+    let contacts = s.contacts.as_ref().expect("a rapier run counts contacts");
+    let passive = contacts.passive_collisions.unwrap_or(0);
+    assert_eq!(
+        contacts.collisions, passive,
+        "a robot-caused contact: {contacts:?}"
+    );
+    // The mover is in view from the start (3.6 m away), so the three looks again, each a
+    // 5 s wait at rest, all come before the report.
+    assert!(
+        *time >= 15.0,
+        "reported at t = {time} s, before three waits of 5 s"
+    );
 }

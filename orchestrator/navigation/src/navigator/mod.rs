@@ -59,7 +59,9 @@
 //!    and the goal looked at again, up to three times; a goal found in collision there also
 //!    has the cells around it forgotten that the latest scan does not hit, however strongly
 //!    believed (a mover that lingered at the goal marks cells as a wall does; what blocks
-//!    the goal now is what a scan sees now). A start in collision (the robot
+//!    the goal now is what a scan sees now; three times a run at most), and the robot waits
+//!    5 s at rest before it looks again instead of backing off (a mover may stand on the
+//!    goal). A start in collision (the robot
 //!    too close to an obstacle) is not a proof: it triggers recoveries, and only a robot
 //!    still stuck after 3, with no way back along its trail, is reported.
 //! 8. **Admissibility.** Every command passes [`admissible`]'s check before it leaves.
@@ -151,6 +153,10 @@ pub struct Navigator {
     verifying_unreachable: bool,
     /// Verifications of an unreachable goal after the movers' trails were forgotten.
     mover_verifications: u32,
+    /// Times in this run the cells around a goal in collision that no scan hit were forgotten
+    /// (at most [`MOVER_VERIFICATIONS`]; never reset, so a goal that truly cannot be stood
+    /// on is reported).
+    goal_clearings: u32,
     stuck: u32,
     turning_in_place: bool,
     /// Since when the turn in place the path or the waypoint asks for has made no progress
@@ -321,6 +327,7 @@ impl Navigator {
             recovery: None,
             verifying_unreachable: false,
             mover_verifications: 0,
+            goal_clearings: 0,
             stuck: 0,
             turning_in_place: false,
             turn_refused_since: None,

@@ -10,6 +10,11 @@ use crate::signals::PlantOutputs;
 use crate::spec::{MapSource, PlanRecord};
 use rapier_world::{Chassis, Pose};
 
+/// How long the robot waits at rest, in a world where a mover has been seen, each time the
+/// goal is found in collision by what the latest scan hits, before it looks again, s: a
+/// mover may be standing on the goal.
+const GOAL_WAIT: f64 = 5.0;
+
 impl Navigator {
     /// Plan from the robot to `target` on the current map; `Err` with the reason when the map
     /// leaves no path.
@@ -64,13 +69,23 @@ impl Navigator {
                         // Movers leave a trail of weak cells anywhere they passed: forget
                         // them in the whole map, look again and plan again. One that
                         // lingered at the goal marked it strongly: there, only what the
-                        // latest scan hits stays.
+                        // latest scan hits stays (three times a run at most), and what it
+                        // hits may be a mover standing on the goal: wait at rest for it to
+                        // leave, rather than back off.
                         self.mover_verifications += 1;
                         self.clear_weak_cells_everywhere();
                         if e == PlanError::GoalInCollision {
-                            self.clear_unseen_goal_cells(target);
+                            if self.goal_clearings < MOVER_VERIFICATIONS {
+                                // Bounded in the run: cells forgotten out of view come back
+                                // as the robot drives nearer, and a plan found resets the
+                                // verifications.
+                                self.goal_clearings += 1;
+                                self.clear_unseen_goal_cells(target);
+                            }
+                            self.start_wait(time, GOAL_WAIT);
+                        } else {
+                            self.start_recovery(time, o);
                         }
-                        self.start_recovery(time, o);
                         return;
                     }
                     self.unreachable = Some(format!(

@@ -42,6 +42,15 @@ impl Navigator {
         });
     }
 
+    /// A recovery that only waits at rest for `wait` s, then clears the weak cells and
+    /// replans: for a goal a mover may be standing on, where backing off brings nothing.
+    pub(super) fn start_wait(&mut self, time: f64, wait: f64) {
+        self.recoveries += 1;
+        self.path = None;
+        self.turning_in_place = false;
+        self.recovery = Some(Recovery::Settle { until: time + wait });
+    }
+
     fn finish_recovery(&mut self, o: &PlantOutputs) {
         self.recovery = None;
         self.clear_weak_cells([o.x, o.y]);
