@@ -128,60 +128,40 @@ fn the_robot_steps_aside_from_a_head_on_mover_only_when_it_predicts_it() {
     assert_eq!(first.as_deref(), Some("mover"));
 }
 
-/// A goal between two fixed boxes 0.8 m apart, where the 0.84 m disc robot cannot stand, in a
-/// world where a mover crosses: the mover makes
-/// the navigator look again before it reports (the weak cells of the whole map forgotten, the
-/// cells around the goal that the latest scan does not hit forgotten too, and a wait at rest
-/// of 5 s each time, up to three times), but the boxes' cells that its scans hit stay, so the
-/// goal is still reported in collision, and the waits leave the mover no way to find the robot
-/// moving.
-const GOAL_BETWEEN_BOXES: &str = r#"
-name = "goal_between_boxes"
-description = "the goal between two boxes narrower than the robot, a mover crossing"
-duration = 90.0
-communication_step = 0.001
-plant = "rapier"
+/// [`CROSSING`] with its goal moved to (5, 0), between two fixed boxes 0.8 m apart, where the
+/// 0.84 m disc robot cannot stand, the mover starting at (2, 3) (3.6 m from the robot, in
+/// view) and 90 s to run. The mover makes the navigator look again before it reports (the weak cells
+/// of the whole map forgotten, the cells around the goal that the latest scan does not hit
+/// forgotten too, and a wait at rest of 5 s each time, up to three times), but the boxes'
+/// cells that its scans hit stay, so the goal is still reported in collision, and the waits
+/// leave the mover no way to find the robot moving.
+fn goal_between_boxes() -> String {
+    let boxes: String = [0.6, -0.6]
+        .iter()
+        .map(|y| {
+            format!(
+                "[[world.obstacles]]\nshape = \"box\"\ncenter = [5.0, {y}]\nhalf_extents = [0.3, 0.2]\n\n"
+            )
+        })
+        .collect();
+    CROSSING
+        .replace("PREDICT", "true")
+        .replace("center = [3.0, 4.1]", "center = [2.0, 3.0]")
+        .replace("duration = 60.0", "duration = 90.0")
+        .replace("waypoints = [[6.0, 0.0]]", "waypoints = [[5.0, 0.0]]")
+        .replace(
+            "[[world.obstacles]]",
+            &format!("{boxes}[[world.obstacles]]"),
+        )
+}
 
-[reference.waypoints]
-waypoints = [[5.0, 0.0]]
-cruise_speed = 0.25
-
-[world]
-arena = { x_min = -2.0, y_min = -5.0, x_max = 8.0, y_max = 5.0 }
-
-[[world.obstacles]]
-shape = "box"
-center = [5.0, 0.6]
-half_extents = [0.3, 0.2]
-
-[[world.obstacles]]
-shape = "box"
-center = [5.0, -0.6]
-half_extents = [0.3, 0.2]
-
-[[world.obstacles]]
-shape = "circle"
-name = "mover"
-center = [2.0, 3.0]
-radius = 0.3
-motion = { kind = "constant_velocity", velocity = [0.0, -0.3] }
-
-[world.sensors]
-count = 180
-fov = 6.248278722139463
-max_range = 4.0
-
-[avoidance]
-safety_margin = 0.1
-
-[goal]
-tolerance = 0.1
-
-"#;
-
+/// The goal of [`goal_between_boxes`] is reported in collision after the waits, with no
+/// robot-caused contact. Without the bound of three clearings a run, the cells forgotten out
+/// of view came back as the robot drove nearer, each plan found reset the verifications, and
+/// the run reached its 90 s without a report.
 #[test]
 fn a_goal_the_robot_cannot_stand_on_is_still_reported_in_a_world_with_a_mover() {
-    let s = run(GOAL_BETWEEN_BOXES);
+    let s = run(&goal_between_boxes());
     let Stop::Unreachable { time, reason } = &s.stop else {
         panic!("the goal between the boxes was not reported: {:?}", s.stop);
     };
