@@ -61,9 +61,9 @@
 //!    believed (a mover that lingered at the goal marks cells as a wall does; what blocks
 //!    the goal now is what a scan sees now; three times a run at most), and the robot waits
 //!    5 s at rest before it looks again instead of backing off (a mover may stand on the
-//!    goal). A start in collision (the robot
-//!    too close to an obstacle) is not a proof: it triggers recoveries, and only a robot
-//!    still stuck after 3, with no way back along its trail, is reported.
+//!    goal). A start in collision (the robot too close to an obstacle) is not a proof: it
+//!    triggers recoveries, and only a robot still stuck after 3, with no way back along its
+//!    trail, is reported.
 //! 8. **Admissibility.** Every command passes [`admissible`]'s check before it leaves.
 //! 9. **Movers.** Each scan also feeds the [`Tracker`] (clusters, tracks, movers:
 //!    [`crate::tracking`]); a mover's hits are kept out of the sensed map, and the known map
