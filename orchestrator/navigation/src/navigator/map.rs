@@ -175,13 +175,19 @@ impl Navigator {
     /// the circumscribed radius plus the margin (plus half a cell diagonal).
     pub(super) fn direct_clear(&self, from: [f64; 2], to: [f64; 2]) -> bool {
         let g = self.map.occupancy().geometry();
-        let reach = self.footprint.bounding_radius()
-            + self.margin
-            + g.resolution * std::f64::consts::FRAC_1_SQRT_2;
+        let reach = self.cell_reach();
         self.occupied.iter().all(|&k| {
             let (i, j) = g.cell(k);
             point_segment_distance(g.center(i, j), from, to) >= reach
         })
+    }
+
+    /// How far a cell's centre must lie from where the robot may stand or turn for the cell
+    /// to leave it free: the circumscribed radius plus the margin plus half a cell diagonal
+    /// (the cell's extent), m.
+    fn cell_reach(&self) -> f64 {
+        let resolution = self.map.occupancy().geometry().resolution;
+        self.footprint.bounding_radius() + self.margin + resolution * FRAC_1_SQRT_2
     }
 
     /// Clear the weakly believed occupied cells that may hold the robot at `here`: within its
@@ -207,10 +213,9 @@ impl Navigator {
     /// does. A fixed obstacle in view keeps its hit cells and the goal stays in collision; one
     /// out of view is seen again as the robot drives nearer.
     pub(super) fn clear_unseen_goal_cells(&mut self, goal: [f64; 2]) {
+        let reach = self.cell_reach();
         if let Map::Sensed(grid, occupancy) = &mut self.map {
             let g = *grid.geometry();
-            let reach =
-                self.footprint.bounding_radius() + self.margin + g.resolution * FRAC_1_SQRT_2;
             // A hit within a cell diagonal of a cell's centre sees it (a noisy reading may
             // credit the cell next to the one its point lies in).
             let near = g.resolution * std::f64::consts::SQRT_2;

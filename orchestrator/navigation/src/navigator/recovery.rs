@@ -26,10 +26,7 @@ pub(super) enum Recovery {
 
 impl Navigator {
     pub(super) fn start_recovery(&mut self, time: f64, o: &PlantOutputs) {
-        self.recoveries += 1;
-        self.path = None;
-        self.turning_in_place = false;
-        self.recovery = Some(if self.rescan_by_rotating {
+        self.begin_recovery(if self.rescan_by_rotating {
             Recovery::Rotate {
                 start_theta: o.theta,
             }
@@ -45,10 +42,15 @@ impl Navigator {
     /// A recovery that only waits at rest for `wait` s, then clears the weak cells and
     /// replans: for a goal a mover may be standing on, where backing off brings nothing.
     pub(super) fn start_wait(&mut self, time: f64, wait: f64) {
+        self.begin_recovery(Recovery::Settle { until: time + wait });
+    }
+
+    /// Leave the path and start a recovery at `phase`.
+    fn begin_recovery(&mut self, phase: Recovery) {
         self.recoveries += 1;
         self.path = None;
         self.turning_in_place = false;
-        self.recovery = Some(Recovery::Settle { until: time + wait });
+        self.recovery = Some(phase);
     }
 
     fn finish_recovery(&mut self, o: &PlantOutputs) {
